@@ -1,0 +1,29 @@
+"""Frames, signs and units used throughout the core (see ``docs/conventions.md``).
+
+Inertial sagittal frame: X forward (direction of progression), Y up, Z = X × Y to the subject's right.
+Segment tilt θ: angle of the proximal→distal line from the downward vertical, positive when the distal end
+is forward; the distal end sits at ``proximal + L·(sin θ, −cos θ)``. Sensor orientation φ = θ + ψ.
+Accelerometers report specific force: ``acc_x = a_x' + G sin φ + b_ax``, ``acc_y = a_y' + G cos φ + b_ay``;
+the gyro reads ``gyr_z = φ̇ + b_gz``.
+"""
+
+from typing import Final, Literal
+
+G_MPS2: Final = 9.80665
+"""Standard gravity, m/s²."""
+
+Side = Literal["left", "right"]
+SIDES: Final[tuple[Side, Side]] = ("left", "right")
+
+Location = Literal["left_shank", "right_shank", "left_thigh", "right_thigh"]
+LEG_LOCATIONS: Final[tuple[Location, ...]] = ("left_shank", "right_shank", "left_thigh", "right_thigh")
+
+
+def location(side: Side, segment: Literal["shank", "thigh"]) -> Location:
+    """Return the location name of ``segment`` on ``side`` (e.g. ``("left", "shank") → "left_shank"``)."""
+    return f"{side}_{segment}"  # type: ignore[return-value]
+
+
+def other_side(side: Side) -> Side:
+    """Return the contralateral side."""
+    return "right" if side == "left" else "left"
