@@ -1,0 +1,69 @@
+"""The FastAPI application: the API under ``/api`` and the built front end at ``/``.
+
+Reading guide (one upload, request → chart): ``recordings/endpoints.py`` → ``recordings/service.py`` →
+``analyses/worker.py`` (the job) → ``analyses/endpoints.py`` (results) → ``frontend/src/features/sessions``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from fastapi import APIRouter, FastAPI
+from fastapi.responses import FileResponse, HTMLResponse, Response
+from fastapi.staticfiles import StaticFiles
+
+from gaitlab import __version__
+from gaitlab.config import Settings, get_settings
+from gaitlab.errors import ErrorOut, install_error_handlers
+from gaitlab.health.endpoints import router as health_router
+
+API_DESCRIPTION = """
+GaitLab's REST API. Patients, visits, recordings and analyses live under the versioned prefix `/api/v1`;
+`/api/health` reports the service's state. Every error has the body `{"error": code, "detail": text}`.
+"""
+
+_NOT_BUILT = """<!doctype html><html lang="en"><head><meta charset="utf-8"><title>GaitLab</title></head>
+<body><main><h1>GaitLab</h1><p>The front end is not built. Run <code>make run</code>
+(or <code>npm --prefix frontend run build</code>); the API is at <a href="/api/docs">/api/docs</a>.</p>
+</main></body></html>"""
+
+
+def _mount_frontend(app: FastAPI, dist: Path) -> None:
+    index = dist / "index.html"
+    if (dist / "assets").is_dir():
+        app.mount("/assets", StaticFiles(directory=dist / "assets"), name="assets")
+
+    @app.get("/{path:path}", include_in_schema=False)
+    def spa(path: str) -> Response:
+        if path.startswith("api/") or path == "api":
+            return Response(
+                content='{"error":"not_found","detail":"no such API route"}',
+                status_code=404,
+                media_type="application/json",
+            )
+        candidate = (dist / path).resolve()
+        if path and candidate.is_file() and dist.resolve() in candidate.parents:
+            return FileResponse(candidate)
+        if index.is_file():
+            return FileResponse(index, headers={"Cache-Control": "no-cache"})
+        return HTMLResponse(_NOT_BUILT)
+
+
+def create_app(settings: Settings | None = None) -> FastAPI:
+    """Build the application (routers, error handlers, static front end)."""
+    settings = settings or get_settings()
+    app = FastAPI(
+        title="GaitLab API",
+        version=__version__,
+        description=API_DESCRIPTION,
+        openapi_url="/api/openapi.json",
+        docs_url="/api/docs",
+        redoc_url=None,
+        responses={422: {"model": ErrorOut, "description": "Validation error"}},
+    )
+    install_error_handlers(app)
+    api = APIRouter(prefix="/api")
+    api.include_router(health_router)
+    app.include_router(api)
+    _mount_frontend(app, settings.frontend_dist)
+    return app

@@ -1,0 +1,57 @@
+"""Database engine and the request-scoped session.
+
+The request's session commits or rolls back in exactly one place: :func:`get_session`. Repositories
+only ``add``/``flush``/query; services never commit.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from functools import lru_cache
+from typing import Annotated
+
+from fastapi import Depends
+from sqlalchemy import Engine, create_engine
+from sqlalchemy.orm import Session, sessionmaker
+
+from gaitlab.config import get_settings
+
+
+def normalise_url(url: str) -> str:
+    """Return ``url`` with the psycopg 3 driver selected (``postgresql://`` → ``postgresql+psycopg://``)."""
+    for prefix in ("postgresql://", "postgres://"):
+        if url.startswith(prefix):
+            return "postgresql+psycopg://" + url[len(prefix) :]
+    return url
+
+
+@lru_cache(maxsize=4)
+def get_engine(url: str | None = None) -> Engine:
+    """Return the engine for ``url`` (default: the configured ``DATABASE_URL``)."""
+    resolved = url or get_settings().database_url
+    if not resolved:
+        raise RuntimeError("DATABASE_URL is not set (use `gaitlab run` to start an embedded PostgreSQL)")
+    return create_engine(normalise_url(resolved), pool_pre_ping=True, pool_size=10, max_overflow=20)
+
+
+@lru_cache(maxsize=4)
+def _session_factory(engine: Engine) -> sessionmaker[Session]:
+    return sessionmaker(bind=engine, expire_on_commit=False)
+
+
+def get_db_engine() -> Engine:
+    """FastAPI dependency: the configured engine (overridden in tests)."""
+    return get_engine()
+
+
+def get_session(engine: Annotated[Engine, Depends(get_db_engine)]) -> Iterator[Session]:
+    """FastAPI dependency: one session per request, committed on success, rolled back on any error."""
+    session = _session_factory(engine)()
+    try:
+        yield session
+        session.commit()
+    except BaseException:
+        session.rollback()
+        raise
+    finally:
+        session.close()

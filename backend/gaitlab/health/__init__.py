@@ -1,0 +1,1 @@
+"""Service health: version, database reachability and migration state."""

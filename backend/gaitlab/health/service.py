@@ -1,0 +1,34 @@
+"""Work out the service's health."""
+
+from __future__ import annotations
+
+import logging
+
+from sqlalchemy import Engine, text
+from sqlalchemy.exc import SQLAlchemyError
+
+from gaitlab import __version__
+from gaitlab.health.schemas import DatabaseHealth, HealthOut
+from gaitlab.platform.migrations import current_revision, head_revision
+
+log = logging.getLogger(__name__)
+
+
+def check_health(engine: Engine) -> HealthOut:
+    """Probe the database and compare its migration with the shipped head."""
+    head = head_revision()
+    reachable = False
+    current: str | None = None
+    try:
+        with engine.connect() as conn:
+            conn.execute(text("SELECT 1"))
+        reachable = True
+        current = current_revision(engine)
+    except SQLAlchemyError as exc:
+        log.warning("health: database unreachable: %s", type(exc).__name__)
+    ok = reachable and current == head
+    return HealthOut(
+        status="ok" if ok else "degraded",
+        version=__version__,
+        database=DatabaseHealth(reachable=reachable, migration_head=head, migration_current=current),
+    )

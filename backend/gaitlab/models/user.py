@@ -1,0 +1,27 @@
+"""User: a member of a clinic's staff who signs in (roles arrive with the auth issue)."""
+
+from __future__ import annotations
+
+import uuid
+from datetime import datetime
+
+from sqlalchemy import CheckConstraint, DateTime, ForeignKey, String, UniqueConstraint, func
+from sqlalchemy.orm import Mapped, mapped_column
+
+from gaitlab.models.base import Base
+
+
+class User(Base):
+    __tablename__ = "user_account"
+    __table_args__ = (
+        UniqueConstraint("email"),
+        CheckConstraint("role IN ('admin', 'clinician', 'viewer')", name="role_known"),
+    )
+
+    id: Mapped[uuid.UUID] = mapped_column(primary_key=True, default=uuid.uuid4)
+    clinic_id: Mapped[uuid.UUID] = mapped_column(ForeignKey("clinic.id", ondelete="CASCADE"), index=True)
+    email: Mapped[str] = mapped_column(String(320))
+    display_name: Mapped[str] = mapped_column(String(200))
+    password_hash: Mapped[str] = mapped_column(String(500), comment="argon2id hash (pwdlib)")
+    role: Mapped[str] = mapped_column(String(20), default="clinician")
+    created_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), server_default=func.now())

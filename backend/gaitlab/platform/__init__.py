@@ -1,0 +1,1 @@
+"""Process-level plumbing: the embedded PostgreSQL cluster, the dev runner, migrations at start-up."""

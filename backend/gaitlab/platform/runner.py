@@ -1,0 +1,71 @@
+"""`gaitlab run`: the whole app on one machine — embedded database, migrations, demo seed, worker, server."""
+
+from __future__ import annotations
+
+import logging
+import os
+import signal
+import subprocess
+import sys
+
+import uvicorn
+from sqlalchemy.orm import Session
+
+from gaitlab.config import Settings
+from gaitlab.db import get_engine
+from gaitlab.platform.embedded_pg import EmbeddedPostgres
+from gaitlab.platform.migrations import upgrade_head
+from gaitlab.platform.seed import seed_demo
+
+log = logging.getLogger("gaitlab.run")
+
+WORKER_ARGV: list[str] | None = None
+"""Command line of the analysis worker started next to the server (set once the worker exists)."""
+
+
+def _say(message: str) -> None:
+    print(f"[gaitlab] {message}", flush=True)
+
+
+def run(settings: Settings) -> int:
+    """Start everything and serve until Ctrl-C; stop the worker and the embedded database cleanly."""
+    embedded: EmbeddedPostgres | None = None
+    worker: subprocess.Popen[bytes] | None = None
+    try:
+        url = settings.database_url
+        if not url:
+            embedded = EmbeddedPostgres(settings.var_dir / "postgres", settings.embedded_pg_port)
+            _say(f"starting embedded PostgreSQL in {embedded.data_dir} on 127.0.0.1:{embedded.port}")
+            url = embedded.start()
+        else:
+            _say("using DATABASE_URL")
+        os.environ["DATABASE_URL"] = url
+        settings.database_url = url
+        _say("applying migrations")
+        upgrade_head(url)
+        with Session(get_engine(url)) as session:
+            login = seed_demo(session)
+            session.commit()
+        _say(f"demo login: {login.email} / {login.password}")
+        if WORKER_ARGV:
+            worker = subprocess.Popen([sys.executable, *WORKER_ARGV], env=os.environ.copy())
+            _say(f"analysis worker started (pid {worker.pid})")
+        _say(f"serving http://{settings.host}:{settings.port}  (Ctrl-C stops)")
+        from gaitlab.app import create_app
+
+        config = uvicorn.Config(
+            create_app(settings), host=settings.host, port=settings.port, log_level=settings.log_level
+        )
+        uvicorn.Server(config).run()
+        return 0
+    finally:
+        if worker is not None and worker.poll() is None:
+            worker.send_signal(signal.SIGTERM)
+            try:
+                worker.wait(timeout=15)
+            except subprocess.TimeoutExpired:
+                worker.kill()
+            _say("analysis worker stopped")
+        if embedded is not None:
+            embedded.stop()
+            _say("embedded PostgreSQL stopped")

@@ -1,0 +1,73 @@
+"""docker-compose.yml is checked against the real entry points (no Docker engine runs here)."""
+
+from __future__ import annotations
+
+import re
+import shlex
+from pathlib import Path
+
+import yaml
+from alembic.config import Config
+
+from gaitlab.app import create_app
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def _compose() -> dict:  # type: ignore[type-arg]
+    return yaml.safe_load((REPO / "docker-compose.yml").read_text())
+
+
+def test_services_and_volumes() -> None:
+    compose = _compose()
+    services = compose["services"]
+    assert {"db", "api"} <= set(services)
+    assert services["db"]["image"].startswith("postgres:16")
+    assert any(v.startswith("pgdata:") for v in services["db"]["volumes"])
+    assert "pgdata" in compose["volumes"]
+    assert services["api"]["depends_on"]["db"]["condition"] == "service_healthy"
+
+
+def test_db_healthcheck_uses_pg_isready() -> None:
+    check = _compose()["services"]["db"]["healthcheck"]
+    assert check["test"][0] == "CMD-SHELL" and "pg_isready" in check["test"][1]
+
+
+def test_api_command_runs_migrations_then_the_real_app_factory() -> None:
+    command = _compose()["services"]["api"]["command"]
+    script = command[-1]
+    assert script.index("alembic upgrade head") < script.index("uvicorn")
+    args = shlex.split(script.split("exec", 1)[1])
+    assert args[0] == "uvicorn" and "--factory" in args
+    module, attr = args[1].split(":")
+    assert (module, attr) == ("gaitlab.app", "create_app")
+    # The factory named there really builds the app that serves /api/health.
+    assert "/api/health" in create_app().openapi()["paths"]
+    # alembic.ini copied into the image points at the migrations folder.
+    assert Config(str(REPO / "alembic.ini")).get_main_option("script_location") == "migrations"
+
+
+def test_api_healthcheck_probes_the_health_endpoint_on_the_served_port() -> None:
+    api = _compose()["services"]["api"]
+    probe = " ".join(api["healthcheck"]["test"])
+    port = re.search(r"--port (\d+)", api["command"][-1])
+    assert port is not None
+    assert f"127.0.0.1:{port.group(1)}/api/health" in probe
+    assert any(p.endswith(f":{port.group(1)}") for p in api["ports"])
+
+
+def test_environment_comes_from_env_file_and_example_lists_every_variable() -> None:
+    compose = _compose()
+    example = (REPO / ".env.example").read_text()
+    declared = set(re.findall(r"^([A-Z_]+)=", example, flags=re.M))
+    used = set(re.findall(r"\$\{([A-Z_]+)", (REPO / "docker-compose.yml").read_text()))
+    assert used <= declared, f"variables used by compose but missing from .env.example: {used - declared}"
+    for service in compose["services"].values():
+        assert service.get("env_file") == ".env"
+    assert not (REPO / ".env").exists() or ".env" in (REPO / ".gitignore").read_text()
+
+
+def test_dockerfile_builds_front_end_and_installs_backend() -> None:
+    dockerfile = (REPO / "Dockerfile").read_text()
+    assert "npm ci" in dockerfile and "npm run build" in dockerfile
+    assert "pip install" in dockerfile and "COPY migrations/" in dockerfile

@@ -1,0 +1,66 @@
+"""Migrations: every one is reversible, and the models agree with the schema they build."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import psycopg
+import pytest
+from alembic import command
+from alembic.autogenerate import compare_metadata
+from alembic.migration import MigrationContext
+from alembic.script import ScriptDirectory
+from sqlalchemy import create_engine, inspect
+from sqlalchemy.engine import make_url
+
+from gaitlab.models import Base
+from gaitlab.platform.embedded_pg import EmbeddedPostgres
+from gaitlab.platform.migrations import alembic_config, head_revision
+
+
+@pytest.fixture
+def scratch_url(pg_cluster: EmbeddedPostgres) -> Iterator[str]:
+    """An empty database of its own (migrations run DDL that a rolled-back test transaction can't hold)."""
+    url = make_url(pg_cluster.url)
+    admin = dict(host=url.host, port=url.port, user=url.username, password=url.password, dbname="postgres")
+    with psycopg.connect(**admin, autocommit=True) as conn:
+        conn.execute("DROP DATABASE IF EXISTS migration_roundtrip")
+        conn.execute("CREATE DATABASE migration_roundtrip")
+    yield url.set(database="migration_roundtrip").render_as_string(hide_password=False)
+    with psycopg.connect(**admin, autocommit=True) as conn:
+        conn.execute("DROP DATABASE IF EXISTS migration_roundtrip WITH (FORCE)")
+
+
+def test_every_migration_goes_down_and_up_again(scratch_url: str) -> None:
+    cfg = alembic_config(scratch_url)
+    engine = create_engine(scratch_url)
+    revisions = list(ScriptDirectory.from_config(cfg).walk_revisions("base", "heads"))
+    assert revisions, "no migrations found"
+    command.upgrade(cfg, "head")
+    tables_at_head = set(inspect(engine).get_table_names())
+    assert {"clinic", "user_account"} <= tables_at_head
+    # Step down one revision at a time to base, then back up: each downgrade must run cleanly.
+    for _ in revisions:
+        command.downgrade(cfg, "-1")
+    assert set(inspect(engine).get_table_names()) <= {"alembic_version"}
+    command.upgrade(cfg, "head")
+    assert set(inspect(engine).get_table_names()) == tables_at_head
+    engine.dispose()
+
+
+def test_models_match_the_migrated_schema(scratch_url: str) -> None:
+    command.upgrade(alembic_config(scratch_url), "head")
+    engine = create_engine(scratch_url)
+    with engine.connect() as conn:
+        diff = compare_metadata(MigrationContext.configure(conn, opts={"compare_type": True}), Base.metadata)
+    engine.dispose()
+    assert diff == [], f"models and migrations disagree: {diff}"
+
+
+def test_migration_files_are_named_by_date_and_slug() -> None:
+    script = ScriptDirectory.from_config(alembic_config())
+    for rev in script.walk_revisions():
+        name = rev.path.rsplit("/", 1)[-1]
+        assert name[:4].isdigit() and name[4] == "_" and "-" in name, f"{name}: expected YYYY_MM_DD_HHMM-rev_slug.py"
+        assert f"-{rev.revision}_" in name
+    assert head_revision() is not None
