@@ -1,0 +1,39 @@
+import createClient from "openapi-fetch";
+import { ApiError } from "./errors";
+import type { components, paths } from "./schema";
+
+/**
+ * Typed API client. All URLs are relative ("/api/..."): in production the
+ * FastAPI app serves this bundle and the API from the same origin; in
+ * development Vite proxies /api to the back end (see vite.config.ts).
+ */
+export const api = createClient<paths>({
+  baseUrl: "",
+  // Resolve fetch at call time rather than at import time, so tests and
+  // polyfills that replace globalThis.fetch are honoured.
+  fetch: (request) => globalThis.fetch(request),
+  headers: { Accept: "application/json" },
+});
+
+export type Schemas = components["schemas"];
+
+interface FetchResult<T> {
+  data?: T;
+  error?: unknown;
+  response: Response;
+}
+
+/**
+ * Turn an openapi-fetch result into data-or-throw, which is what TanStack
+ * Query expects from a query function. Non-2xx responses become ApiError.
+ */
+export async function unwrap<T>(pending: Promise<FetchResult<T>>): Promise<T> {
+  const { data, error, response } = await pending;
+  if (!response.ok) {
+    throw ApiError.fromResponse(response, error);
+  }
+  if (data === undefined) {
+    throw new ApiError(response.status, "empty_response", "The server sent an empty response.");
+  }
+  return data;
+}

@@ -1,0 +1,40 @@
+import type { ReactNode } from "react";
+import { Link, NavLink } from "react-router";
+import "./layout.css";
+
+interface LayoutProps {
+  children: ReactNode;
+}
+
+const navItems = [{ to: "/", label: "Status", end: true }] as const;
+
+export function Layout({ children }: LayoutProps) {
+  return (
+    <div className="layout">
+      <a className="skip-link" href="#main-content">
+        Skip to main content
+      </a>
+      <header className="layout__header">
+        <div className="layout__bar">
+          <Link to="/" className="layout__brand">
+            GaitLab
+          </Link>
+          <nav aria-label="Main" className="layout__nav">
+            <ul>
+              {navItems.map((item) => (
+                <li key={item.to}>
+                  <NavLink to={item.to} end={item.end}>
+                    {item.label}
+                  </NavLink>
+                </li>
+              ))}
+            </ul>
+          </nav>
+        </div>
+      </header>
+      <main id="main-content" className="layout__main" tabIndex={-1}>
+        {children}
+      </main>
+    </div>
+  );
+}

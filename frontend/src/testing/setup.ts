@@ -1,0 +1,18 @@
+import "@testing-library/jest-dom/vitest";
+import { cleanup } from "@testing-library/react";
+import { afterEach } from "vitest";
+
+// Browsers resolve relative URLs such as "/api/health" against the page URL;
+// Node's Request (used under jsdom) does not. Mirror the browser behaviour so
+// the real API client, with baseUrl "", can run unmodified in tests.
+const NodeRequest = globalThis.Request;
+class BrowserLikeRequest extends NodeRequest {
+  constructor(input: RequestInfo | URL, init?: RequestInit) {
+    super(typeof input === "string" ? new URL(input, window.location.href) : input, init);
+  }
+}
+globalThis.Request = BrowserLikeRequest;
+
+afterEach(() => {
+  cleanup();
+});
