@@ -15,7 +15,9 @@ from gaitlab.db import get_db_engine, get_session
 
 
 @pytest.fixture
-def client(engine: Engine, db_session: Session, tmp_path_factory: pytest.TempPathFactory) -> Iterator[TestClient]:
+def client(
+    engine: Engine, db_session: Session, tmp_path_factory: pytest.TempPathFactory
+) -> Iterator[TestClient]:
     settings = Settings(database_url=str(engine.url), var_dir=tmp_path_factory.mktemp("var"))
     app = create_app(settings)
 

@@ -30,7 +30,8 @@ def test_services_and_volumes() -> None:
 
 def test_db_healthcheck_uses_pg_isready() -> None:
     check = _compose()["services"]["db"]["healthcheck"]
-    assert check["test"][0] == "CMD-SHELL" and "pg_isready" in check["test"][1]
+    assert check["test"][0] == "CMD-SHELL"
+    assert "pg_isready" in check["test"][1]
 
 
 def test_api_command_runs_migrations_then_the_real_app_factory() -> None:
@@ -38,7 +39,8 @@ def test_api_command_runs_migrations_then_the_real_app_factory() -> None:
     script = command[-1]
     assert script.index("alembic upgrade head") < script.index("uvicorn")
     args = shlex.split(script.split("exec", 1)[1])
-    assert args[0] == "uvicorn" and "--factory" in args
+    assert args[0] == "uvicorn"
+    assert "--factory" in args
     module, attr = args[1].split(":")
     assert (module, attr) == ("gaitlab.app", "create_app")
     # The factory named there really builds the app that serves /api/health.
@@ -69,5 +71,7 @@ def test_environment_comes_from_env_file_and_example_lists_every_variable() -> N
 
 def test_dockerfile_builds_front_end_and_installs_backend() -> None:
     dockerfile = (REPO / "Dockerfile").read_text()
-    assert "npm ci" in dockerfile and "npm run build" in dockerfile
-    assert "pip install" in dockerfile and "COPY migrations/" in dockerfile
+    assert "npm ci" in dockerfile
+    assert "npm run build" in dockerfile
+    assert "pip install" in dockerfile
+    assert "COPY migrations/" in dockerfile

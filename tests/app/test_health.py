@@ -25,7 +25,9 @@ def test_health_reports_up_and_migrated(client: TestClient) -> None:
 
 def test_health_is_degraded_with_503_when_database_unreachable(tmp_path) -> None:  # type: ignore[no-untyped-def]
     # Port 9 (discard) on loopback: nothing listens, so the connection is refused at once.
-    dead = create_engine("postgresql+psycopg://nobody:x@127.0.0.1:9/none", connect_args={"connect_timeout": 2})
+    dead = create_engine(
+        "postgresql+psycopg://nobody:x@127.0.0.1:9/none", connect_args={"connect_timeout": 2}
+    )
     app = create_app(Settings(database_url=str(dead.url), var_dir=tmp_path))
     app.dependency_overrides[get_db_engine] = lambda: dead
     with TestClient(app) as client:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterator
 
 import psycopg
@@ -61,6 +62,8 @@ def test_migration_files_are_named_by_date_and_slug() -> None:
     script = ScriptDirectory.from_config(alembic_config())
     for rev in script.walk_revisions():
         name = rev.path.rsplit("/", 1)[-1]
-        assert name[:4].isdigit() and name[4] == "_" and "-" in name, f"{name}: expected YYYY_MM_DD_HHMM-rev_slug.py"
+        assert re.fullmatch(r"\d{4}_\d{2}_\d{2}_\d{4}-[0-9a-f]+_[a-z0-9_]+\.py", name), (
+            f"{name}: expected YYYY_MM_DD_HHMM-rev_slug.py"
+        )
         assert f"-{rev.revision}_" in name
     assert head_revision() is not None

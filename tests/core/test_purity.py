@@ -40,7 +40,13 @@ def test_core_opens_no_files() -> None:
         for node in ast.walk(ast.parse(path.read_text(), str(path))):
             if isinstance(node, ast.Call):
                 func = node.func
-                name = func.id if isinstance(func, ast.Name) else func.attr if isinstance(func, ast.Attribute) else ""
+                name = (
+                    func.id
+                    if isinstance(func, ast.Name)
+                    else func.attr
+                    if isinstance(func, ast.Attribute)
+                    else ""
+                )
                 if name in BANNED_CALLS:
                     offenders.append(f"{path.name}:{node.lineno}: {name}()")
     assert offenders == []
@@ -50,11 +56,21 @@ def test_ruff_rule_rejects_a_banned_import() -> None:
     # The nested ruff config is what stops a banned import at lint time; prove it bites (code on stdin,
     # named as if it lived in the core, so the core's config applies).
     proc = subprocess.run(
-        [sys.executable, "-m", "ruff", "check", "--no-cache", "--stdin-filename", str(CORE / "_probe.py"), "-"],
+        [
+            sys.executable,
+            "-m",
+            "ruff",
+            "check",
+            "--no-cache",
+            "--stdin-filename",
+            str(CORE / "_probe.py"),
+            "-",
+        ],
         input="import sqlalchemy\n\nprint(sqlalchemy)\n",
         capture_output=True,
         text=True,
         cwd=CORE.parents[1],
     )
     assert proc.returncode != 0
-    assert "TID251" in proc.stdout and "sqlalchemy" in proc.stdout
+    assert "TID251" in proc.stdout
+    assert "sqlalchemy" in proc.stdout
