@@ -1,0 +1,370 @@
+"""Sensor-to-segment calibration: find a sensor's sagittal frame from its own 3-D signals (pure math).
+
+Conventions: ``docs/conventions.md``. The *sagittal sensor frame* (x, y, z) has z along the limb's
+sagittal rotation axis pointing to the subject's right, y = gravity's component ⟂ z ("up the limb" when
+standing) and x = y × z (anterior), right-handed.
+
+Method
+------
+1. **Standing** (quiet) samples: ``|‖a‖ − G|`` and ``‖ω‖`` small (0.25 s moving average), sustained ≥ 1 s.
+2. **Gravity** ("up" in sensor axes): mean specific force over upright standing bouts (or, with no
+   standing, over all moving samples — flagged). Quiet bouts more than 35° away from the moving mean
+   (sitting) are ignored.
+3. **Walking** samples: 1 s moving RMS of the gyro with its vertical component removed (turns rotate the
+   limb about the vertical) above 0.3 rad/s.
+4. **Sagittal axis**: principal axis (SVD) of those horizontal gyro samples while walking. A leg segment
+   swings about one horizontal axis. The sensor is *not walking-like* (:class:`CalibrationError`) when
+   there are < 3 s of such motion, when the main axis carries < 70 % of the energy, when the swing is
+   weak (< 0.5 rad/s RMS shank, < 0.3 thigh) or when it is not periodic at stride lags (head nods,
+   sit-to-stand).
+5. **Sign of z** (forward swing positive): shank and thigh both swing forward quickly (swing phase,
+   ≈ 40 % of the cycle, large positive θ̇ peak) and rotate backward slowly (stance, ≈ 60 %, smaller
+   negative θ̇). So with the right sign θ̇ is *positively skewed*: z is chosen so that the skewness of
+   ω·z while walking is positive. ``sign_confidence`` is the fraction of 4 s walking windows whose own
+   skewness agrees. Left and right sensors need no special case: each is a mirror image of the other,
+   and the skewness rule is mirror-invariant because it only uses the sign of the rate.
+6. **Mounting angle** ψ: the angle of gravity in the x–y plane during standing, assuming θ ≈ 0 upright.
+   Because y is built from the same gravity direction, ψ ≈ 0 by construction (the frame absorbs the
+   mounting); NaN when there is no standing (then y follows the mean walking acceleration, which differs
+   from the limb's upright direction by a few degrees).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.ndimage import uniform_filter1d
+
+from gaitcore.conventions import G_MPS2
+from gaitcore.errors import CalibrationError, SignalError
+from gaitcore.types import Segment, SegmentSignals
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+STANDING_ACC_TOL_MPS2 = 0.5
+STANDING_GYR_TOL_RADPS = 0.25
+STANDING_MIN_S = 1.0
+WALKING_RMS_RADPS = 0.3
+MIN_WALKING_S = 3.0
+MIN_AXIS_DOMINANCE = 0.7
+SIGN_WINDOW_S = 4.0
+MIN_SWING_RMS_RADPS = {"shank": 0.5, "thigh": 0.3}
+MIN_STRIDE_PERIODICITY = 0.1
+STRIDE_PERIOD_RANGE_S = (0.7, 2.5)
+
+
+@dataclass(frozen=True)
+class SensorCalibration:
+    """Rotation of one sensor into its sagittal sensor frame, and what the calibration found.
+
+    Parameters
+    ----------
+    sensor_to_sagittal : (3, 3) float64
+        Rotation matrix R with ``v_sagittal = R @ v_sensor``; rows are the x, y, z axes in sensor coordinates.
+    mounting_angle_rad : float
+        Mounting angle ψ from standing, rad (≈ 0 by construction, see module docs); NaN without standing.
+    has_standing : bool
+        A standing period of ≥ 1 s was found and gave gravity's direction.
+    walking_fraction : float
+        Fraction of samples classified as walking, 0–1.
+    sign_confidence : float
+        Fraction of 4 s walking windows whose swing asymmetry agrees with the chosen sign of z, 0–1.
+    axis_dominance : float
+        Share of the walking gyro energy (vertical component removed) about the sagittal axis, 0–1.
+    stride_periodicity : float
+        Autocorrelation of the sagittal rate at stride-like lags (see :func:`stride_periodicity`).
+    warnings : tuple of str
+        Findings worth showing (no standing, tilted axis, weak sign, ...).
+    """
+
+    sensor_to_sagittal: FloatArray
+    mounting_angle_rad: float
+    has_standing: bool
+    walking_fraction: float
+    sign_confidence: float
+    axis_dominance: float = 1.0
+    stride_periodicity: float = 1.0
+    warnings: tuple[str, ...] = field(default=())
+
+
+def _check(acc_mps2: FloatArray, gyr_radps: FloatArray, sample_rate_hz: float) -> int:
+    n = int(acc_mps2.shape[0])
+    if acc_mps2.shape != (n, 3) or gyr_radps.shape != (n, 3):
+        raise SignalError(
+            f"acc_mps2 and gyr_radps: expected shapes (n, 3), got {acc_mps2.shape}, {gyr_radps.shape}"
+        )
+    if not (np.all(np.isfinite(acc_mps2)) and np.all(np.isfinite(gyr_radps))):
+        raise SignalError("acc_mps2 / gyr_radps: contain NaN or infinite values")
+    if not sample_rate_hz > 0:
+        raise SignalError(f"sample_rate_hz: expected > 0, got {sample_rate_hz}")
+    return n
+
+
+def _runs_at_least(mask: BoolArray, min_len: int) -> BoolArray:
+    d = np.diff(np.concatenate(([0], mask.astype(np.int8), [0])))
+    starts, ends = np.flatnonzero(d == 1), np.flatnonzero(d == -1)
+    out = np.zeros(mask.shape[0], bool)
+    for s, e in zip(starts, ends, strict=True):
+        if e - s >= min_len:
+            out[s:e] = True
+    return out
+
+
+def detect_standing(
+    acc_mps2: FloatArray,
+    gyr_radps: FloatArray,
+    sample_rate_hz: float,
+    *,
+    acc_tol_mps2: float = STANDING_ACC_TOL_MPS2,
+    gyr_tol_radps: float = STANDING_GYR_TOL_RADPS,
+    min_duration_s: float = STANDING_MIN_S,
+) -> BoolArray:
+    """Quiet samples: ``|‖a‖ − G| < acc_tol`` and ``‖ω‖ < gyr_tol`` (0.25 s averages), for ≥ ``min_duration_s``.
+
+    Parameters
+    ----------
+    acc_mps2, gyr_radps : (n, 3) float64
+        Specific force (m/s²) and angular rate (rad/s), any frame.
+    sample_rate_hz : float
+
+    Returns
+    -------
+    (n,) bool
+    """
+    _check(acc_mps2, gyr_radps, sample_rate_hz)
+    w = max(1, round(0.25 * sample_rate_hz))
+    dev = uniform_filter1d(np.abs(np.linalg.norm(acc_mps2, axis=1) - G_MPS2), w, mode="nearest")
+    acc_var = uniform_filter1d(np.sum((acc_mps2 - uniform_filter1d(acc_mps2, w, axis=0)) ** 2, axis=1), w)
+    rate = uniform_filter1d(np.linalg.norm(gyr_radps, axis=1), w, mode="nearest")
+    quiet = (dev < acc_tol_mps2) & (rate < gyr_tol_radps) & (acc_var < acc_tol_mps2**2)
+    return _runs_at_least(quiet, round(min_duration_s * sample_rate_hz))
+
+
+def detect_walking(
+    gyr_radps: FloatArray,
+    sample_rate_hz: float,
+    *,
+    min_rms_radps: float = WALKING_RMS_RADPS,
+    window_s: float = 1.0,
+) -> BoolArray:
+    """Samples in sustained limb motion: 1 s moving RMS of ``‖ω − median ω‖`` above ``min_rms_radps``.
+
+    Parameters
+    ----------
+    gyr_radps : (n, 3) float64
+        Angular rate, rad/s.
+    sample_rate_hz : float
+
+    Returns
+    -------
+    (n,) bool
+    """
+    w = max(1, round(window_s * sample_rate_hz))
+    centred = gyr_radps - np.median(gyr_radps, axis=0)
+    ms = uniform_filter1d(np.sum(centred**2, axis=1), w, mode="nearest")
+    return np.asarray(np.sqrt(ms) > min_rms_radps)
+
+
+def _skew(x: FloatArray) -> float:
+    x = x - x.mean()
+    s = float(np.sqrt(np.mean(x**2)))
+    return float(np.mean(x**3) / s**3) if s > 0 else 0.0
+
+
+def stride_periodicity(rate_radps: FloatArray, sample_rate_hz: float) -> float:
+    """Largest normalised autocorrelation of a rate signal at stride-like lags (0.7–2.5 s), −1–1.
+
+    Parameters
+    ----------
+    rate_radps : (n,) float64
+        Angular rate about one axis, rad/s.
+    sample_rate_hz : float
+    """
+    x = rate_radps - rate_radps.mean()
+    n = x.shape[0]
+    lo, hi = (round(v * sample_rate_hz) for v in STRIDE_PERIOD_RANGE_S)
+    if n <= lo + 1:
+        return 0.0
+    m = 1 << int(np.ceil(np.log2(2 * n)))
+    spec = np.fft.rfft(x, m)
+    ac = np.fft.irfft(spec * np.conj(spec), m)[: min(hi, n - 1) + 1]
+    if ac[0] <= 0:
+        return 0.0
+    return float(np.max(ac[lo:] / ac[0]))
+
+
+def calibrate_sensor(
+    acc_mps2: FloatArray, gyr_radps: FloatArray, sample_rate_hz: float, segment: Segment
+) -> SensorCalibration:
+    """Find the rotation from a leg sensor's own axes into its sagittal sensor frame.
+
+    Parameters
+    ----------
+    acc_mps2 : (n, 3) float64
+        Specific force in the sensor's own axes, m/s².
+    gyr_radps : (n, 3) float64
+        Angular rate in the sensor's own axes, rad/s.
+    sample_rate_hz : float
+        Uniform sample rate, Hz.
+    segment : {"shank", "thigh"}
+        The segment carrying the sensor (used in messages; the method is the same for both).
+
+    Returns
+    -------
+    SensorCalibration
+
+    Raises
+    ------
+    CalibrationError
+        Too little walking, or the motion is not walking-like (no dominant horizontal rotation axis) —
+        e.g. a head- or trunk-mounted sensor.
+    """
+    n = _check(acc_mps2, gyr_radps, sample_rate_hz)
+    if segment not in ("shank", "thigh"):
+        raise SignalError(f"segment: expected 'shank' or 'thigh', got {segment!r}")
+    warns: list[str] = []
+    # Gravity first: turns rotate the limb about the vertical, so the vertical component of the gyro is
+    # removed before looking for walking and for the sagittal axis.
+    standing = detect_standing(acc_mps2, gyr_radps, sample_rate_hz)
+    moving = detect_walking(gyr_radps, sample_rate_hz)
+    if not moving.any():
+        raise CalibrationError(
+            f"{segment} sensor: not walking-like: no limb motion above {WALKING_RMS_RADPS} rad/s RMS"
+        )
+    walk_up = acc_mps2[moving].mean(axis=0)
+    walk_up = walk_up / np.linalg.norm(walk_up)
+    has_standing = False
+    up = walk_up
+    if standing.any():
+        d = np.diff(np.concatenate(([0], standing.astype(np.int8), [0])))
+        bouts = list(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1), strict=True))
+        sel = np.zeros(n, bool)
+        for s, e in bouts:
+            g = acc_mps2[s:e].mean(axis=0)
+            if float(g @ walk_up) / float(np.linalg.norm(g)) > np.cos(np.radians(35.0)):
+                sel[s:e] = True
+        if sel.any():
+            up = acc_mps2[sel].mean(axis=0)
+            up = up / np.linalg.norm(up)
+            has_standing = True
+            if not sel[standing].all():
+                warns.append("quiet period(s) with the limb far from upright ignored (sitting?)")
+            standing = sel
+        else:
+            warns.append(
+                "quiet periods found, but none with the limb upright (sitting?); gravity taken from walking"
+            )
+    if not has_standing:
+        warns.append("no standing period: gravity direction taken from the mean acceleration while walking")
+    gyr_h = gyr_radps - np.outer(gyr_radps @ up, up)
+    walking = detect_walking(gyr_h, sample_rate_hz)
+    n_walk = int(walking.sum())
+    if n_walk < MIN_WALKING_S * sample_rate_hz:
+        raise CalibrationError(
+            f"{segment} sensor: not walking-like: only {n_walk / sample_rate_hz:.1f} s of limb swing above "
+            f"{WALKING_RMS_RADPS} rad/s RMS about horizontal axes (need {MIN_WALKING_S:.0f} s)"
+        )
+    w = gyr_h[walking]
+    w = w - w.mean(axis=0)
+    _, sv, vt = np.linalg.svd(w, full_matrices=False)
+    energy = sv**2
+    dominance = float(energy[0] / energy.sum())
+    axis = vt[0] / np.linalg.norm(vt[0])
+    if dominance < MIN_AXIS_DOMINANCE:
+        raise CalibrationError(
+            f"{segment} sensor: not walking-like: no dominant horizontal rotation axis ({100 * dominance:.0f} % "
+            f"of the swing about the main axis, need {100 * MIN_AXIS_DOMINANCE:.0f} %); is it on the leg?"
+        )
+    amp = float(np.sqrt(np.mean((gyr_radps[walking] @ axis) ** 2)))
+    min_amp = MIN_SWING_RMS_RADPS[segment]
+    if amp < min_amp:
+        raise CalibrationError(
+            f"{segment} sensor: not walking-like: swing rate {amp:.2f} rad/s RMS while moving, a {segment} swings "
+            f"at ≥ {min_amp} rad/s RMS; is it on the leg?"
+        )
+    periodicity = stride_periodicity(gyr_radps @ axis, sample_rate_hz)
+    if periodicity < MIN_STRIDE_PERIODICITY:
+        raise CalibrationError(
+            f"{segment} sensor: not walking-like: the swing is not periodic (autocorrelation {periodicity:.2f} at "
+            f"stride lags {STRIDE_PERIOD_RANGE_S[0]}–{STRIDE_PERIOD_RANGE_S[1]} s, need ≥ {MIN_STRIDE_PERIODICITY}); "
+            "is it on the leg?"
+        )
+    tilt_deg = float(np.degrees(np.arcsin(min(1.0, abs(float(axis @ up))))))
+    if tilt_deg > 20.0:
+        warns.append(f"sagittal rotation axis {tilt_deg:.0f}° from horizontal")
+    # Sign of z from the swing asymmetry (forward swing: larger, shorter positive peak).
+    rate = gyr_radps @ axis
+    sk = _skew(rate[walking])
+    sign = 1.0 if sk >= 0 else -1.0
+    z = sign * axis
+    idx = np.flatnonzero(walking)
+    win = int(SIGN_WINDOW_S * sample_rate_hz)
+    votes = [
+        np.sign(_skew(rate[idx[k : k + win]])) == sign
+        for k in range(0, idx.size - win // 2, win)
+        if idx[k : k + win].size > 10
+    ]
+    sign_confidence = float(np.mean(votes)) if votes else 0.0
+    if sign_confidence < 0.7:
+        warns.append(
+            f"forward/backward swing sign uncertain ({100 * sign_confidence:.0f} % of walking windows agree)"
+        )
+    y = up - (up @ z) * z
+    y = y / np.linalg.norm(y)
+    x = np.cross(y, z)
+    R = np.vstack([x, y, z])
+    psi = float("nan")
+    if has_standing:
+        a = acc_mps2[standing].mean(axis=0) @ R.T
+        psi = float(np.arctan2(a[0], a[1]))
+    return SensorCalibration(
+        sensor_to_sagittal=R,
+        mounting_angle_rad=psi,
+        has_standing=has_standing,
+        walking_fraction=n_walk / n,
+        sign_confidence=sign_confidence,
+        axis_dominance=dominance,
+        stride_periodicity=periodicity,
+        warnings=tuple(warns),
+    )
+
+
+def to_segment_signals(
+    acc_mps2: FloatArray,
+    gyr_radps: FloatArray,
+    time_s: FloatArray,
+    sample_rate_hz: float,
+    segment: Segment,
+    calibration: SensorCalibration,
+) -> SegmentSignals:
+    """Rotate one sensor's signals into its sagittal sensor frame.
+
+    Parameters
+    ----------
+    acc_mps2, gyr_radps : (n, 3) float64
+        Specific force (m/s²) and angular rate (rad/s) in the sensor's own axes.
+    time_s : (n,) float64
+        Uniform sample times, s.
+    sample_rate_hz : float
+    segment : {"shank", "thigh"}
+    calibration : SensorCalibration
+        From :func:`calibrate_sensor` on the same sensor.
+
+    Returns
+    -------
+    SegmentSignals
+        With the detected standing mask.
+    """
+    _check(acc_mps2, gyr_radps, sample_rate_hz)
+    R = calibration.sensor_to_sagittal
+    return SegmentSignals(
+        time_s=np.asarray(time_s, dtype=np.float64),
+        acc_mps2=np.ascontiguousarray(acc_mps2 @ R.T),
+        gyr_radps=np.ascontiguousarray(gyr_radps @ R.T),
+        sample_rate_hz=float(sample_rate_hz),
+        segment=segment,
+        standing=detect_standing(acc_mps2, gyr_radps, sample_rate_hz),
+    )

@@ -1,0 +1,26 @@
+"""Recording import: sniff the format of an upload, parse it, check it and align it on one time grid.
+
+Formats (``docs/formats.md``): GaitLab canonical CSV, MbientLab MetaBase CSV exports, APDM Opal .h5,
+wide CSV with a :class:`ColumnMapping` (built in: pd-fog-apdm) and HuGaDB v1 text files.
+Every failure raises :class:`RecordingImportError` with a message naming the file, line and column.
+"""
+
+from gaitlab.recordings.detect import FORMATS, load_bytes, load_recording, sniff_format
+from gaitlab.recordings.errors import RecordingImportError
+from gaitlab.recordings.model import Recording, SensorStream
+from gaitlab.recordings.sources import DEFAULT_MAX_BYTES
+from gaitlab.recordings.wide import PD_FOG_APDM_MAPPING, ColumnMapping, ColumnSpec
+
+__all__ = [
+    "DEFAULT_MAX_BYTES",
+    "FORMATS",
+    "PD_FOG_APDM_MAPPING",
+    "ColumnMapping",
+    "ColumnSpec",
+    "Recording",
+    "RecordingImportError",
+    "SensorStream",
+    "load_bytes",
+    "load_recording",
+    "sniff_format",
+]

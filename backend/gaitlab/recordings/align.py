@@ -1,0 +1,102 @@
+"""Timestamp alignment: run the checks on each stream and resample all onto one uniform grid."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from gaitlab.recordings.checks import (
+    RawStream,
+    check_duplicates,
+    check_nan,
+    check_time,
+    check_units,
+    detect_clipping,
+)
+from gaitlab.recordings.errors import RecordingImportError
+from gaitlab.recordings.model import Recording, SensorStream
+
+
+def common_rate_hz(rates_hz: Sequence[float]) -> float:
+    """The common output rate: the highest stream rate, snapped to an integer when within 1 %."""
+    r = max(rates_hz)
+    return float(round(r)) if abs(r - round(r)) < 0.01 * r else round(r, 3)
+
+
+def build_recording(
+    fmt: str,
+    source_files: Sequence[str],
+    streams: Sequence[RawStream],
+    warnings: Sequence[str] = (),
+    *,
+    rate_hz: float | None = None,
+) -> Recording:
+    """Check every stream, align them on their timestamps and resample onto one uniform grid.
+
+    Streams are aligned on time (never by row number) by linear interpolation onto
+    ``t0 + k / rate_hz`` over the interval where all streams overlap.
+    """
+    if not streams:
+        raise RecordingImportError(f"{', '.join(source_files)}: no sensor data found")
+    seen: dict[str, RawStream] = {}
+    for s in streams:
+        if s.location in seen:
+            raise RecordingImportError(
+                f"location {s.location!r} appears twice ({seen[s.location].acc_file} and {s.acc_file}); "
+                "each location can carry one sensor"
+            )
+        seen[s.location] = s
+    rates = []
+    for s in streams:
+        check_nan(s)
+        rates.append(check_time(s))
+        check_units(s)
+        detect_clipping(s)
+    fs = rate_hz if rate_hz is not None else common_rate_hz(rates)
+    t0 = max(float(s.time_s[0]) for s in streams)
+    t1 = min(float(s.time_s[-1]) for s in streams)
+    if t1 - t0 < 2.0:
+        spans = "; ".join(f"{s.location}: {s.time_s[0]:.6g}–{s.time_s[-1]:.6g} s" for s in streams)
+        raise RecordingImportError(
+            f"the sensors' time ranges overlap by {max(t1 - t0, 0.0):.2f} s; at least 2 s of common data are "
+            f"needed ({spans}) — are these files from the same recording?"
+        )
+    rec_warn = list(warnings)
+    longest = max(float(s.time_s[-1] - s.time_s[0]) for s in streams)
+    if t1 - t0 < 0.8 * longest:
+        rec_warn.append(f"sensors overlap for {t1 - t0:.1f} s of {longest:.1f} s; only the overlap is kept")
+    rec_warn.extend(check_duplicates(list(streams)))
+    n = int(np.floor((t1 - t0) * fs + 1e-9)) + 1
+    grid = t0 + np.arange(n, dtype=np.float64) / fs
+    grid.flags.writeable = False
+    out: dict[str, SensorStream] = {}
+    ids: dict[str, str] = {}
+    for s in streams:
+        acc = np.empty((n, 3))
+        gyr = np.empty((n, 3))
+        for j in range(3):
+            acc[:, j] = np.interp(grid, s.time_s, s.acc_mps2[:, j])
+            gyr[:, j] = np.interp(grid, s.time_s, s.gyr_radps[:, j])
+        clipped = np.zeros(n, bool)
+        if s.clipped is not None and s.clipped.any():
+            clipped = np.interp(grid, s.time_s, s.clipped.astype(np.float64)) > 0.0
+        out[s.location] = SensorStream(
+            location=s.location,
+            time_s=grid,
+            acc_mps2=acc,
+            gyr_radps=gyr,
+            sample_rate_hz=fs,
+            clipped=clipped,
+            warnings=tuple(s.warnings),
+        )
+        if s.device_id:
+            ids[s.location] = s.device_id
+    return Recording(
+        format=fmt,
+        source_files=tuple(source_files),
+        sample_rate_hz=fs,
+        sensors=out,
+        warnings=tuple(rec_warn),
+        device_ids=ids,
+    )

@@ -1,0 +1,109 @@
+"""APDM Opal HDF5 (.h5): ``Sensors/<id>/Accelerometer`` (n, 3) m/s², ``Gyroscope`` (n, 3) rad/s, ``Time``
+(n,) µs, location in the ``Label 0`` attribute of ``Sensors/<id>/Configuration``.
+
+No real Opal file was available: this reader follows APDM's documented layout and is tested on files
+built with h5py from it.
+"""
+
+from __future__ import annotations
+
+import io
+import re
+from typing import Any
+
+import h5py
+import numpy as np
+
+from gaitlab.recordings.checks import RawStream
+from gaitlab.recordings.errors import RecordingImportError
+from gaitlab.recordings.sources import Source
+
+_SEGMENTS = {
+    "lower leg": "shank",
+    "shank": "shank",
+    "shin": "shank",
+    "ankle": "shank",
+    "upper leg": "thigh",
+    "thigh": "thigh",
+    "foot": "foot",
+    "wrist": "wrist",
+}
+
+
+def label_to_location(label: str) -> str:
+    """``"Left Lower Leg"`` → ``left_shank``, ``"Right Upper Leg"`` → ``right_thigh``, ``"Lumbar"`` → ``lumbar``."""
+    low = " ".join(label.lower().replace("_", " ").split())
+    side = ""
+    for s in ("left", "right"):
+        if low.startswith(s + " "):
+            side, low = s, low[len(s) + 1 :]
+    seg = _SEGMENTS.get(low, re.sub(r"[^a-z0-9]+", "_", low).strip("_") or "unknown")
+    return f"{side}_{seg}" if side else seg
+
+
+def _attr(obj: Any, key: str) -> str | None:
+    if key not in obj.attrs:
+        return None
+    v = obj.attrs[key]
+    if isinstance(v, bytes):
+        return v.decode(errors="replace")
+    if isinstance(v, np.ndarray) and v.size == 1:
+        v = v.reshape(()).item()
+        return v.decode(errors="replace") if isinstance(v, bytes) else str(v)
+    return str(v)
+
+
+def parse_apdm(source: Source) -> list[RawStream]:
+    """Read every sensor of an APDM Opal .h5 file."""
+    try:
+        fh = h5py.File(source.path if source.path is not None else io.BytesIO(source.data()), "r")
+    except (OSError, ValueError) as e:
+        raise RecordingImportError(f"{source.name}: not a readable HDF5 file ({e})") from None
+    out = []
+    try:
+        with fh:
+            if "Sensors" not in fh or not isinstance(fh["Sensors"], h5py.Group):
+                raise RecordingImportError(
+                    f"{source.name}: no 'Sensors' group; expected the APDM layout Sensors/<id>/Accelerometer, "
+                    "Gyroscope, Time"
+                )
+            for sid in fh["Sensors"]:
+                g = fh["Sensors"][sid]
+                if not isinstance(g, h5py.Group):
+                    continue
+                missing = [k for k in ("Accelerometer", "Gyroscope", "Time") if k not in g]
+                if missing:
+                    raise RecordingImportError(f"{source.name}: Sensors/{sid} lacks {', '.join(missing)}")
+                acc = np.asarray(g["Accelerometer"][()], dtype=np.float64)
+                gyr = np.asarray(g["Gyroscope"][()], dtype=np.float64)
+                t_us = np.asarray(g["Time"][()], dtype=np.float64).reshape(-1)
+                n = t_us.shape[0]
+                for nm, arr in (("Accelerometer", acc), ("Gyroscope", gyr)):
+                    if arr.shape != (n, 3):
+                        raise RecordingImportError(
+                            f"{source.name}: Sensors/{sid}/{nm} has shape {arr.shape}, expected ({n}, 3) to match Time"
+                        )
+                label = None
+                if "Configuration" in g:
+                    label = _attr(g["Configuration"], "Label 0")
+                label = label or _attr(g, "Label 0")
+                loc = label_to_location(label) if label else f"sensor_{sid}"
+                out.append(
+                    RawStream(
+                        location=loc,
+                        time_s=t_us * 1e-6,
+                        acc_mps2=acc,
+                        gyr_radps=gyr,
+                        acc_unit="mps2",
+                        gyr_unit="radps",
+                        acc_file=f"{source.name}:Sensors/{sid}",
+                        gyr_file=f"{source.name}:Sensors/{sid}",
+                        device_id=str(sid),
+                        warnings=[] if label else [f"sensor {sid} has no 'Label 0'; location unknown"],
+                    )
+                )
+    except (KeyError, OSError, TypeError) as e:
+        raise RecordingImportError(f"{source.name}: malformed APDM file ({e})") from None
+    if not out:
+        raise RecordingImportError(f"{source.name}: no sensors under 'Sensors'")
+    return out

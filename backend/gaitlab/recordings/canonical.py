@@ -1,0 +1,118 @@
+"""GaitLab's canonical CSV: one row per sample per sensor (see ``docs/formats.md``).
+
+``location,time_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_dps,gyr_y_dps,gyr_z_dps`` — accelerometer columns
+in ``_mps2`` or ``_g``, gyroscope columns in ``_dps`` or ``_radps``; columns in any order; each sensor has
+its own timestamps. Parsed with numpy's C reader (≈ 1 s for 1.44 M rows).
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Any
+
+import numpy as np
+
+from gaitlab.recordings.checks import ACC_UNITS, AXES, GYR_UNITS, RawStream
+from gaitlab.recordings.errors import RecordingImportError
+from gaitlab.recordings.sources import Source
+from gaitlab.recordings.tables import header_lines, read_table
+
+CANONICAL_HEADER = "location,time_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_dps,gyr_y_dps,gyr_z_dps"
+_COL = re.compile(r"^(acc|gyr)_([xyz])_(mps2|g|dps|radps)$")
+_LOCATION = re.compile(rb"^[a-z][a-z0-9_]{0,30}$")
+
+
+def looks_canonical(first_line: str) -> bool:
+    """True when the header names a ``location`` and a ``time_s`` column."""
+    cols = [c.strip().lower() for c in first_line.split(",")]
+    return "location" in cols and "time_s" in cols
+
+
+def parse_canonical(source: Source) -> list[RawStream]:
+    """Parse one canonical CSV into raw per-location streams (no checks yet)."""
+    header = header_lines(source, 1)[0]
+    cols = [c.strip().lower() for c in header.split(",")]
+    where: dict[str, int] = {}
+    units: dict[str, str] = {}
+    for i, c in enumerate(cols):
+        if c in ("location", "time_s"):
+            where[c] = i
+            continue
+        m = _COL.match(c)
+        if m is None:
+            continue
+        q, ax, unit = m.groups()
+        if (q == "acc") != (unit in ACC_UNITS):
+            raise RecordingImportError(
+                f"{source.name}: header column {c!r}: unit {unit!r} is not a unit for "
+                f"{'acceleration (_mps2 or _g)' if q == 'acc' else 'angular rate (_dps or _radps)'}"
+            )
+        key = f"{q}_{ax}"
+        if key in where:
+            raise RecordingImportError(f"{source.name}: header has two {key} columns")
+        where[key] = i
+        units[key] = unit
+    needed = ["location", "time_s"] + [f"{q}_{a}" for q in ("acc", "gyr") for a in AXES]
+    missing = [n for n in needed if n not in where]
+    if missing:
+        raise RecordingImportError(
+            f"{source.name}: line 1: header is missing column(s) {', '.join(missing)}; expected "
+            f"{CANONICAL_HEADER!r} (units _mps2|_g and _dps|_radps)"
+        )
+    for q in ("acc", "gyr"):
+        us = {units[f"{q}_{a}"] for a in AXES}
+        if len(us) > 1:
+            raise RecordingImportError(
+                f"{source.name}: {q} columns mix units {sorted(us)}; use one unit per sensor"
+            )
+    num = ["time_s", *needed[2:]]
+    values, strings = read_table(
+        source,
+        skip_lines=1,
+        delimiter=",",
+        columns=[(where[n], cols[where[n]]) for n in num],
+        n_fields=len(cols),
+        string_column=where["location"],
+    )
+    assert strings is not None
+    # Group rows by location by peeling off one distinct name at a time (few locations, many rows).
+    codes = np.full(strings.shape[0], -1, np.int16)
+    groups: list[tuple[bytes, np.ndarray[Any, Any]]] = []
+    assigned = 0
+    while assigned < strings.shape[0]:
+        if len(groups) >= 64:
+            raise RecordingImportError(
+                f"{source.name}: more than 64 distinct locations in the location column"
+            )
+        name = strings[int(np.argmax(codes < 0))]
+        hit = strings == name
+        codes[hit] = len(groups)
+        rows = np.flatnonzero(hit)
+        assigned += rows.size
+        groups.append((bytes(name), rows))
+    acc_scale = ACC_UNITS[units["acc_x"]]
+    gyr_scale = GYR_UNITS[units["gyr_x"]]
+    out = []
+    for raw_name, rows in groups:
+        nm = raw_name.strip()
+        if not _LOCATION.match(nm):
+            raise RecordingImportError(
+                f"{source.name}: line {int(rows[0]) + 2}, column 'location': {nm.decode(errors='replace')[:40]!r} "
+                "is not a location name (lower-case letters, digits and _, e.g. left_shank)"
+            )
+        v = values[rows]
+        out.append(
+            RawStream(
+                location=nm.decode(),
+                time_s=np.ascontiguousarray(v[:, 0]),
+                acc_mps2=v[:, 1:4] * acc_scale,
+                gyr_radps=v[:, 4:7] * gyr_scale,
+                acc_unit=units["acc_x"],
+                gyr_unit=units["gyr_x"],
+                acc_file=source.name,
+                gyr_file=source.name,
+                line_numbers=rows + 2,
+                channel_names=tuple(cols[where[n]] for n in needed[2:]),
+            )
+        )
+    return out

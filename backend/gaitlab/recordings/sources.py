@@ -1,0 +1,209 @@
+"""Upload sources: files, folders and zip archives as named byte sources, with size and safety limits."""
+
+from __future__ import annotations
+
+import gzip
+import io
+import zipfile
+import zlib
+from dataclasses import dataclass, field
+from pathlib import Path, PurePosixPath
+
+from gaitlab.recordings.errors import RecordingImportError
+
+DEFAULT_MAX_BYTES = 200 * 1024 * 1024
+MAX_ZIP_RATIO = 100.0
+MAX_ZIP_MEMBERS = 1000
+ARCHIVE_SUFFIXES = (".zip", ".gz", ".tgz", ".tar", ".7z", ".rar", ".bz2", ".xz")
+ZIP_MAGIC = b"PK\x03\x04"
+OLE_MAGIC = b"\xd0\xcf\x11\xe0\xa1\xb1\x1a\xe1"
+GZIP_MAGIC = b"\x1f\x8b"
+HDF5_MAGIC = b"\x89HDF\r\n\x1a\n"
+
+
+@dataclass
+class Source:
+    """One input file: a name for messages, and either a path on disk or bytes in memory."""
+
+    name: str
+    path: Path | None = None
+    _data: bytes | None = field(default=None, repr=False)
+    max_bytes: int = DEFAULT_MAX_BYTES
+
+    @property
+    def filename(self) -> str:
+        """The base name (without any archive or folder prefix)."""
+        return PurePosixPath(self.name.split("!")[-1]).name
+
+    def head(self, n: int = 65536) -> bytes:
+        """The first ``n`` bytes (of the decompressed content for gzip)."""
+        if self._data is not None:
+            raw = self._data[:n]
+        else:
+            assert self.path is not None
+            with self.path.open("rb") as f:
+                raw = f.read(n)
+        if raw[:2] == GZIP_MAGIC:
+            try:
+                d = zlib.decompressobj(wbits=31)
+                return d.decompress(self._data if self._data is not None else self.read_raw(), n)
+            except zlib.error as e:
+                raise RecordingImportError(f"{self.name}: corrupt gzip data ({e})") from None
+        return raw
+
+    def read_raw(self) -> bytes:
+        """The stored bytes (compressed if the file is gzip)."""
+        if self._data is not None:
+            return self._data
+        assert self.path is not None
+        return self.path.read_bytes()
+
+    def is_gzip(self) -> bool:
+        """True when the content is gzip-compressed."""
+        return self.read_raw()[:2] == GZIP_MAGIC if self._data is not None else self._peek(2) == GZIP_MAGIC
+
+    def _peek(self, n: int) -> bytes:
+        assert self.path is not None
+        with self.path.open("rb") as f:
+            return f.read(n)
+
+    def data(self) -> bytes:
+        """The full content, gunzipped when needed (the decompressed size is limited too)."""
+        raw = self.read_raw()
+        if raw[:2] != GZIP_MAGIC:
+            return raw
+        out = bytearray()
+        try:
+            with gzip.GzipFile(fileobj=io.BytesIO(raw)) as g:
+                while chunk := g.read(1 << 20):
+                    out += chunk
+                    if len(out) > self.max_bytes:
+                        raise RecordingImportError(
+                            f"{self.name}: decompresses to more than the limit of {_mb(self.max_bytes)}"
+                        )
+        except (OSError, EOFError, zlib.error) as e:
+            raise RecordingImportError(f"{self.name}: corrupt gzip data ({e})") from None
+        return bytes(out)
+
+
+def _mb(n: int) -> str:
+    return f"{n / 1e6:.0f} MB" if n >= 1e6 else f"{n} bytes"
+
+
+def _check_size(name: str, size: int, max_bytes: int) -> None:
+    if size > max_bytes:
+        raise RecordingImportError(f"{name}: file is {_mb(size)}, over the upload limit of {_mb(max_bytes)}")
+
+
+def _zip_sources(name: str, raw: bytes, max_bytes: int) -> list[Source]:
+    try:
+        zf = zipfile.ZipFile(io.BytesIO(raw))
+    except zipfile.BadZipFile as e:
+        raise RecordingImportError(f"{name}: not a valid zip archive ({e})") from None
+    infos = [i for i in zf.infolist() if not i.is_dir()]
+    names = {i.filename for i in infos}
+    if "[Content_Types].xml" in names or any(n.startswith("xl/") for n in names):
+        raise RecordingImportError(
+            f"{name}: this is an Excel workbook (xlsx), not a zip of recordings; export each sheet as CSV"
+        )
+    if len(infos) > MAX_ZIP_MEMBERS:
+        raise RecordingImportError(f"{name}: {len(infos)} files in the archive (limit {MAX_ZIP_MEMBERS})")
+    total = 0
+    for i in infos:
+        p = PurePosixPath(i.filename.replace("\\", "/"))
+        if p.is_absolute() or ".." in p.parts or ":" in i.filename:
+            raise RecordingImportError(f"{name}: unsafe path {i.filename!r} in the archive (path traversal)")
+        if i.filename.lower().endswith(ARCHIVE_SUFFIXES):
+            raise RecordingImportError(
+                f"{name}: nested archive {i.filename!r}; upload a single zip of the recording files"
+            )
+        total += i.file_size
+    if total > max_bytes:
+        raise RecordingImportError(f"{name}: expands to {_mb(total)}, over the limit of {_mb(max_bytes)}")
+    if total > MAX_ZIP_RATIO * max(len(raw), 1) and total > 1_000_000:
+        raise RecordingImportError(
+            f"{name}: expands {total / max(len(raw), 1):.0f}-fold ({_mb(len(raw))} → {_mb(total)}); "
+            f"refusing archives that expand more than {MAX_ZIP_RATIO:.0f}-fold (zip bomb?)"
+        )
+    out = []
+    for i in infos:
+        base = PurePosixPath(i.filename).name
+        if base.startswith(".") or i.filename.startswith("__MACOSX/"):
+            continue
+        try:
+            with zf.open(i) as f:
+                data = f.read(i.file_size + 1)
+        except (zipfile.BadZipFile, OSError, RuntimeError, NotImplementedError, zlib.error) as e:
+            raise RecordingImportError(f"{name}: cannot read {i.filename!r} ({e})") from None
+        if len(data) > i.file_size:
+            raise RecordingImportError(f"{name}: {i.filename!r} is larger than its declared size")
+        if data[:4] == ZIP_MAGIC and not base.lower().endswith((".xlsx", ".csv", ".txt")):
+            raise RecordingImportError(f"{name}: nested archive {i.filename!r}")
+        out.append(Source(f"{name}!{i.filename}", None, data, max_bytes))
+    return out
+
+
+def collect_sources(paths: list[Path], max_bytes: int) -> tuple[list[Source], list[str]]:
+    """Expand folders and zip archives into sources; return them with notes about skipped files."""
+    out: list[Source] = []
+    notes: list[str] = []
+    for p in paths:
+        if p.is_dir():
+            files = sorted(f for f in p.rglob("*") if f.is_file() and not f.name.startswith("."))
+            for f in files:
+                if f.name.upper().startswith(("LICENSE", "README")) or (
+                    f.suffix.lower() in (".md", ".txt") and ("license" in f.name.lower())
+                ):
+                    notes.append(f"ignored {f.name} (not a recording)")
+                    continue
+                out.extend(_file_sources(f, max_bytes))
+        elif p.is_file():
+            out.extend(_file_sources(p, max_bytes))
+        else:
+            raise RecordingImportError(f"{p}: no such file or folder")
+    if not out:
+        raise RecordingImportError(f"{', '.join(str(p) for p in paths) or '(nothing)'}: no files to import")
+    return out, notes
+
+
+def _file_sources(f: Path, max_bytes: int) -> list[Source]:
+    size = f.stat().st_size
+    _check_size(f.name, size, max_bytes)
+    if size == 0:
+        raise RecordingImportError(f"{f.name}: the file is empty")
+    with f.open("rb") as h:
+        magic = h.read(8)
+    if magic[:4] == ZIP_MAGIC and not f.name.lower().endswith(".zip"):
+        _refuse_spreadsheet(f.name, magic, f.read_bytes())
+    if magic[:8] == OLE_MAGIC:
+        raise RecordingImportError(
+            f"{f.name}: this is a legacy Excel/Office file (.xls), not a CSV; export it as CSV"
+        )
+    if magic[:4] == ZIP_MAGIC:
+        return _zip_sources(f.name, f.read_bytes(), max_bytes)
+    return [Source(f.name, f, None, max_bytes)]
+
+
+def _refuse_spreadsheet(name: str, magic: bytes, raw: bytes) -> None:
+    if b"[Content_Types].xml" in raw[:65536] or b"xl/" in raw[:65536]:
+        raise RecordingImportError(
+            f"{name}: this is an Excel workbook (xlsx) renamed to {PurePosixPath(name).suffix or 'no suffix'}, "
+            "not a CSV; open it in Excel and save it as CSV"
+        )
+    raise RecordingImportError(f"{name}: this is a zip archive, not a {PurePosixPath(name).suffix} file")
+
+
+def sources_from_bytes(name: str, data: bytes, max_bytes: int = DEFAULT_MAX_BYTES) -> list[Source]:
+    """Sources for an in-memory upload (a zip is expanded; the same safety checks apply)."""
+    _check_size(name, len(data), max_bytes)
+    if not data:
+        raise RecordingImportError(f"{name}: the file is empty")
+    if data[:8] == OLE_MAGIC:
+        raise RecordingImportError(
+            f"{name}: this is a legacy Excel/Office file (.xls), not a CSV; export it as CSV"
+        )
+    if data[:4] == ZIP_MAGIC:
+        if not name.lower().endswith(".zip"):
+            _refuse_spreadsheet(name, data[:8], data)
+        return _zip_sources(name, data, max_bytes)
+    return [Source(name, None, data, max_bytes)]

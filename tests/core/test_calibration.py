@@ -1,0 +1,192 @@
+"""Sensor-to-segment calibration on simulated 3-D mountings and on the real shared recordings."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from gaitcore.calibration import calibrate_sensor, detect_standing, to_segment_signals
+from gaitcore.conventions import G_MPS2
+from gaitcore.errors import CalibrationError
+
+FS_HZ = 100.0
+
+
+def _theta_rate(t_s: np.ndarray, segment: str, stride_s: float = 1.1) -> np.ndarray:
+    """θ̇ of a leg segment: slow backward rotation in stance (60 %), fast forward swing (40 %)."""
+    u = (t_s % stride_s) / stride_s
+    peak_radps = 5.0 if segment == "shank" else 3.0
+    swing = u >= 0.6
+    rate = np.where(
+        swing,
+        peak_radps * np.sin(np.pi * (u - 0.6) / 0.4),
+        -peak_radps * (0.4 / 0.6) * np.sin(np.pi * u / 0.6),
+    )
+    return rate
+
+
+def simulate_sensor(
+    seed: int, segment: str = "shank", standing_s: float = 3.0, walking_s: float = 40.0, psi_rad: float = 0.1
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Acc (m/s²) and gyro (rad/s) in a randomly rotated sensor frame, and the true sensor→sagittal rotation."""
+    rng = np.random.default_rng(seed)
+    n_st, n_w = int(standing_s * FS_HZ), int(walking_s * FS_HZ)
+    t = np.arange(n_w) / FS_HZ
+    rate = np.concatenate([np.zeros(n_st), _theta_rate(t, segment)])
+    theta = np.cumsum(rate) / FS_HZ
+    theta[n_st:] -= np.mean(theta[n_st:]) - 0.05
+    theta[:n_st] = 0.0
+    rate_dot = np.gradient(rate, 1 / FS_HZ)
+    r_m = 0.25  # sensor distance below the proximal joint
+    # inertial specific force of the sensor point (pivot not accelerating) in the (X, Y) plane
+    a_x = r_m * (rate_dot * np.cos(theta) - rate**2 * np.sin(theta))
+    a_y = r_m * (rate_dot * np.sin(theta) + rate**2 * np.cos(theta))
+    f_x, f_y = a_x, a_y + G_MPS2
+    phi = theta + psi_rad
+    acc_sag = np.column_stack(
+        [
+            f_x * np.cos(phi) + f_y * np.sin(phi),
+            -f_x * np.sin(phi) + f_y * np.cos(phi),
+            0.3 * rng.standard_normal(rate.size),
+        ]
+    )
+    walk = np.arange(rate.size) >= n_st
+    wobble = 0.4 * np.sin(2 * np.pi * np.arange(rate.size) / FS_HZ * 1.8) * walk
+    gyr_sag = np.column_stack([wobble, 0.5 * wobble, rate])
+    acc_sag += 0.05 * rng.standard_normal(acc_sag.shape)
+    gyr_sag += 0.02 * rng.standard_normal(gyr_sag.shape) + 0.01
+    Q = Rotation.random(random_state=seed).as_matrix()  # true sensor → sagittal
+    return acc_sag @ Q, gyr_sag @ Q, Q
+
+
+def _axis_error_deg(R: np.ndarray, Q: np.ndarray) -> float:
+    return float(np.degrees(np.arccos(np.clip(R[2] @ Q[2], -1.0, 1.0))))
+
+
+@pytest.mark.parametrize("segment", ["shank", "thigh"])
+@pytest.mark.parametrize("standing_s", [3.0, 0.0])
+def test_random_mountings_recover_axis_and_sign(segment: str, standing_s: float) -> None:
+    errors = []
+    for seed in range(25):
+        acc, gyr, Q = simulate_sensor(seed, segment, standing_s)
+        cal = calibrate_sensor(acc, gyr, FS_HZ, segment)  # type: ignore[arg-type]
+        err = _axis_error_deg(cal.sensor_to_sagittal, Q)
+        errors.append(err)
+        assert err < 2.0, f"seed {seed}: axis error {err:.2f}° (a sign error would be ≈ 180°)"
+        assert cal.sign_confidence > 0.9
+        R = cal.sensor_to_sagittal
+        assert np.allclose(R @ R.T, np.eye(3), atol=1e-9)
+        assert np.linalg.det(R) == pytest.approx(1.0)
+        assert np.allclose(np.cross(R[0], R[1]), R[2], atol=1e-9)  # x × y = z, right-handed
+        assert cal.has_standing == (standing_s > 0)
+        assert np.isnan(cal.mounting_angle_rad) == (standing_s == 0)
+    print(f"{segment} standing={standing_s}: max axis error {max(errors):.3f}°, mean {np.mean(errors):.3f}°")
+
+
+def test_segment_signals_follow_conventions() -> None:
+    acc, gyr, _ = simulate_sensor(3, "shank", 3.0)
+    cal = calibrate_sensor(acc, gyr, FS_HZ, "shank")
+    t = np.arange(acc.shape[0]) / FS_HZ
+    sig = to_segment_signals(acc, gyr, t, FS_HZ, "shank", cal)
+    st = sig.standing
+    assert st is not None
+    assert st[: int(2.5 * FS_HZ)].mean() > 0.8
+    # standing: y up the limb reads +G, x ≈ 0 (ψ absorbed by the frame)
+    assert np.mean(sig.acc_y_mps2[st]) == pytest.approx(G_MPS2, abs=0.1)
+    assert abs(np.mean(sig.acc_x_mps2[st])) < 0.1
+    assert abs(cal.mounting_angle_rad) < 1e-6
+    # forward swing is positive: the largest rates are positive
+    assert np.percentile(sig.gyr_z_radps, 99.5) > -np.percentile(sig.gyr_z_radps, 0.5)
+
+
+def test_mirror_sensor_gets_right_sign() -> None:
+    """A sensor on the other leg, mounted as the mirror image (lateral axis flipped), still gets z to the right."""
+    acc, gyr, Q = simulate_sensor(5, "shank", 3.0)
+    M = np.diag([1.0, 1.0, -1.0])  # mirror through the sagittal plane, re-made right-handed by flipping x
+    F = np.diag([-1.0, 1.0, 1.0])
+    Q2 = F @ M @ Q
+    acc2 = (acc @ Q.T) @ Q2
+    gyr2 = (gyr @ Q.T) @ Q2
+    cal = calibrate_sensor(acc2, gyr2, FS_HZ, "shank")
+    assert cal.sensor_to_sagittal[2] @ Q2[2] > 0.999
+
+
+def test_non_leg_sensor_rejected() -> None:
+    rng = np.random.default_rng(0)
+    n = int(60 * FS_HZ)
+    t = np.arange(n) / FS_HZ
+    # head-like: small nods and sways on all axes, a few yaw turns
+    gyr = np.column_stack(
+        [
+            0.2 * np.sin(2 * np.pi * 1.8 * t),
+            0.2 * np.sin(2 * np.pi * 0.9 * t + 1),
+            0.2 * rng.standard_normal(n),
+        ]
+    )
+    gyr[:, 2] += np.where((t % 15) < 2, 1.5, 0.0)
+    acc = np.column_stack(
+        [0.2 * rng.standard_normal(n), 0.2 * rng.standard_normal(n), G_MPS2 + 0.3 * rng.standard_normal(n)]
+    )
+    with pytest.raises(CalibrationError, match="not walking-like"):
+        calibrate_sensor(acc, gyr, FS_HZ, "shank")
+
+
+def test_standing_detection() -> None:
+    acc, gyr, _ = simulate_sensor(1, "thigh", 3.0)
+    st = detect_standing(acc, gyr, FS_HZ)
+    assert st[: int(2.5 * FS_HZ)].all()
+    assert st[int(4 * FS_HZ) :].mean() < 0.05
+
+
+# --- real recordings ---------------------------------------------------------------------------
+
+
+@pytest.fixture
+def shared_data() -> Path:
+    d = (Path(__file__).resolve().parents[2] / ".." / "shared" / "data").resolve()
+    if not d.is_dir():
+        pytest.skip(f"shared real data not available at {d}")
+    return d
+
+
+@pytest.mark.shared_data
+def test_real_leg_sensors_calibrate(shared_data: Path) -> None:
+    from gaitlab.recordings import load_recording
+
+    files = sorted((shared_data / "pd-fog-apdm").glob("*.csv.gz")) + sorted(
+        (shared_data / "hugadb").glob("*.txt")
+    )
+    for f in files:
+        rec = load_recording([f])
+        for loc in ("left_shank", "right_shank", "left_thigh", "right_thigh"):
+            s = rec.sensors[loc]
+            seg = "thigh" if "thigh" in loc else "shank"
+            cal = calibrate_sensor(s.acc_mps2, s.gyr_radps, s.sample_rate_hz, seg)  # type: ignore[arg-type]
+            assert 0.5 < cal.walking_fraction <= 1.0, (f.name, loc)
+            assert cal.axis_dominance > 0.75, (f.name, loc)
+
+
+@pytest.mark.shared_data
+def test_real_head_and_trunk_sensors_rejected(shared_data: Path) -> None:
+    from gaitlab.recordings import load_recording
+
+    recs = [
+        load_recording([shared_data / "metabase" / "fw1.4.5_sample"]),
+        load_recording([shared_data / "metabase" / "fw1.5.0_sample"]),
+        load_recording(sorted((shared_data / "metabase").glob("1_*.csv"))),
+        load_recording(sorted((shared_data / "metabase").glob("5_*.csv"))),
+    ]
+    for rec in recs:
+        for s in rec.sensors.values():
+            for seg in ("shank", "thigh"):
+                with pytest.raises(CalibrationError, match="not walking-like"):
+                    calibrate_sensor(s.acc_mps2, s.gyr_radps, s.sample_rate_hz, seg)  # type: ignore[arg-type]
+    for f in sorted((shared_data / "pd-fog-apdm").glob("*.csv.gz")):
+        rec = load_recording([f])
+        for loc in ("head", "chest", "lumbar"):
+            s = rec.sensors[loc]
+            with pytest.raises(CalibrationError, match="not walking-like"):
+                calibrate_sensor(s.acc_mps2, s.gyr_radps, s.sample_rate_hz, "shank")
