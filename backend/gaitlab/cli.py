@@ -1,4 +1,4 @@
-"""The ``gaitlab`` command line: ``run`` (the app), ``openapi`` (export the schema)."""
+"""The ``gaitlab`` command line: ``run`` (the app), ``analyze`` (one recording), ``openapi`` (the schema)."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any, Literal
 
 
 def _cmd_run(_: argparse.Namespace) -> int:
@@ -28,11 +29,85 @@ def _cmd_openapi(args: argparse.Namespace) -> int:
     return 0
 
 
+def _parse_map(items: Sequence[str]) -> dict[str, str]:
+    mapping: dict[str, str] = {}
+    for item in items:
+        mac, sep, loc = item.partition("=")
+        if not sep or not mac.strip() or not loc.strip():
+            raise ValueError(f"--map {item!r}: expected MAC=location, e.g. EB:94:2C:ED:94:72=left_shank")
+        mapping[mac.strip()] = loc.strip()
+    return mapping
+
+
+def _summary(doc: dict[str, Any]) -> str:
+    metrics = doc["metrics"]
+    steps = doc["steps"]
+    flagged = sum(1 for s in steps if s["flags"])
+    lines = [
+        f"GaitLab {doc['version']}: {doc['config']['sensors']}-sensor configuration"
+        + (f" ({doc['config']['thigh']} thigh)" if doc["config"]["thigh"] else "")
+        + f", method {doc['config']['method']}, {doc['sample_rate_hz']:g} Hz",
+        f"steps: {len(steps)} ({flagged} flagged)",
+    ]
+    for side in ("left", "right"):
+        lengths = [
+            s["length_m"] for s in steps if s["side"] == side and not s["flags"] and s["length_m"] is not None
+        ]
+        mean = f"{sum(lengths) / len(lengths):.3f} m" if lengths else "n/a"
+        lines.append(f"mean step length {side}: {mean} ({len(lengths)} unflagged steps)")
+    cadence = metrics.get("cadence_steps_per_min")
+    if isinstance(cadence, (int, float)):
+        lines.append(f"cadence: {cadence:.1f} steps/min")
+    counts: dict[str, int] = {}
+    for s in steps:
+        for flag in s["flags"]:
+            counts[flag] = counts.get(flag, 0) + 1
+    if counts:
+        lines.append("flags: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
+    lines += [f"warning: {w}" for w in doc["warnings"]]
+    return "\n".join(lines)
+
+
+def _cmd_analyze(args: argparse.Namespace) -> int:
+    from gaitcore.pipeline import AnalysisConfig
+    from gaitlab.analyses.document import analysis_document
+    from gaitlab.analyses.runner import BodySize, analyze_recording
+    from gaitlab.recordings import load_recording
+
+    recording = load_recording(
+        [Path(p) for p in args.recording], mac_map=_parse_map(args.map) or None, assumed_rate_hz=args.rate_hz
+    )
+    sensors: Literal["auto", 2, 3, 4] = {"auto": "auto", "2": 2, "3": 3, "4": 4}[args.config]  # type: ignore[assignment]
+    config = AnalysisConfig(sensors=sensors, thigh=args.thigh, method=args.method)
+    analysis = analyze_recording(
+        recording, BodySize(height_m=args.height_m, shank_m=args.shank_m, thigh_m=args.thigh_m), config
+    )
+    doc = analysis_document(analysis)
+    print(_summary(doc))
+    if args.json:
+        Path(args.json).write_text(json.dumps(doc, allow_nan=False) + "\n")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="gaitlab", description="GaitLab: IMU gait analysis for clinics")
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run the app (embedded PostgreSQL unless DATABASE_URL is set)")
     run.set_defaults(func=_cmd_run)
+    analyze = sub.add_parser("analyze", help="analyse a recording and print a summary (optionally JSON)")
+    analyze.add_argument("recording", nargs="+", help="file(s), a folder or a zip (any supported format)")
+    analyze.add_argument(
+        "--config", choices=["auto", "2", "3", "4"], default="auto", help="sensor configuration"
+    )
+    analyze.add_argument("--thigh", choices=["left", "right"], help="the measured thigh (3 sensors)")
+    analyze.add_argument("--method", default="best", help="estimator: best (default) or paper")
+    analyze.add_argument("--height-m", type=float, help="body height, m (segment lengths by Winter's ratios)")
+    analyze.add_argument("--shank-m", type=float, help="measured shank length, m")
+    analyze.add_argument("--thigh-m", type=float, help="measured thigh length, m")
+    analyze.add_argument("--map", action="append", default=[], metavar="MAC=location", help="MetaBase device")
+    analyze.add_argument("--rate-hz", type=float, help="sample rate of files without timestamps (HuGaDB)")
+    analyze.add_argument("--json", metavar="OUT", help="write the full result as JSON")
+    analyze.set_defaults(func=_cmd_analyze)
     openapi = sub.add_parser("openapi", help="write the OpenAPI schema as JSON")
     openapi.add_argument("--out", default="-", help="output file (default: standard output)")
     openapi.set_defaults(func=_cmd_openapi)
@@ -41,7 +116,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    return int(args.func(args))
+    try:
+        return int(args.func(args))
+    except (ValueError, OSError) as exc:  # bad input: one clear line, no traceback
+        print(f"gaitlab {args.command}: error: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -1,0 +1,356 @@
+"""One session's analysis, end to end: calibration → tilt/bias estimation → gait events → step length → metrics.
+
+Pure: arrays in, a :class:`SessionAnalysis` out. The CLI (``gaitlab analyze``), the web worker and the benches
+all call :func:`analyze_session`, so the three see exactly the same numbers.
+
+Sensor configurations (paper Section III):
+
+- ``2``: shanks only — double integration of the de-biased, de-tilted acceleration (III-A);
+- ``3``: shanks + one thigh — the other thigh's swing predicted by a polynomial (III-C);
+- ``4``: shanks + thighs — leg geometry, eqs. (31)–(33) (III-B).
+
+All three add the heel correction (heel-to-heel, what a clinical walkway reports; see
+:class:`gaitcore.steplength.FootModel`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from gaitcore import ALGORITHM_VERSION
+from gaitcore.anthropometry import SegmentLengths
+from gaitcore.calibration import SensorCalibration, calibrate_sensor, to_segment_signals
+from gaitcore.conventions import SIDES, Location, Side, location, other_side
+from gaitcore.errors import ConfigurationError, NotEnoughGaitError, SignalError
+from gaitcore.estimators.base import get_estimator
+from gaitcore.events import EventConfig, ShankEvents, detect_shank_events, detect_turning, yaw_rate_radps
+from gaitcore.metrics import SessionMetrics, session_metrics
+from gaitcore.steplength import (
+    FootModel,
+    IntegrationConfig,
+    StepLength,
+    flag_steps,
+    geometry_step_lengths,
+    integrated_step_lengths,
+    three_sensor_step_lengths,
+)
+from gaitcore.types import BoolArray, FloatArray, Segment, SegmentSignals, TiltEstimate
+
+SensorCount = Literal[2, 3, 4]
+MIN_STEPS = 4
+MIN_SAMPLE_RATE_HZ = 40.0
+
+
+@dataclass(frozen=True)
+class SensorInput:
+    """One leg sensor's stream on the session's common, uniform time base, in the sensor's own axes.
+
+    Parameters
+    ----------
+    acc_mps2 : (n, 3) float64
+        Specific force, m/s².
+    gyr_radps : (n, 3) float64
+        Angular rate, rad/s.
+    clipped : (n,) bool, optional
+        Samples where any axis saturated.
+    calibration : SensorCalibration, optional
+        A known sensor → sagittal rotation (e.g. the simulator's truth); estimated from the data when None.
+    """
+
+    acc_mps2: FloatArray
+    gyr_radps: FloatArray
+    clipped: BoolArray | None = None
+    calibration: SensorCalibration | None = None
+
+
+@dataclass(frozen=True)
+class AnalysisConfig:
+    """What to compute and how.
+
+    Parameters
+    ----------
+    sensors : {"auto", 2, 3, 4}
+        Sensor configuration; ``"auto"`` picks the richest one the recording supports (4 > 3 > 2).
+    thigh : {"left", "right"}, optional
+        The measured thigh of the 3-sensor configuration (``None``: the one present).
+    method : str
+        Tilt/bias estimator (``"paper"``, ``"best"``, or any name in the estimator registry).
+    integration : {"zupt", "paper"}
+        2-sensor integration: zero velocity at both ends of each step, or the paper's zero initial velocity.
+    heel_model : bool
+        Report heel-to-heel (True) or the paper's ankle-to-ankle geometry (False).
+    shank_sensor_from_knee_fraction : float
+        Where the shank sensor sits (fraction of the shank length below the knee) when not measured; used by
+        the 2-sensor lever arm.
+    convergence_s : float
+        Steps earlier than this after the start of the recording are flagged ``not_converged``.
+    events : EventConfig
+    """
+
+    sensors: Literal["auto", 2, 3, 4] = "auto"
+    thigh: Side | None = None
+    method: str = "paper"
+    integration: Literal["zupt", "paper"] = "zupt"
+    heel_model: bool = True
+    shank_sensor_from_knee_fraction: float = 0.5
+    convergence_s: float = 2.0
+    events: EventConfig = field(default_factory=EventConfig)
+
+
+@dataclass(frozen=True)
+class SegmentResult:
+    """Per-segment outputs: the signals the estimator saw, its estimate and the tilt θ reported."""
+
+    location: Location
+    calibration: SensorCalibration | None
+    signals: SegmentSignals | None
+    estimate: TiltEstimate | None
+    tilt_rad: FloatArray
+    predicted: bool = False
+    """True for the 3-sensor configuration's missing thigh (its tilt is the polynomial prediction)."""
+
+
+@dataclass(frozen=True)
+class SessionAnalysis:
+    """Everything one analysis produced."""
+
+    algorithm_version: str
+    sensors: SensorCount
+    thigh: Side | None
+    method: str
+    sample_rate_hz: float
+    time_s: FloatArray
+    segments: Mapping[Location, SegmentResult]
+    shank_events: Mapping[Side, ShankEvents]
+    steps: tuple[StepLength, ...]
+    turning: BoolArray
+    metrics: SessionMetrics
+    warnings: tuple[str, ...]
+
+    @property
+    def heel_strikes_s(self) -> dict[Side, FloatArray]:
+        """Heel-strike times per side, s."""
+        return {s: self.time_s[self.shank_events[s].heel_strike_idx] for s in SIDES}
+
+
+def resolve_configuration(
+    locations: set[str], sensors: Literal["auto", 2, 3, 4], thigh: Side | None
+) -> tuple[SensorCount, Side | None]:
+    """Pick the configuration: validate that the needed sensors are present.
+
+    Raises
+    ------
+    ConfigurationError
+        A sensor the chosen configuration needs is missing (the message names it).
+    """
+    for shank in ("left_shank", "right_shank"):
+        if shank not in locations:
+            raise ConfigurationError(
+                f"sensor {shank!r} is missing: every configuration needs both shanks (found: {sorted(locations)})"
+            )
+    thighs = [s for s in SIDES if location(s, "thigh") in locations]
+    if sensors == "auto":
+        if len(thighs) == 2 and thigh is None:
+            return 4, None
+        if thighs:
+            return 3, thigh if thigh is not None else thighs[0]
+        return 2, None
+    if sensors == 4:
+        missing = [location(s, "thigh") for s in SIDES if s not in thighs]
+        if missing:
+            raise ConfigurationError(f"4-sensor configuration: sensor {missing[0]!r} is missing")
+        return 4, None
+    if sensors == 3:
+        chosen = thigh if thigh is not None else (thighs[0] if thighs else None)
+        if chosen is None or chosen not in thighs:
+            want = location(chosen, "thigh") if chosen else "left_thigh or right_thigh"
+            raise ConfigurationError(f"3-sensor configuration: sensor {want!r} is missing")
+        return 3, chosen
+    if sensors == 2:
+        return 2, None
+    raise ConfigurationError(f"sensors: expected 'auto', 2, 3 or 4, got {sensors!r}")
+
+
+def _needed_locations(n: SensorCount, thigh: Side | None) -> list[Location]:
+    locs: list[Location] = ["left_shank", "right_shank"]
+    if n == 4:
+        locs += ["left_thigh", "right_thigh"]
+    elif n == 3 and thigh is not None:
+        locs.append(location(thigh, "thigh"))
+    return locs
+
+
+def analyze_session(
+    time_s: FloatArray,
+    sample_rate_hz: float,
+    sensors: Mapping[str, SensorInput],
+    lengths: SegmentLengths,
+    config: AnalysisConfig = AnalysisConfig(),
+) -> SessionAnalysis:
+    """Analyse one walking session.
+
+    Parameters
+    ----------
+    time_s : (n,) float64
+        Common uniform time base of every sensor, s.
+    sample_rate_hz : float
+        Its rate, ≥ 40 Hz.
+    sensors : mapping location → SensorInput
+        Leg sensors by location (others are ignored).
+    lengths : SegmentLengths
+        The patient's segment lengths and foot geometry.
+    config : AnalysisConfig
+
+    Returns
+    -------
+    SessionAnalysis
+
+    Raises
+    ------
+    ConfigurationError
+        A needed sensor is missing, or an unknown method.
+    SignalError
+        Bad shapes, non-finite values, sample rate too low.
+    NotEnoughGaitError
+        Fewer than 4 steps were found.
+    CalibrationError
+        A sensor's sagittal plane cannot be found (e.g. it is not on a leg).
+    """
+    n = int(time_s.shape[0])
+    if sample_rate_hz < MIN_SAMPLE_RATE_HZ:
+        raise SignalError(
+            f"sample rate {sample_rate_hz:.1f} Hz is below the minimum of {MIN_SAMPLE_RATE_HZ:.0f} Hz"
+        )
+    n_sensors, thigh = resolve_configuration(set(sensors), config.sensors, config.thigh)
+    needed = _needed_locations(n_sensors, thigh)
+    estimator = get_estimator(config.method)
+    warnings: list[str] = []
+
+    results: dict[Location, SegmentResult] = {}
+    for loc in needed:
+        raw = sensors[loc]
+        if raw.acc_mps2.shape != (n, 3) or raw.gyr_radps.shape != (n, 3):
+            raise SignalError(f"{loc}: expected acc and gyro of shape ({n}, 3) on the common time base")
+        segment: Segment = "shank" if loc.endswith("shank") else "thigh"
+        cal = raw.calibration or calibrate_sensor(raw.acc_mps2, raw.gyr_radps, sample_rate_hz, segment)
+        warnings += [f"{loc}: {w}" for w in cal.warnings]
+        sig = to_segment_signals(raw.acc_mps2, raw.gyr_radps, time_s, sample_rate_hz, segment, cal)
+        est = estimator.estimate(sig)
+        if not est.mounting_from_standing:
+            warnings.append(f"{loc}: no standing period; mounting angle assumed 0")
+        results[loc] = SegmentResult(loc, cal, sig, est, est.tilt_rad)
+
+    events = {
+        side: detect_shank_events(
+            sensors[location(side, "shank")].acc_mps2,
+            _sagittal_rate(results[location(side, "shank")]),
+            sample_rate_hz,
+            config.events,
+        )
+        for side in SIDES
+    }
+    heel_strikes = {side: events[side].heel_strike_idx for side in SIDES}
+    toe_offs = {side: events[side].toe_off_idx[events[side].toe_off_idx >= 0] for side in SIDES}
+    backward = {side: events[side].swing_sign < 0 for side in SIDES}
+    foot = FootModel() if config.heel_model else None
+    tilts = {loc: r.tilt_rad for loc, r in results.items()}
+
+    if n_sensors == 4:
+        steps = geometry_step_lengths(
+            tilts, heel_strikes, sample_rate_hz, lengths, foot=foot, backward=backward
+        )
+    elif n_sensors == 3:
+        steps, missing, predicted = three_sensor_step_lengths(
+            tilts, heel_strikes, toe_offs, sample_rate_hz, lengths, foot=foot, backward=backward
+        )
+        results[missing] = SegmentResult(missing, None, None, None, predicted, predicted=True)
+    else:
+        shank_sides = {s: results[location(s, "shank")] for s in SIDES}
+        steps = integrated_step_lengths(
+            {s: r.signals for s, r in shank_sides.items() if r.signals is not None},
+            {s: r.estimate for s, r in shank_sides.items() if r.estimate is not None},
+            heel_strikes,
+            lengths,
+            {s: (1.0 - config.shank_sensor_from_knee_fraction) * lengths.shank_m(s) for s in SIDES},
+            standing=_all_standing(results),
+            foot=foot,
+            config=IntegrationConfig(method=config.integration),
+            tilt_rad={s: r.tilt_rad for s, r in shank_sides.items()},
+        )
+
+    turning = detect_turning(
+        [
+            yaw_rate_radps(r.signals.gyr_radps, r.estimate.phi_rad)
+            for r in results.values()
+            if r.signals is not None and r.estimate is not None
+        ],
+        sample_rate_hz,
+        config.events,
+    )
+    converged = time_s - time_s[0] >= config.convergence_s
+    clipped = np.zeros(n, dtype=np.bool_)
+    for loc in needed:
+        if sensors[loc].clipped is not None:
+            clipped |= np.asarray(sensors[loc].clipped, dtype=np.bool_)
+    steps = flag_steps(steps, turning=turning, converged=converged, clipped=clipped)
+    if len(steps) < MIN_STEPS:
+        raise NotEnoughGaitError(
+            f"found {len(steps)} steps; at least {MIN_STEPS} are needed (is this a walking recording?)"
+        )
+    toe_off_s = {side: time_s[toe_offs[side]] for side in SIDES}
+    metrics = session_metrics(steps, toe_off_s)
+    return SessionAnalysis(
+        algorithm_version=ALGORITHM_VERSION,
+        sensors=n_sensors,
+        thigh=thigh,
+        method=config.method,
+        sample_rate_hz=sample_rate_hz,
+        time_s=time_s,
+        segments=results,
+        shank_events=events,
+        steps=steps,
+        turning=turning,
+        metrics=metrics,
+        warnings=tuple(dict.fromkeys(warnings)),
+    )
+
+
+def _sagittal_rate(result: SegmentResult) -> FloatArray:
+    """The sagittal rate with the estimated gyro bias removed."""
+    if result.signals is None or result.estimate is None:
+        raise ConfigurationError(f"{result.location}: no measured signals")
+    return result.signals.gyr_z_radps - result.estimate.bias_gyr_z_radps
+
+
+def _all_standing(results: Mapping[Location, SegmentResult]) -> BoolArray | None:
+    masks = [
+        r.signals.standing
+        for r in results.values()
+        if r.signals is not None and r.signals.standing is not None
+    ]
+    if not masks:
+        return None
+    out = masks[0].copy()
+    for m in masks[1:]:
+        out &= m
+    return out
+
+
+def missing_thigh(thigh: Side | None) -> Location | None:
+    """The location whose tilt the 3-sensor configuration predicts."""
+    return None if thigh is None else location(other_side(thigh), "thigh")
+
+
+__all__ = [
+    "AnalysisConfig",
+    "SegmentResult",
+    "SensorInput",
+    "SessionAnalysis",
+    "analyze_session",
+    "missing_thigh",
+    "resolve_configuration",
+]

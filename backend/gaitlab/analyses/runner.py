@@ -1,0 +1,65 @@
+"""Bridge from an imported :class:`~gaitlab.recordings.Recording` to :func:`gaitcore.pipeline.analyze_session`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from gaitcore.anthropometry import SegmentLengths, segment_lengths_from_height
+from gaitcore.conventions import LEG_LOCATIONS
+from gaitcore.errors import ConfigurationError
+from gaitcore.pipeline import AnalysisConfig, SensorInput, SessionAnalysis, analyze_session
+from gaitlab.recordings import Recording
+
+DEFAULT_HEIGHT_M = 1.70
+
+
+@dataclass(frozen=True)
+class BodySize:
+    """What the clinic knows of the patient's size: height, or measured segment lengths (both sides alike)."""
+
+    height_m: float | None = None
+    shank_m: float | None = None
+    thigh_m: float | None = None
+
+    def segment_lengths(self) -> tuple[SegmentLengths, str | None]:
+        """Segment lengths, and a warning when they had to be assumed."""
+        if (self.shank_m is None) != (self.thigh_m is None):
+            raise ConfigurationError("give both the shank and the thigh length, or the body height")
+        height = self.height_m if self.height_m is not None else DEFAULT_HEIGHT_M
+        base = segment_lengths_from_height(height)
+        warning = None
+        if self.height_m is None and self.shank_m is None:
+            warning = f"no body size given: segment lengths assumed from a height of {DEFAULT_HEIGHT_M:.2f} m"
+        if self.shank_m is not None and self.thigh_m is not None:
+            base = SegmentLengths(
+                left_shank_m=self.shank_m,
+                right_shank_m=self.shank_m,
+                left_thigh_m=self.thigh_m,
+                right_thigh_m=self.thigh_m,
+                heel_behind_ankle_m=base.heel_behind_ankle_m,
+                ankle_height_m=base.ankle_height_m,
+                ankle_to_mtp_m=base.ankle_to_mtp_m,
+                source="measured",
+            )
+        return base, warning
+
+
+def analyze_recording(recording: Recording, body: BodySize, config: AnalysisConfig) -> SessionAnalysis:
+    """Analyse the leg sensors of ``recording`` (other locations are ignored)."""
+    lengths, warning = body.segment_lengths()
+    legs = {loc: s for loc, s in recording.sensors.items() if loc in LEG_LOCATIONS}
+    if not legs:
+        raise ConfigurationError(
+            f"no leg sensors in the recording (found: {sorted(recording.sensors)}; "
+            f"expected some of {list(LEG_LOCATIONS)})"
+        )
+    first = next(iter(legs.values()))
+    time_s = np.asarray(first.time_s, dtype=np.float64)
+    inputs: dict[str, SensorInput] = {loc: SensorInput(s.acc_mps2, s.gyr_radps, s.clipped) for loc, s in legs.items()}
+    analysis = analyze_session(time_s - time_s[0], recording.sample_rate_hz, inputs, lengths, config)
+    extra = tuple(w for w in (warning,) if w) + tuple(recording.all_warnings)
+    if extra:
+        analysis = replace(analysis, warnings=analysis.warnings + extra)
+    return analysis
