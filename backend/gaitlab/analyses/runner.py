@@ -57,7 +57,9 @@ def analyze_recording(recording: Recording, body: BodySize, config: AnalysisConf
         )
     first = next(iter(legs.values()))
     time_s = np.asarray(first.time_s, dtype=np.float64)
-    inputs: dict[str, SensorInput] = {loc: SensorInput(s.acc_mps2, s.gyr_radps, s.clipped) for loc, s in legs.items()}
+    inputs: dict[str, SensorInput] = {
+        loc: SensorInput(s.acc_mps2, s.gyr_radps, s.clipped) for loc, s in legs.items()
+    }
     analysis = analyze_session(time_s - time_s[0], recording.sample_rate_hz, inputs, lengths, config)
     extra = tuple(w for w in (warning,) if w) + tuple(recording.all_warnings)
     if extra:
