@@ -276,6 +276,7 @@ def analyze_session(
             heel_strikes,
             lengths,
             {s: (1.0 - config.shank_sensor_from_knee_fraction) * lengths.shank_m(s) for s in SIDES},
+            toe_offs_idx=toe_offs,
             standing=_all_standing(results),
             foot=foot,
             config=IntegrationConfig(method=config.integration),

@@ -1,0 +1,316 @@
+"""Session gait metrics from a step table (definitions: ``docs/metrics.md``).
+
+The input is a step table — one row per heel strike with its side, time, duration, heel-to-heel length and
+quality flags (:class:`gaitcore.steplength.StepLength` or anything with the same attributes) — plus each
+foot's toe-off times for the phase percentages. Flagged steps are counted but, by default, left out of
+every mean (see :data:`DEFAULT_EXCLUDED_FLAGS`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Collection, Mapping, Sequence
+from dataclasses import dataclass, field, fields
+from typing import Any, Final, Protocol
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from gaitcore.conventions import SIDES, Side
+from gaitcore.errors import SignalError
+from gaitcore.types import FloatArray
+
+DEFAULT_EXCLUDED_FLAGS: Final[frozenset[str]] = frozenset(
+    {"turning", "not_converged", "implausible_length", "clipped", "irregular", "stumble", "bout_start"}
+)
+"""Flags that keep a step out of the means by default. ``backward`` and ``weak_anchor`` are informational:
+a backward walk or a 2-sensor bout without a standing start still has metrics."""
+
+
+class StepRow(Protocol):
+    """What :func:`session_metrics` reads from a step (``StepLength`` satisfies it)."""
+
+    @property
+    def side(self) -> str: ...
+    @property
+    def heel_strike_s(self) -> float: ...
+    @property
+    def duration_s(self) -> float: ...
+    @property
+    def length_m(self) -> float: ...
+    @property
+    def stride_m(self) -> float: ...
+    @property
+    def bout(self) -> int: ...
+    @property
+    def flags(self) -> Collection[str]: ...
+
+
+@dataclass(frozen=True)
+class Summary:
+    """Mean, sample standard deviation (ddof = 1) and coefficient of variation of one quantity.
+
+    ``cv_pct = 100 · sd / mean``. NaN when there are too few values (mean: 0, sd/cv: < 2).
+    """
+
+    mean: float
+    sd: float
+    cv_pct: float
+    n: int
+
+    @classmethod
+    def of(cls, values: ArrayLike) -> Summary:
+        """Summarise the finite entries of ``values``."""
+        v = np.asarray(values, dtype=np.float64)
+        v = v[np.isfinite(v)]
+        if v.size == 0:
+            return cls(math.nan, math.nan, math.nan, 0)
+        mean = float(v.mean())
+        sd = float(v.std(ddof=1)) if v.size >= 2 else math.nan
+        cv = 100.0 * sd / mean if v.size >= 2 and mean != 0.0 else math.nan
+        return cls(mean, sd, cv, int(v.size))
+
+
+@dataclass(frozen=True)
+class Sided:
+    """A :class:`Summary` over both sides and per side."""
+
+    both: Summary
+    left: Summary
+    right: Summary
+
+    @classmethod
+    def of(cls, values: ArrayLike, sides: ArrayLike) -> Sided:
+        """Summaries of ``values`` overall and split by ``sides`` (``"left"``/``"right"`` per value)."""
+        v = np.asarray(values, dtype=np.float64)
+        s = np.asarray(sides).astype(str)
+        return cls(Summary.of(v), Summary.of(v[s == "left"]), Summary.of(v[s == "right"]))
+
+
+def symmetry_index_pct(left: float, right: float) -> float:
+    """Signed symmetry index ``100 · (L − R) / ((L + R) / 2)`` (Robinson et al. 1987); > 0: left larger."""
+    mean = 0.5 * (left + right)
+    if not (math.isfinite(left) and math.isfinite(right)) or mean == 0.0:
+        return math.nan
+    return 100.0 * (left - right) / mean
+
+
+def _json(value: Any) -> Any:
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, Summary | Sided):
+        return {f.name: _json(getattr(value, f.name)) for f in fields(value)}
+    if isinstance(value, Mapping):
+        return {str(k): _json(v) for k, v in value.items()}
+    if isinstance(value, tuple | list):
+        return [_json(v) for v in value]
+    return value
+
+
+@dataclass(frozen=True)
+class SessionMetrics:
+    """Gait metrics of one session (definitions in ``docs/metrics.md``; units in the names).
+
+    Parameters
+    ----------
+    n_steps : int
+        Every step of the table (every heel strike), flagged or not.
+    n_steps_left, n_steps_right : int
+        The same per striking side.
+    n_steps_included : int
+        Steps that entered the means (no excluded flag).
+    n_steps_by_flag : mapping flag → int
+        How many steps carry each flag.
+    excluded_flags : tuple of str
+        The flags that kept a step out of the means.
+    step_length_m, stride_length_m : Sided
+        Heel-to-heel step length; stride length (the striking foot's heel-print displacement), m.
+    step_time_s, stride_time_s : Sided
+        Heel strike → next contralateral / same-side heel strike, s.
+    stance_pct, swing_pct, double_support_pct : Sided
+        Phase durations as % of the stride (gait cycle) of the side named.
+    cadence_spm : float
+        Steps per minute of walking: ``60 · N / Σ step time`` over the included steps.
+    gait_speed_mps : float
+        ``Σ step length / Σ step time`` over the included steps, m/s.
+    walking_time_s, distance_m : float
+        ``Σ step time`` and ``Σ step length`` over the included steps.
+    step_length_symmetry_index_pct, step_time_symmetry_index_pct, swing_time_symmetry_index_pct : float
+        Signed symmetry index ``100 (L − R) / mean(L, R)`` of the side means (> 0: left larger).
+    step_length_asymmetry_pct, step_time_asymmetry_pct, swing_time_asymmetry_pct : float
+        Its absolute value ``100 |L − R| / mean(L, R)``.
+    gait_asymmetry_pct : float
+        Plotnik et al. (2007) gait asymmetry ``100 · |ln(swing_R / swing_L)|`` of the mean swing times.
+    """
+
+    n_steps: int
+    n_steps_left: int
+    n_steps_right: int
+    n_steps_included: int
+    n_steps_by_flag: Mapping[str, int]
+    excluded_flags: tuple[str, ...]
+    step_length_m: Sided
+    stride_length_m: Sided
+    step_time_s: Sided
+    stride_time_s: Sided
+    stance_pct: Sided
+    swing_pct: Sided
+    double_support_pct: Sided
+    cadence_spm: float
+    gait_speed_mps: float
+    walking_time_s: float
+    distance_m: float
+    step_length_symmetry_index_pct: float
+    step_length_asymmetry_pct: float
+    step_time_symmetry_index_pct: float
+    step_time_asymmetry_pct: float
+    swing_time_symmetry_index_pct: float
+    swing_time_asymmetry_pct: float
+    gait_asymmetry_pct: float
+    definitions: str = field(default="docs/metrics.md")
+
+    def as_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict (NaN → None; summaries as ``{"both": {"mean", "sd", "cv_pct", "n"}, …}``)."""
+        return {f.name: _json(getattr(self, f.name)) for f in fields(self)}
+
+
+def _phase_rows(
+    hs: Mapping[Side, FloatArray], to: Mapping[Side, FloatArray], included_end: Mapping[Side, set[float]]
+) -> list[tuple[Side, float, float, float, float]]:
+    """Per gait cycle of each side: (side, stride time, stance, swing, double support), seconds."""
+    rows: list[tuple[Side, float, float, float, float]] = []
+    for side in SIDES:
+        other: Side = "right" if side == "left" else "left"
+        h, t_off = hs[side], to[side]
+        h_o, t_off_o = hs[other], to[other]
+        for i in range(h.shape[0] - 1):
+            a, b = float(h[i]), float(h[i + 1])
+            if b not in included_end[side]:
+                continue
+            own_to = t_off[(t_off > a) & (t_off < b)]
+            other_to = t_off_o[(t_off_o > a) & (t_off_o < b)]
+            other_hs = h_o[(h_o > a) & (h_o < b)]
+            if own_to.size != 1 or other_to.size != 1 or other_hs.size != 1:
+                continue  # not a regular gait cycle (missed or extra events)
+            c, ot, oh = float(own_to[0]), float(other_to[0]), float(other_hs[0])
+            if not (a < ot < oh < c < b):
+                continue
+            stride = b - a
+            rows.append((side, stride, c - a, b - c, (ot - a) + (c - oh)))
+    return rows
+
+
+def session_metrics(
+    steps: Sequence[StepRow],
+    toe_offs_s: Mapping[Side, ArrayLike] | None = None,
+    *,
+    exclude_flags: Collection[str] = DEFAULT_EXCLUDED_FLAGS,
+) -> SessionMetrics:
+    """Compute the session metrics of a step table.
+
+    Parameters
+    ----------
+    steps : sequence of StepRow
+        One row per heel strike, in time order (``side``, ``heel_strike_s``, ``duration_s``, ``length_m``,
+        ``stride_m`` (NaN unless measured), ``bout``, ``flags``).
+    toe_offs_s : mapping side → (k,) float, optional
+        Toe-off times of each foot, s; without them the phase percentages are NaN.
+    exclude_flags : collection of str
+        Steps carrying any of these flags are counted but left out of the means.
+
+    Returns
+    -------
+    SessionMetrics
+
+    Raises
+    ------
+    SignalError
+        Steps not in time order, or an unknown side.
+    """
+    excl = frozenset(exclude_flags)
+    times = np.asarray([s.heel_strike_s for s in steps], dtype=np.float64)
+    if times.size > 1 and np.any(np.diff(times) <= 0):
+        raise SignalError("steps must be in strictly increasing heel-strike order")
+    sides = np.asarray([str(s.side) for s in steps], dtype=str)
+    if np.any((sides != "left") & (sides != "right")):
+        raise SignalError("step side must be 'left' or 'right'")
+    lengths = np.asarray([s.length_m for s in steps], dtype=np.float64)
+    durations = np.asarray([s.duration_s for s in steps], dtype=np.float64)
+    measured_stride = np.asarray([s.stride_m for s in steps], dtype=np.float64)
+    bouts = np.asarray([s.bout for s in steps], dtype=np.int64)
+    included = np.asarray([not (excl & frozenset(s.flags)) for s in steps], dtype=np.bool_)
+    by_flag: dict[str, int] = {}
+    for s in steps:
+        for f in s.flags:
+            by_flag[f] = by_flag.get(f, 0) + 1
+
+    inc = included & np.isfinite(lengths) & np.isfinite(durations)
+    # Strides: step k and its predecessor k−1 (contralateral, same bout), both included.
+    n = len(steps)
+    stride_ok = np.zeros(n, dtype=np.bool_)
+    stride_len = np.full(n, math.nan)
+    stride_time = np.full(n, math.nan)
+    for k in range(1, n):
+        if inc[k] and inc[k - 1] and bouts[k] == bouts[k - 1] and sides[k] != sides[k - 1]:
+            stride_ok[k] = True
+            stride_len[k] = (
+                measured_stride[k] if math.isfinite(measured_stride[k]) else lengths[k] + lengths[k - 1]
+            )
+            stride_time[k] = durations[k] + durations[k - 1]
+
+    # Gait-cycle phases per side, for cycles whose two steps are included.
+    if toe_offs_s is not None:
+        hs = {sd: np.sort(times[sides == sd]) for sd in SIDES}
+        to = {sd: np.sort(np.asarray(toe_offs_s.get(sd, []), dtype=np.float64)) for sd in SIDES}
+        ends = {sd: {float(t) for t in times[stride_ok & (sides == sd)]} for sd in SIDES}
+        phase = _phase_rows(hs, to, ends)
+    else:
+        phase = []
+    ph_side = np.asarray([r[0] for r in phase], dtype=str)
+    ph = np.asarray([r[1:] for r in phase], dtype=np.float64).reshape(-1, 4)
+    stride_t, stance_t, swing_t, ds_t = ph.T
+    stance_pct = Sided.of(100.0 * stance_t / stride_t, ph_side)
+    swing_pct = Sided.of(100.0 * swing_t / stride_t, ph_side)
+    ds_pct = Sided.of(100.0 * ds_t / stride_t, ph_side)
+    swing_l = Summary.of(swing_t[ph_side == "left"]).mean
+    swing_r = Summary.of(swing_t[ph_side == "right"]).mean
+
+    step_length = Sided.of(lengths[inc], sides[inc])
+    step_time = Sided.of(durations[inc], sides[inc])
+    walking = float(durations[inc].sum())
+    distance = float(lengths[inc].sum())
+    n_inc = int(inc.sum())
+    sl_si = symmetry_index_pct(step_length.left.mean, step_length.right.mean)
+    st_si = symmetry_index_pct(step_time.left.mean, step_time.right.mean)
+    sw_si = symmetry_index_pct(swing_l, swing_r)
+    ga = (
+        100.0 * abs(math.log(swing_r / swing_l))
+        if math.isfinite(swing_l) and math.isfinite(swing_r) and swing_l > 0 and swing_r > 0
+        else math.nan
+    )
+    return SessionMetrics(
+        n_steps=n,
+        n_steps_left=int(np.sum(sides == "left")),
+        n_steps_right=int(np.sum(sides == "right")),
+        n_steps_included=n_inc,
+        n_steps_by_flag=dict(sorted(by_flag.items())),
+        excluded_flags=tuple(sorted(excl)),
+        step_length_m=step_length,
+        stride_length_m=Sided.of(stride_len[stride_ok], sides[stride_ok]),
+        step_time_s=step_time,
+        stride_time_s=Sided.of(stride_time[stride_ok], sides[stride_ok]),
+        stance_pct=stance_pct,
+        swing_pct=swing_pct,
+        double_support_pct=ds_pct,
+        cadence_spm=60.0 * n_inc / walking if walking > 0 else math.nan,
+        gait_speed_mps=distance / walking if walking > 0 else math.nan,
+        walking_time_s=walking,
+        distance_m=distance,
+        step_length_symmetry_index_pct=sl_si,
+        step_length_asymmetry_pct=abs(sl_si),
+        step_time_symmetry_index_pct=st_si,
+        step_time_asymmetry_pct=abs(st_si),
+        swing_time_symmetry_index_pct=sw_si,
+        swing_time_asymmetry_pct=abs(sw_si),
+        gait_asymmetry_pct=ga,
+    )

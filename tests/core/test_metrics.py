@@ -1,0 +1,102 @@
+"""Session metrics of a hand-built step table equal hand-computed numbers."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from gaitcore.errors import SignalError
+from gaitcore.metrics import Summary, session_metrics, symmetry_index_pct
+from gaitcore.steplength import StepLength
+
+
+def _table() -> list[StepLength]:
+    # Left steps 0.70 m, right steps 0.60 m; step time 0.5 s (left) and 0.6 s (right).
+    rows = [StepLength("right", 100, -1, 1.0, math.nan, 0.30, flags=frozenset({"bout_start"}))]
+    t = 1.0
+    for k in range(8):
+        side = "left" if k % 2 == 0 else "right"
+        dur = 0.5 if side == "left" else 0.6
+        t += dur
+        flags = frozenset({"turning"}) if k == 7 else frozenset()
+        rows.append(
+            StepLength(
+                side,
+                round(100 * t),
+                round(100 * (t - dur)),
+                t,
+                dur,
+                0.70 if side == "left" else 0.60,
+                flags=flags,
+            )
+        )  # type: ignore[arg-type]
+    return rows
+
+
+def test_hand_built_table() -> None:
+    steps = _table()
+    # Times: HS right 1.0; left 1.5, right 2.1, left 2.6, right 3.2, left 3.7, right 4.3, left 4.8, right 5.4 (turning)
+    to = {"left": [1.1, 2.2, 3.3, 4.4], "right": [1.6, 2.7, 3.8, 4.9]}
+    m = session_metrics(steps, to)
+    assert (m.n_steps, m.n_steps_left, m.n_steps_right, m.n_steps_included) == (9, 4, 5, 7)
+    assert m.n_steps_by_flag == {"bout_start": 1, "turning": 1}
+    assert m.step_length_m.left.mean == pytest.approx(0.70)
+    assert m.step_length_m.right.mean == pytest.approx(0.60)
+    assert m.step_length_m.both.mean == pytest.approx((4 * 0.7 + 3 * 0.6) / 7)
+    assert m.step_length_m.left.sd == pytest.approx(0.0, abs=1e-12)
+    sd = float(np.std([0.7] * 4 + [0.6] * 3, ddof=1))
+    assert m.step_length_m.both.sd == pytest.approx(sd)
+    assert m.step_length_m.both.cv_pct == pytest.approx(100 * sd / m.step_length_m.both.mean)
+    assert m.step_time_s.left.mean == pytest.approx(0.5)
+    assert m.step_time_s.right.mean == pytest.approx(0.6)
+    # Strides: every included step whose predecessor is included: 6 (steps 2..7), each 1.3 m in 1.1 s.
+    assert m.stride_length_m.both.n == 6
+    assert m.stride_length_m.both.mean == pytest.approx(1.3)
+    assert m.stride_time_s.both.mean == pytest.approx(1.1)
+    walking = 4 * 0.5 + 3 * 0.6
+    assert m.walking_time_s == pytest.approx(walking)
+    assert m.cadence_spm == pytest.approx(60 * 7 / walking)
+    assert m.gait_speed_mps == pytest.approx((4 * 0.7 + 3 * 0.6) / walking)
+    assert m.step_length_symmetry_index_pct == pytest.approx(100 * 0.1 / 0.65)
+    assert m.step_length_asymmetry_pct == pytest.approx(100 * 0.1 / 0.65)
+    assert m.step_time_symmetry_index_pct == pytest.approx(-100 * 0.1 / 0.55)
+    # Left cycle 1.5 → 2.6: own TO 2.2, right TO 1.6, right HS 2.1 → stance 0.7, swing 0.4, DS 0.1 + 0.1.
+    assert m.stance_pct.left.mean == pytest.approx(100 * 0.7 / 1.1)
+    assert m.swing_pct.left.mean == pytest.approx(100 * 0.4 / 1.1)
+    assert m.double_support_pct.left.mean == pytest.approx(100 * 0.2 / 1.1)
+    # Right cycle 2.1 → 3.2: own TO 2.7, left TO 2.2, left HS 2.6 → stance 0.6, swing 0.5, DS 0.1 + 0.1.
+    assert m.stance_pct.right.mean == pytest.approx(100 * 0.6 / 1.1)
+    assert m.swing_pct.right.mean == pytest.approx(100 * 0.5 / 1.1)
+    assert m.gait_asymmetry_pct == pytest.approx(100 * abs(math.log(0.5 / 0.4)))
+    assert m.swing_time_symmetry_index_pct == pytest.approx(100 * (0.4 - 0.5) / 0.45)
+    d = m.as_dict()
+    json.dumps(d)  # JSON-ready (NaN → None)
+    assert d["step_length_m"]["left"]["mean"] == pytest.approx(0.7)
+    assert d["cadence_spm"] == pytest.approx(m.cadence_spm)
+
+
+def test_including_flagged_steps_and_no_toe_offs() -> None:
+    m = session_metrics(_table(), exclude_flags=())
+    assert m.n_steps_included == 8  # the bout start has no duration, so it cannot enter
+    assert math.isnan(m.stance_pct.both.mean)
+    assert m.stance_pct.both.n == 0
+    assert m.as_dict()["stance_pct"]["both"]["mean"] is None
+
+
+def test_summary_and_symmetry_helpers() -> None:
+    s = Summary.of([1.0, 2.0, 3.0, float("nan")])
+    assert (s.mean, s.sd, s.n) == (2.0, 1.0, 3)
+    assert s.cv_pct == pytest.approx(50.0)
+    assert math.isnan(Summary.of([]).mean)
+    assert math.isnan(Summary.of([1.0]).sd)
+    assert symmetry_index_pct(1.1, 0.9) == pytest.approx(20.0)
+    assert math.isnan(symmetry_index_pct(float("nan"), 1.0))
+
+
+def test_rejects_unordered_steps() -> None:
+    rows = _table()
+    with pytest.raises(SignalError):
+        session_metrics([rows[2], rows[1]])
