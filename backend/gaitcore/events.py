@@ -38,8 +38,10 @@ class EventConfig:
     """Minimum peak rate of a swing lobe (about 57 °/s)."""
     min_swing_s: float = 0.12
     """Minimum duration of a swing lobe."""
-    hs_search_s: float = 0.35
-    """Heel strike: acceleration-RMS peak searched from the swing peak to this long after the lobe ends."""
+    hs_rate_fraction: float = 0.2
+    """Heel strike: the search starts when the swing's rate has fallen below this fraction of its peak."""
+    hs_search_s: float = 0.25
+    """Heel strike: acceleration-RMS peak searched this long from the start of the search."""
     rms_window_s: float = 0.03
     """Window of the moving RMS of the acceleration deviation |‖f‖ − G|."""
     to_search_s: float = 0.5
@@ -202,11 +204,17 @@ def detect_shank_events(
     search = round(config.hs_search_s * sample_rate_hz)
     back = round(config.to_search_s * sample_rate_hz)
     for k in range(peaks.shape[0]):
-        lo = int(peaks[k])
-        hi = min(n, int(stops[k]) + search)
+        # Terminal swing ends when the rate has fallen to a fraction of its peak; the impact follows.
+        peak = int(peaks[k])
+        limit = min(n, int(stops[k]) + search)
+        falling = np.flatnonzero(
+            rate[peak:limit] * signs[k] < config.hs_rate_fraction * rate[peak] * signs[k]
+        )
+        lo = peak + int(falling[0]) if falling.size else int(stops[k])
+        hi = min(n, lo + search)
         if k + 1 < peaks.shape[0]:
             hi = min(hi, int(starts[k + 1]))
-        hs[k] = lo + int(np.argmax(rms[lo:hi])) if hi > lo else lo
+        hs[k] = lo + int(np.argmax(rms[lo:hi])) if hi > lo else min(lo, n - 1)
         t_lo = max(0, int(starts[k]) - back)
         if k > 0:
             t_lo = max(t_lo, int(hs[k - 1]) + 1)

@@ -318,6 +318,8 @@ class PaperObserver:
         bias_acc[:, 0] = bax
         bias_acc[:, 1] = bay
         psi, from_standing = mounting_angle_from_standing(phi, signals)
+        # φ is an angle: report it in (−π, π] (the output map h is 2π-periodic, so the observer can slip cycles).
+        phi = np.mod(phi + np.pi, 2.0 * np.pi) - np.pi
         return TiltEstimate(
             phi_rad=phi,
             bias_acc_mps2=bias_acc,
