@@ -1,0 +1,381 @@
+"""Numba kernels of :mod:`gaitcore.estimators.best` (no Python per-sample loops; all compiled, cached).
+
+Two kernels:
+
+:func:`gravity_direction_kernel`
+    Propagates the direction of gravity ("up", the unit specific force at rest) in the sagittal sensor frame
+    with all three gyro axes, ``du/dt = −ω × u`` (exact rotation per sample), pulled gently toward the
+    measured specific-force direction on quasi-static samples about the *in-plane* axes only (the
+    out-of-plane part of u; the sagittal tilt itself is left to the smoother), with an integral term for the
+    x/y gyro biases. It returns the per-sample increment of the sagittal tilt ``atan2(u_x, u_y)`` caused by
+    the gyro alone: that is the sagittal rate with the 3-D geometry of turns accounted for.
+:func:`tilt_smoother_kernel`
+    Extended Kalman filter + Rauch–Tung–Striebel smoother on ``x = (φ, δb_gz, b_ax, b_ay)`` with the
+    per-sample measurement noise given by the caller (inflated away from quasi-static samples).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from gaitcore.conventions import G_MPS2
+from gaitcore.types import FloatArray
+
+
+@njit(cache=True, nogil=True, fastmath=True, error_model="numpy")
+def gravity_direction_kernel(
+    gyr_radps: FloatArray,
+    acc_mps2: FloatArray,
+    weight: FloatArray,
+    dt_s: float,
+    u0: FloatArray,
+    gain_per_s: float,
+    bias_gain_per_s2: float,
+    vertical_rate_scale_radps: float,
+    dphi_out: FloatArray,
+    u_out: FloatArray,
+    bias_xy_out: FloatArray,
+) -> None:
+    """Three-axis propagation of gravity's direction and the gyro-only increments of the sagittal tilt.
+
+    Parameters
+    ----------
+    gyr_radps : (n, 3) float64
+        Angular rate in the sagittal sensor frame, bias-corrected as well as known, rad/s.
+    acc_mps2 : (n, 3) float64
+        Specific force in the sagittal sensor frame, bias-corrected as well as known, m/s².
+    weight : (n,) float64
+        Quasi-static weight in [0, 1] of each sample (1 = the specific force is gravity alone).
+    dt_s : float
+        Sample interval, s.
+    u0 : (3,) float64
+        Unit "up" direction at the first sample.
+    gain_per_s : float
+        Proportional pull of u toward the measured direction (out-of-plane part only), 1/s.
+    bias_gain_per_s2 : float
+        Integral gain estimating the residual x/y gyro biases, 1/s².
+    vertical_rate_scale_radps : float
+        The weight is further multiplied by ``exp(−½ (ω·u / scale)²)``: no correction while the limb turns
+        about the vertical (a turn's centripetal acceleration is lateral). 0 disables this factor.
+    dphi_out : (n,) float64
+        Output: ``wrap(atan2(u_x, u_y)`` after the gyro rotation of sample k ``− before)``, rad.
+    u_out : (n, 3) float64
+        Output: u at each sample (before its rotation).
+    bias_xy_out : (n, 2) float64
+        Output: residual x/y gyro-bias estimate, rad/s.
+    """
+    n = gyr_radps.shape[0]
+    ux = u0[0]
+    uy = u0[1]
+    uz = u0[2]
+    bx = 0.0
+    by = 0.0
+    two_pi = 2.0 * math.pi
+    for k in range(n):
+        u_out[k, 0] = ux
+        u_out[k, 1] = uy
+        u_out[k, 2] = uz
+        bias_xy_out[k, 0] = bx
+        bias_xy_out[k, 1] = by
+        # correction (rotation about in-plane axes only): e = u × a_dir, keep e_x, e_y
+        ex = 0.0
+        ey = 0.0
+        w = weight[k]
+        if vertical_rate_scale_radps > 0.0:
+            wv = (
+                gyr_radps[k, 0] * ux + gyr_radps[k, 1] * uy + gyr_radps[k, 2] * uz
+            ) / vertical_rate_scale_radps
+            w *= math.exp(-0.5 * wv * wv)
+        if w > 0.0:
+            ax = acc_mps2[k, 0]
+            ay = acc_mps2[k, 1]
+            az = acc_mps2[k, 2]
+            na = math.sqrt(ax * ax + ay * ay + az * az)
+            if na > 1e-9:
+                ax /= na
+                ay /= na
+                az /= na
+                # the vector (u × a) is the axis that rotates the *estimate's frame*; with u̇ = −ω × u a
+                # rotation rate ω_c = −(u × a) · g moves u toward a.
+                ex = w * (uy * az - uz * ay)
+                ey = w * (uz * ax - ux * az)
+        bx -= bias_gain_per_s2 * dt_s * ex
+        by -= bias_gain_per_s2 * dt_s * ey
+        # rotation vector of the step k → k+1: trapezoid + two-sample coning term (ω_k × ω_{k+1}) dt² / 12
+        k1 = k + 1 if k + 1 < n else k
+        ax0 = gyr_radps[k, 0] - bx - gain_per_s * ex
+        ay0 = gyr_radps[k, 1] - by - gain_per_s * ey
+        az0 = gyr_radps[k, 2]
+        ax1 = gyr_radps[k1, 0] - bx - gain_per_s * ex
+        ay1 = gyr_radps[k1, 1] - by - gain_per_s * ey
+        az1 = gyr_radps[k1, 2]
+        wx = 0.5 * (ax0 + ax1) + (ay0 * az1 - az0 * ay1) * dt_s / 12.0
+        wy = 0.5 * (ay0 + ay1) + (az0 * ax1 - ax0 * az1) * dt_s / 12.0
+        wz = 0.5 * (az0 + az1) + (ax0 * ay1 - ay0 * ax1) * dt_s / 12.0
+        # exact rotation of u by −|ω| dt about ω̂ (Rodrigues)
+        wn = math.sqrt(wx * wx + wy * wy + wz * wz)
+        phi_before = math.atan2(ux, uy)
+        if wn > 1e-12:
+            ang = -wn * dt_s
+            kx = wx / wn
+            ky = wy / wn
+            kz = wz / wn
+            c = math.cos(ang)
+            s = math.sin(ang)
+            dot = kx * ux + ky * uy + kz * uz
+            cx = ky * uz - kz * uy
+            cy = kz * ux - kx * uz
+            cz = kx * uy - ky * ux
+            nx = ux * c + cx * s + kx * dot * (1.0 - c)
+            ny = uy * c + cy * s + ky * dot * (1.0 - c)
+            nz = uz * c + cz * s + kz * dot * (1.0 - c)
+            nn = math.sqrt(nx * nx + ny * ny + nz * nz)
+            ux = nx / nn
+            uy = ny / nn
+            uz = nz / nn
+        d = math.atan2(ux, uy) - phi_before
+        d = d - two_pi * math.floor((d + math.pi) / two_pi)
+        dphi_out[k] = d
+
+
+@njit(cache=True, nogil=True, fastmath=True, error_model="numpy")
+def _inv4(A: FloatArray, out: FloatArray) -> None:
+    """Inverse of a 4×4 matrix by cofactors (branch-free; A is SPD here, so well conditioned)."""
+    a00, a01, a02, a03 = A[0, 0], A[0, 1], A[0, 2], A[0, 3]
+    a10, a11, a12, a13 = A[1, 0], A[1, 1], A[1, 2], A[1, 3]
+    a20, a21, a22, a23 = A[2, 0], A[2, 1], A[2, 2], A[2, 3]
+    a30, a31, a32, a33 = A[3, 0], A[3, 1], A[3, 2], A[3, 3]
+    s0 = a00 * a11 - a10 * a01
+    s1 = a00 * a12 - a10 * a02
+    s2 = a00 * a13 - a10 * a03
+    s3 = a01 * a12 - a11 * a02
+    s4 = a01 * a13 - a11 * a03
+    s5 = a02 * a13 - a12 * a03
+    c5 = a22 * a33 - a32 * a23
+    c4 = a21 * a33 - a31 * a23
+    c3 = a21 * a32 - a31 * a22
+    c2 = a20 * a33 - a30 * a23
+    c1 = a20 * a32 - a30 * a22
+    c0 = a20 * a31 - a30 * a21
+    inv_det = 1.0 / (s0 * c5 - s1 * c4 + s2 * c3 + s3 * c2 - s4 * c1 + s5 * c0)
+    out[0, 0] = (a11 * c5 - a12 * c4 + a13 * c3) * inv_det
+    out[0, 1] = (-a01 * c5 + a02 * c4 - a03 * c3) * inv_det
+    out[0, 2] = (a31 * s5 - a32 * s4 + a33 * s3) * inv_det
+    out[0, 3] = (-a21 * s5 + a22 * s4 - a23 * s3) * inv_det
+    out[1, 0] = (-a10 * c5 + a12 * c2 - a13 * c1) * inv_det
+    out[1, 1] = (a00 * c5 - a02 * c2 + a03 * c1) * inv_det
+    out[1, 2] = (-a30 * s5 + a32 * s2 - a33 * s1) * inv_det
+    out[1, 3] = (a20 * s5 - a22 * s2 + a23 * s1) * inv_det
+    out[2, 0] = (a10 * c4 - a11 * c2 + a13 * c0) * inv_det
+    out[2, 1] = (-a00 * c4 + a01 * c2 - a03 * c0) * inv_det
+    out[2, 2] = (a30 * s4 - a31 * s2 + a33 * s0) * inv_det
+    out[2, 3] = (-a20 * s4 + a21 * s2 - a23 * s0) * inv_det
+    out[3, 0] = (-a10 * c3 + a11 * c1 - a12 * c0) * inv_det
+    out[3, 1] = (a00 * c3 - a01 * c1 + a02 * c0) * inv_det
+    out[3, 2] = (-a30 * s3 + a31 * s1 - a32 * s0) * inv_det
+    out[3, 3] = (a20 * s3 - a21 * s1 + a22 * s0) * inv_det
+
+
+@njit(cache=True, nogil=True, fastmath=True, error_model="numpy")
+def tilt_smoother_kernel(
+    dphi_rad: FloatArray,
+    y_mps2: FloatArray,
+    sigma_mps2: FloatArray,
+    dt_s: float,
+    x0: FloatArray,
+    P0: FloatArray,
+    q_diag: FloatArray,
+    smooth_covariance: bool,
+    x_out: FloatArray,
+    std_out: FloatArray,
+    res_out: FloatArray,
+) -> None:
+    """EKF + RTS smoother of ``x = (φ, δb_gz, b_ax, b_ay)`` over n samples.
+
+    Model (forward Euler at dt)::
+
+        φ_{k+1} = φ_k + Δφ_k − dt · δb_gz,k        δb_gz, b_ax, b_ay: random walks
+        y_k     = (G sin φ_k + b_ax,k, G cos φ_k + b_ay,k) + v_k,   v_k ~ N(0, σ_k² I)
+
+    Parameters
+    ----------
+    dphi_rad : (n,) float64
+        Gyro-only tilt increment of each sample, rad (``Δφ_k``).
+    y_mps2 : (n, 2) float64
+        Sagittal specific force with the predicted dynamic acceleration removed, m/s².
+    sigma_mps2 : (n,) float64
+        Measurement noise std of each sample, m/s² (``inf`` or very large: no correction).
+    dt_s : float
+        Sample interval, s.
+    x0 : (4,) float64
+        Prior mean at the first sample.
+    P0 : (4, 4) float64
+        Prior covariance.
+    q_diag : (4,) float64
+        Process-noise spectral densities (rad²/s, rad²/s³, m²/s⁵, m²/s⁵); Q = diag(q) · dt.
+    smooth_covariance : bool
+        Also smooth the covariance (for ``std_out``); False leaves ``std_out`` as the filtered std.
+    x_out : (n, 4) float64
+        Output: smoothed state.
+    std_out : (n, 4) float64
+        Output: smoothed standard deviation of each state.
+    res_out : (n, 2) float64
+        Output: residual ``y − h(x̂_smoothed)``, m/s².
+    """
+    n = dphi_rad.shape[0]
+    xf = np.empty((n, 4))
+    Pf = np.empty((n, 4, 4))
+    x = x0.copy()
+    P = P0.copy()
+    H = np.zeros((2, 4))
+    PHt = np.empty((4, 2))
+    K = np.empty((4, 2))
+    Pn = np.empty((4, 4))
+    for k in range(n):
+        # ---- measurement update at k
+        s = sigma_mps2[k]
+        if s < 1e6:
+            sp = math.sin(x[0])
+            cp = math.cos(x[0])
+            H[0, 0] = G_MPS2 * cp
+            H[0, 2] = 1.0
+            H[1, 0] = -G_MPS2 * sp
+            H[1, 3] = 1.0
+            e0 = y_mps2[k, 0] - (G_MPS2 * sp + x[2])
+            e1 = y_mps2[k, 1] - (G_MPS2 * cp + x[3])
+            for i in range(4):
+                PHt[i, 0] = P[i, 0] * H[0, 0] + P[i, 2]
+                PHt[i, 1] = P[i, 0] * H[1, 0] + P[i, 3]
+            r = s * s
+            s00 = H[0, 0] * PHt[0, 0] + PHt[2, 0] + r
+            s01 = H[0, 0] * PHt[0, 1] + PHt[2, 1]
+            s10 = H[1, 0] * PHt[0, 0] + PHt[3, 0]
+            s11 = H[1, 0] * PHt[0, 1] + PHt[3, 1] + r
+            det = s00 * s11 - s01 * s10
+            i00 = s11 / det
+            i01 = -s01 / det
+            i10 = -s10 / det
+            i11 = s00 / det
+            for i in range(4):
+                K[i, 0] = PHt[i, 0] * i00 + PHt[i, 1] * i10
+                K[i, 1] = PHt[i, 0] * i01 + PHt[i, 1] * i11
+            for i in range(4):
+                x[i] += K[i, 0] * e0 + K[i, 1] * e1
+            # P ← P − K (H P) with H P = PHtᵀ
+            for i in range(4):
+                for j in range(4):
+                    Pn[i, j] = P[i, j] - (K[i, 0] * PHt[j, 0] + K[i, 1] * PHt[j, 1])
+            for i in range(4):
+                for j in range(i, 4):
+                    v = 0.5 * (Pn[i, j] + Pn[j, i])
+                    P[i, j] = v
+                    P[j, i] = v
+        for i in range(4):
+            xf[k, i] = x[i]
+            for j in range(4):
+                Pf[k, i, j] = P[i, j]
+        # ---- time update k → k+1: F = I with F[0, 1] = −dt
+        x[0] = x[0] + dphi_rad[k] - dt_s * x[1]
+        _predict_cov(P, dt_s, q_diag, Pn)
+        for i in range(4):
+            for j in range(4):
+                P[i, j] = Pn[i, j]
+    # ---- RTS backward pass
+    xs = np.empty(4)
+    Ps = np.empty((4, 4))
+    for i in range(4):
+        xs[i] = xf[n - 1, i]
+        for j in range(4):
+            Ps[i, j] = Pf[n - 1, i, j]
+    _write_out(xs, Ps, y_mps2, n - 1, x_out, std_out, res_out)
+    Pk = np.empty((4, 4))
+    Pp = np.empty((4, 4))
+    Pp_inv = np.empty((4, 4))
+    C = np.empty((4, 4))
+    tmp = np.empty((4, 4))
+    dx = np.empty(4)
+    xp = np.empty(4)
+    for k in range(n - 2, -1, -1):
+        for i in range(4):
+            for j in range(4):
+                Pk[i, j] = Pf[k, i, j]
+        _predict_cov(Pk, dt_s, q_diag, Pp)
+        _inv4(Pp, Pp_inv)
+        # P_k Fᵀ: column 0 of Fᵀ row... (P Fᵀ)[i, j] = Σ_l P[i, l] F[j, l]; F = I + (−dt) e0 e1ᵀ
+        for i in range(4):
+            for j in range(4):
+                tmp[i, j] = Pk[i, j]
+            tmp[i, 0] = Pk[i, 0] - dt_s * Pk[i, 1]
+        for i in range(4):
+            for j in range(4):
+                acc = 0.0
+                for m in range(4):
+                    acc += tmp[i, m] * Pp_inv[m, j]
+                C[i, j] = acc
+        for i in range(4):
+            xp[i] = xf[k, i]
+        xp[0] = xf[k, 0] + dphi_rad[k] - dt_s * xf[k, 1]
+        for i in range(4):
+            dx[i] = xs[i] - xp[i]
+        for i in range(4):
+            acc = xf[k, i]
+            for j in range(4):
+                acc += C[i, j] * dx[j]
+            xs[i] = acc
+        if not smooth_covariance:
+            for i in range(4):
+                for j in range(4):
+                    Ps[i, j] = Pk[i, j]
+            _write_out(xs, Ps, y_mps2, k, x_out, std_out, res_out)
+            continue
+        # Ps ← Pk + C (Ps − Pp) Cᵀ
+        for i in range(4):
+            for j in range(4):
+                Pp[i, j] = Ps[i, j] - Pp[i, j]
+        for i in range(4):
+            for j in range(4):
+                acc = 0.0
+                for m in range(4):
+                    acc += C[i, m] * Pp[m, j]
+                tmp[i, j] = acc
+        for i in range(4):
+            for j in range(4):
+                acc = Pk[i, j]
+                for m in range(4):
+                    acc += tmp[i, m] * C[j, m]
+                Ps[i, j] = acc
+        _write_out(xs, Ps, y_mps2, k, x_out, std_out, res_out)
+
+
+@njit(cache=True, nogil=True, fastmath=True, error_model="numpy")
+def _predict_cov(P: FloatArray, dt_s: float, q_diag: FloatArray, out: FloatArray) -> None:
+    """``out = F P Fᵀ + diag(q) dt`` with F = I except F[0, 1] = −dt."""
+    for i in range(4):
+        for j in range(4):
+            out[i, j] = P[i, j]
+    for j in range(4):
+        out[0, j] = P[0, j] - dt_s * P[1, j]
+    for i in range(4):
+        out[i, 0] = out[i, 0] - dt_s * (P[i, 1] if i != 0 else (P[0, 1] - dt_s * P[1, 1]))
+    for i in range(4):
+        out[i, i] += q_diag[i] * dt_s
+
+
+@njit(cache=True, nogil=True, fastmath=True, error_model="numpy")
+def _write_out(
+    xs: FloatArray,
+    Ps: FloatArray,
+    y_mps2: FloatArray,
+    k: int,
+    x_out: FloatArray,
+    std_out: FloatArray,
+    res_out: FloatArray,
+) -> None:
+    for i in range(4):
+        x_out[k, i] = xs[i]
+        std_out[k, i] = math.sqrt(max(Ps[i, i], 0.0))
+    res_out[k, 0] = y_mps2[k, 0] - (G_MPS2 * math.sin(xs[0]) + xs[2])
+    res_out[k, 1] = y_mps2[k, 1] - (G_MPS2 * math.cos(xs[0]) + xs[3])

@@ -1,0 +1,412 @@
+"""GaitLab's shipped tilt/bias estimator, ``method="best"``: 3-D gravity propagation + a smoothed planar EKF.
+
+Everything of a recording is available after upload, so the estimator is a *batch* (offline) one:
+
+1. **Standing start values** (:func:`~gaitcore.estimators.base.standing_calibration`): 3-axis gyro bias = mean
+   rate while standing; accelerometer z offset = mean lateral specific force while standing (in the sagittal
+   frame gravity has no z component at upright standing, by construction of the frame).
+2. **Gravity direction, three axes** (:func:`~gaitcore.estimators._best_kernels.gravity_direction_kernel`):
+   ``du/dt = −ω × u`` with all three gyro axes, u = "up" in the sagittal sensor frame. Only u's out-of-plane
+   part is pulled (gently, on quasi-static samples) toward the measured specific-force direction, with an
+   integral term for the residual x/y gyro biases. The kernel returns the gyro-only increment of the sagittal
+   tilt ``atan2(u_x, u_y)`` per sample: ``φ̇ = ω_z − u_z (u_x ω_x + u_y ω_y) / (u_x² + u_y²)``. During a turn the
+   limb rotates about the vertical; when gravity is not exactly in the sensor's sagittal plane that rotation
+   changes the sagittal tilt, which a planar model (``φ̇ = ω_z``) gets wrong and this gets right.
+3. **Smoothed planar EKF** (:func:`~gaitcore.estimators._best_kernels.tilt_smoother_kernel`) on
+   ``x = (φ, δb_gz, b_ax, b_ay)``: forward EKF + Rauch–Tung–Striebel backward pass, measurement
+   ``y = f_xy − â_dyn = (G sin φ + b_ax, G cos φ + b_ay) + v`` with a per-sample noise std
+   ``σ_k = σ₀ + k_norm |‖f − â_dyn‖ − G| + k_rate |φ̇| + k_accel |φ̈|``: the accelerometer corrects the tilt
+   essentially only in quasi-static phases (standing, mid-stance) and is ignored in swing and at impacts.
+4. **The segment's own acceleration** ``â_dyn`` (second pass): a rigid segment rotating about a pivot at
+   signed distance r along the limb has, in the sagittal sensor frame, ``a = c₁ φ̈ + c₂ φ̇²`` (tangential
+   and centripetal) with ``c₁ = r (cos ψ, −sin ψ)`` and ``c₂ = r (sin ψ, cos ψ)``. The pivot differs by
+   phase (the shank turns about the ankle in stance, about the knee in swing), so ``(c₁, c₂)`` are fitted
+   by least squares to the first pass's residual separately for ``φ̇ ≥ 0`` and ``φ̇ < 0`` — no segment
+   length or sensor position is needed.
+
+Biases and when they are observable
+-----------------------------------
+``b_gz``
+    Observable with a standing period (its mean rate) and, slowly, through the tilt's drift against the
+    quasi-static accelerometer. Reported as the standing mean plus the smoothed residual δb_gz.
+``b_ax``, ``b_ay``
+    One gravity direction fixes only the bias component *along* gravity (through ``‖f − b‖ = G``); the
+    component across gravity is indistinguishable from a tilt offset. They separate only when the limb is
+    quasi-static at clearly different orientations (the data's rotation), which level walking barely
+    provides (mid-stance always recurs at about the same tilt). The rule used here: a bias is reported as
+    **observable** when its smoothed posterior standard deviation is at most
+    ``observable_std_fraction`` × its prior standard deviation (default 0.5: the data halved the
+    uncertainty). :meth:`BestEstimator.estimate_detailed` returns those flags and the standard deviations;
+    the plain :class:`~gaitcore.types.TiltEstimate` always carries the estimates (never NaN).
+    The unobservable across-gravity part does not hurt θ: it shifts φ during standing and walking alike, and
+    θ = φ − ψ with ψ from the same standing φ.
+
+Mounting angle ψ: :func:`~gaitcore.estimators.base.mounting_angle_from_standing` (θ ≈ 0 while standing; NaN
+without a standing period).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from gaitcore.conventions import G_MPS2
+from gaitcore.errors import ConfigurationError
+from gaitcore.estimators._best_kernels import gravity_direction_kernel, tilt_smoother_kernel
+from gaitcore.estimators.base import (
+    MIN_STANDING_SAMPLES,
+    check_not_empty,
+    initial_tilt_rad,
+    initial_window_samples,
+    mounting_angle_from_standing,
+    register_estimator,
+    standing_calibration,
+)
+from gaitcore.types import BoolArray, FloatArray, SegmentSignals, TiltEstimate
+
+_DEG = math.pi / 180.0
+_NO_CORRECTION_SIGMA_MPS2 = 1e9
+"""σ used for samples that must not correct (the kernel skips σ ≥ 1e6)."""
+
+
+@dataclass(frozen=True)
+class BestEstimatorConfig:
+    """Frozen configuration of :class:`BestEstimator` (defaults tuned on the simulated suite; see bench).
+
+    Parameters
+    ----------
+    init_window_s : float
+        Leading window for the start tilt (:func:`~gaitcore.estimators.base.initial_tilt_rad`), s.
+    three_axis : bool
+        Propagate gravity with all three gyro axes (True) or use the planar ``φ̇ = ω_z`` (False; comparison).
+    gravity_gain_per_s : float
+        Pull of gravity's out-of-plane component toward the quasi-static specific force, 1/s.
+    gravity_bias_gain_per_s2 : float
+        Integral gain of the residual x/y gyro biases in the 3-D stage, 1/s².
+    vertical_rate_scale_radps : float
+        The 3-D stage does not correct while the rate about the vertical ``ω·u`` is large compared with this
+        (turns: their centripetal acceleration is lateral), rad/s; 0 disables that gate.
+    quasi_static_acc_mps2 : float
+        Scale of ``|‖f‖ − G|`` in the 3-D stage's quasi-static weight ``exp(−½((|‖f‖−G|/a₀)² + (‖ω‖/ω₀)²))``.
+    quasi_static_rate_radps : float
+        Scale ω₀ of the angular rate in that weight, rad/s.
+    sigma0_mps2 : float
+        Measurement-noise floor σ₀ of the smoother (sensor noise + model error at rest), m/s².
+    k_norm : float
+        Noise added per m/s² of ``|‖f − â_dyn‖ − G|`` (dimensionless).
+    k_rate_mps2_per_radps : float
+        Noise added per rad/s of sagittal rate, m/s² per rad/s.
+    k_accel_mps2_per_radps2 : float
+        Noise added per rad/s² of sagittal angular acceleration, m/s² per rad/s².
+    gate_sigma_mps2 : float
+        Samples whose σ exceeds this do not correct at all, m/s².
+    dynamic_model : bool
+        Fit and subtract the segment's own tangential + centripetal acceleration (second pass).
+    tilt_rw_rad_rthz : float
+        Tilt random walk (gyro noise + model error), rad/√s.
+    gyr_bias_rw_radps_rthz : float
+        Gyro-bias random walk (drift), rad/s/√s.
+    acc_bias_rw_mps2_rthz : float
+        Accelerometer-bias random walk (drift), m/s²/√s.
+    tilt_prior_rad : float
+        Prior std of the start tilt, rad.
+    gyr_bias_prior_radps : float
+        Prior std of the residual gyro bias without a standing period, rad/s.
+    gyr_bias_prior_standing_radps : float
+        Prior std of the residual gyro bias after the standing mean was removed, rad/s.
+    acc_bias_prior_mps2 : float
+        Prior std of each accelerometer bias, m/s² (±40 mg uniform ≈ 0.23 m/s²).
+    observable_std_fraction : float
+        A bias counts as observable when posterior std ≤ this × prior std.
+    """
+
+    init_window_s: float = 0.1
+    three_axis: bool = True
+    gravity_gain_per_s: float = 0.5
+    gravity_bias_gain_per_s2: float = 0.01
+    vertical_rate_scale_radps: float = 0.3
+    quasi_static_acc_mps2: float = 0.5
+    quasi_static_rate_radps: float = 0.5
+    sigma0_mps2: float = 0.05
+    k_norm: float = 2.0
+    k_rate_mps2_per_radps: float = 20.0
+    k_accel_mps2_per_radps2: float = 0.5
+    gate_sigma_mps2: float = 50.0
+    dynamic_model: bool = True
+    tilt_rw_rad_rthz: float = 0.1 * _DEG
+    gyr_bias_rw_radps_rthz: float = 0.005 * _DEG
+    acc_bias_rw_mps2_rthz: float = 1e-3
+    tilt_prior_rad: float = 0.2
+    gyr_bias_prior_radps: float = 3.0 * _DEG
+    gyr_bias_prior_standing_radps: float = 0.05 * _DEG
+    acc_bias_prior_mps2: float = 0.25
+    observable_std_fraction: float = 0.5
+
+    def __post_init__(self) -> None:
+        positive = {
+            "init_window_s": self.init_window_s,
+            "quasi_static_acc_mps2": self.quasi_static_acc_mps2,
+            "quasi_static_rate_radps": self.quasi_static_rate_radps,
+            "sigma0_mps2": self.sigma0_mps2,
+            "gate_sigma_mps2": self.gate_sigma_mps2,
+            "tilt_rw_rad_rthz": self.tilt_rw_rad_rthz,
+            "tilt_prior_rad": self.tilt_prior_rad,
+            "gyr_bias_prior_radps": self.gyr_bias_prior_radps,
+            "gyr_bias_prior_standing_radps": self.gyr_bias_prior_standing_radps,
+            "acc_bias_prior_mps2": self.acc_bias_prior_mps2,
+            "observable_std_fraction": self.observable_std_fraction,
+        }
+        for name, value in positive.items():
+            if not (math.isfinite(value) and value > 0.0):
+                raise ConfigurationError(
+                    f"BestEstimatorConfig.{name}: expected a finite value > 0, got {value}"
+                )
+        nonneg = {
+            "gravity_gain_per_s": self.gravity_gain_per_s,
+            "gravity_bias_gain_per_s2": self.gravity_bias_gain_per_s2,
+            "k_norm": self.k_norm,
+            "k_rate_mps2_per_radps": self.k_rate_mps2_per_radps,
+            "k_accel_mps2_per_radps2": self.k_accel_mps2_per_radps2,
+            "gyr_bias_rw_radps_rthz": self.gyr_bias_rw_radps_rthz,
+            "acc_bias_rw_mps2_rthz": self.acc_bias_rw_mps2_rthz,
+        }
+        for name, value in nonneg.items():
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ConfigurationError(
+                    f"BestEstimatorConfig.{name}: expected a finite value >= 0, got {value}"
+                )
+
+
+@dataclass(frozen=True)
+class BestEstimate:
+    """The :class:`~gaitcore.types.TiltEstimate` plus what only ``"best"`` knows.
+
+    Parameters
+    ----------
+    tilt : TiltEstimate
+        The per-sample estimate (φ, biases, residual, ψ).
+    bias_acc_std_mps2 : (n, 2) float64
+        Smoothed posterior std of (b_ax, b_ay), m/s².
+    bias_gyr_z_std_radps : (n,) float64
+        Smoothed posterior std of b_gz, rad/s.
+    phi_std_rad : (n,) float64
+        Smoothed posterior std of φ, rad.
+    bias_acc_observable : (2,) bool
+        Whether b_ax, b_ay were observable (rule in the module docstring; judged at the last sample).
+    bias_gyr_z_observable : bool
+        Whether b_gz was observable.
+    dynamic_coefficients_m : (2, 2, 2) float64
+        Fitted ``[phase, (c₁, c₂), (x, y)]`` of ``â_dyn = c₁ φ̈ + c₂ φ̇²`` (phase 0: φ̇ ≥ 0, 1: φ̇ < 0), m
+        (zeros without the dynamic model).
+    quasi_static_weight : (n,) float64
+        3-D stage weight in [0, 1].
+    """
+
+    tilt: TiltEstimate
+    bias_acc_std_mps2: FloatArray
+    bias_gyr_z_std_radps: FloatArray
+    phi_std_rad: FloatArray
+    bias_acc_observable: BoolArray
+    bias_gyr_z_observable: bool
+    dynamic_coefficients_m: FloatArray
+    quasi_static_weight: FloatArray
+
+
+def _standing_mask(signals: SegmentSignals) -> BoolArray | None:
+    if signals.standing is None or int(np.count_nonzero(signals.standing)) < MIN_STANDING_SAMPLES:
+        return None
+    return np.asarray(signals.standing, dtype=np.bool_)
+
+
+def _rate_and_accel(dphi_rad: FloatArray, dt_s: float) -> tuple[FloatArray, FloatArray]:
+    """Sagittal rate (n,) rad/s and angular acceleration (n,) rad/s² from per-sample increments."""
+    rate = dphi_rad / dt_s
+    accel = np.gradient(rate, dt_s) if rate.shape[0] > 1 else np.zeros_like(rate)
+    return rate, np.asarray(accel, dtype=np.float64)
+
+
+def fit_dynamic_coefficients(
+    residual_mps2: FloatArray, rate_radps: FloatArray, accel_radps2: FloatArray, use: BoolArray
+) -> FloatArray:
+    """Least-squares ``residual ≈ c₁ φ̈ + c₂ φ̇² + c₀`` per rate sign; returns (2, 2, 2) ``[phase, (c₁, c₂), xy]``.
+
+    Parameters
+    ----------
+    residual_mps2 : (n, 2) float64
+        ``f_xy − G (sin φ̂, cos φ̂) − b̂`` of a first pass, m/s².
+    rate_radps, accel_radps2 : (n,) float64
+        φ̇ and φ̈.
+    use : (n,) bool
+        Samples to fit (moving, not saturated, …).
+
+    Returns
+    -------
+    (2, 2, 2) float64
+        Zeros for a phase with fewer than 20 samples.
+    """
+    out = np.zeros((2, 2, 2))
+    for phase in range(2):
+        sel = use & ((rate_radps >= 0.0) if phase == 0 else (rate_radps < 0.0))
+        if int(np.count_nonzero(sel)) < 20:
+            continue
+        A = np.column_stack((accel_radps2[sel], rate_radps[sel] ** 2, np.ones(int(np.count_nonzero(sel)))))
+        coef, *_ = np.linalg.lstsq(A, residual_mps2[sel], rcond=None)
+        out[phase] = coef[:2]
+    return out
+
+
+def predict_dynamic_mps2(
+    coefficients_m: FloatArray, rate_radps: FloatArray, accel_radps2: FloatArray
+) -> FloatArray:
+    """``â_dyn`` (n, 2) m/s² from fitted coefficients (see :func:`fit_dynamic_coefficients`)."""
+    pos = (rate_radps >= 0.0)[:, None]
+    c = np.where(pos[:, :, None], coefficients_m[0][None], coefficients_m[1][None])  # (n, 2, 2)
+    out = c[:, 0, :] * accel_radps2[:, None] + c[:, 1, :] * (rate_radps**2)[:, None]
+    return np.asarray(out, dtype=np.float64)
+
+
+class BestEstimator:
+    """3-D gravity propagation + forward–backward EKF with quasi-static weighting (``method="best"``).
+
+    Parameters
+    ----------
+    config : BestEstimatorConfig, optional
+    """
+
+    name = "best"
+
+    def __init__(self, config: BestEstimatorConfig | None = None) -> None:
+        self.config = config if config is not None else BestEstimatorConfig()
+
+    def estimate(self, signals: SegmentSignals) -> TiltEstimate:
+        """Estimate φ and the biases for every sample (see the module docstring)."""
+        return self.estimate_detailed(signals).tilt
+
+    # ----------------------------------------------------------------------------------------- stages
+    def _sigma(self, f_xy: FloatArray, rate: FloatArray, accel: FloatArray) -> FloatArray:
+        cfg = self.config
+        norm_dev = np.abs(np.hypot(f_xy[:, 0], f_xy[:, 1]) - G_MPS2)
+        sigma = (
+            cfg.sigma0_mps2
+            + cfg.k_norm * norm_dev
+            + cfg.k_rate_mps2_per_radps * np.abs(rate)
+            + cfg.k_accel_mps2_per_radps2 * np.abs(accel)
+        )
+        sigma[sigma > cfg.gate_sigma_mps2] = _NO_CORRECTION_SIGMA_MPS2
+        return np.asarray(sigma, dtype=np.float64)
+
+    def estimate_detailed(self, signals: SegmentSignals) -> BestEstimate:
+        """Like :meth:`estimate`, plus posterior stds, observability flags and the dynamic-model fit."""
+        check_not_empty(signals)
+        cfg = self.config
+        n = signals.n_samples
+        dt = 1.0 / signals.sample_rate_hz
+        acc = np.ascontiguousarray(signals.acc_mps2, dtype=np.float64)
+        gyr = np.ascontiguousarray(signals.gyr_radps, dtype=np.float64)
+        mask = _standing_mask(signals)
+        cal = standing_calibration(signals)
+        gyr_bias0 = np.zeros(3) if mask is None else gyr[mask].mean(axis=0)
+        acc_bias0 = np.zeros(3)
+        if cal is not None and mask is not None:
+            acc_bias0[:2] = cal.bias_acc_mps2
+            acc_bias0[2] = float(acc[mask, 2].mean())
+        gyr_c = np.ascontiguousarray(gyr - gyr_bias0)
+        acc_c = np.ascontiguousarray(acc - acc_bias0)
+
+        # ---- 3-D gravity direction → gyro-only sagittal increments
+        n0 = initial_window_samples(signals.sample_rate_hz, cfg.init_window_s, n)
+        phi0 = initial_tilt_rad(acc_c[:n0, 0], acc_c[:n0, 1], gyr_c[:n0, 2], dt, 0.0)
+        norm_dev = np.abs(np.linalg.norm(acc_c, axis=1) - G_MPS2)
+        weight = np.exp(
+            -0.5
+            * (
+                (norm_dev / cfg.quasi_static_acc_mps2) ** 2
+                + (np.linalg.norm(gyr_c, axis=1) / cfg.quasi_static_rate_radps) ** 2
+            )
+        )
+        dphi = np.empty(n)
+        if cfg.three_axis:
+            u0 = np.array([math.sin(phi0), math.cos(phi0), 0.0])
+            u_out = np.empty((n, 3))
+            bxy = np.empty((n, 2))
+            gravity_direction_kernel(
+                gyr_c,
+                acc_c,
+                np.ascontiguousarray(weight),
+                dt,
+                u0,
+                float(cfg.gravity_gain_per_s),
+                float(cfg.gravity_bias_gain_per_s2),
+                float(cfg.vertical_rate_scale_radps),
+                dphi,
+                u_out,
+                bxy,
+            )
+        else:  # planar: trapezoid of ω_z
+            dphi[:-1] = 0.5 * (gyr_c[:-1, 2] + gyr_c[1:, 2]) * dt
+            dphi[-1] = gyr_c[-1, 2] * dt
+        rate, accel = _rate_and_accel(dphi, dt)
+
+        # ---- smoother, pass 1 (no dynamic model), pass 2 (with it)
+        x0 = np.array([phi0, 0.0, 0.0, 0.0])
+        gb_prior = cfg.gyr_bias_prior_standing_radps if mask is not None else cfg.gyr_bias_prior_radps
+        prior_std = np.array([cfg.tilt_prior_rad, gb_prior, cfg.acc_bias_prior_mps2, cfg.acc_bias_prior_mps2])
+        P0 = np.diag(prior_std**2)
+        q = (
+            np.array(
+                [
+                    cfg.tilt_rw_rad_rthz,
+                    cfg.gyr_bias_rw_radps_rthz,
+                    cfg.acc_bias_rw_mps2_rthz,
+                    cfg.acc_bias_rw_mps2_rthz,
+                ]
+            )
+            ** 2
+        )
+        f_xy = np.ascontiguousarray(acc[:, :2])
+        x_s = np.empty((n, 4))
+        std_s = np.empty((n, 4))
+        res = np.empty((n, 2))
+        second = cfg.dynamic_model and n > 50
+        tilt_smoother_kernel(
+            dphi, f_xy, self._sigma(f_xy, rate, accel), dt, x0, P0, q, not second, x_s, std_s, res
+        )
+        coefficients = np.zeros((2, 2, 2))
+        if second:
+            use = np.ones(n, dtype=np.bool_) if mask is None else ~mask
+            coefficients = fit_dynamic_coefficients(res, rate, accel, use)
+            a_dyn = predict_dynamic_mps2(coefficients, rate, accel)
+            y = np.ascontiguousarray(f_xy - a_dyn)
+            tilt_smoother_kernel(dphi, y, self._sigma(y, rate, accel), dt, x0, P0, q, True, x_s, std_s, res)
+
+        phi = np.ascontiguousarray(x_s[:, 0])
+        psi, from_standing = mounting_angle_from_standing(phi, signals)
+        tilt = TiltEstimate(
+            phi_rad=phi,
+            bias_acc_mps2=np.ascontiguousarray(x_s[:, 2:4]),
+            bias_gyr_z_radps=np.ascontiguousarray(x_s[:, 1] + gyr_bias0[2]),
+            region=np.full(n, -1, dtype=np.int8),
+            residual_mps2=res,
+            mounting_angle_rad=psi,
+            mounting_from_standing=from_standing,
+        )
+        frac = cfg.observable_std_fraction
+        return BestEstimate(
+            tilt=tilt,
+            bias_acc_std_mps2=np.ascontiguousarray(std_s[:, 2:4]),
+            bias_gyr_z_std_radps=np.ascontiguousarray(std_s[:, 1]),
+            phi_std_rad=np.ascontiguousarray(std_s[:, 0]),
+            bias_acc_observable=std_s[-1, 2:4] <= frac * prior_std[2:4],
+            bias_gyr_z_observable=bool(mask is not None or std_s[-1, 1] <= frac * prior_std[1]),
+            dynamic_coefficients_m=coefficients,
+            quasi_static_weight=weight,
+        )
+
+
+def _factory(**config: object) -> BestEstimator:
+    return BestEstimator(BestEstimatorConfig(**config))  # type: ignore[arg-type]
+
+
+register_estimator("best", _factory)

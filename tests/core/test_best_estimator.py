@@ -1,0 +1,185 @@
+"""``method="best"``: analytic oracles, simulate-then-estimate accuracy, comparison with the paper, regression."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from functools import cache
+
+import numpy as np
+import pytest
+
+from gaitcore.conventions import G_MPS2
+from gaitcore.errors import ConfigurationError
+from gaitcore.estimators import get_estimator
+from gaitcore.estimators.best import BestEstimator, BestEstimatorConfig
+from gaitcore.simulate import SimulatedRecording, simulate, small_suite
+from gaitcore.types import SegmentSignals
+
+FS_HZ = 100.0
+
+
+def quasi_static_signals(
+    phi_rad: np.ndarray, standing_s: float = 2.0, bias_gyr_radps: tuple[float, float, float] = (0.0, 0.0, 0.0)
+) -> SegmentSignals:
+    """A sensor rotating slowly about z at φ(t) (no own acceleration): f = G (sin φ, cos φ, 0), ω = (0, 0, φ̇)."""
+    n = phi_rad.shape[0]
+    t = np.arange(n) / FS_HZ
+    acc = np.column_stack([G_MPS2 * np.sin(phi_rad), G_MPS2 * np.cos(phi_rad), np.zeros(n)])
+    rate = np.gradient(phi_rad, 1.0 / FS_HZ)
+    gyr = np.column_stack([np.zeros(n), np.zeros(n), rate]) + np.asarray(bias_gyr_radps)
+    return SegmentSignals(t, acc, gyr, FS_HZ, "shank", t < standing_s)
+
+
+@cache
+def recording(name: str, seed: int) -> SimulatedRecording:
+    scenario = next(s for s in small_suite() if s.name.startswith(name))
+    return simulate(scenario, seed)
+
+
+def theta_star_errors_deg(rec: SimulatedRecording, loc: str, method: str = "best") -> np.ndarray:
+    """θ error over the non-standing samples with ψ = mean(φ̂ − θ_true) over standing (the estimator's own error;
+    the simulator's standing posture is not θ = 0, which no single-sensor method can know)."""
+    sig = rec.sensors[loc].sagittal(standing=rec.standing)
+    out = get_estimator(method).estimate(sig)
+    d = out.phi_rad - rec.tilt_rad[loc]
+    psi = math.atan2(float(np.sin(d[rec.standing]).mean()), float(np.cos(d[rec.standing]).mean()))
+    e = (d - psi + np.pi) % (2 * np.pi) - np.pi
+    return np.degrees(e[~rec.standing])
+
+
+# ------------------------------------------------------------------------------------------ oracles
+
+
+def test_registered_and_configurable() -> None:
+    est = get_estimator("best")
+    assert isinstance(est, BestEstimator)
+    assert est.name == "best"
+    assert get_estimator("best", k_norm=1.0).config.k_norm == 1.0  # type: ignore[attr-defined]
+    with pytest.raises(ConfigurationError):
+        get_estimator("best", no_such_field=1.0)
+    with pytest.raises(ConfigurationError):
+        BestEstimatorConfig(sigma0_mps2=0.0)
+
+
+@pytest.mark.parametrize("three_axis", [True, False])
+def test_at_rest_reads_the_mounting_angle_and_stays_put(three_axis: bool) -> None:
+    psi = math.radians(17.0)
+    sig = quasi_static_signals(np.full(1000, psi), standing_s=3.0, bias_gyr_radps=(0.01, -0.02, 0.03))
+    out = BestEstimator(BestEstimatorConfig(three_axis=three_axis)).estimate(sig)
+    assert out.mounting_from_standing
+    assert out.mounting_angle_rad == pytest.approx(psi, abs=1e-4)
+    assert np.max(np.abs(out.phi_rad - psi)) < math.radians(0.01)
+    assert np.max(np.abs(out.tilt_rad)) < math.radians(0.01)
+    assert np.allclose(out.bias_gyr_z_radps, 0.03, atol=1e-4)
+
+
+def test_pure_rotation_integrates_exactly() -> None:
+    t = np.arange(3000) / FS_HZ
+    phi = 0.1 + np.where(t < 2.0, 0.0, 0.6 * np.sin(2.0 * np.pi * 0.7 * (t - 2.0)) ** 2)
+    out = BestEstimator().estimate(quasi_static_signals(phi))
+    assert np.max(np.abs(out.phi_rad - phi)) < math.radians(0.05)
+
+
+def test_no_standing_period_gives_nan_mounting() -> None:
+    sig = quasi_static_signals(np.full(500, 0.2), standing_s=0.0)
+    out = BestEstimator().estimate(sig)
+    assert math.isnan(out.mounting_angle_rad)
+    assert not out.mounting_from_standing
+    assert np.max(np.abs(out.phi_rad - 0.2)) < math.radians(0.05)
+
+
+# ------------------------------------------------------------------------------ simulate, then estimate
+
+CASES = [("small-normal", 0), ("small-pd", 0), ("small-turn", 0), ("small-stumble", 0)]
+
+
+@pytest.mark.parametrize(("name", "seed"), CASES)
+@pytest.mark.parametrize("segment", ["shank", "thigh"])
+def test_tilt_accuracy_targets(name: str, seed: int, segment: str) -> None:
+    rec = recording(name, seed)
+    errs = np.concatenate([theta_star_errors_deg(rec, f"{side}_{segment}") for side in ("left", "right")])
+    rmse = math.sqrt(float(np.mean(errs**2)))
+    assert rmse <= 1.5, f"{name} {segment}: RMSE {rmse:.2f}°"
+    assert float(np.max(np.abs(errs))) <= 3.0, f"{name} {segment}: max {np.max(np.abs(errs)):.2f}°"
+
+
+def test_turn_does_not_corrupt_the_steps_after_it() -> None:
+    rec = recording("small-turn", 0)
+    after = np.zeros(rec.n_samples, dtype=bool)
+    after[int(np.nonzero(rec.turning)[0][-1]) + 1 :] = True
+    after &= ~rec.standing
+    for loc in rec.sensors:
+        sig = rec.sensors[loc].sagittal(standing=rec.standing)
+        out = BestEstimator().estimate(sig)
+        d = out.phi_rad - rec.tilt_rad[loc]
+        psi = float(np.mean(d[rec.standing]))
+        assert np.max(np.abs(np.degrees(d - psi)[after])) < 3.0, loc
+
+
+@pytest.mark.parametrize("name", ["small-normal", "small-stumble"])
+def test_best_beats_the_paper(name: str) -> None:
+    rec = recording(name, 0)
+    for loc in rec.sensors:
+        best = math.sqrt(float(np.mean(theta_star_errors_deg(rec, loc, "best") ** 2)))
+        paper = math.sqrt(float(np.mean(theta_star_errors_deg(rec, loc, "paper") ** 2)))
+        assert best < paper, f"{loc}: best {best:.2f}° vs paper {paper:.2f}°"
+
+
+def test_gyro_bias_within_20_percent_and_flags() -> None:
+    rec = recording("small-normal", 0)
+    for loc, sensor in rec.sensors.items():
+        detailed = BestEstimator().estimate_detailed(sensor.sagittal(standing=rec.standing))
+        truth = (sensor.gyr_bias_radps @ sensor.sensor_to_sagittal.T)[:, 2]
+        k = rec.n_samples - 1
+        assert detailed.bias_gyr_z_observable
+        assert abs(detailed.tilt.bias_gyr_z_radps[k] - truth[k]) <= 0.2 * abs(truth[k]) + math.radians(
+            0.02
+        ), loc
+        # across-gravity accelerometer bias is not separable from the tilt on a straight walk: flagged so
+        assert detailed.bias_acc_observable.shape == (2,)
+        assert detailed.bias_acc_std_mps2.shape == (rec.n_samples, 2)
+
+
+def test_acc_bias_along_gravity_at_standing_is_found() -> None:
+    """The observable combination: the bias component along gravity while standing (‖f − b‖ = G)."""
+    rec = recording("small-normal", 0)
+    for loc, sensor in rec.sensors.items():
+        out = BestEstimator().estimate(sensor.sagittal(standing=rec.standing))
+        truth = (sensor.acc_bias_mps2 @ sensor.sensor_to_sagittal.T)[0, :2]
+        phi0 = float(out.phi_rad[0])
+        up = np.array([math.sin(phi0), math.cos(phi0)])
+        assert abs(float(up @ (out.bias_acc_mps2[0] - truth))) < 0.03, loc
+
+
+# ------------------------------------------------------------------------------------------ regression
+
+
+def test_default_config_regression() -> None:
+    """Defaults chosen on the standard suite (bench/tilt_compare.py): strong rate gating, dynamic model, 3-D."""
+    cfg = BestEstimatorConfig()
+    assert cfg.three_axis
+    assert cfg.dynamic_model
+    assert cfg.k_rate_mps2_per_radps == 20.0
+    assert cfg.k_accel_mps2_per_radps2 == 0.5
+    assert cfg.sigma0_mps2 == 0.05
+
+
+def test_output_regression_small_normal_seed0() -> None:
+    """Seeded outputs (recorded from this implementation; change only with a bench comparison)."""
+    rec = recording("small-normal", 0)
+    out = BestEstimator().estimate(rec.sensors["left_shank"].sagittal(standing=rec.standing))
+    errs = theta_star_errors_deg(rec, "left_shank")
+    assert math.sqrt(float(np.mean(errs**2))) < 0.3
+    assert out.mounting_from_standing
+    assert np.all(out.region == -1)
+    assert np.all(np.isfinite(out.phi_rad))
+    assert out.residual_mps2.shape == (rec.n_samples, 2)
+
+
+def test_planar_variant_is_available() -> None:
+    rec = recording("small-normal", 0)
+    sig = rec.sensors["right_thigh"].sagittal(standing=rec.standing)
+    a = BestEstimator(replace(BestEstimatorConfig(), three_axis=False)).estimate(sig)
+    b = BestEstimator().estimate(sig)
+    assert np.max(np.abs(a.phi_rad - b.phi_rad)) < math.radians(1.0)  # straight walk: 3-D ≈ planar
