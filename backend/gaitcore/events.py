@@ -38,12 +38,20 @@ class EventConfig:
     """Minimum peak rate of a swing lobe (about 57 °/s)."""
     min_swing_s: float = 0.12
     """Minimum duration of a swing lobe."""
-    hs_rate_fraction: float = 0.2
-    """Heel strike: the search starts when the swing's rate has fallen below this fraction of its peak."""
-    hs_search_s: float = 0.25
-    """Heel strike: acceleration-RMS peak searched this long from the start of the search."""
-    rms_window_s: float = 0.03
-    """Window of the moving RMS of the acceleration deviation |‖f‖ − G|."""
+    hs_search_s: float = 0.35
+    """Heel strike: searched up to this long after the end of the swing lobe."""
+    hs_gyro_lowpass_hz: float = 15.0
+    """Zero-phase low-pass of the rate used to find the end-of-swing minimum."""
+    hs_impact_window_s: float = 0.04
+    """An impact within this distance of the end-of-swing minimum fixes the heel-strike instant."""
+    hs_impact_ratio: float = 4.0
+    """... when its peak exceeds this multiple of the recording's median impact signal."""
+    hs_onset_fraction: float = 0.5
+    """The impact's onset is the first sample, at most ``hs_onset_back_s`` before the impact signal's peak,
+    that reaches this fraction of the peak."""
+    hs_onset_back_s: float = 0.04
+    rms_window_s: float = 0.02
+    """Window of the moving RMS of the impact signal (see :func:`impact_rms`)."""
     to_search_s: float = 0.5
     """Toe-off: searched this far before the swing lobe starts."""
     min_stride_s: float = 0.45
@@ -74,8 +82,38 @@ def _lowpass(x: FloatArray, cutoff_hz: float, sample_rate_hz: float) -> FloatArr
     return np.asarray(signal.sosfiltfilt(sos, x), dtype=np.float64)
 
 
+def impact_rms(acc_mps2: FloatArray, sample_rate_hz: float, window_s: float) -> FloatArray:
+    """Moving RMS of the high-frequency part of the specific force: the heel-strike impact detector.
+
+    The vector's central difference ``(f[k+1] − f[k−1]) / 2`` (a high-pass with its gain peak at fs/4) keeps the
+    impact transient and removes the swing's smooth centripetal and tangential accelerations, which at the end
+    of a fast swing are as large as a soft heel strike.
+
+    Parameters
+    ----------
+    acc_mps2 : (n, 3) float64
+        Specific force in any sensor frame, m/s².
+    sample_rate_hz : float
+    window_s : float
+        Window length of the centred moving RMS.
+
+    Returns
+    -------
+    (n,) float64
+        RMS of the differenced specific force, m/s² per sample.
+    """
+    if acc_mps2.ndim != 2 or acc_mps2.shape[1] != 3:
+        raise SignalError(f"acc_mps2: expected shape (n, 3), got {acc_mps2.shape}")
+    diff = np.zeros(acc_mps2.shape[0])
+    if acc_mps2.shape[0] > 2:
+        diff[1:-1] = 0.5 * np.linalg.norm(acc_mps2[2:] - acc_mps2[:-2], axis=1)
+    width = max(1, round(window_s * sample_rate_hz))
+    kernel = np.ones(width) / width
+    return np.sqrt(np.convolve(diff * diff, kernel, mode="same"))
+
+
 def acceleration_rms(acc_mps2: FloatArray, sample_rate_hz: float, window_s: float) -> FloatArray:
-    """Moving RMS of the specific-force deviation from gravity, ``|‖f‖ − G|``.
+    """Moving RMS of the specific-force deviation from gravity, ``|‖f‖ − G|`` (the paper's Fig. 4 signal).
 
     Parameters
     ----------
@@ -197,24 +235,38 @@ def detect_shank_events(
     if acc_mps2.shape != (n, 3):
         raise SignalError(f"acc_mps2: expected shape ({n}, 3), got {acc_mps2.shape}")
     starts, stops, peaks, signs = detect_swings(gyr_z_radps, sample_rate_hz, config)
-    rms = acceleration_rms(acc_mps2, sample_rate_hz, config.rms_window_s)
+    rms = impact_rms(acc_mps2, sample_rate_hz, config.rms_window_s)
     rate = _lowpass(np.asarray(gyr_z_radps, dtype=np.float64), config.gyro_lowpass_hz, sample_rate_hz)
     hs = np.empty(peaks.shape[0], dtype=np.int64)
     to = np.empty(peaks.shape[0], dtype=np.int64)
     search = round(config.hs_search_s * sample_rate_hz)
     back = round(config.to_search_s * sample_rate_hz)
+    fine = _lowpass(np.asarray(gyr_z_radps, dtype=np.float64), config.hs_gyro_lowpass_hz, sample_rate_hz)
+    margin = round(config.hs_impact_window_s * sample_rate_hz)
+    typical_impact = float(np.median(rms)) if rms.size else 0.0
     for k in range(peaks.shape[0]):
-        # Terminal swing ends when the rate has fallen to a fraction of its peak; the impact follows.
+        # Initial contact ends the swing: the first minimum of the sagittal rate after the swing's peak
+        # (the shank stops swinging forward). The impact (acceleration RMS peak, paper Fig. 4) then fixes the
+        # instant when one stands out within ±hs_impact_window_s of it.
         peak = int(peaks[k])
-        limit = min(n, int(stops[k]) + search)
-        falling = np.flatnonzero(
-            rate[peak:limit] * signs[k] < config.hs_rate_fraction * rate[peak] * signs[k]
-        )
-        lo = peak + int(falling[0]) if falling.size else int(stops[k])
-        hi = min(n, lo + search)
+        hi = min(n, int(stops[k]) + search)
         if k + 1 < peaks.shape[0]:
             hi = min(hi, int(starts[k + 1]))
-        hs[k] = lo + int(np.argmax(rms[lo:hi])) if hi > lo else min(lo, n - 1)
+        seg = fine[peak:hi] * signs[k]
+        if seg.size < 3:
+            hs[k] = min(peak, n - 1)
+        else:
+            interior = np.flatnonzero((seg[1:-1] <= seg[:-2]) & (seg[1:-1] <= seg[2:])) + 1
+            g = peak + int(interior[0] if interior.size else np.argmin(seg))
+            w_lo, w_hi = max(0, g - margin), min(n, g + margin + 1)
+            window = rms[w_lo:w_hi]
+            top = int(np.argmax(window))
+            if window[top] >= config.hs_impact_ratio * max(typical_impact, 1e-9):
+                back_n = min(top, round(config.hs_onset_back_s * sample_rate_hz))
+                rise = window[top - back_n : top + 1] >= config.hs_onset_fraction * window[top]
+                hs[k] = w_lo + top - back_n + int(np.argmax(rise))
+            else:
+                hs[k] = g
         t_lo = max(0, int(starts[k]) - back)
         if k > 0:
             t_lo = max(t_lo, int(hs[k - 1]) + 1)
