@@ -9,7 +9,7 @@ from the raw 3-axis sensor signals (the sensor → sagittal calibration is estim
 
 Reported per method × configuration (straight walking = steps and samples outside the simulator's turns):
 - tilt θ RMSE and max (deg), shank and thigh, straight walking (and RMSE through turns);
-- step length (heel-to-heel) mean absolute error in m and %, mean error (bias), 95 % limits of agreement;
+- step length (heel-to-heel, between heel prints as a walkway measures) mean absolute error in m and %, mean error (bias), 95 % limits of agreement;
   over matched, unflagged straight-walking steps; plus how many truth steps of a turn were flagged ``turning``;
 - heel-strike recall and precision within ±40 ms.
 Baselines: ``gyro`` (raw gyro integration, paper Fig. 11), ``static`` (no tilt tracking: the standing
@@ -138,6 +138,7 @@ def score(rec: SimulatedRecording, analysis: SessionAnalysis, tally: Tally, *, t
         if len(tru):
             tally.hs_correct += int(sum(np.min(np.abs(tru - e)) <= HS_TOLERANCE_S for e in est))
     truth = rec.steps
+    walkway = walkway_lengths_m(rec)
     est_steps = analysis.steps
     est_t = np.array([s.heel_strike_s for s in est_steps])
     for i in range(len(truth.side)):
@@ -153,8 +154,23 @@ def score(rec: SimulatedRecording, analysis: SessionAnalysis, tally: Tally, *, t
             continue
         if s.flags or truth.stumble[i] or truth.backward[i] or not math.isfinite(s.length_m):
             continue
-        tally.step_err_m.append(s.length_m - float(truth.length_m[i]))
-        tally.step_true_m.append(float(truth.length_m[i]))
+        tally.step_err_m.append(s.length_m - float(walkway[i]))
+        tally.step_true_m.append(float(walkway[i]))
+
+
+def walkway_lengths_m(rec: SimulatedRecording) -> np.ndarray:
+    """Truth step length as a walkway reports it: heel print of this step minus the previous heel print.
+
+    The simulator's ``StepTruth.length_m`` uses the trailing heel where it is at that instant (lifted and
+    rolled forward in terminal stance); a walkway measures between footprints. The first step of a walk
+    starts from feet side by side, where both definitions agree.
+    """
+    st = rec.steps
+    out = np.array(st.length_m, dtype=np.float64)
+    for i in range(1, len(st.side)):
+        if st.side[i] != st.side[i - 1] and math.isfinite(float(st.duration_s[i])):
+            out[i] = float(st.heel_x_m[i] - st.heel_x_m[i - 1])
+    return out
 
 
 def summarise(t: Tally) -> dict[str, Any]:

@@ -368,3 +368,128 @@ def to_segment_signals(
         segment=segment,
         standing=detect_standing(acc_mps2, gyr_radps, sample_rate_hz),
     )
+
+
+KNEE_SIGN_MIN_DEG = 5.0
+"""Mean knee flexion while walking must be below −this for :func:`resolve_leg_sign` to flip a leg."""
+
+
+def _flip_about_y(cal: SensorCalibration, note: str) -> SensorCalibration:
+    """The same calibration rotated by 180° about its y axis (x → −x, z → −z), which negates φ and ψ."""
+    flip = np.diag([-1.0, 1.0, -1.0])
+    psi = cal.mounting_angle_rad
+    return SensorCalibration(
+        sensor_to_sagittal=flip @ cal.sensor_to_sagittal,
+        mounting_angle_rad=psi if np.isnan(psi) else -psi,
+        has_standing=cal.has_standing,
+        walking_fraction=cal.walking_fraction,
+        sign_confidence=cal.sign_confidence,
+        axis_dominance=cal.axis_dominance,
+        stride_periodicity=cal.stride_periodicity,
+        warnings=(*cal.warnings, note),
+    )
+
+
+def _mean_tilt_rad(cal: SensorCalibration, acc_mps2: FloatArray, mask: BoolArray) -> float:
+    """Segment tilt θ̄ = φ̄ − ψ from the direction of the mean specific force over ``mask``."""
+    mean = acc_mps2[mask].mean(axis=0) @ cal.sensor_to_sagittal.T
+    psi = 0.0 if np.isnan(cal.mounting_angle_rad) else cal.mounting_angle_rad
+    return float(np.arctan2(mean[0], mean[1])) - psi
+
+
+def mean_knee_flexion_rad(
+    cal_shank: SensorCalibration,
+    cal_thigh: SensorCalibration,
+    acc_shank_mps2: FloatArray,
+    acc_thigh_mps2: FloatArray,
+    gyr_shank_radps: FloatArray,
+    gyr_thigh_radps: FloatArray,
+    sample_rate_hz: float,
+) -> float:
+    """Mean knee flexion ``θ̄_thigh − θ̄_shank`` while walking, from the mean gravity direction of each sensor.
+
+    Over whole strides a limb segment's own acceleration averages out (its velocity is periodic), so the
+    mean specific force in a sensor's sagittal frame points along ``(sin φ̄, cos φ̄)``, φ̄ a mean tilt.
+    Walking keeps the knee flexed on average (≈ 20–35°, in either walking direction); mirrored frames
+    (φ negated) make it negative.
+
+    Parameters
+    ----------
+    cal_shank, cal_thigh : SensorCalibration
+        Calibrations of the shank and thigh sensors of one leg.
+    acc_shank_mps2, acc_thigh_mps2 : (n, 3) float64
+        Their specific forces in the sensors' own axes, m/s².
+    gyr_shank_radps, gyr_thigh_radps : (n, 3) float64
+        Their angular rates in the sensors' own axes, rad/s (to find the walking samples).
+    sample_rate_hz : float
+
+    Returns
+    -------
+    float
+        Mean knee flexion, rad; NaN with less than ``MIN_WALKING_S`` of walking by both sensors.
+    """
+    _check(acc_shank_mps2, gyr_shank_radps, sample_rate_hz)
+    _check(acc_thigh_mps2, gyr_thigh_radps, sample_rate_hz)
+    walking = detect_walking(gyr_shank_radps, sample_rate_hz) & detect_walking(
+        gyr_thigh_radps, sample_rate_hz
+    )
+    if walking.sum() < MIN_WALKING_S * sample_rate_hz:
+        return float("nan")
+    return _mean_tilt_rad(cal_thigh, acc_thigh_mps2, walking) - _mean_tilt_rad(
+        cal_shank, acc_shank_mps2, walking
+    )
+
+
+def resolve_leg_sign(
+    cal_shank: SensorCalibration,
+    cal_thigh: SensorCalibration,
+    acc_shank_mps2: FloatArray,
+    acc_thigh_mps2: FloatArray,
+    gyr_shank_radps: FloatArray,
+    gyr_thigh_radps: FloatArray,
+    sample_rate_hz: float,
+) -> tuple[SensorCalibration, SensorCalibration, bool]:
+    """Fix the forward/backward sign of one leg's shank and thigh frames with the knee constraint.
+
+    :func:`calibrate_sensor` chooses the sign of z from each sensor's own swing asymmetry, which assumes
+    forward walking: walking backward the foot swings backward quickly, so both sensors of the leg come out
+    mirrored (φ negated). The knee fixes it: knee flexion ``θ_thigh − θ_shank`` is positive (up to ~60° in
+    swing) and essentially never strongly negative, so its mean while walking (see
+    :func:`mean_knee_flexion_rad`) is clearly positive in either walking direction. When it is below
+    ``−KNEE_SIGN_MIN_DEG`` both sensors are rotated by 180° about their y axis (x → −x, z → −z), which negates
+    φ, θ̇ and ψ. Between ±``KNEE_SIGN_MIN_DEG`` (or with too little walking) nothing is changed.
+
+    The mean flexion is used rather than the shape of the high-passed ``∫(ω_thigh − ω_shank) dt``: the shape
+    is odd under mirroring too, but backward walking's knee curve is nearly symmetric about its mean, so its
+    skewness does not tell the sign reliably.
+
+    With shanks only (the 2-sensor configuration) there is no such constraint: a session walked purely
+    backward is ambiguous (it looks like forward walking with mirrored sensors) and keeps the
+    swing-asymmetry sign, i.e. comes out mirrored.
+
+    Parameters
+    ----------
+    cal_shank, cal_thigh : SensorCalibration
+        From :func:`calibrate_sensor` on the shank and the thigh sensor of the same leg.
+    acc_shank_mps2, acc_thigh_mps2 : (n, 3) float64
+        Their specific forces in the sensors' own axes on a common time base, m/s².
+    gyr_shank_radps, gyr_thigh_radps : (n, 3) float64
+        Their angular rates in the sensors' own axes, rad/s.
+    sample_rate_hz : float
+
+    Returns
+    -------
+    cal_shank, cal_thigh : SensorCalibration
+        Unchanged, or both flipped (with a warning added).
+    flipped : bool
+    """
+    knee_rad = mean_knee_flexion_rad(
+        cal_shank, cal_thigh, acc_shank_mps2, acc_thigh_mps2, gyr_shank_radps, gyr_thigh_radps, sample_rate_hz
+    )
+    if not knee_rad < -np.radians(KNEE_SIGN_MIN_DEG):
+        return cal_shank, cal_thigh, False
+    note = (
+        f"forward/backward sign set from the knee constraint (mean knee flexion {np.degrees(knee_rad):+.0f}° "
+        "with the swing-asymmetry sign; walking backward?)"
+    )
+    return _flip_about_y(cal_shank, note), _flip_about_y(cal_thigh, note), True

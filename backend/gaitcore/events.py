@@ -41,17 +41,22 @@ class EventConfig:
     hs_search_s: float = 0.35
     """Heel strike: searched up to this long after the end of the swing lobe."""
     hs_gyro_lowpass_hz: float = 15.0
-    """Zero-phase low-pass of the rate used to find the end-of-swing minimum."""
-    hs_impact_window_s: float = 0.04
-    """An impact within this distance of the end-of-swing minimum fixes the heel-strike instant."""
-    hs_impact_ratio: float = 4.0
-    """... when its peak exceeds this multiple of the recording's median impact signal."""
-    hs_onset_fraction: float = 0.5
-    """The impact's onset is the first sample, at most ``hs_onset_back_s`` before the impact signal's peak,
-    that reaches this fraction of the peak."""
-    hs_onset_back_s: float = 0.04
-    rms_window_s: float = 0.02
-    """Window of the moving RMS of the impact signal (see :func:`impact_rms`)."""
+    """Zero-phase low-pass of the rate used to find the end of the swing."""
+    hs_decel_fraction: float = 0.25
+    """The swing's deceleration ends when the rate falls below this fraction of the swing's peak rate; the
+    kinematic contact estimate is the first rate minimum after that."""
+    hs_impact_after_s: float = 0.03
+    """The impact is searched from the end of the deceleration to this long after the kinematic estimate:
+    contact stops the swing, so a transient well after the rate minimum is a later event (foot flat)."""
+    hs_impact_noise_ratio: float = 8.0
+    """An impact must exceed this multiple of the recording's median impact signal (sensor noise) ..."""
+    hs_impact_typical_ratio: float = 0.2
+    """... and this fraction of the recording's typical (median) end-of-swing impact peak."""
+    hs_onset_fraction: float = 0.12
+    """Impact onset: walking back from the impact's peak, the earliest sample of the contiguous run that stays
+    above this fraction of the peak (and above the noise) ..."""
+    hs_onset_back_s: float = 0.08
+    """... at most this long before the peak."""
     to_search_s: float = 0.5
     """Toe-off: searched this far before the swing lobe starts."""
     min_stride_s: float = 0.45
@@ -82,34 +87,36 @@ def _lowpass(x: FloatArray, cutoff_hz: float, sample_rate_hz: float) -> FloatArr
     return np.asarray(signal.sosfiltfilt(sos, x), dtype=np.float64)
 
 
-def impact_rms(acc_mps2: FloatArray, sample_rate_hz: float, window_s: float) -> FloatArray:
-    """Moving RMS of the high-frequency part of the specific force: the heel-strike impact detector.
+def impact_signal(acc_mps2: FloatArray) -> FloatArray:
+    """Axial jerk of the specific force: the heel-strike impact detector.
 
-    The vector's central difference ``(f[k+1] − f[k−1]) / 2`` (a high-pass with its gain peak at fs/4) keeps the
-    impact transient and removes the swing's smooth centripetal and tangential accelerations, which at the end
-    of a fast swing are as large as a soft heel strike.
+    The heel-strike shock travels up the limb (tibial shock), so it shows on the shank's long axis, which
+    is the mean direction of the specific force (gravity, the limb being near vertical on average). Swing
+    decelerations are mostly tangential and smooth, and at 50 Hz the end of a fast swing is as sharp as a
+    soft impact on the tangential axis; on the long axis it stays small. The backward second difference
+    ``u·(f[k] − 2 f[k−1] + f[k−2])`` (a high-pass) answers first at the first sample after the contact.
 
     Parameters
     ----------
     acc_mps2 : (n, 3) float64
         Specific force in any sensor frame, m/s².
-    sample_rate_hz : float
-    window_s : float
-        Window length of the centred moving RMS.
 
     Returns
     -------
     (n,) float64
-        RMS of the differenced specific force, m/s² per sample.
+        Absolute axial second difference, m/s² per sample².
     """
     if acc_mps2.ndim != 2 or acc_mps2.shape[1] != 3:
         raise SignalError(f"acc_mps2: expected shape (n, 3), got {acc_mps2.shape}")
-    diff = np.zeros(acc_mps2.shape[0])
-    if acc_mps2.shape[0] > 2:
-        diff[1:-1] = 0.5 * np.linalg.norm(acc_mps2[2:] - acc_mps2[:-2], axis=1)
-    width = max(1, round(window_s * sample_rate_hz))
-    kernel = np.ones(width) / width
-    return np.sqrt(np.convolve(diff * diff, kernel, mode="same"))
+    out = np.zeros(acc_mps2.shape[0])
+    if acc_mps2.shape[0] < 3:
+        return out
+    mean = acc_mps2.mean(axis=0)
+    norm = float(np.linalg.norm(mean))
+    axis = mean / norm if norm > 0 else np.array([0.0, 1.0, 0.0])
+    axial = acc_mps2 @ axis
+    out[2:] = np.abs(axial[2:] - 2.0 * axial[1:-1] + axial[:-2])
+    return out
 
 
 def acceleration_rms(acc_mps2: FloatArray, sample_rate_hz: float, window_s: float) -> FloatArray:
@@ -235,38 +242,56 @@ def detect_shank_events(
     if acc_mps2.shape != (n, 3):
         raise SignalError(f"acc_mps2: expected shape ({n}, 3), got {acc_mps2.shape}")
     starts, stops, peaks, signs = detect_swings(gyr_z_radps, sample_rate_hz, config)
-    rms = impact_rms(acc_mps2, sample_rate_hz, config.rms_window_s)
+    impact = impact_signal(acc_mps2)
     rate = _lowpass(np.asarray(gyr_z_radps, dtype=np.float64), config.gyro_lowpass_hz, sample_rate_hz)
-    hs = np.empty(peaks.shape[0], dtype=np.int64)
-    to = np.empty(peaks.shape[0], dtype=np.int64)
-    search = round(config.hs_search_s * sample_rate_hz)
-    back = round(config.to_search_s * sample_rate_hz)
     fine = _lowpass(np.asarray(gyr_z_radps, dtype=np.float64), config.hs_gyro_lowpass_hz, sample_rate_hz)
-    margin = round(config.hs_impact_window_s * sample_rate_hz)
-    typical_impact = float(np.median(rms)) if rms.size else 0.0
-    for k in range(peaks.shape[0]):
-        # Initial contact ends the swing: the first minimum of the sagittal rate after the swing's peak
-        # (the shank stops swinging forward). The impact (acceleration RMS peak, paper Fig. 4) then fixes the
-        # instant when one stands out within ±hs_impact_window_s of it.
+    n_swings = peaks.shape[0]
+    search = round(config.hs_search_s * sample_rate_hz)
+    after = round(config.hs_impact_after_s * sample_rate_hz)
+    back_max = max(1, round(config.hs_onset_back_s * sample_rate_hz))
+    noise = float(np.median(impact)) if impact.size else 0.0
+    # Pass 1: per swing, the kinematic contact estimate and the impact search window.
+    kinematic = np.empty(n_swings, dtype=np.int64)
+    windows: list[tuple[int, int]] = []
+    for k in range(n_swings):
+        # Initial contact ends the swing: once the swing has decelerated (rate below a fraction of its peak),
+        # the first rate minimum (the shank stops swinging). Plateaus and wiggles on the way down are skipped.
         peak = int(peaks[k])
         hi = min(n, int(stops[k]) + search)
-        if k + 1 < peaks.shape[0]:
+        if k + 1 < n_swings:
             hi = min(hi, int(starts[k + 1]))
         seg = fine[peak:hi] * signs[k]
         if seg.size < 3:
-            hs[k] = min(peak, n - 1)
-        else:
-            interior = np.flatnonzero((seg[1:-1] <= seg[:-2]) & (seg[1:-1] <= seg[2:])) + 1
-            g = peak + int(interior[0] if interior.size else np.argmin(seg))
-            w_lo, w_hi = max(0, g - margin), min(n, g + margin + 1)
-            window = rms[w_lo:w_hi]
-            top = int(np.argmax(window))
-            if window[top] >= config.hs_impact_ratio * max(typical_impact, 1e-9):
-                back_n = min(top, round(config.hs_onset_back_s * sample_rate_hz))
-                rise = window[top - back_n : top + 1] >= config.hs_onset_fraction * window[top]
-                hs[k] = w_lo + top - back_n + int(np.argmax(rise))
-            else:
-                hs[k] = g
+            kinematic[k] = min(peak, n - 1)
+            windows.append((kinematic[k], kinematic[k] + 1))
+            continue
+        minima = np.flatnonzero((seg[1:-1] <= seg[:-2]) & (seg[1:-1] <= seg[2:])) + 1
+        below = np.flatnonzero(seg < config.hs_decel_fraction * seg[0])
+        dec = int(below[0]) if below.size else int(np.argmin(seg))
+        later = minima[minima >= dec]
+        kinematic[k] = peak + int(later[0] if later.size else dec + np.argmin(seg[dec:]))
+        # A slow swing may end (contact) before decelerating that far: start at its first rate minimum then.
+        first = int(minima[0]) if minima.size else dec
+        windows.append((peak + min(dec, first), min(hi, int(kinematic[k]) + after + 1)))
+    # The paper's principle (acceleration peaks at heel strike), with a per-recording adaptive threshold:
+    # an impact must stand out of the sensor noise and reach a fraction of this recording's typical impact
+    # (PD shuffling gives weak impacts, normal heel strikes several g).
+    window_peaks = np.array([impact[a:b].max() if b > a else 0.0 for a, b in windows])
+    typical = float(np.median(window_peaks)) if window_peaks.size else 0.0
+    threshold = max(config.hs_impact_noise_ratio * noise, config.hs_impact_typical_ratio * typical, 1e-9)
+    hs = kinematic.copy()
+    for k, (a, b) in enumerate(windows):
+        if b - a < 1 or window_peaks[k] < threshold:
+            continue
+        top = a + int(np.argmax(impact[a:b]))
+        floor = max(config.hs_onset_fraction * impact[top], 2.0 * noise)
+        onset = top
+        while onset - 1 >= max(a, top - back_max) and impact[onset - 1] >= floor:
+            onset -= 1
+        hs[k] = onset
+    to = np.empty(n_swings, dtype=np.int64)
+    back = round(config.to_search_s * sample_rate_hz)
+    for k in range(n_swings):
         t_lo = max(0, int(starts[k]) - back)
         if k > 0:
             t_lo = max(t_lo, int(hs[k - 1]) + 1)

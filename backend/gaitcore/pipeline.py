@@ -23,7 +23,12 @@ import numpy as np
 
 from gaitcore import ALGORITHM_VERSION
 from gaitcore.anthropometry import SegmentLengths
-from gaitcore.calibration import SensorCalibration, calibrate_sensor, to_segment_signals
+from gaitcore.calibration import (
+    SensorCalibration,
+    calibrate_sensor,
+    resolve_leg_sign,
+    to_segment_signals,
+)
 from gaitcore.conventions import SIDES, Location, Side, location, other_side
 from gaitcore.errors import ConfigurationError, NotEnoughGaitError, SignalError
 from gaitcore.estimators.base import get_estimator
@@ -93,7 +98,7 @@ class AnalysisConfig:
 
     sensors: Literal["auto", 2, 3, 4] = "auto"
     thigh: Side | None = None
-    method: str = "paper"
+    method: str = "best"
     integration: Literal["zupt", "paper"] = "zupt"
     heel_model: bool = True
     shank_sensor_from_knee_fraction: float = 0.5
@@ -230,13 +235,37 @@ def analyze_session(
     estimator = get_estimator(config.method)
     warnings: list[str] = []
 
-    results: dict[Location, SegmentResult] = {}
+    calibrations: dict[Location, SensorCalibration] = {}
     for loc in needed:
         raw = sensors[loc]
         if raw.acc_mps2.shape != (n, 3) or raw.gyr_radps.shape != (n, 3):
             raise SignalError(f"{loc}: expected acc and gyro of shape ({n}, 3) on the common time base")
         segment: Segment = "shank" if loc.endswith("shank") else "thigh"
-        cal = raw.calibration or calibrate_sensor(raw.acc_mps2, raw.gyr_radps, sample_rate_hz, segment)
+        calibrations[loc] = raw.calibration or calibrate_sensor(
+            raw.acc_mps2, raw.gyr_radps, sample_rate_hz, segment
+        )
+    # The per-sensor sign of z assumes forward walking; with both sensors of a leg the knee constraint
+    # fixes it (backward walking). Calibrations given by the caller are trusted as they are.
+    for side in SIDES:
+        shank_loc, thigh_loc = location(side, "shank"), location(side, "thigh")
+        if shank_loc not in calibrations or thigh_loc not in calibrations:
+            continue
+        if sensors[shank_loc].calibration is not None or sensors[thigh_loc].calibration is not None:
+            continue
+        calibrations[shank_loc], calibrations[thigh_loc], _ = resolve_leg_sign(
+            calibrations[shank_loc],
+            calibrations[thigh_loc],
+            sensors[shank_loc].acc_mps2,
+            sensors[thigh_loc].acc_mps2,
+            sensors[shank_loc].gyr_radps,
+            sensors[thigh_loc].gyr_radps,
+            sample_rate_hz,
+        )
+    results: dict[Location, SegmentResult] = {}
+    for loc in needed:
+        raw = sensors[loc]
+        segment = "shank" if loc.endswith("shank") else "thigh"
+        cal = calibrations[loc]
         warnings += [f"{loc}: {w}" for w in cal.warnings]
         sig = to_segment_signals(raw.acc_mps2, raw.gyr_radps, time_s, sample_rate_hz, segment, cal)
         est = estimator.estimate(sig)

@@ -7,10 +7,13 @@ its own timestamps. Parsed with numpy's C reader (≈ 1 s for 1.44 M rows).
 
 from __future__ import annotations
 
+import io
 import re
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from gaitlab.recordings.checks import ACC_UNITS, AXES, GYR_UNITS, RawStream
 from gaitlab.recordings.errors import RecordingImportError
@@ -116,3 +119,32 @@ def parse_canonical(source: Source) -> list[RawStream]:
             )
         )
     return out
+
+
+CANONICAL_HEADER = "location,time_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_dps,gyr_y_dps,gyr_z_dps"
+
+
+FloatArray = NDArray[np.float64]
+
+
+def write_canonical_csv(streams: Mapping[str, tuple[FloatArray, FloatArray, FloatArray]]) -> bytes:
+    """Serialise sensor streams as a canonical CSV (``docs/formats.md``), sensor by sensor.
+
+    Parameters
+    ----------
+    streams : mapping location → (time_s (n,), acc_mps2 (n, 3), gyr_radps (n, 3))
+        Each sensor's own timestamps and its signals in its own axes.
+
+    Returns
+    -------
+    bytes
+        UTF-8 CSV with the canonical header; gyro written in °/s.
+    """
+    out = io.StringIO()
+    out.write(CANONICAL_HEADER + "\n")
+    for loc, (time_s, acc_mps2, gyr_radps) in streams.items():
+        block = np.column_stack([time_s, acc_mps2, np.degrees(gyr_radps)])
+        body = io.StringIO()
+        np.savetxt(body, block, fmt=["%.5f", "%.5f", "%.5f", "%.5f", "%.4f", "%.4f", "%.4f"], delimiter=",")
+        out.write("".join(f"{loc},{line}\n" for line in body.getvalue().splitlines()))
+    return out.getvalue().encode()

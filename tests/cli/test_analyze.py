@@ -1,0 +1,126 @@
+"""`gaitlab analyze`: summary, JSON document, clear one-line errors, and real recordings."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from gaitcore.simulate import simulate, small_suite
+from gaitlab.cli import main
+from gaitlab.recordings.canonical import write_canonical_csv
+
+
+@pytest.fixture(scope="module")
+def sim_csv(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, object]:
+    rec = simulate(small_suite()[0], seed=11)
+    path = tmp_path_factory.mktemp("sim") / "walk.csv"
+    path.write_bytes(
+        write_canonical_csv({loc: (rec.time_s, s.acc_mps2, s.gyr_radps) for loc, s in rec.sensors.items()})
+    )
+    return path, rec
+
+
+def test_analyze_writes_the_documented_json(sim_csv, tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
+    path, rec = sim_csv
+    out = tmp_path / "result.json"
+    assert main(["analyze", str(path), "--shank-m", "0.43", "--thigh-m", "0.45", "--json", str(out)]) == 0
+    summary = capsys.readouterr().out
+    assert "4-sensor configuration" in summary
+    assert "mean step length left" in summary
+    doc = json.loads(out.read_text())
+    assert set(doc) >= {"version", "config", "steps", "segments", "metrics"}
+    assert doc["config"] == {"sensors": 4, "thigh": None, "method": "best"}
+    assert abs(len(doc["steps"]) - len(rec.steps.side)) <= 1
+    step = doc["steps"][1]
+    assert set(step) == {"side", "heel_strike_s", "length_m", "duration_s", "flags"}
+    assert step["side"] in ("left", "right")
+    shank = doc["segments"]["left_shank"]
+    assert len(shank["time_s"]) == len(shank["tilt_deg"]) == rec.time_s.size
+    assert set(shank["bias"]) >= {"acc_x_mps2", "acc_y_mps2", "gyr_z_dps"}
+    # Unflagged step lengths are the simulator's, within a few centimetres.
+    lengths = [s["length_m"] for s in doc["steps"] if not s["flags"]]
+    assert lengths
+    assert abs(float(np.median(lengths)) - float(np.median(rec.steps.length_m[1:-1]))) < 0.06
+
+
+def test_two_and_three_sensor_configurations_use_only_what_they_need(sim_csv, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    path, _ = sim_csv
+    for args, expected in (
+        (["--config", "2"], (2, None)),
+        (["--config", "3", "--thigh", "right"], (3, "right")),
+    ):
+        out = tmp_path / "r.json"
+        assert main(["analyze", str(path), *args, "--height-m", "1.75", "--json", str(out)]) == 0
+        doc = json.loads(out.read_text())
+        assert (doc["config"]["sensors"], doc["config"]["thigh"]) == expected
+        if expected[0] == 3:
+            assert doc["segments"]["left_thigh"]["predicted"] is True
+
+
+def test_bad_input_is_one_clear_line_without_traceback(tmp_path: Path) -> None:
+    empty = tmp_path / "empty.csv"
+    empty.write_text("")
+    shanks_only = tmp_path / "shanks.csv"
+    shanks_only.write_text(
+        "location,time_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_dps,gyr_y_dps,gyr_z_dps\n"
+        + "".join(
+            f"left_shank,{i / 100:.2f},0,9.81,0,0,0,0\nright_shank,{i / 100:.2f},0,9.81,0,0,0,0\n"
+            for i in range(500)
+        )
+    )
+    cases = [
+        ([str(tmp_path / "missing.csv")], "no such file"),
+        ([str(empty)], "empty.csv"),
+        ([str(shanks_only), "--config", "4"], "'left_thigh' is missing"),
+    ]
+    for argv, expected in cases:
+        proc = subprocess.run(
+            [sys.executable, "-m", "gaitlab.cli", "analyze", *argv],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        assert proc.returncode == 2, proc.stderr
+        assert "Traceback" not in proc.stderr
+        lines = proc.stderr.strip().splitlines()
+        assert len(lines) == 1, proc.stderr
+        assert expected in lines[0]
+
+
+REAL_FILES = [
+    *(f"pd-fog-apdm/{n}" for n in (
+        "pt5_visit_27.1_tbc_walklr_1_trial_1.csv.gz", "pt6_visit_27_tbc_walklr_1_trial_1.csv.gz",
+        "pt6_visit_50_tbc_walklr_0_trial_1.csv.gz", "pt7_visit_0_tbc_walklr_1_trial_2.csv.gz",
+    )),
+    *(f"hugadb/HuGaDB_v1_walking_{n}.txt" for n in ("01_00", "03_00", "05_00", "06_00", "08_02-Test", "10_00-Test", "11_03-Test")),
+]  # fmt: skip
+
+
+@pytest.mark.shared_data
+@pytest.mark.parametrize("name", REAL_FILES)
+def test_real_recordings_analyse_with_plausible_results(shared_data: Path, name: str, tmp_path: Path) -> None:
+    out = tmp_path / "r.json"
+    assert main(["analyze", str(shared_data / name), "--height-m", "1.70", "--json", str(out)]) == 0
+    doc = json.loads(out.read_text())
+    lengths = np.array([s["length_m"] for s in doc["steps"] if s["length_m"] is not None])
+    assert len(doc["steps"]) >= 10
+    # Plausible: most step lengths between 5 cm (shuffling) and 1.1 m.
+    assert np.mean((lengths > 0.05) & (lengths < 1.1)) > 0.8, np.percentile(lengths, [5, 50, 95])
+    counts = _hand_counts().get(Path(name).name)
+    if counts is not None:
+        for side in ("left", "right"):
+            found = sum(1 for s in doc["steps"] if s["side"] == side)
+            assert abs(found - counts[side]) <= 0.1 * counts[side], (side, found, counts[side])
+
+
+def _hand_counts() -> dict[str, dict[str, int]]:
+    path = Path(__file__).resolve().parents[1] / "core" / "real_step_counts.json"
+    if not path.exists():
+        return {}
+    data = json.loads(path.read_text())
+    return {k: v for k, v in data.items() if isinstance(v, dict)}

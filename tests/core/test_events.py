@@ -1,0 +1,170 @@
+"""Heel-strike detection against the simulator's truth (full pipeline, estimated calibration) and analytic cases."""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from gaitcore.calibration import calibrate_sensor, resolve_leg_sign
+from gaitcore.conventions import G_MPS2
+from gaitcore.events import EventConfig, detect_shank_events, detect_swings, impact_signal
+from gaitcore.pipeline import AnalysisConfig, SensorInput, SessionAnalysis, analyze_session
+from gaitcore.simulate import GaitScenario, SimulatedRecording, simulate, small_suite
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
+from accuracy import lengths_of
+
+TOLERANCE_S = 0.04
+SMALL = {sc.kind: sc for sc in small_suite()}
+
+
+def _cases() -> dict[str, GaitScenario]:
+    turns = SMALL["turns"]
+    return {
+        "pd": SMALL["pd"],
+        "backward": SMALL["backward"],
+        "stumble": SMALL["stumble"],
+        "turns-50hz": dataclasses.replace(turns, name="turns-50hz", sample_rate_hz=50.0),
+        "turns-200hz": dataclasses.replace(turns, name="turns-200hz", sample_rate_hz=200.0),
+    }
+
+
+CASES = _cases()
+
+
+def _analyze(rec: SimulatedRecording) -> SessionAnalysis:
+    inputs = {loc: SensorInput(s.acc_mps2, s.gyr_radps, s.clipped) for loc, s in rec.sensors.items()}
+    config = AnalysisConfig(sensors=4, method="complementary")
+    return analyze_session(rec.time_s, rec.sample_rate_hz, inputs, lengths_of(rec), config)
+
+
+@pytest.fixture(scope="module")
+def analysed() -> dict[str, tuple[SimulatedRecording, SessionAnalysis]]:
+    out = {}
+    for k, (name, sc) in enumerate(CASES.items()):
+        rec = simulate(sc, seed=100 + k)
+        out[name] = (rec, _analyze(rec))
+    return out
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_heel_strike_recall_and_precision(
+    name: str, analysed: dict[str, tuple[SimulatedRecording, SessionAnalysis]]
+) -> None:
+    rec, analysis = analysed[name]
+    n_true = n_found = n_est = n_correct = 0
+    for side in ("left", "right"):
+        est = analysis.heel_strikes_s[side]
+        truth = np.asarray(rec.heel_strikes_s[side])
+        n_true += truth.size
+        n_est += est.size
+        n_found += sum(bool(est.size) and float(np.min(np.abs(est - t))) <= TOLERANCE_S for t in truth)
+        n_correct += sum(bool(truth.size) and float(np.min(np.abs(truth - e))) <= TOLERANCE_S for e in est)
+    assert n_found / n_true >= 0.99, f"{name}: recall {n_found}/{n_true}"
+    assert n_correct / n_est >= 0.99, f"{name}: precision {n_correct}/{n_est}"
+
+
+@pytest.mark.parametrize("name", ["pd", "backward"])
+def test_no_heel_strikes_while_standing_or_freezing(
+    name: str, analysed: dict[str, tuple[SimulatedRecording, SessionAnalysis]]
+) -> None:
+    rec, analysis = analysed[name]
+    quiet = np.asarray(rec.standing) | np.asarray(rec.freezing)
+    for side in ("left", "right"):
+        idx = analysis.shank_events[side].heel_strike_idx
+        assert not quiet[idx].any(), f"{side}: heel strike at {rec.time_s[idx[quiet[idx]]]} s"
+    if name == "pd":
+        assert np.asarray(rec.freezing).any(), "the PD scenario should contain a freezing episode"
+
+
+def test_backward_walking_sign_is_resolved_by_the_knee() -> None:
+    rec = simulate(SMALL["backward"], seed=7)
+    fs = rec.sample_rate_hz
+    for side in ("left", "right"):
+        shank, thigh = rec.sensors[f"{side}_shank"], rec.sensors[f"{side}_thigh"]
+        cal_s = calibrate_sensor(shank.acc_mps2, shank.gyr_radps, fs, "shank")
+        cal_t = calibrate_sensor(thigh.acc_mps2, thigh.gyr_radps, fs, "thigh")
+        cal_s, cal_t, flipped = resolve_leg_sign(
+            cal_s, cal_t, shank.acc_mps2, thigh.acc_mps2, shank.gyr_radps, thigh.gyr_radps, fs
+        )
+        assert flipped
+        # z agrees with the truth's lateral axis after the flip.
+        assert float(cal_s.sensor_to_sagittal[2] @ shank.sensor_to_sagittal[2]) > 0.9
+        assert float(cal_t.sensor_to_sagittal[2] @ thigh.sensor_to_sagittal[2]) > 0.9
+
+
+def test_forward_walking_is_never_flipped() -> None:
+    rec = simulate(SMALL["normal"], seed=3)
+    fs = rec.sample_rate_hz
+    for side in ("left", "right"):
+        shank, thigh = rec.sensors[f"{side}_shank"], rec.sensors[f"{side}_thigh"]
+        cal_s = calibrate_sensor(shank.acc_mps2, shank.gyr_radps, fs, "shank")
+        cal_t = calibrate_sensor(thigh.acc_mps2, thigh.gyr_radps, fs, "thigh")
+        _, _, flipped = resolve_leg_sign(
+            cal_s, cal_t, shank.acc_mps2, thigh.acc_mps2, shank.gyr_radps, thigh.gyr_radps, fs
+        )
+        assert not flipped
+
+
+def _synthetic_stride(
+    fs_hz: float, contact_s: float, impact_mps2: float
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """Strides of a swing-like rate (a fast positive lobe, a slow negative stance) and an impact at contact."""
+    t = np.arange(0.0, 6.0, 1.0 / fs_hz)
+    phase = np.mod(t, 1.0)
+    swing = (phase >= contact_s - 0.4) & (phase < contact_s)
+    rate = np.where(swing, 5.0 * np.sin(np.pi * (phase - contact_s + 0.4) / 0.4), -1.0)
+    rate = rate - 1.5 * np.exp(-(((phase - contact_s - 0.05) / 0.03) ** 2))  # rate minimum after contact
+    acc = np.zeros((t.size, 3))
+    acc[:, 1] = G_MPS2
+    onsets = np.flatnonzero(np.diff((phase >= contact_s).astype(int)) == 1) + 1
+    for i0 in onsets:
+        tau = t[i0:] - t[i0]
+        acc[i0:, 1] += impact_mps2 * (tau / 0.006) * np.exp(1.0 - tau / 0.006) * np.exp(-tau / 0.02)
+    return acc, rate, int(onsets[1])
+
+
+@pytest.mark.parametrize("fs_hz", [50.0, 100.0, 200.0])
+def test_heel_strike_at_impact_onset(fs_hz: float) -> None:
+    acc, rate, onset = _synthetic_stride(fs_hz, contact_s=0.6, impact_mps2=30.0)
+    events = detect_shank_events(acc, rate, fs_hz)
+    hs = events.heel_strike_idx
+    assert hs.size >= 4
+    nearest = int(hs[np.argmin(np.abs(hs - onset))])
+    assert 0 <= nearest - onset <= 1, f"heel strike at sample {nearest}, impact onset at {onset}"
+    assert np.all(events.swing_sign == 1)
+
+
+def test_no_impact_falls_back_to_the_rate_minimum() -> None:
+    fs_hz = 100.0
+    acc, rate, onset = _synthetic_stride(fs_hz, contact_s=0.6, impact_mps2=0.0)
+    hs = detect_shank_events(acc, rate, fs_hz).heel_strike_idx
+    nearest = int(hs[np.argmin(np.abs(hs - onset))])
+    assert abs(nearest - onset) <= round(0.08 * fs_hz)
+
+
+def test_standing_gives_no_swings() -> None:
+    fs_hz = 100.0
+    rng = np.random.default_rng(0)
+    n = int(20 * fs_hz)
+    tremor = 0.3 * np.sin(2 * np.pi * 5.0 * np.arange(n) / fs_hz)  # freezing-like 5 Hz trembling
+    rate = 0.02 * rng.standard_normal(n) + tremor
+    acc = np.tile([0.0, G_MPS2, 0.0], (n, 1)) + 0.05 * rng.standard_normal((n, 3))
+    starts, _, _, _ = detect_swings(rate, fs_hz, EventConfig())
+    assert starts.size == 0
+    assert detect_shank_events(acc, rate, fs_hz).heel_strike_idx.size == 0
+
+
+def test_impact_signal_is_axial_and_causal() -> None:
+    n = 50
+    acc = np.tile([0.0, G_MPS2, 0.0], (n, 1))
+    acc[20, 1] += 10.0  # along the limb: seen from the sample itself on
+    acc[35, 0] += 10.0  # across the limb: not seen
+    e = impact_signal(acc)
+    assert e[:20].max() == 0.0
+    assert e[20] == pytest.approx(10.0, rel=1e-2)
+    assert e[34:40].max() < 0.5

@@ -1,0 +1,153 @@
+"""The whole analysis, simulate-then-estimate against the simulator's truth, plus its input errors."""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from gaitcore.calibration import SensorCalibration
+from gaitcore.errors import CalibrationError, ConfigurationError, NotEnoughGaitError, SignalError
+from gaitcore.pipeline import AnalysisConfig, SensorInput, analyze_session, resolve_configuration
+from gaitcore.simulate import SimulatedRecording, simulate, small_suite
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
+from accuracy import lengths_of, walkway_lengths_m
+
+SCENARIOS = {sc.kind: sc for sc in small_suite()}
+
+
+def _inputs(rec: SimulatedRecording) -> dict[str, SensorInput]:
+    return {loc: SensorInput(s.acc_mps2, s.gyr_radps, s.clipped) for loc, s in rec.sensors.items()}
+
+
+def _step_errors_m(rec: SimulatedRecording, config: AnalysisConfig) -> np.ndarray:
+    analysis = analyze_session(rec.time_s, rec.sample_rate_hz, _inputs(rec), lengths_of(rec), config)
+    truth = walkway_lengths_m(rec)
+    est_t = np.array([s.heel_strike_s for s in analysis.steps])
+    errors = []
+    for i in range(len(rec.steps.side)):
+        j = int(np.argmin(np.abs(est_t - rec.steps.heel_strike_s[i])))
+        step = analysis.steps[j]
+        if abs(est_t[j] - rec.steps.heel_strike_s[i]) > 0.1 or step.flags or rec.steps.turning[i]:
+            continue
+        errors.append(step.length_m - truth[i])
+    return np.asarray(errors)
+
+
+@pytest.mark.parametrize(
+    ("kind", "mae_m", "max_m"),
+    [
+        # The published MCID for PD step length is 3.6 cm: errors must sit well below it.
+        ("normal", 0.03, 0.06),
+        ("pd", 0.03, 0.06),
+        ("stumble", 0.03, 0.06),
+        # Legs of unequal length: the simulated body stands with one knee flexed, so the mounting angle
+        # taken from standing (θ ≈ 0 assumed) is off for that leg — a known limit, held here so it can't grow.
+        ("asymmetric", 0.06, 0.10),
+    ],
+)
+def test_four_sensor_step_length_against_truth(kind: str, mae_m: float, max_m: float) -> None:
+    rec = simulate(SCENARIOS[kind], seed=7)
+    err = _step_errors_m(rec, AnalysisConfig(sensors=4, method="best"))
+    assert err.size >= 4, "too few matched, unflagged steps to judge"
+    assert np.mean(np.abs(err)) < mae_m
+    assert np.max(np.abs(err)) < max_m
+
+
+def test_three_sensor_step_length_either_thigh() -> None:
+    rec = simulate(SCENARIOS["normal"], seed=7)
+    for thigh in ("left", "right"):
+        err = _step_errors_m(rec, AnalysisConfig(sensors=3, thigh=thigh, method="best"))  # type: ignore[arg-type]
+        assert err.size >= 4
+        assert np.mean(np.abs(err)) < 0.05
+
+
+def test_best_beats_paper_on_tilt() -> None:
+    rec = simulate(SCENARIOS["normal"], seed=3)
+    rmse = {}
+    for method in ("best", "paper"):
+        a = analyze_session(
+            rec.time_s,
+            rec.sample_rate_hz,
+            _inputs(rec),
+            lengths_of(rec),
+            AnalysisConfig(sensors=4, method=method),
+        )
+        err = np.degrees(
+            np.angle(np.exp(1j * (a.segments["left_shank"].tilt_rad - rec.tilt_rad["left_shank"])))
+        )
+        rmse[method] = math.sqrt(float(np.mean(err[~rec.standing] ** 2)))
+    assert rmse["best"] < 4.0
+    assert rmse["best"] < rmse["paper"]
+
+
+def test_heel_strikes_match_truth_and_turn_steps_are_flagged() -> None:
+    rec = simulate(SCENARIOS["turns"], seed=5)
+    a = analyze_session(
+        rec.time_s, rec.sample_rate_hz, _inputs(rec), lengths_of(rec), AnalysisConfig(method="best")
+    )
+    for side in ("left", "right"):
+        est = a.heel_strikes_s[side]
+        for t in rec.heel_strikes_s[side]:
+            assert np.min(np.abs(est - t)) <= 0.08, f"{side} heel strike at {t:.2f} s not found"
+    est_t = np.array([s.heel_strike_s for s in a.steps])
+    turning_truth = rec.steps.heel_strike_s[rec.steps.turning]
+    assert turning_truth.size > 0
+    for t in turning_truth:
+        step = a.steps[int(np.argmin(np.abs(est_t - t)))]
+        assert "turning" in step.flags
+
+
+def test_auto_configuration_uses_what_is_there() -> None:
+    four = {"left_shank", "right_shank", "left_thigh", "right_thigh"}
+    assert resolve_configuration(four, "auto", None) == (4, None)
+    assert resolve_configuration(four - {"right_thigh"}, "auto", None) == (3, "left")
+    assert resolve_configuration({"left_shank", "right_shank", "pelvis"}, "auto", None) == (2, None)
+    with pytest.raises(ConfigurationError, match="'right_thigh' is missing"):
+        resolve_configuration(four - {"right_thigh"}, 4, None)
+    with pytest.raises(ConfigurationError, match="'left_shank' is missing"):
+        resolve_configuration(four - {"left_shank"}, "auto", None)
+    with pytest.raises(ConfigurationError, match="'right_thigh' is missing"):
+        resolve_configuration({"left_shank", "right_shank", "left_thigh"}, 3, "right")
+
+
+def test_standing_only_recording_reports_not_enough_gait() -> None:
+    rec = simulate(SCENARIOS["normal"], seed=1)
+    quiet = np.flatnonzero(~rec.standing)[0]  # the standing period before the first step
+    assert quiet >= 2 * rec.sample_rate_hz
+    inputs = {
+        loc: SensorInput(
+            s.acc_mps2[:quiet],
+            s.gyr_radps[:quiet],
+            calibration=SensorCalibration(s.sensor_to_sagittal, math.nan, True, 0.0, 1.0),
+        )
+        for loc, s in rec.sensors.items()
+    }
+    with pytest.raises(NotEnoughGaitError, match="found 0 steps; at least 4"):
+        analyze_session(rec.time_s[:quiet], rec.sample_rate_hz, inputs, lengths_of(rec))
+    # Without a known mounting the calibration itself says why: there is no walking to find the plane from.
+    raw = {loc: SensorInput(s.acc_mps2[:quiet], s.gyr_radps[:quiet]) for loc, s in rec.sensors.items()}
+    with pytest.raises(CalibrationError):
+        analyze_session(rec.time_s[:quiet], rec.sample_rate_hz, raw, lengths_of(rec))
+
+
+def test_low_sample_rate_and_bad_shapes_are_refused() -> None:
+    rec = simulate(SCENARIOS["normal"], seed=1)
+    with pytest.raises(SignalError, match="below the minimum of 40 Hz"):
+        analyze_session(rec.time_s, 30.0, _inputs(rec), lengths_of(rec))
+    bad = _inputs(rec)
+    bad["left_shank"] = SensorInput(bad["left_shank"].acc_mps2[:-5], bad["left_shank"].gyr_radps)
+    with pytest.raises(SignalError, match="left_shank"):
+        analyze_session(rec.time_s, rec.sample_rate_hz, bad, lengths_of(rec))
+
+
+def test_unknown_method_is_a_configuration_error() -> None:
+    rec = simulate(SCENARIOS["normal"], seed=1)
+    with pytest.raises(ConfigurationError, match="unknown estimator method 'magic'"):
+        analyze_session(
+            rec.time_s, rec.sample_rate_hz, _inputs(rec), lengths_of(rec), AnalysisConfig(method="magic")
+        )
