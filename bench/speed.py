@@ -1,0 +1,169 @@
+"""Speed and memory of the numerical core (one core), printed as figures and ratios.
+
+    .venv/bin/python bench/speed.py            # everything
+    .venv/bin/python bench/speed.py --skip-cli # without the 1-hour `gaitlab analyze` run
+
+1. Observer throughput (samples/s) of the paper's switched-gain kernel, the 'best' estimator and the
+   complementary filter, beside imufusion's and ahrs's filters run in the same process (target ≥ 20 M/s for
+   the observer kernel).
+2. `gaitlab analyze` on a 1-hour, 4-sensor, 100 Hz canonical CSV: wall time and peak memory of the whole
+   command (import + analysis; target ≤ 2 s, ≤ 500 MB), with the import's share reported separately.
+3. Gain design for all regions, cold (a fresh interpreter; target ≤ 2 s).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "bench"))
+
+
+def _signals(n: int, fs: float):  # type: ignore[no-untyped-def]
+    from gaitcore.conventions import G_MPS2
+    from gaitcore.types import SegmentSignals
+
+    t = np.arange(n) / fs
+    phi = 0.6 * np.sin(2 * np.pi * 0.9 * t)
+    rate = np.gradient(phi, 1 / fs)
+    acc = np.column_stack([G_MPS2 * np.sin(phi), G_MPS2 * np.cos(phi), np.zeros(n)])
+    acc += np.random.default_rng(0).normal(0, 0.05, acc.shape)
+    gyr = np.column_stack([np.zeros(n), np.zeros(n), rate + 0.01])
+    return SegmentSignals(t, acc, gyr, fs, "shank", standing=t < 3.0)
+
+
+def throughput() -> None:
+    from ahrs_baselines import register_ahrs_baselines
+    from gaitcore.estimators import get_estimator
+    from gaitcore.estimators.paper import PaperObserver, observer_kernel
+    from gaitcore.lmi import design_gains
+
+    fs = 100.0
+    n = 2_000_000
+    sig = _signals(n, fs)
+    gains = design_gains(sample_rate_hz=fs)
+    paper = PaperObserver()
+    paper.estimate(_signals(2000, fs))  # JIT warm-up
+    stack = gains.gain_stack()
+    bounds = np.asarray(paper.config.lmi.switch_boundaries_rad, dtype=np.float64)
+    outs = [np.empty(n) for _ in range(4)] + [np.empty(n, dtype=np.int8), np.empty(n), np.empty(n)]
+    x0 = np.zeros(4)
+    args = (sig.gyr_z_radps, sig.acc_x_mps2, sig.acc_y_mps2, 1 / fs, stack, bounds, 0.03, 20, x0, 1)
+    observer_kernel(*args, *outs)
+    t0 = time.perf_counter()
+    observer_kernel(*args, *outs)
+    kernel_sps = n / (time.perf_counter() - t0)
+    rows = [("paper observer kernel (numba)", kernel_sps)]
+    register_ahrs_baselines()
+    for method, count in (
+        ("paper", n),
+        ("best", n),
+        ("complementary", n),
+        ("imufusion", 200_000),
+        ("madgwick", 100_000),
+    ):
+        est = get_estimator(method)
+        s = sig if count == n else _signals(count, fs)
+        est.estimate(_signals(2000, fs))
+        t0 = time.perf_counter()
+        est.estimate(s)
+        rows.append((f"{method} (estimate(), end to end)", count / (time.perf_counter() - t0)))
+    ref = dict(rows)["imufusion (estimate(), end to end)"]
+    print("Throughput, one core (samples/s; ratio to imufusion in the same process)")
+    print("| estimator | samples/s | × imufusion |")
+    print("|---|---|---|")
+    for name, sps in rows:
+        print(f"| {name} | {sps / 1e6:.2f} M | {sps / ref:.1f} |")
+    print(f"target: observer kernel ≥ 20 M samples/s → {'met' if kernel_sps >= 20e6 else 'NOT met'}\n")
+
+
+def one_hour_csv(path: Path) -> None:
+    from gaitcore.simulate import GaitScenario, simulate
+    from gaitlab.recordings.canonical import write_canonical_csv
+
+    # Exactly one hour at 100 Hz: one straight 300 m walk (one seed, so the sensors keep their mounting)
+    # repeated end to end — the content repeats, which does not matter for speed.
+    walk = simulate(GaitScenario(name="hour", walk_distance_m=300.0, turns_deg=()), seed=0)
+    parts = [walk] * int(np.ceil(3600.0 / walk.duration_s))
+    n = 360_000
+    streams = {}
+    for loc in parts[0].sensors:
+        t = np.arange(n) / 100.0
+        acc = np.concatenate([p.sensors[loc].acc_mps2 for p in parts])[:n]
+        gyr = np.concatenate([p.sensors[loc].gyr_radps for p in parts])[:n]
+        streams[loc] = (t, acc, gyr)
+    offset = n / 100.0
+    path.write_bytes(write_canonical_csv(streams))
+    print(
+        f"1-hour file: {offset / 60:.1f} min, {sum(len(v[0]) for v in streams.values()):,} rows, {path.stat().st_size / 1e6:.0f} MB"
+    )
+
+
+def cli_run() -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        csv = Path(tmp) / "hour.csv"
+        one_hour_csv(csv)
+        code = (
+            "import time, resource, sys; from pathlib import Path; t0 = time.perf_counter();"
+            "from gaitlab.recordings import load_recording; rec = load_recording([Path(sys.argv[1])]);"
+            "print(f'import_s={time.perf_counter() - t0:.2f}')"
+        )
+        proc = subprocess.run(
+            [sys.executable, "-c", code, str(csv)], capture_output=True, text=True, check=True
+        )
+        import_s = proc.stdout.strip()
+        runner = (
+            "import resource, sys; from gaitlab.cli import main; rc = main(sys.argv[1:]);"
+            "print(f'peak_kb={resource.getrusage(resource.RUSAGE_SELF).ru_maxrss}'); sys.exit(rc)"
+        )
+        t0 = time.perf_counter()
+        proc = subprocess.run(
+            [sys.executable, "-c", runner, "analyze", str(csv), "--height-m", "1.75", "--json", os.devnull],
+            capture_output=True, text=True,
+        )  # fmt: skip
+        wall = time.perf_counter() - t0
+        peak_mb = (
+            float(proc.stdout.rsplit("peak_kb=", 1)[-1]) / 1024 if "peak_kb=" in proc.stdout else float("nan")
+        )
+        print(
+            f"gaitlab analyze (1 h, 4 sensors, 100 Hz): wall {wall:.2f} s (target 2 s: {'met' if wall <= 2 else 'NOT met'}), "
+            f"peak RSS {peak_mb:.0f} MB (target 500 MB: {'met' if peak_mb <= 500 else 'NOT met'}); "
+            f"of which import alone {import_s}"
+        )
+        if proc.returncode != 0:
+            print(f"  (the command failed: {proc.stderr.strip()})")
+
+
+def gain_design_cold() -> None:
+    code = "import time; t0=time.perf_counter(); from gaitcore.lmi import design_gains; g=design_gains(sample_rate_hz=100.0); print(f'{time.perf_counter()-t0:.2f} {g.success}')"
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout.split()
+    print(
+        f"gain design, all regions, cold: {out[0]} s, certified: {out[1]} (target 2 s: {'met' if float(out[0]) <= 2 else 'NOT met'})"
+    )
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--skip-cli", action="store_true")
+    args = parser.parse_args()
+    gain_design_cold()
+    throughput()
+    if not args.skip_cli:
+        cli_run()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
