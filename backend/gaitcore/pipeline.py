@@ -353,7 +353,8 @@ def _sagittal_rate(result: SegmentResult) -> FloatArray:
     """The sagittal rate with the estimated gyro bias removed."""
     if result.signals is None or result.estimate is None:
         raise ConfigurationError(f"{result.location}: no measured signals")
-    return result.signals.gyr_z_radps - result.estimate.bias_gyr_z_radps
+    # Methods that do not estimate the gyro bias report NaN for it: use the raw rate then.
+    return result.signals.gyr_z_radps - np.nan_to_num(result.estimate.bias_gyr_z_radps, nan=0.0)
 
 
 def _all_standing(results: Mapping[Location, SegmentResult]) -> BoolArray | None:
