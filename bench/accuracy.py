@@ -152,7 +152,13 @@ def score(rec: SimulatedRecording, analysis: SessionAnalysis, tally: Tally, *, t
             tally.turn_steps += 1
             tally.turn_flagged += int("turning" in s.flags)
             continue
-        if s.flags or truth.stumble[i] or truth.backward[i] or not math.isfinite(s.length_m):
+        if (
+            s.flags
+            or truth.stumble[i]
+            or truth.backward[i]
+            or truth.transition[i]
+            or not math.isfinite(s.length_m)
+        ):
             continue
         tally.step_err_m.append(s.length_m - float(walkway[i]))
         tally.step_true_m.append(float(walkway[i]))
@@ -206,7 +212,7 @@ def main() -> int:
 
     register_estimator("static", lambda **_: StaticOrientation())
     register_ahrs_baselines()
-    methods = [m for m in ("best", "paper", "complementary", "gyro", "static", "imufusion", "madgwick")]
+    methods = ["best", "paper", "complementary", "gyro", "static", "imufusion"]  # madgwick: --methods
     methods = [m for m in methods if m in available_methods()]
     if args.methods:
         methods = [m for m in args.methods.split(",") if m]
