@@ -7,14 +7,14 @@ PY_STAMP := $(VENV)/.installed
 NPM_STAMP := frontend/node_modules/.installed
 FRONTEND_SOURCES := $(shell find frontend/src frontend/public -type f 2>/dev/null) frontend/index.html frontend/package.json frontend/vite.config.ts
 
-.PHONY: run test install lint format typecheck frontend-check pytest openapi gen-api check-api bench clean
+.PHONY: run test install lint format typecheck frontend-check pytest e2e openapi gen-api check-api bench clean
 
 ## run: install what is missing, build the front end, start the app (embedded PostgreSQL unless DATABASE_URL is set)
 run: $(PY_STAMP) frontend/dist/index.html
 	$(BIN)/gaitlab run
 
-## test: everything CI checks
-test: lint typecheck check-api frontend-check pytest
+## test: everything CI checks (lint, types, API client drift, front-end checks, pytest, browser e2e)
+test: lint typecheck check-api frontend-check pytest e2e
 
 install: $(PY_STAMP) $(NPM_STAMP)
 
@@ -63,6 +63,10 @@ frontend-check: $(NPM_STAMP)
 
 pytest: $(PY_STAMP)
 	$(BIN)/pytest
+
+## e2e: the app as `make run` starts it, in Debian's chromium (playwright-core); screenshots in test-artifacts/e2e
+e2e: $(PY_STAMP) frontend/dist/index.html
+	cd frontend && npm run e2e
 
 bench: $(PY_STAMP)
 	$(BIN)/python bench/accuracy.py
