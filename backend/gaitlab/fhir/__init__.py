@@ -1,0 +1,42 @@
+"""FHIR R4 export of gait results: Bundles for the EHR endpoints and pushes to an EHR (``docs/ehr.md``)."""
+
+from __future__ import annotations
+
+from gaitlab.fhir.bundle import (
+    FHIR_JSON,
+    FhirPatient,
+    FhirRecording,
+    FhirVisitResult,
+    dumps,
+    example_visit_bundle,
+    identifier_query,
+    openapi_fhir_response,
+    patient_bundle,
+    transaction_bundle,
+    visit_bundle,
+)
+from gaitlab.fhir.codes import DEFAULT_BASE_URL, METRICS, MetricCode, Systems, flatten_session_metrics
+from gaitlab.fhir.push import FhirPushError, PushEntry, PushResult, push_transaction
+
+__all__ = [
+    "DEFAULT_BASE_URL",
+    "FHIR_JSON",
+    "METRICS",
+    "FhirPatient",
+    "FhirPushError",
+    "FhirRecording",
+    "FhirVisitResult",
+    "MetricCode",
+    "PushEntry",
+    "PushResult",
+    "Systems",
+    "dumps",
+    "example_visit_bundle",
+    "flatten_session_metrics",
+    "identifier_query",
+    "openapi_fhir_response",
+    "patient_bundle",
+    "push_transaction",
+    "transaction_bundle",
+    "visit_bundle",
+]
