@@ -25,8 +25,14 @@ Method
    and the skewness rule is mirror-invariant because it only uses the sign of the rate.
 6. **Mounting angle** ψ: the angle of gravity in the x–y plane during standing, assuming θ ≈ 0 upright.
    Because y is built from the same gravity direction, ψ ≈ 0 by construction (the frame absorbs the
-   mounting); NaN when there is no standing (then y follows the mean walking acceleration, which differs
-   from the limb's upright direction by a few degrees).
+   mounting); NaN when there is no standing.
+7. **No standing period**: the mean specific force over walking points along the *mean gait tilt* θ̄ of the
+   segment, not along the upright limb (over a stride the shank leans back by ≈ 15° on average, the thigh
+   forward by ≈ 8°, ``MEAN_GAIT_TILT_DEG``). The frame is rotated about z so that the mean walking specific
+   force lies at θ̄: θ = φ then holds on average without a standing period too (flagged in the warnings).
+   With the shank and thigh of one leg (:func:`resolve_leg_sign`), a standing period found by only one of
+   them is used for both: the knee is extended while standing, so both segments are upright at the same time
+   (PD tremor or a loose strap can keep one sensor from looking quiet).
 """
 
 from __future__ import annotations
@@ -54,6 +60,13 @@ SIGN_WINDOW_S = 4.0
 MIN_SWING_RMS_RADPS = {"shank": 0.5, "thigh": 0.3}
 MIN_STRIDE_PERIODICITY = 0.1
 STRIDE_PERIOD_RANGE_S = (0.7, 2.5)
+UPRIGHT_MAX_DEG = 35.0
+"""Quiet bouts whose gravity is further than this from the walking mean are not standing (sitting, lying)."""
+MEAN_GAIT_TILT_DEG: dict[Segment, float] = {"shank": -15.0, "thigh": 8.0}
+"""Mean segment tilt θ̄ over a stride of level walking (normative gait data, e.g. Winter, *Biomechanics and
+Motor Control of Human Movement*: the thigh swings between about +25° and −10°, the shank between about +20°
+and −50°; their difference, the mean knee flexion over a stride, is ≈ 20–25°). Used without a standing period:
+the mean walking specific force then points at θ̄, not at the limb's upright direction."""
 
 
 @dataclass(frozen=True)
@@ -78,6 +91,9 @@ class SensorCalibration:
         Autocorrelation of the sagittal rate at stride-like lags (see :func:`stride_periodicity`).
     warnings : tuple of str
         Findings worth showing (no standing, tilted axis, weak sign, ...).
+    assumed_mean_tilt_rad : float
+        Without a standing period: the mean walking tilt θ̄ that the frame was rotated to (the mean walking
+        specific force lies at angle θ̄ from y in the x–y plane; see ``MEAN_GAIT_TILT_DEG``), rad; 0 with standing.
     """
 
     sensor_to_sagittal: FloatArray
@@ -88,6 +104,7 @@ class SensorCalibration:
     axis_dominance: float = 1.0
     stride_periodicity: float = 1.0
     warnings: tuple[str, ...] = field(default=())
+    assumed_mean_tilt_rad: float = 0.0
 
 
 def _check(acc_mps2: FloatArray, gyr_radps: FloatArray, sample_rate_hz: float) -> int:
@@ -196,6 +213,22 @@ def stride_periodicity(rate_radps: FloatArray, sample_rate_hz: float) -> float:
     return float(np.max(ac[lo:] / ac[0]))
 
 
+def _frame(up: FloatArray, z: FloatArray, mean_tilt_rad: float = 0.0) -> FloatArray:
+    """Rows x, y, z of the sagittal frame: z given, ``up`` (3,) at angle ``mean_tilt_rad`` from y about z.
+
+    With ``mean_tilt_rad = 0``, y is ``up``'s component ⟂ z. Otherwise the frame is rotated about z so that
+    ``up`` has the direction ``(sin θ̄, cos θ̄)`` in the x–y plane, i.e. reads as φ = θ̄.
+    """
+    y0 = up - (up @ z) * z
+    y0 = y0 / np.linalg.norm(y0)
+    x0 = np.cross(y0, z)
+    c, s = np.cos(mean_tilt_rad), np.sin(mean_tilt_rad)
+    # up ∥ y0 = sin θ̄ · x + cos θ̄ · y  ⇒  x = c·x0 + s·y0, y = −s·x0 + c·y0.
+    x = c * x0 + s * y0
+    y = -s * x0 + c * y0
+    return np.vstack([x, y, z])
+
+
 def calibrate_sensor(
     acc_mps2: FloatArray, gyr_radps: FloatArray, sample_rate_hz: float, segment: Segment
 ) -> SensorCalibration:
@@ -244,7 +277,7 @@ def calibrate_sensor(
         sel = np.zeros(n, bool)
         for s, e in bouts:
             g = acc_mps2[s:e].mean(axis=0)
-            if float(g @ walk_up) / float(np.linalg.norm(g)) > np.cos(np.radians(35.0)):
+            if float(g @ walk_up) / float(np.linalg.norm(g)) > np.cos(np.radians(UPRIGHT_MAX_DEG)):
                 sel[s:e] = True
         if sel.any():
             up = acc_mps2[sel].mean(axis=0)
@@ -312,10 +345,8 @@ def calibrate_sensor(
         warns.append(
             f"forward/backward swing sign uncertain ({100 * sign_confidence:.0f} % of walking windows agree)"
         )
-    y = up - (up @ z) * z
-    y = y / np.linalg.norm(y)
-    x = np.cross(y, z)
-    R = np.vstack([x, y, z])
+    mean_tilt_rad = 0.0 if has_standing else float(np.radians(MEAN_GAIT_TILT_DEG[segment]))
+    R = _frame(up, z, mean_tilt_rad)
     psi = float("nan")
     if has_standing:
         a = acc_mps2[standing].mean(axis=0) @ R.T
@@ -329,6 +360,7 @@ def calibrate_sensor(
         axis_dominance=dominance,
         stride_periodicity=periodicity,
         warnings=tuple(warns),
+        assumed_mean_tilt_rad=mean_tilt_rad,
     )
 
 
@@ -378,8 +410,12 @@ def _flip_about_y(cal: SensorCalibration, note: str) -> SensorCalibration:
     """The same calibration rotated by 180° about its y axis (x → −x, z → −z), which negates φ and ψ."""
     flip = np.diag([-1.0, 1.0, -1.0])
     psi = cal.mounting_angle_rad
+    R = flip @ cal.sensor_to_sagittal
+    if cal.assumed_mean_tilt_rad != 0.0:
+        # the frame was rotated so that the mean walking gravity reads θ̄; mirrored it reads −θ̄: rotate back.
+        R = _rotate_about_z(R, 2.0 * cal.assumed_mean_tilt_rad)
     return SensorCalibration(
-        sensor_to_sagittal=flip @ cal.sensor_to_sagittal,
+        sensor_to_sagittal=R,
         mounting_angle_rad=psi if np.isnan(psi) else -psi,
         has_standing=cal.has_standing,
         walking_fraction=cal.walking_fraction,
@@ -387,6 +423,76 @@ def _flip_about_y(cal: SensorCalibration, note: str) -> SensorCalibration:
         axis_dominance=cal.axis_dominance,
         stride_periodicity=cal.stride_periodicity,
         warnings=(*cal.warnings, note),
+        assumed_mean_tilt_rad=cal.assumed_mean_tilt_rad,
+    )
+
+
+def _rotate_about_z(R: FloatArray, delta_rad: float) -> FloatArray:
+    """Frame rows (3, 3) rotated about their z so that every sagittal angle φ reads ``φ + delta_rad``."""
+    c, s = np.cos(delta_rad), np.sin(delta_rad)
+    return np.vstack([c * R[0] + s * R[1], -s * R[0] + c * R[1], R[2]])
+
+
+def upright_standing_mask(acc_mps2: FloatArray, gyr_radps: FloatArray, sample_rate_hz: float) -> BoolArray:
+    """Quiet bouts (:func:`detect_standing`) with gravity within ``UPRIGHT_MAX_DEG`` of the walking mean, (n,) bool.
+
+    Parameters
+    ----------
+    acc_mps2, gyr_radps : (n, 3) float64
+        Specific force (m/s²) and angular rate (rad/s), any frame.
+    sample_rate_hz : float
+    """
+    standing = detect_standing(acc_mps2, gyr_radps, sample_rate_hz)
+    moving = detect_walking(gyr_radps, sample_rate_hz)
+    out = np.zeros(standing.shape[0], dtype=np.bool_)
+    if not standing.any() or not moving.any():
+        return out
+    walk_up = acc_mps2[moving].mean(axis=0)
+    walk_up = walk_up / np.linalg.norm(walk_up)
+    d = np.diff(np.concatenate(([0], standing.astype(np.int8), [0])))
+    for b, e in zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1), strict=True):
+        g = acc_mps2[b:e].mean(axis=0)
+        if float(g @ walk_up) / float(np.linalg.norm(g)) > np.cos(np.radians(UPRIGHT_MAX_DEG)):
+            out[b:e] = True
+    return out
+
+
+def _standing_from_partner(
+    cal: SensorCalibration,
+    acc_mps2: FloatArray,
+    gyr_radps: FloatArray,
+    sample_rate_hz: float,
+    standing: BoolArray,
+    partner: str,
+) -> SensorCalibration:
+    """``cal`` with y from this sensor's mean specific force over the partner sensor's standing samples.
+
+    Unchanged when that direction is not upright for this sensor (more than ``UPRIGHT_MAX_DEG`` from its own
+    walking mean) or when fewer than 1 s of samples are given.
+    """
+    moving = detect_walking(gyr_radps, sample_rate_hz)
+    if not standing.any() or not moving.any():
+        return cal
+    up = acc_mps2[standing].mean(axis=0)
+    up = up / np.linalg.norm(up)
+    walk_up = acc_mps2[moving].mean(axis=0)
+    walk_up = walk_up / np.linalg.norm(walk_up)
+    if float(up @ walk_up) <= np.cos(np.radians(UPRIGHT_MAX_DEG)):
+        return cal
+    z = cal.sensor_to_sagittal[2]
+    if abs(float(up @ z)) > np.sin(np.radians(UPRIGHT_MAX_DEG)):
+        return cal
+    note = f"standing period taken from the {partner} sensor of the same leg (knee extended while standing)"
+    warns = (*(w for w in cal.warnings if not w.startswith("no standing period")), note)
+    return SensorCalibration(
+        sensor_to_sagittal=_frame(up, z),
+        mounting_angle_rad=0.0,
+        has_standing=True,
+        walking_fraction=cal.walking_fraction,
+        sign_confidence=cal.sign_confidence,
+        axis_dominance=cal.axis_dominance,
+        stride_periodicity=cal.stride_periodicity,
+        warnings=warns,
     )
 
 
@@ -459,6 +565,10 @@ def resolve_leg_sign(
     ``−KNEE_SIGN_MIN_DEG`` both sensors are rotated by 180° about their y axis (x → −x, z → −z), which negates
     φ, θ̇ and ψ. Between ±``KNEE_SIGN_MIN_DEG`` (or with too little walking) nothing is changed.
 
+    First, when only one of the two sensors found an upright standing period, the other one's y axis is
+    rebuilt from its own mean specific force over those samples (the knee is extended while standing, so both
+    segments are upright together; see the module docstring, step 7).
+
     The mean flexion is used rather than the shape of the high-passed ``∫(ω_thigh − ω_shank) dt``: the shape
     is odd under mirroring too, but backward walking's knee curve is nearly symmetric about its mean, so its
     skewness does not tell the sign reliably.
@@ -483,6 +593,18 @@ def resolve_leg_sign(
         Unchanged, or both flipped (with a warning added).
     flipped : bool
     """
+    if cal_thigh.has_standing and not cal_shank.has_standing:
+        mask = upright_standing_mask(acc_thigh_mps2, gyr_thigh_radps, sample_rate_hz)
+        if mask.sum() >= STANDING_MIN_S * sample_rate_hz:
+            cal_shank = _standing_from_partner(
+                cal_shank, acc_shank_mps2, gyr_shank_radps, sample_rate_hz, mask, "thigh"
+            )
+    elif cal_shank.has_standing and not cal_thigh.has_standing:
+        mask = upright_standing_mask(acc_shank_mps2, gyr_shank_radps, sample_rate_hz)
+        if mask.sum() >= STANDING_MIN_S * sample_rate_hz:
+            cal_thigh = _standing_from_partner(
+                cal_thigh, acc_thigh_mps2, gyr_thigh_radps, sample_rate_hz, mask, "shank"
+            )
     knee_rad = mean_knee_flexion_rad(
         cal_shank, cal_thigh, acc_shank_mps2, acc_thigh_mps2, gyr_shank_radps, gyr_thigh_radps, sample_rate_hz
     )

@@ -41,8 +41,15 @@ Biases and when they are observable
     The unobservable across-gravity part does not hurt θ: it shifts φ during standing and walking alike, and
     θ = φ − ψ with ψ from the same standing φ.
 
-Mounting angle ψ: :func:`~gaitcore.estimators.base.mounting_angle_from_standing` (θ ≈ 0 while standing; NaN
-without a standing period).
+Mounting angle ψ: :func:`~gaitcore.estimators.base.mounting_angle_from_standing` (θ ≈ 0 while standing);
+without a standing period :func:`mounting_angle_from_walking` (the mean walking tilt is the segment's normative
+mean, ``gaitcore.calibration.MEAN_GAIT_TILT_DEG``).
+
+Propagation check: the 3-D propagation needs accurate x/y gyro axes. On real sensors that wobble on the limb,
+or with large x/y gyro biases and no standing period to remove them (e.g. HuGaDB, 58 Hz), it can drift out
+of the sagittal plane and slip whole cycles of φ. Pass 1 is therefore also run with the planar increments,
+and the planar ones are used when they agree clearly better with gravity on the quasi-static samples, or
+when the 3-D tilt sweeps an implausible range (``BestEstimatorConfig.planar_fallback_ratio``).
 """
 
 from __future__ import annotations
@@ -52,6 +59,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gaitcore.calibration import MEAN_GAIT_TILT_DEG, detect_walking
 from gaitcore.conventions import G_MPS2
 from gaitcore.errors import ConfigurationError
 from gaitcore.estimators._best_kernels import gravity_direction_kernel, tilt_smoother_kernel
@@ -81,6 +89,12 @@ class BestEstimatorConfig:
         Leading window for the start tilt (:func:`~gaitcore.estimators.base.initial_tilt_rad`), s.
     three_axis : bool
         Propagate gravity with all three gyro axes (True) or use the planar ``φ̇ = ω_z`` (False; comparison).
+    planar_fallback_ratio : float
+        With ``three_axis``, the planar increments are also smoothed (pass 1) and used instead when their
+        quasi-static misfit (:func:`quasi_static_misfit`) is below this fraction of the 3-D one, or when the
+        3-D tilt spans more than ``MAX_TILT_SPAN_RAD`` (1st–99th percentile) and the planar one does not: the 3-D
+        propagation needs accurate x/y gyro axes (bias, scale, a sensor that does not wobble on the limb);
+        when they are not, the accelerometer says so. 0 disables the check.
     gravity_gain_per_s : float
         Pull of gravity's out-of-plane component toward the quasi-static specific force, 1/s.
     gravity_bias_gain_per_s2 : float
@@ -124,6 +138,7 @@ class BestEstimatorConfig:
 
     init_window_s: float = 0.1
     three_axis: bool = True
+    planar_fallback_ratio: float = 0.85
     gravity_gain_per_s: float = 0.5
     gravity_bias_gain_per_s2: float = 0.01
     vertical_rate_scale_radps: float = 0.3
@@ -167,6 +182,7 @@ class BestEstimatorConfig:
             "gravity_gain_per_s": self.gravity_gain_per_s,
             "gravity_bias_gain_per_s2": self.gravity_bias_gain_per_s2,
             "k_norm": self.k_norm,
+            "planar_fallback_ratio": self.planar_fallback_ratio,
             "k_rate_mps2_per_radps": self.k_rate_mps2_per_radps,
             "k_accel_mps2_per_radps2": self.k_accel_mps2_per_radps2,
             "gyr_bias_rw_radps_rthz": self.gyr_bias_rw_radps_rthz,
@@ -202,6 +218,11 @@ class BestEstimate:
         (zeros without the dynamic model).
     quasi_static_weight : (n,) float64
         3-D stage weight in [0, 1].
+    planar_propagation : bool
+        The planar increments ``φ̇ = ω_z`` were used (``three_axis=False``, or the 3-D propagation was less
+        consistent with gravity; see ``BestEstimatorConfig.planar_fallback_ratio``).
+    propagation_misfit : (float, float)
+        :func:`quasi_static_misfit` of pass 1 with the 3-D and the planar increments (NaN when not compared).
     """
 
     tilt: TiltEstimate
@@ -212,6 +233,8 @@ class BestEstimate:
     bias_gyr_z_observable: bool
     dynamic_coefficients_m: FloatArray
     quasi_static_weight: FloatArray
+    planar_propagation: bool = False
+    propagation_misfit: tuple[float, float] = (math.nan, math.nan)
 
 
 def _standing_mask(signals: SegmentSignals) -> BoolArray | None:
@@ -225,6 +248,67 @@ def _rate_and_accel(dphi_rad: FloatArray, dt_s: float) -> tuple[FloatArray, Floa
     rate = dphi_rad / dt_s
     accel = np.gradient(rate, dt_s) if rate.shape[0] > 1 else np.zeros_like(rate)
     return rate, np.asarray(accel, dtype=np.float64)
+
+
+MAX_TILT_SPAN_RAD = math.pi
+"""A shank or thigh does not sweep more than 180° (1st–99th percentile of φ) in any gait or transfer; a wider
+unwrapped φ means the propagation slipped (cycle slips, drift)."""
+
+
+def _tilt_span_rad(phi_rad: FloatArray) -> float:
+    """1st–99th percentile span of an unwrapped tilt (n,), rad."""
+    lo, hi = np.percentile(phi_rad, [1.0, 99.0])
+    return float(hi - lo)
+
+
+def mounting_angle_from_walking(phi_rad: FloatArray, signals: SegmentSignals) -> float:
+    """Mounting angle ψ without a standing period: the mean walking tilt is the segment's normative θ̄.
+
+    ``ψ = circmean(φ̂ over walking) − θ̄`` with θ̄ = ``MEAN_GAIT_TILT_DEG[segment]`` (shank −15°, thigh +8°,
+    see :mod:`gaitcore.calibration`). The calibration already rotates the frame so that the *mean specific
+    force* reads θ̄; this makes the *estimated* tilt's mean θ̄ as well (the two differ where the smoother's
+    accelerometer biases, clipping or the gait's own mean acceleration shift the mean specific force).
+
+    Parameters
+    ----------
+    phi_rad : (n,) float64
+        Estimated φ = θ + ψ, rad.
+    signals : SegmentSignals
+
+    Returns
+    -------
+    float
+        ψ, rad; NaN with fewer than ``MIN_STANDING_SAMPLES`` walking samples.
+    """
+    walking = detect_walking(signals.gyr_radps, signals.sample_rate_hz)
+    if int(np.count_nonzero(walking)) < MIN_STANDING_SAMPLES:
+        return math.nan
+    phi = phi_rad[walking]
+    mean = math.atan2(float(np.sin(phi).mean()), float(np.cos(phi).mean()))
+    return mean - math.radians(MEAN_GAIT_TILT_DEG[signals.segment])
+
+
+def quasi_static_misfit(residual_mps2: FloatArray, sigma_mps2: FloatArray) -> float:
+    """RMS of the normalised smoother residual ``‖res‖ / σ`` over the samples that corrected (σ < 1e6).
+
+    Parameters
+    ----------
+    residual_mps2 : (n, 2) float64
+        ``y − h(x̂)`` of a smoothed pass, m/s².
+    sigma_mps2 : (n,) float64
+        The per-sample measurement noise std used in that pass, m/s².
+
+    Returns
+    -------
+    float
+        Dimensionless; ≈ 1 when the gyro-propagated tilt agrees with gravity as well as the noise model
+        says it can; ``inf`` when no sample corrected.
+    """
+    use = sigma_mps2 < 1e6
+    if not use.any():
+        return math.inf
+    z = (residual_mps2[use, 0] ** 2 + residual_mps2[use, 1] ** 2) / sigma_mps2[use] ** 2
+    return float(np.sqrt(np.mean(z)))
 
 
 def fit_dynamic_coefficients(
@@ -327,6 +411,9 @@ class BestEstimator:
             )
         )
         dphi = np.empty(n)
+        dphi_planar = np.empty(n)
+        dphi_planar[:-1] = 0.5 * (gyr_c[:-1, 2] + gyr_c[1:, 2]) * dt
+        dphi_planar[-1] = gyr_c[-1, 2] * dt
         if cfg.three_axis:
             u0 = np.array([math.sin(phi0), math.cos(phi0), 0.0])
             u_out = np.empty((n, 3))
@@ -345,8 +432,7 @@ class BestEstimator:
                 bxy,
             )
         else:  # planar: trapezoid of ω_z
-            dphi[:-1] = 0.5 * (gyr_c[:-1, 2] + gyr_c[1:, 2]) * dt
-            dphi[-1] = gyr_c[-1, 2] * dt
+            dphi[:] = dphi_planar
         rate, accel = _rate_and_accel(dphi, dt)
 
         # ---- smoother, pass 1 (no dynamic model), pass 2 (with it)
@@ -370,9 +456,24 @@ class BestEstimator:
         std_s = np.empty((n, 4))
         res = np.empty((n, 2))
         second = cfg.dynamic_model and n > 50
-        tilt_smoother_kernel(
-            dphi, f_xy, self._sigma(f_xy, rate, accel), dt, x0, P0, q, not second, x_s, std_s, res
-        )
+        sigma = self._sigma(f_xy, rate, accel)
+        tilt_smoother_kernel(dphi, f_xy, sigma, dt, x0, P0, q, not second, x_s, std_s, res)
+        planar = not cfg.three_axis
+        misfits = (math.nan, math.nan)
+        if cfg.three_axis and cfg.planar_fallback_ratio > 0.0:
+            # Is the 3-D propagation consistent with gravity? Compare with the planar model (pass 1 each).
+            rate_p, accel_p = _rate_and_accel(dphi_planar, dt)
+            sigma_p = self._sigma(f_xy, rate_p, accel_p)
+            x_p, std_p, res_p = np.empty((n, 4)), np.empty((n, 4)), np.empty((n, 2))
+            tilt_smoother_kernel(dphi_planar, f_xy, sigma_p, dt, x0, P0, q, not second, x_p, std_p, res_p)
+            misfit_3d = quasi_static_misfit(res, sigma)
+            misfit_planar = quasi_static_misfit(res_p, sigma_p)
+            misfits = (misfit_3d, misfit_planar)
+            implausible_3d = _tilt_span_rad(x_s[:, 0]) > MAX_TILT_SPAN_RAD >= _tilt_span_rad(x_p[:, 0])
+            if implausible_3d or misfit_planar < cfg.planar_fallback_ratio * misfit_3d:
+                dphi, rate, accel = dphi_planar, rate_p, accel_p
+                x_s, std_s, res = x_p, std_p, res_p
+                planar = True
         coefficients = np.zeros((2, 2, 2))
         if second:
             use = np.ones(n, dtype=np.bool_) if mask is None else ~mask
@@ -383,6 +484,8 @@ class BestEstimator:
 
         phi = np.ascontiguousarray(x_s[:, 0])
         psi, from_standing = mounting_angle_from_standing(phi, signals)
+        if not from_standing:
+            psi = mounting_angle_from_walking(phi, signals)
         tilt = TiltEstimate(
             phi_rad=phi,
             bias_acc_mps2=np.ascontiguousarray(x_s[:, 2:4]),
@@ -402,6 +505,8 @@ class BestEstimator:
             bias_gyr_z_observable=bool(mask is not None or std_s[-1, 1] <= frac * prior_std[1]),
             dynamic_coefficients_m=coefficients,
             quasi_static_weight=weight,
+            planar_propagation=planar,
+            propagation_misfit=misfits,
         )
 
 

@@ -1,0 +1,88 @@
+"""Plausibility of step lengths on real recordings (no ground truth): ranges, left/right symmetry, outliers.
+
+The real files (``../shared/data``, see its README) have no step-length truth, but their subjects are known:
+healthy HuGaDB adults walking at their own pace take steps of about 0.55–0.8 m; the PD-FOG patients
+0.2–0.6 m (shuffling smaller). Neither group is strongly asymmetric. A tilt that is offset or mis-signed on one
+leg or segment shows up as alternating long/short or negative steps, which these checks catch.
+
+Which steps count: the unflagged ones. HuGaDB's accelerometers clip at ±2 g on most heel strikes, so nearly
+every HuGaDB step carries the ``clipped`` flag; when a side has fewer than ``MIN_STEPS`` unflagged steps the
+steps whose *only* flag is ``clipped`` are used instead (the tilt comes from the gyro through a clipped
+impact; clipping is a warning about the impact samples, not about the step).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from gaitcore.pipeline import AnalysisConfig
+from gaitlab.analyses.runner import BodySize, analyze_recording
+from gaitlab.recordings import load_recording
+
+HUGADB = [f"hugadb/HuGaDB_v1_walking_{n}.txt" for n in ("01_00", "03_00", "05_00", "06_00", "08_02-Test", "10_00-Test", "11_03-Test")]  # fmt: skip
+PD_FOG = [
+    f"pd-fog-apdm/{n}"
+    for n in (
+        "pt5_visit_27.1_tbc_walklr_1_trial_1.csv.gz",
+        "pt6_visit_27_tbc_walklr_1_trial_1.csv.gz",
+        "pt6_visit_50_tbc_walklr_0_trial_1.csv.gz",
+        "pt7_visit_0_tbc_walklr_1_trial_2.csv.gz",
+    )
+]
+MEDIAN_RANGE_M = {"hugadb": (0.45, 0.9), "pd-fog-apdm": (0.15, 0.75)}
+MAX_SIDE_DIFFERENCE = 0.25
+PLAUSIBLE_STEP_M = (0.05, 1.1)
+MIN_PLAUSIBLE_FRACTION = 0.8
+MIN_STEPS = 5
+KNOWN_FAILURES = {
+    "hugadb/HuGaDB_v1_walking_03_00.txt": (
+        "right shank gyro saturates on every swing (flat tops at the int16 limit, ~8x the left's amplitude: a "
+        "sensor range that does not match the file's scale); its tilt is lost and the turn detector flags "
+        "almost every step"
+    ),
+    "hugadb/HuGaDB_v1_walking_05_00.txt": (
+        "the same saturated right shank gyro as 03_00; the left median comes out ≈ 0.96 m, above 0.9 m"
+    ),
+    "pd-fog-apdm/pt5_visit_27.1_tbc_walklr_1_trial_1.csv.gz": (
+        "median ≈ 0.09 m per side: very slow shuffling with long freezing; not yet known whether the steps "
+        "or the tilts are wrong"
+    ),
+}
+
+
+def _lengths(steps: list[tuple[str, float, tuple[str, ...]]], side: str) -> np.ndarray:
+    unflagged = [length for s, length, flags in steps if s == side and not flags]
+    if len(unflagged) < MIN_STEPS:
+        unflagged = [length for s, length, flags in steps if s == side and set(flags) <= {"clipped"}]
+    return np.asarray(unflagged, dtype=np.float64)
+
+
+@pytest.mark.shared_data
+@pytest.mark.parametrize(
+    "name",
+    [
+        pytest.param(n, marks=pytest.mark.xfail(reason=KNOWN_FAILURES[n], strict=True))
+        if n in KNOWN_FAILURES
+        else n
+        for n in (*PD_FOG, *HUGADB)
+    ],
+)
+def test_real_step_lengths_are_plausible(shared_data: Path, name: str) -> None:
+    recording = load_recording([shared_data / name])
+    analysis = analyze_recording(recording, BodySize(height_m=1.75), AnalysisConfig())
+    steps = [(str(s.side), float(s.length_m), tuple(s.flags)) for s in analysis.steps]
+    lo, hi = MEDIAN_RANGE_M[name.split("/")[0]]
+    medians = {}
+    for side in ("left", "right"):
+        lengths = _lengths(steps, side)
+        assert lengths.size >= MIN_STEPS, f"{side}: only {lengths.size} usable steps"
+        medians[side] = float(np.median(lengths))
+        assert lo <= medians[side] <= hi, f"{side}: median step {medians[side]:.2f} m outside {lo}–{hi} m"
+    ratio = min(medians.values()) / max(medians.values())
+    assert ratio >= 1.0 - MAX_SIDE_DIFFERENCE, f"left/right medians {medians} differ by more than 25 %"
+    every = np.array([length for _, length, _ in steps])
+    ok = float(np.mean((every >= PLAUSIBLE_STEP_M[0]) & (every <= PLAUSIBLE_STEP_M[1])))
+    assert ok >= MIN_PLAUSIBLE_FRACTION, f"only {100 * ok:.0f} % of steps within {PLAUSIBLE_STEP_M} m"
