@@ -68,6 +68,21 @@ def _summary(doc: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+AUTO_TRACE_RATE_HZ = 25.0
+"""Trace rate of the JSON for recordings longer than :data:`AUTO_TRACE_FULL_RATE_S` (``--trace-rate-hz``)."""
+AUTO_TRACE_FULL_RATE_S = 600.0
+"""Recordings up to this long keep every sample in the JSON traces by default, s."""
+
+
+def _trace_rate_hz(requested: float | None, duration_s: float) -> float | None:
+    """The trace rate for :func:`analysis_document` (None = every sample)."""
+    if requested is None:
+        return AUTO_TRACE_RATE_HZ if duration_s > AUTO_TRACE_FULL_RATE_S else None
+    if requested < 0:
+        raise ValueError(f"--trace-rate-hz: expected a rate >= 0 (0 = every sample), got {requested:g}")
+    return None if requested == 0 else requested
+
+
 def _cmd_analyze(args: argparse.Namespace) -> int:
     from gaitcore.pipeline import AnalysisConfig
     from gaitlab.analyses.document import analysis_document
@@ -82,10 +97,17 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     analysis = analyze_recording(
         recording, BodySize(height_m=args.height_m, shank_m=args.shank_m, thigh_m=args.thigh_m), config
     )
-    doc = analysis_document(analysis)
+    del recording  # its arrays are not needed any more (peak memory while building the JSON)
+    duration_s = float(analysis.time_s[-1] - analysis.time_s[0]) if analysis.time_s.size else 0.0
+    doc = analysis_document(analysis, trace_rate_hz=_trace_rate_hz(args.trace_rate_hz, duration_s))
+    del analysis
     print(_summary(doc))
     if args.json:
-        Path(args.json).write_text(json.dumps(doc, allow_nan=False) + "\n")
+        text = json.dumps(doc, allow_nan=False)
+        del doc
+        with open(args.json, "w") as f:
+            f.write(text)
+            f.write("\n")
     return 0
 
 
@@ -107,6 +129,16 @@ def build_parser() -> argparse.ArgumentParser:
     analyze.add_argument("--map", action="append", default=[], metavar="MAC=location", help="MetaBase device")
     analyze.add_argument("--rate-hz", type=float, help="sample rate of files without timestamps (HuGaDB)")
     analyze.add_argument("--json", metavar="OUT", help="write the full result as JSON")
+    analyze.add_argument(
+        "--trace-rate-hz",
+        type=float,
+        metavar="HZ",
+        help=(
+            "sample rate of the per-sample traces (tilt, biases) in the JSON; 0 = every sample. Default: every "
+            f"sample for recordings up to {AUTO_TRACE_FULL_RATE_S / 60:.0f} min, {AUTO_TRACE_RATE_HZ:g} Hz "
+            "(chart resolution) for longer ones"
+        ),
+    )
     analyze.set_defaults(func=_cmd_analyze)
     openapi = sub.add_parser("openapi", help="write the OpenAPI schema as JSON")
     openapi.add_argument("--out", default="-", help="output file (default: standard output)")

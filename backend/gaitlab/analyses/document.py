@@ -16,10 +16,16 @@ from gaitcore.types import FloatArray
 
 
 def _floats(values: FloatArray, digits: int) -> list[float | None]:
-    out: list[float | None] = []
-    for v in np.round(np.asarray(values, dtype=np.float64), digits).tolist():
-        out.append(None if not math.isfinite(v) else v)
-    return out
+    """``values`` rounded to ``digits`` as a JSON-ready list (non-finite values → None), vectorised."""
+    arr = np.round(np.asarray(values, dtype=np.float64), digits)
+    finite = np.isfinite(arr)
+    if finite.all():
+        out: list[float | None] = arr.tolist()
+        return out
+    obj = arr.astype(object)
+    obj[~finite] = None
+    listed: list[float | None] = obj.tolist()
+    return listed
 
 
 def _num(value: float) -> float | None:
@@ -31,11 +37,11 @@ def analysis_document(analysis: SessionAnalysis, *, trace_rate_hz: float | None 
     step = 1
     if trace_rate_hz is not None and trace_rate_hz < analysis.sample_rate_hz:
         step = max(1, round(analysis.sample_rate_hz / trace_rate_hz))
-    time_s = analysis.time_s[::step]
+    time_list = _floats(analysis.time_s[::step], 3)  # rounded once; each segment gets its own list
     segments: dict[str, Any] = {}
     for loc, seg in analysis.segments.items():
         entry: dict[str, Any] = {
-            "time_s": _floats(time_s, 3),
+            "time_s": list(time_list),
             "tilt_deg": _floats(np.degrees(seg.tilt_rad[::step]), 2),
             "predicted": seg.predicted,
         }

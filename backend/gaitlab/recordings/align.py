@@ -15,13 +15,30 @@ from gaitlab.recordings.checks import (
     detect_clipping,
 )
 from gaitlab.recordings.errors import RecordingImportError
-from gaitlab.recordings.model import Recording, SensorStream
+from gaitlab.recordings.model import FloatArray, Recording, SensorStream
 
 
 def common_rate_hz(rates_hz: Sequence[float]) -> float:
     """The common output rate: the highest stream rate, snapped to an integer when within 1 %."""
     r = max(rates_hz)
     return float(round(r)) if abs(r - round(r)) < 0.01 * r else round(r, 3)
+
+
+ON_GRID_TOLERANCE = 1e-6
+"""A stream is on the grid when every timestamp is within this fraction of a sample interval of it."""
+
+
+def _on_grid(time_s: FloatArray, grid: FloatArray, rate_hz: float) -> int | None:
+    """Index of the stream sample at ``grid[0]`` when the stream's timestamps *are* the grid, else None."""
+    n = grid.shape[0]
+    tol = ON_GRID_TOLERANCE / rate_hz
+    k0 = int(np.searchsorted(time_s, grid[0] - tol))
+    if k0 + n > time_s.shape[0]:
+        return None
+    seg = time_s[k0 : k0 + n]
+    if abs(float(seg[0]) - float(grid[0])) > tol or abs(float(seg[-1]) - float(grid[-1])) > tol:
+        return None
+    return k0 if float(np.max(np.abs(seg - grid))) <= tol else None
 
 
 def build_recording(
@@ -73,14 +90,23 @@ def build_recording(
     out: dict[str, SensorStream] = {}
     ids: dict[str, str] = {}
     for s in streams:
-        acc = np.empty((n, 3))
-        gyr = np.empty((n, 3))
-        for j in range(3):
-            acc[:, j] = np.interp(grid, s.time_s, s.acc_mps2[:, j])
-            gyr[:, j] = np.interp(grid, s.time_s, s.gyr_radps[:, j])
+        k0 = _on_grid(s.time_s, grid, fs)
+        if k0 is not None:
+            # The samples already lie on the grid (to float rounding): interpolation would return them.
+            acc = np.array(s.acc_mps2[k0 : k0 + n], dtype=np.float64, order="C")
+            gyr = np.array(s.gyr_radps[k0 : k0 + n], dtype=np.float64, order="C")
+        else:
+            acc = np.empty((n, 3))
+            gyr = np.empty((n, 3))
+            for j in range(3):
+                acc[:, j] = np.interp(grid, s.time_s, s.acc_mps2[:, j])
+                gyr[:, j] = np.interp(grid, s.time_s, s.gyr_radps[:, j])
         clipped = np.zeros(n, bool)
         if s.clipped is not None and s.clipped.any():
-            clipped = np.interp(grid, s.time_s, s.clipped.astype(np.float64)) > 0.0
+            if k0 is not None:
+                clipped = s.clipped[k0 : k0 + n].copy()
+            else:
+                clipped = np.interp(grid, s.time_s, s.clipped.astype(np.float64)) > 0.0
         out[s.location] = SensorStream(
             location=s.location,
             time_s=grid,

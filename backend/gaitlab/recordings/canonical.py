@@ -18,11 +18,12 @@ from numpy.typing import NDArray
 from gaitlab.recordings.checks import ACC_UNITS, AXES, GYR_UNITS, RawStream
 from gaitlab.recordings.errors import RecordingImportError
 from gaitlab.recordings.sources import Source
-from gaitlab.recordings.tables import header_lines, read_table
+from gaitlab.recordings.tables import header_lines, read_table, read_table_fast
 
 CANONICAL_HEADER = "location,time_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_dps,gyr_y_dps,gyr_z_dps"
 _COL = re.compile(r"^(acc|gyr)_([xyz])_(mps2|g|dps|radps)$")
 _LOCATION = re.compile(rb"^[a-z][a-z0-9_]{0,30}$")
+FloatArray = NDArray[np.float64]
 
 
 def looks_canonical(first_line: str) -> bool:
@@ -69,17 +70,59 @@ def parse_canonical(source: Source) -> list[RawStream]:
                 f"{source.name}: {q} columns mix units {sorted(us)}; use one unit per sensor"
             )
     num = ["time_s", *needed[2:]]
+    table_columns = [(where[n], cols[where[n]]) for n in num]
+    acc_scale = ACC_UNITS[units["acc_x"]]
+    gyr_scale = GYR_UNITS[units["gyr_x"]]
+    channel_names = tuple(cols[where[n]] for n in needed[2:])
+
+    def stream(
+        name: bytes, rows: np.ndarray[Any, Any], time_s: FloatArray, acc: FloatArray, gyr: FloatArray
+    ) -> RawStream:
+        nm = name.strip()
+        if not _LOCATION.match(nm):
+            raise RecordingImportError(
+                f"{source.name}: line {int(rows[0]) + 2}, column 'location': {nm.decode(errors='replace')[:40]!r} "
+                "is not a location name (lower-case letters, digits and _, e.g. left_shank)"
+            )
+        return RawStream(
+            location=nm.decode(),
+            time_s=time_s,
+            acc_mps2=acc,
+            gyr_radps=gyr,
+            acc_unit=units["acc_x"],
+            gyr_unit=units["gyr_x"],
+            acc_file=source.name,
+            gyr_file=source.name,
+            line_numbers=rows + 2,
+            channel_names=channel_names,
+        )
+
+    fast = read_table_fast(
+        source,
+        skip_lines=1,
+        delimiter=",",
+        columns=table_columns,
+        n_fields=len(cols),
+        string_column=where["location"],
+        scales=[1.0, acc_scale, acc_scale, acc_scale, gyr_scale, gyr_scale, gyr_scale],
+        widths=[1, 3, 3],
+    )
+    if fast is not None:
+        # Rows come grouped by location (file order within each): the streams are contiguous views.
+        (time_s, acc, gyr), row_of, spans = fast
+        return [stream(raw_name, row_of[a:b], time_s[a:b, 0], acc[a:b], gyr[a:b]) for raw_name, a, b in spans]
+
     values, strings = read_table(
         source,
         skip_lines=1,
         delimiter=",",
-        columns=[(where[n], cols[where[n]]) for n in num],
+        columns=table_columns,
         n_fields=len(cols),
         string_column=where["location"],
     )
     assert strings is not None
     # Group rows by location by peeling off one distinct name at a time (few locations, many rows).
-    codes = np.full(strings.shape[0], -1, np.int16)
+    codes_slow = np.full(strings.shape[0], -1, np.int16)
     groups: list[tuple[bytes, np.ndarray[Any, Any]]] = []
     assigned = 0
     while assigned < strings.shape[0]:
@@ -87,44 +130,22 @@ def parse_canonical(source: Source) -> list[RawStream]:
             raise RecordingImportError(
                 f"{source.name}: more than 64 distinct locations in the location column"
             )
-        name = strings[int(np.argmax(codes < 0))]
+        name = strings[int(np.argmax(codes_slow < 0))]
         hit = strings == name
-        codes[hit] = len(groups)
+        codes_slow[hit] = len(groups)
         rows = np.flatnonzero(hit)
         assigned += rows.size
         groups.append((bytes(name), rows))
-    acc_scale = ACC_UNITS[units["acc_x"]]
-    gyr_scale = GYR_UNITS[units["gyr_x"]]
-    out = []
-    for raw_name, rows in groups:
-        nm = raw_name.strip()
-        if not _LOCATION.match(nm):
-            raise RecordingImportError(
-                f"{source.name}: line {int(rows[0]) + 2}, column 'location': {nm.decode(errors='replace')[:40]!r} "
-                "is not a location name (lower-case letters, digits and _, e.g. left_shank)"
-            )
-        v = values[rows]
-        out.append(
-            RawStream(
-                location=nm.decode(),
-                time_s=np.ascontiguousarray(v[:, 0]),
-                acc_mps2=v[:, 1:4] * acc_scale,
-                gyr_radps=v[:, 4:7] * gyr_scale,
-                acc_unit=units["acc_x"],
-                gyr_unit=units["gyr_x"],
-                acc_file=source.name,
-                gyr_file=source.name,
-                line_numbers=rows + 2,
-                channel_names=tuple(cols[where[n]] for n in needed[2:]),
-            )
+    return [
+        stream(
+            raw_name,
+            rows,
+            np.ascontiguousarray(values[rows, 0]),
+            values[rows, 1:4] * acc_scale,
+            values[rows, 4:7] * gyr_scale,
         )
-    return out
-
-
-CANONICAL_HEADER = "location,time_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_dps,gyr_y_dps,gyr_z_dps"
-
-
-FloatArray = NDArray[np.float64]
+        for raw_name, rows in groups
+    ]
 
 
 def write_canonical_csv(streams: Mapping[str, tuple[FloatArray, FloatArray, FloatArray]]) -> bytes:

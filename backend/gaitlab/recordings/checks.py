@@ -86,10 +86,10 @@ def check_nan(s: RawStream, max_run: int = MAX_NAN_RUN_SAMPLES) -> None:
         raise RecordingImportError(
             f"{s.acc_file}: {s.location}: time is missing or not finite at {s.line_of(i)}"
         )
+    if np.isfinite(s.acc_mps2).all() and np.isfinite(s.gyr_radps).all():
+        return
     vals = np.concatenate([s.acc_mps2, s.gyr_radps], axis=1)
     bad = ~np.isfinite(vals)
-    if not bad.any():
-        return
     for j in range(6):
         starts, lengths = _runs(bad[:, j])
         if lengths.size and lengths.max() > max_run:
@@ -206,11 +206,10 @@ def detect_clipping(s: RawStream, min_run: int = 2) -> None:
     Only extremes beyond 1.5 g (acc) or 3.5 rad/s (gyro) count, so quiet standing with a coarse
     quantisation is not taken for saturation.
     """
-    vals = np.concatenate([s.acc_mps2, s.gyr_radps], axis=1)
-    n = vals.shape[0]
+    n = s.acc_mps2.shape[0]
     clipped = np.zeros(n, bool)
     for j in range(6):
-        x = vals[:, j]
+        x = s.acc_mps2[:, j] if j < 3 else s.gyr_radps[:, j - 3]
         thr = CLIP_MIN_ACC_MPS2 if j < 3 else CLIP_MIN_GYR_RADPS
         ch = np.zeros(n, bool)
         for v in (float(x.max()), float(x.min())):
