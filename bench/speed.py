@@ -120,9 +120,11 @@ def cli_run() -> None:
             [sys.executable, "-c", code, str(csv)], capture_output=True, text=True, check=True
         )
         import_s = proc.stdout.strip()
+        # Peak memory from the child's own VmHWM (ru_maxrss of a vfork'ed child inherits the parent's peak).
         runner = (
-            "import resource, sys; from gaitlab.cli import main; rc = main(sys.argv[1:]);"
-            "print(f'peak_kb={resource.getrusage(resource.RUSAGE_SELF).ru_maxrss}'); sys.exit(rc)"
+            "import re, sys; from gaitlab.cli import main; rc = main(sys.argv[1:]);"
+            "hwm = re.search(r'VmHWM:\\s+(\\d+)', open('/proc/self/status').read());"
+            "print(f'peak_kb={hwm.group(1)}'); sys.exit(rc)"
         )
         t0 = time.perf_counter()
         proc = subprocess.run(

@@ -37,11 +37,12 @@ Method
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
-from scipy.ndimage import uniform_filter1d
 
 from gaitcore.conventions import G_MPS2
 from gaitcore.errors import CalibrationError, SignalError
@@ -107,6 +108,122 @@ class SensorCalibration:
     assumed_mean_tilt_rad: float = 0.0
 
 
+@dataclass(frozen=True)
+class SensorMasks:
+    """Sample masks :func:`calibrate_sensor` found on one sensor's own signals, reusable downstream.
+
+    Parameters
+    ----------
+    standing : (n,) bool
+        :func:`detect_standing` of the sensor's signals (any quiet bout).
+    moving : (n,) bool
+        :func:`detect_walking` of the sensor's own gyro.
+    upright : (n,) bool
+        :func:`upright_standing_mask` of the sensor's signals (quiet bouts with the limb upright).
+    """
+
+    standing: BoolArray
+    moving: BoolArray
+    upright: BoolArray
+
+
+@njit(cache=True, nogil=True)
+def _uniform_filter_kernel(
+    x: FloatArray, size: int, reflect: bool, out: FloatArray
+) -> None:  # pragma: no cover
+    """``scipy.ndimage.uniform_filter1d(x, size, mode="reflect" | "nearest")``, the same running sum."""
+    n = x.shape[0]
+    s1 = size // 2
+    m = n + size - 1
+    ext = np.empty(m)
+    p = 2 * n
+    for i in range(m):
+        j = i - s1
+        if reflect:  # half-sample symmetric: d c b a | a b c d | d c b a
+            j = j % p
+            if j >= n:
+                j = p - 1 - j
+        elif j < 0:
+            j = 0
+        elif j >= n:
+            j = n - 1
+        ext[i] = x[j]
+    acc = 0.0
+    for i in range(size):
+        acc += ext[i]
+    out[0] = acc / size
+    for i in range(1, n):
+        acc += ext[i + size - 1] - ext[i - 1]
+        out[i] = acc / size
+
+
+@njit(cache=True, nogil=True)
+def _quiet_kernel(
+    acc: FloatArray,
+    gyr: FloatArray,
+    w: int,
+    g: float,
+    acc_tol: float,
+    gyr_tol: float,
+    acc_var_tol: float,
+    out: BoolArray,
+) -> None:  # pragma: no cover - compiled
+    """The quiet test of :func:`detect_standing` per sample, with numpy's exact operation order."""
+    n = acc.shape[0]
+    tmp = np.empty(n)
+    avg = np.empty(n)
+    for i in range(n):
+        tmp[i] = abs(math.sqrt((acc[i, 0] * acc[i, 0] + acc[i, 1] * acc[i, 1]) + acc[i, 2] * acc[i, 2]) - g)
+    _uniform_filter_kernel(tmp, w, False, avg)
+    for i in range(n):
+        out[i] = avg[i] < acc_tol
+    for i in range(n):
+        tmp[i] = math.sqrt((gyr[i, 0] * gyr[i, 0] + gyr[i, 1] * gyr[i, 1]) + gyr[i, 2] * gyr[i, 2])
+    _uniform_filter_kernel(tmp, w, False, avg)
+    for i in range(n):
+        out[i] = out[i] and avg[i] < gyr_tol
+    means = np.empty((3, n))
+    for j in range(3):
+        for i in range(n):
+            tmp[i] = acc[i, j]
+        _uniform_filter_kernel(tmp, w, True, means[j])
+    for i in range(n):
+        d0 = acc[i, 0] - means[0, i]
+        d1 = acc[i, 1] - means[1, i]
+        d2 = acc[i, 2] - means[2, i]
+        tmp[i] = (d0 * d0 + d1 * d1) + d2 * d2
+    _uniform_filter_kernel(tmp, w, True, avg)
+    for i in range(n):
+        out[i] = out[i] and avg[i] < acc_var_tol
+
+
+@njit(cache=True, nogil=True)
+def _walking_kernel(
+    gyr: FloatArray, centre: FloatArray, w: int, min_rms: float, out: BoolArray
+) -> None:  # pragma: no cover - compiled
+    """:func:`detect_walking`'s test per sample (moving mean square of ``ω − centre``), numpy's order."""
+    n = gyr.shape[0]
+    tmp = np.empty(n)
+    avg = np.empty(n)
+    for i in range(n):
+        d0 = gyr[i, 0] - centre[0]
+        d1 = gyr[i, 1] - centre[1]
+        d2 = gyr[i, 2] - centre[2]
+        tmp[i] = (d0 * d0 + d1 * d1) + d2 * d2
+    _uniform_filter_kernel(tmp, w, False, avg)
+    for i in range(n):
+        out[i] = math.sqrt(avg[i]) > min_rms
+
+
+def _moving_average(x: FloatArray, size: int, mode: str = "reflect") -> FloatArray:
+    """Centred moving average of a 1-D signal (``scipy.ndimage.uniform_filter1d``, bit for bit)."""
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    out = np.empty(x.shape[0])
+    if x.shape[0]:
+        _uniform_filter_kernel(x, int(size), mode == "reflect", out)
+    return out
+
+
 def _check(acc_mps2: FloatArray, gyr_radps: FloatArray, sample_rate_hz: float) -> int:
     n = int(acc_mps2.shape[0])
     if acc_mps2.shape != (n, 3) or gyr_radps.shape != (n, 3):
@@ -151,12 +268,14 @@ def detect_standing(
     -------
     (n,) bool
     """
-    _check(acc_mps2, gyr_radps, sample_rate_hz)
+    n = _check(acc_mps2, gyr_radps, sample_rate_hz)
     w = max(1, round(0.25 * sample_rate_hz))
-    dev = uniform_filter1d(np.abs(np.linalg.norm(acc_mps2, axis=1) - G_MPS2), w, mode="nearest")
-    acc_var = uniform_filter1d(np.sum((acc_mps2 - uniform_filter1d(acc_mps2, w, axis=0)) ** 2, axis=1), w)
-    rate = uniform_filter1d(np.linalg.norm(gyr_radps, axis=1), w, mode="nearest")
-    quiet = (dev < acc_tol_mps2) & (rate < gyr_tol_radps) & (acc_var < acc_tol_mps2**2)
+    quiet = np.zeros(n, dtype=np.bool_)
+    if n:
+        _quiet_kernel(
+            np.ascontiguousarray(acc_mps2, dtype=np.float64), np.ascontiguousarray(gyr_radps, dtype=np.float64),
+            w, float(G_MPS2), float(acc_tol_mps2), float(gyr_tol_radps), float(acc_tol_mps2**2), quiet,
+        )  # fmt: skip
     return _runs_at_least(quiet, round(min_duration_s * sample_rate_hz))
 
 
@@ -180,15 +299,67 @@ def detect_walking(
     (n,) bool
     """
     w = max(1, round(window_s * sample_rate_hz))
-    centred = gyr_radps - np.median(gyr_radps, axis=0)
-    ms = uniform_filter1d(np.sum(centred**2, axis=1), w, mode="nearest")
-    return np.asarray(np.sqrt(ms) > min_rms_radps)
+    gyr = np.ascontiguousarray(gyr_radps, dtype=np.float64)
+    out = np.zeros(gyr.shape[0], dtype=np.bool_)
+    if gyr.shape[0]:
+        centre = np.ascontiguousarray(np.median(gyr, axis=0), dtype=np.float64)
+        _walking_kernel(gyr, centre, w, float(min_rms_radps), out)
+    return out
 
 
 def _skew(x: FloatArray) -> float:
     x = x - x.mean()
-    s = float(np.sqrt(np.mean(x**2)))
-    return float(np.mean(x**3) / s**3) if s > 0 else 0.0
+    sq = x * x
+    s = float(np.sqrt(np.mean(sq)))
+    return float(np.mean(sq * x) / s**3) if s > 0 else 0.0
+
+
+def _autocorrelation(x: FloatArray, max_lag: int) -> FloatArray:
+    """``Σ_i x[i] x[i + l]`` for lags l = 0 … ``max_lag`` (the full sums), (max_lag + 1,).
+
+    Block-wise FFT correlation: each block of L samples is correlated with itself followed by the next
+    ``max_lag`` samples; the spectra are summed over blocks, so only short FFTs are needed.
+    """
+    n = x.shape[0]
+    m = 4096
+    while m < 4 * (max_lag + 1):
+        m *= 2
+    block = m - max_lag
+    if n <= 2 * block:  # short signal: one zero-padded FFT
+        m1 = 1 << int(np.ceil(np.log2(2 * n)))
+        spec = np.fft.rfft(x, m1)
+        return np.asarray(np.fft.irfft(spec * np.conj(spec), m1)[: max_lag + 1], dtype=np.float64)
+    n_blocks = -(-n // block)
+    padded = np.zeros(n_blocks * block + max_lag)
+    padded[:n] = x
+    heads = np.zeros((n_blocks, m))
+    heads[:, :block] = padded[: n_blocks * block].reshape(n_blocks, block)
+    spans = np.lib.stride_tricks.as_strided(
+        padded, shape=(n_blocks, block + max_lag), strides=(block * padded.strides[0], padded.strides[0])
+    )
+    cross = np.sum(np.conj(np.fft.rfft(heads, axis=1)) * np.fft.rfft(spans, m, axis=1), axis=0)
+    return np.asarray(np.fft.irfft(cross, m)[: max_lag + 1], dtype=np.float64)
+
+
+def _window_skew_votes(x: FloatArray, win: int, sign: float) -> list[bool]:
+    """``[sign(_skew(x[k:k+win])) == sign for k in range(0, x.size − win // 2, win) if x[k:k+win].size > 10]``.
+
+    The full windows at once (rows of a reshaped view, the same two-pass moments as :func:`_skew`).
+    """
+    ks = range(0, x.size - win // 2, win)
+    n_full = sum(1 for k in ks if k + win <= x.size) if win > 10 else 0
+    votes: list[bool] = []
+    if n_full:
+        rows = x[: n_full * win].reshape(n_full, win)
+        rows = rows - rows.mean(axis=1)[:, None]
+        sq = rows * rows
+        sd = np.sqrt(np.mean(sq, axis=1))
+        m3 = np.mean(sq * rows, axis=1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            sk = np.where(sd > 0, m3 / sd**3, 0.0)
+        votes = [bool(v) for v in np.sign(sk) == sign]
+    votes += [bool(np.sign(_skew(x[k : k + win])) == sign) for k in ks[n_full:] if x[k : k + win].size > 10]
+    return votes
 
 
 def stride_periodicity(rate_radps: FloatArray, sample_rate_hz: float) -> float:
@@ -205,9 +376,7 @@ def stride_periodicity(rate_radps: FloatArray, sample_rate_hz: float) -> float:
     lo, hi = (round(v * sample_rate_hz) for v in STRIDE_PERIOD_RANGE_S)
     if n <= lo + 1:
         return 0.0
-    m = 1 << int(np.ceil(np.log2(2 * n)))
-    spec = np.fft.rfft(x, m)
-    ac = np.fft.irfft(spec * np.conj(spec), m)[: min(hi, n - 1) + 1]
+    ac = _autocorrelation(x, min(hi, n - 1))
     if ac[0] <= 0:
         return 0.0
     return float(np.max(ac[lo:] / ac[0]))
@@ -255,6 +424,17 @@ def calibrate_sensor(
         Too little walking, or the motion is not walking-like (no dominant horizontal rotation axis) —
         e.g. a head- or trunk-mounted sensor.
     """
+    return calibrate_sensor_with_masks(acc_mps2, gyr_radps, sample_rate_hz, segment)[0]
+
+
+def calibrate_sensor_with_masks(
+    acc_mps2: FloatArray, gyr_radps: FloatArray, sample_rate_hz: float, segment: Segment
+) -> tuple[SensorCalibration, SensorMasks]:
+    """:func:`calibrate_sensor`, plus the standing / walking masks it found (:class:`SensorMasks`).
+
+    Pass the masks on to :func:`to_segment_signals` and :func:`resolve_leg_sign` so that they are not
+    computed again from the same signals.
+    """
     n = _check(acc_mps2, gyr_radps, sample_rate_hz)
     if segment not in ("shank", "thigh"):
         raise SignalError(f"segment: expected 'shank' or 'thigh', got {segment!r}")
@@ -262,6 +442,8 @@ def calibrate_sensor(
     # Gravity first: turns rotate the limb about the vertical, so the vertical component of the gyro is
     # removed before looking for walking and for the sagittal axis.
     standing = detect_standing(acc_mps2, gyr_radps, sample_rate_hz)
+    standing_raw = standing
+    upright = np.zeros(n, dtype=np.bool_)
     moving = detect_walking(gyr_radps, sample_rate_hz)
     if not moving.any():
         raise CalibrationError(
@@ -290,6 +472,7 @@ def calibrate_sensor(
             warns.append(
                 "quiet periods found, but none with the limb upright (sitting?); gravity taken from walking"
             )
+        upright = sel
     if not has_standing:
         warns.append("no standing period: gravity direction taken from the mean acceleration while walking")
     gyr_h = gyr_radps - np.outer(gyr_radps @ up, up)
@@ -311,14 +494,16 @@ def calibrate_sensor(
             f"{segment} sensor: not walking-like: no dominant horizontal rotation axis ({100 * dominance:.0f} % "
             f"of the swing about the main axis, need {100 * MIN_AXIS_DOMINANCE:.0f} %); is it on the leg?"
         )
-    amp = float(np.sqrt(np.mean((gyr_radps[walking] @ axis) ** 2)))
+    rate = gyr_radps @ axis
+    rate_walking = rate[walking]
+    amp = float(np.sqrt(np.mean(rate_walking**2)))
     min_amp = MIN_SWING_RMS_RADPS[segment]
     if amp < min_amp:
         raise CalibrationError(
             f"{segment} sensor: not walking-like: swing rate {amp:.2f} rad/s RMS while moving, a {segment} swings "
             f"at ≥ {min_amp} rad/s RMS; is it on the leg?"
         )
-    periodicity = stride_periodicity(gyr_radps @ axis, sample_rate_hz)
+    periodicity = stride_periodicity(rate, sample_rate_hz)
     if periodicity < MIN_STRIDE_PERIODICITY:
         raise CalibrationError(
             f"{segment} sensor: not walking-like: the swing is not periodic (autocorrelation {periodicity:.2f} at "
@@ -329,17 +514,10 @@ def calibrate_sensor(
     if tilt_deg > 20.0:
         warns.append(f"sagittal rotation axis {tilt_deg:.0f}° from horizontal")
     # Sign of z from the swing asymmetry (forward swing: larger, shorter positive peak).
-    rate = gyr_radps @ axis
-    sk = _skew(rate[walking])
+    sk = _skew(rate_walking)
     sign = 1.0 if sk >= 0 else -1.0
     z = sign * axis
-    idx = np.flatnonzero(walking)
-    win = int(SIGN_WINDOW_S * sample_rate_hz)
-    votes = [
-        np.sign(_skew(rate[idx[k : k + win]])) == sign
-        for k in range(0, idx.size - win // 2, win)
-        if idx[k : k + win].size > 10
-    ]
+    votes = _window_skew_votes(rate_walking, int(SIGN_WINDOW_S * sample_rate_hz), sign)
     sign_confidence = float(np.mean(votes)) if votes else 0.0
     if sign_confidence < 0.7:
         warns.append(
@@ -351,7 +529,7 @@ def calibrate_sensor(
     if has_standing:
         a = acc_mps2[standing].mean(axis=0) @ R.T
         psi = float(np.arctan2(a[0], a[1]))
-    return SensorCalibration(
+    cal = SensorCalibration(
         sensor_to_sagittal=R,
         mounting_angle_rad=psi,
         has_standing=has_standing,
@@ -362,6 +540,7 @@ def calibrate_sensor(
         warnings=tuple(warns),
         assumed_mean_tilt_rad=mean_tilt_rad,
     )
+    return cal, SensorMasks(standing=standing_raw, moving=moving, upright=upright)
 
 
 def to_segment_signals(
@@ -371,6 +550,8 @@ def to_segment_signals(
     sample_rate_hz: float,
     segment: Segment,
     calibration: SensorCalibration,
+    *,
+    standing: BoolArray | None = None,
 ) -> SegmentSignals:
     """Rotate one sensor's signals into its sagittal sensor frame.
 
@@ -384,6 +565,9 @@ def to_segment_signals(
     segment : {"shank", "thigh"}
     calibration : SensorCalibration
         From :func:`calibrate_sensor` on the same sensor.
+    standing : (n,) bool, optional
+        :func:`detect_standing` of these signals when already known (``SensorMasks.standing``); computed
+        when None.
 
     Returns
     -------
@@ -391,6 +575,10 @@ def to_segment_signals(
         With the detected standing mask.
     """
     _check(acc_mps2, gyr_radps, sample_rate_hz)
+    if standing is None:
+        standing = detect_standing(acc_mps2, gyr_radps, sample_rate_hz)
+    elif standing.shape != (acc_mps2.shape[0],):
+        raise SignalError(f"standing: expected shape ({acc_mps2.shape[0]},), got {standing.shape}")
     R = calibration.sensor_to_sagittal
     return SegmentSignals(
         time_s=np.asarray(time_s, dtype=np.float64),
@@ -398,7 +586,7 @@ def to_segment_signals(
         gyr_radps=np.ascontiguousarray(gyr_radps @ R.T),
         sample_rate_hz=float(sample_rate_hz),
         segment=segment,
-        standing=detect_standing(acc_mps2, gyr_radps, sample_rate_hz),
+        standing=standing,
     )
 
 
@@ -464,13 +652,15 @@ def _standing_from_partner(
     sample_rate_hz: float,
     standing: BoolArray,
     partner: str,
+    moving: BoolArray | None = None,
 ) -> SensorCalibration:
     """``cal`` with y from this sensor's mean specific force over the partner sensor's standing samples.
 
     Unchanged when that direction is not upright for this sensor (more than ``UPRIGHT_MAX_DEG`` from its own
     walking mean) or when fewer than 1 s of samples are given.
     """
-    moving = detect_walking(gyr_radps, sample_rate_hz)
+    if moving is None:
+        moving = detect_walking(gyr_radps, sample_rate_hz)
     if not standing.any() or not moving.any():
         return cal
     up = acc_mps2[standing].mean(axis=0)
@@ -511,6 +701,7 @@ def mean_knee_flexion_rad(
     gyr_shank_radps: FloatArray,
     gyr_thigh_radps: FloatArray,
     sample_rate_hz: float,
+    walking: BoolArray | None = None,
 ) -> float:
     """Mean knee flexion ``θ̄_thigh − θ̄_shank`` while walking, from the mean gravity direction of each sensor.
 
@@ -528,6 +719,8 @@ def mean_knee_flexion_rad(
     gyr_shank_radps, gyr_thigh_radps : (n, 3) float64
         Their angular rates in the sensors' own axes, rad/s (to find the walking samples).
     sample_rate_hz : float
+    walking : (n,) bool, optional
+        ``detect_walking`` of the shank gyro & of the thigh gyro, when already known; computed when None.
 
     Returns
     -------
@@ -536,9 +729,10 @@ def mean_knee_flexion_rad(
     """
     _check(acc_shank_mps2, gyr_shank_radps, sample_rate_hz)
     _check(acc_thigh_mps2, gyr_thigh_radps, sample_rate_hz)
-    walking = detect_walking(gyr_shank_radps, sample_rate_hz) & detect_walking(
-        gyr_thigh_radps, sample_rate_hz
-    )
+    if walking is None:
+        walking = detect_walking(gyr_shank_radps, sample_rate_hz) & detect_walking(
+            gyr_thigh_radps, sample_rate_hz
+        )
     if walking.sum() < MIN_WALKING_S * sample_rate_hz:
         return float("nan")
     return _mean_tilt_rad(cal_thigh, acc_thigh_mps2, walking) - _mean_tilt_rad(
@@ -554,6 +748,7 @@ def resolve_leg_sign(
     gyr_shank_radps: FloatArray,
     gyr_thigh_radps: FloatArray,
     sample_rate_hz: float,
+    masks: tuple[SensorMasks, SensorMasks] | None = None,
 ) -> tuple[SensorCalibration, SensorCalibration, bool]:
     """Fix the forward/backward sign of one leg's shank and thigh frames with the knee constraint.
 
@@ -586,6 +781,9 @@ def resolve_leg_sign(
     gyr_shank_radps, gyr_thigh_radps : (n, 3) float64
         Their angular rates in the sensors' own axes, rad/s.
     sample_rate_hz : float
+    masks : (SensorMasks, SensorMasks), optional
+        The shank's and the thigh's masks from :func:`calibrate_sensor_with_masks` on these same signals
+        (saves recomputing them); computed when None.
 
     Returns
     -------
@@ -593,21 +791,34 @@ def resolve_leg_sign(
         Unchanged, or both flipped (with a warning added).
     flipped : bool
     """
+    m_shank, m_thigh = masks if masks is not None else (None, None)
     if cal_thigh.has_standing and not cal_shank.has_standing:
-        mask = upright_standing_mask(acc_thigh_mps2, gyr_thigh_radps, sample_rate_hz)
+        mask = (
+            m_thigh.upright
+            if m_thigh is not None
+            else upright_standing_mask(acc_thigh_mps2, gyr_thigh_radps, sample_rate_hz)
+        )
         if mask.sum() >= STANDING_MIN_S * sample_rate_hz:
             cal_shank = _standing_from_partner(
-                cal_shank, acc_shank_mps2, gyr_shank_radps, sample_rate_hz, mask, "thigh"
-            )
+                cal_shank, acc_shank_mps2, gyr_shank_radps, sample_rate_hz, mask, "thigh",
+                None if m_shank is None else m_shank.moving,
+            )  # fmt: skip
     elif cal_shank.has_standing and not cal_thigh.has_standing:
-        mask = upright_standing_mask(acc_shank_mps2, gyr_shank_radps, sample_rate_hz)
+        mask = (
+            m_shank.upright
+            if m_shank is not None
+            else upright_standing_mask(acc_shank_mps2, gyr_shank_radps, sample_rate_hz)
+        )
         if mask.sum() >= STANDING_MIN_S * sample_rate_hz:
             cal_thigh = _standing_from_partner(
-                cal_thigh, acc_thigh_mps2, gyr_thigh_radps, sample_rate_hz, mask, "shank"
-            )
+                cal_thigh, acc_thigh_mps2, gyr_thigh_radps, sample_rate_hz, mask, "shank",
+                None if m_thigh is None else m_thigh.moving,
+            )  # fmt: skip
+    walking = None if m_shank is None or m_thigh is None else m_shank.moving & m_thigh.moving
     knee_rad = mean_knee_flexion_rad(
-        cal_shank, cal_thigh, acc_shank_mps2, acc_thigh_mps2, gyr_shank_radps, gyr_thigh_radps, sample_rate_hz
-    )
+        cal_shank, cal_thigh, acc_shank_mps2, acc_thigh_mps2, gyr_shank_radps, gyr_thigh_radps, sample_rate_hz,
+        walking,
+    )  # fmt: skip
     if not knee_rad < -np.radians(KNEE_SIGN_MIN_DEG):
         return cal_shank, cal_thigh, False
     note = (

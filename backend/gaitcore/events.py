@@ -11,11 +11,12 @@ backwards) is handled too. Toe-off is the extreme of the opposite-signed rate ju
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
-from scipy import signal
 
 from gaitcore.conventions import G_MPS2
 from gaitcore.errors import SignalError
@@ -78,13 +79,76 @@ class ShankEvents:
     """+1 for a forward swing (θ̇ > 0), −1 for a backward swing."""
 
 
+def butter2_lowpass_sos(wn: float) -> FloatArray:
+    """Second-order Butterworth low-pass biquad, (1, 6) ``[b0, b1, b2, 1, a1, a2]``.
+
+    ``scipy.signal.butter(2, wn, output="sos")`` computed the same way (analogue prototype poles, pre-warped
+    bilinear transform at fs = 2, poles and gain in complex arithmetic), without importing ``scipy.signal``.
+
+    Parameters
+    ----------
+    wn : float
+        Cut-off as a fraction of the Nyquist frequency, 0 < wn < 1.
+    """
+    warped = 4.0 * math.tan(math.pi * wn / 2.0)  # 2·fs·tan(π wn / fs), fs = 2
+    poles = warped * -np.exp(1j * math.pi * np.array([-1.0, 1.0]) / 4.0)  # lp2lp of buttap(2)
+    k = warped**2 * float(np.real(1.0 / np.prod(4.0 - poles)))
+    pz = (4.0 + poles) / (4.0 - poles)
+    a = np.real(np.poly(pz))
+    return np.array([[k, 2.0 * k, k, 1.0, a[1], a[2]]])
+
+
+def _biquad_zi(sos: FloatArray) -> FloatArray:
+    """Steady-state initial state of one biquad for a unit step (``scipy.signal.sosfilt_zi``), (2,)."""
+    b0, b1, b2, _, a1, a2 = (float(v) for v in sos[0])
+    i_minus_a = np.array([[1.0 + a1, -1.0], [a2, 1.0]])
+    return np.asarray(np.linalg.solve(i_minus_a, np.array([b1 - a1 * b0, b2 - a2 * b0])), dtype=np.float64)
+
+
+@njit(cache=True, nogil=True)
+def _biquad_filtfilt_kernel(
+    x: FloatArray, pad: int, sos: FloatArray, zi: FloatArray, out: FloatArray
+) -> None:  # pragma: no cover - compiled
+    """Forward-backward biquad with odd extension by ``pad`` samples (``scipy.signal.sosfiltfilt``)."""
+    n = x.shape[0]
+    m = n + 2 * pad
+    b0, b1, b2, a1, a2 = sos[0, 0], sos[0, 1], sos[0, 2], sos[0, 4], sos[0, 5]
+    ext = np.empty(m)
+    for i in range(pad):
+        ext[i] = 2.0 * x[0] - x[pad - i]
+        ext[n + pad + i] = 2.0 * x[n - 1] - x[n - 2 - i]
+    for i in range(n):
+        ext[pad + i] = x[i]
+    z0 = zi[0] * ext[0]
+    z1 = zi[1] * ext[0]
+    for i in range(m):
+        xc = ext[i]
+        y = b0 * xc + z0
+        z0 = b1 * xc - a1 * y + z1
+        z1 = b2 * xc - a2 * y
+        ext[i] = y
+    z0 = zi[0] * ext[m - 1]
+    z1 = zi[1] * ext[m - 1]
+    for i in range(m - 1, -1, -1):
+        xc = ext[i]
+        y = b0 * xc + z0
+        z0 = b1 * xc - a1 * y + z1
+        z1 = b2 * xc - a2 * y
+        ext[i] = y
+    for i in range(n):
+        out[i] = ext[pad + i]
+
+
 def _lowpass(x: FloatArray, cutoff_hz: float, sample_rate_hz: float) -> FloatArray:
+    """Zero-phase 2nd-order Butterworth low-pass (``sosfiltfilt(butter(2, ...))``, odd padding of 9 samples)."""
     nyquist = 0.5 * sample_rate_hz
     wn = min(cutoff_hz / nyquist, 0.95)
-    sos = signal.butter(2, wn, output="sos")
     if x.shape[0] <= 3 * 6:
         return x.copy()
-    return np.asarray(signal.sosfiltfilt(sos, x), dtype=np.float64)
+    sos = butter2_lowpass_sos(wn)
+    out = np.empty(x.shape[0])
+    _biquad_filtfilt_kernel(np.ascontiguousarray(x, dtype=np.float64), 9, sos, _biquad_zi(sos), out)
+    return out
 
 
 def impact_signal(acc_mps2: FloatArray) -> FloatArray:
@@ -171,18 +235,38 @@ def detect_swings(
         +1 forward swing, −1 backward swing.
     """
     rate = _lowpass(np.asarray(gyr_z_radps, dtype=np.float64), config.gyro_lowpass_hz, sample_rate_hz)
+    return _swings_of_lowpassed_rate(rate, sample_rate_hz, config)
+
+
+def _swings_of_lowpassed_rate(
+    rate: FloatArray, sample_rate_hz: float, config: EventConfig
+) -> tuple[IntArray, IntArray, IntArray, NDArray[np.int8]]:
+    """:func:`detect_swings` on the rate already low-passed at ``config.gyro_lowpass_hz``."""
     dt = 1.0 / sample_rate_hz
     candidates = []
-    for a, b, s in _lobes(rate, config.lobe_threshold_radps):
+    # Per run of one sign (vectorised): peak and its first index; the swept angle (a sum, kept exactly as
+    # ``seg.sum()``) only for the runs that pass the cheaper peak and duration tests.
+    thr = config.lobe_threshold_radps
+    sign = np.where(rate > thr, 1, np.where(rate < -thr, -1, 0)).astype(np.int8)
+    bounds = np.concatenate(([0], np.flatnonzero(np.diff(sign)) + 1, [sign.shape[0]]))
+    starts, stops = bounds[:-1], bounds[1:]
+    signed = rate * sign
+    run_max = np.maximum.reduceat(signed, starts)
+    run_of = np.repeat(np.arange(starts.shape[0]), stops - starts)
+    at_max = np.flatnonzero(signed == run_max[run_of])
+    _, first = np.unique(run_of[at_max], return_index=True)
+    run_peak = at_max[first]
+    lobe_sign = sign[starts]
+    ok = (
+        (lobe_sign != 0)
+        & (run_max >= config.min_swing_peak_radps)
+        & ((stops - starts) * dt >= config.min_swing_s)
+    )
+    for i in np.flatnonzero(ok):
+        a, b, s = int(starts[i]), int(stops[i]), int(lobe_sign[i])
         seg = rate[a:b] * s
-        swept_deg = float(np.degrees(seg.sum() * dt))
-        peak = int(a + np.argmax(seg))
-        if (
-            swept_deg >= config.min_swing_deg
-            and seg.max() >= config.min_swing_peak_radps
-            and (b - a) * dt >= config.min_swing_s
-        ):
-            candidates.append((a, b, peak, s, float(seg.max())))
+        if float(np.degrees(seg.sum() * dt)) >= config.min_swing_deg:
+            candidates.append((a, b, int(run_peak[i]), s, float(run_max[i])))
     if not candidates:
         empty = np.zeros(0, dtype=np.int64)
         return empty, empty.copy(), empty.copy(), np.zeros(0, dtype=np.int8)
@@ -217,6 +301,150 @@ def detect_swings(
     return arr[:, 0], arr[:, 1], arr[:, 2], np.array([c[3] for c in merged], dtype=np.int8)
 
 
+@njit(cache=True, nogil=True)
+def _contact_windows_kernel(
+    fine: FloatArray,
+    impact: FloatArray,
+    starts: IntArray,
+    stops: IntArray,
+    peaks: IntArray,
+    signs: FloatArray,
+    search: int,
+    after: int,
+    decel_fraction: float,
+    kinematic: IntArray,
+    win_a: IntArray,
+    win_b: IntArray,
+    window_peaks: FloatArray,
+) -> None:  # pragma: no cover - compiled
+    """Per swing: the kinematic contact estimate and the impact search window [a, b) with its peak impact.
+
+    Initial contact ends the swing: once the swing has decelerated (rate below ``decel_fraction`` of its
+    peak), the first rate minimum (the shank stops swinging); plateaus and wiggles on the way down are
+    skipped. A slow swing may end (contact) before decelerating that far: the window then starts at its
+    first rate minimum.
+    """
+    n = fine.shape[0]
+    m = peaks.shape[0]
+    for k in range(m):
+        peak = peaks[k]
+        hi = min(n, stops[k] + search)
+        if k + 1 < m:
+            hi = min(hi, starts[k + 1])
+        length = hi - peak
+        sg = signs[k]
+        if length < 3:
+            kin = min(peak, n - 1)
+            kinematic[k] = kin
+            win_a[k] = kin
+            win_b[k] = kin + 1
+        else:
+            limit = decel_fraction * (fine[peak] * sg)
+            dec = -1
+            for j in range(length):
+                if fine[peak + j] * sg < limit:
+                    dec = j
+                    break
+            if dec < 0:  # argmin
+                dec = 0
+                best = fine[peak] * sg
+                for j in range(1, length):
+                    v = fine[peak + j] * sg
+                    if v < best:
+                        best = v
+                        dec = j
+            first = -1
+            later = -1
+            for j in range(1, length - 1):
+                v = fine[peak + j] * sg
+                if v <= fine[peak + j - 1] * sg and v <= fine[peak + j + 1] * sg:
+                    if first < 0:
+                        first = j
+                    if j >= dec:
+                        later = j
+                        break
+            if later < 0:  # dec + argmin(seg[dec:])
+                later = dec
+                best = fine[peak + dec] * sg
+                for j in range(dec + 1, length):
+                    v = fine[peak + j] * sg
+                    if v < best:
+                        best = v
+                        later = j
+            kin = peak + later
+            kinematic[k] = kin
+            if first < 0:
+                first = dec
+            win_a[k] = peak + min(dec, first)
+            win_b[k] = min(hi, kin + after + 1)
+        a = win_a[k]
+        b = win_b[k]
+        if b > a:
+            top = impact[a]
+            for j in range(a + 1, b):
+                if impact[j] > top:
+                    top = impact[j]
+            window_peaks[k] = top
+        else:
+            window_peaks[k] = 0.0
+
+
+@njit(cache=True, nogil=True)
+def _onset_and_toe_off_kernel(
+    impact: FloatArray,
+    rate: FloatArray,
+    starts: IntArray,
+    peaks: IntArray,
+    signs: FloatArray,
+    win_a: IntArray,
+    win_b: IntArray,
+    window_peaks: FloatArray,
+    threshold: float,
+    onset_fraction: float,
+    noise: float,
+    back_max: int,
+    back: int,
+    hs: IntArray,
+    to: IntArray,
+) -> None:  # pragma: no cover - compiled
+    """Heel strike at the impact's onset (``hs`` holds the kinematic estimates on entry), then the toe-offs."""
+    m = peaks.shape[0]
+    for k in range(m):
+        a = win_a[k]
+        b = win_b[k]
+        if b - a < 1 or window_peaks[k] < threshold:
+            continue
+        top = a
+        for j in range(a + 1, b):
+            if impact[j] > impact[top]:
+                top = j
+        floor = onset_fraction * impact[top]
+        if 2.0 * noise > floor:
+            floor = 2.0 * noise
+        onset = top
+        lo = max(a, top - back_max)
+        while onset - 1 >= lo and impact[onset - 1] >= floor:
+            onset -= 1
+        hs[k] = onset
+    for k in range(m):
+        t_lo = max(0, starts[k] - back)
+        if k > 0:
+            t_lo = max(t_lo, hs[k - 1] + 1)
+        t_hi = peaks[k]
+        if t_hi > t_lo:
+            sg = signs[k]
+            best = rate[t_lo] * sg
+            arg = 0
+            for j in range(1, t_hi - t_lo):
+                v = rate[t_lo + j] * sg
+                if v < best:
+                    best = v
+                    arg = j
+            to[k] = t_lo + arg
+        else:
+            to[k] = -1
+
+
 def detect_shank_events(
     acc_mps2: FloatArray,
     gyr_z_radps: FloatArray,
@@ -241,62 +469,37 @@ def detect_shank_events(
     n = gyr_z_radps.shape[0]
     if acc_mps2.shape != (n, 3):
         raise SignalError(f"acc_mps2: expected shape ({n}, 3), got {acc_mps2.shape}")
-    starts, stops, peaks, signs = detect_swings(gyr_z_radps, sample_rate_hz, config)
-    impact = impact_signal(acc_mps2)
     rate = _lowpass(np.asarray(gyr_z_radps, dtype=np.float64), config.gyro_lowpass_hz, sample_rate_hz)
+    starts, stops, peaks, signs = _swings_of_lowpassed_rate(rate, sample_rate_hz, config)
+    impact = impact_signal(acc_mps2)
     fine = _lowpass(np.asarray(gyr_z_radps, dtype=np.float64), config.hs_gyro_lowpass_hz, sample_rate_hz)
     n_swings = peaks.shape[0]
     search = round(config.hs_search_s * sample_rate_hz)
     after = round(config.hs_impact_after_s * sample_rate_hz)
     back_max = max(1, round(config.hs_onset_back_s * sample_rate_hz))
     noise = float(np.median(impact)) if impact.size else 0.0
-    # Pass 1: per swing, the kinematic contact estimate and the impact search window.
+    # Pass 1: per swing, the kinematic contact estimate and the impact search window (compiled loop; see
+    # _contact_windows_kernel for the rule).
     kinematic = np.empty(n_swings, dtype=np.int64)
-    windows: list[tuple[int, int]] = []
-    for k in range(n_swings):
-        # Initial contact ends the swing: once the swing has decelerated (rate below a fraction of its peak),
-        # the first rate minimum (the shank stops swinging). Plateaus and wiggles on the way down are skipped.
-        peak = int(peaks[k])
-        hi = min(n, int(stops[k]) + search)
-        if k + 1 < n_swings:
-            hi = min(hi, int(starts[k + 1]))
-        seg = fine[peak:hi] * signs[k]
-        if seg.size < 3:
-            kinematic[k] = min(peak, n - 1)
-            windows.append((kinematic[k], kinematic[k] + 1))
-            continue
-        minima = np.flatnonzero((seg[1:-1] <= seg[:-2]) & (seg[1:-1] <= seg[2:])) + 1
-        below = np.flatnonzero(seg < config.hs_decel_fraction * seg[0])
-        dec = int(below[0]) if below.size else int(np.argmin(seg))
-        later = minima[minima >= dec]
-        kinematic[k] = peak + int(later[0] if later.size else dec + np.argmin(seg[dec:]))
-        # A slow swing may end (contact) before decelerating that far: start at its first rate minimum then.
-        first = int(minima[0]) if minima.size else dec
-        windows.append((peak + min(dec, first), min(hi, int(kinematic[k]) + after + 1)))
+    win_a = np.empty(n_swings, dtype=np.int64)
+    win_b = np.empty(n_swings, dtype=np.int64)
+    window_peaks = np.empty(n_swings)
+    _contact_windows_kernel(
+        fine, impact, starts, stops, peaks, signs.astype(np.float64), int(search), int(after),
+        float(config.hs_decel_fraction), kinematic, win_a, win_b, window_peaks,
+    )  # fmt: skip
     # The paper's principle (acceleration peaks at heel strike), with a per-recording adaptive threshold:
     # an impact must stand out of the sensor noise and reach a fraction of this recording's typical impact
     # (PD shuffling gives weak impacts, normal heel strikes several g).
-    window_peaks = np.array([impact[a:b].max() if b > a else 0.0 for a, b in windows])
     typical = float(np.median(window_peaks)) if window_peaks.size else 0.0
     threshold = max(config.hs_impact_noise_ratio * noise, config.hs_impact_typical_ratio * typical, 1e-9)
     hs = kinematic.copy()
-    for k, (a, b) in enumerate(windows):
-        if b - a < 1 or window_peaks[k] < threshold:
-            continue
-        top = a + int(np.argmax(impact[a:b]))
-        floor = max(config.hs_onset_fraction * impact[top], 2.0 * noise)
-        onset = top
-        while onset - 1 >= max(a, top - back_max) and impact[onset - 1] >= floor:
-            onset -= 1
-        hs[k] = onset
     to = np.empty(n_swings, dtype=np.int64)
     back = round(config.to_search_s * sample_rate_hz)
-    for k in range(n_swings):
-        t_lo = max(0, int(starts[k]) - back)
-        if k > 0:
-            t_lo = max(t_lo, int(hs[k - 1]) + 1)
-        t_hi = int(peaks[k])
-        to[k] = t_lo + int(np.argmin(rate[t_lo:t_hi] * signs[k])) if t_hi > t_lo else -1
+    _onset_and_toe_off_kernel(
+        impact, rate, starts, peaks, signs.astype(np.float64), win_a, win_b, window_peaks, float(threshold),
+        float(config.hs_onset_fraction), float(noise), int(back_max), int(back), hs, to,
+    )  # fmt: skip
     return ShankEvents(heel_strike_idx=hs, toe_off_idx=to, swing_peak_idx=peaks, swing_sign=signs)
 
 

@@ -15,9 +15,11 @@ All three add the heel correction (heel-to-heel, what a clinical walkway reports
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import os
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Literal, TypeVar
 
 import numpy as np
 
@@ -25,7 +27,8 @@ from gaitcore import ALGORITHM_VERSION
 from gaitcore.anthropometry import SegmentLengths
 from gaitcore.calibration import (
     SensorCalibration,
-    calibrate_sensor,
+    SensorMasks,
+    calibrate_sensor_with_masks,
     resolve_leg_sign,
     to_segment_signals,
 )
@@ -46,6 +49,8 @@ from gaitcore.steplength import (
 from gaitcore.types import BoolArray, FloatArray, Segment, SegmentSignals, TiltEstimate
 
 SensorCount = Literal[2, 3, 4]
+T = TypeVar("T")
+U = TypeVar("U")
 MIN_STEPS = 4
 MIN_SAMPLE_RATE_HZ = 40.0
 
@@ -235,15 +240,26 @@ def analyze_session(
     estimator = get_estimator(config.method)
     warnings: list[str] = []
 
-    calibrations: dict[Location, SensorCalibration] = {}
     for loc in needed:
         raw = sensors[loc]
         if raw.acc_mps2.shape != (n, 3) or raw.gyr_radps.shape != (n, 3):
             raise SignalError(f"{loc}: expected acc and gyro of shape ({n}, 3) on the common time base")
-        segment: Segment = "shank" if loc.endswith("shank") else "thigh"
-        calibrations[loc] = raw.calibration or calibrate_sensor(
-            raw.acc_mps2, raw.gyr_radps, sample_rate_hz, segment
-        )
+
+    def _calibrate(loc: Location) -> tuple[SensorCalibration, SensorMasks | None]:
+        raw = sensors[loc]
+        if raw.calibration is not None:
+            return raw.calibration, None
+        return calibrate_sensor_with_masks(raw.acc_mps2, raw.gyr_radps, sample_rate_hz, _segment(loc))
+
+    # The sensors are independent up to the leg-sign check: they run concurrently (the heavy parts are
+    # numpy and nogil numba kernels, which release the GIL).
+    calibrated = _map_concurrently(_calibrate, needed)
+    calibrations: dict[Location, SensorCalibration] = {
+        loc: c for loc, (c, _) in zip(needed, calibrated, strict=True)
+    }
+    masks: dict[Location, SensorMasks | None] = {
+        loc: m for loc, (_, m) in zip(needed, calibrated, strict=True)
+    }
     # The per-sensor sign of z assumes forward walking; with both sensors of a leg the knee constraint
     # fixes it (backward walking). Calibrations given by the caller are trusted as they are.
     for side in SIDES:
@@ -252,6 +268,7 @@ def analyze_session(
             continue
         if sensors[shank_loc].calibration is not None or sensors[thigh_loc].calibration is not None:
             continue
+        m_shank, m_thigh = masks[shank_loc], masks[thigh_loc]
         calibrations[shank_loc], calibrations[thigh_loc], _ = resolve_leg_sign(
             calibrations[shank_loc],
             calibrations[thigh_loc],
@@ -260,28 +277,46 @@ def analyze_session(
             sensors[shank_loc].gyr_radps,
             sensors[thigh_loc].gyr_radps,
             sample_rate_hz,
+            None if m_shank is None or m_thigh is None else (m_shank, m_thigh),
         )
-    results: dict[Location, SegmentResult] = {}
-    for loc in needed:
-        raw = sensors[loc]
-        segment = "shank" if loc.endswith("shank") else "thigh"
-        cal = calibrations[loc]
-        warnings += [f"{loc}: {w}" for w in cal.warnings]
-        sig = to_segment_signals(raw.acc_mps2, raw.gyr_radps, time_s, sample_rate_hz, segment, cal)
-        est = estimator.estimate(sig)
-        if not est.mounting_from_standing:
-            warnings.append(f"{loc}: no standing period; mounting angle assumed 0")
-        results[loc] = SegmentResult(loc, cal, sig, est, est.tilt_rad)
 
-    events = {
-        side: detect_shank_events(
-            sensors[location(side, "shank")].acc_mps2,
-            _sagittal_rate(results[location(side, "shank")]),
-            sample_rate_hz,
-            config.events,
+    def _estimate(loc: Location) -> SegmentResult:
+        raw = sensors[loc]
+        cal = calibrations[loc]
+        m = masks[loc]
+        sig = to_segment_signals(
+            raw.acc_mps2, raw.gyr_radps, time_s, sample_rate_hz, _segment(loc), cal,
+            standing=None if m is None else m.standing,
+        )  # fmt: skip
+        est = estimator.estimate(sig)
+        return SegmentResult(loc, cal, sig, est, est.tilt_rad)
+
+    results: dict[Location, SegmentResult] = {}
+    # Concurrently only for estimators that say they may be (``thread_safe = True``: no shared state, e.g.
+    # no lazily built caches); others one sensor after the other.
+    concurrent = bool(getattr(estimator, "thread_safe", False))
+    estimated = _map_concurrently(_estimate, needed) if concurrent else [_estimate(loc) for loc in needed]
+    for loc, res in zip(needed, estimated, strict=True):
+        warnings += [f"{loc}: {w}" for w in calibrations[loc].warnings]
+        if res.estimate is not None and not res.estimate.mounting_from_standing:
+            warnings.append(f"{loc}: no standing period; mounting angle assumed 0")
+        results[loc] = res
+
+    events = dict(
+        zip(
+            SIDES,
+            _map_concurrently(
+                lambda side: detect_shank_events(
+                    sensors[location(side, "shank")].acc_mps2,
+                    _sagittal_rate(results[location(side, "shank")]),
+                    sample_rate_hz,
+                    config.events,
+                ),
+                SIDES,
+            ),
+            strict=True,
         )
-        for side in SIDES
-    }
+    )
     heel_strikes = {side: events[side].heel_strike_idx for side in SIDES}
     toe_offs = {side: events[side].toe_off_idx[events[side].toe_off_idx >= 0] for side in SIDES}
     backward = {side: events[side].swing_sign < 0 for side in SIDES}
@@ -347,6 +382,20 @@ def analyze_session(
         metrics=metrics,
         warnings=tuple(dict.fromkeys(warnings)),
     )
+
+
+def _segment(loc: str) -> Segment:
+    return "shank" if loc.endswith("shank") else "thigh"
+
+
+def _map_concurrently(fn: Callable[[T], U], items: Sequence[T]) -> list[U]:
+    """``[fn(x) for x in items]``, run on up to ``os.cpu_count()`` threads; the first failure (in order) is raised."""
+    workers = min(len(items), os.cpu_count() or 1)
+    if workers <= 1:
+        return [fn(x) for x in items]
+    with ThreadPoolExecutor(max_workers=workers, thread_name_prefix="gaitcore") as pool:
+        futures = [pool.submit(fn, x) for x in items]
+        return [f.result() for f in futures]
 
 
 def _sagittal_rate(result: SegmentResult) -> FloatArray:

@@ -515,19 +515,28 @@ def geometry_step_lengths(
     """
     theta, n = _tilts(tilt_rad, ("left_shank", "right_shank", "left_thigh", "right_thigh"))
     bw = _backward_lookup(backward, heel_strikes_idx)
-    out: list[StepLength] = []
-    for step in step_windows(heel_strikes_idx, sample_rate_hz, max_step_s=max_step_s, n_samples=n):
-        k, lead = step.heel_strike_idx, step.side
+    steps = step_windows(heel_strikes_idx, sample_rate_hz, max_step_s=max_step_s, n_samples=n)
+    # The geometry of all the steps of one leading side at once (elementwise: the same values as per step).
+    ankle = np.empty(len(steps))
+    heel = np.empty(len(steps))
+    for lead in SIDES:
+        sel = np.array([i for i, st in enumerate(steps) if st.side == lead], dtype=np.int64)
+        if not sel.size:
+            continue
+        k = np.array([steps[i].heel_strike_idx for i in sel], dtype=np.int64)
         trail = other_side(lead)
         s_l, t_l = theta[location(lead, "shank")][k], theta[location(lead, "thigh")][k]
         s_t, t_t = theta[location(trail, "shank")][k], theta[location(trail, "thigh")][k]
-        ankle = float(ankle_to_ankle_m(s_l, t_l, s_t, t_t, lengths, lead))
-        dy = float(ankle_height_difference_m(s_l, t_l, s_t, t_t, lengths, lead))
-        heel = ankle + float(heel_correction_m(s_l, s_t, lengths, foot, ankle_height_difference_m=dy))
-        if bw.get((lead, k), False):
-            out.append(replace(step, length_m=-heel, ankle_length_m=-ankle).with_flags("backward"))
+        a = ankle_to_ankle_m(s_l, t_l, s_t, t_t, lengths, lead)
+        dy = ankle_height_difference_m(s_l, t_l, s_t, t_t, lengths, lead)
+        ankle[sel] = a
+        heel[sel] = a + heel_correction_m(s_l, s_t, lengths, foot, ankle_height_difference_m=dy)
+    out: list[StepLength] = []
+    for step, a_m, h_m in zip(steps, ankle.tolist(), heel.tolist(), strict=True):
+        if bw.get((step.side, step.heel_strike_idx), False):
+            out.append(replace(step, length_m=-h_m, ankle_length_m=-a_m).with_flags("backward"))
         else:
-            out.append(replace(step, length_m=heel, ankle_length_m=ankle))
+            out.append(replace(step, length_m=h_m, ankle_length_m=a_m))
     return tuple(out)
 
 
@@ -1291,21 +1300,30 @@ def flag_steps(
     len_out[regular] = _robust_outliers(lengths[regular], cfg.robust_z, cfg.min_mad_m)
     dur_out = _robust_outliers(step_s, cfg.robust_z, cfg.min_mad_s)
     lo, hi = cfg.length_bounds_m
+    # Window [a, b) of each step; "any bad sample in it" from prefix counts of the bad samples.
+    hs = np.asarray([s.heel_strike_idx for s in steps], dtype=np.int64)
+    start = np.asarray([s.start_idx for s in steps], dtype=np.int64)
+    win_a = np.where(start >= 0, start + 1, np.maximum(0, hs - median_len))
+    win_b = hs + 1
+    mask_hits: list[tuple[str, NDArray[np.bool_]]] = []
+    for mask, name, bad_value in (
+        (turning, "turning", True),
+        (converged, "not_converged", False),
+        (clipped, "clipped", True),
+    ):
+        if mask is None:
+            continue
+        bad = np.asarray(mask, dtype=np.bool_) == bad_value
+        counts = np.concatenate(([0], np.cumsum(bad, dtype=np.int64)))
+        m = bad.shape[0]
+        a, b = np.minimum(win_a, m), np.minimum(win_b, m)
+        mask_hits.append((name, counts[b] > counts[a]))
     out: list[StepLength] = []
     for i, st in enumerate(steps):
-        new: list[str] = []
-        a = st.start_idx + 1 if st.start_idx >= 0 else max(0, st.heel_strike_idx - median_len)
-        b = st.heel_strike_idx + 1
-        for mask, name, bad_value in (
-            (turning, "turning", True),
-            (converged, "not_converged", False),
-            (clipped, "clipped", True),
-        ):
-            if mask is not None and bool(np.any(np.asarray(mask[a:b], dtype=np.bool_) == bad_value)):
-                new.append(name)
+        new = [name for name, hit in mask_hits if hit[i]]
         if not (math.isfinite(st.length_m) and lo <= st.length_m <= hi) or len_out[i]:
             new.append("implausible_length")
         if dur_out[i]:
             new.append("irregular")
-        out.append(st.with_flags(*new))
+        out.append(st.with_flags(*new) if new else st)
     return tuple(out)

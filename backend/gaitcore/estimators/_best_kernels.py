@@ -63,11 +63,13 @@ def gravity_direction_kernel(
     dphi_out : (n,) float64
         Output: ``wrap(atan2(u_x, u_y)`` after the gyro rotation of sample k ``− before)``, rad.
     u_out : (n, 3) float64
-        Output: u at each sample (before its rotation).
+        Output: u at each sample (before its rotation); pass a (0, 3) array not to store it.
     bias_xy_out : (n, 2) float64
-        Output: residual x/y gyro-bias estimate, rad/s.
+        Output: residual x/y gyro-bias estimate, rad/s; pass a (0, 2) array not to store it.
     """
     n = gyr_radps.shape[0]
+    store_u = u_out.shape[0] > 0
+    store_b = bias_xy_out.shape[0] > 0
     ux = u0[0]
     uy = u0[1]
     uz = u0[2]
@@ -75,11 +77,13 @@ def gravity_direction_kernel(
     by = 0.0
     two_pi = 2.0 * math.pi
     for k in range(n):
-        u_out[k, 0] = ux
-        u_out[k, 1] = uy
-        u_out[k, 2] = uz
-        bias_xy_out[k, 0] = bx
-        bias_xy_out[k, 1] = by
+        if store_u:
+            u_out[k, 0] = ux
+            u_out[k, 1] = uy
+            u_out[k, 2] = uz
+        if store_b:
+            bias_xy_out[k, 0] = bx
+            bias_xy_out[k, 1] = by
         # correction (rotation about in-plane axes only): e = u × a_dir, keep e_x, e_y
         ex = 0.0
         ey = 0.0
@@ -179,6 +183,10 @@ def _inv4(A: FloatArray, out: FloatArray) -> None:
     out[3, 3] = (a20 * s3 - a21 * s1 + a22 * s0) * inv_det
 
 
+_SMOOTHER_BLOCK = 1024
+"""Samples per checkpointed block of :func:`tilt_smoother_kernel`'s backward pass."""
+
+
 @njit(cache=True, nogil=True, fastmath=True, error_model="numpy")
 def tilt_smoother_kernel(
     dphi_rad: FloatArray,
@@ -221,20 +229,146 @@ def tilt_smoother_kernel(
     x_out : (n, 4) float64
         Output: smoothed state.
     std_out : (n, 4) float64
-        Output: smoothed standard deviation of each state.
+        Output: smoothed standard deviation of each state; pass a (0, 4) array not to compute it.
     res_out : (n, 2) float64
         Output: residual ``y − h(x̂_smoothed)``, m/s².
     """
     n = dphi_rad.shape[0]
-    xf = np.empty((n, 4))
-    Pf = np.empty((n, 4, 4))
+    # Forward pass in blocks, keeping only each block's starting (predicted) state; the backward pass
+    # recomputes one block's filtered states at a time (checkpointing: O(n / B) memory instead of O(n)).
+    blk = _SMOOTHER_BLOCK
+    nb = (n + blk - 1) // blk
+    cx = np.empty((nb, 4))
+    cP = np.empty((nb, 4, 4))
+    xf = np.empty((blk, 4))
+    Pf = np.empty((blk, 10))
     x = x0.copy()
     P = P0.copy()
     H = np.zeros((2, 4))
     PHt = np.empty((4, 2))
     K = np.empty((4, 2))
     Pn = np.empty((4, 4))
-    for k in range(n):
+    for b in range(nb):
+        for i in range(4):
+            cx[b, i] = x[i]
+            for j in range(4):
+                cP[b, i, j] = P[i, j]
+        _filter_block(
+            b * blk,
+            min(n, (b + 1) * blk),
+            x,
+            P,
+            dphi_rad,
+            y_mps2,
+            sigma_mps2,
+            dt_s,
+            q_diag,
+            xf,
+            Pf,
+            H,
+            PHt,
+            K,
+            Pn,
+        )
+    # ---- RTS backward pass
+    xs = np.empty(4)
+    Ps = np.empty((4, 4))
+    Pk = np.empty((4, 4))
+    Pp = np.empty((4, 4))
+    Pp_inv = np.empty((4, 4))
+    C = np.empty((4, 4))
+    tmp = np.empty((4, 4))
+    dx = np.empty(4)
+    xp = np.empty(4)
+    xk = np.empty(4)
+    for b in range(nb - 1, -1, -1):
+        k0 = b * blk
+        k1 = min(n, k0 + blk)
+        for i in range(4):
+            x[i] = cx[b, i]
+            for j in range(4):
+                P[i, j] = cP[b, i, j]
+        _filter_block(k0, k1, x, P, dphi_rad, y_mps2, sigma_mps2, dt_s, q_diag, xf, Pf, H, PHt, K, Pn)
+        for k in range(k1 - 1, k0 - 1, -1):
+            if k == n - 1:
+                for i in range(4):
+                    xs[i] = xf[k - k0, i]
+                _unpack_sym4(Pf, k - k0, Ps)
+                _write_out(xs, Ps, y_mps2, n - 1, x_out, std_out, res_out)
+                continue
+            _unpack_sym4(Pf, k - k0, Pk)
+            for i in range(4):
+                xk[i] = xf[k - k0, i]
+            _predict_cov(Pk, dt_s, q_diag, Pp)
+            _inv4(Pp, Pp_inv)
+            # P_k Fᵀ: column 0 of Fᵀ row... (P Fᵀ)[i, j] = Σ_l P[i, l] F[j, l]; F = I + (−dt) e0 e1ᵀ
+            for i in range(4):
+                for j in range(4):
+                    tmp[i, j] = Pk[i, j]
+                tmp[i, 0] = Pk[i, 0] - dt_s * Pk[i, 1]
+            for i in range(4):
+                for j in range(4):
+                    acc = 0.0
+                    for m in range(4):
+                        acc += tmp[i, m] * Pp_inv[m, j]
+                    C[i, j] = acc
+            for i in range(4):
+                xp[i] = xk[i]
+            xp[0] = xk[0] + dphi_rad[k] - dt_s * xk[1]
+            for i in range(4):
+                dx[i] = xs[i] - xp[i]
+            for i in range(4):
+                acc = xk[i]
+                for j in range(4):
+                    acc += C[i, j] * dx[j]
+                xs[i] = acc
+            if not smooth_covariance:
+                for i in range(4):
+                    for j in range(4):
+                        Ps[i, j] = Pk[i, j]
+                _write_out(xs, Ps, y_mps2, k, x_out, std_out, res_out)
+                continue
+            # Ps ← Pk + C (Ps − Pp) Cᵀ
+            for i in range(4):
+                for j in range(4):
+                    Pp[i, j] = Ps[i, j] - Pp[i, j]
+            for i in range(4):
+                for j in range(4):
+                    acc = 0.0
+                    for m in range(4):
+                        acc += C[i, m] * Pp[m, j]
+                    tmp[i, j] = acc
+            for i in range(4):
+                for j in range(4):
+                    acc = Pk[i, j]
+                    for m in range(4):
+                        acc += tmp[i, m] * C[j, m]
+                    Ps[i, j] = acc
+            _write_out(xs, Ps, y_mps2, k, x_out, std_out, res_out)
+
+
+@njit(cache=True, nogil=True, fastmath=True, error_model="numpy")
+def _filter_block(
+    k0: int,
+    k1: int,
+    x: FloatArray,
+    P: FloatArray,
+    dphi_rad: FloatArray,
+    y_mps2: FloatArray,
+    sigma_mps2: FloatArray,
+    dt_s: float,
+    q_diag: FloatArray,
+    xf: FloatArray,
+    Pf: FloatArray,
+    H: FloatArray,
+    PHt: FloatArray,
+    K: FloatArray,
+    Pn: FloatArray,
+) -> None:
+    """EKF over samples k0 … k1−1 from the predicted (x, P) at k0; filtered states into ``xf[k − k0]`` and
+    ``Pf[k − k0]`` (upper triangle), (x, P) left predicted at k1. The one code path of both passes, so the
+    backward pass's recomputation repeats the forward pass bit for bit."""
+    for k in range(k0, k1):
         # ---- measurement update at k
         s = sigma_mps2[k]
         if s < 1e6:
@@ -273,81 +407,30 @@ def tilt_smoother_kernel(
                     v = 0.5 * (Pn[i, j] + Pn[j, i])
                     P[i, j] = v
                     P[j, i] = v
+        t = 0
         for i in range(4):
-            xf[k, i] = x[i]
-            for j in range(4):
-                Pf[k, i, j] = P[i, j]
+            xf[k - k0, i] = x[i]
+            for j in range(i, 4):
+                Pf[k - k0, t] = P[i, j]
+                t += 1
         # ---- time update k → k+1: F = I with F[0, 1] = −dt
         x[0] = x[0] + dphi_rad[k] - dt_s * x[1]
         _predict_cov(P, dt_s, q_diag, Pn)
         for i in range(4):
             for j in range(4):
                 P[i, j] = Pn[i, j]
-    # ---- RTS backward pass
-    xs = np.empty(4)
-    Ps = np.empty((4, 4))
+
+
+@njit(cache=True, nogil=True, fastmath=True, error_model="numpy")
+def _unpack_sym4(packed: FloatArray, k: int, out: FloatArray) -> None:
+    """``out`` (4, 4) from the row-major upper triangle ``packed[k]`` (10,)."""
+    t = 0
     for i in range(4):
-        xs[i] = xf[n - 1, i]
-        for j in range(4):
-            Ps[i, j] = Pf[n - 1, i, j]
-    _write_out(xs, Ps, y_mps2, n - 1, x_out, std_out, res_out)
-    Pk = np.empty((4, 4))
-    Pp = np.empty((4, 4))
-    Pp_inv = np.empty((4, 4))
-    C = np.empty((4, 4))
-    tmp = np.empty((4, 4))
-    dx = np.empty(4)
-    xp = np.empty(4)
-    for k in range(n - 2, -1, -1):
-        for i in range(4):
-            for j in range(4):
-                Pk[i, j] = Pf[k, i, j]
-        _predict_cov(Pk, dt_s, q_diag, Pp)
-        _inv4(Pp, Pp_inv)
-        # P_k Fᵀ: column 0 of Fᵀ row... (P Fᵀ)[i, j] = Σ_l P[i, l] F[j, l]; F = I + (−dt) e0 e1ᵀ
-        for i in range(4):
-            for j in range(4):
-                tmp[i, j] = Pk[i, j]
-            tmp[i, 0] = Pk[i, 0] - dt_s * Pk[i, 1]
-        for i in range(4):
-            for j in range(4):
-                acc = 0.0
-                for m in range(4):
-                    acc += tmp[i, m] * Pp_inv[m, j]
-                C[i, j] = acc
-        for i in range(4):
-            xp[i] = xf[k, i]
-        xp[0] = xf[k, 0] + dphi_rad[k] - dt_s * xf[k, 1]
-        for i in range(4):
-            dx[i] = xs[i] - xp[i]
-        for i in range(4):
-            acc = xf[k, i]
-            for j in range(4):
-                acc += C[i, j] * dx[j]
-            xs[i] = acc
-        if not smooth_covariance:
-            for i in range(4):
-                for j in range(4):
-                    Ps[i, j] = Pk[i, j]
-            _write_out(xs, Ps, y_mps2, k, x_out, std_out, res_out)
-            continue
-        # Ps ← Pk + C (Ps − Pp) Cᵀ
-        for i in range(4):
-            for j in range(4):
-                Pp[i, j] = Ps[i, j] - Pp[i, j]
-        for i in range(4):
-            for j in range(4):
-                acc = 0.0
-                for m in range(4):
-                    acc += C[i, m] * Pp[m, j]
-                tmp[i, j] = acc
-        for i in range(4):
-            for j in range(4):
-                acc = Pk[i, j]
-                for m in range(4):
-                    acc += tmp[i, m] * C[j, m]
-                Ps[i, j] = acc
-        _write_out(xs, Ps, y_mps2, k, x_out, std_out, res_out)
+        for j in range(i, 4):
+            v = packed[k, t]
+            out[i, j] = v
+            out[j, i] = v
+            t += 1
 
 
 @njit(cache=True, nogil=True, fastmath=True, error_model="numpy")
@@ -374,8 +457,10 @@ def _write_out(
     std_out: FloatArray,
     res_out: FloatArray,
 ) -> None:
+    store_std = std_out.shape[0] > 0
     for i in range(4):
         x_out[k, i] = xs[i]
-        std_out[k, i] = math.sqrt(max(Ps[i, i], 0.0))
+        if store_std:
+            std_out[k, i] = math.sqrt(max(Ps[i, i], 0.0))
     res_out[k, 0] = y_mps2[k, 0] - (G_MPS2 * math.sin(xs[0]) + xs[2])
     res_out[k, 1] = y_mps2[k, 1] - (G_MPS2 * math.cos(xs[0]) + xs[3])

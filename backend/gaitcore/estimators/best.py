@@ -345,10 +345,14 @@ def predict_dynamic_mps2(
     coefficients_m: FloatArray, rate_radps: FloatArray, accel_radps2: FloatArray
 ) -> FloatArray:
     """``â_dyn`` (n, 2) m/s² from fitted coefficients (see :func:`fit_dynamic_coefficients`)."""
-    pos = (rate_radps >= 0.0)[:, None]
-    c = np.where(pos[:, :, None], coefficients_m[0][None], coefficients_m[1][None])  # (n, 2, 2)
-    out = c[:, 0, :] * accel_radps2[:, None] + c[:, 1, :] * (rate_radps**2)[:, None]
-    return np.asarray(out, dtype=np.float64)
+    pos = rate_radps >= 0.0
+    rate2 = rate_radps**2
+    out = np.empty((rate_radps.shape[0], 2))
+    for j in range(2):  # per axis, without (n, 2, 2) temporaries
+        c1 = np.where(pos, coefficients_m[0, 0, j], coefficients_m[1, 0, j])
+        c2 = np.where(pos, coefficients_m[0, 1, j], coefficients_m[1, 1, j])
+        out[:, j] = c1 * accel_radps2 + c2 * rate2
+    return out
 
 
 class BestEstimator:
@@ -360,13 +364,16 @@ class BestEstimator:
     """
 
     name = "best"
+    thread_safe = True
+    """No state beyond the frozen config: several sensors may be estimated concurrently (the kernels are nogil)."""
 
     def __init__(self, config: BestEstimatorConfig | None = None) -> None:
         self.config = config if config is not None else BestEstimatorConfig()
 
     def estimate(self, signals: SegmentSignals) -> TiltEstimate:
         """Estimate φ and the biases for every sample (see the module docstring)."""
-        return self.estimate_detailed(signals).tilt
+        tilt, _ = self._run(signals, detailed=False)
+        return tilt
 
     # ----------------------------------------------------------------------------------------- stages
     def _sigma(self, f_xy: FloatArray, rate: FloatArray, accel: FloatArray) -> FloatArray:
@@ -383,6 +390,13 @@ class BestEstimator:
 
     def estimate_detailed(self, signals: SegmentSignals) -> BestEstimate:
         """Like :meth:`estimate`, plus posterior stds, observability flags and the dynamic-model fit."""
+        _, detailed = self._run(signals, detailed=True)
+        assert detailed is not None
+        return detailed
+
+    def _run(self, signals: SegmentSignals, *, detailed: bool) -> tuple[TiltEstimate, BestEstimate | None]:
+        """The estimate; with ``detailed`` also the :class:`BestEstimate` extras (the smoothed covariance is
+        only computed then: the smoothed states do not depend on it)."""
         check_not_empty(signals)
         cfg = self.config
         n = signals.n_samples
@@ -416,8 +430,8 @@ class BestEstimator:
         dphi_planar[-1] = gyr_c[-1, 2] * dt
         if cfg.three_axis:
             u0 = np.array([math.sin(phi0), math.cos(phi0), 0.0])
-            u_out = np.empty((n, 3))
-            bxy = np.empty((n, 2))
+            u_out = np.empty((0, 3))  # u and the x/y biases are not needed: not stored
+            bxy = np.empty((0, 2))
             gravity_direction_kernel(
                 gyr_c,
                 acc_c,
@@ -433,6 +447,7 @@ class BestEstimator:
             )
         else:  # planar: trapezoid of ω_z
             dphi[:] = dphi_planar
+        del acc_c, gyr_c, norm_dev
         rate, accel = _rate_and_accel(dphi, dt)
 
         # ---- smoother, pass 1 (no dynamic model), pass 2 (with it)
@@ -452,35 +467,49 @@ class BestEstimator:
             ** 2
         )
         f_xy = np.ascontiguousarray(acc[:, :2])
-        x_s = np.empty((n, 4))
-        std_s = np.empty((n, 4))
-        res = np.empty((n, 2))
         second = cfg.dynamic_model and n > 50
+
+        def pass1(increments: FloatArray, sig: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+            # With a second pass, pass 1's std is never used: not computed (a (0, 4) array).
+            x_out, r_out = np.empty((n, 4)), np.empty((n, 2))
+            s_out = np.empty((0, 4)) if second else np.empty((n, 4))
+            tilt_smoother_kernel(increments, f_xy, sig, dt, x0, P0, q, not second, x_out, s_out, r_out)
+            return x_out, s_out, r_out
+
         sigma = self._sigma(f_xy, rate, accel)
-        tilt_smoother_kernel(dphi, f_xy, sigma, dt, x0, P0, q, not second, x_s, std_s, res)
+        x_s, std_s, res = pass1(dphi, sigma)
         planar = not cfg.three_axis
         misfits = (math.nan, math.nan)
         if cfg.three_axis and cfg.planar_fallback_ratio > 0.0:
             # Is the 3-D propagation consistent with gravity? Compare with the planar model (pass 1 each).
+            misfit_3d = quasi_static_misfit(res, sigma)
+            span_3d = _tilt_span_rad(x_s[:, 0])
+            if second:  # pass 2 writes fresh arrays: only pass 1's residual is still needed
+                del x_s, std_s
+            del sigma
             rate_p, accel_p = _rate_and_accel(dphi_planar, dt)
             sigma_p = self._sigma(f_xy, rate_p, accel_p)
-            x_p, std_p, res_p = np.empty((n, 4)), np.empty((n, 4)), np.empty((n, 2))
-            tilt_smoother_kernel(dphi_planar, f_xy, sigma_p, dt, x0, P0, q, not second, x_p, std_p, res_p)
-            misfit_3d = quasi_static_misfit(res, sigma)
+            x_p, std_p, res_p = pass1(dphi_planar, sigma_p)
             misfit_planar = quasi_static_misfit(res_p, sigma_p)
+            del sigma_p
             misfits = (misfit_3d, misfit_planar)
-            implausible_3d = _tilt_span_rad(x_s[:, 0]) > MAX_TILT_SPAN_RAD >= _tilt_span_rad(x_p[:, 0])
+            implausible_3d = span_3d > MAX_TILT_SPAN_RAD >= _tilt_span_rad(x_p[:, 0])
             if implausible_3d or misfit_planar < cfg.planar_fallback_ratio * misfit_3d:
                 dphi, rate, accel = dphi_planar, rate_p, accel_p
                 x_s, std_s, res = x_p, std_p, res_p
                 planar = True
+            del x_p, std_p, res_p, rate_p, accel_p
         coefficients = np.zeros((2, 2, 2))
         if second:
             use = np.ones(n, dtype=np.bool_) if mask is None else ~mask
             coefficients = fit_dynamic_coefficients(res, rate, accel, use)
             a_dyn = predict_dynamic_mps2(coefficients, rate, accel)
             y = np.ascontiguousarray(f_xy - a_dyn)
-            tilt_smoother_kernel(dphi, y, self._sigma(y, rate, accel), dt, x0, P0, q, True, x_s, std_s, res)
+            del a_dyn, f_xy
+            x_s, std_s = np.empty((n, 4)), np.empty((n, 4) if detailed else (0, 4))
+            sigma2 = self._sigma(y, rate, accel)
+            tilt_smoother_kernel(dphi, y, sigma2, dt, x0, P0, q, detailed, x_s, std_s, res)
+            del y
 
         phi = np.ascontiguousarray(x_s[:, 0])
         psi, from_standing = mounting_angle_from_standing(phi, signals)
@@ -495,8 +524,10 @@ class BestEstimator:
             mounting_angle_rad=psi,
             mounting_from_standing=from_standing,
         )
+        if not detailed:
+            return tilt, None
         frac = cfg.observable_std_fraction
-        return BestEstimate(
+        return tilt, BestEstimate(
             tilt=tilt,
             bias_acc_std_mps2=np.ascontiguousarray(std_s[:, 2:4]),
             bias_gyr_z_std_radps=np.ascontiguousarray(std_s[:, 1]),

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import ctypes
+import sys
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -13,6 +15,30 @@ from gaitcore.pipeline import AnalysisConfig, SensorInput, SessionAnalysis, anal
 from gaitlab.recordings import Recording
 
 DEFAULT_HEIGHT_M = 1.70
+
+_M_MMAP_THRESHOLD = -3  # glibc <malloc.h>
+_MMAP_THRESHOLD_BYTES = 4 << 20
+_allocator_tuned = False
+
+
+def _tune_allocator() -> None:
+    """glibc: serve large blocks (≥ 4 MiB: the analysis's per-sample arrays) by mmap, so that they go back to
+    the OS as soon as they are freed.
+
+    By default glibc raises that threshold after the first large block is freed (the import frees many),
+    and later ones come from the heap arenas (one per thread), whose freed parts stay resident: the peak
+    memory of an analysis then depends on how its temporaries interleave. Once per process; no-op elsewhere.
+    """
+    global _allocator_tuned
+    if _allocator_tuned or not sys.platform.startswith("linux"):
+        return
+    _allocator_tuned = True
+    try:
+        libc = ctypes.CDLL(None)
+        libc.mallopt(_M_MMAP_THRESHOLD, _MMAP_THRESHOLD_BYTES)
+        libc.malloc_trim(0)
+    except (OSError, AttributeError):  # not glibc
+        return
 
 
 @dataclass(frozen=True)
@@ -48,6 +74,7 @@ class BodySize:
 
 def analyze_recording(recording: Recording, body: BodySize, config: AnalysisConfig) -> SessionAnalysis:
     """Analyse the leg sensors of ``recording`` (other locations are ignored)."""
+    _tune_allocator()
     lengths, warning = body.segment_lengths()
     legs = {loc: s for loc, s in recording.sensors.items() if loc in LEG_LOCATIONS}
     if not legs:
