@@ -1,5 +1,6 @@
 # GaitLab with docker compose: `cp .env.example .env` (set a password), then `docker compose up -d`.
-# db: PostgreSQL 16 with a named volume; api: migrations then the web server; worker: the analysis worker.
+# db: PostgreSQL 16 with a named volume; api: migrations then the web server; worker: the analysis worker
+# (scale it with `docker compose up -d --scale worker=3`; workers elsewhere need the same DATABASE_URL and raw store).
 name: gaitlab
 
 services:
@@ -39,6 +40,21 @@ services:
       timeout: 6s
       retries: 6
       start_period: 20s
+
+  worker:
+    build: .
+    restart: unless-stopped
+    env_file: .env
+    environment:
+      DATABASE_URL: ${DATABASE_URL:?set DATABASE_URL in .env}
+    command: ["python", "-m", "gaitlab.analyses.worker"]
+    volumes:
+      - rawfiles:/app/var/raw
+    depends_on:
+      db:
+        condition: service_healthy
+      api:
+        condition: service_healthy  # the api service applies the migrations (the queue's tables among them)
 
 volumes:
   pgdata:

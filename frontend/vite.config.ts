@@ -29,6 +29,8 @@ export default defineConfig({
     manifest: true,
     sourcemap: false,
     reportCompressedSize: true,
+    // plotly.js is its own lazily loaded chunk (~1.4 MB gzip); scripts/check-size.mjs budgets the main one.
+    chunkSizeWarningLimit: 5000,
   },
   test: {
     environment: "jsdom",

@@ -16,6 +16,8 @@ from gaitlab import __version__
 from gaitlab.config import Settings, get_settings
 from gaitlab.errors import ErrorOut, install_error_handlers
 from gaitlab.health.endpoints import router as health_router
+from gaitlab.idempotency.service import install_replay_handler
+from gaitlab.v1 import router as v1_router
 
 API_DESCRIPTION = """
 GaitLab's REST API. Patients, visits, recordings and analyses live under the versioned prefix `/api/v1`;
@@ -61,9 +63,12 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         redoc_url=None,
         responses={422: {"model": ErrorOut, "description": "Validation error"}},
     )
+    app.state.settings = settings
     install_error_handlers(app)
+    install_replay_handler(app)
     api = APIRouter(prefix="/api")
     api.include_router(health_router)
+    api.include_router(v1_router)
     app.include_router(api)
     _mount_frontend(app, settings.frontend_dist)
     return app

@@ -28,6 +28,21 @@ class Settings(BaseSettings):
     )
     embedded_pg_port: int = Field(default=54329, ge=1, le=65535, description="Port of the embedded cluster.")
     log_level: str = Field(default="info")
+    session_ttl_hours: float = Field(default=12.0, gt=0, description="Lifetime of a sign-in session, hours.")
+    max_upload_bytes: int = Field(
+        default=200 * 1024 * 1024, gt=0, description="Largest recording upload accepted, bytes (413 above)."
+    )
+    trace_rate_hz: float = Field(default=20.0, gt=0, description="Rate of the stored chart traces, Hz.")
+    worker_concurrency: int = Field(default=1, ge=1, description="Analyses one worker process runs at once.")
+    worker_heartbeat_s: float = Field(default=10.0, gt=0, description="Worker heartbeat interval, s.")
+    worker_stalled_after_s: float = Field(
+        default=30.0,
+        gt=0,
+        description="A worker silent this long is dead: its running jobs are retried by the other workers.",
+    )
+    analysis_step_delay_s: float = Field(
+        default=0.0, ge=0, description="Testing only: sleep between the analysis job's progress steps."
+    )
 
     @property
     def raw_store_dir(self) -> Path:

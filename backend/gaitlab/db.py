@@ -6,7 +6,8 @@ only ``add``/``flush``/query; services never commit.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
+from contextlib import AbstractContextManager, contextmanager
 from functools import lru_cache
 from typing import Annotated
 
@@ -55,3 +56,23 @@ def get_session(engine: Annotated[Engine, Depends(get_db_engine)]) -> Iterator[S
         raise
     finally:
         session.close()
+
+
+UnitOfWork = Callable[[], AbstractContextManager[Session]]
+"""Opens one short transaction of its own: committed when the block ends, rolled back on an exception."""
+
+
+def engine_units(engine: Engine) -> UnitOfWork:
+    """Units of work on ``engine`` (the worker's progress updates, the sign-in check of each request)."""
+
+    @contextmanager
+    def unit() -> Iterator[Session]:
+        with _session_factory(engine)() as session, session.begin():
+            yield session
+
+    return unit
+
+
+def get_units(engine: Annotated[Engine, Depends(get_db_engine)]) -> UnitOfWork:
+    """FastAPI dependency: short units of work outside the request's session (overridden in tests)."""
+    return engine_units(engine)

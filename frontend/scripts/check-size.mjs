@@ -51,7 +51,11 @@ const width = Math.max(...assets.map((a) => a.file.length), 10);
 console.log(`\nBundle sizes (budget for the main JS bundle: ${String(budgetKb)} kB gzip)`);
 console.log(`  ${"file".padEnd(width)}  ${"raw".padStart(11)}  ${"gzip".padStart(11)}`);
 for (const asset of assets) {
-  const mark = entryFiles.has(asset.file) ? "  <- main" : "";
+  const mark = entryFiles.has(asset.file)
+    ? "  <- main"
+    : /plotly/.test(asset.file)
+      ? "  <- charts (plotly.js, loaded lazily)"
+      : "";
   console.log(
     `  ${asset.file.padEnd(width)}  ${kb(asset.raw).padStart(11)}  ${kb(asset.gzip).padStart(11)}${mark}`,
   );

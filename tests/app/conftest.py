@@ -1,31 +1,125 @@
-"""API test client bound to the rolled-back test session."""
+"""API test client bound to the rolled-back test session, signed-in users of two clinics, test uploads."""
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+import uuid
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 
 import pytest
+from apihelpers import Member, add_member, signed_in
+from fastapi import FastAPI
 from fastapi.testclient import TestClient
-from sqlalchemy import Engine
+from sqlalchemy import Engine, select
 from sqlalchemy.orm import Session
 
+from gaitcore.simulate import simulate, small_suite
+from gaitlab.analyses.tasks import run_analysis
 from gaitlab.app import create_app
 from gaitlab.config import Settings
-from gaitlab.db import get_db_engine, get_session
+from gaitlab.db import UnitOfWork, get_db_engine, get_session, get_units
+from gaitlab.models import Analysis
+from gaitlab.recordings.canonical import write_canonical_csv
+from gaitlab.recordings.storage import RawStore
 
 
 @pytest.fixture
-def client(
-    engine: Engine, db_session: Session, tmp_path_factory: pytest.TempPathFactory
-) -> Iterator[TestClient]:
-    settings = Settings(database_url=str(engine.url), var_dir=tmp_path_factory.mktemp("var"))
-    app = create_app(settings)
+def app(engine: Engine, db_session: Session, tmp_path_factory: pytest.TempPathFactory) -> FastAPI:
+    settings = Settings(
+        database_url=str(engine.url), var_dir=tmp_path_factory.mktemp("var"), max_upload_bytes=2_000_000
+    )
+    application = create_app(settings)
 
     def _session() -> Iterator[Session]:
-        yield db_session
-        db_session.commit()
+        try:
+            yield db_session
+            db_session.commit()
+        except BaseException:
+            db_session.rollback()
+            raise
 
-    app.dependency_overrides[get_db_engine] = lambda: engine
-    app.dependency_overrides[get_session] = _session
+    @contextmanager
+    def unit() -> Iterator[Session]:
+        try:
+            yield db_session
+            db_session.commit()
+        except BaseException:
+            db_session.rollback()
+            raise
+
+    application.dependency_overrides[get_db_engine] = lambda: engine
+    application.dependency_overrides[get_session] = _session
+    application.dependency_overrides[get_units] = lambda: unit
+    return application
+
+
+@pytest.fixture
+def client(app: FastAPI) -> Iterator[TestClient]:
     with TestClient(app) as test_client:
         yield test_client
+
+
+@pytest.fixture
+def member(db_session: Session) -> Member:
+    return add_member(db_session, f"a{uuid.uuid4().hex[:8]}")
+
+
+@pytest.fixture
+def api(app: FastAPI, member: Member) -> Iterator[TestClient]:
+    """Signed in as a clinician of clinic A."""
+    with signed_in(app, member) as test_client:
+        yield test_client
+
+
+@pytest.fixture
+def other_api(app: FastAPI, db_session: Session) -> Iterator[TestClient]:
+    """Signed in as a clinician of another clinic, B."""
+    with signed_in(app, add_member(db_session, f"b{uuid.uuid4().hex[:8]}")) as test_client:
+        yield test_client
+
+
+@pytest.fixture(scope="session")
+def walk_csv() -> bytes:
+    """A simulated 4-sensor walk (canonical CSV, ≈ 290 kB)."""
+    rec = simulate(small_suite()[0], seed=11)
+    return write_canonical_csv({loc: (rec.time_s, s.acc_mps2, s.gyr_radps) for loc, s in rec.sensors.items()})
+
+
+@pytest.fixture(scope="session")
+def other_walk_csv() -> bytes:
+    rec = simulate(small_suite()[0], seed=12)
+    return write_canonical_csv({loc: (rec.time_s, s.acc_mps2, s.gyr_radps) for loc, s in rec.sensors.items()})
+
+
+@pytest.fixture
+def units(db_session: Session) -> UnitOfWork:
+    """The worker's short transactions, as savepoints of the test's transaction."""
+
+    @contextmanager
+    def unit() -> Iterator[Session]:
+        try:
+            yield db_session
+            db_session.commit()
+        except BaseException:
+            db_session.rollback()
+            raise
+
+    return unit
+
+
+@pytest.fixture
+def raw_store(app: FastAPI) -> RawStore:
+    return RawStore(app.state.settings.raw_store_dir)
+
+
+@pytest.fixture
+def run_jobs(db_session: Session, units: UnitOfWork, raw_store: RawStore) -> Callable[[], int]:
+    """Run every queued analysis in-process, in the test's transaction (what a worker would do)."""
+
+    def run() -> int:
+        queued = db_session.scalars(select(Analysis.id).where(Analysis.status == "queued")).all()
+        for analysis_id in queued:
+            run_analysis(analysis_id, units, raw_store)
+        return len(queued)
+
+    return run

@@ -2,14 +2,19 @@
 
 from __future__ import annotations
 
+import importlib
+import os
 import re
 import shlex
+import subprocess
+import sys
 from pathlib import Path
 
 import yaml
 from alembic.config import Config
 
 from gaitlab.app import create_app
+from gaitlab.platform.runner import WORKER_ARGV
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -21,7 +26,7 @@ def _compose() -> dict:  # type: ignore[type-arg]
 def test_services_and_volumes() -> None:
     compose = _compose()
     services = compose["services"]
-    assert {"db", "api"} <= set(services)
+    assert {"db", "api", "worker"} <= set(services)
     assert services["db"]["image"].startswith("postgres:16")
     assert any(v.startswith("pgdata:") for v in services["db"]["volumes"])
     assert "pgdata" in compose["volumes"]
@@ -67,6 +72,34 @@ def test_environment_comes_from_env_file_and_example_lists_every_variable() -> N
     for service in compose["services"].values():
         assert service.get("env_file") == ".env"
     assert not (REPO / ".env").exists() or ".env" in (REPO / ".gitignore").read_text()
+
+
+def test_worker_service_runs_the_real_worker_entry_point() -> None:
+    services = _compose()["services"]
+    worker = services["worker"]
+    assert worker["build"] == services["api"]["build"]  # the same image
+    assert worker["command"] == ["python", "-m", "gaitlab.analyses.worker"]
+    assert worker["depends_on"]["db"]["condition"] == "service_healthy"
+    assert worker["environment"]["DATABASE_URL"].startswith("${DATABASE_URL")
+    # It reads the raw files the API stored: the same volume at the same place.
+    assert set(worker["volumes"]) == set(services["api"]["volumes"])
+    # The module named there exists and is the worker `gaitlab run` starts next to the server.
+    module = importlib.import_module(worker["command"][-1])
+    assert callable(module.main)
+    assert worker["command"][1:] == WORKER_ARGV
+
+
+def test_worker_entry_point_refuses_to_start_without_a_database(tmp_path: Path) -> None:
+    env = {k: v for k, v in os.environ.items() if k != "DATABASE_URL"}
+    done = subprocess.run(
+        [sys.executable, "-m", "gaitlab.analyses.worker"],
+        env=env,
+        cwd=tmp_path,
+        capture_output=True,
+        timeout=60,
+    )
+    assert done.returncode == 2
+    assert b"DATABASE_URL is not set" in done.stderr
 
 
 def test_dockerfile_builds_front_end_and_installs_backend() -> None:

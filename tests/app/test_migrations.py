@@ -16,7 +16,7 @@ from sqlalchemy.engine import make_url
 
 from gaitlab.models import Base
 from gaitlab.platform.embedded_pg import EmbeddedPostgres
-from gaitlab.platform.migrations import alembic_config, head_revision
+from gaitlab.platform.migrations import alembic_config, head_revision, include_object
 
 
 @pytest.fixture
@@ -53,7 +53,11 @@ def test_models_match_the_migrated_schema(scratch_url: str) -> None:
     command.upgrade(alembic_config(scratch_url), "head")
     engine = create_engine(scratch_url)
     with engine.connect() as conn:
-        diff = compare_metadata(MigrationContext.configure(conn, opts={"compare_type": True}), Base.metadata)
+        # procrastinate's queue tables come from a migration but have no model: leave them out.
+        context = MigrationContext.configure(
+            conn, opts={"compare_type": True, "include_object": include_object}
+        )
+        diff = compare_metadata(context, Base.metadata)
     engine.dispose()
     assert diff == [], f"models and migrations disagree: {diff}"
 

@@ -1,7 +1,27 @@
 """SQLAlchemy models, one per module; importing this package registers them all on ``Base.metadata``."""
 
+from gaitlab.models.analysis import Analysis
+from gaitlab.models.analysis_trace import AnalysisTrace
 from gaitlab.models.base import Base
 from gaitlab.models.clinic import Clinic
+from gaitlab.models.idempotency_key import IdempotencyKey
+from gaitlab.models.patient import Patient
+from gaitlab.models.recording import Recording
+from gaitlab.models.step import Step
 from gaitlab.models.user import User
+from gaitlab.models.user_session import UserSession
+from gaitlab.models.visit import Visit
 
-__all__ = ["Base", "Clinic", "User"]
+__all__ = [
+    "Analysis",
+    "AnalysisTrace",
+    "Base",
+    "Clinic",
+    "IdempotencyKey",
+    "Patient",
+    "Recording",
+    "Step",
+    "User",
+    "UserSession",
+    "Visit",
+]

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from alembic import command
 from alembic.config import Config
 from alembic.runtime.migration import MigrationContext
@@ -9,6 +11,16 @@ from alembic.script import ScriptDirectory
 from sqlalchemy import Engine
 
 from gaitlab.config import REPO_ROOT
+
+EXTERNAL_TABLE_PREFIXES = ("procrastinate_",)
+"""Tables created by migrations but owned by a library (procrastinate's queue): no model describes them."""
+
+
+def include_object(obj: Any, name: str | None, type_: str, reflected: bool, compare_to: Any) -> bool:
+    """Alembic ``include_object`` hook: leave the library-owned tables out of autogenerate comparisons."""
+    table = getattr(obj, "table", None)
+    table_name = name if type_ == "table" else getattr(table, "name", None)
+    return not (table_name or "").startswith(EXTERNAL_TABLE_PREFIXES)
 
 
 def alembic_config(url: str | None = None) -> Config:

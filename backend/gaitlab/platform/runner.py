@@ -19,8 +19,8 @@ from gaitlab.platform.seed import seed_demo
 
 log = logging.getLogger("gaitlab.run")
 
-WORKER_ARGV: list[str] | None = None
-"""Command line of the analysis worker started next to the server (set once the worker exists)."""
+WORKER_ARGV: list[str] | None = ["-m", "gaitlab.analyses.worker"]
+"""Command line of the analysis worker started next to the server (``python -m gaitlab.analyses.worker``)."""
 
 
 def _say(message: str) -> None:
@@ -44,7 +44,7 @@ def run(settings: Settings) -> int:
         _say("applying migrations")
         upgrade_head(url)
         with Session(get_engine(url)) as session:
-            login = seed_demo(session)
+            login = seed_demo(session, settings.raw_store_dir)
             session.commit()
         _say(f"demo login: {login.email} / {login.password}")
         if WORKER_ARGV:

@@ -1,18 +1,26 @@
-"""Seed the demo clinic used by `make run` (idempotent)."""
+"""Seed the demo clinic used by `make run` (idempotent): a login, two patients, a queued analysis each."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from datetime import UTC, datetime, timedelta
+from pathlib import Path
 
 from pwdlib import PasswordHash
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
-from gaitlab.models import Clinic, User
+from gaitlab.models import Clinic, Patient, User, Visit
 
 DEMO_CLINIC_SLUG = "demo"
 DEMO_EMAIL = "demo@gaitlab.local"
 DEMO_PASSWORD = "gaitlab-demo"  # printed on the console by `gaitlab run`; for the local demo clinic only
+
+DEMO_PATIENTS = (
+    # mrn, name, sex, height, simulated scenario index (gaitcore.simulate.small_suite), seed
+    ("DEMO-0001", "Demo Patient One", "female", 1.64, 0, 101),
+    ("DEMO-0002", "Demo Patient Two", "male", 1.78, 1, 202),
+)
 
 
 @dataclass(frozen=True)
@@ -22,8 +30,14 @@ class DemoLogin:
     created: bool
 
 
-def seed_demo(session: Session) -> DemoLogin:
-    """Create the demo clinic and its admin login unless they exist; the caller commits."""
+def seed_demo(
+    session: Session, raw_store_dir: Path | None = None, *, with_patients: bool = True
+) -> DemoLogin:
+    """Create the demo clinic, its admin login and (with a raw store) two demo patients; the caller commits.
+
+    Each demo patient gets a visit with a simulated 4-sensor recording whose analysis is queued — the job is
+    enqueued in the caller's transaction. Patients are found by MRN, so a restart adds nothing.
+    """
     clinic = session.scalars(select(Clinic).where(Clinic.slug == DEMO_CLINIC_SLUG)).first()
     created = False
     if clinic is None:
@@ -35,15 +49,70 @@ def seed_demo(session: Session) -> DemoLogin:
         created = True
     user = session.scalars(select(User).where(User.email == DEMO_EMAIL)).first()
     if user is None:
-        session.add(
-            User(
-                clinic_id=clinic.id,
-                email=DEMO_EMAIL,
-                display_name="Demo Clinician",
-                password_hash=PasswordHash.recommended().hash(DEMO_PASSWORD),
-                role="admin",
-            )
+        user = User(
+            clinic_id=clinic.id,
+            email=DEMO_EMAIL,
+            display_name="Demo Clinician",
+            password_hash=PasswordHash.recommended().hash(DEMO_PASSWORD),
+            role="admin",
         )
+        session.add(user)
         created = True
     session.flush()
+    if with_patients and raw_store_dir is not None:
+        _seed_patients(session, clinic, user, raw_store_dir)
     return DemoLogin(email=DEMO_EMAIL, password=DEMO_PASSWORD, created=created)
+
+
+def _seed_patients(session: Session, clinic: Clinic, user: User, raw_store_dir: Path) -> None:
+    from gaitcore.simulate import simulate, small_suite
+    from gaitlab.analyses.schemas import AnalysisIn
+    from gaitlab.auth.service import CurrentUser
+    from gaitlab.recordings.canonical import write_canonical_csv
+    from gaitlab.recordings.service import UploadRequest, upload_recording
+    from gaitlab.recordings.storage import RawStore
+
+    actor = CurrentUser(user.id, clinic.id, user.email, user.display_name, user.role)
+    store = RawStore(raw_store_dir)
+    scenarios = small_suite()
+    for mrn, name, sex, height, scenario, seed in DEMO_PATIENTS:
+        exists = session.scalars(
+            select(Patient).where(Patient.clinic_id == clinic.id, Patient.mrn == mrn)
+        ).first()
+        if exists is not None:
+            continue
+        patient = Patient(clinic_id=clinic.id, mrn=mrn, name=name, sex=sex, height_m=height, diagnosis="demo")
+        session.add(patient)
+        session.flush()
+        visit = Visit(
+            clinic_id=clinic.id,
+            patient_id=patient.id,
+            visit_at=datetime.now(UTC).replace(microsecond=0) - timedelta(days=7),
+            condition="medication ON",
+            test="straight_walk",
+            notes="simulated demo recording",
+        )
+        session.add(visit)
+        session.flush()
+        rec = simulate(scenarios[scenario], seed=seed)
+        data = write_canonical_csv(
+            {loc: (rec.time_s, s.acc_mps2, s.gyr_radps) for loc, s in rec.sensors.items()}
+        )
+        staged = store.stage_bytes(data)
+        try:
+            upload_recording(
+                session,
+                actor,
+                store,
+                UploadRequest(
+                    visit_id=visit.id,
+                    filename=f"{mrn.lower()}-walk.csv",
+                    staged=staged,
+                    analyze=AnalysisIn(),
+                    idempotency_key=None,
+                    fingerprint="",
+                    max_bytes=len(data) + 1,
+                ),
+            )
+        finally:
+            staged.discard()

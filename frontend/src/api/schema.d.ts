@@ -24,10 +24,567 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/v1/analyses/{analysis_id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** Status and progress of an analysis */
+        get: operations["get_analysis_api_v1_analyses__analysis_id__get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/analyses/{analysis_id}/reanalyze": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Analyse the same recording again with another configuration or method
+         * @description Creates and queues a new analysis; the original and its results stay unchanged.
+         */
+        post: operations["reanalyze_api_v1_analyses__analysis_id__reanalyze_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/analyses/{analysis_id}/result": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** Result: steps, metrics and chart traces */
+        get: operations["get_result_api_v1_analyses__analysis_id__result_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/analyses/{analysis_id}/steps.csv": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** The step table as CSV */
+        get: operations["get_steps_csv_api_v1_analyses__analysis_id__steps_csv_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/auth/login": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Sign in
+         * @description Checks the e-mail and password and sets the HttpOnly session cookie `gaitlab_session`.
+         */
+        post: operations["login_api_v1_auth_login_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/auth/logout": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Sign out
+         * @description Ends the server-side session and clears the cookie (also fine without a session).
+         */
+        post: operations["logout_api_v1_auth_logout_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/auth/me": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** The signed-in user */
+        get: operations["me_api_v1_auth_me_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/patients": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** List and search patients */
+        get: operations["list_patients_api_v1_patients_get"];
+        put?: never;
+        /** Create a patient */
+        post: operations["create_patient_api_v1_patients_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/patients/{patient_id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** Read a patient */
+        get: operations["get_patient_api_v1_patients__patient_id__get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        /** Update a patient */
+        patch: operations["update_patient_api_v1_patients__patient_id__patch"];
+        trace?: never;
+    };
+    "/api/v1/patients/{patient_id}/report": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * The patient's longitudinal report (JSON)
+         * @description Patient, visits, trends and the Plotly figure of each metric (`figures`: data + layout) — the same figures the HTML report draws.
+         */
+        get: operations["get_report_api_v1_patients__patient_id__report_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/patients/{patient_id}/report.html": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** The patient's longitudinal report (printable HTML) */
+        get: operations["get_report_html_api_v1_patients__patient_id__report_html_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/patients/{patient_id}/trends": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * A patient's metrics per visit over time
+         * @description One series per configuration (sensors, thigh, method) — configurations are never mixed in one line. Each point carries its change from the previous visit and whether it reaches the published minimal clinically important difference for PD (step length 3.6 cm; gait speed 0.06 m/s small, 0.14 m/s moderate).
+         */
+        get: operations["get_trends_api_v1_patients__patient_id__trends_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/patients/{patient_id}/visits": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** A patient's visits */
+        get: operations["list_visits_api_v1_patients__patient_id__visits_get"];
+        put?: never;
+        /** Record a visit of a patient */
+        post: operations["create_visit_api_v1_patients__patient_id__visits_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/recordings/{recording_id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** A recording */
+        get: operations["get_recording_api_v1_recordings__recording_id__get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/recordings/{recording_id}/analyses": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** Analyses of a recording */
+        get: operations["list_analyses_api_v1_recordings__recording_id__analyses_get"];
+        put?: never;
+        /**
+         * Confirm the mapping and configuration; queue the analysis
+         * @description Each call creates a new analysis (results are never overwritten).
+         */
+        post: operations["create_analysis_api_v1_recordings__recording_id__analyses_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/recordings/{recording_id}/comparison": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Compare configurations side by side
+         * @description The newest finished analysis of each configuration (sensors, thigh, method) of the recording, metric by metric, with the spread between them.
+         */
+        get: operations["compare_api_v1_recordings__recording_id__comparison_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/recordings/{recording_id}/raw": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** Download the raw file, byte for byte */
+        get: operations["download_raw_api_v1_recordings__recording_id__raw_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/visits/{visit_id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** Read a visit */
+        get: operations["get_visit_api_v1_visits__visit_id__get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        /** Update a visit */
+        patch: operations["update_visit_api_v1_visits__visit_id__patch"];
+        trace?: never;
+    };
+    "/api/v1/visits/{visit_id}/recordings": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** Recordings of a visit */
+        get: operations["list_recordings_api_v1_visits__visit_id__recordings_get"];
+        put?: never;
+        /**
+         * Upload a recording to a visit
+         * @description Streams the file into the raw store (SHA-256, write-once), imports it and returns the sensors found with their proposed locations. The same bytes again return the existing recording (200, `duplicate: true`). With `analyze=true` the analysis is queued in the same transaction; otherwise confirm the mapping with `POST /recordings/{id}/analyses`. An `Idempotency-Key` header makes retries return the first response. Import errors answer 422 with the importer's message; nothing is stored.
+         */
+        post: operations["upload_recording_api_v1_visits__visit_id__recordings_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
 }
 export type webhooks = Record<string, never>;
 export interface components {
     schemas: {
+        /**
+         * AnalysisIn
+         * @description The confirmed sensor mapping and the configuration to analyse a recording with.
+         */
+        AnalysisIn: {
+            /**
+             * Mapping
+             * @description Sensor name in the recording → leg location (null: ignore the sensor). Default: the proposed locations of the upload
+             * @example {
+             *       "device_C81F3D2E1A07": "right_shank",
+             *       "device_EB942CED9472": "left_shank"
+             *     }
+             */
+            mapping?: {
+                [key: string]: ("left_shank" | "right_shank" | "left_thigh" | "right_thigh") | null;
+            } | null;
+            /**
+             * Method
+             * @description Tilt/bias estimator: 'best' (improved) or 'paper' (Nouriani et al.)
+             * @default best
+             * @example best
+             */
+            method: string;
+            /**
+             * Sensors
+             * @description Sensor configuration: 2 (shanks), 3 (shanks + one thigh), 4 (shanks + thighs) or 'auto' (the richest the recording supports)
+             * @default auto
+             * @example 4
+             * @enum {unknown}
+             */
+            sensors: "auto" | 2 | 3 | 4;
+            /**
+             * Thigh
+             * @description The measured thigh of the 3-sensor configuration
+             * @example null
+             */
+            thigh?: ("left" | "right") | null;
+        };
+        /** AnalysisList */
+        AnalysisList: {
+            /**
+             * Items
+             * @description Analyses of the recording, newest first
+             */
+            items: components["schemas"]["AnalysisOut"][];
+        };
+        /** AnalysisOut */
+        AnalysisOut: {
+            /**
+             * Algorithm Version
+             * @description Version of the numerical core
+             * @example gaitcore-0.1.0
+             */
+            algorithm_version: string;
+            /**
+             * Attempts
+             * @description Times a worker started it (> 1 after a retry)
+             * @example 1
+             */
+            attempts: number;
+            /**
+             * Created At
+             * Format: date-time
+             * @description When it was queued
+             */
+            created_at: string;
+            /**
+             * Error
+             * @description Why it failed
+             * @example null
+             */
+            error: string | null;
+            /**
+             * Finished At
+             * @description When it finished
+             */
+            finished_at: string | null;
+            /**
+             * Id
+             * Format: uuid
+             * @description Analysis id
+             * @example 5e4d3c2b-1a09-4f8e-9d7c-6b5a4f3e2d1c
+             */
+            id: string;
+            /**
+             * Method
+             * @description Estimator
+             * @example best
+             */
+            method: string;
+            /**
+             * Parameters
+             * @description Location mapping, body size and trace rate used
+             */
+            parameters: {
+                [key: string]: unknown;
+            };
+            /**
+             * Progress
+             * @description 0 … 1, for the progress bar
+             * @example 0.5
+             */
+            progress: number;
+            /**
+             * Recording Id
+             * Format: uuid
+             * @description The analysed recording
+             */
+            recording_id: string;
+            /**
+             * Sensors
+             * @description Sensor configuration (2, 3, 4)
+             * @example 4
+             */
+            sensors: number;
+            /**
+             * Started At
+             * @description When a worker last started it
+             */
+            started_at: string | null;
+            /**
+             * Status
+             * @description queued → running → done | failed
+             * @example running
+             * @enum {string}
+             */
+            status: "queued" | "running" | "done" | "failed";
+            /**
+             * Thigh
+             * @description Measured thigh of the 3-sensor configuration
+             * @example null
+             */
+            thigh: string | null;
+        };
+        /** AnalysisResult */
+        AnalysisResult: {
+            analysis: components["schemas"]["AnalysisOut"];
+            /**
+             * Metrics
+             * @description Session metrics (docs/metrics.md)
+             */
+            metrics: {
+                [key: string]: unknown;
+            };
+            /**
+             * Steps
+             * @description The step table
+             */
+            steps: components["schemas"]["StepOut"][];
+            /**
+             * Summary
+             * @description The scalar metrics trends use
+             */
+            summary: {
+                [key: string]: number | null;
+            };
+            /** @description Chart traces (tilt and bias per segment, heel strikes) */
+            traces: components["schemas"]["Traces"];
+            /**
+             * Warnings
+             * @description Findings of import and analysis
+             */
+            warnings: string[];
+        };
+        /** Comparison */
+        Comparison: {
+            /**
+             * Analyses
+             * @description Finished analyses compared (one per configuration)
+             */
+            analyses: components["schemas"]["AnalysisOut"][];
+            /**
+             * Recording Id
+             * Format: uuid
+             */
+            recording_id: string;
+            /**
+             * Rows
+             * @description One row per metric, one column per analysis
+             */
+            rows: components["schemas"]["ComparisonRow"][];
+        };
+        /** ComparisonRow */
+        ComparisonRow: {
+            /**
+             * Metric
+             * @description Metric name
+             * @example step_length_m
+             */
+            metric: string;
+            /**
+             * Spread
+             * @description max − min over the configurations
+             * @example 0.021
+             */
+            spread: number | null;
+            /**
+             * Values
+             * @description Analysis id → value
+             */
+            values: {
+                [key: string]: number | null;
+            };
+        };
         /** DatabaseHealth */
         DatabaseHealth: {
             /**
@@ -79,6 +636,815 @@ export interface components {
              */
             version: string;
         };
+        /** LoginIn */
+        LoginIn: {
+            /**
+             * Email
+             * @description The user's e-mail address
+             * @example demo@gaitlab.local
+             */
+            email: string;
+            /**
+             * Password
+             * @description The password
+             * @example gaitlab-demo
+             */
+            password: string;
+        };
+        /** Mcid */
+        Mcid: {
+            /**
+             * Label
+             * @description Size of the change
+             * @example small
+             */
+            label: string;
+            /**
+             * Source
+             * @description Where the figure comes from
+             * @example published MCID of gait speed in PD
+             */
+            source: string;
+            /**
+             * Value
+             * @description Minimal clinically important difference, in the metric's unit
+             * @example 0.06
+             */
+            value: number;
+        };
+        /** MeOut */
+        MeOut: {
+            /**
+             * Clinic Id
+             * Format: uuid
+             * @description The clinic the user belongs to (scopes every query)
+             * @example 6a1f3b0e-2f6d-4a57-8b38-5a3c0f0e7d21
+             */
+            clinic_id: string;
+            /**
+             * Display Name
+             * @description Name shown in the page
+             * @example Demo Clinician
+             */
+            display_name: string;
+            /**
+             * Email
+             * @description E-mail address
+             * @example demo@gaitlab.local
+             */
+            email: string;
+            /**
+             * Id
+             * Format: uuid
+             * @description User id
+             * @example 0b5f9c5e-8a43-4d3a-9a57-0d4f9e6c1a11
+             */
+            id: string;
+            /**
+             * Role
+             * @description Role (admin, clinician, viewer)
+             * @example admin
+             */
+            role: string;
+        };
+        /** MetricTrend */
+        MetricTrend: {
+            /**
+             * Label
+             * @description Display name
+             * @example Step length
+             */
+            label: string;
+            /**
+             * Mcid
+             * @description Published MCIDs for Parkinson's disease (empty: none used)
+             */
+            mcid: components["schemas"]["Mcid"][];
+            /**
+             * Metric
+             * @description Metric name
+             * @example step_length_m
+             */
+            metric: string;
+            /**
+             * Series
+             * @description One series per configuration, never mixed
+             */
+            series: components["schemas"]["TrendSeries"][];
+            /**
+             * Unit
+             * @description Unit
+             * @example m
+             */
+            unit: string;
+        };
+        /** PatientIn */
+        PatientIn: {
+            /**
+             * Birth Date
+             * @description Date of birth
+             * @example 1951-04-02
+             */
+            birth_date?: string | null;
+            /**
+             * Diagnosis
+             * @description Diagnosis
+             * @example idiopathic Parkinson's disease, H&Y 2
+             */
+            diagnosis?: string | null;
+            /**
+             * Height M
+             * @description Body height, m
+             * @example 1.68
+             */
+            height_m?: number | null;
+            /**
+             * Mrn
+             * @description Medical record number, unique within the clinic
+             * @example MRN-000123
+             */
+            mrn: string;
+            /**
+             * Name
+             * @description Full name
+             * @example Ada Example
+             */
+            name: string;
+            /**
+             * Notes
+             * @description Free-text notes
+             * @example uses a cane
+             */
+            notes?: string | null;
+            /**
+             * Sex
+             * @description Sex
+             * @default unknown
+             * @example female
+             * @enum {string}
+             */
+            sex: "female" | "male" | "other" | "unknown";
+            /**
+             * Shank Left M
+             * @description Left shank length (knee to ankle), m
+             * @example 0.42
+             */
+            shank_left_m?: number | null;
+            /**
+             * Shank Right M
+             * @description Right shank length, m
+             * @example 0.42
+             */
+            shank_right_m?: number | null;
+            /**
+             * Thigh Left M
+             * @description Left thigh length (hip to knee), m
+             * @example 0.44
+             */
+            thigh_left_m?: number | null;
+            /**
+             * Thigh Right M
+             * @description Right thigh length, m
+             * @example 0.44
+             */
+            thigh_right_m?: number | null;
+        };
+        /** PatientOut */
+        PatientOut: {
+            /**
+             * Birth Date
+             * @description Date of birth
+             * @example 1951-04-02
+             */
+            birth_date?: string | null;
+            /**
+             * Created At
+             * Format: date-time
+             * @description When the record was created
+             */
+            created_at: string;
+            /**
+             * Diagnosis
+             * @description Diagnosis
+             * @example idiopathic Parkinson's disease, H&Y 2
+             */
+            diagnosis?: string | null;
+            /**
+             * Height M
+             * @description Body height, m
+             * @example 1.68
+             */
+            height_m?: number | null;
+            /**
+             * Id
+             * Format: uuid
+             * @description Patient id
+             * @example 3c2b0f4e-6a5d-4e1f-9b8a-7c6d5e4f3a21
+             */
+            id: string;
+            /**
+             * Mrn
+             * @description Medical record number, unique within the clinic
+             * @example MRN-000123
+             */
+            mrn: string;
+            /**
+             * Name
+             * @description Full name
+             * @example Ada Example
+             */
+            name: string;
+            /**
+             * Notes
+             * @description Free-text notes
+             * @example uses a cane
+             */
+            notes?: string | null;
+            /**
+             * Sex
+             * @description Sex
+             * @default unknown
+             * @example female
+             * @enum {string}
+             */
+            sex: "female" | "male" | "other" | "unknown";
+            /**
+             * Shank Left M
+             * @description Left shank length (knee to ankle), m
+             * @example 0.42
+             */
+            shank_left_m?: number | null;
+            /**
+             * Shank Right M
+             * @description Right shank length, m
+             * @example 0.42
+             */
+            shank_right_m?: number | null;
+            /**
+             * Thigh Left M
+             * @description Left thigh length (hip to knee), m
+             * @example 0.44
+             */
+            thigh_left_m?: number | null;
+            /**
+             * Thigh Right M
+             * @description Right thigh length, m
+             * @example 0.44
+             */
+            thigh_right_m?: number | null;
+            /**
+             * Updated At
+             * Format: date-time
+             * @description When the record was last changed
+             */
+            updated_at: string;
+        };
+        /** PatientPage */
+        PatientPage: {
+            /**
+             * Items
+             * @description This page of patients, by name
+             */
+            items: components["schemas"]["PatientOut"][];
+            /**
+             * Limit
+             * @description Page size
+             * @example 50
+             */
+            limit: number;
+            /**
+             * Offset
+             * @description Index of the first item
+             * @example 0
+             */
+            offset: number;
+            /**
+             * Total
+             * @description Patients matching the search
+             * @example 42
+             */
+            total: number;
+        };
+        /**
+         * PatientPatch
+         * @description Only the fields given are changed; ``null`` clears an optional field.
+         */
+        PatientPatch: {
+            /**
+             * Birth Date
+             * @example 1951-04-02
+             */
+            birth_date?: string | null;
+            /**
+             * Diagnosis
+             * @example PD
+             */
+            diagnosis?: string | null;
+            /**
+             * Height M
+             * @example 1.68
+             */
+            height_m?: number | null;
+            /**
+             * Mrn
+             * @example MRN-000123
+             */
+            mrn?: string | null;
+            /**
+             * Name
+             * @example Ada Example
+             */
+            name?: string | null;
+            /**
+             * Notes
+             * @example uses a cane
+             */
+            notes?: string | null;
+            /**
+             * Sex
+             * @example female
+             */
+            sex?: ("female" | "male" | "other" | "unknown") | null;
+            /**
+             * Shank Left M
+             * @example 0.42
+             */
+            shank_left_m?: number | null;
+            /**
+             * Shank Right M
+             * @example 0.42
+             */
+            shank_right_m?: number | null;
+            /**
+             * Thigh Left M
+             * @example 0.44
+             */
+            thigh_left_m?: number | null;
+            /**
+             * Thigh Right M
+             * @example 0.44
+             */
+            thigh_right_m?: number | null;
+        };
+        /**
+         * ReanalysisIn
+         * @description Another configuration or method for the same recording (the mapping is kept unless given).
+         */
+        ReanalysisIn: {
+            /**
+             * Mapping
+             * @example null
+             */
+            mapping?: {
+                [key: string]: ("left_shank" | "right_shank" | "left_thigh" | "right_thigh") | null;
+            } | null;
+            /**
+             * Method
+             * @description Default: the same method
+             * @example paper
+             */
+            method?: string | null;
+            /**
+             * Sensors
+             * @default auto
+             * @example 2
+             * @enum {unknown}
+             */
+            sensors: "auto" | 2 | 3 | 4;
+            /**
+             * Thigh
+             * @example null
+             */
+            thigh?: ("left" | "right") | null;
+        };
+        /** RecordingList */
+        RecordingList: {
+            /**
+             * Items
+             * @description Recordings of the visit, newest first
+             */
+            items: components["schemas"]["RecordingOut"][];
+        };
+        /** RecordingOut */
+        RecordingOut: {
+            /**
+             * Device Ids
+             * @description Location → device id
+             */
+            device_ids: {
+                [key: string]: string;
+            };
+            /**
+             * Duration S
+             * @description Duration
+             * @example 600
+             */
+            duration_s: number;
+            /**
+             * Filename
+             * @description Name it was uploaded under
+             * @example walk.csv
+             */
+            filename: string;
+            /**
+             * Format
+             * @description Detected format
+             * @example canonical
+             */
+            format: string;
+            /**
+             * Id
+             * Format: uuid
+             * @description Recording id
+             * @example 1f2e3d4c-5b6a-4978-8695-a4b3c2d1e0f9
+             */
+            id: string;
+            /**
+             * Sample Rate Hz
+             * @description Common sample rate
+             * @example 100
+             */
+            sample_rate_hz: number;
+            /**
+             * Sensors
+             * @description Sensors found, with proposed locations
+             */
+            sensors: components["schemas"]["SensorFound"][];
+            /**
+             * Sha256
+             * @description SHA-256 of the raw bytes
+             * @example 9f86d081884c7d65…
+             */
+            sha256: string;
+            /**
+             * Size Bytes
+             * @description Size of the raw file
+             * @example 12345678
+             */
+            size_bytes: number;
+            /**
+             * Uploaded At
+             * Format: date-time
+             * @description When
+             */
+            uploaded_at: string;
+            /**
+             * Uploaded By
+             * @description Who uploaded it
+             */
+            uploaded_by: string | null;
+            /**
+             * Visit Id
+             * Format: uuid
+             * @description The visit it was uploaded to
+             */
+            visit_id: string;
+            /**
+             * Warnings
+             * @description Import findings (gaps, clipping, unmapped devices…)
+             */
+            warnings: string[];
+        };
+        /** RecordingUploadOut */
+        RecordingUploadOut: {
+            /** @description The analysis queued with the upload (analyze=true) */
+            analysis: components["schemas"]["AnalysisOut"] | null;
+            /**
+             * Duplicate
+             * @description True when these bytes were already uploaded: the existing recording is returned
+             * @example false
+             */
+            duplicate: boolean;
+            recording: components["schemas"]["RecordingOut"];
+        };
+        /** SegmentTraces */
+        SegmentTraces: {
+            /**
+             * Bias
+             * @description Estimated biases (acc_x_mps2, acc_y_mps2, gyr_z_dps)
+             */
+            bias: {
+                [key: string]: (number | null)[];
+            };
+            /**
+             * Predicted
+             * @description True for the 3-sensor configuration's predicted thigh
+             */
+            predicted: boolean;
+            /**
+             * Tilt Deg
+             * @description Segment tilt θ, degrees
+             */
+            tilt_deg: (number | null)[];
+        };
+        /** SensorFound */
+        SensorFound: {
+            /**
+             * Device Id
+             * @description MAC / serial when the format carries one
+             * @example null
+             */
+            device_id: string | null;
+            /**
+             * N Samples
+             * @description Samples on the common grid
+             * @example 60000
+             */
+            n_samples: number;
+            /**
+             * Name
+             * @description Sensor name in the file (location or device_<MAC>)
+             * @example left_shank
+             */
+            name: string;
+            /**
+             * Proposed Location
+             * @description Leg location proposed for it (null: not a leg sensor, or unknown — confirm a mapping)
+             * @example left_shank
+             */
+            proposed_location: string | null;
+        };
+        /** SeriesConfig */
+        SeriesConfig: {
+            /**
+             * Method
+             * @description Estimator
+             * @example best
+             */
+            method: string;
+            /**
+             * Sensors
+             * @description Sensor configuration
+             * @example 4
+             */
+            sensors: number;
+            /**
+             * Thigh
+             * @description 3-sensor thigh
+             * @example null
+             */
+            thigh: string | null;
+        };
+        /** StepOut */
+        StepOut: {
+            /**
+             * Duration S
+             * @description Step time, s
+             * @example 0.55
+             */
+            duration_s: number | null;
+            /**
+             * Flags
+             * @description Why the step may be excluded from the means
+             * @example [
+             *       "turning"
+             *     ]
+             */
+            flags: string[];
+            /**
+             * Heel Strike S
+             * @description Heel-strike time from the start, s
+             * @example 4.21
+             */
+            heel_strike_s: number;
+            /**
+             * Index
+             * @description 0-based index in time order
+             * @example 3
+             */
+            index: number;
+            /**
+             * Length M
+             * @description Heel-to-heel step length, m
+             * @example 0.612
+             */
+            length_m: number | null;
+            /**
+             * Side
+             * @description Striking foot
+             * @example left
+             * @enum {string}
+             */
+            side: "left" | "right";
+        };
+        /** Traces */
+        Traces: {
+            /**
+             * Heel Strikes S
+             * @description Heel-strike times per side, s
+             */
+            heel_strikes_s: {
+                [key: string]: (number | null)[];
+            };
+            /**
+             * Rate Hz
+             * @description Rate of the (downsampled) traces, Hz
+             * @example 20
+             */
+            rate_hz: number;
+            /**
+             * Segments
+             * @description Per segment location
+             */
+            segments: {
+                [key: string]: components["schemas"]["SegmentTraces"];
+            };
+            /**
+             * Time S
+             * @description Time of each trace sample, s
+             */
+            time_s: (number | null)[];
+        };
+        /** TrendPoint */
+        TrendPoint: {
+            /**
+             * Analysis Id
+             * Format: uuid
+             * @description The analysis the value comes from (newest of the visit)
+             */
+            analysis_id: string;
+            /**
+             * Change
+             * @description Change from the previous point of the same series
+             * @example 0.041
+             */
+            change: number | null;
+            /**
+             * Clinically Meaningful
+             * @description |change| reaches the (smallest) MCID
+             * @example true
+             */
+            clinically_meaningful: boolean;
+            /**
+             * Condition
+             * @description Condition of the visit
+             * @example medication ON
+             */
+            condition: string | null;
+            /**
+             * Mcid Level
+             * @description Largest MCID the change reaches
+             * @example meaningful
+             */
+            mcid_level: string | null;
+            /**
+             * Test
+             * @description Walking test
+             * @example straight_walk
+             */
+            test: string;
+            /**
+             * Value
+             * @description The metric
+             * @example 0.58
+             */
+            value: number | null;
+            /**
+             * Visit At
+             * Format: date-time
+             * @description When the visit took place
+             */
+            visit_at: string;
+            /**
+             * Visit Id
+             * Format: uuid
+             */
+            visit_id: string;
+        };
+        /** TrendSeries */
+        TrendSeries: {
+            config: components["schemas"]["SeriesConfig"];
+            /**
+             * Key
+             * @description Label of the configuration
+             * @example 4 sensors · best
+             */
+            key: string;
+            /**
+             * Points
+             * @description One point per visit, in time order
+             */
+            points: components["schemas"]["TrendPoint"][];
+        };
+        /** TrendsOut */
+        TrendsOut: {
+            /** Metrics */
+            metrics: components["schemas"]["MetricTrend"][];
+            /**
+             * Patient Id
+             * Format: uuid
+             */
+            patient_id: string;
+        };
+        /** VisitIn */
+        VisitIn: {
+            /**
+             * Condition
+             * @description Condition of the test: medication state, DBS settings…
+             * @example medication OFF, DBS on 130 Hz
+             */
+            condition?: string | null;
+            /**
+             * Notes
+             * @description Free-text notes
+             * @example tired
+             */
+            notes?: string | null;
+            /**
+             * Test
+             * @description Walking test performed
+             * @default straight_walk
+             * @example straight_walk
+             * @enum {string}
+             */
+            test: "straight_walk" | "timed_up_and_go" | "free_walk";
+            /**
+             * Visit At
+             * Format: date-time
+             * @description Date and time of the session, with its UTC offset
+             * @example 2026-03-14T10:30:00+01:00
+             */
+            visit_at: string;
+        };
+        /** VisitList */
+        VisitList: {
+            /**
+             * Items
+             * @description The patient's visits, newest first
+             */
+            items: components["schemas"]["VisitOut"][];
+        };
+        /** VisitOut */
+        VisitOut: {
+            /**
+             * Condition
+             * @description Condition of the test
+             * @example medication ON
+             */
+            condition: string | null;
+            /**
+             * Created At
+             * Format: date-time
+             * @description When the visit was recorded
+             */
+            created_at: string;
+            /**
+             * Id
+             * Format: uuid
+             * @description Visit id
+             * @example 9d8c7b6a-5f4e-4d3c-8b2a-1f0e9d8c7b6a
+             */
+            id: string;
+            /**
+             * Notes
+             * @description Notes
+             * @example null
+             */
+            notes: string | null;
+            /**
+             * Patient Id
+             * Format: uuid
+             * @description The patient
+             * @example 3c2b0f4e-6a5d-4e1f-9b8a-7c6d5e4f3a21
+             */
+            patient_id: string;
+            /**
+             * Test
+             * @description Walking test
+             * @example straight_walk
+             * @enum {string}
+             */
+            test: "straight_walk" | "timed_up_and_go" | "free_walk";
+            /**
+             * Visit At
+             * Format: date-time
+             * @description Date and time of the session
+             */
+            visit_at: string;
+        };
+        /** VisitPatch */
+        VisitPatch: {
+            /**
+             * Condition
+             * @example medication ON
+             */
+            condition?: string | null;
+            /**
+             * Notes
+             * @example repeated twice
+             */
+            notes?: string | null;
+            /**
+             * Test
+             * @example timed_up_and_go
+             */
+            test?: ("straight_walk" | "timed_up_and_go" | "free_walk") | null;
+            /**
+             * Visit At
+             * @example 2026-03-14T10:30:00+01:00
+             */
+            visit_at?: string | null;
+        };
     };
     responses: never;
     parameters: never;
@@ -122,6 +1488,1083 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["HealthOut"];
+                };
+            };
+        };
+    };
+    get_analysis_api_v1_analyses__analysis_id__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                analysis_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["AnalysisOut"];
+                };
+            };
+            /** @description No such analysis in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    reanalyze_api_v1_analyses__analysis_id__reanalyze_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                analysis_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["ReanalysisIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            202: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["AnalysisOut"];
+                };
+            };
+            /** @description No such analysis in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Bad configuration for this recording */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    get_result_api_v1_analyses__analysis_id__result_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                analysis_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["AnalysisResult"];
+                };
+            };
+            /** @description No such analysis in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description The analysis is not done (queued, running or failed) */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    get_steps_csv_api_v1_analyses__analysis_id__steps_csv_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                analysis_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description index,side,heel_strike_s,… */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "text/csv": unknown;
+                };
+            };
+            /** @description No such analysis in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description The analysis is not done (queued, running or failed) */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    login_api_v1_auth_login_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["LoginIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["MeOut"];
+                };
+            };
+            /** @description Wrong e-mail or password */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    logout_api_v1_auth_logout_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            204: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    me_api_v1_auth_me_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["MeOut"];
+                };
+            };
+            /** @description Not signed in */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    list_patients_api_v1_patients_get: {
+        parameters: {
+            query?: {
+                /** @description Part of the name or MRN (case-insensitive) */
+                q?: string | null;
+                /** @description Page size */
+                limit?: number;
+                /** @description Index of the first item */
+                offset?: number;
+            };
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["PatientPage"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    create_patient_api_v1_patients_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["PatientIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["PatientOut"];
+                };
+            };
+            /** @description The medical record number is already used */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    get_patient_api_v1_patients__patient_id__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                patient_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["PatientOut"];
+                };
+            };
+            /** @description No such patient in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    update_patient_api_v1_patients__patient_id__patch: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                patient_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["PatientPatch"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["PatientOut"];
+                };
+            };
+            /** @description No such patient in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description The medical record number is already used */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    get_report_api_v1_patients__patient_id__report_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                patient_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": {
+                        [key: string]: unknown;
+                    };
+                };
+            };
+            /** @description No such patient in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    get_report_html_api_v1_patients__patient_id__report_html_get: {
+        parameters: {
+            query?: {
+                /** @description Embed plotly.js (works offline) or load it from its CDN */
+                plotly_js?: "inline" | "cdn";
+            };
+            header?: never;
+            path: {
+                patient_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Printable HTML with the charts */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "text/html": string;
+                };
+            };
+            /** @description No such patient in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "text/html": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "text/html": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    get_trends_api_v1_patients__patient_id__trends_get: {
+        parameters: {
+            query?: {
+                /** @description Only these metrics (repeatable) */
+                metric?: string[] | null;
+            };
+            header?: never;
+            path: {
+                patient_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["TrendsOut"];
+                };
+            };
+            /** @description No such patient in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    list_visits_api_v1_patients__patient_id__visits_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                patient_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["VisitList"];
+                };
+            };
+            /** @description No such patient or visit in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    create_visit_api_v1_patients__patient_id__visits_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                patient_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["VisitIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["VisitOut"];
+                };
+            };
+            /** @description No such patient or visit in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    get_recording_api_v1_recordings__recording_id__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                recording_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RecordingOut"];
+                };
+            };
+            /** @description No such visit or recording in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    list_analyses_api_v1_recordings__recording_id__analyses_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                recording_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["AnalysisList"];
+                };
+            };
+            /** @description No such visit or recording in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    create_analysis_api_v1_recordings__recording_id__analyses_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                recording_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["AnalysisIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            202: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["AnalysisOut"];
+                };
+            };
+            /** @description No such visit or recording in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Bad mapping, method or configuration */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    compare_api_v1_recordings__recording_id__comparison_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                recording_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Comparison"];
+                };
+            };
+            /** @description No such visit or recording in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    download_raw_api_v1_recordings__recording_id__raw_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                recording_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description The uploaded bytes */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/octet-stream": unknown;
+                };
+            };
+            /** @description No such visit or recording in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    get_visit_api_v1_visits__visit_id__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                visit_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["VisitOut"];
+                };
+            };
+            /** @description No such patient or visit in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    update_visit_api_v1_visits__visit_id__patch: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                visit_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["VisitPatch"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["VisitOut"];
+                };
+            };
+            /** @description No such patient or visit in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    list_recordings_api_v1_visits__visit_id__recordings_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                visit_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RecordingList"];
+                };
+            };
+            /** @description No such visit or recording in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    upload_recording_api_v1_visits__visit_id__recordings_post: {
+        parameters: {
+            query: {
+                /** @description The file's name (its extension helps the importer) */
+                filename: string;
+                /** @description Queue the analysis with the proposed mapping now */
+                analyze?: boolean;
+                /** @description Configuration when analyze=true */
+                sensors?: "auto" | "2" | "3" | "4";
+                /** @description 3-sensor thigh when analyze=true */
+                thigh?: ("left" | "right") | null;
+                /** @description Estimator when analyze=true */
+                method?: string;
+            };
+            header?: {
+                /** @description Retries with the same key return the first response */
+                "Idempotency-Key"?: string | null;
+            };
+            path: {
+                visit_id: string;
+            };
+            cookie?: never;
+        };
+        /** @description The raw recording file, sent as the request body (streamed; the size limit applies while reading). One CSV/text file, an APDM .h5 file, or a zip of a MetaBase export. */
+        requestBody: {
+            content: {
+                "application/octet-stream": string;
+            };
+        };
+        responses: {
+            /** @description These bytes were already uploaded */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RecordingUploadOut"];
+                };
+            };
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["RecordingUploadOut"];
+                };
+            };
+            /** @description No such visit or recording in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Larger than the upload limit */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not an importable recording, or a bad parameter */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
         };

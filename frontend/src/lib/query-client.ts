@@ -1,7 +1,10 @@
-import { QueryClient } from "@tanstack/react-query";
+import { QueryCache, QueryClient } from "@tanstack/react-query";
 import { ApiError } from "@/api/errors";
 
 const MAX_RETRIES = 2;
+
+/** Cache key of the signed-in user (GET /api/v1/auth/me). */
+export const ME_QUERY_KEY = ["auth", "me"] as const;
 
 /**
  * Retry only failures that are likely to be transient: network errors and
@@ -17,7 +20,17 @@ export function shouldRetry(failureCount: number, error: unknown): boolean {
 }
 
 export function createQueryClient(): QueryClient {
-  return new QueryClient({
+  const client: QueryClient = new QueryClient({
+    // A 401 from any query means the session ended: re-check who is signed in, so the
+    // sign-in guard (which watches that query) sends the user to the sign-in page.
+    queryCache: new QueryCache({
+      onError: (error, query) => {
+        const isMe = query.queryKey[0] === ME_QUERY_KEY[0] && query.queryKey[1] === ME_QUERY_KEY[1];
+        if (error instanceof ApiError && error.status === 401 && !isMe) {
+          void client.invalidateQueries({ queryKey: ME_QUERY_KEY });
+        }
+      },
+    }),
     defaultOptions: {
       queries: {
         retry: shouldRetry,
@@ -29,4 +42,5 @@ export function createQueryClient(): QueryClient {
       },
     },
   });
+  return client;
 }

@@ -1,10 +1,11 @@
 import { Outlet, useRouteError } from "react-router";
 import { ErrorMessage } from "@/components/error-message";
 import { Layout } from "@/components/layout";
+import { AccountMenu } from "@/features/auth";
 
 export function RootRoute() {
   return (
-    <Layout>
+    <Layout account={<AccountMenu />}>
       <Outlet />
     </Layout>
   );

@@ -4,11 +4,17 @@ import "./layout.css";
 
 interface LayoutProps {
   children: ReactNode;
+  /** Signed-in user and sign-out (supplied by the app; absent on error pages). */
+  account?: ReactNode;
 }
 
-const navItems = [{ to: "/", label: "Status", end: true }] as const;
+const navItems = [
+  { to: "/patients", label: "Patients", end: false },
+  { to: "/settings", label: "Settings", end: false },
+  { to: "/", label: "Status", end: true },
+] as const;
 
-export function Layout({ children }: LayoutProps) {
+export function Layout({ children, account }: LayoutProps) {
   return (
     <div className="layout">
       <a className="skip-link" href="#main-content">
@@ -30,6 +36,7 @@ export function Layout({ children }: LayoutProps) {
               ))}
             </ul>
           </nav>
+          {account}
         </div>
       </header>
       <main id="main-content" className="layout__main" tabIndex={-1}>

@@ -1,0 +1,86 @@
+"""Queries of analyses, their steps and traces."""
+
+from __future__ import annotations
+
+import uuid
+from collections.abc import Sequence
+from typing import Any
+
+from sqlalchemy import delete, insert, select
+from sqlalchemy.orm import Session
+
+from gaitlab.models import Analysis, AnalysisTrace, Patient, Recording, Step, Visit
+
+
+def get(session: Session, clinic_id: uuid.UUID, analysis_id: uuid.UUID) -> Analysis | None:
+    return session.scalars(
+        select(Analysis).where(Analysis.id == analysis_id, Analysis.clinic_id == clinic_id)
+    ).first()
+
+
+def get_for_update(session: Session, analysis_id: uuid.UUID) -> Analysis | None:
+    """The analysis row locked for this transaction (the worker's view: no clinic scope)."""
+    return session.scalars(select(Analysis).where(Analysis.id == analysis_id).with_for_update()).first()
+
+
+def add(session: Session, analysis: Analysis) -> Analysis:
+    session.add(analysis)
+    session.flush()
+    session.refresh(analysis)
+    return analysis
+
+
+def for_recording(session: Session, clinic_id: uuid.UUID, recording_id: uuid.UUID) -> list[Analysis]:
+    return list(
+        session.scalars(
+            select(Analysis)
+            .where(Analysis.clinic_id == clinic_id, Analysis.recording_id == recording_id)
+            .order_by(Analysis.created_at.desc(), Analysis.id)
+        ).all()
+    )
+
+
+def recording_context(session: Session, recording_id: uuid.UUID) -> tuple[Recording, Visit, Patient]:
+    row = session.execute(
+        select(Recording, Visit, Patient)
+        .join(Visit, Visit.id == Recording.visit_id)
+        .join(Patient, Patient.id == Visit.patient_id)
+        .where(Recording.id == recording_id)
+    ).one()
+    return row[0], row[1], row[2]
+
+
+def steps(session: Session, analysis_id: uuid.UUID) -> list[Step]:
+    return list(
+        session.scalars(select(Step).where(Step.analysis_id == analysis_id).order_by(Step.index)).all()
+    )
+
+
+def step_dicts(session: Session, analysis_id: uuid.UUID) -> list[dict[str, Any]]:
+    """The step table as plain dicts (shaped like ``StepOut``; thousands of rows without ORM overhead)."""
+    rows = session.execute(
+        select(Step.index, Step.side, Step.heel_strike_s, Step.length_m, Step.duration_s, Step.flags)
+        .where(Step.analysis_id == analysis_id)
+        .order_by(Step.index)
+    ).all()
+    keys = ("index", "side", "heel_strike_s", "length_m", "duration_s", "flags")
+    return [dict(zip(keys, row, strict=True)) for row in rows]
+
+
+def traces(session: Session, analysis_id: uuid.UUID) -> list[AnalysisTrace]:
+    return list(session.scalars(select(AnalysisTrace).where(AnalysisTrace.analysis_id == analysis_id)).all())
+
+
+def replace_results(
+    session: Session,
+    analysis_id: uuid.UUID,
+    step_rows: Sequence[dict[str, Any]],
+    trace_rows: Sequence[dict[str, Any]],
+) -> None:
+    """Delete the analysis's steps and traces, then insert these (idempotent by analysis id)."""
+    session.execute(delete(Step).where(Step.analysis_id == analysis_id))
+    session.execute(delete(AnalysisTrace).where(AnalysisTrace.analysis_id == analysis_id))
+    if step_rows:
+        session.execute(insert(Step), list(step_rows))
+    if trace_rows:
+        session.execute(insert(AnalysisTrace), list(trace_rows))

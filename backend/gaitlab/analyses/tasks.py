@@ -1,0 +1,103 @@
+"""The durable analysis job: procrastinate app, the task, and how it is enqueued.
+
+The job is deferred on the *request's own* database connection (``configure(connection=…)``), so the job
+row and the analysis row commit — or roll back — together. The task is idempotent by analysis id: a
+retried job (its worker was killed) starts over and replaces any partial result in one transaction.
+Progress is written in short transactions of its own, for the page's progress bar.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+import uuid
+
+import procrastinate
+from sqlalchemy.orm import Session
+
+from gaitcore.errors import GaitCoreError
+from gaitlab.analyses import service
+from gaitlab.config import get_settings
+from gaitlab.db import UnitOfWork, engine_units, get_engine, normalise_url
+from gaitlab.recordings import RecordingImportError
+from gaitlab.recordings.storage import RawFileMissingError, RawStore
+
+log = logging.getLogger(__name__)
+
+QUEUE = "analyses"
+TASK_NAME = "gaitlab.analyze"
+
+
+def procrastinate_url(url: str) -> str:
+    """The libpq URL procrastinate's psycopg connector wants (``postgresql+psycopg://`` → ``postgresql://``)."""
+    for prefix in ("postgresql+psycopg://", "postgres://"):
+        if url.startswith(prefix):
+            return "postgresql://" + url[len(prefix) :]
+    return url
+
+
+app = procrastinate.App(connector=procrastinate.PsycopgConnector(), import_paths=[])
+"""The procrastinate app; the worker swaps in a connector bound to DATABASE_URL (``with_connector``)."""
+
+
+def worker_app(database_url: str) -> procrastinate.App:
+    """The app bound to ``database_url`` (a psycopg connector on the same database as everything else)."""
+    return app.with_connector(
+        procrastinate.PsycopgConnector(conninfo=procrastinate_url(normalise_url(database_url)))
+    )
+
+
+def run_analysis(
+    analysis_id: uuid.UUID, units: UnitOfWork, store: RawStore, step_delay_s: float = 0.0
+) -> None:
+    """Run one analysis end to end (what the job does); safe to run again for the same id."""
+    with units() as session:
+        job = service.start(session, analysis_id)
+    if job is None:
+        log.info("analysis %s: already done or gone; nothing to do", analysis_id)
+        return
+
+    def progress(value: float) -> None:
+        if step_delay_s:
+            time.sleep(step_delay_s)
+        with units() as session:
+            service.set_progress(session, analysis_id, value)
+
+    try:
+        progress(0.1)
+        raw = store.read(job.sha256)
+        progress(0.3)
+        result = service.compute(job, raw)
+        progress(0.8)
+        with units() as session:
+            service.store_result(session, job, result)
+    except (RecordingImportError, GaitCoreError, RawFileMissingError) as exc:
+        log.info("analysis %s failed: %s", analysis_id, exc)
+        with units() as session:
+            service.mark_failed(session, analysis_id, str(exc))
+    except Exception as exc:
+        log.exception("analysis %s: unexpected error", analysis_id)
+        with units() as session:
+            service.mark_failed(session, analysis_id, f"internal error ({type(exc).__name__}): {exc}")
+        raise
+
+
+@app.task(name=TASK_NAME, queue=QUEUE)
+def analyze(analysis_id: str) -> None:
+    """The procrastinate task: run analysis ``analysis_id`` with the worker's settings."""
+    settings = get_settings()
+    run_analysis(
+        uuid.UUID(analysis_id),
+        engine_units(get_engine()),
+        RawStore(settings.raw_store_dir),
+        settings.analysis_step_delay_s,
+    )
+
+
+def defer_analysis(session: Session, analysis_id: uuid.UUID) -> int:
+    """Enqueue the job of ``analysis_id`` inside ``session``'s transaction; returns the job id."""
+    dbapi = session.connection().connection.dbapi_connection
+    job_id: int = analyze.configure(connection=dbapi, lock=f"analysis:{analysis_id}").defer(
+        analysis_id=str(analysis_id)
+    )
+    return job_id

@@ -1,0 +1,77 @@
+"""The analysis worker: ``python -m gaitlab.analyses.worker`` (any number, on any machine, same DATABASE_URL).
+
+Runs procrastinate's worker on the ``analyses`` queue and, next to it, the stalled-job sweeper: jobs whose
+worker stopped sending heartbeats (killed, machine lost) for ``WORKER_STALLED_AFTER_S`` go back to the queue
+and are run again (the task is idempotent by analysis id). SIGTERM / Ctrl-C stop it gracefully.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import logging
+import socket
+import sys
+
+import procrastinate
+
+from gaitlab.analyses.tasks import QUEUE, worker_app
+from gaitlab.config import Settings, get_settings
+
+log = logging.getLogger("gaitlab.worker")
+
+
+async def retry_stalled_jobs(app: procrastinate.App, stalled_after_s: float, every_s: float) -> None:
+    """Forever: put the running jobs of workers silent for ``stalled_after_s`` back in the queue."""
+    while True:
+        try:
+            stalled = await app.job_manager.get_stalled_jobs(
+                queue=QUEUE, seconds_since_heartbeat=stalled_after_s
+            )
+            for job in stalled:
+                log.warning("job %s (%s) stalled: its worker stopped; retrying it", job.id, job.task_kwargs)
+                await app.job_manager.retry_job(job)
+        except Exception:  # a hiccup of the database must not stop the worker
+            log.exception("stalled-job sweep failed; trying again")
+        await asyncio.sleep(every_s)
+
+
+async def serve(settings: Settings) -> None:
+    """Open the connector and run the worker and the sweeper until stopped."""
+    assert settings.database_url
+    app = worker_app(settings.database_url)
+    async with app.open_async():
+        sweeper = asyncio.create_task(
+            retry_stalled_jobs(app, settings.worker_stalled_after_s, max(0.5, settings.worker_heartbeat_s))
+        )
+        try:
+            await app.run_worker_async(
+                queues=[QUEUE],
+                name=f"gaitlab-{socket.gethostname()}",
+                concurrency=settings.worker_concurrency,
+                update_heartbeat_interval=settings.worker_heartbeat_s,
+                stalled_worker_timeout=settings.worker_stalled_after_s,
+                install_signal_handlers=True,
+            )
+        finally:
+            sweeper.cancel()
+            with contextlib.suppress(asyncio.CancelledError):
+                await sweeper
+
+
+def main() -> int:
+    settings = get_settings()
+    logging.basicConfig(
+        level=settings.log_level.upper(), format="%(asctime)s %(levelname)s [%(name)s] %(message)s"
+    )
+    if not settings.database_url:
+        print("gaitlab worker: DATABASE_URL is not set", file=sys.stderr)
+        return 2
+    log.info("analysis worker starting (concurrency %d)", settings.worker_concurrency)
+    asyncio.run(serve(settings))
+    log.info("analysis worker stopped")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,43 @@
+"""Queries of the auth domain (users by e-mail, sign-in sessions by token hash)."""
+
+from __future__ import annotations
+
+import uuid
+from datetime import datetime
+
+from sqlalchemy import delete, select
+from sqlalchemy.orm import Session
+
+from gaitlab.models import User, UserSession
+
+
+def user_by_email(session: Session, email: str) -> User | None:
+    return session.scalars(select(User).where(User.email == email)).first()
+
+
+def add_session(
+    session: Session, user_id: uuid.UUID, token_sha256: str, now: datetime, expires: datetime
+) -> None:
+    session.add(
+        UserSession(
+            user_id=user_id, token_sha256=token_sha256, created_at=now, last_seen_at=now, expires_at=expires
+        )
+    )
+    session.flush()
+
+
+def live_session(session: Session, token_sha256: str, now: datetime) -> tuple[UserSession, User] | None:
+    row = session.execute(
+        select(UserSession, User)
+        .join(User, User.id == UserSession.user_id)
+        .where(UserSession.token_sha256 == token_sha256, UserSession.expires_at > now)
+    ).first()
+    return None if row is None else (row[0], row[1])
+
+
+def delete_session(session: Session, token_sha256: str) -> None:
+    session.execute(delete(UserSession).where(UserSession.token_sha256 == token_sha256))
+
+
+def delete_expired_sessions(session: Session, user_id: uuid.UUID, now: datetime) -> None:
+    session.execute(delete(UserSession).where(UserSession.user_id == user_id, UserSession.expires_at <= now))

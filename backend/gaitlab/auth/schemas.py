@@ -1,0 +1,25 @@
+"""Request and response bodies of the auth endpoints."""
+
+from __future__ import annotations
+
+import uuid
+
+from pydantic import BaseModel, Field
+
+
+class LoginIn(BaseModel):
+    email: str = Field(
+        min_length=3, max_length=320, description="The user's e-mail address", examples=["demo@gaitlab.local"]
+    )
+    password: str = Field(min_length=1, max_length=500, description="The password", examples=["gaitlab-demo"])
+
+
+class MeOut(BaseModel):
+    id: uuid.UUID = Field(description="User id", examples=["0b5f9c5e-8a43-4d3a-9a57-0d4f9e6c1a11"])
+    clinic_id: uuid.UUID = Field(
+        description="The clinic the user belongs to (scopes every query)",
+        examples=["6a1f3b0e-2f6d-4a57-8b38-5a3c0f0e7d21"],
+    )
+    email: str = Field(description="E-mail address", examples=["demo@gaitlab.local"])
+    display_name: str = Field(description="Name shown in the page", examples=["Demo Clinician"])
+    role: str = Field(description="Role (admin, clinician, viewer)", examples=["admin"])

@@ -1,0 +1,1 @@
+"""``Idempotency-Key``: a retried request gets the first response instead of doing the work twice."""

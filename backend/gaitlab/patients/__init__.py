@@ -1,0 +1,1 @@
+"""Patients of a clinic: create, read, update, search."""

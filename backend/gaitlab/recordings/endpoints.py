@@ -1,0 +1,202 @@
+"""Recordings: streaming upload to a visit, listing, metadata, the raw file byte for byte, analyses of it."""
+
+from __future__ import annotations
+
+import uuid
+from typing import Annotated, Any, Literal
+
+from fastapi import APIRouter, Header, Query, Request, status
+from fastapi.concurrency import run_in_threadpool
+from fastapi.responses import FileResponse, JSONResponse
+
+from gaitlab.analyses import service as analyses_service
+from gaitlab.analyses.schemas import AnalysisIn, AnalysisList, AnalysisOut, Comparison
+from gaitlab.auth.dependencies import UserDep
+from gaitlab.errors import ApiError, ErrorOut
+from gaitlab.idempotency import service as idempotency
+from gaitlab.recordings import service
+from gaitlab.recordings.schemas import RecordingList, RecordingOut, RecordingUploadOut
+from gaitlab.recordings.storage import RawStore, UploadTooLargeError
+from gaitlab.web import Responses, SessionDep, SettingsDep
+
+router = APIRouter(tags=["recordings"])
+_404: Responses = {404: {"model": ErrorOut, "description": "No such visit or recording in your clinic"}}
+
+_UPLOAD_BODY: dict[str, Any] = {
+    "requestBody": {
+        "required": True,
+        "description": "The raw recording file, sent as the request body (streamed; the size limit applies "
+        "while reading). One CSV/text file, an APDM .h5 file, or a zip of a MetaBase export.",
+        "content": {"application/octet-stream": {"schema": {"type": "string", "format": "binary"}}},
+    }
+}
+
+
+@router.post(
+    "/visits/{visit_id}/recordings",
+    response_model=RecordingUploadOut,
+    status_code=status.HTTP_201_CREATED,
+    summary="Upload a recording to a visit",
+    description="Streams the file into the raw store (SHA-256, write-once), imports it and returns the sensors "
+    "found with their proposed locations. The same bytes again return the existing recording (200, "
+    "`duplicate: true`). With `analyze=true` the analysis is queued in the same transaction; otherwise "
+    "confirm the mapping with `POST /recordings/{id}/analyses`. An `Idempotency-Key` header makes retries "
+    "return the first response. Import errors answer 422 with the importer's message; nothing is stored.",
+    openapi_extra=_UPLOAD_BODY,
+    responses={
+        200: {"model": RecordingUploadOut, "description": "These bytes were already uploaded"},
+        **_404,
+        413: {"model": ErrorOut, "description": "Larger than the upload limit"},
+        422: {"model": ErrorOut, "description": "Not an importable recording, or a bad parameter"},
+    },
+)
+async def upload_recording(
+    visit_id: uuid.UUID,
+    request: Request,
+    session: SessionDep,
+    user: UserDep,
+    settings: SettingsDep,
+    filename: Annotated[
+        str, Query(description="The file's name (its extension helps the importer)", examples=["walk.csv"])
+    ],
+    analyze: Annotated[bool, Query(description="Queue the analysis with the proposed mapping now")] = False,
+    sensors: Annotated[
+        Literal["auto", "2", "3", "4"], Query(description="Configuration when analyze=true")
+    ] = "auto",
+    thigh: Annotated[
+        Literal["left", "right"] | None, Query(description="3-sensor thigh when analyze=true")
+    ] = None,
+    method: Annotated[str, Query(max_length=40, description="Estimator when analyze=true")] = "best",
+    idempotency_key: Annotated[
+        str | None,
+        Header(alias="Idempotency-Key", description="Retries with the same key return the first response"),
+    ] = None,
+) -> JSONResponse:
+    name = service.clean_filename(filename)
+    key = idempotency.check_key(idempotency_key)
+    declared = request.headers.get("content-length")
+    if declared and declared.isdigit() and int(declared) > settings.max_upload_bytes:
+        raise ApiError(
+            413,
+            "payload_too_large",
+            f"{name}: {declared} bytes is over the upload limit of {settings.max_upload_bytes} bytes",
+        )
+    store = RawStore(settings.raw_store_dir)
+    try:
+        staged = await store.receive(request.stream(), settings.max_upload_bytes)
+    except UploadTooLargeError:
+        raise ApiError(
+            413,
+            "payload_too_large",
+            f"{name}: the upload is over the limit of {settings.max_upload_bytes} bytes",
+        ) from None
+    if staged.size == 0:
+        staged.discard()
+        raise ApiError(422, "import_error", f"{name}: the file is empty")
+    options = (
+        AnalysisIn(sensors="auto" if sensors == "auto" else int(sensors), thigh=thigh, method=method)
+        if analyze
+        else None
+    )
+    print_ = idempotency.fingerprint(
+        "POST", request.url.path, str(sorted(request.query_params.multi_items())), staged.sha256
+    )
+    upload = service.UploadRequest(
+        visit_id=visit_id,
+        filename=name,
+        staged=staged,
+        analyze=options,
+        idempotency_key=key,
+        fingerprint=print_,
+        max_bytes=settings.max_upload_bytes,
+        trace_rate_hz=settings.trace_rate_hz,
+    )
+    try:
+        out = await run_in_threadpool(service.upload_recording, session, user, store, upload)
+    finally:
+        staged.discard()
+    return JSONResponse(out.model_dump(mode="json"), status_code=200 if out.duplicate else 201)
+
+
+@router.get(
+    "/visits/{visit_id}/recordings",
+    response_model=RecordingList,
+    summary="Recordings of a visit",
+    responses=_404,
+)
+def list_recordings(visit_id: uuid.UUID, session: SessionDep, user: UserDep) -> RecordingList:
+    return RecordingList(
+        items=[RecordingOut.model_validate(r) for r in service.list_recordings(session, user, visit_id)]
+    )
+
+
+@router.get("/recordings/{recording_id}", response_model=RecordingOut, summary="A recording", responses=_404)
+def get_recording(recording_id: uuid.UUID, session: SessionDep, user: UserDep) -> RecordingOut:
+    return RecordingOut.model_validate(service.get_recording(session, user, recording_id))
+
+
+@router.get(
+    "/recordings/{recording_id}/raw",
+    summary="Download the raw file, byte for byte",
+    response_class=FileResponse,
+    responses={
+        200: {"content": {"application/octet-stream": {}}, "description": "The uploaded bytes"},
+        **_404,
+    },
+)
+def download_raw(
+    recording_id: uuid.UUID, session: SessionDep, user: UserDep, settings: SettingsDep
+) -> FileResponse:
+    recording = service.get_recording(session, user, recording_id)
+    path = service.raw_file(RawStore(settings.raw_store_dir), recording)
+    return FileResponse(
+        path,
+        media_type="application/octet-stream",
+        filename=recording.filename,
+        headers={"ETag": f'"{recording.sha256}"', "X-Content-SHA256": recording.sha256},
+    )
+
+
+@router.post(
+    "/recordings/{recording_id}/analyses",
+    response_model=AnalysisOut,
+    status_code=status.HTTP_202_ACCEPTED,
+    summary="Confirm the mapping and configuration; queue the analysis",
+    description="Each call creates a new analysis (results are never overwritten).",
+    responses={**_404, 422: {"model": ErrorOut, "description": "Bad mapping, method or configuration"}},
+)
+def create_analysis(
+    recording_id: uuid.UUID, body: AnalysisIn, session: SessionDep, user: UserDep, settings: SettingsDep
+) -> AnalysisOut:
+    recording = service.get_recording(session, user, recording_id)
+    return AnalysisOut.model_validate(
+        analyses_service.create_analysis(session, user, recording, body, settings.trace_rate_hz)
+    )
+
+
+@router.get(
+    "/recordings/{recording_id}/analyses",
+    response_model=AnalysisList,
+    summary="Analyses of a recording",
+    responses=_404,
+)
+def list_analyses(recording_id: uuid.UUID, session: SessionDep, user: UserDep) -> AnalysisList:
+    recording = service.get_recording(session, user, recording_id)
+    return AnalysisList(
+        items=[
+            AnalysisOut.model_validate(a) for a in analyses_service.list_analyses(session, user, recording)
+        ]
+    )
+
+
+@router.get(
+    "/recordings/{recording_id}/comparison",
+    response_model=Comparison,
+    summary="Compare configurations side by side",
+    description="The newest finished analysis of each configuration (sensors, thigh, method) of the recording, "
+    "metric by metric, with the spread between them.",
+    responses=_404,
+)
+def compare(recording_id: uuid.UUID, session: SessionDep, user: UserDep) -> Comparison:
+    recording = service.get_recording(session, user, recording_id)
+    return analyses_service.compare(session, user, recording)

@@ -1,0 +1,53 @@
+"""Request and response bodies of the recording endpoints."""
+
+from __future__ import annotations
+
+import uuid
+from datetime import datetime
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from gaitlab.analyses.schemas import AnalysisOut
+
+
+class SensorFound(BaseModel):
+    name: str = Field(
+        description="Sensor name in the file (location or device_<MAC>)", examples=["left_shank"]
+    )
+    proposed_location: str | None = Field(
+        description="Leg location proposed for it (null: not a leg sensor, or unknown — confirm a mapping)",
+        examples=["left_shank"],
+    )
+    device_id: str | None = Field(description="MAC / serial when the format carries one", examples=[None])
+    n_samples: int = Field(description="Samples on the common grid", examples=[60000])
+
+
+class RecordingOut(BaseModel):
+    model_config = ConfigDict(from_attributes=True)
+
+    id: uuid.UUID = Field(description="Recording id", examples=["1f2e3d4c-5b6a-4978-8695-a4b3c2d1e0f9"])
+    visit_id: uuid.UUID = Field(description="The visit it was uploaded to")
+    sha256: str = Field(description="SHA-256 of the raw bytes", examples=["9f86d081884c7d65…"])
+    size_bytes: int = Field(description="Size of the raw file", examples=[12345678])
+    filename: str = Field(description="Name it was uploaded under", examples=["walk.csv"])
+    format: str = Field(description="Detected format", examples=["canonical"])
+    sample_rate_hz: float = Field(description="Common sample rate", examples=[100.0])
+    duration_s: float = Field(description="Duration", examples=[600.0])
+    sensors: list[SensorFound] = Field(description="Sensors found, with proposed locations")
+    device_ids: dict[str, str] = Field(description="Location → device id")
+    warnings: list[str] = Field(description="Import findings (gaps, clipping, unmapped devices…)")
+    uploaded_by: uuid.UUID | None = Field(description="Who uploaded it")
+    uploaded_at: datetime = Field(description="When")
+
+
+class RecordingUploadOut(BaseModel):
+    recording: RecordingOut
+    duplicate: bool = Field(
+        description="True when these bytes were already uploaded: the existing recording is returned",
+        examples=[False],
+    )
+    analysis: AnalysisOut | None = Field(description="The analysis queued with the upload (analyze=true)")
+
+
+class RecordingList(BaseModel):
+    items: list[RecordingOut] = Field(description="Recordings of the visit, newest first")

@@ -1,0 +1,84 @@
+"""Build the longitudinal report of a patient (JSON-ready), and its printable HTML rendering."""
+
+from __future__ import annotations
+
+import html
+import json
+import uuid
+from datetime import UTC, datetime
+from typing import Any
+
+import plotly.io as pio
+from sqlalchemy.orm import Session
+
+from gaitlab import __version__
+from gaitlab.auth.service import CurrentUser
+from gaitlab.patients.schemas import PatientOut
+from gaitlab.patients.service import get_patient
+from gaitlab.reports.charts import figure_json, trend_figure
+from gaitlab.trends.service import patient_trends
+from gaitlab.visits.schemas import VisitOut
+from gaitlab.visits.service import list_visits
+
+REPORT_METRICS = ("step_length_m", "gait_speed_mps", "cadence_spm", "stride_length_m", "double_support_pct")
+
+
+def build_report(session: Session, user: CurrentUser, patient_id: uuid.UUID) -> dict[str, Any]:
+    patient = get_patient(session, user, patient_id)
+    trends = patient_trends(session, user, patient.id, REPORT_METRICS)
+    visits = list_visits(session, user, patient.id)
+    return {
+        "generated_at": datetime.now(UTC).isoformat(),
+        "generator": f"GaitLab {__version__}",
+        "patient": PatientOut.model_validate(patient).model_dump(mode="json"),
+        "visits": [VisitOut.model_validate(v).model_dump(mode="json") for v in reversed(visits)],
+        "trends": trends.model_dump(mode="json"),
+        "figures": {m.metric: json.loads(pio.to_json(figure_json(trend_figure(m)))) for m in trends.metrics},
+    }
+
+
+_CSS = """
+body{font-family:system-ui,-apple-system,Segoe UI,Roboto,sans-serif;margin:2rem;color:#222}
+h1{margin-bottom:.2rem} .meta{color:#555;margin-top:0}
+table{border-collapse:collapse;margin:1rem 0;font-size:.9rem} td,th{border:1px solid #ccc;padding:.25rem .5rem}
+.chart{page-break-inside:avoid;margin:1rem 0}
+@media print{body{margin:1cm} .noprint{display:none}}
+"""
+
+
+def render_html(session: Session, user: CurrentUser, patient_id: uuid.UUID, plotly_js: str = "inline") -> str:
+    """The printable report: patient, visits, one Plotly chart per metric (print to PDF from the browser)."""
+    patient = get_patient(session, user, patient_id)
+    trends = patient_trends(session, user, patient.id, REPORT_METRICS)
+    visits = list(reversed(list_visits(session, user, patient.id)))
+    e = html.escape
+    rows = "".join(
+        f"<tr><td>{v.visit_at:%Y-%m-%d %H:%M}</td><td>{e(v.test)}</td><td>{e(v.condition or '')}</td>"
+        f"<td>{e(v.notes or '')}</td></tr>"
+        for v in visits
+    )
+    charts = []
+    for i, trend in enumerate(trends.metrics):
+        include: bool | str = False
+        if i == 0:
+            include = True if plotly_js == "inline" else "cdn"
+        fig_html = trend_figure(trend).to_html(
+            full_html=False, include_plotlyjs=include, config={"displaylogo": False}
+        )
+        charts.append(f'<section class="chart">{fig_html}</section>')
+    born = f", born {patient.birth_date:%Y-%m-%d}" if patient.birth_date else ""
+    return f"""<!doctype html>
+<html lang="en"><head><meta charset="utf-8"><title>Gait report — {e(patient.name)}</title>
+<style>{_CSS}</style></head>
+<body>
+<h1>Gait report — {e(patient.name)}</h1>
+<p class="meta">MRN {e(patient.mrn)}{born} · {e(patient.diagnosis or "")} · generated
+{datetime.now(UTC):%Y-%m-%d %H:%M} UTC by GaitLab {__version__}</p>
+<p class="noprint">Print this page (Ctrl-P) to save it as PDF.</p>
+<h2>Visits</h2>
+<table><thead><tr><th>date</th><th>test</th><th>condition</th><th>notes</th></tr></thead><tbody>{rows}</tbody></table>
+<h2>Trends</h2>
+<p>One line per sensor configuration; ★ marks a change from the previous visit that reaches the published minimal
+clinically important difference for Parkinson's disease (step length 3.6 cm; gait speed 0.06 m/s small, 0.14 m/s moderate).</p>
+{"".join(charts)}
+</body></html>"""

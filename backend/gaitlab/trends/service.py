@@ -1,0 +1,122 @@
+"""Trend logic: newest analysis per (visit, configuration); change between visits against the MCID."""
+
+from __future__ import annotations
+
+import json
+import math
+import uuid
+from collections.abc import Sequence
+
+from sqlalchemy.orm import Session
+
+from gaitlab.auth.service import CurrentUser
+from gaitlab.errors import ApiError
+from gaitlab.patients.service import get_patient
+from gaitlab.trends import repository
+from gaitlab.trends.schemas import Mcid, TrendsOut
+
+_PD_STEP = "published MCID of step length in Parkinson's disease: 3.6 cm"
+_PD_SPEED = "published MCIDs of gait speed in Parkinson's disease: 0.06 m/s (small), 0.14 m/s (moderate)"
+
+TREND_METRICS: dict[str, tuple[str, str, list[Mcid]]] = {
+    "step_length_m": ("Step length", "m", [Mcid(label="meaningful", value=0.036, source=_PD_STEP)]),
+    "gait_speed_mps": (
+        "Gait speed",
+        "m/s",
+        [
+            Mcid(label="small", value=0.06, source=_PD_SPEED),
+            Mcid(label="moderate", value=0.14, source=_PD_SPEED),
+        ],
+    ),
+    "stride_length_m": ("Stride length", "m", []),
+    "cadence_spm": ("Cadence", "steps/min", []),
+    "step_time_s": ("Step time", "s", []),
+    "double_support_pct": ("Double support", "% of cycle", []),
+    "step_length_asymmetry_pct": ("Step length asymmetry", "%", []),
+    "gait_asymmetry_pct": ("Gait asymmetry", "%", []),
+}
+
+
+def series_key(sensors: int, thigh: str | None, method: str) -> str:
+    return f"{sensors} sensors{f' ({thigh} thigh)' if thigh else ''} · {method}"
+
+
+def _level(change: float | None, mcids: Sequence[Mcid]) -> str | None:
+    if change is None:
+        return None
+    reached = [m for m in mcids if abs(change) >= m.value - 1e-12]
+    return max(reached, key=lambda m: m.value).label if reached else None
+
+
+def _num(value: float | None) -> str:
+    return "null" if value is None or not math.isfinite(value) else repr(float(value))
+
+
+def trend_json(
+    session: Session, user: CurrentUser, patient_id: uuid.UUID, metrics: Sequence[str] | None = None
+) -> bytes:
+    """The trends as JSON shaped like :class:`TrendsOut`, encoded directly from the rows.
+
+    Each visit's fields are encoded once and reused by every metric and series, which keeps a patient with
+    500 visits × 2 configurations × 8 metrics (8000 points) well inside the 100 ms budget.
+    """
+    patient = get_patient(session, user, patient_id)
+    wanted = list(metrics) if metrics else list(TREND_METRICS)
+    unknown = [m for m in wanted if m not in TREND_METRICS]
+    if unknown:
+        raise ApiError(
+            422,
+            "validation_error",
+            f"query.metric: unknown metric(s) {unknown}; expected some of {list(TREND_METRICS)}",
+        )
+    # Newest analysis per (configuration, visit); rows come in visit order, older analyses first.
+    latest: dict[tuple[int, str | None, str], dict[uuid.UUID, repository.TrendRow]] = {}
+    for row in repository.done_analyses(session, user.clinic_id, patient.id, wanted):
+        latest.setdefault((row.sensors, row.thigh, row.method), {})[row.visit_id] = row
+    configs = sorted(latest, key=lambda c: (-c[0], c[1] or "", c[2]))
+    head: dict[uuid.UUID, str] = {}
+    for rows in latest.values():
+        for row in rows.values():
+            head[row.analysis_id] = (
+                f'{{"visit_id":"{row.visit_id}","visit_at":{json.dumps(row.visit_at.isoformat())},'
+                f'"condition":{json.dumps(row.condition)},"test":{json.dumps(row.test)},'
+                f'"analysis_id":"{row.analysis_id}",'
+            )
+    parts: list[str] = []
+    for column, name in enumerate(wanted):
+        label, unit, mcids = TREND_METRICS[name]
+        flags = {None: '"clinically_meaningful":false,"mcid_level":null'} | {
+            m.label: f'"clinically_meaningful":true,"mcid_level":{json.dumps(m.label)}' for m in mcids
+        }
+        series_json = []
+        for cfg in configs:
+            points = []
+            previous: float | None = None
+            for row in latest[cfg].values():
+                value = row.values[column]
+                if value is not None and not math.isfinite(value):
+                    value = None
+                change = value - previous if value is not None and previous is not None else None
+                level = _level(change, mcids)
+                points.append(
+                    f'{head[row.analysis_id]}"value":{_num(value)},"change":{_num(change)},{flags[level]}}}'
+                )
+                if value is not None:
+                    previous = value
+            config = json.dumps({"sensors": cfg[0], "thigh": cfg[1], "method": cfg[2]})
+            series_json.append(
+                f'{{"key":{json.dumps(series_key(*cfg))},"config":{config},"points":[{",".join(points)}]}}'
+            )
+        mcid_json = json.dumps([m.model_dump() for m in mcids])
+        parts.append(
+            f'{{"metric":"{name}","label":{json.dumps(label)},"unit":{json.dumps(unit)},'
+            f'"mcid":{mcid_json},"series":[{",".join(series_json)}]}}'
+        )
+    return f'{{"patient_id":"{patient.id}","metrics":[{",".join(parts)}]}}'.encode()
+
+
+def patient_trends(
+    session: Session, user: CurrentUser, patient_id: uuid.UUID, metrics: Sequence[str] | None = None
+) -> TrendsOut:
+    """The trends as models (the report's charts use them)."""
+    return TrendsOut.model_validate_json(trend_json(session, user, patient_id, metrics))

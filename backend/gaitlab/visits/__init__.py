@@ -1,0 +1,1 @@
+"""Visits (gait sessions) of a patient: date and time, condition, test, notes."""

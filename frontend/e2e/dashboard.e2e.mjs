@@ -1,0 +1,255 @@
+// End-to-end: the clinic dashboard in a real browser against the app as `make run` starts it.
+/* global document */
+// sign in → create a patient → record a visit → upload a simulated recording through the wizard → wait for the
+// analysis → session charts (traces and points checked) → patient page (time to usable) → report.
+import assert from "node:assert/strict";
+import { execFileSync } from "node:child_process";
+import { mkdtempSync, rmSync } from "node:fs";
+import { tmpdir } from "node:os";
+import { join, resolve } from "node:path";
+import { after, before, test } from "node:test";
+import { openBrowser } from "./browser.mjs";
+import { startApp } from "./server.mjs";
+
+const repo = resolve(import.meta.dirname, "..", "..");
+const PATIENT_BUDGET_MS = 1500;
+const CHARTS_BUDGET_MS = 1000;
+
+let app;
+let ui;
+let tmp;
+let csvPath;
+const state = {};
+const timings = {};
+
+function simulatedCsv() {
+  const script = [
+    "import sys",
+    "from gaitcore.simulate import simulate, small_suite",
+    "from gaitlab.recordings.canonical import write_canonical_csv",
+    "rec = simulate(small_suite()[0], seed=3)",
+    "data = write_canonical_csv({loc: (rec.time_s, s.acc_mps2, s.gyr_radps) for loc, s in rec.sensors.items()})",
+    "open(sys.argv[1], 'wb').write(data)",
+  ].join("\n");
+  const path = join(tmp, "walk.csv");
+  execFileSync(join(repo, ".venv", "bin", "python"), ["-c", script, path], { cwd: repo, stdio: "inherit" });
+  return path;
+}
+
+/** Traces of every Plotly graph on the page: [{chart, traces: [{name, n}]}]. */
+function plots(page) {
+  return page.evaluate(() =>
+    [...document.querySelectorAll(".js-plotly-plot")].map((g) => ({
+      chart: g.getAttribute("data-chart"),
+      renderMs: Number(g.getAttribute("data-render-ms")),
+      traces: g.data.map((t) => ({ name: t.name, n: t.x.length, ny: t.y.length })),
+    })),
+  );
+}
+
+async function chartsReady(page, count, timeout = 30_000) {
+  await page.waitForFunction(
+    (n) => {
+      const charts = [...document.querySelectorAll("[data-chart]")];
+      return charts.length >= n && charts.every((c) => c.getAttribute("data-ready") === "true");
+    },
+    count,
+    { timeout },
+  );
+}
+
+function noConsoleErrors() {
+  assert.deepEqual(ui.consoleErrors, [], `browser console errors:\n${ui.consoleErrors.join("\n")}`);
+}
+
+before(async () => {
+  tmp = mkdtempSync(join(tmpdir(), "gaitlab-e2e-csv-"));
+  csvPath = simulatedCsv();
+  app = await startApp();
+  assert.ok(app.demoLogin, "gaitlab run printed no demo login");
+  ui = await openBrowser();
+});
+
+after(async () => {
+  console.log("e2e timings:", JSON.stringify(timings));
+  await ui?.browser.close();
+  await app?.stop();
+  if (tmp) rmSync(tmp, { recursive: true, force: true });
+});
+
+test("sign in with the demo login", async () => {
+  const { page } = ui;
+  await page.goto(app.baseUrl + "/sign-in");
+  await page.getByLabel("E-mail").fill(app.demoLogin.email);
+  await page.getByLabel("Password").fill(app.demoLogin.password);
+  await ui.screenshot("sign-in");
+  await page.getByRole("button", { name: "Sign in" }).click();
+  await page.getByRole("heading", { level: 1, name: "Patients" }).waitFor();
+  await page.getByRole("button", { name: "Sign out" }).waitFor();
+  await page.locator("tbody tr").first().waitFor({ timeout: 15_000 }); // the demo patients
+  await ui.screenshot("patients");
+  noConsoleErrors();
+});
+
+test("create a patient and record a visit", async () => {
+  const { page } = ui;
+  await page.getByRole("link", { name: "New patient" }).click();
+  await page.getByLabel("Medical record number").fill(`E2E-${Date.now()}`);
+  await page.getByLabel("Full name").fill("Erin Endtoend");
+  await page.getByLabel("Height (m)").fill("1.75");
+  await ui.screenshot("new-patient");
+  await page.getByRole("button", { name: "Create patient" }).click();
+  await page.getByRole("heading", { level: 1, name: "Erin Endtoend" }).waitFor();
+  state.patientUrl = page.url();
+  await page.getByRole("button", { name: "Record visit and upload" }).click();
+  await page.getByRole("heading", { name: "1. Recording files" }).waitFor();
+  noConsoleErrors();
+});
+
+test("upload a simulated recording through the wizard and wait for the analysis", async () => {
+  const { page } = ui;
+  await page.getByLabel("Choose files or a zip").setInputFiles(csvPath);
+  const started = performance.now();
+  await page.getByRole("button", { name: "Upload", exact: true }).click();
+  await page.getByRole("heading", { name: "3. Sensors found — confirm their locations" }).waitFor({ timeout: 60_000 });
+  timings.uploadMs = Math.round(performance.now() - started);
+  const selects = page.locator("select[id*='-loc-']");
+  assert.equal(await selects.count(), 4, "four sensors found");
+  // the four leg sensors are proposed at their locations; 4 sensors is recommended
+  const recommended = page.locator("label.choice", { hasText: "recommended" });
+  assert.match(await recommended.innerText(), /4 sensors/);
+  assert.equal(await page.locator("input[type=radio][name$='-config']").count(), 4, "configurations 4, 3 (×2), 2");
+  await ui.screenshot("upload-sensors");
+  const analysing = performance.now();
+  await page.getByRole("button", { name: "Start the analysis" }).click();
+  await page.getByRole("link", { name: "Open the session" }).waitFor({ timeout: 120_000 });
+  timings.analysisMs = Math.round(performance.now() - analysing);
+  await ui.screenshot("upload-done");
+  noConsoleErrors();
+});
+
+test("the session page draws the tilt, bias and step charts with the document's data", async () => {
+  const { page } = ui;
+  const started = performance.now();
+  await page.getByRole("link", { name: "Open the session" }).click();
+  await chartsReady(page, 4);
+  timings.sessionChartsMs = Math.round(performance.now() - started);
+  state.sessionUrl = page.url();
+  const analysisId = state.sessionUrl.split("/analyses/")[1];
+  const res = await page.request.get(`${app.baseUrl}/api/v1/analyses/${analysisId}/result`);
+  assert.equal(res.status(), 200);
+  const doc = await res.json();
+  state.doc = doc;
+  const segments = Object.keys(doc.traces.segments);
+  const n = doc.traces.time_s.length;
+  const graphs = await plots(page);
+  const tilt = graphs.find((g) => g.chart === "tilt");
+  assert.ok(tilt, "tilt chart drawn");
+  assert.equal(tilt.traces.length, segments.length + 2, "one trace per segment + heel strikes left/right");
+  for (const t of tilt.traces.slice(0, segments.length)) assert.equal(t.n, n, `${t.name}: ${n} samples`);
+  const strikes = tilt.traces.slice(segments.length);
+  assert.equal(strikes[0].n, doc.traces.heel_strikes_s.left.length);
+  assert.equal(strikes[1].n, doc.traces.heel_strikes_s.right.length);
+  const steps = graphs.find((g) => g.chart === "steps");
+  assert.equal(steps.traces.length, 2);
+  assert.equal(steps.traces[0].n, doc.steps.filter((s) => s.side === "left").length);
+  assert.equal(steps.traces[1].n, doc.steps.filter((s) => s.side === "right").length);
+  const acc = graphs.find((g) => g.chart === "bias-acc");
+  assert.deepEqual(acc.traces.map((t) => t.n), [n, n]);
+  const gyr = graphs.find((g) => g.chart === "bias-gyr");
+  assert.deepEqual(gyr.traces.map((t) => t.n), [n]);
+  assert.equal(await page.locator("table.table--compact tbody tr").first().isVisible(), true);
+  assert.ok(doc.steps.length > 5, "steps detected");
+  await ui.screenshot("session");
+  noConsoleErrors();
+});
+
+test("a 10-minute session's charts are drawn within the budget", async () => {
+  const { page } = ui;
+  // The same document stretched to 10 minutes (20 Hz traces, the steps repeated), served for this page.
+  const doc = structuredClone(state.doc);
+  const t = doc.traces.time_s;
+  const dt = t.length > 1 ? t[1] - t[0] : 0.05;
+  const n = Math.round(600 / dt);
+  const tile = (arr) => Array.from({ length: n }, (_, i) => arr[i % arr.length]);
+  doc.traces.time_s = Array.from({ length: n }, (_, i) => Math.round(i * dt * 1000) / 1000);
+  for (const seg of Object.values(doc.traces.segments)) {
+    seg.tilt_deg = tile(seg.tilt_deg);
+    for (const k of Object.keys(seg.bias)) seg.bias[k] = tile(seg.bias[k]);
+  }
+  const span = t[t.length - 1] + dt;
+  const reps = Math.ceil(600 / span);
+  for (const side of ["left", "right"]) {
+    const hs = doc.traces.heel_strikes_s[side];
+    doc.traces.heel_strikes_s[side] = Array.from({ length: reps }, (_, r) => hs.map((h) => h + r * span)).flat();
+  }
+  doc.steps = Array.from({ length: reps }, (_, r) =>
+    state.doc.steps.map((s) => ({ ...s, heel_strike_s: s.heel_strike_s + r * span })),
+  )
+    .flat()
+    .map((s, i) => ({ ...s, index: i }));
+  const body = JSON.stringify(doc);
+  await page.route("**/api/v1/analyses/*/result", (route) =>
+    route.fulfill({ status: 200, contentType: "application/json", body }),
+  );
+  const navigated = performance.now();
+  await page.goto(state.sessionUrl);
+  await chartsReady(page, 4);
+  timings.tenMinuteNavigationToChartsMs = Math.round(performance.now() - navigated);
+  const graphs = await plots(page);
+  await page.unroute("**/api/v1/analyses/*/result");
+  const tilt = graphs.find((g) => g.chart === "tilt");
+  assert.equal(tilt.traces[0].n, n, "10 minutes of tilt samples");
+  timings.tenMinuteSamplesPerTrace = n;
+  timings.tenMinuteSteps = doc.steps.length;
+  // Draw time of the charts: from the moment the data reached them to Plotly having drawn them (data-render-ms).
+  timings.tenMinuteChartsDrawnMs = Math.max(...graphs.map((g) => g.renderMs));
+  timings.tenMinuteChartRenderMs = Object.fromEntries(graphs.map((g) => [g.chart, g.renderMs]));
+  await ui.screenshot("session-10-minutes");
+  console.log(
+    `10-minute session: charts drawn in ${timings.tenMinuteChartsDrawnMs} ms; ` +
+      `navigation to drawn charts ${timings.tenMinuteNavigationToChartsMs} ms`,
+  );
+  assert.ok(
+    timings.tenMinuteChartsDrawnMs <= CHARTS_BUDGET_MS,
+    `10-minute charts drawn in ${timings.tenMinuteChartsDrawnMs} ms > ${CHARTS_BUDGET_MS} ms`,
+  );
+  noConsoleErrors();
+});
+
+test("the patient page is usable within 1.5 s and its trend charts open the session", async () => {
+  const { page } = ui;
+  const started = performance.now();
+  await page.goto(state.patientUrl);
+  await page.getByRole("heading", { level: 1, name: "Erin Endtoend" }).waitFor();
+  await chartsReady(page, 4);
+  timings.patientPageUsableMs = Math.round(performance.now() - started);
+  console.log(`patient page usable after ${timings.patientPageUsableMs} ms`);
+  const graphs = await plots(page);
+  const step = graphs.find((g) => g.chart === "trend-step_length_m");
+  assert.ok(step, "step length trend drawn");
+  assert.equal(step.traces.length, 1, "one configuration");
+  assert.equal(step.traces[0].n, 1, "one visit");
+  await ui.screenshot("patient");
+  assert.ok(
+    timings.patientPageUsableMs <= PATIENT_BUDGET_MS,
+    `patient page usable after ${timings.patientPageUsableMs} ms > ${PATIENT_BUDGET_MS} ms`,
+  );
+  noConsoleErrors();
+});
+
+test("the report opens in both versions", async () => {
+  const { page } = ui;
+  await page.getByRole("link", { name: "Report" }).click();
+  await page.getByRole("heading", { name: "Your walking, visit by visit" }).waitFor();
+  await page.getByText(/Your steps were on average \d+ cm long/).waitFor();
+  await ui.screenshot("report-patient");
+  await page.getByLabel("For the clinician").check();
+  await page.getByRole("heading", { name: "Clinician report" }).waitFor();
+  await chartsReady(page, 1);
+  await ui.screenshot("report-clinician");
+  await page.goto(app.baseUrl + "/settings");
+  await page.getByRole("heading", { level: 1, name: "Clinic settings" }).waitFor();
+  await ui.screenshot("settings");
+  noConsoleErrors();
+});

@@ -1,0 +1,3 @@
+export { Chart, type AxisTitle, type ChartPoint, type ChartProps } from "./chart";
+export { LineChart, ScatterChart } from "./charts";
+export { FLAG_COLOR, SEGMENT_COLORS, SIDE_COLORS, seriesColor } from "./colors";

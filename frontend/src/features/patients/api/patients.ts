@@ -1,0 +1,84 @@
+import { keepPreviousData, queryOptions, useMutation, useQuery, useQueryClient } from "@tanstack/react-query";
+import { api, unwrap, type Schemas } from "@/api/client";
+
+export type Patient = Schemas["PatientOut"];
+export type PatientIn = Schemas["PatientIn"];
+export type Visit = Schemas["VisitOut"];
+export type VisitIn = Schemas["VisitIn"];
+export type TrendsOut = Schemas["TrendsOut"];
+export type MetricTrend = Schemas["MetricTrend"];
+export type TrendSeries = Schemas["TrendSeries"];
+export type TrendPoint = Schemas["TrendPoint"];
+
+export const PAGE_SIZE = 20;
+
+export function usePatients(q: string, offset: number) {
+  return useQuery({
+    queryKey: ["patients", "list", { q, offset }] as const,
+    queryFn: ({ signal }) =>
+      unwrap(
+        api.GET("/api/v1/patients", {
+          params: { query: { ...(q ? { q } : {}), limit: PAGE_SIZE, offset } },
+          signal,
+        }),
+      ),
+    placeholderData: keepPreviousData,
+  });
+}
+
+export const patientQueryOptions = (patientId: string) =>
+  queryOptions({
+    queryKey: ["patients", patientId] as const,
+    queryFn: ({ signal }) =>
+      unwrap(api.GET("/api/v1/patients/{patient_id}", { params: { path: { patient_id: patientId } }, signal })),
+  });
+
+export function usePatient(patientId: string) {
+  return useQuery(patientQueryOptions(patientId));
+}
+
+export function useVisits(patientId: string) {
+  return useQuery({
+    queryKey: ["patients", patientId, "visits"] as const,
+    queryFn: ({ signal }) =>
+      unwrap(
+        api.GET("/api/v1/patients/{patient_id}/visits", { params: { path: { patient_id: patientId } }, signal }),
+      ),
+  });
+}
+
+/** Trends of a patient; `metrics` narrows the answer (the list page asks for step length only). */
+export function useTrends(patientId: string, metrics?: string[]) {
+  return useQuery({
+    queryKey: ["patients", patientId, "trends", metrics ?? "all"] as const,
+    queryFn: ({ signal }) =>
+      unwrap(
+        api.GET("/api/v1/patients/{patient_id}/trends", {
+          params: { path: { patient_id: patientId }, query: metrics ? { metric: metrics } : {} },
+          signal,
+        }),
+      ),
+  });
+}
+
+export function useCreatePatient() {
+  const queryClient = useQueryClient();
+  return useMutation({
+    mutationFn: (body: PatientIn) => unwrap(api.POST("/api/v1/patients", { body })),
+    onSuccess: (patient) => {
+      queryClient.setQueryData(["patients", patient.id], patient);
+      void queryClient.invalidateQueries({ queryKey: ["patients", "list"] });
+    },
+  });
+}
+
+export function useCreateVisit(patientId: string) {
+  const queryClient = useQueryClient();
+  return useMutation({
+    mutationFn: (body: VisitIn) =>
+      unwrap(api.POST("/api/v1/patients/{patient_id}/visits", { params: { path: { patient_id: patientId } }, body })),
+    onSuccess: () => {
+      void queryClient.invalidateQueries({ queryKey: ["patients", patientId, "visits"] });
+    },
+  });
+}

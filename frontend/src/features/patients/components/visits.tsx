@@ -1,0 +1,92 @@
+import { useId, useState, type SyntheticEvent } from "react";
+import { Link, useNavigate } from "react-router";
+import { ErrorMessage } from "@/components/error-message";
+import { Spinner } from "@/components/spinner";
+import { formatDateTime, localInputToIso, toLocalInput } from "@/lib/format";
+import { useCreateVisit, useVisits, type VisitIn } from "../api/patients";
+
+const TESTS: { value: VisitIn["test"]; label: string }[] = [
+  { value: "straight_walk", label: "Straight walk" },
+  { value: "timed_up_and_go", label: "Timed up and go" },
+  { value: "free_walk", label: "Free walk" },
+];
+
+export function testLabel(test: string): string {
+  return TESTS.find((t) => t.value === test)?.label ?? test;
+}
+
+/** Records a visit, then opens the upload wizard for it. */
+export function NewVisitForm({ patientId }: { patientId: string }) {
+  const id = useId();
+  const navigate = useNavigate();
+  const create = useCreateVisit(patientId);
+  const [when, setWhen] = useState(() => toLocalInput(new Date()));
+  const [test, setTest] = useState<VisitIn["test"]>("straight_walk");
+  const [condition, setCondition] = useState("");
+
+  function submit(event: SyntheticEvent<HTMLFormElement>) {
+    event.preventDefault();
+    const body: VisitIn = { visit_at: localInputToIso(when), test };
+    if (condition.trim()) body.condition = condition.trim();
+    create.mutate(body, { onSuccess: (v) => void navigate(`/visits/${v.id}/upload`) });
+  }
+
+  return (
+    <form className="form" onSubmit={submit} aria-labelledby={`${id}-title`}>
+      <h3 id={`${id}-title`}>Record a visit and upload its recording</h3>
+      <div className="form-grid">
+        <div className="field">
+          <label htmlFor={`${id}-when`}>Date and time</label>
+          <input
+            id={`${id}-when`}
+            type="datetime-local"
+            required
+            value={when}
+            onChange={(e) => setWhen(e.target.value)}
+          />
+        </div>
+        <div className="field">
+          <label htmlFor={`${id}-test`}>Walking test</label>
+          <select id={`${id}-test`} value={test} onChange={(e) => setTest(e.target.value as VisitIn["test"])}>
+            {TESTS.map((t) => (
+              <option key={t.value} value={t.value}>
+                {t.label}
+              </option>
+            ))}
+          </select>
+        </div>
+        <div className="field">
+          <label htmlFor={`${id}-condition`}>Condition (medication, DBS…)</label>
+          <input id={`${id}-condition`} value={condition} onChange={(e) => setCondition(e.target.value)} />
+        </div>
+      </div>
+      {create.isError && <ErrorMessage error={create.error} title="The visit could not be saved" />}
+      <button type="submit" className="button button--primary" disabled={create.isPending}>
+        {create.isPending ? "Saving…" : "Record visit and upload"}
+      </button>
+    </form>
+  );
+}
+
+export function VisitsList({ patientId }: { patientId: string }) {
+  const visits = useVisits(patientId);
+  return (
+    <section className="card" aria-labelledby="visits-title">
+      <h2 id="visits-title">Visits</h2>
+      {visits.isPending && <Spinner label="Loading visits…" />}
+      {visits.isError && <ErrorMessage error={visits.error} title="Could not load the visits" />}
+      {visits.data?.items.length === 0 && <p className="muted">No visits yet.</p>}
+      {visits.data && visits.data.items.length > 0 && (
+        <ul className="list">
+          {visits.data.items.map((v) => (
+            <li key={v.id}>
+              <Link to={`/visits/${v.id}`}>{formatDateTime(v.visit_at)}</Link> · {testLabel(v.test)}
+              {v.condition ? ` · ${v.condition}` : ""}
+            </li>
+          ))}
+        </ul>
+      )}
+      <NewVisitForm patientId={patientId} />
+    </section>
+  );
+}

@@ -1,0 +1,56 @@
+import type { MetricTrend, TrendSeries } from "./api/patients";
+
+export type TrendDirection = "up" | "down" | "stable" | "unknown";
+
+/** The series a summary is about: the one with the most values (ties: the richest configuration, first). */
+export function primarySeries(trend: MetricTrend | undefined): TrendSeries | undefined {
+  if (!trend) return undefined;
+  let best: TrendSeries | undefined;
+  let bestCount = -1;
+  for (const series of trend.series) {
+    const count = series.points.filter((p) => p.value !== null).length;
+    if (count > bestCount) {
+      best = series;
+      bestCount = count;
+    }
+  }
+  return best;
+}
+
+/**
+ * Direction of the latest change of a series: the last value against the one before it. A change smaller
+ * than the threshold (the smallest MCID when there is one) is "stable"; fewer than two values: "unknown".
+ */
+export function trendDirection(values: (number | null)[], threshold = 0): TrendDirection {
+  const finite = values.filter((v): v is number => v !== null && Number.isFinite(v));
+  if (finite.length < 2) return "unknown";
+  const last = finite[finite.length - 1] ?? 0;
+  const previous = finite[finite.length - 2] ?? 0;
+  const change = last - previous;
+  if (Math.abs(change) < Math.max(threshold, 1e-9)) return "stable";
+  return change > 0 ? "up" : "down";
+}
+
+export function smallestMcid(trend: MetricTrend | undefined): number | undefined {
+  if (!trend || trend.mcid.length === 0) return undefined;
+  return Math.min(...trend.mcid.map((m) => m.value));
+}
+
+export interface McidBand {
+  /** The reference value the band is centred on (the series' first value: the baseline visit). */
+  reference: number;
+  lower: number;
+  upper: number;
+  mcid: number;
+}
+
+/**
+ * The MCID band of a series: baseline ± the smallest published MCID. Points outside it differ from the
+ * first visit by a clinically important amount. Undefined without a MCID or without any value.
+ */
+export function mcidBand(values: (number | null)[], mcid: number | undefined): McidBand | undefined {
+  if (mcid === undefined || !(mcid > 0)) return undefined;
+  const reference = values.find((v): v is number => v !== null && Number.isFinite(v));
+  if (reference === undefined) return undefined;
+  return { reference, lower: reference - mcid, upper: reference + mcid, mcid };
+}

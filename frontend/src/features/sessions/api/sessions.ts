@@ -1,0 +1,91 @@
+import { useMutation, useQuery, useQueryClient } from "@tanstack/react-query";
+import { api, unwrap, type Schemas } from "@/api/client";
+
+export type Analysis = Schemas["AnalysisOut"];
+export type AnalysisResult = Schemas["AnalysisResult"];
+export type Step = Schemas["StepOut"];
+export type Comparison = Schemas["Comparison"];
+export type ReanalysisIn = Schemas["ReanalysisIn"];
+
+const finished = (status: string | undefined) => status === "done" || status === "failed";
+
+/** An analysis' status; polled every second while it is queued or running. */
+export function useAnalysis(analysisId: string) {
+  return useQuery({
+    queryKey: ["analyses", analysisId, "status"] as const,
+    queryFn: ({ signal }) =>
+      unwrap(api.GET("/api/v1/analyses/{analysis_id}", { params: { path: { analysis_id: analysisId } }, signal })),
+    refetchInterval: (query) => (finished(query.state.data?.status) ? false : 1000),
+  });
+}
+
+/** The result document; asked for only once the analysis is done (otherwise the API answers 409). */
+export function useResult(analysisId: string, done: boolean) {
+  return useQuery({
+    queryKey: ["analyses", analysisId, "result"] as const,
+    queryFn: ({ signal }) =>
+      unwrap(api.GET("/api/v1/analyses/{analysis_id}/result", { params: { path: { analysis_id: analysisId } }, signal })),
+    enabled: done,
+    staleTime: Infinity, // results are never overwritten
+  });
+}
+
+export function useRecording(recordingId: string | undefined) {
+  return useQuery({
+    queryKey: ["recordings", recordingId] as const,
+    queryFn: ({ signal }) =>
+      unwrap(
+        api.GET("/api/v1/recordings/{recording_id}", { params: { path: { recording_id: recordingId ?? "" } }, signal }),
+      ),
+    enabled: recordingId !== undefined,
+  });
+}
+
+/** Analyses of a recording (newest first); polled while one of them is still running. */
+export function useRecordingAnalyses(recordingId: string | undefined) {
+  return useQuery({
+    queryKey: ["recordings", recordingId, "analyses"] as const,
+    queryFn: ({ signal }) =>
+      unwrap(
+        api.GET("/api/v1/recordings/{recording_id}/analyses", {
+          params: { path: { recording_id: recordingId ?? "" } },
+          signal,
+        }),
+      ),
+    enabled: recordingId !== undefined,
+    refetchInterval: (query) => (query.state.data?.items.some((a) => !finished(a.status)) ? 1500 : false),
+  });
+}
+
+export function useComparison(recordingId: string | undefined, enabled: boolean) {
+  return useQuery({
+    queryKey: ["recordings", recordingId, "comparison"] as const,
+    queryFn: ({ signal }) =>
+      unwrap(
+        api.GET("/api/v1/recordings/{recording_id}/comparison", {
+          params: { path: { recording_id: recordingId ?? "" } },
+          signal,
+        }),
+      ),
+    enabled: enabled && recordingId !== undefined,
+  });
+}
+
+export function useReanalyze(analysisId: string, recordingId: string | undefined) {
+  const queryClient = useQueryClient();
+  return useMutation({
+    mutationFn: (body: ReanalysisIn) =>
+      unwrap(api.POST("/api/v1/analyses/{analysis_id}/reanalyze", { params: { path: { analysis_id: analysisId } }, body })),
+    onSuccess: () => {
+      void queryClient.invalidateQueries({ queryKey: ["recordings", recordingId] });
+    },
+  });
+}
+
+export function useVisitRecordings(visitId: string) {
+  return useQuery({
+    queryKey: ["visits", visitId, "recordings"] as const,
+    queryFn: ({ signal }) =>
+      unwrap(api.GET("/api/v1/visits/{visit_id}/recordings", { params: { path: { visit_id: visitId } }, signal })),
+  });
+}

@@ -1,0 +1,155 @@
+import { useId } from "react";
+import { Link, useNavigate } from "react-router";
+import { ErrorMessage } from "@/components/error-message";
+import { possibleConfigurations, type Configuration } from "@/lib/configurations";
+import { fmt } from "@/lib/format";
+import { useComparison, useReanalyze, useRecordingAnalyses, type Analysis } from "../api/sessions";
+
+const METHODS = [
+  { value: "best", label: "default" },
+  { value: "paper", label: "paper" },
+] as const;
+
+export function configName(sensors: number, thigh: string | null, method: string): string {
+  return `${String(sensors)} sensors${thigh ? ` (${thigh} thigh)` : ""} · ${method}`;
+}
+
+function sameConfig(a: Analysis, c: Configuration, method: string): boolean {
+  return a.sensors === c.sensors && (a.thigh ?? null) === c.thigh && a.method === method;
+}
+
+const METRIC_LABELS: Record<string, string> = {
+  step_length_m: "Step length (m)",
+  step_length_left_m: "Step length, left (m)",
+  step_length_right_m: "Step length, right (m)",
+  stride_length_m: "Stride length (m)",
+  step_time_s: "Step time (s)",
+  double_support_pct: "Double support (%)",
+  gait_speed_mps: "Gait speed (m/s)",
+  cadence_spm: "Cadence (steps/min)",
+  step_length_asymmetry_pct: "Step length asymmetry (%)",
+  gait_asymmetry_pct: "Gait asymmetry (%)",
+  n_steps: "Steps",
+};
+
+/**
+ * Toggle between the 2-, 3- and 4-sensor results and the paper's method against the default, on the same
+ * recording: open an existing analysis, or queue the missing one (re-analysis), then compare side by side.
+ */
+export function ComparePanel({ analysis }: { analysis: Analysis }) {
+  const id = useId();
+  const navigate = useNavigate();
+  const mapping = (analysis.parameters["mapping"] ?? {}) as Record<string, string | null>;
+  const configs = possibleConfigurations(Object.values(mapping));
+  const analyses = useRecordingAnalyses(analysis.recording_id);
+  const reanalyze = useReanalyze(analysis.id, analysis.recording_id);
+  const doneCount = analyses.data?.items.filter((a) => a.status === "done").length ?? 0;
+  const comparison = useComparison(analysis.recording_id, doneCount > 1);
+  const columns = comparison.data?.analyses ?? [];
+
+  return (
+    <section className="card" aria-labelledby={`${id}-title`}>
+      <h2 id={`${id}-title`}>Compare configurations and methods</h2>
+      <p className="muted">
+        The same recording analysed with fewer sensors or with the paper&apos;s method. Results are never
+        overwritten: each run is a new analysis.
+      </p>
+      {analyses.isError && <ErrorMessage error={analyses.error} title="Could not load the analyses" />}
+      <div className="table-wrap">
+        <table className="table">
+          <thead>
+            <tr>
+              <th scope="col">Configuration</th>
+              {METHODS.map((m) => (
+                <th scope="col" key={m.value}>
+                  {m.label} method
+                </th>
+              ))}
+            </tr>
+          </thead>
+          <tbody>
+            {configs.map((c) => (
+              <tr key={c.key}>
+                <th scope="row">{c.label}</th>
+                {METHODS.map((m) => {
+                  const existing = analyses.data?.items.find((a) => sameConfig(a, c, m.value));
+                  const name = configName(c.sensors, c.thigh, m.value);
+                  let cell;
+                  if (existing?.id === analysis.id) {
+                    cell = <strong aria-current="true">shown</strong>;
+                  } else if (existing?.status === "done") {
+                    cell = (
+                      <button
+                        type="button"
+                        className="button button--secondary"
+                        aria-label={`Show ${name}`}
+                        onClick={() => void navigate(`/analyses/${existing.id}`)}
+                      >
+                        Show
+                      </button>
+                    );
+                  } else if (existing && existing.status !== "failed") {
+                    cell = (
+                      <span role="status">
+                        {existing.status} {Math.round(existing.progress * 100)}%
+                      </span>
+                    );
+                  } else {
+                    cell = (
+                      <button
+                        type="button"
+                        className="button button--secondary"
+                        aria-label={`Run ${name}`}
+                        disabled={reanalyze.isPending || !analyses.data}
+                        onClick={() =>
+                          reanalyze.mutate({
+                            sensors: c.sensors,
+                            method: m.value,
+                            ...(c.thigh ? { thigh: c.thigh } : {}),
+                          })
+                        }
+                      >
+                        {existing?.status === "failed" ? "Failed — run again" : "Run"}
+                      </button>
+                    );
+                  }
+                  return <td key={m.value}>{cell}</td>;
+                })}
+              </tr>
+            ))}
+          </tbody>
+        </table>
+      </div>
+      {reanalyze.isError && <ErrorMessage error={reanalyze.error} title="Could not queue the analysis" />}
+      {comparison.data && columns.length > 1 && (
+        <div className="table-wrap">
+          <table className="table table--compact">
+            <caption>Side by side (newest finished analysis of each configuration)</caption>
+            <thead>
+              <tr>
+                <th scope="col">Metric</th>
+                {columns.map((a) => (
+                  <th scope="col" key={a.id}>
+                    <Link to={`/analyses/${a.id}`}>{configName(a.sensors, a.thigh, a.method)}</Link>
+                  </th>
+                ))}
+                <th scope="col">Spread (max − min)</th>
+              </tr>
+            </thead>
+            <tbody>
+              {comparison.data.rows.map((row) => (
+                <tr key={row.metric}>
+                  <th scope="row">{METRIC_LABELS[row.metric] ?? row.metric}</th>
+                  {columns.map((a) => (
+                    <td key={a.id}>{fmt(row.values[a.id], row.metric === "n_steps" ? 0 : 3)}</td>
+                  ))}
+                  <td>{fmt(row.spread, row.metric === "n_steps" ? 0 : 3)}</td>
+                </tr>
+              ))}
+            </tbody>
+          </table>
+        </div>
+      )}
+    </section>
+  );
+}

@@ -1,0 +1,166 @@
+import type { PlotData } from "plotly.js-dist-min";
+import { useId, useMemo, useState } from "react";
+import { FLAG_COLOR, LineChart, ScatterChart, SEGMENT_COLORS, SIDE_COLORS } from "@/components/charts";
+import type { AnalysisResult, Step } from "../api/sessions";
+import { describeFlags, isExcluded } from "../flags";
+
+type Traces = AnalysisResult["traces"];
+
+export const SEGMENT_ORDER = ["left_thigh", "left_shank", "right_thigh", "right_shank"];
+
+export function segmentLabel(loc: string): string {
+  return loc.replace("_", " ");
+}
+
+export function orderedSegments(traces: Traces): string[] {
+  return Object.keys(traces.segments).sort((a, b) => SEGMENT_ORDER.indexOf(a) - SEGMENT_ORDER.indexOf(b));
+}
+
+/** Index of the trace sample closest to time t (time_s is sorted). */
+export function nearestIndex(time: (number | null)[], t: number): number {
+  let lo = 0;
+  let hi = time.length - 1;
+  while (lo < hi) {
+    const mid = (lo + hi) >> 1;
+    if ((time[mid] ?? -Infinity) < t) lo = mid + 1;
+    else hi = mid;
+  }
+  if (lo > 0 && Math.abs((time[lo - 1] ?? Infinity) - t) < Math.abs((time[lo] ?? Infinity) - t)) return lo - 1;
+  return lo;
+}
+
+/** The tilt traces (one per segment) plus one heel-strike marker trace per side, on that side's shank. */
+export function tiltTraces(traces: Traces): PlotData[] {
+  const segments = orderedSegments(traces);
+  const data: PlotData[] = segments.map((loc) => {
+    const seg = traces.segments[loc];
+    return {
+      name: `${segmentLabel(loc)}${seg?.predicted ? " (predicted)" : ""}`,
+      x: traces.time_s,
+      y: seg?.tilt_deg ?? [],
+      line: { color: SEGMENT_COLORS[loc] ?? "#333", width: 1.5, dash: seg?.predicted ? "dash" : "solid" },
+      hovertemplate: `${segmentLabel(loc)} %{y:.1f}° at %{x:.2f} s<extra></extra>`,
+    };
+  });
+  for (const side of ["left", "right"] as const) {
+    const strikes = (traces.heel_strikes_s[side] ?? []).filter((t): t is number => t !== null);
+    const shank = traces.segments[`${side}_shank`]?.tilt_deg ?? [];
+    data.push({
+      type: "scatter",
+      mode: "markers",
+      name: `${side} heel strikes`,
+      x: strikes,
+      y: strikes.map((t) => shank[nearestIndex(traces.time_s, t)] ?? null),
+      marker: { color: SIDE_COLORS[side], size: 8, symbol: side === "left" ? "triangle-up" : "triangle-down" },
+      hovertemplate: `${side} heel strike at %{x:.2f} s<extra></extra>`,
+    });
+  }
+  return data;
+}
+
+export function TiltChart({ traces }: { traces: Traces }) {
+  const data = useMemo(() => tiltTraces(traces), [traces]);
+  const segments = orderedSegments(traces);
+  return (
+    <LineChart
+      name="tilt"
+      label={`Segment tilt over time (${String(segments.length)} segments, heel strikes marked)`}
+      description="Tilt of each segment from the vertical, positive when the lower end is forward. Triangles mark heel strikes (▲ left, ▼ right). A dashed line is a thigh predicted by the 3-sensor configuration."
+      data={data}
+      xTitle="time (s)"
+      yTitle="tilt (°)"
+      height={380}
+    />
+  );
+}
+
+/** Bias estimates of one segment: accelerometer (m/s²) and gyroscope (°/s), each on its own axis. */
+export function BiasCharts({ traces }: { traces: Traces }) {
+  const id = useId();
+  const segments = orderedSegments(traces).filter(
+    (loc) => Object.keys(traces.segments[loc]?.bias ?? {}).length > 0,
+  );
+  const [segment, setSegment] = useState(segments[0] ?? "");
+  const bias = useMemo(() => traces.segments[segment]?.bias ?? {}, [traces, segment]);
+  const acc = useMemo<PlotData[]>(
+    () =>
+      (["acc_x_mps2", "acc_y_mps2"] as const).map((key, i) => ({
+        name: key === "acc_x_mps2" ? "accelerometer x" : "accelerometer y",
+        x: traces.time_s,
+        y: bias[key] ?? [],
+        line: { color: i === 0 ? "#0b5cad" : "#1b7f4b", width: 1.5 },
+      })),
+    [bias, traces.time_s],
+  );
+  const gyr = useMemo<PlotData[]>(
+    () => [{ name: "gyroscope z", x: traces.time_s, y: bias["gyr_z_dps"] ?? [], line: { color: "#7a3fa0" } }],
+    [bias, traces.time_s],
+  );
+  if (segments.length === 0) return <p className="muted">No bias estimates in this analysis.</p>;
+  return (
+    <div>
+      <div className="field field--inline">
+        <label htmlFor={`${id}-segment`}>Segment</label>
+        <select id={`${id}-segment`} value={segment} onChange={(e) => setSegment(e.target.value)}>
+          {segments.map((loc) => (
+            <option key={loc} value={loc}>
+              {segmentLabel(loc)}
+            </option>
+          ))}
+        </select>
+      </div>
+      <div className="chart-grid">
+        <LineChart
+          name="bias-acc"
+          label={`Accelerometer bias, ${segmentLabel(segment)}`}
+          data={acc}
+          xTitle="time (s)"
+          yTitle="bias (m/s²)"
+          height={260}
+        />
+        <LineChart
+          name="bias-gyr"
+          label={`Gyroscope bias, ${segmentLabel(segment)}`}
+          data={gyr}
+          xTitle="time (s)"
+          yTitle="bias (°/s)"
+          height={260}
+        />
+      </div>
+    </div>
+  );
+}
+
+/** One trace per side, one point per step; flagged steps drawn as ✕ in red, with the reason on hover. */
+export function stepTraces(steps: readonly Step[]): PlotData[] {
+  return (["left", "right"] as const).map((side) => {
+    const mine = steps.filter((s) => s.side === side);
+    return {
+      name: `${side} steps`,
+      x: mine.map((s) => s.heel_strike_s),
+      y: mine.map((s) => s.length_m),
+      text: mine.map((s) => describeFlags(s.flags)),
+      hovertemplate: `${side} step at %{x:.2f} s: %{y:.3f} m<br>%{text}<extra></extra>`,
+      marker: {
+        size: mine.map((s) => (isExcluded(s.flags) ? 10 : 7)),
+        symbol: mine.map((s) => (isExcluded(s.flags) ? "x-open" : side === "left" ? "circle" : "square")),
+        color: mine.map((s) => (isExcluded(s.flags) ? FLAG_COLOR : SIDE_COLORS[side])),
+      },
+    };
+  });
+}
+
+export function StepLengthChart({ steps }: { steps: readonly Step[] }) {
+  const data = useMemo(() => stepTraces(steps), [steps]);
+  return (
+    <ScatterChart
+      name="steps"
+      label={`Step length per step, left and right (${String(steps.length)} steps)`}
+      description="● left, ■ right; a red ✕ is a flagged step kept out of the means (see the flags below)."
+      data={data}
+      xTitle="heel strike time (s)"
+      yTitle="step length (m)"
+      height={320}
+    />
+  );
+}

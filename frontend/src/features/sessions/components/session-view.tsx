@@ -1,0 +1,100 @@
+import { useEffect } from "react";
+import { Link } from "react-router";
+import { ErrorMessage } from "@/components/error-message";
+import { Spinner } from "@/components/spinner";
+import { fmt, formatDateTime } from "@/lib/format";
+import { useAnalysis, useRecording, useResult, type AnalysisResult } from "../api/sessions";
+import { configName, ComparePanel } from "./compare-panel";
+import { BiasCharts, StepLengthChart, TiltChart } from "./session-charts";
+import { FlagLegend, MetricsCards, StepsTable } from "./session-tables";
+
+function Results({ result }: { result: AnalysisResult }) {
+  return (
+    <>
+      <section className="card" aria-labelledby="metrics-title">
+        <h2 id="metrics-title">Metrics</h2>
+        <MetricsCards metrics={result.metrics} />
+        {result.warnings.length > 0 && (
+          <div className="notice">
+            <p>Findings of the import and the analysis:</p>
+            <ul>
+              {result.warnings.map((w) => (
+                <li key={w}>{w}</li>
+              ))}
+            </ul>
+          </div>
+        )}
+      </section>
+      <section className="card" aria-labelledby="tilt-title">
+        <h2 id="tilt-title">Segment angles</h2>
+        <TiltChart traces={result.traces} />
+      </section>
+      <section className="card" aria-labelledby="bias-title">
+        <h2 id="bias-title">Sensor bias estimates</h2>
+        <BiasCharts traces={result.traces} />
+      </section>
+      <section className="card" aria-labelledby="steps-title">
+        <h2 id="steps-title">Step lengths</h2>
+        <StepLengthChart steps={result.steps} />
+        <FlagLegend steps={result.steps} />
+        <p>
+          <a href={`/api/v1/analyses/${result.analysis.id}/steps.csv`} download>
+            Download the step table (CSV)
+          </a>
+        </p>
+        <StepsTable steps={result.steps} />
+      </section>
+    </>
+  );
+}
+
+/** The session page of one analysis: status while it runs, then metrics, angles, biases and steps. */
+export function SessionView({ analysisId }: { analysisId: string }) {
+  const analysis = useAnalysis(analysisId);
+  const done = analysis.data?.status === "done";
+  const result = useResult(analysisId, done);
+  const recording = useRecording(analysis.data?.recording_id);
+  const a = analysis.data;
+  useEffect(() => {
+    if (a) document.title = `Session · ${configName(a.sensors, a.thigh, a.method)} · GaitLab`;
+  }, [a]);
+
+  if (analysis.isPending) return <Spinner label="Loading the analysis…" />;
+  if (analysis.isError) return <ErrorMessage error={analysis.error} title="Could not load the analysis" />;
+  const current = analysis.data;
+  return (
+    <div className="stack">
+      <header className="page-head">
+        <h1>Session · {configName(current.sensors, current.thigh, current.method)}</h1>
+        {recording.data && (
+          <p className="muted">
+            {recording.data.filename} · {fmt(recording.data.duration_s, 0)} s at{" "}
+            {fmt(recording.data.sample_rate_hz, 0)} Hz · uploaded {formatDateTime(recording.data.uploaded_at)} ·{" "}
+            <Link to={`/visits/${recording.data.visit_id}`}>the visit</Link>
+          </p>
+        )}
+      </header>
+      {current.status !== "done" && (
+        <section className="card" aria-live="polite">
+          {current.status === "failed" ? (
+            <ErrorMessage
+              error={{ error: "analysis_failed", detail: current.error ?? "the analysis failed" }}
+              title="The analysis failed"
+            />
+          ) : (
+            <>
+              <p>
+                The analysis is {current.status}: {Math.round(current.progress * 100)}%
+              </p>
+              <progress max={100} value={Math.round(current.progress * 100)} aria-label="Analysis progress" />
+            </>
+          )}
+        </section>
+      )}
+      {done && result.isPending && <Spinner label="Loading the results…" />}
+      {result.isError && <ErrorMessage error={result.error} title="Could not load the results" />}
+      {result.data && <Results result={result.data} />}
+      <ComparePanel analysis={current} />
+    </div>
+  );
+}

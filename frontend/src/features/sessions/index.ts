@@ -1,0 +1,2 @@
+export { SessionView } from "./components/session-view";
+export { VisitRecordings } from "./components/visit-detail";

@@ -1,0 +1,110 @@
+import { zipSync } from "fflate";
+import { useMutation, useQuery } from "@tanstack/react-query";
+import { api, unwrap, type Schemas } from "@/api/client";
+import { ApiError } from "@/api/errors";
+
+export type RecordingUpload = Schemas["RecordingUploadOut"];
+export type Recording = Schemas["RecordingOut"];
+export type Analysis = Schemas["AnalysisOut"];
+export type AnalysisIn = Schemas["AnalysisIn"];
+
+export interface PickedFile {
+  /** Path inside the folder or drop (or just the name). */
+  path: string;
+  file: File;
+}
+
+/** One upload body: a single file as it is; several files (or a folder) zipped in the browser. */
+export async function prepareUpload(files: PickedFile[]): Promise<{ name: string; body: Blob }> {
+  const [first] = files;
+  if (!first) throw new Error("Choose a file, a zip or a folder first.");
+  if (files.length === 1) return { name: first.file.name, body: first.file };
+  const entries: Record<string, Uint8Array> = {};
+  for (const { path, file } of files) {
+    entries[path] = new Uint8Array(await file.arrayBuffer());
+  }
+  const zipped = zipSync(entries, { level: 6 });
+  const folder = first.path.includes("/") ? first.path.split("/")[0] : "recording";
+  return { name: `${folder ?? "recording"}.zip`, body: new Blob([zipped]) };
+}
+
+/**
+ * POST the raw bytes to /visits/{id}/recordings with XMLHttpRequest, which reports upload progress
+ * (fetch does not). Errors become ApiError with the API's `detail` unchanged.
+ */
+export function uploadRecording(
+  visitId: string,
+  name: string,
+  body: Blob,
+  onProgress: (fraction: number) => void,
+): Promise<RecordingUpload> {
+  return new Promise((resolve, reject) => {
+    const xhr = new XMLHttpRequest();
+    const url = `/api/v1/visits/${encodeURIComponent(visitId)}/recordings?filename=${encodeURIComponent(name)}`;
+    xhr.open("POST", url);
+    xhr.setRequestHeader("Content-Type", "application/octet-stream");
+    xhr.setRequestHeader("Accept", "application/json");
+    xhr.upload.onprogress = (event) => {
+      if (event.lengthComputable && event.total > 0) onProgress(event.loaded / event.total);
+    };
+    xhr.onerror = () => reject(new TypeError("network error during the upload"));
+    xhr.onload = () => {
+      let parsed: unknown = xhr.responseText;
+      try {
+        parsed = JSON.parse(xhr.responseText);
+      } catch {
+        // not JSON: keep the text
+      }
+      if (xhr.status >= 200 && xhr.status < 300) {
+        onProgress(1);
+        resolve(parsed as RecordingUpload);
+      } else {
+        reject(ApiError.fromResponse(new Response(null, { status: xhr.status, statusText: xhr.statusText }), parsed));
+      }
+    };
+    xhr.send(body);
+  });
+}
+
+export function useUploadRecording(visitId: string, onProgress: (fraction: number) => void) {
+  return useMutation({
+    mutationFn: async (files: PickedFile[]) => {
+      const { name, body } = await prepareUpload(files);
+      return uploadRecording(visitId, name, body, onProgress);
+    },
+  });
+}
+
+export function useStartAnalysis(recordingId: string | undefined) {
+  return useMutation({
+    mutationFn: (body: AnalysisIn) =>
+      unwrap(
+        api.POST("/api/v1/recordings/{recording_id}/analyses", {
+          params: { path: { recording_id: recordingId ?? "" } },
+          body,
+        }),
+      ),
+  });
+}
+
+/** Polls an analysis every second until it is done or failed. */
+export function useAnalysisProgress(analysisId: string | undefined) {
+  return useQuery({
+    queryKey: ["analyses", analysisId, "status"] as const,
+    queryFn: ({ signal }) =>
+      unwrap(api.GET("/api/v1/analyses/{analysis_id}", { params: { path: { analysis_id: analysisId ?? "" } }, signal })),
+    enabled: analysisId !== undefined,
+    refetchInterval: (query) => {
+      const status = query.state.data?.status;
+      return status === "done" || status === "failed" ? false : 1000;
+    },
+  });
+}
+
+export function useVisit(visitId: string) {
+  return useQuery({
+    queryKey: ["visits", visitId] as const,
+    queryFn: ({ signal }) =>
+      unwrap(api.GET("/api/v1/visits/{visit_id}", { params: { path: { visit_id: visitId } }, signal })),
+  });
+}

@@ -1,0 +1,263 @@
+import { useId, useMemo, useState } from "react";
+import { Link } from "react-router";
+import { ErrorMessage } from "@/components/error-message";
+import { fmt } from "@/lib/format";
+import {
+  useAnalysisProgress,
+  useStartAnalysis,
+  useUploadRecording,
+  type PickedFile,
+  type RecordingUpload,
+} from "../api/upload";
+import {
+  duplicateLocations,
+  isLegLocation,
+  LEG_LOCATIONS,
+  LOCATION_LABELS,
+  possibleConfigurations,
+  recommendedConfiguration,
+} from "@/lib/configurations";
+import { FilePicker } from "./file-picker";
+import { ProgressBar } from "./progress-bar";
+
+const METHODS = [
+  { value: "best", label: "GaitLab's improved estimator (default)" },
+  { value: "paper", label: "The paper's method (Nouriani et al.)" },
+] as const;
+
+function SensorsStep({ upload, visitId }: { upload: RecordingUpload; visitId: string }) {
+  const id = useId();
+  const recording = upload.recording;
+  const [mapping, setMapping] = useState<Record<string, string | null>>(() =>
+    Object.fromEntries(recording.sensors.map((s) => [s.name, s.proposed_location])),
+  );
+  const configs = useMemo(() => possibleConfigurations(Object.values(mapping)), [mapping]);
+  const recommended = recommendedConfiguration(Object.values(mapping));
+  const [chosen, setChosen] = useState<string | undefined>(undefined);
+  const [method, setMethod] = useState<string>("best");
+  const config = configs.find((c) => c.key === chosen) ?? recommended;
+  const twice = duplicateLocations(mapping);
+  const start = useStartAnalysis(recording.id);
+  const progress = useAnalysisProgress(start.data?.id ?? upload.analysis?.id);
+  const analysis = progress.data ?? start.data ?? upload.analysis ?? undefined;
+
+  function submit() {
+    if (!config) return;
+    const body = {
+      sensors: config.sensors,
+      method,
+      mapping: Object.fromEntries(
+        Object.entries(mapping).map(([name, loc]) => [name, isLegLocation(loc) ? loc : null]),
+      ),
+      ...(config.thigh ? { thigh: config.thigh } : {}),
+    };
+    start.mutate(body);
+  }
+
+  const locked = start.isPending || analysis !== undefined;
+  return (
+    <>
+      <section className="card" aria-labelledby={`${id}-rec`}>
+        <h2 id={`${id}-rec`}>2. Recording imported</h2>
+        {upload.duplicate && (
+          <p className="notice">These bytes were uploaded before: the existing recording is used.</p>
+        )}
+        <dl className="facts">
+          <div>
+            <dt>File</dt>
+            <dd>{recording.filename}</dd>
+          </div>
+          <div>
+            <dt>Format</dt>
+            <dd>{recording.format}</dd>
+          </div>
+          <div>
+            <dt>Duration</dt>
+            <dd>{fmt(recording.duration_s, 1)} s</dd>
+          </div>
+          <div>
+            <dt>Sample rate</dt>
+            <dd>{fmt(recording.sample_rate_hz, 0)} Hz</dd>
+          </div>
+        </dl>
+        {recording.warnings.length > 0 && (
+          <div className="notice">
+            <p>Import findings:</p>
+            <ul>
+              {recording.warnings.map((w) => (
+                <li key={w}>{w}</li>
+              ))}
+            </ul>
+          </div>
+        )}
+      </section>
+
+      <section className="card" aria-labelledby={`${id}-sensors`}>
+        <h2 id={`${id}-sensors`}>3. Sensors found — confirm their locations</h2>
+        <div className="table-wrap">
+          <table className="table">
+            <thead>
+              <tr>
+                <th scope="col">Sensor</th>
+                <th scope="col">Device</th>
+                <th scope="col">Samples</th>
+                <th scope="col">Location</th>
+              </tr>
+            </thead>
+            <tbody>
+              {recording.sensors.map((s, i) => (
+                <tr key={s.name}>
+                  <th scope="row">{s.name}</th>
+                  <td>{s.device_id ?? "–"}</td>
+                  <td>{s.n_samples}</td>
+                  <td>
+                    <label className="visually-hidden" htmlFor={`${id}-loc-${String(i)}`}>
+                      Location of {s.name}
+                    </label>
+                    <select
+                      id={`${id}-loc-${String(i)}`}
+                      value={mapping[s.name] ?? ""}
+                      disabled={locked}
+                      onChange={(e) => setMapping({ ...mapping, [s.name]: e.target.value || null })}
+                    >
+                      <option value="">not a leg sensor (ignore)</option>
+                      {LEG_LOCATIONS.map((loc) => (
+                        <option key={loc} value={loc}>
+                          {LOCATION_LABELS[loc]}
+                          {s.proposed_location === loc ? " (proposed)" : ""}
+                        </option>
+                      ))}
+                    </select>
+                  </td>
+                </tr>
+              ))}
+            </tbody>
+          </table>
+        </div>
+        {twice.length > 0 && (
+          <p className="field-error" role="alert">
+            Each location can be given to one sensor only: {twice.join(", ")} is used twice.
+          </p>
+        )}
+      </section>
+
+      <section className="card" aria-labelledby={`${id}-config`}>
+        <h2 id={`${id}-config`}>4. Configuration and method</h2>
+        {configs.length === 0 ? (
+          <p className="field-error" role="alert">
+            No configuration is possible: map at least the left and the right shank.
+          </p>
+        ) : (
+          <fieldset className="choices" disabled={locked}>
+            <legend>Sensor configuration</legend>
+            {configs.map((c) => (
+              <label key={c.key} className="choice">
+                <input
+                  type="radio"
+                  name={`${id}-config`}
+                  value={c.key}
+                  checked={config?.key === c.key}
+                  onChange={() => setChosen(c.key)}
+                />
+                {c.label}
+                {recommended?.key === c.key && <strong className="badge badge--ok">recommended</strong>}
+              </label>
+            ))}
+          </fieldset>
+        )}
+        <fieldset className="choices" disabled={locked}>
+          <legend>Method</legend>
+          {METHODS.map((m) => (
+            <label key={m.value} className="choice">
+              <input
+                type="radio"
+                name={`${id}-method`}
+                value={m.value}
+                checked={method === m.value}
+                onChange={() => setMethod(m.value)}
+              />
+              {m.label}
+            </label>
+          ))}
+        </fieldset>
+        {start.isError && <ErrorMessage error={start.error} title="The analysis could not be started" />}
+        {analysis === undefined && (
+          <button
+            type="button"
+            className="button button--primary"
+            disabled={!config || twice.length > 0 || start.isPending}
+            onClick={submit}
+          >
+            {start.isPending ? "Starting…" : "Start the analysis"}
+          </button>
+        )}
+      </section>
+
+      {analysis && (
+        <section className="card" aria-labelledby={`${id}-analysis`}>
+          <h2 id={`${id}-analysis`}>5. Analysis</h2>
+          <ProgressBar label="Analysis" value={analysis.progress} detail={analysis.status} />
+          {analysis.status === "done" && (
+            <p role="status">
+              Analysis finished. <Link to={`/analyses/${analysis.id}`}>Open the session</Link> ·{" "}
+              <Link to={`/visits/${visitId}`}>Back to the visit</Link>
+            </p>
+          )}
+          {analysis.status === "failed" && (
+            <ErrorMessage
+              error={{ error: "analysis_failed", detail: analysis.error ?? "the analysis failed" }}
+              title="The analysis failed"
+            />
+          )}
+          {progress.isError && <ErrorMessage error={progress.error} title="Could not read the progress" />}
+        </section>
+      )}
+    </>
+  );
+}
+
+/** Upload wizard of a visit: files → upload (progress) → sensors and locations → configuration → analysis. */
+export function UploadWizard({ visitId }: { visitId: string }) {
+  const id = useId();
+  const [files, setFiles] = useState<PickedFile[]>([]);
+  const [uploaded, setUploaded] = useState(0);
+  const upload = useUploadRecording(visitId, setUploaded);
+  const totalBytes = files.reduce((n, f) => n + f.file.size, 0);
+
+  return (
+    <div className="stack">
+      <section className="card" aria-labelledby={`${id}-files`}>
+        <h2 id={`${id}-files`}>1. Recording files</h2>
+        <FilePicker
+          disabled={upload.isPending || upload.isSuccess}
+          onPick={(picked) => {
+            setFiles(picked);
+            setUploaded(0);
+            upload.reset();
+          }}
+        />
+        {files.length > 0 && (
+          <p>
+            {files.length === 1
+              ? `Selected: ${files[0]?.path ?? ""}`
+              : `Selected ${String(files.length)} files (they are zipped in the browser before the upload)`}{" "}
+            · {(totalBytes / 1e6).toFixed(2)} MB
+          </p>
+        )}
+        {!upload.isSuccess && (
+          <button
+            type="button"
+            className="button button--primary"
+            disabled={files.length === 0 || upload.isPending}
+            onClick={() => upload.mutate(files)}
+          >
+            {upload.isPending ? "Uploading…" : "Upload"}
+          </button>
+        )}
+        {(upload.isPending || upload.isSuccess) && <ProgressBar label="Upload" value={uploaded} />}
+        {upload.isError && <ErrorMessage error={upload.error} title="The recording could not be imported" />}
+      </section>
+      {upload.data && <SensorsStep upload={upload.data} visitId={visitId} />}
+    </div>
+  );
+}

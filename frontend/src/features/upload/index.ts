@@ -1,0 +1,2 @@
+export { UploadWizard } from "./components/upload-wizard";
+export { useVisit } from "./api/upload";

@@ -1,0 +1,58 @@
+/** Sensor configurations the analysis supports, and which ones a set of mapped leg locations allows. */
+
+export const LEG_LOCATIONS = ["left_shank", "right_shank", "left_thigh", "right_thigh"] as const;
+export type LegLocation = (typeof LEG_LOCATIONS)[number];
+
+export const LOCATION_LABELS: Record<LegLocation, string> = {
+  left_shank: "Left shank",
+  right_shank: "Right shank",
+  left_thigh: "Left thigh",
+  right_thigh: "Right thigh",
+};
+
+export function isLegLocation(value: string | null | undefined): value is LegLocation {
+  return (LEG_LOCATIONS as readonly string[]).includes(value ?? "");
+}
+
+export interface Configuration {
+  sensors: 2 | 3 | 4;
+  thigh: "left" | "right" | null;
+  key: string;
+  label: string;
+}
+
+const ALL: Configuration[] = [
+  { sensors: 4, thigh: null, key: "4", label: "4 sensors: both shanks and both thighs" },
+  { sensors: 3, thigh: "left", key: "3-left", label: "3 sensors: both shanks and the left thigh" },
+  { sensors: 3, thigh: "right", key: "3-right", label: "3 sensors: both shanks and the right thigh" },
+  { sensors: 2, thigh: null, key: "2", label: "2 sensors: both shanks" },
+];
+
+function needs(config: Configuration): LegLocation[] {
+  if (config.sensors === 4) return [...LEG_LOCATIONS];
+  if (config.sensors === 3) return ["left_shank", "right_shank", `${config.thigh ?? "left"}_thigh`];
+  return ["left_shank", "right_shank"];
+}
+
+/** Configurations possible with these locations, richest first (4, then 3, then 2). */
+export function possibleConfigurations(locations: Iterable<string | null>): Configuration[] {
+  const have = new Set(locations);
+  return ALL.filter((c) => needs(c).every((loc) => have.has(loc)));
+}
+
+/**
+ * The recommended configuration: the richest one possible (more sensors measure more of the leg; the
+ * 3-sensor one predicts the missing thigh). Undefined when not even both shanks are mapped.
+ */
+export function recommendedConfiguration(locations: Iterable<string | null>): Configuration | undefined {
+  return possibleConfigurations(locations)[0];
+}
+
+/** Locations given to more than one sensor (the API rejects such a mapping). */
+export function duplicateLocations(mapping: Record<string, string | null>): string[] {
+  const seen = new Map<string, number>();
+  for (const loc of Object.values(mapping)) {
+    if (loc) seen.set(loc, (seen.get(loc) ?? 0) + 1);
+  }
+  return [...seen].filter(([, n]) => n > 1).map(([loc]) => loc);
+}

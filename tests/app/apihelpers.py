@@ -1,0 +1,82 @@
+"""Helpers of the API tests: members of clinics, signing in, patients with a visit, uploads."""
+
+from __future__ import annotations
+
+import uuid
+from dataclasses import dataclass
+
+import httpx
+from fastapi import FastAPI
+from fastapi.testclient import TestClient
+from pwdlib import PasswordHash
+from sqlalchemy.orm import Session
+
+from gaitlab.models import Clinic, User
+
+PASSWORD = "correct horse battery staple"
+_HASH = PasswordHash.recommended().hash(PASSWORD)
+
+
+@dataclass
+class Member:
+    clinic_id: uuid.UUID
+    user_id: uuid.UUID
+    email: str
+
+
+def add_member(db_session: Session, slug: str) -> Member:
+    clinic = Clinic(name=f"Clinic {slug}", slug=slug, mrn_system=f"urn:test:{slug}")
+    db_session.add(clinic)
+    db_session.flush()
+    user = User(
+        clinic_id=clinic.id,
+        email=f"clinician@{slug}.test",
+        display_name=f"Clinician {slug}",
+        password_hash=_HASH,
+        role="clinician",
+    )
+    db_session.add(user)
+    db_session.flush()
+    return Member(clinic.id, user.id, user.email)
+
+
+def signed_in(app: FastAPI, member: Member) -> TestClient:
+    test_client = TestClient(app)
+    response = test_client.post("/api/v1/auth/login", json={"email": member.email, "password": PASSWORD})
+    assert response.status_code == 200, response.text
+    return test_client
+
+
+@dataclass
+class Visit:
+    patient_id: str
+    visit_id: str
+
+
+def make_visit(api: TestClient, mrn: str = "MRN-1", when: str = "2026-03-01T10:00:00+00:00") -> Visit:
+    patient = api.post("/api/v1/patients", json={"mrn": mrn, "name": "Ada Example", "height_m": 1.7})
+    if patient.status_code == 409:
+        patient_id = api.get("/api/v1/patients", params={"q": mrn}).json()["items"][0]["id"]
+    else:
+        assert patient.status_code == 201, patient.text
+        patient_id = patient.json()["id"]
+    visit = api.post(
+        f"/api/v1/patients/{patient_id}/visits", json={"visit_at": when, "condition": "medication ON"}
+    )
+    assert visit.status_code == 201, visit.text
+    return Visit(patient_id, visit.json()["id"])
+
+
+def upload(
+    api: TestClient, visit_id: str, data: bytes, name: str = "walk.csv", **params: object
+) -> httpx.Response:
+    headers = {"Content-Type": "application/octet-stream"}
+    key = params.pop("idempotency_key", None)
+    if key:
+        headers["Idempotency-Key"] = str(key)
+    return api.post(
+        f"/api/v1/visits/{visit_id}/recordings",
+        params={"filename": name, **params},
+        content=data,
+        headers=headers,
+    )

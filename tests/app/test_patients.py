@@ -1,0 +1,102 @@
+"""Patients: create, read, update, search and page; MRN unique per clinic; other clinics' patients are 404."""
+
+from __future__ import annotations
+
+import uuid
+
+from fastapi.testclient import TestClient
+
+
+def _create(api: TestClient, **fields: object) -> dict:  # type: ignore[type-arg]
+    body = {"mrn": "MRN-1", "name": "Ada Example", **fields}
+    response = api.post("/api/v1/patients", json=body)
+    assert response.status_code == 201, response.text
+    return response.json()  # type: ignore[no-any-return]
+
+
+def test_create_and_read(api: TestClient) -> None:
+    created = _create(
+        api,
+        birth_date="1950-01-02",
+        sex="female",
+        height_m=1.65,
+        shank_left_m=0.41,
+        thigh_left_m=0.43,
+        diagnosis="PD",
+    )
+    assert created["sex"] == "female"
+    read = api.get(f"/api/v1/patients/{created['id']}")
+    assert read.status_code == 200
+    assert read.json() == created
+
+
+def test_duplicate_mrn_is_409_in_the_same_clinic_only(api: TestClient, other_api: TestClient) -> None:
+    first = _create(api)
+    again = api.post("/api/v1/patients", json={"mrn": "MRN-1", "name": "Someone Else"})
+    assert again.status_code == 409
+    assert again.json()["error"] == "conflict"
+    assert "MRN-1" in again.json()["detail"]
+    assert first["id"] in again.json()["detail"]
+    assert other_api.post("/api/v1/patients", json={"mrn": "MRN-1", "name": "B's patient"}).status_code == 201
+
+
+def test_validation_errors_are_422_with_the_field_named(api: TestClient) -> None:
+    for body, field in (
+        ({"name": "No MRN"}, "mrn"),
+        ({"mrn": "X", "name": "Tall", "height_m": 3.5}, "height_m"),
+        ({"mrn": "X", "name": "S", "sex": "robot"}, "sex"),
+        ({"mrn": "X", "name": "S", "unknown_field": 1}, "unknown_field"),
+        ({"mrn": "   ", "name": "S"}, "mrn"),
+    ):
+        response = api.post("/api/v1/patients", json=body)
+        assert response.status_code == 422, body
+        assert response.json()["error"] == "validation_error"
+        assert field in response.json()["detail"]
+
+
+def test_other_clinic_sees_404(api: TestClient, other_api: TestClient) -> None:
+    patient = _create(api)
+    for response in (
+        other_api.get(f"/api/v1/patients/{patient['id']}"),
+        other_api.patch(f"/api/v1/patients/{patient['id']}", json={"name": "Hijack"}),
+    ):
+        assert response.status_code == 404
+        assert response.json()["error"] == "not_found"
+    assert other_api.get("/api/v1/patients").json()["total"] == 0
+    assert api.get(f"/api/v1/patients/{uuid.uuid4()}").status_code == 404
+    assert api.get("/api/v1/patients/not-a-uuid").status_code == 422
+
+
+def test_update(api: TestClient) -> None:
+    patient = _create(api, height_m=1.6)
+    _create(api, mrn="MRN-2")
+    response = api.patch(f"/api/v1/patients/{patient['id']}", json={"height_m": 1.62, "notes": "new cane"})
+    assert response.status_code == 200
+    assert response.json()["height_m"] == 1.62
+    assert response.json()["notes"] == "new cane"
+    assert response.json()["name"] == "Ada Example"
+    cleared = api.patch(f"/api/v1/patients/{patient['id']}", json={"notes": None})
+    assert cleared.json()["notes"] is None
+    conflict = api.patch(f"/api/v1/patients/{patient['id']}", json={"mrn": "MRN-2"})
+    assert conflict.status_code == 409
+    assert api.patch(f"/api/v1/patients/{patient['id']}", json={"name": None}).status_code == 422
+    assert api.patch(f"/api/v1/patients/{patient['id']}", json={"height_m": -1}).status_code == 422
+
+
+def test_list_search_and_pagination(api: TestClient) -> None:
+    for i in range(7):
+        _create(api, mrn=f"M{i:03d}", name=f"Patient {i}")
+    _create(api, mrn="Z-9", name="Zoe 100%_sure")
+    page = api.get("/api/v1/patients", params={"limit": 3, "offset": 0}).json()
+    assert page["total"] == 8
+    assert len(page["items"]) == 3
+    assert page["limit"] == 3
+    names = [p["name"] for p in page["items"]]
+    assert names == sorted(names)
+    rest = api.get("/api/v1/patients", params={"limit": 3, "offset": 6}).json()
+    assert len(rest["items"]) == 2
+    assert api.get("/api/v1/patients", params={"q": "patient 3"}).json()["total"] == 1
+    assert api.get("/api/v1/patients", params={"q": "m00"}).json()["total"] == 7
+    assert api.get("/api/v1/patients", params={"q": "100%_"}).json()["total"] == 1
+    assert api.get("/api/v1/patients", params={"q": "%"}).json()["total"] == 1
+    assert api.get("/api/v1/patients", params={"limit": 0}).status_code == 422

@@ -1,0 +1,172 @@
+"""Uploads: streaming with a size limit, content addressing, Idempotency-Key, import errors, raw download."""
+
+from __future__ import annotations
+
+import hashlib
+import uuid
+from pathlib import Path
+
+from apihelpers import make_visit, upload
+from fastapi import FastAPI
+from fastapi.testclient import TestClient
+from sqlalchemy import func, select
+from sqlalchemy.orm import Session
+
+from gaitlab.models import Analysis, Recording
+
+
+def _store_files(app: FastAPI) -> list[Path]:
+    root = Path(app.state.settings.raw_store_dir) / "sha256"
+    return sorted(p for p in root.rglob("*") if p.is_file()) if root.exists() else []
+
+
+def test_upload_detects_sensors_and_proposes_locations(
+    api: TestClient, walk_csv: bytes, app: FastAPI
+) -> None:
+    visit = make_visit(api)
+    response = upload(api, visit.visit_id, walk_csv)
+    assert response.status_code == 201, response.text
+    body = response.json()
+    rec = body["recording"]
+    assert body["duplicate"] is False
+    assert body["analysis"] is None
+    assert rec["sha256"] == hashlib.sha256(walk_csv).hexdigest()
+    assert rec["size_bytes"] == len(walk_csv)
+    assert rec["format"] == "canonical"
+    assert rec["sample_rate_hz"] == 100.0
+    assert rec["duration_s"] > 10
+    found = {s["name"]: s["proposed_location"] for s in rec["sensors"]}
+    assert found == {loc: loc for loc in ("left_shank", "right_shank", "left_thigh", "right_thigh")}
+    assert api.get(f"/api/v1/recordings/{rec['id']}").json() == rec
+    assert [r["id"] for r in api.get(f"/api/v1/visits/{visit.visit_id}/recordings").json()["items"]] == [
+        rec["id"]
+    ]
+    stored = _store_files(app)
+    assert [p.name for p in stored] == [rec["sha256"]]
+    assert not (stored[0].stat().st_mode & 0o222)  # write-once: read-only file
+
+
+def test_raw_download_is_byte_identical(api: TestClient, walk_csv: bytes) -> None:
+    visit = make_visit(api)
+    rec = upload(api, visit.visit_id, walk_csv).json()["recording"]
+    response = api.get(f"/api/v1/recordings/{rec['id']}/raw")
+    assert response.status_code == 200
+    assert response.content == walk_csv
+    assert response.headers["x-content-sha256"] == rec["sha256"]
+    assert "walk.csv" in response.headers["content-disposition"]
+
+
+def test_duplicate_upload_returns_the_same_recording(
+    api: TestClient, walk_csv: bytes, db_session: Session, app: FastAPI
+) -> None:
+    visit = make_visit(api)
+    first = upload(api, visit.visit_id, walk_csv)
+    other_visit = make_visit(api, when="2026-04-01T10:00:00+00:00")
+    again = upload(api, other_visit.visit_id, walk_csv, name="renamed.csv")
+    assert again.status_code == 200
+    assert again.json()["duplicate"] is True
+    assert again.json()["recording"]["id"] == first.json()["recording"]["id"]
+    assert db_session.scalar(select(func.count()).select_from(Recording)) == 1
+    assert len(_store_files(app)) == 1
+
+
+def test_same_bytes_in_another_clinic_are_its_own_recording(
+    api: TestClient, other_api: TestClient, walk_csv: bytes
+) -> None:
+    a = upload(api, make_visit(api).visit_id, walk_csv).json()["recording"]
+    b = upload(other_api, make_visit(other_api).visit_id, walk_csv)
+    assert b.status_code == 201
+    assert b.json()["recording"]["id"] != a["id"]
+
+
+def test_idempotency_key_replays_the_first_response(
+    api: TestClient, walk_csv: bytes, other_walk_csv: bytes, db_session: Session
+) -> None:
+    visit = make_visit(api)
+    key = str(uuid.uuid4())
+    first = upload(api, visit.visit_id, walk_csv, idempotency_key=key, analyze="true")
+    assert first.status_code == 201
+    retry = upload(api, visit.visit_id, walk_csv, idempotency_key=key, analyze="true")
+    assert retry.status_code == 201  # the first response, not "duplicate"
+    assert retry.json() == first.json()
+    assert db_session.scalar(select(func.count()).select_from(Analysis)) == 1
+    reused = upload(api, visit.visit_id, other_walk_csv, idempotency_key=key)
+    assert reused.status_code == 422
+    assert reused.json()["error"] == "idempotency_key_reused"
+    assert upload(api, visit.visit_id, walk_csv, idempotency_key="x" * 300).status_code == 422
+
+
+def test_oversize_upload_is_413_and_stores_nothing(
+    api: TestClient, app: FastAPI, db_session: Session
+) -> None:
+    visit = make_visit(api)
+    big = b"location,time_s\n" + b"0" * (app.state.settings.max_upload_bytes + 10)
+    response = upload(api, visit.visit_id, big)
+    assert response.status_code == 413
+    assert response.json()["error"] == "payload_too_large"
+    assert "walk.csv" in response.json()["detail"]
+
+    def chunks():  # type: ignore[no-untyped-def]  # no Content-Length: the limit applies while reading
+        for i in range(0, len(big), 65536):
+            yield big[i : i + 65536]
+
+    streamed = api.post(
+        f"/api/v1/visits/{visit.visit_id}/recordings",
+        params={"filename": "walk.csv"},
+        content=chunks(),
+        headers={"Content-Type": "application/octet-stream"},
+    )
+    assert streamed.status_code == 413
+    assert db_session.scalar(select(func.count()).select_from(Recording)) == 0
+    assert _store_files(app) == []
+    assert not any((Path(app.state.settings.raw_store_dir) / "tmp").iterdir())
+
+
+def test_import_errors_are_422_with_the_importers_message_and_store_nothing(
+    api: TestClient, app: FastAPI, db_session: Session
+) -> None:
+    visit = make_visit(api)
+    bad = upload(api, visit.visit_id, b"hello,world\n1,2\n", name="notes.csv")
+    assert bad.status_code == 422
+    assert bad.json()["error"] == "import_error"
+    assert "notes.csv" in bad.json()["detail"]
+    assert "unrecognised header" in bad.json()["detail"]
+    empty = upload(api, visit.visit_id, b"", name="empty.csv")
+    assert empty.status_code == 422
+    assert upload(api, visit.visit_id, b"x", name="").status_code == 422
+    assert db_session.scalar(select(func.count()).select_from(Recording)) == 0
+    assert _store_files(app) == []
+
+
+def test_other_clinic_cannot_upload_to_or_read_recordings(
+    api: TestClient, other_api: TestClient, walk_csv: bytes
+) -> None:
+    visit = make_visit(api)
+    rec = upload(api, visit.visit_id, walk_csv).json()["recording"]
+    assert upload(other_api, visit.visit_id, walk_csv).status_code == 404
+    for path in (
+        f"/api/v1/recordings/{rec['id']}",
+        f"/api/v1/recordings/{rec['id']}/raw",
+        f"/api/v1/recordings/{rec['id']}/analyses",
+        f"/api/v1/recordings/{rec['id']}/comparison",
+        f"/api/v1/visits/{visit.visit_id}/recordings",
+    ):
+        assert other_api.get(path).status_code == 404, path
+    assert other_api.post(f"/api/v1/recordings/{rec['id']}/analyses", json={}).status_code == 404
+    assert upload(api, str(uuid.uuid4()), walk_csv).status_code == 404
+
+
+def test_a_zip_upload_is_imported_and_downloaded_as_sent(api: TestClient, walk_csv: bytes) -> None:
+    import io
+    import zipfile
+
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
+        archive.writestr("session/walk.csv", walk_csv)
+    data = buffer.getvalue()
+    response = upload(api, make_visit(api).visit_id, data, name="session.zip")
+    assert response.status_code == 201, response.text
+    rec = response.json()["recording"]
+    assert rec["format"] == "canonical"
+    assert rec["size_bytes"] == len(data)
+    assert api.get(f"/api/v1/recordings/{rec['id']}/raw").content == data
