@@ -17,6 +17,7 @@ from gaitlab.config import Settings, get_settings
 from gaitlab.errors import ErrorOut, install_error_handlers
 from gaitlab.health.endpoints import router as health_router
 from gaitlab.idempotency.service import install_replay_handler
+from gaitlab.security import SecurityHeadersMiddleware
 from gaitlab.v1 import router as v1_router
 
 API_DESCRIPTION = """
@@ -64,6 +65,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         responses={422: {"model": ErrorOut, "description": "Validation error"}},
     )
     app.state.settings = settings
+    app.add_middleware(SecurityHeadersMiddleware)
     install_error_handlers(app)
     install_replay_handler(app)
     api = APIRouter(prefix="/api")

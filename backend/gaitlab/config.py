@@ -28,7 +28,47 @@ class Settings(BaseSettings):
     )
     embedded_pg_port: int = Field(default=54329, ge=1, le=65535, description="Port of the embedded cluster.")
     log_level: str = Field(default="info")
-    session_ttl_hours: float = Field(default=12.0, gt=0, description="Lifetime of a sign-in session, hours.")
+    session_ttl_hours: float = Field(
+        default=12.0, gt=0, description="Absolute timeout of a sign-in session, hours (however active)."
+    )
+    session_idle_minutes: float = Field(
+        default=30.0, gt=0, description="Idle timeout: a session unused this long ends, minutes."
+    )
+    cookie_secure: bool = Field(
+        default=False,
+        description="Always mark the cookies Secure (set it behind a TLS-terminating proxy); they are "
+        "Secure anyway on https requests.",
+    )
+    login_max_failures_pair: int = Field(
+        default=5, ge=1, description="Failed sign-ins per (e-mail, IP) before exponential back-off."
+    )
+    login_max_failures_ip: int = Field(
+        default=50, ge=1, description="Failed sign-ins per IP (any e-mail) before exponential back-off."
+    )
+    login_max_failures_email: int = Field(
+        default=20,
+        ge=1,
+        description="Failed sign-ins per e-mail (any IP) after which answers are slowed (never refused).",
+    )
+    jwt_secret: str | None = Field(
+        default=None,
+        min_length=32,
+        description="HS256 key of the OAuth access tokens (unset: a random key per process — tokens do "
+        "not survive a restart and are not shared between server processes).",
+    )
+    jwt_issuer: str = Field(default="gaitlab", description="`iss` of the access tokens.")
+    jwt_audience: str = Field(default="gaitlab-api", description="`aud` the access tokens must carry.")
+    access_token_minutes: float = Field(default=5.0, gt=0, le=60, description="Access token lifetime.")
+    public_base_url: str = Field(
+        default="https://gaitlab.example",
+        description="This deployment's public URL: roots the FHIR code systems and download links.",
+    )
+    ehr_fhir_base_url: str | None = Field(
+        default=None, description="The EHR's FHIR base URL that `POST …/fhir/push` sends to."
+    )
+    ehr_fhir_token: str | None = Field(
+        default=None, description="Bearer token sent with FHIR pushes (https only)."
+    )
     max_upload_bytes: int = Field(
         default=200 * 1024 * 1024, gt=0, description="Largest recording upload accepted, bytes (413 above)."
     )

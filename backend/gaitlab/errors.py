@@ -44,6 +44,12 @@ class ApiError(Exception):
         self.status_code = status_code
         self.error = error
         self.detail = detail
+        self.headers: dict[str, str] = {}
+
+    def with_headers(self, headers: dict[str, str]) -> ApiError:
+        """The same error, answered with extra response headers (``Retry-After``, ``WWW-Authenticate``)."""
+        self.headers = {**self.headers, **headers}
+        return self
 
 
 def _body(error: str, detail: str) -> dict[str, str]:
@@ -55,7 +61,9 @@ def install_error_handlers(app: FastAPI) -> None:
 
     @app.exception_handler(ApiError)
     async def _api_error(_: Request, exc: ApiError) -> JSONResponse:
-        return JSONResponse(_body(exc.error, exc.detail), status_code=exc.status_code)
+        return JSONResponse(
+            _body(exc.error, exc.detail), status_code=exc.status_code, headers=exc.headers or None
+        )
 
     @app.exception_handler(StarletteHTTPException)
     async def _http_error(_: Request, exc: StarletteHTTPException) -> JSONResponse:

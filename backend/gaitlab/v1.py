@@ -1,25 +1,41 @@
-"""The versioned API ``/api/v1``: every route but sign-in needs a signed-in user of a clinic."""
+"""The versioned API ``/api/v1``: every route but sign-in and the OAuth token needs a signed-in user of a
+clinic (or, on the EHR read endpoints, an OAuth bearer token). Routes with patient data are audited."""
 
 from __future__ import annotations
 
 from fastapi import APIRouter
 
 from gaitlab.analyses.endpoints import router as analyses_router
+from gaitlab.audit.dependencies import AUDITED
+from gaitlab.audit.endpoints import router as audit_router
 from gaitlab.auth.endpoints import router as auth_router
+from gaitlab.auth.oauth import router as oauth_router
+from gaitlab.ehr.endpoints import router as ehr_router
 from gaitlab.patients.endpoints import router as patients_router
 from gaitlab.recordings.endpoints import router as recordings_router
 from gaitlab.reports.endpoints import router as reports_router
+from gaitlab.settings.endpoints import router as settings_router
 from gaitlab.trends.endpoints import router as trends_router
+from gaitlab.users.endpoints import router as users_router
 from gaitlab.visits.endpoints import router as visits_router
 
 router = APIRouter(prefix="/v1")
 for _sub in (
     auth_router,
+    oauth_router,
+    users_router,
+    audit_router,
+    settings_router,
+):
+    router.include_router(_sub)
+# Patient data: every request leaves audit entries (gaitlab.audit.dependencies).
+for _sub in (
     patients_router,
     visits_router,
     recordings_router,
     analyses_router,
     trends_router,
     reports_router,
+    ehr_router,
 ):
-    router.include_router(_sub)
+    router.include_router(_sub, dependencies=[AUDITED])

@@ -24,26 +24,49 @@ class Member:
     email: str
 
 
-def add_member(db_session: Session, slug: str) -> Member:
+def add_member(db_session: Session, slug: str, role: str = "clinician") -> Member:
     clinic = Clinic(name=f"Clinic {slug}", slug=slug, mrn_system=f"urn:test:{slug}")
     db_session.add(clinic)
     db_session.flush()
     user = User(
         clinic_id=clinic.id,
-        email=f"clinician@{slug}.test",
-        display_name=f"Clinician {slug}",
+        email=f"{role}@{slug}.test",
+        display_name=f"{role.title()} {slug}",
         password_hash=_HASH,
-        role="clinician",
+        role=role,
     )
     db_session.add(user)
     db_session.flush()
     return Member(clinic.id, user.id, user.email)
 
 
-def signed_in(app: FastAPI, member: Member) -> TestClient:
+def add_user(db_session: Session, clinic_id: uuid.UUID, role: str, totp_secret: str | None = None) -> Member:
+    """Another user of an existing clinic (``totp_secret``: with confirmed TOTP)."""
+    from datetime import UTC, datetime
+
+    user = User(
+        clinic_id=clinic_id,
+        email=f"{role}-{uuid.uuid4().hex[:6]}@test.test",
+        display_name=f"{role.title()}",
+        password_hash=_HASH,
+        role=role,
+        totp_secret=totp_secret,
+        totp_confirmed_at=datetime.now(UTC) if totp_secret else None,
+    )
+    db_session.add(user)
+    db_session.flush()
+    return Member(clinic_id, user.id, user.email)
+
+
+def signed_in(app: FastAPI, member: Member, totp: str | None = None) -> TestClient:
+    """A client signed in as ``member`` that sends the CSRF header, as the page does."""
     test_client = TestClient(app)
-    response = test_client.post("/api/v1/auth/login", json={"email": member.email, "password": PASSWORD})
+    body = {"email": member.email, "password": PASSWORD}
+    if totp:
+        body["totp"] = totp
+    response = test_client.post("/api/v1/auth/login", json=body)
     assert response.status_code == 200, response.text
+    test_client.headers["X-CSRF-Token"] = test_client.cookies["gaitlab_csrf"]
     return test_client
 
 

@@ -85,7 +85,7 @@ def test_expired_session_is_401(api: TestClient, db_session: Session, member: Me
 
 
 def test_every_v1_route_needs_a_session(client: TestClient, app: FastAPI) -> None:
-    open_routes = {"/api/v1/auth/login", "/api/v1/auth/logout"}
+    open_routes = {"/api/v1/auth/login", "/api/v1/auth/logout", "/api/v1/oauth/token"}
     checked = 0
     for route, operations in app.openapi()["paths"].items():
         if not route.startswith("/api/v1") or route in open_routes:

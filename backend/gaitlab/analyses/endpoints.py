@@ -9,7 +9,7 @@ from fastapi.responses import JSONResponse, Response
 
 from gaitlab.analyses import service
 from gaitlab.analyses.schemas import AnalysisOut, AnalysisResult, ReanalysisIn
-from gaitlab.auth.dependencies import UserDep
+from gaitlab.auth.dependencies import UserDep, WriterDep
 from gaitlab.errors import ErrorOut
 from gaitlab.web import Responses, SessionDep, SettingsDep
 
@@ -68,7 +68,7 @@ def get_steps_csv(analysis_id: uuid.UUID, session: SessionDep, user: UserDep) ->
     responses={**_404, 422: {"model": ErrorOut, "description": "Bad configuration for this recording"}},
 )
 def reanalyze(
-    analysis_id: uuid.UUID, body: ReanalysisIn, session: SessionDep, user: UserDep, settings: SettingsDep
+    analysis_id: uuid.UUID, body: ReanalysisIn, session: SessionDep, user: WriterDep, settings: SettingsDep
 ) -> AnalysisOut:
     return AnalysisOut.model_validate(
         service.reanalyze(session, user, analysis_id, body, settings.trace_rate_hz)

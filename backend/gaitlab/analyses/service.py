@@ -40,8 +40,8 @@ from gaitlab.analyses.schemas import (
 from gaitlab.auth.service import CurrentUser
 from gaitlab.errors import ApiError
 from gaitlab.models import Analysis, AnalysisTrace, Patient, Recording
+from gaitlab.recordings import ColumnMapping, load_bytes
 from gaitlab.recordings import Recording as ImportedRecording
-from gaitlab.recordings import load_bytes
 
 SUMMARY_METRICS: dict[str, tuple[str, str | None]] = {
     # name in the summary → (metric in SessionMetrics.as_dict(), which side summary; None = a scalar)
@@ -292,6 +292,7 @@ class JobInput:
     body: BodySize
     config: AnalysisConfig
     trace_rate_hz: float
+    column_mapping: dict[str, Any] | None = None
 
 
 def start(session: Session, analysis_id: uuid.UUID) -> JobInput | None:
@@ -321,6 +322,7 @@ def start(session: Session, analysis_id: uuid.UUID) -> JobInput | None:
             method=analysis.method,
         ),
         trace_rate_hz=float(params.get("trace_rate_hz") or 20.0),
+        column_mapping=recording.column_mapping,
     )
 
 
@@ -343,7 +345,8 @@ def apply_mapping(imported: ImportedRecording, mapping: Mapping[str, str]) -> Im
 
 def compute(job: JobInput, raw: bytes) -> SessionAnalysis:
     """Import the raw bytes again and analyse them (pure CPU work; raises the core's errors)."""
-    imported = load_bytes(job.filename, raw, max_bytes=max(len(raw), 1))
+    mapping = None if job.column_mapping is None else ColumnMapping.from_dict(job.column_mapping)
+    imported = load_bytes(job.filename, raw, max_bytes=max(len(raw), 1), column_mapping=mapping)
     return analyze_recording(apply_mapping(imported, job.mapping), job.body, job.config)
 
 

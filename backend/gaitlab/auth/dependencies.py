@@ -1,4 +1,12 @@
-"""``current_user``: the dependency every ``/api/v1`` route uses (401 without a live session).
+"""Who is calling: the dependencies every ``/api/v1`` route uses.
+
+* :func:`current_user` (``UserDep``): a signed-in person (session cookie). 401 without a live session; 403
+  when a state-changing request lacks the CSRF header; 403 for an admin whose session was opened without
+  TOTP (everything but ``/api/v1/auth/…``).
+* ``WriterDep``: a clinician or admin (viewers are read-only: 403).
+* ``AdminDep``: an admin.
+* ``ReaderDep``: a user, or an EHR client with a bearer token carrying ``patient/*.read`` (the read
+  endpoints of patients, visits and their FHIR Bundles).
 
 The session check runs in a short transaction of its own, not in the request's session: the request's
 database connection is only taken when the endpoint needs it (an upload streams its body first).
@@ -6,20 +14,128 @@ database connection is only taken when the endpoint needs it (an upload streams 
 
 from __future__ import annotations
 
+import uuid
+from dataclasses import replace
 from typing import Annotated
 
 from fastapi import Depends, Request
+from sqlalchemy import select
 
-from gaitlab.auth.service import CurrentUser, authenticate
+from gaitlab.auth import tokens
+from gaitlab.auth.service import CurrentUser, authenticate, csrf_ok
+from gaitlab.config import Settings
 from gaitlab.db import UnitOfWork, get_units
+from gaitlab.errors import ApiError
+from gaitlab.models import ApiClient
+from gaitlab.web import get_app_settings
 
 SESSION_COOKIE = "gaitlab_session"
+CSRF_COOKIE = "gaitlab_csrf"
+CSRF_HEADER = "X-CSRF-Token"
+SAFE_METHODS = frozenset({"GET", "HEAD", "OPTIONS"})
 
 
-def current_user(request: Request, units: Annotated[UnitOfWork, Depends(get_units)]) -> CurrentUser:
+def client_ip(request: Request) -> str:
+    """The peer address (behind a proxy: run uvicorn with ``--proxy-headers --forwarded-allow-ips``)."""
+    return request.client.host if request.client else "unknown"
+
+
+def _bearer(request: Request) -> str | None:
+    header = request.headers.get("authorization")
+    if not header:
+        return None
+    scheme, _, value = header.partition(" ")
+    if scheme.lower() != "bearer" or not value.strip():
+        raise ApiError(401, "invalid_token", "the Authorization header must be `Bearer <token>`")
+    return value.strip()
+
+
+def current_user(
+    request: Request,
+    units: Annotated[UnitOfWork, Depends(get_units)],
+    settings: Annotated[Settings, Depends(get_app_settings)],
+) -> CurrentUser:
     """The signed-in user of the request (from the ``gaitlab_session`` cookie)."""
+    from datetime import timedelta
+
+    if _bearer(request) is not None:
+        raise ApiError(403, "forbidden", "this endpoint needs a signed-in user; bearer tokens may only read")
+    token = request.cookies.get(SESSION_COOKIE)
     with units() as session:
-        return authenticate(session, request.cookies.get(SESSION_COOKIE))
+        user = authenticate(session, token, timedelta(minutes=settings.session_idle_minutes))
+    if request.method not in SAFE_METHODS and not csrf_ok(token or "", request.headers.get(CSRF_HEADER)):
+        raise ApiError(
+            403,
+            "csrf_failed",
+            f"missing or wrong {CSRF_HEADER} header (send the value of the {CSRF_COOKIE} cookie)",
+        )
+    if user.role == "admin" and not user.mfa and not request.url.path.startswith("/api/v1/auth/"):
+        raise ApiError(
+            403,
+            "totp_required",
+            "admins must sign in with a TOTP code: enrol at POST /api/v1/auth/totp, then sign in again",
+        )
+    user = replace(user, ip=client_ip(request))
+    request.state.actor = user
+    return user
 
 
 UserDep = Annotated[CurrentUser, Depends(current_user)]
+
+
+def writer(user: UserDep) -> CurrentUser:
+    if not user.can_write:
+        raise ApiError(403, "forbidden", f"the role {user.role!r} may only read")
+    return user
+
+
+def admin(user: UserDep) -> CurrentUser:
+    if user.role != "admin":
+        raise ApiError(403, "forbidden", "only an admin of the clinic may do this")
+    return user
+
+
+WriterDep = Annotated[CurrentUser, Depends(writer)]
+AdminDep = Annotated[CurrentUser, Depends(admin)]
+
+
+def reader(
+    request: Request,
+    units: Annotated[UnitOfWork, Depends(get_units)],
+    settings: Annotated[Settings, Depends(get_app_settings)],
+) -> CurrentUser:
+    """A signed-in user, or an EHR client whose bearer token has the ``patient/*.read`` scope."""
+    token = _bearer(request)
+    if token is None:
+        return current_user(request, units, settings)
+    claims = tokens.verify(settings, token)
+    if tokens.READ_SCOPE not in claims.scopes:
+        raise ApiError(
+            403, "insufficient_scope", f"the token lacks the scope {tokens.READ_SCOPE}"
+        ).with_headers(
+            {"WWW-Authenticate": f'Bearer error="insufficient_scope", scope="{tokens.READ_SCOPE}"'}
+        )
+    with units() as session:
+        client = session.scalars(
+            select(ApiClient).where(
+                ApiClient.client_id == claims.client_id, ApiClient.clinic_id == claims.clinic_id
+            )
+        ).first()
+        if client is None:
+            raise ApiError(401, "invalid_token", "the client of this token no longer exists")
+        client_uuid: uuid.UUID = client.id
+    caller = CurrentUser(
+        client_uuid,
+        claims.clinic_id,
+        claims.client_id,
+        client.name,
+        "api_client",
+        kind="api_client",
+        scopes=claims.scopes,
+        ip=client_ip(request),
+    )
+    request.state.actor = caller
+    return caller
+
+
+ReaderDep = Annotated[CurrentUser, Depends(reader)]

@@ -1,61 +1,145 @@
-"""``/api/v1/auth``: sign in, sign out, who am I."""
+"""``/api/v1/auth``: sign in (rate-limited, TOTP), sign out, who am I, TOTP enrolment."""
 
 from __future__ import annotations
 
-from datetime import timedelta
+import time
+from datetime import UTC, datetime, timedelta
+from typing import Annotated
 
-from fastapi import APIRouter, Request, Response, status
+from fastapi import APIRouter, Depends, Request, Response, status
 
-from gaitlab.auth import service
-from gaitlab.auth.dependencies import SESSION_COOKIE, UserDep
-from gaitlab.auth.schemas import LoginIn, MeOut
+from gaitlab.audit import service as audit
+from gaitlab.auth import repository, service, throttle
+from gaitlab.auth.dependencies import CSRF_COOKIE, SESSION_COOKIE, UserDep, client_ip
+from gaitlab.auth.schemas import LoginIn, MeOut, TotpConfirmIn, TotpEnrolmentOut
 from gaitlab.auth.service import CurrentUser
-from gaitlab.errors import ErrorOut
+from gaitlab.config import Settings
+from gaitlab.db import UnitOfWork, get_units
+from gaitlab.errors import ApiError, ErrorOut
 from gaitlab.web import SessionDep, SettingsDep
 
 router = APIRouter(prefix="/auth", tags=["auth"])
+UnitsDep = Annotated[UnitOfWork, Depends(get_units)]
 
 
 def _me(user: CurrentUser) -> MeOut:
     return MeOut(
-        id=user.id, clinic_id=user.clinic_id, email=user.email, display_name=user.display_name, role=user.role
+        id=user.id,
+        clinic_id=user.clinic_id,
+        email=user.email,
+        display_name=user.display_name,
+        role=user.role,
+        mfa=user.mfa,
     )
+
+
+def _limits(settings: Settings) -> throttle.Limits:
+    return throttle.Limits(
+        settings.login_max_failures_pair, settings.login_max_failures_ip, settings.login_max_failures_email
+    )
+
+
+def _secure(request: Request, settings: Settings) -> bool:
+    return settings.cookie_secure or request.url.scheme == "https"
 
 
 @router.post(
     "/login",
     response_model=MeOut,
     summary="Sign in",
-    description="Checks the e-mail and password and sets the HttpOnly session cookie `gaitlab_session`.",
-    responses={401: {"model": ErrorOut, "description": "Wrong e-mail or password"}},
+    description="Checks the e-mail, password and (accounts with TOTP) the code, and sets the HttpOnly, "
+    "SameSite=Lax session cookie `gaitlab_session` plus the readable `gaitlab_csrf` cookie, whose value "
+    "must be sent as the `X-CSRF-Token` header of every POST/PUT/PATCH/DELETE. Repeated failures from one "
+    "address are refused for a growing time (429); the account itself is never locked.",
+    responses={
+        401: {"model": ErrorOut, "description": "Wrong e-mail, password or code; or a code is required"},
+        429: {"model": ErrorOut, "description": "Too many failed sign-ins from this address"},
+    },
 )
 def login(
-    body: LoginIn, request: Request, response: Response, session: SessionDep, settings: SettingsDep
+    body: LoginIn,
+    request: Request,
+    response: Response,
+    session: SessionDep,
+    settings: SettingsDep,
+    units: UnitsDep,
 ) -> MeOut:
+    ip = client_ip(request)
+    now = datetime.now(UTC)
+    with units() as own:
+        delay = throttle.check(own, body.email, ip, now, _limits(settings))
+    if delay:
+        time.sleep(delay)
     ttl = timedelta(hours=settings.session_ttl_hours)
-    signed_in = service.login(session, body.email, body.password, ttl)
+    try:
+        signed_in = service.login(session, body.email, body.password, body.totp, ttl, now)
+    except ApiError as exc:
+        session.rollback()
+        with units() as own:
+            if exc.error == "invalid_credentials":
+                throttle.failed(own, body.email, ip, now, _limits(settings))
+            audit.record(
+                own,
+                actor=None,
+                actor_label=body.email.strip().lower()[:320],
+                action="login",
+                resource="POST /api/v1/auth/login",
+                outcome="failure",
+                status_code=exc.status_code,
+                source_ip=ip,
+            )
+        raise
+    throttle.succeeded(session, body.email, ip)
+    user = signed_in.user
+    audit.record(
+        session,
+        actor=user,
+        action="login",
+        resource="POST /api/v1/auth/login",
+        outcome="success",
+        status_code=200,
+        source_ip=ip,
+    )
+    secure = _secure(request, settings)
+    max_age = int(ttl.total_seconds())
     response.set_cookie(
         SESSION_COOKIE,
         signed_in.token,
-        max_age=int(ttl.total_seconds()),
+        max_age=max_age,
         httponly=True,
         samesite="lax",
-        secure=request.url.scheme == "https",
+        secure=secure,
         path="/",
     )
-    return _me(signed_in.user)
+    response.set_cookie(
+        CSRF_COOKIE,
+        service.csrf_token(signed_in.token),
+        max_age=max_age,
+        httponly=False,  # the page reads it and echoes it in X-CSRF-Token
+        samesite="strict",
+        secure=secure,
+        path="/",
+    )
+    return _me(user)
 
 
 @router.post(
     "/logout",
     status_code=status.HTTP_204_NO_CONTENT,
     summary="Sign out",
-    description="Ends the server-side session and clears the cookie (also fine without a session).",
+    description="Ends the server-side session and clears the cookies (also fine without a session). With a "
+    "session cookie it needs the `X-CSRF-Token` header, like every state-changing request.",
+    responses={403: {"model": ErrorOut, "description": "Missing or wrong X-CSRF-Token"}},
 )
-def logout(request: Request, session: SessionDep) -> Response:
-    service.logout(session, request.cookies.get(SESSION_COOKIE))
+def logout(request: Request, session: SessionDep, settings: SettingsDep) -> Response:
+    token = request.cookies.get(SESSION_COOKIE)
+    if token and not service.csrf_ok(token, request.headers.get("X-CSRF-Token")):
+        raise ApiError(403, "csrf_failed", "missing or wrong X-CSRF-Token header")
+    service.logout(session, token)
     response = Response(status_code=status.HTTP_204_NO_CONTENT)
-    response.delete_cookie(SESSION_COOKIE, path="/", httponly=True, samesite="lax")
+    secure = _secure(request, settings)
+    response.delete_cookie(SESSION_COOKIE, path="/", httponly=True, samesite="lax", secure=secure)
+    response.delete_cookie(CSRF_COOKIE, path="/", samesite="strict", secure=secure)
     return response
 
 
@@ -67,3 +151,33 @@ def logout(request: Request, session: SessionDep) -> Response:
 )
 def me(user: UserDep) -> MeOut:
     return _me(user)
+
+
+@router.post(
+    "/totp",
+    response_model=TotpEnrolmentOut,
+    summary="Start TOTP enrolment",
+    description="Creates a new TOTP secret for the signed-in user and returns its provisioning URI. It is "
+    "used from the next sign-in once confirmed with `POST /api/v1/auth/totp/confirm`. Starting again "
+    "replaces the secret (and disables TOTP until it is confirmed).",
+)
+def enrol_totp(session: SessionDep, user: UserDep) -> TotpEnrolmentOut:
+    account = repository.user_by_id(session, user.id)
+    if account is None:  # pragma: no cover - the session's user exists
+        raise ApiError(401, "unauthorized", "sign in again")
+    uri = service.start_totp_enrolment(account)
+    return TotpEnrolmentOut(provisioning_uri=uri, secret=account.totp_secret or "")
+
+
+@router.post(
+    "/totp/confirm",
+    status_code=status.HTTP_204_NO_CONTENT,
+    summary="Confirm TOTP enrolment",
+    responses={422: {"model": ErrorOut, "description": "The code does not match"}},
+)
+def confirm_totp(body: TotpConfirmIn, session: SessionDep, user: UserDep) -> Response:
+    account = repository.user_by_id(session, user.id)
+    if account is None:  # pragma: no cover
+        raise ApiError(401, "unauthorized", "sign in again")
+    service.confirm_totp_enrolment(account, body.code)
+    return Response(status_code=status.HTTP_204_NO_CONTENT)

@@ -16,21 +16,33 @@ def user_by_email(session: Session, email: str) -> User | None:
 
 
 def add_session(
-    session: Session, user_id: uuid.UUID, token_sha256: str, now: datetime, expires: datetime
+    session: Session, user_id: uuid.UUID, token_sha256: str, now: datetime, expires: datetime, mfa: bool
 ) -> None:
     session.add(
         UserSession(
-            user_id=user_id, token_sha256=token_sha256, created_at=now, last_seen_at=now, expires_at=expires
+            user_id=user_id,
+            token_sha256=token_sha256,
+            created_at=now,
+            last_seen_at=now,
+            expires_at=expires,
+            mfa=mfa,
         )
     )
     session.flush()
 
 
-def live_session(session: Session, token_sha256: str, now: datetime) -> tuple[UserSession, User] | None:
+def live_session(
+    session: Session, token_sha256: str, now: datetime, seen_after: datetime
+) -> tuple[UserSession, User] | None:
+    """The session of a token that is neither past its absolute timeout nor idle since ``seen_after``."""
     row = session.execute(
         select(UserSession, User)
         .join(User, User.id == UserSession.user_id)
-        .where(UserSession.token_sha256 == token_sha256, UserSession.expires_at > now)
+        .where(
+            UserSession.token_sha256 == token_sha256,
+            UserSession.expires_at > now,
+            UserSession.last_seen_at > seen_after,
+        )
     ).first()
     return None if row is None else (row[0], row[1])
 
@@ -41,3 +53,7 @@ def delete_session(session: Session, token_sha256: str) -> None:
 
 def delete_expired_sessions(session: Session, user_id: uuid.UUID, now: datetime) -> None:
     session.execute(delete(UserSession).where(UserSession.user_id == user_id, UserSession.expires_at <= now))
+
+
+def user_by_id(session: Session, user_id: uuid.UUID) -> User | None:
+    return session.get(User, user_id)

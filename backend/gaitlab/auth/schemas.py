@@ -12,6 +12,12 @@ class LoginIn(BaseModel):
         min_length=3, max_length=320, description="The user's e-mail address", examples=["demo@gaitlab.local"]
     )
     password: str = Field(min_length=1, max_length=500, description="The password", examples=["gaitlab-demo"])
+    totp: str | None = Field(
+        default=None,
+        max_length=10,
+        description="The 6-digit code of the authenticator app (accounts with TOTP; admins must have it)",
+        examples=["123456"],
+    )
 
 
 class MeOut(BaseModel):
@@ -22,4 +28,21 @@ class MeOut(BaseModel):
     )
     email: str = Field(description="E-mail address", examples=["demo@gaitlab.local"])
     display_name: str = Field(description="Name shown in the page", examples=["Demo Clinician"])
-    role: str = Field(description="Role (admin, clinician, viewer)", examples=["admin"])
+    role: str = Field(description="Role (admin, clinician, viewer)", examples=["clinician"])
+    mfa: bool = Field(default=False, description="This session was opened with a TOTP code")
+
+
+class TotpEnrolmentOut(BaseModel):
+    provisioning_uri: str = Field(
+        description="otpauth:// URI for the authenticator app (show it as a QR code)",
+        examples=["otpauth://totp/GaitLab:admin%40clinic.example?secret=JBSWY3DPEHPK3PXP&issuer=GaitLab"],
+    )
+    secret: str = Field(
+        description="The same secret in base32, for manual entry", examples=["JBSWY3DPEHPK3PXP"]
+    )
+
+
+class TotpConfirmIn(BaseModel):
+    code: str = Field(
+        min_length=6, max_length=10, description="A current code of the app", examples=["123456"]
+    )

@@ -48,5 +48,8 @@ class Recording(Base):
     )
     device_ids: Mapped[dict[str, str]] = mapped_column(JSONB, comment="Location → device MAC / serial")
     warnings: Mapped[list[str]] = mapped_column(JSONB)
+    column_mapping: Mapped[dict[str, Any] | None] = mapped_column(
+        JSONB, comment="The column mapping a wide CSV was imported with (a copy of the template used)"
+    )
     uploaded_by: Mapped[uuid.UUID | None] = mapped_column(ForeignKey("user_account.id", ondelete="SET NULL"))
     uploaded_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), server_default=func.now())

@@ -1,11 +1,11 @@
-"""User: a member of a clinic's staff who signs in (roles arrive with the auth issue)."""
+"""User: a member of a clinic's staff who signs in, with a role and an optional TOTP second factor."""
 
 from __future__ import annotations
 
 import uuid
 from datetime import datetime
 
-from sqlalchemy import CheckConstraint, DateTime, ForeignKey, String, UniqueConstraint, func
+from sqlalchemy import BigInteger, CheckConstraint, DateTime, ForeignKey, String, UniqueConstraint, func
 from sqlalchemy.orm import Mapped, mapped_column
 
 from gaitlab.models.base import Base
@@ -24,4 +24,11 @@ class User(Base):
     display_name: Mapped[str] = mapped_column(String(200))
     password_hash: Mapped[str] = mapped_column(String(500), comment="argon2id hash (pwdlib)")
     role: Mapped[str] = mapped_column(String(20), default="clinician")
+    totp_secret: Mapped[str | None] = mapped_column(String(64), comment="Base32 TOTP secret (RFC 6238)")
+    totp_confirmed_at: Mapped[datetime | None] = mapped_column(
+        DateTime(timezone=True), comment="When the TOTP enrolment was confirmed (NULL: not in use)"
+    )
+    totp_last_counter: Mapped[int | None] = mapped_column(
+        BigInteger, comment="Time step of the last accepted code (a code is accepted once)"
+    )
     created_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), server_default=func.now())

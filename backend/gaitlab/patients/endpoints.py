@@ -1,17 +1,20 @@
-"""``/api/v1/patients``: create, read, update, list with search and pagination."""
+"""``/api/v1/patients``: create, read, update, delete, list with search and pagination."""
 
 from __future__ import annotations
 
 import uuid
 from typing import Annotated
 
-from fastapi import APIRouter, Query, status
+from fastapi import APIRouter, BackgroundTasks, Depends, Query, Response, status
 
-from gaitlab.auth.dependencies import UserDep
+from gaitlab.audit.dependencies import AuditDep
+from gaitlab.auth.dependencies import ReaderDep, WriterDep
+from gaitlab.db import UnitOfWork, get_units
 from gaitlab.errors import ErrorOut
 from gaitlab.patients import service
 from gaitlab.patients.schemas import PatientIn, PatientOut, PatientPage, PatientPatch
-from gaitlab.web import Responses, SessionDep
+from gaitlab.recordings.storage import RawStore
+from gaitlab.web import Responses, SessionDep, SettingsDep
 
 router = APIRouter(prefix="/patients", tags=["patients"])
 _404: Responses = {404: {"model": ErrorOut, "description": "No such patient in your clinic"}}
@@ -25,14 +28,24 @@ _409: Responses = {409: {"model": ErrorOut, "description": "The medical record n
     summary="Create a patient",
     responses=_409,
 )
-def create_patient(body: PatientIn, session: SessionDep, user: UserDep) -> PatientOut:
-    return PatientOut.model_validate(service.create_patient(session, user, body))
+def create_patient(body: PatientIn, session: SessionDep, user: WriterDep, audit: AuditDep) -> PatientOut:
+    patient = service.create_patient(session, user, body)
+    audit.add_patients([patient.id])
+    return PatientOut.model_validate(patient)
 
 
-@router.get("", response_model=PatientPage, summary="List and search patients")
+@router.get(
+    "",
+    response_model=PatientPage,
+    summary="List and search patients",
+    description="`q` matches part of the name or MRN. The access log shows query strings: GaitLab's "
+    "server never logs them (see docs/operations.md), and every patient returned is recorded in the audit "
+    "trail.",
+)
 def list_patients(
     session: SessionDep,
-    user: UserDep,
+    user: ReaderDep,
+    audit: AuditDep,
     q: Annotated[
         str | None, Query(max_length=200, description="Part of the name or MRN (case-insensitive)")
     ] = None,
@@ -40,13 +53,14 @@ def list_patients(
     offset: Annotated[int, Query(ge=0, description="Index of the first item")] = 0,
 ) -> PatientPage:
     rows, total = service.list_patients(session, user, q, limit, offset)
+    audit.add_patients(p.id for p in rows)
     return PatientPage(
         items=[PatientOut.model_validate(p) for p in rows], total=total, limit=limit, offset=offset
     )
 
 
 @router.get("/{patient_id}", response_model=PatientOut, summary="Read a patient", responses=_404)
-def get_patient(patient_id: uuid.UUID, session: SessionDep, user: UserDep) -> PatientOut:
+def get_patient(patient_id: uuid.UUID, session: SessionDep, user: ReaderDep) -> PatientOut:
     return PatientOut.model_validate(service.get_patient(session, user, patient_id))
 
 
@@ -54,6 +68,30 @@ def get_patient(patient_id: uuid.UUID, session: SessionDep, user: UserDep) -> Pa
     "/{patient_id}", response_model=PatientOut, summary="Update a patient", responses={**_404, **_409}
 )
 def update_patient(
-    patient_id: uuid.UUID, body: PatientPatch, session: SessionDep, user: UserDep
+    patient_id: uuid.UUID, body: PatientPatch, session: SessionDep, user: WriterDep
 ) -> PatientOut:
     return PatientOut.model_validate(service.update_patient(session, user, patient_id, body))
+
+
+@router.delete(
+    "/{patient_id}",
+    status_code=status.HTTP_204_NO_CONTENT,
+    summary="Delete a patient and all their data",
+    description="Removes the patient, their visits, recordings, analyses and steps, and the raw files no "
+    "other recording uses. The audit trail keeps an entry of the deletion (and its earlier entries).",
+    responses={**_404, 403: {"model": ErrorOut, "description": "Viewers may not delete"}},
+)
+def delete_patient(
+    patient_id: uuid.UUID,
+    session: SessionDep,
+    user: WriterDep,
+    settings: SettingsDep,
+    background: BackgroundTasks,
+    units: Annotated[UnitOfWork, Depends(get_units)],
+) -> Response:
+    hashes = service.delete_patient(session, user, patient_id)
+    # The files go after the commit (background tasks run once the response is sent): a rolled-back
+    # delete never loses a raw file.
+    store = RawStore(settings.raw_store_dir)
+    background.add_task(service.remove_unreferenced_files, units, store, hashes)
+    return Response(status_code=status.HTTP_204_NO_CONTENT)

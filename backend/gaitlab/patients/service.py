@@ -4,13 +4,16 @@ from __future__ import annotations
 
 import uuid
 
+from sqlalchemy import delete, select
 from sqlalchemy.orm import Session
 
 from gaitlab.auth.service import CurrentUser
+from gaitlab.db import UnitOfWork
 from gaitlab.errors import ApiError
-from gaitlab.models import Patient
+from gaitlab.models import Patient, Recording, Visit
 from gaitlab.patients import repository
 from gaitlab.patients.schemas import PatientIn, PatientPatch
+from gaitlab.recordings.storage import RawStore
 
 
 def get_patient(session: Session, user: CurrentUser, patient_id: uuid.UUID) -> Patient:
@@ -54,3 +57,30 @@ def list_patients(
     session: Session, user: CurrentUser, q: str | None, limit: int, offset: int
 ) -> tuple[list[Patient], int]:
     return repository.search(session, user.clinic_id, q.strip() if q else None, limit, offset)
+
+
+def delete_patient(session: Session, user: CurrentUser, patient_id: uuid.UUID) -> list[str]:
+    """Delete the patient (visits, recordings, analyses, steps cascade); returns their raw files' hashes."""
+    patient = get_patient(session, user, patient_id)
+    hashes = list(
+        session.scalars(
+            select(Recording.sha256)
+            .join(Visit, Visit.id == Recording.visit_id)
+            .where(Visit.patient_id == patient.id)
+            .distinct()
+        )
+    )
+    session.execute(delete(Patient).where(Patient.id == patient.id, Patient.clinic_id == user.clinic_id))
+    session.expunge(patient)
+    return hashes
+
+
+def remove_unreferenced_files(units: UnitOfWork, store: RawStore, hashes: list[str]) -> None:
+    """Remove the raw files of ``hashes`` that no recording (of any clinic) references any more."""
+    if not hashes:
+        return
+    with units() as session:
+        still_used = set(session.scalars(select(Recording.sha256).where(Recording.sha256.in_(hashes))))
+    for sha in hashes:
+        if sha not in still_used:
+            store.path_for(sha).unlink(missing_ok=True)

@@ -33,7 +33,7 @@ class DemoLogin:
 def seed_demo(
     session: Session, raw_store_dir: Path | None = None, *, with_patients: bool = True
 ) -> DemoLogin:
-    """Create the demo clinic, its admin login and (with a raw store) two demo patients; the caller commits.
+    """Create the demo clinic, its clinician login and (with a raw store) two demo patients; the caller commits.
 
     Each demo patient gets a visit with a simulated 4-sensor recording whose analysis is queued — the job is
     enqueued in the caller's transaction. Patients are found by MRN, so a restart adds nothing.
@@ -54,10 +54,13 @@ def seed_demo(
             email=DEMO_EMAIL,
             display_name="Demo Clinician",
             password_hash=PasswordHash.recommended().hash(DEMO_PASSWORD),
-            role="admin",
+            role="clinician",
         )
         session.add(user)
         created = True
+    elif user.role == "admin" and user.totp_confirmed_at is None:
+        # Admins need TOTP; the printed demo login has none, so the demo account is a clinician.
+        user.role = "clinician"
     session.flush()
     if with_patients and raw_store_dir is not None:
         _seed_patients(session, clinic, user, raw_store_dir)

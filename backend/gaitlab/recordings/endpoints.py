@@ -11,7 +11,7 @@ from fastapi.responses import FileResponse, JSONResponse
 
 from gaitlab.analyses import service as analyses_service
 from gaitlab.analyses.schemas import AnalysisIn, AnalysisList, AnalysisOut, Comparison
-from gaitlab.auth.dependencies import UserDep
+from gaitlab.auth.dependencies import UserDep, WriterDep
 from gaitlab.errors import ApiError, ErrorOut
 from gaitlab.idempotency import service as idempotency
 from gaitlab.recordings import service
@@ -38,7 +38,8 @@ _UPLOAD_BODY: dict[str, Any] = {
     status_code=status.HTTP_201_CREATED,
     summary="Upload a recording to a visit",
     description="Streams the file into the raw store (SHA-256, write-once), imports it and returns the sensors "
-    "found with their proposed locations. The same bytes again return the existing recording (200, "
+    "found with their proposed locations (a device the clinic has confirmed before gets its remembered "
+    "location). A wide CSV is read with a saved template given as `column_template_id`. The same bytes again return the existing recording (200, "
     "`duplicate: true`). With `analyze=true` the analysis is queued in the same transaction; otherwise "
     "confirm the mapping with `POST /recordings/{id}/analyses`. An `Idempotency-Key` header makes retries "
     "return the first response. Import errors answer 422 with the importer's message; nothing is stored.",
@@ -54,7 +55,7 @@ async def upload_recording(
     visit_id: uuid.UUID,
     request: Request,
     session: SessionDep,
-    user: UserDep,
+    user: WriterDep,
     settings: SettingsDep,
     filename: Annotated[
         str, Query(description="The file's name (its extension helps the importer)", examples=["walk.csv"])
@@ -67,6 +68,12 @@ async def upload_recording(
         Literal["left", "right"] | None, Query(description="3-sensor thigh when analyze=true")
     ] = None,
     method: Annotated[str, Query(max_length=40, description="Estimator when analyze=true")] = "best",
+    column_template_id: Annotated[
+        uuid.UUID | None,
+        Query(
+            description="A wide CSV: read it with this saved column template (GET /settings/column-templates)"
+        ),
+    ] = None,
     idempotency_key: Annotated[
         str | None,
         Header(alias="Idempotency-Key", description="Retries with the same key return the first response"),
@@ -110,6 +117,7 @@ async def upload_recording(
         fingerprint=print_,
         max_bytes=settings.max_upload_bytes,
         trace_rate_hz=settings.trace_rate_hz,
+        column_template_id=column_template_id,
     )
     try:
         out = await run_in_threadpool(service.upload_recording, session, user, store, upload)
@@ -162,16 +170,17 @@ def download_raw(
     response_model=AnalysisOut,
     status_code=status.HTTP_202_ACCEPTED,
     summary="Confirm the mapping and configuration; queue the analysis",
-    description="Each call creates a new analysis (results are never overwritten).",
+    description="Each call creates a new analysis (results are never overwritten). The confirmed location of "
+    "each device (MAC / serial) is remembered for the clinic: its next uploads propose it.",
     responses={**_404, 422: {"model": ErrorOut, "description": "Bad mapping, method or configuration"}},
 )
 def create_analysis(
-    recording_id: uuid.UUID, body: AnalysisIn, session: SessionDep, user: UserDep, settings: SettingsDep
+    recording_id: uuid.UUID, body: AnalysisIn, session: SessionDep, user: WriterDep, settings: SettingsDep
 ) -> AnalysisOut:
     recording = service.get_recording(session, user, recording_id)
-    return AnalysisOut.model_validate(
-        analyses_service.create_analysis(session, user, recording, body, settings.trace_rate_hz)
-    )
+    analysis = analyses_service.create_analysis(session, user, recording, body, settings.trace_rate_hz)
+    service.remember_mapping(session, user, recording, analysis.parameters["mapping"])
+    return AnalysisOut.model_validate(analysis)
 
 
 @router.get(

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import uuid
 from datetime import datetime
+from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -16,6 +17,17 @@ class SensorFound(BaseModel):
     )
     proposed_location: str | None = Field(
         description="Leg location proposed for it (null: not a leg sensor, or unknown — confirm a mapping)",
+        examples=["left_shank"],
+    )
+    proposed_from: Literal["remembered", "file"] | None = Field(
+        default=None,
+        description="Why: 'remembered' (the clinic confirmed this device's location before), 'file' (the "
+        "sensor is named by its location), null (nothing proposed)",
+        examples=["remembered"],
+    )
+    remembered_location: str | None = Field(
+        default=None,
+        description="The clinic's remembered location of this device, also when it is not a leg location",
         examples=["left_shank"],
     )
     device_id: str | None = Field(description="MAC / serial when the format carries one", examples=[None])

@@ -7,6 +7,7 @@ for, is enqueued in the same transaction as the recording row.
 from __future__ import annotations
 
 import uuid
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 from sqlalchemy.orm import Session
@@ -18,10 +19,11 @@ from gaitlab.auth.service import CurrentUser
 from gaitlab.errors import ApiError
 from gaitlab.idempotency import service as idempotency
 from gaitlab.models import Analysis, Recording
+from gaitlab.recordings import ColumnMapping, RecordingImportError, load_bytes, repository
 from gaitlab.recordings import Recording as ImportedRecording
-from gaitlab.recordings import RecordingImportError, load_bytes, repository
 from gaitlab.recordings.schemas import RecordingOut, RecordingUploadOut
 from gaitlab.recordings.storage import RawFileMissingError, RawStore, StagedUpload
+from gaitlab.settings import service as settings_service
 from gaitlab.visits.service import get_visit
 
 MAX_FILENAME = 255
@@ -37,6 +39,7 @@ class UploadRequest:
     fingerprint: str
     max_bytes: int
     trace_rate_hz: float = 20.0
+    column_template_id: uuid.UUID | None = None
 
 
 def get_recording(session: Session, user: CurrentUser, recording_id: uuid.UUID) -> Recording:
@@ -64,24 +67,65 @@ def clean_filename(name: str | None) -> str:
     return base
 
 
-def sensors_found(rec: ImportedRecording) -> list[dict[str, object]]:
-    """Sensors of an import with the leg location proposed for each (None: the user must map it)."""
-    return [
-        {
-            "name": name,
-            "proposed_location": name if name in LEG_LOCATIONS else None,
-            "device_id": rec.device_ids.get(name),
-            "n_samples": stream.n_samples,
-        }
-        for name, stream in rec.sensors.items()
-    ]
+def sensors_found(
+    rec: ImportedRecording, remembered: Mapping[str, str] | None = None
+) -> list[dict[str, object]]:
+    """Sensors of an import with the leg location proposed for each (None: the user must map it).
+
+    ``remembered`` (device id → location, the clinic's sensor registry) comes first: a known device gets its
+    remembered location proposed (None when that is not a leg location); other sensors named by a leg
+    location propose it. A location is proposed for one sensor only (the first one).
+    """
+    known = remembered or {}
+    proposals: dict[str, tuple[str | None, str]] = {}
+    taken: set[str] = set()
+    for name in rec.sensors:
+        device = rec.device_ids.get(name)
+        if device is not None and device in known:
+            loc = known[device]
+            leg = loc in LEG_LOCATIONS and loc not in taken
+            proposals[name] = (loc if leg else None, "remembered")
+            taken.update([loc] if leg else [])
+    for name in rec.sensors:
+        if name not in proposals and name in LEG_LOCATIONS and name not in taken:
+            proposals[name] = (name, "file")
+            taken.add(name)
+    out: list[dict[str, object]] = []
+    for name, stream in rec.sensors.items():
+        device = rec.device_ids.get(name)
+        location, origin = proposals.get(name, (None, None))
+        out.append(
+            {
+                "name": name,
+                "proposed_location": location,
+                "proposed_from": origin,
+                "remembered_location": known.get(device) if device is not None else None,
+                "device_id": device,
+                "n_samples": stream.n_samples,
+            }
+        )
+    return out
 
 
-def _import(filename: str, data: bytes, max_bytes: int) -> ImportedRecording:
+def _import(
+    filename: str, data: bytes, max_bytes: int, column_mapping: ColumnMapping | None = None
+) -> ImportedRecording:
     try:
-        return load_bytes(filename, data, max_bytes=max_bytes)
+        return load_bytes(filename, data, max_bytes=max_bytes, column_mapping=column_mapping)
     except RecordingImportError as exc:
         raise ApiError(422, "import_error", str(exc)) from None
+
+
+def remember_mapping(
+    session: Session, user: CurrentUser, recording: Recording, mapping: Mapping[str, str]
+) -> None:
+    """Remember the confirmed location of each of the recording's devices for the clinic's next uploads."""
+    devices = {str(s["name"]): s.get("device_id") for s in recording.sensors}
+    settings_service.remember_locations(
+        session,
+        user,
+        {str(devices[name]): loc for name, loc in mapping.items() if devices.get(name)},
+    )
 
 
 def upload_recording(
@@ -92,11 +136,19 @@ def upload_recording(
     if first is not None:
         return RecordingUploadOut.model_validate(first.body)
     visit = get_visit(session, user, req.visit_id)
+    column_mapping = (
+        None
+        if req.column_template_id is None
+        else settings_service.template_mapping(session, user, req.column_template_id)
+    )
     recording = repository.by_sha256(session, user.clinic_id, req.staged.sha256)
     created = False
     analysis: Analysis | None = None
     if recording is None:
-        imported = _import(req.filename, req.staged.read(), req.max_bytes)
+        imported = _import(req.filename, req.staged.read(), req.max_bytes, column_mapping)
+        remembered = settings_service.remembered_locations(
+            session, user.clinic_id, imported.device_ids.values()
+        )
         store.commit(req.staged)
         first_stream = next(iter(imported.sensors.values()), None)
         duration = 0.0 if first_stream is None else first_stream.n_samples / imported.sample_rate_hz
@@ -111,9 +163,14 @@ def upload_recording(
                 format=imported.format,
                 sample_rate_hz=float(imported.sample_rate_hz),
                 duration_s=float(duration),
-                sensors=sensors_found(imported),
+                sensors=sensors_found(imported, remembered),
                 device_ids=dict(imported.device_ids),
                 warnings=list(imported.all_warnings),
+                column_mapping=(
+                    column_mapping.to_dict()
+                    if column_mapping is not None and imported.format == "wide_csv"
+                    else None
+                ),
                 uploaded_by=user.id,
             ),
         )

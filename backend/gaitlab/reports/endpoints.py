@@ -11,6 +11,7 @@ from fastapi.responses import HTMLResponse
 from gaitlab.auth.dependencies import UserDep
 from gaitlab.errors import ErrorOut
 from gaitlab.reports import service
+from gaitlab.security import html_csp
 from gaitlab.web import Responses, SessionDep
 
 router = APIRouter(tags=["reports"])
@@ -42,4 +43,6 @@ def get_report_html(
         Literal["inline", "cdn"], Query(description="Embed plotly.js (works offline) or load it from its CDN")
     ] = "inline",
 ) -> HTMLResponse:
-    return HTMLResponse(service.render_html(session, user, patient_id, plotly_js))
+    html = service.render_html(session, user, patient_id, plotly_js)
+    cdn = "https://cdn.plot.ly" if plotly_js == "cdn" else ""
+    return HTMLResponse(html, headers={"Content-Security-Policy": html_csp(html, cdn)})

@@ -2,6 +2,14 @@ import createClient from "openapi-fetch";
 import { ApiError } from "./errors";
 import type { components, paths } from "./schema";
 
+/** The CSRF token the back end set at sign-in (cookie `gaitlab_csrf`), echoed in `X-CSRF-Token`. */
+export function csrfToken(): string {
+  const match = /(?:^|;\s*)gaitlab_csrf=([^;]*)/.exec(typeof document === "undefined" ? "" : document.cookie);
+  return match?.[1] ? decodeURIComponent(match[1]) : "";
+}
+
+const UNSAFE_METHODS = new Set(["POST", "PUT", "PATCH", "DELETE"]);
+
 /**
  * Typed API client. All URLs are relative ("/api/..."): in production the
  * FastAPI app serves this bundle and the API from the same origin; in
@@ -11,7 +19,11 @@ export const api = createClient<paths>({
   baseUrl: "",
   // Resolve fetch at call time rather than at import time, so tests and
   // polyfills that replace globalThis.fetch are honoured.
-  fetch: (request) => globalThis.fetch(request),
+  fetch: (request) => {
+    // Double-submit CSRF protection: state-changing requests echo the gaitlab_csrf cookie.
+    if (UNSAFE_METHODS.has(request.method.toUpperCase())) request.headers.set("X-CSRF-Token", csrfToken());
+    return globalThis.fetch(request);
+  },
   headers: { Accept: "application/json" },
 });
 

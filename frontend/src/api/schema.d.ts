@@ -95,6 +95,95 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/v1/api-clients": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** EHR API clients of your clinic (admin) */
+        get: operations["list_api_clients_api_v1_api_clients_get"];
+        put?: never;
+        /**
+         * Register an EHR API client (admin)
+         * @description Returns the client id and secret for the OAuth 2 client-credentials grant (`POST /api/v1/oauth/token`). The secret is shown only here.
+         */
+        post: operations["create_api_client_api_v1_api_clients_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/audit": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** The clinic's audit trail, newest first (admin) */
+        get: operations["list_audit_api_v1_audit_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/audit/export.csv": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** Export the audit trail as CSV (admin) */
+        get: operations["export_csv_api_v1_audit_export_csv_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/audit/export.fhir": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** Export the audit trail as FHIR R4 AuditEvents (admin) */
+        get: operations["export_fhir_api_v1_audit_export_fhir_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/audit/verify": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** Check the hash chain of the whole audit trail (admin) */
+        get: operations["verify_api_v1_audit_verify_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/v1/auth/login": {
         parameters: {
             query?: never;
@@ -106,7 +195,7 @@ export interface paths {
         put?: never;
         /**
          * Sign in
-         * @description Checks the e-mail and password and sets the HttpOnly session cookie `gaitlab_session`.
+         * @description Checks the e-mail, password and (accounts with TOTP) the code, and sets the HttpOnly, SameSite=Lax session cookie `gaitlab_session` plus the readable `gaitlab_csrf` cookie, whose value must be sent as the `X-CSRF-Token` header of every POST/PUT/PATCH/DELETE. Repeated failures from one address are refused for a growing time (429); the account itself is never locked.
          */
         post: operations["login_api_v1_auth_login_post"];
         delete?: never;
@@ -126,7 +215,7 @@ export interface paths {
         put?: never;
         /**
          * Sign out
-         * @description Ends the server-side session and clears the cookie (also fine without a session).
+         * @description Ends the server-side session and clears the cookies (also fine without a session). With a session cookie it needs the `X-CSRF-Token` header, like every state-changing request.
          */
         post: operations["logout_api_v1_auth_logout_post"];
         delete?: never;
@@ -152,6 +241,63 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/v1/auth/totp": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Start TOTP enrolment
+         * @description Creates a new TOTP secret for the signed-in user and returns its provisioning URI. It is used from the next sign-in once confirmed with `POST /api/v1/auth/totp/confirm`. Starting again replaces the secret (and disables TOTP until it is confirmed).
+         */
+        post: operations["enrol_totp_api_v1_auth_totp_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/auth/totp/confirm": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /** Confirm TOTP enrolment */
+        post: operations["confirm_totp_api_v1_auth_totp_confirm_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/oauth/token": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Get an access token (OAuth 2 client credentials)
+         * @description Form-encoded `grant_type=client_credentials`, `client_id`, `client_secret` and optionally `scope` (default: all the client's scopes, e.g. `patient/*.read`). The short-lived token is sent as `Authorization: Bearer <token>` to the read endpoints of patients, visits and their FHIR Bundles.
+         */
+        post: operations["token_api_v1_oauth_token_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/v1/patients": {
         parameters: {
             query?: never;
@@ -159,7 +305,10 @@ export interface paths {
             path?: never;
             cookie?: never;
         };
-        /** List and search patients */
+        /**
+         * List and search patients
+         * @description `q` matches part of the name or MRN. The access log shows query strings: GaitLab's server never logs them (see docs/operations.md), and every patient returned is recorded in the audit trail.
+         */
         get: operations["list_patients_api_v1_patients_get"];
         put?: never;
         /** Create a patient */
@@ -181,11 +330,55 @@ export interface paths {
         get: operations["get_patient_api_v1_patients__patient_id__get"];
         put?: never;
         post?: never;
-        delete?: never;
+        /**
+         * Delete a patient and all their data
+         * @description Removes the patient, their visits, recordings, analyses and steps, and the raw files no other recording uses. The audit trail keeps an entry of the deletion (and its earlier entries).
+         */
+        delete: operations["delete_patient_api_v1_patients__patient_id__delete"];
         options?: never;
         head?: never;
         /** Update a patient */
         patch: operations["update_patient_api_v1_patients__patient_id__patch"];
+        trace?: never;
+    };
+    "/api/v1/patients/{patient_id}/fhir": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * The patient's gait results as a FHIR R4 Bundle
+         * @description A `collection` Bundle: Patient (the clinic's MRN), Devices (sensors, algorithm version), a DocumentReference per raw recording (SHA-256), an Observation panel per analysed visit with one Observation per metric (UCUM units, GaitLab codes, LOINC where one exists), and a Provenance. Callers: a signed-in user, or an EHR client with `Authorization: Bearer <token>` (scope `patient/*.read`, from `POST /api/v1/oauth/token`).
+         */
+        get: operations["patient_fhir_api_v1_patients__patient_id__fhir_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/patients/{patient_id}/fhir/push": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Push the patient's results to the EHR (FHIR transaction)
+         * @description Sends a `transaction` Bundle of conditional creates (idempotent: a resubmission creates nothing new) to the configured `EHR_FHIR_BASE_URL`.
+         */
+        post: operations["push_patient_api_v1_patients__patient_id__fhir_push_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
         trace?: never;
     };
     "/api/v1/patients/{patient_id}/report": {
@@ -292,7 +485,7 @@ export interface paths {
         put?: never;
         /**
          * Confirm the mapping and configuration; queue the analysis
-         * @description Each call creates a new analysis (results are never overwritten).
+         * @description Each call creates a new analysis (results are never overwritten). The confirmed location of each device (MAC / serial) is remembered for the clinic: its next uploads propose it.
          */
         post: operations["create_analysis_api_v1_recordings__recording_id__analyses_post"];
         delete?: never;
@@ -338,6 +531,106 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/v1/settings/column-templates": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** The clinic's column templates */
+        get: operations["list_templates_api_v1_settings_column_templates_get"];
+        put?: never;
+        /**
+         * Save a column mapping as a named template
+         * @description Upload a wide CSV with it: `POST /visits/{id}/recordings?column_template_id=…`.
+         */
+        post: operations["create_template_api_v1_settings_column_templates_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/settings/column-templates/{template_id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** A column template */
+        get: operations["get_template_api_v1_settings_column_templates__template_id__get"];
+        /**
+         * Rename or change a column template
+         * @description Recordings already imported with it keep the mapping they were imported with.
+         */
+        put: operations["update_template_api_v1_settings_column_templates__template_id__put"];
+        post?: never;
+        /** Delete a column template */
+        delete: operations["delete_template_api_v1_settings_column_templates__template_id__delete"];
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/settings/sensors": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * The clinic's sensors and their locations
+         * @description Remembered when a sensor mapping is confirmed (`POST /recordings/{id}/analyses`); the next upload from a known device gets its location proposed.
+         */
+        get: operations["list_sensors_api_v1_settings_sensors_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/settings/sensors/{device_id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** The remembered location of a device */
+        get: operations["get_sensor_api_v1_settings_sensors__device_id__get"];
+        /** Set where a device is worn */
+        put: operations["put_sensor_api_v1_settings_sensors__device_id__put"];
+        post?: never;
+        /** Forget a device */
+        delete: operations["delete_sensor_api_v1_settings_sensors__device_id__delete"];
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/users": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** Users of your clinic (admin) */
+        get: operations["list_users_api_v1_users_get"];
+        put?: never;
+        /** Create a user of your clinic (admin) */
+        post: operations["create_user_api_v1_users_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/v1/visits/{visit_id}": {
         parameters: {
             query?: never;
@@ -356,6 +649,26 @@ export interface paths {
         patch: operations["update_visit_api_v1_visits__visit_id__patch"];
         trace?: never;
     };
+    "/api/v1/visits/{visit_id}/fhir": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * One visit's gait results as a FHIR R4 Bundle
+         * @description The Bundle of one visit (its newest finished analysis). Callers: a signed-in user, or an EHR client with `Authorization: Bearer <token>` (scope `patient/*.read`, from `POST /api/v1/oauth/token`).
+         */
+        get: operations["visit_fhir_api_v1_visits__visit_id__fhir_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/v1/visits/{visit_id}/recordings": {
         parameters: {
             query?: never;
@@ -368,7 +681,7 @@ export interface paths {
         put?: never;
         /**
          * Upload a recording to a visit
-         * @description Streams the file into the raw store (SHA-256, write-once), imports it and returns the sensors found with their proposed locations. The same bytes again return the existing recording (200, `duplicate: true`). With `analyze=true` the analysis is queued in the same transaction; otherwise confirm the mapping with `POST /recordings/{id}/analyses`. An `Idempotency-Key` header makes retries return the first response. Import errors answer 422 with the importer's message; nothing is stored.
+         * @description Streams the file into the raw store (SHA-256, write-once), imports it and returns the sensors found with their proposed locations (a device the clinic has confirmed before gets its remembered location). A wide CSV is read with a saved template given as `column_template_id`. The same bytes again return the existing recording (200, `duplicate: true`). With `analyze=true` the analysis is queued in the same transaction; otherwise confirm the mapping with `POST /recordings/{id}/analyses`. An `Idempotency-Key` header makes retries return the first response. Import errors answer 422 with the importer's message; nothing is stored.
          */
         post: operations["upload_recording_api_v1_visits__visit_id__recordings_post"];
         delete?: never;
@@ -545,6 +858,274 @@ export interface components {
              */
             warnings: string[];
         };
+        /** ApiClientCreated */
+        ApiClientCreated: {
+            /** Client Id */
+            client_id: string;
+            /**
+             * Client Secret
+             * @description Shown once; only its argon2id hash is stored
+             */
+            client_secret: string;
+            /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            /**
+             * Id
+             * Format: uuid
+             */
+            id: string;
+            /** Name */
+            name: string;
+            /** Scopes */
+            scopes: string[];
+        };
+        /** ApiClientIn */
+        ApiClientIn: {
+            /**
+             * Name
+             * @example Hospital EHR (Epic)
+             */
+            name: string;
+            /**
+             * Scopes
+             * @default [
+             *       "patient/*.read"
+             *     ]
+             * @example [
+             *       "patient/*.read"
+             *     ]
+             */
+            scopes: string[];
+        };
+        /** ApiClientList */
+        ApiClientList: {
+            /** Items */
+            items: components["schemas"]["ApiClientOut"][];
+        };
+        /** ApiClientOut */
+        ApiClientOut: {
+            /** Client Id */
+            client_id: string;
+            /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            /**
+             * Id
+             * Format: uuid
+             */
+            id: string;
+            /** Name */
+            name: string;
+            /** Scopes */
+            scopes: string[];
+        };
+        /** AuditEventOut */
+        AuditEventOut: {
+            /**
+             * Action
+             * @description read, create, update, delete, login
+             */
+            action: string;
+            /** Actor Id */
+            actor_id: string | null;
+            /**
+             * Actor Label
+             * @description E-mail or client id
+             */
+            actor_label: string | null;
+            /**
+             * Actor Type
+             * @description user, api_client or anonymous
+             */
+            actor_type: string;
+            /** Hash */
+            hash: string;
+            /** Id */
+            id: number;
+            /**
+             * Occurred At
+             * Format: date-time
+             * @description When (UTC)
+             */
+            occurred_at: string;
+            /**
+             * Outcome
+             * @description success or failure
+             */
+            outcome: string;
+            /** Patient Id */
+            patient_id: string | null;
+            /**
+             * Resource
+             * @description Method and route
+             */
+            resource: string;
+            /** Resource Id */
+            resource_id: string | null;
+            /** Source Ip */
+            source_ip: string | null;
+            /** Status Code */
+            status_code: number;
+        };
+        /** AuditPage */
+        AuditPage: {
+            /** Items */
+            items: components["schemas"]["AuditEventOut"][];
+            /** Limit */
+            limit: number;
+            /** Offset */
+            offset: number;
+            /** Total */
+            total: number;
+        };
+        /** AuditVerification */
+        AuditVerification: {
+            /**
+             * Checked
+             * @description Entries checked
+             */
+            checked: number;
+            /**
+             * First Bad Id
+             * @description The first entry that does not match
+             */
+            first_bad_id: number | null;
+            /**
+             * Ok
+             * @description The whole chain is intact
+             */
+            ok: boolean;
+            /** Reason */
+            reason: string | null;
+        };
+        /** Body_token_api_v1_oauth_token_post */
+        Body_token_api_v1_oauth_token_post: {
+            /** Client Id */
+            client_id: string;
+            /** Client Secret */
+            client_secret: string;
+            /** Grant Type */
+            grant_type: string;
+            /** Scope */
+            scope?: string | null;
+        };
+        /** ColumnTemplateIn */
+        ColumnTemplateIn: {
+            /**
+             * Mapping
+             * @description A column mapping: time_column, time_unit (s, ms, us; default s), delimiter (default ','), columns: [{column, location, quantity (acc|gyr), axis (x|y|z), unit (acc: g, mps2; gyr: dps, radps)}]; every mapped location needs all six columns. Its own 'name', if any, is replaced by the template's.
+             * @example {
+             *       "columns": [
+             *         {
+             *           "axis": "x",
+             *           "column": "ls_ax",
+             *           "location": "left_shank",
+             *           "quantity": "acc",
+             *           "unit": "mps2"
+             *         },
+             *         {
+             *           "axis": "y",
+             *           "column": "ls_ay",
+             *           "location": "left_shank",
+             *           "quantity": "acc",
+             *           "unit": "mps2"
+             *         },
+             *         {
+             *           "axis": "z",
+             *           "column": "ls_az",
+             *           "location": "left_shank",
+             *           "quantity": "acc",
+             *           "unit": "mps2"
+             *         },
+             *         {
+             *           "axis": "x",
+             *           "column": "ls_gx",
+             *           "location": "left_shank",
+             *           "quantity": "gyr",
+             *           "unit": "radps"
+             *         },
+             *         {
+             *           "axis": "y",
+             *           "column": "ls_gy",
+             *           "location": "left_shank",
+             *           "quantity": "gyr",
+             *           "unit": "radps"
+             *         },
+             *         {
+             *           "axis": "z",
+             *           "column": "ls_gz",
+             *           "location": "left_shank",
+             *           "quantity": "gyr",
+             *           "unit": "radps"
+             *         }
+             *       ],
+             *       "delimiter": ",",
+             *       "time_column": "t",
+             *       "time_unit": "s"
+             *     }
+             */
+            mapping: {
+                [key: string]: unknown;
+            };
+            /**
+             * Name
+             * @description Unique within the clinic
+             * @example lab wide CSV
+             */
+            name: string;
+        };
+        /** ColumnTemplateList */
+        ColumnTemplateList: {
+            /**
+             * Items
+             * @description The clinic's templates, by name
+             */
+            items: components["schemas"]["ColumnTemplateOut"][];
+        };
+        /** ColumnTemplateOut */
+        ColumnTemplateOut: {
+            /**
+             * Created At
+             * Format: date-time
+             * @description When it was created
+             */
+            created_at: string;
+            /**
+             * Created By
+             * @description Who created it
+             */
+            created_by: string | null;
+            /**
+             * Id
+             * Format: uuid
+             * @description Template id
+             */
+            id: string;
+            /**
+             * Mapping
+             * @description The validated mapping (ColumnMapping.to_dict())
+             */
+            mapping: {
+                [key: string]: unknown;
+            };
+            /**
+             * Name
+             * @description Unique within the clinic
+             * @example lab wide CSV
+             */
+            name: string;
+            /**
+             * Updated At
+             * Format: date-time
+             * @description When it was last changed
+             */
+            updated_at: string;
+        };
         /** Comparison */
         Comparison: {
             /**
@@ -650,6 +1231,12 @@ export interface components {
              * @example gaitlab-demo
              */
             password: string;
+            /**
+             * Totp
+             * @description The 6-digit code of the authenticator app (accounts with TOTP; admins must have it)
+             * @example 123456
+             */
+            totp?: string | null;
         };
         /** Mcid */
         Mcid: {
@@ -701,9 +1288,15 @@ export interface components {
              */
             id: string;
             /**
+             * Mfa
+             * @description This session was opened with a TOTP code
+             * @default false
+             */
+            mfa: boolean;
+            /**
              * Role
              * @description Role (admin, clinician, viewer)
-             * @example admin
+             * @example clinician
              */
             role: string;
         };
@@ -986,6 +1579,32 @@ export interface components {
              */
             thigh_right_m?: number | null;
         };
+        /** PushOut */
+        PushOut: {
+            /**
+             * Created
+             * @description Entries the EHR created (0 on a resubmission)
+             * @example 12
+             */
+            created: number;
+            /**
+             * Entries
+             * @description Entries in the transaction
+             * @example 12
+             */
+            entries: number;
+            /**
+             * Fhir Base Url
+             * @description Where the transaction was sent
+             */
+            fhir_base_url: string;
+            /**
+             * Status Code
+             * @description HTTP status of the EHR's answer
+             * @example 200
+             */
+            status_code: number;
+        };
         /**
          * ReanalysisIn
          * @description Another configuration or method for the same recording (the mapping is kept unless given).
@@ -1137,6 +1756,49 @@ export interface components {
              */
             tilt_deg: (number | null)[];
         };
+        /** SensorAssignmentIn */
+        SensorAssignmentIn: {
+            /**
+             * Location
+             * @description Body location (lower case and underscores): left_shank, right_shank, left_thigh, right_thigh, or another such as lumbar
+             * @example left_shank
+             */
+            location: string;
+        };
+        /** SensorAssignmentList */
+        SensorAssignmentList: {
+            /**
+             * Items
+             * @description The clinic's devices, by device id
+             */
+            items: components["schemas"]["SensorAssignmentOut"][];
+        };
+        /** SensorAssignmentOut */
+        SensorAssignmentOut: {
+            /**
+             * Device Id
+             * @description Normalised device id: a MAC as EB:94:2C:ED:94:72, a serial in upper case
+             * @example EB:94:2C:ED:94:72
+             */
+            device_id: string;
+            /**
+             * Location
+             * @description Where the clinic wears the device
+             * @example left_shank
+             */
+            location: string;
+            /**
+             * Updated At
+             * Format: date-time
+             * @description When it was last set
+             */
+            updated_at: string;
+            /**
+             * Updated By
+             * @description Who last set it
+             */
+            updated_by: string | null;
+        };
         /** SensorFound */
         SensorFound: {
             /**
@@ -1158,11 +1820,23 @@ export interface components {
              */
             name: string;
             /**
+             * Proposed From
+             * @description Why: 'remembered' (the clinic confirmed this device's location before), 'file' (the sensor is named by its location), null (nothing proposed)
+             * @example remembered
+             */
+            proposed_from?: ("remembered" | "file") | null;
+            /**
              * Proposed Location
              * @description Leg location proposed for it (null: not a leg sensor, or unknown — confirm a mapping)
              * @example left_shank
              */
             proposed_location: string | null;
+            /**
+             * Remembered Location
+             * @description The clinic's remembered location of this device, also when it is not a leg location
+             * @example left_shank
+             */
+            remembered_location?: string | null;
         };
         /** SeriesConfig */
         SeriesConfig: {
@@ -1226,6 +1900,56 @@ export interface components {
              * @enum {string}
              */
             side: "left" | "right";
+        };
+        /** TokenOut */
+        TokenOut: {
+            /**
+             * Access Token
+             * @description A signed JWT (HS256)
+             */
+            access_token: string;
+            /**
+             * Expires In
+             * @description Lifetime, s
+             * @example 300
+             */
+            expires_in: number;
+            /**
+             * Scope
+             * @description Granted scopes, space-separated
+             * @example patient/*.read
+             */
+            scope: string;
+            /**
+             * Token Type
+             * @default Bearer
+             * @example Bearer
+             */
+            token_type: string;
+        };
+        /** TotpConfirmIn */
+        TotpConfirmIn: {
+            /**
+             * Code
+             * @description A current code of the app
+             * @example 123456
+             */
+            code: string;
+        };
+        /** TotpEnrolmentOut */
+        TotpEnrolmentOut: {
+            /**
+             * Provisioning Uri
+             * @description otpauth:// URI for the authenticator app (show it as a QR code)
+             * @example otpauth://totp/GaitLab:admin%40clinic.example?secret=JBSWY3DPEHPK3PXP&issuer=GaitLab
+             */
+            provisioning_uri: string;
+            /**
+             * Secret
+             * @description The same secret in base32, for manual entry
+             * @example JBSWY3DPEHPK3PXP
+             */
+            secret: string;
         };
         /** Traces */
         Traces: {
@@ -1335,6 +2059,60 @@ export interface components {
              * Format: uuid
              */
             patient_id: string;
+        };
+        /** UserIn */
+        UserIn: {
+            /**
+             * Display Name
+             * @example Dr Ana Example
+             */
+            display_name: string;
+            /**
+             * Email
+             * @example ana@clinic.example
+             */
+            email: string;
+            /**
+             * Password
+             * @description At least 12 characters
+             */
+            password: string;
+            /**
+             * Role
+             * @description admin (users and settings), clinician, viewer
+             * @default clinician
+             * @enum {string}
+             */
+            role: "admin" | "clinician" | "viewer";
+        };
+        /** UserList */
+        UserList: {
+            /** Items */
+            items: components["schemas"]["UserOut"][];
+        };
+        /** UserOut */
+        UserOut: {
+            /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            /** Display Name */
+            display_name: string;
+            /** Email */
+            email: string;
+            /**
+             * Id
+             * Format: uuid
+             */
+            id: string;
+            /** Role */
+            role: string;
+            /**
+             * Totp Enabled
+             * @description The user signs in with a TOTP code
+             */
+            totp_enabled: boolean;
         };
         /** VisitIn */
         VisitIn: {
@@ -1674,6 +2452,241 @@ export interface operations {
             };
         };
     };
+    list_api_clients_api_v1_api_clients_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ApiClientList"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    create_api_client_api_v1_api_clients_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["ApiClientIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ApiClientCreated"];
+                };
+            };
+            /** @description Not an admin */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    list_audit_api_v1_audit_get: {
+        parameters: {
+            query?: {
+                /** @description Only entries about this patient */
+                patient_id?: string | null;
+                limit?: number;
+                offset?: number;
+            };
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["AuditPage"];
+                };
+            };
+            /** @description Not an admin */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    export_csv_api_v1_audit_export_csv_get: {
+        parameters: {
+            query?: {
+                /** @description Only entries about this patient */
+                patient_id?: string | null;
+            };
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description One row per entry */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "text/csv": unknown;
+                };
+            };
+            /** @description Not an admin */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    export_fhir_api_v1_audit_export_fhir_get: {
+        parameters: {
+            query?: {
+                /** @description Only entries about this patient */
+                patient_id?: string | null;
+            };
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description A collection Bundle of AuditEvent */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/fhir+json": unknown;
+                    "application/json": unknown;
+                };
+            };
+            /** @description Not an admin */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    verify_api_v1_audit_verify_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["AuditVerification"];
+                };
+            };
+            /** @description Not an admin */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
     login_api_v1_auth_login_post: {
         parameters: {
             query?: never;
@@ -1696,7 +2709,7 @@ export interface operations {
                     "application/json": components["schemas"]["MeOut"];
                 };
             };
-            /** @description Wrong e-mail or password */
+            /** @description Wrong e-mail, password or code; or a code is required */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -1707,6 +2720,15 @@ export interface operations {
             };
             /** @description Validation error */
             422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Too many failed sign-ins from this address */
+            429: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -1731,6 +2753,15 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content?: never;
+            };
+            /** @description Missing or wrong X-CSRF-Token */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
             };
             /** @description Validation error */
             422: {
@@ -1762,6 +2793,117 @@ export interface operations {
                 };
             };
             /** @description Not signed in */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    enrol_totp_api_v1_auth_totp_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["TotpEnrolmentOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    confirm_totp_api_v1_auth_totp_confirm_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["TotpConfirmIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            204: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description The code does not match */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    token_api_v1_oauth_token_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/x-www-form-urlencoded": components["schemas"]["Body_token_api_v1_oauth_token_post"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["TokenOut"];
+                };
+            };
+            /** @description Unsupported grant type or scope */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Unknown client or wrong secret */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -1899,6 +3041,53 @@ export interface operations {
             };
         };
     };
+    delete_patient_api_v1_patients__patient_id__delete: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                patient_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            204: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description Viewers may not delete */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description No such patient in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
     update_patient_api_v1_patients__patient_id__patch: {
         parameters: {
             query?: never;
@@ -1943,6 +3132,1017 @@ export interface operations {
             };
             /** @description Validation error */
             422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    patient_fhir_api_v1_patients__patient_id__fhir_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                patient_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description FHIR R4 Bundle (collection) */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    /**
+                     * @example {
+                     *       "entry": [
+                     *         {
+                     *           "fullUrl": "urn:uuid:11d2bf5d-8b6d-5909-9569-da309d96b41e",
+                     *           "resource": {
+                     *             "birthDate": "1950-04-01",
+                     *             "gender": "female",
+                     *             "id": "11d2bf5d-8b6d-5909-9569-da309d96b41e",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "urn:oid:1.2.3.4.5.6.7",
+                     *                 "type": {
+                     *                   "coding": [
+                     *                     {
+                     *                       "code": "MR",
+                     *                       "display": "Medical record number",
+                     *                       "system": "http://terminology.hl7.org/CodeSystem/v2-0203"
+                     *                     }
+                     *                   ]
+                     *                 },
+                     *                 "use": "usual",
+                     *                 "value": "123456"
+                     *               },
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/patient-id",
+                     *                 "use": "secondary",
+                     *                 "value": "0b5b8f0e-6a8e-4c59-9a43-2f6f4d9f5a01"
+                     *               }
+                     *             ],
+                     *             "name": [
+                     *               {
+                     *                 "family": "Example",
+                     *                 "given": [
+                     *                   "Pat"
+                     *                 ],
+                     *                 "use": "official"
+                     *               }
+                     *             ],
+                     *             "resourceType": "Patient"
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:5bd30de5-b0fb-5a33-87c9-80a3de2713cc",
+                     *           "resource": {
+                     *             "deviceName": [
+                     *               {
+                     *                 "name": "IMU sensor (left_shank)",
+                     *                 "type": "user-friendly-name"
+                     *               }
+                     *             ],
+                     *             "id": "5bd30de5-b0fb-5a33-87c9-80a3de2713cc",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/sensor-id",
+                     *                 "value": "XI-010284"
+                     *               }
+                     *             ],
+                     *             "property": [
+                     *               {
+                     *                 "type": {
+                     *                   "coding": [
+                     *                     {
+                     *                       "code": "placement",
+                     *                       "display": "Sensor placement",
+                     *                       "system": "https://gaitlab.example/fhir/CodeSystem/device-property"
+                     *                     }
+                     *                   ]
+                     *                 },
+                     *                 "valueCode": [
+                     *                   {
+                     *                     "coding": [
+                     *                       {
+                     *                         "code": "left_shank",
+                     *                         "system": "https://gaitlab.example/fhir/CodeSystem/sensor-location"
+                     *                       }
+                     *                     ],
+                     *                     "text": "left_shank"
+                     *                   }
+                     *                 ]
+                     *               }
+                     *             ],
+                     *             "resourceType": "Device",
+                     *             "type": {
+                     *               "text": "Inertial measurement unit (IMU) sensor"
+                     *             }
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:ebd90ea5-bb07-5fc0-ba93-d030a8fa523c",
+                     *           "resource": {
+                     *             "deviceName": [
+                     *               {
+                     *                 "name": "IMU sensor (right_shank)",
+                     *                 "type": "user-friendly-name"
+                     *               }
+                     *             ],
+                     *             "id": "ebd90ea5-bb07-5fc0-ba93-d030a8fa523c",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/sensor-id",
+                     *                 "value": "XI-010291"
+                     *               }
+                     *             ],
+                     *             "property": [
+                     *               {
+                     *                 "type": {
+                     *                   "coding": [
+                     *                     {
+                     *                       "code": "placement",
+                     *                       "display": "Sensor placement",
+                     *                       "system": "https://gaitlab.example/fhir/CodeSystem/device-property"
+                     *                     }
+                     *                   ]
+                     *                 },
+                     *                 "valueCode": [
+                     *                   {
+                     *                     "coding": [
+                     *                       {
+                     *                         "code": "right_shank",
+                     *                         "system": "https://gaitlab.example/fhir/CodeSystem/sensor-location"
+                     *                       }
+                     *                     ],
+                     *                     "text": "right_shank"
+                     *                   }
+                     *                 ]
+                     *               }
+                     *             ],
+                     *             "resourceType": "Device",
+                     *             "type": {
+                     *               "text": "Inertial measurement unit (IMU) sensor"
+                     *             }
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:326fa1cc-8582-500b-99ef-beceaec38268",
+                     *           "resource": {
+                     *             "deviceName": [
+                     *               {
+                     *                 "name": "GaitLab gait analysis",
+                     *                 "type": "model-name"
+                     *               }
+                     *             ],
+                     *             "id": "326fa1cc-8582-500b-99ef-beceaec38268",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/software",
+                     *                 "value": "gaitlab-1.4.0"
+                     *               }
+                     *             ],
+                     *             "manufacturer": "GaitLab",
+                     *             "resourceType": "Device",
+                     *             "type": {
+                     *               "text": "Gait analysis software"
+                     *             },
+                     *             "version": [
+                     *               {
+                     *                 "value": "1.4.0"
+                     *               }
+                     *             ]
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:a9900db7-b1aa-5a86-a71b-72b4a4e64b7b",
+                     *           "resource": {
+                     *             "author": [
+                     *               {
+                     *                 "reference": "urn:uuid:5bd30de5-b0fb-5a33-87c9-80a3de2713cc"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:ebd90ea5-bb07-5fc0-ba93-d030a8fa523c"
+                     *               }
+                     *             ],
+                     *             "content": [
+                     *               {
+                     *                 "attachment": {
+                     *                   "contentType": "application/x-hdf5",
+                     *                   "size": 18432112,
+                     *                   "title": "IMU gait recording (apdm_h5)",
+                     *                   "url": "https://gaitlab.example/api/v1/recordings/5a3c2f9e-1d77-4a3b-8d51-0f3e4c2b1a02/raw"
+                     *                 },
+                     *                 "format": {
+                     *                   "code": "apdm_h5",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/recording-format"
+                     *                 }
+                     *               }
+                     *             ],
+                     *             "date": "2025-03-04T10:42:00+01:00",
+                     *             "id": "a9900db7-b1aa-5a86-a71b-72b4a4e64b7b",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/recording-sha256",
+                     *                 "value": "9f86d081884c7d659a2feaa0c55ad015a3bf4f1b2b0b822cd15d6c15b0f00a08"
+                     *               },
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/recording-id",
+                     *                 "value": "5a3c2f9e-1d77-4a3b-8d51-0f3e4c2b1a02"
+                     *               }
+                     *             ],
+                     *             "resourceType": "DocumentReference",
+                     *             "status": "current",
+                     *             "subject": {
+                     *               "reference": "urn:uuid:11d2bf5d-8b6d-5909-9569-da309d96b41e"
+                     *             },
+                     *             "type": {
+                     *               "text": "IMU gait recording"
+                     *             }
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:b0205e22-34e3-5ff2-9b10-296b862d75ab",
+                     *           "resource": {
+                     *             "category": [
+                     *               {
+                     *                 "coding": [
+                     *                   {
+                     *                     "code": "exam",
+                     *                     "display": "Exam",
+                     *                     "system": "http://terminology.hl7.org/CodeSystem/observation-category"
+                     *                   }
+                     *                 ]
+                     *               }
+                     *             ],
+                     *             "code": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "gait-panel",
+                     *                   "display": "Instrumented gait analysis panel",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/gait-metrics"
+                     *                 }
+                     *               ],
+                     *               "text": "Instrumented gait analysis panel"
+                     *             },
+                     *             "component": [
+                     *               {
+                     *                 "code": {
+                     *                   "coding": [
+                     *                     {
+                     *                       "code": "walking-test",
+                     *                       "display": "Walking test",
+                     *                       "system": "https://gaitlab.example/fhir/CodeSystem/gait-metrics"
+                     *                     }
+                     *                   ]
+                     *                 },
+                     *                 "valueString": "10 m walk"
+                     *               },
+                     *               {
+                     *                 "code": {
+                     *                   "coding": [
+                     *                     {
+                     *                       "code": "test-condition",
+                     *                       "display": "Test condition",
+                     *                       "system": "https://gaitlab.example/fhir/CodeSystem/gait-metrics"
+                     *                     }
+                     *                   ]
+                     *                 },
+                     *                 "valueString": "medication ON"
+                     *               }
+                     *             ],
+                     *             "derivedFrom": [
+                     *               {
+                     *                 "reference": "urn:uuid:a9900db7-b1aa-5a86-a71b-72b4a4e64b7b"
+                     *               }
+                     *             ],
+                     *             "device": {
+                     *               "reference": "urn:uuid:326fa1cc-8582-500b-99ef-beceaec38268"
+                     *             },
+                     *             "effectiveDateTime": "2025-03-04T10:15:00+01:00",
+                     *             "hasMember": [
+                     *               {
+                     *                 "reference": "urn:uuid:93106148-7b63-5968-8173-c6d37d8432d9"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:5b70f662-ae12-5d25-8b24-04e080d33123"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:ab95b3c9-5470-55da-bbb0-4b71d1d2f9f6"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:7a2807b0-bfea-5510-915c-a8d1825ec905"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:a183f108-655a-55dd-a66d-aca18b4dfc2f"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:bb969a2b-8c04-5221-86ce-b95e4158f567"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:db71fc97-f3f1-5e89-ac8f-10c7a861c412"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:e124bd5a-d2ac-5695-a5a0-49adfc66f0b8"
+                     *               }
+                     *             ],
+                     *             "id": "b0205e22-34e3-5ff2-9b10-296b862d75ab",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/observation-id",
+                     *                 "value": "e4f1a2b3-5c6d-4e7f-8a9b-0c1d2e3f4a04:panel"
+                     *               }
+                     *             ],
+                     *             "issued": "2025-03-04T10:43:10+01:00",
+                     *             "method": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "best",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/analysis-method"
+                     *                 }
+                     *               ],
+                     *               "text": "GaitLab 1.4.0, method best, 2 IMUs"
+                     *             },
+                     *             "resourceType": "Observation",
+                     *             "status": "final",
+                     *             "subject": {
+                     *               "reference": "urn:uuid:11d2bf5d-8b6d-5909-9569-da309d96b41e"
+                     *             }
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:93106148-7b63-5968-8173-c6d37d8432d9",
+                     *           "resource": {
+                     *             "category": [
+                     *               {
+                     *                 "coding": [
+                     *                   {
+                     *                     "code": "exam",
+                     *                     "display": "Exam",
+                     *                     "system": "http://terminology.hl7.org/CodeSystem/observation-category"
+                     *                   }
+                     *                 ]
+                     *               }
+                     *             ],
+                     *             "code": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "55423-8",
+                     *                   "display": "Number of steps in unspecified time Pedometer",
+                     *                   "system": "http://loinc.org"
+                     *                 },
+                     *                 {
+                     *                   "code": "number-of-steps",
+                     *                   "display": "Number of steps",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/gait-metrics"
+                     *                 }
+                     *               ],
+                     *               "text": "Number of steps"
+                     *             },
+                     *             "derivedFrom": [
+                     *               {
+                     *                 "reference": "urn:uuid:a9900db7-b1aa-5a86-a71b-72b4a4e64b7b"
+                     *               }
+                     *             ],
+                     *             "device": {
+                     *               "reference": "urn:uuid:326fa1cc-8582-500b-99ef-beceaec38268"
+                     *             },
+                     *             "effectiveDateTime": "2025-03-04T10:15:00+01:00",
+                     *             "id": "93106148-7b63-5968-8173-c6d37d8432d9",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/observation-id",
+                     *                 "value": "e4f1a2b3-5c6d-4e7f-8a9b-0c1d2e3f4a04:n_steps"
+                     *               }
+                     *             ],
+                     *             "issued": "2025-03-04T10:43:10+01:00",
+                     *             "method": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "best",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/analysis-method"
+                     *                 }
+                     *               ],
+                     *               "text": "GaitLab 1.4.0, method best, 2 IMUs"
+                     *             },
+                     *             "resourceType": "Observation",
+                     *             "status": "final",
+                     *             "subject": {
+                     *               "reference": "urn:uuid:11d2bf5d-8b6d-5909-9569-da309d96b41e"
+                     *             },
+                     *             "valueQuantity": {
+                     *               "code": "{steps}",
+                     *               "system": "http://unitsofmeasure.org",
+                     *               "unit": "steps",
+                     *               "value": 42
+                     *             }
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:5b70f662-ae12-5d25-8b24-04e080d33123",
+                     *           "resource": {
+                     *             "category": [
+                     *               {
+                     *                 "coding": [
+                     *                   {
+                     *                     "code": "exam",
+                     *                     "display": "Exam",
+                     *                     "system": "http://terminology.hl7.org/CodeSystem/observation-category"
+                     *                   }
+                     *                 ]
+                     *               }
+                     *             ],
+                     *             "code": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "step-length",
+                     *                   "display": "Step length, mean",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/gait-metrics"
+                     *                 }
+                     *               ],
+                     *               "text": "Step length, mean"
+                     *             },
+                     *             "derivedFrom": [
+                     *               {
+                     *                 "reference": "urn:uuid:a9900db7-b1aa-5a86-a71b-72b4a4e64b7b"
+                     *               }
+                     *             ],
+                     *             "device": {
+                     *               "reference": "urn:uuid:326fa1cc-8582-500b-99ef-beceaec38268"
+                     *             },
+                     *             "effectiveDateTime": "2025-03-04T10:15:00+01:00",
+                     *             "id": "5b70f662-ae12-5d25-8b24-04e080d33123",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/observation-id",
+                     *                 "value": "e4f1a2b3-5c6d-4e7f-8a9b-0c1d2e3f4a04:step_length_mean_m"
+                     *               }
+                     *             ],
+                     *             "issued": "2025-03-04T10:43:10+01:00",
+                     *             "method": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "best",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/analysis-method"
+                     *                 }
+                     *               ],
+                     *               "text": "GaitLab 1.4.0, method best, 2 IMUs"
+                     *             },
+                     *             "resourceType": "Observation",
+                     *             "status": "final",
+                     *             "subject": {
+                     *               "reference": "urn:uuid:11d2bf5d-8b6d-5909-9569-da309d96b41e"
+                     *             },
+                     *             "valueQuantity": {
+                     *               "code": "m",
+                     *               "system": "http://unitsofmeasure.org",
+                     *               "unit": "m",
+                     *               "value": 0.612
+                     *             }
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:ab95b3c9-5470-55da-bbb0-4b71d1d2f9f6",
+                     *           "resource": {
+                     *             "category": [
+                     *               {
+                     *                 "coding": [
+                     *                   {
+                     *                     "code": "exam",
+                     *                     "display": "Exam",
+                     *                     "system": "http://terminology.hl7.org/CodeSystem/observation-category"
+                     *                   }
+                     *                 ]
+                     *               }
+                     *             ],
+                     *             "code": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "step-length-left",
+                     *                   "display": "Step length, left, mean",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/gait-metrics"
+                     *                 }
+                     *               ],
+                     *               "text": "Step length, left, mean"
+                     *             },
+                     *             "derivedFrom": [
+                     *               {
+                     *                 "reference": "urn:uuid:a9900db7-b1aa-5a86-a71b-72b4a4e64b7b"
+                     *               }
+                     *             ],
+                     *             "device": {
+                     *               "reference": "urn:uuid:326fa1cc-8582-500b-99ef-beceaec38268"
+                     *             },
+                     *             "effectiveDateTime": "2025-03-04T10:15:00+01:00",
+                     *             "id": "ab95b3c9-5470-55da-bbb0-4b71d1d2f9f6",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/observation-id",
+                     *                 "value": "e4f1a2b3-5c6d-4e7f-8a9b-0c1d2e3f4a04:step_length_left_mean_m"
+                     *               }
+                     *             ],
+                     *             "issued": "2025-03-04T10:43:10+01:00",
+                     *             "method": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "best",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/analysis-method"
+                     *                 }
+                     *               ],
+                     *               "text": "GaitLab 1.4.0, method best, 2 IMUs"
+                     *             },
+                     *             "resourceType": "Observation",
+                     *             "status": "final",
+                     *             "subject": {
+                     *               "reference": "urn:uuid:11d2bf5d-8b6d-5909-9569-da309d96b41e"
+                     *             },
+                     *             "valueQuantity": {
+                     *               "code": "m",
+                     *               "system": "http://unitsofmeasure.org",
+                     *               "unit": "m",
+                     *               "value": 0.633
+                     *             }
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:7a2807b0-bfea-5510-915c-a8d1825ec905",
+                     *           "resource": {
+                     *             "category": [
+                     *               {
+                     *                 "coding": [
+                     *                   {
+                     *                     "code": "exam",
+                     *                     "display": "Exam",
+                     *                     "system": "http://terminology.hl7.org/CodeSystem/observation-category"
+                     *                   }
+                     *                 ]
+                     *               }
+                     *             ],
+                     *             "code": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "step-length-right",
+                     *                   "display": "Step length, right, mean",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/gait-metrics"
+                     *                 }
+                     *               ],
+                     *               "text": "Step length, right, mean"
+                     *             },
+                     *             "derivedFrom": [
+                     *               {
+                     *                 "reference": "urn:uuid:a9900db7-b1aa-5a86-a71b-72b4a4e64b7b"
+                     *               }
+                     *             ],
+                     *             "device": {
+                     *               "reference": "urn:uuid:326fa1cc-8582-500b-99ef-beceaec38268"
+                     *             },
+                     *             "effectiveDateTime": "2025-03-04T10:15:00+01:00",
+                     *             "id": "7a2807b0-bfea-5510-915c-a8d1825ec905",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/observation-id",
+                     *                 "value": "e4f1a2b3-5c6d-4e7f-8a9b-0c1d2e3f4a04:step_length_right_mean_m"
+                     *               }
+                     *             ],
+                     *             "issued": "2025-03-04T10:43:10+01:00",
+                     *             "method": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "best",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/analysis-method"
+                     *                 }
+                     *               ],
+                     *               "text": "GaitLab 1.4.0, method best, 2 IMUs"
+                     *             },
+                     *             "resourceType": "Observation",
+                     *             "status": "final",
+                     *             "subject": {
+                     *               "reference": "urn:uuid:11d2bf5d-8b6d-5909-9569-da309d96b41e"
+                     *             },
+                     *             "valueQuantity": {
+                     *               "code": "m",
+                     *               "system": "http://unitsofmeasure.org",
+                     *               "unit": "m",
+                     *               "value": 0.591
+                     *             }
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:a183f108-655a-55dd-a66d-aca18b4dfc2f",
+                     *           "resource": {
+                     *             "category": [
+                     *               {
+                     *                 "coding": [
+                     *                   {
+                     *                     "code": "exam",
+                     *                     "display": "Exam",
+                     *                     "system": "http://terminology.hl7.org/CodeSystem/observation-category"
+                     *                   }
+                     *                 ]
+                     *               }
+                     *             ],
+                     *             "code": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "stride-length",
+                     *                   "display": "Stride length, mean",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/gait-metrics"
+                     *                 }
+                     *               ],
+                     *               "text": "Stride length, mean"
+                     *             },
+                     *             "derivedFrom": [
+                     *               {
+                     *                 "reference": "urn:uuid:a9900db7-b1aa-5a86-a71b-72b4a4e64b7b"
+                     *               }
+                     *             ],
+                     *             "device": {
+                     *               "reference": "urn:uuid:326fa1cc-8582-500b-99ef-beceaec38268"
+                     *             },
+                     *             "effectiveDateTime": "2025-03-04T10:15:00+01:00",
+                     *             "id": "a183f108-655a-55dd-a66d-aca18b4dfc2f",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/observation-id",
+                     *                 "value": "e4f1a2b3-5c6d-4e7f-8a9b-0c1d2e3f4a04:stride_length_mean_m"
+                     *               }
+                     *             ],
+                     *             "issued": "2025-03-04T10:43:10+01:00",
+                     *             "method": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "best",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/analysis-method"
+                     *                 }
+                     *               ],
+                     *               "text": "GaitLab 1.4.0, method best, 2 IMUs"
+                     *             },
+                     *             "resourceType": "Observation",
+                     *             "status": "final",
+                     *             "subject": {
+                     *               "reference": "urn:uuid:11d2bf5d-8b6d-5909-9569-da309d96b41e"
+                     *             },
+                     *             "valueQuantity": {
+                     *               "code": "m",
+                     *               "system": "http://unitsofmeasure.org",
+                     *               "unit": "m",
+                     *               "value": 1.224
+                     *             }
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:bb969a2b-8c04-5221-86ce-b95e4158f567",
+                     *           "resource": {
+                     *             "category": [
+                     *               {
+                     *                 "coding": [
+                     *                   {
+                     *                     "code": "exam",
+                     *                     "display": "Exam",
+                     *                     "system": "http://terminology.hl7.org/CodeSystem/observation-category"
+                     *                   }
+                     *                 ]
+                     *               }
+                     *             ],
+                     *             "code": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "cadence",
+                     *                   "display": "Cadence",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/gait-metrics"
+                     *                 }
+                     *               ],
+                     *               "text": "Cadence"
+                     *             },
+                     *             "derivedFrom": [
+                     *               {
+                     *                 "reference": "urn:uuid:a9900db7-b1aa-5a86-a71b-72b4a4e64b7b"
+                     *               }
+                     *             ],
+                     *             "device": {
+                     *               "reference": "urn:uuid:326fa1cc-8582-500b-99ef-beceaec38268"
+                     *             },
+                     *             "effectiveDateTime": "2025-03-04T10:15:00+01:00",
+                     *             "id": "bb969a2b-8c04-5221-86ce-b95e4158f567",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/observation-id",
+                     *                 "value": "e4f1a2b3-5c6d-4e7f-8a9b-0c1d2e3f4a04:cadence_spm"
+                     *               }
+                     *             ],
+                     *             "issued": "2025-03-04T10:43:10+01:00",
+                     *             "method": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "best",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/analysis-method"
+                     *                 }
+                     *               ],
+                     *               "text": "GaitLab 1.4.0, method best, 2 IMUs"
+                     *             },
+                     *             "resourceType": "Observation",
+                     *             "status": "final",
+                     *             "subject": {
+                     *               "reference": "urn:uuid:11d2bf5d-8b6d-5909-9569-da309d96b41e"
+                     *             },
+                     *             "valueQuantity": {
+                     *               "code": "/min",
+                     *               "system": "http://unitsofmeasure.org",
+                     *               "unit": "steps/min",
+                     *               "value": 104.2
+                     *             }
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:db71fc97-f3f1-5e89-ac8f-10c7a861c412",
+                     *           "resource": {
+                     *             "category": [
+                     *               {
+                     *                 "coding": [
+                     *                   {
+                     *                     "code": "exam",
+                     *                     "display": "Exam",
+                     *                     "system": "http://terminology.hl7.org/CodeSystem/observation-category"
+                     *                   }
+                     *                 ]
+                     *               }
+                     *             ],
+                     *             "code": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "gait-speed",
+                     *                   "display": "Gait speed",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/gait-metrics"
+                     *                 }
+                     *               ],
+                     *               "text": "Gait speed"
+                     *             },
+                     *             "derivedFrom": [
+                     *               {
+                     *                 "reference": "urn:uuid:a9900db7-b1aa-5a86-a71b-72b4a4e64b7b"
+                     *               }
+                     *             ],
+                     *             "device": {
+                     *               "reference": "urn:uuid:326fa1cc-8582-500b-99ef-beceaec38268"
+                     *             },
+                     *             "effectiveDateTime": "2025-03-04T10:15:00+01:00",
+                     *             "id": "db71fc97-f3f1-5e89-ac8f-10c7a861c412",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/observation-id",
+                     *                 "value": "e4f1a2b3-5c6d-4e7f-8a9b-0c1d2e3f4a04:gait_speed_mps"
+                     *               }
+                     *             ],
+                     *             "issued": "2025-03-04T10:43:10+01:00",
+                     *             "method": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "best",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/analysis-method"
+                     *                 }
+                     *               ],
+                     *               "text": "GaitLab 1.4.0, method best, 2 IMUs"
+                     *             },
+                     *             "resourceType": "Observation",
+                     *             "status": "final",
+                     *             "subject": {
+                     *               "reference": "urn:uuid:11d2bf5d-8b6d-5909-9569-da309d96b41e"
+                     *             },
+                     *             "valueQuantity": {
+                     *               "code": "m/s",
+                     *               "system": "http://unitsofmeasure.org",
+                     *               "unit": "m/s",
+                     *               "value": 1.063
+                     *             }
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:e124bd5a-d2ac-5695-a5a0-49adfc66f0b8",
+                     *           "resource": {
+                     *             "category": [
+                     *               {
+                     *                 "coding": [
+                     *                   {
+                     *                     "code": "exam",
+                     *                     "display": "Exam",
+                     *                     "system": "http://terminology.hl7.org/CodeSystem/observation-category"
+                     *                   }
+                     *                 ]
+                     *               }
+                     *             ],
+                     *             "code": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "step-length-asymmetry",
+                     *                   "display": "Step length asymmetry",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/gait-metrics"
+                     *                 }
+                     *               ],
+                     *               "text": "Step length asymmetry"
+                     *             },
+                     *             "derivedFrom": [
+                     *               {
+                     *                 "reference": "urn:uuid:a9900db7-b1aa-5a86-a71b-72b4a4e64b7b"
+                     *               }
+                     *             ],
+                     *             "device": {
+                     *               "reference": "urn:uuid:326fa1cc-8582-500b-99ef-beceaec38268"
+                     *             },
+                     *             "effectiveDateTime": "2025-03-04T10:15:00+01:00",
+                     *             "id": "e124bd5a-d2ac-5695-a5a0-49adfc66f0b8",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/observation-id",
+                     *                 "value": "e4f1a2b3-5c6d-4e7f-8a9b-0c1d2e3f4a04:step_length_asymmetry_pct"
+                     *               }
+                     *             ],
+                     *             "issued": "2025-03-04T10:43:10+01:00",
+                     *             "method": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "best",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/analysis-method"
+                     *                 }
+                     *               ],
+                     *               "text": "GaitLab 1.4.0, method best, 2 IMUs"
+                     *             },
+                     *             "resourceType": "Observation",
+                     *             "status": "final",
+                     *             "subject": {
+                     *               "reference": "urn:uuid:11d2bf5d-8b6d-5909-9569-da309d96b41e"
+                     *             },
+                     *             "valueQuantity": {
+                     *               "code": "%",
+                     *               "system": "http://unitsofmeasure.org",
+                     *               "unit": "%",
+                     *               "value": 6.9
+                     *             }
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:a2fac032-baca-5ca1-92c3-61e4d79885a5",
+                     *           "resource": {
+                     *             "activity": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "CREATE",
+                     *                   "display": "create",
+                     *                   "system": "http://terminology.hl7.org/CodeSystem/v3-DataOperation"
+                     *                 }
+                     *               ]
+                     *             },
+                     *             "agent": [
+                     *               {
+                     *                 "type": {
+                     *                   "coding": [
+                     *                     {
+                     *                       "code": "performer",
+                     *                       "display": "Performer",
+                     *                       "system": "http://terminology.hl7.org/CodeSystem/provenance-participant-type"
+                     *                     }
+                     *                   ]
+                     *                 },
+                     *                 "who": {
+                     *                   "display": "GaitLab 1.4.0",
+                     *                   "reference": "urn:uuid:326fa1cc-8582-500b-99ef-beceaec38268"
+                     *                 }
+                     *               }
+                     *             ],
+                     *             "entity": [
+                     *               {
+                     *                 "role": "source",
+                     *                 "what": {
+                     *                   "reference": "urn:uuid:a9900db7-b1aa-5a86-a71b-72b4a4e64b7b"
+                     *                 }
+                     *               }
+                     *             ],
+                     *             "id": "a2fac032-baca-5ca1-92c3-61e4d79885a5",
+                     *             "recorded": "2025-03-04T10:43:10+01:00",
+                     *             "resourceType": "Provenance",
+                     *             "target": [
+                     *               {
+                     *                 "reference": "urn:uuid:b0205e22-34e3-5ff2-9b10-296b862d75ab"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:93106148-7b63-5968-8173-c6d37d8432d9"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:5b70f662-ae12-5d25-8b24-04e080d33123"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:ab95b3c9-5470-55da-bbb0-4b71d1d2f9f6"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:7a2807b0-bfea-5510-915c-a8d1825ec905"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:a183f108-655a-55dd-a66d-aca18b4dfc2f"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:bb969a2b-8c04-5221-86ce-b95e4158f567"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:db71fc97-f3f1-5e89-ac8f-10c7a861c412"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:e124bd5a-d2ac-5695-a5a0-49adfc66f0b8"
+                     *               }
+                     *             ]
+                     *           }
+                     *         }
+                     *       ],
+                     *       "id": "198898dd-e67c-5206-8dfe-75be051d2752",
+                     *       "resourceType": "Bundle",
+                     *       "type": "collection"
+                     *     }
+                     */
+                    "application/fhir+json": Record<string, never>;
+                };
+            };
+            /** @description No such patient or visit in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/fhir+json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/fhir+json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    push_patient_api_v1_patients__patient_id__fhir_push_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                patient_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["PushOut"];
+                };
+            };
+            /** @description No such patient or visit in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Nothing analysed to push */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description The EHR refused the transaction or could not be reached */
+            502: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description No EHR is configured */
+            503: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -2368,6 +4568,433 @@ export interface operations {
             };
         };
     };
+    list_templates_api_v1_settings_column_templates_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ColumnTemplateList"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    create_template_api_v1_settings_column_templates_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["ColumnTemplateIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ColumnTemplateOut"];
+                };
+            };
+            /** @description The clinic already has a template of that name */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Invalid body: the column mapping's own message names what is wrong */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    get_template_api_v1_settings_column_templates__template_id__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                template_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ColumnTemplateOut"];
+                };
+            };
+            /** @description No such column template in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    update_template_api_v1_settings_column_templates__template_id__put: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                template_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["ColumnTemplateIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ColumnTemplateOut"];
+                };
+            };
+            /** @description No such column template in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description The clinic already has a template of that name */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Invalid body: the column mapping's own message names what is wrong */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    delete_template_api_v1_settings_column_templates__template_id__delete: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                template_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            204: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description No such column template in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    list_sensors_api_v1_settings_sensors_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["SensorAssignmentList"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    get_sensor_api_v1_settings_sensors__device_id__get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description MAC (any case, with or without ':') or serial; normalised to EB:94:2C:ED:94:72 */
+                device_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["SensorAssignmentOut"];
+                };
+            };
+            /** @description No remembered location for this device */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    put_sensor_api_v1_settings_sensors__device_id__put: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description MAC (any case, with or without ':') or serial; normalised to EB:94:2C:ED:94:72 */
+                device_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["SensorAssignmentIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["SensorAssignmentOut"];
+                };
+            };
+            /** @description Not a device id or not a location */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    delete_sensor_api_v1_settings_sensors__device_id__delete: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description MAC (any case, with or without ':') or serial; normalised to EB:94:2C:ED:94:72 */
+                device_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            204: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description No remembered location for this device */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    list_users_api_v1_users_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["UserList"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    create_user_api_v1_users_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["UserIn"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["UserOut"];
+                };
+            };
+            /** @description Not an admin */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Conflict */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
     get_visit_api_v1_visits__visit_id__get: {
         parameters: {
             query?: never;
@@ -2452,6 +5079,959 @@ export interface operations {
             };
         };
     };
+    visit_fhir_api_v1_visits__visit_id__fhir_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                visit_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description FHIR R4 Bundle (collection) */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    /**
+                     * @example {
+                     *       "entry": [
+                     *         {
+                     *           "fullUrl": "urn:uuid:11d2bf5d-8b6d-5909-9569-da309d96b41e",
+                     *           "resource": {
+                     *             "birthDate": "1950-04-01",
+                     *             "gender": "female",
+                     *             "id": "11d2bf5d-8b6d-5909-9569-da309d96b41e",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "urn:oid:1.2.3.4.5.6.7",
+                     *                 "type": {
+                     *                   "coding": [
+                     *                     {
+                     *                       "code": "MR",
+                     *                       "display": "Medical record number",
+                     *                       "system": "http://terminology.hl7.org/CodeSystem/v2-0203"
+                     *                     }
+                     *                   ]
+                     *                 },
+                     *                 "use": "usual",
+                     *                 "value": "123456"
+                     *               },
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/patient-id",
+                     *                 "use": "secondary",
+                     *                 "value": "0b5b8f0e-6a8e-4c59-9a43-2f6f4d9f5a01"
+                     *               }
+                     *             ],
+                     *             "name": [
+                     *               {
+                     *                 "family": "Example",
+                     *                 "given": [
+                     *                   "Pat"
+                     *                 ],
+                     *                 "use": "official"
+                     *               }
+                     *             ],
+                     *             "resourceType": "Patient"
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:5bd30de5-b0fb-5a33-87c9-80a3de2713cc",
+                     *           "resource": {
+                     *             "deviceName": [
+                     *               {
+                     *                 "name": "IMU sensor (left_shank)",
+                     *                 "type": "user-friendly-name"
+                     *               }
+                     *             ],
+                     *             "id": "5bd30de5-b0fb-5a33-87c9-80a3de2713cc",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/sensor-id",
+                     *                 "value": "XI-010284"
+                     *               }
+                     *             ],
+                     *             "property": [
+                     *               {
+                     *                 "type": {
+                     *                   "coding": [
+                     *                     {
+                     *                       "code": "placement",
+                     *                       "display": "Sensor placement",
+                     *                       "system": "https://gaitlab.example/fhir/CodeSystem/device-property"
+                     *                     }
+                     *                   ]
+                     *                 },
+                     *                 "valueCode": [
+                     *                   {
+                     *                     "coding": [
+                     *                       {
+                     *                         "code": "left_shank",
+                     *                         "system": "https://gaitlab.example/fhir/CodeSystem/sensor-location"
+                     *                       }
+                     *                     ],
+                     *                     "text": "left_shank"
+                     *                   }
+                     *                 ]
+                     *               }
+                     *             ],
+                     *             "resourceType": "Device",
+                     *             "type": {
+                     *               "text": "Inertial measurement unit (IMU) sensor"
+                     *             }
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:ebd90ea5-bb07-5fc0-ba93-d030a8fa523c",
+                     *           "resource": {
+                     *             "deviceName": [
+                     *               {
+                     *                 "name": "IMU sensor (right_shank)",
+                     *                 "type": "user-friendly-name"
+                     *               }
+                     *             ],
+                     *             "id": "ebd90ea5-bb07-5fc0-ba93-d030a8fa523c",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/sensor-id",
+                     *                 "value": "XI-010291"
+                     *               }
+                     *             ],
+                     *             "property": [
+                     *               {
+                     *                 "type": {
+                     *                   "coding": [
+                     *                     {
+                     *                       "code": "placement",
+                     *                       "display": "Sensor placement",
+                     *                       "system": "https://gaitlab.example/fhir/CodeSystem/device-property"
+                     *                     }
+                     *                   ]
+                     *                 },
+                     *                 "valueCode": [
+                     *                   {
+                     *                     "coding": [
+                     *                       {
+                     *                         "code": "right_shank",
+                     *                         "system": "https://gaitlab.example/fhir/CodeSystem/sensor-location"
+                     *                       }
+                     *                     ],
+                     *                     "text": "right_shank"
+                     *                   }
+                     *                 ]
+                     *               }
+                     *             ],
+                     *             "resourceType": "Device",
+                     *             "type": {
+                     *               "text": "Inertial measurement unit (IMU) sensor"
+                     *             }
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:326fa1cc-8582-500b-99ef-beceaec38268",
+                     *           "resource": {
+                     *             "deviceName": [
+                     *               {
+                     *                 "name": "GaitLab gait analysis",
+                     *                 "type": "model-name"
+                     *               }
+                     *             ],
+                     *             "id": "326fa1cc-8582-500b-99ef-beceaec38268",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/software",
+                     *                 "value": "gaitlab-1.4.0"
+                     *               }
+                     *             ],
+                     *             "manufacturer": "GaitLab",
+                     *             "resourceType": "Device",
+                     *             "type": {
+                     *               "text": "Gait analysis software"
+                     *             },
+                     *             "version": [
+                     *               {
+                     *                 "value": "1.4.0"
+                     *               }
+                     *             ]
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:a9900db7-b1aa-5a86-a71b-72b4a4e64b7b",
+                     *           "resource": {
+                     *             "author": [
+                     *               {
+                     *                 "reference": "urn:uuid:5bd30de5-b0fb-5a33-87c9-80a3de2713cc"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:ebd90ea5-bb07-5fc0-ba93-d030a8fa523c"
+                     *               }
+                     *             ],
+                     *             "content": [
+                     *               {
+                     *                 "attachment": {
+                     *                   "contentType": "application/x-hdf5",
+                     *                   "size": 18432112,
+                     *                   "title": "IMU gait recording (apdm_h5)",
+                     *                   "url": "https://gaitlab.example/api/v1/recordings/5a3c2f9e-1d77-4a3b-8d51-0f3e4c2b1a02/raw"
+                     *                 },
+                     *                 "format": {
+                     *                   "code": "apdm_h5",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/recording-format"
+                     *                 }
+                     *               }
+                     *             ],
+                     *             "date": "2025-03-04T10:42:00+01:00",
+                     *             "id": "a9900db7-b1aa-5a86-a71b-72b4a4e64b7b",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/recording-sha256",
+                     *                 "value": "9f86d081884c7d659a2feaa0c55ad015a3bf4f1b2b0b822cd15d6c15b0f00a08"
+                     *               },
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/recording-id",
+                     *                 "value": "5a3c2f9e-1d77-4a3b-8d51-0f3e4c2b1a02"
+                     *               }
+                     *             ],
+                     *             "resourceType": "DocumentReference",
+                     *             "status": "current",
+                     *             "subject": {
+                     *               "reference": "urn:uuid:11d2bf5d-8b6d-5909-9569-da309d96b41e"
+                     *             },
+                     *             "type": {
+                     *               "text": "IMU gait recording"
+                     *             }
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:b0205e22-34e3-5ff2-9b10-296b862d75ab",
+                     *           "resource": {
+                     *             "category": [
+                     *               {
+                     *                 "coding": [
+                     *                   {
+                     *                     "code": "exam",
+                     *                     "display": "Exam",
+                     *                     "system": "http://terminology.hl7.org/CodeSystem/observation-category"
+                     *                   }
+                     *                 ]
+                     *               }
+                     *             ],
+                     *             "code": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "gait-panel",
+                     *                   "display": "Instrumented gait analysis panel",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/gait-metrics"
+                     *                 }
+                     *               ],
+                     *               "text": "Instrumented gait analysis panel"
+                     *             },
+                     *             "component": [
+                     *               {
+                     *                 "code": {
+                     *                   "coding": [
+                     *                     {
+                     *                       "code": "walking-test",
+                     *                       "display": "Walking test",
+                     *                       "system": "https://gaitlab.example/fhir/CodeSystem/gait-metrics"
+                     *                     }
+                     *                   ]
+                     *                 },
+                     *                 "valueString": "10 m walk"
+                     *               },
+                     *               {
+                     *                 "code": {
+                     *                   "coding": [
+                     *                     {
+                     *                       "code": "test-condition",
+                     *                       "display": "Test condition",
+                     *                       "system": "https://gaitlab.example/fhir/CodeSystem/gait-metrics"
+                     *                     }
+                     *                   ]
+                     *                 },
+                     *                 "valueString": "medication ON"
+                     *               }
+                     *             ],
+                     *             "derivedFrom": [
+                     *               {
+                     *                 "reference": "urn:uuid:a9900db7-b1aa-5a86-a71b-72b4a4e64b7b"
+                     *               }
+                     *             ],
+                     *             "device": {
+                     *               "reference": "urn:uuid:326fa1cc-8582-500b-99ef-beceaec38268"
+                     *             },
+                     *             "effectiveDateTime": "2025-03-04T10:15:00+01:00",
+                     *             "hasMember": [
+                     *               {
+                     *                 "reference": "urn:uuid:93106148-7b63-5968-8173-c6d37d8432d9"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:5b70f662-ae12-5d25-8b24-04e080d33123"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:ab95b3c9-5470-55da-bbb0-4b71d1d2f9f6"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:7a2807b0-bfea-5510-915c-a8d1825ec905"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:a183f108-655a-55dd-a66d-aca18b4dfc2f"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:bb969a2b-8c04-5221-86ce-b95e4158f567"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:db71fc97-f3f1-5e89-ac8f-10c7a861c412"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:e124bd5a-d2ac-5695-a5a0-49adfc66f0b8"
+                     *               }
+                     *             ],
+                     *             "id": "b0205e22-34e3-5ff2-9b10-296b862d75ab",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/observation-id",
+                     *                 "value": "e4f1a2b3-5c6d-4e7f-8a9b-0c1d2e3f4a04:panel"
+                     *               }
+                     *             ],
+                     *             "issued": "2025-03-04T10:43:10+01:00",
+                     *             "method": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "best",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/analysis-method"
+                     *                 }
+                     *               ],
+                     *               "text": "GaitLab 1.4.0, method best, 2 IMUs"
+                     *             },
+                     *             "resourceType": "Observation",
+                     *             "status": "final",
+                     *             "subject": {
+                     *               "reference": "urn:uuid:11d2bf5d-8b6d-5909-9569-da309d96b41e"
+                     *             }
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:93106148-7b63-5968-8173-c6d37d8432d9",
+                     *           "resource": {
+                     *             "category": [
+                     *               {
+                     *                 "coding": [
+                     *                   {
+                     *                     "code": "exam",
+                     *                     "display": "Exam",
+                     *                     "system": "http://terminology.hl7.org/CodeSystem/observation-category"
+                     *                   }
+                     *                 ]
+                     *               }
+                     *             ],
+                     *             "code": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "55423-8",
+                     *                   "display": "Number of steps in unspecified time Pedometer",
+                     *                   "system": "http://loinc.org"
+                     *                 },
+                     *                 {
+                     *                   "code": "number-of-steps",
+                     *                   "display": "Number of steps",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/gait-metrics"
+                     *                 }
+                     *               ],
+                     *               "text": "Number of steps"
+                     *             },
+                     *             "derivedFrom": [
+                     *               {
+                     *                 "reference": "urn:uuid:a9900db7-b1aa-5a86-a71b-72b4a4e64b7b"
+                     *               }
+                     *             ],
+                     *             "device": {
+                     *               "reference": "urn:uuid:326fa1cc-8582-500b-99ef-beceaec38268"
+                     *             },
+                     *             "effectiveDateTime": "2025-03-04T10:15:00+01:00",
+                     *             "id": "93106148-7b63-5968-8173-c6d37d8432d9",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/observation-id",
+                     *                 "value": "e4f1a2b3-5c6d-4e7f-8a9b-0c1d2e3f4a04:n_steps"
+                     *               }
+                     *             ],
+                     *             "issued": "2025-03-04T10:43:10+01:00",
+                     *             "method": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "best",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/analysis-method"
+                     *                 }
+                     *               ],
+                     *               "text": "GaitLab 1.4.0, method best, 2 IMUs"
+                     *             },
+                     *             "resourceType": "Observation",
+                     *             "status": "final",
+                     *             "subject": {
+                     *               "reference": "urn:uuid:11d2bf5d-8b6d-5909-9569-da309d96b41e"
+                     *             },
+                     *             "valueQuantity": {
+                     *               "code": "{steps}",
+                     *               "system": "http://unitsofmeasure.org",
+                     *               "unit": "steps",
+                     *               "value": 42
+                     *             }
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:5b70f662-ae12-5d25-8b24-04e080d33123",
+                     *           "resource": {
+                     *             "category": [
+                     *               {
+                     *                 "coding": [
+                     *                   {
+                     *                     "code": "exam",
+                     *                     "display": "Exam",
+                     *                     "system": "http://terminology.hl7.org/CodeSystem/observation-category"
+                     *                   }
+                     *                 ]
+                     *               }
+                     *             ],
+                     *             "code": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "step-length",
+                     *                   "display": "Step length, mean",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/gait-metrics"
+                     *                 }
+                     *               ],
+                     *               "text": "Step length, mean"
+                     *             },
+                     *             "derivedFrom": [
+                     *               {
+                     *                 "reference": "urn:uuid:a9900db7-b1aa-5a86-a71b-72b4a4e64b7b"
+                     *               }
+                     *             ],
+                     *             "device": {
+                     *               "reference": "urn:uuid:326fa1cc-8582-500b-99ef-beceaec38268"
+                     *             },
+                     *             "effectiveDateTime": "2025-03-04T10:15:00+01:00",
+                     *             "id": "5b70f662-ae12-5d25-8b24-04e080d33123",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/observation-id",
+                     *                 "value": "e4f1a2b3-5c6d-4e7f-8a9b-0c1d2e3f4a04:step_length_mean_m"
+                     *               }
+                     *             ],
+                     *             "issued": "2025-03-04T10:43:10+01:00",
+                     *             "method": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "best",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/analysis-method"
+                     *                 }
+                     *               ],
+                     *               "text": "GaitLab 1.4.0, method best, 2 IMUs"
+                     *             },
+                     *             "resourceType": "Observation",
+                     *             "status": "final",
+                     *             "subject": {
+                     *               "reference": "urn:uuid:11d2bf5d-8b6d-5909-9569-da309d96b41e"
+                     *             },
+                     *             "valueQuantity": {
+                     *               "code": "m",
+                     *               "system": "http://unitsofmeasure.org",
+                     *               "unit": "m",
+                     *               "value": 0.612
+                     *             }
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:ab95b3c9-5470-55da-bbb0-4b71d1d2f9f6",
+                     *           "resource": {
+                     *             "category": [
+                     *               {
+                     *                 "coding": [
+                     *                   {
+                     *                     "code": "exam",
+                     *                     "display": "Exam",
+                     *                     "system": "http://terminology.hl7.org/CodeSystem/observation-category"
+                     *                   }
+                     *                 ]
+                     *               }
+                     *             ],
+                     *             "code": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "step-length-left",
+                     *                   "display": "Step length, left, mean",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/gait-metrics"
+                     *                 }
+                     *               ],
+                     *               "text": "Step length, left, mean"
+                     *             },
+                     *             "derivedFrom": [
+                     *               {
+                     *                 "reference": "urn:uuid:a9900db7-b1aa-5a86-a71b-72b4a4e64b7b"
+                     *               }
+                     *             ],
+                     *             "device": {
+                     *               "reference": "urn:uuid:326fa1cc-8582-500b-99ef-beceaec38268"
+                     *             },
+                     *             "effectiveDateTime": "2025-03-04T10:15:00+01:00",
+                     *             "id": "ab95b3c9-5470-55da-bbb0-4b71d1d2f9f6",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/observation-id",
+                     *                 "value": "e4f1a2b3-5c6d-4e7f-8a9b-0c1d2e3f4a04:step_length_left_mean_m"
+                     *               }
+                     *             ],
+                     *             "issued": "2025-03-04T10:43:10+01:00",
+                     *             "method": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "best",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/analysis-method"
+                     *                 }
+                     *               ],
+                     *               "text": "GaitLab 1.4.0, method best, 2 IMUs"
+                     *             },
+                     *             "resourceType": "Observation",
+                     *             "status": "final",
+                     *             "subject": {
+                     *               "reference": "urn:uuid:11d2bf5d-8b6d-5909-9569-da309d96b41e"
+                     *             },
+                     *             "valueQuantity": {
+                     *               "code": "m",
+                     *               "system": "http://unitsofmeasure.org",
+                     *               "unit": "m",
+                     *               "value": 0.633
+                     *             }
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:7a2807b0-bfea-5510-915c-a8d1825ec905",
+                     *           "resource": {
+                     *             "category": [
+                     *               {
+                     *                 "coding": [
+                     *                   {
+                     *                     "code": "exam",
+                     *                     "display": "Exam",
+                     *                     "system": "http://terminology.hl7.org/CodeSystem/observation-category"
+                     *                   }
+                     *                 ]
+                     *               }
+                     *             ],
+                     *             "code": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "step-length-right",
+                     *                   "display": "Step length, right, mean",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/gait-metrics"
+                     *                 }
+                     *               ],
+                     *               "text": "Step length, right, mean"
+                     *             },
+                     *             "derivedFrom": [
+                     *               {
+                     *                 "reference": "urn:uuid:a9900db7-b1aa-5a86-a71b-72b4a4e64b7b"
+                     *               }
+                     *             ],
+                     *             "device": {
+                     *               "reference": "urn:uuid:326fa1cc-8582-500b-99ef-beceaec38268"
+                     *             },
+                     *             "effectiveDateTime": "2025-03-04T10:15:00+01:00",
+                     *             "id": "7a2807b0-bfea-5510-915c-a8d1825ec905",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/observation-id",
+                     *                 "value": "e4f1a2b3-5c6d-4e7f-8a9b-0c1d2e3f4a04:step_length_right_mean_m"
+                     *               }
+                     *             ],
+                     *             "issued": "2025-03-04T10:43:10+01:00",
+                     *             "method": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "best",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/analysis-method"
+                     *                 }
+                     *               ],
+                     *               "text": "GaitLab 1.4.0, method best, 2 IMUs"
+                     *             },
+                     *             "resourceType": "Observation",
+                     *             "status": "final",
+                     *             "subject": {
+                     *               "reference": "urn:uuid:11d2bf5d-8b6d-5909-9569-da309d96b41e"
+                     *             },
+                     *             "valueQuantity": {
+                     *               "code": "m",
+                     *               "system": "http://unitsofmeasure.org",
+                     *               "unit": "m",
+                     *               "value": 0.591
+                     *             }
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:a183f108-655a-55dd-a66d-aca18b4dfc2f",
+                     *           "resource": {
+                     *             "category": [
+                     *               {
+                     *                 "coding": [
+                     *                   {
+                     *                     "code": "exam",
+                     *                     "display": "Exam",
+                     *                     "system": "http://terminology.hl7.org/CodeSystem/observation-category"
+                     *                   }
+                     *                 ]
+                     *               }
+                     *             ],
+                     *             "code": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "stride-length",
+                     *                   "display": "Stride length, mean",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/gait-metrics"
+                     *                 }
+                     *               ],
+                     *               "text": "Stride length, mean"
+                     *             },
+                     *             "derivedFrom": [
+                     *               {
+                     *                 "reference": "urn:uuid:a9900db7-b1aa-5a86-a71b-72b4a4e64b7b"
+                     *               }
+                     *             ],
+                     *             "device": {
+                     *               "reference": "urn:uuid:326fa1cc-8582-500b-99ef-beceaec38268"
+                     *             },
+                     *             "effectiveDateTime": "2025-03-04T10:15:00+01:00",
+                     *             "id": "a183f108-655a-55dd-a66d-aca18b4dfc2f",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/observation-id",
+                     *                 "value": "e4f1a2b3-5c6d-4e7f-8a9b-0c1d2e3f4a04:stride_length_mean_m"
+                     *               }
+                     *             ],
+                     *             "issued": "2025-03-04T10:43:10+01:00",
+                     *             "method": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "best",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/analysis-method"
+                     *                 }
+                     *               ],
+                     *               "text": "GaitLab 1.4.0, method best, 2 IMUs"
+                     *             },
+                     *             "resourceType": "Observation",
+                     *             "status": "final",
+                     *             "subject": {
+                     *               "reference": "urn:uuid:11d2bf5d-8b6d-5909-9569-da309d96b41e"
+                     *             },
+                     *             "valueQuantity": {
+                     *               "code": "m",
+                     *               "system": "http://unitsofmeasure.org",
+                     *               "unit": "m",
+                     *               "value": 1.224
+                     *             }
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:bb969a2b-8c04-5221-86ce-b95e4158f567",
+                     *           "resource": {
+                     *             "category": [
+                     *               {
+                     *                 "coding": [
+                     *                   {
+                     *                     "code": "exam",
+                     *                     "display": "Exam",
+                     *                     "system": "http://terminology.hl7.org/CodeSystem/observation-category"
+                     *                   }
+                     *                 ]
+                     *               }
+                     *             ],
+                     *             "code": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "cadence",
+                     *                   "display": "Cadence",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/gait-metrics"
+                     *                 }
+                     *               ],
+                     *               "text": "Cadence"
+                     *             },
+                     *             "derivedFrom": [
+                     *               {
+                     *                 "reference": "urn:uuid:a9900db7-b1aa-5a86-a71b-72b4a4e64b7b"
+                     *               }
+                     *             ],
+                     *             "device": {
+                     *               "reference": "urn:uuid:326fa1cc-8582-500b-99ef-beceaec38268"
+                     *             },
+                     *             "effectiveDateTime": "2025-03-04T10:15:00+01:00",
+                     *             "id": "bb969a2b-8c04-5221-86ce-b95e4158f567",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/observation-id",
+                     *                 "value": "e4f1a2b3-5c6d-4e7f-8a9b-0c1d2e3f4a04:cadence_spm"
+                     *               }
+                     *             ],
+                     *             "issued": "2025-03-04T10:43:10+01:00",
+                     *             "method": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "best",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/analysis-method"
+                     *                 }
+                     *               ],
+                     *               "text": "GaitLab 1.4.0, method best, 2 IMUs"
+                     *             },
+                     *             "resourceType": "Observation",
+                     *             "status": "final",
+                     *             "subject": {
+                     *               "reference": "urn:uuid:11d2bf5d-8b6d-5909-9569-da309d96b41e"
+                     *             },
+                     *             "valueQuantity": {
+                     *               "code": "/min",
+                     *               "system": "http://unitsofmeasure.org",
+                     *               "unit": "steps/min",
+                     *               "value": 104.2
+                     *             }
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:db71fc97-f3f1-5e89-ac8f-10c7a861c412",
+                     *           "resource": {
+                     *             "category": [
+                     *               {
+                     *                 "coding": [
+                     *                   {
+                     *                     "code": "exam",
+                     *                     "display": "Exam",
+                     *                     "system": "http://terminology.hl7.org/CodeSystem/observation-category"
+                     *                   }
+                     *                 ]
+                     *               }
+                     *             ],
+                     *             "code": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "gait-speed",
+                     *                   "display": "Gait speed",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/gait-metrics"
+                     *                 }
+                     *               ],
+                     *               "text": "Gait speed"
+                     *             },
+                     *             "derivedFrom": [
+                     *               {
+                     *                 "reference": "urn:uuid:a9900db7-b1aa-5a86-a71b-72b4a4e64b7b"
+                     *               }
+                     *             ],
+                     *             "device": {
+                     *               "reference": "urn:uuid:326fa1cc-8582-500b-99ef-beceaec38268"
+                     *             },
+                     *             "effectiveDateTime": "2025-03-04T10:15:00+01:00",
+                     *             "id": "db71fc97-f3f1-5e89-ac8f-10c7a861c412",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/observation-id",
+                     *                 "value": "e4f1a2b3-5c6d-4e7f-8a9b-0c1d2e3f4a04:gait_speed_mps"
+                     *               }
+                     *             ],
+                     *             "issued": "2025-03-04T10:43:10+01:00",
+                     *             "method": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "best",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/analysis-method"
+                     *                 }
+                     *               ],
+                     *               "text": "GaitLab 1.4.0, method best, 2 IMUs"
+                     *             },
+                     *             "resourceType": "Observation",
+                     *             "status": "final",
+                     *             "subject": {
+                     *               "reference": "urn:uuid:11d2bf5d-8b6d-5909-9569-da309d96b41e"
+                     *             },
+                     *             "valueQuantity": {
+                     *               "code": "m/s",
+                     *               "system": "http://unitsofmeasure.org",
+                     *               "unit": "m/s",
+                     *               "value": 1.063
+                     *             }
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:e124bd5a-d2ac-5695-a5a0-49adfc66f0b8",
+                     *           "resource": {
+                     *             "category": [
+                     *               {
+                     *                 "coding": [
+                     *                   {
+                     *                     "code": "exam",
+                     *                     "display": "Exam",
+                     *                     "system": "http://terminology.hl7.org/CodeSystem/observation-category"
+                     *                   }
+                     *                 ]
+                     *               }
+                     *             ],
+                     *             "code": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "step-length-asymmetry",
+                     *                   "display": "Step length asymmetry",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/gait-metrics"
+                     *                 }
+                     *               ],
+                     *               "text": "Step length asymmetry"
+                     *             },
+                     *             "derivedFrom": [
+                     *               {
+                     *                 "reference": "urn:uuid:a9900db7-b1aa-5a86-a71b-72b4a4e64b7b"
+                     *               }
+                     *             ],
+                     *             "device": {
+                     *               "reference": "urn:uuid:326fa1cc-8582-500b-99ef-beceaec38268"
+                     *             },
+                     *             "effectiveDateTime": "2025-03-04T10:15:00+01:00",
+                     *             "id": "e124bd5a-d2ac-5695-a5a0-49adfc66f0b8",
+                     *             "identifier": [
+                     *               {
+                     *                 "system": "https://gaitlab.example/fhir/sid/observation-id",
+                     *                 "value": "e4f1a2b3-5c6d-4e7f-8a9b-0c1d2e3f4a04:step_length_asymmetry_pct"
+                     *               }
+                     *             ],
+                     *             "issued": "2025-03-04T10:43:10+01:00",
+                     *             "method": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "best",
+                     *                   "system": "https://gaitlab.example/fhir/CodeSystem/analysis-method"
+                     *                 }
+                     *               ],
+                     *               "text": "GaitLab 1.4.0, method best, 2 IMUs"
+                     *             },
+                     *             "resourceType": "Observation",
+                     *             "status": "final",
+                     *             "subject": {
+                     *               "reference": "urn:uuid:11d2bf5d-8b6d-5909-9569-da309d96b41e"
+                     *             },
+                     *             "valueQuantity": {
+                     *               "code": "%",
+                     *               "system": "http://unitsofmeasure.org",
+                     *               "unit": "%",
+                     *               "value": 6.9
+                     *             }
+                     *           }
+                     *         },
+                     *         {
+                     *           "fullUrl": "urn:uuid:a2fac032-baca-5ca1-92c3-61e4d79885a5",
+                     *           "resource": {
+                     *             "activity": {
+                     *               "coding": [
+                     *                 {
+                     *                   "code": "CREATE",
+                     *                   "display": "create",
+                     *                   "system": "http://terminology.hl7.org/CodeSystem/v3-DataOperation"
+                     *                 }
+                     *               ]
+                     *             },
+                     *             "agent": [
+                     *               {
+                     *                 "type": {
+                     *                   "coding": [
+                     *                     {
+                     *                       "code": "performer",
+                     *                       "display": "Performer",
+                     *                       "system": "http://terminology.hl7.org/CodeSystem/provenance-participant-type"
+                     *                     }
+                     *                   ]
+                     *                 },
+                     *                 "who": {
+                     *                   "display": "GaitLab 1.4.0",
+                     *                   "reference": "urn:uuid:326fa1cc-8582-500b-99ef-beceaec38268"
+                     *                 }
+                     *               }
+                     *             ],
+                     *             "entity": [
+                     *               {
+                     *                 "role": "source",
+                     *                 "what": {
+                     *                   "reference": "urn:uuid:a9900db7-b1aa-5a86-a71b-72b4a4e64b7b"
+                     *                 }
+                     *               }
+                     *             ],
+                     *             "id": "a2fac032-baca-5ca1-92c3-61e4d79885a5",
+                     *             "recorded": "2025-03-04T10:43:10+01:00",
+                     *             "resourceType": "Provenance",
+                     *             "target": [
+                     *               {
+                     *                 "reference": "urn:uuid:b0205e22-34e3-5ff2-9b10-296b862d75ab"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:93106148-7b63-5968-8173-c6d37d8432d9"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:5b70f662-ae12-5d25-8b24-04e080d33123"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:ab95b3c9-5470-55da-bbb0-4b71d1d2f9f6"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:7a2807b0-bfea-5510-915c-a8d1825ec905"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:a183f108-655a-55dd-a66d-aca18b4dfc2f"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:bb969a2b-8c04-5221-86ce-b95e4158f567"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:db71fc97-f3f1-5e89-ac8f-10c7a861c412"
+                     *               },
+                     *               {
+                     *                 "reference": "urn:uuid:e124bd5a-d2ac-5695-a5a0-49adfc66f0b8"
+                     *               }
+                     *             ]
+                     *           }
+                     *         }
+                     *       ],
+                     *       "id": "198898dd-e67c-5206-8dfe-75be051d2752",
+                     *       "resourceType": "Bundle",
+                     *       "type": "collection"
+                     *     }
+                     */
+                    "application/fhir+json": Record<string, never>;
+                };
+            };
+            /** @description No such patient or visit in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/fhir+json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description The visit has no finished analysis yet */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/fhir+json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/fhir+json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
     list_recordings_api_v1_visits__visit_id__recordings_get: {
         parameters: {
             query?: never;
@@ -2505,6 +6085,8 @@ export interface operations {
                 thigh?: ("left" | "right") | null;
                 /** @description Estimator when analyze=true */
                 method?: string;
+                /** @description A wide CSV: read it with this saved column template (GET /settings/column-templates) */
+                column_template_id?: string | null;
             };
             header?: {
                 /** @description Retries with the same key return the first response */

@@ -1,7 +1,8 @@
 import { zipSync } from "fflate";
 import { useMutation, useQuery } from "@tanstack/react-query";
-import { api, unwrap, type Schemas } from "@/api/client";
+import { api, csrfToken, unwrap, type Schemas } from "@/api/client";
 import { ApiError } from "@/api/errors";
+import { uploadQuery } from "../proposals";
 
 export type RecordingUpload = Schemas["RecordingUploadOut"];
 export type Recording = Schemas["RecordingOut"];
@@ -37,13 +38,15 @@ export function uploadRecording(
   name: string,
   body: Blob,
   onProgress: (fraction: number) => void,
+  templateId?: string,
 ): Promise<RecordingUpload> {
   return new Promise((resolve, reject) => {
     const xhr = new XMLHttpRequest();
-    const url = `/api/v1/visits/${encodeURIComponent(visitId)}/recordings?filename=${encodeURIComponent(name)}`;
+    const url = `/api/v1/visits/${encodeURIComponent(visitId)}/recordings?${uploadQuery(name, templateId)}`;
     xhr.open("POST", url);
     xhr.setRequestHeader("Content-Type", "application/octet-stream");
     xhr.setRequestHeader("Accept", "application/json");
+    xhr.setRequestHeader("X-CSRF-Token", csrfToken());
     xhr.upload.onprogress = (event) => {
       if (event.lengthComputable && event.total > 0) onProgress(event.loaded / event.total);
     };
@@ -68,10 +71,18 @@ export function uploadRecording(
 
 export function useUploadRecording(visitId: string, onProgress: (fraction: number) => void) {
   return useMutation({
-    mutationFn: async (files: PickedFile[]) => {
+    mutationFn: async ({ files, templateId }: { files: PickedFile[]; templateId?: string }) => {
       const { name, body } = await prepareUpload(files);
-      return uploadRecording(visitId, name, body, onProgress);
+      return uploadRecording(visitId, name, body, onProgress, templateId);
     },
+  });
+}
+
+/** The clinic's saved column mappings, offered for wide CSV uploads. */
+export function useColumnTemplateChoices() {
+  return useQuery({
+    queryKey: ["settings", "column-templates"] as const,
+    queryFn: ({ signal }) => unwrap(api.GET("/api/v1/settings/column-templates", { signal })),
   });
 }
 

@@ -4,11 +4,13 @@ import { ErrorMessage } from "@/components/error-message";
 import { fmt } from "@/lib/format";
 import {
   useAnalysisProgress,
+  useColumnTemplateChoices,
   useStartAnalysis,
   useUploadRecording,
   type PickedFile,
   type RecordingUpload,
 } from "../api/upload";
+import { initialMapping, proposalNote } from "../proposals";
 import {
   duplicateLocations,
   isLegLocation,
@@ -28,9 +30,7 @@ const METHODS = [
 function SensorsStep({ upload, visitId }: { upload: RecordingUpload; visitId: string }) {
   const id = useId();
   const recording = upload.recording;
-  const [mapping, setMapping] = useState<Record<string, string | null>>(() =>
-    Object.fromEntries(recording.sensors.map((s) => [s.name, s.proposed_location])),
-  );
+  const [mapping, setMapping] = useState<Record<string, string | null>>(() => initialMapping(recording.sensors));
   const configs = useMemo(() => possibleConfigurations(Object.values(mapping)), [mapping]);
   const recommended = recommendedConfiguration(Object.values(mapping));
   const [chosen, setChosen] = useState<string | undefined>(undefined);
@@ -94,6 +94,11 @@ function SensorsStep({ upload, visitId }: { upload: RecordingUpload; visitId: st
 
       <section className="card" aria-labelledby={`${id}-sensors`}>
         <h2 id={`${id}-sensors`}>3. Sensors found — confirm their locations</h2>
+        {recording.sensors.some((s) => s.device_id !== null) && (
+          <p className="muted">
+            Devices with a MAC or serial keep the location you confirm here: the next upload from them proposes it.
+          </p>
+        )}
         <div className="table-wrap">
           <table className="table">
             <thead>
@@ -102,6 +107,7 @@ function SensorsStep({ upload, visitId }: { upload: RecordingUpload; visitId: st
                 <th scope="col">Device</th>
                 <th scope="col">Samples</th>
                 <th scope="col">Location</th>
+                <th scope="col">Proposed</th>
               </tr>
             </thead>
             <tbody>
@@ -128,6 +134,13 @@ function SensorsStep({ upload, visitId }: { upload: RecordingUpload; visitId: st
                         </option>
                       ))}
                     </select>
+                  </td>
+                  <td>
+                    {s.proposed_from === "remembered" ? (
+                      <strong className="badge badge--ok">{proposalNote(s)}</strong>
+                    ) : (
+                      <span className="muted">{proposalNote(s) ?? "–"}</span>
+                    )}
                   </td>
                 </tr>
               ))}
@@ -222,6 +235,8 @@ export function UploadWizard({ visitId }: { visitId: string }) {
   const [files, setFiles] = useState<PickedFile[]>([]);
   const [uploaded, setUploaded] = useState(0);
   const upload = useUploadRecording(visitId, setUploaded);
+  const templates = useColumnTemplateChoices();
+  const [templateId, setTemplateId] = useState("");
   const totalBytes = files.reduce((n, f) => n + f.file.size, 0);
 
   return (
@@ -244,12 +259,30 @@ export function UploadWizard({ visitId }: { visitId: string }) {
             · {(totalBytes / 1e6).toFixed(2)} MB
           </p>
         )}
+        {templates.data && templates.data.items.length > 0 && (
+          <div className="field">
+            <label htmlFor={`${id}-template`}>Column template (wide CSV files only)</label>
+            <select
+              id={`${id}-template`}
+              value={templateId}
+              disabled={upload.isPending || upload.isSuccess}
+              onChange={(e) => setTemplateId(e.target.value)}
+            >
+              <option value="">none: recognise the format from the file</option>
+              {templates.data.items.map((t) => (
+                <option key={t.id} value={t.id}>
+                  {t.name}
+                </option>
+              ))}
+            </select>
+          </div>
+        )}
         {!upload.isSuccess && (
           <button
             type="button"
             className="button button--primary"
             disabled={files.length === 0 || upload.isPending}
-            onClick={() => upload.mutate(files)}
+            onClick={() => upload.mutate(templateId ? { files, templateId } : { files })}
           >
             {upload.isPending ? "Uploading…" : "Upload"}
           </button>

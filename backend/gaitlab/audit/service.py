@@ -1,0 +1,146 @@
+"""Write and check the hash-chained audit trail.
+
+Each row stores ``hash = sha256(prev_hash + canonical(row))`` where ``canonical`` is the compact, key-sorted
+JSON of the row's fields (``occurred_at`` in UTC ISO 8601) and ``prev_hash`` is the hash of the row before
+it (:data:`GENESIS` for the first). Writers serialise on a transaction-scoped advisory lock, so the chain is a
+single line in ``id`` order. Changing, inserting or removing any row breaks the chain from there on
+(:func:`verify`). Never commits.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import uuid
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from typing import Any
+
+from sqlalchemy import select, text
+from sqlalchemy.orm import Session
+
+from gaitlab.auth.service import CurrentUser
+from gaitlab.models import AuditEvent
+
+GENESIS = "0" * 64
+_LOCK_KEY = 0x6A17_A0D1  # pg_advisory_xact_lock key of the audit chain
+_FIELDS = (
+    "id",
+    "occurred_at",
+    "clinic_id",
+    "actor_type",
+    "actor_id",
+    "actor_label",
+    "action",
+    "resource",
+    "resource_id",
+    "patient_id",
+    "outcome",
+    "status_code",
+    "source_ip",
+)
+ACTIONS = {
+    "GET": "read",
+    "HEAD": "read",
+    "POST": "create",
+    "PUT": "update",
+    "PATCH": "update",
+    "DELETE": "delete",
+}
+
+
+def canonical(event: AuditEvent) -> bytes:
+    """The bytes a row's hash covers (every field but ``hash`` itself; ``prev_hash`` is prefixed)."""
+    values: dict[str, Any] = {}
+    for name in _FIELDS:
+        value = getattr(event, name)
+        if isinstance(value, datetime):
+            value = value.astimezone(UTC).isoformat()
+        elif isinstance(value, uuid.UUID):
+            value = str(value)
+        values[name] = value
+    return json.dumps(values, sort_keys=True, separators=(",", ":"), ensure_ascii=False).encode()
+
+
+def chain_hash(prev_hash: str, event: AuditEvent) -> str:
+    return hashlib.sha256(prev_hash.encode() + canonical(event)).hexdigest()
+
+
+def record(
+    session: Session,
+    *,
+    actor: CurrentUser | None,
+    action: str,
+    resource: str,
+    outcome: str,
+    status_code: int,
+    patient_ids: Sequence[uuid.UUID | None] = (None,),
+    resource_id: str | None = None,
+    source_ip: str | None = None,
+    actor_label: str | None = None,
+    clinic_id: uuid.UUID | None = None,
+) -> list[AuditEvent]:
+    """Append one entry per patient in ``patient_ids`` (``[None]``: one entry about no particular patient)."""
+    session.execute(text("SELECT pg_advisory_xact_lock(:k)"), {"k": _LOCK_KEY})
+    prev = session.scalar(select(AuditEvent.hash).order_by(AuditEvent.id.desc()).limit(1)) or GENESIS
+    now = datetime.now(UTC)
+    rows = []
+    for patient_id in patient_ids or (None,):
+        event = AuditEvent(
+            occurred_at=now,
+            clinic_id=actor.clinic_id if actor is not None else clinic_id,
+            actor_type=actor.kind if actor is not None else "anonymous",
+            actor_id=str(actor.id) if actor is not None else None,
+            actor_label=actor.email if actor is not None else actor_label,
+            action=action,
+            resource=resource[:300],
+            resource_id=resource_id[:100] if resource_id else None,
+            patient_id=patient_id,
+            outcome=outcome,
+            status_code=status_code,
+            source_ip=(source_ip or (actor.ip if actor is not None else None)),
+            prev_hash=prev,
+            hash="",
+        )
+        # The id is part of the hashed row: take it from the sequence first.
+        event.id = int(
+            session.scalar(text("SELECT nextval(pg_get_serial_sequence('audit_event', 'id'))")) or 0
+        )
+        event.hash = chain_hash(prev, event)
+        session.add(event)
+        prev = event.hash
+        rows.append(event)
+    session.flush()
+    return rows
+
+
+@dataclass(frozen=True)
+class Verification:
+    ok: bool
+    checked: int
+    first_bad_id: int | None
+    reason: str | None
+
+
+def verify(session: Session, batch: int = 5000) -> Verification:
+    """Walk the whole chain in ``id`` order and recompute every hash."""
+    prev = GENESIS
+    checked = 0
+    last_id = -1
+    while True:
+        rows: Iterable[AuditEvent] = session.scalars(
+            select(AuditEvent).where(AuditEvent.id > last_id).order_by(AuditEvent.id).limit(batch)
+        ).all()
+        got = 0
+        for event in rows:
+            got += 1
+            if event.prev_hash != prev:
+                return Verification(False, checked, event.id, "prev_hash does not match the previous entry")
+            if chain_hash(prev, event) != event.hash:
+                return Verification(False, checked, event.id, "the entry's contents do not match its hash")
+            prev = event.hash
+            last_id = event.id
+            checked += 1
+        if got < batch:
+            return Verification(True, checked, None, None)

@@ -1,0 +1,60 @@
+"""``POST /api/v1/oauth/token``: the OAuth 2 client-credentials grant (RFC 6749 §4.4) for EHR systems."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from fastapi import APIRouter, Form
+from pydantic import BaseModel, Field
+from sqlalchemy import select
+
+from gaitlab.auth import tokens
+from gaitlab.auth.service import verify_secret
+from gaitlab.errors import ApiError, ErrorOut
+from gaitlab.models import ApiClient
+from gaitlab.web import SessionDep, SettingsDep
+
+router = APIRouter(prefix="/oauth", tags=["oauth"])
+
+
+class TokenOut(BaseModel):
+    access_token: str = Field(description="A signed JWT (HS256)")
+    token_type: str = Field(default="Bearer", examples=["Bearer"])
+    expires_in: int = Field(description="Lifetime, s", examples=[300])
+    scope: str = Field(description="Granted scopes, space-separated", examples=[tokens.READ_SCOPE])
+
+
+@router.post(
+    "/token",
+    response_model=TokenOut,
+    summary="Get an access token (OAuth 2 client credentials)",
+    description="Form-encoded `grant_type=client_credentials`, `client_id`, `client_secret` and optionally "
+    f"`scope` (default: all the client's scopes, e.g. `{tokens.READ_SCOPE}`). The short-lived token is sent "
+    "as `Authorization: Bearer <token>` to the read endpoints of patients, visits and their FHIR Bundles.",
+    responses={
+        400: {"model": ErrorOut, "description": "Unsupported grant type or scope"},
+        401: {"model": ErrorOut, "description": "Unknown client or wrong secret"},
+    },
+)
+def token(
+    session: SessionDep,
+    settings: SettingsDep,
+    grant_type: Annotated[str, Form(max_length=50)],
+    client_id: Annotated[str, Form(max_length=100)],
+    client_secret: Annotated[str, Form(max_length=200)],
+    scope: Annotated[str | None, Form(max_length=500)] = None,
+) -> TokenOut:
+    if grant_type != "client_credentials":
+        raise ApiError(400, "unsupported_grant_type", "only grant_type=client_credentials is supported")
+    client = session.scalars(select(ApiClient).where(ApiClient.client_id == client_id)).first()
+    if not verify_secret(client_secret, None if client is None else client.secret_hash) or client is None:
+        raise ApiError(401, "invalid_client", "unknown client or wrong secret").with_headers(
+            {"WWW-Authenticate": 'Basic realm="gaitlab"'}
+        )
+    allowed = set(client.scopes.split())
+    wanted = set(scope.split()) if scope else allowed
+    if not wanted or not wanted <= allowed:
+        raise ApiError(400, "invalid_scope", f"this client may be granted only: {' '.join(sorted(allowed))}")
+    granted = sorted(wanted)
+    access, ttl = tokens.issue(settings, client.client_id, client.clinic_id, granted)
+    return TokenOut(access_token=access, expires_in=ttl, scope=" ".join(granted))

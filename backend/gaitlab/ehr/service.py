@@ -1,0 +1,123 @@
+"""Load a patient's or a visit's rows and hand them to the pure FHIR builders (:mod:`gaitlab.fhir`)."""
+
+from __future__ import annotations
+
+import uuid
+from typing import Any
+
+from sqlalchemy import select
+from sqlalchemy.orm import Session
+
+from gaitlab.auth.service import CurrentUser
+from gaitlab.errors import ApiError
+from gaitlab.fhir import (
+    FhirPatient,
+    FhirRecording,
+    FhirVisitResult,
+    flatten_session_metrics,
+    patient_bundle,
+    transaction_bundle,
+    visit_bundle,
+)
+from gaitlab.models import Analysis, Clinic, Patient, Recording, Visit
+from gaitlab.patients.service import get_patient
+from gaitlab.visits.service import get_visit
+
+_CONTENT_TYPES = {
+    "canonical": "text/csv",
+    "wide_csv": "text/csv",
+    "hugadb": "text/plain",
+    "metabase": "application/zip",
+    "apdm_h5": "application/x-hdf5",
+}
+
+
+def _fhir_patient(session: Session, patient: Patient) -> FhirPatient:
+    clinic = session.get(Clinic, patient.clinic_id)
+    assert clinic is not None
+    parts = patient.name.strip().rsplit(" ", 1)
+    family, given = (parts[1], parts[0]) if len(parts) == 2 else (parts[0], "")
+    return FhirPatient(
+        id=str(patient.id),
+        mrn=patient.mrn,
+        mrn_system=clinic.mrn_system,
+        family=family,
+        given=given,
+        birth_date=patient.birth_date,
+        sex=patient.sex,  # type: ignore[arg-type]
+    )
+
+
+def _visit_results(session: Session, visit: Visit) -> tuple[FhirRecording, FhirVisitResult] | None:
+    """The visit's newest finished analysis and its recording (None: nothing analysed yet)."""
+    row = session.execute(
+        select(Analysis, Recording)
+        .join(Recording, Recording.id == Analysis.recording_id)
+        .where(Recording.visit_id == visit.id, Analysis.status == "done", Analysis.metrics.is_not(None))
+        .order_by(Analysis.finished_at.desc().nulls_last(), Analysis.created_at.desc())
+        .limit(1)
+    ).first()
+    if row is None:
+        return None
+    analysis, recording = row[0], row[1]
+    fhir_recording = FhirRecording(
+        id=str(recording.id),
+        sha256_hex=recording.sha256,
+        format=recording.format,
+        content_type=_CONTENT_TYPES.get(recording.format, "application/octet-stream"),
+        size_bytes=recording.size_bytes,
+        uploaded_at=recording.uploaded_at,
+        download_url=f"/api/v1/recordings/{recording.id}/raw",
+        sensors=sorted(recording.device_ids) or [str(s.get("name")) for s in recording.sensors],
+        device_ids=dict(recording.device_ids),
+    )
+    result = FhirVisitResult(
+        visit_id=str(visit.id),
+        patient_id=str(visit.patient_id),
+        performed_at=visit.visit_at,
+        condition=visit.condition,
+        test=visit.test,
+        analysis_id=str(analysis.id),
+        algorithm_version=analysis.algorithm_version,
+        method=analysis.method,
+        sensors=analysis.sensors,
+        metrics=flatten_session_metrics(analysis.metrics or {}),
+        analysed_at=analysis.finished_at,
+    )
+    return fhir_recording, result
+
+
+def _all_visits(session: Session, patient: Patient) -> list[tuple[FhirRecording, FhirVisitResult]]:
+    visits = session.scalars(
+        select(Visit).where(Visit.patient_id == patient.id, Visit.clinic_id == patient.clinic_id)
+    ).all()
+    out = []
+    for visit in visits:
+        found = _visit_results(session, visit)
+        if found is not None:
+            out.append(found)
+    return out
+
+
+def patient_fhir(session: Session, user: CurrentUser, patient_id: uuid.UUID, base_url: str) -> dict[str, Any]:
+    patient = get_patient(session, user, patient_id)
+    return patient_bundle(_fhir_patient(session, patient), _all_visits(session, patient), base_url=base_url)
+
+
+def visit_fhir(session: Session, user: CurrentUser, visit_id: uuid.UUID, base_url: str) -> dict[str, Any]:
+    visit = get_visit(session, user, visit_id)
+    found = _visit_results(session, visit)
+    if found is None:
+        raise ApiError(409, "not_analysed", f"visit {visit_id} has no finished analysis yet")
+    patient = get_patient(session, user, visit.patient_id)
+    return visit_bundle(_fhir_patient(session, patient), found[0], found[1], base_url=base_url)
+
+
+def patient_transaction(
+    session: Session, user: CurrentUser, patient_id: uuid.UUID, base_url: str
+) -> dict[str, Any]:
+    patient = get_patient(session, user, patient_id)
+    visits = _all_visits(session, patient)
+    if not visits:
+        raise ApiError(409, "not_analysed", f"patient {patient_id} has no finished analysis to push")
+    return transaction_bundle(_fhir_patient(session, patient), visits, base_url=base_url)

@@ -1,0 +1,76 @@
+"""Security headers on every response; ``Cache-Control: no-store`` on the API's patient data.
+
+The page's Content-Security-Policy allows only this origin: scripts and styles from ``/assets`` (the Vite
+build has no inline script). Inline ``style`` attributes are allowed (``'unsafe-inline'`` in ``style-src``
+only: React and Plotly set element styles), ``eval`` is not. The Swagger page at ``/api/docs`` loads its
+assets from jsDelivr and has one inline script, so it gets its own, looser policy; the printable report
+(``/report.html``) sets a policy of its own with the hash of its inline scripts.
+"""
+
+from __future__ import annotations
+
+import base64
+import hashlib
+import re
+
+from starlette.datastructures import MutableHeaders
+from starlette.types import ASGIApp, Message, Receive, Scope, Send
+
+PAGE_CSP = (
+    "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; img-src 'self' data: blob:; "
+    "font-src 'self' data:; connect-src 'self'; worker-src 'self' blob:; object-src 'none'; "
+    "base-uri 'self'; form-action 'self'; frame-ancestors 'none'"
+)
+DOCS_CSP = (
+    "default-src 'self'; script-src 'self' https://cdn.jsdelivr.net 'unsafe-inline'; "
+    "style-src 'self' https://cdn.jsdelivr.net 'unsafe-inline'; img-src 'self' data: https://fastapi.tiangolo.com; "
+    "connect-src 'self'; object-src 'none'; base-uri 'self'; frame-ancestors 'none'"
+)
+_COMMON = {
+    "x-content-type-options": "nosniff",
+    "referrer-policy": "no-referrer",
+    "x-frame-options": "DENY",
+    "cross-origin-opener-policy": "same-origin",
+    "permissions-policy": "camera=(), microphone=(), geolocation=(), interest-cohort=()",
+}
+
+
+class SecurityHeadersMiddleware:
+    """Adds the headers above; a response that sets its own CSP or Cache-Control keeps it."""
+
+    def __init__(self, app: ASGIApp) -> None:
+        self.app = app
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        path: str = scope.get("path", "")
+
+        async def send_with_headers(message: Message) -> None:
+            if message["type"] == "http.response.start":
+                headers = MutableHeaders(scope=message)
+                for name, value in _COMMON.items():
+                    headers.setdefault(name, value)
+                headers.setdefault("content-security-policy", DOCS_CSP if path == "/api/docs" else PAGE_CSP)
+                if path.startswith("/api/v1/") or path == "/api/v1":
+                    headers["cache-control"] = "no-store"
+                    headers.setdefault("pragma", "no-cache")
+            await send(message)
+
+        await self.app(scope, receive, send_with_headers)
+
+
+_INLINE_SCRIPT = re.compile(r"<script(?![^>]*\bsrc=)[^>]*>(.*?)</script>", re.DOTALL | re.IGNORECASE)
+
+
+def html_csp(html: str, extra_script_src: str = "") -> str:
+    """A CSP for a server-rendered HTML page whose inline scripts are allowed by their SHA-256 only."""
+    hashes = sorted(
+        {
+            "'sha256-" + base64.b64encode(hashlib.sha256(m.encode()).digest()).decode() + "'"
+            for m in _INLINE_SCRIPT.findall(html)
+        }
+    )
+    script_src = " ".join(["'self'", *hashes, *([extra_script_src] if extra_script_src else [])])
+    return PAGE_CSP.replace("script-src 'self'", f"script-src {script_src}")

@@ -1,0 +1,1 @@
+"""Clinic settings: the sensor registry (device MAC / serial → location) and column-mapping templates."""

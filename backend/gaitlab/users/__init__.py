@@ -1,0 +1,1 @@
+"""Administration of a clinic's accounts: users (with roles) and EHR API clients (admins only)."""

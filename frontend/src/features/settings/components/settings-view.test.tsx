@@ -1,0 +1,85 @@
+import { screen, waitFor, within } from "@testing-library/react";
+import userEvent from "@testing-library/user-event";
+import { describe, expect, it } from "vitest";
+import { jsonResponse, mockFetch, renderWithProviders } from "@/testing/test-utils";
+import { SettingsView } from "./settings-view";
+
+const sensor = {
+  device_id: "EB:94:2C:ED:94:72",
+  location: "left_shank",
+  updated_by: null,
+  updated_at: "2026-03-01T10:00:00+00:00",
+};
+const template = {
+  id: "7b0c7a5e-0000-4000-8000-000000000001",
+  name: "Lab wide",
+  mapping: { name: "Lab wide", time_column: "t", time_unit: "ms", delimiter: ";", columns: [] },
+  created_by: null,
+  created_at: "2026-03-01T10:00:00+00:00",
+  updated_at: "2026-03-01T10:00:00+00:00",
+};
+
+describe("SettingsView", () => {
+  it("lists the sensors and templates, and saves a sensor under its normalised id", async () => {
+    const calls: { method: string; url: string; body: string }[] = [];
+    mockFetch(async (request) => {
+      calls.push({ method: request.method, url: request.url, body: await request.clone().text() });
+      if (request.url.endsWith("/api/v1/settings/sensors")) return jsonResponse({ items: [sensor] });
+      if (request.url.endsWith("/api/v1/settings/column-templates")) return jsonResponse({ items: [template] });
+      if (request.method === "PUT") return jsonResponse({ ...sensor, device_id: "C8:1F:3D:2E:1A:07" });
+      return jsonResponse({ error: "not_found", detail: "no" }, 404);
+    });
+    renderWithProviders(<SettingsView />);
+
+    expect(await screen.findByText("EB:94:2C:ED:94:72", { selector: "code" })).toBeInTheDocument();
+    expect(screen.getByLabelText("Location of EB:94:2C:ED:94:72")).toHaveValue("left_shank");
+    expect(await screen.findByText("Lab wide", { selector: "strong" })).toBeInTheDocument();
+    expect(screen.getByText("0 sensors () · time: t (ms) · ';'")).toBeInTheDocument();
+
+    const user = userEvent.setup();
+    const form = screen.getByRole("form", { name: "Add a sensor" });
+    await user.type(within(form).getByLabelText("Device MAC or serial"), "c81f3d2e1a07");
+    await user.selectOptions(within(form).getByLabelText("Location"), "right_shank");
+    await user.click(within(form).getByRole("button", { name: "Save the sensor" }));
+    await waitFor(() => {
+      expect(calls.some((c) => c.method === "PUT")).toBe(true);
+    });
+    const put = calls.find((c) => c.method === "PUT");
+    expect(put?.url).toContain("/api/v1/settings/sensors/C8%3A1F%3A3D%3A2E%3A1A%3A07");
+    expect(JSON.parse(put?.body ?? "{}")).toEqual({ location: "right_shank" });
+  });
+
+  it("shows the API's message when a template's mapping is invalid", async () => {
+    mockFetch((request) => {
+      if (request.method === "POST") {
+        return Promise.resolve(
+          jsonResponse(
+            { error: "validation_error", detail: "body.mapping: mapping 'Broken': location left_shank lacks gyr_z" },
+            422,
+          ),
+        );
+      }
+      return Promise.resolve(jsonResponse({ items: [] }));
+    });
+    renderWithProviders(<SettingsView />);
+    const user = userEvent.setup();
+    const form = await screen.findByRole("form", { name: "New column template" });
+    await user.type(within(form).getByLabelText("Template name"), "Broken");
+    await user.click(within(form).getByRole("button", { name: "Save the template" }));
+    expect(await screen.findByText("body.mapping: mapping 'Broken': location left_shank lacks gyr_z")).toBeInTheDocument();
+  });
+
+  it("checks the JSON before sending it", async () => {
+    const fetchMock = mockFetch(() => Promise.resolve(jsonResponse({ items: [] })));
+    renderWithProviders(<SettingsView />);
+    const user = userEvent.setup();
+    const form = await screen.findByRole("form", { name: "New column template" });
+    await user.type(within(form).getByLabelText("Template name"), "X");
+    const textarea = within(form).getByLabelText("Mapping (JSON)");
+    await user.clear(textarea);
+    await user.type(textarea, "not json");
+    await user.click(within(form).getByRole("button", { name: "Save the template" }));
+    expect(await within(form).findByRole("alert")).toHaveTextContent(/^Not valid JSON/);
+    expect(fetchMock.mock.calls.every(([r]) => r.method === "GET")).toBe(true);
+  });
+});

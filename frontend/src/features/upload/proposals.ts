@@ -1,0 +1,35 @@
+/** How the wizard presents the sensors of an upload: the proposed mapping and where each proposal comes from. */
+
+export interface FoundSensor {
+  name: string;
+  proposed_location: string | null;
+  proposed_from?: "remembered" | "file" | null;
+  remembered_location?: string | null;
+  device_id: string | null;
+}
+
+/** The mapping the wizard starts from: every sensor at its proposed location (null: ignore it). */
+export function initialMapping(sensors: readonly FoundSensor[]): Record<string, string | null> {
+  return Object.fromEntries(sensors.map((s) => [s.name, s.proposed_location]));
+}
+
+/** A short note for the sensor's row, or null when nothing is known about it. */
+export function proposalNote(sensor: FoundSensor): string | null {
+  if (sensor.proposed_from === "remembered") {
+    if (sensor.proposed_location !== null) return "remembered for this device";
+    return sensor.remembered_location
+      ? `remembered as ${sensor.remembered_location.replaceAll("_", " ")} (not a leg location)`
+      : "remembered for this device";
+  }
+  if (sensor.proposed_from === "file" || (sensor.proposed_from == null && sensor.proposed_location !== null)) {
+    return "named in the file";
+  }
+  return sensor.device_id !== null ? "new device: choose its location (it will be remembered)" : null;
+}
+
+/** The upload's query string: the file's name, and the saved column template when one is chosen. */
+export function uploadQuery(name: string, templateId?: string): string {
+  const params = new URLSearchParams({ filename: name });
+  if (templateId) params.set("column_template_id", templateId);
+  return params.toString();
+}
