@@ -130,3 +130,57 @@ def _hand_counts() -> dict[str, dict[str, int]]:
     path = Path(__file__).resolve().parents[1] / "core" / "real_step_counts.json"
     data = json.loads(path.read_text())
     return {k: v for k, v in data.items() if isinstance(v, dict)}
+
+
+def _metabase_zip(path: Path) -> dict[str, str]:
+    """A simulated walk exported as MetaBase files (one device per leg location), zipped; returns MAC → location."""
+    import zipfile
+
+    rec = simulate(small_suite()[0], seed=4)
+    macs = {"left_shank": "EB942CED9472", "right_shank": "F1E55E2FE95F", "left_thigh": "C0FFEE000001", "right_thigh": "C0FFEE000002"}  # fmt: skip
+    epoch0_ms = 1_635_455_919_911
+    with zipfile.ZipFile(path, "w") as zf:
+        for loc, mac in macs.items():
+            s = rec.sensors[loc]
+            for kind, unit, values in (
+                ("Accelerometer", "g", s.acc_mps2 / 9.80665),
+                ("Gyroscope", "deg/s", np.degrees(s.gyr_radps)),
+            ):
+                lines = [
+                    f"epoch (ms),time (-13:00),elapsed (s),x-axis ({unit}),y-axis ({unit}),z-axis ({unit})"
+                ]
+                # The gyroscope stream starts 30 ms later than the accelerometer's (a trap of real exports).
+                shift = 3 if kind == "Gyroscope" else 0
+                for i in range(shift, rec.time_s.size):
+                    t_ms = epoch0_ms + round(rec.time_s[i] * 1000)
+                    lines.append(
+                        f"{t_ms},2021-10-29T10:18:39.911,{rec.time_s[i]:.3f},{values[i, 0]:.5f},{values[i, 1]:.5f},{values[i, 2]:.5f}"
+                    )
+                zf.writestr(
+                    f"1_MetaWear_2021-10-29T10.18.39.911_{mac}_{kind}_100.000Hz_1.5.1.csv",
+                    "\n".join(lines) + "\n",
+                )
+    return {":".join(mac[i : i + 2] for i in range(0, 12, 2)): loc for loc, mac in macs.items()}
+
+
+def test_metabase_zip_with_device_mapping(tmp_path: Path) -> None:
+    archive = tmp_path / "session.zip"
+    mapping = _metabase_zip(archive)
+    out = tmp_path / "r.json"
+    args = ["analyze", str(archive), "--height-m", "1.75", "--json", str(out)]
+    for mac, loc in mapping.items():
+        args += ["--map", f"{mac}={loc}"]
+    assert main(args) == 0
+    doc = json.loads(out.read_text())
+    assert doc["config"]["sensors"] == 4
+    assert len(doc["steps"]) >= 8
+    # Without the mapping the devices are not on any leg location: a clear error, exit code 2.
+    proc = subprocess.run(
+        [sys.executable, "-m", "gaitlab.cli", "analyze", str(archive)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 2
+    assert "no leg sensors" in proc.stderr
+    assert "device_" in proc.stderr
