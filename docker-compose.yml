@@ -1,6 +1,7 @@
 # GaitLab with docker compose: `cp .env.example .env` (set a password), then `docker compose up -d`.
 # db: PostgreSQL 16 with a named volume; api: migrations then the web server; worker: the analysis worker
-# (scale it with `docker compose up -d --scale worker=3`; workers elsewhere need the same DATABASE_URL and raw store).
+# (scale it with `docker compose up -d --scale worker=3`; workers elsewhere need only the same DATABASE_URL —
+# the raw files are in the database, so api and worker share no volume).
 name: gaitlab
 
 services:
@@ -29,8 +30,6 @@ services:
     command: ["sh", "-c", "alembic upgrade head && exec uvicorn gaitlab.app:create_app --factory --host 0.0.0.0 --port 8000"]
     ports:
       - "8000:8000"
-    volumes:
-      - rawfiles:/app/var/raw
     depends_on:
       db:
         condition: service_healthy
@@ -48,8 +47,6 @@ services:
     environment:
       DATABASE_URL: ${DATABASE_URL:?set DATABASE_URL in .env}
     command: ["python", "-m", "gaitlab.analyses.worker"]
-    volumes:
-      - rawfiles:/app/var/raw
     depends_on:
       db:
         condition: service_healthy
@@ -58,4 +55,3 @@ services:
 
 volumes:
   pgdata:
-  rawfiles:

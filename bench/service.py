@@ -165,17 +165,51 @@ def bench_upload_to_done(api: Api, runs: int) -> str:
     return last
 
 
+def metrics_doc(summary: dict[str, float], rng: np.random.Generator) -> dict:  # type: ignore[type-arg]
+    """A metrics document shaped like ``SessionMetrics.as_dict()`` (the trends read SD and n from it)."""
+
+    def sided(mean: float, sd: float) -> dict:  # type: ignore[type-arg]
+        one = {"mean": mean, "sd": sd, "cv_pct": 100 * sd / mean, "n": 450}
+        return {"both": {**one, "n": 900}, "left": one, "right": one}
+
+    doc: dict = {  # type: ignore[type-arg]
+        "n_steps": 900,
+        "n_steps_left": 450,
+        "n_steps_right": 450,
+        "n_steps_included": 880,
+        "n_steps_by_flag": {"turn": 20},
+        "excluded_flags": ["turn"],
+        "definitions": "docs/metrics.md",
+    }
+    for name, mean in (
+        ("step_length_m", summary["step_length_m"]),
+        ("stride_length_m", 1.2),
+        ("step_time_s", 0.57),
+        ("stride_time_s", 1.14),
+        ("stance_pct", 61.0),
+        ("swing_pct", 39.0),
+        ("double_support_pct", 22.0),
+    ):
+        doc[name] = sided(mean, abs(float(mean * (0.05 + 0.01 * rng.standard_normal()))))
+    for name in ("cadence_spm", "gait_speed_mps", "step_length_asymmetry_pct", "gait_asymmetry_pct"):
+        doc[name] = summary[name]
+    doc.update(walking_time_s=500.0, distance_m=540.0, step_length_symmetry_index_pct=1.0)
+    doc.update(step_time_symmetry_index_pct=1.0, step_time_asymmetry_pct=1.0)
+    doc.update(swing_time_symmetry_index_pct=1.0, swing_time_asymmetry_pct=1.0)
+    return doc
+
+
 def seed_500_visits(database_url: str, clinic_id: str, patient_id: str) -> None:
     from sqlalchemy import create_engine, insert
     from sqlalchemy.orm import Session
 
     from gaitlab.db import normalise_url
-    from gaitlab.models import Analysis, Recording, Visit
+    from gaitlab.models import Analysis, RawBlob, Recording, Visit
 
     engine = create_engine(normalise_url(database_url))
     rng = np.random.default_rng(0)
     start = datetime(2016, 1, 1, tzinfo=UTC)
-    visits, recordings, analyses = [], [], []
+    visits, blobs, recordings, analyses = [], [], [], []
     for i in range(500):
         vid, rid = uuid.uuid4(), uuid.uuid4()
         visits.append(
@@ -188,13 +222,14 @@ def seed_500_visits(database_url: str, clinic_id: str, patient_id: str) -> None:
                 "condition": "medication ON" if i % 2 else "medication OFF",
             }
         )
+        blobs.append({"sha256": hashlib.sha256(rid.bytes).hexdigest(), "size_bytes": 16, "data": rid.bytes})
         recordings.append(
             {
                 "id": rid,
                 "clinic_id": clinic_id,
                 "visit_id": vid,
                 "sha256": hashlib.sha256(rid.bytes).hexdigest(),
-                "size_bytes": 1,
+                "size_bytes": 16,
                 "filename": "x.csv",
                 "format": "canonical",
                 "sample_rate_hz": 100.0,
@@ -230,11 +265,12 @@ def seed_500_visits(database_url: str, clinic_id: str, patient_id: str) -> None:
                     "progress": 1.0,
                     "attempts": 1,
                     "summary": summary,
-                    "metrics": {},
+                    "metrics": metrics_doc(summary, rng),
                 }
             )
     with Session(engine) as session, session.begin():
         session.execute(insert(Visit), visits)
+        session.execute(insert(RawBlob), blobs)
         session.execute(insert(Recording), recordings)
         session.execute(insert(Analysis), analyses)
     engine.dispose()

@@ -22,7 +22,10 @@ class Settings(BaseSettings):
     )
     host: str = Field(default="127.0.0.1", description="Address the web server binds to.")
     port: int = Field(default=8000, ge=1, le=65535, description="Port the web server binds to.")
-    var_dir: Path = Field(default=REPO_ROOT / "var", description="Local state: embedded database, raw files.")
+    var_dir: Path = Field(
+        default=REPO_ROOT / "var",
+        description="Local state: the embedded database (raw files are in the database).",
+    )
     frontend_dist: Path = Field(
         default=REPO_ROOT / "frontend" / "dist", description="Built front end served at /."
     )
@@ -83,11 +86,6 @@ class Settings(BaseSettings):
     analysis_step_delay_s: float = Field(
         default=0.0, ge=0, description="Testing only: sleep between the analysis job's progress steps."
     )
-
-    @property
-    def raw_store_dir(self) -> Path:
-        """Where uploaded raw recordings are stored (content-addressed)."""
-        return self.var_dir / "raw"
 
 
 @lru_cache(maxsize=1)

@@ -8,7 +8,7 @@ from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from pydantic import BaseModel, Field
-from sqlalchemy.exc import IntegrityError
+from sqlalchemy.exc import DataError, IntegrityError
 from sqlalchemy.exc import TimeoutError as PoolTimeoutError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
@@ -87,6 +87,16 @@ def install_error_handlers(app: FastAPI) -> None:
         if sqlstate == "23505":
             return JSONResponse(_body("conflict", f"already exists (unique constraint {constraint})"), 409)
         return JSONResponse(_body("validation_error", f"rejected by the database ({constraint})"), 422)
+
+    @app.exception_handler(DataError)
+    async def _data_error(_: Request, exc: DataError) -> JSONResponse:
+        # A value the request validation let through but PostgreSQL cannot store or compare (a NUL character
+        # in a text, a number out of a column's range): the caller's input, so 422 rather than a 500.
+        if "NUL" in str(exc.orig):
+            detail = "text values must not contain NUL (0x00) characters"
+        else:
+            detail = f"a value is not valid for the database: {str(exc.orig).splitlines()[0]}"
+        return JSONResponse(_body("validation_error", detail), 422)
 
     @app.exception_handler(PoolTimeoutError)
     async def _pool_timeout(_: Request, exc: PoolTimeoutError) -> JSONResponse:

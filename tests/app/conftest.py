@@ -108,8 +108,8 @@ def units(db_session: Session) -> UnitOfWork:
 
 
 @pytest.fixture
-def raw_store(app: FastAPI) -> RawStore:
-    return RawStore(app.state.settings.raw_store_dir)
+def raw_store() -> RawStore:
+    return RawStore()
 
 
 @pytest.fixture

@@ -57,7 +57,7 @@ def test_login_validation_is_422(client: TestClient) -> None:
 
 
 def test_demo_user_from_the_seed_can_sign_in(client: TestClient, db_session: Session, tmp_path) -> None:  # type: ignore[no-untyped-def]
-    seed_demo(db_session, raw_store_dir=tmp_path, with_patients=False)
+    seed_demo(db_session, with_patients=False)
     response = client.post("/api/v1/auth/login", json={"email": DEMO_EMAIL, "password": DEMO_PASSWORD})
     assert response.status_code == 200
 

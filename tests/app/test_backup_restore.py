@@ -1,25 +1,27 @@
 """docs/operations.md's backup and restore, done for real: pg_dump a migrated database with data, restore it
-into a new database with pg_restore, and find the data (and an intact audit chain) there."""
+into a new database with pg_restore, and find the data — the raw files' bytes among them — (and an intact audit
+chain) there."""
 
 from __future__ import annotations
 
 import os
 import shutil
 import subprocess
-import uuid
 from pathlib import Path
 
 import psycopg
 import pytest
-from sqlalchemy import create_engine, select
+from sqlalchemy import create_engine, func, select
 from sqlalchemy.engine import make_url
 from sqlalchemy.orm import Session
 
 from gaitlab.audit.service import record, verify
 from gaitlab.auth.service import CurrentUser
-from gaitlab.models import Clinic, Patient
+from gaitlab.models import Clinic, Patient, Recording, User, Visit
 from gaitlab.platform.embedded_pg import EmbeddedPostgres, find_pg_bindir
 from gaitlab.platform.migrations import upgrade_head
+from gaitlab.recordings.service import UploadRequest, upload_recording
+from gaitlab.recordings.storage import RawStore
 
 
 def _tool(name: str) -> str:
@@ -31,7 +33,9 @@ def _tool(name: str) -> str:
     return found
 
 
-def test_pg_dump_and_restore(pg_cluster: EmbeddedPostgres, tmp_path: Path) -> None:
+def test_pg_dump_and_restore(pg_cluster: EmbeddedPostgres, tmp_path: Path, walk_csv: bytes) -> None:
+    raw = walk_csv
+    store = RawStore()
     url = make_url(pg_cluster.url)
     admin = dict(host=url.host, port=url.port, user=url.username, password=url.password, dbname="postgres")
     with psycopg.connect(**admin, autocommit=True) as conn:
@@ -51,9 +55,25 @@ def test_pg_dump_and_restore(pg_cluster: EmbeddedPostgres, tmp_path: Path) -> No
             session.add(clinic)
             session.flush()
             patient = Patient(clinic_id=clinic.id, mrn="B-1", name="Backed Up")
-            session.add(patient)
+            user = User(clinic_id=clinic.id, email="ops@test", display_name="Ops", password_hash="x")
+            session.add_all([patient, user])
             session.flush()
-            actor = CurrentUser(uuid.uuid4(), clinic.id, "ops@test", "Ops", "clinician")
+            actor = CurrentUser(user.id, clinic.id, "ops@test", "Ops", "clinician")
+            visit = Visit(
+                clinic_id=clinic.id, patient_id=patient.id, visit_at=func.now(), test="straight_walk"
+            )
+            session.add(visit)
+            session.flush()
+            staged = store.stage_bytes(raw)
+            try:
+                out = upload_recording(
+                    session,
+                    actor,
+                    store,
+                    UploadRequest(visit.id, "walk.csv", staged, None, None, "", len(raw) + 1),
+                )
+            finally:
+                staged.discard()
             record(
                 session,
                 actor=actor,
@@ -79,6 +99,8 @@ def test_pg_dump_and_restore(pg_cluster: EmbeddedPostgres, tmp_path: Path) -> No
             assert names == ["Backed Up"]
             assert verify(session).ok
             assert verify(session).checked == 1
+            assert session.scalars(select(Recording.sha256)).all() == [out.recording.sha256]
+            assert store.read(session, out.recording.sha256) == raw  # the raw bytes, byte for byte
         engine.dispose()
     finally:
         with psycopg.connect(**admin, autocommit=True) as conn:

@@ -81,8 +81,10 @@ def test_worker_service_runs_the_real_worker_entry_point() -> None:
     assert worker["command"] == ["python", "-m", "gaitlab.analyses.worker"]
     assert worker["depends_on"]["db"]["condition"] == "service_healthy"
     assert worker["environment"]["DATABASE_URL"].startswith("${DATABASE_URL")
-    # It reads the raw files the API stored: the same volume at the same place.
-    assert set(worker["volumes"]) == set(services["api"]["volumes"])
+    # It reads the raw files the API stored from the database: no volume shared with the api (or any).
+    assert "volumes" not in worker
+    assert "volumes" not in services["api"]
+    assert set(_compose()["volumes"]) == {"pgdata"}
     # The module named there exists and is the worker `gaitlab run` starts next to the server.
     module = importlib.import_module(worker["command"][-1])
     assert callable(module.main)

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import hashlib
 import re
 from collections.abc import Iterator
+from pathlib import Path
 
 import psycopg
 import pytest
@@ -11,12 +13,14 @@ from alembic import command
 from alembic.autogenerate import compare_metadata
 from alembic.migration import MigrationContext
 from alembic.script import ScriptDirectory
-from sqlalchemy import create_engine, inspect
+from sqlalchemy import create_engine, func, insert, inspect
 from sqlalchemy.engine import make_url
+from sqlalchemy.orm import Session
 
-from gaitlab.models import Base
+from gaitlab.models import Base, Clinic, Patient, Recording, Visit
 from gaitlab.platform.embedded_pg import EmbeddedPostgres
 from gaitlab.platform.migrations import alembic_config, head_revision, include_object
+from gaitlab.recordings.storage import RawStore
 
 
 @pytest.fixture
@@ -71,3 +75,57 @@ def test_migration_files_are_named_by_date_and_slug() -> None:
         )
         assert f"-{rev.revision}_" in name
     assert head_revision() is not None
+
+
+def test_raw_blob_migration_moves_the_old_raw_store_into_the_database_and_back(
+    scratch_url: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Upgrading a deployment that kept raw files on disk copies them in; downgrading writes them back."""
+    cfg = alembic_config(scratch_url)
+    command.upgrade(cfg, "c3a0f0000003")
+    data = b"location,time_s\nold raw store\n"
+    sha = hashlib.sha256(data).hexdigest()
+    old = tmp_path / "var" / "raw" / "sha256" / sha[:2] / sha
+    old.parent.mkdir(parents=True)
+    old.write_bytes(data)
+    monkeypatch.setenv("VAR_DIR", str(tmp_path / "var"))
+    engine = create_engine(scratch_url)
+    with Session(engine) as session, session.begin():
+        clinic = Clinic(name="Old", slug="old", mrn_system="urn:test:old")
+        session.add(clinic)
+        session.flush()
+        patient = Patient(clinic_id=clinic.id, mrn="O-1", name="Old Store")
+        session.add(patient)
+        session.flush()
+        visit = Visit(clinic_id=clinic.id, patient_id=patient.id, visit_at=func.now(), test="straight_walk")
+        session.add(visit)
+        session.flush()
+        session.execute(
+            insert(Recording),
+            [
+                {
+                    "clinic_id": clinic.id,
+                    "visit_id": visit.id,
+                    "sha256": sha,
+                    "size_bytes": len(data),
+                    "filename": "old.csv",
+                    "format": "canonical",
+                    "sample_rate_hz": 100.0,
+                    "duration_s": 1.0,
+                    "sensors": [],
+                    "device_ids": {},
+                    "warnings": [],
+                }
+            ],
+        )
+    command.upgrade(cfg, "head")
+    with Session(engine) as session:
+        assert RawStore().read(session, sha) == data
+    old.unlink()
+    command.downgrade(cfg, "c3a0f0000003")
+    assert old.read_bytes() == data
+    # A recording whose file is gone: the upgrade refuses, naming it (nothing half-done).
+    old.unlink()
+    with pytest.raises(RuntimeError, match=sha):
+        command.upgrade(cfg, "head")
+    engine.dispose()

@@ -4,24 +4,26 @@ from __future__ import annotations
 
 import hashlib
 import uuid
-from pathlib import Path
 
+import pytest
 from apihelpers import make_visit, upload
 from fastapi import FastAPI
 from fastapi.testclient import TestClient
-from sqlalchemy import func, select
+from sqlalchemy import func, select, text
+from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
-from gaitlab.models import Analysis, Recording
+from gaitlab.models import Analysis, RawBlob, Recording
+from gaitlab.recordings.storage import CHUNK, RawFileMissingError, RawStore
 
 
-def _store_files(app: FastAPI) -> list[Path]:
-    root = Path(app.state.settings.raw_store_dir) / "sha256"
-    return sorted(p for p in root.rglob("*") if p.is_file()) if root.exists() else []
+def _store_files(db_session: Session) -> list[str]:
+    """The hashes of the raw store's blobs."""
+    return sorted(db_session.scalars(select(RawBlob.sha256)).all())
 
 
 def test_upload_detects_sensors_and_proposes_locations(
-    api: TestClient, walk_csv: bytes, app: FastAPI
+    api: TestClient, walk_csv: bytes, db_session: Session
 ) -> None:
     visit = make_visit(api)
     response = upload(api, visit.visit_id, walk_csv)
@@ -41,9 +43,7 @@ def test_upload_detects_sensors_and_proposes_locations(
     assert [r["id"] for r in api.get(f"/api/v1/visits/{visit.visit_id}/recordings").json()["items"]] == [
         rec["id"]
     ]
-    stored = _store_files(app)
-    assert [p.name for p in stored] == [rec["sha256"]]
-    assert not (stored[0].stat().st_mode & 0o222)  # write-once: read-only file
+    assert _store_files(db_session) == [rec["sha256"]]
 
 
 def test_raw_download_is_byte_identical(api: TestClient, walk_csv: bytes) -> None:
@@ -67,7 +67,7 @@ def test_duplicate_upload_returns_the_same_recording(
     assert again.json()["duplicate"] is True
     assert again.json()["recording"]["id"] == first.json()["recording"]["id"]
     assert db_session.scalar(select(func.count()).select_from(Recording)) == 1
-    assert len(_store_files(app)) == 1
+    assert len(_store_files(db_session)) == 1
 
 
 def test_same_bytes_in_another_clinic_are_its_own_recording(
@@ -118,8 +118,7 @@ def test_oversize_upload_is_413_and_stores_nothing(
     )
     assert streamed.status_code == 413
     assert db_session.scalar(select(func.count()).select_from(Recording)) == 0
-    assert _store_files(app) == []
-    assert not any((Path(app.state.settings.raw_store_dir) / "tmp").iterdir())
+    assert _store_files(db_session) == []
 
 
 def test_import_errors_are_422_with_the_importers_message_and_store_nothing(
@@ -135,7 +134,7 @@ def test_import_errors_are_422_with_the_importers_message_and_store_nothing(
     assert empty.status_code == 422
     assert upload(api, visit.visit_id, b"x", name="").status_code == 422
     assert db_session.scalar(select(func.count()).select_from(Recording)) == 0
-    assert _store_files(app) == []
+    assert _store_files(db_session) == []
 
 
 def test_other_clinic_cannot_upload_to_or_read_recordings(
@@ -170,3 +169,39 @@ def test_a_zip_upload_is_imported_and_downloaded_as_sent(api: TestClient, walk_c
     assert rec["format"] == "canonical"
     assert rec["size_bytes"] == len(data)
     assert api.get(f"/api/v1/recordings/{rec['id']}/raw").content == data
+
+
+def test_raw_store_streams_large_blobs_in_slices_and_stores_the_same_bytes_once(
+    db_session: Session,
+) -> None:
+    store = RawStore()
+    data = bytes(range(256)) * (10 * CHUNK // 256 // 4) + b"tail"  # 2.5 MiB and a bit: 3 slices
+    staged = store.stage_bytes(data)
+    again = store.stage_bytes(data)
+    try:
+        store.put(db_session, staged)
+        store.put(db_session, again)  # the same bytes: kept as is
+    finally:
+        staged.discard()
+        again.discard()
+    assert db_session.scalar(select(func.count()).select_from(RawBlob)) == 1
+    assert store.size(db_session, staged.sha256) == len(data)
+    pieces = list(store.iter_chunks(db_session, staged.sha256))
+    assert [len(p) for p in pieces] == [CHUNK, CHUNK, len(data) - 2 * CHUNK]
+    assert b"".join(pieces) == data
+    assert store.read(db_session, staged.sha256) == data
+    storage = db_session.scalar(
+        text("SELECT attstorage FROM pg_attribute WHERE attrelid = 'raw_blob'::regclass AND attname = 'data'")
+    )
+    assert storage == "e"  # EXTERNAL: slices read only their TOAST chunks
+    assert store.delete_unreferenced(db_session, [staged.sha256]) == [staged.sha256]
+    assert not store.exists(db_session, staged.sha256)
+    with pytest.raises(RawFileMissingError):
+        store.read(db_session, staged.sha256)
+
+
+def test_a_recording_cannot_lose_its_blob(api: TestClient, walk_csv: bytes, db_session: Session) -> None:
+    rec = upload(api, make_visit(api).visit_id, walk_csv).json()["recording"]
+    assert RawStore().delete_unreferenced(db_session, [rec["sha256"]]) == []  # still referenced
+    with pytest.raises(IntegrityError), db_session.begin_nested():
+        db_session.execute(text("DELETE FROM raw_blob WHERE sha256 = :s"), {"s": rec["sha256"]})

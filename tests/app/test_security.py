@@ -329,14 +329,14 @@ def test_delete_patient_removes_data_and_unshared_raw_files(
     shared = upload(api, keep.visit_id, walk_csv).json()["recording"]["sha256"]
     assert upload(api, gone.visit_id, walk_csv).status_code in (200, 201)
     own = upload(api, gone.visit_id, other_walk_csv).json()["recording"]["sha256"]
-    assert raw_store.exists(own)
-    assert raw_store.exists(shared)
+    assert raw_store.exists(db_session, own)
+    assert raw_store.exists(db_session, shared)
     assert api.delete(f"/api/v1/patients/{gone.patient_id}").status_code == 204
     assert api.get(f"/api/v1/patients/{gone.patient_id}").status_code == 404
     assert api.get(f"/api/v1/visits/{gone.visit_id}").status_code == 404
     assert db_session.get(Patient, uuid.UUID(gone.patient_id)) is None
-    assert not raw_store.exists(own)
-    assert raw_store.exists(shared) == bool(
+    assert not raw_store.exists(db_session, own)  # deleted in the same transaction as the patient
+    assert raw_store.exists(db_session, shared) == bool(
         db_session.scalars(select(Recording).where(Recording.sha256 == shared)).first()
     )
     assert api.delete(f"/api/v1/patients/{gone.patient_id}").status_code == 404

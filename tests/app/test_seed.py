@@ -7,14 +7,14 @@ from pathlib import Path
 from sqlalchemy import func, select, text
 from sqlalchemy.orm import Session
 
-from gaitlab.models import Analysis, Clinic, Patient, Recording
+from gaitlab.models import Analysis, Clinic, Patient, RawBlob, Recording
 from gaitlab.platform.seed import DEMO_CLINIC_SLUG, seed_demo
 
 
 def test_seed_is_idempotent_and_queues_the_demo_analyses(db_session: Session, tmp_path: Path) -> None:
     jobs_before = db_session.scalar(text("SELECT count(*) FROM procrastinate_jobs"))
-    first = seed_demo(db_session, tmp_path / "raw")
-    again = seed_demo(db_session, tmp_path / "raw")
+    first = seed_demo(db_session)
+    again = seed_demo(db_session)
     assert first.created is True
     assert again.created is False
     clinic = db_session.scalars(select(Clinic).where(Clinic.slug == DEMO_CLINIC_SLUG)).one()
@@ -27,4 +27,5 @@ def test_seed_is_idempotent_and_queues_the_demo_analyses(db_session: Session, tm
     analyses = db_session.scalars(select(Analysis).where(Analysis.clinic_id == clinic.id)).all()
     assert [a.status for a in analyses] == ["queued", "queued"]
     assert db_session.scalar(text("SELECT count(*) FROM procrastinate_jobs")) == jobs_before + 2
-    assert len(list((tmp_path / "raw" / "sha256").rglob("*"))) == 4  # 2 folders + 2 files
+    hashes = db_session.scalars(select(Recording.sha256).where(Recording.clinic_id == clinic.id)).all()
+    assert db_session.scalar(select(func.count()).select_from(RawBlob).where(RawBlob.sha256.in_(hashes))) == 2

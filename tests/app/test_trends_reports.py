@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+import time
 import uuid
 from collections.abc import Callable
+from datetime import UTC, datetime, timedelta
 
 from apihelpers import make_visit, upload
 from fastapi.testclient import TestClient
+from sqlalchemy import insert
 from sqlalchemy.orm import Session
 
-from gaitlab.models import Analysis
+from gaitlab.models import Analysis, Recording, Visit
 
 
 def _visits_with_analyses(
@@ -64,6 +67,14 @@ def test_trends_keep_configurations_apart_and_mark_the_mcid(
     assert four[1]["clinically_meaningful"] is True
     assert four[1]["mcid_level"] == "meaningful"
     assert [p["analysis_id"] for p in four] == four_sensor
+    # SD and n of the step length come from the analysis' metrics document; gait speed has n only.
+    assert first.metrics is not None
+    both = first.metrics["step_length_m"]["both"]
+    assert both["sd"] > 0
+    assert abs(four[0]["sd"] - both["sd"]) < 1e-12
+    assert four[0]["n"] == both["n"]
+    assert metrics["gait_speed_mps"]["series"][0]["points"][0]["sd"] is None
+    assert metrics["gait_speed_mps"]["series"][0]["points"][0]["n"] == first.metrics["n_steps_included"]
     speed = metrics["gait_speed_mps"]["series"][0]["points"][1]
     assert speed["mcid_level"] == "small"  # 0.10 m/s: ≥ 0.06, < 0.14
     assert {m["label"]: m["value"] for m in metrics["gait_speed_mps"]["mcid"]} == {
@@ -114,3 +125,139 @@ def test_report_json_and_printable_html_with_plotly_charts(
     assert "@media print" in html
     cdn = api.get(f"/api/v1/patients/{patient_id}/report.html", params={"plotly_js": "cdn"})
     assert len(cdn.text) < len(html)
+
+
+def _seed_visits(
+    db_session: Session, clinic_id: str, patient_id: str, step_lengths: list[float | None], configs: int = 1
+) -> None:
+    """Visits a week apart with one finished analysis per configuration (4, then 2 sensors), inserted directly."""
+    start = datetime(2020, 1, 1, tzinfo=UTC)
+    visits, recordings, analyses = [], [], []
+    for i, step in enumerate(step_lengths):
+        vid, rid = uuid.uuid4(), uuid.uuid4()
+        visits.append(
+            {
+                "id": vid,
+                "clinic_id": clinic_id,
+                "patient_id": patient_id,
+                "visit_at": start + timedelta(days=7 * i),
+            }
+        )
+        recordings.append(
+            {
+                "id": rid,
+                "clinic_id": clinic_id,
+                "visit_id": vid,
+                "sha256": rid.hex * 2,
+                "size_bytes": 1,
+                "filename": "x.csv",
+                "format": "canonical",
+                "sample_rate_hz": 100.0,
+                "duration_s": 60.0,
+                "sensors": [],
+                "device_ids": {},
+                "warnings": [],
+            }
+        )
+        for sensors in (4, 2)[:configs]:
+            one = {"mean": step, "sd": 0.04 + 0.0001 * i, "cv_pct": 7.0, "n": 50}
+            analyses.append(
+                {
+                    "clinic_id": clinic_id,
+                    "recording_id": rid,
+                    "sensors": sensors,
+                    "method": "best",
+                    "algorithm_version": "test",
+                    "parameters": {},
+                    "status": "done",
+                    "summary": {"step_length_m": step, "gait_speed_mps": 1.0, "cadence_spm": 105.0},
+                    "metrics": {
+                        "n_steps_included": 98,
+                        "step_length_m": {"both": {**one, "n": 100}, "left": one, "right": one},
+                        "gait_speed_mps": 1.0,
+                        "cadence_spm": 105.0,
+                    },
+                }
+            )
+    db_session.execute(insert(Visit), visits)
+    blobs = Recording.metadata.tables.get("raw_blob")  # raw bytes in the database: the blob comes first
+    if blobs is not None:
+        rows = [{"sha256": r["sha256"], "size_bytes": 1, "data": b"x"} for r in recordings]
+        db_session.execute(insert(blobs), rows)
+    db_session.execute(insert(Recording), recordings)
+    db_session.execute(insert(Analysis), analyses)
+    db_session.flush()
+
+
+def test_trends_of_500_visits_carry_sd_and_n_within_the_budget(api: TestClient, db_session: Session) -> None:
+    visit = make_visit(api, mrn="T-500")
+    clinic_id = api.get("/api/v1/auth/me").json()["clinic_id"]
+    _seed_visits(
+        db_session, clinic_id, visit.patient_id, [0.6 + 0.001 * (i % 7) for i in range(500)], configs=2
+    )
+    url = f"/api/v1/patients/{visit.patient_id}/trends"
+    api.get(url).raise_for_status()
+    times = []
+    for _ in range(5):
+        started = time.perf_counter()
+        response = api.get(url)
+        times.append(time.perf_counter() - started)
+    step = next(m for m in response.json()["metrics"] if m["metric"] == "step_length_m")
+    assert [len(s["points"]) for s in step["series"]] == [500, 500]  # make_visit's visit has no analysis
+    point = step["series"][0]["points"][0]
+    assert (point["sd"], point["n"]) == (0.04, 100)
+    assert step["series"][0]["points"][-1]["sd"] == 0.04 + 0.0001 * 499
+    speed = next(m for m in response.json()["metrics"] if m["metric"] == "gait_speed_mps")
+    assert (speed["series"][0]["points"][0]["sd"], speed["series"][0]["points"][0]["n"]) == (None, 98)
+    # bench/service.py measures the 100 ms target against a real server; here only a generous bound.
+    print(f"trends of 500 visits × 2 configurations: best {min(times) * 1000:.0f} ms")
+    assert min(times) < 1.0, times
+
+
+def test_patient_list_carries_last_visit_and_step_length_trend(api: TestClient, db_session: Session) -> None:
+    clinic_id = api.get("/api/v1/auth/me").json()["clinic_id"]
+    cases = {
+        "A up": [0.50, 0.55],
+        "B down": [0.60, 0.60, 0.55],
+        "C stable": [0.60, 0.63],
+        "D one visit": [0.60],
+        "E missing last": [0.50, 0.60, None],
+    }
+    ids = {}
+    for name, steps in cases.items():
+        patient = api.post("/api/v1/patients", json={"mrn": name, "name": name}).json()
+        ids[name] = patient["id"]
+        _seed_visits(db_session, clinic_id, patient["id"], steps)
+    # A 2-sensor configuration with more visits becomes F's default configuration.
+    f = api.post("/api/v1/patients", json={"mrn": "F", "name": "F default"}).json()
+    _seed_visits(db_session, clinic_id, f["id"], [0.6, 0.5])
+    db_session.execute(
+        insert(Analysis).values(
+            clinic_id=clinic_id,
+            recording_id=db_session.query(Recording.id)
+            .join(Visit)
+            .filter(Visit.patient_id == f["id"])
+            .first()[0],
+            sensors=4,
+            method="paper",
+            algorithm_version="test",
+            parameters={},
+            status="done",
+            summary={"step_length_m": 0.9},
+            metrics={},
+        )
+    )
+    api.post("/api/v1/patients", json={"mrn": "G", "name": "G no visits"})
+    page = api.get("/api/v1/patients").json()
+    by_name = {p["name"]: p for p in page["items"]}
+    assert {n: p["step_length_trend"] for n, p in by_name.items()} == {
+        "A up": "up",
+        "B down": "down",
+        "C stable": "stable",
+        "D one visit": None,
+        "E missing last": "up",  # the newest visit without a value is skipped
+        "F default": "down",  # 4 sensors · paper has one visit only; the 2 visits of 4 · best decide
+        "G no visits": None,
+    }
+    assert by_name["B down"]["last_visit_at"].startswith("2020-01-15")
+    assert by_name["G no visits"]["last_visit_at"] is None

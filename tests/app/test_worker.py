@@ -27,7 +27,7 @@ pytestmark = pytest.mark.slow
 @pytest.fixture
 def committed(engine: Engine, tmp_path: Path, walk_csv: bytes) -> Iterator[Callable[[], uuid.UUID]]:
     """Make committed analyses (a worker process only sees committed rows); removed afterwards."""
-    store = RawStore(tmp_path / "var" / "raw")
+    store = RawStore()
     clinic_ids: list[uuid.UUID] = []
     analysis_ids: list[uuid.UUID] = []
 
@@ -158,6 +158,35 @@ def test_a_real_worker_runs_the_queued_analysis(
     assert indexes
     assert sorted(indexes) == list(range(len(indexes)))
     assert _job_statuses(engine, analysis_id) == ["succeeded"]
+
+
+def test_a_worker_with_only_the_database_url_and_an_empty_var_dir_completes_an_analysis(
+    engine: Engine, database_url: str, committed: Callable[[], uuid.UUID], tmp_path: Path
+) -> None:
+    """A worker on another machine: no shared directory, no other setting; the raw file comes from the database."""
+    analysis_id = committed()
+    elsewhere = tmp_path / "other-machine"
+    var_dir = elsewhere / "var"
+    var_dir.mkdir(parents=True)
+    logs = elsewhere / "logs"
+    logs.mkdir()
+    with (logs / "worker-0.log").open("wb") as log:
+        worker = subprocess.Popen(
+            [sys.executable, "-m", "gaitlab.analyses.worker"],
+            env={"DATABASE_URL": database_url, "VAR_DIR": str(var_dir)},
+            cwd=elsewhere,
+            stdout=log,
+            stderr=subprocess.STDOUT,
+        )
+        try:
+            row = _wait_for(engine, analysis_id, lambda a: a.status in ("done", "failed"), 90, logs)
+            assert row.status == "done", f"{row.error}\n{_logs(logs)}"
+        finally:
+            code = _stop(worker)
+    assert code == 0
+    assert _step_indexes(engine, analysis_id)
+    assert _job_statuses(engine, analysis_id) == ["succeeded"]
+    assert not (var_dir / "raw").exists()
 
 
 def test_killing_the_worker_mid_job_leaves_the_job_to_be_retried_and_completed(

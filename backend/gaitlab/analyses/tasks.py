@@ -65,7 +65,8 @@ def run_analysis(
 
     try:
         progress(0.1)
-        raw = store.read(job.sha256)
+        with units() as session:
+            raw = store.read(session, job.sha256)
         progress(0.3)
         result = service.compute(job, raw)
         progress(0.8)
@@ -87,10 +88,7 @@ def analyze(analysis_id: str) -> None:
     """The procrastinate task: run analysis ``analysis_id`` with the worker's settings."""
     settings = get_settings()
     run_analysis(
-        uuid.UUID(analysis_id),
-        engine_units(get_engine()),
-        RawStore(settings.raw_store_dir),
-        settings.analysis_step_delay_s,
+        uuid.UUID(analysis_id), engine_units(get_engine()), RawStore(), settings.analysis_step_delay_s
     )
 
 

@@ -173,7 +173,10 @@ def enrol_totp(session: SessionDep, user: UserDep) -> TotpEnrolmentOut:
     "/totp/confirm",
     status_code=status.HTTP_204_NO_CONTENT,
     summary="Confirm TOTP enrolment",
-    responses={422: {"model": ErrorOut, "description": "The code does not match"}},
+    responses={
+        409: {"model": ErrorOut, "description": "No TOTP enrolment in progress"},
+        422: {"model": ErrorOut, "description": "The code does not match"},
+    },
 )
 def confirm_totp(body: TotpConfirmIn, session: SessionDep, user: UserDep) -> Response:
     account = repository.user_by_id(session, user.id)

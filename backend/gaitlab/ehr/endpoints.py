@@ -37,7 +37,7 @@ class FhirResponse(Response):
 
 @router.get(
     "/patients/{patient_id}/fhir",
-    response_class=FhirResponse,
+    response_class=Response,  # the 200 is documented as FHIR JSON; errors stay application/json
     summary="The patient's gait results as a FHIR R4 Bundle",
     description="A `collection` Bundle: Patient (the clinic's MRN), Devices (sensors, algorithm version), a "
     "DocumentReference per raw recording (SHA-256), an Observation panel per analysed visit with one "
@@ -52,7 +52,7 @@ def patient_fhir(
 
 @router.get(
     "/visits/{visit_id}/fhir",
-    response_class=FhirResponse,
+    response_class=Response,  # the 200 is documented as FHIR JSON; errors stay application/json
     summary="One visit's gait results as a FHIR R4 Bundle",
     description="The Bundle of one visit (its newest finished analysis)." + _AUTH,
     responses={

@@ -10,6 +10,7 @@ from gaitlab.models.column_template import ColumnTemplate
 from gaitlab.models.idempotency_key import IdempotencyKey
 from gaitlab.models.login_throttle import LoginThrottle
 from gaitlab.models.patient import Patient
+from gaitlab.models.raw_blob import RawBlob
 from gaitlab.models.recording import Recording
 from gaitlab.models.sensor_assignment import SensorAssignment
 from gaitlab.models.step import Step
@@ -28,6 +29,7 @@ __all__ = [
     "IdempotencyKey",
     "LoginThrottle",
     "Patient",
+    "RawBlob",
     "Recording",
     "SensorAssignment",
     "Step",

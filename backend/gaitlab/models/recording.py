@@ -37,7 +37,9 @@ class Recording(Base):
     id: Mapped[uuid.UUID] = mapped_column(primary_key=True, default=uuid.uuid4)
     clinic_id: Mapped[uuid.UUID] = mapped_column(ForeignKey("clinic.id", ondelete="CASCADE"), index=True)
     visit_id: Mapped[uuid.UUID] = mapped_column(ForeignKey("visit.id", ondelete="CASCADE"), index=True)
-    sha256: Mapped[str] = mapped_column(String(64), comment="SHA-256 of the raw bytes (the raw store's key)")
+    sha256: Mapped[str] = mapped_column(
+        ForeignKey("raw_blob.sha256"), index=True, comment="SHA-256 of the raw bytes (the raw store's key)"
+    )
     size_bytes: Mapped[int] = mapped_column(BigInteger)
     filename: Mapped[str] = mapped_column(String(255))
     format: Mapped[str] = mapped_column(String(20))

@@ -5,16 +5,14 @@ from __future__ import annotations
 import uuid
 from typing import Annotated
 
-from fastapi import APIRouter, BackgroundTasks, Depends, Query, Response, status
+from fastapi import APIRouter, Query, Response, status
 
 from gaitlab.audit.dependencies import AuditDep
 from gaitlab.auth.dependencies import ReaderDep, WriterDep
-from gaitlab.db import UnitOfWork, get_units
 from gaitlab.errors import ErrorOut
 from gaitlab.patients import service
 from gaitlab.patients.schemas import PatientIn, PatientOut, PatientPage, PatientPatch
-from gaitlab.recordings.storage import RawStore
-from gaitlab.web import Responses, SessionDep, SettingsDep
+from gaitlab.web import Responses, SessionDep
 
 router = APIRouter(prefix="/patients", tags=["patients"])
 _404: Responses = {404: {"model": ErrorOut, "description": "No such patient in your clinic"}}
@@ -38,7 +36,8 @@ def create_patient(body: PatientIn, session: SessionDep, user: WriterDep, audit:
     "",
     response_model=PatientPage,
     summary="List and search patients",
-    description="`q` matches part of the name or MRN. The access log shows query strings: GaitLab's "
+    description="`q` matches part of the name or MRN. Each patient carries the time of their last visit and "
+    "the direction of their step-length trend (the list needs no request per row). The access log shows query strings: GaitLab's "
     "server never logs them (see docs/operations.md), and every patient returned is recorded in the audit "
     "trail.",
 )
@@ -54,9 +53,7 @@ def list_patients(
 ) -> PatientPage:
     rows, total = service.list_patients(session, user, q, limit, offset)
     audit.add_patients(p.id for p in rows)
-    return PatientPage(
-        items=[PatientOut.model_validate(p) for p in rows], total=total, limit=limit, offset=offset
-    )
+    return PatientPage(items=rows, total=total, limit=limit, offset=offset)
 
 
 @router.get("/{patient_id}", response_model=PatientOut, summary="Read a patient", responses=_404)
@@ -81,17 +78,7 @@ def update_patient(
     "other recording uses. The audit trail keeps an entry of the deletion (and its earlier entries).",
     responses={**_404, 403: {"model": ErrorOut, "description": "Viewers may not delete"}},
 )
-def delete_patient(
-    patient_id: uuid.UUID,
-    session: SessionDep,
-    user: WriterDep,
-    settings: SettingsDep,
-    background: BackgroundTasks,
-    units: Annotated[UnitOfWork, Depends(get_units)],
-) -> Response:
-    hashes = service.delete_patient(session, user, patient_id)
-    # The files go after the commit (background tasks run once the response is sent): a rolled-back
-    # delete never loses a raw file.
-    store = RawStore(settings.raw_store_dir)
-    background.add_task(service.remove_unreferenced_files, units, store, hashes)
+def delete_patient(patient_id: uuid.UUID, session: SessionDep, user: WriterDep) -> Response:
+    # The raw files go in the same transaction: a rolled-back delete keeps them, a committed one frees them.
+    service.delete_patient(session, user, patient_id)
     return Response(status_code=status.HTTP_204_NO_CONTENT)

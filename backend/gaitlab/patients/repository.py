@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import uuid
+from collections.abc import Sequence
+from datetime import datetime
 
 from sqlalchemy import func, or_, select
+from sqlalchemy.dialects.postgresql import distinct_on
 from sqlalchemy.orm import Session
 
-from gaitlab.models import Patient
+from gaitlab.models import Analysis, Patient, Recording, Visit
 
 
 def get(session: Session, clinic_id: uuid.UUID, patient_id: uuid.UUID) -> Patient | None:
@@ -35,13 +38,88 @@ def save(session: Session, patient: Patient) -> Patient:
 
 def search(
     session: Session, clinic_id: uuid.UUID, q: str | None, limit: int, offset: int
-) -> tuple[list[Patient], int]:
+) -> tuple[list[tuple[Patient, datetime | None]], int]:
+    """A page of patients by name, each with the time of their last visit (same query); and the total."""
     where = [Patient.clinic_id == clinic_id]
     if q:
         like = "%" + q.replace("\\", "\\\\").replace("%", "\\%").replace("_", "\\_") + "%"
         where.append(or_(Patient.name.ilike(like), Patient.mrn.ilike(like)))
     total = session.scalar(select(func.count()).select_from(Patient).where(*where)) or 0
-    rows = session.scalars(
-        select(Patient).where(*where).order_by(Patient.name, Patient.id).limit(limit).offset(offset)
+    last_visit = (
+        select(func.max(Visit.visit_at))
+        .where(Visit.patient_id == Patient.id, Visit.clinic_id == clinic_id)
+        .correlate(Patient)
+        .scalar_subquery()
+    )
+    rows = session.execute(
+        select(Patient, last_visit)
+        .where(*where)
+        .order_by(Patient.name, Patient.id)
+        .limit(limit)
+        .offset(offset)
     ).all()
-    return list(rows), total
+    return [(r[0], r[1]) for r in rows], total
+
+
+def last_two_values(
+    session: Session, clinic_id: uuid.UUID, patient_ids: Sequence[uuid.UUID], metric: str
+) -> dict[uuid.UUID, tuple[float, float | None]]:
+    """Per patient: the last and the previous value of ``metric`` in their default configuration.
+
+    One grouped query for all the patients: the newest finished analysis per (visit, configuration), as the
+    trends use; the default configuration is the one with the most visits with a value (ties: more
+    sensors, then thigh and method by name, the trends' series order). Patients without a value are absent.
+    """
+    if not patient_ids:
+        return {}
+    value = Analysis.summary[metric].as_float()
+    latest = (
+        select(
+            Visit.patient_id,
+            Visit.id.label("visit_id"),
+            Visit.visit_at,
+            Analysis.sensors,
+            Analysis.thigh,
+            Analysis.method,
+            value.label("value"),
+        )
+        .join(Recording, Recording.visit_id == Visit.id)
+        .join(Analysis, Analysis.recording_id == Recording.id)
+        .where(Visit.patient_id.in_(patient_ids), Visit.clinic_id == clinic_id, Analysis.status == "done")
+        .ext(distinct_on(Visit.id, Analysis.sensors, Analysis.thigh, Analysis.method))
+        .order_by(Visit.id, Analysis.sensors, Analysis.thigh, Analysis.method, Analysis.created_at.desc())
+        .subquery()
+    )
+    config = (latest.c.patient_id, latest.c.sensors, latest.c.thigh, latest.c.method)
+    counted = (
+        select(latest, func.count().over(partition_by=config).label("n_values"))
+        .where(latest.c.value.is_not(None))
+        .subquery()
+    )
+    ranked = select(
+        counted.c.patient_id,
+        counted.c.value,
+        func.row_number()
+        .over(
+            partition_by=counted.c.patient_id,
+            order_by=(
+                counted.c.n_values.desc(),
+                counted.c.sensors.desc(),
+                func.coalesce(counted.c.thigh, "").collate("C"),
+                counted.c.method.collate("C"),
+                counted.c.visit_at.desc(),
+                counted.c.visit_id.desc(),
+            ),
+        )
+        .label("rank"),
+    ).subquery()
+    rows = session.execute(
+        select(
+            ranked.c.patient_id,
+            func.max(ranked.c.value).filter(ranked.c.rank == 1),
+            func.max(ranked.c.value).filter(ranked.c.rank == 2),
+        )
+        .where(ranked.c.rank <= 2)
+        .group_by(ranked.c.patient_id)
+    ).all()
+    return {r[0]: (float(r[1]), None if r[2] is None else float(r[2])) for r in rows}

@@ -79,8 +79,26 @@ class PatientOut(PatientIn):
     updated_at: datetime = Field(description="When the record was last changed")
 
 
+StepLengthTrend = Literal["up", "down", "stable"]
+
+
+class PatientListItem(PatientOut):
+    """A patient of the list, with the summary the list shows (no extra request per row)."""
+
+    last_visit_at: datetime | None = Field(
+        default=None, description="When the patient's most recent visit took place (null: no visit yet)"
+    )
+    step_length_trend: StepLengthTrend | None = Field(
+        default=None,
+        description="Step length at the last visit against the visit before, in the patient's default "
+        "configuration (the one with the most visits with a step length; ties: the richest): 'stable' when "
+        "the change is below the MCID (3.6 cm). Null with fewer than two such visits.",
+        examples=["stable"],
+    )
+
+
 class PatientPage(BaseModel):
-    items: list[PatientOut] = Field(description="This page of patients, by name")
+    items: list[PatientListItem] = Field(description="This page of patients, by name")
     total: int = Field(description="Patients matching the search", examples=[42])
     limit: int = Field(description="Page size", examples=[50])
     offset: int = Field(description="Index of the first item", examples=[0])

@@ -8,11 +8,10 @@ from sqlalchemy import delete, select
 from sqlalchemy.orm import Session
 
 from gaitlab.auth.service import CurrentUser
-from gaitlab.db import UnitOfWork
 from gaitlab.errors import ApiError
 from gaitlab.models import Patient, Recording, Visit
 from gaitlab.patients import repository
-from gaitlab.patients.schemas import PatientIn, PatientPatch
+from gaitlab.patients.schemas import PatientIn, PatientListItem, PatientPatch, StepLengthTrend
 from gaitlab.recordings.storage import RawStore
 
 
@@ -53,14 +52,40 @@ def update_patient(session: Session, user: CurrentUser, patient_id: uuid.UUID, b
     return repository.save(session, patient)
 
 
+STEP_LENGTH_MCID_M = 0.036
+"""Published MCID of step length in PD (the trends' figure): smaller changes are "stable"."""
+
+
+def step_length_trend(last: float, previous: float | None) -> StepLengthTrend | None:
+    """Direction of the latest step-length change against the MCID; ``None`` without two values."""
+    if previous is None:
+        return None
+    change = last - previous
+    if abs(change) < STEP_LENGTH_MCID_M - 1e-12:
+        return "stable"
+    return "up" if change > 0 else "down"
+
+
 def list_patients(
     session: Session, user: CurrentUser, q: str | None, limit: int, offset: int
-) -> tuple[list[Patient], int]:
-    return repository.search(session, user.clinic_id, q.strip() if q else None, limit, offset)
+) -> tuple[list[PatientListItem], int]:
+    """A page of patients with their last visit and step-length trend: two queries for the page (plus the
+    count), never one per row."""
+    rows, total = repository.search(session, user.clinic_id, q.strip() if q else None, limit, offset)
+    values = repository.last_two_values(session, user.clinic_id, [p.id for p, _ in rows], "step_length_m")
+    items = []
+    for patient, last_visit_at in rows:
+        pair = values.get(patient.id)
+        item = PatientListItem.model_validate(patient)
+        item.last_visit_at = last_visit_at
+        item.step_length_trend = step_length_trend(*pair) if pair else None
+        items.append(item)
+    return items, total
 
 
 def delete_patient(session: Session, user: CurrentUser, patient_id: uuid.UUID) -> list[str]:
-    """Delete the patient (visits, recordings, analyses, steps cascade); returns their raw files' hashes."""
+    """Delete the patient (visits, recordings, analyses, steps cascade) and the raw files no other recording
+    uses, in ``session``'s transaction; returns the hashes of the raw files deleted."""
     patient = get_patient(session, user, patient_id)
     hashes = list(
         session.scalars(
@@ -72,15 +97,4 @@ def delete_patient(session: Session, user: CurrentUser, patient_id: uuid.UUID) -
     )
     session.execute(delete(Patient).where(Patient.id == patient.id, Patient.clinic_id == user.clinic_id))
     session.expunge(patient)
-    return hashes
-
-
-def remove_unreferenced_files(units: UnitOfWork, store: RawStore, hashes: list[str]) -> None:
-    """Remove the raw files of ``hashes`` that no recording (of any clinic) references any more."""
-    if not hashes:
-        return
-    with units() as session:
-        still_used = set(session.scalars(select(Recording.sha256).where(Recording.sha256.in_(hashes))))
-    for sha in hashes:
-        if sha not in still_used:
-            store.path_for(sha).unlink(missing_ok=True)
+    return RawStore().delete_unreferenced(session, hashes)

@@ -44,7 +44,7 @@ def run(settings: Settings) -> int:
         _say("applying migrations")
         upgrade_head(url)
         with Session(get_engine(url)) as session:
-            login = seed_demo(session, settings.raw_store_dir)
+            login = seed_demo(session)
             session.commit()
         _say(f"demo login: {login.email} / {login.password}")
         if WORKER_ARGV:

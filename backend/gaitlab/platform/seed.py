@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from datetime import UTC, datetime, timedelta
-from pathlib import Path
 
 from pwdlib import PasswordHash
 from sqlalchemy import select
@@ -30,10 +29,8 @@ class DemoLogin:
     created: bool
 
 
-def seed_demo(
-    session: Session, raw_store_dir: Path | None = None, *, with_patients: bool = True
-) -> DemoLogin:
-    """Create the demo clinic, its clinician login and (with a raw store) two demo patients; the caller commits.
+def seed_demo(session: Session, *, with_patients: bool = True) -> DemoLogin:
+    """Create the demo clinic, its clinician login and (``with_patients``) two demo patients; the caller commits.
 
     Each demo patient gets a visit with a simulated 4-sensor recording whose analysis is queued — the job is
     enqueued in the caller's transaction. Patients are found by MRN, so a restart adds nothing.
@@ -62,12 +59,12 @@ def seed_demo(
         # Admins need TOTP; the printed demo login has none, so the demo account is a clinician.
         user.role = "clinician"
     session.flush()
-    if with_patients and raw_store_dir is not None:
-        _seed_patients(session, clinic, user, raw_store_dir)
+    if with_patients:
+        _seed_patients(session, clinic, user)
     return DemoLogin(email=DEMO_EMAIL, password=DEMO_PASSWORD, created=created)
 
 
-def _seed_patients(session: Session, clinic: Clinic, user: User, raw_store_dir: Path) -> None:
+def _seed_patients(session: Session, clinic: Clinic, user: User) -> None:
     from gaitcore.simulate import simulate, small_suite
     from gaitlab.analyses.schemas import AnalysisIn
     from gaitlab.auth.service import CurrentUser
@@ -76,7 +73,7 @@ def _seed_patients(session: Session, clinic: Clinic, user: User, raw_store_dir: 
     from gaitlab.recordings.storage import RawStore
 
     actor = CurrentUser(user.id, clinic.id, user.email, user.display_name, user.role)
-    store = RawStore(raw_store_dir)
+    store = RawStore()
     scenarios = small_suite()
     for mrn, name, sex, height, scenario, seed in DEMO_PATIENTS:
         exists = session.scalars(

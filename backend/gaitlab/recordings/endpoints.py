@@ -3,15 +3,18 @@
 from __future__ import annotations
 
 import uuid
+from collections.abc import Iterator
 from typing import Annotated, Any, Literal
+from urllib.parse import quote
 
-from fastapi import APIRouter, Header, Query, Request, status
+from fastapi import APIRouter, Depends, Header, Query, Request, status
 from fastapi.concurrency import run_in_threadpool
-from fastapi.responses import FileResponse, JSONResponse
+from fastapi.responses import JSONResponse, StreamingResponse
 
 from gaitlab.analyses import service as analyses_service
 from gaitlab.analyses.schemas import AnalysisIn, AnalysisList, AnalysisOut, Comparison
 from gaitlab.auth.dependencies import UserDep, WriterDep
+from gaitlab.db import UnitOfWork, get_units
 from gaitlab.errors import ApiError, ErrorOut
 from gaitlab.idempotency import service as idempotency
 from gaitlab.recordings import service
@@ -37,7 +40,7 @@ _UPLOAD_BODY: dict[str, Any] = {
     response_model=RecordingUploadOut,
     status_code=status.HTTP_201_CREATED,
     summary="Upload a recording to a visit",
-    description="Streams the file into the raw store (SHA-256, write-once), imports it and returns the sensors "
+    description="Streams the file into the raw store (in the database; SHA-256, write-once), imports it and returns the sensors "
     "found with their proposed locations (a device the clinic has confirmed before gets its remembered "
     "location). A wide CSV is read with a saved template given as `column_template_id`. The same bytes again return the existing recording (200, "
     "`duplicate: true`). With `analyze=true` the analysis is queued in the same transaction; otherwise "
@@ -88,7 +91,7 @@ async def upload_recording(
             "payload_too_large",
             f"{name}: {declared} bytes is over the upload limit of {settings.max_upload_bytes} bytes",
         )
-    store = RawStore(settings.raw_store_dir)
+    store = RawStore()
     try:
         staged = await store.receive(request.stream(), settings.max_upload_bytes)
     except UploadTooLargeError:
@@ -146,23 +149,46 @@ def get_recording(recording_id: uuid.UUID, session: SessionDep, user: UserDep) -
 @router.get(
     "/recordings/{recording_id}/raw",
     summary="Download the raw file, byte for byte",
-    response_class=FileResponse,
+    response_class=StreamingResponse,
     responses={
         200: {"content": {"application/octet-stream": {}}, "description": "The uploaded bytes"},
         **_404,
     },
 )
 def download_raw(
-    recording_id: uuid.UUID, session: SessionDep, user: UserDep, settings: SettingsDep
-) -> FileResponse:
+    recording_id: uuid.UUID,
+    session: SessionDep,
+    user: UserDep,
+    units: Annotated[UnitOfWork, Depends(get_units)],
+) -> StreamingResponse:
     recording = service.get_recording(session, user, recording_id)
-    path = service.raw_file(RawStore(settings.raw_store_dir), recording)
-    return FileResponse(
-        path,
+    store = RawStore()
+    size = service.raw_size(session, store, recording)
+    sha = recording.sha256
+
+    def chunks() -> Iterator[bytes]:
+        # A transaction of its own: the stream outlives the request's session.
+        with units() as reading:
+            yield from store.iter_chunks(reading, sha)
+
+    return StreamingResponse(
+        chunks(),
         media_type="application/octet-stream",
-        filename=recording.filename,
-        headers={"ETag": f'"{recording.sha256}"', "X-Content-SHA256": recording.sha256},
+        headers={
+            "Content-Length": str(size),
+            "Content-Disposition": _attachment(recording.filename),
+            "ETag": f'"{sha}"',
+            "X-Content-SHA256": sha,
+        },
     )
+
+
+def _attachment(filename: str) -> str:
+    """``Content-Disposition`` of a download named ``filename`` (RFC 6266; as Starlette's FileResponse)."""
+    quoted = quote(filename)
+    if quoted != filename:
+        return f"attachment; filename*=utf-8''{quoted}"
+    return f'attachment; filename="{filename}"'
 
 
 @router.post(

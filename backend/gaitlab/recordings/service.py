@@ -1,5 +1,7 @@
 """Upload logic: dedupe by content, import (all or nothing), store the raw bytes, optionally queue analysis.
 
+The raw bytes go into the database (:mod:`gaitlab.recordings.storage`) in the request's transaction.
+
 An import error stores nothing and answers 422 with the importer's message. The analysis job, when asked
 for, is enqueued in the same transaction as the recording row.
 """
@@ -22,7 +24,7 @@ from gaitlab.models import Analysis, Recording
 from gaitlab.recordings import ColumnMapping, RecordingImportError, load_bytes, repository
 from gaitlab.recordings import Recording as ImportedRecording
 from gaitlab.recordings.schemas import RecordingOut, RecordingUploadOut
-from gaitlab.recordings.storage import RawFileMissingError, RawStore, StagedUpload
+from gaitlab.recordings.storage import RawStore, StagedUpload
 from gaitlab.settings import service as settings_service
 from gaitlab.visits.service import get_visit
 
@@ -62,7 +64,7 @@ def clean_filename(name: str | None) -> str:
             422,
             "validation_error",
             f"query.filename: expected the file's name (1 to {MAX_FILENAME} printable characters, "
-            "e.g. walk.csv), got {name!r}",
+            f"e.g. walk.csv), got {(name or '')[:100]!r}",
         )
     return base
 
@@ -149,7 +151,7 @@ def upload_recording(
         remembered = settings_service.remembered_locations(
             session, user.clinic_id, imported.device_ids.values()
         )
-        store.commit(req.staged)
+        store.put(session, req.staged)
         first_stream = next(iter(imported.sensors.values()), None)
         duration = 0.0 if first_stream is None else first_stream.n_samples / imported.sample_rate_hz
         recording, created = repository.add_unless_exists(
@@ -191,9 +193,9 @@ def upload_recording(
     return RecordingUploadOut.model_validate(stored.body)
 
 
-def raw_file(store: RawStore, recording: Recording) -> str:
-    """Path of the recording's raw bytes; 404 naming the hash if the store lost it."""
-    try:
-        return str(store.open_path(recording.sha256))
-    except RawFileMissingError as exc:
-        raise ApiError(404, "not_found", str(exc)) from None
+def raw_size(session: Session, store: RawStore, recording: Recording) -> int:
+    """Size of the recording's stored raw bytes; 404 naming the hash if the store has none."""
+    size = store.size(session, recording.sha256)
+    if size is None:
+        raise ApiError(404, "not_found", f"raw file {recording.sha256} is not in the raw store")
+    return size

@@ -6,7 +6,7 @@ import uuid
 from typing import Annotated, Any, Literal
 
 from fastapi import APIRouter, Query
-from fastapi.responses import HTMLResponse
+from fastapi.responses import HTMLResponse, Response
 
 from gaitlab.auth.dependencies import UserDep
 from gaitlab.errors import ErrorOut
@@ -32,7 +32,7 @@ def get_report(patient_id: uuid.UUID, session: SessionDep, user: UserDep) -> dic
 @router.get(
     "/patients/{patient_id}/report.html",
     summary="The patient's longitudinal report (printable HTML)",
-    response_class=HTMLResponse,
+    response_class=Response,  # the 200 is documented as HTML; errors stay application/json
     responses={200: {"content": {"text/html": {}}, "description": "Printable HTML with the charts"}, **_404},
 )
 def get_report_html(

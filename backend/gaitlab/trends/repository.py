@@ -7,7 +7,7 @@ from collections.abc import Sequence
 from datetime import datetime
 from typing import NamedTuple
 
-from sqlalchemy import select
+from sqlalchemy import ColumnElement, literal, select
 from sqlalchemy.orm import Session
 
 from gaitlab.models import Analysis, Recording, Visit
@@ -24,12 +24,44 @@ class TrendRow(NamedTuple):
     method: str
     values: tuple[float | None, ...]
     """The ``metrics`` asked for, in order (read from the summary document by PostgreSQL)."""
+    sds: tuple[float | None, ...]
+    """Their standard deviation over the steps (metrics document), ``None`` where the metric has none."""
+    ns: tuple[int | None, ...]
+    """How many steps each value summarises (metrics document)."""
+
+
+class Spread(NamedTuple):
+    """Where a trend metric's SD and n are in ``Analysis.metrics`` (``SessionMetrics.as_dict()``)."""
+
+    key: str
+    """The metric in the document."""
+    side: str | None
+    """Which summary of a sided metric (``"both"``); ``None``: a scalar, without SD (n: the included steps)."""
+
+
+def _spread_columns(spread: Spread | None) -> tuple[ColumnElement[float | None], ColumnElement[int | None]]:
+    if spread is None:
+        return literal(None), literal(None)
+    if spread.side is None:
+        return literal(None), Analysis.metrics["n_steps_included"].as_integer()
+    doc = Analysis.metrics[spread.key][spread.side]
+    return doc["sd"].as_float(), doc["n"].as_integer()
 
 
 def done_analyses(
-    session: Session, clinic_id: uuid.UUID, patient_id: uuid.UUID, metrics: Sequence[str]
+    session: Session,
+    clinic_id: uuid.UUID,
+    patient_id: uuid.UUID,
+    metrics: Sequence[str],
+    spreads: Sequence[Spread | None] | None = None,
 ) -> list[TrendRow]:
+    """Every finished analysis of the patient's visits, in visit order, older analyses of a visit first.
+
+    ``spreads`` (one per metric) says where each metric's SD and n are; they are read in the same query.
+    """
+    k = len(metrics)
     values = [Analysis.summary[name].as_float() for name in metrics]
+    spread_columns = [_spread_columns(s) for s in (spreads or [None] * k)]
     rows = session.execute(
         select(
             Visit.id,
@@ -41,10 +73,27 @@ def done_analyses(
             Analysis.thigh,
             Analysis.method,
             *values,
+            *(sd for sd, _ in spread_columns),
+            *(n for _, n in spread_columns),
         )
         .join(Recording, Recording.visit_id == Visit.id)
         .join(Analysis, Analysis.recording_id == Recording.id)
         .where(Visit.patient_id == patient_id, Visit.clinic_id == clinic_id, Analysis.status == "done")
         .order_by(Visit.visit_at, Visit.id, Analysis.created_at)
     ).all()
-    return [TrendRow(r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], tuple(r[8:])) for r in rows]
+    return [
+        TrendRow(
+            r[0],
+            r[1],
+            r[2],
+            r[3],
+            r[4],
+            r[5],
+            r[6],
+            r[7],
+            tuple(r[8 : 8 + k]),
+            tuple(r[8 + k : 8 + 2 * k]),
+            tuple(r[8 + 2 * k :]),
+        )
+        for r in rows
+    ]

@@ -31,6 +31,16 @@ class TrendPoint(BaseModel):
     test: str = Field(description="Walking test", examples=["straight_walk"])
     analysis_id: uuid.UUID = Field(description="The analysis the value comes from (newest of the visit)")
     value: float | None = Field(description="The metric", examples=[0.58])
+    sd: float | None = Field(
+        description="Standard deviation of the metric over the included steps of the session (step length, "
+        "stride length, step time, double support); null for metrics without one (gait speed, cadence, "
+        "asymmetries) or with fewer than 2 steps",
+        examples=[0.045],
+    )
+    n: int | None = Field(
+        description="How many steps the value summarises (the included steps of the session)",
+        examples=[42],
+    )
     change: float | None = Field(
         description="Change from the previous point of the same series", examples=[0.041]
     )

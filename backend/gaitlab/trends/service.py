@@ -9,6 +9,7 @@ from collections.abc import Sequence
 
 from sqlalchemy.orm import Session
 
+from gaitlab.analyses.service import SUMMARY_METRICS
 from gaitlab.auth.service import CurrentUser
 from gaitlab.errors import ApiError
 from gaitlab.patients.service import get_patient
@@ -37,6 +38,17 @@ TREND_METRICS: dict[str, tuple[str, str, list[Mcid]]] = {
 }
 
 
+def _spread(name: str) -> repository.Spread:
+    """Where the SD and n of a trend metric are in the metrics document (see ``SUMMARY_METRICS``)."""
+    key, side = SUMMARY_METRICS[name]
+    return repository.Spread(key, side)
+
+
+SPREADS: dict[str, repository.Spread] = {name: _spread(name) for name in TREND_METRICS}
+"""Step length, stride length, step time and double support have an SD over the steps; the scalar metrics
+(gait speed, cadence, asymmetries) have only n, the included steps they are computed from."""
+
+
 def series_key(sensors: int, thigh: str | None, method: str) -> str:
     return f"{sensors} sensors{f' ({thigh} thigh)' if thigh else ''} · {method}"
 
@@ -57,7 +69,8 @@ def trend_json(
 ) -> bytes:
     """The trends as JSON shaped like :class:`TrendsOut`, encoded directly from the rows.
 
-    Each visit's fields are encoded once and reused by every metric and series, which keeps a patient with
+    Each point carries the value's SD over the steps and n (read in the same query as the values, never
+    one query per point). Each visit's fields are encoded once and reused by every metric and series, which keeps a patient with
     500 visits × 2 configurations × 8 metrics (8000 points) well inside the 100 ms budget.
     """
     patient = get_patient(session, user, patient_id)
@@ -71,7 +84,8 @@ def trend_json(
         )
     # Newest analysis per (configuration, visit); rows come in visit order, older analyses first.
     latest: dict[tuple[int, str | None, str], dict[uuid.UUID, repository.TrendRow]] = {}
-    for row in repository.done_analyses(session, user.clinic_id, patient.id, wanted):
+    spreads = [SPREADS[name] for name in wanted]
+    for row in repository.done_analyses(session, user.clinic_id, patient.id, wanted, spreads):
         latest.setdefault((row.sensors, row.thigh, row.method), {})[row.visit_id] = row
     configs = sorted(latest, key=lambda c: (-c[0], c[1] or "", c[2]))
     head: dict[uuid.UUID, str] = {}
@@ -98,8 +112,10 @@ def trend_json(
                     value = None
                 change = value - previous if value is not None and previous is not None else None
                 level = _level(change, mcids)
+                n = row.ns[column]
                 points.append(
-                    f'{head[row.analysis_id]}"value":{_num(value)},"change":{_num(change)},{flags[level]}}}'
+                    f'{head[row.analysis_id]}"value":{_num(value)},"sd":{_num(row.sds[column])},'
+                    f'"n":{"null" if n is None else int(n)},"change":{_num(change)},{flags[level]}}}'
                 )
                 if value is not None:
                     previous = value

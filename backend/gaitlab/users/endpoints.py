@@ -81,7 +81,12 @@ def create_user(body: UserIn, session: SessionDep, admin: AdminDep) -> UserOut:
     return _user_out(user)
 
 
-@router.get("/users", response_model=UserList, summary="Users of your clinic (admin)")
+@router.get(
+    "/users",
+    response_model=UserList,
+    summary="Users of your clinic (admin)",
+    responses={403: {"model": ErrorOut, "description": "Not an admin"}},
+)
 def list_users(session: SessionDep, admin: AdminDep) -> UserList:
     rows = session.scalars(select(User).where(User.clinic_id == admin.clinic_id).order_by(User.email)).all()
     return UserList(items=[_user_out(u) for u in rows])
@@ -146,7 +151,12 @@ def create_api_client(body: ApiClientIn, session: SessionDep, admin: AdminDep) -
     return ApiClientCreated(**_client_out(client).model_dump(), client_secret=secret)
 
 
-@router.get("/api-clients", response_model=ApiClientList, summary="EHR API clients of your clinic (admin)")
+@router.get(
+    "/api-clients",
+    response_model=ApiClientList,
+    summary="EHR API clients of your clinic (admin)",
+    responses={403: {"model": ErrorOut, "description": "Not an admin"}},
+)
 def list_api_clients(session: SessionDep, admin: AdminDep) -> ApiClientList:
     rows = session.scalars(
         select(ApiClient).where(ApiClient.clinic_id == admin.clinic_id).order_by(ApiClient.created_at)

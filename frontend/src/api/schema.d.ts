@@ -307,7 +307,7 @@ export interface paths {
         };
         /**
          * List and search patients
-         * @description `q` matches part of the name or MRN. The access log shows query strings: GaitLab's server never logs them (see docs/operations.md), and every patient returned is recorded in the audit trail.
+         * @description `q` matches part of the name or MRN. Each patient carries the time of their last visit and the direction of their step-length trend (the list needs no request per row). The access log shows query strings: GaitLab's server never logs them (see docs/operations.md), and every patient returned is recorded in the audit trail.
          */
         get: operations["list_patients_api_v1_patients_get"];
         put?: never;
@@ -681,7 +681,7 @@ export interface paths {
         put?: never;
         /**
          * Upload a recording to a visit
-         * @description Streams the file into the raw store (SHA-256, write-once), imports it and returns the sensors found with their proposed locations (a device the clinic has confirmed before gets its remembered location). A wide CSV is read with a saved template given as `column_template_id`. The same bytes again return the existing recording (200, `duplicate: true`). With `analyze=true` the analysis is queued in the same transaction; otherwise confirm the mapping with `POST /recordings/{id}/analyses`. An `Idempotency-Key` header makes retries return the first response. Import errors answer 422 with the importer's message; nothing is stored.
+         * @description Streams the file into the raw store (in the database; SHA-256, write-once), imports it and returns the sensors found with their proposed locations (a device the clinic has confirmed before gets its remembered location). A wide CSV is read with a saved template given as `column_template_id`. The same bytes again return the existing recording (200, `duplicate: true`). With `analyze=true` the analysis is queued in the same transaction; otherwise confirm the mapping with `POST /recordings/{id}/analyses`. An `Idempotency-Key` header makes retries return the first response. Import errors answer 422 with the importer's message; nothing is stored.
          */
         post: operations["upload_recording_api_v1_visits__visit_id__recordings_post"];
         delete?: never;
@@ -1402,6 +1402,110 @@ export interface components {
              */
             thigh_right_m?: number | null;
         };
+        /**
+         * PatientListItem
+         * @description A patient of the list, with the summary the list shows (no extra request per row).
+         */
+        PatientListItem: {
+            /**
+             * Birth Date
+             * @description Date of birth
+             * @example 1951-04-02
+             */
+            birth_date?: string | null;
+            /**
+             * Created At
+             * Format: date-time
+             * @description When the record was created
+             */
+            created_at: string;
+            /**
+             * Diagnosis
+             * @description Diagnosis
+             * @example idiopathic Parkinson's disease, H&Y 2
+             */
+            diagnosis?: string | null;
+            /**
+             * Height M
+             * @description Body height, m
+             * @example 1.68
+             */
+            height_m?: number | null;
+            /**
+             * Id
+             * Format: uuid
+             * @description Patient id
+             * @example 3c2b0f4e-6a5d-4e1f-9b8a-7c6d5e4f3a21
+             */
+            id: string;
+            /**
+             * Last Visit At
+             * @description When the patient's most recent visit took place (null: no visit yet)
+             */
+            last_visit_at?: string | null;
+            /**
+             * Mrn
+             * @description Medical record number, unique within the clinic
+             * @example MRN-000123
+             */
+            mrn: string;
+            /**
+             * Name
+             * @description Full name
+             * @example Ada Example
+             */
+            name: string;
+            /**
+             * Notes
+             * @description Free-text notes
+             * @example uses a cane
+             */
+            notes?: string | null;
+            /**
+             * Sex
+             * @description Sex
+             * @default unknown
+             * @example female
+             * @enum {string}
+             */
+            sex: "female" | "male" | "other" | "unknown";
+            /**
+             * Shank Left M
+             * @description Left shank length (knee to ankle), m
+             * @example 0.42
+             */
+            shank_left_m?: number | null;
+            /**
+             * Shank Right M
+             * @description Right shank length, m
+             * @example 0.42
+             */
+            shank_right_m?: number | null;
+            /**
+             * Step Length Trend
+             * @description Step length at the last visit against the visit before, in the patient's default configuration (the one with the most visits with a step length; ties: the richest): 'stable' when the change is below the MCID (3.6 cm). Null with fewer than two such visits.
+             * @example stable
+             */
+            step_length_trend?: ("up" | "down" | "stable") | null;
+            /**
+             * Thigh Left M
+             * @description Left thigh length (hip to knee), m
+             * @example 0.44
+             */
+            thigh_left_m?: number | null;
+            /**
+             * Thigh Right M
+             * @description Right thigh length, m
+             * @example 0.44
+             */
+            thigh_right_m?: number | null;
+            /**
+             * Updated At
+             * Format: date-time
+             * @description When the record was last changed
+             */
+            updated_at: string;
+        };
         /** PatientOut */
         PatientOut: {
             /**
@@ -1498,7 +1602,7 @@ export interface components {
              * Items
              * @description This page of patients, by name
              */
-            items: components["schemas"]["PatientOut"][];
+            items: components["schemas"]["PatientListItem"][];
             /**
              * Limit
              * @description Page size
@@ -2012,6 +2116,18 @@ export interface components {
              */
             mcid_level: string | null;
             /**
+             * N
+             * @description How many steps the value summarises (the included steps of the session)
+             * @example 42
+             */
+            n: number | null;
+            /**
+             * Sd
+             * @description Standard deviation of the metric over the included steps of the session (step length, stride length, step time, double support); null for metrics without one (gait speed, cadence, asymmetries) or with fewer than 2 steps
+             * @example 0.045
+             */
+            sd: number | null;
+            /**
              * Test
              * @description Walking test
              * @example straight_walk
@@ -2470,6 +2586,15 @@ export interface operations {
                     "application/json": components["schemas"]["ApiClientList"];
                 };
             };
+            /** @description Not an admin */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Validation error */
             422: {
                 headers: {
@@ -2860,6 +2985,15 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content?: never;
+            };
+            /** @description No TOTP enrolment in progress */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
             };
             /** @description The code does not match */
             422: {
@@ -4071,7 +4205,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/fhir+json": components["schemas"]["ErrorOut"];
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description Validation error */
@@ -4080,7 +4214,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/fhir+json": components["schemas"]["ErrorOut"];
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
         };
@@ -4214,7 +4348,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "text/html": string;
+                    "text/html": unknown;
                 };
             };
             /** @description No such patient in your clinic */
@@ -4223,7 +4357,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "text/html": components["schemas"]["ErrorOut"];
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description Validation error */
@@ -4232,7 +4366,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "text/html": components["schemas"]["ErrorOut"];
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
         };
@@ -4931,6 +5065,15 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["UserList"];
+                };
+            };
+            /** @description Not an admin */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description Validation error */
@@ -6009,7 +6152,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/fhir+json": components["schemas"]["ErrorOut"];
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description The visit has no finished analysis yet */
@@ -6018,7 +6161,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/fhir+json": components["schemas"]["ErrorOut"];
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description Validation error */
@@ -6027,7 +6170,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/fhir+json": components["schemas"]["ErrorOut"];
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
         };

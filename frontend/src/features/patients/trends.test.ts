@@ -1,5 +1,22 @@
 import { describe, expect, it } from "vitest";
-import { mcidBand, trendDirection } from "./trends";
+import type { TrendPoint } from "./api/patients";
+import { mcidBand, sdErrorBars, sdLabel, trendDirection } from "./trends";
+
+function point(value: number | null, sd: number | null, n: number | null = 40): TrendPoint {
+  return {
+    visit_id: "v",
+    visit_at: "2026-01-05T10:00:00Z",
+    condition: null,
+    test: "straight_walk",
+    analysis_id: "a",
+    value,
+    sd,
+    n,
+    change: null,
+    clinically_meaningful: false,
+    mcid_level: null,
+  };
+}
 
 describe("trendDirection", () => {
   it("compares the last value with the one before, ignoring missing values", () => {
@@ -26,5 +43,23 @@ describe("mcidBand", () => {
   it("is absent without a MCID or without values", () => {
     expect(mcidBand([0.6], undefined)).toBeUndefined();
     expect(mcidBand([null], 0.036)).toBeUndefined();
+  });
+});
+
+describe("sdErrorBars", () => {
+  it("is one ± SD per point, null where a point has none", () => {
+    expect(sdErrorBars([point(0.6, 0.04), point(0.62, null), point(null, 0.05)])).toEqual([0.04, null, null]);
+  });
+  it("is absent when no point has an SD (gait speed, cadence)", () => {
+    expect(sdErrorBars([point(1.0, null), point(1.1, null)])).toBeUndefined();
+    expect(sdErrorBars([])).toBeUndefined();
+  });
+});
+
+describe("sdLabel", () => {
+  it("says the SD and n for the hover text", () => {
+    expect(sdLabel(point(0.6, 0.0451, 42))).toBe(" ± 0.045 (n = 42)");
+    expect(sdLabel(point(0.6, 0.0451, null))).toBe(" ± 0.045");
+    expect(sdLabel(point(1.0, null))).toBe("");
   });
 });

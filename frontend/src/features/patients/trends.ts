@@ -1,4 +1,4 @@
-import type { MetricTrend, TrendSeries } from "./api/patients";
+import type { MetricTrend, TrendPoint, TrendSeries } from "./api/patients";
 
 export type TrendDirection = "up" | "down" | "stable" | "unknown";
 
@@ -53,4 +53,19 @@ export function mcidBand(values: (number | null)[], mcid: number | undefined): M
   const reference = values.find((v): v is number => v !== null && Number.isFinite(v));
   if (reference === undefined) return undefined;
   return { reference, lower: reference - mcid, upper: reference + mcid, mcid };
+}
+
+/**
+ * The ± SD error bars of a series (one entry per point; null where a point has no SD), or undefined when
+ * no point has one (metrics without an SD, such as gait speed and cadence, get no error bars).
+ */
+export function sdErrorBars(points: readonly TrendPoint[]): (number | null)[] | undefined {
+  const sds = points.map((p) => (p.value !== null && p.sd !== null && Number.isFinite(p.sd) ? p.sd : null));
+  return sds.some((sd) => sd !== null) ? sds : undefined;
+}
+
+/** Hover text of a point's spread: " ± 0.045 (n = 42)", or "" without an SD. */
+export function sdLabel(point: TrendPoint): string {
+  if (point.sd === null || !Number.isFinite(point.sd)) return "";
+  return ` ± ${point.sd.toPrecision(2)}${point.n === null ? "" : ` (n = ${String(point.n)})`}`;
 }

@@ -2,6 +2,8 @@ import { keepPreviousData, queryOptions, useMutation, useQuery, useQueryClient }
 import { api, unwrap, type Schemas } from "@/api/client";
 
 export type Patient = Schemas["PatientOut"];
+/** A patient of the list, with their last visit and step-length trend. */
+export type PatientListItem = Schemas["PatientListItem"];
 export type PatientIn = Schemas["PatientIn"];
 export type Visit = Schemas["VisitOut"];
 export type VisitIn = Schemas["VisitIn"];

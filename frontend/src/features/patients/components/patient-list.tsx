@@ -3,37 +3,20 @@ import { Link } from "react-router";
 import { ErrorMessage } from "@/components/error-message";
 import { Spinner } from "@/components/spinner";
 import { formatDate } from "@/lib/format";
-import { PAGE_SIZE, usePatients, useTrends, useVisits, type Patient } from "../api/patients";
-import { primarySeries, smallestMcid, trendDirection } from "../trends";
+import { PAGE_SIZE, usePatients, type PatientListItem } from "../api/patients";
 import { TrendArrow } from "./trend-arrow";
 
-function LastVisit({ patientId }: { patientId: string }) {
-  const visits = useVisits(patientId);
-  if (visits.isPending) return <span className="muted">…</span>;
-  const last = visits.data?.items[0];
-  return <>{last ? formatDate(last.visit_at) : <span className="muted">none</span>}</>;
-}
-
-function StepTrend({ patientId }: { patientId: string }) {
-  const trends = useTrends(patientId, ["step_length_m"]);
-  if (trends.isPending) return <span className="muted">…</span>;
-  const trend = trends.data?.metrics[0];
-  const values = primarySeries(trend)?.points.map((p) => p.value) ?? [];
-  return <TrendArrow direction={trendDirection(values, smallestMcid(trend))} />;
-}
-
-function Row({ patient }: { patient: Patient }) {
+/** One row; last visit and trend come with the list (no request per row). */
+function Row({ patient }: { patient: PatientListItem }) {
   return (
     <tr>
       <th scope="row">
         <Link to={`/patients/${patient.id}`}>{patient.name}</Link>
       </th>
       <td>{patient.mrn}</td>
+      <td>{patient.last_visit_at ? formatDate(patient.last_visit_at) : <span className="muted">none</span>}</td>
       <td>
-        <LastVisit patientId={patient.id} />
-      </td>
-      <td>
-        <StepTrend patientId={patient.id} />
+        <TrendArrow direction={patient.step_length_trend ?? "unknown"} />
       </td>
     </tr>
   );

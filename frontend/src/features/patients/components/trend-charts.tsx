@@ -5,7 +5,7 @@ import { ScatterChart, seriesColor, type ChartPoint } from "@/components/charts"
 import { ErrorMessage } from "@/components/error-message";
 import { Spinner } from "@/components/spinner";
 import { useTrends, type MetricTrend } from "../api/patients";
-import { mcidBand, primarySeries, smallestMcid } from "../trends";
+import { mcidBand, primarySeries, sdErrorBars, sdLabel, smallestMcid } from "../trends";
 
 /** The longitudinal charts of the patient page, in this order. */
 export const TREND_CHART_METRICS = [
@@ -19,22 +19,39 @@ function TrendChart({ trend }: { trend: MetricTrend }) {
   const navigate = useNavigate();
   const data = useMemo<PlotData[]>(
     () =>
-      trend.series.map((series, i) => ({
-        mode: "lines+markers",
-        name: series.key,
-        x: series.points.map((p) => p.visit_at),
-        y: series.points.map((p) => p.value),
-        customdata: series.points.map((p) => p.analysis_id),
-        line: { color: seriesColor(i) },
-        marker: {
-          color: seriesColor(i),
-          size: series.points.map((p) => (p.clinically_meaningful ? 13 : 8)),
-          symbol: series.points.map((p) => (p.clinically_meaningful ? "star" : "circle")),
-        },
-        hovertemplate: `%{x|%Y-%m-%d}<br>${trend.label}: %{y:.3g} ${trend.unit}<extra>${series.key}</extra>`,
-      })),
+      trend.series.map((series, i) => {
+        const sds = sdErrorBars(series.points);
+        return {
+          mode: "lines+markers",
+          name: series.key,
+          x: series.points.map((p) => p.visit_at),
+          y: series.points.map((p) => p.value),
+          customdata: series.points.map((p) => p.analysis_id),
+          text: series.points.map(sdLabel),
+          line: { color: seriesColor(i) },
+          marker: {
+            color: seriesColor(i),
+            size: series.points.map((p) => (p.clinically_meaningful ? 13 : 8)),
+            symbol: series.points.map((p) => (p.clinically_meaningful ? "star" : "circle")),
+          },
+          ...(sds
+            ? {
+                error_y: {
+                  type: "data" as const,
+                  array: sds,
+                  visible: true,
+                  color: seriesColor(i),
+                  thickness: 1.2,
+                  width: 4,
+                },
+              }
+            : {}),
+          hovertemplate: `%{x|%Y-%m-%d}<br>${trend.label}: %{y:.3g}%{text} ${trend.unit}<extra>${series.key}</extra>`,
+        };
+      }),
     [trend],
   );
+  const withSd = data.some((trace) => trace.error_y !== undefined);
   const band = mcidBand(primarySeries(trend)?.points.map((p) => p.value) ?? [], smallestMcid(trend));
   const layout = useMemo<Partial<Layout>>(
     () => ({
@@ -65,9 +82,10 @@ function TrendChart({ trend }: { trend: MetricTrend }) {
     [navigate],
   );
   const points = trend.series.reduce((n, s) => n + s.points.length, 0);
+  const bars = withSd ? "Error bars: ± 1 SD over the steps of each visit. " : "";
   const description = band
-    ? `Shaded band: first visit ${band.reference.toFixed(3)} ± ${String(band.mcid)} ${trend.unit} (minimal clinically important difference). ★ marks a change from the previous visit that reaches it. Select a point to open that visit's session.`
-    : "Select a point to open that visit's session.";
+    ? `Shaded band: first visit ${band.reference.toFixed(3)} ± ${String(band.mcid)} ${trend.unit} (minimal clinically important difference). ★ marks a change from the previous visit that reaches it. ${bars}Select a point to open that visit's session.`
+    : `${bars}Select a point to open that visit's session.`;
   return (
     <ScatterChart
       name={`trend-${trend.metric}`}
