@@ -84,11 +84,19 @@ class Api:
             r = self.http.post("/api/v1/auth/login", json={"email": email, "password": password})
             r.raise_for_status()
             self.me = r.json()
+            self._csrf()
+
+    def _csrf(self) -> None:
+        """State-changing requests echo the readable CSRF cookie set at sign-in (double-submit)."""
+        token = self.http.cookies.get("gaitlab_csrf")
+        if token:
+            self.http.headers["X-CSRF-Token"] = token
 
     def clone(self) -> Api:
         """Another client (one per thread) on the same sign-in session, like tabs of one browser."""
         other = Api(self.base_url, "", "", login=False)
         other.http.cookies.update(self.http.cookies)
+        other._csrf()
         other.me = self.me
         return other
 
