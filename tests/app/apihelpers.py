@@ -79,7 +79,7 @@ class Visit:
 def make_visit(api: TestClient, mrn: str = "MRN-1", when: str = "2026-03-01T10:00:00+00:00") -> Visit:
     patient = api.post("/api/v1/patients", json={"mrn": mrn, "name": "Ada Example", "height_m": 1.7})
     if patient.status_code == 409:
-        patient_id = api.get("/api/v1/patients", params={"q": mrn}).json()["items"][0]["id"]
+        patient_id = api.post("/api/v1/patients/search", json={"q": mrn}).json()["items"][0]["id"]
     else:
         assert patient.status_code == 201, patient.text
         patient_id = patient.json()["id"]

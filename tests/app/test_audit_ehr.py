@@ -47,12 +47,22 @@ def test_reads_writes_and_lists_are_audited_per_patient(
     a = make_visit(api, mrn="A-1")
     b = make_visit(api, mrn="A-2")
     before = len(_events(db_session, member))
-    assert api.get("/api/v1/patients", params={"q": "A-"}).json()["total"] == 2
+    assert api.post("/api/v1/patients/search", json={"q": "A-"}).json()["total"] == 2
     listed = _events(db_session, member)[before:]
+    assert len(listed) == 2  # one entry per patient returned
     assert {str(e.patient_id) for e in listed} == {a.patient_id, b.patient_id}
     assert all(e.action == "read" and e.outcome == "success" for e in listed)
-    assert {e.resource for e in listed} == {"GET /api/v1/patients"}
-    assert "A-" not in repr([e.resource for e in listed])  # no query string in the trail
+    assert {e.resource for e in listed} == {"POST /api/v1/patients/search"}
+    assert "A-" not in repr([e.resource for e in listed])  # no search text in the trail
+    before = len(_events(db_session, member))
+    assert api.get("/api/v1/patients").json()["total"] == 2
+    listed = _events(db_session, member)[before:]
+    assert {str(e.patient_id) for e in listed} == {a.patient_id, b.patient_id}
+    assert {(e.action, e.resource) for e in listed} == {("read", "GET /api/v1/patients")}
+    before = len(_events(db_session, member))
+    assert api.post("/api/v1/patients/search", json={"q": "nobody"}).json()["total"] == 0
+    empty = _events(db_session, member)[before:]
+    assert [(e.patient_id, e.action) for e in empty] == [(None, "read")]  # an empty search: one entry
     api.get(f"/api/v1/visits/{a.visit_id}")
     last = _events(db_session, member)[-1]
     assert str(last.patient_id) == a.patient_id

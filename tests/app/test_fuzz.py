@@ -135,7 +135,7 @@ def test_no_operation_answers_with_a_server_error(
 
 def test_nul_characters_are_a_validation_error_not_a_server_error(api: Any) -> None:
     """Found by the fuzzer: PostgreSQL text cannot hold NUL, which the request validation let through."""
-    response = api.get("/api/v1/patients", params={"q": "a\x00b"})
+    response = api.post("/api/v1/patients/search", json={"q": "a\x00b"})
     assert response.status_code == 422, response.text
     assert response.json() == {
         "error": "validation_error",

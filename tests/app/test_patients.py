@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import uuid
 
+from fastapi import FastAPI
 from fastapi.testclient import TestClient
 
 
@@ -95,8 +96,55 @@ def test_list_search_and_pagination(api: TestClient) -> None:
     assert names == sorted(names)
     rest = api.get("/api/v1/patients", params={"limit": 3, "offset": 6}).json()
     assert len(rest["items"]) == 2
-    assert api.get("/api/v1/patients", params={"q": "patient 3"}).json()["total"] == 1
-    assert api.get("/api/v1/patients", params={"q": "m00"}).json()["total"] == 7
-    assert api.get("/api/v1/patients", params={"q": "100%_"}).json()["total"] == 1
-    assert api.get("/api/v1/patients", params={"q": "%"}).json()["total"] == 1
+
+    def search(**body: object) -> dict:  # type: ignore[type-arg]
+        response = api.post("/api/v1/patients/search", json=body)
+        assert response.status_code == 200, response.text
+        return response.json()  # type: ignore[no-any-return]
+
+    by_name = search(q="patient 3")
+    assert by_name["total"] == 1
+    assert [p["mrn"] for p in by_name["items"]] == ["M003"]
+    by_mrn = search(q="z-9")
+    assert [p["name"] for p in by_mrn["items"]] == ["Zoe 100%_sure"]
+    assert search(q="m00")["total"] == 7
+    assert search(q="100%_")["total"] == 1
+    assert search(q="%")["total"] == 1
+    assert search(q=None)["total"] == 8
+    assert search(q="  ")["total"] == 8
+    assert search()["total"] == 8
+    first = search(q="m00", page=1, page_size=3)
+    assert (first["total"], first["limit"], first["offset"]) == (7, 3, 0)
+    assert [p["mrn"] for p in first["items"]] == ["M000", "M001", "M002"]
+    third = search(q="m00", page=3, page_size=3)
+    assert third["offset"] == 6
+    assert [p["mrn"] for p in third["items"]] == ["M006"]
+    assert search(q="m00", page=4, page_size=3)["items"] == []
+    for bad in ({"page": 0}, {"page_size": 0}, {"page_size": 201}, {"q": "x" * 201}, {"limit": 3}):
+        assert api.post("/api/v1/patients/search", json=bad).status_code == 422, bad
     assert api.get("/api/v1/patients", params={"limit": 0}).status_code == 422
+
+
+def test_search_text_is_refused_in_the_query_string(app: FastAPI, api: TestClient) -> None:
+    """No patient data in URLs: ``GET /patients?q=`` is not a search (422, pointing at the POST)."""
+    _create(api, mrn="M-1", name="Ada Example")
+    _create(api, mrn="M-2", name="Bob Example")
+    response = api.get("/api/v1/patients", params={"q": "Ada"})
+    assert response.status_code == 422, response.text
+    assert "POST /api/v1/patients/search" in response.json()["detail"]
+    assert "Ada" not in response.text
+    assert api.get("/api/v1/patients").json()["total"] == 2
+    operation = app.openapi()["paths"]["/api/v1/patients"]["get"]
+    assert "q" not in {p["name"] for p in operation.get("parameters", [])}
+
+
+def test_search_needs_the_csrf_header(api: TestClient) -> None:
+    _create(api)
+    token = api.headers.pop("X-CSRF-Token")
+    try:
+        response = api.post("/api/v1/patients/search", json={"q": "Ada"})
+        assert response.status_code == 403
+        assert response.json()["error"] == "csrf_failed"
+    finally:
+        api.headers["X-CSRF-Token"] = token
+    assert api.post("/api/v1/patients/search", json={"q": "Ada"}).json()["total"] == 1

@@ -242,6 +242,10 @@ def test_client_credentials_token_reads_patients_only(
     with TestClient(app) as ehr:
         assert ehr.get(f"/api/v1/patients/{visit.patient_id}", headers=bearer).status_code == 200
         assert ehr.get("/api/v1/patients", headers=bearer).json()["total"] == 1
+        # the search is a POST but a read: a bearer token with patient/*.read may search (no CSRF header)
+        found = ehr.post("/api/v1/patients/search", headers=bearer, json={"q": "MRN-1"})
+        assert found.status_code == 200, found.text
+        assert [p["id"] for p in found.json()["items"]] == [visit.patient_id]
         assert ehr.get(f"/api/v1/visits/{visit.visit_id}", headers=bearer).status_code == 200
         assert ehr.post("/api/v1/patients", headers=bearer, json={"mrn": "E", "name": "E"}).status_code == 403
         assert ehr.get("/api/v1/users", headers=bearer).status_code == 403

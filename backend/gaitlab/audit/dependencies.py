@@ -31,6 +31,7 @@ _ID_PARAMS = ("patient_id", "visit_id", "recording_id", "analysis_id")
 class AuditContext:
     patients: list[uuid.UUID] = field(default_factory=list)
     reported: bool = False
+    action: str | None = None  # overrides the action of the method (a search is a POST that reads)
 
     def add_patients(self, ids: Iterable[uuid.UUID]) -> None:
         """The patients this request returned or changed (a list: one entry each; none: one entry)."""
@@ -76,7 +77,7 @@ def audited(
                 service.record(
                     own,
                     actor=actor,
-                    action=service.ACTIONS.get(request.method, request.method.lower()),
+                    action=ctx.action or service.ACTIONS.get(request.method, request.method.lower()),
                     resource=_resource(request),
                     resource_id=_resource_id(request),
                     outcome="failure",
@@ -95,7 +96,7 @@ def audited(
     service.record(
         session,
         actor=actor,
-        action=service.ACTIONS.get(request.method, request.method.lower()),
+        action=ctx.action or service.ACTIONS.get(request.method, request.method.lower()),
         resource=_resource(request),
         resource_id=_resource_id(request),
         outcome="success",

@@ -1,17 +1,17 @@
-"""``/api/v1/patients``: create, read, update, delete, list with search and pagination."""
+"""``/api/v1/patients``: create, read, update, delete, list with pagination, search (POST, no patient data in URLs)."""
 
 from __future__ import annotations
 
 import uuid
 from typing import Annotated
 
-from fastapi import APIRouter, Query, Response, status
+from fastapi import APIRouter, Depends, Query, Request, Response, status
 
 from gaitlab.audit.dependencies import AuditDep
 from gaitlab.auth.dependencies import ReaderDep, WriterDep
-from gaitlab.errors import ErrorOut
+from gaitlab.errors import ApiError, ErrorOut
 from gaitlab.patients import service
-from gaitlab.patients.schemas import PatientIn, PatientOut, PatientPage, PatientPatch
+from gaitlab.patients.schemas import PatientIn, PatientOut, PatientPage, PatientPatch, PatientSearch
 from gaitlab.web import Responses, SessionDep
 
 router = APIRouter(prefix="/patients", tags=["patients"])
@@ -32,26 +32,53 @@ def create_patient(body: PatientIn, session: SessionDep, user: WriterDep, audit:
     return PatientOut.model_validate(patient)
 
 
+def _no_search_in_the_url(request: Request) -> None:
+    """Search text (names, MRNs) must not travel in a URL: it would land in access logs and history."""
+    if "q" in request.query_params:
+        raise ApiError(
+            422,
+            "validation_error",
+            "`q` is not accepted in the query string: search with POST /api/v1/patients/search",
+        )
+
+
 @router.get(
     "",
     response_model=PatientPage,
-    summary="List and search patients",
-    description="`q` matches part of the name or MRN. Each patient carries the time of their last visit and "
-    "the direction of their step-length trend (the list needs no request per row). The access log shows query strings: GaitLab's "
-    "server never logs them (see docs/operations.md), and every patient returned is recorded in the audit "
-    "trail.",
+    summary="List patients",
+    description="One page of the clinic's patients, by name. Each patient carries the time of their last "
+    "visit and the direction of their step-length trend (the list needs no request per row). To search by "
+    "name or MRN use `POST /api/v1/patients/search` (a `q` in the query string is refused with 422: patient "
+    "data stays out of URLs). Every patient returned is recorded in the audit trail.",
+    dependencies=[Depends(_no_search_in_the_url)],
 )
 def list_patients(
     session: SessionDep,
     user: ReaderDep,
     audit: AuditDep,
-    q: Annotated[
-        str | None, Query(max_length=200, description="Part of the name or MRN (case-insensitive)")
-    ] = None,
     limit: Annotated[int, Query(ge=1, le=200, description="Page size")] = 50,
     offset: Annotated[int, Query(ge=0, description="Index of the first item")] = 0,
 ) -> PatientPage:
-    rows, total = service.list_patients(session, user, q, limit, offset)
+    rows, total = service.list_patients(session, user, None, limit, offset)
+    audit.add_patients(p.id for p in rows)
+    return PatientPage(items=rows, total=total, limit=limit, offset=offset)
+
+
+@router.post(
+    "/search",
+    response_model=PatientPage,
+    summary="Search patients",
+    description="`q` matches part of the name or MRN (case-insensitive; null or empty: every patient). The "
+    "search text travels in the body, never in the URL, so it stays out of access logs and browser history. "
+    "A read: EHR clients with the `patient/*.read` scope may call it; signed-in users send the CSRF header "
+    "as for any POST. Every patient returned is recorded in the audit trail (action `read`).",
+)
+def search_patients(
+    body: PatientSearch, session: SessionDep, user: ReaderDep, audit: AuditDep
+) -> PatientPage:
+    audit.action = "read"
+    limit, offset = body.page_size, (body.page - 1) * body.page_size
+    rows, total = service.list_patients(session, user, body.q, limit, offset)
     audit.add_patients(p.id for p in rows)
     return PatientPage(items=rows, total=total, limit=limit, offset=offset)
 

@@ -102,3 +102,16 @@ class PatientPage(BaseModel):
     total: int = Field(description="Patients matching the search", examples=[42])
     limit: int = Field(description="Page size", examples=[50])
     offset: int = Field(description="Index of the first item", examples=[0])
+
+
+class PatientSearch(_Body):
+    """A search of the patient list; sent as a POST body so names and MRNs stay out of URLs and logs."""
+
+    q: str | None = Field(
+        default=None,
+        max_length=200,
+        description="Part of the name or MRN (case-insensitive); null or empty: every patient",
+        examples=["example"],
+    )
+    page: int = Field(default=1, ge=1, description="Page number, from 1", examples=[1])
+    page_size: int = Field(default=50, ge=1, le=200, description="Page size", examples=[50])

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import json
-import math
 import uuid
 from collections.abc import Sequence
+from math import isfinite
 
 from sqlalchemy.orm import Session
 
@@ -60,10 +60,6 @@ def _level(change: float | None, mcids: Sequence[Mcid]) -> str | None:
     return max(reached, key=lambda m: m.value).label if reached else None
 
 
-def _num(value: float | None) -> str:
-    return "null" if value is None or not math.isfinite(value) else repr(float(value))
-
-
 def trend_json(
     session: Session, user: CurrentUser, patient_id: uuid.UUID, metrics: Sequence[str] | None = None
 ) -> bytes:
@@ -88,14 +84,26 @@ def trend_json(
     for row in repository.done_analyses(session, user.clinic_id, patient.id, wanted, spreads):
         latest.setdefault((row.sensors, row.thigh, row.method), {})[row.visit_id] = row
     configs = sorted(latest, key=lambda c: (-c[0], c[1] or "", c[2]))
-    head: dict[uuid.UUID, str] = {}
-    for rows in latest.values():
-        for row in rows.values():
-            head[row.analysis_id] = (
-                f'{{"visit_id":"{row.visit_id}","visit_at":{json.dumps(row.visit_at.isoformat())},'
-                f'"condition":{json.dumps(row.condition)},"test":{json.dumps(row.test)},'
-                f'"analysis_id":"{row.analysis_id}",'
+    encoded: dict[str | None, str] = {}
+
+    def text(value: str | None) -> str:
+        if value not in encoded:
+            encoded[value] = json.dumps(value)
+        return encoded[value]
+
+    # Each row's visit fields, encoded once and shared by every metric: (head, row) per configuration.
+    series_rows: dict[tuple[int, str | None, str], list[tuple[str, repository.TrendRow]]] = {
+        cfg: [
+            (
+                f'{{"visit_id":"{row.visit_id}","visit_at":{text(row.visit_at.isoformat())},'
+                f'"condition":{text(row.condition)},"test":{text(row.test)},'
+                f'"analysis_id":"{row.analysis_id}",',
+                row,
             )
+            for row in latest[cfg].values()
+        ]
+        for cfg in configs
+    }
     parts: list[str] = []
     for column, name in enumerate(wanted):
         label, unit, mcids = TREND_METRICS[name]
@@ -106,19 +114,29 @@ def trend_json(
         for cfg in configs:
             points = []
             previous: float | None = None
-            for row in latest[cfg].values():
+            for head, row in series_rows[cfg]:
                 value = row.values[column]
-                if value is not None and not math.isfinite(value):
+                if value is not None and not isfinite(value):
                     value = None
-                change = value - previous if value is not None and previous is not None else None
-                level = _level(change, mcids)
+                sd = row.sds[column]
                 n = row.ns[column]
-                points.append(
-                    f'{head[row.analysis_id]}"value":{_num(value)},"sd":{_num(row.sds[column])},'
-                    f'"n":{"null" if n is None else int(n)},"change":{_num(change)},{flags[level]}}}'
-                )
-                if value is not None:
+                if value is None:
+                    change_json = "null"
+                    level = None
+                elif previous is None:
+                    change_json = "null"
+                    level = None
                     previous = value
+                else:
+                    change = value - previous
+                    previous = value
+                    change_json = repr(change) if isfinite(change) else "null"
+                    level = _level(change, mcids) if mcids else None
+                points.append(
+                    f'{head}"value":{"null" if value is None else repr(value)},'
+                    f'"sd":{"null" if sd is None or not isfinite(sd) else repr(sd)},'
+                    f'"n":{"null" if n is None else int(n)},"change":{change_json},{flags[level]}}}'
+                )
             config = json.dumps({"sensors": cfg[0], "thigh": cfg[1], "method": cfg[2]})
             series_json.append(
                 f'{{"key":{json.dumps(series_key(*cfg))},"config":{config},"points":[{",".join(points)}]}}'

@@ -306,13 +306,33 @@ export interface paths {
             cookie?: never;
         };
         /**
-         * List and search patients
-         * @description `q` matches part of the name or MRN. Each patient carries the time of their last visit and the direction of their step-length trend (the list needs no request per row). The access log shows query strings: GaitLab's server never logs them (see docs/operations.md), and every patient returned is recorded in the audit trail.
+         * List patients
+         * @description One page of the clinic's patients, by name. Each patient carries the time of their last visit and the direction of their step-length trend (the list needs no request per row). To search by name or MRN use `POST /api/v1/patients/search` (a `q` in the query string is refused with 422: patient data stays out of URLs). Every patient returned is recorded in the audit trail.
          */
         get: operations["list_patients_api_v1_patients_get"];
         put?: never;
         /** Create a patient */
         post: operations["create_patient_api_v1_patients_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/patients/search": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Search patients
+         * @description `q` matches part of the name or MRN (case-insensitive; null or empty: every patient). The search text travels in the body, never in the URL, so it stays out of access logs and browser history. A read: EHR clients with the `patient/*.read` scope may call it; signed-in users send the CSRF header as for any POST. Every patient returned is recorded in the audit trail (action `read`).
+         */
+        post: operations["search_patients_api_v1_patients_search_post"];
         delete?: never;
         options?: never;
         head?: never;
@@ -1682,6 +1702,32 @@ export interface components {
              * @example 0.44
              */
             thigh_right_m?: number | null;
+        };
+        /**
+         * PatientSearch
+         * @description A search of the patient list; sent as a POST body so names and MRNs stay out of URLs and logs.
+         */
+        PatientSearch: {
+            /**
+             * Page
+             * @description Page number, from 1
+             * @default 1
+             * @example 1
+             */
+            page: number;
+            /**
+             * Page Size
+             * @description Page size
+             * @default 50
+             * @example 50
+             */
+            page_size: number;
+            /**
+             * Q
+             * @description Part of the name or MRN (case-insensitive); null or empty: every patient
+             * @example example
+             */
+            q?: string | null;
         };
         /** PushOut */
         PushOut: {
@@ -3060,8 +3106,6 @@ export interface operations {
     list_patients_api_v1_patients_get: {
         parameters: {
             query?: {
-                /** @description Part of the name or MRN (case-insensitive) */
-                q?: string | null;
                 /** @description Page size */
                 limit?: number;
                 /** @description Index of the first item */
@@ -3122,6 +3166,39 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    search_patients_api_v1_patients_search_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["PatientSearch"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["PatientPage"];
                 };
             };
             /** @description Validation error */

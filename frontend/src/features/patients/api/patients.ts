@@ -14,15 +14,22 @@ export type TrendPoint = Schemas["TrendPoint"];
 
 export const PAGE_SIZE = 20;
 
+/**
+ * A page of the patient list. The search text (names, MRNs) goes in a POST body, never in the URL, so it
+ * stays out of access logs and browser history; without one, the plain `GET /patients` pages the list.
+ */
 export function usePatients(q: string, offset: number) {
+  const search = q.trim();
   return useQuery({
-    queryKey: ["patients", "list", { q, offset }] as const,
+    queryKey: ["patients", "list", { q: search, offset }] as const,
     queryFn: ({ signal }) =>
       unwrap(
-        api.GET("/api/v1/patients", {
-          params: { query: { ...(q ? { q } : {}), limit: PAGE_SIZE, offset } },
-          signal,
-        }),
+        search
+          ? api.POST("/api/v1/patients/search", {
+              body: { q: search, page: Math.floor(offset / PAGE_SIZE) + 1, page_size: PAGE_SIZE },
+              signal,
+            })
+          : api.GET("/api/v1/patients", { params: { query: { limit: PAGE_SIZE, offset } }, signal }),
       ),
     placeholderData: keepPreviousData,
   });
