@@ -792,28 +792,51 @@ def resolve_leg_sign(
     flipped : bool
     """
     m_shank, m_thigh = masks if masks is not None else (None, None)
+
+    def borrow_standing(
+        cal: SensorCalibration,
+        acc: FloatArray,
+        gyr: FloatArray,
+        own: SensorMasks | None,
+        partner: SensorMasks | None,
+        partner_acc: FloatArray,
+        partner_gyr: FloatArray,
+        partner_name: str,
+    ) -> SensorCalibration:
+        # The knee is extended while standing: a sensor without standing borrows its leg partner's.
+        mask = (
+            partner.upright
+            if partner is not None
+            else upright_standing_mask(partner_acc, partner_gyr, sample_rate_hz)
+        )
+        if mask.sum() < STANDING_MIN_S * sample_rate_hz:
+            return cal
+        return _standing_from_partner(
+            cal, acc, gyr, sample_rate_hz, mask, partner_name, None if own is None else own.moving
+        )
+
     if cal_thigh.has_standing and not cal_shank.has_standing:
-        mask = (
-            m_thigh.upright
-            if m_thigh is not None
-            else upright_standing_mask(acc_thigh_mps2, gyr_thigh_radps, sample_rate_hz)
+        cal_shank = borrow_standing(
+            cal_shank,
+            acc_shank_mps2,
+            gyr_shank_radps,
+            m_shank,
+            m_thigh,
+            acc_thigh_mps2,
+            gyr_thigh_radps,
+            "thigh",
         )
-        if mask.sum() >= STANDING_MIN_S * sample_rate_hz:
-            cal_shank = _standing_from_partner(
-                cal_shank, acc_shank_mps2, gyr_shank_radps, sample_rate_hz, mask, "thigh",
-                None if m_shank is None else m_shank.moving,
-            )  # fmt: skip
     elif cal_shank.has_standing and not cal_thigh.has_standing:
-        mask = (
-            m_shank.upright
-            if m_shank is not None
-            else upright_standing_mask(acc_shank_mps2, gyr_shank_radps, sample_rate_hz)
+        cal_thigh = borrow_standing(
+            cal_thigh,
+            acc_thigh_mps2,
+            gyr_thigh_radps,
+            m_thigh,
+            m_shank,
+            acc_shank_mps2,
+            gyr_shank_radps,
+            "shank",
         )
-        if mask.sum() >= STANDING_MIN_S * sample_rate_hz:
-            cal_thigh = _standing_from_partner(
-                cal_thigh, acc_thigh_mps2, gyr_thigh_radps, sample_rate_hz, mask, "shank",
-                None if m_thigh is None else m_thigh.moving,
-            )  # fmt: skip
     walking = None if m_shank is None or m_thigh is None else m_shank.moving & m_thigh.moving
     knee_rad = mean_knee_flexion_rad(
         cal_shank, cal_thigh, acc_shank_mps2, acc_thigh_mps2, gyr_shank_radps, gyr_thigh_radps, sample_rate_hz,
