@@ -18,7 +18,6 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from gaitcore.conventions import G_MPS2
 from gaitcore.errors import SignalError
 from gaitcore.types import BoolArray, FloatArray
 
@@ -181,30 +180,6 @@ def impact_signal(acc_mps2: FloatArray) -> FloatArray:
     axial = acc_mps2 @ axis
     out[2:] = np.abs(axial[2:] - 2.0 * axial[1:-1] + axial[:-2])
     return out
-
-
-def acceleration_rms(acc_mps2: FloatArray, sample_rate_hz: float, window_s: float) -> FloatArray:
-    """Moving RMS of the specific-force deviation from gravity, ``|‖f‖ − G|`` (the paper's Fig. 4 signal).
-
-    Parameters
-    ----------
-    acc_mps2 : (n, 3) float64
-        Specific force in any sensor frame, m/s² (the norm is frame-independent).
-    sample_rate_hz : float
-    window_s : float
-        Window length of the centred moving RMS.
-
-    Returns
-    -------
-    (n,) float64
-        RMS of the deviation, m/s².
-    """
-    if acc_mps2.ndim != 2 or acc_mps2.shape[1] != 3:
-        raise SignalError(f"acc_mps2: expected shape (n, 3), got {acc_mps2.shape}")
-    dev = np.linalg.norm(acc_mps2, axis=1) - G_MPS2
-    width = max(1, round(window_s * sample_rate_hz))
-    kernel = np.ones(width) / width
-    return np.sqrt(np.convolve(dev * dev, kernel, mode="same"))
 
 
 def _lobes(rate: FloatArray, threshold: float) -> list[tuple[int, int, int]]:
