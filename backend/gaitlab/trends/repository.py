@@ -5,10 +5,11 @@ from __future__ import annotations
 import uuid
 from collections.abc import Sequence
 from datetime import datetime
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
-from sqlalchemy import ColumnElement, literal, select
-from sqlalchemy.orm import Session
+from sqlalchemy import ColumnElement, literal, select, text, type_coerce
+from sqlalchemy.dialects.postgresql import JSONB
+from sqlalchemy.orm import InstrumentedAttribute, Session
 
 from gaitlab.models import Analysis, Recording, Visit
 
@@ -39,13 +40,25 @@ class Spread(NamedTuple):
     """Which summary of a sided metric (``"both"``); ``None``: a scalar, without SD (n: the included steps)."""
 
 
-def _spread_columns(spread: Spread | None) -> tuple[ColumnElement[float | None], ColumnElement[int | None]]:
+def _spread_columns(
+    doc: ColumnElement[Any], spread: Spread | None
+) -> tuple[ColumnElement[float | None], ColumnElement[int | None]]:
     if spread is None:
         return literal(None), literal(None)
     if spread.side is None:
-        return literal(None), Analysis.metrics["n_steps_included"].as_integer()
-    doc = Analysis.metrics[spread.key][spread.side]
-    return doc["sd"].as_float(), doc["n"].as_integer()
+        return literal(None), doc["n_steps_included"].as_integer()
+    part = doc[spread.key][spread.side]
+    return part["sd"].as_float(), part["n"].as_integer()
+
+
+def _detoasted(column: InstrumentedAttribute[Any], name: str) -> ColumnElement[Any]:
+    """``column || '{}'``: the document decompressed once into a plain value.
+
+    PostgreSQL decompresses a stored jsonb value again for every ``->`` applied to the column; the 24
+    extractions per row below then cost more than the rest of the query. Read through a materialised CTE
+    of this expression, each document is decompressed once per row (measured: 33 → 17 ms for 1000 rows).
+    """
+    return type_coerce(column.op("||")(text("'{}'::jsonb")), JSONB).label(name)
 
 
 def done_analyses(
@@ -60,26 +73,43 @@ def done_analyses(
     ``spreads`` (one per metric) says where each metric's SD and n are; they are read in the same query.
     """
     k = len(metrics)
-    values = [Analysis.summary[name].as_float() for name in metrics]
-    spread_columns = [_spread_columns(s) for s in (spreads or [None] * k)]
-    rows = session.execute(
+    rows_cte = (
         select(
-            Visit.id,
+            Visit.id.label("visit_id"),
             Visit.visit_at,
             Visit.condition,
             Visit.test,
-            Analysis.id,
+            Analysis.id.label("analysis_id"),
+            Analysis.created_at,
             Analysis.sensors,
             Analysis.thigh,
             Analysis.method,
-            *values,
-            *(sd for sd, _ in spread_columns),
-            *(n for _, n in spread_columns),
+            _detoasted(Analysis.summary, "summary"),
+            _detoasted(Analysis.metrics, "metrics"),
         )
         .join(Recording, Recording.visit_id == Visit.id)
         .join(Analysis, Analysis.recording_id == Recording.id)
         .where(Visit.patient_id == patient_id, Visit.clinic_id == clinic_id, Analysis.status == "done")
-        .order_by(Visit.visit_at, Visit.id, Analysis.created_at)
+        .cte("done_analysis")
+        .prefix_with("MATERIALIZED")
+    )
+    c = rows_cte.c
+    values = [c.summary[name].as_float() for name in metrics]
+    spread_columns = [_spread_columns(c.metrics, s) for s in (spreads or [None] * k)]
+    rows = session.execute(
+        select(
+            c.visit_id,
+            c.visit_at,
+            c.condition,
+            c.test,
+            c.analysis_id,
+            c.sensors,
+            c.thigh,
+            c.method,
+            *values,
+            *(sd for sd, _ in spread_columns),
+            *(n for _, n in spread_columns),
+        ).order_by(c.visit_at, c.visit_id, c.created_at)
     ).all()
     return [
         TrendRow(
