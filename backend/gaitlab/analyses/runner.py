@@ -7,6 +7,7 @@ import sys
 from dataclasses import dataclass, replace
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from gaitcore.anthropometry import SegmentLengths, segment_lengths_from_height
 from gaitcore.conventions import LEG_LOCATIONS
@@ -87,7 +88,10 @@ def analyze_recording(recording: Recording, body: BodySize, config: AnalysisConf
     inputs: dict[str, SensorInput] = {
         loc: SensorInput(s.acc_mps2, s.gyr_radps, s.clipped) for loc, s in legs.items()
     }
-    analysis = analyze_session(time_s - time_s[0], recording.sample_rate_hz, inputs, lengths, config)
+    # The pipeline runs its per-sensor work on threads of its own; a multi-threaded BLAS under them only
+    # oversubscribes the cores (measured: the (n, 3) @ (3, 3) rotations ran 6× slower with OpenBLAS's threads).
+    with threadpool_limits(limits=1, user_api="blas"):
+        analysis = analyze_session(time_s - time_s[0], recording.sample_rate_hz, inputs, lengths, config)
     extra = tuple(w for w in (warning,) if w) + tuple(recording.all_warnings)
     if extra:
         analysis = replace(analysis, warnings=analysis.warnings + extra)
