@@ -3,6 +3,8 @@
 There is no time column and the files do not record their sample rate, so the sample rate is an
 *assumption*: the dataset's documented nominal rate (≈ 58 Hz; the real rate varies between files, about
 56–59 Hz) unless the caller gives one. Every recording imported this way carries a warning saying so.
+Estimating the rate from the signals (``gaitcore.timing``) was evaluated and is not accurate enough to
+replace the assumption (``docs/formats.md``, HuGaDB section).
 """
 
 from __future__ import annotations
