@@ -1,7 +1,10 @@
-# GaitLab with docker compose: `cp .env.example .env` (set a password), then `docker compose up -d`.
-# db: PostgreSQL 16 with a named volume; api: migrations then the web server; worker: the analysis worker
-# (scale it with `docker compose up -d --scale worker=3`; workers elsewhere need only the same DATABASE_URL —
-# the raw files are in the database, so api and worker share no volume).
+# GaitLab with docker compose: `cp .env.example .env` (set the passwords), then `docker compose up -d`.
+# db: PostgreSQL 16 with a named volume; migrate (one-shot): as the owner (DATABASE_MIGRATION_URL, the db
+# service's superuser) creates the application role of DATABASE_URL when missing, applies the migrations and
+# grants that role row access only (no UPDATE/DELETE/TRUNCATE on the audit trail, owns nothing); api: the web
+# server; worker: the analysis worker — both connect as the application role and never see the owner's
+# credentials (scale workers with `docker compose up -d --scale worker=3`; workers elsewhere need only the same
+# DATABASE_URL — the raw files are in the database, so api and worker share no volume).
 name: gaitlab
 
 services:
@@ -21,18 +24,34 @@ services:
       timeout: 5s
       retries: 12
 
+  migrate:
+    build: .
+    restart: "no"
+    env_file: .env
+    environment:
+      DATABASE_URL: ${DATABASE_URL:?set DATABASE_URL in .env}
+      DATABASE_MIGRATION_URL: ${DATABASE_MIGRATION_URL:?set DATABASE_MIGRATION_URL in .env}
+    command: ["python", "-m", "gaitlab.platform.dbsetup"]
+    depends_on:
+      db:
+        condition: service_healthy
+
   api:
     build: .
     restart: unless-stopped
     env_file: .env
     environment:
       DATABASE_URL: ${DATABASE_URL:?set DATABASE_URL in .env}
-    command: ["sh", "-c", "alembic upgrade head && exec uvicorn gaitlab.app:create_app --factory --host 0.0.0.0 --port 8000"]
+      DATABASE_MIGRATION_URL: ""  # the owner's credentials stay out of the serving containers
+      POSTGRES_PASSWORD: ""
+    command: ["sh", "-c", "exec uvicorn gaitlab.app:create_app --factory --host 0.0.0.0 --port 8000"]
     ports:
       - "8000:8000"
     depends_on:
       db:
         condition: service_healthy
+      migrate:
+        condition: service_completed_successfully
     healthcheck:
       test: ["CMD", "python", "-c", "import urllib.request, sys; sys.exit(0 if urllib.request.urlopen('http://127.0.0.1:8000/api/health', timeout=5).status == 200 else 1)"]
       interval: 10s
@@ -46,12 +65,14 @@ services:
     env_file: .env
     environment:
       DATABASE_URL: ${DATABASE_URL:?set DATABASE_URL in .env}
+      DATABASE_MIGRATION_URL: ""
+      POSTGRES_PASSWORD: ""
     command: ["python", "-m", "gaitlab.analyses.worker"]
     depends_on:
       db:
         condition: service_healthy
-      api:
-        condition: service_healthy  # the api service applies the migrations (the queue's tables among them)
+      migrate:
+        condition: service_completed_successfully  # the queue's tables come from the migrations
 
 volumes:
   pgdata:

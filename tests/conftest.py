@@ -1,8 +1,9 @@
 """Test fixtures shared by the whole suite.
 
 The database tests run against a real, throwaway PostgreSQL cluster created for the run (initdb in a temp
-directory, on a free port); its schema is built by running the Alembic migrations, and every test runs in a
-transaction that is rolled back afterwards.
+directory, on a free port); its schema is built by running the Alembic migrations as the owner role, the tests
+(and the app under test) connect as the restricted application role — as `make run` does — and every test runs
+in a transaction that is rolled back afterwards.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import pytest
 from sqlalchemy import Engine, create_engine
 from sqlalchemy.orm import Session
 
-from gaitlab.platform.embedded_pg import EmbeddedPostgres, free_port
+from gaitlab.platform.embedded_pg import EmbeddedPostgres, RoleUrls, free_port
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 SHARED_DATA = REPO_ROOT.parent / "shared" / "data"
@@ -46,14 +47,21 @@ def pg_cluster() -> Iterator[EmbeddedPostgres]:
 
 
 @pytest.fixture(scope="session")
-def database_url(pg_cluster: EmbeddedPostgres) -> str:
-    """URL of the migrated test database (the schema comes from ``alembic upgrade head``)."""
+def db_roles(pg_cluster: EmbeddedPostgres) -> RoleUrls:
+    """The test database's owner (runs the migrations) and application role (what the app connects as)."""
+    return pg_cluster.ensure_roles()
+
+
+@pytest.fixture(scope="session")
+def database_url(db_roles: RoleUrls) -> str:
+    """URL of the migrated test database as the application role (the schema comes from ``alembic upgrade
+    head`` run by the owner, which then grants the application role its row access)."""
     from gaitlab.config import get_settings
     from gaitlab.db import get_engine
-    from gaitlab.platform.migrations import upgrade_head
+    from gaitlab.platform.migrations import prepare_database
 
-    url = pg_cluster.url
-    upgrade_head(url)
+    url = db_roles.app
+    assert prepare_database(url, db_roles.owner) == []
     os.environ["DATABASE_URL"] = url
     get_settings.cache_clear()
     get_engine.cache_clear()

@@ -20,6 +20,12 @@ class Settings(BaseSettings):
         default=None,
         description="SQLAlchemy URL (postgresql+psycopg://...). Unset: `gaitlab run` starts an embedded cluster.",
     )
+    database_migration_url: str | None = Field(
+        default=None,
+        description="URL of the role that owns the schema and runs the migrations (`gaitlab run`, "
+        "`python -m gaitlab.platform.dbsetup`); the role of DATABASE_URL then gets row access only. Unset: "
+        "DATABASE_URL's role migrates (a warning is logged when it could change the audit trail).",
+    )
     host: str = Field(default="127.0.0.1", description="Address the web server binds to.")
     port: int = Field(default=8000, ge=1, le=65535, description="Port the web server binds to.")
     var_dir: Path = Field(
@@ -52,6 +58,20 @@ class Settings(BaseSettings):
         default=20,
         ge=1,
         description="Failed sign-ins per e-mail (any IP) after which answers are slowed (never refused).",
+    )
+    audit_denied_per_ip: int = Field(
+        default=20,
+        ge=1,
+        description="Denied anonymous requests (no or expired session, bad token) itemised in the audit trail "
+        "per address (IPv6: per /64) and window; further ones are counted in one summary entry.",
+    )
+    audit_denied_overall: int = Field(
+        default=1000,
+        ge=1,
+        description="Denied anonymous requests itemised per window from all addresses together.",
+    )
+    audit_denied_window_minutes: float = Field(
+        default=10.0, gt=0, description="Window of the two limits above, minutes."
     )
     jwt_secret: str | None = Field(
         default=None,

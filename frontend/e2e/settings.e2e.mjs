@@ -1,12 +1,49 @@
-// End-to-end: clinic settings in a real browser — save a sensor (MAC → location) and a column template, see an
-// invalid template refused with the API's message, then forget both.
+// End-to-end: clinic settings in a real browser. The demo clinician sees them read-only (only admins change
+// settings); the demo admin signs in with a TOTP code (RFC 6238, computed here from the secret `gaitlab run`
+// prints), saves a sensor (MAC → location) and a column template, sees an invalid template refused with the
+// API's message, then forgets both.
 import assert from "node:assert/strict";
+import { createHmac } from "node:crypto";
 import { after, before, test } from "node:test";
-import { openBrowser } from "./browser.mjs";
+import { newPage, openBrowser } from "./browser.mjs";
 import { startApp } from "./server.mjs";
 
 let app;
 let ui;
+
+/** RFC 4648 base32 (no padding needed) → bytes. */
+function base32Decode(text) {
+  const alphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZ234567";
+  let bits = 0;
+  let value = 0;
+  const out = [];
+  for (const char of text.replace(/=+$/, "").toUpperCase()) {
+    const index = alphabet.indexOf(char);
+    if (index < 0) throw new Error(`not base32: ${char}`);
+    value = (value << 5) | index;
+    bits += 5;
+    if (bits >= 8) {
+      out.push((value >>> (bits - 8)) & 0xff);
+      bits -= 8;
+    }
+  }
+  return Buffer.from(out);
+}
+
+/** RFC 6238 TOTP (HMAC-SHA1, 30-s steps, 6 digits), as authenticator apps compute it. */
+export function totp(secret, now = Date.now()) {
+  const counter = Buffer.alloc(8);
+  counter.writeBigUInt64BE(BigInt(Math.floor(now / 1000 / 30)));
+  const mac = createHmac("sha1", base32Decode(secret)).update(counter).digest();
+  const offset = mac[mac.length - 1] & 0x0f;
+  const code = (mac.readUInt32BE(offset) & 0x7fffffff) % 1_000_000;
+  return String(code).padStart(6, "0");
+}
+
+test("the TOTP helper matches RFC 6238's test vector", () => {
+  // RFC 6238 appendix B, SHA-1: secret "12345678901234567890", T = 59 s → 94287082 (8 digits) → 287082.
+  assert.equal(totp("GEZDGNBVGY3TQOJQGEZDGNBVGY3TQOJQ", 59_000), "287082");
+});
 
 before(async () => {
   app = await startApp();
@@ -19,36 +56,70 @@ after(async () => {
   await app?.stop();
 });
 
-test("sensors and column templates are saved, refused with the API's message, and deleted", async () => {
-  const { page } = ui;
+async function signIn(page, email, password, secret) {
   await page.goto(app.baseUrl + "/sign-in?next=/settings");
-  await page.getByLabel("E-mail").fill(app.demoLogin.email);
-  await page.getByLabel("Password").fill(app.demoLogin.password);
+  await page.getByLabel("E-mail").fill(email);
+  await page.getByLabel("Password").fill(password);
   await page.getByRole("button", { name: "Sign in" }).click();
+  if (secret) {
+    await page.getByLabel("Authenticator code").fill(totp(secret));
+    await page.getByRole("button", { name: "Sign in" }).click();
+  }
   await page.getByRole("button", { name: "Sign out" }).waitFor();
   await page.getByRole("link", { name: /settings/i }).first().click();
   await page.getByRole("heading", { level: 1, name: "Clinic settings" }).waitFor();
+}
 
-  const sensorForm = page.getByRole("form", { name: "Add a sensor" });
-  await sensorForm.getByLabel("Device MAC or serial").fill("eb942ced9472");
-  await sensorForm.getByLabel("Location").selectOption("left_shank");
-  await sensorForm.getByRole("button", { name: "Save the sensor" }).click();
-  await page.getByText("EB:94:2C:ED:94:72", { exact: true }).first().waitFor();
+test("a clinician sees the settings read-only, with the reason", async () => {
+  const { page } = ui;
+  await signIn(page, app.demoLogin.email, app.demoLogin.password);
+  await page.getByText("Only clinic admins can change settings.").waitFor();
+  await page.getByRole("heading", { name: "Sensors (MAC address → location)" }).waitFor();
+  await page.getByRole("heading", { name: "Column-mapping templates" }).waitFor();
+  assert.equal(await page.getByRole("form", { name: "Add a sensor" }).count(), 0);
+  assert.equal(await page.getByRole("form", { name: "New column template" }).count(), 0);
+  await ui.screenshot("settings-read-only");
+  await page.getByRole("button", { name: "Sign out" }).click();
+  await page.getByLabel("E-mail").waitFor();
+  assert.deepEqual(ui.consoleErrors, []);
+});
 
-  const templateForm = page.getByRole("form", { name: "New column template" });
-  await templateForm.getByLabel("Template name").fill("E2E wide");
-  await templateForm.getByRole("button", { name: "Save the template" }).click();
-  await page.locator("strong", { hasText: "E2E wide" }).waitFor();
+test("an admin saves sensors and column templates, sees refusals with the API's message, and deletes", async () => {
+  const admin = /demo admin: (\S+) \/ (\S+) \/ TOTP secret ([A-Z2-7]+)/.exec(app.log());
+  assert.ok(admin, "gaitlab run printed no demo admin");
+  const [, email, password, secret] = admin;
+  const { page, consoleErrors, context, screenshot } = await newPage(ui.browser);
+  try {
+    await signIn(page, email, password, secret);
+    assert.equal(await page.getByText("Only clinic admins can change settings.").count(), 0);
 
-  await templateForm.getByLabel("Template name").fill("Broken");
-  await templateForm.getByLabel("Mapping (JSON)").fill('{"time_column": "t", "columns": [{"column": "a"}]}');
-  await templateForm.getByRole("button", { name: "Save the template" }).click();
-  await page.getByText("missing or malformed entry", { exact: false }).waitFor();
-  await ui.screenshot("settings");
+    const sensorForm = page.getByRole("form", { name: "Add a sensor" });
+    await sensorForm.getByLabel("Device MAC or serial").fill("eb942ced9472");
+    await sensorForm.getByLabel("Location").selectOption("left_shank");
+    await sensorForm.getByRole("button", { name: "Save the sensor" }).click();
+    await page.getByText("EB:94:2C:ED:94:72", { exact: true }).first().waitFor();
 
-  await page.getByRole("button", { name: "Forget EB:94:2C:ED:94:72" }).click();
-  await page.getByText("No sensors yet.").waitFor();
-  await page.getByRole("button", { name: "Delete E2E wide" }).click();
-  await page.getByText("No templates yet.").waitFor();
-  assert.deepEqual(ui.consoleErrors.filter((e) => !e.includes("422")), []);
+    const templateForm = page.getByRole("form", { name: "New column template" });
+    await templateForm.getByLabel("Template name").fill("E2E wide");
+    await templateForm.getByRole("button", { name: "Save the template" }).click();
+    await page.locator("strong", { hasText: "E2E wide" }).waitFor();
+
+    await templateForm.getByLabel("Template name").fill("Broken");
+    await templateForm.getByLabel("Mapping (JSON)").fill('{"time_column": "t", "columns": [{"column": "a"}]}');
+    await templateForm.getByRole("button", { name: "Save the template" }).click();
+    await page.getByText("missing or malformed entry", { exact: false }).waitFor();
+    await screenshot("settings");
+
+    await page.getByRole("button", { name: "Forget EB:94:2C:ED:94:72" }).click();
+    await page.getByText("No sensors yet.").waitFor();
+    await page.getByRole("button", { name: "Delete E2E wide" }).click();
+    await page.getByText("No templates yet.").waitFor();
+    // the browser logs the 401 asking for the code and the 422 of the broken template; nothing else
+    assert.deepEqual(
+      consoleErrors.filter((e) => !e.includes("422") && !e.includes("401")),
+      [],
+    );
+  } finally {
+    await context.close();
+  }
 });

@@ -6,8 +6,9 @@ import uuid
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 
+import pyotp
 import pytest
-from apihelpers import Member, add_member, signed_in
+from apihelpers import Member, add_member, add_user, signed_in
 from fastapi import FastAPI
 from fastapi.testclient import TestClient
 from sqlalchemy import Engine, select
@@ -75,6 +76,25 @@ def api(app: FastAPI, member: Member) -> Iterator[TestClient]:
 def other_api(app: FastAPI, db_session: Session) -> Iterator[TestClient]:
     """Signed in as a clinician of another clinic, B."""
     with signed_in(app, add_member(db_session, f"b{uuid.uuid4().hex[:8]}")) as test_client:
+        yield test_client
+
+
+@pytest.fixture
+def admin_api(app: FastAPI, db_session: Session, member: Member) -> Iterator[TestClient]:
+    """Signed in (with TOTP) as an admin of clinic A."""
+    secret = pyotp.random_base32()
+    admin = add_user(db_session, member.clinic_id, "admin", totp_secret=secret)
+    with signed_in(app, admin, totp=pyotp.TOTP(secret).now()) as test_client:
+        yield test_client
+
+
+@pytest.fixture
+def other_admin_api(app: FastAPI, db_session: Session) -> Iterator[TestClient]:
+    """Signed in (with TOTP) as an admin of another clinic, B."""
+    other = add_member(db_session, f"b{uuid.uuid4().hex[:8]}")
+    secret = pyotp.random_base32()
+    admin = add_user(db_session, other.clinic_id, "admin", totp_secret=secret)
+    with signed_in(app, admin, totp=pyotp.TOTP(secret).now()) as test_client:
         yield test_client
 
 

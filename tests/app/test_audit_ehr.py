@@ -6,10 +6,12 @@ import csv
 import importlib.util
 import io
 import sys
+import uuid
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
+import psycopg
 import pyotp
 import pytest
 from apihelpers import Member, add_user, make_visit, signed_in, upload
@@ -17,12 +19,14 @@ from fastapi import FastAPI
 from fastapi.testclient import TestClient
 from fhir.resources.R4B import get_fhir_model_class
 from fhir.resources.R4B.bundle import Bundle
-from sqlalchemy import select, text
+from sqlalchemy import create_engine, select, text
 from sqlalchemy.exc import DBAPIError
 from sqlalchemy.orm import Session
 
-from gaitlab.audit.service import verify
+from gaitlab.audit.service import record, verify
+from gaitlab.auth.service import CurrentUser
 from gaitlab.models import AuditEvent
+from gaitlab.platform.embedded_pg import EmbeddedPostgres, RoleUrls
 
 
 @pytest.fixture
@@ -71,13 +75,13 @@ def test_reads_writes_and_lists_are_audited_per_patient(
     assert last.occurred_at.utcoffset() is not None
     api.patch(f"/api/v1/patients/{a.patient_id}", json={"notes": "x"})
     assert _events(db_session, member)[-1].action == "update"
-    # a failed attempt leaves a failure entry (under the caller's clinic, not naming the other patient)
+    # another clinic's attempt is denied: an entry under the caller's clinic (not naming this clinic's patient)
+    # and one under this clinic, naming the patient (tests/app/test_audit_denied.py has the details)
     assert other_api.get(f"/api/v1/patients/{a.patient_id}").status_code == 404
-    failure = db_session.scalars(select(AuditEvent).order_by(AuditEvent.id.desc()).limit(1)).one()
-    assert failure.outcome == "failure"
-    assert failure.status_code == 404
-    assert failure.patient_id is None
-    assert failure.clinic_id != member.clinic_id
+    theirs, ours = db_session.scalars(select(AuditEvent).order_by(AuditEvent.id.desc()).limit(2)).all()[::-1]
+    assert (theirs.outcome, theirs.status_code, theirs.patient_id) == ("denied", 404, None)
+    assert theirs.clinic_id != member.clinic_id
+    assert (ours.outcome, ours.clinic_id, str(ours.patient_id)) == ("denied", member.clinic_id, a.patient_id)
     assert api.delete(f"/api/v1/patients/{b.patient_id}").status_code == 204
     deleted = _events(db_session, member)[-1]
     assert deleted.action == "delete"
@@ -86,14 +90,17 @@ def test_reads_writes_and_lists_are_audited_per_patient(
 
 
 def test_audit_is_append_only(api: TestClient, db_session: Session) -> None:
+    """The application's role may not change the trail (no privilege, not the owner)."""
     make_visit(api)
     for statement in (
         "UPDATE audit_event SET outcome = 'x'",
         "DELETE FROM audit_event",
         "TRUNCATE audit_event",
+        "ALTER TABLE audit_event DISABLE TRIGGER audit_event_no_update_delete",
     ):
-        with pytest.raises(DBAPIError, match="append-only"), db_session.begin_nested():
+        with pytest.raises(DBAPIError) as refused, db_session.begin_nested():
             db_session.execute(text(statement))
+        assert isinstance(refused.value.orig, psycopg.errors.InsufficientPrivilege), statement
     grants = db_session.execute(
         text(
             "SELECT privilege_type FROM information_schema.role_table_grants "
@@ -103,21 +110,53 @@ def test_audit_is_append_only(api: TestClient, db_session: Session) -> None:
     assert not {"UPDATE", "DELETE", "TRUNCATE"} & {g[0] for g in grants}
 
 
-def test_tampering_breaks_the_hash_chain(api: TestClient, db_session: Session) -> None:
-    make_visit(api)
-    api.get("/api/v1/patients")
-    assert verify(db_session).ok
-    target = db_session.scalars(select(AuditEvent.id).order_by(AuditEvent.id.desc()).offset(1).limit(1)).one()
-    # A superuser can switch the trigger off; the chain still shows the change.
-    db_session.execute(text("ALTER TABLE audit_event DISABLE TRIGGER audit_event_no_update_delete"))
-    db_session.execute(
-        text("UPDATE audit_event SET actor_label = 'someone else' WHERE id = :id"), {"id": target}
-    )
-    db_session.execute(text("ALTER TABLE audit_event ENABLE TRIGGER audit_event_no_update_delete"))
-    db_session.expire_all()
-    result = verify(db_session)
-    assert not result.ok
-    assert result.first_bad_id == target
+def test_even_the_owner_meets_the_append_only_trigger(db_roles: RoleUrls, database_url: str) -> None:
+    engine = create_engine(db_roles.owner)
+    try:
+        for statement in (
+            "UPDATE audit_event SET outcome = 'x'",
+            "DELETE FROM audit_event",
+            "TRUNCATE audit_event",
+        ):
+            with Session(engine) as session:
+                actor = CurrentUser(uuid.uuid4(), uuid.uuid4(), "x@test", "X", "clinician")
+                record(
+                    session, actor=actor, action="read", resource="GET x", outcome="success", status_code=200
+                )
+                with pytest.raises(DBAPIError, match="append-only") as refused:
+                    session.execute(text(statement))
+                assert isinstance(refused.value.orig, psycopg.errors.InsufficientPrivilege)
+                session.rollback()
+    finally:
+        engine.dispose()
+
+
+def test_tampering_breaks_the_hash_chain(pg_cluster: EmbeddedPostgres, database_url: str) -> None:
+    """A superuser can switch the trigger off; the chain still shows the change."""
+    engine = create_engine(pg_cluster.url)
+    try:
+        with Session(engine) as session:
+            actor = CurrentUser(uuid.uuid4(), uuid.uuid4(), "x@test", "X", "clinician")
+            for _ in range(3):
+                record(
+                    session, actor=actor, action="read", resource="GET x", outcome="success", status_code=200
+                )
+            assert verify(session).ok
+            target = session.scalars(
+                select(AuditEvent.id).order_by(AuditEvent.id.desc()).offset(1).limit(1)
+            ).one()
+            session.execute(text("ALTER TABLE audit_event DISABLE TRIGGER audit_event_no_update_delete"))
+            session.execute(
+                text("UPDATE audit_event SET actor_label = 'someone else' WHERE id = :id"), {"id": target}
+            )
+            session.execute(text("ALTER TABLE audit_event ENABLE TRIGGER audit_event_no_update_delete"))
+            session.expire_all()
+            result = verify(session)
+            assert not result.ok
+            assert result.first_bad_id == target
+            session.rollback()
+    finally:
+        engine.dispose()
 
 
 def test_admin_views_and_exports_the_trail(

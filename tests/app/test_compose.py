@@ -12,6 +12,7 @@ from pathlib import Path
 
 import yaml
 from alembic.config import Config
+from sqlalchemy.engine import make_url
 
 from gaitlab.app import create_app
 from gaitlab.platform.runner import WORKER_ARGV
@@ -39,10 +40,31 @@ def test_db_healthcheck_uses_pg_isready() -> None:
     assert "pg_isready" in check["test"][1]
 
 
-def test_api_command_runs_migrations_then_the_real_app_factory() -> None:
+def test_migrate_runs_first_as_the_owner_then_api_and_worker_as_the_app_role() -> None:
+    services = _compose()["services"]
+    migrate = services["migrate"]
+    assert migrate["build"] == services["api"]["build"]
+    assert migrate["command"] == ["python", "-m", "gaitlab.platform.dbsetup"]
+    assert callable(importlib.import_module(migrate["command"][-1]).main)
+    assert migrate["environment"]["DATABASE_MIGRATION_URL"].startswith("${DATABASE_MIGRATION_URL")
+    assert migrate["environment"]["DATABASE_URL"].startswith("${DATABASE_URL")
+    assert migrate["depends_on"]["db"]["condition"] == "service_healthy"
+    for name in ("api", "worker"):
+        service = services[name]
+        assert service["depends_on"]["migrate"]["condition"] == "service_completed_successfully"
+        # env_file brings every variable of .env: the owner's credentials are blanked for the servers
+        assert service["environment"]["DATABASE_MIGRATION_URL"] == ""
+        assert service["environment"]["POSTGRES_PASSWORD"] == ""
+        assert "alembic" not in " ".join(service["command"])
+    # the example's application role is not the owner
+    example = dict(re.findall(r"^([A-Z_]+)=(.*)$", (REPO / ".env.example").read_text(), flags=re.M))
+    assert make_url(example["DATABASE_URL"]).username != make_url(example["DATABASE_MIGRATION_URL"]).username
+    assert make_url(example["DATABASE_MIGRATION_URL"]).username == example["POSTGRES_USER"]
+
+
+def test_api_command_runs_the_real_app_factory() -> None:
     command = _compose()["services"]["api"]["command"]
     script = command[-1]
-    assert script.index("alembic upgrade head") < script.index("uvicorn")
     args = shlex.split(script.split("exec", 1)[1])
     assert args[0] == "uvicorn"
     assert "--factory" in args

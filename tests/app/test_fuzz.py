@@ -48,7 +48,7 @@ CHECKS = [no_server_error, status_code_conformance, content_type_conformance, re
 # Operations that end the signed-in session or remove the seeded rows run last (each operation signs in anew).
 LAST = ("POST /api/v1/auth/logout", "DELETE ")
 # Admin-only operations are fuzzed as an admin of the same clinic (with TOTP), or they would only ever 403.
-ADMIN_ONLY = ("/api/v1/users", "/api/v1/api-clients", "/api/v1/audit")
+ADMIN_ONLY = ("/api/v1/users", "/api/v1/api-clients", "/api/v1/audit", "/api/v1/settings")
 
 pytestmark = pytest.mark.db
 

@@ -4,11 +4,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pyotp
+from fastapi import FastAPI
+from fastapi.testclient import TestClient
 from sqlalchemy import func, select, text
 from sqlalchemy.orm import Session
 
-from gaitlab.models import Analysis, Clinic, Patient, RawBlob, Recording
-from gaitlab.platform.seed import DEMO_CLINIC_SLUG, seed_demo
+from gaitlab.models import Analysis, Clinic, Patient, RawBlob, Recording, User
+from gaitlab.platform.seed import DEMO_ADMIN_EMAIL, DEMO_CLINIC_SLUG, seed_demo
 
 
 def test_seed_is_idempotent_and_queues_the_demo_analyses(db_session: Session, tmp_path: Path) -> None:
@@ -29,3 +32,21 @@ def test_seed_is_idempotent_and_queues_the_demo_analyses(db_session: Session, tm
     assert db_session.scalar(text("SELECT count(*) FROM procrastinate_jobs")) == jobs_before + 2
     hashes = db_session.scalars(select(Recording.sha256).where(Recording.clinic_id == clinic.id)).all()
     assert db_session.scalar(select(func.count()).select_from(RawBlob).where(RawBlob.sha256.in_(hashes))) == 2
+
+
+def test_seed_makes_a_demo_admin_with_totp_who_signs_in_with_a_code(
+    db_session: Session, app: FastAPI
+) -> None:
+    first = seed_demo(db_session, with_patients=False)
+    again = seed_demo(db_session, with_patients=False)
+    assert first.admin_totp_secret
+    assert again.admin_totp_secret == first.admin_totp_secret  # kept across restarts
+    admin = db_session.scalars(select(User).where(User.email == DEMO_ADMIN_EMAIL)).one()
+    assert (admin.role, admin.totp_confirmed_at is not None) == ("admin", True)
+    with TestClient(app) as client:
+        body = {"email": first.admin_email, "password": first.admin_password}
+        assert client.post("/api/v1/auth/login", json=body).json()["error"] == "totp_required"
+        code = pyotp.TOTP(first.admin_totp_secret).now()
+        signed_in = client.post("/api/v1/auth/login", json={**body, "totp": code})
+        assert signed_in.status_code == 200, signed_in.text
+        assert (signed_in.json()["role"], signed_in.json()["mfa"]) == ("admin", True)

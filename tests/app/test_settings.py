@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from apihelpers import Member, add_member, make_visit, signed_in, upload
+from apihelpers import Member, add_user, make_visit, signed_in, upload
 from fastapi import FastAPI
 from fastapi.testclient import TestClient
 from sqlalchemy.exc import IntegrityError
@@ -83,15 +83,17 @@ def test_device_ids_are_normalised(raw: str, expected: str | None) -> None:
 # ---------------------------------------------------------------- sensors API
 
 
-def test_sensor_assignments_put_get_list_delete(api: TestClient, other_api: TestClient) -> None:
-    put = api.put("/api/v1/settings/sensors/eb942ced9472", json={"location": "left_shank"})
+def test_sensor_assignments_put_get_list_delete(
+    admin_api: TestClient, api: TestClient, other_admin_api: TestClient
+) -> None:
+    put = admin_api.put("/api/v1/settings/sensors/eb942ced9472", json={"location": "left_shank"})
     assert put.status_code == 200, put.text
     assert put.json()["device_id"] == "EB:94:2C:ED:94:72"
     assert put.json()["location"] == "left_shank"
     # any spelling finds the same device; PUT again updates it
-    again = api.put("/api/v1/settings/sensors/EB:94:2C:ED:94:72", json={"location": "right_shank"})
+    again = admin_api.put("/api/v1/settings/sensors/EB:94:2C:ED:94:72", json={"location": "right_shank"})
     assert again.json()["location"] == "right_shank"
-    assert api.put("/api/v1/settings/sensors/SI-000123", json={"location": "lumbar"}).status_code == 200
+    assert admin_api.put("/api/v1/settings/sensors/SI-000123", json={"location": "lumbar"}).status_code == 200
     items = api.get("/api/v1/settings/sensors").json()["items"]
     assert [(s["device_id"], s["location"]) for s in items] == [
         ("EB:94:2C:ED:94:72", "right_shank"),
@@ -99,18 +101,18 @@ def test_sensor_assignments_put_get_list_delete(api: TestClient, other_api: Test
     ]
     assert api.get("/api/v1/settings/sensors/eb-94-2c-ed-94-72").json()["location"] == "right_shank"
     # another clinic sees none of it
-    assert other_api.get("/api/v1/settings/sensors").json()["items"] == []
-    assert other_api.delete("/api/v1/settings/sensors/EB942CED9472").status_code == 404
-    assert api.delete("/api/v1/settings/sensors/EB942CED9472").status_code == 204
+    assert other_admin_api.get("/api/v1/settings/sensors").json()["items"] == []
+    assert other_admin_api.delete("/api/v1/settings/sensors/EB942CED9472").status_code == 404
+    assert admin_api.delete("/api/v1/settings/sensors/EB942CED9472").status_code == 204
     assert api.get("/api/v1/settings/sensors/EB942CED9472").status_code == 404
-    assert api.delete("/api/v1/settings/sensors/EB942CED9472").status_code == 404
+    assert admin_api.delete("/api/v1/settings/sensors/EB942CED9472").status_code == 404
 
 
-def test_sensor_assignment_validation(api: TestClient, client: TestClient) -> None:
-    bad_location = api.put("/api/v1/settings/sensors/EB942CED9472", json={"location": "Left Shank"})
+def test_sensor_assignment_validation(admin_api: TestClient, client: TestClient) -> None:
+    bad_location = admin_api.put("/api/v1/settings/sensors/EB942CED9472", json={"location": "Left Shank"})
     assert bad_location.status_code == 422
     assert "not a location" in bad_location.json()["detail"]
-    bad_id = api.put("/api/v1/settings/sensors/bad%20id!", json={"location": "left_shank"})
+    bad_id = admin_api.put("/api/v1/settings/sensors/bad%20id!", json={"location": "left_shank"})
     assert bad_id.status_code == 422
     assert "not a device id" in bad_id.json()["detail"]
     assert client.get("/api/v1/settings/sensors").status_code == 401
@@ -205,9 +207,11 @@ def test_metabase_devices_are_mapped_once_and_proposed_next_time(
     assert all(s["proposed_location"] is None for s in _sensors(third.json()).values())
 
 
-def test_a_corrected_mapping_updates_the_registry(api: TestClient, tmp_path: Path) -> None:
-    api.put(f"/api/v1/settings/sensors/{LEFT_MAC}", json={"location": "right_shank"})
-    api.put(f"/api/v1/settings/sensors/{RIGHT_MAC}", json={"location": "right_shank"})
+def test_a_corrected_mapping_updates_the_registry(
+    api: TestClient, admin_api: TestClient, tmp_path: Path
+) -> None:
+    admin_api.put(f"/api/v1/settings/sensors/{LEFT_MAC}", json={"location": "right_shank"})
+    admin_api.put(f"/api/v1/settings/sensors/{RIGHT_MAC}", json={"location": "right_shank"})
     body = upload(
         api,
         make_visit(api).visit_id,
@@ -224,8 +228,10 @@ def test_a_corrected_mapping_updates_the_registry(api: TestClient, tmp_path: Pat
     assert registry == {"EB:94:2C:ED:94:72": "left_shank", "C8:1F:3D:2E:1A:07": "right_shank"}
 
 
-def test_a_remembered_non_leg_location_proposes_nothing(api: TestClient, tmp_path: Path) -> None:
-    api.put(f"/api/v1/settings/sensors/{LEFT_MAC}", json={"location": "lumbar"})
+def test_a_remembered_non_leg_location_proposes_nothing(
+    api: TestClient, admin_api: TestClient, tmp_path: Path
+) -> None:
+    admin_api.put(f"/api/v1/settings/sensors/{LEFT_MAC}", json={"location": "lumbar"})
     body = upload(
         api,
         make_visit(api).visit_id,
@@ -272,8 +278,12 @@ def wide_csv() -> bytes:
     return ("\n".join(lines) + "\n").encode()
 
 
-def test_column_templates_crud_and_validation(api: TestClient, other_api: TestClient) -> None:
-    created = api.post("/api/v1/settings/column-templates", json={"name": "Lab wide", "mapping": _mapping()})
+def test_column_templates_crud_and_validation(
+    admin_api: TestClient, api: TestClient, other_admin_api: TestClient
+) -> None:
+    created = admin_api.post(
+        "/api/v1/settings/column-templates", json={"name": "Lab wide", "mapping": _mapping()}
+    )
     assert created.status_code == 201, created.text
     template = created.json()
     assert template["name"] == "Lab wide"
@@ -281,56 +291,63 @@ def test_column_templates_crud_and_validation(api: TestClient, other_api: TestCl
     assert template["mapping"]["time_unit"] == "ms"
     assert len(template["mapping"]["columns"]) == 24
 
-    duplicate = api.post(
+    duplicate = admin_api.post(
         "/api/v1/settings/column-templates", json={"name": "Lab wide", "mapping": _mapping()}
     )
     assert duplicate.status_code == 409
     # another clinic may use the same name, and cannot see this one
     assert (
-        other_api.post(
+        other_admin_api.post(
             "/api/v1/settings/column-templates", json={"name": "Lab wide", "mapping": _mapping()}
         ).status_code
         == 201
     )
-    assert other_api.get(f"/api/v1/settings/column-templates/{template['id']}").status_code == 404
+    assert other_admin_api.get(f"/api/v1/settings/column-templates/{template['id']}").status_code == 404
 
     incomplete = _mapping()
     incomplete["columns"] = [c for c in incomplete["columns"] if c["column"] != "LS_gz"]
-    bad = api.post("/api/v1/settings/column-templates", json={"name": "Broken", "mapping": incomplete})
+    bad = admin_api.post("/api/v1/settings/column-templates", json={"name": "Broken", "mapping": incomplete})
     assert bad.status_code == 422
     assert bad.json()["detail"] == "body.mapping: mapping 'Broken': location left_shank lacks gyr_z"
     wrong_unit = _mapping()
     wrong_unit["columns"][0]["unit"] = "furlongs"
-    detail = api.post("/api/v1/settings/column-templates", json={"name": "B", "mapping": wrong_unit}).json()
+    detail = admin_api.post(
+        "/api/v1/settings/column-templates", json={"name": "B", "mapping": wrong_unit}
+    ).json()
     assert detail["detail"] == "body.mapping: column 'LS_ax': unit 'furlongs' not one of mps2, g for acc"
-    missing = api.post("/api/v1/settings/column-templates", json={"name": "B", "mapping": {"columns": []}})
+    missing = admin_api.post(
+        "/api/v1/settings/column-templates", json={"name": "B", "mapping": {"columns": []}}
+    )
     assert missing.status_code == 422
     assert "missing or malformed entry" in missing.json()["detail"]
     assert (
-        api.post("/api/v1/settings/column-templates", json={"name": "   ", "mapping": _mapping()}).status_code
+        admin_api.post(
+            "/api/v1/settings/column-templates", json={"name": "   ", "mapping": _mapping()}
+        ).status_code
         == 422
     )
 
-    renamed = api.put(
+    renamed = admin_api.put(
         f"/api/v1/settings/column-templates/{template['id']}", json={"name": "Lab v2", "mapping": _mapping()}
     )
     assert renamed.status_code == 200
     assert renamed.json()["mapping"]["name"] == "Lab v2"
-    api.post("/api/v1/settings/column-templates", json={"name": "Other", "mapping": _mapping()})
-    clash = api.put(
+    admin_api.post("/api/v1/settings/column-templates", json={"name": "Other", "mapping": _mapping()})
+    clash = admin_api.put(
         f"/api/v1/settings/column-templates/{template['id']}", json={"name": "Other", "mapping": _mapping()}
     )
     assert clash.status_code == 409
     names = [t["name"] for t in api.get("/api/v1/settings/column-templates").json()["items"]]
     assert names == ["Lab v2", "Other"]
-    assert other_api.delete(f"/api/v1/settings/column-templates/{template['id']}").status_code == 404
-    assert api.delete(f"/api/v1/settings/column-templates/{template['id']}").status_code == 204
+    assert other_admin_api.delete(f"/api/v1/settings/column-templates/{template['id']}").status_code == 404
+    assert admin_api.delete(f"/api/v1/settings/column-templates/{template['id']}").status_code == 204
     assert api.get(f"/api/v1/settings/column-templates/{template['id']}").status_code == 404
 
 
 def test_wide_csv_upload_with_a_saved_template_is_imported_and_analysed(
     api: TestClient,
-    other_api: TestClient,
+    admin_api: TestClient,
+    other_admin_api: TestClient,
     wide_csv: bytes,
     db_session: Session,
     run_jobs: Callable[[], int],
@@ -338,7 +355,7 @@ def test_wide_csv_upload_with_a_saved_template_is_imported_and_analysed(
     visit = make_visit(api)
     # without a mapping the layout is not recognised
     assert upload(api, visit.visit_id, wide_csv, name="lab.csv").status_code == 422
-    template = api.post(
+    template = admin_api.post(
         "/api/v1/settings/column-templates", json={"name": "Lab wide", "mapping": _mapping()}
     ).json()
     response = upload(api, visit.visit_id, wide_csv, name="lab.csv", column_template_id=template["id"])
@@ -353,7 +370,7 @@ def test_wide_csv_upload_with_a_saved_template_is_imported_and_analysed(
     assert row.column_mapping["time_column"] == "t_ms"
 
     # editing or deleting the template later does not change how the recording is read
-    api.delete(f"/api/v1/settings/column-templates/{template['id']}")
+    admin_api.delete(f"/api/v1/settings/column-templates/{template['id']}")
     queued = api.post(f"/api/v1/recordings/{body['recording']['id']}/analyses", json={"sensors": 4})
     assert queued.status_code == 202, queued.text
     assert run_jobs() == 1
@@ -361,7 +378,7 @@ def test_wide_csv_upload_with_a_saved_template_is_imported_and_analysed(
     assert done["status"] == "done", done["error"]
 
     # an unknown template, or another clinic's, is a 404
-    other = other_api.post(
+    other = other_admin_api.post(
         "/api/v1/settings/column-templates", json={"name": "Theirs", "mapping": _mapping()}
     ).json()
     missing = upload(api, visit.visit_id, wide_csv + b"\n", name="lab.csv", column_template_id=other["id"])
@@ -369,11 +386,70 @@ def test_wide_csv_upload_with_a_saved_template_is_imported_and_analysed(
     assert "column template" in missing.json()["detail"]
 
 
-def test_viewers_read_the_settings_but_do_not_change_them(app: FastAPI, db_session: Session) -> None:
-    with signed_in(app, add_member(db_session, f"v{uuid.uuid4().hex[:8]}", role="viewer")) as viewer:
-        assert viewer.get("/api/v1/settings/sensors").status_code == 200
-        assert viewer.get("/api/v1/settings/column-templates").status_code == 200
-        put = viewer.put(f"/api/v1/settings/sensors/{LEFT_MAC}", json={"location": "left_shank"})
-        assert put.status_code == 403
-        post = viewer.post("/api/v1/settings/column-templates", json={"name": "x", "mapping": _mapping()})
-        assert post.status_code == 403
+# ---------------------------------------------------------------- who may change the settings
+
+WRITES = [
+    ("PUT", f"/api/v1/settings/sensors/{LEFT_MAC}", {"location": "left_shank"}),
+    ("DELETE", f"/api/v1/settings/sensors/{LEFT_MAC}", None),
+    ("POST", "/api/v1/settings/column-templates", "template"),
+    ("PUT", "/api/v1/settings/column-templates/{template_id}", "template"),
+    ("DELETE", "/api/v1/settings/column-templates/{template_id}", None),
+]
+
+
+@pytest.mark.parametrize("role", ["viewer", "clinician"])
+def test_only_admins_change_the_settings_every_role_reads_them(
+    role: str, app: FastAPI, admin_api: TestClient, db_session: Session, member: Member
+) -> None:
+    admin_api.put(f"/api/v1/settings/sensors/{LEFT_MAC}", json={"location": "right_shank"})
+    template = admin_api.post(
+        "/api/v1/settings/column-templates", json={"name": "Lab wide", "mapping": _mapping()}
+    ).json()
+    with signed_in(app, add_user(db_session, member.clinic_id, role)) as caller:
+        # reading: the upload wizard needs the templates, the settings page shows both
+        assert caller.get("/api/v1/settings/sensors").json()["items"][0]["location"] == "right_shank"
+        assert caller.get(f"/api/v1/settings/sensors/{LEFT_MAC}").status_code == 200
+        assert [t["name"] for t in caller.get("/api/v1/settings/column-templates").json()["items"]] == [
+            "Lab wide"
+        ]
+        assert caller.get(f"/api/v1/settings/column-templates/{template['id']}").status_code == 200
+        for method, route, body in WRITES:
+            path = route.format(template_id=template["id"])
+            json = {"name": "Mine", "mapping": _mapping()} if body == "template" else body
+            response = caller.request(method, path, json=json)
+            assert response.status_code == 403, f"{role} {method} {path}: {response.text}"
+            assert response.json()["error"] == "forbidden"
+    # nothing changed
+    assert admin_api.get(f"/api/v1/settings/sensors/{LEFT_MAC}").json()["location"] == "right_shank"
+    assert [t["name"] for t in admin_api.get("/api/v1/settings/column-templates").json()["items"]] == [
+        "Lab wide"
+    ]
+
+
+def test_an_admin_makes_every_settings_write(admin_api: TestClient) -> None:
+    template = admin_api.post(
+        "/api/v1/settings/column-templates", json={"name": "Lab wide", "mapping": _mapping()}
+    ).json()
+    expected = {"PUT": 200, "POST": 201, "DELETE": 204}
+    for method, route, body in WRITES:
+        path = route.format(template_id=template["id"])
+        json = {"name": f"Lab {method}", "mapping": _mapping()} if body == "template" else body
+        response = admin_api.request(method, path, json=json)
+        assert response.status_code == expected[method], f"{method} {path}: {response.text}"
+
+
+def test_a_clinician_confirming_an_upload_still_teaches_the_registry(api: TestClient, tmp_path: Path) -> None:
+    """Issue #3: the MAC → location mapping is remembered for the next upload (no admin needed)."""
+    body = upload(
+        api,
+        make_visit(api).visit_id,
+        _metabase_zip(tmp_path, "1", "2021-10-29T10.18.39.911", 1635517120000),
+        name="s.zip",
+    ).json()
+    mapping = {f"device_{LEFT_MAC}": "left_shank", f"device_{RIGHT_MAC}": "right_shank"}
+    rec_id = body["recording"]["id"]
+    assert api.post(f"/api/v1/recordings/{rec_id}/analyses", json={"mapping": mapping}).status_code == 202
+    registry = {s["device_id"]: s["location"] for s in api.get("/api/v1/settings/sensors").json()["items"]}
+    assert registry == {"EB:94:2C:ED:94:72": "left_shank", "C8:1F:3D:2E:1A:07": "right_shank"}
+    # but the settings endpoints themselves stay closed to the clinician
+    assert api.delete(f"/api/v1/settings/sensors/{LEFT_MAC}").status_code == 403

@@ -1,10 +1,19 @@
 """``audited``: the dependency of every route that touches patient data; it writes the audit entries.
 
-It runs around the endpoint. On success it appends, in the request's transaction (committed with the data),
-one entry per patient the request concerned: the patient of the route's ``patient_id`` / ``visit_id`` /
-``recording_id`` / ``analysis_id``, or those an endpoint reports with :meth:`AuditContext.add_patients`
-(one per patient in a list). On failure (403, 404, 409, …) the request's work is rolled back and one
-``failure`` entry is written in a transaction of its own. Unauthenticated requests (401) are not recorded.
+It runs around the endpoint — and around the caller's authentication, which comes after it. On success it
+appends, in the request's transaction (committed with the data), one entry per patient the request
+concerned: the patient of the route's ``patient_id`` / ``visit_id`` / ``recording_id`` / ``analysis_id``, or
+those an endpoint reports with :meth:`AuditContext.add_patients` (one per patient in a list).
+
+On any error the request's work is rolled back and the entry is written in a transaction of its own (so it
+survives the rollback), with the route, the id in the URL, the client's address and the status:
+
+* ``denied`` — 401 (no session, an expired or unknown one, a bad bearer token: actor ``anonymous``, labelled
+  with the user of an expired session when the cookie names one), 403 (role, scope, CSRF, TOTP: the caller),
+  or a 404 for data that exists in *another* clinic. The entry goes to the clinic of the data the URL names
+  (with its patient); a signed-in caller's own clinic gets an entry too (without the other clinic's patient).
+  Anonymous denied entries are bounded per address and overall (:mod:`gaitlab.audit.throttle`).
+* ``failure`` — any other error (a 404 for what does not exist, 409, 422, …), in the caller's clinic.
 """
 
 from __future__ import annotations
@@ -12,17 +21,20 @@ from __future__ import annotations
 import uuid
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
+from datetime import UTC, datetime, timedelta
 from typing import Annotated, Any
 
 from fastapi import Depends, Request
+from fastapi.exceptions import RequestValidationError
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
-from gaitlab.audit import service
-from gaitlab.auth.service import CurrentUser
+from gaitlab.audit import service, throttle
+from gaitlab.auth.service import CurrentUser, UnauthenticatedAs
+from gaitlab.config import Settings
 from gaitlab.db import UnitOfWork, get_units
-from gaitlab.models import Analysis, Recording, Visit
-from gaitlab.web import SessionDep
+from gaitlab.models import Analysis, Patient, Recording, Visit
+from gaitlab.web import SessionDep, SettingsDep
 
 _ID_PARAMS = ("patient_id", "visit_id", "recording_id", "analysis_id")
 
@@ -62,27 +74,143 @@ def _patient_of(session: Session, param: str, value: Any) -> uuid.UUID | None:
     )
 
 
+@dataclass(frozen=True)
+class Target:
+    """The owner of the data a URL names: its clinic and patient."""
+
+    clinic_id: uuid.UUID
+    patient_id: uuid.UUID
+
+
+def _target(session: Session, request: Request) -> Target | None:
+    """Whose data the route's id names, in any clinic (None: no id, not an id, or nothing of that id)."""
+    for param in _ID_PARAMS:
+        if param not in request.path_params:
+            continue
+        try:
+            key = uuid.UUID(str(request.path_params[param]))
+        except ValueError:
+            return None
+        if param == "patient_id":
+            query = select(Patient.clinic_id, Patient.id).where(Patient.id == key)
+        elif param == "visit_id":
+            query = select(Visit.clinic_id, Visit.patient_id).where(Visit.id == key)
+        elif param == "recording_id":
+            query = (
+                select(Visit.clinic_id, Visit.patient_id)
+                .join(Recording, Recording.visit_id == Visit.id)
+                .where(Recording.id == key)
+            )
+        else:
+            query = (
+                select(Visit.clinic_id, Visit.patient_id)
+                .join(Recording, Recording.visit_id == Visit.id)
+                .join(Analysis, Analysis.recording_id == Recording.id)
+                .where(Analysis.id == key)
+            )
+        row = session.execute(query).first()
+        return None if row is None else Target(row[0], row[1])
+    return None
+
+
+def _status_of(exc: Exception) -> int:
+    if isinstance(exc, RequestValidationError):
+        return 422
+    status = getattr(exc, "status_code", None)
+    return status if isinstance(status, int) else 500
+
+
+def _limits(settings: Settings) -> throttle.Limits:
+    return throttle.Limits(
+        per_ip=settings.audit_denied_per_ip,
+        overall=settings.audit_denied_overall,
+        window=timedelta(minutes=settings.audit_denied_window_minutes),
+    )
+
+
+def _client_ip(request: Request) -> str:
+    return request.client.host if request.client else "unknown"
+
+
+def record_refusal(request: Request, own: Session, settings: Settings, action: str, status: int) -> None:
+    """The entries of a request that failed with ``status`` (in ``own``, a transaction of its own)."""
+    actor: CurrentUser | None = getattr(request.state, "actor", None)
+    target = _target(own, request)
+    common: dict[str, Any] = {
+        "action": action,
+        "resource": _resource(request),
+        "resource_id": _resource_id(request),
+        "status_code": status,
+        "source_ip": _client_ip(request),
+    }
+    if actor is None:
+        decision = throttle.admit(own, _client_ip(request), datetime.now(UTC), _limits(settings))
+        for summary in decision.summaries:
+            where = f"from {summary.address}" if summary.address else "from all addresses together"
+            service.record(
+                own,
+                actor=None,
+                action="throttled",
+                resource=f"{summary.count} further denied anonymous requests {where}, counted, not itemised, "
+                f"{summary.since.isoformat(timespec='seconds')} to {summary.until.isoformat(timespec='seconds')}",
+                resource_id=summary.key[:100],
+                outcome="denied",
+                status_code=429,
+                source_ip=summary.address,
+            )
+        if not decision.itemise:
+            return
+        claimed: UnauthenticatedAs | None = getattr(request.state, "unauthenticated_as", None)
+        clinic_id = target.clinic_id if target else (claimed.clinic_id if claimed else None)
+        label = f"expired session of {claimed.email}" if claimed else None
+        service.record(
+            own,
+            actor=None,
+            actor_label=label,
+            clinic_id=clinic_id,
+            patient_ids=[target.patient_id if target else None],
+            outcome="denied",
+            **common,
+        )
+        return
+    foreign = target is not None and target.clinic_id != actor.clinic_id
+    denied = status in (401, 403) or (status == 404 and foreign)
+    service.record(
+        own,
+        actor=actor,
+        patient_ids=[target.patient_id if target is not None and not foreign else None],
+        outcome="denied" if denied else "failure",
+        **common,
+    )
+    if target is not None and foreign:
+        # The clinic whose patient was asked for learns of it (who: an id, not another clinic's e-mail).
+        service.record(
+            own,
+            actor=None,
+            actor_type=actor.kind,
+            actor_id=str(actor.id),
+            actor_label=f"{actor.kind} of another clinic",
+            clinic_id=target.clinic_id,
+            patient_ids=[target.patient_id],
+            outcome="denied",
+            **common,
+        )
+
+
 def audited(
-    request: Request, session: SessionDep, units: Annotated[UnitOfWork, Depends(get_units)]
+    request: Request,
+    session: SessionDep,
+    units: Annotated[UnitOfWork, Depends(get_units)],
+    settings: SettingsDep,
 ) -> Iterator[AuditContext]:
     ctx = AuditContext()
     try:
         yield ctx
     except Exception as exc:
-        actor: CurrentUser | None = getattr(request.state, "actor", None)
-        if actor is not None:
-            status = int(getattr(exc, "status_code", 500))
-            session.rollback()
-            with units() as own:
-                service.record(
-                    own,
-                    actor=actor,
-                    action=ctx.action or service.ACTIONS.get(request.method, request.method.lower()),
-                    resource=_resource(request),
-                    resource_id=_resource_id(request),
-                    outcome="failure",
-                    status_code=status,
-                )
+        session.rollback()
+        action = ctx.action or service.ACTIONS.get(request.method, request.method.lower())
+        with units() as own:
+            record_refusal(request, own, settings, action, _status_of(exc))
         raise
     actor = getattr(request.state, "actor", None)
     if actor is None:  # pragma: no cover - every audited route authenticates

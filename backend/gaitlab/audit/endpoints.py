@@ -32,11 +32,16 @@ class AuditEventOut(BaseModel):
     actor_type: str = Field(description="user, api_client or anonymous")
     actor_id: str | None
     actor_label: str | None = Field(description="E-mail or client id")
-    action: str = Field(description="read, create, update, delete, login")
+    action: str = Field(
+        description="read, create, update, delete, login; throttled: a count of denied anonymous requests that "
+        "were not itemised (docs/operations.md)"
+    )
     resource: str = Field(description="Method and route")
     resource_id: str | None
     patient_id: uuid.UUID | None
-    outcome: str = Field(description="success or failure")
+    outcome: str = Field(
+        description="success; denied (401, 403, or another clinic's data); failure (any other error)"
+    )
     status_code: int
     source_ip: str | None
     hash: str

@@ -48,6 +48,10 @@ ACTIONS = {
     "PATCH": "update",
     "DELETE": "delete",
 }
+OUTCOMES = ("success", "failure", "denied")
+"""``denied``: refused for who the caller is — no or expired session, bad token (401), a role or scope that may
+not (403), another clinic's data (answered 404); ``failure``: any other error (404 of what does not exist,
+409, 422 …)."""
 
 
 def canonical(event: AuditEvent) -> bytes:
@@ -80,8 +84,13 @@ def record(
     source_ip: str | None = None,
     actor_label: str | None = None,
     clinic_id: uuid.UUID | None = None,
+    actor_type: str | None = None,
+    actor_id: str | None = None,
 ) -> list[AuditEvent]:
-    """Append one entry per patient in ``patient_ids`` (``[None]``: one entry about no particular patient)."""
+    """Append one entry per patient in ``patient_ids`` (``[None]``: one entry about no particular patient).
+
+    The entry belongs to ``clinic_id`` if given, else to the actor's clinic. Without an ``actor`` the entry is
+    about ``actor_type`` (default ``anonymous``) / ``actor_id`` / ``actor_label`` as given."""
     session.execute(text("SELECT pg_advisory_xact_lock(:k)"), {"k": _LOCK_KEY})
     prev = session.scalar(select(AuditEvent.hash).order_by(AuditEvent.id.desc()).limit(1)) or GENESIS
     now = datetime.now(UTC)
@@ -89,9 +98,11 @@ def record(
     for patient_id in patient_ids or (None,):
         event = AuditEvent(
             occurred_at=now,
-            clinic_id=actor.clinic_id if actor is not None else clinic_id,
-            actor_type=actor.kind if actor is not None else "anonymous",
-            actor_id=str(actor.id) if actor is not None else None,
+            clinic_id=clinic_id
+            if clinic_id is not None
+            else (actor.clinic_id if actor is not None else None),
+            actor_type=actor.kind if actor is not None else (actor_type or "anonymous"),
+            actor_id=str(actor.id) if actor is not None else actor_id,
             actor_label=actor.email if actor is not None else actor_label,
             action=action,
             resource=resource[:300],

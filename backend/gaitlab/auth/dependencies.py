@@ -8,6 +8,10 @@
 * ``ReaderDep``: a user, or an EHR client with a bearer token carrying ``patient/*.read`` (the read
   endpoints of patients, visits and their FHIR Bundles).
 
+Who called is kept in ``request.state`` for the audit trail, also when the request is then refused:
+``actor`` (the user or client, set before the CSRF, TOTP, role and scope checks) or, for a cookie of an
+expired session, ``unauthenticated_as``.
+
 The session check runs in a short transaction of its own, not in the request's session: the request's
 database connection is only taken when the endpoint needs it (an upload streams its body first).
 """
@@ -22,7 +26,7 @@ from fastapi import Depends, Request
 from sqlalchemy import select
 
 from gaitlab.auth import tokens
-from gaitlab.auth.service import CurrentUser, authenticate, csrf_ok
+from gaitlab.auth.service import CurrentUser, authenticate, csrf_ok, expired_session_user
 from gaitlab.config import Settings
 from gaitlab.db import UnitOfWork, get_units
 from gaitlab.errors import ApiError
@@ -62,7 +66,14 @@ def current_user(
         raise ApiError(403, "forbidden", "this endpoint needs a signed-in user; bearer tokens may only read")
     token = request.cookies.get(SESSION_COOKIE)
     with units() as session:
-        user = authenticate(session, token, timedelta(minutes=settings.session_idle_minutes))
+        try:
+            user = authenticate(session, token, timedelta(minutes=settings.session_idle_minutes))
+        except ApiError:
+            if token:
+                request.state.unauthenticated_as = expired_session_user(session, token)
+            raise
+    user = replace(user, ip=client_ip(request))
+    request.state.actor = user  # known from here on, also if the checks below refuse the request
     if request.method not in SAFE_METHODS and not csrf_ok(token or "", request.headers.get(CSRF_HEADER)):
         raise ApiError(
             403,
@@ -75,8 +86,6 @@ def current_user(
             "totp_required",
             "admins must sign in with a TOTP code: enrol at POST /api/v1/auth/totp, then sign in again",
         )
-    user = replace(user, ip=client_ip(request))
-    request.state.actor = user
     return user
 
 
@@ -109,12 +118,6 @@ def reader(
     if token is None:
         return current_user(request, units, settings)
     claims = tokens.verify(settings, token)
-    if tokens.READ_SCOPE not in claims.scopes:
-        raise ApiError(
-            403, "insufficient_scope", f"the token lacks the scope {tokens.READ_SCOPE}"
-        ).with_headers(
-            {"WWW-Authenticate": f'Bearer error="insufficient_scope", scope="{tokens.READ_SCOPE}"'}
-        )
     with units() as session:
         client = session.scalars(
             select(ApiClient).where(
@@ -134,7 +137,13 @@ def reader(
         scopes=claims.scopes,
         ip=client_ip(request),
     )
-    request.state.actor = caller
+    request.state.actor = caller  # known from here on, also if the scope check refuses the request
+    if tokens.READ_SCOPE not in claims.scopes:
+        raise ApiError(
+            403, "insufficient_scope", f"the token lacks the scope {tokens.READ_SCOPE}"
+        ).with_headers(
+            {"WWW-Authenticate": f'Bearer error="insufficient_scope", scope="{tokens.READ_SCOPE}"'}
+        )
     return caller
 
 

@@ -47,6 +47,15 @@ def live_session(
     return None if row is None else (row[0], row[1])
 
 
+def session_user(session: Session, token_sha256: str) -> User | None:
+    """The user of a session, live or not."""
+    return session.scalars(
+        select(User)
+        .join(UserSession, UserSession.user_id == User.id)
+        .where(UserSession.token_sha256 == token_sha256)
+    ).first()
+
+
 def delete_session(session: Session, token_sha256: str) -> None:
     session.execute(delete(UserSession).where(UserSession.token_sha256 == token_sha256))
 

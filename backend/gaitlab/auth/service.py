@@ -49,6 +49,16 @@ class CurrentUser:
 
 
 @dataclass(frozen=True)
+class UnauthenticatedAs:
+    """Whose expired (or idle-ended) session the cookie of a refused request names — for the audit trail only;
+    such a request is anonymous in every other respect."""
+
+    user_id: uuid.UUID
+    clinic_id: uuid.UUID
+    email: str
+
+
+@dataclass(frozen=True)
 class SignIn:
     token: str
     user: CurrentUser
@@ -143,6 +153,12 @@ def authenticate(
     if now - user_session.last_seen_at >= TOUCH_EVERY:
         user_session.last_seen_at = now
     return _current(user, user_session.mfa)
+
+
+def expired_session_user(session: Session, token: str) -> UnauthenticatedAs | None:
+    """The user of a session token that no longer signs anyone in (None: no such session)."""
+    user = repository.session_user(session, hash_token(token))
+    return None if user is None else UnauthenticatedAs(user.id, user.clinic_id, user.email)
 
 
 def logout(session: Session, token: str | None) -> None:

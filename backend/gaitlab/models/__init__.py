@@ -4,6 +4,7 @@ from gaitlab.models.analysis import Analysis
 from gaitlab.models.analysis_trace import AnalysisTrace
 from gaitlab.models.api_client import ApiClient
 from gaitlab.models.audit_event import AuditEvent
+from gaitlab.models.audit_throttle import AuditThrottle
 from gaitlab.models.base import Base
 from gaitlab.models.clinic import Clinic
 from gaitlab.models.column_template import ColumnTemplate
@@ -23,6 +24,7 @@ __all__ = [
     "AnalysisTrace",
     "ApiClient",
     "AuditEvent",
+    "AuditThrottle",
     "Base",
     "Clinic",
     "ColumnTemplate",

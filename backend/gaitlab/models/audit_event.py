@@ -33,7 +33,7 @@ class AuditEvent(Base):
     resource: Mapped[str] = mapped_column(String(300), comment="Method and route, e.g. GET /api/v1/…")
     resource_id: Mapped[str | None] = mapped_column(String(100), comment="The id in the route")
     patient_id: Mapped[uuid.UUID | None] = mapped_column()
-    outcome: Mapped[str] = mapped_column(String(20), comment="success or failure")
+    outcome: Mapped[str] = mapped_column(String(20), comment="success, failure or denied")
     status_code: Mapped[int] = mapped_column(Integer)
     source_ip: Mapped[str | None] = mapped_column(String(64))
     prev_hash: Mapped[str] = mapped_column(String(64))

@@ -5,6 +5,11 @@ and falls back to the ``pgserver`` wheel (which ships PostgreSQL) when there are
 127.0.0.1 only, with password (SCRAM) authentication; the generated password is kept next to the data
 directory with mode 0600. PostgreSQL refuses to run as root, so when we are root the server runs as the
 ``postgres`` system user (``runuser``), which owns the data directory.
+
+Roles (:meth:`EmbeddedPostgres.ensure_roles`, on every start): the cluster's superuser ``gaitlab`` only
+administers; ``gaitlab_owner`` owns the database and every object in it and runs the migrations;
+``gaitlab_app`` — what the server and the workers connect as — owns nothing and gets row access only
+(:mod:`gaitlab.platform.db_roles`). Their passwords are kept next to the superuser's, mode 0600.
 """
 
 from __future__ import annotations
@@ -17,11 +22,61 @@ import shutil
 import socket
 import subprocess
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
+
+from sqlalchemy.engine import make_url
+
+from gaitlab.platform.db_roles import APP_ROLE, OWNER_ROLE, libpq_kwargs
 
 SUPERUSER = "gaitlab"
 DATABASE = "gaitlab"
+
+
+_OWN_EVERYTHING = """
+DO $$
+DECLARE
+  owner_name text := {owner};
+  r record;
+BEGIN
+  -- Objects a cluster made before the owner role existed belong to the superuser: hand them over. Tables
+  -- first (their serial sequences follow), then the other sequences, views, routines and standalone types.
+  FOR r IN SELECT c.oid::regclass AS name, c.relkind FROM pg_class c
+            WHERE c.relnamespace = 'public'::regnamespace AND c.relkind IN ('r', 'p', 'v', 'm', 'f')
+              AND c.relowner = (SELECT oid FROM pg_roles WHERE rolname = current_user) LOOP
+    EXECUTE format(
+      CASE r.relkind WHEN 'v' THEN 'ALTER VIEW %s OWNER TO %I' WHEN 'm' THEN 'ALTER MATERIALIZED VIEW %s OWNER TO %I'
+                     WHEN 'f' THEN 'ALTER FOREIGN TABLE %s OWNER TO %I' ELSE 'ALTER TABLE %s OWNER TO %I' END,
+      r.name, owner_name);
+  END LOOP;
+  FOR r IN SELECT c.oid::regclass AS name FROM pg_class c
+            WHERE c.relnamespace = 'public'::regnamespace AND c.relkind = 'S'
+              AND c.relowner = (SELECT oid FROM pg_roles WHERE rolname = current_user) LOOP
+    EXECUTE format('ALTER SEQUENCE %s OWNER TO %I', r.name, owner_name);
+  END LOOP;
+  FOR r IN SELECT p.oid::regprocedure AS name, p.prokind FROM pg_proc p
+            WHERE p.pronamespace = 'public'::regnamespace
+              AND p.proowner = (SELECT oid FROM pg_roles WHERE rolname = current_user) LOOP
+    EXECUTE format(CASE r.prokind WHEN 'a' THEN 'ALTER AGGREGATE %s OWNER TO %I' ELSE 'ALTER ROUTINE %s OWNER TO %I' END,
+                   r.name, owner_name);
+  END LOOP;
+  FOR r IN SELECT t.oid::regtype AS name, t.typtype FROM pg_type t
+            WHERE t.typnamespace = 'public'::regnamespace AND t.typtype IN ('e', 'd', 'r', 'c')
+              AND (t.typrelid = 0 OR (SELECT relkind FROM pg_class WHERE oid = t.typrelid) = 'c')
+              AND t.typowner = (SELECT oid FROM pg_roles WHERE rolname = current_user) LOOP
+    EXECUTE format(CASE r.typtype WHEN 'd' THEN 'ALTER DOMAIN %s OWNER TO %I' ELSE 'ALTER TYPE %s OWNER TO %I' END,
+                   r.name, owner_name);
+  END LOOP;
+END $$
+"""
+
+
+@dataclass(frozen=True)
+class RoleUrls:
+    """URLs of the embedded database as its owner (migrations) and as the application role (server, workers)."""
+
+    owner: str
+    app: str
 
 
 class EmbeddedPostgresError(RuntimeError):
@@ -68,10 +123,14 @@ class EmbeddedPostgres:
 
     data_dir: Path
     port: int
+    _superuser_url: str | None = field(default=None, init=False, repr=False)
 
     @property
     def _password_file(self) -> Path:
         return self.data_dir.parent / f"{self.data_dir.name}.password"
+
+    def _role_password_file(self, role: str) -> Path:
+        return self.data_dir.parent / f"{self.data_dir.name}.{role}.password"
 
     @property
     def _log_file(self) -> Path:
@@ -195,6 +254,7 @@ class EmbeddedPostgres:
                 "pg_ctl start",
             )
         self._ensure_database()
+        self._superuser_url = self.url
         return self.url
 
     def stop(self) -> None:
@@ -246,4 +306,54 @@ class EmbeddedPostgres:
         with contextlib.suppress(Exception):
             server.psql(f'CREATE DATABASE "{DATABASE}";')
         uri = str(server.get_uri(DATABASE))
-        return uri.replace("postgresql://", "postgresql+psycopg://", 1)
+        self._superuser_url = uri.replace("postgresql://", "postgresql+psycopg://", 1)
+        return self._superuser_url
+
+    # -- roles -----------------------------------------------------------------------------------------
+    def _role_password(self, role: str) -> str:
+        path = self._role_password_file(role)
+        if path.exists():
+            return path.read_text().strip()
+        password = secrets.token_urlsafe(24)
+        path.write_text(password + "\n")
+        path.chmod(0o600)
+        return password
+
+    def ensure_roles(self) -> RoleUrls:
+        """Create or repair (idempotent; every start) the owner and application roles; return their URLs.
+
+        As the superuser: both roles exist with their stored passwords and no special attributes; the owner
+        owns the database and every object in it (a cluster from before the roles existed is handed over);
+        nobody but the owner may create objects in ``public``. The application role's row grants are made
+        after the migrations, by the owner (:func:`gaitlab.platform.db_roles.grant_app_privileges`).
+        """
+        import psycopg
+        from psycopg import sql
+
+        if self._superuser_url is None:
+            raise EmbeddedPostgresError("start the cluster before creating its roles")
+        passwords = {OWNER_ROLE: self._role_password(OWNER_ROLE), APP_ROLE: self._role_password(APP_ROLE)}
+        with psycopg.connect(**libpq_kwargs(self._superuser_url), autocommit=True) as conn:  # type: ignore[arg-type]
+            for role, password in passwords.items():
+                exists = conn.execute("SELECT 1 FROM pg_roles WHERE rolname = %s", (role,)).fetchone()
+                verb = "ALTER" if exists else "CREATE"
+                conn.execute(
+                    sql.SQL(
+                        "{} ROLE {} LOGIN NOSUPERUSER NOCREATEDB NOCREATEROLE NOREPLICATION NOBYPASSRLS "
+                        "PASSWORD {}"
+                    ).format(sql.SQL(verb), sql.Identifier(role), sql.Literal(password))
+                )
+            owner = sql.Identifier(OWNER_ROLE)
+            conn.execute(sql.SQL("ALTER DATABASE {} OWNER TO {}").format(sql.Identifier(DATABASE), owner))
+            conn.execute(sql.SQL("REVOKE CREATE ON SCHEMA public FROM PUBLIC"))
+            conn.execute(sql.SQL("GRANT USAGE, CREATE ON SCHEMA public TO {}").format(owner))
+            conn.execute(sql.SQL(_OWN_EVERYTHING).format(owner=sql.Literal(OWNER_ROLE)))
+        base = make_url(self._superuser_url)
+        return RoleUrls(
+            owner=base.set(username=OWNER_ROLE, password=passwords[OWNER_ROLE]).render_as_string(
+                hide_password=False
+            ),
+            app=base.set(username=APP_ROLE, password=passwords[APP_ROLE]).render_as_string(
+                hide_password=False
+            ),
+        )

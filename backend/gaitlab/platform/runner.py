@@ -14,7 +14,7 @@ from sqlalchemy.orm import Session
 from gaitlab.config import Settings
 from gaitlab.db import get_engine
 from gaitlab.platform.embedded_pg import EmbeddedPostgres
-from gaitlab.platform.migrations import upgrade_head
+from gaitlab.platform.migrations import prepare_database
 from gaitlab.platform.seed import seed_demo
 
 log = logging.getLogger("gaitlab.run")
@@ -33,20 +33,32 @@ def run(settings: Settings) -> int:
     worker: subprocess.Popen[bytes] | None = None
     try:
         url = settings.database_url
+        migration_url = settings.database_migration_url
         if not url:
             embedded = EmbeddedPostgres(settings.var_dir / "postgres", settings.embedded_pg_port)
             _say(f"starting embedded PostgreSQL in {embedded.data_dir} on 127.0.0.1:{embedded.port}")
-            url = embedded.start()
+            embedded.start()
+            roles = embedded.ensure_roles()
+            url, migration_url = roles.app, roles.owner
+            _say(
+                "database roles: gaitlab_owner runs the migrations, the server and worker connect as gaitlab_app"
+            )
         else:
-            _say("using DATABASE_URL")
+            _say("using DATABASE_URL" + (" (migrations: DATABASE_MIGRATION_URL)" if migration_url else ""))
+        # The worker inherits the environment: it connects with the application role too.
         os.environ["DATABASE_URL"] = url
+        os.environ.pop("DATABASE_MIGRATION_URL", None)
         settings.database_url = url
         _say("applying migrations")
-        upgrade_head(url)
+        prepare_database(url, migration_url)
         with Session(get_engine(url)) as session:
             login = seed_demo(session)
             session.commit()
         _say(f"demo login: {login.email} / {login.password}")
+        _say(
+            f"demo admin: {login.admin_email} / {login.admin_password} / TOTP secret {login.admin_totp_secret} "
+            "(add it to an authenticator app; admins sign in with its 6-digit code)"
+        )
         if WORKER_ARGV:
             worker = subprocess.Popen([sys.executable, *WORKER_ARGV], env=os.environ.copy())
             _say(f"analysis worker started (pid {worker.pid})")

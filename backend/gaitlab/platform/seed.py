@@ -1,10 +1,12 @@
-"""Seed the demo clinic used by `make run` (idempotent): a login, two patients, a queued analysis each."""
+"""Seed the demo clinic used by `make run` (idempotent): a clinician login, an admin login (with TOTP), two
+patients, a queued analysis each."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from datetime import UTC, datetime, timedelta
 
+import pyotp
 from pwdlib import PasswordHash
 from sqlalchemy import select
 from sqlalchemy.orm import Session
@@ -14,6 +16,8 @@ from gaitlab.models import Clinic, Patient, User, Visit
 DEMO_CLINIC_SLUG = "demo"
 DEMO_EMAIL = "demo@gaitlab.local"
 DEMO_PASSWORD = "gaitlab-demo"  # printed on the console by `gaitlab run`; for the local demo clinic only
+DEMO_ADMIN_EMAIL = "admin@gaitlab.local"
+DEMO_ADMIN_PASSWORD = "gaitlab-demo-admin"  # printed too, with its TOTP secret (admins must use TOTP)
 
 DEMO_PATIENTS = (
     # mrn, name, sex, height, simulated scenario index (gaitcore.simulate.small_suite), seed
@@ -27,6 +31,10 @@ class DemoLogin:
     email: str
     password: str
     created: bool
+    admin_email: str = DEMO_ADMIN_EMAIL
+    admin_password: str = DEMO_ADMIN_PASSWORD
+    admin_totp_secret: str = ""
+    """Base32 TOTP secret of the demo admin (RFC 6238, 30 s, 6 digits): add it to an authenticator app."""
 
 
 def seed_demo(session: Session, *, with_patients: bool = True) -> DemoLogin:
@@ -59,9 +67,38 @@ def seed_demo(session: Session, *, with_patients: bool = True) -> DemoLogin:
         # Admins need TOTP; the printed demo login has none, so the demo account is a clinician.
         user.role = "clinician"
     session.flush()
+    admin = _seed_admin(session, clinic)
     if with_patients:
         _seed_patients(session, clinic, user)
-    return DemoLogin(email=DEMO_EMAIL, password=DEMO_PASSWORD, created=created)
+    return DemoLogin(
+        email=DEMO_EMAIL,
+        password=DEMO_PASSWORD,
+        created=created,
+        admin_totp_secret=admin.totp_secret or "",
+    )
+
+
+def _seed_admin(session: Session, clinic: Clinic) -> User:
+    """The demo clinic's admin (settings, users, audit trail): a random TOTP secret, confirmed, kept across
+    restarts (the console prints it each time)."""
+    from datetime import UTC, datetime
+
+    admin = session.scalars(select(User).where(User.email == DEMO_ADMIN_EMAIL)).first()
+    if admin is None:
+        admin = User(
+            clinic_id=clinic.id,
+            email=DEMO_ADMIN_EMAIL,
+            display_name="Demo Admin",
+            password_hash=PasswordHash.recommended().hash(DEMO_ADMIN_PASSWORD),
+            role="admin",
+        )
+        session.add(admin)
+    if not admin.totp_secret or admin.totp_confirmed_at is None:
+        admin.totp_secret = pyotp.random_base32()
+        admin.totp_confirmed_at = datetime.now(UTC)
+        admin.totp_last_counter = None
+    session.flush()
+    return admin
 
 
 def _seed_patients(session: Session, clinic: Clinic, user: User) -> None:

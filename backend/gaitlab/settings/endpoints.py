@@ -7,7 +7,7 @@ from typing import Annotated
 
 from fastapi import APIRouter, Path, Response, status
 
-from gaitlab.auth.dependencies import UserDep, WriterDep
+from gaitlab.auth.dependencies import AdminDep, UserDep
 from gaitlab.errors import ErrorOut
 from gaitlab.settings import service
 from gaitlab.settings.schemas import (
@@ -21,9 +21,12 @@ from gaitlab.settings.schemas import (
 from gaitlab.web import Responses, SessionDep
 
 router = APIRouter(prefix="/settings", tags=["settings"])
-# Reading needs a signed-in member of the clinic; changing needs a clinician or admin (viewers read only).
+# Reading needs a signed-in member of the clinic (the upload wizard reads them); changing them is for the clinic's
+# admins (403 for clinicians and viewers). Uploads still remember a confirmed MAC → location mapping for any
+# clinician: that is recordings.service, not these endpoints.
 _SENSOR_404: Responses = {404: {"model": ErrorOut, "description": "No remembered location for this device"}}
 _TEMPLATE_404: Responses = {404: {"model": ErrorOut, "description": "No such column template in your clinic"}}
+_403: Responses = {403: {"model": ErrorOut, "description": "Only an admin of the clinic may change settings"}}
 _409: Responses = {409: {"model": ErrorOut, "description": "The clinic already has a template of that name"}}
 _422: Responses = {
     422: {
@@ -67,11 +70,11 @@ def get_sensor(device_id: DeviceId, session: SessionDep, user: UserDep) -> Senso
 @router.put(
     "/sensors/{device_id}",
     response_model=SensorAssignmentOut,
-    summary="Set where a device is worn",
-    responses={422: {"model": ErrorOut, "description": "Not a device id or not a location"}},
+    summary="Set where a device is worn (admin)",
+    responses={**_403, 422: {"model": ErrorOut, "description": "Not a device id or not a location"}},
 )
 def put_sensor(
-    device_id: DeviceId, body: SensorAssignmentIn, session: SessionDep, user: WriterDep
+    device_id: DeviceId, body: SensorAssignmentIn, session: SessionDep, user: AdminDep
 ) -> SensorAssignmentOut:
     return SensorAssignmentOut.model_validate(service.put_sensor(session, user, device_id, body.location))
 
@@ -79,10 +82,10 @@ def put_sensor(
 @router.delete(
     "/sensors/{device_id}",
     status_code=status.HTTP_204_NO_CONTENT,
-    summary="Forget a device",
-    responses=_SENSOR_404,
+    summary="Forget a device (admin)",
+    responses={**_403, **_SENSOR_404},
 )
-def delete_sensor(device_id: DeviceId, session: SessionDep, user: WriterDep) -> Response:
+def delete_sensor(device_id: DeviceId, session: SessionDep, user: AdminDep) -> Response:
     service.delete_sensor(session, user, device_id)
     return Response(status_code=status.HTTP_204_NO_CONTENT)
 
@@ -98,11 +101,11 @@ def list_templates(session: SessionDep, user: UserDep) -> ColumnTemplateList:
     "/column-templates",
     response_model=ColumnTemplateOut,
     status_code=status.HTTP_201_CREATED,
-    summary="Save a column mapping as a named template",
+    summary="Save a column mapping as a named template (admin)",
     description="Upload a wide CSV with it: `POST /visits/{id}/recordings?column_template_id=…`.",
-    responses={**_409, **_422},
+    responses={**_403, **_409, **_422},
 )
-def create_template(body: ColumnTemplateIn, session: SessionDep, user: WriterDep) -> ColumnTemplateOut:
+def create_template(body: ColumnTemplateIn, session: SessionDep, user: AdminDep) -> ColumnTemplateOut:
     return ColumnTemplateOut.model_validate(service.create_template(session, user, body))
 
 
@@ -119,12 +122,12 @@ def get_template(template_id: uuid.UUID, session: SessionDep, user: UserDep) -> 
 @router.put(
     "/column-templates/{template_id}",
     response_model=ColumnTemplateOut,
-    summary="Rename or change a column template",
+    summary="Rename or change a column template (admin)",
     description="Recordings already imported with it keep the mapping they were imported with.",
-    responses={**_TEMPLATE_404, **_409, **_422},
+    responses={**_403, **_TEMPLATE_404, **_409, **_422},
 )
 def update_template(
-    template_id: uuid.UUID, body: ColumnTemplateIn, session: SessionDep, user: WriterDep
+    template_id: uuid.UUID, body: ColumnTemplateIn, session: SessionDep, user: AdminDep
 ) -> ColumnTemplateOut:
     return ColumnTemplateOut.model_validate(service.update_template(session, user, template_id, body))
 
@@ -132,9 +135,9 @@ def update_template(
 @router.delete(
     "/column-templates/{template_id}",
     status_code=status.HTTP_204_NO_CONTENT,
-    summary="Delete a column template",
-    responses=_TEMPLATE_404,
+    summary="Delete a column template (admin)",
+    responses={**_403, **_TEMPLATE_404},
 )
-def delete_template(template_id: uuid.UUID, session: SessionDep, user: WriterDep) -> Response:
+def delete_template(template_id: uuid.UUID, session: SessionDep, user: AdminDep) -> Response:
     service.delete_template(session, user, template_id)
     return Response(status_code=status.HTTP_204_NO_CONTENT)

@@ -562,7 +562,7 @@ export interface paths {
         get: operations["list_templates_api_v1_settings_column_templates_get"];
         put?: never;
         /**
-         * Save a column mapping as a named template
+         * Save a column mapping as a named template (admin)
          * @description Upload a wide CSV with it: `POST /visits/{id}/recordings?column_template_id=…`.
          */
         post: operations["create_template_api_v1_settings_column_templates_post"];
@@ -582,12 +582,12 @@ export interface paths {
         /** A column template */
         get: operations["get_template_api_v1_settings_column_templates__template_id__get"];
         /**
-         * Rename or change a column template
+         * Rename or change a column template (admin)
          * @description Recordings already imported with it keep the mapping they were imported with.
          */
         put: operations["update_template_api_v1_settings_column_templates__template_id__put"];
         post?: never;
-        /** Delete a column template */
+        /** Delete a column template (admin) */
         delete: operations["delete_template_api_v1_settings_column_templates__template_id__delete"];
         options?: never;
         head?: never;
@@ -623,10 +623,10 @@ export interface paths {
         };
         /** The remembered location of a device */
         get: operations["get_sensor_api_v1_settings_sensors__device_id__get"];
-        /** Set where a device is worn */
+        /** Set where a device is worn (admin) */
         put: operations["put_sensor_api_v1_settings_sensors__device_id__put"];
         post?: never;
-        /** Forget a device */
+        /** Forget a device (admin) */
         delete: operations["delete_sensor_api_v1_settings_sensors__device_id__delete"];
         options?: never;
         head?: never;
@@ -948,7 +948,7 @@ export interface components {
         AuditEventOut: {
             /**
              * Action
-             * @description read, create, update, delete, login
+             * @description read, create, update, delete, login; throttled: a count of denied anonymous requests that were not itemised (docs/operations.md)
              */
             action: string;
             /** Actor Id */
@@ -975,7 +975,7 @@ export interface components {
             occurred_at: string;
             /**
              * Outcome
-             * @description success or failure
+             * @description success; denied (401, 403, or another clinic's data); failure (any other error)
              */
             outcome: string;
             /** Patient Id */
@@ -4830,6 +4830,15 @@ export interface operations {
                     "application/json": components["schemas"]["ColumnTemplateOut"];
                 };
             };
+            /** @description Only an admin of the clinic may change settings */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description The clinic already has a template of that name */
             409: {
                 headers: {
@@ -4914,6 +4923,15 @@ export interface operations {
                     "application/json": components["schemas"]["ColumnTemplateOut"];
                 };
             };
+            /** @description Only an admin of the clinic may change settings */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such column template in your clinic */
             404: {
                 headers: {
@@ -4960,6 +4978,15 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content?: never;
+            };
+            /** @description Only an admin of the clinic may change settings */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
             };
             /** @description No such column template in your clinic */
             404: {
@@ -5076,6 +5103,15 @@ export interface operations {
                     "application/json": components["schemas"]["SensorAssignmentOut"];
                 };
             };
+            /** @description Only an admin of the clinic may change settings */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Not a device id or not a location */
             422: {
                 headers: {
@@ -5105,6 +5141,15 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content?: never;
+            };
+            /** @description Only an admin of the clinic may change settings */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
             };
             /** @description No remembered location for this device */
             404: {

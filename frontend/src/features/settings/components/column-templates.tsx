@@ -6,8 +6,8 @@ import { mappingSummary, parseMappingJson, starterMapping } from "../mapping";
 
 const STARTER = JSON.stringify(starterMapping(), null, 2);
 
-/** Named column mappings for wide CSVs: list, create (JSON checked by the API), delete. */
-export function ColumnTemplates() {
+/** Named column mappings for wide CSVs: everyone sees the list; an admin (`canEdit`) creates and deletes them. */
+export function ColumnTemplates({ canEdit }: { canEdit: boolean }) {
   const id = useId();
   const templates = useColumnTemplates();
   const create = useCreateTemplate();
@@ -54,49 +54,53 @@ export function ColumnTemplates() {
                 <span>
                   <strong>{t.name}</strong> <span className="muted">{mappingSummary(t.mapping)}</span>
                 </span>
-                <button
-                  type="button"
-                  className="button button--secondary"
-                  disabled={remove.isPending}
-                  onClick={() => remove.mutate(t.id)}
-                >
-                  Delete <span className="visually-hidden">{t.name}</span>
-                </button>
+                {canEdit && (
+                  <button
+                    type="button"
+                    className="button button--secondary"
+                    disabled={remove.isPending}
+                    onClick={() => remove.mutate(t.id)}
+                  >
+                    Delete <span className="visually-hidden">{t.name}</span>
+                  </button>
+                )}
               </li>
             ))}
           </ul>
         ))}
       {remove.isError && <ErrorMessage error={remove.error} title="Could not delete the template" />}
-      <form className="form" onSubmit={submit} aria-label="New column template">
-        <div className="field">
-          <label htmlFor={`${id}-name`}>Template name</label>
-          <input id={`${id}-name`} required maxLength={100} value={name} onChange={(e) => setName(e.target.value)} />
-        </div>
-        <div className="field field--wide">
-          <label htmlFor={`${id}-json`}>Mapping (JSON)</label>
-          <p className="muted" id={`${id}-json-help`}>
-            time_column, time_unit (s, ms or us), delimiter, and columns: each with column (its header), location,
-            quantity (acc or gyr), axis (x, y or z) and unit (acc: g or mps2; gyr: dps or radps). Every location
-            needs all six columns.
-          </p>
-          <textarea
-            id={`${id}-json`}
-            aria-describedby={`${id}-json-help`}
-            rows={14}
-            spellCheck={false}
-            value={json}
-            onChange={(e) => setJson(e.target.value)}
-          />
-          {jsonError && (
-            <p className="field-error" role="alert">
-              {jsonError}
+      {canEdit && (
+        <form className="form" onSubmit={submit} aria-label="New column template">
+          <div className="field">
+            <label htmlFor={`${id}-name`}>Template name</label>
+            <input id={`${id}-name`} required maxLength={100} value={name} onChange={(e) => setName(e.target.value)} />
+          </div>
+          <div className="field field--wide">
+            <label htmlFor={`${id}-json`}>Mapping (JSON)</label>
+            <p className="muted" id={`${id}-json-help`}>
+              time_column, time_unit (s, ms or us), delimiter, and columns: each with column (its header), location,
+              quantity (acc or gyr), axis (x, y or z) and unit (acc: g or mps2; gyr: dps or radps). Every location
+              needs all six columns.
             </p>
-          )}
-        </div>
-        <button type="submit" className="button button--primary" disabled={name.trim() === "" || create.isPending}>
-          {create.isPending ? "Saving…" : "Save the template"}
-        </button>
-      </form>
+            <textarea
+              id={`${id}-json`}
+              aria-describedby={`${id}-json-help`}
+              rows={14}
+              spellCheck={false}
+              value={json}
+              onChange={(e) => setJson(e.target.value)}
+            />
+            {jsonError && (
+              <p className="field-error" role="alert">
+                {jsonError}
+              </p>
+            )}
+          </div>
+          <button type="submit" className="button button--primary" disabled={name.trim() === "" || create.isPending}>
+            {create.isPending ? "Saving…" : "Save the template"}
+          </button>
+        </form>
+      )}
       {create.isError && <ErrorMessage error={create.error} title="The template was not saved" />}
     </section>
   );

@@ -10,6 +10,14 @@ const sensor = {
   updated_by: null,
   updated_at: "2026-03-01T10:00:00+00:00",
 };
+const me = (role: string) => ({
+  id: "0b5f9c5e-8a43-4d3a-9a57-0d4f9e6c1a11",
+  clinic_id: "6a1f3b0e-2f6d-4a57-8b38-5a3c0f0e7d21",
+  email: `${role}@clinic.test`,
+  display_name: role,
+  role,
+  mfa: role === "admin",
+});
 const template = {
   id: "7b0c7a5e-0000-4000-8000-000000000001",
   name: "Lab wide",
@@ -24,6 +32,7 @@ describe("SettingsView", () => {
     const calls: { method: string; url: string; body: string }[] = [];
     mockFetch(async (request) => {
       calls.push({ method: request.method, url: request.url, body: await request.clone().text() });
+      if (request.url.endsWith("/api/v1/auth/me")) return jsonResponse(me("admin"));
       if (request.url.endsWith("/api/v1/settings/sensors")) return jsonResponse({ items: [sensor] });
       if (request.url.endsWith("/api/v1/settings/column-templates")) return jsonResponse({ items: [template] });
       if (request.method === "PUT") return jsonResponse({ ...sensor, device_id: "C8:1F:3D:2E:1A:07" });
@@ -51,6 +60,7 @@ describe("SettingsView", () => {
 
   it("shows the API's message when a template's mapping is invalid", async () => {
     mockFetch((request) => {
+      if (request.url.endsWith("/api/v1/auth/me")) return Promise.resolve(jsonResponse(me("admin")));
       if (request.method === "POST") {
         return Promise.resolve(
           jsonResponse(
@@ -70,7 +80,9 @@ describe("SettingsView", () => {
   });
 
   it("checks the JSON before sending it", async () => {
-    const fetchMock = mockFetch(() => Promise.resolve(jsonResponse({ items: [] })));
+    const fetchMock = mockFetch((request) =>
+      Promise.resolve(jsonResponse(request.url.endsWith("/api/v1/auth/me") ? me("admin") : { items: [] })),
+    );
     renderWithProviders(<SettingsView />);
     const user = userEvent.setup();
     const form = await screen.findByRole("form", { name: "New column template" });
@@ -81,5 +93,37 @@ describe("SettingsView", () => {
     await user.click(within(form).getByRole("button", { name: "Save the template" }));
     expect(await within(form).findByRole("alert")).toHaveTextContent(/^Not valid JSON/);
     expect(fetchMock.mock.calls.every(([r]) => r.method === "GET")).toBe(true);
+  });
+
+  it.each(["clinician", "viewer"])("shows a %s the settings read-only, with the reason", async (role) => {
+    const fetchMock = mockFetch((request) => {
+      if (request.url.endsWith("/api/v1/auth/me")) return Promise.resolve(jsonResponse(me(role)));
+      if (request.url.endsWith("/api/v1/settings/sensors")) return Promise.resolve(jsonResponse({ items: [sensor] }));
+      return Promise.resolve(jsonResponse({ items: [template] }));
+    });
+    renderWithProviders(<SettingsView />);
+
+    expect(await screen.findByRole("note")).toHaveTextContent("Only clinic admins can change settings.");
+    expect(await screen.findByText("EB:94:2C:ED:94:72", { selector: "code" })).toBeInTheDocument();
+    expect(screen.getByRole("cell", { name: "Left shank" })).toBeInTheDocument();
+    expect(await screen.findByText("Lab wide", { selector: "strong" })).toBeInTheDocument();
+    // no editing controls at all
+    expect(screen.queryByRole("form", { name: "Add a sensor" })).not.toBeInTheDocument();
+    expect(screen.queryByRole("form", { name: "New column template" })).not.toBeInTheDocument();
+    expect(screen.queryByRole("combobox")).not.toBeInTheDocument();
+    expect(screen.queryByRole("button")).not.toBeInTheDocument();
+    expect(fetchMock.mock.calls.every(([r]) => r.method === "GET")).toBe(true);
+  });
+
+  it("offers no editing controls before the role is known", async () => {
+    mockFetch((request) =>
+      request.url.endsWith("/api/v1/auth/me")
+        ? new Promise<Response>(() => undefined)
+        : Promise.resolve(jsonResponse({ items: request.url.endsWith("/sensors") ? [sensor] : [] })),
+    );
+    renderWithProviders(<SettingsView />);
+    expect(await screen.findByText("EB:94:2C:ED:94:72", { selector: "code" })).toBeInTheDocument();
+    expect(screen.queryByRole("form", { name: "Add a sensor" })).not.toBeInTheDocument();
+    expect(screen.queryByRole("note")).not.toBeInTheDocument();
   });
 });

@@ -1,12 +1,34 @@
+import { useMe } from "@/features/auth";
 import { ColumnTemplates } from "./column-templates";
 import { SensorAssignments } from "./sensor-assignments";
 
-/** Clinic settings: the sensor registry and the column-mapping templates. */
+/** Only clinic admins change the settings (the API answers 403 to anyone else). */
+export const READ_ONLY_NOTICE = "Only clinic admins can change settings.";
+
+/**
+ * Clinic settings: the sensor registry and the column-mapping templates. Everyone signed in sees them (the
+ * upload wizard uses them); only admins get the editing controls. Until the role is known the page stays
+ * read-only rather than offering controls that may be refused.
+ */
 export function SettingsView() {
+  const me = useMe();
+  const canEdit = me.data?.role === "admin";
   return (
     <div className="stack">
-      <SensorAssignments />
-      <ColumnTemplates />
+      {me.data && !canEdit && (
+        <div className="notice" role="note">
+          <p>
+            <strong>{READ_ONLY_NOTICE}</strong> You can see the clinic&apos;s sensors and templates; ask an admin to
+            add or change them.
+          </p>
+          <p>
+            Confirming the sensor locations of an upload still teaches the clinic its sensors: the next upload from
+            the same devices proposes their locations.
+          </p>
+        </div>
+      )}
+      <SensorAssignments canEdit={canEdit} />
+      <ColumnTemplates canEdit={canEdit} />
     </div>
   );
 }
