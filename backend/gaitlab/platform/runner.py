@@ -27,10 +27,17 @@ def _say(message: str) -> None:
     print(f"[gaitlab] {message}", flush=True)
 
 
+def _terminate(signum: int, _frame: object) -> None:
+    raise SystemExit(128 + signum)
+
+
 def run(settings: Settings) -> int:
     """Start everything and serve until Ctrl-C; stop the worker and the embedded database cleanly."""
     embedded: EmbeddedPostgres | None = None
     worker: subprocess.Popen[bytes] | None = None
+    # SIGTERM (systemd, `timeout`, `docker stop`) before uvicorn installs its own handlers — during start-up
+    # or migrations — must still reach the `finally` below, or the embedded PostgreSQL is left running.
+    signal.signal(signal.SIGTERM, _terminate)
     try:
         url = settings.database_url
         migration_url = settings.database_migration_url
