@@ -107,6 +107,7 @@ class Tally:
     turn_flagged: int = 0
     failures: int = 0
     seconds: float = 0.0
+    sessions: int = 0
 
 
 def new_tally() -> Tally:
@@ -182,7 +183,7 @@ def walkway_lengths_m(rec: SimulatedRecording) -> np.ndarray:
 def summarise(t: Tally) -> dict[str, Any]:
     err = np.asarray(t.step_err_m)
     true = np.asarray(t.step_true_m)
-    out: dict[str, Any] = {"failures": t.failures, "seconds": round(t.seconds, 2)}
+    out: dict[str, Any] = {"failures": t.failures, "seconds": round(t.seconds, 2), "sessions": t.sessions}
     for kind in ("shank", "thigh"):
         sq = t.tilt_sq.get(kind)
         out[f"{kind}_rmse_deg"] = math.sqrt(float(np.mean(sq))) if sq else math.nan
@@ -244,6 +245,7 @@ def main() -> int:
                     print(f"  {method}/{config}: {rec.scenario.name}: {exc}", file=sys.stderr)
                     continue
                 tally.seconds += time.perf_counter() - t0
+                tally.sessions += 1
                 score(rec, analysis, tally, tilt=config == 4)
             results[f"{method}/{config}"] = summarise(tally)
     print_table(results)
@@ -278,7 +280,7 @@ def print_table(results: dict[str, dict[str, Any]]) -> None:
     for key, r in results.items():
         method, config = key.split("/")
         lo, hi = r["loa_m"]
-        n_sessions = max(1, r["steps"] and 1)
+        n_sessions = max(1, int(r.get("sessions", 1)))
         print(
             f"| {method} | {config} | {r['steps']} | {_f(r['mae_m'] * 100, '.1f')} | {_f(r['mae_pct'], '.1f')} | "
             f"{_f(r['bias_m'] * 100, '+.1f')} | {_f(lo * 100, '+.1f')} … {_f(hi * 100, '+.1f')} | "

@@ -9,7 +9,8 @@ For each method, segment (shank/thigh) and scenario kind it prints, over the non
 
 ``θ``   RMSE / max |error| of ``TiltEstimate.tilt_rad`` (θ = φ − ψ, ψ from standing as shipped). This includes
         the error of the standing assumption θ ≈ 0 (the simulator's standing posture leans and flexes the knee
-        by a few degrees), which no single-sensor estimator can remove.
+        by a few degrees), which no single-sensor estimator can remove (the pipeline can, with the shank and thigh
+        of a leg: the knee-joint constraint of ``gaitcore.knee`` — measured by ``bench/accuracy.py``).
 ``θ*``  the same with ψ taken as ``mean(φ̂ − θ_true)`` over standing: the estimator's own error.
 ``turn`` (θ*) on the samples after the first turn only (kinds with turns): does a turn corrupt what follows?
 

@@ -219,8 +219,7 @@ def _swings_of_lowpassed_rate(
     """:func:`detect_swings` on the rate already low-passed at ``config.gyro_lowpass_hz``."""
     dt = 1.0 / sample_rate_hz
     candidates = []
-    # Per run of one sign (vectorised): peak and its first index; the swept angle (a sum, kept exactly as
-    # ``seg.sum()``) only for the runs that pass the cheaper peak and duration tests.
+    # Per run of one sign (vectorised): peak and its first index, and the swept angle.
     thr = config.lobe_threshold_radps
     sign = np.where(rate > thr, 1, np.where(rate < -thr, -1, 0)).astype(np.int8)
     bounds = np.concatenate(([0], np.flatnonzero(np.diff(sign)) + 1, [sign.shape[0]]))
@@ -237,11 +236,12 @@ def _swings_of_lowpassed_rate(
         & (run_max >= config.min_swing_peak_radps)
         & ((stops - starts) * dt >= config.min_swing_s)
     )
-    for i in np.flatnonzero(ok):
-        a, b, s = int(starts[i]), int(stops[i]), int(lobe_sign[i])
-        seg = rate[a:b] * s
-        if float(np.degrees(seg.sum() * dt)) >= config.min_swing_deg:
-            candidates.append((a, b, int(run_peak[i]), s, float(run_max[i])))
+    # swept angle of every run at once (per-run sums; equal to ``(rate[a:b] * s).sum()`` up to rounding)
+    swept_deg = np.degrees(np.add.reduceat(rate, starts) * lobe_sign * dt)
+    for i in np.flatnonzero(ok & (swept_deg >= config.min_swing_deg)):
+        candidates.append(
+            (int(starts[i]), int(stops[i]), int(run_peak[i]), int(lobe_sign[i]), float(run_max[i]))
+        )
     if not candidates:
         empty = np.zeros(0, dtype=np.int64)
         return empty, empty.copy(), empty.copy(), np.zeros(0, dtype=np.int8)

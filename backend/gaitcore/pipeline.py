@@ -6,11 +6,16 @@ all call :func:`analyze_session`, so the three see exactly the same numbers.
 Sensor configurations (paper Section III):
 
 - ``2``: shanks only — double integration of the de-biased, de-tilted acceleration (III-A);
-- ``3``: shanks + one thigh — the other thigh's swing predicted by a polynomial (III-C);
-- ``4``: shanks + thighs — leg geometry, eqs. (31)–(33) (III-B).
+- ``3``: shanks + one thigh — the other thigh predicted from the measured one (III-C; by default timed by heel
+  strikes over the whole gait cycle, :class:`gaitcore.steplength.ThighPredictionConfig`);
+- ``4``: shanks + thighs — leg geometry, eqs. (31)–(33) (III-B), with the pelvic obliquity of unequal legs.
 
 All three add the heel correction (heel-to-heel, what a clinical walkway reports; see
 :class:`gaitcore.steplength.FootModel`).
+
+With an estimator that ``uses_knee_constraint`` (``"best"``), each leg with both sensors gets the knee-joint
+constraint fitted (:mod:`gaitcore.knee`): the estimator receives the full accelerometer biases, and the
+mounting angles come from the measured standing posture (knee flexion, lean) instead of θ = 0 per segment.
 """
 
 from __future__ import annotations
@@ -18,7 +23,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Literal, TypeVar
 
 import numpy as np
@@ -34,8 +39,18 @@ from gaitcore.calibration import (
 )
 from gaitcore.conventions import SIDES, Location, Side, location, other_side
 from gaitcore.errors import ConfigurationError, NotEnoughGaitError, SignalError
-from gaitcore.estimators.base import get_estimator
+from gaitcore.estimators.base import TiltEstimator, get_estimator
 from gaitcore.events import EventConfig, ShankEvents, detect_shank_events, detect_turning, yaw_rate_radps
+from gaitcore.knee import (
+    MIN_STANDING_S,
+    KneeFit,
+    StandingPosture,
+    circular_mean_rad,
+    common_lean_rad,
+    fit_knee_constraint,
+    segment_tilts_from_posture_rad,
+    standing_posture,
+)
 from gaitcore.metrics import SessionMetrics, session_metrics
 from gaitcore.steplength import (
     FootModel,
@@ -280,27 +295,42 @@ def analyze_session(
             None if m_shank is None or m_thigh is None else (m_shank, m_thigh),
         )
 
-    def _estimate(loc: Location) -> SegmentResult:
+    def _signals(loc: Location) -> SegmentSignals:
         raw = sensors[loc]
-        cal = calibrations[loc]
         m = masks[loc]
-        sig = to_segment_signals(
-            raw.acc_mps2, raw.gyr_radps, time_s, sample_rate_hz, _segment(loc), cal,
+        return to_segment_signals(
+            raw.acc_mps2, raw.gyr_radps, time_s, sample_rate_hz, _segment(loc), calibrations[loc],
             standing=None if m is None else m.standing,
         )  # fmt: skip
-        est = estimator.estimate(sig)
-        return SegmentResult(loc, cal, sig, est, est.tilt_rad)
 
-    results: dict[Location, SegmentResult] = {}
+    signals = dict(zip(needed, _map_concurrently(_signals, needed), strict=True))
     # Concurrently only for estimators that say they may be (``thread_safe = True``: no shared state, e.g.
     # no lazily built caches); others one sensor after the other.
     concurrent = bool(getattr(estimator, "thread_safe", False))
+    knee_fits: dict[Side, KneeFit] = {}
+    if bool(getattr(estimator, "uses_knee_constraint", False)):
+        _share_leg_standing(signals)
+        knee_fits = _knee_fits(signals, estimator, concurrent)
+    bias: dict[Location, FloatArray] = {}
+    for side, fit in knee_fits.items():
+        bias[location(side, "shank")] = fit.bias_shank_mps2
+        bias[location(side, "thigh")] = fit.bias_thigh_mps2
+
+    def _estimate(loc: Location) -> SegmentResult:
+        sig = signals[loc]
+        b = bias.get(loc)
+        # with the knee constraint's accelerometer bias, across gravity too (``uses_knee_constraint`` contract)
+        est = estimator.estimate(sig) if b is None else estimator.estimate(sig, acc_bias_mps2=b)  # type: ignore[call-arg]
+        return SegmentResult(loc, calibrations[loc], sig, est, est.tilt_rad)
+
     estimated = _map_concurrently(_estimate, needed) if concurrent else [_estimate(loc) for loc in needed]
-    for loc, res in zip(needed, estimated, strict=True):
+    results = dict(zip(needed, estimated, strict=True))
+    if knee_fits:
+        _mounting_from_posture(results, knee_fits, lengths)
+    for loc, res in results.items():
         warnings += [f"{loc}: {w}" for w in calibrations[loc].warnings]
         if res.estimate is not None and not res.estimate.mounting_from_standing:
             warnings.append(f"{loc}: no standing period; mounting angle assumed 0")
-        results[loc] = res
 
     events = dict(
         zip(
@@ -382,6 +412,123 @@ def analyze_session(
         metrics=metrics,
         warnings=tuple(dict.fromkeys(warnings)),
     )
+
+
+KNEE_FIT_WINDOW_WALKING_S = 120.0
+"""The knee constraint is fitted on the leading part of the recording that holds this much walking."""
+
+
+def _share_leg_standing(signals: dict[Location, SegmentSignals]) -> None:
+    """A sensor without a standing period of its own takes its leg partner's (in place).
+
+    The leg stands still as a whole; PD tremor or a loose strap can keep one sensor from looking quiet (cf.
+    :func:`gaitcore.calibration.resolve_leg_sign`, which borrows the partner's standing for the frame too).
+    The standing start values — the gyro bias above all — matter for the whole estimate, not only for ψ.
+    """
+    for side in SIDES:
+        shank, thigh = signals.get(location(side, "shank")), signals.get(location(side, "thigh"))
+        if shank is None or thigh is None:
+            continue
+        pair = (shank, thigh)
+        need = max(10, round(MIN_STANDING_S * shank.sample_rate_hz))
+        count = [0 if p.standing is None else int(np.count_nonzero(p.standing)) for p in pair]
+        for i, seg in enumerate(("shank", "thigh")):
+            partner = pair[1 - i].standing
+            if count[i] < need <= count[1 - i] and partner is not None:
+                signals[location(side, seg)] = replace(  # type: ignore[arg-type]
+                    pair[i], standing=np.asarray(partner, dtype=np.bool_).copy()
+                )
+
+
+def _leading_window(sig: SegmentSignals, walking_s: float) -> SegmentSignals:
+    """The recording's leading part that holds ``walking_s`` of limb motion (all of it when shorter)."""
+    moving = np.abs(sig.gyr_z_radps) > 0.5
+    counts = np.cumsum(moving)
+    need = round(walking_s * sig.sample_rate_hz)
+    if counts.shape[0] == 0 or counts[-1] <= need:
+        return sig
+    k = int(np.searchsorted(counts, need)) + 1
+    standing = None if sig.standing is None else sig.standing[:k]
+    return SegmentSignals(
+        sig.time_s[:k], sig.acc_mps2[:k], sig.gyr_radps[:k], sig.sample_rate_hz, sig.segment, standing
+    )
+
+
+def _knee_fits(
+    signals: Mapping[Location, SegmentSignals], estimator: TiltEstimator, concurrent: bool
+) -> dict[Side, KneeFit]:
+    """The plausible knee-constraint fits (:mod:`gaitcore.knee`) of the legs with both sensors.
+
+    Fitted on a leading window (``KNEE_FIT_WINDOW_WALKING_S`` of walking) with a first tilt estimate of that
+    window: the constraint needs the tilts, the tilt estimate then needs the fit's biases (a long recording
+    costs one extra estimate of a couple of minutes per sensor).
+    """
+    legs = [s for s in SIDES if location(s, "shank") in signals and location(s, "thigh") in signals]
+    locs = [location(s, seg) for s in legs for seg in ("shank", "thigh")]
+    if not locs:
+        return {}
+    windows = {loc: _leading_window(signals[loc], KNEE_FIT_WINDOW_WALKING_S) for loc in locs}
+
+    def run(loc: Location) -> TiltEstimate:
+        return estimator.estimate(windows[loc])
+
+    first = dict(
+        zip(locs, _map_concurrently(run, locs) if concurrent else [run(x) for x in locs], strict=True)
+    )
+    fits: dict[Side, KneeFit] = {}
+    for side in legs:
+        sh, th = location(side, "shank"), location(side, "thigh")
+        fit = fit_knee_constraint(windows[sh], first[sh], windows[th], first[th])
+        if fit is not None and fit.plausible:
+            fits[side] = fit
+    return fits
+
+
+def _mounting_from_posture(
+    results: dict[Location, SegmentResult], fits: Mapping[Side, KneeFit], lengths: SegmentLengths
+) -> None:
+    """Replace the standing mounting angles by ones from the measured standing posture, in place.
+
+    The estimators take ψ from standing assuming θ = 0 for every segment. For each leg with a knee fit and a
+    standing period (:func:`~gaitcore.knee.standing_posture`), the standing knee flexion κ and lean follow;
+    the lean shared by the legs (:func:`~gaitcore.knee.common_lean_rad`) and each leg's own κ give each
+    segment's standing tilt θ₀, and ``ψ = circmean(φ̂ over standing) − θ₀``. A leg without a posture of its
+    own (3 sensors: the shank whose thigh is not measured) stands like the other leg (the same κ and lean:
+    quiet standing is symmetric). Nothing changes without any posture.
+    """
+    postures: dict[Side, StandingPosture] = {}
+    for side, fit in fits.items():
+        shank, thigh = results[location(side, "shank")], results[location(side, "thigh")]
+        if shank.signals is None or thigh.signals is None:
+            continue
+        posture = standing_posture(
+            fit, shank.signals, thigh.signals, lengths.shank_m(side), lengths.thigh_m(side)
+        )
+        if posture is not None:
+            postures[side] = posture
+    if not postures:
+        return
+    lean = common_lean_rad(list(postures.values()))
+    for side in SIDES:
+        own = postures.get(side)
+        ref = own if own is not None else next(iter(postures.values()))
+        th_shank, th_thigh = segment_tilts_from_posture_rad(
+            ref.knee_flexion_rad, lean, lengths.shank_m(side), lengths.thigh_m(side)
+        )
+        segments: tuple[tuple[Segment, float], ...] = (("shank", th_shank), ("thigh", th_thigh))
+        for seg, theta0 in segments:
+            res = results.get(location(side, seg))
+            if res is None or res.estimate is None or res.signals is None or res.predicted:
+                continue
+            if own is not None:
+                standing = own.standing
+            elif res.signals.standing is not None and int(np.count_nonzero(res.signals.standing)) >= 10:
+                standing = np.asarray(res.signals.standing, dtype=np.bool_)
+            else:
+                continue
+            psi = circular_mean_rad(res.estimate.phi_rad[standing]) - theta0
+            est = replace(res.estimate, mounting_angle_rad=psi, mounting_from_standing=True)
+            results[res.location] = replace(res, estimate=est, tilt_rad=est.tilt_rad)
 
 
 def _segment(loc: str) -> Segment:

@@ -480,6 +480,17 @@ def _backward_lookup(
     return out
 
 
+def hip_height_offsets_m(lengths: SegmentLengths) -> dict[Side, float]:
+    """Height of each hip joint above the mean of the two when both feet stand on the floor, m.
+
+    Legs of unequal length tilt the pelvis sideways (a leg-length discrepancy shows as pelvic obliquity in
+    standing): the longer leg's hip sits higher by the difference of ``thigh + shank``. Equal legs give 0.
+    """
+    reach = {s: lengths.thigh_m(s) + lengths.shank_m(s) for s in SIDES}
+    mean = 0.5 * (reach["left"] + reach["right"])
+    return {s: reach[s] - mean for s in SIDES}
+
+
 def geometry_step_lengths(
     tilt_rad: Mapping[Location, FloatArray],
     heel_strikes_idx: Mapping[Side, ArrayLike],
@@ -489,6 +500,7 @@ def geometry_step_lengths(
     foot: FootModel | None = None,
     backward: Mapping[Side, ArrayLike] | None = None,
     max_step_s: float = 2.5,
+    pelvic_obliquity: bool = True,
 ) -> tuple[StepLength, ...]:
     """4-sensor step lengths: leg geometry (eqs. 31–33) plus the heel correction at every heel strike.
 
@@ -506,6 +518,11 @@ def geometry_step_lengths(
         of progression, and the step is flagged ``backward``).
     max_step_s : float
         See :func:`step_windows`.
+    pelvic_obliquity : bool
+        Legs of unequal length (``lengths``): the pelvis stands tilted sideways so that both feet are on the
+        floor, the longer leg's hip higher by the difference of the leg lengths (:func:`hip_height_offsets_m`);
+        the vertical ankle-to-ankle difference that fixes the trailing foot's pitch (eq. 32,
+        ``FootModel.trail_pitch="height"``) includes it. False: both hips at one height (the paper).
 
     Returns
     -------
@@ -514,6 +531,7 @@ def geometry_step_lengths(
         (call :func:`flag_steps` for the quality flags).
     """
     theta, n = _tilts(tilt_rad, ("left_shank", "right_shank", "left_thigh", "right_thigh"))
+    hip = hip_height_offsets_m(lengths) if pelvic_obliquity else {"left": 0.0, "right": 0.0}
     bw = _backward_lookup(backward, heel_strikes_idx)
     steps = step_windows(heel_strikes_idx, sample_rate_hz, max_step_s=max_step_s, n_samples=n)
     # The geometry of all the steps of one leading side at once (elementwise: the same values as per step).
@@ -528,7 +546,7 @@ def geometry_step_lengths(
         s_l, t_l = theta[location(lead, "shank")][k], theta[location(lead, "thigh")][k]
         s_t, t_t = theta[location(trail, "shank")][k], theta[location(trail, "thigh")][k]
         a = ankle_to_ankle_m(s_l, t_l, s_t, t_t, lengths, lead)
-        dy = ankle_height_difference_m(s_l, t_l, s_t, t_t, lengths, lead)
+        dy = ankle_height_difference_m(s_l, t_l, s_t, t_t, lengths, lead) + (hip[lead] - hip[trail])
         ankle[sel] = a
         heel[sel] = a + heel_correction_m(s_l, s_t, lengths, foot, ankle_height_difference_m=dy)
     out: list[StepLength] = []
@@ -549,11 +567,18 @@ class ThighPredictionConfig:
 
     Parameters
     ----------
-    time_base : {"normalised", "raw"}
+    time_base : {"cycle", "normalised", "raw"}
         ``"raw"`` (the paper): the polynomial is a function of time since the measured swing's start and is
-        evaluated at the time since the missing leg's swing start (eq. 35). ``"normalised"`` (default): time
-        is divided by each swing's own duration, so a missing swing longer or shorter than the fitted one is
-        not extrapolated and still ends at the fitted end-of-swing angle.
+        evaluated at the time since the missing leg's swing start (eq. 35). ``"normalised"``: time is divided
+        by each swing's own duration, so a missing swing longer or shorter than the fitted one is not
+        extrapolated and still ends at the fitted end-of-swing angle. ``"cycle"`` (default): the paper's
+        symmetry assumption over the whole gait cycle, timed by heel strikes only — within each stride of the
+        missing leg (heel strike to heel strike) its thigh is the measured thigh at the same fraction of the
+        ``neighbours`` nearest measured strides of similar duration and shank sweep (both within
+        ``cycle_duration_tolerance``; a bout's first and last strides are no templates);
+        samples outside such strides (bout ends) keep the ``"normalised"`` swing / ``stance`` model. Heel
+        strikes are found within a few ms, toe-offs (which the swing models need) much less precisely
+        (measured on the simulated suite: the 3-sensor step error 4.7 % → 4.0 %).
     degree : int
         Polynomial order (4 in the paper).
     neighbours : int
@@ -567,14 +592,20 @@ class ThighPredictionConfig:
         of a step).
     """
 
-    time_base: Literal["normalised", "raw"] = "normalised"
+    time_base: Literal["cycle", "normalised", "raw"] = "cycle"
     degree: int = 4
     neighbours: int = 2
     stance: Literal["phase", "offset", "shank"] = "phase"
+    cycle_duration_tolerance: float = 0.2
+    max_stride_s: float = 2.5
 
     def __post_init__(self) -> None:
-        if self.time_base not in ("normalised", "raw"):
-            raise ConfigurationError(f"time_base: expected 'normalised' or 'raw', got {self.time_base!r}")
+        if self.time_base not in ("cycle", "normalised", "raw"):
+            raise ConfigurationError(
+                f"time_base: expected 'cycle', 'normalised' or 'raw', got {self.time_base!r}"
+            )
+        if not (self.cycle_duration_tolerance > 0.0 and self.max_stride_s > 0.0):
+            raise ConfigurationError("cycle_duration_tolerance and max_stride_s must be > 0")
         if self.stance not in ("phase", "offset", "shank"):
             raise ConfigurationError(f"stance: expected 'phase', 'offset' or 'shank', got {self.stance!r}")
         if not 1 <= self.degree <= 8:
@@ -622,6 +653,9 @@ def predict_missing_thigh_rad(
     swings_missing_idx: IntArray,
     sample_rate_hz: float,
     config: ThighPredictionConfig | None = None,
+    *,
+    heel_strikes_measured_idx: ArrayLike | None = None,
+    heel_strikes_missing_idx: ArrayLike | None = None,
 ) -> FloatArray:
     """Predict the tilt of the thigh that carries no sensor (paper Section III-C, eqs. 34–35).
 
@@ -642,6 +676,9 @@ def predict_missing_thigh_rad(
         Swings ``(toe_off_idx, heel_strike_idx)`` of each leg (see :func:`swing_intervals`).
     sample_rate_hz : float
     config : ThighPredictionConfig, optional
+    heel_strikes_measured_idx, heel_strikes_missing_idx : (k,) int, optional
+        Sorted heel strikes of each leg, for ``time_base="cycle"`` (without them the ``"normalised"`` swing
+        model is used throughout).
 
     Returns
     -------
@@ -733,15 +770,82 @@ def predict_missing_thigh_rad(
         for j in use:
             a, b = int(pool[j, 0]), int(pool[j, 1])
             k = np.arange(a, b + 1)
-            tt.append((k - a) / (b - a) if cfg.time_base == "normalised" else (k - a) / sample_rate_hz)
+            tt.append((k - a) / (b - a) if cfg.time_base != "raw" else (k - a) / sample_rate_hz)
             yy.append(thigh[a : b + 1])
         t_fit, y_fit = np.concatenate(tt), np.concatenate(yy)
         degree = min(cfg.degree, t_fit.shape[0] - 1)
         coef = npoly.polyfit(t_fit, y_fit, degree)
         k = np.arange(int(to_x), int(hs_x) + 1)
-        t_eval = (k - to_x) / (hs_x - to_x) if cfg.time_base == "normalised" else (k - to_x) / sample_rate_hz
+        t_eval = (k - to_x) / (hs_x - to_x) if cfg.time_base != "raw" else (k - to_x) / sample_rate_hz
         out[k] = npoly.polyval(t_eval, coef)
+    if (
+        cfg.time_base == "cycle"
+        and heel_strikes_measured_idx is not None
+        and heel_strikes_missing_idx is not None
+    ):
+        _thigh_by_cycle(
+            thigh,
+            shank_m,
+            shank_x,
+            _as_index_array("heel_strikes_measured_idx", heel_strikes_measured_idx, n),
+            _as_index_array("heel_strikes_missing_idx", heel_strikes_missing_idx, n),
+            sample_rate_hz,
+            cfg,
+            out,
+        )
     return np.asarray(out, dtype=np.float64)
+
+
+_CYCLE_GRID = np.linspace(0.0, 1.0, 101)
+
+
+def _thigh_by_cycle(
+    thigh: FloatArray,
+    shank_measured: FloatArray,
+    shank_missing: FloatArray,
+    hs_measured: IntArray,
+    hs_missing: IntArray,
+    sample_rate_hz: float,
+    cfg: ThighPredictionConfig,
+    out: FloatArray,
+) -> None:
+    """``time_base="cycle"`` (see :class:`ThighPredictionConfig`): overwrite ``out`` within the missing leg's strides."""
+    max_len = cfg.max_stride_s * sample_rate_hz
+    # Template strides: within a bout, not its first or last one (gait initiation, the closing step).
+    strides: list[tuple[int, int]] = []
+    bout: list[tuple[int, int]] = []
+    for a, b in itertools.pairwise(hs_measured):
+        if 0 < b - a <= max_len:
+            bout.append((int(a), int(b)))
+            continue
+        strides += bout[1:-1] if len(bout) >= 3 else bout
+        bout = []
+    strides += bout[1:-1] if len(bout) >= 3 else bout
+    if not strides:
+        return
+    templates = np.empty((len(strides), _CYCLE_GRID.shape[0]))
+    for i, (a, b) in enumerate(strides):
+        templates[i] = np.interp(_CYCLE_GRID, (np.arange(a, b + 1) - a) / (b - a), thigh[a : b + 1])
+    mids = np.asarray([0.5 * (a + b) for a, b in strides])
+    durations = np.asarray([b - a for a, b in strides], dtype=np.float64)
+    sweeps = np.asarray([np.ptp(shank_measured[a : b + 1]) for a, b in strides])
+    tol = cfg.cycle_duration_tolerance
+    for a, b in itertools.pairwise(hs_missing):
+        a, b = int(a), int(b)
+        if not 0 < b - a <= max_len:
+            continue
+        # templates: strides of similar duration whose shank swept a similar angle (not a closing, initiation
+        # or stumbling stride for a regular one)
+        sweep = float(np.ptp(shank_missing[a : b + 1]))
+        similar = np.flatnonzero(
+            (np.abs(durations - (b - a)) <= tol * (b - a))
+            & (np.abs(sweeps - sweep) <= tol * max(sweep, 1e-6))
+        )
+        if similar.size == 0:
+            continue
+        near = similar[_nearest(mids[similar], 0.5 * (a + b), cfg.neighbours)]
+        k = np.arange(a, b + 1)
+        out[k] = np.interp((k - a) / (b - a), _CYCLE_GRID, templates[near].mean(axis=0))
 
 
 def three_sensor_step_lengths(
@@ -804,6 +908,8 @@ def three_sensor_step_lengths(
         swings[missing_side],
         sample_rate_hz,
         thigh,
+        heel_strikes_measured_idx=heel_strikes_idx.get(measured_side, np.zeros(0, np.int64)),
+        heel_strikes_missing_idx=heel_strikes_idx.get(missing_side, np.zeros(0, np.int64)),
     )
     full: dict[Location, FloatArray] = {**theta, location(missing_side, "thigh"): predicted}
     steps = geometry_step_lengths(

@@ -183,3 +183,65 @@ def test_planar_variant_is_available() -> None:
     a = BestEstimator(replace(BestEstimatorConfig(), three_axis=False)).estimate(sig)
     b = BestEstimator().estimate(sig)
     assert np.max(np.abs(a.phi_rad - b.phi_rad)) < math.radians(1.0)  # straight walk: 3-D ≈ planar
+
+
+# ------------------------------------------------------------------------------ stride-mean gravity, known bias
+
+
+@cache
+def _long_drifting_walk() -> SimulatedRecording:
+    """A 40 m straight walk with a strongly drifting gyro bias (0.6 °/s peak, periods 20–60 s)."""
+    from gaitcore.simulate import GaitScenario, SensorErrorConfig
+
+    errors = SensorErrorConfig(gyr_drift_radps=math.radians(0.6), drift_period_s=(20.0, 60.0))
+    return simulate(GaitScenario(name="drift", kind="normal", walk_distance_m=40.0, errors=errors), 11)
+
+
+@pytest.mark.parametrize("loc", ["left_thigh", "right_thigh", "left_shank", "right_shank"])
+def test_stride_gravity_holds_the_tilt_through_gyro_drift(loc: str) -> None:
+    """Between two standing periods only the stride-mean specific force observes the thigh's tilt: without it the
+    thigh follows the gyro-bias drift."""
+    rec = _long_drifting_walk()
+    sig = rec.sensors[loc].sagittal(standing=rec.standing)
+    walking = ~rec.standing
+
+    def err(cfg: BestEstimatorConfig) -> np.ndarray:
+        out = BestEstimator(cfg).estimate(sig)
+        d = out.phi_rad - rec.tilt_rad[loc] - rec.sensors[loc].mounting_angle_rad
+        d -= math.atan2(float(np.sin(d[rec.standing]).mean()), float(np.cos(d[rec.standing]).mean()))
+        return np.degrees(np.angle(np.exp(1j * d)))[walking]
+
+    with_sg = err(BestEstimatorConfig())
+    without = err(BestEstimatorConfig(stride_gravity=False))
+    rms_with = math.sqrt(float(np.mean(with_sg**2)))
+    rms_without = math.sqrt(float(np.mean(without**2)))
+    assert rms_with < 0.8, f"{loc}: {rms_with:.2f}° with, {rms_without:.2f}° without"
+    if loc.endswith("thigh"):
+        assert rms_with < 0.5 * rms_without, f"{loc}: {rms_with:.2f}° with, {rms_without:.2f}° without"
+
+
+def test_known_accelerometer_bias_removes_the_tilt_offset() -> None:
+    """Standing sees only the bias along gravity; the rest offsets φ. Given the full bias, φ is right."""
+    rec = recording("small-normal", 0)
+    for loc, sensor in rec.sensors.items():
+        sig = sensor.sagittal(standing=rec.standing)
+        truth_bias = (sensor.acc_bias_mps2 @ sensor.sensor_to_sagittal.T)[:, :2].mean(axis=0)
+        true_phi = rec.tilt_rad[loc] + sensor.mounting_angle_rad
+        offsets = []
+        for bias in (None, truth_bias):
+            out = BestEstimator().estimate(sig, acc_bias_mps2=bias)
+            d = np.angle(np.exp(1j * (out.phi_rad - true_phi)))[rec.standing]
+            offsets.append(abs(math.degrees(float(np.mean(d)))))
+        assert offsets[1] < 0.3, (loc, offsets)
+        assert offsets[1] <= offsets[0] + 0.05, (loc, offsets)
+
+
+def test_new_stages_are_on_by_default_and_validated() -> None:
+    cfg = BestEstimatorConfig()
+    assert cfg.knee_constraint
+    assert cfg.stride_gravity
+    assert BestEstimator().uses_knee_constraint
+    with pytest.raises(ConfigurationError):
+        BestEstimatorConfig(stride_gravity_median_strides=4)
+    with pytest.raises(ConfigurationError):
+        BestEstimatorConfig(stride_gravity_yaw_max_radps=0.0)

@@ -42,12 +42,13 @@ def _step_errors_m(rec: SimulatedRecording, config: AnalysisConfig) -> np.ndarra
     ("kind", "mae_m", "max_m"),
     [
         # The published MCID for PD step length is 3.6 cm: errors must sit well below it.
-        ("normal", 0.03, 0.06),
-        ("pd", 0.03, 0.06),
-        ("stumble", 0.03, 0.06),
-        # Legs of unequal length: the simulated body stands with one knee flexed, so the mounting angle
-        # taken from standing (θ ≈ 0 assumed) is off for that leg — a known limit, held here so it can't grow.
-        ("asymmetric", 0.06, 0.10),
+        # Measured (seed 7): normal 0.5 / 1.5 cm, pd 0.7 / 1.4, stumble 0.5 / 1.1, asymmetric 0.8 / 2.3.
+        ("normal", 0.02, 0.035),
+        ("pd", 0.02, 0.035),
+        ("stumble", 0.02, 0.035),
+        # Legs of unequal length: the pelvis stands tilted (hip_height_offsets_m) — without that the geometry
+        # was off by 4.9 / 8.7 cm; with the standing mounting angle alone (θ ≈ 0 assumed) 5 cm.
+        ("asymmetric", 0.02, 0.04),
     ],
 )
 def test_four_sensor_step_length_against_truth(kind: str, mae_m: float, max_m: float) -> None:
@@ -63,7 +64,7 @@ def test_three_sensor_step_length_either_thigh() -> None:
     for thigh in ("left", "right"):
         err = _step_errors_m(rec, AnalysisConfig(sensors=3, thigh=thigh, method="best"))  # type: ignore[arg-type]
         assert err.size >= 4
-        assert np.mean(np.abs(err)) < 0.05
+        assert np.mean(np.abs(err)) < 0.03  # measured 1.4 / 2.1 cm (was < 5 cm before the cycle-timed thigh)
 
 
 def test_best_beats_paper_on_tilt() -> None:
@@ -81,8 +82,38 @@ def test_best_beats_paper_on_tilt() -> None:
             np.angle(np.exp(1j * (a.segments["left_shank"].tilt_rad - rec.tilt_rad["left_shank"])))
         )
         rmse[method] = math.sqrt(float(np.mean(err[~rec.standing] ** 2)))
-    assert rmse["best"] < 4.0
+    assert rmse["best"] < 1.0  # measured 0.5° (2.7° before the knee constraint and the stride-mean gravity)
     assert rmse["best"] < rmse["paper"]
+
+
+@pytest.mark.parametrize(
+    ("kind", "seed", "rmse_deg", "max_deg"),
+    [
+        # issue 8: RMSE ≤ 1.5°, max ≤ 3° — from the raw 3-axis signals (estimated calibration, ψ, biases).
+        # Measured: normal 0.3 / 0.6°, pd 0.4 / 0.8°, stumble 0.4 / 0.7°, turns 1.0 / 1.4° (straight parts).
+        ("normal", 7, 0.6, 1.0),
+        ("pd", 7, 0.7, 1.0),
+        ("stumble", 7, 0.6, 1.0),
+        ("turns", 5, 1.5, 2.5),
+    ],
+)
+def test_four_sensor_tilt_accuracy_from_raw_signals(
+    kind: str, seed: int, rmse_deg: float, max_deg: float
+) -> None:
+    rec = simulate(SCENARIOS[kind], seed=seed)
+    a = analyze_session(
+        rec.time_s, rec.sample_rate_hz, _inputs(rec), lengths_of(rec), AnalysisConfig(sensors=4)
+    )
+    walking = ~rec.standing & ~rec.turning
+    for segment in ("shank", "thigh"):
+        err = np.concatenate(
+            [
+                np.degrees(np.angle(np.exp(1j * (a.segments[loc].tilt_rad - rec.tilt_rad[loc]))))[walking]
+                for loc in (f"left_{segment}", f"right_{segment}")
+            ]
+        )
+        assert math.sqrt(float(np.mean(err**2))) < rmse_deg, segment
+        assert float(np.max(np.abs(err))) < max_deg, segment
 
 
 def test_heel_strikes_match_truth_and_turn_steps_are_flagged() -> None:

@@ -24,6 +24,7 @@ from gaitcore.steplength import (
     geometry_step_lengths,
     heel_correction_m,
     heel_forward_of_ankle_m,
+    hip_height_offsets_m,
     inertial_acceleration_mps2,
     integrate_displacement_m,
     integrated_step_lengths,
@@ -329,6 +330,35 @@ def test_four_sensor_with_true_angles(recordings: dict[str, SimulatedRecording],
     assert _rms(ankle_err[m]) < 0.006  # only the heel-strike sampling (±half a sample)
     assert _rms(heel_err[m]) < 0.02
     assert _rms(print_err[m]) < 0.03
+
+
+def test_hip_height_offsets_of_unequal_legs() -> None:
+    off = hip_height_offsets_m(L)  # left leg 0.45 + 0.43, right 0.47 + 0.41: equal
+    assert abs(off["left"]) < 1e-12
+    assert abs(off["right"]) < 1e-12
+    uneven = SegmentLengths(0.44, 0.43, 0.46, 0.45, 0.055, 0.075, 0.14)
+    off = hip_height_offsets_m(uneven)
+    assert math.isclose(off["left"], 0.01)
+    assert math.isclose(off["right"], -0.01)
+
+
+def test_four_sensor_with_true_angles_and_unequal_legs() -> None:
+    """Legs 2 cm apart in length: the pelvis stands tilted; ignoring it puts the trailing foot's pitch (from the
+    vertical ankle difference) off and the step lengths alternate by several cm."""
+    rec = simulate(
+        GaitScenario(name="uneven", kind="normal", shank_m=(0.44, 0.43), thigh_m=(0.46, 0.45)), seed=3
+    )
+    hs, _ = _events(rec)
+    m = _steady(rec)
+    truth = _print_truth(rec)
+    errs = {}
+    for oblique in (True, False):
+        steps = geometry_step_lengths(
+            rec.tilt_rad, hs, rec.sample_rate_hz, _lengths(rec), pelvic_obliquity=oblique
+        )
+        errs[oblique] = _rms((np.array([s.length_m for s in steps]) - truth)[m])
+    assert errs[True] < 0.02
+    assert errs[False] > 2.0 * errs[True]
 
 
 @pytest.mark.parametrize("kind", ["normal", "pd", "fast"])

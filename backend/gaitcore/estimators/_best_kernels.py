@@ -1,6 +1,6 @@
 """Numba kernels of :mod:`gaitcore.estimators.best` (no Python per-sample loops; all compiled, cached).
 
-Two kernels:
+Three kernels:
 
 :func:`gravity_direction_kernel`
     Propagates the direction of gravity ("up", the unit specific force at rest) in the sagittal sensor frame
@@ -12,6 +12,9 @@ Two kernels:
 :func:`tilt_smoother_kernel`
     Extended Kalman filter + Rauch–Tung–Striebel smoother on ``x = (φ, δb_gz, b_ax, b_ay)`` with the
     per-sample measurement noise given by the caller (inflated away from quasi-static samples).
+:func:`stride_sums_kernel`
+    Per stride window, the sum of the specific force turned into the inertial frame with the estimate (for
+    :func:`gaitcore.estimators.best.stride_gravity_correction_rad`).
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ import math
 
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
 from gaitcore.conventions import G_MPS2
 from gaitcore.types import FloatArray
@@ -464,3 +468,54 @@ def _write_out(
             std_out[k, i] = math.sqrt(max(Ps[i, i], 0.0))
     res_out[k, 0] = y_mps2[k, 0] - (G_MPS2 * math.sin(xs[0]) + xs[2])
     res_out[k, 1] = y_mps2[k, 1] - (G_MPS2 * math.cos(xs[0]) + xs[3])
+
+
+@njit(cache=True, nogil=True, fastmath=True, error_model="numpy")
+def stride_sums_kernel(
+    phi_rad: FloatArray,
+    acc_mps2: FloatArray,
+    bias_acc_mps2: FloatArray,
+    bias_col: int,
+    gyr_radps: FloatArray,
+    bias_gyr_xy_radps: FloatArray,
+    start_idx: NDArray[np.int64],
+    stop_idx: NDArray[np.int64],
+    out: FloatArray,
+) -> None:
+    """Per window [start, stop): the sums of ``R(φ)(f − b)`` (x, y) and of the rate about the vertical.
+
+    Parameters
+    ----------
+    phi_rad : (n,) float64
+        Tilt estimate, rad.
+    acc_mps2 : (n, 3) float64
+        Specific force (x, y used), m/s².
+    bias_acc_mps2 : (n, k) float64
+        Accelerometer biases (b_x, b_y) in columns ``bias_col``, ``bias_col + 1``, m/s².
+    bias_col : int
+    gyr_radps : (n, 3) float64
+        Angular rate (x, y used for the rate about the vertical ``ω_x sin φ + ω_y cos φ``), rad/s.
+    bias_gyr_xy_radps : (2,) float64
+        x/y gyro bias, rad/s.
+    start_idx, stop_idx : (m,) int64
+        Windows.
+    out : (m, 3) float64
+        Output: ``Σ F_x``, ``Σ F_y`` (m/s² · samples), ``Σ ω_vertical`` (rad/s · samples).
+    """
+    for w in range(start_idx.shape[0]):
+        sx = 0.0
+        sy = 0.0
+        yaw_sum = 0.0
+        for k in range(start_idx[w], stop_idx[w]):
+            c = math.cos(phi_rad[k])
+            s = math.sin(phi_rad[k])
+            fx = acc_mps2[k, 0] - bias_acc_mps2[k, bias_col]
+            fy = acc_mps2[k, 1] - bias_acc_mps2[k, bias_col + 1]
+            sx += c * fx - s * fy
+            sy += s * fx + c * fy
+            yaw_sum += (gyr_radps[k, 0] - bias_gyr_xy_radps[0]) * s + (
+                gyr_radps[k, 1] - bias_gyr_xy_radps[1]
+            ) * c
+        out[w, 0] = sx
+        out[w, 1] = sy
+        out[w, 2] = yaw_sum

@@ -23,6 +23,15 @@ Everything of a recording is available after upload, so the estimator is a *batc
    phase (the shank turns about the ankle in stance, about the knee in swing), so ``(c₁, c₂)`` are fitted
    by least squares to the first pass's residual separately for ``φ̇ ≥ 0`` and ``φ̇ < 0`` — no segment
    length or sensor position is needed.
+5. **Stride-mean gravity** (:func:`stride_gravity_correction_rad`): over a stride of steady walking a limb
+   point's mean acceleration is zero, so the stride-mean of ``R(φ̂)(f − b̂)`` points along gravity only if φ̂ is
+   right; its direction gives the slow tilt error while walking (the thigh is never quasi-static, so the
+   smoother alone lets it drift with the gyro bias between standing periods).
+
+With the shank and thigh of one leg, :func:`gaitcore.pipeline.analyze_session` fits the knee-joint constraint
+(:mod:`gaitcore.knee`) and passes its accelerometer bias — both components, which standing cannot separate —
+to :meth:`BestEstimator.estimate` (``acc_bias_mps2``), and replaces ψ by one from the measured standing
+posture (``BestEstimatorConfig.knee_constraint``).
 
 Biases and when they are observable
 -----------------------------------
@@ -41,7 +50,8 @@ Biases and when they are observable
     The unobservable across-gravity part does not hurt θ: it shifts φ during standing and walking alike, and
     θ = φ − ψ with ψ from the same standing φ.
 
-Mounting angle ψ: :func:`~gaitcore.estimators.base.mounting_angle_from_standing` (θ ≈ 0 while standing);
+Mounting angle ψ (single sensor): :func:`~gaitcore.estimators.base.mounting_angle_from_standing` (θ ≈ 0
+while standing; the pipeline refines it with the knee constraint, see above);
 without a standing period :func:`mounting_angle_from_walking` (the mean walking tilt is the segment's normative
 mean, ``gaitcore.calibration.MEAN_GAIT_TILT_DEG``).
 
@@ -54,6 +64,7 @@ when the 3-D tilt sweeps an implausible range (``BestEstimatorConfig.planar_fall
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -62,7 +73,11 @@ import numpy as np
 from gaitcore.calibration import MEAN_GAIT_TILT_DEG, detect_walking
 from gaitcore.conventions import G_MPS2
 from gaitcore.errors import ConfigurationError
-from gaitcore.estimators._best_kernels import gravity_direction_kernel, tilt_smoother_kernel
+from gaitcore.estimators._best_kernels import (
+    gravity_direction_kernel,
+    stride_sums_kernel,
+    tilt_smoother_kernel,
+)
 from gaitcore.estimators.base import (
     MIN_STANDING_SAMPLES,
     check_not_empty,
@@ -134,6 +149,24 @@ class BestEstimatorConfig:
         Prior std of each accelerometer bias, m/s² (±40 mg uniform ≈ 0.23 m/s²).
     observable_std_fraction : float
         A bias counts as observable when posterior std ≤ this × prior std.
+    knee_constraint : bool
+        With the shank and thigh of one leg, :func:`gaitcore.pipeline.analyze_session` replaces the
+        standing mounting angles (θ = 0 assumed for each segment) by ones with the standing knee flexion
+        measured through the knee-joint constraint (:mod:`gaitcore.knee`); see ``uses_knee_constraint``.
+    known_acc_bias_prior_mps2 : float
+        Prior std of the accelerometer biases when a known bias is passed to :meth:`BestEstimator.estimate`
+        (the knee constraint's, good to a few hundredths of m/s² on the simulated suite), m/s².
+    stride_gravity : bool
+        Correct the slow tilt error while walking from the stride-mean specific force
+        (:func:`stride_gravity_correction_rad`).
+    stride_gravity_yaw_max_radps : float
+        Stride windows whose mean rate about the vertical exceeds this are not used (turns), rad/s.
+    stride_gravity_median_strides : int
+        Running-median length over the per-stride tilt errors (odd), strides.
+    stride_gravity_max_rad : float
+        Per-stride errors larger than this are discarded (not steady walking), rad.
+    stride_gravity_ramp_s : float
+        The correction ramps to 0 over this long beyond a bout's first and last stride, s.
     """
 
     init_window_s: float = 0.1
@@ -158,6 +191,13 @@ class BestEstimatorConfig:
     gyr_bias_prior_standing_radps: float = 0.05 * _DEG
     acc_bias_prior_mps2: float = 0.25
     observable_std_fraction: float = 0.5
+    knee_constraint: bool = True
+    known_acc_bias_prior_mps2: float = 0.05
+    stride_gravity: bool = True
+    stride_gravity_yaw_max_radps: float = 0.2
+    stride_gravity_median_strides: int = 5
+    stride_gravity_max_rad: float = 15.0 * _DEG
+    stride_gravity_ramp_s: float = 1.0
 
     def __post_init__(self) -> None:
         positive = {
@@ -171,6 +211,10 @@ class BestEstimatorConfig:
             "gyr_bias_prior_radps": self.gyr_bias_prior_radps,
             "gyr_bias_prior_standing_radps": self.gyr_bias_prior_standing_radps,
             "acc_bias_prior_mps2": self.acc_bias_prior_mps2,
+            "known_acc_bias_prior_mps2": self.known_acc_bias_prior_mps2,
+            "stride_gravity_yaw_max_radps": self.stride_gravity_yaw_max_radps,
+            "stride_gravity_max_rad": self.stride_gravity_max_rad,
+            "stride_gravity_ramp_s": self.stride_gravity_ramp_s,
             "observable_std_fraction": self.observable_std_fraction,
         }
         for name, value in positive.items():
@@ -193,6 +237,11 @@ class BestEstimatorConfig:
                 raise ConfigurationError(
                     f"BestEstimatorConfig.{name}: expected a finite value >= 0, got {value}"
                 )
+        if self.stride_gravity_median_strides < 1 or self.stride_gravity_median_strides % 2 == 0:
+            raise ConfigurationError(
+                "BestEstimatorConfig.stride_gravity_median_strides: expected an odd number >= 1, "
+                f"got {self.stride_gravity_median_strides}"
+            )
 
 
 @dataclass(frozen=True)
@@ -355,6 +404,106 @@ def predict_dynamic_mps2(
     return out
 
 
+def stride_gravity_correction_rad(
+    signals: SegmentSignals,
+    phi_rad: FloatArray,
+    bias_acc_mps2: FloatArray,
+    bias_gyr_z_radps: FloatArray,
+    bias_gyr_xy_radps: FloatArray,
+    config: BestEstimatorConfig,
+) -> FloatArray:
+    """Slow tilt error of an estimate from the stride-mean specific force (the limb's mean acceleration is 0).
+
+    Over a whole stride of steady walking every point of a limb comes back to the same velocity, so its mean
+    acceleration vanishes and the mean of the specific force turned into the inertial frame with the *true*
+    tilt, ``R(φ)(f − b)``, is gravity's reaction ``(0, G)``. With an estimate off by a slowly varying ε it is
+    ``R(ε)(0, G)``: ``ε = atan2(−F̄_x, F̄_y)``. This observes the tilt while walking even for a segment that is
+    never quasi-static (the thigh), where the smoother's gravity corrections do not reach, so gyro-bias drift
+    over a long walk is corrected.
+
+    Windows run from mid-stance to mid-stance (the midpoints between successive swing peaks of the segment's
+    own rate, :func:`gaitcore.events.detect_swings`; there the sensor's velocity is small and repeats from
+    stride to stride, so a change of speed biases ε least), 0.6–2.5 s long, whose mean rate about the vertical
+    (the stride's heading change over its duration; a limb's own rotations about the vertical average out over
+    a stride) is at most ``stride_gravity_yaw_max_radps``: a turn's centripetal acceleration does not average
+    out. The per-stride ε
+    are median-filtered over ``stride_gravity_median_strides``, interpolated between the window centres within
+    a walking bout, and ramped to 0 over ``stride_gravity_ramp_s`` at the bout's ends (standing is the
+    smoother's own anchor).
+
+    Parameters
+    ----------
+    signals : SegmentSignals
+    phi_rad : (n,) float64
+        The estimate φ̂, rad.
+    bias_acc_mps2 : (n, 2) or (n, 4) float64
+        Its accelerometer biases (b_x, b_y), m/s²; or the smoother's states (φ, δb_gz, b_x, b_y).
+    bias_gyr_z_radps : (n,) float64
+        Its sagittal gyro bias, rad/s.
+    bias_gyr_xy_radps : (2,) float64
+        The x/y gyro bias removed (standing mean), rad/s.
+    config : BestEstimatorConfig
+
+    Returns
+    -------
+    (n,) float64
+        ε(t) to subtract from φ̂, rad (0 outside walking bouts and with fewer than 3 usable strides).
+    """
+    from gaitcore.events import detect_swings  # local: events does not depend on the estimators
+
+    n = signals.n_samples
+    fs = signals.sample_rate_hz
+    out = np.zeros(n)
+    rate = signals.gyr_z_radps - bias_gyr_z_radps
+    _, _, peaks, _ = detect_swings(rate, fs)
+    if peaks.shape[0] < 3:
+        return out
+    mid = (peaks[:-1] + peaks[1:]) // 2
+    a, b = mid[:-1].astype(np.int64), mid[1:].astype(np.int64)
+    length = b - a
+    ok = (length >= 0.6 * fs) & (length <= 2.5 * fs)
+    if int(np.count_nonzero(ok)) < 3:
+        return out
+    a, b = np.ascontiguousarray(a[ok]), np.ascontiguousarray(b[ok])
+    sums = np.empty((a.shape[0], 3))
+    stride_sums_kernel(
+        np.ascontiguousarray(phi_rad, dtype=np.float64),
+        np.ascontiguousarray(signals.acc_mps2, dtype=np.float64),
+        np.ascontiguousarray(bias_acc_mps2, dtype=np.float64),
+        0 if bias_acc_mps2.shape[1] == 2 else 2,
+        np.ascontiguousarray(signals.gyr_radps, dtype=np.float64),
+        np.ascontiguousarray(bias_gyr_xy_radps, dtype=np.float64),
+        a, b, sums,
+    )  # fmt: skip
+    calm = np.abs(sums[:, 2]) <= config.stride_gravity_yaw_max_radps * (b - a)  # net heading change
+    a, b, sums = a[calm], b[calm], sums[calm]
+    if a.shape[0] < 3:
+        return out
+    eps = np.arctan2(-sums[:, 0], sums[:, 1])
+    keep = np.abs(eps) <= config.stride_gravity_max_rad
+    a, b, eps = a[keep], b[keep], eps[keep]
+    if eps.shape[0] < 3:
+        return out
+    # bouts: windows that follow each other without a gap
+    breaks = np.flatnonzero(a[1:] > b[:-1] + round(0.5 * fs)) + 1
+    ramp = config.stride_gravity_ramp_s * fs
+    h = config.stride_gravity_median_strides // 2
+    for lo, hi in itertools.pairwise([0, *breaks.tolist(), eps.shape[0]]):
+        if hi - lo < 3:
+            continue
+        e = eps[lo:hi]
+        padded = np.concatenate((np.full(h, np.nan), e, np.full(h, np.nan)))
+        smooth = np.nanmedian(np.lib.stride_tricks.sliding_window_view(padded, 2 * h + 1), axis=1)
+        centres = 0.5 * (a[lo:hi] + b[lo:hi])
+        k0 = max(0.0, float(a[lo]) - ramp)
+        k1 = min(float(n - 1), float(b[hi - 1]) + ramp)
+        knots_t = np.concatenate(([k0], centres, [k1]))
+        knots_v = np.concatenate(([0.0], smooth, [0.0]))
+        k = np.arange(math.ceil(k0), math.floor(k1) + 1)
+        out[k] = np.interp(k, knots_t, knots_v)
+    return out
+
+
 class BestEstimator:
     """3-D gravity propagation + forward–backward EKF with quasi-static weighting (``method="best"``).
 
@@ -370,9 +519,36 @@ class BestEstimator:
     def __init__(self, config: BestEstimatorConfig | None = None) -> None:
         self.config = config if config is not None else BestEstimatorConfig()
 
-    def estimate(self, signals: SegmentSignals) -> TiltEstimate:
-        """Estimate φ and the biases for every sample (see the module docstring)."""
-        tilt, _ = self._run(signals, detailed=False)
+    @property
+    def uses_knee_constraint(self) -> bool:
+        """The pipeline fits the knee constraint (:mod:`gaitcore.knee`) of legs with both sensors, passes its
+        bias to ``estimate(signals, acc_bias_mps2=…)`` and refines ψ from the standing posture (the contract of
+        an estimator that says True here)."""
+        return self.config.knee_constraint
+
+    def estimate(
+        self,
+        signals: SegmentSignals,
+        *,
+        acc_bias_mps2: FloatArray | None = None,
+        stride_gravity: bool | None = None,
+    ) -> TiltEstimate:
+        """Estimate φ and the biases for every sample (see the module docstring).
+
+        Parameters
+        ----------
+        signals : SegmentSignals
+        acc_bias_mps2 : (2,) float64, optional
+            A known accelerometer bias (b_x, b_y), both components — e.g. from the knee-joint constraint
+            (:func:`gaitcore.knee.fit_knee_constraint`), which separates the component across gravity that
+            standing cannot. It starts the bias states (prior std ``known_acc_bias_prior_mps2``) and the 3-D
+            stage; without it they start from standing (along gravity only).
+        stride_gravity : bool, optional
+            Overrides ``config.stride_gravity`` for this call.
+        """
+        tilt, _ = self._run(
+            signals, detailed=False, known_acc_bias=acc_bias_mps2, stride_gravity=stride_gravity
+        )
         return tilt
 
     # ----------------------------------------------------------------------------------------- stages
@@ -388,13 +564,22 @@ class BestEstimator:
         sigma[sigma > cfg.gate_sigma_mps2] = _NO_CORRECTION_SIGMA_MPS2
         return np.asarray(sigma, dtype=np.float64)
 
-    def estimate_detailed(self, signals: SegmentSignals) -> BestEstimate:
+    def estimate_detailed(
+        self, signals: SegmentSignals, *, acc_bias_mps2: FloatArray | None = None
+    ) -> BestEstimate:
         """Like :meth:`estimate`, plus posterior stds, observability flags and the dynamic-model fit."""
-        _, detailed = self._run(signals, detailed=True)
+        _, detailed = self._run(signals, detailed=True, known_acc_bias=acc_bias_mps2)
         assert detailed is not None
         return detailed
 
-    def _run(self, signals: SegmentSignals, *, detailed: bool) -> tuple[TiltEstimate, BestEstimate | None]:
+    def _run(
+        self,
+        signals: SegmentSignals,
+        *,
+        detailed: bool,
+        known_acc_bias: FloatArray | None = None,
+        stride_gravity: bool | None = None,
+    ) -> tuple[TiltEstimate, BestEstimate | None]:
         """The estimate; with ``detailed`` also the :class:`BestEstimate` extras (the smoothed covariance is
         only computed then: the smoothed states do not depend on it)."""
         check_not_empty(signals)
@@ -410,6 +595,14 @@ class BestEstimator:
         if cal is not None and mask is not None:
             acc_bias0[:2] = cal.bias_acc_mps2
             acc_bias0[2] = float(acc[mask, 2].mean())
+        known = None if known_acc_bias is None else np.asarray(known_acc_bias, dtype=np.float64).reshape(2)
+        if known is not None:
+            acc_bias0[:2] = known
+            if mask is not None:  # plus what standing says along gravity (‖f̄ − b‖ = G), a small remainder
+                f = acc[mask, :2].mean(axis=0) - known
+                norm = float(np.hypot(f[0], f[1]))
+                if norm > 0.0:
+                    acc_bias0[:2] += (1.0 - G_MPS2 / norm) * f
         gyr_c = np.ascontiguousarray(gyr - gyr_bias0)
         acc_c = np.ascontiguousarray(acc - acc_bias0)
 
@@ -453,7 +646,11 @@ class BestEstimator:
         # ---- smoother, pass 1 (no dynamic model), pass 2 (with it)
         x0 = np.array([phi0, 0.0, 0.0, 0.0])
         gb_prior = cfg.gyr_bias_prior_standing_radps if mask is not None else cfg.gyr_bias_prior_radps
-        prior_std = np.array([cfg.tilt_prior_rad, gb_prior, cfg.acc_bias_prior_mps2, cfg.acc_bias_prior_mps2])
+        ab_prior = cfg.acc_bias_prior_mps2
+        if known is not None:
+            x0[2:4] = acc_bias0[:2]
+            ab_prior = min(ab_prior, cfg.known_acc_bias_prior_mps2)
+        prior_std = np.array([cfg.tilt_prior_rad, gb_prior, ab_prior, ab_prior])
         P0 = np.diag(prior_std**2)
         q = (
             np.array(
@@ -509,16 +706,20 @@ class BestEstimator:
             x_s, std_s = np.empty((n, 4)), np.empty((n, 4) if detailed else (0, 4))
             sigma2 = self._sigma(y, rate, accel)
             tilt_smoother_kernel(dphi, y, sigma2, dt, x0, P0, q, detailed, x_s, std_s, res)
-            del y
+            del y, sigma2
+        del rate, accel, dphi, dphi_planar  # not needed below: free them before the last stage
 
         phi = np.ascontiguousarray(x_s[:, 0])
+        bias_gz = np.ascontiguousarray(x_s[:, 1] + gyr_bias0[2])
+        if cfg.stride_gravity if stride_gravity is None else stride_gravity:
+            phi -= stride_gravity_correction_rad(signals, phi, x_s, bias_gz, gyr_bias0[:2], cfg)
         psi, from_standing = mounting_angle_from_standing(phi, signals)
         if not from_standing:
             psi = mounting_angle_from_walking(phi, signals)
         tilt = TiltEstimate(
             phi_rad=phi,
             bias_acc_mps2=np.ascontiguousarray(x_s[:, 2:4]),
-            bias_gyr_z_radps=np.ascontiguousarray(x_s[:, 1] + gyr_bias0[2]),
+            bias_gyr_z_radps=bias_gz,
             region=np.full(n, -1, dtype=np.int8),
             residual_mps2=res,
             mounting_angle_rad=psi,

@@ -1,0 +1,461 @@
+"""The knee-joint constraint: what the shank and thigh sensors of one leg tell about each other (pure math).
+
+Both sensors of a leg sit on rigid segments joined at the knee, so both see the knee's acceleration. In the
+sagittal plane (conventions: ``docs/conventions.md``), with ``r_s`` the knee → shank-sensor vector in the
+shank sensor's frame, ``r_t`` the knee → thigh-sensor vector in the thigh sensor's frame, ``R(α)`` the
+rotation by α and φ each sensor's orientation, the knee's specific force written from either sensor is::
+
+    R(φ_s)(f_s − b_s) − d²/dt²[R(φ_s) r_s]  =  R(φ_t)(f_t − b_t) − d²/dt²[R(φ_t) r_t]      (inertial frame)
+
+(``d²/dt²[R(φ) r]`` is the acceleration of the sensor relative to the knee: tangential + centripetal.) Gravity
+cancels, and because the knee flexes (φ_t − φ_s varies by ~60° every stride) this fixes, with no gravity
+model at all:
+
+- both accelerometer biases **completely** (b_x and b_y of each sensor) — gravity alone fixes only the
+  component along gravity, see :mod:`gaitcore.estimators.best`;
+- the knee → sensor vectors ``r_s``, ``r_t`` in the sensors' own frames: their lengths are the sensors'
+  distances from the knee, their directions the direction of the segment line **if the sensor sits on it**
+  (a sensor strapped to the lateral side of the limb does, up to its anterior–posterior offset d from the
+  joint line: an error ``atan(d / |r|)``, ≈ 3° for 1 cm at 20 cm);
+- δ, an error of the estimates' relative angle: the thigh's side is rotated by R(δ) (a rotation common to
+  both sides is not observable, and not needed).
+
+Both sides are smoothed by the same Gaussian g (σ = ``KNEE_FIT_SMOOTH_S``): ``g * [R(φ) f]`` on the left of
+each term and ``g'' * R(φ)`` (the kernel's exact second derivative) on the lever arm, so no angular
+acceleration is differentiated from samples — at 50 Hz a central-difference φ̈ of a swinging shank is far off
+and biased the fit by several degrees. It is a Gauss–Newton fit of the 9 unknowns ``(r_s, r_t, b_s, b_t, δ)``
+over the walking samples (subsampled), with Cauchy weights against heel-strike transients, samples excluded
+while the leg yaws (a turn's centripetal acceleration is not in the planar model). The relation between two
+sensors on a hinge is standard in IMU joint-position estimation (Seel, Raisch & Schauer, *Sensors* 2014);
+this is its planar form with the biases and the relative angle added.
+
+:func:`standing_tilts_rad` turns the fit into the leg's standing posture: each sensor's standing tilt from
+its bias-corrected gravity direction and the segment direction ``r`` gives the **knee flexion while
+standing**; the whole leg's lean (hip–ankle line) is left at 0, as before — see that function for why.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+from gaitcore.types import BoolArray, FloatArray, SegmentSignals, TiltEstimate
+
+KNEE_FIT_MAX_SAMPLES = 15000
+"""At most this many (evenly spread) walking samples enter the fit (a few minutes of gait are plenty)."""
+KNEE_FIT_MIN_S = 4.0
+"""Fewer usable walking samples than this many seconds' worth (3–4 strides): no fit."""
+KNEE_FIT_ITERATIONS = 12
+KNEE_FIT_SMOOTH_S = 0.03
+"""σ of the Gaussian applied to both sides of the constraint, s."""
+KNEE_FIT_YAW_MAX_RADPS = 0.25
+"""Samples where either sensor's rate about the vertical exceeds this (turns) are not used, rad/s."""
+KNEE_FIT_MIN_RATE_RADPS = 0.2
+"""Samples where the two segments are (nearly) still are not used: they carry no lever-arm information."""
+KNEE_FIT_MAX_RESIDUAL_MPS2 = 1.0
+"""A fit whose robust residual scale exceeds this is not used. Rigid segments on a hinge, synchronised sensors
+and good tilt estimates leave 0.02–0.1 m/s² (simulated straight walking), up to ≈ 0.9 with turns (the
+estimates' relative tilt error); soft tissue, a sliding knee or poor tilts leave more."""
+KNEE_FIT_MAX_BIAS_MPS2 = 1.5
+"""A fitted accelerometer bias larger than this (≈ 0.15 g; MEMS offsets are tens of mg) marks a poor fit (on
+the real recordings of ``../shared/data``, which have no standing period, the fits come out with 2–10 m/s²)."""
+STANDING_KNEE_FLEXION_RANGE_DEG = (-8.0, 25.0)
+"""Plausible knee flexion while standing (slight hyperextension … a flexed, e.g. Parkinsonian, posture); a fit
+outside this range is not used."""
+
+
+@dataclass(frozen=True)
+class KneeFit:
+    """Result of :func:`fit_knee_constraint` (all vectors in the sagittal sensor frames).
+
+    Parameters
+    ----------
+    r_shank_m, r_thigh_m : (2,) float64
+        Knee → shank sensor and knee → thigh sensor, m.
+    bias_shank_mps2, bias_thigh_mps2 : (2,) float64
+        Accelerometer biases (b_x, b_y) of the two sensors, m/s².
+    delta_rad : float
+        Correction of the relative angle ``φ̂_t − φ̂_s``, rad.
+    residual_scale_mps2 : float
+        Robust scale (1.4826 · median) of the fit's residual norm, m/s².
+    n_samples : int
+        Samples used.
+    """
+
+    r_shank_m: FloatArray
+    r_thigh_m: FloatArray
+    bias_shank_mps2: FloatArray
+    bias_thigh_mps2: FloatArray
+    delta_rad: float
+    residual_scale_mps2: float
+    n_samples: int
+
+    @property
+    def plausible(self) -> bool:
+        """Residual scale within ``KNEE_FIT_MAX_RESIDUAL_MPS2`` and both biases within ``KNEE_FIT_MAX_BIAS_MPS2``."""
+        return bool(
+            self.residual_scale_mps2 <= KNEE_FIT_MAX_RESIDUAL_MPS2
+            and float(np.hypot(*self.bias_shank_mps2)) <= KNEE_FIT_MAX_BIAS_MPS2
+            and float(np.hypot(*self.bias_thigh_mps2)) <= KNEE_FIT_MAX_BIAS_MPS2
+        )
+
+    @property
+    def shank_direction_rad(self) -> float:
+        """Mounting angle ψ of the shank sensor if it sits on the knee–ankle line: r points distally, rad."""
+        return math.atan2(-float(self.r_shank_m[0]), -float(self.r_shank_m[1]))
+
+    @property
+    def thigh_direction_rad(self) -> float:
+        """Mounting angle ψ of the thigh sensor if it sits on the hip–knee line: r points proximally, rad."""
+        return math.atan2(float(self.r_thigh_m[0]), float(self.r_thigh_m[1]))
+
+
+def gaussian_kernels(sigma_s: float, dt_s: float) -> tuple[FloatArray, FloatArray]:
+    """A sampled Gaussian g (sum 1) and its second derivative g'' (sum 0, ``Σ g''·t²/2 = 1``), (2h+1,) each.
+
+    Applied as weights over a window centred on a sample, g smooths a signal and g'' gives the second
+    derivative of the same smoothed signal (exact for quadratics), s⁻².
+    """
+    half = max(1, math.ceil(4.0 * sigma_s / dt_s))
+    t = np.arange(-half, half + 1) * dt_s
+    g = np.exp(-0.5 * (t / sigma_s) ** 2)
+    g /= g.sum()
+    g2 = g * (t * t / sigma_s**4 - 1.0 / sigma_s**2)
+    g2 -= g2.mean()
+    g2 /= 0.5 * float(np.sum(g2 * t * t))
+    return np.asarray(g, dtype=np.float64), np.asarray(g2, dtype=np.float64)
+
+
+@njit(cache=True, nogil=True, fastmath=True, error_model="numpy")
+def _smoothed_terms_kernel(
+    phi_rad: FloatArray,
+    acc_mps2: FloatArray,
+    idx: NDArray[np.int64],
+    g: FloatArray,
+    g2: FloatArray,
+    out: FloatArray,
+) -> None:  # pragma: no cover - compiled
+    """At each sample of ``idx``: ``g * R(φ) f`` (2), ``g * (cos φ, sin φ)`` (2), ``g'' * (cos φ, sin φ)`` (2).
+
+    ``out`` is (m, 6); windows are clipped at the ends of the recording (nearest sample repeated).
+    """
+    n = phi_rad.shape[0]
+    half = g.shape[0] // 2
+    for i in range(idx.shape[0]):
+        k = idx[i]
+        fx = 0.0
+        fy = 0.0
+        c0 = 0.0
+        s0 = 0.0
+        c2 = 0.0
+        s2 = 0.0
+        for j in range(-half, half + 1):
+            q = min(max(k + j, 0), n - 1)
+            c = math.cos(phi_rad[q])
+            s = math.sin(phi_rad[q])
+            w = g[j + half]
+            w2 = g2[j + half]
+            fx += w * (c * acc_mps2[q, 0] - s * acc_mps2[q, 1])
+            fy += w * (s * acc_mps2[q, 0] + c * acc_mps2[q, 1])
+            c0 += w * c
+            s0 += w * s
+            c2 += w2 * c
+            s2 += w2 * s
+        out[i, 0] = fx
+        out[i, 1] = fy
+        out[i, 2] = c0
+        out[i, 3] = s0
+        out[i, 4] = c2
+        out[i, 5] = s2
+
+
+@njit(cache=True, nogil=True, fastmath=True, error_model="numpy")
+def _knee_normal_equations(
+    terms_s: FloatArray,
+    terms_t: FloatArray,
+    x: FloatArray,
+    weight: FloatArray,
+    normal_out: FloatArray,
+    rhs_out: FloatArray,
+    rnorm_out: FloatArray,
+) -> None:  # pragma: no cover - compiled
+    """Gauss–Newton normal equations ``Σ w JᵀJ``, ``Σ w Jᵀρ`` of the knee residual at ``x``, and ``‖ρ‖``.
+
+    With ``M(c, s) = [[c, −s], [s, c]]`` built from the smoothed cos/sin of :func:`_smoothed_terms_kernel`,
+    ``A = F − M₀ b − M₂ r`` per sensor and ``ρ = A_s − R(δ) A_t``; ``x = (r_s, r_t, b_s, b_t, δ)`` (9,).
+    """
+    m = terms_s.shape[0]
+    for i in range(9):
+        rhs_out[i] = 0.0
+        for j in range(9):
+            normal_out[i, j] = 0.0
+    jac = np.empty((2, 9))
+    cd = math.cos(x[8])
+    sd = math.sin(x[8])
+    for k in range(m):
+        c0s, s0s, c2s, s2s = terms_s[k, 2], terms_s[k, 3], terms_s[k, 4], terms_s[k, 5]
+        c0t, s0t, c2t, s2t = terms_t[k, 2], terms_t[k, 3], terms_t[k, 4], terms_t[k, 5]
+        asx = terms_s[k, 0] - (c0s * x[4] - s0s * x[5]) - (c2s * x[0] - s2s * x[1])
+        asy = terms_s[k, 1] - (s0s * x[4] + c0s * x[5]) - (s2s * x[0] + c2s * x[1])
+        atx = terms_t[k, 0] - (c0t * x[6] - s0t * x[7]) - (c2t * x[2] - s2t * x[3])
+        aty = terms_t[k, 1] - (s0t * x[6] + c0t * x[7]) - (s2t * x[2] + c2t * x[3])
+        r0 = asx - (cd * atx - sd * aty)
+        r1 = asy - (sd * atx + cd * aty)
+        rnorm_out[k] = math.sqrt(r0 * r0 + r1 * r1)
+        # ∂ρ/∂r_s = −M₂,s ; ∂ρ/∂b_s = −M₀,s
+        jac[0, 0] = -c2s
+        jac[0, 1] = s2s
+        jac[1, 0] = -s2s
+        jac[1, 1] = -c2s
+        jac[0, 4] = -c0s
+        jac[0, 5] = s0s
+        jac[1, 4] = -s0s
+        jac[1, 5] = -c0s
+        # ∂ρ/∂r_t = R(δ) M₂,t ; ∂ρ/∂b_t = R(δ) M₀,t
+        jac[0, 2] = cd * c2t - sd * s2t
+        jac[0, 3] = -cd * s2t - sd * c2t
+        jac[1, 2] = sd * c2t + cd * s2t
+        jac[1, 3] = -sd * s2t + cd * c2t
+        jac[0, 6] = cd * c0t - sd * s0t
+        jac[0, 7] = -cd * s0t - sd * c0t
+        jac[1, 6] = sd * c0t + cd * s0t
+        jac[1, 7] = -sd * s0t + cd * c0t
+        # ∂ρ/∂δ = −R'(δ) A_t, R' = [[−sin, −cos], [cos, −sin]]
+        jac[0, 8] = sd * atx + cd * aty
+        jac[1, 8] = -cd * atx + sd * aty
+        wk = weight[k]
+        for i in range(9):
+            rhs_out[i] += wk * (jac[0, i] * r0 + jac[1, i] * r1)
+            for j in range(i, 9):
+                normal_out[i, j] += wk * (jac[0, i] * jac[0, j] + jac[1, i] * jac[1, j])
+    for i in range(9):
+        for j in range(i):
+            normal_out[i, j] = normal_out[j, i]
+
+
+def _rate(signals: SegmentSignals, estimate: TiltEstimate) -> FloatArray:
+    bias = np.nan_to_num(estimate.bias_gyr_z_radps, nan=0.0)
+    return np.asarray(signals.gyr_z_radps - bias, dtype=np.float64)
+
+
+def _yaw_rate(signals: SegmentSignals, phi_rad: FloatArray) -> FloatArray:
+    """Rate about the vertical (gravity's direction ``(sin φ, cos φ, 0)`` in the sagittal frame), rad/s."""
+    g = signals.gyr_radps
+    return np.asarray(g[:, 0] * np.sin(phi_rad) + g[:, 1] * np.cos(phi_rad), dtype=np.float64)
+
+
+def fit_knee_constraint(
+    shank: SegmentSignals,
+    shank_estimate: TiltEstimate,
+    thigh: SegmentSignals,
+    thigh_estimate: TiltEstimate,
+) -> KneeFit | None:
+    """Fit the knee-joint constraint of one leg (see the module docstring).
+
+    Parameters
+    ----------
+    shank, thigh : SegmentSignals
+        The two sensors of one leg on a common time base, in their sagittal sensor frames.
+    shank_estimate, thigh_estimate : TiltEstimate
+        Their tilt estimates (φ̂ and the gyro bias are used).
+
+    Returns
+    -------
+    KneeFit or None
+        None with less than ``KNEE_FIT_MIN_S`` of usable samples or a singular fit.
+    """
+    n = shank.n_samples
+    min_samples = max(20, round(KNEE_FIT_MIN_S * shank.sample_rate_hz))
+    if thigh.n_samples != n or n < min_samples:
+        return None
+    dt = 1.0 / shank.sample_rate_hz
+    ws, wt = _rate(shank, shank_estimate), _rate(thigh, thigh_estimate)
+    use: BoolArray = (np.abs(ws) + np.abs(wt)) > KNEE_FIT_MIN_RATE_RADPS
+    for sig in (shank, thigh):
+        if sig.standing is not None:
+            use &= ~np.asarray(sig.standing, dtype=np.bool_)
+    use &= np.abs(_yaw_rate(shank, shank_estimate.phi_rad)) < KNEE_FIT_YAW_MAX_RADPS
+    use &= np.abs(_yaw_rate(thigh, thigh_estimate.phi_rad)) < KNEE_FIT_YAW_MAX_RADPS
+    idx = np.flatnonzero(use).astype(np.int64)
+    if idx.size < min_samples:
+        return None
+    if idx.size > KNEE_FIT_MAX_SAMPLES:
+        idx = np.ascontiguousarray(idx[:: math.ceil(idx.size / KNEE_FIT_MAX_SAMPLES)])
+    g, g2 = gaussian_kernels(KNEE_FIT_SMOOTH_S, dt)
+    m = idx.size
+    terms = []
+    for sig, est in ((shank, shank_estimate), (thigh, thigh_estimate)):
+        out = np.empty((m, 6))
+        _smoothed_terms_kernel(
+            np.ascontiguousarray(est.phi_rad, dtype=np.float64),
+            np.ascontiguousarray(sig.acc_mps2[:, :2], dtype=np.float64),
+            idx, g, g2, out,
+        )  # fmt: skip
+        terms.append(out)
+    x = np.zeros(9)  # (r_s, r_t, b_s, b_t, δ)
+    weight = np.ones(m)
+    rnorm = np.empty(m)
+    normal = np.empty((9, 9))
+    rhs = np.empty(9)
+    scale = math.nan
+    for _ in range(KNEE_FIT_ITERATIONS):
+        _knee_normal_equations(terms[0], terms[1], x, weight, normal, rhs, rnorm)
+        try:
+            step = np.linalg.solve(normal, -rhs)
+        except np.linalg.LinAlgError:
+            return None
+        x += step
+        _knee_normal_equations(terms[0], terms[1], x, weight, normal, rhs, rnorm)
+        scale = 1.4826 * float(np.median(rnorm)) + 1e-6
+        weight = 1.0 / (1.0 + (rnorm / (2.5 * scale)) ** 2)
+        if float(np.max(np.abs(step))) < 1e-6:
+            break
+    if not np.all(np.isfinite(x)):
+        return None
+    return KneeFit(
+        r_shank_m=x[0:2].copy(),
+        r_thigh_m=x[2:4].copy(),
+        bias_shank_mps2=x[4:6].copy(),
+        bias_thigh_mps2=x[6:8].copy(),
+        delta_rad=float(x[8]),
+        residual_scale_mps2=scale,
+        n_samples=int(m),
+    )
+
+
+STANDING_LEAN_MAX_DEG = 8.0
+"""A leg whose hip–ankle line leans more than this while standing (from the segment directions) is not used
+for the lean (a sensor far off its segment line, or a poor fit)."""
+STANDING_LEAN_SPREAD_MAX_DEG = 4.0
+"""Both legs stand with the same lean (feet side by side); legs disagreeing by more than this: lean left at 0."""
+
+
+@dataclass(frozen=True)
+class StandingPosture:
+    """One leg's standing posture from :func:`standing_posture`.
+
+    Parameters
+    ----------
+    knee_flexion_rad : float
+        Knee flexion κ = θ_thigh − θ_shank while standing, rad.
+    lean_rad : float
+        Tilt of the hip–ankle line while standing, rad (same sign convention as θ).
+    standing : (n,) bool
+        The standing samples both sensors share (what the posture is the mean of).
+    fit : KneeFit
+    """
+
+    knee_flexion_rad: float
+    lean_rad: float
+    standing: BoolArray
+    fit: KneeFit
+
+
+def thigh_offset_from_hip_ankle_line_rad(knee_flexion_rad: float, shank_m: float, thigh_m: float) -> float:
+    """Angle α between the thigh and the hip–ankle line for knee flexion κ: ``atan2(L_s sin κ, L_t + L_s cos κ)``."""
+    return math.atan2(shank_m * math.sin(knee_flexion_rad), thigh_m + shank_m * math.cos(knee_flexion_rad))
+
+
+def segment_tilts_from_posture_rad(
+    knee_flexion_rad: float, lean_rad: float, shank_m: float, thigh_m: float
+) -> tuple[float, float]:
+    """``(θ_shank, θ_thigh)`` of a leg whose hip–ankle line leans by ``lean_rad`` with the knee flexed by κ, rad.
+
+    ``θ_thigh = lean + α``, ``θ_shank = θ_thigh − κ`` (α from :func:`thigh_offset_from_hip_ankle_line_rad`).
+    """
+    th_thigh = lean_rad + thigh_offset_from_hip_ankle_line_rad(knee_flexion_rad, shank_m, thigh_m)
+    return th_thigh - knee_flexion_rad, th_thigh
+
+
+MIN_STANDING_S = 1.0
+
+
+def standing_of_leg(shank: SegmentSignals, thigh: SegmentSignals) -> BoolArray | None:
+    """The leg's standing samples: those both sensors found quiet, or — when they share less than
+    ``MIN_STANDING_S`` — those either found quiet (a leg stands still as a whole; PD tremor or a loose strap
+    can keep one sensor from looking quiet, cf. :func:`gaitcore.calibration.resolve_leg_sign`). None when
+    neither has ``MIN_STANDING_S`` of them."""
+    masks = [np.asarray(m, dtype=np.bool_) for m in (shank.standing, thigh.standing) if m is not None]
+    if not masks:
+        return None
+    need = max(10, round(MIN_STANDING_S * shank.sample_rate_hz))
+    both = masks[0] & masks[-1]
+    if int(np.count_nonzero(both)) >= need:
+        return both
+    either = masks[0] | masks[-1]
+    return either if int(np.count_nonzero(either)) >= need else None
+
+
+def standing_posture(
+    fit: KneeFit,
+    shank: SegmentSignals,
+    thigh: SegmentSignals,
+    shank_length_m: float,
+    thigh_length_m: float,
+) -> StandingPosture | None:
+    """The leg's standing knee flexion and lean, from the knee fit and the standing gravity direction.
+
+    Each sensor's standing tilt is ``atan2(f̄ − b)`` (mean standing specific force, with the knee fit's bias,
+    so the across-gravity bias that standing alone cannot see is removed) minus its segment direction
+    (:attr:`KneeFit.shank_direction_rad`, :attr:`KneeFit.thigh_direction_rad`). Their difference is the knee
+    flexion κ; the lean of the hip–ankle line follows from the triangle hip–knee–ankle (α).
+
+    Parameters
+    ----------
+    fit : KneeFit
+    shank, thigh : SegmentSignals
+        With their ``standing`` masks (:func:`standing_of_leg`).
+    shank_length_m, thigh_length_m : float
+        Segment lengths, m.
+
+    Returns
+    -------
+    StandingPosture or None
+        None for a fit that is not :attr:`KneeFit.plausible`, without common standing samples, with
+        implausible lever arms (a sensor farther from the knee than its segment is long) or a knee flexion
+        outside ``STANDING_KNEE_FLEXION_RANGE_DEG``.
+    """
+    if not fit.plausible:
+        return None
+    standing = standing_of_leg(shank, thigh)
+    if standing is None:
+        return None
+    for r, length in ((fit.r_shank_m, shank_length_m), (fit.r_thigh_m, thigh_length_m)):
+        if not 0.02 <= float(np.hypot(r[0], r[1])) <= length:
+            return None
+    f_s = shank.acc_mps2[standing, :2].mean(axis=0) - fit.bias_shank_mps2
+    f_t = thigh.acc_mps2[standing, :2].mean(axis=0) - fit.bias_thigh_mps2
+    th_s = math.atan2(float(f_s[0]), float(f_s[1])) - fit.shank_direction_rad
+    th_t = math.atan2(float(f_t[0]), float(f_t[1])) - fit.thigh_direction_rad
+    kappa = math.remainder(th_t - th_s, 2.0 * math.pi)
+    lo, hi = STANDING_KNEE_FLEXION_RANGE_DEG
+    if not math.radians(lo) <= kappa <= math.radians(hi):
+        return None
+    lean = math.remainder(
+        th_t - thigh_offset_from_hip_ankle_line_rad(kappa, shank_length_m, thigh_length_m), 2 * math.pi
+    )
+    return StandingPosture(knee_flexion_rad=kappa, lean_rad=lean, standing=standing, fit=fit)
+
+
+def common_lean_rad(postures: list[StandingPosture]) -> float:
+    """The standing lean shared by the legs: the mean of their leans, 0 when implausible or inconsistent.
+
+    Quiet standing with the feet side by side leans both legs together; a leg leaning more than
+    ``STANDING_LEAN_MAX_DEG``, or legs disagreeing by more than ``STANDING_LEAN_SPREAD_MAX_DEG``, point at a
+    sensor far off its segment line or a poor fit: then the estimators' assumption (no lean) is kept.
+    """
+    leans = [p.lean_rad for p in postures]
+    if not leans or max(abs(v) for v in leans) > math.radians(STANDING_LEAN_MAX_DEG):
+        return 0.0
+    if max(leans) - min(leans) > math.radians(STANDING_LEAN_SPREAD_MAX_DEG):
+        return 0.0
+    return float(np.mean(leans))
+
+
+def circular_mean_rad(x: FloatArray) -> float:
+    """Circular mean of angles (n,), rad."""
+    return math.atan2(float(np.sin(x).mean()), float(np.cos(x).mean()))

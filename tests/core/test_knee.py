@@ -1,0 +1,163 @@
+"""The knee-joint constraint (:mod:`gaitcore.knee`): simulate, then recover lever arms, biases, segment directions
+and the standing posture (knee flexion, lean) that the standing calibration (θ = 0 for each segment) cannot know;
+and through the pipeline, the mounting angles ψ."""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import replace
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from gaitcore.estimators.base import register_estimator
+from gaitcore.estimators.best import BestEstimator, BestEstimatorConfig
+from gaitcore.knee import (
+    common_lean_rad,
+    fit_knee_constraint,
+    gaussian_kernels,
+    segment_tilts_from_posture_rad,
+    standing_posture,
+)
+from gaitcore.pipeline import AnalysisConfig, SensorInput, analyze_session
+from gaitcore.simulate import SimulatedRecording, simulate, small_suite
+from gaitcore.types import SegmentSignals, TiltEstimate
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
+from accuracy import lengths_of
+
+SEEDS = (0, 1, 2)
+
+
+@cache
+def recording(
+    seed: int, knee_deg: float, lean_deg: float = 0.0, rate_hz: float = 100.0
+) -> SimulatedRecording:
+    """A short normal walk standing with the knees flexed by ``knee_deg`` and leaning by up to ``lean_deg``."""
+    base = next(s for s in small_suite() if s.name.startswith("small-normal"))
+    sc = replace(
+        base, standing_knee_flexion_deg=knee_deg, standing_lean_max_deg=lean_deg, sample_rate_hz=rate_hz
+    )
+    return simulate(sc, seed)
+
+
+def _leg(
+    rec: SimulatedRecording, side: str
+) -> tuple[SegmentSignals, TiltEstimate, SegmentSignals, TiltEstimate]:
+    """Shank and thigh in their true sagittal frames with the estimator's tilt."""
+    s = rec.sensors[f"{side}_shank"].sagittal(standing=rec.standing)
+    t = rec.sensors[f"{side}_thigh"].sagittal(standing=rec.standing)
+    est = BestEstimator()
+    return s, est.estimate(s), t, est.estimate(t)
+
+
+def _circmean(x: np.ndarray) -> float:
+    return math.atan2(float(np.sin(x).mean()), float(np.cos(x).mean()))
+
+
+def _wrap_deg(x: float) -> float:
+    return math.degrees(math.remainder(x, 2.0 * math.pi))
+
+
+def test_gaussian_kernels_smooth_and_differentiate() -> None:
+    dt = 0.01
+    g, g2 = gaussian_kernels(0.03, dt)
+    t = (np.arange(g.size) - g.size // 2) * dt
+    assert math.isclose(float(g.sum()), 1.0)
+    assert abs(float(g2.sum())) < 1e-9
+    # second derivative of a quadratic, and (smoothed) of a sine
+    assert math.isclose(float(g2 @ (3.0 * t**2 + t + 1.0)), 6.0, rel_tol=1e-9)
+    w = 2 * math.pi * 2.0
+    assert abs(float(g2 @ np.cos(w * t)) + w**2 * math.exp(-0.5 * (w * 0.03) ** 2)) < 0.05 * w**2
+
+
+@pytest.mark.parametrize("rate_hz", [100.0, 50.0])
+@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("side", ["left", "right"])
+def test_lever_arms_biases_and_segment_directions(rate_hz: float, seed: int, side: str) -> None:
+    rec = recording(seed, 4.0, rate_hz=rate_hz)
+    fit = fit_knee_constraint(*_leg(rec, side))
+    assert fit is not None
+    shank, thigh = rec.sensors[f"{side}_shank"], rec.sensors[f"{side}_thigh"]
+    # lever arms: the knee → sensor distances
+    assert abs(float(np.hypot(*fit.r_shank_m)) - shank.distance_from_joint_m) < 0.005
+    thigh_from_knee = rec.segment_lengths_m[f"{side}_thigh"] - thigh.distance_from_joint_m
+    assert abs(float(np.hypot(*fit.r_thigh_m)) - thigh_from_knee) < 0.005
+    # directions = the mounting angles (the simulated sensors sit on the segment line)
+    assert abs(_wrap_deg(fit.shank_direction_rad - shank.mounting_angle_rad)) < 0.5
+    assert abs(_wrap_deg(fit.thigh_direction_rad - thigh.mounting_angle_rad)) < 1.5  # measured ≤ 0.8°
+    # both accelerometer biases, across gravity too (measured ≤ 0.10 m/s²; the biases are up to 0.39)
+    for sensor, b in ((shank, fit.bias_shank_mps2), (thigh, fit.bias_thigh_mps2)):
+        truth = (sensor.acc_bias_mps2 @ sensor.sensor_to_sagittal.T)[:, :2].mean(axis=0)
+        assert float(np.max(np.abs(b - truth))) < 0.15
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("knee_deg", [4.0, 12.0])
+def test_standing_knee_flexion_and_lean_recovered(seed: int, knee_deg: float) -> None:
+    rec = recording(seed, knee_deg, lean_deg=3.0)
+    postures = []
+    for side in ("left", "right"):
+        s_sig, s_est, t_sig, t_est = _leg(rec, side)
+        fit = fit_knee_constraint(s_sig, s_est, t_sig, t_est)
+        assert fit is not None
+        ls, lt = rec.segment_lengths_m[f"{side}_shank"], rec.segment_lengths_m[f"{side}_thigh"]
+        posture = standing_posture(fit, s_sig, t_sig, ls, lt)
+        assert posture is not None
+        true_s = _circmean(rec.tilt_rad[f"{side}_shank"][posture.standing])
+        true_t = _circmean(rec.tilt_rad[f"{side}_thigh"][posture.standing])
+        assert abs(_wrap_deg(posture.knee_flexion_rad - (true_t - true_s))) < 1.0
+        th_s, th_t = segment_tilts_from_posture_rad(posture.knee_flexion_rad, posture.lean_rad, ls, lt)
+        assert abs(_wrap_deg(th_s - true_s)) < 1.0
+        assert abs(_wrap_deg(th_t - true_t)) < 1.0
+        postures.append(posture)
+    lean = common_lean_rad(postures)
+    assert lean != 0.0
+    assert abs(lean - postures[0].lean_rad) < math.radians(1.0)
+
+
+def test_common_lean_falls_back_to_zero_when_legs_disagree() -> None:
+    rec = recording(0, 4.0, lean_deg=3.0)
+    s_sig, s_est, t_sig, t_est = _leg(rec, "left")
+    fit = fit_knee_constraint(s_sig, s_est, t_sig, t_est)
+    assert fit is not None
+    p = standing_posture(fit, s_sig, t_sig, 0.43, 0.45)
+    assert p is not None
+    assert common_lean_rad([]) == 0.0
+    assert common_lean_rad([replace(p, lean_rad=0.2)]) == 0.0  # 11° lean: implausible
+    assert common_lean_rad([replace(p, lean_rad=0.0), replace(p, lean_rad=0.1)]) == 0.0  # 6° apart
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_pipeline_mounting_angles_with_a_flexed_leaning_stance(seed: int) -> None:
+    """Random mountings, standing with the knees flexed 12° and a lean: the pipeline's ψ (estimated calibration,
+    estimated tilt) is within 1.2° of the ψ that makes θ right on average, and far better than ψ from standing."""
+    rec = recording(seed, 12.0, lean_deg=3.0)
+    inputs = {loc: SensorInput(s.acc_mps2, s.gyr_radps, s.clipped) for loc, s in rec.sensors.items()}
+    errors = {}
+    for knee in (True, False):
+        register_estimator(
+            "best-knee-test", lambda knee=knee, **_: BestEstimator(BestEstimatorConfig(knee_constraint=knee))
+        )
+        a = analyze_session(
+            rec.time_s,
+            rec.sample_rate_hz,
+            inputs,
+            lengths_of(rec),
+            AnalysisConfig(sensors=4, method="best-knee-test"),
+        )
+        walking = ~rec.standing & ~rec.turning
+        for loc, seg in a.segments.items():
+            assert seg.estimate is not None
+            ideal = _circmean((seg.estimate.phi_rad - rec.tilt_rad[loc])[walking])
+            errors[(knee, loc)] = abs(_wrap_deg(seg.estimate.mounting_angle_rad - ideal))
+    for loc in rec.sensors:
+        assert errors[(True, loc)] < 1.2, (loc, errors[(True, loc)])
+        assert errors[(True, loc)] < 0.5 * errors[(False, loc)], (
+            loc,
+            errors[(True, loc)],
+            errors[(False, loc)],
+        )
