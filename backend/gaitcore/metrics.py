@@ -21,10 +21,26 @@ from gaitcore.errors import SignalError
 from gaitcore.types import FloatArray
 
 DEFAULT_EXCLUDED_FLAGS: Final[frozenset[str]] = frozenset(
-    {"turning", "not_converged", "implausible_length", "clipped", "irregular", "stumble", "bout_start"}
+    {
+        "turning",
+        "not_converged",
+        "implausible_length",
+        "clipped",
+        "gyro_clipped",
+        "irregular",
+        "stumble",
+        "bout_start",
+    }
 )
 """Flags that keep a step out of the means by default. ``backward`` and ``weak_anchor`` are informational:
 a backward walk or a 2-sensor bout without a standing start still has metrics."""
+
+GEOMETRY_EXCLUDED_FLAGS: Final[frozenset[str]] = DEFAULT_EXCLUDED_FLAGS - {"clipped"}
+"""The 3- and 4-sensor configurations: their step lengths come from the tilts (the gyro, corrected by gravity
+only where the limb is quasi-static), so a saturated accelerometer sample — the heel-strike impact on a
+±2 g sensor, on nearly every step — does not corrupt them and ``clipped`` is informational; a saturated
+gyroscope (``gyro_clipped``) still excludes the step. The 2-sensor configuration integrates the
+acceleration itself and keeps :data:`DEFAULT_EXCLUDED_FLAGS`."""
 
 
 class StepRow(Protocol):

@@ -51,7 +51,12 @@ from gaitcore.knee import (
     segment_tilts_from_posture_rad,
     standing_posture,
 )
-from gaitcore.metrics import SessionMetrics, session_metrics
+from gaitcore.metrics import (
+    DEFAULT_EXCLUDED_FLAGS,
+    GEOMETRY_EXCLUDED_FLAGS,
+    SessionMetrics,
+    session_metrics,
+)
 from gaitcore.steplength import (
     FootModel,
     IntegrationConfig,
@@ -82,6 +87,8 @@ class SensorInput:
         Angular rate, rad/s.
     clipped : (n,) bool, optional
         Samples where any axis saturated.
+    gyro_clipped : (n,) bool, optional
+        Samples where a gyroscope axis saturated (a subset of ``clipped``).
     calibration : SensorCalibration, optional
         A known sensor → sagittal rotation (e.g. the simulator's truth); estimated from the data when None.
     """
@@ -89,6 +96,7 @@ class SensorInput:
     acc_mps2: FloatArray
     gyr_radps: FloatArray
     clipped: BoolArray | None = None
+    gyro_clipped: BoolArray | None = None
     calibration: SensorCalibration | None = None
 
 
@@ -113,6 +121,9 @@ class AnalysisConfig:
         the 2-sensor lever arm.
     convergence_s : float
         Steps earlier than this after the start of the recording are flagged ``not_converged``.
+    gyro_clip_recovery_s : float
+        After a saturated gyroscope sample the integrated tilt is wrong until gravity corrects it in the next
+        stance: steps up to this long after one are flagged ``gyro_clipped`` too, s (about one stride).
     events : EventConfig
     """
 
@@ -123,6 +134,7 @@ class AnalysisConfig:
     heel_model: bool = True
     shank_sensor_from_knee_fraction: float = 0.5
     convergence_s: float = 2.0
+    gyro_clip_recovery_s: float = 1.5
     events: EventConfig = field(default_factory=EventConfig)
 
 
@@ -388,16 +400,24 @@ def analyze_session(
     )
     converged = time_s - time_s[0] >= config.convergence_s
     clipped = np.zeros(n, dtype=np.bool_)
+    gyro_clipped = np.zeros(n, dtype=np.bool_)
     for loc in needed:
         if sensors[loc].clipped is not None:
             clipped |= np.asarray(sensors[loc].clipped, dtype=np.bool_)
-    steps = flag_steps(steps, turning=turning, converged=converged, clipped=clipped)
+        if sensors[loc].gyro_clipped is not None:
+            gyro_clipped |= np.asarray(sensors[loc].gyro_clipped, dtype=np.bool_)
+    gyro_clipped = _extend_forward(gyro_clipped, round(config.gyro_clip_recovery_s * sample_rate_hz))
+    steps = flag_steps(
+        steps, turning=turning, converged=converged, clipped=clipped | gyro_clipped, gyro_clipped=gyro_clipped
+    )
     if len(steps) < MIN_STEPS:
         raise NotEnoughGaitError(
             f"found {len(steps)} steps; at least {MIN_STEPS} are needed (is this a walking recording?)"
         )
     toe_off_s = {side: time_s[toe_offs[side]] for side in SIDES}
-    metrics = session_metrics(steps, toe_off_s)
+    metrics = session_metrics(
+        steps, toe_off_s, exclude_flags=DEFAULT_EXCLUDED_FLAGS if n_sensors == 2 else GEOMETRY_EXCLUDED_FLAGS
+    )
     return SessionAnalysis(
         algorithm_version=ALGORITHM_VERSION,
         sensors=n_sensors,
@@ -529,6 +549,15 @@ def _mounting_from_posture(
             psi = circular_mean_rad(res.estimate.phi_rad[standing]) - theta0
             est = replace(res.estimate, mounting_angle_rad=psi, mounting_from_standing=True)
             results[res.location] = replace(res, estimate=est, tilt_rad=est.tilt_rad)
+
+
+def _extend_forward(mask: BoolArray, n_samples: int) -> BoolArray:
+    """``mask`` with every True run extended by ``n_samples`` samples after its end."""
+    if n_samples <= 0 or not mask.any():
+        return mask
+    counts = np.concatenate(([0], np.cumsum(mask, dtype=np.int64)))
+    idx = np.arange(mask.shape[0])
+    return np.asarray(counts[idx + 1] > counts[np.maximum(idx - n_samples, 0)], dtype=np.bool_)
 
 
 def _segment(loc: str) -> Segment:

@@ -58,6 +58,7 @@ StepFlag = Literal[
     "not_converged",
     "implausible_length",
     "clipped",
+    "gyro_clipped",
     "irregular",
     "stumble",
     "bout_start",
@@ -69,7 +70,10 @@ StepFlag = Literal[
 * ``turning`` — a sample of the step's window is in the turning mask (the planar model does not hold);
 * ``not_converged`` — the tilt estimator had not converged somewhere in the window;
 * ``implausible_length`` — length outside the plausible bounds or a robust outlier of the session;
-* ``clipped`` — a clipped (saturated) sample lies in the window;
+* ``clipped`` — a clipped (saturated) sample of any channel lies in the window (the accelerometer's
+  impacts saturate on ±2 g sensors at nearly every heel strike: the tilt, from the gyro, survives that, a
+  double integration of the acceleration does not);
+* ``gyro_clipped`` — a *gyroscope* sample saturated in the window: the integrated tilt is wrong from there;
 * ``irregular`` — duration a robust outlier of the session, or the heel strikes do not alternate;
 * ``stumble`` — reserved for an upstream stumble detector (set by the caller);
 * ``bout_start`` — first heel strike of a walking bout (gait initiation; no contralateral start);
@@ -82,6 +86,7 @@ STEP_FLAGS: Final[tuple[StepFlag, ...]] = (
     "not_converged",
     "implausible_length",
     "clipped",
+    "gyro_clipped",
     "irregular",
     "stumble",
     "bout_start",
@@ -1368,6 +1373,7 @@ def flag_steps(
     turning: BoolArray | None = None,
     converged: BoolArray | None = None,
     clipped: BoolArray | None = None,
+    gyro_clipped: BoolArray | None = None,
     config: FlagConfig | None = None,
 ) -> tuple[StepLength, ...]:
     """Add the quality flags to a step table (steps are flagged, never dropped).
@@ -1384,7 +1390,9 @@ def flag_steps(
     converged : (n,) bool, optional
         True where the tilt estimator has converged (False → ``not_converged``).
     clipped : (n,) bool, optional
-        True at clipped (saturated) samples of any sensor used.
+        True at clipped (saturated) samples of any channel of any sensor used.
+    gyro_clipped : (n,) bool, optional
+        True where a gyroscope channel of a sensor used saturated (→ ``gyro_clipped``).
     config : FlagConfig, optional
 
     Returns
@@ -1416,6 +1424,7 @@ def flag_steps(
         (turning, "turning", True),
         (converged, "not_converged", False),
         (clipped, "clipped", True),
+        (gyro_clipped, "gyro_clipped", True),
     ):
         if mask is None:
             continue

@@ -44,20 +44,20 @@ def _parse_map(items: Sequence[str]) -> dict[str, str]:
 def _summary(doc: dict[str, Any]) -> str:
     metrics = doc["metrics"]
     steps = doc["steps"]
-    flagged = sum(1 for s in steps if s["flags"])
+    excluded = set(metrics.get("excluded_flags", ()))
+    kept_out = sum(1 for s in steps if excluded & set(s["flags"]))
     lines = [
         f"GaitLab {doc['version']}: {doc['config']['sensors']}-sensor configuration"
         + (f" ({doc['config']['thigh']} thigh)" if doc["config"]["thigh"] else "")
         + f", method {doc['config']['method']}, {doc['sample_rate_hz']:g} Hz",
-        f"steps: {len(steps)} ({flagged} flagged)",
+        f"steps: {len(steps)} ({kept_out} kept out of the means by their flags)",
     ]
     for side in ("left", "right"):
-        lengths = [
-            s["length_m"] for s in steps if s["side"] == side and not s["flags"] and s["length_m"] is not None
-        ]
-        mean = f"{sum(lengths) / len(lengths):.3f} m" if lengths else "n/a"
-        lines.append(f"mean step length {side}: {mean} ({len(lengths)} unflagged steps)")
-    cadence = metrics.get("cadence_steps_per_min")
+        summary = (metrics.get("step_length_m") or {}).get(side) or {}
+        mean, n = summary.get("mean"), summary.get("n", 0)
+        text = f"{mean:.3f} m" if isinstance(mean, (int, float)) else "n/a"
+        lines.append(f"mean step length {side}: {text} ({n} steps in the mean)")
+    cadence = metrics.get("cadence_spm")
     if isinstance(cadence, (int, float)):
         lines.append(f"cadence: {cadence:.1f} steps/min")
     counts: dict[str, int] = {}
@@ -65,7 +65,12 @@ def _summary(doc: dict[str, Any]) -> str:
         for flag in s["flags"]:
             counts[flag] = counts.get(flag, 0) + 1
     if counts:
-        lines.append("flags: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
+        lines.append(
+            "flags: "
+            + ", ".join(
+                f"{k} {v}{'' if k in excluded else ' (informational)'}" for k, v in sorted(counts.items())
+            )
+        )
     lines += [f"warning: {w}" for w in doc["warnings"]]
     return "\n".join(lines)
 

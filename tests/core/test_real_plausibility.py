@@ -5,10 +5,11 @@ healthy HuGaDB adults walking at their own pace take steps of about 0.55–0.8 m
 0.2–0.6 m (shuffling smaller). Neither group is strongly asymmetric. A tilt that is offset or mis-signed on one
 leg or segment shows up as alternating long/short or negative steps, which these checks catch.
 
-Which steps count: the unflagged ones. HuGaDB's accelerometers clip at ±2 g on most heel strikes, so nearly
-every HuGaDB step carries the ``clipped`` flag; when a side has fewer than ``MIN_STEPS`` unflagged steps the
-steps whose *only* flag is ``clipped`` are used instead (the tilt comes from the gyro through a clipped
-impact; clipping is a warning about the impact samples, not about the step).
+Which steps count: those the analysis keeps in its means (no flag of ``metrics.excluded_flags``). HuGaDB's
+accelerometers clip at ±2 g on most heel strikes; in the geometry configurations that flag (``clipped``) is
+informational — the tilt comes from the gyro — while a saturated *gyroscope* (``gyro_clipped``) keeps its
+steps, and the stride after, out of the means: HuGaDB 03_00 and 05_00, whose right shank gyro saturates on
+every swing, must therefore report no trusted step at all (their own test below).
 """
 
 from __future__ import annotations
@@ -37,27 +38,20 @@ MAX_SIDE_DIFFERENCE = 0.25
 PLAUSIBLE_STEP_M = (0.05, 1.1)
 MIN_PLAUSIBLE_FRACTION = 0.8
 MIN_STEPS = 5
+SATURATED_GYRO = ("hugadb/HuGaDB_v1_walking_03_00.txt", "hugadb/HuGaDB_v1_walking_05_00.txt")
+"""Right shank gyro flat-topped at the int16 limit on every swing (~8× the left's amplitude: the sensor's range
+setting does not match the file's scale; ../shared/data/README.md)."""
 KNOWN_FAILURES = {
-    "hugadb/HuGaDB_v1_walking_03_00.txt": (
-        "right shank gyro saturates on every swing (flat tops at the int16 limit, ~8x the left's amplitude: a "
-        "sensor range that does not match the file's scale); its tilt is lost and the turn detector flags "
-        "almost every step"
-    ),
-    "hugadb/HuGaDB_v1_walking_05_00.txt": (
-        "the same saturated right shank gyro as 03_00; the left median comes out ≈ 0.96 m, above 0.9 m"
-    ),
     "pd-fog-apdm/pt5_visit_27.1_tbc_walklr_1_trial_1.csv.gz": (
-        "median ≈ 0.09 m per side: very slow shuffling with long freezing; not yet known whether the steps "
-        "or the tilts are wrong"
+        "median ≈ 0.10–0.15 m per side: very slow shuffling with long freezing; not yet known whether the "
+        "steps or the tilts are wrong"
     ),
 }
 
 
-def _lengths(steps: list[tuple[str, float, tuple[str, ...]]], side: str) -> np.ndarray:
-    unflagged = [length for s, length, flags in steps if s == side and not flags]
-    if len(unflagged) < MIN_STEPS:
-        unflagged = [length for s, length, flags in steps if s == side and set(flags) <= {"clipped"}]
-    return np.asarray(unflagged, dtype=np.float64)
+def _lengths(steps: list[tuple[str, float, tuple[str, ...]]], side: str, excluded: set[str]) -> np.ndarray:
+    kept = [length for s, length, flags in steps if s == side and not set(flags) & excluded]
+    return np.asarray(kept, dtype=np.float64)
 
 
 @pytest.mark.shared_data
@@ -68,6 +62,7 @@ def _lengths(steps: list[tuple[str, float, tuple[str, ...]]], side: str) -> np.n
         if n in KNOWN_FAILURES
         else n
         for n in (*PD_FOG, *HUGADB)
+        if n not in SATURATED_GYRO
     ],
 )
 def test_real_step_lengths_are_plausible(shared_data: Path, name: str) -> None:
@@ -77,7 +72,7 @@ def test_real_step_lengths_are_plausible(shared_data: Path, name: str) -> None:
     lo, hi = MEDIAN_RANGE_M[name.split("/")[0]]
     medians = {}
     for side in ("left", "right"):
-        lengths = _lengths(steps, side)
+        lengths = _lengths(steps, side, set(analysis.metrics.excluded_flags))
         assert lengths.size >= MIN_STEPS, f"{side}: only {lengths.size} usable steps"
         medians[side] = float(np.median(lengths))
         assert lo <= medians[side] <= hi, f"{side}: median step {medians[side]:.2f} m outside {lo}–{hi} m"
@@ -86,3 +81,19 @@ def test_real_step_lengths_are_plausible(shared_data: Path, name: str) -> None:
     every = np.array([length for _, length, _ in steps])
     ok = float(np.mean((every >= PLAUSIBLE_STEP_M[0]) & (every <= PLAUSIBLE_STEP_M[1])))
     assert ok >= MIN_PLAUSIBLE_FRACTION, f"only {100 * ok:.0f} % of steps within {PLAUSIBLE_STEP_M} m"
+
+
+@pytest.mark.shared_data
+@pytest.mark.parametrize("name", SATURATED_GYRO)
+def test_a_saturated_gyro_is_reported_and_no_step_is_trusted(shared_data: Path, name: str) -> None:
+    recording = load_recording([shared_data / name])
+    shank = recording.sensors["right_shank"]
+    assert shank.gyr_clipped is not None
+    assert shank.gyr_clipped.mean() > 0.01
+    assert any("gyro_rs" in w and "gyro_clipped" in w for w in shank.warnings), shank.warnings
+    assert recording.sensors["left_shank"].gyr_clipped is not None
+    assert not recording.sensors["left_shank"].gyr_clipped.any()
+    analysis = analyze_recording(recording, BodySize(height_m=1.75), AnalysisConfig())
+    assert len(analysis.steps) > 20
+    assert all("gyro_clipped" in s.flags for s in analysis.steps)
+    assert analysis.metrics.n_steps_included == 0

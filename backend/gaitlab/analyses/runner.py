@@ -86,7 +86,8 @@ def analyze_recording(recording: Recording, body: BodySize, config: AnalysisConf
     first = next(iter(legs.values()))
     time_s = np.asarray(first.time_s, dtype=np.float64)
     inputs: dict[str, SensorInput] = {
-        loc: SensorInput(s.acc_mps2, s.gyr_radps, s.clipped) for loc, s in legs.items()
+        loc: SensorInput(s.acc_mps2, s.gyr_radps, s.clipped, gyro_clipped=s.gyr_clipped)
+        for loc, s in legs.items()
     }
     # The pipeline runs its per-sensor work on threads of its own; a multi-threaded BLAS under them only
     # oversubscribes the cores (measured: the (n, 3) @ (3, 3) rotations ran 6× slower with OpenBLAS's threads).

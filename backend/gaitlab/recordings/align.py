@@ -15,7 +15,18 @@ from gaitlab.recordings.checks import (
     detect_clipping,
 )
 from gaitlab.recordings.errors import RecordingImportError
-from gaitlab.recordings.model import FloatArray, Recording, SensorStream
+from gaitlab.recordings.model import BoolArray, FloatArray, Recording, SensorStream
+
+
+def _mask_on_grid(mask: BoolArray | None, grid: FloatArray, time_s: FloatArray, k0: int | None) -> BoolArray:
+    """A per-sample mask on the common grid: sliced when the samples already lie on it (``k0``), else True
+    wherever the interpolation touches a masked sample."""
+    n = grid.shape[0]
+    if mask is None or not mask.any():
+        return np.zeros(n, bool)
+    if k0 is not None:
+        return mask[k0 : k0 + n].copy()
+    return np.interp(grid, time_s, mask.astype(np.float64)) > 0.0
 
 
 def common_rate_hz(rates_hz: Sequence[float]) -> float:
@@ -101,12 +112,8 @@ def build_recording(
             for j in range(3):
                 acc[:, j] = np.interp(grid, s.time_s, s.acc_mps2[:, j])
                 gyr[:, j] = np.interp(grid, s.time_s, s.gyr_radps[:, j])
-        clipped = np.zeros(n, bool)
-        if s.clipped is not None and s.clipped.any():
-            if k0 is not None:
-                clipped = s.clipped[k0 : k0 + n].copy()
-            else:
-                clipped = np.interp(grid, s.time_s, s.clipped.astype(np.float64)) > 0.0
+        clipped = _mask_on_grid(s.clipped, grid, s.time_s, k0)
+        gyr_clipped = _mask_on_grid(s.gyr_clipped, grid, s.time_s, k0)
         out[s.location] = SensorStream(
             location=s.location,
             time_s=grid,
@@ -114,6 +121,7 @@ def build_recording(
             gyr_radps=gyr,
             sample_rate_hz=fs,
             clipped=clipped,
+            gyr_clipped=gyr_clipped,
             warnings=tuple(s.warnings),
         )
         if s.device_id:

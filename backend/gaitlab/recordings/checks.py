@@ -47,6 +47,8 @@ class RawStream:
     channel_names: tuple[str, ...] = ()
     warnings: list[str] = field(default_factory=list)
     clipped: NDArray[np.bool_] | None = None
+    gyr_clipped: NDArray[np.bool_] | None = None
+    """Where a gyroscope channel saturated (a subset of ``clipped``)."""
 
     def line_of(self, i: int) -> str:
         """Human-readable position of sample ``i``."""
@@ -208,6 +210,7 @@ def detect_clipping(s: RawStream, min_run: int = 2) -> None:
     """
     n = s.acc_mps2.shape[0]
     clipped = np.zeros(n, bool)
+    gyr_clipped = np.zeros(n, bool)
     for j in range(6):
         x = s.acc_mps2[:, j] if j < 3 else s.gyr_radps[:, j - 3]
         thr = CLIP_MIN_ACC_MPS2 if j < 3 else CLIP_MIN_GYR_RADPS
@@ -221,11 +224,20 @@ def detect_clipping(s: RawStream, min_run: int = 2) -> None:
                 ch[st : st + ln] = True
         if ch.any():
             clipped |= ch
+            if j >= 3:
+                gyr_clipped |= ch
+            consequence = (
+                "flagged as clipped"
+                if j < 3
+                else "the tilt integrated from it is wrong there: its steps are flagged gyro_clipped and kept "
+                "out of the means (check the sensor's gyroscope range setting)"
+            )
             s.warnings.append(
                 f"channel {s.channel(j)} saturates at ±{abs(float(x[ch][0])):.4g} "
-                f"{'m/s²' if j < 3 else 'rad/s'} on {100 * ch.mean():.1f} % of the samples (flagged as clipped)"
+                f"{'m/s²' if j < 3 else 'rad/s'} on {100 * ch.mean():.1f} % of the samples ({consequence})"
             )
     s.clipped = clipped
+    s.gyr_clipped = gyr_clipped
 
 
 def check_duplicates(streams: list[RawStream]) -> list[str]:

@@ -36,6 +36,9 @@ class SensorStream:
         Uniform sample rate of ``time_s``, Hz.
     clipped : (n,) bool
         Samples next to a saturation plateau of any channel (do not trust them).
+    gyr_clipped : (n,) bool or None
+        The part of ``clipped`` where a gyroscope channel saturated (the tilt integrates a wrong rate there);
+        None when not known (treated as no gyroscope clipping).
     warnings : tuple of str
         Per-sensor findings (gaps, jitter, duplicated timestamps, clipping, ...).
     """
@@ -47,6 +50,7 @@ class SensorStream:
     sample_rate_hz: float
     clipped: BoolArray
     warnings: tuple[str, ...] = ()
+    gyr_clipped: BoolArray | None = None
 
     @property
     def n_samples(self) -> int:
