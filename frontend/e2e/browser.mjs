@@ -5,7 +5,30 @@ import { chromium } from "playwright-core";
 
 export const artifacts = resolve(import.meta.dirname, "..", "..", "test-artifacts", "e2e");
 
-export async function openBrowser() {
+/**
+ * A new browser context with one page (`contextOptions`: viewport, hasTouch, storageState…, as Playwright's
+ * `browser.newContext`), collecting the page's console errors.
+ */
+export async function newPage(browser, contextOptions = {}) {
+  const context = await browser.newContext({ viewport: { width: 1280, height: 900 }, ...contextOptions });
+  const page = await context.newPage();
+  const consoleErrors = [];
+  page.on("console", (msg) => {
+    if (msg.type() === "error") consoleErrors.push(msg.text());
+  });
+  page.on("pageerror", (err) => consoleErrors.push(String(err)));
+  mkdirSync(artifacts, { recursive: true });
+  return {
+    context,
+    page,
+    consoleErrors,
+    async screenshot(name) {
+      await page.screenshot({ path: join(artifacts, `${name}.png`), fullPage: true });
+    },
+  };
+}
+
+export async function openBrowser(contextOptions = {}) {
   const executablePath = process.env.CHROMIUM_PATH ?? "/usr/bin/chromium";
   const browser = await chromium.launch({
     executablePath,
@@ -20,20 +43,5 @@ export async function openBrowser() {
       "--disable-sync",
     ],
   });
-  const context = await browser.newContext({ viewport: { width: 1280, height: 900 } });
-  const page = await context.newPage();
-  const consoleErrors = [];
-  page.on("console", (msg) => {
-    if (msg.type() === "error") consoleErrors.push(msg.text());
-  });
-  page.on("pageerror", (err) => consoleErrors.push(String(err)));
-  mkdirSync(artifacts, { recursive: true });
-  return {
-    browser,
-    page,
-    consoleErrors,
-    async screenshot(name) {
-      await page.screenshot({ path: join(artifacts, `${name}.png`), fullPage: true });
-    },
-  };
+  return { browser, ...(await newPage(browser, contextOptions)) };
 }

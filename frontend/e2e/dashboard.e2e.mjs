@@ -1,10 +1,12 @@
 // End-to-end: the clinic dashboard in a real browser against the app as `make run` starts it.
 /* global document */
 // sign in → create a patient → record a visit → upload a simulated recording through the wizard → wait for the
-// analysis → session charts (traces and points checked) → patient page (time to usable) → report.
+// analysis → session charts (traces and points checked) → patient page (time to usable) → report; import errors
+// shown with the API's message (nothing stored, the next upload works); the 2/3/4-sensor and paper/default
+// comparison on the session page.
 import assert from "node:assert/strict";
 import { execFileSync } from "node:child_process";
-import { mkdtempSync, rmSync } from "node:fs";
+import { mkdtempSync, readFileSync, rmSync, writeFileSync } from "node:fs";
 import { tmpdir } from "node:os";
 import { join, resolve } from "node:path";
 import { after, before, test } from "node:test";
@@ -58,6 +60,32 @@ async function chartsReady(page, count, timeout = 30_000) {
   );
 }
 
+/** Removes the browser's one "Failed to load resource … 422" line an expected API refusal logs. */
+function expectRefusal(status) {
+  const i = ui.consoleErrors.findIndex((e) => e.includes(`status of ${String(status)}`));
+  assert.ok(i >= 0, `expected a ${String(status)} answer in the console, got:\n${ui.consoleErrors.join("\n")}`);
+  ui.consoleErrors.splice(i, 1);
+}
+
+/** Bad copies of the good recording, each with the message the API gives for it. */
+function badFiles() {
+  const lines = readFileSync(csvPath, "utf8").split("\n");
+  const header = lines[0].split(",");
+  const row = lines[2].split(",");
+  row[header.indexOf("acc_y_mps2")] = "abc";
+  const textInNumber = join(tmp, "bad-walk.csv");
+  writeFileSync(textInNumber, [lines[0], lines[1], row.join(","), ...lines.slice(3)].join("\n"));
+  const wrongHeader = join(tmp, "wrong-header.csv");
+  writeFileSync(wrongHeader, ["loc,time,ax", ...lines.slice(1, 50)].join("\n"));
+  const empty = join(tmp, "empty.csv");
+  writeFileSync(empty, "");
+  return [
+    { path: textInNumber, detail: "bad-walk.csv: line 3, column 'acc_y_mps2': 'abc' is not a number" },
+    { path: wrongHeader, detail: /^wrong-header\.csv: line 1: unrecognised header 'loc,time,ax'; expected GaitLab canonical CSV/ },
+    { path: empty, detail: "empty.csv: the file is empty" },
+  ];
+}
+
 function noConsoleErrors() {
   assert.deepEqual(ui.consoleErrors, [], `browser console errors:\n${ui.consoleErrors.join("\n")}`);
 }
@@ -106,9 +134,42 @@ test("create a patient and record a visit", async () => {
   noConsoleErrors();
 });
 
+test("a bad file is refused with the API's message, nothing is stored, and the user can pick another", async () => {
+  const { page } = ui;
+  const visitId = page.url().split("/visits/")[1].split("/")[0];
+  state.visitId = visitId;
+  const alert = page.getByRole("alert").filter({ hasText: "The recording could not be imported" });
+  for (const [i, bad] of badFiles().entries()) {
+    await page.getByLabel("Choose files or a zip").setInputFiles(bad.path);
+    await assert.doesNotReject(alert.waitFor({ state: "detached", timeout: 5_000 }), "picking a file clears the error");
+    await page.getByRole("button", { name: "Upload", exact: true }).click();
+    await alert.waitFor({ timeout: 30_000 });
+    const detail = await alert.locator(".error-message__detail").innerText();
+    if (typeof bad.detail === "string") assert.equal(detail, bad.detail);
+    else assert.match(detail, bad.detail);
+    assert.match(await alert.innerText(), /Error code: import_error/);
+    expectRefusal(422);
+    if (i === 0) await ui.screenshot("upload-import-error");
+    // the wizard stays on step 1, ready for another file
+    assert.equal(await page.getByRole("heading", { name: "2. Recording imported" }).count(), 0);
+    assert.equal(await page.getByRole("button", { name: "Upload", exact: true }).isEnabled(), true);
+  }
+  const res = await page.request.get(`${app.baseUrl}/api/v1/visits/${visitId}/recordings`);
+  assert.equal(res.status(), 200);
+  assert.deepEqual((await res.json()).items, [], "no recording stored for the visit");
+  // ...and the visit page says so too, in a second tab (the wizard keeps its state for the next upload)
+  const visitPage = await page.context().newPage();
+  await visitPage.goto(`${app.baseUrl}/visits/${visitId}`);
+  await visitPage.getByText("No recording uploaded yet.").waitFor();
+  await visitPage.close();
+  noConsoleErrors();
+});
+
 test("upload a simulated recording through the wizard and wait for the analysis", async () => {
   const { page } = ui;
+  // the same wizard that refused the bad files: the error goes away and this upload goes through
   await page.getByLabel("Choose files or a zip").setInputFiles(csvPath);
+  await page.getByRole("alert").filter({ hasText: "could not be imported" }).waitFor({ state: "detached" });
   const started = performance.now();
   await page.getByRole("button", { name: "Upload", exact: true }).click();
   await page.getByRole("heading", { name: "3. Sensors found — confirm their locations" }).waitFor({ timeout: 60_000 });
@@ -251,5 +312,96 @@ test("the report opens in both versions", async () => {
   await page.goto(app.baseUrl + "/settings");
   await page.getByRole("heading", { level: 1, name: "Clinic settings" }).waitFor();
   await ui.screenshot("settings");
+  noConsoleErrors();
+});
+
+/** Step lengths drawn in the step chart, per side, as the page holds them. */
+function drawnSteps(page) {
+  return page.evaluate(() => {
+    const g = document.querySelector(".js-plotly-plot[data-chart='steps']");
+    return g.data.map((t) => ({ name: t.name, x: [...t.x], y: [...t.y] }));
+  });
+}
+
+function expectedSteps(doc) {
+  return ["left", "right"].map((side) => {
+    const mine = doc.steps.filter((s) => s.side === side);
+    return { name: `${side} steps`, x: mine.map((s) => s.heel_strike_s), y: mine.map((s) => s.length_m) };
+  });
+}
+
+const fmt3 = (v) => (v === null || v === undefined ? "–" : v.toFixed(3)); // as the page's fmt(value, 3)
+const configName = (a) => `${String(a.sensors)} sensors${a.thigh ? ` (${a.thigh} thigh)` : ""} · ${a.method}`;
+
+test("the session page compares 2, 3 and 4 sensors and the paper's method on the same recording", async () => {
+  const { page } = ui;
+  await page.goto(state.sessionUrl);
+  await chartsReady(page, 4);
+  const compare = page.locator("section", { has: page.getByRole("heading", { name: "Compare configurations and methods" }) });
+  await compare.getByRole("button", { name: "Run 2 sensors · best" }).waitFor();
+  // the shown analysis is marked, the others can be run
+  assert.equal(await compare.locator("[aria-current='true']").count(), 1);
+  const others = [
+    { sensors: 2, thigh: null, method: "best" },
+    { sensors: 3, thigh: "left", method: "best" },
+    { sensors: 4, thigh: null, method: "paper" },
+  ].map(configName);
+  for (const name of others) {
+    await compare.getByRole("button", { name: `Run ${name}` }).click();
+    await compare.getByRole("button", { name: `Show ${name}` }).waitFor({ timeout: 120_000 });
+  }
+  // the side-by-side table holds the comparison endpoint's values, one column per configuration
+  const recordingId = state.doc.analysis.recording_id;
+  const res = await page.request.get(`${app.baseUrl}/api/v1/recordings/${recordingId}/comparison`);
+  assert.equal(res.status(), 200);
+  const comparison = await res.json();
+  assert.equal(comparison.analyses.length, 4, "4 configurations compared");
+  const table = compare.locator("table", { has: page.locator("caption", { hasText: "Side by side" }) });
+  await table.waitFor();
+  const headers = await table.locator("thead th").allInnerTexts();
+  assert.deepEqual(headers, ["Metric", ...comparison.analyses.map(configName), "Spread (max − min)"]);
+  assert.deepEqual(
+    comparison.analyses.map(configName).sort(),
+    ["4 sensors · best", ...others].sort(),
+    "the comparison holds the four configurations",
+  );
+  const stepRow = comparison.rows.find((r) => r.metric === "step_length_m");
+  const cells = await table.locator("tbody tr", { has: page.getByRole("rowheader", { name: "Step length (m)", exact: true }) }).locator("td").allInnerTexts();
+  assert.deepEqual(cells, [...comparison.analyses.map((a) => fmt3(stepRow.values[a.id])), fmt3(stepRow.spread)]);
+  await ui.screenshot("session-compare");
+
+  // toggling to another configuration shows that analysis' data: its segments, its steps, its mean
+  const drawn = {};
+  for (const name of others) {
+    const target = comparison.analyses.find((a) => configName(a) === name);
+    await compare.getByRole("button", { name: `Show ${name}` }).click();
+    await page.getByRole("heading", { level: 1, name: `Session · ${name}` }).waitFor();
+    assert.ok(page.url().endsWith(`/analyses/${target.id}`));
+    await chartsReady(page, 4);
+    const doc = await (await page.request.get(`${app.baseUrl}/api/v1/analyses/${target.id}/result`)).json();
+    const graphs = await plots(page);
+    const tilt = graphs.find((g) => g.chart === "tilt");
+    const segments = Object.keys(doc.traces.segments);
+    assert.equal(tilt.traces.length, segments.length + 2, `${name}: one tilt trace per segment + heel strikes`);
+    if (target.sensors === 2) assert.deepEqual(segments.sort(), ["left_shank", "right_shank"]);
+    if (target.sensors === 3) {
+      assert.ok(tilt.traces.some((t) => t.name === "right thigh (predicted)"), "3 sensors: the right thigh is predicted");
+    }
+    const steps = await drawnSteps(page);
+    assert.deepEqual(steps, expectedSteps(doc), `${name}: the step chart holds this analysis' steps`);
+    drawn[name] = steps;
+    const card = page.locator(".metric-card", { hasText: "Step length" }).first().locator(".metric-card__value");
+    const mean = stepRow.values[target.id];
+    const value = await card.innerText();
+    if (mean === null) assert.equal(value, "–", `${name}: no mean step length`);
+    else assert.ok(value.startsWith(`${fmt3(mean)} ± `), `${name}: mean step length ${value} is the comparison's ${fmt3(mean)}`);
+    const rows = await page.locator("table.table--compact", { has: page.locator("caption", { hasText: "Step table" }) }).locator("tbody tr").count();
+    assert.equal(rows, doc.steps.length, `${name}: one table row per step`);
+    await ui.screenshot(`session-${String(target.sensors)}${target.thigh ? `-${target.thigh}` : ""}-${target.method}`);
+  }
+  // the configurations really differ (otherwise the checks above could not tell them apart)
+  const four = expectedSteps(state.doc);
+  assert.notDeepEqual(drawn["2 sensors · best"], four);
+  assert.notDeepEqual(drawn["4 sensors · paper"], four);
   noConsoleErrors();
 });

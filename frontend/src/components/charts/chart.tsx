@@ -1,5 +1,5 @@
 import type { Config, Datum, Layout, PlotData, PlotlyHTMLElement } from "plotly.js-dist-min";
-import { useEffect, useRef, useState } from "react";
+import { useEffect, useId, useMemo, useRef, useState } from "react";
 import { loadPlotly } from "./load-plotly";
 import "./chart.css";
 
@@ -15,8 +15,11 @@ export interface ChartPoint {
 export interface ChartProps {
   /** Accessible name of the chart (also its visible caption). */
   label: string;
-  /** Text alternative: what the chart shows, for screen readers (and printed under it). */
-  description?: string;
+  /**
+   * How to read the chart, shown under the caption. Together with a summary of each trace (points and range,
+   * built here from the data), it is the chart's text alternative (`aria-describedby`).
+   */
+  description: string;
   data: PlotData[];
   xTitle: AxisTitle;
   yTitle: AxisTitle;
@@ -31,10 +34,51 @@ export interface ChartProps {
   name?: string;
 }
 
+function compact(v: number): string {
+  return Math.abs(v) >= 100 ? v.toFixed(0) : v.toPrecision(3);
+}
+
+/** "left steps: 12 points, step length 0.612 to 0.771 m; …" — what a screen reader gets instead of the plot. */
+export function summarizeTraces(data: readonly Partial<PlotData>[], yTitle: AxisTitle): string {
+  const [, quantity = yTitle, unit = ""] = /^(.*) \((.*)\)$/.exec(yTitle) ?? [];
+  const parts = data.map((trace, i) => {
+    const ys = ((trace.y ?? []) as unknown[]).filter((v): v is number => typeof v === "number" && Number.isFinite(v));
+    const name = trace.name ?? `series ${String(i + 1)}`;
+    const n = (trace.x ?? trace.y ?? []).length;
+    if (ys.length === 0) return `${name}: ${String(n)} points, no values`;
+    let lo = Infinity;
+    let hi = -Infinity;
+    for (const v of ys) {
+      if (v < lo) lo = v;
+      if (v > hi) hi = v;
+    }
+    const range = lo === hi ? compact(lo) : `${compact(lo)} to ${compact(hi)}`;
+    return `${name}: ${String(n)} point${n === 1 ? "" : "s"}, ${quantity} ${range} ${unit}`.trimEnd();
+  });
+  return `${parts.join("; ")}.`;
+}
+
+/**
+ * Plotly draws into the div: its first SVG (axes, traces, legend) becomes one image named `label` and described
+ * by `describedBy`; the other SVG layers (hover labels…) are hidden. The mode bar's buttons stay reachable.
+ */
+function labelPlot(el: HTMLElement, label: string, describedBy: string): void {
+  el.querySelectorAll("svg.main-svg").forEach((svg, i) => {
+    if (i === 0) {
+      svg.setAttribute("role", "img");
+      svg.setAttribute("aria-label", label);
+      svg.setAttribute("aria-describedby", describedBy);
+    } else {
+      svg.setAttribute("aria-hidden", "true");
+    }
+  });
+}
+
 const CONFIG: Config = {
   responsive: true,
   displaylogo: false,
-  modeBarButtonsToRemove: ["select2d", "lasso2d", "toImage"],
+  // sendChartToCloud ("Share chart...") would upload the chart, i.e. patient data, to Plotly Cloud.
+  modeBarButtonsToRemove: ["select2d", "lasso2d", "toImage", "sendChartToCloud"],
 };
 
 /**
@@ -58,6 +102,12 @@ export function Chart({
   const clickRef = useRef(onPointClick);
   const listening = useRef(false);
   const [state, setState] = useState<"loading" | "ready" | "error">("loading");
+  const uid = useId();
+  const captionId = `${uid}-caption`;
+  const descriptionId = `${uid}-description`;
+  const summaryId = `${uid}-summary`;
+  const describedBy = `${descriptionId} ${summaryId}`;
+  const a11y = useRef({ label, describedBy });
 
   useEffect(() => {
     clickRef.current = onPointClick;
@@ -68,9 +118,11 @@ export function Chart({
     if (!el) return;
     const run = { cancelled: false };
     const stale = () => run.cancelled;
+    // On touch screens the mode bar's buttons are finger-sized (chart.css): leave them room above the plot.
+    const coarse = typeof window.matchMedia === "function" && window.matchMedia("(pointer: coarse)").matches;
     const fullLayout: Layout = {
       height,
-      margin: { l: 64, r: y2Title ? 64 : 16, t: 16, b: 56 },
+      margin: { l: 64, r: y2Title ? 64 : 16, t: coarse ? 52 : 16, b: 56 },
       hovermode: "closest",
       legend: { orientation: "h", y: height < 300 ? -0.45 : -0.25 },
       font: { family: "system-ui, sans-serif", size: 13, color: "#1b1f24" },
@@ -90,6 +142,7 @@ export function Chart({
         const graph: PlotlyHTMLElement = await Plotly.react(el, data, fullLayout, CONFIG);
         if (stale()) return;
         el.dataset["renderMs"] = (performance.now() - started).toFixed(0);
+        labelPlot(el, a11y.current.label, a11y.current.describedBy);
         if (!listening.current) {
           listening.current = true;
           graph.on("plotly_click", (event) => {
@@ -116,6 +169,11 @@ export function Chart({
   }, [data, layout, xTitle, yTitle, y2Title, xType, height]);
 
   useEffect(() => {
+    a11y.current = { label, describedBy };
+    if (state === "ready" && plotRef.current) labelPlot(plotRef.current, label, describedBy);
+  }, [state, label, describedBy]);
+
+  useEffect(() => {
     const el = plotRef.current;
     return () => {
       if (el && listening.current) {
@@ -126,20 +184,26 @@ export function Chart({
     };
   }, []);
 
-  const captionId = `${name ?? "chart"}-caption`;
+  const summary = useMemo(() => summarizeTraces(data, yTitle), [data, yTitle]);
   return (
     <figure className="chart" aria-labelledby={captionId}>
       <figcaption id={captionId} className="chart__caption">
         {label}
       </figcaption>
-      {description && <p className="chart__description">{description}</p>}
+      <p id={descriptionId} className="chart__description">
+        {description}
+      </p>
+      <p id={summaryId} className="visually-hidden">
+        {summary}
+      </p>
+      {/* Plotly's drawing is one image to assistive technology (see labelPlot): named like the caption,
+          described by the text above and the per-trace summary. */}
       <div
         ref={plotRef}
         className="chart__plot"
         style={{ minBlockSize: `${String(height)}px` }}
         data-chart={name}
         data-ready={state === "ready" ? "true" : "false"}
-        aria-hidden="true"
       />
       {state === "loading" && (
         <p className="chart__status" role="status">

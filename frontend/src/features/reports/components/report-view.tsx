@@ -30,7 +30,8 @@ function ReportChart({ trend }: { trend: MetricTrend }) {
   return (
     <ScatterChart
       name={`report-${trend.metric}`}
-      label={trend.label}
+      label={`${trend.label} per visit`}
+      description="One point per visit and configuration; ★ marks a change from the previous visit that reaches the minimal clinically important difference."
       data={data}
       xTitle="visit date (date)"
       yTitle={`${trend.label.toLowerCase()} (${trend.unit})`}
@@ -184,7 +185,12 @@ export function ReportView({ patientId }: { patientId: string }) {
         <button type="button" className="button button--primary" onClick={() => window.print()}>
           Print
         </button>
-        <a href={`/api/v1/patients/${patientId}/report.html`} target="_blank" rel="noreferrer">
+        <a
+          className="button button--secondary"
+          href={`/api/v1/patients/${patientId}/report.html`}
+          target="_blank"
+          rel="noreferrer"
+        >
           Server-rendered HTML report
         </a>
       </div>

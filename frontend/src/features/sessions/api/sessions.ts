@@ -1,4 +1,4 @@
-import { useMutation, useQuery, useQueryClient } from "@tanstack/react-query";
+import { keepPreviousData, useMutation, useQuery, useQueryClient } from "@tanstack/react-query";
 import { api, unwrap, type Schemas } from "@/api/client";
 
 export type Analysis = Schemas["AnalysisOut"];
@@ -57,9 +57,13 @@ export function useRecordingAnalyses(recordingId: string | undefined) {
   });
 }
 
-export function useComparison(recordingId: string | undefined, enabled: boolean) {
+/**
+ * The side-by-side comparison. `doneIds` (the recording's finished analyses) is part of the key, so the table
+ * is fetched again each time another analysis finishes; asked for once at least two are done.
+ */
+export function useComparison(recordingId: string | undefined, doneIds: readonly string[]) {
   return useQuery({
-    queryKey: ["recordings", recordingId, "comparison"] as const,
+    queryKey: ["recordings", recordingId, "comparison", [...doneIds].sort().join(",")] as const,
     queryFn: ({ signal }) =>
       unwrap(
         api.GET("/api/v1/recordings/{recording_id}/comparison", {
@@ -67,7 +71,8 @@ export function useComparison(recordingId: string | undefined, enabled: boolean)
           signal,
         }),
       ),
-    enabled: enabled && recordingId !== undefined,
+    enabled: doneIds.length > 1 && recordingId !== undefined,
+    placeholderData: keepPreviousData, // keep the table while the next one loads
   });
 }
 

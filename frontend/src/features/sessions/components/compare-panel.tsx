@@ -43,8 +43,8 @@ export function ComparePanel({ analysis }: { analysis: Analysis }) {
   const configs = possibleConfigurations(Object.values(mapping));
   const analyses = useRecordingAnalyses(analysis.recording_id);
   const reanalyze = useReanalyze(analysis.id, analysis.recording_id);
-  const doneCount = analyses.data?.items.filter((a) => a.status === "done").length ?? 0;
-  const comparison = useComparison(analysis.recording_id, doneCount > 1);
+  const doneIds = (analyses.data?.items ?? []).filter((a) => a.status === "done").map((a) => a.id);
+  const comparison = useComparison(analysis.recording_id, doneIds);
   const columns = comparison.data?.analyses ?? [];
 
   return (

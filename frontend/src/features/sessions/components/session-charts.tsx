@@ -113,6 +113,7 @@ export function BiasCharts({ traces }: { traces: Traces }) {
         <LineChart
           name="bias-acc"
           label={`Accelerometer bias, ${segmentLabel(segment)}`}
+          description="The accelerometer bias the filter estimated along the sensor's x and y axes, over time."
           data={acc}
           xTitle="time (s)"
           yTitle="bias (m/s²)"
@@ -121,6 +122,7 @@ export function BiasCharts({ traces }: { traces: Traces }) {
         <LineChart
           name="bias-gyr"
           label={`Gyroscope bias, ${segmentLabel(segment)}`}
+          description="The gyroscope bias the filter estimated about the sensor's z axis (the sagittal rotation axis), over time."
           data={gyr}
           xTitle="time (s)"
           yTitle="bias (°/s)"
@@ -156,7 +158,7 @@ export function StepLengthChart({ steps }: { steps: readonly Step[] }) {
     <ScatterChart
       name="steps"
       label={`Step length per step, left and right (${String(steps.length)} steps)`}
-      description="● left, ■ right; a red ✕ is a flagged step kept out of the means (see the flags below)."
+      description="● left, ■ right; a red ✕ is a flagged step kept out of the means (see the flags below). The table of steps below lists every value."
       data={data}
       xTitle="heel strike time (s)"
       yTitle="step length (m)"

@@ -1,4 +1,4 @@
-import { useId, useMemo, useState } from "react";
+import { useEffect, useId, useMemo, useRef, useState } from "react";
 import { Link } from "react-router";
 import { ErrorMessage } from "@/components/error-message";
 import { fmt } from "@/lib/format";
@@ -54,14 +54,34 @@ function SensorsStep({ upload, visitId }: { upload: RecordingUpload; visitId: st
     start.mutate(body);
   }
 
+  // The button that was pressed goes away (Upload, then Start the analysis): the focus moves on to what it
+  // produced, so keyboard and screen-reader users continue from there rather than from the top of the page.
+  const importedRef = useRef<HTMLHeadingElement>(null);
+  const analysisRef = useRef<HTMLHeadingElement>(null);
+  useEffect(() => {
+    importedRef.current?.focus();
+  }, []);
+  const started = start.data?.id;
+  useEffect(() => {
+    if (started !== undefined) analysisRef.current?.focus();
+  }, [started]);
+
   const locked = start.isPending || analysis !== undefined;
   return (
     <>
       <section className="card" aria-labelledby={`${id}-rec`}>
-        <h2 id={`${id}-rec`}>2. Recording imported</h2>
-        {upload.duplicate && (
-          <p className="notice">These bytes were uploaded before: the existing recording is used.</p>
-        )}
+        <h2 id={`${id}-rec`} ref={importedRef} tabIndex={-1}>
+          2. Recording imported
+        </h2>
+        {upload.duplicate &&
+          (recording.visit_id === visitId ? (
+            <p className="notice">These bytes were uploaded before: the existing recording is used.</p>
+          ) : (
+            <p className="notice">
+              These bytes were uploaded before, for another visit: the existing recording is used and stays with{" "}
+              <Link to={`/visits/${recording.visit_id}`}>that visit</Link>; this visit gets no recording of its own.
+            </p>
+          ))}
         <dl className="facts">
           <div>
             <dt>File</dt>
@@ -208,7 +228,9 @@ function SensorsStep({ upload, visitId }: { upload: RecordingUpload; visitId: st
 
       {analysis && (
         <section className="card" aria-labelledby={`${id}-analysis`}>
-          <h2 id={`${id}-analysis`}>5. Analysis</h2>
+          <h2 id={`${id}-analysis`} ref={analysisRef} tabIndex={-1}>
+            5. Analysis
+          </h2>
           <ProgressBar label="Analysis" value={analysis.progress} detail={analysis.status} />
           {analysis.status === "done" && (
             <p role="status">
