@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { countFlags, describeFlags, explainFlag, isExcluded } from "./flags";
+import { countFlags, describeFlags, excludedFlagsOf, explainFlag, isExcluded } from "./flags";
 
 describe("flag explanations", () => {
   it("explains known flags and falls back to readable text", () => {
@@ -14,6 +14,17 @@ describe("flag explanations", () => {
       "Excluded from the means: taken while turning; a sensor reached the end of its range (clipping).",
     );
     expect(describeFlags(["weak_anchor"])).toMatch(/^Included in the means \(note:/);
+  });
+  it("follows the analysis's own excluded flags: clipped impacts are informational with 3 or 4 sensors", () => {
+    const geometry = excludedFlagsOf({ excluded_flags: ["gyro_clipped", "turning"] });
+    expect(isExcluded(["clipped"], geometry)).toBe(false);
+    expect(describeFlags(["clipped"], geometry)).toMatch(/^Included in the means \(note: a sensor reached/);
+    expect(isExcluded(["clipped", "gyro_clipped"], geometry)).toBe(true);
+    expect(explainFlag("gyro_clipped")).toMatch(/gyroscope/);
+    const integration = excludedFlagsOf({ excluded_flags: ["clipped", "gyro_clipped"] });
+    expect(isExcluded(["clipped"], integration)).toBe(true);
+    expect(excludedFlagsOf({})).toBeUndefined();
+    expect(excludedFlagsOf({ excluded_flags: [1] })).toBeUndefined();
   });
   it("counts flags, most frequent first", () => {
     expect(countFlags([{ flags: ["turning"] }, { flags: ["turning", "bout_start"] }, { flags: [] }])).toEqual([

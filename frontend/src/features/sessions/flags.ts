@@ -3,6 +3,7 @@ export const FLAG_EXPLANATIONS: Record<string, string> = {
   turning: "taken while turning",
   not_converged: "the angle estimate had not settled yet",
   clipped: "a sensor reached the end of its range (clipping)",
+  gyro_clipped: "the gyroscope reached the end of its range: the angle is unreliable until the next stance",
   implausible_length: "length outside 5–120 cm or far from the patient's other steps",
   irregular: "step time far from the others, or the same foot struck twice in a row",
   stumble: "a stumble was detected",
@@ -11,23 +12,38 @@ export const FLAG_EXPLANATIONS: Record<string, string> = {
   backward: "a backward step",
 };
 
-/** Flags that do not keep a step out of the means (informational only). */
+/** Flags that do not keep a step out of the means when the analysis does not say (older results). */
 export const INFORMATIONAL_FLAGS = new Set(["backward", "weak_anchor"]);
+
+/**
+ * The flags that kept steps out of this analysis's means, as the analysis reports them
+ * (`metrics.excluded_flags`: with 3 or 4 sensors a clipped accelerometer is informational, with 2 it is not);
+ * `undefined` for results that do not carry the list.
+ */
+export function excludedFlagsOf(metrics: Readonly<Record<string, unknown>> | undefined): ReadonlySet<string> | undefined {
+  const list = metrics?.["excluded_flags"];
+  return Array.isArray(list) && list.every((f) => typeof f === "string") ? new Set(list) : undefined;
+}
 
 export function explainFlag(flag: string): string {
   return FLAG_EXPLANATIONS[flag] ?? flag.replaceAll("_", " ");
 }
 
+/** True when the flag keeps a step out of the means (`excluded`: the analysis's own list, when known). */
+export function flagExcludes(flag: string, excluded?: ReadonlySet<string>): boolean {
+  return excluded ? excluded.has(flag) : !INFORMATIONAL_FLAGS.has(flag);
+}
+
 /** True when the step's flags keep it out of the session means. */
-export function isExcluded(flags: readonly string[]): boolean {
-  return flags.some((f) => !INFORMATIONAL_FLAGS.has(f));
+export function isExcluded(flags: readonly string[], excluded?: ReadonlySet<string>): boolean {
+  return flags.some((f) => flagExcludes(f, excluded));
 }
 
 /** One sentence for a step's flags, e.g. "Excluded from the means: taken while turning." */
-export function describeFlags(flags: readonly string[]): string {
+export function describeFlags(flags: readonly string[], excluded?: ReadonlySet<string>): string {
   if (flags.length === 0) return "Included in the means.";
   const text = flags.map(explainFlag).join("; ");
-  return isExcluded(flags) ? `Excluded from the means: ${text}.` : `Included in the means (note: ${text}).`;
+  return isExcluded(flags, excluded) ? `Excluded from the means: ${text}.` : `Included in the means (note: ${text}).`;
 }
 
 /** Count of steps per flag, most frequent first. */

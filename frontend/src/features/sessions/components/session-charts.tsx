@@ -134,26 +134,26 @@ export function BiasCharts({ traces }: { traces: Traces }) {
 }
 
 /** One trace per side, one point per step; flagged steps drawn as ✕ in red, with the reason on hover. */
-export function stepTraces(steps: readonly Step[]): PlotData[] {
+export function stepTraces(steps: readonly Step[], excludedFlags?: ReadonlySet<string>): PlotData[] {
   return (["left", "right"] as const).map((side) => {
     const mine = steps.filter((s) => s.side === side);
     return {
       name: `${side} steps`,
       x: mine.map((s) => s.heel_strike_s),
       y: mine.map((s) => s.length_m),
-      text: mine.map((s) => describeFlags(s.flags)),
+      text: mine.map((s) => describeFlags(s.flags, excludedFlags)),
       hovertemplate: `${side} step at %{x:.2f} s: %{y:.3f} m<br>%{text}<extra></extra>`,
       marker: {
-        size: mine.map((s) => (isExcluded(s.flags) ? 10 : 7)),
-        symbol: mine.map((s) => (isExcluded(s.flags) ? "x-open" : side === "left" ? "circle" : "square")),
-        color: mine.map((s) => (isExcluded(s.flags) ? FLAG_COLOR : SIDE_COLORS[side])),
+        size: mine.map((s) => (isExcluded(s.flags, excludedFlags) ? 10 : 7)),
+        symbol: mine.map((s) => (isExcluded(s.flags, excludedFlags) ? "x-open" : side === "left" ? "circle" : "square")),
+        color: mine.map((s) => (isExcluded(s.flags, excludedFlags) ? FLAG_COLOR : SIDE_COLORS[side])),
       },
     };
   });
 }
 
-export function StepLengthChart({ steps }: { steps: readonly Step[] }) {
-  const data = useMemo(() => stepTraces(steps), [steps]);
+export function StepLengthChart({ steps, excludedFlags }: { steps: readonly Step[]; excludedFlags?: ReadonlySet<string> | undefined }) {
+  const data = useMemo(() => stepTraces(steps, excludedFlags), [steps, excludedFlags]);
   return (
     <ScatterChart
       name="steps"

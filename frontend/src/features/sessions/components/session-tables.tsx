@@ -1,11 +1,11 @@
 import { useId, useState } from "react";
 import { fmt } from "@/lib/format";
 import type { Step } from "../api/sessions";
-import { countFlags, describeFlags, explainFlag, INFORMATIONAL_FLAGS, isExcluded } from "../flags";
+import { countFlags, describeFlags, explainFlag, flagExcludes, isExcluded } from "../flags";
 
-export function FlagLegend({ steps }: { steps: readonly Step[] }) {
+export function FlagLegend({ steps, excludedFlags }: { steps: readonly Step[]; excludedFlags?: ReadonlySet<string> | undefined }) {
   const counts = countFlags(steps);
-  const excluded = steps.filter((s) => isExcluded(s.flags)).length;
+  const excluded = steps.filter((s) => isExcluded(s.flags, excludedFlags)).length;
   return (
     <section aria-labelledby="flags-title" className="flag-legend">
       <h3 id="flags-title">Flagged steps</h3>
@@ -23,7 +23,7 @@ export function FlagLegend({ steps }: { steps: readonly Step[] }) {
             {counts.map(([flag, n]) => (
               <li key={flag}>
                 <code>{flag}</code> ({n}): {explainFlag(flag)}
-                {INFORMATIONAL_FLAGS.has(flag) ? " — for information, still included" : ""}
+                {flagExcludes(flag, excludedFlags) ? "" : " — for information, still included"}
               </li>
             ))}
           </ul>
@@ -33,7 +33,7 @@ export function FlagLegend({ steps }: { steps: readonly Step[] }) {
   );
 }
 
-export function StepsTable({ steps }: { steps: readonly Step[] }) {
+export function StepsTable({ steps, excludedFlags }: { steps: readonly Step[]; excludedFlags?: ReadonlySet<string> | undefined }) {
   const id = useId();
   const [flaggedOnly, setFlaggedOnly] = useState(false);
   const shown = flaggedOnly ? steps.filter((s) => s.flags.length > 0) : steps;
@@ -61,13 +61,13 @@ export function StepsTable({ steps }: { steps: readonly Step[] }) {
           </thead>
           <tbody>
             {shown.map((s) => (
-              <tr key={s.index} className={isExcluded(s.flags) ? "row--flagged" : undefined}>
+              <tr key={s.index} className={isExcluded(s.flags, excludedFlags) ? "row--flagged" : undefined}>
                 <td>{s.index + 1}</td>
                 <td>{s.side}</td>
                 <td>{fmt(s.heel_strike_s, 2)}</td>
                 <td>{fmt(s.length_m, 3)}</td>
                 <td>{fmt(s.duration_s, 3)}</td>
-                <td title={describeFlags(s.flags)}>
+                <td title={describeFlags(s.flags, excludedFlags)}>
                   {s.flags.length === 0 ? "–" : s.flags.map(explainFlag).join("; ")}
                 </td>
               </tr>

@@ -1,14 +1,16 @@
-import { useEffect } from "react";
+import { useEffect, useMemo } from "react";
 import { Link } from "react-router";
 import { ErrorMessage } from "@/components/error-message";
 import { Spinner } from "@/components/spinner";
 import { fmt, formatDateTime } from "@/lib/format";
 import { useAnalysis, useRecording, useResult, type AnalysisResult } from "../api/sessions";
+import { excludedFlagsOf } from "../flags";
 import { configName, ComparePanel } from "./compare-panel";
 import { BiasCharts, StepLengthChart, TiltChart } from "./session-charts";
 import { FlagLegend, MetricsCards, StepsTable } from "./session-tables";
 
 function Results({ result }: { result: AnalysisResult }) {
+  const excluded = useMemo(() => excludedFlagsOf(result.metrics), [result.metrics]);
   return (
     <>
       <section className="card" aria-labelledby="metrics-title">
@@ -35,14 +37,14 @@ function Results({ result }: { result: AnalysisResult }) {
       </section>
       <section className="card" aria-labelledby="steps-title">
         <h2 id="steps-title">Step lengths</h2>
-        <StepLengthChart steps={result.steps} />
-        <FlagLegend steps={result.steps} />
+        <StepLengthChart steps={result.steps} excludedFlags={excluded} />
+        <FlagLegend steps={result.steps} excludedFlags={excluded} />
         <p>
           <a href={`/api/v1/analyses/${result.analysis.id}/steps.csv`} download>
             Download the step table (CSV)
           </a>
         </p>
-        <StepsTable steps={result.steps} />
+        <StepsTable steps={result.steps} excludedFlags={excluded} />
       </section>
     </>
   );
