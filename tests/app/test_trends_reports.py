@@ -64,9 +64,14 @@ def test_trends_keep_configurations_apart_and_mark_the_mcid(
         assert series["points"][0]["change"] is None
     four = step["series"][0]["points"]
     assert abs(four[1]["change"] - 0.05) < 1e-9
-    assert four[1]["clinically_meaningful"] is True
     assert four[1]["mcid_level"] == "meaningful"
     assert [p["analysis_id"] for p in four] == four_sensor
+    # The visits are listed once, in time order; every point refers to one of them.
+    visits = response.json()["visits"]
+    assert [v["visit_at"] for v in visits] == sorted(v["visit_at"] for v in visits)
+    assert len(visits) == 2
+    assert {p["visit_id"] for s in step["series"] for p in s["points"]} == {v["visit_id"] for v in visits}
+    assert "visit_at" not in four[0]
     # SD and n of the step length come from the analysis' metrics document; gait speed has n only.
     assert first.metrics is not None
     both = first.metrics["step_length_m"]["both"]
@@ -204,6 +209,7 @@ def test_trends_of_500_visits_carry_sd_and_n_within_the_budget(api: TestClient, 
         times.append(time.perf_counter() - started)
     step = next(m for m in response.json()["metrics"] if m["metric"] == "step_length_m")
     assert [len(s["points"]) for s in step["series"]] == [500, 500]  # make_visit's visit has no analysis
+    assert len(response.json()["visits"]) == 500
     point = step["series"][0]["points"][0]
     assert (point["sd"], point["n"]) == (0.04, 100)
     assert step["series"][0]["points"][-1]["sd"] == 0.04 + 0.0001 * 499

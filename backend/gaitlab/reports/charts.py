@@ -2,24 +2,28 @@
 
 from __future__ import annotations
 
+import uuid
 from typing import Any
 
 import plotly.graph_objects as go
 
-from gaitlab.trends.schemas import MetricTrend
+from gaitlab.trends.schemas import MetricTrend, TrendVisit
 
 PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
 
 
-def trend_figure(trend: MetricTrend) -> go.Figure:
-    """One line per configuration; points whose change reaches the MCID drawn as stars."""
+def trend_figure(trend: MetricTrend, visits: dict[uuid.UUID, TrendVisit]) -> go.Figure:
+    """One line per configuration; points whose change reaches the MCID drawn as stars.
+
+    ``visits``: :meth:`TrendsOut.visit_index` of the trends the metric comes from (dates and conditions).
+    """
     fig = go.Figure()
     for i, series in enumerate(trend.series):
         color = PALETTE[i % len(PALETTE)]
-        xs = [p.visit_at for p in series.points]
+        xs = [visits[p.visit_id].visit_at for p in series.points]
         ys = [p.value for p in series.points]
         hover = [
-            f"{p.visit_at:%Y-%m-%d}<br>{p.condition or ''}<br>{trend.label}: "
+            f"{visits[p.visit_id].visit_at:%Y-%m-%d}<br>{visits[p.visit_id].condition or ''}<br>{trend.label}: "
             f"{'' if p.value is None else f'{p.value:.3g}'} {trend.unit}"
             + (
                 ""
@@ -37,8 +41,8 @@ def trend_figure(trend: MetricTrend) -> go.Figure:
                 line={"color": color},
                 marker={
                     "color": color,
-                    "size": [13 if p.clinically_meaningful else 7 for p in series.points],
-                    "symbol": ["star" if p.clinically_meaningful else "circle" for p in series.points],
+                    "size": [13 if p.mcid_level else 7 for p in series.points],
+                    "symbol": ["star" if p.mcid_level else "circle" for p in series.points],
                 },
                 hovertext=hover,
                 hoverinfo="text",

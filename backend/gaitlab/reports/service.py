@@ -26,6 +26,7 @@ REPORT_METRICS = ("step_length_m", "gait_speed_mps", "cadence_spm", "stride_leng
 def build_report(session: Session, user: CurrentUser, patient_id: uuid.UUID) -> dict[str, Any]:
     patient = get_patient(session, user, patient_id)
     trends = patient_trends(session, user, patient.id, REPORT_METRICS)
+    by_visit = trends.visit_index()
     visits = list_visits(session, user, patient.id)
     return {
         "generated_at": datetime.now(UTC).isoformat(),
@@ -33,7 +34,9 @@ def build_report(session: Session, user: CurrentUser, patient_id: uuid.UUID) -> 
         "patient": PatientOut.model_validate(patient).model_dump(mode="json"),
         "visits": [VisitOut.model_validate(v).model_dump(mode="json") for v in reversed(visits)],
         "trends": trends.model_dump(mode="json"),
-        "figures": {m.metric: json.loads(pio.to_json(figure_json(trend_figure(m)))) for m in trends.metrics},
+        "figures": {
+            m.metric: json.loads(pio.to_json(figure_json(trend_figure(m, by_visit)))) for m in trends.metrics
+        },
     }
 
 
@@ -50,6 +53,7 @@ def render_html(session: Session, user: CurrentUser, patient_id: uuid.UUID, plot
     """The printable report: patient, visits, one Plotly chart per metric (print to PDF from the browser)."""
     patient = get_patient(session, user, patient_id)
     trends = patient_trends(session, user, patient.id, REPORT_METRICS)
+    by_visit = trends.visit_index()
     visits = list(reversed(list_visits(session, user, patient.id)))
     e = html.escape
     rows = "".join(
@@ -62,7 +66,7 @@ def render_html(session: Session, user: CurrentUser, patient_id: uuid.UUID, plot
         include: bool | str = False
         if i == 0:
             include = True if plotly_js == "inline" else "cdn"
-        fig_html = trend_figure(trend).to_html(
+        fig_html = trend_figure(trend, by_visit).to_html(
             full_html=False, include_plotlyjs=include, config={"displaylogo": False}
         )
         charts.append(f'<section class="chart">{fig_html}</section>')

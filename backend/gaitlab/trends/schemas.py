@@ -24,11 +24,17 @@ class SeriesConfig(BaseModel):
     method: str = Field(description="Estimator", examples=["best"])
 
 
-class TrendPoint(BaseModel):
+class TrendVisit(BaseModel):
+    """A visit with at least one finished analysis, listed once (the points refer to it by ``visit_id``)."""
+
     visit_id: uuid.UUID
     visit_at: datetime = Field(description="When the visit took place")
     condition: str | None = Field(description="Condition of the visit", examples=["medication ON"])
     test: str = Field(description="Walking test", examples=["straight_walk"])
+
+
+class TrendPoint(BaseModel):
+    visit_id: uuid.UUID = Field(description="The visit (its date, condition and test are in ``visits``)")
     analysis_id: uuid.UUID = Field(description="The analysis the value comes from (newest of the visit)")
     value: float | None = Field(description="The metric", examples=[0.58])
     sd: float | None = Field(
@@ -44,8 +50,10 @@ class TrendPoint(BaseModel):
     change: float | None = Field(
         description="Change from the previous point of the same series", examples=[0.041]
     )
-    clinically_meaningful: bool = Field(description="|change| reaches the (smallest) MCID", examples=[True])
-    mcid_level: str | None = Field(description="Largest MCID the change reaches", examples=["meaningful"])
+    mcid_level: str | None = Field(
+        description="Largest MCID the change reaches (null: none reached — not clinically meaningful)",
+        examples=["meaningful"],
+    )
 
 
 class TrendSeries(BaseModel):
@@ -64,4 +72,9 @@ class MetricTrend(BaseModel):
 
 class TrendsOut(BaseModel):
     patient_id: uuid.UUID
+    visits: list[TrendVisit] = Field(description="The visits the points refer to, in time order")
     metrics: list[MetricTrend]
+
+    def visit_index(self) -> dict[uuid.UUID, TrendVisit]:
+        """``visits`` by id."""
+        return {v.visit_id: v for v in self.visits}

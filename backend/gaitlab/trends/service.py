@@ -66,8 +66,8 @@ def trend_json(
     """The trends as JSON shaped like :class:`TrendsOut`, encoded directly from the rows.
 
     Each point carries the value's SD over the steps and n (read in the same query as the values, never
-    one query per point). Each visit's fields are encoded once and reused by every metric and series, which keeps a patient with
-    500 visits × 2 configurations × 8 metrics (8000 points) well inside the 100 ms budget.
+    one query per point). The visits are listed once (``visits``) and the points refer to them by id, which
+    keeps a patient with 500 visits × 2 configurations × 8 metrics (8000 points) compact (≈ 1.5 MB).
     """
     patient = get_patient(session, user, patient_id)
     wanted = list(metrics) if metrics else list(TREND_METRICS)
@@ -80,9 +80,11 @@ def trend_json(
         )
     # Newest analysis per (configuration, visit); rows come in visit order, older analyses first.
     latest: dict[tuple[int, str | None, str], dict[uuid.UUID, repository.TrendRow]] = {}
+    order: dict[uuid.UUID, int] = {}
     spreads = [SPREADS[name] for name in wanted]
     for row in repository.done_analyses(session, user.clinic_id, patient.id, wanted, spreads):
         latest.setdefault((row.sensors, row.thigh, row.method), {})[row.visit_id] = row
+        order.setdefault(row.visit_id, len(order))
     configs = sorted(latest, key=lambda c: (-c[0], c[1] or "", c[2]))
     encoded: dict[str | None, str] = {}
 
@@ -91,15 +93,18 @@ def trend_json(
             encoded[value] = json.dumps(value)
         return encoded[value]
 
-    # Each row's visit fields, encoded once and shared by every metric: (head, row) per configuration.
+    # The visits, listed once; each row's ids, encoded once and shared by every metric: (head, row).
+    visits: dict[uuid.UUID, str] = {}
+    for cfg in configs:
+        for row in latest[cfg].values():
+            if row.visit_id not in visits:
+                visits[row.visit_id] = (
+                    f'{{"visit_id":"{row.visit_id}","visit_at":{text(row.visit_at.isoformat())},'
+                    f'"condition":{text(row.condition)},"test":{text(row.test)}}}'
+                )
     series_rows: dict[tuple[int, str | None, str], list[tuple[str, repository.TrendRow]]] = {
         cfg: [
-            (
-                f'{{"visit_id":"{row.visit_id}","visit_at":{text(row.visit_at.isoformat())},'
-                f'"condition":{text(row.condition)},"test":{text(row.test)},'
-                f'"analysis_id":"{row.analysis_id}",',
-                row,
-            )
+            (f'{{"visit_id":"{row.visit_id}","analysis_id":"{row.analysis_id}",', row)
             for row in latest[cfg].values()
         ]
         for cfg in configs
@@ -107,9 +112,7 @@ def trend_json(
     parts: list[str] = []
     for column, name in enumerate(wanted):
         label, unit, mcids = TREND_METRICS[name]
-        flags = {None: '"clinically_meaningful":false,"mcid_level":null'} | {
-            m.label: f'"clinically_meaningful":true,"mcid_level":{json.dumps(m.label)}' for m in mcids
-        }
+        flags = {None: '"mcid_level":null'} | {m.label: f'"mcid_level":{json.dumps(m.label)}' for m in mcids}
         series_json = []
         for cfg in configs:
             points = []
@@ -146,7 +149,12 @@ def trend_json(
             f'{{"metric":"{name}","label":{json.dumps(label)},"unit":{json.dumps(unit)},'
             f'"mcid":{mcid_json},"series":[{",".join(series_json)}]}}'
         )
-    return f'{{"patient_id":"{patient.id}","metrics":[{",".join(parts)}]}}'.encode()
+    # Every series is in visit order, so the union of their visits is too (rows come sorted by visit).
+    ordered = sorted(visits, key=lambda v: order[v])
+    return (
+        f'{{"patient_id":"{patient.id}","visits":[{",".join(visits[v] for v in ordered)}],'
+        f'"metrics":[{",".join(parts)}]}}'
+    ).encode()
 
 
 def patient_trends(

@@ -2144,20 +2144,8 @@ export interface components {
              */
             change: number | null;
             /**
-             * Clinically Meaningful
-             * @description |change| reaches the (smallest) MCID
-             * @example true
-             */
-            clinically_meaningful: boolean;
-            /**
-             * Condition
-             * @description Condition of the visit
-             * @example medication ON
-             */
-            condition: string | null;
-            /**
              * Mcid Level
-             * @description Largest MCID the change reaches
+             * @description Largest MCID the change reaches (null: none reached — not clinically meaningful)
              * @example meaningful
              */
             mcid_level: string | null;
@@ -2174,26 +2162,15 @@ export interface components {
              */
             sd: number | null;
             /**
-             * Test
-             * @description Walking test
-             * @example straight_walk
-             */
-            test: string;
-            /**
              * Value
              * @description The metric
              * @example 0.58
              */
             value: number | null;
             /**
-             * Visit At
-             * Format: date-time
-             * @description When the visit took place
-             */
-            visit_at: string;
-            /**
              * Visit Id
              * Format: uuid
+             * @description The visit (its date, condition and test are in ``visits``)
              */
             visit_id: string;
         };
@@ -2212,6 +2189,35 @@ export interface components {
              */
             points: components["schemas"]["TrendPoint"][];
         };
+        /**
+         * TrendVisit
+         * @description A visit with at least one finished analysis, listed once (the points refer to it by ``visit_id``).
+         */
+        TrendVisit: {
+            /**
+             * Condition
+             * @description Condition of the visit
+             * @example medication ON
+             */
+            condition: string | null;
+            /**
+             * Test
+             * @description Walking test
+             * @example straight_walk
+             */
+            test: string;
+            /**
+             * Visit At
+             * Format: date-time
+             * @description When the visit took place
+             */
+            visit_at: string;
+            /**
+             * Visit Id
+             * Format: uuid
+             */
+            visit_id: string;
+        };
         /** TrendsOut */
         TrendsOut: {
             /** Metrics */
@@ -2221,6 +2227,11 @@ export interface components {
              * Format: uuid
              */
             patient_id: string;
+            /**
+             * Visits
+             * @description The visits the points refer to, in time order
+             */
+            visits: components["schemas"]["TrendVisit"][];
         };
         /** UserIn */
         UserIn: {

@@ -1,22 +1,35 @@
 import { describe, expect, it } from "vitest";
 import type { TrendPoint } from "./api/patients";
-import { mcidBand, sdErrorBars, sdLabel, trendDirection } from "./trends";
+import { mcidBand, reachesMcid, sdErrorBars, sdLabel, trendDirection, visitDates } from "./trends";
 
 function point(value: number | null, sd: number | null, n: number | null = 40): TrendPoint {
   return {
     visit_id: "v",
-    visit_at: "2026-01-05T10:00:00Z",
-    condition: null,
-    test: "straight_walk",
     analysis_id: "a",
     value,
     sd,
     n,
     change: null,
-    clinically_meaningful: false,
     mcid_level: null,
   };
 }
+
+describe("visits and MCIDs", () => {
+  it("finds each point's visit date in the trends' visit list", () => {
+    const dates = visitDates({
+      visits: [
+        { visit_id: "v1", visit_at: "2026-01-05T10:00:00Z", condition: null, test: "straight_walk" },
+        { visit_id: "v2", visit_at: "2026-02-05T10:00:00Z", condition: "medication ON", test: "tug" },
+      ],
+    });
+    expect(dates.get("v2")).toBe("2026-02-05T10:00:00Z");
+    expect(dates.get("nope")).toBeUndefined();
+  });
+  it("a point is clinically meaningful when its change reaches an MCID level", () => {
+    expect(reachesMcid({ mcid_level: "small" })).toBe(true);
+    expect(reachesMcid({ mcid_level: null })).toBe(false);
+  });
+});
 
 describe("trendDirection", () => {
   it("compares the last value with the one before, ignoring missing values", () => {

@@ -1,4 +1,14 @@
-import type { MetricTrend, TrendPoint, TrendSeries } from "./api/patients";
+import type { MetricTrend, TrendPoint, TrendSeries, TrendsOut } from "./api/patients";
+
+/** visit_id → when the visit took place: the points refer to the trends' `visits` list by id. */
+export function visitDates(trends: Pick<TrendsOut, "visits">): ReadonlyMap<string, string> {
+  return new Map(trends.visits.map((v) => [v.visit_id, v.visit_at]));
+}
+
+/** True when the point's change from the previous visit reaches a published MCID. */
+export function reachesMcid(point: Pick<TrendPoint, "mcid_level">): boolean {
+  return point.mcid_level !== null;
+}
 
 export type TrendDirection = "up" | "down" | "stable" | "unknown";
 

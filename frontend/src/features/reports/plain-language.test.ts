@@ -8,14 +8,10 @@ function point(value: number, change: number | null, visit: number): TrendPoint 
   return {
     analysis_id: `a${String(visit)}`,
     change,
-    clinically_meaningful: false,
-    condition: null,
     mcid_level: null,
     n: 10,
     sd: null,
-    test: "straight_walk",
     value,
-    visit_at: `2026-0${String(visit)}-01T10:00:00Z`,
     visit_id: `v${String(visit)}`,
   };
 }

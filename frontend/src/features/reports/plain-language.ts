@@ -59,7 +59,7 @@ export function plainSentence(trend: MetricTrend): string | undefined {
   const same = /^0(\.0+)? /.test(size);
   const matters = trend.mcid.length === 0
     ? ""
-    : last.clinically_meaningful
+    : last.mcid_level !== null
       ? " This change is large enough to matter in daily life."
       : " This change is small: within the normal variation from one visit to the next.";
   if (same) return `${now}, about the same as at the visit before.${matters}`;

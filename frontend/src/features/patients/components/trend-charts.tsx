@@ -4,8 +4,8 @@ import { useNavigate } from "react-router";
 import { ScatterChart, seriesColor, type ChartPoint } from "@/components/charts";
 import { ErrorMessage } from "@/components/error-message";
 import { Spinner } from "@/components/spinner";
-import { useTrends, type MetricTrend } from "../api/patients";
-import { mcidBand, primarySeries, sdErrorBars, sdLabel, smallestMcid } from "../trends";
+import { useTrends, type MetricTrend, type TrendsOut } from "../api/patients";
+import { mcidBand, primarySeries, reachesMcid, sdErrorBars, sdLabel, smallestMcid, visitDates } from "../trends";
 
 /** The longitudinal charts of the patient page, in this order. */
 export const TREND_CHART_METRICS = [
@@ -15,7 +15,7 @@ export const TREND_CHART_METRICS = [
   "step_length_asymmetry_pct",
 ] as const;
 
-function TrendChart({ trend }: { trend: MetricTrend }) {
+function TrendChart({ trend, visitAt }: { trend: MetricTrend; visitAt: ReadonlyMap<string, string> }) {
   const navigate = useNavigate();
   const data = useMemo<PlotData[]>(
     () =>
@@ -24,15 +24,15 @@ function TrendChart({ trend }: { trend: MetricTrend }) {
         return {
           mode: "lines+markers",
           name: series.key,
-          x: series.points.map((p) => p.visit_at),
+          x: series.points.map((p) => visitAt.get(p.visit_id) ?? null),
           y: series.points.map((p) => p.value),
           customdata: series.points.map((p) => p.analysis_id),
           text: series.points.map(sdLabel),
           line: { color: seriesColor(i) },
           marker: {
             color: seriesColor(i),
-            size: series.points.map((p) => (p.clinically_meaningful ? 13 : 8)),
-            symbol: series.points.map((p) => (p.clinically_meaningful ? "star" : "circle")),
+            size: series.points.map((p) => (reachesMcid(p) ? 13 : 8)),
+            symbol: series.points.map((p) => (reachesMcid(p) ? "star" : "circle")),
           },
           ...(sds
             ? {
@@ -49,7 +49,7 @@ function TrendChart({ trend }: { trend: MetricTrend }) {
           hovertemplate: `%{x|%Y-%m-%d}<br>${trend.label}: %{y:.3g}%{text} ${trend.unit}<extra>${series.key}</extra>`,
         };
       }),
-    [trend],
+    [trend, visitAt],
   );
   const withSd = data.some((trace) => trace.error_y !== undefined);
   const band = mcidBand(primarySeries(trend)?.points.map((p) => p.value) ?? [], smallestMcid(trend));
@@ -110,13 +110,15 @@ export function TrendCharts({ patientId }: { patientId: string }) {
       {trends.isPending && <Spinner label="Loading trends…" />}
       {trends.isError && <ErrorMessage error={trends.error} title="Could not load the trends" />}
       {trends.data && (
-        <TrendChartsBody metrics={trends.data.metrics} />
+        <TrendChartsBody trends={trends.data} />
       )}
     </section>
   );
 }
 
-function TrendChartsBody({ metrics }: { metrics: MetricTrend[] }) {
+function TrendChartsBody({ trends }: { trends: TrendsOut }) {
+  const { metrics } = trends;
+  const visitAt = useMemo(() => visitDates(trends), [trends]);
   const shown = TREND_CHART_METRICS.map((name) => metrics.find((m) => m.metric === name)).filter(
     (m): m is MetricTrend => m !== undefined,
   );
@@ -126,7 +128,7 @@ function TrendChartsBody({ metrics }: { metrics: MetricTrend[] }) {
   return (
     <div className="chart-grid">
       {shown.map((trend) => (
-        <TrendChart key={trend.metric} trend={trend} />
+        <TrendChart key={trend.metric} trend={trend} visitAt={visitAt} />
       ))}
     </div>
   );

@@ -6,26 +6,27 @@ import { Spinner } from "@/components/spinner";
 import type { Schemas } from "@/api/client";
 import { fmt, formatDate, formatDateTime } from "@/lib/format";
 import { useReport, type Report } from "../api/report";
+import { reachesMcid, visitDates } from "@/features/patients/trends";
 import { plainSentence } from "../plain-language";
 
 type MetricTrend = Schemas["MetricTrend"];
 
-function ReportChart({ trend }: { trend: MetricTrend }) {
+function ReportChart({ trend, visitAt }: { trend: MetricTrend; visitAt: ReadonlyMap<string, string> }) {
   const data = useMemo<PlotData[]>(
     () =>
       trend.series.map((s, i) => ({
         mode: "lines+markers",
         name: s.key,
-        x: s.points.map((p) => p.visit_at),
+        x: s.points.map((p) => visitAt.get(p.visit_id) ?? null),
         y: s.points.map((p) => p.value),
         line: { color: seriesColor(i) },
         marker: {
           color: seriesColor(i),
-          symbol: s.points.map((p) => (p.clinically_meaningful ? "star" : "circle")),
-          size: s.points.map((p) => (p.clinically_meaningful ? 13 : 8)),
+          symbol: s.points.map((p) => (reachesMcid(p) ? "star" : "circle")),
+          size: s.points.map((p) => (reachesMcid(p) ? 13 : 8)),
         },
       })),
-    [trend],
+    [trend, visitAt],
   );
   return (
     <ScatterChart
@@ -42,6 +43,7 @@ function ReportChart({ trend }: { trend: MetricTrend }) {
 }
 
 function PatientVersion({ report }: { report: Report }) {
+  const visitAt = useMemo(() => visitDates(report.trends), [report.trends]);
   const sentences = report.trends.metrics.map(plainSentence).filter((s): s is string => s !== undefined);
   const step = report.trends.metrics.find((m) => m.metric === "step_length_m");
   return (
@@ -60,13 +62,14 @@ function PatientVersion({ report }: { report: Report }) {
           ))}
         </ul>
       )}
-      {step && step.series.length > 0 && <ReportChart trend={step} />}
+      {step && step.series.length > 0 && <ReportChart trend={step} visitAt={visitAt} />}
       <p className="muted">Talk to your care team about what these results mean for you.</p>
     </article>
   );
 }
 
 function ClinicianVersion({ report }: { report: Report }) {
+  const visitAt = useMemo(() => visitDates(report.trends), [report.trends]);
   return (
     <article className="report report--clinician" aria-labelledby="report-clinician-title">
       <h2 id="report-clinician-title">Clinician report</h2>
@@ -108,7 +111,7 @@ function ClinicianVersion({ report }: { report: Report }) {
             <p className="muted">No values.</p>
           ) : (
             <>
-              <ReportChart trend={trend} />
+              <ReportChart trend={trend} visitAt={visitAt} />
               <div className="table-wrap">
                 <table className="table table--compact">
                   <thead>
@@ -125,7 +128,7 @@ function ClinicianVersion({ report }: { report: Report }) {
                       s.points.map((p) => (
                         <tr key={`${s.key}-${p.visit_id}`}>
                           <td>{s.key}</td>
-                          <td>{formatDate(p.visit_at)}</td>
+                          <td>{formatDate(visitAt.get(p.visit_id) ?? "")}</td>
                           <td>{fmt(p.value, 3)}</td>
                           <td>{p.change === null ? "–" : `${p.change >= 0 ? "+" : ""}${fmt(p.change, 3)}`}</td>
                           <td>{p.mcid_level ?? (trend.mcid.length ? "no" : "–")}</td>
