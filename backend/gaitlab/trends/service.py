@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-import json
 import uuid
 from collections.abc import Sequence
 from math import isfinite
+from typing import Any
 
+import orjson
 from sqlalchemy.orm import Session
 
 from gaitlab.analyses.service import SUMMARY_METRICS
@@ -63,7 +64,7 @@ def _level(change: float | None, mcids: Sequence[Mcid]) -> str | None:
 def trend_json(
     session: Session, user: CurrentUser, patient_id: uuid.UUID, metrics: Sequence[str] | None = None
 ) -> bytes:
-    """The trends as JSON shaped like :class:`TrendsOut`, encoded directly from the rows.
+    """The trends as JSON shaped like :class:`TrendsOut`, built from the rows as plain lists and dicts and encoded by orjson.
 
     Each point carries the value's SD over the steps and n (read in the same query as the values, never
     one query per point). The visits are listed once (``visits``) and the points refer to them by id, which
@@ -86,75 +87,71 @@ def trend_json(
         latest.setdefault((row.sensors, row.thigh, row.method), {})[row.visit_id] = row
         order.setdefault(row.visit_id, len(order))
     configs = sorted(latest, key=lambda c: (-c[0], c[1] or "", c[2]))
-    encoded: dict[str | None, str] = {}
-
-    def text(value: str | None) -> str:
-        if value not in encoded:
-            encoded[value] = json.dumps(value)
-        return encoded[value]
-
-    # The visits, listed once; each row's ids, encoded once and shared by every metric: (head, row).
-    visits: dict[uuid.UUID, str] = {}
+    # Plain lists and dicts encoded in one orjson call (its floats: the shortest round-trip repr, as json's).
+    visits: dict[uuid.UUID, dict[str, Any]] = {}
+    ids: dict[tuple[int, str | None, str], list[tuple[str, str, repository.TrendRow]]] = {}
     for cfg in configs:
+        rows = []
         for row in latest[cfg].values():
+            visit_id = str(row.visit_id)
             if row.visit_id not in visits:
-                visits[row.visit_id] = (
-                    f'{{"visit_id":"{row.visit_id}","visit_at":{text(row.visit_at.isoformat())},'
-                    f'"condition":{text(row.condition)},"test":{text(row.test)}}}'
-                )
-    series_rows: dict[tuple[int, str | None, str], list[tuple[str, repository.TrendRow]]] = {
-        cfg: [
-            (f'{{"visit_id":"{row.visit_id}","analysis_id":"{row.analysis_id}",', row)
-            for row in latest[cfg].values()
-        ]
-        for cfg in configs
-    }
-    parts: list[str] = []
+                visits[row.visit_id] = {
+                    "visit_id": visit_id,
+                    "visit_at": row.visit_at,
+                    "condition": row.condition,
+                    "test": row.test,
+                }
+            rows.append((visit_id, str(row.analysis_id), row))
+        ids[cfg] = rows
+    out_metrics = []
     for column, name in enumerate(wanted):
         label, unit, mcids = TREND_METRICS[name]
-        flags = {None: '"mcid_level":null'} | {m.label: f'"mcid_level":{json.dumps(m.label)}' for m in mcids}
-        series_json = []
+        series = []
         for cfg in configs:
             points = []
             previous: float | None = None
-            for head, row in series_rows[cfg]:
+            for visit_id, analysis_id, row in ids[cfg]:
                 value = row.values[column]
                 if value is not None and not isfinite(value):
                     value = None
                 sd = row.sds[column]
-                n = row.ns[column]
-                if value is None:
-                    change_json = "null"
-                    level = None
-                elif previous is None:
-                    change_json = "null"
-                    level = None
+                change: float | None = None
+                if value is not None:
+                    if previous is not None:
+                        change = value - previous
                     previous = value
-                else:
-                    change = value - previous
-                    previous = value
-                    change_json = repr(change) if isfinite(change) else "null"
-                    level = _level(change, mcids) if mcids else None
                 points.append(
-                    f'{head}"value":{"null" if value is None else repr(value)},'
-                    f'"sd":{"null" if sd is None or not isfinite(sd) else repr(sd)},'
-                    f'"n":{"null" if n is None else int(n)},"change":{change_json},{flags[level]}}}'
+                    {
+                        "visit_id": visit_id,
+                        "analysis_id": analysis_id,
+                        "value": value,
+                        "sd": sd if sd is not None and isfinite(sd) else None,
+                        "n": row.ns[column],
+                        "change": change if change is not None and isfinite(change) else None,
+                        "mcid_level": _level(change, mcids) if mcids else None,
+                    }
                 )
-            config = json.dumps({"sensors": cfg[0], "thigh": cfg[1], "method": cfg[2]})
-            series_json.append(
-                f'{{"key":{json.dumps(series_key(*cfg))},"config":{config},"points":[{",".join(points)}]}}'
+            series.append(
+                {
+                    "key": series_key(*cfg),
+                    "config": {"sensors": cfg[0], "thigh": cfg[1], "method": cfg[2]},
+                    "points": points,
+                }
             )
-        mcid_json = json.dumps([m.model_dump() for m in mcids])
-        parts.append(
-            f'{{"metric":"{name}","label":{json.dumps(label)},"unit":{json.dumps(unit)},'
-            f'"mcid":{mcid_json},"series":[{",".join(series_json)}]}}'
+        out_metrics.append(
+            {
+                "metric": name,
+                "label": label,
+                "unit": unit,
+                "mcid": [m.model_dump() for m in mcids],
+                "series": series,
+            }
         )
     # Every series is in visit order, so the union of their visits is too (rows come sorted by visit).
     ordered = sorted(visits, key=lambda v: order[v])
-    return (
-        f'{{"patient_id":"{patient.id}","visits":[{",".join(visits[v] for v in ordered)}],'
-        f'"metrics":[{",".join(parts)}]}}'
-    ).encode()
+    return orjson.dumps(
+        {"patient_id": str(patient.id), "visits": [visits[v] for v in ordered], "metrics": out_metrics}
+    )
 
 
 def patient_trends(
