@@ -113,12 +113,15 @@ class AnalysisConfig:
     method : str
         Tilt/bias estimator (``"paper"``, ``"best"``, or any name in the estimator registry).
     integration : {"zupt", "paper"}
-        2-sensor integration: zero velocity at both ends of each step, or the paper's zero initial velocity.
+        Only for the older 2-sensor windows (``IntegrationConfig.window`` other than the default ``"ankle"``,
+        whose boundary conditions are the ankle's): zero velocity at both ends, or the paper's zero initial
+        velocity.
     heel_model : bool
         Report heel-to-heel (True) or the paper's ankle-to-ankle geometry (False).
     shank_sensor_from_knee_fraction : float
-        Where the shank sensor sits (fraction of the shank length below the knee) when not measured; used by
-        the 2-sensor lever arm.
+        Where the shank sensor sits (fraction of the shank length below the knee) when not measured: the
+        2-sensor configuration fits the ankle → sensor vector from the foot-flat phases and falls back to
+        this only when that fit is implausible.
     convergence_s : float
         Steps earlier than this after the start of the recording are flagged ``not_converged``.
     gyro_clip_recovery_s : float
@@ -365,6 +368,16 @@ def analyze_session(
     foot = FootModel() if config.heel_model else None
     tilts = {loc: r.tilt_rad for loc, r in results.items()}
 
+    turning = detect_turning(
+        [
+            yaw_rate_radps(r.signals.gyr_radps, r.estimate.phi_rad)
+            for r in results.values()
+            if r.signals is not None and r.estimate is not None
+        ],
+        sample_rate_hz,
+        config.events,
+    )
+
     if n_sensors == 4:
         steps = geometry_step_lengths(
             tilts, heel_strikes, sample_rate_hz, lengths, foot=foot, backward=backward
@@ -384,20 +397,12 @@ def analyze_session(
             {s: (1.0 - config.shank_sensor_from_knee_fraction) * lengths.shank_m(s) for s in SIDES},
             toe_offs_idx=toe_offs,
             standing=_all_standing(results),
+            unreliable=turning,  # a turn's strides are not straight-line displacements
             foot=foot,
             config=IntegrationConfig(method=config.integration),
             tilt_rad={s: r.tilt_rad for s, r in shank_sides.items()},
         )
 
-    turning = detect_turning(
-        [
-            yaw_rate_radps(r.signals.gyr_radps, r.estimate.phi_rad)
-            for r in results.values()
-            if r.signals is not None and r.estimate is not None
-        ],
-        sample_rate_hz,
-        config.events,
-    )
     converged = time_s - time_s[0] >= config.convergence_s
     clipped = np.zeros(n, dtype=np.bool_)
     gyro_clipped = np.zeros(n, dtype=np.bool_)

@@ -21,8 +21,10 @@ Configurations
   4-sensor geometry is used.
 * **2 sensors** (both shanks), :func:`integrated_step_lengths`: the de-biased specific force is rotated into
   the inertial frame, gravity is removed and the horizontal acceleration is integrated twice over each foot's
-  movement (paper III-A). That gives each foot's *stride* (previous heel print to new heel print); steps
-  are recovered by :func:`solve_alternating_steps`.
+  movement (paper III-A), from one foot-flat phase to the next, where the ankle is still and the sensor
+  rotates about it (the ankle → sensor vector is fitted per recording, :func:`fit_ankle_lever_m`). That
+  gives each foot's *stride* (previous heel print to new heel print); steps are recovered by
+  :func:`solve_alternating_steps`.
 
 Foot model
 ----------
@@ -43,6 +45,7 @@ from dataclasses import dataclass, field, replace
 from typing import Final, Literal
 
 import numpy as np
+from numba import njit
 from numpy.polynomial import polynomial as npoly
 from numpy.typing import ArrayLike, NDArray
 
@@ -1013,19 +1016,27 @@ class IntegrationConfig:
     Parameters
     ----------
     method : {"paper", "zupt"}
-        See :func:`integrate_displacement_m`. ``"paper"`` (default): integrate from the known initial
-        velocity, end free. ``"zupt"``: also force the velocity at the end of the window (removes a constant
-        residual accelerometer bias exactly, but spreads the velocity error of a heel-strike transient over
-        the whole window; measured worse with the simulator's impacts and true biases).
-    window : {"flat_to_flat", "flat_to_strike", "strike_to_strike"}
-        Where each foot's integration starts and ends. ``"strike_to_strike"`` (the paper): from the previous
+        The older windows only (not ``"ankle"``), see :func:`integrate_displacement_m`. ``"paper"``
+        (default): integrate from the known initial velocity, end free. ``"zupt"``: also force the velocity
+        at the end of the window (removes a constant residual accelerometer bias exactly, but spreads the
+        velocity error of a heel-strike transient over the whole window).
+    window : {"ankle", "flat_to_flat", "flat_to_strike", "strike_to_strike"}
+        ``"ankle"`` (default): each foot's stride runs from the foot-flat interval after one of its heel
+        strikes (:func:`foot_flat_intervals`; at a bout start the end of standing) to the one after the next,
+        through the swing; its boundary condition is the physical one of a flat foot — the *ankle* is still,
+        the sensor rotates about it (``v = Ω ρ``, ρ fitted per recording by :func:`fit_ankle_lever_m`) — and
+        its displacement is the ankle's, which equals the heel print's (foot flat at both ends), wherever the
+        sensor sits on the shank (:func:`ankle_strides_m`). Neither toe-offs nor the foot model enter.
+        The older windows, all on the sensor: ``"strike_to_strike"`` (the paper): from the previous
         contralateral heel strike (the foot in terminal stance, heel lifted: its pitch is the nominal
         ``θ_s + trail_ankle_angle_rad``) to its own heel strike (pitch ``θ_s + lead_ankle_angle_rad``, and the
         foot is slapping down about its heel, so its velocity is not known). ``"flat_to_strike"``: start at the
         contralateral toe-off before the swing, when the foot is flat and its ankle still (the lever arm to
         the heel print and the sensor's velocity are then exact). ``"flat_to_flat"`` (default): also end at the
-        contralateral toe-off after the heel strike, foot flat again. Ends fall back towards
-        ``"strike"`` where the toe-offs are unknown; a standing period counts as foot flat.
+        contralateral toe-off after the heel strike, foot flat again (the default before ``"ankle"``; the
+        detected toe-offs are −160 … +70 ms off, which put these windows in the wrong phase: 37.7 % MAE on
+        the standard suite). Ends fall back towards ``"strike"`` where the toe-offs are unknown; a standing
+        period counts as foot flat.
     boundary_velocity : {"pivot", "zero"}
         Velocity of the shank *sensor* at the window ends. ``"zero"``: the paper's assumption. ``"pivot"``
         (default): the sensor moves with the shank's rotation about the still ankle (foot flat:
@@ -1043,11 +1054,34 @@ class IntegrationConfig:
         Longest window from the end of standing to a bout's first heel strike, s.
     max_step_s : float
         See :func:`step_windows`.
+    lever : {"fit", "given"}
+        ``"ankle"`` window: the ankle → sensor vector ρ fitted from the foot-flat phases (default; falls back
+        to ``"given"`` when the fit is implausible: shorter than 3 cm or longer than 70 cm, or fewer than 4
+        intervals) or the given ``sensor_to_ankle_m`` along the shank's axis.
+    flat_fractions : (float, float)
+        Foot-flat interval after a heel strike, as fractions of the stride time (:func:`foot_flat_intervals`).
+    standing_interval_s : float
+        At most this much of the standing before a bout is used as the first foot's still interval, s.
+    end_anchor : bool
+        A bout that ends in standing closes with the feet side by side: its last step is anchored at 0 like
+        the first one at its standing start (:func:`solve_alternating_steps`).
+    strike_reset : bool
+        Allow a velocity jump J at the heel strike (fitted with the other unknowns, prior J ≈ 0): the
+        impact transient is not trusted to integrate to the shank's true velocity change (real sensors clip
+        there, and soft tissue rings).
+    strike_jump_prior : float
+        Weight of the prior J ≈ 0, relative to one sample's ankle-velocity equation.
     """
 
     method: IntegrationMethod = "paper"
-    window: Literal["flat_to_flat", "flat_to_strike", "strike_to_strike"] = "flat_to_flat"
+    window: Literal["ankle", "flat_to_flat", "flat_to_strike", "strike_to_strike"] = "ankle"
     boundary_velocity: Literal["pivot", "zero"] = "pivot"
+    lever: Literal["fit", "given"] = "fit"
+    flat_fractions: tuple[float, float] = (0.12, 0.26)
+    standing_interval_s: float = 0.3
+    end_anchor: bool = True
+    strike_reset: bool = True
+    strike_jump_prior: float = 1.0
     smoothness: float = 0.2
     symmetry: float = 0.02
     anchor_weight: float = 3.0
@@ -1057,15 +1091,32 @@ class IntegrationConfig:
     def __post_init__(self) -> None:
         if self.method not in ("zupt", "paper"):
             raise ConfigurationError(f"method: expected 'zupt' or 'paper', got {self.method!r}")
-        if self.window not in ("flat_to_flat", "flat_to_strike", "strike_to_strike"):
+        if self.window not in ("ankle", "flat_to_flat", "flat_to_strike", "strike_to_strike"):
             raise ConfigurationError(
-                f"window: expected 'flat_to_flat', 'flat_to_strike' or 'strike_to_strike', got {self.window!r}"
+                "window: expected 'ankle', 'flat_to_flat', 'flat_to_strike' or 'strike_to_strike', "
+                f"got {self.window!r}"
             )
+        if self.lever not in ("fit", "given"):
+            raise ConfigurationError(f"lever: expected 'fit' or 'given', got {self.lever!r}")
+        a, b = self.flat_fractions
+        if not (0.0 <= a < b <= 0.6):
+            raise ConfigurationError(
+                f"flat_fractions: expected 0 <= a < b <= 0.6 (of the stride time), got {self.flat_fractions!r}"
+            )
+        if not (math.isfinite(self.standing_interval_s) and self.standing_interval_s > 0.0):
+            raise ConfigurationError(f"standing_interval_s: expected > 0, got {self.standing_interval_s!r}")
         if self.boundary_velocity not in ("zero", "pivot"):
             raise ConfigurationError(
                 f"boundary_velocity: expected 'zero' or 'pivot', got {self.boundary_velocity!r}"
             )
-        for name in ("smoothness", "symmetry", "anchor_weight", "max_first_step_s", "max_step_s"):
+        for name in (
+            "smoothness",
+            "symmetry",
+            "anchor_weight",
+            "max_first_step_s",
+            "max_step_s",
+            "strike_jump_prior",
+        ):
             value = float(getattr(self, name))
             if not (math.isfinite(value) and value >= 0.0):
                 raise ConfigurationError(
@@ -1073,6 +1124,37 @@ class IntegrationConfig:
                 )
         if self.symmetry <= 0.0:
             raise ConfigurationError("IntegrationConfig.symmetry must be > 0 (it keeps the solve well posed)")
+
+
+@dataclass(frozen=True)
+class _BandedRows:
+    """Least-squares equations ``ca·s[ia] + cb·s[ib] = rhs`` with ``ia − ib ∈ {0, 1, 2}``."""
+
+    ia: IntArray
+    ca: FloatArray
+    ib: IntArray
+    cb: FloatArray
+    rhs: FloatArray
+    m: int
+
+    def solve(self, weight: FloatArray) -> FloatArray:
+        from scipy.linalg import solveh_banded
+
+        w2 = weight * weight
+        ab = np.zeros((3, self.m))  # upper banded form: ab[2 + i − j, j] = N[i, j]
+        g = np.zeros(self.m)
+        np.add.at(ab[2], self.ia, w2 * self.ca * self.ca)
+        np.add.at(ab[2], self.ib, w2 * self.cb * self.cb)
+        off = self.ia - self.ib
+        for lag in (1, 2):
+            sel = off == lag
+            np.add.at(ab[2 - lag], self.ia[sel], (w2 * self.ca * self.cb)[sel])
+        same = off == 0  # a single unknown stored twice (cb = 0): nothing off the diagonal
+        np.add.at(ab[2], self.ia[same], 2.0 * (w2 * self.ca * self.cb)[same])
+        np.add.at(g, self.ia, w2 * self.ca * self.rhs)
+        np.add.at(g, self.ib, w2 * self.cb * self.rhs)
+        ab[2] += 1e-12 * max(1.0, float(ab[2].max()))
+        return np.asarray(solveh_banded(ab, g), dtype=np.float64)
 
 
 def solve_alternating_steps(
@@ -1083,6 +1165,7 @@ def solve_alternating_steps(
     smoothness: float = 0.2,
     symmetry: float = 0.02,
     anchor_weight: float = 3.0,
+    end_anchor_m: float | None = None,
 ) -> FloatArray:
     """Steps ``s_0 … s_N`` of one bout from the strides of alternating feet (regularised least squares).
 
@@ -1121,30 +1204,458 @@ def solve_alternating_steps(
     w = np.ones(m) if stride_weights is None else np.asarray(stride_weights, dtype=np.float64)
     w = np.where(np.isfinite(d), w, 0.0)
     d = np.nan_to_num(d, nan=0.0)
-    rows: list[FloatArray] = []
+    # Every equation has one or two unknowns k and k−1 or k−2: the normal equations are banded (width 2)
+    # and solved in O(m) (a 1-hour bout has thousands of steps).
+    ia: list[int] = []
+    ca: list[float] = []
+    ib: list[int] = []
+    cb: list[float] = []
     rhs: list[float] = []
+    wt: list[float] = []
 
     def add(coefs: dict[int, float], value: float, weight: float) -> None:
         if weight <= 0.0:
             return
-        row = np.zeros(m)
-        for j, c in coefs.items():
-            row[j] = c * weight
-        rows.append(row)
-        rhs.append(value * weight)
+        (i0, c0), *rest = sorted(coefs.items(), reverse=True)
+        ia.append(i0)
+        ca.append(c0)
+        ib.append(rest[0][0] if rest else i0)
+        cb.append(rest[0][1] if rest else 0.0)
+        rhs.append(value)
+        wt.append(weight)
 
     if anchor_m is not None and math.isfinite(anchor_m):
         add({0: 1.0}, anchor_m, anchor_weight)
+    if end_anchor_m is not None and math.isfinite(end_anchor_m) and m >= 2:
+        add({m - 1: 1.0}, end_anchor_m, anchor_weight)
     for k in range(1, m):
         add({k: 1.0, k - 1: 1.0}, float(d[k]), float(w[k]))
         add({k: 1.0, k - 1: -1.0}, 0.0, symmetry)
         if 3 <= k <= m - 2:  # not across the bout's first (initiation) or last (closing) step
             add({k: 1.0, k - 2: -1.0}, 0.0, smoothness)
-    if not rows or (m == 1 and (anchor_m is None or not math.isfinite(anchor_m))):
+    if not wt or (m == 1 and (anchor_m is None or not math.isfinite(anchor_m))):
         return np.full(m, math.nan)
-    A, b = np.vstack(rows), np.asarray(rhs)
-    sol, *_ = np.linalg.lstsq(A, b, rcond=None)
+    rows = _BandedRows(np.asarray(ia), np.asarray(ca), np.asarray(ib), np.asarray(cb), np.asarray(rhs), m)
+    sol = rows.solve(np.asarray(wt))
     return np.asarray(sol, dtype=np.float64)
+
+
+def _cumtrapz(y: FloatArray, dt: float) -> FloatArray:
+    """Cumulative integral along axis 0, starting at 0: over each sample interval the integral of the cubic
+    through the four neighbouring samples, ``dt (−y₋₁ + 13 y₀ + 13 y₁ − y₂) / 24`` (trapezoidal at the ends).
+
+    A swinging shank's acceleration has much of its energy near 5–10 Hz; at 50 Hz the trapezoidal rule's
+    O(dt²) error biased the 2-sensor strides by −1.6 cm with ideal sensors (−0.3 cm at 100 Hz).
+    """
+    y = np.asarray(y, dtype=np.float64)
+    seg = 0.5 * (y[1:] + y[:-1]) * dt
+    if y.shape[0] >= 4:
+        seg[1:-1] = dt * (-y[:-3] + 13.0 * y[1:-2] + 13.0 * y[2:-1] - y[3:]) / 24.0
+    out = np.zeros_like(y)
+    out[1:] = np.cumsum(seg, axis=0)
+    return out
+
+
+def foot_flat_intervals(
+    heel_strikes_idx: ArrayLike,
+    n_samples: int,
+    sample_rate_hz: float,
+    fractions: tuple[float, float] = (0.12, 0.26),
+    max_stride_s: float = 5.0,
+) -> IntArray:
+    """The foot-flat interval after each heel strike of one foot: ``[HS + a·T, HS + b·T]``.
+
+    From loading response to heel-off (about 8 % … 30–50 % of the gait cycle, the later in slow and
+    shuffling gait; Perry & Burnfield 2010) the foot lies flat and its ankle is still: the shank rotates
+    about the stationary ankle. ``(a, b)`` is a conservative sub-interval of it; ``T`` is the foot's stride
+    time (to its next heel strike, else its previous stride's, else the median).
+
+    Parameters
+    ----------
+    heel_strikes_idx : (k,) int
+        Sorted heel strikes of one foot.
+    n_samples : int
+    sample_rate_hz : float
+    fractions : (float, float)
+        ``(a, b)``, fractions of the stride time after the heel strike.
+    max_stride_s : float
+        Longer intervals between heel strikes are not strides (a pause).
+
+    Returns
+    -------
+    (k, 2) int64
+        First and last sample of each interval (inclusive); ``(-1, -1)`` where it does not fit the recording.
+    """
+    hs = np.asarray(heel_strikes_idx, dtype=np.int64)
+    out = np.full((hs.shape[0], 2), -1, dtype=np.int64)
+    if hs.size == 0:
+        return out
+    d = np.diff(hs).astype(np.float64)
+    ok = d <= max_stride_s * sample_rate_hz
+    median = float(np.median(d[ok])) if ok.any() else 1.1 * sample_rate_hz
+    nxt = np.full(hs.shape[0], math.nan)
+    nxt[:-1] = np.where(ok, d, math.nan)
+    prev = np.full(hs.shape[0], math.nan)
+    prev[1:] = np.where(ok, d, math.nan)
+    stride = np.where(np.isfinite(nxt), nxt, np.where(np.isfinite(prev), prev, median))
+    a = hs + np.round(fractions[0] * stride).astype(np.int64)
+    b = hs + np.round(fractions[1] * stride).astype(np.int64)
+    fits = (b < n_samples) & (b - a >= 2)
+    out[fits, 0] = a[fits]
+    out[fits, 1] = b[fits]
+    return out
+
+
+def _rotation_terms(phi_rad: FloatArray, rate_radps: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """``Ω(t)`` and ``R(φ(t))`` as (n, 2, 2): the sensor's velocity relative to a fixed pivot is ``Ω ρ`` and
+    its position ``R(φ) ρ`` (ρ: pivot → sensor in the sensor frame)."""
+    c, s = np.cos(phi_rad), np.sin(phi_rad)
+    rot = np.empty((phi_rad.shape[0], 2, 2))
+    rot[:, 0, 0], rot[:, 0, 1], rot[:, 1, 0], rot[:, 1, 1] = c, -s, s, c
+    omega = np.empty_like(rot)  # φ̇ · R(φ) · J, J = [[0, −1], [1, 0]]
+    omega[:, 0, 0], omega[:, 0, 1] = -s * rate_radps, -c * rate_radps
+    omega[:, 1, 0], omega[:, 1, 1] = c * rate_radps, -s * rate_radps
+    return omega, rot
+
+
+@dataclass(frozen=True)
+class AnkleLeverFit:
+    """The ankle → sensor vector of one shank sensor, fitted from its foot-flat phases.
+
+    Parameters
+    ----------
+    rho_m : (2,) float64
+        Ankle → sensor in the sagittal sensor frame (x, y), m; its length is the sensor's distance from the
+        ankle (in the sagittal projection).
+    residual_mps : float
+        RMS of the remaining ankle velocity over the (weighted) foot-flat samples, m/s.
+    intervals_used : int
+        Foot-flat intervals with a substantial weight.
+    """
+
+    rho_m: FloatArray
+    residual_mps: float
+    intervals_used: int
+
+    @property
+    def distance_m(self) -> float:
+        """Sensor-to-ankle distance, m."""
+        return float(np.hypot(self.rho_m[0], self.rho_m[1]))
+
+
+def fit_ankle_lever_m(
+    acc_inertial_mps2: FloatArray,
+    phi_rad: FloatArray,
+    rate_radps: FloatArray,
+    intervals_idx: IntArray,
+    sample_rate_hz: float,
+    *,
+    iterations: int = 4,
+) -> AnkleLeverFit | None:
+    """Fit the ankle → sensor vector ρ from the foot-flat phases (the ankle is still there).
+
+    During foot flat the shank rotates about the stationary ankle, so the sensor's velocity is
+    ``v(t) = Ω(t) ρ = φ̇ R(φ) J ρ`` (ρ constant in the sensor frame). The measured velocity is the integrated
+    inertial acceleration ``V(t)`` plus an unknown constant per interval; a per-interval linear trend also
+    absorbs a slowly varying acceleration error (residual bias, tilt). Minimised over ρ::
+
+        Σ_intervals w_j Σ_t∈j ‖P_j (V(t) − Ω(t) ρ)‖²      (P_j: removes a constant and a linear trend)
+
+    so ρ is fixed by how the sensor's velocity *changes* with the shank's rate within foot flat (the
+    tangential acceleration ``φ̈ ρ`` and the rotation of ``φ̇ ρ``), without differentiating the gyro. Cauchy
+    weights per interval (iteratively reweighted) drop intervals where the foot was not flat (a stumble, a
+    turn, a shuffle).
+
+    Parameters
+    ----------
+    acc_inertial_mps2 : (n, 2) float64
+        Sensor acceleration in the inertial sagittal frame, gravity removed, m/s².
+    phi_rad : (n,) float64
+        Sensor orientation φ, rad.
+    rate_radps : (n,) float64
+        Sagittal rate φ̇ (de-biased gyro), rad/s.
+    intervals_idx : (k, 2) int
+        Foot-flat intervals (first, last sample inclusive); rows with −1 are skipped.
+    sample_rate_hz : float
+    iterations : int
+        Reweighting passes.
+
+    Returns
+    -------
+    AnkleLeverFit or None
+        None with fewer than 4 usable intervals.
+    """
+    iv = np.asarray(intervals_idx, dtype=np.int64).reshape(-1, 2)
+    iv = iv[(iv[:, 0] >= 0) & (iv[:, 1] - iv[:, 0] >= 3)]
+    if iv.shape[0] < 4:
+        return None
+    dt = 1.0 / sample_rate_hz
+    vel = _cumtrapz(np.asarray(acc_inertial_mps2, dtype=np.float64), dt)
+    omega, _ = _rotation_terms(
+        np.asarray(phi_rad, dtype=np.float64), np.asarray(rate_radps, dtype=np.float64)
+    )
+    lens = iv[:, 1] - iv[:, 0] + 1
+    group = np.repeat(np.arange(iv.shape[0]), lens)
+    idx = np.repeat(iv[:, 0], lens) + (np.arange(int(lens.sum())) - np.repeat(np.cumsum(lens) - lens, lens))
+    t = idx.astype(np.float64)
+    k = iv.shape[0]
+
+    def detrend(x: FloatArray) -> FloatArray:
+        cnt = np.bincount(group, minlength=k).astype(np.float64)
+        tc = t - (np.bincount(group, t, k) / cnt)[group]
+        tt = np.bincount(group, tc * tc, k)
+        xc = x - (np.bincount(group, x, k) / cnt)[group]
+        slope = np.bincount(group, tc * xc, k) / np.maximum(tt, 1e-12)
+        return np.asarray(xc - slope[group] * tc, dtype=np.float64)
+
+    # Rows: x and y components of every interval sample; columns ρ_x, ρ_y.
+    cols = np.stack(
+        [np.concatenate([detrend(omega[idx, comp, j]) for comp in (0, 1)]) for j in (0, 1)], axis=1
+    )
+    rhs = np.concatenate([detrend(vel[idx, comp]) for comp in (0, 1)])
+    rows_group = np.concatenate([group, group])
+    w = np.ones(k)
+    rho = np.zeros(2)
+    res = rhs
+    for _ in range(max(1, iterations)):
+        sw = np.sqrt(w[rows_group])
+        rho, *_ = np.linalg.lstsq(cols * sw[:, None], rhs * sw, rcond=None)
+        res = rhs - cols @ rho
+        per = np.sqrt(np.bincount(rows_group, res * res, k) / np.bincount(rows_group, minlength=k))
+        scale = max(2.0 * float(np.median(per)), 1e-6)
+        w = 1.0 / (1.0 + (per / scale) ** 2)
+    used = int(np.sum(w > 0.5))
+    rms = float(np.sqrt(np.sum(w[rows_group] * res * res) / np.sum(w[rows_group])))
+    return AnkleLeverFit(np.asarray(rho, dtype=np.float64), rms, used)
+
+
+@njit(cache=True, nogil=True, fastmath=True, error_model="numpy")
+def _ankle_strides_kernel(
+    vel: FloatArray,
+    pos: FloatArray,
+    pivot_v: FloatArray,
+    lever_x: FloatArray,
+    pairs: IntArray,
+    strikes: IntArray,
+    jump_prior: float,
+    dt: float,
+    out: FloatArray,
+) -> None:
+    """Per row of ``pairs``: least squares for (v0, c[, J]) over both still intervals, then the ankle's mean X
+    over the second minus over the first (see :func:`ankle_strides_m`)."""
+    n = vel.shape[0]
+    for j in range(pairs.shape[0]):
+        a0, a1, b0, b1 = pairs[j, 0], pairs[j, 1], pairs[j, 2], pairs[j, 3]
+        if not (0 <= a0 <= a1 < b0 <= b1 < n):
+            out[j] = np.nan
+            continue
+        hs = strikes[j]
+        jump = a1 < hs < b0
+        N = np.zeros((3, 3))
+        r = np.zeros(3)
+        for part in range(2):
+            lo, hi = (a0, a1) if part == 0 else (b0, b1)
+            for k in range(lo, hi + 1):
+                tau = (k - a0) * dt
+                y = pivot_v[k] - (vel[k] - vel[a0])
+                x2 = 1.0 if (jump and k >= hs) else 0.0
+                N[0, 0] += 1.0
+                N[0, 1] += tau
+                N[1, 1] += tau * tau
+                N[0, 2] += x2
+                N[1, 2] += tau * x2
+                N[2, 2] += x2 * x2
+                r[0] += y
+                r[1] += tau * y
+                r[2] += x2 * y
+        N[1, 0], N[2, 0], N[2, 1] = N[0, 1], N[0, 2], N[1, 2]
+        if jump:
+            N[2, 2] += jump_prior * jump_prior
+            sol = np.linalg.solve(N, r)
+            v0, c, jmp = sol[0], sol[1], sol[2]
+        else:
+            det = N[0, 0] * N[1, 1] - N[0, 1] * N[0, 1]
+            v0 = (r[0] * N[1, 1] - N[0, 1] * r[1]) / det
+            c = (N[0, 0] * r[1] - N[0, 1] * r[0]) / det
+            jmp = 0.0
+        mean_x = np.zeros(2)
+        for part in range(2):
+            lo, hi = (a0, a1) if part == 0 else (b0, b1)
+            acc = 0.0
+            for k in range(lo, hi + 1):
+                tk = (k - a0) * dt
+                x = pos[k] - pos[a0] - vel[a0] * tk + v0 * tk + 0.5 * c * tk * tk - lever_x[k]
+                if jump and k > hs:
+                    x += jmp * (k - hs) * dt
+                acc += x
+            mean_x[part] = acc / (hi - lo + 1)
+        out[j] = mean_x[1] - mean_x[0]
+
+
+def ankle_strides_m(
+    acc_inertial_mps2: FloatArray,
+    phi_rad: FloatArray,
+    rate_radps: FloatArray,
+    rho_m: FloatArray,
+    pairs_idx: IntArray,
+    sample_rate_hz: float,
+    strike_idx: ArrayLike | None = None,
+    jump_prior: float = 0.0,
+) -> FloatArray:
+    """Forward displacement of the ankle between two still (foot-flat or standing) intervals of the same foot.
+
+    The sensor's velocity is integrated from the first interval through the swing to the second; its two
+    unknowns — the starting velocity and a constant acceleration error (residual bias, tilt) — are fixed by
+    least squares so that the *ankle's* velocity ``v − Ω ρ`` is zero over both intervals (the physical
+    boundary condition of a foot lying flat: rotation about the still ankle, not a still sensor). The ankle
+    is the sensor minus ``R(φ) ρ``; its displacement is the difference of its mean position over the two
+    intervals, i.e. the stride of the heel print (foot flat at both ends), wherever the sensor sits.
+
+    Parameters
+    ----------
+    acc_inertial_mps2 : (n, 2) float64
+        Inertial sagittal acceleration, gravity removed, m/s² (only the forward component is used).
+    phi_rad, rate_radps : (n,) float64
+        φ and φ̇ of the sensor.
+    rho_m : (2,) float64
+        Ankle → sensor in the sensor frame, m (:func:`fit_ankle_lever_m`).
+    pairs_idx : (m, 4) int
+        ``(a0, a1, b0, b1)``: the first interval ``[a0, a1]`` and the second ``[b0, b1]`` (inclusive).
+    sample_rate_hz : float
+    strike_idx : (m,) int, optional
+        The heel strike between the two intervals of each row: the velocity may jump there by J (a third
+        unknown; the impact transient is not trusted to integrate to the true velocity change).
+    jump_prior : float
+        Weight of the prior ``J ≈ 0`` relative to one sample's velocity equation (0: J free).
+
+    Returns
+    -------
+    (m,) float64
+        Ankle displacement along X, m (NaN for malformed rows).
+    """
+    dt = 1.0 / sample_rate_hz
+    a = np.asarray(acc_inertial_mps2, dtype=np.float64)[:, 0]
+    vel = _cumtrapz(a, dt)
+    pos = _cumtrapz(vel, dt)
+    omega, rot = _rotation_terms(
+        np.asarray(phi_rad, dtype=np.float64), np.asarray(rate_radps, dtype=np.float64)
+    )
+    rho = np.asarray(rho_m, dtype=np.float64)
+    pivot_v = omega[:, 0, :] @ rho  # sensor's X velocity about a still ankle
+    lever_x = rot[:, 0, :] @ rho  # sensor − ankle along X
+    pairs = np.asarray(pairs_idx, dtype=np.int64).reshape(-1, 4)
+    strikes = None if strike_idx is None else np.asarray(strike_idx, dtype=np.int64).reshape(-1)
+    out = np.full(pairs.shape[0], math.nan)
+    _ankle_strides_kernel(
+        np.ascontiguousarray(vel),
+        np.ascontiguousarray(pos),
+        np.ascontiguousarray(pivot_v),
+        np.ascontiguousarray(lever_x),
+        np.ascontiguousarray(pairs),
+        np.full(pairs.shape[0], -1, dtype=np.int64) if strikes is None else np.ascontiguousarray(strikes),
+        float(jump_prior),
+        dt,
+        out,
+    )
+    return out
+
+
+def _standing_interval(stand: BoolArray, end: int, lookback: int, length: int) -> tuple[int, int] | None:
+    """The last run of standing samples before ``end`` (within ``lookback``), at most ``length`` long."""
+    lo = max(0, end - lookback)
+    still = np.flatnonzero(stand[lo:end])
+    if still.size == 0:
+        return None
+    last = lo + int(still[-1])
+    first = last
+    while first > max(lo, last - length + 1) and stand[first - 1]:
+        first -= 1
+    return (first, last) if last - first >= 2 else None
+
+
+def _ankle_anchored_strides(
+    steps: Sequence[StepLength],
+    acc_xy: Mapping[Side, FloatArray],
+    phi: Mapping[Side, FloatArray],
+    rate: Mapping[Side, FloatArray],
+    estimates: Mapping[Side, TiltEstimate],
+    sensor_to_ankle_m: Mapping[Side, float],
+    stand: BoolArray,
+    bad: BoolArray,
+    fs: float,
+    cfg: IntegrationConfig,
+    strides: FloatArray,
+    anchored: BoolArray,
+    weights: FloatArray,
+) -> None:
+    """Fill ``strides``/``anchored``/``weights`` for ``window="ankle"`` (see :class:`IntegrationConfig`)."""
+    n = stand.shape[0]
+    hs_by_side = {
+        s: np.asarray([st.heel_strike_idx for st in steps if st.side == s], np.int64) for s in SIDES
+    }
+    flats: dict[Side, dict[int, tuple[int, int]]] = {}
+    rho: dict[Side, FloatArray] = {}
+    for s in SIDES:
+        iv = foot_flat_intervals(hs_by_side[s], n, fs, cfg.flat_fractions, 2.0 * cfg.max_step_s)
+        flats[s] = {int(h): (int(a), int(b)) for h, (a, b) in zip(hs_by_side[s], iv, strict=True) if a >= 0}
+        psi = float(estimates[s].mounting_angle_rad)
+        given = sensor_to_ankle_m[s] * np.array([math.sin(psi), math.cos(psi)])
+        fit = fit_ankle_lever_m(acc_xy[s], phi[s], rate[s], iv, fs) if cfg.lever == "fit" else None
+        plausible = fit is not None and 0.03 <= fit.distance_m <= 0.7 and fit.intervals_used >= 4
+        rho[s] = fit.rho_m if plausible and fit is not None else given
+    median_stride = {
+        s: float(np.median(d))
+        if (d := np.diff(hs_by_side[s])[np.diff(hs_by_side[s]) <= 2.0 * cfg.max_step_s * fs]).size
+        else fs
+        for s in SIDES
+    }
+    lookback = round(cfg.max_first_step_s * fs)
+    still_len = max(3, round(cfg.standing_interval_s * fs))
+    last_hs: dict[tuple[int, Side], int] = {}
+    pairs: dict[Side, list[tuple[int, tuple[int, int, int, int]]]] = {s: [] for s in SIDES}
+    strikes: dict[Side, list[int]] = {s: [] for s in SIDES}
+    for i, st in enumerate(steps):
+        s, end = st.side, st.heel_strike_idx
+        prev_own = last_hs.get((st.bout, s), -1)
+        last_hs[(st.bout, s)] = end
+        after = flats[s].get(end)
+        if after is None:
+            continue
+        if prev_own < 0:  # the foot's first swing of the bout: from standing, if any
+            before = _standing_interval(stand, end, lookback, still_len)
+            if before is None:
+                continue
+            anchored[i] = "bout_start" in st.flags
+            if st.start_idx >= 0 and before[1] < st.start_idx:
+                # The second foot to move stood flat while the first one swung, until its heel rose (about
+                # a quarter of a stride before the other foot's first heel strike): one still interval.
+                heel_off = st.start_idx - round(cfg.flat_fractions[1] * median_stride[s])
+                before = (before[0], max(before[1], heel_off))
+        else:
+            before = flats[s].get(prev_own)
+            if before is None:
+                continue
+        if before[1] >= after[0]:
+            continue
+        pairs[s].append((i, (before[0], before[1], after[0], after[1])))
+        strikes[s].append(end)
+        if "irregular" in st.flags or bad[before[0] : after[1] + 1].any():
+            weights[i] = 0.0
+    for s in SIDES:
+        if not pairs[s]:
+            continue
+        rows = np.asarray([p for _, p in pairs[s]], dtype=np.int64)
+        got = ankle_strides_m(
+            acc_xy[s],
+            phi[s],
+            rate[s],
+            rho[s],
+            rows,
+            fs,
+            strikes[s] if cfg.strike_reset else None,
+            jump_prior=cfg.strike_jump_prior,
+        )
+        strides[np.asarray([i for i, _ in pairs[s]])] = got
 
 
 def integrated_step_lengths(
@@ -1162,6 +1673,14 @@ def integrated_step_lengths(
     tilt_rad: Mapping[Side, FloatArray] | None = None,
 ) -> tuple[StepLength, ...]:
     """2-sensor step lengths by double integration of each shank's horizontal acceleration (paper III-A).
+
+    With the default ``config.window="ankle"``: each foot's stride is the displacement of its *ankle* between
+    two still intervals — the foot-flat phase after consecutive heel strikes, or the standing before a bout
+    — integrated through the swing with the sensor's velocity ``Ω ρ`` about the still ankle as the boundary
+    condition, ρ fitted per recording (:func:`fit_ankle_lever_m`, :func:`ankle_strides_m`). Steps follow
+    from the strides by :func:`solve_alternating_steps` per bout, anchored by the standing start
+    (first step = first stride) and, when the bout ends in standing, by the closing step (feet side by
+    side). The description below is that of the older windows (``"flat_to_flat"`` etc.).
 
     For each heel strike of foot s, the de-biased, de-tilted horizontal acceleration of shank s
     (:func:`inertial_acceleration_mps2`) is integrated twice over the foot's movement — from the foot-flat
@@ -1215,11 +1734,15 @@ def integrated_step_lengths(
     if signals["right"].n_samples != n:
         raise SignalError("left and right shank signals must share a time base (same length)")
     acc: dict[Side, FloatArray] = {}
+    acc_xy: dict[Side, FloatArray] = {}
+    phi: dict[Side, FloatArray] = {}
     theta: dict[Side, FloatArray] = {}
     rate: dict[Side, FloatArray] = {}
     for side in SIDES:
         est = estimates[side]
-        acc[side] = inertial_acceleration_mps2(signals[side].acc_mps2, est.phi_rad, est.bias_acc_mps2)[:, 0]
+        acc_xy[side] = inertial_acceleration_mps2(signals[side].acc_mps2, est.phi_rad, est.bias_acc_mps2)
+        acc[side] = acc_xy[side][:, 0]
+        phi[side] = np.asarray(est.phi_rad, dtype=np.float64)
         theta[side] = np.asarray(est.tilt_rad if tilt_rad is None else tilt_rad[side], dtype=np.float64)
         rate[side] = signals[side].gyr_z_radps - np.nan_to_num(est.bias_gyr_z_radps, nan=0.0)
     to = {
@@ -1245,7 +1768,12 @@ def integrated_step_lengths(
     strides = np.full(len(steps), math.nan)
     anchored = np.zeros(len(steps), dtype=np.bool_)
     weights = np.ones(len(steps))
-    for i, st in enumerate(steps):
+    if cfg.window == "ankle":
+        _ankle_anchored_strides(
+            steps, acc_xy, phi, rate, estimates, sensor_to_ankle_m, stand, bad, fs, cfg,
+            strides, anchored, weights,
+        )  # fmt: skip
+    for i, st in enumerate(steps if cfg.window != "ankle" else ()):
         s, end = st.side, st.heel_strike_idx
         prev_own = last_hs.get((st.bout, s), -1)
         last_hs[(st.bout, s)] = end
@@ -1303,6 +1831,14 @@ def integrated_step_lengths(
         if bad[start : stop + 1].any() or "irregular" in st.flags:
             weights[i] = 0.0
 
+    # A bout that ends in standing closes with the feet side by side: its last step is ~0 (heel prints level).
+    closing = np.zeros(len(steps), dtype=np.bool_)
+    if cfg.end_anchor:
+        look = round(cfg.max_first_step_s * fs)
+        for i, st in enumerate(steps):
+            last_of_bout = i + 1 == len(steps) or steps[i + 1].bout != st.bout
+            if last_of_bout and stand[st.heel_strike_idx : min(n, st.heel_strike_idx + look)].any():
+                closing[i] = True
     # Solve per chain: a bout, split where heel strikes do not alternate.
     chains: list[list[int]] = []
     for i, st in enumerate(steps):
@@ -1318,6 +1854,7 @@ def integrated_step_lengths(
         solved[idx] = solve_alternating_steps(
             strides[idx],
             anchor_m=anchor,
+            end_anchor_m=0.0 if closing[idx[-1]] else None,
             stride_weights=weights[idx],
             smoothness=cfg.smoothness,
             symmetry=cfg.symmetry,

@@ -59,6 +59,28 @@ def test_four_sensor_step_length_against_truth(kind: str, mae_m: float, max_m: f
     assert np.max(np.abs(err)) < max_m
 
 
+@pytest.mark.parametrize(
+    ("kind", "mae_m", "max_m"),
+    [
+        # 2 sensors (shanks only), from the raw signals: ankle-anchored strides between foot-flat phases, the
+        # sensor position fitted. Measured (seed 7): normal 1.0 / 1.6 cm, pd 2.2 / 3.6, stumble 1.6 / 3.2,
+        # turns 1.1 / 2.3, asymmetric 4.0 / 8.1 (the left/right split of a stride rests on the standing start
+        # and the closing step only: 8 steps here). Before: 37.7 % MAE on the standard suite.
+        ("normal", 0.02, 0.035),
+        ("pd", 0.03, 0.05),
+        ("stumble", 0.025, 0.045),
+        ("turns", 0.02, 0.035),
+        ("asymmetric", 0.05, 0.10),
+    ],
+)
+def test_two_sensor_step_length_against_truth(kind: str, mae_m: float, max_m: float) -> None:
+    rec = simulate(SCENARIOS[kind], seed=7)
+    err = _step_errors_m(rec, AnalysisConfig(sensors=2, method="best"))
+    assert err.size >= 4, "too few matched, unflagged steps to judge"
+    assert np.mean(np.abs(err)) < mae_m
+    assert np.max(np.abs(err)) < max_m
+
+
 def test_three_sensor_step_length_either_thigh() -> None:
     rec = simulate(SCENARIOS["normal"], seed=7)
     for thigh in ("left", "right"):
@@ -90,7 +112,8 @@ def test_best_beats_paper_on_tilt() -> None:
     ("kind", "seed", "rmse_deg", "max_deg"),
     [
         # issue 8: RMSE ≤ 1.5°, max ≤ 3° — from the raw 3-axis signals (estimated calibration, ψ, biases).
-        # Measured: normal 0.3 / 0.6°, pd 0.4 / 0.8°, stumble 0.4 / 0.7°, turns 1.0 / 1.4° (straight parts).
+        # Measured (worst segment): normal 0.3 / 0.6°, pd 0.3 / 0.5°, stumble 0.4 / 0.7°, turns 1.0 / 1.4°
+        # (straight parts).
         ("normal", 7, 0.6, 1.0),
         ("pd", 7, 0.7, 1.0),
         ("stumble", 7, 0.6, 1.0),
@@ -182,3 +205,20 @@ def test_unknown_method_is_a_configuration_error() -> None:
         analyze_session(
             rec.time_s, rec.sample_rate_hz, _inputs(rec), lengths_of(rec), AnalysisConfig(method="magic")
         )
+
+
+def test_tilt_next_to_a_turn_keeps_the_stride_mean_correction() -> None:
+    """The standard suite's long walk with a turn: the stride-mean gravity correction is carried across the
+    turn (held and interpolated) instead of ramping to 0 on both sides of it, where the thigh was 3.6° off."""
+    from accuracy import SEED
+    from gaitcore.simulate import standard_suite
+
+    k = next(i for i, sc in enumerate(standard_suite()) if sc.name == "normal-long-medium-100hz")
+    rec = simulate(standard_suite()[k], seed=SEED + k)
+    a = analyze_session(
+        rec.time_s, rec.sample_rate_hz, _inputs(rec), lengths_of(rec), AnalysisConfig(sensors=4)
+    )
+    straight = ~rec.standing & ~rec.turning
+    for loc in ("left_thigh", "right_thigh", "left_shank", "right_shank"):
+        err = np.degrees(np.angle(np.exp(1j * (a.segments[loc].tilt_rad - rec.tilt_rad[loc]))))[straight]
+        assert np.max(np.abs(err)) < 2.5, loc  # measured ≤ 2.0° (3.6° on the left thigh before)

@@ -19,8 +19,11 @@ from gaitcore.steplength import (
     ThighPredictionConfig,
     ankle_height_above_floor_m,
     ankle_height_difference_m,
+    ankle_strides_m,
     ankle_to_ankle_m,
+    fit_ankle_lever_m,
     flag_steps,
+    foot_flat_intervals,
     geometry_step_lengths,
     heel_correction_m,
     heel_forward_of_ankle_m,
@@ -412,8 +415,14 @@ def _true_tilt_estimates(
     return sig, est, lever
 
 
-@pytest.mark.parametrize("kind", list(_SCENARIOS))
-def test_two_sensor_with_true_tilt_and_biases(recordings: dict[str, SimulatedRecording], kind: str) -> None:
+@pytest.mark.parametrize(
+    ("kind", "rms_m"),
+    # Measured (seed 3): normal 1.5 cm, pd 0.8, fast 2.5, asymmetric 1.4 (was < 4 cm with the toe-off windows).
+    [("normal", 0.025), ("pd", 0.02), ("fast", 0.035), ("asymmetric", 0.025)],
+)
+def test_two_sensor_with_true_tilt_and_biases(
+    recordings: dict[str, SimulatedRecording], kind: str, rms_m: float
+) -> None:
     rec = recordings[kind]
     hs, to = _events(rec)
     sig, est, lever = _true_tilt_estimates(rec)
@@ -422,7 +431,7 @@ def test_two_sensor_with_true_tilt_and_biases(recordings: dict[str, SimulatedRec
     )
     m = _steady(rec)
     err = np.array([s.length_m for s in steps]) - _print_truth(rec)
-    assert _rms(err[m]) < 0.04
+    assert _rms(err[m]) < rms_m
     assert "weak_anchor" not in steps[1].flags
     assert "bout_start" in steps[0].flags
 
@@ -441,7 +450,7 @@ def test_two_sensor_ideal_sensors_strides_are_exact() -> None:
         stride_truth.append(rec.steps.heel_x_m[k] - last[side])
         last[side] = float(rec.steps.heel_x_m[k])
     err = np.array([s.stride_m for s in steps]) - np.array(stride_truth)
-    assert _rms(err) < 0.01
+    assert _rms(err) < 0.005  # measured 0.2 cm (ankle-anchored strides; 1 cm with the toe-off windows)
     # The paper's strike-to-strike window with zero boundary velocities is far worse (documented).
     paper = integrated_step_lengths(
         sig, est, hs, _lengths(rec), lever, toe_offs_idx=to, standing=rec.standing,
@@ -459,3 +468,111 @@ def test_two_sensor_without_standing_is_weakly_anchored(recordings: dict[str, Si
     assert all("weak_anchor" in s.flags for s in steps)
     with pytest.raises(ConfigurationError):
         integrated_step_lengths(sig, est, hs, _lengths(rec), {"left": 0.2}, toe_offs_idx=to)
+
+
+# ------------------------------------------------------------------- 2 sensors: the ankle-anchored stride
+
+
+def test_cubic_cumulative_integral_is_exact_for_cubics() -> None:
+    from gaitcore.steplength import _cumtrapz
+
+    fs = 50.0
+    t = np.arange(60) / fs
+    y = 2.0 - 3.0 * t + 5.0 * t**2 - 4.0 * t**3
+    got = _cumtrapz(y, 1.0 / fs)
+    exact = 2.0 * t - 1.5 * t**2 + 5.0 / 3.0 * t**3 - t**4
+    # exact on every interior interval; the two end intervals are trapezoidal
+    np.testing.assert_allclose(np.diff(got)[1:-1], np.diff(exact)[1:-1], atol=1e-12)
+
+
+def test_foot_flat_intervals() -> None:
+    hs = np.array([100, 200, 310, 900])
+    iv = foot_flat_intervals(hs, 1000, 100.0, (0.1, 0.3), max_stride_s=2.0)
+    np.testing.assert_array_equal(iv[0], [110, 130])  # its own stride: 100 samples
+    np.testing.assert_array_equal(iv[1], [211, 233])  # 110 samples
+    np.testing.assert_array_equal(iv[2], [321, 343])  # next is a pause: the previous stride's duration
+    np.testing.assert_array_equal(iv[3], [910, 932])  # after a pause: the median stride (105 samples)
+    assert (foot_flat_intervals(hs, 920, 100.0, (0.1, 0.3))[3] == -1).all()  # does not fit the recording
+
+
+def test_ankle_strides_of_a_synthetic_pendulum_with_bias() -> None:
+    """A sensor on a shank that rotates about a still ankle, then swings forward by a known stride: the stride
+    is recovered exactly, also with a constant acceleration error (removed by the fitted linear drift)."""
+    fs, D, r = 100.0, 1.2, 0.22
+    n = 300
+    t = np.arange(n) / fs
+    # ankle: still until 0.8 s, then moves D with a smooth (cosine) profile until 1.8 s, still after
+    u = np.clip((t - 0.8) / 1.0, 0.0, 1.0)
+    ankle_x = D * 0.5 * (1.0 - np.cos(np.pi * u))
+    theta = 0.3 * np.sin(2.0 * np.pi * 0.9 * t)  # shank tilt; ψ = 0 so φ = θ
+    rate = np.gradient(theta, 1.0 / fs)
+    rho = np.array([0.0, r])  # ankle → sensor along the shank
+    sensor_x = ankle_x - r * np.sin(theta)
+    sensor_y = r * np.cos(theta)
+    acc = np.column_stack(
+        [
+            np.gradient(np.gradient(sensor_x, 1.0 / fs), 1.0 / fs),
+            np.gradient(np.gradient(sensor_y, 1.0 / fs), 1.0 / fs),
+        ]
+    )
+    pairs = np.array([[10, 60, 200, 260]])
+    for bias in (0.0, 0.15):
+        got = ankle_strides_m(acc + np.array([bias, 0.0]), theta, rate, rho, pairs, fs)
+        assert got[0] == pytest.approx(D, abs=2e-3)
+    # The lever arm is recovered from the still phases alone.
+    fit = fit_ankle_lever_m(acc, theta, rate, np.array([[5, 75], [205, 290], [10, 40], [220, 280]]), fs)
+    assert fit is not None
+    assert fit.distance_m == pytest.approx(r, abs=2e-3)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_ankle_lever_fit_recovers_the_sensor_position(seed: int) -> None:
+    """Sensors anywhere between 20 % and 85 % of the shank: the fitted ankle → sensor distance (foot-flat
+    phases after the true heel strikes) is within 5 mm, with the true tilt and with the
+    ``best`` estimator's (measured: ≤ 0.5 mm on the simulator, whose ankle is perfectly still in foot flat)."""
+    from gaitcore.estimators import get_estimator
+
+    rec = simulate(GaitScenario(name="pos", kind="normal", shank_sensor_fraction=(0.2, 0.85)), seed=seed)
+    hs, _ = _events(rec)
+    sig, est, lever = _true_tilt_estimates(rec)
+    fs = rec.sample_rate_hz
+    for side in SIDES:
+        iv = foot_flat_intervals(hs[side], rec.time_s.shape[0], fs)
+        for e in (est[side], get_estimator("best").estimate(sig[side])):
+            acc = inertial_acceleration_mps2(sig[side].acc_mps2, e.phi_rad, e.bias_acc_mps2)
+            rate = sig[side].gyr_z_radps - np.nan_to_num(e.bias_gyr_z_radps)
+            fit = fit_ankle_lever_m(acc, e.phi_rad, rate, iv, fs)
+            assert fit is not None
+            assert abs(fit.distance_m - lever[side]) < 0.005
+
+
+def test_two_sensor_given_lever_and_old_windows_still_run(recordings: dict[str, SimulatedRecording]) -> None:
+    rec = recordings["normal"]
+    hs, to = _events(rec)
+    sig, est, lever = _true_tilt_estimates(rec)
+    m = _steady(rec)
+    for cfg in (IntegrationConfig(lever="given"), IntegrationConfig(window="flat_to_flat")):
+        steps = integrated_step_lengths(
+            sig, est, hs, _lengths(rec), lever, toe_offs_idx=to, standing=rec.standing, config=cfg
+        )
+        err = np.array([s.length_m for s in steps]) - _print_truth(rec)
+        assert _rms(err[m]) < 0.06
+    with pytest.raises(ConfigurationError):
+        IntegrationConfig(flat_fractions=(0.3, 0.2))
+    with pytest.raises(ConfigurationError):
+        IntegrationConfig(lever="guess")  # type: ignore[arg-type]
+
+
+def test_solve_alternating_steps_end_anchor() -> None:
+    """A bout closing in standing (last step ≈ 0) pins the left/right split at its end too: a stride error
+    early in the bout no longer shifts the split of every later step by its full size."""
+    s = np.array([0.45, 0.62, 0.55, 0.63, 0.54, 0.64, 0.56, 0.62, 0.0])
+    d = s.copy()
+    d[1:] = s[1:] + s[:-1]
+    d[2] += 0.06  # one stride 6 cm long
+    start_only = solve_alternating_steps(d, anchor_m=0.45)
+    both = solve_alternating_steps(d, anchor_m=0.45, end_anchor_m=0.0)
+    assert np.mean(np.abs(both - s)) < 0.6 * np.mean(np.abs(start_only - s))
+    exact = s.copy()
+    exact[1:] = s[1:] + s[:-1]
+    np.testing.assert_allclose(solve_alternating_steps(exact, anchor_m=0.45, end_anchor_m=0.0), s, atol=0.01)

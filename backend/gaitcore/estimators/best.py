@@ -166,7 +166,8 @@ class BestEstimatorConfig:
     stride_gravity_max_rad : float
         Per-stride errors larger than this are discarded (not steady walking), rad.
     stride_gravity_ramp_s : float
-        The correction ramps to 0 over this long beyond a bout's first and last stride, s.
+        The correction ramps to 0 over this long beyond a bout's first and last stride where the bout meets
+        standing (across a turn it is carried over instead), s.
     """
 
     init_window_s: float = 0.1
@@ -195,7 +196,7 @@ class BestEstimatorConfig:
     known_acc_bias_prior_mps2: float = 0.05
     stride_gravity: bool = True
     stride_gravity_yaw_max_radps: float = 0.2
-    stride_gravity_median_strides: int = 5
+    stride_gravity_median_strides: int = 7
     stride_gravity_max_rad: float = 15.0 * _DEG
     stride_gravity_ramp_s: float = 1.0
 
@@ -428,8 +429,9 @@ def stride_gravity_correction_rad(
     a stride) is at most ``stride_gravity_yaw_max_radps``: a turn's centripetal acceleration does not average
     out. The per-stride ε
     are median-filtered over ``stride_gravity_median_strides``, interpolated between the window centres within
-    a walking bout, and ramped to 0 over ``stride_gravity_ramp_s`` at the bout's ends (standing is the
-    smoother's own anchor).
+    a walking bout and carried across a gap without standing (a turn: held at each side's edge value and
+    interpolated between them), and ramped to 0 over ``stride_gravity_ramp_s`` towards standing (the
+    smoother's own anchor) or the ends of the recording.
 
     Parameters
     ----------
@@ -488,20 +490,47 @@ def stride_gravity_correction_rad(
     breaks = np.flatnonzero(a[1:] > b[:-1] + round(0.5 * fs)) + 1
     ramp = config.stride_gravity_ramp_s * fs
     h = config.stride_gravity_median_strides // 2
-    for lo, hi in itertools.pairwise([0, *breaks.tolist(), eps.shape[0]]):
-        if hi - lo < 3:
-            continue
+    bouts = [(lo, hi) for lo, hi in itertools.pairwise([0, *breaks.tolist(), eps.shape[0]]) if hi - lo >= 3]
+    standing = signals.standing
+    # A gap between two bouts without standing in it (a turn, whose windows were skipped, or an irregular
+    # stretch): the correction is carried across it — held at each bout's edge value and interpolated
+    # between them — instead of ramping to 0 on both sides (which left the strides next to a turn with the
+    # uncorrected error, the largest of the suite). Towards standing it still ramps to 0 (the smoother's own
+    # gravity anchor).
+    segments: list[tuple[list[float], list[float]]] = []  # (knot times, knot values) of joined bouts
+    for j, (lo, hi) in enumerate(bouts):
         e = eps[lo:hi]
         padded = np.concatenate((np.full(h, np.nan), e, np.full(h, np.nan)))
         smooth = np.nanmedian(np.lib.stride_tricks.sliding_window_view(padded, 2 * h + 1), axis=1)
         centres = 0.5 * (a[lo:hi] + b[lo:hi])
-        k0 = max(0.0, float(a[lo]) - ramp)
-        k1 = min(float(n - 1), float(b[hi - 1]) + ramp)
-        knots_t = np.concatenate(([k0], centres, [k1]))
-        knots_v = np.concatenate(([0.0], smooth, [0.0]))
-        k = np.arange(math.ceil(k0), math.floor(k1) + 1)
-        out[k] = np.interp(k, knots_t, knots_v)
+        joined_before = j > 0 and _walking_gap(standing, int(b[bouts[j - 1][1] - 1]), int(a[lo]))
+        joined_after = j + 1 < len(bouts) and _walking_gap(standing, int(b[hi - 1]), int(a[bouts[j + 1][0]]))
+        if joined_before:
+            knots_t, knots_v = segments[-1]
+            knots_t.append(float(a[lo]))
+            knots_v.append(float(smooth[0]))
+        else:
+            knots_t, knots_v = [max(0.0, float(a[lo]) - ramp)], [0.0]
+            segments.append((knots_t, knots_v))
+        knots_t.extend(centres.tolist())
+        knots_v.extend(smooth.tolist())
+        if joined_after:
+            knots_t.append(float(b[hi - 1]))
+            knots_v.append(float(smooth[-1]))
+        else:
+            knots_t.append(min(float(n - 1), float(b[hi - 1]) + ramp))
+            knots_v.append(0.0)
+    for knots_t, knots_v in segments:
+        k = np.arange(math.ceil(knots_t[0]), math.floor(knots_t[-1]) + 1)
+        out[k] = np.interp(k, np.asarray(knots_t), np.asarray(knots_v))
     return out
+
+
+def _walking_gap(standing: BoolArray | None, start: int, stop: int) -> bool:
+    """True when the samples between two stride-window bouts hold no standing (a turn, not a pause)."""
+    if standing is None:
+        return False
+    return not bool(np.any(standing[start : stop + 1]))
 
 
 class BestEstimator:
