@@ -11,7 +11,10 @@ Reported per method × configuration (straight walking = steps and samples outsi
 - tilt θ RMSE and max (deg), shank and thigh, straight walking (and RMSE through turns);
 - step length (heel-to-heel, between heel prints as a walkway measures) mean absolute error in m and %, mean error (bias), 95 % limits of agreement;
   over matched, unflagged straight-walking steps; plus how many truth steps of a turn were flagged ``turning``;
-- heel-strike recall and precision within ±40 ms.
+- heel-strike recall and precision within ±40 ms, over the suite and per gait kind (``best``, ``paper``);
+- estimated sensor biases against the simulator's truth (``best``, ``paper``; see :func:`score_biases`): the
+  sagittal gyro bias b_gz and the accelerometer biases b_ax (across standing gravity) and b_ay (along it),
+  after 10 s of walking (the recording cut 10 s after the walk starts) and at the end of the whole session.
 Baselines: ``gyro`` (raw gyro integration, paper Fig. 11), ``static`` (no tilt tracking: the standing
 orientation held, so the double integration is the paper's Fig. 10 "raw double integration"),
 ``complementary``, and the AHRS filters ``imufusion`` and ``madgwick`` (from well-kept libraries).
@@ -25,7 +28,7 @@ import math
 import sys
 import time
 from collections import defaultdict
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -49,6 +52,21 @@ from gaitcore.types import SegmentSignals, TiltEstimate
 HS_TOLERANCE_S = 0.040
 STEP_MATCH_S = 0.10
 SEED = 20261213
+
+BIAS_METHODS = ("best", "paper")
+"""Methods whose bias outputs are scored (the baselines estimate no accelerometer bias)."""
+BIAS_AFTER_WALKING_S = 10.0
+"""The "after 10 s of walking" horizon: the recording is cut this long after the walk starts, s."""
+BIAS_REL_TOL = 0.20
+"""An estimated bias is within target when ``|est − true| ≤ BIAS_REL_TOL · |true|`` …"""
+BIAS_ABS_TOL = {"b_gz": math.radians(0.05), "b_ax": 0.01, "b_ay": 0.01}
+"""… or, for a true offset too small for a relative error to mean anything (``BIAS_REL_TOL · |true|`` below
+this), within this absolute tolerance (rad/s, m/s²): 0.05 °/s is ``best``'s own prior std of the gyro bias
+left after the standing mean (``gyr_bias_prior_standing_radps``), 0.01 m/s² ≈ 1 mg (the accelerometer's noise
+over a 1 s standing mean is ≈ 0.2 mg, the simulated slow drift ±3 mg). So the absolute tolerance applies for
+``|true|`` < 0.25 °/s and < 0.05 m/s²."""
+BIAS_COMPONENTS = ("b_gz", "b_ax", "b_ay")
+BIAS_HORIZONS = ("10 s", "end")
 
 
 class StaticOrientation:
@@ -108,10 +126,26 @@ class Tally:
     failures: int = 0
     seconds: float = 0.0
     sessions: int = 0
+    hs_by_kind: dict[str, list[int]] = field(default_factory=dict)
+    """gait kind → [sessions, true, found (true matched), estimated, correct (estimated matched)]"""
 
 
 def new_tally() -> Tally:
     return Tally(defaultdict(list), defaultdict(float), defaultdict(list), [], [])
+
+
+@dataclass(frozen=True)
+class BiasSample:
+    """One sensor's estimated bias component against the truth at the same sample (same frame, SI units)."""
+
+    est: float
+    true: float
+    held: bool
+    """The estimate never left its start value: the method does not estimate this component."""
+
+
+BiasKey = tuple[str, str, str, str]
+"""(method/config, segment group, component, horizon)"""
 
 
 def _wrap_deg(x: np.ndarray) -> np.ndarray:
@@ -129,15 +163,19 @@ def score(rec: SimulatedRecording, analysis: SessionAnalysis, tally: Tally, *, t
             tally.tilt_sq[kind].extend((err[straight] ** 2).tolist())
             tally.tilt_max[kind] = max(tally.tilt_max[kind], float(np.abs(err[straight]).max(initial=0.0)))
             tally.tilt_turn_sq[kind].extend((err[rec.turning] ** 2).tolist())
+    hs_kind = tally.hs_by_kind.setdefault(rec.scenario.kind, [0, 0, 0, 0, 0])
+    hs_kind[0] += 1
     for side in ("left", "right"):
         est = analysis.heel_strikes_s[side]
         tru = rec.heel_strikes_s[side]
+        found = int(sum(np.min(np.abs(est - t)) <= HS_TOLERANCE_S for t in tru)) if len(est) else 0
+        correct = int(sum(np.min(np.abs(tru - e)) <= HS_TOLERANCE_S for e in est)) if len(tru) else 0
         tally.hs_true += len(tru)
         tally.hs_est += len(est)
-        if len(est):
-            tally.hs_found += int(sum(np.min(np.abs(est - t)) <= HS_TOLERANCE_S for t in tru))
-        if len(tru):
-            tally.hs_correct += int(sum(np.min(np.abs(tru - e)) <= HS_TOLERANCE_S for e in est))
+        tally.hs_found += found
+        tally.hs_correct += correct
+        for i, v in enumerate((len(tru), found, len(est), correct)):
+            hs_kind[i + 1] += v
     truth = rec.steps
     walkway = walkway_lengths_m(rec)
     est_steps = analysis.steps
@@ -163,6 +201,105 @@ def score(rec: SimulatedRecording, analysis: SessionAnalysis, tally: Tally, *, t
             continue
         tally.step_err_m.append(s.length_m - float(walkway[i]))
         tally.step_true_m.append(float(walkway[i]))
+
+
+def walking_start_index(rec: SimulatedRecording) -> int:
+    """First sample after the initial quiet standing (the simulator's truth mask)."""
+    return int(np.argmax(~rec.standing))
+
+
+def cut_after_walking_start(rec: SimulatedRecording, walking_s: float) -> int | None:
+    """Sample count of the recording cut ``walking_s`` after the walk starts; None when the session walks less
+    than that before it stands again (its "after 10 s of walking" is not defined)."""
+    k0 = walking_start_index(rec)
+    k1 = k0 + round(walking_s * rec.sample_rate_hz)
+    if k1 > rec.n_samples or bool(np.any(rec.standing[k0:k1])):
+        return None
+    return k1
+
+
+def bias_group(loc: str, analysis: SessionAnalysis) -> str:
+    """``"thigh"``, ``"shank, with thigh"`` (its leg's thigh is measured: the knee constraint) or ``"shank, alone"``."""
+    side, segment = loc.split("_")
+    if segment == "thigh":
+        return "thigh"
+    measured = any(loc_ == f"{side}_thigh" and not r.predicted for loc_, r in analysis.segments.items())
+    return "shank, with thigh" if measured else "shank, alone"
+
+
+def score_biases(
+    rec: SimulatedRecording,
+    analysis: SessionAnalysis,
+    key: str,
+    horizon: str,
+    out: dict[BiasKey, list[BiasSample]],
+    standing_gravity_deg: list[float] | None = None,
+) -> None:
+    """Each measured sensor's estimated biases at the last analysed sample against the truth there.
+
+    The truth (:attr:`SimulatedSensor.acc_bias_mps2`, ``gyr_bias_radps``: constant offset + slow drift, in the
+    sensor's own axes) is rotated into the frame the estimator worked in with the *estimated* calibration's
+    ``sensor_to_sagittal`` (the pipeline's, after the leg-sign check): ``b_gz`` is its z component, ``b_ax``
+    and ``b_ay`` its x and y. With a standing period that frame's y is gravity's direction while standing
+    (:mod:`gaitcore.calibration`), so b_ay is the bias along standing gravity and b_ax the one across it; the
+    angle between y and the true standing gravity is appended to ``standing_gravity_deg``.
+    """
+    k = int(analysis.time_s.shape[0]) - 1
+    k0 = walking_start_index(rec)
+    for loc, seg in analysis.segments.items():
+        if seg.predicted or seg.estimate is None or seg.calibration is None:
+            continue
+        sensor = rec.sensors[loc]
+        R = seg.calibration.sensor_to_sagittal
+        true_acc = R @ sensor.acc_bias_mps2[k]
+        true_gyr = R @ sensor.gyr_bias_radps[k]
+        est = seg.estimate
+        series = {
+            "b_gz": (est.bias_gyr_z_radps, float(true_gyr[2])),
+            "b_ax": (est.bias_acc_mps2[:, 0], float(true_acc[0])),
+            "b_ay": (est.bias_acc_mps2[:, 1], float(true_acc[1])),
+        }
+        group = bias_group(loc, analysis)
+        for comp, (values, truth) in series.items():
+            held = bool(np.all(values == values[0]))
+            out[(key, group, comp, horizon)].append(BiasSample(float(values[k]), truth, held))
+        if standing_gravity_deg is not None and k0 > 0:
+            f = (sensor.acc_mps2[:k0] - sensor.acc_bias_mps2[:k0]).mean(axis=0) @ R.T
+            standing_gravity_deg.append(abs(math.degrees(math.atan2(float(f[0]), float(f[1])))))
+
+
+def summarise_biases(samples: list[BiasSample], component: str) -> dict[str, Any]:
+    """Fraction within target (relative, or absolute for tiny offsets), medians, and what was not estimated."""
+    if not samples:
+        return {"n": 0}
+    est = np.array([b.est for b in samples])
+    true = np.array([b.true for b in samples])
+    err = np.abs(est - true)
+    abs_tol = BIAS_ABS_TOL[component]
+    tol = np.maximum(BIAS_REL_TOL * np.abs(true), abs_tol)
+    finite = np.isfinite(est)
+    return {
+        "n": len(samples),
+        "estimated": int(sum(not b.held for b in samples) - np.count_nonzero(~finite)),
+        "within": float(np.mean(finite & (err <= tol))),
+        "abs_tol_used": int(np.count_nonzero(BIAS_REL_TOL * np.abs(true) < abs_tol)),
+        "median_abs_err": float(np.median(err[finite])) if finite.any() else math.nan,
+        "p90_abs_err": float(np.percentile(err[finite], 90)) if finite.any() else math.nan,
+        "median_abs_true": float(np.median(np.abs(true))),
+        "median_rel_err": float(np.median(err[finite] / np.maximum(np.abs(true[finite]), 1e-12)))
+        if finite.any()
+        else math.nan,
+    }
+
+
+def bias_observability(method: str, group: str, component: str) -> str:
+    """What the configuration lets the method observe (docs/observer.md §3, ``gaitcore.estimators.best``)."""
+    knee = method == "best" and group != "shank, alone"
+    if component == "b_gz":
+        return "yes: standing mean + gravity"
+    if component == "b_ay":
+        return "yes: standing, ‖f − b‖ = G"
+    return "yes: knee constraint" if knee else "no: a tilt offset"
 
 
 def walkway_lengths_m(rec: SimulatedRecording) -> np.ndarray:
@@ -199,6 +336,7 @@ def summarise(t: Tally) -> dict[str, Any]:
     out["hs_recall"] = t.hs_found / t.hs_true if t.hs_true else math.nan
     out["hs_precision"] = t.hs_correct / t.hs_est if t.hs_est else math.nan
     out["turn_steps_flagged"] = f"{t.turn_flagged}/{t.turn_steps}"
+    out["hs_by_kind"] = {k: list(v) for k, v in t.hs_by_kind.items()}
     return out
 
 
@@ -227,32 +365,68 @@ def main() -> int:
         f"(simulated in {time.perf_counter() - started:.1f} s, seed {SEED})\n"
     )
     results: dict[str, dict[str, Any]] = {}
+    bias: dict[BiasKey, list[BiasSample]] = defaultdict(list)
+    bias_failures: dict[str, int] = defaultdict(int)
+    gravity_deg: list[float] = []
+    cuts = {id(rec): cut_after_walking_start(rec, BIAS_AFTER_WALKING_S) for rec in recordings}
     for method in methods:
         for config in (4, 3, 2):
+            key = f"{method}/{config}"
             tally = new_tally()
             for rec in recordings:
-                inputs = {
-                    loc: SensorInput(s.acc_mps2, s.gyr_radps, s.clipped) for loc, s in rec.sensors.items()
-                }
                 t0 = time.perf_counter()
                 try:
-                    analysis = analyze_session(
-                        rec.time_s, rec.sample_rate_hz, inputs, lengths_of(rec),
-                        AnalysisConfig(sensors=config, thigh="left" if config == 3 else None, method=method),
-                    )  # fmt: skip
+                    analysis = analyse(rec, method, config)
                 except GaitCoreError as exc:
                     tally.failures += 1
-                    print(f"  {method}/{config}: {rec.scenario.name}: {exc}", file=sys.stderr)
+                    print(f"  {key}: {rec.scenario.name}: {exc}", file=sys.stderr)
                     continue
                 tally.seconds += time.perf_counter() - t0
                 tally.sessions += 1
                 score(rec, analysis, tally, tilt=config == 4)
-            results[f"{method}/{config}"] = summarise(tally)
+                if method not in BIAS_METHODS:
+                    continue
+                score_biases(rec, analysis, key, "end", bias, gravity_deg if key == "best/4" else None)
+                cut = cuts[id(rec)]
+                if cut is None:
+                    continue
+                try:  # what the estimate knows after 10 s of walking: the recording cut there
+                    score_biases(rec, analyse(rec, method, config, cut), key, "10 s", bias)
+                except GaitCoreError as exc:
+                    bias_failures[key] += 1
+                    print(f"  {key} (cut at 10 s of walking): {rec.scenario.name}: {exc}", file=sys.stderr)
+            results[key] = summarise(tally)
+    bias_results = {
+        "/".join(k): summarise_biases(v, k[2])
+        | {"observable": bias_observability(k[0].split("/")[0], k[1], k[2])}
+        for k, v in bias.items()
+    }
     print_table(results)
+    print_hs_by_kind(results, recordings)
+    print_bias_table(bias_results, sum(c is not None for c in cuts.values()), len(recordings), bias_failures)
+    if gravity_deg:
+        print(
+            f"\n(Frame check: the estimated calibration's y axis is within {max(gravity_deg):.2f}° of the true "
+            f"standing gravity for all {len(gravity_deg)} sensors (median {float(np.median(gravity_deg)):.2f}°): "
+            "b_ay is the bias along standing gravity, b_ax the one across it.)"
+        )
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(json.dumps(results, indent=2, default=str) + "\n")
+        payload = {"methods": results, "biases": bias_results}
+        Path(args.json).write_text(json.dumps(payload, indent=2, default=str) + "\n")
     return 0
+
+
+def analyse(rec: SimulatedRecording, method: str, config: int, n: int | None = None) -> SessionAnalysis:
+    """The pipeline on the raw signals of ``rec`` (its first ``n`` samples when given), as an upload runs."""
+    k = rec.n_samples if n is None else n
+    inputs = {
+        loc: SensorInput(s.acc_mps2[:k], s.gyr_radps[:k], s.clipped[:k]) for loc, s in rec.sensors.items()
+    }
+    return analyze_session(
+        rec.time_s[:k], rec.sample_rate_hz, inputs, lengths_of(rec),
+        AnalysisConfig(sensors=config, thigh="left" if config == 3 else None, method=method),  # type: ignore[arg-type]
+    )  # fmt: skip
 
 
 def _f(x: float, fmt: str) -> str:
@@ -287,6 +461,102 @@ def print_table(results: dict[str, dict[str, Any]]) -> None:
             f"{_f(r['hs_recall'] * 100, '.1f')} % | {_f(r['hs_precision'] * 100, '.1f')} % | "
             f"{r['turn_steps_flagged']} | {r['failures']} | {_f(r['seconds'] / max(n_sessions, 1), '.2f')} |"
         )
+
+
+HS_KIND_KEYS = ("best/4", "best/3", "best/2", "paper/4")
+
+
+def print_hs_by_kind(results: dict[str, dict[str, Any]], recordings: list[SimulatedRecording]) -> None:
+    """Heel-strike recall / precision per gait kind of the simulator (all sessions of that kind)."""
+    keys = [k for k in HS_KIND_KEYS if k in results]
+    if not keys:
+        return
+    kinds = list(dict.fromkeys(rec.scenario.kind for rec in recordings))
+    print("\nHeel strikes per gait kind, ±40 ms: recall / precision (missed, extra)")
+    print("| kind | sessions | true HS | " + " | ".join(keys) + " |")
+    print("|---|---|---|" + "---|" * len(keys))
+    rows = [*kinds, "all"]
+    for kind in rows:
+        cells = []
+        sessions = true = 0
+        for key in keys:
+            by_kind = results[key]["hs_by_kind"]
+            parts = [v for k, v in by_kind.items() if kind in ("all", k)]
+            if not parts:
+                cells.append("—")
+                continue
+            n_sess, n_true, found, n_est, correct = (sum(p[i] for p in parts) for i in range(5))
+            sessions, true = max(sessions, n_sess), max(true, n_true)
+            rec_pct = 100 * found / n_true if n_true else math.nan
+            prec_pct = 100 * correct / n_est if n_est else math.nan
+            cells.append(
+                f"{_f(rec_pct, '.1f')} / {_f(prec_pct, '.1f')} % ({n_true - found}, {n_est - correct})"
+            )
+        label = f"**{kind}**" if kind == "all" else kind
+        print(f"| {label} | {sessions} | {true} | " + " | ".join(cells) + " |")
+
+
+_BIAS_GROUPS = {
+    4: ("shank, with thigh", "thigh"),
+    3: ("shank, with thigh", "shank, alone", "thigh"),
+    2: ("shank, alone",),
+}
+
+
+def _bias_value(x: float, component: str) -> str:
+    return _f(math.degrees(x) if component == "b_gz" else x, ".3f")
+
+
+def _pct(r: dict[str, Any]) -> str:
+    return f"{100 * r['within']:.0f} %" if r["n"] else "—"
+
+
+def _val(r: dict[str, Any], name: str, component: str) -> str:
+    return _bias_value(r[name], component) if r["n"] else "—"
+
+
+def print_bias_table(
+    bias: dict[str, dict[str, Any]], n_cut: int, n_sessions: int, failures: dict[str, int]
+) -> None:
+    """Estimated biases against the truth: fraction within target, median errors, observability."""
+    if not bias:
+        return
+    print(
+        f"\nBiases against the simulator's truth (constant offset + drift at that sample, rotated into the "
+        f"estimated sagittal frame); after 10 s of walking = the recording cut 10 s after the walk starts "
+        f"({n_cut} of {n_sessions} sessions walk that long), end = the whole session's last sample. "
+        f"Within target: |est − true| ≤ 20 % of |true|, or ≤ 0.05 °/s (b_gz) / 0.01 m/s² (b_ax, b_ay) "
+        f"where 20 % of |true| is smaller (count in 'abs. tol.'). b_gz in °/s, b_ax (⊥ standing gravity) "
+        f"and b_ay (∥ standing gravity) in m/s²."
+    )
+    print(
+        "| method | sensors | segment | bias | observable | sensors (10 s / end) | within target, 10 s "
+        "| within target, end | median abs. error, 10 s | median abs. error, end | 90th pct abs. error, end "
+        "| median abs. true | abs. tol. (10 s) |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for method in BIAS_METHODS:
+        for config in (4, 3, 2):
+            key = f"{method}/{config}"
+            for group in _BIAS_GROUPS[config]:
+                for comp in BIAS_COMPONENTS:
+                    ten = bias.get(f"{key}/{group}/{comp}/10 s", {"n": 0})
+                    end = bias.get(f"{key}/{group}/{comp}/end", {"n": 0})
+                    if not ten["n"] and not end["n"]:
+                        continue
+                    ref = end if end["n"] else ten
+                    observable = ref["observable"]
+                    if ref["estimated"] == 0:
+                        observable = f"not estimated (held at its start value); {observable}"
+                    print(
+                        f"| {method} | {config} | {group} | {comp} | {observable} | {ten['n']} / {end['n']} | "
+                        f"{_pct(ten)} | {_pct(end)} | {_val(ten, 'median_abs_err', comp)} | {_val(end, 'median_abs_err', comp)} | "
+                        f"{_val(end, 'p90_abs_err', comp)} | {_val(ref, 'median_abs_true', comp)} | "
+                        f"{ten.get('abs_tol_used', '—')} |"
+                    )
+    failed = {k: v for k, v in failures.items() if v}
+    if failed:
+        print(f"(cut recordings that failed to analyse: {failed})")
 
 
 if __name__ == "__main__":

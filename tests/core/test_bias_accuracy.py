@@ -1,0 +1,136 @@
+"""Issue #8's bias target on a small seeded suite: the estimated sensor offsets after 10 s of walking.
+
+"The estimated constant accelerometer and gyro offsets within 20 % of the simulator's truth after 10 s of
+walking, when they are observable." Measured as ``bench/accuracy.py`` does (the full table is in
+``docs/observer.md`` §4): the recording is cut 10 s after the walk starts and analysed end to end from the raw
+3-axis signals (``method="best"``, estimated calibration); each sensor's bias at the last sample is compared
+with the simulator's truth there (constant offset + drift) rotated into the estimated sagittal frame. A true
+offset too small for a relative error to mean anything gets an absolute tolerance instead (0.05 °/s; 0.01 m/s²).
+"""
+
+from __future__ import annotations
+
+import math
+from functools import cache
+
+import numpy as np
+import pytest
+
+from gaitcore.anthropometry import SegmentLengths
+from gaitcore.pipeline import AnalysisConfig, SensorInput, SessionAnalysis, analyze_session
+from gaitcore.simulate import GaitScenario, SimulatedRecording, simulate
+
+WALKING_S = 10.0
+REL_TOL = 0.20
+GYR_ABS_TOL_RADPS = math.radians(0.05)
+ACC_ABS_TOL_MPS2 = 0.01
+SESSIONS = (
+    (GaitScenario(name="bias-normal", kind="normal", sample_rate_hz=100.0, walk_distance_m=16.0), 5),
+    (GaitScenario(name="bias-slow", kind="slow", sample_rate_hz=50.0, walk_distance_m=14.0), 6),
+)
+
+
+@cache
+def recording(i: int) -> SimulatedRecording:
+    scenario, seed = SESSIONS[i]
+    return simulate(scenario, seed)
+
+
+def lengths_of(rec: SimulatedRecording) -> SegmentLengths:
+    sc = rec.scenario
+    return SegmentLengths(
+        left_shank_m=rec.segment_lengths_m["left_shank"],
+        right_shank_m=rec.segment_lengths_m["right_shank"],
+        left_thigh_m=rec.segment_lengths_m["left_thigh"],
+        right_thigh_m=rec.segment_lengths_m["right_thigh"],
+        heel_behind_ankle_m=sc.heel_back_m,
+        ankle_height_m=sc.ankle_height_m,
+        ankle_to_mtp_m=max(0.09, min(0.2, sc.toe_forward_m - 0.02)),
+    )
+
+
+def cut_index(rec: SimulatedRecording) -> int:
+    """Samples up to 10 s after the walk starts (the session must walk that long without standing)."""
+    k0 = int(np.argmax(~rec.standing))
+    k1 = k0 + round(WALKING_S * rec.sample_rate_hz)
+    assert k1 <= rec.n_samples, "the session walks less than 10 s"
+    assert not rec.standing[k0:k1].any(), "the session stands within its first 10 s of walking"
+    return k1
+
+
+@cache
+def analysis_after_10s(i: int) -> SessionAnalysis:
+    rec = recording(i)
+    k = cut_index(rec)
+    inputs = {
+        loc: SensorInput(s.acc_mps2[:k], s.gyr_radps[:k], s.clipped[:k]) for loc, s in rec.sensors.items()
+    }
+    return analyze_session(
+        rec.time_s[:k], rec.sample_rate_hz, inputs, lengths_of(rec), AnalysisConfig(sensors=4, method="best")
+    )
+
+
+def bias_errors(i: int) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Per sensor: estimated and true (b_ax, b_ay, b_gz) at the last sample of the 10 s analysis."""
+    rec, analysis = recording(i), analysis_after_10s(i)
+    k = int(analysis.time_s.shape[0]) - 1
+    out: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    for loc, seg in analysis.segments.items():
+        assert seg.estimate is not None
+        assert seg.calibration is not None
+        R = seg.calibration.sensor_to_sagittal
+        true_acc = R @ rec.sensors[loc].acc_bias_mps2[k]
+        true_gyr = R @ rec.sensors[loc].gyr_bias_radps[k]
+        est = np.array([*seg.estimate.bias_acc_mps2[k], seg.estimate.bias_gyr_z_radps[k]])
+        out[loc] = (est, np.array([true_acc[0], true_acc[1], true_gyr[2]]))
+    return out
+
+
+def within(err: float, true: float, abs_tol: float) -> bool:
+    """The target: within 20 % of |true|, or within ``abs_tol`` where 20 % of |true| is smaller."""
+    return abs(err) <= max(REL_TOL * abs(true), abs_tol)
+
+
+@pytest.mark.parametrize("i", range(len(SESSIONS)))
+def test_gyro_bias_within_20_percent_after_10s_of_walking(i: int) -> None:
+    """Every sensor's b_gz within target after 10 s of walking (4 sensors).
+
+    On the bench's standard suite 97–99 % of the sensors are (the misses: offsets below 0.4 °/s off by
+    0.06–0.1 °/s); on these two sessions the largest error is 0.45× the tolerance, so the target itself is
+    asserted.
+    """
+    for loc, (est, true) in bias_errors(i).items():
+        assert within(est[2] - true[2], true[2], GYR_ABS_TOL_RADPS), (
+            f"{SESSIONS[i][0].name} {loc}: b_gz {math.degrees(est[2]):.3f} °/s, "
+            f"true {math.degrees(true[2]):.3f} °/s"
+        )
+
+
+def test_knee_constraint_observes_the_accelerometer_bias_across_gravity() -> None:
+    """b_ax (across standing gravity) is a tilt offset for a shank alone (2 sensors: the estimate carries no
+    information, median error ≈ median |true| on the bench) and observable through the knee constraint
+    (4 sensors: median error 0.02 m/s² on the bench; *not* within 20 % for every sensor, ~70 % are)."""
+    four, two = [], []
+    for i in range(len(SESSIONS)):
+        rec = recording(i)
+        k = cut_index(rec)
+        inputs = {
+            loc: SensorInput(s.acc_mps2[:k], s.gyr_radps[:k], s.clipped[:k]) for loc, s in rec.sensors.items()
+        }
+        alone = analyze_session(
+            rec.time_s[:k],
+            rec.sample_rate_hz,
+            inputs,
+            lengths_of(rec),
+            AnalysisConfig(sensors=2, method="best"),
+        )
+        for loc, (est, true) in bias_errors(i).items():
+            if loc.endswith("shank"):
+                four.append(abs(est[0] - true[0]))
+                seg = alone.segments[loc]  # type: ignore[index]
+                assert seg.estimate is not None
+                assert seg.calibration is not None
+                true_2 = (seg.calibration.sensor_to_sagittal @ rec.sensors[loc].acc_bias_mps2[k - 1])[0]
+                two.append(abs(float(seg.estimate.bias_acc_mps2[k - 1, 0]) - true_2))
+    assert float(np.median(four)) < 0.05, four
+    assert float(np.median(four)) < 0.5 * float(np.median(two)), (four, two)
