@@ -7,6 +7,7 @@ import { createHmac } from "node:crypto";
 import { after, before, test } from "node:test";
 import { newPage, openBrowser } from "./browser.mjs";
 import { startApp } from "./server.mjs";
+import { axeViolations, describeViolations, withAxe } from "./axe.mjs";
 
 let app;
 let ui;
@@ -89,9 +90,13 @@ test("an admin saves sensors and column templates, sees refusals with the API's 
   assert.ok(admin, "gaitlab run printed no demo admin");
   const [, email, password, secret] = admin;
   const { page, consoleErrors, context, screenshot } = await newPage(ui.browser);
+  await withAxe(context);
   try {
     await signIn(page, email, password, secret);
     assert.equal(await page.getByText("Only clinic admins can change settings.").count(), 0);
+    // The admin's editable view (forms, buttons) under the same accessibility rules as the other pages.
+    const violations = await axeViolations(page);
+    assert.deepEqual(violations, [], describeViolations({ "settings (admin)": violations }));
 
     const sensorForm = page.getByRole("form", { name: "Add a sensor" });
     await sensorForm.getByLabel("Device MAC or serial").fill("eb942ced9472");
