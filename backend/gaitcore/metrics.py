@@ -18,22 +18,12 @@ from numpy.typing import ArrayLike
 
 from gaitcore.conventions import SIDES, Side
 from gaitcore.errors import SignalError
+from gaitcore.steplength import INFORMATIONAL_FLAGS, STEP_FLAGS
 from gaitcore.types import FloatArray
 
-DEFAULT_EXCLUDED_FLAGS: Final[frozenset[str]] = frozenset(
-    {
-        "turning",
-        "not_converged",
-        "implausible_length",
-        "clipped",
-        "gyro_clipped",
-        "irregular",
-        "stumble",
-        "bout_start",
-    }
-)
-"""Flags that keep a step out of the means by default. ``backward`` and ``weak_anchor`` are informational:
-a backward walk or a 2-sensor bout without a standing start still has metrics."""
+DEFAULT_EXCLUDED_FLAGS: Final[frozenset[str]] = frozenset(STEP_FLAGS) - INFORMATIONAL_FLAGS
+"""Flags that keep a step out of the means by default: every step flag but the informational ones
+(``backward``, ``weak_anchor``: a backward walk or a 2-sensor bout without a standing start still has metrics)."""
 
 GEOMETRY_EXCLUDED_FLAGS: Final[frozenset[str]] = DEFAULT_EXCLUDED_FLAGS - {"clipped"}
 """The 3- and 4-sensor configurations: their step lengths come from the tilts (the gyro, corrected by gravity

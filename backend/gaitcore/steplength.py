@@ -42,7 +42,7 @@ import itertools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from typing import Final, Literal
+from typing import Final, Literal, get_args
 
 import numpy as np
 from numba import njit
@@ -84,18 +84,11 @@ StepFlag = Literal[
 * ``backward`` — backward step (length reported positive along the direction of progression).
 """
 
-STEP_FLAGS: Final[tuple[StepFlag, ...]] = (
-    "turning",
-    "not_converged",
-    "implausible_length",
-    "clipped",
-    "gyro_clipped",
-    "irregular",
-    "stumble",
-    "bout_start",
-    "weak_anchor",
-    "backward",
-)
+STEP_FLAGS: Final[tuple[StepFlag, ...]] = get_args(StepFlag)
+
+INFORMATIONAL_FLAGS: Final[frozenset[StepFlag]] = frozenset({"backward", "weak_anchor"})
+"""Flags that describe a step without doubting its length (a backward walk, a 2-sensor bout without a
+standing start): they never keep a step out of the means."""
 
 _DEG: Final = math.pi / 180.0
 

@@ -6,16 +6,14 @@
 //   at least 40 px tall, charts inside their container (also after rotating the tablet).
 /* global document, window */
 import assert from "node:assert/strict";
-import { execFileSync } from "node:child_process";
 import { mkdtempSync, rmSync } from "node:fs";
 import { tmpdir } from "node:os";
-import { join, resolve } from "node:path";
+import { join } from "node:path";
 import { after, before, test } from "node:test";
 import { axeViolations, describeViolations, withAxe } from "./axe.mjs";
 import { newPage, openBrowser } from "./browser.mjs";
-import { startApp } from "./server.mjs";
+import { simulatedCsv, startApp } from "./server.mjs";
 
-const repo = resolve(import.meta.dirname, "..", "..");
 const MIN_TARGET_PX = 40;
 const TABLETS = [
   { name: "portrait", viewport: { width: 768, height: 1024 } },
@@ -29,19 +27,6 @@ let csvPath;
 const demo = {};
 const violations = {};
 
-function simulatedCsv() {
-  const script = [
-    "import sys",
-    "from gaitcore.simulate import simulate, small_suite",
-    "from gaitlab.recordings.canonical import write_canonical_csv",
-    "rec = simulate(small_suite()[0], seed=7)",
-    "data = write_canonical_csv({loc: (rec.time_s, s.acc_mps2, s.gyr_radps) for loc, s in rec.sensors.items()})",
-    "open(sys.argv[1], 'wb').write(data)",
-  ].join("\n");
-  const path = join(tmp, "keyboard-walk.csv");
-  execFileSync(join(repo, ".venv", "bin", "python"), ["-c", script, path], { cwd: repo, stdio: "inherit" });
-  return path;
-}
 
 async function chartsReady(page, count, timeout = 30_000) {
   await page.waitForFunction(
@@ -126,7 +111,7 @@ async function findDemo(page) {
 
 before(async () => {
   tmp = mkdtempSync(join(tmpdir(), "gaitlab-e2e-a11y-"));
-  csvPath = simulatedCsv();
+  csvPath = simulatedCsv(join(tmp, "keyboard-walk.csv"), 7);
   app = await startApp();
   assert.ok(app.demoLogin, "gaitlab run printed no demo login");
   ui = await openBrowser();

@@ -5,15 +5,13 @@
 // shown with the API's message (nothing stored, the next upload works); the 2/3/4-sensor and paper/default
 // comparison on the session page.
 import assert from "node:assert/strict";
-import { execFileSync } from "node:child_process";
 import { mkdtempSync, readFileSync, rmSync, writeFileSync } from "node:fs";
 import { tmpdir } from "node:os";
-import { join, resolve } from "node:path";
+import { join } from "node:path";
 import { after, before, test } from "node:test";
 import { openBrowser } from "./browser.mjs";
-import { startApp } from "./server.mjs";
+import { simulatedCsv, startApp } from "./server.mjs";
 
-const repo = resolve(import.meta.dirname, "..", "..");
 const PATIENT_BUDGET_MS = 1500;
 const CHARTS_BUDGET_MS = 1000;
 
@@ -24,19 +22,6 @@ let csvPath;
 const state = {};
 const timings = {};
 
-function simulatedCsv() {
-  const script = [
-    "import sys",
-    "from gaitcore.simulate import simulate, small_suite",
-    "from gaitlab.recordings.canonical import write_canonical_csv",
-    "rec = simulate(small_suite()[0], seed=3)",
-    "data = write_canonical_csv({loc: (rec.time_s, s.acc_mps2, s.gyr_radps) for loc, s in rec.sensors.items()})",
-    "open(sys.argv[1], 'wb').write(data)",
-  ].join("\n");
-  const path = join(tmp, "walk.csv");
-  execFileSync(join(repo, ".venv", "bin", "python"), ["-c", script, path], { cwd: repo, stdio: "inherit" });
-  return path;
-}
 
 /** Traces of every Plotly graph on the page: [{chart, traces: [{name, n}]}]. */
 function plots(page) {
@@ -92,7 +77,7 @@ function noConsoleErrors() {
 
 before(async () => {
   tmp = mkdtempSync(join(tmpdir(), "gaitlab-e2e-csv-"));
-  csvPath = simulatedCsv();
+  csvPath = simulatedCsv(join(tmp, "walk.csv"), 3);
   app = await startApp();
   assert.ok(app.demoLogin, "gaitlab run printed no demo login");
   ui = await openBrowser();

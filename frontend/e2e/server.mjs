@@ -1,6 +1,6 @@
 // Starts GaitLab the way `make run` does (`gaitlab run`: embedded PostgreSQL, migrations, demo seed, worker,
 // server) in a throwaway state directory on free ports, and stops it cleanly afterwards.
-import { spawn } from "node:child_process";
+import { execFileSync, spawn } from "node:child_process";
 import { chmodSync, mkdtempSync, rmSync } from "node:fs";
 import { createServer } from "node:net";
 import { tmpdir } from "node:os";
@@ -18,6 +18,20 @@ function freePort() {
       srv.close(() => ok(port));
     });
   });
+}
+
+/** A simulated 4-sensor walk (the simulator's small suite, first scenario) written as a canonical CSV. */
+export function simulatedCsv(path, seed) {
+  const script = [
+    "import sys",
+    "from gaitcore.simulate import simulate, small_suite",
+    "from gaitlab.recordings.canonical import write_canonical_csv",
+    "rec = simulate(small_suite()[0], seed=int(sys.argv[2]))",
+    "data = write_canonical_csv({loc: (rec.time_s, s.acc_mps2, s.gyr_radps) for loc, s in rec.sensors.items()})",
+    "open(sys.argv[1], 'wb').write(data)",
+  ].join("\n");
+  execFileSync(join(repo, ".venv", "bin", "python"), ["-c", script, path, String(seed)], { cwd: repo, stdio: "inherit" });
+  return path;
 }
 
 export async function startApp({ timeoutMs = 120_000 } = {}) {

@@ -11,14 +11,18 @@ offset too small for a relative error to mean anything gets an absolute toleranc
 from __future__ import annotations
 
 import math
+import sys
 from functools import cache
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from gaitcore.anthropometry import SegmentLengths
 from gaitcore.pipeline import AnalysisConfig, SensorInput, SessionAnalysis, analyze_session
 from gaitcore.simulate import GaitScenario, SimulatedRecording, simulate
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
+from accuracy import lengths_of
 
 WALKING_S = 10.0
 REL_TOL = 0.20
@@ -34,19 +38,6 @@ SESSIONS = (
 def recording(i: int) -> SimulatedRecording:
     scenario, seed = SESSIONS[i]
     return simulate(scenario, seed)
-
-
-def lengths_of(rec: SimulatedRecording) -> SegmentLengths:
-    sc = rec.scenario
-    return SegmentLengths(
-        left_shank_m=rec.segment_lengths_m["left_shank"],
-        right_shank_m=rec.segment_lengths_m["right_shank"],
-        left_thigh_m=rec.segment_lengths_m["left_thigh"],
-        right_thigh_m=rec.segment_lengths_m["right_thigh"],
-        heel_behind_ankle_m=sc.heel_back_m,
-        ankle_height_m=sc.ankle_height_m,
-        ankle_to_mtp_m=max(0.09, min(0.2, sc.toe_forward_m - 0.02)),
-    )
 
 
 def cut_index(rec: SimulatedRecording) -> int:

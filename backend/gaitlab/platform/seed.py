@@ -52,18 +52,9 @@ def seed_demo(session: Session, *, with_patients: bool = True) -> DemoLogin:
         session.add(clinic)
         session.flush()
         created = True
-    user = session.scalars(select(User).where(User.email == DEMO_EMAIL)).first()
-    if user is None:
-        user = User(
-            clinic_id=clinic.id,
-            email=DEMO_EMAIL,
-            display_name="Demo Clinician",
-            password_hash=PasswordHash.recommended().hash(DEMO_PASSWORD),
-            role="clinician",
-        )
-        session.add(user)
-        created = True
-    elif user.role == "admin" and user.totp_confirmed_at is None:
+    user, new_user = _demo_user(session, clinic, DEMO_EMAIL, "Demo Clinician", DEMO_PASSWORD, "clinician")
+    created = created or new_user
+    if not new_user and user.role == "admin" and user.totp_confirmed_at is None:
         # Admins need TOTP; the printed demo login has none, so the demo account is a clinician.
         user.role = "clinician"
     session.flush()
@@ -78,21 +69,30 @@ def seed_demo(session: Session, *, with_patients: bool = True) -> DemoLogin:
     )
 
 
+def _demo_user(
+    session: Session, clinic: Clinic, email: str, name: str, password: str, role: str
+) -> tuple[User, bool]:
+    """The demo user with this e-mail, created (with ``password`` and ``role``) when missing; (user, created)."""
+    user = session.scalars(select(User).where(User.email == email)).first()
+    if user is not None:
+        return user, False
+    user = User(
+        clinic_id=clinic.id,
+        email=email,
+        display_name=name,
+        password_hash=PasswordHash.recommended().hash(password),
+        role=role,
+    )
+    session.add(user)
+    return user, True
+
+
 def _seed_admin(session: Session, clinic: Clinic) -> User:
     """The demo clinic's admin (settings, users, audit trail): a random TOTP secret, confirmed, kept across
     restarts (the console prints it each time)."""
     from datetime import UTC, datetime
 
-    admin = session.scalars(select(User).where(User.email == DEMO_ADMIN_EMAIL)).first()
-    if admin is None:
-        admin = User(
-            clinic_id=clinic.id,
-            email=DEMO_ADMIN_EMAIL,
-            display_name="Demo Admin",
-            password_hash=PasswordHash.recommended().hash(DEMO_ADMIN_PASSWORD),
-            role="admin",
-        )
-        session.add(admin)
+    admin, _ = _demo_user(session, clinic, DEMO_ADMIN_EMAIL, "Demo Admin", DEMO_ADMIN_PASSWORD, "admin")
     if not admin.totp_secret or admin.totp_confirmed_at is None:
         admin.totp_secret = pyotp.random_base32()
         admin.totp_confirmed_at = datetime.now(UTC)
