@@ -39,7 +39,7 @@ from gaitcore.calibration import (
 )
 from gaitcore.conventions import SIDES, Location, Side, location, other_side
 from gaitcore.errors import ConfigurationError, NotEnoughGaitError, SignalError
-from gaitcore.estimators.base import TiltEstimator, get_estimator
+from gaitcore.estimators.base import TiltEstimator, get_estimator, leading_motion_samples
 from gaitcore.events import EventConfig, ShankEvents, detect_shank_events, detect_turning, yaw_rate_radps
 from gaitcore.knee import (
     MIN_STANDING_S,
@@ -467,12 +467,9 @@ def _share_leg_standing(signals: dict[Location, SegmentSignals]) -> None:
 
 def _leading_window(sig: SegmentSignals, walking_s: float) -> SegmentSignals:
     """The recording's leading part that holds ``walking_s`` of limb motion (all of it when shorter)."""
-    moving = np.abs(sig.gyr_z_radps) > 0.5
-    counts = np.cumsum(moving)
-    need = round(walking_s * sig.sample_rate_hz)
-    if counts.shape[0] == 0 or counts[-1] <= need:
+    k = leading_motion_samples(sig.gyr_z_radps, sig.sample_rate_hz, walking_s)
+    if k >= sig.n_samples:
         return sig
-    k = int(np.searchsorted(counts, need)) + 1
     standing = None if sig.standing is None else sig.standing[:k]
     return SegmentSignals(
         sig.time_s[:k], sig.acc_mps2[:k], sig.gyr_radps[:k], sig.sample_rate_hz, sig.segment, standing

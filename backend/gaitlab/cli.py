@@ -93,9 +93,10 @@ def _trace_rate_hz(requested: float | None, duration_s: float) -> float | None:
 def _cmd_analyze(args: argparse.Namespace) -> int:
     from gaitcore.pipeline import AnalysisConfig
     from gaitlab.analyses.document import analysis_document
-    from gaitlab.analyses.runner import BodySize, analyze_recording
+    from gaitlab.analyses.runner import BodySize, analyze_recording, tune_allocator
     from gaitlab.recordings import load_recording
 
+    tune_allocator()  # before the import: its freed blocks would otherwise raise glibc's mmap threshold
     recording = load_recording(
         [Path(p) for p in args.recording], mac_map=_parse_map(args.map) or None, assumed_rate_hz=args.rate_hz
     )

@@ -245,3 +245,83 @@ def test_new_stages_are_on_by_default_and_validated() -> None:
         BestEstimatorConfig(stride_gravity_median_strides=4)
     with pytest.raises(ConfigurationError):
         BestEstimatorConfig(stride_gravity_yaw_max_radps=0.0)
+
+
+# ------------------------------------------------------------------- compiled stages vs numpy references
+
+
+def test_measurement_kernel_matches_the_numpy_model() -> None:
+    """y = f − â_dyn (predict_dynamic_mps2) and σ = σ₀ + k_norm |‖y‖ − G| + k_rate |φ̇| + k_accel |φ̈|, gated."""
+    from gaitcore.estimators._best_kernels import measurement_kernel
+    from gaitcore.estimators.best import predict_dynamic_mps2
+
+    rng = np.random.default_rng(5)
+    n = 5000
+    acc = rng.normal(0, 6, (n, 3))
+    rate = rng.normal(0, 3, n)
+    accel = rng.normal(0, 40, n)
+    coef = rng.normal(0, 0.2, (2, 2, 2))
+    cfg = BestEstimatorConfig()
+    y, sigma = np.empty((n, 2)), np.empty(n)
+    measurement_kernel(
+        acc, rate, accel, coef, cfg.sigma0_mps2, cfg.k_norm, cfg.k_rate_mps2_per_radps,
+        cfg.k_accel_mps2_per_radps2, cfg.gate_sigma_mps2, 1e9, y, sigma,
+    )  # fmt: skip
+    y_ref = acc[:, :2] - predict_dynamic_mps2(coef, rate, accel)
+    s_ref = (
+        cfg.sigma0_mps2
+        + cfg.k_norm * np.abs(np.hypot(y_ref[:, 0], y_ref[:, 1]) - G_MPS2)
+        + cfg.k_rate_mps2_per_radps * np.abs(rate)
+        + cfg.k_accel_mps2_per_radps2 * np.abs(accel)
+    )
+    s_ref[s_ref > cfg.gate_sigma_mps2] = 1e9
+    np.testing.assert_allclose(y, y_ref, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(sigma, s_ref, rtol=1e-12)
+    assert 0 < np.count_nonzero(sigma == 1e9) < n  # both branches exercised
+
+
+def test_quasi_static_kernel_matches_numpy() -> None:
+    from gaitcore.estimators._best_kernels import quasi_static_kernel
+
+    rng = np.random.default_rng(6)
+    n, dt = 4000, 0.01
+    acc = rng.normal(0, 1, (n, 3)) + [0.0, G_MPS2, 0.0]
+    gyr = rng.normal(0, 0.4, (n, 3))
+    ba, bg = np.array([0.1, -0.2, 0.05]), np.array([0.01, 0.02, -0.03])
+    w, d = np.empty(n), np.empty(n)
+    quasi_static_kernel(acc, gyr, ba, bg, dt, 0.5, 0.5, w, d)
+    a, g = acc - ba, gyr - bg
+    w_ref = np.exp(
+        -0.5 * ((np.abs(np.linalg.norm(a, axis=1) - G_MPS2) / 0.5) ** 2 + (np.linalg.norm(g, axis=1) / 0.5) ** 2)
+    )
+    d_ref = np.append(0.5 * (g[:-1, 2] + g[1:, 2]) * dt, g[-1, 2] * dt)
+    np.testing.assert_allclose(w, w_ref, rtol=1e-12, atol=1e-300)
+    np.testing.assert_allclose(d, d_ref, rtol=1e-12, atol=1e-18)
+
+
+# ------------------------------------------------------------ pass 1 on a leading window (long recordings)
+
+
+@pytest.mark.parametrize("loc", ["left_shank", "right_thigh"])
+def test_model_window_keeps_the_tilt_accuracy_and_changes_nothing_on_a_short_walk(loc: str) -> None:
+    """Pass 1 (propagation check, dynamic-model fit) on the first 10 s of motion of a ~40 s walk gives the
+    same accuracy against the simulator's truth as on the whole walk; with a window longer than the walk the
+    estimate is bit for bit the whole-recording one."""
+    rec = _long_drifting_walk()
+    sig = rec.sensors[loc].sagittal(standing=rec.standing)
+    true_phi = rec.tilt_rad[loc] + rec.sensors[loc].mounting_angle_rad
+    walking = ~rec.standing
+
+    def rms_deg(phi: np.ndarray) -> float:
+        d = np.angle(np.exp(1j * (phi - true_phi)))
+        d -= math.atan2(float(np.sin(d[rec.standing]).mean()), float(np.cos(d[rec.standing]).mean()))
+        return math.degrees(math.sqrt(float(np.mean(np.angle(np.exp(1j * d))[walking] ** 2))))
+
+    whole = BestEstimator(BestEstimatorConfig(model_window_motion_s=0.0)).estimate(sig)
+    window = BestEstimator(BestEstimatorConfig(model_window_motion_s=10.0)).estimate(sig)
+    longer = BestEstimator(BestEstimatorConfig(model_window_motion_s=1e4)).estimate(sig)
+    np.testing.assert_array_equal(longer.phi_rad, whole.phi_rad)
+    assert rms_deg(window.phi_rad) < 1.0
+    assert rms_deg(window.phi_rad) < rms_deg(whole.phi_rad) + 0.2
+    with pytest.raises(ConfigurationError):
+        BestEstimatorConfig(model_window_motion_s=-1.0)

@@ -1,6 +1,9 @@
 """Numba kernels of :mod:`gaitcore.estimators.best` (no Python per-sample loops; all compiled, cached).
 
-Three kernels:
+The kernels:
+
+:func:`quasi_static_kernel`, :func:`measurement_kernel`
+    Per-sample inputs of the stages below in one pass each (no (n, 3) temporaries).
 
 :func:`gravity_direction_kernel`
     Propagates the direction of gravity ("up", the unit specific force at rest) in the sagittal sensor frame
@@ -33,6 +36,8 @@ from gaitcore.types import FloatArray
 def gravity_direction_kernel(
     gyr_radps: FloatArray,
     acc_mps2: FloatArray,
+    gyr_bias_radps: FloatArray,
+    acc_bias_mps2: FloatArray,
     weight: FloatArray,
     dt_s: float,
     u0: FloatArray,
@@ -48,9 +53,11 @@ def gravity_direction_kernel(
     Parameters
     ----------
     gyr_radps : (n, 3) float64
-        Angular rate in the sagittal sensor frame, bias-corrected as well as known, rad/s.
+        Angular rate in the sagittal sensor frame, rad/s.
     acc_mps2 : (n, 3) float64
-        Specific force in the sagittal sensor frame, bias-corrected as well as known, m/s².
+        Specific force in the sagittal sensor frame, m/s².
+    gyr_bias_radps, acc_bias_mps2 : (3,) float64
+        The biases known so far (standing means), subtracted from every sample.
     weight : (n,) float64
         Quasi-static weight in [0, 1] of each sample (1 = the specific force is gravity alone).
     dt_s : float
@@ -77,8 +84,9 @@ def gravity_direction_kernel(
     ux = u0[0]
     uy = u0[1]
     uz = u0[2]
-    bx = 0.0
-    by = 0.0
+    bx = gyr_bias_radps[0]
+    by = gyr_bias_radps[1]
+    bz = gyr_bias_radps[2]
     two_pi = 2.0 * math.pi
     for k in range(n):
         if store_u:
@@ -86,21 +94,23 @@ def gravity_direction_kernel(
             u_out[k, 1] = uy
             u_out[k, 2] = uz
         if store_b:
-            bias_xy_out[k, 0] = bx
-            bias_xy_out[k, 1] = by
+            bias_xy_out[k, 0] = bx - gyr_bias_radps[0]
+            bias_xy_out[k, 1] = by - gyr_bias_radps[1]
         # correction (rotation about in-plane axes only): e = u × a_dir, keep e_x, e_y
         ex = 0.0
         ey = 0.0
         w = weight[k]
         if vertical_rate_scale_radps > 0.0:
             wv = (
-                gyr_radps[k, 0] * ux + gyr_radps[k, 1] * uy + gyr_radps[k, 2] * uz
+                (gyr_radps[k, 0] - gyr_bias_radps[0]) * ux
+                + (gyr_radps[k, 1] - gyr_bias_radps[1]) * uy
+                + (gyr_radps[k, 2] - bz) * uz
             ) / vertical_rate_scale_radps
             w *= math.exp(-0.5 * wv * wv)
         if w > 0.0:
-            ax = acc_mps2[k, 0]
-            ay = acc_mps2[k, 1]
-            az = acc_mps2[k, 2]
+            ax = acc_mps2[k, 0] - acc_bias_mps2[0]
+            ay = acc_mps2[k, 1] - acc_bias_mps2[1]
+            az = acc_mps2[k, 2] - acc_bias_mps2[2]
             na = math.sqrt(ax * ax + ay * ay + az * az)
             if na > 1e-9:
                 ax /= na
@@ -116,10 +126,10 @@ def gravity_direction_kernel(
         k1 = k + 1 if k + 1 < n else k
         ax0 = gyr_radps[k, 0] - bx - gain_per_s * ex
         ay0 = gyr_radps[k, 1] - by - gain_per_s * ey
-        az0 = gyr_radps[k, 2]
+        az0 = gyr_radps[k, 2] - bz
         ax1 = gyr_radps[k1, 0] - bx - gain_per_s * ex
         ay1 = gyr_radps[k1, 1] - by - gain_per_s * ey
-        az1 = gyr_radps[k1, 2]
+        az1 = gyr_radps[k1, 2] - bz
         wx = 0.5 * (ax0 + ax1) + (ay0 * az1 - az0 * ay1) * dt_s / 12.0
         wy = 0.5 * (ay0 + ay1) + (az0 * ax1 - ax0 * az1) * dt_s / 12.0
         wz = 0.5 * (az0 + az1) + (ax0 * ay1 - ay0 * ax1) * dt_s / 12.0
@@ -147,6 +157,106 @@ def gravity_direction_kernel(
         d = math.atan2(ux, uy) - phi_before
         d = d - two_pi * math.floor((d + math.pi) / two_pi)
         dphi_out[k] = d
+
+
+@njit(cache=True, nogil=True, fastmath=True, error_model="numpy")
+def quasi_static_kernel(
+    acc_mps2: FloatArray,
+    gyr_radps: FloatArray,
+    acc_bias_mps2: FloatArray,
+    gyr_bias_radps: FloatArray,
+    dt_s: float,
+    acc_scale_mps2: float,
+    rate_scale_radps: float,
+    weight_out: FloatArray,
+    dphi_planar_out: FloatArray,
+) -> None:
+    """The quasi-static weight and the planar tilt increments of every sample, in one pass.
+
+    Parameters
+    ----------
+    acc_mps2, gyr_radps : (n, 3) float64
+        Specific force, m/s², and angular rate, rad/s, in the sagittal sensor frame.
+    acc_bias_mps2, gyr_bias_radps : (3,) float64
+        The biases known so far, subtracted.
+    dt_s : float
+        Sample interval, s.
+    acc_scale_mps2, rate_scale_radps : float
+        Scales a₀, ω₀ of ``w = exp(−½((|‖f‖ − G| / a₀)² + (‖ω‖ / ω₀)²))``.
+    weight_out : (n,) float64
+        Output: w.
+    dphi_planar_out : (n,) float64
+        Output: the trapezoid ``½ (ω_z,k + ω_z,k+1) dt`` (the last sample: ``ω_z dt``), rad.
+    """
+    n = acc_mps2.shape[0]
+    for k in range(n):
+        ax = acc_mps2[k, 0] - acc_bias_mps2[0]
+        ay = acc_mps2[k, 1] - acc_bias_mps2[1]
+        az = acc_mps2[k, 2] - acc_bias_mps2[2]
+        gx = gyr_radps[k, 0] - gyr_bias_radps[0]
+        gy = gyr_radps[k, 1] - gyr_bias_radps[1]
+        gz = gyr_radps[k, 2] - gyr_bias_radps[2]
+        a = abs(math.sqrt(ax * ax + ay * ay + az * az) - G_MPS2) / acc_scale_mps2
+        r = math.sqrt(gx * gx + gy * gy + gz * gz) / rate_scale_radps
+        weight_out[k] = math.exp(-0.5 * (a * a + r * r))
+        if k + 1 < n:
+            dphi_planar_out[k] = 0.5 * (gz + (gyr_radps[k + 1, 2] - gyr_bias_radps[2])) * dt_s
+        else:
+            dphi_planar_out[k] = gz * dt_s
+
+
+@njit(cache=True, nogil=True, fastmath=True, error_model="numpy")
+def measurement_kernel(
+    acc_mps2: FloatArray,
+    rate_radps: FloatArray,
+    accel_radps2: FloatArray,
+    coefficients_m: FloatArray,
+    sigma0_mps2: float,
+    k_norm: float,
+    k_rate_mps2_per_radps: float,
+    k_accel_mps2_per_radps2: float,
+    gate_sigma_mps2: float,
+    no_correction_sigma_mps2: float,
+    y_out: FloatArray,
+    sigma_out: FloatArray,
+) -> None:
+    """The smoother's measurements and their noise, in one pass.
+
+    ``y = f_xy − â_dyn`` with ``â_dyn = c₁ φ̈ + c₂ φ̇²`` (coefficients per rate sign, as
+    :func:`gaitcore.estimators.best.predict_dynamic_mps2`) and
+    ``σ = σ₀ + k_norm |‖y‖ − G| + k_rate |φ̇| + k_accel |φ̈|``, set to ``no_correction_sigma_mps2`` above
+    ``gate_sigma_mps2``.
+
+    Parameters
+    ----------
+    acc_mps2 : (n, 3) float64
+        Specific force (x, y used), m/s².
+    rate_radps, accel_radps2 : (n,) float64
+        φ̇, rad/s, and φ̈, rad/s².
+    coefficients_m : (2, 2, 2) float64
+        ``[phase, (c₁, c₂), (x, y)]`` (zeros: no dynamic model).
+    y_out : (n, 2) float64
+        Output: y, m/s².
+    sigma_out : (n,) float64
+        Output: σ, m/s².
+    """
+    n = acc_mps2.shape[0]
+    for k in range(n):
+        w = rate_radps[k]
+        dw = accel_radps2[k]
+        ph = 0 if w >= 0.0 else 1
+        w2 = w * w
+        yx = acc_mps2[k, 0] - (coefficients_m[ph, 0, 0] * dw + coefficients_m[ph, 1, 0] * w2)
+        yy = acc_mps2[k, 1] - (coefficients_m[ph, 0, 1] * dw + coefficients_m[ph, 1, 1] * w2)
+        y_out[k, 0] = yx
+        y_out[k, 1] = yy
+        s = (
+            sigma0_mps2
+            + k_norm * abs(math.sqrt(yx * yx + yy * yy) - G_MPS2)
+            + k_rate_mps2_per_radps * abs(w)
+            + k_accel_mps2_per_radps2 * abs(dw)
+        )
+        sigma_out[k] = no_correction_sigma_mps2 if s > gate_sigma_mps2 else s
 
 
 @njit(cache=True, nogil=True, fastmath=True, error_model="numpy")

@@ -237,6 +237,38 @@ def initial_window_samples(sample_rate_hz: float, window_s: float, n_samples: in
     return max(1, min(n_samples, round(window_s * sample_rate_hz)))
 
 
+LIMB_MOTION_RATE_RADPS = 0.5
+"""A sample counts as limb motion when its sagittal rate exceeds this, rad/s (:func:`leading_motion_samples`)."""
+
+
+def leading_motion_samples(gyr_z_radps: FloatArray, sample_rate_hz: float, motion_s: float) -> int:
+    """Length of the recording's leading part that holds ``motion_s`` of limb motion, samples.
+
+    Parameters
+    ----------
+    gyr_z_radps : (n,) float64
+        Sagittal angular rate, rad/s.
+    sample_rate_hz : float
+        Its rate, Hz.
+    motion_s : float
+        Wanted motion time, s; ≤ 0 means the whole recording.
+
+    Returns
+    -------
+    int
+        ``n`` when the recording holds no more motion than that, else the number of samples up to and
+        including the sample that completes it.
+    """
+    n = int(gyr_z_radps.shape[0])
+    need = round(motion_s * sample_rate_hz)
+    if motion_s <= 0.0 or n == 0:
+        return n
+    counts = np.cumsum(np.abs(gyr_z_radps) > LIMB_MOTION_RATE_RADPS)
+    if counts[-1] <= need:
+        return n
+    return int(np.searchsorted(counts, need)) + 1
+
+
 def check_not_empty(signals: SegmentSignals) -> None:
     """Raise :class:`~gaitcore.errors.SignalError` when ``signals`` has no samples."""
     if signals.n_samples == 0:

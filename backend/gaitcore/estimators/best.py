@@ -75,6 +75,8 @@ from gaitcore.conventions import G_MPS2
 from gaitcore.errors import ConfigurationError
 from gaitcore.estimators._best_kernels import (
     gravity_direction_kernel,
+    measurement_kernel,
+    quasi_static_kernel,
     stride_sums_kernel,
     tilt_smoother_kernel,
 )
@@ -83,6 +85,7 @@ from gaitcore.estimators.base import (
     check_not_empty,
     initial_tilt_rad,
     initial_window_samples,
+    leading_motion_samples,
     mounting_angle_from_standing,
     register_estimator,
     standing_calibration,
@@ -168,6 +171,12 @@ class BestEstimatorConfig:
     stride_gravity_ramp_s : float
         The correction ramps to 0 over this long beyond a bout's first and last stride where the bout meets
         standing (across a turn it is carried over instead), s.
+    model_window_motion_s : float
+        Pass 1 — the propagation check and the dynamic-model fit — runs on the recording's leading part that
+        holds this much limb motion (:func:`~gaitcore.estimators.base.leading_motion_samples`); the whole
+        recording is then smoothed once with what it chose. A sensor's mounting and lever arm do not change
+        within a recording, and two minutes of walking fix them as well as an hour does; an hour-long
+        recording then costs one smoother pass instead of three. ≤ 0: pass 1 on the whole recording.
     """
 
     init_window_s: float = 0.1
@@ -199,6 +208,7 @@ class BestEstimatorConfig:
     stride_gravity_median_strides: int = 7
     stride_gravity_max_rad: float = 15.0 * _DEG
     stride_gravity_ramp_s: float = 1.0
+    model_window_motion_s: float = 120.0
 
     def __post_init__(self) -> None:
         positive = {
@@ -227,6 +237,7 @@ class BestEstimatorConfig:
             "gravity_gain_per_s": self.gravity_gain_per_s,
             "gravity_bias_gain_per_s2": self.gravity_bias_gain_per_s2,
             "k_norm": self.k_norm,
+            "model_window_motion_s": self.model_window_motion_s,
             "planar_fallback_ratio": self.planar_fallback_ratio,
             "k_rate_mps2_per_radps": self.k_rate_mps2_per_radps,
             "k_accel_mps2_per_radps2": self.k_accel_mps2_per_radps2,
@@ -581,18 +592,6 @@ class BestEstimator:
         return tilt
 
     # ----------------------------------------------------------------------------------------- stages
-    def _sigma(self, f_xy: FloatArray, rate: FloatArray, accel: FloatArray) -> FloatArray:
-        cfg = self.config
-        norm_dev = np.abs(np.hypot(f_xy[:, 0], f_xy[:, 1]) - G_MPS2)
-        sigma = (
-            cfg.sigma0_mps2
-            + cfg.k_norm * norm_dev
-            + cfg.k_rate_mps2_per_radps * np.abs(rate)
-            + cfg.k_accel_mps2_per_radps2 * np.abs(accel)
-        )
-        sigma[sigma > cfg.gate_sigma_mps2] = _NO_CORRECTION_SIGMA_MPS2
-        return np.asarray(sigma, dtype=np.float64)
-
     def estimate_detailed(
         self, signals: SegmentSignals, *, acc_bias_mps2: FloatArray | None = None
     ) -> BestEstimate:
@@ -632,32 +631,27 @@ class BestEstimator:
                 norm = float(np.hypot(f[0], f[1]))
                 if norm > 0.0:
                     acc_bias0[:2] += (1.0 - G_MPS2 / norm) * f
-        gyr_c = np.ascontiguousarray(gyr - gyr_bias0)
-        acc_c = np.ascontiguousarray(acc - acc_bias0)
-
         # ---- 3-D gravity direction → gyro-only sagittal increments
         n0 = initial_window_samples(signals.sample_rate_hz, cfg.init_window_s, n)
-        phi0 = initial_tilt_rad(acc_c[:n0, 0], acc_c[:n0, 1], gyr_c[:n0, 2], dt, 0.0)
-        norm_dev = np.abs(np.linalg.norm(acc_c, axis=1) - G_MPS2)
-        weight = np.exp(
-            -0.5
-            * (
-                (norm_dev / cfg.quasi_static_acc_mps2) ** 2
-                + (np.linalg.norm(gyr_c, axis=1) / cfg.quasi_static_rate_radps) ** 2
-            )
-        )
-        dphi = np.empty(n)
+        head_acc, head_gyr = acc[:n0] - acc_bias0, gyr[:n0] - gyr_bias0
+        phi0 = initial_tilt_rad(head_acc[:, 0], head_acc[:, 1], head_gyr[:, 2], dt, 0.0)
+        weight = np.empty(n)
         dphi_planar = np.empty(n)
-        dphi_planar[:-1] = 0.5 * (gyr_c[:-1, 2] + gyr_c[1:, 2]) * dt
-        dphi_planar[-1] = gyr_c[-1, 2] * dt
+        quasi_static_kernel(
+            acc, gyr, acc_bias0, gyr_bias0, dt, float(cfg.quasi_static_acc_mps2),
+            float(cfg.quasi_static_rate_radps), weight, dphi_planar,
+        )  # fmt: skip
+        dphi = np.empty(n)
         if cfg.three_axis:
             u0 = np.array([math.sin(phi0), math.cos(phi0), 0.0])
             u_out = np.empty((0, 3))  # u and the x/y biases are not needed: not stored
             bxy = np.empty((0, 2))
             gravity_direction_kernel(
-                gyr_c,
-                acc_c,
-                np.ascontiguousarray(weight),
+                gyr,
+                acc,
+                gyr_bias0,
+                acc_bias0,
+                weight,
                 dt,
                 u0,
                 float(cfg.gravity_gain_per_s),
@@ -669,7 +663,6 @@ class BestEstimator:
             )
         else:  # planar: trapezoid of ω_z
             dphi[:] = dphi_planar
-        del acc_c, gyr_c, norm_dev
         rate, accel = _rate_and_accel(dphi, dt)
 
         # ---- smoother, pass 1 (no dynamic model), pass 2 (with it)
@@ -692,49 +685,65 @@ class BestEstimator:
             )
             ** 2
         )
-        f_xy = np.ascontiguousarray(acc[:, :2])
         second = cfg.dynamic_model and n > 50
+        # Pass 1 (the propagation check, the dynamic-model fit) on the leading window of k samples.
+        k = leading_motion_samples(dphi_planar / dt, signals.sample_rate_hz, cfg.model_window_motion_s)
+        # Without a second pass, pass 1 on the whole recording is the result (its std only when detailed).
+        final_in_pass1 = not second and k == n
+        no_dynamics = np.zeros((2, 2, 2))
 
-        def pass1(increments: FloatArray, sig: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-            # With a second pass, pass 1's std is never used: not computed (a (0, 4) array).
-            x_out, r_out = np.empty((n, 4)), np.empty((n, 2))
-            s_out = np.empty((0, 4)) if second else np.empty((n, 4))
-            tilt_smoother_kernel(increments, f_xy, sig, dt, x0, P0, q, not second, x_out, s_out, r_out)
+        def measurements(
+            rows: int, rate_: FloatArray, accel_: FloatArray, coefficients_: FloatArray
+        ) -> tuple[FloatArray, FloatArray]:
+            y_, sigma_ = np.empty((rows, 2)), np.empty(rows)
+            measurement_kernel(
+                acc[:rows], rate_[:rows], accel_[:rows], coefficients_, cfg.sigma0_mps2, cfg.k_norm,
+                cfg.k_rate_mps2_per_radps, cfg.k_accel_mps2_per_radps2, cfg.gate_sigma_mps2,
+                _NO_CORRECTION_SIGMA_MPS2, y_, sigma_,
+            )  # fmt: skip
+            return y_, sigma_
+
+        def smooth(
+            increments: FloatArray, y: FloatArray, sig: FloatArray, with_std: bool
+        ) -> tuple[FloatArray, FloatArray, FloatArray]:
+            m = increments.shape[0]
+            x_out, r_out = np.empty((m, 4)), np.empty((m, 2))
+            s_out = np.empty((m, 4)) if with_std else np.empty((0, 4))
+            tilt_smoother_kernel(increments, y, sig, dt, x0, P0, q, with_std, x_out, s_out, r_out)
             return x_out, s_out, r_out
 
-        sigma = self._sigma(f_xy, rate, accel)
-        x_s, std_s, res = pass1(dphi, sigma)
+        f_win, sigma = measurements(k, rate, accel, no_dynamics)
+        x_s, std_s, res = smooth(dphi[:k], f_win, sigma, detailed and final_in_pass1)
         planar = not cfg.three_axis
         misfits = (math.nan, math.nan)
         if cfg.three_axis and cfg.planar_fallback_ratio > 0.0:
             # Is the 3-D propagation consistent with gravity? Compare with the planar model (pass 1 each).
             misfit_3d = quasi_static_misfit(res, sigma)
             span_3d = _tilt_span_rad(x_s[:, 0])
-            if second:  # pass 2 writes fresh arrays: only pass 1's residual is still needed
-                del x_s, std_s
-            del sigma
-            rate_p, accel_p = _rate_and_accel(dphi_planar, dt)
-            sigma_p = self._sigma(f_xy, rate_p, accel_p)
-            x_p, std_p, res_p = pass1(dphi_planar, sigma_p)
+            rate_p, accel_p = _rate_and_accel(dphi_planar[:k], dt)
+            _, sigma_p = measurements(k, rate_p, accel_p, no_dynamics)
+            x_p, std_p, res_p = smooth(dphi_planar[:k], f_win, sigma_p, detailed and final_in_pass1)
             misfit_planar = quasi_static_misfit(res_p, sigma_p)
-            del sigma_p
             misfits = (misfit_3d, misfit_planar)
             implausible_3d = span_3d > MAX_TILT_SPAN_RAD >= _tilt_span_rad(x_p[:, 0])
             if implausible_3d or misfit_planar < cfg.planar_fallback_ratio * misfit_3d:
-                dphi, rate, accel = dphi_planar, rate_p, accel_p
+                dphi = dphi_planar
+                rate, accel = (rate_p, accel_p) if k == n else _rate_and_accel(dphi_planar, dt)
                 x_s, std_s, res = x_p, std_p, res_p
                 planar = True
-            del x_p, std_p, res_p, rate_p, accel_p
-        coefficients = np.zeros((2, 2, 2))
+            del x_p, std_p, res_p, rate_p, accel_p, sigma_p
+        del sigma, f_win
+        coefficients = no_dynamics
         if second:
-            use = np.ones(n, dtype=np.bool_) if mask is None else ~mask
-            coefficients = fit_dynamic_coefficients(res, rate, accel, use)
-            a_dyn = predict_dynamic_mps2(coefficients, rate, accel)
-            y = np.ascontiguousarray(f_xy - a_dyn)
-            del a_dyn, f_xy
-            x_s, std_s = np.empty((n, 4)), np.empty((n, 4) if detailed else (0, 4))
-            sigma2 = self._sigma(y, rate, accel)
-            tilt_smoother_kernel(dphi, y, sigma2, dt, x0, P0, q, detailed, x_s, std_s, res)
+            use = np.ones(k, dtype=np.bool_) if mask is None else ~mask[:k]
+            coefficients = fit_dynamic_coefficients(res, rate[:k], accel[:k], use)
+            del x_s, std_s, res
+            y, sigma2 = measurements(n, rate, accel, coefficients)
+            x_s, std_s, res = smooth(dphi, y, sigma2, detailed)
+            del y, sigma2
+        elif not final_in_pass1:  # no dynamic model: pass 1 once more, on the whole recording
+            y, sigma2 = measurements(n, rate, accel, no_dynamics)
+            x_s, std_s, res = smooth(dphi, y, sigma2, detailed)
             del y, sigma2
         del rate, accel, dphi, dphi_planar  # not needed below: free them before the last stage
 

@@ -22,7 +22,7 @@ _MMAP_THRESHOLD_BYTES = 4 << 20
 _allocator_tuned = False
 
 
-def _tune_allocator() -> None:
+def tune_allocator() -> None:
     """glibc: serve large blocks (≥ 4 MiB: the analysis's per-sample arrays) by mmap, so that they go back to
     the OS as soon as they are freed.
 
@@ -75,7 +75,7 @@ class BodySize:
 
 def analyze_recording(recording: Recording, body: BodySize, config: AnalysisConfig) -> SessionAnalysis:
     """Analyse the leg sensors of ``recording`` (other locations are ignored)."""
-    _tune_allocator()
+    tune_allocator()
     lengths, warning = body.segment_lengths()
     legs = {loc: s for loc, s in recording.sensors.items() if loc in LEG_LOCATIONS}
     if not legs:

@@ -16,6 +16,7 @@ from gaitlab.recordings.checks import (
 )
 from gaitlab.recordings.errors import RecordingImportError
 from gaitlab.recordings.model import BoolArray, FloatArray, Recording, SensorStream
+from gaitlab.recordings.parallel import map_threads
 
 
 def _mask_on_grid(mask: BoolArray | None, grid: FloatArray, time_s: FloatArray, k0: int | None) -> BoolArray:
@@ -75,12 +76,17 @@ def build_recording(
                 "each location can carry one sensor"
             )
         seen[s.location] = s
-    rates = []
-    for s in streams:
+
+    def check(s: RawStream) -> float:
         check_nan(s)
-        rates.append(check_time(s))
+        rate = check_time(s)
         check_units(s)
         detect_clipping(s)
+        return rate
+
+    # The streams are independent: checked (and below resampled) on threads — numpy releases the GIL on
+    # the long arrays. The first failing stream in order raises, as in a plain loop.
+    rates = map_threads(check, streams)
     fs = rate_hz if rate_hz is not None else common_rate_hz(rates)
     t0 = max(float(s.time_s[0]) for s in streams)
     t1 = min(float(s.time_s[-1]) for s in streams)
@@ -98,9 +104,8 @@ def build_recording(
     n = int(np.floor((t1 - t0) * fs + 1e-9)) + 1
     grid = t0 + np.arange(n, dtype=np.float64) / fs
     grid.flags.writeable = False
-    out: dict[str, SensorStream] = {}
-    ids: dict[str, str] = {}
-    for s in streams:
+
+    def on_grid(s: RawStream) -> SensorStream:
         k0 = _on_grid(s.time_s, grid, fs)
         if k0 is not None:
             # The samples already lie on the grid (to float rounding): interpolation would return them.
@@ -112,20 +117,19 @@ def build_recording(
             for j in range(3):
                 acc[:, j] = np.interp(grid, s.time_s, s.acc_mps2[:, j])
                 gyr[:, j] = np.interp(grid, s.time_s, s.gyr_radps[:, j])
-        clipped = _mask_on_grid(s.clipped, grid, s.time_s, k0)
-        gyr_clipped = _mask_on_grid(s.gyr_clipped, grid, s.time_s, k0)
-        out[s.location] = SensorStream(
+        return SensorStream(
             location=s.location,
             time_s=grid,
             acc_mps2=acc,
             gyr_radps=gyr,
             sample_rate_hz=fs,
-            clipped=clipped,
-            gyr_clipped=gyr_clipped,
+            clipped=_mask_on_grid(s.clipped, grid, s.time_s, k0),
+            gyr_clipped=_mask_on_grid(s.gyr_clipped, grid, s.time_s, k0),
             warnings=tuple(s.warnings),
         )
-        if s.device_id:
-            ids[s.location] = s.device_id
+
+    out = {s.location: g for s, g in zip(streams, map_threads(on_grid, streams), strict=True)}
+    ids = {s.location: s.device_id for s in streams if s.device_id}
     return Recording(
         format=fmt,
         source_files=tuple(source_files),

@@ -1,8 +1,9 @@
 """Fast numeric table reading with a slow, precise diagnosis when it fails.
 
-Two readers: :func:`read_table` (numpy's C parser, any layout it accepts) and :func:`read_table_fast` (one
-compiled pass over the bytes for plain delimited layouts: ≈ 5× faster, bit-identical values; it declines —
-returns None — on anything it does not handle exactly, and the caller falls back to :func:`read_table`).
+Two readers: :func:`read_table` (numpy's C parser, any layout it accepts) and :func:`read_table_fast`
+(compiled kernels over the bytes for plain delimited layouts, a large file in chunks of whole lines on
+several threads: ≈ 5× faster per thread, bit-identical values; it declines — returns None — on anything it
+does not handle exactly, and the caller falls back to :func:`read_table`).
 """
 
 from __future__ import annotations
@@ -10,6 +11,8 @@ from __future__ import annotations
 import csv
 import importlib.util
 import io
+import itertools
+import os
 import sys
 import warnings
 from collections.abc import Sequence
@@ -20,6 +23,7 @@ from numba import njit
 from numpy.lib.recfunctions import structured_to_unstructured
 
 from gaitlab.recordings.errors import RecordingImportError
+from gaitlab.recordings.parallel import map_threads
 from gaitlab.recordings.sources import Source
 
 
@@ -193,41 +197,25 @@ _MANTISSA_LIMIT = (1 << 53) // 10 - 1  # one more digit keeps the mantissa exact
 
 
 @njit(cache=True, nogil=True)
-def _fast_table_kernel(
+def _scan_groups_kernel(
     buf: Any,
     delimiter: int,
-    n_fields: int,
-    out_col: Any,
-    scale: Any,
     string_field: int,
-    pow10: Any,
-    flat: Any,
-    col_base: Any,
-    col_width: Any,
-    rows_out: Any,
     codes: Any,
     names: Any,
     name_len: Any,
     counts: Any,
 ) -> tuple[int, int, int]:
-    """Parse ``buf`` (data rows only) into ``values``, rows grouped by their string-column value.
+    """Pass 1 of the fast reader over one chunk of whole lines: the string column → group codes.
 
-    Pass 1 reads the string column of every line into ``codes`` (distinct values in ``names`` in order of
-    first appearance, ``counts`` per value); pass 2 parses the numbers into
-    ``flat[col_base[col] + dest * col_width[col]] = x * scale[col]`` (row-major blocks of columns) where group
-    g's rows occupy ``dest`` in ``[sum(counts[:g]), sum(counts[:g + 1]))`` in file order, and ``rows_out[dest]``
-    is the 0-based data row. Without a string column there is one group.
-
-    Numbers: optional sign, digits with an optional fraction and exponent, blanks around them; converted as
-    mantissa × or ÷ an exact power of ten when the mantissa is < 2^53 and the decimal exponent within ±22 —
-    the correctly rounded double, as from any correct strtod. Anything else (NaN, inf, empty fields, long
-    mantissas, blank lines, wrong field counts, more than ``names.shape[0]`` distinct strings or longer
-    than ``names.shape[1]`` bytes) stops with status 1 so that the caller falls back to the general reader
-    and its precise error messages. Returns (rows, groups, status).
+    Reads the string column of every line into ``codes`` (distinct values in ``names`` in order of first
+    appearance, ``name_len`` their lengths, ``counts`` the lines per value). Without a string column
+    (``string_field < 0``) there is one group. Stops with status 1 on a line without enough fields, more
+    than ``codes.shape[0]`` lines, more than ``names.shape[0]`` distinct values or one longer than
+    ``names.shape[1]`` bytes. Returns (lines, groups, status).
     """
     n = buf.shape[0]
-    max_rows = rows_out.shape[0]
-    # ---- pass 1: the string column → group codes
+    max_rows = codes.shape[0]
     n_groups = 0
     row = 0
     pos = 0
@@ -282,16 +270,46 @@ def _fast_table_kernel(
             pos += 1
         pos += 1
         row += 1
-    n_rows = row
-    fill = np.zeros(n_groups, dtype=np.int64)
-    for k in range(1, n_groups):
-        fill[k] = fill[k - 1] + counts[k - 1]
-    # ---- pass 2: the numbers
+    return row, n_groups, 0
+
+
+@njit(cache=True, nogil=True)
+def _parse_numbers_kernel(
+    buf: Any,
+    delimiter: int,
+    n_fields: int,
+    out_col: Any,
+    scale: Any,
+    pow10: Any,
+    flat: Any,
+    col_base: Any,
+    col_width: Any,
+    rows_out: Any,
+    codes: Any,
+    n_rows: int,
+    group_map: Any,
+    fill: Any,
+    row_offset: int,
+) -> tuple[int, int]:
+    """Pass 2 of the fast reader over one chunk of ``n_rows`` whole lines: the numbers.
+
+    Line ``row`` of the chunk goes to ``dest = fill[group_map[codes[row]]]`` (then incremented):
+    ``flat[col_base[col] + dest * col_width[col]] = x * scale[col]`` (row-major blocks of columns), and
+    ``rows_out[dest] = row_offset + row`` (the 0-based data row in the file).
+
+    Numbers: optional sign, digits with an optional fraction and exponent, blanks around them; converted as
+    mantissa × or ÷ an exact power of ten when the mantissa is < 2^53 and the decimal exponent within ±22 —
+    the correctly rounded double, as from any correct strtod. Anything else (NaN, inf, empty fields, long
+    mantissas, blank lines, wrong field counts) stops with status 1 so that the caller falls back to the
+    general reader and its precise error messages. Returns (lines, status).
+    """
+    n = buf.shape[0]
     pos = 0
     for row in range(n_rows):
-        dest = fill[codes[row]]
-        fill[codes[row]] += 1
-        rows_out[dest] = row
+        g = group_map[codes[row]]
+        dest = fill[g]
+        fill[g] += 1
+        rows_out[dest] = row_offset + row
         field = 0
         while True:
             col = out_col[field]
@@ -310,7 +328,7 @@ def _fast_table_kernel(
                 frac = 0
                 while pos < n and 48 <= buf[pos] <= 57:
                     if mant > _MANTISSA_LIMIT:
-                        return row, n_groups, 1
+                        return row, 1
                     mant = mant * 10 + (buf[pos] - 48)
                     digits += 1
                     pos += 1
@@ -318,13 +336,13 @@ def _fast_table_kernel(
                     pos += 1
                     while pos < n and 48 <= buf[pos] <= 57:
                         if mant > _MANTISSA_LIMIT:
-                            return row, n_groups, 1
+                            return row, 1
                         mant = mant * 10 + (buf[pos] - 48)
                         digits += 1
                         frac += 1
                         pos += 1
                 if digits == 0:
-                    return row, n_groups, 1
+                    return row, 1
                 exp10 = 0
                 if pos < n and (buf[pos] == 101 or buf[pos] == 69):
                     pos += 1
@@ -339,7 +357,7 @@ def _fast_table_kernel(
                         edigits += 1
                         pos += 1
                     if edigits == 0:
-                        return row, n_groups, 1
+                        return row, 1
                     if eneg:
                         exp10 = -exp10
                 while pos < n and (buf[pos] == 32 or buf[pos] == 9):
@@ -354,19 +372,36 @@ def _fast_table_kernel(
                     elif -22 <= e < 0:
                         v = float(mant) / pow10[-e]
                     else:
-                        return row, n_groups, 1
+                        return row, 1
                 flat[col_base[col] + dest * col_width[col]] = (-v if neg else v) * scale[col]
             if field == n_fields - 1:
                 if pos < n:
                     if buf[pos] != 10:
-                        return row, n_groups, 1
+                        return row, 1
                     pos += 1
                 break
             if pos >= n or buf[pos] != delimiter:
-                return row, n_groups, 1
+                return row, 1
             pos += 1
             field += 1
-    return n_rows, n_groups, 0
+    return n_rows, 0
+
+
+PARALLEL_MIN_BYTES = 8_000_000
+"""Files at least this large are parsed in chunks on several threads (the kernels release the GIL)."""
+
+
+def _line_chunks(data: bytes, start: int, parts: int) -> list[tuple[int, int]]:
+    """``data[start:]`` split into up to ``parts`` byte ranges of whole lines."""
+    bounds = [start]
+    step = (len(data) - start) // parts
+    for k in range(1, parts):
+        nl = data.find(b"\n", max(bounds[-1], start + k * step))
+        if nl < 0 or nl + 1 >= len(data):
+            break
+        bounds.append(nl + 1)
+    bounds.append(len(data))
+    return [(lo, hi) for lo, hi in itertools.pairwise(bounds) if hi > lo]
 
 
 def read_table_fast(
@@ -409,8 +444,7 @@ def read_table_fast(
         if nl < 0:
             return None
         start = nl + 1
-    n_rows = data.count(b"\n", start) + (0 if data.endswith(b"\n") else 1)
-    if n_rows == 0 or start >= len(data):
+    if start >= len(data) or n_fields < 1:
         return None
     out_col = np.full(n_fields, -1, dtype=np.int64)
     for k, (c, _) in enumerate(columns):
@@ -421,6 +455,46 @@ def read_table_fast(
     widths = [len(columns)] if widths is None else list(widths)
     if sum(widths) != len(columns) or min(widths) < 1:
         return None
+    parts = min(os.cpu_count() or 1, 4) if len(data) - start >= PARALLEL_MIN_BYTES else 1
+    chunks = _line_chunks(data, start, parts)
+    buf = np.frombuffer(data, dtype=np.uint8)
+    string_field = -1 if string_column is None else string_column
+
+    # ---- pass 1 per chunk: lines and their string-column groups (a line has ≥ n_fields bytes)
+    def scan(chunk: tuple[int, int]) -> tuple[Any, ...]:
+        lo, hi = chunk
+        codes = np.empty((hi - lo) // n_fields + 2, dtype=np.int16)
+        names = np.zeros((MAX_STRING_GROUPS, _MAX_STRING_BYTES), dtype=np.uint8)
+        name_len = np.zeros(MAX_STRING_GROUPS, dtype=np.int64)
+        counts = np.zeros(MAX_STRING_GROUPS, dtype=np.int64)
+        rows, groups, status = _scan_groups_kernel(
+            buf[lo:hi], ord(delimiter), string_field, codes, names, name_len, counts
+        )
+        return rows, groups, status, codes, names, name_len, counts
+
+    scanned = map_threads(scan, chunks)
+    if any(status != 0 for _, _, status, *_ in scanned):
+        return None
+    # groups in order of first appearance in the file; each chunk's local codes mapped to them
+    index: dict[bytes, int] = {}
+    maps = []
+    for _, n_groups, _, _, names, name_len, _ in scanned:
+        local = [index.setdefault(names[g, : name_len[g]].tobytes(), len(index)) for g in range(n_groups)]
+        maps.append(np.asarray([*local, 0], dtype=np.int64))
+    if len(index) > MAX_STRING_GROUPS:
+        return None
+    per_chunk = np.zeros((len(chunks), len(index)), dtype=np.int64)
+    for c, (_, n_groups, _, _, _, _, counts) in enumerate(scanned):
+        per_chunk[c, maps[c][:n_groups]] += counts[:n_groups]
+    totals = per_chunk.sum(axis=0)
+    n_rows = int(totals.sum())
+    if n_rows == 0:
+        return None
+    group_first = np.concatenate(([0], np.cumsum(totals)[:-1]))
+    fills = group_first + np.cumsum(per_chunk, axis=0) - per_chunk  # each chunk's first slot per group
+    row_offsets = np.concatenate(([0], np.cumsum([r for r, *_ in scanned])[:-1]))
+
+    # ---- pass 2 per chunk: the numbers, straight into their group's rows
     flat = np.empty(n_rows * len(columns), dtype=np.float64)
     col_base = np.empty(len(columns), dtype=np.int64)
     col_width = np.empty(len(columns), dtype=np.int64)
@@ -431,35 +505,24 @@ def read_table_fast(
             col_width[k] = w
             k += 1
     rows = np.empty(n_rows, dtype=np.int64)
-    codes = np.empty(n_rows, dtype=np.int16)
-    names = np.zeros((MAX_STRING_GROUPS, _MAX_STRING_BYTES), dtype=np.uint8)
-    name_len = np.zeros(MAX_STRING_GROUPS, dtype=np.int64)
-    counts = np.zeros(MAX_STRING_GROUPS, dtype=np.int64)
-    got, n_groups, status = _fast_table_kernel(
-        np.frombuffer(data, dtype=np.uint8)[start:],
-        ord(delimiter),
-        n_fields,
-        out_col,
-        scale,
-        -1 if string_column is None else string_column,
-        _POW10,
-        flat,
-        col_base,
-        col_width,
-        rows,
-        codes,
-        names,
-        name_len,
-        counts,
-    )
-    del data, codes
-    if status != 0 or got != n_rows:
+
+    def parse(c: int) -> tuple[int, int]:
+        lo, hi = chunks[c]
+        got, status = _parse_numbers_kernel(
+            buf[lo:hi], ord(delimiter), n_fields, out_col, scale, _POW10, flat, col_base, col_width, rows,
+            scanned[c][3], scanned[c][0], maps[c], np.ascontiguousarray(fills[c]), int(row_offsets[c]),
+        )  # fmt: skip
+        return got, status
+
+    parsed = map_threads(parse, list(range(len(chunks))))
+    expected = [int(r) for r, *_ in scanned]
+    if any(status != 0 or got != want for (got, status), want in zip(parsed, expected, strict=True)):
         return None
     groups = []
     first = 0
-    for g in range(n_groups):
-        stop = first + int(counts[g])
-        groups.append((names[g, : name_len[g]].tobytes(), first, stop))
+    for name, total in zip(index, totals, strict=True):
+        stop = first + int(total)
+        groups.append((name, first, stop))
         first = stop
     blocks = [
         flat[n_rows * sum(widths[:b]) : n_rows * sum(widths[: b + 1])].reshape(n_rows, w)
