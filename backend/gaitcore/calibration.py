@@ -302,7 +302,7 @@ def detect_walking(
     gyr = np.ascontiguousarray(gyr_radps, dtype=np.float64)
     out = np.zeros(gyr.shape[0], dtype=np.bool_)
     if gyr.shape[0]:
-        centre = np.ascontiguousarray(np.median(gyr, axis=0), dtype=np.float64)
+        centre = np.array([np.median(gyr[:, j]) for j in range(3)], dtype=np.float64)  # per column: faster
         _walking_kernel(gyr, centre, w, float(min_rms_radps), out)
     return out
 
@@ -449,7 +449,7 @@ def calibrate_sensor_with_masks(
         raise CalibrationError(
             f"{segment} sensor: not walking-like: no limb motion above {WALKING_RMS_RADPS} rad/s RMS"
         )
-    walk_up = acc_mps2[moving].mean(axis=0)
+    walk_up = moving.astype(np.float64) @ acc_mps2 / int(np.count_nonzero(moving))
     walk_up = walk_up / np.linalg.norm(walk_up)
     has_standing = False
     up = walk_up
@@ -483,12 +483,15 @@ def calibrate_sensor_with_masks(
             f"{segment} sensor: not walking-like: only {n_walk / sample_rate_hz:.1f} s of limb swing above "
             f"{WALKING_RMS_RADPS} rad/s RMS about horizontal axes (need {MIN_WALKING_S:.0f} s)"
         )
+    # Principal axis of the walking rotation: the eigenvector of the largest eigenvalue of the 3 × 3
+    # scatter matrix of the centred rates (= the first right singular vector of the centred samples).
     w = gyr_h[walking]
-    w = w - w.mean(axis=0)
-    _, sv, vt = np.linalg.svd(w, full_matrices=False)
-    energy = sv**2
-    dominance = float(energy[0] / energy.sum())
-    axis = vt[0] / np.linalg.norm(vt[0])
+    mean_w = w.mean(axis=0)
+    scatter = w.T @ w - n_walk * np.outer(mean_w, mean_w)
+    energy, vectors = np.linalg.eigh(scatter)
+    energy = np.maximum(energy, 0.0)
+    dominance = float(energy[-1] / energy.sum())
+    axis = vectors[:, -1] / np.linalg.norm(vectors[:, -1])
     if dominance < MIN_AXIS_DOMINANCE:
         raise CalibrationError(
             f"{segment} sensor: not walking-like: no dominant horizontal rotation axis ({100 * dominance:.0f} % "
@@ -635,7 +638,7 @@ def upright_standing_mask(acc_mps2: FloatArray, gyr_radps: FloatArray, sample_ra
     out = np.zeros(standing.shape[0], dtype=np.bool_)
     if not standing.any() or not moving.any():
         return out
-    walk_up = acc_mps2[moving].mean(axis=0)
+    walk_up = moving.astype(np.float64) @ acc_mps2 / int(np.count_nonzero(moving))
     walk_up = walk_up / np.linalg.norm(walk_up)
     d = np.diff(np.concatenate(([0], standing.astype(np.int8), [0])))
     for b, e in zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1), strict=True):
@@ -665,7 +668,7 @@ def _standing_from_partner(
         return cal
     up = acc_mps2[standing].mean(axis=0)
     up = up / np.linalg.norm(up)
-    walk_up = acc_mps2[moving].mean(axis=0)
+    walk_up = moving.astype(np.float64) @ acc_mps2 / int(np.count_nonzero(moving))
     walk_up = walk_up / np.linalg.norm(walk_up)
     if float(up @ walk_up) <= np.cos(np.radians(UPRIGHT_MAX_DEG)):
         return cal

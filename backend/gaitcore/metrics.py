@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, fields
 from typing import Any, Final, Protocol
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from gaitcore.conventions import SIDES, Side
 from gaitcore.errors import SignalError
@@ -185,24 +185,34 @@ def _phase_rows(
 ) -> list[tuple[Side, float, float, float, float]]:
     """Per gait cycle of each side: (side, stride time, stance, swing, double support), seconds."""
     rows: list[tuple[Side, float, float, float, float]] = []
+
+    def inside(events: FloatArray, a: FloatArray, b: FloatArray) -> tuple[NDArray[np.intp], FloatArray]:
+        """Per interval (a, b), open: how many of the sorted ``events`` lie in it, and the first of them."""
+        lo = np.searchsorted(events, a, side="right")
+        hi = np.searchsorted(events, b, side="left")
+        first = (
+            events[np.minimum(lo, max(events.shape[0] - 1, 0))]
+            if events.shape[0]
+            else np.full(a.shape, np.nan)
+        )
+        return hi - lo, first
+
     for side in SIDES:
         other: Side = "right" if side == "left" else "left"
-        h, t_off = hs[side], to[side]
-        h_o, t_off_o = hs[other], to[other]
-        for i in range(h.shape[0] - 1):
-            a, b = float(h[i]), float(h[i + 1])
-            if b not in included_end[side]:
+        h = np.sort(np.asarray(hs[side], dtype=np.float64))
+        a, b = h[:-1], h[1:]
+        n_to, c = inside(np.sort(np.asarray(to[side], dtype=np.float64)), a, b)
+        n_oto, ot = inside(np.sort(np.asarray(to[other], dtype=np.float64)), a, b)
+        n_ohs, oh = inside(np.sort(np.asarray(hs[other], dtype=np.float64)), a, b)
+        # a regular gait cycle: one event of each kind (no missed or extra events), in gait order
+        regular = (n_to == 1) & (n_oto == 1) & (n_ohs == 1)
+        regular &= (a < ot) & (ot < oh) & (oh < c) & (c < b)
+        ends = included_end[side]
+        for i in np.flatnonzero(regular):
+            ai, bi, ci = float(a[i]), float(b[i]), float(c[i])
+            if bi not in ends:
                 continue
-            own_to = t_off[(t_off > a) & (t_off < b)]
-            other_to = t_off_o[(t_off_o > a) & (t_off_o < b)]
-            other_hs = h_o[(h_o > a) & (h_o < b)]
-            if own_to.size != 1 or other_to.size != 1 or other_hs.size != 1:
-                continue  # not a regular gait cycle (missed or extra events)
-            c, ot, oh = float(own_to[0]), float(other_to[0]), float(other_hs[0])
-            if not (a < ot < oh < c < b):
-                continue
-            stride = b - a
-            rows.append((side, stride, c - a, b - c, (ot - a) + (c - oh)))
+            rows.append((side, bi - ai, ci - ai, bi - ci, (float(ot[i]) - ai) + (ci - float(oh[i]))))
     return rows
 
 

@@ -290,16 +290,17 @@ def analyze_session(
     masks: dict[Location, SensorMasks | None] = {
         loc: m for loc, (_, m) in zip(needed, calibrated, strict=True)
     }
+
     # The per-sensor sign of z assumes forward walking; with both sensors of a leg the knee constraint
     # fixes it (backward walking). Calibrations given by the caller are trusted as they are.
-    for side in SIDES:
+    def _leg_sign(side: Side) -> tuple[Side, SensorCalibration, SensorCalibration] | None:
         shank_loc, thigh_loc = location(side, "shank"), location(side, "thigh")
         if shank_loc not in calibrations or thigh_loc not in calibrations:
-            continue
+            return None
         if sensors[shank_loc].calibration is not None or sensors[thigh_loc].calibration is not None:
-            continue
+            return None
         m_shank, m_thigh = masks[shank_loc], masks[thigh_loc]
-        calibrations[shank_loc], calibrations[thigh_loc], _ = resolve_leg_sign(
+        shank_cal, thigh_cal, _ = resolve_leg_sign(
             calibrations[shank_loc],
             calibrations[thigh_loc],
             sensors[shank_loc].acc_mps2,
@@ -309,6 +310,15 @@ def analyze_session(
             sample_rate_hz,
             None if m_shank is None or m_thigh is None else (m_shank, m_thigh),
         )
+        return side, shank_cal, thigh_cal
+
+    for resolved in _map_concurrently(_leg_sign, SIDES):
+        if resolved is not None:
+            side, shank_cal, thigh_cal = resolved
+            calibrations[location(side, "shank")], calibrations[location(side, "thigh")] = (
+                shank_cal,
+                thigh_cal,
+            )
 
     def _signals(loc: Location) -> SegmentSignals:
         raw = sensors[loc]
@@ -338,8 +348,27 @@ def analyze_session(
         est = estimator.estimate(sig) if b is None else estimator.estimate(sig, acc_bias_mps2=b)  # type: ignore[call-arg]
         return SegmentResult(loc, calibrations[loc], sig, est, est.tilt_rad)
 
-    estimated = _map_concurrently(_estimate, needed) if concurrent else [_estimate(loc) for loc in needed]
-    results = dict(zip(needed, estimated, strict=True))
+    def _estimate_and_events(loc: Location) -> tuple[SegmentResult, FloatArray, ShankEvents | None]:
+        # Each sensor's whole chain in one task (no barrier between estimating and finding the events: the
+        # threads stay busy). The events and the yaw rate need neither ψ nor the other sensors.
+        res = _estimate(loc)
+        assert res.signals is not None
+        assert res.estimate is not None
+        yaw = yaw_rate_radps(res.signals.gyr_radps, res.estimate.phi_rad)
+        ev = None
+        if loc.endswith("shank"):
+            ev = detect_shank_events(
+                sensors[loc].acc_mps2, _sagittal_rate(res), sample_rate_hz, config.events
+            )
+        return res, yaw, ev
+
+    chains = (
+        _map_concurrently(_estimate_and_events, needed)
+        if concurrent
+        else [_estimate_and_events(loc) for loc in needed]
+    )
+    results = {loc: res for loc, (res, _, _) in zip(needed, chains, strict=True)}
+    events = {_side(loc): ev for loc, (_, _, ev) in zip(needed, chains, strict=True) if ev is not None}
     if knee_fits:
         _mounting_from_posture(results, knee_fits, lengths)
     for loc, res in results.items():
@@ -347,36 +376,12 @@ def analyze_session(
         if res.estimate is not None and not res.estimate.mounting_from_standing:
             warnings.append(f"{loc}: no standing period; mounting angle assumed 0")
 
-    events = dict(
-        zip(
-            SIDES,
-            _map_concurrently(
-                lambda side: detect_shank_events(
-                    sensors[location(side, "shank")].acc_mps2,
-                    _sagittal_rate(results[location(side, "shank")]),
-                    sample_rate_hz,
-                    config.events,
-                ),
-                SIDES,
-            ),
-            strict=True,
-        )
-    )
     heel_strikes = {side: events[side].heel_strike_idx for side in SIDES}
     toe_offs = {side: events[side].toe_off_idx[events[side].toe_off_idx >= 0] for side in SIDES}
     backward = {side: events[side].swing_sign < 0 for side in SIDES}
     foot = FootModel() if config.heel_model else None
     tilts = {loc: r.tilt_rad for loc, r in results.items()}
-
-    turning = detect_turning(
-        [
-            yaw_rate_radps(r.signals.gyr_radps, r.estimate.phi_rad)
-            for r in results.values()
-            if r.signals is not None and r.estimate is not None
-        ],
-        sample_rate_hz,
-        config.events,
-    )
+    turning = detect_turning([yaw for _, yaw, _ in chains], sample_rate_hz, config.events)
 
     if n_sensors == 4:
         steps = geometry_step_lengths(
@@ -560,6 +565,10 @@ def _extend_forward(mask: BoolArray, n_samples: int) -> BoolArray:
     counts = np.concatenate(([0], np.cumsum(mask, dtype=np.int64)))
     idx = np.arange(mask.shape[0])
     return np.asarray(counts[idx + 1] > counts[np.maximum(idx - n_samples, 0)], dtype=np.bool_)
+
+
+def _side(loc: str) -> Side:
+    return "left" if loc.startswith("left") else "right"
 
 
 def _segment(loc: str) -> Segment:

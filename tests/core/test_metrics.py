@@ -100,3 +100,44 @@ def test_rejects_unordered_steps() -> None:
     rows = _table()
     with pytest.raises(SignalError):
         session_metrics([rows[2], rows[1]])
+
+
+def _phase_rows_reference(hs, to, included_end):  # type: ignore[no-untyped-def]
+    """The definition, cycle by cycle: one own toe-off, one contralateral toe-off and heel strike, in order."""
+    rows = []
+    for side in ("left", "right"):
+        other = "right" if side == "left" else "left"
+        h = hs[side]
+        for i in range(h.shape[0] - 1):
+            a, b = float(h[i]), float(h[i + 1])
+            if b not in included_end[side]:
+                continue
+            own = to[side][(to[side] > a) & (to[side] < b)]
+            oto = to[other][(to[other] > a) & (to[other] < b)]
+            ohs = hs[other][(hs[other] > a) & (hs[other] < b)]
+            if own.size != 1 or oto.size != 1 or ohs.size != 1:
+                continue
+            c, ot, oh = float(own[0]), float(oto[0]), float(ohs[0])
+            if a < ot < oh < c < b:
+                rows.append((side, b - a, c - a, b - c, (ot - a) + (c - oh)))
+    return rows
+
+
+def test_phase_rows_match_the_cycle_by_cycle_definition() -> None:
+    from gaitcore.metrics import _phase_rows
+
+    rng = np.random.default_rng(3)
+    t = np.cumsum(rng.uniform(0.45, 0.6, 400))
+    hs = {"left": t[0::2].copy(), "right": t[1::2].copy()}
+    to = {s: hs[s][:-1] + rng.uniform(0.55, 0.75, hs[s].shape[0] - 1) for s in hs}
+    # irregular cycles: missed and extra events, an empty side
+    to["left"] = np.delete(to["left"], [5, 6, 40])
+    to["right"] = np.sort(np.append(to["right"], [t[100] + 0.01, t[101] + 0.02]))
+    hs["right"] = np.delete(hs["right"], [70])
+    included = {s: set(hs[s][1:][rng.uniform(size=hs[s].shape[0] - 1) < 0.9].tolist()) for s in hs}
+    got = _phase_rows(hs, to, included)
+    want = _phase_rows_reference(hs, to, included)
+    assert len(want) > 250
+    assert got == want
+    empty = {"left": np.zeros(0), "right": hs["right"]}
+    assert _phase_rows(empty, to, included) == _phase_rows_reference(empty, to, included)

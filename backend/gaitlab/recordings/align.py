@@ -109,8 +109,9 @@ def build_recording(
         k0 = _on_grid(s.time_s, grid, fs)
         if k0 is not None:
             # The samples already lie on the grid (to float rounding): interpolation would return them.
-            acc = np.array(s.acc_mps2[k0 : k0 + n], dtype=np.float64, order="C")
-            gyr = np.array(s.gyr_radps[k0 : k0 + n], dtype=np.float64, order="C")
+            # Taken as they are (no copy when contiguous: the parsed blocks are; 70 MB for an hour of 4 sensors).
+            acc = np.ascontiguousarray(s.acc_mps2[k0 : k0 + n], dtype=np.float64)
+            gyr = np.ascontiguousarray(s.gyr_radps[k0 : k0 + n], dtype=np.float64)
         else:
             acc = np.empty((n, 3))
             gyr = np.empty((n, 3))

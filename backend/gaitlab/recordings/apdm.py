@@ -11,7 +11,6 @@ import io
 import re
 from typing import Any
 
-import h5py
 import numpy as np
 
 from gaitlab.recordings.checks import RawStream
@@ -55,6 +54,8 @@ def _attr(obj: Any, key: str) -> str | None:
 
 def parse_apdm(source: Source) -> list[RawStream]:
     """Read every sensor of an APDM Opal .h5 file."""
+    import h5py  # here: its import costs ≈ 30 ms that reading any other format does not need
+
     try:
         fh = h5py.File(source.path if source.path is not None else io.BytesIO(source.data()), "r")
     except (OSError, ValueError) as e:
