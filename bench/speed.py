@@ -89,22 +89,21 @@ def one_hour_csv(path: Path) -> None:
     from gaitcore.simulate import GaitScenario, simulate
     from gaitlab.recordings.canonical import write_canonical_csv
 
-    # Exactly one hour at 100 Hz: one straight 300 m walk (one seed, so the sensors keep their mounting)
-    # repeated end to end — the content repeats, which does not matter for speed.
-    walk = simulate(GaitScenario(name="hour", walk_distance_m=300.0, turns_deg=()), seed=0)
-    parts = [walk] * int(np.ceil(3600.0 / walk.duration_s))
+    # One continuous, straight 4.6 km walk (≈ 62 min; simulated in ≈ 10 s), cut to exactly one hour at
+    # 100 Hz. (An earlier version repeated a 300 m walk end to end: its jumps at the joins are not a
+    # recording any sensor makes, and they misled the estimator's propagation check.)
+    walk = simulate(GaitScenario(name="hour", walk_distance_m=4600.0, turns_deg=()), seed=0)
     n = 360_000
-    streams = {}
-    for loc in parts[0].sensors:
-        t = np.arange(n) / 100.0
-        acc = np.concatenate([p.sensors[loc].acc_mps2 for p in parts])[:n]
-        gyr = np.concatenate([p.sensors[loc].gyr_radps for p in parts])[:n]
-        streams[loc] = (t, acc, gyr)
-    offset = n / 100.0
+    if walk.n_samples < n or walk.sample_rate_hz != 100.0:
+        raise SystemExit(f"the simulated walk has {walk.n_samples} samples at {walk.sample_rate_hz} Hz")
+    streams = {loc: (walk.time_s[:n], s.acc_mps2[:n], s.gyr_radps[:n]) for loc, s in walk.sensors.items()}
     path.write_bytes(write_canonical_csv(streams))
     print(
-        f"1-hour file: {offset / 60:.1f} min, {sum(len(v[0]) for v in streams.values()):,} rows, {path.stat().st_size / 1e6:.0f} MB"
+        f"1-hour file: {n / 100.0 / 60:.1f} min, {n * len(streams):,} rows, {path.stat().st_size / 1e6:.0f} MB"
     )
+
+
+RUNS = 3
 
 
 def cli_run() -> None:
@@ -126,22 +125,25 @@ def cli_run() -> None:
             "hwm = re.search(r'VmHWM:\\s+(\\d+)', open('/proc/self/status').read());"
             "print(f'peak_kb={hwm.group(1)}'); sys.exit(rc)"
         )
-        t0 = time.perf_counter()
-        proc = subprocess.run(
-            [sys.executable, "-c", runner, "analyze", str(csv), "--height-m", "1.75", "--json", os.devnull],
-            capture_output=True, text=True,
-        )  # fmt: skip
-        wall = time.perf_counter() - t0
-        peak_mb = (
-            float(proc.stdout.rsplit("peak_kb=", 1)[-1]) / 1024 if "peak_kb=" in proc.stdout else float("nan")
-        )
+        walls, peaks = [], []
+        for _ in range(RUNS):  # the machine's noise is ±10 %: the median of a few runs, and the highest peak
+            t0 = time.perf_counter()
+            proc = subprocess.run(
+                [sys.executable, "-c", runner, "analyze", str(csv), "--height-m", "1.75", "--json", os.devnull],
+                capture_output=True, text=True,
+            )  # fmt: skip
+            walls.append(time.perf_counter() - t0)
+            if proc.returncode != 0:
+                print(f"  (the command failed: {proc.stderr.strip()})")
+                return
+            peaks.append(float(proc.stdout.rsplit("peak_kb=", 1)[-1]) / 1024)
+        wall, peak_mb = float(np.median(walls)), max(peaks)
         print(
-            f"gaitlab analyze (1 h, 4 sensors, 100 Hz): wall {wall:.2f} s (target 2 s: {'met' if wall <= 2 else 'NOT met'}), "
-            f"peak RSS {peak_mb:.0f} MB (target 500 MB: {'met' if peak_mb <= 500 else 'NOT met'}); "
+            f"gaitlab analyze (1 h, 4 sensors, 100 Hz), {RUNS} runs: wall median {wall:.2f} s "
+            f"(runs {', '.join(f'{w:.2f}' for w in walls)}; target 2 s: {'met' if wall <= 2 else 'NOT met'}), "
+            f"peak RSS max {peak_mb:.0f} MB (target 500 MB: {'met' if peak_mb <= 500 else 'NOT met'}); "
             f"of which import alone {import_s}"
         )
-        if proc.returncode != 0:
-            print(f"  (the command failed: {proc.stderr.strip()})")
 
 
 def gain_design_cold() -> None:

@@ -348,27 +348,35 @@ def analyze_session(
         est = estimator.estimate(sig) if b is None else estimator.estimate(sig, acc_bias_mps2=b)  # type: ignore[call-arg]
         return SegmentResult(loc, calibrations[loc], sig, est, est.tilt_rad)
 
-    def _estimate_and_events(loc: Location) -> tuple[SegmentResult, FloatArray, ShankEvents | None]:
-        # Each sensor's whole chain in one task (no barrier between estimating and finding the events: the
-        # threads stay busy). The events and the yaw rate need neither ψ nor the other sensors.
+    def _estimate_and_yaw(loc: Location) -> tuple[SegmentResult, FloatArray]:
+        # The yaw rate in the same task: it needs neither ψ nor the other sensors.
         res = _estimate(loc)
         assert res.signals is not None
         assert res.estimate is not None
-        yaw = yaw_rate_radps(res.signals.gyr_radps, res.estimate.phi_rad)
-        ev = None
-        if loc.endswith("shank"):
-            ev = detect_shank_events(
-                sensors[loc].acc_mps2, _sagittal_rate(res), sample_rate_hz, config.events
-            )
-        return res, yaw, ev
+        return res, yaw_rate_radps(res.signals.gyr_radps, res.estimate.phi_rad)
 
     chains = (
-        _map_concurrently(_estimate_and_events, needed)
+        _map_concurrently(_estimate_and_yaw, needed)
         if concurrent
-        else [_estimate_and_events(loc) for loc in needed]
+        else [_estimate_and_yaw(loc) for loc in needed]
     )
-    results = {loc: res for loc, (res, _, _) in zip(needed, chains, strict=True)}
-    events = {_side(loc): ev for loc, (_, _, ev) in zip(needed, chains, strict=True) if ev is not None}
+    results = {loc: res for loc, (res, _) in zip(needed, chains, strict=True)}
+    # The events after all the estimates: their temporaries do not add to two estimates' (peak memory).
+    events = dict(
+        zip(
+            SIDES,
+            _map_concurrently(
+                lambda side: detect_shank_events(
+                    sensors[location(side, "shank")].acc_mps2,
+                    _sagittal_rate(results[location(side, "shank")]),
+                    sample_rate_hz,
+                    config.events,
+                ),
+                SIDES,
+            ),
+            strict=True,
+        )
+    )
     if knee_fits:
         _mounting_from_posture(results, knee_fits, lengths)
     for loc, res in results.items():
@@ -381,7 +389,7 @@ def analyze_session(
     backward = {side: events[side].swing_sign < 0 for side in SIDES}
     foot = FootModel() if config.heel_model else None
     tilts = {loc: r.tilt_rad for loc, r in results.items()}
-    turning = detect_turning([yaw for _, yaw, _ in chains], sample_rate_hz, config.events)
+    turning = detect_turning([yaw for _, yaw in chains], sample_rate_hz, config.events)
 
     if n_sensors == 4:
         steps = geometry_step_lengths(
@@ -470,9 +478,8 @@ def _share_leg_standing(signals: dict[Location, SegmentSignals]) -> None:
                 )
 
 
-def _leading_window(sig: SegmentSignals, walking_s: float) -> SegmentSignals:
-    """The recording's leading part that holds ``walking_s`` of limb motion (all of it when shorter)."""
-    k = leading_motion_samples(sig.gyr_z_radps, sig.sample_rate_hz, walking_s)
+def _leading_window(sig: SegmentSignals, k: int) -> SegmentSignals:
+    """The first ``k`` samples of ``sig`` (all of it when it is not longer)."""
     if k >= sig.n_samples:
         return sig
     standing = None if sig.standing is None else sig.standing[:k]
@@ -494,7 +501,18 @@ def _knee_fits(
     locs = [location(s, seg) for s in legs for seg in ("shank", "thigh")]
     if not locs:
         return {}
-    windows = {loc: _leading_window(signals[loc], KNEE_FIT_WINDOW_WALKING_S) for loc in locs}
+    # One window per leg, the same samples for both sensors (the constraint pairs them sample by sample):
+    # long enough that each of them holds the wanted walking.
+    windows: dict[Location, SegmentSignals] = {}
+    for side in legs:
+        segments: tuple[Segment, Segment] = ("shank", "thigh")
+        pair = {seg: signals[location(side, seg)] for seg in segments}
+        k = max(
+            leading_motion_samples(p.gyr_z_radps, p.sample_rate_hz, KNEE_FIT_WINDOW_WALKING_S)
+            for p in pair.values()
+        )
+        for seg, sig in pair.items():
+            windows[location(side, seg)] = _leading_window(sig, k)
 
     def run(loc: Location) -> TiltEstimate:
         return estimator.estimate(windows[loc])

@@ -325,3 +325,45 @@ def test_model_window_keeps_the_tilt_accuracy_and_changes_nothing_on_a_short_wal
     assert rms_deg(window.phi_rad) < rms_deg(whole.phi_rad) + 0.2
     with pytest.raises(ConfigurationError):
         BestEstimatorConfig(model_window_motion_s=-1.0)
+
+
+# ------------------------------------------------------------------ long continuous walks (no standing between)
+
+
+@cache
+def _continuous_walk(distance_m: float, seed: int) -> SimulatedRecording:
+    from gaitcore.simulate import GaitScenario
+
+    return simulate(GaitScenario(name="continuous", walk_distance_m=distance_m, turns_deg=()), seed)
+
+
+def _tilt_errors_deg(rec: SimulatedRecording, loc: str, cfg: BestEstimatorConfig) -> np.ndarray:
+    sig = rec.sensors[loc].sagittal(standing=rec.standing)
+    d = BestEstimator(cfg).estimate(sig).phi_rad - rec.tilt_rad[loc] - rec.sensors[loc].mounting_angle_rad
+    d = np.angle(np.exp(1j * d))
+    d -= math.atan2(float(np.sin(d[rec.standing]).mean()), float(np.cos(d[rec.standing]).mean()))
+    return np.degrees(np.angle(np.exp(1j * d)))[~rec.standing]
+
+
+def test_propagation_check_covers_the_whole_recording() -> None:
+    """A 10-minute continuous walk: the right thigh's 3-D propagation holds for two minutes and then fails;
+    the check on the whole recording falls back to the planar increments (a check on the first 120 s of
+    motion does not: 29° RMSE)."""
+    rec = _continuous_walk(800.0, 0)
+    errs = _tilt_errors_deg(rec, "right_thigh", BestEstimatorConfig())
+    assert math.sqrt(float(np.mean(errs**2))) < 1.0
+    windowed = _tilt_errors_deg(rec, "right_thigh", BestEstimatorConfig(model_window_motion_s=120.0))
+    assert math.sqrt(float(np.mean(windowed**2))) > 5.0  # why the window is not the default
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known shortfall: walking bouts of minutes without standing drift between the standing anchors "
+    "(5.5-min walk: shank θ RMSE up to 6° in the middle minutes, the left thigh 50° at the end); the suite's "
+    "sessions hold under a minute of walking",
+)
+@pytest.mark.parametrize("loc", ["left_shank", "right_shank", "left_thigh", "right_thigh"])
+def test_tilt_targets_hold_through_a_five_minute_continuous_walk(loc: str) -> None:
+    errs = _tilt_errors_deg(_continuous_walk(400.0, 1), loc, BestEstimatorConfig())
+    assert math.sqrt(float(np.mean(errs**2))) <= 1.5
+    assert float(np.max(np.abs(errs))) <= 3.0

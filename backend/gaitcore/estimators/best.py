@@ -172,11 +172,13 @@ class BestEstimatorConfig:
         The correction ramps to 0 over this long beyond a bout's first and last stride where the bout meets
         standing (across a turn it is carried over instead), s.
     model_window_motion_s : float
-        Pass 1 — the propagation check and the dynamic-model fit — runs on the recording's leading part that
-        holds this much limb motion (:func:`~gaitcore.estimators.base.leading_motion_samples`); the whole
-        recording is then smoothed once with what it chose. A sensor's mounting and lever arm do not change
-        within a recording, and two minutes of walking fix them as well as an hour does; an hour-long
-        recording then costs one smoother pass instead of three. ≤ 0: pass 1 on the whole recording.
+        > 0: pass 1 — the propagation check and the dynamic-model fit — runs only on the recording's leading
+        part that holds this much limb motion (:func:`~gaitcore.estimators.base.leading_motion_samples`), and
+        the whole recording is then smoothed once with what it chose (one smoother pass instead of three on
+        a long recording). 0 (the default): pass 1 on the whole recording. Not the default because the
+        lever-arm fit is stable but the propagation check is not: in a simulated 10-minute continuous walk
+        the 3-D propagation of a thigh was consistent with gravity for the first two minutes and failed
+        later (θ RMSE 29° with a 120 s window, 0.22° with the check on the whole walk).
     """
 
     init_window_s: float = 0.1
@@ -208,7 +210,7 @@ class BestEstimatorConfig:
     stride_gravity_median_strides: int = 7
     stride_gravity_max_rad: float = 15.0 * _DEG
     stride_gravity_ramp_s: float = 1.0
-    model_window_motion_s: float = 120.0
+    model_window_motion_s: float = 0.0
 
     def __post_init__(self) -> None:
         positive = {
@@ -663,6 +665,8 @@ class BestEstimator:
             )
         else:  # planar: trapezoid of ω_z
             dphi[:] = dphi_planar
+        if not detailed:  # only the detailed result reports it
+            weight = weight[:0]
         rate, accel = _rate_and_accel(dphi, dt)
 
         # ---- smoother, pass 1 (no dynamic model), pass 2 (with it)
@@ -720,6 +724,9 @@ class BestEstimator:
             # Is the 3-D propagation consistent with gravity? Compare with the planar model (pass 1 each).
             misfit_3d = quasi_static_misfit(res, sigma)
             span_3d = _tilt_span_rad(x_s[:, 0])
+            del sigma
+            if not final_in_pass1:  # only pass 1's residual is needed below: free its states (peak memory)
+                x_s, std_s = x_s[:0], std_s[:0]
             rate_p, accel_p = _rate_and_accel(dphi_planar[:k], dt)
             _, sigma_p = measurements(k, rate_p, accel_p, no_dynamics)
             x_p, std_p, res_p = smooth(dphi_planar[:k], f_win, sigma_p, detailed and final_in_pass1)
@@ -729,15 +736,17 @@ class BestEstimator:
             if implausible_3d or misfit_planar < cfg.planar_fallback_ratio * misfit_3d:
                 dphi = dphi_planar
                 rate, accel = (rate_p, accel_p) if k == n else _rate_and_accel(dphi_planar, dt)
-                x_s, std_s, res = x_p, std_p, res_p
+                x_s, std_s, res = (x_p, std_p, res_p) if final_in_pass1 else (x_p[:0], std_p[:0], res_p)
                 planar = True
             del x_p, std_p, res_p, rate_p, accel_p, sigma_p
-        del sigma, f_win
+        else:
+            del sigma
+        del f_win
         coefficients = no_dynamics
         if second:
             use = np.ones(k, dtype=np.bool_) if mask is None else ~mask[:k]
             coefficients = fit_dynamic_coefficients(res, rate[:k], accel[:k], use)
-            del x_s, std_s, res
+            del x_s, std_s, res, use
             y, sigma2 = measurements(n, rate, accel, coefficients)
             x_s, std_s, res = smooth(dphi, y, sigma2, detailed)
             del y, sigma2

@@ -18,7 +18,7 @@ from gaitlab.recordings import Recording
 DEFAULT_HEIGHT_M = 1.70
 
 _M_MMAP_THRESHOLD = -3  # glibc <malloc.h>
-_MMAP_THRESHOLD_BYTES = 32 << 20
+_MMAP_THRESHOLD_BYTES = 4 << 20
 _allocator_tuned = False
 
 
