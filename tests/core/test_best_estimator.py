@@ -285,14 +285,15 @@ def test_quasi_static_kernel_matches_numpy() -> None:
 
     rng = np.random.default_rng(6)
     n, dt = 4000, 0.01
-    acc = rng.normal(0, 1, (n, 3)) + [0.0, G_MPS2, 0.0]
+    acc = rng.normal(0, 1, (n, 3)) + np.array([0.0, G_MPS2, 0.0])
     gyr = rng.normal(0, 0.4, (n, 3))
     ba, bg = np.array([0.1, -0.2, 0.05]), np.array([0.01, 0.02, -0.03])
     w, d = np.empty(n), np.empty(n)
     quasi_static_kernel(acc, gyr, ba, bg, dt, 0.5, 0.5, w, d)
     a, g = acc - ba, gyr - bg
     w_ref = np.exp(
-        -0.5 * ((np.abs(np.linalg.norm(a, axis=1) - G_MPS2) / 0.5) ** 2 + (np.linalg.norm(g, axis=1) / 0.5) ** 2)
+        -0.5
+        * ((np.abs(np.linalg.norm(a, axis=1) - G_MPS2) / 0.5) ** 2 + (np.linalg.norm(g, axis=1) / 0.5) ** 2)
     )
     d_ref = np.append(0.5 * (g[:-1, 2] + g[1:, 2]) * dt, g[-1, 2] * dt)
     np.testing.assert_allclose(w, w_ref, rtol=1e-12, atol=1e-300)
