@@ -346,25 +346,29 @@ def _tilt_errors_deg(rec: SimulatedRecording, loc: str, cfg: BestEstimatorConfig
     return np.degrees(np.angle(np.exp(1j * d)))[~rec.standing]
 
 
-def test_propagation_check_covers_the_whole_recording() -> None:
-    """A 10-minute continuous walk: the right thigh's 3-D propagation holds for two minutes and then fails;
-    the check on the whole recording falls back to the planar increments (a check on the first 120 s of
-    motion does not: 29° RMSE)."""
+def test_long_continuous_walk_pass_one_window_matches_the_whole_recording() -> None:
+    """A 10-minute continuous walk: pass 1 on the first 120 s of motion (the default) gives the θ of pass 1
+    on the whole walk, both at target against the simulator's truth. (With the 3-D stage's x/y gyro-bias
+    integral of the wrong sign, the right thigh's propagation drifted out of the plane after two minutes:
+    29° RMSE with the window.)"""
     rec = _continuous_walk(800.0, 0)
-    errs = _tilt_errors_deg(rec, "right_thigh", BestEstimatorConfig())
-    assert math.sqrt(float(np.mean(errs**2))) < 1.0
-    windowed = _tilt_errors_deg(rec, "right_thigh", BestEstimatorConfig(model_window_motion_s=120.0))
-    assert math.sqrt(float(np.mean(windowed**2))) > 5.0  # why the window is not the default
+    for loc in rec.sensors:
+        default = _tilt_errors_deg(rec, loc, BestEstimatorConfig())
+        whole = _tilt_errors_deg(rec, loc, BestEstimatorConfig(model_window_motion_s=0.0))
+        assert math.sqrt(float(np.mean(default**2))) <= 1.5, loc
+        assert float(np.max(np.abs(default))) <= 3.0, loc
+        assert float(np.max(np.abs(default - whole))) < 0.2, loc
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known shortfall: walking bouts of minutes without standing drift between the standing anchors "
-    "(5.5-min walk: shank θ RMSE up to 6° in the middle minutes, the left thigh 50° at the end); the suite's "
-    "sessions hold under a minute of walking",
-)
 @pytest.mark.parametrize("loc", ["left_shank", "right_shank", "left_thigh", "right_thigh"])
 def test_tilt_targets_hold_through_a_five_minute_continuous_walk(loc: str) -> None:
+    """Minutes of walking without standing between the anchors at the ends (a six-minute walk test): the
+    stride-mean gravity keeps the shank (whose sagittal gyro bias walking hardly reveals) and the fixed 3-D
+    bias integral keeps the thigh (never quasi-static) at target."""
     errs = _tilt_errors_deg(_continuous_walk(400.0, 1), loc, BestEstimatorConfig())
     assert math.sqrt(float(np.mean(errs**2))) <= 1.5
     assert float(np.max(np.abs(errs))) <= 3.0
+    # the stride-mean gravity is what holds the shank: without it, tens of degrees
+    if loc.endswith("shank"):
+        without = _tilt_errors_deg(_continuous_walk(400.0, 1), loc, BestEstimatorConfig(stride_gravity=False))
+        assert float(np.max(np.abs(without))) > 10.0

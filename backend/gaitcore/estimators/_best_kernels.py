@@ -120,15 +120,19 @@ def gravity_direction_kernel(
                 # rotation rate ω_c = −(u × a) · g moves u toward a.
                 ex = w * (uy * az - uz * ay)
                 ey = w * (uz * ax - ux * az)
-        bx -= bias_gain_per_s2 * dt_s * ex
-        by -= bias_gain_per_s2 * dt_s * ey
+        # integral term: the bias estimate grows where the correction keeps pulling one way, so that it takes
+        # over the proportional term's work (ω = gyro − b − gain e: b += k_i e reinforces −gain e)
+        bx += bias_gain_per_s2 * dt_s * ex
+        by += bias_gain_per_s2 * dt_s * ey
+        ex *= gain_per_s
+        ey *= gain_per_s
         # rotation vector of the step k → k+1: trapezoid + two-sample coning term (ω_k × ω_{k+1}) dt² / 12
         k1 = k + 1 if k + 1 < n else k
-        ax0 = gyr_radps[k, 0] - bx - gain_per_s * ex
-        ay0 = gyr_radps[k, 1] - by - gain_per_s * ey
+        ax0 = gyr_radps[k, 0] - bx - ex
+        ay0 = gyr_radps[k, 1] - by - ey
         az0 = gyr_radps[k, 2] - bz
-        ax1 = gyr_radps[k1, 0] - bx - gain_per_s * ex
-        ay1 = gyr_radps[k1, 1] - by - gain_per_s * ey
+        ax1 = gyr_radps[k1, 0] - bx - ex
+        ay1 = gyr_radps[k1, 1] - by - ey
         az1 = gyr_radps[k1, 2] - bz
         wx = 0.5 * (ax0 + ax1) + (ay0 * az1 - az0 * ay1) * dt_s / 12.0
         wy = 0.5 * (ay0 + ay1) + (az0 * ax1 - ax0 * az1) * dt_s / 12.0

@@ -167,18 +167,20 @@ class BestEstimatorConfig:
     stride_gravity_median_strides : int
         Running-median length over the per-stride tilt errors (odd), strides.
     stride_gravity_max_rad : float
-        Per-stride errors larger than this are discarded (not steady walking), rad.
+        Per-stride errors larger than this are discarded (not steady walking), rad. 30°: the error the
+        correction must catch grows with the time since the last standing period (a shank's sagittal gyro
+        bias is hardly observable while walking); at 15° a few minutes of continuous walking went past the
+        gate and were no longer corrected.
     stride_gravity_ramp_s : float
         The correction ramps to 0 over this long beyond a bout's first and last stride where the bout meets
         standing (across a turn it is carried over instead), s.
     model_window_motion_s : float
-        > 0: pass 1 — the propagation check and the dynamic-model fit — runs only on the recording's leading
-        part that holds this much limb motion (:func:`~gaitcore.estimators.base.leading_motion_samples`), and
-        the whole recording is then smoothed once with what it chose (one smoother pass instead of three on
-        a long recording). 0 (the default): pass 1 on the whole recording. Not the default because the
-        lever-arm fit is stable but the propagation check is not: in a simulated 10-minute continuous walk
-        the 3-D propagation of a thigh was consistent with gravity for the first two minutes and failed
-        later (θ RMSE 29° with a 120 s window, 0.22° with the check on the whole walk).
+        > 0: pass 1 — the propagation check and the dynamic-model fit — runs on the recording's leading part
+        that holds this much limb motion (:func:`~gaitcore.estimators.base.leading_motion_samples`), and the
+        whole recording is then smoothed once with what it chose: a sensor's mounting, lever arm and gyro
+        axes do not change within a recording, and an hour costs one smoother pass instead of three. In
+        simulated continuous walks of 5–16 minutes the window and the whole recording give the same θ to
+        0.02°. ≤ 0: pass 1 on the whole recording. Recordings shorter than the window are not affected.
     """
 
     init_window_s: float = 0.1
@@ -208,9 +210,9 @@ class BestEstimatorConfig:
     stride_gravity: bool = True
     stride_gravity_yaw_max_radps: float = 0.2
     stride_gravity_median_strides: int = 7
-    stride_gravity_max_rad: float = 15.0 * _DEG
+    stride_gravity_max_rad: float = 30.0 * _DEG
     stride_gravity_ramp_s: float = 1.0
-    model_window_motion_s: float = 0.0
+    model_window_motion_s: float = 120.0
 
     def __post_init__(self) -> None:
         positive = {
