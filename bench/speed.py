@@ -119,11 +119,14 @@ def cli_run() -> None:
             [sys.executable, "-c", code, str(csv)], capture_output=True, text=True, check=True
         )
         import_s = proc.stdout.strip()
-        # Peak memory from the child's own VmHWM (ru_maxrss of a vfork'ed child inherits the parent's peak).
+        # The console script's own path (gaitlab.cli.entry, which ends an analysis with os._exit); peak
+        # memory from the child's own VmHWM, printed just before that exit (ru_maxrss of a vfork'ed child
+        # inherits the parent's peak).
         runner = (
-            "import re, sys; from gaitlab.cli import main; rc = main(sys.argv[1:]);"
-            "hwm = re.search(r'VmHWM:\\s+(\\d+)', open('/proc/self/status').read());"
-            "print(f'peak_kb={hwm.group(1)}'); sys.exit(rc)"
+            "import os, re, sys; from gaitlab import cli; _exit = os._exit;"
+            "hwm = lambda: re.search(r'VmHWM:\\s+(\\d+)', open('/proc/self/status').read()).group(1);"
+            "os._exit = lambda code: (print(f'peak_kb={hwm()}', flush=True), _exit(code));"
+            "sys.argv = ['gaitlab', *sys.argv[1:]]; cli.entry()"
         )
         walls, peaks = [], []
         for _ in range(RUNS):  # the machine's noise is ±10 %: the median of a few runs, and the highest peak

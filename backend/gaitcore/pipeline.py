@@ -348,35 +348,27 @@ def analyze_session(
         est = estimator.estimate(sig) if b is None else estimator.estimate(sig, acc_bias_mps2=b)  # type: ignore[call-arg]
         return SegmentResult(loc, calibrations[loc], sig, est, est.tilt_rad)
 
-    def _estimate_and_yaw(loc: Location) -> tuple[SegmentResult, FloatArray]:
-        # The yaw rate in the same task: it needs neither ψ nor the other sensors.
+    def _estimate_and_events(loc: Location) -> tuple[SegmentResult, FloatArray, ShankEvents | None]:
+        # Each sensor's chain in one task, no barrier between estimating and finding the events (the threads
+        # stay busy); the yaw rate and the events need neither ψ nor the other sensors.
         res = _estimate(loc)
         assert res.signals is not None
         assert res.estimate is not None
-        return res, yaw_rate_radps(res.signals.gyr_radps, res.estimate.phi_rad)
+        yaw = yaw_rate_radps(res.signals.gyr_radps, res.estimate.phi_rad)
+        ev = None
+        if loc.endswith("shank"):
+            ev = detect_shank_events(
+                sensors[loc].acc_mps2, _sagittal_rate(res), sample_rate_hz, config.events
+            )
+        return res, yaw, ev
 
     chains = (
-        _map_concurrently(_estimate_and_yaw, needed)
+        _map_concurrently(_estimate_and_events, needed)
         if concurrent
-        else [_estimate_and_yaw(loc) for loc in needed]
+        else [_estimate_and_events(loc) for loc in needed]
     )
-    results = {loc: res for loc, (res, _) in zip(needed, chains, strict=True)}
-    # The events after all the estimates: their temporaries do not add to two estimates' (peak memory).
-    events = dict(
-        zip(
-            SIDES,
-            _map_concurrently(
-                lambda side: detect_shank_events(
-                    sensors[location(side, "shank")].acc_mps2,
-                    _sagittal_rate(results[location(side, "shank")]),
-                    sample_rate_hz,
-                    config.events,
-                ),
-                SIDES,
-            ),
-            strict=True,
-        )
-    )
+    results = {loc: res for loc, (res, _, _) in zip(needed, chains, strict=True)}
+    events = {_side(loc): ev for loc, (_, _, ev) in zip(needed, chains, strict=True) if ev is not None}
     if knee_fits:
         _mounting_from_posture(results, knee_fits, lengths)
     for loc, res in results.items():
@@ -389,7 +381,7 @@ def analyze_session(
     backward = {side: events[side].swing_sign < 0 for side in SIDES}
     foot = FootModel() if config.heel_model else None
     tilts = {loc: r.tilt_rad for loc, r in results.items()}
-    turning = detect_turning([yaw for _, yaw in chains], sample_rate_hz, config.events)
+    turning = detect_turning([yaw for _, yaw, _ in chains], sample_rate_hz, config.events)
 
     if n_sensors == 4:
         steps = geometry_step_lengths(
@@ -520,13 +512,13 @@ def _knee_fits(
     first = dict(
         zip(locs, _map_concurrently(run, locs) if concurrent else [run(x) for x in locs], strict=True)
     )
-    fits: dict[Side, KneeFit] = {}
-    for side in legs:
+
+    def fit(side: Side) -> KneeFit | None:
         sh, th = location(side, "shank"), location(side, "thigh")
-        fit = fit_knee_constraint(windows[sh], first[sh], windows[th], first[th])
-        if fit is not None and fit.plausible:
-            fits[side] = fit
-    return fits
+        return fit_knee_constraint(windows[sh], first[sh], windows[th], first[th])
+
+    fitted = _map_concurrently(fit, legs) if concurrent else [fit(side) for side in legs]
+    return {side: f for side, f in zip(legs, fitted, strict=True) if f is not None and f.plausible}
 
 
 def _mounting_from_posture(

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -116,6 +117,8 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
         del doc
         with open(args.json, "wb") as f:
             f.write(encoded)
+    global _FAST_EXIT
+    _FAST_EXIT = True
     return 0
 
 
@@ -163,5 +166,24 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
 
 
+_FAST_EXIT = False
+"""Set by a finished ``analyze``: :func:`entry` then ends the process without the interpreter's teardown."""
+
+
+def entry() -> None:
+    """The ``gaitlab`` console script: :func:`main`, then exit.
+
+    After ``analyze`` (its output written, flushed and closed) the process ends with ``os._exit``: tearing
+    down an hour's analysis objects, numba and LLVM took ≈ 0.1 s that nobody waits for. Other commands exit
+    normally (``run`` relies on its clean-up handlers).
+    """
+    code = main()
+    if _FAST_EXIT:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    raise SystemExit(code)
+
+
 if __name__ == "__main__":
-    raise SystemExit(main())
+    entry()

@@ -184,3 +184,27 @@ def test_metabase_zip_with_device_mapping(tmp_path: Path) -> None:
     assert proc.returncode == 2
     assert "no leg sensors" in proc.stderr
     assert "device_" in proc.stderr
+
+
+def test_console_script_writes_everything_before_its_fast_exit(sim_csv, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """The console script ends a finished analysis with os._exit (no interpreter teardown): the summary on a
+    pipe and the JSON file must be complete, and the exit code 0; a failure still exits normally with 2."""
+    path, _ = sim_csv
+    out = tmp_path / "result.json"
+    proc = subprocess.run(
+        [sys.executable, "-m", "gaitlab.cli", "analyze", str(path), "--height-m", "1.75", "--json", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "mean step length right" in proc.stdout
+    assert proc.stdout.rstrip().splitlines()[-1].startswith(("flags", "warning"))
+    assert json.loads(out.read_text())["steps"]
+    bad = subprocess.run(
+        [sys.executable, "-m", "gaitlab.cli", "analyze", str(tmp_path / "missing.csv")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert bad.returncode == 2
