@@ -18,17 +18,19 @@ from gaitlab.recordings import Recording
 DEFAULT_HEIGHT_M = 1.70
 
 _M_MMAP_THRESHOLD = -3  # glibc <malloc.h>
-_MMAP_THRESHOLD_BYTES = 4 << 20
+_MMAP_THRESHOLD_BYTES = 32 << 20
 _allocator_tuned = False
 
 
 def tune_allocator() -> None:
-    """glibc: serve large blocks (≥ 4 MiB: the analysis's per-sample arrays) by mmap, so that they go back to
-    the OS as soon as they are freed.
+    """glibc: a fixed mmap threshold of 32 MiB (glibc's own ceiling for its dynamic one).
 
-    By default glibc raises that threshold after the first large block is freed (the import frees many),
-    and later ones come from the heap arenas (one per thread), whose freed parts stay resident: the peak
-    memory of an analysis then depends on how its temporaries interleave. Once per process; no-op elsewhere.
+    Setting it also stops glibc from raising the heap's trim threshold each time a large block is freed (the
+    import frees many), so freed heap memory goes back to the OS instead of staying resident in the
+    per-thread arenas. Blocks below it — every per-sample array of an hour at 100 Hz — are reused from the
+    heap without fresh page faults: with 4 MiB they were mmap'ed anew each time, and the page faults cost
+    ≈ 0.2 s of an hour's analysis (measured: 2.09 s / 460 MB at 4 MiB, 1.86 s / 487 MB at 32 MiB, median of
+    5; bench/speed.py). Once per process; no-op elsewhere.
     """
     global _allocator_tuned
     if _allocator_tuned or not sys.platform.startswith("linux"):
