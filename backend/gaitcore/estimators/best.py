@@ -750,13 +750,17 @@ class BestEstimator:
             coefficients = fit_dynamic_coefficients(res, rate[:k], accel[:k], use)
             del x_s, std_s, res, use
             y, sigma2 = measurements(n, rate, accel, coefficients)
+            del rate, accel, dphi_planar  # the smoother needs only these three below (peak memory)
             x_s, std_s, res = smooth(dphi, y, sigma2, detailed)
             del y, sigma2
         elif not final_in_pass1:  # no dynamic model: pass 1 once more, on the whole recording
             y, sigma2 = measurements(n, rate, accel, no_dynamics)
+            del rate, accel, dphi_planar
             x_s, std_s, res = smooth(dphi, y, sigma2, detailed)
             del y, sigma2
-        del rate, accel, dphi, dphi_planar  # not needed below: free them before the last stage
+        else:
+            del rate, accel, dphi_planar
+        del dphi  # not needed below: freed before the last stage
 
         phi = np.ascontiguousarray(x_s[:, 0])
         bias_gz = np.ascontiguousarray(x_s[:, 1] + gyr_bias0[2])
