@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Literal
 
@@ -91,7 +93,28 @@ def _trace_rate_hz(requested: float | None, duration_s: float) -> float | None:
     return None if requested == 0 else requested
 
 
+@contextmanager
+def _gc_paused() -> Iterator[None]:
+    """Python's cyclic garbage collector off meanwhile (and back on after, as it was).
+
+    One analysis builds no garbage cycles worth collecting, but its thousands of steps and document entries
+    triggered ≈ 390 collections in an hour's analysis (0.12 s; the full ones walk numba's objects).
+    """
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
 def _cmd_analyze(args: argparse.Namespace) -> int:
+    with _gc_paused():
+        return _analyze(args)
+
+
+def _analyze(args: argparse.Namespace) -> int:
     from gaitcore.pipeline import AnalysisConfig
     from gaitlab.analyses.document import analysis_document
     from gaitlab.analyses.runner import BodySize, analyze_recording, tune_allocator

@@ -208,3 +208,14 @@ def test_console_script_writes_everything_before_its_fast_exit(sim_csv, tmp_path
         timeout=120,
     )
     assert bad.returncode == 2
+
+
+def test_analyze_pauses_the_garbage_collector_only_while_it_runs(sim_csv, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    import gc
+
+    path, _ = sim_csv
+    assert gc.isenabled()
+    assert main(["analyze", str(path), "--json", str(tmp_path / "r.json")]) == 0
+    assert gc.isenabled()
+    assert main(["analyze", str(tmp_path / "missing.csv")]) == 2  # also after a failure
+    assert gc.isenabled()
