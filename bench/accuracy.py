@@ -410,11 +410,56 @@ def main() -> int:
             f"standing gravity for all {len(gravity_deg)} sensors (median {float(np.median(gravity_deg)):.2f}°): "
             "b_ay is the bias along standing gravity, b_ax the one across it.)"
         )
+    long_results = {} if args.quick else long_walks()
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        payload = {"methods": results, "biases": bias_results}
+        payload = {"methods": results, "biases": bias_results, "long_walks": long_results}
         Path(args.json).write_text(json.dumps(payload, indent=2, default=str) + "\n")
     return 0
+
+
+LONG_WALKS = ((400.0, 1), (800.0, 0), (1200.0, 2))
+"""(distance m, seed) of the continuous straight walks — standing only at the start and the end (a six-minute
+walk test has this shape; the standard suite's sessions walk under a minute between standing periods)."""
+
+
+def long_walks() -> dict[str, dict[str, Any]]:
+    """``best`` on the long continuous walks, 4/3/2 sensors: θ and step length against the truth."""
+    from gaitcore.simulate import GaitScenario
+
+    started = time.perf_counter()
+    recordings = [
+        simulate(GaitScenario(name=f"continuous-{d:.0f}m", walk_distance_m=d, turns_deg=()), seed=seed)
+        for d, seed in LONG_WALKS
+    ]
+    minutes = ", ".join(f"{r.duration_s / 60:.1f}" for r in recordings)
+    print(
+        f"\nLong continuous walks, `best` ({len(recordings)} straight walks of {minutes} min, "
+        f"{sum(len(r.steps.side) for r in recordings)} true steps; simulated in {time.perf_counter() - started:.1f} s)"
+    )
+    print(
+        "| sensors | steps | MAE (cm) | MAE (%) | mean error (cm) | 95 % LoA (cm) | θ shank RMSE / max | θ thigh RMSE / max |"
+    )
+    print("|---|---|---|---|---|---|---|---|")
+    out: dict[str, dict[str, Any]] = {}
+    for config in (4, 3, 2):
+        tally = new_tally()
+        for rec in recordings:
+            score(rec, analyse(rec, "best", config), tally, tilt=config == 4)
+        r = summarise(tally)
+        out[f"best/{config}"] = r
+        tilt = (
+            f"{_f(r['shank_rmse_deg'], '.2f')} / {_f(r['shank_max_deg'], '.1f')} | "
+            f"{_f(r['thigh_rmse_deg'], '.2f')} / {_f(r['thigh_max_deg'], '.1f')}"
+            if config == 4
+            else "— | —"
+        )
+        lo, hi = (100 * x for x in r["loa_m"])
+        print(
+            f"| {config} | {r['steps']} | {_f(100 * r['mae_m'], '.1f')} | {_f(r['mae_pct'], '.1f')} | "
+            f"{_f(100 * r['bias_m'], '+.1f')} | {_f(lo, '+.1f')} … {_f(hi, '+.1f')} | {tilt} |"
+        )
+    return out
 
 
 def analyse(rec: SimulatedRecording, method: str, config: int, n: int | None = None) -> SessionAnalysis:
