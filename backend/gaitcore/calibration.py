@@ -597,7 +597,7 @@ KNEE_SIGN_MIN_DEG = 5.0
 """Mean knee flexion while walking must be below −this for :func:`resolve_leg_sign` to flip a leg."""
 
 
-def _flip_about_y(cal: SensorCalibration, note: str) -> SensorCalibration:
+def mirror_about_y(cal: SensorCalibration, note: str) -> SensorCalibration:
     """The same calibration rotated by 180° about its y axis (x → −x, z → −z), which negates φ and ψ."""
     flip = np.diag([-1.0, 1.0, -1.0])
     psi = cal.mounting_angle_rad
@@ -851,4 +851,4 @@ def resolve_leg_sign(
         f"forward/backward sign set from the knee constraint (mean knee flexion {np.degrees(knee_rad):+.0f}° "
         "with the swing-asymmetry sign; walking backward?)"
     )
-    return _flip_about_y(cal_shank, note), _flip_about_y(cal_thigh, note), True
+    return mirror_about_y(cal_shank, note), mirror_about_y(cal_thigh, note), True

@@ -248,6 +248,46 @@ def _yaw_rate(signals: SegmentSignals, phi_rad: FloatArray) -> FloatArray:
     return np.asarray(g[:, 0] * np.sin(phi_rad) + g[:, 1] * np.cos(phi_rad), dtype=np.float64)
 
 
+HYPEREXTENSION_DEG = 10.0
+"""Knee flexion ``θ_thigh − θ_shank`` below −this is hyperextension, which walking barely ever shows, deg."""
+MIRRORED_MIN_FRACTION = 0.05
+"""The leg's walking samples in hyperextension above which the thigh's sign is questioned."""
+MIRRORED_RATIO = 0.5
+"""…and the thigh is taken as mirrored when mirroring it leaves at most this fraction of them."""
+
+
+def thigh_mirrored(theta_shank_rad: FloatArray, theta_thigh_rad: FloatArray, walking: BoolArray) -> bool:
+    """Whether one leg's thigh frame is mirrored against its shank frame (its φ has the wrong sign).
+
+    The per-sensor sign of the sagittal axis comes from each sensor's own swing asymmetry
+    (:func:`gaitcore.calibration.calibrate_sensor`), which a thigh of small, shuffling swings does not
+    show (real PD data: "50 % of walking windows agree"); the leg-sign check
+    (:func:`gaitcore.calibration.resolve_leg_sign`) flips shank and thigh together only. A thigh mirrored
+    alone reads θ backward where it is forward: the knee then "hyperextends" (``θ_thigh − θ_shank <
+    −HYPEREXTENSION_DEG``) on a good part of the walk, and its own heel strikes find it behind the body.
+    True when more than ``MIRRORED_MIN_FRACTION`` of the walking samples hyperextend and the mirrored thigh
+    (θ → −θ) cuts that to at most ``MIRRORED_RATIO`` of it.
+
+    Parameters
+    ----------
+    theta_shank_rad, theta_thigh_rad : (n,) float64
+        The leg's segment tilts (same samples), rad.
+    walking : (n,) bool
+        The samples to judge (the leg moving, not standing).
+
+    Returns
+    -------
+    bool
+    """
+    if int(np.count_nonzero(walking)) < 10:
+        return False
+    ts, tt = theta_shank_rad[walking], theta_thigh_rad[walking]
+    limit = -math.radians(HYPEREXTENSION_DEG)
+    as_is = float(np.mean(tt - ts < limit))
+    mirrored = float(np.mean(-tt - ts < limit))
+    return as_is > MIRRORED_MIN_FRACTION and mirrored <= MIRRORED_RATIO * as_is
+
+
 def fit_knee_constraint(
     shank: SegmentSignals,
     shank_estimate: TiltEstimate,

@@ -34,6 +34,7 @@ from gaitcore.calibration import (
     SensorCalibration,
     SensorMasks,
     calibrate_sensor_with_masks,
+    mirror_about_y,
     resolve_leg_sign,
     to_segment_signals,
 )
@@ -50,6 +51,7 @@ from gaitcore.knee import (
     fit_knee_constraint,
     segment_tilts_from_posture_rad,
     standing_posture,
+    thigh_mirrored,
 )
 from gaitcore.metrics import (
     DEFAULT_EXCLUDED_FLAGS,
@@ -335,7 +337,19 @@ def analyze_session(
     knee_fits: dict[Side, KneeFit] = {}
     if bool(getattr(estimator, "uses_knee_constraint", False)):
         _share_leg_standing(signals)
-        knee_fits = _knee_fits(signals, estimator, concurrent)
+
+        def _mirror_thigh(side: Side) -> SegmentSignals:
+            loc = location(side, "thigh")
+            calibrations[loc] = mirror_about_y(
+                calibrations[loc],
+                "sagittal frame mirrored: the knee hyperextended with the thigh's own sign (its swing is too "
+                "small to tell forward from backward)",
+            )
+            return replace(_signals(loc), standing=signals[loc].standing)
+
+        # (a calibration given by the caller is trusted as it is)
+        mirrorable = all(sensors[loc].calibration is None for loc in needed if loc.endswith("thigh"))
+        knee_fits = _knee_fits(signals, estimator, concurrent, _mirror_thigh if mirrorable else None)
     bias: dict[Location, FloatArray] = {}
     for side, fit in knee_fits.items():
         bias[location(side, "shank")] = fit.bias_shank_mps2
@@ -481,13 +495,18 @@ def _leading_window(sig: SegmentSignals, k: int) -> SegmentSignals:
 
 
 def _knee_fits(
-    signals: Mapping[Location, SegmentSignals], estimator: TiltEstimator, concurrent: bool
+    signals: dict[Location, SegmentSignals],
+    estimator: TiltEstimator,
+    concurrent: bool,
+    mirror_thigh: Callable[[Side], SegmentSignals] | None = None,
 ) -> dict[Side, KneeFit]:
     """The plausible knee-constraint fits (:mod:`gaitcore.knee`) of the legs with both sensors.
 
     Fitted on a leading window (``KNEE_FIT_WINDOW_WALKING_S`` of walking) with a first tilt estimate of that
     window: the constraint needs the tilts, the tilt estimate then needs the fit's biases (a long recording
-    costs one extra estimate of a couple of minutes per sensor).
+    costs one extra estimate of a couple of minutes per sensor). Before the fit, a thigh whose frame is
+    mirrored against its shank's (:func:`gaitcore.knee.thigh_mirrored`) is handed to ``mirror_thigh``, which
+    flips it and returns its new signals (``signals`` is updated in place; None: no check).
     """
     legs = [s for s in SIDES if location(s, "shank") in signals and location(s, "thigh") in signals]
     locs = [location(s, seg) for s in legs for seg in ("shank", "thigh")]
@@ -495,16 +514,17 @@ def _knee_fits(
         return {}
     # One window per leg, the same samples for both sensors (the constraint pairs them sample by sample):
     # long enough that each of them holds the wanted walking.
+    segments: tuple[Segment, Segment] = ("shank", "thigh")
+    window_samples: dict[Side, int] = {}
     windows: dict[Location, SegmentSignals] = {}
     for side in legs:
-        segments: tuple[Segment, Segment] = ("shank", "thigh")
         pair = {seg: signals[location(side, seg)] for seg in segments}
-        k = max(
+        window_samples[side] = max(
             leading_motion_samples(p.gyr_z_radps, p.sample_rate_hz, KNEE_FIT_WINDOW_WALKING_S)
             for p in pair.values()
         )
         for seg, sig in pair.items():
-            windows[location(side, seg)] = _leading_window(sig, k)
+            windows[location(side, seg)] = _leading_window(sig, window_samples[side])
 
     def run(loc: Location) -> TiltEstimate:
         return estimator.estimate(windows[loc])
@@ -512,6 +532,19 @@ def _knee_fits(
     first = dict(
         zip(locs, _map_concurrently(run, locs) if concurrent else [run(x) for x in locs], strict=True)
     )
+    if mirror_thigh is not None:
+        for side in legs:
+            sh, th = location(side, "shank"), location(side, "thigh")
+            standing = windows[sh].standing
+            walking = (
+                np.ones(windows[sh].n_samples, dtype=np.bool_)
+                if standing is None
+                else ~np.asarray(standing, dtype=np.bool_)
+            )
+            if thigh_mirrored(first[sh].tilt_rad, first[th].tilt_rad, walking):
+                signals[th] = mirror_thigh(side)
+                windows[th] = _leading_window(signals[th], window_samples[side])
+                first[th] = run(th)
 
     def fit(side: Side) -> KneeFit | None:
         sh, th = location(side, "shank"), location(side, "thigh")

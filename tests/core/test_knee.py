@@ -161,3 +161,36 @@ def test_pipeline_mounting_angles_with_a_flexed_leaning_stance(seed: int) -> Non
             errors[(True, loc)],
             errors[(False, loc)],
         )
+
+
+# ------------------------------------------------------------------- a thigh mirrored against its shank
+
+
+def _gait_tilts(swing: float = 1.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The simulator's true shank and thigh tilts of one leg (rad), scaled by ``swing`` (shuffling), and its
+    walking samples."""
+    from gaitcore.simulate import simulate, small_suite
+
+    rec = simulate(small_suite()[0], 0)
+    return swing * rec.tilt_rad["left_shank"], swing * rec.tilt_rad["left_thigh"], ~rec.standing
+
+
+@pytest.mark.parametrize("swing", [1.0, 0.35])
+def test_thigh_mirrored_only_when_mirroring_removes_the_hyperextension(swing: float) -> None:
+    from gaitcore.knee import thigh_mirrored
+
+    shank, thigh, walking = _gait_tilts(swing)
+    assert not thigh_mirrored(shank, thigh, walking)
+    assert thigh_mirrored(shank, -thigh, walking)
+    # standing samples are not judged; too few walking samples: no verdict
+    assert not thigh_mirrored(shank, -thigh, np.zeros_like(walking))
+
+
+def test_a_leg_that_hyperextends_either_way_is_left_alone() -> None:
+    """Noise in both hypotheses (e.g. a loose strap): mirroring must clearly cure it, or nothing changes."""
+    from gaitcore.knee import thigh_mirrored
+
+    rng = np.random.default_rng(4)
+    shank = rng.normal(0, 0.4, 3000)
+    thigh = rng.normal(0, 0.4, 3000)
+    assert not thigh_mirrored(shank, thigh, np.ones(3000, dtype=bool))

@@ -43,8 +43,9 @@ SATURATED_GYRO = ("hugadb/HuGaDB_v1_walking_03_00.txt", "hugadb/HuGaDB_v1_walkin
 setting does not match the file's scale; ../shared/data/README.md)."""
 KNOWN_FAILURES = {
     "pd-fog-apdm/pt5_visit_27.1_tbc_walklr_1_trial_1.csv.gz": (
-        "median ≈ 0.10–0.15 m per side: very slow shuffling with long freezing; not yet known whether the "
-        "steps or the tilts are wrong"
+        "very slow shuffling with long freezing: with the right thigh turned round (its own sign was a coin "
+        "toss) the right steps are all positive but short — medians left ≈ 0.17 m, right ≈ 0.09 m (the "
+        "2-sensor integration: 0.23 / 0.22 m); which side's geometry is right is not known"
     ),
 }
 
@@ -97,3 +98,27 @@ def test_a_saturated_gyro_is_reported_and_no_step_is_trusted(shared_data: Path, 
     assert len(analysis.steps) > 20
     assert all("gyro_clipped" in s.flags for s in analysis.steps)
     assert analysis.metrics.n_steps_included == 0
+
+
+@pytest.mark.shared_data
+def test_a_thigh_mirrored_against_its_shank_is_turned_round(shared_data: Path) -> None:
+    """pt5's right thigh swings too little for its own forward/backward sign: taken as it came, its knee
+    hyperextended on 14 % of the walk, the thigh pointed backward at its own heel strikes (−9°; every other
+    leg of the data +11…+40°) and every right step came out negative."""
+    recording = load_recording([shared_data / "pd-fog-apdm/pt5_visit_27.1_tbc_walklr_1_trial_1.csv.gz"])
+    analysis = analyze_recording(recording, BodySize(height_m=1.7), AnalysisConfig())
+    assert any(w.startswith("right_thigh: sagittal frame mirrored") for w in analysis.warnings)
+    assert not any(w.startswith("left_thigh: sagittal frame mirrored") for w in analysis.warnings)
+    for side in ("left", "right"):
+        thigh = analysis.segments[f"{side}_thigh"].tilt_rad
+        assert np.degrees(np.median(thigh[analysis.shank_events[side].heel_strike_idx])) > 5.0
+    right = [s.length_m for s in analysis.steps if s.side == "right"]
+    assert min(right) > 0.0
+
+
+@pytest.mark.shared_data
+@pytest.mark.parametrize("name", [n for n in HUGADB + PD_FOG if "pt5" not in n])
+def test_no_other_thigh_is_turned_round(shared_data: Path, name: str) -> None:
+    recording = load_recording([shared_data / name])
+    analysis = analyze_recording(recording, BodySize(height_m=1.75), AnalysisConfig())
+    assert not any("sagittal frame mirrored" in w for w in analysis.warnings)
