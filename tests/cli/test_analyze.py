@@ -102,10 +102,9 @@ REAL_FILES = [
 
 
 # Step counts by eye (tests/core/real_step_counts.json): every file within 10 % (or the counter's own
-# uncertainty, when larger). pt5 is a very slow PD shuffler with long freezing; its right side is a known
-# shortfall of the swing detector (22 found against 31 counted, 8 of them inside labelled freezing) and is held
-# to what it achieves now so that it cannot get worse unnoticed.
-KNOWN_SHORTFALL = {("pt5_visit_27.1_tbc_walklr_1_trial_1.csv.gz", "right"): 0.30}
+# uncertainty, when larger). pt5 (a very slow PD shuffler with long freezing) was the last one outside: its
+# right shank's short swings sweep 9–11°, under the detector's former 12° minimum (22 found against 31
+# counted); at 8° it finds 28.
 
 
 @pytest.mark.shared_data
@@ -122,7 +121,6 @@ def test_real_recordings_analyse_and_count_steps_like_a_person(
         found = sum(1 for s in doc["steps"] if s["side"] == side)
         expected = counts[side]
         tolerance = max(0.1 * expected, counts[f"uncertain_{side}"])
-        tolerance = max(tolerance, KNOWN_SHORTFALL.get((Path(name).name, side), 0.0) * expected)
         assert abs(found - expected) <= tolerance, f"{side}: found {found} steps, counted {expected} by hand"
 
 

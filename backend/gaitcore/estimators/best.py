@@ -420,6 +420,10 @@ def predict_dynamic_mps2(
     return out
 
 
+STRIDE_SWING_MIN_DEG = 12.0
+"""A lobe of the segment's rate sweeping less than this does not start a stride window, deg."""
+
+
 def stride_gravity_correction_rad(
     signals: SegmentSignals,
     phi_rad: FloatArray,
@@ -466,13 +470,15 @@ def stride_gravity_correction_rad(
     (n,) float64
         ε(t) to subtract from φ̂, rad (0 outside walking bouts and with fewer than 3 usable strides).
     """
-    from gaitcore.events import detect_swings  # local: events does not depend on the estimators
+    from gaitcore.events import EventConfig, detect_swings  # local: events does not depend on the estimators
 
     n = signals.n_samples
     fs = signals.sample_rate_hz
     out = np.zeros(n)
     rate = signals.gyr_z_radps - bias_gyr_z_radps
-    _, _, peaks, _ = detect_swings(rate, fs)
+    # the stride windows' own swing test (not the event detector's, which is tuned for a PD shuffler's heel
+    # strikes): a thigh's small lobes are not strides
+    _, _, peaks, _ = detect_swings(rate, fs, EventConfig(min_swing_deg=STRIDE_SWING_MIN_DEG))
     if peaks.shape[0] < 3:
         return out
     mid = (peaks[:-1] + peaks[1:]) // 2
