@@ -12,12 +12,14 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from gaitcore.conventions import Side
 from gaitcore.errors import SignalError
 from gaitcore.types import BoolArray, FloatArray
 
@@ -78,6 +80,56 @@ class ShankEvents:
     swing_peak_idx: IntArray
     swing_sign: NDArray[np.int8]
     """+1 for a forward swing (θ̇ > 0), −1 for a backward swing."""
+
+
+def drop_simultaneous_heel_strikes(events: Mapping[Side, ShankEvents]) -> dict[Side, ShankEvents]:
+    """Both feet cannot strike on the same sample: of such a pair keep the one that alternates.
+
+    A noisy rate (the paper's observer's gyro bias) can put a spurious heel strike of one foot on the very
+    sample of the other's. Of each coincident pair the heel strike of the foot that did *not* strike last
+    before it is kept (gait alternates: after a left comes a right); with no earlier heel strike, the one of
+    the foot that does not strike next. Every per-heel-strike array of the dropped one goes with it.
+
+    Parameters
+    ----------
+    events : mapping side → ShankEvents
+        Both shanks' events on one time base.
+
+    Returns
+    -------
+    dict side → ShankEvents
+        The same objects where nothing coincides.
+    """
+    left, right = events["left"], events["right"]
+    pairs: tuple[tuple[Side, IntArray], ...] = (
+        ("left", left.heel_strike_idx),
+        ("right", right.heel_strike_idx),
+    )
+    common = np.intersect1d(left.heel_strike_idx, right.heel_strike_idx)
+    if common.size == 0:
+        return dict(events)
+    drop: dict[Side, set[int]] = {"left": set(), "right": set()}
+    for k in common.tolist():
+        before = [(int(h[h < k][-1]), side) for side, h in pairs if np.any(h < k)]
+        if before:
+            last_side = max(before)[1]
+            drop[last_side].add(k)  # the foot that struck last does not strike again now
+            continue
+        after = [(int(h[h > k][0]), side) for side, h in pairs if np.any(h > k)]
+        fallback: Side = "right"
+        drop[min(after)[1] if after else fallback].add(k)
+    out: dict[Side, ShankEvents] = {}
+    sides: tuple[tuple[Side, ShankEvents], ...] = (("left", left), ("right", right))
+    for side, ev in sides:
+        keep = ~np.isin(ev.heel_strike_idx, np.array(sorted(drop[side]), dtype=np.int64))
+        out[side] = (
+            ev
+            if keep.all()
+            else ShankEvents(
+                ev.heel_strike_idx[keep], ev.toe_off_idx[keep], ev.swing_peak_idx[keep], ev.swing_sign[keep]
+            )
+        )
+    return out
 
 
 def butter2_lowpass_sos(wn: float) -> FloatArray:

@@ -41,7 +41,14 @@ from gaitcore.calibration import (
 from gaitcore.conventions import SIDES, Location, Side, location, other_side
 from gaitcore.errors import ConfigurationError, NotEnoughGaitError, SignalError
 from gaitcore.estimators.base import TiltEstimator, get_estimator, leading_motion_samples
-from gaitcore.events import EventConfig, ShankEvents, detect_shank_events, detect_turning, yaw_rate_radps
+from gaitcore.events import (
+    EventConfig,
+    ShankEvents,
+    detect_shank_events,
+    detect_turning,
+    drop_simultaneous_heel_strikes,
+    yaw_rate_radps,
+)
 from gaitcore.knee import (
     MIN_STANDING_S,
     KneeFit,
@@ -390,6 +397,7 @@ def analyze_session(
         if res.estimate is not None and not res.estimate.mounting_from_standing:
             warnings.append(f"{loc}: no standing period; mounting angle assumed 0")
 
+    events = drop_simultaneous_heel_strikes(events)
     heel_strikes = {side: events[side].heel_strike_idx for side in SIDES}
     toe_offs = {side: events[side].toe_off_idx[events[side].toe_off_idx >= 0] for side in SIDES}
     backward = {side: events[side].swing_sign < 0 for side in SIDES}

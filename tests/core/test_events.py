@@ -168,3 +168,26 @@ def test_impact_signal_is_axial_and_causal() -> None:
     assert e[:20].max() == 0.0
     assert e[20] == pytest.approx(10.0, rel=1e-2)
     assert e[34:40].max() < 0.5
+
+
+def test_simultaneous_heel_strikes_keep_the_alternating_foot() -> None:
+    """Both feet on one sample is impossible: the foot that struck last before it loses its duplicate (every
+    per-heel-strike array with it); nothing changes without a coincidence."""
+    from gaitcore.events import ShankEvents, drop_simultaneous_heel_strikes
+
+    def ev(hs: list[int]) -> ShankEvents:
+        a = np.array(hs, dtype=np.int64)
+        return ShankEvents(a, a - 40, a - 20, np.ones(a.size, dtype=np.int8))
+
+    events = {"left": ev([100, 300, 500]), "right": ev([200, 300, 400])}
+    out = drop_simultaneous_heel_strikes(events)  # before 300 the right struck last (200): right's 300 goes
+    assert out["left"].heel_strike_idx.tolist() == [100, 300, 500]
+    assert out["right"].heel_strike_idx.tolist() == [200, 400]
+    assert out["right"].toe_off_idx.tolist() == [160, 360]
+    assert out["right"].swing_sign.shape == (2,)
+    first = drop_simultaneous_heel_strikes({"left": ev([50, 250]), "right": ev([50, 150])})
+    # none before: the right strikes next (150), so the left keeps the sample
+    assert first["left"].heel_strike_idx.tolist() == [50, 250]
+    assert first["right"].heel_strike_idx.tolist() == [150]
+    clean = {"left": ev([100]), "right": ev([200])}
+    assert drop_simultaneous_heel_strikes(clean)["left"] is clean["left"]
