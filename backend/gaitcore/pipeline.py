@@ -20,11 +20,9 @@ mounting angles come from the measured standing posture (knee flexion, lean) ins
 
 from __future__ import annotations
 
-import os
-from collections.abc import Callable, Mapping, Sequence
-from concurrent.futures import ThreadPoolExecutor
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
-from typing import Literal, TypeVar
+from typing import Literal
 
 import numpy as np
 
@@ -66,6 +64,7 @@ from gaitcore.metrics import (
     SessionMetrics,
     session_metrics,
 )
+from gaitcore.parallel import map_concurrently
 from gaitcore.steplength import (
     FootModel,
     IntegrationConfig,
@@ -78,8 +77,6 @@ from gaitcore.steplength import (
 from gaitcore.types import BoolArray, FloatArray, Segment, SegmentSignals, TiltEstimate
 
 SensorCount = Literal[2, 3, 4]
-T = TypeVar("T")
-U = TypeVar("U")
 MIN_STEPS = 4
 MIN_SAMPLE_RATE_HZ = 40.0
 
@@ -292,7 +289,7 @@ def analyze_session(
 
     # The sensors are independent up to the leg-sign check: they run concurrently (the heavy parts are
     # numpy and nogil numba kernels, which release the GIL).
-    calibrated = _map_concurrently(_calibrate, needed)
+    calibrated = map_concurrently(_calibrate, needed)
     calibrations: dict[Location, SensorCalibration] = {
         loc: c for loc, (c, _) in zip(needed, calibrated, strict=True)
     }
@@ -321,7 +318,7 @@ def analyze_session(
         )
         return side, shank_cal, thigh_cal
 
-    for resolved in _map_concurrently(_leg_sign, SIDES):
+    for resolved in map_concurrently(_leg_sign, SIDES):
         if resolved is not None:
             side, shank_cal, thigh_cal = resolved
             calibrations[location(side, "shank")], calibrations[location(side, "thigh")] = (
@@ -337,7 +334,7 @@ def analyze_session(
             standing=None if m is None else m.standing,
         )  # fmt: skip
 
-    signals = dict(zip(needed, _map_concurrently(_signals, needed), strict=True))
+    signals = dict(zip(needed, map_concurrently(_signals, needed), strict=True))
     # Concurrently only for estimators that say they may be (``thread_safe = True``: no shared state, e.g.
     # no lazily built caches); others one sensor after the other.
     concurrent = bool(getattr(estimator, "thread_safe", False))
@@ -384,7 +381,7 @@ def analyze_session(
         return res, yaw, ev
 
     chains = (
-        _map_concurrently(_estimate_and_events, needed)
+        map_concurrently(_estimate_and_events, needed)
         if concurrent
         else [_estimate_and_events(loc) for loc in needed]
     )
@@ -538,7 +535,7 @@ def _knee_fits(
         return estimator.estimate(windows[loc])
 
     first = dict(
-        zip(locs, _map_concurrently(run, locs) if concurrent else [run(x) for x in locs], strict=True)
+        zip(locs, map_concurrently(run, locs) if concurrent else [run(x) for x in locs], strict=True)
     )
     if mirror_thigh is not None:
         for side in legs:
@@ -558,7 +555,7 @@ def _knee_fits(
         sh, th = location(side, "shank"), location(side, "thigh")
         return fit_knee_constraint(windows[sh], first[sh], windows[th], first[th])
 
-    fitted = _map_concurrently(fit, legs) if concurrent else [fit(side) for side in legs]
+    fitted = map_concurrently(fit, legs) if concurrent else [fit(side) for side in legs]
     return {side: f for side, f in zip(legs, fitted, strict=True) if f is not None and f.plausible}
 
 
@@ -624,16 +621,6 @@ def _side(loc: str) -> Side:
 
 def _segment(loc: str) -> Segment:
     return "shank" if loc.endswith("shank") else "thigh"
-
-
-def _map_concurrently(fn: Callable[[T], U], items: Sequence[T]) -> list[U]:
-    """``[fn(x) for x in items]``, run on up to ``os.cpu_count()`` threads; the first failure (in order) is raised."""
-    workers = min(len(items), os.cpu_count() or 1)
-    if workers <= 1:
-        return [fn(x) for x in items]
-    with ThreadPoolExecutor(max_workers=workers, thread_name_prefix="gaitcore") as pool:
-        futures = [pool.submit(fn, x) for x in items]
-        return [f.result() for f in futures]
 
 
 def _sagittal_rate(result: SegmentResult) -> FloatArray:

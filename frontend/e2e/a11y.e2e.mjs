@@ -11,7 +11,7 @@ import { tmpdir } from "node:os";
 import { join } from "node:path";
 import { after, before, test } from "node:test";
 import { axeViolations, describeViolations, withAxe } from "./axe.mjs";
-import { newPage, openBrowser } from "./browser.mjs";
+import { chartsReady, newPage, noConsoleErrors, openBrowser } from "./browser.mjs";
 import { simulatedCsv, startApp } from "./server.mjs";
 
 const MIN_TARGET_PX = 40;
@@ -27,17 +27,6 @@ let csvPath;
 const demo = {};
 const violations = {};
 
-
-async function chartsReady(page, count, timeout = 30_000) {
-  await page.waitForFunction(
-    (n) => {
-      const charts = [...document.querySelectorAll("[data-chart]")];
-      return charts.length >= n && charts.every((c) => c.getAttribute("data-ready") === "true");
-    },
-    count,
-    { timeout },
-  );
-}
 
 /** Presses Tab until `target` has the focus (at most `max` times); the focus must be visible at every stop. */
 async function tabTo(page, target, max = 80) {
@@ -75,10 +64,6 @@ async function checkAxe(page, name) {
     tags: ["wcag2a", "wcag2aa", "wcag21a", "wcag21aa", "wcag22aa", "best-practice"],
     impacts: ["minor", "moderate", "serious", "critical"],
   });
-}
-
-function noConsoleErrors(errors) {
-  assert.deepEqual(errors, [], `browser console errors:\n${errors.join("\n")}`);
 }
 
 async function getJson(page, path) {

@@ -1,4 +1,6 @@
 // Debian's chromium driven by playwright-core (no browser download). Console errors fail the test.
+/* global document */
+import assert from "node:assert/strict";
 import { mkdirSync } from "node:fs";
 import { join, resolve } from "node:path";
 import { chromium } from "playwright-core";
@@ -44,4 +46,21 @@ export async function openBrowser(contextOptions = {}) {
     ],
   });
   return { browser, ...(await newPage(browser, contextOptions)) };
+}
+
+/** Fails with the collected browser console errors, if any. */
+export function noConsoleErrors(errors) {
+  assert.deepEqual(errors, [], `browser console errors:\n${errors.join("\n")}`);
+}
+
+/** Waits until at least `count` charts are on the page and every one of them says it is drawn. */
+export async function chartsReady(page, count, timeout = 30_000) {
+  await page.waitForFunction(
+    (n) => {
+      const charts = [...document.querySelectorAll("[data-chart]")];
+      return charts.length >= n && charts.every((c) => c.getAttribute("data-ready") === "true");
+    },
+    count,
+    { timeout },
+  );
 }

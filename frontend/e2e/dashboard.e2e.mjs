@@ -9,7 +9,7 @@ import { mkdtempSync, readFileSync, rmSync, writeFileSync } from "node:fs";
 import { tmpdir } from "node:os";
 import { join } from "node:path";
 import { after, before, test } from "node:test";
-import { openBrowser } from "./browser.mjs";
+import { chartsReady, noConsoleErrors, openBrowser } from "./browser.mjs";
 import { simulatedCsv, startApp } from "./server.mjs";
 
 const PATIENT_BUDGET_MS = 1500;
@@ -31,17 +31,6 @@ function plots(page) {
       renderMs: Number(g.getAttribute("data-render-ms")),
       traces: g.data.map((t) => ({ name: t.name, n: t.x.length, ny: t.y.length })),
     })),
-  );
-}
-
-async function chartsReady(page, count, timeout = 30_000) {
-  await page.waitForFunction(
-    (n) => {
-      const charts = [...document.querySelectorAll("[data-chart]")];
-      return charts.length >= n && charts.every((c) => c.getAttribute("data-ready") === "true");
-    },
-    count,
-    { timeout },
   );
 }
 
@@ -71,10 +60,6 @@ function badFiles() {
   ];
 }
 
-function noConsoleErrors() {
-  assert.deepEqual(ui.consoleErrors, [], `browser console errors:\n${ui.consoleErrors.join("\n")}`);
-}
-
 before(async () => {
   tmp = mkdtempSync(join(tmpdir(), "gaitlab-e2e-csv-"));
   csvPath = simulatedCsv(join(tmp, "walk.csv"), 3);
@@ -101,7 +86,7 @@ test("sign in with the demo login", async () => {
   await page.getByRole("button", { name: "Sign out" }).waitFor();
   await page.locator("tbody tr").first().waitFor({ timeout: 15_000 }); // the demo patients
   await ui.screenshot("patients");
-  noConsoleErrors();
+  noConsoleErrors(ui.consoleErrors);
 });
 
 test("create a patient and record a visit", async () => {
@@ -116,7 +101,7 @@ test("create a patient and record a visit", async () => {
   state.patientUrl = page.url();
   await page.getByRole("button", { name: "Record visit and upload" }).click();
   await page.getByRole("heading", { name: "1. Recording files" }).waitFor();
-  noConsoleErrors();
+  noConsoleErrors(ui.consoleErrors);
 });
 
 test("a bad file is refused with the API's message, nothing is stored, and the user can pick another", async () => {
@@ -147,7 +132,7 @@ test("a bad file is refused with the API's message, nothing is stored, and the u
   await visitPage.goto(`${app.baseUrl}/visits/${visitId}`);
   await visitPage.getByText("No recording uploaded yet.").waitFor();
   await visitPage.close();
-  noConsoleErrors();
+  noConsoleErrors(ui.consoleErrors);
 });
 
 test("upload a simulated recording through the wizard and wait for the analysis", async () => {
@@ -171,7 +156,7 @@ test("upload a simulated recording through the wizard and wait for the analysis"
   await page.getByRole("link", { name: "Open the session" }).waitFor({ timeout: 120_000 });
   timings.analysisMs = Math.round(performance.now() - analysing);
   await ui.screenshot("upload-done");
-  noConsoleErrors();
+  noConsoleErrors(ui.consoleErrors);
 });
 
 test("the session page draws the tilt, bias and step charts with the document's data", async () => {
@@ -207,7 +192,7 @@ test("the session page draws the tilt, bias and step charts with the document's 
   assert.equal(await page.locator("table.table--compact tbody tr").first().isVisible(), true);
   assert.ok(doc.steps.length > 5, "steps detected");
   await ui.screenshot("session");
-  noConsoleErrors();
+  noConsoleErrors(ui.consoleErrors);
 });
 
 test("a 10-minute session's charts are drawn within the budget", async () => {
@@ -260,7 +245,7 @@ test("a 10-minute session's charts are drawn within the budget", async () => {
     timings.tenMinuteChartsDrawnMs <= CHARTS_BUDGET_MS,
     `10-minute charts drawn in ${timings.tenMinuteChartsDrawnMs} ms > ${CHARTS_BUDGET_MS} ms`,
   );
-  noConsoleErrors();
+  noConsoleErrors(ui.consoleErrors);
 });
 
 test("the patient page is usable within 1.5 s and its trend charts open the session", async () => {
@@ -281,7 +266,7 @@ test("the patient page is usable within 1.5 s and its trend charts open the sess
     timings.patientPageUsableMs <= PATIENT_BUDGET_MS,
     `patient page usable after ${timings.patientPageUsableMs} ms > ${PATIENT_BUDGET_MS} ms`,
   );
-  noConsoleErrors();
+  noConsoleErrors(ui.consoleErrors);
 });
 
 test("the report opens in both versions", async () => {
@@ -297,7 +282,7 @@ test("the report opens in both versions", async () => {
   await page.goto(app.baseUrl + "/settings");
   await page.getByRole("heading", { level: 1, name: "Clinic settings" }).waitFor();
   await ui.screenshot("settings");
-  noConsoleErrors();
+  noConsoleErrors(ui.consoleErrors);
 });
 
 /** Step lengths drawn in the step chart, per side, as the page holds them. */
@@ -388,5 +373,5 @@ test("the session page compares 2, 3 and 4 sensors and the paper's method on the
   const four = expectedSteps(state.doc);
   assert.notDeepEqual(drawn["2 sensors · best"], four);
   assert.notDeepEqual(drawn["4 sensors · paper"], four);
-  noConsoleErrors();
+  noConsoleErrors(ui.consoleErrors);
 });

@@ -137,7 +137,8 @@ class StandingCalibration:
     n_samples: int
 
 
-def _standing_mask(signals: SegmentSignals) -> BoolArray | None:
+def standing_mask(signals: SegmentSignals) -> BoolArray | None:
+    """The signals' standing samples, (n,) bool; None without at least ``MIN_STANDING_SAMPLES`` of them."""
     if signals.standing is None:
         return None
     mask = np.asarray(signals.standing, dtype=np.bool_)
@@ -157,7 +158,7 @@ def standing_calibration(signals: SegmentSignals) -> StandingCalibration | None:
     -------
     StandingCalibration or None
     """
-    mask = _standing_mask(signals)
+    mask = standing_mask(signals)
     if mask is None:
         return None
     f = signals.acc_mps2[mask, :2].mean(axis=0)
@@ -189,7 +190,7 @@ def mounting_angle_from_standing(phi_rad: FloatArray, signals: SegmentSignals) -
     from_standing : bool
         Whether a standing period gave ψ.
     """
-    mask = _standing_mask(signals)
+    mask = standing_mask(signals)
     if mask is None:
         return math.nan, False
     phi = phi_rad[mask]

@@ -89,6 +89,7 @@ from gaitcore.estimators.base import (
     mounting_angle_from_standing,
     register_estimator,
     standing_calibration,
+    standing_mask,
 )
 from gaitcore.types import BoolArray, FloatArray, SegmentSignals, TiltEstimate
 
@@ -300,12 +301,6 @@ class BestEstimate:
     quasi_static_weight: FloatArray
     planar_propagation: bool = False
     propagation_misfit: tuple[float, float] = (math.nan, math.nan)
-
-
-def _standing_mask(signals: SegmentSignals) -> BoolArray | None:
-    if signals.standing is None or int(np.count_nonzero(signals.standing)) < MIN_STANDING_SAMPLES:
-        return None
-    return np.asarray(signals.standing, dtype=np.bool_)
 
 
 def _rate_and_accel(dphi_rad: FloatArray, dt_s: float) -> tuple[FloatArray, FloatArray]:
@@ -626,7 +621,7 @@ class BestEstimator:
         dt = 1.0 / signals.sample_rate_hz
         acc = np.ascontiguousarray(signals.acc_mps2, dtype=np.float64)
         gyr = np.ascontiguousarray(signals.gyr_radps, dtype=np.float64)
-        mask = _standing_mask(signals)
+        mask = standing_mask(signals)
         cal = standing_calibration(signals)
         gyr_bias0 = np.zeros(3) if mask is None else gyr[mask].mean(axis=0)
         acc_bias0 = np.zeros(3)

@@ -6,6 +6,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from gaitcore.parallel import map_concurrently
 from gaitlab.recordings.checks import (
     RawStream,
     check_duplicates,
@@ -16,7 +17,6 @@ from gaitlab.recordings.checks import (
 )
 from gaitlab.recordings.errors import RecordingImportError
 from gaitlab.recordings.model import BoolArray, FloatArray, Recording, SensorStream
-from gaitlab.recordings.parallel import map_threads
 
 
 def _mask_on_grid(mask: BoolArray | None, grid: FloatArray, time_s: FloatArray, k0: int | None) -> BoolArray:
@@ -86,7 +86,7 @@ def build_recording(
 
     # The streams are independent: checked (and below resampled) on threads — numpy releases the GIL on
     # the long arrays. The first failing stream in order raises, as in a plain loop.
-    rates = map_threads(check, streams)
+    rates = map_concurrently(check, streams)
     fs = rate_hz if rate_hz is not None else common_rate_hz(rates)
     t0 = max(float(s.time_s[0]) for s in streams)
     t1 = min(float(s.time_s[-1]) for s in streams)
@@ -129,7 +129,7 @@ def build_recording(
             warnings=tuple(s.warnings),
         )
 
-    out = {s.location: g for s, g in zip(streams, map_threads(on_grid, streams), strict=True)}
+    out = {s.location: g for s, g in zip(streams, map_concurrently(on_grid, streams), strict=True)}
     ids = {s.location: s.device_id for s in streams if s.device_id}
     return Recording(
         format=fmt,

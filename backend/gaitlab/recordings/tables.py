@@ -22,8 +22,8 @@ import numpy as np
 from numba import njit
 from numpy.lib.recfunctions import structured_to_unstructured
 
+from gaitcore.parallel import map_concurrently
 from gaitlab.recordings.errors import RecordingImportError
-from gaitlab.recordings.parallel import map_threads
 from gaitlab.recordings.sources import Source
 
 
@@ -472,7 +472,7 @@ def read_table_fast(
         )
         return rows, groups, status, codes, names, name_len, counts
 
-    scanned = map_threads(scan, chunks)
+    scanned = map_concurrently(scan, chunks)
     if any(status != 0 for _, _, status, *_ in scanned):
         return None
     # groups in order of first appearance in the file; each chunk's local codes mapped to them
@@ -514,7 +514,7 @@ def read_table_fast(
         )  # fmt: skip
         return got, status
 
-    parsed = map_threads(parse, list(range(len(chunks))))
+    parsed = map_concurrently(parse, list(range(len(chunks))))
     expected = [int(r) for r, *_ in scanned]
     if any(status != 0 or got != want for (got, status), want in zip(parsed, expected, strict=True)):
         return None
