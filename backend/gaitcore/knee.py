@@ -17,14 +17,18 @@ model at all:
   distances from the knee, their directions the direction of the segment line **if the sensor sits on it**
   (a sensor strapped to the lateral side of the limb does, up to its anterior–posterior offset d from the
   joint line: an error ``atan(d / |r|)``, ≈ 3° for 1 cm at 20 cm);
-- δ, an error of the estimates' relative angle: the thigh's side is rotated by R(δ) (a rotation common to
-  both sides is not observable, and not needed).
+- δ(t), the error of the relative angle φ_t − φ_s: the thigh's side is rotated by R(δ) (a rotation common
+  to both sides is not observable, and not needed). φ_s is the shank's tilt estimate, φ_t − φ_s the integral
+  of the two gyros' rate difference (exact over a stride; the tilt estimates' short errors differ between
+  the sensors) offset to the estimates' median difference; δ(t) is a linear spline with knots every
+  ``KNEE_FIT_DELTA_KNOT_S`` (the integral's slow drift), its knot-to-knot changes weakly penalised.
 
 Both sides are smoothed by the same Gaussian g (σ = ``KNEE_FIT_SMOOTH_S``): ``g * [R(φ) f]`` on the left of
 each term and ``g'' * R(φ)`` (the kernel's exact second derivative) on the lever arm, so no angular
 acceleration is differentiated from samples — at 50 Hz a central-difference φ̈ of a swinging shank is far off
-and biased the fit by several degrees. It is a Gauss–Newton fit of the 9 unknowns ``(r_s, r_t, b_s, b_t, δ)``
-over the walking samples (subsampled), with Cauchy weights against heel-strike transients, samples excluded
+and biased the fit by several degrees. It is a Gauss–Newton fit of the 8 + K unknowns ``(r_s, r_t, b_s, b_t,
+δ knots)`` over the walking samples (subsampled), with Cauchy weights narrowed from iteration to iteration
+(``KNEE_FIT_CAUCHY``: transients at heel strike break the rigid-hinge model one-sidedly), samples excluded
 while the leg yaws (a turn's centripetal acceleration is not in the planar model). The relation between two
 sensors on a hinge is standard in IMU joint-position estimation (Seel, Raisch & Schauer, *Sensors* 2014);
 this is its planar form with the biases and the relative angle added.
@@ -49,17 +53,34 @@ KNEE_FIT_MAX_SAMPLES = 15000
 """At most this many (evenly spread) walking samples enter the fit (a few minutes of gait are plenty)."""
 KNEE_FIT_MIN_S = 4.0
 """Fewer usable walking samples than this many seconds' worth (3–4 strides): no fit."""
-KNEE_FIT_ITERATIONS = 12
+KNEE_FIT_ITERATIONS = 10
+"""Gauss–Newton iterations at most (the Cauchy scale narrows over the first four; on the simulated suite the
+biases are settled to 1e-4 m/s² after ten)."""
+KNEE_FIT_CAUCHY = (2.5, 0.35)
+"""Scale of the Cauchy weights, in robust residual scales: the first iteration's value, halved each
+iteration down to the last one. Rigid segments on a hinge obey the constraint; heel-strike transients (the
+skin and strap ringing against the bone), soft tissue and the tilts' short errors do not, and as one-sided
+outliers a mild weighting lets them pull the biases (a factor 2.5 left b_x 0.02 m/s² off on the simulated
+suite); the fit follows the samples that hold the constraint. Starting mild keeps it from locking on a
+wrong solution from x = 0."""
+KNEE_FIT_DELTA_KNOT_S = 0.5
+"""Knot spacing of δ(t), the correction of the relative angle (linear spline), s. The thigh's angle relative
+to the shank comes from the two gyros (exact over a stride, drifting slowly with their residual biases and
+out-of-plane motion); δ(t) takes up the drift. A constant δ left b_x 0.01–0.02 m/s² off."""
+KNEE_FIT_DELTA_PENALTY_MPS2 = 10.0
+"""Penalty on δ's change between neighbouring knots: a change of Δ rad costs as much as one sample's residual
+of ``KNEE_FIT_DELTA_PENALTY_MPS2 · Δ`` m/s² (it also fixes knots without usable samples, in turns)."""
 KNEE_FIT_SMOOTH_S = 0.03
 """σ of the Gaussian applied to both sides of the constraint, s."""
 KNEE_FIT_YAW_MAX_RADPS = 0.25
 """Samples where either sensor's rate about the vertical exceeds this (turns) are not used, rad/s."""
 KNEE_FIT_MIN_RATE_RADPS = 0.2
 """Samples where the two segments are (nearly) still are not used: they carry no lever-arm information."""
-KNEE_FIT_MAX_RESIDUAL_MPS2 = 1.0
+KNEE_FIT_MAX_RESIDUAL_MPS2 = 0.2
 """A fit whose robust residual scale exceeds this is not used. Rigid segments on a hinge, synchronised sensors
-and good tilt estimates leave 0.02–0.1 m/s² (simulated straight walking), up to ≈ 0.9 with turns (the
-estimates' relative tilt error); soft tissue, a sliding knee or poor tilts leave more."""
+and good tilt estimates leave 0.01–0.08 m/s² (the simulated suite, turns and 50 Hz included: median 0.019,
+max 0.083); soft tissue, a sliding knee or poor tilts leave more — the real recordings of ``../shared/data``
+0.25–0.7, with biases up to 3 m/s² and relative-angle corrections of 5–19°, fits not to be trusted."""
 KNEE_FIT_MAX_BIAS_MPS2 = 1.5
 """A fitted accelerometer bias larger than this (≈ 0.15 g; MEMS offsets are tens of mg) marks a poor fit (on
 the real recordings of ``../shared/data``, which have no standing period, the fits come out with 2–10 m/s²)."""
@@ -79,7 +100,7 @@ class KneeFit:
     bias_shank_mps2, bias_thigh_mps2 : (2,) float64
         Accelerometer biases (b_x, b_y) of the two sensors, m/s².
     delta_rad : float
-        Correction of the relative angle ``φ̂_t − φ̂_s``, rad.
+        Mean correction of the relative angle ``φ_t − φ_s`` over the fitted span (δ(t)'s knots), rad.
     residual_scale_mps2 : float
         Robust scale (1.4826 · median) of the fit's residual norm, m/s².
     n_samples : int
@@ -178,25 +199,38 @@ def _knee_normal_equations(
     terms_s: FloatArray,
     terms_t: FloatArray,
     x: FloatArray,
+    knot: NDArray[np.int64],
+    frac: FloatArray,
     weight: FloatArray,
     normal_out: FloatArray,
     rhs_out: FloatArray,
     rnorm_out: FloatArray,
+    accumulate: bool,
 ) -> None:  # pragma: no cover - compiled
-    """Gauss–Newton normal equations ``Σ w JᵀJ``, ``Σ w Jᵀρ`` of the knee residual at ``x``, and ``‖ρ‖``.
+    """Gauss–Newton normal equations ``Σ w JᵀJ``, ``Σ w Jᵀρ`` of the knee residual at ``x``, and ``‖ρ‖``
+    (only ``‖ρ‖`` without ``accumulate``).
 
     With ``M(c, s) = [[c, −s], [s, c]]`` built from the smoothed cos/sin of :func:`_smoothed_terms_kernel`,
-    ``A = F − M₀ b − M₂ r`` per sensor and ``ρ = A_s − R(δ) A_t``; ``x = (r_s, r_t, b_s, b_t, δ)`` (9,).
+    ``A = F − M₀ b − M₂ r`` per sensor and ``ρ = A_s − R(δ) A_t``; ``x = (r_s, r_t, b_s, b_t, c₀ … c_K−1)``
+    with δ at sample k the linear spline ``(1 − frac_k)·c[knot_k] + frac_k·c[knot_k + 1]`` (K ≥ 2).
     """
     m = terms_s.shape[0]
-    for i in range(9):
-        rhs_out[i] = 0.0
-        for j in range(9):
-            normal_out[i, j] = 0.0
-    jac = np.empty((2, 9))
-    cd = math.cos(x[8])
-    sd = math.sin(x[8])
+    p = x.shape[0]
+    if accumulate:
+        for i in range(p):
+            rhs_out[i] = 0.0
+            for j in range(p):
+                normal_out[i, j] = 0.0
+    jac = np.empty((2, 10))
+    col = np.empty(10, dtype=np.int64)
+    for i in range(8):
+        col[i] = i
     for k in range(m):
+        j0 = knot[k]
+        fk = frac[k]
+        delta = (1.0 - fk) * x[8 + j0] + fk * x[9 + j0]
+        cd = math.cos(delta)
+        sd = math.sin(delta)
         c0s, s0s, c2s, s2s = terms_s[k, 2], terms_s[k, 3], terms_s[k, 4], terms_s[k, 5]
         c0t, s0t, c2t, s2t = terms_t[k, 2], terms_t[k, 3], terms_t[k, 4], terms_t[k, 5]
         asx = terms_s[k, 0] - (c0s * x[4] - s0s * x[5]) - (c2s * x[0] - s2s * x[1])
@@ -206,6 +240,8 @@ def _knee_normal_equations(
         r0 = asx - (cd * atx - sd * aty)
         r1 = asy - (sd * atx + cd * aty)
         rnorm_out[k] = math.sqrt(r0 * r0 + r1 * r1)
+        if not accumulate:
+            continue
         # ∂ρ/∂r_s = −M₂,s ; ∂ρ/∂b_s = −M₀,s
         jac[0, 0] = -c2s
         jac[0, 1] = s2s
@@ -224,17 +260,21 @@ def _knee_normal_equations(
         jac[0, 7] = -cd * s0t - sd * c0t
         jac[1, 6] = sd * c0t + cd * s0t
         jac[1, 7] = -sd * s0t + cd * c0t
-        # ∂ρ/∂δ = −R'(δ) A_t, R' = [[−sin, −cos], [cos, −sin]]
-        jac[0, 8] = sd * atx + cd * aty
-        jac[1, 8] = -cd * atx + sd * aty
+        # ∂ρ/∂δ = −R'(δ) A_t, R' = [[−sin, −cos], [cos, −sin]], spread on the two knots
+        d0 = sd * atx + cd * aty
+        d1 = -cd * atx + sd * aty
+        jac[0, 8] = (1.0 - fk) * d0
+        jac[1, 8] = (1.0 - fk) * d1
+        jac[0, 9] = fk * d0
+        jac[1, 9] = fk * d1
+        col[8] = 8 + j0
+        col[9] = 9 + j0
         wk = weight[k]
-        for i in range(9):
-            rhs_out[i] += wk * (jac[0, i] * r0 + jac[1, i] * r1)
-            for j in range(i, 9):
-                normal_out[i, j] += wk * (jac[0, i] * jac[0, j] + jac[1, i] * jac[1, j])
-    for i in range(9):
-        for j in range(i):
-            normal_out[i, j] = normal_out[j, i]
+        for i in range(10):
+            ci = col[i]
+            rhs_out[ci] += wk * (jac[0, i] * r0 + jac[1, i] * r1)
+            for j in range(10):
+                normal_out[ci, col[j]] += wk * (jac[0, i] * jac[0, j] + jac[1, i] * jac[1, j])
 
 
 def _rate(signals: SegmentSignals, estimate: TiltEstimate) -> FloatArray:
@@ -328,31 +368,52 @@ def fit_knee_constraint(
     g, g2 = gaussian_kernels(KNEE_FIT_SMOOTH_S, dt)
     m = idx.size
     terms = []
-    for sig, est in ((shank, shank_estimate), (thigh, thigh_estimate)):
+    # The shank's tilt for the shank; the thigh's from it and the gyros' difference (the knee's flexion rate),
+    # its offset the estimates' median difference: the estimates' short errors are not the same on the two
+    # sensors, the gyros' difference is exact over a stride (its slow drift is δ's).
+    phi_s = np.ascontiguousarray(shank_estimate.phi_rad, dtype=np.float64)
+    flexion = np.empty(n)
+    flexion[0] = 0.0
+    np.cumsum(0.5 * (wt - ws)[1:] + 0.5 * (wt - ws)[:-1], out=flexion[1:])
+    flexion *= dt
+    offset = float(np.median((np.asarray(thigh_estimate.phi_rad) - phi_s - flexion)[idx]))
+    phi_t = np.ascontiguousarray(phi_s + flexion + offset)
+    for phi_in, sig in ((phi_s, shank), (phi_t, thigh)):
         out = np.empty((m, 6))
         _smoothed_terms_kernel(
-            np.ascontiguousarray(est.phi_rad, dtype=np.float64),
+            phi_in,
             np.ascontiguousarray(sig.acc_mps2[:, :2], dtype=np.float64),
             idx, g, g2, out,
         )  # fmt: skip
         terms.append(out)
-    x = np.zeros(9)  # (r_s, r_t, b_s, b_t, δ)
+    # δ(t): a linear spline with knots every KNEE_FIT_DELTA_KNOT_S over the fitted span
+    pos = (idx - idx[0]).astype(np.float64) * (dt / KNEE_FIT_DELTA_KNOT_S)
+    n_knots = max(2, math.ceil(float(pos[-1])) + 1)
+    knot = np.minimum(np.floor(pos).astype(np.int64), n_knots - 2)
+    frac = pos - knot
+    p = 8 + n_knots
+    diff = np.diff(np.eye(n_knots), axis=0)
+    penalty = np.zeros((p, p))
+    penalty[8:, 8:] = KNEE_FIT_DELTA_PENALTY_MPS2**2 * (diff.T @ diff)
+    x = np.zeros(p)  # (r_s, r_t, b_s, b_t, δ knots)
     weight = np.ones(m)
     rnorm = np.empty(m)
-    normal = np.empty((9, 9))
-    rhs = np.empty(9)
+    normal = np.empty((p, p))
+    rhs = np.empty(p)
     scale = math.nan
-    for _ in range(KNEE_FIT_ITERATIONS):
-        _knee_normal_equations(terms[0], terms[1], x, weight, normal, rhs, rnorm)
+    c_first, c_last = KNEE_FIT_CAUCHY
+    for it in range(KNEE_FIT_ITERATIONS):
+        _knee_normal_equations(terms[0], terms[1], x, knot, frac, weight, normal, rhs, rnorm, True)
         try:
-            step = np.linalg.solve(normal, -rhs)
+            step = np.linalg.solve(normal + penalty, -(rhs + penalty @ x))
         except np.linalg.LinAlgError:
             return None
         x += step
-        _knee_normal_equations(terms[0], terms[1], x, weight, normal, rhs, rnorm)
+        _knee_normal_equations(terms[0], terms[1], x, knot, frac, weight, normal, rhs, rnorm, False)
         scale = 1.4826 * float(np.median(rnorm)) + 1e-6
-        weight = 1.0 / (1.0 + (rnorm / (2.5 * scale)) ** 2)
-        if float(np.max(np.abs(step))) < 1e-6:
+        c = max(c_last, c_first * 0.5**it)
+        weight = 1.0 / (1.0 + (rnorm / (c * scale)) ** 2)
+        if c == c_last and float(np.max(np.abs(step))) < 1e-5:
             break
     if not np.all(np.isfinite(x)):
         return None
@@ -361,7 +422,7 @@ def fit_knee_constraint(
         r_thigh_m=x[2:4].copy(),
         bias_shank_mps2=x[4:6].copy(),
         bias_thigh_mps2=x[6:8].copy(),
-        delta_rad=float(x[8]),
+        delta_rad=float(np.mean(x[8:])),
         residual_scale_mps2=scale,
         n_samples=int(m),
     )

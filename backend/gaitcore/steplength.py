@@ -318,6 +318,15 @@ class FootModel:
         leg geometry's vertical ankle-to-ankle difference (paper eq. 32) fixes how far the trailing heel has
         lifted; the trailing pitch is solved from it (:func:`trailing_pitch_from_height_rad`).
         ``"nominal"``: ``θ_s,trail + trail_ankle_angle_rad``.
+    trail_height_std_m, trail_pitch_std_rad : float
+        ``trail_pitch="height"``: how far the ankle height implied by the leg geometry is trusted (the foot
+        dimensions entered for the patient, good to a cm or two, and the tilts' ankle-height difference) and
+        how far the nominal pitch ``θ_s,trail + trail_ankle_angle_rad`` is (ankle angles at terminal stance
+        vary from person to person and with speed). The pitch is the most probable under both
+        (:func:`trailing_pitch_rad`). When the heel has lifted far, the ankle height barely changes with the
+        pitch (the foot nears upright over its ball) and the exact inversion turns a 2 cm error in the
+        entered ankle-to-MTP length into a pitch 15° off and steps 3 cm long (simulated fast walking); the
+        nominal pitch then weighs in. ``trail_height_std_m = 0``: the exact inversion.
     reference : {"print", "heel"}
         ``"print"`` (default): the heel *print* (where the heel stood on the floor, as a walkway sees it; a
         foot on its ball left its heel print one heel-to-MTP length behind the MTP joints).
@@ -327,6 +336,8 @@ class FootModel:
     lead_ankle_angle_rad: float = 0.1
     trail_ankle_angle_rad: float = 0.25
     trail_pitch: Literal["height", "nominal"] = "height"
+    trail_height_std_m: float = 0.01
+    trail_pitch_std_rad: float = math.radians(15.0)
     reference: Literal["print", "heel"] = "print"
 
     def __post_init__(self) -> None:
@@ -334,6 +345,14 @@ class FootModel:
             value = float(getattr(self, name))
             if not (math.isfinite(value) and abs(value) <= math.radians(45.0)):
                 raise ConfigurationError(f"FootModel.{name}: expected |angle| <= 45°, got {value!r} rad")
+        if not (math.isfinite(self.trail_height_std_m) and self.trail_height_std_m >= 0.0):
+            raise ConfigurationError(
+                f"FootModel.trail_height_std_m: expected a finite value >= 0, got {self.trail_height_std_m!r}"
+            )
+        if not (math.isfinite(self.trail_pitch_std_rad) and self.trail_pitch_std_rad > 0.0):
+            raise ConfigurationError(
+                f"FootModel.trail_pitch_std_rad: expected a finite value > 0, got {self.trail_pitch_std_rad!r}"
+            )
         if self.reference not in ("print", "heel"):
             raise ConfigurationError(
                 f"FootModel.reference: expected 'print' or 'heel', got {self.reference!r}"
@@ -376,6 +395,72 @@ def trailing_pitch_from_height_rad(ankle_height_m: ArrayLike, lengths: SegmentLe
     R, gamma = math.hypot(a, h), math.atan2(a, h)
     beta = np.arccos(np.clip(y / R, -1.0, 1.0)) - gamma
     return np.asarray(np.clip(beta, -gamma, 0.0), dtype=np.float64)
+
+
+TRAILING_PITCH_GRID = 33
+"""Coarse candidate pitches of :func:`trailing_pitch_rad` over ``[−γ, 0]`` (about 2° apart), refined by
+Newton steps."""
+TRAILING_PITCH_REFINE = 6
+
+
+def trailing_pitch_rad(
+    ankle_height_m: ArrayLike,
+    nominal_pitch_rad: ArrayLike,
+    lengths: SegmentLengths,
+    height_std_m: float,
+    pitch_std_rad: float,
+) -> FloatArray:
+    """Pitch of a foot on its ball from its ankle height and a nominal pitch, each with its uncertainty, rad.
+
+    The β in ``[−γ, 0]`` (:func:`trailing_pitch_from_height_rad`) minimising
+    ``((y(β) − y) / σ_y)² + ((β − β_nom) / σ_β)²`` with ``y(β) = −a sin β + h cos β = R cos(β + γ)``
+    (:func:`ankle_height_above_floor_m`): the exact inversion where the height pins the pitch down, drawn
+    towards the nominal pitch where it does not (near ``−γ``, ``dy/dβ → 0``). The best of a coarse grid,
+    then Newton steps. ``σ_y = 0``: the exact inversion.
+
+    Parameters
+    ----------
+    ankle_height_m, nominal_pitch_rad : array_like
+        Ankle height above the floor (m) and the nominal pitch (rad), broadcast together.
+    lengths : SegmentLengths
+    height_std_m : float
+        σ_y, m (≥ 0).
+    pitch_std_rad : float
+        σ_β, rad (> 0).
+
+    Returns
+    -------
+    float64 array (broadcast shape), rad (≤ 0)
+    """
+    y, nominal = np.broadcast_arrays(
+        np.asarray(ankle_height_m, dtype=np.float64), np.asarray(nominal_pitch_rad, dtype=np.float64)
+    )
+    if height_std_m <= 0.0:
+        return trailing_pitch_from_height_rad(y, lengths)
+    a, h = lengths.ankle_to_mtp_m, lengths.ankle_height_m
+    R, gamma = math.hypot(a, h), math.atan2(a, h)
+    wy, wb = 1.0 / height_std_m**2, 1.0 / pitch_std_rad**2
+
+    def objective(b: FloatArray, y_: FloatArray, nominal_: FloatArray) -> FloatArray:
+        return np.asarray(wy * (R * np.cos(b + gamma) - y_) ** 2 + wb * (b - nominal_) ** 2)
+
+    grid = np.linspace(-gamma, 0.0, TRAILING_PITCH_GRID)
+    beta = grid[np.argmin(objective(grid, y[..., None], nominal[..., None]), axis=-1)]
+    cost = objective(beta, y, nominal)
+    for _ in range(TRAILING_PITCH_REFINE):  # Newton (Gauss–Newton where not convex), steps that lower it kept
+        height = R * np.cos(beta + gamma)
+        dy = -R * np.sin(beta + gamma)  # dy/dβ; d²y/dβ² = −height
+        grad = wy * (height - y) * dy + wb * (beta - nominal)
+        curv = wy * (dy * dy - (height - y) * height) + wb
+        curv = np.where(curv > 0.0, curv, wy * dy * dy + wb)
+        step = grad / curv
+        for scale in (1.0, 0.5, 0.25):
+            trial = np.clip(beta - scale * step, -gamma, 0.0)
+            trial_cost = objective(trial, y, nominal)
+            better = trial_cost < cost
+            beta, cost = np.where(better, trial, beta), np.where(better, trial_cost, cost)
+            step = np.where(better, 0.0, step)
+    return np.asarray(beta, dtype=np.float64)
 
 
 def heel_forward_of_ankle_m(
@@ -421,7 +506,8 @@ def heel_correction_m(
     The leading foot is pitched ``β_lead = θ_s,lead + lead_ankle_angle_rad``. The trailing foot is pitched
     ``θ_s,trail + trail_ankle_angle_rad`` (``trail_pitch="nominal"`` or no height difference given), or —
     ``trail_pitch="height"`` with ``ankle_height_difference_m`` — by the pitch that puts its ankle at the
-    height the leg geometry implies: ``height(β_lead) − Δy`` above the floor. The correction is the
+    height the leg geometry implies, ``height(β_lead) − Δy`` above the floor, weighed against the nominal
+    one (:func:`trailing_pitch_rad`). The correction is the
     difference of the two heel offsets (:func:`heel_forward_of_ankle_m`). Two flat feet give 0.
 
     Parameters
@@ -442,8 +528,12 @@ def heel_correction_m(
     beta_trail = np.asarray(theta_shank_trail_rad, dtype=np.float64) + foot.trail_ankle_angle_rad
     if foot.trail_pitch == "height" and ankle_height_difference_m is not None:
         dy = np.asarray(ankle_height_difference_m, dtype=np.float64)
-        beta_trail = trailing_pitch_from_height_rad(
-            ankle_height_above_floor_m(beta_lead, lengths) - dy, lengths
+        beta_trail = trailing_pitch_rad(
+            ankle_height_above_floor_m(beta_lead, lengths) - dy,
+            beta_trail,
+            lengths,
+            foot.trail_height_std_m,
+            foot.trail_pitch_std_rad,
         )
     lead = heel_forward_of_ankle_m(beta_lead, lengths, foot.reference)
     trail = heel_forward_of_ankle_m(beta_trail, lengths, foot.reference)

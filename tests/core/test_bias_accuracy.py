@@ -98,9 +98,10 @@ def test_gyro_bias_within_20_percent_after_10s_of_walking(i: int) -> None:
 
 
 def test_knee_constraint_observes_the_accelerometer_bias_across_gravity() -> None:
-    """b_ax (across standing gravity) is a tilt offset for a shank alone (2 sensors: the estimate carries no
-    information, median error ≈ median |true| on the bench) and observable through the knee constraint
-    (4 sensors: median error 0.02 m/s² on the bench; *not* within 20 % for every sensor, ~70 % are)."""
+    """b_ax (across standing gravity): with the knee constraint (4 sensors) every sensor within target after
+    10 s of walking here (the largest error 0.38× its tolerance; on the bench's standard suite 87–94 % of the
+    sensors are, median error 0.006–0.007 m/s²); for a shank alone (2 sensors) it is a tilt offset, and the
+    estimate carries no information (median error ≈ median |true| on the bench)."""
     four, two = [], []
     for i in range(len(SESSIONS)):
         rec = recording(i)
@@ -116,6 +117,9 @@ def test_knee_constraint_observes_the_accelerometer_bias_across_gravity() -> Non
             AnalysisConfig(sensors=2, method="best"),
         )
         for loc, (est, true) in bias_errors(i).items():
+            assert within(est[0] - true[0], true[0], ACC_ABS_TOL_MPS2), (
+                f"{SESSIONS[i][0].name} {loc}: b_ax {est[0]:.3f} m/s², true {true[0]:.3f} m/s²"
+            )
             if loc.endswith("shank"):
                 four.append(abs(est[0] - true[0]))
                 seg = alone.segments[loc]  # type: ignore[index]
@@ -123,5 +127,4 @@ def test_knee_constraint_observes_the_accelerometer_bias_across_gravity() -> Non
                 assert seg.calibration is not None
                 true_2 = (seg.calibration.sensor_to_sagittal @ rec.sensors[loc].acc_bias_mps2[k - 1])[0]
                 two.append(abs(float(seg.estimate.bias_acc_mps2[k - 1, 0]) - true_2))
-    assert float(np.median(four)) < 0.05, four
-    assert float(np.median(four)) < 0.5 * float(np.median(two)), (four, two)
+    assert float(np.median(four)) < 0.2 * float(np.median(two)), (four, two)

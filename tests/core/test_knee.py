@@ -89,10 +89,30 @@ def test_lever_arms_biases_and_segment_directions(rate_hz: float, seed: int, sid
     # directions = the mounting angles (the simulated sensors sit on the segment line)
     assert abs(_wrap_deg(fit.shank_direction_rad - shank.mounting_angle_rad)) < 0.5
     assert abs(_wrap_deg(fit.thigh_direction_rad - thigh.mounting_angle_rad)) < 1.5  # measured ≤ 0.8°
-    # both accelerometer biases, across gravity too (measured ≤ 0.10 m/s²; the biases are up to 0.39)
+    # both accelerometer biases, across gravity too (measured ≤ 0.031 m/s², 50 Hz; the biases are up to 0.39)
     for sensor, b in ((shank, fit.bias_shank_mps2), (thigh, fit.bias_thigh_mps2)):
         truth = (sensor.acc_bias_mps2 @ sensor.sensor_to_sagittal.T)[:, :2].mean(axis=0)
-        assert float(np.max(np.abs(b - truth))) < 0.15
+        assert float(np.max(np.abs(b - truth))) < 0.05
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_a_drifting_relative_angle_does_not_move_the_biases(seed: int) -> None:
+    """The thigh's angle relative to the shank is the integral of the gyros' difference; a residual gyro bias
+    makes it drift (0.3 °/s: 6° over the walk), which the spline δ(t) takes up instead of the biases
+    (measured ≤ 0.011 m/s² of change)."""
+    rec = recording(seed, 4.0)
+    for side in ("left", "right"):
+        shank, shank_est, thigh, thigh_est = _leg(rec, side)
+        fit = fit_knee_constraint(shank, shank_est, thigh, thigh_est)
+        off = replace(thigh_est, bias_gyr_z_radps=thigh_est.bias_gyr_z_radps + math.radians(0.3))
+        drifted = fit_knee_constraint(shank, shank_est, thigh, off)
+        assert fit is not None
+        assert drifted is not None
+        for a, b in (
+            (fit.bias_shank_mps2, drifted.bias_shank_mps2),
+            (fit.bias_thigh_mps2, drifted.bias_thigh_mps2),
+        ):
+            assert float(np.max(np.abs(a - b))) < 0.02
 
 
 @pytest.mark.parametrize("seed", SEEDS)

@@ -37,6 +37,7 @@ from gaitcore.steplength import (
     swing_intervals,
     three_sensor_step_lengths,
     trailing_pitch_from_height_rad,
+    trailing_pitch_rad,
 )
 from gaitcore.types import FloatArray, SegmentSignals, TiltEstimate
 
@@ -113,10 +114,64 @@ def test_heel_correction_height_mode_recovers_true_pitch() -> None:
     beta_l, beta_t = math.radians(15.0), math.radians(-30.0)
     dy = float(ankle_height_above_floor_m(beta_l, L) - ankle_height_above_floor_m(beta_t, L))
     th_l, th_t = math.radians(5.0), math.radians(-40.0)
-    foot = FootModel(lead_ankle_angle_rad=beta_l - th_l)
+    foot = FootModel(lead_ankle_angle_rad=beta_l - th_l, trail_height_std_m=0.0)  # the exact inversion
     got = float(heel_correction_m(th_l, th_t, L, foot, ankle_height_difference_m=dy))
     want = float(heel_forward_of_ankle_m(beta_l, L) - heel_forward_of_ankle_m(beta_t, L))
     assert got == pytest.approx(want, abs=1e-9)
+    # the default weighs the nominal pitch (θ_s,trail + 14° = −26°) in, a little: here the height pins β down
+    default = float(
+        heel_correction_m(
+            th_l, th_t, L, FootModel(lead_ankle_angle_rad=beta_l - th_l), ankle_height_difference_m=dy
+        )
+    )
+    assert default == pytest.approx(want, abs=0.005)
+
+
+def test_trailing_pitch_is_the_exact_inversion_with_a_precise_height() -> None:
+    beta = np.radians(np.linspace(-55.0, 0.0, 12))
+    y = ankle_height_above_floor_m(beta, L)
+    got = trailing_pitch_rad(y, np.zeros_like(beta), L, height_std_m=1e-6, pitch_std_rad=math.radians(15.0))
+    np.testing.assert_allclose(got, beta, atol=math.radians(0.1))  # the grid's spacing
+    exact = trailing_pitch_rad(y, np.zeros_like(beta), L, height_std_m=0.0, pitch_std_rad=1.0)
+    np.testing.assert_allclose(exact, beta, atol=1e-9)
+
+
+def test_trailing_pitch_is_the_minimum_of_its_objective() -> None:
+    """Independent reference: the objective's minimum over a fine grid (0.003° apart). Where two local minima
+    cost nearly the same either pitch is right; the objective reached is what is compared."""
+    rng = np.random.default_rng(4)
+    y = rng.uniform(0.05, 0.2, 400)  # up to beyond what the foot can reach (R ≈ 0.16 m)
+    nominal = np.radians(rng.uniform(-70.0, 5.0, 400))
+    sy, sb = 0.01, math.radians(15.0)
+    a, h = L.ankle_to_mtp_m, L.ankle_height_m
+
+    def objective(beta: np.ndarray) -> np.ndarray:
+        yy, nn = (y, nominal) if beta.ndim == 1 else (y[:, None], nominal[:, None])
+        return ((-a * np.sin(beta) + h * np.cos(beta) - yy) / sy) ** 2 + ((beta - nn) / sb) ** 2
+
+    got = trailing_pitch_rad(y, nominal, L, sy, sb)
+    assert np.all((got <= 0.0) & (got >= -math.atan2(a, h)))
+    fine = np.linspace(-math.atan2(a, h), 0.0, 20001)
+    best = objective(fine[None, :]).min(axis=1)
+    np.testing.assert_allclose(objective(got), best, rtol=1e-6, atol=1e-6)
+
+
+def test_trailing_pitch_with_a_foot_measured_short_stays_near_the_truth() -> None:
+    """A heel lifted far (fast walking): the ankle stands nearly above the ball of the foot, where its height
+    barely changes with the pitch. The clinic entered the ankle-to-MTP length 2 cm short: the exact inversion
+    finds no pitch that high and lands at the upright foot; weighed against the nominal pitch it stays close."""
+    true_foot = SegmentLengths(0.43, 0.41, 0.45, 0.47, 0.055, 0.075, 0.17)
+    entered = SegmentLengths(0.43, 0.41, 0.45, 0.47, 0.055, 0.075, 0.15)
+    beta_true = math.radians(-42.0)
+    y = float(ankle_height_above_floor_m(beta_true, true_foot))
+    nominal = math.radians(-32.0)  # θ_s,trail + trail_ankle_angle_rad, 10° off
+    print_true = float(heel_forward_of_ankle_m(beta_true, true_foot))
+    errors = {}
+    for std in (0.0, FootModel().trail_height_std_m):
+        beta = float(trailing_pitch_rad(y, nominal, entered, std, FootModel().trail_pitch_std_rad))
+        errors[std] = abs(float(heel_forward_of_ankle_m(beta, entered)) - print_true)
+    assert errors[0.0] > 0.05  # the heel print 5 cm off: a step 5 cm long
+    assert errors[FootModel().trail_height_std_m] < 0.01
 
 
 def test_inertial_acceleration_of_a_sensor_at_rest_is_zero() -> None:
@@ -360,8 +415,9 @@ def test_four_sensor_with_true_angles_and_unequal_legs() -> None:
             rec.tilt_rad, hs, rec.sample_rate_hz, _lengths(rec), pelvic_obliquity=oblique
         )
         errs[oblique] = _rms((np.array([s.length_m for s in steps]) - truth)[m])
-    assert errs[True] < 0.02
-    assert errs[False] > 2.0 * errs[True]
+    assert errs[True] < 0.02  # measured 1.3 cm RMS
+    # measured 2.4 cm (2.7 with the exact height inversion, FootModel.trail_height_std_m = 0)
+    assert errs[False] > 1.5 * errs[True]
 
 
 @pytest.mark.parametrize("kind", ["normal", "pd", "fast"])

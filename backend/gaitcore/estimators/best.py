@@ -172,6 +172,11 @@ class BestEstimatorConfig:
         correction must catch grows with the time since the last standing period (a shank's sagittal gyro
         bias is hardly observable while walking); at 15° a few minutes of continuous walking went past the
         gate and were no longer corrected.
+    stride_gravity_short_bout_spread_rad : float
+        A walking bout of only three usable strides is used only if their per-stride errors agree within
+        this, rad: with one of them disturbed (a trip in a short walk: −3°, +5°, +1° on the simulated suite)
+        the median of three is a wrong value as often as not, and a short walk between two standing periods
+        has not drifted far (the smoother's standing anchors hold it). Longer bouts are median-filtered.
     stride_gravity_ramp_s : float
         The correction ramps to 0 over this long beyond a bout's first and last stride where the bout meets
         standing (across a turn it is carried over instead), s.
@@ -212,6 +217,7 @@ class BestEstimatorConfig:
     stride_gravity_yaw_max_radps: float = 0.2
     stride_gravity_median_strides: int = 7
     stride_gravity_max_rad: float = 30.0 * _DEG
+    stride_gravity_short_bout_spread_rad: float = 3.0 * _DEG
     stride_gravity_ramp_s: float = 1.0
     model_window_motion_s: float = 120.0
 
@@ -230,6 +236,7 @@ class BestEstimatorConfig:
             "known_acc_bias_prior_mps2": self.known_acc_bias_prior_mps2,
             "stride_gravity_yaw_max_radps": self.stride_gravity_yaw_max_radps,
             "stride_gravity_max_rad": self.stride_gravity_max_rad,
+            "stride_gravity_short_bout_spread_rad": self.stride_gravity_short_bout_spread_rad,
             "stride_gravity_ramp_s": self.stride_gravity_ramp_s,
             "observable_std_fraction": self.observable_std_fraction,
         }
@@ -442,7 +449,8 @@ def stride_gravity_correction_rad(
     (the stride's heading change over its duration; a limb's own rotations about the vertical average out over
     a stride) is at most ``stride_gravity_yaw_max_radps``: a turn's centripetal acceleration does not average
     out. The per-stride ε
-    are median-filtered over ``stride_gravity_median_strides``, interpolated between the window centres within
+    are median-filtered over ``stride_gravity_median_strides`` (a bout of only three strides is used when they
+    agree, ``stride_gravity_short_bout_spread_rad``), interpolated between the window centres within
     a walking bout and carried across a gap without standing (a turn: held at each side's edge value and
     interpolated between them), and ramped to 0 over ``stride_gravity_ramp_s`` towards standing (the
     smoother's own anchor) or the ends of the recording.
@@ -506,7 +514,12 @@ def stride_gravity_correction_rad(
     breaks = np.flatnonzero(a[1:] > b[:-1] + round(0.5 * fs)) + 1
     ramp = config.stride_gravity_ramp_s * fs
     h = config.stride_gravity_median_strides // 2
-    bouts = [(lo, hi) for lo, hi in itertools.pairwise([0, *breaks.tolist(), eps.shape[0]]) if hi - lo >= 3]
+    bouts = [
+        (lo, hi)
+        for lo, hi in itertools.pairwise([0, *breaks.tolist(), eps.shape[0]])
+        if hi - lo > 3
+        or (hi - lo == 3 and float(np.ptp(eps[lo:hi])) <= config.stride_gravity_short_bout_spread_rad)
+    ]
     standing = signals.standing
     # A gap between two bouts without standing in it (a turn, whose windows were skipped, or an irregular
     # stretch): the correction is carried across it — held at each bout's edge value and interpolated
