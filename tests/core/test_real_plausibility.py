@@ -45,7 +45,8 @@ KNOWN_FAILURES = {
     "pd-fog-apdm/pt5_visit_27.1_tbc_walklr_1_trial_1.csv.gz": (
         "very slow shuffling with long freezing: with the right thigh turned round (its own sign was a coin "
         "toss) the right steps are positive but short — medians left ≈ 0.18 m, right ≈ 0.10 m (the "
-        "2-sensor integration: 0.26 / 0.21 m); which side's geometry is right is not known"
+        "2-sensor integration: 0.26 / 0.21 m). Their sum, the stride, agrees with the foot sensors' ZUPT "
+        "strides (test_footpath.py: +13 %); how it splits between the feet is not known"
     ),
 }
 
