@@ -33,9 +33,7 @@ from numpy.typing import NDArray
 
 from gaitcore.conventions import G_MPS2
 from gaitcore.errors import ConfigurationError, SignalError
-from gaitcore.types import FloatArray
-
-IntArray = NDArray[np.int64]
+from gaitcore.types import FloatArray, IntArray
 
 
 @dataclass(frozen=True)

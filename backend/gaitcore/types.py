@@ -15,6 +15,7 @@ from gaitcore.errors import SignalError
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
+IntArray = NDArray[np.int64]
 Segment = Literal["shank", "thigh"]
 
 
