@@ -150,7 +150,7 @@ REFERENCE_FILES = (
 )
 STRIDE_TOLERANCE = 0.2
 """The 4-sensor stride median within this of the feet's (their own disagreement is up to 15 %); the 2-sensor
-integration's pt5 strides (0.26 + 0.21 m) would be 60 % off."""
+integration's pt5 stride (0.38 m, two successive unflagged steps) is 31 % long."""
 
 
 def _foot_signals(path: Path, side: str) -> tuple[np.ndarray, np.ndarray, float]:
