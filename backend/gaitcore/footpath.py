@@ -29,11 +29,10 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
-from numpy.typing import NDArray
 
 from gaitcore.conventions import G_MPS2
 from gaitcore.errors import ConfigurationError, SignalError
-from gaitcore.types import FloatArray, IntArray
+from gaitcore.types import BoolArray, FloatArray, IntArray
 
 
 @dataclass(frozen=True)
@@ -106,7 +105,7 @@ class FootStrides:
     length_m: FloatArray
     vertical_m: FloatArray
     heading_change_rad: FloatArray
-    trusted: NDArray[np.bool_]
+    trusted: BoolArray
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -169,8 +168,12 @@ def stance_runs(
     acc_mps2: FloatArray, gyr_radps: FloatArray, sample_rate_hz: float, config: FootPathConfig
 ) -> tuple[IntArray, IntArray]:
     """Start and stop (exclusive) of the foot's stance runs, (m,) each."""
+    n = acc_mps2.shape[0]
     w = max(1, round(config.window_s * sample_rate_hz))
-    kernel = np.ones(w) / w
+    if n < w:
+        empty = np.zeros(0, dtype=np.int64)
+        return empty, empty.copy()
+    kernel = np.ones(w) / w  # zero-padded at the ends: the first and last w/2 samples read as moving
     gyr_norm = np.convolve(np.linalg.norm(gyr_radps, axis=1), kernel, mode="same")
     acc_dev = np.convolve(np.abs(np.linalg.norm(acc_mps2, axis=1) - G_MPS2), kernel, mode="same")
     still = (gyr_norm < config.stance_gyr_radps) & (acc_dev < config.stance_acc_mps2)
@@ -203,7 +206,7 @@ def foot_strides(
     """
     acc = np.ascontiguousarray(acc_mps2, dtype=np.float64)
     gyr = np.ascontiguousarray(gyr_radps, dtype=np.float64)
-    if acc.ndim != 2 or acc.shape[1] != 3 or gyr.shape != acc.shape:
+    if acc.ndim != 2 or acc.shape[1] != 3 or gyr.shape != acc.shape or acc.shape[0] == 0:
         raise SignalError(
             f"foot_strides: expected acc and gyr of shape (n, 3), got {acc.shape} and {gyr.shape}"
         )

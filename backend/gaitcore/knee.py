@@ -57,19 +57,19 @@ KNEE_FIT_ITERATIONS = 10
 """Gauss–Newton iterations at most (the Cauchy scale narrows over the first four; on the simulated suite the
 biases are settled to 1e-4 m/s² after ten)."""
 KNEE_FIT_CAUCHY = (2.5, 0.35)
-"""Scale of the Cauchy weights, in robust residual scales: the first iteration's value, halved each
-iteration down to the last one. Rigid segments on a hinge obey the constraint; heel-strike transients (the
+"""Scale of the Cauchy weights, in robust residual scales: the first weighted iteration's value (the first
+solve is unweighted), halved each iteration down to the last one. Rigid segments on a hinge obey the constraint; heel-strike transients (the
 skin and strap ringing against the bone), soft tissue and the tilts' short errors do not, and as one-sided
 outliers a mild weighting lets them pull the biases (a factor 2.5 left b_x 0.02 m/s² off on the simulated
 suite); the fit follows the samples that hold the constraint. Starting mild keeps it from locking on a
 wrong solution from x = 0."""
 KNEE_FIT_DELTA_KNOT_S = 0.5
-"""Knot spacing of δ(t), the correction of the relative angle (linear spline), s. The thigh's angle relative
+"""Knot spacing of δ(t), the correction of the relative angle (linear spline), s of fitted samples. The thigh's angle relative
 to the shank comes from the two gyros (exact over a stride, drifting slowly with their residual biases and
 out-of-plane motion); δ(t) takes up the drift. A constant δ left b_x 0.01–0.02 m/s² off."""
 KNEE_FIT_DELTA_PENALTY_MPS2 = 10.0
-"""Penalty on δ's change between neighbouring knots: a change of Δ rad costs as much as one sample's residual
-of ``KNEE_FIT_DELTA_PENALTY_MPS2 · Δ`` m/s² (it also fixes knots without usable samples, in turns)."""
+"""Penalty on δ's change between neighbouring knots, m/s² per rad: a change of Δ rad costs as much as one
+sample's residual of ``KNEE_FIT_DELTA_PENALTY_MPS2 · Δ`` m/s²."""
 KNEE_FIT_SMOOTH_S = 0.03
 """σ of the Gaussian applied to both sides of the constraint, s."""
 KNEE_FIT_YAW_MAX_RADPS = 0.25
@@ -100,7 +100,8 @@ class KneeFit:
     bias_shank_mps2, bias_thigh_mps2 : (2,) float64
         Accelerometer biases (b_x, b_y) of the two sensors, m/s².
     delta_rad : float
-        Mean correction of the relative angle ``φ_t − φ_s`` over the fitted span (δ(t)'s knots), rad.
+        Mean of δ(t)'s knots: the correction of the relative angle taken as ``φ̂_s`` + the gyros' flexion
+        integral + its median offset from ``φ̂_t − φ̂_s`` (so ≈ 0 when the estimates agree with the gyros), rad.
     residual_scale_mps2 : float
         Robust scale (1.4826 · median) of the fit's residual norm, m/s².
     n_samples : int
@@ -376,7 +377,8 @@ def fit_knee_constraint(
     flexion[0] = 0.0
     np.cumsum(0.5 * (wt - ws)[1:] + 0.5 * (wt - ws)[:-1], out=flexion[1:])
     flexion *= dt
-    offset = float(np.median((np.asarray(thigh_estimate.phi_rad) - phi_s - flexion)[idx]))
+    rel = (np.asarray(thigh_estimate.phi_rad) - phi_s - flexion)[idx]
+    offset = float(np.median(np.angle(np.exp(1j * (rel - rel[0]))))) + float(rel[0])  # wrapped near rel[0]
     phi_t = np.ascontiguousarray(phi_s + flexion + offset)
     for phi_in, sig in ((phi_s, shank), (phi_t, thigh)):
         out = np.empty((m, 6))
@@ -386,8 +388,10 @@ def fit_knee_constraint(
             idx, g, g2, out,
         )  # fmt: skip
         terms.append(out)
-    # δ(t): a linear spline with knots every KNEE_FIT_DELTA_KNOT_S over the fitted span
-    pos = (idx - idx[0]).astype(np.float64) * (dt / KNEE_FIT_DELTA_KNOT_S)
+    # δ(t): a linear spline with knots every KNEE_FIT_DELTA_KNOT_S of fitted samples (gaps — standing, turns —
+    # take no knots, so their number stays bounded by KNEE_FIT_MAX_SAMPLES however long the window is)
+    sub = max(1, int(np.median(np.diff(idx)))) if m > 1 else 1
+    pos = np.arange(m, dtype=np.float64) * (sub * dt / KNEE_FIT_DELTA_KNOT_S)
     n_knots = max(2, math.ceil(float(pos[-1])) + 1)
     knot = np.minimum(np.floor(pos).astype(np.int64), n_knots - 2)
     frac = pos - knot
@@ -402,6 +406,7 @@ def fit_knee_constraint(
     rhs = np.empty(p)
     scale = math.nan
     c_first, c_last = KNEE_FIT_CAUCHY
+    c = math.inf  # the Cauchy scale of the current weights (none yet)
     for it in range(KNEE_FIT_ITERATIONS):
         _knee_normal_equations(terms[0], terms[1], x, knot, frac, weight, normal, rhs, rnorm, True)
         try:
@@ -409,12 +414,12 @@ def fit_knee_constraint(
         except np.linalg.LinAlgError:
             return None
         x += step
+        if c == c_last and float(np.max(np.abs(step))) < 1e-5:  # settled under the final weights
+            break
         _knee_normal_equations(terms[0], terms[1], x, knot, frac, weight, normal, rhs, rnorm, False)
         scale = 1.4826 * float(np.median(rnorm)) + 1e-6
         c = max(c_last, c_first * 0.5**it)
         weight = 1.0 / (1.0 + (rnorm / (c * scale)) ** 2)
-        if c == c_last and float(np.max(np.abs(step))) < 1e-5:
-            break
     if not np.all(np.isfinite(x)):
         return None
     return KneeFit(

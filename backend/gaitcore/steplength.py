@@ -401,6 +401,7 @@ TRAILING_PITCH_GRID = 33
 """Coarse candidate pitches of :func:`trailing_pitch_rad` over ``[−γ, 0]`` (about 2° apart), refined by
 Newton steps."""
 TRAILING_PITCH_REFINE = 6
+"""Newton steps after the coarse grid (each with a halving line search)."""
 
 
 def trailing_pitch_rad(
@@ -460,6 +461,7 @@ def trailing_pitch_rad(
             better = trial_cost < cost
             beta, cost = np.where(better, trial, beta), np.where(better, trial_cost, cost)
             step = np.where(better, 0.0, step)
+    beta = np.where(np.isfinite(y) & np.isfinite(nominal), beta, np.nan)  # no data: no pitch
     return np.asarray(beta, dtype=np.float64)
 
 

@@ -372,3 +372,42 @@ def test_tilt_targets_hold_through_a_five_minute_continuous_walk(loc: str) -> No
     if loc.endswith("shank"):
         without = _tilt_errors_deg(_continuous_walk(400.0, 1), loc, BestEstimatorConfig(stride_gravity=False))
         assert float(np.max(np.abs(without))) > 10.0
+
+
+def _three_stride_walk(errors_deg: tuple[float, float, float]) -> tuple[SegmentSignals, np.ndarray]:
+    """A segment swinging once a second whose stride-mean specific force says the estimate (φ̂ = 0) is off by
+    ``errors_deg`` in its three stride windows (mid-swing to mid-swing, as the correction cuts them)."""
+    from gaitcore.estimators.best import STRIDE_SWING_MIN_DEG
+    from gaitcore.events import EventConfig, detect_swings
+
+    fs = 100.0
+    t = np.arange(0.0, 4.6, 1.0 / fs)  # five swings
+    wave = np.sin(2 * math.pi * t)
+    rate = 3.0 * np.maximum(wave, 0.0) - 0.4 * np.maximum(-wave, 0.0)  # forward swings, slow stance
+    _, _, peaks, _ = detect_swings(rate, fs, EventConfig(min_swing_deg=STRIDE_SWING_MIN_DEG))
+    mid = (peaks[:-1] + peaks[1:]) // 2
+    assert mid.size == 4, "three stride windows expected"
+    eps = np.zeros(t.size)
+    for k, e in enumerate(errors_deg):
+        eps[mid[k] : mid[k + 1]] = math.radians(e)
+    acc = np.column_stack([-G_MPS2 * np.sin(eps), G_MPS2 * np.cos(eps), np.zeros_like(t)])
+    gyr = np.column_stack([np.zeros_like(t), np.zeros_like(t), rate])
+    return SegmentSignals(t, acc, gyr, fs, "thigh"), mid
+
+
+@pytest.mark.parametrize(("errors_deg", "used"), [((1.0, 1.5, 2.0), True), ((-3.0, 5.0, 1.0), False)])
+def test_a_three_stride_bout_is_corrected_only_when_its_strides_agree(
+    errors_deg: tuple[float, float, float], used: bool
+) -> None:
+    from gaitcore.estimators.best import stride_gravity_correction_rad
+
+    signals, mid = _three_stride_walk(errors_deg)
+    n = signals.n_samples
+    eps = stride_gravity_correction_rad(
+        signals, np.zeros(n), np.zeros((n, 2)), np.zeros(n), np.zeros(2), BestEstimatorConfig()
+    )
+    centre = int(0.5 * (mid[1] + mid[2]))  # the middle window's centre
+    if used:  # the 3-stride median there: 1.5°
+        assert math.degrees(eps[centre]) == pytest.approx(1.5, abs=0.05)
+    else:  # −3°, +5°, +1°: a trip in a short walk; the median of three would be a guess
+        np.testing.assert_array_equal(eps, 0.0)

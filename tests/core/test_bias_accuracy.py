@@ -99,8 +99,8 @@ def test_gyro_bias_within_20_percent_after_10s_of_walking(i: int) -> None:
 
 def test_knee_constraint_observes_the_accelerometer_bias_across_gravity() -> None:
     """b_ax (across standing gravity): with the knee constraint (4 sensors) every sensor within target after
-    10 s of walking here (the largest error 0.38× its tolerance; on the bench's standard suite 87–94 % of the
-    sensors are, median error 0.006–0.007 m/s²); for a shank alone (2 sensors) it is a tilt offset, and the
+    10 s of walking here (the largest error 0.38× its tolerance; on the bench's standard suite 91–94 % of the
+    sensors are, median error 0.005–0.008 m/s²); for a shank alone (2 sensors) it is a tilt offset, and the
     estimate carries no information (median error ≈ median |true| on the bench)."""
     four, two = [], []
     for i in range(len(SESSIONS)):

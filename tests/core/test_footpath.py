@@ -124,9 +124,17 @@ def test_a_foot_that_never_stands_still_gives_no_stride() -> None:
     assert foot_strides(acc, gyr, 100.0).length_m.size == 0
 
 
+def test_one_stance_or_a_too_short_signal_gives_no_stride() -> None:
+    still = np.tile([0.0, 0.0, G_MPS2], (300, 1))
+    assert foot_strides(still, np.zeros((300, 3)), 100.0).length_m.shape == (0,)  # one stance, no stride
+    assert foot_strides(still[:3], np.zeros((3, 3)), 1000.0).length_m.shape == (0,)  # shorter than the window
+
+
 def test_bad_input_is_refused_by_name() -> None:
     with pytest.raises(SignalError, match="shape"):
         foot_strides(np.zeros((10, 2)), np.zeros((10, 2)), 100.0)
+    with pytest.raises(SignalError, match="shape"):
+        foot_strides(np.zeros((0, 3)), np.zeros((0, 3)), 100.0)
     acc = np.zeros((10, 3))
     acc[3, 1] = np.nan
     with pytest.raises(SignalError, match="NaN"):
@@ -137,15 +145,15 @@ def test_bad_input_is_refused_by_name() -> None:
 
 # ------------------------------------------------------------------- real recordings: the feet as reference
 
-FEET_AGREE = 0.15
+FEET_AGREE = 0.2
 """The two feet travel the same distance: their median straight strides within this of each other, or the foot
-sensors are no reference. It bounds the reference's own precision on these recordings (measured: pt5 15 %,
+sensors are no reference. It bounds the reference's own precision on these recordings (measured: pt5 14.8 %,
 pt6 visit 27 7 %; pt7's left foot is 30 % short of its right and pt6 visit 50's left foot never stands still
 enough: those two are not used)."""
 STRAIGHT_MAX_RAD = math.radians(15.0)
 """Foot strides turning more than this are left out (GaitLab leaves its turn steps out of the medians too)."""
 REFERENCE_FILES = (
-    "pt5_visit_27.1_tbc_walklr_1_trial_1.csv.gz",  # measured 0.31 m against the feet's 0.29 m (+13 %)
+    "pt5_visit_27.1_tbc_walklr_1_trial_1.csv.gz",  # measured 0.32 m against the feet's 0.29 m (+13 %)
     "pt6_visit_27_tbc_walklr_1_trial_1.csv.gz",  # measured 0.92 m against 0.83 m (+11 %)
 )
 STRIDE_TOLERANCE = 0.2

@@ -131,7 +131,7 @@ def test_trailing_pitch_is_the_exact_inversion_with_a_precise_height() -> None:
     beta = np.radians(np.linspace(-55.0, 0.0, 12))
     y = ankle_height_above_floor_m(beta, L)
     got = trailing_pitch_rad(y, np.zeros_like(beta), L, height_std_m=1e-6, pitch_std_rad=math.radians(15.0))
-    np.testing.assert_allclose(got, beta, atol=math.radians(0.1))  # the grid's spacing
+    np.testing.assert_allclose(got, beta, atol=math.radians(0.1))  # Newton's, after a 2° grid
     exact = trailing_pitch_rad(y, np.zeros_like(beta), L, height_std_m=0.0, pitch_std_rad=1.0)
     np.testing.assert_allclose(exact, beta, atol=1e-9)
 
@@ -632,3 +632,15 @@ def test_solve_alternating_steps_end_anchor() -> None:
     exact = s.copy()
     exact[1:] = s[1:] + s[:-1]
     np.testing.assert_allclose(solve_alternating_steps(exact, anchor_m=0.45, end_anchor_m=0.0), s, atol=0.01)
+
+
+def test_foot_model_refuses_bad_uncertainties() -> None:
+    with pytest.raises(ValueError, match=r"FootModel\.trail_height_std_m"):
+        FootModel(trail_height_std_m=-0.01)
+    with pytest.raises(ValueError, match=r"FootModel\.trail_pitch_std_rad"):
+        FootModel(trail_pitch_std_rad=0.0)
+
+
+def test_trailing_pitch_of_a_missing_height_is_missing() -> None:
+    got = trailing_pitch_rad(np.array([0.12, np.nan]), np.array([np.nan, -0.3]), L, 0.01, 0.26)
+    assert np.isnan(got).all()
