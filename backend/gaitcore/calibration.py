@@ -54,6 +54,8 @@ BoolArray = NDArray[np.bool_]
 STANDING_ACC_TOL_MPS2 = 0.5
 STANDING_GYR_TOL_RADPS = 0.25
 STANDING_MIN_S = 1.0
+STANDING_WINDOW_S = 0.25
+"""Length of the moving averages of the quiet test, s."""
 WALKING_RMS_RADPS = 0.3
 MIN_WALKING_S = 3.0
 MIN_AXIS_DOMINANCE = 0.7
@@ -255,8 +257,10 @@ def detect_standing(
     acc_tol_mps2: float = STANDING_ACC_TOL_MPS2,
     gyr_tol_radps: float = STANDING_GYR_TOL_RADPS,
     min_duration_s: float = STANDING_MIN_S,
+    window_s: float = STANDING_WINDOW_S,
 ) -> BoolArray:
-    """Quiet samples: ``|‖a‖ − G| < acc_tol`` and ``‖ω‖ < gyr_tol`` (0.25 s averages), for ≥ ``min_duration_s``.
+    """Quiet samples: ``|‖a‖ − G| < acc_tol`` and ``‖ω‖ < gyr_tol`` (``window_s`` averages; the specific
+    force's variance over the window below ``acc_tol²``), for ≥ ``min_duration_s``.
 
     Parameters
     ----------
@@ -269,7 +273,7 @@ def detect_standing(
     (n,) bool
     """
     n = _check(acc_mps2, gyr_radps, sample_rate_hz)
-    w = max(1, round(0.25 * sample_rate_hz))
+    w = max(1, round(window_s * sample_rate_hz))
     quiet = np.zeros(n, dtype=np.bool_)
     if n:
         _quiet_kernel(

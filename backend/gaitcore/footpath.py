@@ -12,7 +12,8 @@ ever standing still gives no stride.
 
 Method, per foot (any sensor frame; only gravity's direction is used):
 
-1. **Stance**: ``‖ω‖`` and ``|‖f‖ − G|`` below thresholds over a short moving window.
+1. **Stance**: ``‖ω‖`` and ``|‖f‖ − G|`` below thresholds over a short moving window — the standing test of
+   :func:`gaitcore.calibration.detect_standing`, with the foot's window and thresholds.
 2. **One stride** from the last sample of one stance to the first of the next: the orientation starts from
    the mean specific force of the stance (up = world z; the heading is arbitrary and does not matter for a
    length), the gyro bias is the stance's mean rate; rates are integrated (first order, rotation matrices),
@@ -30,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from gaitcore.calibration import detect_standing
 from gaitcore.conventions import G_MPS2
 from gaitcore.errors import ConfigurationError, SignalError
 from gaitcore.types import BoolArray, FloatArray, IntArray
@@ -167,20 +169,19 @@ def _up_rotation(f: FloatArray) -> FloatArray:
 def stance_runs(
     acc_mps2: FloatArray, gyr_radps: FloatArray, sample_rate_hz: float, config: FootPathConfig
 ) -> tuple[IntArray, IntArray]:
-    """Start and stop (exclusive) of the foot's stance runs, (m,) each."""
-    n = acc_mps2.shape[0]
-    w = max(1, round(config.window_s * sample_rate_hz))
-    if n < w:
-        empty = np.zeros(0, dtype=np.int64)
-        return empty, empty.copy()
-    kernel = np.ones(w) / w  # zero-padded at the ends: the first and last w/2 samples read as moving
-    gyr_norm = np.convolve(np.linalg.norm(gyr_radps, axis=1), kernel, mode="same")
-    acc_dev = np.convolve(np.abs(np.linalg.norm(acc_mps2, axis=1) - G_MPS2), kernel, mode="same")
-    still = (gyr_norm < config.stance_gyr_radps) & (acc_dev < config.stance_acc_mps2)
+    """Start and stop (exclusive) of the foot's stance runs, (m,) each: the standing test of
+    :func:`gaitcore.calibration.detect_standing` with the foot's short window and thresholds."""
+    still = detect_standing(
+        acc_mps2,
+        gyr_radps,
+        sample_rate_hz,
+        acc_tol_mps2=config.stance_acc_mps2,
+        gyr_tol_radps=config.stance_gyr_radps,
+        min_duration_s=config.min_stance_s,
+        window_s=config.window_s,
+    )
     edges = np.diff(np.concatenate(([0], still.astype(np.int8), [0])))
-    starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
-    keep = (stops - starts) >= max(2, round(config.min_stance_s * sample_rate_hz))
-    return starts[keep].astype(np.int64), stops[keep].astype(np.int64)
+    return np.flatnonzero(edges == 1).astype(np.int64), np.flatnonzero(edges == -1).astype(np.int64)
 
 
 def foot_strides(

@@ -161,20 +161,27 @@ STRIDE_TOLERANCE = 0.2
 integration's pt5 stride (0.38 m, two successive unflagged steps) is 31 % long."""
 
 
-def _foot_signals(path: Path, side: str) -> tuple[np.ndarray, np.ndarray, float]:
-    """A foot sensor's columns of a PD freezing-of-gait file (``../shared/data/README.md``)."""
+def _foot_signals(path: Path) -> tuple[dict[str, tuple[np.ndarray, np.ndarray]], float]:
+    """Both foot sensors' columns of a PD freezing-of-gait file (``../shared/data/README.md``), read once."""
     with gzip.open(path, "rt") as fh:
         header = fh.readline().strip().split(",")
-    names = ["time", *(f"imu_foot_{side}_{q}{a}" for q in "ag" for a in "xyz")]
+    names = ["time", *(f"imu_foot_{side}_{q}{a}" for side in "lr" for q in "ag" for a in "xyz")]
     data = np.loadtxt(path, delimiter=",", skiprows=1, usecols=[header.index(n) for n in names])
     fs = 1.0 / float(np.median(np.diff(data[:, 0])))
-    return np.ascontiguousarray(data[:, 1:4]), np.ascontiguousarray(data[:, 4:7]), fs
+    feet = {
+        side: (
+            np.ascontiguousarray(data[:, 1 + 6 * k : 4 + 6 * k]),
+            np.ascontiguousarray(data[:, 4 + 6 * k : 7 + 6 * k]),
+        )
+        for k, side in enumerate("lr")
+    }
+    return feet, fs
 
 
 def _feet_reference_m(path: Path) -> tuple[float, float]:
+    feet, fs = _foot_signals(path)
     medians = []
-    for side in ("l", "r"):
-        acc, gyr, fs = _foot_signals(path, side)
+    for acc, gyr in feet.values():
         s = foot_strides(acc, gyr, fs)
         straight = np.abs(s.heading_change_rad) < STRAIGHT_MAX_RAD
         medians.append(float(np.median(s.length_m[s.trusted & straight & (s.length_m > 0.05)])))
