@@ -13,7 +13,9 @@ Method
 3. **Walking** samples: 1 s moving RMS of the gyro with its vertical component removed (turns rotate the
    limb about the vertical) above 0.3 rad/s.
 4. **Sagittal axis**: principal axis (SVD) of those horizontal gyro samples while walking. A leg segment
-   swings about one horizontal axis. The sensor is *not walking-like* (:class:`CalibrationError`) when
+   swings about one horizontal axis. That axis is perpendicular to the measured "up", which is gravity plus
+   the accelerometer bias; it is then refined to the principal axis of the full rates over walking without
+   turns (:func:`_refined_axis`), the axis the limb actually swings about. The sensor is *not walking-like* (:class:`CalibrationError`) when
    there are < 3 s of such motion, when the main axis carries < 70 % of the energy, when the swing is
    weak (< 0.5 rad/s RMS shank, < 0.3 thigh) or when it is not periodic at stride lags (head nods,
    sit-to-stand).
@@ -65,6 +67,15 @@ MIN_STRIDE_PERIODICITY = 0.1
 STRIDE_PERIOD_RANGE_S = (0.7, 2.5)
 UPRIGHT_MAX_DEG = 35.0
 """Quiet bouts whose gravity is further than this from the walking mean are not standing (sitting, lying)."""
+AXIS_REFINE_TURN_RADPS = 0.2
+"""Walking samples whose 1 s mean rate about the vertical stays below this (no turn) refine the sagittal axis
+from the full gyro, rad/s (see :func:`calibrate_sensor`, step 4)."""
+AXIS_REFINE_MAX_DEG = 3.0
+"""The refined axis is used when it is at most this far from the horizontal one, deg: an accelerometer bias
+across the limb tilts the measured "up" by ``atan(b / G)`` (±40 mg → 2.3°; the simulated suite: up to 2.6°).
+Farther points at a limb whose rotation is not one sagittal swing — yaw and roll coupled into it — and there
+the horizontal axis is kept: on the real recordings of ``../shared/data`` the full rates' axis is 6–70° from
+the horizontal one for most sensors (0.5–5° for the rest)."""
 MEAN_GAIT_TILT_DEG: dict[Segment, float] = {"shank": -15.0, "thigh": 8.0}
 """Mean segment tilt θ̄ over a stride of level walking (normative gait data, e.g. Winter, *Biomechanics and
 Motor Control of Human Movement*: the thigh swings between about +25° and −10°, the shank between about +20°
@@ -402,6 +413,41 @@ def _frame(up: FloatArray, z: FloatArray, mean_tilt_rad: float = 0.0) -> FloatAr
     return np.vstack([x, y, z])
 
 
+def _principal_axis(w: FloatArray) -> tuple[FloatArray, float]:
+    """Unit eigenvector of the largest eigenvalue of the centred scatter of ``w`` (m, 3), and its energy share."""
+    mean_w = w.mean(axis=0)
+    scatter = w.T @ w - w.shape[0] * np.outer(mean_w, mean_w)
+    energy, vectors = np.linalg.eigh(scatter)
+    energy = np.maximum(energy, 0.0)
+    return vectors[:, -1] / np.linalg.norm(vectors[:, -1]), float(energy[-1] / max(energy.sum(), 1e-300))
+
+
+def _refined_axis(
+    gyr_radps: FloatArray, up: FloatArray, walking: BoolArray, axis: FloatArray, sample_rate_hz: float
+) -> FloatArray:
+    """The sagittal axis from the full gyro over straight walking (step 4), else ``axis``.
+
+    ``axis`` is the principal axis of the rates with their component along the measured "up" removed, so it is
+    perpendicular to "up" by construction — but "up" is gravity *plus the accelerometer bias*: a bias ``b_z``
+    across the limb tilts it, and the axis with it, by ``atan(b_z / G)`` (on the simulated suite up to 2.6°).
+    The planar models then see the limb swing about an axis that is not the one it turns about: the knee
+    constraint's accelerometer biases came out up to 0.02 m/s² off, and the standing bias along gravity
+    missed ``b_z² / 2G``. The full rates' principal axis over walking without turns (1 s mean rate about
+    "up" below ``AXIS_REFINE_TURN_RADPS``) is the axis the limb swings about; it is used when it has
+    ``MIN_WALKING_S`` of samples and lies within ``AXIS_REFINE_MAX_DEG`` of ``axis``.
+    """
+    yaw_mean = _moving_average(gyr_radps @ up, max(1, round(sample_rate_hz)))
+    straight = walking & (np.abs(yaw_mean) < AXIS_REFINE_TURN_RADPS)
+    if int(np.count_nonzero(straight)) < MIN_WALKING_S * sample_rate_hz:
+        return axis
+    full, _ = _principal_axis(gyr_radps[straight])
+    if float(full @ axis) < 0.0:
+        full = -full
+    if float(full @ axis) < math.cos(math.radians(AXIS_REFINE_MAX_DEG)):
+        return axis
+    return np.asarray(full, dtype=np.float64)
+
+
 def calibrate_sensor(
     acc_mps2: FloatArray, gyr_radps: FloatArray, sample_rate_hz: float, segment: Segment
 ) -> SensorCalibration:
@@ -489,18 +535,13 @@ def calibrate_sensor_with_masks(
         )
     # Principal axis of the walking rotation: the eigenvector of the largest eigenvalue of the 3 × 3
     # scatter matrix of the centred rates (= the first right singular vector of the centred samples).
-    w = gyr_h[walking]
-    mean_w = w.mean(axis=0)
-    scatter = w.T @ w - n_walk * np.outer(mean_w, mean_w)
-    energy, vectors = np.linalg.eigh(scatter)
-    energy = np.maximum(energy, 0.0)
-    dominance = float(energy[-1] / energy.sum())
-    axis = vectors[:, -1] / np.linalg.norm(vectors[:, -1])
+    axis, dominance = _principal_axis(gyr_h[walking])
     if dominance < MIN_AXIS_DOMINANCE:
         raise CalibrationError(
             f"{segment} sensor: not walking-like: no dominant horizontal rotation axis ({100 * dominance:.0f} % "
             f"of the swing about the main axis, need {100 * MIN_AXIS_DOMINANCE:.0f} %); is it on the leg?"
         )
+    axis = _refined_axis(gyr_radps, up, walking, axis, sample_rate_hz)
     rate = gyr_radps @ axis
     rate_walking = rate[walking]
     amp = float(np.sqrt(np.mean(rate_walking**2)))

@@ -46,7 +46,9 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 from numpy.typing import NDArray
+from scipy.linalg import solve_banded
 
+from gaitcore.integrate import cumulative_integral
 from gaitcore.types import BoolArray, FloatArray, SegmentSignals, TiltEstimate
 
 KNEE_FIT_MAX_SAMPLES = 15000
@@ -63,10 +65,13 @@ skin and strap ringing against the bone), soft tissue and the tilts' short error
 outliers a mild weighting lets them pull the biases (a factor 2.5 left b_x 0.02 m/s² off on the simulated
 suite); the fit follows the samples that hold the constraint. Starting mild keeps it from locking on a
 wrong solution from x = 0."""
-KNEE_FIT_DELTA_KNOT_S = 0.5
+KNEE_FIT_DELTA_KNOT_S = 0.25
 """Knot spacing of δ(t), the correction of the relative angle (linear spline), s of fitted samples. The thigh's angle relative
-to the shank comes from the two gyros (exact over a stride, drifting slowly with their residual biases and
-out-of-plane motion); δ(t) takes up the drift. A constant δ left b_x 0.01–0.02 m/s² off."""
+to the shank comes from the two gyros (exact over a stride up to the integration rule, drifting slowly with
+their residual biases, noise and out-of-plane motion); δ(t) takes up the drift. A constant δ left b_x
+0.01–0.02 m/s² off; knots every 0.5 s instead of 0.25 s: 95 % of the simulated suite's sensors within
+target instead of 97 %, every 0.1–0.15 s no better. The knot block of the normal equations is tridiagonal
+(:func:`solve_bordered_tridiagonal`), so their number costs little."""
 KNEE_FIT_DELTA_PENALTY_MPS2 = 10.0
 """Penalty on δ's change between neighbouring knots, m/s² per rad: a change of Δ rad costs as much as one
 sample's residual of ``KNEE_FIT_DELTA_PENALTY_MPS2 · Δ`` m/s²."""
@@ -78,8 +83,8 @@ KNEE_FIT_MIN_RATE_RADPS = 0.2
 """Samples where the two segments are (nearly) still are not used: they carry no lever-arm information."""
 KNEE_FIT_MAX_RESIDUAL_MPS2 = 0.2
 """A fit whose robust residual scale exceeds this is not used. Rigid segments on a hinge, synchronised sensors
-and good tilt estimates leave 0.01–0.08 m/s² (the simulated suite, turns and 50 Hz included: median 0.019,
-max 0.083); soft tissue, a sliding knee or poor tilts leave more — the real recordings of ``../shared/data``
+and good tilt estimates leave 0.01–0.06 m/s² (the simulated suite, turns and 50 Hz included: median 0.018,
+max 0.053); soft tissue, a sliding knee or poor tilts leave more — the real recordings of ``../shared/data``
 0.25–0.7, with biases up to 3 m/s² and relative-angle corrections of 5–19°, fits not to be trusted."""
 KNEE_FIT_MAX_BIAS_MPS2 = 1.5
 """A fitted accelerometer bias larger than this (≈ 0.15 g; MEMS offsets are tens of mg) marks a poor fit (on
@@ -278,6 +283,34 @@ def _knee_normal_equations(
                 normal_out[ci, col[j]] += wk * (jac[0, i] * jac[0, j] + jac[1, i] * jac[1, j])
 
 
+def solve_bordered_tridiagonal(matrix: FloatArray, rhs: FloatArray, n_dense: int) -> FloatArray:
+    """Solve ``matrix · x = rhs`` for a symmetric matrix whose trailing block is tridiagonal (p, p).
+
+    The knee fit's normal equations: ``n_dense`` parameters coupled to everything, then the spline knots of δ,
+    each coupled only to its neighbours (a sample touches two knots, the penalty links neighbours). Schur
+    complement on the dense block with a banded solve of the knot block (``scipy.linalg.solve_banded``):
+    O(p) instead of the dense solve's O(p³) — at 0.25 s knots, 120 s of walking gives ~500 knots.
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        A singular system.
+    """
+    a = matrix[:n_dense, :n_dense]
+    b = matrix[:n_dense, n_dense:]
+    c = matrix[n_dense:, n_dense:]
+    k = c.shape[0]
+    bands = np.zeros((3, k))
+    bands[0, 1:] = np.diagonal(c, 1)
+    bands[1] = np.diagonal(c)
+    bands[2, :-1] = np.diagonal(c, -1)
+    rhs_a, rhs_k = rhs[:n_dense], rhs[n_dense:]
+    solved = solve_banded((1, 1), bands, np.column_stack([b.T, rhs_k]), check_finite=False)
+    c_inv_bt, c_inv_rk = solved[:, :n_dense], solved[:, n_dense]
+    x_a = np.linalg.solve(a - b @ c_inv_bt, rhs_a - b @ c_inv_rk)
+    return np.concatenate([x_a, c_inv_rk - c_inv_bt @ x_a])
+
+
 def _rate(signals: SegmentSignals, estimate: TiltEstimate) -> FloatArray:
     bias = np.nan_to_num(estimate.bias_gyr_z_radps, nan=0.0)
     return np.asarray(signals.gyr_z_radps - bias, dtype=np.float64)
@@ -373,10 +406,7 @@ def fit_knee_constraint(
     # its offset the estimates' median difference: the estimates' short errors are not the same on the two
     # sensors, the gyros' difference is exact over a stride (its slow drift is δ's).
     phi_s = np.ascontiguousarray(shank_estimate.phi_rad, dtype=np.float64)
-    flexion = np.empty(n)
-    flexion[0] = 0.0
-    np.cumsum(0.5 * (wt - ws)[1:] + 0.5 * (wt - ws)[:-1], out=flexion[1:])
-    flexion *= dt
+    flexion = cumulative_integral(wt - ws, dt)
     rel = (np.asarray(thigh_estimate.phi_rad) - phi_s - flexion)[idx]
     offset = float(np.median(np.angle(np.exp(1j * (rel - rel[0]))))) + float(rel[0])  # wrapped near rel[0]
     phi_t = np.ascontiguousarray(phi_s + flexion + offset)
@@ -410,7 +440,7 @@ def fit_knee_constraint(
     for it in range(KNEE_FIT_ITERATIONS):
         _knee_normal_equations(terms[0], terms[1], x, knot, frac, weight, normal, rhs, rnorm, True)
         try:
-            step = np.linalg.solve(normal + penalty, -(rhs + penalty @ x))
+            step = solve_bordered_tridiagonal(normal + penalty, -(rhs + penalty @ x), 8)
         except np.linalg.LinAlgError:
             return None
         x += step

@@ -52,6 +52,7 @@ from numpy.typing import ArrayLike, NDArray
 from gaitcore.anthropometry import SegmentLengths
 from gaitcore.conventions import G_MPS2, SIDES, Location, Side, location, other_side
 from gaitcore.errors import ConfigurationError, NotEnoughGaitError, SignalError
+from gaitcore.integrate import cumulative_integral
 from gaitcore.types import BoolArray, FloatArray, SegmentSignals, TiltEstimate
 
 IntArray = NDArray[np.int64]
@@ -1325,22 +1326,6 @@ def solve_alternating_steps(
     return np.asarray(sol, dtype=np.float64)
 
 
-def _cumtrapz(y: FloatArray, dt: float) -> FloatArray:
-    """Cumulative integral along axis 0, starting at 0: over each sample interval the integral of the cubic
-    through the four neighbouring samples, ``dt (−y₋₁ + 13 y₀ + 13 y₁ − y₂) / 24`` (trapezoidal at the ends).
-
-    A swinging shank's acceleration has much of its energy near 5–10 Hz; at 50 Hz the trapezoidal rule's
-    O(dt²) error biased the 2-sensor strides by −1.6 cm with ideal sensors (−0.3 cm at 100 Hz).
-    """
-    y = np.asarray(y, dtype=np.float64)
-    seg = 0.5 * (y[1:] + y[:-1]) * dt
-    if y.shape[0] >= 4:
-        seg[1:-1] = dt * (-y[:-3] + 13.0 * y[1:-2] + 13.0 * y[2:-1] - y[3:]) / 24.0
-    out = np.zeros_like(y)
-    out[1:] = np.cumsum(seg, axis=0)
-    return out
-
-
 def foot_flat_intervals(
     heel_strikes_idx: ArrayLike,
     n_samples: int,
@@ -1475,7 +1460,7 @@ def fit_ankle_lever_m(
     if iv.shape[0] < 4:
         return None
     dt = 1.0 / sample_rate_hz
-    vel = _cumtrapz(np.asarray(acc_inertial_mps2, dtype=np.float64), dt)
+    vel = cumulative_integral(np.asarray(acc_inertial_mps2, dtype=np.float64), dt)
     omega, _ = _rotation_terms(
         np.asarray(phi_rad, dtype=np.float64), np.asarray(rate_radps, dtype=np.float64)
     )
@@ -1620,8 +1605,8 @@ def ankle_strides_m(
     """
     dt = 1.0 / sample_rate_hz
     a = np.asarray(acc_inertial_mps2, dtype=np.float64)[:, 0]
-    vel = _cumtrapz(a, dt)
-    pos = _cumtrapz(vel, dt)
+    vel = cumulative_integral(a, dt)
+    pos = cumulative_integral(vel, dt)
     omega, rot = _rotation_terms(
         np.asarray(phi_rad, dtype=np.float64), np.asarray(rate_radps, dtype=np.float64)
     )

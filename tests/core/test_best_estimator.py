@@ -81,6 +81,32 @@ def test_pure_rotation_integrates_exactly() -> None:
     assert np.max(np.abs(out.phi_rad - phi)) < math.radians(0.05)
 
 
+@pytest.mark.parametrize(("fs", "max_ratio"), [(50.0, 0.5), (100.0, 0.2)])
+def test_gyro_increments_are_fourth_order(fs: float, max_ratio: float) -> None:
+    """A swing-like rotation (2 Hz and 6 Hz, up to 3 rad/s) with its exact rate: the four-point rule's increments
+    (``cubic_increments``, gaitcore.integrate) keep φ 0.05° (50 Hz) / 0.004° (100 Hz) off where the trapezoid's
+    are 0.12° / 0.03° off — fourth order against second (the knee constraint's biases follow these errors)."""
+    t = np.arange(round(12 * fs)) / fs
+    w = 2.0 * np.pi * 1.0  # sin²(w τ): 2 Hz
+    walk = t >= 2.0
+    tau = np.maximum(t - 2.0, 0.0)
+    swing = 0.35 * np.sin(w * tau) ** 2 + 0.05 * np.sin(3 * w * tau) ** 2
+    swing_rate = 0.35 * w * np.sin(2 * w * tau) + 0.15 * w * np.sin(6 * w * tau)
+    onset = 1.0 - np.exp(-((tau / 0.5) ** 4))  # a smooth start (no rule integrates a kink to fourth order)
+    onset_rate = 4.0 * tau**3 / 0.5**4 * np.exp(-((tau / 0.5) ** 4))
+    phi = 0.1 + onset * swing
+    rate = onset_rate * swing + onset * swing_rate
+    acc = np.column_stack([G_MPS2 * np.sin(phi), G_MPS2 * np.cos(phi), np.zeros(t.size)])
+    gyr = np.column_stack([np.zeros(t.size), np.zeros(t.size), rate])
+    sig = SegmentSignals(t, acc, gyr, fs, "shank", t < 2.0)
+    errors = {}
+    for cubic in (True, False):
+        out = BestEstimator(replace(BestEstimatorConfig(), cubic_increments=cubic)).estimate(sig)
+        errors[cubic] = float(np.degrees(np.max(np.abs(out.phi_rad - phi)[walk])))
+    assert errors[True] < max_ratio * errors[False], errors
+    assert errors[True] < 0.06, errors
+
+
 def test_no_standing_period_gives_nan_mounting() -> None:
     sig = quasi_static_signals(np.full(500, 0.2), standing_s=0.0)
     out = BestEstimator().estimate(sig)

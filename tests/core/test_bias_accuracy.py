@@ -99,8 +99,8 @@ def test_gyro_bias_within_20_percent_after_10s_of_walking(i: int) -> None:
 
 def test_knee_constraint_observes_the_accelerometer_bias_across_gravity() -> None:
     """b_ax (across standing gravity): with the knee constraint (4 sensors) every sensor within target after
-    10 s of walking here (the largest error 0.38× its tolerance; on the bench's standard suite 91–94 % of the
-    sensors are, median error 0.005–0.008 m/s²); for a shank alone (2 sensors) it is a tilt offset, and the
+    10 s of walking here (the largest error 0.38× its tolerance; on the bench's standard suite 97 % of the
+    sensors are, median error 0.005 m/s²); for a shank alone (2 sensors) it is a tilt offset, and the
     estimate carries no information (median error ≈ median |true| on the bench)."""
     four, two = [], []
     for i in range(len(SESSIONS)):
@@ -128,3 +128,29 @@ def test_knee_constraint_observes_the_accelerometer_bias_across_gravity() -> Non
                 true_2 = (seg.calibration.sensor_to_sagittal @ rec.sensors[loc].acc_bias_mps2[k - 1])[0]
                 two.append(abs(float(seg.estimate.bias_acc_mps2[k - 1, 0]) - true_2))
     assert float(np.median(four)) < 0.2 * float(np.median(two)), (four, two)
+
+
+def test_fast_walking_at_50_hz_keeps_the_knee_constraint_biases() -> None:
+    """b_ax through the knee constraint on fast walking sampled at 50 Hz (8 seeds, 32 sensors): median error
+    below 0.012 m/s². The tilts are integrated from the gyro; with the trapezoid (second order) their
+    sample-level errors at 50 Hz put the biases 0.026 m/s² off in the median (19 of 32 sensors within target),
+    with the four-point rule 0.008 (28 of 32) — gaitcore.integrate."""
+    scenario = GaitScenario(name="bias-fast-50hz", kind="fast", sample_rate_hz=50.0, walk_distance_m=18.0)
+    errors = []
+    for seed in range(8):
+        rec = simulate(scenario, seed)
+        k = cut_index(rec)
+        inputs = {
+            loc: SensorInput(s.acc_mps2[:k], s.gyr_radps[:k], s.clipped[:k]) for loc, s in rec.sensors.items()
+        }
+        analysis = analyze_session(
+            rec.time_s[:k], rec.sample_rate_hz, inputs, lengths_of(rec), AnalysisConfig(sensors=4, method="best")
+        )
+        for loc, seg in analysis.segments.items():
+            assert seg.estimate is not None
+            assert seg.calibration is not None
+            true = (seg.calibration.sensor_to_sagittal @ rec.sensors[loc].acc_bias_mps2[k - 1])[0]
+            errors.append(abs(float(seg.estimate.bias_acc_mps2[k - 1, 0]) - true))
+    assert len(errors) == 32
+    assert float(np.median(errors)) < 0.012, sorted(errors)
+

@@ -29,9 +29,15 @@ def _theta_rate(t_s: np.ndarray, segment: str, stride_s: float = 1.1) -> np.ndar
 
 
 def simulate_sensor(
-    seed: int, segment: str = "shank", standing_s: float = 3.0, walking_s: float = 40.0, psi_rad: float = 0.1
+    seed: int,
+    segment: str = "shank",
+    standing_s: float = 3.0,
+    walking_s: float = 40.0,
+    psi_rad: float = 0.1,
+    acc_bias_sag_mps2: tuple[float, float, float] = (0.0, 0.0, 0.0),
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Acc (m/s²) and gyro (rad/s) in a randomly rotated sensor frame, and the true sensor→sagittal rotation."""
+    """Acc (m/s²) and gyro (rad/s) in a randomly rotated sensor frame, and the true sensor→sagittal rotation
+    (an accelerometer bias given in the true sagittal frame is added before the rotation)."""
     rng = np.random.default_rng(seed)
     n_st, n_w = int(standing_s * FS_HZ), int(walking_s * FS_HZ)
     t = np.arange(n_w) / FS_HZ
@@ -56,7 +62,7 @@ def simulate_sensor(
     walk = np.arange(rate.size) >= n_st
     wobble = 0.4 * np.sin(2 * np.pi * np.arange(rate.size) / FS_HZ * 1.8) * walk
     gyr_sag = np.column_stack([wobble, 0.5 * wobble, rate])
-    acc_sag += 0.05 * rng.standard_normal(acc_sag.shape)
+    acc_sag += 0.05 * rng.standard_normal(acc_sag.shape) + np.asarray(acc_bias_sag_mps2)
     gyr_sag += 0.02 * rng.standard_normal(gyr_sag.shape) + 0.01
     Q = Rotation.random(random_state=seed).as_matrix()  # true sensor → sagittal
     return acc_sag @ Q, gyr_sag @ Q, Q
@@ -84,6 +90,25 @@ def test_random_mountings_recover_axis_and_sign(segment: str, standing_s: float)
         assert cal.has_standing == (standing_s > 0)
         assert np.isnan(cal.mounting_angle_rad) == (standing_s == 0)
     print(f"{segment} standing={standing_s}: max axis error {max(errors):.3f}°, mean {np.mean(errors):.3f}°")
+
+
+@pytest.mark.parametrize("segment", ["shank", "thigh"])
+def test_accelerometer_bias_across_the_limb_does_not_tilt_the_axis(segment: str) -> None:
+    """A bias b_z across the limb tilts the measured "up" by atan(b_z / G) (0.4 m/s²: 2.3°); the axis is the one
+    the limb swings about all the same, and standing then shows the bias along it."""
+    for seed in range(10):
+        acc, gyr, Q = simulate_sensor(seed, segment, 3.0, acc_bias_sag_mps2=(0.0, 0.0, 0.4))
+        cal = calibrate_sensor(acc, gyr, FS_HZ, segment)  # type: ignore[arg-type]
+        acc0, gyr0, _ = simulate_sensor(seed, segment, 3.0)
+        unbiased = calibrate_sensor(acc0, gyr0, FS_HZ, segment)  # type: ignore[arg-type]
+        # the model's off-axis wobble alone tilts the principal axis by 0.3–0.7°; the bias adds nothing
+        # (the axis perpendicular to the measured "up" was 2.3–2.6° off)
+        err = _axis_error_deg(cal.sensor_to_sagittal, Q)
+        assert err < 1.0, seed
+        assert abs(err - _axis_error_deg(unbiased.sensor_to_sagittal, Q)) < 0.1, seed
+        standing_z = (acc[: int(2.5 * FS_HZ)] @ cal.sensor_to_sagittal.T)[:, 2].mean()
+        # (the old frame read 0 by construction), up to G · sin(axis error) < 0.12 m/s²
+        assert standing_z == pytest.approx(0.4, abs=0.15)
 
 
 def test_segment_signals_follow_conventions() -> None:

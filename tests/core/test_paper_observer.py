@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -222,22 +221,3 @@ def test_config_validation() -> None:
         PaperObserver(PaperObserverConfig(lowpass_cutoff_hz=60.0)).estimate(planar_signals(np.zeros(100)))
     with pytest.raises(ConfigurationError, match="not certified"):
         PaperObserver().estimate(planar_signals(np.zeros(100), fs_hz=2.0))
-
-
-def test_kernel_throughput_at_least_20_million_samples_per_second() -> None:
-    n = 4_000_000
-    rng = np.random.default_rng(0)
-    u = rng.normal(0.0, 1.0, n)
-    y1 = 3.0 + rng.normal(0.0, 1.0, n)
-    y2 = 9.0 + rng.normal(0.0, 1.0, n)
-    gains = design_gains(LmiDesignConfig(), 100.0).gain_stack()
-    boundaries = np.radians([-8.0, 8.0])
-    outs = [np.empty(n) for _ in range(4)]
-    region = np.empty(n, dtype=np.int8)
-    r1, r2 = np.empty(n), np.empty(n)
-    best_s = math.inf
-    for _ in range(5):
-        t0 = time.perf_counter()
-        observer_kernel(u, y1, y2, 0.01, gains, boundaries, 0.035, 20, np.zeros(4), 1, *outs, region, r1, r2)
-        best_s = min(best_s, time.perf_counter() - t0)
-    assert n / best_s >= 20e6

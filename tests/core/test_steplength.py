@@ -529,18 +529,6 @@ def test_two_sensor_without_standing_is_weakly_anchored(recordings: dict[str, Si
 # ------------------------------------------------------------------- 2 sensors: the ankle-anchored stride
 
 
-def test_cubic_cumulative_integral_is_exact_for_cubics() -> None:
-    from gaitcore.steplength import _cumtrapz
-
-    fs = 50.0
-    t = np.arange(60) / fs
-    y = 2.0 - 3.0 * t + 5.0 * t**2 - 4.0 * t**3
-    got = _cumtrapz(y, 1.0 / fs)
-    exact = 2.0 * t - 1.5 * t**2 + 5.0 / 3.0 * t**3 - t**4
-    # exact on every interior interval; the two end intervals are trapezoidal
-    np.testing.assert_allclose(np.diff(got)[1:-1], np.diff(exact)[1:-1], atol=1e-12)
-
-
 def test_foot_flat_intervals() -> None:
     hs = np.array([100, 200, 310, 900])
     iv = foot_flat_intervals(hs, 1000, 100.0, (0.1, 0.3), max_stride_s=2.0)

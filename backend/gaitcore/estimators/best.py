@@ -91,6 +91,7 @@ from gaitcore.estimators.base import (
     standing_calibration,
     standing_mask,
 )
+from gaitcore.integrate import interval_integrals
 from gaitcore.types import BoolArray, FloatArray, SegmentSignals, TiltEstimate
 
 _DEG = math.pi / 180.0
@@ -157,6 +158,10 @@ class BestEstimatorConfig:
         With the shank and thigh of one leg, :func:`gaitcore.pipeline.analyze_session` replaces the
         standing mounting angles (θ = 0 assumed for each segment) by ones with the standing knee flexion
         measured through the knee-joint constraint (:mod:`gaitcore.knee`); see ``uses_knee_constraint``.
+    cubic_increments : bool
+        Integrate the gyro to tilt increments by the four-point (cubic) rule of :mod:`gaitcore.integrate`
+        instead of the trapezoid: at 50 Hz the trapezoid left a fast walk's tilt 0.15° RMS (0.8° max) off
+        with ideal sensors, and the knee constraint's accelerometer biases 0.03–0.06 m/s² off.
     known_acc_bias_prior_mps2 : float
         Prior std of the accelerometer biases when a known bias is passed to :meth:`BestEstimator.estimate`
         (the knee constraint's, good to a few hundredths of m/s² on the simulated suite), m/s².
@@ -212,6 +217,7 @@ class BestEstimatorConfig:
     acc_bias_prior_mps2: float = 0.25
     observable_std_fraction: float = 0.5
     knee_constraint: bool = True
+    cubic_increments: bool = True
     known_acc_bias_prior_mps2: float = 0.05
     stride_gravity: bool = True
     stride_gravity_yaw_max_radps: float = 0.2
@@ -681,6 +687,14 @@ class BestEstimator:
             )
         else:  # planar: trapezoid of ω_z
             dphi[:] = dphi_planar
+        if cfg.cubic_increments and n >= 4:
+            # the kernels integrate by the trapezoid: add the four-point rule's correction (gaitcore.integrate;
+            # bias-free: both rules integrate a constant alike)
+            gz = gyr[:, 2]
+            corr = interval_integrals(gz, dt) - 0.5 * (gz[1:] + gz[:-1]) * dt
+            dphi[:-1] += corr
+            dphi_planar[:-1] += corr
+            del corr
         if not detailed:  # only the detailed result reports it
             weight = weight[:0]
         rate, accel = _rate_and_accel(dphi, dt)

@@ -1,0 +1,48 @@
+"""Integration of sampled rates and accelerations over time (pure math).
+
+A swinging shank's rate and acceleration have much of their energy at 5–10 Hz; at 50 Hz the trapezoidal
+rule's O(dt²) error is not small: the 2-sensor strides came out 1.6 cm short with ideal sensors, and a tilt
+integrated from the gyro was 0.15° RMS (0.8° max) off the true one on a fast walk — enough to put the knee
+constraint's accelerometer biases 0.03–0.06 m/s² off (:mod:`gaitcore.knee`). Over each sample interval these
+functions integrate the cubic through the four neighbouring samples instead,
+``dt (−y₋₁ + 13 y₀ + 13 y₁ − y₂) / 24`` — the trapezoid plus its Euler–Maclaurin correction
+``−dt² (ẏ₁ − ẏ₀) / 12`` with central-difference derivatives, O(dt⁴) — and fall back to the trapezoid in the
+first and last interval.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gaitcore.types import FloatArray
+
+
+def interval_integrals(y: FloatArray, dt_s: float) -> FloatArray:
+    """The integral of ``y`` over each sample interval, ``(n − 1, …)`` (see the module docstring).
+
+    Parameters
+    ----------
+    y : (n, …) float64
+        Samples at a uniform interval, along axis 0.
+    dt_s : float
+        Sample interval, s.
+
+    Returns
+    -------
+    (n − 1, …) float64
+        Element k: the integral from sample k to sample k + 1 (units of ``y`` × s). Empty for n < 2.
+    """
+    y = np.asarray(y, dtype=np.float64)
+    seg = 0.5 * (y[1:] + y[:-1]) * dt_s
+    if y.shape[0] >= 4:
+        seg[1:-1] = dt_s * (-y[:-3] + 13.0 * y[1:-2] + 13.0 * y[2:-1] - y[3:]) / 24.0
+    return np.asarray(seg, dtype=np.float64)
+
+
+def cumulative_integral(y: FloatArray, dt_s: float) -> FloatArray:
+    """Cumulative integral of ``y`` along axis 0 starting at 0, ``(n, …)``: the sums of :func:`interval_integrals`."""
+    y = np.asarray(y, dtype=np.float64)
+    out = np.zeros_like(y)
+    if y.shape[0] >= 2:
+        np.cumsum(interval_integrals(y, dt_s), axis=0, out=out[1:])
+    return out

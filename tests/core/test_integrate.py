@@ -1,0 +1,56 @@
+"""gaitcore.integrate: the cubic (four-point) integration rule of rates and accelerations — analytic oracles."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gaitcore.integrate import cumulative_integral, interval_integrals
+
+
+def test_exact_for_cubics_on_every_interior_interval() -> None:
+    fs = 50.0
+    t = np.arange(60) / fs
+    y = 2.0 - 3.0 * t + 5.0 * t**2 - 4.0 * t**3
+    got = cumulative_integral(y, 1.0 / fs)
+    exact = 2.0 * t - 1.5 * t**2 + 5.0 / 3.0 * t**3 - t**4
+    assert got[0] == 0.0
+    # exact on every interior interval; the two end intervals are trapezoidal
+    np.testing.assert_allclose(np.diff(got)[1:-1], np.diff(exact)[1:-1], atol=1e-12)
+
+
+@pytest.mark.parametrize("fs", [50.0, 100.0])
+def test_fourth_order_on_a_swing_like_rate(fs: float) -> None:
+    """A 2 Hz swing with its harmonics (≈ a shank's rate): the angle to ≪ the trapezoid's error, and the error
+    falls 16-fold when the rate doubles (fourth order) where the trapezoid's falls 4-fold."""
+
+    def errors(rate_hz: float) -> tuple[float, float]:
+        t = np.arange(round(3.0 * rate_hz)) / rate_hz
+        w = 2 * np.pi * 2.0
+        angle = 0.4 * np.sin(w * t) + 0.1 * np.sin(3 * w * t + 0.5)
+        rate = 0.4 * w * np.cos(w * t) + 0.3 * w * np.cos(3 * w * t + 0.5)
+        got = cumulative_integral(rate, 1.0 / rate_hz) + angle[0]
+        trap = np.concatenate(([0.0], np.cumsum(0.5 * (rate[1:] + rate[:-1]) / rate_hz))) + angle[0]
+
+        # the end intervals are trapezoidal: the angle from sample 1 to sample n − 2 only
+        def err(x: np.ndarray) -> float:
+            return float(np.max(np.abs((x[1:-1] - x[1]) - (angle[1:-1] - angle[1]))))
+
+        e_cubic, e_trap = err(got), err(trap)
+        return e_cubic, e_trap
+
+    e_cubic, e_trap = errors(fs)
+    assert e_cubic < 0.1 * e_trap
+    e_cubic2, e_trap2 = errors(2 * fs)
+    assert 12.0 < e_cubic / e_cubic2 < 20.0
+    assert 3.0 < e_trap / e_trap2 < 5.0
+
+
+def test_columns_and_short_inputs() -> None:
+    y = np.column_stack([np.ones(10), np.arange(10.0)])
+    got = cumulative_integral(y, 0.5)
+    np.testing.assert_allclose(got[:, 0], 0.5 * np.arange(10))
+    np.testing.assert_allclose(got[:, 1], 0.5 * 0.5 * np.arange(10.0) ** 2)  # exact for a line
+    np.testing.assert_allclose(cumulative_integral(np.array([1.0, 3.0]), 1.0), [0.0, 2.0])  # trapezoid
+    assert cumulative_integral(np.array([4.0]), 1.0).tolist() == [0.0]
+    assert interval_integrals(np.array([4.0]), 1.0).shape == (0,)
