@@ -35,6 +35,7 @@ def simulate_sensor(
     walking_s: float = 40.0,
     psi_rad: float = 0.1,
     acc_bias_sag_mps2: tuple[float, float, float] = (0.0, 0.0, 0.0),
+    yaw_coupling: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Acc (m/s²) and gyro (rad/s) in a randomly rotated sensor frame, and the true sensor→sagittal rotation
     (an accelerometer bias given in the true sagittal frame is added before the rotation)."""
@@ -61,7 +62,7 @@ def simulate_sensor(
     )
     walk = np.arange(rate.size) >= n_st
     wobble = 0.4 * np.sin(2 * np.pi * np.arange(rate.size) / FS_HZ * 1.8) * walk
-    gyr_sag = np.column_stack([wobble, 0.5 * wobble, rate])
+    gyr_sag = np.column_stack([wobble, 0.5 * wobble + yaw_coupling * rate, rate])
     acc_sag += 0.05 * rng.standard_normal(acc_sag.shape) + np.asarray(acc_bias_sag_mps2)
     gyr_sag += 0.02 * rng.standard_normal(gyr_sag.shape) + 0.01
     Q = Rotation.random(random_state=seed).as_matrix()  # true sensor → sagittal
@@ -109,6 +110,16 @@ def test_accelerometer_bias_across_the_limb_does_not_tilt_the_axis(segment: str)
         standing_z = (acc[: int(2.5 * FS_HZ)] @ cal.sensor_to_sagittal.T)[:, 2].mean()
         # (the old frame read 0 by construction), up to G · sin(axis error) < 0.12 m/s²
         assert standing_z == pytest.approx(0.4, abs=0.15)
+
+
+def test_a_swing_with_yaw_coupled_into_it_keeps_the_horizontal_axis() -> None:
+    """A rotation about the limb's long axis in step with the swing (0.2 × θ̇: the full rates' axis 11° from
+    horizontal, as on most real recordings) is not what an accelerometer bias does: the axis stays the
+    horizontal one (AXIS_REFINE_MAX_DEG; 1.5° off here, against the full rates' 11°)."""
+    for seed in range(5):
+        acc, gyr, Q = simulate_sensor(seed, "shank", 3.0, yaw_coupling=0.2)
+        cal = calibrate_sensor(acc, gyr, FS_HZ, "shank")
+        assert _axis_error_deg(cal.sensor_to_sagittal, Q) < 2.0, seed
 
 
 def test_segment_signals_follow_conventions() -> None:

@@ -16,6 +16,7 @@ import pytest
 from gaitcore.estimators.base import register_estimator
 from gaitcore.estimators.best import BestEstimator, BestEstimatorConfig
 from gaitcore.knee import (
+    solve_bordered_tridiagonal,
     common_lean_rad,
     fit_knee_constraint,
     gaussian_kernels,
@@ -60,6 +61,32 @@ def _circmean(x: np.ndarray) -> float:
 
 def _wrap_deg(x: float) -> float:
     return math.degrees(math.remainder(x, 2.0 * math.pi))
+
+
+@pytest.mark.parametrize("n_knots", [2, 3, 480])
+def test_bordered_tridiagonal_solve_matches_the_dense_solve(n_knots: int) -> None:
+    """The knee fit's normal equations (8 dense parameters, a tridiagonal knot block) solved by the Schur
+    complement give the dense solve's answer; a singular system raises like numpy's."""
+    rng = np.random.default_rng(n_knots)
+    p = 8 + n_knots
+    jac = rng.standard_normal((4 * p, 8))
+    knots = np.zeros((4 * p, n_knots))
+    for row in range(4 * p):  # each residual touches two neighbouring knots, like a sample of the spline
+        j = row % (n_knots - 1)
+        knots[row, j : j + 2] = rng.uniform(0.0, 1.0, 2)
+    full = np.hstack([jac, knots])
+    matrix = full.T @ full
+    diff = np.diff(np.eye(n_knots), axis=0)
+    matrix[8:, 8:] += 10.0 * diff.T @ diff
+    rhs = rng.standard_normal(p)
+    np.testing.assert_allclose(
+        solve_bordered_tridiagonal(matrix, rhs, 8), np.linalg.solve(matrix, rhs), rtol=1e-8, atol=1e-10
+    )
+    singular = matrix.copy()
+    singular[8:, :] = 0.0
+    singular[:, 8:] = 0.0
+    with pytest.raises(np.linalg.LinAlgError):
+        solve_bordered_tridiagonal(singular, rhs, 8)
 
 
 def test_gaussian_kernels_smooth_and_differentiate() -> None:
