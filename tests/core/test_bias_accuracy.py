@@ -144,7 +144,11 @@ def test_fast_walking_at_50_hz_keeps_the_knee_constraint_biases() -> None:
             loc: SensorInput(s.acc_mps2[:k], s.gyr_radps[:k], s.clipped[:k]) for loc, s in rec.sensors.items()
         }
         analysis = analyze_session(
-            rec.time_s[:k], rec.sample_rate_hz, inputs, lengths_of(rec), AnalysisConfig(sensors=4, method="best")
+            rec.time_s[:k],
+            rec.sample_rate_hz,
+            inputs,
+            lengths_of(rec),
+            AnalysisConfig(sensors=4, method="best"),
         )
         for loc, seg in analysis.segments.items():
             assert seg.estimate is not None
@@ -153,4 +157,3 @@ def test_fast_walking_at_50_hz_keeps_the_knee_constraint_biases() -> None:
             errors.append(abs(float(seg.estimate.bias_acc_mps2[k - 1, 0]) - true))
     assert len(errors) == 32
     assert float(np.median(errors)) < 0.012, sorted(errors)
-

@@ -16,11 +16,11 @@ import pytest
 from gaitcore.estimators.base import register_estimator
 from gaitcore.estimators.best import BestEstimator, BestEstimatorConfig
 from gaitcore.knee import (
-    solve_bordered_tridiagonal,
     common_lean_rad,
     fit_knee_constraint,
     gaussian_kernels,
     segment_tilts_from_posture_rad,
+    solve_bordered_tridiagonal,
     standing_posture,
 )
 from gaitcore.pipeline import AnalysisConfig, SensorInput, analyze_session
