@@ -76,6 +76,8 @@ across the limb tilts the measured "up" by ``atan(b / G)`` (±40 mg → 2.3°; t
 Farther points at a limb whose rotation is not one sagittal swing — yaw and roll coupled into it — and there
 the horizontal axis is kept: on the real recordings of ``../shared/data`` the full rates' axis is 6–70° from
 the horizontal one for most sensors (0.5–5° for the rest)."""
+AXIS_REFINE_MAX_SAMPLES = 30000
+"""At most this many (evenly spread) samples enter the refined axis."""
 MEAN_GAIT_TILT_DEG: dict[Segment, float] = {"shank": -15.0, "thigh": 8.0}
 """Mean segment tilt θ̄ over a stride of level walking (normative gait data, e.g. Winter, *Biomechanics and
 Motor Control of Human Movement*: the thigh swings between about +25° and −10°, the shank between about +20°
@@ -437,10 +439,12 @@ def _refined_axis(
     ``MIN_WALKING_S`` of samples and lies within ``AXIS_REFINE_MAX_DEG`` of ``axis``.
     """
     yaw_mean = _moving_average(gyr_radps @ up, max(1, round(sample_rate_hz)))
-    straight = walking & (np.abs(yaw_mean) < AXIS_REFINE_TURN_RADPS)
-    if int(np.count_nonzero(straight)) < MIN_WALKING_S * sample_rate_hz:
+    idx = np.flatnonzero(walking & (np.abs(yaw_mean) < AXIS_REFINE_TURN_RADPS))
+    if idx.size < MIN_WALKING_S * sample_rate_hz:
         return axis
-    full, _ = _principal_axis(gyr_radps[straight])
+    if idx.size > AXIS_REFINE_MAX_SAMPLES:  # evenly spread: the axis of an hour needs no 360 000 samples
+        idx = idx[:: math.ceil(idx.size / AXIS_REFINE_MAX_SAMPLES)]
+    full, _ = _principal_axis(gyr_radps[idx])
     if float(full @ axis) < 0.0:
         full = -full
     if float(full @ axis) < math.cos(math.radians(AXIS_REFINE_MAX_DEG)):

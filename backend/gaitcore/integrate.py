@@ -46,3 +46,14 @@ def cumulative_integral(y: FloatArray, dt_s: float) -> FloatArray:
     if y.shape[0] >= 2:
         np.cumsum(interval_integrals(y, dt_s), axis=0, out=out[1:])
     return out
+
+
+def trapezoid_correction(y: FloatArray, dt_s: float) -> FloatArray:
+    """:func:`interval_integrals` minus the trapezoid ``½ (y₀ + y₁) dt``, ``(n − 1, …)``: what to add to
+    trapezoidal increments, ``dt (−y₋₁ + y₀ + y₁ − y₂) / 24`` (0 in the end intervals; 0 for a constant)."""
+    y = np.asarray(y, dtype=np.float64)
+    out = np.zeros((max(y.shape[0] - 1, 0), *y.shape[1:]))
+    if y.shape[0] >= 4:
+        out[1:-1] = (dt_s / 24.0) * ((y[1:-2] + y[2:-1]) - (y[:-3] + y[3:]))
+    return out
+

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gaitcore.integrate import cumulative_integral, interval_integrals
+from gaitcore.integrate import cumulative_integral, interval_integrals, trapezoid_correction
 
 
 def test_exact_for_cubics_on_every_interior_interval() -> None:
@@ -54,3 +54,12 @@ def test_columns_and_short_inputs() -> None:
     np.testing.assert_allclose(cumulative_integral(np.array([1.0, 3.0]), 1.0), [0.0, 2.0])  # trapezoid
     assert cumulative_integral(np.array([4.0]), 1.0).tolist() == [0.0]
     assert interval_integrals(np.array([4.0]), 1.0).shape == (0,)
+
+
+def test_trapezoid_correction_is_the_difference_of_the_rules() -> None:
+    y = np.random.default_rng(3).standard_normal((40, 2))
+    trapezoid = 0.5 * (y[1:] + y[:-1]) * 0.02
+    np.testing.assert_allclose(trapezoid + trapezoid_correction(y, 0.02), interval_integrals(y, 0.02), atol=1e-15)
+    assert np.all(trapezoid_correction(np.full(10, 7.0), 0.02) == 0.0)
+    assert trapezoid_correction(np.ones(3), 0.02).tolist() == [0.0, 0.0]
+

@@ -91,7 +91,7 @@ from gaitcore.estimators.base import (
     standing_calibration,
     standing_mask,
 )
-from gaitcore.integrate import interval_integrals
+from gaitcore.integrate import trapezoid_correction
 from gaitcore.types import BoolArray, FloatArray, SegmentSignals, TiltEstimate
 
 _DEG = math.pi / 180.0
@@ -690,8 +690,7 @@ class BestEstimator:
         if cfg.cubic_increments and n >= 4:
             # the kernels integrate by the trapezoid: add the four-point rule's correction (gaitcore.integrate;
             # bias-free: both rules integrate a constant alike)
-            gz = gyr[:, 2]
-            corr = interval_integrals(gz, dt) - 0.5 * (gz[1:] + gz[:-1]) * dt
+            corr = trapezoid_correction(gyr[:, 2], dt)
             dphi[:-1] += corr
             dphi_planar[:-1] += corr
             del corr
