@@ -56,4 +56,3 @@ def trapezoid_correction(y: FloatArray, dt_s: float) -> FloatArray:
     if y.shape[0] >= 4:
         out[1:-1] = (dt_s / 24.0) * ((y[1:-2] + y[2:-1]) - (y[:-3] + y[3:]))
     return out
-

@@ -59,7 +59,8 @@ def test_columns_and_short_inputs() -> None:
 def test_trapezoid_correction_is_the_difference_of_the_rules() -> None:
     y = np.random.default_rng(3).standard_normal((40, 2))
     trapezoid = 0.5 * (y[1:] + y[:-1]) * 0.02
-    np.testing.assert_allclose(trapezoid + trapezoid_correction(y, 0.02), interval_integrals(y, 0.02), atol=1e-15)
+    np.testing.assert_allclose(
+        trapezoid + trapezoid_correction(y, 0.02), interval_integrals(y, 0.02), atol=1e-15
+    )
     assert np.all(trapezoid_correction(np.full(10, 7.0), 0.02) == 0.0)
     assert trapezoid_correction(np.ones(3), 0.02).tolist() == [0.0, 0.0]
-
