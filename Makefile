@@ -68,9 +68,10 @@ pytest: $(PY_STAMP)
 e2e: $(PY_STAMP) frontend/dist/index.html
 	cd frontend && npm run e2e
 
-bench: $(PY_STAMP)
+bench: $(PY_STAMP) frontend/dist/index.html
 	$(BIN)/python bench/accuracy.py
 	$(BIN)/python bench/speed.py
+	bash bench/browser.sh
 
 clean:
 	rm -rf frontend/dist .mypy_cache .ruff_cache .pytest_cache
