@@ -48,11 +48,24 @@ def cumulative_integral(y: FloatArray, dt_s: float) -> FloatArray:
     return out
 
 
-def trapezoid_correction(y: FloatArray, dt_s: float) -> FloatArray:
-    """:func:`interval_integrals` minus the trapezoid ``½ (y₀ + y₁) dt``, ``(n − 1, …)``: what to add to
-    trapezoidal increments, ``dt (−y₋₁ + y₀ + y₁ − y₂) / 24`` (0 in the end intervals; 0 for a constant)."""
+def add_trapezoid_correction(increments: FloatArray, y: FloatArray, dt_s: float) -> None:
+    """Add to trapezoidal increments ``½ (y_k + y_{k+1}) dt`` (``increments[k]``, k < n − 1) what turns them into
+    :func:`interval_integrals`: ``dt (−y₋₁ + y₀ + y₁ − y₂) / 24`` (0 in the end intervals; 0 for a constant).
+    In place, one temporary (long recordings: an hour at 100 Hz is 360 000 samples per sensor).
+
+    Parameters
+    ----------
+    increments : (n,) or (n − 1,) float64
+        Modified in place: elements 1 … n − 3.
+    y : (n,) float64
+    dt_s : float
+    """
     y = np.asarray(y, dtype=np.float64)
-    out = np.zeros((max(y.shape[0] - 1, 0), *y.shape[1:]))
-    if y.shape[0] >= 4:
-        out[1:-1] = (dt_s / 24.0) * ((y[1:-2] + y[2:-1]) - (y[:-3] + y[3:]))
-    return out
+    n = y.shape[0]
+    if n < 4:
+        return
+    corr = y[1:-2] + y[2:-1]
+    corr -= y[:-3]
+    corr -= y[3:]
+    corr *= dt_s / 24.0
+    increments[1 : n - 2] += corr

@@ -426,9 +426,11 @@ def fit_knee_constraint(
     knot = np.minimum(np.floor(pos).astype(np.int64), n_knots - 2)
     frac = pos - knot
     p = 8 + n_knots
-    diff = np.diff(np.eye(n_knots), axis=0)
-    penalty = np.zeros((p, p))
-    penalty[8:, 8:] = KNEE_FIT_DELTA_PENALTY_MPS2**2 * (diff.T @ diff)
+    # the penalty λ² Σ (c_{j+1} − c_j)²: λ² DᵀD on the knots, tridiagonal (added to the normal equations in place)
+    lam2 = KNEE_FIT_DELTA_PENALTY_MPS2**2
+    kk = np.arange(8, p)
+    pen_diag = np.full(n_knots, 2.0 * lam2)
+    pen_diag[[0, -1]] = lam2
     x = np.zeros(p)  # (r_s, r_t, b_s, b_t, δ knots)
     weight = np.ones(m)
     rnorm = np.empty(m)
@@ -439,8 +441,14 @@ def fit_knee_constraint(
     c = math.inf  # the Cauchy scale of the current weights (none yet)
     for it in range(KNEE_FIT_ITERATIONS):
         _knee_normal_equations(terms[0], terms[1], x, knot, frac, weight, normal, rhs, rnorm, True)
+        d = np.diff(x[8:])
+        rhs[9:] += lam2 * d  # + λ² DᵀD c
+        rhs[8:-1] -= lam2 * d
+        normal[kk, kk] += pen_diag
+        normal[kk[:-1], kk[1:]] -= lam2
+        normal[kk[1:], kk[:-1]] -= lam2
         try:
-            step = solve_bordered_tridiagonal(normal + penalty, -(rhs + penalty @ x), 8)
+            step = solve_bordered_tridiagonal(normal, -rhs, 8)
         except np.linalg.LinAlgError:
             return None
         x += step

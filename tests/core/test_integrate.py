@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from gaitcore.integrate import cumulative_integral, interval_integrals, trapezoid_correction
+from gaitcore.integrate import add_trapezoid_correction, cumulative_integral, interval_integrals
 
 
 def test_exact_for_cubics_on_every_interior_interval() -> None:
@@ -57,10 +57,13 @@ def test_columns_and_short_inputs() -> None:
 
 
 def test_trapezoid_correction_is_the_difference_of_the_rules() -> None:
-    y = np.random.default_rng(3).standard_normal((40, 2))
-    trapezoid = 0.5 * (y[1:] + y[:-1]) * 0.02
-    np.testing.assert_allclose(
-        trapezoid + trapezoid_correction(y, 0.02), interval_integrals(y, 0.02), atol=1e-15
-    )
-    assert np.all(trapezoid_correction(np.full(10, 7.0), 0.02) == 0.0)
-    assert trapezoid_correction(np.ones(3), 0.02).tolist() == [0.0, 0.0]
+    y = np.random.default_rng(3).standard_normal(40)
+    increments = 0.5 * (y[1:] + y[:-1]) * 0.02
+    add_trapezoid_correction(increments, y, 0.02)
+    np.testing.assert_allclose(increments, interval_integrals(y, 0.02), atol=1e-15)
+    constant = np.full(9, 0.14)
+    add_trapezoid_correction(constant, np.full(10, 7.0), 0.02)
+    assert np.all(constant == 0.14)
+    short = np.ones(2)
+    add_trapezoid_correction(short, np.ones(3), 0.02)
+    assert short.tolist() == [1.0, 1.0]

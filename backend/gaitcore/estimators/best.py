@@ -91,7 +91,7 @@ from gaitcore.estimators.base import (
     standing_calibration,
     standing_mask,
 )
-from gaitcore.integrate import trapezoid_correction
+from gaitcore.integrate import add_trapezoid_correction
 from gaitcore.types import BoolArray, FloatArray, SegmentSignals, TiltEstimate
 
 _DEG = math.pi / 180.0
@@ -690,10 +690,8 @@ class BestEstimator:
         if cfg.cubic_increments and n >= 4:
             # the kernels integrate by the trapezoid: add the four-point rule's correction (gaitcore.integrate;
             # bias-free: both rules integrate a constant alike)
-            corr = trapezoid_correction(gyr[:, 2], dt)
-            dphi[:-1] += corr
-            dphi_planar[:-1] += corr
-            del corr
+            add_trapezoid_correction(dphi, gyr[:, 2], dt)
+            add_trapezoid_correction(dphi_planar, gyr[:, 2], dt)
         if not detailed:  # only the detailed result reports it
             weight = weight[:0]
         rate, accel = _rate_and_accel(dphi, dt)
