@@ -15,9 +15,10 @@ Method
 4. **Sagittal axis**: principal axis (SVD) of those horizontal gyro samples while walking. A leg segment
    swings about one horizontal axis. That axis is perpendicular to the measured "up", which is gravity plus
    the accelerometer bias; it is then refined to the principal axis of the full rates over walking without
-   turns (:func:`_refined_axis`), the axis the limb actually swings about. The sensor is *not walking-like* (:class:`CalibrationError`) when
-   there are < 3 s of such motion, when the main axis carries < 70 % of the energy, when the swing is
-   weak (< 0.5 rad/s RMS shank, < 0.3 thigh) or when it is not periodic at stride lags (head nods,
+   turns, the axis the limb actually swings about, when the two are within 3° (:func:`_refined_axis`).
+   The sensor is *not walking-like* (:class:`CalibrationError`) when there are < 3 s of such motion, when
+   the main axis carries < 70 % of the energy, when the swing is weak (< 0.5 rad/s RMS shank, < 0.3 thigh)
+   or when it is not periodic at stride lags (head nods,
    sit-to-stand).
 5. **Sign of z** (forward swing positive): shank and thigh both swing forward quickly (swing phase,
    ≈ 40 % of the cycle, large positive θ̇ peak) and rotate backward slowly (stance, ≈ 60 %, smaller

@@ -85,7 +85,7 @@ KNEE_FIT_MAX_RESIDUAL_MPS2 = 0.2
 """A fit whose robust residual scale exceeds this is not used. Rigid segments on a hinge, synchronised sensors
 and good tilt estimates leave 0.01–0.06 m/s² (the simulated suite, turns and 50 Hz included: median 0.018,
 max 0.053); soft tissue, a sliding knee or poor tilts leave more — the real recordings of ``../shared/data``
-0.25–0.7, with biases up to 3 m/s² and relative-angle corrections of 5–19°, fits not to be trusted."""
+0.25–0.9, with biases up to 3.5 m/s² and relative-angle corrections of 5–19°, fits not to be trusted."""
 KNEE_FIT_MAX_BIAS_MPS2 = 1.5
 """A fitted accelerometer bias larger than this (≈ 0.15 g; MEMS offsets are tens of mg) marks a poor fit (on
 the real recordings of ``../shared/data``, which have no standing period, the fits come out with 2–10 m/s²)."""
