@@ -34,9 +34,8 @@ def interval_integrals(y: FloatArray, dt_s: float) -> FloatArray:
     """
     y = np.asarray(y, dtype=np.float64)
     seg = 0.5 * (y[1:] + y[:-1]) * dt_s
-    if y.shape[0] >= 4:
-        seg[1:-1] = dt_s * (-y[:-3] + 13.0 * y[1:-2] + 13.0 * y[2:-1] - y[3:]) / 24.0
-    return np.asarray(seg, dtype=np.float64)
+    add_trapezoid_correction(y, dt_s, seg)
+    return seg
 
 
 def cumulative_integral(y: FloatArray, dt_s: float) -> FloatArray:
@@ -48,24 +47,28 @@ def cumulative_integral(y: FloatArray, dt_s: float) -> FloatArray:
     return out
 
 
-def add_trapezoid_correction(increments: FloatArray, y: FloatArray, dt_s: float) -> None:
+def add_trapezoid_correction(y: FloatArray, dt_s: float, *increments: FloatArray) -> None:
     """Add to trapezoidal increments ``½ (y_k + y_{k+1}) dt`` (``increments[k]``, k < n − 1) what turns them into
     :func:`interval_integrals`: ``dt (−y₋₁ + y₀ + y₁ − y₂) / 24`` (0 in the end intervals; 0 for a constant).
-    In place, one temporary (long recordings: an hour at 100 Hz is 360 000 samples per sensor).
+    Computed once for all ``increments``, added in place with one temporary (an hour at 100 Hz is 360 000
+    samples per sensor).
 
     Parameters
     ----------
-    increments : (n,) or (n − 1,) float64
-        Modified in place: elements 1 … n − 3.
-    y : (n,) float64
+    y : (n, …) float64
+        Samples at a uniform interval, along axis 0.
     dt_s : float
+        Sample interval, s.
+    *increments : (n, …) or (n − 1, …) float64
+        Modified in place along axis 0: elements 1 … n − 3 (nothing for n < 4).
     """
     y = np.asarray(y, dtype=np.float64)
     n = y.shape[0]
-    if n < 4:
+    if n < 4 or not increments:
         return
     corr = y[1:-2] + y[2:-1]
     corr -= y[:-3]
     corr -= y[3:]
     corr *= dt_s / 24.0
-    increments[1 : n - 2] += corr
+    for inc in increments:
+        inc[1 : n - 2] += corr

@@ -49,16 +49,33 @@ def cut_index(rec: SimulatedRecording) -> int:
     return k1
 
 
-@cache
-def analysis_after_10s(i: int) -> SessionAnalysis:
-    rec = recording(i)
-    k = cut_index(rec)
+def analyse_first(rec: SimulatedRecording, k: int, sensors: int) -> SessionAnalysis:
+    """``best`` end to end on the recording's first ``k`` samples with ``sensors`` sensors, as an upload runs."""
     inputs = {
         loc: SensorInput(s.acc_mps2[:k], s.gyr_radps[:k], s.clipped[:k]) for loc, s in rec.sensors.items()
     }
     return analyze_session(
-        rec.time_s[:k], rec.sample_rate_hz, inputs, lengths_of(rec), AnalysisConfig(sensors=4, method="best")
+        rec.time_s[:k],
+        rec.sample_rate_hz,
+        inputs,
+        lengths_of(rec),
+        AnalysisConfig(sensors=sensors, method="best"),  # type: ignore[arg-type]
     )
+
+
+def b_ax_error(rec: SimulatedRecording, analysis: SessionAnalysis, loc: str, k: int) -> float:
+    """|estimated − true| b_ax of one sensor at sample ``k − 1`` (truth rotated into the estimated frame), m/s²."""
+    seg = analysis.segments[loc]  # type: ignore[index]
+    assert seg.estimate is not None
+    assert seg.calibration is not None
+    true = (seg.calibration.sensor_to_sagittal @ rec.sensors[loc].acc_bias_mps2[k - 1])[0]
+    return abs(float(seg.estimate.bias_acc_mps2[k - 1, 0]) - true)
+
+
+@cache
+def analysis_after_10s(i: int) -> SessionAnalysis:
+    rec = recording(i)
+    return analyse_first(rec, cut_index(rec), 4)
 
 
 def bias_errors(i: int) -> dict[str, tuple[np.ndarray, np.ndarray]]:
@@ -106,27 +123,14 @@ def test_knee_constraint_observes_the_accelerometer_bias_across_gravity() -> Non
     for i in range(len(SESSIONS)):
         rec = recording(i)
         k = cut_index(rec)
-        inputs = {
-            loc: SensorInput(s.acc_mps2[:k], s.gyr_radps[:k], s.clipped[:k]) for loc, s in rec.sensors.items()
-        }
-        alone = analyze_session(
-            rec.time_s[:k],
-            rec.sample_rate_hz,
-            inputs,
-            lengths_of(rec),
-            AnalysisConfig(sensors=2, method="best"),
-        )
+        alone = analyse_first(rec, k, 2)
         for loc, (est, true) in bias_errors(i).items():
             assert within(est[0] - true[0], true[0], ACC_ABS_TOL_MPS2), (
                 f"{SESSIONS[i][0].name} {loc}: b_ax {est[0]:.3f} m/s², true {true[0]:.3f} m/s²"
             )
             if loc.endswith("shank"):
                 four.append(abs(est[0] - true[0]))
-                seg = alone.segments[loc]  # type: ignore[index]
-                assert seg.estimate is not None
-                assert seg.calibration is not None
-                true_2 = (seg.calibration.sensor_to_sagittal @ rec.sensors[loc].acc_bias_mps2[k - 1])[0]
-                two.append(abs(float(seg.estimate.bias_acc_mps2[k - 1, 0]) - true_2))
+                two.append(b_ax_error(rec, alone, loc, k))
     assert float(np.median(four)) < 0.2 * float(np.median(two)), (four, two)
 
 
@@ -140,20 +144,7 @@ def test_fast_walking_at_50_hz_keeps_the_knee_constraint_biases() -> None:
     for seed in range(8):
         rec = simulate(scenario, seed)
         k = cut_index(rec)
-        inputs = {
-            loc: SensorInput(s.acc_mps2[:k], s.gyr_radps[:k], s.clipped[:k]) for loc, s in rec.sensors.items()
-        }
-        analysis = analyze_session(
-            rec.time_s[:k],
-            rec.sample_rate_hz,
-            inputs,
-            lengths_of(rec),
-            AnalysisConfig(sensors=4, method="best"),
-        )
-        for loc, seg in analysis.segments.items():
-            assert seg.estimate is not None
-            assert seg.calibration is not None
-            true = (seg.calibration.sensor_to_sagittal @ rec.sensors[loc].acc_bias_mps2[k - 1])[0]
-            errors.append(abs(float(seg.estimate.bias_acc_mps2[k - 1, 0]) - true))
+        analysis = analyse_first(rec, k, 4)
+        errors += [b_ax_error(rec, analysis, loc, k) for loc in analysis.segments]
     assert len(errors) == 32
     assert float(np.median(errors)) < 0.012, sorted(errors)

@@ -59,11 +59,14 @@ def test_columns_and_short_inputs() -> None:
 def test_trapezoid_correction_is_the_difference_of_the_rules() -> None:
     y = np.random.default_rng(3).standard_normal(40)
     increments = 0.5 * (y[1:] + y[:-1]) * 0.02
-    add_trapezoid_correction(increments, y, 0.02)
+    twice = np.concatenate([increments, [0.5]])  # (n,) like the estimator's increments; the last left alone
+    add_trapezoid_correction(y, 0.02, increments, twice)
     np.testing.assert_allclose(increments, interval_integrals(y, 0.02), atol=1e-15)
+    np.testing.assert_allclose(twice[:-1], increments, atol=0.0)
+    assert twice[-1] == 0.5
     constant = np.full(9, 0.14)
-    add_trapezoid_correction(constant, np.full(10, 7.0), 0.02)
+    add_trapezoid_correction(np.full(10, 7.0), 0.02, constant)
     assert np.all(constant == 0.14)
     short = np.ones(2)
-    add_trapezoid_correction(short, np.ones(3), 0.02)
+    add_trapezoid_correction(np.ones(3), 0.02, short)
     assert short.tolist() == [1.0, 1.0]

@@ -687,11 +687,10 @@ class BestEstimator:
             )
         else:  # planar: trapezoid of ω_z
             dphi[:] = dphi_planar
-        if cfg.cubic_increments and n >= 4:
+        if cfg.cubic_increments:
             # the kernels integrate by the trapezoid: add the four-point rule's correction (gaitcore.integrate;
             # bias-free: both rules integrate a constant alike)
-            add_trapezoid_correction(dphi, gyr[:, 2], dt)
-            add_trapezoid_correction(dphi_planar, gyr[:, 2], dt)
+            add_trapezoid_correction(gyr[:, 2], dt, dphi, dphi_planar)
         if not detailed:  # only the detailed result reports it
             weight = weight[:0]
         rate, accel = _rate_and_accel(dphi, dt)
