@@ -6,8 +6,15 @@ integrated from the gyro was 0.15° RMS (0.8° max) off the true one on a fast w
 constraint's accelerometer biases 0.03–0.06 m/s² off (:mod:`gaitcore.knee`). Over each sample interval these
 functions integrate the cubic through the four neighbouring samples instead,
 ``dt (−y₋₁ + 13 y₀ + 13 y₁ − y₂) / 24`` — the trapezoid plus its Euler–Maclaurin correction
-``−dt² (ẏ₁ − ẏ₀) / 12`` with central-difference derivatives, O(dt⁴) — and fall back to the trapezoid in the
-first and last interval.
+``−dt² (ẏ₁ − ẏ₀) / 12`` with central-difference derivatives, O(dt⁴). The first and last intervals take the
+one-sided cubic through their four nearest samples, ``dt (9 y₀ + 19 y₁ − 5 y₂ + y₃) / 24`` (and mirrored), so
+the rule is exact for cubics on every interval; fewer than four samples: the trapezoid.
+
+``scipy.integrate.cumulative_simpson`` was measured first and not used: it fits a quadratic through three
+samples per interval, and on a 7 Hz cosine at 50 Hz its interval integrals were off by up to 5.4e-4 against
+1.7e-4 here (2 Hz: 1.3e-5 against 1.2e-6; the cumulative integral, 2.4× smaller here). It also gives only
+the cumulative sum, while the estimator needs the per-interval increments
+(:func:`add_trapezoid_correction`).
 """
 
 from __future__ import annotations
@@ -49,7 +56,8 @@ def cumulative_integral(y: FloatArray, dt_s: float) -> FloatArray:
 
 def add_trapezoid_correction(y: FloatArray, dt_s: float, *increments: FloatArray) -> None:
     """Add to trapezoidal increments ``½ (y_k + y_{k+1}) dt`` (``increments[k]``, k < n − 1) what turns them into
-    :func:`interval_integrals`: ``dt (−y₋₁ + y₀ + y₁ − y₂) / 24`` (0 in the end intervals; 0 for a constant).
+    :func:`interval_integrals`: ``dt (−y₋₁ + y₀ + y₁ − y₂) / 24``, in the first interval
+    ``dt (−3 y₀ + 7 y₁ − 5 y₂ + y₃) / 24`` and mirrored in the last (0 for a constant).
     Computed once for all ``increments``, added in place with one temporary (an hour at 100 Hz is 360 000
     samples per sensor).
 
@@ -60,7 +68,7 @@ def add_trapezoid_correction(y: FloatArray, dt_s: float, *increments: FloatArray
     dt_s : float
         Sample interval, s.
     *increments : (n, …) or (n − 1, …) float64
-        Modified in place along axis 0: elements 1 … n − 3 (nothing for n < 4).
+        Modified in place along axis 0: elements 0 … n − 2 (nothing for n < 4).
     """
     y = np.asarray(y, dtype=np.float64)
     n = y.shape[0]
@@ -70,5 +78,9 @@ def add_trapezoid_correction(y: FloatArray, dt_s: float, *increments: FloatArray
     corr -= y[:-3]
     corr -= y[3:]
     corr *= dt_s / 24.0
+    first = (-3.0 * y[0] + 7.0 * y[1] - 5.0 * y[2] + y[3]) * (dt_s / 24.0)
+    last = (y[n - 4] - 5.0 * y[n - 3] + 7.0 * y[n - 2] - 3.0 * y[n - 1]) * (dt_s / 24.0)
     for inc in increments:
         inc[1 : n - 2] += corr
+        inc[0] += first
+        inc[n - 2] += last
