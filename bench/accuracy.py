@@ -3,6 +3,7 @@
     .venv/bin/python bench/accuracy.py                 # the full standard suite (~35 sessions, ~1400 steps)
     .venv/bin/python bench/accuracy.py --quick         # the small suite, for a fast look
     .venv/bin/python bench/accuracy.py --json bench/out/accuracy.json
+    .venv/bin/python bench/accuracy.py --methods best --no-drift   # the biases without the sensors' slow drift
 
 Everything runs through :func:`gaitcore.pipeline.analyze_session` exactly as a clinic's upload does, starting
 from the raw 3-axis sensor signals (the sensor → sagittal calibration is estimated, not taken from the truth).
@@ -28,7 +29,7 @@ import math
 import sys
 import time
 from collections import defaultdict
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -347,6 +348,12 @@ def main() -> int:
     parser.add_argument("--quick", action="store_true", help="the small suite instead of the standard one")
     parser.add_argument("--methods", default="", help="comma-separated subset of methods")
     parser.add_argument("--json", help="also write the table as JSON")
+    parser.add_argument(
+        "--no-drift",
+        action="store_true",
+        help="the same sessions and noise with the sensors' slow bias drift off (their constant offsets only): "
+        "what of the bias error is the drift a constant offset does not follow",
+    )
     args = parser.parse_args()
 
     register_estimator("static", lambda **_: StaticOrientation())
@@ -356,13 +363,24 @@ def main() -> int:
     if args.methods:
         methods = [m for m in args.methods.split(",") if m]
     scenarios = small_suite() if args.quick else standard_suite()
+    if args.no_drift:  # the simulator draws the drift's periods and phases either way: the same noise follows
+        scenarios = [
+            replace(sc, errors=replace(sc.errors, acc_drift_mps2=0.0, gyr_drift_radps=0.0))
+            for sc in scenarios
+        ]
     started = time.perf_counter()
     recordings = [simulate(sc, seed=SEED + k) for k, sc in enumerate(scenarios)]
     n_steps = sum(len(r.steps.side) for r in recordings)
     print(
         f"suite: {len(recordings)} sessions, {n_steps} true steps, "
         f"{sum(r.duration_s for r in recordings) / 60:.1f} min of walking "
-        f"(simulated in {time.perf_counter() - started:.1f} s, seed {SEED})\n"
+        f"(simulated in {time.perf_counter() - started:.1f} s, seed {SEED})"
+        + (
+            "; the sensors' slow bias drift OFF (--no-drift): the truth is the constant offset"
+            if args.no_drift
+            else ""
+        )
+        + "\n"
     )
     results: dict[str, dict[str, Any]] = {}
     bias: dict[BiasKey, list[BiasSample]] = defaultdict(list)

@@ -60,9 +60,10 @@ def test_closer_than_scipys_cumulative_simpson() -> None:
     ours = np.abs(np.diff(cumulative_integral(y, dt)) - np.diff(exact))
     simpson = np.abs(np.diff(cumulative_simpson(y, dx=dt, initial=0.0)) - np.diff(exact))
     assert ours.max() < 0.5 * simpson.max()
-    assert np.abs(cumulative_integral(y, dt) - exact).max() < np.abs(
-        cumulative_simpson(y, dx=dt, initial=0.0) - exact
-    ).max()
+    assert (
+        np.abs(cumulative_integral(y, dt) - exact).max()
+        < np.abs(cumulative_simpson(y, dx=dt, initial=0.0) - exact).max()
+    )
 
 
 def test_columns_and_short_inputs() -> None:
