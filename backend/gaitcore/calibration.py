@@ -71,12 +71,13 @@ UPRIGHT_MAX_DEG = 35.0
 AXIS_REFINE_TURN_RADPS = 0.2
 """Walking samples whose 1 s mean rate about the vertical stays below this (no turn) refine the sagittal axis
 from the full gyro, rad/s (see :func:`calibrate_sensor`, step 4)."""
-AXIS_REFINE_MAX_DEG = 3.0
+AXIS_REFINE_MAX_DEG = 3.5
 """The refined axis is used when it is at most this far from the horizontal one, deg: an accelerometer bias
-across the limb tilts the measured "up" by ``atan(b / G)`` (±40 mg → 2.3°; the simulated suite: up to 2.6°).
-Farther points at a limb whose rotation is not one sagittal swing — yaw and roll coupled into it — and there
-the horizontal axis is kept: on the real recordings of ``../shared/data`` the full rates' axis is 6–70° from
-the horizontal one for most sensors (0.5–5° for the rest)."""
+across gravity tilts the measured "up" by ``atan(b / G)`` — ±40 mg on each of the two axes across it, up to
+3.3° (the simulated suite: up to 3.2°; a gate at 3° left that sensor's axis 3.2° off, and its knee-fit b_x
+0.017 m/s²). Farther points at a limb whose rotation is not one sagittal swing — yaw and roll coupled into
+it — and there the horizontal axis is kept: on the real recordings of ``../shared/data`` the full rates' axis
+is 5–70° from the horizontal one for most sensors (0.5–3.3° for the rest)."""
 AXIS_REFINE_MAX_SAMPLES = 30000
 """At most this many (evenly spread) samples enter the refined axis."""
 MEAN_GAIT_TILT_DEG: dict[Segment, float] = {"shank": -15.0, "thigh": 8.0}

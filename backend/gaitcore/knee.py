@@ -141,13 +141,20 @@ class KneeFit:
         return math.atan2(float(self.r_thigh_m[0]), float(self.r_thigh_m[1]))
 
 
+KERNEL_HALF_WIDTH_SIGMAS = 6.0
+"""The Gaussian pair is cut this many σ from its centre. At 4σ (the tail e⁻⁸) the cut pair was no longer a
+function and its second derivative: ``Σ g''·y`` and ``Σ g·y''`` differed by ~1e-3 of ``y`` for a 2–8 Hz
+swing, which on a lever arm of 0.2 m is 0.01–0.02 m/s² — the knee fit's b_x was that far off with every
+input perfect (true frame, tilts, gyro biases; no noise, drift or impacts). At 6σ: ~1e-7."""
+
+
 def gaussian_kernels(sigma_s: float, dt_s: float) -> tuple[FloatArray, FloatArray]:
     """A sampled Gaussian g (sum 1) and its second derivative g'' (sum 0, ``Σ g''·t²/2 = 1``), (2h+1,) each.
 
     Applied as weights over a window centred on a sample, g smooths a signal and g'' gives the second
     derivative of the same smoothed signal (exact for quadratics), s⁻².
     """
-    half = max(1, math.ceil(4.0 * sigma_s / dt_s))
+    half = max(1, math.ceil(KERNEL_HALF_WIDTH_SIGMAS * sigma_s / dt_s))
     t = np.arange(-half, half + 1) * dt_s
     g = np.exp(-0.5 * (t / sigma_s) ** 2)
     g /= g.sum()
@@ -394,12 +401,17 @@ def fit_knee_constraint(
             use &= ~np.asarray(sig.standing, dtype=np.bool_)
     use &= np.abs(_yaw_rate(shank, shank_estimate.phi_rad)) < KNEE_FIT_YAW_MAX_RADPS
     use &= np.abs(_yaw_rate(thigh, thigh_estimate.phi_rad)) < KNEE_FIT_YAW_MAX_RADPS
+    g, g2 = gaussian_kernels(KNEE_FIT_SMOOTH_S, dt)
+    # no sample whose smoothing window runs off either end of the window given (its terms would repeat the
+    # end sample: on a recording cut while walking, residuals of several m/s² there)
+    half = g.shape[0] // 2
+    use[:half] = False
+    use[max(0, n - half) :] = False
     idx = np.flatnonzero(use).astype(np.int64)
     if idx.size < min_samples:
         return None
     if idx.size > KNEE_FIT_MAX_SAMPLES:
         idx = np.ascontiguousarray(idx[:: math.ceil(idx.size / KNEE_FIT_MAX_SAMPLES)])
-    g, g2 = gaussian_kernels(KNEE_FIT_SMOOTH_S, dt)
     m = idx.size
     terms = []
     # The shank's tilt for the shank; the thigh's from it and the gyros' difference (the knee's flexion rate),

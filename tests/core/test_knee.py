@@ -101,6 +101,69 @@ def test_gaussian_kernels_smooth_and_differentiate() -> None:
     assert abs(float(g2 @ np.cos(w * t)) + w**2 * math.exp(-0.5 * (w * 0.03) ** 2)) < 0.05 * w**2
 
 
+@pytest.mark.parametrize("rate_hz", [50.0, 100.0, 200.0])
+def test_gaussian_pair_is_a_function_and_its_second_derivative(rate_hz: float) -> None:
+    """Analytic oracle: ``Σ g''·y = Σ g·y''`` for the swings of gait (0.5–8 Hz, any phase), as the knee fit's two
+    sides need (one smooths ``R(φ)f``, the other differentiates ``R(φ)r``). Cut at 4σ the pair missed it by
+    ~1e-3 of y — 0.01–0.02 m/s² on a 0.2 m lever arm; measured now ≤ 5e-7."""
+    dt = 1.0 / rate_hz
+    g, g2 = gaussian_kernels(0.03, dt)
+    t = (np.arange(g.size) - g.size // 2) * dt
+    for f_hz in (0.5, 1.0, 2.0, 4.0, 8.0):
+        w = 2 * math.pi * f_hz
+        for phase in np.linspace(0.0, math.pi, 5):
+            y = np.cos(w * t + phase)
+            assert abs(float(g2 @ y) + w**2 * float(g @ y)) < 1e-5 * w**2
+
+
+def test_exact_with_perfect_inputs() -> None:
+    """Simulate, then estimate: with every input perfect — the true sagittal frames, tilts and gyro biases; no
+    noise, drift or impacts; the constant offsets left in — 10 s of walking give both sensors' biases to
+    ≪ 1 mg (measured ≤ 0.0006 m/s² at 100 Hz; it was 0.010 with the kernels cut at 4σ)."""
+    base = next(s for s in small_suite() if s.name.startswith("small-normal"))
+    errors = replace(
+        base.errors,
+        acc_noise_density_mps2_rthz=0.0,
+        gyr_noise_density_radps_rthz=0.0,
+        acc_drift_mps2=0.0,
+        gyr_drift_radps=0.0,
+        impacts=False,
+    )
+    rec = simulate(replace(base, errors=errors, walk_distance_m=16.0, turns_deg=()), 0)
+    walk = np.flatnonzero(~rec.standing)
+    n = int(walk[0]) + round(10.0 * rec.sample_rate_hz)
+    assert n <= rec.n_samples and not rec.standing[walk[0] : n].any()
+
+    def perfect(loc: str) -> tuple[SegmentSignals, TiltEstimate, np.ndarray]:
+        sensor = rec.sensors[loc]
+        R = sensor.sensor_to_sagittal
+        sig = sensor.sagittal(standing=rec.standing)
+        sig = replace(
+            sig, time_s=sig.time_s[:n], acc_mps2=sig.acc_mps2[:n], gyr_radps=sig.gyr_radps[:n],
+            standing=rec.standing[:n],
+        )  # fmt: skip
+        phi = rec.tilt_rad[loc][:n] + sensor.mounting_angle_rad
+        est = TiltEstimate(
+            phi_rad=phi,
+            bias_acc_mps2=np.zeros((n, 2)),
+            bias_gyr_z_radps=(sensor.gyr_bias_radps[:n] @ R.T)[:, 2],
+            region=np.zeros(n, dtype=np.int8),
+            residual_mps2=np.zeros((n, 2)),
+            mounting_angle_rad=sensor.mounting_angle_rad,
+            mounting_from_standing=True,
+        )
+        return sig, est, (R @ sensor.acc_bias_mps2[0])[:2]
+
+    for side in ("left", "right"):
+        shank, shank_est, b_shank = perfect(f"{side}_shank")
+        thigh, thigh_est, b_thigh = perfect(f"{side}_thigh")
+        fit = fit_knee_constraint(shank, shank_est, thigh, thigh_est)
+        assert fit is not None
+        assert float(np.max(np.abs(fit.bias_shank_mps2 - b_shank))) < 0.002
+        assert float(np.max(np.abs(fit.bias_thigh_mps2 - b_thigh))) < 0.002
+        assert float(np.max(np.abs(b_shank))) > 0.02 or float(np.max(np.abs(b_thigh))) > 0.02  # offsets present
+
+
 @pytest.mark.parametrize("rate_hz", [100.0, 50.0])
 @pytest.mark.parametrize("seed", SEEDS)
 @pytest.mark.parametrize("side", ["left", "right"])
