@@ -117,7 +117,7 @@ def test_gyro_bias_within_20_percent_after_10s_of_walking(i: int) -> None:
 def test_knee_constraint_observes_the_accelerometer_bias_across_gravity() -> None:
     """b_ax (across standing gravity): with the knee constraint (4 sensors) every sensor within target after
     10 s of walking here (the largest error 0.38× its tolerance; on the bench's standard suite 97 % of the
-    sensors are, median error 0.005 m/s²); for a shank alone (2 sensors) it is a tilt offset, and the
+    sensors are — the shanks 100 %, the thighs 94 % — median error 0.004–0.005 m/s²); for a shank alone (2 sensors) it is a tilt offset, and the
     estimate carries no information (median error ≈ median |true| on the bench)."""
     four, two = [], []
     for i in range(len(SESSIONS)):
@@ -138,7 +138,7 @@ def test_fast_walking_at_50_hz_keeps_the_knee_constraint_biases() -> None:
     """b_ax through the knee constraint on fast walking sampled at 50 Hz (8 seeds, 32 sensors): median error
     below 0.012 m/s². The tilts are integrated from the gyro; with the trapezoid (second order) their
     sample-level errors at 50 Hz put the biases 0.026 m/s² off in the median (19 of 32 sensors within target),
-    with the four-point rule 0.008 (28 of 32) — gaitcore.integrate."""
+    with the four-point rule 0.008 (28 of 32; 29 with the knee kernels cut at 6σ) — gaitcore.integrate."""
     scenario = GaitScenario(name="bias-fast-50hz", kind="fast", sample_rate_hz=50.0, walk_distance_m=18.0)
     errors = []
     for seed in range(8):
