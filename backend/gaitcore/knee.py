@@ -166,7 +166,8 @@ def gaussian_kernels(sigma_s: float, dt_s: float) -> tuple[FloatArray, FloatArra
 
 @njit(cache=True, nogil=True, fastmath=True, error_model="numpy")
 def _smoothed_terms_kernel(
-    phi_rad: FloatArray,
+    cos_phi: FloatArray,
+    sin_phi: FloatArray,
     acc_mps2: FloatArray,
     idx: NDArray[np.int64],
     g: FloatArray,
@@ -175,9 +176,10 @@ def _smoothed_terms_kernel(
 ) -> None:  # pragma: no cover - compiled
     """At each sample of ``idx``: ``g * R(φ) f`` (2), ``g * (cos φ, sin φ)`` (2), ``g'' * (cos φ, sin φ)`` (2).
 
-    ``out`` is (m, 6); windows are clipped at the ends of the recording (nearest sample repeated).
+    ``cos_phi``, ``sin_phi`` are (n,) (computed once: each sample is in ~2h + 1 windows); ``out`` is (m, 6);
+    windows are clipped at the ends of the recording (nearest sample repeated).
     """
-    n = phi_rad.shape[0]
+    n = cos_phi.shape[0]
     half = g.shape[0] // 2
     for i in range(idx.shape[0]):
         k = idx[i]
@@ -189,8 +191,8 @@ def _smoothed_terms_kernel(
         s2 = 0.0
         for j in range(-half, half + 1):
             q = min(max(k + j, 0), n - 1)
-            c = math.cos(phi_rad[q])
-            s = math.sin(phi_rad[q])
+            c = cos_phi[q]
+            s = sin_phi[q]
             w = g[j + half]
             w2 = g2[j + half]
             fx += w * (c * acc_mps2[q, 0] - s * acc_mps2[q, 1])
@@ -425,7 +427,7 @@ def fit_knee_constraint(
     for phi_in, sig in ((phi_s, shank), (phi_t, thigh)):
         out = np.empty((m, 6))
         _smoothed_terms_kernel(
-            phi_in,
+            np.cos(phi_in), np.sin(phi_in),
             np.ascontiguousarray(sig.acc_mps2[:, :2], dtype=np.float64),
             idx, g, g2, out,
         )  # fmt: skip

@@ -132,7 +132,8 @@ def test_exact_with_perfect_inputs() -> None:
     rec = simulate(replace(base, errors=errors, walk_distance_m=16.0, turns_deg=()), 0)
     walk = np.flatnonzero(~rec.standing)
     n = int(walk[0]) + round(10.0 * rec.sample_rate_hz)
-    assert n <= rec.n_samples and not rec.standing[walk[0] : n].any()
+    assert n <= rec.n_samples
+    assert not rec.standing[walk[0] : n].any()
 
     def perfect(loc: str) -> tuple[SegmentSignals, TiltEstimate, np.ndarray]:
         sensor = rec.sensors[loc]
@@ -161,7 +162,8 @@ def test_exact_with_perfect_inputs() -> None:
         assert fit is not None
         assert float(np.max(np.abs(fit.bias_shank_mps2 - b_shank))) < 0.002
         assert float(np.max(np.abs(fit.bias_thigh_mps2 - b_thigh))) < 0.002
-        assert float(np.max(np.abs(b_shank))) > 0.02 or float(np.max(np.abs(b_thigh))) > 0.02  # offsets present
+        # the offsets are there to be found
+        assert max(float(np.max(np.abs(b_shank))), float(np.max(np.abs(b_thigh)))) > 0.02
 
 
 @pytest.mark.parametrize("rate_hz", [100.0, 50.0])
