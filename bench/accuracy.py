@@ -428,10 +428,15 @@ def main() -> int:
             f"standing gravity for all {len(gravity_deg)} sensors (median {float(np.median(gravity_deg)):.2f}°): "
             "b_ay is the bias along standing gravity, b_ax the one across it.)"
         )
-    long_results = {} if args.quick else long_walks()
+    long_results = {} if args.quick else long_walks(no_drift=args.no_drift)
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        payload = {"methods": results, "biases": bias_results, "long_walks": long_results}
+        payload = {
+            "no_drift": args.no_drift,
+            "methods": results,
+            "biases": bias_results,
+            "long_walks": long_results,
+        }
         Path(args.json).write_text(json.dumps(payload, indent=2, default=str) + "\n")
     return 0
 
@@ -441,13 +446,20 @@ LONG_WALKS = ((400.0, 1), (800.0, 0), (1200.0, 2))
 walk test has this shape; the standard suite's sessions walk under a minute between standing periods)."""
 
 
-def long_walks() -> dict[str, dict[str, Any]]:
-    """``best`` on the long continuous walks, 4/3/2 sensors: θ and step length against the truth."""
-    from gaitcore.simulate import GaitScenario
+def long_walks(no_drift: bool = False) -> dict[str, dict[str, Any]]:
+    """``best`` on the long continuous walks, 4/3/2 sensors: θ and step length against the truth (without the
+    sensors' slow bias drift with ``no_drift``, as ``--no-drift`` does for the suite)."""
+    from gaitcore.simulate import GaitScenario, SensorErrorConfig
 
+    errors = SensorErrorConfig()
+    if no_drift:
+        errors = replace(errors, acc_drift_mps2=0.0, gyr_drift_radps=0.0)
     started = time.perf_counter()
     recordings = [
-        simulate(GaitScenario(name=f"continuous-{d:.0f}m", walk_distance_m=d, turns_deg=()), seed=seed)
+        simulate(
+            GaitScenario(name=f"continuous-{d:.0f}m", walk_distance_m=d, turns_deg=(), errors=errors),
+            seed=seed,
+        )
         for d, seed in LONG_WALKS
     ]
     minutes = ", ".join(f"{r.duration_s / 60:.1f}" for r in recordings)

@@ -15,7 +15,8 @@ Method
 4. **Sagittal axis**: principal axis (SVD) of those horizontal gyro samples while walking. A leg segment
    swings about one horizontal axis. That axis is perpendicular to the measured "up", which is gravity plus
    the accelerometer bias; it is then refined to the principal axis of the full rates over walking without
-   turns, the axis the limb actually swings about, when the two are within 3° (:func:`_refined_axis`).
+   turns, the axis the limb actually swings about, when the two are within ``AXIS_REFINE_MAX_DEG``
+   (:func:`_refined_axis`).
    The sensor is *not walking-like* (:class:`CalibrationError`) when there are < 3 s of such motion, when
    the main axis carries < 70 % of the energy, when the swing is weak (< 0.5 rad/s RMS shank, < 0.3 thigh)
    or when it is not periodic at stride lags (head nods,
@@ -71,13 +72,14 @@ UPRIGHT_MAX_DEG = 35.0
 AXIS_REFINE_TURN_RADPS = 0.2
 """Walking samples whose 1 s mean rate about the vertical stays below this (no turn) refine the sagittal axis
 from the full gyro, rad/s (see :func:`calibrate_sensor`, step 4)."""
-AXIS_REFINE_MAX_DEG = 3.5
+AXIS_REFINE_MAX_DEG = 4.0
 """The refined axis is used when it is at most this far from the horizontal one, deg: an accelerometer bias
-across gravity tilts the measured "up" by ``atan(b / G)`` — ±40 mg on each of the two axes across it, up to
-3.3° (the simulated suite: up to 3.2°; a gate at 3° left that sensor's axis 3.2° off, and its knee-fit b_x
-0.017 m/s²). Farther points at a limb whose rotation is not one sagittal swing — yaw and roll coupled into
-it — and there the horizontal axis is kept: on the real recordings of ``../shared/data`` the full rates' axis
-is 5–70° from the horizontal one for most sensors (0.5–3.3° for the rest)."""
+``b_z`` across the limb tilts the horizontal axis by ``atan(b_z / G)`` — with ±40 mg on each of the sensor's
+own axes, ``b_z`` reaches 40·√3 ≈ 69 mg when all three line up: 4.0° (the simulated suite: up to 3.2°; a
+gate at 3° left two of its sensors 3.1–3.2° off, one a thigh whose knee-fit b_x came out 0.017 m/s² off).
+Farther points at a limb whose rotation is not one sagittal swing — yaw and roll coupled into it — and there
+the horizontal axis is kept: on the real recordings of ``../shared/data`` the full rates' axis is 4.7–71°
+from the horizontal one for most sensors (0.5–3.8° for the rest)."""
 AXIS_REFINE_MAX_SAMPLES = 30000
 """At most this many (evenly spread) samples enter the refined axis."""
 MEAN_GAIT_TILT_DEG: dict[Segment, float] = {"shank": -15.0, "thigh": 8.0}
@@ -433,7 +435,7 @@ def _refined_axis(
 
     ``axis`` is the principal axis of the rates with their component along the measured "up" removed, so it is
     perpendicular to "up" by construction — but "up" is gravity *plus the accelerometer bias*: a bias ``b_z``
-    across the limb tilts it, and the axis with it, by ``atan(b_z / G)`` (on the simulated suite up to 2.6°).
+    across the limb tilts it, and the axis with it, by ``atan(b_z / G)`` (on the simulated suite up to 3.2°).
     The planar models then see the limb swing about an axis that is not the one it turns about: the knee
     constraint's accelerometer biases came out up to 0.02 m/s² off, and the standing bias along gravity
     missed ``b_z² / 2G``. The full rates' principal axis over walking without turns (1 s mean rate about

@@ -11,8 +11,8 @@ one-sided cubic through their four nearest samples, ``dt (9 y₀ + 19 y₁ − 5
 the rule is exact for cubics on every interval; fewer than four samples: the trapezoid.
 
 ``scipy.integrate.cumulative_simpson`` was measured first and not used: it fits a quadratic through three
-samples per interval, and on a 7 Hz cosine at 50 Hz its interval integrals were off by up to 5.4e-4 against
-1.7e-4 here (2 Hz: 1.3e-5 against 1.2e-6; the cumulative integral, 2.4× smaller here). It also gives only
+samples per interval, and on 2–7 Hz cosines at 50 Hz its interval integrals were 3–8× further off (7 Hz:
+5.4e-4 against 1.7e-4; 2 Hz: 1.3e-5 against 2.0e-6), the cumulative integral 1.0–2.0×. It also gives only
 the cumulative sum, while the estimator needs the per-interval increments
 (:func:`add_trapezoid_correction`).
 """

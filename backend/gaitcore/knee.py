@@ -70,7 +70,8 @@ KNEE_FIT_DELTA_KNOT_S = 0.25
 to the shank comes from the two gyros (exact over a stride up to the integration rule, drifting slowly with
 their residual biases, noise and out-of-plane motion); δ(t) takes up the drift. A constant δ left b_x
 0.01–0.02 m/s² off; knots every 0.5 s instead of 0.25 s: 95 % of the simulated suite's sensors within
-target instead of 97 %, every 0.1–0.15 s no better. The knot block of the normal equations is tridiagonal
+target instead of 97 %, every 0.1–0.15 s no better (with the kernels cut at 4σ; after the 6σ cut 0.5 s
+gives the same 97 %, with a median error of 0.0050 instead of 0.0043 m/s²). The knot block of the normal equations is tridiagonal
 (:func:`solve_bordered_tridiagonal`), so their number costs little."""
 KNEE_FIT_DELTA_PENALTY_MPS2 = 10.0
 """Penalty on δ's change between neighbouring knots, m/s² per rad: a change of Δ rad costs as much as one
@@ -143,9 +144,12 @@ class KneeFit:
 
 KERNEL_HALF_WIDTH_SIGMAS = 6.0
 """The Gaussian pair is cut this many σ from its centre. At 4σ (the tail e⁻⁸) the cut pair was no longer a
-function and its second derivative: ``Σ g''·y`` and ``Σ g·y''`` differed by ~1e-3 of ``y`` for a 2–8 Hz
-swing, which on a lever arm of 0.2 m is 0.01–0.02 m/s² — the knee fit's b_x was that far off with every
-input perfect (true frame, tilts, gyro biases; no noise, drift or impacts). At 6σ: ~1e-7."""
+function and its second derivative: ``Σ g''·y`` and ``Σ g·y''`` differed by up to 2.4e-3 of ``y''`` for a
+0.5–8 Hz swing, 0.01–0.02 m/s² of lever-arm acceleration on 0.2 m — and with every input perfect (true
+frame, tilts, gyro biases; no noise, drift or impacts) the knee fit's biases were 0.006–0.010 m/s² off at
+100 Hz, 0.007–0.015 at 200 Hz. At 6σ the two sums agree to < 5e-7 and the perfect-input fit is within
+0.0002–0.0012 m/s² at 100 Hz, 0.0001–0.00015 at 200 Hz (at 50 Hz 0.003–0.012 either way: not traced
+further)."""
 
 
 def gaussian_kernels(sigma_s: float, dt_s: float) -> tuple[FloatArray, FloatArray]:

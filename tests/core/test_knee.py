@@ -105,7 +105,7 @@ def test_gaussian_kernels_smooth_and_differentiate() -> None:
 def test_gaussian_pair_is_a_function_and_its_second_derivative(rate_hz: float) -> None:
     """Analytic oracle: ``Σ g''·y = Σ g·y''`` for the swings of gait (0.5–8 Hz, any phase), as the knee fit's two
     sides need (one smooths ``R(φ)f``, the other differentiates ``R(φ)r``). Cut at 4σ the pair missed it by
-    ~1e-3 of y — 0.01–0.02 m/s² on a 0.2 m lever arm; measured now ≤ 5e-7."""
+    up to 2.4e-3 of y'' — 0.01–0.02 m/s² on a 0.2 m lever arm; measured now < 5e-7 of y''."""
     dt = 1.0 / rate_hz
     g, g2 = gaussian_kernels(0.03, dt)
     t = (np.arange(g.size) - g.size // 2) * dt
@@ -119,7 +119,7 @@ def test_gaussian_pair_is_a_function_and_its_second_derivative(rate_hz: float) -
 def test_exact_with_perfect_inputs() -> None:
     """Simulate, then estimate: with every input perfect — the true sagittal frames, tilts and gyro biases; no
     noise, drift or impacts; the constant offsets left in — 10 s of walking give both sensors' biases to
-    ≪ 1 mg (measured ≤ 0.0006 m/s² at 100 Hz; it was 0.010 with the kernels cut at 4σ)."""
+    ≪ 1 mg (measured ≤ 0.0012 m/s² at 100 Hz; it was 0.006–0.007 with the kernels cut at 4σ)."""
     base = next(s for s in small_suite() if s.name.startswith("small-normal"))
     errors = replace(
         base.errors,
@@ -164,6 +164,40 @@ def test_exact_with_perfect_inputs() -> None:
         assert float(np.max(np.abs(fit.bias_thigh_mps2 - b_thigh))) < 0.002
         # the offsets are there to be found
         assert max(float(np.max(np.abs(b_shank))), float(np.max(np.abs(b_thigh)))) > 0.02
+
+
+def test_no_smoothing_window_runs_off_the_ends(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A recording cut mid-walk: no fitted sample lies within the kernel's half-width of either end (its window
+    would repeat the end sample — residuals of several m/s² there), yet the fit runs up to that limit."""
+    import gaitcore.knee as knee
+
+    rec = recording(0, 4.0)
+    n = int(np.argmax(~rec.standing)) + round(6.3 * rec.sample_rate_hz)  # mid-walk
+    assert not rec.standing[n - 50 : n].any()
+    seen: list[np.ndarray] = []
+    kernel = knee._smoothed_terms_kernel
+
+    def spy(*args: np.ndarray) -> None:
+        seen.append(np.array(args[3]))
+        kernel(*args)
+
+    monkeypatch.setattr(knee, "_smoothed_terms_kernel", spy)
+    est = BestEstimator()
+    legs = []
+    for seg in ("shank", "thigh"):
+        full = rec.sensors[f"left_{seg}"].sagittal(standing=rec.standing)
+        cut = replace(
+            full, time_s=full.time_s[:n], acc_mps2=full.acc_mps2[:n], gyr_radps=full.gyr_radps[:n],
+            standing=rec.standing[:n],
+        )  # fmt: skip
+        legs += [cut, est.estimate(cut)]
+    assert fit_knee_constraint(*legs) is not None
+    half = gaussian_kernels(knee.KNEE_FIT_SMOOTH_S, 1.0 / rec.sample_rate_hz)[0].size // 2
+    assert len(seen) == 2
+    for idx in seen:
+        assert int(idx.min()) >= half
+        assert int(idx.max()) <= n - 1 - half
+        assert int(idx.max()) >= n - 1 - 3 * half  # walking to the end: the limit is what stops it
 
 
 @pytest.mark.parametrize("rate_hz", [100.0, 50.0])
