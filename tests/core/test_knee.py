@@ -121,15 +121,7 @@ def test_exact_with_perfect_inputs() -> None:
     noise, drift or impacts; the constant offsets left in — 10 s of walking give both sensors' biases to
     ≪ 1 mg (measured ≤ 0.0012 m/s² at 100 Hz; it was 0.006–0.007 with the kernels cut at 4σ)."""
     base = next(s for s in small_suite() if s.name.startswith("small-normal"))
-    errors = replace(
-        base.errors,
-        acc_noise_density_mps2_rthz=0.0,
-        gyr_noise_density_radps_rthz=0.0,
-        acc_drift_mps2=0.0,
-        gyr_drift_radps=0.0,
-        impacts=False,
-    )
-    rec = simulate(replace(base, errors=errors, walk_distance_m=16.0, turns_deg=()), 0)
+    rec = simulate(replace(base, errors=base.errors.offsets_only(), walk_distance_m=16.0, turns_deg=()), 0)
     walk = np.flatnonzero(~rec.standing)
     n = int(walk[0]) + round(10.0 * rec.sample_rate_hz)
     assert n <= rec.n_samples

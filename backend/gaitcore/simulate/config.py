@@ -99,6 +99,18 @@ class SensorErrorConfig:
             impacts=False,
         )
 
+    def offsets_only(self) -> SensorErrorConfig:
+        """These errors with their constant offsets only: no noise, drift or impacts (saturation as it was) —
+        what a fit given perfect signals must recover exactly."""
+        return replace(
+            self,
+            acc_noise_density_mps2_rthz=0.0,
+            gyr_noise_density_radps_rthz=0.0,
+            acc_drift_mps2=0.0,
+            gyr_drift_radps=0.0,
+            impacts=False,
+        )
+
     def validate(self) -> None:
         """Raise :class:`ConfigurationError` when a field is out of range."""
         nonneg = {
