@@ -148,8 +148,11 @@ function and its second derivative: ``Σ g''·y`` and ``Σ g·y''`` differed by 
 0.5–8 Hz swing, 0.01–0.02 m/s² of lever-arm acceleration on 0.2 m — and with every input perfect (true
 frame, tilts, gyro biases; no noise, drift or impacts) the knee fit's biases were 0.006–0.010 m/s² off at
 100 Hz, 0.007–0.015 at 200 Hz. At 6σ the two sums agree to < 5e-7 and the perfect-input fit is within
-0.0002–0.0012 m/s² at 100 Hz, 0.0001–0.00015 at 200 Hz (at 50 Hz 0.003–0.012 either way: not traced
-further)."""
+0.0002–0.0012 m/s² at 100 Hz, 0.0001–0.00015 at 200 Hz. At 50 Hz it stays 0.003–0.012 m/s² off either way:
+that is the gyros' flexion integral at toe-off, where the simulated rate has a kink (its angular acceleration
+jumps within a sample) and the four-point rule errs by 0.2–0.5° per interval over 2–3 intervals; given the
+true relative angle instead, the 50 Hz perfect-input fit is within 0.0003 m/s². Knots every 0.1 s or a third
+of the penalty do not follow it."""
 
 
 def gaussian_kernels(sigma_s: float, dt_s: float) -> tuple[FloatArray, FloatArray]:
