@@ -363,11 +363,8 @@ def main() -> int:
     if args.methods:
         methods = [m for m in args.methods.split(",") if m]
     scenarios = small_suite() if args.quick else standard_suite()
-    if args.no_drift:  # the simulator draws the drift's periods and phases either way: the same noise follows
-        scenarios = [
-            replace(sc, errors=replace(sc.errors, acc_drift_mps2=0.0, gyr_drift_radps=0.0))
-            for sc in scenarios
-        ]
+    if args.no_drift:
+        scenarios = [replace(sc, errors=sc.errors.without_drift()) for sc in scenarios]
     started = time.perf_counter()
     recordings = [simulate(sc, seed=SEED + k) for k, sc in enumerate(scenarios)]
     n_steps = sum(len(r.steps.side) for r in recordings)
@@ -451,9 +448,7 @@ def long_walks(no_drift: bool = False) -> dict[str, dict[str, Any]]:
     sensors' slow bias drift with ``no_drift``, as ``--no-drift`` does for the suite)."""
     from gaitcore.simulate import GaitScenario, SensorErrorConfig
 
-    errors = SensorErrorConfig()
-    if no_drift:
-        errors = replace(errors, acc_drift_mps2=0.0, gyr_drift_radps=0.0)
+    errors = SensorErrorConfig().without_drift() if no_drift else SensorErrorConfig()
     started = time.perf_counter()
     recordings = [
         simulate(

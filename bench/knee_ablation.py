@@ -154,8 +154,7 @@ def main() -> int:
         if cut is None:
             print(f"{name}: walks less than 10 s before standing again")
             continue
-        silent = replace(sc.errors, acc_noise_density_mps2_rthz=0.0, gyr_noise_density_radps_rthz=0.0)
-        quiet = simulate(replace(sc, errors=silent), seed=accuracy.SEED + k)
+        quiet = simulate(replace(sc, errors=sc.errors.without_noise()), seed=accuracy.SEED + k)
         rows = {
             "as simulated": b_x_errors(rec, cut),
             "no noise": b_x_errors(quiet, cut),

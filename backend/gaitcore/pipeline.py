@@ -489,16 +489,6 @@ def _share_leg_standing(signals: dict[Location, SegmentSignals]) -> None:
                 )
 
 
-def _leading_window(sig: SegmentSignals, k: int) -> SegmentSignals:
-    """The first ``k`` samples of ``sig`` (all of it when it is not longer)."""
-    if k >= sig.n_samples:
-        return sig
-    standing = None if sig.standing is None else sig.standing[:k]
-    return SegmentSignals(
-        sig.time_s[:k], sig.acc_mps2[:k], sig.gyr_radps[:k], sig.sample_rate_hz, sig.segment, standing
-    )
-
-
 def _knee_fits(
     signals: dict[Location, SegmentSignals],
     estimator: TiltEstimator,
@@ -529,7 +519,7 @@ def _knee_fits(
             for p in pair.values()
         )
         for seg, sig in pair.items():
-            windows[location(side, seg)] = _leading_window(sig, window_samples[side])
+            windows[location(side, seg)] = sig.head(window_samples[side])
 
     def run(loc: Location) -> TiltEstimate:
         return estimator.estimate(windows[loc])
@@ -548,7 +538,7 @@ def _knee_fits(
             )
             if thigh_mirrored(first[sh].tilt_rad, first[th].tilt_rad, walking):
                 signals[th] = mirror_thigh(side)
-                windows[th] = _leading_window(signals[th], window_samples[side])
+                windows[th] = signals[th].head(window_samples[side])
                 first[th] = run(th)
 
     def fit(side: Side) -> KneeFit | None:

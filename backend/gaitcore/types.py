@@ -73,6 +73,20 @@ class SegmentSignals:
         """Number of samples ``n``."""
         return int(self.time_s.shape[0])
 
+    def head(self, k: int) -> SegmentSignals:
+        """The first ``k`` samples (all of them when there are not more), standing mask included."""
+        if k >= self.n_samples:
+            return self
+        standing = None if self.standing is None else self.standing[:k]
+        return SegmentSignals(
+            self.time_s[:k],
+            self.acc_mps2[:k],
+            self.gyr_radps[:k],
+            self.sample_rate_hz,
+            self.segment,
+            standing,
+        )
+
     @property
     def acc_x_mps2(self) -> FloatArray:
         """Sagittal-plane x specific force, (n,) m/s²."""

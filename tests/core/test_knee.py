@@ -130,11 +130,7 @@ def test_exact_with_perfect_inputs() -> None:
     def perfect(loc: str) -> tuple[SegmentSignals, TiltEstimate, np.ndarray]:
         sensor = rec.sensors[loc]
         R = sensor.sensor_to_sagittal
-        sig = sensor.sagittal(standing=rec.standing)
-        sig = replace(
-            sig, time_s=sig.time_s[:n], acc_mps2=sig.acc_mps2[:n], gyr_radps=sig.gyr_radps[:n],
-            standing=rec.standing[:n],
-        )  # fmt: skip
+        sig = sensor.sagittal(standing=rec.standing).head(n)
         phi = rec.tilt_rad[loc][:n] + sensor.mounting_angle_rad
         est = TiltEstimate(
             phi_rad=phi,
@@ -177,11 +173,7 @@ def test_no_smoothing_window_runs_off_the_ends(monkeypatch: pytest.MonkeyPatch) 
     est = BestEstimator()
     legs = []
     for seg in ("shank", "thigh"):
-        full = rec.sensors[f"left_{seg}"].sagittal(standing=rec.standing)
-        cut = replace(
-            full, time_s=full.time_s[:n], acc_mps2=full.acc_mps2[:n], gyr_radps=full.gyr_radps[:n],
-            standing=rec.standing[:n],
-        )  # fmt: skip
+        cut = rec.sensors[f"left_{seg}"].sagittal(standing=rec.standing).head(n)
         legs += [cut, est.estimate(cut)]
     assert fit_knee_constraint(*legs) is not None
     half = gaussian_kernels(knee.KNEE_FIT_SMOOTH_S, 1.0 / rec.sample_rate_hz)[0].size // 2

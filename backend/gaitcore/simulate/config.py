@@ -99,17 +99,19 @@ class SensorErrorConfig:
             impacts=False,
         )
 
+    def without_noise(self) -> SensorErrorConfig:
+        """These errors without the white noise (the simulator draws it either way: the rest stays the same)."""
+        return replace(self, acc_noise_density_mps2_rthz=0.0, gyr_noise_density_radps_rthz=0.0)
+
+    def without_drift(self) -> SensorErrorConfig:
+        """These errors without the slow bias drift (its periods and phases are drawn either way: the rest,
+        noise included, stays the same) — the offsets constant."""
+        return replace(self, acc_drift_mps2=0.0, gyr_drift_radps=0.0)
+
     def offsets_only(self) -> SensorErrorConfig:
         """These errors with their constant offsets only: no noise, drift or impacts (saturation as it was) —
         what a fit given perfect signals must recover exactly."""
-        return replace(
-            self,
-            acc_noise_density_mps2_rthz=0.0,
-            gyr_noise_density_radps_rthz=0.0,
-            acc_drift_mps2=0.0,
-            gyr_drift_radps=0.0,
-            impacts=False,
-        )
+        return replace(self.without_noise().without_drift(), impacts=False)
 
     def validate(self) -> None:
         """Raise :class:`ConfigurationError` when a field is out of range."""
