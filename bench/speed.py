@@ -8,13 +8,19 @@
    the observer kernel).
 2. `gaitlab analyze` on a 1-hour, 4-sensor, 100 Hz canonical CSV: wall time and peak memory of the whole
    command (import + analysis; target ≤ 2 s, ≤ 500 MB), with the import's share reported separately.
-3. Gain design for all regions, cold (a fresh interpreter; target ≤ 2 s).
+   Peak RSS counts the libraries' mapped code as well: right after they were installed (their files all
+   in the page cache) llvmlite's alone maps ≈ 120 MB instead of ≈ 40 MB, so the bench also prints the
+   anonymous and file-backed shares at the end of the run.
+3. The same hour in a warm process, as the analysis worker runs it (imports, numba's start and its cached
+   kernels paid once per worker, not per upload): load + analysis + result document, median of 5.
+4. Gain design for all regions, cold (a fresh interpreter; target ≤ 2 s).
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -124,11 +130,12 @@ def cli_run() -> None:
         # inherits the parent's peak).
         runner = (
             "import os, re, sys; from gaitlab import cli; _exit = os._exit;"
-            "hwm = lambda: re.search(r'VmHWM:\\s+(\\d+)', open('/proc/self/status').read()).group(1);"
-            "os._exit = lambda code: (print(f'peak_kb={hwm()}', flush=True), _exit(code));"
+            "st = lambda k: re.search(k + r':\\s+(\\d+)', open('/proc/self/status').read()).group(1);"
+            'os._exit = lambda code: (print(f\'anon_kb={st("RssAnon")} file_kb={st("RssFile")}\', '
+            "f'peak_kb={st(\"VmHWM\")}', flush=True), _exit(code));"
             "sys.argv = ['gaitlab', *sys.argv[1:]]; cli.entry()"
         )
-        walls, peaks = [], []
+        walls, peaks, shares = [], [], []
         for _ in range(RUNS):  # the machine's noise is ±10 %: the median of a few runs, and the highest peak
             t0 = time.perf_counter()
             proc = subprocess.run(
@@ -139,14 +146,48 @@ def cli_run() -> None:
             if proc.returncode != 0:
                 print(f"  (the command failed: {proc.stderr.strip()})")
                 return
-            peaks.append(float(proc.stdout.rsplit("peak_kb=", 1)[-1]) / 1024)
+            tail = {k: float(v) for k, v in re.findall(r"(\w+_kb)=(\d+)", proc.stdout)}
+            peaks.append(tail["peak_kb"] / 1024)
+            shares.append((tail["anon_kb"] / 1024, tail["file_kb"] / 1024))
         wall, peak_mb = float(np.median(walls)), max(peaks)
+        anon_mb, file_mb = shares[int(np.argmax(peaks))]
         print(
             f"gaitlab analyze (1 h, 4 sensors, 100 Hz), {RUNS} runs: wall median {wall:.2f} s "
             f"(runs {', '.join(f'{w:.2f}' for w in walls)}; target 2 s: {'met' if wall <= 2 else 'NOT met'}), "
-            f"peak RSS max {peak_mb:.0f} MB (target 500 MB: {'met' if peak_mb <= 500 else 'NOT met'}); "
-            f"of which import alone {import_s}"
+            f"peak RSS max {peak_mb:.0f} MB (target 500 MB: {'met' if peak_mb <= 500 else 'NOT met'}; at the "
+            f"end of that run {anon_mb:.0f} MB anonymous + {file_mb:.0f} MB file-backed); of which import "
+            f"alone {import_s}"
         )
+        warm_run(csv)
+
+
+WARM_RUNS = 5
+
+
+def warm_run(csv: Path) -> None:
+    """The hour as the worker analyses an upload: in a process that has analysed one before."""
+    code = (
+        "import sys, time, statistics; from pathlib import Path;"
+        "from gaitlab.analyses.document import analysis_document;"
+        "from gaitlab.analyses.runner import BodySize, analyze_recording;"
+        "from gaitlab.recordings import load_recording; from gaitcore.pipeline import AnalysisConfig;"
+        "run = lambda: analysis_document(analyze_recording(load_recording([Path(sys.argv[1])]),"
+        " BodySize(height_m=1.75), AnalysisConfig()), trace_rate_hz=10.0);"
+        "run(); walls = [];"
+        f"[(t := time.perf_counter(), run(), walls.append(time.perf_counter() - t)) for _ in range({WARM_RUNS})];"
+        "print(' '.join(f'{w:.3f}' for w in walls))"
+    )
+    proc = subprocess.run([sys.executable, "-c", code, str(csv)], capture_output=True, text=True)
+    if proc.returncode != 0:
+        print(f"  (the warm run failed: {proc.stderr.strip()})")
+        return
+    walls = [float(w) for w in proc.stdout.split()]
+    wall = float(np.median(walls))
+    print(
+        f"the same hour in a warm process (the worker's path: load + analysis + document), {WARM_RUNS} runs: "
+        f"median {wall:.2f} s (runs {', '.join(f'{w:.2f}' for w in walls)}; target 2 s: "
+        f"{'met' if wall <= 2 else 'NOT met'})"
+    )
 
 
 def gain_design_cold() -> None:
@@ -159,12 +200,20 @@ def gain_design_cold() -> None:
     )
 
 
+def machine_reference() -> None:
+    """This machine's own speed at the time of the run: its figures swing 2–5× from day to day."""
+    code = "import time; t = time.perf_counter(); s = 0\nfor i in range(10_000_000): s += i\nprint(time.perf_counter() - t)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    print(f"machine reference: a pure-Python loop of 10⁷ additions took {float(out):.2f} s\n")
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("--skip-cli", action="store_true")
     args = parser.parse_args()
+    machine_reference()
     gain_design_cold()
     throughput()
     if not args.skip_cli:

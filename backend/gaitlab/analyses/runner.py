@@ -17,20 +17,32 @@ from gaitlab.recordings import Recording
 
 DEFAULT_HEIGHT_M = 1.70
 
-_M_MMAP_THRESHOLD = -3  # glibc <malloc.h>
+_M_TRIM_THRESHOLD = -1  # glibc <malloc.h>
+_M_MMAP_THRESHOLD = -3
+_M_ARENA_MAX = -8
 _MMAP_THRESHOLD_BYTES = 32 << 20
+_TRIM_THRESHOLD_BYTES = 32 << 20
 _allocator_tuned = False
 
 
 def tune_allocator() -> None:
-    """glibc: a fixed mmap threshold of 32 MiB (glibc's own ceiling for its dynamic one).
+    """glibc: a fixed mmap threshold of 32 MiB, a trim threshold of 32 MiB and one arena.
 
-    Setting it also stops glibc from raising the heap's trim threshold each time a large block is freed (the
-    import frees many), so freed heap memory goes back to the OS instead of staying resident in the
-    per-thread arenas. Blocks below it — every per-sample array of an hour at 100 Hz — are reused from the
-    heap without fresh page faults: with 4 MiB they were mmap'ed anew each time, and the page faults cost
-    ≈ 0.2 s of an hour's analysis (measured: 2.09 s / 460 MB at 4 MiB, 1.86 s / 487 MB at 32 MiB, median of
-    5; bench/speed.py). Once per process; no-op elsewhere.
+    - **mmap threshold** (glibc's own ceiling for its dynamic one). Blocks below it — every per-sample
+      array of an hour at 100 Hz — come from the heap; with glibc's 4 MiB start they were mmap'ed anew each
+      time. Setting it also stops glibc from raising the thresholds each time a large block is freed (the
+      import frees many).
+    - **trim threshold**: glibc's default gives every free block above 128 KiB at the top of a heap back to
+      the OS, so each per-sample array allocated after another was freed faulted its pages in again (an
+      hour's analysis: 215 000 page faults, ≈ 0.2–0.3 s of system time). At 32 MiB the heap keeps up to that
+      much free memory for the next array instead (110 000 faults).
+    - **one arena**: each of the pipeline's worker threads otherwise gets its own heap, and each of them
+      kept its own 32 MiB of free memory (peak +35 MB). The heavy work is numpy and numba on large arrays,
+      so the arenas' lock is not contended; Python's small objects have their own allocator.
+
+    Measured with ``bench/speed.py``, median of 5 alternating runs of ``gaitlab analyze`` on the hour:
+    2.39 s / 465 MB (mmap threshold only), 2.45 s / 497 MB (+ trim threshold), 2.22 s / 464 MB (+ one
+    arena); on the noisy 2-core machine of 2026-12-22. Once per process; no-op elsewhere.
     """
     global _allocator_tuned
     if _allocator_tuned or not sys.platform.startswith("linux"):
@@ -39,6 +51,8 @@ def tune_allocator() -> None:
     try:
         libc = ctypes.CDLL(None)
         libc.mallopt(_M_MMAP_THRESHOLD, _MMAP_THRESHOLD_BYTES)
+        libc.mallopt(_M_TRIM_THRESHOLD, _TRIM_THRESHOLD_BYTES)
+        libc.mallopt(_M_ARENA_MAX, 1)
         libc.malloc_trim(0)
     except (OSError, AttributeError):  # not glibc
         return

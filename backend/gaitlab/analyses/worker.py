@@ -2,7 +2,8 @@
 
 Runs procrastinate's worker on the ``analyses`` queue and, next to it, the stalled-job sweeper: jobs whose
 worker stopped sending heartbeats (killed, machine lost) for ``WORKER_STALLED_AFTER_S`` go back to the queue
-and are run again (the task is idempotent by analysis id). SIGTERM / Ctrl-C stop it gracefully.
+and are run again (the task is idempotent by analysis id). SIGTERM / Ctrl-C stop it gracefully. Before it takes jobs it analyses a short simulated walk once
+(:func:`warm_up`).
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import contextlib
 import logging
 import socket
 import sys
+import time
 
 import procrastinate
 
@@ -19,6 +21,35 @@ from gaitlab.analyses.tasks import QUEUE, worker_app
 from gaitlab.config import Settings, get_settings
 
 log = logging.getLogger("gaitlab.worker")
+
+WARM_UP_WALK_M = 20.0
+"""Length of the simulated walk :func:`warm_up` analyses, m (≈ 24 s at 100 Hz, 4 sensors)."""
+
+
+def warm_up() -> float:
+    """Analyse a short simulated walk the way an upload is analysed; returns the seconds it took.
+
+    A fresh process pays numba's start (≈ 0.3 s) and the loading of each cached kernel (≈ 0.1 s in all) on
+    its first analysis; run here, before the first job, so the first clinic's upload after a restart does not
+    wait for them. The same path as a job: a canonical CSV imported from bytes, the analysis in each sensor
+    configuration (4, 3 and 2 sensors) and the result document (nothing is stored).
+    """
+    from gaitcore.pipeline import AnalysisConfig
+    from gaitcore.simulate import GaitScenario, simulate
+    from gaitlab.analyses.document import analysis_document
+    from gaitlab.analyses.runner import BodySize, analyze_recording
+    from gaitlab.recordings import load_bytes
+    from gaitlab.recordings.canonical import write_canonical_csv
+
+    t0 = time.perf_counter()
+    walk = simulate(GaitScenario(name="warm-up", walk_distance_m=WARM_UP_WALK_M, turns_deg=()), seed=0)
+    raw = write_canonical_csv(
+        {loc: (walk.time_s, s.acc_mps2, s.gyr_radps) for loc, s in walk.sensors.items()}
+    )
+    recording = load_bytes("warm-up.csv", raw)
+    for config in (AnalysisConfig(), AnalysisConfig(sensors=3, thigh="left"), AnalysisConfig(sensors=2)):
+        analysis_document(analyze_recording(recording, BodySize(height_m=1.75), config))
+    return time.perf_counter() - t0
 
 
 async def retry_stalled_jobs(app: procrastinate.App, stalled_after_s: float, every_s: float) -> None:
@@ -68,6 +99,10 @@ def main() -> int:
         print("gaitlab worker: DATABASE_URL is not set", file=sys.stderr)
         return 2
     log.info("analysis worker starting (concurrency %d)", settings.worker_concurrency)
+    try:
+        log.info("warmed up in %.1f s (a simulated walk analysed)", warm_up())
+    except Exception:  # the jobs report their own errors; a failed warm-up only costs the first job time
+        log.exception("warm-up failed; the first analysis will take longer")
     asyncio.run(serve(settings))
     log.info("analysis worker stopped")
     return 0
