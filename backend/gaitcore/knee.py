@@ -46,7 +46,6 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 from numpy.typing import NDArray
-from scipy.linalg import solve_banded
 
 from gaitcore.integrate import cumulative_integral
 from gaitcore.types import BoolArray, FloatArray, SegmentSignals, TiltEstimate
@@ -304,27 +303,66 @@ def solve_bordered_tridiagonal(matrix: FloatArray, rhs: FloatArray, n_dense: int
 
     The knee fit's normal equations: ``n_dense`` parameters coupled to everything, then the spline knots of δ,
     each coupled only to its neighbours (a sample touches two knots, the penalty links neighbours). Schur
-    complement on the dense block with a banded solve of the knot block (``scipy.linalg.solve_banded``):
-    O(p) instead of the dense solve's O(p³) — at 0.25 s knots, 120 s of walking gives ~500 knots.
+    complement on the dense block with a tridiagonal solve of the knot block
+    (:func:`_spd_tridiagonal_solve_kernel`): O(p) instead of the dense solve's O(p³) — at 0.25 s knots, 120 s
+    of walking gives ~500 knots.
 
     Raises
     ------
     numpy.linalg.LinAlgError
-        A singular system.
+        A singular system (or a knot block that is not positive definite, which normal equations with the
+        penalty always are unless singular).
     """
     a = matrix[:n_dense, :n_dense]
     b = matrix[:n_dense, n_dense:]
     c = matrix[n_dense:, n_dense:]
-    k = c.shape[0]
-    bands = np.zeros((3, k))
-    bands[0, 1:] = np.diagonal(c, 1)
-    bands[1] = np.diagonal(c)
-    bands[2, :-1] = np.diagonal(c, -1)
-    rhs_a, rhs_k = rhs[:n_dense], rhs[n_dense:]
-    solved = solve_banded((1, 1), bands, np.column_stack([b.T, rhs_k]), check_finite=False)
+    solved = np.ascontiguousarray(np.column_stack([b.T, rhs[n_dense:]]), dtype=np.float64)
+    if not _spd_tridiagonal_solve_kernel(np.diagonal(c).copy(), np.diagonal(c, 1).copy(), solved):
+        raise np.linalg.LinAlgError("the knot block of the knee fit's normal equations is singular")
     c_inv_bt, c_inv_rk = solved[:, :n_dense], solved[:, n_dense]
-    x_a = np.linalg.solve(a - b @ c_inv_bt, rhs_a - b @ c_inv_rk)
+    x_a = np.linalg.solve(a - b @ c_inv_bt, rhs[:n_dense] - b @ c_inv_rk)
     return np.concatenate([x_a, c_inv_rk - c_inv_bt @ x_a])
+
+
+SPD_PIVOT_RTOL = 1e-13
+"""A pivot of the tridiagonal LDLᵀ at most this fraction of its diagonal entry: the block is singular."""
+
+
+@njit(cache=True, nogil=True)
+def _spd_tridiagonal_solve_kernel(diag: FloatArray, off: FloatArray, rhs: FloatArray) -> bool:
+    """Solve ``T · X = rhs`` in place for a symmetric positive definite tridiagonal T; False if it is not.
+
+    LDLᵀ without pivoting — stable for SPD matrices (LAPACK's ``dptsv`` does the same). Written out rather
+    than ``scipy.linalg.solve_banded``: on the 4-sensor path it was the only use of ``scipy.linalg``, whose
+    import cost 0.135 s of an hour's 2 s (measured 2026-12-22); ``tests/core/test_knee.py`` checks it
+    against the dense solve and scipy's banded one.
+
+    Parameters
+    ----------
+    diag : (p,) float64
+        The diagonal; overwritten by the pivots D.
+    off : (p − 1,) float64
+        The super- (= sub-) diagonal; overwritten by the factor L's sub-diagonal.
+    rhs : (p, r) float64
+        Right-hand sides; overwritten by the solution.
+    """
+    p, r = rhs.shape
+    for i in range(p):  # factor: D_i = a_i − l_{i−1} e_{i−1}, l_{i−1} = e_{i−1} / D_{i−1}
+        a = diag[i]
+        if i > 0:
+            li = off[i - 1] / diag[i - 1]
+            off[i - 1] = li
+            diag[i] = a - li * li * diag[i - 1]
+            for j in range(r):  # forward substitution L y = b
+                rhs[i, j] -= li * rhs[i - 1, j]
+        if not (diag[i] > SPD_PIVOT_RTOL * abs(a)) or not math.isfinite(diag[i]):
+            return False
+    for i in range(p - 1, -1, -1):  # D z = y, then Lᵀ x = z
+        for j in range(r):
+            rhs[i, j] /= diag[i]
+            if i < p - 1:
+                rhs[i, j] -= off[i] * rhs[i + 1, j]
+    return True
 
 
 def _rate(signals: SegmentSignals, estimate: TiltEstimate) -> FloatArray:

@@ -16,6 +16,7 @@ import pytest
 from gaitcore.estimators.base import register_estimator
 from gaitcore.estimators.best import BestEstimator, BestEstimatorConfig
 from gaitcore.knee import (
+    _spd_tridiagonal_solve_kernel,
     common_lean_rad,
     fit_knee_constraint,
     gaussian_kernels,
@@ -87,6 +88,31 @@ def test_bordered_tridiagonal_solve_matches_the_dense_solve(n_knots: int) -> Non
     singular[:, 8:] = 0.0
     with pytest.raises(np.linalg.LinAlgError):
         solve_bordered_tridiagonal(singular, rhs, 8)
+
+
+@pytest.mark.parametrize("n_knots", [1, 2, 7, 500])
+def test_tridiagonal_solve_matches_scipys_banded_solve(n_knots: int) -> None:
+    """The knot block's own solver against ``scipy.linalg.solve_banded`` (an independent implementation):
+    a penalised, badly scaled SPD tridiagonal block with several right-hand sides; an indefinite block is
+    refused."""
+    from scipy.linalg import solve_banded
+
+    rng = np.random.default_rng(100 + n_knots)
+    data = rng.uniform(0.0, 1e3, n_knots) * rng.choice([1e-6, 1.0], n_knots)  # knots with little data
+    lam2 = 0.5
+    diag = data + 2.0 * lam2 + 1e-9
+    off = np.full(max(n_knots - 1, 0), -lam2) + rng.uniform(-0.1, 0.1, max(n_knots - 1, 0)) * lam2
+    rhs = rng.standard_normal((n_knots, 9))
+    bands = np.zeros((3, n_knots))
+    bands[0, 1:], bands[1], bands[2, :-1] = off, diag, off
+    expected = solve_banded((1, 1), bands, rhs)
+    got = rhs.copy()
+    assert _spd_tridiagonal_solve_kernel(diag.copy(), off.copy(), got)
+    np.testing.assert_allclose(got, expected, rtol=1e-9, atol=1e-12)
+    if n_knots >= 2:
+        indefinite = diag.copy()
+        indefinite[n_knots // 2] = -1.0
+        assert not _spd_tridiagonal_solve_kernel(indefinite, off.copy(), rhs.copy())
 
 
 def test_gaussian_kernels_smooth_and_differentiate() -> None:
