@@ -4,6 +4,7 @@
     .venv/bin/python bench/accuracy.py --quick         # the small suite, for a fast look
     .venv/bin/python bench/accuracy.py --json bench/out/accuracy.json
     .venv/bin/python bench/accuracy.py --methods best --no-drift   # the biases without the sensors' slow drift
+    .venv/bin/python bench/accuracy.py --methods best --seed-offset 1000   # other draws of the same sessions
 
 Everything runs through :func:`gaitcore.pipeline.analyze_session` exactly as a clinic's upload does, starting
 from the raw 3-axis sensor signals (the sensor → sagittal calibration is estimated, not taken from the truth).
@@ -354,6 +355,13 @@ def main() -> int:
         help="the same sessions and noise with the sensors' slow bias drift off (their constant offsets only): "
         "what of the bias error is the drift a constant offset does not follow",
     )
+    parser.add_argument(
+        "--seed-offset",
+        type=int,
+        default=0,
+        help="shift every session's seed by this much: the same sessions with other draws of the sensor "
+        "errors and gait variability (how much of a figure is the draw)",
+    )
     args = parser.parse_args()
 
     register_estimator("static", lambda **_: StaticOrientation())
@@ -366,12 +374,13 @@ def main() -> int:
     if args.no_drift:
         scenarios = [replace(sc, errors=sc.errors.without_drift()) for sc in scenarios]
     started = time.perf_counter()
-    recordings = [simulate(sc, seed=SEED + k) for k, sc in enumerate(scenarios)]
+    seed = SEED + args.seed_offset
+    recordings = [simulate(sc, seed=seed + k) for k, sc in enumerate(scenarios)]
     n_steps = sum(len(r.steps.side) for r in recordings)
     print(
         f"suite: {len(recordings)} sessions, {n_steps} true steps, "
         f"{sum(r.duration_s for r in recordings) / 60:.1f} min of walking "
-        f"(simulated in {time.perf_counter() - started:.1f} s, seed {SEED})"
+        f"(simulated in {time.perf_counter() - started:.1f} s, seed {seed})"
         + (
             "; the sensors' slow bias drift OFF (--no-drift): the truth is the constant offset"
             if args.no_drift
@@ -430,6 +439,7 @@ def main() -> int:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         payload = {
             "no_drift": args.no_drift,
+            "seed": seed,
             "methods": results,
             "biases": bias_results,
             "long_walks": long_results,
