@@ -12,7 +12,7 @@ from the raw 3-axis sensor signals (the sensor → sagittal calibration is estim
 Reported per method × configuration (straight walking = steps and samples outside the simulator's turns):
 - tilt θ RMSE and max (deg), shank and thigh, straight walking (and RMSE through turns);
 - step length (heel-to-heel, between heel prints as a walkway measures) mean absolute error in m and %, mean error (bias), 95 % limits of agreement;
-  over matched, unflagged straight-walking steps; plus how many truth steps of a turn were flagged ``turning``;
+  over matched straight-walking steps the session's means count (no flag, or only informational ones such as ``weak_anchor``); plus how many truth steps of a turn were flagged ``turning``;
 - heel-strike recall and precision within ±40 ms, over the suite and per gait kind (``best``, ``paper``);
 - estimated sensor biases against the simulator's truth (``best``, ``paper``; see :func:`score_biases`): the
   sagittal gyro bias b_gz and the accelerometer biases b_ax (across standing gravity) and b_ay (along it),
@@ -49,6 +49,7 @@ from gaitcore.estimators.base import (
 )
 from gaitcore.pipeline import AnalysisConfig, SensorInput, SessionAnalysis, analyze_session
 from gaitcore.simulate import SimulatedRecording, simulate, small_suite, standard_suite
+from gaitcore.steplength import INFORMATIONAL_FLAGS
 from gaitcore.types import SegmentSignals, TiltEstimate
 
 HS_TOLERANCE_S = 0.040
@@ -193,8 +194,10 @@ def score(rec: SimulatedRecording, analysis: SessionAnalysis, tally: Tally, *, t
             tally.turn_steps += 1
             tally.turn_flagged += int("turning" in s.flags)
             continue
+        # scored as the clinic sees them: a step flagged only informationally (``weak_anchor``: a 2-sensor
+        # bout without a standing start) is in the session's means, so it is in the error too
         if (
-            s.flags
+            s.flags - INFORMATIONAL_FLAGS
             or truth.stumble[i]
             or truth.backward[i]
             or truth.transition[i]
@@ -526,7 +529,9 @@ def print_table(results: dict[str, dict[str, Any]]) -> None:
                 f"{_f(r['thigh_rmse_deg'], '.2f')} | {_f(r['thigh_max_deg'], '.1f')} | "
                 f"{_f(r['shank_turn_rmse_deg'], '.1f')} | {_f(r['thigh_turn_rmse_deg'], '.1f')} |"
             )
-    print("\nStep length (heel-to-heel), unflagged straight-walking steps; heel strikes ±40 ms")
+    print(
+        "\nStep length (heel-to-heel), straight-walking steps in the means (unflagged or only informational flags); heel strikes ±40 ms"
+    )
     print(
         "| method | sensors | steps | MAE (cm) | MAE (%) | mean error (cm) | 95 % LoA (cm) | HS recall | HS precision | turn steps flagged | failed sessions | s/session |"
     )

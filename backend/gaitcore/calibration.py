@@ -56,6 +56,12 @@ FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
 STANDING_ACC_TOL_MPS2 = 0.5
+"""Quiet test: the specific force's standard deviation over the window below this, m/s²."""
+STANDING_ACC_LEVEL_TOL_MPS2 = 1.0
+"""Quiet test: ``|‖a‖ − G|`` below this, m/s². Wider than the variance's tolerance: a still sensor reads
+‖G + b‖, and ±40 mg offsets per axis (a BMI160's; the simulator's) reach 40 · √3 ≈ 69 mg = 0.68 m/s² on
+the magnitude. At 0.5 m/s² a shank whose offset along gravity was 40 mg (‖a‖ − G = 0.50) lost its standing
+periods, and with them the 2-sensor step split's standing anchor (a whole walk flagged ``weak_anchor``)."""
 STANDING_GYR_TOL_RADPS = 0.25
 STANDING_MIN_S = 1.0
 STANDING_WINDOW_S = 0.25
@@ -275,9 +281,10 @@ def detect_standing(
     gyr_tol_radps: float = STANDING_GYR_TOL_RADPS,
     min_duration_s: float = STANDING_MIN_S,
     window_s: float = STANDING_WINDOW_S,
+    acc_level_tol_mps2: float = STANDING_ACC_LEVEL_TOL_MPS2,
 ) -> BoolArray:
-    """Quiet samples: ``|‖a‖ − G| < acc_tol`` and ``‖ω‖ < gyr_tol`` (``window_s`` averages; the specific
-    force's variance over the window below ``acc_tol²``), for ≥ ``min_duration_s``.
+    """Quiet samples: ``|‖a‖ − G| < acc_level_tol`` and ``‖ω‖ < gyr_tol`` (``window_s`` averages; the
+    specific force's variance over the window below ``acc_tol²``), for ≥ ``min_duration_s``.
 
     Parameters
     ----------
@@ -295,7 +302,7 @@ def detect_standing(
     if n:
         _quiet_kernel(
             np.ascontiguousarray(acc_mps2, dtype=np.float64), np.ascontiguousarray(gyr_radps, dtype=np.float64),
-            w, float(G_MPS2), float(acc_tol_mps2), float(gyr_tol_radps), float(acc_tol_mps2**2), quiet,
+            w, float(G_MPS2), float(acc_level_tol_mps2), float(gyr_tol_radps), float(acc_tol_mps2**2), quiet,
         )  # fmt: skip
     return _runs_at_least(quiet, round(min_duration_s * sample_rate_hz))
 

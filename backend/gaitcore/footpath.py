@@ -176,6 +176,7 @@ def stance_runs(
         gyr_radps,
         sample_rate_hz,
         acc_tol_mps2=config.stance_acc_mps2,
+        acc_level_tol_mps2=config.stance_acc_mps2,
         gyr_tol_radps=config.stance_gyr_radps,
         min_duration_s=config.min_stance_s,
         window_s=config.window_s,

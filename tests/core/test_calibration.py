@@ -177,6 +177,21 @@ def test_standing_detection() -> None:
     assert st[int(4 * FS_HZ) :].mean() < 0.05
 
 
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_standing_detected_with_the_largest_accelerometer_offsets(sign: float) -> None:
+    """A still sensor with a BMI160's worst offsets (40 mg on each axis, all along the reading) reads
+    ‖a‖ − G ≈ ±0.68 m/s²: still standing. (At a 0.5 m/s² level tolerance such a shank lost its standing.)"""
+    acc, gyr, _ = simulate_sensor(2, "shank", 3.0)
+    still = slice(0, int(3.0 * FS_HZ))
+    unit = acc[still].mean(axis=0) / np.linalg.norm(acc[still].mean(axis=0))
+    offset = sign * 0.040 * G_MPS2 * np.sqrt(3.0) * unit  # 69 mg along gravity
+    st = detect_standing(acc + offset, gyr, FS_HZ)
+    assert st[: int(2.5 * FS_HZ)].all()
+    assert st[int(4 * FS_HZ) :].mean() < 0.05
+    # and a sustained acceleration beyond any offset (≈ 0.15 g, e.g. a car pulling away) is not standing
+    assert not detect_standing(acc + 1.5 * unit, gyr, FS_HZ)[: int(2.5 * FS_HZ)].any()
+
+
 # --- real recordings ---------------------------------------------------------------------------
 
 
