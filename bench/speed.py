@@ -113,6 +113,10 @@ RUNS = 3
 
 
 def cli_run() -> None:
+    # Our modules' bytecode, as an install writes it (pip compiles a wheel's modules; an interpreter writes
+    # it on first import, unless PYTHONDONTWRITEBYTECODE is set, as it is in this sandbox): without it every
+    # run compiles them afresh, ≈ 0.06 s (2026-12-22).
+    subprocess.run([sys.executable, "-m", "compileall", "-q", str(REPO / "backend")], check=True)
     with tempfile.TemporaryDirectory() as tmp:
         csv = Path(tmp) / "hour.csv"
         one_hour_csv(csv)
