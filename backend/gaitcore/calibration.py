@@ -60,8 +60,10 @@ STANDING_ACC_TOL_MPS2 = 0.5
 STANDING_ACC_LEVEL_TOL_MPS2 = 1.0
 """Quiet test: ``|‖a‖ − G|`` below this, m/s². Wider than the variance's tolerance: a still sensor reads
 ‖G + b‖, and ±40 mg offsets per axis (a BMI160's; the simulator's) reach 40 · √3 ≈ 69 mg = 0.68 m/s² on
-the magnitude. At 0.5 m/s² a shank whose offset along gravity was 40 mg (‖a‖ − G = 0.50) lost its standing
-periods, and with them the 2-sensor step split's standing anchor (a whole walk flagged ``weak_anchor``)."""
+the magnitude. At 0.5 m/s² a shank whose offset along gravity was 51 mg (each axis within ±40 mg;
+‖a‖ − G = 0.50) lost its standing periods, and with them the 2-sensor step split's standing anchor (a whole
+walk flagged ``weak_anchor``). Only a sustained acceleration along gravity changes ‖a‖ this much; any
+other motion is caught by the variance and gyro tests."""
 STANDING_GYR_TOL_RADPS = 0.25
 STANDING_MIN_S = 1.0
 STANDING_WINDOW_S = 0.25
@@ -188,7 +190,7 @@ def _quiet_kernel(
     gyr: FloatArray,
     w: int,
     g: float,
-    acc_tol: float,
+    acc_level_tol: float,
     gyr_tol: float,
     acc_var_tol: float,
     out: BoolArray,
@@ -201,7 +203,7 @@ def _quiet_kernel(
         tmp[i] = abs(math.sqrt((acc[i, 0] * acc[i, 0] + acc[i, 1] * acc[i, 1]) + acc[i, 2] * acc[i, 2]) - g)
     _uniform_filter_kernel(tmp, w, False, avg)
     for i in range(n):
-        out[i] = avg[i] < acc_tol
+        out[i] = avg[i] < acc_level_tol
     for i in range(n):
         tmp[i] = math.sqrt((gyr[i, 0] * gyr[i, 0] + gyr[i, 1] * gyr[i, 1]) + gyr[i, 2] * gyr[i, 2])
     _uniform_filter_kernel(tmp, w, False, avg)
@@ -291,6 +293,17 @@ def detect_standing(
     acc_mps2, gyr_radps : (n, 3) float64
         Specific force (m/s²) and angular rate (rad/s), any frame.
     sample_rate_hz : float
+    acc_tol_mps2 : float
+        The specific force's standard deviation over the window must stay below this, m/s².
+    gyr_tol_radps : float
+        The window's mean ‖ω‖ must stay below this, rad/s.
+    min_duration_s : float
+        Shortest quiet run kept, s.
+    window_s : float
+        Length of the moving averages, s.
+    acc_level_tol_mps2 : float
+        The window's mean ``|‖a‖ − G|`` must stay below this, m/s² (wide enough for the sensor's offsets,
+        :data:`STANDING_ACC_LEVEL_TOL_MPS2`).
 
     Returns
     -------

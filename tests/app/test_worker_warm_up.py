@@ -29,9 +29,12 @@ dispatcher.Dispatcher.compile = counting
 seconds = warm_up()
 during = sorted(set(compiled))
 compiled.clear()
-# another upload: a longer walk with a turn, other seed, parsed on the large-file path's threads
-walk = simulate(GaitScenario(name="upload", walk_distance_m=60.0, turns_deg=(180.0,)), seed=3)
+# another upload: a longer walk with a turn, other seed; ≈ 15 MB, so the CSV is parsed in chunks on threads
+# (tables.PARALLEL_MIN_BYTES), unlike the warm-up's 0.7 MB
+walk = simulate(GaitScenario(name="upload", walk_distance_m=300.0, turns_deg=(180.0,)), seed=3)
 raw = write_canonical_csv({loc: (walk.time_s, s.acc_mps2, s.gyr_radps) for loc, s in walk.sensors.items()})
+from gaitlab.recordings.tables import PARALLEL_MIN_BYTES
+assert len(raw) >= PARALLEL_MIN_BYTES, len(raw)
 recording = load_bytes("upload.csv", raw)
 steps = []
 for config in (AnalysisConfig(), AnalysisConfig(sensors=3, thigh="right"), AnalysisConfig(sensors=2)):

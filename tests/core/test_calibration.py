@@ -188,8 +188,11 @@ def test_standing_detected_with_the_largest_accelerometer_offsets(sign: float) -
     st = detect_standing(acc + offset, gyr, FS_HZ)
     assert st[: int(2.5 * FS_HZ)].all()
     assert st[int(4 * FS_HZ) :].mean() < 0.05
-    # and a sustained acceleration beyond any offset (≈ 0.15 g, e.g. a car pulling away) is not standing
+    # a sustained acceleration along gravity beyond any offset (≈ 0.15 g: a lift) is not standing, and the
+    # variance test keeps its own 0.5 m/s² (a jittering sensor of std ≈ 0.6 m/s² is not standing either)
     assert not detect_standing(acc + 1.5 * unit, gyr, FS_HZ)[: int(2.5 * FS_HZ)].any()
+    jitter = np.random.default_rng(5).normal(0.0, 0.6 / np.sqrt(3.0), acc.shape)
+    assert not detect_standing(acc + jitter, gyr, FS_HZ)[: int(2.5 * FS_HZ)].any()
 
 
 # --- real recordings ---------------------------------------------------------------------------

@@ -113,6 +113,10 @@ def test_tridiagonal_solve_matches_scipys_banded_solve(n_knots: int) -> None:
         indefinite = diag.copy()
         indefinite[n_knots // 2] = -1.0
         assert not _spd_tridiagonal_solve_kernel(indefinite, off.copy(), rhs.copy())
+        # the penalty alone (knots without data): DᵀD is exactly singular (a constant is in its null space)
+        pen_diag = np.full(n_knots, 2.0 * lam2)
+        pen_diag[[0, -1]] = lam2
+        assert not _spd_tridiagonal_solve_kernel(pen_diag, np.full(n_knots - 1, -lam2), rhs.copy())
 
 
 def test_gaussian_kernels_smooth_and_differentiate() -> None:

@@ -40,9 +40,11 @@ def tune_allocator() -> None:
       kept its own 32 MiB of free memory (peak +35 MB). The heavy work is numpy and numba on large arrays,
       so the arenas' lock is not contended; Python's small objects have their own allocator.
 
-    Measured with ``bench/speed.py``, median of 5 alternating runs of ``gaitlab analyze`` on the hour:
-    2.39 s / 465 MB (mmap threshold only), 2.45 s / 497 MB (+ trim threshold), 2.22 s / 464 MB (+ one
-    arena); on the noisy 2-core machine of 2026-12-22. Once per process; no-op elsewhere.
+    Measured on ``bench/speed.py``'s hour, medians of 5 alternating runs of ``gaitlab analyze`` with the
+    settings given by glibc's environment variables (the noisy 2-core machine of 2026-12-22): 2.39 s / 465 MB
+    (mmap threshold only), 2.45 s / 497 MB (+ trim threshold), 2.22 s / 464 MB and 102 000 faults (+ one
+    arena); then this function against the code before it: 2.17 s and 105 000 faults, against 215 000.
+    Once per process; no-op elsewhere.
     """
     global _allocator_tuned
     if _allocator_tuned or not sys.platform.startswith("linux"):

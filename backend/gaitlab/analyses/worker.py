@@ -17,6 +17,7 @@ import time
 
 import procrastinate
 
+from gaitlab.analyses.runner import tune_allocator
 from gaitlab.analyses.tasks import QUEUE, worker_app
 from gaitlab.config import Settings, get_settings
 
@@ -99,8 +100,10 @@ def main() -> int:
         print("gaitlab worker: DATABASE_URL is not set", file=sys.stderr)
         return 2
     log.info("analysis worker starting (concurrency %d)", settings.worker_concurrency)
+    tune_allocator()  # before any analysis's import (also when the warm-up fails)
+    log.info("warming up: analysing a simulated walk (after an install it compiles the kernels: 15–60 s)")
     try:
-        log.info("warmed up in %.1f s (a simulated walk analysed)", warm_up())
+        log.info("warmed up in %.1f s", warm_up())
     except Exception:  # the jobs report their own errors; a failed warm-up only costs the first job time
         log.exception("warm-up failed; the first analysis will take longer")
     asyncio.run(serve(settings))
