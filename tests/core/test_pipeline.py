@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from gaitcore.calibration import SensorCalibration
+from gaitcore.conventions import G_MPS2
 from gaitcore.errors import CalibrationError, ConfigurationError, NotEnoughGaitError, SignalError
 from gaitcore.pipeline import AnalysisConfig, SensorInput, analyze_session, resolve_configuration
 from gaitcore.simulate import SimulatedRecording, simulate, small_suite
@@ -222,3 +223,22 @@ def test_tilt_next_to_a_turn_keeps_the_stride_mean_correction() -> None:
     for loc in ("left_thigh", "right_thigh", "left_shank", "right_shank"):
         err = np.degrees(np.angle(np.exp(1j * (a.segments[loc].tilt_rad - rec.tilt_rad[loc]))))[straight]
         assert np.max(np.abs(err)) < 2.5, loc  # measured ≤ 2.0° (3.6° on the left thigh before)
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_a_shank_with_the_largest_offset_along_gravity_keeps_the_standing_start(sign: float) -> None:
+    """40 mg on each axis, all adding up along gravity (69 mg: ‖a‖ − G ≈ ±0.68 m/s² while still): the shank
+    still stands, so the 2-sensor step split keeps its standing anchor (no step ``weak_anchor``). With a
+    0.5 m/s² level test its standing was lost and every step of the walk came out ``weak_anchor``."""
+    rec = simulate(SCENARIOS["normal"], seed=7)
+    inputs = _inputs(rec)
+    loc = "right_shank"
+    raw = rec.sensors[loc]
+    still = raw.acc_mps2[rec.standing].mean(axis=0)
+    offset = sign * 0.040 * G_MPS2 * math.sqrt(3.0) * still / np.linalg.norm(still)
+    inputs[loc] = SensorInput(raw.acc_mps2 + offset, raw.gyr_radps, raw.clipped)
+    analysis = analyze_session(
+        rec.time_s, rec.sample_rate_hz, inputs, lengths_of(rec), AnalysisConfig(sensors=2, method="best")
+    )
+    assert len(analysis.steps) >= 10
+    assert not [s for s in analysis.steps if "weak_anchor" in s.flags]
