@@ -2,8 +2,8 @@
 
 Runs procrastinate's worker on the ``analyses`` queue and, next to it, the stalled-job sweeper: jobs whose
 worker stopped sending heartbeats (killed, machine lost) for ``WORKER_STALLED_AFTER_S`` go back to the queue
-and are run again (the task is idempotent by analysis id). SIGTERM / Ctrl-C stop it gracefully. Before it takes jobs it analyses a short simulated walk once
-(:func:`warm_up`).
+and are run again (the task is idempotent by analysis id). SIGTERM / Ctrl-C stop it gracefully. Before it
+takes jobs it analyses a short simulated walk once (:func:`warm_up`).
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ WARM_UP_WALK_M = 20.0
 def warm_up() -> float:
     """Analyse a short simulated walk the way an upload is analysed; returns the seconds it took.
 
-    A fresh process pays numba's start (≈ 0.3 s) and the loading of each cached kernel (≈ 0.1 s in all) on
+    A fresh process pays numba's start (≈ 0.25 s) and the loading of each cached kernel (≈ 0.1 s in all) on
     its first analysis; run here, before the first job, so the first clinic's upload after a restart does not
     wait for them. The same path as a job: a canonical CSV imported from bytes, the analysis in each sensor
     configuration (4, 3 and 2 sensors) and the result document (nothing is stored).
