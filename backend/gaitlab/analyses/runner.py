@@ -43,8 +43,9 @@ def tune_allocator() -> None:
     Measured on ``bench/speed.py``'s hour, medians of 5 alternating runs of ``gaitlab analyze`` with the
     settings given by glibc's environment variables (the noisy 2-core machine of 2026-12-22): 2.39 s / 465 MB
     (mmap threshold only), 2.45 s / 497 MB (+ trim threshold), 2.22 s / 464 MB and 102 000 faults (+ one
-    arena); then this function against the code before it: 2.17 s and 105 000 faults, against 215 000.
-    Once per process; no-op elsewhere.
+    arena); then this function against the code before it: 2.17 s and 105 000 faults, against 215 000. Two
+    analyses of the hour at once (threads of one process): 1.69–1.98 s / 666 MB against 2.16–2.79 s /
+    775 MB with the mmap threshold alone. Once per process; no-op elsewhere.
     """
     global _allocator_tuned
     if _allocator_tuned or not sys.platform.startswith("linux"):
