@@ -31,7 +31,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "backend"))
 
 from gaitcore.simulate import GaitScenario, simulate, small_suite
-from gaitlab.recordings.canonical import write_canonical_csv
+from gaitlab.recordings.canonical import simulated_canonical_csv, write_canonical_csv
 
 
 def pct(values: list[float], q: float) -> float:
@@ -55,7 +55,7 @@ def ten_minute_csv() -> bytes:
 
 def short_csv(seed: int) -> bytes:
     rec = simulate(small_suite()[0], seed=seed)
-    return write_canonical_csv({loc: (rec.time_s, s.acc_mps2, s.gyr_radps) for loc, s in rec.sensors.items()})
+    return simulated_canonical_csv(rec)
 
 
 _SALT = uuid.uuid4().int

@@ -171,7 +171,7 @@ WARM_RUNS = 5
 def warm_run(csv: Path) -> None:
     """The hour as the worker analyses an upload: in a process that has analysed one before."""
     code = (
-        "import sys, time, statistics; from pathlib import Path;"
+        "import sys, time; from pathlib import Path;"
         "from gaitlab.analyses.document import analysis_document;"
         "from gaitlab.analyses.runner import BodySize, analyze_recording;"
         "from gaitlab.recordings import load_recording; from gaitcore.pipeline import AnalysisConfig;"

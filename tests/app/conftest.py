@@ -20,7 +20,7 @@ from gaitlab.app import create_app
 from gaitlab.config import Settings
 from gaitlab.db import UnitOfWork, get_db_engine, get_session, get_units
 from gaitlab.models import Analysis
-from gaitlab.recordings.canonical import write_canonical_csv
+from gaitlab.recordings.canonical import simulated_canonical_csv
 from gaitlab.recordings.storage import RawStore
 
 
@@ -102,13 +102,13 @@ def other_admin_api(app: FastAPI, db_session: Session) -> Iterator[TestClient]:
 def walk_csv() -> bytes:
     """A simulated 4-sensor walk (canonical CSV, ≈ 290 kB)."""
     rec = simulate(small_suite()[0], seed=11)
-    return write_canonical_csv({loc: (rec.time_s, s.acc_mps2, s.gyr_radps) for loc, s in rec.sensors.items()})
+    return simulated_canonical_csv(rec)
 
 
 @pytest.fixture(scope="session")
 def other_walk_csv() -> bytes:
     rec = simulate(small_suite()[0], seed=12)
-    return write_canonical_csv({loc: (rec.time_s, s.acc_mps2, s.gyr_radps) for loc, s in rec.sensors.items()})
+    return simulated_canonical_csv(rec)
 
 
 @pytest.fixture

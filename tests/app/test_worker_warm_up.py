@@ -16,7 +16,7 @@ from gaitlab.analyses.document import analysis_document
 from gaitlab.analyses.runner import BodySize, analyze_recording
 from gaitlab.analyses.worker import warm_up
 from gaitlab.recordings import load_bytes
-from gaitlab.recordings.canonical import write_canonical_csv
+from gaitlab.recordings.canonical import simulated_canonical_csv
 
 compiled = []
 original = dispatcher.Dispatcher.compile
@@ -32,7 +32,7 @@ compiled.clear()
 # another upload: a longer walk with a turn, other seed; ≈ 15 MB, so the CSV is parsed in chunks on threads
 # (tables.PARALLEL_MIN_BYTES), unlike the warm-up's 0.7 MB
 walk = simulate(GaitScenario(name="upload", walk_distance_m=300.0, turns_deg=(180.0,)), seed=3)
-raw = write_canonical_csv({loc: (walk.time_s, s.acc_mps2, s.gyr_radps) for loc, s in walk.sensors.items()})
+raw = simulated_canonical_csv(walk)
 from gaitlab.recordings.tables import PARALLEL_MIN_BYTES
 assert len(raw) >= PARALLEL_MIN_BYTES, len(raw)
 recording = load_bytes("upload.csv", raw)

@@ -12,16 +12,14 @@ import pytest
 
 from gaitcore.simulate import simulate, small_suite
 from gaitlab.cli import main
-from gaitlab.recordings.canonical import write_canonical_csv
+from gaitlab.recordings.canonical import simulated_canonical_csv
 
 
 @pytest.fixture(scope="module")
 def sim_csv(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, object]:
     rec = simulate(small_suite()[0], seed=11)
     path = tmp_path_factory.mktemp("sim") / "walk.csv"
-    path.write_bytes(
-        write_canonical_csv({loc: (rec.time_s, s.acc_mps2, s.gyr_radps) for loc, s in rec.sensors.items()})
-    )
+    path.write_bytes(simulated_canonical_csv(rec))
     return path, rec
 
 

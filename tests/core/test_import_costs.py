@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 from gaitcore.simulate import GaitScenario, simulate
-from gaitlab.recordings.canonical import write_canonical_csv
+from gaitlab.recordings.canonical import simulated_canonical_csv
 
 CHILD = """
 import json, sys
@@ -27,9 +27,7 @@ print(json.dumps({"scipy_linalg": "scipy.linalg" in sys.modules, "sensors": anal
 def test_a_four_sensor_analysis_does_not_import_scipy_linalg(tmp_path: Path) -> None:
     walk = simulate(GaitScenario(name="walk", walk_distance_m=30.0, turns_deg=()), seed=1)
     csv = tmp_path / "walk.csv"
-    csv.write_bytes(
-        write_canonical_csv({loc: (walk.time_s, s.acc_mps2, s.gyr_radps) for loc, s in walk.sensors.items()})
-    )
+    csv.write_bytes(simulated_canonical_csv(walk))
     out = subprocess.run(
         [sys.executable, "-c", CHILD, str(csv)], capture_output=True, text=True, check=True, timeout=300
     )

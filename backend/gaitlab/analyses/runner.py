@@ -35,7 +35,7 @@ def tune_allocator() -> None:
     - **trim threshold**: glibc's default gives every free block above 128 KiB at the top of a heap back to
       the OS, so each per-sample array allocated after another was freed faulted its pages in again (an
       hour's analysis: 215 000 page faults, ≈ 0.2–0.3 s of system time). At 32 MiB the heap keeps up to that
-      much free memory for the next array instead (110 000 faults).
+      much free memory for the next array instead (≈ 105 000 faults).
     - **one arena**: each of the pipeline's worker threads otherwise gets its own heap, and each of them
       kept its own 32 MiB of free memory (peak +35 MB). The heavy work is numpy and numba on large arrays,
       so the arenas' lock is not contended; Python's small objects have their own allocator.

@@ -40,14 +40,11 @@ def warm_up() -> float:
     from gaitlab.analyses.document import analysis_document
     from gaitlab.analyses.runner import BodySize, analyze_recording
     from gaitlab.recordings import load_bytes
-    from gaitlab.recordings.canonical import write_canonical_csv
+    from gaitlab.recordings.canonical import simulated_canonical_csv
 
     t0 = time.perf_counter()
     walk = simulate(GaitScenario(name="warm-up", walk_distance_m=WARM_UP_WALK_M, turns_deg=()), seed=0)
-    raw = write_canonical_csv(
-        {loc: (walk.time_s, s.acc_mps2, s.gyr_radps) for loc, s in walk.sensors.items()}
-    )
-    recording = load_bytes("warm-up.csv", raw)
+    recording = load_bytes("warm-up.csv", simulated_canonical_csv(walk))
     for config in (AnalysisConfig(), AnalysisConfig(sensors=3, thigh="left"), AnalysisConfig(sensors=2)):
         analysis_document(analyze_recording(recording, BodySize(height_m=1.75), config))
     return time.perf_counter() - t0

@@ -105,7 +105,7 @@ def _seed_patients(session: Session, clinic: Clinic, user: User) -> None:
     from gaitcore.simulate import simulate, small_suite
     from gaitlab.analyses.schemas import AnalysisIn
     from gaitlab.auth.service import CurrentUser
-    from gaitlab.recordings.canonical import write_canonical_csv
+    from gaitlab.recordings.canonical import simulated_canonical_csv
     from gaitlab.recordings.service import UploadRequest, upload_recording
     from gaitlab.recordings.storage import RawStore
 
@@ -132,9 +132,7 @@ def _seed_patients(session: Session, clinic: Clinic, user: User) -> None:
         session.add(visit)
         session.flush()
         rec = simulate(scenarios[scenario], seed=seed)
-        data = write_canonical_csv(
-            {loc: (rec.time_s, s.acc_mps2, s.gyr_radps) for loc, s in rec.sensors.items()}
-        )
+        data = simulated_canonical_csv(rec)
         staged = store.stage_bytes(data)
         try:
             upload_recording(

@@ -10,7 +10,7 @@ from __future__ import annotations
 import io
 import re
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -19,6 +19,9 @@ from gaitlab.recordings.checks import ACC_UNITS, AXES, GYR_UNITS, RawStream
 from gaitlab.recordings.errors import RecordingImportError
 from gaitlab.recordings.sources import Source
 from gaitlab.recordings.tables import header_lines, read_table, read_table_fast
+
+if TYPE_CHECKING:  # the simulator is not imported at run time (it pulls in scipy.integrate)
+    from gaitcore.simulate import SimulatedRecording
 
 CANONICAL_HEADER = "location,time_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_dps,gyr_y_dps,gyr_z_dps"
 _COL = re.compile(r"^(acc|gyr)_([xyz])_(mps2|g|dps|radps)$")
@@ -169,3 +172,9 @@ def write_canonical_csv(streams: Mapping[str, tuple[FloatArray, FloatArray, Floa
         np.savetxt(body, block, fmt=["%.5f", "%.5f", "%.5f", "%.5f", "%.4f", "%.4f", "%.4f"], delimiter=",")
         out.write("".join(f"{loc},{line}\n" for line in body.getvalue().splitlines()))
     return out.getvalue().encode()
+
+
+def simulated_canonical_csv(rec: SimulatedRecording) -> bytes:
+    """A simulated recording's sensors as a canonical CSV (:func:`write_canonical_csv`): demo data, the
+    worker's warm-up, tests and benchmarks."""
+    return write_canonical_csv({loc: (rec.time_s, s.acc_mps2, s.gyr_radps) for loc, s in rec.sensors.items()})
