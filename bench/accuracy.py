@@ -51,6 +51,7 @@ from gaitcore.pipeline import AnalysisConfig, SensorInput, SessionAnalysis, anal
 from gaitcore.simulate import SimulatedRecording, simulate, small_suite, standard_suite
 from gaitcore.steplength import INFORMATIONAL_FLAGS
 from gaitcore.types import SegmentSignals, TiltEstimate
+from gaitcore.uncertainty import bias_uncertainties
 
 HS_TOLERANCE_S = 0.040
 STEP_MATCH_S = 0.10
@@ -145,6 +146,10 @@ class BiasSample:
     true: float
     held: bool
     """The estimate never left its start value: the method does not estimate this component."""
+    std: float = math.nan
+    """The estimator's own standard error of ``est`` (:mod:`gaitcore.uncertainty`; NaN: none)."""
+    resolved: bool = False
+    """The estimator resolves this bias to ``BIAS_REL_TOL`` of its value (its 2σ within it)."""
 
 
 BiasKey = tuple[str, str, str, str]
@@ -247,10 +252,13 @@ def score_biases(
     ``sensor_to_sagittal`` (the pipeline's, after the leg-sign check): ``b_gz`` is its z component, ``b_ax``
     and ``b_ay`` its x and y. With a standing period that frame's y is gravity's direction while standing
     (:mod:`gaitcore.calibration`), so b_ay is the bias along standing gravity and b_ax the one across it; the
-    angle between y and the true standing gravity is appended to ``standing_gravity_deg``.
+    angle between y and the true standing gravity is appended to ``standing_gravity_deg``. Where the method
+    gives standard errors (:func:`gaitcore.uncertainty.bias_uncertainties`), each sample carries its own
+    and whether the estimator resolves the bias to ``BIAS_REL_TOL``.
     """
     k = int(analysis.time_s.shape[0]) - 1
     k0 = walking_start_index(rec)
+    uncertainties = bias_uncertainties(analysis)
     for loc, seg in analysis.segments.items():
         if seg.predicted or seg.estimate is None or seg.calibration is None:
             continue
@@ -265,9 +273,22 @@ def score_biases(
             "b_ay": (est.bias_acc_mps2[:, 1], float(true_acc[1])),
         }
         group = bias_group(loc, analysis)
+        unc = uncertainties.get(loc)
+        resolved = unc.resolved(BIAS_REL_TOL) if unc is not None else {}
+        stds = (
+            {
+                "b_gz": unc.gyr_z_std_radps,
+                "b_ax": float(unc.acc_std_mps2[0]),
+                "b_ay": float(unc.acc_std_mps2[1]),
+            }
+            if unc is not None
+            else {}
+        )
         for comp, (values, truth) in series.items():
             held = bool(np.all(values == values[0]))
-            out[(key, group, comp, horizon)].append(BiasSample(float(values[k]), truth, held))
+            out[(key, group, comp, horizon)].append(
+                BiasSample(float(values[k]), truth, held, stds.get(comp, math.nan), resolved.get(comp, False))
+            )
         if standing_gravity_deg is not None and k0 > 0:
             f = (sensor.acc_mps2[:k0] - sensor.acc_bias_mps2[:k0]).mean(axis=0) @ R.T
             standing_gravity_deg.append(abs(math.degrees(math.atan2(float(f[0]), float(f[1])))))
@@ -283,10 +304,21 @@ def summarise_biases(samples: list[BiasSample], component: str) -> dict[str, Any
     abs_tol = BIAS_ABS_TOL[component]
     tol = np.maximum(BIAS_REL_TOL * np.abs(true), abs_tol)
     finite = np.isfinite(est)
+    within = finite & (err <= tol)
+    std = np.array([b.std for b in samples])
+    resolved = np.array([b.resolved for b in samples])
+    with_std = np.isfinite(std)
     return {
+        "resolved": int(np.count_nonzero(resolved)),
+        # the relative target alone for the resolved ones: they claim to be within it
+        "within_resolved": float(np.mean(err[resolved] <= BIAS_REL_TOL * np.abs(true[resolved])))
+        if resolved.any()
+        else math.nan,
+        "with_std": int(np.count_nonzero(with_std)),
+        "covered_2std": float(np.mean(err[with_std] <= 2.0 * std[with_std])) if with_std.any() else math.nan,
         "n": len(samples),
         "estimated": int(sum(not b.held for b in samples) - np.count_nonzero(~finite)),
-        "within": float(np.mean(finite & (err <= tol))),
+        "within": float(np.mean(within)),
         "abs_tol_used": int(np.count_nonzero(BIAS_REL_TOL * np.abs(true) < abs_tol)),
         "median_abs_err": float(np.median(err[finite])) if finite.any() else math.nan,
         "p90_abs_err": float(np.percentile(err[finite], 90)) if finite.any() else math.nan,
@@ -600,6 +632,18 @@ def _val(r: dict[str, Any], name: str, component: str) -> str:
     return _bias_value(r[name], component) if r["n"] else "—"
 
 
+def _resolved(r: dict[str, Any]) -> str:
+    if not r["n"] or not r["with_std"]:
+        return "—"
+    if not r["resolved"]:
+        return f"0 of {r['n']}"
+    return f"{r['resolved']} of {r['n']} → {100 * r['within_resolved']:.0f} %"
+
+
+def _covered(r: dict[str, Any]) -> str:
+    return f"{100 * r['covered_2std']:.0f} %" if r["n"] and r["with_std"] else "—"
+
+
 def print_bias_table(
     bias: dict[str, dict[str, Any]], n_cut: int, n_sessions: int, failures: dict[str, int]
 ) -> None:
@@ -612,14 +656,17 @@ def print_bias_table(
         f"({n_cut} of {n_sessions} sessions walk that long), end = the whole session's last sample. "
         f"Within target: |est − true| ≤ 20 % of |true|, or ≤ 0.05 °/s (b_gz) / 0.01 m/s² (b_ax, b_ay) "
         f"where 20 % of |true| is smaller (count in 'abs. tol.'). b_gz in °/s, b_ax (⊥ standing gravity) "
-        f"and b_ay (∥ standing gravity) in m/s²."
+        f"and b_ay (∥ standing gravity) in m/s². Resolved: the estimator's own standard error says the bias "
+        f"is determined to 20 %: 2σ ≤ 20 % of |est| (gaitcore.uncertainty; b_ax, b_ay with the knee constraint: "
+        f"the fit's sandwich; otherwise the smoother's posterior) — 'within' is then the 20 % target alone; "
+        f"'2σ covers': |est − true| ≤ 2σ."
     )
     print(
         "| method | sensors | segment | bias | observable | sensors (10 s / end) | within target, 10 s "
         "| within target, end | median abs. error, 10 s | median abs. error, end | 90th pct abs. error, end "
-        "| median abs. true | abs. tol. (10 s) |"
+        "| median abs. true | abs. tol. (10 s) | resolved, 10 s: sensors → within 20 % | 2σ covers the error, 10 s / end |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for method in BIAS_METHODS:
         for config in (4, 3, 2):
             key = f"{method}/{config}"
@@ -637,7 +684,7 @@ def print_bias_table(
                         f"| {method} | {config} | {group} | {comp} | {observable} | {ten['n']} / {end['n']} | "
                         f"{_pct(ten)} | {_pct(end)} | {_val(ten, 'median_abs_err', comp)} | {_val(end, 'median_abs_err', comp)} | "
                         f"{_val(end, 'p90_abs_err', comp)} | {_val(ref, 'median_abs_true', comp)} | "
-                        f"{ten.get('abs_tol_used', '—')} |"
+                        f"{ten.get('abs_tol_used', '—')} | {_resolved(ten)} | {_covered(ten)} / {_covered(end)} |"
                     )
     failed = {k: v for k, v in failures.items() if v}
     if failed:

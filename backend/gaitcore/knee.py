@@ -86,6 +86,11 @@ KNEE_FIT_MAX_RESIDUAL_MPS2 = 0.2
 and good tilt estimates leave 0.01–0.06 m/s² (the simulated suite, turns and 50 Hz included: median 0.018,
 max 0.053); soft tissue, a sliding knee or poor tilts leave more — the real recordings of ``../shared/data``
 0.25–0.9, with biases up to 3.5 m/s² and relative-angle corrections of 5–19°, fits not to be trusted."""
+KNEE_FIT_SCORE_BLOCK_S = 1.0
+"""The knee fit's standard errors sum the samples' scores over blocks of this much recording time (about a
+stride: its samples' residuals are correlated), s."""
+KNEE_FIT_MIN_SCORE_BLOCKS = 4
+"""With fewer blocks than this the standard errors are not estimated (NaN)."""
 KNEE_FIT_MAX_BIAS_MPS2 = 1.5
 """A fitted accelerometer bias larger than this (≈ 0.15 g; MEMS offsets are tens of mg) marks a poor fit (on
 the real recordings of ``../shared/data``, which have no standing period, the fits come out with 2–10 m/s²)."""
@@ -111,6 +116,10 @@ class KneeFit:
         Robust scale (1.4826 · median) of the fit's residual norm, m/s².
     n_samples : int
         Samples used.
+    bias_shank_std_mps2, bias_thigh_std_mps2 : (2,) float64
+        Standard errors of the two biases (b_x, b_y), m/s²: the fit's sandwich covariance with the scores
+        summed over blocks of ``KNEE_FIT_SCORE_BLOCK_S`` (:func:`knee_bias_std_mps2`); NaN with fewer than
+        ``KNEE_FIT_MIN_SCORE_BLOCKS`` blocks.
     """
 
     r_shank_m: FloatArray
@@ -120,6 +129,8 @@ class KneeFit:
     delta_rad: float
     residual_scale_mps2: float
     n_samples: int
+    bias_shank_std_mps2: FloatArray
+    bias_thigh_std_mps2: FloatArray
 
     @property
     def plausible(self) -> bool:
@@ -216,6 +227,71 @@ def _smoothed_terms_kernel(
 
 
 @njit(cache=True, nogil=True, fastmath=True, error_model="numpy")
+def _knee_residual_jacobian(
+    terms_s: FloatArray,
+    terms_t: FloatArray,
+    x: FloatArray,
+    knot: NDArray[np.int64],
+    frac: FloatArray,
+    k: int,
+    jac: FloatArray,
+    col: NDArray[np.int64],
+    with_jacobian: bool,
+) -> tuple[float, float]:  # pragma: no cover - compiled
+    """The knee residual ``ρ`` (2) at fitted sample ``k`` and, ``with_jacobian``, its (2, 10) Jacobian.
+
+    With ``M(c, s) = [[c, −s], [s, c]]`` built from the smoothed cos/sin of :func:`_smoothed_terms_kernel`,
+    ``A = F − M₀ b − M₂ r`` per sensor and ``ρ = A_s − R(δ) A_t``; ``x = (r_s, r_t, b_s, b_t, c₀ … c_K−1)``
+    with δ at sample k the linear spline ``(1 − frac_k)·c[knot_k] + frac_k·c[knot_k + 1]`` (K ≥ 2).
+    ``jac``'s column i is the derivative by ``x[col[i]]`` (columns 0–7 the dense parameters, 8–9 the two
+    knots of δ at k; ``col[8:]`` is written here, ``col[:8]`` must hold 0–7).
+    """
+    j0 = knot[k]
+    fk = frac[k]
+    delta = (1.0 - fk) * x[8 + j0] + fk * x[9 + j0]
+    cd = math.cos(delta)
+    sd = math.sin(delta)
+    c0s, s0s, c2s, s2s = terms_s[k, 2], terms_s[k, 3], terms_s[k, 4], terms_s[k, 5]
+    c0t, s0t, c2t, s2t = terms_t[k, 2], terms_t[k, 3], terms_t[k, 4], terms_t[k, 5]
+    asx = terms_s[k, 0] - (c0s * x[4] - s0s * x[5]) - (c2s * x[0] - s2s * x[1])
+    asy = terms_s[k, 1] - (s0s * x[4] + c0s * x[5]) - (s2s * x[0] + c2s * x[1])
+    atx = terms_t[k, 0] - (c0t * x[6] - s0t * x[7]) - (c2t * x[2] - s2t * x[3])
+    aty = terms_t[k, 1] - (s0t * x[6] + c0t * x[7]) - (s2t * x[2] + c2t * x[3])
+    r0 = asx - (cd * atx - sd * aty)
+    r1 = asy - (sd * atx + cd * aty)
+    if not with_jacobian:
+        return r0, r1
+    # ∂ρ/∂r_s = −M₂,s ; ∂ρ/∂b_s = −M₀,s
+    jac[0, 0] = -c2s
+    jac[0, 1] = s2s
+    jac[1, 0] = -s2s
+    jac[1, 1] = -c2s
+    jac[0, 4] = -c0s
+    jac[0, 5] = s0s
+    jac[1, 4] = -s0s
+    jac[1, 5] = -c0s
+    # ∂ρ/∂r_t = R(δ) M₂,t ; ∂ρ/∂b_t = R(δ) M₀,t
+    jac[0, 2] = cd * c2t - sd * s2t
+    jac[0, 3] = -cd * s2t - sd * c2t
+    jac[1, 2] = sd * c2t + cd * s2t
+    jac[1, 3] = -sd * s2t + cd * c2t
+    jac[0, 6] = cd * c0t - sd * s0t
+    jac[0, 7] = -cd * s0t - sd * c0t
+    jac[1, 6] = sd * c0t + cd * s0t
+    jac[1, 7] = -sd * s0t + cd * c0t
+    # ∂ρ/∂δ = −R'(δ) A_t, R' = [[−sin, −cos], [cos, −sin]], spread on the two knots
+    d0 = sd * atx + cd * aty
+    d1 = -cd * atx + sd * aty
+    jac[0, 8] = (1.0 - fk) * d0
+    jac[1, 8] = (1.0 - fk) * d1
+    jac[0, 9] = fk * d0
+    jac[1, 9] = fk * d1
+    col[8] = 8 + j0
+    col[9] = 9 + j0
+    return r0, r1
+
+
+@njit(cache=True, nogil=True, fastmath=True, error_model="numpy")
 def _knee_normal_equations(
     terms_s: FloatArray,
     terms_t: FloatArray,
@@ -227,13 +303,20 @@ def _knee_normal_equations(
     rhs_out: FloatArray,
     rnorm_out: FloatArray,
     accumulate: bool,
+    inv_c2: float,
+    block: NDArray[np.int64],
+    scores_out: FloatArray,
 ) -> None:  # pragma: no cover - compiled
     """Gauss–Newton normal equations ``Σ w JᵀJ``, ``Σ w Jᵀρ`` of the knee residual at ``x``, and ``‖ρ‖``
-    (only ``‖ρ‖`` without ``accumulate``).
+    (only ``‖ρ‖`` without ``accumulate``); the residual and J: :func:`_knee_residual_jacobian`.
 
-    With ``M(c, s) = [[c, −s], [s, c]]`` built from the smoothed cos/sin of :func:`_smoothed_terms_kernel`,
-    ``A = F − M₀ b − M₂ r`` per sensor and ``ρ = A_s − R(δ) A_t``; ``x = (r_s, r_t, b_s, b_t, c₀ … c_K−1)``
-    with δ at sample k the linear spline ``(1 − frac_k)·c[knot_k] + frac_k·c[knot_k + 1]`` (K ≥ 2).
+    For the standard errors (:func:`knee_bias_std_mps2`; the iterations pass 0 and empty arrays):
+
+    - ``inv_c2 = 1/c²`` > 0 makes the matrix the Cauchy loss's curvature at fixed J,
+      ``Σ (w JᵀJ − 2 w² / c² · Jᵀρ ρᵀJ)`` with ``w = 1 / (1 + ‖ρ‖²/c²)`` (the ``weight`` given) instead of
+      the reweighted least squares' ``Σ w JᵀJ``;
+    - with ``scores_out`` (G, p) and ``block`` (m,) given, each block's sum of the scores ``w Jᵀρ`` goes to
+      its row (zeroed here).
     """
     m = terms_s.shape[0]
     p = x.shape[0]
@@ -242,64 +325,39 @@ def _knee_normal_equations(
             rhs_out[i] = 0.0
             for j in range(p):
                 normal_out[i, j] = 0.0
+    scores = scores_out.shape[0] > 0
+    for g in range(scores_out.shape[0]):
+        for i in range(scores_out.shape[1]):
+            scores_out[g, i] = 0.0
     jac = np.empty((2, 10))
+    gi = np.empty(10)
     col = np.empty(10, dtype=np.int64)
     for i in range(8):
         col[i] = i
     for k in range(m):
-        j0 = knot[k]
-        fk = frac[k]
-        delta = (1.0 - fk) * x[8 + j0] + fk * x[9 + j0]
-        cd = math.cos(delta)
-        sd = math.sin(delta)
-        c0s, s0s, c2s, s2s = terms_s[k, 2], terms_s[k, 3], terms_s[k, 4], terms_s[k, 5]
-        c0t, s0t, c2t, s2t = terms_t[k, 2], terms_t[k, 3], terms_t[k, 4], terms_t[k, 5]
-        asx = terms_s[k, 0] - (c0s * x[4] - s0s * x[5]) - (c2s * x[0] - s2s * x[1])
-        asy = terms_s[k, 1] - (s0s * x[4] + c0s * x[5]) - (s2s * x[0] + c2s * x[1])
-        atx = terms_t[k, 0] - (c0t * x[6] - s0t * x[7]) - (c2t * x[2] - s2t * x[3])
-        aty = terms_t[k, 1] - (s0t * x[6] + c0t * x[7]) - (s2t * x[2] + c2t * x[3])
-        r0 = asx - (cd * atx - sd * aty)
-        r1 = asy - (sd * atx + cd * aty)
+        r0, r1 = _knee_residual_jacobian(terms_s, terms_t, x, knot, frac, k, jac, col, accumulate)
         rnorm_out[k] = math.sqrt(r0 * r0 + r1 * r1)
         if not accumulate:
             continue
-        # ∂ρ/∂r_s = −M₂,s ; ∂ρ/∂b_s = −M₀,s
-        jac[0, 0] = -c2s
-        jac[0, 1] = s2s
-        jac[1, 0] = -s2s
-        jac[1, 1] = -c2s
-        jac[0, 4] = -c0s
-        jac[0, 5] = s0s
-        jac[1, 4] = -s0s
-        jac[1, 5] = -c0s
-        # ∂ρ/∂r_t = R(δ) M₂,t ; ∂ρ/∂b_t = R(δ) M₀,t
-        jac[0, 2] = cd * c2t - sd * s2t
-        jac[0, 3] = -cd * s2t - sd * c2t
-        jac[1, 2] = sd * c2t + cd * s2t
-        jac[1, 3] = -sd * s2t + cd * c2t
-        jac[0, 6] = cd * c0t - sd * s0t
-        jac[0, 7] = -cd * s0t - sd * c0t
-        jac[1, 6] = sd * c0t + cd * s0t
-        jac[1, 7] = -sd * s0t + cd * c0t
-        # ∂ρ/∂δ = −R'(δ) A_t, R' = [[−sin, −cos], [cos, −sin]], spread on the two knots
-        d0 = sd * atx + cd * aty
-        d1 = -cd * atx + sd * aty
-        jac[0, 8] = (1.0 - fk) * d0
-        jac[1, 8] = (1.0 - fk) * d1
-        jac[0, 9] = fk * d0
-        jac[1, 9] = fk * d1
-        col[8] = 8 + j0
-        col[9] = 9 + j0
         wk = weight[k]
         for i in range(10):
+            gi[i] = jac[0, i] * r0 + jac[1, i] * r1
+        down = 2.0 * wk * wk * inv_c2
+        for i in range(10):
             ci = col[i]
-            rhs_out[ci] += wk * (jac[0, i] * r0 + jac[1, i] * r1)
+            rhs_out[ci] += wk * gi[i]
+            if scores:
+                scores_out[block[k], ci] += wk * gi[i]
             for j in range(10):
-                normal_out[ci, col[j]] += wk * (jac[0, i] * jac[0, j] + jac[1, i] * jac[1, j])
+                normal_out[ci, col[j]] += (
+                    wk * (jac[0, i] * jac[0, j] + jac[1, i] * jac[1, j]) - down * gi[i] * gi[j]
+                )
 
 
 def solve_bordered_tridiagonal(matrix: FloatArray, rhs: FloatArray, n_dense: int) -> FloatArray:
     """Solve ``matrix · x = rhs`` for a symmetric matrix whose trailing block is tridiagonal (p, p).
+
+    ``rhs`` is (p,) or (p, r) (r right-hand sides at once); the solution has its shape.
 
     The knee fit's normal equations: ``n_dense`` parameters coupled to everything, then the spline knots of δ,
     each coupled only to its neighbours (a sample touches two knots, the penalty links neighbours). Schur
@@ -319,7 +377,8 @@ def solve_bordered_tridiagonal(matrix: FloatArray, rhs: FloatArray, n_dense: int
     solved = np.ascontiguousarray(np.column_stack([b.T, rhs[n_dense:]]), dtype=np.float64)
     if not _spd_tridiagonal_solve_kernel(np.diagonal(c).copy(), np.diagonal(c, 1).copy(), solved):
         raise np.linalg.LinAlgError("the knot block of the knee fit's normal equations is singular")
-    c_inv_bt, c_inv_rk = solved[:, :n_dense], solved[:, n_dense]
+    c_inv_bt = solved[:, :n_dense]
+    c_inv_rk = solved[:, n_dense] if rhs.ndim == 1 else solved[:, n_dense:]
     x_a = np.linalg.solve(a - b @ c_inv_bt, rhs[:n_dense] - b @ c_inv_rk)
     return np.concatenate([x_a, c_inv_rk - c_inv_bt @ x_a])
 
@@ -487,11 +546,9 @@ def fit_knee_constraint(
     p = 8 + n_knots
     # the penalty λ² Σ (c_{j+1} − c_j)²: λ² DᵀD on the knots, tridiagonal (added to the normal equations in place)
     lam2 = KNEE_FIT_DELTA_PENALTY_MPS2**2
-    kk = np.arange(8, p)
-    pen_diag = np.full(n_knots, 2.0 * lam2)
-    pen_diag[[0, -1]] = lam2
     x = np.zeros(p)  # (r_s, r_t, b_s, b_t, δ knots)
     weight = np.ones(m)
+    no_block, no_scores = np.zeros(0, dtype=np.int64), np.empty((0, 0))
     rnorm = np.empty(m)
     normal = np.empty((p, p))
     rhs = np.empty(p)
@@ -499,13 +556,13 @@ def fit_knee_constraint(
     c_first, c_last = KNEE_FIT_CAUCHY
     c = math.inf  # the Cauchy scale of the current weights (none yet)
     for it in range(KNEE_FIT_ITERATIONS):
-        _knee_normal_equations(terms[0], terms[1], x, knot, frac, weight, normal, rhs, rnorm, True)
+        _knee_normal_equations(
+            terms[0], terms[1], x, knot, frac, weight, normal, rhs, rnorm, True, 0.0, no_block, no_scores
+        )
         d = np.diff(x[8:])
         rhs[9:] += lam2 * d  # + λ² DᵀD c
         rhs[8:-1] -= lam2 * d
-        normal[kk, kk] += pen_diag
-        normal[kk[:-1], kk[1:]] -= lam2
-        normal[kk[1:], kk[:-1]] -= lam2
+        add_difference_penalty(normal, 8, lam2)
         try:
             step = solve_bordered_tridiagonal(normal, -rhs, 8)
         except np.linalg.LinAlgError:
@@ -513,12 +570,21 @@ def fit_knee_constraint(
         x += step
         if c == c_last and float(np.max(np.abs(step))) < 1e-5:  # settled under the final weights
             break
-        _knee_normal_equations(terms[0], terms[1], x, knot, frac, weight, normal, rhs, rnorm, False)
+        _knee_normal_equations(
+            terms[0], terms[1], x, knot, frac, weight, normal, rhs, rnorm, False, 0.0, no_block, no_scores
+        )
         scale = 1.4826 * float(np.median(rnorm)) + 1e-6
         c = max(c_last, c_first * 0.5**it)
         weight = 1.0 / (1.0 + (rnorm / (c * scale)) ** 2)
     if not np.all(np.isfinite(x)):
         return None
+    # standard errors at the solution, the weights from its residuals
+    _knee_normal_equations(
+        terms[0], terms[1], x, knot, frac, weight, normal, rhs, rnorm, False, 0.0, no_block, no_scores
+    )
+    c_scale = c * scale
+    weight = 1.0 / (1.0 + (rnorm / c_scale) ** 2)
+    std = knee_bias_std_mps2(terms, x, knot, frac, weight, c_scale, lam2, idx.astype(np.float64) * dt)
     return KneeFit(
         r_shank_m=x[0:2].copy(),
         r_thigh_m=x[2:4].copy(),
@@ -527,7 +593,73 @@ def fit_knee_constraint(
         delta_rad=float(np.mean(x[8:])),
         residual_scale_mps2=scale,
         n_samples=int(m),
+        bias_shank_std_mps2=std[0:2],
+        bias_thigh_std_mps2=std[2:4],
     )
+
+
+def add_difference_penalty(normal: FloatArray, first: int, penalty: float) -> None:
+    """Add ``penalty · DᵀD`` (D the first differences) to the trailing block of ``normal`` from row/column
+    ``first``, in place: the knee fit's ``λ² Σ (c_{j+1} − c_j)²`` on δ's knots (tridiagonal)."""
+    kk = np.arange(first, normal.shape[0])
+    diag = np.full(kk.size, 2.0 * penalty)
+    diag[[0, -1]] = penalty
+    normal[kk, kk] += diag
+    normal[kk[:-1], kk[1:]] -= penalty
+    normal[kk[1:], kk[:-1]] -= penalty
+
+
+def knee_bias_std_mps2(
+    terms: list[FloatArray],
+    x: FloatArray,
+    knot: NDArray[np.int64],
+    frac: FloatArray,
+    weight: FloatArray,
+    cauchy_scale_mps2: float,
+    penalty: float,
+    time_s: FloatArray,
+) -> FloatArray:
+    """Standard errors of the knee fit's four biases ``(b_s, b_t)``, (4,) m/s² (NaN: too few blocks).
+
+    The M-estimator's sandwich ``A⁻¹ B A⁻¹`` at the solution ``x`` under the final weights: A the Cauchy
+    loss's curvature (with the δ penalty, a prior), B the outer products of the weighted scores ``Σ w Jᵀρ`` summed
+    over blocks of ``KNEE_FIT_SCORE_BLOCK_S`` of recording time, × G/(G − 1) for G blocks (cluster-robust
+    standard errors). A plain ``σ² A⁻¹`` treats the samples as independent; the knee's residuals are not:
+    the smoothing, a stride's impact and a tilt error run over many samples, and a block of about a stride
+    holds them, so a stumble or a noisy stretch widens the interval as it should.
+
+    Parameters
+    ----------
+    terms : [(m, 6), (m, 6)] float64
+        The shank's and thigh's smoothed terms (:func:`_smoothed_terms_kernel`).
+    x, knot, frac, weight
+        The fit's parameters (p,), the δ spline's knot (m,) and fraction (m,), the final Cauchy weights (m,).
+    cauchy_scale_mps2 : float
+        The final Cauchy scale c (the weights are ``1 / (1 + ‖ρ‖²/c²)``), m/s².
+    penalty : float
+        λ² of the δ penalty ``λ² Σ (c_{j+1} − c_j)²``.
+    time_s : (m,) float64
+        The fitted samples' times, s (increasing).
+    """
+    block = np.floor((time_s - time_s[0]) / KNEE_FIT_SCORE_BLOCK_S).astype(np.int64)
+    _, block = np.unique(block, return_inverse=True)
+    n_blocks = int(block.max()) + 1
+    if n_blocks < KNEE_FIT_MIN_SCORE_BLOCKS:
+        return np.full(4, math.nan)
+    p = x.shape[0]
+    scores = np.empty((n_blocks, p))
+    normal, rhs, rnorm = np.empty((p, p)), np.empty(p), np.empty(knot.shape[0])
+    _knee_normal_equations(
+        terms[0], terms[1], x, knot, frac, weight, normal, rhs, rnorm, True,
+        1.0 / cauchy_scale_mps2**2, block.astype(np.int64), scores,
+    )  # fmt: skip
+    add_difference_penalty(normal, 8, penalty)
+    try:
+        influence = solve_bordered_tridiagonal(normal, np.ascontiguousarray(scores.T), 8)[4:8]
+    except np.linalg.LinAlgError:
+        return np.full(4, math.nan)
+    variance = np.einsum("ig,ig->i", influence, influence) * (n_blocks / (n_blocks - 1))
+    return np.asarray(np.sqrt(variance), dtype=np.float64)
 
 
 STANDING_LEAN_MAX_DEG = 8.0

@@ -176,6 +176,10 @@ class SessionAnalysis:
     turning: BoolArray
     metrics: SessionMetrics
     warnings: tuple[str, ...]
+    knee_fits: Mapping[Side, KneeFit] = field(default_factory=dict)
+    """The legs' plausible knee-constraint fits (their biases, with standard errors, are those sensors'
+    accelerometer start values; :mod:`gaitcore.knee`); empty without a measured thigh or for methods that do
+    not use the constraint."""
 
     @property
     def heel_strikes_s(self) -> dict[Side, FloatArray]:
@@ -460,6 +464,7 @@ def analyze_session(
         turning=turning,
         metrics=metrics,
         warnings=tuple(dict.fromkeys(warnings)),
+        knee_fits=knee_fits,
     )
 
 

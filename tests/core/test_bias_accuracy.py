@@ -20,6 +20,7 @@ import pytest
 
 from gaitcore.pipeline import AnalysisConfig, SensorInput, SessionAnalysis, analyze_session
 from gaitcore.simulate import GaitScenario, SimulatedRecording, simulate
+from gaitcore.uncertainty import bias_uncertainties
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
 from accuracy import lengths_of
@@ -148,3 +149,43 @@ def test_fast_walking_at_50_hz_keeps_the_knee_constraint_biases() -> None:
         errors += [b_ax_error(rec, analysis, loc, k) for loc in analysis.segments]
     assert len(errors) == 32
     assert float(np.median(errors)) < 0.012, sorted(errors)
+
+
+@pytest.mark.parametrize("sensors", [4, 2])
+def test_every_bias_the_estimator_resolves_is_within_20_percent(sensors: int) -> None:
+    """Say when they are not: after 10 s of walking each sensor's bias comes with the estimator's own standard
+    error (:mod:`gaitcore.uncertainty`), and every bias it calls resolved (2σ ≤ 20 % of the estimate) is
+    within 20 % of the truth — the relative target alone, no absolute tolerance. With the knee constraint
+    most biases are resolved (here 17 of 24; with 2 sensors 1 of 12: the smoother's standard errors are wide);
+    a lone shank's b_ax (a tilt offset) never is. On the bench's
+    standard suite 98–100 % of the resolved biases are within 20 % on three seeds (``docs/observer.md`` §4)."""
+    resolved_count, total = 0, 0
+    for i in range(len(SESSIONS)):
+        rec = recording(i)
+        k = cut_index(rec)
+        analysis = analysis_after_10s(i) if sensors == 4 else analyse_first(rec, k, sensors)
+        unc = bias_uncertainties(analysis)
+        assert set(unc) == set(analysis.segments)
+        for loc, u in unc.items():
+            seg = analysis.segments[loc]
+            assert seg.calibration is not None
+            R = seg.calibration.sensor_to_sagittal
+            true_acc = R @ rec.sensors[loc].acc_bias_mps2[k - 1]
+            truth = {
+                "b_gz": (u.gyr_z_radps, float((R @ rec.sensors[loc].gyr_bias_radps[k - 1])[2])),
+                "b_ax": (float(u.acc_mps2[0]), float(true_acc[0])),
+                "b_ay": (float(u.acc_mps2[1]), float(true_acc[1])),
+            }
+            resolved = u.resolved(REL_TOL)
+            if sensors == 2:
+                assert not resolved["b_ax"], loc
+            for name, (est, true) in truth.items():
+                total += 1
+                if resolved[name]:
+                    resolved_count += 1
+                    assert abs(est - true) <= REL_TOL * abs(true), (
+                        f"{SESSIONS[i][0].name} {loc} {name}: {est:.4f}, true {true:.4f}"
+                    )
+    print(f"{resolved_count} of {total} resolved")
+    if sensors == 4:
+        assert resolved_count >= 0.6 * total

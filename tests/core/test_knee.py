@@ -235,6 +235,33 @@ def test_lever_arms_biases_and_segment_directions(rate_hz: float, seed: int, sid
         assert float(np.max(np.abs(b - truth))) < 0.05
 
 
+def test_bias_standard_errors_match_the_spread_of_the_errors() -> None:
+    """The fit's standard errors (cluster-robust sandwich, ``knee_bias_std_mps2``) against the truth over 8
+    noise and gait draws of a short walk (64 bias components): the errors divided by their standard errors
+    have an RMS near 1 (measured 0.94) and 2σ covers ≥ 85 % of them (measured 95 %). Without the Cauchy
+    loss's curvature (the reweighted normal matrix alone) the RMS was 2.1 and 2σ covered 62 %: too narrow."""
+    z = []
+    for seed in range(8):
+        rec = recording(seed, 4.0)
+        for side in ("left", "right"):
+            fit = fit_knee_constraint(*_leg(rec, side))
+            assert fit is not None
+            for seg, b, std in (
+                ("shank", fit.bias_shank_mps2, fit.bias_shank_std_mps2),
+                ("thigh", fit.bias_thigh_mps2, fit.bias_thigh_std_mps2),
+            ):
+                sensor = rec.sensors[f"{side}_{seg}"]
+                truth = (sensor.acc_bias_mps2 @ sensor.sensor_to_sagittal.T)[:, :2].mean(axis=0)
+                assert np.all(np.isfinite(std))
+                assert np.all(std > 0.0)
+                assert np.all(std < 0.03)  # informative: well below the offsets (up to 0.39 m/s²)
+                z += list((b - truth) / std)
+    z_arr = np.array(z)
+    rms = float(np.sqrt(np.mean(z_arr**2)))
+    assert 0.6 < rms < 1.6, rms
+    assert float(np.mean(np.abs(z_arr) <= 2.0)) >= 0.85, np.sort(np.abs(z_arr))
+
+
 @pytest.mark.parametrize("seed", SEEDS)
 def test_a_drifting_relative_angle_does_not_move_the_biases(seed: int) -> None:
     """The thigh's angle relative to the shank is the integral of the gyros' difference; a residual gyro bias
