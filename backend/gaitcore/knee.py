@@ -88,7 +88,8 @@ max 0.053); soft tissue, a sliding knee or poor tilts leave more — the real re
 0.25–0.9, with biases up to 3.5 m/s² and relative-angle corrections of 5–19°, fits not to be trusted."""
 KNEE_FIT_SCORE_BLOCK_S = 1.0
 """The knee fit's standard errors sum the samples' scores over blocks of this much recording time (about a
-stride: its samples' residuals are correlated), s."""
+stride: its samples' residuals are correlated), s. On 8 draws of a short walk the errors over σ had an RMS
+of 0.94 (2σ covering 95 %) with 1 s or 0.5 s blocks, 1.2 (88 %) with 2 s, 2.1 (70 %) per sample."""
 KNEE_FIT_MIN_SCORE_BLOCKS = 4
 """With fewer blocks than this the standard errors are not estimated (NaN)."""
 KNEE_FIT_MAX_BIAS_MPS2 = 1.5
