@@ -13,6 +13,8 @@ Reported per method × configuration (straight walking = steps and samples outsi
 - tilt θ RMSE and max (deg), shank and thigh, straight walking (and RMSE through turns);
 - step length (heel-to-heel, between heel prints as a walkway measures) mean absolute error in m and %, mean error (bias), 95 % limits of agreement;
   over matched straight-walking steps the session's means count (no flag, or only informational ones such as ``weak_anchor``); plus how many truth steps of a turn were flagged ``turning``;
+- backward walking's steps on their own (not in the straight-walking means the targets are about): how many
+  were flagged ``backward`` and their length error against the heel prints' distance;
 - heel-strike recall and precision within ±40 ms, over the suite and per gait kind (``best``, ``paper``);
 - estimated sensor biases against the simulator's truth (``best``, ``paper``; see :func:`score_biases`): the
   sagittal gyro bias b_gz and the accelerometer biases b_ax (across standing gravity) and b_ay (along it),
@@ -55,6 +57,9 @@ from gaitcore.uncertainty import bias_uncertainties
 
 HS_TOLERANCE_S = 0.040
 STEP_MATCH_S = 0.10
+BACKWARD_PRINT_M = 0.10
+"""A backward-walking step is scored when its heel prints go back by more than this (the first step from
+standing and the closing one of a backward walk are not backward prints)."""
 SEED = 20261213
 
 BIAS_METHODS = ("best", "paper")
@@ -132,6 +137,12 @@ class Tally:
     sessions: int = 0
     hs_by_kind: dict[str, list[int]] = field(default_factory=dict)
     """gait kind → [sessions, true, found (true matched), estimated, correct (estimated matched)]"""
+    backward_err_m: list[float] = field(default_factory=list)
+    """Backward steps in the means: reported length − |heel-print distance| (lengths are reported positive
+    along the direction of progression, the prints go backward)."""
+    backward_true_m: list[float] = field(default_factory=list)
+    backward_steps: int = 0
+    backward_flagged: int = 0
 
 
 def new_tally() -> Tally:
@@ -198,6 +209,13 @@ def score(rec: SimulatedRecording, analysis: SessionAnalysis, tally: Tally, *, t
         if truth.turning[i]:
             tally.turn_steps += 1
             tally.turn_flagged += int("turning" in s.flags)
+            continue
+        if truth.backward[i] and walkway[i] < -BACKWARD_PRINT_M:  # scored on their own (not in the targets)
+            tally.backward_steps += 1
+            tally.backward_flagged += int("backward" in s.flags)
+            if not s.flags - INFORMATIONAL_FLAGS and math.isfinite(s.length_m):
+                tally.backward_err_m.append(s.length_m - abs(float(walkway[i])))
+                tally.backward_true_m.append(abs(float(walkway[i])))
             continue
         # scored as the clinic sees them: a step flagged only informationally (``weak_anchor``: a 2-sensor
         # bout without a standing start) is in the session's means, so it is in the error too
@@ -374,6 +392,15 @@ def summarise(t: Tally) -> dict[str, Any]:
     out["hs_precision"] = t.hs_correct / t.hs_est if t.hs_est else math.nan
     out["turn_steps_flagged"] = f"{t.turn_flagged}/{t.turn_steps}"
     out["hs_by_kind"] = {k: list(v) for k, v in t.hs_by_kind.items()}
+    bw, bw_true = np.asarray(t.backward_err_m), np.asarray(t.backward_true_m)
+    out["backward"] = {
+        "steps": t.backward_steps,
+        "flagged": t.backward_flagged,
+        "scored": int(bw.size),
+        "mae_m": float(np.mean(np.abs(bw))) if bw.size else math.nan,
+        "mae_pct": float(np.mean(np.abs(bw) / bw_true) * 100) if bw.size else math.nan,
+        "bias_m": float(np.mean(bw)) if bw.size else math.nan,
+    }
     return out
 
 
@@ -461,6 +488,7 @@ def main() -> int:
         for k, v in bias.items()
     }
     print_table(results)
+    print_backward(results)
     print_hs_by_kind(results, recordings)
     print_bias_table(bias_results, sum(c is not None for c in cuts.values()), len(recordings), bias_failures)
     if gravity_deg:
@@ -577,6 +605,25 @@ def print_table(results: dict[str, dict[str, Any]]) -> None:
             f"{_f(r['bias_m'] * 100, '+.1f')} | {_f(lo * 100, '+.1f')} … {_f(hi * 100, '+.1f')} | "
             f"{_f(r['hs_recall'] * 100, '.1f')} % | {_f(r['hs_precision'] * 100, '.1f')} % | "
             f"{r['turn_steps_flagged']} | {r['failures']} | {_f(r['seconds'] / max(n_sessions, 1), '.2f')} |"
+        )
+
+
+def print_backward(results: dict[str, dict[str, Any]]) -> None:
+    """Backward walking's steps (not in the targets' straight-walking means): their lengths and flags."""
+    print(
+        "\nBackward walking (steps whose heel prints go back > 10 cm; lengths are reported positive with the "
+        "'backward' flag; scored: in the means, i.e. unflagged or only informational flags)"
+    )
+    print(
+        "| method | sensors | backward steps | flagged backward | scored | MAE (cm) | MAE (%) | mean error (cm) |"
+    )
+    print("|---|---|---|---|---|---|---|---|")
+    for key, r in results.items():
+        method, config = key.split("/")
+        b = r["backward"]
+        print(
+            f"| {method} | {config} | {b['steps']} | {b['flagged']} | {b['scored']} | "
+            f"{_f(b['mae_m'] * 100, '.1f')} | {_f(b['mae_pct'], '.1f')} | {_f(b['bias_m'] * 100, '+.1f')} |"
         )
 
 

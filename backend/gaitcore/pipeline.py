@@ -303,14 +303,14 @@ def analyze_session(
 
     # The per-sensor sign of z assumes forward walking; with both sensors of a leg the knee constraint
     # fixes it (backward walking). Calibrations given by the caller are trusted as they are.
-    def _leg_sign(side: Side) -> tuple[Side, SensorCalibration, SensorCalibration] | None:
+    def _leg_sign(side: Side) -> tuple[Side, SensorCalibration, SensorCalibration, bool] | None:
         shank_loc, thigh_loc = location(side, "shank"), location(side, "thigh")
         if shank_loc not in calibrations or thigh_loc not in calibrations:
             return None
         if sensors[shank_loc].calibration is not None or sensors[thigh_loc].calibration is not None:
             return None
         m_shank, m_thigh = masks[shank_loc], masks[thigh_loc]
-        shank_cal, thigh_cal, _ = resolve_leg_sign(
+        shank_cal, thigh_cal, flipped = resolve_leg_sign(
             calibrations[shank_loc],
             calibrations[thigh_loc],
             sensors[shank_loc].acc_mps2,
@@ -320,15 +320,29 @@ def analyze_session(
             sample_rate_hz,
             None if m_shank is None or m_thigh is None else (m_shank, m_thigh),
         )
-        return side, shank_cal, thigh_cal
+        return side, shank_cal, thigh_cal, flipped
 
+    flipped_legs: list[Side] = []
+    checked_legs: list[Side] = []
     for resolved in map_concurrently(_leg_sign, SIDES):
         if resolved is not None:
-            side, shank_cal, thigh_cal = resolved
+            side, shank_cal, thigh_cal, flipped = resolved
             calibrations[location(side, "shank")], calibrations[location(side, "thigh")] = (
                 shank_cal,
                 thigh_cal,
             )
+            checked_legs.append(side)
+            if flipped:
+                flipped_legs.append(side)
+    # The 3-sensor configuration: one leg's sign is checked by its knee, the other shank's is not. Both legs
+    # walk the same way, and the swing-asymmetry sign they both started from fails for both alike when the
+    # patient walks backward: the lone shank follows its partner leg's correction.
+    lone = location(other_side(checked_legs[0]), "shank") if len(checked_legs) == 1 else None
+    if flipped_legs and lone is not None and lone in calibrations and sensors[lone].calibration is None:
+        calibrations[lone] = mirror_about_y(
+            calibrations[lone],
+            f"forward/backward sign taken from the {flipped_legs[0]} leg's knee constraint (walking backward?)",
+        )
 
     def _signals(loc: Location) -> SegmentSignals:
         raw = sensors[loc]
@@ -415,6 +429,10 @@ def analyze_session(
             tilts, heel_strikes, toe_offs, sample_rate_hz, lengths, foot=foot, backward=backward
         )
         results[missing] = SegmentResult(missing, None, None, None, predicted, predicted=True)
+        warnings.append(
+            f"{missing}: predicted from the other leg's thigh (a symmetric gait assumed): a left/right "
+            "difference in step length comes out mostly lost — 4 sensors measure it"
+        )
     else:
         shank_sides = {s: results[location(s, "shank")] for s in SIDES}
         steps = integrated_step_lengths(

@@ -90,6 +90,39 @@ def test_three_sensor_step_length_either_thigh() -> None:
         assert np.mean(np.abs(err)) < 0.03  # measured 1.4 / 2.1 cm (was < 5 cm before the cycle-timed thigh)
 
 
+@pytest.mark.parametrize("thigh", ["left", "right"])
+def test_three_sensor_backward_walk_keeps_both_legs_backward(thigh: str) -> None:
+    """Walking backward: the measured leg's knee corrects its sensors' forward/backward sign, and the shank
+    without a thigh follows it (both legs walk the same way). Before, that shank kept the swing-asymmetry
+    sign — mirrored — and every other step came out 9–13 cm for a true 40–45 cm (backward-* sessions of the
+    standard suite); now every step is flagged ``backward`` and its length is the walkway's (reported
+    positive along the direction of progression; measured MAE 1.7 / 2.1 cm here)."""
+    rec = simulate(SCENARIOS["backward"], seed=7)
+    config = AnalysisConfig(sensors=3, thigh=thigh, method="best")  # type: ignore[arg-type]
+    analysis = analyze_session(rec.time_s, rec.sample_rate_hz, _inputs(rec), lengths_of(rec), config)
+    other = "right" if thigh == "left" else "left"
+    assert any(w.startswith(f"{other}_shank: forward/backward sign taken from") for w in analysis.warnings)
+    # and the configuration says what it cannot measure (the asymmetric sessions: docs/observer.md §4)
+    assert any(
+        w.startswith(f"{other}_thigh: predicted from the other leg") and "left/right" in w
+        for w in analysis.warnings
+    )
+    truth = walkway_lengths_m(rec)  # backward steps: negative (the heel prints go backward)
+    est_t = np.array([s.heel_strike_s for s in analysis.steps])
+    errors = []
+    for i in range(len(rec.steps.side)):
+        j = int(np.argmin(np.abs(est_t - rec.steps.heel_strike_s[i])))
+        step = analysis.steps[j]
+        if abs(est_t[j] - rec.steps.heel_strike_s[i]) > 0.1 or not truth[i] < -0.1:
+            continue  # (the first step from standing and the closing one are not backward prints)
+        assert "backward" in step.flags, (i, step)
+        if step.flags - {"backward"}:
+            continue
+        errors.append(step.length_m - abs(truth[i]))
+    assert len(errors) >= 4
+    assert float(np.mean(np.abs(errors))) < 0.03, errors
+
+
 def test_best_beats_paper_on_tilt() -> None:
     rec = simulate(SCENARIOS["normal"], seed=3)
     rmse = {}
