@@ -64,9 +64,9 @@ def test_four_sensor_step_length_against_truth(kind: str, mae_m: float, max_m: f
     ("kind", "mae_m", "max_m"),
     [
         # 2 sensors (shanks only), from the raw signals: ankle-anchored strides between foot-flat phases, the
-        # sensor position fitted. Measured (seed 7): normal 1.0 / 1.6 cm, pd 2.2 / 3.6, stumble 1.6 / 3.2,
-        # turns 1.1 / 2.3, asymmetric 4.0 / 8.1 (the left/right split of a stride rests on the standing start
-        # and the closing step only: 8 steps here). Before: 37.7 % MAE on the standard suite.
+        # sensor position fitted. Measured (seed 7, 2026-12-22): normal 0.9 / 1.5 cm, pd 1.0 / 2.2, stumble
+        # 1.4 / 3.1, turns 1.2 / 2.3, asymmetric 4.0 / 7.8 (50 Hz; the left/right split of a stride rests on
+        # the standing start and the closing step: 8 steps here). Before: 37.7 % MAE on the standard suite.
         ("normal", 0.02, 0.035),
         ("pd", 0.03, 0.05),
         ("stumble", 0.025, 0.045),

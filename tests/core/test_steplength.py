@@ -277,6 +277,51 @@ def test_solve_alternating_steps_exact_and_unanchored() -> None:
     np.testing.assert_allclose(got[1:] + got[:-1], D[1:], atol=0.02)
 
 
+def _asymmetric_bout(n: int, left_m: float, right_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Steps of a bout from standing to standing: initiation, alternating left/right steps, closing ≈ 0."""
+    s = np.where(np.arange(n) % 2 == 0, left_m, right_m)
+    s[0], s[-1] = 0.5 * left_m, 0.0
+    return s, np.concatenate([[s[0]], s[1:] + s[:-1]])
+
+
+def test_constant_asymmetry_prior_is_exact_for_a_constant_asymmetry() -> None:
+    """Exact strides of a gait with a constant 14 cm left/right difference, anchored at both ends: the
+    constant-asymmetry prior is satisfied by the truth, so the solution is the truth (to 0.5 mm: the weak
+    symmetry prior stays on the initiation and closing steps). A symmetry prior of the same weight pulls the
+    difference towards zero instead."""
+    s, D = _asymmetric_bout(24, 0.66, 0.52)
+    got = solve_alternating_steps(D, anchor_m=float(D[0]), end_anchor_m=0.0, constant_asymmetry=0.2)
+    np.testing.assert_allclose(got, s, atol=5e-4)
+    pulled = solve_alternating_steps(D, anchor_m=float(D[0]), end_anchor_m=0.0, symmetry=0.2)
+    inner = slice(2, -2)
+    diff = float(np.mean(pulled[inner][::2]) - np.mean(pulled[inner][1::2]))
+    assert abs(diff) < 0.5 * abs(0.66 - 0.52), diff  # measured 0.017 of the true 0.140 (exact strides)
+    # no anchor: the prior has nothing to hold the split against, and the old symmetry prior decides
+    np.testing.assert_array_equal(
+        solve_alternating_steps(D, constant_asymmetry=0.2), solve_alternating_steps(D)
+    )
+
+
+def test_constant_asymmetry_prior_stops_stride_errors_accumulating() -> None:
+    """Independent stride errors (1.5 cm) on a 60-step asymmetric bout: with the symmetry prior they
+    accumulate in the left/right split (a random walk pinned at the two anchors), with the constant-asymmetry
+    prior each splits between its two steps. Over 200 draws the RMS step error falls by more than 40 %
+    (measured 3.6 → 1.7 cm; on 40 steps 2.9 → 1.9), and the bout's left/right difference is unbiased: its
+    mean within 0.7 cm of the truth's 14 cm (one bout's is only as good as the anchors: ±3 cm here)."""
+    rng = np.random.default_rng(11)
+    s, D0 = _asymmetric_bout(60, 0.66, 0.52)
+    rms_old, rms_new, diffs = [], [], []
+    for _ in range(200):
+        D = D0 + np.concatenate([[0.0], rng.normal(0.0, 0.015, D0.size - 1)])
+        old = solve_alternating_steps(D, anchor_m=float(D[0]), end_anchor_m=0.0)
+        new = solve_alternating_steps(D, anchor_m=float(D[0]), end_anchor_m=0.0, constant_asymmetry=0.2)
+        rms_old.append(float(np.sqrt(np.mean((old - s) ** 2))))
+        rms_new.append(float(np.sqrt(np.mean((new - s) ** 2))))
+        diffs.append(float(np.mean(new[2:-2][::2]) - np.mean(new[2:-2][1::2])))
+    assert np.mean(rms_new) < 0.6 * np.mean(rms_old), (np.mean(rms_old), np.mean(rms_new))
+    assert abs(float(np.mean(diffs)) - 0.14) < 0.007, np.mean(diffs)
+
+
 def test_step_windows_bouts_and_irregular() -> None:
     steps = step_windows({"left": [100, 210, 900], "right": [150, 205 + 60]}, 100.0, max_step_s=2.5)
     assert [s.side for s in steps] == ["left", "right", "left", "right", "left"]
