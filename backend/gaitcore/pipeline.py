@@ -70,6 +70,7 @@ from gaitcore.steplength import (
     IntegrationConfig,
     StepLength,
     flag_steps,
+    fuse_step_lengths,
     geometry_step_lengths,
     integrated_step_lengths,
     three_sensor_step_lengths,
@@ -133,6 +134,9 @@ class AnalysisConfig:
     gyro_clip_recovery_s : float
         After a saturated gyroscope sample the integrated tilt is wrong until gravity corrects it in the next
         stance: steps up to this long after one are flagged ``gyro_clipped`` too, s (about one stride).
+    three_sensor_integration_weight : float
+        3 sensors: each step is the geometry's (the predicted thigh) averaged with the shanks' double
+        integration at this weight (:func:`gaitcore.steplength.fuse_step_lengths`; 0 = the geometry alone).
     events : EventConfig
     """
 
@@ -144,6 +148,7 @@ class AnalysisConfig:
     shank_sensor_from_knee_fraction: float = 0.5
     convergence_s: float = 2.0
     gyro_clip_recovery_s: float = 1.5
+    three_sensor_integration_weight: float = 0.5
     events: EventConfig = field(default_factory=EventConfig)
 
 
@@ -420,22 +425,9 @@ def analyze_session(
     tilts = {loc: r.tilt_rad for loc, r in results.items()}
     turning = detect_turning([yaw for _, yaw, _ in chains], sample_rate_hz, config.events)
 
-    if n_sensors == 4:
-        steps = geometry_step_lengths(
-            tilts, heel_strikes, sample_rate_hz, lengths, foot=foot, backward=backward
-        )
-    elif n_sensors == 3:
-        steps, missing, predicted = three_sensor_step_lengths(
-            tilts, heel_strikes, toe_offs, sample_rate_hz, lengths, foot=foot, backward=backward
-        )
-        results[missing] = SegmentResult(missing, None, None, None, predicted, predicted=True)
-        warnings.append(
-            f"{missing}: predicted from the other leg's thigh (a symmetric gait assumed): a left/right "
-            "difference in step length comes out mostly lost — 4 sensors measure it"
-        )
-    else:
+    def integrated() -> tuple[StepLength, ...]:
         shank_sides = {s: results[location(s, "shank")] for s in SIDES}
-        steps = integrated_step_lengths(
+        return integrated_step_lengths(
             {s: r.signals for s, r in shank_sides.items() if r.signals is not None},
             {s: r.estimate for s, r in shank_sides.items() if r.estimate is not None},
             heel_strikes,
@@ -448,6 +440,25 @@ def analyze_session(
             config=IntegrationConfig(method=config.integration),
             tilt_rad={s: r.tilt_rad for s, r in shank_sides.items()},
         )
+
+    if n_sensors == 4:
+        steps = geometry_step_lengths(
+            tilts, heel_strikes, sample_rate_hz, lengths, foot=foot, backward=backward
+        )
+    elif n_sensors == 3:
+        steps, missing, predicted = three_sensor_step_lengths(
+            tilts, heel_strikes, toe_offs, sample_rate_hz, lengths, foot=foot, backward=backward
+        )
+        # both shanks are measured: their double integration is a second, independent estimate of each step
+        if config.three_sensor_integration_weight > 0.0:
+            steps = fuse_step_lengths(steps, integrated(), config.three_sensor_integration_weight)
+        results[missing] = SegmentResult(missing, None, None, None, predicted, predicted=True)
+        warnings.append(
+            f"{missing}: predicted from the other leg's thigh (a symmetric gait assumed): a left/right "
+            "difference in step length comes out partly lost — 4 sensors measure it"
+        )
+    else:
+        steps = integrated()
 
     converged = time_s - time_s[0] >= config.convergence_s
     clipped = np.zeros(n, dtype=np.bool_)

@@ -1012,6 +1012,50 @@ def three_sensor_step_lengths(
     return steps, location(missing_side, "thigh"), predicted
 
 
+def fuse_step_lengths(
+    geometry: Sequence[StepLength], integrated: Sequence[StepLength], weight: float = 0.5
+) -> tuple[StepLength, ...]:
+    """The 3-sensor configuration's steps: the geometry's, averaged with the shanks' double integration.
+
+    Two estimates of the same step whose errors come from different places — the geometry's from the
+    predicted thigh (the symmetry assumption), the integration's from the strides and their left/right
+    split — so their mean is better than either (measured on the simulated suite, three draws, 2026-12-22:
+    the 3-sensor step error 2.90 / 2.73 / 3.04 % → 2.46 / 2.25 / 2.52 %, and 2.52 / 2.30 / 2.62 % with
+    ``weight`` 0.3, 2.55 / 2.39 / 2.54 % with 0.7). A step is fused when both estimates are finite and in
+    the means (no flag but informational ones), the two were found at the same heel strike and go the same
+    way; otherwise it is the geometry's as it was. The geometry's flags are kept. (The geometry reports a
+    ``backward`` step positive along the direction of progression; the integration gives the displacement
+    along the sagittal frame's x, which is the facing direction once the leg-sign check has turned a
+    backward walk's frames round: it is negated for those steps.)
+
+    Parameters
+    ----------
+    geometry, integrated : sequence of StepLength
+        The same recording's steps from :func:`three_sensor_step_lengths` and :func:`integrated_step_lengths`.
+    weight : float
+        The integration's weight, in [0, 1].
+    """
+    if not 0.0 <= weight <= 1.0:
+        raise ConfigurationError(f"weight: expected a value in [0, 1], got {weight}")
+    by_strike = {(st.side, st.heel_strike_idx): st for st in integrated}
+
+    def usable(st: StepLength) -> bool:
+        return math.isfinite(st.length_m) and not st.flags - INFORMATIONAL_FLAGS
+
+    out: list[StepLength] = []
+    for st in geometry:
+        other = by_strike.get((st.side, st.heel_strike_idx))
+        if other is None or not usable(st) or not usable(other):
+            out.append(st)
+            continue
+        second = -other.length_m if "backward" in st.flags else other.length_m
+        if second * st.length_m <= 0.0:  # they disagree on the direction: keep the geometry's
+            out.append(st)
+            continue
+        out.append(replace(st, length_m=(1.0 - weight) * st.length_m + weight * second))
+    return tuple(out)
+
+
 # ------------------------------------------------------------------------- 2 sensors: integration
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -87,7 +88,22 @@ def test_three_sensor_step_length_either_thigh() -> None:
     for thigh in ("left", "right"):
         err = _step_errors_m(rec, AnalysisConfig(sensors=3, thigh=thigh, method="best"))  # type: ignore[arg-type]
         assert err.size >= 4
-        assert np.mean(np.abs(err)) < 0.03  # measured 1.4 / 2.1 cm (was < 5 cm before the cycle-timed thigh)
+        assert np.mean(np.abs(err)) < 0.02  # measured 0.8 / 0.7 cm (the geometry alone 1.6 / 1.7 cm)
+
+
+@pytest.mark.parametrize("kind", ["normal", "pd", "asymmetric", "turns"])
+def test_three_sensor_fusion_with_the_integration_beats_the_geometry_alone(kind: str) -> None:
+    """3 sensors: each step is the geometry's (the missing thigh predicted) averaged with the shanks'
+    double integration (``three_sensor_integration_weight``). Against the walkway, with either thigh
+    (measured, seed 7, cm, geometry alone → fused): normal 1.6 / 1.7 → 0.8 / 0.7, pd 2.1 / 1.6 → 1.2 / 1.1,
+    asymmetric 7.6 / 7.6 → 2.3 / 3.4 (the geometry's symmetric thigh), turns 7.2 / 3.2 → 4.0 / 1.6."""
+    rec = simulate(SCENARIOS[kind], seed=7)
+    for thigh in ("left", "right"):
+        base = AnalysisConfig(sensors=3, thigh=thigh, method="best")  # type: ignore[arg-type]
+        fused = _step_errors_m(rec, base)
+        alone = _step_errors_m(rec, replace(base, three_sensor_integration_weight=0.0))
+        assert fused.size >= 4
+        assert np.mean(np.abs(fused)) < 0.8 * np.mean(np.abs(alone)), (thigh, fused, alone)
 
 
 @pytest.mark.parametrize("thigh", ["left", "right"])
@@ -96,7 +112,8 @@ def test_three_sensor_backward_walk_keeps_both_legs_backward(thigh: str) -> None
     without a thigh follows it (both legs walk the same way). Before, that shank kept the swing-asymmetry
     sign — mirrored — and every other step came out 9–13 cm for a true 40–45 cm (backward-* sessions of the
     standard suite); now every step is flagged ``backward`` and its length is the walkway's (reported
-    positive along the direction of progression; measured MAE 1.7 / 2.1 cm here)."""
+    positive along the direction of progression; measured MAE 1.0 / 1.1 cm here, 1.7 / 2.1 with the
+    geometry alone)."""
     rec = simulate(SCENARIOS["backward"], seed=7)
     config = AnalysisConfig(sensors=3, thigh=thigh, method="best")  # type: ignore[arg-type]
     analysis = analyze_session(rec.time_s, rec.sample_rate_hz, _inputs(rec), lengths_of(rec), config)

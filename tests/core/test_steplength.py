@@ -16,6 +16,7 @@ from gaitcore.simulate import GaitScenario, SensorErrorConfig, SimulatedRecordin
 from gaitcore.steplength import (
     FootModel,
     IntegrationConfig,
+    StepLength,
     ThighPredictionConfig,
     ankle_height_above_floor_m,
     ankle_height_difference_m,
@@ -24,6 +25,7 @@ from gaitcore.steplength import (
     fit_ankle_lever_m,
     flag_steps,
     foot_flat_intervals,
+    fuse_step_lengths,
     geometry_step_lengths,
     heel_correction_m,
     heel_forward_of_ankle_m,
@@ -320,6 +322,35 @@ def test_constant_asymmetry_prior_stops_stride_errors_accumulating() -> None:
         diffs.append(float(np.mean(new[2:-2][::2]) - np.mean(new[2:-2][1::2])))
     assert np.mean(rms_new) < 0.6 * np.mean(rms_old), (np.mean(rms_old), np.mean(rms_new))
     assert abs(float(np.mean(diffs)) - 0.14) < 0.007, np.mean(diffs)
+
+
+def _step(side: str, hs: int, length: float, *flags: str) -> StepLength:
+    return StepLength(side, hs, hs - 50, hs / 100.0, 0.5, length, flags=frozenset(flags))  # type: ignore[arg-type]
+
+
+def test_fuse_step_lengths_averages_matching_usable_steps() -> None:
+    geometry = (
+        _step("left", 100, 0.60),
+        _step("right", 150, 0.50, "weak_anchor"),  # informational: still in the means, fused
+        _step("left", 200, 0.62, "implausible_length"),  # not usable: kept as it is
+        _step("right", 250, 0.40, "backward"),  # reported positive; the integration's is along the facing x
+        _step("left", 300, 0.55),  # no integrated step at this heel strike
+        _step("right", 350, 0.52),
+    )
+    integrated = (
+        _step("left", 100, 0.70, "weak_anchor"),
+        _step("right", 150, 0.56),
+        _step("left", 200, 0.60),
+        _step("right", 250, -0.44),
+        _step("right", 350, -0.30),  # the two disagree on the direction: the geometry's
+    )
+    got = fuse_step_lengths(geometry, integrated, 0.5)
+    np.testing.assert_allclose([s.length_m for s in got], [0.65, 0.53, 0.62, 0.42, 0.55, 0.52], atol=1e-12)
+    assert [s.flags for s in got] == [s.flags for s in geometry]  # the geometry's flags
+    np.testing.assert_allclose(fuse_step_lengths(geometry, integrated, 0.0)[0].length_m, 0.60)
+    np.testing.assert_allclose(fuse_step_lengths(geometry, integrated, 1.0)[0].length_m, 0.70)
+    with pytest.raises(ConfigurationError):
+        fuse_step_lengths(geometry, integrated, 1.5)
 
 
 def test_step_windows_bouts_and_irregular() -> None:
