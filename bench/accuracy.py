@@ -58,8 +58,8 @@ from gaitcore.uncertainty import bias_uncertainties
 HS_TOLERANCE_S = 0.040
 STEP_MATCH_S = 0.10
 BACKWARD_PRINT_M = 0.10
-"""A backward-walking step is scored when its heel prints go back by more than this (the first step from
-standing and the closing one of a backward walk are not backward prints)."""
+"""A backward-walking step (not the first or closing one) is scored when its heel prints go back by more
+than this."""
 SEED = 20261213
 
 BIAS_METHODS = ("best", "paper")
@@ -210,7 +210,8 @@ def score(rec: SimulatedRecording, analysis: SessionAnalysis, tally: Tally, *, t
             tally.turn_steps += 1
             tally.turn_flagged += int("turning" in s.flags)
             continue
-        if truth.backward[i] and walkway[i] < -BACKWARD_PRINT_M:  # scored on their own (not in the targets)
+        if truth.backward[i] and not truth.transition[i] and walkway[i] < -BACKWARD_PRINT_M:
+            # backward walking, scored on its own (not in the targets' straight-walking means)
             tally.backward_steps += 1
             tally.backward_flagged += int("backward" in s.flags)
             if not s.flags - INFORMATIONAL_FLAGS and math.isfinite(s.length_m):
@@ -358,17 +359,21 @@ def bias_observability(method: str, group: str, component: str) -> str:
 
 
 def walkway_lengths_m(rec: SimulatedRecording) -> np.ndarray:
-    """Truth step length as a walkway reports it: heel print of this step minus the previous heel print.
+    """Truth step length as a walkway reports it: this step's heel print minus the other foot's latest one.
 
     The simulator's ``StepTruth.length_m`` uses the trailing heel where it is at that instant (lifted and
-    rolled forward in terminal stance); a walkway measures between footprints. The first step of a walk
-    starts from feet side by side, where both definitions agree.
+    rolled forward in terminal stance); a walkway measures between footprints. Both feet stand with their
+    heels at 0 of the unrolled path before the walk (:func:`gaitcore.simulate.plan.make_plan`), so the
+    first step's trailing print is 0 — at the first heel strike the standing foot's heel is already lifted,
+    and ``length_m`` was 1–3 cm shorter than the prints' distance there.
     """
     st = rec.steps
-    out = np.array(st.length_m, dtype=np.float64)
-    for i in range(1, len(st.side)):
-        if st.side[i] != st.side[i - 1] and math.isfinite(float(st.duration_s[i])):
-            out[i] = float(st.heel_x_m[i] - st.heel_x_m[i - 1])
+    last = {"left": 0.0, "right": 0.0}
+    out = np.empty(len(st.side), dtype=np.float64)
+    for i in range(len(st.side)):
+        side = str(st.side[i])
+        out[i] = float(st.heel_x_m[i]) - last["right" if side == "left" else "left"]
+        last[side] = float(st.heel_x_m[i])
     return out
 
 

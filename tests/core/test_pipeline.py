@@ -130,8 +130,8 @@ def test_three_sensor_backward_walk_keeps_both_legs_backward(thigh: str) -> None
     for i in range(len(rec.steps.side)):
         j = int(np.argmin(np.abs(est_t - rec.steps.heel_strike_s[i])))
         step = analysis.steps[j]
-        if abs(est_t[j] - rec.steps.heel_strike_s[i]) > 0.1 or not truth[i] < -0.1:
-            continue  # (the first step from standing and the closing one are not backward prints)
+        if abs(est_t[j] - rec.steps.heel_strike_s[i]) > 0.1 or rec.steps.transition[i]:
+            continue  # (the first step from standing and the closing one)
         assert "backward" in step.flags, (i, step)
         if step.flags - {"backward"}:
             continue
