@@ -365,7 +365,7 @@ def walkway_lengths_m(rec: SimulatedRecording) -> np.ndarray:
     rolled forward in terminal stance); a walkway measures between footprints. Both feet stand with their
     heels at 0 of the unrolled path before the walk (:func:`gaitcore.simulate.plan.make_plan`), so the
     first step's trailing print is 0 — at the first heel strike the standing foot's heel is already lifted,
-    and ``length_m`` was 1–3 cm shorter than the prints' distance there.
+    and ``length_m`` was 1–6 cm shorter than the prints' distance there (the standard suite).
     """
     st = rec.steps
     last = {"left": 0.0, "right": 0.0}

@@ -120,7 +120,11 @@ class KneeFit:
     bias_shank_std_mps2, bias_thigh_std_mps2 : (2,) float64
         Standard errors of the two biases (b_x, b_y), m/s²: the fit's sandwich covariance with the scores
         summed over blocks of ``KNEE_FIT_SCORE_BLOCK_S`` (:func:`knee_bias_std_mps2`); NaN with fewer than
-        ``KNEE_FIT_MIN_SCORE_BLOCKS`` blocks.
+        ``KNEE_FIT_MIN_SCORE_BLOCKS`` blocks or an indefinite curvature.
+    bias_fit_start_s, bias_fit_end_s : float
+        Recording times of the first and the last fitted sample, s: the biases are the window's mean and the
+        standard errors are those of that mean (:func:`gaitcore.uncertainty.bias_uncertainties` adds the
+        drift of a bias at a later sample from it).
     """
 
     r_shank_m: FloatArray
@@ -132,6 +136,8 @@ class KneeFit:
     n_samples: int
     bias_shank_std_mps2: FloatArray
     bias_thigh_std_mps2: FloatArray
+    bias_fit_start_s: float
+    bias_fit_end_s: float
 
     @property
     def plausible(self) -> bool:
@@ -355,10 +361,14 @@ def _knee_normal_equations(
                 )
 
 
-def solve_bordered_tridiagonal(matrix: FloatArray, rhs: FloatArray, n_dense: int) -> FloatArray:
+def solve_bordered_tridiagonal(
+    matrix: FloatArray, rhs: FloatArray, n_dense: int, *, require_spd: bool = False
+) -> FloatArray:
     """Solve ``matrix · x = rhs`` for a symmetric matrix whose trailing block is tridiagonal (p, p).
 
-    ``rhs`` is (p,) or (p, r) (r right-hand sides at once); the solution has its shape.
+    ``rhs`` is (p,) or (p, r) (r right-hand sides at once); the solution has its shape. With
+    ``require_spd`` the matrix must be positive definite: its Schur complement is solved by Cholesky, which
+    refuses an indefinite one (the knot block's LDLᵀ already does).
 
     The knee fit's normal equations: ``n_dense`` parameters coupled to everything, then the spline knots of δ,
     each coupled only to its neighbours (a sample touches two knots, the penalty links neighbours). Schur
@@ -380,7 +390,13 @@ def solve_bordered_tridiagonal(matrix: FloatArray, rhs: FloatArray, n_dense: int
         raise np.linalg.LinAlgError("the knot block of the knee fit's normal equations is singular")
     c_inv_bt = solved[:, :n_dense]
     c_inv_rk = solved[:, n_dense] if rhs.ndim == 1 else solved[:, n_dense:]
-    x_a = np.linalg.solve(a - b @ c_inv_bt, rhs[:n_dense] - b @ c_inv_rk)
+    schur = a - b @ c_inv_bt
+    reduced = rhs[:n_dense] - b @ c_inv_rk
+    if require_spd:
+        lower = np.linalg.cholesky(0.5 * (schur + schur.T))  # LinAlgError if not positive definite
+        x_a = np.linalg.solve(lower.T, np.linalg.solve(lower, reduced))
+    else:
+        x_a = np.linalg.solve(schur, reduced)
     return np.concatenate([x_a, c_inv_rk - c_inv_bt @ x_a])
 
 
@@ -596,6 +612,8 @@ def fit_knee_constraint(
         n_samples=int(m),
         bias_shank_std_mps2=std[0:2],
         bias_thigh_std_mps2=std[2:4],
+        bias_fit_start_s=float(shank.time_s[idx[0]]),
+        bias_fit_end_s=float(shank.time_s[idx[-1]]),
     )
 
 
@@ -656,7 +674,10 @@ def knee_bias_std_mps2(
     )  # fmt: skip
     add_difference_penalty(normal, 8, penalty)
     try:
-        influence = solve_bordered_tridiagonal(normal, np.ascontiguousarray(scores.T), 8)[4:8]
+        # the Cauchy loss bends down for large residuals: an indefinite curvature has no sandwich
+        influence = solve_bordered_tridiagonal(normal, np.ascontiguousarray(scores.T), 8, require_spd=True)[
+            4:8
+        ]
     except np.linalg.LinAlgError:
         return np.full(4, math.nan)
     variance = np.einsum("ig,ig->i", influence, influence) * (n_blocks / (n_blocks - 1))

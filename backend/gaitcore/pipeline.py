@@ -20,6 +20,7 @@ mounting angles come from the measured standing posture (knee flexion, lean) ins
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Literal
@@ -69,6 +70,7 @@ from gaitcore.steplength import (
     FootModel,
     IntegrationConfig,
     StepLength,
+    backward_like,
     flag_steps,
     fuse_step_lengths,
     geometry_step_lengths,
@@ -150,6 +152,11 @@ class AnalysisConfig:
     gyro_clip_recovery_s: float = 1.5
     three_sensor_integration_weight: float = 0.5
     events: EventConfig = field(default_factory=EventConfig)
+
+    def __post_init__(self) -> None:
+        w = self.three_sensor_integration_weight
+        if not (math.isfinite(w) and 0.0 <= w <= 1.0):
+            raise ConfigurationError(f"three_sensor_integration_weight: expected a value in [0, 1], got {w}")
 
 
 @dataclass(frozen=True)
@@ -342,7 +349,9 @@ def analyze_session(
     # The 3-sensor configuration: one leg's sign is checked by its knee, the other shank's is not. Both legs
     # walk the same way, and the swing-asymmetry sign they both started from fails for both alike when the
     # patient walks backward: the lone shank follows its partner leg's correction.
-    lone = location(other_side(checked_legs[0]), "shank") if len(checked_legs) == 1 else None
+    lone = (
+        location(other_side(checked_legs[0]), "shank") if n_sensors == 3 and len(checked_legs) == 1 else None
+    )
     if flipped_legs and lone is not None and lone in calibrations and sensors[lone].calibration is None:
         calibrations[lone] = mirror_about_y(
             calibrations[lone],
@@ -449,9 +458,6 @@ def analyze_session(
         steps, missing, predicted = three_sensor_step_lengths(
             tilts, heel_strikes, toe_offs, sample_rate_hz, lengths, foot=foot, backward=backward
         )
-        # both shanks are measured: their double integration is a second, independent estimate of each step
-        if config.three_sensor_integration_weight > 0.0:
-            steps = fuse_step_lengths(steps, integrated(), config.three_sensor_integration_weight)
         results[missing] = SegmentResult(missing, None, None, None, predicted, predicted=True)
         warnings.append(
             f"{missing}: predicted from the other leg's thigh (a symmetric gait assumed): a left/right "
@@ -469,9 +475,22 @@ def analyze_session(
         if sensors[loc].gyro_clipped is not None:
             gyro_clipped |= np.asarray(sensors[loc].gyro_clipped, dtype=np.bool_)
     gyro_clipped = _extend_forward(gyro_clipped, round(config.gyro_clip_recovery_s * sample_rate_hz))
-    steps = flag_steps(
-        steps, turning=turning, converged=converged, clipped=clipped | gyro_clipped, gyro_clipped=gyro_clipped
-    )
+
+    def flagged(table: tuple[StepLength, ...]) -> tuple[StepLength, ...]:
+        return flag_steps(
+            table,
+            turning=turning,
+            converged=converged,
+            clipped=clipped | gyro_clipped,
+            gyro_clipped=gyro_clipped,
+        )
+
+    steps = flagged(steps)
+    if n_sensors == 3 and config.three_sensor_integration_weight > 0.0:
+        # both shanks are measured: their double integration is a second, independent estimate of each
+        # step, fused where both are in the means (each flagged on its own first)
+        second = flagged(backward_like(integrated(), steps))
+        steps = fuse_step_lengths(steps, second, config.three_sensor_integration_weight)
     if len(steps) < MIN_STEPS:
         raise NotEnoughGaitError(
             f"found {len(steps)} steps; at least {MIN_STEPS} are needed (is this a walking recording?)"

@@ -1023,10 +1023,9 @@ def fuse_step_lengths(
     the 3-sensor step error 2.90 / 2.73 / 3.04 % → 2.46 / 2.25 / 2.52 %, and 2.52 / 2.30 / 2.62 % with
     ``weight`` 0.3, 2.55 / 2.39 / 2.54 % with 0.7). A step is fused when both estimates are finite and in
     the means (no flag but informational ones), the two were found at the same heel strike and go the same
-    way; otherwise it is the geometry's as it was. The geometry's flags are kept. (The geometry reports a
-    ``backward`` step positive along the direction of progression; the integration gives the displacement
-    along the sagittal frame's x, which is the facing direction once the leg-sign check has turned a
-    backward walk's frames round: it is negated for those steps.)
+    way; otherwise it is the geometry's as it was. The geometry's flags are kept, ``ankle_length_m`` stays
+    the geometry's (the integration has none). Both tables must be in the same sign convention
+    (:func:`backward_like`) and carry their quality flags (:func:`flag_steps`) before they are fused.
 
     Parameters
     ----------
@@ -1048,12 +1047,28 @@ def fuse_step_lengths(
         if other is None or not usable(st) or not usable(other):
             out.append(st)
             continue
-        second = -other.length_m if "backward" in st.flags else other.length_m
-        if second * st.length_m <= 0.0:  # they disagree on the direction: keep the geometry's
+        if other.length_m * st.length_m <= 0.0:  # they disagree on the direction: keep the geometry's
             out.append(st)
             continue
-        out.append(replace(st, length_m=(1.0 - weight) * st.length_m + weight * second))
+        out.append(replace(st, length_m=(1.0 - weight) * st.length_m + weight * other.length_m))
     return tuple(out)
+
+
+def backward_like(integrated: Sequence[StepLength], geometry: Sequence[StepLength]) -> tuple[StepLength, ...]:
+    """The integration's steps in the geometry's convention for the steps the geometry found ``backward``.
+
+    The geometry reports a backward step positive along the direction of progression, flagged
+    ``backward``; the integration gives the displacement along the sagittal frame's x, which is the facing
+    direction once the leg-sign check has turned a backward walk's frames round (negative, unflagged). For
+    each heel strike the geometry calls backward the integrated length is negated and flagged likewise.
+    """
+    back = {(st.side, st.heel_strike_idx) for st in geometry if "backward" in st.flags}
+    return tuple(
+        replace(st, length_m=-st.length_m).with_flags("backward")
+        if (st.side, st.heel_strike_idx) in back
+        else st
+        for st in integrated
+    )
 
 
 # ------------------------------------------------------------------------- 2 sensors: integration

@@ -6,14 +6,17 @@ second question, answered per sensor by the estimator's own standard errors:
 
 - ``b_ax``, ``b_ay`` of a leg with both sensors: the knee-constraint fit's cluster-robust sandwich
   (:func:`gaitcore.knee.knee_bias_std_mps2`; the fit's bias is the smoother's start value, held by a tight
-  prior);
+  prior). That is the error of the bias's mean over the fit's window (the first
+  ``KNEE_FIT_WINDOW_WALKING_S`` of walking, T long); a bias that drifts as the estimator's own random walk
+  (``q = BestEstimatorConfig.acc_bias_rw_mps2_rthz``) is off that mean at a sample Δt after the window's
+  end by a variance ``q²(T/3 + Δt)``, which is added;
 - ``b_gz``, and ``b_ax``, ``b_ay`` of a sensor without the constraint: the smoother's posterior standard
   deviation (:meth:`gaitcore.estimators.best.BestEstimator.estimate_detailed`), which includes the model's
   random walk of the bias since the data last pinned it.
 
 A bias is **resolved** to a fraction f when ``RESOLVED_SIGMAS · std ≤ f · |estimate|``: its ≈ 95 % interval
 lies within f of the value. On the simulated suite (``bench/accuracy.py``) the knee fit's 2σ covers the error
-for 79–85 % of the sensors after 10 s of walking and the smoother's for ≥ 99 %; see ``docs/observer.md`` §4.
+for 85–97 % of the sensors after 10 s of walking and the smoother's for ≥ 99 %; see ``docs/observer.md`` §4.
 """
 
 from __future__ import annotations
@@ -93,6 +96,11 @@ def bias_uncertainties(analysis: SessionAnalysis) -> dict[Location, BiasUncertai
             knee_std = fit.bias_shank_std_mps2 if shank else fit.bias_thigh_std_mps2
         result = detailed(seg.signals, acc_bias_mps2=knee_bias)
         k = -1
+        if knee_std is not None and fit is not None:
+            window_s = fit.bias_fit_end_s - fit.bias_fit_start_s
+            after_s = max(0.0, float(seg.signals.time_s[k]) - fit.bias_fit_end_s)
+            rw = float(getattr(getattr(estimator, "config", None), "acc_bias_rw_mps2_rthz", 0.0))
+            knee_std = np.sqrt(np.asarray(knee_std) ** 2 + rw**2 * (window_s / 3.0 + after_s))
         out[loc] = BiasUncertainty(
             gyr_z_radps=float(seg.estimate.bias_gyr_z_radps[k]),
             gyr_z_std_radps=float(result.bias_gyr_z_std_radps[k]),

@@ -258,7 +258,7 @@ def test_bias_standard_errors_match_the_spread_of_the_errors() -> None:
                 z += list((b - truth) / std)
     z_arr = np.array(z)
     rms = float(np.sqrt(np.mean(z_arr**2)))
-    assert 0.6 < rms < 1.6, rms
+    assert 0.75 < rms < 1.25, rms  # ±3 standard errors of an RMS over 64 normal values around 1
     assert float(np.mean(np.abs(z_arr) <= 2.0)) >= 0.85, np.sort(np.abs(z_arr))
 
 

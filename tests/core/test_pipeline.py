@@ -137,7 +137,9 @@ def test_three_sensor_backward_walk_keeps_both_legs_backward(thigh: str) -> None
             continue
         errors.append(step.length_m - abs(truth[i]))
     assert len(errors) >= 4
-    assert float(np.mean(np.abs(errors))) < 0.03, errors
+    # 1.5 cm: below the geometry alone (1.7 / 2.1 cm), so the fusion with the integration (its sign turned
+    # for backward steps) must have happened
+    assert float(np.mean(np.abs(errors))) < 0.015, errors
 
 
 def test_best_beats_paper_on_tilt() -> None:

@@ -22,6 +22,7 @@ from gaitcore.steplength import (
     ankle_height_difference_m,
     ankle_strides_m,
     ankle_to_ankle_m,
+    backward_like,
     fit_ankle_lever_m,
     flag_steps,
     foot_flat_intervals,
@@ -341,7 +342,7 @@ def test_fuse_step_lengths_averages_matching_usable_steps() -> None:
         _step("left", 100, 0.70, "weak_anchor"),
         _step("right", 150, 0.56),
         _step("left", 200, 0.60),
-        _step("right", 250, -0.44),
+        _step("right", 250, 0.44, "backward"),
         _step("right", 350, -0.30),  # the two disagree on the direction: the geometry's
     )
     got = fuse_step_lengths(geometry, integrated, 0.5)
@@ -351,6 +352,16 @@ def test_fuse_step_lengths_averages_matching_usable_steps() -> None:
     np.testing.assert_allclose(fuse_step_lengths(geometry, integrated, 1.0)[0].length_m, 0.70)
     with pytest.raises(ConfigurationError):
         fuse_step_lengths(geometry, integrated, 1.5)
+
+
+def test_backward_like_turns_the_integration_into_the_geometry_convention() -> None:
+    """A backward walk: the geometry reports the step positive and flagged, the integration (frames turned
+    round by the leg-sign check) negative and unflagged; only the geometry's backward heel strikes change."""
+    geometry = (_step("left", 100, 0.40, "backward"), _step("right", 150, 0.50))
+    integrated = (_step("left", 100, -0.42), _step("right", 150, 0.52), _step("left", 200, -0.3))
+    got = backward_like(integrated, geometry)
+    assert [s.length_m for s in got] == [0.42, 0.52, -0.3]
+    assert [sorted(s.flags) for s in got] == [["backward"], [], []]
 
 
 def test_step_windows_bouts_and_irregular() -> None:

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from gaitcore.conventions import Side
+from gaitcore.estimators.best import BestEstimatorConfig
 from gaitcore.pipeline import AnalysisConfig, SensorInput, SessionAnalysis, analyze_session
 from gaitcore.simulate import SimulatedRecording, simulate, small_suite
 from gaitcore.uncertainty import RESOLVED_SIGMAS, BiasUncertainty, bias_uncertainties
@@ -54,6 +55,7 @@ def test_standard_errors_by_source_and_against_the_truth(sensors: int) -> None:
     measured = {loc for loc, seg in analysis.segments.items() if not seg.predicted}
     assert set(unc) == measured
     k = int(analysis.time_s.shape[0]) - 1
+    n_resolved = 0
     for loc, u in unc.items():
         seg = analysis.segments[loc]
         assert seg.estimate is not None
@@ -67,7 +69,15 @@ def test_standard_errors_by_source_and_against_the_truth(sensors: int) -> None:
         if with_knee:
             assert fit is not None
             own = fit.bias_shank_std_mps2 if loc.endswith("shank") else fit.bias_thigh_std_mps2
-            np.testing.assert_array_equal(u.acc_std_mps2, own)
+            # the window mean's error, plus the random walk's drift off that mean at the last sample
+            q = BestEstimatorConfig().acc_bias_rw_mps2_rthz
+            window_s = fit.bias_fit_end_s - fit.bias_fit_start_s
+            after_s = float(analysis.time_s[-1]) - fit.bias_fit_end_s
+            assert window_s > 5.0
+            assert after_s >= 0.0
+            np.testing.assert_allclose(
+                u.acc_std_mps2, np.sqrt(own**2 + q**2 * (window_s / 3.0 + after_s)), rtol=1e-12
+            )
         R = seg.calibration.sensor_to_sagittal
         true_acc = (R @ rec.sensors[loc].acc_bias_mps2[k])[:2]
         true_gz = float((R @ rec.sensors[loc].gyr_bias_radps[k])[2])
@@ -83,7 +93,10 @@ def test_standard_errors_by_source_and_against_the_truth(sensors: int) -> None:
             assert math.isfinite(std), (loc, name)
             assert std > 0.0, (loc, name)
             if resolved[name]:
+                n_resolved += 1
                 assert abs(est - true) <= 3.0 * std, (loc, name, est, true, std)
+    # not vacuous: measured 9 / 6 / 1 of the 12 / 9 / 6 biases resolved with 4 / 3 / 2 sensors
+    assert n_resolved >= {4: 7, 3: 5, 2: 1}[sensors], n_resolved
 
 
 def test_no_standard_errors_from_a_method_without_them() -> None:
