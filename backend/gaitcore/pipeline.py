@@ -346,12 +346,11 @@ def analyze_session(
             checked_legs.append(side)
             if flipped:
                 flipped_legs.append(side)
-    # The 3-sensor configuration: one leg's sign is checked by its knee, the other shank's is not. Both legs
-    # walk the same way, and the swing-asymmetry sign they both started from fails for both alike when the
-    # patient walks backward: the lone shank follows its partner leg's correction.
-    lone = (
-        location(other_side(checked_legs[0]), "shank") if n_sensors == 3 and len(checked_legs) == 1 else None
-    )
+    # A leg whose sign the knee could not check — the 3-sensor configuration's leg without a thigh, or one
+    # whose thigh's calibration the caller gave — walks the same way as the checked one, and the
+    # swing-asymmetry sign both started from fails for both alike when the patient walks backward: its
+    # shank (unless the caller calibrated it too) follows the checked leg's correction.
+    lone = location(other_side(checked_legs[0]), "shank") if len(checked_legs) == 1 else None
     if flipped_legs and lone is not None and lone in calibrations and sensors[lone].calibration is None:
         calibrations[lone] = mirror_about_y(
             calibrations[lone],

@@ -142,6 +142,12 @@ def test_three_sensor_backward_walk_keeps_both_legs_backward(thigh: str) -> None
     assert float(np.mean(np.abs(errors))) < 0.015, errors
 
 
+def test_three_sensor_integration_weight_is_validated() -> None:
+    for bad in (-0.1, 1.5, math.nan):
+        with pytest.raises(ConfigurationError, match="three_sensor_integration_weight"):
+            AnalysisConfig(three_sensor_integration_weight=bad)
+
+
 def test_best_beats_paper_on_tilt() -> None:
     rec = simulate(SCENARIOS["normal"], seed=3)
     rmse = {}
