@@ -294,15 +294,7 @@ def score_biases(
         group = bias_group(loc, analysis)
         unc = uncertainties.get(loc)
         resolved = unc.resolved(BIAS_REL_TOL) if unc is not None else {}
-        stds = (
-            {
-                "b_gz": unc.gyr_z_std_radps,
-                "b_ax": float(unc.acc_std_mps2[0]),
-                "b_ay": float(unc.acc_std_mps2[1]),
-            }
-            if unc is not None
-            else {}
-        )
+        stds = {name: std for name, (_, std) in unc.components().items()} if unc is not None else {}
         for comp, (values, truth) in series.items():
             held = bool(np.all(values == values[0]))
             out[(key, group, comp, horizon)].append(

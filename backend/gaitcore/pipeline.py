@@ -475,13 +475,11 @@ def analyze_session(
             gyro_clipped |= np.asarray(sensors[loc].gyro_clipped, dtype=np.bool_)
     gyro_clipped = _extend_forward(gyro_clipped, round(config.gyro_clip_recovery_s * sample_rate_hz))
 
+    clipped |= gyro_clipped
+
     def flagged(table: tuple[StepLength, ...]) -> tuple[StepLength, ...]:
         return flag_steps(
-            table,
-            turning=turning,
-            converged=converged,
-            clipped=clipped | gyro_clipped,
-            gyro_clipped=gyro_clipped,
+            table, turning=turning, converged=converged, clipped=clipped, gyro_clipped=gyro_clipped
         )
 
     steps = flagged(steps)

@@ -59,16 +59,19 @@ class BiasUncertainty:
     acc_std_mps2: FloatArray
     acc_source: AccSource
 
-    def resolved(self, fraction: float = 0.2) -> dict[str, bool]:
-        """``{"b_gz", "b_ax", "b_ay"}`` → whether that bias is resolved to ``fraction`` of its value."""
-        pairs = {
+    def components(self) -> dict[str, tuple[float, float]]:
+        """``{"b_gz", "b_ax", "b_ay"}`` → (estimate, standard error), in rad/s and m/s²."""
+        return {
             "b_gz": (self.gyr_z_radps, self.gyr_z_std_radps),
             "b_ax": (float(self.acc_mps2[0]), float(self.acc_std_mps2[0])),
             "b_ay": (float(self.acc_mps2[1]), float(self.acc_std_mps2[1])),
         }
+
+    def resolved(self, fraction: float = 0.2) -> dict[str, bool]:
+        """``{"b_gz", "b_ax", "b_ay"}`` → whether that bias is resolved to ``fraction`` of its value."""
         return {
             name: math.isfinite(std) and RESOLVED_SIGMAS * std <= fraction * abs(value)
-            for name, (value, std) in pairs.items()
+            for name, (value, std) in self.components().items()
         }
 
 
