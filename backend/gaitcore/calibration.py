@@ -45,11 +45,11 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
 from gaitcore.conventions import G_MPS2
 from gaitcore.errors import CalibrationError, SignalError
+from gaitcore.jit import njit
 from gaitcore.types import Segment, SegmentSignals
 
 FloatArray = NDArray[np.float64]

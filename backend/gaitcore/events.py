@@ -16,11 +16,11 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
 from gaitcore.conventions import Side
 from gaitcore.errors import SignalError
+from gaitcore.jit import njit
 from gaitcore.types import BoolArray, FloatArray
 
 IntArray = NDArray[np.int64]

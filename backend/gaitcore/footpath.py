@@ -29,11 +29,11 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from gaitcore.calibration import detect_standing
 from gaitcore.conventions import G_MPS2
 from gaitcore.errors import ConfigurationError, SignalError
+from gaitcore.jit import njit
 from gaitcore.types import BoolArray, FloatArray, IntArray
 
 

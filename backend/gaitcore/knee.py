@@ -44,10 +44,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
 from gaitcore.integrate import cumulative_integral
+from gaitcore.jit import njit
 from gaitcore.types import BoolArray, FloatArray, SegmentSignals, TiltEstimate
 
 KNEE_FIT_MAX_SAMPLES = 15000

@@ -45,7 +45,6 @@ from dataclasses import dataclass, field, replace
 from typing import Final, Literal, get_args
 
 import numpy as np
-from numba import njit
 from numpy.polynomial import polynomial as npoly
 from numpy.typing import ArrayLike, NDArray
 
@@ -53,6 +52,7 @@ from gaitcore.anthropometry import SegmentLengths
 from gaitcore.conventions import G_MPS2, SIDES, Location, Side, location, other_side
 from gaitcore.errors import ConfigurationError, NotEnoughGaitError, SignalError
 from gaitcore.integrate import cumulative_integral
+from gaitcore.jit import njit
 from gaitcore.types import BoolArray, FloatArray, SegmentSignals, TiltEstimate
 
 IntArray = NDArray[np.int64]

@@ -35,12 +35,12 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 from numpy.typing import NDArray
 from scipy.signal import butter, find_peaks, sosfiltfilt
 
 from gaitcore.errors import NotEnoughGaitError, SignalError
+from gaitcore.jit import njit
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -127,7 +127,7 @@ def stride_windows(
     return a[ok], b[ok]
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def _window_mean_norms(
     acc: FloatArray, gyr: FloatArray, starts: IntArray, ends: IntArray, dt: float
 ) -> FloatArray:

@@ -25,10 +25,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
 from gaitcore.conventions import G_MPS2
+from gaitcore.jit import njit
 from gaitcore.types import FloatArray
 
 

@@ -17,7 +17,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from gaitcore.conventions import G_MPS2
 from gaitcore.errors import ConfigurationError
@@ -29,6 +28,7 @@ from gaitcore.estimators.base import (
     register_estimator,
     standing_calibration,
 )
+from gaitcore.jit import njit
 from gaitcore.types import FloatArray, SegmentSignals, TiltEstimate
 
 

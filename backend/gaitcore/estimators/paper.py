@@ -28,7 +28,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
 from gaitcore.conventions import G_MPS2
@@ -41,6 +40,7 @@ from gaitcore.estimators.base import (
     register_estimator,
     standing_calibration,
 )
+from gaitcore.jit import njit
 from gaitcore.lmi import LmiDesignConfig, SwitchedGains, design_gains
 from gaitcore.types import FloatArray, SegmentSignals, TiltEstimate
 

@@ -9,56 +9,20 @@ does not handle exactly, and the caller falls back to :func:`read_table`).
 from __future__ import annotations
 
 import csv
-import importlib.util
 import io
 import itertools
 import os
-import sys
 import warnings
 from collections.abc import Sequence
 from typing import IO, Any
 
 import numpy as np
-from numba import njit
 from numpy.lib.recfunctions import structured_to_unstructured
 
+from gaitcore.jit import njit
 from gaitcore.parallel import map_concurrently
 from gaitlab.recordings.errors import RecordingImportError
 from gaitlab.recordings.sources import Source
-
-
-def _load_numba_arraymath_without_scipy() -> None:
-    """Import ``numba.np.arraymath`` without its import-time BLAS probe importing ``scipy.linalg``.
-
-    The first call of any compiled kernel (even one loaded from numba's cache) makes numba import its
-    registries, among them ``numba.np.arraymath``, which sets a "BLAS available" flag by importing
-    ``scipy.linalg.cython_blas`` — ≈ 0.2 s of ``scipy.linalg`` (and ``numpy.f2py``) that an import of a
-    recording never uses. Here the flag is computed from whether SciPy is installed at all (the same answer
-    whenever SciPy is importable); numba's real check still runs, unchanged, whenever a kernel actually
-    compiles a BLAS/LAPACK call. Nothing is done when ``scipy.linalg`` or ``arraymath`` is already loaded.
-    """
-    if "numba.np.arraymath" in sys.modules or "scipy.linalg" in sys.modules:
-        return
-    try:
-        import numba.np.linalg as numba_linalg
-    except ImportError:  # a numba without this layout: let it do as it does
-        return
-    original = getattr(numba_linalg, "ensure_blas", None)
-    if original is None:
-        return
-
-    def probe() -> None:
-        if importlib.util.find_spec("scipy") is None:
-            raise ImportError("scipy 0.16+ is required for linear algebra")
-
-    numba_linalg.ensure_blas = probe
-    try:
-        import numba.np.arraymath  # noqa: F401
-    finally:
-        numba_linalg.ensure_blas = original
-
-
-_load_numba_arraymath_without_scipy()
 
 
 def decode(source: Source, data: bytes) -> str:
