@@ -120,15 +120,6 @@ def cli_run() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         csv = Path(tmp) / "hour.csv"
         one_hour_csv(csv)
-        code = (
-            "import time, resource, sys; from pathlib import Path; t0 = time.perf_counter();"
-            "from gaitlab.recordings import load_recording; rec = load_recording([Path(sys.argv[1])]);"
-            "print(f'import_s={time.perf_counter() - t0:.2f}')"
-        )
-        proc = subprocess.run(
-            [sys.executable, "-c", code, str(csv)], capture_output=True, text=True, check=True
-        )
-        import_s = proc.stdout.strip()
         # The console script's own path (gaitlab.cli.entry, which ends an analysis with os._exit); peak
         # memory from the child's own VmHWM, printed just before that exit (ru_maxrss of a vfork'ed child
         # inherits the parent's peak).
@@ -140,27 +131,46 @@ def cli_run() -> None:
             "sys.argv = ['gaitlab', *sys.argv[1:]]; cli.entry()"
         )
         walls, peaks, shares = [], [], []
-        for _ in range(RUNS):  # the machine's noise is ±10 %: the median of a few runs, and the highest peak
+        # One untimed run first: numba writes its compiled kernels to the cache on the first run after an
+        # install (or after a kernel's source changes), which costs 4–5 s once; the timed runs are the ones
+        # every later analysis sees. The first run's figures are printed, not hidden.
+        for run in range(RUNS + 1):  # the noise is ±10 %: the median of a few runs, and the highest peak
             t0 = time.perf_counter()
             proc = subprocess.run(
                 [sys.executable, "-c", runner, "analyze", str(csv), "--height-m", "1.75", "--json", os.devnull],
                 capture_output=True, text=True,
             )  # fmt: skip
-            walls.append(time.perf_counter() - t0)
+            wall_s = time.perf_counter() - t0
             if proc.returncode != 0:
                 print(f"  (the command failed: {proc.stderr.strip()})")
                 return
             tail = {k: float(v) for k, v in re.findall(r"(\w+_kb)=(\d+)", proc.stdout)}
+            if run == 0:
+                print(
+                    f"first run (fills numba's cache if it is empty or stale; not counted below): {wall_s:.2f} s, "
+                    f"peak RSS {tail['peak_kb'] / 1024:.0f} MB"
+                )
+                continue
+            walls.append(wall_s)
             peaks.append(tail["peak_kb"] / 1024)
             shares.append((tail["anon_kb"] / 1024, tail["file_kb"] / 1024))
+        code = (
+            "import time, resource, sys; from pathlib import Path; t0 = time.perf_counter();"
+            "from gaitlab.recordings import load_recording; rec = load_recording([Path(sys.argv[1])]);"
+            "print(f'{time.perf_counter() - t0:.2f}')"
+        )
+        proc = subprocess.run(
+            [sys.executable, "-c", code, str(csv)], capture_output=True, text=True, check=True
+        )
+        import_s = proc.stdout.strip()
         wall, peak_mb = float(np.median(walls)), max(peaks)
         anon_mb, file_mb = shares[int(np.argmax(peaks))]
         print(
             f"gaitlab analyze (1 h, 4 sensors, 100 Hz), {RUNS} runs: wall median {wall:.2f} s "
             f"(runs {', '.join(f'{w:.2f}' for w in walls)}; target 2 s: {'met' if wall <= 2 else 'NOT met'}), "
             f"peak RSS max {peak_mb:.0f} MB (target 500 MB: {'met' if peak_mb <= 500 else 'NOT met'}; at the "
-            f"end of that run {anon_mb:.0f} MB anonymous + {file_mb:.0f} MB file-backed); of which import "
-            f"alone {import_s}"
+            f"end of that run {anon_mb:.0f} MB anonymous + {file_mb:.0f} MB file-backed); of which the imports "
+            f"and the CSV load {import_s} s"
         )
         warm_run(csv)
 
