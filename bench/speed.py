@@ -109,7 +109,8 @@ def one_hour_csv(path: Path) -> None:
     )
 
 
-RUNS = 3
+# The cold runs swing ±15 % on this machine: medians of 3 runs on one day spread 1.93–2.45 s (2026-12-23).
+RUNS = 5
 
 
 def cli_run() -> None:
