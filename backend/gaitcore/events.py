@@ -272,62 +272,89 @@ def _swings_of_lowpassed_rate(
 ) -> tuple[IntArray, IntArray, IntArray, NDArray[np.int8]]:
     """:func:`detect_swings` on the rate already low-passed at ``config.gyro_lowpass_hz``."""
     dt = 1.0 / sample_rate_hz
-    candidates = []
-    # Per run of one sign (vectorised): peak and its first index, and the swept angle.
-    thr = config.lobe_threshold_radps
-    sign = np.where(rate > thr, 1, np.where(rate < -thr, -1, 0)).astype(np.int8)
-    bounds = np.concatenate(([0], np.flatnonzero(np.diff(sign)) + 1, [sign.shape[0]]))
-    starts, stops = bounds[:-1], bounds[1:]
-    signed = rate * sign
-    run_max = np.maximum.reduceat(signed, starts)
-    run_of = np.repeat(np.arange(starts.shape[0]), stops - starts)
-    at_max = np.flatnonzero(signed == run_max[run_of])
-    _, first = np.unique(run_of[at_max], return_index=True)
-    run_peak = at_max[first]
-    lobe_sign = sign[starts]
-    ok = (
-        (lobe_sign != 0)
-        & (run_max >= config.min_swing_peak_radps)
-        & ((stops - starts) * dt >= config.min_swing_s)
+    # The lobes: runs of one sign beyond ±lobe_threshold, with their peak (first index of the largest
+    # |rate|), long and fast enough to be a swing (compiled: one pass, no per-sample temporaries).
+    rate = np.ascontiguousarray(rate, dtype=np.float64)
+    starts, stops, run_peak, run_max, lobe_sign = _lobes_kernel(
+        rate, config.lobe_threshold_radps, config.min_swing_peak_radps, config.min_swing_s, dt
     )
-    # swept angle of every run at once (per-run sums; equal to ``(rate[a:b] * s).sum()`` up to rounding)
-    swept_deg = np.degrees(np.add.reduceat(rate, starts) * lobe_sign * dt)
-    for i in np.flatnonzero(ok & (swept_deg >= config.min_swing_deg)):
-        candidates.append(
-            (int(starts[i]), int(stops[i]), int(run_peak[i]), int(lobe_sign[i]), float(run_max[i]))
-        )
-    if not candidates:
-        empty = np.zeros(0, dtype=np.int64)
-        return empty, empty.copy(), empty.copy(), np.zeros(0, dtype=np.int8)
+    # Swept angle of each lobe: numpy's sums over exactly these samples (reduceat over start, stop pairs;
+    # the odd entries are the gaps between lobes), the same figures as a per-run ``reduceat`` gave.
+    bounds = np.stack((starts, stops), axis=1).ravel()
+    if bounds.shape[0] and bounds[-1] == rate.shape[0]:
+        bounds = bounds[:-1]
+    sums = np.add.reduceat(rate, bounds)[::2] if bounds.shape[0] else np.zeros(0)
+    swept_deg = np.degrees(sums * lobe_sign * dt)
+    sel = np.flatnonzero(swept_deg >= config.min_swing_deg)
+    cs, ce, cp, sg, pv = starts[sel], stops[sel], run_peak[sel], lobe_sign[sel], run_max[sel]
     # Per bout, the swing direction is the sign whose lobes peak higher: forward swings are fast,
     # the stance roll-over (opposite sign) is slow. Bouts split at gaps longer than 2 s.
-    keep: list[tuple[int, int, int, int, float]] = []
-    bout: list[tuple[int, int, int, int, float]] = []
-
-    def _flush() -> None:
-        if not bout:
-            return
-        pos = [c[4] for c in bout if c[3] > 0]
-        neg = [c[4] for c in bout if c[3] < 0]
-        sign = 1 if (np.median(pos) if pos else 0.0) >= (np.median(neg) if neg else 0.0) else -1
-        keep.extend(c for c in bout if c[3] == sign)
-        bout.clear()
-
-    for c in candidates:
-        if bout and (c[0] - bout[-1][1]) * dt > 2.0:
-            _flush()
-        bout.append(c)
-    _flush()
-    # Merge swings closer than a minimal stride (keep the stronger).
-    merged: list[tuple[int, int, int, int, float]] = []
-    for c in keep:
-        if merged and (c[2] - merged[-1][2]) * dt < config.min_stride_s:
-            if c[4] > merged[-1][4]:
-                merged[-1] = c
+    keep = np.zeros(sel.shape[0], dtype=np.bool_)
+    breaks = np.flatnonzero((cs[1:] - ce[:-1]) * dt > 2.0) + 1
+    for lo, hi in itertools.pairwise([0, *breaks.tolist(), sel.shape[0]]):
+        bout_sign, bout_peak = sg[lo:hi], pv[lo:hi]
+        pos, neg = bout_peak[bout_sign > 0], bout_peak[bout_sign < 0]
+        sign = 1 if (np.median(pos) if pos.size else 0.0) >= (np.median(neg) if neg.size else 0.0) else -1
+        keep[lo:hi] = bout_sign == sign
+    # Merge swings closer than a minimal stride (keep the stronger): in order, against the last one kept.
+    kept = np.flatnonzero(keep)
+    peak_idx, peak_value = cp[kept].tolist(), pv[kept].tolist()
+    merged: list[int] = []
+    for j, (p, v) in enumerate(zip(peak_idx, peak_value, strict=True)):
+        if merged and (p - peak_idx[merged[-1]]) * dt < config.min_stride_s:
+            if v > peak_value[merged[-1]]:
+                merged[-1] = j
             continue
-        merged.append(c)
-    arr = np.array([(c[0], c[1], c[2]) for c in merged], dtype=np.int64)
-    return arr[:, 0], arr[:, 1], arr[:, 2], np.array([c[3] for c in merged], dtype=np.int8)
+        merged.append(j)
+    out = kept[np.asarray(merged, dtype=np.int64)]
+    return cs[out], ce[out], cp[out], sg[out]
+
+
+@njit(cache=True, nogil=True)
+def _lobes_kernel(
+    rate: FloatArray, threshold: float, min_peak: float, min_duration_s: float, dt_s: float
+) -> tuple[IntArray, IntArray, IntArray, FloatArray, NDArray[np.int8]]:  # pragma: no cover - compiled
+    """The runs of ``sign(rate)`` (+1 above ``threshold``, −1 below ``−threshold``, else 0) that could be
+    swings: a sign of ±1, a peak ``|rate| ≥ min_peak`` and a duration ``(stop − start)·dt ≥ min_duration_s``.
+
+    Returns ``(start, stop, peak, peak_value, sign)`` per such run, in order (stop exclusive; ``peak`` the
+    first index of the run's largest ``sign · rate``).
+    """
+    n = rate.shape[0]
+    # such a run holds at least ⌊min_duration / dt⌋ − 1 samples (one less: the product's rounding)
+    cap = n // max(1, int(min_duration_s / dt_s) - 1) + 1
+    starts = np.empty(cap, dtype=np.int64)
+    stops = np.empty(cap, dtype=np.int64)
+    peaks = np.empty(cap, dtype=np.int64)
+    values = np.empty(cap)
+    signs = np.empty(cap, dtype=np.int8)
+    m = 0
+    i = 0
+    while i < n:
+        x = rate[i]
+        s = 1 if x > threshold else (-1 if x < -threshold else 0)
+        j = i + 1
+        best = x * s
+        at = i
+        while j < n:
+            y = rate[j]
+            t = 1 if y > threshold else (-1 if y < -threshold else 0)
+            if t != s:
+                break
+            v = y * s
+            if v > best:
+                best = v
+                at = j
+            j += 1
+        if s != 0 and best >= min_peak and (j - i) * dt_s >= min_duration_s:
+            starts[m] = i
+            stops[m] = j
+            peaks[m] = at
+            values[m] = best
+            signs[m] = s
+            m += 1
+        i = j
+    return starts[:m], stops[:m], peaks[:m], values[:m], signs[:m]
 
 
 @njit(cache=True, nogil=True)

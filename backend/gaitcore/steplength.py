@@ -40,8 +40,8 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
 from typing import Final, Literal, get_args
 
 import numpy as np
@@ -139,7 +139,38 @@ class StepLength:
 
     def with_flags(self, *flags: str) -> StepLength:
         """A copy with ``flags`` added."""
-        return replace(self, flags=self.flags | frozenset(flags))
+        return self.with_lengths(self.length_m, flags=flags)
+
+    def with_lengths(
+        self,
+        length_m: float,
+        ankle_length_m: float | None = None,
+        stride_m: float | None = None,
+        flags: Iterable[str] = (),
+    ) -> StepLength:
+        """A copy with these lengths (None: as they are) and ``flags`` added.
+
+        The step table's loops copy every step of a recording (6 600 in an hour), so this is built field by
+        field (≈ 2.5 µs) rather than by :func:`dataclasses.replace` (≈ 6 µs), which looks the fields up by
+        name on every call; a test holds it equal to ``replace`` on every field.
+        """
+        return StepLength(
+            self.side,
+            self.heel_strike_idx,
+            self.start_idx,
+            self.heel_strike_s,
+            self.duration_s,
+            length_m,
+            self.ankle_length_m if ankle_length_m is None else ankle_length_m,
+            self.stride_m if stride_m is None else stride_m,
+            self.bout,
+            self.flags | frozenset(flags) if flags else self.flags,
+        )
+
+
+_NO_FLAGS: Final[frozenset[str]] = frozenset()
+_BOUT_START: Final[frozenset[str]] = frozenset({"bout_start"})
+_IRREGULAR: Final[frozenset[str]] = frozenset({"irregular"})
 
 
 def _as_index_array(name: str, values: ArrayLike, n: int | None = None) -> IntArray:
@@ -203,26 +234,18 @@ def step_windows(
     steps: list[StepLength] = []
     bout = -1
     prev: tuple[int, Side] | None = None
-    for idx, side in events:
+    nan = math.nan
+    for idx, side in events:  # (positional: the hour's 6 600 steps, see StepLength.with_lengths)
         if prev is None or idx - prev[0] > max_gap:
             bout += 1
             steps.append(
-                StepLength(
-                    side, idx, -1, idx / sample_rate_hz, math.nan, bout=bout, flags=frozenset({"bout_start"})
-                )
+                StepLength(side, idx, -1, idx / sample_rate_hz, nan, nan, nan, nan, bout, _BOUT_START)
             )
         else:
-            flags = frozenset({"irregular"}) if prev[1] == side else frozenset()
+            flags = _IRREGULAR if prev[1] == side else _NO_FLAGS
+            duration_s = (idx - prev[0]) / sample_rate_hz
             steps.append(
-                StepLength(
-                    side,
-                    idx,
-                    prev[0],
-                    idx / sample_rate_hz,
-                    (idx - prev[0]) / sample_rate_hz,
-                    bout=bout,
-                    flags=flags,
-                )
+                StepLength(side, idx, prev[0], idx / sample_rate_hz, duration_s, nan, nan, nan, bout, flags)
             )
         prev = (idx, side)
     return tuple(steps)
@@ -646,9 +669,9 @@ def geometry_step_lengths(
     out: list[StepLength] = []
     for step, a_m, h_m in zip(steps, ankle.tolist(), heel.tolist(), strict=True):
         if bw.get((step.side, step.heel_strike_idx), False):
-            out.append(replace(step, length_m=-h_m, ankle_length_m=-a_m).with_flags("backward"))
+            out.append(step.with_lengths(-h_m, -a_m, flags=("backward",)))
         else:
-            out.append(replace(step, length_m=h_m, ankle_length_m=a_m))
+            out.append(step.with_lengths(h_m, a_m))
     return tuple(out)
 
 
@@ -1050,7 +1073,7 @@ def fuse_step_lengths(
         if other.length_m * st.length_m <= 0.0:  # they disagree on the direction: keep the geometry's
             out.append(st)
             continue
-        out.append(replace(st, length_m=(1.0 - weight) * st.length_m + weight * other.length_m))
+        out.append(st.with_lengths((1.0 - weight) * st.length_m + weight * other.length_m))
     return tuple(out)
 
 
@@ -1064,9 +1087,7 @@ def backward_like(integrated: Sequence[StepLength], geometry: Sequence[StepLengt
     """
     back = {(st.side, st.heel_strike_idx) for st in geometry if "backward" in st.flags}
     return tuple(
-        replace(st, length_m=-st.length_m).with_flags("backward")
-        if (st.side, st.heel_strike_idx) in back
-        else st
+        st.with_lengths(-st.length_m, flags=("backward",)) if (st.side, st.heel_strike_idx) in back else st
         for st in integrated
     )
 
@@ -2045,8 +2066,11 @@ def integrated_step_lengths(
             weak[idx] = True
     out: list[StepLength] = []
     for i, st in enumerate(steps):
-        row = replace(st, length_m=float(solved[i]), stride_m=float(strides[i]))
-        out.append(row.with_flags("weak_anchor") if weak[i] else row)
+        out.append(
+            st.with_lengths(
+                float(solved[i]), stride_m=float(strides[i]), flags=("weak_anchor",) if weak[i] else ()
+            )
+        )
     return tuple(out)
 
 

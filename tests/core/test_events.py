@@ -191,3 +191,41 @@ def test_simultaneous_heel_strikes_keep_the_alternating_foot() -> None:
     assert first["right"].heel_strike_idx.tolist() == [150]
     clean = {"left": ev([100]), "right": ev([200])}
     assert drop_simultaneous_heel_strikes(clean)["left"] is clean["left"]
+
+
+def _lobes_reference(
+    rate: np.ndarray, threshold: float, min_peak: float, min_duration_s: float, dt_s: float
+) -> list[tuple[int, int, int, float, int]]:
+    """The swing-lobe candidates, written out plainly: runs of one sign, then the three tests."""
+    sign = [1 if x > threshold else (-1 if x < -threshold else 0) for x in rate.tolist()]
+    out, start = [], 0
+    for stop in range(1, len(sign) + 1):
+        if stop < len(sign) and sign[stop] == sign[start]:
+            continue
+        s = sign[start]
+        run = [x * s for x in rate[start:stop].tolist()]
+        peak = start + int(np.argmax(run))  # argmax: the first of equal maxima
+        if s != 0 and max(run) >= min_peak and (stop - start) * dt_s >= min_duration_s:
+            out.append((start, stop, peak, max(run), s))
+        start = stop
+    return out
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_swing_lobes_match_a_plain_reference(seed: int) -> None:
+    """The compiled lobe scan against the plain loop: sign jumps across zero in one sample, runs that end
+    on the last sample, plateaus of equal peaks (the first counts), thresholds met exactly."""
+    from gaitcore.events import _lobes_kernel
+
+    rng = np.random.default_rng(seed)
+    rate = np.repeat(rng.normal(0.0, 1.5, 400), rng.integers(1, 30, 400))  # plateaus of equal values
+    rate[rng.integers(0, rate.size, 50)] *= -1.0  # one-sample jumps across zero
+    rate[-25:] = 2.5  # a lobe that runs to the end
+    rate[100:110] = 0.35  # exactly at the threshold: not beyond it
+    dt_s = 0.01
+    for threshold, min_peak, min_s in ((0.35, 1.0, 0.12), (0.35, 0.0, 0.0), (0.1, 2.0, 0.05)):
+        got = _lobes_kernel(rate, threshold, min_peak, min_s, dt_s)
+        want = _lobes_reference(rate, threshold, min_peak, min_s, dt_s)
+        assert len(want) > 3
+        assert [tuple(a.tolist()) for a in got] == [tuple(col) for col in zip(*want, strict=True)]
+        assert got[4].dtype == np.int8

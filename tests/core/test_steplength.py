@@ -4,6 +4,7 @@ estimator."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -719,3 +720,34 @@ def test_foot_model_refuses_bad_uncertainties() -> None:
 def test_trailing_pitch_of_a_missing_height_is_missing() -> None:
     got = trailing_pitch_rad(np.array([0.12, np.nan]), np.array([np.nan, -0.3]), L, 0.01, 0.26)
     assert np.isnan(got).all()
+
+
+def test_step_copies_keep_every_field_as_dataclasses_replace_does() -> None:
+    """``StepLength.with_lengths`` / ``with_flags`` build the copy field by field (the step table's loops copy
+    thousands): every field, including one added later, must come through as ``dataclasses.replace`` has it."""
+    values: dict[str, object] = {
+        "side": "right",
+        "heel_strike_idx": 420,
+        "start_idx": 371,
+        "heel_strike_s": 4.2,
+        "duration_s": 0.49,
+        "length_m": 0.61,
+        "ankle_length_m": 0.58,
+        "stride_m": 1.23,
+        "bout": 3,
+        "flags": frozenset({"irregular"}),
+    }
+    names = [f.name for f in dataclasses.fields(StepLength)]
+    assert sorted(names) == sorted(values), "a new StepLength field: give it a value here and in with_lengths"
+    step = StepLength(**values)  # type: ignore[arg-type]
+    assert step.with_lengths(0.7) == dataclasses.replace(step, length_m=0.7)
+    assert step.with_lengths(-0.7, -0.66, flags=("backward",)) == dataclasses.replace(
+        step, length_m=-0.7, ankle_length_m=-0.66, flags=frozenset({"irregular", "backward"})
+    )
+    assert step.with_lengths(0.5, stride_m=1.0) == dataclasses.replace(step, length_m=0.5, stride_m=1.0)
+    assert step.with_flags("turning", "clipped") == dataclasses.replace(
+        step, flags=frozenset({"irregular", "turning", "clipped"})
+    )
+    assert step.with_flags() == step
+    nan_step = dataclasses.replace(step, length_m=math.nan)
+    assert math.isnan(nan_step.with_flags("turning").length_m)
