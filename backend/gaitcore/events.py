@@ -596,7 +596,10 @@ def detect_turning(
     mean = np.mean(np.vstack(yaw_rates_radps), axis=0)
     smooth = _lowpass(mean, config.turn_lowpass_hz, sample_rate_hz)
     turning = np.abs(smooth) > config.turn_rate_radps
-    # Grow by 0.3 s each side so that the steps entering and leaving the turn are marked too.
+    # Grow by 0.3 s each side so that the steps entering and leaving the turn are marked too: sample i is
+    # turning when any of i − grow … i + grow is (a count over the window, from cumulative sums).
     grow = max(1, round(0.3 * sample_rate_hz))
-    kernel = np.ones(2 * grow + 1)
-    return np.convolve(turning.astype(np.float64), kernel, mode="same") > 0
+    n = turning.shape[0]
+    counts = np.concatenate(([0], np.cumsum(turning, dtype=np.int64)))
+    i = np.arange(n)
+    return counts[np.minimum(n, i + grow + 1)] > counts[np.maximum(0, i - grow)]

@@ -229,3 +229,29 @@ def test_swing_lobes_match_a_plain_reference(seed: int) -> None:
         assert len(want) > 3
         assert [tuple(a.tolist()) for a in got] == [tuple(col) for col in zip(*want, strict=True)]
         assert got[4].dtype == np.int8
+
+
+@pytest.mark.parametrize("sample_rate_hz", [50.0, 100.0, 128.0])
+def test_turning_is_grown_by_the_window_the_convolution_gives(sample_rate_hz: float) -> None:
+    """The turn mask grows 0.3 s each side (cumulative counts): the same samples as convolving the mask with
+    a box of 2·grow + 1 ones, and never longer than the recording (the convolution was, below the box)."""
+    from gaitcore.events import _lowpass, detect_turning
+
+    cfg = EventConfig()
+    grow = max(1, round(0.3 * sample_rate_hz))
+    rng = np.random.default_rng(int(sample_rate_hz))
+    for n in (700, 3001, 8000):
+        turns = np.zeros(n)
+        for start in rng.integers(0, n - 50, 3):  # turns of 0.5–1.5 s, one running off the end
+            turns[start : start + int(rng.integers(25, 150))] = rng.choice([-1.5, 1.5])
+        turns[-20:] = 1.5
+        yaws = [turns + rng.normal(0.0, 0.3, n) for _ in range(3)]
+        got = detect_turning(yaws, sample_rate_hz, cfg)
+        raw = np.abs(_lowpass(np.mean(np.vstack(yaws), axis=0), cfg.turn_lowpass_hz, sample_rate_hz))
+        raw_turning = raw > cfg.turn_rate_radps
+        assert 0 < raw_turning.sum() < n
+        want = np.convolve(raw_turning.astype(np.float64), np.ones(2 * grow + 1), mode="same") > 0
+        assert np.array_equal(got, want)
+    short = detect_turning([np.full(10, 2.0)], sample_rate_hz, cfg)
+    assert short.shape == (10,)
+    assert short.all()
