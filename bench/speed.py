@@ -135,7 +135,7 @@ def cli_run() -> None:
         # One untimed run first: numba writes its compiled kernels to the cache on the first run after an
         # install (or after a kernel's source changes), which costs 4–5 s once; the timed runs are the ones
         # every later analysis sees. The first run's figures are printed, not hidden.
-        for run in range(RUNS + 1):  # the noise is ±10 %: the median of a few runs, and the highest peak
+        for run in range(RUNS + 1):  # the median of the timed runs, and the highest peak
             t0 = time.perf_counter()
             proc = subprocess.run(
                 [sys.executable, "-c", runner, "analyze", str(csv), "--height-m", "1.75", "--json", os.devnull],
@@ -156,7 +156,7 @@ def cli_run() -> None:
             peaks.append(tail["peak_kb"] / 1024)
             shares.append((tail["anon_kb"] / 1024, tail["file_kb"] / 1024))
         code = (
-            "import time, resource, sys; from pathlib import Path; t0 = time.perf_counter();"
+            "import time, sys; from pathlib import Path; t0 = time.perf_counter();"
             "from gaitlab.recordings import load_recording; rec = load_recording([Path(sys.argv[1])]);"
             "print(f'{time.perf_counter() - t0:.2f}')"
         )
