@@ -5,18 +5,20 @@ VENV := .venv
 BIN := $(VENV)/bin
 PY_STAMP := $(VENV)/.installed
 NPM_STAMP := frontend/node_modules/.installed
+KERNELS_STAMP := $(VENV)/.kernels
+KERNEL_SOURCES := $(shell grep -rl --include='*.py' 'gaitcore.jit import' backend) backend/gaitcore/jit.py backend/gaitlab/kernels.py
 FRONTEND_SOURCES := $(shell find frontend/src frontend/public -type f 2>/dev/null) frontend/index.html frontend/package.json frontend/vite.config.ts
 
-.PHONY: run test install lint format typecheck frontend-check pytest e2e openapi gen-api check-api bench clean
+.PHONY: run test install kernels lint format typecheck frontend-check pytest e2e openapi gen-api check-api bench clean
 
 ## run: install what is missing, build the front end, start the app (embedded PostgreSQL unless DATABASE_URL is set)
-run: $(PY_STAMP) frontend/dist/index.html
+run: $(PY_STAMP) $(KERNELS_STAMP) frontend/dist/index.html
 	$(BIN)/gaitlab run
 
 ## test: everything CI checks (lint, types, API client drift, front-end checks, pytest, browser e2e)
 test: lint typecheck check-api frontend-check pytest e2e
 
-install: $(PY_STAMP) $(NPM_STAMP)
+install: $(PY_STAMP) $(NPM_STAMP) $(KERNELS_STAMP)
 
 $(PY_STAMP): pyproject.toml
 	@$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 11), "Python >= 3.11 is required"'
@@ -25,6 +27,14 @@ $(PY_STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[dev]'
 	@# No PostgreSQL binaries on this machine: the pgserver wheel ships them.
 	command -v initdb >/dev/null || ls /usr/lib/postgresql/*/bin/initdb >/dev/null 2>&1 || $(BIN)/python -m pip install --quiet -e '.[embedded]'
+	touch $@
+
+## kernels: compile the analysis kernels ahead of time for this machine (gaitlab.kernels; ≈ 25 s, again when a
+## kernel's source changes). Without a C compiler they stay on numba's JIT: slower to start, the same results.
+kernels: $(KERNELS_STAMP)
+
+$(KERNELS_STAMP): $(PY_STAMP) $(KERNEL_SOURCES)
+	$(BIN)/gaitlab build-kernels || echo "(the kernels stay on numba's JIT)"
 	touch $@
 
 $(NPM_STAMP): frontend/package-lock.json
@@ -61,14 +71,14 @@ check-api: $(PY_STAMP) $(NPM_STAMP)
 frontend-check: $(NPM_STAMP)
 	cd frontend && npm run lint && npm run typecheck && npm test && npm run build
 
-pytest: $(PY_STAMP)
+pytest: $(PY_STAMP) $(KERNELS_STAMP)
 	$(BIN)/pytest
 
 ## e2e: the app as `make run` starts it, in Debian's chromium (playwright-core); screenshots in test-artifacts/e2e
 e2e: $(PY_STAMP) frontend/dist/index.html
 	cd frontend && npm run e2e
 
-bench: $(PY_STAMP) frontend/dist/index.html
+bench: $(PY_STAMP) $(KERNELS_STAMP) frontend/dist/index.html
 	$(BIN)/python bench/accuracy.py
 	$(BIN)/python bench/speed.py
 	bash bench/browser.sh

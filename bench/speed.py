@@ -118,62 +118,84 @@ def cli_run() -> None:
     # it on first import, unless PYTHONDONTWRITEBYTECODE is set, as it is in this sandbox): without it every
     # run compiles them afresh, ≈ 0.06 s (2026-12-22).
     subprocess.run([sys.executable, "-m", "compileall", "-q", str(REPO / "backend")], check=True)
+    bound = subprocess.run(
+        [sys.executable, "-c", "from gaitlab.kernels import load_compiled_kernels; print(load_compiled_kernels())"],
+        capture_output=True, text=True, check=True,
+    ).stdout.strip()  # fmt: skip
+    print(
+        f"compiled kernels of this install (gaitlab build-kernels, make install): {bound}"
+        + ("" if bound != "0" else " — none: every run below is on numba's JIT")
+    )
     with tempfile.TemporaryDirectory() as tmp:
         csv = Path(tmp) / "hour.csv"
         one_hour_csv(csv)
-        # The console script's own path (gaitlab.cli.entry, which ends an analysis with os._exit); peak
-        # memory from the child's own VmHWM, printed just before that exit (ru_maxrss of a vfork'ed child
-        # inherits the parent's peak).
-        runner = (
-            "import os, re, sys; from gaitlab import cli; _exit = os._exit;"
-            "st = lambda k: re.search(k + r':\\s+(\\d+)', open('/proc/self/status').read()).group(1);"
-            'os._exit = lambda code: (print(f\'anon_kb={st("RssAnon")} file_kb={st("RssFile")}\', '
-            "f'peak_kb={st(\"VmHWM\")}', flush=True), _exit(code));"
-            "sys.argv = ['gaitlab', *sys.argv[1:]]; cli.entry()"
-        )
-        walls, peaks, shares = [], [], []
-        # One untimed run first: numba writes its compiled kernels to the cache on the first run after an
-        # install (or after a kernel's source changes), which costs 4–5 s once; the timed runs are the ones
-        # every later analysis sees. The first run's figures are printed, not hidden.
-        for run in range(RUNS + 1):  # the median of the timed runs, and the highest peak
-            t0 = time.perf_counter()
+        # The product's path first (the compiled kernels, when built), then numba's JIT alone for comparison.
+        cold_runs(csv, {}, "gaitlab analyze (1 h, 4 sensors, 100 Hz)")
+        cold_runs(csv, {"GAITLAB_KERNELS": "jit"}, "the same with GAITLAB_KERNELS=jit (numba's JIT only)")
+        for env, label in (
+            ({}, "imports and the CSV load"),
+            ({"GAITLAB_KERNELS": "jit"}, "the same on the JIT"),
+        ):
+            code = (
+                "import time, sys; from pathlib import Path; t0 = time.perf_counter();"
+                "from gaitlab.kernels import load_compiled_kernels; load_compiled_kernels();"
+                "from gaitlab.recordings import load_recording; rec = load_recording([Path(sys.argv[1])]);"
+                "print(f'{time.perf_counter() - t0:.2f}')"
+            )
             proc = subprocess.run(
-                [sys.executable, "-c", runner, "analyze", str(csv), "--height-m", "1.75", "--json", os.devnull],
-                capture_output=True, text=True,
+                [sys.executable, "-c", code, str(csv)], capture_output=True, text=True, check=True,
+                env={**os.environ, **env},
             )  # fmt: skip
-            wall_s = time.perf_counter() - t0
-            if proc.returncode != 0:
-                print(f"  (the command failed: {proc.stderr.strip()})")
-                return
-            tail = {k: float(v) for k, v in re.findall(r"(\w+_kb)=(\d+)", proc.stdout)}
-            if run == 0:
-                print(
-                    f"first run (fills numba's cache if it is empty or stale; not counted below): {wall_s:.2f} s, "
-                    f"peak RSS {tail['peak_kb'] / 1024:.0f} MB"
-                )
-                continue
-            walls.append(wall_s)
-            peaks.append(tail["peak_kb"] / 1024)
-            shares.append((tail["anon_kb"] / 1024, tail["file_kb"] / 1024))
-        code = (
-            "import time, sys; from pathlib import Path; t0 = time.perf_counter();"
-            "from gaitlab.recordings import load_recording; rec = load_recording([Path(sys.argv[1])]);"
-            "print(f'{time.perf_counter() - t0:.2f}')"
-        )
-        proc = subprocess.run(
-            [sys.executable, "-c", code, str(csv)], capture_output=True, text=True, check=True
-        )
-        import_s = proc.stdout.strip()
-        wall, peak_mb = float(np.median(walls)), max(peaks)
-        anon_mb, file_mb = shares[int(np.argmax(peaks))]
-        print(
-            f"gaitlab analyze (1 h, 4 sensors, 100 Hz), {RUNS} runs: wall median {wall:.2f} s "
-            f"(runs {', '.join(f'{w:.2f}' for w in walls)}; target 2 s: {'met' if wall <= 2 else 'NOT met'}), "
-            f"peak RSS max {peak_mb:.0f} MB (target 500 MB: {'met' if peak_mb <= 500 else 'NOT met'}; at the "
-            f"end of that run {anon_mb:.0f} MB anonymous + {file_mb:.0f} MB file-backed); of which the imports "
-            f"and the CSV load {import_s} s"
-        )
+            print(f"  {label}: {proc.stdout.strip()} s")
         warm_run(csv)
+
+
+def cold_runs(csv: Path, env: dict[str, str], label: str) -> None:
+    """``RUNS`` fresh processes of the console script's own path on ``csv``: wall median and peak memory."""
+    # gaitlab.cli.entry ends an analysis with os._exit; peak memory from the child's own VmHWM, printed just
+    # before that exit (ru_maxrss of a vfork'ed child inherits the parent's peak).
+    runner = (
+        "import os, re, sys; from gaitlab import cli; _exit = os._exit;"
+        "st = lambda k: re.search(k + r':\\s+(\\d+)', open('/proc/self/status').read()).group(1);"
+        'os._exit = lambda code: (print(f\'anon_kb={st("RssAnon")} file_kb={st("RssFile")}\', '
+        "f'peak_kb={st(\"VmHWM\")}', 'numba=' + str('numba' in sys.modules), flush=True), _exit(code));"
+        "sys.argv = ['gaitlab', *sys.argv[1:]]; cli.entry()"
+    )
+    walls, peaks, shares = [], [], []
+    numba_imported = set()
+    # One untimed run first: numba writes its compiled kernels to the cache on the first run after an
+    # install (or after a kernel's source changes), which costs 4–7 s once; the timed runs are the ones
+    # every later analysis sees. The first run's figures are printed, not hidden.
+    for run in range(RUNS + 1):  # the median of the timed runs, and the highest peak
+        t0 = time.perf_counter()
+        proc = subprocess.run(
+            [sys.executable, "-c", runner, "analyze", str(csv), "--height-m", "1.75", "--json", os.devnull],
+            capture_output=True, text=True, env={**os.environ, **env},
+        )  # fmt: skip
+        wall_s = time.perf_counter() - t0
+        if proc.returncode != 0:
+            print(f"  (the command failed: {proc.stderr.strip()})")
+            return
+        tail = {k: float(v) for k, v in re.findall(r"(\w+_kb)=(\d+)", proc.stdout)}
+        numba_imported.add("numba=True" in proc.stdout)
+        if run == 0:
+            print(
+                f"{label}: first run (fills numba's cache if it is empty or stale; not counted below): "
+                f"{wall_s:.2f} s, peak RSS {tail['peak_kb'] / 1024:.0f} MB"
+            )
+            continue
+        walls.append(wall_s)
+        peaks.append(tail["peak_kb"] / 1024)
+        shares.append((tail["anon_kb"] / 1024, tail["file_kb"] / 1024))
+    wall, peak_mb = float(np.median(walls)), max(peaks)
+    anon_mb, file_mb = shares[int(np.argmax(peaks))]
+    print(
+        f"{label}, {RUNS} runs: wall median {wall:.2f} s "
+        f"(runs {', '.join(f'{w:.2f}' for w in walls)}; target 2 s: {'met' if wall <= 2 else 'NOT met'}), "
+        f"peak RSS max {peak_mb:.0f} MB (target 500 MB: {'met' if peak_mb <= 500 else 'NOT met'}; at the "
+        f"end of that run {anon_mb:.0f} MB anonymous + {file_mb:.0f} MB file-backed); numba imported: "
+        f"{'yes' if True in numba_imported else 'no'}"
+    )
 
 
 WARM_RUNS = 5
@@ -183,6 +205,7 @@ def warm_run(csv: Path) -> None:
     """The hour as the worker analyses an upload: in a process that has analysed one before."""
     code = (
         "import sys, time; from pathlib import Path;"
+        "from gaitlab.kernels import load_compiled_kernels; load_compiled_kernels();"
         "from gaitlab.analyses.document import analysis_document;"
         "from gaitlab.analyses.runner import BodySize, analyze_recording;"
         "from gaitlab.recordings import load_recording; from gaitcore.pipeline import AnalysisConfig;"

@@ -1,17 +1,28 @@
-"""numba, as the core's compiled kernels use it: :func:`njit`, with a faster start when the kernels are cached.
+"""The core's compiled kernels: :func:`njit`, numba's JIT loaded lazily, or machine code compiled ahead of time.
 
-Every kernel is declared ``@njit(cache=True, ...)``: a process compiles it once per machine and signature,
-and later processes load its machine code from numba's cache. Importing :func:`njit` from here instead of
-from ``numba`` installs :func:`fast_cache_loads` first.
+Every kernel is declared ``@njit(cache=True, ...)`` from this module. The decorator returns a
+:class:`Kernel`, which runs one of two implementations of the same Python source:
 
-Why (measured on the 2-core machine, a fresh process):
+- **Ahead of time.** The application may bind a table of kernels compiled for this install
+  (:func:`bind_compiled`; ``gaitlab build-kernels`` builds them with ``numba.pycc`` and
+  ``gaitlab.kernels.load_compiled_kernels`` binds them). A call whose argument types match a compiled
+  signature exactly (:func:`type_key`) runs that machine code, and numba is never imported. A kernel is bound
+  only when its :attr:`Kernel.digest` equals the digest it was built from, so an edited kernel (or a constant
+  or helper kernel it uses) runs the JIT until the table is rebuilt.
+- **Just in time.** Any other call goes to numba's dispatcher, created on the first such call. Processes
+  after the first load its machine code from numba's cache.
+
+Why ahead of time (measured on the 2-core machine, a fresh ``gaitlab analyze`` of an hour): ``import numba``
+costs ≈ 0.2 s and the sixteen cache loads ≈ 0.13 s. A bound table costs ≈ 5 ms to import.
+
+Why the cache loader (:func:`fast_cache_loads`, installed when numba is first imported here):
 
 - Before its first cache load numba "refreshes" its CPU target: it imports and installs every lowering
-  registry it has (Python builtins, NumPy, random, typed containers, jitclass …), ≈ 0.2–0.25 s, the
-  largest single cost of a one-shot ``gaitlab analyze`` after the imports. The registries are what a
-  *compilation* lowers calls with; loading machine code from the cache uses none of them, only numba's
-  runtime (NRT), whose symbols the loaded code links against. Numba's compiler refreshes the target itself
-  before every compilation (``numba.core.compiler.compile_extra``), so a cache miss compiles as before.
+  registry it has (Python builtins, NumPy, random, typed containers, jitclass …), ≈ 0.2–0.25 s. The
+  registries are what a *compilation* lowers calls with; loading machine code from the cache uses none of
+  them, only numba's runtime (NRT), whose symbols the loaded code links against. Numba's compiler refreshes
+  the target itself before every compilation (``numba.core.compiler.compile_extra``), so a cache miss
+  compiles as before.
 - One of those registries, ``numba.np.arraymath``, probes for BLAS when imported by importing
   ``scipy.linalg.cython_blas`` (≈ 0.2 s of ``scipy.linalg`` and ``numpy.f2py``) although no kernel here
   calls BLAS. When a cached kernel must be compiled after all, arraymath is imported first with that probe
@@ -21,17 +32,304 @@ Why (measured on the 2-core machine, a fresh process):
 
 from __future__ import annotations
 
+import hashlib
 import importlib.util
 import sys
 import threading
-from typing import Any
+import types as pytypes
+from collections.abc import Callable, Iterable, Mapping
+from typing import Any, cast, overload
 
-from numba import njit
+import numpy as np
 
-__all__ = ["fast_cache_loads", "njit"]
+__all__ = [
+    "Kernel",
+    "bind_compiled",
+    "compiled_kernels",
+    "fast_cache_loads",
+    "kernels",
+    "njit",
+    "numba_type_key",
+    "type_key",
+]
 
+TypeKey = tuple[Any, ...]
+"""Argument types of one call, as :func:`type_key` spells them."""
+
+CompiledTable = Mapping[str, tuple[str, Mapping[TypeKey, Callable[..., Any]]]]
+"""Kernel name → (digest it was built from, {argument type key: compiled function})."""
+
+_registry: dict[str, Kernel] = {}
+_compiled: dict[str, tuple[str, Mapping[TypeKey, Callable[..., Any]]]] = {}
+_lock = threading.RLock()
 _installed = False
-_lock = threading.Lock()
+
+_INT64_MIN, _INT64_MAX = -(1 << 63), (1 << 63) - 1
+
+
+def _arg_key(value: Any) -> Any:
+    """One argument's type as numba's ``typeof`` would give it (None: a type no compiled code accepts)."""
+    t = type(value)
+    if t is np.ndarray:
+        flags = value.flags
+        layout = "C" if flags.c_contiguous else "F" if flags.f_contiguous else "A"
+        return (value.dtype.str, value.ndim, layout, flags.writeable, flags.aligned)
+    if t is float:
+        return "<f8"
+    if t is bool:
+        return "|b1"
+    if t is int:
+        return "<i8" if _INT64_MIN <= value <= _INT64_MAX else None
+    if t is tuple:
+        return tuple(_arg_key(v) for v in value)
+    if isinstance(value, np.generic):
+        return value.dtype.str
+    return None
+
+
+def type_key(args: Iterable[Any]) -> TypeKey:
+    """The argument types of a call, in the spelling :func:`numba_type_key` gives numba's types.
+
+    Arrays: (dtype string, ndim, layout "C"/"F"/"A", writeable, aligned) — numba's layout rule (C-contiguous
+    first); Python floats, ints (within int64) and bools: "<f8", "<i8", "|b1"; NumPy scalars: their dtype
+    string; tuples: a tuple of their items' keys. Anything else (lists, array subclasses, None …) is None,
+    which matches no compiled signature.
+    """
+    return tuple(_arg_key(a) for a in args)
+
+
+def numba_type_key(nbtype: Any) -> Any:
+    """:func:`type_key`'s spelling of one numba type (None: a type the compiled tables do not carry).
+
+    Used when a table is built (numba imported); the tests hold it to ``numba.typeof`` of real values.
+    """
+    from numba.core import types
+    from numba.np.numpy_support import as_dtype
+
+    try:
+        if isinstance(nbtype, types.Array):
+            return (as_dtype(nbtype.dtype).str, nbtype.ndim, nbtype.layout, nbtype.mutable, nbtype.aligned)
+        if isinstance(nbtype, types.Literal):
+            return None
+        if isinstance(nbtype, (types.Integer, types.Float, types.Boolean)):
+            return as_dtype(nbtype).str
+        if isinstance(nbtype, types.BaseTuple):
+            parts = tuple(numba_type_key(t) for t in cast(Any, nbtype).types)
+            return None if any(p is None for p in parts) else parts
+    except NotImplementedError:  # a numba type without a NumPy dtype
+        return None
+    return None
+
+
+def _code_digest(code: pytypes.CodeType, h: Any) -> None:
+    """Feed what a code object computes into ``h`` (no file names or line numbers: moving a kernel is not editing it)."""
+    h.update(code.co_code)
+    h.update(repr((code.co_names, code.co_varnames, code.co_freevars, code.co_cellvars)).encode())
+    h.update(
+        repr((code.co_argcount, code.co_posonlyargcount, code.co_kwonlyargcount, code.co_flags)).encode()
+    )
+    for const in code.co_consts:
+        if isinstance(const, pytypes.CodeType):
+            _code_digest(const, h)
+        else:
+            h.update(repr((type(const).__name__, const)).encode())
+
+
+def _names(code: pytypes.CodeType) -> set[str]:
+    names = set(code.co_names)
+    for const in code.co_consts:
+        if isinstance(const, pytypes.CodeType):
+            names |= _names(const)
+    return names
+
+
+def _global_digest(value: Any, seen: set[str]) -> str:
+    """What a kernel sees of one global it names: numba freezes such values into the machine code."""
+    if isinstance(value, Kernel):
+        return "kernel:" + value._digest_of(seen)
+    if isinstance(value, pytypes.ModuleType):
+        return "module:" + value.__name__
+    if isinstance(value, np.ndarray):
+        data = np.ascontiguousarray(value)
+        return f"array:{data.dtype.str}:{data.shape}:{hashlib.sha256(data.tobytes()).hexdigest()}"
+    if value is None or isinstance(value, (bool, int, float, complex, str, bytes, tuple, np.generic)):
+        return f"{type(value).__name__}:{value!r}"
+    return f"{type(value).__module__}.{type(value).__qualname__}:{getattr(value, '__qualname__', '')}"
+
+
+class Kernel:
+    """A compiled kernel: machine code bound ahead of time when one fits the call, numba's JIT otherwise.
+
+    Calls like the function (positional arguments for the compiled table; keyword arguments always take
+    the JIT). Attributes the dispatcher has (``stats``, ``signatures`` …) are the dispatcher's.
+
+    Attributes
+    ----------
+    py_func : callable
+        The Python function.
+    options : dict
+        numba's options (``cache``, ``nogil``, ``fastmath``, ``error_model`` …).
+    name : str
+        ``"module:qualname"``, the kernel's name in a compiled table.
+    """
+
+    def __init__(self, py_func: Callable[..., Any], options: Mapping[str, Any]) -> None:
+        self.py_func = py_func
+        self.options = dict(options)
+        self.name = f"{py_func.__module__}:{py_func.__qualname__}"
+        self.__name__ = py_func.__name__
+        self.__qualname__ = py_func.__qualname__
+        self.__module__ = py_func.__module__
+        self.__doc__ = py_func.__doc__
+        self.__wrapped__ = py_func
+        self._dispatcher: Any = None
+        self._table: Mapping[TypeKey, Callable[..., Any]] | None = None  # None: not resolved yet
+        self._digest: str | None = None
+        with _lock:
+            _registry[self.name] = self
+
+    def __call__(self, *args: Any, **kwargs: Any) -> Any:
+        table = self._table
+        if table is None:
+            table = self._resolve()
+        if table and not kwargs:
+            compiled = table.get(type_key(args))
+            if compiled is not None:
+                return compiled(*args)
+        return self.dispatcher(*args, **kwargs)
+
+    def __getattr__(self, name: str) -> Any:  # only for names the kernel itself lacks
+        if name.startswith("__") or name in ("_dispatcher", "_table", "_digest"):
+            raise AttributeError(name)
+        return getattr(self.dispatcher, name)
+
+    def __repr__(self) -> str:
+        return f"<Kernel {self.name}>"
+
+    @property
+    def _numba_type_(self) -> Any:
+        """numba's type for this kernel when another kernel calls it: its dispatcher's."""
+        return self.dispatcher._numba_type_
+
+    @property
+    def dispatcher(self) -> Any:
+        """numba's dispatcher for the kernel (numba is imported on first use)."""
+        d = self._dispatcher
+        if d is None:
+            with _lock:
+                if self._dispatcher is None:
+                    self._dispatcher = _numba_njit()(**self.options)(self.py_func)
+                d = self._dispatcher
+        return d
+
+    @property
+    def digest(self) -> str:
+        """A hash of what the machine code is made from: the code, the globals it names (constants, arrays, the
+        digests of the kernels it calls) and numba's options. Computed once, on first use (after its module
+        and the kernels it calls are defined)."""
+        return self._digest_of(set())
+
+    def _digest_of(self, seen: set[str]) -> str:
+        if self._digest is not None:
+            return self._digest
+        if self.name in seen:  # a recursive kernel: its own name stands for itself
+            return "recursive:" + self.name
+        seen = seen | {self.name}
+        h = hashlib.sha256()
+        h.update(self.name.encode())
+        h.update(repr(sorted(self.options.items())).encode())
+        h.update(repr(self.py_func.__defaults__).encode())
+        code = self.py_func.__code__
+        _code_digest(code, h)
+        namespace = self.py_func.__globals__
+        for name in sorted(_names(code)):
+            if name in namespace:
+                h.update(f"{name}={_global_digest(namespace[name], seen)};".encode())
+        digest = h.hexdigest()
+        self._digest = digest
+        return digest
+
+    def callees(self) -> list[Kernel]:
+        """The kernels this kernel's code names (it calls them; their code is compiled into its own)."""
+        namespace = self.py_func.__globals__
+        return [
+            namespace[n]
+            for n in sorted(_names(self.py_func.__code__))
+            if isinstance(namespace.get(n), Kernel)
+        ]
+
+    @property
+    def compiled_signatures(self) -> int:
+        """How many compiled signatures are bound (0: every call takes the JIT)."""
+        table = self._table if self._table is not None else self._resolve()
+        return len(table)
+
+    def _resolve(self) -> Mapping[TypeKey, Callable[..., Any]]:
+        with _lock:
+            entry = _compiled.get(self.name)
+            table: Mapping[TypeKey, Callable[..., Any]] = {}
+            if entry is not None and entry[0] == self.digest:
+                table = dict(entry[1])
+            self._table = table
+            return table
+
+
+@overload
+def njit(func: Callable[..., Any], /) -> Kernel: ...
+
+
+@overload
+def njit(**options: Any) -> Callable[[Callable[..., Any]], Kernel]: ...
+
+
+def njit(*args: Any, **options: Any) -> Kernel | Callable[[Callable[..., Any]], Kernel]:
+    """``numba.njit`` for the core: ``@njit`` or ``@njit(cache=True, nogil=True, ...)`` returns a :class:`Kernel`.
+
+    Signatures are not declared (numba compiles for the types a call brings; a compiled table is built
+    from the signatures a representative run compiled).
+    """
+    if args:
+        if len(args) == 1 and callable(args[0]) and not options:
+            return Kernel(args[0], {})
+        raise TypeError("gaitcore.jit.njit: give numba's options as keywords; signatures are not declared")
+
+    def decorate(func: Callable[..., Any]) -> Kernel:
+        return Kernel(func, options)
+
+    return decorate
+
+
+def kernels() -> dict[str, Kernel]:
+    """Every kernel defined so far (in imported modules), by name."""
+    with _lock:
+        return dict(_registry)
+
+
+def bind_compiled(table: CompiledTable) -> int:
+    """Use compiled machine code for the kernels in ``table`` whose digest still matches.
+
+    May be called before or after the kernels' modules are imported; a kernel resolves its entry on its
+    first call. Returns how many of the kernels defined so far are bound.
+    """
+    with _lock:
+        _compiled.clear()
+        _compiled.update(table)
+        for kernel in _registry.values():
+            kernel._table = None
+        return sum(1 for kernel in _registry.values() if kernel._resolve())
+
+
+def compiled_kernels() -> dict[str, int]:
+    """Per kernel defined so far: how many compiled signatures are bound (0: it runs on the JIT)."""
+    return {name: kernel.compiled_signatures for name, kernel in kernels().items()}
+
+
+def _numba_njit() -> Any:
+    """``numba.njit``, with :func:`fast_cache_loads` installed first."""
+    import numba
+
+    fast_cache_loads()
+    return numba.njit
 
 
 def _import_arraymath_without_blas_probe() -> None:
@@ -108,6 +406,3 @@ def fast_cache_loads() -> bool:
         setattr(Cache, "load_overload", load_overload)  # noqa: B010 (a method replaced on purpose)
         _installed = True
         return True
-
-
-fast_cache_loads()

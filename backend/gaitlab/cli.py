@@ -34,6 +34,23 @@ def _cmd_openapi(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_build_kernels(args: argparse.Namespace) -> int:
+    from gaitlab.kernels import KernelBuildError, build_compiled_kernels
+
+    try:
+        report = build_compiled_kernels(Path(args.out) if args.out else None)
+    except KernelBuildError as e:
+        print(f"gaitlab build-kernels: {e}; the kernels stay on numba's JIT", file=sys.stderr)
+        return 1
+    print(
+        f"compiled {report.signatures} signatures of {len(report.kernels)} kernels ahead of time in "
+        f"{report.seconds:.1f} s: {report.path}"
+    )
+    if report.not_exercised:
+        print(f"not on the analysis path (JIT when called): {', '.join(report.not_exercised)}")
+    return 0
+
+
 def _parse_map(items: Sequence[str]) -> dict[str, str]:
     mapping: dict[str, str] = {}
     for item in items:
@@ -118,9 +135,11 @@ def _analyze(args: argparse.Namespace) -> int:
     from gaitcore.pipeline import AnalysisConfig
     from gaitlab.analyses.document import analysis_document
     from gaitlab.analyses.runner import BodySize, analyze_recording, tune_allocator
+    from gaitlab.kernels import load_compiled_kernels
     from gaitlab.recordings import load_recording
 
     tune_allocator()  # before the import: its freed blocks would otherwise raise glibc's mmap threshold
+    load_compiled_kernels()  # this install's compiled kernels, if built: then numba is never imported
     recording = load_recording(
         [Path(p) for p in args.recording], mac_map=_parse_map(args.map) or None, assumed_rate_hz=args.rate_hz
     )
@@ -174,6 +193,15 @@ def build_parser() -> argparse.ArgumentParser:
         ),
     )
     analyze.set_defaults(func=_cmd_analyze)
+    kernels = sub.add_parser(
+        "build-kernels",
+        help="compile the analysis kernels ahead of time for this install (make install does)",
+    )
+    kernels.add_argument(
+        "--out",
+        help="output folder (default: the installed gaitlab package, the only place they are loaded from)",
+    )
+    kernels.set_defaults(func=_cmd_build_kernels)
     openapi = sub.add_parser("openapi", help="write the OpenAPI schema as JSON")
     openapi.add_argument("--out", default="-", help="output file (default: standard output)")
     openapi.set_defaults(func=_cmd_openapi)

@@ -6,11 +6,18 @@ first process compiles (a cache miss) and the second loads from the cache, whate
 
 from __future__ import annotations
 
+import importlib
 import json
 import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from gaitcore.jit import Kernel, bind_compiled, numba_type_key, type_key
 
 KERNELS = """
 import numpy as np
@@ -97,3 +104,138 @@ def test_the_loader_is_installed_on_this_numba() -> None:
     # fell back to numba's own method, silently giving back ≈ 0.2 s of every fresh process.
     assert fast_cache_loads() is True
     assert fast_cache_loads() is True
+
+
+# ------------------------------------------------------------------ kernels, type keys and compiled tables
+
+
+_VALUES = {
+    "float64 1-D": np.arange(5.0),
+    "float64 2-D C": np.zeros((3, 4)),
+    "float64 2-D F": np.zeros((3, 4), order="F"),
+    "strided view": np.arange(10.0)[::2],
+    "column of a C array": np.zeros((4, 3))[:, 1],
+    "read-only bytes": np.frombuffer(b"abcdef", dtype=np.uint8),
+    "bool": np.zeros(3, dtype=bool),
+    "int16": np.zeros(3, dtype=np.int16),
+    "int64 3-D": np.zeros((2, 2, 2), dtype=np.int64),
+    "python float": 1.5,
+    "python int": 7,
+    "negative python int": -(2**40),
+    "python bool": True,
+    "numpy float64": np.float64(2.0),
+    "numpy int32": np.int32(3),
+    "numpy bool": np.bool_(False),
+    "tuple of ints": (1, 2, 3),
+    "mixed tuple": (1, 2.5, np.zeros(2)),
+}
+
+
+@pytest.mark.parametrize("label", list(_VALUES))
+def test_type_key_spells_the_type_numba_infers(label: str) -> None:
+    import numba
+
+    value = _VALUES[label]
+    key = type_key((value,))[0]
+    assert key is not None
+    assert key == numba_type_key(numba.typeof(value))  # the independent reference: numba's own typeof
+
+
+def test_values_no_compiled_signature_can_take_have_no_key() -> None:
+    assert type_key(([1.0, 2.0], None, 2**64, np.ma.masked_array([1.0]))) == (None, None, None, None)
+    different = {type_key((v,)) for v in (np.zeros(3), np.zeros(3, np.float32), np.zeros(3)[::2], 3, 3.0)}
+    assert len(different) == 5
+
+
+SOURCE = """
+import numpy as np
+from gaitcore.jit import njit
+
+SCALE = {scale}
+{padding}
+
+@njit(cache=False, nogil=True)
+def helper(x):
+    return x * {factor}
+
+
+@njit(cache=False, nogil=True)
+def total(x):
+    s = 0.0
+    for i in range(x.size):
+        s += helper(x[i])
+    return s * SCALE
+"""
+
+
+def _module(tmp_path: Path, name: str, scale: float = 1.0, factor: float = 2.0, padding: str = "") -> object:
+    (tmp_path / f"{name}.py").write_text(SOURCE.format(scale=scale, factor=factor, padding=padding))
+    sys.path.insert(0, str(tmp_path))
+    try:
+        return importlib.import_module(name)
+    finally:
+        sys.path.remove(str(tmp_path))
+
+
+def test_a_kernel_that_calls_another_runs_on_the_jit(tmp_path: Path) -> None:
+    mod: Any = _module(tmp_path, "kern_nested", scale=0.5, factor=3.0)
+    assert isinstance(mod.total, Kernel)
+    assert mod.total(np.arange(4.0)) == pytest.approx(0.5 * 3.0 * 6.0)
+    assert mod.total.py_func(np.arange(4.0)) == pytest.approx(9.0)  # the Python function is kept
+
+
+def _digest(folder: Path, **kw: Any) -> str:
+    """The digest of ``total`` in a module of one fixed name (the name is part of a kernel's digest)."""
+    folder.mkdir()
+    sys.modules.pop("kern_same", None)
+    try:
+        mod: Any = _module(folder, "kern_same", **kw)
+        return str(mod.total.digest)
+    finally:
+        sys.modules.pop("kern_same", None)
+
+
+def test_the_digest_follows_the_code_its_constants_and_its_callees_not_its_position(tmp_path: Path) -> None:
+    base = _digest(tmp_path / "base")
+    assert _digest(tmp_path / "moved", padding="\n\n\n# lines above it\n") == base
+    assert _digest(tmp_path / "again") == base
+    assert _digest(tmp_path / "constant", scale=2.0) != base  # a global constant numba freezes into the code
+    assert _digest(tmp_path / "callee", factor=5.0) != base  # the kernel it calls changed
+
+
+def _fake_compiled(calls: list[str], label: str) -> Any:
+    """Stands in for an extension module's function (gaitlab's tests run the real ones)."""
+
+    def run(x: Any) -> float:
+        calls.append(label)
+        return -1.0
+
+    return run
+
+
+def test_a_bound_kernel_takes_its_table_only_for_exactly_its_types_and_its_digest(tmp_path: Path) -> None:
+    mod: Any = _module(tmp_path, "kern_bound")
+    x = np.arange(4.0)
+    exact = type_key((x,))
+    calls: list[str] = []
+    try:
+        assert (
+            bind_compiled({mod.total.name: (mod.total.digest, {exact: _fake_compiled(calls, "compiled")})})
+            >= 1
+        )
+        assert mod.total.compiled_signatures == 1
+        assert mod.total(x) == -1.0
+        assert calls == ["compiled"]
+        # other types: the JIT, with the right result (an extension's wrapper would misread them)
+        assert mod.total(x.astype(np.float32)) == pytest.approx(12.0)
+        assert mod.total(np.arange(8.0)[::2]) == pytest.approx(2.0 * (0 + 2 + 4 + 6))
+        assert mod.total(x=x) == pytest.approx(12.0)  # keywords: the JIT
+        assert calls == ["compiled"]
+        # a table built from other code is not used
+        bind_compiled({mod.total.name: ("another digest", {exact: _fake_compiled(calls, "stale")})})
+        assert mod.total.compiled_signatures == 0
+        assert mod.total(x) == pytest.approx(12.0)
+        assert calls == ["compiled"]
+    finally:
+        bind_compiled({})
+    assert mod.total(x) == pytest.approx(12.0)

@@ -20,6 +20,7 @@ import procrastinate
 from gaitlab.analyses.runner import tune_allocator
 from gaitlab.analyses.tasks import QUEUE, worker_app
 from gaitlab.config import Settings, get_settings
+from gaitlab.kernels import load_compiled_kernels
 
 log = logging.getLogger("gaitlab.worker")
 
@@ -98,6 +99,9 @@ def main() -> int:
         return 2
     log.info("analysis worker starting (concurrency %d)", settings.worker_concurrency)
     tune_allocator()  # before any analysis's import (also when the warm-up fails)
+    log.info(
+        "compiled kernels of this install: %d (0: numba's JIT; gaitlab.kernels)", load_compiled_kernels()
+    )
     log.info("warming up: analysing a simulated walk (after an install it compiles the kernels: 15–60 s)")
     try:
         log.info("warmed up in %.1f s", warm_up())

@@ -1,0 +1,267 @@
+"""The core's kernels compiled ahead of time for this install: ``gaitlab build-kernels``, and loading them.
+
+Why: a one-shot ``gaitlab analyze`` of an hour spends ≈ 0.2 s importing numba and ≈ 0.13 s loading sixteen
+kernels from numba's cache before it analyses anything (a worker pays that once). Machine code compiled at
+install time into one extension module costs ≈ 5 ms to import, and numba is then not imported at all.
+
+How (:func:`build_compiled_kernels`):
+
+1. A representative run on the JIT — the worker's warm-up (a simulated walk imported from canonical CSV,
+   analysed with 4, 3 and 2 sensors) and the paper's method — makes numba compile every kernel for the
+   argument types the product calls it with.
+2. ``numba.pycc`` compiles those signatures, from the same Python source, with each kernel's own options
+   (``nogil``, ``fastmath``, ``error_model``) for :data:`TARGET_CPU`, into ``gaitlab/_kernels_<id>.so``;
+   ``gaitlab/_kernels_manifest.py`` names it and lists, per kernel, its digest and its signatures.
+   numba's pycc is deprecated (pending removal); a numba without it leaves the kernels on the JIT.
+3. :func:`load_compiled_kernels`, called where a process starts analysing (the CLI, the worker, the bench),
+   binds the table to :mod:`gaitcore.jit` when the manifest matches this NumPy and the CPU supports
+   :data:`TARGET_CPU`. A call whose argument types match a compiled signature exactly runs it; any other call,
+   and any kernel whose digest changed since the build, runs on numba's JIT as before.
+
+Equality: on the 2-core machine (AMD EPYC, znver3) the hour's result document is byte-identical with the
+compiled kernels and with the JIT; ``tests/app/test_kernels.py`` holds the two to each other.
+The Docker image has no C compiler, so it runs the JIT (its worker warms up before its first job).
+``GAITLAB_KERNELS=jit`` in the environment makes a process ignore the compiled kernels.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import importlib
+import os
+import platform
+import shutil
+import sys
+import tempfile
+import time
+import warnings
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gaitcore.jit import Kernel, bind_compiled, kernels, numba_type_key
+
+TARGET_CPU = "x86-64-v3"
+"""LLVM's CPU for the compiled kernels: x86-64 with AVX2 and FMA (2013 on), the same instructions numba's JIT
+picks on the machines measured here, so the same results."""
+
+_X86_64_V3_FLAGS = frozenset(
+    [
+        "cx16",
+        "lahf_lm",
+        "popcnt",
+        "sse4_1",
+        "sse4_2",
+        "ssse3",
+        "avx",
+        "avx2",
+        "bmi1",
+        "bmi2",
+        "f16c",
+        "fma",
+        "abm",
+        "movbe",
+        "xsave",
+    ]
+)
+"""/proc/cpuinfo's names for the features x86-64-v3 requires (``abm``: LZCNT)."""
+
+MANIFEST_MODULE = "gaitlab._kernels_manifest"
+ENV_VAR = "GAITLAB_KERNELS"
+
+
+class KernelBuildError(RuntimeError):
+    """The kernels cannot be compiled ahead of time here (the message says why); they stay on the JIT."""
+
+
+def cpu_supports_target(cpuinfo: str | None = None) -> bool:
+    """Whether this machine runs :data:`TARGET_CPU` code: Linux on x86-64 with every flag it needs."""
+    if cpuinfo is None:
+        if not sys.platform.startswith("linux") or platform.machine().lower() not in ("x86_64", "amd64"):
+            return False
+        try:
+            with open("/proc/cpuinfo", encoding="ascii", errors="replace") as f:
+                cpuinfo = f.read(200_000)
+        except OSError:
+            return False
+    for line in cpuinfo.splitlines():
+        if line.startswith("flags"):
+            return set(line.partition(":")[2].split()) >= _X86_64_V3_FLAGS
+    return False
+
+
+def load_compiled_kernels() -> int:
+    """Bind this install's compiled kernels (if built and runnable here); returns how many the table holds.
+
+    Idempotent; call it where a process starts analysing (before or after importing the core). A kernel uses
+    its entry only while its digest matches (:func:`gaitcore.jit.compiled_kernels` tells which do). 0 means
+    every kernel runs on numba's JIT: none built (``gaitlab build-kernels``), built for another NumPy, a CPU
+    without :data:`TARGET_CPU`'s instructions, or ``GAITLAB_KERNELS=jit``.
+    """
+    if os.environ.get(ENV_VAR, "").strip().lower() == "jit":
+        return 0
+    try:
+        manifest = importlib.import_module(MANIFEST_MODULE)
+        if np.__version__ != manifest.NUMPY or manifest.TARGET_CPU != TARGET_CPU:
+            return 0
+        if not cpu_supports_target():
+            return 0
+        extension = importlib.import_module(manifest.EXTENSION)
+        table = {
+            name: (digest, {key: getattr(extension, symbol) for key, symbol in signatures})
+            for name, (digest, signatures) in manifest.KERNELS.items()
+        }
+    except (ImportError, AttributeError):  # not built, or a manifest and module that do not belong together
+        return 0
+    bind_compiled(table)
+    return len(table)
+
+
+def exercise_kernels() -> None:
+    """Call every kernel of the product's analysis path with the argument types it uses (on the JIT)."""
+    from gaitcore.pipeline import AnalysisConfig
+    from gaitcore.simulate import GaitScenario, simulate
+    from gaitlab.analyses.document import analysis_document
+    from gaitlab.analyses.runner import BodySize, analyze_recording
+    from gaitlab.recordings import load_bytes
+    from gaitlab.recordings.canonical import simulated_canonical_csv
+
+    walk = simulate(GaitScenario(name="kernels", walk_distance_m=20.0, turns_deg=(180.0,)), seed=0)
+    recording = load_bytes("kernels.csv", simulated_canonical_csv(walk))
+    for config in (
+        AnalysisConfig(),
+        AnalysisConfig(method="paper"),
+        AnalysisConfig(sensors=3, thigh="left"),
+        AnalysisConfig(sensors=2),
+    ):
+        analysis_document(analyze_recording(recording, BodySize(height_m=1.75), config))
+
+
+@dataclass(frozen=True)
+class BuildReport:
+    """What :func:`build_compiled_kernels` compiled."""
+
+    path: Path
+    kernels: tuple[str, ...]
+    signatures: int
+    not_exercised: tuple[str, ...]
+    seconds: float
+
+
+@contextlib.contextmanager
+def _pycc_with_each_kernels_options(options: dict[Any, tuple[Any, dict[str, Any]]]) -> Iterator[Any]:
+    """numba.pycc's CC, compiling each function with its own numba options instead of pycc's defaults.
+
+    pycc compiles every exported function with one default set of flags (no ``nogil``: the GIL held through
+    the call; no ``fastmath``; Python's error model). Its call to ``compile_extra`` is given the flags numba's
+    JIT derives from the kernel's options instead (``parse_as_flags``, as the dispatcher does).
+    """
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # pycc's pending-deprecation warning, on import
+        try:
+            pycc: Any = importlib.import_module("numba.pycc")
+            pycc_compiler: Any = importlib.import_module("numba.pycc.compiler")
+            flags_class: Any = importlib.import_module("numba.core.compiler").Flags
+        except ImportError as e:
+            raise KernelBuildError(f"numba.pycc is not available ({e})") from None
+    original = pycc_compiler.compile_extra
+
+    def compile_extra(typingctx: Any, targetctx: Any, func: Any, args: Any, return_type: Any, flags: Any,
+                      locals: Any, library: Any = None, **kwargs: Any) -> Any:  # fmt: skip
+        descriptor, target_options = options[func]
+        own = flags_class()
+        descriptor.options.parse_as_flags(own, target_options)
+        own.no_compile = flags.no_compile
+        own.no_cpython_wrapper = flags.no_cpython_wrapper
+        own.no_cfunc_wrapper = True
+        own.nrt = flags.nrt
+        return original(typingctx, targetctx, func, args, return_type, own, locals, library=library, **kwargs)
+
+    pycc_compiler.compile_extra = compile_extra
+    try:
+        yield pycc.CC
+    finally:
+        pycc_compiler.compile_extra = original
+
+
+def build_compiled_kernels(out_dir: Path | None = None) -> BuildReport:
+    """Compile the core's kernels ahead of time into ``out_dir`` (default: the installed ``gaitlab`` package).
+
+    Raises
+    ------
+    KernelBuildError
+        On a platform or CPU without :data:`TARGET_CPU`, without numba.pycc or without a C compiler.
+    """
+    t0 = time.perf_counter()
+    if not cpu_supports_target():
+        raise KernelBuildError(f"this machine does not run {TARGET_CPU} code (Linux on x86-64 with AVX2/FMA)")
+    if shutil.which(os.environ.get("CC", "cc")) is None and shutil.which("gcc") is None:
+        raise KernelBuildError("no C compiler (cc/gcc) on PATH: numba.pycc links the kernels with one")
+    target = Path(out_dir) if out_dir is not None else Path(__file__).resolve().parent
+    bind_compiled({})  # the representative run must compile on the JIT
+    exercise_kernels()
+
+    exported: dict[str, tuple[str, list[tuple[Any, str]]]] = {}
+    options: dict[Any, tuple[Any, dict[str, Any]]] = {}
+    entries: list[tuple[str, Kernel, Any]] = []
+    not_exercised = []
+    called_by_kernels = {callee.name for kernel in kernels().values() for callee in kernel.callees()}
+    for name, kernel in sorted(kernels().items()):
+        overloads = kernel._dispatcher.overloads if kernel._dispatcher is not None else {}
+        signatures = []
+        for overload in overloads.values():
+            key = tuple(numba_type_key(t) for t in overload.signature.args)
+            if any(k is None for k in key):
+                continue
+            symbol = f"k{len(entries)}"
+            entries.append((symbol, kernel, overload.signature))
+            signatures.append((key, symbol))
+        if signatures:
+            exported[name] = (kernel.digest, signatures)
+            options[kernel.py_func] = (kernel._dispatcher.targetdescr, kernel._dispatcher.targetoptions)
+        elif not overloads and name not in called_by_kernels:
+            not_exercised.append(name)
+    if not entries:
+        raise KernelBuildError("the representative run compiled no kernel")
+
+    built_from = repr(sorted((name, digest) for name, (digest, _) in exported.items()))
+    build_id = hashlib.sha256(built_from.encode()).hexdigest()[:12]
+    module = f"_kernels_{build_id}"
+    with _pycc_with_each_kernels_options(options) as CC, tempfile.TemporaryDirectory() as tmp:
+        cc = CC(module, source_module="gaitlab.kernels")
+        cc.output_dir = tmp
+        cc.target_cpu = TARGET_CPU
+        for symbol, kernel, signature in entries:
+            cc.export(symbol, signature)(kernel.py_func)
+        try:
+            cc.compile()
+        except Exception as e:  # the compiler's or linker's own message
+            raise KernelBuildError(f"numba.pycc failed: {type(e).__name__}: {e}") from e
+        built = Path(tmp) / cc.output_file
+        for old in target.glob("_kernels_*.so"):
+            old.unlink()
+        shutil.move(str(built), target / built.name)
+    manifest = target / "_kernels_manifest.py"
+    lines = [
+        '"""Generated by `gaitlab build-kernels` (gaitlab.kernels): the compiled kernels of this install."""',
+        f"EXTENSION = {('gaitlab.' + module)!r}",
+        f"TARGET_CPU = {TARGET_CPU!r}",
+        f"NUMPY = {np.__version__!r}",
+        f"KERNELS = {exported!r}",
+        "",
+    ]
+    partial = manifest.with_suffix(".tmp")
+    partial.write_text("\n".join(lines), encoding="utf-8")
+    partial.replace(manifest)
+    importlib.invalidate_caches()
+    return BuildReport(
+        path=target / built.name,
+        kernels=tuple(exported),
+        signatures=len(entries),
+        not_exercised=tuple(not_exercised),
+        seconds=time.perf_counter() - t0,
+    )

@@ -1,0 +1,169 @@
+"""The kernels compiled ahead of time (``gaitlab build-kernels``, run by ``make install``).
+
+A fresh process with them bound analyses without importing numba, gives the JIT's results, and hands any
+call with other argument types to the JIT. The build itself runs once per install (≈ 25 s), not here:
+these tests check the install's build, and fail when it is missing or stale on a machine that can build it.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from scipy.ndimage import uniform_filter1d
+
+from gaitlab.kernels import cpu_supports_target
+
+CAN_BUILD = cpu_supports_target() and (shutil.which("cc") is not None or shutil.which("gcc") is not None)
+needs_build = pytest.mark.skipif(
+    not CAN_BUILD, reason="no C compiler or no x86-64-v3 CPU: kernels stay on the JIT"
+)
+
+ANALYSE = """
+import json, sys
+import orjson
+from gaitcore.jit import compiled_kernels
+from gaitcore.pipeline import AnalysisConfig
+from gaitcore.simulate import GaitScenario, simulate
+from gaitlab.analyses.document import analysis_document
+from gaitlab.analyses.runner import BodySize, analyze_recording
+from gaitlab.kernels import load_compiled_kernels
+from gaitlab.recordings import load_bytes
+from gaitlab.recordings.canonical import simulated_canonical_csv
+
+table = load_compiled_kernels()
+walk = simulate(GaitScenario(name="compare", walk_distance_m=40.0, turns_deg=(90.0,)), seed=11)
+recording = load_bytes("compare.csv", simulated_canonical_csv(walk))
+docs = {}
+for label, config in {"4": AnalysisConfig(), "paper": AnalysisConfig(method="paper"),
+                      "3": AnalysisConfig(sensors=3, thigh="right"), "2": AnalysisConfig(sensors=2)}.items():
+    docs[label] = analysis_document(analyze_recording(recording, BodySize(height_m=1.75), config))
+bound = compiled_kernels()
+sys.stdout.buffer.write(orjson.dumps({
+    "table": table, "numba": "numba" in sys.modules, "docs": docs,
+    "unbound": sorted(name for name, n in bound.items() if n == 0),
+}, option=orjson.OPT_SERIALIZE_NUMPY))
+"""
+
+
+def _analyse(env: dict[str, str]) -> dict[str, Any]:
+    proc = subprocess.run(
+        [sys.executable, "-c", ANALYSE], capture_output=True, env={**os.environ, **env}, timeout=600
+    )
+    assert proc.returncode == 0, proc.stderr.decode()
+    result: dict[str, Any] = json.loads(proc.stdout)
+    return result
+
+
+def _assert_same(a: Any, b: Any, path: str = "") -> None:
+    """Equal documents: the same keys, strings and flags; numbers equal to 1e-9 relative."""
+    if isinstance(a, dict):
+        assert isinstance(b, dict), path
+        assert sorted(a) == sorted(b), path
+        for k in a:
+            _assert_same(a[k], b[k], f"{path}.{k}")
+    elif isinstance(a, list):
+        assert isinstance(b, list), path
+        assert len(a) == len(b), path
+        if a and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in a + b):
+            np.testing.assert_allclose(
+                np.asarray(a, float), np.asarray(b, float), rtol=1e-9, atol=1e-12, err_msg=path
+            )
+        else:
+            for i, (x, y) in enumerate(zip(a, b, strict=True)):
+                _assert_same(x, y, f"{path}[{i}]")
+    elif isinstance(a, float) and isinstance(b, float):
+        assert b == pytest.approx(a, rel=1e-9, abs=1e-12), path
+    else:
+        assert a == b, path
+
+
+@needs_build
+def test_compiled_kernels_analyse_without_numba_and_match_the_jit() -> None:
+    compiled = _analyse({})
+    jit = _analyse({"GAITLAB_KERNELS": "jit"})
+    assert compiled["table"] > 0, "no compiled kernels in this install: run `make kernels`"
+    # every kernel the analysis called ran compiled: numba was never imported
+    assert compiled["numba"] is False, (
+        f"stale or missing compiled kernels {compiled['unbound']}: run `make kernels`"
+    )
+    assert jit["table"] == 0
+    assert jit["numba"] is True
+    for label in ("4", "paper", "3", "2"):
+        steps = compiled["docs"][label]["steps"]
+        assert len(steps) > 30, label  # a real analysis: the 40 m walk's steps in every configuration
+        _assert_same(jit["docs"][label], compiled["docs"][label], label)
+
+
+FALLBACK = """
+import json, sys
+import numpy as np
+from gaitlab.kernels import load_compiled_kernels
+from gaitcore.calibration import _uniform_filter_kernel as kernel
+
+assert load_compiled_kernels() > 0
+x = np.random.default_rng(1).normal(size=50)
+out = np.empty(50)
+kernel(x, 5, True, out)   # the compiled signature
+compiled = out.copy()
+numba_after_compiled = "numba" in sys.modules
+results = {}
+for label, arg in {"float32": x.astype(np.float32), "strided": np.repeat(x, 2)[::2], "list": list(x)}.items():
+    o = np.empty(50)
+    try:
+        kernel(arg, 5, True, o)
+        results[label] = o.tolist()
+    except Exception as e:  # numba's own type error for a list
+        results[label] = type(e).__name__
+print(json.dumps({"compiled": compiled.tolist(), "numba_after_compiled": numba_after_compiled,
+                  "results": results, "numba_at_end": "numba" in sys.modules}))
+"""
+
+
+@needs_build
+def test_a_call_with_other_argument_types_runs_on_the_jit_with_the_right_result() -> None:
+    proc = subprocess.run([sys.executable, "-c", FALLBACK], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr  # the extension's own wrapper would misread or crash on these
+    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert out["numba_after_compiled"] is False
+    assert out["numba_at_end"] is True
+    x = np.random.default_rng(1).normal(size=50)
+    # the kernel's contract, from an independent implementation
+    expected = uniform_filter1d(x, 5, mode="reflect")
+    np.testing.assert_allclose(out["compiled"], expected, rtol=1e-12)
+    np.testing.assert_allclose(out["results"]["float32"], expected, rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(out["results"]["strided"], expected, rtol=1e-12)
+    assert out["results"]["list"] == "TypingError"
+
+
+def test_build_kernels_without_a_compiler_says_so_and_changes_nothing(tmp_path: Path) -> None:
+    env = {**os.environ, "PATH": str(tmp_path), "CC": "no-such-compiler"}
+    gaitlab = Path(sys.executable).with_name("gaitlab")
+    proc = subprocess.run(
+        [str(gaitlab), "build-kernels", "--out", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
+    assert proc.returncode == 1
+    assert "no C compiler" in proc.stderr or "x86-64-v3" in proc.stderr
+    assert "stay on numba's JIT" in proc.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+V3_FLAGS = "fpu vme cx16 lahf_lm popcnt sse4_1 sse4_2 ssse3 avx avx2 bmi1 bmi2 f16c fma abm movbe xsave"
+
+
+def test_the_cpu_check_needs_every_x86_64_v3_feature() -> None:
+    assert cpu_supports_target(f"processor\t: 0\nflags\t\t: {V3_FLAGS}\n") is True
+    assert cpu_supports_target(f"flags\t\t: {V3_FLAGS.replace(' avx2', '')}\n") is False
+    assert cpu_supports_target(f"flags\t\t: {V3_FLAGS.replace(' fma', '')}\n") is False
+    assert cpu_supports_target("processor\t: 0\n") is False
