@@ -32,6 +32,7 @@ Why the cache loader (:func:`fast_cache_loads`, installed when numba is first im
 
 from __future__ import annotations
 
+import enum
 import hashlib
 import importlib.util
 import sys
@@ -71,9 +72,12 @@ def _arg_key(value: Any) -> Any:
     """One argument's type as numba's ``typeof`` would give it (None: a type no compiled code accepts)."""
     t = type(value)
     if t is np.ndarray:
+        dtype = value.dtype
+        if dtype.fields is not None or dtype.kind in "VO":  # records, raw bytes, objects: never compiled here
+            return None
         flags = value.flags
         layout = "C" if flags.c_contiguous else "F" if flags.f_contiguous else "A"
-        return (value.dtype.str, value.ndim, layout, flags.writeable, flags.aligned)
+        return (dtype.str, value.ndim, layout, flags.writeable, flags.aligned)
     if t is float:
         return "<f8"
     if t is bool:
@@ -92,7 +96,8 @@ def type_key(args: Iterable[Any]) -> TypeKey:
 
     Arrays: (dtype string, ndim, layout "C"/"F"/"A", writeable, aligned) — numba's layout rule (C-contiguous
     first); Python floats, ints (within int64) and bools: "<f8", "<i8", "|b1"; NumPy scalars: their dtype
-    string; tuples: a tuple of their items' keys. Anything else (lists, array subclasses, None …) is None,
+    string; tuples: a tuple of their items' keys. Anything else (lists, array subclasses, record and object
+    arrays, None …) is None,
     which matches no compiled signature.
     """
     return tuple(_arg_key(a) for a in args)
@@ -108,7 +113,10 @@ def numba_type_key(nbtype: Any) -> Any:
 
     try:
         if isinstance(nbtype, types.Array):
-            return (as_dtype(nbtype.dtype).str, nbtype.ndim, nbtype.layout, nbtype.mutable, nbtype.aligned)
+            dtype = as_dtype(nbtype.dtype)
+            if dtype.fields is not None or dtype.kind in "VO":
+                return None
+            return (dtype.str, nbtype.ndim, nbtype.layout, nbtype.mutable, nbtype.aligned)
         if isinstance(nbtype, types.Literal):
             return None
         if isinstance(nbtype, (types.Integer, types.Float, types.Boolean)):
@@ -143,18 +151,42 @@ def _names(code: pytypes.CodeType) -> set[str]:
     return names
 
 
-def _global_digest(value: Any, seen: set[str]) -> str:
-    """What a kernel sees of one global it names: numba freezes such values into the machine code."""
+def _global_digest(value: Any, seen: set[str], names: frozenset[str], depth: int = 0) -> str:
+    """What a kernel sees of one global it names: numba freezes such values into the machine code.
+
+    ``names`` are all the names the kernel's code uses, so that a module's attributes it reads
+    (``consts.G``) are hashed by value too.
+    """
     if isinstance(value, Kernel):
         return "kernel:" + value._digest_of(seen)
     if isinstance(value, pytypes.ModuleType):
-        return "module:" + value.__name__
+        if depth >= 2:
+            return "module:" + value.__name__
+        attributes = [
+            f"{n}={_global_digest(getattr(value, n), seen, names, depth + 1)}"
+            for n in sorted(names)
+            if n in vars(value)
+        ]
+        return f"module:{value.__name__}({';'.join(attributes)})"
     if isinstance(value, np.ndarray):
         data = np.ascontiguousarray(value)
         return f"array:{data.dtype.str}:{data.shape}:{hashlib.sha256(data.tobytes()).hexdigest()}"
-    if value is None or isinstance(value, (bool, int, float, complex, str, bytes, tuple, np.generic)):
+    if isinstance(value, enum.Enum):
+        return f"enum:{type(value).__qualname__}.{value.name}={value.value!r}"
+    if isinstance(value, type) and issubclass(value, enum.Enum):
+        return f"enum:{value.__qualname__}{[(m.name, m.value) for m in value]!r}"
+    if isinstance(value, tuple):
+        return "tuple(" + ",".join(_global_digest(v, seen, names, depth) for v in value) + ")"
+    if value is None or isinstance(value, (bool, int, float, complex, str, bytes, np.generic)):
         return f"{type(value).__name__}:{value!r}"
-    return f"{type(value).__module__}.{type(value).__qualname__}:{getattr(value, '__qualname__', '')}"
+    py_func = getattr(value, "py_func", None)  # a numba dispatcher not made here
+    code = getattr(py_func if py_func is not None else value, "__code__", None)
+    if isinstance(code, pytypes.CodeType):
+        h = hashlib.sha256()
+        _code_digest(code, h)
+        return f"function:{getattr(value, '__qualname__', '')}:{h.hexdigest()}"
+    kind = type(value)
+    return f"{kind.__module__}.{kind.__qualname__}:{getattr(value, '__qualname__', getattr(value, '__name__', ''))}"
 
 
 class Kernel:
@@ -199,8 +231,10 @@ class Kernel:
         return self.dispatcher(*args, **kwargs)
 
     def __getattr__(self, name: str) -> Any:  # only for names the kernel itself lacks
-        if name.startswith("__") or name in ("_dispatcher", "_table", "_digest"):
-            raise AttributeError(name)
+        # Never for the kernel's own names: an AttributeError raised inside a property (or before __init__
+        # has set an attribute) would otherwise come back here and recurse.
+        if name.startswith("__") or name in _OWN_NAMES:
+            raise AttributeError(f"{type(self).__name__!s} has no attribute {name!r}")
         return getattr(self.dispatcher, name)
 
     def __repr__(self) -> str:
@@ -238,13 +272,17 @@ class Kernel:
         h = hashlib.sha256()
         h.update(self.name.encode())
         h.update(repr(sorted(self.options.items())).encode())
-        h.update(repr(self.py_func.__defaults__).encode())
         code = self.py_func.__code__
         _code_digest(code, h)
+        names = frozenset(_names(code))
+        for default in (self.py_func.__defaults__ or ()) + tuple((self.py_func.__kwdefaults__ or {}).items()):
+            h.update(f"default={_global_digest(default, seen, names)};".encode())
+        for cell in self.py_func.__closure__ or ():
+            h.update(f"cell={_global_digest(cell.cell_contents, seen, names)};".encode())
         namespace = self.py_func.__globals__
-        for name in sorted(_names(code)):
+        for name in sorted(names):
             if name in namespace:
-                h.update(f"{name}={_global_digest(namespace[name], seen)};".encode())
+                h.update(f"{name}={_global_digest(namespace[name], seen, names)};".encode())
         digest = h.hexdigest()
         self._digest = digest
         return digest
@@ -272,6 +310,9 @@ class Kernel:
                 table = dict(entry[1])
             self._table = table
             return table
+
+
+_OWN_NAMES = frozenset(vars(Kernel)) | {"py_func", "options", "name", "_dispatcher", "_table", "_digest"}
 
 
 @overload

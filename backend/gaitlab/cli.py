@@ -39,7 +39,7 @@ def _cmd_build_kernels(args: argparse.Namespace) -> int:
 
     try:
         report = build_compiled_kernels(Path(args.out) if args.out else None)
-    except KernelBuildError as e:
+    except (KernelBuildError, OSError) as e:
         print(f"gaitlab build-kernels: {e}; the kernels stay on numba's JIT", file=sys.stderr)
         return 1
     print(

@@ -29,6 +29,7 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import importlib
+import logging
 import os
 import platform
 import shutil
@@ -69,6 +70,8 @@ _X86_64_V3_FLAGS = frozenset(
     ]
 )
 """/proc/cpuinfo's names for the features x86-64-v3 requires (``abm``: LZCNT)."""
+
+log = logging.getLogger("gaitlab.kernels")
 
 MANIFEST_MODULE = "gaitlab._kernels_manifest"
 ENV_VAR = "GAITLAB_KERNELS"
@@ -115,7 +118,12 @@ def load_compiled_kernels() -> int:
             name: (digest, {key: getattr(extension, symbol) for key, symbol in signatures})
             for name, (digest, signatures) in manifest.KERNELS.items()
         }
-    except (ImportError, AttributeError):  # not built, or a manifest and module that do not belong together
+    except ImportError:  # not built (or removed)
+        return 0
+    except Exception:  # a damaged manifest, or one from another version of this module: never fatal
+        log.warning(
+            "the compiled kernels' manifest is unusable; the kernels run on numba's JIT", exc_info=True
+        )
         return 0
     bind_compiled(table)
     return len(table)
@@ -169,10 +177,12 @@ def _pycc_with_each_kernels_options(options: dict[Any, tuple[Any, dict[str, Any]
         except ImportError as e:
             raise KernelBuildError(f"numba.pycc is not available ({e})") from None
     original = pycc_compiler.compile_extra
+    hooked: list[Any] = []  # the functions compiled through the hook
 
     def compile_extra(typingctx: Any, targetctx: Any, func: Any, args: Any, return_type: Any, flags: Any,
                       locals: Any, library: Any = None, **kwargs: Any) -> Any:  # fmt: skip
         descriptor, target_options = options[func]
+        hooked.append(func)
         own = flags_class()
         descriptor.options.parse_as_flags(own, target_options)
         own.no_compile = flags.no_compile
@@ -183,7 +193,7 @@ def _pycc_with_each_kernels_options(options: dict[Any, tuple[Any, dict[str, Any]
 
     pycc_compiler.compile_extra = compile_extra
     try:
-        yield pycc.CC
+        yield pycc.CC, hooked
     finally:
         pycc_compiler.compile_extra = original
 
@@ -204,13 +214,36 @@ def build_compiled_kernels(out_dir: Path | None = None) -> BuildReport:
     target = Path(out_dir) if out_dir is not None else Path(__file__).resolve().parent
     bind_compiled({})  # the representative run must compile on the JIT
     exercise_kernels()
+    everything = kernels()
+    called_by_kernels = {callee.name for kernel in everything.values() for callee in kernel.callees()}
+    not_exercised = tuple(
+        name
+        for name, kernel in sorted(everything.items())
+        if (kernel._dispatcher is None or not kernel._dispatcher.overloads) and name not in called_by_kernels
+    )
+    path, exported, signatures = compile_kernels(list(everything.values()), target)
+    return BuildReport(
+        path=path,
+        kernels=tuple(exported),
+        signatures=signatures,
+        not_exercised=not_exercised,
+        seconds=time.perf_counter() - t0,
+    )
 
+
+def compile_kernels(
+    chosen: list[Kernel], target: Path, package: str = "gaitlab"
+) -> tuple[Path, dict[str, tuple[str, list[tuple[Any, str]]]], int]:
+    """Compile the signatures the JIT compiled for ``chosen`` into one extension module in ``target``.
+
+    Writes ``_kernels_<id>.so`` (named by its content) and ``_kernels_manifest.py``, which names it as a
+    module of ``package``; removes other builds there. Returns the module's path, the manifest's table and
+    the number of signatures.
+    """
     exported: dict[str, tuple[str, list[tuple[Any, str]]]] = {}
     options: dict[Any, tuple[Any, dict[str, Any]]] = {}
     entries: list[tuple[str, Kernel, Any]] = []
-    not_exercised = []
-    called_by_kernels = {callee.name for kernel in kernels().values() for callee in kernel.callees()}
-    for name, kernel in sorted(kernels().items()):
+    for kernel in sorted(chosen, key=lambda k: k.name):
         overloads = kernel._dispatcher.overloads if kernel._dispatcher is not None else {}
         signatures = []
         for overload in overloads.values():
@@ -221,17 +254,17 @@ def build_compiled_kernels(out_dir: Path | None = None) -> BuildReport:
             entries.append((symbol, kernel, overload.signature))
             signatures.append((key, symbol))
         if signatures:
-            exported[name] = (kernel.digest, signatures)
+            exported[kernel.name] = (kernel.digest, signatures)
             options[kernel.py_func] = (kernel._dispatcher.targetdescr, kernel._dispatcher.targetoptions)
-        elif not overloads and name not in called_by_kernels:
-            not_exercised.append(name)
     if not entries:
         raise KernelBuildError("the representative run compiled no kernel")
 
-    built_from = repr(sorted((name, digest) for name, (digest, _) in exported.items()))
-    build_id = hashlib.sha256(built_from.encode()).hexdigest()[:12]
-    module = f"_kernels_{build_id}"
-    with _pycc_with_each_kernels_options(options) as CC, tempfile.TemporaryDirectory() as tmp:
+    numba_version = importlib.import_module("numba").__version__
+    header = {"TARGET_CPU": TARGET_CPU, "NUMPY": np.__version__, "NUMBA": numba_version}
+    build_id = hashlib.sha256(repr((header, sorted(exported.items()))).encode()).hexdigest()[:12]
+    module = f"_kernels_{build_id}"  # named by its content: a manifest never names another build's module
+    target.mkdir(parents=True, exist_ok=True)
+    with _pycc_with_each_kernels_options(options) as (CC, hooked), tempfile.TemporaryDirectory() as tmp:
         cc = CC(module, source_module="gaitlab.kernels")
         cc.output_dir = tmp
         cc.target_cpu = TARGET_CPU
@@ -241,27 +274,27 @@ def build_compiled_kernels(out_dir: Path | None = None) -> BuildReport:
             cc.compile()
         except Exception as e:  # the compiler's or linker's own message
             raise KernelBuildError(f"numba.pycc failed: {type(e).__name__}: {e}") from e
-        built = Path(tmp) / cc.output_file
-        for old in target.glob("_kernels_*.so"):
-            old.unlink()
-        shutil.move(str(built), target / built.name)
+        if len(hooked) != len(entries):  # a numba whose pycc no longer compiles through the hook
+            raise KernelBuildError(
+                f"numba.pycc compiled {len(hooked)} of {len(entries)} signatures with the kernels' own options"
+            )
+        built = target / cc.output_file
+        partial = built.with_name(built.name + ".tmp")
+        shutil.copyfile(Path(tmp) / cc.output_file, partial)
+        partial.replace(built)  # atomic in the target folder
     manifest = target / "_kernels_manifest.py"
     lines = [
         '"""Generated by `gaitlab build-kernels` (gaitlab.kernels): the compiled kernels of this install."""',
-        f"EXTENSION = {('gaitlab.' + module)!r}",
-        f"TARGET_CPU = {TARGET_CPU!r}",
-        f"NUMPY = {np.__version__!r}",
+        f"EXTENSION = {(package + '.' + module)!r}",
+        *(f"{key} = {value!r}" for key, value in header.items()),
         f"KERNELS = {exported!r}",
         "",
     ]
     partial = manifest.with_suffix(".tmp")
     partial.write_text("\n".join(lines), encoding="utf-8")
-    partial.replace(manifest)
+    partial.replace(manifest)  # from here on, processes load the new module
+    for old in target.glob("_kernels_*.so"):
+        if old != built:
+            old.unlink()  # a process that has it loaded keeps its mapping
     importlib.invalidate_caches()
-    return BuildReport(
-        path=target / built.name,
-        kernels=tuple(exported),
-        signatures=len(entries),
-        not_exercised=tuple(not_exercised),
-        seconds=time.perf_counter() - t0,
-    )
+    return built, exported, len(entries)

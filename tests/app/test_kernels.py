@@ -7,11 +7,18 @@ these tests check the install's build, and fail when it is missing or stale on a
 
 from __future__ import annotations
 
+import importlib
+import importlib.util
 import json
+import logging
+import math
 import os
 import shutil
 import subprocess
 import sys
+import threading
+import time
+import types
 from pathlib import Path
 from typing import Any
 
@@ -167,3 +174,86 @@ def test_the_cpu_check_needs_every_x86_64_v3_feature() -> None:
     assert cpu_supports_target(f"flags\t\t: {V3_FLAGS.replace(' avx2', '')}\n") is False
     assert cpu_supports_target(f"flags\t\t: {V3_FLAGS.replace(' fma', '')}\n") is False
     assert cpu_supports_target("processor\t: 0\n") is False
+
+
+@needs_build
+def test_a_damaged_manifest_leaves_the_kernels_on_the_jit(
+    monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture
+) -> None:
+    from gaitlab import kernels
+
+    damaged = types.SimpleNamespace(
+        NUMPY=np.__version__, TARGET_CPU=kernels.TARGET_CPU, EXTENSION="gaitlab.kernels", KERNELS={"x": None}
+    )
+    monkeypatch.setitem(sys.modules, kernels.MANIFEST_MODULE, damaged)
+    with caplog.at_level(logging.WARNING, logger="gaitlab.kernels"):
+        assert kernels.load_compiled_kernels() == 0  # not an exception: the CLI and the worker go on
+    assert "unusable" in caplog.text
+
+
+TINY = """
+import math
+from gaitcore.jit import njit
+
+
+@njit(cache=False, error_model="numpy")
+def floor_divide(a, b):
+    return a // b
+
+
+@njit(cache=False, nogil=True)
+def spin(n):
+    s = 0.0
+    for i in range(n):
+        s += math.sin(i * 1e-3)
+    return s
+"""
+
+
+@needs_build
+def test_each_kernel_is_compiled_with_its_own_options(tmp_path: Path) -> None:
+    """pycc's defaults would hold the GIL and raise ZeroDivisionError (Python's error model)."""
+    from gaitlab.kernels import compile_kernels
+
+    (tmp_path / "tiny_kernels.py").write_text(TINY)
+    sys.path.insert(0, str(tmp_path))
+    try:
+        tiny: Any = importlib.import_module("tiny_kernels")
+    finally:
+        sys.path.remove(str(tmp_path))
+    assert tiny.floor_divide(7, 2) == 3
+    assert tiny.spin(10) == pytest.approx(sum(math.sin(i * 1e-3) for i in range(10)))
+    out = tmp_path / "built"
+    path, table, signatures = compile_kernels([tiny.floor_divide, tiny.spin], out, package="tiny")
+    assert signatures == 2
+    assert sorted(table) == ["tiny_kernels:floor_divide", "tiny_kernels:spin"]
+    spec = importlib.util.spec_from_file_location(path.name.split(".")[0], path)
+    assert spec is not None
+    assert spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    symbols = {name: dict(sigs) for name, (_, sigs) in table.items()}
+    floor_divide = getattr(module, symbols["tiny_kernels:floor_divide"][("<i8", "<i8")])
+    spin = getattr(module, symbols["tiny_kernels:spin"][("<i8",)])
+    assert floor_divide(7, 2) == 3
+    assert floor_divide(1, 0) == 0  # error_model="numpy"
+    # nogil: while the compiled loop runs on a thread, this thread keeps running Python. With the GIL held,
+    # this thread would stop for the whole call: its longest pause would be the call's duration.
+    n = 30_000_000
+    t0 = time.perf_counter()
+    alone = spin(n)
+    call_s = time.perf_counter() - t0
+    done = threading.Event()
+    result: list[float] = []
+    worker = threading.Thread(target=lambda: (result.append(spin(n)), done.set()))
+    longest_pause_s, last = 0.0, time.perf_counter()
+    worker.start()
+    while not done.is_set():
+        now = time.perf_counter()
+        longest_pause_s, last = max(longest_pause_s, now - last), now
+    worker.join()
+    assert result[0] == alone
+    assert alone == pytest.approx(tiny.spin(n), rel=1e-12)
+    assert call_s > 0.05  # long enough to tell
+    assert longest_pause_s < 0.5 * call_s, (longest_pause_s, call_s)
+    assert (out / "_kernels_manifest.py").read_text().count("tiny._kernels_") == 1

@@ -239,3 +239,69 @@ def test_a_bound_kernel_takes_its_table_only_for_exactly_its_types_and_its_diges
     finally:
         bind_compiled({})
     assert mod.total(x) == pytest.approx(12.0)
+
+
+CONSTANTS = """
+import enum
+import numpy as np
+
+G = {g}
+TABLE = (1.0, np.full(2000, {fill}))
+
+
+class Mode(enum.IntEnum):
+    FAST = {mode}
+"""
+
+READER = """
+import numpy as np
+from gaitcore.jit import njit
+import kern_consts
+from kern_consts import TABLE, Mode
+
+
+@njit(cache=False)
+def weighted(x):
+    return x * kern_consts.G + TABLE[1][0] + np.float64(Mode.FAST.value)
+"""
+
+
+def _reader_digest(folder: Path, g: float = 9.81, fill: float = 0.0, mode: int = 1) -> str:
+    folder.mkdir()
+    (folder / "kern_consts.py").write_text(CONSTANTS.format(g=g, fill=fill, mode=mode))
+    (folder / "kern_reader.py").write_text(READER)
+    for name in ("kern_consts", "kern_reader"):
+        sys.modules.pop(name, None)
+    sys.path.insert(0, str(folder))
+    try:
+        mod: Any = importlib.import_module("kern_reader")
+        assert mod.weighted(1.0) == pytest.approx(g + fill + mode)  # the JIT sees each value
+        return str(mod.weighted.digest)
+    finally:
+        sys.path.remove(str(folder))
+        for name in ("kern_consts", "kern_reader"):
+            sys.modules.pop(name, None)
+
+
+def test_the_digest_follows_constants_read_through_a_module_an_enum_and_an_array_in_a_tuple(
+    tmp_path: Path,
+) -> None:
+    base = _reader_digest(tmp_path / "base")
+    assert _reader_digest(tmp_path / "same") == base
+    assert _reader_digest(tmp_path / "g", g=9.80665) != base  # kern_consts.G: an attribute of a module
+    assert _reader_digest(tmp_path / "fill", fill=1.0) != base  # an array (too long for repr) in a tuple
+    assert _reader_digest(tmp_path / "mode", mode=2) != base  # an IntEnum member's value
+
+
+def test_a_kernel_without_its_state_raises_attribute_error_not_recursion() -> None:
+    bare = Kernel.__new__(Kernel)  # no __init__: none of its attributes exist
+    with pytest.raises(AttributeError):
+        _ = bare.dispatcher
+    with pytest.raises(AttributeError):
+        _ = bare.stats
+
+
+def test_record_and_object_arrays_have_no_key() -> None:
+    records = np.zeros(3, dtype=[("a", "<f8"), ("b", "<f8")])
+    others = np.zeros(3, dtype=[("x", "<i8"), ("y", "<f8")])
+    assert type_key((records, others, np.array([None, 1]))) == (None, None, None)

@@ -17,6 +17,7 @@ import time
 
 import procrastinate
 
+from gaitcore.jit import compiled_kernels
 from gaitlab.analyses.runner import tune_allocator
 from gaitlab.analyses.tasks import QUEUE, worker_app
 from gaitlab.config import Settings, get_settings
@@ -99,12 +100,12 @@ def main() -> int:
         return 2
     log.info("analysis worker starting (concurrency %d)", settings.worker_concurrency)
     tune_allocator()  # before any analysis's import (also when the warm-up fails)
-    log.info(
-        "compiled kernels of this install: %d (0: numba's JIT; gaitlab.kernels)", load_compiled_kernels()
-    )
+    available = load_compiled_kernels()  # this install's compiled kernels, if built (gaitlab.kernels)
     log.info("warming up: analysing a simulated walk (after an install it compiles the kernels: 15–60 s)")
     try:
         log.info("warmed up in %.1f s", warm_up())
+        used = sum(1 for n in compiled_kernels().values() if n)
+        log.info("compiled kernels in use: %d (this install built %d; 0: numba's JIT)", used, available)
     except Exception:  # the jobs report their own errors; a failed warm-up only costs the first job time
         log.exception("warm-up failed; the first analysis will take longer")
     asyncio.run(serve(settings))
