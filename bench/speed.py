@@ -162,7 +162,7 @@ def cold_runs(csv: Path, env: dict[str, str], label: str) -> None:
         "sys.argv = ['gaitlab', *sys.argv[1:]]; cli.entry()"
     )
     walls, peaks, shares = [], [], []
-    numba_imported = set()
+    numba_imported = False
     # One untimed run first: numba writes its compiled kernels to the cache on the first run after an
     # install (or after a kernel's source changes), which costs 4–7 s once; the timed runs are the ones
     # every later analysis sees. The first run's figures are printed, not hidden.
@@ -177,7 +177,7 @@ def cold_runs(csv: Path, env: dict[str, str], label: str) -> None:
             print(f"  (the command failed: {proc.stderr.strip()})")
             return
         tail = {k: float(v) for k, v in re.findall(r"(\w+_kb)=(\d+)", proc.stdout)}
-        numba_imported.add("numba=True" in proc.stdout)
+        numba_imported |= "numba=True" in proc.stdout
         if run == 0:
             print(
                 f"{label}: first run (fills numba's cache if it is empty or stale; not counted below): "
@@ -194,7 +194,7 @@ def cold_runs(csv: Path, env: dict[str, str], label: str) -> None:
         f"(runs {', '.join(f'{w:.2f}' for w in walls)}; target 2 s: {'met' if wall <= 2 else 'NOT met'}), "
         f"peak RSS max {peak_mb:.0f} MB (target 500 MB: {'met' if peak_mb <= 500 else 'NOT met'}; at the "
         f"end of that run {anon_mb:.0f} MB anonymous + {file_mb:.0f} MB file-backed); numba imported: "
-        f"{'yes' if True in numba_imported else 'no'}"
+        f"{'yes' if numba_imported else 'no'}"
     )
 
 

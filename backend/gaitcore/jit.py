@@ -97,8 +97,7 @@ def type_key(args: Iterable[Any]) -> TypeKey:
     Arrays: (dtype string, ndim, layout "C"/"F"/"A", writeable, aligned) — numba's layout rule (C-contiguous
     first); Python floats, ints (within int64) and bools: "<f8", "<i8", "|b1"; NumPy scalars: their dtype
     string; tuples: a tuple of their items' keys. Anything else (lists, array subclasses, record and object
-    arrays, None …) is None,
-    which matches no compiled signature.
+    arrays, None …) is None, which matches no compiled signature.
     """
     return tuple(_arg_key(a) for a in args)
 
@@ -258,9 +257,9 @@ class Kernel:
 
     @property
     def digest(self) -> str:
-        """A hash of what the machine code is made from: the code, the globals it names (constants, arrays, the
-        digests of the kernels it calls) and numba's options. Computed once, on first use (after its module
-        and the kernels it calls are defined)."""
+        """A hash of what the machine code is made from: the code without line numbers; the globals it names
+        (constants, arrays, enums, module attributes, the digests of the kernels it calls); its defaults,
+        closure and numba options. Computed once, on first use (after its module and callees are defined)."""
         return self._digest_of(set())
 
     def _digest_of(self, seen: set[str]) -> str:
@@ -297,6 +296,11 @@ class Kernel:
         ]
 
     @property
+    def jit_overloads(self) -> Mapping[Any, Any]:
+        """numba's compiled overloads so far, by signature (empty before the JIT ran it; numba not imported)."""
+        return {} if self._dispatcher is None else self._dispatcher.overloads
+
+    @property
     def compiled_signatures(self) -> int:
         """How many compiled signatures are bound (0: every call takes the JIT)."""
         table = self._table if self._table is not None else self._resolve()
@@ -313,6 +317,7 @@ class Kernel:
 
 
 _OWN_NAMES = frozenset(vars(Kernel)) | {"py_func", "options", "name", "_dispatcher", "_table", "_digest"}
+"""The kernel's own attributes, which :meth:`Kernel.__getattr__` never looks up on the dispatcher."""
 
 
 @overload

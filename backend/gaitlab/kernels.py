@@ -97,6 +97,15 @@ def cpu_supports_target(cpuinfo: str | None = None) -> bool:
     return False
 
 
+def missing_build_prerequisite() -> str | None:
+    """Why the kernels cannot be compiled here (None: they can)."""
+    if not cpu_supports_target():
+        return f"this machine does not run {TARGET_CPU} code (Linux on x86-64 with AVX2/FMA)"
+    if shutil.which(os.environ.get("CC", "cc")) is None and shutil.which("gcc") is None:
+        return "no C compiler (cc/gcc) on PATH: numba.pycc links the kernels with one"
+    return None
+
+
 def load_compiled_kernels() -> int:
     """Bind this install's compiled kernels (if built and runnable here); returns how many the table holds.
 
@@ -130,7 +139,12 @@ def load_compiled_kernels() -> int:
 
 
 def exercise_kernels() -> None:
-    """Call every kernel of the product's analysis path with the argument types it uses (on the JIT)."""
+    """Call every kernel of the product's analysis path with the argument types an upload calls it with.
+
+    A 20 m simulated walk with a turn, imported from canonical CSV bytes, analysed with 4 sensors (``best``
+    and ``paper``), 3 and 2 sensors, and the result documents. The build's representative run (on the JIT)
+    and the worker's warm-up (:func:`gaitlab.analyses.worker.warm_up`).
+    """
     from gaitcore.pipeline import AnalysisConfig
     from gaitcore.simulate import GaitScenario, simulate
     from gaitlab.analyses.document import analysis_document
@@ -207,10 +221,9 @@ def build_compiled_kernels(out_dir: Path | None = None) -> BuildReport:
         On a platform or CPU without :data:`TARGET_CPU`, without numba.pycc or without a C compiler.
     """
     t0 = time.perf_counter()
-    if not cpu_supports_target():
-        raise KernelBuildError(f"this machine does not run {TARGET_CPU} code (Linux on x86-64 with AVX2/FMA)")
-    if shutil.which(os.environ.get("CC", "cc")) is None and shutil.which("gcc") is None:
-        raise KernelBuildError("no C compiler (cc/gcc) on PATH: numba.pycc links the kernels with one")
+    missing = missing_build_prerequisite()
+    if missing is not None:
+        raise KernelBuildError(missing)
     target = Path(out_dir) if out_dir is not None else Path(__file__).resolve().parent
     bind_compiled({})  # the representative run must compile on the JIT
     exercise_kernels()
@@ -219,7 +232,7 @@ def build_compiled_kernels(out_dir: Path | None = None) -> BuildReport:
     not_exercised = tuple(
         name
         for name, kernel in sorted(everything.items())
-        if (kernel._dispatcher is None or not kernel._dispatcher.overloads) and name not in called_by_kernels
+        if not kernel.jit_overloads and name not in called_by_kernels
     )
     path, exported, signatures = compile_kernels(list(everything.values()), target)
     return BuildReport(
@@ -244,9 +257,8 @@ def compile_kernels(
     options: dict[Any, tuple[Any, dict[str, Any]]] = {}
     entries: list[tuple[str, Kernel, Any]] = []
     for kernel in sorted(chosen, key=lambda k: k.name):
-        overloads = kernel._dispatcher.overloads if kernel._dispatcher is not None else {}
         signatures = []
-        for overload in overloads.values():
+        for overload in kernel.jit_overloads.values():
             key = tuple(numba_type_key(t) for t in overload.signature.args)
             if any(k is None for k in key):
                 continue
@@ -255,7 +267,7 @@ def compile_kernels(
             signatures.append((key, symbol))
         if signatures:
             exported[kernel.name] = (kernel.digest, signatures)
-            options[kernel.py_func] = (kernel._dispatcher.targetdescr, kernel._dispatcher.targetoptions)
+            options[kernel.py_func] = (kernel.dispatcher.targetdescr, kernel.dispatcher.targetoptions)
     if not entries:
         raise KernelBuildError("the representative run compiled no kernel")
 

@@ -13,7 +13,6 @@ import json
 import logging
 import math
 import os
-import shutil
 import subprocess
 import sys
 import threading
@@ -26,12 +25,10 @@ import numpy as np
 import pytest
 from scipy.ndimage import uniform_filter1d
 
-from gaitlab.kernels import cpu_supports_target
+from gaitlab.kernels import cpu_supports_target, missing_build_prerequisite
 
-CAN_BUILD = cpu_supports_target() and (shutil.which("cc") is not None or shutil.which("gcc") is not None)
-needs_build = pytest.mark.skipif(
-    not CAN_BUILD, reason="no C compiler or no x86-64-v3 CPU: kernels stay on the JIT"
-)
+MISSING = missing_build_prerequisite()
+needs_build = pytest.mark.skipif(MISSING is not None, reason=f"{MISSING}: the kernels stay on the JIT")
 
 ANALYSE = """
 import json, sys

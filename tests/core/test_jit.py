@@ -168,17 +168,25 @@ def total(x):
 """
 
 
-def _module(tmp_path: Path, name: str, scale: float = 1.0, factor: float = 2.0, padding: str = "") -> object:
-    (tmp_path / f"{name}.py").write_text(SOURCE.format(scale=scale, factor=factor, padding=padding))
-    sys.path.insert(0, str(tmp_path))
+def _fresh_import(folder: Path, files: dict[str, str], name: str) -> Any:
+    """Write ``files`` (module name → source) into ``folder`` and import ``name`` from there, afresh."""
+    folder.mkdir(exist_ok=True)
+    for module, source in files.items():
+        (folder / f"{module}.py").write_text(source)
+        sys.modules.pop(module, None)
+    sys.path.insert(0, str(folder))
     try:
         return importlib.import_module(name)
     finally:
-        sys.path.remove(str(tmp_path))
+        sys.path.remove(str(folder))
+
+
+def _module(tmp_path: Path, name: str, scale: float = 1.0, factor: float = 2.0, padding: str = "") -> Any:
+    return _fresh_import(tmp_path, {name: SOURCE.format(scale=scale, factor=factor, padding=padding)}, name)
 
 
 def test_a_kernel_that_calls_another_runs_on_the_jit(tmp_path: Path) -> None:
-    mod: Any = _module(tmp_path, "kern_nested", scale=0.5, factor=3.0)
+    mod = _module(tmp_path, "kern_nested", scale=0.5, factor=3.0)
     assert isinstance(mod.total, Kernel)
     assert mod.total(np.arange(4.0)) == pytest.approx(0.5 * 3.0 * 6.0)
     assert mod.total.py_func(np.arange(4.0)) == pytest.approx(9.0)  # the Python function is kept
@@ -186,13 +194,7 @@ def test_a_kernel_that_calls_another_runs_on_the_jit(tmp_path: Path) -> None:
 
 def _digest(folder: Path, **kw: Any) -> str:
     """The digest of ``total`` in a module of one fixed name (the name is part of a kernel's digest)."""
-    folder.mkdir()
-    sys.modules.pop("kern_same", None)
-    try:
-        mod: Any = _module(folder, "kern_same", **kw)
-        return str(mod.total.digest)
-    finally:
-        sys.modules.pop("kern_same", None)
+    return str(_module(folder, "kern_same", **kw).total.digest)
 
 
 def test_the_digest_follows_the_code_its_constants_and_its_callees_not_its_position(tmp_path: Path) -> None:
@@ -214,7 +216,7 @@ def _fake_compiled(calls: list[str], label: str) -> Any:
 
 
 def test_a_bound_kernel_takes_its_table_only_for_exactly_its_types_and_its_digest(tmp_path: Path) -> None:
-    mod: Any = _module(tmp_path, "kern_bound")
+    mod = _module(tmp_path, "kern_bound")
     x = np.arange(4.0)
     exact = type_key((x,))
     calls: list[str] = []
@@ -267,20 +269,10 @@ def weighted(x):
 
 
 def _reader_digest(folder: Path, g: float = 9.81, fill: float = 0.0, mode: int = 1) -> str:
-    folder.mkdir()
-    (folder / "kern_consts.py").write_text(CONSTANTS.format(g=g, fill=fill, mode=mode))
-    (folder / "kern_reader.py").write_text(READER)
-    for name in ("kern_consts", "kern_reader"):
-        sys.modules.pop(name, None)
-    sys.path.insert(0, str(folder))
-    try:
-        mod: Any = importlib.import_module("kern_reader")
-        assert mod.weighted(1.0) == pytest.approx(g + fill + mode)  # the JIT sees each value
-        return str(mod.weighted.digest)
-    finally:
-        sys.path.remove(str(folder))
-        for name in ("kern_consts", "kern_reader"):
-            sys.modules.pop(name, None)
+    files = {"kern_consts": CONSTANTS.format(g=g, fill=fill, mode=mode), "kern_reader": READER}
+    mod = _fresh_import(folder, files, "kern_reader")
+    assert mod.weighted(1.0) == pytest.approx(g + fill + mode)  # the JIT sees each value
+    return str(mod.weighted.digest)
 
 
 def test_the_digest_follows_constants_read_through_a_module_an_enum_and_an_array_in_a_tuple(

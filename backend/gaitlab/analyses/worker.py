@@ -21,34 +21,23 @@ from gaitcore.jit import compiled_kernels
 from gaitlab.analyses.runner import tune_allocator
 from gaitlab.analyses.tasks import QUEUE, worker_app
 from gaitlab.config import Settings, get_settings
-from gaitlab.kernels import load_compiled_kernels
+from gaitlab.kernels import exercise_kernels, load_compiled_kernels
 
 log = logging.getLogger("gaitlab.worker")
 
-WARM_UP_WALK_M = 20.0
-"""Length of the simulated walk :func:`warm_up` analyses, m (≈ 24 s at 100 Hz, 4 sensors)."""
-
 
 def warm_up() -> float:
-    """Analyse a short simulated walk the way an upload is analysed; returns the seconds it took.
+    """Run the analysis path once, as an upload runs it; returns the seconds it took.
 
     A fresh process pays numba's start (≈ 0.25 s) and the loading of each cached kernel (≈ 0.1 s in all) on
-    its first analysis; run here, before the first job, so the first clinic's upload after a restart does not
-    wait for them. The same path as a job: a canonical CSV imported from bytes, the analysis in each sensor
-    configuration (4, 3 and 2 sensors) and the result document (nothing is stored).
+    its first analysis, unless the install's compiled kernels are bound; run here, before the first job, so
+    the first clinic's upload after a restart does not wait for them. The run is
+    :func:`gaitlab.kernels.exercise_kernels` (the same one the kernels' build compiles from): a canonical CSV
+    imported from bytes, the analysis with 4, 3 and 2 sensors and the paper's method, and the result
+    documents (nothing is stored).
     """
-    from gaitcore.pipeline import AnalysisConfig
-    from gaitcore.simulate import GaitScenario, simulate
-    from gaitlab.analyses.document import analysis_document
-    from gaitlab.analyses.runner import BodySize, analyze_recording
-    from gaitlab.recordings import load_bytes
-    from gaitlab.recordings.canonical import simulated_canonical_csv
-
     t0 = time.perf_counter()
-    walk = simulate(GaitScenario(name="warm-up", walk_distance_m=WARM_UP_WALK_M, turns_deg=()), seed=0)
-    recording = load_bytes("warm-up.csv", simulated_canonical_csv(walk))
-    for config in (AnalysisConfig(), AnalysisConfig(sensors=3, thigh="left"), AnalysisConfig(sensors=2)):
-        analysis_document(analyze_recording(recording, BodySize(height_m=1.75), config))
+    exercise_kernels()
     return time.perf_counter() - t0
 
 
