@@ -66,8 +66,33 @@ def _analyse(env: dict[str, str]) -> dict[str, Any]:
     return result
 
 
+# Tolerances in the units a clinician reads, by the key's unit suffix: a derived quantity (a small difference
+# of two means, an index) rounds differently on another CPU, but never by a millionth of its unit.
+UNIT_ABS_TOL = {
+    "_m": 1e-6,
+    "_pct": 1e-6,
+    "_deg": 1e-6,
+    "_dps": 1e-6,
+    "_s": 1e-6,
+    "_hz": 1e-6,
+    "_mps": 1e-6,
+    "_mps2": 1e-6,
+}
+UNIT_REL_TOL = 1e-9
+UNITLESS_REL_TOL = 1e-7  # a ratio or a count's mean: seven significant digits
+
+
+def _tolerance(path: str) -> tuple[float, float]:
+    """(relative, absolute) tolerance for the number at ``path``; its last key names the unit."""
+    key = path.rsplit(".", 1)[-1].split("[", 1)[0]
+    for suffix, atol in UNIT_ABS_TOL.items():
+        if key.endswith(suffix):
+            return UNIT_REL_TOL, atol
+    return UNITLESS_REL_TOL, 1e-12
+
+
 def _assert_same(a: Any, b: Any, path: str = "") -> None:
-    """Equal documents: the same keys, strings and flags; numbers equal to 1e-9 relative."""
+    """Equal documents: the same keys, strings and flags; numbers equal in the units a user reads."""
     if isinstance(a, dict):
         assert isinstance(b, dict), path
         assert sorted(a) == sorted(b), path
@@ -77,22 +102,46 @@ def _assert_same(a: Any, b: Any, path: str = "") -> None:
         assert isinstance(b, list), path
         assert len(a) == len(b), path
         if a and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in a + b):
+            rtol, atol = _tolerance(path)
             np.testing.assert_allclose(
-                np.asarray(a, float), np.asarray(b, float), rtol=1e-9, atol=1e-12, err_msg=path
+                np.asarray(a, float), np.asarray(b, float), rtol=rtol, atol=atol, err_msg=path
             )
         else:
             for i, (x, y) in enumerate(zip(a, b, strict=True)):
                 _assert_same(x, y, f"{path}[{i}]")
     elif isinstance(a, float) and isinstance(b, float):
-        assert b == pytest.approx(a, rel=1e-9, abs=1e-12), path
+        rtol, atol = _tolerance(path)
+        assert b == pytest.approx(a, rel=rtol, abs=atol), path
     else:
         assert a == b, path
 
 
+def test_the_comparison_takes_its_tolerance_from_the_unit_and_still_fails_on_a_real_divergence() -> None:
+    # the rounding reported on an AVX-512 CPU: a symmetry index 1.3e-9 percentage points apart is the same
+    _assert_same(
+        {"step_length_symmetry_index_pct": -0.2013585346}, {"step_length_symmetry_index_pct": -0.2013585333}
+    )
+    with pytest.raises(AssertionError):
+        _assert_same({"step_length_m": 0.6512}, {"step_length_m": 0.6513})  # 0.1 mm is a real change
+    with pytest.raises(AssertionError):
+        _assert_same({"lengths_m": [0.60, 0.61]}, {"lengths_m": [0.60, 0.6101]})
+    with pytest.raises(AssertionError):
+        _assert_same({"ratio": 1.0}, {"ratio": 1.00001})
+    assert _tolerance("3.steps[4].length_m") == (UNIT_REL_TOL, 1e-6)
+    assert _tolerance("4.metrics.steps_used") == (UNITLESS_REL_TOL, 1e-12)
+
+
+@pytest.fixture(scope="module")
+def compiled_and_jit() -> tuple[dict[str, Any], dict[str, Any]]:
+    """The same analyses in two fresh processes: the compiled kernels bound, then numba's JIT."""
+    return _analyse({}), _analyse({"GAITLAB_KERNELS": "jit"})
+
+
 @needs_build
-def test_compiled_kernels_analyse_without_numba_and_match_the_jit() -> None:
-    compiled = _analyse({})
-    jit = _analyse({"GAITLAB_KERNELS": "jit"})
+def test_compiled_kernels_analyse_without_numba(
+    compiled_and_jit: tuple[dict[str, Any], dict[str, Any]],
+) -> None:
+    compiled, jit = compiled_and_jit
     assert compiled["table"] > 0, "no compiled kernels in this install: run `make kernels`"
     # every kernel the analysis called ran compiled: numba was never imported
     assert compiled["numba"] is False, (
@@ -100,10 +149,17 @@ def test_compiled_kernels_analyse_without_numba_and_match_the_jit() -> None:
     )
     assert jit["table"] == 0
     assert jit["numba"] is True
-    for label in ("4", "paper", "3", "2"):
-        steps = compiled["docs"][label]["steps"]
-        assert len(steps) > 30, label  # a real analysis: the 40 m walk's steps in every configuration
-        _assert_same(jit["docs"][label], compiled["docs"][label], label)
+
+
+@needs_build
+@pytest.mark.parametrize("label", ["4", "paper", "3", "2"])
+def test_compiled_kernels_match_the_jit_in_each_configuration(
+    compiled_and_jit: tuple[dict[str, Any], dict[str, Any]], label: str
+) -> None:
+    compiled, jit = compiled_and_jit
+    steps = compiled["docs"][label]["steps"]
+    assert len(steps) > 30, label  # a real analysis: the 40 m walk's steps in this configuration
+    _assert_same(jit["docs"][label], compiled["docs"][label], label)
 
 
 FALLBACK = """

@@ -255,12 +255,46 @@ def test_real_hugadb(shared_data: Path) -> None:
 
 @pytest.mark.shared_data
 def test_real_pd_fog(shared_data: Path) -> None:
+    six = {"chest", "lumbar", "left_shank", "right_shank", "left_foot", "right_foot"}
+    eleven = six | {"head", "left_thigh", "right_thigh", "left_wrist", "right_wrist"}
+    seen: dict[str, int] = {}
     for f in sorted((shared_data / "pd-fog-apdm").glob("*.csv.gz")):
-        rec = load_recording([f])
+        rec = load_recording([f])  # the 6-sensor trials too: the mapping's other sensors are optional
         assert rec.sample_rate_hz == 128.0
-        assert rec.sensors["right_thigh"].n_samples > 3000
+        assert set(rec.sensors) in (six, eleven), f.name
+        assert rec.sensors["right_shank"].n_samples > 3000
+        seen[f.name] = len(rec.sensors)
+    assert sorted(seen.values()).count(6) == 11 and sorted(seen.values()).count(11) == 4
     dup = load_recording([shared_data / "pd-fog-apdm" / "pt6_visit_50_tbc_walklr_0_trial_1.csv.gz"])
     assert any("left_shank and left_foot carry identical accelerometer data" in w for w in dup.warnings)
+
+
+def test_wide_mapping_leaves_out_an_optional_location_absent_as_a_whole(tmp_path: Path) -> None:
+    cols = ["time"] + [f"imu_ankle_{s}_{q}{a}" for s in "lr" for q in "ag" for a in "xyz"]
+    still = ["-9.8", "0.1", "0.2", "0.01", "0.02", "0.03"]  # one side at rest: gravity on x (m/s², rad/s)
+    rows = [",".join([f"{i / 100:.2f}"] + still * 2) for i in range(300)]
+    p = tmp_path / "ankles.csv"
+    p.write_text(",".join(cols) + "\n" + "\n".join(rows) + "\n")
+    rec = load_recording([p])
+    assert set(rec.sensors) == {"left_shank", "right_shank"}
+    # one thigh column present without the others: the file is refused, naming what is missing
+    p2 = tmp_path / "half.csv"
+    p2.write_text(",".join(cols + ["imu_thigh_l_ax"]) + "\n" + "\n".join(r + ",1.0" for r in rows) + "\n")
+    with pytest.raises(RecordingImportError, match=r"half.csv: line 1: column\(s\) 'imu_thigh_l_ay'"):
+        load_recording([p2])
+    # a required location (the shanks) may not be absent
+    p3 = tmp_path / "noankle.csv"
+    p3.write_text("time,imu_ankle_l_ax\n0.0,1.0\n")
+    with pytest.raises(RecordingImportError, match=r"noankle.csv: line 1: column\(s\) 'imu_ankle_l_ay'"):
+        load_recording([p3])
+
+
+def test_a_mapping_round_trips_its_optional_locations() -> None:
+    d = PD_FOG_APDM_MAPPING.to_dict()
+    assert "left_thigh" in d["optional_locations"] and "left_shank" not in d["optional_locations"]
+    assert ColumnMapping.from_dict(d) == PD_FOG_APDM_MAPPING
+    with pytest.raises(RecordingImportError, match="optional location"):
+        ColumnMapping.from_dict({**d, "optional_locations": ["nowhere"]})
 
 
 @pytest.mark.shared_data

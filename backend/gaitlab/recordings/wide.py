@@ -49,6 +49,8 @@ class ColumnMapping:
     """How to read a wide CSV: the time column and its unit, and one :class:`ColumnSpec` per data column.
 
     Every mapped location needs all six columns (acc x, y, z and gyr x, y, z). Unmapped columns are ignored.
+    A location in ``optional_locations`` may be absent from a file as a whole (all six columns missing): it is
+    then left out of the recording; a file with only some of its columns is refused.
     """
 
     name: str
@@ -56,6 +58,7 @@ class ColumnMapping:
     columns: tuple[ColumnSpec, ...]
     time_unit: str = "s"
     delimiter: str = ","
+    optional_locations: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if self.time_unit not in TIME_UNITS:
@@ -79,6 +82,13 @@ class ColumnMapping:
                 raise RecordingImportError(
                     f"mapping {self.name!r}: location {loc} lacks {', '.join(missing)}"
                 )
+        unknown = [loc for loc in self.optional_locations if loc not in self.locations]
+        if unknown:
+            raise RecordingImportError(
+                f"mapping {self.name!r}: optional location(s) {', '.join(unknown)} are not mapped"
+            )
+        if self.columns and set(self.optional_locations) >= set(self.locations):
+            raise RecordingImportError(f"mapping {self.name!r}: at least one location must be required")
 
     @property
     def locations(self) -> tuple[str, ...]:
@@ -92,6 +102,7 @@ class ColumnMapping:
             "time_column": self.time_column,
             "time_unit": self.time_unit,
             "delimiter": self.delimiter,
+            "optional_locations": list(self.optional_locations),
             "columns": [
                 {
                     "column": c.column,
@@ -120,12 +131,14 @@ class ColumnMapping:
                 columns=cols,
                 time_unit=str(d.get("time_unit", "s")),
                 delimiter=str(d.get("delimiter", ",")),
+                optional_locations=tuple(str(loc) for loc in d.get("optional_locations", ())),
             )
         except (KeyError, TypeError) as e:
             raise RecordingImportError(f"column mapping: missing or malformed entry ({e!r})") from None
 
 
 def _pd_fog_mapping() -> ColumnMapping:
+    # The 11-sensor trials carry all of these; the 6-sensor ones only chest, lumbar, ankles and feet.
     locs = {
         "ankle_l": "left_shank",
         "ankle_r": "right_shank",
@@ -144,7 +157,14 @@ def _pd_fog_mapping() -> ColumnMapping:
         for q, unit in (("a", "mps2"), ("g", "radps")):
             for ax in AXES:
                 cols.append(ColumnSpec(f"imu_{src}_{q}{ax}", loc, "acc" if q == "a" else "gyr", ax, unit))
-    return ColumnMapping(name="pd-fog-apdm", time_column="time", columns=tuple(cols), time_unit="s")
+    required = ("left_shank", "right_shank")
+    return ColumnMapping(
+        name="pd-fog-apdm",
+        time_column="time",
+        columns=tuple(cols),
+        time_unit="s",
+        optional_locations=tuple(loc for loc in locs.values() if loc not in required),
+    )
 
 
 PD_FOG_APDM_MAPPING = _pd_fog_mapping()
@@ -158,11 +178,21 @@ def looks_pd_fog(first_line: str) -> bool:
 
 
 def parse_wide(source: Source, mapping: ColumnMapping) -> list[RawStream]:
-    """Parse a wide CSV with ``mapping``; all mapped columns must be present (extra columns are ignored)."""
+    """Parse a wide CSV with ``mapping``.
+
+    Every mapped column must be in the header, except those of an optional location that is absent as a whole
+    (that location is left out). Extra columns are ignored.
+    """
     header = header_lines(source, 1)[0]
     cols = [c.strip() for c in header.split(mapping.delimiter)]
     index = {c: i for i, c in enumerate(cols)}
-    wanted = [mapping.time_column] + [c.column for c in mapping.columns]
+    absent = {
+        loc
+        for loc in mapping.optional_locations
+        if all(c.column not in index for c in mapping.columns if c.location == loc)
+    }
+    present = tuple(c for c in mapping.columns if c.location not in absent)
+    wanted = [mapping.time_column] + [c.column for c in present]
     missing = [c for c in wanted if c not in index]
     if missing:
         shown = ", ".join(repr(c) for c in missing[:8]) + (" …" if len(missing) > 8 else "")
@@ -179,11 +209,11 @@ def parse_wide(source: Source, mapping: ColumnMapping) -> list[RawStream]:
     )
     values = np.ascontiguousarray(values)
     t = values[:, 0] * TIME_UNITS[mapping.time_unit]
-    pos = {c.column: k + 1 for k, c in enumerate(mapping.columns)}
+    pos = {c.column: k + 1 for k, c in enumerate(present)}
     rows = np.arange(values.shape[0], dtype=np.int64) + 2
     out = []
-    for loc in mapping.locations:
-        spec = {(c.quantity, c.axis): c for c in mapping.columns if c.location == loc}
+    for loc in dict.fromkeys(c.location for c in present):
+        spec = {(c.quantity, c.axis): c for c in present if c.location == loc}
         acc = np.column_stack(
             [values[:, pos[spec["acc", a].column]] * ACC_UNITS[spec["acc", a].unit] for a in AXES]
         )

@@ -1038,7 +1038,7 @@ export interface components {
         ColumnTemplateIn: {
             /**
              * Mapping
-             * @description A column mapping: time_column, time_unit (s, ms, us; default s), delimiter (default ','), columns: [{column, location, quantity (acc|gyr), axis (x|y|z), unit (acc: g, mps2; gyr: dps, radps)}]; every mapped location needs all six columns. Its own 'name', if any, is replaced by the template's.
+             * @description A column mapping: time_column, time_unit (s, ms, us; default s), delimiter (default ','), columns: [{column, location, quantity (acc|gyr), axis (x|y|z), unit (acc: g, mps2; gyr: dps, radps)}]; every mapped location needs all six columns; optional_locations (default none) lists locations a file may lack as a whole. Its own 'name', if any, is replaced by the template's.
              * @example {
              *       "columns": [
              *         {
