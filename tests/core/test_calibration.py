@@ -215,7 +215,9 @@ def test_real_leg_sensors_calibrate(shared_data: Path) -> None:
     )
     for f in files:
         rec = load_recording([f])
-        for loc in ("left_shank", "right_shank", "left_thigh", "right_thigh"):
+        legs = ("left_shank", "right_shank", "left_thigh", "right_thigh")
+        # every file has both shanks; the 6-sensor pd-fog trials have no thighs
+        for loc in [loc for loc in legs if "shank" in loc or loc in rec.sensors]:
             s = rec.sensors[loc]
             seg = "thigh" if "thigh" in loc else "shank"
             cal = calibrate_sensor(s.acc_mps2, s.gyr_radps, s.sample_rate_hz, seg)  # type: ignore[arg-type]
@@ -240,7 +242,7 @@ def test_real_head_and_trunk_sensors_rejected(shared_data: Path) -> None:
                     calibrate_sensor(s.acc_mps2, s.gyr_radps, s.sample_rate_hz, seg)  # type: ignore[arg-type]
     for f in sorted((shared_data / "pd-fog-apdm").glob("*.csv.gz")):
         rec = load_recording([f])
-        for loc in ("head", "chest", "lumbar"):
+        for loc in [loc for loc in ("head", "chest", "lumbar") if loc != "head" or loc in rec.sensors]:
             s = rec.sensors[loc]
             with pytest.raises(CalibrationError, match="not walking-like"):
                 calibrate_sensor(s.acc_mps2, s.gyr_radps, s.sample_rate_hz, "shank")
