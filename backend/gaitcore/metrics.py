@@ -330,3 +330,107 @@ def session_metrics(
         swing_time_asymmetry_pct=abs(sw_si),
         gait_asymmetry_pct=ga,
     )
+
+
+@dataclass(frozen=True)
+class SideConsistency:
+    """Whether the left and right step lengths exchange their values inside a recording.
+
+    A swap — a recording whose first part has the left steps shorter than the right ones and whose second
+    part has them longer — is a labelling or estimation fault, not a gait: the session's asymmetry is then
+    meaningless (the two parts cancel into a symmetric-looking mean). ``split_s`` and the four per-part means
+    describe the strongest such split; they are NaN when no split qualifies.
+    """
+
+    swapped: bool
+    split_s: float
+    before_left_m: float
+    before_right_m: float
+    after_left_m: float
+    after_right_m: float
+
+    def as_dict(self) -> dict[str, Any]:
+        return {f.name: _json(getattr(self, f.name)) for f in fields(self)}
+
+
+def side_consistency(
+    heel_strike_s: ArrayLike,
+    length_m: ArrayLike,
+    sides: ArrayLike,
+    *,
+    min_steps_per_side: int = 8,
+    min_asymmetry_pct: float = 10.0,
+    min_t: float = 4.0,
+) -> SideConsistency:
+    """Look for a point in the recording where the left and right step lengths exchange their order.
+
+    Every split between two consecutive steps (in time order) is tried: on each side of it, the left and
+    right means and their Welch t statistic. A split is a swap when the two parts disagree on which side is
+    longer, each part with at least ``min_steps_per_side`` steps per side, a symmetry index of at least
+    ``min_asymmetry_pct`` and ``|t| ≥ min_t`` (a steady asymmetry, or a symmetric walk with noise, never
+    qualifies). Pass the steps that enter the means (non-finite lengths are ignored).
+    """
+    t = np.asarray(heel_strike_s, dtype=np.float64)
+    v = np.asarray(length_m, dtype=np.float64)
+    s = np.asarray(sides).astype(str)
+    ok = np.isfinite(t) & np.isfinite(v)
+    t, v, s = t[ok], v[ok], s[ok]
+    order = np.argsort(t, kind="stable")
+    t, v, s = t[order], v[order], s[order]
+    nan = math.nan
+    none = SideConsistency(False, nan, nan, nan, nan, nan)
+    if t.size < 4 * min_steps_per_side:
+        return none
+
+    def prefix(mask: NDArray[np.bool_]) -> tuple[FloatArray, FloatArray, FloatArray]:
+        x = np.where(mask, v, 0.0)
+        zero = np.zeros(1)
+        return (
+            np.concatenate([zero, np.cumsum(mask.astype(np.float64))]),
+            np.concatenate([zero, np.cumsum(x)]),
+            np.concatenate([zero, np.cumsum(x * x)]),
+        )
+
+    def stats(n: FloatArray, s1: FloatArray, s2: FloatArray) -> tuple[FloatArray, FloatArray]:
+        with np.errstate(invalid="ignore", divide="ignore"):
+            mean = s1 / n
+            var = np.maximum(s2 - n * mean * mean, 0.0) / (n - 1.0)
+        return mean, var
+
+    parts = {}
+    for side in SIDES:
+        n, s1, s2 = prefix(s == side)
+        parts[side] = (
+            stats(n, s1, s2),  # before split k: steps [0, k)
+            stats(n[-1] - n, s1[-1] - s1, s2[-1] - s2),  # after: steps [k, end)
+            n,
+        )
+    n_l, n_r = parts["left"][2], parts["right"][2]
+    enough = (
+        (n_l >= min_steps_per_side)
+        & (n_r >= min_steps_per_side)
+        & (n_l[-1] - n_l >= min_steps_per_side)
+        & (n_r[-1] - n_r >= min_steps_per_side)
+    )
+
+    def part(i: int, n_left: FloatArray, n_right: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        (ml, vl), (mr, vr) = parts["left"][i], parts["right"][i]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            tt = (ml - mr) / np.sqrt(vl / n_left + vr / n_right)
+            si = 100.0 * (ml - mr) / (0.5 * (ml + mr))
+        return tt, si, ml - mr
+
+    t_b, si_b, _ = part(0, n_l, n_r)
+    t_a, si_a, _ = part(1, n_l[-1] - n_l, n_r[-1] - n_r)
+    flips = enough & (np.sign(t_b) * np.sign(t_a) < 0)
+    flips &= (np.abs(si_b) >= min_asymmetry_pct) & (np.abs(si_a) >= min_asymmetry_pct)
+    score = np.where(flips, np.minimum(np.abs(t_b), np.abs(t_a)), -np.inf)
+    score = np.where(np.isfinite(score) | np.isneginf(score), score, -np.inf)
+    k = int(np.argmax(score))
+    if not np.isfinite(score[k]) or score[k] < min_t:
+        return none
+    (bl, _), (br, _) = parts["left"][0], parts["right"][0]
+    (al, _), (ar, _) = parts["left"][1], parts["right"][1]
+    return SideConsistency(
+        True, float(0.5 * (t[k - 1] + t[k])), float(bl[k]), float(br[k]), float(al[k]), float(ar[k])
+    )
