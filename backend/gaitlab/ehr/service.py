@@ -29,6 +29,7 @@ _CONTENT_TYPES = {
     "hugadb": "text/plain",
     "metabase": "application/zip",
     "apdm_h5": "application/x-hdf5",
+    "physilog": "application/zip",
 }
 
 

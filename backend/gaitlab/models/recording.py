@@ -29,7 +29,8 @@ class Recording(Base):
         CheckConstraint("sha256 ~ '^[0-9a-f]{64}$'", name="sha256_hex"),
         CheckConstraint("size_bytes > 0", name="size_positive"),
         CheckConstraint(
-            "format IN ('canonical', 'metabase', 'apdm_h5', 'wide_csv', 'hugadb')", name="format_known"
+            "format IN ('canonical', 'metabase', 'apdm_h5', 'wide_csv', 'hugadb', 'physilog')",
+            name="format_known",
         ),
         CheckConstraint("sample_rate_hz > 0", name="rate_positive"),
     )

@@ -1,7 +1,8 @@
 """Recording import: sniff the format of an upload, parse it, check it and align it on one time grid.
 
 Formats (``docs/formats.md``): GaitLab canonical CSV, MbientLab MetaBase CSV exports, APDM Opal .h5,
-wide CSV with a :class:`ColumnMapping` (built in: pd-fog-apdm) and HuGaDB v1 text files.
+wide CSV with a :class:`ColumnMapping` (built in: pd-fog-apdm), HuGaDB v1 text files and Gait Up Physilog CSV
+exports.
 Every failure raises :class:`RecordingImportError` with a message naming the file, line and column.
 """
 

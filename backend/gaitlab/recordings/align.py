@@ -60,11 +60,13 @@ def build_recording(
     warnings: Sequence[str] = (),
     *,
     rate_hz: float | None = None,
+    shared_clock: bool = True,
 ) -> Recording:
     """Check every stream, align them on their timestamps and resample onto one uniform grid.
 
     Streams are aligned on time (never by row number) by linear interpolation onto
-    ``t0 + k / rate_hz`` over the interval where all streams overlap.
+    ``t0 + k / rate_hz`` over the interval where all streams overlap. ``shared_clock=False``: the streams'
+    times are each on their own clock (kept as :attr:`Recording.shared_clock`).
     """
     if not streams:
         raise RecordingImportError(f"{', '.join(source_files)}: no sensor data found")
@@ -138,4 +140,5 @@ def build_recording(
         sensors=out,
         warnings=tuple(rec_warn),
         device_ids=ids,
+        shared_clock=shared_clock,
     )

@@ -13,6 +13,7 @@ from gaitlab.recordings.errors import RecordingImportError
 from gaitlab.recordings.hugadb import looks_hugadb, parse_hugadb
 from gaitlab.recordings.metabase import looks_metabase, parse_metabase
 from gaitlab.recordings.model import Recording
+from gaitlab.recordings.physilog import looks_physilog, parse_physilog
 from gaitlab.recordings.sources import (
     DEFAULT_MAX_BYTES,
     HDF5_MAGIC,
@@ -23,7 +24,7 @@ from gaitlab.recordings.sources import (
 from gaitlab.recordings.tables import decode
 from gaitlab.recordings.wide import PD_FOG_APDM_MAPPING, ColumnMapping, looks_pd_fog, parse_wide
 
-FORMATS = ("canonical", "metabase", "apdm_h5", "wide_csv", "hugadb")
+FORMATS = ("canonical", "metabase", "apdm_h5", "wide_csv", "hugadb", "physilog")
 
 
 def sniff_format(source: Source, column_mapping: ColumnMapping | None = None) -> str:
@@ -43,6 +44,8 @@ def sniff_format(source: Source, column_mapping: ColumnMapping | None = None) ->
     first = lines[0] if lines else ""
     if looks_hugadb(lines):
         return "hugadb"
+    if looks_physilog(lines):
+        return "physilog"
     if looks_metabase(first):
         return "metabase"
     if looks_canonical(first):
@@ -51,8 +54,8 @@ def sniff_format(source: Source, column_mapping: ColumnMapping | None = None) ->
         return "wide_csv"
     raise RecordingImportError(
         f"{source.name}: line 1: unrecognised header {first[:80]!r}; expected GaitLab canonical CSV "
-        "('location,time_s,acc_x_mps2,…'), a MetaBase export ('epoch (ms),…'), HuGaDB ('#Activity'), an APDM "
-        ".h5 file, or a wide CSV with a column mapping"
+        "('location,time_s,acc_x_mps2,…'), a MetaBase export ('epoch (ms),…'), HuGaDB ('#Activity'), a Gait Up "
+        "Physilog export ('Gait Up - Physilog data export'), an APDM .h5 file, or a wide CSV with a column mapping"
     )
 
 
@@ -136,6 +139,7 @@ def load_sources(
     names = [s.name for s in sources]
     warnings = list(notes)
     streams: list[RawStream] = []
+    shared_clock = True
 
     if fmt == "metabase":
         streams, more = parse_metabase(sources, mac_map)
@@ -152,8 +156,11 @@ def load_sources(
         streams = parse_wide(sources[0], column_mapping or PD_FOG_APDM_MAPPING)
     elif fmt == "apdm_h5":
         streams = parse_apdm(sources[0])
+    elif fmt == "physilog":
+        streams, more, shared_clock = parse_physilog(sources)
+        warnings += more
     else:
         for s in sources:
             streams.extend(parse_canonical(s))
-    rec = build_recording(fmt, names, streams, warnings)
+    rec = build_recording(fmt, names, streams, warnings, shared_clock=shared_clock)
     return rec

@@ -16,6 +16,9 @@ from numpy.typing import NDArray
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
+CLOCKS_NOT_SYNCHRONISED = "sensor clocks not synchronised"
+"""How the recording-level warning of a recording with ``shared_clock=False`` begins."""
+
 
 @dataclass(frozen=True)
 class SensorStream:
@@ -65,7 +68,7 @@ class Recording:
     Parameters
     ----------
     format : str
-        ``"canonical"``, ``"metabase"``, ``"apdm_h5"``, ``"wide_csv"`` or ``"hugadb"``.
+        ``"canonical"``, ``"metabase"``, ``"apdm_h5"``, ``"wide_csv"``, ``"hugadb"`` or ``"physilog"``.
     source_files : tuple of str
         File names the recording was read from (zip members as ``archive.zip!member``).
     sample_rate_hz : float
@@ -76,6 +79,11 @@ class Recording:
         Recording-level findings (assumed sample rate, ignored files, unmapped devices, ...).
     device_ids : Mapping[str, str]
         Location → device MAC / serial, when the format carries one.
+    shared_clock : bool
+        True when all sensors' timestamps come from one clock. False when each sensor kept its own clock and
+        the offsets between them are unknown (Physilog exports of several sensors): per-sensor quantities
+        (each foot's strides and heel strikes) hold, timing *between* sensors (left/right step split, double
+        support) does not. Such a recording also carries a warning starting :data:`CLOCKS_NOT_SYNCHRONISED`.
     """
 
     format: str
@@ -84,6 +92,7 @@ class Recording:
     sensors: Mapping[str, SensorStream]
     warnings: tuple[str, ...] = ()
     device_ids: Mapping[str, str] = field(default_factory=dict)
+    shared_clock: bool = True
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "sensors", MappingProxyType(dict(self.sensors)))
