@@ -52,6 +52,19 @@ class ApiError(Exception):
         return self
 
 
+def status_of(exc: BaseException) -> int:
+    """The status the handlers below answer ``exc`` with (the audit trail records the one that was sent)."""
+    if isinstance(exc, ApiError | StarletteHTTPException):
+        return exc.status_code
+    if isinstance(exc, RequestValidationError | DataError):
+        return 422
+    if isinstance(exc, IntegrityError):
+        return 409 if getattr(exc.orig, "sqlstate", None) == "23505" else 422
+    if isinstance(exc, PoolTimeoutError):
+        return 503
+    return 500
+
+
 def _body(error: str, detail: str) -> dict[str, str]:
     return {"error": error, "detail": detail}
 

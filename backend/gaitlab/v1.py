@@ -1,5 +1,6 @@
 """The versioned API ``/api/v1``: every route but sign-in and the OAuth token needs a signed-in user of a
-clinic (or, on the EHR read endpoints, an OAuth bearer token). Routes with patient data are audited."""
+clinic (or, on the EHR read endpoints, an OAuth bearer token). Routes with patient data and the admin routes
+are audited."""
 
 from __future__ import annotations
 
@@ -20,16 +21,14 @@ from gaitlab.users.endpoints import router as users_router
 from gaitlab.visits.endpoints import router as visits_router
 
 router = APIRouter(prefix="/v1")
+for _sub in (auth_router, oauth_router):  # sign-in and tokens write their own entries
+    router.include_router(_sub)
+# Patient data and administration (users, API clients, settings, the audit trail itself): every request
+# leaves audit entries, refusals included (gaitlab.audit.dependencies).
 for _sub in (
-    auth_router,
-    oauth_router,
     users_router,
     audit_router,
     settings_router,
-):
-    router.include_router(_sub)
-# Patient data: every request leaves audit entries (gaitlab.audit.dependencies).
-for _sub in (
     patients_router,
     visits_router,
     recordings_router,

@@ -3,9 +3,15 @@
 from __future__ import annotations
 
 import uuid
+from collections.abc import Callable
 
+from apihelpers import make_visit, upload
 from fastapi import FastAPI
 from fastapi.testclient import TestClient
+from sqlalchemy import select
+from sqlalchemy.orm import Session
+
+from gaitlab.models import AuditEvent
 
 
 def _create(api: TestClient, **fields: object) -> dict:  # type: ignore[type-arg]
@@ -148,3 +154,36 @@ def test_search_needs_the_csrf_header(api: TestClient) -> None:
     finally:
         api.headers["X-CSRF-Token"] = token
     assert api.post("/api/v1/patients/search", json={"q": "Ada"}).json()["total"] == 1
+
+
+def test_an_edit_is_audited_and_a_change_of_body_size_can_reanalyse_the_visits(
+    api: TestClient, walk_csv: bytes, run_jobs: Callable[[], int], db_session: Session
+) -> None:
+    """Issue 23 item 2: the patient's edit leaves an audit entry; the re-analysis queues one new analysis per
+    recording and configuration already analysed, which uses the new height."""
+    visit = make_visit(api)
+    queued = upload(api, visit.visit_id, walk_csv, analyze="true").json()["analysis"]
+    paper = api.post(f"/api/v1/analyses/{queued['id']}/reanalyze", json={"sensors": 2, "method": "paper"})
+    assert paper.status_code == 202
+    run_jobs()
+    edited = api.patch(f"/api/v1/patients/{visit.patient_id}", json={"height_m": 1.9, "diagnosis": "PD"})
+    assert edited.status_code == 200
+    entries = db_session.scalars(
+        select(AuditEvent).where(
+            AuditEvent.patient_id == uuid.UUID(visit.patient_id), AuditEvent.action == "update"
+        )
+    ).all()
+    assert [(e.resource, e.outcome) for e in entries] == [("PATCH /api/v1/patients/{patient_id}", "success")]
+
+    response = api.post(f"/api/v1/patients/{visit.patient_id}/reanalyze")
+    assert response.status_code == 202, response.text
+    again = response.json()["items"]
+    assert sorted((a["sensors"], a["method"]) for a in again) == [(2, "paper"), (4, "best")]
+    assert all(a["status"] == "queued" and a["parameters"]["body"]["height_m"] == 1.9 for a in again)
+    run_jobs()
+    first = api.get(f"/api/v1/analyses/{queued['id']}/result").json()
+    redone = next(a for a in again if a["sensors"] == 4)
+    second = api.get(f"/api/v1/analyses/{redone['id']}/result").json()
+    assert first["analysis"]["parameters"]["body"]["height_m"] == 1.7, "the earlier result is kept"
+    assert second["summary"]["step_length_m"] != first["summary"]["step_length_m"]
+    assert api.post(f"/api/v1/patients/{uuid.uuid4()}/reanalyze").status_code == 404

@@ -205,3 +205,44 @@ def test_a_recording_cannot_lose_its_blob(api: TestClient, walk_csv: bytes, db_s
     assert RawStore().delete_unreferenced(db_session, [rec["sha256"]]) == []  # still referenced
     with pytest.raises(IntegrityError), db_session.begin_nested():
         db_session.execute(text("DELETE FROM raw_blob WHERE sha256 = :s"), {"s": rec["sha256"]})
+
+
+def test_the_same_bytes_for_another_patient_name_the_patient_and_need_a_confirmation(
+    api: TestClient, walk_csv: bytes
+) -> None:
+    """Issue 23 item 3: a recording filed for patient A, uploaded again from patient B's visit, names A and
+    its visit, and its analysis is refused (409) from B's visit unless the clinician confirms."""
+    first = make_visit(api, mrn="MRN-A")
+    assert upload(api, first.visit_id, walk_csv).status_code == 201
+    patient_b = api.post("/api/v1/patients", json={"mrn": "MRN-B", "name": "Bea Other"}).json()
+    visit_b = api.post(
+        f"/api/v1/patients/{patient_b['id']}/visits", json={"visit_at": "2026-04-01T09:00:00+00:00"}
+    ).json()
+    again = upload(api, visit_b["id"], walk_csv)
+    assert again.status_code == 200
+    body = again.json()
+    assert body["duplicate"] is True
+    other = body["other_patient"]
+    assert (other["patient_id"], other["patient_name"], other["patient_mrn"]) == (
+        first.patient_id,
+        "Ada Example",
+        "MRN-A",
+    )
+    assert other["visit_id"] == first.visit_id
+    assert other["visit_at"].startswith("2026-03-01T10:00:00")
+    assert other["condition"] == "medication ON"
+
+    url = f"/api/v1/recordings/{body['recording']['id']}/analyses"
+    refused = api.post(url, json={"visit_id": visit_b["id"]})
+    assert refused.status_code == 409, refused.text
+    assert refused.json()["error"] == "other_patient"
+    assert "Ada Example (MRN MRN-A)" in refused.json()["detail"]
+    assert "2026-03-01 10:00 UTC" in refused.json()["detail"]
+    assert api.get(url).json()["items"] == [], "nothing queued"
+    confirmed = api.post(url, json={"visit_id": visit_b["id"], "confirm_other_patient": True})
+    assert confirmed.status_code == 202, confirmed.text
+    # from the recording's own visit (or its own patient's) no confirmation is asked
+    assert api.post(url, json={"visit_id": first.visit_id}).status_code == 202
+    # the same patient uploading again: no other patient to name
+    same = upload(api, make_visit(api, mrn="MRN-A", when="2026-05-01T10:00:00+00:00").visit_id, walk_csv)
+    assert same.json()["other_patient"] is None

@@ -7,6 +7,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from sqlalchemy import delete, insert, select
+from sqlalchemy.dialects.postgresql import distinct_on
 from sqlalchemy.orm import Session
 
 from gaitlab.models import Analysis, AnalysisTrace, Patient, Recording, Step, Visit
@@ -36,6 +37,26 @@ def for_recording(session: Session, clinic_id: uuid.UUID, recording_id: uuid.UUI
             select(Analysis)
             .where(Analysis.clinic_id == clinic_id, Analysis.recording_id == recording_id)
             .order_by(Analysis.created_at.desc(), Analysis.id)
+        ).all()
+    )
+
+
+def latest_done_of_patient(session: Session, clinic_id: uuid.UUID, patient_id: uuid.UUID) -> list[Analysis]:
+    """The newest finished analysis of each (recording, configuration, method) of a patient's visits."""
+    return list(
+        session.scalars(
+            select(Analysis)
+            .join(Recording, Recording.id == Analysis.recording_id)
+            .join(Visit, Visit.id == Recording.visit_id)
+            .where(Visit.patient_id == patient_id, Analysis.clinic_id == clinic_id, Analysis.status == "done")
+            .ext(distinct_on(Analysis.recording_id, Analysis.sensors, Analysis.thigh, Analysis.method))
+            .order_by(
+                Analysis.recording_id,
+                Analysis.sensors,
+                Analysis.thigh,
+                Analysis.method,
+                Analysis.created_at.desc(),
+            )
         ).all()
     )
 

@@ -39,6 +39,19 @@ class AnalysisIn(BaseModel):
         "proposed locations of the upload",
         examples=[{"device_EB942CED9472": "left_shank", "device_C81F3D2E1A07": "right_shank"}],
     )
+    visit_id: uuid.UUID | None = Field(
+        default=None,
+        description="The visit the analysis is started from (the upload wizard's). When the recording is filed "
+        "with another patient's visit (the same bytes were uploaded for them before), the request is refused "
+        "with 409 unless `confirm_other_patient` is true",
+        examples=[None],
+    )
+    confirm_other_patient: bool = Field(
+        default=False,
+        description="True: analyse the recording for the patient it is filed with although `visit_id` is "
+        "another patient's visit (an explicit choice; it is almost always a wrong file)",
+        examples=[False],
+    )
 
 
 class ReanalysisIn(BaseModel):

@@ -6,8 +6,6 @@ transactions are opened by :mod:`gaitlab.analyses.tasks`.
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 import uuid
 from collections.abc import Mapping
@@ -38,6 +36,7 @@ from gaitlab.analyses.schemas import (
     Traces,
 )
 from gaitlab.auth.service import CurrentUser
+from gaitlab.csv_export import Fixed, csv_text
 from gaitlab.errors import ApiError
 from gaitlab.models import Analysis, AnalysisTrace, Patient, Recording
 from gaitlab.recordings import ColumnMapping, load_bytes
@@ -240,21 +239,21 @@ def result(session: Session, user: CurrentUser, analysis_id: uuid.UUID) -> dict[
 def steps_csv(session: Session, user: CurrentUser, analysis_id: uuid.UUID) -> str:
     analysis = get_analysis(session, user, analysis_id)
     _require_done(analysis)
-    out = io.StringIO()
-    writer = csv.writer(out, lineterminator="\n")
-    writer.writerow(["index", "side", "heel_strike_s", "length_m", "duration_s", "flags"])
-    for s in step_rows(session, analysis):
-        writer.writerow(
+    return csv_text(
+        ["index", "side", "heel_strike_s", "length_m", "duration_s", "flags"],
+        (
             [
                 s.index,
                 s.side,
-                f"{s.heel_strike_s:.3f}",
-                "" if s.length_m is None else f"{s.length_m:.4f}",
-                "" if s.duration_s is None else f"{s.duration_s:.4f}",
+                Fixed(s.heel_strike_s, 3),
+                None if s.length_m is None else Fixed(s.length_m, 4),
+                None if s.duration_s is None else Fixed(s.duration_s, 4),
                 ";".join(s.flags),
             ]
-        )
-    return out.getvalue()
+            for s in step_rows(session, analysis)
+        ),
+        lineterminator="\n",
+    )
 
 
 def compare(session: Session, user: CurrentUser, recording: Recording) -> Comparison:

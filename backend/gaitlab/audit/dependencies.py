@@ -25,7 +25,6 @@ from datetime import UTC, datetime, timedelta
 from typing import Annotated, Any
 
 from fastapi import Depends, Request
-from fastapi.exceptions import RequestValidationError
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
@@ -33,10 +32,13 @@ from gaitlab.audit import service, throttle
 from gaitlab.auth.service import CurrentUser, UnauthenticatedAs
 from gaitlab.config import Settings
 from gaitlab.db import UnitOfWork, get_units
+from gaitlab.errors import status_of
 from gaitlab.models import Analysis, Patient, Recording, Visit
 from gaitlab.web import SessionDep, SettingsDep
 
 _ID_PARAMS = ("patient_id", "visit_id", "recording_id", "analysis_id")
+_ADMIN_ID_PARAMS = ("user_id", "api_client_id", "template_id", "device_id")
+"""Ids of the admin routes: recorded as the entry's ``resource_id`` (they name no patient)."""
 
 
 @dataclass
@@ -113,13 +115,6 @@ def _target(session: Session, request: Request) -> Target | None:
     return None
 
 
-def _status_of(exc: Exception) -> int:
-    if isinstance(exc, RequestValidationError):
-        return 422
-    status = getattr(exc, "status_code", None)
-    return status if isinstance(status, int) else 500
-
-
 def _limits(settings: Settings) -> throttle.Limits:
     return throttle.Limits(
         per_ip=settings.audit_denied_per_ip,
@@ -130,6 +125,55 @@ def _limits(settings: Settings) -> throttle.Limits:
 
 def _client_ip(request: Request) -> str:
     return request.client.host if request.client else "unknown"
+
+
+def record_anonymous(
+    own: Session,
+    settings: Settings,
+    *,
+    source_ip: str,
+    clinic_id: uuid.UUID | None,
+    actor_label: str | None,
+    action: str,
+    resource: str,
+    status_code: int,
+    outcome: str,
+    resource_id: str | None = None,
+    patient_id: uuid.UUID | None = None,
+) -> None:
+    """The entry of a refused request with no identity (a denied request, a failed sign-in), in ``own``.
+
+    Every such entry passes the one anonymous limit (:mod:`gaitlab.audit.throttle`): beyond it the request is
+    only counted, and the counts are written as ``throttled`` entries when their window is over."""
+    decision = throttle.admit(own, source_ip, datetime.now(UTC), _limits(settings))
+    for summary in decision.summaries:
+        where = f"from {summary.address}" if summary.address else "from all addresses together"
+        service.record(
+            own,
+            actor=None,
+            action="throttled",
+            resource=f"{summary.count} further denied anonymous requests {where}, counted, not itemised, "
+            f"{summary.since.isoformat(timespec='seconds')} to {summary.until.isoformat(timespec='seconds')}",
+            resource_id=summary.key[:100],
+            outcome="denied",
+            status_code=429,
+            source_ip=summary.address,
+        )
+    if not decision.itemise:
+        return
+    service.record(
+        own,
+        actor=None,
+        actor_label=actor_label,
+        clinic_id=clinic_id,
+        patient_ids=[patient_id],
+        action=action,
+        resource=resource,
+        resource_id=resource_id,
+        outcome=outcome,
+        status_code=status_code,
+        source_ip=source_ip,
+    )
 
 
 def record_refusal(request: Request, own: Session, settings: Settings, action: str, status: int) -> None:
@@ -144,31 +188,13 @@ def record_refusal(request: Request, own: Session, settings: Settings, action: s
         "source_ip": _client_ip(request),
     }
     if actor is None:
-        decision = throttle.admit(own, _client_ip(request), datetime.now(UTC), _limits(settings))
-        for summary in decision.summaries:
-            where = f"from {summary.address}" if summary.address else "from all addresses together"
-            service.record(
-                own,
-                actor=None,
-                action="throttled",
-                resource=f"{summary.count} further denied anonymous requests {where}, counted, not itemised, "
-                f"{summary.since.isoformat(timespec='seconds')} to {summary.until.isoformat(timespec='seconds')}",
-                resource_id=summary.key[:100],
-                outcome="denied",
-                status_code=429,
-                source_ip=summary.address,
-            )
-        if not decision.itemise:
-            return
         claimed: UnauthenticatedAs | None = getattr(request.state, "unauthenticated_as", None)
-        clinic_id = target.clinic_id if target else (claimed.clinic_id if claimed else None)
-        label = f"expired session of {claimed.email}" if claimed else None
-        service.record(
+        record_anonymous(
             own,
-            actor=None,
-            actor_label=label,
-            clinic_id=clinic_id,
-            patient_ids=[target.patient_id if target else None],
+            settings,
+            clinic_id=target.clinic_id if target else (claimed.clinic_id if claimed else None),
+            actor_label=f"expired session of {claimed.email}" if claimed else None,
+            patient_id=target.patient_id if target else None,
             outcome="denied",
             **common,
         )
@@ -210,7 +236,7 @@ def audited(
         session.rollback()
         action = ctx.action or service.ACTIONS.get(request.method, request.method.lower())
         with units() as own:
-            record_refusal(request, own, settings, action, _status_of(exc))
+            record_refusal(request, own, settings, action, status_of(exc))
         raise
     actor = getattr(request.state, "actor", None)
     if actor is None:  # pragma: no cover - every audited route authenticates
@@ -242,7 +268,7 @@ def _resource(request: Request) -> str:
 
 
 def _resource_id(request: Request) -> str | None:
-    for param in _ID_PARAMS:
+    for param in (*_ID_PARAMS, *_ADMIN_ID_PARAMS):
         if param in request.path_params:
             return str(request.path_params[param])
     return None

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import csv
-import io
 import uuid
 from datetime import UTC, datetime
 from typing import Annotated, Any
@@ -16,6 +14,7 @@ from sqlalchemy.orm import Session
 
 from gaitlab.audit import service
 from gaitlab.auth.dependencies import AdminDep
+from gaitlab.csv_export import Cell, csv_text
 from gaitlab.errors import ErrorOut
 from gaitlab.fhir import FHIR_JSON
 from gaitlab.models import AuditEvent
@@ -55,9 +54,9 @@ class AuditPage(BaseModel):
 
 
 class AuditVerification(BaseModel):
-    ok: bool = Field(description="The whole chain is intact")
-    checked: int = Field(description="Entries checked")
-    first_bad_id: int | None = Field(description="The first entry that does not match")
+    ok: bool = Field(description="The chain is intact up to the clinic's last entry")
+    checked: int = Field(description="The clinic's entries checked")
+    first_bad_id: int | None = Field(description="The clinic's first entry that cannot be trusted")
     reason: str | None
 
 
@@ -96,6 +95,15 @@ def list_audit(
 _CSV_FIELDS = [*AuditEventOut.model_fields, "prev_hash"]
 
 
+def _csv_value(value: object) -> Cell:
+    """A stored value as a CSV cell (text that could start a formula is defused by ``csv_text``)."""
+    if isinstance(value, datetime):
+        return value.astimezone(UTC).isoformat()
+    if value is None or isinstance(value, int | float | str):
+        return value
+    return str(value)
+
+
 @router.get(
     "/export.csv",
     summary="Export the audit trail as CSV (admin)",
@@ -104,19 +112,12 @@ _CSV_FIELDS = [*AuditEventOut.model_fields, "prev_hash"]
 )
 def export_csv(session: SessionDep, admin: AdminDep, patient_id: PatientFilter = None) -> Response:
     rows, _ = _rows(session, admin.clinic_id, patient_id, None, 0)
-    out = io.StringIO()
-    writer = csv.writer(out)
-    writer.writerow(_CSV_FIELDS)
-    for r in reversed(rows):
-        values = [getattr(r, f) for f in _CSV_FIELDS]
-        writer.writerow(
-            [
-                v.astimezone(UTC).isoformat() if isinstance(v, datetime) else ("" if v is None else v)
-                for v in values
-            ]
-        )
+    text = csv_text(
+        _CSV_FIELDS,
+        ([_csv_value(getattr(r, f)) for f in _CSV_FIELDS] for r in reversed(rows)),
+    )
     return Response(
-        out.getvalue(),
+        text,
         media_type="text/csv; charset=utf-8",
         headers={"Content-Disposition": 'attachment; filename="audit.csv"'},
     )
@@ -195,11 +196,14 @@ def export_fhir(session: SessionDep, admin: AdminDep, patient_id: PatientFilter 
 @router.get(
     "/verify",
     response_model=AuditVerification,
-    summary="Check the hash chain of the whole audit trail (admin)",
+    summary="Check the hash chain of your clinic's audit trail (admin)",
+    description="Recomputes the whole chain (it runs through every clinic's entries), but counts and names only "
+    "your clinic's entries: `checked` is how many of them were verified, `first_bad_id` the first of them that "
+    "cannot be trusted (its own contents, or a break in the chain before it at another clinic's entry).",
     responses=_403,
 )
 def verify(session: SessionDep, admin: AdminDep) -> AuditVerification:
-    result = service.verify(session)
+    result = service.verify(session, clinic_id=admin.clinic_id)
     return AuditVerification(
         ok=result.ok, checked=result.checked, first_bad_id=result.first_bad_id, reason=result.reason
     )

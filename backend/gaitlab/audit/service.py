@@ -134,11 +134,17 @@ class Verification:
     reason: str | None
 
 
-def verify(session: Session, batch: int = 5000) -> Verification:
-    """Walk the whole chain in ``id`` order and recompute every hash."""
+def verify(session: Session, batch: int = 5000, clinic_id: uuid.UUID | None = None) -> Verification:
+    """Walk the whole chain in ``id`` order and recompute every hash.
+
+    With ``clinic_id`` the answer is about that clinic's entries only: the walk still covers every entry (the
+    chain runs through all clinics, and only it shows a removed or inserted row), but ``checked`` counts the
+    clinic's entries, and a break at another clinic's entry is reported without its id — as the loss of trust
+    in the clinic's entries after it (none after it: the clinic's entries are intact)."""
     prev = GENESIS
     checked = 0
     last_id = -1
+    foreign_break: str | None = None
     while True:
         rows: Iterable[AuditEvent] = session.scalars(
             select(AuditEvent).where(AuditEvent.id > last_id).order_by(AuditEvent.id).limit(batch)
@@ -146,12 +152,24 @@ def verify(session: Session, batch: int = 5000) -> Verification:
         got = 0
         for event in rows:
             got += 1
+            mine = clinic_id is None or event.clinic_id == clinic_id
+            if mine and foreign_break is not None:
+                return Verification(False, checked, event.id, foreign_break)
+            reason = None
             if event.prev_hash != prev:
-                return Verification(False, checked, event.id, "prev_hash does not match the previous entry")
-            if chain_hash(prev, event) != event.hash:
-                return Verification(False, checked, event.id, "the entry's contents do not match its hash")
+                reason = "prev_hash does not match the previous entry"
+            elif chain_hash(prev, event) != event.hash:
+                reason = "the entry's contents do not match its hash"
+            if reason is not None:
+                if mine:
+                    return Verification(False, checked, event.id, reason)
+                foreign_break = (
+                    "the chain is broken at an entry of another clinic before this one, so this entry and "
+                    "the later ones cannot be verified"
+                )
+                # Keep walking from the stored hash: only the clinic's own later entries are reported.
             prev = event.hash
             last_id = event.id
-            checked += 1
+            checked += 1 if mine else 0
         if got < batch:
             return Verification(True, checked, None, None)

@@ -9,6 +9,7 @@ from typing import Annotated
 from fastapi import APIRouter, Depends, Request, Response, status
 
 from gaitlab.audit import service as audit
+from gaitlab.audit.dependencies import record_anonymous
 from gaitlab.auth import repository, service, throttle
 from gaitlab.auth.dependencies import CSRF_COOKIE, SESSION_COOKIE, UserDep, client_ip
 from gaitlab.auth.schemas import LoginIn, MeOut, TotpConfirmIn, TotpEnrolmentOut
@@ -78,9 +79,11 @@ def login(
         with units() as own:
             if exc.error == "invalid_credentials":
                 throttle.failed(own, body.email, ip, now, _limits(settings))
-            audit.record(
+            # In the clinic of the account tried (its admin sees it), within the one anonymous-entry limit.
+            record_anonymous(
                 own,
-                actor=None,
+                settings,
+                clinic_id=repository.clinic_of_email(own, body.email.strip().lower()),
                 actor_label=body.email.strip().lower()[:320],
                 action="login",
                 resource="POST /api/v1/auth/login",

@@ -15,6 +15,11 @@ def user_by_email(session: Session, email: str) -> User | None:
     return session.scalars(select(User).where(User.email == email)).first()
 
 
+def clinic_of_email(session: Session, email: str) -> uuid.UUID | None:
+    """The clinic of the account of an e-mail, active or not (whose admin sees a failed sign-in to it)."""
+    return session.scalar(select(User.clinic_id).where(User.email == email))
+
+
 def add_session(
     session: Session, user_id: uuid.UUID, token_sha256: str, now: datetime, expires: datetime, mfa: bool
 ) -> None:

@@ -7,12 +7,14 @@ from typing import Annotated
 
 from fastapi import APIRouter, Depends, Query, Request, Response, status
 
+from gaitlab.analyses import service as analyses_service
+from gaitlab.analyses.schemas import AnalysisList, AnalysisOut
 from gaitlab.audit.dependencies import AuditDep
 from gaitlab.auth.dependencies import ReaderDep, WriterDep
 from gaitlab.errors import ApiError, ErrorOut
 from gaitlab.patients import service
 from gaitlab.patients.schemas import PatientIn, PatientOut, PatientPage, PatientPatch, PatientSearch
-from gaitlab.web import Responses, SessionDep
+from gaitlab.web import Responses, SessionDep, SettingsDep
 
 router = APIRouter(prefix="/patients", tags=["patients"])
 _404: Responses = {404: {"model": ErrorOut, "description": "No such patient in your clinic"}}
@@ -95,6 +97,24 @@ def update_patient(
     patient_id: uuid.UUID, body: PatientPatch, session: SessionDep, user: WriterDep
 ) -> PatientOut:
     return PatientOut.model_validate(service.update_patient(session, user, patient_id, body))
+
+
+@router.post(
+    "/{patient_id}/reanalyze",
+    response_model=AnalysisList,
+    status_code=status.HTTP_202_ACCEPTED,
+    summary="Analyse the patient's recordings again (after a change of body size)",
+    description="Queues a new analysis of each of the patient's recordings in every configuration and method "
+    "it has a finished analysis in, with the same sensor mapping and the patient's current height and "
+    "segment lengths. The earlier analyses and their results stay unchanged. Returns the queued analyses.",
+    responses=_404,
+)
+def reanalyze_patient(
+    patient_id: uuid.UUID, session: SessionDep, user: WriterDep, settings: SettingsDep
+) -> AnalysisList:
+    patient = service.get_patient(session, user, patient_id)
+    queued = analyses_service.reanalyze_patient(session, user, patient, settings.trace_rate_hz)
+    return AnalysisList(items=[AnalysisOut.model_validate(a) for a in queued])
 
 
 @router.delete(

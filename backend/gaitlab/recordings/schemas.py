@@ -52,11 +52,27 @@ class RecordingOut(BaseModel):
     uploaded_at: datetime = Field(description="When")
 
 
+class FiledWith(BaseModel):
+    """Whose recording a duplicate upload found: the patient and visit the bytes were filed with first."""
+
+    patient_id: uuid.UUID = Field(description="The patient the recording belongs to")
+    patient_name: str = Field(description="Their name", examples=["Ada Example"])
+    patient_mrn: str = Field(description="Their medical record number", examples=["MRN-000123"])
+    visit_id: uuid.UUID = Field(description="The visit it is filed with")
+    visit_at: datetime = Field(description="When that visit took place")
+    condition: str | None = Field(description="That visit's condition", examples=["medication ON"])
+
+
 class RecordingUploadOut(BaseModel):
     recording: RecordingOut
     duplicate: bool = Field(
         description="True when these bytes were already uploaded: the existing recording is returned",
         examples=[False],
+    )
+    other_patient: FiledWith | None = Field(
+        default=None,
+        description="Set when the duplicate is filed with another patient than the visit uploaded to: whose "
+        "it is. Starting its analysis from this visit then needs `confirm_other_patient: true`",
     )
     analysis: AnalysisOut | None = Field(description="The analysis queued with the upload (analyze=true)")
 

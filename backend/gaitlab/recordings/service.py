@@ -15,15 +15,16 @@ from dataclasses import dataclass
 from sqlalchemy.orm import Session
 
 from gaitcore.conventions import LEG_LOCATIONS
+from gaitlab.analyses import repository as analyses_repository
 from gaitlab.analyses import service as analyses_service
 from gaitlab.analyses.schemas import AnalysisIn, AnalysisOut
 from gaitlab.auth.service import CurrentUser
 from gaitlab.errors import ApiError
 from gaitlab.idempotency import service as idempotency
-from gaitlab.models import Analysis, Recording
+from gaitlab.models import Analysis, Recording, Visit
 from gaitlab.recordings import ColumnMapping, RecordingImportError, load_bytes, repository
 from gaitlab.recordings import Recording as ImportedRecording
-from gaitlab.recordings.schemas import RecordingOut, RecordingUploadOut
+from gaitlab.recordings.schemas import FiledWith, RecordingOut, RecordingUploadOut
 from gaitlab.recordings.storage import RawStore, StagedUpload
 from gaitlab.settings import service as settings_service
 from gaitlab.visits.service import get_visit
@@ -130,6 +131,21 @@ def remember_mapping(
     )
 
 
+def _other_patient(session: Session, recording: Recording, visit: Visit) -> FiledWith | None:
+    """Whose the recording is when it is filed with another patient than ``visit``'s (None: the same one)."""
+    _, filed, patient = analyses_repository.recording_context(session, recording.id)
+    if patient.id == visit.patient_id:
+        return None
+    return FiledWith(
+        patient_id=patient.id,
+        patient_name=patient.name,
+        patient_mrn=patient.mrn,
+        visit_id=filed.id,
+        visit_at=filed.visit_at,
+        condition=filed.condition,
+    )
+
+
 def upload_recording(
     session: Session, user: CurrentUser, store: RawStore, req: UploadRequest
 ) -> RecordingUploadOut:
@@ -181,6 +197,7 @@ def upload_recording(
     out = RecordingUploadOut(
         recording=RecordingOut.model_validate(recording),
         duplicate=not created,
+        other_patient=None if created else _other_patient(session, recording, visit),
         analysis=None if analysis is None else AnalysisOut.model_validate(analysis),
     )
     stored = idempotency.remember(

@@ -116,6 +116,26 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/v1/api-clients/{api_client_id}/revoke": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Revoke an EHR API client and all its tokens (admin)
+         * @description From now on its secret gets no token and every token it holds is refused (401), also those not yet expired. The client stays listed (and in the audit trail); revoking it again changes nothing.
+         */
+        post: operations["revoke_api_client_api_v1_api_clients__api_client_id__revoke_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/v1/audit": {
         parameters: {
             query?: never;
@@ -174,7 +194,10 @@ export interface paths {
             path?: never;
             cookie?: never;
         };
-        /** Check the hash chain of the whole audit trail (admin) */
+        /**
+         * Check the hash chain of your clinic's audit trail (admin)
+         * @description Recomputes the whole chain (it runs through every clinic's entries), but counts and names only your clinic's entries: `checked` is how many of them were verified, `first_bad_id` the first of them that cannot be trusted (its own contents, or a break in the chain before it at another clinic's entry).
+         */
         get: operations["verify_api_v1_audit_verify_get"];
         put?: never;
         post?: never;
@@ -252,7 +275,7 @@ export interface paths {
         put?: never;
         /**
          * Start TOTP enrolment
-         * @description Creates a new TOTP secret for the signed-in user and returns its provisioning URI. It is used from the next sign-in once confirmed with `POST /api/v1/auth/totp/confirm`. Starting again replaces the secret (and disables TOTP until it is confirmed).
+         * @description Creates a new pending TOTP secret for the signed-in user and returns its provisioning URI. Needs the password and, when the account already has a confirmed authenticator, a current code of it. The authenticator in use stays valid until the new one is confirmed with `POST /api/v1/auth/totp/confirm`; starting again replaces the pending secret. Wrong passwords or codes count as failed sign-ins (back-off, 429).
          */
         post: operations["enrol_totp_api_v1_auth_totp_post"];
         delete?: never;
@@ -270,7 +293,10 @@ export interface paths {
         };
         get?: never;
         put?: never;
-        /** Confirm TOTP enrolment */
+        /**
+         * Confirm TOTP enrolment
+         * @description Makes the pending secret the account's authenticator once a code of it matches (ASCII digits). Wrong codes count as failed sign-ins (back-off, 429).
+         */
         post: operations["confirm_totp_api_v1_auth_totp_confirm_post"];
         delete?: never;
         options?: never;
@@ -395,6 +421,26 @@ export interface paths {
          * @description Sends a `transaction` Bundle of conditional creates (idempotent: a resubmission creates nothing new) to the configured `EHR_FHIR_BASE_URL`.
          */
         post: operations["push_patient_api_v1_patients__patient_id__fhir_push_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/patients/{patient_id}/reanalyze": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Analyse the patient's recordings again (after a change of body size)
+         * @description Queues a new analysis of each of the patient's recordings in every configuration and method it has a finished analysis in, with the same sensor mapping and the patient's current height and segment lengths. The earlier analyses and their results stay unchanged. Returns the queued analyses.
+         */
+        post: operations["reanalyze_patient_api_v1_patients__patient_id__reanalyze_post"];
         delete?: never;
         options?: never;
         head?: never;
@@ -633,6 +679,27 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/v1/settings/trends": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * What the clinic's trends and reports show
+         * @description The sensor configuration and method trends, reports and FHIR exports use (other analyses stay on the session's comparison panel), and the minimum of steps behind a reliable mean.
+         */
+        get: operations["get_trend_settings_api_v1_settings_trends_get"];
+        /** Choose what the clinic's trends and reports show (admin) */
+        put: operations["put_trend_settings_api_v1_settings_trends_put"];
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/v1/users": {
         parameters: {
             query?: never;
@@ -645,6 +712,66 @@ export interface paths {
         put?: never;
         /** Create a user of your clinic (admin) */
         post: operations["create_user_api_v1_users_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/users/{user_id}/deactivate": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Deactivate a user of your clinic (admin)
+         * @description The user is signed out everywhere at once and cannot sign in until reactivated; the account and its audit entries stay. Deactivating a deactivated user changes nothing.
+         */
+        post: operations["deactivate_user_api_v1_users__user_id__deactivate_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/users/{user_id}/reactivate": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Reactivate a deactivated user (admin)
+         * @description The user may sign in again (with the same password and TOTP factor).
+         */
+        post: operations["reactivate_user_api_v1_users__user_id__reactivate_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/v1/users/{user_id}/totp-reset": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Reset a user's TOTP (admin)
+         * @description For a lost or stolen authenticator: the factor and any enrolment in progress are removed and the user is signed out everywhere. They sign in with the password and enrol again (an admin has no admin rights until then).
+         */
+        post: operations["reset_user_totp_api_v1_users__user_id__totp_reset_post"];
         delete?: never;
         options?: never;
         head?: never;
@@ -720,6 +847,13 @@ export interface components {
          */
         AnalysisIn: {
             /**
+             * Confirm Other Patient
+             * @description True: analyse the recording for the patient it is filed with although `visit_id` is another patient's visit (an explicit choice; it is almost always a wrong file)
+             * @default false
+             * @example false
+             */
+            confirm_other_patient: boolean;
+            /**
              * Mapping
              * @description Sensor name in the recording → leg location (null: ignore the sensor). Default: the proposed locations of the upload
              * @example {
@@ -751,6 +885,12 @@ export interface components {
              * @example null
              */
             thigh?: ("left" | "right") | null;
+            /**
+             * Visit Id
+             * @description The visit the analysis is started from (the upload wizard's). When the recording is filed with another patient's visit (the same bytes were uploaded for them before), the request is refused with 409 unless `confirm_other_patient` is true
+             * @example null
+             */
+            visit_id?: string | null;
         };
         /** AnalysisList */
         AnalysisList: {
@@ -880,6 +1020,11 @@ export interface components {
         };
         /** ApiClientCreated */
         ApiClientCreated: {
+            /**
+             * Active
+             * @description The client may get tokens and its tokens are accepted
+             */
+            active: boolean;
             /** Client Id */
             client_id: string;
             /**
@@ -899,6 +1044,11 @@ export interface components {
             id: string;
             /** Name */
             name: string;
+            /**
+             * Revoked At
+             * @description When an admin revoked the client
+             */
+            revoked_at: string | null;
             /** Scopes */
             scopes: string[];
         };
@@ -927,6 +1077,11 @@ export interface components {
         };
         /** ApiClientOut */
         ApiClientOut: {
+            /**
+             * Active
+             * @description The client may get tokens and its tokens are accepted
+             */
+            active: boolean;
             /** Client Id */
             client_id: string;
             /**
@@ -941,6 +1096,11 @@ export interface components {
             id: string;
             /** Name */
             name: string;
+            /**
+             * Revoked At
+             * @description When an admin revoked the client
+             */
+            revoked_at: string | null;
             /** Scopes */
             scopes: string[];
         };
@@ -1007,17 +1167,17 @@ export interface components {
         AuditVerification: {
             /**
              * Checked
-             * @description Entries checked
+             * @description The clinic's entries checked
              */
             checked: number;
             /**
              * First Bad Id
-             * @description The first entry that does not match
+             * @description The clinic's first entry that cannot be trusted
              */
             first_bad_id: number | null;
             /**
              * Ok
-             * @description The whole chain is intact
+             * @description The chain is intact up to the clinic's last entry
              */
             ok: boolean;
             /** Reason */
@@ -1222,6 +1382,69 @@ export interface components {
              */
             error: string;
         };
+        /** Exclusion */
+        Exclusion: {
+            /**
+             * Count
+             * @description Steps carrying it (a step may carry several)
+             * @example 71
+             */
+            count: number;
+            /**
+             * Flag
+             * @description Step flag that kept steps out of the means
+             * @example turning
+             */
+            flag: string;
+            /**
+             * Label
+             * @description The reason in words
+             * @example turning
+             */
+            label: string;
+        };
+        /**
+         * FiledWith
+         * @description Whose recording a duplicate upload found: the patient and visit the bytes were filed with first.
+         */
+        FiledWith: {
+            /**
+             * Condition
+             * @description That visit's condition
+             * @example medication ON
+             */
+            condition: string | null;
+            /**
+             * Patient Id
+             * Format: uuid
+             * @description The patient the recording belongs to
+             */
+            patient_id: string;
+            /**
+             * Patient Mrn
+             * @description Their medical record number
+             * @example MRN-000123
+             */
+            patient_mrn: string;
+            /**
+             * Patient Name
+             * @description Their name
+             * @example Ada Example
+             */
+            patient_name: string;
+            /**
+             * Visit At
+             * Format: date-time
+             * @description When that visit took place
+             */
+            visit_at: string;
+            /**
+             * Visit Id
+             * Format: uuid
+             * @description The visit it is filed with
+             */
+            visit_id: string;
+        };
         /** HealthOut */
         HealthOut: {
             database: components["schemas"]["DatabaseHealth"];
@@ -1253,7 +1476,7 @@ export interface components {
             password: string;
             /**
              * Totp
-             * @description The 6-digit code of the authenticator app (accounts with TOTP; admins must have it)
+             * @description The 6-digit code (ASCII digits) of the authenticator app (accounts with TOTP; admins must have it)
              * @example 123456
              */
             totp?: string | null;
@@ -1341,7 +1564,7 @@ export interface components {
             metric: string;
             /**
              * Series
-             * @description One series per configuration, never mixed
+             * @description One series per configuration, condition and test: visits are compared like with like
              */
             series: components["schemas"]["TrendSeries"][];
             /**
@@ -1884,6 +2107,8 @@ export interface components {
              * @example false
              */
             duplicate: boolean;
+            /** @description Set when the duplicate is filed with another patient than the visit uploaded to: whose it is. Starting its analysis from this visit then needs `confirm_other_patient: true` */
+            other_patient?: components["schemas"]["FiledWith"] | null;
             recording: components["schemas"]["RecordingOut"];
         };
         /** SegmentTraces */
@@ -2081,10 +2306,24 @@ export interface components {
         TotpConfirmIn: {
             /**
              * Code
-             * @description A current code of the app
+             * @description A current code of the app (ASCII digits)
              * @example 123456
              */
             code: string;
+        };
+        /** TotpEnrolIn */
+        TotpEnrolIn: {
+            /**
+             * Code
+             * @description A current code of the authenticator in use (needed when the account has one)
+             * @example 123456
+             */
+            code?: string | null;
+            /**
+             * Password
+             * @description The account's password (re-authentication)
+             */
+            password: string;
         };
         /** TotpEnrolmentOut */
         TotpEnrolmentOut: {
@@ -2129,6 +2368,60 @@ export interface components {
              */
             time_s: (number | null)[];
         };
+        /**
+         * TrendAnalysis
+         * @description What one visit's values rest on: the steps used and found, why the others were left out, warnings.
+         */
+        TrendAnalysis: {
+            /**
+             * Analysis Id
+             * Format: uuid
+             */
+            analysis_id: string;
+            config: components["schemas"]["SeriesConfig"];
+            /**
+             * Config Label
+             * @example 4 sensors (shanks and thighs), default method
+             */
+            config_label: string;
+            /**
+             * Exclusions
+             * @description Why steps were left out, most frequent first
+             */
+            exclusions: components["schemas"]["Exclusion"][];
+            /**
+             * N Steps Found
+             * @description Every step found in the recording
+             * @example 116
+             */
+            n_steps_found: number | null;
+            /**
+             * N Steps Used
+             * @description The steps the means rest on
+             * @example 35
+             */
+            n_steps_used: number | null;
+            /**
+             * Reliable
+             * @description At least the clinic's minimum of steps (``settings.min_steps_for_mean``) in the means
+             */
+            reliable: boolean;
+            /**
+             * Sides Swapped
+             * @description Left and right exchange their step lengths inside the recording (null: not checked, an older analysis); its left/right values and asymmetry are then left out
+             */
+            sides_swapped: boolean | null;
+            /**
+             * Visit Id
+             * Format: uuid
+             */
+            visit_id: string;
+            /**
+             * Warnings
+             * @description The session's data-quality warnings (assumed sample rate, identical columns, clipping, a duplicated-looking sensor, a left/right swap, …)
+             */
+            warnings: string[];
+        };
         /** TrendPoint */
         TrendPoint: {
             /**
@@ -2139,10 +2432,21 @@ export interface components {
             analysis_id: string;
             /**
              * Change
-             * @description Change from the previous point of the same series
+             * @description Change from the previous reliable point of the same series (same configuration, condition and test); null for the first one and for unreliable points
              * @example 0.041
              */
             change: number | null;
+            /**
+             * Change Margin
+             * @description 95 % margin of the change (1.96 × the two visits' uncertainties combined): a smaller change may be measurement noise
+             * @example 0.025
+             */
+            change_margin: number | null;
+            /**
+             * Compared With
+             * @description The visit the change is measured from
+             */
+            compared_with: string | null;
             /**
              * Mcid Level
              * @description Largest MCID the change reaches (null: none reached — not clinically meaningful)
@@ -2156,11 +2460,27 @@ export interface components {
              */
             n: number | null;
             /**
+             * Real Change
+             * @description The change reaches the MCID and exceeds its margin: a real change (null: no change or no MCID for this metric)
+             */
+            real_change: boolean | null;
+            /**
+             * Reliable
+             * @description The value rests on at least the clinic's minimum of steps
+             */
+            reliable: boolean;
+            /**
              * Sd
              * @description Standard deviation of the metric over the included steps of the session (step length, stride length, step time, double support); null for metrics without one (gait speed, cadence, asymmetries) or with fewer than 2 steps
              * @example 0.045
              */
             sd: number | null;
+            /**
+             * Uncertainty
+             * @description Standard uncertainty of the visit's value: its standard error over the steps (SD/√n; gait speed: the step length's, relatively) combined with the configuration's known error (docs/metrics.md); null where neither is known
+             * @example 0.009
+             */
+            uncertainty: number | null;
             /**
              * Value
              * @description The metric
@@ -2176,22 +2496,66 @@ export interface components {
         };
         /** TrendSeries */
         TrendSeries: {
+            /**
+             * Condition
+             * @description Condition of its visits
+             * @example medication ON
+             */
+            condition: string | null;
             config: components["schemas"]["SeriesConfig"];
             /**
              * Key
-             * @description Label of the configuration
-             * @example 4 sensors · best
+             * @description Configuration, condition and test of the series
+             * @example 4 sensors · best · medication ON · straight_walk
              */
             key: string;
+            /**
+             * Label
+             * @description The series in words
+             * @example medication ON · straight walk
+             */
+            label: string;
             /**
              * Points
              * @description One point per visit, in time order
              */
             points: components["schemas"]["TrendPoint"][];
+            /**
+             * Test
+             * @description Walking test of its visits
+             * @example straight_walk
+             */
+            test: string;
+        };
+        /**
+         * TrendSettings
+         * @description What a clinic's trends, reports and FHIR exports show (``docs/metrics.md``, "Trends and reports").
+         */
+        TrendSettings: {
+            /**
+             * Min Steps For Mean
+             * @description A visit whose means rest on fewer steps than this is marked unreliable and drawn apart
+             * @default 20
+             * @example 20
+             */
+            min_steps_for_mean: number;
+            /**
+             * Trend Method
+             * @description Estimator shown: best (the default method) or another of the analysis methods (paper: the published reference method)
+             * @default best
+             * @example best
+             */
+            trend_method: string;
+            /**
+             * Trend Sensors
+             * @description Sensor configuration shown (2, 3 or 4); null: the most sensors each visit was analysed with. Other analyses stay on the session's comparison panel.
+             * @example null
+             */
+            trend_sensors?: number | null;
         };
         /**
          * TrendVisit
-         * @description A visit with at least one finished analysis, listed once (the points refer to it by ``visit_id``).
+         * @description A visit with an analysis in the trends, listed once (the points refer to it by ``visit_id``).
          */
         TrendVisit: {
             /**
@@ -2207,6 +2571,12 @@ export interface components {
              */
             test: string;
             /**
+             * Test Label
+             * @description The walking test in words
+             * @example straight walk
+             */
+            test_label: string;
+            /**
              * Visit At
              * Format: date-time
              * @description When the visit took place
@@ -2220,6 +2590,11 @@ export interface components {
         };
         /** TrendsOut */
         TrendsOut: {
+            /**
+             * Analyses
+             * @description The analyses the points come from, one per visit
+             */
+            analyses: components["schemas"]["TrendAnalysis"][];
             /** Metrics */
             metrics: components["schemas"]["MetricTrend"][];
             /**
@@ -2227,11 +2602,38 @@ export interface components {
              * Format: uuid
              */
             patient_id: string;
+            /** @description The clinic's choice of analyses (settings); others are not in here */
+            shown: components["schemas"]["TrendsShown"];
             /**
              * Visits
              * @description The visits the points refer to, in time order
              */
             visits: components["schemas"]["TrendVisit"][];
+        };
+        /** TrendsShown */
+        TrendsShown: {
+            /**
+             * Label
+             * @example the most sensors of each visit, default method
+             */
+            label: string;
+            /**
+             * Min Steps For Mean
+             * @description Fewer steps in the means: the visit is unreliable
+             * @example 20
+             */
+            min_steps_for_mean: number;
+            /**
+             * Trend Method
+             * @description Method shown
+             * @example best
+             */
+            trend_method: string;
+            /**
+             * Trend Sensors
+             * @description Configuration shown (null: the most sensors of each visit)
+             */
+            trend_sensors: number | null;
         };
         /** UserIn */
         UserIn: {
@@ -2266,10 +2668,20 @@ export interface components {
         /** UserOut */
         UserOut: {
             /**
+             * Active
+             * @description The user may sign in (false: deactivated by an admin)
+             */
+            active: boolean;
+            /**
              * Created At
              * Format: date-time
              */
             created_at: string;
+            /**
+             * Deactivated At
+             * @description When an admin deactivated the user
+             */
+            deactivated_at: string | null;
             /** Display Name */
             display_name: string;
             /** Email */
@@ -2705,6 +3117,55 @@ export interface operations {
             };
         };
     };
+    revoke_api_client_api_v1_api_clients__api_client_id__revoke_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                api_client_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ApiClientOut"];
+                };
+            };
+            /** @description Not an admin */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description No such client in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
     list_audit_api_v1_audit_get: {
         parameters: {
             query?: {
@@ -2891,7 +3352,7 @@ export interface operations {
                     "application/json": components["schemas"]["MeOut"];
                 };
             };
-            /** @description Wrong e-mail, password or code; or a code is required */
+            /** @description `invalid_credentials`: wrong e-mail or password, or no code for an account that needs one (one answer); `invalid_totp`: the code sent is wrong or used (judged before the password) */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -3001,7 +3462,11 @@ export interface operations {
             path?: never;
             cookie?: never;
         };
-        requestBody?: never;
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["TotpEnrolIn"];
+            };
+        };
         responses: {
             /** @description Successful Response */
             200: {
@@ -3012,8 +3477,26 @@ export interface operations {
                     "application/json": components["schemas"]["TotpEnrolmentOut"];
                 };
             };
+            /** @description Wrong or missing password or current code */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Validation error */
             422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Too many failed attempts from this address */
+            429: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -3054,6 +3537,15 @@ export interface operations {
             };
             /** @description The code does not match */
             422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Too many failed attempts from this address */
+            429: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -3105,6 +3597,15 @@ export interface operations {
             };
             /** @description Validation error */
             422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Too many wrong secrets from this address */
+            429: {
                 headers: {
                     [name: string]: unknown;
                 };
@@ -4374,6 +4875,46 @@ export interface operations {
             };
         };
     };
+    reanalyze_patient_api_v1_patients__patient_id__reanalyze_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                patient_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            202: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["AnalysisList"];
+                };
+            };
+            /** @description No such patient in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
     get_report_api_v1_patients__patient_id__report_get: {
         parameters: {
             query?: never;
@@ -5182,6 +5723,77 @@ export interface operations {
             };
         };
     };
+    get_trend_settings_api_v1_settings_trends_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["TrendSettings"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    put_trend_settings_api_v1_settings_trends_put: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["TrendSettings"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["TrendSettings"];
+                };
+            };
+            /** @description Only an admin of the clinic may change settings */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not a configuration, method or count */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
     list_users_api_v1_users_get: {
         parameters: {
             query?: never;
@@ -5252,6 +5864,180 @@ export interface operations {
                 };
             };
             /** @description Conflict */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    deactivate_user_api_v1_users__user_id__deactivate_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                user_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["UserOut"];
+                };
+            };
+            /** @description Not an admin */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description No such user in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Your own account (ask another admin) */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    reactivate_user_api_v1_users__user_id__reactivate_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                user_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["UserOut"];
+                };
+            };
+            /** @description Not an admin */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description No such user in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Your own account (ask another admin) */
+            409: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    reset_user_totp_api_v1_users__user_id__totp_reset_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                user_id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["UserOut"];
+                };
+            };
+            /** @description Not an admin */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description No such user in your clinic */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Your own account (ask another admin) */
             409: {
                 headers: {
                     [name: string]: unknown;

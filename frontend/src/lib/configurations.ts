@@ -56,3 +56,8 @@ export function duplicateLocations(mapping: Record<string, string | null>): stri
   }
   return [...seen].filter(([, n]) => n > 1).map(([loc]) => loc);
 }
+
+/** "4 sensors · best", "3 sensors (left thigh) · paper": how an analysis' configuration is named. */
+export function configName(sensors: number, thigh: string | null, method: string): string {
+  return `${String(sensors)} sensors${thigh ? ` (${thigh} thigh)` : ""} · ${method}`;
+}

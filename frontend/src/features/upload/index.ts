@@ -1,2 +1,2 @@
 export { UploadWizard } from "./components/upload-wizard";
-export { useVisit } from "./api/upload";
+export { useStartAnalysis, useVisit } from "./api/upload";

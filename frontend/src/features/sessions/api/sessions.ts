@@ -2,6 +2,7 @@ import { keepPreviousData, useMutation, useQuery, useQueryClient } from "@tansta
 import { api, unwrap, type Schemas } from "@/api/client";
 
 export type Analysis = Schemas["AnalysisOut"];
+export type Recording = Schemas["RecordingOut"];
 export type AnalysisResult = Schemas["AnalysisResult"];
 export type Step = Schemas["StepOut"];
 export type Comparison = Schemas["Comparison"];

@@ -1,7 +1,7 @@
 import { useId } from "react";
 import { Link, useNavigate } from "react-router";
 import { ErrorMessage } from "@/components/error-message";
-import { possibleConfigurations, type Configuration } from "@/lib/configurations";
+import { configName, possibleConfigurations, type Configuration } from "@/lib/configurations";
 import { fmt } from "@/lib/format";
 import { useComparison, useReanalyze, useRecordingAnalyses, type Analysis } from "../api/sessions";
 
@@ -10,9 +10,7 @@ const METHODS = [
   { value: "paper", label: "paper" },
 ] as const;
 
-export function configName(sensors: number, thigh: string | null, method: string): string {
-  return `${String(sensors)} sensors${thigh ? ` (${thigh} thigh)` : ""} · ${method}`;
-}
+export { configName };
 
 function sameConfig(a: Analysis, c: Configuration, method: string): boolean {
   return a.sensors === c.sensors && (a.thigh ?? null) === c.thigh && a.method === method;

@@ -2,8 +2,10 @@ import { Link } from "react-router";
 import { ErrorMessage } from "@/components/error-message";
 import { Spinner } from "@/components/spinner";
 import { fmt, formatDateTime } from "@/lib/format";
-import { useRecordingAnalyses, useVisitRecordings, type Analysis } from "../api/sessions";
-import { configName } from "./compare-panel";
+import { configName } from "@/lib/configurations";
+import { useStartAnalysis } from "@/features/upload";
+import { useRecordingAnalyses, useVisitRecordings, type Analysis, type Recording } from "../api/sessions";
+import { nextAnalysis } from "../next-analysis";
 
 function AnalysisItem({ analysis }: { analysis: Analysis }) {
   const name = configName(analysis.sensors, analysis.thigh, analysis.method);
@@ -18,17 +20,54 @@ function AnalysisItem({ analysis }: { analysis: Analysis }) {
   );
 }
 
-function RecordingAnalyses({ recordingId }: { recordingId: string }) {
-  const analyses = useRecordingAnalyses(recordingId);
+/** "Analyse" / "Retry" for a recording without a finished analysis (none is a dead end). */
+function StartAnalysis({ recording, analyses, visitId }: { recording: Recording; analyses: Analysis[]; visitId: string }) {
+  const start = useStartAnalysis(recording.id);
+  const next = nextAnalysis(recording, analyses);
+  if (next === null) return null;
+  if (next.kind === "unmapped") {
+    return (
+      <p className="notice">
+        No sensor is proposed for both shanks: <Link to={`/visits/${visitId}/upload`}>upload the file again</Link>{" "}
+        to choose its sensors&apos; locations (the same bytes reuse this recording).
+      </p>
+    );
+  }
+  const verb = next.kind === "retry" ? "Retry" : "Analyse";
+  return (
+    <div>
+      <p>
+        <button
+          type="button"
+          className="button button--primary"
+          disabled={start.isPending || start.isSuccess}
+          onClick={() => start.mutate({ ...next.body, visit_id: visitId })}
+        >
+          {start.isPending ? "Starting…" : `${verb} · ${next.config}`}
+        </button>
+      </p>
+      {start.isError && <ErrorMessage error={start.error} title="The analysis could not be started" />}
+    </div>
+  );
+}
+
+function RecordingAnalyses({ recording, visitId }: { recording: Recording; visitId: string }) {
+  const analyses = useRecordingAnalyses(recording.id);
   if (analyses.isPending) return <Spinner label="Loading analyses…" />;
   if (analyses.isError) return <ErrorMessage error={analyses.error} title="Could not load the analyses" />;
-  if (analyses.data.items.length === 0) return <p className="muted">Not analysed yet.</p>;
   return (
-    <ul className="list">
-      {analyses.data.items.map((a) => (
-        <AnalysisItem key={a.id} analysis={a} />
-      ))}
-    </ul>
+    <>
+      {analyses.data.items.length === 0 ? (
+        <p className="muted">Not analysed yet.</p>
+      ) : (
+        <ul className="list">
+          {analyses.data.items.map((a) => (
+            <AnalysisItem key={a.id} analysis={a} />
+          ))}
+        </ul>
+      )}
+      <StartAnalysis recording={recording} analyses={analyses.data.items} visitId={visitId} />
+    </>
   );
 }
 
@@ -48,7 +87,7 @@ export function VisitRecordings({ visitId }: { visitId: string }) {
             {r.format} · {fmt(r.duration_s, 0)} s · {r.sensors.length} sensors · uploaded {formatDateTime(r.uploaded_at)}{" "}
             · <a href={`/api/v1/recordings/${r.id}/raw`}>raw file</a>
           </p>
-          <RecordingAnalyses recordingId={r.id} />
+          <RecordingAnalyses recording={r} visitId={visitId} />
         </article>
       ))}
       <p>

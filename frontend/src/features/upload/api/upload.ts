@@ -1,5 +1,5 @@
 import { zipSync } from "fflate";
-import { useMutation, useQuery } from "@tanstack/react-query";
+import { useMutation, useQuery, useQueryClient } from "@tanstack/react-query";
 import { api, csrfToken, unwrap, type Schemas } from "@/api/client";
 import { ApiError } from "@/api/errors";
 import { uploadQuery } from "../proposals";
@@ -7,7 +7,8 @@ import { uploadQuery } from "../proposals";
 export type RecordingUpload = Schemas["RecordingUploadOut"];
 export type Recording = Schemas["RecordingOut"];
 export type Analysis = Schemas["AnalysisOut"];
-export type AnalysisIn = Schemas["AnalysisIn"];
+/** The start-analysis body; `confirm_other_patient` defaults to false (the API's default). */
+export type AnalysisIn = Omit<Schemas["AnalysisIn"], "confirm_other_patient"> & { confirm_other_patient?: boolean };
 
 export interface PickedFile {
   /** Path inside the folder or drop (or just the name). */
@@ -86,15 +87,20 @@ export function useColumnTemplateChoices() {
   });
 }
 
+/** Queues an analysis of the recording; the visit's recordings and the recording's analyses are read again. */
 export function useStartAnalysis(recordingId: string | undefined) {
+  const queryClient = useQueryClient();
   return useMutation({
     mutationFn: (body: AnalysisIn) =>
       unwrap(
         api.POST("/api/v1/recordings/{recording_id}/analyses", {
           params: { path: { recording_id: recordingId ?? "" } },
-          body,
+          body: { confirm_other_patient: false, ...body },
         }),
       ),
+    onSuccess: () => {
+      void queryClient.invalidateQueries({ queryKey: ["recordings", recordingId] });
+    },
   });
 }
 

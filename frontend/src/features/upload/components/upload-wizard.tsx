@@ -1,7 +1,7 @@
 import { useEffect, useId, useMemo, useRef, useState } from "react";
 import { Link } from "react-router";
 import { ErrorMessage } from "@/components/error-message";
-import { fmt } from "@/lib/format";
+import { fmt, formatDateTime } from "@/lib/format";
 import {
   useAnalysisProgress,
   useColumnTemplateChoices,
@@ -27,7 +27,64 @@ const METHODS = [
   { value: "paper", label: "The paper's method (Nouriani et al.)" },
 ] as const;
 
-function SensorsStep({ upload, visitId }: { upload: RecordingUpload; visitId: string }) {
+/**
+ * The same bytes are already filed for another patient: who and which visit, and an explicit choice (it is
+ * almost always a wrong file). Until "analyse it for them" is chosen, the analysis cannot start.
+ */
+function OtherPatientChoice({
+  other,
+  confirmed,
+  onConfirm,
+  onAnotherFile,
+  locked,
+}: {
+  other: NonNullable<RecordingUpload["other_patient"]>;
+  confirmed: boolean;
+  onConfirm: (yes: boolean) => void;
+  onAnotherFile: () => void;
+  locked: boolean;
+}) {
+  const id = useId();
+  return (
+    <div className="notice notice--danger" role="alert" aria-labelledby={`${id}-title`}>
+      <p id={`${id}-title`}>
+        <strong>
+          This file belongs to another patient: {other.patient_name} (MRN {other.patient_mrn}), visit of{" "}
+          {formatDateTime(other.visit_at)}
+          {other.condition ? ` · ${other.condition}` : ""}.
+        </strong>
+      </p>
+      <p>
+        The same bytes were uploaded for <Link to={`/visits/${other.visit_id}`}>that visit</Link> before; the
+        recording stays with it and this visit gets none. It is almost always a wrong file: choose what to do.
+      </p>
+      <div className="toolbar">
+        <button type="button" className="button button--primary" disabled={locked} onClick={onAnotherFile}>
+          Choose another file
+        </button>
+        <label className="choice">
+          <input
+            type="checkbox"
+            checked={confirmed}
+            disabled={locked}
+            onChange={(e) => onConfirm(e.target.checked)}
+          />
+          It is {other.patient_name}&apos;s recording: analyse it for them
+        </label>
+      </div>
+    </div>
+  );
+}
+
+function SensorsStep({
+  upload,
+  visitId,
+  onAnotherFile,
+}: {
+  upload: RecordingUpload;
+  visitId: string;
+  onAnotherFile: () => void;
+}) {
   const id = useId();
   const recording = upload.recording;
   const [mapping, setMapping] = useState<Record<string, string | null>>(() => initialMapping(recording.sensors));
@@ -40,6 +97,9 @@ function SensorsStep({ upload, visitId }: { upload: RecordingUpload; visitId: st
   const start = useStartAnalysis(recording.id);
   const progress = useAnalysisProgress(start.data?.id ?? upload.analysis?.id);
   const analysis = progress.data ?? start.data ?? upload.analysis ?? undefined;
+  const other = upload.other_patient ?? null;
+  const [confirmedOther, setConfirmedOther] = useState(false);
+  const failed = analysis?.status === "failed";
 
   function submit() {
     if (!config) return;
@@ -50,6 +110,8 @@ function SensorsStep({ upload, visitId }: { upload: RecordingUpload; visitId: st
         Object.entries(mapping).map(([name, loc]) => [name, isLegLocation(loc) ? loc : null]),
       ),
       ...(config.thigh ? { thigh: config.thigh } : {}),
+      visit_id: visitId,
+      ...(other && confirmedOther ? { confirm_other_patient: true } : {}),
     };
     start.mutate(body);
   }
@@ -66,7 +128,8 @@ function SensorsStep({ upload, visitId }: { upload: RecordingUpload; visitId: st
     if (started !== undefined) analysisRef.current?.focus();
   }, [started]);
 
-  const locked = start.isPending || analysis !== undefined;
+  // A failed analysis unlocks the choices again: retry with the same or another configuration.
+  const locked = start.isPending || (analysis !== undefined && !failed);
   return (
     <>
       <section className="card" aria-labelledby={`${id}-rec`}>
@@ -74,7 +137,15 @@ function SensorsStep({ upload, visitId }: { upload: RecordingUpload; visitId: st
           2. Recording imported
         </h2>
         {upload.duplicate &&
-          (recording.visit_id === visitId ? (
+          (other ? (
+            <OtherPatientChoice
+              other={other}
+              confirmed={confirmedOther}
+              onConfirm={setConfirmedOther}
+              onAnotherFile={onAnotherFile}
+              locked={locked}
+            />
+          ) : recording.visit_id === visitId ? (
             <p className="notice">These bytes were uploaded before: the existing recording is used.</p>
           ) : (
             <p className="notice">
@@ -214,14 +285,19 @@ function SensorsStep({ upload, visitId }: { upload: RecordingUpload; visitId: st
           ))}
         </fieldset>
         {start.isError && <ErrorMessage error={start.error} title="The analysis could not be started" />}
-        {analysis === undefined && (
+        {other && !confirmedOther && (analysis === undefined || failed) && (
+          <p className="field-error">
+            This recording is {other.patient_name}&apos;s: choose another file, or confirm above that it is theirs.
+          </p>
+        )}
+        {(analysis === undefined || failed) && (
           <button
             type="button"
             className="button button--primary"
-            disabled={!config || twice.length > 0 || start.isPending}
+            disabled={!config || twice.length > 0 || start.isPending || (other !== null && !confirmedOther)}
             onClick={submit}
           >
-            {start.isPending ? "Starting…" : "Start the analysis"}
+            {start.isPending ? "Starting…" : failed ? "Retry the analysis" : "Start the analysis"}
           </button>
         )}
       </section>
@@ -239,10 +315,18 @@ function SensorsStep({ upload, visitId }: { upload: RecordingUpload; visitId: st
             </p>
           )}
           {analysis.status === "failed" && (
-            <ErrorMessage
-              error={{ error: "analysis_failed", detail: analysis.error ?? "the analysis failed" }}
-              title="The analysis failed"
-            />
+            <>
+              <ErrorMessage
+                error={{ error: "analysis_failed", detail: analysis.error ?? "the analysis failed" }}
+                title="The analysis failed"
+              />
+              <p>Change the sensors or the configuration above if needed and press “Retry the analysis”, or:</p>
+              <p>
+                <button type="button" className="button button--secondary" onClick={onAnotherFile}>
+                  Choose another file
+                </button>
+              </p>
+            </>
           )}
           {progress.isError && <ErrorMessage error={progress.error} title="Could not read the progress" />}
         </section>
@@ -312,7 +396,18 @@ export function UploadWizard({ visitId }: { visitId: string }) {
         {(upload.isPending || upload.isSuccess) && <ProgressBar label="Upload" value={uploaded} />}
         {upload.isError && <ErrorMessage error={upload.error} title="The recording could not be imported" />}
       </section>
-      {upload.data && <SensorsStep upload={upload.data} visitId={visitId} />}
+      {upload.data && (
+        <SensorsStep
+          key={upload.data.recording.id}
+          upload={upload.data}
+          visitId={visitId}
+          onAnotherFile={() => {
+            setFiles([]);
+            setUploaded(0);
+            upload.reset();
+          }}
+        />
+      )}
     </div>
   );
 }

@@ -1,0 +1,55 @@
+import { describe, expect, it } from "vitest";
+import { nextAnalysis } from "./next-analysis";
+
+const recording = {
+  sensors: [
+    { name: "device_A", proposed_location: "left_shank" },
+    { name: "device_B", proposed_location: "right_shank" },
+    { name: "device_C", proposed_location: "left_thigh" },
+    { name: "device_D", proposed_location: null },
+  ],
+};
+
+const analysis = (status: "queued" | "running" | "done" | "failed", extra: object = {}) => ({
+  sensors: 3,
+  thigh: "left",
+  method: "paper",
+  status,
+  parameters: { mapping: { device_A: "left_shank", device_B: "right_shank", device_D: "left_thigh" } },
+  ...extra,
+});
+
+describe("nextAnalysis", () => {
+  it("offers to analyse a never-analysed recording with the richest configuration its proposals allow", () => {
+    expect(nextAnalysis(recording, [])).toEqual({
+      kind: "analyse",
+      body: { sensors: 3, thigh: "left", method: "best" },
+      config: "3 sensors (left thigh) · best",
+    });
+  });
+
+  it("retries a failed analysis with its configuration, method and mapping (ignored sensors stay ignored)", () => {
+    expect(nextAnalysis(recording, [analysis("failed"), analysis("failed", { sensors: 2, thigh: null })])).toEqual({
+      kind: "retry",
+      body: {
+        sensors: 3,
+        thigh: "left",
+        method: "paper",
+        mapping: { device_A: "left_shank", device_B: "right_shank", device_C: null, device_D: "left_thigh" },
+      },
+      config: "3 sensors (left thigh) · paper",
+    });
+  });
+
+  it("offers nothing while an analysis is queued or running, or once one is done", () => {
+    for (const status of ["queued", "running", "done"] as const) {
+      expect(nextAnalysis(recording, [analysis(status), analysis("failed")])).toBeNull();
+      expect(nextAnalysis(recording, [analysis("failed"), analysis(status)])).toBeNull();
+    }
+  });
+
+  it("says when no configuration is possible without choosing the sensors' locations", () => {
+    const unmapped = { sensors: [{ name: "x", proposed_location: null }] };
+    expect(nextAnalysis(unmapped, [])).toEqual({ kind: "unmapped" });
+  });
+});
