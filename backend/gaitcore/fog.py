@@ -1,0 +1,499 @@
+"""Freezing of gait (FoG) from the leg sensors: a per-sample freezing probability and the episodes.
+
+Pure: raw shank (and, when present, thigh) streams in the sensor's own axes in, arrays and frozen dataclasses
+out. Orientation-free on purpose (the detector runs before and independently of the sagittal calibration): the
+"vertical" acceleration is the projection on the slowly varying gravity direction, the gyroscope's signal its
+projection on the axis of largest variance over the recording (the sagittal axis of a walking leg).
+
+Two scores, computed on overlapping windows (``FogConfig.window_s`` every ``hop_s``):
+
+- the published baseline, the *freeze index* of Moore et al. 2008 (J Neurosci Methods 167:340): power of the
+  vertical acceleration in the freeze band (3–8 Hz) over the locomotor band (0.5–3 Hz), here the mean of the
+  two shanks' log indices (:func:`freeze_index_score`);
+- a logistic model (:class:`FogModel`, trained by ``bench/train_fog.py``) on features of both shanks
+  (:data:`FEATURE_NAMES`): each shank's freeze index, gyroscope energy and trembling (freeze-band) power,
+  locomotor power against the recording's own walking (the loss of stepping), the legs' agreement, each over
+  the window and over a wider context. It is evaluated here with numpy (a dot product and a logistic), so the
+  analysis imports no machine-learning library.
+
+Window scores are interpolated to the samples (:func:`window_to_samples`); episodes are the runs of samples
+at or above ``FogModel.threshold``, runs closer than ``merge_gap_s`` merged and runs shorter than
+``min_duration_s`` dropped (:func:`episodes_from_mask`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Final
+
+import numpy as np
+from scipy.ndimage import uniform_filter1d
+from scipy.signal import resample_poly
+
+from gaitcore.errors import ConfigurationError, SignalError
+from gaitcore.types import BoolArray, FloatArray
+
+_EPS: Final = 1e-12
+_CHUNK_WINDOWS: Final = 1024
+
+
+@dataclass(frozen=True)
+class FogConfig:
+    """Windowing, bands and episode rules of the detector.
+
+    Parameters
+    ----------
+    window_s, hop_s : float
+        Analysis window and its step, s (4 s windows resolve 0.25 Hz; FoG episodes last ≥ 1 s).
+    locomotor_band_hz, freeze_band_hz : (float, float)
+        Moore 2008's bands of the freeze index, Hz.
+    context_s : float
+        Width of the wider context each feature is also averaged over (centred), s.
+    gravity_lowpass_s : float
+        Moving-average width that gives the gravity direction of the vertical acceleration, s.
+    analysis_rate_hz : float
+        Each sensor is decimated by an integer factor to at least this rate (anti-aliased) before the
+        windows: the bands end at 8 Hz, and an hour's windows at 128 Hz cost a fifth of their price.
+    min_duration_s : float
+        Detected runs shorter than this are not episodes, s.
+    merge_gap_s : float
+        Runs separated by less than this are one episode, s.
+    """
+
+    window_s: float = 4.0
+    hop_s: float = 0.5
+    locomotor_band_hz: tuple[float, float] = (0.5, 3.0)
+    freeze_band_hz: tuple[float, float] = (3.0, 8.0)
+    context_s: float = 4.0
+    gravity_lowpass_s: float = 1.0
+    analysis_rate_hz: float = 25.0
+    min_duration_s: float = 1.0
+    merge_gap_s: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name in ("window_s", "hop_s", "context_s", "gravity_lowpass_s", "analysis_rate_hz"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0):
+                raise ConfigurationError(f"FogConfig.{name}: expected a positive number of seconds, got {v}")
+        for name in ("min_duration_s", "merge_gap_s"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0):
+                raise ConfigurationError(f"FogConfig.{name}: expected ≥ 0 s, got {v}")
+        for name in ("locomotor_band_hz", "freeze_band_hz"):
+            lo, hi = getattr(self, name)
+            if not (0 <= lo < hi):
+                raise ConfigurationError(f"FogConfig.{name}: expected 0 ≤ low < high, got {(lo, hi)}")
+        if not self.analysis_rate_hz > 2.0 * self.freeze_band_hz[1]:
+            raise ConfigurationError(
+                f"FogConfig.analysis_rate_hz: {self.analysis_rate_hz} Hz does not resolve the freeze band"
+            )
+
+
+FEATURE_NAMES: Final[tuple[str, ...]] = (
+    "log_fi_acc_mean",
+    "log_fi_acc_min",
+    "log_fi_gyr_mean",
+    "log_fi_gyr_min",
+    "log_power_acc_mean",
+    "log_power_gyr_mean",
+    "log_tremble_gyr_rel_max",
+    "log_loco_gyr_rel_mean",
+    "log_loco_gyr_rel_max",
+    "log_tremble_acc_rel_max",
+    "legs_gyr_corr",
+    "log_fi_acc_rel_mean",
+    "log_fi_gyr_rel_mean",
+    "ctx_log_fi_acc_mean",
+    "ctx_log_fi_gyr_mean",
+    "ctx_log_loco_gyr_rel_mean",
+    "ctx_log_power_gyr_mean",
+)
+"""The model's inputs, in order (``_rel``: against the recording's own walking, the 90th percentile of the
+windows; ``mean``/``min``/``max`` across the two shanks; ``ctx_``: averaged over ``FogConfig.context_s``)."""
+
+
+@dataclass(frozen=True)
+class FogModel:
+    """A trained logistic model: ``p = 1 / (1 + exp(-(((x - mean) / scale) · coef + intercept)))``.
+
+    Parameters
+    ----------
+    version : str
+        Enters the algorithm version of every analysis that uses it.
+    feature_names : tuple of str
+        Must equal :data:`FEATURE_NAMES` (a model trained on other features is refused).
+    mean, scale, coef : (n_features,) float64
+        Standardisation and weights.
+    intercept : float
+    threshold : float
+        Window probability at or above which a window counts as frozen.
+    """
+
+    version: str
+    feature_names: tuple[str, ...]
+    mean: FloatArray
+    scale: FloatArray
+    coef: FloatArray
+    intercept: float
+    threshold: float = 0.5
+
+    def __post_init__(self) -> None:
+        if tuple(self.feature_names) != FEATURE_NAMES:
+            raise ConfigurationError(
+                f"FoG model {self.version!r}: its features {list(self.feature_names)} are not this detector's "
+                f"{list(FEATURE_NAMES)}"
+            )
+        k = len(FEATURE_NAMES)
+        for name in ("mean", "scale", "coef"):
+            arr = np.asarray(getattr(self, name), dtype=np.float64)
+            if arr.shape != (k,) or not np.all(np.isfinite(arr)):
+                raise ConfigurationError(f"FoG model {self.version!r}: {name} must be {k} finite numbers")
+            object.__setattr__(self, name, arr)
+        if not np.all(self.scale > 0):
+            raise ConfigurationError(f"FoG model {self.version!r}: scale must be positive")
+        if not (math.isfinite(self.intercept) and 0.0 < self.threshold < 1.0):
+            raise ConfigurationError(f"FoG model {self.version!r}: bad intercept or threshold")
+
+    def probability(self, features: FloatArray) -> FloatArray:
+        """Window probabilities of freezing, (n_windows,), from ``features`` (n_windows, n_features)."""
+        z = ((features - self.mean) / self.scale) @ self.coef + self.intercept
+        return np.asarray(0.5 * (1.0 + np.tanh(0.5 * z)), dtype=np.float64)  # the logistic, overflow-free
+
+
+@dataclass(frozen=True)
+class Episode:
+    """One freezing episode: first and last sample (inclusive) and its times, s."""
+
+    start_idx: int
+    end_idx: int
+    start_s: float
+    end_s: float
+
+    @property
+    def duration_s(self) -> float:
+        """Its duration, s."""
+        return self.end_s - self.start_s
+
+
+@dataclass(frozen=True)
+class FreezingResult:
+    """What the detector found in one recording.
+
+    ``probability`` is per sample; ``frozen`` the samples inside ``episodes``; ``model_version`` the model's.
+    """
+
+    probability: FloatArray
+    frozen: BoolArray
+    episodes: tuple[Episode, ...]
+    sample_rate_hz: float
+    model_version: str
+
+    @property
+    def percent_time_frozen(self) -> float:
+        """Share of the recording inside an episode, %."""
+        n = self.frozen.shape[0]
+        return 100.0 * float(np.count_nonzero(self.frozen)) / n if n else 0.0
+
+    @property
+    def mean_duration_s(self) -> float | None:
+        """Mean episode duration, s (None without episodes)."""
+        return float(np.mean([e.duration_s for e in self.episodes])) if self.episodes else None
+
+    @property
+    def longest_duration_s(self) -> float | None:
+        """Longest episode, s (None without episodes)."""
+        return max(e.duration_s for e in self.episodes) if self.episodes else None
+
+
+# ------------------------------------------------------------------------------------------------ signals
+
+
+def _moving_mean(x: FloatArray, width: int) -> FloatArray:
+    """Centred moving mean along axis 0 (edges: the mean of the samples available)."""
+    width = max(1, int(width))
+    n = x.shape[0]
+    c = np.concatenate([np.zeros((1, *x.shape[1:])), np.cumsum(x, axis=0)])
+    idx = np.arange(n)
+    lo = np.maximum(idx - width // 2, 0)
+    hi = np.minimum(idx + (width - width // 2), n)
+    shape = (n,) + (1,) * (x.ndim - 1)
+    return np.asarray((c[hi] - c[lo]) / (hi - lo).reshape(shape), dtype=np.float64)
+
+
+def vertical_acceleration_mps2(
+    acc_mps2: FloatArray, sample_rate_hz: float, lowpass_s: float = 1.0
+) -> FloatArray:
+    """Specific force along the slowly varying gravity direction, (n,) m/s² (orientation-free)."""
+    g = uniform_filter1d(acc_mps2, max(1, round(lowpass_s * sample_rate_hz)), axis=0, mode="nearest")
+    g /= np.maximum(np.linalg.norm(g, axis=1, keepdims=True), _EPS)
+    return np.asarray(np.einsum("ij,ij->i", acc_mps2, g), dtype=np.float64)
+
+
+def principal_rate_radps(gyr_radps: FloatArray) -> FloatArray:
+    """Angular rate about the axis of largest variance over the recording, (n,) rad/s."""
+    mean = gyr_radps.mean(axis=0)
+    _, vecs = np.linalg.eigh(gyr_radps.T @ gyr_radps - gyr_radps.shape[0] * np.outer(mean, mean))
+    return np.asarray(gyr_radps @ vecs[:, -1], dtype=np.float64)
+
+
+def _decimation(sample_rate_hz: float, config: FogConfig) -> tuple[int, float]:
+    """(integer factor, resulting rate) of the decimation to at least ``analysis_rate_hz``."""
+    q = max(1, math.floor(sample_rate_hz / config.analysis_rate_hz))
+    return q, sample_rate_hz / q
+
+
+def resampled(x: FloatArray, sample_rate_hz: float, config: FogConfig) -> tuple[FloatArray, float]:
+    """``x`` (n, …) decimated along axis 0 to at least ``config.analysis_rate_hz`` (anti-aliased polyphase
+    FIR, :func:`scipy.signal.resample_poly`) and its rate."""
+    q, rate = _decimation(sample_rate_hz, config)
+    if q == 1:
+        return x, rate
+    return np.asarray(resample_poly(x, 1, q, axis=0), dtype=np.float64), rate
+
+
+def window_centres_s(n_samples: int, sample_rate_hz: float, config: FogConfig) -> FloatArray:
+    """Centre times of the analysis windows of a recording of ``n_samples`` at ``sample_rate_hz``, s from the
+    first sample (the windows are on the resampled signal, :func:`resampled`)."""
+    q, rate = _decimation(sample_rate_hz, config)
+    n = -(-n_samples // q)
+    win, hop = _win_hop(rate, config)
+    if n < win:
+        return np.empty(0)
+    starts = np.arange(0, n - win + 1, hop)
+    return np.asarray((starts + (win - 1) / 2.0) / rate, dtype=np.float64)
+
+
+def _win_hop(sample_rate_hz: float, config: FogConfig) -> tuple[int, int]:
+    return max(8, round(config.window_s * sample_rate_hz)), max(1, round(config.hop_s * sample_rate_hz))
+
+
+def band_powers(
+    x: FloatArray, sample_rate_hz: float, bands_hz: Sequence[tuple[float, float]], config: FogConfig
+) -> FloatArray:
+    """Power of ``x`` in each band on each window (mean removed, Hann window), (n_windows, n_bands).
+
+    A band is ``low < f ≤ high`` (the shared edge 3 Hz belongs to the locomotor band). Units: x² per window.
+    """
+    win, hop = _win_hop(sample_rate_hz, config)
+    n = x.shape[0]
+    if n < win:
+        return np.empty((0, len(bands_hz)))
+    freqs = np.fft.rfftfreq(win, 1.0 / sample_rate_hz)
+    masks = np.stack([(freqs > lo) & (freqs <= hi) for lo, hi in bands_hz], axis=1).astype(np.float64)
+    taper = np.hanning(win)
+    view = np.lib.stride_tricks.sliding_window_view(x, win)[::hop]
+    out = np.empty((view.shape[0], len(bands_hz)))
+    for k in range(0, view.shape[0], _CHUNK_WINDOWS):
+        seg = view[k : k + _CHUNK_WINDOWS]
+        seg = (seg - seg.mean(axis=1, keepdims=True)) * taper
+        spec = np.fft.rfft(seg, axis=1)
+        out[k : k + _CHUNK_WINDOWS] = (spec.real**2 + spec.imag**2) @ masks
+    return out * (2.0 / (win * float(np.sum(taper**2))))
+
+
+# ----------------------------------------------------------------------------------------------- features
+
+
+def _leg_powers(
+    acc_mps2: FloatArray, gyr_radps: FloatArray, sample_rate_hz: float, config: FogConfig
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """(acc band powers, gyro band powers, resampled gyro signal) of one leg sensor; bands: locomotor, freeze."""
+    bands = (config.locomotor_band_hz, config.freeze_band_hz)
+    acc, fs = resampled(acc_mps2, sample_rate_hz, config)
+    gyr, _ = resampled(gyr_radps, sample_rate_hz, config)
+    vert = vertical_acceleration_mps2(acc, fs, config.gravity_lowpass_s)
+    rate = principal_rate_radps(gyr)
+    return band_powers(vert, fs, bands, config), band_powers(rate, fs, bands, config), rate
+
+
+def _windowed_corr(a: FloatArray, b: FloatArray, sample_rate_hz: float, config: FogConfig) -> FloatArray:
+    """|Pearson correlation| of two signals per window (how much the legs move together)."""
+    win, hop = _win_hop(sample_rate_hz, config)
+    va = np.lib.stride_tricks.sliding_window_view(a, win)[::hop]
+    vb = np.lib.stride_tricks.sliding_window_view(b, win)[::hop]
+    out = np.empty(va.shape[0])
+    for k in range(0, va.shape[0], _CHUNK_WINDOWS):
+        x = va[k : k + _CHUNK_WINDOWS]
+        y = vb[k : k + _CHUNK_WINDOWS]
+        x = x - x.mean(axis=1, keepdims=True)
+        y = y - y.mean(axis=1, keepdims=True)
+        num = np.einsum("ij,ij->i", x, y)
+        den = np.sqrt(np.einsum("ij,ij->i", x, x) * np.einsum("ij,ij->i", y, y))
+        out[k : k + _CHUNK_WINDOWS] = np.abs(num) / np.maximum(den, _EPS)
+    return out
+
+
+def _log_ratio(num: FloatArray, den: FloatArray, floor: float) -> FloatArray:
+    return np.asarray(np.log((num + floor) / (den + floor)), dtype=np.float64)
+
+
+def fog_features(
+    shanks: Sequence[tuple[FloatArray, FloatArray]], sample_rate_hz: float, config: FogConfig = FogConfig()
+) -> FloatArray:
+    """The model's features (:data:`FEATURE_NAMES`) per window, (n_windows, n_features).
+
+    Parameters
+    ----------
+    shanks : two (acc (n, 3) m/s², gyr (n, 3) rad/s) pairs
+        The left and right shank sensors in their own axes, on one time base.
+    """
+    if len(shanks) != 2:
+        raise ConfigurationError(f"freezing of gait: expected both shanks, got {len(shanks)} sensors")
+    _check_rate(sample_rate_hz, config)
+    legs = [_leg_powers(acc, gyr, sample_rate_hz, config) for acc, gyr in shanks]
+    acc_p = np.stack([leg[0] for leg in legs])  # (2, w, 2): leg, window, (loco, freeze)
+    gyr_p = np.stack([leg[1] for leg in legs])
+    # floors: a still sensor has ~zero power in both bands; its index is then 0, not noise over noise
+    fi_acc = _log_ratio(acc_p[..., 1], acc_p[..., 0], 1e-3)
+    fi_gyr = _log_ratio(gyr_p[..., 1], gyr_p[..., 0], 1e-4)
+    pow_acc = np.log(acc_p.sum(axis=2) + 1e-3)
+    pow_gyr = np.log(gyr_p.sum(axis=2) + 1e-4)
+    # the recording's own walking: the 90th percentile of each leg's locomotor power
+    loco_ref = np.percentile(gyr_p[..., 0], 90, axis=1, keepdims=True)
+    acc_ref = np.percentile(acc_p[..., 0], 90, axis=1, keepdims=True)
+    loco_rel = _log_ratio(gyr_p[..., 0], loco_ref, 1e-4)
+    tremble_gyr = _log_ratio(gyr_p[..., 1], loco_ref, 1e-4)
+    tremble_acc = _log_ratio(acc_p[..., 1], acc_ref, 1e-3)
+    corr = _windowed_corr(legs[0][2], legs[1][2], _decimation(sample_rate_hz, config)[1], config)
+    base = np.column_stack(
+        [
+            fi_acc.mean(axis=0),
+            fi_acc.min(axis=0),
+            fi_gyr.mean(axis=0),
+            fi_gyr.min(axis=0),
+            pow_acc.mean(axis=0),
+            pow_gyr.mean(axis=0),
+            tremble_gyr.max(axis=0),
+            loco_rel.mean(axis=0),
+            loco_rel.max(axis=0),
+            tremble_acc.max(axis=0),
+            corr,
+            # each leg's index against its own median over the recording (sensor and patient baselines)
+            (fi_acc - np.median(fi_acc, axis=1, keepdims=True)).mean(axis=0),
+            (fi_gyr - np.median(fi_gyr, axis=1, keepdims=True)).mean(axis=0),
+        ]
+    )
+    ctx = _moving_mean(base[:, [0, 2, 7, 5]], max(1, round(config.context_s / config.hop_s)))
+    return np.asarray(np.column_stack([base, ctx]), dtype=np.float64)
+
+
+def freeze_index_score(
+    shanks: Sequence[tuple[FloatArray, FloatArray]], sample_rate_hz: float, config: FogConfig = FogConfig()
+) -> FloatArray:
+    """Moore 2008's freeze index per window: the mean of the shanks' log(P 3–8 Hz / P 0.5–3 Hz) of the
+    vertical acceleration, (n_windows,) (higher: more freezing-like)."""
+    _check_rate(sample_rate_hz, config)
+    bands = (config.locomotor_band_hz, config.freeze_band_hz)
+    scores = []
+    for acc, _ in shanks:
+        low, fs = resampled(acc, sample_rate_hz, config)
+        p = band_powers(vertical_acceleration_mps2(low, fs, config.gravity_lowpass_s), fs, bands, config)
+        scores.append(_log_ratio(p[:, 1], p[:, 0], 1e-3))
+    return np.asarray(np.mean(scores, axis=0), dtype=np.float64)
+
+
+def _check_rate(sample_rate_hz: float, config: FogConfig) -> None:
+    if not sample_rate_hz > 2.0 * config.freeze_band_hz[1]:
+        raise SignalError(
+            f"freezing of gait: the sample rate {sample_rate_hz:.1f} Hz does not resolve the freeze band up to "
+            f"{config.freeze_band_hz[1]:.0f} Hz"
+        )
+
+
+# ----------------------------------------------------------------------------------------------- episodes
+
+
+def window_to_samples(
+    window_values: FloatArray, n_samples: int, sample_rate_hz: float, config: FogConfig
+) -> FloatArray:
+    """Window values at their centres, linearly interpolated to every sample (held at the ends)."""
+    centres = window_centres_s(n_samples, sample_rate_hz, config)
+    if centres.shape[0] == 0:
+        return np.zeros(n_samples)
+    t = np.arange(n_samples) / sample_rate_hz
+    return np.asarray(np.interp(t, centres, window_values), dtype=np.float64)
+
+
+def episodes_from_mask(
+    mask: BoolArray, sample_rate_hz: float, min_duration_s: float, merge_gap_s: float
+) -> tuple[Episode, ...]:
+    """Runs of True samples as episodes: runs whose gap (samples between them) is shorter than
+    ``merge_gap_s`` merged first, then episodes shorter than ``min_duration_s`` dropped.
+
+    An episode from sample i to j (inclusive) lasts (j + 1 − i) / rate seconds.
+    """
+    m = np.asarray(mask, dtype=np.bool_)
+    if m.ndim != 1:
+        raise SignalError(f"freezing mask: expected one dimension, got shape {m.shape}")
+    edges = np.diff(np.concatenate(([0], m.astype(np.int8), [0])))
+    starts = np.flatnonzero(edges == 1)
+    stops = np.flatnonzero(edges == -1)  # exclusive
+    if starts.shape[0] == 0:
+        return ()
+    gap_max = merge_gap_s * sample_rate_hz
+    keep_start = np.concatenate(([True], (starts[1:] - stops[:-1]) >= gap_max))
+    keep_stop = np.concatenate((keep_start[1:], [True]))
+    starts, stops = starts[keep_start], stops[keep_stop]
+    long_enough = (stops - starts) >= min_duration_s * sample_rate_hz - 1e-9
+    return tuple(
+        Episode(int(a), int(b) - 1, a / sample_rate_hz, b / sample_rate_hz)
+        for a, b in zip(starts[long_enough], stops[long_enough], strict=True)
+    )
+
+
+def detect_freezing(
+    sensors: Mapping[str, tuple[FloatArray, FloatArray]],
+    sample_rate_hz: float,
+    model: FogModel,
+    config: FogConfig = FogConfig(),
+) -> FreezingResult:
+    """Freezing of gait in one recording.
+
+    Parameters
+    ----------
+    sensors : mapping location → (acc (n, 3) m/s², gyr (n, 3) rad/s)
+        Needs ``left_shank`` and ``right_shank``; other locations (thighs) are accepted and not used by the
+        shanks-only model.
+    sample_rate_hz : float
+    model : FogModel
+    config : FogConfig
+
+    Returns
+    -------
+    FreezingResult
+    """
+    try:
+        shanks = [sensors["left_shank"], sensors["right_shank"]]
+    except KeyError as exc:
+        raise ConfigurationError(f"freezing of gait: sensor {exc.args[0]!r} is missing") from None
+    n = int(shanks[0][0].shape[0])
+    for acc, gyr in shanks:
+        if acc.shape != (n, 3) or gyr.shape != (n, 3):
+            raise SignalError(f"freezing of gait: expected shank streams of shape ({n}, 3)")
+    prob_w = model.probability(fog_features(shanks, sample_rate_hz, config))
+    probability = window_to_samples(prob_w, n, sample_rate_hz, config)
+    above = probability >= model.threshold
+    episodes = episodes_from_mask(above, sample_rate_hz, config.min_duration_s, config.merge_gap_s)
+    frozen = np.zeros(n, dtype=np.bool_)
+    for e in episodes:
+        frozen[e.start_idx : e.end_idx + 1] = True
+    return FreezingResult(probability, frozen, episodes, sample_rate_hz, model.version)
+
+
+__all__ = [
+    "FEATURE_NAMES",
+    "Episode",
+    "FogConfig",
+    "FogModel",
+    "FreezingResult",
+    "band_powers",
+    "detect_freezing",
+    "episodes_from_mask",
+    "fog_features",
+    "freeze_index_score",
+    "resampled",
+    "window_centres_s",
+    "window_to_samples",
+]

@@ -1,0 +1,143 @@
+"""Freezing-of-gait detector (gaitcore.fog): analytic signals with known band powers, the episode rules."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from gaitcore.errors import ConfigurationError, SignalError
+from gaitcore.fog import (
+    FEATURE_NAMES,
+    FogConfig,
+    FogModel,
+    band_powers,
+    detect_freezing,
+    episodes_from_mask,
+    freeze_index_score,
+    window_centres_s,
+)
+
+RATE_HZ = 128.0
+G = 9.81
+
+
+def _leg(
+    duration_s: float, burst: tuple[float, float] | None, phase: float = 0.0
+) -> tuple[np.ndarray, np.ndarray]:
+    """A shank walking at 1 stride/s (vertical acceleration at 1 and 2 Hz, sagittal swing at 1 Hz), with a 5 Hz
+    trembling burst in place of the walking over ``burst`` (s), sensor long axis along x."""
+    t = np.arange(round(duration_s * RATE_HZ)) / RATE_HZ
+    walk_acc = 3.0 * np.sin(2 * np.pi * 1.0 * t + phase) + 2.0 * np.sin(2 * np.pi * 2.0 * t + phase)
+    walk_gyr = 3.0 * np.sin(2 * np.pi * 1.0 * t + phase)
+    tremor_acc = 1.5 * np.sin(2 * np.pi * 5.0 * t)
+    tremor_gyr = 0.4 * np.sin(2 * np.pi * 5.0 * t)
+    frozen = np.zeros(t.shape, dtype=bool) if burst is None else (t >= burst[0]) & (t < burst[1])
+    acc = np.zeros((t.size, 3))
+    gyr = np.zeros((t.size, 3))
+    acc[:, 0] = G + np.where(frozen, tremor_acc, walk_acc)
+    acc[:, 1] = 0.3
+    gyr[:, 2] = np.where(frozen, tremor_gyr, walk_gyr)
+    gyr[:, 0] = 0.05 * np.sin(2 * np.pi * 0.7 * t)
+    return acc, gyr
+
+
+def test_band_power_of_a_sine_is_half_its_squared_amplitude() -> None:
+    t = np.arange(round(20 * RATE_HZ)) / RATE_HZ
+    x = 2.0 * np.sin(2 * np.pi * 5.0 * t) + 1.0 * np.sin(2 * np.pi * 1.5 * t) + 7.0
+    p = band_powers(x, RATE_HZ, ((0.5, 3.0), (3.0, 8.0)), FogConfig())
+    # (m/s²)²: A²/2 for each sine in its band; the offset (DC) is in neither
+    assert p[:, 0] == pytest.approx(0.5, rel=0.03)
+    assert p[:, 1] == pytest.approx(2.0, rel=0.03)
+
+
+def test_a_5_hz_trembling_burst_in_walking_gives_a_high_freeze_index_there() -> None:
+    burst = (20.0, 30.0)
+    shanks = [_leg(50.0, burst), _leg(50.0, burst, phase=math.pi)]
+    config = FogConfig()
+    fi = freeze_index_score(shanks, RATE_HZ, config)
+    centres = window_centres_s(shanks[0][0].shape[0], RATE_HZ, config)
+    inside = (centres >= burst[0] + config.window_s / 2) & (centres <= burst[1] - config.window_s / 2)
+    outside = (centres <= burst[0] - config.window_s / 2) | (centres >= burst[1] + config.window_s / 2)
+    # Moore's index is P(3–8 Hz) / P(0.5–3 Hz): ≫ 1 in the tremor, ≪ 1 in the walking
+    assert np.exp(fi[inside]).min() > 10.0
+    assert np.exp(fi[outside]).max() < 0.1
+
+
+def _fi_only_model(threshold: float = 0.5) -> FogModel:
+    """A model that is the freeze index alone: p = logistic(2 · log FI) (p = 0.5 at FI = 1)."""
+    k = len(FEATURE_NAMES)
+    coef = np.zeros(k)
+    coef[FEATURE_NAMES.index("log_fi_acc_mean")] = 2.0
+    return FogModel("test-fi", FEATURE_NAMES, np.zeros(k), np.ones(k), coef, 0.0, threshold)
+
+
+def test_detect_freezing_finds_the_burst_as_one_episode() -> None:
+    burst = (20.0, 30.0)
+    sensors = {"left_shank": _leg(50.0, burst), "right_shank": _leg(50.0, burst, phase=math.pi)}
+    result = detect_freezing(sensors, RATE_HZ, _fi_only_model())
+    assert len(result.episodes) == 1
+    ep = result.episodes[0]
+    # the 4 s windows blur the edges by up to half a window
+    assert ep.start_s == pytest.approx(burst[0], abs=2.0)
+    assert ep.end_s == pytest.approx(burst[1], abs=2.0)
+    assert result.percent_time_frozen == pytest.approx(100 * 10 / 50, abs=100 * 4 / 50)
+    assert result.probability.shape == (sensors["left_shank"][0].shape[0],)
+    assert result.probability[round(25 * RATE_HZ)] > 0.9
+    assert result.probability[round(5 * RATE_HZ)] < 0.1
+
+
+def test_walking_without_a_burst_has_no_episode() -> None:
+    sensors = {"left_shank": _leg(60.0, None), "right_shank": _leg(60.0, None, phase=math.pi)}
+    result = detect_freezing(sensors, RATE_HZ, _fi_only_model())
+    assert result.episodes == ()
+    assert result.percent_time_frozen == 0.0
+    assert result.mean_duration_s is None
+    assert result.longest_duration_s is None
+
+
+def _mask(rate_hz: float, n: int, runs_s: list[tuple[float, float]]) -> np.ndarray:
+    t = np.arange(n) / rate_hz
+    m = np.zeros(n, dtype=bool)
+    for a, b in runs_s:
+        m |= (t >= a) & (t < b)
+    return m
+
+
+def test_episodes_merge_runs_closer_than_the_gap_and_drop_short_ones() -> None:
+    rate = 100.0
+    # runs of 1.0 s and 0.5 s separated by 0.5 s, and a lone 0.5 s run far away
+    m = _mask(rate, 1000, [(1.0, 2.0), (2.5, 3.0), (6.0, 6.5)])
+    merged = episodes_from_mask(m, rate, min_duration_s=1.0, merge_gap_s=1.0)
+    assert [(e.start_s, e.end_s) for e in merged] == [(1.0, 3.0)]
+    assert merged[0].duration_s == pytest.approx(2.0)
+    assert (merged[0].start_idx, merged[0].end_idx) == (100, 299)
+    # a gap of 0.5 s is not merged at 0.25 s: the 0.5 s runs are then too short
+    apart = episodes_from_mask(m, rate, min_duration_s=1.0, merge_gap_s=0.25)
+    assert [(e.start_s, e.end_s) for e in apart] == [(1.0, 2.0)]
+    # without a minimum duration every run is an episode
+    every = episodes_from_mask(m, rate, min_duration_s=0.0, merge_gap_s=0.25)
+    assert [(e.start_s, e.end_s) for e in every] == [(1.0, 2.0), (2.5, 3.0), (6.0, 6.5)]
+
+
+def test_episodes_at_the_edges_of_the_recording() -> None:
+    rate = 10.0
+    m = _mask(rate, 100, [(0.0, 1.5), (8.0, 10.0)])
+    eps = episodes_from_mask(m, rate, min_duration_s=1.0, merge_gap_s=0.5)
+    assert [(e.start_idx, e.end_idx) for e in eps] == [(0, 14), (80, 99)]
+    assert episodes_from_mask(np.zeros(50, dtype=bool), rate, 1.0, 0.5) == ()
+    assert len(episodes_from_mask(np.ones(50, dtype=bool), rate, 1.0, 0.5)) == 1
+
+
+def test_bad_inputs_are_refused_with_a_named_reason() -> None:
+    with pytest.raises(ConfigurationError, match="merge_gap_s"):
+        FogConfig(merge_gap_s=-1.0)
+    with pytest.raises(ConfigurationError, match="features"):
+        FogModel("x", ("a",), np.zeros(1), np.ones(1), np.zeros(1), 0.0)
+    sensors = {"left_shank": _leg(20.0, None)}
+    with pytest.raises(ConfigurationError, match="right_shank"):
+        detect_freezing(sensors, RATE_HZ, _fi_only_model())
+    slow = {"left_shank": _leg(20.0, None), "right_shank": _leg(20.0, None)}
+    with pytest.raises(SignalError, match="sample rate"):
+        detect_freezing(slow, 12.0, _fi_only_model())
