@@ -18,12 +18,16 @@ from numpy.typing import ArrayLike, NDArray
 
 from gaitcore.conventions import SIDES, Side
 from gaitcore.errors import SignalError
-from gaitcore.steplength import INFORMATIONAL_FLAGS, STEP_FLAGS
+from gaitcore.steplength import INFORMATIONAL_FLAGS, SPLIT_FLAGS, STEP_FLAGS
 from gaitcore.types import FloatArray
 
 DEFAULT_EXCLUDED_FLAGS: Final[frozenset[str]] = frozenset(STEP_FLAGS) - INFORMATIONAL_FLAGS
 """Flags that keep a step out of the means by default: every step flag but the informational ones
 (``backward``, ``weak_anchor``: a backward walk or a 2-sensor bout without a standing start still has metrics)."""
+
+INTEGRATION_EXCLUDED_FLAGS: Final[frozenset[str]] = DEFAULT_EXCLUDED_FLAGS - SPLIT_FLAGS
+"""The 2-sensor configuration: each foot's stride is its own sensor's, so a step whose left/right split is
+unknown (``unsynchronised``) still counts in the overall means and the strides (not per side)."""
 
 GEOMETRY_EXCLUDED_FLAGS: Final[frozenset[str]] = DEFAULT_EXCLUDED_FLAGS - {"clipped"}
 """The 3- and 4-sensor configurations: their step lengths come from the tilts (the gyro, corrected by gravity
@@ -255,6 +259,8 @@ def session_metrics(
     measured_stride = np.asarray([s.stride_m for s in steps], dtype=np.float64)
     bouts = np.asarray([s.bout for s in steps], dtype=np.int64)
     included = np.asarray([not (excl & frozenset(s.flags)) for s in steps], dtype=np.bool_)
+    # a step whose share of its stride is unknown: in the overall figures, never in a per-side one
+    split = np.asarray([bool(SPLIT_FLAGS & frozenset(s.flags)) for s in steps], dtype=np.bool_)
     by_flag: dict[str, int] = {}
     for s in steps:
         for f in s.flags:
@@ -288,11 +294,18 @@ def session_metrics(
     stance_pct = Sided.of(100.0 * stance_t / stride_t, ph_side)
     swing_pct = Sided.of(100.0 * swing_t / stride_t, ph_side)
     ds_pct = Sided.of(100.0 * ds_t / stride_t, ph_side)
+    if np.any(split & included):  # a double support needs both feet's events on one clock
+        ds_pct = Sided.of(np.full(ds_t.shape, math.nan), ph_side)
     swing_l = Summary.of(swing_t[ph_side == "left"]).mean
     swing_r = Summary.of(swing_t[ph_side == "right"]).mean
 
-    step_length = Sided.of(lengths[inc], sides[inc])
-    step_time = Sided.of(durations[inc], sides[inc])
+    per_side = inc & ~split
+    step_length = Sided.of(lengths[per_side], sides[per_side])
+    step_time = Sided.of(durations[per_side], sides[per_side])
+    if np.any(inc & split):
+        # the overall step: half of each measured stride (the split's error cancels in the pair)
+        step_length = Sided(Summary.of(0.5 * stride_len[stride_ok]), step_length.left, step_length.right)
+        step_time = Sided(Summary.of(durations[inc]), step_time.left, step_time.right)
     walking = float(durations[inc].sum())
     distance = float(lengths[inc].sum())
     n_inc = int(inc.sum())

@@ -42,6 +42,7 @@ from gaitcore.errors import ConfigurationError, NotEnoughGaitError, SignalError
 from gaitcore.estimators.base import TiltEstimator, get_estimator, leading_motion_samples
 from gaitcore.events import (
     EventConfig,
+    IntArray,
     ShankEvents,
     detect_shank_events,
     detect_turning,
@@ -60,8 +61,8 @@ from gaitcore.knee import (
     thigh_mirrored,
 )
 from gaitcore.metrics import (
-    DEFAULT_EXCLUDED_FLAGS,
     GEOMETRY_EXCLUDED_FLAGS,
+    INTEGRATION_EXCLUDED_FLAGS,
     SessionMetrics,
     session_metrics,
 )
@@ -77,6 +78,7 @@ from gaitcore.steplength import (
     integrated_step_lengths,
     three_sensor_step_lengths,
 )
+from gaitcore.sync import ClockCheck, ClockCheckConfig, check_shank_clocks
 from gaitcore.types import BoolArray, FloatArray, Segment, SegmentSignals, TiltEstimate
 
 SensorCount = Literal[2, 3, 4]
@@ -139,7 +141,13 @@ class AnalysisConfig:
     three_sensor_integration_weight : float
         3 sensors: each step is the geometry's (the predicted thigh) averaged with the shanks' double
         integration at this weight (:func:`gaitcore.steplength.fuse_step_lengths`; 0 = the geometry alone).
+    shank_clocks : {"check", "shared", "separate"}
+        Whether the two shank sensors share a clock: ``"check"`` tests it from the gait events
+        (:mod:`gaitcore.sync`), ``"separate"`` is what the recording says (separately started sensors), and
+        ``"shared"`` trusts it without the check. Without a common clock every step is flagged
+        ``unsynchronised``.
     events : EventConfig
+    clocks : ClockCheckConfig
     """
 
     sensors: Literal["auto", 2, 3, 4] = "auto"
@@ -151,12 +159,18 @@ class AnalysisConfig:
     convergence_s: float = 2.0
     gyro_clip_recovery_s: float = 1.5
     three_sensor_integration_weight: float = 0.5
+    shank_clocks: Literal["check", "shared", "separate"] = "check"
     events: EventConfig = field(default_factory=EventConfig)
+    clocks: ClockCheckConfig = field(default_factory=ClockCheckConfig)
 
     def __post_init__(self) -> None:
         w = self.three_sensor_integration_weight
         if not (math.isfinite(w) and 0.0 <= w <= 1.0):
             raise ConfigurationError(f"three_sensor_integration_weight: expected a value in [0, 1], got {w}")
+        if self.shank_clocks not in ("check", "shared", "separate"):
+            raise ConfigurationError(
+                f"shank_clocks: expected 'check', 'shared' or 'separate', got {self.shank_clocks!r}"
+            )
 
 
 @dataclass(frozen=True)
@@ -188,6 +202,8 @@ class SessionAnalysis:
     turning: BoolArray
     metrics: SessionMetrics
     warnings: tuple[str, ...]
+    clock_check: ClockCheck | None = None
+    """Whether the shank events are on one clock (:mod:`gaitcore.sync`); None when not checked."""
     knee_fits: Mapping[Side, KneeFit] = field(default_factory=dict)
     """The legs' plausible knee-constraint fits (their biases, with standard errors, are those sensors'
     accelerometer start values; :mod:`gaitcore.knee`); empty without a measured thigh or for methods that do
@@ -428,6 +444,7 @@ def analyze_session(
     events = drop_simultaneous_heel_strikes(events)
     heel_strikes = {side: events[side].heel_strike_idx for side in SIDES}
     toe_offs = {side: events[side].toe_off_idx[events[side].toe_off_idx >= 0] for side in SIDES}
+    clock_check, unsynchronised = _check_clocks(time_s, heel_strikes, toe_offs, config, warnings)
     backward = {side: events[side].swing_sign < 0 for side in SIDES}
     foot = FootModel() if config.heel_model else None
     tilts = {loc: r.tilt_rad for loc, r in results.items()}
@@ -483,6 +500,8 @@ def analyze_session(
         )
 
     steps = flagged(steps)
+    if unsynchronised:
+        steps = tuple(st.with_flags("unsynchronised") for st in steps)
     if n_sensors == 3 and config.three_sensor_integration_weight > 0.0:
         # both shanks are measured: their double integration is a second, independent estimate of each
         # step, fused where both are in the means (each flagged on its own first)
@@ -494,7 +513,9 @@ def analyze_session(
         )
     toe_off_s = {side: time_s[toe_offs[side]] for side in SIDES}
     metrics = session_metrics(
-        steps, toe_off_s, exclude_flags=DEFAULT_EXCLUDED_FLAGS if n_sensors == 2 else GEOMETRY_EXCLUDED_FLAGS
+        steps,
+        toe_off_s,
+        exclude_flags=INTEGRATION_EXCLUDED_FLAGS if n_sensors == 2 else GEOMETRY_EXCLUDED_FLAGS,
     )
     return SessionAnalysis(
         algorithm_version=ALGORITHM_VERSION,
@@ -509,8 +530,45 @@ def analyze_session(
         turning=turning,
         metrics=metrics,
         warnings=tuple(dict.fromkeys(warnings)),
+        clock_check=clock_check,
         knee_fits=knee_fits,
     )
+
+
+def _check_clocks(
+    time_s: FloatArray,
+    heel_strikes: Mapping[Side, IntArray],
+    toe_offs: Mapping[Side, IntArray],
+    config: AnalysisConfig,
+    warnings: list[str],
+) -> tuple[ClockCheck | None, bool]:
+    """The shank clock check and whether the steps are ``unsynchronised``; appends its warning."""
+    if config.shank_clocks == "shared":
+        return None, False
+    check = check_shank_clocks(
+        (time_s[heel_strikes["left"]], time_s[heel_strikes["right"]]),
+        (time_s[toe_offs["left"]], time_s[toe_offs["right"]]),
+        config.clocks,
+    )
+    split_note = (
+        "each foot's strides are reported, the left/right step split and double support are not "
+        "(the 2-sensor configuration gives them per foot; the 3- and 4-sensor geometry needs one clock)"
+    )
+    if config.shank_clocks == "separate":
+        detail = f"; {check.describe()}" if check.cycles else ""
+        warnings.append(f"the shank sensors were recorded without a common clock{detail}: {split_note}")
+        return check, True
+    if check.disagree:
+        warnings.append(
+            f"the shank sensors do not share a clock: the double supports after the left and the right heel "
+            f"strikes differ by far more than walking does ({check.describe()}): {split_note}"
+        )
+        return check, True
+    if check.suspicious:
+        warnings.append(
+            f"the shank sensors may not share a clock, or the gait is strongly asymmetric: {check.describe()}"
+        )
+    return check, False
 
 
 KNEE_FIT_WINDOW_WALKING_S = 120.0

@@ -68,6 +68,7 @@ StepFlag = Literal[
     "bout_start",
     "weak_anchor",
     "backward",
+    "unsynchronised",
 ]
 """Quality flags a step can carry (steps are flagged, never dropped):
 
@@ -82,12 +83,19 @@ StepFlag = Literal[
 * ``stumble`` — reserved for an upstream stumble detector (set by the caller);
 * ``bout_start`` — first heel strike of a walking bout (gait initiation; no contralateral start);
 * ``weak_anchor`` — 2-sensor only: the step's bout has no standing start to anchor the step/stride split;
-* ``backward`` — backward step (length reported positive along the direction of progression).
+* ``backward`` — backward step (length reported positive along the direction of progression);
+* ``unsynchronised`` — the two shank sensors do not share a clock (:mod:`gaitcore.sync`): which part of a
+  stride is this foot's step is not known. In the 2-sensor configuration the step still counts in the
+  overall means and the foot's strides, not in the per-side step means (:data:`SPLIT_FLAGS`); the geometry
+  configurations, which read both legs at one instant, exclude it.
 """
 
 STEP_FLAGS: Final[tuple[StepFlag, ...]] = get_args(StepFlag)
 
 INFORMATIONAL_FLAGS: Final[frozenset[StepFlag]] = frozenset({"backward", "weak_anchor"})
+SPLIT_FLAGS: Final[frozenset[StepFlag]] = frozenset({"unsynchronised"})
+"""Flags under which a 2-sensor step's share of its stride is unknown: the step counts in the overall mean
+(as half its stride) and the strides, never in a per-side step mean or a left/right comparison."""
 """Flags that describe a step without doubting its length (a backward walk, a 2-sensor bout without a
 standing start): they never keep a step out of the means."""
 

@@ -2,6 +2,10 @@
 
 ``{"version", "config", "steps": [...], "segments": {loc: {"time_s", "tilt_deg", "bias": {...}}}, "metrics",
 "heel_strikes_s", "warnings"}``. Traces can be downsampled for charts (``trace_rate_hz``).
+
+``metrics`` is ``SessionMetrics.as_dict()`` plus ``side_consistency`` (:func:`gaitcore.metrics.side_consistency`
+on the steps in the means): when the left and right step lengths exchange their values inside the recording,
+a warning says so and the summary leaves the left/right values and the asymmetry out.
 """
 
 from __future__ import annotations
@@ -11,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from gaitcore.metrics import SideConsistency, side_consistency
 from gaitcore.pipeline import SessionAnalysis
 from gaitcore.types import FloatArray
 
@@ -30,6 +35,24 @@ def _floats(values: FloatArray, digits: int) -> list[float | None]:
 
 def _num(value: float) -> float | None:
     return None if not math.isfinite(value) else round(float(value), 4)
+
+
+def side_check(analysis: SessionAnalysis) -> SideConsistency:
+    """The left/right consistency of the steps that enter the means."""
+    excluded = set(analysis.metrics.excluded_flags)
+    used = [s for s in analysis.steps if not excluded & set(s.flags)]
+    return side_consistency(
+        [s.heel_strike_s for s in used], [s.length_m for s in used], [s.side for s in used]
+    )
+
+
+def swap_warning(check: SideConsistency) -> str:
+    """The sentence the summary shows instead of an asymmetry when the sides exchange their lengths."""
+    return (
+        f"left and right step lengths swap at {check.split_s:.0f} s (left {check.before_left_m:.2f} / right "
+        f"{check.before_right_m:.2f} m before, {check.after_left_m:.2f} / {check.after_right_m:.2f} m after): "
+        "a sensor or side mix-up, not a symmetric gait — the left/right values and the asymmetry are not reported"
+    )
 
 
 def analysis_document(analysis: SessionAnalysis, *, trace_rate_hz: float | None = None) -> dict[str, Any]:
@@ -65,6 +88,13 @@ def analysis_document(analysis: SessionAnalysis, *, trace_rate_hz: float | None 
         }
         for s in analysis.steps
     ]
+    sides = side_check(analysis)
+    metrics = {
+        **analysis.metrics.as_dict(),
+        "side_consistency": sides.as_dict(),
+        "clocks": clock_document(analysis),
+    }
+    warnings = list(analysis.warnings) + ([swap_warning(sides)] if sides.swapped else [])
     return {
         "version": analysis.algorithm_version,
         "config": {"sensors": analysis.sensors, "thigh": analysis.thigh, "method": analysis.method},
@@ -72,6 +102,37 @@ def analysis_document(analysis: SessionAnalysis, *, trace_rate_hz: float | None 
         "steps": steps,
         "heel_strikes_s": {side: _floats(t, 3) for side, t in analysis.heel_strikes_s.items()},
         "segments": segments,
-        "metrics": analysis.metrics.as_dict(),
-        "warnings": list(analysis.warnings),
+        "metrics": metrics,
+        "warnings": warnings,
+    }
+
+
+def clock_document(analysis: SessionAnalysis) -> dict[str, Any]:
+    """Whether the shank sensors share a clock (``gaitcore.sync``), as the document reports it.
+
+    ``verdict``: ``"shared"`` (consistent), ``"disagree"`` (they do not), ``"separate"`` (the recording says
+    so), ``"suspicious"`` (possibly not, or a strongly asymmetric gait), ``"unknown"`` (too few cycles) or
+    ``"not_checked"``.
+    """
+    check = analysis.clock_check
+    if check is None:
+        return {"verdict": "not_checked"}
+    separate = any("unsynchronised" in s.flags for s in analysis.steps) and not check.disagree
+    verdict = (
+        "separate"
+        if separate
+        else "disagree"
+        if check.disagree
+        else "unknown"
+        if check.disagree is None
+        else "suspicious"
+        if check.suspicious
+        else "shared"
+    )
+    return {
+        "verdict": verdict,
+        "gait_cycles": check.cycles,
+        "right_lag_s": _num(check.right_lag_s),
+        "double_support_after_left_s": _num(check.double_support_after_left_s),
+        "double_support_after_right_s": _num(check.double_support_after_right_s),
     }

@@ -110,6 +110,8 @@ def analyze_recording(recording: Recording, body: BodySize, config: AnalysisConf
     }
     # The pipeline runs its per-sensor work on threads of its own; a multi-threaded BLAS under them only
     # oversubscribes the cores (measured: the (n, 3) @ (3, 3) rotations ran 6× slower with OpenBLAS's threads).
+    if not recording.shared_clock and config.shank_clocks == "check":
+        config = replace(config, shank_clocks="separate")  # the file format says so; the check still runs
     with threadpool_limits(limits=1, user_api="blas"):
         analysis = analyze_session(time_s - time_s[0], recording.sample_rate_hz, inputs, lengths, config)
     extra = tuple(w for w in (warning,) if w) + tuple(recording.all_warnings)

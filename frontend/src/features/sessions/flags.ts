@@ -10,6 +10,8 @@ export const FLAG_EXPLANATIONS: Record<string, string> = {
   bout_start: "first step of a walking bout (gait initiation)",
   weak_anchor: "2-sensor estimate without a standing start: the left/right split is less certain",
   backward: "a backward step",
+  unsynchronised:
+    "the shank sensors do not share a clock: the foot's strides hold, the left/right step split is not known",
 };
 
 /** Flags that do not keep a step out of the means when the analysis does not say (older results). */
