@@ -14,6 +14,7 @@ from pathlib import Path
 from fastapi import APIRouter, FastAPI
 from fastapi.responses import FileResponse, HTMLResponse, Response
 from fastapi.staticfiles import StaticFiles
+from uvicorn.middleware.proxy_headers import ProxyHeadersMiddleware
 
 from gaitlab import __version__
 from gaitlab.config import Settings, get_settings
@@ -81,6 +82,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     )
     app.state.settings = settings
     app.add_middleware(SecurityHeadersMiddleware)
+    if settings.trusted_proxies.strip():
+        # The client's address (throttles, audit) from X-Forwarded-For only when a named proxy sent it; the
+        # servers are started without uvicorn's own proxy-headers handling (it trusts 127.0.0.1 by default).
+        app.add_middleware(ProxyHeadersMiddleware, trusted_hosts=settings.trusted_proxies)
     install_error_handlers(app)
     install_replay_handler(app)
     api = APIRouter(prefix="/api")

@@ -48,6 +48,17 @@ class Settings(BaseSettings):
         description="Always mark the cookies Secure (set it behind a TLS-terminating proxy); they are "
         "Secure anyway on https requests.",
     )
+    trusted_proxies: str = Field(
+        default="",
+        description="Comma-separated addresses or networks (CIDR) of the reverse proxies whose "
+        "X-Forwarded-For / X-Forwarded-Proto are believed (the client's address then comes from them). "
+        "Empty (default): none — the peer's own address is used, whatever the headers say.",
+    )
+    allowed_origins: str = Field(
+        default="",
+        description="Comma-separated origins (scheme://host[:port]) besides this server's own and "
+        "PUBLIC_BASE_URL's whose pages may send signed-in state-changing requests (e.g. a dev server).",
+    )
     login_max_failures_pair: int = Field(
         default=5, ge=1, description="Failed sign-ins per (e-mail, IP) before exponential back-off."
     )

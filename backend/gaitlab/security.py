@@ -5,6 +5,9 @@ build has no inline script). Inline ``style`` attributes are allowed (``'unsafe-
 only: React and Plotly set element styles), ``eval`` is not. The Swagger page at ``/api/docs`` loads its
 assets from jsDelivr and has one inline script, so it gets its own, looser policy; the printable report
 (``/report.html``) sets a policy of its own with the hash of its inline scripts.
+
+:func:`cross_site_refusal`: the Origin / Sec-Fetch-Site check of signed-in state-changing requests, beside the
+CSRF token (defence in depth).
 """
 
 from __future__ import annotations
@@ -12,6 +15,8 @@ from __future__ import annotations
 import base64
 import hashlib
 import re
+from collections.abc import Iterable, Mapping
+from urllib.parse import urlsplit
 
 from starlette.datastructures import MutableHeaders
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
@@ -74,3 +79,40 @@ def html_csp(html: str, extra_script_src: str = "") -> str:
     )
     script_src = " ".join(["'self'", *hashes, *([extra_script_src] if extra_script_src else [])])
     return PAGE_CSP.replace("script-src 'self'", f"script-src {script_src}")
+
+
+def origin_of(url: str) -> str:
+    """``scheme://host[:port]`` of a URL, lower case, default ports dropped (how a browser's Origin reads)."""
+    parts = urlsplit(url.strip())
+    scheme, host = parts.scheme.lower(), (parts.hostname or "").lower()
+    if ":" in host:
+        host = f"[{host}]"
+    try:
+        port = parts.port
+    except ValueError:
+        port = None
+    default = {"http": 80, "https": 443}.get(scheme)
+    return f"{scheme}://{host}" + ("" if port is None or port == default else f":{port}")
+
+
+def cross_site_refusal(headers: Mapping[str, str], host: str | None, allowed: Iterable[str]) -> str | None:
+    """Why a cookie-authenticated state-changing request looks cross-site (None: it does not).
+
+    The ``Origin`` a browser sends must be this server's own (its host, ``host`` from the Host header, on
+    http or https) or one of ``allowed`` (full origins); ``Origin: null`` (sandboxed frames, some redirects)
+    is refused. Without an Origin, ``Sec-Fetch-Site`` must be ``same-origin`` or ``none`` (typed by the
+    user). A request with neither header is not a browser's cross-site request (it cannot carry the CSRF
+    token either): the CSRF check alone decides."""
+    origin = headers.get("origin")
+    if origin is not None:
+        own = {f"http://{host}".lower(), f"https://{host}".lower()} if host else set()
+        seen = origin_of(origin) if origin.strip().lower() != "null" else "null"
+        if seen != "null" and (
+            seen in {origin_of(o) for o in own} or seen in {origin_of(a) for a in allowed}
+        ):
+            return None
+        return f"the request comes from the page of another site (Origin {origin[:100]})"
+    site = (headers.get("sec-fetch-site") or "").strip().lower()
+    if site and site not in ("same-origin", "none"):
+        return f"the request comes from the page of another site (Sec-Fetch-Site {site[:30]})"
+    return None

@@ -47,7 +47,11 @@ def test_wrong_password_and_unknown_email_get_the_same_401(client: TestClient, m
     for body in ({"email": member.email, "password": "nope"}, {"email": "who@nowhere.test", "password": "x"}):
         response = client.post("/api/v1/auth/login", json=body)
         assert response.status_code == 401
-        assert response.json() == {"error": "invalid_credentials", "detail": "invalid e-mail or password"}
+        assert response.json() == {
+            "error": "invalid_credentials",
+            "detail": "invalid e-mail or password (an account with two-step verification also needs its "
+            "authenticator code)",
+        }
 
 
 def test_login_validation_is_422(client: TestClient) -> None:

@@ -131,7 +131,7 @@ def test_admin_needs_totp_enrolment_then_a_code(app: FastAPI, db_session: Sessio
         blocked = enrolling.get("/api/v1/patients")
         assert blocked.status_code == 403
         assert blocked.json()["error"] == "totp_required"
-        enrolment = enrolling.post("/api/v1/auth/totp").json()
+        enrolment = enrolling.post("/api/v1/auth/totp", json={"password": PASSWORD}).json()
         assert enrolment["provisioning_uri"].startswith("otpauth://totp/")
         secret = enrolment["secret"]
         confirm = enrolling.post("/api/v1/auth/totp/confirm", json={"code": pyotp.TOTP(secret).now()})
@@ -139,7 +139,7 @@ def test_admin_needs_totp_enrolment_then_a_code(app: FastAPI, db_session: Sessio
     with TestClient(app) as client:
         need = client.post("/api/v1/auth/login", json={"email": admin.email, "password": PASSWORD})
         assert need.status_code == 401
-        assert need.json()["error"] == "totp_required"
+        assert need.json()["error"] == "invalid_credentials"  # as for a wrong password (no oracle)
         wrong = client.post(
             "/api/v1/auth/login", json={"email": admin.email, "password": PASSWORD, "totp": "12"}
         )

@@ -45,7 +45,9 @@ def test_seed_makes_a_demo_admin_with_totp_who_signs_in_with_a_code(
     assert (admin.role, admin.totp_confirmed_at is not None) == ("admin", True)
     with TestClient(app) as client:
         body = {"email": first.admin_email, "password": first.admin_password}
-        assert client.post("/api/v1/auth/login", json=body).json()["error"] == "totp_required"
+        assert (
+            client.post("/api/v1/auth/login", json=body).json()["error"] == "invalid_credentials"
+        )  # no code
         code = pyotp.TOTP(first.admin_totp_secret).now()
         signed_in = client.post("/api/v1/auth/login", json={**body, "totp": code})
         assert signed_in.status_code == 200, signed_in.text

@@ -1,10 +1,11 @@
 """Who is calling: the dependencies every ``/api/v1`` route uses.
 
 * :func:`current_user` (``UserDep``): a signed-in person (session cookie). 401 without a live session; 403
-  when a state-changing request lacks the CSRF header; 403 for an admin whose session was opened without
-  TOTP (everything but ``/api/v1/auth/…``).
+  when a state-changing request comes from another site's page (Origin / Sec-Fetch-Site) or lacks the CSRF
+  header; 403 for an admin whose session was opened without TOTP (everything but ``/api/v1/auth/…``).
 * ``WriterDep``: a clinician or admin (viewers are read-only: 403).
-* ``AdminDep``: an admin.
+* ``AdminDep``: an admin whose session was opened with a TOTP code (a password-only session never has admin
+  rights).
 * ``ReaderDep``: a user, or an EHR client with a bearer token carrying ``patient/*.read`` (the read
   endpoints of patients, visits and their FHIR Bundles).
 
@@ -31,6 +32,7 @@ from gaitlab.config import Settings
 from gaitlab.db import UnitOfWork, get_units
 from gaitlab.errors import ApiError
 from gaitlab.models import ApiClient
+from gaitlab.security import cross_site_refusal
 from gaitlab.web import get_app_settings
 
 SESSION_COOKIE = "gaitlab_session"
@@ -42,6 +44,22 @@ SAFE_METHODS = frozenset({"GET", "HEAD", "OPTIONS"})
 def client_ip(request: Request) -> str:
     """The peer address (behind a proxy: run uvicorn with ``--proxy-headers --forwarded-allow-ips``)."""
     return request.client.host if request.client else "unknown"
+
+
+def allowed_origins(settings: Settings) -> list[str]:
+    """The origins besides the server's own whose pages may write: ALLOWED_ORIGINS and PUBLIC_BASE_URL's."""
+    return [o for o in (*settings.allowed_origins.split(","), settings.public_base_url) if o.strip()]
+
+
+def refuse_cross_site(request: Request, settings: Settings) -> None:
+    """403 ``cross_site_request`` for a cookie-authenticated write sent by another site's page."""
+    reason = cross_site_refusal(request.headers, request.headers.get("host"), allowed_origins(settings))
+    if reason:
+        raise ApiError(
+            403,
+            "cross_site_request",
+            f"refused: {reason}; only this server's own pages (and ALLOWED_ORIGINS) may change data",
+        )
 
 
 def _bearer(request: Request) -> str | None:
@@ -74,6 +92,8 @@ def current_user(
             raise
     user = replace(user, ip=client_ip(request))
     request.state.actor = user  # known from here on, also if the checks below refuse the request
+    if request.method not in SAFE_METHODS:
+        refuse_cross_site(request, settings)
     if request.method not in SAFE_METHODS and not csrf_ok(token or "", request.headers.get(CSRF_HEADER)):
         raise ApiError(
             403,
@@ -101,6 +121,8 @@ def writer(user: UserDep) -> CurrentUser:
 def admin(user: UserDep) -> CurrentUser:
     if user.role != "admin":
         raise ApiError(403, "forbidden", "only an admin of the clinic may do this")
+    if not user.mfa:  # current_user refuses these outside /auth already; an admin route must never rely on it
+        raise ApiError(403, "totp_required", "admin rights need a session opened with a TOTP code")
     return user
 
 

@@ -3,16 +3,18 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from datetime import UTC, datetime, timedelta
-from typing import Annotated
+from typing import Annotated, TypeVar
 
 from fastapi import APIRouter, Depends, Request, Response, status
+from sqlalchemy.orm import Session
 
 from gaitlab.audit import service as audit
 from gaitlab.audit.dependencies import record_anonymous
 from gaitlab.auth import repository, service, throttle
-from gaitlab.auth.dependencies import CSRF_COOKIE, SESSION_COOKIE, UserDep, client_ip
-from gaitlab.auth.schemas import LoginIn, MeOut, TotpConfirmIn, TotpEnrolmentOut
+from gaitlab.auth.dependencies import CSRF_COOKIE, SESSION_COOKIE, UserDep, client_ip, refuse_cross_site
+from gaitlab.auth.schemas import LoginIn, MeOut, TotpConfirmIn, TotpEnrolIn, TotpEnrolmentOut
 from gaitlab.auth.service import CurrentUser
 from gaitlab.config import Settings
 from gaitlab.db import UnitOfWork, get_units
@@ -20,6 +22,7 @@ from gaitlab.errors import ApiError, ErrorOut
 from gaitlab.web import SessionDep, SettingsDep
 
 router = APIRouter(prefix="/auth", tags=["auth"])
+T = TypeVar("T")
 UnitsDep = Annotated[UnitOfWork, Depends(get_units)]
 
 
@@ -31,12 +34,6 @@ def _me(user: CurrentUser) -> MeOut:
         display_name=user.display_name,
         role=user.role,
         mfa=user.mfa,
-    )
-
-
-def _limits(settings: Settings) -> throttle.Limits:
-    return throttle.Limits(
-        settings.login_max_failures_pair, settings.login_max_failures_ip, settings.login_max_failures_email
     )
 
 
@@ -53,7 +50,11 @@ def _secure(request: Request, settings: Settings) -> bool:
     "must be sent as the `X-CSRF-Token` header of every POST/PUT/PATCH/DELETE. Repeated failures from one "
     "address are refused for a growing time (429); the account itself is never locked.",
     responses={
-        401: {"model": ErrorOut, "description": "Wrong e-mail, password or code; or a code is required"},
+        401: {
+            "model": ErrorOut,
+            "description": "`invalid_credentials`: wrong e-mail or password, or no code for an account that "
+            "needs one (one answer); `invalid_totp`: the code sent is wrong or used (judged before the password)",
+        },
         429: {"model": ErrorOut, "description": "Too many failed sign-ins from this address"},
     },
 )
@@ -68,7 +69,7 @@ def login(
     ip = client_ip(request)
     now = datetime.now(UTC)
     with units() as own:
-        delay = throttle.check(own, body.email, ip, now, _limits(settings))
+        delay = throttle.check(own, body.email, ip, now, throttle.limits(settings))
     if delay:
         time.sleep(delay)
     ttl = timedelta(hours=settings.session_ttl_hours)
@@ -77,8 +78,8 @@ def login(
     except ApiError as exc:
         session.rollback()
         with units() as own:
-            if exc.error == "invalid_credentials":
-                throttle.failed(own, body.email, ip, now, _limits(settings))
+            if exc.status_code == 401:  # a wrong password or code (not a 429 of the back-off)
+                throttle.failed(own, body.email, ip, now, throttle.limits(settings))
             # In the clinic of the account tried (its admin sees it), within the one anonymous-entry limit.
             record_anonymous(
                 own,
@@ -136,6 +137,8 @@ def login(
 )
 def logout(request: Request, session: SessionDep, settings: SettingsDep) -> Response:
     token = request.cookies.get(SESSION_COOKIE)
+    if token:
+        refuse_cross_site(request, settings)
     if token and not service.csrf_ok(token, request.headers.get("X-CSRF-Token")):
         raise ApiError(403, "csrf_failed", "missing or wrong X-CSRF-Token header")
     service.logout(session, token)
@@ -156,34 +159,113 @@ def me(user: UserDep) -> MeOut:
     return _me(user)
 
 
+def _totp_attempt(
+    request: Request,
+    session: Session,
+    settings: Settings,
+    units: UnitOfWork,
+    user: CurrentUser,
+    action: str,
+    call: Callable[[], T],
+) -> T:
+    """Run a TOTP enrolment step under the sign-in back-off of (e-mail, address): a wrong password or code
+    counts as a failed sign-in (so a session cannot be used to guess them); audited either way (a refusal in
+    a transaction of its own, after the request's work is rolled back)."""
+    ip = client_ip(request)
+    now = datetime.now(UTC)
+    resource = f"POST {request.url.path}"
+    with units() as own:
+        delay = throttle.check(own, user.email, ip, now, throttle.limits(settings))
+    if delay:
+        time.sleep(delay)
+    try:
+        result = call()
+    except ApiError as exc:
+        session.rollback()
+        with units() as own:
+            if exc.status_code in (403, 422):
+                throttle.failed(own, user.email, ip, now, throttle.limits(settings))
+            audit.record(
+                own,
+                actor=user,
+                action=action,
+                resource=resource,
+                outcome="failure",
+                status_code=exc.status_code,
+                source_ip=ip,
+            )
+        raise
+    audit.record(
+        session,
+        actor=user,
+        action=action,
+        resource=resource,
+        outcome="success",
+        status_code=200,
+        source_ip=ip,
+    )
+    return result
+
+
 @router.post(
     "/totp",
     response_model=TotpEnrolmentOut,
     summary="Start TOTP enrolment",
-    description="Creates a new TOTP secret for the signed-in user and returns its provisioning URI. It is "
-    "used from the next sign-in once confirmed with `POST /api/v1/auth/totp/confirm`. Starting again "
-    "replaces the secret (and disables TOTP until it is confirmed).",
+    description="Creates a new pending TOTP secret for the signed-in user and returns its provisioning URI. "
+    "Needs the password and, when the account already has a confirmed authenticator, a current code of it. "
+    "The authenticator in use stays valid until the new one is confirmed with "
+    "`POST /api/v1/auth/totp/confirm`; starting again replaces the pending secret. Wrong passwords or codes "
+    "count as failed sign-ins (back-off, 429).",
+    responses={
+        403: {"model": ErrorOut, "description": "Wrong or missing password or current code"},
+        429: {"model": ErrorOut, "description": "Too many failed attempts from this address"},
+    },
 )
-def enrol_totp(session: SessionDep, user: UserDep) -> TotpEnrolmentOut:
+def enrol_totp(
+    body: TotpEnrolIn,
+    request: Request,
+    session: SessionDep,
+    settings: SettingsDep,
+    units: UnitsDep,
+    user: UserDep,
+) -> TotpEnrolmentOut:
     account = repository.user_by_id(session, user.id)
     if account is None:  # pragma: no cover - the session's user exists
         raise ApiError(401, "unauthorized", "sign in again")
-    uri = service.start_totp_enrolment(account)
-    return TotpEnrolmentOut(provisioning_uri=uri, secret=account.totp_secret or "")
+
+    def start() -> TotpEnrolmentOut:
+        uri = service.start_totp_enrolment(account, body.password, body.code)
+        return TotpEnrolmentOut(provisioning_uri=uri, secret=account.totp_pending_secret or "")
+
+    return _totp_attempt(request, session, settings, units, user, "totp_enrol", start)
 
 
 @router.post(
     "/totp/confirm",
     status_code=status.HTTP_204_NO_CONTENT,
     summary="Confirm TOTP enrolment",
+    description="Makes the pending secret the account's authenticator once a code of it matches (ASCII "
+    "digits). Wrong codes count as failed sign-ins (back-off, 429).",
     responses={
         409: {"model": ErrorOut, "description": "No TOTP enrolment in progress"},
         422: {"model": ErrorOut, "description": "The code does not match"},
+        429: {"model": ErrorOut, "description": "Too many failed attempts from this address"},
     },
 )
-def confirm_totp(body: TotpConfirmIn, session: SessionDep, user: UserDep) -> Response:
+def confirm_totp(
+    body: TotpConfirmIn,
+    request: Request,
+    session: SessionDep,
+    settings: SettingsDep,
+    units: UnitsDep,
+    user: UserDep,
+) -> Response:
     account = repository.user_by_id(session, user.id)
     if account is None:  # pragma: no cover
         raise ApiError(401, "unauthorized", "sign in again")
-    service.confirm_totp_enrolment(account, body.code)
+
+    def confirm() -> None:
+        service.confirm_totp_enrolment(account, body.code)
+
+    _totp_attempt(request, session, settings, units, user, "totp_confirm", confirm)
     return Response(status_code=status.HTTP_204_NO_CONTENT)

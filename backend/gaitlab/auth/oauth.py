@@ -2,14 +2,18 @@
 
 from __future__ import annotations
 
+import time
+from datetime import UTC, datetime
 from typing import Annotated
 
-from fastapi import APIRouter, Form
+from fastapi import APIRouter, Depends, Form, Request
 from pydantic import BaseModel, Field
 from sqlalchemy import select
 
-from gaitlab.auth import tokens
+from gaitlab.auth import throttle, tokens
+from gaitlab.auth.dependencies import client_ip
 from gaitlab.auth.service import verify_secret
+from gaitlab.db import UnitOfWork, get_units
 from gaitlab.errors import ApiError, ErrorOut
 from gaitlab.models import ApiClient
 from gaitlab.web import SessionDep, SettingsDep
@@ -34,11 +38,14 @@ class TokenOut(BaseModel):
     responses={
         400: {"model": ErrorOut, "description": "Unsupported grant type or scope"},
         401: {"model": ErrorOut, "description": "Unknown client or wrong secret"},
+        429: {"model": ErrorOut, "description": "Too many wrong secrets from this address"},
     },
 )
 def token(
+    request: Request,
     session: SessionDep,
     settings: SettingsDep,
+    units: Annotated[UnitOfWork, Depends(get_units)],
     grant_type: Annotated[str, Form(max_length=50)],
     client_id: Annotated[str, Form(max_length=100)],
     client_secret: Annotated[str, Form(max_length=200)],
@@ -46,8 +53,17 @@ def token(
 ) -> TokenOut:
     if grant_type != "client_credentials":
         raise ApiError(400, "unsupported_grant_type", "only grant_type=client_credentials is supported")
+    # Wrong secrets back off like failed sign-ins, keyed by the client id (gaitlab.auth.throttle).
+    ip, now, key = client_ip(request), datetime.now(UTC), f"oauth-client:{client_id}"
+    with units() as own:
+        delay = throttle.check(own, key, ip, now, throttle.limits(settings))
+    if delay:
+        time.sleep(delay)
     client = session.scalars(select(ApiClient).where(ApiClient.client_id == client_id)).first()
     if not verify_secret(client_secret, None if client is None else client.secret_hash) or client is None:
+        session.rollback()
+        with units() as own:
+            throttle.failed(own, key, ip, now, throttle.limits(settings))
         raise ApiError(401, "invalid_client", "unknown client or wrong secret").with_headers(
             {"WWW-Authenticate": 'Basic realm="gaitlab"'}
         )
@@ -55,6 +71,7 @@ def token(
     wanted = set(scope.split()) if scope else allowed
     if not wanted or not wanted <= allowed:
         raise ApiError(400, "invalid_scope", f"this client may be granted only: {' '.join(sorted(allowed))}")
+    throttle.succeeded(session, key, ip)
     granted = sorted(wanted)
     access, ttl = tokens.issue(settings, client.client_id, client.clinic_id, granted)
     return TokenOut(access_token=access, expires_in=ttl, scope=" ".join(granted))

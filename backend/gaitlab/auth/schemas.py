@@ -15,7 +15,8 @@ class LoginIn(BaseModel):
     totp: str | None = Field(
         default=None,
         max_length=10,
-        description="The 6-digit code of the authenticator app (accounts with TOTP; admins must have it)",
+        description="The 6-digit code (ASCII digits) of the authenticator app (accounts with TOTP; admins "
+        "must have it)",
         examples=["123456"],
     )
 
@@ -42,7 +43,22 @@ class TotpEnrolmentOut(BaseModel):
     )
 
 
+class TotpEnrolIn(BaseModel):
+    password: str = Field(
+        min_length=1, max_length=500, description="The account's password (re-authentication)"
+    )
+    code: str | None = Field(
+        default=None,
+        max_length=10,
+        description="A current code of the authenticator in use (needed when the account has one)",
+        examples=["123456"],
+    )
+
+
 class TotpConfirmIn(BaseModel):
     code: str = Field(
-        min_length=6, max_length=10, description="A current code of the app", examples=["123456"]
+        min_length=6,
+        max_length=10,
+        description="A current code of the app (ASCII digits)",
+        examples=["123456"],
     )

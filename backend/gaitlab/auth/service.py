@@ -94,22 +94,48 @@ def csrf_ok(session_token: str, sent: str | None) -> bool:
 
 
 def _invalid() -> ApiError:
-    return ApiError(401, "invalid_credentials", "invalid e-mail or password")
+    return ApiError(
+        401,
+        "invalid_credentials",
+        "invalid e-mail or password (an account with two-step verification also needs its authenticator code)",
+    )
+
+
+def _wrong_code() -> ApiError:
+    return ApiError(
+        401,
+        "invalid_totp",
+        "the authenticator code is wrong or was already used: enter the current 6-digit code of your "
+        "authenticator app (leave the field empty if this account does not use two-step verification)",
+    )
+
+
+def _totp_step(secret: str | None, last_counter: int | None, code: str, now: datetime) -> int | None:
+    """The time step (current, previous or next 30 s) whose code ``code`` is, if not used already.
+
+    Only six ASCII digits can match: ``str.isdigit`` also accepts fullwidth, Arabic-Indic or superscript
+    digits, which ``hmac.compare_digest`` refuses with a TypeError."""
+    if not secret or len(code) != 6 or not code.isascii() or not code.isdigit():
+        return None
+    totp = pyotp.TOTP(secret)
+    step = totp.timecode(now)
+    for counter in (step - 1, step, step + 1):
+        if last_counter is not None and counter <= last_counter:
+            continue
+        if hmac.compare_digest(totp.generate_otp(counter), code):
+            return counter
+    return None
 
 
 def check_totp(user: User, code: str, now: datetime) -> bool:
-    """Accept a 6-digit code of the current, previous or next 30-s step, each step at most once."""
-    if not user.totp_secret or not code.isdigit():
+    """Accept a code of the user's confirmed factor, each time step at most once (and mark it used)."""
+    if user.totp_confirmed_at is None:
         return False
-    totp = pyotp.TOTP(user.totp_secret)
-    step = totp.timecode(now)
-    for counter in (step - 1, step, step + 1):
-        if user.totp_last_counter is not None and counter <= user.totp_last_counter:
-            continue
-        if hmac.compare_digest(totp.generate_otp(counter), code):
-            user.totp_last_counter = counter
-            return True
-    return False
+    counter = _totp_step(user.totp_secret, user.totp_last_counter, code, now)
+    if counter is None:
+        return False
+    user.totp_last_counter = counter
+    return True
 
 
 def login(
@@ -117,21 +143,31 @@ def login(
 ) -> SignIn:
     """Check the e-mail, password and (when enrolled) the TOTP code and open a session.
 
-    401 ``invalid_credentials`` for a wrong e-mail, password or code (one message); 401 ``totp_required``
-    when the password is right but the account needs a code and none was sent."""
+    No answer tells whether the password alone was right (docs/operations.md, "Sign-in answers"):
+
+    * no code sent: 401 ``invalid_credentials`` for a wrong e-mail or password *and* for the right password
+      of an account that needs a code;
+    * a code sent: it is judged first, whatever the password — 401 ``invalid_totp`` when it is not a valid,
+      unused code of the account's confirmed factor (an unknown e-mail or an account without TOTP has none),
+      so "the code was wrong" says nothing about the password; with a right code, a wrong password is
+      ``invalid_credentials``. The code is used up only by a successful sign-in."""
     now = now or datetime.now(UTC)
     user = repository.user_by_email(session, email.strip().lower())
-    if not verify_secret(password, None if user is None else user.password_hash) or user is None:
-        raise _invalid()
+    password_ok = verify_secret(password, None if user is None else user.password_hash) and user is not None
+    code = (totp or "").strip()
     mfa = False
-    if user.totp_confirmed_at is not None:
-        if not totp:
-            raise ApiError(
-                401, "totp_required", "this account needs the 6-digit code of its authenticator app"
-            )
-        if not check_totp(user, totp.strip(), now):
+    if code:
+        counter = None
+        if user is not None and user.totp_confirmed_at is not None:
+            counter = _totp_step(user.totp_secret, user.totp_last_counter, code, now)
+        if counter is None:
+            raise _wrong_code()
+        if not password_ok or user is None:
             raise _invalid()
+        user.totp_last_counter = counter
         mfa = True
+    elif not password_ok or user is None or user.totp_confirmed_at is not None:
+        raise _invalid()
     repository.delete_expired_sessions(session, user.id, now)
     token = secrets.token_urlsafe(32)
     expires = now + ttl
@@ -167,21 +203,39 @@ def logout(session: Session, token: str | None) -> None:
         repository.delete_session(session, hash_token(token))
 
 
-def start_totp_enrolment(user: User) -> str:
-    """Give ``user`` a new (unconfirmed) TOTP secret; returns the ``otpauth://`` provisioning URI."""
-    user.totp_secret = pyotp.random_base32()
-    user.totp_confirmed_at = None
-    user.totp_last_counter = None
-    return pyotp.TOTP(user.totp_secret).provisioning_uri(name=user.email, issuer_name=TOTP_ISSUER)
+def start_totp_enrolment(user: User, password: str, code: str | None, now: datetime | None = None) -> str:
+    """Give ``user`` a new pending TOTP secret; returns its ``otpauth://`` provisioning URI.
+
+    Needs the password (a stolen session cookie cannot enrol a factor of its own) and, when a factor is
+    confirmed, a current code of it (a password-only session cannot replace it). The confirmed factor stays
+    in use until :func:`confirm_totp_enrolment`. 403 ``reauthentication_failed`` otherwise (one answer)."""
+    now = now or datetime.now(UTC)
+    password_ok = verify_secret(password, user.password_hash)
+    code_ok = password_ok and (user.totp_confirmed_at is None or check_totp(user, (code or "").strip(), now))
+    if not (password_ok and code_ok):
+        needs = "the password and a current code of the authenticator app in use"
+        raise ApiError(
+            403,
+            "reauthentication_failed",
+            f"starting a TOTP enrolment needs {needs if user.totp_confirmed_at else 'the password'}: "
+            "one of them is missing or wrong",
+        )
+    user.totp_pending_secret = pyotp.random_base32()
+    return pyotp.TOTP(user.totp_pending_secret).provisioning_uri(name=user.email, issuer_name=TOTP_ISSUER)
 
 
 def confirm_totp_enrolment(user: User, code: str, now: datetime | None = None) -> None:
+    """Make the pending secret the factor in use once a code of it matches (422 ``invalid_totp`` otherwise)."""
     now = now or datetime.now(UTC)
-    if not user.totp_secret:
+    if not user.totp_pending_secret:
         raise ApiError(409, "conflict", "no TOTP enrolment in progress: POST /api/v1/auth/totp first")
-    if not check_totp(user, code.strip(), now):
+    counter = _totp_step(user.totp_pending_secret, None, code.strip(), now)
+    if counter is None:
         raise ApiError(422, "invalid_totp", "the code does not match; check the authenticator app's clock")
+    user.totp_secret = user.totp_pending_secret
+    user.totp_pending_secret = None
     user.totp_confirmed_at = now
+    user.totp_last_counter = counter
 
 
 def _current(user: User, mfa: bool) -> CurrentUser:

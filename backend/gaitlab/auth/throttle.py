@@ -21,6 +21,7 @@ from datetime import datetime, timedelta
 from sqlalchemy import delete, select
 from sqlalchemy.orm import Session
 
+from gaitlab.config import Settings
 from gaitlab.errors import ApiError
 from gaitlab.models import LoginThrottle
 
@@ -35,6 +36,13 @@ class Limits:
     pair: int
     ip: int
     email: int
+
+
+def limits(settings: Settings) -> Limits:
+    """The configured limits (LOGIN_MAX_FAILURES_*): the same for sign-ins, TOTP enrolment and OAuth tokens."""
+    return Limits(
+        settings.login_max_failures_pair, settings.login_max_failures_ip, settings.login_max_failures_email
+    )
 
 
 def _keys(email: str, ip: str) -> tuple[str, str, str]:

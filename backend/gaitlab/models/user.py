@@ -24,7 +24,13 @@ class User(Base):
     display_name: Mapped[str] = mapped_column(String(200))
     password_hash: Mapped[str] = mapped_column(String(500), comment="argon2id hash (pwdlib)")
     role: Mapped[str] = mapped_column(String(20), default="clinician")
-    totp_secret: Mapped[str | None] = mapped_column(String(64), comment="Base32 TOTP secret (RFC 6238)")
+    totp_secret: Mapped[str | None] = mapped_column(
+        String(64), comment="Base32 TOTP secret in use (RFC 6238)"
+    )
+    totp_pending_secret: Mapped[str | None] = mapped_column(
+        String(64),
+        comment="Base32 secret of an enrolment not yet confirmed (the confirmed one stays in use until then)",
+    )
     totp_confirmed_at: Mapped[datetime | None] = mapped_column(
         DateTime(timezone=True), comment="When the TOTP enrolment was confirmed (NULL: not in use)"
     )

@@ -9,6 +9,7 @@ import subprocess
 import sys
 
 import uvicorn
+from fastapi import FastAPI
 from sqlalchemy.orm import Session
 
 from gaitlab.config import Settings
@@ -29,6 +30,14 @@ def _say(message: str) -> None:
 
 def _terminate(signum: int, _frame: object) -> None:
     raise SystemExit(128 + signum)
+
+
+def server_config(settings: Settings, app: FastAPI) -> uvicorn.Config:
+    """Uvicorn's configuration for ``app``: without uvicorn's own X-Forwarded-For handling, which believes
+    127.0.0.1 by default — the app trusts only the proxies of TRUSTED_PROXIES (gaitlab.app.create_app)."""
+    return uvicorn.Config(
+        app, host=settings.host, port=settings.port, log_level=settings.log_level, proxy_headers=False
+    )
 
 
 def run(settings: Settings) -> int:
@@ -72,10 +81,7 @@ def run(settings: Settings) -> int:
         _say(f"serving http://{settings.host}:{settings.port}  (Ctrl-C stops)")
         from gaitlab.app import create_app
 
-        config = uvicorn.Config(
-            create_app(settings), host=settings.host, port=settings.port, log_level=settings.log_level
-        )
-        uvicorn.Server(config).run()
+        uvicorn.Server(server_config(settings, create_app(settings))).run()
         return 0
     finally:
         if worker is not None and worker.poll() is None:
