@@ -4,9 +4,13 @@ from __future__ import annotations
 
 from functools import lru_cache
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from pydantic import Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
+
+if TYPE_CHECKING:
+    from gaitlab.recordings.sources import ImportLimits
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 
@@ -106,6 +110,42 @@ class Settings(BaseSettings):
     max_upload_bytes: int = Field(
         default=200 * 1024 * 1024, gt=0, description="Largest recording upload accepted, bytes (413 above)."
     )
+    max_decompressed_bytes: int = Field(
+        default=200 * 1024 * 1024,
+        gt=0,
+        description="Largest content of a compressed recording once decompressed (a .gz file, a zip's "
+        "files together, an HDF5 file's datasets as read), bytes; the same at upload and in the analysis "
+        "worker (422 above; files expanding more than 100-fold are refused too).",
+    )
+    max_samples_per_sensor: int = Field(
+        default=10_000_000,
+        gt=0,
+        description="Most samples per sensor an HDF5 (.h5) recording may declare (422 above).",
+    )
+    max_body_bytes: int = Field(
+        default=1024 * 1024,
+        gt=0,
+        description="Largest request body of every route but the recording upload, bytes (413 above; "
+        "counted before the body is parsed).",
+    )
+    password_hash_concurrency: int = Field(
+        default=1,
+        ge=1,
+        description="Sign-ins (argon2 password checks) handled at once; more wait (see the queue below).",
+    )
+    password_hash_queue: int = Field(
+        default=32,
+        ge=0,
+        description="Sign-ins that may wait for a turn; further ones are answered 503 with Retry-After.",
+    )
+    report_concurrency: int = Field(
+        default=1, ge=1, description="Printable reports (report.html) rendered at once; more wait."
+    )
+    report_queue: int = Field(
+        default=8,
+        ge=0,
+        description="Reports that may wait for a turn; further ones are answered 503 with Retry-After.",
+    )
     trace_rate_hz: float = Field(default=20.0, gt=0, description="Rate of the stored chart traces, Hz.")
     worker_concurrency: int = Field(default=1, ge=1, description="Analyses one worker process runs at once.")
     worker_heartbeat_s: float = Field(default=10.0, gt=0, description="Worker heartbeat interval, s.")
@@ -117,6 +157,16 @@ class Settings(BaseSettings):
     analysis_step_delay_s: float = Field(
         default=0.0, ge=0, description="Testing only: sleep between the analysis job's progress steps."
     )
+
+    def import_limits(self) -> ImportLimits:
+        """The limits every import of a recording uses (upload and worker alike)."""
+        from gaitlab.recordings.sources import ImportLimits
+
+        return ImportLimits(
+            max_bytes=self.max_upload_bytes,
+            max_decompressed_bytes=self.max_decompressed_bytes,
+            max_samples=self.max_samples_per_sensor,
+        )
 
 
 @lru_cache(maxsize=1)

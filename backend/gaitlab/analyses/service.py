@@ -39,7 +39,7 @@ from gaitlab.auth.service import CurrentUser
 from gaitlab.csv_export import Fixed, csv_text
 from gaitlab.errors import ApiError
 from gaitlab.models import Analysis, AnalysisTrace, Patient, Recording
-from gaitlab.recordings import ColumnMapping, load_bytes
+from gaitlab.recordings import ColumnMapping, ImportLimits, load_bytes
 from gaitlab.recordings import Recording as ImportedRecording
 
 SUMMARY_METRICS: dict[str, tuple[str, str | None]] = {
@@ -342,10 +342,16 @@ def apply_mapping(imported: ImportedRecording, mapping: Mapping[str, str]) -> Im
     return replace(imported, sensors=sensors, device_ids=device_ids)
 
 
-def compute(job: JobInput, raw: bytes) -> SessionAnalysis:
-    """Import the raw bytes again and analyse them (pure CPU work; raises the core's errors)."""
+def compute(job: JobInput, raw: bytes, limits: ImportLimits | None = None) -> SessionAnalysis:
+    """Import the raw bytes again and analyse them (pure CPU work; raises the core's errors).
+
+    ``limits`` are the upload's (the settings' import limits: the same decompression limit as at upload);
+    the stored file itself passed the upload limit when it came in, so its size is not checked again.
+    """
     mapping = None if job.column_mapping is None else ColumnMapping.from_dict(job.column_mapping)
-    imported = load_bytes(job.filename, raw, max_bytes=max(len(raw), 1), column_mapping=mapping)
+    limits = limits or ImportLimits()
+    limits = replace(limits, max_bytes=max(limits.max_bytes, len(raw)))
+    imported = load_bytes(job.filename, raw, limits=limits, column_mapping=mapping)
     return analyze_recording(apply_mapping(imported, job.mapping), job.body, job.config)
 
 

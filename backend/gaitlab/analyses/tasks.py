@@ -19,7 +19,7 @@ from gaitcore.errors import GaitCoreError
 from gaitlab.analyses import service
 from gaitlab.config import get_settings
 from gaitlab.db import UnitOfWork, engine_units, get_engine, normalise_url
-from gaitlab.recordings import RecordingImportError
+from gaitlab.recordings import ImportLimits, RecordingImportError
 from gaitlab.recordings.storage import RawFileMissingError, RawStore
 
 log = logging.getLogger(__name__)
@@ -48,9 +48,16 @@ def worker_app(database_url: str) -> procrastinate.App:
 
 
 def run_analysis(
-    analysis_id: uuid.UUID, units: UnitOfWork, store: RawStore, step_delay_s: float = 0.0
+    analysis_id: uuid.UUID,
+    units: UnitOfWork,
+    store: RawStore,
+    step_delay_s: float = 0.0,
+    limits: ImportLimits | None = None,
 ) -> None:
-    """Run one analysis end to end (what the job does); safe to run again for the same id."""
+    """Run one analysis end to end (what the job does); safe to run again for the same id.
+
+    ``limits``: the import limits (default: the settings', as at upload)."""
+    limits = limits or get_settings().import_limits()
     with units() as session:
         job = service.start(session, analysis_id)
     if job is None:
@@ -68,7 +75,7 @@ def run_analysis(
         with units() as session:
             raw = store.read(session, job.sha256)
         progress(0.3)
-        result = service.compute(job, raw)
+        result = service.compute(job, raw, limits)
         progress(0.8)
         with units() as session:
             service.store_result(session, job, result)

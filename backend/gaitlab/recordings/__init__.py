@@ -9,7 +9,7 @@ Every failure raises :class:`RecordingImportError` with a message naming the fil
 from gaitlab.recordings.detect import FORMATS, load_bytes, load_recording, sniff_format
 from gaitlab.recordings.errors import RecordingImportError
 from gaitlab.recordings.model import Recording, SensorStream
-from gaitlab.recordings.sources import DEFAULT_MAX_BYTES
+from gaitlab.recordings.sources import DEFAULT_MAX_BYTES, ImportLimits
 from gaitlab.recordings.wide import PD_FOG_APDM_MAPPING, ColumnMapping, ColumnSpec
 
 __all__ = [
@@ -18,6 +18,7 @@ __all__ = [
     "PD_FOG_APDM_MAPPING",
     "ColumnMapping",
     "ColumnSpec",
+    "ImportLimits",
     "Recording",
     "RecordingImportError",
     "SensorStream",

@@ -8,6 +8,7 @@ built with h5py from it.
 from __future__ import annotations
 
 import io
+import math
 import re
 from typing import Any
 
@@ -52,6 +53,58 @@ def _attr(obj: Any, key: str) -> str | None:
     return str(v)
 
 
+_READ = ("Accelerometer", "Gyroscope", "Time")
+_FLOAT64_BYTES = 8
+
+
+def _check_declared(source: Source, sensors: Any) -> None:
+    """Refuse, before reading anything, datasets whose declared shape or type the import cannot afford.
+
+    An HDF5 file declares each dataset's shape and type in its header; chunks never written read as zeros,
+    so an 11 kB file can declare terabytes. Each dataset that would be read must be a plain numeric dataset
+    (a hard link: no external file) of shape (n, 3) — Time (n,) — with n within the sample limit, and all of
+    them together, as the 64-bit floats they are read into, within the decompression limit.
+    """
+    import h5py
+
+    limits = source.limits
+    total = 0
+    for sid in sensors:
+        if not isinstance(sensors.get(sid, getlink=True), h5py.HardLink):
+            raise RecordingImportError(
+                f"{source.name}: Sensors/{sid} is a link; expected a group in the file"
+            )
+        g = sensors[sid]
+        if not isinstance(g, h5py.Group):
+            continue
+        for key in _READ:
+            if key not in g:
+                continue  # reported as missing by the reader
+            where = f"{source.name}: Sensors/{sid}/{key}"
+            if not isinstance(g.get(key, getlink=True), h5py.HardLink) or not isinstance(
+                g[key], h5py.Dataset
+            ):
+                raise RecordingImportError(f"{where} is not a dataset in the file (a link or a group)")
+            ds = g[key]
+            shape = tuple(ds.shape or ())
+            if ds.dtype.kind not in "iuf":
+                raise RecordingImportError(f"{where} holds {ds.dtype} values, expected numbers")
+            columns = ((), (1,)) if key == "Time" else ((3,),)
+            if not shape or shape[1:] not in columns:
+                expected = "(n,)" if key == "Time" else "(n, 3)"
+                raise RecordingImportError(f"{where} has shape {shape}, expected {expected}")
+            if shape[0] > limits.max_samples:
+                raise RecordingImportError(
+                    f"{where} declares {shape[0]} samples, over the limit of {limits.max_samples} per sensor"
+                )
+            total += math.prod(shape) * max(ds.dtype.itemsize, _FLOAT64_BYTES)
+            if total > limits.max_decompressed_bytes:
+                raise RecordingImportError(
+                    f"{where} declares shape {shape} ({ds.dtype}): the file's datasets need more than the "
+                    f"limit of {limits.max_decompressed_bytes} bytes"
+                )
+
+
 def parse_apdm(source: Source) -> list[RawStream]:
     """Read every sensor of an APDM Opal .h5 file."""
     import h5py  # here: its import costs ≈ 30 ms that reading any other format does not need
@@ -68,6 +121,7 @@ def parse_apdm(source: Source) -> list[RawStream]:
                     f"{source.name}: no 'Sensors' group; expected the APDM layout Sensors/<id>/Accelerometer, "
                     "Gyroscope, Time"
                 )
+            _check_declared(source, fh["Sensors"])
             for sid in fh["Sensors"]:
                 g = fh["Sensors"][sid]
                 if not isinstance(g, h5py.Group):

@@ -17,6 +17,7 @@ from gaitlab.recordings.physilog import looks_physilog, parse_physilog
 from gaitlab.recordings.sources import (
     DEFAULT_MAX_BYTES,
     HDF5_MAGIC,
+    ImportLimits,
     Source,
     collect_sources,
     sources_from_bytes,
@@ -66,6 +67,7 @@ def load_recording(
     column_mapping: ColumnMapping | None = None,
     max_bytes: int = DEFAULT_MAX_BYTES,
     assumed_rate_hz: float | None = None,
+    limits: ImportLimits | None = None,
 ) -> Recording:
     """Import a recording from one file, several files, a folder or a zip archive.
 
@@ -80,9 +82,11 @@ def load_recording(
     column_mapping : ColumnMapping, optional
         For wide CSVs; the pd-fog-apdm layout is recognised without one.
     max_bytes : int
-        Size limit per file (and per decompressed file / archive expansion), bytes.
+        Size limit per file as uploaded, bytes (when ``limits`` is not given).
     assumed_rate_hz : float, optional
         Sample rate for formats without timestamps (HuGaDB); default: the dataset's nominal rate.
+    limits : ImportLimits, optional
+        Every limit (upload size, decompressed size, HDF5 samples); default: the defaults with ``max_bytes``.
 
     Returns
     -------
@@ -95,7 +99,7 @@ def load_recording(
         For any bad input; the message names the file and, where it applies, the line and column.
     """
     plist = [paths] if isinstance(paths, Path) else list(paths)
-    sources, notes = collect_sources(plist, max_bytes)
+    sources, notes = collect_sources(plist, limits or ImportLimits(max_bytes=max_bytes))
     return load_sources(
         sources, notes, mac_map=mac_map, column_mapping=column_mapping, assumed_rate_hz=assumed_rate_hz
     )
@@ -109,9 +113,10 @@ def load_bytes(
     column_mapping: ColumnMapping | None = None,
     max_bytes: int = DEFAULT_MAX_BYTES,
     assumed_rate_hz: float | None = None,
+    limits: ImportLimits | None = None,
 ) -> Recording:
     """Like :func:`load_recording` for an in-memory upload (one file or a zip) named ``name``."""
-    sources = sources_from_bytes(name, data, max_bytes)
+    sources = sources_from_bytes(name, data, limits or ImportLimits(max_bytes=max_bytes))
     return load_sources(
         sources, [], mac_map=mac_map, column_mapping=column_mapping, assumed_rate_hz=assumed_rate_hz
     )

@@ -121,6 +121,7 @@ async def upload_recording(
         max_bytes=settings.max_upload_bytes,
         trace_rate_hz=settings.trace_rate_hz,
         column_template_id=column_template_id,
+        limits=settings.import_limits(),
     )
     try:
         out = await run_in_threadpool(service.upload_recording, session, user, store, upload)

@@ -22,7 +22,7 @@ from gaitlab.auth.service import CurrentUser
 from gaitlab.errors import ApiError
 from gaitlab.idempotency import service as idempotency
 from gaitlab.models import Analysis, Recording, Visit
-from gaitlab.recordings import ColumnMapping, RecordingImportError, load_bytes, repository
+from gaitlab.recordings import ColumnMapping, ImportLimits, RecordingImportError, load_bytes, repository
 from gaitlab.recordings import Recording as ImportedRecording
 from gaitlab.recordings.schemas import FiledWith, RecordingOut, RecordingUploadOut
 from gaitlab.recordings.storage import RawStore, StagedUpload
@@ -43,6 +43,9 @@ class UploadRequest:
     max_bytes: int
     trace_rate_hz: float = 20.0
     column_template_id: uuid.UUID | None = None
+    limits: ImportLimits | None = None
+    """Every import limit (the settings' :meth:`~gaitlab.config.Settings.import_limits`); None: the defaults
+    with ``max_bytes``."""
 
 
 def get_recording(session: Session, user: CurrentUser, recording_id: uuid.UUID) -> Recording:
@@ -111,10 +114,10 @@ def sensors_found(
 
 
 def _import(
-    filename: str, data: bytes, max_bytes: int, column_mapping: ColumnMapping | None = None
+    filename: str, data: bytes, limits: ImportLimits, column_mapping: ColumnMapping | None = None
 ) -> ImportedRecording:
     try:
-        return load_bytes(filename, data, max_bytes=max_bytes, column_mapping=column_mapping)
+        return load_bytes(filename, data, limits=limits, column_mapping=column_mapping)
     except RecordingImportError as exc:
         raise ApiError(422, "import_error", str(exc)) from None
 
@@ -163,7 +166,12 @@ def upload_recording(
     created = False
     analysis: Analysis | None = None
     if recording is None:
-        imported = _import(req.filename, req.staged.read(), req.max_bytes, column_mapping)
+        imported = _import(
+            req.filename,
+            req.staged.read(),
+            req.limits or ImportLimits(max_bytes=req.max_bytes),
+            column_mapping,
+        )
         remembered = settings_service.remembered_locations(
             session, user.clinic_id, imported.device_ids.values()
         )

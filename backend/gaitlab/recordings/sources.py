@@ -1,4 +1,10 @@
-"""Upload sources: files, folders and zip archives as named byte sources, with size and safety limits."""
+"""Upload sources: files, folders and zip archives as named byte sources, with size and safety limits.
+
+The limits (:class:`ImportLimits`) are the same wherever a recording is imported — at upload and in the
+analysis worker, which imports the stored bytes again: the size of the file as uploaded, the size of its
+content once decompressed (gzip and zip alike, counted while decompressing), the expansion ratio, and the
+samples per sensor an HDF5 file may declare.
+"""
 
 from __future__ import annotations
 
@@ -12,13 +18,30 @@ from pathlib import Path, PurePosixPath
 from gaitlab.recordings.errors import RecordingImportError
 
 DEFAULT_MAX_BYTES = 200 * 1024 * 1024
-MAX_ZIP_RATIO = 100.0
+DEFAULT_MAX_DECOMPRESSED_BYTES = DEFAULT_MAX_BYTES
+"""Compression never lets in more content than a plain upload may have."""
+DEFAULT_MAX_SAMPLES = 10_000_000
+"""Samples per sensor (≈ 14 h at 200 Hz): the longest recording an HDF5 file may declare."""
+MAX_EXPANSION_RATIO = 100.0
+"""Real recordings compress 2–10-fold; a gzip or zip expanding more than this (above 1 MB) is refused."""
 MAX_ZIP_MEMBERS = 1000
 ARCHIVE_SUFFIXES = (".zip", ".gz", ".tgz", ".tar", ".7z", ".rar", ".bz2", ".xz")
 ZIP_MAGIC = b"PK\x03\x04"
 OLE_MAGIC = b"\xd0\xcf\x11\xe0\xa1\xb1\x1a\xe1"
 GZIP_MAGIC = b"\x1f\x8b"
 HDF5_MAGIC = b"\x89HDF\r\n\x1a\n"
+
+
+@dataclass(frozen=True)
+class ImportLimits:
+    """What an import may read: refused with a :class:`RecordingImportError` naming the file above them."""
+
+    max_bytes: int = DEFAULT_MAX_BYTES
+    """One file as uploaded (compressed or not), bytes."""
+    max_decompressed_bytes: int = DEFAULT_MAX_DECOMPRESSED_BYTES
+    """The content after decompression: a gzip file, a zip's members together, an HDF5 file's datasets."""
+    max_samples: int = DEFAULT_MAX_SAMPLES
+    """Samples per sensor an HDF5 file may declare."""
 
 
 @dataclass
@@ -28,7 +51,7 @@ class Source:
     name: str
     path: Path | None = None
     _data: bytes | None = field(default=None, repr=False)
-    max_bytes: int = DEFAULT_MAX_BYTES
+    limits: ImportLimits = field(default_factory=ImportLimits)
 
     @property
     def filename(self) -> str:
@@ -68,22 +91,38 @@ class Source:
             return f.read(n)
 
     def data(self) -> bytes:
-        """The full content, gunzipped when needed (the decompressed size is limited too)."""
+        """The full content, gunzipped when needed.
+
+        Decompression is streamed and stops as soon as the content passes the decompression limit or expands
+        more than :data:`MAX_EXPANSION_RATIO`-fold (a gzip bomb never gets to use the memory it asks for).
+        """
         raw = self.read_raw()
         if raw[:2] != GZIP_MAGIC:
             return raw
+        limit = self.limits.max_decompressed_bytes
         out = bytearray()
         try:
             with gzip.GzipFile(fileobj=io.BytesIO(raw)) as g:
                 while chunk := g.read(1 << 20):
                     out += chunk
-                    if len(out) > self.max_bytes:
+                    if len(out) > limit:
                         raise RecordingImportError(
-                            f"{self.name}: decompresses to more than the limit of {_mb(self.max_bytes)}"
+                            f"{self.name}: decompresses to more than the limit of {_mb(limit)}"
                         )
+                    _check_ratio(self.name, len(raw), len(out), "gzip", so_far=True)
         except (OSError, EOFError, zlib.error) as e:
             raise RecordingImportError(f"{self.name}: corrupt gzip data ({e})") from None
         return bytes(out)
+
+
+def _check_ratio(name: str, compressed: int, expanded: int, kind: str, so_far: bool) -> None:
+    """Refuse content over :data:`MAX_EXPANSION_RATIO` times its compressed size (above 1 MB): a bomb."""
+    if expanded > MAX_EXPANSION_RATIO * max(compressed, 1) and expanded > 1_000_000:
+        raise RecordingImportError(
+            f"{name}: {'decompresses' if so_far else 'expands'} more than {MAX_EXPANSION_RATIO:.0f}-fold "
+            f"({_mb(compressed)} → {'over ' if so_far else ''}{_mb(expanded)}); refusing files that expand more "
+            f"than {MAX_EXPANSION_RATIO:.0f}-fold ({kind} bomb?)"
+        )
 
 
 def _mb(n: int) -> str:
@@ -95,7 +134,7 @@ def _check_size(name: str, size: int, max_bytes: int) -> None:
         raise RecordingImportError(f"{name}: file is {_mb(size)}, over the upload limit of {_mb(max_bytes)}")
 
 
-def _zip_sources(name: str, raw: bytes, max_bytes: int) -> list[Source]:
+def _zip_sources(name: str, raw: bytes, limits: ImportLimits) -> list[Source]:
     try:
         zf = zipfile.ZipFile(io.BytesIO(raw))
     except zipfile.BadZipFile as e:
@@ -118,13 +157,12 @@ def _zip_sources(name: str, raw: bytes, max_bytes: int) -> list[Source]:
                 f"{name}: nested archive {i.filename!r}; upload a single zip of the recording files"
             )
         total += i.file_size
-    if total > max_bytes:
-        raise RecordingImportError(f"{name}: expands to {_mb(total)}, over the limit of {_mb(max_bytes)}")
-    if total > MAX_ZIP_RATIO * max(len(raw), 1) and total > 1_000_000:
+    if total > limits.max_decompressed_bytes:
         raise RecordingImportError(
-            f"{name}: expands {total / max(len(raw), 1):.0f}-fold ({_mb(len(raw))} → {_mb(total)}); "
-            f"refusing archives that expand more than {MAX_ZIP_RATIO:.0f}-fold (zip bomb?)"
+            f"{name}: expands to {_mb(total)}, over the decompression limit of "
+            f"{_mb(limits.max_decompressed_bytes)}"
         )
+    _check_ratio(name, len(raw), total, "zip", so_far=False)
     out = []
     for i in infos:
         base = PurePosixPath(i.filename).name
@@ -139,11 +177,11 @@ def _zip_sources(name: str, raw: bytes, max_bytes: int) -> list[Source]:
             raise RecordingImportError(f"{name}: {i.filename!r} is larger than its declared size")
         if data[:4] == ZIP_MAGIC and not base.lower().endswith((".xlsx", ".csv", ".txt")):
             raise RecordingImportError(f"{name}: nested archive {i.filename!r}")
-        out.append(Source(f"{name}!{i.filename}", None, data, max_bytes))
+        out.append(Source(f"{name}!{i.filename}", None, data, limits))
     return out
 
 
-def collect_sources(paths: list[Path], max_bytes: int) -> tuple[list[Source], list[str]]:
+def collect_sources(paths: list[Path], limits: ImportLimits) -> tuple[list[Source], list[str]]:
     """Expand folders and zip archives into sources; return them with notes about skipped files."""
     out: list[Source] = []
     notes: list[str] = []
@@ -156,9 +194,9 @@ def collect_sources(paths: list[Path], max_bytes: int) -> tuple[list[Source], li
                 ):
                     notes.append(f"ignored {f.name} (not a recording)")
                     continue
-                out.extend(_file_sources(f, max_bytes))
+                out.extend(_file_sources(f, limits))
         elif p.is_file():
-            out.extend(_file_sources(p, max_bytes))
+            out.extend(_file_sources(p, limits))
         else:
             raise RecordingImportError(f"{p}: no such file or folder")
     if not out:
@@ -166,9 +204,9 @@ def collect_sources(paths: list[Path], max_bytes: int) -> tuple[list[Source], li
     return out, notes
 
 
-def _file_sources(f: Path, max_bytes: int) -> list[Source]:
+def _file_sources(f: Path, limits: ImportLimits) -> list[Source]:
     size = f.stat().st_size
-    _check_size(f.name, size, max_bytes)
+    _check_size(f.name, size, limits.max_bytes)
     if size == 0:
         raise RecordingImportError(f"{f.name}: the file is empty")
     with f.open("rb") as h:
@@ -180,8 +218,8 @@ def _file_sources(f: Path, max_bytes: int) -> list[Source]:
             f"{f.name}: this is a legacy Excel/Office file (.xls), not a CSV; export it as CSV"
         )
     if magic[:4] == ZIP_MAGIC:
-        return _zip_sources(f.name, f.read_bytes(), max_bytes)
-    return [Source(f.name, f, None, max_bytes)]
+        return _zip_sources(f.name, f.read_bytes(), limits)
+    return [Source(f.name, f, None, limits)]
 
 
 def _refuse_spreadsheet(name: str, magic: bytes, raw: bytes) -> None:
@@ -193,9 +231,10 @@ def _refuse_spreadsheet(name: str, magic: bytes, raw: bytes) -> None:
     raise RecordingImportError(f"{name}: this is a zip archive, not a {PurePosixPath(name).suffix} file")
 
 
-def sources_from_bytes(name: str, data: bytes, max_bytes: int = DEFAULT_MAX_BYTES) -> list[Source]:
+def sources_from_bytes(name: str, data: bytes, limits: ImportLimits | None = None) -> list[Source]:
     """Sources for an in-memory upload (a zip is expanded; the same safety checks apply)."""
-    _check_size(name, len(data), max_bytes)
+    limits = limits or ImportLimits()
+    _check_size(name, len(data), limits.max_bytes)
     if not data:
         raise RecordingImportError(f"{name}: the file is empty")
     if data[:8] == OLE_MAGIC:
@@ -205,5 +244,5 @@ def sources_from_bytes(name: str, data: bytes, max_bytes: int = DEFAULT_MAX_BYTE
     if data[:4] == ZIP_MAGIC:
         if not name.lower().endswith(".zip"):
             _refuse_spreadsheet(name, data[:8], data)
-        return _zip_sources(name, data, max_bytes)
-    return [Source(name, None, data, max_bytes)]
+        return _zip_sources(name, data, limits)
+    return [Source(name, None, data, limits)]
