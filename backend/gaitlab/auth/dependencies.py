@@ -148,6 +148,8 @@ def reader(
         ).first()
         if client is None:
             raise ApiError(401, "invalid_token", "the client of this token no longer exists")
+        if client.revoked_at is not None:  # every token of a revoked client stops at once
+            raise ApiError(401, "invalid_token", "the client of this token was revoked by the clinic")
         client_uuid: uuid.UUID = client.id
     caller = CurrentUser(
         client_uuid,

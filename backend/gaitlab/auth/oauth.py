@@ -60,6 +60,8 @@ def token(
     if delay:
         time.sleep(delay)
     client = session.scalars(select(ApiClient).where(ApiClient.client_id == client_id)).first()
+    if client is not None and client.revoked_at is not None:
+        client = None  # a revoked client is refused like an unknown one (the same work: the dummy hash)
     if not verify_secret(client_secret, None if client is None else client.secret_hash) or client is None:
         session.rollback()
         with units() as own:

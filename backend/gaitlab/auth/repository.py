@@ -12,7 +12,8 @@ from gaitlab.models import User, UserSession
 
 
 def user_by_email(session: Session, email: str) -> User | None:
-    return session.scalars(select(User).where(User.email == email)).first()
+    """The *active* user of an e-mail: a deactivated account signs in as an unknown e-mail would."""
+    return session.scalars(select(User).where(User.email == email, User.deactivated_at.is_(None))).first()
 
 
 def clinic_of_email(session: Session, email: str) -> uuid.UUID | None:
@@ -47,6 +48,7 @@ def live_session(
             UserSession.token_sha256 == token_sha256,
             UserSession.expires_at > now,
             UserSession.last_seen_at > seen_after,
+            User.deactivated_at.is_(None),
         )
     ).first()
     return None if row is None else (row[0], row[1])

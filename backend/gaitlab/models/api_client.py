@@ -21,4 +21,8 @@ class ApiClient(Base):
     name: Mapped[str] = mapped_column(String(200))
     secret_hash: Mapped[str] = mapped_column(String(500), comment="argon2id hash of the client secret")
     scopes: Mapped[str] = mapped_column(String(500), comment="Space-separated scopes it may be granted")
+    revoked_at: Mapped[datetime | None] = mapped_column(
+        DateTime(timezone=True),
+        comment="When an admin revoked the client (NULL: active); its tokens are refused from then on",
+    )
     created_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), server_default=func.now())

@@ -37,4 +37,8 @@ class User(Base):
     totp_last_counter: Mapped[int | None] = mapped_column(
         BigInteger, comment="Time step of the last accepted code (a code is accepted once)"
     )
+    deactivated_at: Mapped[datetime | None] = mapped_column(
+        DateTime(timezone=True),
+        comment="When an admin deactivated the user (NULL: active); a deactivated user cannot sign in",
+    )
     created_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), server_default=func.now())

@@ -1,4 +1,5 @@
-"""``/api/v1/users`` and ``/api/v1/api-clients``: admins manage their clinic's accounts."""
+"""``/api/v1/users`` and ``/api/v1/api-clients``: admins manage their clinic's accounts — create, list,
+deactivate and reactivate users, reset a user's TOTP, revoke EHR clients (:mod:`gaitlab.users.service`)."""
 
 from __future__ import annotations
 
@@ -9,14 +10,14 @@ from typing import Literal
 
 from fastapi import APIRouter, status
 from pydantic import BaseModel, ConfigDict, Field
-from sqlalchemy import select
 
 from gaitlab.auth.dependencies import AdminDep
 from gaitlab.auth.service import hash_password
 from gaitlab.auth.tokens import KNOWN_SCOPES, READ_SCOPE
 from gaitlab.errors import ApiError, ErrorOut
 from gaitlab.models import ApiClient, User
-from gaitlab.web import SessionDep
+from gaitlab.users import repository, service
+from gaitlab.web import Responses, SessionDep
 
 router = APIRouter(tags=["administration"])
 Role = Literal["admin", "clinician", "viewer"]
@@ -39,6 +40,8 @@ class UserOut(BaseModel):
     display_name: str
     role: str
     totp_enabled: bool = Field(description="The user signs in with a TOTP code")
+    active: bool = Field(description="The user may sign in (false: deactivated by an admin)")
+    deactivated_at: datetime | None = Field(description="When an admin deactivated the user")
     created_at: datetime
 
 
@@ -53,6 +56,8 @@ def _user_out(user: User) -> UserOut:
         display_name=user.display_name,
         role=user.role,
         totp_enabled=user.totp_confirmed_at is not None,
+        active=user.deactivated_at is None,
+        deactivated_at=user.deactivated_at,
         created_at=user.created_at,
     )
 
@@ -66,7 +71,7 @@ def _user_out(user: User) -> UserOut:
 )
 def create_user(body: UserIn, session: SessionDep, admin: AdminDep) -> UserOut:
     email = body.email.strip().lower()
-    if session.scalars(select(User.id).where(User.email == email)).first() is not None:
+    if repository.email_taken(session, email):
         raise ApiError(409, "conflict", f"a user with the e-mail {email} already exists")
     user = User(
         clinic_id=admin.clinic_id,
@@ -88,8 +93,7 @@ def create_user(body: UserIn, session: SessionDep, admin: AdminDep) -> UserOut:
     responses={403: {"model": ErrorOut, "description": "Not an admin"}},
 )
 def list_users(session: SessionDep, admin: AdminDep) -> UserList:
-    rows = session.scalars(select(User).where(User.clinic_id == admin.clinic_id).order_by(User.email)).all()
-    return UserList(items=[_user_out(u) for u in rows])
+    return UserList(items=[_user_out(u) for u in repository.users(session, admin.clinic_id)])
 
 
 class ApiClientIn(BaseModel):
@@ -103,6 +107,8 @@ class ApiClientOut(BaseModel):
     client_id: str
     name: str
     scopes: list[str]
+    active: bool = Field(description="The client may get tokens and its tokens are accepted")
+    revoked_at: datetime | None = Field(description="When an admin revoked the client")
     created_at: datetime
 
 
@@ -120,6 +126,8 @@ def _client_out(client: ApiClient) -> ApiClientOut:
         client_id=client.client_id,
         name=client.name,
         scopes=client.scopes.split(),
+        active=client.revoked_at is None,
+        revoked_at=client.revoked_at,
         created_at=client.created_at,
     )
 
@@ -158,7 +166,65 @@ def create_api_client(body: ApiClientIn, session: SessionDep, admin: AdminDep) -
     responses={403: {"model": ErrorOut, "description": "Not an admin"}},
 )
 def list_api_clients(session: SessionDep, admin: AdminDep) -> ApiClientList:
-    rows = session.scalars(
-        select(ApiClient).where(ApiClient.clinic_id == admin.clinic_id).order_by(ApiClient.created_at)
-    ).all()
-    return ApiClientList(items=[_client_out(c) for c in rows])
+    return ApiClientList(items=[_client_out(c) for c in repository.api_clients(session, admin.clinic_id)])
+
+
+# ---------------------------------------------------------------- removing access
+
+
+_CHANGE: Responses = {
+    403: {"model": ErrorOut, "description": "Not an admin"},
+    404: {"model": ErrorOut, "description": "No such user in your clinic"},
+    409: {"model": ErrorOut, "description": "Your own account (ask another admin)"},
+}
+
+
+@router.post(
+    "/users/{user_id}/deactivate",
+    response_model=UserOut,
+    summary="Deactivate a user of your clinic (admin)",
+    description="The user is signed out everywhere at once and cannot sign in until reactivated; the account "
+    "and its audit entries stay. Deactivating a deactivated user changes nothing.",
+    responses=_CHANGE,
+)
+def deactivate_user(user_id: uuid.UUID, session: SessionDep, admin: AdminDep) -> UserOut:
+    return _user_out(service.deactivate_user(session, admin, user_id))
+
+
+@router.post(
+    "/users/{user_id}/reactivate",
+    response_model=UserOut,
+    summary="Reactivate a deactivated user (admin)",
+    description="The user may sign in again (with the same password and TOTP factor).",
+    responses=_CHANGE,
+)
+def reactivate_user(user_id: uuid.UUID, session: SessionDep, admin: AdminDep) -> UserOut:
+    return _user_out(service.reactivate_user(session, admin, user_id))
+
+
+@router.post(
+    "/users/{user_id}/totp-reset",
+    response_model=UserOut,
+    summary="Reset a user's TOTP (admin)",
+    description="For a lost or stolen authenticator: the factor and any enrolment in progress are removed and "
+    "the user is signed out everywhere. They sign in with the password and enrol again (an admin has no admin "
+    "rights until then).",
+    responses=_CHANGE,
+)
+def reset_user_totp(user_id: uuid.UUID, session: SessionDep, admin: AdminDep) -> UserOut:
+    return _user_out(service.reset_totp(session, admin, user_id))
+
+
+@router.post(
+    "/api-clients/{api_client_id}/revoke",
+    response_model=ApiClientOut,
+    summary="Revoke an EHR API client and all its tokens (admin)",
+    description="From now on its secret gets no token and every token it holds is refused (401), also those "
+    "not yet expired. The client stays listed (and in the audit trail); revoking it again changes nothing.",
+    responses={
+        403: {"model": ErrorOut, "description": "Not an admin"},
+        404: {"model": ErrorOut, "description": "No such client in your clinic"},
+    },
+)
+def revoke_api_client(api_client_id: uuid.UUID, session: SessionDep, admin: AdminDep) -> ApiClientOut:
+    return _client_out(service.revoke_api_client(session, admin, api_client_id))

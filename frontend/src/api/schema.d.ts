@@ -2535,8 +2535,8 @@ export interface components {
             /**
              * Min Steps For Mean
              * @description A visit whose means rest on fewer steps than this is marked unreliable and drawn apart
-             * @default 20
-             * @example 20
+             * @default 10
+             * @example 10
              */
             min_steps_for_mean: number;
             /**
