@@ -1,0 +1,87 @@
+"""The freezing-of-gait bench (bench/fog.py): its statistics, and the issue's leave-one-patient-out targets.
+
+The targets are asserted on the held-out patients only (each fold's model never saw the patient it is scored
+on). Targets not met are strict xfails carrying the measured figure: they turn into failures the day they pass.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
+
+import fog as fog_bench
+
+
+def test_icc_matches_shrout_and_fleiss_1979() -> None:
+    # Shrout & Fleiss (1979), Psychol Bull 86:420, Table 2: 6 targets rated by 4 judges;
+    # published ICC(2,1) = 0.29 and ICC(3,1) = 0.71
+    ratings = np.array([[9, 2, 5, 8], [6, 1, 3, 2], [8, 4, 6, 8], [7, 1, 2, 6], [10, 5, 6, 9], [6, 2, 4, 7]])
+    out = fog_bench.icc(ratings)
+    assert out["ICC(2,1)"] == pytest.approx(0.29, abs=0.005)
+    assert out["ICC(3,1)"] == pytest.approx(0.71, abs=0.005)
+
+
+def test_icc_of_perfect_agreement_is_one() -> None:
+    x = np.array([1.0, 5.0, 2.0, 9.0])
+    assert fog_bench.icc(np.column_stack([x, x]))["ICC(2,1)"] == pytest.approx(1.0)
+
+
+def test_label_episodes_are_the_labelled_runs() -> None:
+    label = np.zeros(100)
+    label[10:20] = 1
+    label[21:25] = 1
+    eps = fog_bench.label_episodes(label, 10.0)
+    assert [(e.start_idx, e.end_idx) for e in eps] == [(10, 19), (21, 24)]
+
+
+@pytest.fixture(scope="module")
+def bench(shared_data: Path) -> dict[str, Any]:
+    pytest.importorskip("sklearn", reason="scikit-learn (a dev extra) trains the folds' models")
+    return fog_bench.evaluate()
+
+
+@pytest.fixture(scope="module")
+def lopo(bench: dict[str, Any]) -> dict[str, Any]:
+    return bench["model"]
+
+
+def test_model_beats_the_freeze_index_baseline(bench: dict[str, Any]) -> None:
+    res = bench
+    assert res["model"]["roc_auc"] > res["freeze_index"]["roc_auc"]
+    assert res["model"]["episode_sensitivity"] > res["freeze_index"]["episode_sensitivity"]
+    assert (
+        res["model"]["false_episodes_per_min_without_freezing"]
+        < res["freeze_index"]["false_episodes_per_min_without_freezing"]
+    )
+
+
+@pytest.mark.xfail(strict=True, reason="measured leave-one-patient-out: ROC AUC 0.861 (target 0.90)")
+def test_window_roc_auc_target(lopo: dict[str, Any]) -> None:
+    assert lopo["roc_auc"] >= 0.90
+
+
+@pytest.mark.xfail(strict=True, reason="measured: worst trial 78.8 pp off (pt5 visit 27.1, pt6 visit 6)")
+def test_percent_time_frozen_within_5_pp_on_every_trial(lopo: dict[str, Any]) -> None:
+    assert lopo["pct_time_max_abs_error_pp"] <= 5.0
+
+
+@pytest.mark.xfail(strict=True, reason="measured: ICC(2,1) 0.22 (target 0.9)")
+def test_percent_time_frozen_icc_target(lopo: dict[str, Any]) -> None:
+    assert lopo["pct_time_icc"]["ICC(2,1)"] >= 0.9
+
+
+@pytest.mark.xfail(strict=True, reason="measured: episode sensitivity 78 % (target 90 %)")
+def test_episode_sensitivity_target(lopo: dict[str, Any]) -> None:
+    assert lopo["episode_sensitivity"] >= 0.90
+
+
+def test_false_episodes_at_most_one_per_5_minutes_without_freezing(lopo: dict[str, Any]) -> None:
+    # pd-fog trials without freezing (held out) and healthy walking (HuGaDB, TRIPOD)
+    assert lopo["minutes_without_freezing"] > 15.0
+    assert lopo["false_episodes_per_min_without_freezing"] <= 0.2
