@@ -91,3 +91,28 @@ export function useCreateVisit(patientId: string) {
     },
   });
 }
+
+export function useUpdatePatient(patientId: string) {
+  const queryClient = useQueryClient();
+  return useMutation({
+    mutationFn: (body: Schemas["PatientPatch"]) =>
+      unwrap(api.PATCH("/api/v1/patients/{patient_id}", { params: { path: { patient_id: patientId } }, body })),
+    onSuccess: (patient) => {
+      queryClient.setQueryData(["patients", patient.id], patient);
+      void queryClient.invalidateQueries({ queryKey: ["patients", "list"] });
+    },
+  });
+}
+
+/** Queues every finished analysis of the patient's recordings again (after a change of body size). */
+export function useReanalyzePatient(patientId: string) {
+  const queryClient = useQueryClient();
+  return useMutation({
+    mutationFn: () =>
+      unwrap(api.POST("/api/v1/patients/{patient_id}/reanalyze", { params: { path: { patient_id: patientId } } })),
+    onSuccess: () => {
+      void queryClient.invalidateQueries({ queryKey: ["patients", patientId] });
+      void queryClient.invalidateQueries({ queryKey: ["recordings"] });
+    },
+  });
+}

@@ -1,12 +1,40 @@
+import { useState } from "react";
+import { useMe } from "@/features/auth";
 import { fmt, formatDate } from "@/lib/format";
 import type { Patient } from "../api/patients";
+import { EditPatientForm, ReanalyseOffer } from "./edit-patient-form";
 
 const m = (v: number | null | undefined) => (v === null || v === undefined ? "–" : `${fmt(v, 2)} m`);
 
+/** The patient's profile; "Edit" turns it into the edit form, and a change of body size offers a re-analysis. */
 export function PatientProfile({ patient }: { patient: Patient }) {
+  const me = useMe();
+  const canEdit = me.data !== undefined && me.data.role !== "viewer";
+  const [editing, setEditing] = useState(false);
+  const [offerReanalysis, setOfferReanalysis] = useState(false);
+  if (editing) {
+    return (
+      <EditPatientForm
+        patient={patient}
+        onCancel={() => setEditing(false)}
+        onSaved={(bodySizeChanged) => {
+          setEditing(false);
+          setOfferReanalysis(bodySizeChanged);
+        }}
+      />
+    );
+  }
   return (
     <section className="card" aria-labelledby="profile-title">
-      <h2 id="profile-title">Profile</h2>
+      <div className="toolbar">
+        <h2 id="profile-title">Profile</h2>
+        {canEdit && (
+          <button type="button" className="button button--secondary" onClick={() => setEditing(true)}>
+            Edit
+          </button>
+        )}
+      </div>
+      {offerReanalysis && <ReanalyseOffer patientId={patient.id} onDone={() => setOfferReanalysis(false)} />}
       <dl className="facts">
         <div>
           <dt>MRN</dt>
