@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import re
+import uuid
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -91,20 +92,22 @@ def test_raw_blob_migration_moves_the_old_raw_store_into_the_database_and_back(
     monkeypatch.setenv("VAR_DIR", str(tmp_path / "var"))
     engine = create_engine(scratch_url)
     with Session(engine) as session, session.begin():
-        clinic = Clinic(name="Old", slug="old", mrn_system="urn:test:old")
-        session.add(clinic)
-        session.flush()
-        patient = Patient(clinic_id=clinic.id, mrn="O-1", name="Old Store")
+        # Only the old schema's columns: the model has grown since (a plain insert names just these).
+        clinic_id = uuid.uuid4()
+        session.execute(
+            insert(Clinic).values(id=clinic_id, name="Old", slug="old", mrn_system="urn:test:old")
+        )
+        patient = Patient(clinic_id=clinic_id, mrn="O-1", name="Old Store")
         session.add(patient)
         session.flush()
-        visit = Visit(clinic_id=clinic.id, patient_id=patient.id, visit_at=func.now(), test="straight_walk")
+        visit = Visit(clinic_id=clinic_id, patient_id=patient.id, visit_at=func.now(), test="straight_walk")
         session.add(visit)
         session.flush()
         session.execute(
             insert(Recording),
             [
                 {
-                    "clinic_id": clinic.id,
+                    "clinic_id": clinic_id,
                     "visit_id": visit.id,
                     "sha256": sha,
                     "size_bytes": len(data),

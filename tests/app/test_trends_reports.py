@@ -1,4 +1,5 @@
-"""Trends (one series per configuration, MCIDs marked) and the longitudinal report (JSON and HTML)."""
+"""Trends (the clinic's configuration, one series per condition, MCIDs marked) and the longitudinal report
+(JSON and HTML). What the values rest on, uncertainty and like-with-like: test_trends_quality.py."""
 
 from __future__ import annotations
 
@@ -32,8 +33,9 @@ def _visits_with_analyses(
     return patient_id, ids
 
 
-def test_trends_keep_configurations_apart_and_mark_the_mcid(
+def test_trends_show_the_clinics_configuration_and_mark_the_mcid(
     api: TestClient,
+    admin_api: TestClient,
     walk_csv: bytes,
     other_walk_csv: bytes,
     run_jobs: Callable[[], int],
@@ -52,18 +54,26 @@ def test_trends_keep_configurations_apart_and_mark_the_mcid(
         "gait_speed_mps": first.summary["gait_speed_mps"] + 0.10,
     }
     db_session.flush()
+    # The simulated walks are short (8 of 10 steps in the means): below the default minimum of 10.
+    lenient = {"trend_sensors": None, "trend_method": "best", "min_steps_for_mean": 5}
+    assert admin_api.put("/api/v1/settings/trends", json=lenient).status_code == 200
     response = api.get(f"/api/v1/patients/{patient_id}/trends")
     assert response.status_code == 200
     metrics = {m["metric"]: m for m in response.json()["metrics"]}
     step = metrics["step_length_m"]
     assert [m["value"] for m in step["mcid"]] == [0.036]
-    assert [s["key"] for s in step["series"]] == ["4 sensors · best", "2 sensors · best"]
+    # The 2-sensor re-analyses are comparison runs: the trends show the best available (4 sensors, default).
+    assert [s["key"] for s in step["series"]] == ["4 sensors · best · medication ON · straight_walk"]
+    assert [s["label"] for s in step["series"]] == ["medication ON · straight walk"]
+    assert response.json()["shown"]["label"] == "the most sensors of each visit, default method"
     for series in step["series"]:
         assert len(series["points"]) == 2  # one per visit, configurations never mixed
         assert series["points"][0]["change"] is None
     four = step["series"][0]["points"]
     assert abs(four[1]["change"] - 0.05) < 1e-9
     assert four[1]["mcid_level"] == "meaningful"
+    assert four[1]["real_change"] is True  # 5 cm against a margin of ≈ 2 cm (4 sensors, ~100 steps)
+    assert four[1]["compared_with"] == four[0]["visit_id"]
     assert [p["analysis_id"] for p in four] == four_sensor
     # The visits are listed once, in time order; every point refers to one of them.
     visits = response.json()["visits"]
@@ -85,6 +95,13 @@ def test_trends_keep_configurations_apart_and_mark_the_mcid(
         "small": 0.06,
         "moderate": 0.14,
     }
+    # The clinic chooses 2 sensors: those analyses, and only those, make the series.
+    chosen = {"trend_sensors": 2, "trend_method": "best", "min_steps_for_mean": 5}
+    assert admin_api.put("/api/v1/settings/trends", json=chosen).status_code == 200
+    two = api.get(f"/api/v1/patients/{patient_id}/trends").json()
+    step2 = next(m for m in two["metrics"] if m["metric"] == "step_length_m")
+    assert [s["config"]["sensors"] for s in step2["series"]] == [2]
+    assert {p["analysis_id"] for p in step2["series"][0]["points"]}.isdisjoint(four_sensor)
     only = api.get(f"/api/v1/patients/{patient_id}/trends", params={"metric": ["cadence_spm"]}).json()
     assert [m["metric"] for m in only["metrics"]] == ["cadence_spm"]
     assert api.get(f"/api/v1/patients/{patient_id}/trends", params={"metric": "iq"}).status_code == 422
@@ -103,6 +120,7 @@ def test_trends_of_a_patient_without_analyses_and_of_another_clinic(
 
 def test_report_json_and_printable_html_with_plotly_charts(
     api: TestClient,
+    admin_api: TestClient,
     walk_csv: bytes,
     other_walk_csv: bytes,
     run_jobs: Callable[[], int],
@@ -110,13 +128,15 @@ def test_report_json_and_printable_html_with_plotly_charts(
 ) -> None:
     patient_id, _ = _visits_with_analyses(api, walk_csv, other_walk_csv, run_jobs, db_session)
     api.patch(f"/api/v1/patients/{patient_id}", json={"name": "Ada <script>alert(1)</script>"})
+    lenient = {"trend_sensors": None, "trend_method": "best", "min_steps_for_mean": 5}
+    assert admin_api.put("/api/v1/settings/trends", json=lenient).status_code == 200
     report = api.get(f"/api/v1/patients/{patient_id}/report")
     assert report.status_code == 200
     doc = report.json()
     assert doc["patient"]["id"] == patient_id
     assert len(doc["visits"]) == 2
     figure = doc["figures"]["step_length_m"]
-    assert [t["name"] for t in figure["data"]] == ["4 sensors · best", "2 sensors · best"]
+    assert [t["name"] for t in figure["data"]] == ["medication ON · straight walk"]
     assert figure["data"][0]["type"] == "scatter"
     page = api.get(f"/api/v1/patients/{patient_id}/report.html")
     assert page.status_code == 200
@@ -203,7 +223,8 @@ def test_trends_of_500_visits_carry_sd_and_n(api: TestClient, db_session: Sessio
     response = api.get(url)  # its latency: bench/service.py (p95 of the same 500 visits)
     response.raise_for_status()
     step = next(m for m in response.json()["metrics"] if m["metric"] == "step_length_m")
-    assert [len(s["points"]) for s in step["series"]] == [500, 500]  # make_visit's visit has no analysis
+    # one series: the 4-sensor analyses (the best available); make_visit's visit has no analysis
+    assert [len(s["points"]) for s in step["series"]] == [500]
     assert len(response.json()["visits"]) == 500
     point = step["series"][0]["points"][0]
     assert (point["sd"], point["n"]) == (0.04, 100)

@@ -367,7 +367,17 @@ def summarize(metrics: Mapping[str, Any]) -> dict[str, float | None]:
         if side is not None and isinstance(value, Mapping):
             value = (value.get(side) or {}).get("mean")
         out[name] = float(value) if isinstance(value, int | float) and math.isfinite(value) else None
+    # Sides that exchange their lengths inside the recording: no left/right values, no asymmetry (a swap
+    # averages into a symmetric-looking number); the document's warning says why.
+    if (metrics.get("side_consistency") or {}).get("swapped"):
+        for name in SWAP_HIDDEN:
+            out[name] = None
+        out["sides_swapped"] = 1.0
     return out
+
+
+SWAP_HIDDEN = ("step_length_left_m", "step_length_right_m", "step_length_asymmetry_pct")
+"""Summary values left out when the left and right step lengths swap inside the recording."""
 
 
 def store_result(session: Session, job: JobInput, analysis_result: SessionAnalysis) -> None:

@@ -11,16 +11,21 @@ from sqlalchemy.orm import Session
 from gaitlab.auth.service import CurrentUser
 from gaitlab.errors import ApiError
 from gaitlab.fhir import (
+    SWAP_HIDDEN_METRICS,
     FhirPatient,
     FhirRecording,
     FhirVisitResult,
     flatten_session_metrics,
     patient_bundle,
+    session_quality_notes,
     transaction_bundle,
     visit_bundle,
 )
 from gaitlab.models import Analysis, Clinic, Patient, Recording, Visit
 from gaitlab.patients.service import get_patient
+from gaitlab.settings.schemas import TrendSettings
+from gaitlab.settings.service import trend_settings
+from gaitlab.trends.labels import FLAG_LABELS
 from gaitlab.visits.service import get_visit
 
 _CONTENT_TYPES = {
@@ -49,18 +54,47 @@ def _fhir_patient(session: Session, patient: Patient) -> FhirPatient:
     )
 
 
-def _visit_results(session: Session, visit: Visit) -> tuple[FhirRecording, FhirVisitResult] | None:
-    """The visit's newest finished analysis and its recording (None: nothing analysed yet)."""
-    row = session.execute(
+def _chosen_analysis(
+    session: Session, visit: Visit, settings: TrendSettings
+) -> tuple[Analysis, Recording] | None:
+    """The visit's finished analysis in the clinic's chosen configuration and method (the one its trends and
+    reports show; the newest of the most sensors when the clinic chose none), and its recording."""
+    rows = session.execute(
         select(Analysis, Recording)
         .join(Recording, Recording.id == Analysis.recording_id)
-        .where(Recording.visit_id == visit.id, Analysis.status == "done", Analysis.metrics.is_not(None))
+        .where(
+            Recording.visit_id == visit.id,
+            Analysis.status == "done",
+            Analysis.metrics.is_not(None),
+            Analysis.method == settings.trend_method,
+        )
         .order_by(Analysis.finished_at.desc().nulls_last(), Analysis.created_at.desc())
-        .limit(1)
-    ).first()
-    if row is None:
+    ).all()
+    pairs = [(r[0], r[1]) for r in rows]
+    if settings.trend_sensors is not None:
+        pairs = [p for p in pairs if p[0].sensors == settings.trend_sensors]
+    if not pairs:
         return None
-    analysis, recording = row[0], row[1]
+    most = max(p[0].sensors for p in pairs)
+    return next(p for p in pairs if p[0].sensors == most)
+
+
+def _result_metrics(analysis: Analysis) -> dict[str, float | None]:
+    """The exported metrics: a left/right swap inside the recording leaves the sided values out."""
+    flat = flatten_session_metrics(analysis.metrics or {})
+    if ((analysis.metrics or {}).get("side_consistency") or {}).get("swapped"):
+        for key in SWAP_HIDDEN_METRICS:
+            flat[key] = None
+    return flat
+
+
+def _visit_results(session: Session, visit: Visit) -> tuple[FhirRecording, FhirVisitResult] | None:
+    """The visit's analysis in the clinic's chosen configuration and its recording (None: none analysed yet)."""
+    settings = trend_settings(session, visit.clinic_id)
+    found = _chosen_analysis(session, visit, settings)
+    if found is None:
+        return None
+    analysis, recording = found
     fhir_recording = FhirRecording(
         id=str(recording.id),
         sha256_hex=recording.sha256,
@@ -82,8 +116,11 @@ def _visit_results(session: Session, visit: Visit) -> tuple[FhirRecording, FhirV
         algorithm_version=analysis.algorithm_version,
         method=analysis.method,
         sensors=analysis.sensors,
-        metrics=flatten_session_metrics(analysis.metrics or {}),
+        metrics=_result_metrics(analysis),
         analysed_at=analysis.finished_at,
+        notes=session_quality_notes(
+            analysis.metrics or {}, analysis.warnings or [], settings.min_steps_for_mean, FLAG_LABELS
+        ),
     )
     return fhir_recording, result
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from gaitlab.fhir.bundle import (
     FHIR_JSON,
+    SWAP_HIDDEN_METRICS,
     FhirPatient,
     FhirRecording,
     FhirVisitResult,
@@ -12,6 +13,7 @@ from gaitlab.fhir.bundle import (
     identifier_query,
     openapi_fhir_response,
     patient_bundle,
+    session_quality_notes,
     transaction_bundle,
     visit_bundle,
 )
@@ -22,6 +24,7 @@ __all__ = [
     "DEFAULT_BASE_URL",
     "FHIR_JSON",
     "METRICS",
+    "SWAP_HIDDEN_METRICS",
     "FhirPatient",
     "FhirPushError",
     "FhirRecording",
@@ -37,6 +40,7 @@ __all__ = [
     "openapi_fhir_response",
     "patient_bundle",
     "push_transaction",
+    "session_quality_notes",
     "transaction_bundle",
     "visit_bundle",
 ]

@@ -136,8 +136,11 @@ class FhirVisitResult:
     sensors: int
     metrics: Mapping[str, float | None]
     analysed_at: datetime | None = None
+    notes: Sequence[str] = ()
+    """What the values rest on, in words (:func:`session_quality_notes`): the panel's ``note``."""
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "notes", tuple(self.notes))
         _aware("performed_at", self.performed_at)
         if self.analysed_at is not None:
             _aware("analysed_at", self.analysed_at)
@@ -148,6 +151,44 @@ class FhirVisitResult:
 
 
 Visit = tuple[FhirRecording, FhirVisitResult]
+
+SWAP_HIDDEN_METRICS: Final = (
+    "step_length_left_mean_m",
+    "step_length_right_mean_m",
+    "step_length_asymmetry_pct",
+)
+"""Metrics left out of the export when the left and right step lengths swap inside the recording."""
+
+
+def session_quality_notes(
+    metrics: Mapping[str, Any], warnings: Sequence[str], min_steps: int, flag_labels: Mapping[str, str]
+) -> tuple[str, ...]:
+    """The session result's caveats for the panel's ``note``: how many steps the means rest on and why the
+    others were left out, whether that is below the clinic's minimum, a left/right swap, and the session's
+    data-quality warnings (assumed sample rate, identical columns, clipping, a duplicated-looking sensor …).
+
+    ``metrics``: ``SessionMetrics.as_dict()`` with ``side_consistency``; ``flag_labels``: flag → words.
+    """
+    notes: list[str] = []
+    used, found = metrics.get("n_steps_included"), metrics.get("n_steps")
+    if isinstance(used, int) and isinstance(found, int):
+        excluded = set(metrics.get("excluded_flags") or [])
+        by_flag = {f: n for f, n in (metrics.get("n_steps_by_flag") or {}).items() if f in excluded and n}
+        reasons = ", ".join(
+            f"{n} {flag_labels.get(f, f)}" for f, n in sorted(by_flag.items(), key=lambda fn: (-fn[1], fn[0]))
+        )
+        notes.append(
+            f"{used} of {found} steps used in the means" + (f"; left out: {reasons}" if reasons else "")
+        )
+        if used < min_steps:
+            notes.append(f"unreliable: fewer than {min_steps} steps in the means (the clinic's minimum)")
+    if (metrics.get("side_consistency") or {}).get("swapped"):
+        notes.append(
+            "left and right exchange their step lengths inside the recording: the left/right values and the "
+            "asymmetry are not exported"
+        )
+    notes.extend(f"data quality: {w}" for w in warnings)
+    return tuple(notes)
 
 
 # -- helpers ------------------------------------------------------------------------------------------------
@@ -380,6 +421,8 @@ class _Builder:
         if members:
             body["hasMember"] = [_ref(u) for u in members]
         body["component"] = components
+        if result.notes:
+            body["note"] = [{"text": n} for n in result.notes]
         # The panel goes before its members in the bundle: rebuild the insertion order.
         panel_url = self.add("Observation", [result.analysis_id, "panel"], body, cond)
         panel_entry = self.entries.pop(panel_url)

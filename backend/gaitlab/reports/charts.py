@@ -7,50 +7,66 @@ from typing import Any
 
 import plotly.graph_objects as go
 
-from gaitlab.trends.schemas import MetricTrend, TrendVisit
+from gaitlab.trends.schemas import MetricTrend, TrendPoint, TrendVisit
 
 PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
+Z_95 = 1.96
+
+
+def _hover(trend: MetricTrend, visit: TrendVisit, p: TrendPoint) -> str:
+    value = "" if p.value is None else f"{p.value:.3g}"
+    margin = "" if p.uncertainty is None else f" ± {Z_95 * p.uncertainty:.2g}"
+    text = (
+        f"{visit.visit_at:%Y-%m-%d}<br>{visit.condition or ''}<br>{trend.label}: {value}{margin} {trend.unit}"
+    )
+    if p.n is not None:
+        text += f" (n = {p.n})"
+    if not p.reliable:
+        text += "<br>unreliable: too few steps"
+    if p.change is not None:
+        text += f"<br>change {p.change:+.2g}" + (" — a real change" if p.real_change else "")
+    return text
 
 
 def trend_figure(trend: MetricTrend, visits: dict[uuid.UUID, TrendVisit]) -> go.Figure:
-    """One line per configuration; points whose change reaches the MCID drawn as stars.
+    """One line per series (configuration, condition, test); ± the 95 % margin of each visit's value; a real
+    change (MCID reached and beyond the margin) drawn as a star; unreliable visits as hollow grey markers off
+    the line.
 
     ``visits``: :meth:`TrendsOut.visit_index` of the trends the metric comes from (dates and conditions).
     """
     fig = go.Figure()
     for i, series in enumerate(trend.series):
         color = PALETTE[i % len(PALETTE)]
-        xs = [visits[p.visit_id].visit_at for p in series.points]
-        ys = [p.value for p in series.points]
-        hover = [
-            f"{visits[p.visit_id].visit_at:%Y-%m-%d}<br>{visits[p.visit_id].condition or ''}<br>{trend.label}: "
-            f"{'' if p.value is None else f'{p.value:.3g}'} {trend.unit}"
-            + (
-                ""
-                if p.change is None
-                else f"<br>change {p.change:+.3g}{' (' + p.mcid_level + ')' if p.mcid_level else ''}"
+        good = [p for p in series.points if p.reliable]
+        weak = [p for p in series.points if not p.reliable and p.value is not None]
+        for points, reliable in ((good, True), (weak, False)):
+            if not points:
+                continue
+            errors = [None if p.uncertainty is None else Z_95 * p.uncertainty for p in points]
+            fig.add_trace(
+                go.Scatter(
+                    x=[visits[p.visit_id].visit_at for p in points],
+                    y=[p.value for p in points],
+                    mode="lines+markers" if reliable else "markers",
+                    name=series.label if reliable else f"{series.label} — unreliable (too few steps)",
+                    line={"color": color},
+                    marker={
+                        "color": color if reliable else "#888888",
+                        "size": [13 if p.real_change else 8 for p in points],
+                        "symbol": [
+                            "star" if p.real_change else ("circle" if reliable else "circle-open")
+                            for p in points
+                        ],
+                    },
+                    error_y={"type": "data", "array": errors, "visible": any(e is not None for e in errors)},
+                    hovertext=[_hover(trend, visits[p.visit_id], p) for p in points],
+                    hoverinfo="text",
+                )
             )
-            for p in series.points
-        ]
-        fig.add_trace(
-            go.Scatter(
-                x=xs,
-                y=ys,
-                mode="lines+markers",
-                name=series.key,
-                line={"color": color},
-                marker={
-                    "color": color,
-                    "size": [13 if p.mcid_level else 7 for p in series.points],
-                    "symbol": ["star" if p.mcid_level else "circle" for p in series.points],
-                },
-                hovertext=hover,
-                hoverinfo="text",
-            )
-        )
     mcid = ", ".join(f"{m.label} {m.value:g} {trend.unit}" for m in trend.mcid)
     fig.update_layout(
-        title={"text": trend.label + (f" — MCID {mcid} (★ reached)" if mcid else "")},
+        title={"text": trend.label + (f" — MCID {mcid} (★ a real change)" if mcid else "")},
         xaxis_title="visit",
         yaxis_title=f"{trend.label} ({trend.unit})",
         template="plotly_white",

@@ -16,11 +16,24 @@ from gaitlab.auth.service import CurrentUser
 from gaitlab.patients.schemas import PatientOut
 from gaitlab.patients.service import get_patient
 from gaitlab.reports.charts import figure_json, trend_figure
+from gaitlab.reports.tables import report_tables
+from gaitlab.trends.labels import test_label
 from gaitlab.trends.service import patient_trends
 from gaitlab.visits.schemas import VisitOut
 from gaitlab.visits.service import list_visits
 
-REPORT_METRICS = ("step_length_m", "gait_speed_mps", "cadence_spm", "stride_length_m", "double_support_pct")
+REPORT_METRICS = (
+    "step_length_m",
+    "gait_speed_mps",
+    "cadence_spm",
+    "stride_length_m",
+    "double_support_pct",
+    "step_length_left_m",
+    "step_length_right_m",
+    "step_length_asymmetry_pct",
+)
+CHART_METRICS = REPORT_METRICS[:5]
+"""Charted metrics; the left/right values and the asymmetry are in the tables."""
 
 
 def build_report(session: Session, user: CurrentUser, patient_id: uuid.UUID) -> dict[str, Any]:
@@ -34,8 +47,11 @@ def build_report(session: Session, user: CurrentUser, patient_id: uuid.UUID) -> 
         "patient": PatientOut.model_validate(patient).model_dump(mode="json"),
         "visits": [VisitOut.model_validate(v).model_dump(mode="json") for v in reversed(visits)],
         "trends": trends.model_dump(mode="json"),
+        "tables": report_tables(trends),
         "figures": {
-            m.metric: json.loads(pio.to_json(figure_json(trend_figure(m, by_visit)))) for m in trends.metrics
+            m.metric: json.loads(pio.to_json(figure_json(trend_figure(m, by_visit))))
+            for m in trends.metrics
+            if m.metric in CHART_METRICS
         },
     }
 
@@ -44,9 +60,22 @@ _CSS = """
 body{font-family:system-ui,-apple-system,Segoe UI,Roboto,sans-serif;margin:2rem;color:#222}
 h1{margin-bottom:.2rem} .meta{color:#555;margin-top:0}
 table{border-collapse:collapse;margin:1rem 0;font-size:.9rem} td,th{border:1px solid #ccc;padding:.25rem .5rem}
+tr.unreliable td{color:#777;font-style:italic} tr.real td{font-weight:600}
 .chart{page-break-inside:avoid;margin:1rem 0}
 @media print{body{margin:1cm} .noprint{display:none}}
 """
+
+
+def _table(table: dict[str, Any], caption: str) -> str:
+    """A table of :func:`report_tables` as HTML (every cell escaped)."""
+    e = html.escape
+    head = "".join(f'<th scope="col">{e(c)}</th>' for c in table["columns"])
+    body = []
+    for row in table["rows"]:
+        cls = "unreliable" if row.get("unreliable") else ("real" if row.get("real_change") else "")
+        cells = "".join(f"<td>{e(str(c))}</td>" for c in row["cells"])
+        body.append(f'<tr class="{cls}">{cells}</tr>' if cls else f"<tr>{cells}</tr>")
+    return f"<table><caption>{e(caption)}</caption><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
 
 
 def render_html(session: Session, user: CurrentUser, patient_id: uuid.UUID, plotly_js: str = "inline") -> str:
@@ -57,12 +86,13 @@ def render_html(session: Session, user: CurrentUser, patient_id: uuid.UUID, plot
     visits = list(reversed(list_visits(session, user, patient.id)))
     e = html.escape
     rows = "".join(
-        f"<tr><td>{v.visit_at:%Y-%m-%d %H:%M}</td><td>{e(v.test)}</td><td>{e(v.condition or '')}</td>"
+        f"<tr><td>{v.visit_at:%Y-%m-%d %H:%M}</td><td>{e(test_label(v.test))}</td><td>{e(v.condition or '')}</td>"
         f"<td>{e(v.notes or '')}</td></tr>"
         for v in visits
     )
+    tables = report_tables(trends)
     charts = []
-    for i, trend in enumerate(trends.metrics):
+    for i, trend in enumerate(m for m in trends.metrics if m.metric in CHART_METRICS):
         include: bool | str = False
         if i == 0:
             include = True if plotly_js == "inline" else "cdn"
@@ -81,8 +111,15 @@ def render_html(session: Session, user: CurrentUser, patient_id: uuid.UUID, plot
 <p class="noprint">Print this page (Ctrl-P) to save it as PDF.</p>
 <h2>Visits</h2>
 <table><thead><tr><th>date</th><th>test</th><th>condition</th><th>notes</th></tr></thead><tbody>{rows}</tbody></table>
+<h2>Results per visit</h2>
+{_table(tables["visits"], "Results per visit")}
+<h2>Changes between visits of the same condition</h2>
+{_table(tables["changes"], "Changes") if tables["changes"]["rows"] else "<p>No two comparable visits yet.</p>"}
+<ul>{"".join(f"<li>{e(n)}</li>" for n in tables["notes"])}</ul>
 <h2>Trends</h2>
-<p>One line per sensor configuration; ★ marks a change from the previous visit that reaches the published minimal
-clinically important difference for Parkinson's disease (step length 3.6 cm; gait speed 0.06 m/s small, 0.14 m/s moderate).</p>
+<p>One line per condition and test; ★ marks a real change from the previous visit of the same condition: it
+reaches the published minimal clinically important difference for Parkinson's disease (step length 3.6 cm; gait
+speed 0.06 m/s small, 0.14 m/s moderate) and exceeds the measurement uncertainty. Error bars: the 95 % margin of
+each visit's value. Hollow grey markers: unreliable visits (too few steps).</p>
 {"".join(charts)}
 </body></html>"""

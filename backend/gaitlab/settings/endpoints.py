@@ -17,6 +17,7 @@ from gaitlab.settings.schemas import (
     SensorAssignmentIn,
     SensorAssignmentList,
     SensorAssignmentOut,
+    TrendSettings,
 )
 from gaitlab.web import Responses, SessionDep
 
@@ -141,3 +142,24 @@ def update_template(
 def delete_template(template_id: uuid.UUID, session: SessionDep, user: AdminDep) -> Response:
     service.delete_template(session, user, template_id)
     return Response(status_code=status.HTTP_204_NO_CONTENT)
+
+
+@router.get(
+    "/trends",
+    response_model=TrendSettings,
+    summary="What the clinic's trends and reports show",
+    description="The sensor configuration and method trends, reports and FHIR exports use (other analyses "
+    "stay on the session's comparison panel), and the minimum of steps behind a reliable mean.",
+)
+def get_trend_settings(session: SessionDep, user: UserDep) -> TrendSettings:
+    return service.trend_settings(session, user.clinic_id)
+
+
+@router.put(
+    "/trends",
+    response_model=TrendSettings,
+    summary="Choose what the clinic's trends and reports show (admin)",
+    responses={**_403, 422: {"model": ErrorOut, "description": "Not a configuration, method or count"}},
+)
+def put_trend_settings(body: TrendSettings, session: SessionDep, user: AdminDep) -> TrendSettings:
+    return service.put_trend_settings(session, user, body)

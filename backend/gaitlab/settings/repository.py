@@ -9,7 +9,7 @@ from sqlalchemy import func, select
 from sqlalchemy.dialects.postgresql import insert
 from sqlalchemy.orm import Session
 
-from gaitlab.models import ColumnTemplate, SensorAssignment
+from gaitlab.models import Clinic, ColumnTemplate, SensorAssignment
 
 
 def sensors(session: Session, clinic_id: uuid.UUID) -> list[SensorAssignment]:
@@ -110,3 +110,7 @@ def save(session: Session, row: ColumnTemplate) -> ColumnTemplate:
     session.flush()
     session.refresh(row)
     return row
+
+
+def clinic(session: Session, clinic_id: uuid.UUID) -> Clinic | None:
+    return session.get(Clinic, clinic_id)

@@ -76,3 +76,33 @@ class ColumnTemplateOut(BaseModel):
 
 class ColumnTemplateList(BaseModel):
     items: list[ColumnTemplateOut] = Field(description="The clinic's templates, by name")
+
+
+class TrendSettings(BaseModel):
+    """What a clinic's trends, reports and FHIR exports show (``docs/metrics.md``, "Trends and reports")."""
+
+    model_config = ConfigDict(extra="forbid", from_attributes=True)
+
+    trend_sensors: int | None = Field(
+        default=None,
+        ge=2,
+        le=4,
+        description="Sensor configuration shown (2, 3 or 4); null: the most sensors each visit was analysed "
+        "with. Other analyses stay on the session's comparison panel.",
+        examples=[None],
+    )
+    trend_method: str = Field(
+        default="best",
+        min_length=1,
+        max_length=40,
+        description="Estimator shown: best (the default method) or another of the analysis methods (paper: "
+        "the published reference method)",
+        examples=["best"],
+    )
+    min_steps_for_mean: int = Field(
+        default=10,
+        ge=1,
+        le=10_000,
+        description="A visit whose means rest on fewer steps than this is marked unreliable and drawn apart",
+        examples=[10],
+    )

@@ -20,7 +20,7 @@ from gaitlab.models import ColumnTemplate, SensorAssignment
 from gaitlab.models.sensor_assignment import DEVICE_ID_PATTERN, LOCATION_PATTERN
 from gaitlab.recordings import ColumnMapping, RecordingImportError
 from gaitlab.settings import repository
-from gaitlab.settings.schemas import ColumnTemplateIn
+from gaitlab.settings.schemas import ColumnTemplateIn, TrendSettings
 
 _MAC = re.compile(r"^[0-9A-F]{12}$")
 _MAC_SEPARATORS = re.compile(r"[:\-.]")
@@ -185,3 +185,33 @@ def update_template(
 
 def delete_template(session: Session, user: CurrentUser, template_id: uuid.UUID) -> None:
     repository.delete(session, get_template(session, user, template_id))
+
+
+# ---------------------------------------------------------------- trends and reports
+
+
+def trend_settings(session: Session, clinic_id: uuid.UUID) -> TrendSettings:
+    """The clinic's chosen configuration and method, and its minimum of steps behind a reliable mean."""
+    clinic = repository.clinic(session, clinic_id)
+    if clinic is None:
+        return TrendSettings()
+    return TrendSettings.model_validate(clinic)
+
+
+def put_trend_settings(session: Session, user: CurrentUser, body: TrendSettings) -> TrendSettings:
+    from gaitcore.estimators.base import available_methods
+
+    if body.trend_method not in available_methods():
+        raise ApiError(
+            422,
+            "validation_error",
+            f"body.trend_method: unknown method {body.trend_method!r}; expected one of {list(available_methods())}",
+        )
+    clinic = repository.clinic(session, user.clinic_id)
+    if clinic is None:
+        raise ApiError(404, "not_found", "your clinic does not exist")
+    clinic.trend_sensors = body.trend_sensors
+    clinic.trend_method = body.trend_method
+    clinic.min_steps_for_mean = body.min_steps_for_mean
+    session.flush()
+    return TrendSettings.model_validate(clinic)

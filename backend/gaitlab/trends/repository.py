@@ -29,6 +29,25 @@ class TrendRow(NamedTuple):
     """Their standard deviation over the steps (metrics document), ``None`` where the metric has none."""
     ns: tuple[int | None, ...]
     """How many steps each value summarises (metrics document)."""
+    quality: Quality
+    """What the analysis' means rest on (one per row, whatever the metrics asked for)."""
+
+
+class Quality(NamedTuple):
+    """The steps behind an analysis' means and its data-quality warnings (metrics document, ``warnings``)."""
+
+    n_steps: int | None
+    """Every step found (every heel strike)."""
+    n_steps_included: int | None
+    """The steps that entered the means."""
+    n_steps_by_flag: dict[str, int] | None
+    excluded_flags: list[str] | None
+    sides_swapped: bool | None
+    """:func:`gaitcore.metrics.side_consistency` found the sides exchanging their lengths (None: not checked)."""
+    warnings: list[str] | None
+    step_mean_m: float | None
+    step_sd_m: float | None
+    step_n: int | None
 
 
 class Spread(NamedTuple):
@@ -84,6 +103,7 @@ def done_analyses(
             Analysis.sensors,
             Analysis.thigh,
             Analysis.method,
+            Analysis.warnings,
             _detoasted(Analysis.summary, "summary"),
             _detoasted(Analysis.metrics, "metrics"),
         )
@@ -96,6 +116,18 @@ def done_analyses(
     c = rows_cte.c
     values = [c.summary[name].as_float() for name in metrics]
     spread_columns = [_spread_columns(c.metrics, s) for s in (spreads or [None] * k)]
+    step = c.metrics["step_length_m"]["both"]
+    quality = [
+        c.metrics["n_steps"].as_integer(),
+        c.metrics["n_steps_included"].as_integer(),
+        c.metrics["n_steps_by_flag"],
+        c.metrics["excluded_flags"],
+        c.metrics["side_consistency"]["swapped"].as_boolean(),
+        c.warnings,
+        step["mean"].as_float(),
+        step["sd"].as_float(),
+        step["n"].as_integer(),
+    ]
     rows = session.execute(
         select(
             c.visit_id,
@@ -109,6 +141,7 @@ def done_analyses(
             *values,
             *(sd for sd, _ in spread_columns),
             *(n for _, n in spread_columns),
+            *quality,
         ).order_by(c.visit_at, c.visit_id, c.created_at)
     ).all()
     return [
@@ -123,7 +156,8 @@ def done_analyses(
             r[7],
             tuple(r[8 : 8 + k]),
             tuple(r[8 + k : 8 + 2 * k]),
-            tuple(r[8 + 2 * k :]),
+            tuple(r[8 + 2 * k : 8 + 3 * k]),
+            Quality(*r[8 + 3 * k :]),
         )
         for r in rows
     ]

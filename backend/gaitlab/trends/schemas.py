@@ -25,12 +25,42 @@ class SeriesConfig(BaseModel):
 
 
 class TrendVisit(BaseModel):
-    """A visit with at least one finished analysis, listed once (the points refer to it by ``visit_id``)."""
+    """A visit with an analysis in the trends, listed once (the points refer to it by ``visit_id``)."""
 
     visit_id: uuid.UUID
     visit_at: datetime = Field(description="When the visit took place")
     condition: str | None = Field(description="Condition of the visit", examples=["medication ON"])
     test: str = Field(description="Walking test", examples=["straight_walk"])
+    test_label: str = Field(description="The walking test in words", examples=["straight walk"])
+
+
+class Exclusion(BaseModel):
+    flag: str = Field(description="Step flag that kept steps out of the means", examples=["turning"])
+    label: str = Field(description="The reason in words", examples=["turning"])
+    count: int = Field(description="Steps carrying it (a step may carry several)", examples=[71])
+
+
+class TrendAnalysis(BaseModel):
+    """What one visit's values rest on: the steps used and found, why the others were left out, warnings."""
+
+    analysis_id: uuid.UUID
+    visit_id: uuid.UUID
+    config: SeriesConfig
+    config_label: str = Field(examples=["4 sensors (shanks and thighs), default method"])
+    n_steps_found: int | None = Field(description="Every step found in the recording", examples=[116])
+    n_steps_used: int | None = Field(description="The steps the means rest on", examples=[35])
+    exclusions: list[Exclusion] = Field(description="Why steps were left out, most frequent first")
+    warnings: list[str] = Field(
+        description="The session's data-quality warnings (assumed sample rate, identical columns, clipping, "
+        "a duplicated-looking sensor, a left/right swap, …)"
+    )
+    sides_swapped: bool | None = Field(
+        description="Left and right exchange their step lengths inside the recording (null: not checked, an "
+        "older analysis); its left/right values and asymmetry are then left out"
+    )
+    reliable: bool = Field(
+        description="At least the clinic's minimum of steps (``settings.min_steps_for_mean``) in the means"
+    )
 
 
 class TrendPoint(BaseModel):
@@ -47,18 +77,43 @@ class TrendPoint(BaseModel):
         description="How many steps the value summarises (the included steps of the session)",
         examples=[42],
     )
+    uncertainty: float | None = Field(
+        description="Standard uncertainty of the visit's value: its standard error over the steps (SD/√n; "
+        "gait speed: the step length's, relatively) combined with the configuration's known error "
+        "(docs/metrics.md); null where neither is known",
+        examples=[0.009],
+    )
+    reliable: bool = Field(description="The value rests on at least the clinic's minimum of steps")
     change: float | None = Field(
-        description="Change from the previous point of the same series", examples=[0.041]
+        description="Change from the previous reliable point of the same series (same configuration, "
+        "condition and test); null for the first one and for unreliable points",
+        examples=[0.041],
+    )
+    compared_with: uuid.UUID | None = Field(description="The visit the change is measured from")
+    change_margin: float | None = Field(
+        description="95 % margin of the change (1.96 × the two visits' uncertainties combined): a smaller "
+        "change may be measurement noise",
+        examples=[0.025],
     )
     mcid_level: str | None = Field(
         description="Largest MCID the change reaches (null: none reached — not clinically meaningful)",
         examples=["meaningful"],
     )
+    real_change: bool | None = Field(
+        description="The change reaches the MCID and exceeds its margin: a real change (null: no change or "
+        "no MCID for this metric)"
+    )
 
 
 class TrendSeries(BaseModel):
-    key: str = Field(description="Label of the configuration", examples=["4 sensors · best"])
+    key: str = Field(
+        description="Configuration, condition and test of the series",
+        examples=["4 sensors · best · medication ON · straight_walk"],
+    )
+    label: str = Field(description="The series in words", examples=["medication ON · straight walk"])
     config: SeriesConfig
+    condition: str | None = Field(description="Condition of its visits", examples=["medication ON"])
+    test: str = Field(description="Walking test of its visits", examples=["straight_walk"])
     points: list[TrendPoint] = Field(description="One point per visit, in time order")
 
 
@@ -67,14 +122,35 @@ class MetricTrend(BaseModel):
     label: str = Field(description="Display name", examples=["Step length"])
     unit: str = Field(description="Unit", examples=["m"])
     mcid: list[Mcid] = Field(description="Published MCIDs for Parkinson's disease (empty: none used)")
-    series: list[TrendSeries] = Field(description="One series per configuration, never mixed")
+    series: list[TrendSeries] = Field(
+        description="One series per configuration, condition and test: visits are compared like with like"
+    )
+
+
+class TrendsShown(BaseModel):
+    trend_sensors: int | None = Field(
+        description="Configuration shown (null: the most sensors of each visit)"
+    )
+    trend_method: str = Field(description="Method shown", examples=["best"])
+    min_steps_for_mean: int = Field(
+        description="Fewer steps in the means: the visit is unreliable", examples=[20]
+    )
+    label: str = Field(examples=["the most sensors of each visit, default method"])
 
 
 class TrendsOut(BaseModel):
     patient_id: uuid.UUID
+    shown: TrendsShown = Field(
+        description="The clinic's choice of analyses (settings); others are not in here"
+    )
     visits: list[TrendVisit] = Field(description="The visits the points refer to, in time order")
+    analyses: list[TrendAnalysis] = Field(description="The analyses the points come from, one per visit")
     metrics: list[MetricTrend]
 
     def visit_index(self) -> dict[uuid.UUID, TrendVisit]:
         """``visits`` by id."""
         return {v.visit_id: v for v in self.visits}
+
+    def analysis_index(self) -> dict[uuid.UUID, TrendAnalysis]:
+        """``analyses`` by id."""
+        return {a.analysis_id: a for a in self.analyses}

@@ -1,10 +1,22 @@
-"""Trend logic: newest analysis per (visit, configuration); change between visits against the MCID."""
+"""Trend logic: one analysis per visit (the clinic's chosen configuration and method), visits compared like
+with like (same configuration, condition and test), a change judged against the MCID *and* its uncertainty.
+
+Definitions (``docs/metrics.md``, "Trends and reports"):
+
+* **Unreliable** — a visit whose means rest on fewer steps than the clinic's ``min_steps_for_mean``: shown
+  apart, neither given a change nor used as the baseline of the next one.
+* **Uncertainty** of a visit's value u = √(SE² + e²): SE the standard error over the visit's steps (SD/√n;
+  gait speed: the step length's SE relative to its mean, times the speed — the step times are exact to a
+  sample) and e the configuration's known error (:data:`KNOWN_ERROR_PCT` of the value).
+* **A real change** — between two reliable visits of the same series, |change| reaches the MCID and exceeds
+  1.96·√(u₁² + u₂²), its 95 % margin.
+"""
 
 from __future__ import annotations
 
 import uuid
 from collections.abc import Sequence
-from math import isfinite
+from math import isfinite, sqrt
 from typing import Any
 
 import orjson
@@ -14,7 +26,10 @@ from gaitlab.analyses.service import SUMMARY_METRICS
 from gaitlab.auth.service import CurrentUser
 from gaitlab.errors import ApiError
 from gaitlab.patients.service import get_patient
+from gaitlab.settings.schemas import TrendSettings
+from gaitlab.settings.service import trend_settings
 from gaitlab.trends import repository
+from gaitlab.trends.labels import condition_label, config_label, flag_label, method_label, test_label
 from gaitlab.trends.schemas import Mcid, TrendsOut
 
 _PD_STEP = "published MCID of step length in Parkinson's disease: 3.6 cm"
@@ -34,9 +49,35 @@ TREND_METRICS: dict[str, tuple[str, str, list[Mcid]]] = {
     "cadence_spm": ("Cadence", "steps/min", []),
     "step_time_s": ("Step time", "s", []),
     "double_support_pct": ("Double support", "% of cycle", []),
+    "step_length_left_m": ("Step length, left", "m", []),
+    "step_length_right_m": ("Step length, right", "m", []),
     "step_length_asymmetry_pct": ("Step length asymmetry", "%", []),
     "gait_asymmetry_pct": ("Gait asymmetry", "%", []),
 }
+
+KNOWN_ERROR_PCT: dict[tuple[str, int], float] = {
+    ("best", 4): 1.1,
+    ("best", 3): 2.4,
+    ("best", 2): 3.0,
+    ("paper", 4): 54.0,
+    ("paper", 3): 44.6,
+    ("paper", 2): 48.3,
+    ("complementary", 4): 2.1,
+    ("complementary", 3): 3.1,
+    ("complementary", 2): 4.1,
+    ("gyro", 4): 26.4,
+    ("gyro", 3): 20.0,
+    ("gyro", 2): 29.5,
+}
+"""The configuration's known step-length error: its mean absolute error in % on the simulated suite
+(``docs/observer.md``, "Step length"), applied to the length-based metrics (step, stride, left/right step
+length, gait speed). It is the part of a visit's error its own steps cannot show (a bias of the mounting, of
+the body model); the simulated suite is the best case, so the real error is not smaller."""
+
+LENGTH_BASED = frozenset(
+    {"step_length_m", "stride_length_m", "step_length_left_m", "step_length_right_m", "gait_speed_mps"}
+)
+Z_95 = 1.96
 
 
 def _spread(name: str) -> repository.Spread:
@@ -49,9 +90,20 @@ SPREADS: dict[str, repository.Spread] = {name: _spread(name) for name in TREND_M
 """Step length, stride length, step time and double support have an SD over the steps; the scalar metrics
 (gait speed, cadence, asymmetries) have only n, the included steps they are computed from."""
 
+Config = tuple[int, str | None, str]
+
 
 def series_key(sensors: int, thigh: str | None, method: str) -> str:
     return f"{sensors} sensors{f' ({thigh} thigh)' if thigh else ''} · {method}"
+
+
+def shown_label(settings: TrendSettings) -> str:
+    which = (
+        "the most sensors of each visit"
+        if settings.trend_sensors is None
+        else f"{settings.trend_sensors} sensors"
+    )
+    return f"{which}, {method_label(settings.trend_method)}"
 
 
 def _level(change: float | None, mcids: Sequence[Mcid]) -> str | None:
@@ -61,14 +113,73 @@ def _level(change: float | None, mcids: Sequence[Mcid]) -> str | None:
     return max(reached, key=lambda m: m.value).label if reached else None
 
 
+def _finite(value: float | None) -> float | None:
+    return value if value is not None and isfinite(value) else None
+
+
+def chosen_rows(rows: Sequence[repository.TrendRow], settings: TrendSettings) -> list[repository.TrendRow]:
+    """One analysis per visit: the clinic's method, its configuration (or the most sensors the visit has),
+    the newest of those. Rows come in visit order, older analyses first; so does the result."""
+    best: dict[uuid.UUID, repository.TrendRow] = {}
+    for row in rows:
+        if row.method != settings.trend_method:
+            continue
+        if settings.trend_sensors is not None and row.sensors != settings.trend_sensors:
+            continue
+        held = best.get(row.visit_id)
+        if held is None or row.sensors >= held.sensors:
+            best[row.visit_id] = row
+    return list(best.values())
+
+
+def _quality(row: repository.TrendRow, min_steps: int) -> dict[str, Any]:
+    q = row.quality
+    excluded = set(q.excluded_flags or [])
+    by_flag = {f: n for f, n in (q.n_steps_by_flag or {}).items() if f in excluded and n}
+    used = q.n_steps_included
+    return {
+        "analysis_id": str(row.analysis_id),
+        "visit_id": str(row.visit_id),
+        "config": {"sensors": row.sensors, "thigh": row.thigh, "method": row.method},
+        "config_label": config_label(row.sensors, row.thigh, row.method),
+        "n_steps_found": q.n_steps,
+        "n_steps_used": used,
+        "exclusions": [
+            {"flag": f, "label": flag_label(f), "count": n}
+            for f, n in sorted(by_flag.items(), key=lambda fn: (-fn[1], fn[0]))
+        ],
+        "warnings": [str(w) for w in (q.warnings or [])],
+        "sides_swapped": q.sides_swapped,
+        "reliable": used is not None and used >= min_steps,
+    }
+
+
+def _uncertainty(
+    name: str, row: repository.TrendRow, value: float, sd: float | None, n: int | None
+) -> float | None:
+    """Standard uncertainty of a visit's value: SE over the steps ⊕ the configuration's known error."""
+    se: float | None = None
+    if sd is not None and n is not None and n >= 2:
+        se = sd / sqrt(n)
+    elif name == "gait_speed_mps":
+        q = row.quality
+        if q.step_sd_m is not None and q.step_n is not None and q.step_n >= 2 and q.step_mean_m:
+            se = abs(value) * (q.step_sd_m / sqrt(q.step_n)) / abs(q.step_mean_m)
+    known = KNOWN_ERROR_PCT.get((row.method, row.sensors)) if name in LENGTH_BASED else None
+    known_abs = None if known is None else abs(value) * known / 100.0
+    if se is None and known_abs is None:
+        return None
+    return sqrt((se or 0.0) ** 2 + (known_abs or 0.0) ** 2)
+
+
 def trend_json(
     session: Session, user: CurrentUser, patient_id: uuid.UUID, metrics: Sequence[str] | None = None
 ) -> bytes:
     """The trends as JSON shaped like :class:`TrendsOut`, built from the rows as plain lists and dicts and encoded by orjson.
 
-    Each point carries the value's SD over the steps and n (read in the same query as the values, never
-    one query per point). The visits are listed once (``visits``) and the points refer to them by id, which
-    keeps a patient with 500 visits × 2 configurations × 8 metrics (8000 points) compact (≈ 1.5 MB).
+    Each point carries the value's SD over the steps, n and its uncertainty (read in the same query as the
+    values, never one query per point). The visits and their analyses are listed once and the points refer
+    to them by id, which keeps a patient with 500 visits × 10 metrics compact.
     """
     patient = get_patient(session, user, patient_id)
     wanted = list(metrics) if metrics else list(TREND_METRICS)
@@ -79,62 +190,87 @@ def trend_json(
             "validation_error",
             f"query.metric: unknown metric(s) {unknown}; expected some of {list(TREND_METRICS)}",
         )
-    # Newest analysis per (configuration, visit); rows come in visit order, older analyses first.
-    latest: dict[tuple[int, str | None, str], dict[uuid.UUID, repository.TrendRow]] = {}
-    order: dict[uuid.UUID, int] = {}
+    settings = trend_settings(session, user.clinic_id)
     spreads = [SPREADS[name] for name in wanted]
-    for row in repository.done_analyses(session, user.clinic_id, patient.id, wanted, spreads):
-        latest.setdefault((row.sensors, row.thigh, row.method), {})[row.visit_id] = row
-        order.setdefault(row.visit_id, len(order))
-    configs = sorted(latest, key=lambda c: (-c[0], c[1] or "", c[2]))
-    # Plain lists and dicts encoded in one orjson call (its floats: the shortest round-trip repr, as json's).
-    visits: dict[uuid.UUID, dict[str, Any]] = {}
-    ids: dict[tuple[int, str | None, str], list[tuple[str, str, repository.TrendRow]]] = {}
-    for cfg in configs:
-        rows = []
-        for row in latest[cfg].values():
-            visit_id = str(row.visit_id)
-            if row.visit_id not in visits:
-                visits[row.visit_id] = {
-                    "visit_id": visit_id,
-                    "visit_at": row.visit_at,
-                    "condition": row.condition,
-                    "test": row.test,
-                }
-            rows.append((visit_id, str(row.analysis_id), row))
-        ids[cfg] = rows
+    rows = chosen_rows(
+        repository.done_analyses(session, user.clinic_id, patient.id, wanted, spreads), settings
+    )
+    # Like with like: one series per configuration, condition and test.
+    groups: dict[tuple[Config, str, str], list[repository.TrendRow]] = {}
+    for row in rows:
+        condition = (row.condition or "").strip()
+        groups.setdefault(((row.sensors, row.thigh, row.method), condition.casefold(), row.test), []).append(
+            row
+        )
+    keys = sorted(groups, key=lambda g: (-g[0][0], g[0][1] or "", g[0][2], g[1], g[2]))
+    several_configs = len({g[0] for g in keys}) > 1
+    visits = [
+        {
+            "visit_id": str(r.visit_id),
+            "visit_at": r.visit_at,
+            "condition": r.condition,
+            "test": r.test,
+            "test_label": test_label(r.test),
+        }
+        for r in rows
+    ]
+    analyses = [_quality(r, settings.min_steps_for_mean) for r in rows]
+    reliable = {a["analysis_id"]: a["reliable"] for a in analyses}
     out_metrics = []
     for column, name in enumerate(wanted):
         label, unit, mcids = TREND_METRICS[name]
+        smallest = min((m.value for m in mcids), default=None)
         series = []
-        for cfg in configs:
+        for key in keys:
+            (cfg, _, test) = key
+            members = groups[key]
+            shown_condition: str | None = (members[0].condition or "").strip() or None
             points = []
-            previous: float | None = None
-            for visit_id, analysis_id, row in ids[cfg]:
-                value = row.values[column]
-                if value is not None and not isfinite(value):
-                    value = None
-                sd = row.sds[column]
-                change: float | None = None
-                if value is not None:
+            previous: tuple[float, float | None, str] | None = None  # value, uncertainty, visit id
+            for row in members:
+                analysis_id = str(row.analysis_id)
+                value = _finite(row.values[column])
+                sd = _finite(row.sds[column])
+                n = row.ns[column]
+                ok = reliable[analysis_id]
+                u = None if value is None else _uncertainty(name, row, value, sd, n)
+                change = margin = None
+                compared_with = None
+                if value is not None and ok:
                     if previous is not None:
-                        change = value - previous
-                    previous = value
+                        change = _finite(value - previous[0])
+                        compared_with = previous[2]
+                        if u is not None and previous[1] is not None:
+                            margin = Z_95 * sqrt(u * u + previous[1] ** 2)
+                    previous = (value, u, str(row.visit_id))
+                level = _level(change, mcids) if mcids else None
+                real = None
+                if change is not None and smallest is not None:
+                    real = level is not None and margin is not None and abs(change) > margin
                 points.append(
                     {
-                        "visit_id": visit_id,
+                        "visit_id": str(row.visit_id),
                         "analysis_id": analysis_id,
                         "value": value,
-                        "sd": sd if sd is not None and isfinite(sd) else None,
-                        "n": row.ns[column],
-                        "change": change if change is not None and isfinite(change) else None,
-                        "mcid_level": _level(change, mcids) if mcids else None,
+                        "sd": sd,
+                        "n": n,
+                        "uncertainty": u,
+                        "reliable": ok,
+                        "change": change,
+                        "compared_with": compared_with,
+                        "change_margin": margin,
+                        "mcid_level": level,
+                        "real_change": real,
                     }
                 )
+            words = f"{condition_label(shown_condition)} · {test_label(test)}"
             series.append(
                 {
-                    "key": series_key(*cfg),
+                    "key": f"{series_key(*cfg)} · {shown_condition or '-'} · {test}",
+                    "label": f"{words} · {config_label(*cfg)}" if several_configs else words,
                     "config": {"sensors": cfg[0], "thigh": cfg[1], "method": cfg[2]},
+                    "condition": shown_condition,
+                    "test": test,
                     "points": points,
                 }
             )
@@ -147,15 +283,20 @@ def trend_json(
                 "series": series,
             }
         )
-    # Every series is in visit order, so the union of their visits is too (rows come sorted by visit).
-    ordered = sorted(visits, key=lambda v: order[v])
+    shown = {**settings.model_dump(), "label": shown_label(settings)}
     return orjson.dumps(
-        {"patient_id": str(patient.id), "visits": [visits[v] for v in ordered], "metrics": out_metrics}
+        {
+            "patient_id": str(patient.id),
+            "shown": shown,
+            "visits": visits,
+            "analyses": analyses,
+            "metrics": out_metrics,
+        }
     )
 
 
 def patient_trends(
     session: Session, user: CurrentUser, patient_id: uuid.UUID, metrics: Sequence[str] | None = None
 ) -> TrendsOut:
-    """The trends as models (the report's charts use them)."""
+    """The trends as models (the report's charts and tables use them)."""
     return TrendsOut.model_validate_json(trend_json(session, user, patient_id, metrics))
