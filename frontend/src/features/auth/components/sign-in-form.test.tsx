@@ -22,27 +22,32 @@ async function fillCredentials() {
   await userEvent.click(screen.getByRole("button", { name: "Sign in" }));
 }
 
+const NO_CODE = {
+  error: "invalid_credentials",
+  detail:
+    "invalid e-mail or password (an account with two-step verification also needs its authenticator code)",
+};
+const WRONG_CODE = {
+  error: "invalid_totp",
+  detail: "the authenticator code is wrong or was already used: enter the current 6-digit code",
+};
+
 describe("SignInForm", () => {
-  it("asks for the authenticator code when the API requires one, then sends it", async () => {
+  it("offers the authenticator code after a sign-in without one fails, then sends it", async () => {
     const bodies: Record<string, unknown>[] = [];
     mockFetch(async (request) => {
       const body = (await request.json()) as Record<string, unknown>;
       bodies.push(body);
-      if (!body["totp"]) {
-        return jsonResponse(
-          { error: "totp_required", detail: "this account needs the 6-digit code of its authenticator app" },
-          401,
-        );
-      }
-      return jsonResponse(ME);
+      return body["totp"] ? jsonResponse(ME) : jsonResponse(NO_CODE, 401);
     });
     renderWithProviders(app(), { route: "/sign-in" });
     expect(screen.queryByLabelText("Authenticator code")).not.toBeInTheDocument();
     await fillCredentials();
-    const code = await screen.findByLabelText("Authenticator code");
-    expect(code).toHaveFocus();
+    // The same answer as a wrong password: shown as a failure, with the code field offered (optional).
+    expect(await screen.findByRole("alert")).toHaveTextContent("needs its authenticator code");
+    const code = screen.getByLabelText("Authenticator code");
     expect(code).toHaveAttribute("autocomplete", "one-time-code");
-    expect(screen.queryByRole("alert")).not.toBeInTheDocument(); // a prompt, not a failure
+    expect(code).not.toBeRequired();
     expect(bodies[0]).toEqual({ email: "a@b.c", password: "secret" });
 
     await userEvent.type(code, "123 456");
@@ -51,28 +56,34 @@ describe("SignInForm", () => {
     expect(bodies[1]).toEqual({ email: "a@b.c", password: "secret", totp: "123456" });
   });
 
-  it("shows a wrong code as a sign-in failure and keeps the code field", async () => {
+  it("says that the code was wrong and selects it for the next one", async () => {
     mockFetch(async (request) => {
       const body = (await request.json()) as Record<string, unknown>;
-      return body["totp"]
-        ? jsonResponse({ error: "invalid_credentials", detail: "wrong e-mail, password or code" }, 401)
-        : jsonResponse({ error: "totp_required", detail: "code needed" }, 401);
+      return body["totp"] ? jsonResponse(WRONG_CODE, 401) : jsonResponse(NO_CODE, 401);
     });
     renderWithProviders(app(), { route: "/sign-in" });
     await fillCredentials();
-    await userEvent.type(await screen.findByLabelText("Authenticator code"), "000000");
+    const code = await screen.findByLabelText("Authenticator code");
+    await userEvent.type(code, "000000");
     await userEvent.click(screen.getByRole("button", { name: "Sign in" }));
-    expect(await screen.findByRole("alert")).toHaveTextContent("wrong e-mail, password or code");
-    await waitFor(() => expect(screen.getByLabelText("Authenticator code")).toBeInTheDocument());
+    const alert = await screen.findByText("Wrong authenticator code");
+    expect(alert.closest("[role=alert]")).toHaveTextContent("the authenticator code is wrong");
+    expect(screen.queryByText("Sign-in failed")).not.toBeInTheDocument();
+    await waitFor(() => expect(screen.getByLabelText("Authenticator code")).toHaveFocus());
+    expect(screen.getByLabelText("Authenticator code")).toHaveAttribute("aria-invalid", "true");
   });
 
-  it("does not show the code field for accounts without TOTP", async () => {
-    mockFetch(() =>
-      Promise.resolve(jsonResponse({ error: "invalid_credentials", detail: "wrong e-mail or password" }, 401)),
-    );
+  it("sends no code when the field is left empty", async () => {
+    const bodies: Record<string, unknown>[] = [];
+    mockFetch(async (request) => {
+      bodies.push((await request.json()) as Record<string, unknown>);
+      return bodies.length === 1 ? jsonResponse(NO_CODE, 401) : jsonResponse(ME);
+    });
     renderWithProviders(app(), { route: "/sign-in" });
     await fillCredentials();
-    expect(await screen.findByRole("alert")).toHaveTextContent("wrong e-mail or password");
-    expect(screen.queryByLabelText("Authenticator code")).not.toBeInTheDocument();
+    expect(await screen.findByRole("alert")).toHaveTextContent("invalid e-mail or password");
+    await userEvent.click(screen.getByRole("button", { name: "Sign in" }));
+    expect(await screen.findByText("patient list")).toBeInTheDocument();
+    expect(bodies[1]).toEqual({ email: "a@b.c", password: "secret" });
   });
 });

@@ -5,11 +5,14 @@ import { ErrorMessage } from "@/components/error-message";
 import { useSignIn } from "../api/auth";
 import { safeNext } from "./require-auth";
 
-/** The back end's answer (401) when the account has TOTP and the sign-in carried no code. */
-export const TOTP_REQUIRED = "totp_required";
+/** The back end's answer (401) to a wrong e-mail or password — and, so that it tells nothing about the
+ * password, to the right password of an account that needs an authenticator code when none was sent. */
+export const INVALID_CREDENTIALS = "invalid_credentials";
+/** The back end's answer (401) when the code sent is wrong or used (judged before the password). */
+export const INVALID_TOTP = "invalid_totp";
 
-function needsTotp(error: unknown): error is ApiError {
-  return error instanceof ApiError && error.code === TOTP_REQUIRED;
+function failedWith(error: unknown, code: string): error is ApiError {
+  return error instanceof ApiError && error.code === code;
 }
 
 export function SignInForm() {
@@ -17,16 +20,21 @@ export function SignInForm() {
   const [email, setEmail] = useState("");
   const [password, setPassword] = useState("");
   const [totp, setTotp] = useState("");
+  // The code field appears after a failed sign-in without a code (the answer cannot say whether one was
+  // needed) and stays; it is optional, since accounts without two-step verification leave it empty.
   const [askTotp, setAskTotp] = useState(false);
+  const [focusTotp, setFocusTotp] = useState(0);
   const totpRef = useRef<HTMLInputElement>(null);
   const signIn = useSignIn();
   const navigate = useNavigate();
   const [params] = useSearchParams();
 
-  // Move focus to the code field when it appears (the user was pressing "Sign in", not choosing a field).
+  // After a wrong code, the code field gets the focus with its text selected, ready for the next code.
   useEffect(() => {
-    if (askTotp) totpRef.current?.focus();
-  }, [askTotp]);
+    if (!focusTotp) return;
+    totpRef.current?.focus();
+    totpRef.current?.select();
+  }, [focusTotp]);
 
   function submit(event: SyntheticEvent<HTMLFormElement>) {
     event.preventDefault();
@@ -36,14 +44,17 @@ export function SignInForm() {
       {
         onSuccess: () => void navigate(safeNext(params.get("next")), { replace: true }),
         onError: (error) => {
-          if (needsTotp(error)) setAskTotp(true);
+          if (failedWith(error, INVALID_CREDENTIALS)) setAskTotp(true);
+          if (failedWith(error, INVALID_TOTP)) {
+            setAskTotp(true);
+            setFocusTotp((n) => n + 1);
+          }
         },
       },
     );
   }
 
-  // "Code required" is a prompt, not a failure: it only reveals the code field (with its hint).
-  const showError = signIn.isError && !needsTotp(signIn.error);
+  const wrongCode = signIn.isError && failedWith(signIn.error, INVALID_TOTP);
   return (
     <form className="card form" onSubmit={submit} aria-labelledby={`${id}-title`}>
       <h2 id={`${id}-title`}>Sign in to your clinic</h2>
@@ -72,9 +83,9 @@ export function SignInForm() {
       {askTotp && (
         <div className="field">
           <label htmlFor={`${id}-totp`}>Authenticator code</label>
-          <p id={`${id}-totp-hint`} className="muted" role="status">
-            This account is protected by two-step verification: enter the 6-digit code of your authenticator
-            app.
+          <p id={`${id}-totp-hint`} className="muted">
+            If your account uses two-step verification, enter the 6-digit code of your authenticator app;
+            otherwise leave this empty.
           </p>
           <input
             id={`${id}-totp`}
@@ -83,15 +94,20 @@ export function SignInForm() {
             autoComplete="one-time-code"
             pattern="\s*(\d\s*){6}"
             maxLength={10}
-            required
             ref={totpRef}
             aria-describedby={`${id}-totp-hint`}
+            aria-invalid={wrongCode || undefined}
             value={totp}
             onChange={(e) => setTotp(e.target.value)}
           />
         </div>
       )}
-      {showError && <ErrorMessage error={signIn.error} title="Sign-in failed" />}
+      {signIn.isError && (
+        <ErrorMessage
+          error={signIn.error}
+          title={wrongCode ? "Wrong authenticator code" : "Sign-in failed"}
+        />
+      )}
       <button type="submit" className="button button--primary" disabled={signIn.isPending}>
         {signIn.isPending ? "Signing in…" : "Sign in"}
       </button>
