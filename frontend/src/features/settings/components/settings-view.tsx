@@ -1,4 +1,5 @@
 import { useMe } from "@/features/auth";
+import { AccessControl } from "./access-control";
 import { ColumnTemplates } from "./column-templates";
 import { SensorAssignments } from "./sensor-assignments";
 
@@ -29,6 +30,7 @@ export function SettingsView() {
       )}
       <SensorAssignments canEdit={canEdit} />
       <ColumnTemplates canEdit={canEdit} />
+      {canEdit && me.data && <AccessControl selfId={me.data.id} />}
     </div>
   );
 }

@@ -1,0 +1,53 @@
+import { useMutation, useQuery, useQueryClient } from "@tanstack/react-query";
+import { api, unwrap, type Schemas } from "@/api/client";
+
+export type ClinicUser = Schemas["UserOut"];
+export type ApiClientInfo = Schemas["ApiClientOut"];
+
+const USERS = ["settings", "users"] as const;
+const CLIENTS = ["settings", "api-clients"] as const;
+
+/** The clinic's users (admins only: the API answers 403 to anyone else). */
+export function useClinicUsers() {
+  return useQuery({
+    queryKey: USERS,
+    queryFn: ({ signal }) => unwrap(api.GET("/api/v1/users", { signal })),
+  });
+}
+
+export function useApiClients() {
+  return useQuery({
+    queryKey: CLIENTS,
+    queryFn: ({ signal }) => unwrap(api.GET("/api/v1/api-clients", { signal })),
+  });
+}
+
+export type UserAction = "deactivate" | "reactivate" | "totp-reset";
+
+/** Deactivate or reactivate a user, or reset their TOTP (each audited by the back end). */
+export function useUserAction() {
+  const queryClient = useQueryClient();
+  return useMutation({
+    mutationFn: ({ userId, action }: { userId: string; action: UserAction }) => {
+      const params = { params: { path: { user_id: userId } } };
+      if (action === "deactivate") return unwrap(api.POST("/api/v1/users/{user_id}/deactivate", params));
+      if (action === "reactivate") return unwrap(api.POST("/api/v1/users/{user_id}/reactivate", params));
+      return unwrap(api.POST("/api/v1/users/{user_id}/totp-reset", params));
+    },
+    onSuccess: () => queryClient.invalidateQueries({ queryKey: USERS }),
+  });
+}
+
+/** Revoke an EHR client: its secret and every token it holds stop working at once. */
+export function useRevokeApiClient() {
+  const queryClient = useQueryClient();
+  return useMutation({
+    mutationFn: (apiClientId: string) =>
+      unwrap(
+        api.POST("/api/v1/api-clients/{api_client_id}/revoke", {
+          params: { path: { api_client_id: apiClientId } },
+        }),
+      ),
+    onSuccess: () => queryClient.invalidateQueries({ queryKey: CLIENTS }),
+  });
+}

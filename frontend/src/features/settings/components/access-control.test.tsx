@@ -1,0 +1,110 @@
+import { screen, waitFor, within } from "@testing-library/react";
+import userEvent from "@testing-library/user-event";
+import { describe, expect, it, vi } from "vitest";
+import { jsonResponse, mockFetch, renderWithProviders } from "@/testing/test-utils";
+import { AccessControl } from "./access-control";
+import { SettingsView } from "./settings-view";
+
+const SELF = "0b5f9c5e-8a43-4d3a-9a57-0d4f9e6c1a11";
+const OTHER = "1c6f9c5e-8a43-4d3a-9a57-0d4f9e6c1a22";
+const CLIENT = "2d7f9c5e-8a43-4d3a-9a57-0d4f9e6c1a33";
+const user = (id: string, email: string, over: Record<string, unknown> = {}) => ({
+  id,
+  email,
+  display_name: email.split("@")[0],
+  role: "clinician",
+  totp_enabled: false,
+  active: true,
+  deactivated_at: null,
+  created_at: "2026-03-01T10:00:00+00:00",
+  ...over,
+});
+const client = {
+  id: CLIENT,
+  client_id: "gl_abc",
+  name: "Hospital EHR",
+  scopes: ["patient/*.read"],
+  active: true,
+  revoked_at: null,
+  created_at: "2026-03-01T10:00:00+00:00",
+};
+
+function backend() {
+  const posts: string[] = [];
+  let other = user(OTHER, "ana@clinic.test", { totp_enabled: true });
+  let ehr = client;
+  const fetchMock = mockFetch((request) => {
+    const url = new URL(request.url);
+    if (request.method === "POST") {
+      posts.push(url.pathname);
+      if (url.pathname.endsWith("/deactivate")) other = { ...other, active: false, deactivated_at: "2026-03-02T09:00:00+00:00" };
+      if (url.pathname.endsWith("/reactivate")) other = { ...other, active: true, deactivated_at: null };
+      if (url.pathname.endsWith("/totp-reset")) other = { ...other, totp_enabled: false };
+      if (url.pathname.endsWith("/revoke")) {
+        ehr = { ...ehr, active: false, revoked_at: "2026-03-02T09:00:00+00:00" };
+        return Promise.resolve(jsonResponse(ehr));
+      }
+      return Promise.resolve(jsonResponse(other));
+    }
+    if (url.pathname === "/api/v1/users")
+      return Promise.resolve(jsonResponse({ items: [user(SELF, "me@clinic.test", { role: "admin", totp_enabled: true }), other] }));
+    if (url.pathname === "/api/v1/api-clients") return Promise.resolve(jsonResponse({ items: [ehr] }));
+    return Promise.resolve(jsonResponse({ error: "not_found", detail: "no" }, 404));
+  });
+  return { posts, fetchMock };
+}
+
+describe("AccessControl", () => {
+  it("deactivates, reactivates and resets the TOTP of another user, after a confirmation", async () => {
+    const { posts } = backend();
+    const confirm = vi.fn(() => true);
+    renderWithProviders(<AccessControl selfId={SELF} confirm={confirm} />);
+    const table = await screen.findByRole("table", { name: "Users" });
+    const row = within(table).getByRole("row", { name: /ana@clinic\.test/ });
+    const you = within(table).getByRole("row", { name: /me@clinic\.test/ });
+    expect(within(you).queryByRole("button")).not.toBeInTheDocument(); // no way to lock yourself out
+
+    const ui = userEvent.setup();
+    await ui.click(within(row).getByRole("button", { name: "Deactivate ana@clinic.test" }));
+    expect(confirm).toHaveBeenCalledWith(expect.stringContaining("signed out at once"));
+    expect(await within(row).findByRole("button", { name: "Reactivate ana@clinic.test" })).toBeInTheDocument();
+    expect(within(row).getByText(/^deactivated/)).toBeInTheDocument();
+    await ui.click(within(row).getByRole("button", { name: "Reactivate ana@clinic.test" }));
+    await ui.click(await within(row).findByRole("button", { name: "Reset authenticator of ana@clinic.test" }));
+    await waitFor(() => {
+      expect(within(row).queryByRole("button", { name: /Reset authenticator/ })).not.toBeInTheDocument();
+    });
+    expect(posts).toEqual([
+      `/api/v1/users/${OTHER}/deactivate`,
+      `/api/v1/users/${OTHER}/reactivate`,
+      `/api/v1/users/${OTHER}/totp-reset`,
+    ]);
+  });
+
+  it("revokes an EHR client, and does nothing when the confirmation is declined", async () => {
+    const { posts } = backend();
+    let answer = false;
+    renderWithProviders(<AccessControl selfId={SELF} confirm={() => answer} />);
+    const table = await screen.findByRole("table", { name: "EHR API clients" });
+    const ui = userEvent.setup();
+    await ui.click(within(table).getByRole("button", { name: "Revoke Hospital EHR" }));
+    expect(posts).toEqual([]);
+    answer = true;
+    await ui.click(within(table).getByRole("button", { name: "Revoke Hospital EHR" }));
+    expect(await within(table).findByText(/^revoked/)).toBeInTheDocument();
+    expect(within(table).queryByRole("button")).not.toBeInTheDocument();
+    expect(posts).toEqual([`/api/v1/api-clients/${CLIENT}/revoke`]);
+  });
+
+  it("is on the settings page for admins only", async () => {
+    const { fetchMock } = backend();
+    const me = { id: SELF, clinic_id: "c", email: "x@clinic.test", display_name: "x", role: "clinician", mfa: false };
+    fetchMock.mockImplementation((request: Request) =>
+      Promise.resolve(jsonResponse(request.url.endsWith("/api/v1/auth/me") ? me : { items: [] })),
+    );
+    renderWithProviders(<SettingsView />);
+    expect(await screen.findByRole("note")).toBeInTheDocument();
+    expect(screen.queryByRole("heading", { name: "Users and EHR clients" })).not.toBeInTheDocument();
+    expect(fetchMock.mock.calls.some(([r]) => new URL(r.url).pathname === "/api/v1/users")).toBe(false);
+  });
+});
