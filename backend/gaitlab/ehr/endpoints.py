@@ -54,7 +54,8 @@ def patient_fhir(
     "/visits/{visit_id}/fhir",
     response_class=Response,  # the 200 is documented as FHIR JSON; errors stay application/json
     summary="One visit's gait results as a FHIR R4 Bundle",
-    description="The Bundle of one visit (its newest finished analysis)." + _AUTH,
+    description="The Bundle of one visit (its analysis in the clinic's chosen configuration and method, as in "
+    "its trends: `GET /settings/trends`)." + _AUTH,
     responses={
         200: openapi_fhir_response("FHIR R4 Bundle (collection)", _EXAMPLE),
         **_404,

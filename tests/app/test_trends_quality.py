@@ -1,0 +1,297 @@
+"""Numbers a clinic can act on (issue 23 items 5-8, 11): what each visit's means rest on, like with like,
+a change judged against the MCID *and* the measurement uncertainty, the clinic's chosen configuration, a
+left/right swap — in the trends, both reports and the FHIR export."""
+
+from __future__ import annotations
+
+import uuid
+from datetime import UTC, datetime, timedelta
+from typing import Any
+
+from apihelpers import make_visit
+from fastapi.testclient import TestClient
+from sqlalchemy import insert
+from sqlalchemy.orm import Session
+
+from gaitlab.models import Analysis, Recording, Visit
+
+TURN = "turning"
+
+
+def _metrics(step_m: float, sd_m: float, n_used: int, n_found: int, **extra: Any) -> dict[str, Any]:
+    """A metrics document shaped like ``SessionMetrics.as_dict()`` (+ side_consistency)."""
+    one = {"mean": step_m, "sd": sd_m, "cv_pct": 100 * sd_m / step_m, "n": n_used // 2}
+    return {
+        "n_steps": n_found,
+        "n_steps_included": n_used,
+        "n_steps_by_flag": {TURN: n_found - n_used - 1, "bout_start": 1, "backward": 2},
+        "excluded_flags": ["bout_start", "irregular", TURN],
+        "step_length_m": {"both": {**one, "n": n_used}, "left": one, "right": one},
+        "gait_speed_mps": 1.0,
+        "cadence_spm": 118.571,
+        "step_length_asymmetry_pct": 14.6,
+        "side_consistency": {"swapped": False},
+        **extra,
+    }
+
+
+def _seed(
+    db_session: Session,
+    clinic_id: str,
+    patient_id: str,
+    visits: list[dict[str, Any]],
+) -> list[str]:
+    """One visit a month per entry: ``condition``, ``step`` (m), ``sd``, ``used``/``found`` steps,
+    ``analyses`` [(sensors, method)] (default one 4-sensor default analysis), ``warnings``, ``swapped``."""
+    start = datetime(2021, 1, 4, 10, tzinfo=UTC)
+    ids: list[str] = []
+    for i, v in enumerate(visits):
+        vid, rid = uuid.uuid4(), uuid.uuid4()
+        db_session.execute(
+            insert(Visit).values(
+                id=vid,
+                clinic_id=clinic_id,
+                patient_id=patient_id,
+                visit_at=start + timedelta(days=30 * i),
+                condition=v.get("condition", "medication OFF"),
+                test="straight_walk",
+            )
+        )
+        blobs = Recording.metadata.tables["raw_blob"]
+        db_session.execute(insert(blobs).values(sha256=rid.hex * 2, size_bytes=1, data=b"x"))
+        db_session.execute(
+            insert(Recording).values(
+                id=rid,
+                clinic_id=clinic_id,
+                visit_id=vid,
+                sha256=rid.hex * 2,
+                size_bytes=1,
+                filename="walk.csv",
+                format="canonical",
+                sample_rate_hz=100.0,
+                duration_s=60.0,
+                sensors=[],
+                device_ids={},
+                warnings=[],
+            )
+        )
+        for sensors, method in v.get("analyses", [(4, "best")]):
+            step = v["step"] if method == "best" else 0.28
+            swapped = v.get("swapped", False)
+            metrics = _metrics(step, v.get("sd", 0.04), v.get("used", 60), v.get("found", 80))
+            metrics["side_consistency"] = {"swapped": swapped}
+            metrics["step_length_m"]["left"]["mean"] = step - 0.05
+            metrics["step_length_m"]["right"]["mean"] = step + 0.05
+            aid = uuid.uuid4()
+            ids.append(str(aid))
+            db_session.execute(
+                insert(Analysis).values(
+                    id=aid,
+                    clinic_id=clinic_id,
+                    recording_id=rid,
+                    sensors=sensors,
+                    thigh="left" if sensors == 3 else None,
+                    method=method,
+                    algorithm_version="test",
+                    parameters={},
+                    status="done",
+                    metrics=metrics,
+                    warnings=v.get("warnings", []),
+                    summary={
+                        "step_length_m": step,
+                        "step_length_left_m": None if swapped else step - 0.05,
+                        "step_length_right_m": None if swapped else step + 0.05,
+                        "step_length_asymmetry_pct": None if swapped else 100 * -0.1 / step,
+                        "gait_speed_mps": v.get("speed", 1.0),
+                        "cadence_spm": 118.571,
+                        "double_support_pct": 22.4,
+                    },
+                    finished_at=start + timedelta(days=30 * i, hours=1),
+                )
+            )
+    db_session.flush()
+    return ids
+
+
+def _patient(api: TestClient, mrn: str) -> tuple[str, str]:
+    visit = make_visit(api, mrn=mrn)  # a visit without analysis: never in the trends
+    return api.get("/api/v1/auth/me").json()["clinic_id"], visit.patient_id
+
+
+def _step(trends: dict[str, Any]) -> dict[str, Any]:
+    return next(m for m in trends["metrics"] if m["metric"] == "step_length_m")
+
+
+def test_steps_used_reasons_and_warnings_reach_the_trends_and_an_unreliable_visit_is_set_apart(
+    api: TestClient, db_session: Session
+) -> None:
+    clinic_id, patient_id = _patient(api, "Q-1")
+    ids = _seed(
+        db_session,
+        clinic_id,
+        patient_id,
+        [
+            {"step": 0.60, "used": 35, "found": 116, "warnings": ["sample rate assumed: 100 Hz"]},
+            {"step": 0.40, "used": 6, "found": 90},  # below the default minimum of 10 steps
+            {"step": 0.66, "used": 40, "found": 50},
+        ],
+    )
+    trends = api.get(f"/api/v1/patients/{patient_id}/trends").json()
+    assert trends["shown"]["min_steps_for_mean"] == 10
+    first = next(a for a in trends["analyses"] if a["analysis_id"] == ids[0])
+    assert (first["n_steps_used"], first["n_steps_found"]) == (35, 116)
+    # Only the flags that kept steps out, most frequent first (backward is informational).
+    assert [(e["flag"], e["count"]) for e in first["exclusions"]] == [(TURN, 80), ("bout_start", 1)]
+    assert first["warnings"] == ["sample rate assumed: 100 Hz"]
+    assert first["reliable"] is True
+    points = _step(trends)["series"][0]["points"]
+    assert [p["reliable"] for p in points] == [True, False, True]
+    assert points[1]["change"] is None  # an unreliable mean is not compared …
+    assert points[2]["compared_with"] == points[0]["visit_id"]  # … nor used as the baseline
+    assert abs(points[2]["change"] - 0.06) < 1e-9
+    # The clinician's table says it in words.
+    report = api.get(f"/api/v1/patients/{patient_id}/report").json()
+    rows = report["tables"]["visits"]["rows"]
+    assert rows[0]["cells"][3] == "35 of 116 (80 turning, 1 first step of a walk)"
+    assert [r["unreliable"] for r in rows] == [False, True, False]
+    assert "unreliable: fewer than 10 steps" in rows[1]["cells"][-1]
+    assert "sample rate assumed: 100 Hz" in rows[0]["cells"][-1]
+    html = api.get(f"/api/v1/patients/{patient_id}/report.html").text
+    assert "35 of 116 (80 turning, 1 first step of a walk)" in html
+    assert '<tr class="unreliable">' in html
+
+
+def test_conditions_are_compared_like_with_like(api: TestClient, db_session: Session) -> None:
+    """OFF, ON, OFF, ON: the ON visits' longer steps are not a change from the OFF visit before them."""
+    clinic_id, patient_id = _patient(api, "Q-2")
+    _seed(
+        db_session,
+        clinic_id,
+        patient_id,
+        [
+            {"condition": "medication OFF", "step": 0.50},
+            {"condition": "medication ON", "step": 0.60},
+            {"condition": "Medication OFF ", "step": 0.51},
+            {"condition": "medication ON", "step": 0.61},
+        ],
+    )
+    step = _step(api.get(f"/api/v1/patients/{patient_id}/trends").json())
+    assert [s["label"] for s in step["series"]] == [
+        "medication OFF · straight walk",
+        "medication ON · straight walk",
+    ]
+    for series in step["series"]:
+        assert len(series["points"]) == 2
+        assert abs(series["points"][1]["change"] - 0.01) < 1e-9
+        assert series["points"][1]["mcid_level"] is None
+        assert series["points"][1]["real_change"] is False
+
+
+def test_a_real_change_exceeds_both_the_mcid_and_the_measurement_uncertainty(
+    api: TestClient, db_session: Session
+) -> None:
+    clinic_id, patient_id = _patient(api, "Q-3")
+    # +5 cm twice: with 60 steps at SD 4 cm (margin ≈ 2 cm), then with 12 steps at SD 20 cm (margin ≈ 16 cm).
+    _seed(
+        db_session,
+        clinic_id,
+        patient_id,
+        [
+            {"step": 0.55, "speed": 1.00},
+            {"step": 0.60, "speed": 1.10},
+            {"step": 0.65, "sd": 0.20, "used": 12, "speed": 1.20},
+        ],
+    )
+    trends = api.get(f"/api/v1/patients/{patient_id}/trends").json()
+    clear, noisy = _step(trends)["series"][0]["points"][1:]
+    # uncertainty: SE over the steps ⊕ the 4-sensor default method's known error (1.1 % of the value)
+    assert abs(clear["uncertainty"] - ((0.04 / 60**0.5) ** 2 + (0.011 * 0.60) ** 2) ** 0.5) < 1e-12
+    assert 0.015 < clear["change_margin"] < 0.025
+    assert (clear["mcid_level"], clear["real_change"]) == ("meaningful", True)
+    assert noisy["change_margin"] > 0.1
+    assert (noisy["mcid_level"], noisy["real_change"]) == ("meaningful", False)
+    speed = next(m for m in trends["metrics"] if m["metric"] == "gait_speed_mps")["series"][0]["points"]
+    assert speed[1]["uncertainty"] is not None  # from the step length's relative SE and the known error
+    assert speed[2]["real_change"] is False
+    changes = api.get(f"/api/v1/patients/{patient_id}/report").json()["tables"]["changes"]["rows"]
+    verdicts = [r["cells"][-1] for r in changes if r["cells"][0] == "Step length"]
+    assert verdicts == ["a real change", "may be measurement noise: within the uncertainty of the two visits"]
+    assert changes[0]["cells"][4].startswith("+0.05 ± 0.0")
+
+
+def test_trends_show_the_clinics_chosen_configuration_and_method(
+    api: TestClient, admin_api: TestClient, db_session: Session
+) -> None:
+    clinic_id, patient_id = _patient(api, "Q-4")
+    _seed(
+        db_session,
+        clinic_id,
+        patient_id,
+        [
+            {"step": 0.68, "analyses": [(4, "best"), (4, "paper"), (2, "best")]},
+            {"step": 0.70, "analyses": [(2, "best")]},  # only 2 sensors this time
+        ],
+    )
+    trends = api.get(f"/api/v1/patients/{patient_id}/trends").json()
+    step = _step(trends)
+    # Default: the most sensors of each visit with the default method — the paper run and the 2-sensor
+    # comparison of the first visit stay on its comparison panel; the 4- and 2-sensor visits are not compared.
+    assert [(s["config"]["sensors"], s["config"]["method"]) for s in step["series"]] == [
+        (4, "best"),
+        (2, "best"),
+    ]
+    assert [len(s["points"]) for s in step["series"]] == [1, 1]
+    assert step["series"][0]["label"].endswith("4 sensors (shanks and thighs), default method")
+    assert len(trends["analyses"]) == 2
+    assert api.put("/api/v1/settings/trends", json={"trend_method": "paper"}).status_code == 403
+    bad = admin_api.put("/api/v1/settings/trends", json={"trend_method": "magic"})
+    assert bad.status_code == 422
+    assert "magic" in bad.json()["detail"] if "detail" in bad.json() else "magic" in bad.text
+    assert admin_api.put("/api/v1/settings/trends", json={"trend_sensors": 7}).status_code == 422
+    paper = admin_api.put("/api/v1/settings/trends", json={"trend_method": "paper"})
+    assert paper.json() == {"trend_sensors": None, "trend_method": "paper", "min_steps_for_mean": 10}
+    assert api.get("/api/v1/settings/trends").json()["trend_method"] == "paper"
+    step = _step(api.get(f"/api/v1/patients/{patient_id}/trends").json())
+    assert [[p["value"] for p in s["points"]] for s in step["series"]] == [[0.28]]
+
+
+def test_a_left_right_swap_is_said_instead_of_an_asymmetry(api: TestClient, db_session: Session) -> None:
+    clinic_id, patient_id = _patient(api, "Q-5")
+    swap = "left and right step lengths swap at 69 s (…)"
+    _seed(db_session, clinic_id, patient_id, [{"step": 0.68, "swapped": True, "warnings": [swap]}])
+    trends = api.get(f"/api/v1/patients/{patient_id}/trends").json()
+    assert trends["analyses"][0]["sides_swapped"] is True
+    asym = next(m for m in trends["metrics"] if m["metric"] == "step_length_asymmetry_pct")
+    assert asym["series"][0]["points"][0]["value"] is None
+    cells = api.get(f"/api/v1/patients/{patient_id}/report").json()["tables"]["visits"]["rows"][0]["cells"]
+    assert (cells[5], cells[6]) == ("swapped", "–")
+    assert "left and right swap inside the recording" in cells[-1]
+    bundle = api.get(f"/api/v1/patients/{patient_id}/fhir").json()
+    observations = [e["resource"] for e in bundle["entry"] if e["resource"]["resourceType"] == "Observation"]
+    codes = {c["code"] for o in observations for c in o["code"]["coding"]}
+    assert "step-length" in codes
+    assert not codes & {"step-length-left", "step-length-right", "step-length-asymmetry"}
+    panel = next(o for o in observations if "hasMember" in o)
+    notes = [n["text"] for n in panel["note"]]
+    assert notes[0] == "60 of 80 steps used in the means; left out: 19 turning, 1 first step of a walk"
+    assert any("exchange their step lengths" in n for n in notes)
+    assert f"data quality: {swap}" in notes
+
+
+def test_the_report_is_rounded_and_labelled_for_a_clinician(api: TestClient, db_session: Session) -> None:
+    clinic_id, patient_id = _patient(api, "Q-6")
+    _seed(db_session, clinic_id, patient_id, [{"step": 0.6834}, {"step": 0.7311}])
+    report = api.get(f"/api/v1/patients/{patient_id}/report").json()
+    cols = report["tables"]["visits"]["columns"]
+    row = dict(zip(cols, report["tables"]["visits"]["rows"][0]["cells"], strict=True))
+    assert row["Cadence (steps/min)"] == "119"
+    assert row["Step length (m)"].startswith("0.68 ± 0.0")
+    assert row["Left / right (m)"] == "0.63 / 0.73"
+    assert row["Asymmetry (%)"] == "-14.6"
+    assert row["Test"] == "straight walk"
+    assert row["Double support (%)"] == "22"
+    html = api.get(f"/api/v1/patients/{patient_id}/report.html").text
+    for text in ("0.63 / 0.73", ">119<", "straight walk", "Results per visit", "a real change"):
+        assert text in html
+    assert "straight_walk" not in html
+    assert "4 sensors · best" not in html
