@@ -805,7 +805,7 @@ export interface paths {
         };
         /**
          * One visit's gait results as a FHIR R4 Bundle
-         * @description The Bundle of one visit (its newest finished analysis). Callers: a signed-in user, or an EHR client with `Authorization: Bearer <token>` (scope `patient/*.read`, from `POST /api/v1/oauth/token`).
+         * @description The Bundle of one visit (its analysis in the clinic's chosen configuration and method, as in its trends: `GET /settings/trends`). Callers: a signed-in user, or an EHR client with `Authorization: Bearer <token>` (scope `patient/*.read`, from `POST /api/v1/oauth/token`).
          */
         get: operations["visit_fhir_api_v1_visits__visit_id__fhir_get"];
         put?: never;
