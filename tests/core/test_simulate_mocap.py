@@ -22,6 +22,7 @@ IDEAL = MocapImuConfig(
     gyr_bias_max_radps=0.0,
     acc_noise_density_mps2_rthz=0.0,
     gyr_noise_density_radps_rthz=0.0,
+    impacts=False,
 )
 
 
@@ -193,6 +194,35 @@ def test_the_sensor_sits_off_the_segment_line_as_configured(
         assert 0.02 <= math.hypot(lateral, anterior) <= 0.04
         assert lateral >= 0.0
         assert anterior >= 0.0
+
+
+def test_impacts_sit_at_the_truths_heel_strikes_and_change_nothing_else(
+    round_trip: tuple[SimulatedRecording, MocapImus],
+) -> None:
+    rec, imus = round_trip
+    with_impacts = synthesize_imus(
+        _markers_from(rec), rec.sample_rate_hz, "mm", dataclasses.replace(imus.config, impacts=True)
+    )
+    strikes = np.concatenate([imus.truth.heel_strikes_s[s] for s in SIDES])
+    near = np.any((imus.time_s[:, None] >= strikes) & (imus.time_s[:, None] <= strikes + 0.09), axis=1)
+    for loc in LEG_LOCATIONS:
+        diff = with_impacts.sensors[loc].acc_mps2 - imus.sensors[loc].acc_mps2
+        np.testing.assert_array_equal(diff[~near], 0.0)
+        np.testing.assert_allclose(diff, with_impacts.sensors[loc].impact_acc_mps2, atol=1e-12)
+        np.testing.assert_array_equal(with_impacts.sensors[loc].gyr_radps, imus.sensors[loc].gyr_radps)
+    side_strikes = with_impacts.truth.heel_strikes_s["left"]
+    peaks = [
+        np.max(
+            np.linalg.norm(
+                with_impacts.sensors["left_shank"].impact_acc_mps2[
+                    (imus.time_s >= t) & (imus.time_s <= t + 0.09)
+                ],
+                axis=1,
+            )
+        )
+        for t in side_strikes
+    ]
+    assert min(peaks) > 5.0  # m/s²: the striking shank's transient, sampled at 100 Hz, is not lost
 
 
 def test_bad_markers_and_config_are_refused_with_the_name() -> None:

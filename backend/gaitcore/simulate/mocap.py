@@ -14,7 +14,8 @@ random mounting ``M`` (``v_segment = M v_sensor``, the simulator's ``sensor_to_s
 accelerometer reads the specific force ``Rᵀ (p̈ + G ẑ)`` of that point (gravity along the lab's −z), its gyro
 the body rate ``vee(Rᵀ Ṙ)``; derivatives are central differences of the splines over ±1 ms (the rate: the
 rotation vector of ``R(t−h)ᵀ R(t+h)`` over 2h). Constant
-per-axis biases and white noise come from the config's seed. No impacts: the markers carry none.
+per-axis biases and white noise come from the config's seed; the heel-strike transient, which the smoothed
+markers cannot carry, is the simulator's model added at the truth's heel strikes (``impacts``).
 
 Truth: heel strikes and toe-offs by Bonci et al. (2022, Front. Bioeng. Biotechnol. 10:868928) — Zeni et al.'s
 (2008) heel/toe-to-pelvis extrema along the walking direction bracket each event, refined to the heel's 3-D
@@ -109,6 +110,14 @@ class MocapImuConfig:
         orientation, the pelvis the axial motion. Why: in S03-Trial-Walk-1 the left tibia wand moves 5 cm
         against the knee centre within a stride and its frame spins at 600 °/s about the shank in swing, which
         a strapped sensor does not (the pelvis frame: ≤ 250 °/s, in the turn).
+    impacts : bool
+        Add the heel-strike transient the markers cannot carry (their smoothing removes it): the simulator's
+        model (:mod:`gaitcore.simulate.core`) — a damped 15–30 Hz oscillation with a 5–10 ms rise, mostly along
+        the segment, at every heel strike of the truth; drawn from its own stream of ``seed``.
+    impact_shank_mps2, impact_thigh_mps2 : (float, float)
+        Range of the transient's peak on the striking leg's shank and thigh, m/s².
+    impact_contralateral_ratio : float
+        Fraction of it on the other leg's sensors.
     """
 
     seed: int = 0
@@ -127,6 +136,10 @@ class MocapImuConfig:
     heading_cutoff_hz: float = 0.5
     turn_rate_dps: float = 20.0
     lateral_axis: Literal["pelvis", "wand"] = "pelvis"
+    impacts: bool = True
+    impact_shank_mps2: tuple[float, float] = (20.0, 50.0)
+    impact_thigh_mps2: tuple[float, float] = (5.0, 15.0)
+    impact_contralateral_ratio: float = 0.1
 
     def validate(self) -> None:
         """Raise :class:`ConfigurationError` naming the first field out of range."""
@@ -153,6 +166,9 @@ class MocapImuConfig:
             ("heading_cutoff_hz within (0, 5]", 0.0 < self.heading_cutoff_hz <= 5.0),
             ("turn_rate_dps > 0", self.turn_rate_dps > 0.0),
             ("lateral_axis 'pelvis' or 'wand'", self.lateral_axis in ("pelvis", "wand")),
+            ("impact ranges within [0, 200] m/s², low <= high",
+             all(0.0 <= lo <= hi <= 200.0 for lo, hi in (self.impact_shank_mps2, self.impact_thigh_mps2))),
+            ("impact_contralateral_ratio within [0, 1]", 0.0 <= self.impact_contralateral_ratio <= 1.0),
         ]  # fmt: skip
         for what, ok in checks:
             if not ok:
@@ -358,6 +374,39 @@ def rigid_body_imu(
     relative = np.einsum("nji,njk->nik", rotations[0], rotations[2])
     gyr = Rotation.from_matrix(relative).as_rotvec() / (2.0 * step_s)
     return acc, gyr
+
+
+def _impacts(
+    cfg: MocapImuConfig,
+    rng: np.random.Generator,
+    heel_strikes_s: Mapping[str, FloatArray],
+    side: Side,
+    segment: str,
+    M: FloatArray,
+    time_s: FloatArray,
+) -> FloatArray:
+    """Heel-strike transients in the sensor frame, ``(n, 3)`` (the simulator's envelope and directions)."""
+    out = np.zeros((time_s.shape[0], 3))
+    if not cfg.impacts:
+        return out
+    fs = cfg.sample_rate_hz
+    lo, hi = cfg.impact_shank_mps2 if segment == "shank" else cfg.impact_thigh_mps2
+    outward = 1.0 if side == "right" else -1.0
+    events = sorted((float(t), s) for s in SIDES for t in heel_strikes_s[s])
+    for t_e, ev_side in events:
+        amp = float(rng.uniform(lo, hi)) * (1.0 if ev_side == side else cfg.impact_contralateral_ratio)
+        rise = max(float(rng.uniform(0.005, 0.010)), 0.6 / fs)
+        freq = min(float(rng.uniform(15.0, 30.0)), 0.3 * fs)
+        direction = np.array([-0.35, 1.0, 0.12 * outward]) + 0.1 * rng.standard_normal(3)
+        direction /= np.linalg.norm(direction)
+        i0 = int(np.searchsorted(time_s, t_e, side="left"))
+        i1 = int(np.searchsorted(time_s, t_e + 8.0 * rise, side="right"))
+        if i1 <= i0:
+            continue
+        tau = time_s[i0:i1] - t_e
+        shape = amp * (tau / rise) * np.exp(1.0 - tau / rise) * np.cos(2.0 * math.pi * freq * tau)
+        out[i0:i1] += shape[:, None] * (M.T @ direction)[None, :]
+    return out
 
 
 def _lowpass(x: FloatArray, rate_hz: float, cutoff_hz: float) -> FloatArray:
@@ -570,6 +619,14 @@ def synthesize_imus(
     rng = np.random.default_rng(config.seed)
     n = time_s.shape[0]
     walk = _Walk(mk, marker_rate_hz, config)
+    hs: dict[str, FloatArray] = {}
+    to: dict[str, FloatArray] = {}
+    prints: dict[str, FloatArray] = {}
+    rest: dict[str, FloatArray] = {}
+    for foot in SIDES:
+        hs[foot], to[foot] = walk.events(foot)
+        prints[foot], rest[foot] = _prints(walk, foot, hs[foot], to[foot])
+    impact_rng = np.random.default_rng((config.seed, 1))  # its own stream: impacts on or off, the rest alike
 
     sensors: dict[str, SimulatedSensor] = {}
     lengths: dict[str, float] = {}
@@ -608,7 +665,13 @@ def synthesize_imus(
         acc_bias = np.broadcast_to(rng.uniform(-1, 1, 3) * config.acc_bias_max_mps2, (n, 3)).copy()
         gyr_bias = np.broadcast_to(rng.uniform(-1, 1, 3) * config.gyr_bias_max_radps, (n, 3)).copy()
         bw = math.sqrt(0.5 * fs)
-        acc = acc_clean + acc_bias + config.acc_noise_density_mps2_rthz * bw * rng.standard_normal((n, 3))
+        impact = _impacts(config, impact_rng, hs, side, segment, M, time_s)
+        acc = (
+            acc_clean
+            + impact
+            + acc_bias
+            + config.acc_noise_density_mps2_rthz * bw * rng.standard_normal((n, 3))
+        )
         gyr = gyr_clean + gyr_bias + config.gyr_noise_density_radps_rthz * bw * rng.standard_normal((n, 3))
         sensors[loc] = SimulatedSensor(
             location=loc,
@@ -622,18 +685,11 @@ def synthesize_imus(
             distance_from_joint_m=along,
             time_s=time_s,
             sample_rate_hz=fs,
-            impact_acc_mps2=np.zeros((n, 3)),
+            impact_acc_mps2=impact,
             lateral_offset_m=lateral,
         )
         offsets[loc] = (lateral, anterior)
 
-    hs: dict[str, FloatArray] = {}
-    to: dict[str, FloatArray] = {}
-    prints: dict[str, FloatArray] = {}
-    rest: dict[str, FloatArray] = {}
-    for side in SIDES:
-        hs[side], to[side] = walk.events(side)
-        prints[side], rest[side] = _prints(walk, side, hs[side], to[side])
     steps, strides = _steps(walk, hs, prints, rest)
     turning = np.interp(time_s, mk.t_s, walk.turning.astype(np.float64)) > 0.5
     truth = MocapTruth(
