@@ -18,7 +18,7 @@ paper's (``method="paper"``) side by side. Scored per case × configuration × m
   95 % limits of agreement (:func:`agreement`), over the steps the analysis counts in its means (no flag,
   or informational flags only), matched to the reference's heel strikes within ±0.2 s after alignment;
 - the analysis' left/right mean step lengths beside the reference's, and whether it reported that the
-  sensors do not share a clock (a warning naming the clocks, or ``clock_check.disagree``);
+  sensors do not share a clock (:func:`clock_reported`: yes / possible / no);
 - tilt RMSE and max against the reference's segment angles where the case has them;
 - one Bland–Altman plot per case (PNG, matplotlib) into ``--out`` (default ``bench/out/``, git-ignored).
 """
@@ -44,6 +44,7 @@ from gaitcore import steplength
 from gaitcore.pipeline import AnalysisConfig, SessionAnalysis
 from gaitcore.steplength import INFORMATIONAL_FLAGS, StepLength
 from gaitlab.analyses.runner import BodySize, analyze_recording
+from gaitlab.recordings.model import CLOCKS_NOT_SYNCHRONISED
 from real_cases import ReferenceCase, SideReference
 
 HS_TOLERANCE_S = 0.040
@@ -216,18 +217,28 @@ def stride_of(steps: Sequence[StepLength], k: int) -> float:
     return math.nan
 
 
+def _nanmean(x: np.ndarray) -> float:
+    return float(np.mean(x[np.isfinite(x)])) if np.isfinite(x).any() else math.nan
+
+
 def _wrap_deg(x: np.ndarray) -> np.ndarray:
     return np.asarray((x + 180.0) % 360.0 - 180.0)
 
 
-def clock_reported(analysis: SessionAnalysis) -> bool:
-    """The analysis says the sensors' clocks disagree (its clock check, or a warning naming the clocks)."""
+def clock_reported(analysis: SessionAnalysis) -> str:
+    """What the analysis says of the shank clocks: ``"yes"`` they disagree (its clock check, or the importer's
+    :data:`CLOCKS_NOT_SYNCHRONISED` warning), ``"possible"`` (a check that only suspects it, or another
+    warning naming the clocks), ``"no"``."""
     check = getattr(analysis, "clock_check", None)
-    if check is not None and getattr(check, "disagree", None):
-        return True
-    return any(
-        "clock" in w.lower() and ("not" in w.lower() or "disagree" in w.lower()) for w in analysis.warnings
-    )
+    if (check is not None and getattr(check, "disagree", None)) or any(
+        CLOCKS_NOT_SYNCHRONISED in w for w in analysis.warnings
+    ):
+        return "yes"
+    if (check is not None and getattr(check, "suspicious", False)) or any(
+        "clock" in w.lower() for w in analysis.warnings
+    ):
+        return "possible"
+    return "no"
 
 
 def score_analysis(case: ReferenceCase, analysis: SessionAnalysis) -> dict[str, Any]:
@@ -304,12 +315,8 @@ def score_analysis(case: ReferenceCase, analysis: SessionAnalysis) -> dict[str, 
     out["split"] = {
         "analysis_left_m": m.left.mean,
         "analysis_right_m": m.right.mean,
-        "reference_left_m": float(np.nanmean(case.left.step_lengths_m))
-        if case.left.step_lengths_m.size
-        else math.nan,
-        "reference_right_m": float(np.nanmean(case.right.step_lengths_m))
-        if case.right.step_lengths_m.size
-        else math.nan,
+        "reference_left_m": _nanmean(np.asarray(case.left.step_lengths_m, float)[keep["left"]]),
+        "reference_right_m": _nanmean(np.asarray(case.right.step_lengths_m, float)[keep["right"]]),
         "known": bool(math.isfinite(m.left.mean) and math.isfinite(m.right.mean)),
     }
     out["clock_reported"] = clock_reported(analysis)
@@ -420,7 +427,7 @@ def print_case(case: ReferenceCase, rows: list[dict[str, Any]]) -> None:
             f"[{_cm(sp['loa_low_m'])}, {_cm(sp['loa_high_m'])}] | "
             f"{spl['analysis_left_m']:.2f} / {spl['analysis_right_m']:.2f} "
             f"({spl['reference_left_m']:.2f} / {spl['reference_right_m']:.2f}) | "
-            f"{'reported' if r['clock_reported'] else 'not reported'}"
+            f"{r['clock_reported']}"
         )
         if case.clock == "shared":
             raw = " / ".join(
@@ -490,22 +497,38 @@ def _jsonable(x: Any) -> Any:
 
 def print_summary(rows: list[dict[str, Any]]) -> None:
     """One line per case × configuration × method with the figures the targets are about."""
-    print("\n## Summary (strides per foot; heel strikes each side aligned as its case says)")
+    print("\n## Summary")
     print(
-        "case                      cfg method | stride MAPE L/R %  | stride bias L/R % | HS ±40 ms L/R %  | step MAE % | split known | clock reported"
+        "HS: heel strikes within ±40 ms after the case's alignment (raw: on the recording's own clock, shared-clock "
+        "cases only, where a common detector latency is not absorbed by the offset); strides per foot; steps both "
+        "sides; tilt: the worst segment's RMSE / max"
+    )
+    print(
+        f"{'case':<25} {'cfg':>3} {'method':<6} | {'offset L/R s':<15} | {'HS L/R %':<11} | {'HS raw L/R %':<12} | "
+        f"{'stride MAPE L/R %':<17} | {'stride bias L/R %':<17} | {'step MAE % bias %':<17} | {'tilt °':<11} | "
+        "split known | clock reported"
     )
     for r in rows:
+        head = f"{r['case']:<25} {r['configuration']:>3} {r['method']:<6}"
         if "error" in r:
-            print(f"{r['case']:<25} {r['configuration']:>3} {r['method']:<6} | failed: {r['error'][:80]}")
+            print(f"{head} | failed: {r['error'][:100]}")
             continue
-        st, hs = r["strides"], r["heel_strikes"]
+        st, hs, o = r["strides"], r["heel_strikes"], r["offset_s"]
+        raw = (
+            f"{_pct(hs['left']['raw']['recall_pct'])}/{_pct(hs['right']['raw']['recall_pct'])}"
+            if "raw" in hs["left"]
+            else "—"
+        )
+        tilt = max(r["tilt"].values(), key=lambda x: x["rmse_deg"], default=None)
+        tilt_txt = "—" if tilt is None else f"{tilt['rmse_deg']:.1f} / {tilt['max_deg']:.0f}"
+        sp = r["steps"]["both"]
         print(
-            f"{r['case']:<25} {r['configuration']:>3} {r['method']:<6} | "
-            f"{_pct(st['left']['mape_pct'])} / {_pct(st['right']['mape_pct'])}    | "
+            f"{head} | {o['left']:+7.3f}/{o['right']:+7.3f} | "
+            f"{_pct(hs['left']['aligned']['recall_pct'])}/{_pct(hs['right']['aligned']['recall_pct'])} | {raw:<12} | "
+            f"{_pct(st['left']['mape_pct'])} / {_pct(st['right']['mape_pct'])}     | "
             f"{_pct(st['left']['bias_pct'])} / {_pct(st['right']['bias_pct'])}     | "
-            f"{_pct(hs['left']['aligned']['recall_pct'])} / {_pct(hs['right']['aligned']['recall_pct'])}    | "
-            f"{_pct(r['steps']['both']['mape_pct'])}      | {'yes' if r['split']['known'] else 'no':<11} | "
-            f"{'yes' if r['clock_reported'] else 'no'}"
+            f"{_pct(sp['mape_pct'])} / {_pct(sp['bias_pct'])}     | {tilt_txt:<11} | "
+            f"{'yes' if r['split']['known'] else 'no':<11} | {r['clock_reported']}"
         )
 
 

@@ -1,0 +1,228 @@
+"""bench/real.py: its scoring against analytic oracles, and the issue-20 targets on the TRIPOD treadmill walk.
+
+The treadmill targets (2 sensors, each foot aligned to the walkway on its own): strides MAPE ≤ 3 % and
+|bias| ≤ 2 % per foot, heel strikes ≥ 99 % within ±40 ms per side, the missing common clock reported and no
+left/right step split printed. Targets the estimator does not meet yet are strict xfails with the figure
+measured, so they flip when the fixes land. Skips cleanly without ``../shared/data``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import sys
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Any
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
+
+import cases_tripod
+import real
+from gaitcore.steplength import StepLength
+from gaitlab.recordings.model import CLOCKS_NOT_SYNCHRONISED
+from real_cases import ReferenceCase
+
+SIDES = ("left", "right")
+
+# ------------------------------------------------------------------------------- the scoring, analytically
+
+
+def _gait(n: int, stride_s: float, start_s: float, seed: int) -> np.ndarray:
+    """Heel strikes of one foot: a stride of ``stride_s`` with ±3 % variation from one stride to the next."""
+    rng = np.random.default_rng(seed)
+    return start_s + np.cumsum(stride_s * (1 + 0.03 * rng.standard_normal(n)))
+
+
+@pytest.mark.parametrize("offset_s", [-37.25, 0.0, 0.013, 14.7])
+def test_alignment_recovers_a_known_offset_per_side(offset_s: float) -> None:
+    ref = _gait(100, 1.1, 20.0, 1)
+    rng = np.random.default_rng(2)
+    est = ref - offset_s + 0.008 * rng.standard_normal(ref.size)  # the detector's ±8 ms jitter
+    est = np.delete(est, [5, 40, 77])  # missed strikes
+    est = np.sort(np.concatenate([est, [3.0, 60.123 - offset_s]]))  # spurious ones
+    a = real.align_offset([est], [ref])
+    assert a.offset_s == pytest.approx(offset_s, abs=0.003)
+    assert a.matched == 97
+    assert a.runner_up_matched < a.matched
+
+
+def test_alignment_of_a_shared_clock_uses_both_sides_with_one_offset() -> None:
+    left = _gait(60, 1.2, 5.0, 3)
+    right = _gait(60, 1.2, 5.6, 4)
+    est_l = left - 2.5 + 0.015  # left strikes detected 15 ms late
+    est_r = right - 2.5 - 0.015  # right strikes 15 ms early
+    a = real.align_offset([est_l, est_r], [left, right])
+    # One offset for both sides: it lands between the two sides' latencies, and every strike matches.
+    assert 2.5 - 0.015 - 0.001 <= a.offset_s <= 2.5 + 0.015 + 0.001
+    assert a.matched == 120
+
+
+def test_alignment_with_nothing_to_match() -> None:
+    a = real.align_offset([np.zeros(0)], [np.array([1.0, 2.0])])
+    assert math.isnan(a.offset_s)
+    assert a.matched == 0
+
+
+def test_agreement_of_a_known_array() -> None:
+    ref = np.array([1.0, 1.2, 0.8, 1.0, np.nan])
+    est = np.array([1.1, 1.2, 0.7, 0.9, 1.0])  # errors +0.1, 0, −0.1, −0.1 (the NaN pair is left out)
+    a = real.agreement(est, ref)
+    err = np.array([0.1, 0.0, -0.1, -0.1])
+    assert a["n"] == 4
+    assert a["mae_m"] == pytest.approx(0.075)
+    assert a["bias_m"] == pytest.approx(-0.025)
+    assert a["mape_pct"] == pytest.approx(100 * np.mean(np.abs(err) / ref[:4]))  # (10 + 0 + 12.5 + 10) / 4
+    assert a["mape_pct"] == pytest.approx(8.125)
+    assert a["bias_pct"] == pytest.approx((10 + 0 - 12.5 - 10) / 4)
+    sd = float(np.std(err, ddof=1))
+    assert a["loa_low_m"] == pytest.approx(-0.025 - 1.96 * sd)
+    assert a["loa_high_m"] == pytest.approx(-0.025 + 1.96 * sd)
+    assert real.agreement(np.zeros(0), np.zeros(0))["n"] == 0
+
+
+def test_nearest_and_windows() -> None:
+    idx, d = real.nearest(np.array([0.0, 1.04, 5.0]), np.array([3.0, 1.0, 0.1]))
+    assert idx.tolist() == [2, 1, 0]
+    np.testing.assert_allclose(d, [0.1, -0.04, -2.0])
+    assert real.in_windows(np.array([0.5, 1.5, 3.0]), [(1.0, 2.0), (2.9, 3.1)]).tolist() == [
+        False,
+        True,
+        True,
+    ]
+
+
+def _step(
+    side: str, t: float, length: float, stride: float = math.nan, flags: tuple[str, ...] = ()
+) -> StepLength:
+    return StepLength(side, 0, 0, t, 0.5, length_m=length, stride_m=stride, flags=frozenset(flags))  # type: ignore[arg-type]
+
+
+def test_stride_is_measured_or_the_sum_of_two_steps() -> None:
+    steps = [_step("left", 0.0, 0.60), _step("right", 0.5, 0.65), _step("left", 1.0, 0.62, stride=1.30)]
+    assert real.stride_of(steps, 1) == pytest.approx(1.25)
+    assert real.stride_of(steps, 2) == pytest.approx(1.30)
+    assert math.isnan(real.stride_of(steps, 0))
+    flagged = [_step("left", 0.0, 0.60, flags=("turning",)), _step("right", 0.5, 0.65)]
+    assert math.isnan(real.stride_of(flagged, 1))
+
+
+def test_a_step_whose_split_is_unknown_counts_for_its_stride_only() -> None:
+    if not real.SPLIT_FLAGS:
+        pytest.skip("the estimator has no split flags")
+    flag = next(iter(real.SPLIT_FLAGS))
+    s = _step("left", 0.0, 0.6, stride=1.2, flags=(flag,))
+    assert real.counted_stride(s)
+    assert not real.counted(s)
+    assert not real.counted_stride(_step("left", 0.0, 0.6, stride=1.2, flags=("turning",)))
+
+
+def test_clock_reported_levels() -> None:
+    def analysis(check: object = None, *warnings: str) -> Any:
+        return SimpleNamespace(clock_check=check, warnings=warnings)
+
+    assert real.clock_reported(analysis()) == "no"
+    assert real.clock_reported(analysis(None, f"{CLOCKS_NOT_SYNCHRONISED}: each file …")) == "yes"
+    assert real.clock_reported(analysis(SimpleNamespace(disagree=True, suspicious=False))) == "yes"
+    assert real.clock_reported(analysis(SimpleNamespace(disagree=False, suspicious=True))) == "possible"
+    assert real.clock_reported(analysis(None, "the shank sensors may not share a clock")) == "possible"
+
+
+# ------------------------------------------------------------------------------ the treadmill, for real
+
+
+@pytest.fixture(scope="module")
+def treadmill(shared_data: Path) -> tuple[ReferenceCase, dict[str, Any]]:
+    found = cases_tripod.cases(shared_data)
+    if not found:
+        pytest.skip(f"TRIPOD treadmill data not under {shared_data}")
+    case = found[0]
+    (row,) = real.run_case(case, methods=("best",))
+    assert "error" not in row, row.get("error")
+    return case, row
+
+
+def test_treadmill_reference_is_read_as_the_walkway_states_it(
+    treadmill: tuple[ReferenceCase, dict[str, Any]],
+) -> None:
+    case, _ = treadmill
+    assert case.clock == "per_side"
+    assert case.configurations == ("2",)
+    assert case.height_m == pytest.approx(1.725)
+    assert case.recording.shared_clock is False
+    # Rows 1–2 (R then L: the protocol starts with the right foot) are contacts without step lengths.
+    assert case.right.heel_strikes_s[0] < case.left.heel_strikes_s[0]
+    assert math.isnan(case.right.stride_lengths_m[0])
+    assert math.isnan(case.left.stride_lengths_m[0])
+    assert np.isfinite(case.right.stride_lengths_m[1:]).all()
+    # The walk: 219 contacts, about 1.2–1.3 m strides at 3.7 km/h.
+    assert case.left.heel_strikes_s.size + case.right.heel_strikes_s.size == 219
+    assert 1.15 < float(np.nanmedian(case.left.stride_lengths_m)) < 1.35
+
+
+def test_treadmill_each_side_aligns_to_the_walkway(treadmill: tuple[ReferenceCase, dict[str, Any]]) -> None:
+    _, row = treadmill
+    for sd in SIDES:
+        n_ref = row["heel_strikes"][sd]["n_reference"]
+        assert row["offset_matched"][sd] >= 0.9 * n_ref
+        assert (
+            row["offset_matched"][sd] > row["offset_runner_up_matched"][sd] + 5
+        )  # one offset, not a stride off
+    # The two shank clocks differ (the README: 50–170 ms by the walkway): the per-side offsets show it.
+    assert 0.05 < abs(row["offset_s"]["left"] - row["offset_s"]["right"]) < 0.3
+
+
+@pytest.mark.xfail(strict=True, reason="measured 2026-12-24: stride MAPE left 5.6 %, right 4.2 % (2 sensors)")
+@pytest.mark.parametrize("side", SIDES)
+def test_treadmill_strides_within_3_pct(treadmill: tuple[ReferenceCase, dict[str, Any]], side: str) -> None:
+    _, row = treadmill
+    s = row["strides"][side]
+    assert s["n"] >= 0.9 * row["heel_strikes"][side]["n_reference"]
+    assert s["mape_pct"] <= 3.0
+
+
+@pytest.mark.xfail(
+    strict=True, reason="measured 2026-12-24: stride bias left −5.5 %, right −4.0 % (2 sensors)"
+)
+@pytest.mark.parametrize("side", SIDES)
+def test_treadmill_stride_bias_within_2_pct(
+    treadmill: tuple[ReferenceCase, dict[str, Any]], side: str
+) -> None:
+    _, row = treadmill
+    assert abs(row["strides"][side]["bias_pct"]) <= 2.0
+
+
+@pytest.mark.xfail(strict=True, reason="measured 2026-12-24: 97.2 % left, 98.2 % right within ±40 ms")
+@pytest.mark.parametrize("side", SIDES)
+def test_treadmill_heel_strikes_99_pct_within_40_ms(
+    treadmill: tuple[ReferenceCase, dict[str, Any]], side: str
+) -> None:
+    _, row = treadmill
+    assert row["heel_strikes"][side]["aligned"]["recall_pct"] >= 99.0
+
+
+def test_treadmill_missing_clock_reported_and_no_step_split(
+    treadmill: tuple[ReferenceCase, dict[str, Any]],
+) -> None:
+    _, row = treadmill
+    assert row["clock_reported"] == "yes"
+    assert not row["split"]["known"]
+    assert row["steps"]["left"]["n"] == row["steps"]["right"]["n"] == 0  # no step counted as a known split
+
+
+def test_treadmill_missing_clock_found_from_the_signals(
+    treadmill: tuple[ReferenceCase, dict[str, Any]],
+) -> None:
+    """Without the importer's flag (the same files converted, say, to canonical CSV) the analysis must find it."""
+    case, _ = treadmill
+    unflagged = dataclasses.replace(
+        case,
+        recording=dataclasses.replace(case.recording, warnings=(), shared_clock=True),
+    )
+    (row,) = real.run_case(unflagged, methods=("best",))
+    assert "error" not in row
+    assert row["clock_reported"] == "yes"
+    assert not row["split"]["known"]
