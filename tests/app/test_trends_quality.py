@@ -295,3 +295,16 @@ def test_the_report_is_rounded_and_labelled_for_a_clinician(api: TestClient, db_
         assert text in html
     assert "straight_walk" not in html
     assert "4 sensors · best" not in html
+
+
+def test_a_condition_in_the_report_charts_is_shown_not_read_as_markup(
+    api: TestClient, db_session: Session
+) -> None:
+    clinic_id, patient_id = _patient(api, "Q-7")
+    _seed(
+        db_session, clinic_id, patient_id, [{"condition": '<a href="https://x.example">OFF</a>', "step": 0.6}]
+    )
+    figure = api.get(f"/api/v1/patients/{patient_id}/report").json()["figures"]["step_length_m"]
+    trace = figure["data"][0]
+    assert trace["name"] == "&lt;a href=&quot;https://x.example&quot;&gt;OFF&lt;/a&gt; · straight walk"
+    assert "<a href" not in trace["hovertext"][0]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import html
 import uuid
 from typing import Any
 
@@ -17,7 +18,8 @@ def _hover(trend: MetricTrend, visit: TrendVisit, p: TrendPoint) -> str:
     value = "" if p.value is None else f"{p.value:.3g}"
     margin = "" if p.uncertainty is None else f" ± {Z_95 * p.uncertainty:.2g}"
     text = (
-        f"{visit.visit_at:%Y-%m-%d}<br>{visit.condition or ''}<br>{trend.label}: {value}{margin} {trend.unit}"
+        # the condition is user text: shown, never read as Plotly's HTML subset
+        f"{visit.visit_at:%Y-%m-%d}<br>{html.escape(visit.condition or '')}<br>{trend.label}: {value}{margin} {trend.unit}"
     )
     if p.n is not None:
         text += f" (n = {p.n})"
@@ -49,7 +51,9 @@ def trend_figure(trend: MetricTrend, visits: dict[uuid.UUID, TrendVisit]) -> go.
                     x=[visits[p.visit_id].visit_at for p in points],
                     y=[p.value for p in points],
                     mode="lines+markers" if reliable else "markers",
-                    name=series.label if reliable else f"{series.label} — unreliable (too few steps)",
+                    name=html.escape(
+                        series.label if reliable else f"{series.label} — unreliable (too few steps)"
+                    ),
                     line={"color": color},
                     marker={
                         "color": color if reliable else "#888888",
