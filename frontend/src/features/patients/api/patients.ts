@@ -11,6 +11,8 @@ export type TrendsOut = Schemas["TrendsOut"];
 export type MetricTrend = Schemas["MetricTrend"];
 export type TrendSeries = Schemas["TrendSeries"];
 export type TrendPoint = Schemas["TrendPoint"];
+/** What one visit's values rest on: steps used of found, exclusion reasons, data-quality warnings. */
+export type TrendAnalysis = Schemas["TrendAnalysis"];
 
 export const PAGE_SIZE = 20;
 
@@ -42,8 +44,8 @@ export const patientQueryOptions = (patientId: string) =>
       unwrap(api.GET("/api/v1/patients/{patient_id}", { params: { path: { patient_id: patientId } }, signal })),
   });
 
-export function usePatient(patientId: string) {
-  return useQuery(patientQueryOptions(patientId));
+export function usePatient(patientId: string, enabled = true) {
+  return useQuery({ ...patientQueryOptions(patientId), enabled });
 }
 
 export function useVisits(patientId: string) {

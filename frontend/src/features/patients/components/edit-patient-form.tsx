@@ -44,7 +44,7 @@ export function ReanalyseOffer({ patientId, onDone }: { patientId: string; onDon
         <p>
           {queued === 0
             ? "No finished analysis to repeat: new analyses use the new values."
-            : `${String(queued)} analyses queued with the new body size; the trends update as they finish.`}{" "}
+            : `${String(queued)} ${queued === 1 ? "analysis" : "analyses"} queued with the new body size; the trends update as they finish.`}{" "}
           <button type="button" className="button button--secondary" onClick={onDone}>
             Close
           </button>

@@ -2,6 +2,8 @@ import { useEffect, useMemo } from "react";
 import { Link } from "react-router";
 import { ErrorMessage } from "@/components/error-message";
 import { Spinner } from "@/components/spinner";
+import { usePatient } from "@/features/patients";
+import { useVisit } from "@/features/upload";
 import { fmt, formatDateTime } from "@/lib/format";
 import { useAnalysis, useRecording, useResult, type AnalysisResult } from "../api/sessions";
 import { excludedFlagsOf } from "../flags";
@@ -50,6 +52,24 @@ function Results({ result }: { result: AnalysisResult }) {
   );
 }
 
+/**
+ * Whose session it is, in the heading: " — Ada Example · 1 Mar 2026, 10:00 · medication ON" (patient, visit
+ * date and condition), so a page opened from a link or a printout cannot be taken for another patient's.
+ */
+function SessionOf({ visitId }: { visitId: string | undefined }) {
+  const visit = useVisit(visitId ?? "", visitId !== undefined);
+  const patient = usePatient(visit.data?.patient_id ?? "", visit.data !== undefined);
+  if (!visit.data) return null;
+  const name = patient.data?.name;
+  return (
+    <span className="page-head__of">
+      {" — "}
+      {name ? <Link to={`/patients/${visit.data.patient_id}`}>{name}</Link> : "…"} · {formatDateTime(visit.data.visit_at)}
+      {visit.data.condition ? ` · ${visit.data.condition}` : ""}
+    </span>
+  );
+}
+
 /** The session page of one analysis: status while it runs, then metrics, angles, biases and steps. */
 export function SessionView({ analysisId }: { analysisId: string }) {
   const analysis = useAnalysis(analysisId);
@@ -67,7 +87,10 @@ export function SessionView({ analysisId }: { analysisId: string }) {
   return (
     <div className="stack">
       <header className="page-head">
-        <h1>Session · {configName(current.sensors, current.thigh, current.method)}</h1>
+        <h1>
+          Session · {configName(current.sensors, current.thigh, current.method)}
+          <SessionOf visitId={recording.data?.visit_id} />
+        </h1>
         {recording.data && (
           <p className="muted">
             {recording.data.filename} · {fmt(recording.data.duration_s, 0)} s at{" "}

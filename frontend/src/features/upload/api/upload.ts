@@ -118,10 +118,11 @@ export function useAnalysisProgress(analysisId: string | undefined) {
   });
 }
 
-export function useVisit(visitId: string) {
+export function useVisit(visitId: string, enabled = true) {
   return useQuery({
     queryKey: ["visits", visitId] as const,
     queryFn: ({ signal }) =>
       unwrap(api.GET("/api/v1/visits/{visit_id}", { params: { path: { visit_id: visitId } }, signal })),
+    enabled,
   });
 }
