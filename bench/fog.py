@@ -42,6 +42,7 @@ from gaitcore.fog import (
     episodes_from_mask,
     fog_features,
     freeze_index_score,
+    quiet_mask,
     window_to_samples,
 )
 from train_fog import train
@@ -100,6 +101,9 @@ class Detector:
 def _frozen_mask(det: Detector, trial: Trial, config: FogConfig) -> tuple[np.ndarray, tuple[Episode, ...]]:
     n = trial.left[0].shape[0]
     per_sample = window_to_samples(det.scores(trial), n, trial.sample_rate_hz, config)
+    # quiet standing is never freezing, as in gaitcore.fog.detect_freezing (the baseline's score gets the
+    # value of a window far below any threshold there)
+    per_sample[quiet_mask(trial.shanks, trial.sample_rate_hz, config)] = -np.inf
     episodes = episodes_from_mask(
         per_sample >= det.threshold, trial.sample_rate_hz, config.min_duration_s, config.merge_gap_s
     )

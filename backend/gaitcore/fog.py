@@ -29,8 +29,6 @@ from dataclasses import dataclass
 from typing import Final
 
 import numpy as np
-from scipy.ndimage import uniform_filter1d
-from scipy.signal import resample_poly
 
 from gaitcore.errors import ConfigurationError, SignalError
 from gaitcore.types import BoolArray, FloatArray
@@ -60,6 +58,15 @@ class FogConfig:
         Detected runs shorter than this are not episodes, s.
     merge_gap_s : float
         Runs separated by less than this are one episode, s.
+    still_gyr_rms_radps, still_window_s : float
+        Samples where both shanks' angular rate varies by less than this RMS over this centred window are
+        quiet standing, never freezing (rad/s, s): the shanks alone cannot tell an akinetic freeze from
+        standing, and every clinical recording stands at its start. 0.2 rad/s is half the least RMS of any
+        expert-labelled freezing window in ``pd-fog-apdm`` (0.41 rad/s).
+    still_margin_s : float
+        Nor are the samples this close to quiet standing, s: the windows there mix standing with walking, and
+        the drop of stepping power at a start or a stop is not a freeze (a start hesitation right after standing
+        is missed: the shanks alone cannot tell it from the start of walking).
     """
 
     window_s: float = 4.0
@@ -71,13 +78,22 @@ class FogConfig:
     analysis_rate_hz: float = 25.0
     min_duration_s: float = 1.0
     merge_gap_s: float = 1.0
+    still_gyr_rms_radps: float = 0.2
+    still_window_s: float = 1.0
+    still_margin_s: float = 1.5
 
     def __post_init__(self) -> None:
         for name in ("window_s", "hop_s", "context_s", "gravity_lowpass_s", "analysis_rate_hz"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
                 raise ConfigurationError(f"FogConfig.{name}: expected a positive number of seconds, got {v}")
-        for name in ("min_duration_s", "merge_gap_s"):
+        for name in (
+            "min_duration_s",
+            "merge_gap_s",
+            "still_gyr_rms_radps",
+            "still_window_s",
+            "still_margin_s",
+        ):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0):
                 raise ConfigurationError(f"FogConfig.{name}: expected ≥ 0 s, got {v}")
@@ -226,7 +242,7 @@ def vertical_acceleration_mps2(
     acc_mps2: FloatArray, sample_rate_hz: float, lowpass_s: float = 1.0
 ) -> FloatArray:
     """Specific force along the slowly varying gravity direction, (n,) m/s² (orientation-free)."""
-    g = uniform_filter1d(acc_mps2, max(1, round(lowpass_s * sample_rate_hz)), axis=0, mode="nearest")
+    g = _moving_mean(acc_mps2, round(lowpass_s * sample_rate_hz))
     g /= np.maximum(np.linalg.norm(g, axis=1, keepdims=True), _EPS)
     return np.asarray(np.einsum("ij,ij->i", acc_mps2, g), dtype=np.float64)
 
@@ -244,13 +260,34 @@ def _decimation(sample_rate_hz: float, config: FogConfig) -> tuple[int, float]:
     return q, sample_rate_hz / q
 
 
+def _lowpass_taps(q: int) -> FloatArray:
+    """Anti-alias FIR for decimation by ``q``: a Hamming-windowed sinc, cut at 0.84 of the new Nyquist
+    (10.5 Hz at 25 Hz: the 8 Hz band edge passes, 12.5 Hz and above are stopped), unit DC gain."""
+    half = 10 * q
+    k = np.arange(-half, half + 1, dtype=np.float64)
+    cutoff = 0.84 * 0.5 / q  # cycles per input sample
+    h = 2 * cutoff * np.sinc(2 * cutoff * k) * np.hamming(2 * half + 1)
+    return np.asarray(h / h.sum(), dtype=np.float64)
+
+
 def resampled(x: FloatArray, sample_rate_hz: float, config: FogConfig) -> tuple[FloatArray, float]:
-    """``x`` (n, …) decimated along axis 0 to at least ``config.analysis_rate_hz`` (anti-aliased polyphase
-    FIR, :func:`scipy.signal.resample_poly`) and its rate."""
+    """``x`` (n,) or (n, m) decimated along axis 0 by the integer factor that keeps at least
+    ``config.analysis_rate_hz`` (anti-aliased FIR evaluated at the kept samples only, edges held), and its rate.
+
+    numpy only: importing ``scipy.signal`` would cost a fresh analysis a good part of its time budget.
+    """
     q, rate = _decimation(sample_rate_hz, config)
     if q == 1:
         return x, rate
-    return np.asarray(resample_poly(x, 1, q, axis=0), dtype=np.float64), rate
+    h = _lowpass_taps(q)
+    half = (h.shape[0] - 1) // 2
+    n_out = -(-x.shape[0] // q)
+    columns = x.reshape(x.shape[0], -1).T
+    out = np.empty((columns.shape[0], n_out))
+    for c, col in enumerate(columns):
+        padded = np.pad(np.ascontiguousarray(col), (half, half), mode="edge")
+        out[c] = np.lib.stride_tricks.sliding_window_view(padded, h.shape[0])[: n_out * q : q] @ h
+    return np.asarray(out.T.reshape((n_out, *x.shape[1:])), dtype=np.float64), rate
 
 
 def window_centres_s(n_samples: int, sample_rate_hz: float, config: FogConfig) -> FloatArray:
@@ -302,9 +339,8 @@ def _leg_powers(
     """(acc band powers, gyro band powers, resampled gyro signal) of one leg sensor; bands: locomotor, freeze."""
     bands = (config.locomotor_band_hz, config.freeze_band_hz)
     acc, fs = resampled(acc_mps2, sample_rate_hz, config)
-    gyr, _ = resampled(gyr_radps, sample_rate_hz, config)
     vert = vertical_acceleration_mps2(acc, fs, config.gravity_lowpass_s)
-    rate = principal_rate_radps(gyr)
+    rate, _ = resampled(principal_rate_radps(gyr_radps), sample_rate_hz, config)
     return band_powers(vert, fs, bands, config), band_powers(rate, fs, bands, config), rate
 
 
@@ -438,9 +474,30 @@ def episodes_from_mask(
     starts, stops = starts[keep_start], stops[keep_stop]
     long_enough = (stops - starts) >= min_duration_s * sample_rate_hz - 1e-9
     return tuple(
-        Episode(int(a), int(b) - 1, a / sample_rate_hz, b / sample_rate_hz)
+        Episode(int(a), int(b) - 1, float(a / sample_rate_hz), float(b / sample_rate_hz))
         for a, b in zip(starts[long_enough], stops[long_enough], strict=True)
     )
+
+
+def quiet_mask(
+    shanks: Sequence[tuple[FloatArray, FloatArray]], sample_rate_hz: float, config: FogConfig = FogConfig()
+) -> BoolArray:
+    """Samples the detector does not judge, (n,) bool: quiet standing — every shank's angular rate (about its
+    main axis) has a moving RMS about its moving mean below ``config.still_gyr_rms_radps`` over
+    ``config.still_window_s`` — and ``config.still_margin_s`` on either side of it."""
+    n = int(shanks[0][1].shape[0])
+    width = max(1, round(config.still_window_s * sample_rate_hz))
+    quiet = np.ones(n, dtype=np.bool_)
+    for _, gyr in shanks:
+        rate = principal_rate_radps(gyr)
+        both = _moving_mean(np.column_stack([rate, rate * rate]), width)
+        variance = np.maximum(both[:, 1] - both[:, 0] ** 2, 0.0)
+        quiet &= variance < config.still_gyr_rms_radps**2
+    reach = round(config.still_margin_s * sample_rate_hz)
+    counts = np.concatenate(([0], np.cumsum(quiet, dtype=np.int64)))
+    idx = np.arange(n)
+    near = counts[np.minimum(idx + reach + 1, n)] - counts[np.maximum(idx - reach, 0)]
+    return np.asarray(near > 0, dtype=np.bool_)
 
 
 def detect_freezing(
@@ -474,6 +531,7 @@ def detect_freezing(
             raise SignalError(f"freezing of gait: expected shank streams of shape ({n}, 3)")
     prob_w = model.probability(fog_features(shanks, sample_rate_hz, config))
     probability = window_to_samples(prob_w, n, sample_rate_hz, config)
+    probability[quiet_mask(shanks, sample_rate_hz, config)] = 0.0
     above = probability >= model.threshold
     episodes = episodes_from_mask(above, sample_rate_hz, config.min_duration_s, config.merge_gap_s)
     frozen = np.zeros(n, dtype=np.bool_)
@@ -493,6 +551,7 @@ __all__ = [
     "episodes_from_mask",
     "fog_features",
     "freeze_index_score",
+    "quiet_mask",
     "resampled",
     "window_centres_s",
     "window_to_samples",

@@ -49,6 +49,7 @@ from gaitcore.events import (
     drop_simultaneous_heel_strikes,
     yaw_rate_radps,
 )
+from gaitcore.fog import FogConfig, FogModel, FreezingResult, detect_freezing
 from gaitcore.knee import (
     MIN_STANDING_S,
     KneeFit,
@@ -148,6 +149,11 @@ class AnalysisConfig:
         ``unsynchronised``.
     events : EventConfig
     clocks : ClockCheckConfig
+    fog_model : FogModel, optional
+        The freezing-of-gait model (the application passes the shipped one, :mod:`gaitlab.analyses.fog_model`);
+        None: no freezing detection. Its version enters the algorithm version.
+    fog : FogConfig
+        The detector's windows and episode rules (minimum duration, merge gap).
     """
 
     sensors: Literal["auto", 2, 3, 4] = "auto"
@@ -162,6 +168,8 @@ class AnalysisConfig:
     shank_clocks: Literal["check", "shared", "separate"] = "check"
     events: EventConfig = field(default_factory=EventConfig)
     clocks: ClockCheckConfig = field(default_factory=ClockCheckConfig)
+    fog_model: FogModel | None = None
+    fog: FogConfig = field(default_factory=FogConfig)
 
     def __post_init__(self) -> None:
         w = self.three_sensor_integration_weight
@@ -208,6 +216,8 @@ class SessionAnalysis:
     """The legs' plausible knee-constraint fits (their biases, with standard errors, are those sensors'
     accelerometer start values; :mod:`gaitcore.knee`); empty without a measured thigh or for methods that do
     not use the constraint."""
+    freezing: FreezingResult | None = None
+    """Freezing-of-gait probability and episodes (:mod:`gaitcore.fog`); None without a model."""
 
     @property
     def heel_strikes_s(self) -> dict[Side, FloatArray]:
@@ -507,6 +517,7 @@ def analyze_session(
         # step, fused where both are in the means (each flagged on its own first)
         second = flagged(backward_like(integrated(), steps))
         steps = fuse_step_lengths(steps, second, config.three_sensor_integration_weight)
+    freezing, steps = _flag_freezing(sensors, sample_rate_hz, steps, config)
     if len(steps) < MIN_STEPS:
         raise NotEnoughGaitError(
             f"found {len(steps)} steps; at least {MIN_STEPS} are needed (is this a walking recording?)"
@@ -518,7 +529,9 @@ def analyze_session(
         exclude_flags=INTEGRATION_EXCLUDED_FLAGS if n_sensors == 2 else GEOMETRY_EXCLUDED_FLAGS,
     )
     return SessionAnalysis(
-        algorithm_version=ALGORITHM_VERSION,
+        algorithm_version=ALGORITHM_VERSION
+        if freezing is None
+        else f"{ALGORITHM_VERSION}+{freezing.model_version}",
         sensors=n_sensors,
         thigh=thigh,
         method=config.method,
@@ -532,7 +545,35 @@ def analyze_session(
         warnings=tuple(dict.fromkeys(warnings)),
         clock_check=clock_check,
         knee_fits=knee_fits,
+        freezing=freezing,
     )
+
+
+def _flag_freezing(
+    sensors: Mapping[str, SensorInput],
+    sample_rate_hz: float,
+    steps: tuple[StepLength, ...],
+    config: AnalysisConfig,
+) -> tuple[FreezingResult | None, tuple[StepLength, ...]]:
+    """Freezing of gait from the raw shank streams, and the steps inside an episode flagged ``freezing``.
+
+    A step is inside when its heel strike is, or at least half of its samples (contralateral heel strike to
+    its own) are: the heel strikes found in trembling in place are not steps of walking.
+    """
+    if config.fog_model is None:
+        return None, steps
+    raw = {loc: (sensors[loc].acc_mps2, sensors[loc].gyr_radps) for loc in ("left_shank", "right_shank")}
+    freezing = detect_freezing(raw, sample_rate_hz, config.fog_model, config.fog)
+    if not freezing.episodes:
+        return freezing, steps
+    counts = np.concatenate(([0], np.cumsum(freezing.frozen, dtype=np.int64)))
+    out = []
+    for st in steps:
+        start = st.start_idx if st.start_idx >= 0 else st.heel_strike_idx
+        inside = int(counts[st.heel_strike_idx + 1] - counts[start])
+        frozen = freezing.frozen[st.heel_strike_idx] or 2 * inside >= st.heel_strike_idx + 1 - start
+        out.append(st.with_flags("freezing") if frozen else st)
+    return freezing, tuple(out)
 
 
 def _check_clocks(

@@ -69,6 +69,7 @@ StepFlag = Literal[
     "weak_anchor",
     "backward",
     "unsynchronised",
+    "freezing",
 ]
 """Quality flags a step can carry (steps are flagged, never dropped):
 
@@ -87,7 +88,9 @@ StepFlag = Literal[
 * ``unsynchronised`` — the two shank sensors do not share a clock (:mod:`gaitcore.sync`): which part of a
   stride is this foot's step is not known. In the 2-sensor configuration the step still counts in the
   overall means and the foot's strides, not in the per-side step means (:data:`SPLIT_FLAGS`); the geometry
-  configurations, which read both legs at one instant, exclude it.
+  configurations, which read both legs at one instant, exclude it;
+* ``freezing`` — the step lies in a freezing-of-gait episode (:mod:`gaitcore.fog`): trembling in place or
+  shuffling, not a step of walking; kept out of the means and counts of steps.
 """
 
 STEP_FLAGS: Final[tuple[StepFlag, ...]] = get_args(StepFlag)

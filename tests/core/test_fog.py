@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import math
+import sys
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -18,6 +21,11 @@ from gaitcore.fog import (
     freeze_index_score,
     window_centres_s,
 )
+from gaitcore.pipeline import AnalysisConfig, SensorInput, SessionAnalysis, analyze_session
+from gaitcore.simulate import simulate
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
+from accuracy import lengths_of
 
 RATE_HZ = 128.0
 G = 9.81
@@ -141,3 +149,72 @@ def test_bad_inputs_are_refused_with_a_named_reason() -> None:
     slow = {"left_shank": _leg(20.0, None), "right_shank": _leg(20.0, None)}
     with pytest.raises(SignalError, match="sample rate"):
         detect_freezing(slow, 12.0, _fi_only_model())
+
+
+# ------------------------------------------------------------------------------------ in the pipeline
+
+
+def _constant_model(intercept: float) -> FogModel:
+    """A model whose probability is the same everywhere: logistic(intercept)."""
+    k = len(FEATURE_NAMES)
+    return FogModel(f"const{intercept:+.0f}", FEATURE_NAMES, np.zeros(k), np.ones(k), np.zeros(k), intercept)
+
+
+@pytest.fixture(scope="module")
+def walk() -> Any:
+    from gaitcore.simulate import small_suite
+
+    scenario = next(sc for sc in small_suite() if sc.kind == "normal")
+    return simulate(scenario, seed=7)
+
+
+def _analyze(rec: Any, model: FogModel | None) -> SessionAnalysis:
+    inputs = {loc: SensorInput(s.acc_mps2, s.gyr_radps, s.clipped) for loc, s in rec.sensors.items()}
+    return analyze_session(
+        rec.time_s, rec.sample_rate_hz, inputs, lengths_of(rec), AnalysisConfig(fog_model=model)
+    )
+
+
+def test_steps_inside_an_episode_are_flagged_and_kept_out_of_the_means(walk: Any) -> None:
+    # frozen everywhere the detector judges: all but the quiet standing at both ends and the half window
+    # beside it
+    frozen = _analyze(walk, _constant_model(+20.0))
+    plain = _analyze(walk, None)
+    fr = frozen.freezing
+    assert fr is not None
+    assert len(fr.episodes) == 1
+    assert 5.0 < fr.percent_time_frozen < 95.0
+    inside = [bool(fr.frozen[s.heel_strike_idx]) for s in frozen.steps]
+    assert 0 < sum(inside) < len(inside)
+    assert ["freezing" in s.flags for s in frozen.steps] == inside
+    n_freezing = frozen.metrics.n_steps_by_flag["freezing"]
+    assert n_freezing == sum(inside)
+    # the flagged steps leave the means and the step count (they were in them without the detector)
+    included_before = [not (s.flags - {"backward", "weak_anchor"}) for s in plain.steps]
+    lost = sum(a and b for a, b in zip(included_before, inside, strict=True))
+    assert lost > 0
+    assert frozen.metrics.n_steps_included == plain.metrics.n_steps_included - lost
+    assert frozen.algorithm_version.endswith("+const+20")
+
+
+def test_no_episode_leaves_the_steps_as_they_were(walk: Any) -> None:
+    plain = _analyze(walk, None)
+    never = _analyze(walk, _constant_model(-20.0))
+    assert plain.freezing is None
+    assert "+" not in plain.algorithm_version
+    assert never.freezing is not None
+    assert never.freezing.episodes == ()
+    assert [s.flags for s in never.steps] == [s.flags for s in plain.steps]
+    assert never.metrics.step_length_m == plain.metrics.step_length_m
+
+
+def test_the_shipped_model_finds_no_freezing_in_simulated_normal_walking(walk: Any) -> None:
+    from gaitlab.analyses.fog_model import load_fog_model
+
+    model, config = load_fog_model()
+    sensors = {
+        loc: (walk.sensors[loc].acc_mps2, walk.sensors[loc].gyr_radps)
+        for loc in ("left_shank", "right_shank")
+    }
+    result = detect_freezing(sensors, walk.sample_rate_hz, model, config)
+    assert result.episodes == ()

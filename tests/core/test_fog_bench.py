@@ -66,17 +66,17 @@ def test_window_roc_auc_target(lopo: dict[str, Any]) -> None:
     assert lopo["roc_auc"] >= 0.90
 
 
-@pytest.mark.xfail(strict=True, reason="measured: worst trial 78.8 pp off (pt5 visit 27.1, pt6 visit 6)")
+@pytest.mark.xfail(strict=True, reason="measured: worst trial 78.6 pp off (pt6 visit 6; mean 23.7 pp)")
 def test_percent_time_frozen_within_5_pp_on_every_trial(lopo: dict[str, Any]) -> None:
     assert lopo["pct_time_max_abs_error_pp"] <= 5.0
 
 
-@pytest.mark.xfail(strict=True, reason="measured: ICC(2,1) 0.22 (target 0.9)")
+@pytest.mark.xfail(strict=True, reason="measured: ICC(2,1) 0.19 (target 0.9)")
 def test_percent_time_frozen_icc_target(lopo: dict[str, Any]) -> None:
     assert lopo["pct_time_icc"]["ICC(2,1)"] >= 0.9
 
 
-@pytest.mark.xfail(strict=True, reason="measured: episode sensitivity 78 % (target 90 %)")
+@pytest.mark.xfail(strict=True, reason="measured: episode sensitivity 72 % (target 90 %)")
 def test_episode_sensitivity_target(lopo: dict[str, Any]) -> None:
     assert lopo["episode_sensitivity"] >= 0.90
 

@@ -13,6 +13,7 @@ from gaitcore.anthropometry import SegmentLengths, segment_lengths_from_height
 from gaitcore.conventions import LEG_LOCATIONS
 from gaitcore.errors import ConfigurationError
 from gaitcore.pipeline import AnalysisConfig, SensorInput, SessionAnalysis, analyze_session
+from gaitlab.analyses.fog_model import with_fog_model
 from gaitlab.recordings import Recording
 
 DEFAULT_HEIGHT_M = 1.70
@@ -110,6 +111,7 @@ def analyze_recording(recording: Recording, body: BodySize, config: AnalysisConf
     }
     # The pipeline runs its per-sensor work on threads of its own; a multi-threaded BLAS under them only
     # oversubscribes the cores (measured: the (n, 3) @ (3, 3) rotations ran 6× slower with OpenBLAS's threads).
+    config = with_fog_model(config)  # freezing of gait: the shipped model
     if not recording.shared_clock and config.shank_clocks == "check":
         config = replace(config, shank_clocks="separate")  # the file format says so; the check still runs
     with threadpool_limits(limits=1, user_api="blas"):
