@@ -1,6 +1,6 @@
 // End-to-end: clinic settings in a real browser. The demo clinician sees them read-only (only admins change
 // settings); the demo admin signs in with a TOTP code (RFC 6238, computed here from the secret `gaitlab run`
-// prints), saves a sensor (MAC → location) and a column template, sees an invalid template refused with the
+// prints; a wrong code first, which the page names as such), saves a sensor (MAC → location) and a column template, sees an invalid template refused with the
 // API's message, then forgets both.
 import assert from "node:assert/strict";
 import { createHmac } from "node:crypto";
@@ -63,6 +63,14 @@ async function signIn(page, email, password, secret) {
   await page.getByLabel("Password").fill(password);
   await page.getByRole("button", { name: "Sign in" }).click();
   if (secret) {
+    // Without a code the answer is the one of a wrong password (no password oracle); the code field appears.
+    await page.getByRole("alert").filter({ hasText: "authenticator code" }).waitFor();
+    // A wrong code is said to be the code's fault (issue 23 item 14), and the field is ready for another.
+    const valid = new Set([-30_000, 0, 30_000].map((dt) => totp(secret, Date.now() + dt)));
+    const wrong = ["000000", "111111", "222222", "333333"].find((c) => !valid.has(c));
+    await page.getByLabel("Authenticator code").fill(wrong);
+    await page.getByRole("button", { name: "Sign in" }).click();
+    await page.getByRole("alert").filter({ hasText: "Wrong authenticator code" }).waitFor();
     await page.getByLabel("Authenticator code").fill(totp(secret));
     await page.getByRole("button", { name: "Sign in" }).click();
   }
