@@ -308,3 +308,36 @@ def test_real_metabase(shared_data: Path) -> None:
     assert any("ignored" in w and "Magnetometer" in w for w in one.warnings)
     with pytest.raises(RecordingImportError, match="2 Accelerometer files"):
         load_recording([shared_data / "metabase"])
+
+
+def test_metabase_devices_from_different_days_are_refused_with_dates_and_times(tmp_path: Path) -> None:
+    """Issue 23 item 13: two devices whose clocks do not overlap: the error gives each one's dates and times
+    (UTC), not epoch seconds in scientific notation."""
+    first = _metabase(tmp_path)
+    second = _metabase(tmp_path, mac="C81F3D2E1A07")
+    for path in second:  # the second device recorded a day later (its epoch column + 86 400 000 ms)
+        lines = path.read_text().splitlines()
+        shifted = [lines[0]] + [
+            f"{int(ln.split(',', 1)[0]) + 86_400_000},{ln.split(',', 1)[1]}" for ln in lines[1:]
+        ]
+        path.write_text("\n".join(shifted) + "\n")
+    with pytest.raises(RecordingImportError) as refused:
+        load_recording(first + second)
+    message = str(refused.value)
+    assert "device_EB942CED9472: 2021-10-29 14:18:40.010 UTC to 2021-10-29 14:18:47.920 UTC" in message
+    assert "device_C81F3D2E1A07: 2021-10-30 14:18:40.010 UTC to 2021-10-30 14:18:47.920 UTC" in message
+    assert "e+09" not in message
+    assert "are these files from the same recording?" in message
+
+
+@pytest.mark.shared_data
+def test_real_metabase_devices_from_different_days(shared_data: Path) -> None:
+    files = sorted((shared_data / "metabase" / "fw1.4.5_sample").glob("*.csv")) + sorted(
+        p
+        for p in (shared_data / "metabase").glob("1_*.csv")
+        if "Accelerometer" in p.name or "Gyroscope" in p.name
+    )
+    with pytest.raises(RecordingImportError, match=r"2019-09-14 \d\d:\d\d:\d\d\.\d{3} UTC") as refused:
+        load_recording(files)
+    assert "2021-10-29" in str(refused.value)
+    assert "e+09" not in str(refused.value)

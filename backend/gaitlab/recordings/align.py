@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from datetime import UTC, datetime
 
 import numpy as np
 
@@ -53,6 +54,19 @@ def _on_grid(time_s: FloatArray, grid: FloatArray, rate_hz: float) -> int | None
     return k0 if float(np.max(np.abs(seg - grid))) <= tol else None
 
 
+EPOCH_FROM_S = 1e9
+"""Times from this value on (2001-09-09) are read as Unix epoch seconds (MetaBase's clock), not as seconds
+from the start of a recording (a recording is never 31 years long)."""
+
+
+def time_label(t_s: float) -> str:
+    """A stream's time as a user reads it: the date and time (UTC, to the millisecond) for an epoch clock
+    (MetaBase), else seconds from the start of the file."""
+    if t_s >= EPOCH_FROM_S:
+        return datetime.fromtimestamp(float(t_s), UTC).strftime("%Y-%m-%d %H:%M:%S.%f")[:-3] + " UTC"
+    return f"{float(t_s):.2f} s"
+
+
 def build_recording(
     fmt: str,
     source_files: Sequence[str],
@@ -93,7 +107,9 @@ def build_recording(
     t0 = max(float(s.time_s[0]) for s in streams)
     t1 = min(float(s.time_s[-1]) for s in streams)
     if t1 - t0 < 2.0:
-        spans = "; ".join(f"{s.location}: {s.time_s[0]:.6g}–{s.time_s[-1]:.6g} s" for s in streams)
+        spans = "; ".join(
+            f"{s.location}: {time_label(s.time_s[0])} to {time_label(s.time_s[-1])}" for s in streams
+        )
         raise RecordingImportError(
             f"the sensors' time ranges overlap by {max(t1 - t0, 0.0):.2f} s; at least 2 s of common data are "
             f"needed ({spans}) — are these files from the same recording?"
