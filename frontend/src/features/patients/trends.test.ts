@@ -1,16 +1,46 @@
 import { describe, expect, it } from "vitest";
-import type { TrendPoint } from "./api/patients";
-import { mcidBand, reachesMcid, sdErrorBars, sdLabel, trendDirection, visitDates } from "./trends";
+import type { TrendAnalysis, TrendPoint } from "./api/patients";
+import {
+  isRealChange,
+  mcidBand,
+  reachesMcid,
+  sdErrorBars,
+  sdLabel,
+  stepsUsedLabel,
+  trendDirection,
+  uncertaintyBars,
+  visitDates,
+} from "./trends";
 
-function point(value: number | null, sd: number | null, n: number | null = 40): TrendPoint {
+function point(value: number | null, sd: number | null, n: number | null = 40, uncertainty: number | null = null): TrendPoint {
   return {
     visit_id: "v",
     analysis_id: "a",
     value,
     sd,
     n,
+    uncertainty,
+    reliable: true,
     change: null,
+    compared_with: null,
+    change_margin: null,
     mcid_level: null,
+    real_change: null,
+  };
+}
+
+function analysis(used: number | null, found: number | null, exclusions: [string, number][] = []): TrendAnalysis {
+  return {
+    analysis_id: "a",
+    visit_id: "v",
+    config: { sensors: 4, thigh: null, method: "best" },
+    config_label: "4 sensors (shanks and thighs), default method",
+    n_steps_found: found,
+    n_steps_used: used,
+    exclusions: exclusions.map(([label, count]) => ({ flag: label, label, count })),
+    warnings: [],
+    sides_swapped: false,
+    reliable: true,
   };
 }
 
@@ -18,8 +48,8 @@ describe("visits and MCIDs", () => {
   it("finds each point's visit date in the trends' visit list", () => {
     const dates = visitDates({
       visits: [
-        { visit_id: "v1", visit_at: "2026-01-05T10:00:00Z", condition: null, test: "straight_walk" },
-        { visit_id: "v2", visit_at: "2026-02-05T10:00:00Z", condition: "medication ON", test: "tug" },
+        { visit_id: "v1", visit_at: "2026-01-05T10:00:00Z", condition: null, test: "straight_walk", test_label: "straight walk" },
+        { visit_id: "v2", visit_at: "2026-02-05T10:00:00Z", condition: "medication ON", test: "tug", test_label: "tug" },
       ],
     });
     expect(dates.get("v2")).toBe("2026-02-05T10:00:00Z");
@@ -74,5 +104,24 @@ describe("sdLabel", () => {
     expect(sdLabel(point(0.6, 0.0451, 42))).toBe(" ± 0.045 (n = 42)");
     expect(sdLabel(point(0.6, 0.0451, null))).toBe(" ± 0.045");
     expect(sdLabel(point(1.0, null))).toBe("");
+  });
+});
+
+describe("what a visit's value rests on", () => {
+  it("says the steps used of found with the two main reasons", () => {
+    expect(stepsUsedLabel(analysis(35, 116, [["turning", 71], ["first step of a walk", 6], ["stumble", 1]]))).toBe(
+      "35 of 116 steps used (71 turning, 6 first step of a walk)",
+    );
+    expect(stepsUsedLabel(analysis(40, 40))).toBe("40 of 40 steps used");
+    expect(stepsUsedLabel(analysis(null, null))).toBe("");
+  });
+  it("draws ± the 95 % margin of each value, not the SD of the steps", () => {
+    expect(uncertaintyBars([point(0.6, 0.04, 60, 0.008), point(0.62, 0.04, 60, null)])).toEqual([1.96 * 0.008, null]);
+    expect(uncertaintyBars([point(0.6, 0.04)])).toBeUndefined();
+  });
+  it("calls only a change beyond both the MCID and the margin real", () => {
+    expect(isRealChange({ real_change: true })).toBe(true);
+    expect(isRealChange({ real_change: false })).toBe(false);
+    expect(isRealChange({ real_change: null })).toBe(false);
   });
 });

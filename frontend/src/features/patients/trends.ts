@@ -1,8 +1,38 @@
-import type { MetricTrend, TrendPoint, TrendSeries, TrendsOut } from "./api/patients";
+import type { MetricTrend, TrendAnalysis, TrendPoint, TrendSeries, TrendsOut } from "./api/patients";
 
 /** visit_id → when the visit took place: the points refer to the trends' `visits` list by id. */
 export function visitDates(trends: Pick<TrendsOut, "visits">): ReadonlyMap<string, string> {
   return new Map(trends.visits.map((v) => [v.visit_id, v.visit_at]));
+}
+
+/** analysis_id → what that visit's values rest on (the points refer to the trends' `analyses` by id). */
+export function analysisIndex(trends: Pick<TrendsOut, "analyses">): ReadonlyMap<string, TrendAnalysis> {
+  return new Map(trends.analyses.map((a) => [a.analysis_id, a]));
+}
+
+/** True when the change reaches the MCID *and* exceeds its 95 % margin: a real change, not noise. */
+export function isRealChange(point: Pick<TrendPoint, "real_change">): boolean {
+  return point.real_change === true;
+}
+
+/** "35 of 116 steps used (71 turning, 10 first step of a walk)"; the two most frequent reasons. */
+export function stepsUsedLabel(a: TrendAnalysis | undefined, top = 2): string {
+  if (a?.n_steps_used == null || a.n_steps_found === null) return "";
+  const reasons = a.exclusions.slice(0, top).map((e) => `${String(e.count)} ${e.label}`);
+  return `${String(a.n_steps_used)} of ${String(a.n_steps_found)} steps used${reasons.length ? ` (${reasons.join(", ")})` : ""}`;
+}
+
+/** The 95 % margin of a visit's value (1.96 × its uncertainty), or null without one. */
+export function margin95(point: Pick<TrendPoint, "uncertainty" | "value">): number | null {
+  return point.value !== null && point.uncertainty !== null && Number.isFinite(point.uncertainty)
+    ? 1.96 * point.uncertainty
+    : null;
+}
+
+/** Error bars of a series: ± the 95 % margin of each visit's value; undefined when no point has one. */
+export function uncertaintyBars(points: readonly TrendPoint[]): (number | null)[] | undefined {
+  const bars = points.map(margin95);
+  return bars.some((b) => b !== null) ? bars : undefined;
 }
 
 /** True when the point's change from the previous visit reaches a published MCID. */
