@@ -284,3 +284,19 @@ def test_the_real_walk_gives_alternating_events_plausible_steps_and_one_turn(sha
         assert corr > 0.97, (loc, corr)
         standing = s100.time_s < 10.0
         np.testing.assert_allclose(np.linalg.norm(s100.acc_mps2[standing], axis=1), G_MPS2, atol=0.05)
+
+
+def test_the_wand_frames_spin_about_the_left_shank_and_the_pelvis_frames_do_not(shared_data: Path) -> None:
+    # The reason lateral_axis defaults to "pelvis": the left tibia wand of this walk wobbles in swing.
+    markers = _vicon(shared_data)
+    axial_dps = {}
+    for axis in ("wand", "pelvis"):
+        imus = synthesize_imus(
+            markers, 100.0, "mm", dataclasses.replace(IDEAL, lateral_axis=axis, locations=("left_shank",))
+        )
+        s = imus.sensors["left_shank"]
+        walking = (~imus.truth.turning) & (s.time_s > 11.0) & (s.time_s < 19.5)
+        axial = (s.gyr_radps @ s.sensor_to_sagittal.T)[walking, 1]  # about the segment line
+        axial_dps[axis] = float(np.degrees(np.max(np.abs(axial))))
+    assert axial_dps["wand"] > 400.0
+    assert axial_dps["pelvis"] < 200.0
