@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import gzip
 import io
 import zipfile
@@ -9,6 +10,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from conftest import walking_like
 from gaitlab.recordings import RecordingImportError, load_bytes, load_recording
@@ -271,3 +274,23 @@ def test_tripod_treadmill_files(shared_data: Path) -> None:
     assert np.abs(np.degrees(ls.gyr_radps[still])).max() < 5.0
     # Walking: the shank's sagittal rate reaches a few hundred °/s in swing.
     assert 150.0 < np.abs(np.degrees(ls.gyr_radps)).max() < 800.0
+
+
+_cell = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+    st.integers(-(10**6), 10**6).map(str),
+    st.sampled_from(["", "[s]", "[deg/s]", "[g]", "[rad/s]", "[m/s^2]", "[]", "Time", "Gyro X", "Accel Z"]),
+    st.text(alphabet="abc_,.-e[]/ \"'\n", max_size=6),
+)
+_line = st.lists(_cell, min_size=0, max_size=14).map(lambda r: ",".join(r))
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    header=st.lists(st.sampled_from([*TITLE, GROUPS, NAMES, UNITS, "Total data points: 3", ""]), max_size=7),
+    rows=st.lists(_line, max_size=30),
+)
+def test_fuzz_physilog_raises_only_import_errors(header: list[str], rows: list[str]) -> None:
+    """Whatever follows the Physilog title line, the importer raises only RecordingImportError."""
+    with contextlib.suppress(RecordingImportError):
+        load_bytes("LS.csv", "\n".join([TITLE[0], *header, *rows]).encode(), max_bytes=1_000_000)
