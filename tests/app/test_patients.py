@@ -187,3 +187,21 @@ def test_an_edit_is_audited_and_a_change_of_body_size_can_reanalyse_the_visits(
     assert first["analysis"]["parameters"]["body"]["height_m"] == 1.7, "the earlier result is kept"
     assert second["summary"]["step_length_m"] != first["summary"]["step_length_m"]
     assert api.post(f"/api/v1/patients/{uuid.uuid4()}/reanalyze").status_code == 404
+
+
+def test_one_analysed_visit_has_no_step_length_trend_whatever_its_comparison_runs(
+    api: TestClient, walk_csv: bytes, run_jobs: Callable[[], int]
+) -> None:
+    """Issue 23 item 10: one visit analysed in two configurations is no change over time (the list showed
+    "↑ longer" between the default and a comparison run of the same visit)."""
+    visit = make_visit(api)
+    queued = upload(api, visit.visit_id, walk_csv, analyze="true").json()["analysis"]
+    api.post(f"/api/v1/analyses/{queued['id']}/reanalyze", json={"sensors": 2, "method": "paper"})
+    run_jobs()
+    steps = {
+        (r["sensors"], r["method"]): api.get(f"/api/v1/analyses/{r['id']}/result").json()["summary"]
+        for r in api.get(f"/api/v1/recordings/{queued['recording_id']}/analyses").json()["items"]
+    }
+    assert abs(steps[(4, "best")]["step_length_m"] - steps[(2, "paper")]["step_length_m"]) > 0.036
+    listed = api.get("/api/v1/patients").json()["items"]
+    assert [p["step_length_trend"] for p in listed] == [None]

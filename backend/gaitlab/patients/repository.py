@@ -96,10 +96,12 @@ def last_two_values(
         .where(latest.c.value.is_not(None))
         .subquery()
     )
+    # The default configuration ranks 1 for all its rows; within it, the visits newest first. Both values
+    # come from that one configuration: two configurations of one visit are no change over time.
     ranked = select(
         counted.c.patient_id,
         counted.c.value,
-        func.row_number()
+        func.dense_rank()
         .over(
             partition_by=counted.c.patient_id,
             order_by=(
@@ -107,9 +109,13 @@ def last_two_values(
                 counted.c.sensors.desc(),
                 func.coalesce(counted.c.thigh, "").collate("C"),
                 counted.c.method.collate("C"),
-                counted.c.visit_at.desc(),
-                counted.c.visit_id.desc(),
             ),
+        )
+        .label("config_rank"),
+        func.row_number()
+        .over(
+            partition_by=(counted.c.patient_id, counted.c.sensors, counted.c.thigh, counted.c.method),
+            order_by=(counted.c.visit_at.desc(), counted.c.visit_id.desc()),
         )
         .label("rank"),
     ).subquery()
@@ -119,7 +125,7 @@ def last_two_values(
             func.max(ranked.c.value).filter(ranked.c.rank == 1),
             func.max(ranked.c.value).filter(ranked.c.rank == 2),
         )
-        .where(ranked.c.rank <= 2)
+        .where(ranked.c.config_rank == 1, ranked.c.rank <= 2)
         .group_by(ranked.c.patient_id)
     ).all()
     return {r[0]: (float(r[1]), None if r[2] is None else float(r[2])) for r in rows}
