@@ -1,6 +1,7 @@
 import type { Config, Datum, Layout, PlotData, PlotlyHTMLElement } from "plotly.js-dist-min";
 import { useEffect, useId, useMemo, useRef, useState } from "react";
 import { loadPlotly } from "./load-plotly";
+import { plotlySafeData, plotlyText } from "./plotly-text";
 import "./chart.css";
 
 /** An axis title must carry its unit in parentheses, e.g. "time (s)" or "tilt (°)". */
@@ -129,17 +130,18 @@ export function Chart({
       paper_bgcolor: "#ffffff",
       plot_bgcolor: "#ffffff",
       ...layout,
-      xaxis: { title: { text: xTitle }, type: xType, automargin: true, zeroline: false, ...layout?.xaxis },
-      yaxis: { title: { text: yTitle }, automargin: true, zeroline: false, ...layout?.yaxis },
+      xaxis: { title: { text: plotlyText(xTitle) }, type: xType, automargin: true, zeroline: false, ...layout?.xaxis },
+      yaxis: { title: { text: plotlyText(yTitle) }, automargin: true, zeroline: false, ...layout?.yaxis },
       ...(y2Title
-        ? { yaxis2: { title: { text: y2Title }, overlaying: "y", side: "right", automargin: true } }
+        ? { yaxis2: { title: { text: plotlyText(y2Title) }, overlaying: "y", side: "right", automargin: true } }
         : {}),
     };
     const started = performance.now();
     loadPlotly()
       .then(async (Plotly) => {
         if (stale()) return;
-        const graph: PlotlyHTMLElement = await Plotly.react(el, data, fullLayout, CONFIG);
+        // User text (a visit's condition in a series name …) is shown, never read as Plotly's HTML subset.
+        const graph: PlotlyHTMLElement = await Plotly.react(el, plotlySafeData(data), fullLayout, CONFIG);
         if (stale()) return;
         el.dataset["renderMs"] = (performance.now() - started).toFixed(0);
         labelPlot(el, a11y.current.label, a11y.current.describedBy);
