@@ -41,6 +41,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from gaitcore import steplength
+from gaitcore.conventions import Side
 from gaitcore.pipeline import AnalysisConfig, SessionAnalysis
 from gaitcore.steplength import INFORMATIONAL_FLAGS, StepLength
 from gaitlab.analyses.runner import BodySize, analyze_recording
@@ -55,7 +56,7 @@ ALIGN_RESOLUTION_S = 0.005
 """Grid of the coarse offset search, s."""
 DEFAULT_METHODS = ("best", "paper")
 PROVIDERS = ("cases_tripod", "cases_neura_vicon")
-SIDES = ("left", "right")
+SIDES: tuple[Side, Side] = ("left", "right")
 DEFAULT_DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
 DEFAULT_OUT = Path(__file__).resolve().parent / "out"
 SPLIT_FLAGS: frozenset[str] = getattr(steplength, "SPLIT_FLAGS", frozenset())
@@ -246,9 +247,9 @@ def score_analysis(case: ReferenceCase, analysis: SessionAnalysis) -> dict[str, 
     first = next(iter(s for loc, s in case.recording.sensors.items() if loc in analysis.segments))
     t0 = float(first.time_s[0])  # the analysis' time 0 on the recording's clock
     refs: Mapping[str, SideReference] = {"left": case.left, "right": case.right}
-    keep = {sd: ~in_windows(np.asarray(refs[sd].heel_strikes_s, float), case.exclude_s) for sd in SIDES}
-    est_hs = {sd: np.asarray(analysis.heel_strikes_s[sd], float) + t0 for sd in SIDES}
-    ref_hs = {sd: np.asarray(refs[sd].heel_strikes_s, float)[keep[sd]] for sd in SIDES}
+    keep = {sd: ~in_windows(np.asarray(refs[sd].heel_strikes_s, np.float64), case.exclude_s) for sd in SIDES}
+    est_hs = {sd: np.asarray(analysis.heel_strikes_s[sd], np.float64) + t0 for sd in SIDES}
+    ref_hs = {sd: np.asarray(refs[sd].heel_strikes_s, np.float64)[keep[sd]] for sd in SIDES}
     if case.clock == "shared":
         a = align_offset([est_hs[sd] for sd in SIDES], [ref_hs[sd] for sd in SIDES])
         alignments = {sd: a for sd in SIDES}
@@ -284,9 +285,9 @@ def score_analysis(case: ReferenceCase, analysis: SessionAnalysis) -> dict[str, 
         out["heel_strikes"][sd] = hs
         steps = [s for s in analysis.steps if s.side == sd]
         all_idx = {id(s): k for k, s in enumerate(analysis.steps)}
-        st_t = np.array([s.heel_strike_s for s in steps], float) + t0 + offsets[sd]
-        r_step = np.asarray(ref.step_lengths_m, float)[keep[sd]]
-        r_stride = np.asarray(ref.stride_lengths_m, float)[keep[sd]]
+        st_t = np.array([s.heel_strike_s for s in steps], np.float64) + t0 + offsets[sd]
+        r_step = np.asarray(ref.step_lengths_m, np.float64)[keep[sd]]
+        r_stride = np.asarray(ref.stride_lengths_m, np.float64)[keep[sd]]
         idx, dd = nearest(r_t, st_t)
         e_step, e_stride, rs, rr = [], [], [], []
         flagged = 0
@@ -315,24 +316,24 @@ def score_analysis(case: ReferenceCase, analysis: SessionAnalysis) -> dict[str, 
     out["split"] = {
         "analysis_left_m": m.left.mean,
         "analysis_right_m": m.right.mean,
-        "reference_left_m": _nanmean(np.asarray(case.left.step_lengths_m, float)[keep["left"]]),
-        "reference_right_m": _nanmean(np.asarray(case.right.step_lengths_m, float)[keep["right"]]),
+        "reference_left_m": _nanmean(np.asarray(case.left.step_lengths_m, np.float64)[keep["left"]]),
+        "reference_right_m": _nanmean(np.asarray(case.right.step_lengths_m, np.float64)[keep["right"]]),
         "known": bool(math.isfinite(m.left.mean) and math.isfinite(m.right.mean)),
     }
     out["clock_reported"] = clock_reported(analysis)
     out["tilt"] = {}
     for loc, (t_ref, th_ref) in case.tilt_deg.items():
-        seg = analysis.segments.get(loc)  # type: ignore[call-overload]
+        seg = analysis.segments.get(loc)  # type: ignore[call-overload,unused-ignore]
         if seg is None or seg.predicted:
             continue
-        t_ref = np.asarray(t_ref, float)
+        t_ref = np.asarray(t_ref, np.float64)
         t_an = t_ref - t0
         ok = (t_an >= analysis.time_s[0]) & (t_an <= analysis.time_s[-1]) & ~in_windows(t_ref, case.exclude_s)
-        ok &= np.isfinite(np.asarray(th_ref, float))
+        ok &= np.isfinite(np.asarray(th_ref, np.float64))
         if not ok.any():
             continue
         est = np.interp(t_an[ok], analysis.time_s, np.degrees(seg.tilt_rad))
-        err = _wrap_deg(est - np.asarray(th_ref, float)[ok])
+        err = _wrap_deg(est - np.asarray(th_ref, np.float64)[ok])
         out["tilt"][loc] = {"rmse_deg": float(np.sqrt(np.mean(err**2))), "max_deg": float(np.abs(err).max())}
     out["_pairs"] = {"steps": step_pairs, "strides": stride_pairs}
     return out
@@ -488,7 +489,7 @@ def _jsonable(x: Any) -> Any:
         return {k: _jsonable(v) for k, v in x.items() if k != "_pairs"}
     if isinstance(x, (list, tuple)):
         return [_jsonable(v) for v in x]
-    if isinstance(x, float) and not math.isfinite(x):
+    if isinstance(x, np.float64) and not math.isfinite(x):
         return None
     if isinstance(x, np.generic):
         return _jsonable(x.item())

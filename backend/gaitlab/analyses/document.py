@@ -5,7 +5,9 @@
 
 ``metrics`` is ``SessionMetrics.as_dict()`` plus ``side_consistency`` (:func:`gaitcore.metrics.side_consistency`
 on the steps in the means): when the left and right step lengths exchange their values inside the recording,
-a warning says so and the summary leaves the left/right values and the asymmetry out.
+a warning says so and the summary leaves the left/right values and the asymmetry out; and ``freezing``
+(:func:`freezing_metrics`: the freezing-of-gait episodes, % time frozen, their number, mean and longest duration)
+when the analysis ran the detector.
 """
 
 from __future__ import annotations
@@ -55,6 +57,27 @@ def swap_warning(check: SideConsistency) -> str:
     )
 
 
+def freezing_metrics(analysis: SessionAnalysis) -> dict[str, Any] | None:
+    """The freezing-of-gait part of the metrics (None when the analysis ran without a model)."""
+    fr = analysis.freezing
+    if fr is None:
+        return None
+    durations = [e.duration_s for e in fr.episodes]
+    return {
+        "model_version": fr.model_version,
+        "percent_time_frozen": round(fr.percent_time_frozen, 2),
+        "n_episodes": len(fr.episodes),
+        "mean_duration_s": None if not durations else round(float(np.mean(durations)), 2),
+        "longest_duration_s": None if not durations else round(max(durations), 2),
+        "total_duration_s": round(float(sum(durations)), 2),
+        "n_steps_freezing": sum("freezing" in s.flags for s in analysis.steps),
+        "episodes": [
+            {"start_s": round(e.start_s, 2), "end_s": round(e.end_s, 2), "duration_s": round(e.duration_s, 2)}
+            for e in fr.episodes
+        ],
+    }
+
+
 def analysis_document(analysis: SessionAnalysis, *, trace_rate_hz: float | None = None) -> dict[str, Any]:
     """Build the JSON-ready document of ``analysis`` (traces at ``trace_rate_hz``; None = every sample)."""
     step = 1
@@ -94,6 +117,9 @@ def analysis_document(analysis: SessionAnalysis, *, trace_rate_hz: float | None 
         "side_consistency": sides.as_dict(),
         "clocks": clock_document(analysis),
     }
+    freezing = freezing_metrics(analysis)
+    if freezing is not None:
+        metrics["freezing"] = freezing
     warnings = list(analysis.warnings) + ([swap_warning(sides)] if sides.swapped else [])
     return {
         "version": analysis.algorithm_version,

@@ -116,6 +116,29 @@ class Traces(BaseModel):
     heel_strikes_s: dict[str, list[float | None]] = Field(description="Heel-strike times per side, s")
 
 
+class FreezingEpisodeOut(BaseModel):
+    start_s: float = Field(description="Start from the start of the recording, s", examples=[12.4])
+    end_s: float = Field(description="End, s", examples=[15.1])
+    duration_s: float = Field(description="Duration, s", examples=[2.7])
+
+
+class FreezingOut(BaseModel):
+    """Freezing of gait found from the shank sensors (gaitcore.fog; docs/metrics.md)."""
+
+    model_version: str = Field(description="The detector's model (part of the algorithm version)")
+    percent_time_frozen: float = Field(
+        description="Share of the recording inside an episode, %", examples=[8.5]
+    )
+    n_episodes: int = Field(description="Number of episodes", examples=[3])
+    mean_duration_s: float | None = Field(description="Mean episode duration, s (null: none)", examples=[2.9])
+    longest_duration_s: float | None = Field(description="Longest episode, s (null: none)", examples=[4.2])
+    total_duration_s: float = Field(description="Time inside episodes, s", examples=[8.7])
+    n_steps_freezing: int = Field(
+        description="Steps inside an episode (flagged `freezing`, not in the means)", examples=[6]
+    )
+    episodes: list[FreezingEpisodeOut] = Field(description="The episodes in time order")
+
+
 class AnalysisResult(BaseModel):
     analysis: AnalysisOut
     steps: list[StepOut] = Field(description="The step table")
@@ -123,6 +146,9 @@ class AnalysisResult(BaseModel):
     summary: dict[str, float | None] = Field(description="The scalar metrics trends use")
     warnings: list[str] = Field(description="Findings of import and analysis")
     traces: Traces = Field(description="Chart traces (tilt and bias per segment, heel strikes)")
+    freezing: FreezingOut | None = Field(
+        default=None, description="Freezing-of-gait episodes (null: the analysis ran without the detector)"
+    )
 
 
 class ComparisonRow(BaseModel):

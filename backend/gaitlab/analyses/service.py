@@ -30,6 +30,7 @@ from gaitlab.analyses.schemas import (
     AnalysisResult,
     Comparison,
     ComparisonRow,
+    FreezingOut,
     ReanalysisIn,
     SegmentTraces,
     StepOut,
@@ -227,6 +228,7 @@ def result(session: Session, user: CurrentUser, analysis_id: uuid.UUID) -> dict[
         "metrics": analysis.metrics or {},
         "summary": analysis.summary or {},
         "warnings": analysis.warnings or [],
+        "freezing": (analysis.metrics or {}).get("freezing"),
         "traces": {
             "rate_hz": (time.rate_hz if time is not None and time.rate_hz else 0.0),
             "time_s": [] if time is None else _decode(time),
@@ -373,6 +375,10 @@ def summarize(metrics: Mapping[str, Any]) -> dict[str, float | None]:
         for name in SWAP_HIDDEN:
             out[name] = None
         out["sides_swapped"] = 1.0
+    freezing = metrics.get("freezing")
+    if isinstance(freezing, Mapping):
+        out["percent_time_frozen"] = freezing.get("percent_time_frozen")
+        out["n_freezing_episodes"] = float(freezing.get("n_episodes") or 0)
     return out
 
 
@@ -454,4 +460,5 @@ def result_model(doc: dict[str, Any]) -> AnalysisResult:
             segments={k: SegmentTraces.model_validate(v) for k, v in doc["traces"]["segments"].items()},
             heel_strikes_s=doc["traces"]["heel_strikes_s"],
         ),
+        freezing=None if doc.get("freezing") is None else FreezingOut.model_validate(doc["freezing"]),
     )

@@ -1,0 +1,81 @@
+"""Freezing of gait through the API: the result document, the summary, the steps CSV."""
+
+from __future__ import annotations
+
+import csv
+import io
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import pytest
+from apihelpers import make_visit, upload
+from fastapi.testclient import TestClient
+
+from gaitlab.analyses.fog_model import load_fog_model
+from gaitlab.analyses.service import result_model
+
+FROZEN_TRIAL = (
+    "pt7_visit_0_tbc_walklr_1_trial_2.csv.gz"  # expert labels: 38 % of the trial frozen, 4 episodes
+)
+
+
+def _analysed(api: TestClient, data: bytes, name: str, run_jobs: Callable[[], int]) -> dict[str, Any]:
+    visit = make_visit(api)
+    response = upload(api, visit.visit_id, data, name=name, analyze="true")
+    assert response.status_code == 201, response.text
+    analysis_id = response.json()["analysis"]["id"]
+    assert run_jobs() == 1
+    result = api.get(f"/api/v1/analyses/{analysis_id}/result")
+    assert result.status_code == 200, result.text
+    doc: dict[str, Any] = result.json()
+    doc["csv"] = api.get(f"/api/v1/analyses/{analysis_id}/steps.csv").text
+    return doc
+
+
+def test_a_freezing_trial_reports_its_episodes(
+    api: TestClient, shared_data: Path, run_jobs: Callable[[], int]
+) -> None:
+    data = (shared_data / "pd-fog-apdm" / FROZEN_TRIAL).read_bytes()
+    doc = _analysed(api, data, FROZEN_TRIAL, run_jobs)
+    result_model({k: v for k, v in doc.items() if k != "csv"})  # the documented schema
+    fr = doc["freezing"]
+    model, _ = load_fog_model()
+    assert fr["model_version"] == model.version
+    assert doc["analysis"]["algorithm_version"].endswith("+" + model.version)
+    assert fr["n_episodes"] == len(fr["episodes"]) >= 1
+    durations = [e["duration_s"] for e in fr["episodes"]]
+    assert fr["longest_duration_s"] == pytest.approx(max(durations), abs=0.01)
+    assert fr["mean_duration_s"] == pytest.approx(sum(durations) / len(durations), abs=0.01)
+    for e in fr["episodes"]:
+        assert e["end_s"] - e["start_s"] == pytest.approx(e["duration_s"], abs=0.02)
+    duration_s = doc["traces"]["time_s"][-1]
+    assert fr["percent_time_frozen"] == pytest.approx(100 * fr["total_duration_s"] / duration_s, abs=1.0)
+    assert doc["summary"]["percent_time_frozen"] == fr["percent_time_frozen"]
+    assert doc["summary"]["n_freezing_episodes"] == fr["n_episodes"]
+    # the steps inside an episode carry the flag, in the result and in the CSV, and stay out of the means
+    flagged = [s for s in doc["steps"] if "freezing" in s["flags"]]
+    assert len(flagged) == fr["n_steps_freezing"] >= 1
+    for s in flagged:  # the step (previous heel strike to its own) overlaps an episode
+        start_s = s["heel_strike_s"] - (s["duration_s"] or 0.0)
+        assert any(
+            e["start_s"] <= s["heel_strike_s"] + 0.01 and start_s <= e["end_s"] + 0.01 for e in fr["episodes"]
+        )
+    rows = list(csv.DictReader(io.StringIO(doc["csv"])))
+    assert sum("freezing" in r["flags"].split(";") for r in rows) == len(flagged)
+    assert doc["metrics"]["n_steps_by_flag"]["freezing"] == len(flagged)
+    assert doc["metrics"]["n_steps_included"] <= len(doc["steps"]) - len(flagged)
+
+
+def test_simulated_walking_has_no_freezing(
+    api: TestClient, walk_csv: bytes, run_jobs: Callable[[], int]
+) -> None:
+    doc = _analysed(api, walk_csv, "walk.csv", run_jobs)
+    fr = doc["freezing"]
+    assert fr["n_episodes"] == 0
+    assert fr["episodes"] == []
+    assert fr["percent_time_frozen"] == 0.0
+    assert fr["mean_duration_s"] is None
+    assert fr["longest_duration_s"] is None
+    assert doc["summary"]["percent_time_frozen"] == 0.0
+    assert not any("freezing" in s["flags"] for s in doc["steps"])
