@@ -991,6 +991,8 @@ export interface components {
         /** AnalysisResult */
         AnalysisResult: {
             analysis: components["schemas"]["AnalysisOut"];
+            /** @description Freezing-of-gait episodes (null: the analysis ran without the detector) */
+            freezing?: components["schemas"]["FreezingOut"] | null;
             /**
              * Metrics
              * @description Session metrics (docs/metrics.md)
@@ -1444,6 +1446,79 @@ export interface components {
              * @description The visit it is filed with
              */
             visit_id: string;
+        };
+        /** FreezingEpisodeOut */
+        FreezingEpisodeOut: {
+            /**
+             * Duration S
+             * @description Duration, s
+             * @example 2.7
+             */
+            duration_s: number;
+            /**
+             * End S
+             * @description End, s
+             * @example 15.1
+             */
+            end_s: number;
+            /**
+             * Start S
+             * @description Start from the start of the recording, s
+             * @example 12.4
+             */
+            start_s: number;
+        };
+        /**
+         * FreezingOut
+         * @description Freezing of gait found from the shank sensors (gaitcore.fog; docs/metrics.md).
+         */
+        FreezingOut: {
+            /**
+             * Episodes
+             * @description The episodes in time order
+             */
+            episodes: components["schemas"]["FreezingEpisodeOut"][];
+            /**
+             * Longest Duration S
+             * @description Longest episode, s (null: none)
+             * @example 4.2
+             */
+            longest_duration_s: number | null;
+            /**
+             * Mean Duration S
+             * @description Mean episode duration, s (null: none)
+             * @example 2.9
+             */
+            mean_duration_s: number | null;
+            /**
+             * Model Version
+             * @description The detector's model (part of the algorithm version)
+             */
+            model_version: string;
+            /**
+             * N Episodes
+             * @description Number of episodes
+             * @example 3
+             */
+            n_episodes: number;
+            /**
+             * N Steps Freezing
+             * @description Steps inside an episode (flagged `freezing`, not in the means)
+             * @example 6
+             */
+            n_steps_freezing: number;
+            /**
+             * Percent Time Frozen
+             * @description Share of the recording inside an episode, %
+             * @example 8.5
+             */
+            percent_time_frozen: number;
+            /**
+             * Total Duration S
+             * @description Time inside episodes, s
+             * @example 8.7
+             */
+            total_duration_s: number;
         };
         /** HealthOut */
         HealthOut: {
