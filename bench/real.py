@@ -21,6 +21,10 @@ paper's (``method="paper"``) side by side. Scored per case × configuration × m
   sensors do not share a clock (:func:`clock_reported`: yes / possible / no);
 - tilt RMSE and max against the reference's segment angles where the case has them;
 - one Bland–Altman plot per case (PNG, matplotlib) into ``--out`` (default ``bench/out/``, git-ignored).
+
+A case's ``exclude_s`` windows are read on the reference's clock for the heel strikes and steps and on the
+recording's clock for the tilt (the same clock in the shared-clock cases that carry angles). The
+3-sensor configuration measures the thigh the recording has (the first, ``left``, when it has both).
 """
 
 from __future__ import annotations
