@@ -13,7 +13,9 @@ paper's (``method="paper"``) side by side. Scored per case × configuration × m
 - clock alignment by matching heel strikes (:func:`align_offset`): one offset for both sides when the IMUs
   and the reference share a clock (``clock="shared"``; the heel-strike figures are also given on the raw
   clock, where a common detector latency is not absorbed), one per side otherwise (``"per_side"``);
-- heel-strike recall within ±40 ms and the median offset of the detected strikes, per side;
+- heel-strike recall within ±40 ms and the median offset of the detected strikes, per side (after a
+  per-side alignment that median is ≈ 0 by construction: a constant detector latency is not observable
+  without a common clock; with one offset for both sides it shows each side's latency relative to the mean);
 - per-step and per-side step length and per-side stride length against the reference: MAE, MAPE, bias,
   95 % limits of agreement (:func:`agreement`), over the steps the analysis counts in its means (no flag,
   or informational flags only), matched to the reference's heel strikes within ±0.2 s after alignment;
