@@ -306,5 +306,6 @@ def test_a_condition_in_the_report_charts_is_shown_not_read_as_markup(
     )
     figure = api.get(f"/api/v1/patients/{patient_id}/report").json()["figures"]["step_length_m"]
     trace = figure["data"][0]
-    assert trace["name"] == "&lt;a href=&quot;https://x.example&quot;&gt;OFF&lt;/a&gt; · straight walk"
+    # escaped as Plotly decodes it for display (&lt; &gt; &amp;; it has no &quot;, so quotes stay quotes)
+    assert trace["name"] == '&lt;a href="https://x.example"&gt;OFF&lt;/a&gt; · straight walk'
     assert "<a href" not in trace["hovertext"][0]

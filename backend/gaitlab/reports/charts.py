@@ -19,7 +19,7 @@ def _hover(trend: MetricTrend, visit: TrendVisit, p: TrendPoint) -> str:
     margin = "" if p.uncertainty is None else f" ± {Z_95 * p.uncertainty:.2g}"
     text = (
         # the condition is user text: shown, never read as Plotly's HTML subset
-        f"{visit.visit_at:%Y-%m-%d}<br>{html.escape(visit.condition or '')}<br>{trend.label}: {value}{margin} {trend.unit}"
+        f"{visit.visit_at:%Y-%m-%d}<br>{html.escape(visit.condition or '', quote=False)}<br>{trend.label}: {value}{margin} {trend.unit}"
     )
     if p.n is not None:
         text += f" (n = {p.n})"
@@ -52,7 +52,8 @@ def trend_figure(trend: MetricTrend, visits: dict[uuid.UUID, TrendVisit]) -> go.
                     y=[p.value for p in points],
                     mode="lines+markers" if reliable else "markers",
                     name=html.escape(
-                        series.label if reliable else f"{series.label} — unreliable (too few steps)"
+                        series.label if reliable else f"{series.label} — unreliable (too few steps)",
+                        quote=False,  # Plotly decodes &lt; &gt; &amp; but would show &quot; as it is
                     ),
                     line={"color": color},
                     marker={
