@@ -1,4 +1,5 @@
-"""``audited``: the dependency of every route that touches patient data; it writes the audit entries.
+"""``audited``: the dependency of every route that touches patient data, and of the admin routes (users, API
+clients, settings, the audit trail); it writes the audit entries.
 
 It runs around the endpoint — and around the caller's authentication, which comes after it. On success it
 appends, in the request's transaction (committed with the data), one entry per patient the request
@@ -12,8 +13,12 @@ survives the rollback), with the route, the id in the URL, the client's address 
   with the user of an expired session when the cookie names one), 403 (role, scope, CSRF, TOTP: the caller),
   or a 404 for data that exists in *another* clinic. The entry goes to the clinic of the data the URL names
   (with its patient); a signed-in caller's own clinic gets an entry too (without the other clinic's patient).
-  Anonymous denied entries are bounded per address and overall (:mod:`gaitlab.audit.throttle`).
+  Anonymous entries — these and failed sign-ins (:func:`record_anonymous`) — are bounded per address and
+  overall (:mod:`gaitlab.audit.throttle`).
 * ``failure`` — any other error (a 404 for what does not exist, 409, 422, …), in the caller's clinic.
+
+The status recorded is the one the handlers send (:func:`gaitlab.errors.status_of`: a value the database
+refused is 422, not 500).
 """
 
 from __future__ import annotations

@@ -107,6 +107,8 @@ def _csv_value(value: object) -> Cell:
 @router.get(
     "/export.csv",
     summary="Export the audit trail as CSV (admin)",
+    description="Text cells that a spreadsheet would run as a formula (starting with `=`, `+`, `-`, `@`, tab "
+    "or CR) get a leading `'`; numbers stay numbers (docs/operations.md).",
     response_class=Response,
     responses={200: {"content": {"text/csv": {}}, "description": "One row per entry"}, **_403},
 )

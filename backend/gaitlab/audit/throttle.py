@@ -1,4 +1,5 @@
-"""Bound the audit entries of denied *anonymous* requests, so that nobody can fill the database from outside.
+"""Bound the audit entries of denied *anonymous* requests — failed sign-ins included — so that nobody can fill
+the database from outside.
 
 Every denied request of a signed-in user or an EHR client is itemised (they are accountable, and their
 successful requests are not bounded either). A request denied with no identity (no, expired or forged

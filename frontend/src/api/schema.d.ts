@@ -160,7 +160,10 @@ export interface paths {
             path?: never;
             cookie?: never;
         };
-        /** Export the audit trail as CSV (admin) */
+        /**
+         * Export the audit trail as CSV (admin)
+         * @description Text cells that a spreadsheet would run as a formula (starting with `=`, `+`, `-`, `@`, tab or CR) get a leading `'`; numbers stay numbers (docs/operations.md).
+         */
         get: operations["export_csv_api_v1_audit_export_csv_get"];
         put?: never;
         post?: never;
