@@ -30,6 +30,7 @@ def _analysed(api: TestClient, data: bytes, name: str, run_jobs: Callable[[], in
     assert result.status_code == 200, result.text
     doc: dict[str, Any] = result.json()
     doc["csv"] = api.get(f"/api/v1/analyses/{analysis_id}/steps.csv").text
+    doc["visit_id"] = visit.visit_id
     return doc
 
 
@@ -38,7 +39,7 @@ def test_a_freezing_trial_reports_its_episodes(
 ) -> None:
     data = (shared_data / "pd-fog-apdm" / FROZEN_TRIAL).read_bytes()
     doc = _analysed(api, data, FROZEN_TRIAL, run_jobs)
-    result_model({k: v for k, v in doc.items() if k != "csv"})  # the documented schema
+    result_model({k: v for k, v in doc.items() if k not in ("csv", "visit_id")})  # the documented schema
     fr = doc["freezing"]
     model, _ = load_fog_model()
     assert fr["model_version"] == model.version
@@ -79,3 +80,20 @@ def test_simulated_walking_has_no_freezing(
     assert fr["longest_duration_s"] is None
     assert doc["summary"]["percent_time_frozen"] == 0.0
     assert not any("freezing" in s["flags"] for s in doc["steps"])
+
+
+def test_the_visits_fhir_bundle_carries_the_freezing_observations(
+    api: TestClient, walk_csv: bytes, run_jobs: Callable[[], int]
+) -> None:
+    doc = _analysed(api, walk_csv, "walk.csv", run_jobs)
+    bundle = api.get(f"/api/v1/visits/{doc['visit_id']}/fhir")
+    assert bundle.status_code == 200, bundle.text
+    observations = [
+        e["resource"] for e in bundle.json()["entry"] if e["resource"]["resourceType"] == "Observation"
+    ]
+    by_code = {o["code"]["coding"][-1]["code"]: o for o in observations}
+    assert by_code["freezing-of-gait-time"]["valueQuantity"] == {
+        "value": 0.0, "unit": "%", "system": "http://unitsofmeasure.org", "code": "%"
+    }  # fmt: skip
+    assert by_code["freezing-of-gait-episodes"]["valueQuantity"]["value"] == 0
+    assert "freezing-of-gait-episode-duration" not in by_code  # no episode, no duration

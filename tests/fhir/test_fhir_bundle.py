@@ -217,7 +217,7 @@ def test_every_member_has_our_code_and_a_ucum_unit(
         assert q["system"] == UCUM
         units[key] = q["code"]
     assert units == EXPECTED_UNITS
-    assert {m.ucum for m in METRICS} <= {"m", "/min", "m/s", "%", "{steps}", "s"}
+    assert {m.ucum for m in METRICS} <= {"m", "/min", "m/s", "%", "{steps}", "s", "{episodes}"}
     assert len({m.code for m in METRICS}) == len(METRICS)
 
 
@@ -437,13 +437,59 @@ def test_flatten_session_metrics_reads_real_session_metrics() -> None:
     assert flat["cadence_spm"] == pytest.approx(sm.cadence_spm)
     assert flat["step_length_asymmetry_pct"] == pytest.approx(sm.step_length_asymmetry_pct)
     assert flat["stance_mean_pct"] is None  # no toe-offs given: NaN in the core, None here
-    # every source path of the table exists in as_dict()
+    # every source path of the table exists in as_dict() (the freezing of gait is the analysis document's own
+    # part, gaitlab.analyses.document.freezing_metrics: absent, it is not exported)
     d = sm.as_dict()
+    assert flat["freezing_time_pct"] is None
     for m in METRICS:
+        if m.source[0] == "freezing":
+            continue
         node: Any = d
         for part in m.source:
             assert part in node, m
             node = node[part]
+
+
+def test_freezing_of_gait_is_exported_in_our_code_system_only(
+    patient: FhirPatient, recording: FhirRecording, result: FhirVisitResult
+) -> None:
+    freezing = {
+        "model_version": "fog-test",
+        "percent_time_frozen": 12.345,
+        "n_episodes": 3,
+        "mean_duration_s": 2.47,
+        "longest_duration_s": 4.02,
+        "total_duration_s": 7.4,
+        "n_steps_freezing": 5,
+        "episodes": [],
+    }
+    flat = flatten_session_metrics({"n_steps": 40, "freezing": freezing})
+    bundle = visit_bundle(patient, recording, replace(result, metrics=flat), base_url=BASE_URL)
+    validate(bundle)
+    _, members = panel_and_members(bundle)
+    by_key = {obs_key(o): o for o in members}
+    expected = {
+        "freezing_time_pct": (12.3, "%", "freezing-of-gait-time"),
+        "freezing_episodes": (3, "{episodes}", "freezing-of-gait-episodes"),
+        "freezing_episode_mean_s": (2.5, "s", "freezing-of-gait-episode-duration"),
+        "freezing_episode_longest_s": (4.0, "s", "freezing-of-gait-episode-longest"),
+    }
+    for key, (value, ucum, code) in expected.items():
+        obs = by_key[key]
+        assert obs["valueQuantity"]["value"] == value
+        assert obs["valueQuantity"]["code"] == ucum
+        assert [(c["system"], c["code"]) for c in obs["code"]["coding"]] == [(SYS.gait_metrics, code)]
+    assert isinstance(by_key["freezing_episodes"]["valueQuantity"]["value"], int)
+    # a session without an episode exports 0 % and 0 episodes, and no durations
+    none = {**freezing, "percent_time_frozen": 0.0, "n_episodes": 0, "mean_duration_s": None,
+            "longest_duration_s": None}  # fmt: skip
+    flat = flatten_session_metrics({"n_steps": 40, "freezing": none})
+    _, members = panel_and_members(
+        visit_bundle(patient, recording, replace(result, metrics=flat), base_url=BASE_URL)
+    )
+    keys = {obs_key(o) for o in members}
+    assert {"freezing_time_pct", "freezing_episodes"} <= keys
+    assert not {"freezing_episode_mean_s", "freezing_episode_longest_s"} & keys
 
 
 def test_inputs_are_checked(patient: FhirPatient, recording: FhirRecording, result: FhirVisitResult) -> None:

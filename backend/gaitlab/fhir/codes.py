@@ -3,7 +3,9 @@
 Every metric has a code in GaitLab's own CodeSystem (``{base_url}/fhir/CodeSystem/gait-metrics``), a display
 and a UCUM unit. LOINC is added only where a LOINC term really exists for the quantity: the number of steps
 (55423-8, "Number of steps in unspecified time Pedometer"). No other LOINC code is used: gait speed, step
-length, cadence … have no LOINC term we could verify, and inventing codes would mislead the EHR.
+length, cadence … have no LOINC term we could verify, and inventing codes would mislead the EHR. Nor do the
+freezing-of-gait quantities (% time frozen, episodes and their durations; ``metrics.freezing``): no LOINC or
+SNOMED CT term for them could be verified, so they are in GaitLab's own CodeSystem only.
 
 The flat metric keys (``step_length_mean_m`` …) are derived from :meth:`gaitcore.metrics.SessionMetrics.as_dict`:
 a scalar field keeps its name (``cadence_spm``); a per-side summary ``{quantity}_{unit}`` becomes
@@ -287,6 +289,43 @@ METRICS: Final[tuple[MetricCode, ...]] = (
         "%",
         "%",
         ("gait_asymmetry_pct",),
+        1,
+    ),
+    # freezing of gait (gaitcore.fog): no LOINC or SNOMED CT term for these quantities could be verified
+    _m(
+        "freezing_time_pct",
+        "freezing-of-gait-time",
+        "Freezing of gait, % of recording time",
+        "%",
+        "%",
+        ("freezing", "percent_time_frozen"),
+        1,
+    ),
+    _m(
+        "freezing_episodes",
+        "freezing-of-gait-episodes",
+        "Freezing of gait, number of episodes",
+        "{episodes}",
+        "episodes",
+        ("freezing", "n_episodes"),
+        0,
+    ),
+    _m(
+        "freezing_episode_mean_s",
+        "freezing-of-gait-episode-duration",
+        "Freezing of gait, mean episode duration",
+        "s",
+        "s",
+        ("freezing", "mean_duration_s"),
+        1,
+    ),
+    _m(
+        "freezing_episode_longest_s",
+        "freezing-of-gait-episode-longest",
+        "Freezing of gait, longest episode",
+        "s",
+        "s",
+        ("freezing", "longest_duration_s"),
         1,
     ),
 )
