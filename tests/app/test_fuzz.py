@@ -108,6 +108,11 @@ def _fuzz(
 def test_no_operation_answers_with_a_server_error(
     app: FastAPI, db_session: Session, member: Member, walk_csv: bytes, run_jobs: Callable[[], int]
 ) -> None:
+    # The fuzzer's wrong passwords, codes and client secrets (login, TOTP enrolment, OAuth token) count as
+    # failed sign-ins from one address; the back-off is tested elsewhere and must not refuse the sign-ins here.
+    app.state.settings = app.state.settings.model_copy(
+        update={"login_max_failures_pair": 1_000_000, "login_max_failures_ip": 1_000_000}
+    )
     known = _known_ids(app, member, walk_csv, run_jobs)
     secret = pyotp.random_base32()
     admin = add_user(db_session, member.clinic_id, "admin", totp_secret=secret)
