@@ -396,11 +396,11 @@ def run_case(case: ReferenceCase, methods: Sequence[str] = DEFAULT_METHODS) -> l
 
 
 def _pct(x: float) -> str:
-    return "—" if not math.isfinite(x) else f"{x:5.1f}"
+    return f"{'—':>5}" if not math.isfinite(x) else f"{x:5.1f}"
 
 
 def _cm(x: float) -> str:
-    return "—" if not math.isfinite(x) else f"{100 * x:+5.1f}"
+    return f"{'—':>5}" if not math.isfinite(x) else f"{100 * x:+5.1f}"
 
 
 def print_case(case: ReferenceCase, rows: list[dict[str, Any]]) -> None:
