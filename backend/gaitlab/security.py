@@ -82,15 +82,18 @@ def html_csp(html: str, extra_script_src: str = "") -> str:
 
 
 def origin_of(url: str) -> str:
-    """``scheme://host[:port]`` of a URL, lower case, default ports dropped (how a browser's Origin reads)."""
-    parts = urlsplit(url.strip())
-    scheme, host = parts.scheme.lower(), (parts.hostname or "").lower()
-    if ":" in host:
-        host = f"[{host}]"
+    """``scheme://host[:port]`` of a URL, lower case, default ports dropped (how a browser's Origin reads);
+    "" for anything that is not one (``null``, a bad port or IPv6 literal, no host)."""
     try:
+        parts = urlsplit(url.strip())
         port = parts.port
     except ValueError:
-        port = None
+        return ""
+    scheme, host = parts.scheme.lower(), (parts.hostname or "").lower()
+    if not scheme or not host:
+        return ""
+    if ":" in host:
+        host = f"[{host}]"
     default = {"http": 80, "https": 443}.get(scheme)
     return f"{scheme}://{host}" + ("" if port is None or port == default else f":{port}")
 
@@ -105,11 +108,9 @@ def cross_site_refusal(headers: Mapping[str, str], host: str | None, allowed: It
     token either): the CSRF check alone decides."""
     origin = headers.get("origin")
     if origin is not None:
-        own = {f"http://{host}".lower(), f"https://{host}".lower()} if host else set()
-        seen = origin_of(origin) if origin.strip().lower() != "null" else "null"
-        if seen != "null" and (
-            seen in {origin_of(o) for o in own} or seen in {origin_of(a) for a in allowed}
-        ):
+        own = {origin_of(f"http://{host}"), origin_of(f"https://{host}")} if host else set()
+        seen = origin_of(origin)
+        if seen and (seen in own or seen in {origin_of(a) for a in allowed}):
             return None
         return f"the request comes from the page of another site (Origin {origin[:100]})"
     site = (headers.get("sec-fetch-site") or "").strip().lower()

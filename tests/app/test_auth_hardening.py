@@ -335,6 +335,8 @@ def patients_of(db_session: Session, member: Member) -> Any:
         {"Origin": "https://evil.example"},
         {"Origin": "null"},
         {"Origin": "http://testserver.evil.example"},
+        {"Origin": "http://[testserver"},  # not an origin at all: refused, not a 500
+        {"Origin": "http://testserver:99999"},
         {"Sec-Fetch-Site": "cross-site"},
         {"Sec-Fetch-Site": "same-site"},
     ],

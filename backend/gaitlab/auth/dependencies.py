@@ -42,7 +42,7 @@ SAFE_METHODS = frozenset({"GET", "HEAD", "OPTIONS"})
 
 
 def client_ip(request: Request) -> str:
-    """The peer address (behind a proxy: run uvicorn with ``--proxy-headers --forwarded-allow-ips``)."""
+    """The peer address — or, from a proxy named in TRUSTED_PROXIES, the client it forwards (gaitlab.app)."""
     return request.client.host if request.client else "unknown"
 
 

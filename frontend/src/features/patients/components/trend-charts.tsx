@@ -5,6 +5,7 @@ import { ScatterChart, seriesColor, type ChartPoint } from "@/components/charts"
 import { ErrorMessage } from "@/components/error-message";
 import { Spinner } from "@/components/spinner";
 import { useTrends, type MetricTrend, type TrendsOut } from "../api/patients";
+import { visitDateAxis } from "../date-axis";
 import { mcidBand, primarySeries, reachesMcid, sdErrorBars, sdLabel, smallestMcid, visitDates } from "../trends";
 
 /** The longitudinal charts of the patient page, in this order. */
@@ -53,8 +54,10 @@ function TrendChart({ trend, visitAt }: { trend: MetricTrend; visitAt: ReadonlyM
   );
   const withSd = data.some((trace) => trace.error_y !== undefined);
   const band = mcidBand(primarySeries(trend)?.points.map((p) => p.value) ?? [], smallestMcid(trend));
+  const xaxis = useMemo(() => visitDateAxis(data.flatMap((trace) => trace.x as (string | null)[])), [data]);
   const layout = useMemo<Partial<Layout>>(
     () => ({
+      xaxis,
       shapes: band
         ? [
             {
@@ -73,7 +76,7 @@ function TrendChart({ trend, visitAt }: { trend: MetricTrend; visitAt: ReadonlyM
           ]
         : [],
     }),
-    [band?.lower, band?.upper], // eslint-disable-line react-hooks/exhaustive-deps
+    [band?.lower, band?.upper, xaxis], // eslint-disable-line react-hooks/exhaustive-deps
   );
   const open = useCallback(
     (point: ChartPoint) => {
