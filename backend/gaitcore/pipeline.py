@@ -145,8 +145,8 @@ class AnalysisConfig:
     shank_clocks : {"check", "shared", "separate"}
         Whether the two shank sensors share a clock: ``"check"`` tests it from the gait events
         (:mod:`gaitcore.sync`), ``"separate"`` is what the recording says (separately started sensors), and
-        ``"shared"`` trusts it without the check. Without a common clock every step is flagged
-        ``unsynchronised``.
+        ``"shared"`` trusts it without the check. ``"separate"`` flags every step ``unsynchronised``; the check
+        alone only warns (a strongly asymmetric gait looks the same).
     events : EventConfig
     clocks : ClockCheckConfig
     fog_model : FogModel, optional
@@ -583,7 +583,8 @@ def _check_clocks(
     config: AnalysisConfig,
     warnings: list[str],
 ) -> tuple[ClockCheck | None, bool]:
-    """The shank clock check and whether the steps are ``unsynchronised``; appends its warning."""
+    """The shank clock check and whether the steps are ``unsynchronised`` (the recording says the sensors have
+    no common clock); appends its warning."""
     if config.shank_clocks == "shared":
         return None, False
     check = check_shank_clocks(
@@ -599,15 +600,15 @@ def _check_clocks(
         detail = f"; {check.describe()}" if check.cycles else ""
         warnings.append(f"the shank sensors were recorded without a common clock{detail}: {split_note}")
         return check, True
-    if check.disagree:
+    if check.disagree or check.suspicious:
+        # Not conclusive from the signals alone: the toe-off detector is too coarse for the flight-phase test,
+        # and a strongly asymmetric gait has unequal double supports too (the simulated 15–25 % asymmetric
+        # walks reach 120 ms). A warning, not a verdict; the steps are flagged only when the recording says so.
+        strength = "very probably do" if check.disagree else "may"
         warnings.append(
-            f"the shank sensors do not share a clock: the double supports after the left and the right heel "
-            f"strikes differ by far more than walking does ({check.describe()}): {split_note}"
-        )
-        return check, True
-    if check.suspicious:
-        warnings.append(
-            f"the shank sensors may not share a clock, or the gait is strongly asymmetric: {check.describe()}"
+            f"the shank sensors {strength} not share a clock, or the gait is strongly asymmetric: "
+            f"{check.describe()}; if the sensors were started separately, the left/right step split, step times "
+            "and double support are not to be trusted (each foot's strides are)"
         )
     return check, False
 

@@ -11,7 +11,10 @@ strides still can.
 The offset is estimated as half the difference of the two median double supports, which assumes the two
 double supports are equal in truth (true of healthy gait, approximately of pathological gait). A bias of the
 toe-off detector shifts both double supports alike and cancels in the difference, so the verdict rests on
-the difference, not on the sign of either double support. The estimate is reported, never applied.
+the difference, not on the sign of either double support. The estimate is reported, never applied, and the
+verdict is a warning: a strongly asymmetric gait also makes the double supports unequal (our simulator's
+15–25 % asymmetric walks reach 120 ms), so only the recording's own word (separately started sensors) flags
+the steps.
 """
 
 from __future__ import annotations
@@ -33,10 +36,11 @@ class ClockCheckConfig:
     min_cycles: int = 6
     """Fewer gait cycles with both double supports than this: no verdict."""
     max_lag_s: float = 0.08
-    """An estimated offset beyond this: the clocks disagree. The two double supports would differ by twice
-    this (160 ms), more than a whole double support of normal walking (≈ 100–120 ms); a strongly asymmetric
-    gait differs by a few tens of ms. Set from that physiology, not fitted: the 22 synchronised real walks in
-    ../shared/data (pd-fog-apdm, HuGaDB) stay within 27 ms, the unsynchronised treadmill walk gives 164 ms."""
+    """An estimated offset beyond this: the clocks very probably disagree. The two double supports would differ
+    by twice this (160 ms), more than a whole double support of normal walking (≈ 100–120 ms). Set from that
+    physiology, not fitted: the 22 synchronised real walks in ../shared/data (pd-fog-apdm, HuGaDB) stay within
+    27 ms, the unsynchronised treadmill walk gives 164 ms; three of our simulator's 34 walks (asymmetric and
+    fast ones, where the toe-off detector picks different features on the two legs) reach 94–120 ms."""
     max_double_support_s: float = 0.6
     """Intervals longer than this from a heel strike to the other foot's toe-off are not a double support of
     walking (standing, freezing, a missed event) and are left out."""

@@ -103,23 +103,34 @@ def test_a_simulated_walk_on_one_clock_is_consistent(walk: SimulatedRecording) -
     assert math.isfinite(analysis.metrics.step_length_m.left.mean)
 
 
-@pytest.mark.parametrize("sensors", [2, 4])
-def test_a_right_clock_150_ms_late_is_detected_and_the_split_is_not_reported(
-    walk: SimulatedRecording, sensors: int
-) -> None:
+def test_a_right_clock_150_ms_late_is_found_and_warned_about(walk: SimulatedRecording) -> None:
     lag_s = 0.15
     analysis = analyze_session(
         walk.time_s,
         walk.sample_rate_hz,
         _shift_right(walk, lag_s),
         lengths_of(walk),
-        AnalysisConfig(sensors=sensors),
+        AnalysisConfig(sensors=2),
     )
     check = analysis.clock_check
     assert check is not None
     assert check.disagree is True
     assert check.right_lag_s == pytest.approx(lag_s, abs=0.03)
-    assert any("do not share a clock" in w for w in analysis.warnings)
+    assert any("very probably do not share a clock" in w for w in analysis.warnings)
+    # the signals alone do not flag the steps (a strongly asymmetric gait looks alike): only a warning
+    assert not any("unsynchronised" in s.flags for s in analysis.steps)
+
+
+@pytest.mark.parametrize("sensors", [2, 4])
+def test_without_a_common_clock_the_split_is_not_reported(walk: SimulatedRecording, sensors: int) -> None:
+    analysis = analyze_session(
+        walk.time_s,
+        walk.sample_rate_hz,
+        _shift_right(walk, 0.15),
+        lengths_of(walk),
+        AnalysisConfig(sensors=sensors, shank_clocks="separate"),
+    )
+    assert any("without a common clock" in w for w in analysis.warnings)
     assert all("unsynchronised" in s.flags for s in analysis.steps)
     m = analysis.metrics
     # never a per-side step or a left/right comparison that the data cannot give
@@ -165,7 +176,7 @@ def test_the_treadmill_shanks_without_a_common_clock_give_strides_and_no_split(s
 
     imu = shared_data / "tripod-treadmill" / "Sub_FZ" / "PWS" / "IMU"
     recording = load_recording([imu / "LS.csv.gz", imu / "RS.csv.gz"])
-    # the check on its own, without the recording's word for it: the signals show it
+    # the check on its own, without the recording's word for it: the signals show it (a warning)
     checked = analyze_recording(
         replace(recording, shared_clock=True), BodySize(height_m=1.725), AnalysisConfig(sensors=2)
     )
@@ -173,16 +184,17 @@ def test_the_treadmill_shanks_without_a_common_clock_give_strides_and_no_split(s
     assert check is not None
     assert check.disagree is True
     assert 0.10 < check.right_lag_s < 0.22  # the walkway's contacts give 0.15 s
-    m = checked.metrics
+    assert any("very probably do not share a clock" in w for w in checked.warnings)
+    # as imported (Physilog: one clock per file), the split is not reported, each foot's strides are
+    said = analyze_recording(recording, BodySize(height_m=1.725), AnalysisConfig(sensors=2))
+    assert any("without a common clock" in w for w in said.warnings)
+    m = said.metrics
     assert m.step_length_m.left.n == 0
     assert m.step_length_m.right.n == 0
     # each foot's stride against the walkway's means (125.7 / 125.9 cm): within 6 % today
     for side in (m.stride_length_m.left, m.stride_length_m.right):
         assert side.n > 100
         assert side.mean == pytest.approx(1.258, rel=0.06)
-    said = analyze_recording(recording, BodySize(height_m=1.725), AnalysisConfig(sensors=2))
-    assert any("without a common clock" in w for w in said.warnings)
-    assert said.metrics.step_length_m.left.n == 0
 
 
 @pytest.mark.shared_data

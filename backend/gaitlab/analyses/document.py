@@ -136,14 +136,15 @@ def analysis_document(analysis: SessionAnalysis, *, trace_rate_hz: float | None 
 def clock_document(analysis: SessionAnalysis) -> dict[str, Any]:
     """Whether the shank sensors share a clock (``gaitcore.sync``), as the document reports it.
 
-    ``verdict``: ``"shared"`` (consistent), ``"disagree"`` (they do not), ``"separate"`` (the recording says
-    so), ``"suspicious"`` (possibly not, or a strongly asymmetric gait), ``"unknown"`` (too few cycles) or
+    ``verdict``: ``"separate"`` (the recording says the sensors have no common clock: the steps are flagged),
+    ``"disagree"`` / ``"suspicious"`` (the signals say they very probably / possibly do not, or the gait is
+    strongly asymmetric: a warning), ``"shared"`` (consistent), ``"unknown"`` (too few cycles) or
     ``"not_checked"``.
     """
     check = analysis.clock_check
     if check is None:
         return {"verdict": "not_checked"}
-    separate = any("unsynchronised" in s.flags for s in analysis.steps) and not check.disagree
+    separate = any("unsynchronised" in s.flags for s in analysis.steps)
     verdict = (
         "separate"
         if separate
