@@ -1,51 +1,104 @@
 import { describe, expect, it } from "vitest";
 import type { Schemas } from "@/api/client";
-import { plainSentence } from "./plain-language";
+import { plainSentence, plainSteps, type PlainContext } from "./plain-language";
 
 type TrendPoint = Schemas["TrendPoint"];
+type TrendAnalysis = Schemas["TrendAnalysis"];
 
-function point(value: number, change: number | null, visit: number): TrendPoint {
+function point(value: number, change: number | null, visit: number, more: Partial<TrendPoint> = {}): TrendPoint {
   return {
     analysis_id: `a${String(visit)}`,
     change,
+    change_margin: null,
+    compared_with: change === null ? null : `v${String(visit - 1)}`,
     mcid_level: null,
+    real_change: null,
+    reliable: true,
+    uncertainty: null,
     n: 10,
     sd: null,
     value,
     visit_id: `v${String(visit)}`,
+    ...more,
   };
 }
 
-function trend(metric: string, values: [number, number]): Schemas["MetricTrend"] {
-  const [first, last] = values;
+function trend(metric: string, points: TrendPoint[], mcid = false): Schemas["MetricTrend"] {
   return {
     label: metric,
     metric,
     unit: "",
-    mcid: [],
+    mcid: mcid ? [{ label: "meaningful", value: 0.036, source: "PD" }] : [],
     series: [
       {
-        key: "4 sensors · best",
+        key: "4 sensors · best · medication ON · straight_walk",
+        label: "medication ON · straight walk",
+        condition: "medication ON",
+        test: "straight_walk",
         config: { sensors: 4, thigh: null, method: "best" },
-        points: [point(first, null, 1), point(last, last - first, 2)],
+        points,
       },
     ],
   };
 }
 
+function analysis(id: string, used: number, found: number): TrendAnalysis {
+  return {
+    analysis_id: id,
+    visit_id: "v",
+    config: { sensors: 4, thigh: null, method: "best" },
+    config_label: "",
+    n_steps_found: found,
+    n_steps_used: used,
+    exclusions: [{ flag: "turning", label: "turning", count: found - used }],
+    warnings: [],
+    sides_swapped: false,
+    reliable: true,
+  };
+}
+
+const context: PlainContext = {
+  visitAt: new Map([
+    ["v1", "2026-01-05T10:00:00Z"],
+    ["v2", "2026-02-05T10:00:00Z"],
+  ]),
+  analyses: new Map(),
+};
+
 describe("plainSentence", () => {
-  it("agrees the verb with the subject", () => {
-    expect(plainSentence(trend("step_length_m", [0.6, 0.64]))).toBe(
-      "Your steps were on average 64 cm long at your latest visit, 4.0 cm longer than at the visit before.",
+  it("agrees the verb with the subject and names the condition compared", () => {
+    expect(plainSentence(trend("step_length_m", [point(0.6, null, 1), point(0.64, 0.04, 2)]), context)).toBe(
+      "Your steps were on average 64 cm long at your latest visit (medication ON), 4.0 cm longer than at your last visit in the same condition.",
     );
-    expect(plainSentence(trend("gait_speed_mps", [1.3, 1.2]))).toBe(
-      "Your walking speed was on average 1.20 metres per second at your latest visit, 0.10 m/s slower than at the visit before.",
+    expect(plainSentence(trend("gait_speed_mps", [point(1.3, null, 1), point(1.2, -0.1, 2)]), context)).toBe(
+      "Your walking speed was on average 1.20 metres per second at your latest visit (medication ON), 0.10 m/s slower than at your last visit in the same condition.",
     );
   });
 
   it("calls a change that rounds to nothing 'about the same'", () => {
-    expect(plainSentence(trend("cadence_spm", [110.35, 110.1]))).toBe(
-      "Your step rate was on average 110 steps per minute at your latest visit, about the same as at the visit before.",
+    expect(plainSentence(trend("cadence_spm", [point(110.35, null, 1), point(110.1, -0.25, 2)]), context)).toMatch(
+      /110 steps per minute .*, about the same as at your last visit in the same condition\.$/,
     );
+  });
+
+  it("calls a change real only when the analysis says it exceeds the MCID and the uncertainty", () => {
+    const real = point(0.7, 0.1, 2, { mcid_level: "meaningful", real_change: true, uncertainty: 0.01 });
+    const noisy = point(0.7, 0.1, 2, { mcid_level: "meaningful", real_change: false, uncertainty: 0.08 });
+    expect(plainSentence(trend("step_length_m", [point(0.6, null, 1), real], true), context)).toBe(
+      "Your steps were on average 70 cm long (give or take 2.0 cm) at your latest visit (medication ON), 10.0 cm longer than at your last visit in the same condition. This is a real change, large enough to matter in daily life.",
+    );
+    const sentence = plainSentence(trend("step_length_m", [point(0.6, null, 1), noisy], true), context);
+    expect(sentence).toContain("give or take 15.7 cm");
+    expect(sentence).toContain("The measurement is not precise enough to be sure this is a real change.");
+    expect(sentence).not.toContain("matter in daily life");
+  });
+
+  it("says an unreliable average is not compared, and on how many steps a value rests", () => {
+    const weak = point(0.4, null, 2, { reliable: false });
+    const withSteps = { ...context, analyses: new Map([["a2", analysis("a2", 6, 90)]]) };
+    expect(plainSentence(trend("step_length_m", [point(0.6, null, 1), weak], true), withSteps)).toBe(
+      "Your steps were on average 40 cm long at your latest visit (medication ON). Too few steps could be measured at that visit for a dependable average, so it is not compared with earlier visits. This is based on 6 of your 90 steps; the others were left out, mostly: turning.",
+    );
+    expect(plainSteps(analysis("a", 40, 40))).toBe("This is based on 40 of your 40 steps.");
   });
 });

@@ -1,22 +1,32 @@
 import type { Schemas } from "@/api/client";
 
 type MetricTrend = Schemas["MetricTrend"];
+type TrendPoint = Schemas["TrendPoint"];
+type TrendSeries = Schemas["TrendSeries"];
+type TrendAnalysis = Schemas["TrendAnalysis"];
 
-/** The series with the most values (the one the plain-language sentences talk about). */
-function mainSeries(trend: MetricTrend) {
-  return [...trend.series].sort(
-    (a, b) => b.points.filter((p) => p.value !== null).length - a.points.filter((p) => p.value !== null).length,
-  )[0];
+/** What a sentence needs besides the metric: when each visit took place, what each value rests on. */
+export interface PlainContext {
+  visitAt: ReadonlyMap<string, string>;
+  analyses: ReadonlyMap<string, TrendAnalysis>;
 }
 
 const WORDS: Record<
   string,
-  { name: string; verb: "was" | "were"; unit: (v: number) => string; more: string; less: string }
+  {
+    name: string;
+    verb: "was" | "were";
+    unit: (v: number) => string;
+    size: (v: number) => string;
+    more: string;
+    less: string;
+  }
 > = {
   step_length_m: {
     name: "Your steps",
     verb: "were",
     unit: (v) => `${(v * 100).toFixed(0)} cm long`,
+    size: (v) => `${Math.abs(v * 100).toFixed(1)} cm`,
     more: "longer",
     less: "shorter",
   },
@@ -24,6 +34,7 @@ const WORDS: Record<
     name: "Your walking speed",
     verb: "was",
     unit: (v) => `${v.toFixed(2)} metres per second`,
+    size: (v) => `${Math.abs(v).toFixed(2)} m/s`,
     more: "faster",
     less: "slower",
   },
@@ -31,37 +42,67 @@ const WORDS: Record<
     name: "Your step rate",
     verb: "was",
     unit: (v) => `${v.toFixed(0)} steps per minute`,
+    size: (v) => `${Math.abs(v).toFixed(0)} steps per minute`,
     more: "quicker",
     less: "slower",
   },
 };
 
-/** One plain sentence per metric for the patient, e.g. "Your steps were 58 cm long … 4 cm longer …". */
-export function plainSentence(trend: MetricTrend): string | undefined {
+/** The newest point with a value over every series (the patient's latest visit), and its series. */
+function latest(trend: MetricTrend, visitAt: ReadonlyMap<string, string>): [TrendSeries, TrendPoint] | undefined {
+  let found: [TrendSeries, TrendPoint] | undefined;
+  for (const series of trend.series) {
+    for (const p of series.points) {
+      if (p.value === null) continue;
+      const at = visitAt.get(p.visit_id) ?? "";
+      if (!found || at >= (visitAt.get(found[1].visit_id) ?? "")) found = [series, p];
+    }
+  }
+  return found;
+}
+
+/** "35 of your 116 steps; the others were left out, mostly while turning." */
+export function plainSteps(a: TrendAnalysis | undefined): string {
+  if (a?.n_steps_used == null || a.n_steps_found === null) return "";
+  const main = a.exclusions[0];
+  const why = main && a.n_steps_used < a.n_steps_found ? `; the others were left out, mostly: ${main.label}` : "";
+  return `This is based on ${String(a.n_steps_used)} of your ${String(a.n_steps_found)} steps${why}.`;
+}
+
+/**
+ * One plain sentence per metric for the patient, e.g. "Your steps were on average 64 cm long (give or take
+ * 2 cm) at your latest visit (medication ON), 4.0 cm longer than at your last visit in the same condition."
+ * A change is only judged between visits of the same condition; it is called real only when the analysis
+ * says it exceeds both the clinically important difference and the measurement's uncertainty.
+ */
+export function plainSentence(trend: MetricTrend, context: PlainContext): string | undefined {
   const words = WORDS[trend.metric];
-  const series = mainSeries(trend);
-  if (!words || !series) return undefined;
-  const values = series.points.filter((p) => p.value !== null);
-  const last = values[values.length - 1];
-  if (last?.value == null) return undefined;
-  const now = `${words.name} ${words.verb} on average ${words.unit(last.value)} at your latest visit`;
-  const previous = values[values.length - 2];
-  if (previous?.value == null || last.change === null) return `${now}.`;
-  const change = last.change;
-  const direction = change >= 0 ? words.more : words.less;
-  const size =
-    trend.metric === "step_length_m"
-      ? `${Math.abs(change * 100).toFixed(1)} cm`
-      : trend.metric === "gait_speed_mps"
-        ? `${Math.abs(change).toFixed(2)} m/s`
-        : `${Math.abs(change).toFixed(0)} steps per minute`;
+  const found = latest(trend, context.visitAt);
+  if (!words || !found) return undefined;
+  const [series, last] = found;
+  const value = last.value ?? 0;
+  const margin = last.uncertainty === null ? "" : ` (give or take ${words.size(1.96 * last.uncertainty)})`;
+  const condition = series.condition ? ` (${series.condition})` : "";
+  const now = `${words.name} ${words.verb} on average ${words.unit(value)}${margin} at your latest visit${condition}`;
+  const steps = plainSteps(context.analyses.get(last.analysis_id));
+  const tail = steps ? ` ${steps}` : "";
+  if (!last.reliable) {
+    return `${now}. Too few steps could be measured at that visit for a dependable average, so it is not compared with earlier visits.${tail}`;
+  }
+  if (last.change === null) return `${now}.${tail}`;
+  const size = words.size(last.change);
+  const direction = last.change >= 0 ? words.more : words.less;
   // a change that rounds to nothing is not "0 steps per minute slower"
   const same = /^0(\.0+)? /.test(size);
-  const matters = trend.mcid.length === 0
-    ? ""
-    : last.mcid_level !== null
-      ? " This change is large enough to matter in daily life."
-      : " This change is small: within the normal variation from one visit to the next.";
-  if (same) return `${now}, about the same as at the visit before.${matters}`;
-  return `${now}, ${size} ${direction} than at the visit before.${matters}`;
+  const against = "your last visit in the same condition";
+  const matters =
+    trend.mcid.length === 0
+      ? ""
+      : last.real_change === true
+        ? " This is a real change, large enough to matter in daily life."
+        : last.mcid_level !== null
+          ? " The measurement is not precise enough to be sure this is a real change."
+          : " This change is small: within the normal variation from one visit to the next.";
+  if (same) return `${now}, about the same as at ${against}.${matters}${tail}`;
+  return `${now}, ${size} ${direction} than at ${against}.${matters}${tail}`;
 }

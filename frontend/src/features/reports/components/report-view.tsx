@@ -1,38 +1,34 @@
 import type { PlotData } from "plotly.js-dist-min";
 import { useMemo, useState } from "react";
-import { ScatterChart, seriesColor } from "@/components/charts";
+import { ScatterChart } from "@/components/charts";
 import { ErrorMessage } from "@/components/error-message";
 import { Spinner } from "@/components/spinner";
 import type { Schemas } from "@/api/client";
-import { fmt, formatDate, formatDateTime } from "@/lib/format";
-import { useReport, type Report } from "../api/report";
-import { reachesMcid, visitDates } from "@/features/patients/trends";
-import { plainSentence } from "../plain-language";
+import { formatDate, formatDateTime } from "@/lib/format";
+import { testLabel } from "@/features/patients/components/visits";
+import { trendTraces } from "@/features/patients/trend-traces";
+import { analysisIndex, visitDates } from "@/features/patients/trends";
+import { useReport, type Report, type ReportTable } from "../api/report";
+import { plainSentence, type PlainContext } from "../plain-language";
 
 type MetricTrend = Schemas["MetricTrend"];
+type TrendAnalysis = Schemas["TrendAnalysis"];
 
-function ReportChart({ trend, visitAt }: { trend: MetricTrend; visitAt: ReadonlyMap<string, string> }) {
-  const data = useMemo<PlotData[]>(
-    () =>
-      trend.series.map((s, i) => ({
-        mode: "lines+markers",
-        name: s.key,
-        x: s.points.map((p) => visitAt.get(p.visit_id) ?? null),
-        y: s.points.map((p) => p.value),
-        line: { color: seriesColor(i) },
-        marker: {
-          color: seriesColor(i),
-          symbol: s.points.map((p) => (reachesMcid(p) ? "star" : "circle")),
-          size: s.points.map((p) => (reachesMcid(p) ? 13 : 8)),
-        },
-      })),
-    [trend, visitAt],
-  );
+function ReportChart({
+  trend,
+  visitAt,
+  analyses,
+}: {
+  trend: MetricTrend;
+  visitAt: ReadonlyMap<string, string>;
+  analyses: ReadonlyMap<string, TrendAnalysis>;
+}) {
+  const data = useMemo<PlotData[]>(() => trendTraces(trend, visitAt, analyses), [trend, visitAt, analyses]);
   return (
     <ScatterChart
       name={`report-${trend.metric}`}
       label={`${trend.label} per visit`}
-      description="One point per visit and configuration; ★ marks a change from the previous visit that reaches the minimal clinically important difference."
+      description="One line per condition and test, ± the 95 % margin of each visit's value; ★ marks a real change from the previous visit of the same condition (it reaches the minimal clinically important difference and exceeds the measurement uncertainty); hollow grey markers: too few steps for a reliable mean."
       data={data}
       xTitle="visit date (date)"
       yTitle={`${trend.label.toLowerCase()} (${trend.unit})`}
@@ -42,34 +38,86 @@ function ReportChart({ trend, visitAt }: { trend: MetricTrend; visitAt: Readonly
   );
 }
 
-function PatientVersion({ report }: { report: Report }) {
+function useContext(report: Report): PlainContext {
   const visitAt = useMemo(() => visitDates(report.trends), [report.trends]);
-  const sentences = report.trends.metrics.map(plainSentence).filter((s): s is string => s !== undefined);
+  const analyses = useMemo(() => analysisIndex(report.trends), [report.trends]);
+  return { visitAt, analyses };
+}
+
+function PatientVersion({ report }: { report: Report }) {
+  const context = useContext(report);
+  const sentences = report.trends.metrics
+    .map((m) => plainSentence(m, context))
+    .filter((s): s is string => s !== undefined);
   const step = report.trends.metrics.find((m) => m.metric === "step_length_m");
+  const caveats = report.trends.analyses.some((a) => a.warnings.length > 0 || a.sides_swapped === true);
   return (
     <article className="report report--patient" aria-labelledby="report-patient-title">
       <h2 id="report-patient-title">Your walking, visit by visit</h2>
       <p>
         At each visit small sensors on your legs measured how you walk. This page sums up what they found for{" "}
-        {report.visits.length} visit{report.visits.length === 1 ? "" : "s"}.
+        {report.visits.length} visit{report.visits.length === 1 ? "" : "s"}. Visits are only compared with visits
+        in the same condition (for example with or without your medication).
       </p>
       {sentences.length === 0 ? (
         <p>No measurement has been analysed yet.</p>
       ) : (
-        <ul className="plain-list">
+        <ul className="plain-list" data-testid="plain-sentences">
           {sentences.map((s) => (
             <li key={s}>{s}</li>
           ))}
         </ul>
       )}
-      {step && step.series.length > 0 && <ReportChart trend={step} visitAt={visitAt} />}
+      {caveats && (
+        <p data-testid="plain-caveat">
+          Some of the measurements had technical problems (listed in the clinician version); your care team takes
+          them into account.
+        </p>
+      )}
+      {step && step.series.length > 0 && (
+        <ReportChart trend={step} visitAt={context.visitAt} analyses={context.analyses} />
+      )}
       <p className="muted">Talk to your care team about what these results mean for you.</p>
     </article>
   );
 }
 
+/** A table built by the back end (the server-rendered report shows the same one). */
+function Table({ table, caption, name }: { table: ReportTable; caption: string; name: string }) {
+  return (
+    <div className="table-wrap">
+      <table className="table table--compact" data-testid={name}>
+        <caption>{caption}</caption>
+        <thead>
+          <tr>
+            {table.columns.map((c) => (
+              <th scope="col" key={c}>
+                {c}
+              </th>
+            ))}
+          </tr>
+        </thead>
+        <tbody>
+          {table.rows.map((row, i) => (
+            <tr
+              key={`${row.analysis_id}-${String(i)}`}
+              className={row.unreliable ? "row--unreliable" : row.real_change ? "row--real" : undefined}
+            >
+              {row.cells.map((cell, j) => (
+                <td key={table.columns[j] ?? j}>{cell}</td>
+              ))}
+            </tr>
+          ))}
+        </tbody>
+      </table>
+    </div>
+  );
+}
+
 function ClinicianVersion({ report }: { report: Report }) {
-  const visitAt = useMemo(() => visitDates(report.trends), [report.trends]);
+  const context = useContext(report);
+  const { tables } = report;
+  const charted = report.trends.metrics.filter((m) => m.metric in report.figures);
   return (
     <article className="report report--clinician" aria-labelledby="report-clinician-title">
       <h2 id="report-clinician-title">Clinician report</h2>
@@ -88,7 +136,7 @@ function ClinicianVersion({ report }: { report: Report }) {
             {report.visits.map((v) => (
               <tr key={v.id}>
                 <td>{formatDateTime(v.visit_at)}</td>
-                <td>{v.test}</td>
+                <td>{testLabel(v.test)}</td>
                 <td>{v.condition ?? ""}</td>
                 <td>{v.notes ?? ""}</td>
               </tr>
@@ -96,7 +144,20 @@ function ClinicianVersion({ report }: { report: Report }) {
           </tbody>
         </table>
       </div>
-      {report.trends.metrics.map((trend) => (
+      <h3>Results per visit</h3>
+      <Table table={tables.visits} caption="Results per visit" name="report-results" />
+      <h3>Changes between visits of the same condition</h3>
+      {tables.changes.rows.length > 0 ? (
+        <Table table={tables.changes} caption="Changes" name="report-changes" />
+      ) : (
+        <p className="muted">No two comparable visits yet.</p>
+      )}
+      <ul className="muted">
+        {tables.notes.map((n) => (
+          <li key={n}>{n}</li>
+        ))}
+      </ul>
+      {charted.map((trend) => (
         <section key={trend.metric} className="report__metric">
           <h3>
             {trend.label} ({trend.unit})
@@ -110,35 +171,7 @@ function ClinicianVersion({ report }: { report: Report }) {
           {trend.series.length === 0 ? (
             <p className="muted">No values.</p>
           ) : (
-            <>
-              <ReportChart trend={trend} visitAt={visitAt} />
-              <div className="table-wrap">
-                <table className="table table--compact">
-                  <thead>
-                    <tr>
-                      <th scope="col">Configuration</th>
-                      <th scope="col">Visit</th>
-                      <th scope="col">Value</th>
-                      <th scope="col">Change</th>
-                      <th scope="col">MCID reached</th>
-                    </tr>
-                  </thead>
-                  <tbody>
-                    {trend.series.flatMap((s) =>
-                      s.points.map((p) => (
-                        <tr key={`${s.key}-${p.visit_id}`}>
-                          <td>{s.key}</td>
-                          <td>{formatDate(visitAt.get(p.visit_id) ?? "")}</td>
-                          <td>{fmt(p.value, 3)}</td>
-                          <td>{p.change === null ? "–" : `${p.change >= 0 ? "+" : ""}${fmt(p.change, 3)}`}</td>
-                          <td>{p.mcid_level ?? (trend.mcid.length ? "no" : "–")}</td>
-                        </tr>
-                      )),
-                    )}
-                  </tbody>
-                </table>
-              </div>
-            </>
+            <ReportChart trend={trend} visitAt={context.visitAt} analyses={context.analyses} />
           )}
         </section>
       ))}
