@@ -105,6 +105,15 @@ def test_reenrolment_needs_the_password_and_a_current_code(
         other.headers["X-CSRF-Token"] = other.cookies["gaitlab_csrf"]
         confirmed = other.post("/api/v1/auth/totp/confirm", json={"code": _code(new_secret)})
         assert confirmed.status_code == 204, confirmed.text
+    audited = db_session.execute(
+        select(AuditEvent.action, AuditEvent.outcome, AuditEvent.status_code).where(
+            AuditEvent.actor_id == str(admin.user_id), AuditEvent.action.in_(("totp_enrol", "totp_confirm"))
+        )
+    ).all()
+    assert sorted(audited) == sorted(
+        [("totp_enrol", "failure", 403)] * 3
+        + [("totp_enrol", "success", 200), ("totp_confirm", "success", 204)]
+    )
     _next_step(db_session, admin)
     with TestClient(app, client=("198.51.100.62", 5000)) as later:
         assert (

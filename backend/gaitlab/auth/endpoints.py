@@ -167,6 +167,7 @@ def _totp_attempt(
     user: CurrentUser,
     action: str,
     call: Callable[[], T],
+    success_status: int = 200,
 ) -> T:
     """Run a TOTP enrolment step under the sign-in back-off of (e-mail, address): a wrong password or code
     counts as a failed sign-in (so a session cannot be used to guess them); audited either way (a refusal in
@@ -201,7 +202,7 @@ def _totp_attempt(
         action=action,
         resource=resource,
         outcome="success",
-        status_code=200,
+        status_code=success_status,
         source_ip=ip,
     )
     return result
@@ -267,5 +268,5 @@ def confirm_totp(
     def confirm() -> None:
         service.confirm_totp_enrolment(account, body.code)
 
-    _totp_attempt(request, session, settings, units, user, "totp_confirm", confirm)
+    _totp_attempt(request, session, settings, units, user, "totp_confirm", confirm, success_status=204)
     return Response(status_code=status.HTTP_204_NO_CONTENT)
