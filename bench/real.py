@@ -75,7 +75,8 @@ in the stride scores, never in the step-length ones (an estimator without them: 
 
 @dataclass(frozen=True)
 class Alignment:
-    """The offset found by :func:`align_offset`: ``reference time ≈ analysis time + offset_s``."""
+    """The offset found by :func:`align_offset`: ``reference time ≈ estimate + offset_s`` (in :func:`score_analysis`
+    the estimates are on the recording's clock)."""
 
     offset_s: float
     matched: int

@@ -23,8 +23,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
 import cases_tripod
 import real
 from gaitcore.steplength import StepLength
+from gaitlab.recordings import Recording, SensorStream
 from gaitlab.recordings.model import CLOCKS_NOT_SYNCHRONISED
-from real_cases import ReferenceCase
+from real_cases import ReferenceCase, SideReference
 
 SIDES = ("left", "right")
 
@@ -131,6 +132,69 @@ def test_clock_reported_levels() -> None:
     assert real.clock_reported(analysis(None, "the shank sensors may not share a clock")) == "possible"
 
 
+def test_score_analysis_of_a_known_analysis() -> None:
+    """A hand-made analysis against a hand-made reference: offsets, exclusions, flags and errors as built."""
+    n = 20
+    ref_hs = {"left": 10.0 + 1.2 * np.arange(n), "right": 10.6 + 1.2 * np.arange(n)}
+    side_ref = {
+        sd: SideReference(ref_hs[sd], np.full(n, 1.2), np.full(n, 0.6)) for sd in SIDES
+    }  # strides 1.2 m, steps 0.6 m
+    t_rec0 = 100.0  # the recording's clock at the analysis' time 0; reference clock = recording clock + 5 s
+    lag = {"left": 0.0, "right": 0.1}  # the right sensor's clock runs 0.1 s behind the left
+    err = {"left": 0.03, "right": -0.06}  # each step this much too long, each stride twice that
+    steps = []
+    for k in range(n):
+        for sd in SIDES:
+            t = float(ref_hs[sd][k]) - 5.0 - t_rec0 + lag[sd]
+            flags = ("turning",) if (sd == "left" and k == 7) else ()
+            steps.append(_step(sd, t, 0.6 + err[sd], stride=1.2 + 2 * err[sd], flags=flags))
+    steps.sort(key=lambda s: s.heel_strike_s)
+    stream = SensorStream(
+        "left_shank",
+        t_rec0 + np.arange(3000) / 100.0,
+        np.zeros((3000, 3)),
+        np.zeros((3000, 3)),
+        100.0,
+        np.zeros(3000, bool),
+    )
+    recording = Recording("canonical", (), 100.0, {"left_shank": stream, "right_shank": stream})
+    case = ReferenceCase(
+        name="known",
+        recording=recording,
+        height_m=1.7,
+        configurations=("2",),
+        left=side_ref["left"],
+        right=side_ref["right"],
+        clock="per_side",
+        exclude_s=((ref_hs["right"][3] - 0.1, ref_hs["right"][3] + 0.1),),  # one right strike kept out
+    )
+    nan_summary = SimpleNamespace(mean=math.nan)
+    analysis: Any = SimpleNamespace(
+        segments={"left_shank": None, "right_shank": None},
+        heel_strikes_s={sd: np.array([s.heel_strike_s for s in steps if s.side == sd]) for sd in SIDES},
+        steps=tuple(steps),
+        metrics=SimpleNamespace(step_length_m=SimpleNamespace(left=nan_summary, right=nan_summary)),
+        warnings=(),
+        clock_check=SimpleNamespace(disagree=True, suspicious=False),
+        time_s=np.arange(3000) / 100.0,
+    )
+    row = real.score_analysis(case, analysis)
+    # Offsets are reference − recording clock: 5 s, and 0.1 s less for the right sensor's lagging clock.
+    assert row["offset_s"]["left"] == pytest.approx(5.0, abs=1e-6)
+    assert row["offset_s"]["right"] == pytest.approx(5.0 - 0.1, abs=1e-6)
+    assert row["heel_strikes"]["left"]["aligned"]["recall_pct"] == 100.0
+    assert row["heel_strikes"]["right"]["n_reference"] == n - 1
+    assert row["strides"]["left"]["n"] == n - 1  # the turning step is out
+    assert row["strides"]["left"]["n_flagged"] == 1
+    assert row["strides"]["right"]["n"] == n - 1  # the excluded strike is out
+    assert row["strides"]["left"]["bias_pct"] == pytest.approx(100 * 0.06 / 1.2)
+    assert row["strides"]["right"]["bias_pct"] == pytest.approx(-100 * 0.12 / 1.2)
+    assert row["strides"]["right"]["mape_pct"] == pytest.approx(10.0)
+    assert row["steps"]["both"]["mae_m"] == pytest.approx((19 * 0.03 + 19 * 0.06) / 38)
+    assert row["split"]["known"] is False
+    assert row["clock_reported"] == "yes"
+
+
 # ------------------------------------------------------------------------------ the treadmill, for real
 
 
@@ -216,7 +280,9 @@ def test_treadmill_missing_clock_reported_and_no_step_split(
 def test_treadmill_missing_clock_found_from_the_signals(
     treadmill: tuple[ReferenceCase, dict[str, Any]],
 ) -> None:
-    """Without the importer's flag (the same files converted, say, to canonical CSV) the analysis must find it."""
+    """Without the importer's flag (the same files converted, say, to canonical CSV) the analysis must still say
+    the clocks disagree (whether it then withholds the split is the estimator's decision: the check alone
+    cannot tell separate clocks from a strongly asymmetric gait)."""
     case, _ = treadmill
     unflagged = dataclasses.replace(
         case,
@@ -225,4 +291,3 @@ def test_treadmill_missing_clock_found_from_the_signals(
     (row,) = real.run_case(unflagged, methods=("best",))
     assert "error" not in row
     assert row["clock_reported"] == "yes"
-    assert not row["split"]["known"]
