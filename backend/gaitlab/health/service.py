@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+from functools import cache
 
 from sqlalchemy import Engine, text
 from sqlalchemy.exc import SQLAlchemyError
@@ -14,9 +15,16 @@ from gaitlab.platform.migrations import current_revision, head_revision
 log = logging.getLogger(__name__)
 
 
+@cache
+def _shipped_head() -> str | None:
+    """The migration head this process ships, read once: parsing every migration file costs ≈ 50 ms of CPU,
+    which each health probe paid (and, during a flood, waited for a core to pay)."""
+    return head_revision()
+
+
 def check_health(engine: Engine) -> HealthOut:
     """Probe the database and compare its migration with the shipped head."""
-    head = head_revision()
+    head = _shipped_head()
     reachable = False
     current: str | None = None
     try:
