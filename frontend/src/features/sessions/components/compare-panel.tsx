@@ -31,6 +31,28 @@ const METRIC_LABELS: Record<string, string> = {
 };
 
 /**
+ * One line on the paper's method: it is the published reference method, and how far its step length is from
+ * the default method's on this recording (same configuration when there is one). Undefined without both.
+ */
+export function paperNote(
+  analyses: readonly Pick<Analysis, "id" | "sensors" | "thigh" | "method">[],
+  stepLength: Readonly<Record<string, number | null | undefined>> | undefined,
+  shownId?: string,
+): string | undefined {
+  const papers = analyses.filter((a) => a.method === "paper");
+  const paper = papers.find((a) => a.id === shownId) ?? papers[0];
+  if (!paper || !stepLength) return undefined;
+  const defaults = analyses.filter((a) => a.method === "best");
+  const best = defaults.find((a) => a.sensors === paper.sensors && a.thigh === paper.thigh) ?? defaults[0];
+  const p = stepLength[paper.id];
+  const b = best ? stepLength[best.id] : undefined;
+  const reference = "The paper's method is the published reference method (Nouriani, McGovern & Rajamani)";
+  if (p == null || b == null) return `${reference}; the default method is more accurate (docs/observer.md).`;
+  const diff = p - b;
+  return `${reference}: on this recording its step length is ${p.toFixed(2)} m, ${Math.abs(diff).toFixed(2)} m ${diff < 0 ? "shorter" : "longer"} than the default method's ${b.toFixed(2)} m. Trends and reports show the method chosen in the clinic's settings (the default method unless changed).`;
+}
+
+/**
  * Toggle between the 2-, 3- and 4-sensor results and the paper's method against the default, on the same
  * recording: open an existing analysis, or queue the missing one (re-analysis), then compare side by side.
  */
@@ -44,6 +66,11 @@ export function ComparePanel({ analysis }: { analysis: Analysis }) {
   const doneIds = (analyses.data?.items ?? []).filter((a) => a.status === "done").map((a) => a.id);
   const comparison = useComparison(analysis.recording_id, doneIds);
   const columns = comparison.data?.analyses ?? [];
+  const note = paperNote(
+    columns.length ? columns : [analysis],
+    comparison.data?.rows.find((r) => r.metric === "step_length_m")?.values,
+    analysis.id,
+  );
 
   return (
     <section className="card" aria-labelledby={`${id}-title`}>
@@ -119,6 +146,11 @@ export function ComparePanel({ analysis }: { analysis: Analysis }) {
         </table>
       </div>
       {reanalyze.isError && <ErrorMessage error={reanalyze.error} title="Could not queue the analysis" />}
+      {note && (
+        <p className="notice" role="note" data-testid="paper-note">
+          {note}
+        </p>
+      )}
       {comparison.data && columns.length > 1 && (
         <div className="table-wrap">
           <table className="table table--compact">
