@@ -3,6 +3,7 @@ import { useId, useMemo, useState } from "react";
 import { FLAG_COLOR, LineChart, ScatterChart, SEGMENT_COLORS, SIDE_COLORS } from "@/components/charts";
 import type { AnalysisResult, Step } from "../api/sessions";
 import { describeFlags, isExcluded } from "../flags";
+import { type Freezing, freezingLayout } from "./freezing";
 
 type Traces = AnalysisResult["traces"];
 
@@ -58,15 +59,17 @@ export function tiltTraces(traces: Traces): PlotData[] {
   return data;
 }
 
-export function TiltChart({ traces }: { traces: Traces }) {
+export function TiltChart({ traces, freezing }: { traces: Traces; freezing?: Freezing | null | undefined }) {
   const data = useMemo(() => tiltTraces(traces), [traces]);
+  const layout = useMemo(() => freezingLayout(freezing), [freezing]);
   const segments = orderedSegments(traces);
   return (
     <LineChart
       name="tilt"
       label={`Segment tilt over time (${String(segments.length)} segments, heel strikes marked)`}
-      description="Tilt of each segment from the vertical, positive when the lower end is forward. Triangles mark heel strikes (▲ left, ▼ right). A dashed line is a thigh predicted by the 3-sensor configuration."
+      description="Tilt of each segment from the vertical, positive when the lower end is forward. Triangles mark heel strikes (▲ left, ▼ right). A dashed line is a thigh predicted by the 3-sensor configuration. Shaded bands are freezing-of-gait episodes."
       data={data}
+      layout={layout}
       xTitle="time (s)"
       yTitle="tilt (°)"
       height={380}
@@ -152,14 +155,24 @@ export function stepTraces(steps: readonly Step[], excludedFlags?: ReadonlySet<s
   });
 }
 
-export function StepLengthChart({ steps, excludedFlags }: { steps: readonly Step[]; excludedFlags?: ReadonlySet<string> | undefined }) {
+export function StepLengthChart({
+  steps,
+  excludedFlags,
+  freezing,
+}: {
+  steps: readonly Step[];
+  excludedFlags?: ReadonlySet<string> | undefined;
+  freezing?: Freezing | null | undefined;
+}) {
   const data = useMemo(() => stepTraces(steps, excludedFlags), [steps, excludedFlags]);
+  const layout = useMemo(() => freezingLayout(freezing), [freezing]);
   return (
     <ScatterChart
       name="steps"
       label={`Step length per step, left and right (${String(steps.length)} steps)`}
-      description="● left, ■ right; a red ✕ is a flagged step kept out of the means (see the flags below). The table of steps below lists every value."
+      description="● left, ■ right; a red ✕ is a flagged step kept out of the means (see the flags below). Shaded bands are freezing-of-gait episodes. The table of steps below lists every value."
       data={data}
+      layout={layout}
       xTitle="heel strike time (s)"
       yTitle="step length (m)"
       height={320}

@@ -8,7 +8,9 @@ import { SettingsView } from "./settings-view";
 const SELF = "0b5f9c5e-8a43-4d3a-9a57-0d4f9e6c1a11";
 const OTHER = "1c6f9c5e-8a43-4d3a-9a57-0d4f9e6c1a22";
 const CLIENT = "2d7f9c5e-8a43-4d3a-9a57-0d4f9e6c1a33";
-const user = (id: string, email: string, over: Record<string, unknown> = {}) => ({
+type UserRow = Record<string, unknown> & { id: string; email: string };
+type ClientRow = Record<string, unknown> & { id: string };
+const user = (id: string, email: string, over: Record<string, unknown> = {}): UserRow => ({
   id,
   email,
   display_name: email.split("@")[0],
@@ -19,7 +21,7 @@ const user = (id: string, email: string, over: Record<string, unknown> = {}) => 
   created_at: "2026-03-01T10:00:00+00:00",
   ...over,
 });
-const client = {
+const client: ClientRow = {
   id: CLIENT,
   client_id: "gl_abc",
   name: "Hospital EHR",
