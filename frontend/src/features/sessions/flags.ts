@@ -12,6 +12,7 @@ export const FLAG_EXPLANATIONS: Record<string, string> = {
   backward: "a backward step",
   unsynchronised:
     "the shank sensors do not share a clock: the foot's strides hold, the left/right step split is not known",
+  freezing: "inside a freezing-of-gait episode: trembling or shuffling in place, not a step of walking",
 };
 
 /** Flags that do not keep a step out of the means when the analysis does not say (older results). */

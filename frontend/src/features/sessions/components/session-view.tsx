@@ -8,6 +8,7 @@ import { fmt, formatDateTime } from "@/lib/format";
 import { useAnalysis, useRecording, useResult, type AnalysisResult } from "../api/sessions";
 import { excludedFlagsOf } from "../flags";
 import { configName, ComparePanel } from "./compare-panel";
+import { FreezingSummary } from "./freezing";
 import { BiasCharts, StepLengthChart, TiltChart } from "./session-charts";
 import { FlagLegend, MetricsCards, StepsTable } from "./session-tables";
 
@@ -29,9 +30,13 @@ function Results({ result }: { result: AnalysisResult }) {
           </div>
         )}
       </section>
+      <section className="card" aria-labelledby="freezing-title">
+        <h2 id="freezing-title">Freezing of gait</h2>
+        <FreezingSummary freezing={result.freezing} />
+      </section>
       <section className="card" aria-labelledby="tilt-title">
         <h2 id="tilt-title">Segment angles</h2>
-        <TiltChart traces={result.traces} />
+        <TiltChart traces={result.traces} freezing={result.freezing} />
       </section>
       <section className="card" aria-labelledby="bias-title">
         <h2 id="bias-title">Sensor bias estimates</h2>
@@ -39,7 +44,7 @@ function Results({ result }: { result: AnalysisResult }) {
       </section>
       <section className="card" aria-labelledby="steps-title">
         <h2 id="steps-title">Step lengths</h2>
-        <StepLengthChart steps={result.steps} excludedFlags={excluded} />
+        <StepLengthChart steps={result.steps} excludedFlags={excluded} freezing={result.freezing} />
         <FlagLegend steps={result.steps} excludedFlags={excluded} />
         <p>
           <a href={`/api/v1/analyses/${result.analysis.id}/steps.csv`} download>
