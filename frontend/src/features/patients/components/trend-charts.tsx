@@ -1,12 +1,14 @@
 import type { Layout, PlotData } from "plotly.js-dist-min";
 import { useCallback, useMemo } from "react";
 import { useNavigate } from "react-router";
-import { ScatterChart, seriesColor, type ChartPoint } from "@/components/charts";
+import { ScatterChart, type ChartPoint } from "@/components/charts";
 import { ErrorMessage } from "@/components/error-message";
 import { Spinner } from "@/components/spinner";
-import { useTrends, type MetricTrend, type TrendsOut } from "../api/patients";
+import { formatDate } from "@/lib/format";
+import { useTrends, type MetricTrend, type TrendAnalysis, type TrendsOut } from "../api/patients";
 import { visitDateAxis } from "../date-axis";
-import { mcidBand, primarySeries, reachesMcid, sdErrorBars, sdLabel, smallestMcid, visitDates } from "../trends";
+import { trendTraces } from "../trend-traces";
+import { analysisIndex, mcidBand, primarySeries, smallestMcid, stepsUsedLabel, visitDates } from "../trends";
 
 /** The longitudinal charts of the patient page, in this order. */
 export const TREND_CHART_METRICS = [
@@ -16,42 +18,17 @@ export const TREND_CHART_METRICS = [
   "step_length_asymmetry_pct",
 ] as const;
 
-function TrendChart({ trend, visitAt }: { trend: MetricTrend; visitAt: ReadonlyMap<string, string> }) {
+function TrendChart({
+  trend,
+  visitAt,
+  analyses,
+}: {
+  trend: MetricTrend;
+  visitAt: ReadonlyMap<string, string>;
+  analyses: ReadonlyMap<string, TrendAnalysis>;
+}) {
   const navigate = useNavigate();
-  const data = useMemo<PlotData[]>(
-    () =>
-      trend.series.map((series, i) => {
-        const sds = sdErrorBars(series.points);
-        return {
-          mode: "lines+markers",
-          name: series.key,
-          x: series.points.map((p) => visitAt.get(p.visit_id) ?? null),
-          y: series.points.map((p) => p.value),
-          customdata: series.points.map((p) => p.analysis_id),
-          text: series.points.map(sdLabel),
-          line: { color: seriesColor(i) },
-          marker: {
-            color: seriesColor(i),
-            size: series.points.map((p) => (reachesMcid(p) ? 13 : 8)),
-            symbol: series.points.map((p) => (reachesMcid(p) ? "star" : "circle")),
-          },
-          ...(sds
-            ? {
-                error_y: {
-                  type: "data" as const,
-                  array: sds,
-                  visible: true,
-                  color: seriesColor(i),
-                  thickness: 1.2,
-                  width: 4,
-                },
-              }
-            : {}),
-          hovertemplate: `%{x|%Y-%m-%d}<br>${trend.label}: %{y:.3g}%{text} ${trend.unit}<extra>${series.key}</extra>`,
-        };
-      }),
-    [trend, visitAt],
-  );
+  const data = useMemo<PlotData[]>(() => trendTraces(trend, visitAt, analyses), [trend, visitAt, analyses]);
   const withSd = data.some((trace) => trace.error_y !== undefined);
   const band = mcidBand(primarySeries(trend)?.points.map((p) => p.value) ?? [], smallestMcid(trend));
   const xaxis = useMemo(() => visitDateAxis(data.flatMap((trace) => trace.x as (string | null)[])), [data]);
@@ -85,14 +62,17 @@ function TrendChart({ trend, visitAt }: { trend: MetricTrend; visitAt: ReadonlyM
     [navigate],
   );
   const points = trend.series.reduce((n, s) => n + s.points.length, 0);
-  const bars = withSd ? "Error bars: ± 1 SD over the steps of each visit. " : "";
+  const bars = withSd
+    ? "Error bars: ± the 95 % margin of each visit's value (its steps' standard error and the configuration's known error). "
+    : "";
+  const apart = "One line per condition and test; hollow grey markers: unreliable visits (too few steps), not compared. ";
   const description = band
-    ? `Shaded band: first visit ${band.reference.toFixed(3)} ± ${String(band.mcid)} ${trend.unit} (minimal clinically important difference). ★ marks a change from the previous visit that reaches it. ${bars}Select a point to open that visit's session.`
-    : `${bars}Select a point to open that visit's session.`;
+    ? `Shaded band: first visit ${band.reference.toFixed(3)} ± ${String(band.mcid)} ${trend.unit} (minimal clinically important difference). ★ marks a real change from the previous visit of the same condition: it reaches the MCID and exceeds the measurement uncertainty. ${apart}${bars}Select a point to open that visit's session.`
+    : `${apart}${bars}Select a point to open that visit's session.`;
   return (
     <ScatterChart
       name={`trend-${trend.metric}`}
-      label={`${trend.label} per visit (${String(trend.series.length)} configuration${trend.series.length === 1 ? "" : "s"}, ${String(points)} points)`}
+      label={`${trend.label} per visit (${String(trend.series.length)} series, ${String(points)} points)`}
       description={description}
       data={data}
       xTitle="visit date (date)"
@@ -119,9 +99,44 @@ export function TrendCharts({ patientId }: { patientId: string }) {
   );
 }
 
+/** Visits whose values need a caveat: too few steps, a left/right swap, data-quality warnings. */
+function DataQuality({ trends, visitAt }: { trends: TrendsOut; visitAt: ReadonlyMap<string, string> }) {
+  const flagged = trends.analyses.filter((a) => !a.reliable || a.sides_swapped === true || a.warnings.length > 0);
+  return (
+    <div className="trend-quality">
+      <p className="muted" data-testid="trends-shown">
+        Showing {trends.shown.label}; other analyses of a recording are on its session&apos;s comparison panel.
+      </p>
+      {flagged.length > 0 && (
+        <details open>
+          <summary>Data quality of {flagged.length} visit{flagged.length === 1 ? "" : "s"}</summary>
+          <ul className="plain-list" data-testid="trend-quality">
+            {flagged.map((a) => (
+              <li key={a.analysis_id}>
+                <strong>{formatDate(visitAt.get(a.visit_id) ?? "")}</strong>: {stepsUsedLabel(a)}
+                {!a.reliable &&
+                  ` — unreliable: fewer than ${String(trends.shown.min_steps_for_mean)} steps, not compared`}
+                {a.sides_swapped && " — left and right swap inside the recording: no asymmetry"}
+                {a.warnings.length > 0 && (
+                  <ul>
+                    {a.warnings.map((w) => (
+                      <li key={w}>{w}</li>
+                    ))}
+                  </ul>
+                )}
+              </li>
+            ))}
+          </ul>
+        </details>
+      )}
+    </div>
+  );
+}
+
 function TrendChartsBody({ trends }: { trends: TrendsOut }) {
   const { metrics } = trends;
   const visitAt = useMemo(() => visitDates(trends), [trends]);
+  const analyses = useMemo(() => analysisIndex(trends), [trends]);
   const shown = TREND_CHART_METRICS.map((name) => metrics.find((m) => m.metric === name)).filter(
     (m): m is MetricTrend => m !== undefined,
   );
@@ -129,10 +144,13 @@ function TrendChartsBody({ trends }: { trends: TrendsOut }) {
     return <p className="muted">No finished analyses yet: upload a recording of a visit to see trends.</p>;
   }
   return (
-    <div className="chart-grid">
-      {shown.map((trend) => (
-        <TrendChart key={trend.metric} trend={trend} visitAt={visitAt} />
-      ))}
-    </div>
+    <>
+      <DataQuality trends={trends} visitAt={visitAt} />
+      <div className="chart-grid">
+        {shown.map((trend) => (
+          <TrendChart key={trend.metric} trend={trend} visitAt={visitAt} analyses={analyses} />
+        ))}
+      </div>
+    </>
   );
 }
