@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import io
+import uuid
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -11,9 +12,11 @@ from typing import Any
 import pytest
 from apihelpers import make_visit, upload
 from fastapi.testclient import TestClient
+from sqlalchemy.orm import Session
 
 from gaitlab.analyses.fog_model import load_fog_model
 from gaitlab.analyses.service import result_model
+from gaitlab.models import Analysis
 
 FROZEN_TRIAL = (
     "pt7_visit_0_tbc_walklr_1_trial_2.csv.gz"  # expert labels: 38 % of the trial frozen, 4 episodes
@@ -97,3 +100,43 @@ def test_the_visits_fhir_bundle_carries_the_freezing_observations(
     }  # fmt: skip
     assert by_code["freezing-of-gait-episodes"]["valueQuantity"]["value"] == 0
     assert "freezing-of-gait-episode-duration" not in by_code  # no episode, no duration
+
+
+def test_the_time_frozen_is_a_trend_across_visits(
+    api: TestClient,
+    admin_api: TestClient,
+    walk_csv: bytes,
+    other_walk_csv: bytes,
+    run_jobs: Callable[[], int],
+    db_session: Session,
+) -> None:
+    ids = []
+    for when, data in (
+        ("2026-03-01T10:00:00+00:00", walk_csv),
+        ("2026-06-01T10:00:00+00:00", other_walk_csv),
+    ):
+        visit = make_visit(api, when=when)
+        response = upload(api, visit.visit_id, data, name=f"walk-{when[:10]}.csv", analyze="true")
+        assert response.status_code == 201, response.text
+        ids.append(response.json()["analysis"]["id"])
+    run_jobs()
+    # the second visit froze for 12.5 % of its recording (pinned: the simulated walk does not freeze)
+    second = db_session.get(Analysis, uuid.UUID(ids[1]))
+    assert second is not None
+    assert second.summary is not None
+    second.summary = {**second.summary, "percent_time_frozen": 12.5}
+    db_session.flush()
+    lenient = {"trend_sensors": None, "trend_method": "best", "min_steps_for_mean": 5}
+    assert admin_api.put("/api/v1/settings/trends", json=lenient).status_code == 200
+    response = api.get(
+        f"/api/v1/patients/{visit.patient_id}/trends", params={"metric": "percent_time_frozen"}
+    )
+    assert response.status_code == 200, response.text
+    (trend,) = response.json()["metrics"]
+    assert trend["metric"] == "percent_time_frozen"
+    assert trend["unit"] == "% of the recording"
+    (series,) = trend["series"]
+    points = series["points"]
+    assert [p["value"] for p in points] == [0.0, 12.5]
+    assert points[1]["change"] == pytest.approx(12.5)
+    assert [p["sd"] for p in points] == [None, None]  # a share of the time, not a mean over steps

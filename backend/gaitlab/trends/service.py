@@ -53,6 +53,7 @@ TREND_METRICS: dict[str, tuple[str, str, list[Mcid]]] = {
     "step_length_right_m": ("Step length, right", "m", []),
     "step_length_asymmetry_pct": ("Step length asymmetry", "%", []),
     "gait_asymmetry_pct": ("Gait asymmetry", "%", []),
+    "percent_time_frozen": ("Time frozen (freezing of gait)", "% of the recording", []),
 }
 
 KNOWN_ERROR_PCT: dict[tuple[str, int], float] = {
@@ -86,7 +87,13 @@ def _spread(name: str) -> repository.Spread:
     return repository.Spread(key, side)
 
 
-SPREADS: dict[str, repository.Spread] = {name: _spread(name) for name in TREND_METRICS}
+NO_SPREAD = frozenset({"percent_time_frozen"})
+"""Trend metrics without an SD or n over the steps: the time frozen is a share of the recording's samples
+(``metrics.freezing``, summary ``percent_time_frozen``), not a mean of steps."""
+
+SPREADS: dict[str, repository.Spread | None] = {
+    name: None if name in NO_SPREAD else _spread(name) for name in TREND_METRICS
+}
 """Step length, stride length, step time and double support have an SD over the steps; the scalar metrics
 (gait speed, cadence, asymmetries) have only n, the included steps they are computed from."""
 

@@ -16,6 +16,7 @@ export const TREND_CHART_METRICS = [
   "cadence_spm",
   "gait_speed_mps",
   "step_length_asymmetry_pct",
+  "percent_time_frozen",
 ] as const;
 
 function TrendChart({
