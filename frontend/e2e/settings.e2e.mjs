@@ -136,3 +136,35 @@ test("an admin saves sensors and column templates, sees refusals with the API's 
     await context.close();
   }
 });
+
+test("an admin deactivates a user, who then cannot sign in, and reactivates them (issue 22 item 8)", async () => {
+  const admin = /demo admin: (\S+) \/ (\S+) \/ TOTP secret ([A-Z2-7]+)/.exec(app.log());
+  assert.ok(admin, "gaitlab run printed no demo admin");
+  const [, email, password, secret] = admin;
+  const clinician = app.demoLogin.email;
+  const { page, context } = await newPage(ui.browser);
+  const other = await newPage(ui.browser);
+  page.on("dialog", (dialog) => void dialog.accept()); // the confirmation before removing access
+  try {
+    // A TOTP code is accepted once per 30-s step: wait for a step the previous test did not use.
+    await new Promise((resolve) => setTimeout(resolve, 30_000 - (Date.now() % 30_000) + 500));
+    await signIn(page, email, password, secret);
+    const users = page.getByRole("table", { name: "Users" });
+    await users.getByRole("button", { name: `Deactivate ${clinician}` }).click();
+    await users.getByRole("button", { name: `Reactivate ${clinician}` }).waitFor();
+
+    await other.page.goto(app.baseUrl + "/sign-in");
+    await other.page.getByLabel("E-mail").fill(clinician);
+    await other.page.getByLabel("Password").fill(app.demoLogin.password);
+    await other.page.getByRole("button", { name: "Sign in" }).click();
+    await other.page.getByRole("alert").filter({ hasText: "Sign-in failed" }).waitFor();
+
+    await users.getByRole("button", { name: `Reactivate ${clinician}` }).click();
+    await users.getByRole("button", { name: `Deactivate ${clinician}` }).waitFor();
+    await other.page.getByRole("button", { name: "Sign in" }).click();
+    await other.page.getByRole("button", { name: "Sign out" }).waitFor();
+  } finally {
+    await other.context.close();
+    await context.close();
+  }
+});
