@@ -189,10 +189,11 @@ test("the session page draws the tilt, bias and step charts with the document's 
   const strikes = tilt.traces.slice(segments.length);
   assert.equal(strikes[0].n, doc.traces.heel_strikes_s.left.length);
   assert.equal(strikes[1].n, doc.traces.heel_strikes_s.right.length);
+  // left and right steps in the means, and the flagged ones (one marker style per trace: a legible legend)
   const steps = graphs.find((g) => g.chart === "steps");
-  assert.equal(steps.traces.length, 2);
-  assert.equal(steps.traces[0].n, doc.steps.filter((s) => s.side === "left").length);
-  assert.equal(steps.traces[1].n, doc.steps.filter((s) => s.side === "right").length);
+  assert.deepEqual(steps.traces.map((t) => t.name).slice(0, 2), ["left steps", "right steps"]);
+  assert.ok(steps.traces.length <= 3);
+  assert.equal(steps.traces.reduce((n, t) => n + t.n, 0), doc.steps.length, "every step drawn once");
   const acc = graphs.find((g) => g.chart === "bias-acc");
   assert.deepEqual(acc.traces.map((t) => t.n), [n, n]);
   const gyr = graphs.find((g) => g.chart === "bias-gyr");
@@ -287,11 +288,15 @@ test("the report opens in both versions", async () => {
   noConsoleErrors(ui.consoleErrors);
 });
 
-/** Step lengths drawn in the step chart, per side, as the page holds them. */
+/** Step lengths drawn in the step chart, per side (kept and flagged together, by time), as the page holds them. */
 function drawnSteps(page) {
   return page.evaluate(() => {
     const g = document.querySelector(".js-plotly-plot[data-chart='steps']");
-    return g.data.map((t) => ({ name: t.name, x: [...t.x], y: [...t.y] }));
+    return ["left", "right"].map((side) => {
+      const points = g.data.flatMap((t) => [...t.x].map((x, i) => ({ x, y: t.y[i], side: t.customdata[i] })));
+      const mine = points.filter((p) => p.side === side).sort((a, b) => a.x - b.x);
+      return { name: `${side} steps`, x: mine.map((p) => p.x), y: mine.map((p) => p.y) };
+    });
   });
 }
 

@@ -3,12 +3,13 @@
 // is analysed from the visit page; the same bytes uploaded for another patient name that patient and need an
 // explicit choice (the API refuses the analysis without it); a patient's body size is edited and their visits
 // re-analysed. The walk is a real HuGaDB recording from ../shared/data when it is there (else a simulated one).
+/* global document */
 import assert from "node:assert/strict";
 import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from "node:fs";
 import { tmpdir } from "node:os";
 import { join, resolve } from "node:path";
 import { after, before, test } from "node:test";
-import { noConsoleErrors, openBrowser } from "./browser.mjs";
+import { chartsReady, noConsoleErrors, openBrowser } from "./browser.mjs";
 import { simulatedCsv, startApp } from "./server.mjs";
 
 const REAL_WALK = resolve(import.meta.dirname, "..", "..", "..", "shared", "data", "hugadb", "HuGaDB_v1_walking_01_00.txt");
@@ -199,5 +200,48 @@ test("a patient's body size is edited and their visits are re-analysed with it",
   assert.equal(runs.length, 2);
   assert.equal(runs[0].parameters.body.height_m, 1.85, "the new analysis uses the new height");
   assert.equal(runs[1].parameters.body.height_m, 1.7, "the earlier one is kept");
+  noConsoleErrors(ui.consoleErrors);
+});
+
+/** What Plotly drew in the chart `name`: x tick labels, and the legend's and x-axis title's boxes. */
+function chartLayout(page, name) {
+  return page.evaluate((chart) => {
+    const g = document.querySelector(`.js-plotly-plot[data-chart='${chart}']`);
+    const box = (el) => {
+      if (!el) return null;
+      const r = el.getBoundingClientRect();
+      return { top: r.top, bottom: r.bottom, left: r.left, right: r.right };
+    };
+    return {
+      ticks: [...g.querySelectorAll(".xtick text")].map((t) => t.textContent),
+      legend: box(g.querySelector(".legend")),
+      xtitle: box(g.querySelector(".g-xtitle text, .xtitle")),
+      legendMarkers: [...g.querySelectorAll(".legend .traces path.scatterpts")].map((p) => `${p.getAttribute("d")} ${p.style.fill || p.style.stroke}`),
+    };
+  }, name);
+}
+
+const overlaps = (a, b) => a && b && a.left < b.right && b.left < a.right && a.top < b.bottom && b.top < a.bottom;
+
+test("charts: one visit ticks in days; legends clear of the x-axis title; left, right and flagged steps told apart", async () => {
+  const { page } = ui;
+  await page.goto(`${app.baseUrl}/patients/${state.a.patient.id}`);
+  await chartsReady(page, 4);
+  const trend = await chartLayout(page, "trend-step_length_m");
+  assert.ok(trend.ticks.length >= 3, `date ticks: ${trend.ticks.join(", ")}`);
+  for (const tick of trend.ticks) assert.match(tick, /^\d{2} [A-Z][a-z]{2}$/, `a day, not a time of day: ${tick}`);
+  assert.ok(trend.ticks.includes("02 Mar"), "the visit's day is ticked");
+  const session = (await analysesOf(page, state.walkRecordingId)).find((a) => a.status === "done");
+  await page.goto(`${app.baseUrl}/analyses/${session.id}`);
+  await chartsReady(page, 4);
+  for (const name of ["tilt", "steps", "bias-acc"]) {
+    const drawn = await chartLayout(page, name);
+    assert.ok(drawn.legend, `${name}: a legend`);
+    assert.ok(!overlaps(drawn.legend, drawn.xtitle), `${name}: the legend ${JSON.stringify(drawn.legend)} covers the x title ${JSON.stringify(drawn.xtitle)}`);
+  }
+  const steps = await chartLayout(page, "steps");
+  assert.equal(new Set(steps.legendMarkers).size, steps.legendMarkers.length, `distinct legend markers: ${steps.legendMarkers.join(" | ")}`);
+  assert.ok(steps.legendMarkers.length >= 2);
+  await ui.screenshot("workflow-session-charts");
   noConsoleErrors(ui.consoleErrors);
 });

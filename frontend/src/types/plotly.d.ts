@@ -48,6 +48,10 @@ declare module "plotly.js-dist-min" {
     zeroline?: boolean;
     overlaying?: string;
     side?: "left" | "right";
+    range?: Datum[];
+    dtick?: number | string;
+    tickformat?: string;
+    rangeslider?: { visible?: boolean; thickness?: number; range?: Datum[] };
   }
 
   export interface Layout {
@@ -58,7 +62,13 @@ declare module "plotly.js-dist-min" {
     shapes?: Shape[];
     height?: number;
     margin?: { l?: number; r?: number; t?: number; b?: number };
-    legend?: { orientation?: "h" | "v"; x?: number; y?: number };
+    legend?: {
+      orientation?: "h" | "v";
+      x?: number;
+      y?: number;
+      xanchor?: "auto" | "left" | "center" | "right";
+      yanchor?: "auto" | "top" | "middle" | "bottom";
+    };
     showlegend?: boolean;
     hovermode?: "closest" | "x" | "x unified" | false;
     font?: { family?: string; size?: number; color?: string };

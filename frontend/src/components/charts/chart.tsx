@@ -125,7 +125,8 @@ export function Chart({
       height,
       margin: { l: 64, r: y2Title ? 64 : 16, t: coarse ? 52 : 16, b: 56 },
       hovermode: "closest",
-      legend: { orientation: "h", y: height < 300 ? -0.45 : -0.25 },
+      // Above the plot: below it the legend covered the x-axis title (its height varies with the entries).
+      legend: { orientation: "h", x: 0, xanchor: "left", y: 1.02, yanchor: "bottom" },
       font: { family: "system-ui, sans-serif", size: 13, color: "#1b1f24" },
       paper_bgcolor: "#ffffff",
       plot_bgcolor: "#ffffff",

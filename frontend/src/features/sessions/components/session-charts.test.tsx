@@ -2,7 +2,7 @@ import { render, screen, waitFor } from "@testing-library/react";
 import type { PlotData } from "plotly.js-dist-min";
 import { describe, expect, it, vi } from "vitest";
 import type { AnalysisResult } from "../api/sessions";
-import { nearestIndex, StepLengthChart, tiltTraces } from "./session-charts";
+import { nearestIndex, StepLengthChart, tiltAxis, tiltTraces, tiltWindow } from "./session-charts";
 
 const drawn: PlotData[][] = [];
 vi.mock("@/components/charts/load-plotly", () => ({
@@ -55,10 +55,32 @@ describe("session charts", () => {
       />,
     );
     await waitFor(() => expect(drawn).toHaveLength(1));
-    const [left, right] = drawn[0] ?? [];
-    expect(left?.x).toEqual([1, 2]);
+    const [left, right, flagged] = drawn[0] ?? [];
+    expect(left?.x).toEqual([2]);
     expect(right?.x).toEqual([1.5]);
-    expect(left?.marker?.symbol).toEqual(["x-open", "circle"]);
+    expect(flagged?.x).toEqual([1]);
+    expect(flagged?.customdata).toEqual(["left"]);
+    // each trace has one marker style, so the legend tells left, right and flagged apart (issue 23 item 10)
+    const styles = [left, right, flagged].map((t) => [t?.name, t?.marker?.symbol, t?.marker?.color]);
+    expect(styles).toEqual([
+      ["left steps", "circle", "#0b5cad"],
+      ["right steps", "square", "#c24e00"],
+      ["flagged steps (not in the means)", "x-open", "#b00020"],
+    ]);
     expect(screen.getByRole("figure", { name: /Step length per step/ })).toBeInTheDocument();
+  });
+
+  it("opens a long walk's tilt chart on its first strides, with a range slider; a short one whole", () => {
+    const time = Array.from({ length: 2001 }, (_, i) => i * 0.05); // 100 s at 20 Hz
+    const strikes = (from: number) => Array.from({ length: 80 }, (_, i) => from + 1.2 * i);
+    const walk = { ...traces, time_s: time, heel_strikes_s: { left: strikes(3), right: strikes(3.6) } };
+    const window = tiltWindow(walk);
+    // 1 s before the first heel strike to 1 s after the 5th of the later side: four strides of each leg
+    expect(window?.[0]).toBeCloseTo(2, 6);
+    expect(window?.[1]).toBeCloseTo(3.6 + 4 * 1.2 + 1, 6);
+    expect(tiltAxis(window).xaxis).toEqual({ range: window, rangeslider: { visible: true, thickness: 0.12 } });
+    expect(tiltWindow({ ...walk, heel_strikes_s: {} })).toEqual([0, 10]);
+    expect(tiltWindow(traces)).toBeUndefined(); // 0.3 s: shown whole
+    expect(tiltAxis(undefined)).toEqual({});
   });
 });

@@ -1,4 +1,4 @@
-import type { PlotData } from "plotly.js-dist-min";
+import type { Layout, PlotData } from "plotly.js-dist-min";
 import { useId, useMemo, useState } from "react";
 import { FLAG_COLOR, LineChart, ScatterChart, SEGMENT_COLORS, SIDE_COLORS } from "@/components/charts";
 import type { AnalysisResult, Step } from "../api/sessions";
@@ -59,20 +59,54 @@ export function tiltTraces(traces: Traces): PlotData[] {
   return data;
 }
 
-export function TiltChart({ traces, freezing }: { traces: Traces; freezing?: Freezing | null | undefined }) {
+/** Strides the tilt chart opens on: a long walk drawn whole is a solid block of colour. */
+export const TILT_WINDOW_STRIDES = 4;
+const TILT_WINDOW_FALLBACK_S = 10;
+const WINDOW_HINT = ` The chart opens on the first ${String(TILT_WINDOW_STRIDES)} strides: move or widen the window with the slider below it, drag across the plot to zoom, double-click to see the whole walk.`;
+
+/**
+ * The time window the tilt chart opens on, [start, end] in s: the first few strides (from one second before
+ * the first heel strike to one second after the fifth of that side), or the first 10 s without heel strikes.
+ * Undefined when the whole recording is no longer than that: it is shown whole.
+ */
+export function tiltWindow(traces: Traces): [number, number] | undefined {
+  const times = traces.time_s.filter((t): t is number => t !== null);
+  const first = times[0];
+  const last = times[times.length - 1];
+  if (first === undefined || last === undefined) return undefined;
+  const strides = (["left", "right"] as const)
+    .map((side) => (traces.heel_strikes_s[side] ?? []).filter((t): t is number => t !== null))
+    .filter((hs) => hs.length > TILT_WINDOW_STRIDES);
+  const start = strides.length > 0 ? Math.max(first, Math.min(...strides.map((hs) => hs[0] ?? first)) - 1) : first;
+  const end =
+    strides.length > 0
+      ? Math.max(...strides.map((hs) => hs[TILT_WINDOW_STRIDES] ?? last)) + 1
+      : first + TILT_WINDOW_FALLBACK_S;
+  return end >= last ? undefined : [start, end];
+}
+
+/** The tilt chart's x axis: the window with a range slider below (the whole walk in miniature). */
+export function tiltAxis(window: [number, number] | undefined): Partial<Layout> {
+  return window ? { xaxis: { range: [...window], rangeslider: { visible: true, thickness: 0.12 } } } : {};
+}
+
+export function TiltChart({ traces }: { traces: Traces }) {
   const data = useMemo(() => tiltTraces(traces), [traces]);
-  const layout = useMemo(() => freezingLayout(freezing), [freezing]);
+  const window = useMemo(() => tiltWindow(traces), [traces]);
+  // A window of a few strides with a range slider to move or widen it; dragging zooms, a double click
+  // shows the whole walk.
+  const layout = useMemo(() => tiltAxis(window), [window]);
   const segments = orderedSegments(traces);
   return (
     <LineChart
       name="tilt"
       label={`Segment tilt over time (${String(segments.length)} segments, heel strikes marked)`}
-      description="Tilt of each segment from the vertical, positive when the lower end is forward. Triangles mark heel strikes (▲ left, ▼ right). A dashed line is a thigh predicted by the 3-sensor configuration. Shaded bands are freezing-of-gait episodes."
+      description={`Tilt of each segment from the vertical, positive when the lower end is forward. Triangles mark heel strikes (▲ left, ▼ right). A dashed line is a thigh predicted by the 3-sensor configuration.${window ? WINDOW_HINT : ""}`}
       data={data}
       layout={layout}
       xTitle="time (s)"
       yTitle="tilt (°)"
-      height={380}
+      height={window ? 440 : 380}
     />
   );
 }
@@ -136,23 +170,41 @@ export function BiasCharts({ traces }: { traces: Traces }) {
   );
 }
 
-/** One trace per side, one point per step; flagged steps drawn as ✕ in red, with the reason on hover. */
+/**
+ * One trace per side (● left, ■ right, each in its side's colour) of the steps in the means, and one trace of
+ * the flagged steps kept out of them (red ✕, the side and the reason on hover). Each trace has one marker
+ * style, so the legend shows each as it is drawn (Plotly draws a legend entry with its trace's first point).
+ */
 export function stepTraces(steps: readonly Step[], excludedFlags?: ReadonlySet<string>): PlotData[] {
-  return (["left", "right"] as const).map((side) => {
-    const mine = steps.filter((s) => s.side === side);
+  const traces: PlotData[] = (["left", "right"] as const).map((side) => {
+    const mine = steps.filter((s) => s.side === side && !isExcluded(s.flags, excludedFlags));
     return {
+      type: "scatter",
+      mode: "markers",
       name: `${side} steps`,
       x: mine.map((s) => s.heel_strike_s),
       y: mine.map((s) => s.length_m),
+      customdata: mine.map(() => side),
       text: mine.map((s) => describeFlags(s.flags, excludedFlags)),
       hovertemplate: `${side} step at %{x:.2f} s: %{y:.3f} m<br>%{text}<extra></extra>`,
-      marker: {
-        size: mine.map((s) => (isExcluded(s.flags, excludedFlags) ? 10 : 7)),
-        symbol: mine.map((s) => (isExcluded(s.flags, excludedFlags) ? "x-open" : side === "left" ? "circle" : "square")),
-        color: mine.map((s) => (isExcluded(s.flags, excludedFlags) ? FLAG_COLOR : SIDE_COLORS[side])),
-      },
+      marker: { size: 7, symbol: side === "left" ? "circle" : "square", color: SIDE_COLORS[side] },
     };
   });
+  const flagged = steps.filter((s) => isExcluded(s.flags, excludedFlags));
+  if (flagged.length > 0) {
+    traces.push({
+      type: "scatter",
+      mode: "markers",
+      name: "flagged steps (not in the means)",
+      x: flagged.map((s) => s.heel_strike_s),
+      y: flagged.map((s) => s.length_m),
+      customdata: flagged.map((s) => s.side),
+      text: flagged.map((s) => describeFlags(s.flags, excludedFlags)),
+      hovertemplate: `%{customdata} step at %{x:.2f} s: %{y:.3f} m<br>%{text}<extra></extra>`,
+      marker: { size: 10, symbol: "x-open", color: FLAG_COLOR },
+    });
+  }
+  return traces;
 }
 
 export function StepLengthChart({
