@@ -17,14 +17,34 @@ after(async () => {
   await app?.stop();
 });
 
-test("the start page loads and reports the database as up", async () => {
+test("the start page offers a signed-out visitor a sign-in link and no system status", async () => {
   const started = performance.now();
   await ui.page.goto(app.baseUrl + "/");
-  await ui.page.getByText("up", { exact: true }).waitFor({ timeout: 15_000 });
+  const signIn = ui.page.getByRole("main").getByRole("link", { name: "Sign in" });
+  await signIn.waitFor({ timeout: 15_000 });
   const usableMs = performance.now() - started;
   console.log(`start page usable after ${usableMs.toFixed(0)} ms`);
   assert.match(await ui.page.title(), /GaitLab/);
+  assert.equal(await ui.page.getByRole("region", { name: "System status" }).count(), 0, "no versions or migration hashes");
   await ui.screenshot("start-page");
+  // the one line the browser logs for the sign-in check's 401 (nobody is signed in), and nothing else
+  const others = ui.consoleErrors.filter((e) => !e.includes("status of 401"));
+  assert.deepEqual(others, [], `browser console errors: ${others.join("\n")}`);
+  ui.consoleErrors.length = 0;
+  await signIn.click();
+  await ui.page.getByRole("heading", { level: 1, name: "Sign in" }).waitFor();
+});
+
+test("signed in, the start page shows the system status with the database up", async () => {
+  assert.ok(app.demoLogin, "gaitlab run printed no demo login");
+  await ui.page.getByLabel("E-mail").fill(app.demoLogin.email);
+  await ui.page.getByLabel("Password").fill(app.demoLogin.password);
+  await ui.page.getByRole("button", { name: "Sign in" }).click();
+  await ui.page.getByRole("heading", { level: 1, name: "Patients" }).waitFor();
+  await ui.page.goto(app.baseUrl + "/");
+  const status = ui.page.getByRole("region", { name: "System status" });
+  await status.getByText("up", { exact: true }).waitFor({ timeout: 15_000 });
+  await ui.screenshot("start-page-signed-in");
   assert.deepEqual(ui.consoleErrors, [], `browser console errors: ${ui.consoleErrors.join("\n")}`);
 });
 

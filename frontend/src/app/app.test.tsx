@@ -18,13 +18,15 @@ function renderApp(path = "/") {
 
 describe("App shell", () => {
   it("renders the GaitLab header, navigation and main landmark with the status panel", async () => {
-    mockFetch(() =>
+    mockFetch((request) =>
       Promise.resolve(
-        jsonResponse({
-          status: "ok",
-          version: "0.1.0",
-          database: { reachable: true, migration_head: "0001", migration_current: "0001" },
-        }),
+        new URL(request.url).pathname === "/api/v1/auth/me"
+          ? jsonResponse({ id: "u1", email: "c@x.test", display_name: "Dr Example", role: "clinician" })
+          : jsonResponse({
+              status: "ok",
+              version: "0.1.0",
+              database: { reachable: true, migration_head: "0001", migration_current: "0001" },
+            }),
       ),
     );
 
@@ -38,9 +40,22 @@ describe("App shell", () => {
     expect(screen.getByRole("main")).toContainElement(
       screen.getByRole("heading", { level: 1, name: "Overview" }),
     );
-    expect(screen.getByRole("region", { name: "System status" })).toBeInTheDocument();
+    expect(await screen.findByRole("region", { name: "System status" })).toBeInTheDocument();
     expect(await screen.findByText("0.1.0")).toBeInTheDocument();
+    expect(screen.getByRole("link", { name: "Go to the patients" })).toHaveAttribute("href", "/patients");
     expect(document.title).toBe("Overview · GaitLab");
+  });
+
+  it("shows a signed-out visitor a sign-in link and no system status (versions, migration hashes)", async () => {
+    const asked: string[] = [];
+    mockFetch((request) => {
+      asked.push(new URL(request.url).pathname);
+      return Promise.resolve(jsonResponse({ error: "unauthorized", detail: "sign in first" }, 401));
+    });
+    renderApp("/");
+    expect(await screen.findByRole("link", { name: "Sign in" })).toHaveAttribute("href", "/sign-in");
+    expect(screen.queryByRole("region", { name: "System status" })).not.toBeInTheDocument();
+    expect(asked).not.toContain("/api/health");
   });
 
   it("shows a not-found page for unknown addresses", () => {
