@@ -3,6 +3,7 @@ import { Link, useParams } from "react-router";
 import { Spinner } from "@/components/spinner";
 import { ErrorMessage } from "@/components/error-message";
 import { SignInForm } from "@/features/auth";
+import { FhirActions } from "@/features/ehr";
 import {
   CreatePatientForm,
   PatientList,
@@ -76,6 +77,7 @@ export function PatientRoute() {
         <VisitsList patientId={patientId} />
       </div>
       <TrendCharts patientId={patientId} />
+      <FhirActions patientId={patientId} />
     </div>
   );
 }
@@ -104,6 +106,11 @@ function VisitHeader({ visitId, suffix }: { visitId: string; suffix?: string }) 
   );
 }
 
+function VisitFhir({ visitId }: { visitId: string }) {
+  const visit = useVisit(visitId);
+  return visit.data ? <FhirActions patientId={visit.data.patient_id} visitId={visitId} /> : null;
+}
+
 export function VisitRoute() {
   useTitle("Visit");
   const visitId = useParam("visitId");
@@ -111,6 +118,7 @@ export function VisitRoute() {
     <div className="stack">
       <VisitHeader visitId={visitId} />
       <VisitRecordings visitId={visitId} />
+      <VisitFhir visitId={visitId} />
     </div>
   );
 }

@@ -1,0 +1,41 @@
+import { useId } from "react";
+import { ErrorMessage } from "@/components/error-message";
+import { useMe } from "@/features/auth";
+import { patientFhirUrl, usePushToEhr, visitFhirUrl } from "../api/ehr";
+
+/** "N entries sent, M new": what the EHR answered. */
+export function pushSummary(out: { fhir_base_url: string; entries: number; created: number }): string {
+  const created = out.created === 0 ? "none new (it had them already)" : `${String(out.created)} new`;
+  return `Sent to ${out.fhir_base_url}: ${String(out.entries)} entries, ${created}.`;
+}
+
+/**
+ * FHIR export and "send to EHR" for admins and clinicians: download the visit's (or the patient's) FHIR R4
+ * Bundle, or push the patient's results to the EHR as one transaction (docs/ehr.md).
+ */
+export function FhirActions({ patientId, visitId }: { patientId: string; visitId?: string | undefined }) {
+  const id = useId();
+  const me = useMe();
+  const push = usePushToEhr(patientId);
+  if (me.data === undefined || me.data.role === "viewer") return null;
+  const file = visitId ? `gaitlab-visit-${visitId}.fhir.json` : `gaitlab-patient-${patientId}.fhir.json`;
+  return (
+    <section className="card" aria-labelledby={`${id}-title`}>
+      <h2 id={`${id}-title`}>Electronic health record (FHIR)</h2>
+      <div className="toolbar">
+        <a className="button button--secondary" href={visitId ? visitFhirUrl(visitId) : patientFhirUrl(patientId)} download={file}>
+          {visitId ? "Export this visit (FHIR)" : "Export all visits (FHIR)"}
+        </a>
+        <button type="button" className="button button--primary" disabled={push.isPending} onClick={() => push.mutate()}>
+          {push.isPending ? "Sending…" : "Send the patient's results to the EHR"}
+        </button>
+      </div>
+      <p className="muted">
+        The export is a FHIR R4 Bundle (JSON) of the analysed {visitId ? "visit" : "visits"}. Sending is idempotent:
+        results the EHR already has are not created twice.
+      </p>
+      {push.isSuccess && <p role="status">{pushSummary(push.data)}</p>}
+      {push.isError && <ErrorMessage error={push.error} title="The results could not be sent to the EHR" />}
+    </section>
+  );
+}

@@ -1,0 +1,1 @@
+export { FhirActions } from "./components/fhir-actions";
