@@ -130,9 +130,12 @@ FEATURE_NAMES: Final[tuple[str, ...]] = (
 windows; ``mean``/``min``/``max`` across the two shanks; ``ctx_``: averaged over ``FogConfig.context_s``)."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class FogModel:
     """A trained logistic model: ``p = 1 / (1 + exp(-(((x - mean) / scale) · coef + intercept)))``.
+
+    Compared and hashed by identity (its arrays have no truth value), so an ``AnalysisConfig`` holding one
+    stays comparable and hashable.
 
     Parameters
     ----------

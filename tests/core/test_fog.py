@@ -218,3 +218,11 @@ def test_the_shipped_model_finds_no_freezing_in_simulated_normal_walking(walk: A
     }
     result = detect_freezing(sensors, walk.sample_rate_hz, model, config)
     assert result.episodes == ()
+
+
+def test_a_config_with_a_model_stays_comparable_and_hashable() -> None:
+    model = _constant_model(0.0)
+    config = AnalysisConfig(fog_model=model)
+    assert config == AnalysisConfig(fog_model=model)
+    assert config != AnalysisConfig()
+    assert hash(config) == hash(AnalysisConfig(fog_model=model))
