@@ -80,6 +80,16 @@ def _summary(doc: dict[str, Any]) -> str:
     cadence = metrics.get("cadence_spm")
     if isinstance(cadence, (int, float)):
         lines.append(f"cadence: {cadence:.1f} steps/min")
+    freezing = metrics.get("freezing")
+    if isinstance(freezing, dict):
+        if freezing["n_episodes"]:
+            lines.append(
+                f"freezing of gait: {freezing['percent_time_frozen']:.1f} % of the time, "
+                f"{freezing['n_episodes']} episodes (mean {freezing['mean_duration_s']:.1f} s, longest "
+                f"{freezing['longest_duration_s']:.1f} s)"
+            )
+        else:
+            lines.append("freezing of gait: none detected")
     counts: dict[str, int] = {}
     for s in steps:
         for flag in s["flags"]:

@@ -30,7 +30,9 @@ def test_analyze_writes_the_documented_json(sim_csv, tmp_path, capsys) -> None: 
     summary = capsys.readouterr().out
     assert "4-sensor configuration" in summary
     assert "mean step length left" in summary
+    assert "freezing of gait: none detected" in summary  # a simulated walk does not freeze
     doc = json.loads(out.read_text())
+    assert doc["metrics"]["freezing"]["n_episodes"] == 0
     assert set(doc) >= {"version", "config", "steps", "segments", "metrics"}
     assert doc["config"] == {"sensors": 4, "thigh": None, "method": "best"}
     assert abs(len(doc["steps"]) - len(rec.steps.side)) <= 1
