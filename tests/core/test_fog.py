@@ -226,3 +226,39 @@ def test_a_config_with_a_model_stays_comparable_and_hashable() -> None:
     assert config == AnalysisConfig(fog_model=model)
     assert config != AnalysisConfig()
     assert hash(config) == hash(AnalysisConfig(fog_model=model))
+
+
+def test_the_shipped_model_finds_trembling_in_place_inside_a_walk_and_flags_its_steps() -> None:
+    """A 40 m simulated walk whose legs stop and tremble at 5 Hz for 6 s (15–21 s) halfway."""
+    from gaitcore.simulate import GaitScenario
+    from gaitlab.analyses.fog_model import with_fog_model
+
+    rec = simulate(GaitScenario(name="walk", walk_distance_m=40.0, turns_deg=()), seed=3)
+    t = rec.time_s
+    burst = (t >= 15.0) & (t < 21.0)
+    i0 = int(np.flatnonzero(burst)[0])
+    rng = np.random.default_rng(0)
+    tremor = np.sin(2 * np.pi * 5.0 * t[burst])[:, None]
+    inputs = {}
+    for loc, s in rec.sensors.items():
+        acc, gyr = s.acc_mps2.copy(), s.gyr_radps.copy()
+        # the leg stays where it stopped, trembling along the segment and about the knee axis
+        acc[burst] = (
+            acc[i0] + 1.5 * tremor * np.array([0.3, 1.0, 0.2]) + rng.normal(0, 0.05, (burst.sum(), 3))
+        )
+        gyr[burst] = 0.5 * tremor * np.array([0.1, 0.1, 1.0]) + rng.normal(0, 0.01, (burst.sum(), 3))
+        inputs[loc] = SensorInput(acc, gyr, s.clipped)
+    analysis = analyze_session(
+        t, rec.sample_rate_hz, inputs, lengths_of(rec), with_fog_model(AnalysisConfig())
+    )
+    assert analysis.freezing is not None
+    (episode,) = analysis.freezing.episodes
+    # the 4 s windows blur the edges by up to about a second and a half
+    assert 13.5 <= episode.start_s <= 16.0
+    assert 20.0 <= episode.end_s <= 22.5
+    for step in analysis.steps:
+        if 15.0 <= step.heel_strike_s <= 21.0:
+            assert "freezing" in step.flags, step
+        if step.heel_strike_s < 13.0 or step.heel_strike_s > 23.0:
+            assert "freezing" not in step.flags, step
+    assert analysis.metrics.n_steps_by_flag["freezing"] >= 2
