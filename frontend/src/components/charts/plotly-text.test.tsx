@@ -1,6 +1,8 @@
 import { render, screen, waitFor } from "@testing-library/react";
 import type { PlotData } from "plotly.js-dist-min";
 import { afterEach, describe, expect, it, vi } from "vitest";
+import type { MetricTrend } from "@/features/patients/api/patients";
+import { trendTraces } from "@/features/patients/trend-traces";
 import { Chart } from "./chart";
 import { plotlyLines, plotlySafeData, plotlyText } from "./plotly-text";
 
@@ -49,5 +51,48 @@ describe("user text in charts is shown, not read as Plotly's HTML", () => {
     });
     expect(drawn.calls[0]?.data[0]?.["name"]).toBe(SHOWN);
     expect(screen.getByText(new RegExp(`^${LINK.replace(/[.?*+^$()[\]\\/]/g, "\\$&")}: 1 point`))).toBeInTheDocument();
+  });
+
+  it("the trend charts of the patient page and the report: a condition with a link is shown as text", async () => {
+    const trend: MetricTrend = {
+      metric: "step_length_m",
+      label: "Step length",
+      unit: "m",
+      mcid: [],
+      series: [
+        {
+          key: `4 sensors · best · ${LINK} · straight_walk`,
+          label: `${LINK} · straight walk`,
+          condition: LINK,
+          test: "straight_walk",
+          config: { sensors: 4, thigh: null, method: "best" },
+          points: [
+            {
+              visit_id: "v1",
+              analysis_id: "a1",
+              value: 0.6,
+              sd: 0.04,
+              n: 40,
+              uncertainty: 0.01,
+              reliable: true,
+              change: null,
+              compared_with: null,
+              change_margin: null,
+              mcid_level: null,
+              real_change: null,
+            },
+          ],
+        },
+      ],
+    };
+    const traces = trendTraces(trend, new Map([["v1", "2026-03-01T10:00:00Z"]]), new Map());
+    render(<Chart label="Step length" description="d" data={traces} xTitle="visit date (date)" yTitle="step length (m)" />);
+    await waitFor(() => {
+      expect(drawn.calls).toHaveLength(1);
+    });
+    const [trace] = drawn.calls[0]?.data ?? [];
+    expect(trace?.["name"]).toBe(`${SHOWN} · straight walk`);
+    // the hover label shows the (escaped) name through %{fullData.name}: no user text in the template's markup
+    expect(String(trace?.["hovertemplate"])).not.toContain("evil.example");
   });
 });
