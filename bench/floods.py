@@ -13,6 +13,7 @@ counts: 503 = refused by a full queue, with Retry-After). Bounded: the floods ar
 
     .venv/bin/python bench/floods.py            # as configured (the default gates)
     .venv/bin/python bench/floods.py --no-gates # gates wide open: the behaviour before they existed
+    .venv/bin/python bench/floods.py --only reports
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ import collections
 import multiprocessing
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -176,15 +178,27 @@ def measure(
     return latencies
 
 
+def _stop(signum: int, _frame: object) -> None:
+    raise SystemExit(128 + signum)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--no-gates", action="store_true", help="gates wide open (the behaviour before them)")
+    parser.add_argument(
+        "--only", choices=("sign-ins", "reports"), help="run one flood only (after the idle baseline)"
+    )
     args = parser.parse_args(argv)
+    signal.signal(signal.SIGTERM, _stop)  # `timeout` and Ctrl-C alike: stop the server and the database
     root = Path(tempfile.mkdtemp(prefix="gaitlab-floods-"))
     root.chmod(0o755)
     cluster, url, email, password = prepare(root)
     port = free_port()
-    server = start_server(url, port, args.no_gates)
+    try:
+        server = start_server(url, port, args.no_gates)
+    except BaseException:
+        cluster.stop()
+        raise
     base_url = f"http://{HOST}:{port}"
     try:
         with httpx.Client(base_url=base_url, timeout=60) as http:
@@ -194,13 +208,19 @@ def main(argv: list[str] | None = None) -> int:
             cookies = dict(http.cookies)
         print(f"gates: {'off (--no-gates)' if args.no_gates else 'as configured'}; {os.cpu_count()} CPUs")
         measure("idle", base_url, None)
-        logins = [("POST", "/api/v1/auth/login", {"email": email, "password": password})] * N_LOGINS
-        measure(f"{N_LOGINS} concurrent sign-ins", base_url, (base_url, logins, {}))
-        reports = [("GET", f"/api/v1/patients/{patient}/report.html", {})] * N_REPORTS
-        measure(f"{N_REPORTS} concurrent report.html", base_url, (base_url, reports, cookies))
+        if args.only in (None, "sign-ins"):
+            logins = [("POST", "/api/v1/auth/login", {"email": email, "password": password})] * N_LOGINS
+            measure(f"{N_LOGINS} concurrent sign-ins", base_url, (base_url, logins, {}))
+        if args.only in (None, "reports"):
+            reports = [("GET", f"/api/v1/patients/{patient}/report.html", {})] * N_REPORTS
+            measure(f"{N_REPORTS} concurrent report.html", base_url, (base_url, reports, cookies))
     finally:
         server.terminate()
-        server.wait(30)
+        try:
+            server.wait(10)
+        except subprocess.TimeoutExpired:  # requests still running (the floods without gates)
+            server.kill()
+            server.wait(10)
         cluster.stop()
         shutil.rmtree(root, ignore_errors=True)
     return 0

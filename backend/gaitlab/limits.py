@@ -119,7 +119,8 @@ class _Slots:
         self.running = 0
         self.waiters: deque[asyncio.Future[None]] = deque()
 
-    async def enter(self) -> bool:
+    async def enter(self, max_wait_s: float) -> bool:
+        """Take a slot, waiting at most ``max_wait_s`` in the queue; False: the queue is full or the wait over."""
         if self.running < self.slots and not self.waiters:
             self.running += 1
             return True
@@ -128,15 +129,21 @@ class _Slots:
         turn: asyncio.Future[None] = asyncio.get_running_loop().create_future()
         self.waiters.append(turn)
         try:
-            await turn
-        except asyncio.CancelledError:
-            if turn.cancelled():
-                if turn in self.waiters:
-                    self.waiters.remove(turn)
-            else:  # handed the slot just as this request was cancelled: pass it on
-                self.leave()
+            await asyncio.wait_for(turn, max_wait_s)  # cancels ``turn`` when the time is up
+        except TimeoutError:
+            self._abandon(turn)
+            return False
+        except asyncio.CancelledError:  # the request was cancelled while waiting
+            self._abandon(turn)
             raise
         return True
+
+    def _abandon(self, turn: asyncio.Future[None]) -> None:
+        if turn.cancelled():
+            if turn in self.waiters:
+                self.waiters.remove(turn)
+        else:  # handed the slot just as the wait ended: pass it on
+            self.leave()
 
     def leave(self) -> None:
         """Hand the slot to the first waiter still waiting (``running`` unchanged), else free it."""
@@ -157,6 +164,8 @@ class Gate:
     slots: int
     queue: int
     retry_after_s: int = 1
+    max_wait_s: float = 10.0
+    """Longest wait in the queue; then 503 as for a full queue (a client long gone is not served late)."""
     _slots: _Slots = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -208,7 +217,7 @@ class ConcurrencyGateMiddleware:
         if gate is None:
             await self.app(scope, receive, send)
             return
-        if not await gate._slots.enter():
+        if not await gate._slots.enter(gate.max_wait_s):
             await _send_error(
                 send,
                 503,

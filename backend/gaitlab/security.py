@@ -66,7 +66,26 @@ class SecurityHeadersMiddleware:
         await self.app(scope, receive, send_with_headers)
 
 
-_INLINE_SCRIPT = re.compile(r"<script(?![^>]*\bsrc=)[^>]*>(.*?)</script>", re.DOTALL | re.IGNORECASE)
+_INLINE_SCRIPT_OPEN = re.compile(r"<script(?![^>]*\bsrc=)[^>]*>", re.IGNORECASE)
+_SCRIPT_CLOSE = re.compile(r"</script>", re.IGNORECASE)
+
+
+def inline_scripts(html: str) -> list[str]:
+    """The bodies of ``html``'s inline ``<script>`` elements (those without ``src``).
+
+    The same as ``<script(?![^>]*\\bsrc=)[^>]*>(.*?)</script>`` (DOTALL, IGNORECASE) with ``findall``, in two
+    plain searches per script: that one lazy pattern took ≈ 180–260 ms over the report's 4.8 MB of inline
+    plotly.js, holding the GIL (every other request of the process waited); these take ≈ 40 ms.
+    """
+    out = []
+    pos = 0
+    while (start := _INLINE_SCRIPT_OPEN.search(html, pos)) is not None:
+        end = _SCRIPT_CLOSE.search(html, start.end())
+        if end is None:
+            break
+        out.append(html[start.end() : end.start()])
+        pos = end.end()
+    return out
 
 
 def html_csp(html: str, extra_script_src: str = "") -> str:
@@ -74,7 +93,7 @@ def html_csp(html: str, extra_script_src: str = "") -> str:
     hashes = sorted(
         {
             "'sha256-" + base64.b64encode(hashlib.sha256(m.encode()).digest()).decode() + "'"
-            for m in _INLINE_SCRIPT.findall(html)
+            for m in inline_scripts(html)
         }
     )
     script_src = " ".join(["'self'", *hashes, *([extra_script_src] if extra_script_src else [])])

@@ -7,7 +7,9 @@ from __future__ import annotations
 import asyncio
 import gzip
 import io
+import re
 import threading
+import time
 import tracemalloc
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -28,6 +30,7 @@ from starlette.routing import Route
 
 from gaitlab.limits import ConcurrencyGateMiddleware, Gate, password_gate, report_gate
 from gaitlab.models import Analysis, Recording
+from gaitlab.security import inline_scripts
 
 BODY_LIMIT = 1024 * 1024  # the default of MAX_BODY_BYTES
 
@@ -231,6 +234,31 @@ def test_gate_frees_the_place_of_a_request_cancelled_while_waiting() -> None:
     assert (gate.running, gate.waiting) == (0, 0)
 
 
+def test_gate_answers_503_after_the_longest_wait() -> None:
+    gate = password_gate(slots=1, queue=4)
+    gate.max_wait_s = 0.2
+    release = threading.Event()
+    transport = httpx.ASGITransport(app=_gated_app(gate, release))
+
+    async def scenario() -> tuple[int, float, int]:
+        async with httpx.AsyncClient(transport=transport, base_url="http://test") as http:
+            first = asyncio.create_task(http.post("/api/v1/auth/login"))
+            while gate.running < 1:
+                await asyncio.sleep(0.01)
+            t0 = time.perf_counter()
+            late = await http.post("/api/v1/auth/login")
+            waited_s = time.perf_counter() - t0
+            assert gate.waiting == 0
+            release.set()
+            return late.status_code, waited_s, (await first).status_code
+
+    late, waited_s, first = asyncio.run(scenario())
+    assert late == 503
+    assert 0.2 <= waited_s < 2.0
+    assert first == 200
+    assert (gate.running, gate.waiting) == (0, 0)
+
+
 def test_gates_cover_the_password_and_report_routes() -> None:
     passwords = password_gate(1, 0)
     for path in (
@@ -272,3 +300,24 @@ def _find_gate(app: FastAPI, what: str) -> Gate:
             if gate.what == what:
                 return gate  # type: ignore[no-any-return]
     raise AssertionError(f"no {what} gate")
+
+
+_SCRIPT_REGEX = re.compile(r"<script(?![^>]*\bsrc=)[^>]*>(.*?)</script>", re.DOTALL | re.IGNORECASE)
+
+
+@pytest.mark.parametrize(
+    "html",
+    [
+        "<p>no script</p>",
+        "<script>a()</script><SCRIPT type='module'>b()</Script>",
+        '<script src="/x.js"></script><script>c()</script>',
+        '<script SRC="/x.js">ignored()</script>',
+        "<script>unclosed(",
+        "<script>one()</script><script>two()</script",
+        "<script>\n<div>\n</div>x</script>tail<script>y</script>",
+        "<scriptx>odd</script>",
+    ],
+)
+def test_inline_scripts_reads_what_the_csp_pattern_read(html: str) -> None:
+    """The report's CSP scanner (two plain searches, not one lazy pattern over 4.8 MB) finds the same bodies."""
+    assert inline_scripts(html) == _SCRIPT_REGEX.findall(html)
