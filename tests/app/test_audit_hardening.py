@@ -69,9 +69,9 @@ def test_the_audit_export_defuses_a_formula_in_a_requested_path(
         for name, cell in row.items():
             assert not cell.startswith(("=", "+", "@", "\t", "\r")), (name, cell)
             assert not cell.startswith("-") or name in ("id", "status_code"), (name, cell)
-    probe = [r for r in rows if "HYPERLINK" in r["resource_id"] or "HYPERLINK" in r["resource"]]
-    assert probe, "the probe's request is in the export"
-    assert all(r["resource_id"].startswith("'=HYPERLINK(") for r in probe if r["resource_id"])
+    probe = [r for r in rows if "HYPERLINK" in r["resource_id"]]
+    assert probe, "the probe's request (the id in its URL) is in the export"
+    assert all(r["resource_id"].startswith("'=HYPERLINK(") for r in probe)
     assert any(r["actor_label"] == "'=1+2@x.example" for r in rows)
 
 
