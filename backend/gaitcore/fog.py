@@ -378,6 +378,13 @@ def fog_features(
     shanks : two (acc (n, 3) m/s², gyr (n, 3) rad/s) pairs
         The left and right shank sensors in their own axes, on one time base.
     """
+    return _features(shanks, sample_rate_hz, config)[0]
+
+
+def _features(
+    shanks: Sequence[tuple[FloatArray, FloatArray]], sample_rate_hz: float, config: FogConfig
+) -> tuple[FloatArray, list[FloatArray]]:
+    """The features and each shank's decimated angular rate (:func:`quiet_mask` reads them again)."""
     if len(shanks) != 2:
         raise ConfigurationError(f"freezing of gait: expected both shanks, got {len(shanks)} sensors")
     _check_rate(sample_rate_hz, config)
@@ -415,7 +422,7 @@ def fog_features(
         ]
     )
     ctx = _moving_mean(base[:, [0, 2, 7, 5]], max(1, round(config.context_s / config.hop_s)))
-    return np.asarray(np.column_stack([base, ctx]), dtype=np.float64)
+    return np.asarray(np.column_stack([base, ctx]), dtype=np.float64), [legs[0][2], legs[1][2]]
 
 
 def freeze_index_score(
@@ -488,19 +495,26 @@ def quiet_mask(
     """Samples the detector does not judge, (n,) bool: quiet standing — every shank's angular rate (about its
     main axis) has a moving RMS about its moving mean below ``config.still_gyr_rms_radps`` over
     ``config.still_window_s`` — and ``config.still_margin_s`` on either side of it."""
-    n = int(shanks[0][1].shape[0])
-    width = max(1, round(config.still_window_s * sample_rate_hz))
-    quiet = np.ones(n, dtype=np.bool_)
-    for _, gyr in shanks:
-        rate = principal_rate_radps(gyr)
+    rates = [resampled(principal_rate_radps(gyr), sample_rate_hz, config)[0] for _, gyr in shanks]
+    return _quiet(rates, int(shanks[0][1].shape[0]), sample_rate_hz, config)
+
+
+def _quiet(rates: Sequence[FloatArray], n: int, sample_rate_hz: float, config: FogConfig) -> BoolArray:
+    """:func:`quiet_mask` from the shanks' decimated rates, judged at their rate and mapped to the ``n``
+    samples (decimated sample k is sample k·q)."""
+    q, fs = _decimation(sample_rate_hz, config)
+    m = int(rates[0].shape[0])
+    width = max(1, round(config.still_window_s * fs))
+    quiet = np.ones(m, dtype=np.bool_)
+    for rate in rates:
         both = _moving_mean(np.column_stack([rate, rate * rate]), width)
         variance = np.maximum(both[:, 1] - both[:, 0] ** 2, 0.0)
         quiet &= variance < config.still_gyr_rms_radps**2
-    reach = round(config.still_margin_s * sample_rate_hz)
+    reach = round(config.still_margin_s * fs)
     counts = np.concatenate(([0], np.cumsum(quiet, dtype=np.int64)))
-    idx = np.arange(n)
-    near = counts[np.minimum(idx + reach + 1, n)] - counts[np.maximum(idx - reach, 0)]
-    return np.asarray(near > 0, dtype=np.bool_)
+    idx = np.arange(m)
+    near = (counts[np.minimum(idx + reach + 1, m)] - counts[np.maximum(idx - reach, 0)]) > 0
+    return np.asarray(near[np.minimum((np.arange(n) + q // 2) // q, m - 1)], dtype=np.bool_)
 
 
 def detect_freezing(
@@ -532,9 +546,9 @@ def detect_freezing(
     for acc, gyr in shanks:
         if acc.shape != (n, 3) or gyr.shape != (n, 3):
             raise SignalError(f"freezing of gait: expected shank streams of shape ({n}, 3)")
-    prob_w = model.probability(fog_features(shanks, sample_rate_hz, config))
-    probability = window_to_samples(prob_w, n, sample_rate_hz, config)
-    probability[quiet_mask(shanks, sample_rate_hz, config)] = 0.0
+    features, rates = _features(shanks, sample_rate_hz, config)
+    probability = window_to_samples(model.probability(features), n, sample_rate_hz, config)
+    probability[_quiet(rates, n, sample_rate_hz, config)] = 0.0
     above = probability >= model.threshold
     episodes = episodes_from_mask(above, sample_rate_hz, config.min_duration_s, config.merge_gap_s)
     frozen = np.zeros(n, dtype=np.bool_)

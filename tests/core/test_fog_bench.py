@@ -66,7 +66,7 @@ def test_window_roc_auc_target(lopo: dict[str, Any]) -> None:
     assert lopo["roc_auc"] >= 0.90
 
 
-@pytest.mark.xfail(strict=True, reason="measured: worst trial 78.6 pp off (pt6 visit 6; mean 23.7 pp)")
+@pytest.mark.xfail(strict=True, reason="measured: worst trial 78.6 pp off (pt6 visit 6; mean 23.6 pp)")
 def test_percent_time_frozen_within_5_pp_on_every_trial(lopo: dict[str, Any]) -> None:
     assert lopo["pct_time_max_abs_error_pp"] <= 5.0
 
