@@ -2,6 +2,7 @@ import { useMe } from "@/features/auth";
 import { AccessControl } from "./access-control";
 import { ColumnTemplates } from "./column-templates";
 import { SensorAssignments } from "./sensor-assignments";
+import { TrendSettingsCard } from "./trend-settings";
 
 /** Only clinic admins change the settings (the API answers 403 to anyone else). */
 export const READ_ONLY_NOTICE = "Only clinic admins can change settings.";
@@ -30,6 +31,7 @@ export function SettingsView() {
       )}
       <SensorAssignments canEdit={canEdit} />
       <ColumnTemplates canEdit={canEdit} />
+      <TrendSettingsCard canEdit={canEdit} />
       {canEdit && me.data && <AccessControl selfId={me.data.id} />}
     </div>
   );
