@@ -1,7 +1,7 @@
 """Freezing of gait (FoG) from the leg sensors: a per-sample freezing probability and the episodes.
 
-Pure: raw shank (and, when present, thigh) streams in the sensor's own axes in, arrays and frozen dataclasses
-out. Orientation-free on purpose (the detector runs before and independently of the sagittal calibration): the
+Pure: the raw shank streams in the sensors' own axes in, arrays and frozen dataclasses out (thighs are
+accepted and not used: only 4 of the 15 labelled trials have them, too few to train or judge a thigh model). Orientation-free on purpose (the detector runs before and independently of the sagittal calibration): the
 "vertical" acceleration is the projection on the slowly varying gravity direction, the gyroscope's signal its
 projection on the axis of largest variance over the recording (the sagittal axis of a walking leg).
 
@@ -16,9 +16,10 @@ Two scores, computed on overlapping windows (``FogConfig.window_s`` every ``hop_
   the window and over a wider context. It is evaluated here with numpy (a dot product and a logistic), so the
   analysis imports no machine-learning library.
 
-Window scores are interpolated to the samples (:func:`window_to_samples`); episodes are the runs of samples
-at or above ``FogModel.threshold``, runs closer than ``merge_gap_s`` merged and runs shorter than
-``min_duration_s`` dropped (:func:`episodes_from_mask`).
+Both shanks are decimated to ≥ 25 Hz first (:func:`resampled`). Window scores are interpolated to the
+samples (:func:`window_to_samples`); quiet standing and the margin beside it are never freezing
+(:func:`quiet_mask`); episodes are the runs of samples at or above ``FogModel.threshold``, runs closer than
+``merge_gap_s`` merged and runs shorter than ``min_duration_s`` dropped (:func:`episodes_from_mask`).
 """
 
 from __future__ import annotations
