@@ -14,13 +14,47 @@
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import json
+import os
 import re
+import sys
+import threading
 from collections import deque
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
+from typing import ParamSpec, TypeVar
 
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
+
+_P = ParamSpec("_P")
+_T = TypeVar("_T")
+
+LOW_PRIORITY_NICE = 10
+"""Niceness of the threads that hash passwords (and of the threads argon2 starts from them: Linux threads
+inherit it): under contention the scheduler serves every other request's thread first."""
+_low_priority_pool: ThreadPoolExecutor | None = None
+_pool_lock = threading.Lock()
+
+
+def _lower_priority() -> None:
+    if sys.platform.startswith("linux"):  # elsewhere the thread id is no PRIO_PROCESS target
+        with contextlib.suppress(OSError):
+            os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), LOW_PRIORITY_NICE)
+
+
+def at_low_priority(fn: Callable[_P, _T], *args: _P.args, **kwargs: _P.kwargs) -> _T:
+    """``fn(*args, **kwargs)`` in a thread of low CPU priority, waiting for its result (CPU-heavy work that
+    should not take the cores from the rest of the app: argon2 password hashing)."""
+    global _low_priority_pool
+    with _pool_lock:
+        if _low_priority_pool is None:
+            _low_priority_pool = ThreadPoolExecutor(
+                max_workers=4, thread_name_prefix="gaitlab-low-priority", initializer=_lower_priority
+            )
+    return _low_priority_pool.submit(fn, *args, **kwargs).result()
+
 
 UPLOAD_ROUTES = (re.compile(r"/api/v1/visits/[^/]+/recordings"),)
 """Routes with a streamed body and a limit of their own (``MAX_UPLOAD_BYTES``)."""

@@ -7,7 +7,9 @@ from __future__ import annotations
 import asyncio
 import gzip
 import io
+import os
 import re
+import sys
 import threading
 import time
 import tracemalloc
@@ -28,7 +30,15 @@ from starlette.requests import Request
 from starlette.responses import JSONResponse
 from starlette.routing import Route
 
-from gaitlab.limits import ConcurrencyGateMiddleware, Gate, password_gate, report_gate
+from gaitlab.auth.service import hash_password, verify_secret
+from gaitlab.limits import (
+    LOW_PRIORITY_NICE,
+    ConcurrencyGateMiddleware,
+    Gate,
+    at_low_priority,
+    password_gate,
+    report_gate,
+)
 from gaitlab.models import Analysis, Recording
 from gaitlab.security import inline_scripts
 
@@ -321,3 +331,18 @@ _SCRIPT_REGEX = re.compile(r"<script(?![^>]*\bsrc=)[^>]*>(.*?)</script>", re.DOT
 def test_inline_scripts_reads_what_the_csp_pattern_read(html: str) -> None:
     """The report's CSP scanner (two plain searches, not one lazy pattern over 4.8 MB) finds the same bodies."""
     assert inline_scripts(html) == _SCRIPT_REGEX.findall(html)
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="per-thread niceness is Linux's")
+def test_password_hashing_runs_at_low_cpu_priority() -> None:
+    """argon2 runs in threads of niceness 10 (its own lane threads inherit it): under contention the other
+    requests' threads get the cores first; the caller's thread keeps its priority."""
+
+    def niceness() -> int:
+        return os.getpriority(os.PRIO_PROCESS, threading.get_native_id())
+
+    mine = niceness()
+    assert at_low_priority(niceness) >= max(mine, LOW_PRIORITY_NICE)
+    assert niceness() == mine
+    assert verify_secret(PASSWORD, hash_password(PASSWORD))
+    assert not verify_secret("wrong", hash_password(PASSWORD))

@@ -16,6 +16,7 @@ from sqlalchemy.orm import Session
 
 from gaitlab.auth import repository
 from gaitlab.errors import ApiError
+from gaitlab.limits import at_low_priority
 from gaitlab.models import User
 
 _HASHER = PasswordHash.recommended()
@@ -72,15 +73,15 @@ def hash_token(token: str) -> str:
 
 def hash_password(password: str) -> str:
     """The argon2id hash of ``password`` (pwdlib's recommended parameters)."""
-    return _HASHER.hash(password)
+    return at_low_priority(_HASHER.hash, password)
 
 
 def verify_secret(secret: str, stored_hash: str | None) -> bool:
     """Check ``secret`` against an argon2 hash; the same work when there is no hash (no timing hint)."""
     if stored_hash is None:
-        _HASHER.verify(secret, _DUMMY_HASH)
+        at_low_priority(_HASHER.verify, secret, _DUMMY_HASH)
         return False
-    return _HASHER.verify(secret, stored_hash)
+    return at_low_priority(_HASHER.verify, secret, stored_hash)
 
 
 def csrf_token(session_token: str) -> str:
