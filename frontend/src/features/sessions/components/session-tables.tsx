@@ -102,13 +102,22 @@ function meanSd(s: SummaryValue | undefined, digits: number, unit: string): stri
   return `${fmt(s.mean, digits)} ± ${fmt(s.sd, digits)} ${unit}`;
 }
 
+/** True when the analysis found the left and right step lengths exchanging their values inside the recording. */
+export function sidesSwapped(metrics: Record<string, unknown>): boolean {
+  const check = metrics["side_consistency"];
+  return typeof check === "object" && check !== null && (check as Record<string, unknown>)["swapped"] === true;
+}
+
 export function MetricsCards({ metrics }: { metrics: Record<string, unknown> }) {
   const step = sided(metrics, "step_length_m");
+  const swapped = sidesSwapped(metrics);
   const cards: { label: string; value: string; detail?: string }[] = [
     {
       label: "Step length",
       value: meanSd(step.both, 3, "m"),
-      detail: `left ${meanSd(step.left, 3, "m")} · right ${meanSd(step.right, 3, "m")}`,
+      detail: swapped
+        ? "left and right swap inside the recording: no per-side values"
+        : `left ${meanSd(step.left, 3, "m")} · right ${meanSd(step.right, 3, "m")}`,
     },
     { label: "Gait speed", value: `${fmt(scalar(metrics, "gait_speed_mps"), 2)} m/s` },
     { label: "Cadence", value: `${fmt(scalar(metrics, "cadence_spm"), 1)} steps/min` },
@@ -117,8 +126,11 @@ export function MetricsCards({ metrics }: { metrics: Record<string, unknown> }) 
     { label: "Double support", value: meanSd(sided(metrics, "double_support_pct").both, 1, "%") },
     {
       label: "Step length asymmetry",
-      value: `${fmt(scalar(metrics, "step_length_asymmetry_pct"), 1)} %`,
-      detail: `symmetry index ${fmt(scalar(metrics, "step_length_symmetry_index_pct"), 1)} % (> 0: left longer)`,
+      // A swap averages into a symmetric-looking number: say so instead of showing it.
+      value: swapped ? "left/right swap" : `${fmt(scalar(metrics, "step_length_asymmetry_pct"), 1)} %`,
+      detail: swapped
+        ? "the sides exchange their step lengths inside the recording (see the findings below)"
+        : `symmetry index ${fmt(scalar(metrics, "step_length_symmetry_index_pct"), 1)} % (> 0: left longer)`,
     },
     { label: "Gait asymmetry (Plotnik)", value: `${fmt(scalar(metrics, "gait_asymmetry_pct"), 1)} %` },
     {
