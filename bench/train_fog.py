@@ -7,10 +7,10 @@
 The model: scikit-learn's ``LogisticRegression`` (L2, C = 0.01, classes balanced, lbfgs — deterministic, and
 the fixed ``random_state`` pins anything that is not) on the standardised window features of
 :func:`gaitcore.fog.fog_features`, the label of each window its centre sample's ``freeze_label``. Why logistic
-regression: three patients are few, and a linear model on a dozen log-power features generalised to the
-held-out patient better than gradient-boosted trees did (``bench/fog.py`` compares; trees fit the two training
-patients' own idiosyncrasies), its fifteen weights ship as a small JSON file, and its evaluation is a dot
-product — no scikit-learn at analysis time. The probability threshold of an episode is the one that
+regression: three patients are few, and a linear model on seventeen log-power features generalised to the
+held-out patient better than scikit-learn's gradient-boosted trees did when both were tried leave-one-patient-out
+(window AUC 0.86 against 0.82–0.85; the trees fit the two training patients' own idiosyncrasies), its weights
+ship as a small JSON file, and its evaluation is a dot product — no scikit-learn at analysis time. The probability threshold of an episode is the one that
 maximises the window F1 on the training windows. Its performance is judged only leave-one-patient-out
 (``bench/fog.py``), never on the patients it was trained on.
 """
