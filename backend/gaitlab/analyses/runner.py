@@ -27,26 +27,12 @@ _allocator_tuned = False
 
 
 def tune_allocator() -> None:
-    """glibc: a fixed mmap threshold of 32 MiB, a trim threshold of 32 MiB and one arena.
+    """glibc: a fixed mmap threshold of 32 MiB, a trim threshold of 32 MiB and one arena (once per process).
 
-    - **mmap threshold** (glibc's own ceiling for its dynamic one). Blocks below it — every per-sample
-      array of an hour at 100 Hz — come from the heap; with glibc's 4 MiB start they were mmap'ed anew each
-      time. Setting it also stops glibc from raising the thresholds each time a large block is freed (the
-      import frees many).
-    - **trim threshold**: glibc's default gives every free block above 128 KiB at the top of a heap back to
-      the OS, so each per-sample array allocated after another was freed faulted its pages in again (an
-      hour's analysis: 215 000 page faults, ≈ 0.2–0.3 s of system time). At 32 MiB the heap keeps up to that
-      much free memory for the next array instead (≈ 105 000 faults).
-    - **one arena**: each of the pipeline's worker threads otherwise gets its own heap, and each of them
-      kept its own 32 MiB of free memory (peak +35 MB). The heavy work is numpy and numba on large arrays,
-      so the arenas' lock is not contended; Python's small objects have their own allocator.
-
-    Measured on ``bench/speed.py``'s hour, medians of 5 alternating runs of ``gaitlab analyze`` with the
-    settings given by glibc's environment variables (the noisy 2-core machine of 2026-12-22): 2.39 s / 465 MB
-    (mmap threshold only), 2.45 s / 497 MB (+ trim threshold), 2.22 s / 464 MB and 102 000 faults (+ one
-    arena); then this function against the code before it: 2.17 s and 105 000 faults, against 215 000. Two
-    analyses of the hour at once (threads of one process): 1.69–1.98 s / 666 MB against 2.16–2.79 s /
-    775 MB with the mmap threshold alone. Once per process; no-op elsewhere.
+    The analysis allocates and frees many per-sample arrays of a few MiB: glibc's defaults mmap them anew and
+    give freed heap tops back to the OS, so their pages fault in again each time; one arena keeps the worker
+    threads from holding 32 MiB of free memory each. The measurements behind the three settings are in
+    docs/operations.md ("Memory allocator"). No-op where the C library is not glibc.
     """
     global _allocator_tuned
     if _allocator_tuned or not sys.platform.startswith("linux"):
