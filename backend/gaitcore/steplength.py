@@ -85,17 +85,19 @@ StepFlag = Literal[
 * ``bout_start`` — first heel strike of a walking bout (gait initiation; no contralateral start);
 * ``weak_anchor`` — 2-sensor only: the step's bout has no standing start to anchor the step/stride split;
 * ``backward`` — backward step (length reported positive along the direction of progression);
-* ``unsynchronised`` — the two shank sensors do not share a clock (:mod:`gaitcore.sync`): which part of a
+* ``unsynchronised`` — the recording says the two shank sensors have no common clock: which part of a
   stride is this foot's step is not known. In the 2-sensor configuration the step still counts in the
   overall means and the foot's strides, not in the per-side step means (:data:`SPLIT_FLAGS`); the geometry
   configurations, which read both legs at one instant, exclude it;
-* ``freezing`` — the step lies in a freezing-of-gait episode (:mod:`gaitcore.fog`): trembling in place or
-  shuffling, not a step of walking; kept out of the means and counts of steps.
+* ``freezing`` — the step lies in a freezing-of-gait episode (:mod:`gaitcore.fog`). Informational until the
+  detector holds on patients it was not trained on (leave-one-patient-out today: AUC 0.86, % time frozen
+  ICC 0.19, one held-out patient called 70–80 % frozen against 5–12 %): excluding its steps would move the
+  step-length means by an unvalidated amount.
 """
 
 STEP_FLAGS: Final[tuple[StepFlag, ...]] = get_args(StepFlag)
 
-INFORMATIONAL_FLAGS: Final[frozenset[StepFlag]] = frozenset({"backward", "weak_anchor"})
+INFORMATIONAL_FLAGS: Final[frozenset[StepFlag]] = frozenset({"backward", "weak_anchor", "freezing"})
 SPLIT_FLAGS: Final[frozenset[StepFlag]] = frozenset({"unsynchronised"})
 """Flags under which a 2-sensor step's share of its stride is unknown: the step counts in the overall mean
 (as half its stride) and the strides, never in a per-side step mean or a left/right comparison."""

@@ -57,7 +57,7 @@ def test_a_freezing_trial_reports_its_episodes(
     assert fr["percent_time_frozen"] == pytest.approx(100 * fr["total_duration_s"] / duration_s, abs=1.0)
     assert doc["summary"]["percent_time_frozen"] == fr["percent_time_frozen"]
     assert doc["summary"]["n_freezing_episodes"] == fr["n_episodes"]
-    # the steps inside an episode carry the flag, in the result and in the CSV, and stay out of the means
+    # the steps inside an episode carry the flag, in the result and in the CSV (informational: in the means)
     flagged = [s for s in doc["steps"] if "freezing" in s["flags"]]
     assert len(flagged) == fr["n_steps_freezing"] >= 1
     for s in flagged:  # the step (previous heel strike to its own) overlaps an episode
@@ -68,7 +68,7 @@ def test_a_freezing_trial_reports_its_episodes(
     rows = list(csv.DictReader(io.StringIO(doc["csv"])))
     assert sum("freezing" in r["flags"].split(";") for r in rows) == len(flagged)
     assert doc["metrics"]["n_steps_by_flag"]["freezing"] == len(flagged)
-    assert doc["metrics"]["n_steps_included"] <= len(doc["steps"]) - len(flagged)
+    assert "freezing" not in doc["metrics"]["excluded_flags"]
 
 
 def test_simulated_walking_has_no_freezing(

@@ -189,11 +189,9 @@ def test_steps_inside_an_episode_are_flagged_and_kept_out_of_the_means(walk: Any
     assert ["freezing" in s.flags for s in frozen.steps] == inside
     n_freezing = frozen.metrics.n_steps_by_flag["freezing"]
     assert n_freezing == sum(inside)
-    # the flagged steps leave the means and the step count (they were in them without the detector)
-    included_before = [not (s.flags - {"backward", "weak_anchor"}) for s in plain.steps]
-    lost = sum(a and b for a, b in zip(included_before, inside, strict=True))
-    assert lost > 0
-    assert frozen.metrics.n_steps_included == plain.metrics.n_steps_included - lost
+    # informational until the detector holds on held-out patients: the flagged steps stay in the means
+    assert "freezing" not in frozen.metrics.excluded_flags
+    assert frozen.metrics.n_steps_included == plain.metrics.n_steps_included
     assert frozen.algorithm_version.endswith("+const+20")
 
 

@@ -16,7 +16,7 @@ export const FLAG_EXPLANATIONS: Record<string, string> = {
 };
 
 /** Flags that do not keep a step out of the means when the analysis does not say (older results). */
-export const INFORMATIONAL_FLAGS = new Set(["backward", "weak_anchor"]);
+export const INFORMATIONAL_FLAGS = new Set(["backward", "weak_anchor", "freezing"]);
 
 /**
  * The flags that kept steps out of this analysis's means, as the analysis reports them
