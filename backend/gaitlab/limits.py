@@ -8,7 +8,11 @@
   cores each; printable report rendering) are admitted a few at a time, with a bounded queue waiting on the
   event loop (not in a worker thread); beyond it the answer is 503 with ``Retry-After``. A flood of them
   then cannot take every thread of the pool and both cores from the rest of the app (``/api/health``,
-  other users' pages). ``bench/floods.py`` measures it.
+  other users' pages). A request waits at most ``Gate.max_wait_s`` for its turn.
+- :func:`at_low_priority`: the argon2 work itself runs in threads of low CPU priority (niceness 10), so
+  what the admitted sign-ins compute yields the cores to every other request.
+
+``bench/floods.py`` measures ``/api/health`` during the floods.
 """
 
 from __future__ import annotations
@@ -108,7 +112,10 @@ class BodyLimitMiddleware:
             if name == b"content-length":
                 if not value.strip().isdigit():
                     await _send_error(
-                        send, 400, "bad_request", f"Content-Length {value[:40]!r} is not a number"
+                        send,
+                        400,
+                        "bad_request",
+                        f"Content-Length {value[:40].decode('latin-1')!r} is not a number",
                     )
                     return
                 if int(value) > limit:
