@@ -1,4 +1,4 @@
-import { screen } from "@testing-library/react";
+import { screen, waitFor } from "@testing-library/react";
 import { describe, expect, it } from "vitest";
 import { jsonResponse, mockFetch, renderWithProviders } from "@/testing/test-utils";
 import { SessionView } from "./session-view";
@@ -42,7 +42,7 @@ describe("SessionView", () => {
     });
     renderWithProviders(<SessionView analysisId="a1" />);
     const heading = await screen.findByRole("heading", { level: 1 });
-    expect(await screen.findByRole("link", { name: "Ada Example" })).toHaveAttribute("href", "/patients/p1");
+    await waitFor(() => expect(heading).toHaveTextContent("Ada Example"));
     expect(heading).toHaveTextContent(/^Session · 3 sensors \(left thigh\) · best — Ada Example · .*2026.* · medication OFF$/);
   });
 });

@@ -60,6 +60,7 @@ function Results({ result }: { result: AnalysisResult }) {
 /**
  * Whose session it is, in the heading: " — Ada Example · 1 Mar 2026, 10:00 · medication ON" (patient, visit
  * date and condition), so a page opened from a link or a printout cannot be taken for another patient's.
+ * Plain text: the patient's page is one link away, through the visit (a link in a heading is no touch target).
  */
 function SessionOf({ visitId }: { visitId: string | undefined }) {
   const visit = useVisit(visitId ?? "", visitId !== undefined);
@@ -69,7 +70,7 @@ function SessionOf({ visitId }: { visitId: string | undefined }) {
   return (
     <span className="page-head__of">
       {" — "}
-      {name ? <Link to={`/patients/${visit.data.patient_id}`}>{name}</Link> : "…"} · {formatDateTime(visit.data.visit_at)}
+      {name ?? "…"} · {formatDateTime(visit.data.visit_at)}
       {visit.data.condition ? ` · ${visit.data.condition}` : ""}
     </span>
   );
