@@ -171,10 +171,16 @@ test("report: like with like, a change judged against its uncertainty, the serve
       cells[6],
     );
   }
+  // Data-quality warnings: grouped across sensors (one line for the saturated channels), in both reports.
+  const quality = await page.getByTestId("report-quality").locator("tbody tr").evaluateAll((trs) => trs.map((tr) => [...tr.cells].map((c) => c.textContent)));
+  assert.ok(quality.length >= 1);
+  if (HAVE_REAL) assert.ok(quality.some(([, note]) => /^\d+ channel\(s\) saturate at ±/.test(note)), quality.join("\n"));
+  assert.match(rows[0].at(-1), /data-quality notes? \(below\)/);
   // The server-rendered report carries the same tables.
   const html = await (await page.request.get(`${app.baseUrl}/api/v1/patients/${state.patientId}/report.html`)).text();
   for (const cells of rows) for (const cell of cells.slice(0, 9)) assert.ok(html.includes(cell.replaceAll("&", "&amp;")), `server report lacks ${cell}`);
   for (const cells of changes) assert.ok(html.includes(cells[6]));
+  for (const [, note] of quality) assert.ok(html.includes(note.replaceAll("&", "&amp;").replaceAll("'", "&#x27;")), `server report lacks ${note}`);
   const violations = await axeViolations(page);
   assert.equal(violations.length, 0, describeViolations({ report: violations }));
   await ui.screenshot("trends-report-clinician");

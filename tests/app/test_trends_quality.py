@@ -155,7 +155,10 @@ def test_steps_used_reasons_and_warnings_reach_the_trends_and_an_unreliable_visi
     assert rows[0]["cells"][3] == "35 of 116 (80 turning, 1 first step of a walk)"
     assert [r["unreliable"] for r in rows] == [False, True, False]
     assert "unreliable: fewer than 10 steps" in rows[1]["cells"][-1]
-    assert "sample rate assumed: 100 Hz" in rows[0]["cells"][-1]
+    assert rows[0]["cells"][-1] == "1 data-quality note (below)"
+    assert [r["cells"] for r in report["tables"]["quality"]["rows"]] == [
+        ["2021-01-04", "sample rate assumed: 100 Hz"]
+    ]
     html = api.get(f"/api/v1/patients/{patient_id}/report.html").text
     assert "35 of 116 (80 turning, 1 first step of a walk)" in html
     assert '<tr class="unreliable">' in html
@@ -309,3 +312,24 @@ def test_a_condition_in_the_report_charts_is_shown_not_read_as_markup(
     # escaped as Plotly decodes it for display (&lt; &gt; &amp;; it has no &quot;, so quotes stay quotes)
     assert trace["name"] == '&lt;a href="https://x.example"&gt;OFF&lt;/a&gt; · straight walk'
     assert "<a href" not in trace["hovertext"][0]
+
+
+def test_warnings_repeated_for_several_sensors_are_said_once() -> None:
+    from gaitlab.trends.labels import summarise_warnings
+
+    got = summarise_warnings(
+        [
+            "left_shank: no standing period; mounting angle assumed 0",
+            "walk.txt: sample rate ASSUMED to be 58 Hz",
+            "right_shank: no standing period; mounting angle assumed 0",
+            "right_shank: channel RS_acc_x saturates at ±19.61 m/s² on 9.5 % of the samples (flagged as clipped)",
+            "left_shank: channel LS_acc_z saturates at ±19.61 m/s² on 10.7 % of the samples (flagged as clipped)",
+            "left_shank: timestamp jitter 12 % of the sample interval",
+        ]
+    )
+    assert got == [
+        "no standing period; mounting angle assumed 0 (left shank, right shank)",
+        "walk.txt: sample rate ASSUMED to be 58 Hz",
+        "2 channel(s) saturate at ±19.61 m/s² on up to 10.7 % of the samples (flagged as clipped): RS_acc_x, LS_acc_z",
+        "timestamp jitter 12 % of the sample interval (left shank)",
+    ]

@@ -25,7 +25,7 @@ from gaitlab.models import Analysis, Clinic, Patient, Recording, Visit
 from gaitlab.patients.service import get_patient
 from gaitlab.settings.schemas import TrendSettings
 from gaitlab.settings.service import trend_settings
-from gaitlab.trends.labels import FLAG_LABELS
+from gaitlab.trends.labels import FLAG_LABELS, summarise_warnings
 from gaitlab.visits.service import get_visit
 
 _CONTENT_TYPES = {
@@ -119,7 +119,10 @@ def _visit_results(session: Session, visit: Visit) -> tuple[FhirRecording, FhirV
         metrics=_result_metrics(analysis),
         analysed_at=analysis.finished_at,
         notes=session_quality_notes(
-            analysis.metrics or {}, analysis.warnings or [], settings.min_steps_for_mean, FLAG_LABELS
+            analysis.metrics or {},
+            summarise_warnings(analysis.warnings or []),
+            settings.min_steps_for_mean,
+            FLAG_LABELS,
         ),
     )
     return fhir_recording, result

@@ -116,6 +116,8 @@ def render_html(session: Session, user: CurrentUser, patient_id: uuid.UUID, plot
 <h2>Changes between visits of the same condition</h2>
 {_table(tables["changes"], "Changes") if tables["changes"]["rows"] else "<p>No two comparable visits yet.</p>"}
 <ul>{"".join(f"<li>{e(n)}</li>" for n in tables["notes"])}</ul>
+<h2>Data quality</h2>
+{_table(tables["quality"], "Data-quality notes") if tables["quality"]["rows"] else "<p>No data-quality notes.</p>"}
 <h2>Trends</h2>
 <p>One line per condition and test; ★ marks a real change from the previous visit of the same condition: it
 reaches the published minimal clinically important difference for Parkinson's disease (step length 3.6 cm; gait

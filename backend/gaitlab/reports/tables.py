@@ -75,7 +75,8 @@ def visit_rows(trends: TrendsOut) -> list[dict[str, Any]]:
             notes.append(f"unreliable: fewer than {trends.shown.min_steps_for_mean} steps in the means")
         if a.sides_swapped:
             notes.append("left and right swap inside the recording: no left/right values or asymmetry")
-        notes.extend(a.warnings)
+        if a.warnings:
+            notes.append(f"{len(a.warnings)} data-quality note{'s' if len(a.warnings) > 1 else ''} (below)")
         rows.append(
             {
                 "analysis_id": str(a.analysis_id),
@@ -96,6 +97,16 @@ def visit_rows(trends: TrendsOut) -> list[dict[str, Any]]:
             }
         )
     return rows
+
+
+def quality_rows(trends: TrendsOut) -> list[dict[str, Any]]:
+    """The session's data-quality warnings of each visit (grouped across sensors), one row each."""
+    by_visit = trends.visit_index()
+    return [
+        {"analysis_id": str(a.analysis_id), "cells": [f"{by_visit[a.visit_id].visit_at:%Y-%m-%d}", w]}
+        for a in trends.analyses
+        for w in a.warnings
+    ]
 
 
 def verdict(trend: MetricTrend, point: TrendPoint) -> str:
@@ -145,6 +156,7 @@ def report_tables(trends: TrendsOut) -> dict[str, Any]:
     return {
         "visits": {"columns": list(COLUMNS), "rows": visit_rows(trends)},
         "changes": {"columns": list(CHANGE_COLUMNS), "rows": change_rows(trends)},
+        "quality": {"columns": ["Date", "Data-quality note"], "rows": quality_rows(trends)},
         "shown": trends.shown.label,
         "notes": [
             f"Trends and reports show {trends.shown.label}; other analyses of a recording stay on its session's "

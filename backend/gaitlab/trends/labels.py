@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import re
+from collections.abc import Sequence
+
 TEST_LABELS = {
     "straight_walk": "straight walk",
     "timed_up_and_go": "timed up and go",
@@ -50,3 +53,47 @@ def config_label(sensors: int, thigh: str | None, method: str) -> str:
 
 def condition_label(condition: str | None) -> str:
     return condition.strip() if condition and condition.strip() else "condition not recorded"
+
+
+_LOCATED = re.compile(r"^([a-z]+_[a-z]+): (.+)$")
+_SATURATES = re.compile(r"^channel (\S+) saturates at ±(\S+) (\S+) on ([\d.]+) % of the samples \((.+)\)$")
+
+
+def summarise_warnings(warnings: Sequence[str]) -> list[str]:
+    """The session's warnings for a report: a message repeated for several sensors said once with the sensors
+    named (``no standing period; mounting angle assumed 0 (left shank, right shank)``), the saturated channels
+    in one line with the largest share; other warnings as they are, in their order."""
+    out: list[str] = []
+    by_message: dict[str, list[str]] = {}
+    saturated: dict[tuple[str, str, str], tuple[list[str], float]] = {}
+    for w in warnings:
+        located = _LOCATED.match(w)
+        if located is None:
+            out.append(w)
+            continue
+        where, message = located.group(1).replace("_", " "), located.group(2)
+        sat = _SATURATES.match(message)
+        if sat is not None:
+            key = (sat.group(2), sat.group(3), sat.group(5))
+            channels, share = saturated.get(key, ([], 0.0))
+            saturated[key] = ([*channels, sat.group(1)], max(share, float(sat.group(4))))
+            if len(channels) == 0:
+                out.append(f"\0sat{len(saturated) - 1}")
+            continue
+        if message not in by_message:
+            out.append(f"\0msg{message}")
+        by_message.setdefault(message, []).append(where)
+    sat_lines = [
+        f"{len(ch)} channel(s) saturate at ±{limit} {unit} on up to {share:g} % of the samples ({why}): {', '.join(ch)}"
+        for (limit, unit, why), (ch, share) in saturated.items()
+    ]
+    result = []
+    for line in out:
+        if line.startswith("\0sat"):
+            result.append(sat_lines[int(line[4:])])
+        elif line.startswith("\0msg"):
+            message = line[4:]
+            result.append(f"{message} ({', '.join(by_message[message])})")
+        else:
+            result.append(line)
+    return result

@@ -29,7 +29,14 @@ from gaitlab.patients.service import get_patient
 from gaitlab.settings.schemas import TrendSettings
 from gaitlab.settings.service import trend_settings
 from gaitlab.trends import repository
-from gaitlab.trends.labels import condition_label, config_label, flag_label, method_label, test_label
+from gaitlab.trends.labels import (
+    condition_label,
+    config_label,
+    flag_label,
+    method_label,
+    summarise_warnings,
+    test_label,
+)
 from gaitlab.trends.schemas import Mcid, TrendsOut
 
 _PD_STEP = "published MCID of step length in Parkinson's disease: 3.6 cm"
@@ -155,7 +162,7 @@ def _quality(row: repository.TrendRow, min_steps: int) -> dict[str, Any]:
             {"flag": f, "label": flag_label(f), "count": n}
             for f, n in sorted(by_flag.items(), key=lambda fn: (-fn[1], fn[0]))
         ],
-        "warnings": [str(w) for w in (q.warnings or [])],
+        "warnings": summarise_warnings([str(w) for w in (q.warnings or [])]),
         "sides_swapped": q.sides_swapped,
         "reliable": used is not None and used >= min_steps,
     }

@@ -103,14 +103,20 @@ export function TrendCharts({ patientId }: { patientId: string }) {
 /** Visits whose values need a caveat: too few steps, a left/right swap, data-quality warnings. */
 function DataQuality({ trends, visitAt }: { trends: TrendsOut; visitAt: ReadonlyMap<string, string> }) {
   const flagged = trends.analyses.filter((a) => !a.reliable || a.sides_swapped === true || a.warnings.length > 0);
+  const unreliable = trends.analyses.filter((a) => !a.reliable).length;
+  const swapped = trends.analyses.filter((a) => a.sides_swapped === true).length;
   return (
     <div className="trend-quality">
       <p className="muted" data-testid="trends-shown">
         Showing {trends.shown.label}; other analyses of a recording are on its session&apos;s comparison panel.
       </p>
       {flagged.length > 0 && (
-        <details open>
-          <summary>Data quality of {flagged.length} visit{flagged.length === 1 ? "" : "s"}</summary>
+        <details open={flagged.some((a) => !a.reliable || a.sides_swapped === true)}>
+          <summary>
+            Data quality: notes on {flagged.length} visit{flagged.length === 1 ? "" : "s"}
+            {unreliable > 0 && ` · ${String(unreliable)} unreliable`}
+            {swapped > 0 && ` · ${String(swapped)} left/right swap${swapped === 1 ? "" : "s"}`}
+          </summary>
           <ul className="plain-list" data-testid="trend-quality">
             {flagged.map((a) => (
               <li key={a.analysis_id}>
@@ -119,11 +125,16 @@ function DataQuality({ trends, visitAt }: { trends: TrendsOut; visitAt: Readonly
                   ` — unreliable: fewer than ${String(trends.shown.min_steps_for_mean)} steps, not compared`}
                 {a.sides_swapped && " — left and right swap inside the recording: no asymmetry"}
                 {a.warnings.length > 0 && (
-                  <ul>
-                    {a.warnings.map((w) => (
-                      <li key={w}>{w}</li>
-                    ))}
-                  </ul>
+                  <details>
+                    <summary>
+                      {a.warnings.length} data-quality note{a.warnings.length === 1 ? "" : "s"}
+                    </summary>
+                    <ul>
+                      {a.warnings.map((w) => (
+                        <li key={w}>{w}</li>
+                      ))}
+                    </ul>
+                  </details>
                 )}
               </li>
             ))}

@@ -14,7 +14,7 @@ export interface Report {
   visits: Schemas["VisitOut"][];
   trends: Schemas["TrendsOut"];
   /** The same tables as the server-rendered HTML report. */
-  tables: { visits: ReportTable; changes: ReportTable; shown: string; notes: string[] };
+  tables: { visits: ReportTable; changes: ReportTable; quality: ReportTable; shown: string; notes: string[] };
   /** Plotly figures of the charted metrics (the server report's charts), by metric. */
   figures: Record<string, unknown>;
 }

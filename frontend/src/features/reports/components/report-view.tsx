@@ -157,6 +157,12 @@ function ClinicianVersion({ report }: { report: Report }) {
           <li key={n}>{n}</li>
         ))}
       </ul>
+      <h3>Data quality</h3>
+      {tables.quality.rows.length > 0 ? (
+        <Table table={tables.quality} caption="Data-quality notes" name="report-quality" />
+      ) : (
+        <p className="muted">No data-quality notes.</p>
+      )}
       {charted.map((trend) => (
         <section key={trend.metric} className="report__metric">
           <h3>
