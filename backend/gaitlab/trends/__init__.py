@@ -1,1 +1,2 @@
-"""Trends: each metric of a patient per visit over time, one series per configuration, MCIDs marked."""
+"""Trends: each metric of a patient per visit over time — the clinic's chosen analysis, like with like, each
+value's uncertainty, a change called real only beyond both the MCID and its margin (docs/metrics.md)."""

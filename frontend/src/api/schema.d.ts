@@ -496,7 +496,7 @@ export interface paths {
         };
         /**
          * A patient's metrics per visit over time
-         * @description One series per configuration (sensors, thigh, method) — configurations are never mixed in one line. Each point carries its change from the previous visit and whether it reaches the published minimal clinically important difference for PD (step length 3.6 cm; gait speed 0.06 m/s small, 0.14 m/s moderate).
+         * @description One analysis per visit — the clinic's chosen configuration and method (`/settings/trends`) — and one series per configuration, condition and test: visits are compared like with like. Each visit says its steps used of found, why the others were left out and its data-quality warnings; below the clinic's minimum of steps it is unreliable. Each point carries its uncertainty, its change from the previous reliable visit of the series with that change's 95 % margin, the published minimal clinically important difference for PD it reaches (step length 3.6 cm; gait speed 0.06 m/s small, 0.14 m/s moderate), and whether it is a real change (beyond both). Definitions: docs/metrics.md.
          */
         get: operations["get_trends_api_v1_patients__patient_id__trends_get"];
         put?: never;
