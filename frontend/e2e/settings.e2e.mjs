@@ -1,9 +1,12 @@
 // End-to-end: clinic settings in a real browser. The demo clinician sees them read-only (only admins change
 // settings); the demo admin signs in with a TOTP code (RFC 6238, computed here from the secret `gaitlab run`
-// prints; a wrong code first, which the page names as such), saves a sensor (MAC → location) and a column template, sees an invalid template refused with the
+// prints; a wrong code first, which the page names as such), saves a sensor (MAC → location) and a column template (a form filled from a sample file), sees an invalid template refused with the
 // API's message, then forgets both.
 import assert from "node:assert/strict";
 import { createHmac } from "node:crypto";
+import { mkdtempSync, writeFileSync } from "node:fs";
+import { tmpdir } from "node:os";
+import { join } from "node:path";
 import { after, before, test } from "node:test";
 import { newPage, openBrowser } from "./browser.mjs";
 import { startApp } from "./server.mjs";
@@ -11,6 +14,16 @@ import { axeViolations, describeViolations, withAxe } from "./axe.mjs";
 
 let app;
 let ui;
+
+/** A small wide CSV (pd-fog-apdm's column names: time, then imu_ankle_{l,r}_{a,g}{x,y,z}, a label). */
+function wideSample() {
+  const axes = ["ax", "ay", "az", "gx", "gy", "gz"];
+  const header = ["time", ...["l", "r"].flatMap((side) => axes.map((a) => `imu_ankle_${side}_${a}`)), "freeze_label"];
+  const rows = Array.from({ length: 20 }, (_, i) => [(i / 128).toFixed(4), ...axes.flatMap(() => ["0.10", "9.70"]), "0"].join(","));
+  const path = join(mkdtempSync(join(tmpdir(), "gaitlab-e2e-wide-")), "e2e-wide.csv");
+  writeFileSync(path, [header.join(","), ...rows].join("\n") + "\n");
+  return path;
+}
 
 /** RFC 4648 base32 (no padding needed) → bytes. */
 function base32Decode(text) {
@@ -112,15 +125,28 @@ test("an admin saves sensors and column templates, sees refusals with the API's 
     await sensorForm.getByRole("button", { name: "Save the sensor" }).click();
     await page.getByText("EB:94:2C:ED:94:72", { exact: true }).first().waitFor();
 
+    // the template is a form filled from a sample file's header, with a preview of its first rows
     const templateForm = page.getByRole("form", { name: "New column template" });
     await templateForm.getByLabel("Template name").fill("E2E wide");
+    await templateForm.getByLabel(/^Sample file/).setInputFiles(wideSample());
+    const preview = templateForm.getByRole("table", { name: "First rows of e2e-wide.csv (14 columns)" });
+    await preview.waitFor();
+    assert.equal(await preview.locator("tbody tr").count(), 5);
+    assert.equal(await templateForm.getByLabel("Time column").inputValue(), "time");
+    assert.equal(await templateForm.getByLabel("Sensor of row 1", { exact: true }).inputValue(), "left_shank");
+    assert.equal(await templateForm.getByLabel("Sensor of row 12", { exact: true }).inputValue(), "right_shank");
+    await screenshot("settings-template-form");
     await templateForm.getByRole("button", { name: "Save the template" }).click();
     await page.locator("strong", { hasText: "E2E wide" }).waitFor();
+    assert.match(await page.locator("li", { hasText: "E2E wide" }).innerText(), /2 sensors \(left_shank, right_shank\) · time: time \(s\)/);
 
+    // a column mapped twice passes the form's own checks and is refused by the API, with its message
     await templateForm.getByLabel("Template name").fill("Broken");
-    await templateForm.getByLabel("Mapping (JSON)").fill('{"time_column": "t", "columns": [{"column": "a"}]}');
+    await templateForm.getByRole("button", { name: "Add a column" }).click();
+    await templateForm.getByLabel("Column of row 13", { exact: true }).fill("again_acc_x");
+    await templateForm.getByLabel("Sensor of row 13", { exact: true }).selectOption("left_shank");
     await templateForm.getByRole("button", { name: "Save the template" }).click();
-    await page.getByText("missing or malformed entry", { exact: false }).waitFor();
+    await page.getByText("left_shank acc_x mapped twice", { exact: false }).waitFor();
     await screenshot("settings");
 
     await page.getByRole("button", { name: "Forget EB:94:2C:ED:94:72" }).click();

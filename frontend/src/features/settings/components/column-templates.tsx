@@ -2,9 +2,9 @@ import { useId, useState, type SyntheticEvent } from "react";
 import { ErrorMessage } from "@/components/error-message";
 import { Spinner } from "@/components/spinner";
 import { useColumnTemplates, useCreateTemplate, useDeleteTemplate } from "../api/settings";
-import { mappingSummary, parseMappingJson, starterMapping } from "../mapping";
-
-const STARTER = JSON.stringify(starterMapping(), null, 2);
+import { mappingSummary } from "../mapping";
+import { draftProblem, draftToMapping } from "../template-form";
+import { starterDraft, TemplateEditor } from "./template-editor";
 
 /** Named column mappings for wide CSVs: everyone sees the list; an admin (`canEdit`) creates and deletes them. */
 export function ColumnTemplates({ canEdit }: { canEdit: boolean }) {
@@ -13,23 +13,23 @@ export function ColumnTemplates({ canEdit }: { canEdit: boolean }) {
   const create = useCreateTemplate();
   const remove = useDeleteTemplate();
   const [name, setName] = useState("");
-  const [json, setJson] = useState(STARTER);
-  const [jsonError, setJsonError] = useState<string | null>(null);
+  const [draft, setDraft] = useState(starterDraft);
+  const [problem, setProblem] = useState<string | null>(null);
+  // a new editor (and its sample) after each saved template
+  const [editorKey, setEditorKey] = useState(0);
 
   function submit(event: SyntheticEvent<HTMLFormElement>) {
     event.preventDefault();
-    const parsed = parseMappingJson(json);
-    if (!parsed.ok) {
-      setJsonError(parsed.error);
-      return;
-    }
-    setJsonError(null);
+    const missing = draftProblem(draft);
+    setProblem(missing);
+    if (missing) return;
     create.mutate(
-      { name: name.trim(), mapping: parsed.value },
+      { name: name.trim(), mapping: draftToMapping(draft) },
       {
         onSuccess: () => {
           setName("");
-          setJson(STARTER);
+          setDraft(starterDraft());
+          setEditorKey((k) => k + 1);
         },
       },
     );
@@ -75,27 +75,12 @@ export function ColumnTemplates({ canEdit }: { canEdit: boolean }) {
             <label htmlFor={`${id}-name`}>Template name</label>
             <input id={`${id}-name`} required maxLength={100} value={name} onChange={(e) => setName(e.target.value)} />
           </div>
-          <div className="field field--wide">
-            <label htmlFor={`${id}-json`}>Mapping (JSON)</label>
-            <p className="muted" id={`${id}-json-help`}>
-              time_column, time_unit (s, ms or us), delimiter, and columns: each with column (its header), location,
-              quantity (acc or gyr), axis (x, y or z) and unit (acc: g or mps2; gyr: dps or radps). Every location
-              needs all six columns.
+          <TemplateEditor key={editorKey} draft={draft} onChange={setDraft} />
+          {problem && (
+            <p className="field-error" role="alert">
+              {problem}
             </p>
-            <textarea
-              id={`${id}-json`}
-              aria-describedby={`${id}-json-help`}
-              rows={14}
-              spellCheck={false}
-              value={json}
-              onChange={(e) => setJson(e.target.value)}
-            />
-            {jsonError && (
-              <p className="field-error" role="alert">
-                {jsonError}
-              </p>
-            )}
-          </div>
+          )}
           <button type="submit" className="button button--primary" disabled={name.trim() === "" || create.isPending}>
             {create.isPending ? "Saving…" : "Save the template"}
           </button>

@@ -56,7 +56,7 @@ describe("SettingsView", () => {
     const put = calls.find((c) => c.method === "PUT");
     expect(put?.url).toContain("/api/v1/settings/sensors/C8%3A1F%3A3D%3A2E%3A1A%3A07");
     expect(JSON.parse(put?.body ?? "{}")).toEqual({ location: "right_shank" });
-  });
+  }, 20_000); // the template form's table of selects makes this page slow to render in jsdom
 
   it("shows the API's message when a template's mapping is invalid", async () => {
     mockFetch((request) => {
@@ -77,9 +77,45 @@ describe("SettingsView", () => {
     await user.type(within(form).getByLabelText("Template name"), "Broken");
     await user.click(within(form).getByRole("button", { name: "Save the template" }));
     expect(await screen.findByText("body.mapping: mapping 'Broken': location left_shank lacks gyr_z")).toBeInTheDocument();
-  });
+  }, 20_000);
 
-  it("checks the JSON before sending it", async () => {
+  it("builds the template from a form filled from a sample file, with a preview of its first rows", async () => {
+    const posted: unknown[] = [];
+    mockFetch(async (request) => {
+      if (request.url.endsWith("/api/v1/auth/me")) return jsonResponse(me("admin"));
+      if (request.method === "POST") {
+        posted.push(await request.json());
+        return jsonResponse({ ...template, name: "Lab" }, 201);
+      }
+      return jsonResponse({ items: [] });
+    });
+    renderWithProviders(<SettingsView />);
+    const user = userEvent.setup();
+    const form = await screen.findByRole("form", { name: "New column template" });
+    expect(within(form).queryByLabelText("Mapping (JSON)")).not.toBeInTheDocument();
+    await user.type(within(form).getByLabelText("Template name"), "Lab");
+    const axes = ["ax", "ay", "az", "gx", "gy", "gz"];
+    const header = ["time", ...["l", "r"].flatMap((s) => axes.map((a) => `imu_ankle_${s}_${a}`)), "freeze_label"];
+    const rows = [0, 1, 2, 3, 4, 5, 6].map((i) => [String(i / 128), ...header.slice(1).map(() => "0.5")].join(","));
+    const sample = new File([[header.join(","), ...rows].join("\n")], "trial.csv", { type: "text/csv" });
+    await user.upload(within(form).getByLabelText(/^Sample file/), sample);
+    const preview = await within(form).findByRole("table", { name: "First rows of trial.csv (14 columns)" });
+    expect(within(preview).getAllByRole("row")).toHaveLength(6); // the header and five rows
+    expect(within(form).getByLabelText("Time column")).toHaveValue("time");
+    expect(within(form).getByLabelText("Sensor of row 1")).toHaveValue("left_shank");
+    expect(within(form).getByLabelText("Sensor of row 12")).toHaveValue("right_shank");
+    // the file's gyroscope is in °/s: one row changed by hand
+    await user.selectOptions(within(form).getByLabelText("Unit of row 4"), "dps");
+    await user.click(within(form).getByRole("button", { name: "Save the template" }));
+    await waitFor(() => expect(posted).toHaveLength(1));
+    const body = posted[0] as { name: string; mapping: { time_column: string; columns: { column: string; unit: string }[] } };
+    expect(body.name).toBe("Lab");
+    expect(body.mapping.time_column).toBe("time");
+    expect(body.mapping.columns).toHaveLength(12);
+    expect(body.mapping.columns[3]).toEqual({ column: "imu_ankle_l_gx", location: "left_shank", quantity: "gyr", axis: "x", unit: "dps" });
+  }, 20_000);
+
+  it("names what the form still lacks before sending it", async () => {
     const fetchMock = mockFetch((request) =>
       Promise.resolve(jsonResponse(request.url.endsWith("/api/v1/auth/me") ? me("admin") : { items: [] })),
     );
@@ -87,13 +123,11 @@ describe("SettingsView", () => {
     const user = userEvent.setup();
     const form = await screen.findByRole("form", { name: "New column template" });
     await user.type(within(form).getByLabelText("Template name"), "X");
-    const textarea = within(form).getByLabelText("Mapping (JSON)");
-    await user.clear(textarea);
-    await user.type(textarea, "not json");
+    await user.click(within(form).getByRole("button", { name: "Remove row 1" }));
     await user.click(within(form).getByRole("button", { name: "Save the template" }));
-    expect(await within(form).findByRole("alert")).toHaveTextContent(/^Not valid JSON/);
+    expect(await within(form).findByRole("alert")).toHaveTextContent("left_shank needs all six columns: acc_x missing.");
     expect(fetchMock.mock.calls.every(([r]) => r.method === "GET")).toBe(true);
-  });
+  }, 20_000);
 
   it.each(["clinician", "viewer"])("shows a %s the settings read-only, with the reason", async (role) => {
     const fetchMock = mockFetch((request) => {
