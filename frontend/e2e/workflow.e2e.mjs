@@ -156,6 +156,21 @@ test("the same bytes uploaded for another patient name that patient and visit an
   assert.equal(await warning.getByRole("link", { name: "that visit" }).getAttribute("href"), `/visits/${state.a.visitId}`);
   const start = page.getByRole("button", { name: "Start the analysis" });
   assert.equal(await start.isDisabled(), true, "no analysis without a choice");
+  // the file name wraps inside its cell instead of running over the format beside it, also on a tablet
+  for (const width of [1280, 768]) {
+    await page.setViewportSize({ width, height: 1024 });
+    const [file, format] = await page.evaluate(() =>
+      ["File", "Format"].map((label) => {
+        const dt = [...document.querySelectorAll(".facts dt")].find((d) => d.textContent === label);
+        const dd = dt.nextElementSibling;
+        const r = dd.getBoundingClientRect();
+        return { left: r.left, right: Math.max(r.right, r.left + dd.scrollWidth), top: r.top, bottom: r.bottom };
+      }),
+    );
+    const apart = file.right <= format.left || format.right <= file.left || file.bottom <= format.top || format.bottom <= file.top;
+    assert.ok(apart, `at ${String(width)} px the file name ${JSON.stringify(file)} overlaps the format ${JSON.stringify(format)}`);
+  }
+  await page.setViewportSize({ width: 1280, height: 900 });
   await ui.screenshot("workflow-other-patient");
   // the server refuses it too, naming the patient
   const refused = await post(page, `/api/v1/recordings/${state.walkRecordingId}/analyses`, { visit_id: state.b.visitId });
