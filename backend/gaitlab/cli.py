@@ -76,7 +76,11 @@ def _summary(doc: dict[str, Any]) -> str:
         summary = (metrics.get("step_length_m") or {}).get(side) or {}
         mean, n = summary.get("mean"), summary.get("n", 0)
         text = f"{mean:.3f} m" if isinstance(mean, (int, float)) else "n/a"
-        lines.append(f"mean step length {side}: {text} ({n} steps in the mean)")
+        swapped = (metrics.get("side_consistency") or {}).get("swapped")
+        lines.append(
+            f"mean step length {side}: {text} ({n} steps in the mean)"
+            + (" — not reliable: the sides swap inside the recording (see the warning)" if swapped else "")
+        )
     cadence = metrics.get("cadence_spm")
     if isinstance(cadence, (int, float)):
         lines.append(f"cadence: {cadence:.1f} steps/min")
