@@ -538,6 +538,7 @@ def detect_freezing(
     Returns
     -------
     FreezingResult
+        Without episodes for a recording shorter than one window (nothing to judge).
     """
     try:
         shanks = [sensors["left_shank"], sensors["right_shank"]]
@@ -547,6 +548,8 @@ def detect_freezing(
     for acc, gyr in shanks:
         if acc.shape != (n, 3) or gyr.shape != (n, 3):
             raise SignalError(f"freezing of gait: expected shank streams of shape ({n}, 3)")
+    if n < math.ceil((config.window_s + config.context_s) * sample_rate_hz):
+        return FreezingResult(np.zeros(n), np.zeros(n, dtype=np.bool_), (), sample_rate_hz, model.version)
     features, rates = _features(shanks, sample_rate_hz, config)
     probability = window_to_samples(model.probability(features), n, sample_rate_hz, config)
     probability[_quiet(rates, n, sample_rate_hz, config)] = 0.0

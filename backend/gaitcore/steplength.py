@@ -98,11 +98,13 @@ StepFlag = Literal[
 STEP_FLAGS: Final[tuple[StepFlag, ...]] = get_args(StepFlag)
 
 INFORMATIONAL_FLAGS: Final[frozenset[StepFlag]] = frozenset({"backward", "weak_anchor", "freezing"})
+"""Flags that describe a step without doubting its length (a backward walk, a 2-sensor bout without a
+standing start, a freezing episode the detector is not yet validated for): they never keep a step out of the
+means."""
+
 SPLIT_FLAGS: Final[frozenset[StepFlag]] = frozenset({"unsynchronised"})
 """Flags under which a 2-sensor step's share of its stride is unknown: the step counts in the overall mean
 (as half its stride) and the strides, never in a per-side step mean or a left/right comparison."""
-"""Flags that describe a step without doubting its length (a backward walk, a 2-sensor bout without a
-standing start): they never keep a step out of the means."""
 
 _DEG: Final = math.pi / 180.0
 

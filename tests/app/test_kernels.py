@@ -83,11 +83,13 @@ UNITLESS_REL_TOL = 1e-7  # a ratio or a count's mean: seven significant digits
 
 
 def _tolerance(path: str) -> tuple[float, float]:
-    """(relative, absolute) tolerance for the number at ``path``; its last key names the unit."""
-    key = path.rsplit(".", 1)[-1].split("[", 1)[0]
-    for suffix, atol in UNIT_ABS_TOL.items():
-        if key.endswith(suffix):
-            return UNIT_REL_TOL, atol
+    """(relative, absolute) tolerance for the number at ``path``: the nearest key along it that names a unit
+    (``step_length_m.left.sd`` is in metres)."""
+    for part in reversed(path.split(".")):
+        key = part.split("[", 1)[0]
+        for suffix, atol in UNIT_ABS_TOL.items():
+            if key.endswith(suffix):
+                return UNIT_REL_TOL, atol
     return UNITLESS_REL_TOL, 1e-12
 
 
@@ -128,6 +130,10 @@ def test_the_comparison_takes_its_tolerance_from_the_unit_and_still_fails_on_a_r
     with pytest.raises(AssertionError):
         _assert_same({"ratio": 1.0}, {"ratio": 1.00001})
     assert _tolerance("3.steps[4].length_m") == (UNIT_REL_TOL, 1e-6)
+    assert _tolerance("2.metrics.step_length_m.left.sd") == (UNIT_REL_TOL, 1e-6)
+    _assert_same(
+        {"stride_length_m": {"left": {"sd": 0.0301}}}, {"stride_length_m": {"left": {"sd": 0.0301 + 1e-9}}}
+    )
     assert _tolerance("4.metrics.steps_used") == (UNITLESS_REL_TOL, 1e-12)
 
 

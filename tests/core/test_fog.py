@@ -96,6 +96,15 @@ def test_detect_freezing_finds_the_burst_as_one_episode() -> None:
     assert result.probability[round(5 * RATE_HZ)] < 0.1
 
 
+def test_a_recording_shorter_than_one_window_has_nothing_to_judge() -> None:
+    # 3 s: less than the 4 s window and its context — no episode, no error (the features need a window)
+    sensors = {"left_shank": _leg(3.0, None), "right_shank": _leg(3.0, None, phase=math.pi)}
+    result = detect_freezing(sensors, RATE_HZ, _constant_model(+20.0))
+    assert result.episodes == ()
+    assert not result.frozen.any()
+    assert result.probability.shape == (sensors["left_shank"][0].shape[0],)
+
+
 def test_walking_without_a_burst_has_no_episode() -> None:
     sensors = {"left_shank": _leg(60.0, None), "right_shank": _leg(60.0, None, phase=math.pi)}
     result = detect_freezing(sensors, RATE_HZ, _fi_only_model())
@@ -175,7 +184,7 @@ def _analyze(rec: Any, model: FogModel | None) -> SessionAnalysis:
     )
 
 
-def test_steps_inside_an_episode_are_flagged_and_kept_out_of_the_means(walk: Any) -> None:
+def test_steps_inside_an_episode_are_flagged_and_stay_in_the_means(walk: Any) -> None:
     # frozen everywhere the detector judges: all but the quiet standing at both ends and the half window
     # beside it
     frozen = _analyze(walk, _constant_model(+20.0))

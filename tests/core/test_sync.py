@@ -132,6 +132,12 @@ def test_without_a_common_clock_the_split_is_not_reported(walk: SimulatedRecordi
     )
     assert any("without a common clock" in w for w in analysis.warnings)
     assert all("unsynchronised" in s.flags for s in analysis.steps)
+    from gaitlab.analyses.document import analysis_document
+
+    doc = analysis_document(analysis)
+    assert doc["metrics"]["clocks"]["verdict"] == "separate"
+    # steps whose split is unknown never make a left/right swap either
+    assert doc["metrics"]["side_consistency"]["swapped"] is False
     m = analysis.metrics
     # never a per-side step or a left/right comparison that the data cannot give
     assert m.step_length_m.left.n == 0

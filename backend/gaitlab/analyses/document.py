@@ -19,6 +19,7 @@ import numpy as np
 
 from gaitcore.metrics import SideConsistency, side_consistency
 from gaitcore.pipeline import SessionAnalysis
+from gaitcore.steplength import SPLIT_FLAGS
 from gaitcore.types import FloatArray
 
 
@@ -40,8 +41,9 @@ def _num(value: float) -> float | None:
 
 
 def side_check(analysis: SessionAnalysis) -> SideConsistency:
-    """The left/right consistency of the steps that enter the means."""
-    excluded = set(analysis.metrics.excluded_flags)
+    """The left/right consistency of the steps that enter the per-side means (not those whose share of their
+    stride is unknown: ``SPLIT_FLAGS``)."""
+    excluded = set(analysis.metrics.excluded_flags) | SPLIT_FLAGS
     used = [s for s in analysis.steps if not excluded & set(s.flags)]
     return side_consistency(
         [s.heel_strike_s for s in used], [s.length_m for s in used], [s.side for s in used]
