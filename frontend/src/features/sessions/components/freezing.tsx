@@ -50,9 +50,10 @@ export function FreezingSummary({ freezing }: { freezing: Freezing | null | unde
         ))}
       </ul>
       <p className="muted">
-        Shaded in the charts below. Steps inside an episode ({String(freezing.n_steps_freezing)}) are flagged and
-        kept out of the means. Detected from the shank sensors (detector {freezing.model_version}); review against the
-        video or the clinical test before acting on it.
+        Shaded in the charts below. Steps inside an episode ({String(freezing.n_steps_freezing)}) are flagged; they
+        still count in the means. Detected from the shank sensors (detector {freezing.model_version}, not yet
+        validated on patients it was not trained on); review against the video or the clinical test before acting on
+        it.
       </p>
       <ol aria-label="Freezing episodes">
         {freezing.episodes.map((e) => (
