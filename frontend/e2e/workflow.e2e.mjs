@@ -260,3 +260,24 @@ test("charts: one visit ticks in days; legends clear of the x-axis title; left, 
   await ui.screenshot("workflow-session-charts");
   noConsoleErrors(ui.consoleErrors);
 });
+
+test("the visit page exports the visit's FHIR Bundle and says why it cannot send to the EHR", async () => {
+  const { page } = ui;
+  await page.goto(`${app.baseUrl}/visits/${state.a.visitId}`);
+  const ehr = page.locator("section", { has: page.getByRole("heading", { name: "Electronic health record (FHIR)" }) });
+  const saving = page.waitForEvent("download");
+  await ehr.getByRole("button", { name: "Export this visit (FHIR)" }).click();
+  const download = await saving;
+  assert.equal(download.suggestedFilename(), `gaitlab-visit-${state.a.visitId}.fhir.json`);
+  const bundle = JSON.parse(readFileSync(await download.path(), "utf8"));
+  assert.equal(bundle.resourceType, "Bundle");
+  assert.ok(bundle.entry.some((e) => e.resource.resourceType === "Observation"), "the visit's results");
+  await ehr.getByText(/^Saved gaitlab-visit-/).waitFor();
+  // `gaitlab run` configures no EHR: the refusal is shown with the API's message
+  await ehr.getByRole("button", { name: "Send the patient's results to the EHR" }).click();
+  await ehr.getByRole("alert").getByText("no EHR is configured", { exact: false }).waitFor();
+  const i = ui.consoleErrors.findIndex((e) => e.includes("status of 503"));
+  assert.ok(i >= 0, "the browser logged the 503");
+  ui.consoleErrors.splice(i, 1);
+  noConsoleErrors(ui.consoleErrors);
+});

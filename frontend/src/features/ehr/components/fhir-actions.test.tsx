@@ -6,14 +6,27 @@ import { FhirActions } from "./fhir-actions";
 
 const me = (role: string) => ({ id: "u1", email: "x@y.test", display_name: "X", role, clinic_id: "c1" });
 
-function api(role: string, push: () => Response) {
+function api(role: string, push: () => Response, bundle: () => Response = () => jsonResponse({ resourceType: "Bundle" })) {
   const calls: string[] = [];
-  mockFetch((request) => {
+  mockFetch((input) => {
+    const request = input instanceof Request ? input : new Request(new URL(String(input), "http://localhost"));
     const path = new URL(request.url).pathname;
     calls.push(`${request.method} ${path}`);
-    return Promise.resolve(path === "/api/v1/auth/me" ? jsonResponse(me(role)) : push());
+    if (path === "/api/v1/auth/me") return Promise.resolve(jsonResponse(me(role)));
+    return Promise.resolve(path.endsWith("/fhir") ? bundle() : push());
   });
   return calls;
+}
+
+/** The file a click on a download link saved: its name and the object URL's bytes. */
+function catchDownloads() {
+  const saved: string[] = [];
+  URL.createObjectURL = () => "blob:fhir";
+  URL.revokeObjectURL = () => undefined;
+  HTMLAnchorElement.prototype.click = function click(this: HTMLAnchorElement) {
+    saved.push(this.download);
+  };
+  return saved;
 }
 
 describe("FhirActions", () => {
@@ -21,14 +34,16 @@ describe("FhirActions", () => {
     const calls = api("clinician", () =>
       jsonResponse({ fhir_base_url: "https://ehr.example/fhir", status_code: 200, entries: 12, created: 0 }),
     );
+    const saved = catchDownloads();
     renderWithProviders(<FhirActions patientId="p1" visitId="v1" />);
-    const link = await screen.findByRole("link", { name: "Export this visit (FHIR)" });
-    expect(link).toHaveAttribute("href", "/api/v1/visits/v1/fhir");
-    expect(link).toHaveAttribute("download", "gaitlab-visit-v1.fhir.json");
+    await userEvent.click(await screen.findByRole("button", { name: "Export this visit (FHIR)" }));
+    expect(await screen.findByText(/^Saved gaitlab-visit-v1\.fhir\.json/)).toBeInTheDocument();
+    expect(saved).toEqual(["gaitlab-visit-v1.fhir.json"]);
+    expect(calls).toContain("GET /api/v1/visits/v1/fhir");
     await userEvent.click(screen.getByRole("button", { name: "Send the patient's results to the EHR" }));
-    expect(await screen.findByRole("status")).toHaveTextContent(
-      "Sent to https://ehr.example/fhir: 12 entries, none new (it had them already).",
-    );
+    expect(
+      await screen.findByText("Sent to https://ehr.example/fhir: 12 entries, none new (it had them already)."),
+    ).toBeInTheDocument();
     expect(calls).toContain("POST /api/v1/patients/p1/fhir/push");
   });
 
@@ -37,9 +52,22 @@ describe("FhirActions", () => {
       jsonResponse({ error: "service_unavailable", detail: "no EHR is configured (set EHR_FHIR_BASE_URL)" }, 503),
     );
     renderWithProviders(<FhirActions patientId="p1" />);
-    expect(await screen.findByRole("link", { name: "Export all visits (FHIR)" })).toHaveAttribute("href", "/api/v1/patients/p1/fhir");
+    await screen.findByRole("button", { name: "Export all visits (FHIR)" });
     await userEvent.click(screen.getByRole("button", { name: "Send the patient's results to the EHR" }));
     expect(await screen.findByRole("alert")).toHaveTextContent("no EHR is configured (set EHR_FHIR_BASE_URL)");
+  });
+
+  it("does not save an error as the export: a visit without a finished analysis is named", async () => {
+    const saved = catchDownloads();
+    api(
+      "clinician",
+      () => jsonResponse({}),
+      () => jsonResponse({ error: "not_done", detail: "visit v1 has no finished analysis yet" }, 409),
+    );
+    renderWithProviders(<FhirActions patientId="p1" visitId="v1" />);
+    await userEvent.click(await screen.findByRole("button", { name: "Export this visit (FHIR)" }));
+    expect(await screen.findByRole("alert")).toHaveTextContent("visit v1 has no finished analysis yet");
+    expect(saved).toEqual([]);
   });
 
   it("is not offered to viewers", async () => {
@@ -48,6 +76,6 @@ describe("FhirActions", () => {
     await waitFor(() => expect(queryClient.getQueryData(["auth", "me"]) ?? calls.length).toBeTruthy());
     await waitFor(() => expect(queryClient.isFetching()).toBe(0));
     expect(calls).toEqual(["GET /api/v1/auth/me"]);
-    expect(screen.queryByRole("link", { name: /Export/ })).not.toBeInTheDocument();
+    expect(screen.queryByRole("button", { name: /Export/ })).not.toBeInTheDocument();
   });
 });

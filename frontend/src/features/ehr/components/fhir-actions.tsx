@@ -1,7 +1,7 @@
 import { useId } from "react";
 import { ErrorMessage } from "@/components/error-message";
 import { useMe } from "@/features/auth";
-import { patientFhirUrl, usePushToEhr, visitFhirUrl } from "../api/ehr";
+import { patientFhirUrl, useFhirDownload, usePushToEhr, visitFhirUrl } from "../api/ehr";
 
 /** "N entries sent, M new": what the EHR answered. */
 export function pushSummary(out: { fhir_base_url: string; entries: number; created: number }): string {
@@ -17,15 +17,23 @@ export function FhirActions({ patientId, visitId }: { patientId: string; visitId
   const id = useId();
   const me = useMe();
   const push = usePushToEhr(patientId);
+  const download = useFhirDownload();
   if (me.data === undefined || me.data.role === "viewer") return null;
   const file = visitId ? `gaitlab-visit-${visitId}.fhir.json` : `gaitlab-patient-${patientId}.fhir.json`;
   return (
     <section className="card" aria-labelledby={`${id}-title`}>
       <h2 id={`${id}-title`}>Electronic health record (FHIR)</h2>
       <div className="toolbar">
-        <a className="button button--secondary" href={visitId ? visitFhirUrl(visitId) : patientFhirUrl(patientId)} download={file}>
+        <button
+          type="button"
+          className="button button--secondary"
+          disabled={download.isPending}
+          onClick={() =>
+            download.mutate({ url: visitId ? visitFhirUrl(visitId) : patientFhirUrl(patientId), filename: file })
+          }
+        >
           {visitId ? "Export this visit (FHIR)" : "Export all visits (FHIR)"}
-        </a>
+        </button>
         <button type="button" className="button button--primary" disabled={push.isPending} onClick={() => push.mutate()}>
           {push.isPending ? "Sending…" : "Send the patient's results to the EHR"}
         </button>
@@ -34,6 +42,12 @@ export function FhirActions({ patientId, visitId }: { patientId: string; visitId
         The export is a FHIR R4 Bundle (JSON) of the analysed {visitId ? "visit" : "visits"}. Sending is idempotent:
         results the EHR already has are not created twice.
       </p>
+      {download.isSuccess && (
+        <p role="status">
+          Saved {download.data.filename} ({String(Math.ceil(download.data.bytes / 1024))} KB).
+        </p>
+      )}
+      {download.isError && <ErrorMessage error={download.error} title="The FHIR export could not be made" />}
       {push.isSuccess && <p role="status">{pushSummary(push.data)}</p>}
       {push.isError && <ErrorMessage error={push.error} title="The results could not be sent to the EHR" />}
     </section>
