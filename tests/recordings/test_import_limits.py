@@ -8,6 +8,7 @@ import io
 import tracemalloc
 import zipfile
 from collections.abc import Callable
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -139,3 +140,33 @@ def test_zip_uses_the_same_decompression_limit() -> None:
         load_bytes("walk.zip", packed, limits=ImportLimits(max_decompressed_bytes=len(text) - 1))
     limits = ImportLimits(max_bytes=len(packed), max_decompressed_bytes=len(text))
     assert load_bytes("walk.zip", packed, limits=limits).format == "canonical"
+
+
+def test_hdf5_data_kept_in_another_file_is_refused(tmp_path: Path) -> None:
+    """A dataset with external storage would make the server read one of its own files into the import."""
+    secret = tmp_path / "secret.bin"
+    secret.write_bytes(np.full((100, 3), 42.0).tobytes())
+    buffer = io.BytesIO()
+    with h5py.File(buffer, "w") as f:
+        g = f.create_group("Sensors/1")
+        g.create_dataset("Accelerometer", shape=(100, 3), dtype="f8", external=[(str(secret), 0, 2400)])
+        g.create_dataset("Gyroscope", data=np.zeros((100, 3)))
+        g.create_dataset("Time", data=np.arange(100, dtype=np.uint64))
+    with pytest.raises(
+        RecordingImportError, match=r"ext.h5: Sensors/1/Accelerometer keeps its data outside the file"
+    ):
+        load_bytes("ext.h5", buffer.getvalue())
+
+
+def test_hdf5_chunks_larger_than_their_dataset_are_refused() -> None:
+    """h5py reads a whole chunk: a (2000, 3) dataset in one (2**24, 3) chunk would allocate 400 MB."""
+    buffer = io.BytesIO()
+    with h5py.File(buffer, "w") as f:
+        g = f.create_group("Sensors/1")
+        g.create_dataset("Accelerometer", shape=(2000, 3), maxshape=(None, 3), dtype="f8", chunks=(2**24, 3))
+        g.create_dataset("Gyroscope", data=np.zeros((2000, 3)))
+        g.create_dataset("Time", data=np.arange(2000, dtype=np.uint64))
+    data = buffer.getvalue()
+    with pytest.raises(RecordingImportError, match=r"chunk.h5: Sensors/1/Accelerometer declares chunks of"):
+        load_bytes("chunk.h5", data)
+    assert peak_traced_bytes(lambda: load_bytes("chunk.h5", data)) < 20_000_000

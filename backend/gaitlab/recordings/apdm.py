@@ -55,6 +55,8 @@ def _attr(obj: Any, key: str) -> str | None:
 
 _READ = ("Accelerometer", "Gyroscope", "Time")
 _FLOAT64_BYTES = 8
+_MAX_CHUNK_BYTES = 4 * 1024 * 1024
+"""A chunk may be larger than its dataset (h5py allocates the whole chunk to read it) only up to this."""
 
 
 def _check_declared(source: Source, sensors: Any) -> None:
@@ -62,8 +64,9 @@ def _check_declared(source: Source, sensors: Any) -> None:
 
     An HDF5 file declares each dataset's shape and type in its header; chunks never written read as zeros,
     so an 11 kB file can declare terabytes. Each dataset that would be read must be a plain numeric dataset
-    (a hard link: no external file) of shape (n, 3) — Time (n,) — with n within the sample limit, and all of
-    them together, as the 64-bit floats they are read into, within the decompression limit.
+    (a hard link; its data in this file, not external or virtual) of shape (n, 3) — Time (n,) — with n
+    within the sample limit and chunks no larger than it needs, and all of them together, as the 64-bit
+    floats they are read into, within the decompression limit.
     """
     import h5py
 
@@ -87,8 +90,19 @@ def _check_declared(source: Source, sensors: Any) -> None:
                 raise RecordingImportError(f"{where} is not a dataset in the file (a link or a group)")
             ds = g[key]
             shape = tuple(ds.shape or ())
+            if ds.external or ds.is_virtual:
+                # its data would be read from another file on the server, not from the upload
+                raise RecordingImportError(f"{where} keeps its data outside the file (external or virtual)")
             if ds.dtype.kind not in "iuf":
                 raise RecordingImportError(f"{where} holds {ds.dtype} values, expected numbers")
+            if ds.chunks is not None:
+                # h5py reads a whole chunk at a time: a chunk larger than the dataset is allocated in full
+                chunk_bytes = math.prod(ds.chunks) * ds.dtype.itemsize
+                if chunk_bytes > max(math.prod(shape) * ds.dtype.itemsize, _MAX_CHUNK_BYTES):
+                    raise RecordingImportError(
+                        f"{where} declares chunks of {ds.chunks} ({chunk_bytes} bytes), larger than the "
+                        f"dataset itself and than {_MAX_CHUNK_BYTES} bytes"
+                    )
             columns = ((), (1,)) if key == "Time" else ((3,),)
             if not shape or shape[1:] not in columns:
                 expected = "(n,)" if key == "Time" else "(n, 3)"
