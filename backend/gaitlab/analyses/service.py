@@ -39,7 +39,7 @@ from gaitlab.analyses.schemas import (
 from gaitlab.auth.service import CurrentUser
 from gaitlab.csv_export import Fixed, csv_text
 from gaitlab.errors import ApiError
-from gaitlab.models import Analysis, AnalysisTrace, Patient, Recording
+from gaitlab.models import Analysis, AnalysisTrace, Patient, Recording, Visit
 from gaitlab.recordings import ColumnMapping, ImportLimits, load_bytes
 from gaitlab.recordings import Recording as ImportedRecording
 
@@ -106,6 +106,35 @@ def _body_size(patient: Patient) -> dict[str, float | None]:
     return {"height_m": patient.height_m, "shank_m": shank, "thigh_m": thigh}
 
 
+def _check_same_patient(
+    session: Session,
+    user: CurrentUser,
+    recording: Recording,
+    visit: Visit,
+    patient: Patient,
+    body: AnalysisIn,
+) -> None:
+    """409 when the analysis is started from another patient's visit without an explicit confirmation.
+
+    The same bytes uploaded again are filed with the first upload's visit: started from the wizard of another
+    patient's visit, the analysis would land on a patient the clinician did not mean (a patient-safety mix-up).
+    """
+    from gaitlab.visits.service import get_visit
+
+    if body.visit_id is None or body.visit_id == visit.id or body.confirm_other_patient:
+        return
+    here = get_visit(session, user, body.visit_id)
+    if here.patient_id == patient.id:
+        return
+    raise ApiError(
+        409,
+        "other_patient",
+        f"recording {recording.filename} is filed for patient {patient.name} (MRN {patient.mrn}), visit of "
+        f"{visit.visit_at.astimezone(UTC):%Y-%m-%d %H:%M} UTC, not for the patient of visit {here.id}; "
+        "choose another file, or send confirm_other_patient: true to analyse it for that patient",
+    )
+
+
 def create_analysis(
     session: Session,
     user: CurrentUser,
@@ -128,7 +157,8 @@ def create_analysis(
         n_sensors, thigh = resolve_configuration(set(mapping.values()), body.sensors, body.thigh)
     except ConfigurationError as exc:
         raise ApiError(422, "configuration_error", f"recording {recording.filename}: {exc}") from None
-    _, _, patient = repository.recording_context(session, recording.id)
+    _, visit, patient = repository.recording_context(session, recording.id)
+    _check_same_patient(session, user, recording, visit, patient, body)
     analysis = repository.add(
         session,
         Analysis(
@@ -161,6 +191,27 @@ def reanalyze(
         sensors=body.sensors, thigh=body.thigh, method=body.method or old.method, mapping=mapping
     )
     return create_analysis(session, user, recording, request, trace_rate_hz)
+
+
+def reanalyze_patient(
+    session: Session, user: CurrentUser, patient: Patient, trace_rate_hz: float
+) -> list[Analysis]:
+    """Analyse each of the patient's recordings again in every configuration it was analysed in.
+
+    After a change of height or segment lengths: a new analysis reads the patient's body size when it is
+    created, so these use the new one; the earlier analyses and their results stay as they are.
+    """
+    out = []
+    for old in repository.latest_done_of_patient(session, user.clinic_id, patient.id):
+        recording = repository.recording_context(session, old.recording_id)[0]
+        request = AnalysisIn(
+            sensors=old.sensors,
+            thigh=old.thigh,
+            method=old.method,
+            mapping=old.parameters.get("mapping"),
+        )
+        out.append(create_analysis(session, user, recording, request, trace_rate_hz))
+    return out
 
 
 def list_analyses(session: Session, user: CurrentUser, recording: Recording) -> list[Analysis]:
