@@ -206,3 +206,12 @@ def test_folder_and_mixed_formats(tmp_path: Path, canonical_file: Path) -> None:
     (tmp_path / "x.txt").write_text("#Activity\twalking\n")
     with pytest.raises(RecordingImportError, match="mixes formats"):
         load_recording([tmp_path])
+
+
+def test_times_beyond_an_epoch_in_seconds_are_shown_as_numbers() -> None:
+    """Epoch milliseconds (1.6e12) are not a date in seconds: shown as the number, never a crash."""
+    from gaitlab.recordings.align import time_label
+
+    assert time_label(1_600_000_000.0) == "2020-09-13 12:26:40.000 UTC"
+    assert time_label(1_600_000_000_000.0) == "1600000000000.00 s"
+    assert time_label(12.5) == "12.50 s"

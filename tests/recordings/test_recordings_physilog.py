@@ -294,3 +294,12 @@ def test_fuzz_physilog_raises_only_import_errors(header: list[str], rows: list[s
     """Whatever follows the Physilog title line, the importer raises only RecordingImportError."""
     with contextlib.suppress(RecordingImportError):
         load_bytes("LS.csv", "\n".join([TITLE[0], *header, *rows]).encode(), max_bytes=1_000_000)
+
+
+@pytest.mark.parametrize("rate", ["1.2.3", ".", "12..8"])
+def test_a_malformed_rate_in_the_group_line_is_no_rate(tmp_path: Path, rate: str) -> None:
+    """``Time [1.2.3 hz]`` is not a rate: the file is read from its times, never a 500."""
+    p = tmp_path / "LS.csv"
+    p.write_text(physilog_text().replace("[128 hz]", f"[{rate} hz]", 1))
+    rec = load_recording(p)
+    assert rec.sample_rate_hz == 128.0

@@ -56,13 +56,16 @@ def _on_grid(time_s: FloatArray, grid: FloatArray, rate_hz: float) -> int | None
 
 EPOCH_FROM_S = 1e9
 """Times from this value on (2001-09-09) are read as Unix epoch seconds (MetaBase's clock), not as seconds
-from the start of a recording (a recording is never 31 years long)."""
+from the start of a recording (a recording is never 31 years long) ..."""
+EPOCH_UNTIL_S = 4e9
+"""... up to this one (2096): a larger time is not an epoch in seconds (milliseconds, say) and is shown as
+the number it is."""
 
 
 def time_label(t_s: float) -> str:
     """A stream's time as a user reads it: the date and time (UTC, to the millisecond) for an epoch clock
     (MetaBase), else seconds from the start of the file."""
-    if t_s >= EPOCH_FROM_S:
+    if EPOCH_FROM_S <= t_s < EPOCH_UNTIL_S:
         return datetime.fromtimestamp(float(t_s), UTC).strftime("%Y-%m-%d %H:%M:%S.%f")[:-3] + " UTC"
     return f"{float(t_s):.2f} s"
 

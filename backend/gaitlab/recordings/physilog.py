@@ -71,7 +71,7 @@ _CHANNELS = {
     **{f"{p} {a}": ("acc", a) for p in ("accel", "acc", "accelerometer") for a in "xyz"},
 }
 _BRACKET = re.compile(r"\[([^\]]*)\]")
-_RATE = re.compile(r"\[\s*([0-9.]+)\s*hz\s*\]", re.IGNORECASE)
+_RATE = re.compile(r"\[\s*(\d+(?:\.\d+)?)\s*hz\s*\]", re.IGNORECASE)
 _NAME_SANITISE = re.compile(r"[^a-z0-9]+")
 
 
