@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import ipaddress
 from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from pydantic import Field
+from pydantic import Field, field_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 if TYPE_CHECKING:
@@ -58,6 +59,22 @@ class Settings(BaseSettings):
         "X-Forwarded-For / X-Forwarded-Proto are believed (the client's address then comes from them). "
         "Empty (default): none — the peer's own address is used, whatever the headers say.",
     )
+
+    @field_validator("trusted_proxies")
+    @classmethod
+    def _named_proxies_only(cls, value: str) -> str:
+        """Each entry an address or network: ``*`` would believe any client's X-Forwarded-For."""
+        for entry in (e.strip() for e in value.split(",")):
+            if not entry:
+                continue
+            try:
+                ipaddress.ip_network(entry, strict=False)
+            except ValueError:
+                raise ValueError(
+                    f"TRUSTED_PROXIES: {entry!r} is not an address or network (CIDR); name the proxies, never '*'"
+                ) from None
+        return value
+
     allowed_origins: str = Field(
         default="",
         description="Comma-separated origins (scheme://host[:port]) besides this server's own and "

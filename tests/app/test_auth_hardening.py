@@ -14,6 +14,7 @@ import pytest
 from apihelpers import PASSWORD, Member, add_user, make_visit, signed_in
 from fastapi import FastAPI
 from fastapi.testclient import TestClient
+from pydantic import ValidationError
 from sqlalchemy import select, update
 from sqlalchemy.orm import Session
 
@@ -415,3 +416,10 @@ def test_bearer_token_calls_are_not_affected(app: FastAPI, api: TestClient, admi
         )
         assert found.status_code == 200, found.text
         assert [p["id"] for p in found.json()["items"]] == [visit.patient_id]
+
+
+@pytest.mark.parametrize("value", ["*", "10.0.0.5, *", "proxy.example"])
+def test_trusted_proxies_must_name_addresses_never_everyone(value: str) -> None:
+    with pytest.raises(ValidationError, match="TRUSTED_PROXIES"):
+        Settings(trusted_proxies=value)
+    assert Settings(trusted_proxies="10.0.0.5, 192.168.0.0/16").trusted_proxies == "10.0.0.5, 192.168.0.0/16"
