@@ -264,7 +264,8 @@ def test_real_pd_fog(shared_data: Path) -> None:
         assert set(rec.sensors) in (six, eleven), f.name
         assert rec.sensors["right_shank"].n_samples > 3000
         seen[f.name] = len(rec.sensors)
-    assert sorted(seen.values()).count(6) == 11 and sorted(seen.values()).count(11) == 4
+    assert sorted(seen.values()).count(6) == 11
+    assert sorted(seen.values()).count(11) == 4
     dup = load_recording([shared_data / "pd-fog-apdm" / "pt6_visit_50_tbc_walklr_0_trial_1.csv.gz"])
     assert any("left_shank and left_foot carry identical accelerometer data" in w for w in dup.warnings)
 
@@ -279,7 +280,7 @@ def test_wide_mapping_leaves_out_an_optional_location_absent_as_a_whole(tmp_path
     assert set(rec.sensors) == {"left_shank", "right_shank"}
     # one thigh column present without the others: the file is refused, naming what is missing
     p2 = tmp_path / "half.csv"
-    p2.write_text(",".join(cols + ["imu_thigh_l_ax"]) + "\n" + "\n".join(r + ",1.0" for r in rows) + "\n")
+    p2.write_text(",".join([*cols, "imu_thigh_l_ax"]) + "\n" + "\n".join(r + ",1.0" for r in rows) + "\n")
     with pytest.raises(RecordingImportError, match=r"half.csv: line 1: column\(s\) 'imu_thigh_l_ay'"):
         load_recording([p2])
     # a required location (the shanks) may not be absent
@@ -291,7 +292,8 @@ def test_wide_mapping_leaves_out_an_optional_location_absent_as_a_whole(tmp_path
 
 def test_a_mapping_round_trips_its_optional_locations() -> None:
     d = PD_FOG_APDM_MAPPING.to_dict()
-    assert "left_thigh" in d["optional_locations"] and "left_shank" not in d["optional_locations"]
+    assert "left_thigh" in d["optional_locations"]
+    assert "left_shank" not in d["optional_locations"]
     assert ColumnMapping.from_dict(d) == PD_FOG_APDM_MAPPING
     with pytest.raises(RecordingImportError, match="optional location"):
         ColumnMapping.from_dict({**d, "optional_locations": ["nowhere"]})

@@ -134,7 +134,9 @@ class FreezingOut(BaseModel):
     longest_duration_s: float | None = Field(description="Longest episode, s (null: none)", examples=[4.2])
     total_duration_s: float = Field(description="Time inside episodes, s", examples=[8.7])
     n_steps_freezing: int = Field(
-        description="Steps inside an episode (flagged `freezing`, not in the means)", examples=[6]
+        description="Steps inside an episode (flagged `freezing`; informational: still in the means until the "
+        "detector is validated on patients it was not trained on)",
+        examples=[6],
     )
     episodes: list[FreezingEpisodeOut] = Field(description="The episodes in time order")
 

@@ -1506,7 +1506,7 @@ export interface components {
             n_episodes: number;
             /**
              * N Steps Freezing
-             * @description Steps inside an episode (flagged `freezing`, not in the means)
+             * @description Steps inside an episode (flagged `freezing`; informational: still in the means until the detector is validated on patients it was not trained on)
              * @example 6
              */
             n_steps_freezing: number;

@@ -90,18 +90,18 @@ export function tiltAxis(window: [number, number] | undefined): Partial<Layout> 
   return window ? { xaxis: { range: [...window], rangeslider: { visible: true, thickness: 0.12 } } } : {};
 }
 
-export function TiltChart({ traces }: { traces: Traces }) {
+export function TiltChart({ traces, freezing }: { traces: Traces; freezing?: Freezing | null | undefined }) {
   const data = useMemo(() => tiltTraces(traces), [traces]);
   const window = useMemo(() => tiltWindow(traces), [traces]);
   // A window of a few strides with a range slider to move or widen it; dragging zooms, a double click
   // shows the whole walk.
-  const layout = useMemo(() => tiltAxis(window), [window]);
+  const layout = useMemo(() => ({ ...freezingLayout(freezing), ...tiltAxis(window) }), [freezing, window]);
   const segments = orderedSegments(traces);
   return (
     <LineChart
       name="tilt"
       label={`Segment tilt over time (${String(segments.length)} segments, heel strikes marked)`}
-      description={`Tilt of each segment from the vertical, positive when the lower end is forward. Triangles mark heel strikes (▲ left, ▼ right). A dashed line is a thigh predicted by the 3-sensor configuration.${window ? WINDOW_HINT : ""}`}
+      description={`Tilt of each segment from the vertical, positive when the lower end is forward. Triangles mark heel strikes (▲ left, ▼ right). A dashed line is a thigh predicted by the 3-sensor configuration. Shaded bands are freezing-of-gait episodes.${window ? WINDOW_HINT : ""}`}
       data={data}
       layout={layout}
       xTitle="time (s)"
