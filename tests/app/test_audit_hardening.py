@@ -144,6 +144,14 @@ def test_failed_logins_count_against_the_one_anonymous_limit(
         text("SELECT suppressed FROM audit_throttle WHERE key = 'ip:203.0.113.50'")
     )
     assert suppressed == 3
+    # beyond the limit, guesses at a clinic's real account are still itemised in that clinic
+    with TestClient(app, client=("203.0.113.50", 1)) as outsider:
+        for _ in range(2):
+            body = {"email": member.email, "password": "guess"}
+            assert outsider.post("/api/v1/auth/login", json=body).status_code == 401
+    theirs = [e for e in _since(db_session, start) if e.actor_label == member.email]
+    assert len(theirs) == 2
+    assert all(e.clinic_id is not None and e.status_code == 401 for e in theirs)
 
 
 def test_admin_routes_are_audited_with_their_403s(

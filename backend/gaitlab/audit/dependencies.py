@@ -149,7 +149,9 @@ def record_anonymous(
     """The entry of a refused request with no identity (a denied request, a failed sign-in), in ``own``.
 
     Every such entry passes the one anonymous limit (:mod:`gaitlab.audit.throttle`): beyond it the request is
-    only counted, and the counts are written as ``throttled`` entries when their window is over."""
+    only counted, and the counts are written as ``throttled`` entries when their window is over. An entry of a
+    clinic (a failed sign-in to one of its accounts) is not anonymous to it and is always itemised, so its
+    admin sees every guess; the sign-in back-off bounds how many there can be."""
     decision = throttle.admit(own, source_ip, datetime.now(UTC), _limits(settings))
     for summary in decision.summaries:
         where = f"from {summary.address}" if summary.address else "from all addresses together"
@@ -164,7 +166,7 @@ def record_anonymous(
             status_code=429,
             source_ip=summary.address,
         )
-    if not decision.itemise:
+    if not decision.itemise and clinic_id is None:
         return
     service.record(
         own,
