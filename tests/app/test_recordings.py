@@ -13,7 +13,7 @@ from sqlalchemy import func, select, text
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
-from gaitlab.models import Analysis, RawBlob, Recording
+from gaitlab.models import Analysis, AuditEvent, RawBlob, Recording
 from gaitlab.recordings.storage import CHUNK, RawFileMissingError, RawStore
 
 
@@ -208,7 +208,7 @@ def test_a_recording_cannot_lose_its_blob(api: TestClient, walk_csv: bytes, db_s
 
 
 def test_the_same_bytes_for_another_patient_name_the_patient_and_need_a_confirmation(
-    api: TestClient, walk_csv: bytes
+    api: TestClient, walk_csv: bytes, db_session: Session
 ) -> None:
     """Issue 23 item 3: a recording filed for patient A, uploaded again from patient B's visit, names A and
     its visit, and its analysis is refused (409) from B's visit unless the clinician confirms."""
@@ -231,6 +231,16 @@ def test_the_same_bytes_for_another_patient_name_the_patient_and_need_a_confirma
     assert other["visit_id"] == first.visit_id
     assert other["visit_at"].startswith("2026-03-01T10:00:00")
     assert other["condition"] == "medication ON"
+    # the answer showed patient A's name to B's visit: the audit trail says so, for both patients
+    shown = set(
+        db_session.scalars(
+            select(AuditEvent.patient_id).where(
+                AuditEvent.resource == "POST /api/v1/visits/{visit_id}/recordings",
+                AuditEvent.resource_id == visit_b["id"],
+            )
+        )
+    )
+    assert shown == {uuid.UUID(first.patient_id), uuid.UUID(patient_b["id"])}
 
     url = f"/api/v1/recordings/{body['recording']['id']}/analyses"
     refused = api.post(url, json={"visit_id": visit_b["id"]})

@@ -51,11 +51,16 @@ class AuditContext:
     patients: list[uuid.UUID] = field(default_factory=list)
     reported: bool = False
     action: str | None = None  # overrides the action of the method (a search is a POST that reads)
+    also: list[uuid.UUID] = field(default_factory=list)
 
     def add_patients(self, ids: Iterable[uuid.UUID]) -> None:
         """The patients this request returned or changed (a list: one entry each; none: one entry)."""
         self.reported = True
         self.patients.extend(ids)
+
+    def also_names(self, ids: Iterable[uuid.UUID]) -> None:
+        """Patients the answer names besides the one the URL names (e.g. another patient's recording)."""
+        self.also.extend(ids)
 
 
 def _patient_of(session: Session, param: str, value: Any) -> uuid.UUID | None:
@@ -254,6 +259,7 @@ def audited(
             if param in request.path_params:
                 patients = [_patient_of(session, param, request.path_params[param])]
                 break
+    patients = list(dict.fromkeys([*patients, *ctx.also]))
     service.record(
         session,
         actor=actor,

@@ -13,6 +13,7 @@ from fastapi.responses import JSONResponse, StreamingResponse
 
 from gaitlab.analyses import service as analyses_service
 from gaitlab.analyses.schemas import AnalysisIn, AnalysisList, AnalysisOut, Comparison
+from gaitlab.audit.dependencies import AuditDep
 from gaitlab.auth.dependencies import UserDep, WriterDep
 from gaitlab.db import UnitOfWork, get_units
 from gaitlab.errors import ApiError, ErrorOut
@@ -60,6 +61,7 @@ async def upload_recording(
     session: SessionDep,
     user: WriterDep,
     settings: SettingsDep,
+    audit: AuditDep,
     filename: Annotated[
         str, Query(description="The file's name (its extension helps the importer)", examples=["walk.csv"])
     ],
@@ -127,6 +129,8 @@ async def upload_recording(
         out = await run_in_threadpool(service.upload_recording, session, user, store, upload)
     finally:
         staged.discard()
+    if out.other_patient is not None:
+        audit.also_names([out.other_patient.patient_id])  # the answer names that patient too
     return JSONResponse(out.model_dump(mode="json"), status_code=200 if out.duplicate else 201)
 
 
