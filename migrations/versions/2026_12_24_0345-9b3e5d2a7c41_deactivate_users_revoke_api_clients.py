@@ -39,5 +39,15 @@ def upgrade() -> None:
 
 
 def downgrade() -> None:
+    # Dropping the columns would give a deactivated user or a revoked client its access back: refuse while
+    # any exists (reactivate or delete them first, on purpose).
+    bind = op.get_bind()
+    users = bind.scalar(sa.text("SELECT count(*) FROM user_account WHERE deactivated_at IS NOT NULL"))
+    clients = bind.scalar(sa.text("SELECT count(*) FROM api_client WHERE revoked_at IS NOT NULL"))
+    if users or clients:
+        raise RuntimeError(
+            f"downgrade refused: {users} deactivated user(s) and {clients} revoked API client(s) would get "
+            "their access back; reactivate or delete them first"
+        )
     op.drop_column("api_client", "revoked_at")
     op.drop_column("user_account", "deactivated_at")

@@ -14,11 +14,11 @@ from alembic import command
 from alembic.autogenerate import compare_metadata
 from alembic.migration import MigrationContext
 from alembic.script import ScriptDirectory
-from sqlalchemy import create_engine, func, insert, inspect
+from sqlalchemy import create_engine, func, insert, inspect, text
 from sqlalchemy.engine import make_url
 from sqlalchemy.orm import Session
 
-from gaitlab.models import Base, Clinic, Patient, Recording, Visit
+from gaitlab.models import Base, Clinic, Patient, Recording, User, Visit
 from gaitlab.platform.embedded_pg import EmbeddedPostgres
 from gaitlab.platform.migrations import alembic_config, head_revision, include_object
 from gaitlab.recordings.storage import RawStore
@@ -131,4 +131,30 @@ def test_raw_blob_migration_moves_the_old_raw_store_into_the_database_and_back(
     old.unlink()
     with pytest.raises(RuntimeError, match=sha):
         command.upgrade(cfg, "head")
+    engine.dispose()
+
+
+def test_the_downgrade_never_gives_a_removed_access_back(scratch_url: str) -> None:
+    """Dropping user_account.deactivated_at would reactivate every deactivated user: refused while one exists."""
+    cfg = alembic_config(scratch_url)
+    command.upgrade(cfg, "head")
+    engine = create_engine(scratch_url)
+    with Session(engine) as session, session.begin():
+        clinic_id = uuid.uuid4()
+        session.execute(insert(Clinic).values(id=clinic_id, name="C", slug="c", mrn_system="urn:test:c"))
+        session.add(
+            User(
+                clinic_id=clinic_id,
+                email="gone@example.org",
+                display_name="Gone",
+                password_hash="x",
+                deactivated_at=func.now(),
+            )
+        )
+    with pytest.raises(RuntimeError, match="1 deactivated user"):
+        command.downgrade(cfg, "f7a2c4e91b03")
+    with engine.begin() as conn:
+        conn.execute(text("UPDATE user_account SET deactivated_at = NULL"))
+    command.downgrade(cfg, "f7a2c4e91b03")  # nothing to give back: it goes down
+    assert "deactivated_at" not in {c["name"] for c in inspect(engine).get_columns("user_account")}
     engine.dispose()

@@ -8,6 +8,7 @@ import uuid
 from datetime import UTC, datetime, timedelta
 from typing import Any
 
+import pytest
 from apihelpers import make_visit
 from fastapi.testclient import TestClient
 from sqlalchemy import insert
@@ -148,7 +149,7 @@ def test_steps_used_reasons_and_warnings_reach_the_trends_and_an_unreliable_visi
     assert [p["reliable"] for p in points] == [True, False, True]
     assert points[1]["change"] is None  # an unreliable mean is not compared …
     assert points[2]["compared_with"] == points[0]["visit_id"]  # … nor used as the baseline
-    assert abs(points[2]["change"] - 0.06) < 1e-9
+    assert points[2]["change"] == pytest.approx(0.06, abs=1e-4)  # m, to 0.1 mm
     # The clinician's table says it in words.
     report = api.get(f"/api/v1/patients/{patient_id}/report").json()
     rows = report["tables"]["visits"]["rows"]
@@ -185,7 +186,7 @@ def test_conditions_are_compared_like_with_like(api: TestClient, db_session: Ses
     ]
     for series in step["series"]:
         assert len(series["points"]) == 2
-        assert abs(series["points"][1]["change"] - 0.01) < 1e-9
+        assert series["points"][1]["change"] == pytest.approx(0.01, abs=1e-4)
         assert series["points"][1]["mcid_level"] is None
         assert series["points"][1]["real_change"] is False
 
@@ -208,7 +209,9 @@ def test_a_real_change_exceeds_both_the_mcid_and_the_measurement_uncertainty(
     trends = api.get(f"/api/v1/patients/{patient_id}/trends").json()
     clear, noisy = _step(trends)["series"][0]["points"][1:]
     # uncertainty: SE over the steps ⊕ the 4-sensor default method's known error (1.1 % of the value)
-    assert abs(clear["uncertainty"] - ((0.04 / 60**0.5) ** 2 + (0.011 * 0.60) ** 2) ** 0.5) < 1e-12
+    assert clear["uncertainty"] == pytest.approx(
+        ((0.04 / 60**0.5) ** 2 + (0.011 * 0.60) ** 2) ** 0.5, abs=1e-5
+    )
     assert 0.015 < clear["change_margin"] < 0.025
     assert (clear["mcid_level"], clear["real_change"]) == ("meaningful", True)
     assert noisy["change_margin"] > 0.1

@@ -122,7 +122,7 @@ export function EditPatientForm({
               id={`${id}-${f.key}`}
               type="number"
               inputMode="decimal"
-              step="0.01"
+              step="any"
               min={f.min}
               max={f.max}
               value={values[f.key]}
