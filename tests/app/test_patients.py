@@ -205,3 +205,22 @@ def test_one_analysed_visit_has_no_step_length_trend_whatever_its_comparison_run
     assert abs(steps[(4, "best")]["step_length_m"] - steps[(2, "paper")]["step_length_m"]) > 0.036
     listed = api.get("/api/v1/patients").json()["items"]
     assert [p["step_length_trend"] for p in listed] == [None]
+
+
+def test_the_patient_list_trend_follows_the_clinics_chosen_method(
+    api: TestClient, walk_csv: bytes, other_walk_csv: bytes, run_jobs: Callable[[], int]
+) -> None:
+    """Two visits analysed with the paper's method, the default method on one only: the list shows no trend
+    (the clinic's trends show the default method), not the paper's method's change between the two."""
+    first = make_visit(api)
+    queued = upload(api, first.visit_id, walk_csv, analyze="true").json()["analysis"]  # 4 sensors, best
+    paper = {"sensors": 2, "method": "paper"}
+    assert api.post(f"/api/v1/analyses/{queued['id']}/reanalyze", json=paper).status_code == 202
+    later = make_visit(api, when="2026-06-01T10:00:00+00:00")
+    assert (
+        upload(api, later.visit_id, other_walk_csv, analyze="true", sensors="2", method="paper").status_code
+        == 201
+    )
+    run_jobs()
+    listed = api.get("/api/v1/patients").json()["items"]
+    assert [p["step_length_trend"] for p in listed] == [None]

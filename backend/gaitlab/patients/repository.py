@@ -62,13 +62,19 @@ def search(
 
 
 def last_two_values(
-    session: Session, clinic_id: uuid.UUID, patient_ids: Sequence[uuid.UUID], metric: str
+    session: Session,
+    clinic_id: uuid.UUID,
+    patient_ids: Sequence[uuid.UUID],
+    metric: str,
+    method: str,
+    sensors: int | None = None,
 ) -> dict[uuid.UUID, tuple[float, float | None]]:
-    """Per patient: the last and the previous value of ``metric`` in their default configuration.
+    """Per patient: the last and the previous value of ``metric`` in the clinic's chosen analysis.
 
-    One grouped query for all the patients: the newest finished analysis per (visit, configuration), as the
-    trends use; the default configuration is the one with the most visits with a value (ties: more
-    sensors, then thigh and method by name, the trends' series order). Patients without a value are absent.
+    One grouped query for all the patients: the newest finished analysis of ``method`` (and ``sensors``,
+    when the clinic fixes them) per (visit, configuration), as the trends use; of those configurations the
+    one with the most visits with a value (ties: more sensors, then thigh by name). Patients without a value
+    are absent.
     """
     if not patient_ids:
         return {}
@@ -85,7 +91,13 @@ def last_two_values(
         )
         .join(Recording, Recording.visit_id == Visit.id)
         .join(Analysis, Analysis.recording_id == Recording.id)
-        .where(Visit.patient_id.in_(patient_ids), Visit.clinic_id == clinic_id, Analysis.status == "done")
+        .where(
+            Visit.patient_id.in_(patient_ids),
+            Visit.clinic_id == clinic_id,
+            Analysis.status == "done",
+            Analysis.method == method,
+            *(() if sensors is None else (Analysis.sensors == sensors,)),
+        )
         .ext(distinct_on(Visit.id, Analysis.sensors, Analysis.thigh, Analysis.method))
         .order_by(Visit.id, Analysis.sensors, Analysis.thigh, Analysis.method, Analysis.created_at.desc())
         .subquery()

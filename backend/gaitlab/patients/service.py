@@ -13,6 +13,7 @@ from gaitlab.models import Patient, Recording, Visit
 from gaitlab.patients import repository
 from gaitlab.patients.schemas import PatientIn, PatientListItem, PatientPatch, StepLengthTrend
 from gaitlab.recordings.storage import RawStore
+from gaitlab.settings import service as settings_service
 
 
 def get_patient(session: Session, user: CurrentUser, patient_id: uuid.UUID) -> Patient:
@@ -72,7 +73,15 @@ def list_patients(
     """A page of patients with their last visit and step-length trend: two queries for the page (plus the
     count), never one per row."""
     rows, total = repository.search(session, user.clinic_id, q.strip() if q else None, limit, offset)
-    values = repository.last_two_values(session, user.clinic_id, [p.id for p, _ in rows], "step_length_m")
+    chosen = settings_service.trend_settings(session, user.clinic_id)
+    values = repository.last_two_values(
+        session,
+        user.clinic_id,
+        [p.id for p, _ in rows],
+        "step_length_m",
+        chosen.trend_method,
+        chosen.trend_sensors,
+    )
     items = []
     for patient, last_visit_at in rows:
         pair = values.get(patient.id)
