@@ -243,6 +243,42 @@ def report_gate(slots: int, queue: int) -> Gate:
     )
 
 
+GATE_SCOPE_KEY = "gaitlab.gate"
+"""Where a gated request's :class:`_Held` slot sits in the ASGI scope (for :func:`pause_outside_gate`)."""
+
+
+class _Held:
+    """A request's slot of a gate, which it may give up for a while (:func:`pause_outside_gate`)."""
+
+    def __init__(self, gate: Gate) -> None:
+        self.gate = gate
+        self.holding = True
+
+    async def pause(self, delay_s: float) -> bool:
+        if self.holding:
+            self.gate._slots.leave()
+            self.holding = False
+        await asyncio.sleep(delay_s)
+        self.holding = await self.gate._slots.enter(self.gate.max_wait_s)
+        return self.holding
+
+    def release(self) -> None:
+        if self.holding:
+            self.holding = False
+            self.gate._slots.leave()
+
+
+async def pause_outside_gate(scope: Scope, delay_s: float) -> bool:
+    """Wait ``delay_s`` on the event loop without holding the request's gate slot (a throttled sign-in's
+    back-off: meanwhile other sign-ins are served), then take a slot again. False: none within the gate's
+    longest wait (answer 503). Ungated requests just wait."""
+    held = scope.get(GATE_SCOPE_KEY)
+    if not isinstance(held, _Held):
+        await asyncio.sleep(delay_s)
+        return True
+    return await held.pause(delay_s)
+
+
 class ConcurrencyGateMiddleware:
     """Admits the requests of each gate's routes ``slots`` at a time; 503 + ``Retry-After`` when its queue is full."""
 
@@ -268,7 +304,9 @@ class ConcurrencyGateMiddleware:
                 [(b"retry-after", str(gate.retry_after_s).encode())],
             )
             return
+        held = _Held(gate)
+        scope[GATE_SCOPE_KEY] = held
         try:
             await self.app(scope, receive, send)
         finally:
-            gate._slots.leave()
+            held.release()

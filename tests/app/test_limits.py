@@ -37,6 +37,7 @@ from gaitlab.limits import (
     Gate,
     at_low_priority,
     password_gate,
+    pause_outside_gate,
     report_gate,
 )
 from gaitlab.models import Analysis, Recording
@@ -346,3 +347,69 @@ def test_password_hashing_runs_at_low_cpu_priority() -> None:
     assert niceness() == mine
     assert verify_secret(PASSWORD, hash_password(PASSWORD))
     assert not verify_secret("wrong", hash_password(PASSWORD))
+
+
+def test_a_paused_request_gives_its_sign_in_slot_to_the_next_meanwhile() -> None:
+    """A throttled sign-in waits out its back-off without the slot (gaitlab.auth.backoff): two sign-ins that
+    each pause 0.4 s through one slot take ≈ 0.4 s together, not 0.8 s, and the slot count stays right."""
+    gate = password_gate(slots=1, queue=4)
+
+    async def paused(request: Request) -> JSONResponse:
+        assert await pause_outside_gate(request.scope, 0.4)
+        return JSONResponse({"ok": True})
+
+    app = ConcurrencyGateMiddleware(
+        Starlette(routes=[Route("/api/v1/auth/login", paused, methods=["POST"])]), [gate]
+    )
+    transport = httpx.ASGITransport(app=app)  # type: ignore[arg-type]
+
+    async def scenario() -> tuple[list[int], float]:
+        async with httpx.AsyncClient(transport=transport, base_url="http://test") as http:
+            t0 = time.perf_counter()
+            both = await asyncio.gather(http.post("/api/v1/auth/login"), http.post("/api/v1/auth/login"))
+            return [r.status_code for r in both], time.perf_counter() - t0
+
+    codes, elapsed_s = asyncio.run(scenario())
+    assert codes == [200, 200]
+    assert elapsed_s < 0.7
+    assert (gate.running, gate.waiting) == (0, 0)
+
+
+def test_a_paused_request_that_cannot_take_a_slot_back_is_told() -> None:
+    gate = password_gate(slots=1, queue=0)
+    gate.max_wait_s = 0.1
+    release = threading.Event()
+
+    async def scenario() -> tuple[bool, int]:
+        held = None
+
+        async def paused(request: Request) -> JSONResponse:
+            nonlocal held
+            held = await pause_outside_gate(request.scope, 0.2)
+            return JSONResponse({"back": held})
+
+        app = ConcurrencyGateMiddleware(
+            Starlette(
+                routes=[
+                    Route("/api/v1/auth/login", paused, methods=["POST"]),
+                    Route(
+                        "/api/v1/oauth/token",
+                        lambda _: (release.wait(5), JSONResponse({}))[1],
+                        methods=["POST"],
+                    ),
+                ]
+            ),
+            [gate],
+        )
+        async with httpx.AsyncClient(transport=httpx.ASGITransport(app=app), base_url="http://test") as http:  # type: ignore[arg-type]
+            first = asyncio.create_task(http.post("/api/v1/auth/login"))
+            await asyncio.sleep(0.05)  # it paused: the slot is free
+            other = asyncio.create_task(http.post("/api/v1/oauth/token"))  # takes it and keeps it
+            answer = await first
+            release.set()
+            await other
+            return bool(answer.json()["back"]), gate.running
+
+    back, running = asyncio.run(scenario())
+    assert back is False  # no slot within the gate's wait: the caller answers 503
+    assert running == 0

@@ -2,17 +2,18 @@
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from datetime import UTC, datetime, timedelta
 from typing import Annotated, TypeVar
 
 from fastapi import APIRouter, Depends, Request, Response, status
+from pydantic import ValidationError
 from sqlalchemy.orm import Session
 
 from gaitlab.audit import service as audit
 from gaitlab.audit.dependencies import record_anonymous
 from gaitlab.auth import repository, service, throttle
+from gaitlab.auth.backoff import back_off
 from gaitlab.auth.dependencies import CSRF_COOKIE, SESSION_COOKIE, UserDep, client_ip, refuse_cross_site
 from gaitlab.auth.schemas import LoginIn, MeOut, TotpConfirmIn, TotpEnrolIn, TotpEnrolmentOut
 from gaitlab.auth.service import CurrentUser
@@ -24,6 +25,22 @@ from gaitlab.web import SessionDep, SettingsDep
 router = APIRouter(prefix="/auth", tags=["auth"])
 T = TypeVar("T")
 UnitsDep = Annotated[UnitOfWork, Depends(get_units)]
+
+
+async def _login_back_off(request: Request, settings: SettingsDep, units: UnitsDep) -> None:
+    try:  # the body FastAPI has already read (its own validation answers a malformed one)
+        body = LoginIn.model_validate(await request.json())
+    except (ValidationError, ValueError):
+        return
+    await back_off(request, body.email, settings, units)
+
+
+async def _user_back_off(request: Request, settings: SettingsDep, units: UnitsDep, user: UserDep) -> None:
+    await back_off(request, user.email, settings, units)
+
+
+LoginBackOff = Annotated[None, Depends(_login_back_off)]
+UserBackOff = Annotated[None, Depends(_user_back_off)]
 
 
 def _me(user: CurrentUser) -> MeOut:
@@ -65,13 +82,10 @@ def login(
     session: SessionDep,
     settings: SettingsDep,
     units: UnitsDep,
+    _back_off: LoginBackOff,
 ) -> MeOut:
     ip = client_ip(request)
     now = datetime.now(UTC)
-    with units() as own:
-        delay = throttle.check(own, body.email, ip, now, throttle.limits(settings))
-    if delay:
-        time.sleep(delay)
     ttl = timedelta(hours=settings.session_ttl_hours)
     try:
         signed_in = service.login(session, body.email, body.password, body.totp, ttl, now)
@@ -169,16 +183,13 @@ def _totp_attempt(
     call: Callable[[], T],
     success_status: int = 200,
 ) -> T:
-    """Run a TOTP enrolment step under the sign-in back-off of (e-mail, address): a wrong password or code
-    counts as a failed sign-in (so a session cannot be used to guess them); audited either way (a refusal in
-    a transaction of its own, after the request's work is rolled back)."""
+    """Run a TOTP enrolment step under the sign-in back-off of (e-mail, address) (checked and waited by the
+    route's :data:`UserBackOff`): a wrong password or code counts as a failed sign-in (so a session cannot
+    be used to guess them); audited either way (a refusal in a transaction of its own, after the request's
+    work is rolled back)."""
     ip = client_ip(request)
     now = datetime.now(UTC)
     resource = f"POST {request.url.path}"
-    with units() as own:
-        delay = throttle.check(own, user.email, ip, now, throttle.limits(settings))
-    if delay:
-        time.sleep(delay)
     try:
         result = call()
     except ApiError as exc:
@@ -229,6 +240,7 @@ def enrol_totp(
     settings: SettingsDep,
     units: UnitsDep,
     user: UserDep,
+    _back_off: UserBackOff,
 ) -> TotpEnrolmentOut:
     account = repository.user_by_id(session, user.id)
     if account is None:  # pragma: no cover - the session's user exists
@@ -260,6 +272,7 @@ def confirm_totp(
     settings: SettingsDep,
     units: UnitsDep,
     user: UserDep,
+    _back_off: UserBackOff,
 ) -> Response:
     account = repository.user_by_id(session, user.id)
     if account is None:  # pragma: no cover

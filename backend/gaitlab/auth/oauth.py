@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 from datetime import UTC, datetime
 from typing import Annotated
 
@@ -11,6 +10,7 @@ from pydantic import BaseModel, Field
 from sqlalchemy import select
 
 from gaitlab.auth import throttle, tokens
+from gaitlab.auth.backoff import back_off
 from gaitlab.auth.dependencies import client_ip
 from gaitlab.auth.service import verify_secret
 from gaitlab.db import UnitOfWork, get_units
@@ -19,6 +19,19 @@ from gaitlab.models import ApiClient
 from gaitlab.web import SessionDep, SettingsDep
 
 router = APIRouter(prefix="/oauth", tags=["oauth"])
+
+
+def _throttle_key(client_id: str) -> str:
+    return f"oauth-client:{client_id}"
+
+
+async def _client_back_off(
+    request: Request, settings: SettingsDep, units: Annotated[UnitOfWork, Depends(get_units)]
+) -> None:
+    form = await request.form()  # already read by FastAPI; its own validation answers a malformed one
+    client_id = form.get("client_id")
+    if isinstance(client_id, str) and client_id:
+        await back_off(request, _throttle_key(client_id), settings, units)
 
 
 class TokenOut(BaseModel):
@@ -49,16 +62,13 @@ def token(
     grant_type: Annotated[str, Form(max_length=50)],
     client_id: Annotated[str, Form(max_length=100)],
     client_secret: Annotated[str, Form(max_length=200)],
+    _back_off: Annotated[None, Depends(_client_back_off)],
     scope: Annotated[str | None, Form(max_length=500)] = None,
 ) -> TokenOut:
     if grant_type != "client_credentials":
         raise ApiError(400, "unsupported_grant_type", "only grant_type=client_credentials is supported")
-    # Wrong secrets back off like failed sign-ins, keyed by the client id (gaitlab.auth.throttle).
-    ip, now, key = client_ip(request), datetime.now(UTC), f"oauth-client:{client_id}"
-    with units() as own:
-        delay = throttle.check(own, key, ip, now, throttle.limits(settings))
-    if delay:
-        time.sleep(delay)
+    # Wrong secrets back off like failed sign-ins, keyed by the client id (checked and waited by _back_off).
+    ip, now, key = client_ip(request), datetime.now(UTC), _throttle_key(client_id)
     client = session.scalars(select(ApiClient).where(ApiClient.client_id == client_id)).first()
     if client is not None and client.revoked_at is not None:
         client = None  # a revoked client is refused like an unknown one (the same work: the dummy hash)
