@@ -68,7 +68,7 @@ def _chosen_analysis(
             Analysis.metrics.is_not(None),
             Analysis.method == settings.trend_method,
         )
-        .order_by(Analysis.finished_at.desc().nulls_last(), Analysis.created_at.desc())
+        .order_by(Analysis.created_at.desc())  # the newest, as the trends choose (trends.service.chosen_rows)
     ).all()
     pairs = [(r[0], r[1]) for r in rows]
     if settings.trend_sensors is not None:
