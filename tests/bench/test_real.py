@@ -268,6 +268,18 @@ def test_treadmill_heel_strikes_99_pct_within_40_ms(
     assert row["heel_strikes"][side]["aligned"]["recall_pct"] >= 99.0
 
 
+@pytest.mark.parametrize("side", SIDES)
+def test_treadmill_holds_at_least_todays_figures(
+    treadmill: tuple[ReferenceCase, dict[str, Any]], side: str
+) -> None:
+    """Floors a little under the figures measured on 2026-12-24 (stride MAPE 5.6 / 4.2 %, bias −5.5 / −4.0 %,
+    heel strikes 97.2 / 98.2 %): a regression fails here while the strict xfails above wait for the targets."""
+    _, row = treadmill
+    assert row["strides"][side]["mape_pct"] <= 7.0
+    assert abs(row["strides"][side]["bias_pct"]) <= 7.0
+    assert row["heel_strikes"][side]["aligned"]["recall_pct"] >= 96.0
+
+
 def test_treadmill_missing_clock_reported_and_no_step_split(
     treadmill: tuple[ReferenceCase, dict[str, Any]],
 ) -> None:

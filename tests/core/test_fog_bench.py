@@ -85,3 +85,10 @@ def test_false_episodes_at_most_one_per_5_minutes_without_freezing(lopo: dict[st
     # pd-fog trials without freezing (held out) and healthy walking (HuGaDB, TRIPOD)
     assert lopo["minutes_without_freezing"] > 15.0
     assert lopo["false_episodes_per_min_without_freezing"] <= 0.2
+
+
+def test_the_detector_holds_at_least_todays_leave_one_patient_out_figures(lopo: dict[str, Any]) -> None:
+    """Floors a little under the figures measured on 2026-12-24 (AUC 0.861, episode sensitivity 72 %), so a
+    regression fails here while the strict xfails above wait for the targets."""
+    assert lopo["roc_auc"] >= 0.84
+    assert lopo["episode_sensitivity"] >= 0.65
