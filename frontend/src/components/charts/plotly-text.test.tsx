@@ -1,10 +1,10 @@
 import { render, screen, waitFor } from "@testing-library/react";
 import type { PlotData } from "plotly.js-dist-min";
 import { afterEach, describe, expect, it, vi } from "vitest";
-import type { MetricTrend } from "@/features/patients/api/patients";
-import { trendTraces } from "@/features/patients/trend-traces";
+import type { MetricTrend } from "@/lib/trends";
 import { Chart } from "./chart";
 import { plotlyLines, plotlySafeData, plotlyText } from "./plotly-text";
+import { trendTraces } from "./trend-traces";
 
 /** What the charts hand to Plotly.react (plotly.js itself does not run in jsdom). */
 const drawn = vi.hoisted(() => ({ calls: [] as { data: Record<string, unknown>[]; layout: Record<string, unknown> }[] }));

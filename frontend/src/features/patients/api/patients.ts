@@ -7,12 +7,7 @@ export type PatientListItem = Schemas["PatientListItem"];
 export type PatientIn = Schemas["PatientIn"];
 export type Visit = Schemas["VisitOut"];
 export type VisitIn = Schemas["VisitIn"];
-export type TrendsOut = Schemas["TrendsOut"];
-export type MetricTrend = Schemas["MetricTrend"];
-export type TrendSeries = Schemas["TrendSeries"];
-export type TrendPoint = Schemas["TrendPoint"];
-/** What one visit's values rest on: steps used of found, exclusion reasons, data-quality warnings. */
-export type TrendAnalysis = Schemas["TrendAnalysis"];
+export type { MetricTrend, TrendAnalysis, TrendPoint, TrendSeries, TrendsOut } from "@/lib/trends";
 
 export const PAGE_SIZE = 20;
 

@@ -1,4 +1,4 @@
-import type { TrendDirection } from "../trends";
+import type { TrendDirection } from "@/lib/trends";
 
 const TEXT: Record<TrendDirection, { arrow: string; label: string }> = {
   up: { arrow: "↑", label: "longer" },

@@ -1,14 +1,13 @@
 import type { Layout, PlotData } from "plotly.js-dist-min";
 import { useCallback, useMemo } from "react";
 import { useNavigate } from "react-router";
-import { ScatterChart, type ChartPoint } from "@/components/charts";
+import { ScatterChart, trendTraces, type ChartPoint } from "@/components/charts";
 import { ErrorMessage } from "@/components/error-message";
 import { Spinner } from "@/components/spinner";
 import { formatDate } from "@/lib/format";
+import { analysisIndex, mcidBand, primarySeries, smallestMcid, stepsUsedLabel, visitDates } from "@/lib/trends";
 import { useTrends, type MetricTrend, type TrendAnalysis, type TrendsOut } from "../api/patients";
 import { visitDateAxis } from "../date-axis";
-import { trendTraces } from "../trend-traces";
-import { analysisIndex, mcidBand, primarySeries, smallestMcid, stepsUsedLabel, visitDates } from "../trends";
 
 /** The longitudinal charts of the patient page, in this order. */
 export const TREND_CHART_METRICS = [

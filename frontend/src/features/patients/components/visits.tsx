@@ -3,17 +3,8 @@ import { Link, useNavigate } from "react-router";
 import { ErrorMessage } from "@/components/error-message";
 import { Spinner } from "@/components/spinner";
 import { formatDateTime, localInputToIso, toLocalInput } from "@/lib/format";
+import { testLabel, VISIT_TESTS } from "@/lib/visit-tests";
 import { useCreateVisit, useVisits, type VisitIn } from "../api/patients";
-
-const TESTS: { value: VisitIn["test"]; label: string }[] = [
-  { value: "straight_walk", label: "Straight walk" },
-  { value: "timed_up_and_go", label: "Timed up and go" },
-  { value: "free_walk", label: "Free walk" },
-];
-
-export function testLabel(test: string): string {
-  return TESTS.find((t) => t.value === test)?.label ?? test;
-}
 
 /** Records a visit, then opens the upload wizard for it. */
 export function NewVisitForm({ patientId }: { patientId: string }) {
@@ -48,7 +39,7 @@ export function NewVisitForm({ patientId }: { patientId: string }) {
         <div className="field">
           <label htmlFor={`${id}-test`}>Walking test</label>
           <select id={`${id}-test`} value={test} onChange={(e) => setTest(e.target.value as VisitIn["test"])}>
-            {TESTS.map((t) => (
+            {VISIT_TESTS.map((t) => (
               <option key={t.value} value={t.value}>
                 {t.label}
               </option>

@@ -1,18 +1,13 @@
 import type { PlotData } from "plotly.js-dist-min";
 import { useMemo, useState } from "react";
-import { ScatterChart } from "@/components/charts";
+import { ScatterChart, trendTraces } from "@/components/charts";
 import { ErrorMessage } from "@/components/error-message";
 import { Spinner } from "@/components/spinner";
-import type { Schemas } from "@/api/client";
 import { formatDate, formatDateTime } from "@/lib/format";
-import { testLabel } from "@/features/patients/components/visits";
-import { trendTraces } from "@/features/patients/trend-traces";
-import { analysisIndex, visitDates } from "@/features/patients/trends";
+import { analysisIndex, visitDates, type MetricTrend, type TrendAnalysis } from "@/lib/trends";
+import { testLabel } from "@/lib/visit-tests";
 import { useReport, type Report, type ReportTable } from "../api/report";
 import { plainSentence, type PlainContext } from "../plain-language";
-
-type MetricTrend = Schemas["MetricTrend"];
-type TrendAnalysis = Schemas["TrendAnalysis"];
 
 function ReportChart({
   trend,

@@ -1,4 +1,12 @@
-import type { MetricTrend, TrendAnalysis, TrendPoint, TrendSeries, TrendsOut } from "./api/patients";
+/** The rules of a patient's trends (visits, values and their margins, MCIDs), shared by the patient page and the report. */
+import type { Schemas } from "@/api/client";
+
+export type TrendsOut = Schemas["TrendsOut"];
+export type MetricTrend = Schemas["MetricTrend"];
+export type TrendSeries = Schemas["TrendSeries"];
+export type TrendPoint = Schemas["TrendPoint"];
+/** What one visit's values rest on: steps used of found, exclusion reasons, data-quality warnings. */
+export type TrendAnalysis = Schemas["TrendAnalysis"];
 
 /** visit_id → when the visit took place: the points refer to the trends' `visits` list by id. */
 export function visitDates(trends: Pick<TrendsOut, "visits">): ReadonlyMap<string, string> {

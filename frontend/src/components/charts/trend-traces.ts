@@ -1,7 +1,6 @@
 import type { PlotData } from "plotly.js-dist-min";
-import { seriesColor } from "@/components/charts";
-import type { MetricTrend, TrendAnalysis, TrendPoint } from "./api/patients";
-import { isRealChange, margin95, stepsUsedLabel } from "./trends";
+import { isRealChange, margin95, stepsUsedLabel, type MetricTrend, type TrendAnalysis, type TrendPoint } from "@/lib/trends";
+import { seriesColor } from "./colors";
 
 /** Colour of unreliable visits (too few steps): grey, hollow, off the line. */
 export const UNRELIABLE_COLOR = "#6b6b6b";

@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import type { MetricTrend, TrendPoint } from "./api/patients";
+import type { MetricTrend, TrendPoint } from "@/lib/trends";
 import { trendTraces, UNRELIABLE_COLOR } from "./trend-traces";
 
 function point(visit: number, value: number, more: Partial<TrendPoint> = {}): TrendPoint {

@@ -1,5 +1,4 @@
 import { describe, expect, it } from "vitest";
-import type { TrendAnalysis, TrendPoint } from "./api/patients";
 import {
   isRealChange,
   mcidBand,
@@ -10,6 +9,8 @@ import {
   trendDirection,
   uncertaintyBars,
   visitDates,
+  type TrendAnalysis,
+  type TrendPoint,
 } from "./trends";
 
 function point(value: number | null, sd: number | null, n: number | null = 40, uncertainty: number | null = null): TrendPoint {
