@@ -27,7 +27,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import accuracy
-import gaitcore.steplength as steplength
+import gaitcore.steplength.integration as steplength  # the module whose fit_ankle_lever_m the 2-sensor path calls
 import real
 from cases_neura_vicon import FILE, case_of, read_markers
 from gaitcore.simulate.mocap import MocapImuConfig, _checked_markers, _Markers, _Walk, synthesize_imus
