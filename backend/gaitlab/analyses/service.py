@@ -1,7 +1,9 @@
 """Analysis logic: queue analyses (job in the same transaction), run them for the worker, serve results.
 
 Nothing here commits: the request's session commits in :func:`gaitlab.db.get_session`; the worker's
-transactions are opened by :mod:`gaitlab.analyses.tasks`.
+transactions are opened by :mod:`gaitlab.analyses.tasks`. The job is enqueued through
+:mod:`gaitlab.analyses.queue` (which imports nothing of this package), so the task module imports this one
+and not the other way round.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from gaitcore.estimators.base import available_methods
 from gaitcore.pipeline import AnalysisConfig, SessionAnalysis, missing_thigh, resolve_configuration
 from gaitlab.analyses import repository
 from gaitlab.analyses.document import analysis_document
+from gaitlab.analyses.queue import defer_analysis
 from gaitlab.analyses.runner import BodySize, analyze_recording
 from gaitlab.analyses.schemas import (
     AnalysisIn,
@@ -144,8 +147,6 @@ def create_analysis(
     base_mapping: Mapping[str, str] | None = None,
 ) -> Analysis:
     """Validate the mapping and configuration against the recording, insert the analysis, enqueue its job."""
-    from gaitlab.analyses.tasks import defer_analysis
-
     mapping = _resolve_mapping(recording, body.mapping, base_mapping)
     if body.method not in available_methods():
         raise ApiError(

@@ -1,9 +1,8 @@
-"""The durable analysis job: procrastinate app, the task, and how it is enqueued.
+"""The durable analysis job's second half: the task the worker runs.
 
-The job is deferred on the *request's own* database connection (``configure(connection=…)``), so the job
-row and the analysis row commit — or roll back — together. The task is idempotent by analysis id: a
-retried job (its worker was killed) starts over and replaces any partial result in one transaction.
-Progress is written in short transactions of its own, for the page's progress bar.
+The procrastinate app and the enqueue are in :mod:`gaitlab.analyses.queue`, which the service imports; this
+module imports both (the service is one-way). The task is idempotent by analysis id: a retried job (its
+worker was killed) starts over and replaces any partial result in one transaction. Progress is written in short transactions of its own, for the page's progress bar.
 """
 
 from __future__ import annotations
@@ -13,10 +12,10 @@ import time
 import uuid
 
 import procrastinate
-from sqlalchemy.orm import Session
 
 from gaitcore.errors import GaitCoreError
 from gaitlab.analyses import service
+from gaitlab.analyses.queue import QUEUE, TASK_NAME, app, procrastinate_url
 from gaitlab.config import get_settings
 from gaitlab.db import UnitOfWork, engine_units, get_engine, normalise_url
 from gaitlab.recordings import ImportLimits, RecordingImportError
@@ -24,20 +23,7 @@ from gaitlab.recordings.storage import RawFileMissingError, RawStore
 
 log = logging.getLogger(__name__)
 
-QUEUE = "analyses"
-TASK_NAME = "gaitlab.analyze"
-
-
-def procrastinate_url(url: str) -> str:
-    """The libpq URL procrastinate's psycopg connector wants (``postgresql+psycopg://`` → ``postgresql://``)."""
-    for prefix in ("postgresql+psycopg://", "postgres://"):
-        if url.startswith(prefix):
-            return "postgresql://" + url[len(prefix) :]
-    return url
-
-
-app = procrastinate.App(connector=procrastinate.PsycopgConnector(), import_paths=[])
-"""The procrastinate app; the worker swaps in a connector bound to DATABASE_URL (``with_connector``)."""
+__all__ = ["QUEUE", "TASK_NAME", "analyze", "app", "run_analysis", "worker_app"]
 
 
 def worker_app(database_url: str) -> procrastinate.App:
@@ -97,12 +83,3 @@ def analyze(analysis_id: str) -> None:
     run_analysis(
         uuid.UUID(analysis_id), engine_units(get_engine()), RawStore(), settings.analysis_step_delay_s
     )
-
-
-def defer_analysis(session: Session, analysis_id: uuid.UUID) -> int:
-    """Enqueue the job of ``analysis_id`` inside ``session``'s transaction; returns the job id."""
-    dbapi = session.connection().connection.dbapi_connection
-    job_id: int = analyze.configure(connection=dbapi, lock=f"analysis:{analysis_id}").defer(
-        analysis_id=str(analysis_id)
-    )
-    return job_id
