@@ -30,15 +30,13 @@ from datetime import UTC, datetime, timedelta
 from typing import Annotated, Any
 
 from fastapi import Depends, Request
-from sqlalchemy import select
 from sqlalchemy.orm import Session
 
-from gaitlab.audit import service, throttle
+from gaitlab.audit import repository, service, throttle
 from gaitlab.auth.service import CurrentUser, UnauthenticatedAs
 from gaitlab.config import Settings
 from gaitlab.db import UnitOfWork, get_units
 from gaitlab.errors import status_of
-from gaitlab.models import Analysis, Patient, Recording, Visit
 from gaitlab.web import SessionDep, SettingsDep
 
 _ID_PARAMS = ("patient_id", "visit_id", "recording_id", "analysis_id")
@@ -68,22 +66,7 @@ def _patient_of(session: Session, param: str, value: Any) -> uuid.UUID | None:
         key = uuid.UUID(str(value))
     except ValueError:
         return None
-    if param == "patient_id":
-        return key
-    if param == "visit_id":
-        return session.scalar(select(Visit.patient_id).where(Visit.id == key))
-    if param == "recording_id":
-        return session.scalar(
-            select(Visit.patient_id)
-            .join(Recording, Recording.visit_id == Visit.id)
-            .where(Recording.id == key)
-        )
-    return session.scalar(
-        select(Visit.patient_id)
-        .join(Recording, Recording.visit_id == Visit.id)
-        .join(Analysis, Analysis.recording_id == Recording.id)
-        .where(Analysis.id == key)
-    )
+    return repository.patient_of(session, param, key)
 
 
 @dataclass(frozen=True)
@@ -103,24 +86,7 @@ def _target(session: Session, request: Request) -> Target | None:
             key = uuid.UUID(str(request.path_params[param]))
         except ValueError:
             return None
-        if param == "patient_id":
-            query = select(Patient.clinic_id, Patient.id).where(Patient.id == key)
-        elif param == "visit_id":
-            query = select(Visit.clinic_id, Visit.patient_id).where(Visit.id == key)
-        elif param == "recording_id":
-            query = (
-                select(Visit.clinic_id, Visit.patient_id)
-                .join(Recording, Recording.visit_id == Visit.id)
-                .where(Recording.id == key)
-            )
-        else:
-            query = (
-                select(Visit.clinic_id, Visit.patient_id)
-                .join(Recording, Recording.visit_id == Visit.id)
-                .join(Analysis, Analysis.recording_id == Recording.id)
-                .where(Analysis.id == key)
-            )
-        row = session.execute(query).first()
+        row = repository.owner_of(session, param, key)
         return None if row is None else Target(row[0], row[1])
     return None
 

@@ -9,10 +9,9 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Query
 from fastapi.responses import JSONResponse, Response
 from pydantic import BaseModel, ConfigDict, Field
-from sqlalchemy import func, select
 from sqlalchemy.orm import Session
 
-from gaitlab.audit import service
+from gaitlab.audit import repository, service
 from gaitlab.auth.dependencies import AdminDep
 from gaitlab.csv_export import Cell, csv_text
 from gaitlab.errors import ErrorOut
@@ -66,14 +65,7 @@ PatientFilter = Annotated[uuid.UUID | None, Query(description="Only entries abou
 def _rows(
     session: Session, clinic_id: uuid.UUID, patient_id: uuid.UUID | None, limit: int | None, offset: int
 ) -> tuple[list[AuditEvent], int]:
-    where = [AuditEvent.clinic_id == clinic_id]
-    if patient_id is not None:
-        where.append(AuditEvent.patient_id == patient_id)
-    total = session.scalar(select(func.count()).select_from(AuditEvent).where(*where)) or 0
-    query = select(AuditEvent).where(*where).order_by(AuditEvent.id.desc()).offset(offset)
-    if limit is not None:
-        query = query.limit(limit)
-    return list(session.scalars(query).all()), total
+    return repository.clinic_page(session, clinic_id, patient_id, limit, offset)
 
 
 @router.get(

@@ -17,14 +17,13 @@ from dataclasses import dataclass
 from datetime import UTC, datetime
 from typing import Any
 
-from sqlalchemy import select, text
 from sqlalchemy.orm import Session
 
+from gaitlab.audit import repository
 from gaitlab.auth.service import CurrentUser
 from gaitlab.models import AuditEvent
 
 GENESIS = "0" * 64
-_LOCK_KEY = 0x6A17_A0D1  # pg_advisory_xact_lock key of the audit chain
 _FIELDS = (
     "id",
     "occurred_at",
@@ -91,8 +90,8 @@ def record(
 
     The entry belongs to ``clinic_id`` if given, else to the actor's clinic. Without an ``actor`` the entry is
     about ``actor_type`` (default ``anonymous``) / ``actor_id`` / ``actor_label`` as given."""
-    session.execute(text("SELECT pg_advisory_xact_lock(:k)"), {"k": _LOCK_KEY})
-    prev = session.scalar(select(AuditEvent.hash).order_by(AuditEvent.id.desc()).limit(1)) or GENESIS
+    repository.lock_chain(session)
+    prev = repository.last_hash(session) or GENESIS
     now = datetime.now(UTC)
     rows = []
     for patient_id in patient_ids or (None,):
@@ -115,9 +114,7 @@ def record(
             hash="",
         )
         # The id is part of the hashed row: take it from the sequence first.
-        event.id = int(
-            session.scalar(text("SELECT nextval(pg_get_serial_sequence('audit_event', 'id'))")) or 0
-        )
+        event.id = repository.next_event_id(session)
         event.hash = chain_hash(prev, event)
         session.add(event)
         prev = event.hash
@@ -146,9 +143,7 @@ def verify(session: Session, batch: int = 5000, clinic_id: uuid.UUID | None = No
     last_id = -1
     foreign_break: str | None = None
     while True:
-        rows: Iterable[AuditEvent] = session.scalars(
-            select(AuditEvent).where(AuditEvent.id > last_id).order_by(AuditEvent.id).limit(batch)
-        ).all()
+        rows: Iterable[AuditEvent] = repository.events_after(session, last_id, batch)
         got = 0
         for event in rows:
             got += 1

@@ -25,10 +25,9 @@ import ipaddress
 from dataclasses import dataclass, field
 from datetime import datetime, timedelta
 
-from sqlalchemy import select
-from sqlalchemy.dialects.postgresql import insert
 from sqlalchemy.orm import Session
 
+from gaitlab.audit import repository
 from gaitlab.models import AuditThrottle
 
 OVERALL_KEY = "anonymous:*"
@@ -76,18 +75,7 @@ def ip_key(ip: str | None) -> str:
 
 
 def _locked(session: Session, key: str, now: datetime) -> AuditThrottle:
-    session.execute(
-        insert(AuditThrottle)
-        .values(key=key, window_start=now, logged=0, suppressed=0)
-        .on_conflict_do_nothing(index_elements=["key"])
-    )
-    row = session.scalars(
-        select(AuditThrottle)
-        .where(AuditThrottle.key == key)
-        .with_for_update()
-        .execution_options(populate_existing=True)
-    ).one()
-    return row
+    return repository.locked_throttle(session, key, now)
 
 
 def _roll_over(row: AuditThrottle, now: datetime, limits: Limits, summaries: list[Summary]) -> None:
@@ -104,12 +92,7 @@ def admit(session: Session, ip: str | None, now: datetime, limits: Limits) -> De
     overall = _locked(session, OVERALL_KEY, now)
     if now - overall.window_start >= limits.window:
         # A new window for everyone: state and drop the per-address counts of the windows that are over.
-        stale = session.scalars(
-            select(AuditThrottle)
-            .where(AuditThrottle.key != OVERALL_KEY, AuditThrottle.window_start <= now - limits.window)
-            .order_by(AuditThrottle.key)
-            .with_for_update(skip_locked=True)
-        ).all()
+        stale = repository.stale_throttles(session, OVERALL_KEY, now - limits.window)
         for row in stale:
             if row.suppressed:
                 summaries.append(Summary(row.key, row.suppressed, row.window_start, now))

@@ -24,14 +24,12 @@ from dataclasses import replace
 from typing import Annotated
 
 from fastapi import Depends, Request
-from sqlalchemy import select
 
-from gaitlab.auth import tokens
+from gaitlab.auth import repository, tokens
 from gaitlab.auth.service import CurrentUser, authenticate, csrf_ok, expired_session_user
 from gaitlab.config import Settings
 from gaitlab.db import UnitOfWork, get_units
 from gaitlab.errors import ApiError
-from gaitlab.models import ApiClient
 from gaitlab.security import cross_site_refusal
 from gaitlab.web import get_app_settings
 
@@ -141,11 +139,7 @@ def reader(
         return current_user(request, units, settings)
     claims = tokens.verify(settings, token)
     with units() as session:
-        client = session.scalars(
-            select(ApiClient).where(
-                ApiClient.client_id == claims.client_id, ApiClient.clinic_id == claims.clinic_id
-            )
-        ).first()
+        client = repository.clinic_api_client(session, claims.client_id, claims.clinic_id)
         if client is None:
             raise ApiError(401, "invalid_token", "the client of this token no longer exists")
         if client.revoked_at is not None:  # every token of a revoked client stops at once

@@ -7,15 +7,13 @@ from typing import Annotated
 
 from fastapi import APIRouter, Depends, Form, Request
 from pydantic import BaseModel, Field
-from sqlalchemy import select
 
-from gaitlab.auth import throttle, tokens
+from gaitlab.auth import repository, throttle, tokens
 from gaitlab.auth.backoff import back_off
 from gaitlab.auth.dependencies import client_ip
 from gaitlab.auth.service import verify_secret
 from gaitlab.db import UnitOfWork, get_units
 from gaitlab.errors import ApiError, ErrorOut
-from gaitlab.models import ApiClient
 from gaitlab.web import SessionDep, SettingsDep
 
 router = APIRouter(prefix="/oauth", tags=["oauth"])
@@ -69,7 +67,7 @@ def token(
         raise ApiError(400, "unsupported_grant_type", "only grant_type=client_credentials is supported")
     # Wrong secrets back off like failed sign-ins, keyed by the client id (checked and waited by _back_off).
     ip, now, key = client_ip(request), datetime.now(UTC), _throttle_key(client_id)
-    client = session.scalars(select(ApiClient).where(ApiClient.client_id == client_id)).first()
+    client = repository.api_client_by_client_id(session, client_id)
     if client is not None and client.revoked_at is not None:
         client = None  # a revoked client is refused like an unknown one (the same work: the dummy hash)
     if not verify_secret(client_secret, None if client is None else client.secret_hash) or client is None:

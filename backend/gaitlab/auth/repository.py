@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import uuid
+from collections.abc import Iterable
 from datetime import datetime
 
 from sqlalchemy import delete, select
 from sqlalchemy.orm import Session
 
-from gaitlab.models import User, UserSession
+from gaitlab.models import ApiClient, LoginThrottle, User, UserSession
 
 
 def user_by_email(session: Session, email: str) -> User | None:
@@ -73,3 +74,32 @@ def delete_expired_sessions(session: Session, user_id: uuid.UUID, now: datetime)
 
 def user_by_id(session: Session, user_id: uuid.UUID) -> User | None:
     return session.get(User, user_id)
+
+
+def api_client_by_client_id(session: Session, client_id: str) -> ApiClient | None:
+    """The API client of ``client_id`` (any clinic; revoked ones too)."""
+    return session.scalars(select(ApiClient).where(ApiClient.client_id == client_id)).first()
+
+
+def clinic_api_client(session: Session, client_id: str, clinic_id: uuid.UUID) -> ApiClient | None:
+    """The API client of ``client_id`` in clinic ``clinic_id`` (revoked ones too)."""
+    return session.scalars(
+        select(ApiClient).where(ApiClient.client_id == client_id, ApiClient.clinic_id == clinic_id)
+    ).first()
+
+
+def throttle_rows(session: Session, keys: Iterable[str]) -> dict[str, LoginThrottle]:
+    """The sign-in throttle counters of ``keys`` that exist, by key."""
+    return {
+        r.key: r for r in session.scalars(select(LoginThrottle).where(LoginThrottle.key.in_(tuple(keys))))
+    }
+
+
+def locked_throttle_row(session: Session, key: str) -> LoginThrottle | None:
+    """The sign-in throttle counter ``key``, locked for the transaction (None: none yet)."""
+    return session.get(LoginThrottle, key, with_for_update=True)
+
+
+def delete_throttle_rows(session: Session, keys: Iterable[str]) -> None:
+    """Remove the sign-in throttle counters of ``keys``."""
+    session.execute(delete(LoginThrottle).where(LoginThrottle.key.in_(tuple(keys))))

@@ -18,9 +18,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from datetime import datetime, timedelta
 
-from sqlalchemy import delete, select
 from sqlalchemy.orm import Session
 
+from gaitlab.auth import repository
 from gaitlab.config import Settings
 from gaitlab.errors import ApiError
 from gaitlab.models import LoginThrottle
@@ -59,10 +59,7 @@ def _backoff(failures: int, limit: int) -> timedelta | None:
 def check(session: Session, email: str, ip: str, now: datetime, limits: Limits) -> float:
     """Raise 429 when this (e-mail, IP) or this IP is in back-off; return the delay (s) to add."""
     pair, ip_key, email_key = _keys(email, ip)
-    rows = {
-        r.key: r
-        for r in session.scalars(select(LoginThrottle).where(LoginThrottle.key.in_(_keys(email, ip))))
-    }
+    rows = repository.throttle_rows(session, _keys(email, ip))
     for key in (pair, ip_key):
         row = rows.get(key)
         if row is not None and row.blocked_until is not None and row.blocked_until > now:
@@ -80,7 +77,7 @@ def failed(session: Session, email: str, ip: str, now: datetime, limits: Limits)
     """Count a failed sign-in under the three keys."""
     pair, ip_key, email_key = _keys(email, ip)
     for key, limit in ((pair, limits.pair), (ip_key, limits.ip), (email_key, None)):
-        row = session.get(LoginThrottle, key, with_for_update=True)
+        row = repository.locked_throttle_row(session, key)
         if row is None:
             row = LoginThrottle(key=key, failures=0, last_failure_at=now)
             session.add(row)
@@ -97,4 +94,4 @@ def failed(session: Session, email: str, ip: str, now: datetime, limits: Limits)
 def succeeded(session: Session, email: str, ip: str) -> None:
     """Clear the counters of the (e-mail, IP) pair and of the e-mail."""
     pair, _, email_key = _keys(email, ip)
-    session.execute(delete(LoginThrottle).where(LoginThrottle.key.in_((pair, email_key))))
+    repository.delete_throttle_rows(session, (pair, email_key))

@@ -5,10 +5,10 @@ from __future__ import annotations
 import uuid
 from typing import Any
 
-from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from gaitlab.auth.service import CurrentUser
+from gaitlab.ehr import repository
 from gaitlab.errors import ApiError
 from gaitlab.fhir import (
     SWAP_HIDDEN_METRICS,
@@ -21,7 +21,7 @@ from gaitlab.fhir import (
     transaction_bundle,
     visit_bundle,
 )
-from gaitlab.models import Analysis, Clinic, Patient, Recording, Visit
+from gaitlab.models import Analysis, Patient, Recording, Visit
 from gaitlab.patients.service import get_patient
 from gaitlab.settings.schemas import TrendSettings
 from gaitlab.settings.service import trend_settings
@@ -39,7 +39,7 @@ _CONTENT_TYPES = {
 
 
 def _fhir_patient(session: Session, patient: Patient) -> FhirPatient:
-    clinic = session.get(Clinic, patient.clinic_id)
+    clinic = repository.clinic(session, patient.clinic_id)
     assert clinic is not None
     parts = patient.name.strip().rsplit(" ", 1)
     family, given = (parts[1], parts[0]) if len(parts) == 2 else (parts[0], "")
@@ -59,18 +59,8 @@ def _chosen_analysis(
 ) -> tuple[Analysis, Recording] | None:
     """The visit's finished analysis in the clinic's chosen configuration and method (the one its trends and
     reports show; the newest of the most sensors when the clinic chose none), and its recording."""
-    rows = session.execute(
-        select(Analysis, Recording)
-        .join(Recording, Recording.id == Analysis.recording_id)
-        .where(
-            Recording.visit_id == visit.id,
-            Analysis.status == "done",
-            Analysis.metrics.is_not(None),
-            Analysis.method == settings.trend_method,
-        )
-        .order_by(Analysis.created_at.desc())  # the newest, as the trends choose (trends.service.chosen_rows)
-    ).all()
-    pairs = [(r[0], r[1]) for r in rows]
+    # the newest first, as the trends choose (trends.service.chosen_rows)
+    pairs = repository.finished_analyses(session, visit.id, settings.trend_method)
     if settings.trend_sensors is not None:
         pairs = [p for p in pairs if p[0].sensors == settings.trend_sensors]
     if not pairs:
@@ -129,9 +119,7 @@ def _visit_results(session: Session, visit: Visit) -> tuple[FhirRecording, FhirV
 
 
 def _all_visits(session: Session, patient: Patient) -> list[tuple[FhirRecording, FhirVisitResult]]:
-    visits = session.scalars(
-        select(Visit).where(Visit.patient_id == patient.id, Visit.clinic_id == patient.clinic_id)
-    ).all()
+    visits = repository.patient_visits(session, patient)
     out = []
     for visit in visits:
         found = _visit_results(session, visit)

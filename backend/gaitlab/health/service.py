@@ -5,10 +5,11 @@ from __future__ import annotations
 import logging
 from functools import cache
 
-from sqlalchemy import Engine, text
+from sqlalchemy import Engine
 from sqlalchemy.exc import SQLAlchemyError
 
 from gaitlab import __version__
+from gaitlab.health import repository
 from gaitlab.health.schemas import DatabaseHealth, HealthOut
 from gaitlab.platform.migrations import current_revision, head_revision
 
@@ -28,8 +29,7 @@ def check_health(engine: Engine) -> HealthOut:
     reachable = False
     current: str | None = None
     try:
-        with engine.connect() as conn:
-            conn.execute(text("SELECT 1"))
+        repository.ping(engine)
         reachable = True
         current = current_revision(engine)
     except SQLAlchemyError as exc:

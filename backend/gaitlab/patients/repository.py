@@ -6,6 +6,7 @@ import uuid
 from collections.abc import Sequence
 from datetime import datetime
 
+from sqlalchemy import delete as sql_delete
 from sqlalchemy import func, or_, select
 from sqlalchemy.dialects.postgresql import distinct_on
 from sqlalchemy.orm import Session
@@ -141,3 +142,20 @@ def last_two_values(
         .group_by(ranked.c.patient_id)
     ).all()
     return {r[0]: (float(r[1]), None if r[2] is None else float(r[2])) for r in rows}
+
+
+def raw_hashes(session: Session, patient_id: uuid.UUID) -> list[str]:
+    """The distinct raw-file hashes of the patient's recordings."""
+    return list(
+        session.scalars(
+            select(Recording.sha256)
+            .join(Visit, Visit.id == Recording.visit_id)
+            .where(Visit.patient_id == patient_id)
+            .distinct()
+        )
+    )
+
+
+def delete(session: Session, clinic_id: uuid.UUID, patient_id: uuid.UUID) -> None:
+    """Delete the patient of the clinic (visits, recordings, analyses and steps cascade in the database)."""
+    session.execute(sql_delete(Patient).where(Patient.id == patient_id, Patient.clinic_id == clinic_id))

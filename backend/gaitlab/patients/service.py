@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import uuid
 
-from sqlalchemy import delete, select
 from sqlalchemy.orm import Session
 
 from gaitlab.auth.service import CurrentUser
 from gaitlab.errors import ApiError
-from gaitlab.models import Patient, Recording, Visit
+from gaitlab.models import Patient
 from gaitlab.patients import repository
 from gaitlab.patients.schemas import PatientIn, PatientListItem, PatientPatch, StepLengthTrend
 from gaitlab.recordings.storage import RawStore
@@ -96,14 +95,7 @@ def delete_patient(session: Session, user: CurrentUser, patient_id: uuid.UUID) -
     """Delete the patient (visits, recordings, analyses, steps cascade) and the raw files no other recording
     uses, in ``session``'s transaction; returns the hashes of the raw files deleted."""
     patient = get_patient(session, user, patient_id)
-    hashes = list(
-        session.scalars(
-            select(Recording.sha256)
-            .join(Visit, Visit.id == Recording.visit_id)
-            .where(Visit.patient_id == patient.id)
-            .distinct()
-        )
-    )
-    session.execute(delete(Patient).where(Patient.id == patient.id, Patient.clinic_id == user.clinic_id))
+    hashes = repository.raw_hashes(session, patient.id)
+    repository.delete(session, user.clinic_id, patient.id)
     session.expunge(patient)
     return RawStore().delete_unreferenced(session, hashes)

@@ -8,10 +8,11 @@ from datetime import UTC, datetime, timedelta
 
 import pyotp
 from pwdlib import PasswordHash
-from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from gaitlab.models import Clinic, Patient, User, Visit
+from gaitlab.patients import repository as patients_repository
+from gaitlab.platform import repository
 
 DEMO_CLINIC_SLUG = "demo"
 DEMO_EMAIL = "demo@gaitlab.local"
@@ -43,7 +44,7 @@ def seed_demo(session: Session, *, with_patients: bool = True) -> DemoLogin:
     Each demo patient gets a visit with a simulated 4-sensor recording whose analysis is queued — the job is
     enqueued in the caller's transaction. Patients are found by MRN, so a restart adds nothing.
     """
-    clinic = session.scalars(select(Clinic).where(Clinic.slug == DEMO_CLINIC_SLUG)).first()
+    clinic = repository.clinic_by_slug(session, DEMO_CLINIC_SLUG)
     created = False
     if clinic is None:
         clinic = Clinic(
@@ -73,7 +74,7 @@ def _demo_user(
     session: Session, clinic: Clinic, email: str, name: str, password: str, role: str
 ) -> tuple[User, bool]:
     """The demo user with this e-mail, created (with ``password`` and ``role``) when missing; (user, created)."""
-    user = session.scalars(select(User).where(User.email == email)).first()
+    user = repository.user_by_email(session, email)
     if user is not None:
         return user, False
     user = User(
@@ -113,9 +114,7 @@ def _seed_patients(session: Session, clinic: Clinic, user: User) -> None:
     store = RawStore()
     scenarios = small_suite()
     for mrn, name, sex, height, scenario, seed in DEMO_PATIENTS:
-        exists = session.scalars(
-            select(Patient).where(Patient.clinic_id == clinic.id, Patient.mrn == mrn)
-        ).first()
+        exists = patients_repository.by_mrn(session, clinic.id, mrn)
         if exists is not None:
             continue
         patient = Patient(clinic_id=clinic.id, mrn=mrn, name=name, sex=sex, height_m=height, diagnosis="demo")

@@ -1,5 +1,10 @@
 """The raw store: uploaded files kept byte for byte in PostgreSQL, content-addressed by SHA-256, written once.
 
+This module is the repository of ``raw_blob`` (the only code that queries that table; services call
+:class:`RawStore`): its queries stream bytes through the driver's own cursor (``COPY``, ``substring``
+slices), so they stay together with the chunking and hashing they serve instead of moving to
+``recordings/repository.py``, which holds the ORM queries of recordings.
+
 Every process that has the database URL can read every raw file (API servers and workers on any machine),
 and a ``pg_dump`` backs the raw bytes up together with everything else.
 

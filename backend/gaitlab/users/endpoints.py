@@ -80,10 +80,7 @@ def create_user(body: UserIn, session: SessionDep, admin: AdminDep) -> UserOut:
         password_hash=hash_password(body.password),
         role=body.role,
     )
-    session.add(user)
-    session.flush()
-    session.refresh(user)
-    return _user_out(user)
+    return _user_out(repository.add_user(session, user))
 
 
 @router.get(
@@ -153,9 +150,7 @@ def create_api_client(body: ApiClientIn, session: SessionDep, admin: AdminDep) -
         secret_hash=hash_password(secret),
         scopes=" ".join(sorted(set(body.scopes))),
     )
-    session.add(client)
-    session.flush()
-    session.refresh(client)
+    client = repository.add_api_client(session, client)
     return ApiClientCreated(**_client_out(client).model_dump(), client_secret=secret)
 
 

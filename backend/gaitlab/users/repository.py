@@ -44,3 +44,19 @@ def api_client(session: Session, clinic_id: uuid.UUID, api_client_id: uuid.UUID)
         .where(ApiClient.id == api_client_id, ApiClient.clinic_id == clinic_id)
         .with_for_update()
     ).first()
+
+
+def add_user(session: Session, user: User) -> User:
+    """Insert ``user`` and read back its server-side defaults."""
+    session.add(user)
+    session.flush()
+    session.refresh(user)
+    return user
+
+
+def add_api_client(session: Session, client: ApiClient) -> ApiClient:
+    """Insert ``client`` and read back its server-side defaults."""
+    session.add(client)
+    session.flush()
+    session.refresh(client)
+    return client
