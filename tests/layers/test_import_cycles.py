@@ -180,3 +180,20 @@ def test_a_deferred_import_cycle_is_found_in_sources(tmp_path: Path) -> None:
     graph = import_graph(modules)
     assert graph["gaitlab.jobs.helper"] == {"gaitlab.jobs.types"}
     assert cycles(graph) == [["gaitlab.jobs.service", "gaitlab.jobs.tasks"]]
+
+
+def test_the_job_deferred_by_name_is_the_tasks_own() -> None:
+    # An API server never imports the task module now: the job it defers by name (task unknown to its app)
+    # must be the row the registered task would write.
+    from procrastinate import tasks as procrastinate_tasks
+
+    from gaitlab.analyses import queue, tasks
+
+    unknown = procrastinate_tasks.configure_task(
+        name=queue.TASK_NAME, job_manager=queue.app.job_manager, queue=queue.QUEUE, lock="analysis:x"
+    )
+    registered = tasks.analyze.configure(lock="analysis:x")
+    by_name = queue.app.configure_task(queue.TASK_NAME, queue=queue.QUEUE, lock="analysis:x")
+    assert unknown.job == registered.job == by_name.job
+    assert registered.job.queue == "analyses"
+    assert registered.job.task_name == "gaitlab.analyze"
