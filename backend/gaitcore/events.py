@@ -35,9 +35,8 @@ class EventConfig:
     lobe_threshold_radps: float = 0.35
     """A lobe is a run of samples whose rate exceeds this magnitude (one sign)."""
     min_swing_deg: float = 8.0
-    """Minimum angle swept during one lobe for it to count as a swing. 8°: a PD shuffler's short swings
-    sweep 9–11° (pd-fog pt5: 6 of its 31 right steps were lost at 12°); the suite's heel strikes and every
-    other real file's step count are the same at 8° and 12°."""
+    """Minimum angle swept during one lobe for it to count as a swing. 8°: low enough for a PD shuffler's
+    short swings, which sweep only about ten degrees."""
     min_swing_peak_radps: float = 1.0
     """Minimum peak rate of a swing lobe (about 57 °/s)."""
     min_swing_s: float = 0.12

@@ -55,23 +55,19 @@ KNEE_FIT_MAX_SAMPLES = 15000
 KNEE_FIT_MIN_S = 4.0
 """Fewer usable walking samples than this many seconds' worth (3–4 strides): no fit."""
 KNEE_FIT_ITERATIONS = 10
-"""Gauss–Newton iterations at most (the Cauchy scale narrows over the first four; on the simulated suite the
-biases are settled to 1e-4 m/s² after ten)."""
+"""Gauss–Newton iterations at most (the Cauchy scale narrows over the first four; ten settle the biases)."""
 KNEE_FIT_CAUCHY = (2.5, 0.35)
 """Scale of the Cauchy weights, in robust residual scales: the first weighted iteration's value (the first
 solve is unweighted), halved each iteration down to the last one. Rigid segments on a hinge obey the constraint; heel-strike transients (the
 skin and strap ringing against the bone), soft tissue and the tilts' short errors do not, and as one-sided
-outliers a mild weighting lets them pull the biases (a factor 2.5 left b_x 0.02 m/s² off on the simulated
-suite); the fit follows the samples that hold the constraint. Starting mild keeps it from locking on a
-wrong solution from x = 0."""
+outliers a mild weighting lets them pull the biases; the fit follows the samples that hold the constraint.
+Starting mild keeps it from locking on a wrong solution from x = 0."""
 KNEE_FIT_DELTA_KNOT_S = 0.25
 """Knot spacing of δ(t), the correction of the relative angle (linear spline), s of fitted samples. The thigh's angle relative
 to the shank comes from the two gyros (exact over a stride up to the integration rule, drifting slowly with
-their residual biases, noise and out-of-plane motion); δ(t) takes up the drift. A constant δ left b_x
-0.01–0.02 m/s² off; knots every 0.5 s instead of 0.25 s: 95 % of the simulated suite's sensors within
-target instead of 97 %, every 0.1–0.15 s no better (with the kernels cut at 4σ; after the 6σ cut 0.5 s
-gives the same 97 %, with a median error of 0.0050 instead of 0.0043 m/s²). The knot block of the normal equations is tridiagonal
-(:func:`solve_bordered_tridiagonal`), so their number costs little."""
+their residual biases, noise and out-of-plane motion); δ(t) takes up the drift (a constant δ leaves the
+biases off). The knot block of the normal equations is tridiagonal (:func:`solve_bordered_tridiagonal`),
+so their number costs little."""
 KNEE_FIT_DELTA_PENALTY_MPS2 = 10.0
 """Penalty on δ's change between neighbouring knots, m/s² per rad: a change of Δ rad costs as much as one
 sample's residual of ``KNEE_FIT_DELTA_PENALTY_MPS2 · Δ`` m/s²."""
@@ -82,19 +78,16 @@ KNEE_FIT_YAW_MAX_RADPS = 0.25
 KNEE_FIT_MIN_RATE_RADPS = 0.2
 """Samples where the two segments are (nearly) still are not used: they carry no lever-arm information."""
 KNEE_FIT_MAX_RESIDUAL_MPS2 = 0.2
-"""A fit whose robust residual scale exceeds this is not used. Rigid segments on a hinge, synchronised sensors
-and good tilt estimates leave 0.01–0.06 m/s² (the simulated suite, turns and 50 Hz included: median 0.018,
-max 0.053); soft tissue, a sliding knee or poor tilts leave more — the real recordings of ``../shared/data``
-0.25–0.9, with biases up to 3.5 m/s² and relative-angle corrections of 5–19°, fits not to be trusted."""
+"""A fit whose robust residual scale exceeds this is not used: rigid segments on a hinge, synchronised sensors
+and good tilt estimates leave a few hundredths of a m/s²; soft tissue, a sliding knee or poor tilts leave
+more, with fits not to be trusted."""
 KNEE_FIT_SCORE_BLOCK_S = 1.0
 """The knee fit's standard errors sum the samples' scores over blocks of this much recording time (about a
-stride: its samples' residuals are correlated), s. On 8 draws of a short walk the errors over σ had an RMS
-of 0.94 (2σ covering 95 %) with 1 s or 0.5 s blocks, 1.2 (88 %) with 2 s, 2.1 (70 %) per sample."""
+stride: its samples' residuals are correlated), s; per-sample scores understate the errors."""
 KNEE_FIT_MIN_SCORE_BLOCKS = 4
 """With fewer blocks than this the standard errors are not estimated (NaN)."""
 KNEE_FIT_MAX_BIAS_MPS2 = 1.5
-"""A fitted accelerometer bias larger than this (≈ 0.15 g; MEMS offsets are tens of mg) marks a poor fit (on
-the real recordings of ``../shared/data``, which have no standing period, the fits come out with 2–10 m/s²)."""
+"""A fitted accelerometer bias larger than this (≈ 0.15 g; MEMS offsets are tens of mg) marks a poor fit."""
 STANDING_KNEE_FLEXION_RANGE_DEG = (-8.0, 25.0)
 """Plausible knee flexion while standing (slight hyperextension … a flexed, e.g. Parkinsonian, posture); a fit
 outside this range is not used."""
@@ -160,16 +153,9 @@ class KneeFit:
 
 
 KERNEL_HALF_WIDTH_SIGMAS = 6.0
-"""The Gaussian pair is cut this many σ from its centre. At 4σ (the tail e⁻⁸) the cut pair was no longer a
-function and its second derivative: ``Σ g''·y`` and ``Σ g·y''`` differed by up to 2.4e-3 of ``y''`` for a
-0.5–8 Hz swing, 0.01–0.02 m/s² of lever-arm acceleration on 0.2 m — and with every input perfect (true
-frame, tilts, gyro biases; no noise, drift or impacts) the knee fit's biases were 0.006–0.010 m/s² off at
-100 Hz, 0.007–0.015 at 200 Hz. At 6σ the two sums agree to < 5e-7 and the perfect-input fit is within
-0.0002–0.0012 m/s² at 100 Hz, 0.0001–0.00015 at 200 Hz. At 50 Hz it stays 0.003–0.012 m/s² off either way:
-that is the gyros' flexion integral at toe-off, where the simulated rate has a kink (its angular acceleration
-jumps within a sample) and the four-point rule errs by 0.2–0.5° per interval over 2–3 intervals; given the
-true relative angle instead, the 50 Hz perfect-input fit is within 0.0003 m/s². Knots every 0.1 s or a third
-of the penalty do not follow it."""
+"""The Gaussian pair is cut this many σ from its centre, so that the cut pair is still a function and its
+second derivative (``Σ g''·y`` = ``Σ g·y''``); at 4σ the mismatch biased the knee fit even with perfect
+inputs. The residual error at 50 Hz comes from the gyros' flexion integral at toe-off, not from the cut."""
 
 
 def gaussian_kernels(sigma_s: float, dt_s: float) -> tuple[FloatArray, FloatArray]:

@@ -38,9 +38,7 @@ class ClockCheckConfig:
     max_lag_s: float = 0.08
     """An estimated offset beyond this: the clocks very probably disagree. The two double supports would differ
     by twice this (160 ms), more than a whole double support of normal walking (≈ 100–120 ms). Set from that
-    physiology, not fitted: the 22 synchronised real walks in ../shared/data (pd-fog-apdm, HuGaDB) stay within
-    27 ms, the unsynchronised treadmill walk gives 164 ms; three of our simulator's 34 walks (asymmetric and
-    fast ones, where the toe-off detector picks different features on the two legs) reach 94–120 ms."""
+    physiology, not fitted to recordings."""
     max_double_support_s: float = 0.6
     """Intervals longer than this from a heel strike to the other foot's toe-off are not a double support of
     walking (standing, freezing, a missed event) and are left out."""

@@ -61,8 +61,7 @@ def _mount_frontend(app: FastAPI, dist: Path) -> None:
 async def _lifespan(_app: FastAPI) -> AsyncIterator[None]:
     # Everything loaded at start (FastAPI, SQLAlchemy, pydantic models, the OpenAPI schema: ~250 000
     # objects) lives as long as the process; moved out of the collector's generations, a full collection no
-    # longer walks them. Measured on the 500-visit trends request: the 4 full collections in 40 requests took
-    # 496 ms (≈ 124 ms each, the p95 spikes) and take 11 ms in all after the freeze.
+    # longer walks them (full collections were the p95 spikes; timings in docs/operations.md).
     gc.collect()
     gc.freeze()
     yield

@@ -74,8 +74,9 @@ def inline_scripts(html: str) -> list[str]:
     """The bodies of ``html``'s inline ``<script>`` elements (those without ``src``).
 
     The same as ``<script(?![^>]*\\bsrc=)[^>]*>(.*?)</script>`` (DOTALL, IGNORECASE) with ``findall``, in two
-    plain searches per script: that one lazy pattern took ≈ 180–260 ms over the report's 4.8 MB of inline
-    plotly.js, holding the GIL (every other request of the process waited); these take ≈ 40 ms.
+    plain searches per script: the one lazy pattern is several times slower over the report's inline
+    plotly.js and holds the GIL meanwhile (every other request of the process waits). Timings:
+    docs/operations.md, "Measurements behind the code's constants".
     """
     out = []
     pos = 0

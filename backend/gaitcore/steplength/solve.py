@@ -82,10 +82,8 @@ def solve_alternating_steps(
     ``a ≈ 0`` of weight ``ASYMMETRY_PRIOR`` keeps it defined): the left/right difference is the bout's own,
     held constant, instead of pulled towards zero. Each stride's error then splits between its two steps
     instead of carrying on into the split of every later step (the alternating mode is a random walk of
-    the stride errors, pinned by the anchors only). On the simulated suite (three draws, 2026-12-22) the
-    2-sensor step error fell from 3.6 / 3.9 / 3.8 % to 3.0 / 3.0 / 2.8 %, the per-foot standard deviation
-    of the steps from 1.36–1.40× the truth's to 0.94–1.00×, and the asymmetric sessions keep their
-    left/right differences (+14.3 cm → +14.0; a symmetry prior of the same weight gave +4.1).
+    the stride errors, pinned by the anchors only). Measured effect: ``docs/observer.md``, "Measurements
+    behind the code's constants".
 
     Parameters
     ----------

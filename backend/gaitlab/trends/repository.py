@@ -75,7 +75,7 @@ def _detoasted(column: InstrumentedAttribute[Any], name: str) -> ColumnElement[A
 
     PostgreSQL decompresses a stored jsonb value again for every ``->`` applied to the column; the 24
     extractions per row below then cost more than the rest of the query. Read through a materialised CTE
-    of this expression, each document is decompressed once per row (measured: 33 → 17 ms for 1000 rows).
+    of this expression, each document is decompressed once per row (about half the query's time).
     """
     return type_coerce(column.op("||")(text("'{}'::jsonb")), JSONB).label(name)
 
