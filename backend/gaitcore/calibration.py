@@ -60,10 +60,9 @@ STANDING_ACC_TOL_MPS2 = 0.5
 STANDING_ACC_LEVEL_TOL_MPS2 = 1.0
 """Quiet test: ``|‖a‖ − G|`` below this, m/s². Wider than the variance's tolerance: a still sensor reads
 ‖G + b‖, and ±40 mg offsets per axis (a BMI160's; the simulator's) reach 40 · √3 ≈ 69 mg = 0.68 m/s² on
-the magnitude. At 0.5 m/s² a shank whose offset along gravity was 51 mg (each axis within ±40 mg;
-‖a‖ − G = 0.50) lost its standing periods, and with them the 2-sensor step split's standing anchor (a whole
-walk flagged ``weak_anchor``). Only a sustained acceleration along gravity changes ‖a‖ this much; any
-other motion is caught by the variance and gyro tests."""
+the magnitude, and a tighter level cost such a sensor its standing periods (and the 2-sensor step split its
+standing anchor). Only a sustained acceleration along gravity changes ‖a‖ this much; any other motion is
+caught by the variance and gyro tests."""
 STANDING_GYR_TOL_RADPS = 0.25
 STANDING_MIN_S = 1.0
 STANDING_WINDOW_S = 0.25
@@ -83,11 +82,8 @@ from the full gyro, rad/s (see :func:`calibrate_sensor`, step 4)."""
 AXIS_REFINE_MAX_DEG = 4.0
 """The refined axis is used when it is at most this far from the horizontal one, deg: an accelerometer bias
 ``b_z`` across the limb tilts the horizontal axis by ``atan(b_z / G)`` — with ±40 mg on each of the sensor's
-own axes, ``b_z`` reaches 40·√3 ≈ 69 mg when all three line up: 4.0° (the simulated suite: up to 3.2°; a
-gate at 3° left two of its sensors 3.1–3.2° off, one a thigh whose knee-fit b_x came out 0.017 m/s² off).
-Farther points at a limb whose rotation is not one sagittal swing — yaw and roll coupled into it — and there
-the horizontal axis is kept: on the real recordings of ``../shared/data`` the full rates' axis is 4.7–71°
-from the horizontal one for most sensors (0.5–3.8° for the rest)."""
+own axes, ``b_z`` reaches 40·√3 ≈ 69 mg when all three line up: 4.0°. Farther points at a limb whose
+rotation is not one sagittal swing — yaw and roll coupled into it — and there the horizontal axis is kept."""
 AXIS_REFINE_MAX_SAMPLES = 30000
 """At most this many (evenly spread) samples enter the refined axis."""
 MEAN_GAIT_TILT_DEG: dict[Segment, float] = {"shank": -15.0, "thigh": 8.0}

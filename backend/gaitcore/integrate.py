@@ -1,20 +1,18 @@
 """Integration of sampled rates and accelerations over time (pure math).
 
 A swinging shank's rate and acceleration have much of their energy at 5–10 Hz; at 50 Hz the trapezoidal
-rule's O(dt²) error is not small: the 2-sensor strides came out 1.6 cm short with ideal sensors, and a tilt
-integrated from the gyro was 0.15° RMS (0.8° max) off the true one on a fast walk — enough to put the knee
-constraint's accelerometer biases 0.03–0.06 m/s² off (:mod:`gaitcore.knee`). Over each sample interval these
+rule's O(dt²) error is not small: it shortens the 2-sensor strides and biases the knee constraint's
+accelerometer biases (:mod:`gaitcore.knee`) even with ideal sensors. Over each sample interval these
 functions integrate the cubic through the four neighbouring samples instead,
 ``dt (−y₋₁ + 13 y₀ + 13 y₁ − y₂) / 24`` — the trapezoid plus its Euler–Maclaurin correction
 ``−dt² (ẏ₁ − ẏ₀) / 12`` with central-difference derivatives, O(dt⁴). The first and last intervals take the
 one-sided cubic through their four nearest samples, ``dt (9 y₀ + 19 y₁ − 5 y₂ + y₃) / 24`` (and mirrored), so
 the rule is exact for cubics on every interval; fewer than four samples: the trapezoid.
 
-``scipy.integrate.cumulative_simpson`` was measured first and not used: it fits a quadratic through three
-samples per interval, and on 2–7 Hz cosines at 50 Hz its interval integrals were 3–8× further off (7 Hz:
-5.4e-4 against 1.7e-4; 2 Hz: 1.3e-5 against 2.0e-6), the cumulative integral 1.0–2.0×. It also gives only
-the cumulative sum, while the estimator needs the per-interval increments
-(:func:`add_trapezoid_correction`).
+Not ``scipy.integrate.cumulative_simpson``: its quadratic through three samples per interval is less
+accurate on gait frequencies at 50 Hz, and it gives only the cumulative sum, while the estimator needs the
+per-interval increments (:func:`add_trapezoid_correction`). Measurements: ``docs/observer.md``,
+"Measurements behind the code's constants".
 """
 
 from __future__ import annotations

@@ -396,8 +396,8 @@ def _spd_tridiagonal_solve_kernel(diag: FloatArray, off: FloatArray, rhs: FloatA
 
     LDLᵀ without pivoting — stable for SPD matrices (LAPACK's ``dptsv`` does the same). Written out rather
     than ``scipy.linalg.solve_banded``: on the 4-sensor path it was the only use of ``scipy.linalg``, whose
-    import cost 0.135 s of an hour's 2 s (measured 2026-12-22); ``tests/core/test_knee.py`` checks it
-    against the dense solve and scipy's banded one.
+    import is a noticeable part of an hour's analysis; ``tests/core/test_knee.py`` checks it against the
+    dense solve and scipy's banded one.
 
     Parameters
     ----------

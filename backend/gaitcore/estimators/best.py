@@ -160,8 +160,8 @@ class BestEstimatorConfig:
         measured through the knee-joint constraint (:mod:`gaitcore.knee`); see ``uses_knee_constraint``.
     cubic_increments : bool
         Integrate the gyro to tilt increments by the four-point (cubic) rule of :mod:`gaitcore.integrate`
-        instead of the trapezoid: at 50 Hz the trapezoid left a fast walk's tilt 0.15° RMS (0.8° max) off
-        with ideal sensors, and the knee constraint's accelerometer biases 0.03–0.06 m/s² off.
+        instead of the trapezoid, whose error at 50 Hz biases the tilt and the knee constraint's biases even
+        with ideal sensors (figures: :mod:`gaitcore.integrate`'s entry in ``docs/observer.md``).
     known_acc_bias_prior_mps2 : float
         Prior std of the accelerometer biases when a known bias is passed to :meth:`BestEstimator.estimate`
         (the knee constraint's, good to a few hundredths of m/s² on the simulated suite), m/s².

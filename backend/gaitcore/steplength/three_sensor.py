@@ -388,9 +388,8 @@ def fuse_step_lengths(
 
     Two estimates of the same step whose errors come from different places — the geometry's from the
     predicted thigh (the symmetry assumption), the integration's from the strides and their left/right
-    split — so their mean is better than either (measured on the simulated suite, three draws, 2026-12-22:
-    the 3-sensor step error 2.90 / 2.73 / 3.04 % → 2.46 / 2.25 / 2.52 %, and 2.52 / 2.30 / 2.62 % with
-    ``weight`` 0.3, 2.55 / 2.39 / 2.54 % with 0.7). A step is fused when both estimates are finite and in
+    split — so their mean is better than either (measurements: ``docs/observer.md``, "Measurements behind
+    the code's constants"; an even weight did best). A step is fused when both estimates are finite and in
     the means (no flag but informational ones), the two were found at the same heel strike and go the same
     way; otherwise it is the geometry's as it was. The geometry's flags are kept, ``ankle_length_m`` stays
     the geometry's (the integration has none). Both tables must be in the same sign convention
