@@ -129,9 +129,8 @@ class IntegrationConfig:
         contralateral toe-off before the swing, when the foot is flat and its ankle still (the lever arm to
         the heel print and the sensor's velocity are then exact). ``"flat_to_flat"`` (default): also end at the
         contralateral toe-off after the heel strike, foot flat again (the default before ``"ankle"``; the
-        detected toe-offs are −160 … +70 ms off, which put these windows in the wrong phase: 37.7 % MAE on
-        the standard suite). Ends fall back towards ``"strike"`` where the toe-offs are unknown; a standing
-        period counts as foot flat.
+        detected toe-offs are imprecise enough to put these windows in the wrong phase). Ends fall back
+        towards ``"strike"`` where the toe-offs are unknown; a standing period counts as foot flat.
     boundary_velocity : {"pivot", "zero"}
         Velocity of the shank *sensor* at the window ends. ``"zero"``: the paper's assumption. ``"pivot"``
         (default): the sensor moves with the shank's rotation about the still ankle (foot flat:
