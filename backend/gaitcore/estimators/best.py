@@ -175,8 +175,7 @@ class BestEstimatorConfig:
     stride_gravity_max_rad : float
         Per-stride errors larger than this are discarded (not steady walking), rad. 30°: the error the
         correction must catch grows with the time since the last standing period (a shank's sagittal gyro
-        bias is hardly observable while walking); at 15° a few minutes of continuous walking went past the
-        gate and were no longer corrected.
+        bias is hardly observable while walking), so a tighter gate drops the long walks that need it most.
     stride_gravity_short_bout_spread_rad : float
         A walking bout of only three usable strides is used only if their per-stride errors agree within
         this, rad: with one of them disturbed (a trip in a short walk: −3°, +5°, +1° on the simulated suite)
