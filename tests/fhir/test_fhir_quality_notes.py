@@ -39,6 +39,13 @@ def test_notes_say_an_unreliable_mean_and_a_swap() -> None:
     assert session_quality_notes({}, [], 10, LABELS) == ()  # an older document: nothing invented
 
 
+def test_a_freezing_result_carries_its_caveat() -> None:
+    metrics = {**_metrics(35), "freezing": {"percent_time_frozen": 12.0, "n_episodes": 2}}
+    notes = session_quality_notes(metrics, [], 10, LABELS)
+    assert any(n.startswith("freezing of gait: detected") and "not yet validated" in n for n in notes)
+    assert not any("freezing" in n for n in session_quality_notes(_metrics(35), [], 10, LABELS))
+
+
 def test_the_panel_carries_the_notes_and_stays_valid(
     patient: FhirPatient, recording: FhirRecording, result: FhirVisitResult
 ) -> None:

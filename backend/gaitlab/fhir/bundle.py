@@ -187,6 +187,11 @@ def session_quality_notes(
             "left and right exchange their step lengths inside the recording: the left/right values and the "
             "asymmetry are not exported"
         )
+    if metrics.get("freezing"):
+        notes.append(
+            "freezing of gait: detected from the shank sensors by a model not yet validated on patients it was "
+            "not trained on (docs/metrics.md); review against video or the clinical test before acting on it"
+        )
     notes.extend(f"data quality: {w}" for w in warnings)
     return tuple(notes)
 
