@@ -137,6 +137,8 @@ class Tally:
     sessions: int = 0
     hs_by_kind: dict[str, list[int]] = field(default_factory=dict)
     """gait kind → [sessions, true, found (true matched), estimated, correct (estimated matched)]"""
+    hs_by_rate: dict[str, list[int]] = field(default_factory=dict)
+    """sample rate ("50 Hz", ...) → the same five counts"""
     backward_err_m: list[float] = field(default_factory=list)
     """Backward steps in the means: reported length − |heel-print distance| (lengths are reported positive
     along the direction of progression, the prints go backward)."""
@@ -183,7 +185,9 @@ def score(rec: SimulatedRecording, analysis: SessionAnalysis, tally: Tally, *, t
             tally.tilt_max[kind] = max(tally.tilt_max[kind], float(np.abs(err[straight]).max(initial=0.0)))
             tally.tilt_turn_sq[kind].extend((err[rec.turning] ** 2).tolist())
     hs_kind = tally.hs_by_kind.setdefault(rec.scenario.kind, [0, 0, 0, 0, 0])
+    hs_rate = tally.hs_by_rate.setdefault(f"{rec.sample_rate_hz:g} Hz", [0, 0, 0, 0, 0])
     hs_kind[0] += 1
+    hs_rate[0] += 1
     for side in ("left", "right"):
         est = analysis.heel_strikes_s[side]
         tru = rec.heel_strikes_s[side]
@@ -195,6 +199,7 @@ def score(rec: SimulatedRecording, analysis: SessionAnalysis, tally: Tally, *, t
         tally.hs_correct += correct
         for i, v in enumerate((len(tru), found, len(est), correct)):
             hs_kind[i + 1] += v
+            hs_rate[i + 1] += v
     truth = rec.steps
     walkway = walkway_lengths_m(rec)
     est_steps = analysis.steps
@@ -389,6 +394,9 @@ def summarise(t: Tally) -> dict[str, Any]:
     out["hs_precision"] = t.hs_correct / t.hs_est if t.hs_est else math.nan
     out["turn_steps_flagged"] = f"{t.turn_flagged}/{t.turn_steps}"
     out["hs_by_kind"] = {k: list(v) for k, v in t.hs_by_kind.items()}
+    out["hs_by_rate"] = {
+        k: list(v) for k, v in sorted(t.hs_by_rate.items(), key=lambda kv: float(kv[0][:-3]))
+    }
     bw, bw_true = np.asarray(t.backward_err_m), np.asarray(t.backward_true_m)
     out["backward"] = {
         "steps": t.backward_steps,
@@ -487,6 +495,7 @@ def main() -> int:
     print_table(results)
     print_backward(results)
     print_hs_by_kind(results, recordings)
+    print_hs_by_kind(results, recordings, by="rate")
     print_bias_table(bias_results, sum(c is not None for c in cuts.values()), len(recordings), bias_failures)
     if gravity_deg:
         print(
@@ -627,22 +636,28 @@ def print_backward(results: dict[str, dict[str, Any]]) -> None:
 HS_KIND_KEYS = ("best/4", "best/3", "best/2", "paper/4")
 
 
-def print_hs_by_kind(results: dict[str, dict[str, Any]], recordings: list[SimulatedRecording]) -> None:
-    """Heel-strike recall / precision per gait kind of the simulator (all sessions of that kind)."""
+def print_hs_by_kind(
+    results: dict[str, dict[str, Any]], recordings: list[SimulatedRecording], by: str = "kind"
+) -> None:
+    """Heel-strike recall / precision per gait kind (``by="kind"``) or per sample rate (``by="rate"``)."""
     keys = [k for k in HS_KIND_KEYS if k in results]
     if not keys:
         return
-    kinds = list(dict.fromkeys(rec.scenario.kind for rec in recordings))
-    print("\nHeel strikes per gait kind, ±40 ms: recall / precision (missed, extra)")
-    print("| kind | sessions | true HS | " + " | ".join(keys) + " |")
+    if by == "kind":
+        groups = list(dict.fromkeys(rec.scenario.kind for rec in recordings))
+        title, column = "gait kind", "kind"
+    else:
+        groups = list(results[keys[0]]["hs_by_rate"])
+        title, column = "sample rate", "rate"
+    print(f"\nHeel strikes per {title}, ±40 ms: recall / precision (missed, extra)")
+    print(f"| {column} | sessions | true HS | " + " | ".join(keys) + " |")
     print("|---|---|---|" + "---|" * len(keys))
-    rows = [*kinds, "all"]
-    for kind in rows:
+    for group in [*groups, "all"]:
         cells = []
         sessions = true = 0
         for key in keys:
-            by_kind = results[key]["hs_by_kind"]
-            parts = [v for k, v in by_kind.items() if kind in ("all", k)]
+            counts = results[key][f"hs_by_{column}"]
+            parts = [v for k, v in counts.items() if group in ("all", k)]
             if not parts:
                 cells.append("—")
                 continue
@@ -653,7 +668,7 @@ def print_hs_by_kind(results: dict[str, dict[str, Any]], recordings: list[Simula
             cells.append(
                 f"{_f(rec_pct, '.1f')} / {_f(prec_pct, '.1f')} % ({n_true - found}, {n_est - correct})"
             )
-        label = f"**{kind}**" if kind == "all" else kind
+        label = f"**{group}**" if group == "all" else group
         print(f"| {label} | {sessions} | {true} | " + " | ".join(cells) + " |")
 
 
