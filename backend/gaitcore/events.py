@@ -59,7 +59,11 @@ class EventConfig:
     """Impact onset: walking back from the impact's peak, the earliest sample of the contiguous run that stays
     above this fraction of the peak (and above the noise) ..."""
     hs_onset_back_s: float = 0.08
-    """... at most this long before the peak."""
+    """... at most this long before the peak ..."""
+    hs_onset_rise_fraction: float = 0.3
+    """... and not past the foot of the impact's rising edge: walking back, the run stops where the signal
+    rises again while below this fraction of the peak. At 50 Hz the swing's deceleration just before contact
+    leaves a jerk above the floor, and the run used to walk over it, 40–60 ms early."""
     to_search_s: float = 0.5
     """Toe-off: searched this far before the swing lobe starts."""
     min_stride_s: float = 0.45
@@ -459,10 +463,15 @@ def _onset_and_toe_off_kernel(
     noise: float,
     back_max: int,
     back: int,
+    rise_fraction: float,
     hs: IntArray,
     to: IntArray,
 ) -> None:  # pragma: no cover - compiled
-    """Heel strike at the impact's onset (``hs`` holds the kinematic estimates on entry), then the toe-offs."""
+    """Heel strike at the impact's onset (``hs`` holds the kinematic estimates on entry), then the toe-offs.
+
+    The onset walks back from the window's largest impact while the signal stays above ``floor``, at most
+    ``back_max`` samples, stopping where it rises again below ``rise_fraction`` of the peak.
+    """
     m = peaks.shape[0]
     for k in range(m):
         a = win_a[k]
@@ -478,7 +487,10 @@ def _onset_and_toe_off_kernel(
             floor = 2.0 * noise
         onset = top
         lo = max(a, top - back_max)
+        rise = rise_fraction * impact[top]
         while onset - 1 >= lo and impact[onset - 1] >= floor:
+            if impact[onset - 1] > impact[onset] and impact[onset - 1] < rise:
+                break  # the foot of the rising edge: what comes before is another transient
             onset -= 1
         hs[k] = onset
     for k in range(m):
@@ -553,7 +565,8 @@ def detect_shank_events(
     back = round(config.to_search_s * sample_rate_hz)
     _onset_and_toe_off_kernel(
         impact, rate, starts, peaks, signs.astype(np.float64), win_a, win_b, window_peaks, float(threshold),
-        float(config.hs_onset_fraction), float(noise), int(back_max), int(back), hs, to,
+        float(config.hs_onset_fraction), float(noise), int(back_max), int(back),
+        float(config.hs_onset_rise_fraction), hs, to,
     )  # fmt: skip
     return ShankEvents(heel_strike_idx=hs, toe_off_idx=to, swing_peak_idx=peaks, swing_sign=signs)
 

@@ -13,10 +13,10 @@ from gaitcore.calibration import calibrate_sensor, resolve_leg_sign
 from gaitcore.conventions import G_MPS2
 from gaitcore.events import EventConfig, detect_shank_events, detect_swings, impact_signal
 from gaitcore.pipeline import AnalysisConfig, SensorInput, SessionAnalysis, analyze_session
-from gaitcore.simulate import GaitScenario, SimulatedRecording, simulate, small_suite
+from gaitcore.simulate import GaitScenario, SimulatedRecording, simulate, small_suite, standard_suite
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
-from accuracy import lengths_of
+from accuracy import SEED, lengths_of
 
 TOLERANCE_S = 0.04
 SMALL = {sc.kind: sc for sc in small_suite()}
@@ -137,6 +137,39 @@ def test_heel_strike_at_impact_onset(fs_hz: float) -> None:
     nearest = int(hs[np.argmin(np.abs(hs - onset))])
     assert 0 <= nearest - onset <= 1, f"heel strike at sample {nearest}, impact onset at {onset}"
     assert np.all(events.swing_sign == 1)
+
+
+@pytest.mark.parametrize(
+    ("name", "allowed_misses"),
+    [
+        ("normal-turn", 0),  # 2 early before
+        ("pd-shuffle", 0),  # 2 early before
+        # 1 left (62 ms early): the deceleration is the window's largest transient, the impact peaks after
+        # the window; and 1 (58 ms late) whose kinematic estimate is 6 samples late: other causes
+        ("fast-straight", 1),
+        ("asym-neg15", 1),
+    ],
+)
+def test_at_50_hz_the_heel_strike_is_not_taken_from_the_deceleration_before_it(
+    name: str, allowed_misses: int
+) -> None:
+    """At 50 Hz the swing's deceleration just before contact leaves a jerk above the impact's floor; the
+    onset must stop at the foot of the impact's own rising edge. The bench suite's 50 Hz walks as
+    ``bench/accuracy.py`` draws them: with the rule before (``hs_onset_rise_fraction=0``) 6 of their 255
+    heel strikes were 40–62 ms early, now 1 (and 1 late)."""
+    suite = standard_suite()
+    k, sc = next(
+        (k, sc) for k, sc in enumerate(suite) if sc.sample_rate_hz == 50.0 and sc.name.startswith(name)
+    )
+    rec = simulate(sc, seed=SEED + k)
+    inputs = {loc: SensorInput(s.acc_mps2, s.gyr_radps, s.clipped) for loc, s in rec.sensors.items()}
+    config = AnalysisConfig(sensors=2, method="best")
+    analysis = analyze_session(rec.time_s, rec.sample_rate_hz, inputs, lengths_of(rec), config)
+    misses = 0
+    for side in ("left", "right"):
+        est = analysis.heel_strikes_s[side]
+        misses += sum(float(np.min(np.abs(est - t))) > TOLERANCE_S for t in rec.heel_strikes_s[side])
+    assert misses <= allowed_misses, f"{sc.name}: {misses} heel strikes off by > 40 ms"
 
 
 def test_no_impact_falls_back_to_the_rate_minimum() -> None:
