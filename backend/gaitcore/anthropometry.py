@@ -13,6 +13,12 @@ ankle joint centre sits 0.20 foot lengths in front of the back of the heel (heel
 that the metatarsophalangeal (MTP) joints, on which the trailing foot pivots when its heel lifts, sit 0.73
 foot lengths from the heel (ankle-to-MTP ≈ 0.53 foot lengths ≈ 0.081 H); both are typical adult values, not
 Winter's. Measure them when a few centimetres of step length matter.
+
+The distance between the two hip joint centres (the pelvis' rotation about the vertical puts one hip
+``w sin ψ`` ahead of the other) follows Bell, Pedersen & Brand (1990, J. Biomech. 23:617–621): each hip joint
+centre lies 36 % of the inter-ASIS distance lateral of the pelvis' midline, so ``w = 0.72 × inter-ASIS``; the
+inter-ASIS distance itself is taken as 0.14 H (a typical adult value, GaitLab's assumption, not Winter's):
+``w ≈ 0.10 H``.
 """
 
 from __future__ import annotations
@@ -36,12 +42,17 @@ HEEL_BEHIND_ANKLE_FOOT_FRACTION: Final = 0.20
 """Heel-to-ankle horizontal distance / foot length (GaitLab assumption, not Winter)."""
 ANKLE_TO_MTP_FOOT_FRACTION: Final = 0.53
 """Ankle-to-MTP horizontal distance / foot length (GaitLab assumption, not Winter)."""
+HIP_JOINT_ASIS_FRACTION: Final = 0.72
+"""Hip joint centres' distance / inter-ASIS distance (Bell, Pedersen & Brand 1990: each 36 % lateral)."""
+ASIS_WIDTH_RATIO: Final = 0.14
+"""Inter-ASIS distance / body height (GaitLab assumption: a typical adult value, not Winter's)."""
 
 HEIGHT_RANGE_M: Final = (1.0, 2.3)
 """Body heights accepted by :func:`segment_lengths_from_height`, m."""
 SEGMENT_RANGE_M: Final = (0.2, 0.7)
 """Plausible shank and thigh lengths, m."""
 HEEL_BEHIND_ANKLE_RANGE_M: Final = (0.0, 0.15)
+HIP_JOINT_DISTANCE_RANGE_M: Final = (0.08, 0.35)
 ANKLE_HEIGHT_RANGE_M: Final = (0.02, 0.15)
 ANKLE_TO_MTP_RANGE_M: Final = (0.03, 0.25)
 
@@ -71,6 +82,9 @@ class SegmentLengths:
         heel has lifted) with the foot flat.
     source : str
         ``"measured"``, ``"height"`` (Winter's ratios) or free text; carried into reports.
+    hip_joint_distance_m : float, optional
+        Distance between the two hip joint centres (0.72 × the inter-ASIS distance when that is measured);
+        None: from the height the leg lengths imply (:attr:`hip_width_m`).
 
     Raises
     ------
@@ -86,6 +100,7 @@ class SegmentLengths:
     ankle_height_m: float
     ankle_to_mtp_m: float
     source: str = "measured"
+    hip_joint_distance_m: float | None = None
 
     def __post_init__(self) -> None:
         for name in ("left_shank_m", "right_shank_m", "left_thigh_m", "right_thigh_m"):
@@ -93,6 +108,8 @@ class SegmentLengths:
         _check("heel_behind_ankle_m", float(self.heel_behind_ankle_m), HEEL_BEHIND_ANKLE_RANGE_M)
         _check("ankle_height_m", float(self.ankle_height_m), ANKLE_HEIGHT_RANGE_M)
         _check("ankle_to_mtp_m", float(self.ankle_to_mtp_m), ANKLE_TO_MTP_RANGE_M)
+        if self.hip_joint_distance_m is not None:
+            _check("hip_joint_distance_m", float(self.hip_joint_distance_m), HIP_JOINT_DISTANCE_RANGE_M)
 
     def shank_m(self, side: Side) -> float:
         """Shank length of ``side``, m."""
@@ -101,6 +118,16 @@ class SegmentLengths:
     def thigh_m(self, side: Side) -> float:
         """Thigh length of ``side``, m."""
         return self.left_thigh_m if side == "left" else self.right_thigh_m
+
+    @property
+    def hip_width_m(self) -> float:
+        """Distance between the hip joint centres, m: as given, else ``0.72 × 0.14 H`` (Bell et al. 1990 and
+        GaitLab's inter-ASIS assumption, module docstring) with ``H`` the height whose Winter ratios give the
+        mean leg length (thigh + shank)."""
+        if self.hip_joint_distance_m is not None:
+            return float(self.hip_joint_distance_m)
+        leg = 0.5 * (self.left_thigh_m + self.right_thigh_m + self.left_shank_m + self.right_shank_m)
+        return HIP_JOINT_ASIS_FRACTION * ASIS_WIDTH_RATIO * leg / (THIGH_RATIO + SHANK_RATIO)
 
     @property
     def foot_heel_to_mtp_m(self) -> float:

@@ -77,7 +77,9 @@ from gaitcore.steplength import (
     fuse_step_lengths,
     geometry_step_lengths,
     integrated_step_lengths,
+    pelvis_yaw_rad,
     three_sensor_step_lengths,
+    typical_stride_s,
 )
 from gaitcore.sync import ClockCheck, ClockCheckConfig, check_shank_clocks
 from gaitcore.types import BoolArray, FloatArray, Segment, SegmentSignals, TiltEstimate
@@ -147,6 +149,10 @@ class AnalysisConfig:
         (:mod:`gaitcore.sync`), ``"separate"`` is what the recording says (separately started sensors), and
         ``"shared"`` trusts it without the check. ``"separate"`` flags every step ``unsynchronised``; the check
         alone only warns (a strongly asymmetric gait looks the same).
+    pelvis_rotation : bool
+        3 and 4 sensors: the pelvis' rotation about the vertical, ψ from the measured thighs' yaw rates
+        (:func:`gaitcore.steplength.pelvis_yaw_rad`), puts the leading hip ahead of the trailing one at the heel
+        strike; its lead is added to the leg geometry. False: both hips at one sagittal position (the paper).
     events : EventConfig
     clocks : ClockCheckConfig
     fog_model : FogModel, optional
@@ -166,6 +172,7 @@ class AnalysisConfig:
     gyro_clip_recovery_s: float = 1.5
     three_sensor_integration_weight: float = 0.5
     shank_clocks: Literal["check", "shared", "separate"] = "check"
+    pelvis_rotation: bool = True
     events: EventConfig = field(default_factory=EventConfig)
     clocks: ClockCheckConfig = field(default_factory=ClockCheckConfig)
     fog_model: FogModel | None = None
@@ -476,13 +483,24 @@ def analyze_session(
             tilt_rad={s: r.tilt_rad for s, r in shank_sides.items()},
         )
 
+    psi = None
+    if config.pelvis_rotation and n_sensors in (3, 4):
+        thigh_yaw = [yaw for loc, (_, yaw, _) in zip(needed, chains, strict=True) if loc.endswith("thigh")]
+        psi = pelvis_yaw_rad(thigh_yaw, sample_rate_hz, typical_stride_s(heel_strikes, sample_rate_hz))
     if n_sensors == 4:
         steps = geometry_step_lengths(
-            tilts, heel_strikes, sample_rate_hz, lengths, foot=foot, backward=backward
+            tilts, heel_strikes, sample_rate_hz, lengths, foot=foot, backward=backward, pelvis_yaw_rad=psi
         )
     elif n_sensors == 3:
         steps, missing, predicted = three_sensor_step_lengths(
-            tilts, heel_strikes, toe_offs, sample_rate_hz, lengths, foot=foot, backward=backward
+            tilts,
+            heel_strikes,
+            toe_offs,
+            sample_rate_hz,
+            lengths,
+            foot=foot,
+            backward=backward,
+            pelvis_yaw_rad=psi,
         )
         results[missing] = SegmentResult(missing, None, None, None, predicted, predicted=True)
         warnings.append(

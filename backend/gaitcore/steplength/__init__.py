@@ -38,7 +38,7 @@ ankle angle (dorsiflexion > 0), a config field of :class:`FootModel` for each fo
 Modules
 -------
 ``table`` (:class:`StepLength`, the flags, :func:`step_windows`, :func:`flag_steps`), ``foot`` (the foot model),
-``geometry`` (4 sensors), ``three_sensor`` (3 sensors; the fusion of two estimates), ``integration``
+``geometry`` (4 sensors), ``pelvis`` (the pelvis' rotation in the geometry), ``three_sensor`` (3 sensors; the fusion of two estimates), ``integration``
 (2 sensors) and ``solve`` (steps from strides). Import from this package; the modules are its layout.
 """
 
@@ -68,6 +68,11 @@ from gaitcore.steplength.integration import (
     inertial_acceleration_mps2,
     integrate_displacement_m,
     integrated_step_lengths,
+)
+from gaitcore.steplength.pelvis import (
+    hip_lead_m,
+    pelvis_yaw_rad,
+    typical_stride_s,
 )
 from gaitcore.steplength.solve import (
     solve_alternating_steps,
@@ -116,9 +121,11 @@ __all__ = [
     "heel_correction_m",
     "heel_forward_of_ankle_m",
     "hip_height_offsets_m",
+    "hip_lead_m",
     "inertial_acceleration_mps2",
     "integrate_displacement_m",
     "integrated_step_lengths",
+    "pelvis_yaw_rad",
     "predict_missing_thigh_rad",
     "solve_alternating_steps",
     "step_windows",
@@ -126,4 +133,5 @@ __all__ = [
     "three_sensor_step_lengths",
     "trailing_pitch_from_height_rad",
     "trailing_pitch_rad",
+    "typical_stride_s",
 ]

@@ -11,6 +11,7 @@ from gaitcore.anthropometry import SegmentLengths
 from gaitcore.conventions import SIDES, Location, Side, location, other_side
 from gaitcore.errors import ConfigurationError, SignalError
 from gaitcore.steplength.foot import FootModel, heel_correction_m
+from gaitcore.steplength.pelvis import hip_lead_m
 from gaitcore.steplength.table import StepLength, step_windows
 from gaitcore.types import FloatArray
 
@@ -134,6 +135,7 @@ def geometry_step_lengths(
     backward: Mapping[Side, ArrayLike] | None = None,
     max_step_s: float = 2.5,
     pelvic_obliquity: bool = True,
+    pelvis_yaw_rad: FloatArray | None = None,
 ) -> tuple[StepLength, ...]:
     """4-sensor step lengths: leg geometry (eqs. 31–33) plus the heel correction at every heel strike.
 
@@ -156,6 +158,11 @@ def geometry_step_lengths(
         floor, the longer leg's hip higher by the difference of the leg lengths (:func:`hip_height_offsets_m`);
         the vertical ankle-to-ankle difference that fixes the trailing foot's pitch (eq. 32,
         ``FootModel.trail_pitch="height"``) includes it. False: both hips at one height (the paper).
+    pelvis_yaw_rad : (n,) float64, optional
+        The pelvis' rotation about the vertical from the walking direction, ψ (counter-clockwise from above,
+        rad; :func:`gaitcore.steplength.pelvis.pelvis_yaw_rad`): the leading hip's lead at the strike,
+        ``± lengths.hip_width_m · sin ψ`` (:func:`~gaitcore.steplength.pelvis.hip_lead_m`), is added to the
+        ankle-to-ankle and heel-to-heel lengths. None: both hips at one sagittal position (the paper).
 
     Returns
     -------
@@ -164,6 +171,9 @@ def geometry_step_lengths(
         (call :func:`flag_steps` for the quality flags).
     """
     theta, n = _tilts(tilt_rad, ("left_shank", "right_shank", "left_thigh", "right_thigh"))
+    psi = None if pelvis_yaw_rad is None else np.asarray(pelvis_yaw_rad, dtype=np.float64)
+    if psi is not None and (psi.shape != (n,) or not np.all(np.isfinite(psi))):
+        raise SignalError(f"pelvis_yaw_rad: expected finite values of shape ({n},), got shape {psi.shape}")
     hip = hip_height_offsets_m(lengths) if pelvic_obliquity else {"left": 0.0, "right": 0.0}
     bw = _backward_lookup(backward, heel_strikes_idx)
     steps = step_windows(heel_strikes_idx, sample_rate_hz, max_step_s=max_step_s, n_samples=n)
@@ -179,6 +189,8 @@ def geometry_step_lengths(
         s_l, t_l = theta[location(lead, "shank")][k], theta[location(lead, "thigh")][k]
         s_t, t_t = theta[location(trail, "shank")][k], theta[location(trail, "thigh")][k]
         a = ankle_to_ankle_m(s_l, t_l, s_t, t_t, lengths, lead)
+        if psi is not None:
+            a = a + hip_lead_m(psi[k], lengths.hip_width_m, lead)
         dy = ankle_height_difference_m(s_l, t_l, s_t, t_t, lengths, lead) + (hip[lead] - hip[trail])
         ankle[sel] = a
         heel[sel] = a + heel_correction_m(s_l, s_t, lengths, foot, ankle_height_difference_m=dy)

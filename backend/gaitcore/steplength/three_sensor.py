@@ -322,6 +322,7 @@ def three_sensor_step_lengths(
     thigh: ThighPredictionConfig | None = None,
     backward: Mapping[Side, ArrayLike] | None = None,
     max_step_s: float = 2.5,
+    pelvis_yaw_rad: FloatArray | None = None,
 ) -> tuple[tuple[StepLength, ...], Location, FloatArray]:
     """3-sensor step lengths: predict the missing thigh (eqs. 34–35), then the 4-sensor geometry.
 
@@ -337,6 +338,8 @@ def three_sensor_step_lengths(
     thigh : ThighPredictionConfig, optional
     backward : mapping side → (k,) bool, optional
     max_step_s : float
+    pelvis_yaw_rad : (n,) float64, optional
+        ψ for the hip lead (see :func:`geometry_step_lengths`; with one thigh, from that thigh alone).
 
     Returns
     -------
@@ -376,7 +379,14 @@ def three_sensor_step_lengths(
     )
     full: dict[Location, FloatArray] = {**theta, location(missing_side, "thigh"): predicted}
     steps = geometry_step_lengths(
-        full, heel_strikes_idx, sample_rate_hz, lengths, foot=foot, backward=backward, max_step_s=max_step_s
+        full,
+        heel_strikes_idx,
+        sample_rate_hz,
+        lengths,
+        foot=foot,
+        backward=backward,
+        max_step_s=max_step_s,
+        pelvis_yaw_rad=pelvis_yaw_rad,
     )
     return steps, location(missing_side, "thigh"), predicted
 
