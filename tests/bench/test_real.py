@@ -1,4 +1,5 @@
-"""bench/real.py: its scoring against analytic oracles, and the issue-20 targets on the TRIPOD treadmill walk.
+"""bench/real.py: its scoring against analytic oracles, and the issue-20 targets on the TRIPOD treadmill walk
+and on the Vicon-driven IMUs' 4- and 3-sensor steps (MAPE ≤ 2 / 3.5 % on every draw).
 
 The treadmill targets (2 sensors, each foot aligned to the walkway on its own): strides MAPE ≤ 3 % and
 |bias| ≤ 2 % per foot, heel strikes ≥ 99 % within ±40 ms per side, the missing common clock reported and no
@@ -20,6 +21,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
 
+import cases_neura_vicon
 import cases_tripod
 import real
 from gaitcore.steplength import StepLength
@@ -303,3 +305,54 @@ def test_treadmill_missing_clock_found_from_the_signals(
     (row,) = real.run_case(unflagged, methods=("best",))
     assert "error" not in row
     assert row["clock_reported"] == "yes"
+
+
+# --------------------------------------------------------------- the Vicon-driven IMUs: the leg geometry
+
+
+VICON_DRAWS = [f"vicon-s03-{rate:g}hz-seed{seed}" for seed, rate in cases_neura_vicon.DRAWS]
+
+
+@pytest.fixture(scope="module")
+def vicon_geometry(shared_data: Path) -> dict[tuple[str, str], dict[str, Any]]:
+    """The 4- and 3-sensor rows of every Vicon-driven draw (``bench/cases_neura_vicon.py``), by (case, cfg)."""
+    found = cases_neura_vicon.cases(shared_data)
+    if not found:
+        pytest.skip(f"neura-vicon data not under {shared_data}")
+    rows = {}
+    for case in found:
+        for row in real.run_case(dataclasses.replace(case, configurations=("4", "3")), methods=("best",)):
+            assert "error" not in row, row.get("error")
+            rows[(case.name, row["configuration"])] = row
+    return rows
+
+
+@pytest.mark.xfail(
+    strict=True, reason="measured 2026-12-24 with the pelvis' rotation: 2.5–4.0 % (before it 4.6–5.2 %)"
+)
+@pytest.mark.parametrize("name", VICON_DRAWS)
+def test_vicon_four_sensor_steps_within_2_pct(
+    vicon_geometry: dict[tuple[str, str], dict[str, Any]], name: str
+) -> None:
+    assert vicon_geometry[(name, "4")]["steps"]["both"]["mape_pct"] <= 2.0
+
+
+@pytest.mark.xfail(strict=True, reason="measured 2026-12-24 with the pelvis' rotation: 8.6–11.1 %")
+@pytest.mark.parametrize("name", VICON_DRAWS)
+def test_vicon_three_sensor_steps_within_3_5_pct(
+    vicon_geometry: dict[tuple[str, str], dict[str, Any]], name: str
+) -> None:
+    assert vicon_geometry[(name, "3")]["steps"]["both"]["mape_pct"] <= 3.5
+
+
+@pytest.mark.parametrize("name", VICON_DRAWS)
+def test_vicon_geometry_holds_todays_figures(
+    vicon_geometry: dict[tuple[str, str], dict[str, Any]], name: str
+) -> None:
+    """Floors a little under today's figures (4 sensors: MAPE 2.5–4.0 %, bias −0.3…−2.1 %; 3 sensors 8.6–11.1 %).
+    Without the pelvis' rotation the 4-sensor steps were 4.6–5.2 % off with a bias of −4.1…−5.2 %: the bias
+    floor fails then."""
+    four = vicon_geometry[(name, "4")]["steps"]["both"]
+    assert four["mape_pct"] <= 4.5
+    assert abs(four["bias_pct"]) <= 3.0
+    assert vicon_geometry[(name, "3")]["steps"]["both"]["mape_pct"] <= 12.5
