@@ -152,7 +152,10 @@ class AnalysisConfig:
     pelvis_rotation : bool
         3 and 4 sensors: the pelvis' rotation about the vertical, ψ from the measured thighs' yaw rates
         (:func:`gaitcore.steplength.pelvis_yaw_rad`), puts the leading hip ahead of the trailing one at the heel
-        strike; its lead is added to the leg geometry. False: both hips at one sagittal position (the paper).
+        strike; its lead is added to the leg geometry. False (default): both hips at one sagittal position (the
+        paper). Off by default because a real thigh's yaw is not the pelvis' (the hip rotates too): the
+        correction holds on the mocap-driven synthesis, whose thighs turn with the pelvis by construction, and
+        not on real thigh sensors (``docs/observer.md``, "The pelvis' rotation in the geometry").
     events : EventConfig
     clocks : ClockCheckConfig
     fog_model : FogModel, optional
@@ -172,7 +175,7 @@ class AnalysisConfig:
     gyro_clip_recovery_s: float = 1.5
     three_sensor_integration_weight: float = 0.5
     shank_clocks: Literal["check", "shared", "separate"] = "check"
-    pelvis_rotation: bool = True
+    pelvis_rotation: bool = False
     events: EventConfig = field(default_factory=EventConfig)
     clocks: ClockCheckConfig = field(default_factory=ClockCheckConfig)
     fog_model: FogModel | None = None

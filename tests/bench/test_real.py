@@ -25,6 +25,7 @@ import cases_neura_vicon
 import cases_tripod
 import real
 from gaitcore.steplength import StepLength
+from gaitlab.analyses.runner import BodySize, analyze_recording
 from gaitlab.recordings import Recording, SensorStream
 from gaitlab.recordings.model import CLOCKS_NOT_SYNCHRONISED
 from real_cases import ReferenceCase, SideReference
@@ -314,8 +315,9 @@ VICON_DRAWS = [f"vicon-s03-{rate:g}hz-seed{seed}" for seed, rate in cases_neura_
 
 
 @pytest.fixture(scope="module")
-def vicon_geometry(shared_data: Path) -> dict[tuple[str, str], dict[str, Any]]:
-    """The 4- and 3-sensor rows of every Vicon-driven draw (``bench/cases_neura_vicon.py``), by (case, cfg)."""
+def vicon_geometry(shared_data: Path) -> dict[tuple[str, str, bool], dict[str, Any]]:
+    """The 4- and 3-sensor rows of every Vicon-driven draw (``bench/cases_neura_vicon.py``) by (case, cfg,
+    pelvis_rotation): the default analysis, and the 4 sensors with the opt-in pelvis' rotation."""
     found = cases_neura_vicon.cases(shared_data)
     if not found:
         pytest.skip(f"neura-vicon data not under {shared_data}")
@@ -323,36 +325,52 @@ def vicon_geometry(shared_data: Path) -> dict[tuple[str, str], dict[str, Any]]:
     for case in found:
         for row in real.run_case(dataclasses.replace(case, configurations=("4", "3")), methods=("best",)):
             assert "error" not in row, row.get("error")
-            rows[(case.name, row["configuration"])] = row
+            rows[(case.name, row["configuration"], False)] = row
+        config = dataclasses.replace(real.config_for("4", "best"), pelvis_rotation=True)
+        analysis = analyze_recording(case.recording, BodySize(height_m=case.height_m), config)
+        rows[(case.name, "4", True)] = real.score_analysis(case, analysis)
     return rows
 
 
 @pytest.mark.xfail(
-    strict=True, reason="measured 2026-12-24 with the pelvis' rotation: 2.5–4.0 % (before it 4.6–5.2 %)"
+    strict=True,
+    reason="measured 2026-12-24: 4.6–5.2 % (with the opt-in AnalysisConfig.pelvis_rotation 2.5–4.0 %)",
 )
 @pytest.mark.parametrize("name", VICON_DRAWS)
 def test_vicon_four_sensor_steps_within_2_pct(
-    vicon_geometry: dict[tuple[str, str], dict[str, Any]], name: str
+    vicon_geometry: dict[tuple[str, str, bool], dict[str, Any]], name: str
 ) -> None:
-    assert vicon_geometry[(name, "4")]["steps"]["both"]["mape_pct"] <= 2.0
+    assert vicon_geometry[(name, "4", False)]["steps"]["both"]["mape_pct"] <= 2.0
 
 
-@pytest.mark.xfail(strict=True, reason="measured 2026-12-24 with the pelvis' rotation: 8.6–11.1 %")
+@pytest.mark.xfail(strict=True, reason="measured 2026-12-24: 9.2–11.7 %")
 @pytest.mark.parametrize("name", VICON_DRAWS)
 def test_vicon_three_sensor_steps_within_3_5_pct(
-    vicon_geometry: dict[tuple[str, str], dict[str, Any]], name: str
+    vicon_geometry: dict[tuple[str, str, bool], dict[str, Any]], name: str
 ) -> None:
-    assert vicon_geometry[(name, "3")]["steps"]["both"]["mape_pct"] <= 3.5
+    assert vicon_geometry[(name, "3", False)]["steps"]["both"]["mape_pct"] <= 3.5
 
 
 @pytest.mark.parametrize("name", VICON_DRAWS)
 def test_vicon_geometry_holds_todays_figures(
-    vicon_geometry: dict[tuple[str, str], dict[str, Any]], name: str
+    vicon_geometry: dict[tuple[str, str, bool], dict[str, Any]], name: str
 ) -> None:
-    """Floors a little under today's figures (4 sensors: MAPE 2.5–4.0 %, bias −0.3…−2.1 %; 3 sensors 8.6–11.1 %).
-    Without the pelvis' rotation the 4-sensor steps were 4.6–5.2 % off with a bias of −4.1…−5.2 %: the bias
-    floor fails then."""
-    four = vicon_geometry[(name, "4")]["steps"]["both"]
+    """Floors a little under today's figures (4 sensors: MAPE 4.6–5.2 %, bias −4.1…−5.2 %; 3 sensors
+    9.2–11.7 %)."""
+    four = vicon_geometry[(name, "4", False)]["steps"]["both"]
+    assert four["mape_pct"] <= 5.7
+    assert abs(four["bias_pct"]) <= 5.7
+    assert vicon_geometry[(name, "3", False)]["steps"]["both"]["mape_pct"] <= 12.5
+
+
+@pytest.mark.parametrize("name", VICON_DRAWS)
+def test_vicon_four_sensor_steps_with_the_pelvis_rotation(
+    vicon_geometry: dict[tuple[str, str, bool], dict[str, Any]], name: str
+) -> None:
+    """The opt-in hip lead (ψ from the thighs' yaw): MAPE 2.5–4.0 %, bias −0.3…−2.1 % measured. On this synthesis
+    the thighs turn with the pelvis by construction (``MocapImuConfig.lateral_axis="pelvis"``): a check of the
+    geometry and of ψ̂, not evidence that real thighs give ψ (``docs/observer.md``)."""
+    four = vicon_geometry[(name, "4", True)]["steps"]["both"]
     assert four["mape_pct"] <= 4.5
     assert abs(four["bias_pct"]) <= 3.0
-    assert vicon_geometry[(name, "3")]["steps"]["both"]["mape_pct"] <= 12.5
+    assert four["mape_pct"] < vicon_geometry[(name, "4", False)]["steps"]["both"]["mape_pct"]

@@ -6,12 +6,14 @@ direction (counter-clockwise from above), it puts the right hip ``w sin ψ`` ahe
 distance between the hip joint centres (:attr:`gaitcore.anthropometry.SegmentLengths.hip_width_m`). The step
 is then the legs' ankle-to-ankle distance plus the leading hip's lead.
 
-ψ comes from the thighs' angular rate about the vertical (:func:`gaitcore.events.yaw_rate_radps`): a thigh
-turns with the pelvis plus the hip's own internal/external rotation, which the mean of both thighs partly
-averages out. Integrated, that rate is the thighs' heading; the walking direction is its centred moving
-average over one stride (the pelvis faces the walking direction on average over a stride), which also removes
-a constant gyro bias (a linear drift of the heading) exactly. Measurements: ``docs/observer.md``, "The pelvis'
-rotation in the geometry".
+ψ comes from the angular rate about the vertical of sensors that turn with the pelvis
+(:func:`gaitcore.events.yaw_rate_radps`); the analysis (opt-in, ``AnalysisConfig.pelvis_rotation``) takes the
+thighs', which turn with the pelvis *plus* the hip's own internal/external rotation — at the stride frequency a
+symmetric gait's hip rotations do not cancel in the mean of the two thighs. Integrated, the rate is a heading;
+the walking direction is its centred moving average over one stride (the pelvis faces the walking direction on
+average over a stride), which also removes a constant gyro bias (a linear drift of the heading) exactly.
+Measurements, and why the thighs are not yet a trusted source: ``docs/observer.md``, "The pelvis' rotation in
+the geometry".
 """
 
 from __future__ import annotations
