@@ -1,4 +1,5 @@
-"""bench/real.py: its scoring against analytic oracles, and the issue-20 targets on the TRIPOD treadmill walk.
+"""bench/real.py: its scoring against analytic oracles, and the issue-20 targets on the TRIPOD treadmill walk
+and on the Vicon-driven IMUs' 4- and 3-sensor steps (MAPE ≤ 2 / 3.5 % on every draw).
 
 The treadmill targets (2 sensors, each foot aligned to the walkway on its own): strides MAPE ≤ 3 % and
 |bias| ≤ 2 % per foot, heel strikes ≥ 99 % within ±40 ms per side, the missing common clock reported and no
@@ -20,9 +21,11 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
 
+import cases_neura_vicon
 import cases_tripod
 import real
 from gaitcore.steplength import StepLength
+from gaitlab.analyses.runner import BodySize, analyze_recording
 from gaitlab.recordings import Recording, SensorStream
 from gaitlab.recordings.model import CLOCKS_NOT_SYNCHRONISED
 from real_cases import ReferenceCase, SideReference
@@ -303,3 +306,71 @@ def test_treadmill_missing_clock_found_from_the_signals(
     (row,) = real.run_case(unflagged, methods=("best",))
     assert "error" not in row
     assert row["clock_reported"] == "yes"
+
+
+# --------------------------------------------------------------- the Vicon-driven IMUs: the leg geometry
+
+
+VICON_DRAWS = [f"vicon-s03-{rate:g}hz-seed{seed}" for seed, rate in cases_neura_vicon.DRAWS]
+
+
+@pytest.fixture(scope="module")
+def vicon_geometry(shared_data: Path) -> dict[tuple[str, str, bool], dict[str, Any]]:
+    """The 4- and 3-sensor rows of every Vicon-driven draw (``bench/cases_neura_vicon.py``) by (case, cfg,
+    pelvis_rotation): the default analysis, and the 4 sensors with the opt-in pelvis' rotation."""
+    found = cases_neura_vicon.cases(shared_data)
+    if not found:
+        pytest.skip(f"neura-vicon data not under {shared_data}")
+    rows = {}
+    for case in found:
+        for row in real.run_case(dataclasses.replace(case, configurations=("4", "3")), methods=("best",)):
+            assert "error" not in row, row.get("error")
+            rows[(case.name, row["configuration"], False)] = row
+        config = dataclasses.replace(real.config_for("4", "best"), pelvis_rotation=True)
+        analysis = analyze_recording(case.recording, BodySize(height_m=case.height_m), config)
+        rows[(case.name, "4", True)] = real.score_analysis(case, analysis)
+    return rows
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="measured 2026-12-24: 4.6–5.2 % (with the opt-in AnalysisConfig.pelvis_rotation 2.5–4.0 %)",
+)
+@pytest.mark.parametrize("name", VICON_DRAWS)
+def test_vicon_four_sensor_steps_within_2_pct(
+    vicon_geometry: dict[tuple[str, str, bool], dict[str, Any]], name: str
+) -> None:
+    assert vicon_geometry[(name, "4", False)]["steps"]["both"]["mape_pct"] <= 2.0
+
+
+@pytest.mark.xfail(strict=True, reason="measured 2026-12-24: 9.2–11.7 %")
+@pytest.mark.parametrize("name", VICON_DRAWS)
+def test_vicon_three_sensor_steps_within_3_5_pct(
+    vicon_geometry: dict[tuple[str, str, bool], dict[str, Any]], name: str
+) -> None:
+    assert vicon_geometry[(name, "3", False)]["steps"]["both"]["mape_pct"] <= 3.5
+
+
+@pytest.mark.parametrize("name", VICON_DRAWS)
+def test_vicon_geometry_holds_todays_figures(
+    vicon_geometry: dict[tuple[str, str, bool], dict[str, Any]], name: str
+) -> None:
+    """Floors a little under today's figures (4 sensors: MAPE 4.6–5.2 %, bias −4.1…−5.2 %; 3 sensors
+    9.2–11.7 %)."""
+    four = vicon_geometry[(name, "4", False)]["steps"]["both"]
+    assert four["mape_pct"] <= 5.7
+    assert abs(four["bias_pct"]) <= 5.7
+    assert vicon_geometry[(name, "3", False)]["steps"]["both"]["mape_pct"] <= 12.5
+
+
+@pytest.mark.parametrize("name", VICON_DRAWS)
+def test_vicon_four_sensor_steps_with_the_pelvis_rotation(
+    vicon_geometry: dict[tuple[str, str, bool], dict[str, Any]], name: str
+) -> None:
+    """The opt-in hip lead (ψ from the thighs' yaw): MAPE 2.5–4.0 %, bias −0.3…−2.1 % measured. On this synthesis
+    the thighs turn with the pelvis by construction (``MocapImuConfig.lateral_axis="pelvis"``): a check of the
+    geometry and of ψ̂, not evidence that real thighs give ψ (``docs/observer.md``)."""
+    four = vicon_geometry[(name, "4", True)]["steps"]["both"]
+    assert four["mape_pct"] <= 4.5
+    assert abs(four["bias_pct"]) <= 3.0
+    assert four["mape_pct"] < vicon_geometry[(name, "4", False)]["steps"]["both"]["mape_pct"]
