@@ -41,11 +41,13 @@ standing**; the whole leg's lean (hip–ankle line) is left at 0, as before — 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
+from gaitcore.conventions import Side
 from gaitcore.integrate import cumulative_integral
 from gaitcore.jit import njit
 from gaitcore.types import BoolArray, FloatArray, SegmentSignals, TiltEstimate
@@ -438,6 +440,15 @@ def _yaw_rate(signals: SegmentSignals, phi_rad: FloatArray) -> FloatArray:
     return np.asarray(g[:, 0] * np.sin(phi_rad) + g[:, 1] * np.cos(phi_rad), dtype=np.float64)
 
 
+def _moving_mean(x: FloatArray, width: int) -> FloatArray:
+    """Centred running mean over ``width`` samples (shorter at the ends), (n,)."""
+    c = np.concatenate(([0.0], np.cumsum(x, dtype=np.float64)))
+    n = x.shape[0]
+    i = np.arange(n)
+    lo, hi = np.maximum(i - width // 2, 0), np.minimum(i - width // 2 + width, n)
+    return np.asarray((c[hi] - c[lo]) / (hi - lo), dtype=np.float64)
+
+
 HYPEREXTENSION_DEG = 10.0
 """Knee flexion ``θ_thigh − θ_shank`` below −this is hyperextension, which walking barely ever shows, deg."""
 MIRRORED_MIN_FRACTION = 0.05
@@ -483,8 +494,12 @@ def fit_knee_constraint(
     shank_estimate: TiltEstimate,
     thigh: SegmentSignals,
     thigh_estimate: TiltEstimate,
+    yaw_window_s: float = 0.0,
 ) -> KneeFit | None:
     """Fit the knee-joint constraint of one leg (see the module docstring).
+
+    The same planar constraint holds for any two sensors on rigid segments that share a point in the sagittal
+    projection: :func:`thigh_axes_rad` fits it to the two thighs, whose common point is the hips (the pelvis).
 
     Parameters
     ----------
@@ -492,6 +507,11 @@ def fit_knee_constraint(
         The two sensors of one leg on a common time base, in their sagittal sensor frames.
     shank_estimate, thigh_estimate : TiltEstimate
         Their tilt estimates (φ̂ and the gyro bias are used).
+    yaw_window_s : float
+        0 (the default): samples whose own yaw rate exceeds ``KNEE_FIT_YAW_MAX_RADPS`` are not used. > 0: the
+        yaw rate is first averaged over this window, s, so that only turns are left out, not the segments'
+        rotation about the vertical within a stride (on real walking 57–80 % of the straight samples exceed
+        the limit; ``docs/observer.md``).
 
     Returns
     -------
@@ -508,8 +528,11 @@ def fit_knee_constraint(
     for sig in (shank, thigh):
         if sig.standing is not None:
             use &= ~np.asarray(sig.standing, dtype=np.bool_)
-    use &= np.abs(_yaw_rate(shank, shank_estimate.phi_rad)) < KNEE_FIT_YAW_MAX_RADPS
-    use &= np.abs(_yaw_rate(thigh, thigh_estimate.phi_rad)) < KNEE_FIT_YAW_MAX_RADPS
+    for sig, est in ((shank, shank_estimate), (thigh, thigh_estimate)):
+        yaw = _yaw_rate(sig, est.phi_rad)
+        if yaw_window_s > 0.0:
+            yaw = _moving_mean(yaw, max(1, round(yaw_window_s * sig.sample_rate_hz)))
+        use &= np.abs(yaw) < KNEE_FIT_YAW_MAX_RADPS
     g, g2 = gaussian_kernels(KNEE_FIT_SMOOTH_S, dt)
     # no sample whose smoothing window runs off either end of the window given (its terms would repeat the
     # end sample: on a recording cut while walking, residuals of several m/s² there)
@@ -601,6 +624,45 @@ def fit_knee_constraint(
         bias_fit_start_s=float(shank.time_s[idx[0]]),
         bias_fit_end_s=float(shank.time_s[idx[-1]]),
     )
+
+
+THIGH_AXIS_YAW_WINDOW_S = 1.0
+"""For the thigh axes' fits the yaw rate is averaged over about a stride before ``KNEE_FIT_YAW_MAX_RADPS``
+applies (:func:`fit_knee_constraint`'s ``yaw_window_s``): turns stay out, the segments' rotation within a
+stride does not take most of a straight walk with it."""
+THIGH_AXIS_LENGTH_TOL = 0.1
+"""A thigh axis is used only when the fitted hip–knee distance is within this fraction of the thigh's length
+(a check independent of the fits: their two points must lie one thigh apart)."""
+
+
+def thigh_axes_rad(
+    knees: Mapping[Side, KneeFit], hips: KneeFit, thigh_length_m: Mapping[Side, float]
+) -> dict[Side, float]:
+    """Each thigh sensor's mounting angle ψ from its two joints, rad (sides that pass the length check).
+
+    The knee fit gives the knee in the thigh sensor's frame; the same constraint fitted to the two thighs
+    (:func:`fit_knee_constraint` with the left thigh as its first sensor, the right as its second: the hips
+    share the pelvis and, in the sagittal projection, one point) gives the hip. The hip − knee vector is the
+    segment line in the sensor frame whatever the sensor's offset from it, where the knee → sensor
+    direction (:attr:`KneeFit.thigh_direction_rad`) is off by ``atan(anterior offset / distance)``.
+
+    Parameters
+    ----------
+    knees : mapping side → KneeFit
+        Each leg's knee fit (shank first, thigh second).
+    hips : KneeFit
+        The two thighs' fit (left first, right second).
+    thigh_length_m : mapping side → float
+        Thigh lengths, m.
+    """
+    hip = {"left": -np.asarray(hips.r_shank_m), "right": -np.asarray(hips.r_thigh_m)}
+    out: dict[Side, float] = {}
+    for side, fit in knees.items():
+        u = hip[side] + np.asarray(fit.r_thigh_m)  # hip − knee, knee = −r_thigh
+        length = thigh_length_m[side]
+        if abs(float(np.hypot(u[0], u[1])) - length) <= THIGH_AXIS_LENGTH_TOL * length:
+            out[side] = math.atan2(float(u[0]), float(u[1]))
+    return out
 
 
 def add_difference_penalty(normal: FloatArray, first: int, penalty: float) -> None:
@@ -739,6 +801,7 @@ def standing_posture(
     thigh: SegmentSignals,
     shank_length_m: float,
     thigh_length_m: float,
+    thigh_direction_rad: float | None = None,
 ) -> StandingPosture | None:
     """The leg's standing knee flexion and lean, from the knee fit and the standing gravity direction.
 
@@ -754,6 +817,9 @@ def standing_posture(
         With their ``standing`` masks (:func:`standing_of_leg`).
     shank_length_m, thigh_length_m : float
         Segment lengths, m.
+    thigh_direction_rad : float, optional
+        The thigh's segment direction in its sensor frame when known from its two joints
+        (:func:`thigh_axes_rad`), rad; otherwise the knee → sensor direction.
 
     Returns
     -------
@@ -773,7 +839,8 @@ def standing_posture(
     f_s = shank.acc_mps2[standing, :2].mean(axis=0) - fit.bias_shank_mps2
     f_t = thigh.acc_mps2[standing, :2].mean(axis=0) - fit.bias_thigh_mps2
     th_s = math.atan2(float(f_s[0]), float(f_s[1])) - fit.shank_direction_rad
-    th_t = math.atan2(float(f_t[0]), float(f_t[1])) - fit.thigh_direction_rad
+    thigh_dir = fit.thigh_direction_rad if thigh_direction_rad is None else thigh_direction_rad
+    th_t = math.atan2(float(f_t[0]), float(f_t[1])) - thigh_dir
     kappa = math.remainder(th_t - th_s, 2.0 * math.pi)
     lo, hi = STANDING_KNEE_FLEXION_RANGE_DEG
     if not math.radians(lo) <= kappa <= math.radians(hi):

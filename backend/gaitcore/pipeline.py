@@ -52,6 +52,7 @@ from gaitcore.events import (
 from gaitcore.fog import FogConfig, FogModel, FreezingResult, detect_freezing
 from gaitcore.knee import (
     MIN_STANDING_S,
+    THIGH_AXIS_YAW_WINDOW_S,
     KneeFit,
     StandingPosture,
     circular_mean_rad,
@@ -59,6 +60,7 @@ from gaitcore.knee import (
     fit_knee_constraint,
     segment_tilts_from_posture_rad,
     standing_posture,
+    thigh_axes_rad,
     thigh_mirrored,
 )
 from gaitcore.metrics import (
@@ -406,6 +408,7 @@ def analyze_session(
     # no lazily built caches); others one sensor after the other.
     concurrent = bool(getattr(estimator, "thread_safe", False))
     knee_fits: dict[Side, KneeFit] = {}
+    thigh_axes: dict[Side, float] = {}
     if bool(getattr(estimator, "uses_knee_constraint", False)):
         _share_leg_standing(signals)
 
@@ -420,7 +423,10 @@ def analyze_session(
 
         # (a calibration given by the caller is trusted as it is)
         mirrorable = all(sensors[loc].calibration is None for loc in needed if loc.endswith("thigh"))
-        knee_fits = _knee_fits(signals, estimator, concurrent, _mirror_thigh if mirrorable else None)
+        knee_fits, thigh_axes = _knee_fits(
+            signals, estimator, concurrent, {s: lengths.thigh_m(s) for s in SIDES},
+            _mirror_thigh if mirrorable else None,
+        )  # fmt: skip
     bias: dict[Location, FloatArray] = {}
     for side, fit in knee_fits.items():
         bias[location(side, "shank")] = fit.bias_shank_mps2
@@ -454,8 +460,8 @@ def analyze_session(
     )
     results = {loc: res for loc, (res, _, _) in zip(needed, chains, strict=True)}
     events = {_side(loc): ev for loc, (_, _, ev) in zip(needed, chains, strict=True) if ev is not None}
-    if knee_fits:
-        _mounting_from_posture(results, knee_fits, lengths)
+    if knee_fits or thigh_axes:
+        _mounting_from_posture(results, knee_fits, lengths, thigh_axes)
     for loc, res in results.items():
         warnings += [f"{loc}: {w}" for w in calibrations[loc].warnings]
         if res.estimate is not None and not res.estimate.mounting_from_standing:
@@ -664,9 +670,11 @@ def _knee_fits(
     signals: dict[Location, SegmentSignals],
     estimator: TiltEstimator,
     concurrent: bool,
+    thigh_length_m: Mapping[Side, float],
     mirror_thigh: Callable[[Side], SegmentSignals] | None = None,
-) -> dict[Side, KneeFit]:
-    """The plausible knee-constraint fits (:mod:`gaitcore.knee`) of the legs with both sensors.
+) -> tuple[dict[Side, KneeFit], dict[Side, float]]:
+    """The plausible knee-constraint fits (:mod:`gaitcore.knee`) of the legs with both sensors, and with
+    both legs measured the thighs' mounting angles from their two joints (:func:`gaitcore.knee.thigh_axes_rad`).
 
     Fitted on a leading window (``KNEE_FIT_WINDOW_WALKING_S`` of walking) with a first tilt estimate of that
     window: the constraint needs the tilts, the tilt estimate then needs the fit's biases (a long recording
@@ -677,7 +685,7 @@ def _knee_fits(
     legs = [s for s in SIDES if location(s, "shank") in signals and location(s, "thigh") in signals]
     locs = [location(s, seg) for s in legs for seg in ("shank", "thigh")]
     if not locs:
-        return {}
+        return {}, {}
     # One window per leg, the same samples for both sensors (the constraint pairs them sample by sample):
     # long enough that each of them holds the wanted walking.
     segments: tuple[Segment, Segment] = ("shank", "thigh")
@@ -717,11 +725,53 @@ def _knee_fits(
         return fit_knee_constraint(windows[sh], first[sh], windows[th], first[th])
 
     fitted = map_concurrently(fit, legs) if concurrent else [fit(side) for side in legs]
-    return {side: f for side, f in zip(legs, fitted, strict=True) if f is not None and f.plausible}
+    plausible = {side: f for side, f in zip(legs, fitted, strict=True) if f is not None and f.plausible}
+    if len(legs) < 2:
+        return plausible, {}
+    # The thighs' axes: the knee and the hips from fits that leave out turns only (not each segment's yaw
+    # within a stride), used for their geometry, not their biases (docs/observer.md, "Segment tilt on real walking")
+    n = min(window_samples.values())
+    lt, rt = location("left", "thigh"), location("right", "thigh")
+
+    def geometry(which: str) -> KneeFit | None:
+        if which == "hips":
+            return fit_knee_constraint(
+                windows[lt].head(n), _head_estimate(first[lt], n), windows[rt].head(n),
+                _head_estimate(first[rt], n), yaw_window_s=THIGH_AXIS_YAW_WINDOW_S,
+            )  # fmt: skip
+        sh, th = location(which, "shank"), location(which, "thigh")  # type: ignore[arg-type]
+        return fit_knee_constraint(
+            windows[sh], first[sh], windows[th], first[th], yaw_window_s=THIGH_AXIS_YAW_WINDOW_S
+        )
+
+    parts = ["hips", *legs]
+    geo = dict(
+        zip(
+            parts,
+            map_concurrently(geometry, parts) if concurrent else [geometry(p) for p in parts],
+            strict=True,
+        )
+    )
+    hips = geo.pop("hips")
+    knees: dict[Side, KneeFit] = {s: f for s in legs if (f := geo[s]) is not None}
+    return plausible, ({} if hips is None else thigh_axes_rad(knees, hips, thigh_length_m))
+
+
+def _head_estimate(est: TiltEstimate, n: int) -> TiltEstimate:
+    """The estimate's first ``n`` samples (as :meth:`SegmentSignals.head`)."""
+    if n >= est.phi_rad.shape[0]:
+        return est
+    return replace(
+        est, phi_rad=est.phi_rad[:n], bias_acc_mps2=est.bias_acc_mps2[:n], bias_gyr_z_radps=est.bias_gyr_z_radps[:n],
+        region=est.region[:n], residual_mps2=est.residual_mps2[:n],
+    )  # fmt: skip
 
 
 def _mounting_from_posture(
-    results: dict[Location, SegmentResult], fits: Mapping[Side, KneeFit], lengths: SegmentLengths
+    results: dict[Location, SegmentResult],
+    fits: Mapping[Side, KneeFit],
+    lengths: SegmentLengths,
+    thigh_axes: Mapping[Side, float] | None = None,
 ) -> None:
     """Replace the standing mounting angles by ones from the measured standing posture, in place.
 
@@ -730,16 +780,37 @@ def _mounting_from_posture(
     the lean shared by the legs (:func:`~gaitcore.knee.common_lean_rad`) and each leg's own κ give each
     segment's standing tilt θ₀, and ``ψ = circmean(φ̂ over standing) − θ₀``. A leg without a posture of its
     own (3 sensors: the shank whose thigh is not measured) stands like the other leg (the same κ and lean:
-    quiet standing is symmetric). Nothing changes without any posture.
+    quiet standing is symmetric). A thigh whose segment line is known from its two joints (``thigh_axes``,
+    :func:`~gaitcore.knee.thigh_axes_rad`) takes ψ from it — whatever the sensor's offset from the line, which
+    the knee → sensor direction of the posture assumes 0 — and the posture uses it for the thigh's standing
+    tilt. Nothing else changes without any posture; a sensor without a standing period keeps its ψ.
     """
+    axes = thigh_axes or {}
+    _mounting_from_standing_posture(results, fits, lengths, axes)
+    for side, psi in axes.items():
+        res = results.get(location(side, "thigh"))
+        if res is None or res.estimate is None or res.predicted or not res.estimate.mounting_from_standing:
+            continue
+        est = replace(res.estimate, mounting_angle_rad=psi)
+        results[res.location] = replace(res, estimate=est, tilt_rad=est.tilt_rad)
+
+
+def _mounting_from_standing_posture(
+    results: dict[Location, SegmentResult],
+    fits: Mapping[Side, KneeFit],
+    lengths: SegmentLengths,
+    thigh_axes: Mapping[Side, float],
+) -> None:
+    """The posture part of :func:`_mounting_from_posture`, in place."""
     postures: dict[Side, StandingPosture] = {}
     for side, fit in fits.items():
         shank, thigh = results[location(side, "shank")], results[location(side, "thigh")]
         if shank.signals is None or thigh.signals is None:
             continue
         posture = standing_posture(
-            fit, shank.signals, thigh.signals, lengths.shank_m(side), lengths.thigh_m(side)
-        )
+            fit, shank.signals, thigh.signals, lengths.shank_m(side), lengths.thigh_m(side),
+            thigh_axes.get(side),
+        )  # fmt: skip
         if posture is not None:
             postures[side] = posture
     if not postures:

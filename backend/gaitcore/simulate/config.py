@@ -334,6 +334,10 @@ class GaitScenario:
         Range of the sensor position along the segment from the proximal joint, as a fraction of its length.
     sensor_skin_offset_m : (float, float)
         Lateral distance of the shank and thigh sensors from the leg's plane, m.
+    sensor_anterior_offset_m : (float, float)
+        Distance of the shank and thigh sensors in front of their segment line (hip–knee, knee–ankle) within
+        the sagittal plane, m (negative: behind it). 0: on the line, where the knee → sensor direction is the
+        segment's.
     mounting_max_deg : float or None
         Largest angle of the random 3-D rotation from the sensor axes to the sagittal sensor frame; ``None``
         means any orientation (uniform on SO(3)).
@@ -384,6 +388,7 @@ class GaitScenario:
     shank_sensor_fraction: tuple[float, float] = (0.4, 0.6)
     thigh_sensor_fraction: tuple[float, float] = (0.4, 0.6)
     sensor_skin_offset_m: tuple[float, float] = (0.05, 0.08)
+    sensor_anterior_offset_m: tuple[float, float] = (0.0, 0.0)
     mounting_max_deg: float | None = None
     mounting_min_offplane_deg: float = 10.0
     mounting_psi_max_deg: float = 20.0
@@ -440,6 +445,7 @@ class GaitScenario:
              and self.shank_sensor_fraction[0] <= self.shank_sensor_fraction[1]
              and self.thigh_sensor_fraction[0] <= self.thigh_sensor_fraction[1]),
             ("sensor_skin_offset_m within [0, 0.2]", all(0 <= v <= 0.2 for v in self.sensor_skin_offset_m)),
+            ("sensor_anterior_offset_m within [-0.1, 0.1]", all(abs(v) <= 0.1 for v in self.sensor_anterior_offset_m)),
             ("mounting_max_deg within [0, 180]", self.mounting_max_deg is None or 0 <= self.mounting_max_deg <= 180),
             ("mounting_min_offplane_deg within [0, 45]", 0.0 <= self.mounting_min_offplane_deg <= 45.0),
             ("mounting_psi_max_deg within [0, 180]", 0.0 <= self.mounting_psi_max_deg <= 180.0),

@@ -175,17 +175,20 @@ def _sensor(
         theta = leg.shank_tilt_rad
         px, py = leg.knee_x_m, leg.knee_y_m
         skin = scenario.sensor_skin_offset_m[0]
+        anterior = scenario.sensor_anterior_offset_m[0]
     else:
         frac_lo, frac_hi = scenario.thigh_sensor_fraction
         length = scenario.thigh_m[i_side]
         theta = leg.thigh_tilt_rad
         px, py = leg.hip_x_m, leg.hip_y_m
         skin = scenario.sensor_skin_offset_m[1]
+        anterior = scenario.sensor_anterior_offset_m[1]
     dist = float(rng.uniform(frac_lo, frac_hi)) * length
     outward = -1.0 if side == "left" else 1.0
     z = leg.lateral_z_m + outward * skin
-    sx = px + dist * np.sin(theta)
-    sy = py - dist * np.cos(theta)
+    # down the segment line by dist, then in front of it by anterior (the line's forward normal)
+    sx = px + dist * np.sin(theta) + anterior * np.cos(theta)
+    sy = py - dist * np.cos(theta) + anterior * np.sin(theta)
     # world positions on the fine grid around the output samples only
     p = [_world_at(kin, idx + k, sx[idx + k], sy[idx + k], z) for k in (-2, -1, 0, 1, 2)]
     acc_w = (-p[0] + 16.0 * p[1] - 30.0 * p[2] + 16.0 * p[3] - p[4]) / (12.0 * dt * dt)
@@ -236,6 +239,7 @@ def _sensor(
         sample_rate_hz=fs,
         impact_acc_mps2=impact,
         lateral_offset_m=skin,
+        anterior_offset_m=anterior,
     )
     return sensor, theta_o
 

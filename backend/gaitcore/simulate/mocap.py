@@ -687,6 +687,7 @@ def synthesize_imus(
             sample_rate_hz=fs,
             impact_acc_mps2=impact,
             lateral_offset_m=lateral,
+            anterior_offset_m=anterior,
         )
         offsets[loc] = (lateral, anterior)
 

@@ -43,6 +43,8 @@ class SimulatedSensor:
         The heel-strike and trip transients included in ``acc_mps2`` (sensor frame), m/s².
     lateral_offset_m : float
         Distance of the sensor from the leg's sagittal plane (outward), m.
+    anterior_offset_m : float
+        Distance of the sensor in front of its segment line, in the sagittal plane, m.
     """
 
     location: str
@@ -58,6 +60,7 @@ class SimulatedSensor:
     sample_rate_hz: float
     impact_acc_mps2: FloatArray
     lateral_offset_m: float
+    anterior_offset_m: float = 0.0
 
     @property
     def segment(self) -> Segment:
