@@ -633,6 +633,10 @@ stride does not take most of a straight walk with it."""
 THIGH_AXIS_LENGTH_TOL = 0.1
 """A thigh axis is used only when the fitted hip–knee distance is within this fraction of the thigh's length
 (a check independent of the fits: their two points must lie one thigh apart)."""
+THIGH_AXIS_MAX_RESIDUAL_MPS2 = 1.0
+"""…and both fits' robust residual scales are within this (a tenth of g): beyond it the two sensors do not
+move as rigid segments sharing a point. Looser than ``KNEE_FIT_MAX_RESIDUAL_MPS2``, which guards the biases:
+the geometry survives a residual that the biases do not (``docs/observer.md``)."""
 
 
 def thigh_axes_rad(
@@ -654,10 +658,20 @@ def thigh_axes_rad(
         The two thighs' fit (left first, right second).
     thigh_length_m : mapping side → float
         Thigh lengths, m.
+
+    Returns
+    -------
+    dict side → float
+        ψ of the thighs whose fits are within ``THIGH_AXIS_MAX_RESIDUAL_MPS2`` and whose hip–knee distance
+        is within ``THIGH_AXIS_LENGTH_TOL`` of the thigh's length.
     """
     hip = {"left": -np.asarray(hips.r_shank_m), "right": -np.asarray(hips.r_thigh_m)}
     out: dict[Side, float] = {}
+    if not hips.residual_scale_mps2 <= THIGH_AXIS_MAX_RESIDUAL_MPS2:
+        return out
     for side, fit in knees.items():
+        if not fit.residual_scale_mps2 <= THIGH_AXIS_MAX_RESIDUAL_MPS2:
+            continue
         u = hip[side] + np.asarray(fit.r_thigh_m)  # hip − knee, knee = −r_thigh
         length = thigh_length_m[side]
         if abs(float(np.hypot(u[0], u[1])) - length) <= THIGH_AXIS_LENGTH_TOL * length:

@@ -16,6 +16,7 @@ import pytest
 from gaitcore.estimators.base import register_estimator
 from gaitcore.estimators.best import BestEstimator, BestEstimatorConfig
 from gaitcore.knee import (
+    THIGH_AXIS_YAW_WINDOW_S,
     _spd_tridiagonal_solve_kernel,
     common_lean_rad,
     fit_knee_constraint,
@@ -23,6 +24,7 @@ from gaitcore.knee import (
     segment_tilts_from_posture_rad,
     solve_bordered_tridiagonal,
     standing_posture,
+    thigh_axes_rad,
 )
 from gaitcore.pipeline import AnalysisConfig, SensorInput, analyze_session
 from gaitcore.simulate import SimulatedRecording, simulate, small_suite
@@ -36,12 +38,21 @@ SEEDS = (0, 1, 2)
 
 @cache
 def recording(
-    seed: int, knee_deg: float, lean_deg: float = 0.0, rate_hz: float = 100.0
+    seed: int,
+    knee_deg: float,
+    lean_deg: float = 0.0,
+    rate_hz: float = 100.0,
+    anterior_m: tuple[float, float] = (0.0, 0.0),
 ) -> SimulatedRecording:
-    """A short normal walk standing with the knees flexed by ``knee_deg`` and leaning by up to ``lean_deg``."""
+    """A short normal walk standing with the knees flexed by ``knee_deg`` and leaning by up to ``lean_deg``,
+    the shank and thigh sensors ``anterior_m`` in front of their segment lines."""
     base = next(s for s in small_suite() if s.name.startswith("small-normal"))
     sc = replace(
-        base, standing_knee_flexion_deg=knee_deg, standing_lean_max_deg=lean_deg, sample_rate_hz=rate_hz
+        base,
+        standing_knee_flexion_deg=knee_deg,
+        standing_lean_max_deg=lean_deg,
+        sample_rate_hz=rate_hz,
+        sensor_anterior_offset_m=anterior_m,
     )
     return simulate(sc, seed)
 
@@ -348,6 +359,68 @@ def test_pipeline_mounting_angles_with_a_flexed_leaning_stance(seed: int) -> Non
             errors[(True, loc)],
             errors[(False, loc)],
         )
+
+
+# ------------------------------------------------------------------- the thighs' axes from their two joints
+
+
+@pytest.mark.parametrize("rate_hz", [100.0, 50.0])
+@pytest.mark.parametrize("seed", SEEDS)
+def test_thigh_axes_from_two_joints_with_sensors_in_front_of_the_line(rate_hz: float, seed: int) -> None:
+    """Thigh sensors 3 cm in front of the hip–knee line: the knee → sensor direction is off by
+    ``atan(0.03 / distance)`` (7–9° here), the line through the hip (the two thighs' common point) and the knee
+    is not: within 0.5° of the true ψ (measured ≤ 0.12°, 50 Hz)."""
+    rec = recording(seed, 12.0, lean_deg=3.0, rate_hz=rate_hz, anterior_m=(0.0, 0.03))
+    sig = {loc: s.sagittal(standing=rec.standing) for loc, s in rec.sensors.items()}
+    est = {loc: BestEstimator().estimate(x) for loc, x in sig.items()}
+    knees = {}
+    for side in ("left", "right"):
+        sh, th = f"{side}_shank", f"{side}_thigh"
+        fit = fit_knee_constraint(sig[sh], est[sh], sig[th], est[th], yaw_window_s=THIGH_AXIS_YAW_WINDOW_S)
+        assert fit is not None
+        knees[side] = fit
+    hips = fit_knee_constraint(
+        sig["left_thigh"], est["left_thigh"], sig["right_thigh"], est["right_thigh"],
+        yaw_window_s=THIGH_AXIS_YAW_WINDOW_S,
+    )  # fmt: skip
+    assert hips is not None
+    lengths = {side: rec.segment_lengths_m[f"{side}_thigh"] for side in ("left", "right")}
+    axes = thigh_axes_rad(knees, hips, lengths)
+    assert set(axes) == {"left", "right"}
+    for side, psi in axes.items():
+        thigh = rec.sensors[f"{side}_thigh"]
+        from_knee = lengths[side] - thigh.distance_from_joint_m
+        offset_deg = math.degrees(math.atan(thigh.anterior_offset_m / from_knee))
+        # the simulator puts the sensor where it says: the knee → sensor line is off by exactly that angle
+        assert abs(_wrap_deg(knees[side].thigh_direction_rad - thigh.mounting_angle_rad) - offset_deg) < 0.5
+        assert abs(_wrap_deg(psi - thigh.mounting_angle_rad)) < 0.5, (
+            side,
+            _wrap_deg(psi - thigh.mounting_angle_rad),
+        )
+    # two points that are not one thigh apart give no axis, nor fits that are not of rigid segments
+    assert thigh_axes_rad(knees, hips, {side: 1.5 * v for side, v in lengths.items()}) == {}
+    assert thigh_axes_rad(knees, replace(hips, residual_scale_mps2=1.5), lengths) == {}
+    assert set(
+        thigh_axes_rad({**knees, "left": replace(knees["left"], residual_scale_mps2=1.5)}, hips, lengths)
+    ) == {"right"}
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_pipeline_thigh_mounting_with_sensors_in_front_of_the_line(seed: int) -> None:
+    """Standing with the knees flexed 12° and a lean, thigh sensors 3 cm in front of the hip–knee line: the
+    pipeline's thigh ψ is within 0.5° of the ψ that makes θ right on average (from the posture's knee → sensor
+    direction it would be off by ≈ 8°); the shanks (on their line) stay within 1.2°."""
+    rec = recording(seed, 12.0, lean_deg=3.0, anterior_m=(0.0, 0.03))
+    inputs = {loc: SensorInput(s.acc_mps2, s.gyr_radps, s.clipped) for loc, s in rec.sensors.items()}
+    a = analyze_session(
+        rec.time_s, rec.sample_rate_hz, inputs, lengths_of(rec), AnalysisConfig(sensors=4, method="best")
+    )
+    walking = ~rec.standing & ~rec.turning
+    for loc, seg in a.segments.items():
+        assert seg.estimate is not None
+        ideal = _circmean((seg.estimate.phi_rad - rec.tilt_rad[loc])[walking])
+        error = abs(_wrap_deg(seg.estimate.mounting_angle_rad - ideal))
+        assert error < (0.5 if loc.endswith("thigh") else 1.2), (loc, error)
 
 
 # ------------------------------------------------------------------- a thigh mirrored against its shank
