@@ -11,11 +11,13 @@ segment line, no mounting rotation, bias, noise or impact):
 1. per leg, the knee fit's usable samples after each of its masks (moving, not standing, yaw rate), the fit
    and its plausibility as shipped, with ``KNEE_FIT_MIN_S`` = 1 s (and the standing knee flexion it would
    give), and with the yaw limit lifted;
-2. per segment, the mounting error of today's ψ (θ = 0 while standing), of the knee-fit segment direction
-   (knee → sensor, yaw limit lifted), the ``atan(anterior offset / distance)`` that direction assumes away, and
-   of a functional joint-to-joint direction (hip / ankle as the thigh's / shank's point of least inertial
-   acceleration over walking / foot flat, with the knee from the fit); the walking error's SD once the constant
-   is removed (what a perfect ψ would leave);
+2. per segment, the mounting error of ψ from standing with θ = 0, of the shipped ψ, of the knee-fit segment
+   direction (knee → sensor, yaw limit lifted), the ``atan(anterior offset / distance)`` that direction assumes
+   away, of a functional joint-to-joint direction (hip / ankle as the thigh's / shank's point of least inertial
+   acceleration over walking / foot flat, with the knee from the fit; rejected), and for the thighs of the
+   shipped hip − knee line (:func:`gaitcore.knee.thigh_axes_rad`: the hip as the two thighs' common point, the
+   knee from the knee fit with only the turns left out, gates not applied); the walking error's SD once the
+   constant is removed (what a perfect ψ would leave);
 3. how far the markers' joint centres are from rigid: the HJC–KJC and KJC–AJC distances while walking and
    the RMS of their second derivative (the synthesised thigh carries its knee at a fixed distance from the hip).
 
@@ -145,6 +147,10 @@ def analyse_draw(imus: MocapImus, label: str) -> list[tuple[float, ...]]:
     turning = np.interp(t, imus.time_s, imus.truth.turning.astype(np.float64)) > 0.5
     out: list[tuple[float, ...]] = []
     print(f"\n## {label}: {case.source}")
+    pair = [_parts(a.segments[location(side, "thigh")]) for side in SIDES]
+    hips = knee.fit_knee_constraint(*pair[0], *pair[1], yaw_window_s=knee.THIGH_AXIS_YAW_WINDOW_S)
+    assert hips is not None
+    print(f"hips (the two thighs' common point): residual {hips.residual_scale_mps2:.2f} m/s²")
     for side in SIDES:
         sh, th = a.segments[location(side, "shank")], a.segments[location(side, "thigh")]
         (s_sig, s_est), (t_sig, t_est) = _parts(sh), _parts(th)
@@ -154,7 +160,14 @@ def analyse_draw(imus: MocapImus, label: str) -> list[tuple[float, ...]]:
             short = knee.fit_knee_constraint(s_sig, s_est, t_sig, t_est)
         with knee_constants(KNEE_FIT_YAW_MAX_RADPS=math.inf):
             free = knee.fit_knee_constraint(s_sig, s_est, t_sig, t_est)
+        turns_only = knee.fit_knee_constraint(
+            s_sig, s_est, t_sig, t_est, yaw_window_s=knee.THIGH_AXIS_YAW_WINDOW_S
+        )
         assert free is not None
+        assert turns_only is not None
+        print(
+            f"  yaw averaged over {knee.THIGH_AXIS_YAW_WINDOW_S:g} s (turns out): residual {turns_only.residual_scale_mps2:.2f} m/s²"
+        )
         print(
             f"{side} leg: moving {moving:.1f} s, not standing {not_standing:.1f} s, yaw < "
             f"{knee.KNEE_FIT_YAW_MAX_RADPS} rad/s {after_yaw:.1f} s (KNEE_FIT_MIN_S {knee.KNEE_FIT_MIN_S:g}): "
@@ -192,6 +205,7 @@ def analyse_draw(imus: MocapImus, label: str) -> list[tuple[float, ...]]:
         hip = least_acceleration_point(th, np.flatnonzero(walk))
         ankle = least_acceleration_point(sh, np.flatnonzero(walk & flat))
         knee_s, knee_t = -free.r_shank_m, -free.r_thigh_m
+        two_joints = (-hips.r_shank_m if side == "left" else -hips.r_thigh_m) + turns_only.r_thigh_m
         for seg, res in (("shank", sh), ("thigh", th)):
             loc = f"{side}_{seg}"
             est = _parts(res)[1]
@@ -209,18 +223,27 @@ def analyse_draw(imus: MocapImus, label: str) -> list[tuple[float, ...]]:
             fit_dir = math.degrees(free.shank_direction_rad if seg == "shank" else free.thigh_direction_rad)
             joint = _direction_deg(knee_s - ankle) if seg == "shank" else _direction_deg(hip - knee_t)
             ref = math.degrees(psi_true)
+            seg_standing = (
+                np.asarray(res.signals.standing, dtype=bool) if res.signals is not None else standing
+            )
+            upright = math.degrees(_circmean(est.phi_rad[seg_standing]))
+            axis = _direction_deg(two_joints) - ref if seg == "thigh" else math.nan
             row = (
+                upright - ref,
                 math.degrees(est.mounting_angle_rad) - ref,
                 fit_dir - ref,
                 assumed,
                 joint - ref,
+                axis,
                 sd,
             )
             out.append(row)
             print(
-                f"  {loc:12s} ψ error: today {row[0]:+6.2f}°, knee→sensor {row[1]:+6.2f}° (atan(offset/distance) "
-                f"{row[2]:+5.2f}°: {100 * anterior:.1f} cm at {100 * dist:.1f} cm), joint-to-joint {row[3]:+6.2f}°; "
-                f"walking SD without the constant {row[4]:.2f}°"
+                f"  {loc:12s} ψ error: θ = 0 standing {row[0]:+6.2f}°, shipped {row[1]:+6.2f}°, knee→sensor "
+                f"{row[2]:+6.2f}° (atan(offset/distance) {row[3]:+5.2f}°: {100 * anterior:.1f} cm at "
+                f"{100 * dist:.1f} cm), least-acceleration joint-to-joint {row[4]:+6.2f}°"
+                + (f", hip (thighs' common point) − knee {row[5]:+6.2f}°" if seg == "thigh" else "")
+                + f"; walking SD without the constant {row[6]:.2f}°"
             )
     return out
 
@@ -252,11 +275,18 @@ def main() -> int:
         imus = synthesize_imus(markers, MARKER_RATE_HZ, "mm", MocapImuConfig(seed=seed, sample_rate_hz=rate))
         rows += analyse_draw(imus, f"vicon-s03-{rate:g}hz-seed{seed}")
     e = np.array(rows)
-    rms = np.sqrt(np.mean(e**2, axis=0))
+
+    def rms(x: np.ndarray) -> float:
+        return float(np.sqrt(np.nanmean(x**2)))
+
+    thighs = np.isfinite(e[:, 5])
     print(
-        f"\nsix draws, 24 segments: ψ error RMS today {rms[0]:.2f}°, knee→sensor {rms[1]:.2f}°, joint-to-joint "
-        f"{rms[3]:.2f}°; knee→sensor minus atan(offset/distance) {np.sqrt(np.mean((e[:, 1] - e[:, 2]) ** 2)):.2f}° RMS; "
-        f"walking SD without the constant {e[:, 4].min():.2f}–{e[:, 4].max():.2f}° ({int(np.sum(e[:, 4] > 1.5))} above 1.5°)"
+        f"\nsix draws, 24 segments, ψ error RMS (shanks / thighs): θ = 0 standing {rms(e[~thighs, 0]):.2f} / "
+        f"{rms(e[thighs, 0]):.2f}°, shipped {rms(e[~thighs, 1]):.2f} / {rms(e[thighs, 1]):.2f}°, knee→sensor "
+        f"{rms(e[~thighs, 2]):.2f} / {rms(e[thighs, 2]):.2f}°, least-acceleration joint-to-joint "
+        f"{rms(e[~thighs, 4]):.2f} / {rms(e[thighs, 4]):.2f}°, hip − knee — / {rms(e[thighs, 5]):.2f}° (max "
+        f"{np.nanmax(np.abs(e[:, 5])):.2f}°); knee→sensor minus atan(offset/distance) {rms(e[:, 2] - e[:, 3]):.2f}°; "
+        f"walking SD without the constant {e[:, 6].min():.2f}–{e[:, 6].max():.2f}° ({int(np.sum(e[:, 6] > 1.5))} above 1.5°)"
     )
     ideal = synthesize_imus(markers, MARKER_RATE_HZ, "mm", MocapImuConfig(seed=1, **IDEAL))  # type: ignore[arg-type]
     analyse_draw(ideal, "ideal-seed1")
