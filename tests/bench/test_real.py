@@ -1,5 +1,6 @@
-"""bench/real.py: its scoring against analytic oracles, and the issue-20 targets on the TRIPOD treadmill walk
-and on the Vicon-driven IMUs' 4- and 3-sensor steps (MAPE ≤ 2 / 3.5 % on every draw).
+"""bench/real.py: its scoring against analytic oracles, and the issue-20 targets on the TRIPOD treadmill walk,
+on the Vicon-driven IMUs' 4- and 3-sensor steps (MAPE ≤ 2 / 3.5 % on every draw) and on their segment tilts
+(4 sensors: every segment's RMSE ≤ 1.5°, max ≤ 4° outside turns).
 
 The treadmill targets (2 sensors, each foot aligned to the walkway on its own): strides MAPE ≤ 3 % and
 |bias| ≤ 2 % per foot, heel strikes ≥ 99 % within ±40 ms per side, the missing common clock reported and no
@@ -332,6 +333,39 @@ def vicon_geometry(shared_data: Path) -> dict[tuple[str, str, bool], dict[str, A
     return rows
 
 
+# ------------------------------------------------------- the Vicon-driven IMU sets, 4 sensors: segment tilt
+
+VICON_THIGHS = ("left_thigh", "right_thigh")
+
+
+@pytest.fixture(scope="module")
+def vicon_four(shared_data: Path) -> list[tuple[ReferenceCase, dict[str, Any]]]:
+    """The six synthesised draws of ``bench/cases_neura_vicon.py``, analysed with 4 sensors."""
+    found = cases_neura_vicon.cases(shared_data)
+    if not found:
+        pytest.skip(f"Neura Vicon markers not under {shared_data}")
+    out = []
+    for case in found:
+        (row,) = real.run_case(dataclasses.replace(case, configurations=("4",)), methods=("best",))
+        assert "error" not in row, row.get("error")
+        out.append((case, row))
+    return out
+
+
+def test_vicon_thighs_hold_at_least_todays_figures(
+    vicon_four: list[tuple[ReferenceCase, dict[str, Any]]],
+) -> None:
+    """Floors a little over the figures measured on 2026-12-24 with each thigh's axis from its two joints
+    (thigh tilt RMSE 0.41–4.57°, the right thighs 0.77–2.26° where ψ from standing gave 8.6–8.8°; 4-sensor
+    strides MAPE 2.2–4.5 %, 5.3–6.3 % before): a regression fails here while the strict xfail below waits."""
+    for case, row in vicon_four:
+        for loc in VICON_THIGHS:
+            assert row["tilt"][loc]["rmse_deg"] <= 5.0, (case.name, loc, row["tilt"][loc])
+        assert row["tilt"]["right_thigh"]["rmse_deg"] <= 3.0, (case.name, row["tilt"]["right_thigh"])
+        for side in SIDES:
+            assert row["strides"][side]["mape_pct"] <= 5.5, (case.name, side, row["strides"][side])
+
+
 @pytest.mark.xfail(
     strict=True,
     reason="measured 2026-12-24: 4.6–5.2 % (with the opt-in AnalysisConfig.pelvis_rotation 2.5–4.0 %)",
@@ -374,3 +408,17 @@ def test_vicon_four_sensor_steps_with_the_pelvis_rotation(
     assert four["mape_pct"] <= 4.5
     assert abs(four["bias_pct"]) <= 3.0
     assert four["mape_pct"] < vicon_geometry[(name, "4", False)]["steps"]["both"]["mape_pct"]
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="measured 2026-12-24: worst segment tilt RMSE 3.9–4.6° per draw (left shank 3.9–4.1°, left thigh up "
+    "to 4.6°), max up to 7.9°",
+)
+def test_vicon_tilt_within_target_on_every_segment(
+    vicon_four: list[tuple[ReferenceCase, dict[str, Any]]],
+) -> None:
+    for _, row in vicon_four:
+        for tilt in row["tilt"].values():
+            assert tilt["rmse_deg"] <= 1.5
+            assert tilt["max_deg"] <= 4.0
