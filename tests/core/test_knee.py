@@ -423,6 +423,25 @@ def test_pipeline_thigh_mounting_with_sensors_in_front_of_the_line(seed: int) ->
         assert error < (0.5 if loc.endswith("thigh") else 1.2), (loc, error)
 
 
+@pytest.mark.xfail(
+    strict=True,
+    reason="measured 2026-12-24: shank ψ 4.3–6.1° off = atan(0.02 m / distance) within 0.4° — the posture takes "
+    "the shank's direction from the knee → sensor line; the shank has no second joint from these sensors",
+)
+def test_pipeline_shank_mounting_with_sensors_in_front_of_the_line() -> None:
+    rec = recording(0, 12.0, lean_deg=3.0, anterior_m=(0.02, 0.03))
+    inputs = {loc: SensorInput(s.acc_mps2, s.gyr_radps, s.clipped) for loc, s in rec.sensors.items()}
+    a = analyze_session(
+        rec.time_s, rec.sample_rate_hz, inputs, lengths_of(rec), AnalysisConfig(sensors=4, method="best")
+    )
+    walking = ~rec.standing & ~rec.turning
+    for loc in ("left_shank", "right_shank"):
+        est = a.segments[loc].estimate  # type: ignore[index]
+        assert est is not None
+        ideal = _circmean((est.phi_rad - rec.tilt_rad[loc])[walking])
+        assert abs(_wrap_deg(est.mounting_angle_rad - ideal)) < 1.2
+
+
 # ------------------------------------------------------------------- a thigh mirrored against its shank
 
 
