@@ -370,9 +370,21 @@ def collect_cases(
     return cases, notes
 
 
+OPTIONS: dict[str, Any] = {}
+"""``AnalysisConfig`` fields set for every analysis (``--set``; e.g. the opt-in ``thigh_axes``)."""
+
+
 def config_for(configuration: str, method: str) -> AnalysisConfig:
     """The app's analysis configuration for a case's sensor configuration ("4", "3", "2") and a method."""
-    return AnalysisConfig(sensors=int(configuration), method=method)  # type: ignore[arg-type]
+    return AnalysisConfig(sensors=int(configuration), method=method, **OPTIONS)  # type: ignore[arg-type]
+
+
+def _option(text: str) -> tuple[str, Any]:
+    """``FIELD=VALUE`` → (field, bool or float)."""
+    key, _, value = text.partition("=")
+    if value.lower() in ("true", "false"):
+        return key, value.lower() == "true"
+    return key, float(value)
 
 
 def run_case(case: ReferenceCase, methods: Sequence[str] = DEFAULT_METHODS) -> list[dict[str, Any]]:
@@ -548,7 +560,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--cases", nargs="*", help="only cases whose name contains one of these")
     p.add_argument("--methods", nargs="*", default=list(DEFAULT_METHODS))
     p.add_argument("--no-plots", action="store_true")
+    p.add_argument(
+        "--set", nargs="*", default=[], metavar="FIELD=VALUE",
+        help="AnalysisConfig fields for every analysis, e.g. thigh_axes=true (bool or number)",
+    )  # fmt: skip
     args = p.parse_args(argv)
+    OPTIONS.update(dict(map(_option, args.set)))
     cases, notes = collect_cases(args.data.resolve())
     for n in notes:
         print(f"note: {n}")

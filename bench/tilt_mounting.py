@@ -11,11 +11,11 @@ segment line, no mounting rotation, bias, noise or impact):
 1. per leg, the knee fit's usable samples after each of its masks (moving, not standing, yaw rate), the fit
    and its plausibility as shipped, with ``KNEE_FIT_MIN_S`` = 1 s (and the standing knee flexion it would
    give), and with the yaw limit lifted;
-2. per segment, the mounting error of ψ from standing with θ = 0, of the shipped ψ, of the knee-fit segment
+2. per segment, the mounting error of ψ from standing with θ = 0, of ψ with the opt-in ``AnalysisConfig.thigh_axes`` (the analysis runs with it), of the knee-fit segment
    direction (knee → sensor, yaw limit lifted), the ``atan(anterior offset / distance)`` that direction assumes
    away, of a functional joint-to-joint direction (hip / ankle as the thigh's / shank's point of least inertial
    acceleration over walking / foot flat, with the knee from the fit; rejected), and for the thighs of the
-   shipped hip − knee line (:func:`gaitcore.knee.thigh_axes_rad`: the hip as the two thighs' common point, the
+   hip − knee line (:func:`gaitcore.knee.thigh_axes_rad`: the hip as the two thighs' common point, the
    knee from the knee fit with only the turns left out, gates not applied); the walking error's SD once the
    constant is removed (what a perfect ψ would leave);
 3. how far the markers' joint centres are from rigid: the HJC–KJC and KJC–AJC distances while walking and
@@ -26,6 +26,7 @@ A diagnostic, not a target: it sets ``gaitcore.knee``'s module constants in-proc
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 import sys
@@ -141,7 +142,9 @@ def analyse_draw(imus: MocapImus, label: str) -> list[tuple[float, ...]]:
     """Print parts 1 and 2 for one draw; return its per-segment (today, knee, atan, joint, SD) errors, deg."""
     case = case_of(imus, label)
     a: SessionAnalysis = analyze_recording(
-        case.recording, BodySize(height_m=case.height_m), real.config_for("4", "best")
+        case.recording,
+        BodySize(height_m=case.height_m),
+        dataclasses.replace(real.config_for("4", "best"), thigh_axes=True),
     )
     t, fs = a.time_s, a.sample_rate_hz
     turning = np.interp(t, imus.time_s, imus.truth.turning.astype(np.float64)) > 0.5
@@ -239,7 +242,7 @@ def analyse_draw(imus: MocapImus, label: str) -> list[tuple[float, ...]]:
             )
             out.append(row)
             print(
-                f"  {loc:12s} ψ error: θ = 0 standing {row[0]:+6.2f}°, shipped {row[1]:+6.2f}°, knee→sensor "
+                f"  {loc:12s} ψ error: θ = 0 standing {row[0]:+6.2f}°, with thigh_axes {row[1]:+6.2f}°, knee→sensor "
                 f"{row[2]:+6.2f}° (atan(offset/distance) {row[3]:+5.2f}°: {100 * anterior:.1f} cm at "
                 f"{100 * dist:.1f} cm), least-acceleration joint-to-joint {row[4]:+6.2f}°"
                 + (f", hip (thighs' common point) − knee {row[5]:+6.2f}°" if seg == "thigh" else "")
@@ -282,7 +285,7 @@ def main() -> int:
     thighs = np.isfinite(e[:, 5])
     print(
         f"\nsix draws, 24 segments, ψ error RMS (shanks / thighs): θ = 0 standing {rms(e[~thighs, 0]):.2f} / "
-        f"{rms(e[thighs, 0]):.2f}°, shipped {rms(e[~thighs, 1]):.2f} / {rms(e[thighs, 1]):.2f}°, knee→sensor "
+        f"{rms(e[thighs, 0]):.2f}°, with thigh_axes {rms(e[~thighs, 1]):.2f} / {rms(e[thighs, 1]):.2f}°, knee→sensor "
         f"{rms(e[~thighs, 2]):.2f} / {rms(e[thighs, 2]):.2f}°, least-acceleration joint-to-joint "
         f"{rms(e[~thighs, 4]):.2f} / {rms(e[thighs, 4]):.2f}°, hip − knee — / {rms(e[thighs, 5]):.2f}° (max "
         f"{np.nanmax(np.abs(e[:, 5])):.2f}°); knee→sensor minus atan(offset/distance) {rms(e[:, 2] - e[:, 3]):.2f}°; "

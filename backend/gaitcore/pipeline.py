@@ -158,6 +158,14 @@ class AnalysisConfig:
         paper). Off by default because a real thigh's yaw is not the pelvis' (the hip rotates too): the
         correction holds on the mocap-driven synthesis, whose thighs turn with the pelvis by construction, and
         not on real thigh sensors (``docs/observer.md``, "The pelvis' rotation in the geometry").
+    thigh_axes : bool
+        4 sensors, a method with the knee constraint: each thigh's mounting angle ψ from its two joints (the hip
+        as the two thighs' common point, the knee from the knee fit; :func:`gaitcore.knee.thigh_axes_rad`)
+        instead of θ = 0 while standing or the knee → sensor line, right whatever the sensor's offset from the
+        segment line. False (default): off, because on the mocap-driven synthesis, whose thighs turn with the
+        pelvis by construction, it takes the thighs' tilt 6.7 → 2.1° RMS but one draw's 4-sensor steps 5.2 →
+        8.5 % (the shanks' offsets are left), and real thigh sensors have not shown it (their fits fail its
+        gates) (``docs/observer.md``, "Segment tilt on real walking").
     events : EventConfig
     clocks : ClockCheckConfig
     fog_model : FogModel, optional
@@ -178,6 +186,7 @@ class AnalysisConfig:
     three_sensor_integration_weight: float = 0.5
     shank_clocks: Literal["check", "shared", "separate"] = "check"
     pelvis_rotation: bool = False
+    thigh_axes: bool = False
     events: EventConfig = field(default_factory=EventConfig)
     clocks: ClockCheckConfig = field(default_factory=ClockCheckConfig)
     fog_model: FogModel | None = None
@@ -424,7 +433,8 @@ def analyze_session(
         # (a calibration given by the caller is trusted as it is)
         mirrorable = all(sensors[loc].calibration is None for loc in needed if loc.endswith("thigh"))
         knee_fits, thigh_axes = _knee_fits(
-            signals, estimator, concurrent, {s: lengths.thigh_m(s) for s in SIDES},
+            signals, estimator, concurrent,
+            {s: lengths.thigh_m(s) for s in SIDES} if config.thigh_axes else None,
             _mirror_thigh if mirrorable else None,
         )  # fmt: skip
     bias: dict[Location, FloatArray] = {}
@@ -670,11 +680,12 @@ def _knee_fits(
     signals: dict[Location, SegmentSignals],
     estimator: TiltEstimator,
     concurrent: bool,
-    thigh_length_m: Mapping[Side, float],
+    thigh_length_m: Mapping[Side, float] | None,
     mirror_thigh: Callable[[Side], SegmentSignals] | None = None,
 ) -> tuple[dict[Side, KneeFit], dict[Side, float]]:
-    """The plausible knee-constraint fits (:mod:`gaitcore.knee`) of the legs with both sensors, and with
-    both legs measured the thighs' mounting angles from their two joints (:func:`gaitcore.knee.thigh_axes_rad`).
+    """The plausible knee-constraint fits (:mod:`gaitcore.knee`) of the legs with both sensors, and, with
+    ``thigh_length_m`` and both legs measured, the thighs' mounting angles from their two joints
+    (:func:`gaitcore.knee.thigh_axes_rad`; ``AnalysisConfig.thigh_axes``).
 
     Fitted on a leading window (``KNEE_FIT_WINDOW_WALKING_S`` of walking) with a first tilt estimate of that
     window: the constraint needs the tilts, the tilt estimate then needs the fit's biases (a long recording
@@ -726,7 +737,7 @@ def _knee_fits(
 
     fitted = map_concurrently(fit, legs) if concurrent else [fit(side) for side in legs]
     plausible = {side: f for side, f in zip(legs, fitted, strict=True) if f is not None and f.plausible}
-    if len(legs) < 2:
+    if thigh_length_m is None or len(legs) < 2:
         return plausible, {}
     # The thighs' axes: the knee and the hips from fits that leave out turns only (not each segment's yaw
     # within a stride), used for their geometry, not their biases (docs/observer.md, "Segment tilt on real walking")

@@ -340,15 +340,16 @@ VICON_THIGHS = ("left_thigh", "right_thigh")
 
 @pytest.fixture(scope="module")
 def vicon_four(shared_data: Path) -> list[tuple[ReferenceCase, dict[str, Any]]]:
-    """The six synthesised draws of ``bench/cases_neura_vicon.py``, analysed with 4 sensors."""
+    """The six synthesised draws of ``bench/cases_neura_vicon.py``, analysed with 4 sensors and the opt-in
+    ``AnalysisConfig.thigh_axes`` (the default's tilts: ``vicon_geometry``)."""
     found = cases_neura_vicon.cases(shared_data)
     if not found:
         pytest.skip(f"Neura Vicon markers not under {shared_data}")
     out = []
+    config = dataclasses.replace(real.config_for("4", "best"), thigh_axes=True)
     for case in found:
-        (row,) = real.run_case(dataclasses.replace(case, configurations=("4",)), methods=("best",))
-        assert "error" not in row, row.get("error")
-        out.append((case, row))
+        analysis = analyze_recording(case.recording, BodySize(height_m=case.height_m), config)
+        out.append((case, real.score_analysis(case, analysis)))
     return out
 
 
@@ -357,7 +358,7 @@ def test_vicon_thighs_hold_at_least_todays_figures(
 ) -> None:
     """Floors a little over the figures measured on 2026-12-24 with each thigh's axis from its two joints
     (thigh tilt RMSE 0.41–4.57°, the right thighs 0.77–2.26° where ψ from standing gave 8.6–8.8°; 4-sensor
-    strides MAPE 2.2–4.5 %, 5.3–6.3 % before): a regression fails here while the strict xfail below waits."""
+    strides MAPE 2.2–4.5 %, 5.3–6.3 % by default): a regression fails here while the strict xfail below waits."""
     for case, row in vicon_four:
         for loc in VICON_THIGHS:
             assert row["tilt"][loc]["rmse_deg"] <= 5.0, (case.name, loc, row["tilt"][loc])
@@ -412,8 +413,8 @@ def test_vicon_four_sensor_steps_with_the_pelvis_rotation(
 
 @pytest.mark.xfail(
     strict=True,
-    reason="measured 2026-12-24: worst segment tilt RMSE 3.9–4.6° per draw (left shank 3.9–4.1°, left thigh up "
-    "to 4.6°), max up to 7.9°",
+    reason="measured 2026-12-24 with thigh_axes: worst segment tilt RMSE 3.9–4.6° per draw (left shank "
+    "3.9–4.1°, left thigh up to 4.6°), max up to 7.9° (by default: right thigh 8.6–8.8°)",
 )
 def test_vicon_tilt_within_target_on_every_segment(
     vicon_four: list[tuple[ReferenceCase, dict[str, Any]]],
@@ -422,3 +423,15 @@ def test_vicon_tilt_within_target_on_every_segment(
         for tilt in row["tilt"].values():
             assert tilt["rmse_deg"] <= 1.5
             assert tilt["max_deg"] <= 4.0
+
+
+def test_vicon_thigh_axes_are_opt_in(
+    vicon_geometry: dict[tuple[str, str, bool], dict[str, Any]],
+    vicon_four: list[tuple[ReferenceCase, dict[str, Any]]],
+) -> None:
+    """By default the thighs keep ψ from standing (right thigh 8.6–8.8° RMSE measured); with the option every
+    draw's right thigh is closer (0.77–2.26°)."""
+    for case, row in vicon_four:
+        default = vicon_geometry[(case.name, "4", False)]["tilt"]["right_thigh"]["rmse_deg"]
+        assert default > 7.0
+        assert row["tilt"]["right_thigh"]["rmse_deg"] < default - 5.0

@@ -407,13 +407,18 @@ def test_thigh_axes_from_two_joints_with_sensors_in_front_of_the_line(rate_hz: f
 
 @pytest.mark.parametrize("seed", SEEDS)
 def test_pipeline_thigh_mounting_with_sensors_in_front_of_the_line(seed: int) -> None:
-    """Standing with the knees flexed 12° and a lean, thigh sensors 3 cm in front of the hip–knee line: the
-    pipeline's thigh ψ is within 0.5° of the ψ that makes θ right on average (from the posture's knee → sensor
-    direction it would be off by ≈ 8°); the shanks (on their line) stay within 1.2°."""
+    """Standing with the knees flexed 12° and a lean, thigh sensors 3 cm in front of the hip–knee line: with
+    ``AnalysisConfig.thigh_axes`` the pipeline's thigh ψ is within 0.5° of the ψ that makes θ right on average
+    (from the posture's knee → sensor direction, the default, 6.9–8.6° off); the shanks (on their line) stay
+    within 1.2°."""
     rec = recording(seed, 12.0, lean_deg=3.0, anterior_m=(0.0, 0.03))
     inputs = {loc: SensorInput(s.acc_mps2, s.gyr_radps, s.clipped) for loc, s in rec.sensors.items()}
     a = analyze_session(
-        rec.time_s, rec.sample_rate_hz, inputs, lengths_of(rec), AnalysisConfig(sensors=4, method="best")
+        rec.time_s,
+        rec.sample_rate_hz,
+        inputs,
+        lengths_of(rec),
+        AnalysisConfig(sensors=4, method="best", thigh_axes=True),
     )
     walking = ~rec.standing & ~rec.turning
     for loc, seg in a.segments.items():
