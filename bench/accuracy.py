@@ -137,6 +137,8 @@ class Tally:
     sessions: int = 0
     hs_by_kind: dict[str, list[int]] = field(default_factory=dict)
     """gait kind → [sessions, true, found (true matched), estimated, correct (estimated matched)]"""
+    step_groups: list[tuple[str, str]] = field(default_factory=list)
+    """(gait kind, sample rate) of each scored step in ``step_err_m``"""
     hs_by_rate: dict[str, list[int]] = field(default_factory=dict)
     """sample rate ("50 Hz", ...) → the same five counts"""
     backward_err_m: list[float] = field(default_factory=list)
@@ -235,6 +237,7 @@ def score(rec: SimulatedRecording, analysis: SessionAnalysis, tally: Tally, *, t
             continue
         tally.step_err_m.append(s.length_m - float(walkway[i]))
         tally.step_true_m.append(float(walkway[i]))
+        tally.step_groups.append((rec.scenario.kind, f"{rec.sample_rate_hz:g} Hz"))
 
 
 def walking_start_index(rec: SimulatedRecording) -> int:
@@ -394,6 +397,15 @@ def summarise(t: Tally) -> dict[str, Any]:
     out["hs_precision"] = t.hs_correct / t.hs_est if t.hs_est else math.nan
     out["turn_steps_flagged"] = f"{t.turn_flagged}/{t.turn_steps}"
     out["hs_by_kind"] = {k: list(v) for k, v in t.hs_by_kind.items()}
+    for axis, name in ((0, "step_mae_pct_by_kind"), (1, "step_mae_pct_by_rate")):
+        labels = np.array([g[axis] for g in t.step_groups])
+        out[name] = {
+            str(g): [
+                int(np.sum(labels == g)),
+                float(np.mean(np.abs(err[labels == g]) / true[labels == g]) * 100),
+            ]
+            for g in dict.fromkeys(labels.tolist())
+        }
     out["hs_by_rate"] = {
         k: list(v) for k, v in sorted(t.hs_by_rate.items(), key=lambda kv: float(kv[0][:-3]))
     }
@@ -496,6 +508,7 @@ def main() -> int:
     print_backward(results)
     print_hs_by_kind(results, recordings)
     print_hs_by_kind(results, recordings, by="rate")
+    print_steps_by_group(results)
     print_bias_table(bias_results, sum(c is not None for c in cuts.values()), len(recordings), bias_failures)
     if gravity_deg:
         print(
@@ -670,6 +683,28 @@ def print_hs_by_kind(
             )
         label = f"**{group}**" if group == "all" else group
         print(f"| {label} | {sessions} | {true} | " + " | ".join(cells) + " |")
+
+
+def print_steps_by_group(results: dict[str, dict[str, Any]]) -> None:
+    """Step-length MAE (%) of the scored straight-walking steps per gait kind and per sample rate."""
+    keys = [k for k in HS_KIND_KEYS if k in results]
+    if not keys:
+        return
+    for name, title in (("step_mae_pct_by_kind", "gait kind"), ("step_mae_pct_by_rate", "sample rate")):
+        groups = list(dict.fromkeys(g for k in keys for g in results[k][name]))
+        if name.endswith("rate"):
+            groups.sort(key=lambda g: float(g[:-3]))
+        print(
+            f"\nStep length MAE per {title} (scored straight-walking steps; backward walking: its own table)"
+        )
+        print(f"| {title} | " + " | ".join(keys) + " |")
+        print("|---|" + "---|" * len(keys))
+        for g in groups:
+            cells = []
+            for k in keys:
+                n, mae = results[k][name].get(g, [0, math.nan])
+                cells.append(f"{_f(mae, '.1f')} % ({n})")
+            print(f"| {g} | " + " | ".join(cells) + " |")
 
 
 _BIAS_GROUPS = {
