@@ -221,7 +221,7 @@ def evaluate(config: FogConfig | None = None) -> dict[str, dict[str, object]]:
             scores.append(score_trial(det, t, config))
         healthy_scores = [score_trial(full[which], t, config) for t in healthy]
         key = "model" if which == 0 else "freeze_index"
-        out[key] = _summary(full[which].name if which else "logistic model", windows, scores, healthy_scores)
+        out[key] = _summary(full[which].name if which else "boosted trees", windows, scores, healthy_scores)
     return out
 
 

@@ -125,3 +125,38 @@ def window_labels(trial: Trial, config: FogConfig) -> FloatArray:
     centres = window_centres_s(n, trial.sample_rate_hz, config)
     idx = np.clip(np.round(centres * trial.sample_rate_hz).astype(int), 0, n - 1)
     return np.asarray(trial.label[idx] >= 0.5, dtype=np.float64)
+
+
+# simulated walking without freezing (gaitcore.simulate), a training complement: seeds and scenarios apart from
+# the tests' (tests/core/test_fog.py simulates seeds 3 and 7); (kind, body, rate Hz, distance m, seed)
+SIMULATED_WALKS = (
+    ("normal", "m", 100.0, 30.0, 1001),
+    ("normal", "l", 128.0, 20.0, 1002),
+    ("turns", "m", 100.0, 20.0, 1003),
+    ("asymmetric", "u", 50.0, 20.0, 1004),
+    ("backward", "s", 128.0, 10.0, 1005),
+    ("stumble", "l", 200.0, 20.0, 1006),
+)
+
+
+def simulated_walks() -> list[Trial]:
+    """Simulated walks from standing to standing, no freezing (every label 0), shanks only."""
+    from gaitcore.simulate import simulate
+    from gaitcore.simulate.suites import _scenario
+
+    out = []
+    for kind, body, rate, dist, seed in SIMULATED_WALKS:
+        kw: dict[str, object] = {"standing_start_s": 2.0, "standing_end_s": 1.5}
+        if kind == "turns":
+            kw["turns_deg"] = (180.0,)
+        if kind == "asymmetric":
+            kw["asymmetry_pct"] = 20.0
+        if kind == "stumble":
+            kw["stumbles"] = 1
+        rec = simulate(_scenario(f"fog-train-{kind}", kind, rate, body, dist, **kw), seed=seed)  # type: ignore[arg-type]
+        left = (rec.sensors["left_shank"].acc_mps2, rec.sensors["left_shank"].gyr_radps)
+        right = (rec.sensors["right_shank"].acc_mps2, rec.sensors["right_shank"].gyr_radps)
+        out.append(
+            Trial(f"sim_{kind}_{seed}", "sim", rec.sample_rate_hz, left, right, np.zeros(rec.time_s.shape[0]))
+        )
+    return out

@@ -4,15 +4,18 @@
     .venv/bin/python bench/train_fog.py     # all three pd-fog-apdm patients → the shipped model file
     .venv/bin/python bench/train_fog.py --out /tmp/model.json
 
-The model: scikit-learn's ``LogisticRegression`` (L2, C = 0.01, classes balanced, lbfgs — deterministic, and
-the fixed ``random_state`` pins anything that is not) on the standardised window features of
-:func:`gaitcore.fog.fog_features`, the label of each window its centre sample's ``freeze_label``. Why logistic
-regression: three patients are few, and a linear model on seventeen log-power features generalised to the
-held-out patient better than scikit-learn's gradient-boosted trees did when both were tried leave-one-patient-out
-(window AUC 0.86 against 0.82–0.85; the trees fit the two training patients' own idiosyncrasies), its weights
-ship as a small JSON file, and its evaluation is a dot product — no scikit-learn at analysis time. The probability threshold of an episode is the one that
-maximises the window F1 on the training windows. Its performance is judged only leave-one-patient-out
-(``bench/fog.py``), never on the patients it was trained on.
+The model: scikit-learn's ``HistGradientBoostingClassifier`` (150 trees of depth ≤ 3, learning rate 0.05, ≥ 40
+windows a leaf, L2 1.0, classes balanced by sample weights, no early stopping, fixed ``random_state``) on the
+window features of :func:`gaitcore.fog.fog_features`, the label of each window its centre sample's
+``freeze_label``. Its trees are exported into the model file and evaluated with numpy
+(:class:`gaitcore.fog.FogTrees`; the export is checked against scikit-learn's own probabilities here), so the
+analysis imports no machine-learning library.
+
+The probability threshold is fixed, 0.5, not fitted: with the classes balanced by weight it is where a window
+is as likely frozen as not. (Choosing it by leave-one-patient-out inside the training patients was tried: with
+two training patients each inner model sees one patient, and the chosen thresholds scattered from 0.075 to 0.6
+between folds; see ``bench/README.md``.) Performance is judged only leave-one-patient-out (``bench/fog.py``),
+never on the patients a model was trained on.
 """
 
 from __future__ import annotations
@@ -22,19 +25,32 @@ import hashlib
 import json
 import sys
 from collections.abc import Sequence
+from functools import cache
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from fog_data import Trial, fog_trials, window_labels
-from gaitcore.fog import FEATURE_NAMES, FogConfig, FogModel, fog_features
+from fog_data import Trial, fog_trials, simulated_walks, window_labels
+from gaitcore.fog import FEATURE_NAMES, FogConfig, FogModel, FogTrees, fog_features
 
 SEED = 20261224
-C = 0.01
+HGB_PARAMS: dict[str, Any] = {
+    "max_depth": 3,
+    "learning_rate": 0.05,
+    "max_iter": 150,
+    "min_samples_leaf": 40,
+    "l2_regularization": 1.0,
+    "early_stopping": False,
+}
 MODEL_PATH = Path(__file__).resolve().parents[1] / "backend" / "gaitlab" / "analyses" / "fog_model.json"
-MODEL_NAME = "fog-lr"
+MODEL_NAME = "fog-hgb"
+C = 0.01  # the logistic part's inverse L2 strength (the previous, logistic-only model's)
+N_LINEAR = 17  # the logistic part reads the previous model's features, FEATURE_NAMES[:17]
+LINEAR_WEIGHT = 0.5  # equal weights of the two log-odds
+THRESHOLD = 0.5  # the classes are balanced by weight: 0.5 is where frozen and not frozen are equally likely
 
 
 def training_windows(trials: Sequence[Trial], config: FogConfig) -> tuple[np.ndarray, np.ndarray]:
@@ -44,60 +60,129 @@ def training_windows(trials: Sequence[Trial], config: FogConfig) -> tuple[np.nda
     return x, y
 
 
-def best_f1_threshold(y: np.ndarray, p: np.ndarray) -> float:
-    """The probability threshold with the highest window F1 (ties: the lowest), within (0.05, 0.95)."""
-    best, best_f1 = 0.5, -1.0
-    for thr in np.round(np.arange(0.05, 0.951, 0.01), 2):
-        pred = p >= thr
-        tp = float(np.sum(pred & (y > 0.5)))
-        f1 = 2 * tp / max(float(np.sum(pred)) + float(np.sum(y > 0.5)), 1.0)
-        if f1 > best_f1 + 1e-12:
-            best, best_f1 = float(thr), f1
-    return best
+def fit_trees(x: np.ndarray, y: np.ndarray) -> tuple[FogTrees, float, Any]:
+    """Fit the boosted trees (seeded) and export them: (trees, baseline log-odds, the fitted classifier)."""
+    from sklearn.ensemble import HistGradientBoostingClassifier
+
+    positive = float(np.sum(y > 0.5))
+    weight = np.where(y > 0.5, (y.size - positive) / max(positive, 1.0), 1.0)
+    clf = HistGradientBoostingClassifier(random_state=SEED, **HGB_PARAMS).fit(x, y, sample_weight=weight)
+    # scikit-learn has no public export of these trees; its predictor nodes are read and the export is checked
+    nodes = [predictors[0].nodes for predictors in clf._predictors]
+    width = max(len(n) for n in nodes)
+    arrays = {k: np.zeros((len(nodes), width)) for k in ("feature", "threshold", "left", "right", "value")}
+    arrays["feature"][:] = -1
+    for t, n in enumerate(nodes):
+        m = len(n)
+        leaf = n["is_leaf"].astype(bool)
+        if np.any(n["is_categorical"][~leaf]):
+            raise RuntimeError("categorical splits are not exported")
+        arrays["feature"][t, :m] = np.where(leaf, -1, n["feature_idx"])
+        arrays["threshold"][t, :m] = np.where(leaf, 0.0, n["num_threshold"])
+        arrays["left"][t, :m] = np.where(leaf, 0, n["left"])
+        arrays["right"][t, :m] = np.where(leaf, 0, n["right"])
+        arrays["value"][t, :m] = np.where(leaf, n["value"], 0.0)
+    trees = FogTrees(
+        feature=arrays["feature"].astype(np.int64),
+        threshold=arrays["threshold"],
+        left=arrays["left"].astype(np.int64),
+        right=arrays["right"].astype(np.int64),
+        value=arrays["value"],
+    )
+    baseline = float(np.ravel(clf._baseline_prediction)[0])
+    z = trees.raw(x) + baseline
+    mine = 0.5 * (1.0 + np.tanh(0.5 * z))
+    theirs = clf.predict_proba(x)[:, 1]
+    if not np.allclose(mine, theirs, atol=1e-9, rtol=0):
+        raise RuntimeError(f"tree export disagrees with scikit-learn by {np.max(np.abs(mine - theirs)):.2e}")
+    return trees, baseline, clf
 
 
-def train(trials: Sequence[Trial], config: FogConfig, version: str) -> FogModel:
-    """Fit the logistic model on these trials' windows (seeded) and pick its threshold."""
+def fit_linear(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """The logistic part on the first ``N_LINEAR`` features: (mean, scale, coef, intercept) over all features
+    (the others get coefficient 0)."""
     from sklearn.linear_model import LogisticRegression
     from sklearn.preprocessing import StandardScaler
 
-    x, y = training_windows(trials, config)
-    scaler = StandardScaler().fit(x)
+    k = x.shape[1]
+    scaler = StandardScaler().fit(x[:, :N_LINEAR])
     clf = LogisticRegression(C=C, class_weight="balanced", max_iter=5000, random_state=SEED)
-    clf.fit(scaler.transform(x), y)
-    model = FogModel(
-        version=version,
-        feature_names=FEATURE_NAMES,
-        mean=np.asarray(scaler.mean_, dtype=np.float64),
-        scale=np.asarray(scaler.scale_, dtype=np.float64),
-        coef=np.asarray(clf.coef_[0], dtype=np.float64),
-        intercept=float(clf.intercept_[0]),
-    )
-    thr = best_f1_threshold(y, model.probability(x))
+    clf.fit(scaler.transform(x[:, :N_LINEAR]), y)
+    mean, scale, coef = np.zeros(k), np.ones(k), np.zeros(k)
+    mean[:N_LINEAR], scale[:N_LINEAR], coef[:N_LINEAR] = scaler.mean_, scaler.scale_, clf.coef_[0]
+    return mean, scale, coef, float(clf.intercept_[0])
+
+
+def _scaled(trees: FogTrees, w: float) -> FogTrees:
+    return FogTrees(trees.feature, trees.threshold, trees.left, trees.right, trees.value * w)
+
+
+@cache
+def _simulated() -> tuple[Trial, ...]:
+    return tuple(simulated_walks())
+
+
+def train(trials: Sequence[Trial], config: FogConfig, version: str) -> FogModel:
+    """Fit the logistic part and the trees on these trials' windows (seeded) and average their log-odds with
+    the weight ``LINEAR_WEIGHT``; the threshold is ``THRESHOLD``."""
+    x, y = training_windows([*trials, *_simulated()], config)
+    trees, baseline, _ = fit_trees(x, y)
+    mean, scale, coef, intercept = fit_linear(x, y)
+    w = LINEAR_WEIGHT
     return FogModel(
-        model.version, model.feature_names, model.mean, model.scale, model.coef, model.intercept, thr
+        version,
+        FEATURE_NAMES,
+        mean,
+        scale,
+        w * coef,
+        w * intercept + (1.0 - w) * baseline,
+        THRESHOLD,
+        _scaled(trees, 1.0 - w),
     )
 
 
 def model_document(model: FogModel, config: FogConfig, trials: Sequence[Trial]) -> dict[str, object]:
     """The shipped file's content (what :func:`gaitlab.analyses.fog_model.load_fog_model` reads)."""
+    assert model.trees is not None
+    trees = model.trees
     return {
         "version": model.version,
-        "kind": "logistic_regression",
+        "kind": "logistic_plus_boosted_trees",
         "trained_on": sorted({t.patient for t in trials}),
         "trained_by": "bench/train_fog.py",
+        "library": "scikit-learn LogisticRegression + HistGradientBoostingClassifier",
+        "params": HGB_PARAMS,
         "seed": SEED,
-        "C": C,
         "window_s": config.window_s,
         "hop_s": config.hop_s,
         "context_s": config.context_s,
+        "C": C,
+        "linear_weight": LINEAR_WEIGHT,
         "feature_names": list(model.feature_names),
-        "mean": [round(float(v), 10) for v in model.mean],
-        "scale": [round(float(v), 10) for v in model.scale],
-        "coef": [round(float(v), 10) for v in model.coef],
-        "intercept": round(model.intercept, 10),
+        "mean": [float(v) for v in model.mean],
+        "scale": [float(v) for v in model.scale],
+        "coef": [float(v) for v in model.coef],
+        "intercept": model.intercept,
         "threshold": model.threshold,
+        # one object per tree: node arrays (a leaf has feature -1); the loader pads them to one width
+        "trees": [
+            {
+                "feature": [int(v) for v in trees.feature[t][: _n_nodes(trees, t)]],
+                "threshold": [float(v) for v in trees.threshold[t][: _n_nodes(trees, t)]],
+                "left": [int(v) for v in trees.left[t][: _n_nodes(trees, t)]],
+                "right": [int(v) for v in trees.right[t][: _n_nodes(trees, t)]],
+                "value": [float(v) for v in trees.value[t][: _n_nodes(trees, t)]],
+            }
+            for t in range(trees.feature.shape[0])
+        ],
     }
+
+
+def _n_nodes(trees: FogTrees, t: int) -> int:
+    """The nodes tree ``t`` uses (the padding after its last referenced node dropped)."""
+    inner = trees.feature[t] >= 0
+    last = max(int(trees.left[t][inner].max(initial=0)), int(trees.right[t][inner].max(initial=0)))
+    return last + 1
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -107,12 +192,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     config = FogConfig()
     trials = fog_trials()
     draft = train(trials, config, "draft")
-    # the version is named by the weights themselves: retraining to the same numbers keeps it
-    body = json.dumps(model_document(draft, config, trials)["coef"]).encode()
+    # the version is named by the model itself: retraining to the same numbers keeps it
+    doc = model_document(draft, config, trials)
+    keys = ("feature_names", "mean", "scale", "coef", "intercept", "threshold", "trees")
+    body = json.dumps([doc[k] for k in keys]).encode()
     version = f"{MODEL_NAME}1-{hashlib.sha256(body).hexdigest()[:8]}"
-    model = train(trials, config, version)
-    args.out.write_text(json.dumps(model_document(model, config, trials), indent=1) + "\n")
-    print(f"wrote {args.out} ({version}, threshold {model.threshold:.2f}, {len(trials)} trials)")
+    doc["version"] = version
+    args.out.write_text(json.dumps(doc, separators=(",", ":")) + "\n")
+    print(f"wrote {args.out} ({version}, threshold {draft.threshold:.2f}, {len(trials)} trials)")
     return 0
 
 

@@ -32,7 +32,7 @@ from typing import Final
 import numpy as np
 
 from gaitcore.errors import ConfigurationError, SignalError
-from gaitcore.types import BoolArray, FloatArray
+from gaitcore.types import BoolArray, FloatArray, IntArray
 
 _EPS: Final = 1e-12
 _CHUNK_WINDOWS: Final = 1024
@@ -126,17 +126,101 @@ FEATURE_NAMES: Final[tuple[str, ...]] = (
     "ctx_log_fi_gyr_mean",
     "ctx_log_loco_gyr_rel_mean",
     "ctx_log_power_gyr_mean",
+    "gyr_entropy_mean",
+    "gyr_entropy_min",
+    "gyr_entropy_max",
+    "gyr_entropy_rel_mean",
+    "gyr_peak_hz_mean",
+    "gyr_peak_hz_min",
+    "gyr_peak_hz_max",
+    "gyr_peak_hz_rel_mean",
+    "log_fi_acc_1s_rel_mean",
+    "log_fi_gyr_1s_rel_mean",
+    "log_fi_acc_2s_rel_mean",
+    "log_fi_gyr_2s_rel_mean",
+    "log_fi_acc_4s_rel_mean",
+    "log_fi_gyr_4s_rel_mean",
 )
-"""The model's inputs, in order (``_rel``: against the recording's own walking, the 90th percentile of the
-windows; ``mean``/``min``/``max`` across the two shanks; ``ctx_``: averaged over ``FogConfig.context_s``)."""
+"""The model's inputs, in order (``_rel``: against the recording's own walking — the 90th percentile of the
+windows for powers, the median for the others; ``mean``/``min``/``max`` across the two shanks; ``ctx_``: averaged
+over ``FogConfig.context_s``; ``gyr_entropy``: the normalised spectral entropy of the angular rate, 0.3–8 Hz;
+``gyr_peak_hz``: its dominant frequency; ``_1s``/``_2s``/``_4s``: over a window of that width centred on the
+analysis window, against the median of the recording's windows that are not quiet standing)."""
+
+
+@dataclass(frozen=True, eq=False)
+class FogTrees:
+    """Boosted regression trees, evaluated with numpy: the sum of one leaf value per tree.
+
+    Tree ``t``'s node ``j`` is a leaf when ``feature[t, j] < 0`` (its output ``value[t, j]``); otherwise a
+    window goes to ``left[t, j]`` when its feature ``feature[t, j]`` is ≤ ``threshold[t, j]``, else to
+    ``right[t, j]``. Node 0 is the root; trees with fewer nodes are padded with leaves.
+
+    Parameters
+    ----------
+    feature, left, right : (n_trees, n_nodes) int64
+    threshold, value : (n_trees, n_nodes) float64
+    """
+
+    feature: IntArray
+    threshold: FloatArray
+    left: IntArray
+    right: IntArray
+    value: FloatArray
+
+    def __post_init__(self) -> None:
+        ints = [np.asarray(getattr(self, n), dtype=np.int64) for n in ("feature", "left", "right")]
+        floats = [np.asarray(getattr(self, n), dtype=np.float64) for n in ("threshold", "value")]
+        shape = ints[0].shape
+        if len(shape) != 2 or shape[1] == 0 or any(a.shape != shape for a in (*ints, *floats)):
+            raise ConfigurationError("FoG trees: expected five (n_trees, n_nodes) arrays of one shape")
+        feature, left, right = ints
+        inner = feature >= 0
+        if not (np.all(np.isfinite(floats[0][inner])) and np.all(np.isfinite(floats[1]))):
+            raise ConfigurationError("FoG trees: thresholds and values must be finite")
+        nodes = np.arange(shape[1])
+        # children point forward (no cycles) and inside the tree
+        for child in (left, right):
+            if np.any(inner & ((child <= nodes) | (child >= shape[1]))):
+                raise ConfigurationError("FoG trees: a child index is out of its tree")
+        for name, arr in zip(
+            ("feature", "left", "right", "threshold", "value"), (*ints, *floats), strict=True
+        ):
+            object.__setattr__(self, name, arr)
+
+    @property
+    def n_features_used(self) -> int:
+        """One more than the largest feature index a split reads."""
+        return int(self.feature.max()) + 1
+
+    def raw(self, features: FloatArray) -> FloatArray:
+        """Sum of the trees' outputs for each window, (n_windows,), from ``features`` (n_windows, n_features)."""
+        n_trees, n_nodes = self.feature.shape
+        trees = np.arange(n_trees)[None, :]
+        out = np.empty(features.shape[0])
+        for k in range(0, features.shape[0], _CHUNK_WINDOWS):
+            x = features[k : k + _CHUNK_WINDOWS]
+            rows = np.arange(x.shape[0])[:, None]
+            node = np.zeros((x.shape[0], n_trees), dtype=np.int64)
+            for _ in range(n_nodes):  # a path is at most n_nodes long; it ends sooner
+                f = self.feature[trees, node]
+                inner = f >= 0
+                if not inner.any():
+                    break
+                go_left = x[rows, np.maximum(f, 0)] <= self.threshold[trees, node]
+                child = np.where(go_left, self.left[trees, node], self.right[trees, node])
+                node = np.where(inner, child, node)
+            out[k : k + _CHUNK_WINDOWS] = self.value[trees, node].sum(axis=1)
+        return out
 
 
 @dataclass(frozen=True, eq=False)
 class FogModel:
-    """A trained logistic model: ``p = 1 / (1 + exp(-(((x - mean) / scale) · coef + intercept)))``.
+    """A trained model: ``p = 1 / (1 + exp(-z))``, ``z = ((x - mean) / scale) · coef + intercept (+ trees(x))``.
 
-    Compared and hashed by identity (its arrays have no truth value), so an ``AnalysisConfig`` holding one
-    stays comparable and hashable.
+    A logistic model has no ``trees``; a boosted-tree model (the shipped one) has zero ``coef`` and its trees'
+    sum (:class:`FogTrees`). Compared and hashed by identity (its arrays have no truth value), so an
+    ``AnalysisConfig`` holding one stays comparable and hashable.
 
     Parameters
     ----------
@@ -148,7 +232,8 @@ class FogModel:
         Standardisation and weights.
     intercept : float
     threshold : float
-        Window probability at or above which a window counts as frozen.
+        Probability at or above which a sample counts as frozen.
+    trees : FogTrees, optional
     """
 
     version: str
@@ -158,6 +243,7 @@ class FogModel:
     coef: FloatArray
     intercept: float
     threshold: float = 0.5
+    trees: FogTrees | None = None
 
     def __post_init__(self) -> None:
         if tuple(self.feature_names) != FEATURE_NAMES:
@@ -175,10 +261,16 @@ class FogModel:
             raise ConfigurationError(f"FoG model {self.version!r}: scale must be positive")
         if not (math.isfinite(self.intercept) and 0.0 < self.threshold < 1.0):
             raise ConfigurationError(f"FoG model {self.version!r}: bad intercept or threshold")
+        if self.trees is not None and self.trees.n_features_used > k:
+            raise ConfigurationError(
+                f"FoG model {self.version!r}: a tree splits on a feature it does not have"
+            )
 
     def probability(self, features: FloatArray) -> FloatArray:
         """Window probabilities of freezing, (n_windows,), from ``features`` (n_windows, n_features)."""
         z = ((features - self.mean) / self.scale) @ self.coef + self.intercept
+        if self.trees is not None:
+            z = z + self.trees.raw(features)
         return np.asarray(0.5 * (1.0 + np.tanh(0.5 * z)), dtype=np.float64)  # the logistic, overflow-free
 
 
@@ -310,6 +402,57 @@ def _win_hop(sample_rate_hz: float, config: FogConfig) -> tuple[int, int]:
     return max(8, round(config.window_s * sample_rate_hz)), max(1, round(config.hop_s * sample_rate_hz))
 
 
+def _centred_windows(x: FloatArray, sample_rate_hz: float, width_s: float, config: FogConfig) -> FloatArray:
+    """Views (n_windows, width) of ``x``: one window of ``width_s`` (at most ``config.window_s``) centred in each
+    analysis window (:func:`window_centres_s`)."""
+    win, hop = _win_hop(sample_rate_hz, config)
+    n_windows = (x.shape[0] - win) // hop + 1
+    width = min(win, max(8, round(width_s * sample_rate_hz)))
+    off = (win - width) // 2
+    return np.lib.stride_tricks.sliding_window_view(x, width)[off::hop][:n_windows]
+
+
+def _window_spectra(
+    x: FloatArray,
+    sample_rate_hz: float,
+    bands_hz: Sequence[tuple[float, float]],
+    config: FogConfig,
+    width_s: float | None = None,
+    shape_band_hz: tuple[float, float] | None = None,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Band powers (n_windows, n_bands) on windows of ``width_s`` (default ``config.window_s``) centred in the
+    analysis windows (mean removed, Hann window), and, over ``shape_band_hz``, each window's normalised spectral
+    entropy (0: one line, 1: flat) and dominant frequency, Hz (both (n_windows,); empty without the band)."""
+    win, _ = _win_hop(sample_rate_hz, config)
+    if x.shape[0] < win:
+        return np.empty((0, len(bands_hz))), np.empty(0), np.empty(0)
+    view = _centred_windows(x, sample_rate_hz, config.window_s if width_s is None else width_s, config)
+    width = view.shape[1]
+    freqs = np.fft.rfftfreq(width, 1.0 / sample_rate_hz)
+    masks = np.stack([(freqs > lo) & (freqs <= hi) for lo, hi in bands_hz], axis=1).astype(np.float64)
+    taper = np.hanning(width)
+    n_windows = view.shape[0]
+    out = np.empty((n_windows, len(bands_hz)))
+    entropy = np.empty(n_windows if shape_band_hz else 0)
+    peak_hz = np.empty(n_windows if shape_band_hz else 0)
+    if shape_band_hz:
+        in_band = (freqs > shape_band_hz[0]) & (freqs <= shape_band_hz[1])
+        band_freqs = freqs[in_band]
+        log_bins = math.log(max(int(np.count_nonzero(in_band)), 2))
+    for k in range(0, n_windows, _CHUNK_WINDOWS):
+        seg = view[k : k + _CHUNK_WINDOWS]
+        seg = (seg - seg.mean(axis=1, keepdims=True)) * taper
+        spec = np.fft.rfft(seg, axis=1)
+        power = spec.real**2 + spec.imag**2
+        out[k : k + _CHUNK_WINDOWS] = power @ masks
+        if shape_band_hz:
+            band = power[:, in_band]
+            share = band / np.maximum(band.sum(axis=1, keepdims=True), _EPS)
+            entropy[k : k + _CHUNK_WINDOWS] = -np.sum(share * np.log(share + _EPS), axis=1) / log_bins
+            peak_hz[k : k + _CHUNK_WINDOWS] = band_freqs[np.argmax(band, axis=1)]
+    return out * (2.0 / (width * float(np.sum(taper**2)))), entropy, peak_hz
+
+
 def band_powers(
     x: FloatArray, sample_rate_hz: float, bands_hz: Sequence[tuple[float, float]], config: FogConfig
 ) -> FloatArray:
@@ -317,35 +460,21 @@ def band_powers(
 
     A band is ``low < f ≤ high`` (the shared edge 3 Hz belongs to the locomotor band). Units: x² per window.
     """
-    win, hop = _win_hop(sample_rate_hz, config)
-    n = x.shape[0]
-    if n < win:
-        return np.empty((0, len(bands_hz)))
-    freqs = np.fft.rfftfreq(win, 1.0 / sample_rate_hz)
-    masks = np.stack([(freqs > lo) & (freqs <= hi) for lo, hi in bands_hz], axis=1).astype(np.float64)
-    taper = np.hanning(win)
-    view = np.lib.stride_tricks.sliding_window_view(x, win)[::hop]
-    out = np.empty((view.shape[0], len(bands_hz)))
-    for k in range(0, view.shape[0], _CHUNK_WINDOWS):
-        seg = view[k : k + _CHUNK_WINDOWS]
-        seg = (seg - seg.mean(axis=1, keepdims=True)) * taper
-        spec = np.fft.rfft(seg, axis=1)
-        out[k : k + _CHUNK_WINDOWS] = (spec.real**2 + spec.imag**2) @ masks
-    return out * (2.0 / (win * float(np.sum(taper**2))))
+    return _window_spectra(x, sample_rate_hz, bands_hz, config)[0]
 
 
 # ----------------------------------------------------------------------------------------------- features
 
 
-def _leg_powers(
+def _leg_signals(
     acc_mps2: FloatArray, gyr_radps: FloatArray, sample_rate_hz: float, config: FogConfig
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """(acc band powers, gyro band powers, resampled gyro signal) of one leg sensor; bands: locomotor, freeze."""
-    bands = (config.locomotor_band_hz, config.freeze_band_hz)
+) -> tuple[FloatArray, FloatArray, float]:
+    """(vertical acceleration m/s², angular rate about the main axis rad/s, their rate Hz) of one leg sensor,
+    decimated (:func:`resampled`)."""
     acc, fs = resampled(acc_mps2, sample_rate_hz, config)
     vert = vertical_acceleration_mps2(acc, fs, config.gravity_lowpass_s)
     rate, _ = resampled(principal_rate_radps(gyr_radps), sample_rate_hz, config)
-    return band_powers(vert, fs, bands, config), band_powers(rate, fs, bands, config), rate
+    return vert, rate, fs
 
 
 def _windowed_corr(a: FloatArray, b: FloatArray, sample_rate_hz: float, config: FogConfig) -> FloatArray:
@@ -382,6 +511,10 @@ def fog_features(
     return _features(shanks, sample_rate_hz, config)[0]
 
 
+_MULTI_SCALE_S: Final = (1.0, 2.0, 4.0)
+_SHAPE_BAND_HZ: Final = (0.3, 8.0)
+
+
 def _features(
     shanks: Sequence[tuple[FloatArray, FloatArray]], sample_rate_hz: float, config: FogConfig
 ) -> tuple[FloatArray, list[FloatArray]]:
@@ -389,9 +522,15 @@ def _features(
     if len(shanks) != 2:
         raise ConfigurationError(f"freezing of gait: expected both shanks, got {len(shanks)} sensors")
     _check_rate(sample_rate_hz, config)
-    legs = [_leg_powers(acc, gyr, sample_rate_hz, config) for acc, gyr in shanks]
-    acc_p = np.stack([leg[0] for leg in legs])  # (2, w, 2): leg, window, (loco, freeze)
-    gyr_p = np.stack([leg[1] for leg in legs])
+    bands = (config.locomotor_band_hz, config.freeze_band_hz)
+    legs = [_leg_signals(acc, gyr, sample_rate_hz, config) for acc, gyr in shanks]
+    fs = legs[0][2]
+    rates = [leg[1] for leg in legs]
+    acc_p = np.stack([band_powers(leg[0], fs, bands, config) for leg in legs])  # (2, w, 2): leg, window, band
+    gyr_spectra = [_window_spectra(leg[1], fs, bands, config, shape_band_hz=_SHAPE_BAND_HZ) for leg in legs]
+    gyr_p = np.stack([g[0] for g in gyr_spectra])
+    entropy = np.stack([g[1] for g in gyr_spectra])  # (2, w)
+    peak_hz = np.stack([g[2] for g in gyr_spectra])
     # floors: a still sensor has ~zero power in both bands; its index is then 0, not noise over noise
     fi_acc = _log_ratio(acc_p[..., 1], acc_p[..., 0], 1e-3)
     fi_gyr = _log_ratio(gyr_p[..., 1], gyr_p[..., 0], 1e-4)
@@ -403,7 +542,7 @@ def _features(
     loco_rel = _log_ratio(gyr_p[..., 0], loco_ref, 1e-4)
     tremble_gyr = _log_ratio(gyr_p[..., 1], loco_ref, 1e-4)
     tremble_acc = _log_ratio(acc_p[..., 1], acc_ref, 1e-3)
-    corr = _windowed_corr(legs[0][2], legs[1][2], _decimation(sample_rate_hz, config)[1], config)
+    corr = _windowed_corr(rates[0], rates[1], fs, config)
     base = np.column_stack(
         [
             fi_acc.mean(axis=0),
@@ -423,7 +562,32 @@ def _features(
         ]
     )
     ctx = _moving_mean(base[:, [0, 2, 7, 5]], max(1, round(config.context_s / config.hop_s)))
-    return np.asarray(np.column_stack([base, ctx]), dtype=np.float64), [legs[0][2], legs[1][2]]
+    # against the recording's own moving windows (quiet standing has neither a stride nor a tremor)
+    moving = ~_quiet_windows(rates, fs, config)
+    if np.count_nonzero(moving) < 2:
+        moving = np.ones_like(moving)
+
+    def rel_mean(v: FloatArray) -> FloatArray:
+        return np.asarray((v - np.median(v[:, moving], axis=1, keepdims=True)).mean(axis=0), dtype=np.float64)
+
+    shape = [
+        entropy.mean(axis=0),
+        entropy.min(axis=0),
+        entropy.max(axis=0),
+        rel_mean(entropy),
+        peak_hz.mean(axis=0),
+        peak_hz.min(axis=0),
+        peak_hz.max(axis=0),
+        rel_mean(peak_hz),
+    ]
+    scales = []
+    for width_s in _MULTI_SCALE_S:
+        acc_w = np.stack([_window_spectra(leg[0], fs, bands, config, width_s)[0] for leg in legs])
+        gyr_w = np.stack([_window_spectra(leg[1], fs, bands, config, width_s)[0] for leg in legs])
+        scales.append(rel_mean(_log_ratio(acc_w[..., 1], acc_w[..., 0], 1e-3)))
+        scales.append(rel_mean(_log_ratio(gyr_w[..., 1], gyr_w[..., 0], 1e-4)))
+    features = np.column_stack([base, ctx, *shape, *scales])
+    return np.asarray(features, dtype=np.float64), rates
 
 
 def freeze_index_score(
@@ -500,10 +664,8 @@ def quiet_mask(
     return _quiet(rates, int(shanks[0][1].shape[0]), sample_rate_hz, config)
 
 
-def _quiet(rates: Sequence[FloatArray], n: int, sample_rate_hz: float, config: FogConfig) -> BoolArray:
-    """:func:`quiet_mask` from the shanks' decimated rates, judged at their rate and mapped to the ``n``
-    samples (decimated sample k is sample k·q)."""
-    q, fs = _decimation(sample_rate_hz, config)
+def _quiet_decimated(rates: Sequence[FloatArray], fs: float, config: FogConfig) -> BoolArray:
+    """:func:`quiet_mask` at the shanks' decimated rate ``fs``, from their decimated angular rates."""
     m = int(rates[0].shape[0])
     width = max(1, round(config.still_window_s * fs))
     quiet = np.ones(m, dtype=np.bool_)
@@ -514,7 +676,25 @@ def _quiet(rates: Sequence[FloatArray], n: int, sample_rate_hz: float, config: F
     reach = round(config.still_margin_s * fs)
     counts = np.concatenate(([0], np.cumsum(quiet, dtype=np.int64)))
     idx = np.arange(m)
-    near = (counts[np.minimum(idx + reach + 1, m)] - counts[np.maximum(idx - reach, 0)]) > 0
+    return np.asarray(
+        (counts[np.minimum(idx + reach + 1, m)] - counts[np.maximum(idx - reach, 0)]) > 0, dtype=np.bool_
+    )
+
+
+def _quiet_windows(rates: Sequence[FloatArray], fs: float, config: FogConfig) -> BoolArray:
+    """Whether each analysis window's centre sample is quiet (:func:`quiet_mask`), (n_windows,)."""
+    near = _quiet_decimated(rates, fs, config)
+    win, hop = _win_hop(fs, config)
+    n_windows = (near.shape[0] - win) // hop + 1
+    return np.asarray(near[np.arange(n_windows) * hop + (win - 1) // 2], dtype=np.bool_)
+
+
+def _quiet(rates: Sequence[FloatArray], n: int, sample_rate_hz: float, config: FogConfig) -> BoolArray:
+    """:func:`quiet_mask` from the shanks' decimated rates, judged at their rate and mapped to the ``n``
+    samples (decimated sample k is sample k·q)."""
+    q, fs = _decimation(sample_rate_hz, config)
+    near = _quiet_decimated(rates, fs, config)
+    m = near.shape[0]
     return np.asarray(near[np.minimum((np.arange(n) + q // 2) // q, m - 1)], dtype=np.bool_)
 
 
@@ -566,6 +746,7 @@ __all__ = [
     "Episode",
     "FogConfig",
     "FogModel",
+    "FogTrees",
     "FreezingResult",
     "band_powers",
     "detect_freezing",

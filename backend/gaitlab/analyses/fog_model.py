@@ -14,22 +14,44 @@ from typing import Any
 
 import numpy as np
 
-from gaitcore.fog import FogConfig, FogModel
+from gaitcore.fog import FogConfig, FogModel, FogTrees
 from gaitcore.pipeline import AnalysisConfig
 
 MODEL_FILE = "fog_model.json"
 
 
+def trees_from_list(trees: list[dict[str, Any]]) -> FogTrees:
+    """The file's trees (one object of node arrays each, of any length) padded with leaves to one width."""
+    width = max(len(t["feature"]) for t in trees)
+    out = {k: np.zeros((len(trees), width)) for k in ("feature", "threshold", "left", "right", "value")}
+    out["feature"][:] = -1
+    for i, tree in enumerate(trees):
+        for k, arr in out.items():
+            arr[i, : len(tree[k])] = tree[k]
+    return FogTrees(
+        feature=out["feature"].astype(np.int64),
+        threshold=out["threshold"],
+        left=out["left"].astype(np.int64),
+        right=out["right"].astype(np.int64),
+        value=out["value"],
+    )
+
+
 def model_from_dict(doc: dict[str, Any]) -> tuple[FogModel, FogConfig]:
-    """The model and its windowing from the file's JSON (the core validates the numbers)."""
+    """The model and its windowing from the file's JSON (the core validates the numbers): a logistic model
+    (``mean``, ``scale``, ``coef``) or boosted trees (``trees``)."""
+    names = tuple(str(n) for n in doc["feature_names"])
+    k = len(names)
+    trees = trees_from_list(doc["trees"]) if "trees" in doc else None
     model = FogModel(
         version=str(doc["version"]),
-        feature_names=tuple(str(n) for n in doc["feature_names"]),
-        mean=np.asarray(doc["mean"], dtype=np.float64),
-        scale=np.asarray(doc["scale"], dtype=np.float64),
-        coef=np.asarray(doc["coef"], dtype=np.float64),
+        feature_names=names,
+        mean=np.asarray(doc.get("mean", np.zeros(k)), dtype=np.float64),
+        scale=np.asarray(doc.get("scale", np.ones(k)), dtype=np.float64),
+        coef=np.asarray(doc.get("coef", np.zeros(k)), dtype=np.float64),
         intercept=float(doc["intercept"]),
         threshold=float(doc["threshold"]),
+        trees=trees,
     )
     config = FogConfig(
         window_s=float(doc["window_s"]), hop_s=float(doc["hop_s"]), context_s=float(doc["context_s"])
