@@ -195,22 +195,16 @@ class FogTrees:
 
     def raw(self, features: FloatArray) -> FloatArray:
         """Sum of the trees' outputs for each window, (n_windows,), from ``features`` (n_windows, n_features)."""
-        n_trees, n_nodes = self.feature.shape
-        trees = np.arange(n_trees)[None, :]
-        out = np.empty(features.shape[0])
-        for k in range(0, features.shape[0], _CHUNK_WINDOWS):
-            x = features[k : k + _CHUNK_WINDOWS]
-            rows = np.arange(x.shape[0])[:, None]
-            node = np.zeros((x.shape[0], n_trees), dtype=np.int64)
-            for _ in range(n_nodes):  # a path is at most n_nodes long; it ends sooner
-                f = self.feature[trees, node]
-                inner = f >= 0
-                if not inner.any():
-                    break
-                go_left = x[rows, np.maximum(f, 0)] <= self.threshold[trees, node]
-                child = np.where(go_left, self.left[trees, node], self.right[trees, node])
-                node = np.where(inner, child, node)
-            out[k : k + _CHUNK_WINDOWS] = self.value[trees, node].sum(axis=1)
+        out = np.zeros(features.shape[0])
+        for t in range(self.feature.shape[0]):
+            node = np.zeros(features.shape[0], dtype=np.int64)
+            # children come after their parent, so in index order every window is routed before it is read
+            for j in np.flatnonzero(self.feature[t] >= 0):
+                at = np.flatnonzero(node == j)
+                if at.shape[0]:
+                    left = features[at, self.feature[t, j]] <= self.threshold[t, j]
+                    node[at] = np.where(left, self.left[t, j], self.right[t, j])
+            out += self.value[t, node]
         return out
 
 

@@ -15,9 +15,11 @@ from gaitcore.fog import (
     FEATURE_NAMES,
     FogConfig,
     FogModel,
+    FogTrees,
     band_powers,
     detect_freezing,
     episodes_from_mask,
+    fog_features,
     freeze_index_score,
     window_centres_s,
 )
@@ -158,6 +160,103 @@ def test_bad_inputs_are_refused_with_a_named_reason() -> None:
     slow = {"left_shank": _leg(20.0, None), "right_shank": _leg(20.0, None)}
     with pytest.raises(SignalError, match="sample rate"):
         detect_freezing(slow, 12.0, _fi_only_model())
+
+
+def test_the_gyro_spectrum_features_find_the_stride_and_the_tremor_frequency() -> None:
+    """Walking at 1 stride/s (the angular rate a 1 Hz sine), a 5 Hz tremor over 20–30 s: the dominant frequency
+    of the rate is 1 Hz in walking and 5 Hz in the tremor; a single spectral line has a low entropy."""
+    shanks = [_leg(50.0, (20.0, 30.0)), _leg(50.0, (20.0, 30.0), phase=math.pi)]
+    config = FogConfig()
+    x = fog_features(shanks, RATE_HZ, config)
+    c = window_centres_s(shanks[0][0].shape[0], RATE_HZ, config)
+    peak = x[:, FEATURE_NAMES.index("gyr_peak_hz_mean")]
+    entropy = x[:, FEATURE_NAMES.index("gyr_entropy_mean")]
+    walking = (c > 4.0) & (c < 16.0)
+    tremor = (c > 23.0) & (c < 27.0)
+    # the 4 s windows at 25.6 Hz resolve 0.25 Hz
+    assert np.all(np.abs(peak[walking] - 1.0) <= 0.25)
+    assert np.all(np.abs(peak[tremor] - 5.0) <= 0.25)
+    assert np.all(entropy[walking] < 0.5)
+    # against the recording's own walking, the tremor's freeze index is up at every scale
+    for name in ("log_fi_acc_1s_rel_mean", "log_fi_gyr_2s_rel_mean", "log_fi_gyr_4s_rel_mean"):
+        rel = x[:, FEATURE_NAMES.index(name)]
+        assert np.min(rel[tremor]) > np.max(rel[walking]) + 2.0, name
+
+
+def _stump_trees() -> FogTrees:
+    """Two trees: feature 0 ≤ 1 → −2 else +3; feature 1 ≤ 0 → (feature 2 ≤ 5 → 0.5 else 1.5) else −1."""
+    return FogTrees(
+        feature=np.array([[0, -1, -1, -1, -1], [1, 2, -1, -1, -1]]),
+        threshold=np.array([[1.0, 0, 0, 0, 0], [0.0, 5.0, 0, 0, 0]]),
+        left=np.array([[1, 0, 0, 0, 0], [1, 3, 0, 0, 0]]),
+        right=np.array([[2, 0, 0, 0, 0], [2, 4, 0, 0, 0]]),
+        value=np.array([[0, -2.0, 3.0, 0, 0], [0, 0, -1.0, 0.5, 1.5]]),
+    )
+
+
+def test_trees_follow_their_splits_and_add_to_the_logistic_part() -> None:
+    trees = _stump_trees()
+    k = len(FEATURE_NAMES)
+    x = np.zeros((4, k))
+    x[:, 0] = [0.5, 1.0, 1.5, 2.0]  # 1.0 is on the threshold: it goes left
+    x[:, 1] = [-1.0, 0.0, 0.5, -1.0]
+    x[:, 2] = [5.0, 9.0, 0.0, 6.0]
+    expected = np.array([-2.0 + 0.5, -2.0 + 1.5, 3.0 - 1.0, 3.0 + 1.5])
+    np.testing.assert_allclose(trees.raw(x), expected, atol=1e-12)
+    coef = np.zeros(k)
+    coef[3] = 2.0
+    x[:, 3] = 0.25
+    model = FogModel("t", FEATURE_NAMES, np.zeros(k), np.ones(k), coef, -0.5, 0.5, trees)
+    z = expected + 2.0 * 0.25 - 0.5
+    np.testing.assert_allclose(model.probability(x), 1.0 / (1.0 + np.exp(-z)), atol=1e-12)
+
+
+def test_malformed_trees_are_refused() -> None:
+    good = _stump_trees()
+    backwards = good.left.copy()
+    backwards[1, 1] = 0  # a child before its parent: a cycle
+    with pytest.raises(ConfigurationError, match="child"):
+        FogTrees(good.feature, good.threshold, backwards, good.right, good.value)
+    with pytest.raises(ConfigurationError, match="shape"):
+        FogTrees(good.feature[:, :3], good.threshold, good.left, good.right, good.value)
+    k = len(FEATURE_NAMES)
+    far = good.feature.copy()
+    far[0, 0] = k  # a feature the model does not have
+    trees = FogTrees(far, good.threshold, good.left, good.right, good.value)
+    with pytest.raises(ConfigurationError, match="feature"):
+        FogModel("t", FEATURE_NAMES, np.zeros(k), np.ones(k), np.zeros(k), 0.0, 0.5, trees)
+
+
+def test_the_model_file_format_carries_trees() -> None:
+    from gaitlab.analyses.fog_model import load_fog_model, model_from_dict
+
+    trees = _stump_trees()
+    doc = {
+        "version": "t1",
+        "feature_names": list(FEATURE_NAMES),
+        "intercept": 0.25,
+        "threshold": 0.5,
+        "window_s": 4.0,
+        "hop_s": 0.5,
+        "context_s": 4.0,
+        # ragged: the first tree stored with its three nodes only
+        "trees": [
+            {
+                k: getattr(trees, k)[0][:3].tolist()
+                for k in ("feature", "threshold", "left", "right", "value")
+            },
+            {k: getattr(trees, k)[1].tolist() for k in ("feature", "threshold", "left", "right", "value")},
+        ],
+    }
+    model, _ = model_from_dict(doc)
+    x = np.zeros((2, len(FEATURE_NAMES)))
+    x[:, 0] = [0.0, 2.0]
+    x[:, 1] = [1.0, 1.0]
+    z = np.array([-2.0 - 1.0, 3.0 - 1.0]) + 0.25
+    np.testing.assert_allclose(model.probability(x), 1.0 / (1.0 + np.exp(-z)), atol=1e-12)
+    shipped, _ = load_fog_model()
+    assert shipped.trees is not None
+    assert shipped.version.startswith("fog-hgb1-")
 
 
 # ------------------------------------------------------------------------------------ in the pipeline

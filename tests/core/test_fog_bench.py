@@ -61,22 +61,21 @@ def test_model_beats_the_freeze_index_baseline(bench: dict[str, Any]) -> None:
     )
 
 
-@pytest.mark.xfail(strict=True, reason="measured leave-one-patient-out: ROC AUC 0.861 (target 0.90)")
 def test_window_roc_auc_target(lopo: dict[str, Any]) -> None:
     assert lopo["roc_auc"] >= 0.90
 
 
-@pytest.mark.xfail(strict=True, reason="measured: worst trial 78.6 pp off (pt6 visit 6; mean 23.6 pp)")
+@pytest.mark.xfail(strict=True, reason="measured: worst trial 28.3 pp off (pt5 visit 27.1; mean 4.6 pp)")
 def test_percent_time_frozen_within_5_pp_on_every_trial(lopo: dict[str, Any]) -> None:
     assert lopo["pct_time_max_abs_error_pp"] <= 5.0
 
 
-@pytest.mark.xfail(strict=True, reason="measured: ICC(2,1) 0.19 (target 0.9)")
+@pytest.mark.xfail(strict=True, reason="measured: ICC(2,1) 0.84 (target 0.9)")
 def test_percent_time_frozen_icc_target(lopo: dict[str, Any]) -> None:
     assert lopo["pct_time_icc"]["ICC(2,1)"] >= 0.9
 
 
-@pytest.mark.xfail(strict=True, reason="measured: episode sensitivity 72 % (target 90 %)")
+@pytest.mark.xfail(strict=True, reason="measured: episode sensitivity 61 % (target 90 %)")
 def test_episode_sensitivity_target(lopo: dict[str, Any]) -> None:
     assert lopo["episode_sensitivity"] >= 0.90
 
@@ -88,7 +87,20 @@ def test_false_episodes_at_most_one_per_5_minutes_without_freezing(lopo: dict[st
 
 
 def test_the_detector_holds_at_least_todays_leave_one_patient_out_figures(lopo: dict[str, Any]) -> None:
-    """Floors a little under the figures measured on 2026-12-24 (AUC 0.861, episode sensitivity 72 %), so a
-    regression fails here while the strict xfails above wait for the targets."""
-    assert lopo["roc_auc"] >= 0.84
-    assert lopo["episode_sensitivity"] >= 0.65
+    """Floors a little under the figures measured on 2026-12-24 with model fog-hgb1 (AUC 0.908, average
+    precision 0.37, episode sensitivity 61 % / precision 67 %, % time mean error 4.6 pp and ICC(2,1) 0.84), so
+    a regression fails here while the strict xfails above wait for the targets."""
+    assert lopo["roc_auc"] >= 0.89
+    assert lopo["average_precision"] >= 0.33
+    assert lopo["episode_sensitivity"] >= 0.55
+    assert lopo["episode_precision"] >= 0.6
+    assert lopo["pct_time_mean_abs_error_pp"] <= 6.0
+    assert lopo["pct_time_icc"]["ICC(2,1)"] >= 0.8
+
+
+def test_every_trial_without_freezing_is_reported_without_it(lopo: dict[str, Any]) -> None:
+    """The held-out trials with no labelled freezing: at most 6 % of any of them reported frozen (today one
+    2.2 s false episode in pt5 visit 6 trial 3: 4.5 %; the others 0)."""
+    clean = [t for t in lopo["trials"] if t["labelled_episodes"] == 0]
+    assert len(clean) == 7
+    assert max(t["detected_pct"] for t in clean) <= 6.0
