@@ -4,12 +4,19 @@
     .venv/bin/python bench/train_fog.py     # all three pd-fog-apdm patients → the shipped model file
     .venv/bin/python bench/train_fog.py --out /tmp/model.json
 
-The model: scikit-learn's ``HistGradientBoostingClassifier`` (150 trees of depth ≤ 3, learning rate 0.05, ≥ 40
-windows a leaf, L2 1.0, classes balanced by sample weights, no early stopping, fixed ``random_state``) on the
-window features of :func:`gaitcore.fog.fog_features`, the label of each window its centre sample's
-``freeze_label``. Its trees are exported into the model file and evaluated with numpy
-(:class:`gaitcore.fog.FogTrees`; the export is checked against scikit-learn's own probabilities here), so the
-analysis imports no machine-learning library.
+The model: scikit-learn's ``LogisticRegression`` (L2, C = 0.01, classes balanced) on the first 17 features of
+:func:`gaitcore.fog.fog_features` (the previous, logistic-only model's) and ``HistGradientBoostingClassifier``
+(150 trees of depth ≤ 3, learning rate 0.05, ≥ 40 windows a leaf, L2 1.0, classes balanced by sample weights,
+no early stopping) on all of them, their log-odds averaged with equal weights; fixed ``random_state``. The
+label of each window is its centre sample's ``freeze_label``. The trees are exported into the model file and
+evaluated with numpy (:class:`gaitcore.fog.FogTrees`; the export is checked against scikit-learn's own
+probabilities here), so the analysis imports no machine-learning library. Why both: the trees read the
+spectral-shape and multi-scale features the linear model could not use (held out, trees on all features
+0.919 AUC against the logistic model's 0.846 on the same features), and the logistic half extrapolates where
+trees cannot — a steady trembling lies outside every labelled window's feature range, and trees alone called
+its middle walking. Six simulated walks without freezing (``fog_data.simulated_walks``) join every training
+set as windows labelled 0: the patients alone taught the model that the first steps after standing look like
+freezing in the simulator's clean walking.
 
 The probability threshold is fixed, 0.5, not fitted: with the classes balanced by weight it is where a window
 is as likely frozen as not. (Choosing it by leave-one-patient-out inside the training patients was tried: with

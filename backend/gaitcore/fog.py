@@ -10,11 +10,13 @@ Two scores, computed on overlapping windows (``FogConfig.window_s`` every ``hop_
 - the published baseline, the *freeze index* of Moore et al. 2008 (J Neurosci Methods 167:340): power of the
   vertical acceleration in the freeze band (3–8 Hz) over the locomotor band (0.5–3 Hz), here the mean of the
   two shanks' log indices (:func:`freeze_index_score`);
-- a logistic model (:class:`FogModel`, trained by ``bench/train_fog.py``) on features of both shanks
+- a trained model (:class:`FogModel`, trained by ``bench/train_fog.py``) on features of both shanks
   (:data:`FEATURE_NAMES`): each shank's freeze index, gyroscope energy and trembling (freeze-band) power,
   locomotor power against the recording's own walking (the loss of stepping), the legs' agreement, each over
-  the window and over a wider context. It is evaluated here with numpy (a dot product and a logistic), so the
-  analysis imports no machine-learning library.
+  the window and over a wider context; the spectral entropy and dominant frequency of the angular rate; the
+  freeze index over 1, 2 and 4 s against the recording's own moving windows. The model is a logistic part
+  plus boosted trees (:class:`FogTrees`) in log-odds, evaluated here with numpy, so the analysis imports no
+  machine-learning library.
 
 Both shanks are decimated to ≥ 25 Hz first (:func:`resampled`). Window scores are interpolated to the
 samples (:func:`window_to_samples`); quiet standing and the margin beside it are never freezing

@@ -50,9 +50,9 @@ StepFlag = Literal[
   overall means and the foot's strides, not in the per-side step means (:data:`SPLIT_FLAGS`); the geometry
   configurations, which read both legs at one instant, exclude it;
 * ``freezing`` — the step lies in a freezing-of-gait episode (:mod:`gaitcore.fog`). Informational until the
-  detector holds on patients it was not trained on (leave-one-patient-out today: AUC 0.86, % time frozen
-  ICC 0.19, one held-out patient called 70–80 % frozen against 5–12 %): excluding its steps would move the
-  step-length means by an unvalidated amount.
+  detector holds on patients it was not trained on (leave-one-patient-out today, ``bench/README.md``:
+  episode sensitivity 61 %, % time frozen ICC 0.84, up to 28 points off on a trial): excluding its steps
+  would move the step-length means by an unvalidated amount.
 """
 
 STEP_FLAGS: Final[tuple[StepFlag, ...]] = get_args(StepFlag)
