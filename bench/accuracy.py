@@ -147,6 +147,10 @@ class Tally:
     backward_true_m: list[float] = field(default_factory=list)
     backward_steps: int = 0
     backward_flagged: int = 0
+    backward_tilt_sq: dict[str, list[float]] = field(default_factory=lambda: defaultdict(list))
+    """Tilt error² of the measured segments while walking backward (straight, not standing), every
+    configuration, by segment kind"""
+    backward_tilt_max: dict[str, float] = field(default_factory=lambda: defaultdict(float))
 
 
 def new_tally() -> Tally:
@@ -186,6 +190,16 @@ def score(rec: SimulatedRecording, analysis: SessionAnalysis, tally: Tally, *, t
             tally.tilt_sq[kind].extend((err[straight] ** 2).tolist())
             tally.tilt_max[kind] = max(tally.tilt_max[kind], float(np.abs(err[straight]).max(initial=0.0)))
             tally.tilt_turn_sq[kind].extend((err[rec.turning] ** 2).tolist())
+    if rec.scenario.gait().backward:
+        for loc, seg in analysis.segments.items():
+            if seg.predicted:
+                continue
+            err = _wrap_deg(seg.tilt_rad - rec.tilt_rad[loc])[straight]
+            kind = loc.split("_")[1]
+            tally.backward_tilt_sq[kind].extend((err**2).tolist())
+            tally.backward_tilt_max[kind] = max(
+                tally.backward_tilt_max[kind], float(np.abs(err).max(initial=0.0))
+            )
     hs_kind = tally.hs_by_kind.setdefault(rec.scenario.kind, [0, 0, 0, 0, 0])
     hs_rate = tally.hs_by_rate.setdefault(f"{rec.sample_rate_hz:g} Hz", [0, 0, 0, 0, 0])
     hs_kind[0] += 1
@@ -418,6 +432,10 @@ def summarise(t: Tally) -> dict[str, Any]:
         "mae_pct": float(np.mean(np.abs(bw) / bw_true) * 100) if bw.size else math.nan,
         "bias_m": float(np.mean(bw)) if bw.size else math.nan,
     }
+    for kind in ("shank", "thigh"):
+        sq = t.backward_tilt_sq.get(kind)
+        out["backward"][f"{kind}_rmse_deg"] = math.sqrt(float(np.mean(sq))) if sq else math.nan
+        out["backward"][f"{kind}_max_deg"] = t.backward_tilt_max.get(kind, math.nan) if sq else math.nan
     return out
 
 
@@ -631,18 +649,24 @@ def print_backward(results: dict[str, dict[str, Any]]) -> None:
     """Backward walking's steps (not in the targets' straight-walking means): their lengths and flags."""
     print(
         "\nBackward walking (steps whose heel prints go back > 10 cm; lengths are reported positive with the "
-        "'backward' flag; scored: in the means, i.e. unflagged or only informational flags)"
+        "'backward' flag; scored: in the means, i.e. unflagged or only informational flags; θ: the measured "
+        "segments of the backward sessions, straight walking, every configuration)"
     )
     print(
-        "| method | sensors | backward steps | flagged backward | scored | MAE (cm) | MAE (%) | mean error (cm) |"
+        "| method | sensors | backward steps | flagged backward | scored | MAE (cm) | MAE (%) | mean error (cm) "
+        "| θ shank RMSE / max (deg) | θ thigh RMSE / max (deg) |"
     )
-    print("|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for key, r in results.items():
         method, config = key.split("/")
         b = r["backward"]
+        tilt = " | ".join(
+            f"{_f(b.get(f'{kind}_rmse_deg', math.nan), '.2f')} / {_f(b.get(f'{kind}_max_deg', math.nan), '.1f')}"
+            for kind in ("shank", "thigh")
+        )
         print(
             f"| {method} | {config} | {b['steps']} | {b['flagged']} | {b['scored']} | "
-            f"{_f(b['mae_m'] * 100, '.1f')} | {_f(b['mae_pct'], '.1f')} | {_f(b['bias_m'] * 100, '+.1f')} |"
+            f"{_f(b['mae_m'] * 100, '.1f')} | {_f(b['mae_pct'], '.1f')} | {_f(b['bias_m'] * 100, '+.1f')} | {tilt} |"
         )
 
 

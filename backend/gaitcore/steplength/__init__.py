@@ -47,6 +47,7 @@ from __future__ import annotations
 from gaitcore.steplength.foot import (
     FootModel,
     ankle_height_above_floor_m,
+    backward_heel_correction_m,
     heel_correction_m,
     heel_forward_of_ankle_m,
     trailing_pitch_from_height_rad,
@@ -112,6 +113,7 @@ __all__ = [
     "ankle_height_difference_m",
     "ankle_strides_m",
     "ankle_to_ankle_m",
+    "backward_heel_correction_m",
     "backward_like",
     "fit_ankle_lever_m",
     "flag_steps",

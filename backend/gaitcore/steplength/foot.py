@@ -51,6 +51,22 @@ class FootModel:
         ``"print"`` (default): the heel *print* (where the heel stood on the floor, as a walkway sees it; a
         foot on its ball left its heel print one heel-to-MTP length behind the MTP joints).
         ``"heel"``: the heel's instantaneous position (``ankle + R(β)·(−d, −h)``) even when lifted.
+    toe_contact_ankle_angle_rad : float
+        Walking backward (:func:`backward_heel_correction_m`): nominal ankle angle of the *striking* foot at
+        its initial contact, which lands toes first behind the body. Backward walking's joint angles are
+        close to forward walking's played backward (Lee et al. 2013, Gait & Posture 38:674), so this is the
+        forward toe-off's plantarflexion, ≈ 15° (an assumption from that; no backward-walking value is used).
+        Default −0.26 rad. With ``trail_pitch="height"`` only the prior of the height inversion.
+    toe_contact_pitch_std_rad : float
+        Walking backward, ``trail_pitch="height"``: how far that nominal pitch is trusted (σ_β of
+        :func:`trailing_pitch_rad` for the striking foot). Wider than ``trail_pitch_std_rad`` because the
+        nominal angle is an analogy, not a measured value: the ankle height then fixes the pitch except where
+        the foot nears upright over its ball. Default 30° (an assumption; its effect: ``docs/observer.md``).
+    ahead_ankle_angle_rad : float
+        Walking backward: nominal ankle angle of the other foot, ahead of the body, at the striking foot's
+        contact. Time-reversed, that instant is the forward gait's opposite toe-off, the end of loading
+        response, where the foot is flat with the ankle ≈ 5° plantarflexed (Perry & Burnfield 2010); the
+        foot is on the floor, so its pitch ``θ_s + angle`` is taken no lower than 0 (flat). Default −0.1 rad.
     """
 
     lead_ankle_angle_rad: float = 0.1
@@ -59,9 +75,17 @@ class FootModel:
     trail_height_std_m: float = 0.01
     trail_pitch_std_rad: float = math.radians(15.0)
     reference: Literal["print", "heel"] = "print"
+    toe_contact_ankle_angle_rad: float = -0.26
+    toe_contact_pitch_std_rad: float = math.radians(30.0)
+    ahead_ankle_angle_rad: float = -0.1
 
     def __post_init__(self) -> None:
-        for name in ("lead_ankle_angle_rad", "trail_ankle_angle_rad"):
+        for name in (
+            "lead_ankle_angle_rad",
+            "trail_ankle_angle_rad",
+            "toe_contact_ankle_angle_rad",
+            "ahead_ankle_angle_rad",
+        ):
             value = float(getattr(self, name))
             if not (math.isfinite(value) and abs(value) <= math.radians(45.0)):
                 raise ConfigurationError(f"FootModel.{name}: expected |angle| <= 45°, got {value!r} rad")
@@ -69,10 +93,10 @@ class FootModel:
             raise ConfigurationError(
                 f"FootModel.trail_height_std_m: expected a finite value >= 0, got {self.trail_height_std_m!r}"
             )
-        if not (math.isfinite(self.trail_pitch_std_rad) and self.trail_pitch_std_rad > 0.0):
-            raise ConfigurationError(
-                f"FootModel.trail_pitch_std_rad: expected a finite value > 0, got {self.trail_pitch_std_rad!r}"
-            )
+        for name in ("trail_pitch_std_rad", "toe_contact_pitch_std_rad"):
+            std = float(getattr(self, name))
+            if not (math.isfinite(std) and std > 0.0):
+                raise ConfigurationError(f"FootModel.{name}: expected a finite value > 0, got {std!r}")
         if self.reference not in ("print", "heel"):
             raise ConfigurationError(
                 f"FootModel.reference: expected 'print' or 'heel', got {self.reference!r}"
@@ -260,3 +284,59 @@ def heel_correction_m(
     lead = heel_forward_of_ankle_m(beta_lead, lengths, foot.reference)
     trail = heel_forward_of_ankle_m(beta_trail, lengths, foot.reference)
     return np.asarray(lead - trail, dtype=np.float64)
+
+
+def backward_heel_correction_m(
+    theta_shank_strike_rad: ArrayLike,
+    theta_shank_ahead_rad: ArrayLike,
+    lengths: SegmentLengths,
+    foot: FootModel | None = None,
+    *,
+    ankle_height_difference_m: ArrayLike | None = None,
+) -> FloatArray:
+    """Heel-to-heel minus ankle-to-ankle distance at the initial contact of a *backward* step.
+
+    The roles of the feet are those of forward walking mirrored: the striking foot lands toes first behind
+    the body, on its ball (pitch ≤ 0), and will leave its heel print one heel-to-MTP length behind its MTP
+    joints; the other foot, ahead, stands on its heel or flat (pitch ``max(0, θ_s,ahead +
+    ahead_ankle_angle_rad)``) with its heel print under the heel. The foot on its ball is the one whose
+    ankle height pins its pitch down (``dy/dβ ≈ −a``, against ``d`` on the heel), so — as for the trailing
+    foot of a forward step — its pitch is the one solved from the leg geometry's ankle height difference
+    (``trail_pitch="height"``): its ankle stands ``height(β_ahead) + Δy`` above the floor, weighed against
+    the nominal ``θ_s,strike + toe_contact_ankle_angle_rad`` (σ ``toe_contact_pitch_std_rad``;
+    :func:`trailing_pitch_rad`). The correction
+    is the difference of the heel-print offsets (:func:`heel_forward_of_ankle_m`), striking foot minus the
+    other, in the facing direction (as :func:`heel_correction_m`, with the striking leg as the lead).
+
+    Parameters
+    ----------
+    theta_shank_strike_rad, theta_shank_ahead_rad : array_like
+        Shank tilts of the striking foot's leg and of the other leg at the contact, rad.
+    lengths : SegmentLengths
+    foot : FootModel, optional
+    ankle_height_difference_m : array_like, optional
+        Striking ankle height minus the other ankle's (:func:`ankle_height_difference_m` with the striking
+        leg as the lead), m.
+
+    Returns
+    -------
+    float64 array (broadcast shape), m (usually negative: the striking foot's print lies further behind its
+    ankle than the flat foot's)
+    """
+    foot = FootModel() if foot is None else foot
+    beta_ahead = np.maximum(
+        np.asarray(theta_shank_ahead_rad, dtype=np.float64) + foot.ahead_ankle_angle_rad, 0.0
+    )
+    beta_strike = np.asarray(theta_shank_strike_rad, dtype=np.float64) + foot.toe_contact_ankle_angle_rad
+    if foot.trail_pitch == "height" and ankle_height_difference_m is not None:
+        dy = np.asarray(ankle_height_difference_m, dtype=np.float64)
+        beta_strike = trailing_pitch_rad(
+            ankle_height_above_floor_m(beta_ahead, lengths) + dy,
+            beta_strike,
+            lengths,
+            foot.trail_height_std_m,
+            foot.toe_contact_pitch_std_rad,
+        )
+    strike = heel_forward_of_ankle_m(beta_strike, lengths, foot.reference)
+    ahead = heel_forward_of_ankle_m(beta_ahead, lengths, foot.reference)
+    return np.asarray(strike - ahead, dtype=np.float64)

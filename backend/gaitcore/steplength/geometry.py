@@ -10,7 +10,7 @@ from numpy.typing import ArrayLike
 from gaitcore.anthropometry import SegmentLengths
 from gaitcore.conventions import SIDES, Location, Side, location, other_side
 from gaitcore.errors import ConfigurationError, SignalError
-from gaitcore.steplength.foot import FootModel, heel_correction_m
+from gaitcore.steplength.foot import FootModel, backward_heel_correction_m, heel_correction_m
 from gaitcore.steplength.pelvis import hip_lead_m
 from gaitcore.steplength.table import StepLength, step_windows
 from gaitcore.types import FloatArray
@@ -193,7 +193,14 @@ def geometry_step_lengths(
             a = a + hip_lead_m(psi[k], lengths.hip_width_m, lead)
         dy = ankle_height_difference_m(s_l, t_l, s_t, t_t, lengths, lead) + (hip[lead] - hip[trail])
         ankle[sel] = a
-        heel[sel] = a + heel_correction_m(s_l, s_t, lengths, foot, ankle_height_difference_m=dy)
+        # a backward step's feet swap roles: the striking foot lands on its ball behind, the other is ahead
+        back = np.array([bw.get((lead, int(i)), False) for i in k], dtype=np.bool_)
+        corr = heel_correction_m(s_l, s_t, lengths, foot, ankle_height_difference_m=dy)
+        if back.any():
+            corr = np.where(
+                back, backward_heel_correction_m(s_l, s_t, lengths, foot, ankle_height_difference_m=dy), corr
+            )
+        heel[sel] = a + corr
     out: list[StepLength] = []
     for step, a_m, h_m in zip(steps, ankle.tolist(), heel.tolist(), strict=True):
         if bw.get((step.side, step.heel_strike_idx), False):
