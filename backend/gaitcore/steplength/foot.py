@@ -55,8 +55,9 @@ class FootModel:
         Walking backward (:func:`backward_heel_correction_m`): nominal ankle angle of the *striking* foot at
         its initial contact, which lands toes first behind the body. Backward walking's joint angles are
         close to forward walking's played backward (Lee et al. 2013, Gait & Posture 38:674), so this is the
-        forward toe-off's plantarflexion, ≈ 15° (an assumption from that; no backward-walking value is used).
-        Default −0.26 rad. With ``trail_pitch="height"`` only the prior of the height inversion.
+        forward toe-off's plantarflexion, ≈ 15–20° (an assumption from that analogy; no measured
+        backward-walking value is used). Default −0.26 rad. With ``trail_pitch="height"`` only the prior of
+        the height inversion.
     toe_contact_pitch_std_rad : float
         Walking backward, ``trail_pitch="height"``: how far that nominal pitch is trusted (σ_β of
         :func:`trailing_pitch_rad` for the striking foot). Wider than ``trail_pitch_std_rad`` because the
@@ -65,7 +66,7 @@ class FootModel:
     ahead_ankle_angle_rad : float
         Walking backward: nominal ankle angle of the other foot, ahead of the body, at the striking foot's
         contact. Time-reversed, that instant is the forward gait's opposite toe-off, the end of loading
-        response, where the foot is flat with the ankle ≈ 5° plantarflexed (Perry & Burnfield 2010); the
+        response, where the foot is flat with the ankle ≈ 5–10° plantarflexed (Perry & Burnfield 2010); the
         foot is on the floor, so its pitch ``θ_s + angle`` is taken no lower than 0 (flat). Default −0.1 rad.
     """
 
