@@ -812,6 +812,64 @@ def mean_knee_flexion_rad(
     )
 
 
+SHANK_MIRROR_MIN_DEG = 5.0
+"""Mean walking tilt both shanks must exceed (distal end forward) for :func:`resolve_shank_pair_sign` to
+flip them, deg."""
+
+
+def resolve_shank_pair_sign(
+    cal_left: SensorCalibration,
+    cal_right: SensorCalibration,
+    acc_left_mps2: FloatArray,
+    acc_right_mps2: FloatArray,
+    walking: BoolArray,
+    sample_rate_hz: float,
+) -> tuple[SensorCalibration, SensorCalibration, bool]:
+    """Fix the forward/backward sign of two shank sensors without thighs from their mean walking tilt.
+
+    The swing-asymmetry sign (:func:`calibrate_sensor`) assumes forward walking, and walking backward
+    mirrors it; without a thigh there is no knee to correct it (:func:`resolve_leg_sign`). The shank leans
+    back on average over a stride (``MEAN_GAIT_TILT_DEG``), and backward walking's angles are close to
+    forward walking's played backward (docs/observer.md, "Walking backward"), so it leans back walking
+    backward too: mirrored frames (φ negated) show it leaning *forward*. When both shanks' mean tilt while
+    walking (from the mean specific force, :func:`mean_knee_flexion_rad`'s argument) exceeds
+    ``SHANK_MIRROR_MIN_DEG``, both are rotated by 180° about y (:func:`mirror_about_y`). Needs a standing
+    period for both (without one the frame is built to read ``MEAN_GAIT_TILT_DEG`` on average, and the
+    tilt tells nothing) and ``MIN_WALKING_S`` of walking; otherwise nothing is changed.
+
+    Parameters
+    ----------
+    cal_left, cal_right : SensorCalibration
+        The two shank sensors' calibrations.
+    acc_left_mps2, acc_right_mps2 : (n, 3) float64
+        Their specific forces in the sensors' own axes on a common time base, m/s².
+    walking : (n,) bool
+        Samples where both walk (``detect_walking`` of each gyro, and-ed).
+    sample_rate_hz : float
+
+    Returns
+    -------
+    cal_left, cal_right : SensorCalibration
+        Unchanged, or both flipped (with a warning added).
+    flipped : bool
+    """
+    if not (cal_left.has_standing and cal_right.has_standing):
+        return cal_left, cal_right, False
+    if walking.sum() < MIN_WALKING_S * sample_rate_hz:
+        return cal_left, cal_right, False
+    tilt = [
+        _mean_tilt_rad(c, a, walking) for c, a in ((cal_left, acc_left_mps2), (cal_right, acc_right_mps2))
+    ]
+    if not min(tilt) > np.radians(SHANK_MIRROR_MIN_DEG):
+        return cal_left, cal_right, False
+    note = (
+        f"forward/backward sign set from the shanks' mean walking tilt ({np.degrees(tilt[0]):+.0f}° / "
+        f"{np.degrees(tilt[1]):+.0f}° with the swing-asymmetry sign: a shank leans back on average; walking "
+        "backward?)"
+    )
+    return mirror_about_y(cal_left, note), mirror_about_y(cal_right, note), True
+
+
 def resolve_leg_sign(
     cal_shank: SensorCalibration,
     cal_thigh: SensorCalibration,

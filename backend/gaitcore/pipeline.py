@@ -35,6 +35,7 @@ from gaitcore.calibration import (
     calibrate_sensor_with_masks,
     mirror_about_y,
     resolve_leg_sign,
+    resolve_shank_pair_sign,
     to_segment_signals,
 )
 from gaitcore.conventions import SIDES, Location, Side, location, other_side
@@ -404,6 +405,26 @@ def analyze_session(
             f"forward/backward sign taken from the {flipped_legs[0]} leg's knee constraint (walking backward?)",
         )
 
+    # Shanks only (no knee to check): their mean walking tilt tells a backward walk's mirrored frames.
+    shanks = [location(s, "shank") for s in SIDES]
+    shanks_mirrored = False
+    m_l, m_r = (masks.get(loc) for loc in shanks)
+    if (
+        n_sensors == 2
+        and all(loc in calibrations and sensors[loc].calibration is None for loc in shanks)
+        and m_l is not None
+        and m_r is not None
+    ):
+        cal_l, cal_r, shanks_mirrored = resolve_shank_pair_sign(
+            calibrations[shanks[0]],
+            calibrations[shanks[1]],
+            sensors[shanks[0]].acc_mps2,
+            sensors[shanks[1]].acc_mps2,
+            m_l.moving & m_r.moving,
+            sample_rate_hz,
+        )
+        calibrations[shanks[0]], calibrations[shanks[1]] = cal_l, cal_r
+
     def _signals(loc: Location) -> SegmentSignals:
         raw = sensors[loc]
         m = masks[loc]
@@ -528,6 +549,16 @@ def analyze_session(
         )
     else:
         steps = integrated()
+        if shanks_mirrored:
+            # frames turned round to the facing direction: a backward step's displacement is negative; it is
+            # reported positive along the direction of progression and flagged, as the geometry does
+            back = {(s, int(i)) for s in SIDES for i in heel_strikes[s][backward[s]]}
+            steps = tuple(
+                st.with_lengths(-st.length_m, flags=("backward",))
+                if (st.side, st.heel_strike_idx) in back
+                else st
+                for st in steps
+            )
 
     converged = time_s - time_s[0] >= config.convergence_s
     clipped = np.zeros(n, dtype=np.bool_)

@@ -178,3 +178,48 @@ def test_backward_walk_from_raw_signals(backward_walk: SimulatedRecording, senso
         err = np.degrees(seg.tilt_rad - rec.tilt_rad[loc])[walking]
         assert float(np.sqrt(np.mean(err**2))) < 1.5, loc
         assert float(np.max(np.abs(err))) < 4.0, loc
+
+
+def test_two_shanks_walking_backward_are_turned_round(backward_walk: SimulatedRecording) -> None:
+    """Shanks without thighs: no knee to check the sign, the mean walking tilt does (the shank leans back
+    on average in either direction; mirrored, it read +8–9° and θ came out negated, 36° RMSE)."""
+    rec = backward_walk
+    inputs = {
+        loc: SensorInput(s.acc_mps2, s.gyr_radps, s.clipped)
+        for loc, s in rec.sensors.items()
+        if "shank" in loc
+    }
+    analysis = analyze_session(
+        rec.time_s, rec.sample_rate_hz, inputs, _lengths(rec, mtp_short_m=0.02), AnalysisConfig(sensors=2)
+    )
+    assert any("mean walking tilt" in w for w in analysis.warnings)
+    walking = ~rec.standing & ~rec.turning
+    for loc in ("left_shank", "right_shank"):
+        err = np.degrees(analysis.segments[loc].tilt_rad - rec.tilt_rad[loc])[walking]
+        assert float(np.sqrt(np.mean(err**2))) < 4.0, loc
+    prints = _prints(rec)
+    rel = []
+    for i in np.flatnonzero(_scored(rec)):
+        j = int(np.argmin([abs(s.heel_strike_s - rec.steps.heel_strike_s[i]) for s in analysis.steps]))
+        st = analysis.steps[j]
+        assert "backward" in st.flags
+        rel.append(abs(st.length_m - abs(prints[i])) / abs(prints[i]))
+    assert len(rel) >= 8
+    assert 100.0 * float(np.mean(rel)) <= 4.0  # the issue's 2-sensor target
+
+
+def test_two_shanks_walking_forward_keep_their_sign() -> None:
+    rec = simulate(GaitScenario(name="pd", kind="pd", walk_distance_m=4.0), seed=5)
+    inputs = {
+        loc: SensorInput(s.acc_mps2, s.gyr_radps, s.clipped)
+        for loc, s in rec.sensors.items()
+        if "shank" in loc
+    }
+    analysis = analyze_session(
+        rec.time_s, rec.sample_rate_hz, inputs, _lengths(rec), AnalysisConfig(sensors=2)
+    )
+    assert not any("mean walking tilt" in w for w in analysis.warnings)
+    assert not any("backward" in st.flags for st in analysis.steps)
+    walking = ~rec.standing & ~rec.turning
+    err = np.degrees(analysis.segments["left_shank"].tilt_rad - rec.tilt_rad["left_shank"])[walking]
+    assert float(np.sqrt(np.mean(err**2))) < 6.0
