@@ -898,9 +898,9 @@ def resolve_leg_sign(
     is odd under mirroring too, but backward walking's knee curve is nearly symmetric about its mean, so its
     skewness does not tell the sign reliably.
 
-    With shanks only (the 2-sensor configuration) there is no such constraint: a session walked purely
-    backward is ambiguous (it looks like forward walking with mirrored sensors) and keeps the
-    swing-asymmetry sign, i.e. comes out mirrored.
+    With shanks only (the 2-sensor configuration) there is no such constraint: the swing asymmetry of a
+    session walked purely backward looks like forward walking with mirrored sensors;
+    :func:`resolve_shank_pair_sign` tells them apart by the shanks' mean tilt (needs a standing period).
 
     Parameters
     ----------
