@@ -554,7 +554,7 @@ def analyze_session(
             # reported positive along the direction of progression and flagged, as the geometry does
             back = {(s, int(i)) for s in SIDES for i in heel_strikes[s][backward[s]]}
             steps = tuple(
-                st.with_lengths(-st.length_m, flags=("backward",))
+                st.with_lengths(-st.length_m, -st.ankle_length_m, -st.stride_m, flags=("backward",))
                 if (st.side, st.heel_strike_idx) in back
                 else st
                 for st in steps

@@ -206,6 +206,16 @@ def test_two_shanks_walking_backward_are_turned_round(backward_walk: SimulatedRe
         rel.append(abs(st.length_m - abs(prints[i])) / abs(prints[i]))
     assert len(rel) >= 8
     assert 100.0 * float(np.mean(rel)) <= 4.0  # the 2-sensor target
+    # the strides a clinician reads are positive too, about two steps long
+    strides = np.array([st.stride_m for st in analysis.steps if np.isfinite(st.stride_m)])
+    assert strides.size >= 8
+    assert np.all(strides > 0.0)
+    stride_mean = analysis.metrics.stride_length_m.both.mean
+    assert (
+        1.6 * np.mean(np.abs(prints[_scored(rec)]))
+        <= stride_mean
+        <= 2.4 * np.mean(np.abs(prints[_scored(rec)]))
+    )
 
 
 def test_two_shanks_walking_forward_keep_their_sign() -> None:

@@ -442,6 +442,8 @@ def backward_like(integrated: Sequence[StepLength], geometry: Sequence[StepLengt
     """
     back = {(st.side, st.heel_strike_idx) for st in geometry if "backward" in st.flags}
     return tuple(
-        st.with_lengths(-st.length_m, flags=("backward",)) if (st.side, st.heel_strike_idx) in back else st
+        st.with_lengths(-st.length_m, -st.ankle_length_m, -st.stride_m, flags=("backward",))
+        if (st.side, st.heel_strike_idx) in back
+        else st
         for st in integrated
     )
