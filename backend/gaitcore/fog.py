@@ -214,8 +214,8 @@ class FogTrees:
 class FogModel:
     """A trained model: ``p = 1 / (1 + exp(-z))``, ``z = ((x - mean) / scale) · coef + intercept (+ trees(x))``.
 
-    A logistic model has no ``trees``; a boosted-tree model (the shipped one) has zero ``coef`` and its trees'
-    sum (:class:`FogTrees`). Compared and hashed by identity (its arrays have no truth value), so an
+    A logistic model has no ``trees``; the shipped model adds to its logistic part the sum of a boosted
+    ensemble's trees (:class:`FogTrees`), both scaled into one log-odds. Compared and hashed by identity (its arrays have no truth value), so an
     ``AnalysisConfig`` holding one stays comparable and hashable.
 
     Parameters

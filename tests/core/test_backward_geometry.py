@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from gaitcore.anthropometry import SegmentLengths
 from gaitcore.conventions import SIDES
@@ -233,3 +234,29 @@ def test_two_shanks_walking_forward_keep_their_sign() -> None:
     walking = ~rec.standing & ~rec.turning
     err = np.degrees(analysis.segments["left_shank"].tilt_rad - rec.tilt_rad["left_shank"])[walking]
     assert float(np.sqrt(np.mean(err**2))) < 6.0
+
+
+@pytest.mark.parametrize("lean_deg", [-20.0, 20.0])
+def test_two_shanks_standing_stooped_before_a_forward_walk_are_not_turned_round(lean_deg: float) -> None:
+    """The turn-round rule reads the mean walking tilt against the standing posture; a patient who stands
+    with the shanks leaning up to 20° (a stooped or crouched stance) and then walks forward must keep the
+    forward frame. (A reference leaning ≈ 28° knee-forward, e.g. sitting with the feet tucked back, does turn
+    it round: docs/observer.md, "Walking backward", says so.)"""
+    rec = simulate(GaitScenario(name="pd", kind="pd", walk_distance_m=4.0), seed=5)
+    standing = np.asarray(rec.standing)
+    inputs = {}
+    for loc, s in rec.sensors.items():
+        if "shank" not in loc:
+            continue
+        # the sagittal axis: the gyro's principal axis while walking; turn the standing samples about it
+        _, vectors = np.linalg.eigh(np.cov(s.gyr_radps[~standing].T))
+        turn = Rotation.from_rotvec(vectors[:, -1] * math.radians(lean_deg)).as_matrix()
+        acc = s.acc_mps2.copy()
+        acc[standing] = acc[standing] @ turn.T
+        inputs[loc] = SensorInput(acc, s.gyr_radps, s.clipped)
+    analysis = analyze_session(
+        rec.time_s, rec.sample_rate_hz, inputs, _lengths(rec), AnalysisConfig(sensors=2)
+    )
+    assert not any("mean walking tilt" in w for w in analysis.warnings)
+    assert not any("backward" in st.flags for st in analysis.steps)
+    assert analysis.metrics.stride_length_m.both.mean > 0.0
