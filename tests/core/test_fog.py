@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import json
 import math
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -368,3 +370,42 @@ def test_the_shipped_model_finds_trembling_in_place_inside_a_walk_and_flags_its_
         if step.heel_strike_s < 13.0 or step.heel_strike_s > 23.0:
             assert "freezing" not in step.flags, step
     assert analysis.metrics.n_steps_by_flag["freezing"] >= 2
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (lambda d: d.update(trees=[]), "non-empty list"),
+        (lambda d: d.update(trees=None), "non-empty list"),
+        (lambda d: d["trees"][0].pop("value"), "tree 0: expected an object"),
+        (lambda d: d["trees"][1]["threshold"].pop(), "tree 1: .* differ in length"),
+        (lambda d: d["trees"][0]["feature"].__setitem__(0, 2.7), "tree 0: 'feature' must hold integers"),
+        (lambda d: d["trees"][0]["feature"].__setitem__(0, None), "tree 0: 'feature' must hold integers"),
+        (lambda d: d.update(coef=[0.0] * len(FEATURE_NAMES)), "come together"),
+    ],
+)
+def test_a_malformed_model_file_is_refused_naming_what_is_wrong(
+    change: Callable[[dict[str, Any]], object], message: str
+) -> None:
+    """A broken model file must fail loudly with the tree and key, never be read with padded or truncated
+    nodes (a shorter threshold list, a fractional feature index) that would silently change every result."""
+    from gaitlab.analyses.fog_model import model_from_dict
+
+    trees = _stump_trees()
+    doc = {
+        "version": "t1",
+        "feature_names": list(FEATURE_NAMES),
+        "intercept": 0.25,
+        "threshold": 0.5,
+        "window_s": 4.0,
+        "hop_s": 0.5,
+        "context_s": 4.0,
+        "trees": [
+            {k: getattr(trees, k)[i].tolist() for k in ("feature", "threshold", "left", "right", "value")}
+            for i in range(2)
+        ],
+    }
+    model_from_dict(json.loads(json.dumps(doc)))  # the well-formed file reads
+    change(doc)
+    with pytest.raises(ConfigurationError, match=message):
+        model_from_dict(doc)

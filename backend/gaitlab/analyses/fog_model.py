@@ -14,18 +14,48 @@ from typing import Any
 
 import numpy as np
 
+from gaitcore.errors import ConfigurationError
 from gaitcore.fog import FogConfig, FogModel, FogTrees
 from gaitcore.pipeline import AnalysisConfig
 
 MODEL_FILE = "fog_model.json"
 
 
-def trees_from_list(trees: list[dict[str, Any]]) -> FogTrees:
-    """The file's trees (one object of node arrays each, of any length) padded with leaves to one width."""
-    width = max(len(t["feature"]) for t in trees)
-    out = {k: np.zeros((len(trees), width)) for k in ("feature", "threshold", "left", "right", "value")}
-    out["feature"][:] = -1
+TREE_KEYS = ("feature", "threshold", "left", "right", "value")
+LOGISTIC_KEYS = ("mean", "scale", "coef")
+
+
+def _node_list(tree: object, i: int, key: str, integral: bool) -> list[float]:
+    if not isinstance(tree, dict) or key not in tree:
+        raise ConfigurationError(f"{MODEL_FILE}: tree {i}: expected an object with {', '.join(TREE_KEYS)}")
+    values = tree[key]
+    if not isinstance(values, list) or not values:
+        raise ConfigurationError(f"{MODEL_FILE}: tree {i}: {key!r} must be a non-empty list of numbers")
+    for v in values:
+        if isinstance(v, bool) or not isinstance(v, int | float) or (integral and float(v) != int(v)):
+            kind = "integers" if integral else "numbers"
+            raise ConfigurationError(f"{MODEL_FILE}: tree {i}: {key!r} must hold {kind}, found {v!r}")
+    return [float(v) for v in values]
+
+
+def trees_from_list(trees: object) -> FogTrees:
+    """The file's trees (one object of node arrays each, of any length) padded with leaves to one width.
+
+    Raises ``ConfigurationError`` naming the tree and key when the list is empty, a tree lacks a key, its
+    arrays differ in length, or an index is not an integer (the core then checks the values themselves).
+    """
+    if not isinstance(trees, list) or not trees:
+        raise ConfigurationError(f"{MODEL_FILE}: 'trees' must be a non-empty list")
+    parsed = []
     for i, tree in enumerate(trees):
+        nodes = {k: _node_list(tree, i, k, k in ("feature", "left", "right")) for k in TREE_KEYS}
+        if len({len(v) for v in nodes.values()}) != 1:
+            raise ConfigurationError(f"{MODEL_FILE}: tree {i}: {', '.join(TREE_KEYS)} differ in length")
+        parsed.append(nodes)
+    width = max(len(t["feature"]) for t in parsed)
+    out = {k: np.zeros((len(parsed), width)) for k in TREE_KEYS}
+    out["feature"][:] = -1
+    for i, tree in enumerate(parsed):
         for k, arr in out.items():
             arr[i, : len(tree[k])] = tree[k]
     return FogTrees(
@@ -43,6 +73,15 @@ def model_from_dict(doc: dict[str, Any]) -> tuple[FogModel, FogConfig]:
     names = tuple(str(n) for n in doc["feature_names"])
     k = len(names)
     trees = trees_from_list(doc["trees"]) if "trees" in doc else None
+    given = [key for key in LOGISTIC_KEYS if key in doc]
+    if given and len(given) != len(LOGISTIC_KEYS):
+        raise ConfigurationError(
+            f"{MODEL_FILE}: {', '.join(LOGISTIC_KEYS)} come together; found {', '.join(given)}"
+        )
+    if not given and trees is None:
+        raise ConfigurationError(
+            f"{MODEL_FILE}: neither a logistic part ({', '.join(LOGISTIC_KEYS)}) nor trees"
+        )
     model = FogModel(
         version=str(doc["version"]),
         feature_names=names,
