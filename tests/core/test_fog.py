@@ -229,11 +229,10 @@ def test_malformed_trees_are_refused() -> None:
         FogModel("t", FEATURE_NAMES, np.zeros(k), np.ones(k), np.zeros(k), 0.0, 0.5, trees)
 
 
-def test_the_model_file_format_carries_trees() -> None:
-    from gaitlab.analyses.fog_model import load_fog_model, model_from_dict
-
-    trees = _stump_trees()
-    doc = {
+def _model_doc(trees: FogTrees) -> dict[str, Any]:
+    """The model file's JSON for ``trees`` (two trees, every node stored)."""
+    keys = ("feature", "threshold", "left", "right", "value")
+    return {
         "version": "t1",
         "feature_names": list(FEATURE_NAMES),
         "intercept": 0.25,
@@ -241,15 +240,15 @@ def test_the_model_file_format_carries_trees() -> None:
         "window_s": 4.0,
         "hop_s": 0.5,
         "context_s": 4.0,
-        # ragged: the first tree stored with its three nodes only
-        "trees": [
-            {
-                k: getattr(trees, k)[0][:3].tolist()
-                for k in ("feature", "threshold", "left", "right", "value")
-            },
-            {k: getattr(trees, k)[1].tolist() for k in ("feature", "threshold", "left", "right", "value")},
-        ],
+        "trees": [{k: getattr(trees, k)[i].tolist() for k in keys} for i in range(2)],
     }
+
+
+def test_the_model_file_format_carries_trees() -> None:
+    from gaitlab.analyses.fog_model import load_fog_model, model_from_dict
+
+    doc = _model_doc(_stump_trees())
+    doc["trees"][0] = {k: v[:3] for k, v in doc["trees"][0].items()}  # ragged: its three nodes only
     model, _ = model_from_dict(doc)
     x = np.zeros((2, len(FEATURE_NAMES)))
     x[:, 0] = [0.0, 2.0]
@@ -391,20 +390,7 @@ def test_a_malformed_model_file_is_refused_naming_what_is_wrong(
     nodes (a shorter threshold list, a fractional feature index) that would silently change every result."""
     from gaitlab.analyses.fog_model import model_from_dict
 
-    trees = _stump_trees()
-    doc = {
-        "version": "t1",
-        "feature_names": list(FEATURE_NAMES),
-        "intercept": 0.25,
-        "threshold": 0.5,
-        "window_s": 4.0,
-        "hop_s": 0.5,
-        "context_s": 4.0,
-        "trees": [
-            {k: getattr(trees, k)[i].tolist() for k in ("feature", "threshold", "left", "right", "value")}
-            for i in range(2)
-        ],
-    }
+    doc = _model_doc(_stump_trees())
     model_from_dict(json.loads(json.dumps(doc)))  # the well-formed file reads
     change(doc)
     with pytest.raises(ConfigurationError, match=message):
