@@ -2,14 +2,7 @@ import { useId, useState, type SyntheticEvent } from "react";
 import { ErrorMessage } from "@/components/error-message";
 import { type Patient, useReanalyzePatient, useUpdatePatient } from "../api/patients";
 import { changesBodySize, editValues, patientPatch, type EditValues } from "../patient-edit";
-
-const NUMBER_FIELDS = [
-  { key: "height_m", label: "Height (m)", min: 0.5, max: 2.5 },
-  { key: "shank_left_m", label: "Left shank length, knee to ankle (m)", min: 0.1, max: 1 },
-  { key: "shank_right_m", label: "Right shank length (m)", min: 0.1, max: 1 },
-  { key: "thigh_left_m", label: "Left thigh length, hip to knee (m)", min: 0.1, max: 1 },
-  { key: "thigh_right_m", label: "Right thigh length (m)", min: 0.1, max: 1 },
-] as const;
+import { PatientFields } from "./patient-fields";
 
 /**
  * After a change of height or segment lengths: every earlier step length was computed with the old ones,
@@ -83,62 +76,7 @@ export function EditPatientForm({
   return (
     <form className="card form" onSubmit={submit} aria-labelledby={`${id}-title`}>
       <h2 id={`${id}-title`}>Edit the patient</h2>
-      <div className="form-grid">
-        <div className="field">
-          <label htmlFor={`${id}-name`}>Full name</label>
-          <input
-            id={`${id}-name`}
-            required
-            value={values.name}
-            onChange={(e) => setValues({ ...values, name: e.target.value })}
-          />
-        </div>
-        <div className="field">
-          <label htmlFor={`${id}-birth`}>Date of birth</label>
-          <input
-            id={`${id}-birth`}
-            type="date"
-            value={values.birth_date}
-            onChange={(e) => setValues({ ...values, birth_date: e.target.value })}
-          />
-        </div>
-        <div className="field">
-          <label htmlFor={`${id}-sex`}>Sex</label>
-          <select
-            id={`${id}-sex`}
-            value={values.sex}
-            onChange={(e) => setValues({ ...values, sex: e.target.value as EditValues["sex"] })}
-          >
-            <option value="unknown">unknown</option>
-            <option value="female">female</option>
-            <option value="male">male</option>
-            <option value="other">other</option>
-          </select>
-        </div>
-        {NUMBER_FIELDS.map((f) => (
-          <div className="field" key={f.key}>
-            <label htmlFor={`${id}-${f.key}`}>{f.label}</label>
-            <input
-              id={`${id}-${f.key}`}
-              type="number"
-              inputMode="decimal"
-              step="any"
-              min={f.min}
-              max={f.max}
-              value={values[f.key]}
-              onChange={(e) => setValues({ ...values, [f.key]: e.target.value })}
-            />
-          </div>
-        ))}
-        <div className="field field--wide">
-          <label htmlFor={`${id}-diagnosis`}>Diagnosis</label>
-          <input
-            id={`${id}-diagnosis`}
-            value={values.diagnosis}
-            onChange={(e) => setValues({ ...values, diagnosis: e.target.value })}
-          />
-        </div>
-      </div>
+      <PatientFields idPrefix={id} values={values} onChange={setValues} />
       {update.isError && <ErrorMessage error={update.error} title="The changes could not be saved" />}
       <div className="toolbar">
         <button type="submit" className="button button--primary" disabled={update.isPending}>
