@@ -11,12 +11,12 @@ import plotly.graph_objects as go
 from gaitlab.trends.schemas import MetricTrend, TrendPoint, TrendVisit
 
 PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
-Z_95 = 1.96
 
 
 def _hover(trend: MetricTrend, visit: TrendVisit, p: TrendPoint) -> str:
     value = "" if p.value is None else f"{p.value:.3g}"
-    margin = "" if p.uncertainty is None else f" ± {Z_95 * p.uncertainty:.2g}"
+    m95 = p.margin_95()
+    margin = "" if m95 is None else f" ± {m95:.2g}"
     text = (
         # the condition is user text: shown, never read as Plotly's HTML subset
         f"{visit.visit_at:%Y-%m-%d}<br>{html.escape(visit.condition or '', quote=False)}<br>{trend.label}: {value}{margin} {trend.unit}"
@@ -45,7 +45,7 @@ def trend_figure(trend: MetricTrend, visits: dict[uuid.UUID, TrendVisit]) -> go.
         for points, reliable in ((good, True), (weak, False)):
             if not points:
                 continue
-            errors = [None if p.uncertainty is None else Z_95 * p.uncertainty for p in points]
+            errors = [p.margin_95() for p in points]
             fig.add_trace(
                 go.Scatter(
                     x=[visits[p.visit_id].visit_at for p in points],

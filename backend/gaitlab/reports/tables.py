@@ -34,12 +34,13 @@ def _value(point: TrendPoint | None, digits: int) -> str:
 
 
 def _pm(point: TrendPoint | None, digits: int) -> str:
-    """``0.68 ± 0.02``: the value and its 95 % margin (1.96 × its uncertainty)."""
+    """``0.68 ± 0.02``: the value and its 95 % margin."""
     if point is None or point.value is None:
         return "–"
-    if point.uncertainty is None:
+    m95 = point.margin_95()
+    if m95 is None:
         return _num(point.value, digits)
-    return f"{point.value:.{digits}f} ± {1.96 * point.uncertainty:.{digits}f}"
+    return f"{point.value:.{digits}f} ± {m95:.{digits}f}"
 
 
 def steps_used(a: TrendAnalysis, top: int = 2) -> str:

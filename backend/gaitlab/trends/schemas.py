@@ -63,6 +63,10 @@ class TrendAnalysis(BaseModel):
     )
 
 
+Z_95 = 1.96
+"""Standard uncertainties times this give the 95 % margins the page, the report and the API print."""
+
+
 class TrendPoint(BaseModel):
     visit_id: uuid.UUID = Field(description="The visit (its date, condition and test are in ``visits``)")
     analysis_id: uuid.UUID = Field(description="The analysis the value comes from (newest of the visit)")
@@ -103,6 +107,12 @@ class TrendPoint(BaseModel):
         description="The change reaches the MCID and exceeds its margin: a real change (null: no change or "
         "no MCID for this metric)"
     )
+
+    def margin_95(self) -> float | None:
+        """± this around ``value`` is its 95 % margin; None without a value or an uncertainty."""
+        if self.value is None or self.uncertainty is None:
+            return None
+        return Z_95 * self.uncertainty
 
 
 class TrendSeries(BaseModel):

@@ -37,7 +37,7 @@ from gaitlab.trends.labels import (
     summarise_warnings,
     test_label,
 )
-from gaitlab.trends.schemas import Mcid, TrendsOut
+from gaitlab.trends.schemas import Z_95, Mcid, TrendsOut
 
 _PD_STEP = "published MCID of step length in Parkinson's disease: 3.6 cm"
 _PD_SPEED = "published MCIDs of gait speed in Parkinson's disease: 0.06 m/s (small), 0.14 m/s (moderate)"
@@ -85,7 +85,6 @@ the body model); the simulated suite is the best case, so the real error is not 
 LENGTH_BASED = frozenset(
     {"step_length_m", "stride_length_m", "step_length_left_m", "step_length_right_m", "gait_speed_mps"}
 )
-Z_95 = 1.96
 
 
 def _spread(name: str) -> repository.Spread:

@@ -1,4 +1,5 @@
 import type { Schemas } from "@/api/client";
+import { margin95 } from "@/lib/trends";
 
 type MetricTrend = Schemas["MetricTrend"];
 type TrendPoint = Schemas["TrendPoint"];
@@ -81,7 +82,8 @@ export function plainSentence(trend: MetricTrend, context: PlainContext): string
   if (!words || !found) return undefined;
   const [series, last] = found;
   const value = last.value ?? 0;
-  const margin = last.uncertainty === null ? "" : ` (give or take ${words.size(1.96 * last.uncertainty)})`;
+  const m95 = margin95(last);
+  const margin = m95 === null ? "" : ` (give or take ${words.size(m95)})`;
   const condition = series.condition ? ` (${series.condition})` : "";
   const now = `${words.name} ${words.verb} on average ${words.unit(value)}${margin} at your latest visit${condition}`;
   const steps = plainSteps(context.analyses.get(last.analysis_id));
