@@ -43,18 +43,15 @@ def ankle_to_ankle_m(
     -------
     float64 array (broadcast shape), m
     """
-    trail = other_side(lead_side)
-    s_l, t_l, s_t, t_t = (
-        np.asarray(v, dtype=np.float64)
-        for v in (theta_shank_lead_rad, theta_thigh_lead_rad, theta_shank_trail_rad, theta_thigh_trail_rad)
+    return _lead_minus_trail_m(
+        np.sin,
+        theta_shank_lead_rad,
+        theta_thigh_lead_rad,
+        theta_shank_trail_rad,
+        theta_thigh_trail_rad,
+        lengths,
+        lead_side,
     )
-    out = (
-        lengths.thigh_m(lead_side) * np.sin(t_l)
-        + lengths.shank_m(lead_side) * np.sin(s_l)
-        - lengths.thigh_m(trail) * np.sin(t_t)
-        - lengths.shank_m(trail) * np.sin(s_t)
-    )
-    return np.asarray(out, dtype=np.float64)
 
 
 def ankle_height_difference_m(
@@ -69,16 +66,37 @@ def ankle_height_difference_m(
 
     ``L_t,trail cos θ_t,trail + L_s,trail cos θ_s,trail − L_t,lead cos θ_t,lead − L_s,lead cos θ_s,lead``.
     """
+    return -_lead_minus_trail_m(
+        np.cos,
+        theta_shank_lead_rad,
+        theta_thigh_lead_rad,
+        theta_shank_trail_rad,
+        theta_thigh_trail_rad,
+        lengths,
+        lead_side,
+    )
+
+
+def _lead_minus_trail_m(
+    project: np.ufunc,
+    theta_shank_lead_rad: ArrayLike,
+    theta_thigh_lead_rad: ArrayLike,
+    theta_shank_trail_rad: ArrayLike,
+    theta_thigh_trail_rad: ArrayLike,
+    lengths: SegmentLengths,
+    lead_side: Side,
+) -> FloatArray:
+    """``Σ L·project(θ)`` over the leading leg's thigh and shank minus the same over the trailing leg's, m."""
     trail = other_side(lead_side)
     s_l, t_l, s_t, t_t = (
         np.asarray(v, dtype=np.float64)
         for v in (theta_shank_lead_rad, theta_thigh_lead_rad, theta_shank_trail_rad, theta_thigh_trail_rad)
     )
     out = (
-        lengths.thigh_m(trail) * np.cos(t_t)
-        + lengths.shank_m(trail) * np.cos(s_t)
-        - lengths.thigh_m(lead_side) * np.cos(t_l)
-        - lengths.shank_m(lead_side) * np.cos(s_l)
+        lengths.thigh_m(lead_side) * project(t_l)
+        + lengths.shank_m(lead_side) * project(s_l)
+        - lengths.thigh_m(trail) * project(t_t)
+        - lengths.shank_m(trail) * project(s_t)
     )
     return np.asarray(out, dtype=np.float64)
 
