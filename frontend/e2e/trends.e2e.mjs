@@ -167,7 +167,7 @@ test("report: like with like, a change judged against its uncertainty, the serve
     assert.equal(cells[3], "2026-01-10");
     assert.match(cells[4], /^[+-]\d\.\d\d ± \d\.\d\d /, `a change with its margin: ${cells[4]}`);
     assert.ok(
-      ["a real change", "below the clinically important difference", "may be measurement noise: within the uncertainty of the two visits"].includes(cells[6]),
+      ["a real change", "below the clinically important difference", "may be measurement noise: within the margin of the change"].includes(cells[6]),
       cells[6],
     );
   }

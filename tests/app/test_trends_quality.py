@@ -15,6 +15,11 @@ from sqlalchemy import insert
 from sqlalchemy.orm import Session
 
 from gaitlab.models import Analysis, Recording, Visit
+from gaitlab.trends.service import REAL_ERROR_PCT, SIM_ERROR_PCT
+
+Z = 1.96
+REAL_4 = REAL_ERROR_PCT[("best", 4)] / 100  # the 4-sensor default method on real walking (docs/metrics.md)
+SIM_4 = SIM_ERROR_PCT[("best", 4)] / 100  # … and on our simulator
 
 TURN = "turning"
 
@@ -207,22 +212,66 @@ def test_a_real_change_exceeds_both_the_mcid_and_the_measurement_uncertainty(
         ],
     )
     trends = api.get(f"/api/v1/patients/{patient_id}/trends").json()
-    clear, noisy = _step(trends)["series"][0]["points"][1:]
-    # uncertainty: SE over the steps ⊕ the 4-sensor default method's known error (1.1 % of the value)
-    assert clear["uncertainty"] == pytest.approx(
-        ((0.04 / 60**0.5) ** 2 + (0.011 * 0.60) ** 2) ** 0.5, abs=1e-5
+    first, clear, noisy = _step(trends)["series"][0]["points"]
+    se_60, se_12 = 0.04 / 60**0.5, 0.20 / 12**0.5  # the seeded visits' SD/√n, m
+    # The value's uncertainty (what ± prints): SE over the steps ⊕ the real-walking error of the value.
+    assert clear["uncertainty"] == pytest.approx((se_60**2 + (REAL_4 * 0.60) ** 2) ** 0.5, abs=1e-5)
+    # The change's margin: the two SEs ⊕ the simulator error of each value (the real-walking bias is assumed
+    # to repeat between visits and cancel).
+    assert clear["change_margin"] == pytest.approx(
+        Z * (2 * se_60**2 + (SIM_4 * 0.55) ** 2 + (SIM_4 * 0.60) ** 2) ** 0.5, abs=1e-5
     )
-    assert 0.015 < clear["change_margin"] < 0.025
+    assert noisy["change_margin"] == pytest.approx(
+        Z * (se_60**2 + se_12**2 + (SIM_4 * 0.60) ** 2 + (SIM_4 * 0.65) ** 2) ** 0.5, abs=1e-5
+    )
     assert (clear["mcid_level"], clear["real_change"]) == ("meaningful", True)
     assert noisy["change_margin"] > 0.1
     assert (noisy["mcid_level"], noisy["real_change"]) == ("meaningful", False)
     speed = next(m for m in trends["metrics"] if m["metric"] == "gait_speed_mps")["series"][0]["points"]
-    assert speed[1]["uncertainty"] is not None  # from the step length's relative SE and the known error
+    # gait speed: the step length's relative SE times the speed ⊕ the real-walking error of the speed
+    assert speed[1]["uncertainty"] == pytest.approx(
+        ((se_60 / 0.60 * 1.10) ** 2 + (REAL_4 * 1.10) ** 2) ** 0.5, abs=1e-5
+    )
     assert speed[2]["real_change"] is False
     changes = api.get(f"/api/v1/patients/{patient_id}/report").json()["tables"]["changes"]["rows"]
     verdicts = [r["cells"][-1] for r in changes if r["cells"][0] == "Step length"]
-    assert verdicts == ["a real change", "may be measurement noise: within the uncertainty of the two visits"]
-    assert changes[0]["cells"][4].startswith("+0.05 ± 0.0")
+    assert verdicts == ["a real change", "may be measurement noise: within the margin of the change"]
+    assert changes[0]["cells"][4].startswith("+0.05 ± 0.02")
+    assert first["change_margin"] is None
+
+
+def test_a_values_plus_minus_carries_the_real_walking_error_and_a_change_is_judged_without_it(
+    api: TestClient, db_session: Session
+) -> None:
+    """A 4-sensor visit of 400 steps (SE 0.2 cm): its ± is at least the configuration's real-walking error of the
+    value — not the simulator's best case — while a +4 cm change to the next such visit is still judged on the
+    two SEs and the simulator error, and is real though far inside the two values' ±."""
+    assert all(REAL_ERROR_PCT[k] >= SIM_ERROR_PCT[k] for k in SIM_ERROR_PCT)  # the simulator is the best case
+    assert REAL_4 >= 0.04  # the real-recording bench: every 4-sensor session's mean step ≥ 4 % short
+    clinic_id, patient_id = _patient(api, "Q-8")
+    _seed(
+        db_session,
+        clinic_id,
+        patient_id,
+        [{"step": 0.60, "used": 400, "found": 420}, {"step": 0.64, "used": 400, "found": 420}],
+    )
+    first, second = _step(api.get(f"/api/v1/patients/{patient_id}/trends").json())["series"][0]["points"]
+    se = 0.04 / 400**0.5
+    for p, v in ((first, 0.60), (second, 0.64)):
+        assert Z * p["uncertainty"] >= Z * REAL_4 * v - 1e-9  # ± at least the real-walking figure …
+        assert Z * p["uncertainty"] == pytest.approx(Z * (se**2 + (REAL_4 * v) ** 2) ** 0.5, abs=1e-5)
+        assert Z * p["uncertainty"] > 5 * Z * (se**2 + (SIM_4 * v) ** 2) ** 0.5  # … far above the simulator's
+    margin = Z * (2 * se**2 + (SIM_4 * 0.60) ** 2 + (SIM_4 * 0.64) ** 2) ** 0.5
+    assert second["change_margin"] == pytest.approx(margin, abs=1e-5)
+    assert second["change"] == pytest.approx(0.04, abs=1e-4)
+    assert second["change"] < Z * second["uncertainty"]  # inside the value's own ±, yet …
+    assert (second["mcid_level"], second["real_change"]) == ("meaningful", True)  # … a real change
+    report = api.get(f"/api/v1/patients/{patient_id}/report").json()
+    cells = report["tables"]["visits"]["rows"][0]["cells"]
+    assert f"0.60 ± {Z * first['uncertainty']:.2f}" in cells
+    assert any(
+        "real-walking error is assumed to repeat between visits" in n for n in report["tables"]["notes"]
+    )
 
 
 def test_trends_show_the_clinics_chosen_configuration_and_method(
@@ -291,7 +340,9 @@ def test_the_report_is_rounded_and_labelled_for_a_clinician(api: TestClient, db_
     cols = report["tables"]["visits"]["columns"]
     row = dict(zip(cols, report["tables"]["visits"]["rows"][0]["cells"], strict=True))
     assert row["Cadence (steps/min)"] == "119"
-    assert row["Step length (m)"].startswith("0.68 ± 0.0")
+    # ± 1.96 × √((SD/√n)² + (real-walking error × value)²), to the cm
+    margin = Z * ((0.04 / 60**0.5) ** 2 + (REAL_4 * 0.6834) ** 2) ** 0.5
+    assert row["Step length (m)"] == f"0.68 ± {margin:.2f}"
     assert row["Left / right (m)"] == "0.63 / 0.73"
     assert row["Asymmetry (%)"] == "-14.6"
     assert row["Test"] == "straight walk"

@@ -116,7 +116,7 @@ def verdict(trend: MetricTrend, point: TrendPoint) -> str:
         return "a real change"
     if point.mcid_level is None:
         return "below the clinically important difference"
-    return "may be measurement noise: within the uncertainty of the two visits"
+    return "may be measurement noise: within the margin of the change"
 
 
 def change_rows(trends: TrendsOut) -> list[dict[str, Any]]:
@@ -163,8 +163,13 @@ def report_tables(trends: TrendsOut) -> dict[str, Any]:
             f"Trends and reports show {trends.shown.label}; other analyses of a recording stay on its session's "
             "comparison panel.",
             "± is the 95 % margin of each visit's value: its standard error over the steps combined with the "
-            "configuration's known error.",
+            "configuration's error on real walking (lengths: how far a session's mean lengths were off on "
+            "recordings with a reference system).",
             "A change is compared only between visits of the same condition and test, and called real only when "
-            "it reaches the minimal clinically important difference and exceeds the margin of the two visits.",
+            "it reaches the minimal clinically important difference and exceeds its own margin: the two visits' "
+            "standard errors and the configuration's error on our simulator. The larger real-walking error is "
+            "assumed to repeat between visits of one person measured the same way and to cancel in the change "
+            "— not verified on repeated visits with a reference system; a different sensor placement or a "
+            "changed gait breaks it. A change can therefore be real and smaller than the two visits' ±.",
         ],
     }

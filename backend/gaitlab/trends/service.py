@@ -5,11 +5,15 @@ Definitions (``docs/metrics.md``, "Trends and reports"):
 
 * **Unreliable** — a visit whose means rest on fewer steps than the clinic's ``min_steps_for_mean``: shown
   apart, neither given a change nor used as the baseline of the next one.
-* **Uncertainty** of a visit's value u = √(SE² + e²): SE the standard error over the visit's steps (SD/√n;
-  gait speed: the step length's SE relative to its mean, times the speed — the step times are exact to a
-  sample) and e the configuration's known error (:data:`KNOWN_ERROR_PCT` of the value).
+* **Uncertainty** of a visit's value (what ± prints) u = √(SE² + (e_real·|v|)²): SE the standard error over
+  the visit's steps (SD/√n; gait speed: the step length's SE relative to its mean, times the speed — the step
+  times are exact to a sample) and e_real the configuration's error on real walking
+  (:data:`REAL_ERROR_PCT`, length-based metrics only).
 * **A real change** — between two reliable visits of the same series, |change| reaches the MCID and exceeds
-  1.96·√(u₁² + u₂²), its 95 % margin.
+  its 95 % margin 1.96·√(SE₁² + SE₂² + (e_sim·v₁)² + (e_sim·v₂)²), e_sim the configuration's error on our
+  simulator (:data:`SIM_ERROR_PCT`): the systematic real-walking error of one configuration on one person's
+  gait is *assumed* to repeat between visits and cancel in a change (not verified on repeated visits with a
+  reference; a different sensor placement or a different gait breaks it).
 """
 
 from __future__ import annotations
@@ -63,24 +67,60 @@ TREND_METRICS: dict[str, tuple[str, str, list[Mcid]]] = {
     "percent_time_frozen": ("Time frozen (freezing of gait)", "% of the recording", []),
 }
 
-KNOWN_ERROR_PCT: dict[tuple[str, int], float] = {
-    ("best", 4): 1.1,
+SIM_ERROR_PCT: dict[tuple[str, int], float] = {
+    ("best", 4): 1.0,
     ("best", 3): 2.4,
     ("best", 2): 3.0,
-    ("paper", 4): 54.0,
-    ("paper", 3): 44.6,
-    ("paper", 2): 48.3,
-    ("complementary", 4): 2.1,
+    ("paper", 4): 54.9,
+    ("paper", 3): 43.8,
+    ("paper", 2): 47.7,
+    ("complementary", 4): 2.2,
     ("complementary", 3): 3.1,
     ("complementary", 2): 4.1,
     ("gyro", 4): 26.4,
-    ("gyro", 3): 20.0,
+    ("gyro", 3): 20.1,
     ("gyro", 2): 29.5,
 }
-"""The configuration's known step-length error: its mean absolute error in % on the simulated suite
-(``docs/observer.md``, "Step length"), applied to the length-based metrics (step, stride, left/right step
-length, gait speed). It is the part of a visit's error its own steps cannot show (a bias of the mounting, of
-the body model); the simulated suite is the best case, so the real error is not smaller."""
+"""The configuration's step-length error on our simulator: its mean absolute error in % of the true step on
+the simulated standard suite (``bench/accuracy.py --methods best,paper,complementary,gyro``, 2026-12-24 at
+``5e12b66``; ``docs/metrics.md``, "Trends and reports"). The best case — the simulator's gait and mountings
+are the ones the method was built on — and the part of a visit's error that a change between two visits of
+one series is judged against (besides the two SEs)."""
+
+REAL_ERROR_PCT: dict[tuple[str, int], float] = {
+    ("best", 4): 8.4,
+    ("best", 3): 11.4,
+    ("best", 2): 18.6,
+    ("paper", 4): 78.4,
+    ("paper", 3): 82.4,
+    ("paper", 2): 83.3,
+    ("complementary", 4): 25.3,
+    ("complementary", 3): 9.9,
+    ("complementary", 2): 26.2,
+    ("gyro", 4): 47.1,
+    ("gyro", 3): 48.7,
+    ("gyro", 2): 72.6,
+}
+"""The configuration's error on real walking: the largest |bias| in % of a session-level length quantity (the
+session's mean step length, each foot's mean stride, each side's mean step where the split is known; bias of
+the mean over the matched pairs, quantities of at least 3 pairs) over the recordings of the real-recording
+bench — the TRIPOD treadmill (Physilog, 2 sensors, strides against the walkway) and six IMU sets synthesised
+from the Neura Vicon walk S03 (4 / 3 / 2 sensors) — from ``bench/real.py --methods best paper complementary
+gyro --json`` through ``bench/known_error.py``, 2026-12-24 at ``5e12b66`` (where each figure comes from:
+``docs/metrics.md``). What ± prints: a session's lengths on real walking are off by this much, systematically,
+whatever its number of steps."""
+
+
+def real_error_pct(method: str, sensors: int) -> float | None:
+    """The configuration's real-walking error (%), or — for a method the real-recording bench has not run —
+    a floor: the larger of its simulator figure and ``best``'s real-walking figure for that sensor count.
+    None for a method with neither figure."""
+    real = REAL_ERROR_PCT.get((method, sensors))
+    if real is not None:
+        return real
+    sim = SIM_ERROR_PCT.get((method, sensors))
+    return None if sim is None else max(sim, REAL_ERROR_PCT.get(("best", sensors), 0.0))
+
 
 LENGTH_BASED = frozenset(
     {"step_length_m", "stride_length_m", "step_length_left_m", "step_length_right_m", "gait_speed_mps"}
@@ -167,10 +207,12 @@ def _quality(row: repository.TrendRow, min_steps: int) -> dict[str, Any]:
     }
 
 
-def _uncertainty(
+def _uncertainties(
     name: str, row: repository.TrendRow, value: float, sd: float | None, n: int | None
-) -> float | None:
-    """Standard uncertainty of a visit's value: SE over the steps ⊕ the configuration's known error."""
+) -> tuple[float | None, float | None]:
+    """Standard uncertainties of a visit's value: for the value itself (SE over the steps ⊕ the
+    configuration's real-walking error) and its share of a change within the series (SE ⊕ the simulator
+    error; the systematic part is assumed to cancel)."""
     se: float | None = None
     if sd is not None and n is not None and n >= 2:
         se = sd / sqrt(n)
@@ -178,11 +220,17 @@ def _uncertainty(
         q = row.quality
         if q.step_sd_m is not None and q.step_n is not None and q.step_n >= 2 and q.step_mean_m:
             se = abs(value) * (q.step_sd_m / sqrt(q.step_n)) / abs(q.step_mean_m)
-    known = KNOWN_ERROR_PCT.get((row.method, row.sensors)) if name in LENGTH_BASED else None
-    known_abs = None if known is None else abs(value) * known / 100.0
-    if se is None and known_abs is None:
-        return None
-    return sqrt((se or 0.0) ** 2 + (known_abs or 0.0) ** 2)
+    length = name in LENGTH_BASED
+    real = real_error_pct(row.method, row.sensors) if length else None
+    sim = SIM_ERROR_PCT.get((row.method, row.sensors)) if length else None
+
+    def combined(pct: float | None) -> float | None:
+        if se is None and pct is None:
+            return None
+        known = 0.0 if pct is None else abs(value) * pct / 100.0
+        return sqrt((se or 0.0) ** 2 + known**2)
+
+    return combined(real), combined(sim)
 
 
 def trend_json(
@@ -239,23 +287,24 @@ def trend_json(
             members = groups[key]
             shown_condition: str | None = (members[0].condition or "").strip() or None
             points = []
-            previous: tuple[float, float | None, str] | None = None  # value, uncertainty, visit id
+            # value, its share of a change's uncertainty, visit id
+            previous: tuple[float, float | None, str] | None = None
             for row in members:
                 analysis_id = str(row.analysis_id)
                 value = _finite(row.values[column])
                 sd = _finite(row.sds[column])
                 n = row.ns[column]
                 ok = reliable[analysis_id]
-                u = None if value is None else _uncertainty(name, row, value, sd, n)
+                u, u_change = (None, None) if value is None else _uncertainties(name, row, value, sd, n)
                 change = margin = None
                 compared_with = None
                 if value is not None and ok:
                     if previous is not None:
                         change = _finite(value - previous[0])
                         compared_with = previous[2]
-                        if u is not None and previous[1] is not None:
-                            margin = Z_95 * sqrt(u * u + previous[1] ** 2)
-                    previous = (value, u, str(row.visit_id))
+                        if u_change is not None and previous[1] is not None:
+                            margin = Z_95 * sqrt(u_change**2 + previous[1] ** 2)
+                    previous = (value, u_change, str(row.visit_id))
                 level = _level(change, mcids) if mcids else None
                 real = None
                 if change is not None and smallest is not None:

@@ -93,6 +93,14 @@ describe("plainSentence", () => {
     expect(sentence).not.toContain("matter in daily life");
   });
 
+  it("says why a real change can be smaller than the give or take of the value", () => {
+    // ± 1.96 × 0.05 m = 9.8 cm on the value (its real-walking error), the change 5 cm judged real on its own margin
+    const real = point(0.65, 0.05, 2, { mcid_level: "meaningful", real_change: true, uncertainty: 0.05, change_margin: 0.02 });
+    const sentence = plainSentence(trend("step_length_m", [point(0.6, null, 1), real], true), context);
+    expect(sentence).toContain("give or take 9.8 cm");
+    expect(sentence).toContain("This is a real change, large enough to matter in daily life. It is smaller than the give or take");
+  });
+
   it("says an unreliable average is not compared, and on how many steps a value rests", () => {
     const weak = point(0.4, null, 2, { reliable: false });
     const withSteps = { ...context, analyses: new Map([["a2", analysis("a2", 6, 90)]]) };

@@ -74,7 +74,9 @@ export function plainSteps(a: TrendAnalysis | undefined): string {
  * One plain sentence per metric for the patient, e.g. "Your steps were on average 64 cm long (give or take
  * 2 cm) at your latest visit (medication ON), 4.0 cm longer than at your last visit in the same condition."
  * A change is only judged between visits of the same condition; it is called real only when the analysis
- * says it exceeds both the clinically important difference and the measurement's uncertainty.
+ * says it exceeds both the clinically important difference and the change's margin. That margin leaves out
+ * the method's systematic error on real walking (assumed to be the same at every visit), which the "give or
+ * take" of a value includes — so a real change smaller than the give or take says why.
  */
 export function plainSentence(trend: MetricTrend, context: PlainContext): string | undefined {
   const words = WORDS[trend.metric];
@@ -101,7 +103,9 @@ export function plainSentence(trend: MetricTrend, context: PlainContext): string
     trend.mcid.length === 0
       ? ""
       : last.real_change === true
-        ? " This is a real change, large enough to matter in daily life."
+        ? m95 !== null && Math.abs(last.change) < m95
+          ? " This is a real change, large enough to matter in daily life. It is smaller than the give or take because most of that is an error of the measurement expected to be the same at every visit."
+          : " This is a real change, large enough to matter in daily life."
         : last.mcid_level !== null
           ? " The measurement is not precise enough to be sure this is a real change."
           : " This change is small: within the normal variation from one visit to the next.";

@@ -23,7 +23,7 @@ function ReportChart({
     <ScatterChart
       name={`report-${trend.metric}`}
       label={`${trend.label} per visit`}
-      description="One line per condition and test, ± the 95 % margin of each visit's value; ★ marks a real change from the previous visit of the same condition (it reaches the minimal clinically important difference and exceeds the measurement uncertainty); hollow grey markers: too few steps for a reliable mean."
+      description="One line per condition and test, ± the 95 % margin of each visit's value; ★ marks a real change from the previous visit of the same condition (it reaches the minimal clinically important difference and exceeds the margin of the change, in which the real-walking error is assumed to cancel); hollow grey markers: too few steps for a reliable mean."
       data={data}
       xTitle="visit date (date)"
       yTitle={`${trend.label.toLowerCase()} (${trend.unit})`}
