@@ -387,3 +387,15 @@ def test_warnings_repeated_for_several_sensors_are_said_once() -> None:
         "2 channel(s) saturate at ±19.61 m/s² on up to 10.7 % of the samples (flagged as clipped): RS_acc_x, LS_acc_z",
         "timestamp jitter 12 % of the sample interval (left shank)",
     ]
+
+
+def test_a_method_without_a_real_walking_figure_takes_a_floor(monkeypatch: pytest.MonkeyPatch) -> None:
+    """No real-recording figure: the larger of its simulator figure and ``best``'s real-walking figure."""
+    from gaitlab.trends import service
+
+    monkeypatch.setitem(service.SIM_ERROR_PCT, ("untried", 4), 2.0)
+    monkeypatch.setitem(service.SIM_ERROR_PCT, ("untried", 2), 40.0)
+    assert service.real_error_pct("untried", 4) == REAL_ERROR_PCT[("best", 4)]
+    assert service.real_error_pct("untried", 2) == 40.0
+    assert service.real_error_pct("unknown", 4) is None
+    assert service.real_error_pct("best", 3) == REAL_ERROR_PCT[("best", 3)]
