@@ -49,3 +49,9 @@ export async function unwrap<T>(pending: Promise<FetchResult<T>>): Promise<T> {
   }
   return data;
 }
+
+/** For answers without a body (204): success is the response's status, not data; non-2xx becomes ApiError. */
+export async function noContent(pending: Promise<{ error?: unknown; response: Response }>): Promise<void> {
+  const { response, error } = await pending;
+  if (!response.ok) throw ApiError.fromResponse(response, error);
+}

@@ -3,7 +3,9 @@ import { useState } from "react";
 import { RequireAuth } from "@/features/auth";
 import { HomeRoute } from "./routes/home";
 import { NotFoundRoute } from "./routes/not-found";
+import { AUTHENTICATOR_PATH } from "@/lib/paths";
 import {
+  AuthenticatorRoute,
   NewPatientRoute,
   PatientRoute,
   PatientsRoute,
@@ -39,6 +41,7 @@ export const routes: RouteObject[] = [
           { path: "visits/:visitId/upload", element: <UploadRoute /> },
           { path: "analyses/:analysisId", element: <SessionRoute /> },
           { path: "settings", element: <SettingsRoute /> },
+          { path: AUTHENTICATOR_PATH.slice(1), element: <AuthenticatorRoute /> },
         ],
       },
       { path: "*", element: <NotFoundRoute /> },

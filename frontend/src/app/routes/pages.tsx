@@ -2,7 +2,7 @@ import { useEffect } from "react";
 import { Link, useParams } from "react-router";
 import { Spinner } from "@/components/spinner";
 import { ErrorMessage } from "@/components/error-message";
-import { SignInForm } from "@/features/auth";
+import { AuthenticatorSetup, SignInForm } from "@/features/auth";
 import { FhirActions } from "@/features/ehr";
 import {
   CreatePatientForm,
@@ -145,5 +145,15 @@ export function SettingsRoute() {
       <h1>Clinic settings</h1>
       <SettingsView />
     </>
+  );
+}
+
+export function AuthenticatorRoute() {
+  useTitle("Authenticator app");
+  return (
+    <div className="narrow">
+      <h1>Authenticator app</h1>
+      <AuthenticatorSetup />
+    </div>
   );
 }

@@ -1,5 +1,6 @@
 import { render, screen } from "@testing-library/react";
 import userEvent from "@testing-library/user-event";
+import { MemoryRouter } from "react-router";
 import { describe, expect, it, vi } from "vitest";
 import { ApiError } from "@/api/errors";
 import { ErrorMessage } from "./error-message";
@@ -30,5 +31,24 @@ describe("ErrorMessage", () => {
     expect(screen.getByRole("alert")).toHaveTextContent("An unexpected error occurred.");
     await userEvent.click(screen.getByRole("button", { name: "Try again" }));
     expect(onRetry).toHaveBeenCalledTimes(1);
+  });
+
+  it("tells an admin refused with totp_required what to do, with a link to the authenticator set-up", () => {
+    render(
+      <MemoryRouter>
+        <ErrorMessage error={new ApiError(403, "totp_required", "admin rights need a session opened with a TOTP code")} />
+      </MemoryRouter>,
+    );
+    const alert = screen.getByRole("alert");
+    expect(alert).toHaveTextContent("Admin rights need a sign-in with a code from your authenticator app.");
+    expect(screen.getByRole("link", { name: "Set up your authenticator" })).toHaveAttribute(
+      "href",
+      "/account/authenticator",
+    );
+  });
+
+  it("shows a hint given by the caller", () => {
+    render(<ErrorMessage error={new ApiError(422, "invalid_totp", "no match")} hint="Enter the code shown now." />);
+    expect(screen.getByRole("alert")).toHaveTextContent(/no match.*Enter the code shown now\..*invalid_totp/);
   });
 });

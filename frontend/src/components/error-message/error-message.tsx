@@ -1,4 +1,7 @@
+import type { ReactNode } from "react";
+import { Link } from "react-router";
 import { ApiError, isApiErrorBody } from "@/api/errors";
+import { AUTHENTICATOR_PATH } from "@/lib/paths";
 import "./error-message.css";
 
 interface ErrorMessageProps {
@@ -6,8 +9,24 @@ interface ErrorMessageProps {
   error: unknown;
   /** Short summary shown above the detail. */
   title?: string;
+  /** What to do about it, in words (shown under the detail). */
+  hint?: ReactNode;
   /** Optional retry action; renders a "Try again" button. */
   onRetry?: () => void;
+}
+
+/** The API's 403 to an admin whose session was opened without an authenticator code. */
+export const TOTP_REQUIRED = "totp_required";
+
+/** What an admin refused with `totp_required` does: set up the authenticator, then sign in with a code. */
+function TotpRequiredHint() {
+  return (
+    <p className="error-message__hint">
+      Admin rights need a sign-in with a code from your authenticator app.{" "}
+      <Link to={AUTHENTICATOR_PATH}>Set up your authenticator</Link>, then sign out and sign in again with its
+      6-digit code. (Already set it up? Sign out and sign in again with the code.)
+    </p>
+  );
 }
 
 interface Described {
@@ -26,12 +45,14 @@ function describe(error: unknown): Described {
 }
 
 /** Renders the API's error shape `{"error": code, "detail": text}` accessibly. */
-export function ErrorMessage({ error, title = "Something went wrong", onRetry }: ErrorMessageProps) {
+export function ErrorMessage({ error, title = "Something went wrong", hint, onRetry }: ErrorMessageProps) {
   const { code, detail } = describe(error);
+  const shownHint = hint ?? (code === TOTP_REQUIRED ? <TotpRequiredHint /> : null);
   return (
     <div className="error-message" role="alert">
       <p className="error-message__title">{title}</p>
       <p className="error-message__detail">{detail}</p>
+      {typeof shownHint === "string" ? <p className="error-message__hint">{shownHint}</p> : shownHint}
       {code !== null && (
         <p className="error-message__code">
           Error code: <code>{code}</code>

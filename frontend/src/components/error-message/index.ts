@@ -1,1 +1,1 @@
-export { ErrorMessage } from "./error-message";
+export { ErrorMessage, TOTP_REQUIRED } from "./error-message";

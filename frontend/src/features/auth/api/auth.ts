@@ -1,9 +1,11 @@
 import { queryOptions, useMutation, useQuery, useQueryClient } from "@tanstack/react-query";
-import { api, unwrap, type Schemas } from "@/api/client";
+import { api, noContent, unwrap, type Schemas } from "@/api/client";
 import { ME_QUERY_KEY } from "@/lib/query-client";
 
 export type Me = Schemas["MeOut"];
 export type LoginIn = Schemas["LoginIn"];
+export type TotpEnrolIn = Schemas["TotpEnrolIn"];
+export type TotpEnrolment = Schemas["TotpEnrolmentOut"];
 
 export const meQueryOptions = queryOptions({
   queryKey: ME_QUERY_KEY,
@@ -42,5 +44,20 @@ export function useSignOut() {
     onSettled: () => {
       queryClient.clear();
     },
+  });
+}
+
+/** Start (or restart) setting up an authenticator: a new pending secret, for the password (and the current
+ * code when the account has an authenticator). The one in use keeps working until the new one is confirmed. */
+export function useStartTotpEnrolment() {
+  return useMutation({
+    mutationFn: (body: TotpEnrolIn) => unwrap(api.POST("/api/v1/auth/totp", { body })),
+  });
+}
+
+/** Make the pending secret the account's authenticator, with a current code of it (204). */
+export function useConfirmTotp() {
+  return useMutation({
+    mutationFn: (code: string) => noContent(api.POST("/api/v1/auth/totp/confirm", { body: { code } })),
   });
 }

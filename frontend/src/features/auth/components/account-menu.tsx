@@ -1,7 +1,8 @@
-import { useNavigate } from "react-router";
+import { Link, useNavigate } from "react-router";
+import { AUTHENTICATOR_PATH } from "@/lib/paths";
 import { useCachedMe, useSignOut } from "../api/auth";
 
-/** Name of the signed-in user and a sign-out button (header). Reads the cache only. */
+/** Name of the signed-in user, their authenticator set-up and a sign-out button (header). Reads the cache only. */
 export function AccountMenu() {
   const me = useCachedMe();
   const signOut = useSignOut();
@@ -10,6 +11,9 @@ export function AccountMenu() {
   return (
     <div className="account-menu">
       <span className="account-menu__name">{me.data.display_name}</span>
+      <Link className="account-menu__link" to={AUTHENTICATOR_PATH}>
+        Authenticator app
+      </Link>
       <button
         type="button"
         className="button button--on-dark"

@@ -22,12 +22,13 @@ export function SignInForm() {
   const [totp, setTotp] = useState("");
   // The code field appears after a failed sign-in without a code (the answer cannot say whether one was
   // needed) and stays; it is optional, since accounts without two-step verification leave it empty.
-  const [askTotp, setAskTotp] = useState(false);
+  // `?totp=1` (from the authenticator set-up, which just gave the account one) shows it at once.
+  const [params] = useSearchParams();
+  const [askTotp, setAskTotp] = useState(() => params.get("totp") === "1");
   const [focusTotp, setFocusTotp] = useState(0);
   const totpRef = useRef<HTMLInputElement>(null);
   const signIn = useSignIn();
   const navigate = useNavigate();
-  const [params] = useSearchParams();
 
   // After a wrong code, the code field gets the focus with its text selected, ready for the next code.
   useEffect(() => {

@@ -1,6 +1,5 @@
 import { useMutation, useQuery, useQueryClient } from "@tanstack/react-query";
-import { api, unwrap, type Schemas } from "@/api/client";
-import { ApiError } from "@/api/errors";
+import { api, noContent, unwrap, type Schemas } from "@/api/client";
 
 export type SensorAssignment = Schemas["SensorAssignmentOut"];
 export type ColumnTemplate = Schemas["ColumnTemplateOut"];
@@ -28,12 +27,6 @@ export function usePutSensor() {
       ),
     onSuccess: () => queryClient.invalidateQueries({ queryKey: SENSORS }),
   });
-}
-
-/** DELETE answers 204 (no body): success is the response's status, not data. */
-async function noContent(pending: Promise<{ error?: unknown; response: Response }>): Promise<void> {
-  const { response, error } = await pending;
-  if (!response.ok) throw ApiError.fromResponse(response, error);
 }
 
 export function useDeleteSensor() {

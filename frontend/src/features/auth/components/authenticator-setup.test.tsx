@@ -1,0 +1,196 @@
+import { screen, waitFor, within } from "@testing-library/react";
+import userEvent from "@testing-library/user-event";
+import { Route, Routes } from "react-router";
+import { describe, expect, it } from "vitest";
+import { ME_QUERY_KEY } from "@/lib/query-client";
+import { AUTHENTICATOR_PATH } from "@/lib/paths";
+import { jsonResponse, mockFetch, renderWithProviders } from "@/testing/test-utils";
+import { AccountMenu } from "./account-menu";
+import { AuthenticatorSetup, groupSecret, retryAfterSeconds } from "./authenticator-setup";
+import { qrPath } from "./qr-code";
+import { SignInForm } from "./sign-in-form";
+import { ApiError } from "@/api/errors";
+
+const SECRET = "JBSWY3DPEHPK3PXPJBSWY3DPEHPK3PXP";
+const ENROLMENT = {
+  provisioning_uri: `otpauth://totp/GaitLab:new-admin%40clinic.test?secret=${SECRET}&issuer=GaitLab`,
+  secret: SECRET,
+};
+
+function me(mfa: boolean, role = "admin") {
+  return { id: "u", clinic_id: "c", email: "new-admin@clinic.test", display_name: "New Admin", role, mfa };
+}
+
+interface Call {
+  path: string;
+  body: unknown;
+}
+
+/** A fake back end: /me, then the enrolment answers given (in order) per path; records every POST. */
+function backEnd(session: ReturnType<typeof me>, answers: Record<string, Response[]>) {
+  const calls: Call[] = [];
+  mockFetch(async (request) => {
+    const path = new URL(request.url).pathname;
+    if (path === "/api/v1/auth/me") return jsonResponse(session);
+    const text = await request.text();
+    calls.push({ path, body: text ? (JSON.parse(text) as unknown) : null });
+    if (path === "/api/v1/auth/logout") return new Response(null, { status: 204 });
+    const next = answers[path]?.shift();
+    if (!next) throw new Error(`unexpected ${path}`);
+    return next;
+  });
+  return calls;
+}
+
+function app() {
+  return (
+    <Routes>
+      <Route path={AUTHENTICATOR_PATH} element={<AuthenticatorSetup />} />
+      <Route path="/sign-in" element={<SignInForm />} />
+    </Routes>
+  );
+}
+
+const noContent = () => new Response(null, { status: 204 });
+
+describe("AuthenticatorSetup", () => {
+  it("sets up an admin's first authenticator: password, QR code and typed key, code; then the new sign-in", async () => {
+    const calls = backEnd(me(false), {
+      "/api/v1/auth/totp": [jsonResponse(ENROLMENT)],
+      "/api/v1/auth/totp/confirm": [noContent()],
+    });
+    renderWithProviders(app(), { route: AUTHENTICATOR_PATH });
+    await screen.findByRole("heading", { name: "Set up an authenticator app" });
+    // no authenticator yet (the session was opened without a code): the password alone
+    expect(screen.queryByLabelText("Current authenticator code")).not.toBeInTheDocument();
+    await userEvent.type(screen.getByLabelText("Password"), "correct horse");
+    await userEvent.click(screen.getByRole("button", { name: "Continue" }));
+
+    const heading = await screen.findByRole("heading", { name: "Add GaitLab to your authenticator app" });
+    await waitFor(() => expect(heading).toHaveFocus());
+    expect(calls).toEqual([{ path: "/api/v1/auth/totp", body: { password: "correct horse" } }]);
+    const qr = await screen.findByRole("img", { name: /QR code/ });
+    expect(qr.querySelector("path")?.getAttribute("d")).toMatch(/^M\d+ \d+h1v1h-1z/);
+    // the same key to type by hand, in groups of four
+    expect(screen.getByText("JBSW Y3DP EHPK 3PXP JBSW Y3DP EHPK 3PXP")).toBeInTheDocument();
+    expect(screen.getByRole("link", { name: "Open the key in the app" })).toHaveAttribute(
+      "href",
+      ENROLMENT.provisioning_uri,
+    );
+
+    await userEvent.type(screen.getByLabelText("Code from the app"), "123 456");
+    await userEvent.click(screen.getByRole("button", { name: "Confirm" }));
+    const status = await screen.findByRole("status");
+    expect(status).toHaveTextContent("Admin rights need a new sign-in with a code.");
+    expect(calls[1]).toEqual({ path: "/api/v1/auth/totp/confirm", body: { code: "123456" } });
+
+    await userEvent.click(screen.getByRole("button", { name: "Sign out and sign in with the code" }));
+    // the sign-in form asks for the code at once
+    expect(await screen.findByLabelText("Authenticator code")).toBeInTheDocument();
+    expect(calls[2]?.path).toBe("/api/v1/auth/logout");
+  });
+
+  it("replaces the authenticator of a session opened with a code: the current code is required and sent", async () => {
+    const calls = backEnd(me(true), {
+      "/api/v1/auth/totp": [jsonResponse(ENROLMENT)],
+      "/api/v1/auth/totp/confirm": [noContent()],
+    });
+    renderWithProviders(app(), { route: AUTHENTICATOR_PATH });
+    await screen.findByRole("heading", { name: "Replace your authenticator app" });
+    expect(screen.getByLabelText("Current authenticator code")).toBeRequired();
+    await userEvent.type(screen.getByLabelText("Password"), "pw");
+    await userEvent.type(screen.getByLabelText("Current authenticator code"), "654321");
+    await userEvent.click(screen.getByRole("button", { name: "Continue" }));
+    await userEvent.type(await screen.findByLabelText("Code from the app"), "111222");
+    await userEvent.click(screen.getByRole("button", { name: "Confirm" }));
+    const status = await screen.findByRole("status");
+    expect(status).toHaveTextContent("previous authenticator no longer signs you in");
+    expect(status).not.toHaveTextContent("Admin rights need a new sign-in");
+    expect(screen.queryByRole("button", { name: /Sign out/ })).not.toBeInTheDocument();
+    expect(calls[0]).toEqual({ path: "/api/v1/auth/totp", body: { password: "pw", code: "654321" } });
+  });
+
+  it("says a refused password in words and then offers the current code (an account that has one)", async () => {
+    const refused = {
+      error: "reauthentication_failed",
+      detail: "starting a TOTP enrolment needs the password: one of them is missing or wrong",
+    };
+    const calls = backEnd(me(false), {
+      "/api/v1/auth/totp": [jsonResponse(refused, 403), jsonResponse(ENROLMENT)],
+    });
+    renderWithProviders(app(), { route: AUTHENTICATOR_PATH });
+    await userEvent.type(await screen.findByLabelText("Password"), "wrong");
+    await userEvent.click(screen.getByRole("button", { name: "Continue" }));
+    const alert = await screen.findByRole("alert");
+    expect(alert).toHaveTextContent("Wrong password");
+    expect(alert).toHaveTextContent("Enter the password you sign in with");
+    const code = screen.getByLabelText("Current authenticator code");
+    expect(code).not.toBeRequired();
+    await userEvent.type(code, "000111");
+    await userEvent.click(screen.getByRole("button", { name: "Continue" }));
+    await screen.findByLabelText("Code from the app");
+    expect(calls[1]).toEqual({ path: "/api/v1/auth/totp", body: { password: "wrong", code: "000111" } });
+  });
+
+  it("names a wrong confirmation code and keeps the key on screen for another try", async () => {
+    const wrong = { error: "invalid_totp", detail: "the code does not match; check the authenticator app's clock" };
+    backEnd(me(false), {
+      "/api/v1/auth/totp": [jsonResponse(ENROLMENT)],
+      "/api/v1/auth/totp/confirm": [jsonResponse(wrong, 422), noContent()],
+    });
+    renderWithProviders(app(), { route: AUTHENTICATOR_PATH });
+    await userEvent.type(await screen.findByLabelText("Password"), "pw");
+    await userEvent.click(screen.getByRole("button", { name: "Continue" }));
+    await userEvent.type(await screen.findByLabelText("Code from the app"), "999999");
+    await userEvent.click(screen.getByRole("button", { name: "Confirm" }));
+    const alert = await screen.findByRole("alert");
+    expect(within(alert).getByText("Wrong code")).toBeInTheDocument();
+    expect(alert).toHaveTextContent("does not match the new key");
+    expect(screen.getByLabelText("Code from the app")).toHaveAttribute("aria-invalid", "true");
+    expect(screen.getByText("JBSW Y3DP EHPK 3PXP JBSW Y3DP EHPK 3PXP")).toBeInTheDocument();
+    await userEvent.clear(screen.getByLabelText("Code from the app"));
+    await userEvent.type(screen.getByLabelText("Code from the app"), "123456");
+    await userEvent.click(screen.getByRole("button", { name: "Confirm" }));
+    expect(await screen.findByRole("heading", { name: "Your authenticator app is set up" })).toBeInTheDocument();
+  });
+
+  it("explains the back-off (429) with the wait, and holds the button meanwhile", async () => {
+    const busy = { error: "too_many_requests", detail: "too many failed sign-ins from this address; retry in 8 s" };
+    backEnd(me(false), { "/api/v1/auth/totp": [jsonResponse(busy, 429)] });
+    renderWithProviders(app(), { route: AUTHENTICATOR_PATH });
+    await userEvent.type(await screen.findByLabelText("Password"), "pw");
+    await userEvent.click(screen.getByRole("button", { name: "Continue" }));
+    const alert = await screen.findByRole("alert");
+    expect(alert).toHaveTextContent("Too many wrong attempts");
+    expect(alert).toHaveTextContent(/try again in [78] s/);
+    expect(screen.getByRole("button", { name: "Continue" })).toBeDisabled();
+  });
+
+  it("is linked from the account menu", async () => {
+    mockFetch(() => Promise.resolve(jsonResponse(me(false))));
+    const { queryClient } = renderWithProviders(<AccountMenu />);
+    queryClient.setQueryData(ME_QUERY_KEY, me(false));
+    expect(await screen.findByRole("link", { name: "Authenticator app" })).toHaveAttribute("href", AUTHENTICATOR_PATH);
+  });
+});
+
+describe("authenticator set-up helpers", () => {
+  it("groups the key in fours", () => {
+    expect(groupSecret("JBSWY3DPEHPK3PXP")).toBe("JBSW Y3DP EHPK 3PXP");
+    expect(groupSecret("ABCDEF")).toBe("ABCD EF");
+  });
+
+  it("reads the back-off's wait only from a 429", () => {
+    expect(retryAfterSeconds(new ApiError(429, "too_many_requests", "… retry in 16 s"))).toBe(16);
+    expect(retryAfterSeconds(new ApiError(403, "reauthentication_failed", "retry in 16 s"))).toBeNull();
+  });
+
+  it("draws one unit square per dark module", () => {
+    expect(
+      qrPath([
+        [true, false],
+        [false, true],
+      ]),
+    ).toBe("M0 0h1v1h-1zM1 1h1v1h-1z");
+  });
+});
