@@ -3,13 +3,13 @@
 // prints; a wrong code first, which the page names as such), saves a sensor (MAC → location) and a column template (a form filled from a sample file), sees an invalid template refused with the
 // API's message, then forgets both.
 import assert from "node:assert/strict";
-import { createHmac } from "node:crypto";
 import { mkdtempSync, writeFileSync } from "node:fs";
 import { tmpdir } from "node:os";
 import { join } from "node:path";
 import { after, before, test } from "node:test";
 import { newPage, openBrowser } from "./browser.mjs";
 import { startApp } from "./server.mjs";
+import { msToNextStep, totp } from "./totp.mjs";
 import { axeViolations, describeViolations, withAxe } from "./axe.mjs";
 
 let app;
@@ -23,35 +23,6 @@ function wideSample() {
   const path = join(mkdtempSync(join(tmpdir(), "gaitlab-e2e-wide-")), "e2e-wide.csv");
   writeFileSync(path, [header.join(","), ...rows].join("\n") + "\n");
   return path;
-}
-
-/** RFC 4648 base32 (no padding needed) → bytes. */
-function base32Decode(text) {
-  const alphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZ234567";
-  let bits = 0;
-  let value = 0;
-  const out = [];
-  for (const char of text.replace(/=+$/, "").toUpperCase()) {
-    const index = alphabet.indexOf(char);
-    if (index < 0) throw new Error(`not base32: ${char}`);
-    value = (value << 5) | index;
-    bits += 5;
-    if (bits >= 8) {
-      out.push((value >>> (bits - 8)) & 0xff);
-      bits -= 8;
-    }
-  }
-  return Buffer.from(out);
-}
-
-/** RFC 6238 TOTP (HMAC-SHA1, 30-s steps, 6 digits), as authenticator apps compute it. */
-export function totp(secret, now = Date.now()) {
-  const counter = Buffer.alloc(8);
-  counter.writeBigUInt64BE(BigInt(Math.floor(now / 1000 / 30)));
-  const mac = createHmac("sha1", base32Decode(secret)).update(counter).digest();
-  const offset = mac[mac.length - 1] & 0x0f;
-  const code = (mac.readUInt32BE(offset) & 0x7fffffff) % 1_000_000;
-  return String(code).padStart(6, "0");
 }
 
 test("the TOTP helper matches RFC 6238's test vector", () => {
@@ -173,7 +144,7 @@ test("an admin deactivates a user, who then cannot sign in, and reactivates them
   page.on("dialog", (dialog) => void dialog.accept()); // the confirmation before removing access
   try {
     // A TOTP code is accepted once per 30-s step: wait for a step the previous test did not use.
-    await new Promise((resolve) => setTimeout(resolve, 30_000 - (Date.now() % 30_000) + 500));
+    await new Promise((resolve) => setTimeout(resolve, msToNextStep()));
     await signIn(page, email, password, secret);
     const users = page.getByRole("table", { name: "Users" });
     await users.getByRole("button", { name: `Deactivate ${clinician}` }).click();

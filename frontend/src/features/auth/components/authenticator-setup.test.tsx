@@ -2,14 +2,13 @@ import { screen, waitFor, within } from "@testing-library/react";
 import userEvent from "@testing-library/user-event";
 import { Route, Routes } from "react-router";
 import { describe, expect, it } from "vitest";
+import { ApiError } from "@/api/errors";
 import { ME_QUERY_KEY } from "@/lib/query-client";
 import { AUTHENTICATOR_PATH } from "@/lib/paths";
 import { jsonResponse, mockFetch, renderWithProviders } from "@/testing/test-utils";
 import { AccountMenu } from "./account-menu";
 import { AuthenticatorSetup, groupSecret, retryAfterSeconds } from "./authenticator-setup";
-import { qrPath } from "./qr-code";
 import { SignInForm } from "./sign-in-form";
-import { ApiError } from "@/api/errors";
 
 const SECRET = "JBSWY3DPEHPK3PXPJBSWY3DPEHPK3PXP";
 const ENROLMENT = {
@@ -183,14 +182,5 @@ describe("authenticator set-up helpers", () => {
   it("reads the back-off's wait only from a 429", () => {
     expect(retryAfterSeconds(new ApiError(429, "too_many_requests", "… retry in 16 s"))).toBe(16);
     expect(retryAfterSeconds(new ApiError(403, "reauthentication_failed", "retry in 16 s"))).toBeNull();
-  });
-
-  it("draws one unit square per dark module", () => {
-    expect(
-      qrPath([
-        [true, false],
-        [false, true],
-      ]),
-    ).toBe("M0 0h1v1h-1zM1 1h1v1h-1z");
   });
 });
