@@ -160,4 +160,22 @@ describe("SettingsView", () => {
     expect(screen.queryByRole("form", { name: "Add a sensor" })).not.toBeInTheDocument();
     expect(screen.queryByRole("note")).not.toBeInTheDocument();
   });
+
+  it("tells an admin signed in without a code what to do, once instead of once per card", async () => {
+    const refused = { error: "totp_required", detail: "admin rights need a session opened with a TOTP code" };
+    mockFetch((request) =>
+      Promise.resolve(
+        request.url.endsWith("/api/v1/auth/me") ? jsonResponse({ ...me("admin"), mfa: false }) : jsonResponse(refused, 403),
+      ),
+    );
+    renderWithProviders(<SettingsView />);
+    const alert = await screen.findByRole("alert");
+    expect(alert).toHaveTextContent("Admin rights need a sign-in with a code");
+    expect(within(alert).getByRole("link", { name: "Set up your authenticator" })).toHaveAttribute(
+      "href",
+      "/account/authenticator",
+    );
+    expect(screen.getAllByRole("alert")).toHaveLength(1);
+    expect(screen.queryByRole("form", { name: "Add a sensor" })).not.toBeInTheDocument();
+  });
 });

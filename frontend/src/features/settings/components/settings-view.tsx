@@ -1,3 +1,4 @@
+import { ErrorMessage, TOTP_REQUIRED } from "@/components/error-message";
 import { useMe } from "@/features/auth";
 import { AccessControl } from "./access-control";
 import { ColumnTemplates } from "./column-templates";
@@ -15,6 +16,19 @@ export const READ_ONLY_NOTICE = "Only clinic admins can change settings.";
 export function SettingsView() {
   const me = useMe();
   const canEdit = me.data?.role === "admin";
+  // An admin's session opened without a code: every settings request would be refused (403 totp_required),
+  // so say it once, with the way out, instead of once per card.
+  if (canEdit && me.data && !me.data.mfa) {
+    return (
+      <ErrorMessage
+        error={{
+          error: TOTP_REQUIRED,
+          detail: "This session was opened with the password alone, so it has no admin rights.",
+        }}
+        title="Admin rights need a sign-in with a code"
+      />
+    );
+  }
   return (
     <div className="stack">
       {me.data && !canEdit && (
