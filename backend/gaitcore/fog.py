@@ -322,12 +322,24 @@ def _moving_mean(x: FloatArray, width: int) -> FloatArray:
     """Centred moving mean along axis 0 (edges: the mean of the samples available)."""
     width = max(1, int(width))
     n = x.shape[0]
-    c = np.concatenate([np.zeros((1, *x.shape[1:])), np.cumsum(x, axis=0)])
+    c = np.empty((n + 1, *x.shape[1:]))
+    c[0] = 0.0
+    np.cumsum(x, axis=0, out=c[1:])
+    # sample i sums c[hi] - c[lo], hi = min(i + ahead, n), lo = max(i - behind, 0): taken by slices (the
+    # same values as indexing c with hi and lo, without the gathers)
+    ahead, behind = width - width // 2, width // 2
+    upper = np.empty_like(c[1:])
+    k = max(0, min(n, n + 1 - ahead))  # rows i < k have i + ahead ≤ n
+    upper[:k] = c[ahead : ahead + k]
+    upper[k:] = c[n]
+    lower = np.empty_like(upper)
+    m = min(behind, n)
+    lower[:m] = c[0]
+    lower[m:] = c[: n - m]
     idx = np.arange(n)
-    lo = np.maximum(idx - width // 2, 0)
-    hi = np.minimum(idx + (width - width // 2), n)
+    count = np.minimum(idx + ahead, n) - np.maximum(idx - behind, 0)
     shape = (n,) + (1,) * (x.ndim - 1)
-    return np.asarray((c[hi] - c[lo]) / (hi - lo).reshape(shape), dtype=np.float64)
+    return np.asarray((upper - lower) / count.reshape(shape), dtype=np.float64)
 
 
 def vertical_acceleration_mps2(
@@ -376,8 +388,11 @@ def resampled(x: FloatArray, sample_rate_hz: float, config: FogConfig) -> tuple[
     n_out = -(-x.shape[0] // q)
     columns = x.reshape(x.shape[0], -1).T
     out = np.empty((columns.shape[0], n_out))
+    padded = np.empty(x.shape[0] + 2 * half)
     for c, col in enumerate(columns):
-        padded = np.pad(np.ascontiguousarray(col), (half, half), mode="edge")
+        padded[:half], padded[half:-half], padded[-half:] = col[0], col, col[-1]
+        # numpy's own loop on the strided windows, in the order of the taps; a faster sum (BLAS, einsum)
+        # differs by rounding, which the model's trees turn into visibly different probabilities
         out[c] = np.lib.stride_tricks.sliding_window_view(padded, h.shape[0])[: n_out * q : q] @ h
     return np.asarray(out.T.reshape((n_out, *x.shape[1:])), dtype=np.float64), rate
 
@@ -513,8 +528,9 @@ _SHAPE_BAND_HZ: Final = (0.3, 8.0)
 
 def _features(
     shanks: Sequence[tuple[FloatArray, FloatArray]], sample_rate_hz: float, config: FogConfig
-) -> tuple[FloatArray, list[FloatArray]]:
-    """The features and each shank's decimated angular rate (:func:`quiet_mask` reads them again)."""
+) -> tuple[FloatArray, BoolArray]:
+    """The features and the quiet standing at the decimated rate (:func:`_quiet_decimated`; the detector
+    maps it to the samples)."""
     if len(shanks) != 2:
         raise ConfigurationError(f"freezing of gait: expected both shanks, got {len(shanks)} sensors")
     _check_rate(sample_rate_hz, config)
@@ -559,7 +575,8 @@ def _features(
     )
     ctx = _moving_mean(base[:, [0, 2, 7, 5]], max(1, round(config.context_s / config.hop_s)))
     # against the recording's own moving windows (quiet standing has neither a stride nor a tremor)
-    moving = ~_quiet_windows(rates, fs, config)
+    near_quiet = _quiet_decimated(rates, fs, config)
+    moving = ~_quiet_windows(near_quiet, fs, config)
     if np.count_nonzero(moving) < 2:
         moving = np.ones_like(moving)
 
@@ -578,12 +595,15 @@ def _features(
     ]
     scales = []
     for width_s in _MULTI_SCALE_S:
-        acc_w = np.stack([_window_spectra(leg[0], fs, bands, config, width_s)[0] for leg in legs])
-        gyr_w = np.stack([_window_spectra(leg[1], fs, bands, config, width_s)[0] for leg in legs])
+        if width_s == config.window_s:  # the analysis windows' own spectra, computed above
+            acc_w, gyr_w = acc_p, gyr_p
+        else:
+            acc_w = np.stack([_window_spectra(leg[0], fs, bands, config, width_s)[0] for leg in legs])
+            gyr_w = np.stack([_window_spectra(leg[1], fs, bands, config, width_s)[0] for leg in legs])
         scales.append(rel_mean(_log_ratio(acc_w[..., 1], acc_w[..., 0], 1e-3)))
         scales.append(rel_mean(_log_ratio(gyr_w[..., 1], gyr_w[..., 0], 1e-4)))
     features = np.column_stack([base, ctx, *shape, *scales])
-    return np.asarray(features, dtype=np.float64), rates
+    return np.asarray(features, dtype=np.float64), near_quiet
 
 
 def freeze_index_score(
@@ -657,7 +677,8 @@ def quiet_mask(
     main axis) has a moving RMS about its moving mean below ``config.still_gyr_rms_radps`` over
     ``config.still_window_s`` — and ``config.still_margin_s`` on either side of it."""
     rates = [resampled(principal_rate_radps(gyr), sample_rate_hz, config)[0] for _, gyr in shanks]
-    return _quiet(rates, int(shanks[0][1].shape[0]), sample_rate_hz, config)
+    fs = _decimation(sample_rate_hz, config)[1]
+    return _quiet(_quiet_decimated(rates, fs, config), int(shanks[0][1].shape[0]), sample_rate_hz, config)
 
 
 def _quiet_decimated(rates: Sequence[FloatArray], fs: float, config: FogConfig) -> BoolArray:
@@ -677,19 +698,18 @@ def _quiet_decimated(rates: Sequence[FloatArray], fs: float, config: FogConfig) 
     )
 
 
-def _quiet_windows(rates: Sequence[FloatArray], fs: float, config: FogConfig) -> BoolArray:
-    """Whether each analysis window's centre sample is quiet (:func:`quiet_mask`), (n_windows,)."""
-    near = _quiet_decimated(rates, fs, config)
+def _quiet_windows(near: BoolArray, fs: float, config: FogConfig) -> BoolArray:
+    """Whether each analysis window's centre sample is quiet (``near``: :func:`_quiet_decimated`),
+    (n_windows,)."""
     win, hop = _win_hop(fs, config)
     n_windows = (near.shape[0] - win) // hop + 1
     return np.asarray(near[np.arange(n_windows) * hop + (win - 1) // 2], dtype=np.bool_)
 
 
-def _quiet(rates: Sequence[FloatArray], n: int, sample_rate_hz: float, config: FogConfig) -> BoolArray:
-    """:func:`quiet_mask` from the shanks' decimated rates, judged at their rate and mapped to the ``n``
+def _quiet(near: BoolArray, n: int, sample_rate_hz: float, config: FogConfig) -> BoolArray:
+    """:func:`quiet_mask` from its decimated form ``near`` (:func:`_quiet_decimated`), mapped to the ``n``
     samples (decimated sample k is sample k·q)."""
-    q, fs = _decimation(sample_rate_hz, config)
-    near = _quiet_decimated(rates, fs, config)
+    q, _ = _decimation(sample_rate_hz, config)
     m = near.shape[0]
     return np.asarray(near[np.minimum((np.arange(n) + q // 2) // q, m - 1)], dtype=np.bool_)
 
@@ -726,9 +746,9 @@ def detect_freezing(
             raise SignalError(f"freezing of gait: expected shank streams of shape ({n}, 3)")
     if n < math.ceil((config.window_s + config.context_s) * sample_rate_hz):
         return FreezingResult(np.zeros(n), np.zeros(n, dtype=np.bool_), (), sample_rate_hz, model.version)
-    features, rates = _features(shanks, sample_rate_hz, config)
+    features, near_quiet = _features(shanks, sample_rate_hz, config)
     probability = window_to_samples(model.probability(features), n, sample_rate_hz, config)
-    probability[_quiet(rates, n, sample_rate_hz, config)] = 0.0
+    probability[_quiet(near_quiet, n, sample_rate_hz, config)] = 0.0
     above = probability >= model.threshold
     episodes = episodes_from_mask(above, sample_rate_hz, config.min_duration_s, config.merge_gap_s)
     frozen = np.zeros(n, dtype=np.bool_)
