@@ -197,16 +197,24 @@ class FogTrees:
 
     def raw(self, features: FloatArray) -> FloatArray:
         """Sum of the trees' outputs for each window, (n_windows,), from ``features`` (n_windows, n_features)."""
-        out = np.zeros(features.shape[0])
+        n = features.shape[0]
+        by_feature = np.ascontiguousarray(features.T)  # one feature's windows contiguous
+        out = np.zeros(n)
+        leaf = np.empty(n)
+        every = np.arange(n)
         for t in range(self.feature.shape[0]):
-            node = np.zeros(features.shape[0], dtype=np.int64)
-            # children come after their parent, so in index order every window is routed before it is read
-            for j in np.flatnonzero(self.feature[t] >= 0):
-                at = np.flatnonzero(node == j)
-                if at.shape[0]:
-                    left = features[at, self.feature[t, j]] <= self.threshold[t, j]
-                    node[at] = np.where(left, self.left[t, j], self.right[t, j])
-            out += self.value[t, node]
+            feature, threshold, value = self.feature[t], self.threshold[t], self.value[t]
+            # each node splits the windows that reached it (each level reads every window once)
+            todo = [(0, every)]
+            while todo:
+                j, at = todo.pop()
+                if feature[j] < 0:
+                    leaf[at] = value[j]
+                    continue
+                left = by_feature[feature[j], at] <= threshold[j]
+                todo.append((int(self.left[t, j]), at[left]))
+                todo.append((int(self.right[t, j]), at[~left]))
+            out += leaf
         return out
 
 

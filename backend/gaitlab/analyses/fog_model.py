@@ -31,6 +31,9 @@ def _node_list(tree: object, i: int, key: str, integral: bool) -> list[float]:
     values = tree[key]
     if not isinstance(values, list) or not values:
         raise ConfigurationError(f"{MODEL_FILE}: tree {i}: {key!r} must be a non-empty list of numbers")
+    kinds = set(map(type, values))
+    if kinds <= ({int} if integral else {int, float}):  # the usual file, checked without a loop per value
+        return [float(v) for v in values]
     for v in values:
         if isinstance(v, bool) or not isinstance(v, int | float) or (integral and float(v) != int(v)):
             kind = "integers" if integral else "numbers"
