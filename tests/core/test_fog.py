@@ -64,6 +64,20 @@ def test_band_power_of_a_sine_is_half_its_squared_amplitude() -> None:
     assert p[:, 1] == pytest.approx(2.0, rel=0.03)
 
 
+@pytest.mark.parametrize("n", [1, 2, 7, 40])
+@pytest.mark.parametrize("width", [1, 2, 3, 8, 40, 41, 100])
+def test_the_moving_mean_is_the_mean_of_the_samples_in_its_window(n: int, width: int) -> None:
+    """Against the definition: the centred window [i − width//2, i + width − width//2) cut to the recording."""
+    from gaitcore.fog import _moving_mean
+
+    x = np.random.default_rng(n * 100 + width).normal(size=(n, 2))
+    expected = np.array(
+        [x[max(i - width // 2, 0) : min(i + width - width // 2, n)].mean(axis=0) for i in range(n)]
+    )
+    np.testing.assert_allclose(_moving_mean(x, width), expected, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(_moving_mean(x[:, 0], width), expected[:, 0], rtol=0, atol=1e-12)
+
+
 def test_a_5_hz_trembling_burst_in_walking_gives_a_high_freeze_index_there() -> None:
     burst = (20.0, 30.0)
     shanks = [_leg(50.0, burst), _leg(50.0, burst, phase=math.pi)]
@@ -211,6 +225,40 @@ def test_trees_follow_their_splits_and_add_to_the_logistic_part() -> None:
     model = FogModel("t", FEATURE_NAMES, np.zeros(k), np.ones(k), coef, -0.5, 0.5, trees)
     z = expected + 2.0 * 0.25 - 0.5
     np.testing.assert_allclose(model.probability(x), 1.0 / (1.0 + np.exp(-z)), atol=1e-12)
+
+
+def test_deeper_trees_give_each_window_the_leaf_its_own_path_reaches() -> None:
+    """Random trees of depth 4 (padded to one width) against walking each window down its tree one node at a
+    time; NaN goes right (``x <= threshold`` is false), a value on the threshold left."""
+    rng = np.random.default_rng(5)
+    k = len(FEATURE_NAMES)
+    n_trees, width = 6, 40
+    feature = np.full((n_trees, width), -1)
+    left = np.zeros((n_trees, width), dtype=np.int64)
+    right = np.zeros((n_trees, width), dtype=np.int64)
+    threshold = np.zeros((n_trees, width))
+    value = rng.normal(size=(n_trees, width))
+    for t in range(n_trees):
+        size, frontier = 1, [(0, 0)]  # (node, depth), children numbered after their parent
+        while frontier:
+            j, depth = frontier.pop(0)
+            if depth < 4 and rng.random() < 0.8:
+                feature[t, j], threshold[t, j] = rng.integers(k), rng.normal()
+                left[t, j], right[t, j] = size, size + 1
+                frontier += [(size, depth + 1), (size + 1, depth + 1)]
+                size += 2
+    trees = FogTrees(feature, threshold, left, right, value)
+    x = rng.normal(size=(300, k))
+    x[::7, int(feature[0, 0])] = np.nan
+    x[1, int(feature[0, 0])] = threshold[0, 0]
+    expected = np.zeros(x.shape[0])
+    for w in range(x.shape[0]):
+        for t in range(n_trees):
+            j = 0
+            while feature[t, j] >= 0:
+                j = left[t, j] if x[w, feature[t, j]] <= threshold[t, j] else right[t, j]
+            expected[w] += value[t, j]
+    np.testing.assert_allclose(trees.raw(x), expected, rtol=0, atol=1e-12)
 
 
 def test_malformed_trees_are_refused() -> None:
