@@ -29,11 +29,12 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Final
+from typing import Any, Final
 
 import numpy as np
 
 from gaitcore.errors import ConfigurationError, SignalError
+from gaitcore.parallel import map_concurrently
 from gaitcore.types import BoolArray, FloatArray, IntArray
 
 _EPS: Final = 1e-12
@@ -543,11 +544,32 @@ def _features(
         raise ConfigurationError(f"freezing of gait: expected both shanks, got {len(shanks)} sensors")
     _check_rate(sample_rate_hz, config)
     bands = (config.locomotor_band_hz, config.freeze_band_hz)
-    legs = [_leg_signals(acc, gyr, sample_rate_hz, config) for acc, gyr in shanks]
-    fs = legs[0][2]
-    rates = [leg[1] for leg in legs]
-    acc_p = np.stack([band_powers(leg[0], fs, bands, config) for leg in legs])  # (2, w, 2): leg, window, band
-    gyr_spectra = [_window_spectra(leg[1], fs, bands, config, shape_band_hz=_SHAPE_BAND_HZ) for leg in legs]
+    other_widths_s = [w for w in _MULTI_SCALE_S if w != config.window_s]
+
+    def leg_part(shank: tuple[FloatArray, FloatArray]) -> tuple[Any, ...]:
+        # one shank's signals and spectra: the two legs are independent, so on two threads (the analysis
+        # waits for this stage alone, and numpy releases the GIL in the long loops)
+        vert, rate, fs = _leg_signals(shank[0], shank[1], sample_rate_hz, config)
+        spectra = {
+            w: (
+                _window_spectra(vert, fs, bands, config, w)[0],
+                _window_spectra(rate, fs, bands, config, w)[0],
+            )
+            for w in other_widths_s
+        }
+        return (
+            rate,
+            fs,
+            band_powers(vert, fs, bands, config),
+            _window_spectra(rate, fs, bands, config, shape_band_hz=_SHAPE_BAND_HZ),
+            spectra,
+        )
+
+    parts = map_concurrently(leg_part, shanks)
+    fs = parts[0][1]
+    rates = [part[0] for part in parts]
+    acc_p = np.stack([part[2] for part in parts])  # (2, w, 2): leg, window, band
+    gyr_spectra = [part[3] for part in parts]
     gyr_p = np.stack([g[0] for g in gyr_spectra])
     entropy = np.stack([g[1] for g in gyr_spectra])  # (2, w)
     peak_hz = np.stack([g[2] for g in gyr_spectra])
@@ -606,8 +628,8 @@ def _features(
         if width_s == config.window_s:  # the analysis windows' own spectra, computed above
             acc_w, gyr_w = acc_p, gyr_p
         else:
-            acc_w = np.stack([_window_spectra(leg[0], fs, bands, config, width_s)[0] for leg in legs])
-            gyr_w = np.stack([_window_spectra(leg[1], fs, bands, config, width_s)[0] for leg in legs])
+            acc_w = np.stack([part[4][width_s][0] for part in parts])
+            gyr_w = np.stack([part[4][width_s][1] for part in parts])
         scales.append(rel_mean(_log_ratio(acc_w[..., 1], acc_w[..., 0], 1e-3)))
         scales.append(rel_mean(_log_ratio(gyr_w[..., 1], gyr_w[..., 0], 1e-4)))
     features = np.column_stack([base, ctx, *shape, *scales])
