@@ -52,7 +52,10 @@ class EventConfig:
     """The impact is searched from the end of the deceleration to this long after the kinematic estimate:
     contact stops the swing, so a transient well after the rate minimum is a later event (foot flat)."""
     hs_impact_noise_ratio: float = 8.0
-    """An impact must exceed this multiple of the recording's median impact signal (sensor noise) ..."""
+    """An impact must exceed this multiple of the recording's median impact signal (sensor noise) ... When the
+    shank's typical (median) end-of-swing peak stays below it, the sensor does not see the heel-strike impact
+    (a soft strap, a soft landing): the few windows that pass hold the noise's tail or a later event, and
+    every heel strike is the kinematic estimate."""
     hs_impact_typical_ratio: float = 0.2
     """... and this fraction of the recording's typical (median) end-of-swing impact peak."""
     hs_onset_fraction: float = 0.12
@@ -559,7 +562,12 @@ def detect_shank_events(
     # an impact must stand out of the sensor noise and reach a fraction of this recording's typical impact
     # (PD shuffling gives weak impacts, normal heel strikes several g).
     typical = float(np.median(window_peaks)) if window_peaks.size else 0.0
-    threshold = max(config.hs_impact_noise_ratio * noise, config.hs_impact_typical_ratio * typical, 1e-9)
+    noise_floor = config.hs_impact_noise_ratio * noise
+    threshold = max(noise_floor, config.hs_impact_typical_ratio * typical, 1e-9)
+    if typical < noise_floor:
+        # This shank does not see its impacts (most windows are noise): a transient that passes is not the
+        # contact, so no window is taken and every heel strike stays the kinematic estimate.
+        threshold = math.inf
     hs = kinematic.copy()
     to = np.empty(n_swings, dtype=np.int64)
     back = round(config.to_search_s * sample_rate_hz)

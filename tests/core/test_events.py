@@ -288,3 +288,27 @@ def test_turning_is_grown_by_the_window_the_convolution_gives(sample_rate_hz: fl
     short = detect_turning([np.full(10, 2.0)], sample_rate_hz, cfg)
     assert short.shape == (10,)
     assert short.all()
+
+
+@pytest.mark.parametrize("fs_hz", [100.0, 128.0, 200.0])
+def test_a_shank_that_does_not_see_its_impacts_keeps_the_kinematic_estimate(fs_hz: float) -> None:
+    """A shank sensor whose heel-strike impacts stay in its noise (the TRIPOD treadmill's left Physilog: 84 of
+    114 windows below the floor), with a later transient (foot flat, 47 ms after contact) on every third
+    stride: the transient is not the contact. Before, it was taken as the impact (47 ms late on those
+    strides); the heel strikes are now the kinematic estimate (the rate minimum, 20 ms after contact)."""
+    rng = np.random.default_rng(20)
+    contact_s = 0.6
+    t = np.arange(0.0, 10.0, 1.0 / fs_hz)
+    phase = np.mod(t, 1.0)
+    swing = (phase >= contact_s - 0.4) & (phase < contact_s)
+    rate = np.where(swing, 5.0 * np.sin(np.pi * (phase - contact_s + 0.4) / 0.4), -1.0)
+    rate = rate - 1.5 * np.exp(-(((phase - contact_s - 0.02) / 0.03) ** 2))  # minimum 20 ms after contact
+    acc = rng.normal(0.0, 0.05, (t.size, 3))
+    acc[:, 1] += G_MPS2
+    contacts_s = t[np.flatnonzero(np.diff((phase >= contact_s).astype(int)) == 1) + 1]
+    for c in contacts_s[::3]:
+        acc[round((c + 0.047) * fs_hz), 1] += 3.0
+    hs_s = detect_shank_events(acc, rate, fs_hz).heel_strike_idx / fs_hz
+    assert hs_s.size == contacts_s.size
+    offsets_s = np.array([hs_s[np.argmin(np.abs(hs_s - c))] - c for c in contacts_s])
+    assert np.all(np.abs(offsets_s) <= TOLERANCE_S), np.round(1000 * offsets_s)
