@@ -263,8 +263,18 @@ def test_treadmill_stride_bias_within_2_pct(
     assert abs(row["strides"][side]["bias_pct"]) <= 2.0
 
 
-@pytest.mark.xfail(strict=True, reason="measured 2026-12-24: 97.2 % left, 98.2 % right within ±40 ms")
-@pytest.mark.parametrize("side", SIDES)
+@pytest.mark.parametrize(
+    "side",
+    [
+        "left",  # met since a shank that does not see its impacts takes none (97.2 → 99.1 %)
+        pytest.param(
+            "right",
+            marks=pytest.mark.xfail(
+                strict=True, reason="measured 2026-12-24: 98.2 % within ±40 ms (2 misses)"
+            ),
+        ),
+    ],
+)
 def test_treadmill_heel_strikes_99_pct_within_40_ms(
     treadmill: tuple[ReferenceCase, dict[str, Any]], side: str
 ) -> None:
