@@ -14,7 +14,11 @@ probabilities here), so the analysis imports no machine-learning library. Why bo
 spectral-shape and multi-scale features the linear model could not use (held out, trees on all features
 0.919 AUC against the logistic model's 0.846 on the same features), and the logistic half extrapolates where
 trees cannot — a steady trembling lies outside every labelled window's feature range, and trees alone called
-its middle walking. Six simulated walks without freezing (``fog_data.simulated_walks``) join every training
+its middle walking. Robust to float rounding: the features come rounded to 1e-6 of their units
+(``gaitcore.fog.FEATURE_DECIMALS``), and each exported split is moved halfway between the training values either
+side of it (:func:`between_training_values`; scikit-learn's weighted bins put it on a training window's own
+value), so no training window lies within 1e-7 of a split and a 1e-12 change of the inputs changes nothing.
+Six simulated walks without freezing (``fog_data.simulated_walks``) join every training
 set as windows labelled 0: the patients alone taught the model that the first steps after standing look like
 freezing in the simulator's clean walking.
 
@@ -74,7 +78,9 @@ def fit_trees(x: np.ndarray, y: np.ndarray) -> tuple[FogTrees, float, Any]:
     positive = float(np.sum(y > 0.5))
     weight = np.where(y > 0.5, (y.size - positive) / max(positive, 1.0), 1.0)
     clf = HistGradientBoostingClassifier(random_state=SEED, **HGB_PARAMS).fit(x, y, sample_weight=weight)
-    # scikit-learn has no public export of these trees; its predictor nodes are read and the export is checked
+    # scikit-learn has no public export of these trees; its predictor nodes are read, their splits moved off
+    # the training values (between_training_values: the same leaves for every training window), and the
+    # export is checked
     nodes = [predictors[0].nodes for predictors in clf._predictors]
     width = max(len(n) for n in nodes)
     arrays = {k: np.zeros((len(nodes), width)) for k in ("feature", "threshold", "left", "right", "value")}
@@ -91,7 +97,7 @@ def fit_trees(x: np.ndarray, y: np.ndarray) -> tuple[FogTrees, float, Any]:
         arrays["value"][t, :m] = np.where(leaf, n["value"], 0.0)
     trees = FogTrees(
         feature=arrays["feature"].astype(np.int64),
-        threshold=arrays["threshold"],
+        threshold=between_training_values(arrays["feature"].astype(np.int64), arrays["threshold"], x),
         left=arrays["left"].astype(np.int64),
         right=arrays["right"].astype(np.int64),
         value=arrays["value"],
@@ -103,6 +109,36 @@ def fit_trees(x: np.ndarray, y: np.ndarray) -> tuple[FogTrees, float, Any]:
     if not np.allclose(mine, theirs, atol=1e-9, rtol=0):
         raise RuntimeError(f"tree export disagrees with scikit-learn by {np.max(np.abs(mine - theirs)):.2e}")
     return trees, baseline, clf
+
+
+MIN_MARGIN = 1e-7  # every training window at least this far from every split (features on a 1e-6 grid)
+
+
+def between_training_values(feature: np.ndarray, threshold: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """The splits moved halfway between the training values either side of them, ``threshold`` (n_trees,
+    n_nodes) → the same shape.
+
+    With sample weights, scikit-learn bins a feature at weighted percentiles of the training values, and those
+    are training values themselves: the window that set a split sits exactly on it (``≤`` goes left), and a
+    rounding difference of 1e-16 sends it right (223 of the 241 splits of ``fog-hgb1-2bd8a17f``). Halfway
+    between the neighbouring training values (``gaitcore.fog.FEATURE_DECIMALS`` apart at least) every
+    training window goes where it went in training, with a margin; raises if any margin is under
+    ``MIN_MARGIN``.
+    """
+    out = threshold.copy()
+    columns = [np.unique(x[:, k]) for k in range(x.shape[1])]
+    margin = np.inf
+    for t, j in zip(*np.nonzero(feature >= 0), strict=True):
+        values = columns[feature[t, j]]
+        i = int(np.searchsorted(values, threshold[t, j], side="right"))  # values[i - 1] ≤ split < values[i]
+        if i == 0 or i == values.shape[0]:
+            raise RuntimeError(f"tree {t} node {j}: a split outside its feature's training values")
+        lo, hi = float(values[i - 1]), float(values[i])
+        out[t, j] = 0.5 * (lo + hi)
+        margin = min(margin, out[t, j] - lo, hi - out[t, j])
+    if not margin >= MIN_MARGIN:
+        raise RuntimeError(f"a split lies {margin:.1e} from a training value (less than {MIN_MARGIN:.0e})")
+    return out
 
 
 def fit_linear(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
@@ -203,7 +239,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     doc = model_document(draft, config, trials)
     keys = ("feature_names", "mean", "scale", "coef", "intercept", "threshold", "trees")
     body = json.dumps([doc[k] for k in keys]).encode()
-    version = f"{MODEL_NAME}1-{hashlib.sha256(body).hexdigest()[:8]}"
+    version = f"{MODEL_NAME}2-{hashlib.sha256(body).hexdigest()[:8]}"
     doc["version"] = version
     args.out.write_text(json.dumps(doc, separators=(",", ":")) + "\n")
     print(f"wrote {args.out} ({version}, threshold {draft.threshold:.2f}, {len(trials)} trials)")

@@ -39,6 +39,13 @@ from gaitcore.types import BoolArray, FloatArray, IntArray
 
 _EPS: Final = 1e-12
 _CHUNK_WINDOWS: Final = 1024
+FEATURE_DECIMALS: Final = 6
+"""Every feature is rounded to this many decimals of its own unit (log ratio, Hz, entropy, correlation) before
+the model, in training and in the analysis alike: 1e-6 is far above float rounding (another CPU, numpy
+build or BLAS moves a feature by ~1e-13) and far below any physical meaning (a power 1e-4 % apart, a
+frequency 1 µHz apart). Values that are equal in exact arithmetic then are equal in floats too (the dominant
+frequencies' differences against the recording's median came in twins 1e-16 apart, and a tree split between
+them)."""
 
 
 @dataclass(frozen=True)
@@ -148,7 +155,8 @@ FEATURE_NAMES: Final[tuple[str, ...]] = (
 windows for powers, the median for the others; ``mean``/``min``/``max`` across the two shanks; ``ctx_``: averaged
 over ``FogConfig.context_s``; ``gyr_entropy``: the normalised spectral entropy of the angular rate, 0.3–8 Hz;
 ``gyr_peak_hz``: its dominant frequency; ``_1s``/``_2s``/``_4s``: over a window of that width centred on the
-analysis window, against the median of the recording's windows that are not quiet standing)."""
+analysis window, against the median of the recording's windows that are not quiet standing). Each is
+rounded to :data:`FEATURE_DECIMALS` decimals of its unit."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -400,8 +408,8 @@ def resampled(x: FloatArray, sample_rate_hz: float, config: FogConfig) -> tuple[
     padded = np.empty(x.shape[0] + 2 * half)
     for c, col in enumerate(columns):
         padded[:half], padded[half:-half], padded[-half:] = col[0], col, col[-1]
-        # numpy's own loop on the strided windows, in the order of the taps; a faster sum (BLAS, einsum)
-        # differs by rounding, which the model's trees turn into visibly different probabilities
+        # numpy's own loop on the strided windows, in the order of the taps (a BLAS or einsum sum differs by
+        # ≤ 4e-13 relative: the features' rounding, FEATURE_DECIMALS, absorbs it)
         out[c] = np.lib.stride_tricks.sliding_window_view(padded, h.shape[0])[: n_out * q : q] @ h
     return np.asarray(out.T.reshape((n_out, *x.shape[1:])), dtype=np.float64), rate
 
@@ -633,7 +641,7 @@ def _features(
         scales.append(rel_mean(_log_ratio(acc_w[..., 1], acc_w[..., 0], 1e-3)))
         scales.append(rel_mean(_log_ratio(gyr_w[..., 1], gyr_w[..., 0], 1e-4)))
     features = np.column_stack([base, ctx, *shape, *scales])
-    return np.asarray(features, dtype=np.float64), near_quiet
+    return np.asarray(np.round(features, FEATURE_DECIMALS), dtype=np.float64), near_quiet
 
 
 def freeze_index_score(
@@ -788,6 +796,7 @@ def detect_freezing(
 
 
 __all__ = [
+    "FEATURE_DECIMALS",
     "FEATURE_NAMES",
     "Episode",
     "FogConfig",

@@ -305,7 +305,7 @@ def test_the_model_file_format_carries_trees() -> None:
     np.testing.assert_allclose(model.probability(x), 1.0 / (1.0 + np.exp(-z)), atol=1e-12)
     shipped, _ = load_fog_model()
     assert shipped.trees is not None
-    assert shipped.version.startswith("fog-hgb1-")
+    assert shipped.version.startswith("fog-hgb2-")
 
 
 # ------------------------------------------------------------------------------------ in the pipeline
@@ -383,10 +383,9 @@ def test_a_config_with_a_model_stays_comparable_and_hashable() -> None:
     assert hash(config) == hash(AnalysisConfig(fog_model=model))
 
 
-def test_the_shipped_model_finds_trembling_in_place_inside_a_walk_and_flags_its_steps() -> None:
+def _trembling_walk() -> tuple[Any, dict[str, SensorInput]]:
     """A 40 m simulated walk whose legs stop and tremble at 5 Hz for 6 s (15–21 s) halfway."""
     from gaitcore.simulate import GaitScenario
-    from gaitlab.analyses.fog_model import with_fog_model
 
     rec = simulate(GaitScenario(name="walk", walk_distance_m=40.0, turns_deg=()), seed=3)
     t = rec.time_s
@@ -403,6 +402,14 @@ def test_the_shipped_model_finds_trembling_in_place_inside_a_walk_and_flags_its_
         )
         gyr[burst] = 0.5 * tremor * np.array([0.1, 0.1, 1.0]) + rng.normal(0, 0.01, (burst.sum(), 3))
         inputs[loc] = SensorInput(acc, gyr, s.clipped)
+    return rec, inputs
+
+
+def test_the_shipped_model_finds_trembling_in_place_inside_a_walk_and_flags_its_steps() -> None:
+    from gaitlab.analyses.fog_model import with_fog_model
+
+    rec, inputs = _trembling_walk()
+    t = rec.time_s
     analysis = analyze_session(
         t, rec.sample_rate_hz, inputs, lengths_of(rec), with_fog_model(AnalysisConfig())
     )
@@ -443,3 +450,58 @@ def test_a_malformed_model_file_is_refused_naming_what_is_wrong(
     change(doc)
     with pytest.raises(ConfigurationError, match=message):
         model_from_dict(doc)
+
+
+# ------------------------------------------------------------------------ robustness to float rounding
+
+
+def _rounding_changes(
+    shanks: list[tuple[np.ndarray, np.ndarray]], rate_hz: float, seed: int
+) -> tuple[float, float]:
+    """(largest |Δ probability|, |Δ % time frozen| in pp) of the shipped detector when every raw sample is
+    multiplied by (1 + 1e-12·N(0, 1)): more than another CPU, numpy build or BLAS changes (an einsum in the
+    decimation: ≤ 4e-13 relative), far less than any sensor resolves (a 16-bit sensor's step: 1.5e-5 of its
+    range)."""
+    from gaitlab.analyses.fog_model import load_fog_model
+
+    model, config = load_fog_model()
+    rng = np.random.default_rng(seed)
+    moved = [
+        (
+            acc * (1.0 + 1e-12 * rng.standard_normal(acc.shape)),
+            gyr * (1.0 + 1e-12 * rng.standard_normal(gyr.shape)),
+        )
+        for acc, gyr in shanks
+    ]
+    a, b = (
+        detect_freezing({"left_shank": legs[0], "right_shank": legs[1]}, rate_hz, model, config)
+        for legs in (shanks, moved)
+    )
+    return float(np.max(np.abs(a.probability - b.probability))), abs(
+        a.percent_time_frozen - b.percent_time_frozen
+    )
+
+
+def test_rounding_noise_in_the_inputs_leaves_the_detector_on_a_simulated_freezing_walk() -> None:
+    """The trembling walk above: probabilities within 0.01 and % time frozen within 0.1 pp under a 1e-12
+    relative perturbation of the raw samples, for several draws of it."""
+    rec, inputs = _trembling_walk()
+    shanks = [(inputs[s].acc_mps2, inputs[s].gyr_radps) for s in ("left_shank", "right_shank")]
+    for seed in range(4):
+        dp, dpct = _rounding_changes(shanks, rec.sample_rate_hz, seed)
+        assert dp <= 0.01, (seed, dp)
+        assert dpct <= 0.1, (seed, dpct)
+
+
+def test_rounding_noise_in_the_inputs_leaves_the_detector_on_the_pd_fog_trials(shared_data: Path) -> None:
+    """Every pd-fog-apdm trial (the shipped model's training patients: their windows defined its splits, the
+    hardest case) and healthy walk: probabilities within 0.01 and % time frozen within 0.1 pp under a 1e-12
+    relative perturbation of the raw samples."""
+    import fog_data
+
+    worst = []
+    for k, trial in enumerate([*fog_data.fog_trials(), *fog_data.healthy_walks()]):
+        dp, dpct = _rounding_changes(trial.shanks, trial.sample_rate_hz, 100 + k)
+        if dp > 0.01 or dpct > 0.1:
+            worst.append((trial.name, round(dp, 3), round(dpct, 2)))
+    assert worst == []
