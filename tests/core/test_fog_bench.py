@@ -88,7 +88,8 @@ def test_false_episodes_at_most_one_per_5_minutes_without_freezing(lopo: dict[st
 
 def test_the_detector_holds_at_least_todays_leave_one_patient_out_figures(lopo: dict[str, Any]) -> None:
     """Floors a little under the figures measured on 2026-12-24 with model fog-hgb1 (AUC 0.908, average
-    precision 0.37, episode sensitivity 61 % / precision 67 %, % time mean error 4.6 pp and ICC(2,1) 0.84), so
+    precision 0.37, episode sensitivity 61 % / precision 67 %, % time mean error 4.6 pp and ICC(2,1) 0.84; the
+    rounding-robust fog-hgb2 the same but AUC 0.909), so
     a regression fails here while the strict xfails above wait for the targets."""
     assert lopo["roc_auc"] >= 0.89
     assert lopo["average_precision"] >= 0.33
