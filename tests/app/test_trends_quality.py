@@ -4,8 +4,10 @@ left/right swap — in the trends, both reports and the FHIR export."""
 
 from __future__ import annotations
 
+import re
 import uuid
 from datetime import UTC, datetime, timedelta
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -17,9 +19,13 @@ from sqlalchemy.orm import Session
 from gaitlab.models import Analysis, Recording, Visit
 from gaitlab.trends.service import REAL_ERROR_PCT, SIM_ERROR_PCT
 
-Z = 1.96
-REAL_4 = REAL_ERROR_PCT[("best", 4)] / 100  # the 4-sensor default method on real walking (docs/metrics.md)
-SIM_4 = SIM_ERROR_PCT[("best", 4)] / 100  # … and on our simulator
+Z = 1.96  # two-sided 95 % quantile of the normal distribution
+# Reference figures, measured 2026-12-24 at 5e12b66 (docs/metrics.md, "Trends and reports"), written out here
+# so that a wrong constant in gaitlab.trends.service fails:
+REAL_4 = 0.084  # best, 4 sensors, real walking: Vicon S03 100 Hz seed 1, left mean step -8.4 % (3 pairs);
+# bench/real.py --methods best paper complementary gyro --json -> bench/known_error.py
+REAL_3 = 0.114  # best, 3 sensors: Vicon 50 Hz seed 4, right mean step -11.4 % (4 pairs), same commands
+SIM_4 = 0.010  # best, 4 sensors, simulator: step-length MAE 1.0 % on the standard suite (bench/accuracy.py)
 
 TURN = "turning"
 
@@ -48,7 +54,8 @@ def _seed(
     visits: list[dict[str, Any]],
 ) -> list[str]:
     """One visit a month per entry: ``condition``, ``step`` (m), ``sd``, ``used``/``found`` steps,
-    ``analyses`` [(sensors, method)] (default one 4-sensor default analysis), ``warnings``, ``swapped``."""
+    ``analyses`` [(sensors, method)] (default one 4-sensor default analysis), ``warnings``, ``swapped``,
+    ``version`` (algorithm_version) and ``body`` (the body size in the analysis' parameters)."""
     start = datetime(2021, 1, 4, 10, tzinfo=UTC)
     ids: list[str] = []
     for i, v in enumerate(visits):
@@ -98,8 +105,8 @@ def _seed(
                     sensors=sensors,
                     thigh="left" if sensors == 3 else None,
                     method=method,
-                    algorithm_version="test",
-                    parameters={},
+                    algorithm_version=v.get("version", "test"),
+                    parameters={"body": v["body"]} if "body" in v else {},
                     status="done",
                     metrics=metrics,
                     warnings=v.get("warnings", []),
@@ -214,8 +221,12 @@ def test_a_real_change_exceeds_both_the_mcid_and_the_measurement_uncertainty(
     trends = api.get(f"/api/v1/patients/{patient_id}/trends").json()
     first, clear, noisy = _step(trends)["series"][0]["points"]
     se_60, se_12 = 0.04 / 60**0.5, 0.20 / 12**0.5  # the seeded visits' SD/√n, m
-    # The value's uncertainty (what ± prints): SE over the steps ⊕ the real-walking error of the value.
-    assert clear["uncertainty"] == pytest.approx((se_60**2 + (REAL_4 * 0.60) ** 2) ** 0.5, abs=1e-5)
+    # The value's uncertainty (± prints 1.96 × it): SE over the steps ⊕ the real-walking error of the value,
+    # a worst case taken as a 95 % bound: ± = √((1.96·SE)² + (e_real·v)²) = 0.0514 m.
+    assert Z * clear["uncertainty"] == pytest.approx(
+        ((Z * se_60) ** 2 + (REAL_4 * 0.60) ** 2) ** 0.5, abs=1e-5
+    )
+    assert Z * clear["uncertainty"] == pytest.approx(0.0514, abs=1e-4)
     # The change's margin: the two SEs ⊕ the simulator error of each value (the real-walking bias is assumed
     # to repeat between visits and cancel).
     assert clear["change_margin"] == pytest.approx(
@@ -229,8 +240,8 @@ def test_a_real_change_exceeds_both_the_mcid_and_the_measurement_uncertainty(
     assert (noisy["mcid_level"], noisy["real_change"]) == ("meaningful", False)
     speed = next(m for m in trends["metrics"] if m["metric"] == "gait_speed_mps")["series"][0]["points"]
     # gait speed: the step length's relative SE times the speed ⊕ the real-walking error of the speed
-    assert speed[1]["uncertainty"] == pytest.approx(
-        ((se_60 / 0.60 * 1.10) ** 2 + (REAL_4 * 1.10) ** 2) ** 0.5, abs=1e-5
+    assert Z * speed[1]["uncertainty"] == pytest.approx(
+        ((Z * se_60 / 0.60 * 1.10) ** 2 + (REAL_4 * 1.10) ** 2) ** 0.5, abs=1e-5
     )
     assert speed[2]["real_change"] is False
     changes = api.get(f"/api/v1/patients/{patient_id}/report").json()["tables"]["changes"]["rows"]
@@ -244,10 +255,10 @@ def test_a_values_plus_minus_carries_the_real_walking_error_and_a_change_is_judg
     api: TestClient, db_session: Session
 ) -> None:
     """A 4-sensor visit of 400 steps (SE 0.2 cm): its ± is at least the configuration's real-walking error of the
-    value — not the simulator's best case — while a +4 cm change to the next such visit is still judged on the
-    two SEs and the simulator error, and is real though far inside the two values' ±."""
+    value (8.4 % of it, a 95 % bound) — not the simulator's best case — while a +4 cm change to the next such
+    visit, analysed alike, is still judged on the two SEs and the simulator error, and is real though inside
+    the two values' ±."""
     assert all(REAL_ERROR_PCT[k] >= SIM_ERROR_PCT[k] for k in SIM_ERROR_PCT)  # the simulator is the best case
-    assert REAL_4 >= 0.04  # the real-recording bench: every 4-sensor session's mean step ≥ 4 % short
     clinic_id, patient_id = _patient(api, "Q-8")
     _seed(
         db_session,
@@ -258,9 +269,9 @@ def test_a_values_plus_minus_carries_the_real_walking_error_and_a_change_is_judg
     first, second = _step(api.get(f"/api/v1/patients/{patient_id}/trends").json())["series"][0]["points"]
     se = 0.04 / 400**0.5
     for p, v in ((first, 0.60), (second, 0.64)):
-        assert Z * p["uncertainty"] >= Z * REAL_4 * v - 1e-9  # ± at least the real-walking figure …
-        assert Z * p["uncertainty"] == pytest.approx(Z * (se**2 + (REAL_4 * v) ** 2) ** 0.5, abs=1e-5)
-        assert Z * p["uncertainty"] > 5 * Z * (se**2 + (SIM_4 * v) ** 2) ** 0.5  # … far above the simulator's
+        assert Z * p["uncertainty"] >= REAL_4 * v - 1e-9  # ± at least the real-walking figure …
+        assert Z * p["uncertainty"] == pytest.approx(((Z * se) ** 2 + (REAL_4 * v) ** 2) ** 0.5, abs=1e-5)
+        assert Z * p["uncertainty"] > 3 * Z * (se**2 + (SIM_4 * v) ** 2) ** 0.5  # … far above the simulator's
     margin = Z * (2 * se**2 + (SIM_4 * 0.60) ** 2 + (SIM_4 * 0.64) ** 2) ** 0.5
     assert second["change_margin"] == pytest.approx(margin, abs=1e-5)
     assert second["change"] == pytest.approx(0.04, abs=1e-4)
@@ -340,9 +351,8 @@ def test_the_report_is_rounded_and_labelled_for_a_clinician(api: TestClient, db_
     cols = report["tables"]["visits"]["columns"]
     row = dict(zip(cols, report["tables"]["visits"]["rows"][0]["cells"], strict=True))
     assert row["Cadence (steps/min)"] == "119"
-    # ± 1.96 × √((SD/√n)² + (real-walking error × value)²), to the cm
-    margin = Z * ((0.04 / 60**0.5) ** 2 + (REAL_4 * 0.6834) ** 2) ** 0.5
-    assert row["Step length (m)"] == f"0.68 ± {margin:.2f}"
+    # ± √((1.96·SD/√n)² + (real-walking error × value)²) = √(0.0101² + 0.0574²) = 0.058, to the cm
+    assert row["Step length (m)"] == "0.68 ± 0.06"
     assert row["Left / right (m)"] == "0.63 / 0.73"
     assert row["Asymmetry (%)"] == "-14.6"
     assert row["Test"] == "straight walk"
@@ -395,7 +405,58 @@ def test_a_method_without_a_real_walking_figure_takes_a_floor(monkeypatch: pytes
 
     monkeypatch.setitem(service.SIM_ERROR_PCT, ("untried", 4), 2.0)
     monkeypatch.setitem(service.SIM_ERROR_PCT, ("untried", 2), 40.0)
-    assert service.real_error_pct("untried", 4) == REAL_ERROR_PCT[("best", 4)]
+    assert service.real_error_pct("untried", 4) == pytest.approx(100 * REAL_4)
     assert service.real_error_pct("untried", 2) == 40.0
     assert service.real_error_pct("unknown", 4) is None
-    assert service.real_error_pct("best", 3) == REAL_ERROR_PCT[("best", 3)]
+    assert service.real_error_pct("best", 3) == pytest.approx(100 * REAL_3)
+
+
+def test_a_change_between_visits_analysed_differently_is_judged_with_the_real_walking_error(
+    api: TestClient, db_session: Session
+) -> None:
+    """+5 cm each time, 60 steps at SD 4 cm: between visits analysed with another algorithm_version or another
+    body size the systematic error need not cancel, so the margin carries the real-walking error of both
+    (√(2·(1.96·SE)² + (0.084·v₁)² + (0.084·v₂)²) ≈ 7 cm) and +5 cm is not called real; between the last two,
+    analysed alike, the margin is the two SEs ⊕ the simulator error (≈ 2.4 cm) and it is."""
+    clinic_id, patient_id = _patient(api, "Q-9")
+    body = {"height_m": 1.70, "shank_m": 0.43, "thigh_m": 0.45}
+    edited = {**body, "shank_m": 0.40}  # the patient's segment lengths edited after the second visit
+    _seed(
+        db_session,
+        clinic_id,
+        patient_id,
+        [
+            {"step": 0.55, "version": "0.3.1", "body": body},
+            {"step": 0.60, "version": "0.3.2", "body": body},  # a new estimator release
+            {"step": 0.65, "version": "0.3.2", "body": edited},  # another body size
+            {"step": 0.70, "version": "0.3.2", "body": edited},  # measured alike
+        ],
+    )
+    points = _step(api.get(f"/api/v1/patients/{patient_id}/trends").json())["series"][0]["points"]
+    se = 0.04 / 60**0.5
+    for p, (v1, v2) in zip(points[1:3], ((0.55, 0.60), (0.60, 0.65)), strict=True):
+        real = (2 * (Z * se) ** 2 + (REAL_4 * v1) ** 2 + (REAL_4 * v2) ** 2) ** 0.5
+        assert p["change"] == pytest.approx(0.05, abs=1e-4)
+        assert p["change_margin"] == pytest.approx(real, abs=1e-5)
+        assert p["change_margin"] > 0.065
+        assert (p["mcid_level"], p["real_change"]) == ("meaningful", False)
+    alike = Z * (2 * se**2 + (SIM_4 * 0.65) ** 2 + (SIM_4 * 0.70) ** 2) ** 0.5
+    assert points[3]["change_margin"] == pytest.approx(alike, abs=1e-5)
+    assert points[3]["change_margin"] < 0.025
+    assert (points[3]["mcid_level"], points[3]["real_change"]) == ("meaningful", True)
+
+
+def _docs_error_table() -> dict[tuple[str, int], tuple[float, float]]:
+    """docs/metrics.md's table of the two error figures: (method, sensors) → (simulator MAE %, real-walking %)."""
+    text = (Path(__file__).resolve().parents[2] / "docs" / "metrics.md").read_text(encoding="utf-8")
+    row = re.compile(r"^\s*\| (\w+) \| ([234]) \| ([\d.]+) % \| ([\d.]+) % \|", re.MULTILINE)
+    return {(m, int(n)): (float(sim), float(real)) for m, n, sim, real in row.findall(text)}
+
+
+def test_the_docs_error_table_and_the_constants_agree() -> None:
+    table = _docs_error_table()
+    assert len(table) == 12  # 4 methods × 4/3/2 sensors
+    assert table[("best", 4)] == (100 * SIM_4, 100 * REAL_4)  # the reference figures above
+    assert table[("best", 3)][1] == pytest.approx(100 * REAL_3)
+    assert {k: sim for k, (sim, _) in table.items()} == SIM_ERROR_PCT
+    assert {k: real for k, (_, real) in table.items()} == REAL_ERROR_PCT

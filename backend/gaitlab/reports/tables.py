@@ -163,13 +163,15 @@ def report_tables(trends: TrendsOut) -> dict[str, Any]:
             f"Trends and reports show {trends.shown.label}; other analyses of a recording stay on its session's "
             "comparison panel.",
             "± is the 95 % margin of each visit's value: its standard error over the steps combined with the "
-            "configuration's error on real walking (lengths: how far a session's mean lengths were off on "
-            "recordings with a reference system).",
+            "configuration's error on real walking (lengths: up to how far a session's mean lengths were off "
+            "on recordings with a reference system — too short on every one of them).",
             "A change is compared only between visits of the same condition and test, and called real only when "
             "it reaches the minimal clinically important difference and exceeds its own margin: the two visits' "
             "standard errors and the configuration's error on our simulator. The larger real-walking error is "
             "assumed to repeat between visits of one person measured the same way and to cancel in the change "
             "— not verified on repeated visits with a reference system; a different sensor placement or a "
-            "changed gait breaks it. A change can therefore be real and smaller than the two visits' ±.",
+            "changed gait breaks it. Between visits analysed with another software version or another "
+            "body size it cannot cancel, and the margin includes the real-walking error of both. A change can "
+            "therefore be real and smaller than the two visits' ±.",
         ],
     }

@@ -31,6 +31,11 @@ class TrendRow(NamedTuple):
     """How many steps each value summarises (metrics document)."""
     quality: Quality
     """What the analysis' means rest on (one per row, whatever the metrics asked for)."""
+    algorithm_version: str
+    """The estimator release the analysis ran with (``Analysis.algorithm_version``)."""
+    body: dict[str, Any] | None
+    """The body size it was run with (``Analysis.parameters["body"]``: height and segment lengths, m);
+    None for an analysis that did not record it."""
 
 
 class Quality(NamedTuple):
@@ -104,6 +109,8 @@ def done_analyses(
             Analysis.thigh,
             Analysis.method,
             Analysis.warnings,
+            Analysis.algorithm_version,
+            Analysis.parameters["body"].label("body"),
             _detoasted(Analysis.summary, "summary"),
             _detoasted(Analysis.metrics, "metrics"),
         )
@@ -142,6 +149,8 @@ def done_analyses(
             *(sd for sd, _ in spread_columns),
             *(n for _, n in spread_columns),
             *quality,
+            c.algorithm_version,
+            c.body,
         ).order_by(c.visit_at, c.visit_id, c.created_at)
     ).all()
     return [
@@ -157,7 +166,9 @@ def done_analyses(
             tuple(r[8 : 8 + k]),
             tuple(r[8 + k : 8 + 2 * k]),
             tuple(r[8 + 2 * k : 8 + 3 * k]),
-            Quality(*r[8 + 3 * k :]),
+            Quality(*r[8 + 3 * k : -2]),
+            r[-2],
+            r[-1],
         )
         for r in rows
     ]

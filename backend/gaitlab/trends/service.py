@@ -5,15 +5,20 @@ Definitions (``docs/metrics.md``, "Trends and reports"):
 
 * **Unreliable** — a visit whose means rest on fewer steps than the clinic's ``min_steps_for_mean``: shown
   apart, neither given a change nor used as the baseline of the next one.
-* **Uncertainty** of a visit's value (what ± prints) u = √(SE² + (e_real·|v|)²): SE the standard error over
-  the visit's steps (SD/√n; gait speed: the step length's SE relative to its mean, times the speed — the step
-  times are exact to a sample) and e_real the configuration's error on real walking
-  (:data:`REAL_ERROR_PCT`, length-based metrics only).
+* **Uncertainty** of a visit's value (± prints 1.96·u) u = √(SE² + (e_real·|v|/1.96)²): SE the standard
+  error over the visit's steps (SD/√n; gait speed: the step length's SE relative to its mean, times the
+  speed — the step times are exact to a sample) and e_real the configuration's error on real walking
+  (:data:`REAL_ERROR_PCT`, length-based metrics only), the largest bias seen and so taken as a 95 % bound,
+  not one standard deviation: ± = √((1.96·SE)² + (e_real·v)²). The bias runs short (every real recording's
+  lengths came out too short), the ± is symmetric.
 * **A real change** — between two reliable visits of the same series, |change| reaches the MCID and exceeds
-  its 95 % margin 1.96·√(SE₁² + SE₂² + (e_sim·v₁)² + (e_sim·v₂)²), e_sim the configuration's error on our
-  simulator (:data:`SIM_ERROR_PCT`): the systematic real-walking error of one configuration on one person's
-  gait is *assumed* to repeat between visits and cancel in a change (not verified on repeated visits with a
-  reference; a different sensor placement or a different gait breaks it).
+  its 95 % margin 1.96·√(SE₁² + SE₂² + (e_sim·v₁)² + (e_sim·v₂)²), e_sim the configuration's per-step error
+  on our simulator (:data:`SIM_ERROR_PCT`): the systematic real-walking error of one configuration on one
+  person's gait is *assumed* to repeat between visits and cancel in a change (not verified on repeated
+  visits with a reference; a different sensor placement or a different gait breaks it). Where the two
+  visits were analysed differently — another ``algorithm_version`` or another body size (height, segment
+  lengths) — it cannot cancel, and the margin takes e_real instead:
+  √((1.96·SE₁)² + (1.96·SE₂)² + (e_real·v₁)² + (e_real·v₂)²).
 """
 
 from __future__ import annotations
@@ -84,8 +89,10 @@ SIM_ERROR_PCT: dict[tuple[str, int], float] = {
 """The configuration's step-length error on our simulator: its mean absolute error in % of the true step on
 the simulated standard suite (``bench/accuracy.py --methods best,paper,complementary,gyro``, 2026-12-24 at
 ``5e12b66``; ``docs/metrics.md``, "Trends and reports"). The best case — the simulator's gait and mountings
-are the ones the method was built on — and the part of a visit's error that a change between two visits of
-one series is judged against (besides the two SEs)."""
+are the ones the method was built on. It is a per-step error, not divided by √n, so in a change's margin
+(next to the two SEs, which already carry the random error of the steps) it is a cautious allowance for
+what does not cancel between two visits measured the same way; it measures nothing about how the sensors
+were placed at either visit."""
 
 REAL_ERROR_PCT: dict[tuple[str, int], float] = {
     ("best", 4): 8.4,
@@ -107,8 +114,9 @@ the mean over the matched pairs, quantities of at least 3 pairs) over the record
 bench — the TRIPOD treadmill (Physilog, 2 sensors, strides against the walkway) and six IMU sets synthesised
 from the Neura Vicon walk S03 (4 / 3 / 2 sensors) — from ``bench/real.py --methods best paper complementary
 gyro --json`` through ``bench/known_error.py``, 2026-12-24 at ``5e12b66`` (where each figure comes from:
-``docs/metrics.md``). What ± prints: a session's lengths on real walking are off by this much, systematically,
-whatever its number of steps."""
+``docs/metrics.md``). A worst case, so it is taken as a 95 % bound: ± (1.96·u) prints √((1.96·SE)² + (this ×
+value)²) — a session's lengths on real walking were off by up to this much, systematically, whatever its
+number of steps, and short on every recording (the ± is symmetric all the same)."""
 
 
 def real_error_pct(method: str, sensors: int) -> float | None:
@@ -211,8 +219,8 @@ def _uncertainties(
     name: str, row: repository.TrendRow, value: float, sd: float | None, n: int | None
 ) -> tuple[float | None, float | None]:
     """Standard uncertainties of a visit's value: for the value itself (SE over the steps ⊕ the
-    configuration's real-walking error) and its share of a change within the series (SE ⊕ the simulator
-    error; the systematic part is assumed to cancel)."""
+    configuration's real-walking error, a 95 % bound, /1.96) and its share of a change within the series
+    measured alike (SE ⊕ the simulator error; the systematic part is assumed to cancel)."""
     se: float | None = None
     if sd is not None and n is not None and n >= 2:
         se = sd / sqrt(n)
@@ -224,13 +232,19 @@ def _uncertainties(
     real = real_error_pct(row.method, row.sensors) if length else None
     sim = SIM_ERROR_PCT.get((row.method, row.sensors)) if length else None
 
-    def combined(pct: float | None) -> float | None:
+    def combined(pct: float | None, per_sd: float) -> float | None:
         if se is None and pct is None:
             return None
-        known = 0.0 if pct is None else abs(value) * pct / 100.0
+        known = 0.0 if pct is None else abs(value) * pct / 100.0 / per_sd
         return sqrt((se or 0.0) ** 2 + known**2)
 
-    return combined(real), combined(sim)
+    return combined(real, Z_95), combined(sim, 1.0)
+
+
+def measured_alike(a: repository.TrendRow, b: repository.TrendRow) -> bool:
+    """The two analyses ran with the same estimator release and the same body size, so a systematic error of
+    the configuration on the person's gait can cancel in their change (see the module docstring)."""
+    return a.algorithm_version == b.algorithm_version and a.body == b.body
 
 
 def trend_json(
@@ -287,8 +301,8 @@ def trend_json(
             members = groups[key]
             shown_condition: str | None = (members[0].condition or "").strip() or None
             points = []
-            # value, its share of a change's uncertainty, visit id
-            previous: tuple[float, float | None, str] | None = None
+            # value, its shares of a change's uncertainty (measured alike / not), its row
+            previous: tuple[float, float | None, float | None, repository.TrendRow] | None = None
             for row in members:
                 analysis_id = str(row.analysis_id)
                 value = _finite(row.values[column])
@@ -301,10 +315,14 @@ def trend_json(
                 if value is not None and ok:
                     if previous is not None:
                         change = _finite(value - previous[0])
-                        compared_with = previous[2]
-                        if u_change is not None and previous[1] is not None:
-                            margin = Z_95 * sqrt(u_change**2 + previous[1] ** 2)
-                    previous = (value, u_change, str(row.visit_id))
+                        compared_with = str(previous[3].visit_id)
+                        if measured_alike(row, previous[3]):
+                            mine, theirs = u_change, previous[1]
+                        else:  # the systematic part need not be the same: the real-walking error
+                            mine, theirs = u, previous[2]
+                        if mine is not None and theirs is not None:
+                            margin = Z_95 * sqrt(mine**2 + theirs**2)
+                    previous = (value, u_change, u, row)
                 level = _level(change, mcids) if mcids else None
                 real = None
                 if change is not None and smallest is not None:
