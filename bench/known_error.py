@@ -4,14 +4,19 @@
     .venv/bin/python bench/real.py --methods best paper complementary gyro --no-plots --json /tmp/real.json
     .venv/bin/python bench/known_error.py /tmp/accuracy.json /tmp/real.json
 
-- **simulator** (per method × sensors): the step-length MAE in % on the simulated suite (``mae_pct`` of
-  ``bench/accuracy.py --json``), the random error a change between two visits is judged against;
+- **simulator** (per method × sensors): the per-step step-length MAE in % on the simulated suite
+  (``mae_pct`` of ``bench/accuracy.py --json``) — the error of one step on the gait and mountings the method
+  was built on. It is not divided by √n, so it is not a session mean's random error (a visit's standard
+  error already carries that), and it measures nothing about how the sensors sat at two visits: in a
+  change's margin it is a cautious allowance for what does not cancel between visits analysed alike;
 - **real walking** (per method × sensors): over the recordings of ``bench/real.py --json``, the largest
   |bias| in % of a session-level length quantity — the session's mean step length (both sides), each foot's
   mean stride and, where the split is known, each side's mean step — as the bias of the mean,
   ``mean(IMU − reference) / mean(reference)`` over the matched pairs. A quantity counts when it rests on at
   least :data:`MIN_PAIRS` pairs: the mean of one or two steps is mostly that step's own random error (which a
-  visit's standard error carries), not the session's systematic error.
+  visit's standard error carries), not the session's systematic error. The worst case over the recordings,
+  so a trend value's ± takes it as a 95 % bound, not one standard deviation; for ``best`` each of these
+  worst biases was negative (lengths short; docs/metrics.md).
 """
 
 from __future__ import annotations
