@@ -14,7 +14,10 @@ What is summarised, in user units (ms, mm, 0.01 %), and compared exactly after r
   1-hour file of ``bench/speed.py``), the same summary;
 - with ``../shared/data``: every pd-fog-apdm trial and healthy walk (``fog_data``) through ``detect_freezing``
   alone: episodes, % time frozen.
-The per-sample FoG probability's largest absolute difference is printed too (float rounding: ~1e-12).
+The per-sample FoG probability is compared too: its largest absolute difference fails above
+``--probability-tolerance`` (default 1e-9; float rounding gives ~1e-12), above 0 with ``--exact``.
+A case of the reference missing from the new run (e.g. ``../shared/data`` not mounted), a case missing from the
+reference, or a probability of another length or missing on one side fails as well (exit 1).
 """
 
 from __future__ import annotations
@@ -126,6 +129,60 @@ def collect(hour_csv: Path | None) -> dict[str, Any]:
     return out
 
 
+PROBABILITY_TOLERANCE = 1e-9
+"""Largest per-sample FoG probability difference still "the same" (float rounding across versions: ~1e-12)."""
+
+
+def compare(
+    got: dict[str, Any],
+    ref: dict[str, Any],
+    probabilities: dict[str, np.ndarray],
+    ref_probabilities: dict[str, np.ndarray],
+    tolerance: float = PROBABILITY_TOLERANCE,
+) -> tuple[list[str], int]:
+    """Lines to print and the number of failed cases: a case only on one side, a summary that differs, a FoG
+    probability only on one side, of another shape or more than ``tolerance`` apart."""
+    lines: list[str] = []
+    failed = 0
+    for name in sorted(set(ref) - set(got)):
+        lines.append(f"  {name}: MISSING from this run (in the reference)")
+        failed += 1
+    for name, summary in got.items():
+        if name not in ref:
+            lines.append(f"  {name}: MISSING from the reference")
+            failed += 1
+            continue
+        diff = [
+            key for key in sorted(set(summary) | set(ref[name])) if summary.get(key) != ref[name].get(key)
+        ]
+        mine, theirs = probabilities.get(name), ref_probabilities.get(name)
+        dp_text = "none"
+        if mine is None and theirs is None:
+            pass
+        elif mine is None or theirs is None:
+            diff.append("FoG probability (only in " + ("the reference" if mine is None else "this run") + ")")
+        elif np.shape(mine) != np.shape(theirs):
+            diff.append(f"FoG probability (shape {np.shape(mine)} vs {np.shape(theirs)} in the reference)")
+        else:
+            a, b = np.asarray(mine, dtype=float), np.asarray(theirs, dtype=float)
+            nan_a, nan_b = np.isnan(a), np.isnan(b)
+            dp = float(np.max(np.abs(a - b)[~(nan_a | nan_b)], initial=0.0))
+            dp_text = f"{dp:.1e}"
+            if (nan_a != nan_b).any():
+                diff.append("FoG probability (NaN at other samples)")
+            elif dp > tolerance:
+                diff.append(f"FoG probability (max |Δ| {dp:.1e} > {tolerance:.0e})")
+        n_steps = len(summary.get("steps", []))
+        fog = summary.get("fog") or {}
+        lines.append(
+            f"  {name}: {'SAME' if not diff else 'DIFFERENT in ' + ', '.join(diff)}"
+            f" ({n_steps} steps, {len(fog.get('episodes_ms', []))} FoG episodes, "
+            f"{fog.get('percent_frozen_x100', 0) / 100:.2f} % frozen; FoG probability max |Δ| {dp_text})"
+        )
+        failed += bool(diff)
+    return lines, failed
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -134,6 +191,13 @@ def main() -> int:
     group.add_argument("--write", type=Path, metavar="JSON")
     group.add_argument("--compare", type=Path, metavar="JSON")
     parser.add_argument("--hour-csv", type=Path)
+    parser.add_argument(
+        "--probability-tolerance",
+        type=float,
+        default=PROBABILITY_TOLERANCE,
+        help="largest FoG probability difference still the same (default %(default)g)",
+    )
+    parser.add_argument("--exact", action="store_true", help="FoG probabilities must be identical")
     args = parser.parse_args()
     import gaitcore
 
@@ -146,24 +210,21 @@ def main() -> int:
         print(f"{len(got)} cases written to {args.write}")
         return 0
     ref = json.loads(args.compare.read_text())
-    ref_p = np.load(args.compare.with_suffix(".npz"))
+    npz_path = args.compare.with_suffix(".npz")
+    ref_p: dict[str, np.ndarray] = {}
+    if npz_path.exists():  # without it every FoG probability is "only in this run"
+        with np.load(npz_path) as npz:
+            ref_p = {k: npz[k] for k in npz.files}
+    else:
+        print(f"  {npz_path}: not found (the reference's FoG probabilities)")
     got = json.loads(json.dumps(got))  # the same types as the file's (tuples as lists)
-    failed = 0
-    for name, summary in got.items():
-        if name not in ref:
-            print(f"  {name}: not in {args.compare}")
-            continue
-        diff = [key for key in summary if summary[key] != ref[name].get(key)]
-        dp = float(np.max(np.abs(probabilities[name] - ref_p[name]))) if name in probabilities else 0.0
-        n_steps = len(summary.get("steps", []))
-        fog = summary.get("fog") or {}
-        print(
-            f"  {name}: {'SAME' if not diff else 'DIFFERENT in ' + ', '.join(diff)}"
-            f" ({n_steps} steps, {len(fog.get('episodes_ms', []))} FoG episodes, "
-            f"{fog.get('percent_frozen_x100', 0) / 100:.2f} % frozen; FoG probability max |Δ| {dp:.1e})"
-        )
-        failed += bool(diff)
-    print(f"{len(got) - failed} of {len(got)} cases the same in user units")
+    tolerance = 0.0 if args.exact else args.probability_tolerance
+    lines, failed = compare(got, ref, probabilities, ref_p, tolerance)
+    print("\n".join(lines))
+    cases = len(set(got) | set(ref))
+    print(
+        f"{cases - failed} of {cases} cases the same in user units ({len(ref)} in the reference, {len(got)} here)"
+    )
     return 1 if failed else 0
 
 
