@@ -122,8 +122,8 @@ def render_html(session: Session, user: CurrentUser, patient_id: uuid.UUID, plot
 <p>One line per condition and test; ★ marks a real change from the previous visit of the same condition: it
 reaches the published minimal clinically important difference for Parkinson's disease (step length 3.6 cm; gait
 speed 0.06 m/s small, 0.14 m/s moderate) and exceeds the margin of the change (the visits' standard errors and
-the simulator error; the real-walking error is assumed to cancel between visits, see the notes above). Error
-bars: the 95 % margin of each visit's value, real-walking error included. Hollow grey markers: unreliable
-visits (too few steps).</p>
+the simulator error; the real-walking error is assumed to cancel between visits analysed alike, see the notes
+above). Error bars: the 95 % margin of each visit's value, real-walking error included. Hollow grey markers:
+unreliable visits (too few steps).</p>
 {"".join(charts)}
 </body></html>"""

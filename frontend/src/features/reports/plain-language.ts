@@ -75,8 +75,8 @@ export function plainSteps(a: TrendAnalysis | undefined): string {
  * 2 cm) at your latest visit (medication ON), 4.0 cm longer than at your last visit in the same condition."
  * A change is only judged between visits of the same condition; it is called real only when the analysis
  * says it exceeds both the clinically important difference and the change's margin. That margin leaves out
- * the method's systematic error on real walking (assumed to be the same at every visit), which the "give or
- * take" of a value includes — so a real change smaller than the give or take says why.
+ * the method's systematic error on real walking (assumed to be the same at every visit analysed alike), which
+ * the "give or take" of a value includes — so a real change smaller than the give or take says why.
  */
 export function plainSentence(trend: MetricTrend, context: PlainContext): string | undefined {
   const words = WORDS[trend.metric];
