@@ -40,7 +40,9 @@ describe("ErrorMessage", () => {
       </MemoryRouter>,
     );
     const alert = screen.getByRole("alert");
-    expect(alert).toHaveTextContent("Admin rights need a sign-in with a code from your authenticator app.");
+    expect(alert).toHaveTextContent("Admin rights need a sign-in with a code from your authenticator app");
+    // not only admin pages: every page but the set-up refuses such a session (auth/dependencies.py)
+    expect(alert).toHaveTextContent("every page but the set-up, patients and trends included");
     expect(screen.getByRole("link", { name: "Set up your authenticator" })).toHaveAttribute(
       "href",
       "/account/authenticator",

@@ -22,7 +22,8 @@ export const TOTP_REQUIRED = "totp_required";
 function TotpRequiredHint() {
   return (
     <p className="error-message__hint">
-      Admin rights need a sign-in with a code from your authenticator app.{" "}
+      Admin rights need a sign-in with a code from your authenticator app: until then GaitLab refuses an
+      admin&apos;s session every page but the set-up, patients and trends included.{" "}
       <Link to={AUTHENTICATOR_PATH}>Set up your authenticator</Link>, then sign out and sign in again with its
       6-digit code. (Already set it up? Sign out and sign in again with the code.)
     </p>
@@ -44,7 +45,11 @@ function describe(error: unknown): Described {
   return { code: null, detail: "An unexpected error occurred." };
 }
 
-/** Renders the API's error shape `{"error": code, "detail": text}` accessibly. */
+/**
+ * Renders the API's error shape `{"error": code, "detail": text}` accessibly. It is a live region (role alert):
+ * screen readers read it out again at every change of its text, so keep title and hint fixed while it is
+ * shown, and put text that changes on its own (a countdown) outside it.
+ */
 export function ErrorMessage({ error, title = "Something went wrong", hint, onRetry }: ErrorMessageProps) {
   const { code, detail } = describe(error);
   const shownHint = hint ?? (code === TOTP_REQUIRED ? <TotpRequiredHint /> : null);

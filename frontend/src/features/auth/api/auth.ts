@@ -1,4 +1,5 @@
 import { queryOptions, useMutation, useQuery, useQueryClient } from "@tanstack/react-query";
+import { useCallback } from "react";
 import { api, noContent, unwrap, type Schemas } from "@/api/client";
 import { ME_QUERY_KEY } from "@/lib/query-client";
 
@@ -47,17 +48,36 @@ export function useSignOut() {
   });
 }
 
+/** Cache key of the authenticator set-up's mutations (their variables hold the password and codes, the start's
+ * data the new secret). */
+const TOTP_MUTATION_KEY = ["auth", "totp"] as const;
+
 /** Start (or restart) setting up an authenticator: a new pending secret, for the password (and the current
- * code when the account has an authenticator). The one in use keeps working until the new one is confirmed. */
+ * code when the account has an authenticator). The one in use keeps working until the new one is confirmed.
+ * gcTime 0: the mutation (password, secret) leaves the cache as soon as no component shows it. */
 export function useStartTotpEnrolment() {
   return useMutation({
+    mutationKey: [...TOTP_MUTATION_KEY, "start"],
     mutationFn: (body: TotpEnrolIn) => unwrap(api.POST("/api/v1/auth/totp", { body })),
+    gcTime: 0,
   });
 }
 
 /** Make the pending secret the account's authenticator, with a current code of it (204). */
 export function useConfirmTotp() {
   return useMutation({
+    mutationKey: [...TOTP_MUTATION_KEY, "confirm"],
     mutationFn: (code: string) => noContent(api.POST("/api/v1/auth/totp/confirm", { body: { code } })),
+    gcTime: 0,
   });
+}
+
+/** Removes the set-up's mutations from the mutation cache now (reset the hooks first: a hook still holds its
+ * mutation's last result). */
+export function useForgetTotpMutations() {
+  const queryClient = useQueryClient();
+  return useCallback(() => {
+    const cache = queryClient.getMutationCache();
+    for (const mutation of cache.findAll({ mutationKey: TOTP_MUTATION_KEY })) cache.remove(mutation);
+  }, [queryClient]);
 }

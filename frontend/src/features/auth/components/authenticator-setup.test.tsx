@@ -1,7 +1,8 @@
-import { screen, waitFor, within } from "@testing-library/react";
+import { act, screen, waitFor, within } from "@testing-library/react";
 import userEvent from "@testing-library/user-event";
-import { Route, Routes } from "react-router";
-import { describe, expect, it } from "vitest";
+import type { QueryClient } from "@tanstack/react-query";
+import { Link, Route, Routes } from "react-router";
+import { afterEach, describe, expect, it, vi } from "vitest";
 import { ApiError } from "@/api/errors";
 import { ME_QUERY_KEY } from "@/lib/query-client";
 import { AUTHENTICATOR_PATH } from "@/lib/paths";
@@ -43,12 +44,32 @@ function backEnd(session: ReturnType<typeof me>, answers: Record<string, Respons
 
 function app() {
   return (
-    <Routes>
-      <Route path={AUTHENTICATOR_PATH} element={<AuthenticatorSetup />} />
-      <Route path="/sign-in" element={<SignInForm />} />
-    </Routes>
+    <>
+      <Routes>
+        <Route path={AUTHENTICATOR_PATH} element={<AuthenticatorSetup />} />
+        <Route path="/sign-in" element={<SignInForm />} />
+        <Route path="/patients" element={<p>Patients</p>} />
+      </Routes>
+      <Link to="/patients">Leave the page</Link>
+    </>
   );
 }
+
+/** Everything the mutation cache holds (variables, data, errors of every mutation), as text to search. */
+function mutationCache(queryClient: QueryClient): string {
+  return JSON.stringify(
+    queryClient
+      .getMutationCache()
+      .getAll()
+      .map((m) => m.state),
+  );
+}
+
+const REFUSED = {
+  error: "reauthentication_failed",
+  detail: "starting a TOTP enrolment needs the password: one of them is missing or wrong",
+};
+const WRONG_CODE = { error: "invalid_totp", detail: "the code does not match; check the authenticator app's clock" };
 
 const noContent = () => new Response(null, { status: 204 });
 
@@ -60,6 +81,8 @@ describe("AuthenticatorSetup", () => {
     });
     renderWithProviders(app(), { route: AUTHENTICATOR_PATH });
     await screen.findByRole("heading", { name: "Set up an authenticator app" });
+    // an admin's password-only session is refused every API route but /auth/… (auth/dependencies.py)
+    expect(screen.getByText(/can open no page but this one, patients and trends included/)).toBeInTheDocument();
     // no authenticator yet (the session was opened without a code): the password alone
     expect(screen.queryByLabelText("Current authenticator code")).not.toBeInTheDocument();
     await userEvent.type(screen.getByLabelText("Password"), "correct horse");
@@ -81,6 +104,7 @@ describe("AuthenticatorSetup", () => {
     await userEvent.click(screen.getByRole("button", { name: "Confirm" }));
     const status = await screen.findByRole("status");
     expect(status).toHaveTextContent("Admin rights need a new sign-in with a code.");
+    expect(status).toHaveTextContent("refuses it every page but this one, patients and trends included");
     expect(calls[1]).toEqual({ path: "/api/v1/auth/totp/confirm", body: { code: "123456" } });
 
     await userEvent.click(screen.getByRole("button", { name: "Sign out and sign in with the code" }));
@@ -110,18 +134,15 @@ describe("AuthenticatorSetup", () => {
   });
 
   it("says a refused password in words and then offers the current code (an account that has one)", async () => {
-    const refused = {
-      error: "reauthentication_failed",
-      detail: "starting a TOTP enrolment needs the password: one of them is missing or wrong",
-    };
     const calls = backEnd(me(false), {
-      "/api/v1/auth/totp": [jsonResponse(refused, 403), jsonResponse(ENROLMENT)],
+      "/api/v1/auth/totp": [jsonResponse(REFUSED, 403), jsonResponse(ENROLMENT)],
     });
     renderWithProviders(app(), { route: AUTHENTICATOR_PATH });
     await userEvent.type(await screen.findByLabelText("Password"), "wrong");
     await userEvent.click(screen.getByRole("button", { name: "Continue" }));
     const alert = await screen.findByRole("alert");
-    expect(alert).toHaveTextContent("Wrong password");
+    // the code field was hidden, yet the account may have an authenticator set up since: the 403 may be about it
+    expect(within(alert).getByText("Wrong password or missing code")).toBeInTheDocument();
     expect(alert).toHaveTextContent("Enter the password you sign in with");
     const code = screen.getByLabelText("Current authenticator code");
     expect(code).not.toBeRequired();
@@ -132,10 +153,9 @@ describe("AuthenticatorSetup", () => {
   });
 
   it("names a wrong confirmation code and keeps the key on screen for another try", async () => {
-    const wrong = { error: "invalid_totp", detail: "the code does not match; check the authenticator app's clock" };
     backEnd(me(false), {
       "/api/v1/auth/totp": [jsonResponse(ENROLMENT)],
-      "/api/v1/auth/totp/confirm": [jsonResponse(wrong, 422), noContent()],
+      "/api/v1/auth/totp/confirm": [jsonResponse(WRONG_CODE, 422), noContent()],
     });
     renderWithProviders(app(), { route: AUTHENTICATOR_PATH });
     await userEvent.type(await screen.findByLabelText("Password"), "pw");
@@ -144,7 +164,11 @@ describe("AuthenticatorSetup", () => {
     await userEvent.click(screen.getByRole("button", { name: "Confirm" }));
     const alert = await screen.findByRole("alert");
     expect(within(alert).getByText("Wrong code")).toBeInTheDocument();
-    expect(alert).toHaveTextContent("does not match the new key");
+    expect(alert).toHaveTextContent("does not match the key on this page");
+    // starting again in another tab replaces the pending key without a 409: this 422 is what that looks like
+    expect(alert).toHaveTextContent(
+      "If the set-up was started again in another tab or window, only the newest key works: start again here",
+    );
     expect(screen.getByLabelText("Code from the app")).toHaveAttribute("aria-invalid", "true");
     expect(screen.getByText("JBSW Y3DP EHPK 3PXP JBSW Y3DP EHPK 3PXP")).toBeInTheDocument();
     await userEvent.clear(screen.getByLabelText("Code from the app"));
@@ -153,16 +177,146 @@ describe("AuthenticatorSetup", () => {
     expect(await screen.findByRole("heading", { name: "Your authenticator app is set up" })).toBeInTheDocument();
   });
 
-  it("explains the back-off (429) with the wait, and holds the button meanwhile", async () => {
-    const busy = { error: "too_many_requests", detail: "too many failed sign-ins from this address; retry in 8 s" };
-    backEnd(me(false), { "/api/v1/auth/totp": [jsonResponse(busy, 429)] });
+  describe("the back-off (429)", () => {
+    afterEach(() => {
+      vi.useRealTimers();
+    });
+
+    /** Let `seconds` pass, one second (one countdown step, each scheduled after the last render) at a time. */
+    async function pass(seconds: number) {
+      for (let i = 0; i < seconds; i++) await act(() => vi.advanceTimersByTimeAsync(1000));
+    }
+
+    it("keeps the alert's text fixed while the wait counts down outside it; a polite status speaks only at its start and end", async () => {
+      vi.useFakeTimers({ shouldAdvanceTime: true });
+      const user = userEvent.setup({ advanceTimers: vi.advanceTimersByTime.bind(vi) });
+      const busy = { error: "too_many_requests", detail: "too many failed sign-ins from this address; retry in 8 s" };
+      backEnd(me(false), { "/api/v1/auth/totp": [jsonResponse(busy, 429)] });
+      renderWithProviders(app(), { route: AUTHENTICATOR_PATH });
+      await user.type(await screen.findByLabelText("Password"), "pw");
+      // the status region is on the page before anything is said in it (screen readers watch it from then on)
+      const status = screen.getByRole("status");
+      expect(status).toHaveAttribute("aria-live", "polite");
+      expect(status).toHaveTextContent(/^$/);
+      const said: string[] = [];
+      new MutationObserver(() => {
+        const text = status.textContent;
+        if (text && text !== said.at(-1)) said.push(text);
+      }).observe(status, { subtree: true, childList: true, characterData: true });
+
+      await user.click(screen.getByRole("button", { name: "Continue" }));
+      const alert = await screen.findByRole("alert");
+      expect(alert).toHaveTextContent("Too many wrong attempts");
+      expect(alert).toHaveTextContent("Each further wrong attempt makes the wait longer.");
+      const alertText = alert.textContent;
+      const timer = screen.getByRole("timer");
+      expect(timer).toHaveTextContent(/^You can try again in [78] s\.$/);
+      expect(alert).not.toContainElement(timer);
+      expect(status).not.toContainElement(timer);
+      expect(screen.getByRole("button", { name: "Continue" })).toBeDisabled();
+
+      await pass(3);
+      expect(screen.getByRole("timer")).toHaveTextContent(/^You can try again in [45] s\.$/);
+      expect(alert.textContent).toBe(alertText);
+      expect(screen.getByRole("button", { name: "Continue" })).toBeDisabled();
+
+      await pass(6);
+      expect(screen.queryByRole("timer")).not.toBeInTheDocument();
+      expect(status).toHaveTextContent("You can try again now.");
+      expect(screen.getByRole("button", { name: "Continue" })).toBeEnabled();
+      expect(screen.getByRole("alert").textContent).toBe(alertText);
+      // read out twice in all: the wait as it starts, and its end
+      expect(said).toEqual(["Wait 8 s, then try again.", "You can try again now."]);
+    });
+  });
+
+  it("after a 409 (set-up finished elsewhere) says so, and offers the current code when starting again", async () => {
+    const closed = { error: "conflict", detail: "no TOTP enrolment in progress: POST /api/v1/auth/totp first" };
+    backEnd(me(false), {
+      "/api/v1/auth/totp": [jsonResponse(ENROLMENT)],
+      "/api/v1/auth/totp/confirm": [jsonResponse(closed, 409)],
+    });
     renderWithProviders(app(), { route: AUTHENTICATOR_PATH });
     await userEvent.type(await screen.findByLabelText("Password"), "pw");
     await userEvent.click(screen.getByRole("button", { name: "Continue" }));
+    await userEvent.type(await screen.findByLabelText("Code from the app"), "123456");
+    await userEvent.click(screen.getByRole("button", { name: "Confirm" }));
     const alert = await screen.findByRole("alert");
-    expect(alert).toHaveTextContent("Too many wrong attempts");
-    expect(alert).toHaveTextContent(/try again in [78] s/);
-    expect(screen.getByRole("button", { name: "Continue" })).toBeDisabled();
+    expect(within(alert).getByText("This set-up is no longer open")).toBeInTheDocument();
+    expect(alert).toHaveTextContent("finished in another tab or window");
+    await userEvent.click(screen.getByRole("button", { name: "Start again" }));
+    // the account has an authenticator now: starting again needs its code
+    expect(await screen.findByLabelText("Current authenticator code")).not.toBeRequired();
+  });
+
+  it("keeps no password, code or key in the mutation cache once they are no longer needed", async () => {
+    const password = "first password 7f3a";
+    backEnd(me(false), {
+      "/api/v1/auth/totp": [jsonResponse(REFUSED, 403), jsonResponse(ENROLMENT), jsonResponse(ENROLMENT)],
+      "/api/v1/auth/totp/confirm": [jsonResponse(WRONG_CODE, 422), jsonResponse(WRONG_CODE, 422), noContent()],
+    });
+    const { queryClient } = renderWithProviders(app(), { route: AUTHENTICATOR_PATH });
+    await userEvent.type(await screen.findByLabelText("Password"), password);
+    await userEvent.click(screen.getByRole("button", { name: "Continue" }));
+    await screen.findByRole("alert");
+    await userEvent.click(screen.getByRole("button", { name: "Continue" }));
+    await screen.findByLabelText("Code from the app");
+    // the key is on screen (component state), but neither it nor the password is in the cache any more
+    expect(screen.getByText(groupSecret(SECRET))).toBeInTheDocument();
+    await waitFor(() => expect(mutationCache(queryClient)).not.toContain(password));
+    expect(mutationCache(queryClient)).not.toContain(SECRET);
+
+    await userEvent.type(screen.getByLabelText("Code from the app"), "999111");
+    await userEvent.click(screen.getByRole("button", { name: "Confirm" }));
+    await screen.findByRole("alert");
+    // "Start again" drops the wrong code's mutation at once
+    await userEvent.click(screen.getByRole("button", { name: "Start again" }));
+    expect(queryClient.getMutationCache().getAll()).toEqual([]);
+
+    await userEvent.type(await screen.findByLabelText("Password"), password);
+    await userEvent.click(screen.getByRole("button", { name: "Continue" }));
+    await userEvent.type(await screen.findByLabelText("Code from the app"), "999222");
+    await userEvent.click(screen.getByRole("button", { name: "Confirm" }));
+    await screen.findByRole("alert");
+    expect(mutationCache(queryClient)).toContain("999222"); // shown: the error is about it
+    await userEvent.clear(screen.getByLabelText("Code from the app"));
+    await userEvent.type(screen.getByLabelText("Code from the app"), "123456");
+    await userEvent.click(screen.getByRole("button", { name: "Confirm" }));
+    await screen.findByRole("heading", { name: "Your authenticator app is set up" });
+    // done: the key is neither on screen nor in the cache
+    expect(screen.queryByText(groupSecret(SECRET))).not.toBeInTheDocument();
+    expect(queryClient.getMutationCache().getAll()).toEqual([]);
+  });
+
+  it("keeps no password, code or key in the mutation cache after the page is left mid-way", async () => {
+    backEnd(me(false), {
+      "/api/v1/auth/totp": [jsonResponse(REFUSED, 403), jsonResponse(ENROLMENT)],
+      "/api/v1/auth/totp/confirm": [jsonResponse(WRONG_CODE, 422)],
+    });
+    const { queryClient } = renderWithProviders(app(), { route: AUTHENTICATOR_PATH });
+    await userEvent.type(await screen.findByLabelText("Password"), "pw 1");
+    await userEvent.click(screen.getByRole("button", { name: "Continue" }));
+    await screen.findByRole("alert");
+    expect(mutationCache(queryClient)).toContain("pw 1"); // the refusal on screen is about it
+    await userEvent.click(screen.getByRole("link", { name: "Leave the page" }));
+    await screen.findByText("Patients");
+    await waitFor(() => expect(queryClient.getMutationCache().getAll()).toEqual([]));
+  });
+
+  it("keeps no key or code in the mutation cache after leaving the page at the confirmation", async () => {
+    backEnd(me(false), {
+      "/api/v1/auth/totp": [jsonResponse(ENROLMENT)],
+      "/api/v1/auth/totp/confirm": [jsonResponse(WRONG_CODE, 422)],
+    });
+    const { queryClient } = renderWithProviders(app(), { route: AUTHENTICATOR_PATH });
+    await userEvent.type(await screen.findByLabelText("Password"), "pw 2");
+    await userEvent.click(screen.getByRole("button", { name: "Continue" }));
+    await userEvent.type(await screen.findByLabelText("Code from the app"), "999333");
+    await userEvent.click(screen.getByRole("button", { name: "Confirm" }));
+    await screen.findByRole("alert");
+    await userEvent.click(screen.getByRole("link", { name: "Leave the page" }));
+    await screen.findByText("Patients");
+    await waitFor(() => expect(queryClient.getMutationCache().getAll()).toEqual([]));
   });
 
   it("is linked from the account menu", async () => {

@@ -1,9 +1,27 @@
-import { lazy, Suspense, useEffect, useId, useRef, useState, type ReactNode, type SyntheticEvent } from "react";
+import {
+  Component,
+  lazy,
+  Suspense,
+  useCallback,
+  useEffect,
+  useId,
+  useRef,
+  useState,
+  type ReactNode,
+  type SyntheticEvent,
+} from "react";
 import { useNavigate } from "react-router";
 import { ApiError } from "@/api/errors";
 import { ErrorMessage } from "@/components/error-message";
 import { Spinner } from "@/components/spinner";
-import { useConfirmTotp, useMe, useSignOut, useStartTotpEnrolment, type TotpEnrolment } from "../api/auth";
+import {
+  useConfirmTotp,
+  useForgetTotpMutations,
+  useMe,
+  useSignOut,
+  useStartTotpEnrolment,
+  type TotpEnrolment,
+} from "../api/auth";
 import { INVALID_TOTP } from "./sign-in-form";
 
 // The QR encoder is only needed here: loaded with this step, not with the app.
@@ -30,15 +48,73 @@ function digits(code: string): string {
   return code.replace(/\s/g, "");
 }
 
+interface Countdown {
+  /** seconds left (0: not waiting) */
+  leftS: number;
+  /** the wait it started from (0: no wait since the last reset) */
+  fromS: number;
+  /** start a wait of that many seconds; 0 forgets the last one */
+  start: (seconds: number) => void;
+}
+
 /** Counts a wait down to zero, one second at a time. */
-function useCountdown(): [number, (seconds: number) => void] {
-  const [left, setLeft] = useState(0);
+function useCountdown(): Countdown {
+  const [leftS, setLeftS] = useState(0);
+  const [fromS, setFromS] = useState(0);
   useEffect(() => {
-    if (left <= 0) return;
-    const timer = setTimeout(() => setLeft((s) => s - 1), 1000);
+    if (leftS <= 0) return;
+    const timer = setTimeout(() => setLeftS((s) => s - 1), 1000);
     return () => clearTimeout(timer);
-  }, [left]);
-  return [left, setLeft];
+  }, [leftS]);
+  const start = useCallback((seconds: number) => {
+    setFromS(seconds);
+    setLeftS(seconds);
+  }, []);
+  return { leftS, fromS, start };
+}
+
+/**
+ * The back-off's wait, kept out of the error's alert (whose text must not change: a live region is read out
+ * again at every change): a visible countdown that is not read out (role timer), and a polite status that
+ * speaks twice, when the wait starts and when it is over. The status is always rendered, so that screen
+ * readers already watch it when its text appears.
+ */
+function WaitNotice({ countdown: { leftS, fromS } }: { countdown: Countdown }) {
+  const waiting = leftS > 0;
+  const said = waiting ? `Wait ${String(fromS)} s, then try again.` : fromS > 0 ? "You can try again now." : "";
+  return (
+    <>
+      {waiting && (
+        <p role="timer" aria-live="off" className="muted">
+          You can try again in {leftS} s.
+        </p>
+      )}
+      <p role="status" aria-live="polite" className={waiting || !said ? "visually-hidden" : "muted"}>
+        {said}
+      </p>
+    </>
+  );
+}
+
+/** Keeps the page (and the key to type) when the QR code cannot be drawn, typically when its lazily loaded
+ * chunk is gone after a deploy (a tab opened before it): without it the root error page replaces everything. */
+class QrCodeBoundary extends Component<{ children: ReactNode }, { failed: boolean }> {
+  override state = { failed: false };
+
+  static getDerivedStateFromError(): { failed: boolean } {
+    return { failed: true };
+  }
+
+  override render() {
+    if (this.state.failed) {
+      return (
+        <p className="muted">
+          The QR code could not be drawn here. Use the key below: type it into the app by hand.
+        </p>
+      );
+    }
+    return this.props.children;
+  }
 }
 
 interface Explained {
@@ -47,15 +123,13 @@ interface Explained {
 }
 
 /** What an error of the set-up means and what to do, in words. */
-function explain(error: unknown, step: "start" | "confirm", withCode: boolean, waitS: number): Explained | null {
+function explain(error: unknown, step: "start" | "confirm", withCode: boolean): Explained | null {
   if (!(error instanceof ApiError)) return null;
   if (error.status === 429) {
+    // fixed text: the countdown is shown next to it (WaitNotice), not in this alert
     return {
       title: "Too many wrong attempts",
-      hint:
-        waitS > 0
-          ? `For your account's safety GaitLab waits after wrong passwords or codes: try again in ${String(waitS)} s.`
-          : "You can try again now. Each further wrong attempt makes the wait longer.",
+      hint: "For your account's safety GaitLab waits after wrong passwords or codes before it checks the next one. Each further wrong attempt makes the wait longer.",
     };
   }
   if (error.code === REAUTHENTICATION_FAILED) {
@@ -65,20 +139,24 @@ function explain(error: unknown, step: "start" | "confirm", withCode: boolean, w
           hint: "Enter your GaitLab password and the code your current authenticator app shows now (a code works once).",
         }
       : {
-          title: "Wrong password",
+          // the code field was hidden, yet the account may have an authenticator (set up since this session
+          // was opened, here or elsewhere): the answer does not say which of the two was refused
+          title: "Wrong password or missing code",
           hint: "Enter the password you sign in with. If your account already has an authenticator, enter its current code too (the field is now shown).",
         };
   }
   if (step === "confirm" && error.code === INVALID_TOTP) {
     return {
       title: "Wrong code",
-      hint: "The code does not match the new key. Enter the 6-digit code the app shows now for GaitLab; if it keeps failing, check that the phone sets its clock automatically.",
+      // Starting again in another tab replaces the pending key without a 409: this tab's key then fails here.
+      hint: "The code does not match the key on this page. Enter the 6-digit code the app shows now for it. If the set-up was started again in another tab or window, only the newest key works: start again here and add the key then shown. If it keeps failing, check that the phone sets its clock automatically (each wrong code counts as a failed sign-in).",
     };
   }
   if (step === "confirm" && error.status === 409) {
     return {
       title: "This set-up is no longer open",
-      hint: "It was finished or started again elsewhere (another tab or window). Start again.",
+      // the only 409: no key is pending, i.e. a set-up was confirmed elsewhere (starting again elsewhere is a 422)
+      hint: "No new key is waiting to be confirmed: the set-up was probably finished in another tab or window, and the authenticator added there is now the one in use. To add another one, start again (with a current code of that authenticator).",
     };
   }
   if (error.status === 401) return { title: "You are signed out", hint: "Your session has ended: sign in again." };
@@ -88,14 +166,16 @@ function explain(error: unknown, step: "start" | "confirm", withCode: boolean, w
 /**
  * Set up or replace the signed-in user's authenticator app (TOTP): the password (and, when the account has an
  * authenticator, its current code), then the new key as a QR code and as text to type, then a code of it to
- * confirm. An admin's session opened without a code never gets admin rights: the last step says so and offers
- * the new sign-in.
+ * confirm. An admin's session opened without a code is refused every API route but the sign-in's own (patients
+ * and trends too): the last step says so and offers the new sign-in. The password, the codes and the new key
+ * leave the mutation cache as soon as they are no longer needed (see useForgetTotpMutations).
  */
 export function AuthenticatorSetup() {
   const id = useId();
   const me = useMe();
   const start = useStartTotpEnrolment();
   const confirm = useConfirmTotp();
+  const forgetTotpMutations = useForgetTotpMutations();
   const signOut = useSignOut();
   const navigate = useNavigate();
   const [password, setPassword] = useState("");
@@ -108,7 +188,8 @@ export function AuthenticatorSetup() {
   const [startedWithCode, setStartedWithCode] = useState(false);
   const [enrolment, setEnrolment] = useState<TotpEnrolment | null>(null);
   const [done, setDone] = useState(false);
-  const [waitS, setWaitS] = useCountdown();
+  const countdown = useCountdown();
+  const waitS = countdown.leftS;
   const stepHeading = useRef<HTMLHeadingElement>(null);
 
   const sessionHasCode = me.data?.mfa === true;
@@ -121,14 +202,26 @@ export function AuthenticatorSetup() {
 
   function onError(error: Error) {
     const wait = retryAfterSeconds(error);
-    if (wait !== null) setWaitS(wait);
-    if (error instanceof ApiError && error.code === REAUTHENTICATION_FAILED) setAskCurrentCode(true);
+    if (wait !== null) countdown.start(wait);
+    // a refused password, or a set-up finished elsewhere (409): the account may have an authenticator now
+    if (error instanceof ApiError && (error.code === REAUTHENTICATION_FAILED || error.status === 409)) {
+      setAskCurrentCode(true);
+    }
+  }
+
+  /** Drops both mutations (the password and codes they were sent with, the new key) from the hooks and the
+   * cache; the key on screen lives in `enrolment` only. */
+  function forgetMutations() {
+    start.reset();
+    confirm.reset();
+    forgetTotpMutations();
   }
 
   function submitStart(event: SyntheticEvent<HTMLFormElement>) {
     event.preventDefault();
     const code = digits(currentCode);
     setStartedWithCode(withCode);
+    countdown.start(0);
     start.mutate(
       { password, ...(withCode && code ? { code } : {}) },
       {
@@ -137,7 +230,7 @@ export function AuthenticatorSetup() {
           setPassword("");
           setCurrentCode("");
           setNewCode("");
-          confirm.reset();
+          forgetMutations();
         },
         onError,
       },
@@ -146,13 +239,20 @@ export function AuthenticatorSetup() {
 
   function submitConfirm(event: SyntheticEvent<HTMLFormElement>) {
     event.preventDefault();
-    confirm.mutate(digits(newCode), { onSuccess: () => setDone(true), onError });
+    countdown.start(0);
+    confirm.mutate(digits(newCode), {
+      onSuccess: () => {
+        setDone(true);
+        setEnrolment(null);
+        forgetMutations();
+      },
+      onError,
+    });
   }
 
   function restart() {
     setEnrolment(null);
-    start.reset();
-    confirm.reset();
+    forgetMutations();
   }
 
   function signInAgain() {
@@ -170,7 +270,8 @@ export function AuthenticatorSetup() {
           {isAdmin && !sessionHasCode ? (
             <p>
               <strong>Admin rights need a new sign-in with a code.</strong> This session was opened with the password
-              alone and never gets them. Sign out, then sign in with your password and the 6-digit code the app shows.
+              alone: GaitLab refuses it every page but this one, patients and trends included. Sign out, then sign in
+              with your password and the 6-digit code the app shows.
             </p>
           ) : (
             <p>From your next sign-in on, GaitLab asks for the 6-digit code from the app after your password.</p>
@@ -188,7 +289,7 @@ export function AuthenticatorSetup() {
   }
 
   if (enrolment) {
-    const confirmError = confirm.isError ? explain(confirm.error, "confirm", startedWithCode, waitS) : null;
+    const confirmError = confirm.isError ? explain(confirm.error, "confirm", startedWithCode) : null;
     const wrongCode = confirm.error instanceof ApiError && confirm.error.code === INVALID_TOTP;
     return (
       <section className="card stack" aria-labelledby={`${id}-scan`}>
@@ -199,9 +300,11 @@ export function AuthenticatorSetup() {
           In the app (for example Google Authenticator, Microsoft Authenticator, FreeOTP or your password manager),
           add an account and scan this QR code:
         </p>
-        <Suspense fallback={<Spinner label="Drawing the QR code…" />}>
-          <QrCode text={enrolment.provisioning_uri} label="QR code to add GaitLab to an authenticator app" />
-        </Suspense>
+        <QrCodeBoundary key={enrolment.provisioning_uri}>
+          <Suspense fallback={<Spinner label="Drawing the QR code…" />}>
+            <QrCode text={enrolment.provisioning_uri} label="QR code to add GaitLab to an authenticator app" />
+          </Suspense>
+        </QrCodeBoundary>
         <p id={`${id}-secret-label`}>
           Or type this key by hand (time-based, 6 digits, every 30 s; the spaces do not matter):
         </p>
@@ -241,6 +344,7 @@ export function AuthenticatorSetup() {
               hint={confirmError?.hint}
             />
           )}
+          <WaitNotice countdown={countdown} />
           <div className="toolbar">
             <button type="submit" className="button button--primary" disabled={confirm.isPending || waitS > 0}>
               {confirm.isPending ? "Checking…" : "Confirm"}
@@ -254,7 +358,7 @@ export function AuthenticatorSetup() {
     );
   }
 
-  const startError = start.isError ? explain(start.error, "start", startedWithCode, waitS) : null;
+  const startError = start.isError ? explain(start.error, "start", startedWithCode) : null;
   return (
     <form className="card form" onSubmit={submitStart} aria-labelledby={`${id}-start`}>
       <h2 id={`${id}-start`}>{sessionHasCode ? "Replace your authenticator app" : "Set up an authenticator app"}</h2>
@@ -267,7 +371,8 @@ export function AuthenticatorSetup() {
       ) : (
         <p>
           An authenticator app on your phone shows a new 6-digit code every 30 seconds; GaitLab then asks for it at
-          every sign-in, after the password. Admins need it for every admin page.
+          every sign-in, after the password. Admins must sign in with it: an admin&apos;s session opened without a
+          code can open no page but this one, patients and trends included.
         </p>
       )}
       <div className="field">
@@ -310,6 +415,7 @@ export function AuthenticatorSetup() {
           hint={startError?.hint}
         />
       )}
+      <WaitNotice countdown={countdown} />
       <button type="submit" className="button button--primary" disabled={start.isPending || waitS > 0}>
         {start.isPending ? "Checking…" : "Continue"}
       </button>
