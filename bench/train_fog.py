@@ -18,6 +18,9 @@ its middle walking. Robust to float rounding: the features come rounded to 1e-6 
 (``gaitcore.fog.FEATURE_DECIMALS``), and each exported split is moved halfway between the training values either
 side of it (:func:`between_training_values`; scikit-learn's weighted bins put it on a training window's own
 value), so no training window lies within 1e-7 of a split and a 1e-12 change of the inputs changes nothing.
+The file records that rounding (``feature_decimals``) and its format (``format``, the generation in the id:
+:data:`gaitlab.analyses.fog_model.MODEL_FORMAT`); both enter the id's hash, and the loader refuses a file whose
+values differ from the code's.
 Six simulated walks without freezing (``fog_data.simulated_walks``) join every training
 set as windows labelled 0: the patients alone taught the model that the first steps after standing look like
 freezing in the simulator's clean walking.
@@ -45,7 +48,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from fog_data import Trial, fog_trials, simulated_walks, window_labels
-from gaitcore.fog import FEATURE_NAMES, FogConfig, FogModel, FogTrees, fog_features
+from gaitcore.fog import FEATURE_DECIMALS, FEATURE_NAMES, FogConfig, FogModel, FogTrees, fog_features
+from gaitlab.analyses.fog_model import MODEL_FORMAT
 
 SEED = 20261224
 HGB_PARAMS: dict[str, Any] = {
@@ -191,6 +195,9 @@ def model_document(model: FogModel, config: FogConfig, trials: Sequence[Trial]) 
     return {
         "version": model.version,
         "kind": "logistic_plus_boosted_trees",
+        "format": MODEL_FORMAT,
+        # the features' rounding the splits were placed for (the loader refuses another)
+        "feature_decimals": FEATURE_DECIMALS,
         "trained_on": sorted({t.patient for t in trials}),
         "trained_by": "bench/train_fog.py",
         "library": "scikit-learn LogisticRegression + HistGradientBoostingClassifier",
@@ -228,6 +235,27 @@ def _n_nodes(trees: FogTrees, t: int) -> int:
     return last + 1
 
 
+HASHED_KEYS = (
+    "format",
+    "feature_decimals",
+    "feature_names",
+    "mean",
+    "scale",
+    "coef",
+    "intercept",
+    "threshold",
+    "trees",
+)
+
+
+def model_id(doc: dict[str, object]) -> str:
+    """The model's id, named by the model itself: ``fog-hgb`` + the file format + 8 hex digits of the hash of
+    what the analysis reads (:data:`HASHED_KEYS`), so retraining to the same numbers keeps it and another
+    rounding of the features changes it."""
+    body = json.dumps([doc[k] for k in HASHED_KEYS]).encode()
+    return f"{MODEL_NAME}{doc['format']}-{hashlib.sha256(body).hexdigest()[:8]}"
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=MODEL_PATH)
@@ -235,12 +263,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     config = FogConfig()
     trials = fog_trials()
     draft = train(trials, config, "draft")
-    # the version is named by the model itself: retraining to the same numbers keeps it
     doc = model_document(draft, config, trials)
-    keys = ("feature_names", "mean", "scale", "coef", "intercept", "threshold", "trees")
-    body = json.dumps([doc[k] for k in keys]).encode()
-    version = f"{MODEL_NAME}2-{hashlib.sha256(body).hexdigest()[:8]}"
-    doc["version"] = version
+    doc["version"] = version = model_id(doc)
     args.out.write_text(json.dumps(doc, separators=(",", ":")) + "\n")
     print(f"wrote {args.out} ({version}, threshold {draft.threshold:.2f}, {len(trials)} trials)")
     return 0

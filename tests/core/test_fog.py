@@ -14,6 +14,7 @@ import pytest
 
 from gaitcore.errors import ConfigurationError, SignalError
 from gaitcore.fog import (
+    FEATURE_DECIMALS,
     FEATURE_NAMES,
     FogConfig,
     FogModel,
@@ -282,6 +283,8 @@ def _model_doc(trees: FogTrees) -> dict[str, Any]:
     keys = ("feature", "threshold", "left", "right", "value")
     return {
         "version": "t1",
+        "format": 2,
+        "feature_decimals": FEATURE_DECIMALS,
         "feature_names": list(FEATURE_NAMES),
         "intercept": 0.25,
         "threshold": 0.5,
@@ -306,6 +309,19 @@ def test_the_model_file_format_carries_trees() -> None:
     shipped, _ = load_fog_model()
     assert shipped.trees is not None
     assert shipped.version.startswith("fog-hgb2-")
+
+
+def test_the_model_id_names_the_format_and_changes_with_the_features_rounding() -> None:
+    """The shipped id is the hash of the shipped numbers and of the rounding their splits were placed for:
+    another ``feature_decimals`` is another model, never the same id."""
+    from importlib import resources
+
+    from train_fog import model_id
+
+    doc = json.loads(resources.files("gaitlab.analyses").joinpath("fog_model.json").read_text())
+    assert doc["version"] == model_id(doc)
+    assert doc["version"].startswith(f"fog-hgb{doc['format']}-")
+    assert model_id({**doc, "feature_decimals": doc["feature_decimals"] + 1}) != doc["version"]
 
 
 # ------------------------------------------------------------------------------------ in the pipeline
@@ -436,6 +452,14 @@ def test_the_shipped_model_finds_trembling_in_place_inside_a_walk_and_flags_its_
         (lambda d: d["trees"][0]["feature"].__setitem__(0, 2.7), "tree 0: 'feature' must hold integers"),
         (lambda d: d["trees"][0]["feature"].__setitem__(0, None), "tree 0: 'feature' must hold integers"),
         (lambda d: d.update(coef=[0.0] * len(FEATURE_NAMES)), "come together"),
+        # rounded otherwise than the analysis rounds, or not at all (fog-hgb1's file), or another format
+        (lambda d: d.pop("feature_decimals"), "'feature_decimals' is missing"),
+        (lambda d: d.update(feature_decimals=FEATURE_DECIMALS + 1), "'feature_decimals' is 7"),
+        (lambda d: d.update(feature_decimals=float(FEATURE_DECIMALS)), "'feature_decimals' is 6.0"),
+        (lambda d: d.update(feature_decimals=None), "'feature_decimals' is None"),
+        (lambda d: d.pop("format"), "'format' is missing"),
+        (lambda d: d.update(format=1), "'format' is 1"),
+        (lambda d: d.update(format="2"), "'format' is '2'"),
     ],
 )
 def test_a_malformed_model_file_is_refused_naming_what_is_wrong(
@@ -505,3 +529,98 @@ def test_rounding_noise_in_the_inputs_leaves_the_detector_on_the_pd_fog_trials(s
         if dp > 0.01 or dpct > 0.1:
             worst.append((trial.name, round(dp, 3), round(dpct, 2)))
     assert worst == []
+
+
+def test_the_features_come_rounded_to_their_decimals() -> None:
+    """What the model sees (in training and in the analysis, both through ``fog_features``) is on the
+    ``FEATURE_DECIMALS`` grid."""
+    left, right = _leg(40.0, (15.0, 25.0)), _leg(40.0, (15.0, 25.0), phase=np.pi)
+    x = fog_features([left, right], RATE_HZ)
+    assert np.all(np.isfinite(x))
+    assert np.array_equal(x, np.round(x, FEATURE_DECIMALS))
+    assert np.unique(x[:, FEATURE_NAMES.index("log_fi_acc_mean")]).size > 10  # not a constant column
+
+
+_ON_SPLIT_FEATURES = (
+    "log_fi_acc_mean",
+    "log_fi_gyr_mean",
+    "log_power_acc_mean",
+    "log_power_gyr_mean",
+    "legs_gyr_corr",
+    "log_fi_acc_rel_mean",
+    "ctx_log_fi_gyr_mean",
+    "gyr_entropy_mean",
+)
+
+
+def test_a_split_on_a_windows_own_feature_value_survives_rounding_noise() -> None:
+    """The case that broke ``fog-hgb1``: a tree split exactly on a window's own feature value (scikit-learn
+    puts its splits on training values). Stumps ``feature ≤ that value → 0, else 1`` on 8 features at 8
+    windows of the trembling walk; under a 1e-12 relative perturbation of the raw samples no window may
+    change side (each crossing would move its log-odds by 1). Without the features' rounding every draw
+    crosses some of them."""
+    rec, inputs = _trembling_walk()
+    shanks = [(inputs[s].acc_mps2, inputs[s].gyr_radps) for s in ("left_shank", "right_shank")]
+    x = fog_features(shanks, rec.sample_rate_hz)
+    windows = np.linspace(2, x.shape[0] - 3, len(_ON_SPLIT_FEATURES)).astype(int)
+    features = [FEATURE_NAMES.index(name) for name in _ON_SPLIT_FEATURES]
+    n = len(features)
+    trees = FogTrees(
+        feature=np.array([[f, -1, -1] for f in features]),
+        threshold=np.array([[x[w, f], 0.0, 0.0] for w, f in zip(windows, features, strict=True)]),
+        left=np.tile([1, 0, 0], (n, 1)),
+        right=np.tile([2, 0, 0], (n, 1)),
+        value=np.tile([0.0, 0.0, 1.0], (n, 1)),
+    )
+    before = trees.raw(x)
+    for seed in range(4):
+        rng = np.random.default_rng(seed)
+        moved = [
+            (
+                a * (1.0 + 1e-12 * rng.standard_normal(a.shape)),
+                g * (1.0 + 1e-12 * rng.standard_normal(g.shape)),
+            )
+            for a, g in shanks
+        ]
+        after = trees.raw(fog_features(moved, rec.sample_rate_hz))
+        assert np.array_equal(after, before), (seed, np.flatnonzero(after != before))
+
+
+# ------------------------------------------------------------------- splits between the training values
+
+
+def test_splits_move_halfway_between_the_training_values_keeping_every_windows_side() -> None:
+    """``between_training_values`` on a hand-made training set: a split on a training value (as scikit-learn
+    places them) and one between two values both move to the midpoint of their neighbours; every training
+    window stays on its side, at least ``MIN_MARGIN`` from the split; leaves are untouched."""
+    from train_fog import MIN_MARGIN, between_training_values
+
+    x = np.array([[0.1, -3.0], [0.2, -1.0], [0.2, 2.0], [0.5, 2.0], [0.9, 4.5]])
+    feature = np.array([[0, 1, -1], [1, -1, -1]])
+    threshold = np.array([[0.2, 2.0, 7.0], [0.3, 0.0, 0.0]])  # on values (one a tie of two windows), between
+    out = between_training_values(feature, threshold, x)
+    np.testing.assert_allclose(out, [[0.35, 3.25, 7.0], [0.5, 0.0, 0.0]], rtol=0, atol=1e-15)
+    for t, j in zip(*np.nonzero(feature >= 0), strict=True):
+        column = x[:, feature[t, j]]
+        assert np.array_equal(column <= out[t, j], column <= threshold[t, j]), (t, j)
+        assert np.min(np.abs(column - out[t, j])) >= MIN_MARGIN
+
+
+@pytest.mark.parametrize(
+    ("split", "values", "message"),
+    [
+        (0.05, [0.1, 0.2], "outside"),  # below every training value: all go right
+        (0.2, [0.1, 0.2], "outside"),  # on the largest: all go left
+        (0.7, [0.1, 0.2], "outside"),
+        (0.1, [0.1, 0.1 + 1e-7], "less than"),  # neighbours closer than twice the margin
+        (-0.12549803921568636, [-0.12549803921568636, -0.12549803921568625], "less than"),  # the twins
+    ],
+)
+def test_a_split_that_cannot_be_moved_off_the_training_values_is_refused(
+    split: float, values: list[float], message: str
+) -> None:
+    from train_fog import between_training_values
+
+    x = np.array(values)[:, None]
+    with pytest.raises(RuntimeError, match=message):
+        between_training_values(np.array([[0, -1, -1]]), np.array([[split, 0.0, 0.0]]), x)

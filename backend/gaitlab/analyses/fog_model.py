@@ -15,10 +15,15 @@ from typing import Any
 import numpy as np
 
 from gaitcore.errors import ConfigurationError
-from gaitcore.fog import FogConfig, FogModel, FogTrees
+from gaitcore.fog import FEATURE_DECIMALS, FogConfig, FogModel, FogTrees
 from gaitcore.pipeline import AnalysisConfig
 
 MODEL_FILE = "fog_model.json"
+MODEL_FORMAT = 2
+"""The model file's format, the generation in its id (``fog-hgb2-…``): 1 (``fog-hgb1``) took the features
+unrounded and had no ``format`` key; 2 takes them rounded to ``feature_decimals`` decimals, which the file
+records and the id's hash covers. A file of another format, or rounded otherwise than
+:data:`gaitcore.fog.FEATURE_DECIMALS`, is refused: its splits were placed for other inputs."""
 
 
 TREE_KEYS = ("feature", "threshold", "left", "right", "value")
@@ -72,7 +77,18 @@ def trees_from_list(trees: object) -> FogTrees:
 
 def model_from_dict(doc: dict[str, Any]) -> tuple[FogModel, FogConfig]:
     """The model and its windowing from the file's JSON (the core validates the numbers): a logistic model
-    (``mean``, ``scale``, ``coef``) or boosted trees (``trees``)."""
+    (``mean``, ``scale``, ``coef``) or boosted trees (``trees``).
+
+    Raises ``ConfigurationError`` naming the key when ``format`` is not :data:`MODEL_FORMAT` or
+    ``feature_decimals`` is missing or not :data:`gaitcore.fog.FEATURE_DECIMALS` (the model was trained on
+    features rounded otherwise).
+    """
+    for key, expected in (("format", MODEL_FORMAT), ("feature_decimals", FEATURE_DECIMALS)):
+        found = repr(doc[key]) if key in doc else "missing"
+        if key not in doc or type(doc[key]) is not int or doc[key] != expected:
+            raise ConfigurationError(
+                f"{MODEL_FILE}: {key!r} is {found}; this version of GaitLab reads {expected}"
+            )
     names = tuple(str(n) for n in doc["feature_names"])
     k = len(names)
     trees = trees_from_list(doc["trees"]) if "trees" in doc else None
