@@ -5,6 +5,7 @@
     .venv/bin/python bench/accuracy.py --json bench/out/accuracy.json
     .venv/bin/python bench/accuracy.py --methods best --no-drift   # the biases without the sensors' slow drift
     .venv/bin/python bench/accuracy.py --methods best --seed-offset 1000   # other draws of the same sessions
+    .venv/bin/python bench/accuracy.py --methods best --sensor-filter causal  # anti-aliased sensor outputs
 
 Everything runs through :func:`gaitcore.pipeline.analyze_session` exactly as a clinic's upload does, starting
 from the raw 3-axis sensor signals (the sensor → sagittal calibration is estimated, not taken from the truth).
@@ -50,7 +51,13 @@ from gaitcore.estimators.base import (
     standing_calibration,
 )
 from gaitcore.pipeline import AnalysisConfig, SensorInput, SessionAnalysis, analyze_session
-from gaitcore.simulate import SimulatedRecording, simulate, small_suite, standard_suite
+from gaitcore.simulate import (
+    SensorErrorConfig,
+    SimulatedRecording,
+    simulate,
+    small_suite,
+    standard_suite,
+)
 from gaitcore.steplength import INFORMATIONAL_FLAGS
 from gaitcore.types import SegmentSignals, TiltEstimate
 from gaitcore.uncertainty import bias_uncertainties
@@ -459,6 +466,20 @@ def main() -> int:
         help="shift every session's seed by this much: the same sessions with other draws of the sensor "
         "errors and gait variability (how much of a figure is the draw)",
     )
+    parser.add_argument(
+        "--sensor-filter",
+        choices=("default", "off", "causal", "compensated"),
+        default="default",
+        help="the simulated sensors' output stage (SensorErrorConfig.anti_alias): point-sampled ('off'), "
+        "low-passed on the internal grid and decimated ('causal': the filter's delay in the samples; "
+        "'compensated': shifted back by it), or the simulator's default",
+    )
+    parser.add_argument(
+        "--sensor-filter-order",
+        type=int,
+        default=None,
+        help="Butterworth order of that filter (default: SensorErrorConfig's)",
+    )
     args = parser.parse_args()
 
     register_estimator("static", lambda **_: StaticOrientation())
@@ -470,6 +491,8 @@ def main() -> int:
     scenarios = small_suite() if args.quick else standard_suite()
     if args.no_drift:
         scenarios = [replace(sc, errors=sc.errors.without_drift()) for sc in scenarios]
+    filt = (args.sensor_filter, args.sensor_filter_order)
+    scenarios = [replace(sc, errors=with_sensor_filter(sc.errors, *filt)) for sc in scenarios]
     started = time.perf_counter()
     seed = SEED + args.seed_offset
     recordings = [simulate(sc, seed=seed + k) for k, sc in enumerate(scenarios)]
@@ -483,7 +506,7 @@ def main() -> int:
             if args.no_drift
             else ""
         )
-        + "\n"
+        + f"; sensor output stage: {describe_sensor_filter(scenarios[0].errors)}\n"
     )
     results: dict[str, dict[str, Any]] = {}
     bias: dict[BiasKey, list[BiasSample]] = defaultdict(list)
@@ -534,11 +557,12 @@ def main() -> int:
             f"standing gravity for all {len(gravity_deg)} sensors (median {float(np.median(gravity_deg)):.2f}°): "
             "b_ay is the bias along standing gravity, b_ax the one across it.)"
         )
-    long_results = {} if args.quick else long_walks(no_drift=args.no_drift)
+    long_results = {} if args.quick else long_walks(no_drift=args.no_drift, sensor_filter=filt)
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         payload = {
             "no_drift": args.no_drift,
+            "sensor_filter": describe_sensor_filter(scenarios[0].errors),
             "seed": seed,
             "methods": results,
             "biases": bias_results,
@@ -553,12 +577,39 @@ LONG_WALKS = ((400.0, 1), (800.0, 0), (1200.0, 2))
 walk test has this shape; the standard suite's sessions walk under a minute between standing periods)."""
 
 
-def long_walks(no_drift: bool = False) -> dict[str, dict[str, Any]]:
+def with_sensor_filter(errors: SensorErrorConfig, mode: str, order: int | None = None) -> SensorErrorConfig:
+    """``errors`` with the output stage ``--sensor-filter`` asks for (``"default"``: as they are) and, when
+    given, the filter's order (``--sensor-filter-order``)."""
+    if order is not None:
+        errors = replace(errors, anti_alias_order=order)
+    if mode == "default":
+        return errors
+    if mode == "off":
+        return replace(errors, anti_alias=False)
+    return replace(errors, anti_alias=True, anti_alias_delay_compensated=mode == "compensated")
+
+
+def describe_sensor_filter(errors: SensorErrorConfig) -> str:
+    """One line: point-sampled, or the anti-aliasing filter in effect."""
+    if not errors.anti_alias:
+        return "point-sampled (no anti-aliasing filter)"
+    delay = "delay compensated" if errors.anti_alias_delay_compensated else "causal, delay kept"
+    return (
+        f"Butterworth order {errors.anti_alias_order}, -3 dB at {errors.anti_alias_cutoff_ratio:g} x fs "
+        f"on the >= 1 kHz internal grid, decimated ({delay})"
+    )
+
+
+def long_walks(
+    no_drift: bool = False, sensor_filter: tuple[str, int | None] = ("default", None)
+) -> dict[str, dict[str, Any]]:
     """``best`` on the long continuous walks, 4/3/2 sensors: θ and step length against the truth (without the
-    sensors' slow bias drift with ``no_drift``, as ``--no-drift`` does for the suite)."""
-    from gaitcore.simulate import GaitScenario, SensorErrorConfig
+    sensors' slow bias drift with ``no_drift``, as ``--no-drift`` does for the suite; the sensors' output
+    stage as ``--sensor-filter``)."""
+    from gaitcore.simulate import GaitScenario
 
     errors = SensorErrorConfig().without_drift() if no_drift else SensorErrorConfig()
+    errors = with_sensor_filter(errors, *sensor_filter)
     started = time.perf_counter()
     recordings = [
         simulate(

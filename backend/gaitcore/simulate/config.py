@@ -62,9 +62,27 @@ class SensorErrorConfig:
     impact_contralateral_ratio : float
         Fraction of the impact seen by the sensors of the non-striking leg.
     impact_rise_s : (float, float)
-        Range of the envelope's time to peak (the transient lasts about five times this, 20–60 ms).
+        Range of the envelope's time to peak (the transient lasts about five times this, 20–60 ms). Without
+        ``anti_alias`` it is floored at 0.6 / the sample rate (a crude stand-in for the sensor's filter).
     impact_freq_hz : (float, float)
-        Range of the ringing frequency (capped at 0.3 × the sample rate).
+        Range of the ringing frequency (without ``anti_alias``: capped at 0.3 × the sample rate).
+    anti_alias : bool
+        Model the sensor's output stage: the specific force, the angular rate and the impacts are computed on
+        the simulator's internal grid (the smallest integer multiple of the sample rate >= 1 kHz), low-passed
+        by the IMU's digital filter below and decimated to the sample rate; the impacts are drawn without the
+        rise-time floor and the ringing cap. Off: the signals are point-sampled at the output rate (the
+        behaviour of every figure before this option; noise, offsets and drift are added after either way).
+    anti_alias_cutoff_ratio : float
+        −3 dB cut-off of that filter as a fraction of the sample rate (default 0.4: Bosch BMI160 normal
+        filter mode ≈ 0.40 × ODR for the accelerometer, 74.6 Hz at 200 Hz for the gyro; InvenSense
+        MPU-6000/6050 DLPF 20–21 Hz for a 50 Hz output; sources in ``docs/observer.md``).
+    anti_alias_order : int
+        Order of the Butterworth low-pass (default 2; the datasheets give the bandwidth and delay, not the
+        order).
+    anti_alias_delay_compensated : bool
+        Shift the filtered signals back by the filter's low-frequency group delay (whole internal samples):
+        a sensor whose timestamps are corrected for its filter. Off (default): the causal filter's delay
+        stays in the samples, as a sensor that stamps its output registers reports it.
     """
 
     acc_bias_max_mps2: float = 40.0 * _MG
@@ -84,6 +102,10 @@ class SensorErrorConfig:
     impact_contralateral_ratio: float = 0.1
     impact_rise_s: tuple[float, float] = (0.005, 0.010)
     impact_freq_hz: tuple[float, float] = (15.0, 30.0)
+    anti_alias: bool = False
+    anti_alias_cutoff_ratio: float = 0.4
+    anti_alias_order: int = 2
+    anti_alias_delay_compensated: bool = False
 
     @classmethod
     def ideal(cls) -> SensorErrorConfig:
@@ -145,6 +167,12 @@ class SensorErrorConfig:
                 raise ConfigurationError(
                     f"SensorErrorConfig.{name}: expected 0 <= low <= high, got {(lo, hi)}"
                 )
+        if not (0.05 <= self.anti_alias_cutoff_ratio < 0.5):
+            raise ConfigurationError(
+                f"anti_alias_cutoff_ratio: expected within [0.05, 0.5), got {self.anti_alias_cutoff_ratio}"
+            )
+        if self.anti_alias_order not in (1, 2, 3, 4):
+            raise ConfigurationError(f"anti_alias_order: expected 1–4, got {self.anti_alias_order}")
         if self.drift_period_s[0] <= 0 or self.impact_rise_s[0] <= 0 or self.impact_freq_hz[0] <= 0:
             raise ConfigurationError(
                 "SensorErrorConfig: drift periods, impact rise times and frequencies must be > 0"

@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.signal import butter, sosfilt, sosfilt_zi
 
 from gaitcore.conventions import G_MPS2, LEG_LOCATIONS, SIDES, Side
 from gaitcore.errors import ConfigurationError
@@ -189,33 +190,26 @@ def _sensor(
     # down the segment line by dist, then in front of it by anterior (the line's forward normal)
     sx = px + dist * np.sin(theta) + anterior * np.cos(theta)
     sy = py - dist * np.cos(theta) + anterior * np.sin(theta)
-    # world positions on the fine grid around the output samples only
-    p = [_world_at(kin, idx + k, sx[idx + k], sy[idx + k], z) for k in (-2, -1, 0, 1, 2)]
-    acc_w = (-p[0] + 16.0 * p[1] - 30.0 * p[2] + 16.0 * p[3] - p[4]) / (12.0 * dt * dt)
-    theta_o = theta[idx].copy()
-    theta_rate = derivative_at(theta, idx, dt, 1)
-    h = kin.heading_rad[idx]
-    h_rate = kin.heading_rate_radps[idx]
-    c, s = np.cos(h), np.sin(h)
-    fx = c * acc_w[:, 0] - s * acc_w[:, 2]
-    fy = acc_w[:, 1] + G_MPS2
-    fz = s * acc_w[:, 0] + c * acc_w[:, 2]
-    phi = theta_o + psi
-    cp, sp = np.cos(phi), np.sin(phi)
-    f_sag = np.stack([cp * fx + sp * fy, -sp * fx + cp * fy, fz], axis=1)
-    w_sag = np.stack([h_rate * sp, h_rate * cp, theta_rate], axis=1)
-    acc_clean = f_sag @ M  # v_sensor = Mᵀ v_sag, row-wise
-    gyr_clean = w_sag @ M
-
     err = scenario.errors
     fs = scenario.sample_rate_hz
     n = time_s.shape[0]
+    # point-sampled: the signals at the output samples only; anti-aliased: on the whole fine grid (but the
+    # two samples at either end the finite differences need), filtered, then decimated
+    at = np.arange(2, kin.t_s.shape[0] - 2) if err.anti_alias else idx
+    acc_clean, gyr_clean = _clean_signals(kin, sx, sy, z, theta, psi, M, at, dt)
+    theta_o = theta[idx].copy()
+
     acc_bias = _bias(rng, err.acc_bias_max_mps2, err.acc_drift_mps2, err, time_s)
     gyr_bias = _bias(rng, err.gyr_bias_max_radps, err.gyr_drift_radps, err, time_s)
     bw = err.noise_bandwidth_hz if err.noise_bandwidth_hz is not None else 0.5 * fs
     acc_noise = err.acc_noise_density_mps2_rthz * math.sqrt(bw) * rng.standard_normal((n, 3))
     gyr_noise = err.gyr_noise_density_radps_rthz * math.sqrt(bw) * rng.standard_normal((n, 3))
-    impact = _impacts(scenario, plan, rng, side, segment, psi, M, time_s)
+    impact = _impacts(scenario, plan, rng, side, segment, psi, M, kin.t_s[at] if err.anti_alias else time_s)
+    if err.anti_alias:
+        pick = idx - int(at[0])  # positions of the output samples in ``at``
+        acc_clean = anti_alias_decimate(acc_clean, pick, err, fs, kin.fine_rate_hz)
+        gyr_clean = anti_alias_decimate(gyr_clean, pick, err, fs, kin.fine_rate_hz)
+        impact = anti_alias_decimate(impact, pick, err, fs, kin.fine_rate_hz, at_rest=False)
     acc = acc_clean + impact + acc_bias + acc_noise
     gyr = gyr_clean + gyr_bias + gyr_noise
     clipped = np.zeros(n, dtype=bool)
@@ -244,6 +238,108 @@ def _sensor(
     return sensor, theta_o
 
 
+def _clean_signals(
+    kin: Kinematics,
+    sx: FloatArray,
+    sy: FloatArray,
+    z: float,
+    theta: FloatArray,
+    psi: float,
+    M: FloatArray,
+    at: np.ndarray,
+    dt: float,
+) -> tuple[FloatArray, FloatArray]:
+    """Error-free specific force and angular rate in the sensor frame at fine-grid indices ``at``, ``(k, 3)``."""
+    # world positions on the fine grid around the wanted samples only
+    p = [_world_at(kin, at + k, sx[at + k], sy[at + k], z) for k in (-2, -1, 0, 1, 2)]
+    acc_w = (-p[0] + 16.0 * p[1] - 30.0 * p[2] + 16.0 * p[3] - p[4]) / (12.0 * dt * dt)
+    theta_rate = derivative_at(theta, at, dt, 1)
+    h = kin.heading_rad[at]
+    h_rate = kin.heading_rate_radps[at]
+    c, s = np.cos(h), np.sin(h)
+    fx = c * acc_w[:, 0] - s * acc_w[:, 2]
+    fy = acc_w[:, 1] + G_MPS2
+    fz = s * acc_w[:, 0] + c * acc_w[:, 2]
+    phi = theta[at] + psi
+    cp, sp = np.cos(phi), np.sin(phi)
+    f_sag = np.stack([cp * fx + sp * fy, -sp * fx + cp * fy, fz], axis=1)
+    w_sag = np.stack([h_rate * sp, h_rate * cp, theta_rate], axis=1)
+    # v_sensor = Mᵀ v_sag, row-wise
+    acc: FloatArray = f_sag @ M
+    gyr: FloatArray = w_sag @ M
+    return acc, gyr
+
+
+def anti_alias_filter(err: SensorErrorConfig, sample_rate_hz: float, fine_rate_hz: float) -> FloatArray:
+    """Second-order sections of the sensor's anti-aliasing low-pass on the internal grid.
+
+    Parameters
+    ----------
+    err : SensorErrorConfig
+        Its ``anti_alias_order`` (Butterworth) and ``anti_alias_cutoff_ratio`` (−3 dB, × the sample rate).
+    sample_rate_hz, fine_rate_hz : float
+        Output rate and internal-grid rate, Hz.
+
+    Returns
+    -------
+    (k, 6) float64
+        ``scipy.signal`` SOS coefficients at ``fine_rate_hz``.
+    """
+    sos: FloatArray = butter(
+        err.anti_alias_order, err.anti_alias_cutoff_ratio * sample_rate_hz, fs=fine_rate_hz, output="sos"
+    )
+    return sos
+
+
+def anti_alias_shift(err: SensorErrorConfig, sample_rate_hz: float, fine_rate_hz: float) -> int:
+    """Internal samples the output is shifted back by: the filter's group delay at 0 Hz when
+    ``anti_alias_delay_compensated``, else 0. A Butterworth low-pass of order n and angular cut-off ωc delays
+    low frequencies by ``1 / (ωc sin(π / 2n))``."""
+    if not err.anti_alias_delay_compensated:
+        return 0
+    wc = 2.0 * math.pi * err.anti_alias_cutoff_ratio * sample_rate_hz
+    tau_s = 1.0 / (wc * math.sin(math.pi / (2 * err.anti_alias_order)))
+    return round(tau_s * fine_rate_hz)
+
+
+def anti_alias_decimate(
+    x: FloatArray,
+    pick: np.ndarray,
+    err: SensorErrorConfig,
+    sample_rate_hz: float,
+    fine_rate_hz: float,
+    at_rest: bool = True,
+) -> FloatArray:
+    """The sensor's output stage: ``x`` on the internal grid low-passed causally, read at ``pick``.
+
+    Parameters
+    ----------
+    x : (N, k) float64
+        A signal on the internal grid at ``fine_rate_hz`` (any unit; returned in the same).
+    pick : (n,) int
+        Internal-grid indices of the output samples (every ``fine_rate_hz / sample_rate_hz``-th).
+    err : SensorErrorConfig
+        The filter (``anti_alias_order``, ``anti_alias_cutoff_ratio``, ``anti_alias_delay_compensated``).
+    sample_rate_hz, fine_rate_hz : float
+        Output rate and internal-grid rate, Hz.
+    at_rest : bool
+        Start the filter in the steady state of ``x[0]`` (a session starts standing) instead of from zero.
+
+    Returns
+    -------
+    (n, k) float64
+        The filtered signal at ``pick + anti_alias_shift(...)``.
+    """
+    sos = anti_alias_filter(err, sample_rate_hz, fine_rate_hz)
+    if at_rest:
+        zi = sosfilt_zi(sos)[:, :, None] * x[0][None, None, :]
+        y, _ = sosfilt(sos, x, axis=0, zi=zi)
+    else:
+        y = sosfilt(sos, x, axis=0)
+    out: FloatArray = y[pick + anti_alias_shift(err, sample_rate_hz, fine_rate_hz)]
+    return out
+
+
 def _bias(
     rng: np.random.Generator, offset_max: float, drift: float, err: SensorErrorConfig, time_s: FloatArray
 ) -> FloatArray:
@@ -268,7 +364,8 @@ def _impacts(
     M: FloatArray,
     time_s: FloatArray,
 ) -> FloatArray:
-    """Damped transients at heel strikes and trips, in the sensor frame, ``(n, 3)``."""
+    """Damped transients at heel strikes and trips, in the sensor frame, ``(n, 3)`` at the times ``time_s``
+    (the output samples, or the internal grid with ``anti_alias``)."""
     err = scenario.errors
     n = time_s.shape[0]
     out = np.zeros((n, 3))
@@ -286,8 +383,10 @@ def _impacts(
         amp = float(rng.uniform(lo, hi)) * plan.impact_scale * scale
         if ev_side != side:
             amp *= err.impact_contralateral_ratio
-        rise = max(float(rng.uniform(*err.impact_rise_s)), 0.6 / fs)
-        freq = min(float(rng.uniform(*err.impact_freq_hz)), 0.3 * fs)
+        rise = float(rng.uniform(*err.impact_rise_s))
+        freq = float(rng.uniform(*err.impact_freq_hz))
+        if not err.anti_alias:  # point-sampled: keep the transient resolvable at the output rate
+            rise, freq = max(rise, 0.6 / fs), min(freq, 0.3 * fs)
         direction = np.array([-0.35, 1.0, 0.12 * outward]) + 0.1 * rng.standard_normal(3)
         direction /= np.linalg.norm(direction)
         i0 = int(np.searchsorted(time_s, t_e, side="left"))
