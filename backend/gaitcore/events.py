@@ -55,7 +55,12 @@ class EventConfig:
     """An impact must exceed this multiple of the recording's median impact signal (sensor noise) ... When the
     shank's typical (median) end-of-swing peak stays below it, the sensor does not see the heel-strike impact
     (a soft strap, a soft landing): the few windows that pass hold the noise's tail or a later event, and
-    every heel strike is the kinematic estimate."""
+    only the windows above ``hs_no_impact_raise`` times the floor take an impact."""
+    hs_no_impact_raise: float = 2.0
+    """On a shank that does not see its impacts, a window takes an impact only above this multiple of the
+    noise floor: the misplaced transients stand just over the floor (1.1 ×), a real impact far above it."""
+    hs_no_impact_min_windows: int = 10
+    """... and that rule applies only from this many windows: a median of fewer is no evidence."""
     hs_impact_typical_ratio: float = 0.2
     """... and this fraction of the recording's typical (median) end-of-swing impact peak."""
     hs_onset_fraction: float = 0.12
@@ -564,10 +569,11 @@ def detect_shank_events(
     typical = float(np.median(window_peaks)) if window_peaks.size else 0.0
     noise_floor = config.hs_impact_noise_ratio * noise
     threshold = max(noise_floor, config.hs_impact_typical_ratio * typical, 1e-9)
-    if typical < noise_floor:
-        # This shank does not see its impacts (most windows are noise): a transient that passes is not the
-        # contact, so no window is taken and every heel strike stays the kinematic estimate.
-        threshold = math.inf
+    if typical < noise_floor and n_swings >= config.hs_no_impact_min_windows:
+        # This shank does not see most of its impacts (most windows are noise): a transient just over the
+        # floor is the noise's tail or a later event, not the contact, so only clear impacts are taken and
+        # the other heel strikes stay the kinematic estimate.
+        threshold = max(threshold, config.hs_no_impact_raise * noise_floor)
     hs = kinematic.copy()
     to = np.empty(n_swings, dtype=np.int64)
     back = round(config.to_search_s * sample_rate_hz)

@@ -290,25 +290,80 @@ def test_turning_is_grown_by_the_window_the_convolution_gives(sample_rate_hz: fl
     assert short.all()
 
 
-@pytest.mark.parametrize("fs_hz", [100.0, 128.0, 200.0])
-def test_a_shank_that_does_not_see_its_impacts_keeps_the_kinematic_estimate(fs_hz: float) -> None:
-    """A shank sensor whose heel-strike impacts stay in its noise (the TRIPOD treadmill's left Physilog: 84 of
-    114 windows below the floor), with a later transient (foot flat, 47 ms after contact) on every third
-    stride: the transient is not the contact. Before, it was taken as the impact (47 ms late on those
-    strides); the heel strikes are now the kinematic estimate (the rate minimum, 20 ms after contact)."""
+def _soft_shank(
+    fs_hz: float,
+    duration_s: float,
+    impact_every: int = 0,
+    impact_floors: float = 0.0,
+    transients: bool = True,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Strides of a shank sensor whose impacts stay in its noise (the TRIPOD treadmill's left Physilog: 84 of
+    114 windows below the noise floor), with a later transient (foot flat, 47 ms after contact) just over the
+    floor (1.2 ×; the treadmill's misplaced ones 3.8 against 3.4) on every third stride (``transients``). On every
+    ``impact_every``-th of those strides (0: none) a clean impact at contact whose impact-signal peak is
+    ``impact_floors`` times the noise floor. The rate's minimum (kinematic estimate) is 20 ms after contact.
+
+    Returns acc (n, 3) m/s², rate (n,) rad/s, contact sample indices (k,).
+    """
     rng = np.random.default_rng(20)
     contact_s = 0.6
-    t = np.arange(0.0, 10.0, 1.0 / fs_hz)
+    t = np.arange(0.0, duration_s, 1.0 / fs_hz)
     phase = np.mod(t, 1.0)
     swing = (phase >= contact_s - 0.4) & (phase < contact_s)
     rate = np.where(swing, 5.0 * np.sin(np.pi * (phase - contact_s + 0.4) / 0.4), -1.0)
     rate = rate - 1.5 * np.exp(-(((phase - contact_s - 0.02) / 0.03) ** 2))  # minimum 20 ms after contact
     acc = rng.normal(0.0, 0.05, (t.size, 3))
     acc[:, 1] += G_MPS2
-    contacts_s = t[np.flatnonzero(np.diff((phase >= contact_s).astype(int)) == 1) + 1]
-    for c in contacts_s[::3]:
-        acc[round((c + 0.047) * fs_hz), 1] += 3.0
-    hs_s = detect_shank_events(acc, rate, fs_hz).heel_strike_idx / fs_hz
-    assert hs_s.size == contacts_s.size
-    offsets_s = np.array([hs_s[np.argmin(np.abs(hs_s - c))] - c for c in contacts_s])
+    floor = EventConfig().hs_impact_noise_ratio * float(np.median(impact_signal(acc)))
+    contacts = np.flatnonzero(np.diff((phase >= contact_s).astype(int)) == 1) + 1
+    for i0 in contacts[::3] if transients else []:
+        acc[i0 + round(0.047 * fs_hz), 1] += 0.6 * floor  # second difference 2 × 0.6 = 1.2 floors
+    if impact_every:
+        tau = t - t[0]
+        pulse = (tau / 0.006) * np.exp(1.0 - tau / 0.006) * np.exp(-tau / 0.02)
+        unit = float(np.max(np.abs(np.diff(pulse, 2))))  # the pulse's impact-signal peak per m/s²
+        for i0 in contacts[:: 3 * impact_every]:
+            acc[i0:, 1] += impact_floors * floor / unit * pulse[: t.size - i0]
+    return acc, rate, contacts
+
+
+def _offsets_s(hs_idx: np.ndarray, contacts: np.ndarray, fs_hz: float) -> np.ndarray:
+    return np.array([hs_idx[np.argmin(np.abs(hs_idx - c))] - c for c in contacts]) / fs_hz
+
+
+@pytest.mark.parametrize("fs_hz", [100.0, 128.0, 200.0])
+def test_a_shank_that_does_not_see_its_impacts_keeps_the_kinematic_estimate(fs_hz: float) -> None:
+    """The later transients just over the floor are not the contact. Before issue 20 they were taken as the
+    impact (47 ms late on those strides); the heel strikes are the kinematic estimate (20 ms after contact)."""
+    acc, rate, contacts = _soft_shank(fs_hz, 10.0)
+    hs = detect_shank_events(acc, rate, fs_hz).heel_strike_idx
+    assert hs.size == contacts.size
+    offsets_s = _offsets_s(hs, contacts, fs_hz)
     assert np.all(np.abs(offsets_s) <= TOLERANCE_S), np.round(1000 * offsets_s)
+
+
+@pytest.mark.parametrize("fs_hz", [100.0, 128.0, 200.0])
+def test_clear_impacts_on_a_mostly_soft_shank_stay_at_contact(fs_hz: float) -> None:
+    """A PD walk that mixes weak and strong strikes: on a shank whose windows are mostly noise, the strides
+    with a clean impact far above the floor (6 m/s² at 100 Hz, 9 floors) keep their impact onset. Before
+    (review 2, finding 1) the no-impact rule took no window at all and moved them to the rate minimum."""
+    acc, rate, contacts = _soft_shank(fs_hz, 20.0, impact_every=1, impact_floors=9.0)
+    hs = detect_shank_events(acc, rate, fs_hz).heel_strike_idx
+    offsets_s = _offsets_s(hs, contacts, fs_hz)
+    assert np.all(np.abs(offsets_s) <= TOLERANCE_S), np.round(1000 * offsets_s)
+    impact = offsets_s[::3] * fs_hz  # in samples
+    assert np.all((impact >= 0) & (impact <= 1)), np.round(1000 * offsets_s[::3])
+
+
+@pytest.mark.parametrize("fs_hz", [100.0, 128.0, 200.0])
+def test_a_short_recording_does_not_decide_that_a_shank_sees_no_impacts(fs_hz: float) -> None:
+    """Six strides (fewer windows than ``hs_no_impact_min_windows``), two with an impact at contact at 1.5 ×
+    the noise floor, the others noise: a median of six peaks is no evidence that the sensor misses its impacts, so the
+    impacts are taken (before: the rule fired and both strikes went to the rate minimum)."""
+    assert EventConfig().hs_no_impact_min_windows > 6
+    acc, rate, contacts = _soft_shank(fs_hz, 6.0, impact_every=1, impact_floors=1.5, transients=False)
+    hs = detect_shank_events(acc, rate, fs_hz).heel_strike_idx
+    assert hs.size == contacts.size == 6
+    offsets_s = _offsets_s(hs, contacts, fs_hz)
+    impact = offsets_s[::3] * fs_hz
+    assert np.all((impact >= 0) & (impact <= 1)), np.round(1000 * offsets_s[::3])
