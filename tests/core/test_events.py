@@ -345,7 +345,7 @@ def test_a_shank_that_does_not_see_its_impacts_keeps_the_kinematic_estimate(fs_h
 @pytest.mark.parametrize("fs_hz", [100.0, 128.0, 200.0])
 def test_clear_impacts_on_a_mostly_soft_shank_stay_at_contact(fs_hz: float) -> None:
     """A PD walk that mixes weak and strong strikes: on a shank whose windows are mostly noise, the strides
-    with a clean impact far above the floor (6 m/s² at 100 Hz, 9 floors) keep their impact onset. Before
+    with a clean impact far above the floor (9 ×, about a 6.5 m/s² impact at 100 Hz) keep their impact onset. Before
     (review 2, finding 1) the no-impact rule took no window at all and moved them to the rate minimum."""
     acc, rate, contacts = _soft_shank(fs_hz, 20.0, impact_every=1, impact_floors=9.0)
     hs = detect_shank_events(acc, rate, fs_hz).heel_strike_idx
