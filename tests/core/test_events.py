@@ -298,10 +298,11 @@ def _soft_shank(
     transients: bool = True,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Strides of a shank sensor whose impacts stay in its noise (the TRIPOD treadmill's left Physilog: 84 of
-    114 windows below the noise floor), with a later transient (foot flat, 47 ms after contact) just over the
-    floor (1.2 ×; the treadmill's misplaced ones 3.8 against 3.4) on every third stride (``transients``). On every
-    ``impact_every``-th of those strides (0: none) a clean impact at contact whose impact-signal peak is
-    ``impact_floors`` times the noise floor. The rate's minimum (kinematic estimate) is 20 ms after contact.
+    114 windows below the noise floor), with a later transient (foot flat, 47 ms after contact) just over
+    the floor (1.2 ×; the treadmill's misplaced ones 3.8 against 3.4) on every third stride (``transients``).
+    On every ``impact_every``-th of those strides (0: none) a clean impact at contact whose impact-signal
+    peak is ``impact_floors`` times the noise floor. The rate's minimum (kinematic estimate) is 20 ms after
+    contact.
 
     Returns acc (n, 3) m/s², rate (n,) rad/s, contact sample indices (k,).
     """
@@ -334,7 +335,8 @@ def _offsets_s(hs_idx: np.ndarray, contacts: np.ndarray, fs_hz: float) -> np.nda
 @pytest.mark.parametrize("fs_hz", [100.0, 128.0, 200.0])
 def test_a_shank_that_does_not_see_its_impacts_keeps_the_kinematic_estimate(fs_hz: float) -> None:
     """The later transients just over the floor are not the contact. Before issue 20 they were taken as the
-    impact (47 ms late on those strides); the heel strikes are the kinematic estimate (20 ms after contact)."""
+    impact (47 ms late on those strides); the heel strikes are the kinematic estimate (20 ms after
+    contact)."""
     acc, rate, contacts = _soft_shank(fs_hz, 10.0)
     hs = detect_shank_events(acc, rate, fs_hz).heel_strike_idx
     assert hs.size == contacts.size
@@ -345,8 +347,9 @@ def test_a_shank_that_does_not_see_its_impacts_keeps_the_kinematic_estimate(fs_h
 @pytest.mark.parametrize("fs_hz", [100.0, 128.0, 200.0])
 def test_clear_impacts_on_a_mostly_soft_shank_stay_at_contact(fs_hz: float) -> None:
     """A PD walk that mixes weak and strong strikes: on a shank whose windows are mostly noise, the strides
-    with a clean impact far above the floor (9 ×, about a 6.5 m/s² impact at 100 Hz) keep their impact onset. Before
-    (review 2, finding 1) the no-impact rule took no window at all and moved them to the rate minimum."""
+    with a clean impact far above the floor (9 ×, about a 6.5 m/s² impact at 100 Hz) keep their impact
+    onset. Before (review 2, finding 1) the no-impact rule took no window at all and moved them to the rate
+    minimum (+10–25 ms)."""
     acc, rate, contacts = _soft_shank(fs_hz, 20.0, impact_every=1, impact_floors=9.0)
     hs = detect_shank_events(acc, rate, fs_hz).heel_strike_idx
     offsets_s = _offsets_s(hs, contacts, fs_hz)
@@ -358,8 +361,8 @@ def test_clear_impacts_on_a_mostly_soft_shank_stay_at_contact(fs_hz: float) -> N
 @pytest.mark.parametrize("fs_hz", [100.0, 128.0, 200.0])
 def test_a_short_recording_does_not_decide_that_a_shank_sees_no_impacts(fs_hz: float) -> None:
     """Six strides (fewer windows than ``hs_no_impact_min_windows``), two with an impact at contact at 1.5 ×
-    the noise floor, the others noise: a median of six peaks is no evidence that the sensor misses its impacts, so the
-    impacts are taken (before: the rule fired and both strikes went to the rate minimum)."""
+    the noise floor, the others noise: a median of six peaks is no evidence that the sensor misses its
+    impacts, so the impacts are taken (before: the rule fired and both strikes went to the rate minimum)."""
     assert EventConfig().hs_no_impact_min_windows > 6
     acc, rate, contacts = _soft_shank(fs_hz, 6.0, impact_every=1, impact_floors=1.5, transients=False)
     hs = detect_shank_events(acc, rate, fs_hz).heel_strike_idx
