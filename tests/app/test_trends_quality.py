@@ -26,6 +26,17 @@ REAL_4 = 0.084  # best, 4 sensors, real walking: Vicon S03 100 Hz seed 1, left m
 # bench/real.py --methods best paper complementary gyro --json -> bench/known_error.py
 REAL_3 = 0.114  # best, 3 sensors: Vicon 50 Hz seed 4, right mean step -11.4 % (4 pairs), same commands
 SIM_4 = 0.010  # best, 4 sensors, simulator: step-length MAE 1.0 % on the standard suite (bench/accuracy.py)
+PAPER_SIM_4, PAPER_REAL_4 = 0.549, 0.784  # paper, 4 sensors: simulator MAE 54.9 %; real walking, Vicon 50 Hz
+# seed 5, mean step -78.4 % (5 pairs); same commands
+
+
+def to_measured(e: float) -> float:
+    """A bias e relative to the reference as a fraction of the measured value: a value short by e is
+    v/(1 - e) in truth, v·e/(1 - e) above it (docs/metrics.md, "Uncertainty")."""
+    return e / (1 - e)
+
+
+K_4 = to_measured(REAL_4)  # 0.0917
 
 TURN = "turning"
 
@@ -222,11 +233,11 @@ def test_a_real_change_exceeds_both_the_mcid_and_the_measurement_uncertainty(
     first, clear, noisy = _step(trends)["series"][0]["points"]
     se_60, se_12 = 0.04 / 60**0.5, 0.20 / 12**0.5  # the seeded visits' SD/√n, m
     # The value's uncertainty (± prints 1.96 × it): SE over the steps ⊕ the real-walking error of the value,
-    # a worst case taken as a 95 % bound: ± = √((1.96·SE)² + (e_real·v)²) = 0.0514 m.
-    assert Z * clear["uncertainty"] == pytest.approx(
-        ((Z * se_60) ** 2 + (REAL_4 * 0.60) ** 2) ** 0.5, abs=1e-5
-    )
-    assert Z * clear["uncertainty"] == pytest.approx(0.0514, abs=1e-4)
+    # a worst case taken as a 95 % bound, relative to the reference: ± = √((1.96·SE)² + (e/(1-e)·v)²)
+    # = 0.0559 m, so that it reaches the true value of a 0.60 m step 8.4 % short, 0.655 m.
+    assert Z * clear["uncertainty"] == pytest.approx(((Z * se_60) ** 2 + (K_4 * 0.60) ** 2) ** 0.5, abs=1e-5)
+    assert Z * clear["uncertainty"] == pytest.approx(0.0559, abs=1e-4)
+    assert 0.60 + Z * clear["uncertainty"] >= 0.60 / (1 - REAL_4)
     # The change's margin: the two SEs ⊕ the simulator error of each value (the real-walking bias is assumed
     # to repeat between visits and cancel).
     assert clear["change_margin"] == pytest.approx(
@@ -241,7 +252,7 @@ def test_a_real_change_exceeds_both_the_mcid_and_the_measurement_uncertainty(
     speed = next(m for m in trends["metrics"] if m["metric"] == "gait_speed_mps")["series"][0]["points"]
     # gait speed: the step length's relative SE times the speed ⊕ the real-walking error of the speed
     assert Z * speed[1]["uncertainty"] == pytest.approx(
-        ((Z * se_60 / 0.60 * 1.10) ** 2 + (REAL_4 * 1.10) ** 2) ** 0.5, abs=1e-5
+        ((Z * se_60 / 0.60 * 1.10) ** 2 + (K_4 * 1.10) ** 2) ** 0.5, abs=1e-5
     )
     assert speed[2]["real_change"] is False
     changes = api.get(f"/api/v1/patients/{patient_id}/report").json()["tables"]["changes"]["rows"]
@@ -255,7 +266,7 @@ def test_a_values_plus_minus_carries_the_real_walking_error_and_a_change_is_judg
     api: TestClient, db_session: Session
 ) -> None:
     """A 4-sensor visit of 400 steps (SE 0.2 cm): its ± is at least the configuration's real-walking error of the
-    value (8.4 % of it, a 95 % bound) — not the simulator's best case — while a +4 cm change to the next such
+    value (8.4 % of the reference, 9.2 % of the value, a 95 % bound) — not the simulator's best case — while a +4 cm change to the next such
     visit, analysed alike, is still judged on the two SEs and the simulator error, and is real though inside
     the two values' ±."""
     assert all(REAL_ERROR_PCT[k] >= SIM_ERROR_PCT[k] for k in SIM_ERROR_PCT)  # the simulator is the best case
@@ -269,8 +280,8 @@ def test_a_values_plus_minus_carries_the_real_walking_error_and_a_change_is_judg
     first, second = _step(api.get(f"/api/v1/patients/{patient_id}/trends").json())["series"][0]["points"]
     se = 0.04 / 400**0.5
     for p, v in ((first, 0.60), (second, 0.64)):
-        assert Z * p["uncertainty"] >= REAL_4 * v - 1e-9  # ± at least the real-walking figure …
-        assert Z * p["uncertainty"] == pytest.approx(((Z * se) ** 2 + (REAL_4 * v) ** 2) ** 0.5, abs=1e-5)
+        assert Z * p["uncertainty"] >= v / (1 - REAL_4) - v  # ± reaches a true value 8.4 % above …
+        assert Z * p["uncertainty"] == pytest.approx(((Z * se) ** 2 + (K_4 * v) ** 2) ** 0.5, abs=1e-5)
         assert Z * p["uncertainty"] > 3 * Z * (se**2 + (SIM_4 * v) ** 2) ** 0.5  # … far above the simulator's
     margin = Z * (2 * se**2 + (SIM_4 * 0.60) ** 2 + (SIM_4 * 0.64) ** 2) ** 0.5
     assert second["change_margin"] == pytest.approx(margin, abs=1e-5)
@@ -414,36 +425,144 @@ def test_a_method_without_a_real_walking_figure_takes_a_floor(monkeypatch: pytes
 def test_a_change_between_visits_analysed_differently_is_judged_with_the_real_walking_error(
     api: TestClient, db_session: Session
 ) -> None:
-    """+5 cm each time, 60 steps at SD 4 cm: between visits analysed with another algorithm_version or another
-    body size the systematic error need not cancel, so the margin carries the real-walking error of both
-    (√(2·(1.96·SE)² + (0.084·v₁)² + (0.084·v₂)²) ≈ 7 cm) and +5 cm is not called real; between the last two,
-    analysed alike, the margin is the two SEs ⊕ the simulator error (≈ 2.4 cm) and it is."""
+    """+5 cm each time, 60 steps at SD 4 cm: between visits analysed with another length estimation (another
+    gaitcore release) or another body size the systematic error need not cancel, so the margin adds the
+    real-walking error of both to the alike margin (≈ 7.7 cm) and +5 cm is not called real; between visits
+    analysed alike — a retrained freezing-of-gait model alone included — the margin is the two SEs ⊕ the
+    simulator error (≈ 2.4 cm) and it is."""
     clinic_id, patient_id = _patient(api, "Q-9")
     body = {"height_m": 1.70, "shank_m": 0.43, "thigh_m": 0.45}
-    edited = {**body, "shank_m": 0.40}  # the patient's segment lengths edited after the second visit
+    edited = {**body, "shank_m": 0.40}  # the patient's segment lengths edited after the third visit
     _seed(
         db_session,
         clinic_id,
         patient_id,
         [
-            {"step": 0.55, "version": "0.3.1", "body": body},
-            {"step": 0.60, "version": "0.3.2", "body": body},  # a new estimator release
-            {"step": 0.65, "version": "0.3.2", "body": edited},  # another body size
-            {"step": 0.70, "version": "0.3.2", "body": edited},  # measured alike
+            {"step": 0.55, "version": "gaitcore-0.3.1+fog-hgb1-0f3c2a11", "body": body},
+            {"step": 0.60, "version": "gaitcore-0.3.2+fog-hgb1-0f3c2a11", "body": body},  # new estimator
+            {"step": 0.65, "version": "gaitcore-0.3.2+fog-hgb2-aad71a0b", "body": body},  # new FoG model only
+            {"step": 0.70, "version": "gaitcore-0.3.2+fog-hgb2-aad71a0b", "body": edited},  # another body
+            {"step": 0.75, "version": "gaitcore-0.3.2+fog-hgb2-aad71a0b", "body": edited},  # alike
         ],
     )
     points = _step(api.get(f"/api/v1/patients/{patient_id}/trends").json())["series"][0]["points"]
     se = 0.04 / 60**0.5
-    for p, (v1, v2) in zip(points[1:3], ((0.55, 0.60), (0.60, 0.65)), strict=True):
-        real = (2 * (Z * se) ** 2 + (REAL_4 * v1) ** 2 + (REAL_4 * v2) ** 2) ** 0.5
+    for i, alike in ((1, False), (2, True), (3, False), (4, True)):
+        p, v1, v2 = points[i], 0.50 + 0.05 * i, 0.55 + 0.05 * i
+        margin_alike = Z * (2 * se**2 + (SIM_4 * v1) ** 2 + (SIM_4 * v2) ** 2) ** 0.5
         assert p["change"] == pytest.approx(0.05, abs=1e-4)
-        assert p["change_margin"] == pytest.approx(real, abs=1e-5)
-        assert p["change_margin"] > 0.065
-        assert (p["mcid_level"], p["real_change"]) == ("meaningful", False)
-    alike = Z * (2 * se**2 + (SIM_4 * 0.65) ** 2 + (SIM_4 * 0.70) ** 2) ** 0.5
-    assert points[3]["change_margin"] == pytest.approx(alike, abs=1e-5)
-    assert points[3]["change_margin"] < 0.025
-    assert (points[3]["mcid_level"], points[3]["real_change"]) == ("meaningful", True)
+        if alike:
+            assert p["change_margin"] == pytest.approx(margin_alike, abs=1e-5)
+            assert p["change_margin"] < 0.025
+            assert (p["mcid_level"], p["real_change"]) == ("meaningful", True)
+        else:
+            real = (K_4 * v1 / Z) ** 2 + (K_4 * v2 / Z) ** 2
+            differently = Z * (2 * se**2 + (SIM_4 * v1) ** 2 + (SIM_4 * v2) ** 2 + real) ** 0.5
+            assert p["change_margin"] == pytest.approx(differently, abs=1e-5)
+            assert p["change_margin"] > 0.07
+            assert (p["mcid_level"], p["real_change"]) == ("meaningful", False)
+
+
+def test_body_sizes_are_compared_as_the_worker_reads_them(api: TestClient, db_session: Session) -> None:
+    """No body recorded (parameters={}), a null body and a body with every size unknown are the same run for
+    the worker (segment lengths assumed from its default height): alike, the tighter margin. Unknown against
+    a known height is not; the same known height twice is."""
+    clinic_id, patient_id = _patient(api, "Q-10")
+    unknown = {"height_m": None, "shank_m": None, "thigh_m": None}  # what _body_size writes without sizes
+    height = {"height_m": 1.70, "shank_m": None, "thigh_m": None}
+    _seed(
+        db_session,
+        clinic_id,
+        patient_id,
+        [
+            {"step": 0.55},  # parameters={}
+            {"step": 0.60, "body": None},  # parameters={"body": None}
+            {"step": 0.65, "body": unknown},
+            {"step": 0.70, "body": height},  # a height entered since
+            {"step": 0.75, "body": dict(height)},
+        ],
+    )
+    points = _step(api.get(f"/api/v1/patients/{patient_id}/trends").json())["series"][0]["points"]
+    se = 0.04 / 60**0.5
+    for i, alike in ((1, True), (2, True), (3, False), (4, True)):
+        v1, v2 = 0.50 + 0.05 * i, 0.55 + 0.05 * i
+        margin = 2 * se**2 + (SIM_4 * v1) ** 2 + (SIM_4 * v2) ** 2
+        if not alike:
+            margin += (K_4 * v1 / Z) ** 2 + (K_4 * v2 / Z) ** 2
+        assert points[i]["change_margin"] == pytest.approx(Z * margin**0.5, abs=1e-5), i
+        assert points[i]["real_change"] is alike
+
+
+def test_the_length_version_drops_only_the_freezing_model_which_cannot_change_lengths() -> None:
+    from gaitcore import ALGORITHM_VERSION
+    from gaitcore.steplength import INFORMATIONAL_FLAGS
+    from gaitlab.analyses.fog_model import load_fog_model
+    from gaitlab.trends.service import length_version
+
+    # The premise: freezing only flags steps, and a freezing flag never keeps a step out of the means.
+    assert "freezing" in INFORMATIONAL_FLAGS
+    shipped = f"{ALGORITHM_VERSION}+{load_fog_model()[0].version}"  # as gaitcore.pipeline builds it
+    assert shipped != ALGORITHM_VERSION
+    assert length_version(shipped) == ALGORITHM_VERSION
+    assert length_version("gaitcore-0.3.2+fog-hgb2-aad71a0b") == "gaitcore-0.3.2"
+    assert length_version("gaitcore-0.3.2") == "gaitcore-0.3.2"
+    assert length_version("gaitcore-0.3.1+fog-hgb2-aad71a0b") != length_version("gaitcore-0.3.2")
+
+
+def test_a_change_analysed_differently_never_has_a_narrower_margin_for_any_configuration() -> None:
+    """For every (method, sensors) of the docs' error table: two visits of 0.55 and 0.60 m, 60 steps at SD
+    4 cm; the margin between visits analysed differently is the alike one plus both real-walking terms, so
+    never narrower (before the fix, paper 4 sensors at 0.60 m: alike 91.3 cm, differently 66.5 cm)."""
+    from gaitlab.trends import repository
+    from gaitlab.trends.service import change_margin, uncertainties
+
+    quality = repository.Quality(*([None] * len(repository.Quality._fields)))
+    table = _docs_error_table()
+    assert len(table) == 12
+    se = 0.04 / 60**0.5
+    for (method, sensors), (sim_pct, real_pct) in table.items():
+        row = repository.TrendRow(
+            uuid.uuid4(), datetime(2021, 1, 4, tzinfo=UTC), None, "straight_walk", uuid.uuid4(), sensors,
+            "left" if sensors == 3 else None, method, (), (), (), quality, "gaitcore-0.3.2", None,
+        )  # fmt: skip
+        one, two = (uncertainties("step_length_m", row, v, 0.04, 60) for v in (0.55, 0.60))
+        alike, differently = change_margin(one, two, True), change_margin(one, two, False)
+        assert alike is not None
+        assert differently is not None
+        sim, k = sim_pct / 100, to_measured(real_pct / 100)
+        expected = 2 * se**2 + (sim * 0.55) ** 2 + (sim * 0.60) ** 2
+        assert alike == pytest.approx(Z * expected**0.5, rel=1e-9), (method, sensors)
+        expected += (k * 0.55 / Z) ** 2 + (k * 0.60 / Z) ** 2
+        assert differently == pytest.approx(Z * expected**0.5, rel=1e-9), (method, sensors)
+        assert differently >= alike, (method, sensors)
+    assert table[("paper", 4)] == pytest.approx((100 * PAPER_SIM_4, 100 * PAPER_REAL_4))
+
+
+def test_the_paper_method_across_a_release_has_the_wider_margin(
+    api: TestClient, admin_api: TestClient, db_session: Session
+) -> None:
+    """The configuration the review found inverted, through the endpoint: paper with 4 sensors (0.28 m steps
+    in the seeds), a new gaitcore release between the first two visits, none between the last two."""
+    clinic_id, patient_id = _patient(api, "Q-11")
+    paper = [(4, "paper")]
+    _seed(
+        db_session,
+        clinic_id,
+        patient_id,
+        [
+            {"step": 0.6, "analyses": paper, "version": "gaitcore-0.3.1+fog-hgb2-aad71a0b"},
+            {"step": 0.6, "analyses": paper, "version": "gaitcore-0.3.2+fog-hgb2-aad71a0b"},
+            {"step": 0.6, "analyses": paper, "version": "gaitcore-0.3.2+fog-hgb2-aad71a0b"},
+        ],
+    )
+    assert admin_api.put("/api/v1/settings/trends", json={"trend_method": "paper"}).status_code == 200
+    _, across, within = _step(api.get(f"/api/v1/patients/{patient_id}/trends").json())["series"][0]["points"]
+    se, v = 0.04 / 60**0.5, 0.28
+    alike = 2 * se**2 + 2 * (PAPER_SIM_4 * v) ** 2
+    assert within["change_margin"] == pytest.approx(Z * alike**0.5, abs=1e-5)
+    differently = alike + 2 * (to_measured(PAPER_REAL_4) * v / Z) ** 2
+    assert across["change_margin"] == pytest.approx(Z * differently**0.5, abs=1e-5)
+    assert across["change_margin"] > within["change_margin"]
 
 
 def _docs_error_table() -> dict[tuple[str, int], tuple[float, float]]:

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import ctypes
 import sys
+from collections.abc import Mapping
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 from threadpoolctl import threadpool_limits
@@ -77,6 +79,14 @@ class BodySize:
                 source="measured",
             )
         return base, warning
+
+
+def body_size_of(doc: Mapping[str, Any] | None) -> BodySize:
+    """The body size an analysis runs with, from its ``parameters["body"]`` (missing or null: nothing known,
+    so the segment lengths are assumed from :data:`DEFAULT_HEIGHT_M`). The worker and the trends' "measured
+    alike" check both read it through here."""
+    body = doc or {}
+    return BodySize(height_m=body.get("height_m"), shank_m=body.get("shank_m"), thigh_m=body.get("thigh_m"))
 
 
 def analyze_recording(recording: Recording, body: BodySize, config: AnalysisConfig) -> SessionAnalysis:

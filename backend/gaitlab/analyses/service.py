@@ -26,7 +26,7 @@ from gaitcore.pipeline import AnalysisConfig, SessionAnalysis, missing_thigh, re
 from gaitlab.analyses import repository
 from gaitlab.analyses.document import analysis_document
 from gaitlab.analyses.queue import defer_analysis
-from gaitlab.analyses.runner import BodySize, analyze_recording
+from gaitlab.analyses.runner import BodySize, analyze_recording, body_size_of
 from gaitlab.analyses.schemas import (
     AnalysisIn,
     AnalysisOut,
@@ -360,15 +360,12 @@ def start(session: Session, analysis_id: uuid.UUID) -> JobInput | None:
     analysis.attempts += 1
     analysis.started_at = datetime.now(UTC)
     params = analysis.parameters
-    body = params.get("body") or {}
     return JobInput(
         analysis_id=analysis.id,
         sha256=recording.sha256,
         filename=recording.filename,
         mapping=dict(params.get("mapping") or {}),
-        body=BodySize(
-            height_m=body.get("height_m"), shank_m=body.get("shank_m"), thigh_m=body.get("thigh_m")
-        ),
+        body=body_size_of(params.get("body")),
         config=AnalysisConfig(
             sensors=analysis.sensors,  # type: ignore[arg-type]
             thigh=analysis.thigh,  # type: ignore[arg-type]

@@ -170,8 +170,9 @@ def report_tables(trends: TrendsOut) -> dict[str, Any]:
             "standard errors and the configuration's error on our simulator. The larger real-walking error is "
             "assumed to repeat between visits of one person measured the same way and to cancel in the change "
             "— not verified on repeated visits with a reference system; a different sensor placement or a "
-            "changed gait breaks it. Between visits analysed with another software version or another "
-            "body size it cannot cancel, and the margin includes the real-walking error of both. A change can "
+            "changed gait breaks it. Between visits analysed with another version of the step-length "
+            "estimation (a new freezing-of-gait model alone does not count) or another body size it cannot "
+            "cancel, and the margin includes the real-walking error of both. A change can "
             "therefore be real and smaller than the two visits' ±.",
         ],
     }

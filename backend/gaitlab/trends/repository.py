@@ -35,7 +35,8 @@ class TrendRow(NamedTuple):
     """The estimator release the analysis ran with (``Analysis.algorithm_version``)."""
     body: dict[str, Any] | None
     """The body size it was run with (``Analysis.parameters["body"]``: height and segment lengths, m);
-    None for an analysis that did not record it."""
+    None for an analysis that did not record it (the worker then assumed the default height: compare through
+    :func:`gaitlab.analyses.runner.body_size_of`, never as documents)."""
 
 
 class Quality(NamedTuple):

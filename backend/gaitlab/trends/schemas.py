@@ -85,9 +85,10 @@ class TrendPoint(BaseModel):
         description="Standard uncertainty of the visit's value (± prints 1.96 × this): its standard error "
         "over the steps (SD/√n; gait speed: the step length's, relatively) combined with the configuration's "
         "error on real walking (length-based metrics: the largest systematic error of its session-level "
-        "lengths on the recordings with a reference, docs/metrics.md), taken as a 95 % bound, so "
-        "1.96 × this = √((1.96·SE)² + (real-walking error × value)²). The lengths came out too short "
-        "on every such recording; the ± is symmetric all the same. Null where neither is known",
+        "lengths on the recordings with a reference, docs/metrics.md), taken as a 95 % bound: with e that "
+        "error relative to the reference, 1.96 × this = √((1.96·SE)² + (e/(1 − e) × value)²) — the lengths "
+        "came out too short on every such recording, and a value short by e is value/(1 − e) in truth. The "
+        "± is symmetric all the same. Null where neither is known",
         examples=[0.009],
     )
     reliable: bool = Field(description="The value rests on at least the clinic's minimum of steps")
@@ -103,9 +104,11 @@ class TrendPoint(BaseModel):
         "error — the systematic error of one configuration on one person's gait is assumed to repeat between "
         "visits and cancel in the change. That is an assumption, not verified on repeated visits with a "
         "reference; a different sensor placement or a changed gait breaks it. Where the two analyses ran "
-        "with another algorithm_version or another body size (height, segment lengths) it cannot cancel, and "
-        "the margin combines the two visits' uncertainties instead (real-walking error included). A smaller "
-        "change may be measurement noise",
+        "with another length estimation (algorithm_version without its freezing-of-gait model id, "
+        '"+fog-…") or another body size (height, segment lengths) it cannot cancel, and the margin adds '
+        "both visits' real-walking error to that (never narrower than between visits analysed alike); "
+        "re-analysing the older visits (POST /patients/{patient_id}/reanalyze) makes them alike again. A "
+        "smaller change may be measurement noise",
         examples=[0.025],
     )
     mcid_level: str | None = Field(

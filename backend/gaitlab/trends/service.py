@@ -5,32 +5,37 @@ Definitions (``docs/metrics.md``, "Trends and reports"):
 
 * **Unreliable** — a visit whose means rest on fewer steps than the clinic's ``min_steps_for_mean``: shown
   apart, neither given a change nor used as the baseline of the next one.
-* **Uncertainty** of a visit's value (± prints 1.96·u) u = √(SE² + (e_real·|v|/1.96)²): SE the standard
-  error over the visit's steps (SD/√n; gait speed: the step length's SE relative to its mean, times the
-  speed — the step times are exact to a sample) and e_real the configuration's error on real walking
-  (:data:`REAL_ERROR_PCT`, length-based metrics only), the largest bias seen and so taken as a 95 % bound,
-  not one standard deviation: ± = √((1.96·SE)² + (e_real·v)²). The bias runs short (every real recording's
-  lengths came out too short), the ± is symmetric.
+* **Uncertainty** of a visit's value (± prints 1.96·u) u = √(SE² + (k·|v|/1.96)²): SE the standard error
+  over the visit's steps (SD/√n; gait speed: the step length's SE relative to its mean, times the speed —
+  the step times are exact to a sample) and k = e_real/(1 − e_real), e_real the configuration's error on
+  real walking (:data:`REAL_ERROR_PCT`, length-based metrics only), the largest bias seen and so taken as a
+  95 % bound, not one standard deviation: ± = √((1.96·SE)² + (k·v)²). e_real is relative to the reference
+  and the bias runs short (every real recording's lengths came out too short): a value v short by e_real
+  is v/(1 − e_real) in truth, so the ± needs e_real/(1 − e_real) of v to reach it. The ± is symmetric.
 * **A real change** — between two reliable visits of the same series, |change| reaches the MCID and exceeds
   its 95 % margin 1.96·√(SE₁² + SE₂² + (e_sim·v₁)² + (e_sim·v₂)²), e_sim the configuration's per-step error
   on our simulator (:data:`SIM_ERROR_PCT`): the systematic real-walking error of one configuration on one
   person's gait is *assumed* to repeat between visits and cancel in a change (not verified on repeated
   visits with a reference; a different sensor placement or a different gait breaks it). Where the two
-  visits were analysed differently — another ``algorithm_version`` or another body size (height, segment
-  lengths) — it cannot cancel, and the margin takes e_real instead:
-  √((1.96·SE₁)² + (1.96·SE₂)² + (e_real·v₁)² + (e_real·v₂)²).
+  visits were analysed differently — another length estimation (``algorithm_version`` without its FoG
+  model id, :func:`length_version`) or another body size (height, segment lengths, as the worker reads
+  them: :func:`gaitlab.analyses.runner.body_size_of`) — it cannot cancel, and the margin adds e_real's
+  term to both: 1.96·√(SE₁² + SE₂² + (e_sim·v₁)² + (e_sim·v₂)² + (k·v₁/1.96)² + (k·v₂/1.96)²), never
+  narrower than the margin between visits analysed alike.
 """
 
 from __future__ import annotations
 
+import re
 import uuid
 from collections.abc import Sequence
 from math import isfinite, sqrt
-from typing import Any
+from typing import Any, NamedTuple
 
 import orjson
 from sqlalchemy.orm import Session
 
+from gaitlab.analyses.runner import body_size_of
 from gaitlab.analyses.service import SUMMARY_METRICS
 from gaitlab.auth.service import CurrentUser
 from gaitlab.errors import ApiError
@@ -114,9 +119,10 @@ the mean over the matched pairs, quantities of at least 3 pairs) over the record
 bench — the TRIPOD treadmill (Physilog, 2 sensors, strides against the walkway) and six IMU sets synthesised
 from the Neura Vicon walk S03 (4 / 3 / 2 sensors) — from ``bench/real.py --methods best paper complementary
 gyro --json`` through ``bench/known_error.py``, 2026-12-24 at ``5e12b66`` (where each figure comes from:
-``docs/metrics.md``). A worst case, so it is taken as a 95 % bound: ± (1.96·u) prints √((1.96·SE)² + (this ×
-value)²) — a session's lengths on real walking were off by up to this much, systematically, whatever its
-number of steps, and short on every recording (the ± is symmetric all the same)."""
+``docs/metrics.md``). A worst case, so it is taken as a 95 % bound: a session's lengths on real walking were off
+by up to this much of the reference, systematically, whatever its number of steps, and short on every
+recording; applied to the measured value it becomes :func:`known_error_fraction` (e/(1 − e)) of it, and
+± (1.96·u) prints √((1.96·SE)² + (that × value)²), symmetric all the same."""
 
 
 def real_error_pct(method: str, sensors: int) -> float | None:
@@ -128,6 +134,14 @@ def real_error_pct(method: str, sensors: int) -> float | None:
         return real
     sim = SIM_ERROR_PCT.get((method, sensors))
     return None if sim is None else max(sim, REAL_ERROR_PCT.get(("best", sensors), 0.0))
+
+
+def known_error_fraction(pct: float) -> float:
+    """The real-walking error as a fraction of the *measured* value: e/(1 − e), e = ``pct``/100 relative to
+    the reference. A value short by e is v/(1 − e) in truth, v·e/(1 − e) above it (a value long by e is
+    v·e/(1 + e) below it, less). Infinite for e ≥ 1: such an error bounds nothing."""
+    e = pct / 100.0
+    return e / (1.0 - e) if e < 1.0 else float("inf")
 
 
 LENGTH_BASED = frozenset(
@@ -215,12 +229,23 @@ def _quality(row: repository.TrendRow, min_steps: int) -> dict[str, Any]:
     }
 
 
-def _uncertainties(
+class Shares(NamedTuple):
+    """Standard uncertainties of one visit's value, each None where nothing is known."""
+
+    value: float | None
+    """Of the value itself: SE ⊕ the real-walking error (a 95 % bound, /1.96); ± prints 1.96 × this."""
+    alike: float | None
+    """Its share of a change to a visit analysed alike: SE ⊕ the simulator error (the systematic part is
+    assumed to cancel)."""
+    differently: float | None
+    """Its share of a change to a visit analysed differently: ``alike`` ⊕ the real-walking term of
+    ``value`` — never below ``alike``."""
+
+
+def uncertainties(
     name: str, row: repository.TrendRow, value: float, sd: float | None, n: int | None
-) -> tuple[float | None, float | None]:
-    """Standard uncertainties of a visit's value: for the value itself (SE over the steps ⊕ the
-    configuration's real-walking error, a 95 % bound, /1.96) and its share of a change within the series
-    measured alike (SE ⊕ the simulator error; the systematic part is assumed to cancel)."""
+) -> Shares:
+    """The visit value's :class:`Shares` (see the module docstring)."""
     se: float | None = None
     if sd is not None and n is not None and n >= 2:
         se = sd / sqrt(n)
@@ -229,22 +254,50 @@ def _uncertainties(
         if q.step_sd_m is not None and q.step_n is not None and q.step_n >= 2 and q.step_mean_m:
             se = abs(value) * (q.step_sd_m / sqrt(q.step_n)) / abs(q.step_mean_m)
     length = name in LENGTH_BASED
-    real = real_error_pct(row.method, row.sensors) if length else None
-    sim = SIM_ERROR_PCT.get((row.method, row.sensors)) if length else None
+    real_pct = real_error_pct(row.method, row.sensors) if length else None
+    sim_pct = SIM_ERROR_PCT.get((row.method, row.sensors)) if length else None
+    real = None if real_pct is None else abs(value) * known_error_fraction(real_pct) / Z_95
+    sim = None if sim_pct is None else abs(value) * sim_pct / 100.0
 
-    def combined(pct: float | None, per_sd: float) -> float | None:
-        if se is None and pct is None:
+    def combined(*terms: float | None) -> float | None:
+        known = [t for t in terms if t is not None]
+        if not known:
             return None
-        known = 0.0 if pct is None else abs(value) * pct / 100.0 / per_sd
-        return sqrt((se or 0.0) ** 2 + known**2)
+        total = sqrt(sum(t**2 for t in known))
+        return total if isfinite(total) else None  # an error of 100 % or more: no bound at all
 
-    return combined(real, Z_95), combined(sim, 1.0)
+    return Shares(combined(se, real), combined(se, sim), combined(se, sim, real))
+
+
+def change_margin(before: Shares, after: Shares, alike: bool) -> float | None:
+    """The 95 % margin of the change between two visits: 1.96·√ of their ``alike`` shares squared, or of
+    their ``differently`` shares where they were not :func:`measured_alike`; None where either is unknown."""
+    a, b = (before.alike, after.alike) if alike else (before.differently, after.differently)
+    return None if a is None or b is None else Z_95 * sqrt(a**2 + b**2)
+
+
+def length_version(algorithm_version: str) -> str:
+    """The part of an ``algorithm_version`` that can change lengths: without the freezing-of-gait model id
+    the pipeline appends (``"gaitcore-0.3.2+fog-hgb2-aad71a0b"`` → ``"gaitcore-0.3.2"``;
+    ``gaitcore.pipeline.analyze_session``). The FoG model only flags steps ``freezing``, an informational
+    flag that never keeps a step out of the means (``gaitcore.steplength.INFORMATIONAL_FLAGS``)."""
+    return _FOG_PART.sub("", algorithm_version)
+
+
+_FOG_PART = re.compile(r"\+fog-[^+]*")
 
 
 def measured_alike(a: repository.TrendRow, b: repository.TrendRow) -> bool:
-    """The two analyses ran with the same estimator release and the same body size, so a systematic error of
-    the configuration on the person's gait can cancel in their change (see the module docstring)."""
-    return a.algorithm_version == b.algorithm_version and a.body == b.body
+    """The two analyses ran with the same length estimation and the same body size, so a systematic error of
+    the configuration on the person's gait can cancel in their change (see the module docstring).
+
+    Body sizes are compared as the worker reads them (:func:`~gaitlab.analyses.runner.body_size_of`): a
+    missing body and one with every size unknown are the same run. Two analyses without any known size are
+    alike: both ran with the same lengths assumed from the default height, so the error of that assumption
+    is the same at both visits, a part of the systematic error assumed to cancel."""
+    return length_version(a.algorithm_version) == length_version(b.algorithm_version) and body_size_of(
+        a.body
+    ) == body_size_of(b.body)
 
 
 def trend_json(
@@ -301,28 +354,23 @@ def trend_json(
             members = groups[key]
             shown_condition: str | None = (members[0].condition or "").strip() or None
             points = []
-            # value, its shares of a change's uncertainty (measured alike / not), its row
-            previous: tuple[float, float | None, float | None, repository.TrendRow] | None = None
+            previous: tuple[float, Shares, repository.TrendRow] | None = None
             for row in members:
                 analysis_id = str(row.analysis_id)
                 value = _finite(row.values[column])
                 sd = _finite(row.sds[column])
                 n = row.ns[column]
                 ok = reliable[analysis_id]
-                u, u_change = (None, None) if value is None else _uncertainties(name, row, value, sd, n)
+                shares = None if value is None else uncertainties(name, row, value, sd, n)
+                u = None if shares is None else shares.value
                 change = margin = None
                 compared_with = None
-                if value is not None and ok:
+                if value is not None and shares is not None and ok:
                     if previous is not None:
                         change = _finite(value - previous[0])
-                        compared_with = str(previous[3].visit_id)
-                        if measured_alike(row, previous[3]):
-                            mine, theirs = u_change, previous[1]
-                        else:  # the systematic part need not be the same: the real-walking error
-                            mine, theirs = u, previous[2]
-                        if mine is not None and theirs is not None:
-                            margin = Z_95 * sqrt(mine**2 + theirs**2)
-                    previous = (value, u_change, u, row)
+                        compared_with = str(previous[2].visit_id)
+                        margin = change_margin(previous[1], shares, measured_alike(previous[2], row))
+                    previous = (value, shares, row)
                 level = _level(change, mcids) if mcids else None
                 real = None
                 if change is not None and smallest is not None:
