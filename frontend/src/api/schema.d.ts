@@ -2516,7 +2516,7 @@ export interface components {
             change: number | null;
             /**
              * Change Margin
-             * @description 95 % margin of the change: 1.96 × the two visits' standard errors combined with the configuration's per-step error on our simulator (length-based metrics), not with its real-walking error — the systematic error of one configuration on one person's gait is assumed to repeat between visits and cancel in the change. That is an assumption, not verified on repeated visits with a reference; a different sensor placement or a changed gait breaks it. Where the two analyses ran with another algorithm_version or another body size (height, segment lengths) it cannot cancel, and the margin combines the two visits' uncertainties instead (real-walking error included). A smaller change may be measurement noise
+             * @description 95 % margin of the change: 1.96 × the two visits' standard errors combined with the configuration's per-step error on our simulator (length-based metrics), not with its real-walking error — the systematic error of one configuration on one person's gait is assumed to repeat between visits and cancel in the change. That is an assumption, not verified on repeated visits with a reference; a different sensor placement or a changed gait breaks it. Where the two analyses ran with another length estimation (algorithm_version without its freezing-of-gait model id, "+fog-…") or another body size (height, segment lengths) it cannot cancel, and the margin adds both visits' real-walking error to that (never narrower than between visits analysed alike); re-analysing the older visits (POST /patients/{patient_id}/reanalyze) makes them alike again. A smaller change may be measurement noise
              * @example 0.025
              */
             change_margin: number | null;
@@ -2555,7 +2555,7 @@ export interface components {
             sd: number | null;
             /**
              * Uncertainty
-             * @description Standard uncertainty of the visit's value (± prints 1.96 × this): its standard error over the steps (SD/√n; gait speed: the step length's, relatively) combined with the configuration's error on real walking (length-based metrics: the largest systematic error of its session-level lengths on the recordings with a reference, docs/metrics.md), taken as a 95 % bound, so 1.96 × this = √((1.96·SE)² + (real-walking error × value)²). The lengths came out too short on every such recording; the ± is symmetric all the same. Null where neither is known
+             * @description Standard uncertainty of the visit's value (± prints 1.96 × this): its standard error over the steps (SD/√n; gait speed: the step length's, relatively) combined with the configuration's error on real walking (length-based metrics: the largest systematic error of its session-level lengths on the recordings with a reference, docs/metrics.md), taken as a 95 % bound: with e that error relative to the reference, 1.96 × this = √((1.96·SE)² + (e/(1 − e) × value)²) — the lengths came out too short on every such recording, and a value short by e is value/(1 − e) in truth. The ± is symmetric all the same. Null where neither is known
              * @example 0.009
              */
             uncertainty: number | null;
