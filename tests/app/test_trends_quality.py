@@ -427,7 +427,7 @@ def test_a_change_between_visits_analysed_differently_is_judged_with_the_real_wa
 ) -> None:
     """+5 cm each time, 60 steps at SD 4 cm: between visits analysed with another length estimation (another
     gaitcore release) or another body size the systematic error need not cancel, so the margin adds the
-    real-walking error of both to the alike margin (≈ 7.7 cm) and +5 cm is not called real; between visits
+    real-walking error of both to the alike margin (≈ 7.8 cm) and +5 cm is not called real; between visits
     analysed alike — a retrained freezing-of-gait model alone included — the margin is the two SEs ⊕ the
     simulator error (≈ 2.4 cm) and it is."""
     clinic_id, patient_id = _patient(api, "Q-9")
