@@ -67,7 +67,7 @@ function TrendChart({
     : "";
   const apart = "One line per condition and test; hollow grey markers: unreliable visits (too few steps), not compared. ";
   const description = band
-    ? `Shaded band: first visit ${band.reference.toFixed(3)} ± ${String(band.mcid)} ${trend.unit} (minimal clinically important difference). ★ marks a real change from the previous visit of the same condition: it reaches the MCID and exceeds the margin of the change (the visits' standard errors and the simulator error; the real-walking error is assumed to repeat between visits and cancel, not verified — it is included when the two visits were analysed with another software version or body size). ${apart}${bars}Select a point to open that visit's session.`
+    ? `Shaded band: first visit ${band.reference.toFixed(3)} ± ${String(band.mcid)} ${trend.unit} (minimal clinically important difference). ★ marks a real change from the previous visit of the same condition: it reaches the MCID and exceeds the margin of the change (the visits' standard errors and the simulator error; the real-walking error is assumed to repeat between visits and cancel, not verified — it is included when the two visits were analysed with another version of the step-length estimation or another body size). ${apart}${bars}Select a point to open that visit's session.`
     : `${apart}${bars}Select a point to open that visit's session.`;
   return (
     <ScatterChart
