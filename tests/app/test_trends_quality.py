@@ -13,7 +13,7 @@ from typing import Any
 import pytest
 from apihelpers import make_visit
 from fastapi.testclient import TestClient
-from sqlalchemy import insert
+from sqlalchemy import Engine, event, insert
 from sqlalchemy.orm import Session
 
 from gaitlab.models import Analysis, Recording, Visit
@@ -579,3 +579,109 @@ def test_the_docs_error_table_and_the_constants_agree() -> None:
     assert table[("best", 3)][1] == pytest.approx(100 * REAL_3)
     assert {k: sim for k, (sim, _) in table.items()} == SIM_ERROR_PCT
     assert {k: real for k, (_, real) in table.items()} == REAL_ERROR_PCT
+
+
+def test_the_trends_count_the_visits_analysed_before_an_upgrade_of_the_length_estimation(
+    api: TestClient, db_session: Session, engine: Engine, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """After a software upgrade every visit analysed earlier is on an older length estimation: the trends
+    say which and how many, from the same single query (the same statement count for 2 visits as for 5); a
+    newer FoG model alone does not count, a re-analysed visit (its newest analysis on the running version)
+    no longer does, and a visit analysed with a newer release (after a downgrade) is not "older"."""
+    import gaitcore
+    from gaitlab.trends.service import length_version
+
+    running = length_version(gaitcore.ALGORITHM_VERSION)
+    assert running == "gaitcore-0.3.2"  # the release these versions are written against
+    clinic_id, patient_id = _patient(api, "Q-20")
+    ids = _seed(
+        db_session,
+        clinic_id,
+        patient_id,
+        [
+            {"step": 0.55, "version": "gaitcore-0.3.1+fog-hgb1-0f3c2a11"},
+            {"step": 0.60, "version": "gaitcore-0.3.1+fog-hgb2-aad71a0b"},
+            {"step": 0.65, "version": "gaitcore-0.3.2+fog-hgb1-0f3c2a11"},  # another FoG model only
+            {"step": 0.70, "version": "gaitcore-0.3.2"},
+            {"step": 0.75, "version": "gaitcore-0.3.2+fog-hgb2-aad71a0b"},
+        ],
+    )
+
+    statements: list[str] = []
+
+    def count(_conn: Any, _cursor: Any, statement: str, *_: Any) -> None:
+        statements.append(statement)
+
+    event.listen(engine, "before_cursor_execute", count)
+    try:
+        trends = api.get(f"/api/v1/patients/{patient_id}/trends").json()
+    finally:
+        event.remove(engine, "before_cursor_execute", count)
+    assert trends["current_length_version"] == "gaitcore-0.3.2"
+    assert trends["visits_on_older_version"] == 2
+    assert [a["analysis_id"] for a in trends["analyses"]] == ids
+    assert [a["length_version"] for a in trends["analyses"]] == ["gaitcore-0.3.1"] * 2 + [
+        "gaitcore-0.3.2"
+    ] * 3
+    assert [a["older_version"] for a in trends["analyses"]] == [True, True, False, False, False]
+
+    # The count rests on the rows already read: a patient with 2 visits costs as many statements.
+    _, small = _patient(api, "Q-21")
+    _seed(db_session, clinic_id, small, [{"step": 0.55, "version": "gaitcore-0.3.1"}] * 2)
+    fewer: list[str] = []
+
+    def count_small(_conn: Any, _cursor: Any, statement: str, *_: Any) -> None:
+        fewer.append(statement)
+
+    event.listen(engine, "before_cursor_execute", count_small)
+    try:
+        assert api.get(f"/api/v1/patients/{small}/trends").json()["visits_on_older_version"] == 2
+    finally:
+        event.remove(engine, "before_cursor_execute", count_small)
+    assert len(fewer) == len(statements)
+
+    # The first visit re-analysed with the running version: its newest analysis is the one in the trends.
+    first = db_session.get(Analysis, uuid.UUID(ids[0]))
+    assert first is not None
+    again = uuid.uuid4()
+    db_session.execute(
+        insert(Analysis).values(
+            id=again,
+            clinic_id=clinic_id,
+            recording_id=first.recording_id,
+            sensors=4,
+            method="best",
+            algorithm_version=f"{gaitcore.ALGORITHM_VERSION}+fog-hgb2-aad71a0b",
+            parameters={},
+            status="done",
+            metrics=first.metrics,
+            warnings=[],
+            summary=first.summary,
+            created_at=first.created_at + timedelta(days=400),
+            finished_at=first.created_at + timedelta(days=400),
+        )
+    )
+    db_session.flush()
+    trends = api.get(f"/api/v1/patients/{patient_id}/trends").json()
+    assert trends["analyses"][0]["analysis_id"] == str(again)
+    assert trends["visits_on_older_version"] == 1
+
+    # An upgrade to 0.4.0: every visit is on an older version; a downgrade to 0.3.1: none is.
+    monkeypatch.setattr(gaitcore, "ALGORITHM_VERSION", "gaitcore-0.4.0")
+    trends = api.get(f"/api/v1/patients/{patient_id}/trends").json()
+    assert (trends["current_length_version"], trends["visits_on_older_version"]) == ("gaitcore-0.4.0", 5)
+    monkeypatch.setattr(gaitcore, "ALGORITHM_VERSION", "gaitcore-0.3.1")
+    trends = api.get(f"/api/v1/patients/{patient_id}/trends").json()
+    assert trends["visits_on_older_version"] == 0
+
+
+def test_an_older_length_version_is_compared_by_release_number() -> None:
+    from gaitlab.trends.service import older_length_version
+
+    assert older_length_version("gaitcore-0.3.9", "gaitcore-0.3.10") is True  # not by text
+    assert older_length_version("gaitcore-0.3.10", "gaitcore-0.3.9") is False  # newer
+    assert older_length_version("gaitcore-0.3.2", "gaitcore-0.3.2") is False
+    assert older_length_version("gaitcore-0.3", "gaitcore-0.3.1") is True
+    # Not a release of the running estimator (the tests' "test", a development build): to re-analyse.
+    assert older_length_version("test", "gaitcore-0.3.2") is True
+    assert older_length_version("gaitcore-0.3.2.dev1", "gaitcore-0.3.2") is True

@@ -61,6 +61,17 @@ class TrendAnalysis(BaseModel):
     reliable: bool = Field(
         description="At least the clinic's minimum of steps (``settings.min_steps_for_mean``) in the means"
     )
+    length_version: str = Field(
+        description="The step-length estimation it ran with: ``algorithm_version`` without its "
+        'freezing-of-gait model id ("+fog-…"), the part that decides whether two visits were analysed alike',
+        examples=["gaitcore-0.3.2"],
+    )
+    older_version: bool = Field(
+        description="Analysed with another step-length estimation than the running one "
+        "(``TrendsOut.current_length_version``) and not a newer one: its changes to visits analysed with "
+        "the running version carry the real-walking error until the visit is re-analysed "
+        "(POST /patients/{patient_id}/reanalyze)"
+    )
 
 
 Z_95 = 1.96
@@ -167,6 +178,15 @@ class TrendsOut(BaseModel):
     )
     visits: list[TrendVisit] = Field(description="The visits the points refer to, in time order")
     analyses: list[TrendAnalysis] = Field(description="The analyses the points come from, one per visit")
+    current_length_version: str = Field(
+        description="The step-length estimation new analyses run with (gaitcore's ``ALGORITHM_VERSION``)",
+        examples=["gaitcore-0.3.2"],
+    )
+    visits_on_older_version: int = Field(
+        description="How many of ``analyses`` (one per visit) have ``older_version``: after a software "
+        "upgrade, the visits to re-analyse before a change across the upgrade can be called real",
+        examples=[0],
+    )
     metrics: list[MetricTrend]
 
     def visit_index(self) -> dict[uuid.UUID, TrendVisit]:

@@ -22,6 +22,10 @@ Definitions (``docs/metrics.md``, "Trends and reports"):
   them: :func:`gaitlab.analyses.runner.body_size_of`) — it cannot cancel, and the margin adds e_real's
   term to both: 1.96·√(SE₁² + SE₂² + (e_sim·v₁)² + (e_sim·v₂)² + (k·v₁/1.96)² + (k·v₂/1.96)²), never
   narrower than the margin between visits analysed alike.
+* **On an older version** — a visit whose analysis ran with another length estimation than the running
+  one (:func:`older_length_version`): after a software upgrade every earlier visit is one, and no change
+  across the upgrade can be called real until they are re-analysed. The trends count them
+  (``visits_on_older_version``) from the rows already read, so the patient page can offer the re-analysis.
 """
 
 from __future__ import annotations
@@ -35,6 +39,7 @@ from typing import Any, NamedTuple
 import orjson
 from sqlalchemy.orm import Session
 
+import gaitcore
 from gaitlab.analyses.runner import body_size_of
 from gaitlab.analyses.service import SUMMARY_METRICS
 from gaitlab.auth.service import CurrentUser
@@ -207,8 +212,9 @@ def chosen_rows(rows: Sequence[repository.TrendRow], settings: TrendSettings) ->
     return list(best.values())
 
 
-def _quality(row: repository.TrendRow, min_steps: int) -> dict[str, Any]:
+def _quality(row: repository.TrendRow, min_steps: int, current: str) -> dict[str, Any]:
     q = row.quality
+    version = length_version(row.algorithm_version)
     excluded = set(q.excluded_flags or [])
     by_flag = {f: n for f, n in (q.n_steps_by_flag or {}).items() if f in excluded and n}
     used = q.n_steps_included
@@ -226,6 +232,8 @@ def _quality(row: repository.TrendRow, min_steps: int) -> dict[str, Any]:
         "warnings": summarise_warnings([str(w) for w in (q.warnings or [])]),
         "sides_swapped": q.sides_swapped,
         "reliable": used is not None and used >= min_steps,
+        "length_version": version,
+        "older_version": older_length_version(version, current),
     }
 
 
@@ -285,6 +293,27 @@ def length_version(algorithm_version: str) -> str:
 
 
 _FOG_PART = re.compile(r"\+fog-[^+]*")
+_RELEASE = re.compile(r"^(?P<name>.*?)-(?P<release>\d+(?:\.\d+)*)$")
+
+
+def current_length_version() -> str:
+    """The length estimation new analyses run with: gaitcore's ``ALGORITHM_VERSION`` (read at call time)."""
+    return length_version(gaitcore.ALGORITHM_VERSION)
+
+
+def older_length_version(version: str, current: str) -> bool:
+    """An analysis' length version (:func:`length_version`) is one to re-analyse: another than ``current``,
+    and not a newer release of the same estimator (``"gaitcore-0.3.1"`` < ``"gaitcore-0.3.10"``, compared
+    by number). A version that is not a release of the same estimator (another name, a development build)
+    counts as older: re-analysing brings it to the running one, and until then it is not alike to it."""
+    if version == current:
+        return False
+    a, b = _RELEASE.match(version), _RELEASE.match(current)
+    if a is None or b is None or a["name"] != b["name"]:
+        return True
+    release = tuple(int(p) for p in a["release"].split("."))
+    running = tuple(int(p) for p in b["release"].split("."))
+    return release < running
 
 
 def measured_alike(a: repository.TrendRow, b: repository.TrendRow) -> bool:
@@ -342,7 +371,8 @@ def trend_json(
         }
         for r in rows
     ]
-    analyses = [_quality(r, settings.min_steps_for_mean) for r in rows]
+    current = current_length_version()
+    analyses = [_quality(r, settings.min_steps_for_mean, current) for r in rows]
     reliable = {a["analysis_id"]: a["reliable"] for a in analyses}
     out_metrics = []
     for column, name in enumerate(wanted):
@@ -418,6 +448,8 @@ def trend_json(
             "shown": shown,
             "visits": visits,
             "analyses": analyses,
+            "current_length_version": current,
+            "visits_on_older_version": sum(a["older_version"] for a in analyses),
             "metrics": out_metrics,
         }
     )
