@@ -2468,6 +2468,12 @@ export interface components {
              */
             exclusions: components["schemas"]["Exclusion"][];
             /**
+             * Length Version
+             * @description The step-length estimation it ran with: ``algorithm_version`` without its freezing-of-gait model id ("+fog-…"), the part that decides whether two visits were analysed alike
+             * @example gaitcore-0.3.2
+             */
+            length_version: string;
+            /**
              * N Steps Found
              * @description Every step found in the recording
              * @example 116
@@ -2479,6 +2485,11 @@ export interface components {
              * @example 35
              */
             n_steps_used: number | null;
+            /**
+             * Older Version
+             * @description Analysed with another step-length estimation than the running one (``TrendsOut.current_length_version``) and not a newer one: its changes to visits analysed with the running version carry the real-walking error until the visit is re-analysed (POST /patients/{patient_id}/reanalyze)
+             */
+            older_version: boolean;
             /**
              * Reliable
              * @description At least the clinic's minimum of steps (``settings.min_steps_for_mean``) in the means
@@ -2673,6 +2684,12 @@ export interface components {
              * @description The analyses the points come from, one per visit
              */
             analyses: components["schemas"]["TrendAnalysis"][];
+            /**
+             * Current Length Version
+             * @description The step-length estimation new analyses run with (gaitcore's ``ALGORITHM_VERSION``)
+             * @example gaitcore-0.3.2
+             */
+            current_length_version: string;
             /** Metrics */
             metrics: components["schemas"]["MetricTrend"][];
             /**
@@ -2687,6 +2704,12 @@ export interface components {
              * @description The visits the points refer to, in time order
              */
             visits: components["schemas"]["TrendVisit"][];
+            /**
+             * Visits On Older Version
+             * @description How many of ``analyses`` (one per visit) have ``older_version``: after a software upgrade, the visits to re-analyse before a change across the upgrade can be called real
+             * @example 0
+             */
+            visits_on_older_version: number;
         };
         /** TrendsShown */
         TrendsShown: {

@@ -42,6 +42,8 @@ function analysis(used: number | null, found: number | null, exclusions: [string
     warnings: [],
     sides_swapped: false,
     reliable: true,
+    length_version: "gaitcore-0.3.2",
+    older_version: false,
   };
 }
 

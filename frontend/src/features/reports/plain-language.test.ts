@@ -54,6 +54,8 @@ function analysis(id: string, used: number, found: number): TrendAnalysis {
     warnings: [],
     sides_swapped: false,
     reliable: true,
+    length_version: "gaitcore-0.3.2",
+    older_version: false,
   };
 }
 

@@ -2,7 +2,8 @@ import { useState } from "react";
 import { useMe } from "@/features/auth";
 import { fmt, formatDate } from "@/lib/format";
 import type { Patient } from "../api/patients";
-import { EditPatientForm, ReanalyseOffer } from "./edit-patient-form";
+import { EditPatientForm } from "./edit-patient-form";
+import { ReanalyseOffer } from "./reanalyse-notice";
 
 const m = (v: number | null | undefined) => (v === null || v === undefined ? "–" : `${fmt(v, 2)} m`);
 

@@ -1,5 +1,5 @@
 import type { Layout, PlotData } from "plotly.js-dist-min";
-import { useCallback, useMemo } from "react";
+import { useCallback, useMemo, useState } from "react";
 import { useNavigate } from "react-router";
 import { ScatterChart, trendTraces, type ChartPoint } from "@/components/charts";
 import { ErrorMessage } from "@/components/error-message";
@@ -8,6 +8,7 @@ import { formatDate } from "@/lib/format";
 import { analysisIndex, mcidBand, primarySeries, smallestMcid, stepsUsedLabel, visitDates } from "@/lib/trends";
 import { useTrends, type MetricTrend, type TrendAnalysis, type TrendsOut } from "../api/patients";
 import { visitDateAxis } from "../date-axis";
+import { OlderVersionNotice } from "./reanalyse-notice";
 
 /** The longitudinal charts of the patient page, in this order. */
 export const TREND_CHART_METRICS = [
@@ -87,14 +88,22 @@ function TrendChart({
 
 export function TrendCharts({ patientId }: { patientId: string }) {
   const trends = useTrends(patientId);
+  const [dismissed, setDismissed] = useState(false);
+  const older = trends.data?.visits_on_older_version ?? 0;
   return (
     <section className="card" aria-labelledby="trends-title">
       <h2 id="trends-title">Trends</h2>
       {trends.isPending && <Spinner label="Loading trends…" />}
       {trends.isError && <ErrorMessage error={trends.error} title="Could not load the trends" />}
-      {trends.data && (
-        <TrendChartsBody trends={trends.data} />
+      {trends.data && older > 0 && !dismissed && (
+        <OlderVersionNotice
+          patientId={patientId}
+          count={older}
+          currentVersion={trends.data.current_length_version}
+          onDone={() => setDismissed(true)}
+        />
       )}
+      {trends.data && <TrendChartsBody trends={trends.data} />}
     </section>
   );
 }
