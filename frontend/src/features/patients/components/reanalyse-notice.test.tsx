@@ -2,6 +2,7 @@ import { screen, waitFor } from "@testing-library/react";
 import userEvent from "@testing-library/user-event";
 import { describe, expect, it } from "vitest";
 import { jsonResponse, mockFetch, renderWithProviders } from "@/testing/test-utils";
+import { ReanalyseOffer } from "./reanalyse-notice";
 import { TrendCharts } from "./trend-charts";
 
 const PATIENT = "3c2b0f4e-6a5d-4e1f-9b8a-7c6d5e4f3a21";
@@ -98,5 +99,22 @@ describe("the notice after a software upgrade", () => {
     renderWithProviders(<TrendCharts patientId={PATIENT} />);
     await userEvent.click(await screen.findByRole("button", { name: "Not now" }));
     expect(screen.queryByText(NOTICE)).not.toBeInTheDocument();
+  });
+});
+
+describe("the offer after a change of body size (the same notice)", () => {
+  it("says why and queues with the new body size", async () => {
+    const requests = serve(trends([]));
+    renderWithProviders(<ReanalyseOffer patientId={PATIENT} onDone={() => undefined} />);
+    expect(
+      await screen.findByText(
+        "The height or a segment length changed: the step lengths of this patient's earlier visits were computed with the old values. Analyse their recordings again with the new ones? (The earlier results are kept.)",
+      ),
+    ).toBeInTheDocument();
+    await userEvent.click(screen.getByRole("button", { name: "Re-analyse the visits" }));
+    expect(
+      await screen.findByText(/3 analyses queued with the new body size; the trends update as they finish\./),
+    ).toBeInTheDocument();
+    expect(requests).toEqual(["/api/v1/auth/me", `/api/v1/patients/${PATIENT}/reanalyze`]);
   });
 });
