@@ -189,6 +189,33 @@ def test_an_edit_is_audited_and_a_change_of_body_size_can_reanalyse_the_visits(
     assert api.post(f"/api/v1/patients/{uuid.uuid4()}/reanalyze").status_code == 404
 
 
+def test_reanalysing_a_patient_twice_before_the_worker_ran_queues_each_configuration_once(
+    api: TestClient, walk_csv: bytes, run_jobs: Callable[[], int]
+) -> None:
+    """A second press of "Re-analyse the visits" (or the notice shown again after a reload) returns the analyses
+    already waiting instead of queuing duplicates; after another change of body size it queues new ones."""
+    visit = make_visit(api)
+    queued = upload(api, visit.visit_id, walk_csv, analyze="true").json()["analysis"]
+    run_jobs()
+    assert api.patch(f"/api/v1/patients/{visit.patient_id}", json={"height_m": 1.9}).status_code == 200
+    first = api.post(f"/api/v1/patients/{visit.patient_id}/reanalyze").json()["items"]
+    second = api.post(f"/api/v1/patients/{visit.patient_id}/reanalyze").json()["items"]
+    assert len(first) == 1
+    assert [a["id"] for a in second] == [a["id"] for a in first]
+    runs = api.get(f"/api/v1/recordings/{queued['recording_id']}/analyses").json()["items"]
+    assert len(runs) == 2, "the original and one re-analysis, not two"
+
+    assert api.patch(f"/api/v1/patients/{visit.patient_id}", json={"height_m": 1.6}).status_code == 200
+    third = api.post(f"/api/v1/patients/{visit.patient_id}/reanalyze").json()["items"]
+    assert len(third) == 1
+    assert third[0]["id"] != first[0]["id"]
+    assert third[0]["parameters"]["body"]["height_m"] == 1.6
+    run_jobs()
+    runs = api.get(f"/api/v1/recordings/{queued['recording_id']}/analyses").json()["items"]
+    assert len(runs) == 3
+    assert all(r["status"] == "done" for r in runs)
+
+
 def test_one_analysed_visit_has_no_step_length_trend_whatever_its_comparison_runs(
     api: TestClient, walk_csv: bytes, run_jobs: Callable[[], int]
 ) -> None:

@@ -61,6 +61,22 @@ def latest_done_of_patient(session: Session, clinic_id: uuid.UUID, patient_id: u
     )
 
 
+def pending_of_patient(session: Session, clinic_id: uuid.UUID, patient_id: uuid.UUID) -> list[Analysis]:
+    """The queued or running analyses of a patient's visits."""
+    return list(
+        session.scalars(
+            select(Analysis)
+            .join(Recording, Recording.id == Analysis.recording_id)
+            .join(Visit, Visit.id == Recording.visit_id)
+            .where(
+                Visit.patient_id == patient_id,
+                Analysis.clinic_id == clinic_id,
+                Analysis.status.in_(("queued", "running")),
+            )
+        ).all()
+    )
+
+
 def recording_context(session: Session, recording_id: uuid.UUID) -> tuple[Recording, Visit, Patient]:
     row = session.execute(
         select(Recording, Visit, Patient)

@@ -199,11 +199,23 @@ def reanalyze_patient(
 ) -> list[Analysis]:
     """Analyse each of the patient's recordings again in every configuration it was analysed in.
 
-    After a change of height or segment lengths: a new analysis reads the patient's body size when it is
-    created, so these use the new one; the earlier analyses and their results stay as they are.
+    After a change of height or segment lengths or a software upgrade: a new analysis reads the patient's
+    body size and the running version when it is created, so these use the current ones; the earlier analyses
+    and their results stay as they are. Idempotent: a configuration already queued or running with the current
+    version and body size is returned instead of being queued twice (a second press, a reload).
     """
+    body = body_size_of(_body_size(patient))
+    pending = {
+        (a.recording_id, a.sensors, a.thigh, a.method): a
+        for a in repository.pending_of_patient(session, user.clinic_id, patient.id)
+        if a.algorithm_version == ALGORITHM_VERSION and body_size_of(a.parameters.get("body")) == body
+    }
     out = []
     for old in repository.latest_done_of_patient(session, user.clinic_id, patient.id):
+        waiting = pending.get((old.recording_id, old.sensors, old.thigh, old.method))
+        if waiting is not None:
+            out.append(waiting)
+            continue
         recording = repository.recording_context(session, old.recording_id)[0]
         request = AnalysisIn(
             sensors=old.sensors,
