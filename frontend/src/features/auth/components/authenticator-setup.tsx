@@ -22,6 +22,7 @@ import {
   useStartTotpEnrolment,
   type TotpEnrolment,
 } from "../api/auth";
+import { CodeField } from "./code-field";
 import { INVALID_TOTP } from "./sign-in-form";
 
 // The QR encoder is only needed here: loaded with this step, not with the app.
@@ -30,7 +31,6 @@ const QrCode = lazy(() => import("./qr-code"));
 /** The API's 403 when the password (or the current code, for an account that has an authenticator) is wrong. */
 export const REAUTHENTICATION_FAILED = "reauthentication_failed";
 
-const CODE_PATTERN = "\\s*(\\d\\s*){6}";
 
 /** The base32 secret in groups of four characters, as it is easiest to type into an authenticator app. */
 export function groupSecret(secret: string): string {
@@ -318,25 +318,15 @@ export function AuthenticatorSetup() {
         </p>
         <form className="form" onSubmit={submitConfirm} aria-labelledby={`${id}-confirm`}>
           <h3 id={`${id}-confirm`}>Confirm with a code</h3>
-          <div className="field">
-            <label htmlFor={`${id}-new-code`}>Code from the app</label>
-            <p id={`${id}-new-code-hint`} className="muted">
-              The 6-digit code the app now shows for GaitLab. Until you confirm, nothing changes.
-            </p>
-            <input
-              id={`${id}-new-code`}
-              type="text"
-              inputMode="numeric"
-              autoComplete="one-time-code"
-              pattern={CODE_PATTERN}
-              maxLength={10}
-              required
-              aria-describedby={`${id}-new-code-hint`}
-              aria-invalid={wrongCode || undefined}
-              value={newCode}
-              onChange={(e) => setNewCode(e.target.value)}
-            />
-          </div>
+          <CodeField
+            id={`${id}-new-code`}
+            label="Code from the app"
+            hint="The 6-digit code the app now shows for GaitLab. Until you confirm, nothing changes."
+            required
+            invalid={wrongCode}
+            value={newCode}
+            onChange={setNewCode}
+          />
           {confirm.isError && (
             <ErrorMessage
               error={confirm.error}
@@ -387,26 +377,18 @@ export function AuthenticatorSetup() {
         />
       </div>
       {withCode && (
-        <div className="field">
-          <label htmlFor={`${id}-current-code`}>Current authenticator code</label>
-          <p id={`${id}-current-code-hint`} className="muted">
-            {sessionHasCode
+        <CodeField
+          id={`${id}-current-code`}
+          label="Current authenticator code"
+          hint={
+            sessionHasCode
               ? "The 6-digit code your current authenticator app shows now."
-              : "If your account already has an authenticator, the 6-digit code it shows now; otherwise leave this empty."}
-          </p>
-          <input
-            id={`${id}-current-code`}
-            type="text"
-            inputMode="numeric"
-            autoComplete="one-time-code"
-            pattern={CODE_PATTERN}
-            maxLength={10}
-            required={sessionHasCode}
-            aria-describedby={`${id}-current-code-hint`}
-            value={currentCode}
-            onChange={(e) => setCurrentCode(e.target.value)}
-          />
-        </div>
+              : "If your account already has an authenticator, the 6-digit code it shows now; otherwise leave this empty."
+          }
+          required={sessionHasCode}
+          value={currentCode}
+          onChange={setCurrentCode}
+        />
       )}
       {start.isError && (
         <ErrorMessage

@@ -3,6 +3,7 @@ import { useNavigate, useSearchParams } from "react-router";
 import { ApiError } from "@/api/errors";
 import { ErrorMessage } from "@/components/error-message";
 import { useSignIn } from "../api/auth";
+import { CodeField } from "./code-field";
 import { safeNext } from "./require-auth";
 
 /** The back end's answer (401) to a wrong e-mail or password — and, so that it tells nothing about the
@@ -82,26 +83,15 @@ export function SignInForm() {
         />
       </div>
       {askTotp && (
-        <div className="field">
-          <label htmlFor={`${id}-totp`}>Authenticator code</label>
-          <p id={`${id}-totp-hint`} className="muted">
-            If your account uses two-step verification, enter the 6-digit code of your authenticator app;
-            otherwise leave this empty.
-          </p>
-          <input
-            id={`${id}-totp`}
-            type="text"
-            inputMode="numeric"
-            autoComplete="one-time-code"
-            pattern="\s*(\d\s*){6}"
-            maxLength={10}
-            ref={totpRef}
-            aria-describedby={`${id}-totp-hint`}
-            aria-invalid={wrongCode || undefined}
-            value={totp}
-            onChange={(e) => setTotp(e.target.value)}
-          />
-        </div>
+        <CodeField
+          id={`${id}-totp`}
+          label="Authenticator code"
+          hint="If your account uses two-step verification, enter the 6-digit code of your authenticator app; otherwise leave this empty."
+          inputRef={totpRef}
+          invalid={wrongCode}
+          value={totp}
+          onChange={setTotp}
+        />
       )}
       {signIn.isError && (
         <ErrorMessage
