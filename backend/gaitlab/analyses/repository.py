@@ -6,7 +6,7 @@ import uuid
 from collections.abc import Sequence
 from typing import Any
 
-from sqlalchemy import delete, insert, select
+from sqlalchemy import Select, delete, insert, select
 from sqlalchemy.dialects.postgresql import distinct_on
 from sqlalchemy.orm import Session
 
@@ -45,10 +45,8 @@ def latest_done_of_patient(session: Session, clinic_id: uuid.UUID, patient_id: u
     """The newest finished analysis of each (recording, configuration, method) of a patient's visits."""
     return list(
         session.scalars(
-            select(Analysis)
-            .join(Recording, Recording.id == Analysis.recording_id)
-            .join(Visit, Visit.id == Recording.visit_id)
-            .where(Visit.patient_id == patient_id, Analysis.clinic_id == clinic_id, Analysis.status == "done")
+            _of_patient(clinic_id, patient_id)
+            .where(Analysis.status == "done")
             .ext(distinct_on(Analysis.recording_id, Analysis.sensors, Analysis.thigh, Analysis.method))
             .order_by(
                 Analysis.recording_id,
@@ -65,15 +63,18 @@ def pending_of_patient(session: Session, clinic_id: uuid.UUID, patient_id: uuid.
     """The queued or running analyses of a patient's visits."""
     return list(
         session.scalars(
-            select(Analysis)
-            .join(Recording, Recording.id == Analysis.recording_id)
-            .join(Visit, Visit.id == Recording.visit_id)
-            .where(
-                Visit.patient_id == patient_id,
-                Analysis.clinic_id == clinic_id,
-                Analysis.status.in_(("queued", "running")),
-            )
+            _of_patient(clinic_id, patient_id).where(Analysis.status.in_(("queued", "running")))
         ).all()
+    )
+
+
+def _of_patient(clinic_id: uuid.UUID, patient_id: uuid.UUID) -> Select[Analysis]:
+    """The analyses of a patient's visits (of the clinic)."""
+    return (
+        select(Analysis)
+        .join(Recording, Recording.id == Analysis.recording_id)
+        .join(Visit, Visit.id == Recording.visit_id)
+        .where(Visit.patient_id == patient_id, Analysis.clinic_id == clinic_id)
     )
 
 
