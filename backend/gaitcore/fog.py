@@ -29,7 +29,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Final
+from typing import Final
 
 import numpy as np
 
@@ -543,6 +543,22 @@ _MULTI_SCALE_S: Final = (1.0, 2.0, 4.0)
 _SHAPE_BAND_HZ: Final = (0.3, 8.0)
 
 
+@dataclass(frozen=True)
+class _LegSpectra:
+    """One shank's decimated signals and spectra (:func:`_features` computes the two legs side by side)."""
+
+    rate_radps: FloatArray
+    """Angular rate about the axis of largest variance, at ``sample_rate_hz``."""
+    sample_rate_hz: float
+    """The decimated rate."""
+    acc_powers: FloatArray
+    """Band powers of the vertical acceleration on the analysis windows, (n_windows, n_bands)."""
+    gyr_spectra: tuple[FloatArray, FloatArray, FloatArray]
+    """The rate's band powers, spectral entropy and dominant frequency on the analysis windows."""
+    other_scales: dict[float, tuple[FloatArray, FloatArray]]
+    """Band powers of the acceleration and of the rate on windows of the other multi-scale widths, by width."""
+
+
 def _features(
     shanks: Sequence[tuple[FloatArray, FloatArray]], sample_rate_hz: float, config: FogConfig
 ) -> tuple[FloatArray, BoolArray]:
@@ -554,30 +570,29 @@ def _features(
     bands = (config.locomotor_band_hz, config.freeze_band_hz)
     other_widths_s = [w for w in _MULTI_SCALE_S if w != config.window_s]
 
-    def leg_part(shank: tuple[FloatArray, FloatArray]) -> tuple[Any, ...]:
+    def leg_part(shank: tuple[FloatArray, FloatArray]) -> _LegSpectra:
         # one shank's signals and spectra: the two legs are independent, so on two threads (the analysis
         # waits for this stage alone, and numpy releases the GIL in the long loops)
         vert, rate, fs = _leg_signals(shank[0], shank[1], sample_rate_hz, config)
-        spectra = {
-            w: (
-                _window_spectra(vert, fs, bands, config, w)[0],
-                _window_spectra(rate, fs, bands, config, w)[0],
-            )
-            for w in other_widths_s
-        }
-        return (
-            rate,
-            fs,
-            band_powers(vert, fs, bands, config),
-            _window_spectra(rate, fs, bands, config, shape_band_hz=_SHAPE_BAND_HZ),
-            spectra,
+        return _LegSpectra(
+            rate_radps=rate,
+            sample_rate_hz=fs,
+            acc_powers=band_powers(vert, fs, bands, config),
+            gyr_spectra=_window_spectra(rate, fs, bands, config, shape_band_hz=_SHAPE_BAND_HZ),
+            other_scales={
+                w: (
+                    _window_spectra(vert, fs, bands, config, w)[0],
+                    _window_spectra(rate, fs, bands, config, w)[0],
+                )
+                for w in other_widths_s
+            },
         )
 
     parts = map_concurrently(leg_part, shanks)
-    fs = parts[0][1]
-    rates = [part[0] for part in parts]
-    acc_p = np.stack([part[2] for part in parts])  # (2, w, 2): leg, window, band
-    gyr_spectra = [part[3] for part in parts]
+    fs = parts[0].sample_rate_hz
+    rates = [part.rate_radps for part in parts]
+    acc_p = np.stack([part.acc_powers for part in parts])  # (2, w, 2): leg, window, band
+    gyr_spectra = [part.gyr_spectra for part in parts]
     gyr_p = np.stack([g[0] for g in gyr_spectra])
     entropy = np.stack([g[1] for g in gyr_spectra])  # (2, w)
     peak_hz = np.stack([g[2] for g in gyr_spectra])
@@ -636,8 +651,8 @@ def _features(
         if width_s == config.window_s:  # the analysis windows' own spectra, computed above
             acc_w, gyr_w = acc_p, gyr_p
         else:
-            acc_w = np.stack([part[4][width_s][0] for part in parts])
-            gyr_w = np.stack([part[4][width_s][1] for part in parts])
+            acc_w = np.stack([part.other_scales[width_s][0] for part in parts])
+            gyr_w = np.stack([part.other_scales[width_s][1] for part in parts])
         scales.append(rel_mean(_log_ratio(acc_w[..., 1], acc_w[..., 0], 1e-3)))
         scales.append(rel_mean(_log_ratio(gyr_w[..., 1], gyr_w[..., 0], 1e-4)))
     features = np.column_stack([base, ctx, *shape, *scales])
