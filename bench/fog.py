@@ -16,7 +16,11 @@ Reported per detector:
   absolute agreement, single rater; :func:`icc`);
 - false episodes per minute of walking without freezing: the pd-fog trials without any frozen label (held
   out as above) and healthy walking (HuGaDB, TRIPOD treadmill), for which the shipped model — trained on the
-  three patients, none of whom is in those recordings — and the baseline's all-patient threshold are used.
+  three patients, none of whom is in those recordings — and the baseline's all-patient threshold are used;
+- with ``--edges``, where each trial's % time error comes from (:func:`boundary_errors`): frozen samples of
+  true detections outside the labels (smear at the edges, or walking bridged between labelled episodes),
+  detections touching no label, labelled samples not detected; and each labelled episode's detected start and
+  end against its labelled ones.
 Targets (issue 21): AUC ≥ 0.90; % time within 5 pp on every trial and ICC ≥ 0.9; episode sensitivity ≥ 90 %
 at ≤ 1 false episode per 5 minutes (0.2 per minute) of walking without freezing.
 """
@@ -87,6 +91,42 @@ class TrialScore:
     found_episodes: int
     detected_episodes: int
     true_detections: int
+    smear_pp: float
+    """% of the trial: frozen samples of detections that overlap a labelled episode, outside the labels."""
+    false_episode_pp: float
+    """% of the trial: samples of detections that overlap no labelled episode."""
+    missed_pp: float
+    """% of the trial: labelled samples not detected (detected − labelled % = smear + false − missed)."""
+    edges_s: list[tuple[float, float, float | None, float | None, bool]]
+    """Per labelled episode: its start and end, the start of the first and the end of the last detection
+    overlapping it, s (None: that detection reaches into the previous / next labelled episode, or none overlaps),
+    and whether any detection overlaps it."""
+
+
+def boundary_errors(
+    truth: np.ndarray, frozen: np.ndarray, detected: Sequence[Episode], labelled: Sequence[Episode]
+) -> tuple[float, float, float, list[tuple[float, float, float | None, float | None, bool]]]:
+    """(smear, false-episode, missed % of the trial, per-episode edges) of a trial's detections (``frozen``,
+    ``detected``) against its labelled samples ``truth`` and episodes ``labelled`` (fields of :class:`TrialScore`)."""
+    n = truth.shape[0]
+    touching = np.zeros(n, dtype=bool)
+    for e in detected:
+        if truth[e.start_idx : e.end_idx + 1].any():
+            touching[e.start_idx : e.end_idx + 1] = True
+    edges: list[tuple[float, float, float | None, float | None, bool]] = []
+    for k, e in enumerate(labelled):
+        over = [d for d in detected if d.start_idx <= e.end_idx and d.end_idx >= e.start_idx]
+        # an edge is the episode's own only when its detection does not reach the previous / next labelled one
+        start = over[0].start_s if over and (k == 0 or over[0].start_idx > labelled[k - 1].end_idx) else None
+        last = k == len(labelled) - 1
+        end = over[-1].end_s if over and (last or over[-1].end_idx < labelled[k + 1].start_idx) else None
+        edges.append((e.start_s, e.end_s, start, end, bool(over)))
+    return (
+        100.0 * float(np.mean(touching & ~truth)),
+        100.0 * float(np.mean(frozen & ~touching)),
+        100.0 * float(np.mean(truth & ~frozen)),
+        edges,
+    )
 
 
 @dataclass
@@ -120,6 +160,7 @@ def score_trial(det: Detector, trial: Trial, config: FogConfig) -> TrialScore:
     truth_mask = label >= 0.5
     found = sum(frozen[e.start_idx : e.end_idx + 1].mean() >= 0.5 for e in truth)
     true_det = sum(bool(truth_mask[e.start_idx : e.end_idx + 1].any()) for e in detected)
+    smear, false, missed, edges = boundary_errors(truth_mask, frozen, detected, truth)
     return TrialScore(
         trial.name,
         trial.patient,
@@ -130,6 +171,10 @@ def score_trial(det: Detector, trial: Trial, config: FogConfig) -> TrialScore:
         int(found),
         len(detected),
         int(true_det),
+        smear,
+        false,
+        missed,
+        edges,
     )
 
 
@@ -236,6 +281,11 @@ def _fmt(v: object) -> str:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description="freezing of gait, leave-one-patient-out")
     parser.add_argument("--json", type=Path)
+    parser.add_argument(
+        "--edges",
+        action="store_true",
+        help="per trial: where the %% time error comes from, and the episodes' edges",
+    )
     args = parser.parse_args(argv)
     res = evaluate()
     rows = [
@@ -266,6 +316,18 @@ def main(argv: Sequence[str] | None = None) -> int:
               f"{t['found_episodes']}/{t['labelled_episodes']}  {t['detected_episodes']}")  # fmt: skip
     for t in res["model"]["healthy"]:  # type: ignore[attr-defined]
         print(f"  {t['name']:40s} {t['duration_s'] / 60:4.1f} min, {t['detected_episodes']} false episodes")
+    if args.edges:
+        print("\nper trial (model): labelled / detected %: + smear + false episodes − missed (pp); per labelled "
+              "episode: start–end s, detected start (offset) – end (offset), s, + = later")  # fmt: skip
+        for t in res["model"]["trials"]:  # type: ignore[attr-defined]
+            if not t["labelled_episodes"] and not t["detected_episodes"]:
+                continue
+            print(f"  {t['name']:40s} {t['labelled_pct']:5.1f} / {t['detected_pct']:5.1f}: +{t['smear_pp']:.1f} "
+                  f"+{t['false_episode_pp']:.1f} −{t['missed_pp']:.1f}")  # fmt: skip
+            for a, b, c, d, overlapped in t["edges_s"]:
+                start = "joined" if c is None else f"{c:6.1f} ({c - a:+5.1f})"
+                end = "joined" if d is None else f"{d:6.1f} ({d - b:+5.1f})"
+                print(f"      {a:6.1f}–{b:6.1f}  " + (f"{start} – {end}" if overlapped else "no detection"))
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(res, indent=1) + "\n")

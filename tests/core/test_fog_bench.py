@@ -40,6 +40,39 @@ def test_label_episodes_are_the_labelled_runs() -> None:
     assert [(e.start_idx, e.end_idx) for e in eps] == [(10, 19), (21, 24)]
 
 
+def test_boundary_errors_split_the_percent_time_error_into_smear_false_episodes_and_misses() -> None:
+    # 10 s at 10 Hz: labelled 1.0–2.0 s and 5.0–6.0 s; detected 0.8–2.2 s (0.4 s of smear) and 7.0–7.5 s (false)
+    truth = np.zeros(100, dtype=bool)
+    truth[10:20] = truth[50:60] = True
+    frozen = np.zeros(100, dtype=bool)
+    frozen[8:22] = frozen[70:75] = True
+    detected = fog_bench.episodes_from_mask(frozen, 10.0, 0.0, 0.0)
+    smear, false, missed, edges = fog_bench.boundary_errors(
+        truth, frozen, detected, fog_bench.label_episodes(truth.astype(float), 10.0)
+    )
+    assert (smear, false, missed) == pytest.approx((4.0, 5.0, 10.0))
+    assert 100 * (frozen.mean() - truth.mean()) == pytest.approx(smear + false - missed)
+    assert edges[0][:4] == pytest.approx((1.0, 2.0, 0.8, 2.2))
+    assert edges[0][4]
+    assert edges[1] == (5.0, 6.0, None, None, False)
+
+
+def test_boundary_errors_leave_the_edges_a_detection_shares_between_two_labelled_episodes() -> None:
+    # labelled 1.0–2.0 s and 3.0–4.0 s, one detection 0.5–4.5 s across both: the outer edges are theirs, the
+    # inner ones belong to neither
+    truth = np.zeros(60, dtype=bool)
+    truth[10:20] = truth[30:40] = True
+    frozen = np.zeros(60, dtype=bool)
+    frozen[5:45] = True
+    detected = fog_bench.episodes_from_mask(frozen, 10.0, 0.0, 0.0)
+    smear, false, missed, edges = fog_bench.boundary_errors(
+        truth, frozen, detected, fog_bench.label_episodes(truth.astype(float), 10.0)
+    )
+    assert (smear, false, missed) == pytest.approx((100 * 20 / 60, 0.0, 0.0))
+    assert edges[0][2:] == (pytest.approx(0.5), None, True)
+    assert edges[1][2:] == (None, pytest.approx(4.5), True)
+
+
 @pytest.fixture(scope="module")
 def bench(shared_data: Path) -> dict[str, Any]:
     pytest.importorskip("sklearn", reason="scikit-learn (a dev extra) trains the folds' models")
