@@ -6,6 +6,11 @@ back, ≈ 6 s standing. No IMU: :func:`gaitcore.simulate.mocap.synthesize_imus` 
 signals (skin-mounted 2–4 cm off the segment line, any mounting rotation, BMI160-like biases and noise) and
 the truth (Bonci/Zeni heel strikes and toe-offs, heel prints, steps, strides, sagittal tilts, the turn).
 
+Each case also carries a sacrum sensor (``MocapImuConfig(pelvis_sensor=True)``: the pelvis' rigid frame from its
+four markers, the leg sensors' error model, its own random stream, so the leg sensors are those without it);
+``bench/real.py`` scores the configurations ``4p`` and ``3p`` with it (ψ from the sacrum sensor) beside ``4``
+and ``3`` without it.
+
 Each case is one draw (seed) of placements, mountings and errors at 100 or 50 Hz, written as a canonical CSV
 in memory and read back by the app's own importer (as an upload would be). One clock for IMUs and truth
 (``clock="shared"``). The turn is kept out of the step and tilt scores (``exclude_s``). The subject's height
@@ -20,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from gaitcore.conventions import LEG_LOCATIONS
 from gaitcore.simulate.mocap import MocapImuConfig, MocapImus, synthesize_imus
 from gaitlab.recordings import Recording, load_bytes
 from gaitlab.recordings.canonical import write_canonical_csv
@@ -74,11 +80,15 @@ def case_of(imus: MocapImus, name: str) -> ReferenceCase:
         name=name,
         recording=recording_of(imus, name),
         height_m=height_from_segments(imus),
-        configurations=("4", "3", "2"),
+        configurations=("4", "4p", "3", "3p", "2") if "sacrum" in imus.sensors else ("4", "3", "2"),
         left=sides["left"],
         right=sides["right"],
         clock="shared",
-        tilt_deg={loc: (imus.time_s, np.degrees(truth.tilt_rad[loc])) for loc in imus.sensors},
+        tilt_deg={
+            loc: (imus.time_s, np.degrees(truth.tilt_rad[loc]))
+            for loc in imus.sensors
+            if loc in LEG_LOCATIONS
+        },
         exclude_s=truth.turns_s,
         source=(
             f"neura-vicon S03 walk 1 markers → gaitcore.simulate.mocap (seed {cfg.seed}, "
@@ -95,7 +105,9 @@ def cases(data_dir: Path) -> list[ReferenceCase]:
     markers = read_markers(path)
     out = []
     for seed, rate in DRAWS:
-        imus = synthesize_imus(markers, MARKER_RATE_HZ, "mm", MocapImuConfig(seed=seed, sample_rate_hz=rate))
+        imus = synthesize_imus(
+            markers, MARKER_RATE_HZ, "mm", MocapImuConfig(seed=seed, sample_rate_hz=rate, pelvis_sensor=True)
+        )
         out.append(case_of(imus, f"vicon-s03-{rate:g}hz-seed{seed}"))
     return out
 

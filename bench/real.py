@@ -26,7 +26,9 @@ paper's (``method="paper"``) side by side. Scored per case × configuration × m
 
 A case's ``exclude_s`` windows are read on the reference's clock for the heel strikes and steps and on the
 recording's clock for the tilt (the same clock in the shared-clock cases that carry angles). The
-3-sensor configuration measures the thigh the recording has (the first, ``left``, when it has both).
+3-sensor configuration measures the thigh the recording has (the first, ``left``, when it has both). ``4p`` and
+``3p`` (cases whose recording has a pelvis sensor) are the 4 and 3 leg sensors with the pelvis sensor's ψ
+(``AnalysisConfig.pelvis_sensor``); ``4`` and ``3`` leave it out.
 """
 
 from __future__ import annotations
@@ -375,8 +377,10 @@ OPTIONS: dict[str, Any] = {}
 
 
 def config_for(configuration: str, method: str) -> AnalysisConfig:
-    """The app's analysis configuration for a case's sensor configuration ("4", "3", "2") and a method."""
-    return AnalysisConfig(sensors=int(configuration), method=method, **OPTIONS)  # type: ignore[arg-type]
+    """The app's analysis configuration for a case's sensor configuration and a method: "4", "3", "2" the leg
+    sensors alone (a pelvis sensor in the recording is not used), "4p", "3p" with the pelvis sensor's ψ."""
+    options = {"pelvis_sensor": configuration.endswith("p"), **OPTIONS}
+    return AnalysisConfig(sensors=int(configuration.rstrip("p")), method=method, **options)  # type: ignore[arg-type]
 
 
 def _option(text: str) -> tuple[str, Any]:

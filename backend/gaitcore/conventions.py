@@ -18,6 +18,11 @@ SIDES: Final[tuple[Side, Side]] = ("left", "right")
 Location = Literal["left_shank", "right_shank", "left_thigh", "right_thigh"]
 LEG_LOCATIONS: Final[tuple[Location, ...]] = ("left_shank", "right_shank", "left_thigh", "right_thigh")
 
+PELVIS_LOCATIONS: Final[tuple[str, ...]] = ("pelvis", "sacrum", "lumbar")
+"""Locations of a sensor worn on the pelvis (the importers' names: Physilog's ``SA`` is ``sacrum``, APDM's and
+pd-fog-apdm's ``Lumbar`` is ``lumbar``); the analysis takes the first present, in this order, for the pelvis'
+rotation about the vertical (:func:`gaitcore.steplength.pelvis_sensor_yaw_rate_radps`)."""
+
 
 def location(side: Side, segment: Literal["shank", "thigh"]) -> Location:
     """Return the location name of ``segment`` on ``side`` (e.g. ``("left", "shank") → "left_shank"``)."""

@@ -38,7 +38,7 @@ from gaitcore.calibration import (
     resolve_shank_pair_sign,
     to_segment_signals,
 )
-from gaitcore.conventions import SIDES, Location, Side, location, other_side
+from gaitcore.conventions import PELVIS_LOCATIONS, SIDES, Location, Side, location, other_side
 from gaitcore.errors import ConfigurationError, NotEnoughGaitError, SignalError
 from gaitcore.estimators.base import TiltEstimator, get_estimator, leading_motion_samples
 from gaitcore.events import (
@@ -74,12 +74,14 @@ from gaitcore.parallel import map_concurrently
 from gaitcore.steplength import (
     FootModel,
     IntegrationConfig,
+    PelvisSensorConfig,
     StepLength,
     backward_like,
     flag_steps,
     fuse_step_lengths,
     geometry_step_lengths,
     integrated_step_lengths,
+    pelvis_sensor_yaw_rate_radps,
     pelvis_yaw_rad,
     three_sensor_step_lengths,
     typical_stride_s,
@@ -152,13 +154,21 @@ class AnalysisConfig:
         (:mod:`gaitcore.sync`), ``"separate"`` is what the recording says (separately started sensors), and
         ``"shared"`` trusts it without the check. ``"separate"`` flags every step ``unsynchronised``; the check
         alone only warns (a strongly asymmetric gait looks the same).
+    pelvis_sensor : bool
+        3 and 4 sensors: when ``sensors`` has a pelvis-worn sensor (a location of
+        :data:`gaitcore.conventions.PELVIS_LOCATIONS`) on the legs' clock, the pelvis' rotation about the vertical
+        ψ comes from its gyro projected on its own vertical (:func:`gaitcore.steplength.pelvis_sensor_yaw_rate_radps`,
+        :func:`gaitcore.steplength.pelvis_yaw_rad`), and the leading hip's lead at each heel strike is added to
+        the leg geometry (default True). Not used when ``shank_clocks="separate"`` (no common clock: a warning
+        says so). :attr:`SessionAnalysis.pelvis_yaw_source` says which source gave ψ.
     pelvis_rotation : bool
-        3 and 4 sensors: the pelvis' rotation about the vertical, ψ from the measured thighs' yaw rates
-        (:func:`gaitcore.steplength.pelvis_yaw_rad`), puts the leading hip ahead of the trailing one at the heel
-        strike; its lead is added to the leg geometry. False (default): both hips at one sagittal position (the
-        paper). Off by default because a real thigh's yaw is not the pelvis' (the hip rotates too): the
-        correction holds on the mocap-driven synthesis, whose thighs turn with the pelvis by construction, and
-        not on real thigh sensors (``docs/observer.md``, "The pelvis' rotation in the geometry").
+        3 and 4 sensors without a usable pelvis sensor: ψ from the measured thighs' yaw rates instead. False
+        (default): both hips at one sagittal position (the paper). Off by default because a real thigh's yaw is
+        not the pelvis' (the hip rotates too): the correction holds on the mocap-driven synthesis, whose thighs
+        turn with the pelvis by construction, and not on real thigh sensors (``docs/observer.md``, "The pelvis'
+        rotation in the geometry").
+    pelvis : PelvisSensorConfig
+        How the pelvis sensor's yaw rate is made.
     thigh_axes : bool
         4 sensors, a method with the knee constraint: each thigh's mounting angle ψ from its two joints (the hip
         as the two thighs' common point, the knee from the knee fit; :func:`gaitcore.knee.thigh_axes_rad`)
@@ -186,7 +196,9 @@ class AnalysisConfig:
     gyro_clip_recovery_s: float = 1.5
     three_sensor_integration_weight: float = 0.5
     shank_clocks: Literal["check", "shared", "separate"] = "check"
+    pelvis_sensor: bool = True
     pelvis_rotation: bool = False
+    pelvis: PelvisSensorConfig = field(default_factory=PelvisSensorConfig)
     thigh_axes: bool = False
     events: EventConfig = field(default_factory=EventConfig)
     clocks: ClockCheckConfig = field(default_factory=ClockCheckConfig)
@@ -240,6 +252,12 @@ class SessionAnalysis:
     not use the constraint."""
     freezing: FreezingResult | None = None
     """Freezing-of-gait probability and episodes (:mod:`gaitcore.fog`); None without a model."""
+    pelvis_yaw_source: str | None = None
+    """Which source gave the pelvis' rotation ψ in the 3-/4-sensor geometry: a pelvis sensor's location
+    (``"lumbar"``, ``"sacrum"``, ``"pelvis"``), ``"thighs"`` (the opt-in ``AnalysisConfig.pelvis_rotation``), or
+    None (not used: both hips at one sagittal position)."""
+    pelvis_yaw_rad: FloatArray | None = None
+    """(n,) ψ, rad (counter-clockwise from above > 0: the right hip ahead); None when not used."""
 
     @property
     def heel_strikes_s(self) -> dict[Side, FloatArray]:
@@ -310,7 +328,8 @@ def analyze_session(
     sample_rate_hz : float
         Its rate, ≥ 40 Hz.
     sensors : mapping location → SensorInput
-        Leg sensors by location (others are ignored).
+        Leg sensors by location, and optionally a pelvis-worn sensor (``AnalysisConfig.pelvis_sensor``); other
+        locations are ignored.
     lengths : SegmentLengths
         The patient's segment lengths and foot geometry.
     config : AnalysisConfig
@@ -523,10 +542,18 @@ def analyze_session(
             tilt_rad={s: r.tilt_rad for s, r in shank_sides.items()},
         )
 
-    psi = None
-    if config.pelvis_rotation and n_sensors in (3, 4):
-        thigh_yaw = [yaw for loc, (_, yaw, _) in zip(needed, chains, strict=True) if loc.endswith("thigh")]
-        psi = pelvis_yaw_rad(thigh_yaw, sample_rate_hz, typical_stride_s(heel_strikes, sample_rate_hz))
+    psi, psi_source = None, None
+    if n_sensors in (3, 4):
+        stride_s = typical_stride_s(heel_strikes, sample_rate_hz)
+        pelvis_yaw = _pelvis_sensor_yaw(sensors, n, sample_rate_hz, config, warnings)
+        if pelvis_yaw is not None:
+            psi_source, rate = pelvis_yaw
+            psi = pelvis_yaw_rad([rate], sample_rate_hz, stride_s)
+        elif config.pelvis_rotation:
+            thigh_yaw = [
+                yaw for loc, (_, yaw, _) in zip(needed, chains, strict=True) if loc.endswith("thigh")
+            ]
+            psi, psi_source = pelvis_yaw_rad(thigh_yaw, sample_rate_hz, stride_s), "thighs"
     if n_sensors == 4:
         steps = geometry_step_lengths(
             tilts, heel_strikes, sample_rate_hz, lengths, foot=foot, backward=backward, pelvis_yaw_rad=psi
@@ -614,7 +641,37 @@ def analyze_session(
         clock_check=clock_check,
         knee_fits=knee_fits,
         freezing=freezing,
+        pelvis_yaw_source=psi_source,
+        pelvis_yaw_rad=psi,
     )
+
+
+def _pelvis_sensor_yaw(
+    sensors: Mapping[str, SensorInput],
+    n: int,
+    sample_rate_hz: float,
+    config: AnalysisConfig,
+    warnings: list[str],
+) -> tuple[str, FloatArray] | None:
+    """(location, yaw rate (n,) rad/s) of the first pelvis-worn sensor present, or None (none, not wanted, not on
+    the legs' clock, or unusable: the last two with a warning)."""
+    loc = next((p for p in PELVIS_LOCATIONS if p in sensors), None)
+    if loc is None or not config.pelvis_sensor:
+        return None
+    if config.shank_clocks == "separate":
+        warnings.append(
+            f"{loc}: the pelvis sensor is not used for the pelvis' rotation: the sensors were recorded without a "
+            "common clock"
+        )
+        return None
+    raw = sensors[loc]
+    if raw.acc_mps2.shape != (n, 3) or raw.gyr_radps.shape != (n, 3):
+        raise SignalError(f"{loc}: expected acc and gyro of shape ({n}, 3) on the common time base")
+    try:
+        return loc, pelvis_sensor_yaw_rate_radps(raw.acc_mps2, raw.gyr_radps, sample_rate_hz, config.pelvis)
+    except SignalError as e:
+        warnings.append(f"{loc}: the pelvis sensor is not used for the pelvis' rotation ({e})")
+        return None
 
 
 def _flag_freezing(

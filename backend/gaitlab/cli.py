@@ -84,6 +84,14 @@ def _summary(doc: dict[str, Any]) -> str:
     cadence = metrics.get("cadence_spm")
     if isinstance(cadence, (int, float)):
         lines.append(f"cadence: {cadence:.1f} steps/min")
+    pelvis = metrics.get("pelvis_rotation")
+    if isinstance(pelvis, dict) and pelvis.get("source"):
+        source = "the thighs" if pelvis["source"] == "thighs" else f"the {pelvis['source']} sensor"
+        amplitude = pelvis.get("amplitude_deg")
+        lines.append(
+            f"pelvis rotation in the leg geometry: from {source}"
+            + (f" (±{amplitude:.1f}°)" if isinstance(amplitude, (int, float)) else "")
+        )
     freezing = metrics.get("freezing")
     if isinstance(freezing, dict):
         if freezing["n_episodes"]:

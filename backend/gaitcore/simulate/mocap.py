@@ -118,6 +118,15 @@ class MocapImuConfig:
         Range of the transient's peak on the striking leg's shank and thigh, m/s².
     impact_contralateral_ratio : float
         Fraction of it on the other leg's sensors.
+    pelvis_sensor : bool
+        Also a sensor on the sacrum (location ``"sacrum"``): the pelvis' rigid frame from its four markers
+        (Plug-in-Gait's: lateral axis LASI → RASI, anterior axis from the PSIS to the ASIS midpoint made normal
+        to it),
+        the sensor ``pelvis_offset_m`` behind the PSIS midpoint, with the leg sensors' error model (a random
+        mounting rotation, biases, noise; no heel-strike transient) drawn from its own stream of ``seed``: the
+        leg sensors are the same with it or without it.
+    pelvis_offset_m : (float, float)
+        Range of the sensor's distance behind the PSIS midpoint (skin and the sensor's half thickness), m.
     """
 
     seed: int = 0
@@ -140,6 +149,8 @@ class MocapImuConfig:
     impact_shank_mps2: tuple[float, float] = (20.0, 50.0)
     impact_thigh_mps2: tuple[float, float] = (5.0, 15.0)
     impact_contralateral_ratio: float = 0.1
+    pelvis_sensor: bool = False
+    pelvis_offset_m: tuple[float, float] = (0.01, 0.03)
 
     def validate(self) -> None:
         """Raise :class:`ConfigurationError` naming the first field out of range."""
@@ -169,6 +180,8 @@ class MocapImuConfig:
             ("impact ranges within [0, 200] m/s², low <= high",
              all(0.0 <= lo <= hi <= 200.0 for lo, hi in (self.impact_shank_mps2, self.impact_thigh_mps2))),
             ("impact_contralateral_ratio within [0, 1]", 0.0 <= self.impact_contralateral_ratio <= 1.0),
+            ("pelvis_offset_m within [0, 0.1], low <= high",
+             0.0 <= self.pelvis_offset_m[0] <= self.pelvis_offset_m[1] <= 0.1),
         ]  # fmt: skip
         for what, ok in checks:
             if not ok:
@@ -192,6 +205,9 @@ class MocapTruth:
         direction, m (NaN when the other foot has no print yet).
     stride_lengths_m : mapping side → (k,) float64
         Horizontal distance from this foot's previous print, m (NaN for its first).
+    hip_leads_m : mapping side → (k,) float64
+        How far this foot's hip joint centre is ahead of the other's along the walking direction at each of its
+        heel strikes, m (the pelvis' rotation; positive: the leading leg's hip ahead).
     walking_heading_rad : (n,) float64
         Walking direction (low-passed pelvis heading) in the lab's horizontal plane, from +x toward +y, rad.
     pelvis_heading_rad : (n,) float64
@@ -210,6 +226,7 @@ class MocapTruth:
     heel_prints_m: Mapping[str, FloatArray]
     step_lengths_m: Mapping[str, FloatArray]
     stride_lengths_m: Mapping[str, FloatArray]
+    hip_leads_m: Mapping[str, FloatArray]
     walking_heading_rad: FloatArray
     pelvis_heading_rad: FloatArray
     turning: BoolArray
@@ -310,6 +327,20 @@ def _pelvis_frames(
     if static_rad != 0.0:  # rotation by static_rad about e_p: e_z → cos·e_z + sin·(e_p × e_z)
         e_z = math.cos(static_rad) * e_z + math.sin(static_rad) * np.cross(e_p, e_z)
     return o, np.stack([np.cross(e_p, e_z), e_p, e_z], axis=2)
+
+
+def _sacrum_frames(mk: _Markers, t_s: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """PSIS midpoint ``(n, 3)`` and the pelvis' rotation body→lab ``(n, 3, 3)`` (columns anterior, up, right:
+    the segment frames' order) as Plug-in-Gait builds it: the lateral axis along LASI → RASI, the anterior axis
+    from the PSIS to the ASIS midpoint made normal to it. The hip joint centres are rigid in this frame (on
+    S03-Trial-Walk-1 their line turns with the ASIS line: slope 1.000, r 1.000); the PSIS midline turns 1.24×
+    as much (the PSIS markers' skin motion)."""
+    front = 0.5 * (mk.at("LASI", t_s) + mk.at("RASI", t_s))
+    back = 0.5 * (mk.at("LPSI", t_s) + mk.at("RPSI", t_s))
+    e_z = _unit(mk.at("RASI", t_s) - mk.at("LASI", t_s))
+    a = front - back
+    e_a = _unit(a - np.sum(a * e_z, axis=1, keepdims=True) * e_z)
+    return back, np.stack([e_a, np.cross(e_z, e_a), e_z], axis=2)
 
 
 def _static_wand_angle(mk: _Markers, walk: _Walk, side: Side, segment: str) -> float:
@@ -691,6 +722,10 @@ def synthesize_imus(
         )
         offsets[loc] = (lateral, anterior)
 
+    if config.pelvis_sensor:
+        sensors["sacrum"] = _sacrum_sensor(mk, config, time_s)
+        offsets["sacrum"] = (0.0, -float(sensors["sacrum"].distance_from_joint_m))
+
     steps, strides = _steps(walk, hs, prints, rest)
     turning = np.interp(time_s, mk.t_s, walk.turning.astype(np.float64)) > 0.5
     truth = MocapTruth(
@@ -700,6 +735,7 @@ def synthesize_imus(
         heel_prints_m=prints,
         step_lengths_m=steps,
         stride_lengths_m=strides,
+        hip_leads_m={side: _hip_leads_m(mk, walk, side, hs[side]) for side in SIDES},
         walking_heading_rad=np.interp(time_s, mk.t_s, walk.heading),
         pelvis_heading_rad=np.interp(time_s, mk.t_s, walk.pelvis_heading),
         turning=turning,
@@ -714,4 +750,43 @@ def synthesize_imus(
         truth=truth,
         segment_lengths_m=lengths,
         offsets_m=offsets,
+    )
+
+
+def _hip_leads_m(mk: _Markers, walk: _Walk, side: Side, t_s: FloatArray) -> FloatArray:
+    """``side``'s HJC minus the other's along the walking direction at ``t_s``, m."""
+    p, q = ("L", "R") if side == "left" else ("R", "L")
+    if t_s.size == 0:
+        return np.zeros(0)
+    d = mk.at(p + "HJC", t_s) - mk.at(q + "HJC", t_s)
+    return np.asarray(np.sum(d * walk.forward(t_s), axis=1), dtype=np.float64)
+
+
+def _sacrum_sensor(mk: _Markers, config: MocapImuConfig, time_s: FloatArray) -> SimulatedSensor:
+    """The sacrum sensor of ``config.pelvis_sensor``, from its own random stream."""
+    rng = np.random.default_rng((config.seed, 2))
+    n, fs = time_s.shape[0], config.sample_rate_hz
+    behind = float(rng.uniform(*config.pelvis_offset_m))
+    M = _random_mounting(config, rng)
+    acc_seg, gyr_seg = rigid_body_imu(lambda t: _sacrum_frames(mk, t), np.array([-behind, 0.0, 0.0]), time_s)
+    acc_bias = np.broadcast_to(rng.uniform(-1, 1, 3) * config.acc_bias_max_mps2, (n, 3)).copy()
+    gyr_bias = np.broadcast_to(rng.uniform(-1, 1, 3) * config.gyr_bias_max_radps, (n, 3)).copy()
+    bw = math.sqrt(0.5 * fs)
+    acc = acc_seg @ M + acc_bias + config.acc_noise_density_mps2_rthz * bw * rng.standard_normal((n, 3))
+    gyr = gyr_seg @ M + gyr_bias + config.gyr_noise_density_radps_rthz * bw * rng.standard_normal((n, 3))
+    return SimulatedSensor(
+        location="sacrum",
+        acc_mps2=acc,
+        gyr_radps=gyr,
+        sensor_to_sagittal=M,
+        mounting_angle_rad=0.0,
+        acc_bias_mps2=acc_bias,
+        gyr_bias_radps=gyr_bias,
+        clipped=np.zeros(n, dtype=bool),
+        distance_from_joint_m=behind,
+        time_s=time_s,
+        sample_rate_hz=fs,
+        impact_acc_mps2=np.zeros((n, 3)),
+        lateral_offset_m=0.0,
+        anterior_offset_m=-behind,
     )

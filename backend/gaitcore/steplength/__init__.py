@@ -71,7 +71,9 @@ from gaitcore.steplength.integration import (
     integrated_step_lengths,
 )
 from gaitcore.steplength.pelvis import (
+    PelvisSensorConfig,
     hip_lead_m,
+    pelvis_sensor_yaw_rate_radps,
     pelvis_yaw_rad,
     typical_stride_s,
 )
@@ -106,6 +108,7 @@ __all__ = [
     "FootModel",
     "IntegrationConfig",
     "IntegrationMethod",
+    "PelvisSensorConfig",
     "StepFlag",
     "StepLength",
     "ThighPredictionConfig",
@@ -127,6 +130,7 @@ __all__ = [
     "inertial_acceleration_mps2",
     "integrate_displacement_m",
     "integrated_step_lengths",
+    "pelvis_sensor_yaw_rate_radps",
     "pelvis_yaw_rad",
     "predict_missing_thigh_rad",
     "solve_alternating_steps",

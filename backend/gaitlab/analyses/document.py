@@ -118,6 +118,7 @@ def analysis_document(analysis: SessionAnalysis, *, trace_rate_hz: float | None 
         **analysis.metrics.as_dict(),
         "side_consistency": sides.as_dict(),
         "clocks": clock_document(analysis),
+        "pelvis_rotation": pelvis_rotation_document(analysis),
     }
     freezing = freezing_metrics(analysis)
     if freezing is not None:
@@ -133,6 +134,21 @@ def analysis_document(analysis: SessionAnalysis, *, trace_rate_hz: float | None 
         "metrics": metrics,
         "warnings": warnings,
     }
+
+
+def pelvis_rotation_document(analysis: SessionAnalysis) -> dict[str, Any]:
+    """Which source gave the pelvis' rotation ψ in the 3-/4-sensor geometry, and its size.
+
+    ``source``: a pelvis sensor's location (``"lumbar"``, ``"sacrum"``, ``"pelvis"``), ``"thighs"`` (opt-in) or
+    None (not used: both hips at one sagittal position); ``amplitude_deg``: half the 5–95 % range of ψ.
+    """
+    psi = analysis.pelvis_yaw_rad
+    amplitude = (
+        math.nan
+        if psi is None or not psi.size
+        else 0.5 * math.degrees(float(np.subtract(*np.percentile(psi, [95, 5]))))
+    )
+    return {"source": analysis.pelvis_yaw_source, "amplitude_deg": _num(amplitude)}
 
 
 def clock_document(analysis: SessionAnalysis) -> dict[str, Any]:

@@ -12,7 +12,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from gaitcore.anthropometry import SegmentLengths, segment_lengths_from_height
-from gaitcore.conventions import LEG_LOCATIONS
+from gaitcore.conventions import LEG_LOCATIONS, PELVIS_LOCATIONS
 from gaitcore.errors import ConfigurationError
 from gaitcore.pipeline import AnalysisConfig, SensorInput, SessionAnalysis, analyze_session
 from gaitlab.analyses.fog_model import with_fog_model
@@ -90,7 +90,11 @@ def body_size_of(doc: Mapping[str, Any] | None) -> BodySize:
 
 
 def analyze_recording(recording: Recording, body: BodySize, config: AnalysisConfig) -> SessionAnalysis:
-    """Analyse the leg sensors of ``recording`` (other locations are ignored)."""
+    """Analyse the leg sensors of ``recording``, with its pelvis-worn sensor (a location of
+    :data:`gaitcore.conventions.PELVIS_LOCATIONS`, for the pelvis' rotation in the 3-/4-sensor geometry) when it
+    has one; other locations are ignored. A recording whose sensors do not share a clock
+    (``Recording.shared_clock`` False) is analysed with ``shank_clocks="separate"``, which also keeps its pelvis
+    sensor out."""
     tune_allocator()
     lengths, warning = body.segment_lengths()
     legs = {loc: s for loc, s in recording.sensors.items() if loc in LEG_LOCATIONS}
@@ -101,9 +105,10 @@ def analyze_recording(recording: Recording, body: BodySize, config: AnalysisConf
         )
     first = next(iter(legs.values()))
     time_s = np.asarray(first.time_s, dtype=np.float64)
+    pelvis = {loc: recording.sensors[loc] for loc in PELVIS_LOCATIONS if loc in recording.sensors}
     inputs: dict[str, SensorInput] = {
         loc: SensorInput(s.acc_mps2, s.gyr_radps, s.clipped, gyro_clipped=s.gyr_clipped)
-        for loc, s in legs.items()
+        for loc, s in (legs | pelvis).items()
     }
     # The pipeline runs its per-sensor work on threads of its own; a multi-threaded BLAS under them only
     # oversubscribes the cores (measured: the (n, 3) @ (3, 3) rotations ran 6× slower with OpenBLAS's threads).

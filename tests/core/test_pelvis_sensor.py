@@ -1,0 +1,286 @@
+"""ψ from a pelvis-worn sensor (:func:`gaitcore.steplength.pelvis_sensor_yaw_rate_radps`): an analytic oracle of a
+sensor mounted any way turning about the vertical, the pipeline's choice of source and its clock rule, our
+simulator (no pelvis rotation: a pelvis sensor must change nothing), and simulate-then-estimate on the
+Vicon-driven synthesis (the lead against the markers' hip joint centres; skips without ../shared)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from gaitcore.anthropometry import segment_lengths_from_height
+from gaitcore.conventions import G_MPS2, PELVIS_LOCATIONS
+from gaitcore.errors import ConfigurationError, SignalError
+from gaitcore.metrics import GEOMETRY_EXCLUDED_FLAGS
+from gaitcore.pipeline import AnalysisConfig, SensorInput, analyze_session
+from gaitcore.simulate import GaitScenario, simulate
+from gaitcore.steplength import (
+    PelvisSensorConfig,
+    pelvis_sensor_yaw_rate_radps,
+    pelvis_yaw_rad,
+    typical_stride_s,
+)
+from gaitcore.types import FloatArray
+
+FS = 100.0
+STRIDE_S = 1.1
+
+
+def _rot_z(angle: FloatArray) -> FloatArray:
+    c, s = np.cos(angle), np.sin(angle)
+    R = np.zeros((angle.shape[0], 3, 3))
+    R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = c, -s, s, c, 1.0
+    return R
+
+
+def _rot_x(angle: FloatArray) -> FloatArray:
+    c, s = np.cos(angle), np.sin(angle)
+    R = np.zeros((angle.shape[0], 3, 3))
+    R[:, 0, 0], R[:, 1, 1], R[:, 1, 2], R[:, 2, 1], R[:, 2, 2] = 1.0, c, -s, s, c
+    return R
+
+
+def _pelvis_sensor(
+    heading: FloatArray, mounting: FloatArray, acc_lab: FloatArray, roll: FloatArray | None = None
+) -> tuple[FloatArray, FloatArray]:
+    """Specific force and body rate of a sensor whose body → lab rotation is ``Rz(h) · Rx(roll) · M`` (lab z up),
+    accelerating by ``acc_lab`` (n, 3); rates by central differences of the rotations."""
+    n = heading.shape[0]
+    R_body = _rot_z(heading) @ (_rot_x(roll) if roll is not None else np.eye(3)) @ mounting
+    f_lab = acc_lab + np.array([0.0, 0.0, G_MPS2])
+    acc = np.einsum("nji,nj->ni", R_body, f_lab)
+    rel = np.einsum("nji,njk->nik", R_body[:-2], R_body[2:])  # R(t−h)ᵀ R(t+h)
+    gyr = np.zeros((n, 3))
+    gyr[1:-1] = Rotation.from_matrix(rel).as_rotvec() * FS / 2.0
+    gyr[0], gyr[-1] = gyr[1], gyr[-2]
+    return acc, gyr
+
+
+# ------------------------------------------------------------------------------------- analytic oracle
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_a_sensor_mounted_any_way_turning_about_the_vertical_gives_its_yaw_rate(seed: int) -> None:
+    """Any mounting (upside down included), a pelvis oscillating ±6° about the vertical at the stride frequency
+    on a slow turn, walking's horizontal accelerations (1.5 m/s² at the step frequency, 0.8 at the stride's):
+    the projected rate is ḣ within 1 % of its range, and ψ within 0.1°."""
+    rng = np.random.default_rng(seed)
+    mounting = Rotation.random(random_state=seed).as_matrix()
+    t = np.arange(round(20.0 * FS)) / FS
+    f = 1.0 / STRIDE_S
+    amp = math.radians(6.0)
+    heading = 0.05 * t + amp * np.sin(2 * math.pi * f * t + rng.uniform(0, 2 * math.pi))
+    rate = np.gradient(heading, 1.0 / FS)
+    acc_lab = np.zeros((t.shape[0], 3))
+    acc_lab[:, 0] = 1.5 * np.sin(2 * math.pi * 2 * f * t)
+    acc_lab[:, 1] = 0.8 * np.sin(2 * math.pi * f * t + 1.0)
+    acc_lab[:, 2] = 2.0 * np.sin(2 * math.pi * 2 * f * t + 0.5)
+    acc, gyr = _pelvis_sensor(heading, mounting, acc_lab)
+    yaw = pelvis_sensor_yaw_rate_radps(acc, gyr, FS)
+    inner = slice(round(2 * FS), -round(2 * FS))  # the low-pass' ends
+    span = float(np.ptp(rate))
+    assert np.max(np.abs(yaw[inner] - rate[inner])) < 0.01 * span
+    psi = pelvis_yaw_rad([yaw], FS, STRIDE_S)
+    psi_true = pelvis_yaw_rad([rate], FS, STRIDE_S)
+    assert np.max(np.abs(psi[inner] - psi_true[inner])) < math.radians(0.1)
+
+
+def test_a_rolling_pelvis_leaves_psi_within_the_documented_tolerance() -> None:
+    """Obliquity ±5° at the stride frequency, a quarter cycle from the yaw: the vertical (the mean specific
+    force) is right on average, the roll's rate projects with sin(roll) — ψ within 0.5° of ±6°."""
+    mounting = Rotation.from_euler("xyz", [20.0, -35.0, 170.0], degrees=True).as_matrix()
+    t = np.arange(round(20.0 * FS)) / FS
+    w = 2 * math.pi / STRIDE_S
+    heading = math.radians(6.0) * np.sin(w * t)
+    roll = math.radians(5.0) * np.cos(w * t)
+    acc, gyr = _pelvis_sensor(heading, mounting, np.zeros((t.shape[0], 3)), roll)
+    psi = pelvis_yaw_rad([pelvis_sensor_yaw_rate_radps(acc, gyr, FS)], FS, STRIDE_S)
+    psi_true = pelvis_yaw_rad([np.gradient(heading, 1.0 / FS)], FS, STRIDE_S)
+    inner = slice(round(2 * FS), -round(2 * FS))
+    assert np.max(np.abs(psi[inner] - psi_true[inner])) < math.radians(0.5)
+
+
+def test_bad_pelvis_sensor_input_is_refused() -> None:
+    acc = np.tile([0.0, 0.0, G_MPS2], (500, 1))
+    with pytest.raises(SignalError):
+        pelvis_sensor_yaw_rate_radps(acc, np.zeros((500, 2)), FS)
+    bad = acc.copy()
+    bad[10, 0] = np.nan
+    with pytest.raises(SignalError):
+        pelvis_sensor_yaw_rate_radps(bad, np.zeros((500, 3)), FS)
+    with pytest.raises(SignalError):  # no gravity: not an accelerometer in m/s²
+        pelvis_sensor_yaw_rate_radps(np.zeros((500, 3)), np.zeros((500, 3)), FS)
+    with pytest.raises(ConfigurationError):
+        PelvisSensorConfig(vertical_cutoff_hz=0.0)
+
+
+# ------------------------------------------------------------ our simulator: no pelvis rotation, no change
+
+
+def _simulator_pelvis(rec: object, seed: int = 3) -> SensorInput:
+    """A sacrum sensor on our simulator's walk: the hips' midpoint's acceleration and the walk's heading (its
+    pelvis faces the walking direction: turns only), any mounting, BMI160-like biases and noise."""
+    rng = np.random.default_rng(seed)
+    hips = 0.5 * (rec.joints_world_m["left_hip"] + rec.joints_world_m["right_hip"])  # type: ignore[attr-defined]
+    fs = rec.sample_rate_hz  # type: ignore[attr-defined]
+    acc_world = np.gradient(np.gradient(hips, 1.0 / fs, axis=0), 1.0 / fs, axis=0)
+    # the simulator's world: X forward, Y up, Z right; the heading turns about +Y (positive = left)
+    h = rec.heading_rad  # type: ignore[attr-defined]
+    c, s = np.cos(h), np.sin(h)
+    Ry = np.zeros((h.shape[0], 3, 3))
+    Ry[:, 0, 0], Ry[:, 0, 2], Ry[:, 1, 1], Ry[:, 2, 0], Ry[:, 2, 2] = c, s, 1.0, -s, c
+    M = Rotation.random(random_state=seed).as_matrix()
+    R = Ry @ M
+    acc = np.einsum("nji,nj->ni", R, acc_world + np.array([0.0, G_MPS2, 0.0]))
+    gyr = np.gradient(h, 1.0 / fs)[:, None] * M.T[:, 1][None, :]  # Mᵀ (0, ḣ, 0)
+    n = h.shape[0]
+    acc = acc + rng.uniform(-0.4, 0.4, 3) + 0.018 * rng.standard_normal((n, 3))
+    gyr = gyr + rng.uniform(-0.05, 0.05, 3) + 0.001 * rng.standard_normal((n, 3))
+    return SensorInput(acc, gyr)
+
+
+@pytest.mark.parametrize("sensors", [4, 3])
+def test_a_pelvis_sensor_on_a_walk_without_pelvis_rotation_changes_the_steps_by_under_1_mm(
+    sensors: int,
+) -> None:
+    rec = simulate(GaitScenario(name="normal", kind="normal"), seed=5)
+    legs = {loc: SensorInput(s.acc_mps2, s.gyr_radps, s.clipped) for loc, s in rec.sensors.items()}
+    lengths = segment_lengths_from_height(1.75)
+    config = AnalysisConfig(sensors=sensors)  # type: ignore[arg-type]
+    without = analyze_session(rec.time_s, rec.sample_rate_hz, legs, lengths, config)
+    with_pelvis = analyze_session(
+        rec.time_s, rec.sample_rate_hz, {**legs, "sacrum": _simulator_pelvis(rec)}, lengths, config
+    )
+    assert without.pelvis_yaw_source is None
+    assert without.pelvis_yaw_rad is None
+    assert with_pelvis.pelvis_yaw_source == "sacrum"
+    a, b = with_pelvis.steps, without.steps
+    assert len(a) == len(b)
+    diff = np.array(
+        [
+            x.length_m - y.length_m
+            for x, y in zip(a, b, strict=True)
+            if not set(x.flags) & GEOMETRY_EXCLUDED_FLAGS and math.isfinite(x.length_m)
+        ]
+    )
+    assert diff.size >= 10
+    assert np.max(np.abs(diff)) < 0.001
+
+
+def test_the_pelvis_sensor_is_chosen_by_location_and_kept_out_without_a_common_clock() -> None:
+    rec = simulate(GaitScenario(name="normal", kind="normal"), seed=5)
+    legs = {loc: SensorInput(s.acc_mps2, s.gyr_radps, s.clipped) for loc, s in rec.sensors.items()}
+    pelvis = _simulator_pelvis(rec)
+    lengths = segment_lengths_from_height(1.75)
+    assert PELVIS_LOCATIONS == ("pelvis", "sacrum", "lumbar")
+    run = analyze_session(rec.time_s, rec.sample_rate_hz, {**legs, "lumbar": pelvis}, lengths)
+    assert run.pelvis_yaw_source == "lumbar"
+    assert run.pelvis_yaw_rad is not None
+    assert run.pelvis_yaw_rad.shape == rec.time_s.shape
+    # the thighs' ψ stays the opt-in; a pelvis sensor comes first
+    thighs = analyze_session(
+        rec.time_s, rec.sample_rate_hz, legs, lengths, AnalysisConfig(pelvis_rotation=True)
+    )
+    assert thighs.pelvis_yaw_source == "thighs"
+    both = analyze_session(
+        rec.time_s,
+        rec.sample_rate_hz,
+        {**legs, "lumbar": pelvis},
+        lengths,
+        AnalysisConfig(pelvis_rotation=True),
+    )
+    assert both.pelvis_yaw_source == "lumbar"
+    off = analyze_session(
+        rec.time_s,
+        rec.sample_rate_hz,
+        {**legs, "lumbar": pelvis},
+        lengths,
+        AnalysisConfig(pelvis_sensor=False),
+    )
+    assert off.pelvis_yaw_source is None
+    separate = analyze_session(
+        rec.time_s,
+        rec.sample_rate_hz,
+        {**legs, "lumbar": pelvis},
+        lengths,
+        AnalysisConfig(shank_clocks="separate"),
+    )
+    assert separate.pelvis_yaw_source is None
+    assert any("lumbar: the pelvis sensor is not used" in w for w in separate.warnings)
+    two = analyze_session(
+        rec.time_s, rec.sample_rate_hz, {**legs, "lumbar": pelvis}, lengths, AnalysisConfig(sensors=2)
+    )
+    assert two.pelvis_yaw_source is None  # the shanks' integration has no hips
+
+
+# ------------------------------------------------- simulate-then-estimate: the Vicon-driven sacrum sensor
+
+
+@pytest.mark.shared_data
+@pytest.mark.parametrize(("seed", "rate_hz"), [(1, 100.0), (4, 50.0)])
+def test_the_sacrum_sensor_gives_the_markers_hip_lead(shared_data: Path, seed: int, rate_hz: float) -> None:
+    """The synthesised sacrum sensor (any mounting, biases, noise) through the analysis: the leading hip's lead
+    ``± w sin ψ̂`` at the counted strikes against the markers' hip joint centres' line (ψ by the same walking
+    direction) and, on average, against the truth's lead (HJC difference along its walking direction), ``w`` the
+    markers' hip joint centres' distance. The leg sensors are the same with it or without it."""
+    import scipy.io
+
+    from gaitcore.simulate.mocap import MocapImuConfig, synthesize_imus
+
+    path = shared_data / "neura-vicon" / "S03-Trial-Walk-1.mat"
+    if not path.is_file():
+        pytest.skip(f"{path} not available")
+    mat = scipy.io.loadmat(str(path))
+    markers = {k: np.asarray(v, dtype=np.float64) for k, v in mat.items() if not k.startswith("__")}
+    cfg = MocapImuConfig(seed=seed, sample_rate_hz=rate_hz, pelvis_sensor=True)
+    imus = synthesize_imus(markers, 100.0, "mm", cfg)
+    plain = synthesize_imus(markers, 100.0, "mm", replace(cfg, pelvis_sensor=False))
+    assert set(imus.sensors) - set(plain.sensors) == {"sacrum"}
+    for loc, s in plain.sensors.items():
+        np.testing.assert_array_equal(imus.sensors[loc].acc_mps2, s.acc_mps2)
+        np.testing.assert_array_equal(imus.sensors[loc].gyr_radps, s.gyr_radps)
+
+    inputs = {loc: SensorInput(s.acc_mps2, s.gyr_radps, s.clipped) for loc, s in imus.sensors.items()}
+    seg = imus.segment_lengths_m
+    height = 0.5 * (
+        0.5 * (seg["left_thigh"] + seg["right_thigh"]) / 0.245
+        + 0.5 * (seg["left_shank"] + seg["right_shank"]) / 0.246
+    )
+    an = analyze_session(imus.time_s, imus.sample_rate_hz, inputs, segment_lengths_from_height(height))
+    assert an.pelvis_yaw_source == "sacrum"
+    assert an.pelvis_yaw_rad is not None
+    # the markers' ψ by the analysis' own definition of the walking direction: the hip joint centres' line (rigid
+    # in the pelvis) turning, through pelvis_yaw_rad — isolates the sensor chain (mounting, biases, noise, the
+    # projection on the estimated vertical) from the walking direction's definition
+    t_mk = np.arange(markers["LHJC"].shape[0]) / 100.0
+    d = (markers["RHJC"] - markers["LHJC"]) / 1000.0
+    w = float(np.median(np.linalg.norm(d, axis=1)))
+    heading = np.interp(imus.time_s, t_mk, np.unwrap(np.arctan2(d[:, 1], d[:, 0])))
+    stride_s = typical_stride_s(
+        {s: ev.heel_strike_idx for s, ev in an.shank_events.items()}, an.sample_rate_hz
+    )
+    psi_markers = pelvis_yaw_rad([np.gradient(heading, 1.0 / an.sample_rate_hz)], an.sample_rate_hz, stride_s)
+    est, markers_lead, truth_lead = [], [], []
+    for st in an.steps:
+        if set(st.flags) & GEOMETRY_EXCLUDED_FLAGS:
+            continue
+        t_ref = imus.truth.heel_strikes_s[st.side]
+        j = int(np.argmin(np.abs(t_ref - st.heel_strike_s)))
+        if abs(t_ref[j] - st.heel_strike_s) > 0.1:
+            continue
+        sign = 1.0 if st.side == "right" else -1.0
+        est.append(sign * w * math.sin(float(an.pelvis_yaw_rad[st.heel_strike_idx])))
+        markers_lead.append(sign * w * math.sin(float(psi_markers[st.heel_strike_idx])))
+        truth_lead.append(float(imus.truth.hip_leads_m[st.side][j]))
+    e, m, r = np.array(est), np.array(markers_lead), np.array(truth_lead)
+    assert e.size >= 6
+    assert np.sqrt(np.mean((e - m) ** 2)) < 0.003
+    assert np.corrcoef(e, m)[0, 1] > 0.95
+    # the truth's lead (HJCs along its low-passed ASIS/PSIS heading): 1–2 cm on average, as the estimate's
+    assert 0.01 < r.mean() < 0.025
+    assert abs(e.mean() - r.mean()) < 0.005
