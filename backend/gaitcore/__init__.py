@@ -6,4 +6,4 @@ Frames, signs and units are defined once in ``docs/conventions.md`` and in :mod:
 """
 
 __version__ = "0.1.0"
-ALGORITHM_VERSION = "gaitcore-0.3.2"
+ALGORITHM_VERSION = "gaitcore-0.3.3"

@@ -592,18 +592,18 @@ def test_the_trends_count_the_visits_analysed_before_an_upgrade_of_the_length_es
     from gaitlab.trends.service import length_version
 
     running = length_version(gaitcore.ALGORITHM_VERSION)
-    assert running == "gaitcore-0.3.2"  # the release these versions are written against
+    assert running == "gaitcore-0.3.3"  # the release these versions are written against
     clinic_id, patient_id = _patient(api, "Q-20")
     ids = _seed(
         db_session,
         clinic_id,
         patient_id,
         [
-            {"step": 0.55, "version": "gaitcore-0.3.1+fog-hgb1-0f3c2a11"},
-            {"step": 0.60, "version": "gaitcore-0.3.1+fog-hgb2-aad71a0b"},
-            {"step": 0.65, "version": "gaitcore-0.3.2+fog-hgb1-0f3c2a11"},  # another FoG model only
-            {"step": 0.70, "version": "gaitcore-0.3.2"},
-            {"step": 0.75, "version": "gaitcore-0.3.2+fog-hgb2-aad71a0b"},
+            {"step": 0.55, "version": "gaitcore-0.3.2+fog-hgb1-0f3c2a11"},
+            {"step": 0.60, "version": "gaitcore-0.3.2+fog-hgb2-aad71a0b"},
+            {"step": 0.65, "version": "gaitcore-0.3.3+fog-hgb1-0f3c2a11"},  # another FoG model only
+            {"step": 0.70, "version": "gaitcore-0.3.3"},
+            {"step": 0.75, "version": "gaitcore-0.3.3+fog-hgb2-aad71a0b"},
         ],
     )
 
@@ -617,17 +617,17 @@ def test_the_trends_count_the_visits_analysed_before_an_upgrade_of_the_length_es
         trends = api.get(f"/api/v1/patients/{patient_id}/trends").json()
     finally:
         event.remove(engine, "before_cursor_execute", count)
-    assert trends["current_length_version"] == "gaitcore-0.3.2"
+    assert trends["current_length_version"] == "gaitcore-0.3.3"
     assert trends["visits_on_older_version"] == 2
     assert [a["analysis_id"] for a in trends["analyses"]] == ids
-    assert [a["length_version"] for a in trends["analyses"]] == ["gaitcore-0.3.1"] * 2 + [
-        "gaitcore-0.3.2"
+    assert [a["length_version"] for a in trends["analyses"]] == ["gaitcore-0.3.2"] * 2 + [
+        "gaitcore-0.3.3"
     ] * 3
     assert [a["older_version"] for a in trends["analyses"]] == [True, True, False, False, False]
 
     # The count rests on the rows already read: a patient with 2 visits costs as many statements.
     _, small = _patient(api, "Q-21")
-    _seed(db_session, clinic_id, small, [{"step": 0.55, "version": "gaitcore-0.3.1"}] * 2)
+    _seed(db_session, clinic_id, small, [{"step": 0.55, "version": "gaitcore-0.3.2"}] * 2)
     fewer: list[str] = []
 
     def count_small(_conn: Any, _cursor: Any, statement: str, *_: Any) -> None:
@@ -670,7 +670,7 @@ def test_the_trends_count_the_visits_analysed_before_an_upgrade_of_the_length_es
     monkeypatch.setattr(gaitcore, "ALGORITHM_VERSION", "gaitcore-0.4.0")
     trends = api.get(f"/api/v1/patients/{patient_id}/trends").json()
     assert (trends["current_length_version"], trends["visits_on_older_version"]) == ("gaitcore-0.4.0", 5)
-    monkeypatch.setattr(gaitcore, "ALGORITHM_VERSION", "gaitcore-0.3.1")
+    monkeypatch.setattr(gaitcore, "ALGORITHM_VERSION", "gaitcore-0.3.2")
     trends = api.get(f"/api/v1/patients/{patient_id}/trends").json()
     assert trends["visits_on_older_version"] == 0
 

@@ -217,3 +217,37 @@ def test_analyze_pauses_the_garbage_collector_only_while_it_runs(sim_csv, tmp_pa
     assert gc.isenabled()
     assert main(["analyze", str(tmp_path / "missing.csv")]) == 2  # also after a failure
     assert gc.isenabled()
+
+
+def test_a_lumbar_sensor_passes_through_and_the_document_names_the_source(sim_csv, tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
+    """A recording with a lumbar sensor: the runner passes it to the analysis, the summary and the document's
+    ``metrics.pelvis_rotation`` name it; the simulator's pelvis does not turn within a stride (its heading
+    only, at any mounting), so the steps move by < 1 mm."""
+    from scipy.spatial.transform import Rotation
+
+    from gaitlab.recordings.canonical import write_canonical_csv
+
+    path, rec = sim_csv
+    h = rec.heading_rad
+    M = Rotation.from_euler("xyz", [100.0, -20.0, 35.0], degrees=True).as_matrix()  # sensor → world at h = 0
+    n = h.shape[0]
+    # world: X forward, Y up, Z right; the sensor at rest reads +G up, and the heading's rate about +Y
+    acc = np.broadcast_to(9.80665 * M.T[:, 1], (n, 3)) + 0.05
+    gyr = np.gradient(h, 1.0 / rec.sample_rate_hz)[:, None] * M.T[:, 1][None, :] + 0.01
+    streams = {loc: (s.time_s, s.acc_mps2, s.gyr_radps) for loc, s in rec.sensors.items()}
+    with_lumbar = tmp_path / "walk_lumbar.csv"
+    with_lumbar.write_bytes(write_canonical_csv({**streams, "lumbar": (rec.time_s, acc, gyr)}))
+    docs = {}
+    for name, source in (("plain", path), ("lumbar", with_lumbar)):
+        out = tmp_path / f"{name}.json"
+        assert main(["analyze", str(source), "--height-m", "1.75", "--json", str(out)]) == 0
+        docs[name] = (json.loads(out.read_text()), capsys.readouterr().out)
+    (plain, plain_out), (lumbar, lumbar_out) = docs["plain"], docs["lumbar"]
+    assert plain["metrics"]["pelvis_rotation"]["source"] is None
+    assert "pelvis rotation" not in plain_out
+    assert lumbar["metrics"]["pelvis_rotation"]["source"] == "lumbar"
+    assert "pelvis rotation in the leg geometry: from the lumbar sensor" in lumbar_out
+    assert len(plain["steps"]) == len(lumbar["steps"])
+    for a, b in zip(plain["steps"], lumbar["steps"], strict=True):
+        if not a["flags"] and a["length_m"] is not None:
+            assert abs(a["length_m"] - b["length_m"]) < 0.001

@@ -64,7 +64,7 @@ class TrendAnalysis(BaseModel):
     length_version: str = Field(
         description="The step-length estimation it ran with: ``algorithm_version`` without its "
         'freezing-of-gait model id ("+fog-…"), the part that decides whether two visits were analysed alike',
-        examples=["gaitcore-0.3.2"],
+        examples=["gaitcore-0.3.3"],
     )
     older_version: bool = Field(
         description="Analysed with another step-length estimation than the running one "
@@ -180,7 +180,7 @@ class TrendsOut(BaseModel):
     analyses: list[TrendAnalysis] = Field(description="The analyses the points come from, one per visit")
     current_length_version: str = Field(
         description="The step-length estimation new analyses run with (gaitcore's ``ALGORITHM_VERSION``)",
-        examples=["gaitcore-0.3.2"],
+        examples=["gaitcore-0.3.3"],
     )
     visits_on_older_version: int = Field(
         description="How many of ``analyses`` (one per visit) have ``older_version``: after a software "

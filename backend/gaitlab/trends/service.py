@@ -286,7 +286,7 @@ def change_margin(before: Shares, after: Shares, alike: bool) -> float | None:
 
 def length_version(algorithm_version: str) -> str:
     """The part of an ``algorithm_version`` that can change lengths: without the freezing-of-gait model id
-    the pipeline appends (``"gaitcore-0.3.2+fog-hgb2-aad71a0b"`` → ``"gaitcore-0.3.2"``;
+    the pipeline appends (``"gaitcore-0.3.3+fog-hgb2-aad71a0b"`` → ``"gaitcore-0.3.3"``;
     ``gaitcore.pipeline.analyze_session``). The FoG model only flags steps ``freezing``, an informational
     flag that never keeps a step out of the means (``gaitcore.steplength.INFORMATIONAL_FLAGS``)."""
     return _FOG_PART.sub("", algorithm_version)

@@ -2470,7 +2470,7 @@ export interface components {
             /**
              * Length Version
              * @description The step-length estimation it ran with: ``algorithm_version`` without its freezing-of-gait model id ("+fog-…"), the part that decides whether two visits were analysed alike
-             * @example gaitcore-0.3.2
+             * @example gaitcore-0.3.3
              */
             length_version: string;
             /**
@@ -2687,7 +2687,7 @@ export interface components {
             /**
              * Current Length Version
              * @description The step-length estimation new analyses run with (gaitcore's ``ALGORITHM_VERSION``)
-             * @example gaitcore-0.3.2
+             * @example gaitcore-0.3.3
              */
             current_length_version: string;
             /** Metrics */
