@@ -328,13 +328,15 @@ VICON_DRAWS = [f"vicon-s03-{rate:g}hz-seed{seed}" for seed, rate in cases_neura_
 @pytest.fixture(scope="module")
 def vicon_geometry(shared_data: Path) -> dict[tuple[str, str, bool], dict[str, Any]]:
     """The 4- and 3-sensor rows of every Vicon-driven draw (``bench/cases_neura_vicon.py``) by (case, cfg,
-    pelvis_rotation): the default analysis, and the 4 sensors with the opt-in pelvis' rotation."""
+    pelvis_rotation): the leg sensors alone (``4``, ``3``), with the synthesised sacrum sensor (``4p``, ``3p``),
+    and the 4 leg sensors with the opt-in thighs' pelvis rotation."""
     found = cases_neura_vicon.cases(shared_data)
     if not found:
         pytest.skip(f"neura-vicon data not under {shared_data}")
     rows = {}
     for case in found:
-        for row in real.run_case(dataclasses.replace(case, configurations=("4", "3")), methods=("best",)):
+        configurations = ("4", "3", "4p", "3p")
+        for row in real.run_case(dataclasses.replace(case, configurations=configurations), methods=("best",)):
             assert "error" not in row, row.get("error")
             rows[(case.name, row["configuration"], False)] = row
         config = dataclasses.replace(real.config_for("4", "best"), pelvis_rotation=True)
@@ -445,3 +447,21 @@ def test_vicon_thigh_axes_are_opt_in(
         default = vicon_geometry[(case.name, "4", False)]["tilt"]["right_thigh"]["rmse_deg"]
         assert default > 7.0
         assert row["tilt"]["right_thigh"]["rmse_deg"] < default - 5.0
+
+
+@pytest.mark.parametrize("name", VICON_DRAWS)
+def test_vicon_steps_with_the_sacrum_sensor(
+    vicon_geometry: dict[tuple[str, str, bool], dict[str, Any]], name: str
+) -> None:
+    """ψ from the synthesised sacrum sensor (the default when a recording has a pelvis sensor): 4 sensors step
+    MAPE 2.6–4.3 %, bias −1.3…−2.4 %, strides 2.4–3.6 % measured (4.6–5.2 %, −4.1…−5.2 %, 5.3–6.3 % without
+    it); 3 sensors 8.7–11.2 % (9.2–11.7 % without). Floors a little over those figures, and the 4 sensors must be
+    better with it than without on every draw."""
+    four = vicon_geometry[(name, "4p", False)]
+    without = vicon_geometry[(name, "4", False)]
+    assert four["steps"]["both"]["mape_pct"] <= 4.8
+    assert abs(four["steps"]["both"]["bias_pct"]) <= 3.0
+    assert four["steps"]["both"]["mape_pct"] < without["steps"]["both"]["mape_pct"]
+    for side in SIDES:
+        assert four["strides"][side]["mape_pct"] <= 4.2, (side, four["strides"][side])
+    assert vicon_geometry[(name, "3p", False)]["steps"]["both"]["mape_pct"] <= 12.0
