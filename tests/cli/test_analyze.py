@@ -251,3 +251,16 @@ def test_a_lumbar_sensor_passes_through_and_the_document_names_the_source(sim_cs
     for a, b in zip(plain["steps"], lumbar["steps"], strict=True):
         if not a["flags"] and a["length_m"] is not None:
             assert abs(a["length_m"] - b["length_m"]) < 0.001
+
+    # A recording whose sensors say they have no common clock (TRIPOD's Physilog files): the runner analyses it
+    # with separate clocks, and the pelvis sensor is not used.
+    import dataclasses
+
+    from gaitcore.pipeline import AnalysisConfig
+    from gaitlab.analyses.runner import BodySize, analyze_recording
+    from gaitlab.recordings import load_recording
+
+    recording = dataclasses.replace(load_recording([with_lumbar]), shared_clock=False)
+    analysis = analyze_recording(recording, BodySize(height_m=1.75), AnalysisConfig())
+    assert analysis.pelvis_yaw_source is None
+    assert any("lumbar: the pelvis sensor is not used" in w for w in analysis.warnings)
