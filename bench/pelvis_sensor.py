@@ -5,7 +5,8 @@
 - **Vicon-driven draws** (``bench/cases_neura_vicon.py``, the synthesised sacrum sensor): per draw, the leading
   hip's lead ``± w sin ψ̂`` at the counted strikes (``w`` the markers' HJC distance) against (a) the markers'
   HJC line turned through the analysis' own walking direction (:func:`gaitcore.steplength.pelvis_yaw_rad` of
-  its rate: the sensor chain alone) and (b) the truth's lead (HJCs along its low-passed ASIS/PSIS heading).
+  its rate: the sensor chain alone) and (b) the truth's lead (HJCs along its low-passed ASIS/PSIS heading);
+  ψ̂'s RMS error against the HJC line's for a few cut-offs of the vertical's low-pass (:data:`CUTOFFS_HZ`).
 - **pd-fog-apdm** (real APDM sensors, Parkinson's, no step reference): the 11-sensor trials with thighs and a
   lumbar sensor, 4 and 3 sensors with and without the lumbar: ψ's amplitude over walking, the lead at the
   counted strikes per side (the step's change, which is the lead with the analysis' ``w``), and how far the
@@ -28,11 +29,18 @@ from cases_neura_vicon import DRAWS, FILE, MARKER_RATE_HZ, case_of, read_markers
 from gaitcore.metrics import GEOMETRY_EXCLUDED_FLAGS
 from gaitcore.pipeline import AnalysisConfig, SessionAnalysis
 from gaitcore.simulate.mocap import MocapImuConfig, synthesize_imus
-from gaitcore.steplength import pelvis_sensor_yaw_rate_radps, pelvis_yaw_rad, typical_stride_s
+from gaitcore.steplength import (
+    PelvisSensorConfig,
+    pelvis_sensor_yaw_rate_radps,
+    pelvis_yaw_rad,
+    typical_stride_s,
+)
 from gaitlab.analyses.runner import BodySize, analyze_recording
 from gaitlab.recordings import load_recording
 
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
+CUTOFFS_HZ = (0.15, 0.3, 0.6, 1.0)
+"""The vertical's low-pass cut-offs swept on the Vicon draws (the analysis' is 0.3 Hz, chosen a priori)."""
 
 
 def _counted(an: SessionAnalysis) -> list:  # type: ignore[type-arg]
@@ -84,6 +92,22 @@ def vicon() -> None:
                     float(imus.truth.hip_leads_m[st.side][j]),
                 )
             )
+        sacrum = imus.sensors["sacrum"]
+        sweep = ", ".join(
+            f"{fc:g} Hz {math.degrees(float(np.sqrt(np.mean((psi_fc - psi_m)[~an.turning] ** 2)))):.2f}°"
+            for fc in CUTOFFS_HZ
+            for psi_fc in [
+                pelvis_yaw_rad(
+                    [
+                        pelvis_sensor_yaw_rate_radps(
+                            sacrum.acc_mps2, sacrum.gyr_radps, fs, PelvisSensorConfig(fc)
+                        )
+                    ],
+                    fs,
+                    stride_s,
+                )
+            ]
+        )
         e, m, r = (np.array(c) for c in zip(*rows, strict=True))
         amp, _sd = _amplitude_deg(an.pelvis_yaw_rad, ~an.turning)
         amp_m, _ = _amplitude_deg(psi_m, ~an.turning)
@@ -94,6 +118,7 @@ def vicon() -> None:
             f"mean {100 * r.mean():+.2f}, RMS diff {100 * np.sqrt(np.mean((e - r) ** 2)):.2f} cm, "
             f"r {np.corrcoef(e, r)[0, 1]:+.2f} (HJC line vs truth r {np.corrcoef(m, r)[0, 1]:+.2f})"
         )
+        print(f"{'':14} ψ̂ RMS error against the HJC line's over walking, by the vertical's cut-off: {sweep}")
 
 
 def pd_fog() -> None:
