@@ -284,3 +284,10 @@ def test_the_sacrum_sensor_gives_the_markers_hip_lead(shared_data: Path, seed: i
     # the truth's lead (HJCs along its low-passed ASIS/PSIS heading): 1–2 cm on average, as the estimate's
     assert 0.01 < r.mean() < 0.025
     assert abs(e.mean() - r.mean()) < 0.005
+
+
+def test_the_synthesiser_refuses_a_pelvis_offset_out_of_range() -> None:
+    from gaitcore.simulate.mocap import MocapImuConfig
+
+    with pytest.raises(ConfigurationError, match="pelvis_offset_m"):
+        MocapImuConfig(pelvis_sensor=True, pelvis_offset_m=(0.05, 0.02)).validate()
