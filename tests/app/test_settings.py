@@ -228,10 +228,10 @@ def test_a_corrected_mapping_updates_the_registry(
     assert registry == {"EB:94:2C:ED:94:72": "left_shank", "C8:1F:3D:2E:1A:07": "right_shank"}
 
 
-def test_a_remembered_non_leg_location_proposes_nothing(
+def test_a_remembered_location_neither_leg_nor_pelvis_proposes_nothing(
     api: TestClient, admin_api: TestClient, tmp_path: Path
 ) -> None:
-    admin_api.put(f"/api/v1/settings/sensors/{LEFT_MAC}", json={"location": "lumbar"})
+    admin_api.put(f"/api/v1/settings/sensors/{LEFT_MAC}", json={"location": "chest"})
     body = upload(
         api,
         make_visit(api).visit_id,
@@ -242,8 +242,23 @@ def test_a_remembered_non_leg_location_proposes_nothing(
     assert (left["proposed_location"], left["proposed_from"], left["remembered_location"]) == (
         None,
         "remembered",
-        "lumbar",
+        "chest",
     )
+
+
+def test_a_remembered_pelvis_location_is_proposed(
+    api: TestClient, admin_api: TestClient, tmp_path: Path
+) -> None:
+    """A device confirmed on the pelvis before (lumbar) gets it proposed: the analysis uses a pelvis sensor."""
+    admin_api.put(f"/api/v1/settings/sensors/{LEFT_MAC}", json={"location": "lumbar"})
+    body = upload(
+        api,
+        make_visit(api).visit_id,
+        _metabase_zip(tmp_path, "1", "2021-10-29T10.18.39.911", 1635517120000),
+        name="s.zip",
+    ).json()
+    left = _sensors(body)[f"device_{LEFT_MAC}"]
+    assert (left["proposed_location"], left["proposed_from"]) == ("lumbar", "remembered")
 
 
 # ---------------------------------------------------------------- column templates

@@ -9,6 +9,10 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 LegLocation = Literal["left_shank", "right_shank", "left_thigh", "right_thigh"]
+PelvisLocation = Literal["pelvis", "sacrum", "lumbar"]
+"""A sensor worn on the pelvis (``gaitcore.conventions.PELVIS_LOCATIONS``): one at most, for the pelvis' rotation in
+the 3-/4-sensor geometry."""
+MappedLocation = LegLocation | PelvisLocation
 AnalysisStatus = Literal["queued", "running", "done", "failed"]
 
 
@@ -33,11 +37,15 @@ class AnalysisIn(BaseModel):
         description="Tilt/bias estimator: 'best' (improved) or 'paper' (Nouriani et al.)",
         examples=["best"],
     )
-    mapping: dict[str, LegLocation | None] | None = Field(
+    mapping: dict[str, MappedLocation | None] | None = Field(
         default=None,
-        description="Sensor name in the recording → leg location (null: ignore the sensor). Default: the "
+        description="Sensor name in the recording → leg location, or a pelvis location ('pelvis', 'sacrum', "
+        "'lumbar': all three are the pelvis; one sensor at most), whose yaw gives the pelvis' rotation in the 3- "
+        "and 4-sensor step geometry when the sensors share a clock (null: ignore the sensor). Default: the "
         "proposed locations of the upload",
-        examples=[{"device_EB942CED9472": "left_shank", "device_C81F3D2E1A07": "right_shank"}],
+        examples=[
+            {"device_EB942CED9472": "left_shank", "device_C81F3D2E1A07": "right_shank", "lumbar": "lumbar"}
+        ],
     )
     visit_id: uuid.UUID | None = Field(
         default=None,
@@ -64,7 +72,11 @@ class ReanalysisIn(BaseModel):
     method: str | None = Field(
         default=None, min_length=1, max_length=40, description="Default: the same method", examples=["paper"]
     )
-    mapping: dict[str, LegLocation | None] | None = Field(default=None, examples=[None])
+    mapping: dict[str, MappedLocation | None] | None = Field(
+        default=None,
+        description="Sensor name → leg or pelvis location, as in the analysis request (default: the same mapping)",
+        examples=[None],
+    )
 
 
 class AnalysisOut(BaseModel):

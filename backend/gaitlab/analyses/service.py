@@ -19,7 +19,7 @@ import numpy as np
 from sqlalchemy.orm import Session
 
 from gaitcore import ALGORITHM_VERSION
-from gaitcore.conventions import LEG_LOCATIONS
+from gaitcore.conventions import LEG_LOCATIONS, PELVIS_LOCATIONS
 from gaitcore.errors import ConfigurationError
 from gaitcore.estimators.base import available_methods
 from gaitcore.pipeline import AnalysisConfig, SessionAnalysis, missing_thigh, resolve_configuration
@@ -75,7 +75,11 @@ def get_analysis(session: Session, user: CurrentUser, analysis_id: uuid.UUID) ->
 def _resolve_mapping(
     recording: Recording, overrides: Mapping[str, str | None] | None, base: Mapping[str, str] | None = None
 ) -> dict[str, str]:
-    """Sensor name → leg location: ``base`` (default: the upload's proposals) with ``overrides`` applied."""
+    """Sensor name → leg or pelvis location: ``base`` (default: the upload's proposals) with ``overrides`` applied.
+
+    422 naming the sensors when a location is given twice or more than one sensor is on the pelvis (pelvis,
+    sacrum and lumbar are the same place for the analysis, which takes one).
+    """
     names = [str(s["name"]) for s in recording.sensors]
     proposed = {str(s["name"]): s["proposed_location"] for s in recording.sensors if s["proposed_location"]}
     merged: dict[str, str | None] = dict(base if base is not None else proposed)
@@ -88,11 +92,23 @@ def _resolve_mapping(
         )
     merged.update(overrides or {})
     out = {name: str(loc) for name, loc in merged.items() if loc is not None}
-    targets = list(out.values())
-    twice = sorted({t for t in targets if targets.count(t) > 1})
-    if twice:
+    pelvis = sorted(name for name, loc in out.items() if loc in PELVIS_LOCATIONS)
+    if len(pelvis) > 1:
         raise ApiError(
-            422, "validation_error", f"body.mapping: location(s) {twice} are given to more than one sensor"
+            422,
+            "validation_error",
+            f"body.mapping: sensors {pelvis} are all mapped to the pelvis "
+            f"({', '.join(out[n] for n in pelvis)}); the analysis uses one pelvis sensor: keep one and map the "
+            "others to null (ignore)",
+        )
+    by_location: dict[str, list[str]] = {}
+    for name, loc in out.items():
+        by_location.setdefault(loc, []).append(name)
+    twice = {loc: names for loc, names in sorted(by_location.items()) if len(names) > 1}
+    if twice:
+        which = "; ".join(f"{loc}: sensors {names}" for loc, names in twice.items())
+        raise ApiError(
+            422, "validation_error", f"body.mapping: a location is given to more than one sensor ({which})"
         )
     return out
 
@@ -395,7 +411,10 @@ def set_progress(session: Session, analysis_id: uuid.UUID, progress: float) -> N
 
 
 def apply_mapping(imported: ImportedRecording, mapping: Mapping[str, str]) -> ImportedRecording:
-    """The recording with its sensors renamed to their confirmed leg locations (others dropped)."""
+    """The recording with its sensors renamed to their confirmed leg or pelvis locations (others dropped).
+
+    The pelvis sensor is kept like a leg sensor (the runner passes it to the analysis); ``shared_clock`` is
+    kept, so a recording without a common clock still has its pelvis sensor left out by the core."""
     sensors = {
         mapping[name]: replace(s, location=mapping[name])
         for name, s in imported.sensors.items()

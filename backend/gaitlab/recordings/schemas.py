@@ -16,7 +16,8 @@ class SensorFound(BaseModel):
         description="Sensor name in the file (location or device_<MAC>)", examples=["left_shank"]
     )
     proposed_location: str | None = Field(
-        description="Leg location proposed for it (null: not a leg sensor, or unknown — confirm a mapping)",
+        description="Leg or pelvis location proposed for it ('pelvis', 'sacrum' or 'lumbar': a pelvis-worn "
+        "sensor, used for the pelvis' rotation; null: neither, or unknown — confirm a mapping)",
         examples=["left_shank"],
     )
     proposed_from: Literal["remembered", "file"] | None = Field(

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 from sqlalchemy.orm import Session
 
-from gaitcore.conventions import LEG_LOCATIONS
+from gaitcore.conventions import LEG_LOCATIONS, PELVIS_LOCATIONS
 from gaitlab.analyses import repository as analyses_repository
 from gaitlab.analyses import service as analyses_service
 from gaitlab.analyses.schemas import AnalysisIn, AnalysisOut
@@ -76,24 +76,32 @@ def clean_filename(name: str | None) -> str:
 def sensors_found(
     rec: ImportedRecording, remembered: Mapping[str, str] | None = None
 ) -> list[dict[str, object]]:
-    """Sensors of an import with the leg location proposed for each (None: the user must map it).
+    """Sensors of an import with the leg or pelvis location proposed for each (None: the user must map it).
 
     ``remembered`` (device id → location, the clinic's sensor registry) comes first: a known device gets its
-    remembered location proposed (None when that is not a leg location); other sensors named by a leg
-    location propose it. A location is proposed for one sensor only (the first one).
+    remembered location proposed (None when that is neither a leg nor a pelvis location); other sensors named
+    by a leg or pelvis location (the importers name APDM's "Lumbar" ``lumbar`` and Physilog's ``SA``
+    ``sacrum``) propose it. A location is proposed for one sensor only (the first one), and the pelvis
+    (:data:`~gaitcore.conventions.PELVIS_LOCATIONS`, one place) for one sensor only.
     """
     known = remembered or {}
     proposals: dict[str, tuple[str | None, str]] = {}
     taken: set[str] = set()
+
+    def free(loc: str) -> bool:
+        if loc in PELVIS_LOCATIONS:
+            return not taken.intersection(PELVIS_LOCATIONS)
+        return loc in LEG_LOCATIONS and loc not in taken
+
     for name in rec.sensors:
         device = rec.device_ids.get(name)
         if device is not None and device in known:
             loc = known[device]
-            leg = loc in LEG_LOCATIONS and loc not in taken
-            proposals[name] = (loc if leg else None, "remembered")
-            taken.update([loc] if leg else [])
+            ok = free(loc)
+            proposals[name] = (loc if ok else None, "remembered")
+            taken.update([loc] if ok else [])
     for name in rec.sensors:
-        if name not in proposals and name in LEG_LOCATIONS and name not in taken:
+        if name not in proposals and free(name):
             proposals[name] = (name, "file")
             taken.add(name)
     out: list[dict[str, object]] = []
