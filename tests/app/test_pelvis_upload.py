@@ -176,6 +176,52 @@ def test_two_pelvis_sensors_are_refused_naming_them(api: TestClient, pelvis_walk
     assert "lumbar" not in ok.json()["parameters"]["mapping"]
 
 
+def _apdm_h5(rec: SimulatedRecording) -> bytes:
+    """The walk as an APDM Opal .h5 (labels as Mobility Lab writes them), its pelvis sensor labelled "Lumbar"."""
+    import h5py
+
+    acc, gyr = _pelvis_sensor(rec)
+    labels = {
+        "left_shank": "Left Lower Leg",
+        "right_shank": "Right Lower Leg",
+        "left_thigh": "Left Upper Leg",
+        "right_thigh": "Right Upper Leg",
+    }
+    streams = {
+        label: (rec.sensors[loc].acc_mps2, rec.sensors[loc].gyr_radps) for loc, label in labels.items()
+    }
+    streams["Lumbar"] = (acc, gyr)
+    buffer = io.BytesIO()
+    with h5py.File(buffer, "w") as f:
+        for k, (label, (a, g)) in enumerate(streams.items()):
+            group = f.create_group(f"Sensors/{1000 + k}")
+            group.create_group("Configuration").attrs["Label 0"] = np.bytes_(label)
+            group.create_dataset("Accelerometer", data=a)
+            group.create_dataset("Gyroscope", data=g)
+            group.create_dataset("Time", data=(1_600_000_000_000_000 + rec.time_s * 1e6).astype(np.uint64))
+    return buffer.getvalue()
+
+
+def test_an_apdm_lumbar_sensor_is_proposed_and_used_as_by_the_cli(
+    api: TestClient, pelvis_walk: SimulatedRecording, run_jobs: Callable[[], int]
+) -> None:
+    data = _apdm_h5(pelvis_walk)
+    visit = make_visit(api)
+    uploaded = upload(api, visit.visit_id, data, name="walk.h5")
+    assert uploaded.status_code == 201, uploaded.text
+    rec = uploaded.json()["recording"]
+    assert rec["format"] == "apdm_h5"
+    proposed = {s["name"]: (s["proposed_location"], s["device_id"]) for s in rec["sensors"]}
+    assert proposed["lumbar"] == ("lumbar", "1004")
+    reference, source = _reference_lengths_m("walk.h5", data)
+    doc = _analyse(api, rec["id"], run_jobs, sensors=4)  # the proposals, unchanged
+    assert doc["metrics"]["pelvis_rotation"]["source"] == source == "lumbar"
+    _assert_same_cm(doc["steps"], reference)
+    # The confirmed pelvis device is remembered like a leg device.
+    registry = {s["device_id"]: s["location"] for s in api.get("/api/v1/settings/sensors").json()["items"]}
+    assert registry["1004"] == "lumbar"
+
+
 def test_the_pd_fog_apdm_11_sensor_file_uses_its_lumbar_sensor_as_by_the_cli(
     api: TestClient, shared_data: Path, run_jobs: Callable[[], int]
 ) -> None:
