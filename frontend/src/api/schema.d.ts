@@ -858,14 +858,15 @@ export interface components {
             confirm_other_patient: boolean;
             /**
              * Mapping
-             * @description Sensor name in the recording → leg location (null: ignore the sensor). Default: the proposed locations of the upload
+             * @description Sensor name in the recording → leg location, or a pelvis location ('pelvis', 'sacrum', 'lumbar': all three are the pelvis; one sensor at most), whose yaw gives the pelvis' rotation in the 3- and 4-sensor step geometry when the sensors share a clock (null: ignore the sensor). Default: the proposed locations of the upload
              * @example {
              *       "device_C81F3D2E1A07": "right_shank",
-             *       "device_EB942CED9472": "left_shank"
+             *       "device_EB942CED9472": "left_shank",
+             *       "lumbar": "lumbar"
              *     }
              */
             mapping?: {
-                [key: string]: ("left_shank" | "right_shank" | "left_thigh" | "right_thigh") | null;
+                [key: string]: ("left_shank" | "right_shank" | "left_thigh" | "right_thigh") | ("pelvis" | "sacrum" | "lumbar") | null;
             } | null;
             /**
              * Method
@@ -2063,10 +2064,11 @@ export interface components {
         ReanalysisIn: {
             /**
              * Mapping
+             * @description Sensor name → leg or pelvis location, as in the analysis request (default: the same mapping)
              * @example null
              */
             mapping?: {
-                [key: string]: ("left_shank" | "right_shank" | "left_thigh" | "right_thigh") | null;
+                [key: string]: ("left_shank" | "right_shank" | "left_thigh" | "right_thigh") | ("pelvis" | "sacrum" | "lumbar") | null;
             } | null;
             /**
              * Method
@@ -2280,7 +2282,7 @@ export interface components {
             proposed_from?: ("remembered" | "file") | null;
             /**
              * Proposed Location
-             * @description Leg location proposed for it (null: not a leg sensor, or unknown — confirm a mapping)
+             * @description Leg or pelvis location proposed for it ('pelvis', 'sacrum' or 'lumbar': a pelvis-worn sensor, used for the pelvis' rotation; null: neither, or unknown — confirm a mapping)
              * @example left_shank
              */
             proposed_location: string | null;
