@@ -1,5 +1,10 @@
 import { describe, expect, it } from "vitest";
-import { duplicateLocations, possibleConfigurations, recommendedConfiguration } from "./configurations";
+import {
+  analysedLocation,
+  duplicateLocations,
+  possibleConfigurations,
+  recommendedConfiguration,
+} from "./configurations";
 
 describe("sensor configurations", () => {
   it("recommends 4 sensors when both shanks and thighs are mapped", () => {
@@ -18,5 +23,19 @@ describe("sensor configurations", () => {
   });
   it("finds a location given to two sensors", () => {
     expect(duplicateLocations({ a: "left_shank", b: "left_shank", c: null })).toEqual(["left_shank"]);
+  });
+  it("counts the pelvis' names as one place and keeps a pelvis sensor out of the configurations", () => {
+    expect(duplicateLocations({ a: "lumbar", b: "sacrum", c: "left_shank" })).toEqual(["pelvis"]);
+    expect(duplicateLocations({ a: "lumbar", b: "left_shank" })).toEqual([]);
+    expect(recommendedConfiguration(["left_shank", "right_shank", "left_thigh", "lumbar"])?.key).toBe("3-left");
+  });
+  it("sends leg and pelvis locations, and null for any other", () => {
+    expect(["left_thigh", "lumbar", "pelvis", "chest", null].map(analysedLocation)).toEqual([
+      "left_thigh",
+      "lumbar",
+      "pelvis",
+      null,
+      null,
+    ]);
   });
 });

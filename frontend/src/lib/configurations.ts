@@ -14,6 +14,23 @@ export function isLegLocation(value: string | null | undefined): value is LegLoc
   return (LEG_LOCATIONS as readonly string[]).includes(value ?? "");
 }
 
+/**
+ * A sensor worn on the pelvis, by the names the importers give it (APDM's "Lumbar", Physilog's SA = sacrum): one
+ * place for the analysis, which uses at most one such sensor for the pelvis' rotation.
+ */
+export const PELVIS_LOCATIONS = ["pelvis", "sacrum", "lumbar"] as const;
+export type PelvisLocation = (typeof PELVIS_LOCATIONS)[number];
+export const PELVIS_LABEL = "Pelvis (lumbar / sacrum)";
+
+export function isPelvisLocation(value: string | null | undefined): value is PelvisLocation {
+  return (PELVIS_LOCATIONS as readonly string[]).includes(value ?? "");
+}
+
+/** A location the analysis takes (a leg or the pelvis); anything else is sent as null (ignored). */
+export function analysedLocation(value: string | null | undefined): LegLocation | PelvisLocation | null {
+  return isLegLocation(value) || isPelvisLocation(value) ? value : null;
+}
+
 export interface Configuration {
   sensors: 2 | 3 | 4;
   thigh: "left" | "right" | null;
@@ -48,10 +65,14 @@ export function recommendedConfiguration(locations: Iterable<string | null>): Co
   return possibleConfigurations(locations)[0];
 }
 
-/** Locations given to more than one sensor (the API rejects such a mapping). */
+/**
+ * Locations given to more than one sensor (the API rejects such a mapping); the pelvis' names count as one
+ * place, reported as "pelvis".
+ */
 export function duplicateLocations(mapping: Record<string, string | null>): string[] {
   const seen = new Map<string, number>();
-  for (const loc of Object.values(mapping)) {
+  for (const value of Object.values(mapping)) {
+    const loc = isPelvisLocation(value) ? "pelvis" : value;
     if (loc) seen.set(loc, (seen.get(loc) ?? 0) + 1);
   }
   return [...seen].filter(([, n]) => n > 1).map(([loc]) => loc);

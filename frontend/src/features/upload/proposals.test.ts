@@ -26,8 +26,8 @@ describe("upload proposals", () => {
   it("says where a proposal comes from", () => {
     expect(proposalNote(remembered)).toBe("remembered for this device");
     expect(proposalNote(unknown)).toBe("new device: choose its location (it will be remembered)");
-    expect(proposalNote({ ...remembered, proposed_location: null, remembered_location: "lumbar" })).toBe(
-      "remembered as lumbar (not a leg location)",
+    expect(proposalNote({ ...remembered, proposed_location: null, remembered_location: "chest" })).toBe(
+      "remembered as chest (not a leg or pelvis location)",
     );
     expect(proposalNote({ name: "left_shank", proposed_location: "left_shank", device_id: null })).toBe(
       "named in the file",

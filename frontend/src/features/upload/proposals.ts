@@ -18,7 +18,7 @@ export function proposalNote(sensor: FoundSensor): string | null {
   if (sensor.proposed_from === "remembered") {
     if (sensor.proposed_location !== null) return "remembered for this device";
     return sensor.remembered_location
-      ? `remembered as ${sensor.remembered_location.replaceAll("_", " ")} (not a leg location)`
+      ? `remembered as ${sensor.remembered_location.replaceAll("_", " ")} (not a leg or pelvis location)`
       : "remembered for this device";
   }
   if (sensor.proposed_from === "file" || (sensor.proposed_from == null && sensor.proposed_location !== null)) {

@@ -9,6 +9,7 @@ import { useAnalysis, useRecording, useResult, type AnalysisResult } from "../ap
 import { excludedFlagsOf } from "../flags";
 import { configName, ComparePanel } from "./compare-panel";
 import { FreezingSummary } from "./freezing";
+import { PelvisRotationNote } from "./pelvis-rotation";
 import { BiasCharts, StepLengthChart, TiltChart } from "./session-charts";
 import { FlagLegend, MetricsCards, StepsTable } from "./session-tables";
 
@@ -19,6 +20,7 @@ function Results({ result }: { result: AnalysisResult }) {
       <section className="card" aria-labelledby="metrics-title">
         <h2 id="metrics-title">Metrics</h2>
         <MetricsCards metrics={result.metrics} />
+        <PelvisRotationNote metrics={result.metrics} sensors={result.analysis.sensors} />
         {result.warnings.length > 0 && (
           <div className="notice">
             <p>Findings of the import and the analysis:</p>

@@ -12,14 +12,14 @@ import {
 } from "../api/upload";
 import { initialMapping, proposalNote } from "../proposals";
 import {
+  analysedLocation,
   duplicateLocations,
-  isLegLocation,
-  LEG_LOCATIONS,
-  LOCATION_LABELS,
+  PELVIS_LABEL,
   possibleConfigurations,
   recommendedConfiguration,
 } from "@/lib/configurations";
 import { FilePicker } from "./file-picker";
+import { LocationSelect } from "./location-select";
 import { ProgressBar } from "./progress-bar";
 
 const METHODS = [
@@ -107,7 +107,7 @@ function SensorsStep({
       sensors: config.sensors,
       method,
       mapping: Object.fromEntries(
-        Object.entries(mapping).map(([name, loc]) => [name, isLegLocation(loc) ? loc : null]),
+        Object.entries(mapping).map(([name, loc]) => [name, analysedLocation(loc)]),
       ),
       ...(config.thigh ? { thigh: config.thigh } : {}),
       visit_id: visitId,
@@ -211,20 +211,13 @@ function SensorsStep({
                     <label className="visually-hidden" htmlFor={`${id}-loc-${String(i)}`}>
                       Location of {s.name}
                     </label>
-                    <select
+                    <LocationSelect
                       id={`${id}-loc-${String(i)}`}
-                      value={mapping[s.name] ?? ""}
+                      sensor={s}
+                      value={mapping[s.name] ?? null}
                       disabled={locked}
-                      onChange={(e) => setMapping({ ...mapping, [s.name]: e.target.value || null })}
-                    >
-                      <option value="">not a leg sensor (ignore)</option>
-                      {LEG_LOCATIONS.map((loc) => (
-                        <option key={loc} value={loc}>
-                          {LOCATION_LABELS[loc]}
-                          {s.proposed_location === loc ? " (proposed)" : ""}
-                        </option>
-                      ))}
-                    </select>
+                      onChange={(loc) => setMapping({ ...mapping, [s.name]: loc })}
+                    />
                   </td>
                   <td>
                     {s.proposed_from === "remembered" ? (
@@ -238,6 +231,11 @@ function SensorsStep({
             </tbody>
           </table>
         </div>
+        <p className="muted">
+          {PELVIS_LABEL}: optional, one sensor. With both shanks and a thigh or both, recorded on one clock, its turning
+          about the vertical says how far the leading hip is ahead at each heel strike, and the step lengths include
+          it. It is not used with 2 sensors or with sensors started separately.
+        </p>
         {twice.length > 0 && (
           <p className="field-error" role="alert">
             Each location can be given to one sensor only: {twice.join(", ")} is used twice.

@@ -1,0 +1,47 @@
+import { fmt } from "@/lib/format";
+
+/** ``metrics.pelvis_rotation`` of an analysis (gaitlab.analyses.document.pelvis_rotation_document). */
+export interface PelvisRotation {
+  source: string | null;
+  amplitude_deg: number | null;
+}
+
+const SENSOR_NAMES: Record<string, string> = {
+  lumbar: "the lumbar sensor (lower back)",
+  sacrum: "the sacrum sensor",
+  pelvis: "the pelvis sensor",
+};
+
+function pelvisRotationOf(metrics: Record<string, unknown>): PelvisRotation | null {
+  const value = metrics["pelvis_rotation"];
+  if (typeof value !== "object" || value === null) return null;
+  const { source, amplitude_deg: amplitude } = value as Record<string, unknown>;
+  return {
+    source: typeof source === "string" ? source : null,
+    amplitude_deg: typeof amplitude === "number" ? amplitude : null,
+  };
+}
+
+/**
+ * Where the pelvis' rotation in the step lengths came from, in plain words; null for an analysis made before
+ * the field existed (nothing known).
+ */
+export function pelvisRotationText(metrics: Record<string, unknown>, sensors: number): string | null {
+  const pelvis = pelvisRotationOf(metrics);
+  if (pelvis === null) return null;
+  const size = pelvis.amplitude_deg === null ? "" : ` (±${fmt(pelvis.amplitude_deg, 1)}° over a stride)`;
+  if (pelvis.source === "thighs") {
+    return `Pelvis rotation: estimated from the thigh sensors${size}; the step lengths include how far the leading hip is ahead at each heel strike.`;
+  }
+  if (pelvis.source !== null) {
+    const sensor = SENSOR_NAMES[pelvis.source] ?? `the ${pelvis.source} sensor`;
+    return `Pelvis rotation: measured by ${sensor}${size}; the step lengths include how far the leading hip is ahead at each heel strike.`;
+  }
+  if (sensors === 2) return "Pelvis rotation: not used (the 2-sensor step lengths do not model the hips).";
+  return "Pelvis rotation: not measured (no pelvis sensor on the legs' clock); the step lengths take both hips side by side.";
+}
+
+export function PelvisRotationNote({ metrics, sensors }: { metrics: Record<string, unknown>; sensors: number }) {
+  const text = pelvisRotationText(metrics, sensors);
+  return text === null ? null : <p className="muted">{text}</p>;
+}
