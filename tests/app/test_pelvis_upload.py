@@ -164,7 +164,7 @@ def test_two_pelvis_sensors_are_refused_naming_them(api: TestClient, pelvis_walk
 
     unknown = api.post(f"/api/v1/recordings/{rec['id']}/analyses", json={"mapping": {"sacrum": "chest"}})
     assert unknown.status_code == 422
-    assert "body.mapping.sacrum" in unknown.json()["detail"]
+    assert unknown.json()["detail"].startswith("body.mapping.sacrum: Input should be 'left_shank', ")
 
     # Keeping one and ignoring the other is accepted.
     ok = api.post(
@@ -278,3 +278,12 @@ def test_separate_clocks_keep_the_pelvis_sensor_out_through_the_web_path(
     assert doc["analysis"]["parameters"]["mapping"]["sacrum"] == "sacrum"
     assert doc["metrics"]["pelvis_rotation"]["source"] is None
     assert any("sacrum: the pelvis sensor is not used" in w for w in doc["warnings"])
+
+
+def test_the_mapping_takes_the_cores_leg_and_pelvis_locations() -> None:
+    from typing import get_args
+
+    from gaitcore.conventions import LEG_LOCATIONS, PELVIS_LOCATIONS
+    from gaitlab.analyses.schemas import MappedLocation
+
+    assert get_args(MappedLocation) == LEG_LOCATIONS + PELVIS_LOCATIONS

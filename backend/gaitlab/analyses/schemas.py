@@ -12,7 +12,10 @@ LegLocation = Literal["left_shank", "right_shank", "left_thigh", "right_thigh"]
 PelvisLocation = Literal["pelvis", "sacrum", "lumbar"]
 """A sensor worn on the pelvis (``gaitcore.conventions.PELVIS_LOCATIONS``): one at most, for the pelvis' rotation in
 the 3-/4-sensor geometry."""
-MappedLocation = LegLocation | PelvisLocation
+MappedLocation = Literal[
+    "left_shank", "right_shank", "left_thigh", "right_thigh", "pelvis", "sacrum", "lumbar"
+]
+"""A location the analysis takes: a leg or the pelvis (one flat literal, so a wrong one gets one message)."""
 AnalysisStatus = Literal["queued", "running", "done", "failed"]
 
 

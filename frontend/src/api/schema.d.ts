@@ -866,7 +866,7 @@ export interface components {
              *     }
              */
             mapping?: {
-                [key: string]: ("left_shank" | "right_shank" | "left_thigh" | "right_thigh") | ("pelvis" | "sacrum" | "lumbar") | null;
+                [key: string]: ("left_shank" | "right_shank" | "left_thigh" | "right_thigh" | "pelvis" | "sacrum" | "lumbar") | null;
             } | null;
             /**
              * Method
@@ -2068,7 +2068,7 @@ export interface components {
              * @example null
              */
             mapping?: {
-                [key: string]: ("left_shank" | "right_shank" | "left_thigh" | "right_thigh") | ("pelvis" | "sacrum" | "lumbar") | null;
+                [key: string]: ("left_shank" | "right_shank" | "left_thigh" | "right_thigh" | "pelvis" | "sacrum" | "lumbar") | null;
             } | null;
             /**
              * Method
