@@ -20,7 +20,6 @@ function Results({ result }: { result: AnalysisResult }) {
       <section className="card" aria-labelledby="metrics-title">
         <h2 id="metrics-title">Metrics</h2>
         <MetricsCards metrics={result.metrics} />
-        <PelvisRotationNote metrics={result.metrics} sensors={result.analysis.sensors} />
         {result.warnings.length > 0 && (
           <div className="notice">
             <p>Findings of the import and the analysis:</p>
@@ -31,6 +30,7 @@ function Results({ result }: { result: AnalysisResult }) {
             </ul>
           </div>
         )}
+        <PelvisRotationNote metrics={result.metrics} sensors={result.analysis.sensors} />
       </section>
       <section className="card" aria-labelledby="freezing-title">
         <h2 id="freezing-title">Freezing of gait</h2>
