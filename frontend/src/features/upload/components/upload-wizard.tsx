@@ -76,7 +76,8 @@ function OtherPatientChoice({
   );
 }
 
-function SensorsStep({
+/** Steps 2–5 of the wizard for an imported recording: its sensors' locations, the configuration, the analysis. */
+export function SensorsStep({
   upload,
   visitId,
   onAnotherFile,

@@ -1,0 +1,84 @@
+import { screen } from "@testing-library/react";
+import userEvent from "@testing-library/user-event";
+import { describe, expect, it } from "vitest";
+import { jsonResponse, mockFetch, renderWithProviders } from "@/testing/test-utils";
+import type { RecordingUpload } from "../api/upload";
+import { SensorsStep } from "./upload-wizard";
+
+const sensor = (name: string, proposed: string | null) => ({
+  name,
+  proposed_location: proposed,
+  proposed_from: proposed === null ? null : ("file" as const),
+  remembered_location: null,
+  device_id: null,
+  n_samples: 6000,
+});
+
+const UPLOAD = {
+  duplicate: false,
+  analysis: null,
+  recording: {
+    id: "r1",
+    visit_id: "v1",
+    sha256: "ab",
+    size_bytes: 1000,
+    filename: "trial.csv.gz",
+    format: "wide_csv",
+    sample_rate_hz: 128,
+    duration_s: 60,
+    sensors: [
+      sensor("left_shank", "left_shank"),
+      sensor("right_shank", "right_shank"),
+      sensor("left_thigh", "left_thigh"),
+      sensor("right_thigh", "right_thigh"),
+      sensor("lumbar", "lumbar"),
+      sensor("chest", null),
+    ],
+    device_ids: {},
+    warnings: [],
+    uploaded_by: null,
+    uploaded_at: "2026-03-01T10:00:00Z",
+  },
+} as unknown as RecordingUpload;
+
+describe("SensorsStep", () => {
+  it("proposes the lumbar sensor as the pelvis, says what it is for, and sends it in the mapping", async () => {
+    const bodies: unknown[] = [];
+    mockFetch(async (request) => {
+      if (request.method === "POST") {
+        bodies.push(await request.json());
+        return jsonResponse({ id: "a1", recording_id: "r1", status: "queued", progress: 0 }, 202);
+      }
+      return jsonResponse({ id: "a1", recording_id: "r1", status: "queued", progress: 0 });
+    });
+    const user = userEvent.setup();
+    renderWithProviders(<SensorsStep upload={UPLOAD} visitId="v1" onAnotherFile={() => undefined} />);
+    expect(screen.getByLabelText("Location of lumbar")).toHaveValue("pelvis");
+    expect(screen.getByText(/^Pelvis \(lumbar \/ sacrum\): optional, one sensor\./)).toBeInTheDocument();
+    await user.click(screen.getByRole("button", { name: "Start the analysis" }));
+    await screen.findByRole("heading", { name: "5. Analysis" });
+    expect(bodies).toHaveLength(1);
+    expect(bodies[0]).toMatchObject({
+      sensors: 4,
+      mapping: {
+        left_shank: "left_shank",
+        right_shank: "right_shank",
+        left_thigh: "left_thigh",
+        right_thigh: "right_thigh",
+        lumbar: "lumbar",
+        chest: null,
+      },
+    });
+  });
+
+  it("refuses a second sensor on the pelvis before anything is sent", async () => {
+    const user = userEvent.setup();
+    mockFetch(() => Promise.resolve(jsonResponse({}, 500)));
+    renderWithProviders(<SensorsStep upload={UPLOAD} visitId="v1" onAnotherFile={() => undefined} />);
+    await user.selectOptions(screen.getByLabelText("Location of chest"), "pelvis");
+    expect(screen.getByRole("alert")).toHaveTextContent(
+      "Each location can be given to one sensor only: pelvis is used twice.",
+    );
+    expect(screen.getByRole("button", { name: "Start the analysis" })).toBeDisabled();
+  });
+});
