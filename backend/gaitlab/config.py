@@ -145,6 +145,12 @@ class Settings(BaseSettings):
         description="Largest request body of every route but the recording upload, bytes (413 above; "
         "counted before the body is parsed).",
     )
+    max_header_bytes: int = Field(
+        default=64 * 1024,
+        gt=0,
+        description="Largest request line plus headers of any request, bytes (431 above; counted while they "
+        "arrive, before anything is parsed).",
+    )
     password_hash_concurrency: int = Field(
         default=1,
         ge=1,

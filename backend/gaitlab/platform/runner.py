@@ -15,6 +15,7 @@ from sqlalchemy.orm import Session
 from gaitlab.config import Settings
 from gaitlab.db import get_engine
 from gaitlab.platform.embedded_pg import EmbeddedPostgres
+from gaitlab.platform.http_protocol import bounded_protocol
 from gaitlab.platform.migrations import prepare_database
 from gaitlab.platform.seed import seed_demo
 
@@ -34,9 +35,15 @@ def _terminate(signum: int, _frame: object) -> None:
 
 def server_config(settings: Settings, app: FastAPI) -> uvicorn.Config:
     """Uvicorn's configuration for ``app``: without uvicorn's own X-Forwarded-For handling, which believes
-    127.0.0.1 by default — the app trusts only the proxies of TRUSTED_PROXIES (gaitlab.app.create_app)."""
+    127.0.0.1 by default — the app trusts only the proxies of TRUSTED_PROXIES (gaitlab.app.create_app) —
+    and with MAX_HEADER_BYTES on the request line and headers (:mod:`gaitlab.platform.http_protocol`)."""
     return uvicorn.Config(
-        app, host=settings.host, port=settings.port, log_level=settings.log_level, proxy_headers=False
+        app,
+        host=settings.host,
+        port=settings.port,
+        log_level=settings.log_level,
+        proxy_headers=False,
+        http=bounded_protocol(settings.max_header_bytes),  # uvicorn bounds no header block (httptools)
     )
 
 
