@@ -12,6 +12,7 @@ from gaitlab.recordings.checks import (
     RawStream,
     check_duplicates,
     check_nan,
+    check_range,
     check_time,
     check_units,
     detect_clipping,
@@ -100,6 +101,7 @@ def build_recording(
         check_nan(s)
         rate = check_time(s)
         check_units(s)
+        check_range(s)
         detect_clipping(s)
         return rate
 

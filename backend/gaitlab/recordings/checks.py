@@ -20,6 +20,11 @@ ACC_UNITS = {"mps2": 1.0, "g": G_MPS2}
 GYR_UNITS = {"radps": 1.0, "dps": float(np.pi / 180.0)}
 CLIP_MIN_ACC_MPS2 = 1.5 * G_MPS2
 CLIP_MIN_GYR_RADPS = 3.5
+MAX_ABS_ACC_MPS2 = 250.0 * G_MPS2
+"""No body-worn accelerometer measures more (high-g parts, e.g. APDM Opal's, end at ±200 g)."""
+MAX_ABS_GYR_RADPS = float(np.radians(5000.0))
+"""No body-worn gyroscope measures more (the widest parts end at ±4000 °/s; the shared recordings reach
+±2000 °/s, HuGaDB's saturation, and 10.5 g)."""
 AXES = ("x", "y", "z")
 
 FloatArray = NDArray[np.float64]
@@ -91,7 +96,16 @@ def check_nan(s: RawStream, max_run: int = MAX_NAN_RUN_SAMPLES) -> None:
     if np.isfinite(s.acc_mps2).all() and np.isfinite(s.gyr_radps).all():
         return
     vals = np.concatenate([s.acc_mps2, s.gyr_radps], axis=1)
-    bad = ~np.isfinite(vals)
+    infinite = np.isinf(vals)
+    if infinite.any():  # an overflowed or corrupt field, not a missing sample: never bridged
+        i, j = (int(k) for k in np.argwhere(infinite)[0])
+        f = s.acc_file if j < 3 else s.gyr_file
+        raise RecordingImportError(
+            f"{f}: {s.location}: {s.line_of(i)}, column {s.channel(j)}: {vals[i, j]} is not a measurement "
+            f"({int(infinite.sum())} infinite value(s)); expected finite numbers (a missing sample may be "
+            "NaN)"
+        )
+    bad = np.isnan(vals)
     for j in range(6):
         starts, lengths = _runs(bad[:, j])
         if lengths.size and lengths.max() > max_run:
@@ -167,7 +181,9 @@ def check_time(s: RawStream) -> float:
 
 def check_units(s: RawStream) -> None:
     """Refuse declared units that contradict the data (gravity magnitude, gyro range)."""
-    norm = np.linalg.norm(s.acc_mps2, axis=1)
+    with np.errstate(over="ignore", invalid="ignore"):  # a corrupt 1e308 field: check_range names it next
+        norm = np.linalg.norm(s.acc_mps2, axis=1)
+        spread = float(np.std(norm))
     med = float(np.median(norm))
     unit_acc = "g" if s.acc_unit == "g" else "m/s²"
     if not 6.0 < med < 16.0:
@@ -184,7 +200,7 @@ def check_units(s: RawStream) -> None:
         )
     w = np.abs(s.gyr_radps)
     p99 = float(np.percentile(w, 99))
-    moving = float(np.std(norm)) > 1.5
+    moving = spread > 1.5
     if s.gyr_unit == "radps" and p99 > 40.0:
         raise RecordingImportError(
             f"{s.gyr_file}: {s.location}: gyroscope declared in rad/s but 1 % of the values exceed "
@@ -199,6 +215,29 @@ def check_units(s: RawStream) -> None:
         raise RecordingImportError(
             f"{s.gyr_file}: {s.location}: gyroscope declared in °/s but stays below {np.degrees(p99):.2f} °/s "
             "while the accelerometer shows movement; the values look like rad/s — declare the unit as rad/s"
+        )
+
+
+def check_range(s: RawStream) -> None:
+    """Refuse values no body-worn sensor can measure (beyond ``MAX_ABS_ACC_MPS2`` / ``MAX_ABS_GYR_RADPS``).
+
+    Run after :func:`check_units`, which explains wrong units from the bulk of the data; what is left beyond
+    the limits are corrupt fields, which would otherwise pass silently and change every step length.
+    """
+    for values, limit, unit, offset in (
+        (s.acc_mps2, MAX_ABS_ACC_MPS2, "m/s²", 0),
+        (s.gyr_radps, MAX_ABS_GYR_RADPS, "rad/s", 3),
+    ):
+        beyond = np.abs(values) > limit
+        if not beyond.any():
+            continue
+        i, j = (int(k) for k in np.argwhere(beyond)[0])
+        f = s.acc_file if offset == 0 else s.gyr_file
+        raise RecordingImportError(
+            f"{f}: {s.location}: {s.line_of(i)}, column {s.channel(j + offset)}: {values[i, j]:.6g} {unit} "
+            f"is beyond the range of any body-worn sensor ({int(beyond.sum())} such value(s)); expected "
+            f"|acceleration| ≤ {MAX_ABS_ACC_MPS2:.0f} m/s² (250 g) and |angular rate| ≤ "
+            f"{MAX_ABS_GYR_RADPS:.1f} rad/s (5000 °/s)"
         )
 
 
