@@ -86,6 +86,7 @@ async def upload_recording(
 ) -> JSONResponse:
     name = service.clean_filename(filename)
     key = idempotency.check_key(idempotency_key)
+    service.refuse_form_upload(name, request.headers.get("content-type"))
     declared = request.headers.get("content-length")
     if declared and declared.isdigit() and int(declared) > settings.max_upload_bytes:
         raise ApiError(

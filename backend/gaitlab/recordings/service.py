@@ -8,6 +8,7 @@ for, is enqueued in the same transaction as the recording row.
 
 from __future__ import annotations
 
+import unicodedata
 import uuid
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -60,10 +61,23 @@ def list_recordings(session: Session, user: CurrentUser, visit_id: uuid.UUID) ->
     return repository.for_visit(session, user.clinic_id, visit.id)
 
 
+_INVISIBLE = frozenset({"Cc", "Cf", "Zl", "Zp"})
+"""Unicode categories refused in file names: control characters, format characters (bidirectional
+overrides such as U+202E, which show ``walk\u202ecsv.exe`` as "walkexe.vsc"; zero-width characters) and
+line or paragraph separators."""
+
+FORM_TYPES = ("multipart/form-data", "application/x-www-form-urlencoded")
+
+
 def clean_filename(name: str | None) -> str:
     """The base name of an uploaded file (no folders), or a 422 naming what was expected."""
     base = (name or "").replace("\\", "/").rsplit("/", 1)[-1].strip()
-    if not base or base in (".", "..") or len(base) > MAX_FILENAME or any(ord(c) < 32 for c in base):
+    if (
+        not base
+        or base in (".", "..")
+        or len(base) > MAX_FILENAME
+        or any(unicodedata.category(c) in _INVISIBLE for c in base)
+    ):
         raise ApiError(
             422,
             "validation_error",
@@ -71,6 +85,18 @@ def clean_filename(name: str | None) -> str:
             f"e.g. walk.csv), got {(name or '')[:100]!r}",
         )
     return base
+
+
+def refuse_form_upload(filename: str, content_type: str | None) -> None:
+    """415 for an upload sent as an HTML form: the recording endpoint takes the file itself as the body."""
+    media = (content_type or "").split(";", 1)[0].strip().lower()
+    if media in FORM_TYPES:
+        raise ApiError(
+            415,
+            "unsupported_media_type",
+            f"{filename}: the upload was sent as a form ({media}); send the file itself as the request body "
+            "(Content-Type: application/octet-stream), and several files as one zip",
+        )
 
 
 def sensors_found(
