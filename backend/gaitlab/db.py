@@ -17,6 +17,15 @@ from sqlalchemy.orm import Session, sessionmaker
 
 from gaitlab.config import get_settings
 
+MAX_SQL_OFFSET = 2**63 - 1
+"""PostgreSQL's OFFSET is a bigint: a page further than this is past the end anyway (an empty page)."""
+
+
+def sql_offset(offset: int) -> int:
+    """``offset`` for an SQL OFFSET: beyond bigint it would be the database's "bigint out of range" error,
+    so it is capped; the page is empty either way (the probe's ``?offset=10000000000000000000``)."""
+    return min(offset, MAX_SQL_OFFSET)
+
 
 def normalise_url(url: str) -> str:
     """Return ``url`` with the psycopg 3 driver selected (``postgresql://`` → ``postgresql+psycopg://``)."""

@@ -10,6 +10,7 @@ from sqlalchemy import func, select, text
 from sqlalchemy.dialects.postgresql import insert
 from sqlalchemy.orm import Session
 
+from gaitlab.db import sql_offset
 from gaitlab.models import Analysis, AuditEvent, AuditThrottle, Patient, Recording, Visit
 
 _LOCK_KEY = 0x6A17_A0D1  # pg_advisory_xact_lock key of the audit chain
@@ -45,7 +46,7 @@ def clinic_page(
     if patient_id is not None:
         where.append(AuditEvent.patient_id == patient_id)
     total = session.scalar(select(func.count()).select_from(AuditEvent).where(*where)) or 0
-    query = select(AuditEvent).where(*where).order_by(AuditEvent.id.desc()).offset(offset)
+    query = select(AuditEvent).where(*where).order_by(AuditEvent.id.desc()).offset(sql_offset(offset))
     if limit is not None:
         query = query.limit(limit)
     return list(session.scalars(query).all()), total

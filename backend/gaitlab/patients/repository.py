@@ -11,6 +11,7 @@ from sqlalchemy import func, or_, select
 from sqlalchemy.dialects.postgresql import distinct_on
 from sqlalchemy.orm import Session
 
+from gaitlab.db import sql_offset
 from gaitlab.models import Analysis, Patient, Recording, Visit
 
 
@@ -57,7 +58,7 @@ def search(
         .where(*where)
         .order_by(Patient.name, Patient.id)
         .limit(limit)
-        .offset(offset)
+        .offset(sql_offset(offset))
     ).all()
     return [(r[0], r[1]) for r in rows], total
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import uuid
+from datetime import UTC, date, datetime, timedelta
 
 from sqlalchemy.orm import Session
 
@@ -30,7 +31,22 @@ def _check_mrn_free(session: Session, user: CurrentUser, mrn: str, own_id: uuid.
         )
 
 
+def _check_birth_date(birth_date: date | None) -> None:
+    """422 for a date of birth after today (a typo in the year; it would be exported to the EHR as is).
+
+    "Today" is that of the earliest time zone (UTC+14), so no birth today anywhere is refused.
+    """
+    latest = (datetime.now(UTC) + timedelta(hours=14)).date()
+    if birth_date is not None and birth_date > latest:
+        raise ApiError(
+            422,
+            "validation_error",
+            f"body.birth_date: {birth_date.isoformat()} is in the future; expected the date of birth",
+        )
+
+
 def create_patient(session: Session, user: CurrentUser, body: PatientIn) -> Patient:
+    _check_birth_date(body.birth_date)
     mrn = body.mrn.strip()
     _check_mrn_free(session, user, mrn, None)
     fields = body.model_dump()
@@ -44,6 +60,8 @@ def update_patient(session: Session, user: CurrentUser, patient_id: uuid.UUID, b
     for required in ("mrn", "name", "sex"):
         if required in changes and changes[required] is None:
             raise ApiError(422, "validation_error", f"body.{required}: may be changed but not cleared")
+    if "birth_date" in changes:
+        _check_birth_date(changes["birth_date"])
     if "mrn" in changes:
         changes["mrn"] = changes["mrn"].strip()
         _check_mrn_free(session, user, changes["mrn"], patient.id)

@@ -3,12 +3,24 @@
 from __future__ import annotations
 
 import uuid
-from datetime import datetime
+from datetime import UTC, datetime
 from typing import Literal
 
-from pydantic import AwareDatetime, BaseModel, ConfigDict, Field
+from pydantic import AwareDatetime, BaseModel, ConfigDict, Field, field_validator
 
 VisitTest = Literal["straight_walk", "timed_up_and_go", "free_walk"]
+
+
+def _in_utc_range(value: datetime | None) -> datetime | None:
+    """A visit time that is a date and time in UTC too (years 1 to 9999): ``0001-01-01T00:00+14:00`` is
+    year 0 in UTC, which the database stores but cannot give back (it was a DataError naming no field)."""
+    if value is None:
+        return None
+    try:
+        value.astimezone(UTC)
+    except OverflowError:
+        raise ValueError("expected a date and time between 0001-01-01 and 9999-12-31 in UTC") from None
+    return value
 
 
 class VisitIn(BaseModel):
@@ -31,6 +43,8 @@ class VisitIn(BaseModel):
         default=None, max_length=10000, description="Free-text notes", examples=["tired"]
     )
 
+    _visit_at_in_utc_range = field_validator("visit_at")(_in_utc_range)
+
 
 class VisitPatch(BaseModel):
     model_config = ConfigDict(extra="forbid")
@@ -39,6 +53,8 @@ class VisitPatch(BaseModel):
     condition: str | None = Field(default=None, max_length=200, examples=["medication ON"])
     test: VisitTest | None = Field(default=None, examples=["timed_up_and_go"])
     notes: str | None = Field(default=None, max_length=10000, examples=["repeated twice"])
+
+    _visit_at_in_utc_range = field_validator("visit_at")(_in_utc_range)
 
 
 class VisitOut(BaseModel):
