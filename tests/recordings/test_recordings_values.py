@@ -76,3 +76,17 @@ def test_the_most_extreme_shared_recordings_import(shared_data: Path) -> None:
     assert max(float(abs(s.gyr_radps).max()) for s in hugadb.sensors.values()) == pytest.approx(34.9, abs=0.1)
     tripod = load_recording(shared_data / "tripod-treadmill" / "Sub_FZ" / "PWS" / "IMU" / "RL.csv.gz")
     assert max(float(abs(s.acc_mps2).max()) for s in tripod.sensors.values()) > 9.80665
+
+
+def test_a_sensor_at_another_rate_is_resampled_with_a_warning() -> None:
+    """Found by the probe: a 50 Hz right shank beside a 100 Hz left one was interpolated without a word."""
+    left = canonical_text(n=500, fs=100.0, locs=("left_shank",))
+    right = canonical_text(n=250, fs=50.0, locs=("right_shank",)).split("\n", 1)[1]
+    rec = load_bytes("walk.csv", (left + right).encode())
+    assert rec.sample_rate_hz == 100.0
+    assert rec.sensors["right_shank"].warnings == (
+        "recorded at 50 Hz, resampled to 100 Hz by linear interpolation (the sensors' rates differ)",
+    )
+    assert rec.sensors["left_shank"].warnings == ()
+    same = load_bytes("walk.csv", canonical_text().encode())
+    assert not any("resampled" in w for w in same.all_warnings)

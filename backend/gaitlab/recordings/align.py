@@ -32,10 +32,14 @@ def _mask_on_grid(mask: BoolArray | None, grid: FloatArray, time_s: FloatArray, 
     return np.interp(grid, time_s, mask.astype(np.float64)) > 0.0
 
 
+RATE_TOLERANCE = 0.01
+"""Rates this close (relative) count as the same: snapped to an integer, and resampled without a warning."""
+
+
 def common_rate_hz(rates_hz: Sequence[float]) -> float:
     """The common output rate: the highest stream rate, snapped to an integer when within 1 %."""
     r = max(rates_hz)
-    return float(round(r)) if abs(r - round(r)) < 0.01 * r else round(r, 3)
+    return float(round(r)) if abs(r - round(r)) < RATE_TOLERANCE * r else round(r, 3)
 
 
 ON_GRID_TOLERANCE = 1e-6
@@ -109,6 +113,12 @@ def build_recording(
     # the long arrays. The first failing stream in order raises, as in a plain loop.
     rates = map_concurrently(check, streams)
     fs = rate_hz if rate_hz is not None else common_rate_hz(rates)
+    for s, r in zip(streams, rates, strict=True):
+        if abs(r - fs) > RATE_TOLERANCE * fs:  # said, not done silently: its samples are interpolated
+            s.warnings.append(
+                f"recorded at {r:.4g} Hz, resampled to {fs:.4g} Hz by linear interpolation (the sensors' "
+                "rates differ)"
+            )
     t0 = max(float(s.time_s[0]) for s in streams)
     t1 = min(float(s.time_s[-1]) for s in streams)
     if t1 - t0 < 2.0:
