@@ -23,6 +23,15 @@ def test_health_reports_up_and_migrated(client: TestClient) -> None:
     assert body["database"]["migration_current"] == head_revision()
 
 
+def test_health_answers_head_as_monitors_send_it(client: TestClient) -> None:
+    """Found by the probe: HEAD /api/health was 405, so a monitor checking with HEAD saw the service down."""
+    response = client.head("/api/health")
+    assert response.status_code == 200
+    assert response.headers["content-type"] == "application/json"
+    assert response.content == b""
+    assert "head" not in client.get("/api/openapi.json").json()["paths"]["/api/health"]
+
+
 def test_health_is_degraded_with_503_when_database_unreachable(tmp_path) -> None:  # type: ignore[no-untyped-def]
     # Port 9 (discard) on loopback: nothing listens, so the connection is refused at once.
     dead = create_engine(
@@ -32,6 +41,7 @@ def test_health_is_degraded_with_503_when_database_unreachable(tmp_path) -> None
     app.dependency_overrides[get_db_engine] = lambda: dead
     with TestClient(app) as client:
         response = client.get("/api/health")
+        assert client.head("/api/health").status_code == 503
     assert response.status_code == 503
     body = response.json()
     assert body["status"] == "degraded"

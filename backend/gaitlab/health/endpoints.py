@@ -23,3 +23,9 @@ router = APIRouter(tags=["health"])
 def health(engine: Annotated[Engine, Depends(get_db_engine)]) -> JSONResponse:
     result = check_health(engine)
     return JSONResponse(result.model_dump(), status_code=200 if result.status == "ok" else 503)
+
+
+@router.head("/health", include_in_schema=False)
+def health_head(engine: Annotated[Engine, Depends(get_db_engine)]) -> JSONResponse:
+    """The same status for monitors that check with HEAD (the server sends no body for HEAD)."""
+    return health(engine)
