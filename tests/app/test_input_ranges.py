@@ -66,3 +66,26 @@ def test_a_date_of_birth_in_the_future_is_refused(api: TestClient, db_session: S
         changed.json()["detail"] == "body.birth_date: 2999-01-01 is in the future; expected the date of birth"
     )
     assert api.get(f"/api/v1/patients/{patient.json()['id']}").json()["birth_date"] == today
+
+
+def test_a_column_template_delimiter_must_be_able_to_separate_numbers(admin_api: TestClient) -> None:
+    """Found by the probe: a newline or a digit was accepted as a template's delimiter (the template then
+    read every file as one column, or split the numbers themselves)."""
+    from test_settings import _mapping
+
+    for delimiter in ("\n", "0", ".", "-", "e"):
+        mapping = {**_mapping(), "delimiter": delimiter}
+        response = admin_api.post(
+            "/api/v1/settings/column-templates", json={"name": "Lab", "mapping": mapping}
+        )
+        assert response.status_code == 422, (delimiter, response.text)
+        assert response.json()["detail"] == (
+            f"body.mapping: mapping 'Lab': delimiter {delimiter!r} cannot separate numbers (not a letter, "
+            "digit, '.', '+', '-', quote or line break); expected e.g. ',', ';' or a tab"
+        )
+    for delimiter in (";", "\t", "|"):
+        mapping = {**_mapping(), "delimiter": delimiter}
+        response = admin_api.post(
+            "/api/v1/settings/column-templates", json={"name": f"Lab {delimiter!r}", "mapping": mapping}
+        )
+        assert response.status_code == 201, (delimiter, response.text)

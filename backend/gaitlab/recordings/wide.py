@@ -44,6 +44,10 @@ class ColumnSpec:
             )
 
 
+_NOT_DELIMITERS = frozenset(".+-\"'\r\n")
+"""Characters (besides letters and digits) that are part of numbers, quoting or line ends."""
+
+
 @dataclass(frozen=True)
 class ColumnMapping:
     """How to read a wide CSV: the time column and its unit, and one :class:`ColumnSpec` per data column.
@@ -67,6 +71,12 @@ class ColumnMapping:
             )
         if len(self.delimiter) != 1:
             raise RecordingImportError(f"mapping {self.name!r}: delimiter must be one character")
+        if self.delimiter.isalnum() or self.delimiter in _NOT_DELIMITERS:
+            # a newline made every line one field, a digit or '.' split the numbers themselves
+            raise RecordingImportError(
+                f"mapping {self.name!r}: delimiter {self.delimiter!r} cannot separate numbers (not a letter, "
+                "digit, '.', '+', '-', quote or line break); expected e.g. ',', ';' or a tab"
+            )
         seen: dict[tuple[str, str, str], str] = {}
         for c in self.columns:
             key = (c.location, c.quantity, c.axis)
