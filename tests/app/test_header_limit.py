@@ -154,3 +154,13 @@ def test_the_uvicorn_command_of_docker_names_the_bounded_protocol(monkeypatch: p
         assert instance.max_header_bytes == 12345
     finally:
         get_settings.cache_clear()
+
+
+def test_a_malformed_request_is_answered_in_the_error_shape(port: int) -> None:
+    with socket.create_connection(("127.0.0.1", port), timeout=10) as sock:
+        sock.sendall(b"POST /echo HTTP/1.1\r\nHost: x\r\nContent-Length: abc\r\n\r\n")
+        answer = _receive_all(sock)
+    assert b"content-type: application/json" in answer
+    assert _responses(answer) == [
+        (400, {"error": "bad_request", "detail": "Invalid HTTP request received (malformed HTTP)"})
+    ]

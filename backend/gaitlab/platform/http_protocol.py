@@ -4,7 +4,8 @@ httptools keeps an unfinished request line and header block in memory however lo
 no limit for it; only its h11 protocol has one), so one anonymous connection sending an endless header
 grows the server by hundreds of megabytes. This protocol counts the bytes received while a request's
 headers are incomplete and, over ``MAX_HEADER_BYTES``, answers 431 with the API's error shape and closes
-the connection. Bodies are bounded elsewhere (:mod:`gaitlab.limits`, the upload's own limit).
+the connection. Bodies are bounded elsewhere (:mod:`gaitlab.limits`, the upload's own limit). A request
+httptools cannot parse gets uvicorn's 400 in the API's error shape too (uvicorn sends it as plain text).
 
 ``gaitlab run`` passes :func:`bounded_protocol` to uvicorn; a server started with the ``uvicorn`` command
 (Dockerfile, docker compose) names :class:`BoundedHttpToolsProtocol` with ``--http``, which reads
@@ -85,6 +86,16 @@ class BoundedHttpToolsProtocol(HttpToolsProtocol):
         self._in_headers = True  # a request's line and headers are being received
         self._received = 0  # bytes received since its headers began (while they are incomplete)
         self._parsed = 0  # bytes of its request line and header fields parsed so far
+
+    def send_400_response(self, msg: str) -> None:
+        """uvicorn's answer to a request it cannot parse, in the API's error shape instead of plain text."""
+        body = json.dumps({"error": "bad_request", "detail": f"{msg.rstrip('.')} (malformed HTTP)"}).encode()
+        self.transport.write(
+            b"HTTP/1.1 400 Bad Request\r\ncontent-type: application/json\r\n"
+            + f"content-length: {len(body)}\r\nconnection: close\r\n\r\n".encode()
+            + body
+        )
+        self.transport.close()
 
     def data_received(self, data: bytes) -> None:
         if self._in_headers:
