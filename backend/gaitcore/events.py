@@ -203,8 +203,22 @@ def _biquad_filtfilt_kernel(
         out[i] = ext[pad + i]
 
 
-def _lowpass(x: FloatArray, cutoff_hz: float, sample_rate_hz: float) -> FloatArray:
-    """Zero-phase 2nd-order Butterworth low-pass (``sosfiltfilt(butter(2, ...))``, odd padding of 9 samples)."""
+def lowpass(x: FloatArray, cutoff_hz: float, sample_rate_hz: float) -> FloatArray:
+    """Zero-phase 2nd-order Butterworth low-pass (``sosfiltfilt(butter(2, ...))``, odd padding of 9 samples).
+
+    Parameters
+    ----------
+    x : (n,) float64
+        Signal, any unit.
+    cutoff_hz : float
+        Cut-off, Hz (at most 0.95 of the Nyquist frequency is used).
+    sample_rate_hz : float
+
+    Returns
+    -------
+    (n,) float64
+        Filtered, in ``x``'s unit; a copy of ``x`` when it has 18 samples or fewer.
+    """
     nyquist = 0.5 * sample_rate_hz
     wn = min(cutoff_hz / nyquist, 0.95)
     if x.shape[0] <= 3 * 6:
@@ -274,7 +288,7 @@ def detect_swings(
     sign : (k,) int8
         +1 forward swing, −1 backward swing.
     """
-    rate = _lowpass(np.asarray(gyr_z_radps, dtype=np.float64), config.gyro_lowpass_hz, sample_rate_hz)
+    rate = lowpass(np.asarray(gyr_z_radps, dtype=np.float64), config.gyro_lowpass_hz, sample_rate_hz)
     return _swings_of_lowpassed_rate(rate, sample_rate_hz, config)
 
 
@@ -544,10 +558,10 @@ def detect_shank_events(
     n = gyr_z_radps.shape[0]
     if acc_mps2.shape != (n, 3):
         raise SignalError(f"acc_mps2: expected shape ({n}, 3), got {acc_mps2.shape}")
-    rate = _lowpass(np.asarray(gyr_z_radps, dtype=np.float64), config.gyro_lowpass_hz, sample_rate_hz)
+    rate = lowpass(np.asarray(gyr_z_radps, dtype=np.float64), config.gyro_lowpass_hz, sample_rate_hz)
     starts, stops, peaks, signs = _swings_of_lowpassed_rate(rate, sample_rate_hz, config)
     impact = impact_signal(acc_mps2)
-    fine = _lowpass(np.asarray(gyr_z_radps, dtype=np.float64), config.hs_gyro_lowpass_hz, sample_rate_hz)
+    fine = lowpass(np.asarray(gyr_z_radps, dtype=np.float64), config.hs_gyro_lowpass_hz, sample_rate_hz)
     n_swings = peaks.shape[0]
     search = round(config.hs_search_s * sample_rate_hz)
     after = round(config.hs_impact_after_s * sample_rate_hz)
@@ -620,7 +634,7 @@ def detect_turning(
     (n,) bool
     """
     mean = np.mean(np.vstack(yaw_rates_radps), axis=0)
-    smooth = _lowpass(mean, config.turn_lowpass_hz, sample_rate_hz)
+    smooth = lowpass(mean, config.turn_lowpass_hz, sample_rate_hz)
     turning = np.abs(smooth) > config.turn_rate_radps
     # Grow by 0.3 s each side so that the steps entering and leaving the turn are marked too: sample i is
     # turning when any of i − grow … i + grow is (a count over the window, from cumulative sums).

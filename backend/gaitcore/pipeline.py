@@ -77,6 +77,7 @@ from gaitcore.steplength import (
     PelvisSensorConfig,
     StepLength,
     backward_like,
+    check_pelvis_sensor,
     flag_steps,
     fuse_step_lengths,
     geometry_step_lengths,
@@ -159,8 +160,11 @@ class AnalysisConfig:
         :data:`gaitcore.conventions.PELVIS_LOCATIONS`) on the legs' clock, the pelvis' rotation about the vertical
         ψ comes from its gyro projected on its own vertical (:func:`gaitcore.steplength.pelvis_sensor_yaw_rate_radps`,
         :func:`gaitcore.steplength.pelvis_yaw_rad`), and the leading hip's lead at each heel strike is added to
-        the leg geometry (default True). Not used when ``shank_clocks="separate"`` (no common clock: a warning
-        says so). :attr:`SessionAnalysis.pelvis_yaw_source` says which source gave ψ.
+        the leg geometry (default True). Not used, with a warning, when ``shank_clocks="separate"`` (no common
+        clock), when the shank clock check says the shanks very probably do not share one, when the sensor is
+        unusable (shape, non-finite samples, no gravity), or when its yaw rate does not follow the legs' with
+        the sign and clock ψ assumes (:func:`gaitcore.steplength.check_pelvis_sensor`). Its clipping masks
+        flag the steps like the legs'. :attr:`SessionAnalysis.pelvis_yaw_source` says which source gave ψ.
     pelvis_rotation : bool
         3 and 4 sensors without a usable pelvis sensor: ψ from the measured thighs' yaw rates instead. False
         (default): both hips at one sagittal position (the paper). Off by default because a real thigh's yaw is
@@ -545,7 +549,10 @@ def analyze_session(
     psi, psi_source = None, None
     if n_sensors in (3, 4):
         stride_s = typical_stride_s(heel_strikes, sample_rate_hz)
-        pelvis_yaw = _pelvis_sensor_yaw(sensors, n, sample_rate_hz, config, warnings)
+        legs_yaw = np.mean([yaw for _, yaw, _ in chains], axis=0)
+        pelvis_yaw = _pelvis_sensor_yaw(
+            sensors, n, sample_rate_hz, config, warnings, legs_yaw, stride_s, clock_check
+        )
         if pelvis_yaw is not None:
             psi_source, rate = pelvis_yaw
             psi = pelvis_yaw_rad([rate], sample_rate_hz, stride_s)
@@ -590,11 +597,13 @@ def analyze_session(
     converged = time_s - time_s[0] >= config.convergence_s
     clipped = np.zeros(n, dtype=np.bool_)
     gyro_clipped = np.zeros(n, dtype=np.bool_)
-    for loc in needed:
-        if sensors[loc].clipped is not None:
-            clipped |= np.asarray(sensors[loc].clipped, dtype=np.bool_)
-        if sensors[loc].gyro_clipped is not None:
-            gyro_clipped |= np.asarray(sensors[loc].gyro_clipped, dtype=np.bool_)
+    # the pelvis sensor's saturation corrupts ψ, so the steps' too when it supplies it
+    clip_sources: list[str] = [*needed, *(p for p in PELVIS_LOCATIONS if p == psi_source)]
+    for name in clip_sources:
+        if sensors[name].clipped is not None:
+            clipped |= np.asarray(sensors[name].clipped, dtype=np.bool_)
+        if sensors[name].gyro_clipped is not None:
+            gyro_clipped |= np.asarray(sensors[name].gyro_clipped, dtype=np.bool_)
     gyro_clipped = _extend_forward(gyro_clipped, round(config.gyro_clip_recovery_s * sample_rate_hz))
 
     clipped |= gyro_clipped
@@ -652,26 +661,46 @@ def _pelvis_sensor_yaw(
     sample_rate_hz: float,
     config: AnalysisConfig,
     warnings: list[str],
+    legs_yaw_radps: FloatArray,
+    stride_s: float,
+    clock_check: ClockCheck | None,
 ) -> tuple[str, FloatArray] | None:
-    """(location, yaw rate (n,) rad/s) of the first pelvis-worn sensor present, or None (none, not wanted, not on
-    the legs' clock, or unusable: the last two with a warning)."""
+    """(location, yaw rate (n,) rad/s) of the first pelvis-worn sensor present, or None: none, not wanted, or —
+    each with a warning — not on the legs' clock (the recording says so, or the shank clock check says the
+    shanks very probably do not share one), unusable (shape, non-finite, no gravity), or its yaw rate does not
+    follow the legs' mean ``legs_yaw_radps`` (:func:`gaitcore.steplength.check_pelvis_sensor`: a sign flip, a
+    clock out of step)."""
     loc = next((p for p in PELVIS_LOCATIONS if p in sensors), None)
     if loc is None or not config.pelvis_sensor:
         return None
+    unused = f"{loc}: the pelvis sensor is not used for the pelvis' rotation"
     if config.shank_clocks == "separate":
+        warnings.append(f"{unused}: the sensors were recorded without a common clock")
+        return None
+    if clock_check is not None and clock_check.disagree:
         warnings.append(
-            f"{loc}: the pelvis sensor is not used for the pelvis' rotation: the sensors were recorded without a "
-            "common clock"
+            f"{unused}: the shank sensors very probably do not share a clock, so it may not either"
         )
         return None
     raw = sensors[loc]
-    if raw.acc_mps2.shape != (n, 3) or raw.gyr_radps.shape != (n, 3):
-        raise SignalError(f"{loc}: expected acc and gyro of shape ({n}, 3) on the common time base")
     try:
-        return loc, pelvis_sensor_yaw_rate_radps(raw.acc_mps2, raw.gyr_radps, sample_rate_hz, config.pelvis)
+        if raw.acc_mps2.shape != (n, 3) or raw.gyr_radps.shape != (n, 3):
+            raise SignalError(f"expected acc and gyro of shape ({n}, 3) on the common time base")
+        for mask in (raw.clipped, raw.gyro_clipped):
+            if mask is not None and np.shape(mask) != (n,):
+                raise SignalError(f"expected clipping masks of shape ({n},)")
+        rate = pelvis_sensor_yaw_rate_radps(raw.acc_mps2, raw.gyr_radps, sample_rate_hz, config.pelvis)
     except SignalError as e:
-        warnings.append(f"{loc}: the pelvis sensor is not used for the pelvis' rotation ({e})")
+        warnings.append(f"{unused} ({e})")
         return None
+    check = check_pelvis_sensor(rate, legs_yaw_radps, sample_rate_hz, stride_s, config.pelvis)
+    if not check.passed:
+        warnings.append(
+            f"{unused}: {check.reason} — is it mounted or imported with an axis flipped, or started on another "
+            "clock? The steps are computed without it"
+        )
+        return None
+    return loc, rate
 
 
 def _flag_freezing(

@@ -268,7 +268,7 @@ def test_swing_lobes_match_a_plain_reference(seed: int) -> None:
 def test_turning_is_grown_by_the_window_the_convolution_gives(sample_rate_hz: float) -> None:
     """The turn mask grows 0.3 s each side (cumulative counts): the same samples as convolving the mask with
     a box of 2·grow + 1 ones, and never longer than the recording (the convolution was, below the box)."""
-    from gaitcore.events import _lowpass, detect_turning
+    from gaitcore.events import detect_turning, lowpass
 
     cfg = EventConfig()
     grow = max(1, round(0.3 * sample_rate_hz))
@@ -280,7 +280,7 @@ def test_turning_is_grown_by_the_window_the_convolution_gives(sample_rate_hz: fl
         turns[-20:] = 1.5
         yaws = [turns + rng.normal(0.0, 0.3, n) for _ in range(3)]
         got = detect_turning(yaws, sample_rate_hz, cfg)
-        raw = np.abs(_lowpass(np.mean(np.vstack(yaws), axis=0), cfg.turn_lowpass_hz, sample_rate_hz))
+        raw = np.abs(lowpass(np.mean(np.vstack(yaws), axis=0), cfg.turn_lowpass_hz, sample_rate_hz))
         raw_turning = raw > cfg.turn_rate_radps
         assert 0 < raw_turning.sum() < n
         want = np.convolve(raw_turning.astype(np.float64), np.ones(2 * grow + 1), mode="same") > 0

@@ -7,7 +7,7 @@ import pytest
 from scipy import ndimage, signal
 
 from gaitcore.calibration import _autocorrelation, _moving_average
-from gaitcore.events import _biquad_zi, _lowpass, butter2_lowpass_sos
+from gaitcore.events import _biquad_zi, butter2_lowpass_sos, lowpass
 
 
 @pytest.mark.parametrize("wn", [0.005, 0.02, 0.12, 0.3, 0.6, 0.95])
@@ -25,7 +25,7 @@ def test_butterworth_biquad_matches_scipy(wn: float) -> None:
 )
 def test_lowpass_matches_sosfiltfilt(n: int, cutoff_hz: float, fs_hz: float) -> None:
     x = np.random.default_rng(n).normal(size=n).cumsum()
-    out = _lowpass(x, cutoff_hz, fs_hz)
+    out = lowpass(x, cutoff_hz, fs_hz)
     if n <= 18:
         np.testing.assert_array_equal(out, x)
         return

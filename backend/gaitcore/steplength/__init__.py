@@ -71,7 +71,9 @@ from gaitcore.steplength.integration import (
     integrated_step_lengths,
 )
 from gaitcore.steplength.pelvis import (
+    PelvisSensorCheck,
     PelvisSensorConfig,
+    check_pelvis_sensor,
     hip_lead_m,
     pelvis_sensor_yaw_rate_radps,
     pelvis_yaw_rad,
@@ -108,6 +110,7 @@ __all__ = [
     "FootModel",
     "IntegrationConfig",
     "IntegrationMethod",
+    "PelvisSensorCheck",
     "PelvisSensorConfig",
     "StepFlag",
     "StepLength",
@@ -118,6 +121,7 @@ __all__ = [
     "ankle_to_ankle_m",
     "backward_heel_correction_m",
     "backward_like",
+    "check_pelvis_sensor",
     "fit_ankle_lever_m",
     "flag_steps",
     "foot_flat_intervals",

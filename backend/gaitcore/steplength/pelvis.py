@@ -30,7 +30,7 @@ from numpy.typing import ArrayLike
 
 from gaitcore.conventions import SIDES, Side
 from gaitcore.errors import ConfigurationError, SignalError
-from gaitcore.events import _lowpass
+from gaitcore.events import lowpass
 from gaitcore.types import FloatArray
 
 
@@ -44,14 +44,45 @@ class PelvisSensorConfig:
         Cut-off of the zero-phase 2nd-order Butterworth low-pass of the specific force whose direction is taken
         as the upward vertical, Hz. Well below the stride frequency (≈ 1 Hz; the pelvis' lateral sway is at it,
         its vertical and forward accelerations at twice it), above the minutes a strap takes to slip.
+    heading_band_hz : float
+        The run-time check (:func:`check_pelvis_sensor`): the turns and heading changes are the yaw rates below
+        this frequency, Hz.
+    stride_band_hz : (float, float)
+        The check's walking band (the pelvis' rotation with every stride), Hz.
+    min_rate_radps : float
+        A band takes part in the check only when its yaw rates' RMS reach this, rad/s (below it there is
+        nothing to compare: a straight walk without turns, a pelvis that does not rotate).
+    min_heading_correlation : float
+        The heading band's correlation at zero lag the sensor needs.
+    max_lag_strides : float
+        The largest lag of the heading band's best correlation the sensor may have, in strides.
     """
 
     vertical_cutoff_hz: float = 0.3
+    heading_band_hz: float = 0.5
+    stride_band_hz: tuple[float, float] = (0.5, 1.6)
+    min_rate_radps: float = 0.05
+    min_heading_correlation: float = 0.5
+    max_lag_strides: float = 0.2
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.vertical_cutoff_hz) and 0.0 < self.vertical_cutoff_hz <= 2.0):
             raise ConfigurationError(
                 f"vertical_cutoff_hz: expected a value in (0, 2] Hz, got {self.vertical_cutoff_hz}"
+            )
+        lo, hi = self.stride_band_hz
+        if not (self.heading_band_hz > 0.0 and 0.0 < lo < hi and math.isfinite(hi)):
+            raise ConfigurationError(
+                f"heading_band_hz / stride_band_hz: expected positive cut-offs (the band's increasing), got "
+                f"{self.heading_band_hz} / {self.stride_band_hz}"
+            )
+        if not (
+            self.min_rate_radps >= 0.0
+            and -1.0 <= self.min_heading_correlation <= 1.0
+            and 0.0 < self.max_lag_strides <= 0.5
+        ):
+            raise ConfigurationError(
+                "min_rate_radps >= 0, min_heading_correlation in [-1, 1] and max_lag_strides in (0, 0.5] expected"
             )
 
 
@@ -105,11 +136,121 @@ def pelvis_sensor_yaw_rate_radps(
         )
     if not (np.isfinite(acc).all() and np.isfinite(gyr).all()):
         raise SignalError("pelvis_sensor_yaw_rate_radps: non-finite samples")
-    up = np.stack([_lowpass(acc[:, k], config.vertical_cutoff_hz, sample_rate_hz) for k in range(3)], axis=1)
+    up = np.stack([lowpass(acc[:, k], config.vertical_cutoff_hz, sample_rate_hz) for k in range(3)], axis=1)
     norm = np.linalg.norm(up, axis=1)
     if acc.shape[0] and float(np.min(norm)) < 1.0:
         raise SignalError("pelvis_sensor_yaw_rate_radps: no gravity in the low-passed specific force")
     return np.asarray(np.sum(gyr * up, axis=1) / np.maximum(norm, 1e-12), dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class PelvisSensorCheck:
+    """Whether a pelvis-worn sensor's yaw rate follows the legs' (:func:`check_pelvis_sensor`).
+
+    Attributes
+    ----------
+    heading_correlation : float
+        Correlation at zero lag of the two yaw rates below ``heading_band_hz`` (turns, heading changes); NaN
+        when that band is too quiet to compare.
+    heading_lag_s : float
+        Lag of the best correlation in that band (the pelvis sensor late > 0), s; NaN as above.
+    stride_correlation : float
+        Correlation at zero lag in the walking band; NaN when too quiet.
+    passed : bool
+    reason : str
+        Why it did not pass, in words for the report ("" when passed).
+    """
+
+    heading_correlation: float
+    heading_lag_s: float
+    stride_correlation: float
+    passed: bool
+    reason: str
+
+
+def _correlations(a: FloatArray, b: FloatArray, max_lag: int) -> FloatArray:
+    """Normalised cross-correlation of ``a`` against ``b`` at lags −max_lag…max_lag (``a`` late > 0)."""
+    a, b = a - a.mean(), b - b.mean()
+    n = a.shape[0]
+    scale = float(np.linalg.norm(a) * np.linalg.norm(b))
+    out = np.zeros(2 * max_lag + 1)
+    if scale <= 0.0:
+        return out
+    for i, k in enumerate(range(-max_lag, max_lag + 1)):
+        out[i] = np.dot(a[k:], b[: n - k]) if k >= 0 else np.dot(a[:k], b[-k:])
+    return out / scale
+
+
+def check_pelvis_sensor(
+    pelvis_yaw_rate_radps: ArrayLike,
+    legs_yaw_rate_radps: ArrayLike,
+    sample_rate_hz: float,
+    stride_s: float,
+    config: PelvisSensorConfig = PelvisSensorConfig(),
+) -> PelvisSensorCheck:
+    """Does a pelvis-worn sensor turn with the legs, with the sign and clock ψ assumes?
+
+    The pelvis and the legs turn together: over turns and heading changes (the yaw rates below
+    ``heading_band_hz``) their rates are nearly equal, at zero lag; over walking (``stride_band_hz``) the legs'
+    mean yaw rate follows the pelvis' rotation with every stride (plus the hips' own rotations). A sensor
+    whose rate has the wrong sign (an importer's axis flip, a left-handed frame, a −g convention) correlates
+    negatively in both bands; one on another clock, half a stride out of step, has its best heading
+    correlation at a lag and a negative one over walking — both would subtract the lead instead of adding it.
+    Each band is compared only when both rates have some motion in it (``min_rate_radps``); a straight walk
+    without turns is checked over walking alone, a quiet pelvis not at all (its ψ is small anyway).
+
+    Parameters
+    ----------
+    pelvis_yaw_rate_radps : (n,) float64
+        The pelvis sensor's yaw rate (:func:`pelvis_sensor_yaw_rate_radps`), rad/s.
+    legs_yaw_rate_radps : (n,) float64
+        The leg sensors' mean yaw rate (:func:`gaitcore.events.yaw_rate_radps`), rad/s.
+    sample_rate_hz : float
+    stride_s : float
+        The walk's stride duration (:func:`typical_stride_s`), s; not finite: one second is assumed.
+    config : PelvisSensorConfig
+
+    Returns
+    -------
+    PelvisSensorCheck
+
+    Raises
+    ------
+    SignalError
+        Rates of different shapes.
+    """
+    p = np.asarray(pelvis_yaw_rate_radps, dtype=np.float64)
+    legs = np.asarray(legs_yaw_rate_radps, dtype=np.float64)
+    if p.ndim != 1 or legs.shape != p.shape:
+        raise SignalError(
+            f"check_pelvis_sensor: expected two rates of one shape (n,), got {p.shape}, {legs.shape}"
+        )
+    stride = stride_s if math.isfinite(stride_s) and stride_s > 0 else 1.0
+    max_lag = min(max(1, round(stride * sample_rate_hz)), max(0, p.shape[0] // 2))
+    fs = sample_rate_hz
+
+    def rms(x: FloatArray) -> float:
+        return float(np.sqrt(np.mean((x - x.mean()) ** 2))) if x.size else 0.0
+
+    hp, hl = lowpass(p, config.heading_band_hz, fs), lowpass(legs, config.heading_band_hz, fs)
+    heading_r, lag_s = math.nan, math.nan
+    if min(rms(hp), rms(hl)) >= config.min_rate_radps and max_lag >= 1:
+        c = _correlations(hp, hl, max_lag)
+        heading_r, lag_s = float(c[max_lag]), (int(np.argmax(c)) - max_lag) / fs
+    lo, hi = config.stride_band_hz
+    sp = lowpass(p, hi, fs) - lowpass(p, lo, fs)
+    sl = lowpass(legs, hi, fs) - lowpass(legs, lo, fs)
+    stride_r = math.nan
+    if min(rms(sp), rms(sl)) >= config.min_rate_radps:
+        stride_r = float(_correlations(sp, sl, 0)[0])
+    reasons = []
+    if math.isfinite(heading_r) and heading_r < config.min_heading_correlation:
+        reasons.append(f"its turning does not follow the legs' (correlation {heading_r:+.2f})")
+    elif math.isfinite(lag_s) and abs(lag_s) > config.max_lag_strides * stride:
+        reasons.append(f"its turning follows the legs' {lag_s:+.2f} s out of step")
+    if math.isfinite(stride_r) and stride_r <= 0.0:
+        reasons.append(f"its rotation with every stride is against the legs' (correlation {stride_r:+.2f})")
+    return PelvisSensorCheck(heading_r, lag_s, stride_r, not reasons, "; ".join(reasons))
 
 
 def typical_stride_s(
