@@ -21,6 +21,7 @@ from gaitcore.pipeline import AnalysisConfig, SensorInput, analyze_session
 from gaitcore.simulate import GaitScenario, simulate
 from gaitcore.steplength import (
     PelvisSensorConfig,
+    check_pelvis_sensor,
     pelvis_sensor_yaw_rate_radps,
     pelvis_yaw_rad,
     typical_stride_s,
@@ -122,15 +123,18 @@ def test_bad_pelvis_sensor_input_is_refused() -> None:
 # ------------------------------------------------------------ our simulator: no pelvis rotation, no change
 
 
-def _simulator_pelvis(rec: object, seed: int = 3) -> SensorInput:
+def _simulator_pelvis(rec: object, seed: int = 3, extra_yaw_rad: FloatArray | None = None) -> SensorInput:
     """A sacrum sensor on our simulator's walk: the hips' midpoint's acceleration and the walk's heading (its
-    pelvis faces the walking direction: turns only), any mounting, BMI160-like biases and noise."""
+    pelvis faces the walking direction: turns only) plus ``extra_yaw_rad`` (a rotation about the vertical through
+    the hips' midpoint, counter-clockwise from above > 0), any mounting, BMI160-like biases and noise."""
     rng = np.random.default_rng(seed)
     hips = 0.5 * (rec.joints_world_m["left_hip"] + rec.joints_world_m["right_hip"])  # type: ignore[attr-defined]
     fs = rec.sample_rate_hz  # type: ignore[attr-defined]
     acc_world = np.gradient(np.gradient(hips, 1.0 / fs, axis=0), 1.0 / fs, axis=0)
     # the simulator's world: X forward, Y up, Z right; the heading turns about +Y (positive = left)
     h = rec.heading_rad  # type: ignore[attr-defined]
+    if extra_yaw_rad is not None:
+        h = h + extra_yaw_rad
     c, s = np.cos(h), np.sin(h)
     Ry = np.zeros((h.shape[0], 3, 3))
     Ry[:, 0, 0], Ry[:, 0, 2], Ry[:, 1, 1], Ry[:, 2, 0], Ry[:, 2, 2] = c, s, 1.0, -s, c
@@ -170,6 +174,65 @@ def test_a_pelvis_sensor_on_a_walk_without_pelvis_rotation_changes_the_steps_by_
     )
     assert diff.size >= 10
     assert np.max(np.abs(diff)) < 0.001
+
+
+def _yaw_in_phase_with_the_strikes(
+    time_s: FloatArray, heel_strikes_s: dict[str, FloatArray], amplitude_rad: float
+) -> FloatArray:
+    """ψ(t): +amplitude at each right heel strike, −amplitude at each left one (the leading leg's hip forward),
+    a half-cosine between successive strikes, held before the first and after the last."""
+    t_k = np.concatenate([heel_strikes_s["right"], heel_strikes_s["left"]])
+    v_k = np.concatenate(
+        [
+            np.full(heel_strikes_s["right"].size, amplitude_rad),
+            np.full(heel_strikes_s["left"].size, -amplitude_rad),
+        ]
+    )
+    order = np.argsort(t_k)
+    t_k, v_k = t_k[order], v_k[order]
+    j = np.clip(np.searchsorted(t_k, time_s) - 1, 0, t_k.size - 2)
+    u = np.clip((time_s - t_k[j]) / (t_k[j + 1] - t_k[j]), 0.0, 1.0)
+    return v_k[j] + (v_k[j + 1] - v_k[j]) * 0.5 * (1.0 - np.cos(np.pi * u))
+
+
+@pytest.mark.parametrize("sensors", [4, 3])
+def test_a_pelvis_yaw_in_phase_with_the_strikes_moves_each_step_by_the_leading_hips_lead(
+    sensors: int,
+) -> None:
+    """Data-free, end to end: our simulator's sacrum sensor turned ±5° about the vertical, +5° (right hip ahead)
+    at each right heel strike and −5° at each left one. Every counted step, of either side, moves by
+    ``+w sin 5°`` (the leading hip's lead, ``w`` the hip width of the lengths given) with 4 sensors, and by
+    ``(1 − three_sensor_integration_weight) w sin 5°`` with 3 (the geometry's share of the fused step; the
+    shanks' integration has no hips). A sign error anywhere from the sensor's axes to the step would shorten
+    the steps instead."""
+    rec = simulate(GaitScenario(name="normal", kind="normal"), seed=5)
+    legs = {loc: SensorInput(s.acc_mps2, s.gyr_radps, s.clipped) for loc, s in rec.sensors.items()}
+    lengths = segment_lengths_from_height(1.75)
+    config = AnalysisConfig(sensors=sensors)  # type: ignore[arg-type]
+    amplitude = math.radians(5.0)
+    psi = _yaw_in_phase_with_the_strikes(rec.time_s, rec.heel_strikes_s, amplitude)  # type: ignore[arg-type]
+    without = analyze_session(rec.time_s, rec.sample_rate_hz, legs, lengths, config)
+    with_pelvis = analyze_session(
+        rec.time_s,
+        rec.sample_rate_hz,
+        {**legs, "sacrum": _simulator_pelvis(rec, extra_yaw_rad=psi)},
+        lengths,
+        config,
+    )
+    assert with_pelvis.pelvis_yaw_source == "sacrum"
+    assert not [w for w in with_pelvis.warnings if "pelvis sensor" in w]
+    expected = lengths.hip_width_m * math.sin(amplitude)
+    moved: dict[str, list[float]] = {"left": [], "right": []}
+    for x, y in zip(with_pelvis.steps, without.steps, strict=True):
+        assert (x.side, x.heel_strike_idx) == (y.side, y.heel_strike_idx)
+        if set(x.flags) & GEOMETRY_EXCLUDED_FLAGS or not math.isfinite(x.length_m):
+            continue
+        moved[x.side].append(x.length_m - y.length_m)
+    for side in ("left", "right"):
+        d = np.array(moved[side])
+        assert d.size >= 5, side
+        share = 1.0 if sensors == 4 else 1.0 - config.three_sensor_integration_weight
+        np.testing.assert_allclose(d, share * expected, atol=0.002, err_msg=side)
 
 
 def test_the_pelvis_sensor_is_chosen_by_location_and_kept_out_without_a_common_clock() -> None:
@@ -291,3 +354,160 @@ def test_the_synthesiser_refuses_a_pelvis_offset_out_of_range() -> None:
 
     with pytest.raises(ConfigurationError, match="pelvis_offset_m"):
         MocapImuConfig(pelvis_sensor=True, pelvis_offset_m=(0.05, 0.02)).validate()
+
+
+# ------------------------------------------- the run-time check: sign, lag, clock (data-free, analytic rates)
+
+
+def _turning_walk(fs: float = FS, stride_s: float = STRIDE_S) -> tuple[FloatArray, FloatArray]:
+    """(pelvis yaw rate, legs' mean yaw rate), rad/s: a walk with two 180° turns (1 rad/s for π s each) and the
+    pelvis' ±5° rotation with every stride; the legs turn with it and add their own rotations (0.2 rad/s at
+    twice the stride frequency) and noise."""
+    rng = np.random.default_rng(7)
+    t = np.arange(0.0, 60.0, 1.0 / fs)
+    turn = np.where(((t > 20) & (t < 20 + np.pi)) | ((t > 40) & (t < 40 + np.pi)), 1.0, 0.0)
+    w = 2 * np.pi / stride_s
+    pelvis = turn + math.radians(5.0) * w * np.cos(w * t)
+    legs = pelvis + 0.2 * np.sin(2 * w * t + 0.3) + 0.05 * rng.standard_normal(t.shape[0])
+    return pelvis + 0.01 * rng.standard_normal(t.shape[0]), legs
+
+
+def test_the_check_passes_a_pelvis_sensor_that_turns_with_the_legs() -> None:
+    pelvis, legs = _turning_walk()
+    check = check_pelvis_sensor(pelvis, legs, FS, STRIDE_S)
+    assert check.passed, check.reason
+    assert check.heading_correlation > 0.9
+    assert abs(check.heading_lag_s) < 0.05
+    assert check.stride_correlation > 0.5
+
+
+def test_the_check_drops_a_flipped_sign_or_a_clock_half_a_stride_out_of_step() -> None:
+    pelvis, legs = _turning_walk()
+    flipped = check_pelvis_sensor(-pelvis, legs, FS, STRIDE_S)
+    assert not flipped.passed
+    assert flipped.heading_correlation < -0.9
+    assert "does not follow" in flipped.reason
+    half = round(0.5 * STRIDE_S * FS)
+    late = check_pelvis_sensor(np.concatenate([pelvis[:half], pelvis[:-half]]), legs, FS, STRIDE_S)
+    assert not late.passed
+    assert late.heading_lag_s == pytest.approx(0.5 * STRIDE_S, abs=0.1)
+    assert late.stride_correlation < 0
+    assert "out of step" in late.reason
+
+
+def test_the_check_compares_a_straight_walk_over_its_strides_alone_and_a_quiet_pelvis_not_at_all() -> None:
+    pelvis, legs = _turning_walk()
+    straight = slice(0, round(19 * FS))  # before the first turn
+    ok = check_pelvis_sensor(pelvis[straight], legs[straight], FS, STRIDE_S)
+    assert ok.passed
+    assert math.isnan(ok.heading_correlation)
+    flipped = check_pelvis_sensor(-pelvis[straight], legs[straight], FS, STRIDE_S)
+    assert not flipped.passed
+    assert "against the legs'" in flipped.reason
+    quiet = check_pelvis_sensor(np.zeros(legs[straight].shape), legs[straight], FS, STRIDE_S)
+    assert quiet.passed
+    assert math.isnan(quiet.heading_correlation)
+    assert math.isnan(quiet.stride_correlation)
+    with pytest.raises(SignalError):
+        check_pelvis_sensor(pelvis, legs[:-1], FS, STRIDE_S)
+
+
+# --------------------------------------------------- the pipeline: an unusable pelvis sensor falls back
+
+
+def _simulated_legs() -> tuple[object, dict[str, SensorInput]]:
+    rec = simulate(GaitScenario(name="normal", kind="normal"), seed=5)
+    return rec, {loc: SensorInput(s.acc_mps2, s.gyr_radps, s.clipped) for loc, s in rec.sensors.items()}
+
+
+@pytest.mark.parametrize("fault", ["shape", "nan", "no gravity", "mask shape"])
+def test_an_unusable_pelvis_sensor_is_left_out_with_a_warning_not_an_error(fault: str) -> None:
+    rec, legs = _simulated_legs()
+    good = _simulator_pelvis(rec)
+    acc, gyr = good.acc_mps2.copy(), good.gyr_radps.copy()
+    clipped = None
+    if fault == "shape":
+        acc, gyr = acc[:-5], gyr[:-5]
+    elif fault == "nan":
+        gyr[100] = np.nan
+    elif fault == "no gravity":
+        acc = np.zeros_like(acc)
+    else:
+        clipped = np.zeros(acc.shape[0] - 1, dtype=bool)
+    lengths = segment_lengths_from_height(1.75)
+    run = analyze_session(
+        rec.time_s,
+        rec.sample_rate_hz,
+        {**legs, "sacrum": SensorInput(acc, gyr, clipped)},
+        lengths,  # type: ignore[attr-defined]
+    )
+    plain = analyze_session(rec.time_s, rec.sample_rate_hz, legs, lengths)  # type: ignore[attr-defined]
+    assert run.pelvis_yaw_source is None
+    assert any(w.startswith("sacrum: the pelvis sensor is not used") for w in run.warnings)
+    assert [st.length_m for st in run.steps] == [st.length_m for st in plain.steps]
+
+
+def test_a_pelvis_sensor_with_its_sign_flipped_is_dropped_by_the_pipeline() -> None:
+    """Our simulator's legs do not yaw while walking straight, so the check compares the turns: a walk with a
+    turn, the sacrum's gyro negated (a left-handed frame)."""
+    rec = simulate(GaitScenario(name="turns", kind="turns"), seed=5)
+    legs = {loc: SensorInput(s.acc_mps2, s.gyr_radps, s.clipped) for loc, s in rec.sensors.items()}
+    good = _simulator_pelvis(rec)
+    lengths = segment_lengths_from_height(1.75)
+    ok = analyze_session(rec.time_s, rec.sample_rate_hz, {**legs, "sacrum": good}, lengths)
+    assert ok.pelvis_yaw_source == "sacrum"
+    bad = analyze_session(
+        rec.time_s,
+        rec.sample_rate_hz,
+        {**legs, "sacrum": SensorInput(good.acc_mps2, -good.gyr_radps)},
+        lengths,
+    )
+    assert bad.pelvis_yaw_source is None
+    assert any("sacrum: the pelvis sensor is not used" in w and "does not follow" in w for w in bad.warnings)
+
+
+def test_the_pelvis_sensors_clipping_flags_the_steps_when_it_supplies_psi() -> None:
+    rec, legs = _simulated_legs()
+    good = _simulator_pelvis(rec)
+    n = rec.time_s.shape[0]  # type: ignore[attr-defined]
+    clipped = np.zeros(n, dtype=bool)
+    clipped[n // 2 : n // 2 + 20] = True
+    lengths = segment_lengths_from_height(1.75)
+    run = analyze_session(
+        rec.time_s,
+        rec.sample_rate_hz,
+        {**legs, "sacrum": SensorInput(good.acc_mps2, good.gyr_radps, clipped)},
+        lengths,  # type: ignore[attr-defined]
+    )
+    assert run.pelvis_yaw_source == "sacrum"
+    assert any("clipped" in st.flags for st in run.steps)
+    off = analyze_session(
+        rec.time_s,  # type: ignore[attr-defined]
+        rec.sample_rate_hz,  # type: ignore[attr-defined]
+        {**legs, "sacrum": SensorInput(good.acc_mps2, good.gyr_radps, clipped)},
+        lengths,
+        AnalysisConfig(pelvis_sensor=False),
+    )
+    assert not any("clipped" in st.flags for st in off.steps)
+
+
+def test_a_pelvis_sensor_is_left_out_when_the_shank_clock_check_says_no_common_clock(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import gaitcore.pipeline as pipeline
+
+    real = pipeline.check_shank_clocks
+
+    def disagreeing(*args: object, **kwargs: object) -> object:
+        return replace(real(*args, **kwargs), disagree=True)  # type: ignore[arg-type, type-var]
+
+    monkeypatch.setattr(pipeline, "check_shank_clocks", disagreeing)
+    rec, legs = _simulated_legs()
+    run = analyze_session(
+        rec.time_s,
+        rec.sample_rate_hz,
+        {**legs, "sacrum": _simulator_pelvis(rec)},
+        segment_lengths_from_height(1.75),  # type: ignore[attr-defined]
+    )
+    assert run.pelvis_yaw_source is None
+    assert any("sacrum: the pelvis sensor is not used" in w and "clock" in w for w in run.warnings)
