@@ -264,3 +264,32 @@ def test_a_lumbar_sensor_passes_through_and_the_document_names_the_source(sim_cs
     analysis = analyze_recording(recording, BodySize(height_m=1.75), AnalysisConfig())
     assert analysis.pelvis_yaw_source is None
     assert any("lumbar: the pelvis sensor is not used" in w for w in analysis.warnings)
+
+
+def test_the_documents_pelvis_amplitude_is_over_walking_outside_turns() -> None:
+    """``metrics.pelvis_rotation.amplitude_deg`` is ψ's half 5–95 % range over the steps' samples outside turns:
+    a ψ of ±5° within the steps and 30° while standing or turning reads 5°, not 30°."""
+    import math
+    from dataclasses import replace
+
+    from gaitcore.anthropometry import segment_lengths_from_height
+    from gaitcore.pipeline import SensorInput, analyze_session
+    from gaitcore.simulate import GaitScenario
+    from gaitlab.analyses.document import pelvis_rotation_document
+
+    rec = simulate(GaitScenario(name="turns", kind="turns"), seed=5)
+    legs = {loc: SensorInput(s.acc_mps2, s.gyr_radps, s.clipped) for loc, s in rec.sensors.items()}
+    an = analyze_session(rec.time_s, rec.sample_rate_hz, legs, segment_lengths_from_height(1.75))
+    n = rec.time_s.shape[0]
+    walking = np.zeros(n, dtype=bool)
+    for st in an.steps:
+        if st.start_idx >= 0:
+            walking[st.start_idx : st.heel_strike_idx + 1] = True
+    walking &= ~an.turning
+    assert walking.sum() > 0.3 * n
+    assert (~walking).sum() > 0.1 * n
+    psi = np.where(walking, math.radians(5.0) * np.sin(2 * np.pi * rec.time_s / 1.1), math.radians(30.0))
+    doc = pelvis_rotation_document(replace(an, pelvis_yaw_rad=psi, pelvis_yaw_source="sacrum"))
+    assert doc["source"] == "sacrum"
+    assert doc["amplitude_deg"] == pytest.approx(5.0 * math.sin(math.radians(0.9 * 90.0)), abs=0.2)
+    assert pelvis_rotation_document(replace(an, pelvis_yaw_rad=None))["amplitude_deg"] is None

@@ -140,14 +140,21 @@ def pelvis_rotation_document(analysis: SessionAnalysis) -> dict[str, Any]:
     """Which source gave the pelvis' rotation ψ in the 3-/4-sensor geometry, and its size.
 
     ``source``: a pelvis sensor's location (``"lumbar"``, ``"sacrum"``, ``"pelvis"``), ``"thighs"`` (opt-in) or
-    None (not used: both hips at one sagittal position); ``amplitude_deg``: half the 5–95 % range of ψ.
+    None (not used: both hips at one sagittal position); ``amplitude_deg``: half the 5–95 % range of ψ over
+    walking outside turns (the samples of the steps, from the other foot's heel strike to the step's own,
+    that are not turning — as ``bench/pelvis_sensor.py`` and ``docs/observer.md`` quote it; standing and
+    turns would inflate it), None without such samples.
     """
     psi = analysis.pelvis_yaw_rad
-    amplitude = (
-        math.nan
-        if psi is None or not psi.size
-        else 0.5 * math.degrees(float(np.subtract(*np.percentile(psi, [95, 5]))))
-    )
+    amplitude = math.nan
+    if psi is not None and psi.size:
+        walking = np.zeros(psi.shape[0], dtype=np.bool_)
+        for st in analysis.steps:
+            if st.start_idx >= 0:
+                walking[st.start_idx : st.heel_strike_idx + 1] = True
+        walking &= ~np.asarray(analysis.turning, dtype=np.bool_)
+        if walking.any():
+            amplitude = 0.5 * math.degrees(float(np.subtract(*np.percentile(psi[walking], [95, 5]))))
     return {"source": analysis.pelvis_yaw_source, "amplitude_deg": _num(amplitude)}
 
 
