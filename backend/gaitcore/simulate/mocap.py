@@ -648,7 +648,6 @@ def synthesize_imus(
     duration = float(mk.t_s[-1])
     time_s = np.arange(math.floor(duration * fs + 1e-9) + 1) / fs
     rng = np.random.default_rng(config.seed)
-    n = time_s.shape[0]
     walk = _Walk(mk, marker_rate_hz, config)
     hs: dict[str, FloatArray] = {}
     to: dict[str, FloatArray] = {}
@@ -692,34 +691,11 @@ def synthesize_imus(
             return _pelvis_frames(mk, walk, side, segment, t, static)
 
         acc_seg, gyr_seg = rigid_body_imu(pose, r_body, time_s)
-        acc_clean, gyr_clean = acc_seg @ M, gyr_seg @ M  # v_sensor = Mᵀ v_segment, row-wise
-        acc_bias = np.broadcast_to(rng.uniform(-1, 1, 3) * config.acc_bias_max_mps2, (n, 3)).copy()
-        gyr_bias = np.broadcast_to(rng.uniform(-1, 1, 3) * config.gyr_bias_max_radps, (n, 3)).copy()
-        bw = math.sqrt(0.5 * fs)
-        impact = _impacts(config, impact_rng, hs, side, segment, M, time_s)
-        acc = (
-            acc_clean
-            + impact
-            + acc_bias
-            + config.acc_noise_density_mps2_rthz * bw * rng.standard_normal((n, 3))
-        )
-        gyr = gyr_clean + gyr_bias + config.gyr_noise_density_radps_rthz * bw * rng.standard_normal((n, 3))
-        sensors[loc] = SimulatedSensor(
-            location=loc,
-            acc_mps2=acc,
-            gyr_radps=gyr,
-            sensor_to_sagittal=M,
-            mounting_angle_rad=0.0,
-            acc_bias_mps2=acc_bias,
-            gyr_bias_radps=gyr_bias,
-            clipped=np.zeros(n, dtype=bool),
-            distance_from_joint_m=along,
-            time_s=time_s,
-            sample_rate_hz=fs,
-            impact_acc_mps2=impact,
-            lateral_offset_m=lateral,
-            anterior_offset_m=anterior,
-        )
+        sensors[loc] = _measured(
+            loc, acc_seg, gyr_seg, M, config, rng, time_s,
+            impact=_impacts(config, impact_rng, hs, side, segment, M, time_s),
+            distance_from_joint_m=along, lateral_offset_m=lateral, anterior_offset_m=anterior,
+        )  # fmt: skip
         offsets[loc] = (lateral, anterior)
 
     if config.pelvis_sensor:
@@ -762,20 +738,35 @@ def _hip_leads_m(mk: _Markers, walk: _Walk, side: Side, t_s: FloatArray) -> Floa
     return np.asarray(np.sum(d * walk.forward(t_s), axis=1), dtype=np.float64)
 
 
-def _sacrum_sensor(mk: _Markers, config: MocapImuConfig, time_s: FloatArray) -> SimulatedSensor:
-    """The sacrum sensor of ``config.pelvis_sensor``, from its own random stream."""
-    rng = np.random.default_rng((config.seed, 2))
+def _measured(
+    loc: str,
+    acc_seg: FloatArray,
+    gyr_seg: FloatArray,
+    M: FloatArray,
+    config: MocapImuConfig,
+    rng: np.random.Generator,
+    time_s: FloatArray,
+    *,
+    impact: FloatArray | None,
+    distance_from_joint_m: float,
+    lateral_offset_m: float,
+    anterior_offset_m: float,
+) -> SimulatedSensor:
+    """A sensor's readings from its segment-frame specific force and rate (n, 3): turned into its axes by
+    ``M`` (``v_sensor = Mᵀ v_segment``), plus ``impact`` (n, 3) (sensor axes, its own stream; None: none), a constant bias per axis
+    and white noise (``config``'s densities), all but the impacts drawn from ``rng`` (bias acc, bias gyro,
+    noise acc, noise gyro: one order for every sensor, so a draw is reproducible)."""
     n, fs = time_s.shape[0], config.sample_rate_hz
-    behind = float(rng.uniform(*config.pelvis_offset_m))
-    M = _random_mounting(config, rng)
-    acc_seg, gyr_seg = rigid_body_imu(lambda t: _sacrum_frames(mk, t), np.array([-behind, 0.0, 0.0]), time_s)
     acc_bias = np.broadcast_to(rng.uniform(-1, 1, 3) * config.acc_bias_max_mps2, (n, 3)).copy()
     gyr_bias = np.broadcast_to(rng.uniform(-1, 1, 3) * config.gyr_bias_max_radps, (n, 3)).copy()
     bw = math.sqrt(0.5 * fs)
-    acc = acc_seg @ M + acc_bias + config.acc_noise_density_mps2_rthz * bw * rng.standard_normal((n, 3))
+    shock = np.zeros((n, 3)) if impact is None else impact
+    acc = (
+        acc_seg @ M + shock + acc_bias + config.acc_noise_density_mps2_rthz * bw * rng.standard_normal((n, 3))
+    )
     gyr = gyr_seg @ M + gyr_bias + config.gyr_noise_density_radps_rthz * bw * rng.standard_normal((n, 3))
     return SimulatedSensor(
-        location="sacrum",
+        location=loc,
         acc_mps2=acc,
         gyr_radps=gyr,
         sensor_to_sagittal=M,
@@ -783,10 +774,22 @@ def _sacrum_sensor(mk: _Markers, config: MocapImuConfig, time_s: FloatArray) -> 
         acc_bias_mps2=acc_bias,
         gyr_bias_radps=gyr_bias,
         clipped=np.zeros(n, dtype=bool),
-        distance_from_joint_m=behind,
+        distance_from_joint_m=distance_from_joint_m,
         time_s=time_s,
         sample_rate_hz=fs,
-        impact_acc_mps2=np.zeros((n, 3)),
-        lateral_offset_m=0.0,
-        anterior_offset_m=-behind,
+        impact_acc_mps2=shock,
+        lateral_offset_m=lateral_offset_m,
+        anterior_offset_m=anterior_offset_m,
     )
+
+
+def _sacrum_sensor(mk: _Markers, config: MocapImuConfig, time_s: FloatArray) -> SimulatedSensor:
+    """The sacrum sensor of ``config.pelvis_sensor``, from its own random stream."""
+    rng = np.random.default_rng((config.seed, 2))
+    behind = float(rng.uniform(*config.pelvis_offset_m))
+    M = _random_mounting(config, rng)
+    acc_seg, gyr_seg = rigid_body_imu(lambda t: _sacrum_frames(mk, t), np.array([-behind, 0.0, 0.0]), time_s)
+    return _measured(
+        "sacrum", acc_seg, gyr_seg, M, config, rng, time_s,
+        impact=None, distance_from_joint_m=behind, lateral_offset_m=0.0, anterior_offset_m=-behind,
+    )  # fmt: skip
