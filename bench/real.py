@@ -377,8 +377,12 @@ OPTIONS: dict[str, Any] = {}
 
 
 def config_for(configuration: str, method: str) -> AnalysisConfig:
-    """The app's analysis configuration for a case's sensor configuration and a method: "4", "3", "2" the leg
-    sensors alone (a pelvis sensor in the recording is not used), "4p", "3p" with the pelvis sensor's ψ."""
+    """The analysis configuration for a case's sensor configuration and a method: the app's defaults except
+    ``pelvis_sensor``. "4", "3", "2" are the leg sensors alone: they force ``pelvis_sensor=False`` (a pelvis
+    sensor in the recording is not used), although the app's and the CLI's default is True — so a case with a
+    pelvis sensor is analysed by the app as its "4p"/"3p" row, not its "4"/"3" row. "4p", "3p" keep the
+    default (True: the pelvis sensor's ψ, when its run-time check passes). ``--set`` options apply to every row
+    and may override ``pelvis_sensor`` too."""
     options = {"pelvis_sensor": configuration.endswith("p"), **OPTIONS}
     return AnalysisConfig(sensors=int(configuration.rstrip("p")), method=method, **options)  # type: ignore[arg-type]
 
