@@ -7,6 +7,11 @@
   HJC line turned through the analysis' own walking direction (:func:`gaitcore.steplength.pelvis_yaw_rad` of
   its rate: the sensor chain alone) and (b) the truth's lead (HJCs along its low-passed ASIS/PSIS heading);
   ψ̂'s RMS error against the HJC line's for a few cut-offs of the vertical's low-pass (:data:`CUTOFFS_HZ`).
+- **Vicon-driven draws, two sacrum frames** (:func:`vicon_frames`): the 4p / 3p rows of ``bench/real.py``
+  (step MAPE and bias, strides per foot against the markers' truth) with the sacrum sensor rigid in
+  Plug-in-Gait's pelvis frame (the default synthesis: the best case) and following the PSIS → ASIS midline
+  (``MocapImuConfig.pelvis_frame="psis_midline"``: it turns 1.24× as much with the PSIS markers' skin
+  motion; a pessimistic bound for a skin-mounted sensor).
 - **pd-fog-apdm** (real APDM sensors, Parkinson's, no step reference): the 11-sensor trials with thighs and a
   lumbar sensor, 4 and 3 sensors with and without the lumbar: ψ's amplitude over walking, the lead at the
   counted strikes per side (the step's change, which is the lead with the analysis' ``w``), and how far the
@@ -121,6 +126,40 @@ def vicon() -> None:
         print(f"{'':14} ψ̂ RMS error against the HJC line's over walking, by the vertical's cut-off: {sweep}")
 
 
+def vicon_frames() -> None:
+    from dataclasses import replace
+
+    from real import run_case
+
+    path = DATA / FILE
+    if not path.is_file():
+        print(f"vicon frames: skipped, {path} not found")
+        return
+    markers = read_markers(path)
+    print("\n## Vicon-driven draws: the sacrum rigid in Plug-in-Gait's frame vs following the PSIS midline")
+    print("draw           cfg | step MAPE % (bias %): Plug-in-Gait → PSIS midline | strides L / R MAPE %")
+    for seed, rate in DRAWS:
+        rows = {}
+        for frame in ("plug_in_gait", "psis_midline"):
+            cfg = MocapImuConfig(seed=seed, sample_rate_hz=rate, pelvis_sensor=True, pelvis_frame=frame)  # type: ignore[arg-type]
+            case = case_of(synthesize_imus(markers, MARKER_RATE_HZ, "mm", cfg), f"seed{seed}-{rate:g}hz")
+            for r in run_case(replace(case, configurations=("4p", "3p")), ("best",)):
+                rows[(frame, r["configuration"])] = r
+        for c in ("4p", "3p"):
+            a, b = rows[("plug_in_gait", c)], rows[("psis_midline", c)]
+            if "error" in a or "error" in b:
+                print(f"seed{seed}-{rate:g}hz {c}: failed {a.get('error') or b.get('error')}")
+                continue
+            sa, sb = a["steps"]["both"], b["steps"]["both"]
+            ta, tb = a["strides"], b["strides"]
+            print(
+                f"seed{seed}-{rate:g}hz".ljust(14)
+                + f" {c:>3} | {sa['mape_pct']:.1f} ({sa['bias_pct']:+.1f}) → {sb['mape_pct']:.1f} ({sb['bias_pct']:+.1f})"
+                + f" | {ta['left']['mape_pct']:.1f} / {ta['right']['mape_pct']:.1f} → "
+                + f"{tb['left']['mape_pct']:.1f} / {tb['right']['mape_pct']:.1f}"
+            )
+
+
 def pd_fog() -> None:
     files = sorted((DATA / "pd-fog-apdm").glob("*.csv.gz"))
     print("\n## pd-fog-apdm: 11-sensor trials with thighs and a lumbar sensor (height 1.70 m assumed)")
@@ -194,5 +233,6 @@ def tripod() -> None:
 
 if __name__ == "__main__":
     vicon()
+    vicon_frames()
     pd_fog()
     tripod()

@@ -354,6 +354,8 @@ def test_the_synthesiser_refuses_a_pelvis_offset_out_of_range() -> None:
 
     with pytest.raises(ConfigurationError, match="pelvis_offset_m"):
         MocapImuConfig(pelvis_sensor=True, pelvis_offset_m=(0.05, 0.02)).validate()
+    with pytest.raises(ConfigurationError, match="pelvis_frame"):
+        MocapImuConfig(pelvis_sensor=True, pelvis_frame="asis").validate()  # type: ignore[arg-type]
 
 
 # ------------------------------------------- the run-time check: sign, lag, clock (data-free, analytic rates)

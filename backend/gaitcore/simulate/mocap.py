@@ -127,6 +127,11 @@ class MocapImuConfig:
         leg sensors are the same with it or without it.
     pelvis_offset_m : (float, float)
         Range of the sensor's distance behind the PSIS midpoint (skin and the sensor's half thickness), m.
+    pelvis_frame : {"plug_in_gait", "psis_midline"}
+        The frame the sacrum sensor is rigid in: Plug-in-Gait's (above; the hip joint centres are rigid in it:
+        the best case), or one whose anterior axis is the PSIS → ASIS midline and lateral axis LASI → RASI made
+        normal to it — it turns with the PSIS markers' skin motion (1.24× as much on S03-Trial-Walk-1): a
+        pessimistic bound for a sensor on the skin over the sacrum.
     """
 
     seed: int = 0
@@ -151,6 +156,7 @@ class MocapImuConfig:
     impact_contralateral_ratio: float = 0.1
     pelvis_sensor: bool = False
     pelvis_offset_m: tuple[float, float] = (0.01, 0.03)
+    pelvis_frame: Literal["plug_in_gait", "psis_midline"] = "plug_in_gait"
 
     def validate(self) -> None:
         """Raise :class:`ConfigurationError` naming the first field out of range."""
@@ -182,6 +188,7 @@ class MocapImuConfig:
             ("impact_contralateral_ratio within [0, 1]", 0.0 <= self.impact_contralateral_ratio <= 1.0),
             ("pelvis_offset_m within [0, 0.1], low <= high",
              0.0 <= self.pelvis_offset_m[0] <= self.pelvis_offset_m[1] <= 0.1),
+            ("pelvis_frame 'plug_in_gait' or 'psis_midline'", self.pelvis_frame in ("plug_in_gait", "psis_midline")),
         ]  # fmt: skip
         for what, ok in checks:
             if not ok:
@@ -329,17 +336,25 @@ def _pelvis_frames(
     return o, np.stack([np.cross(e_p, e_z), e_p, e_z], axis=2)
 
 
-def _sacrum_frames(mk: _Markers, t_s: FloatArray) -> tuple[FloatArray, FloatArray]:
+def _sacrum_frames(
+    mk: _Markers, t_s: FloatArray, frame: str = "plug_in_gait"
+) -> tuple[FloatArray, FloatArray]:
     """PSIS midpoint ``(n, 3)`` and the pelvis' rotation body→lab ``(n, 3, 3)`` (columns anterior, up, right:
     the segment frames' order) as Plug-in-Gait builds it: the lateral axis along LASI → RASI, the anterior axis
     from the PSIS to the ASIS midpoint made normal to it. The hip joint centres are rigid in this frame (on
     S03-Trial-Walk-1 their line turns with the ASIS line: slope 1.000, r 1.000); the PSIS midline turns 1.24×
-    as much (the PSIS markers' skin motion)."""
+    as much (the PSIS markers' skin motion). ``frame="psis_midline"``: the midline PSIS → ASIS midpoint is the
+    anterior axis, LASI → RASI made normal to it the lateral one (``MocapImuConfig.pelvis_frame``)."""
     front = 0.5 * (mk.at("LASI", t_s) + mk.at("RASI", t_s))
     back = 0.5 * (mk.at("LPSI", t_s) + mk.at("RPSI", t_s))
-    e_z = _unit(mk.at("RASI", t_s) - mk.at("LASI", t_s))
-    a = front - back
-    e_a = _unit(a - np.sum(a * e_z, axis=1, keepdims=True) * e_z)
+    lateral = mk.at("RASI", t_s) - mk.at("LASI", t_s)
+    if frame == "psis_midline":
+        e_a = _unit(front - back)
+        e_z = _unit(lateral - np.sum(lateral * e_a, axis=1, keepdims=True) * e_a)
+    else:
+        e_z = _unit(lateral)
+        a = front - back
+        e_a = _unit(a - np.sum(a * e_z, axis=1, keepdims=True) * e_z)
     return back, np.stack([e_a, np.cross(e_z, e_a), e_z], axis=2)
 
 
@@ -788,7 +803,9 @@ def _sacrum_sensor(mk: _Markers, config: MocapImuConfig, time_s: FloatArray) -> 
     rng = np.random.default_rng((config.seed, 2))
     behind = float(rng.uniform(*config.pelvis_offset_m))
     M = _random_mounting(config, rng)
-    acc_seg, gyr_seg = rigid_body_imu(lambda t: _sacrum_frames(mk, t), np.array([-behind, 0.0, 0.0]), time_s)
+    acc_seg, gyr_seg = rigid_body_imu(
+        lambda t: _sacrum_frames(mk, t, config.pelvis_frame), np.array([-behind, 0.0, 0.0]), time_s
+    )
     return _measured(
         "sacrum", acc_seg, gyr_seg, M, config, rng, time_s,
         impact=None, distance_from_joint_m=behind, lateral_offset_m=0.0, anterior_offset_m=-behind,
