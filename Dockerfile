@@ -17,4 +17,4 @@ COPY --from=frontend /src/frontend/dist /app/frontend/dist
 ENV FRONTEND_DIST=/app/frontend/dist VAR_DIR=/app/var
 USER gaitlab
 EXPOSE 8000
-CMD ["uvicorn", "gaitlab.app:create_app", "--factory", "--host", "0.0.0.0", "--port", "8000", "--no-proxy-headers", "--http", "gaitlab.platform.http_protocol:BoundedHttpToolsProtocol"]
+CMD ["gaitlab", "serve", "--host", "0.0.0.0", "--port", "8000"]

@@ -44,7 +44,7 @@ services:
       DATABASE_URL: ${DATABASE_URL:?set DATABASE_URL in .env}
       DATABASE_MIGRATION_URL: ""  # the owner's credentials stay out of the serving containers
       POSTGRES_PASSWORD: ""
-    command: ["sh", "-c", "exec uvicorn gaitlab.app:create_app --factory --host 0.0.0.0 --port 8000 --no-proxy-headers --http gaitlab.platform.http_protocol:BoundedHttpToolsProtocol"]
+    command: ["gaitlab", "serve", "--host", "0.0.0.0", "--port", "8000"]
     ports:
       - "8000:8000"
     depends_on:

@@ -21,7 +21,13 @@ from gaitlab.config import Settings, get_settings
 from gaitlab.errors import ErrorOut, install_error_handlers
 from gaitlab.health.endpoints import router as health_router
 from gaitlab.idempotency.service import install_replay_handler
-from gaitlab.limits import BodyLimitMiddleware, ConcurrencyGateMiddleware, password_gate, report_gate
+from gaitlab.limits import (
+    BodyLimitMiddleware,
+    ConcurrencyGateMiddleware,
+    HeaderLimitMiddleware,
+    password_gate,
+    report_gate,
+)
 from gaitlab.security import SecurityHeadersMiddleware
 from gaitlab.v1 import router as v1_router
 
@@ -81,7 +87,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         lifespan=_lifespan,
     )
     app.state.settings = settings
-    # Innermost first: CPU-heavy routes admitted a few at a time, inside the body limit, inside the headers.
+    # Innermost first: CPU-heavy routes admitted a few at a time, inside the body limit, inside the header
+    # limit, inside the security headers.
     app.add_middleware(
         ConcurrencyGateMiddleware,
         gates=[
@@ -90,6 +97,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         ],
     )
     app.add_middleware(BodyLimitMiddleware, max_body_bytes=settings.max_body_bytes)
+    app.add_middleware(HeaderLimitMiddleware, max_header_bytes=settings.max_header_bytes)
     app.add_middleware(SecurityHeadersMiddleware)
     if settings.trusted_proxies.strip():
         # The client's address (throttles, audit) from X-Forwarded-For only when a named proxy sent it; the

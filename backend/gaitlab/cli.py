@@ -1,4 +1,4 @@
-"""The ``gaitlab`` command line: ``run`` (the app), ``analyze`` (one recording), ``openapi`` (the schema)."""
+"""The ``gaitlab`` command line: ``run`` (the app), ``serve`` (its web server only), ``analyze`` (one recording), ``openapi`` (the schema)."""
 
 from __future__ import annotations
 
@@ -20,6 +20,18 @@ def _cmd_run(_: argparse.Namespace) -> int:
     from gaitlab.platform.runner import run
 
     return run(get_settings())
+
+
+def _cmd_serve(args: argparse.Namespace) -> int:
+    from gaitlab.config import get_settings
+    from gaitlab.platform.runner import serve
+
+    settings = get_settings()
+    if args.host is not None:
+        settings.host = args.host
+    if args.port is not None:
+        settings.port = args.port
+    return serve(settings)
 
 
 def _cmd_openapi(args: argparse.Namespace) -> int:
@@ -191,6 +203,14 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run the app (embedded PostgreSQL unless DATABASE_URL is set)")
     run.set_defaults(func=_cmd_run)
+    serve = sub.add_parser(
+        "serve",
+        help="run the web server only, with the app's uvicorn settings (DATABASE_URL, migrated; the Docker "
+        "image's server)",
+    )
+    serve.add_argument("--host", help="address to bind (default: HOST, 127.0.0.1)")
+    serve.add_argument("--port", type=int, help="port (default: PORT, 8000)")
+    serve.set_defaults(func=_cmd_serve)
     analyze = sub.add_parser("analyze", help="analyse a recording and print a summary (optionally JSON)")
     analyze.add_argument("recording", nargs="+", help="file(s), a folder or a zip (any supported format)")
     analyze.add_argument(

@@ -148,8 +148,8 @@ class Settings(BaseSettings):
     max_header_bytes: int = Field(
         default=64 * 1024,
         gt=0,
-        description="Largest request line plus headers of any request, bytes (431 above; counted while they "
-        "arrive, before anything is parsed).",
+        description="Largest request line plus headers of any request, bytes: an unfinished block over it "
+        "is refused while it arrives (uvicorn's h11 limit: 400, connection closed), a complete one with 431.",
     )
     password_hash_concurrency: int = Field(
         default=1,

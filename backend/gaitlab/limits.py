@@ -1,5 +1,9 @@
 """Request resource limits, enforced in ASGI middleware before the application sees a request.
 
+- :class:`HeaderLimitMiddleware`: a request whose line and headers together are over ``MAX_HEADER_BYTES``
+  is answered 431 (the server, uvicorn's h11, already refuses an *unfinished* block over that size with a
+  400 while it arrives — see ``gaitlab.platform.runner.server_config``; a complete block that came in one
+  read reaches the app and is refused here).
 - :class:`BodyLimitMiddleware`: every route but the recording upload (which streams to disk under its own
   limit) gets a body of at most ``MAX_BODY_BYTES``: a larger declared ``Content-Length`` is answered 413 at
   once, and a streamed body is counted and buffered up to the limit before any parsing — an anonymous
@@ -80,6 +84,35 @@ async def _send_error(
         }
     )
     await send({"type": "http.response.body", "body": body})
+
+
+class HeaderLimitMiddleware:
+    """431 for a request whose request line and headers are over ``max_header_bytes``.
+
+    Counted as on the wire: method, target (path and query, as sent) and version with their spaces and
+    CRLF, each header's name, ``": "``, value and CRLF. The block is already parsed and in memory here; what
+    this bounds is what the application is handed, not what the server buffered (h11's limit does that).
+    """
+
+    def __init__(self, app: ASGIApp, max_header_bytes: int) -> None:
+        self.app = app
+        self.max_header_bytes = max_header_bytes
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] == "http":
+            target = len(scope.get("raw_path") or b"") + len(scope.get("query_string") or b"")
+            size = len(scope.get("method", "")) + target + 12  # "GET " + target + "?" + " HTTP/1.1\r\n"
+            size += sum(len(name) + len(value) + 4 for name, value in scope.get("headers", []))
+            if size > self.max_header_bytes:
+                await _send_error(
+                    send,
+                    431,
+                    "request_header_fields_too_large",
+                    f"the request line and headers are over the limit of {self.max_header_bytes} bytes",
+                    [(b"connection", b"close")],
+                )
+                return
+        await self.app(scope, receive, send)
 
 
 class BodyLimitMiddleware:

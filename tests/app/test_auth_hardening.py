@@ -11,6 +11,7 @@ from typing import Any
 
 import pyotp
 import pytest
+import yaml
 from apihelpers import PASSWORD, Member, add_user, make_visit, signed_in
 from fastapi import FastAPI
 from fastapi.testclient import TestClient
@@ -279,12 +280,12 @@ def test_a_named_proxy_forwards_the_client_address(app: FastAPI, db_session: Ses
 
 
 def test_every_launcher_leaves_forwarded_headers_to_the_app() -> None:
+    # gaitlab run and gaitlab serve (the Dockerfile's and compose's command) both use server_config
     assert server_config(Settings(), FastAPI()).proxy_headers is False
     dockerfile = (REPO / "Dockerfile").read_text()
-    assert re.search(r'^CMD \[.*"uvicorn".*"--no-proxy-headers"', dockerfile, flags=re.M)
-    compose = (REPO / "docker-compose.yml").read_text()
-    assert all("--no-proxy-headers" in line for line in compose.splitlines() if "exec uvicorn" in line)
-    assert "exec uvicorn" in compose
+    assert re.search(r'^CMD \["gaitlab", "serve"', dockerfile, flags=re.M)
+    compose = yaml.safe_load((REPO / "docker-compose.yml").read_text())
+    assert compose["services"]["api"]["command"][:2] == ["gaitlab", "serve"]
 
 
 # -- item 13 and issue 23 item 14: sign-in answers ----------------------------------------------------------

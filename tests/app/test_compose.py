@@ -5,7 +5,6 @@ from __future__ import annotations
 import importlib
 import os
 import re
-import shlex
 import subprocess
 import sys
 from pathlib import Path
@@ -15,6 +14,7 @@ from alembic.config import Config
 from sqlalchemy.engine import make_url
 
 from gaitlab.app import create_app
+from gaitlab.cli import _cmd_serve, build_parser
 from gaitlab.platform.runner import WORKER_ARGV
 
 REPO = Path(__file__).resolve().parents[2]
@@ -64,13 +64,12 @@ def test_migrate_runs_first_as_the_owner_then_api_and_worker_as_the_app_role() -
 
 def test_api_command_runs_the_real_app_factory() -> None:
     command = _compose()["services"]["api"]["command"]
-    script = command[-1]
-    args = shlex.split(script.split("exec", 1)[1])
-    assert args[0] == "uvicorn"
-    assert "--factory" in args
-    module, attr = args[1].split(":")
-    assert (module, attr) == ("gaitlab.app", "create_app")
-    # The factory named there really builds the app that serves /api/health.
+    assert command[0] == "gaitlab"
+    args = build_parser().parse_args(command[1:])
+    # `gaitlab serve`: the app of create_app with the uvicorn configuration of `gaitlab run`
+    assert args.func is _cmd_serve
+    assert (args.host, args.port) == ("0.0.0.0", 8000)
+    # The factory it serves really builds the app that serves /api/health.
     assert "/api/health" in create_app().openapi()["paths"]
     # alembic.ini copied into the image points at the migrations folder.
     assert Config(str(REPO / "alembic.ini")).get_main_option("script_location") == "migrations"
@@ -79,7 +78,7 @@ def test_api_command_runs_the_real_app_factory() -> None:
 def test_api_healthcheck_probes_the_health_endpoint_on_the_served_port() -> None:
     api = _compose()["services"]["api"]
     probe = " ".join(api["healthcheck"]["test"])
-    port = re.search(r"--port (\d+)", api["command"][-1])
+    port = re.search(r"--port (\d+)", " ".join(api["command"]))
     assert port is not None
     assert f"127.0.0.1:{port.group(1)}/api/health" in probe
     assert any(p.endswith(f":{port.group(1)}") for p in api["ports"])

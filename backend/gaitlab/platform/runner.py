@@ -15,7 +15,6 @@ from sqlalchemy.orm import Session
 from gaitlab.config import Settings
 from gaitlab.db import get_engine
 from gaitlab.platform.embedded_pg import EmbeddedPostgres
-from gaitlab.platform.http_protocol import bounded_protocol
 from gaitlab.platform.migrations import prepare_database
 from gaitlab.platform.seed import seed_demo
 
@@ -34,17 +33,33 @@ def _terminate(signum: int, _frame: object) -> None:
 
 
 def server_config(settings: Settings, app: FastAPI) -> uvicorn.Config:
-    """Uvicorn's configuration for ``app``: without uvicorn's own X-Forwarded-For handling, which believes
-    127.0.0.1 by default — the app trusts only the proxies of TRUSTED_PROXIES (gaitlab.app.create_app) —
-    and with MAX_HEADER_BYTES on the request line and headers (:mod:`gaitlab.platform.http_protocol`)."""
+    """Uvicorn's configuration for ``app`` (``gaitlab run`` and ``gaitlab serve``).
+
+    Without uvicorn's own X-Forwarded-For handling, which believes 127.0.0.1 by default — the app trusts
+    only the proxies of TRUSTED_PROXIES (gaitlab.app.create_app). With uvicorn's h11 protocol and its
+    ``h11_max_incomplete_event_size`` = MAX_HEADER_BYTES: h11 buffers at most that many bytes of an
+    unfinished request line and headers, then answers 400 and closes (httptools, uvicorn's default, buffers
+    them without bound). A complete block over the limit is refused 431 by
+    :class:`gaitlab.limits.HeaderLimitMiddleware`.
+    """
     return uvicorn.Config(
         app,
         host=settings.host,
         port=settings.port,
         log_level=settings.log_level,
         proxy_headers=False,
-        http=bounded_protocol(settings.max_header_bytes),  # uvicorn bounds no header block (httptools)
+        http="h11",
+        h11_max_incomplete_event_size=settings.max_header_bytes,
     )
+
+
+def serve(settings: Settings) -> int:
+    """Serve the app only (``gaitlab serve``: the Docker image's server; the database is DATABASE_URL's,
+    migrated beforehand; the analysis worker runs elsewhere)."""
+    from gaitlab.app import create_app
+
+    uvicorn.Server(server_config(settings, create_app(settings))).run()
+    return 0
 
 
 def run(settings: Settings) -> int:
