@@ -80,8 +80,8 @@ def test_a_column_template_delimiter_must_be_able_to_separate_numbers(admin_api:
         )
         assert response.status_code == 422, (delimiter, response.text)
         assert response.json()["detail"] == (
-            f"body.mapping: mapping 'Lab': delimiter {delimiter!r} cannot separate numbers (not a letter, "
-            "digit, '.', '+', '-', quote or line break); expected e.g. ',', ';' or a tab"
+            f"body.mapping: mapping 'Lab': delimiter {delimiter!r} cannot separate numbers (it may not be a "
+            "letter, digit, '.', '+', '-', quote or line break); expected e.g. ',', ';' or a tab"
         )
     for delimiter in (";", "\t", "|"):
         mapping = {**_mapping(), "delimiter": delimiter}

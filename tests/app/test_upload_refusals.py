@@ -9,6 +9,7 @@ from sqlalchemy import func, select
 from sqlalchemy.orm import Session
 
 from gaitlab.models import Analysis, RawBlob, Recording
+from gaitlab.recordings.service import clean_filename
 
 
 def _stored(db_session: Session) -> tuple[int, int, int]:
@@ -70,12 +71,26 @@ def test_a_form_upload_is_refused_with_what_to_send_instead(
     assert upload(api, visit.visit_id, walk_csv).status_code == 201
 
 
+def test_a_raw_body_sent_as_urlencoded_is_taken_as_the_file(api: TestClient, walk_csv: bytes) -> None:
+    """``curl --data-binary @walk.csv URL`` (no -H): curl labels the raw file application/x-www-form-urlencoded."""
+    visit = make_visit(api, mrn="FORM-2")
+    response = api.post(
+        f"/api/v1/visits/{visit.visit_id}/recordings",
+        params={"filename": "walk.csv"},
+        content=walk_csv,
+        headers={"Content-Type": "application/x-www-form-urlencoded"},
+    )
+    assert response.status_code == 201, response.text
+    assert response.json()["recording"]["filename"] == "walk.csv"
+
+
 def test_file_names_with_invisible_characters_are_refused(
     api: TestClient, db_session: Session, walk_csv: bytes
 ) -> None:
     visit = make_visit(api, mrn="NAME-1")
     before = _stored(db_session)
-    for name in ("walk\u202ecsv.exe", "walk\u200b.csv", "walk\x7f.csv", "walk\u2028.csv"):
+    refused = ("walk\u202ecsv.exe", "walk\u2067.csv", "walk\u200f.csv", "walk\u200b.csv", "\ufeffwalk.csv")
+    for name in (*refused, "walk\x7f.csv", "walk\u2028.csv"):
         response = upload(api, visit.visit_id, walk_csv, name=name)
         assert response.status_code == 422, (name, response.text)
         assert response.json()["detail"] == (
@@ -86,3 +101,8 @@ def test_file_names_with_invisible_characters_are_refused(
     accented = upload(api, visit.visit_id, walk_csv, name="marche_über_Çà.csv")
     assert accented.status_code == 201, accented.text
     assert accented.json()["recording"]["filename"] == "marche_über_Çà.csv"
+    # zero-width non-joiner / joiner: part of Persian and Indic spellings and of emoji sequences (the same
+    # file under another name would be a duplicate upload, so the name check itself is asked)
+    persian, emoji = "\u0631\u0627\u0647\u200c\u0631\u0641\u062a\u0646.csv", "\U0001f9d1\u200d\U0001f9af.csv"
+    for name in (persian, emoji, "\u0915\u094d\u200d\u0937.csv"):
+        assert clean_filename(name) == name

@@ -61,12 +61,21 @@ def list_recordings(session: Session, user: CurrentUser, visit_id: uuid.UUID) ->
     return repository.for_visit(session, user.clinic_id, visit.id)
 
 
-_INVISIBLE = frozenset({"Cc", "Cf", "Zl", "Zp"})
-"""Unicode categories refused in file names: control characters, format characters (bidirectional
-overrides such as U+202E, which show ``walk\u202ecsv.exe`` as "walkexe.vsc"; zero-width characters) and
-line or paragraph separators."""
+_INVISIBLE_CATEGORIES = frozenset({"Cc", "Zl", "Zp"})
+"""Unicode categories refused in file names: control characters, line and paragraph separators."""
 
-FORM_TYPES = ("multipart/form-data", "application/x-www-form-urlencoded")
+_INVISIBLE_CHARACTERS = frozenset(
+    [chr(c) for c in range(0x202A, 0x202F)]  # bidi embeddings and overrides (U+202E: "walk\u202ecsv.exe")
+    + [chr(c) for c in range(0x2066, 0x206A)]  # bidi isolates
+    + ["\u200e", "\u200f", "\u061c", "\u200b", "\u2060", "\ufeff"]  # marks, zero-width space / joiner, BOM
+)
+"""Format characters refused in file names: those that reorder what is shown or hide in it. The other
+format characters stay allowed: the zero-width (non-)joiners U+200C / U+200D are part of Persian and Indic
+names and of emoji."""
+
+FORM_TYPES = ("multipart/form-data",)
+"""Bodies refused as uploads: a browser form's parts are not the file. ``application/x-www-form-urlencoded``
+is taken as the file itself: ``curl --data-binary @walk.csv`` sends it with that type by default."""
 
 
 def clean_filename(name: str | None) -> str:
@@ -76,7 +85,7 @@ def clean_filename(name: str | None) -> str:
         not base
         or base in (".", "..")
         or len(base) > MAX_FILENAME
-        or any(unicodedata.category(c) in _INVISIBLE for c in base)
+        or any(c in _INVISIBLE_CHARACTERS or unicodedata.category(c) in _INVISIBLE_CATEGORIES for c in base)
     ):
         raise ApiError(
             422,
@@ -88,7 +97,8 @@ def clean_filename(name: str | None) -> str:
 
 
 def refuse_form_upload(filename: str, content_type: str | None) -> None:
-    """415 for an upload sent as an HTML form: the recording endpoint takes the file itself as the body."""
+    """415 for an upload sent as a multipart form: the recording endpoint takes the file itself as the body
+    (any other content type, ``application/x-www-form-urlencoded`` included, is read as the file)."""
     media = (content_type or "").split(";", 1)[0].strip().lower()
     if media in FORM_TYPES:
         raise ApiError(

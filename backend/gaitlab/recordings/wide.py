@@ -74,8 +74,8 @@ class ColumnMapping:
         if self.delimiter.isalnum() or self.delimiter in _NOT_DELIMITERS:
             # a newline made every line one field, a digit or '.' split the numbers themselves
             raise RecordingImportError(
-                f"mapping {self.name!r}: delimiter {self.delimiter!r} cannot separate numbers (not a letter, "
-                "digit, '.', '+', '-', quote or line break); expected e.g. ',', ';' or a tab"
+                f"mapping {self.name!r}: delimiter {self.delimiter!r} cannot separate numbers (it may not be a "
+                "letter, digit, '.', '+', '-', quote or line break); expected e.g. ',', ';' or a tab"
             )
         seen: dict[tuple[str, str, str], str] = {}
         for c in self.columns:
