@@ -104,13 +104,20 @@ class TrialScore:
 
 
 def boundary_errors(
-    truth: np.ndarray, frozen: np.ndarray, detected: Sequence[Episode], labelled: Sequence[Episode]
+    truth: np.ndarray, detected: Sequence[Episode], labelled: Sequence[Episode]
 ) -> tuple[float, float, float, list[tuple[float, float, float | None, float | None, bool]]]:
-    """(smear, false-episode, missed % of the trial, per-episode edges) of a trial's detections (``frozen``,
-    ``detected``) against its labelled samples ``truth`` and episodes ``labelled`` (fields of :class:`TrialScore`)."""
+    """(smear, false-episode, missed % of the trial, per-episode edges) of a trial's detected episodes
+    against its labelled samples ``truth`` (n,) bool and episodes ``labelled`` (fields of :class:`TrialScore`).
+
+    The frozen samples are those of the ``detected`` episodes (after the detector's minimum duration and
+    merging, not the raw thresholded windows), so detected − labelled % of the trial = smear + false − missed
+    holds exactly.
+    """
     n = truth.shape[0]
+    frozen = np.zeros(n, dtype=bool)
     touching = np.zeros(n, dtype=bool)
     for e in detected:
+        frozen[e.start_idx : e.end_idx + 1] = True
         if truth[e.start_idx : e.end_idx + 1].any():
             touching[e.start_idx : e.end_idx + 1] = True
     edges: list[tuple[float, float, float | None, float | None, bool]] = []
@@ -160,7 +167,7 @@ def score_trial(det: Detector, trial: Trial, config: FogConfig) -> TrialScore:
     truth_mask = label >= 0.5
     found = sum(frozen[e.start_idx : e.end_idx + 1].mean() >= 0.5 for e in truth)
     true_det = sum(bool(truth_mask[e.start_idx : e.end_idx + 1].any()) for e in detected)
-    smear, false, missed, edges = boundary_errors(truth_mask, frozen, detected, truth)
+    smear, false, missed, edges = boundary_errors(truth_mask, detected, truth)
     return TrialScore(
         trial.name,
         trial.patient,

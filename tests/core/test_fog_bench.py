@@ -48,13 +48,31 @@ def test_boundary_errors_split_the_percent_time_error_into_smear_false_episodes_
     frozen[8:22] = frozen[70:75] = True
     detected = fog_bench.episodes_from_mask(frozen, 10.0, 0.0, 0.0)
     smear, false, missed, edges = fog_bench.boundary_errors(
-        truth, frozen, detected, fog_bench.label_episodes(truth.astype(float), 10.0)
+        truth, detected, fog_bench.label_episodes(truth.astype(float), 10.0)
     )
     assert (smear, false, missed) == pytest.approx((4.0, 5.0, 10.0))
     assert 100 * (frozen.mean() - truth.mean()) == pytest.approx(smear + false - missed)
     assert edges[0][:4] == pytest.approx((1.0, 2.0, 0.8, 2.2))
     assert edges[0][4]
     assert edges[1] == (5.0, 6.0, None, None, False)
+
+
+def test_boundary_errors_count_the_episodes_after_minimum_duration_and_merging() -> None:
+    # 10 s at 10 Hz, labelled 2.0–4.0 s. Thresholded windows: 1.0–2.5 s and 2.8–3.0 s (merged across the
+    # 0.3 s gap into 1.0–3.0 s), 6.0–6.2 s (shorter than the 0.5 s minimum: dropped), 8.0–9.0 s (false)
+    truth = np.zeros(100, dtype=bool)
+    truth[20:40] = True
+    raw = np.zeros(100, dtype=bool)
+    raw[10:25] = raw[28:30] = raw[60:62] = raw[80:90] = True
+    detected = fog_bench.episodes_from_mask(raw, 10.0, 0.5, 0.5)
+    assert [(e.start_idx, e.end_idx) for e in detected] == [(10, 29), (80, 89)]
+    smear, false, missed, _ = fog_bench.boundary_errors(
+        truth, detected, fog_bench.label_episodes(truth.astype(float), 10.0)
+    )
+    # smear 1.0–2.0 s, false 8.0–9.0 s, missed 3.0–4.0 s (the merged gap 2.5–2.8 s counts as detected)
+    assert (smear, false, missed) == pytest.approx((10.0, 10.0, 10.0))
+    detected_pct = 100 * (20 + 10) / 100  # the episodes' samples, not the raw mask's (29 %)
+    assert detected_pct - 100 * truth.mean() == pytest.approx(smear + false - missed)
 
 
 def test_boundary_errors_leave_the_edges_a_detection_shares_between_two_labelled_episodes() -> None:
@@ -66,7 +84,7 @@ def test_boundary_errors_leave_the_edges_a_detection_shares_between_two_labelled
     frozen[5:45] = True
     detected = fog_bench.episodes_from_mask(frozen, 10.0, 0.0, 0.0)
     smear, false, missed, edges = fog_bench.boundary_errors(
-        truth, frozen, detected, fog_bench.label_episodes(truth.astype(float), 10.0)
+        truth, detected, fog_bench.label_episodes(truth.astype(float), 10.0)
     )
     assert (smear, false, missed) == pytest.approx((100 * 20 / 60, 0.0, 0.0))
     assert edges[0][2:] == (pytest.approx(0.5), None, True)
