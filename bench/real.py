@@ -237,11 +237,12 @@ def _wrap_deg(x: np.ndarray) -> np.ndarray:
 
 def clock_reported(analysis: SessionAnalysis) -> str:
     """What the analysis says of the shank clocks: ``"yes"`` they disagree (its clock check, or the importer's
-    :data:`CLOCKS_NOT_SYNCHRONISED` warning), ``"possible"`` (a check that only suspects it, or another
+    :data:`CLOCKS_NOT_SYNCHRONISED` warning, or the analysis' own sentence for such a recording, which replaces
+    it), ``"possible"`` (a check that only suspects it, or another
     warning naming the clocks), ``"no"``."""
     check = getattr(analysis, "clock_check", None)
     if (check is not None and getattr(check, "disagree", None)) or any(
-        CLOCKS_NOT_SYNCHRONISED in w for w in analysis.warnings
+        CLOCKS_NOT_SYNCHRONISED in w or "recorded without a common clock" in w for w in analysis.warnings
     ):
         return "yes"
     if (check is not None and getattr(check, "suspicious", False)) or any(

@@ -37,6 +37,42 @@ gyroscope (``gyro_clipped``) still excludes the step. The 2-sensor configuration
 acceleration itself and keeps :data:`DEFAULT_EXCLUDED_FLAGS`."""
 
 
+MEANS_MIN_SHARE: Final[float] = 0.5
+"""The session means are *partial* when they rest on fewer than this share of the session's steps
+(``docs/metrics.md``, "What a mean rests on"): the steps left out are not a random sample — turns, freezing,
+gait initiation — so a mean of the minority describes the steady straight walking, not the session."""
+
+
+@dataclass(frozen=True)
+class MeansCoverage:
+    """How much of the session the means rest on.
+
+    ``share`` = ``n_included / n_steps`` (NaN without steps); ``partial``: below :data:`MEANS_MIN_SHARE`;
+    ``few``: fewer than ``min_steps`` steps (the clinic's minimum behind a reliable mean).
+    """
+
+    n_steps: int
+    n_included: int
+    share: float
+    partial: bool
+    few: bool
+
+    def as_dict(self) -> dict[str, Any]:
+        return {f.name: _json(getattr(self, f.name)) for f in fields(self)}
+
+
+def means_coverage(n_included: int, n_steps: int, min_steps: int) -> MeansCoverage:
+    """The :class:`MeansCoverage` of means over ``n_included`` of ``n_steps`` steps (``min_steps`` ≥ 1)."""
+    share = n_included / n_steps if n_steps > 0 else math.nan
+    return MeansCoverage(
+        n_steps=n_steps,
+        n_included=n_included,
+        share=share,
+        partial=not share >= MEANS_MIN_SHARE,
+        few=n_included < min_steps,
+    )
+
+
 class StepRow(Protocol):
     """What :func:`session_metrics` reads from a step (``StepLength`` satisfies it)."""
 
@@ -303,9 +339,10 @@ def session_metrics(
     step_length = Sided.of(lengths[per_side], sides[per_side])
     step_time = Sided.of(durations[per_side], sides[per_side])
     if np.any(inc & split):
-        # the overall step: half of each measured stride (the split's error cancels in the pair)
+        # the overall step: half of each measured stride, length and time (the split's error cancels in the
+        # pair; a single step's time spans the two clocks)
         step_length = Sided(Summary.of(0.5 * stride_len[stride_ok]), step_length.left, step_length.right)
-        step_time = Sided(Summary.of(durations[inc]), step_time.left, step_time.right)
+        step_time = Sided(Summary.of(0.5 * stride_time[stride_ok]), step_time.left, step_time.right)
     walking = float(durations[inc].sum())
     distance = float(lengths[inc].sum())
     n_inc = int(inc.sum())

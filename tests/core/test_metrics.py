@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from gaitcore.errors import SignalError
-from gaitcore.metrics import Summary, session_metrics, symmetry_index_pct
+from gaitcore.metrics import Summary, means_coverage, session_metrics, symmetry_index_pct
 from gaitcore.steplength import StepLength
 
 
@@ -141,3 +141,47 @@ def test_phase_rows_match_the_cycle_by_cycle_definition() -> None:
     assert got == want
     empty = {"left": np.zeros(0), "right": hs["right"]}
     assert _phase_rows(empty, to, included) == _phase_rows_reference(empty, to, included)
+
+
+def test_without_a_common_clock_the_step_time_is_half_of_each_stride() -> None:
+    # The _table walk (left steps 0.5 s, right 0.6 s: every stride 1.1 s) with the right clock 0.2 s late:
+    # each step's time alternates 0.7 / 0.4 s, but each foot's strides are on its own clock.
+    rows = _table()
+    shifted = [s.heel_strike_s + (0.2 if s.side == "right" else 0.0) for s in rows]
+    steps = [
+        StepLength(
+            s.side,
+            s.heel_strike_idx,
+            s.start_idx,
+            shifted[i],
+            shifted[i] - shifted[i - 1] if i else math.nan,
+            s.length_m,
+            flags=s.flags | {"unsynchronised"},
+        )
+        for i, s in enumerate(rows)
+    ]
+    assert {round(s.duration_s, 3) for s in steps[1:]} == {0.3, 0.8}  # the split the data cannot give
+    m = session_metrics(steps, exclude_flags={"turning", "bout_start"})
+    assert m.step_time_s.both.mean == pytest.approx(0.55)  # the truth: (0.5 + 0.6) / 2
+    assert m.step_time_s.both.sd == pytest.approx(0.0, abs=1e-12)  # every stride is 1.1 s
+    assert m.step_time_s.left.n == m.step_time_s.right.n == 0
+    assert math.isnan(m.step_time_symmetry_index_pct)
+    assert m.step_length_m.both.mean == pytest.approx(0.65)
+
+
+@pytest.mark.parametrize(
+    ("used", "found", "partial", "few"),
+    [
+        (12, 74, True, False),
+        (37, 74, False, False),
+        (36, 74, True, False),
+        (9, 12, False, True),
+        (0, 0, True, True),
+    ],
+)
+def test_means_coverage_partial_below_half_of_the_steps(
+    used: int, found: int, partial: bool, few: bool
+) -> None:
+    c = means_coverage(used, found, min_steps=10)
+    assert (c.partial, c.few) == (partial, few)
+    assert c.as_dict()["share"] == (None if found == 0 else pytest.approx(used / found))

@@ -144,13 +144,26 @@ def test_without_a_common_clock_the_split_is_not_reported(walk: SimulatedRecordi
     assert m.step_length_m.right.n == 0
     assert math.isnan(m.step_length_symmetry_index_pct)
     assert math.isnan(m.double_support_pct.both.mean)
+    assert m.step_time_s.left.n == 0
+    assert m.step_time_s.right.n == 0
+    assert math.isnan(m.step_time_symmetry_index_pct)
+    # no step length or step time per step: both would span the two clocks (the chart, the table, the CSV)
+    assert all(s["length_m"] is None and s["duration_s"] is None for s in doc["steps"])
     truth_stride_m = 2 * float(np.median(walk.steps.length_m))
+    truth_step_s = walk.steps.duration_s[np.isfinite(walk.steps.duration_s)]
     if sensors == 2:
         # each foot's strides are its own sensor's: still right, per foot; the overall step is half of them
         for side in (m.stride_length_m.left, m.stride_length_m.right):
             assert side.n > 10
             assert side.mean == pytest.approx(truth_stride_m, rel=0.05)
         assert m.step_length_m.both.mean == pytest.approx(truth_stride_m / 2, rel=0.05)
+        # the overall step time is half of each foot's stride time: the 150 ms lag cancels in the pair (each
+        # step alone would alternate ±150 ms around it, an SD above 0.15 s)
+        assert m.step_time_s.both.mean == pytest.approx(float(np.mean(truth_step_s)), abs=0.01)
+        assert m.step_time_s.both.sd < float(np.std(truth_step_s, ddof=1)) + 0.02
+        # each foot's stride is in the step table, within 5 % of the truth
+        strides = [s["stride_m"] for s in doc["steps"] if "bout_start" not in s["flags"]]
+        assert float(np.median(strides)) == pytest.approx(truth_stride_m, rel=0.05)
     else:
         assert m.n_steps_included == 0  # the geometry reads both legs at one instant: nothing to trust
 
@@ -193,6 +206,8 @@ def test_the_treadmill_shanks_without_a_common_clock_give_strides_and_no_split(s
     assert any("very probably do not share a clock" in w for w in checked.warnings)
     # as imported (Physilog: one clock per file), the split is not reported, each foot's strides are
     said = analyze_recording(recording, BodySize(height_m=1.725), AnalysisConfig(sensors=2))
+    # said once: the analysis' sentence (what is reported and what not) replaces the importer's
+    assert sum("clock" in w for w in said.warnings) == 1
     assert any("without a common clock" in w for w in said.warnings)
     m = said.metrics
     assert m.step_length_m.left.n == 0

@@ -19,7 +19,7 @@ import numpy as np
 
 from gaitcore.metrics import SideConsistency, side_consistency
 from gaitcore.pipeline import SessionAnalysis
-from gaitcore.steplength import SPLIT_FLAGS
+from gaitcore.steplength import SPLIT_FLAGS, StepLength
 from gaitcore.types import FloatArray
 
 
@@ -80,6 +80,23 @@ def freezing_metrics(analysis: SessionAnalysis) -> dict[str, Any] | None:
     }
 
 
+def step_document(step: StepLength) -> dict[str, Any]:
+    """One row of the document's step table.
+
+    A step whose share of its stride is not known (``SPLIT_FLAGS``: the shank sensors have no common clock)
+    has no length and no step time — both would span the two clocks; its foot's ``stride_m`` is known.
+    """
+    split = bool(SPLIT_FLAGS & set(step.flags))
+    return {
+        "side": step.side,
+        "heel_strike_s": round(step.heel_strike_s, 3),
+        "length_m": None if split else _num(step.length_m),
+        "duration_s": None if split else _num(step.duration_s),
+        "stride_m": _num(step.stride_m),
+        "flags": sorted(step.flags),
+    }
+
+
 def analysis_document(analysis: SessionAnalysis, *, trace_rate_hz: float | None = None) -> dict[str, Any]:
     """Build the JSON-ready document of ``analysis`` (traces at ``trace_rate_hz``; None = every sample)."""
     step = 1
@@ -103,16 +120,7 @@ def analysis_document(analysis: SessionAnalysis, *, trace_rate_hz: float | None 
             entry["mounting_angle_deg"] = _num(math.degrees(est.mounting_angle_rad))
             entry["region"] = np.asarray(est.region[::step]).astype(int).tolist()
         segments[loc] = entry
-    steps = [
-        {
-            "side": s.side,
-            "heel_strike_s": round(s.heel_strike_s, 3),
-            "length_m": _num(s.length_m),
-            "duration_s": _num(s.duration_s),
-            "flags": sorted(s.flags),
-        }
-        for s in analysis.steps
-    ]
+    steps = [step_document(s) for s in analysis.steps]
     sides = side_check(analysis)
     metrics = {
         **analysis.metrics.as_dict(),

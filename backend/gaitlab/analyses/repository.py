@@ -97,11 +97,19 @@ def steps(session: Session, analysis_id: uuid.UUID) -> list[Step]:
 def step_dicts(session: Session, analysis_id: uuid.UUID) -> list[dict[str, Any]]:
     """The step table as plain dicts (shaped like ``StepOut``; thousands of rows without ORM overhead)."""
     rows = session.execute(
-        select(Step.index, Step.side, Step.heel_strike_s, Step.length_m, Step.duration_s, Step.flags)
+        select(
+            Step.index,
+            Step.side,
+            Step.heel_strike_s,
+            Step.length_m,
+            Step.duration_s,
+            Step.stride_m,
+            Step.flags,
+        )
         .where(Step.analysis_id == analysis_id)
         .order_by(Step.index)
     ).all()
-    keys = ("index", "side", "heel_strike_s", "length_m", "duration_s", "flags")
+    keys = ("index", "side", "heel_strike_s", "length_m", "duration_s", "stride_m", "flags")
     return [dict(zip(keys, row, strict=True)) for row in rows]
 
 

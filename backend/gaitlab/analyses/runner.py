@@ -17,6 +17,7 @@ from gaitcore.errors import ConfigurationError
 from gaitcore.pipeline import AnalysisConfig, SensorInput, SessionAnalysis, analyze_session
 from gaitlab.analyses.fog_model import with_fog_model
 from gaitlab.recordings import Recording
+from gaitlab.recordings.model import CLOCKS_NOT_SYNCHRONISED
 
 DEFAULT_HEIGHT_M = 1.70
 
@@ -117,7 +118,11 @@ def analyze_recording(recording: Recording, body: BodySize, config: AnalysisConf
         config = replace(config, shank_clocks="separate")  # the file format says so; the check still runs
     with threadpool_limits(limits=1, user_api="blas"):
         analysis = analyze_session(time_s - time_s[0], recording.sample_rate_hz, inputs, lengths, config)
-    extra = tuple(w for w in (warning,) if w) + tuple(recording.all_warnings)
+    imported = tuple(recording.all_warnings)
+    if config.shank_clocks == "separate":
+        # the analysis says it once, with what it reports and what not: the importer's sentence repeated it
+        imported = tuple(w for w in imported if not w.startswith(CLOCKS_NOT_SYNCHRONISED))
+    extra = tuple(w for w in (warning,) if w) + imported
     if extra:
         analysis = replace(analysis, warnings=analysis.warnings + extra)
     return analysis

@@ -109,8 +109,22 @@ class StepOut(BaseModel):
     index: int = Field(description="0-based index in time order", examples=[3])
     side: Literal["left", "right"] = Field(description="Striking foot", examples=["left"])
     heel_strike_s: float = Field(description="Heel-strike time from the start, s", examples=[4.21])
-    length_m: float | None = Field(description="Heel-to-heel step length, m", examples=[0.612])
-    duration_s: float | None = Field(description="Step time, s", examples=[0.55])
+    length_m: float | None = Field(
+        description="Heel-to-heel step length, m; null where it is not known (``unsynchronised``: the "
+        "left/right split of a stride needs one clock)",
+        examples=[0.612],
+    )
+    duration_s: float | None = Field(
+        description="Step time (contralateral heel strike to this one), s; null for the first step and where "
+        "it is not known (``unsynchronised``: the two heel strikes are on two clocks)",
+        examples=[0.55],
+    )
+    stride_m: float | None = Field(
+        default=None,
+        description="The striking foot's measured stride (its heel-print displacement since its previous heel "
+        "strike), m; null where not measured (3 and 4 sensors: the sum of two steps)",
+        examples=[1.224],
+    )
     flags: list[str] = Field(
         description="Why the step may be excluded from the means", examples=[["turning"]]
     )
@@ -156,11 +170,28 @@ class FreezingOut(BaseModel):
     episodes: list[FreezingEpisodeOut] = Field(description="The episodes in time order")
 
 
+class MeansCoverageOut(BaseModel):
+    """How much of the session the means rest on (``docs/metrics.md``, "What a mean rests on")."""
+
+    n_steps: int = Field(description="Every step found", examples=[74])
+    n_included: int = Field(description="The steps the means rest on", examples=[12])
+    share: float | None = Field(description="n_included / n_steps (null: no steps)", examples=[0.162])
+    partial: bool = Field(
+        description="The means rest on fewer than half of the steps (gaitcore.metrics.MEANS_MIN_SHARE): they "
+        "describe the steps left in (steady straight walking), not the whole session"
+    )
+    few: bool = Field(
+        description="Fewer steps in the means than the clinic's minimum (settings.min_steps_for_mean): unreliable"
+    )
+    min_steps: int = Field(description="The clinic's minimum of steps behind a reliable mean", examples=[10])
+
+
 class AnalysisResult(BaseModel):
     analysis: AnalysisOut
     steps: list[StepOut] = Field(description="The step table")
     metrics: dict[str, Any] = Field(description="Session metrics (docs/metrics.md)")
     summary: dict[str, float | None] = Field(description="The scalar metrics trends use")
+    coverage: MeansCoverageOut = Field(description="How much of the session the means rest on")
     warnings: list[str] = Field(description="Findings of import and analysis")
     traces: Traces = Field(description="Chart traces (tilt and bias per segment, heel strikes)")
     freezing: FreezingOut | None = Field(

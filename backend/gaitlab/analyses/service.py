@@ -22,6 +22,7 @@ from gaitcore import ALGORITHM_VERSION
 from gaitcore.conventions import LEG_LOCATIONS, PELVIS_LOCATIONS
 from gaitcore.errors import ConfigurationError
 from gaitcore.estimators.base import available_methods
+from gaitcore.metrics import means_coverage
 from gaitcore.pipeline import AnalysisConfig, SessionAnalysis, missing_thigh, resolve_configuration
 from gaitlab.analyses import repository
 from gaitlab.analyses.document import analysis_document
@@ -34,6 +35,7 @@ from gaitlab.analyses.schemas import (
     Comparison,
     ComparisonRow,
     FreezingOut,
+    MeansCoverageOut,
     ReanalysisIn,
     SegmentTraces,
     StepOut,
@@ -45,6 +47,7 @@ from gaitlab.errors import ApiError
 from gaitlab.models import Analysis, AnalysisTrace, Patient, Recording, Visit
 from gaitlab.recordings import ColumnMapping, ImportLimits, load_bytes
 from gaitlab.recordings import Recording as ImportedRecording
+from gaitlab.settings.service import trend_settings
 
 SUMMARY_METRICS: dict[str, tuple[str, str | None]] = {
     # name in the summary → (metric in SessionMetrics.as_dict(), which side summary; None = a scalar)
@@ -274,6 +277,7 @@ def step_rows(session: Session, analysis: Analysis) -> list[StepOut]:
             heel_strike_s=s.heel_strike_s,
             length_m=s.length_m,
             duration_s=s.duration_s,
+            stride_m=s.stride_m,
             flags=list(s.flags),
         )
         for s in repository.steps(session, analysis.id)
@@ -307,6 +311,9 @@ def result(session: Session, user: CurrentUser, analysis_id: uuid.UUID) -> dict[
         "steps": repository.step_dicts(session, analysis.id),
         "metrics": analysis.metrics or {},
         "summary": analysis.summary or {},
+        "coverage": coverage_document(
+            analysis.metrics or {}, trend_settings(session, user.clinic_id).min_steps_for_mean
+        ),
         "warnings": analysis.warnings or [],
         "freezing": (analysis.metrics or {}).get("freezing"),
         "traces": {
@@ -318,11 +325,20 @@ def result(session: Session, user: CurrentUser, analysis_id: uuid.UUID) -> dict[
     }
 
 
+def coverage_document(metrics: Mapping[str, Any], min_steps: int) -> dict[str, Any]:
+    """What the session means rest on (:func:`gaitcore.metrics.means_coverage`), from the stored metrics (so
+    an analysis stored before the rule gets it too), with the clinic's minimum of steps."""
+    used, found = metrics.get("n_steps_included"), metrics.get("n_steps")
+    n_used = used if isinstance(used, int) else 0
+    n_found = found if isinstance(found, int) else 0
+    return {**means_coverage(n_used, n_found, min_steps).as_dict(), "min_steps": min_steps}
+
+
 def steps_csv(session: Session, user: CurrentUser, analysis_id: uuid.UUID) -> str:
     analysis = get_analysis(session, user, analysis_id)
     _require_done(analysis)
     return csv_text(
-        ["index", "side", "heel_strike_s", "length_m", "duration_s", "flags"],
+        ["index", "side", "heel_strike_s", "length_m", "duration_s", "stride_m", "flags"],
         (
             [
                 s.index,
@@ -330,6 +346,7 @@ def steps_csv(session: Session, user: CurrentUser, analysis_id: uuid.UUID) -> st
                 Fixed(s.heel_strike_s, 3),
                 None if s.length_m is None else Fixed(s.length_m, 4),
                 None if s.duration_s is None else Fixed(s.duration_s, 4),
+                None if s.stride_m is None else Fixed(s.stride_m, 4),
                 ";".join(s.flags),
             ]
             for s in step_rows(session, analysis)
@@ -480,6 +497,7 @@ def store_result(session: Session, job: JobInput, analysis_result: SessionAnalys
             "heel_strike_s": s["heel_strike_s"],
             "length_m": s["length_m"],
             "duration_s": s["duration_s"],
+            "stride_m": s.get("stride_m"),
             "flags": list(s["flags"]),
         }
         for i, s in enumerate(doc["steps"])
@@ -533,6 +551,7 @@ def result_model(doc: dict[str, Any]) -> AnalysisResult:
         steps=[StepOut.model_validate(s) for s in doc["steps"]],
         metrics=doc["metrics"],
         summary=doc["summary"],
+        coverage=MeansCoverageOut.model_validate(doc["coverage"]),
         warnings=doc["warnings"],
         traces=Traces(
             rate_hz=doc["traces"]["rate_hz"],

@@ -33,6 +33,7 @@ from datetime import date, datetime
 from typing import Any, Final, Literal
 from urllib.parse import quote
 
+from gaitcore.metrics import means_coverage
 from gaitlab.fhir.codes import (
     CONDITION_COMPONENT_CODE,
     DEFAULT_BASE_URL,
@@ -182,6 +183,12 @@ def session_quality_notes(
         )
         if used < min_steps:
             notes.append(f"unreliable: fewer than {min_steps} steps in the means (the clinic's minimum)")
+        coverage = means_coverage(used, found, min_steps)
+        if coverage.partial and found > 0:
+            notes.append(
+                f"partial: the means rest on {coverage.share:.0%} of the steps (fewer than half); they describe "
+                "the steps left in, not the whole session"
+            )
     if (metrics.get("side_consistency") or {}).get("swapped"):
         notes.append(
             "left and right exchange their step lengths inside the recording: the left/right values and the "

@@ -26,4 +26,5 @@ class Step(Base):
     heel_strike_s: Mapped[float] = mapped_column(Float)
     length_m: Mapped[float | None] = mapped_column(Float)
     duration_s: Mapped[float | None] = mapped_column(Float)
+    stride_m: Mapped[float | None] = mapped_column(Float)
     flags: Mapped[list[str]] = mapped_column(ARRAY(String(40)))

@@ -61,6 +61,14 @@ class TrendAnalysis(BaseModel):
     reliable: bool = Field(
         description="At least the clinic's minimum of steps (``settings.min_steps_for_mean``) in the means"
     )
+    share_used: float | None = Field(
+        default=None, description="n_steps_used / n_steps_found (null: not known)", examples=[0.30]
+    )
+    partial: bool = Field(
+        default=False,
+        description="The means rest on fewer than half of the steps found (gaitcore.metrics.MEANS_MIN_SHARE): "
+        "they describe the steps left in (steady straight walking), not the whole session",
+    )
     length_version: str = Field(
         description="The step-length estimation it ran with: ``algorithm_version`` without its "
         'freezing-of-gait model id ("+fog-…"), the part that decides whether two visits were analysed alike',

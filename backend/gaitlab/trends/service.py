@@ -40,6 +40,7 @@ import orjson
 from sqlalchemy.orm import Session
 
 import gaitcore
+from gaitcore.metrics import means_coverage
 from gaitlab.analyses.runner import body_size_of
 from gaitlab.analyses.service import SUMMARY_METRICS
 from gaitlab.auth.service import CurrentUser
@@ -218,6 +219,9 @@ def _quality(row: repository.TrendRow, min_steps: int, current: str) -> dict[str
     excluded = set(q.excluded_flags or [])
     by_flag = {f: n for f, n in (q.n_steps_by_flag or {}).items() if f in excluded and n}
     used = q.n_steps_included
+    coverage = (
+        None if used is None or q.n_steps is None else means_coverage(used, q.n_steps, min_steps).as_dict()
+    )
     return {
         "analysis_id": str(row.analysis_id),
         "visit_id": str(row.visit_id),
@@ -232,6 +236,8 @@ def _quality(row: repository.TrendRow, min_steps: int, current: str) -> dict[str
         "warnings": summarise_warnings([str(w) for w in (q.warnings or [])]),
         "sides_swapped": q.sides_swapped,
         "reliable": used is not None and used >= min_steps,
+        "share_used": None if coverage is None else coverage["share"],
+        "partial": False if coverage is None else coverage["partial"],
         "length_version": version,
         "older_version": older_length_version(version, current),
     }
