@@ -995,6 +995,8 @@ export interface components {
         /** AnalysisResult */
         AnalysisResult: {
             analysis: components["schemas"]["AnalysisOut"];
+            /** @description How much of the session the means rest on */
+            coverage: components["schemas"]["MeansCoverageOut"];
             /** @description Freezing-of-gait episodes (null: the analysis ran without the detector) */
             freezing?: components["schemas"]["FreezingOut"] | null;
             /**
@@ -1621,6 +1623,46 @@ export interface components {
              * @example clinician
              */
             role: string;
+        };
+        /**
+         * MeansCoverageOut
+         * @description How much of the session the means rest on (``docs/metrics.md``, "What a mean rests on").
+         */
+        MeansCoverageOut: {
+            /**
+             * Few
+             * @description Fewer steps in the means than the clinic's minimum (settings.min_steps_for_mean): unreliable
+             */
+            few: boolean;
+            /**
+             * Min Steps
+             * @description The clinic's minimum of steps behind a reliable mean
+             * @example 10
+             */
+            min_steps: number;
+            /**
+             * N Included
+             * @description The steps the means rest on
+             * @example 12
+             */
+            n_included: number;
+            /**
+             * N Steps
+             * @description Every step found
+             * @example 74
+             */
+            n_steps: number;
+            /**
+             * Partial
+             * @description The means rest on fewer than half of the steps (gaitcore.metrics.MEANS_MIN_SHARE): they describe the steps left in (steady straight walking), not the whole session
+             */
+            partial: boolean;
+            /**
+             * Share
+             * @description n_included / n_steps (null: no steps)
+             * @example 0.162
+             */
+            share: number | null;
         };
         /** MetricTrend */
         MetricTrend: {
@@ -2318,7 +2360,7 @@ export interface components {
         StepOut: {
             /**
              * Duration S
-             * @description Step time, s
+             * @description Step time (contralateral heel strike to this one), s; null for the first step and where it is not known (``unsynchronised``: the two heel strikes are on two clocks)
              * @example 0.55
              */
             duration_s: number | null;
@@ -2344,7 +2386,7 @@ export interface components {
             index: number;
             /**
              * Length M
-             * @description Heel-to-heel step length, m
+             * @description Heel-to-heel step length, m; null where it is not known (``unsynchronised``: the left/right split of a stride needs one clock)
              * @example 0.612
              */
             length_m: number | null;
@@ -2355,6 +2397,12 @@ export interface components {
              * @enum {string}
              */
             side: "left" | "right";
+            /**
+             * Stride M
+             * @description The striking foot's measured stride (its heel-print displacement since its previous heel strike), m; null where not measured (3 and 4 sensors: the sum of two steps)
+             * @example 1.224
+             */
+            stride_m?: number | null;
         };
         /** TokenOut */
         TokenOut: {
@@ -2493,10 +2541,22 @@ export interface components {
              */
             older_version: boolean;
             /**
+             * Partial
+             * @description The means rest on fewer than half of the steps found (gaitcore.metrics.MEANS_MIN_SHARE): they describe the steps left in (steady straight walking), not the whole session
+             * @default false
+             */
+            partial: boolean;
+            /**
              * Reliable
              * @description At least the clinic's minimum of steps (``settings.min_steps_for_mean``) in the means
              */
             reliable: boolean;
+            /**
+             * Share Used
+             * @description n_steps_used / n_steps_found (null: not known)
+             * @example 0.3
+             */
+            share_used?: number | null;
             /**
              * Sides Swapped
              * @description Left and right exchange their step lengths inside the recording (null: not checked, an older analysis); its left/right values and asymmetry are then left out

@@ -44,6 +44,8 @@ function analysis(used: number | null, found: number | null, exclusions: [string
     reliable: true,
     length_version: "gaitcore-0.3.2",
     older_version: false,
+    partial: false,
+    share_used: null,
   };
 }
 

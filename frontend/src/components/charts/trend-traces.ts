@@ -12,6 +12,7 @@ export function pointText(point: TrendPoint, analysis: TrendAnalysis | undefined
   const used = stepsUsedLabel(analysis);
   if (used) parts.push(used);
   if (!point.reliable) parts.push("unreliable: too few steps in the means");
+  if (analysis?.partial === true) parts.push("partial: the means rest on fewer than half of the steps");
   if (analysis?.sides_swapped === true) parts.push("left and right swap inside this recording");
   if (isRealChange(point)) parts.push("a real change from the previous visit of this condition");
   return parts.join(" · ");

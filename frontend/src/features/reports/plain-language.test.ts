@@ -56,6 +56,8 @@ function analysis(id: string, used: number, found: number): TrendAnalysis {
     reliable: true,
     length_version: "gaitcore-0.3.2",
     older_version: false,
+    partial: false,
+    share_used: null,
   };
 }
 

@@ -67,7 +67,8 @@ export function plainSteps(a: TrendAnalysis | undefined): string {
   if (a?.n_steps_used == null || a.n_steps_found === null) return "";
   const main = a.exclusions[0];
   const why = main && a.n_steps_used < a.n_steps_found ? `; the others were left out, mostly: ${main.label}` : "";
-  return `This is based on ${String(a.n_steps_used)} of your ${String(a.n_steps_found)} steps${why}.`;
+  const part = a.partial ? " That is fewer than half of them, so it may not describe your whole walk." : "";
+  return `This is based on ${String(a.n_steps_used)} of your ${String(a.n_steps_found)} steps${why}.${part}`;
 }
 
 /**

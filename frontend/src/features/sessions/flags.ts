@@ -15,6 +15,33 @@ export const FLAG_EXPLANATIONS: Record<string, string> = {
   freezing: "inside a freezing-of-gait episode: trembling or shuffling in place, not a step of walking",
 };
 
+/**
+ * Flags that describe the whole recording, not one step: every step carries them, so they are said once for
+ * the session and neither repeated on each row nor counted by the "flagged steps" filter.
+ */
+export const SESSION_FLAGS = new Set(["unsynchronised"]);
+
+/** The session-wide flags (SESSION_FLAGS) these steps carry. */
+export function sessionFlags(steps: readonly { flags: readonly string[] }[]): string[] {
+  return [...SESSION_FLAGS].filter((f) => steps.some((s) => s.flags.includes(f)));
+}
+
+/** A step's own flags: without the session-wide ones. */
+export function ownFlags(flags: readonly string[]): string[] {
+  return flags.filter((f) => !SESSION_FLAGS.has(f));
+}
+
+/** True when the steps' left/right split is not known (no common clock): each foot's strides are. */
+export function splitUnknown(steps: readonly { flags: readonly string[] }[]): boolean {
+  return steps.some((s) => s.flags.includes("unsynchronised"));
+}
+
+/** What a session-wide flag means for the step table and chart, said once. */
+export const SESSION_FLAG_NOTES: Record<string, string> = {
+  unsynchronised:
+    "The two shank sensors were recorded without a common clock. Each foot's strides are known and shown; how a stride divides into a left and a right step, and each step's time, are not (– in the table).",
+};
+
 /** Flags that do not keep a step out of the means when the analysis does not say (older results). */
 export const INFORMATIONAL_FLAGS = new Set(["backward", "weak_anchor", "freezing"]);
 

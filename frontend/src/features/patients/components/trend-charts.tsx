@@ -110,8 +110,11 @@ export function TrendCharts({ patientId }: { patientId: string }) {
 
 /** Visits whose values need a caveat: too few steps, a left/right swap, data-quality warnings. */
 function DataQuality({ trends, visitAt }: { trends: TrendsOut; visitAt: ReadonlyMap<string, string> }) {
-  const flagged = trends.analyses.filter((a) => !a.reliable || a.sides_swapped === true || a.warnings.length > 0);
+  const flagged = trends.analyses.filter(
+    (a) => !a.reliable || a.partial || a.sides_swapped === true || a.warnings.length > 0,
+  );
   const unreliable = trends.analyses.filter((a) => !a.reliable).length;
+  const partial = trends.analyses.filter((a) => a.partial).length;
   const swapped = trends.analyses.filter((a) => a.sides_swapped === true).length;
   return (
     <div className="trend-quality">
@@ -119,10 +122,11 @@ function DataQuality({ trends, visitAt }: { trends: TrendsOut; visitAt: Readonly
         Showing {trends.shown.label}; other analyses of a recording are on its session&apos;s comparison panel.
       </p>
       {flagged.length > 0 && (
-        <details open={flagged.some((a) => !a.reliable || a.sides_swapped === true)}>
+        <details open={flagged.some((a) => !a.reliable || a.partial || a.sides_swapped === true)}>
           <summary>
             Data quality: notes on {flagged.length} visit{flagged.length === 1 ? "" : "s"}
             {unreliable > 0 && ` · ${String(unreliable)} unreliable`}
+            {partial > 0 && ` · ${String(partial)} partial`}
             {swapped > 0 && ` · ${String(swapped)} left/right swap${swapped === 1 ? "" : "s"}`}
           </summary>
           <ul className="plain-list" data-testid="trend-quality">
@@ -131,6 +135,8 @@ function DataQuality({ trends, visitAt }: { trends: TrendsOut; visitAt: Readonly
                 <strong>{formatDate(visitAt.get(a.visit_id) ?? "")}</strong>: {stepsUsedLabel(a)}
                 {!a.reliable &&
                   ` — unreliable: fewer than ${String(trends.shown.min_steps_for_mean)} steps, not compared`}
+                {a.partial &&
+                  ` — partial: the means rest on ${a.share_used === null || a.share_used === undefined ? "fewer than half" : `${String(Math.round(100 * a.share_used))} %`} of the steps, not the whole walk`}
                 {a.sides_swapped && " — left and right swap inside the recording: no asymmetry"}
                 {a.warnings.length > 0 && (
                   <details>

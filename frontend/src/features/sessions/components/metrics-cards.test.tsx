@@ -1,6 +1,6 @@
 import { render, screen } from "@testing-library/react";
 import { describe, expect, it } from "vitest";
-import { MetricsCards } from "./session-tables";
+import { CoverageNotice, MetricsCards } from "./session-tables";
 
 const summary = (mean: number) => ({ mean, sd: 0.05, cv_pct: 8, n: 60 });
 const metrics = (swapped: boolean) => ({
@@ -20,5 +20,51 @@ describe("MetricsCards", () => {
   it("shows the asymmetry when the sides are consistent", () => {
     render(<MetricsCards metrics={metrics(false)} />);
     expect(screen.getByText("0.1 %")).toBeInTheDocument();
+  });
+});
+
+const coverage = (used: number, found: number, partial: boolean, few = false) => ({
+  n_steps: found,
+  n_included: used,
+  share: used / found,
+  partial,
+  few,
+  min_steps: 10,
+});
+
+describe("what the means rest on", () => {
+  const pdFog = {
+    ...metrics(false),
+    n_steps: 74,
+    n_steps_included: 12,
+    n_steps_by_flag: { turning: 58, bout_start: 4, freezing: 3 },
+    excluded_flags: ["bout_start", "turning"],
+  };
+  it("warns visibly when the means rest on fewer than half of the steps, and says why", () => {
+    render(
+      <>
+        <CoverageNotice metrics={pdFog} coverage={coverage(12, 74, true)} />
+        <MetricsCards metrics={pdFog} coverage={coverage(12, 74, true)} />
+      </>,
+    );
+    const note = screen.getByRole("note", { name: "What the means rest on" });
+    expect(note).toHaveTextContent("These means rest on 12 of the 74 steps (16 %)");
+    expect(note).toHaveTextContent("58 taken while turning, 4 first step of a walking bout");
+    expect(note).not.toHaveTextContent("freezing"); // informational: not a reason a step was left out
+    // every mean says what it rests on
+    expect(screen.getAllByText(/from 60 of 74 steps — see the warning/).length).toBeGreaterThan(0);
+    expect(screen.getByText(/the means rest on 16 % of the steps/)).toBeInTheDocument();
+  });
+  it("says nothing extra when most steps are in the means", () => {
+    render(<CoverageNotice metrics={pdFog} coverage={coverage(60, 74, false)} />);
+    expect(screen.queryByRole("note")).not.toBeInTheDocument();
+  });
+  it("without a common clock: no left/right split, no double support, the step time from the strides", () => {
+    const separate = { ...metrics(false), clocks: { verdict: "separate" } };
+    render(<MetricsCards metrics={separate} />);
+    expect(screen.getAllByText(/the left\/right split is not known/).length).toBe(3);
+    expect(screen.getByText(/half of each foot's stride time/)).toBeInTheDocument();
+    expect(screen.getAllByText("not known")).toHaveLength(2); // double support, step length asymmetry
+    expect(screen.queryByText(/left 0.680/)).not.toBeInTheDocument();
   });
 });

@@ -70,6 +70,33 @@ describe("session charts", () => {
     expect(screen.getByRole("figure", { name: /Step length per step/ })).toBeInTheDocument();
   });
 
+  it("without a common clock plots each foot's strides, not the unknown step split, and says why", async () => {
+    drawn.length = 0;
+    const u = ["unsynchronised"];
+    render(
+      <StepLengthChart
+        steps={[
+          { index: 0, side: "right", heel_strike_s: 1, length_m: null, duration_s: null, stride_m: 0.41, flags: [...u, "bout_start"] },
+          { index: 1, side: "left", heel_strike_s: 1.3, length_m: null, duration_s: null, stride_m: 1.21, flags: u },
+          { index: 2, side: "right", heel_strike_s: 2.2, length_m: null, duration_s: null, stride_m: 1.25, flags: u },
+        ]}
+        excludedFlags={new Set(["bout_start", "turning"])} // 2 sensors: unsynchronised is in the means
+      />,
+    );
+    await waitFor(() => expect(drawn).toHaveLength(1));
+    const [left, right, flagged] = drawn[0] ?? [];
+    expect([left?.name, right?.name, flagged?.name]).toEqual([
+      "left strides",
+      "right strides",
+      "flagged strides (not in the means)",
+    ]);
+    expect(left?.y).toEqual([1.21]);
+    expect(right?.y).toEqual([1.25]);
+    expect(flagged?.y).toEqual([0.41]);
+    expect(screen.getByRole("figure", { name: /Stride length per foot/ })).toBeInTheDocument();
+    expect(screen.getByText(/recorded without a common clock/)).toBeInTheDocument();
+  });
+
   it("opens a long walk's tilt chart on its first strides, with a range slider; a short one whole", () => {
     const time = Array.from({ length: 2001 }, (_, i) => i * 0.05); // 100 s at 20 Hz
     const strikes = (from: number) => Array.from({ length: 80 }, (_, i) => from + 1.2 * i);

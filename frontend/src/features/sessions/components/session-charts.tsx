@@ -2,7 +2,7 @@ import type { Layout, PlotData } from "plotly.js-dist-min";
 import { useId, useMemo, useState } from "react";
 import { FLAG_COLOR, LineChart, ScatterChart, SEGMENT_COLORS, SIDE_COLORS } from "@/components/charts";
 import type { AnalysisResult, Step } from "../api/sessions";
-import { describeFlags, isExcluded } from "../flags";
+import { describeFlags, isExcluded, SESSION_FLAG_NOTES, splitUnknown } from "../flags";
 import { type Freezing, freezingLayout } from "./freezing";
 
 type Traces = AnalysisResult["traces"];
@@ -176,17 +176,21 @@ export function BiasCharts({ traces }: { traces: Traces }) {
  * style, so the legend shows each as it is drawn (Plotly draws a legend entry with its trace's first point).
  */
 export function stepTraces(steps: readonly Step[], excludedFlags?: ReadonlySet<string>): PlotData[] {
+  // Without a common clock a step's length is not known, its foot's stride is: one point per stride instead.
+  const strides = splitUnknown(steps);
+  const value = (s: Step) => (strides ? (s.stride_m ?? null) : s.length_m);
+  const what = strides ? "stride" : "step";
   const traces: PlotData[] = (["left", "right"] as const).map((side) => {
     const mine = steps.filter((s) => s.side === side && !isExcluded(s.flags, excludedFlags));
     return {
       type: "scatter",
       mode: "markers",
-      name: `${side} steps`,
+      name: `${side} ${what}s`,
       x: mine.map((s) => s.heel_strike_s),
-      y: mine.map((s) => s.length_m),
+      y: mine.map(value),
       customdata: mine.map(() => side),
       text: mine.map((s) => describeFlags(s.flags, excludedFlags)),
-      hovertemplate: `${side} step at %{x:.2f} s: %{y:.3f} m<br>%{text}<extra></extra>`,
+      hovertemplate: `${side} ${what} at %{x:.2f} s: %{y:.3f} m<br>%{text}<extra></extra>`,
       marker: { size: 7, symbol: side === "left" ? "circle" : "square", color: SIDE_COLORS[side] },
     };
   });
@@ -195,12 +199,12 @@ export function stepTraces(steps: readonly Step[], excludedFlags?: ReadonlySet<s
     traces.push({
       type: "scatter",
       mode: "markers",
-      name: "flagged steps (not in the means)",
+      name: `flagged ${what}s (not in the means)`,
       x: flagged.map((s) => s.heel_strike_s),
-      y: flagged.map((s) => s.length_m),
+      y: flagged.map(value),
       customdata: flagged.map((s) => s.side),
       text: flagged.map((s) => describeFlags(s.flags, excludedFlags)),
-      hovertemplate: `%{customdata} step at %{x:.2f} s: %{y:.3f} m<br>%{text}<extra></extra>`,
+      hovertemplate: `%{customdata} ${what} at %{x:.2f} s: %{y:.3f} m<br>%{text}<extra></extra>`,
       marker: { size: 10, symbol: "x-open", color: FLAG_COLOR },
     });
   }
@@ -218,6 +222,20 @@ export function StepLengthChart({
 }) {
   const data = useMemo(() => stepTraces(steps, excludedFlags), [steps, excludedFlags]);
   const layout = useMemo(() => freezingLayout(freezing), [freezing]);
+  if (splitUnknown(steps)) {
+    return (
+      <ScatterChart
+        name="steps"
+        label={`Stride length per foot, left and right (${String(steps.length)} strides)`}
+        description={`${SESSION_FLAG_NOTES["unsynchronised"] ?? ""} Each point is one foot's stride, ending at its heel strike: ● left, ■ right; a red ✕ is a flagged stride kept out of the means. Shaded bands are freezing-of-gait episodes.`}
+        data={data}
+        layout={layout}
+        xTitle="heel strike time, each foot on its own sensor's clock (s)"
+        yTitle="stride length (m)"
+        height={320}
+      />
+    );
+  }
   return (
     <ScatterChart
       name="steps"

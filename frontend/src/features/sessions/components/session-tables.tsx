@@ -1,10 +1,35 @@
 import { useId, useState } from "react";
 import { fmt } from "@/lib/format";
-import type { Step } from "../api/sessions";
-import { countFlags, describeFlags, explainFlag, flagExcludes, isExcluded } from "../flags";
+import type { AnalysisResult, Step } from "../api/sessions";
+import {
+  countFlags,
+  describeFlags,
+  explainFlag,
+  flagExcludes,
+  isExcluded,
+  ownFlags,
+  SESSION_FLAG_NOTES,
+  sessionFlags,
+} from "../flags";
+
+type Coverage = AnalysisResult["coverage"];
+
+/** The session-wide conditions of the step table (SESSION_FLAGS), each said once. */
+export function SessionFlagNotes({ steps }: { steps: readonly Step[] }) {
+  const flags = sessionFlags(steps);
+  if (flags.length === 0) return null;
+  return (
+    <div className="notice" role="note">
+      {flags.map((f) => (
+        <p key={f}>{SESSION_FLAG_NOTES[f] ?? `Every step: ${explainFlag(f)}.`}</p>
+      ))}
+    </div>
+  );
+}
 
 export function FlagLegend({ steps, excludedFlags }: { steps: readonly Step[]; excludedFlags?: ReadonlySet<string> | undefined }) {
-  const counts = countFlags(steps);
+  // the session-wide flags are said once above the chart, not listed as a flag of every step
+  const counts = countFlags(steps.map((s) => ({ flags: ownFlags(s.flags) })));
   const excluded = steps.filter((s) => isExcluded(s.flags, excludedFlags)).length;
   return (
     <section aria-labelledby="flags-title" className="flag-legend">
@@ -36,7 +61,9 @@ export function FlagLegend({ steps, excludedFlags }: { steps: readonly Step[]; e
 export function StepsTable({ steps, excludedFlags }: { steps: readonly Step[]; excludedFlags?: ReadonlySet<string> | undefined }) {
   const id = useId();
   const [flaggedOnly, setFlaggedOnly] = useState(false);
-  const shown = flaggedOnly ? steps.filter((s) => s.flags.length > 0) : steps;
+  // "flagged" is a step's own flags: a flag every step carries (SESSION_FLAGS) would make the filter show all
+  const shown = flaggedOnly ? steps.filter((s) => ownFlags(s.flags).length > 0) : steps;
+  const strides = steps.some((s) => s.stride_m !== null && s.stride_m !== undefined);
   return (
     <section aria-labelledby={`${id}-title`}>
       <div className="toolbar">
@@ -56,6 +83,7 @@ export function StepsTable({ steps, excludedFlags }: { steps: readonly Step[]; e
               <th scope="col">Heel strike (s)</th>
               <th scope="col">Length (m)</th>
               <th scope="col">Step time (s)</th>
+              {strides && <th scope="col">Stride (m)</th>}
               <th scope="col">Flags</th>
             </tr>
           </thead>
@@ -67,8 +95,9 @@ export function StepsTable({ steps, excludedFlags }: { steps: readonly Step[]; e
                 <td>{fmt(s.heel_strike_s, 2)}</td>
                 <td>{fmt(s.length_m, 3)}</td>
                 <td>{fmt(s.duration_s, 3)}</td>
+                {strides && <td>{fmt(s.stride_m, 3)}</td>}
                 <td title={describeFlags(s.flags, excludedFlags)}>
-                  {s.flags.length === 0 ? "–" : s.flags.map(explainFlag).join("; ")}
+                  {ownFlags(s.flags).length === 0 ? "–" : ownFlags(s.flags).map(explainFlag).join("; ")}
                 </td>
               </tr>
             ))}
@@ -108,48 +137,133 @@ export function sidesSwapped(metrics: Record<string, unknown>): boolean {
   return typeof check === "object" && check !== null && (check as Record<string, unknown>)["swapped"] === true;
 }
 
-export function MetricsCards({ metrics }: { metrics: Record<string, unknown> }) {
+/** True when the analysis was told the shank sensors have no common clock (no left/right split). */
+export function clocksSeparate(metrics: Record<string, unknown>): boolean {
+  const clocks = metrics["clocks"];
+  return typeof clocks === "object" && clocks !== null && (clocks as Record<string, unknown>)["verdict"] === "separate";
+}
+
+function pct(share: number | null | undefined): string {
+  return share === null || share === undefined ? "–" : `${String(Math.round(100 * share))} %`;
+}
+
+/** Why the steps left out of the means were left out, most frequent first: "58 taken while turning, …". */
+function exclusionReasons(metrics: Record<string, unknown>, top = 3): string {
+  const byFlag = metrics["n_steps_by_flag"];
+  const excluded = metrics["excluded_flags"];
+  if (typeof byFlag !== "object" || byFlag === null || !Array.isArray(excluded)) return "";
+  return Object.entries(byFlag as Record<string, number>)
+    .filter(([f, n]) => excluded.includes(f) && n > 0)
+    .sort((a, b) => b[1] - a[1] || a[0].localeCompare(b[0]))
+    .slice(0, top)
+    .map(([f, n]) => `${String(n)} ${explainFlag(f)}`)
+    .join(", ");
+}
+
+/**
+ * A visible warning when the means rest on fewer than half of the session's steps (`coverage.partial`) or on
+ * fewer than the clinic's minimum (`coverage.few`): docs/metrics.md, "What a mean rests on".
+ */
+export function CoverageNotice({ metrics, coverage }: { metrics: Record<string, unknown>; coverage: Coverage }) {
+  if (!coverage.partial && !coverage.few) return null;
+  const reasons = exclusionReasons(metrics);
+  return (
+    <div className="notice" role="note" aria-label="What the means rest on">
+      <p>
+        <strong>
+          These means rest on {coverage.n_included} of the {coverage.n_steps} steps ({pct(coverage.share)}).
+        </strong>{" "}
+        {coverage.partial &&
+          `Fewer than half of the session's steps: they describe the steps left in, not the whole walk${reasons ? ` (left out: ${reasons})` : ""}. `}
+        {coverage.few &&
+          `Fewer than the clinic's minimum of ${String(coverage.min_steps)} steps: not reliable, and not used as a baseline in the trends.`}
+      </p>
+    </div>
+  );
+}
+
+export function MetricsCards({ metrics, coverage }: { metrics: Record<string, unknown>; coverage?: Coverage | undefined }) {
   const step = sided(metrics, "step_length_m");
   const swapped = sidesSwapped(metrics);
-  const cards: { label: string; value: string; detail?: string }[] = [
+  const separate = clocksSeparate(metrics);
+  const time = sided(metrics, "step_time_s");
+  const noSplit = "no common clock: the left/right split is not known";
+  // what each mean rests on: its own n of the session's steps, flagged when the means are partial
+  const of = (n: number | null | undefined) =>
+    coverage && n !== null && n !== undefined
+      ? `from ${String(n)} of ${String(coverage.n_steps)} steps${coverage.partial || coverage.few ? " — see the warning" : ""}`
+      : undefined;
+  const cards: { label: string; value: string; detail?: string; basis?: string | undefined }[] = [
     {
       label: "Step length",
       value: meanSd(step.both, 3, "m"),
       detail: swapped
         ? "left and right swap inside the recording: no per-side values"
-        : `left ${meanSd(step.left, 3, "m")} · right ${meanSd(step.right, 3, "m")}`,
+        : separate
+          ? `half of each foot's stride; ${noSplit}`
+          : `left ${meanSd(step.left, 3, "m")} · right ${meanSd(step.right, 3, "m")}`,
+      basis: of(step.both?.n),
     },
-    { label: "Gait speed", value: `${fmt(scalar(metrics, "gait_speed_mps"), 2)} m/s` },
-    { label: "Cadence", value: `${fmt(scalar(metrics, "cadence_spm"), 1)} steps/min` },
-    { label: "Step time", value: meanSd(sided(metrics, "step_time_s").both, 3, "s") },
-    { label: "Stride length", value: meanSd(sided(metrics, "stride_length_m").both, 3, "m") },
-    { label: "Double support", value: meanSd(sided(metrics, "double_support_pct").both, 1, "%") },
+    {
+      label: "Gait speed",
+      value: `${fmt(scalar(metrics, "gait_speed_mps"), 2)} m/s`,
+      basis: of(coverage?.n_included),
+    },
+    {
+      label: "Cadence",
+      value: `${fmt(scalar(metrics, "cadence_spm"), 1)} steps/min`,
+      basis: of(coverage?.n_included),
+    },
+    {
+      label: "Step time",
+      value: meanSd(time.both, 3, "s"),
+      detail: separate
+        ? `half of each foot's stride time; ${noSplit}`
+        : `left ${meanSd(time.left, 3, "s")} · right ${meanSd(time.right, 3, "s")}`,
+      basis: of(time.both?.n),
+    },
+    {
+      label: "Stride length",
+      value: meanSd(sided(metrics, "stride_length_m").both, 3, "m"),
+      basis: of(sided(metrics, "stride_length_m").both?.n),
+    },
+    {
+      label: "Double support",
+      value: separate ? "not known" : meanSd(sided(metrics, "double_support_pct").both, 1, "%"),
+      ...(separate ? { detail: "needs both feet's events on one clock" } : {}),
+      basis: separate ? undefined : of(sided(metrics, "double_support_pct").both?.n),
+    },
     {
       label: "Step length asymmetry",
       // A swap averages into a symmetric-looking number: say so instead of showing it.
-      value: swapped ? "left/right swap" : `${fmt(scalar(metrics, "step_length_asymmetry_pct"), 1)} %`,
+      value: swapped ? "left/right swap" : separate ? "not known" : `${fmt(scalar(metrics, "step_length_asymmetry_pct"), 1)} %`,
       detail: swapped
         ? "the sides exchange their step lengths inside the recording (see the findings below)"
-        : `symmetry index ${fmt(scalar(metrics, "step_length_symmetry_index_pct"), 1)} % (> 0: left longer)`,
+        : separate
+          ? noSplit
+          : `symmetry index ${fmt(scalar(metrics, "step_length_symmetry_index_pct"), 1)} % (> 0: left longer)`,
     },
     { label: "Gait asymmetry (Plotnik)", value: `${fmt(scalar(metrics, "gait_asymmetry_pct"), 1)} %` },
     {
       label: "Steps",
-      value: `${String(scalar(metrics, "n_steps") ?? "–")} (${String(scalar(metrics, "n_steps_included") ?? "–")} included)`,
-      detail: `left ${String(scalar(metrics, "n_steps_left") ?? "–")} · right ${String(scalar(metrics, "n_steps_right") ?? "–")}`,
+      value: `${String(scalar(metrics, "n_steps") ?? "–")} (${String(scalar(metrics, "n_steps_included") ?? "–")} in the means)`,
+      detail: `left ${String(scalar(metrics, "n_steps_left") ?? "–")} · right ${String(scalar(metrics, "n_steps_right") ?? "–")}${coverage ? ` · the means rest on ${pct(coverage.share)} of the steps` : ""}`,
     },
     {
       label: "Walking",
       value: `${fmt(scalar(metrics, "distance_m"), 1)} m in ${fmt(scalar(metrics, "walking_time_s"), 1)} s`,
+      basis: of(coverage?.n_included),
     },
   ];
+  const warn = coverage !== undefined && (coverage.partial || coverage.few);
   return (
     <ul className="metric-cards" aria-label="Session metrics">
       {cards.map((c) => (
-        <li key={c.label} className="metric-card">
+        <li key={c.label} className={warn && c.basis ? "metric-card metric-card--partial" : "metric-card"}>
           <span className="metric-card__label">{c.label}</span>
           <span className="metric-card__value">{c.value}</span>
           {c.detail && <span className="metric-card__detail">{c.detail}</span>}
+          {c.basis && <span className="metric-card__detail metric-card__basis">{c.basis}</span>}
         </li>
       ))}
     </ul>

@@ -11,7 +11,7 @@ import { configName, ComparePanel } from "./compare-panel";
 import { FreezingSummary } from "./freezing";
 import { PelvisRotationNote } from "./pelvis-rotation";
 import { BiasCharts, StepLengthChart, TiltChart } from "./session-charts";
-import { FlagLegend, MetricsCards, StepsTable } from "./session-tables";
+import { CoverageNotice, FlagLegend, MetricsCards, SessionFlagNotes, StepsTable } from "./session-tables";
 
 function Results({ result }: { result: AnalysisResult }) {
   const excluded = useMemo(() => excludedFlagsOf(result.metrics), [result.metrics]);
@@ -19,7 +19,8 @@ function Results({ result }: { result: AnalysisResult }) {
     <>
       <section className="card" aria-labelledby="metrics-title">
         <h2 id="metrics-title">Metrics</h2>
-        <MetricsCards metrics={result.metrics} />
+        <CoverageNotice metrics={result.metrics} coverage={result.coverage} />
+        <MetricsCards metrics={result.metrics} coverage={result.coverage} />
         {result.warnings.length > 0 && (
           <div className="notice">
             <p>Findings of the import and the analysis:</p>
@@ -46,6 +47,7 @@ function Results({ result }: { result: AnalysisResult }) {
       </section>
       <section className="card" aria-labelledby="steps-title">
         <h2 id="steps-title">Step lengths</h2>
+        <SessionFlagNotes steps={result.steps} />
         <StepLengthChart steps={result.steps} excludedFlags={excluded} freezing={result.freezing} />
         <FlagLegend steps={result.steps} excludedFlags={excluded} />
         <p>

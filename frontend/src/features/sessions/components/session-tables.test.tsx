@@ -1,0 +1,37 @@
+import { fireEvent, render, screen, within } from "@testing-library/react";
+import { describe, expect, it } from "vitest";
+import type { Step } from "../api/sessions";
+import { FlagLegend, SessionFlagNotes, StepsTable } from "./session-tables";
+
+const u = "unsynchronised";
+const steps: Step[] = [
+  { index: 0, side: "right", heel_strike_s: 1, length_m: null, duration_s: null, stride_m: 0.41, flags: [u, "bout_start"] },
+  { index: 1, side: "left", heel_strike_s: 1.3, length_m: null, duration_s: null, stride_m: 1.21, flags: [u] },
+  { index: 2, side: "right", heel_strike_s: 2.2, length_m: null, duration_s: null, stride_m: 1.25, flags: [u] },
+  { index: 3, side: "left", heel_strike_s: 2.5, length_m: null, duration_s: null, stride_m: 1.2, flags: [u, "turning"] },
+];
+
+describe("a session-wide flag (no common clock)", () => {
+  it("is said once, not on every row, and the flagged-only filter keeps the steps' own flags", () => {
+    render(
+      <>
+        <SessionFlagNotes steps={steps} />
+        <FlagLegend steps={steps} />
+        <StepsTable steps={steps} />
+      </>,
+    );
+    expect(screen.getAllByText(/without a common clock/)).toHaveLength(1);
+    expect(screen.queryByText(/do not share a clock/)).not.toBeInTheDocument();
+    const table = screen.getByRole("table");
+    expect(within(table).getAllByRole("row")).toHaveLength(1 + 4);
+    expect(within(table).getByRole("columnheader", { name: "Stride (m)" })).toBeInTheDocument();
+    expect(within(table).getByText("1.210")).toBeInTheDocument();
+    fireEvent.click(screen.getByRole("checkbox", { name: "Flagged steps only" }));
+    const rows = within(table).getAllByRole("row").slice(1);
+    expect(rows.map((r) => within(r).getAllByRole("cell")[0]?.textContent)).toEqual(["1", "4"]);
+  });
+  it("a recording with one clock has no session note", () => {
+    const { container } = render(<SessionFlagNotes steps={steps.map((s) => ({ ...s, flags: [] }))} />);
+    expect(container).toBeEmptyDOMElement();
+  });
+});
