@@ -7,6 +7,7 @@ import io
 import uuid
 from collections.abc import Callable
 
+import pytest
 from apihelpers import make_visit, upload
 from fastapi.testclient import TestClient
 from sqlalchemy import func, select, text
@@ -77,6 +78,17 @@ def test_analysis_runs_and_serves_result_steps_and_traces(
     assert [s["index"] for s in doc["steps"]] == list(range(len(doc["steps"])))
     assert 0.3 < doc["summary"]["step_length_m"] < 1.0
     assert doc["metrics"]["n_steps"] == len(doc["steps"])
+    # what the means rest on, with the clinic's minimum (default 10 steps)
+    used = sum(1 for s in doc["steps"] if not set(s["flags"]) & set(doc["metrics"]["excluded_flags"]))
+    coverage = doc["coverage"]
+    assert (coverage["n_steps"], coverage["n_included"], coverage["min_steps"]) == (
+        len(doc["steps"]),
+        used,
+        10,
+    )
+    assert coverage["share"] == pytest.approx(used / len(doc["steps"]))
+    assert coverage["partial"] is (used < len(doc["steps"]) / 2)
+    assert all(s["stride_m"] is None for s in doc["steps"])  # 4 sensors: no measured stride
     traces = doc["traces"]
     assert abs(traces["rate_hz"] - 20.0) < 0.5
     assert set(traces["segments"]) == {"left_shank", "right_shank", "left_thigh", "right_thigh"}
@@ -90,7 +102,7 @@ def test_analysis_runs_and_serves_result_steps_and_traces(
     assert csv_response.headers["content-type"].startswith("text/csv")
     rows = list(csv.DictReader(io.StringIO(csv_response.text)))
     assert len(rows) == len(doc["steps"])
-    assert list(rows[0]) == ["index", "side", "heel_strike_s", "length_m", "duration_s", "flags"]
+    assert list(rows[0]) == ["index", "side", "heel_strike_s", "length_m", "duration_s", "stride_m", "flags"]
     assert rows[1]["side"] == doc["steps"][1]["side"]
 
 

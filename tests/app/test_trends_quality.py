@@ -168,6 +168,10 @@ def test_steps_used_reasons_and_warnings_reach_the_trends_and_an_unreliable_visi
     assert [(e["flag"], e["count"]) for e in first["exclusions"]] == [(TURN, 80), ("bout_start", 1)]
     assert first["warnings"] == ["sample rate assumed: 100 Hz"]
     assert first["reliable"] is True
+    # 35 of 116 steps: fewer than half of the session, said; 40 of 50 is not partial
+    assert (first["partial"], first["share_used"]) == (True, pytest.approx(35 / 116))
+    third = next(a for a in trends["analyses"] if a["analysis_id"] == ids[2])
+    assert third["partial"] is False
     points = _step(trends)["series"][0]["points"]
     assert [p["reliable"] for p in points] == [True, False, True]
     assert points[1]["change"] is None  # an unreliable mean is not compared …
@@ -179,7 +183,10 @@ def test_steps_used_reasons_and_warnings_reach_the_trends_and_an_unreliable_visi
     assert rows[0]["cells"][3] == "35 of 116 (80 turning, 1 first step of a walk)"
     assert [r["unreliable"] for r in rows] == [False, True, False]
     assert "unreliable: fewer than 10 steps" in rows[1]["cells"][-1]
-    assert rows[0]["cells"][-1] == "1 data-quality note (below)"
+    assert rows[0]["cells"][-1] == (
+        "partial: the means rest on 30 % of the steps (fewer than half); 1 data-quality note (below)"
+    )
+    assert rows[2]["cells"][-1] == ""
     assert [r["cells"] for r in report["tables"]["quality"]["rows"]] == [
         ["2021-01-04", "sample rate assumed: 100 Hz"]
     ]

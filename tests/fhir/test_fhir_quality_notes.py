@@ -28,14 +28,19 @@ def test_notes_say_the_steps_used_the_reasons_and_the_warnings() -> None:
     notes = session_quality_notes(_metrics(35), ["sample rate assumed: 58 Hz"], 10, LABELS)
     assert notes == (
         "35 of 116 steps used in the means; left out: 71 turning, 10 first step of a walk",
+        "partial: the means rest on 30 % of the steps (fewer than half); they describe the steps left in, not "
+        "the whole session",
         "data quality: sample rate assumed: 58 Hz",
     )
+    # 60 of 116: more than half, no such note
+    assert not any(n.startswith("partial") for n in session_quality_notes(_metrics(60), [], 10, LABELS))
 
 
 def test_notes_say_an_unreliable_mean_and_a_swap() -> None:
     notes = session_quality_notes(_metrics(6, swapped=True), [], 10, LABELS)
     assert notes[1] == "unreliable: fewer than 10 steps in the means (the clinic's minimum)"
-    assert "exchange their step lengths" in notes[2]
+    assert notes[2].startswith("partial: the means rest on 5 % of the steps")
+    assert "exchange their step lengths" in notes[3]
     assert session_quality_notes({}, [], 10, LABELS) == ()  # an older document: nothing invented
 
 

@@ -186,7 +186,8 @@ def session_quality_notes(
         coverage = means_coverage(used, found, min_steps)
         if coverage.partial and found > 0:
             notes.append(
-                f"partial: the means rest on {coverage.share:.0%} of the steps (fewer than half); they describe "
+                f"partial: the means rest on {round(100 * coverage.share)} % of the steps (fewer than half); "
+                "they describe "
                 "the steps left in, not the whole session"
             )
     if (metrics.get("side_consistency") or {}).get("swapped"):

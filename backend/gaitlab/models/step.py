@@ -26,5 +26,7 @@ class Step(Base):
     heel_strike_s: Mapped[float] = mapped_column(Float)
     length_m: Mapped[float | None] = mapped_column(Float)
     duration_s: Mapped[float | None] = mapped_column(Float)
-    stride_m: Mapped[float | None] = mapped_column(Float)
+    stride_m: Mapped[float | None] = mapped_column(
+        Float, comment="The striking foot's measured stride (heel-print displacement), m; NULL: not measured"
+    )
     flags: Mapped[list[str]] = mapped_column(ARRAY(String(40)))

@@ -75,7 +75,8 @@ def visit_rows(trends: TrendsOut) -> list[dict[str, Any]]:
         if not a.reliable:
             notes.append(f"unreliable: fewer than {trends.shown.min_steps_for_mean} steps in the means")
         if a.partial and a.share_used is not None:
-            notes.append(f"partial: the means rest on {a.share_used:.0%} of the steps (fewer than half)")
+            share = round(100 * a.share_used)
+            notes.append(f"partial: the means rest on {share} % of the steps (fewer than half)")
         if a.sides_swapped:
             notes.append("left and right swap inside the recording: no left/right values or asymmetry")
         if a.warnings:
