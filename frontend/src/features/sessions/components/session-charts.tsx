@@ -223,6 +223,15 @@ export function StepLengthChart({
   const data = useMemo(() => stepTraces(steps, excludedFlags), [steps, excludedFlags]);
   const layout = useMemo(() => freezingLayout(freezing), [freezing]);
   if (splitUnknown(steps)) {
+    if (!steps.some((s) => s.stride_m !== null && s.stride_m !== undefined)) {
+      // an analysis stored before the step table kept each foot's stride: its per-step split is not drawn
+      return (
+        <p className="muted">
+          {SESSION_FLAG_NOTES["unsynchronised"]} This analysis was stored without each foot&apos;s strides per step:
+          analyse the recording again (comparison panel) to see them.
+        </p>
+      );
+    }
     return (
       <ScatterChart
         name="steps"
