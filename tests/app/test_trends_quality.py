@@ -692,3 +692,21 @@ def test_an_older_length_version_is_compared_by_release_number() -> None:
     # Not a release of the running estimator (the tests' "test", a development build): to re-analyse.
     assert older_length_version("test", "gaitcore-0.3.2") is True
     assert older_length_version("gaitcore-0.3.2.dev1", "gaitcore-0.3.2") is True
+
+
+def test_a_visit_without_a_common_clock_reports_no_left_right_split(
+    api: TestClient, db_session: Session
+) -> None:
+    clinic_id, patient_id = _patient(api, "Q-CLOCK")
+    (aid,) = _seed(db_session, clinic_id, patient_id, [{"step": 0.61, "used": 226, "found": 228}])
+    analysis = db_session.get(Analysis, uuid.UUID(aid))
+    assert analysis is not None
+    # as the pipeline writes it for TRIPOD's Physilog shanks: every step flagged, informational with 2 sensors
+    analysis.metrics = {**analysis.metrics, "n_steps_by_flag": {"unsynchronised": 228, "bout_start": 1}}
+    db_session.flush()
+    trends = api.get(f"/api/v1/patients/{patient_id}/trends").json()
+    (a,) = trends["analyses"]
+    assert (a["split_unknown"], a["partial"]) == (True, False)
+    row = api.get(f"/api/v1/patients/{patient_id}/report").json()["tables"]["visits"]["rows"][0]
+    assert row["cells"][5] == "not known (no common clock)"  # not "0.56 / 0.66"
+    assert row["cells"][6] == "–"

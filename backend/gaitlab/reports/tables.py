@@ -91,8 +91,12 @@ def visit_rows(trends: TrendsOut) -> list[dict[str, Any]]:
                     test_label(v.test),
                     steps_used(a),
                     _pm(p("step_length_m"), 2),
-                    "swapped" if a.sides_swapped else f"{_value(left, 2)} / {_value(right, 2)}",
-                    "–" if a.sides_swapped else _value(asym, 1),
+                    "swapped"
+                    if a.sides_swapped
+                    else "not known (no common clock)"
+                    if a.split_unknown
+                    else f"{_value(left, 2)} / {_value(right, 2)}",
+                    "–" if a.sides_swapped or a.split_unknown else _value(asym, 1),
                     _value(p("cadence_spm"), 0),
                     _pm(p("gait_speed_mps"), 2),
                     _value(p("double_support_pct"), 0),

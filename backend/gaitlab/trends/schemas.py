@@ -64,6 +64,11 @@ class TrendAnalysis(BaseModel):
     share_used: float | None = Field(
         default=None, description="n_steps_used / n_steps_found (null: not known)", examples=[0.30]
     )
+    split_unknown: bool = Field(
+        default=False,
+        description="The shank sensors had no common clock (steps flagged ``unsynchronised``): each foot's "
+        "strides are known, the left/right step split, its asymmetry and double support are not",
+    )
     partial: bool = Field(
         default=False,
         description="The means rest on fewer than half of the steps found (gaitcore.metrics.MEANS_MIN_SHARE): "

@@ -238,6 +238,7 @@ def _quality(row: repository.TrendRow, min_steps: int, current: str) -> dict[str
         "reliable": used is not None and used >= min_steps,
         "share_used": None if coverage is None else coverage["share"],
         "partial": False if coverage is None else coverage["partial"],
+        "split_unknown": bool((q.n_steps_by_flag or {}).get("unsynchronised")),
         "length_version": version,
         "older_version": older_length_version(version, current),
     }

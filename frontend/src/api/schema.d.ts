@@ -2563,6 +2563,12 @@ export interface components {
              */
             sides_swapped: boolean | null;
             /**
+             * Split Unknown
+             * @description The shank sensors had no common clock (steps flagged ``unsynchronised``): each foot's strides are known, the left/right step split, its asymmetry and double support are not
+             * @default false
+             */
+            split_unknown: boolean;
+            /**
              * Visit Id
              * Format: uuid
              */

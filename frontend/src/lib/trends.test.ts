@@ -46,6 +46,7 @@ function analysis(used: number | null, found: number | null, exclusions: [string
     older_version: false,
     partial: false,
     share_used: null,
+    split_unknown: false,
   };
 }
 

@@ -58,6 +58,7 @@ function analysis(id: string, used: number, found: number): TrendAnalysis {
     older_version: false,
     partial: false,
     share_used: null,
+    split_unknown: false,
   };
 }
 
