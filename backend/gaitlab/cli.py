@@ -62,6 +62,9 @@ def _parse_map(items: Sequence[str]) -> dict[str, str]:
 
 
 def _summary(doc: dict[str, Any]) -> str:
+    from gaitcore.metrics import means_coverage
+    from gaitlab.settings.schemas import TrendSettings
+
     metrics = doc["metrics"]
     steps = doc["steps"]
     excluded = set(metrics.get("excluded_flags", ()))
@@ -72,6 +75,18 @@ def _summary(doc: dict[str, Any]) -> str:
         + f", method {doc['config']['method']}, {doc['sample_rate_hz']:g} Hz",
         f"steps: {len(steps)} ({kept_out} kept out of the means by their flags)",
     ]
+    used, found = metrics.get("n_steps_included"), metrics.get("n_steps")
+    if isinstance(used, int) and isinstance(found, int) and found > 0:
+        coverage = means_coverage(used, found, TrendSettings().min_steps_for_mean)
+        lines.append(
+            f"the means rest on {used} of {found} steps ({round(100 * coverage.share)} %)"
+            + (" — partial: fewer than half of the steps, not the whole walk" if coverage.partial else "")
+            + (
+                f" — unreliable: fewer than {TrendSettings().min_steps_for_mean} steps"
+                if coverage.few
+                else ""
+            )
+        )
     for side in ("left", "right"):
         summary = (metrics.get("step_length_m") or {}).get(side) or {}
         mean, n = summary.get("mean"), summary.get("n", 0)

@@ -37,7 +37,7 @@ def test_analyze_writes_the_documented_json(sim_csv, tmp_path, capsys) -> None: 
     assert doc["config"] == {"sensors": 4, "thigh": None, "method": "best"}
     assert abs(len(doc["steps"]) - len(rec.steps.side)) <= 1
     step = doc["steps"][1]
-    assert set(step) == {"side", "heel_strike_s", "length_m", "duration_s", "flags"}
+    assert set(step) == {"side", "heel_strike_s", "length_m", "duration_s", "stride_m", "flags"}
     assert step["side"] in ("left", "right")
     shank = doc["segments"]["left_shank"]
     assert len(shank["time_s"]) == len(shank["tilt_deg"]) == rec.time_s.size

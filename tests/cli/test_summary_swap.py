@@ -29,3 +29,12 @@ def test_a_swap_marks_the_per_side_means() -> None:
     assert len(sided) == 2
     assert all("the sides swap inside the recording" in line for line in sided)
     assert "swap" not in _summary(_doc(False))
+
+
+def test_the_summary_says_what_the_means_rest_on_and_flags_a_minority() -> None:
+    doc = _doc(False)
+    doc["metrics"] |= {"n_steps": 74, "n_steps_included": 12}
+    assert "the means rest on 12 of 74 steps (16 %) — partial: fewer than half" in _summary(doc)
+    doc["metrics"] |= {"n_steps_included": 60}
+    line = next(x for x in _summary(doc).splitlines() if x.startswith("the means rest on"))
+    assert line == "the means rest on 60 of 74 steps (81 %)"
