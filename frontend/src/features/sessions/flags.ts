@@ -21,14 +21,21 @@ export const FLAG_EXPLANATIONS: Record<string, string> = {
  */
 export const SESSION_FLAGS = new Set(["unsynchronised"]);
 
-/** The session-wide flags (SESSION_FLAGS) these steps carry. */
+/**
+ * The session-wide flags of these steps: the SESSION_FLAGS they carry, and any flag every one of several
+ * steps carries (e.g. `weak_anchor` on a whole 2-sensor walk without a standing start).
+ */
 export function sessionFlags(steps: readonly { flags: readonly string[] }[]): string[] {
-  return [...SESSION_FLAGS].filter((f) => steps.some((s) => s.flags.includes(f)));
+  const named = [...SESSION_FLAGS].filter((f) => steps.some((s) => s.flags.includes(f)));
+  const [first, ...rest] = steps;
+  const everyStep =
+    rest.length > 0 ? (first?.flags ?? []).filter((f) => rest.every((s) => s.flags.includes(f))) : [];
+  return [...new Set([...named, ...everyStep])];
 }
 
-/** A step's own flags: without the session-wide ones. */
-export function ownFlags(flags: readonly string[]): string[] {
-  return flags.filter((f) => !SESSION_FLAGS.has(f));
+/** A step's own flags: without the session-wide ones (`session`: from sessionFlags). */
+export function ownFlags(flags: readonly string[], session: readonly string[] = [...SESSION_FLAGS]): string[] {
+  return flags.filter((f) => !session.includes(f));
 }
 
 /** True when the steps' left/right split is not known (no common clock): each foot's strides are. */

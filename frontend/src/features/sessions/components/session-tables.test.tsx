@@ -35,3 +35,28 @@ describe("a session-wide flag (no common clock)", () => {
     expect(container).toBeEmptyDOMElement();
   });
 });
+
+describe("a flag on every step of the walk", () => {
+  it("is said once too (weak_anchor on a whole 2-sensor walk), a single step keeps its flags", () => {
+    const walk = steps.map((s) => ({ ...s, flags: ["weak_anchor", ...s.flags.filter((f) => f !== u)] }));
+    render(
+      <>
+        <SessionFlagNotes steps={walk} />
+        <StepsTable steps={walk} />
+      </>,
+    );
+    expect(screen.getByText(/^Every step: 2-sensor estimate without a standing start/)).toBeInTheDocument();
+    const rows = within(screen.getByRole("table")).getAllByRole("row").slice(1);
+    expect(rows.map((r) => r.lastElementChild?.textContent)).toEqual([
+      "first step of a walking bout (gait initiation)",
+      "–",
+      "–",
+      "taken while turning",
+    ]);
+  });
+  it("one step alone has no session-wide flag", () => {
+    const one = steps.slice(1, 2).map((s) => ({ ...s, flags: ["turning"] }));
+    const { container } = render(<SessionFlagNotes steps={one} />);
+    expect(container).toBeEmptyDOMElement();
+  });
+});

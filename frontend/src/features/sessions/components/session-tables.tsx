@@ -1,4 +1,4 @@
-import { useId, useState } from "react";
+import { useId, useMemo, useState } from "react";
 import { fmt } from "@/lib/format";
 import type { AnalysisResult, Step } from "../api/sessions";
 import {
@@ -29,7 +29,8 @@ export function SessionFlagNotes({ steps }: { steps: readonly Step[] }) {
 
 export function FlagLegend({ steps, excludedFlags }: { steps: readonly Step[]; excludedFlags?: ReadonlySet<string> | undefined }) {
   // the session-wide flags are said once above the chart, not listed as a flag of every step
-  const counts = countFlags(steps.map((s) => ({ flags: ownFlags(s.flags) })));
+  const session = sessionFlags(steps);
+  const counts = countFlags(steps.map((s) => ({ flags: ownFlags(s.flags, session) })));
   const excluded = steps.filter((s) => isExcluded(s.flags, excludedFlags)).length;
   return (
     <section aria-labelledby="flags-title" className="flag-legend">
@@ -62,7 +63,9 @@ export function StepsTable({ steps, excludedFlags }: { steps: readonly Step[]; e
   const id = useId();
   const [flaggedOnly, setFlaggedOnly] = useState(false);
   // "flagged" is a step's own flags: a flag every step carries (SESSION_FLAGS) would make the filter show all
-  const shown = flaggedOnly ? steps.filter((s) => ownFlags(s.flags).length > 0) : steps;
+  const session = useMemo(() => sessionFlags(steps), [steps]);
+  const own = (s: Step) => ownFlags(s.flags, session);
+  const shown = flaggedOnly ? steps.filter((s) => own(s).length > 0) : steps;
   const strides = steps.some((s) => s.stride_m !== null && s.stride_m !== undefined);
   return (
     <section aria-labelledby={`${id}-title`}>
@@ -97,7 +100,7 @@ export function StepsTable({ steps, excludedFlags }: { steps: readonly Step[]; e
                 <td>{fmt(s.duration_s, 3)}</td>
                 {strides && <td>{fmt(s.stride_m, 3)}</td>}
                 <td title={describeFlags(s.flags, excludedFlags)}>
-                  {ownFlags(s.flags).length === 0 ? "–" : ownFlags(s.flags).map(explainFlag).join("; ")}
+                  {own(s).length === 0 ? "–" : own(s).map(explainFlag).join("; ")}
                 </td>
               </tr>
             ))}
