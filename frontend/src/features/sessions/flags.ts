@@ -15,6 +15,40 @@ export const FLAG_EXPLANATIONS: Record<string, string> = {
   freezing: "inside a freezing-of-gait episode: trembling or shuffling in place, not a step of walking",
 };
 
+/**
+ * Flags that describe the whole recording, not one step: every step carries them, so they are said once for
+ * the session and neither repeated on each row nor counted by the "flagged steps" filter.
+ */
+export const SESSION_FLAGS = new Set(["unsynchronised"]);
+
+/**
+ * The session-wide flags of these steps: the SESSION_FLAGS they carry, and any flag every one of several
+ * steps carries (e.g. `weak_anchor` on a whole 2-sensor walk without a standing start).
+ */
+export function sessionFlags(steps: readonly { flags: readonly string[] }[]): string[] {
+  const named = [...SESSION_FLAGS].filter((f) => steps.some((s) => s.flags.includes(f)));
+  const [first, ...rest] = steps;
+  const everyStep =
+    rest.length > 0 ? (first?.flags ?? []).filter((f) => rest.every((s) => s.flags.includes(f))) : [];
+  return [...new Set([...named, ...everyStep])];
+}
+
+/** A step's own flags: without the session-wide ones (`session`: from sessionFlags). */
+export function ownFlags(flags: readonly string[], session: readonly string[] = [...SESSION_FLAGS]): string[] {
+  return flags.filter((f) => !session.includes(f));
+}
+
+/** True when the steps' left/right split is not known (no common clock): each foot's strides are. */
+export function splitUnknown(steps: readonly { flags: readonly string[] }[]): boolean {
+  return steps.some((s) => s.flags.includes("unsynchronised"));
+}
+
+/** What a session-wide flag means for the step table and chart, said once. */
+export const SESSION_FLAG_NOTES: Record<string, string> = {
+  unsynchronised:
+    "The two shank sensors were recorded without a common clock. Each foot's strides are known and shown; how a stride divides into a left and a right step, and each step's time, are not (– in the table).",
+};
+
 /** Flags that do not keep a step out of the means when the analysis does not say (older results). */
 export const INFORMATIONAL_FLAGS = new Set(["backward", "weak_anchor", "freezing"]);
 
