@@ -1,4 +1,4 @@
-import { zipSync } from "fflate";
+import { gunzipSync, zipSync } from "fflate";
 import { useMutation, useQuery, useQueryClient } from "@tanstack/react-query";
 import { api, csrfToken, unwrap, type Schemas } from "@/api/client";
 import { ApiError } from "@/api/errors";
@@ -16,14 +16,34 @@ export interface PickedFile {
   file: File;
 }
 
-/** One upload body: a single file as it is; several files (or a folder) zipped in the browser. */
+const GZIP = /\.gz$/i;
+
+/**
+ * One upload body: a single file as it is; several files (or a folder) zipped in the browser. The server
+ * refuses archives inside a zip, so gzip-compressed files (a Physilog export kept as `LS.csv.gz`, …) are
+ * unpacked into the zip under their name without `.gz`, and a zip picked together with other files is refused
+ * here with what to do instead.
+ */
 export async function prepareUpload(files: PickedFile[]): Promise<{ name: string; body: Blob }> {
   const [first] = files;
   if (!first) throw new Error("Choose a file, a zip or a folder first.");
   if (files.length === 1) return { name: first.file.name, body: first.file };
+  const zips = files.filter(({ path }) => /\.zip$/i.test(path)).map(({ path }) => path);
+  if (zips.length > 0) {
+    throw new Error(`${zips.join(", ")}: a zip cannot be uploaded together with other files; upload the zip on its own.`);
+  }
   const entries: Record<string, Uint8Array> = {};
   for (const { path, file } of files) {
-    entries[path] = new Uint8Array(await file.arrayBuffer());
+    const bytes = new Uint8Array(await file.arrayBuffer());
+    if (!GZIP.test(path)) {
+      entries[path] = bytes;
+      continue;
+    }
+    try {
+      entries[path.replace(GZIP, "")] = gunzipSync(bytes);
+    } catch {
+      throw new Error(`${path}: not a valid gzip file (it ends in .gz but cannot be unpacked).`);
+    }
   }
   const zipped = zipSync(entries, { level: 6 });
   const folder = first.path.includes("/") ? first.path.split("/")[0] : "recording";

@@ -1,0 +1,58 @@
+import { gzipSync, strToU8, strFromU8, unzipSync } from "fflate";
+import { describe, expect, it } from "vitest";
+import { prepareUpload, type PickedFile } from "./upload";
+
+const HEADER = "Gait Up - Physilog data export\nTime,Gyro X\n0.0078,0.16\n";
+
+function picked(path: string, bytes: Uint8Array): PickedFile {
+  return { path, file: new File([new Uint8Array(bytes)], path.split("/").pop() ?? path) };
+}
+
+async function zipEntries(body: Blob): Promise<Record<string, string>> {
+  const entries = unzipSync(new Uint8Array(await body.arrayBuffer()));
+  return Object.fromEntries(Object.entries(entries).map(([name, bytes]) => [name, strFromU8(bytes)]));
+}
+
+describe("prepareUpload", () => {
+  it("sends a single file as it is, a .gz included (the server unpacks a lone gzip)", async () => {
+    const gz = picked("pt5.csv.gz", gzipSync(strToU8("subject_ID,time\n")));
+    const { name, body } = await prepareUpload([gz]);
+    expect(name).toBe("pt5.csv.gz");
+    expect(body).toBe(gz.file);
+  });
+
+  it("unpacks gzip-compressed files before zipping several (the server refuses archives inside a zip)", async () => {
+    const files = [
+      picked("LS.csv.gz", gzipSync(strToU8(HEADER + "left"))),
+      picked("RS.CSV.GZ", gzipSync(strToU8(HEADER + "right"))),
+      picked("SA.csv", strToU8(HEADER + "sacrum")),
+    ];
+    const { name, body } = await prepareUpload(files);
+    expect(name).toBe("recording.zip");
+    expect(await zipEntries(body)).toEqual({
+      "LS.csv": HEADER + "left",
+      "RS.CSV": HEADER + "right",
+      "SA.csv": HEADER + "sacrum",
+    });
+  });
+
+  it("keeps a folder's paths, unpacked", async () => {
+    const files = [
+      picked("Sub_FZ/IMU/LS.csv.gz", gzipSync(strToU8("a"))),
+      picked("Sub_FZ/IMU/RS.csv.gz", gzipSync(strToU8("b"))),
+    ];
+    const { name, body } = await prepareUpload(files);
+    expect(name).toBe("Sub_FZ.zip");
+    expect(Object.keys(await zipEntries(body)).sort()).toEqual(["Sub_FZ/IMU/LS.csv", "Sub_FZ/IMU/RS.csv"]);
+  });
+
+  it("says which file is broken when a .gz cannot be unpacked", async () => {
+    const files = [picked("LS.csv.gz", strToU8("not gzip at all")), picked("RS.csv", strToU8("b"))];
+    await expect(prepareUpload(files)).rejects.toThrow("LS.csv.gz: not a valid gzip file");
+  });
+
+  it("refuses a zip picked together with other files, saying what to do", async () => {
+    const files = [picked("walk.zip", strToU8("PK")), picked("RS.csv", strToU8("b"))];
+    await expect(prepareUpload(files)).rejects.toThrow("walk.zip: a zip cannot be uploaded together with other files");
+  });
+});
