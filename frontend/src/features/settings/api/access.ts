@@ -51,3 +51,25 @@ export function useRevokeApiClient() {
     onSuccess: () => queryClient.invalidateQueries({ queryKey: CLIENTS }),
   });
 }
+
+export type NewUser = Schemas["UserIn"];
+export type NewApiClient = Schemas["ApiClientIn"];
+export type CreatedApiClient = Schemas["ApiClientCreated"];
+
+/** Create a user of the admin's clinic (they sign in with the e-mail and password given here). */
+export function useCreateUser() {
+  const queryClient = useQueryClient();
+  return useMutation({
+    mutationFn: (body: NewUser) => unwrap(api.POST("/api/v1/users", { body })),
+    onSuccess: () => queryClient.invalidateQueries({ queryKey: USERS }),
+  });
+}
+
+/** Register an EHR client: the answer carries its secret, shown once (only its hash is stored). */
+export function useCreateApiClient() {
+  const queryClient = useQueryClient();
+  return useMutation({
+    mutationFn: (body: NewApiClient) => unwrap(api.POST("/api/v1/api-clients", { body })),
+    onSuccess: () => queryClient.invalidateQueries({ queryKey: CLIENTS }),
+  });
+}

@@ -98,6 +98,89 @@ describe("AccessControl", () => {
     expect(posts).toEqual([`/api/v1/api-clients/${CLIENT}/revoke`]);
   });
 
+  it("adds a user: e-mail, name, a first password of at least 12 characters and a role", async () => {
+    const bodies: unknown[] = [];
+    let users = [user(SELF, "me@clinic.test", { role: "admin", totp_enabled: true })];
+    mockFetch(async (request) => {
+      const url = new URL(request.url);
+      if (request.method === "POST" && url.pathname === "/api/v1/users") {
+        const body = (await request.json()) as { email: string; display_name: string; role: string };
+        bodies.push(body);
+        const created = user(OTHER, body.email, { display_name: body.display_name, role: body.role });
+        users = [...users, created];
+        return jsonResponse(created, 201);
+      }
+      if (url.pathname === "/api/v1/users") return jsonResponse({ items: users });
+      return jsonResponse({ items: [] });
+    });
+    renderWithProviders(<AccessControl selfId={SELF} />);
+    const form = await screen.findByRole("form", { name: "Add a user" });
+    const ui = userEvent.setup();
+    const add = within(form).getByRole("button", { name: "Add the user" });
+    await ui.type(within(form).getByLabelText("E-mail"), "ben@clinic.test");
+    await ui.type(within(form).getByLabelText("Name"), "Dr Ben Example");
+    await ui.type(within(form).getByLabelText("First password"), "short");
+    expect(add).toBeDisabled(); // the API refuses fewer than 12 characters
+    expect(within(form).getByText(/At least 12 characters/)).toHaveClass("field-error");
+    await ui.type(within(form).getByLabelText("First password"), "-but-long-now");
+    await ui.selectOptions(within(form).getByLabelText("Role"), "viewer");
+    await ui.click(add);
+    expect(await within(form).findByRole("status")).toHaveTextContent("ben@clinic.test can now sign in with that password.");
+    expect(bodies).toEqual([
+      { email: "ben@clinic.test", display_name: "Dr Ben Example", password: "short-but-long-now", role: "viewer" },
+    ]);
+    const table = screen.getByRole("table", { name: "Users" });
+    expect(await within(table).findByRole("row", { name: /ben@clinic\.test/ })).toHaveTextContent("viewer");
+  });
+
+  it("says why a user could not be added (the API's message)", async () => {
+    mockFetch((request) => {
+      if (request.method === "POST")
+        return Promise.resolve(jsonResponse({ error: "conflict", detail: "a user with the e-mail ben@clinic.test already exists" }, 409));
+      return Promise.resolve(jsonResponse({ items: [] }));
+    });
+    renderWithProviders(<AccessControl selfId={SELF} />);
+    const form = await screen.findByRole("form", { name: "Add a user" });
+    const ui = userEvent.setup();
+    await ui.type(within(form).getByLabelText("E-mail"), "ben@clinic.test");
+    await ui.type(within(form).getByLabelText("Name"), "Ben");
+    await ui.type(within(form).getByLabelText("First password"), "twelve-chars-ok");
+    await ui.click(within(form).getByRole("button", { name: "Add the user" }));
+    expect(await within(form).findByRole("alert")).toHaveTextContent(/Could not add the user.*already exists/);
+  });
+
+  it("registers an EHR client and shows its id and secret once, with the token request", async () => {
+    const bodies: unknown[] = [];
+    let clients: ClientRow[] = [];
+    mockFetch(async (request) => {
+      const url = new URL(request.url);
+      if (request.method === "POST" && url.pathname === "/api/v1/api-clients") {
+        bodies.push(await request.json());
+        const row = { ...client, name: "Ward EHR", client_id: "gl_0123abcd" };
+        clients = [row];
+        return jsonResponse({ ...row, client_secret: "s3cr3t-shown-once" }, 201);
+      }
+      if (url.pathname === "/api/v1/api-clients") return jsonResponse({ items: clients });
+      return jsonResponse({ items: [] });
+    });
+    renderWithProviders(<AccessControl selfId={SELF} />);
+    expect(await screen.findByText(/No EHR clients yet: register one below/)).toBeInTheDocument();
+    const form = screen.getByRole("form", { name: "Register an EHR client" });
+    const ui = userEvent.setup();
+    const register = within(form).getByRole("button", { name: "Register the client" });
+    expect(register).toBeDisabled();
+    await ui.type(within(form).getByLabelText("Name of the EHR or integration"), "Ward EHR");
+    await ui.click(register);
+    const shown = await within(form).findByRole("status", { name: "New EHR client credentials" });
+    expect(shown).toHaveTextContent("Copy the secret now: it is shown only once.");
+    expect(shown).toHaveTextContent("gl_0123abcd");
+    expect(shown).toHaveTextContent("s3cr3t-shown-once");
+    expect(shown).toHaveTextContent("/api/v1/oauth/token grant_type=client_credentials scope=patient/*.read");
+    expect(bodies).toEqual([{ name: "Ward EHR", scopes: ["patient/*.read"] }]);
+    const table = await screen.findByRole("table", { name: "EHR API clients" });
+    expect(within(table).getByRole("button", { name: "Revoke Ward EHR" })).toBeInTheDocument();
+  });
+
   it("is on the settings page for admins only", async () => {
     const { fetchMock } = backend();
     const me = { id: SELF, clinic_id: "c", email: "x@clinic.test", display_name: "x", role: "clinician", mfa: false };

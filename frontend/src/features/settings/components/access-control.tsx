@@ -10,6 +10,7 @@ import {
   type ClinicUser,
   type UserAction,
 } from "../api/access";
+import { AddApiClientForm, AddUserForm } from "./access-forms";
 
 const CONFIRM: Record<UserAction, (u: ClinicUser) => string> = {
   deactivate: (u) => `Deactivate ${u.email}? They are signed out at once and cannot sign in until reactivated.`,
@@ -19,7 +20,7 @@ const CONFIRM: Record<UserAction, (u: ClinicUser) => string> = {
 };
 
 /**
- * Who has access (admins only): the clinic's users and EHR clients, with the controls that remove it —
+ * Who has access (admins only): the clinic's users and EHR clients, the forms that add them, the controls that remove it —
  * deactivate / reactivate a user, reset their TOTP, revoke a client with all its tokens. The admin's own
  * account has no controls (the API refuses them: an admin cannot lock themselves out).
  */
@@ -38,8 +39,9 @@ export function AccessControl({ selfId, confirm = (m) => window.confirm(m) }: { 
     <section className="card" aria-labelledby={`${id}-title`}>
       <h2 id={`${id}-title`}>Users and EHR clients</h2>
       <p className="muted">
-        Remove access when someone leaves or a device is lost: a deactivated user is signed out at once; a revoked
-        EHR client&apos;s tokens stop working at once. Every change is in the audit trail.
+        Add the clinic&apos;s users and the EHRs that read its results; remove access when someone leaves or a
+        device is lost: a deactivated user is signed out at once; a revoked EHR client&apos;s tokens stop working at
+        once. Every change is in the audit trail.
       </p>
       {users.isPending && <Spinner label="Loading the users…" />}
       {users.isError && <ErrorMessage error={users.error} title="Could not load the users" />}
@@ -99,12 +101,13 @@ export function AccessControl({ selfId, confirm = (m) => window.confirm(m) }: { 
         </div>
       )}
       {act.isError && <ErrorMessage error={act.error} title="Could not change the user" />}
+      <AddUserForm />
       <h3>EHR API clients</h3>
       {clients.isPending && <Spinner label="Loading the API clients…" />}
       {clients.isError && <ErrorMessage error={clients.error} title="Could not load the API clients" />}
       {clients.data &&
         (clients.data.items.length === 0 ? (
-          <p>No EHR clients.</p>
+          <p>No EHR clients yet: register one below to give an EHR read access.</p>
         ) : (
           <div className="table-wrap">
             <table className="table" aria-label="EHR API clients">
@@ -148,6 +151,7 @@ export function AccessControl({ selfId, confirm = (m) => window.confirm(m) }: { 
           </div>
         ))}
       {revoke.isError && <ErrorMessage error={revoke.error} title="Could not revoke the client" />}
+      <AddApiClientForm />
     </section>
   );
 }

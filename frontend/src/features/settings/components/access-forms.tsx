@@ -1,0 +1,167 @@
+import { useId, useState, type SyntheticEvent } from "react";
+import { ErrorMessage } from "@/components/error-message";
+import { useCreateApiClient, useCreateUser, type CreatedApiClient, type NewUser } from "../api/access";
+
+const MIN_PASSWORD = 12; // UserIn.password (users/endpoints.py)
+const READ_SCOPE = "patient/*.read"; // the one scope an EHR client can have (auth/tokens.py)
+type Role = NonNullable<NewUser["role"]>;
+
+const ROLES: { value: Role; label: string }[] = [
+  { value: "clinician", label: "Clinician (patients, uploads, reports)" },
+  { value: "viewer", label: "Viewer (reads only)" },
+  { value: "admin", label: "Admin (users and settings; signs in with an authenticator app)" },
+];
+
+/** Adds a user to the admin's clinic: e-mail, name, a first password (≥ 12 characters) and a role. */
+export function AddUserForm() {
+  const id = useId();
+  const create = useCreateUser();
+  const [email, setEmail] = useState("");
+  const [name, setName] = useState("");
+  const [password, setPassword] = useState("");
+  const [role, setRole] = useState<Role>("clinician");
+  const [added, setAdded] = useState<{ email: string; role: Role } | null>(null);
+  const shortPassword = password !== "" && password.length < MIN_PASSWORD;
+  const ready = email.includes("@") && name.trim() !== "" && password.length >= MIN_PASSWORD;
+
+  function submit(event: SyntheticEvent<HTMLFormElement>) {
+    event.preventDefault();
+    if (!ready) return;
+    const body = { email: email.trim(), display_name: name.trim(), password, role };
+    create.mutate(body, {
+      onSuccess: (user) => {
+        setAdded({ email: user.email, role });
+        setEmail("");
+        setName("");
+        setPassword("");
+        setRole("clinician");
+      },
+    });
+  }
+
+  return (
+    <form className="form" onSubmit={submit} aria-label="Add a user">
+      <h3>Add a user</h3>
+      <div className="form-grid">
+        <div className="field">
+          <label htmlFor={`${id}-email`}>E-mail</label>
+          <input id={`${id}-email`} type="email" autoComplete="off" value={email} onChange={(e) => setEmail(e.target.value)} />
+        </div>
+        <div className="field">
+          <label htmlFor={`${id}-name`}>Name</label>
+          <input id={`${id}-name`} autoComplete="off" value={name} onChange={(e) => setName(e.target.value)} />
+        </div>
+        <div className="field">
+          <label htmlFor={`${id}-password`}>First password</label>
+          <input
+            id={`${id}-password`}
+            type="password"
+            autoComplete="new-password"
+            value={password}
+            aria-invalid={shortPassword}
+            aria-describedby={`${id}-password-hint`}
+            onChange={(e) => setPassword(e.target.value)}
+          />
+          <p id={`${id}-password-hint`} className={shortPassword ? "field-error" : "muted"}>
+            At least {MIN_PASSWORD} characters; give it to them in person.
+          </p>
+        </div>
+        <div className="field">
+          <label htmlFor={`${id}-role`}>Role</label>
+          <select id={`${id}-role`} value={role} onChange={(e) => setRole(e.target.value as Role)}>
+            {ROLES.map((r) => (
+              <option key={r.value} value={r.value}>
+                {r.label}
+              </option>
+            ))}
+          </select>
+        </div>
+      </div>
+      <button type="submit" className="button button--primary" disabled={!ready || create.isPending}>
+        Add the user
+      </button>
+      {create.isError && <ErrorMessage error={create.error} title="Could not add the user" />}
+      {added && !create.isError && (
+        <p role="status">
+          {added.email} can now sign in with that password
+          {added.role === "admin" ? "; as an admin they first set up an authenticator app." : "."}
+        </p>
+      )}
+    </form>
+  );
+}
+
+/**
+ * Registers an EHR client (OAuth 2 client credentials, read-only scope) and shows its id and secret once,
+ * with the token request the integrator makes (docs/ehr.md).
+ */
+export function AddApiClientForm() {
+  const id = useId();
+  const create = useCreateApiClient();
+  const [name, setName] = useState("");
+  const [created, setCreated] = useState<CreatedApiClient | null>(null);
+
+  function submit(event: SyntheticEvent<HTMLFormElement>) {
+    event.preventDefault();
+    if (name.trim() === "") return;
+    create.mutate(
+      { name: name.trim(), scopes: [READ_SCOPE] },
+      {
+        onSuccess: (client) => {
+          setCreated(client);
+          setName("");
+        },
+      },
+    );
+  }
+
+  return (
+    <form className="form" onSubmit={submit} aria-label="Register an EHR client">
+      <h3>Register an EHR client</h3>
+      <p className="muted">
+        The EHR reads patients, visits and their FHIR results ({READ_SCOPE}) with tokens it gets from these
+        credentials; it cannot change anything.
+      </p>
+      <div className="field">
+        <label htmlFor={`${id}-name`}>Name of the EHR or integration</label>
+        <input
+          id={`${id}-name`}
+          autoComplete="off"
+          placeholder="Hospital EHR (Epic)"
+          value={name}
+          onChange={(e) => setName(e.target.value)}
+        />
+      </div>
+      <button type="submit" className="button button--primary" disabled={name.trim() === "" || create.isPending}>
+        Register the client
+      </button>
+      {create.isError && <ErrorMessage error={create.error} title="Could not register the client" />}
+      {created && (
+        <div className="notice" role="status" aria-label="New EHR client credentials">
+          <p>
+            <strong>Copy the secret now: it is shown only once.</strong> Give both to the EHR&apos;s integrator; revoke
+            the client below if the secret is lost.
+          </p>
+          <dl className="credentials">
+            <dt>Client</dt>
+            <dd>{created.name}</dd>
+            <dt>Client id</dt>
+            <dd>
+              <code>{created.client_id}</code>
+            </dd>
+            <dt>Client secret</dt>
+            <dd>
+              <code>{created.client_secret}</code>
+            </dd>
+            <dt>Token request</dt>
+            <dd>
+              <code>
+                POST {window.location.origin}/api/v1/oauth/token grant_type=client_credentials scope={created.scopes.join(" ")}
+              </code>
+            </dd>
+          </dl>
+        </div>
+      )}
+    </form>
+  );
+}
