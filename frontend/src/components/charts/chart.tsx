@@ -59,6 +59,59 @@ export function summarizeTraces(data: readonly Partial<PlotData>[], yTitle: Axis
   return `${parts.join("; ")}.`;
 }
 
+/** Average width of a character of the charts' 13-px font, and the height of one legend line (px). */
+const CHAR_PX = 7.6;
+const LEGEND_LINE_PX = 19;
+/** A legend entry's symbol and gaps, besides its text (px). */
+const LEGEND_SYMBOL_PX = 46;
+
+/**
+ * Breaks a label into lines of at most `maxChars` characters: at " · " if that is enough, else also at ", ",
+ * else also at spaces (a longer word stays whole); a line does not end in a "·". Plotly neither wraps legend
+ * entries nor axis titles: a long series name ran past the chart's right edge and over the y-axis title, and a
+ * long y title was cut at the plot's top and bottom.
+ */
+export function wrapLabel(text: string, maxChars: number): string[] {
+  if (text.length <= maxChars) return [text];
+  const levels = [/(?<= · )/, /(?<= · |, )/, /(?<= · |, | )/];
+  let lines: string[] = [];
+  for (const level of levels) {
+    lines = [];
+    let line = "";
+    // each separator stays with the piece before it
+    for (const piece of text.split(level)) {
+      if (line !== "" && (line + piece).trimEnd().length > maxChars) {
+        lines.push(line);
+        line = piece;
+      } else {
+        line += piece;
+      }
+    }
+    lines.push(line);
+    lines = lines.map((l) => l.replace(/ ·\s*$/, "").trimEnd()).filter((l) => l !== "");
+    if (lines.every((l) => l.length <= maxChars)) break;
+  }
+  return lines;
+}
+
+/** Height of a horizontal legend of these entries (lines each) packed into rows `widthPx` wide. */
+export function legendHeightPx(entries: readonly string[][], widthPx: number): number {
+  let height = 0;
+  let rowWidth = 0;
+  let rowLines = 0;
+  for (const lines of entries) {
+    const w = LEGEND_SYMBOL_PX + CHAR_PX * Math.max(...lines.map((l) => l.length));
+    if (rowWidth > 0 && rowWidth + w > widthPx) {
+      height += rowLines * LEGEND_LINE_PX;
+      rowWidth = 0;
+      rowLines = 0;
+    }
+    rowWidth += w;
+    rowLines = Math.max(rowLines, lines.length);
+  }
+  return height + rowLines * LEGEND_LINE_PX;
+}
+
 /**
  * Plotly draws into the div: its first SVG (axes, traces, legend) becomes one image named `label` and described
  * by `describedBy`; the other SVG layers (hover labels…) are hidden. The mode bar's buttons stay reachable.
@@ -121,8 +174,24 @@ export function Chart({
     const stale = () => run.cancelled;
     // On touch screens the mode bar's buttons are finger-sized (chart.css): leave them room above the plot.
     const coarse = typeof window.matchMedia === "function" && window.matchMedia("(pointer: coarse)").matches;
+    // Long series names are wrapped to the chart's width and the chart grows by the legend's extra rows, so
+    // the plot keeps its height; a y title longer than the plot is wrapped too.
+    const widthPx = el.clientWidth > 0 ? el.clientWidth : 640;
+    const legendChars = Math.max(20, Math.floor((widthPx - LEGEND_SYMBOL_PX - 16) / CHAR_PX));
+    const safeData = plotlySafeData(data).map((trace) =>
+      typeof trace.name === "string" ? { ...trace, name: wrapLabel(trace.name, legendChars).join("<br>") } : trace,
+    );
+    const entries = safeData
+      .filter((trace) => trace.showlegend !== false && typeof trace.name === "string" && trace.name !== "")
+      .map((trace) => (trace.name as string).split("<br>"));
+    const showsLegend = layout?.showlegend !== false && (entries.length > 1 || layout?.showlegend === true);
+    const extraPx = showsLegend ? Math.max(0, legendHeightPx(entries, widthPx - 80) - LEGEND_LINE_PX) : 0;
+    const plotPx = height - 72 - (showsLegend ? LEGEND_LINE_PX : 0);
+    const yText = wrapLabel(yTitle, Math.max(16, Math.floor(plotPx / CHAR_PX)))
+      .map(plotlyText)
+      .join("<br>");
     const fullLayout: Layout = {
-      height,
+      height: height + extraPx,
       margin: { l: 64, r: y2Title ? 64 : 16, t: coarse ? 52 : 16, b: 56 },
       hovermode: "closest",
       // Above the plot: below it the legend covered the x-axis title (its height varies with the entries).
@@ -132,7 +201,7 @@ export function Chart({
       plot_bgcolor: "#ffffff",
       ...layout,
       xaxis: { title: { text: plotlyText(xTitle) }, type: xType, automargin: true, zeroline: false, ...layout?.xaxis },
-      yaxis: { title: { text: plotlyText(yTitle) }, automargin: true, zeroline: false, ...layout?.yaxis },
+      yaxis: { title: { text: yText }, automargin: true, zeroline: false, ...layout?.yaxis },
       ...(y2Title
         ? { yaxis2: { title: { text: plotlyText(y2Title) }, overlaying: "y", side: "right", automargin: true } }
         : {}),
@@ -142,7 +211,7 @@ export function Chart({
       .then(async (Plotly) => {
         if (stale()) return;
         // User text (a visit's condition in a series name …) is shown, never read as Plotly's HTML subset.
-        const graph: PlotlyHTMLElement = await Plotly.react(el, plotlySafeData(data), fullLayout, CONFIG);
+        const graph: PlotlyHTMLElement = await Plotly.react(el, safeData, fullLayout, CONFIG);
         if (stale()) return;
         el.dataset["renderMs"] = (performance.now() - started).toFixed(0);
         labelPlot(el, a11y.current.label, a11y.current.describedBy);

@@ -1,0 +1,108 @@
+import { render, waitFor } from "@testing-library/react";
+import { afterEach, describe, expect, it, vi } from "vitest";
+import { Chart, legendHeightPx, wrapLabel } from "./chart";
+
+/** What the chart hands to Plotly.react (plotly.js itself does not run in jsdom). */
+const drawn = vi.hoisted(() => ({ calls: [] as { data: Record<string, unknown>[]; layout: Record<string, unknown> }[] }));
+vi.mock("./load-plotly", () => ({
+  loadPlotly: () =>
+    Promise.resolve({
+      react: (_el: unknown, data: Record<string, unknown>[], layout: Record<string, unknown>) => {
+        drawn.calls.push({ data, layout });
+        return Promise.resolve({ on: () => undefined });
+      },
+      purge: () => undefined,
+    }),
+}));
+
+afterEach(() => {
+  drawn.calls.length = 0;
+});
+
+// the patient page's trend series names (the walk of a new user: four conditions and configurations)
+const SERIES = [
+  "condition not recorded · straight walk · 4 sensors (shanks and thighs), default method",
+  "medication OFF · free walk · 4 sensors (shanks and thighs), default method",
+  "medication ON · straight walk · 2 sensors (shanks), default method",
+  "treadmill, medication ON · straight walk · 2 sensors (shanks), default method",
+];
+
+describe("wrapLabel", () => {
+  it("keeps a short label on one line", () => {
+    expect(wrapLabel("left shank", 30)).toEqual(["left shank"]);
+  });
+
+  it("breaks at · first, then at commas, then at spaces, each line within the width", () => {
+    expect(wrapLabel(SERIES[0] ?? "", 80)).toEqual([
+      "condition not recorded · straight walk",
+      "4 sensors (shanks and thighs), default method",
+    ]);
+    expect(wrapLabel(SERIES[0] ?? "", 40)).toEqual([
+      "condition not recorded · straight walk",
+      "4 sensors (shanks and thighs),",
+      "default method",
+    ]);
+    const narrow = wrapLabel(SERIES[0] ?? "", 20);
+    for (const line of narrow) expect(line.length).toBeLessThanOrEqual(20);
+    expect(narrow.join(" ").replace(/ · /g, " ")).toBe((SERIES[0] ?? "").replace(/ · /g, " ").replace(/·/g, ""));
+  });
+
+  it("leaves a word longer than the width whole", () => {
+    expect(wrapLabel("supercalifragilistic walk", 10)).toEqual(["supercalifragilistic", "walk"]);
+  });
+});
+
+describe("legendHeightPx", () => {
+  it("packs short entries into one row, long ones one per row with their lines", () => {
+    expect(legendHeightPx([["left"], ["right"], ["flagged"]], 500)).toBe(19);
+    expect(legendHeightPx([["a".repeat(50), "b"], ["c".repeat(50)]], 500)).toBe(3 * 19);
+  });
+});
+
+describe("Chart with long series names", () => {
+  it("wraps the legend to the chart's width, grows by the extra legend rows and wraps a long y title", async () => {
+    render(
+      <Chart
+        label="Time frozen per visit"
+        description="d"
+        data={SERIES.map((name, i) => ({ name, x: [i], y: [i] }))}
+        xTitle="visit date (date)"
+        yTitle="time frozen (freezing of gait) (% of the recording)"
+      />,
+    );
+    await waitFor(() => {
+      expect(drawn.calls).toHaveLength(1);
+    });
+    const { data, layout } = drawn.calls[0] ?? { data: [], layout: {} };
+    // jsdom lays nothing out: the chart assumes 640 px, i.e. legend lines of at most 76 characters
+    const names = data.map((trace) => String(trace["name"]));
+    expect(names[0]).toBe("condition not recorded · straight walk<br>4 sensors (shanks and thighs), default method");
+    for (const name of names) for (const line of name.split("<br>")) expect(line.length).toBeLessThanOrEqual(76);
+    expect(Number(layout["height"])).toBeGreaterThan(320); // the plot keeps its height under a taller legend
+    const yaxis = layout["yaxis"] as { title: { text: string } };
+    expect(yaxis.title.text).toContain("<br>");
+    expect(yaxis.title.text.replace("<br>", " ")).toBe("time frozen (freezing of gait) (% of the recording)");
+  });
+
+  it("leaves short names, the height and a short y title as they are", async () => {
+    render(
+      <Chart
+        label="Tilt"
+        description="d"
+        data={[
+          { name: "left shank", x: [0], y: [0] },
+          { name: "right shank", x: [0], y: [0] },
+        ]}
+        xTitle="time (s)"
+        yTitle="tilt (°)"
+      />,
+    );
+    await waitFor(() => {
+      expect(drawn.calls).toHaveLength(1);
+    });
+    const { data, layout } = drawn.calls[0] ?? { data: [], layout: {} };
+    expect(data.map((t) => t["name"])).toEqual(["left shank", "right shank"]);
+    expect(layout["height"]).toBe(320);
+    expect((layout["yaxis"] as { title: { text: string } }).title.text).toBe("tilt (°)");
+  });
+});
