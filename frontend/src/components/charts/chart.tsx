@@ -181,9 +181,9 @@ export function Chart({
     const safeData = plotlySafeData(data).map((trace) =>
       typeof trace.name === "string" ? { ...trace, name: wrapLabel(trace.name, legendChars).join("<br>") } : trace,
     );
-    const entries = safeData
-      .filter((trace) => trace.showlegend !== false && typeof trace.name === "string" && trace.name !== "")
-      .map((trace) => (trace.name as string).split("<br>"));
+    const entries = safeData.flatMap((trace) =>
+      trace.showlegend !== false && typeof trace.name === "string" && trace.name !== "" ? [trace.name.split("<br>")] : [],
+    );
     const showsLegend = layout?.showlegend !== false && (entries.length > 1 || layout?.showlegend === true);
     const extraPx = showsLegend ? Math.max(0, legendHeightPx(entries, widthPx - 80) - LEGEND_LINE_PX) : 0;
     const plotPx = height - 72 - (showsLegend ? LEGEND_LINE_PX : 0);
