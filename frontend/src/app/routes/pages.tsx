@@ -87,8 +87,10 @@ export function ReportRoute() {
   return <ReportView patientId={useParam("patientId")} />;
 }
 
-function VisitHeader({ visitId, suffix }: { visitId: string; suffix?: string }) {
+/** The visit's date as the title; its test, condition and a link to the patient, by name, under it. */
+export function VisitHeader({ visitId, suffix }: { visitId: string; suffix?: string }) {
   const visit = useVisit(visitId);
+  const patient = usePatient(visit.data?.patient_id ?? "", visit.data !== undefined);
   if (visit.isError) return <ErrorMessage error={visit.error} title="Could not load the visit" />;
   return (
     <header className="page-head">
@@ -99,7 +101,9 @@ function VisitHeader({ visitId, suffix }: { visitId: string; suffix?: string }) 
         <p className="muted">
           {visit.data.test.replaceAll("_", " ")}
           {visit.data.condition ? ` · ${visit.data.condition}` : ""} ·{" "}
-          <Link to={`/patients/${visit.data.patient_id}`}>the patient</Link>
+          <Link to={`/patients/${visit.data.patient_id}`}>
+            {patient.data ? `${patient.data.name} (MRN ${patient.data.mrn})` : "the patient"}
+          </Link>
         </p>
       )}
     </header>
