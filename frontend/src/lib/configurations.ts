@@ -61,3 +61,9 @@ export function duplicateLocations(mapping: Record<string, string | null>): stri
 export function configName(sensors: number, thigh: string | null, method: string): string {
   return `${String(sensors)} sensors${thigh ? ` (${thigh} thigh)` : ""} · ${method}`;
 }
+
+/** Why a recording with fewer than two sensors cannot be analysed, and what would be needed. */
+export function tooFewSensors(count: number): string {
+  const has = count === 0 ? "no sensor" : count === 1 ? "only one sensor" : `only ${String(count)} sensors`;
+  return `This recording has ${has}: an analysis needs one on each shank (left and right; thighs optional).`;
+}

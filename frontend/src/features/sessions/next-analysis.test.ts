@@ -1,4 +1,5 @@
 import { describe, expect, it } from "vitest";
+import { tooFewSensors } from "@/lib/configurations";
 import { nextAnalysis } from "./next-analysis";
 
 const recording = {
@@ -49,7 +50,23 @@ describe("nextAnalysis", () => {
   });
 
   it("says when no configuration is possible without choosing the sensors' locations", () => {
-    const unmapped = { sensors: [{ name: "x", proposed_location: null }] };
+    const unmapped = {
+      sensors: [
+        { name: "x", proposed_location: null },
+        { name: "y", proposed_location: null },
+      ],
+    };
     expect(nextAnalysis(unmapped, [])).toEqual({ kind: "unmapped" });
+  });
+
+  it("says a recording with fewer than two sensors cannot be analysed, instead of asking for a new mapping", () => {
+    const one = { sensors: [{ name: "device_EB942CED9472", proposed_location: null }] };
+    expect(nextAnalysis(one, [])).toEqual({ kind: "too_few_sensors", count: 1 });
+    expect(tooFewSensors(1)).toBe(
+      "This recording has only one sensor: an analysis needs one on each shank (left and right; thighs optional).",
+    );
+    // two unmapped sensors can still be mapped: the upload step is offered
+    const two = { sensors: [...one.sensors, { name: "device_C81F3D2E1A07", proposed_location: null }] };
+    expect(nextAnalysis(two, [])).toEqual({ kind: "unmapped" });
   });
 });

@@ -17,6 +17,7 @@ interface RecordingSensors {
 export type NextAnalysis =
   | { kind: "analyse" | "retry"; body: StartBody; config: string }
   | { kind: "unmapped" }
+  | { kind: "too_few_sensors"; count: number }
   | null;
 
 export function nextAnalysis(recording: RecordingSensors, analyses: readonly Analysis[]): NextAnalysis {
@@ -36,6 +37,8 @@ export function nextAnalysis(recording: RecordingSensors, analyses: readonly Ana
       config: configName(sensors, thigh, failed.method),
     };
   }
+  // fewer than two sensors can never be mapped to both shanks: say so rather than offer a new mapping
+  if (recording.sensors.length < 2) return { kind: "too_few_sensors", count: recording.sensors.length };
   const config = recommendedConfiguration(recording.sensors.map((s) => s.proposed_location));
   if (!config) return { kind: "unmapped" };
   return {

@@ -2,7 +2,7 @@ import { Link } from "react-router";
 import { ErrorMessage } from "@/components/error-message";
 import { Spinner } from "@/components/spinner";
 import { fmt, formatDateTime } from "@/lib/format";
-import { configName } from "@/lib/configurations";
+import { configName, tooFewSensors } from "@/lib/configurations";
 import { useStartAnalysis } from "@/features/upload";
 import { useRecordingAnalyses, useVisitRecordings, type Analysis, type Recording } from "../api/sessions";
 import { nextAnalysis } from "../next-analysis";
@@ -25,6 +25,14 @@ function StartAnalysis({ recording, analyses, visitId }: { recording: Recording;
   const start = useStartAnalysis(recording.id);
   const next = nextAnalysis(recording, analyses);
   if (next === null) return null;
+  if (next.kind === "too_few_sensors") {
+    return (
+      <p className="notice">
+        {tooFewSensors(next.count)} <Link to={`/visits/${visitId}/upload`}>Upload another recording</Link> for this
+        visit.
+      </p>
+    );
+  }
   if (next.kind === "unmapped") {
     return (
       <p className="notice">
@@ -84,7 +92,7 @@ export function VisitRecordings({ visitId }: { visitId: string }) {
         <article key={r.id} className="recording">
           <h3>{r.filename}</h3>
           <p className="muted">
-            {r.format} · {fmt(r.duration_s, 0)} s · {r.sensors.length} sensors · uploaded {formatDateTime(r.uploaded_at)}{" "}
+            {r.format} · {fmt(r.duration_s, 0)} s · {r.sensors.length} {r.sensors.length === 1 ? "sensor" : "sensors"} · uploaded {formatDateTime(r.uploaded_at)}{" "}
             · <a href={`/api/v1/recordings/${r.id}/raw`}>raw file</a>
           </p>
           <RecordingAnalyses recording={r} visitId={visitId} />

@@ -18,6 +18,7 @@ import {
   LOCATION_LABELS,
   possibleConfigurations,
   recommendedConfiguration,
+  tooFewSensors,
 } from "@/lib/configurations";
 import { FilePicker } from "./file-picker";
 import { ProgressBar } from "./progress-bar";
@@ -249,7 +250,9 @@ function SensorsStep({
         <h2 id={`${id}-config`}>4. Configuration and method</h2>
         {configs.length === 0 ? (
           <p className="field-error" role="alert">
-            No configuration is possible: map at least the left and the right shank.
+            {Object.keys(mapping).length < 2
+              ? `${tooFewSensors(Object.keys(mapping).length)} Choose another file, or record again with both shanks.`
+              : "No configuration is possible yet: in step 3, set one sensor to Left shank and another to Right shank."}
           </p>
         ) : (
           <fieldset className="choices" disabled={locked}>
