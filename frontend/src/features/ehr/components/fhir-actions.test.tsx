@@ -54,7 +54,11 @@ describe("FhirActions", () => {
     renderWithProviders(<FhirActions patientId="p1" />);
     await screen.findByRole("button", { name: "Export all visits (FHIR)" });
     await userEvent.click(screen.getByRole("button", { name: "Send the patient's results to the EHR" }));
-    expect(await screen.findByRole("alert")).toHaveTextContent("no EHR is configured (set EHR_FHIR_BASE_URL)");
+    const alert = await screen.findByRole("alert");
+    expect(alert).toHaveTextContent("no EHR is configured (set EHR_FHIR_BASE_URL)");
+    // what a clinician can do about it, not only the server's variable
+    expect(alert).toHaveTextContent("No EHR is connected to this GaitLab yet: ask your GaitLab administrator");
+    expect(alert).toHaveTextContent("export the FHIR file above");
   });
 
   it("does not save an error as the export: a visit without a finished analysis is named", async () => {

@@ -1,4 +1,5 @@
 import { useId } from "react";
+import { ApiError } from "@/api/errors";
 import { ErrorMessage } from "@/components/error-message";
 import { useMe } from "@/features/auth";
 import { patientFhirUrl, useFhirDownload, usePushToEhr, visitFhirUrl } from "../api/ehr";
@@ -8,6 +9,16 @@ export function pushSummary(out: { fhir_base_url: string; entries: number; creat
   const created = out.created === 0 ? "none new (it had them already)" : `${String(out.created)} new`;
   return `Sent to ${out.fhir_base_url}: ${String(out.entries)} entries, ${created}.`;
 }
+
+/** The server has no EHR to send to (503 service_unavailable from the push: no EHR_FHIR_BASE_URL). */
+function noEhr(error: unknown): boolean {
+  return error instanceof ApiError && error.status === 503 && error.code === "service_unavailable";
+}
+
+const NO_EHR_HINT =
+  "No EHR is connected to this GaitLab yet: ask your GaitLab administrator to connect it (the server's EHR " +
+  "address, docs/ehr.md). Until then, export the FHIR file above and give it to the EHR team, or let the EHR " +
+  "read the results with an EHR client registered in Settings.";
 
 /**
  * FHIR export and "send to EHR" for admins and clinicians: download the visit's (or the patient's) FHIR R4
@@ -39,7 +50,7 @@ export function FhirActions({ patientId, visitId }: { patientId: string; visitId
         </button>
       </div>
       <p className="muted">
-        The export is a FHIR R4 Bundle (JSON) of the analysed {visitId ? "visit" : "visits"}. Sending is idempotent:
+        The export is a FHIR R4 Bundle (JSON) of the analysed {visitId ? "visit" : "visits"}. Sending again is safe:
         results the EHR already has are not created twice.
       </p>
       {download.isSuccess && (
@@ -49,7 +60,13 @@ export function FhirActions({ patientId, visitId }: { patientId: string; visitId
       )}
       {download.isError && <ErrorMessage error={download.error} title="The FHIR export could not be made" />}
       {push.isSuccess && <p role="status">{pushSummary(push.data)}</p>}
-      {push.isError && <ErrorMessage error={push.error} title="The results could not be sent to the EHR" />}
+      {push.isError && (
+        <ErrorMessage
+          error={push.error}
+          title="The results could not be sent to the EHR"
+          hint={noEhr(push.error) ? NO_EHR_HINT : undefined}
+        />
+      )}
     </section>
   );
 }
