@@ -1,4 +1,4 @@
-import { useId, useState } from "react";
+import { useId, useMemo, useState } from "react";
 import { fmt } from "@/lib/format";
 import type { Step } from "../api/sessions";
 import { countFlags, describeFlags, explainFlag, flagExcludes, isExcluded } from "../flags";
@@ -33,10 +33,21 @@ export function FlagLegend({ steps, excludedFlags }: { steps: readonly Step[]; e
   );
 }
 
+/** The flags that every one of several steps carries (one step alone: none). */
+export function flagsOnEveryStep(steps: readonly { flags: readonly string[] }[]): string[] {
+  if (steps.length < 2) return [];
+  const [first, ...rest] = steps;
+  return (first?.flags ?? []).filter((f) => rest.every((s) => s.flags.includes(f)));
+}
+
 export function StepsTable({ steps, excludedFlags }: { steps: readonly Step[]; excludedFlags?: ReadonlySet<string> | undefined }) {
   const id = useId();
   const [flaggedOnly, setFlaggedOnly] = useState(false);
-  const shown = flaggedOnly ? steps.filter((s) => s.flags.length > 0) : steps;
+  // A flag on every step (unsynchronised clocks, a 2-sensor estimate without a standing start) is said once
+  // above the table: repeated in each row it hid the flags that differ, and "flagged only" showed every step.
+  const everyStep = useMemo(() => flagsOnEveryStep(steps), [steps]);
+  const own = (s: Step) => s.flags.filter((f) => !everyStep.includes(f));
+  const shown = flaggedOnly ? steps.filter((s) => own(s).length > 0) : steps;
   return (
     <section aria-labelledby={`${id}-title`}>
       <div className="toolbar">
@@ -46,6 +57,12 @@ export function StepsTable({ steps, excludedFlags }: { steps: readonly Step[]; e
           Flagged steps only
         </label>
       </div>
+      {everyStep.length > 0 && (
+        <p className="muted">
+          Every step: {everyStep.map(explainFlag).join("; ")}
+          {everyStep.some((f) => flagExcludes(f, excludedFlags)) ? " (kept out of the means)" : ""}.
+        </p>
+      )}
       <div className="table-wrap table-wrap--tall">
         <table className="table table--compact">
           <caption className="visually-hidden">Step table: {shown.length} steps</caption>
@@ -68,7 +85,7 @@ export function StepsTable({ steps, excludedFlags }: { steps: readonly Step[]; e
                 <td>{fmt(s.length_m, 3)}</td>
                 <td>{fmt(s.duration_s, 3)}</td>
                 <td title={describeFlags(s.flags, excludedFlags)}>
-                  {s.flags.length === 0 ? "–" : s.flags.map(explainFlag).join("; ")}
+                  {own(s).length === 0 ? "–" : own(s).map(explainFlag).join("; ")}
                 </td>
               </tr>
             ))}
