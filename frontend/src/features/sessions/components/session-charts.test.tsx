@@ -70,6 +70,23 @@ describe("session charts", () => {
     expect(screen.getByRole("figure", { name: /Step length per step/ })).toBeInTheDocument();
   });
 
+  it("warns that the left/right split is unknown when every step is unsynchronised, and only then", () => {
+    const SIDES = ["right", "left"] as const;
+    const step = (i: number, flags: string[]) => ({
+      index: i,
+      side: SIDES[i % 2] ?? "left",
+      heel_strike_s: 6 + i * 0.6,
+      length_m: i % 2 === 0 ? 0.95 : 0.28, // tripod-treadmill: the split of a 1.22 m stride lands at 0.95 / 0.28 m
+      duration_s: 0.6,
+      flags,
+    });
+    const { unmount } = render(<StepLengthChart steps={[0, 1, 2, 3].map((i) => step(i, ["unsynchronised"]))} />);
+    expect(screen.getByText(/^The shank sensors did not share a clock: each left \+ right pair \(one stride\) is right/)).toBeInTheDocument();
+    unmount();
+    render(<StepLengthChart steps={[step(0, ["unsynchronised"]), step(1, [])]} />);
+    expect(screen.queryByText(/did not share a clock/)).not.toBeInTheDocument();
+  });
+
   it("opens a long walk's tilt chart on its first strides, with a range slider; a short one whole", () => {
     const time = Array.from({ length: 2001 }, (_, i) => i * 0.05); // 100 s at 20 Hz
     const strikes = (from: number) => Array.from({ length: 80 }, (_, i) => from + 1.2 * i);

@@ -207,6 +207,10 @@ export function stepTraces(steps: readonly Step[], excludedFlags?: ReadonlySet<s
   return traces;
 }
 
+/** The step chart's warning when the shank sensors shared no clock. */
+export const UNSYNCHRONISED_NOTE =
+  "The shank sensors did not share a clock: each left + right pair (one stride) is right, but how a stride splits into its left and its right step is not known — do not read the two rows of points as each foot's step length or as an asymmetry.";
+
 export function StepLengthChart({
   steps,
   excludedFlags,
@@ -218,11 +222,15 @@ export function StepLengthChart({
 }) {
   const data = useMemo(() => stepTraces(steps, excludedFlags), [steps, excludedFlags]);
   const layout = useMemo(() => freezingLayout(freezing), [freezing]);
+  // without a common clock the left/right split of each stride is unknown (the session's means say "–"):
+  // the chart says so before anyone reads the two bands as a 30/90 cm asymmetry
+  const noSplit = steps.length > 0 && steps.every((s) => s.flags.includes("unsynchronised"));
+  const unsplit = noSplit ? `${UNSYNCHRONISED_NOTE} ` : "";
   return (
     <ScatterChart
       name="steps"
       label={`Step length per step, left and right (${String(steps.length)} steps)`}
-      description="● left, ■ right; a red ✕ is a flagged step kept out of the means (see the flags below). Shaded bands are freezing-of-gait episodes. The table of steps below lists every value."
+      description={`${unsplit}● left, ■ right; a red ✕ is a flagged step kept out of the means (see the flags below). Shaded bands are freezing-of-gait episodes. The table of steps below lists every value.`}
       data={data}
       layout={layout}
       xTitle="heel strike time (s)"
