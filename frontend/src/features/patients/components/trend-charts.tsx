@@ -19,7 +19,7 @@ export const TREND_CHART_METRICS = [
   "percent_time_frozen",
 ] as const;
 
-function TrendChart({
+export function TrendChart({
   trend,
   visitAt,
   analyses,
@@ -31,7 +31,15 @@ function TrendChart({
   const navigate = useNavigate();
   const data = useMemo<PlotData[]>(() => trendTraces(trend, visitAt, analyses), [trend, visitAt, analyses]);
   const withSd = data.some((trace) => trace.error_y !== undefined);
-  const band = mcidBand(primarySeries(trend)?.points.map((p) => p.value) ?? [], smallestMcid(trend));
+  const primary = primarySeries(trend);
+  const band = mcidBand(primary?.points.map((p) => p.value) ?? [], smallestMcid(trend));
+  // with several series the band is one series' first visit: name it and its date
+  const baseline = primary?.points.find((p) => p.value !== null && Number.isFinite(p.value));
+  const baselineAt = baseline ? visitAt.get(baseline.visit_id) : undefined;
+  const bandOf =
+    trend.series.length > 1 && primary
+      ? `the first visit of ${primary.label}${baselineAt ? ` (${formatDate(baselineAt)})` : ""}`
+      : "first visit";
   const xaxis = useMemo(() => visitDateAxis(data.flatMap((trace) => trace.x as (string | null)[])), [data]);
   const layout = useMemo<Partial<Layout>>(
     () => ({
@@ -68,7 +76,7 @@ function TrendChart({
     : "";
   const apart = "One line per condition and test; hollow grey markers: unreliable visits (too few steps), not compared. ";
   const description = band
-    ? `Shaded band: first visit ${band.reference.toFixed(3)} ± ${String(band.mcid)} ${trend.unit} (minimal clinically important difference). ★ marks a real change from the previous visit of the same condition: it reaches the MCID and exceeds the margin of the change (the visits' standard errors and the simulator error; the real-walking error is assumed to repeat between visits and cancel, not verified — it is included when the two visits were analysed with another version of the step-length estimation or another body size). ${apart}${bars}Select a point to open that visit's session.`
+    ? `Shaded band: ${bandOf}, ${band.reference.toFixed(3)} ± ${String(band.mcid)} ${trend.unit} (minimal clinically important difference). ★ marks a real change from the previous visit of the same condition: it reaches the MCID and exceeds the margin of the change (the visits' standard errors and the simulator error; the real-walking error is assumed to repeat between visits and cancel, not verified — it is included when the two visits were analysed with another version of the step-length estimation or another body size). ${apart}${bars}Select a point to open that visit's session.`
     : `${apart}${bars}Select a point to open that visit's session.`;
   return (
     <ScatterChart
