@@ -107,8 +107,15 @@ describe("plainSentence", () => {
     const weak = point(0.4, null, 2, { reliable: false });
     const withSteps = { ...context, analyses: new Map([["a2", analysis("a2", 6, 90)]]) };
     expect(plainSentence(trend("step_length_m", [point(0.6, null, 1), weak], true), withSteps)).toBe(
-      "Your steps were on average 40 cm long at your latest visit (medication ON). Too few steps could be measured at that visit for a dependable average, so it is not compared with earlier visits. This is based on 6 of your 90 steps; the others were left out, mostly: turning.",
+      "Your steps were on average 40 cm long at your latest visit (medication ON). Too few steps could be measured at that visit for a dependable average, so it is not compared with earlier visits. This is based on 6 of your 90 steps; the others were left out, mostly steps taken while turning.",
     );
     expect(plainSteps(analysis("a", 40, 40))).toBe("This is based on 40 of your 40 steps.");
+    // the patient version never shows the clinician's technical label
+    const settling = { ...analysis("b", 253, 260), exclusions: [{ flag: "not_converged", label: "angle estimate not settled", count: 5 }] };
+    expect(plainSteps(settling)).toBe(
+      "This is based on 253 of your 260 steps; the others were left out, mostly the first steps, while the sensors settled.",
+    );
+    const unknown = { ...analysis("c", 9, 10), exclusions: [{ flag: "new_flag", label: "new flag", count: 1 }] };
+    expect(plainSteps(unknown)).toBe("This is based on 9 of your 10 steps; the others were left out, mostly steps that could not be measured reliably.");
   });
 });

@@ -62,11 +62,26 @@ function latest(trend: MetricTrend, visitAt: ReadonlyMap<string, string>): [Tren
   return found;
 }
 
-/** "35 of your 116 steps; the others were left out, mostly while turning." */
+/** Why steps were left out, in the patient's words (the clinician's labels are technical: "angle estimate not settled"). */
+const PATIENT_REASONS: Record<string, string> = {
+  turning: "steps taken while turning",
+  not_converged: "the first steps, while the sensors settled",
+  clipped: "fast movements beyond what the sensors measure",
+  gyro_clipped: "fast movements beyond what the sensors measure",
+  implausible_length: "steps too short or too long to be measured reliably",
+  irregular: "steps with an unusual rhythm",
+  stumble: "a stumble",
+  bout_start: "the first step of each walk",
+  backward: "backward steps",
+  unsynchronised: "steps the sensors could not tell apart",
+};
+
+/** "35 of your 116 steps; the others were left out, mostly steps taken while turning." */
 export function plainSteps(a: TrendAnalysis | undefined): string {
   if (a?.n_steps_used == null || a.n_steps_found === null) return "";
   const main = a.exclusions[0];
-  const why = main && a.n_steps_used < a.n_steps_found ? `; the others were left out, mostly: ${main.label}` : "";
+  const reason = main ? (PATIENT_REASONS[main.flag] ?? "steps that could not be measured reliably") : "";
+  const why = main && a.n_steps_used < a.n_steps_found ? `; the others were left out, mostly ${reason}` : "";
   return `This is based on ${String(a.n_steps_used)} of your ${String(a.n_steps_found)} steps${why}.`;
 }
 
