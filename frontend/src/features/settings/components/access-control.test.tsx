@@ -121,7 +121,7 @@ describe("AccessControl", () => {
     await ui.type(within(form).getByLabelText("Name"), "Dr Ben Example");
     await ui.type(within(form).getByLabelText("First password"), "short");
     expect(add).toBeDisabled(); // the API refuses fewer than 12 characters
-    expect(within(form).getByText(/At least 12 characters/)).toHaveClass("field-error");
+    expect(within(form).getByText(/at least 12 characters/)).toHaveClass("field-error");
     await ui.type(within(form).getByLabelText("First password"), "-but-long-now");
     await ui.selectOptions(within(form).getByLabelText("Role"), "viewer");
     await ui.click(add);

@@ -7,9 +7,9 @@ const READ_SCOPE = "patient/*.read"; // the one scope an EHR client can have (au
 type Role = NonNullable<NewUser["role"]>;
 
 const ROLES: { value: Role; label: string }[] = [
-  { value: "clinician", label: "Clinician (patients, uploads, reports)" },
+  { value: "clinician", label: "Clinician" },
   { value: "viewer", label: "Viewer (reads only)" },
-  { value: "admin", label: "Admin (users and settings; signs in with an authenticator app)" },
+  { value: "admin", label: "Admin (users, settings)" },
 ];
 
 /** Adds a user to the admin's clinic: e-mail, name, a first password (≥ 12 characters) and a role. */
@@ -62,9 +62,6 @@ export function AddUserForm() {
             aria-describedby={`${id}-password-hint`}
             onChange={(e) => setPassword(e.target.value)}
           />
-          <p id={`${id}-password-hint`} className={shortPassword ? "field-error" : "muted"}>
-            At least {MIN_PASSWORD} characters; give it to them in person.
-          </p>
         </div>
         <div className="field">
           <label htmlFor={`${id}-role`}>Role</label>
@@ -77,6 +74,9 @@ export function AddUserForm() {
           </select>
         </div>
       </div>
+      <p id={`${id}-password-hint`} className={shortPassword ? "field-error" : "muted"}>
+        First password: at least {MIN_PASSWORD} characters; give it to them in person.
+      </p>
       <button type="submit" className="button button--primary" disabled={!ready || create.isPending}>
         Add the user
       </button>
