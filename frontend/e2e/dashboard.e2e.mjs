@@ -63,7 +63,7 @@ function badFiles() {
   writeFileSync(empty, "");
   return [
     { path: textInNumber, detail: "bad-walk.csv: line 3, column 'acc_y_mps2': 'abc' is not a number" },
-    { path: wrongHeader, detail: /^wrong-header\.csv: line 1: unrecognised header 'loc,time,ax'; expected GaitLab canonical CSV/ },
+    { path: wrongHeader, detail: /^wrong-header\.csv: line 1: unrecognised header 'loc,time,ax'; expected GaitLab canonical CSV/, mapping: true },
     { path: empty, detail: "empty.csv: the file is empty" },
   ];
 }
@@ -126,6 +126,10 @@ test("a bad file is refused with the API's message, nothing is stored, and the u
     if (typeof bad.detail === "string") assert.equal(detail, bad.detail);
     else assert.match(detail, bad.detail);
     assert.match(await alert.innerText(), /Error code: import_error/);
+    // columns it does not know: the way to read them (a column-mapping template in Settings) is offered
+    const mapping = alert.getByRole("link", { name: "save a column-mapping template in Settings" });
+    assert.equal(await mapping.count(), bad.mapping ? 1 : 0, `${bad.path}: column-mapping hint`);
+    if (bad.mapping) assert.equal(await mapping.getAttribute("href"), "/settings");
     expectRefusal(422);
     if (i === 0) await ui.screenshot("upload-import-error");
     // the wizard stays on step 1, ready for another file

@@ -1,5 +1,6 @@
 import { useEffect, useId, useMemo, useRef, useState } from "react";
 import { Link } from "react-router";
+import { ApiError } from "@/api/errors";
 import { ErrorMessage } from "@/components/error-message";
 import { fmt, formatDateTime } from "@/lib/format";
 import {
@@ -339,6 +340,11 @@ function SensorsStep({
 }
 
 /** Upload wizard of a visit: files → upload (progress) → sensors and locations → configuration → analysis. */
+/** The server did not recognise the file's columns: a column-mapping template (Settings) would read it. */
+function needsColumnMapping(error: unknown): boolean {
+  return error instanceof ApiError && error.code === "import_error" && error.detail.includes("unrecognised header");
+}
+
 export function UploadWizard({ visitId }: { visitId: string }) {
   const id = useId();
   const [files, setFiles] = useState<PickedFile[]>([]);
@@ -397,7 +403,21 @@ export function UploadWizard({ visitId }: { visitId: string }) {
           </button>
         )}
         {(upload.isPending || upload.isSuccess) && <ProgressBar label="Upload" value={uploaded} />}
-        {upload.isError && <ErrorMessage error={upload.error} title="The recording could not be imported" />}
+        {upload.isError && (
+          <ErrorMessage
+            error={upload.error}
+            title="The recording could not be imported"
+            hint={
+              needsColumnMapping(upload.error) ? (
+                <>
+                  A CSV with a time column and one column per sensor axis can be read once its columns are named:{" "}
+                  <Link to="/settings">save a column-mapping template in Settings</Link> (an admin does it once),
+                  then choose it above and upload again.
+                </>
+              ) : undefined
+            }
+          />
+        )}
       </section>
       {upload.data && (
         <SensorsStep
