@@ -1,5 +1,6 @@
 import { useEffect, useId, useMemo, useRef, useState } from "react";
 import { Link } from "react-router";
+import { ApiError } from "@/api/errors";
 import { ErrorMessage } from "@/components/error-message";
 import { fmt, formatDateTime } from "@/lib/format";
 import {
@@ -17,6 +18,7 @@ import {
   PELVIS_LABEL,
   possibleConfigurations,
   recommendedConfiguration,
+  tooFewSensors,
 } from "@/lib/configurations";
 import { FilePicker } from "./file-picker";
 import { LocationSelect } from "./location-select";
@@ -248,7 +250,9 @@ export function SensorsStep({
         <h2 id={`${id}-config`}>4. Configuration and method</h2>
         {configs.length === 0 ? (
           <p className="field-error" role="alert">
-            No configuration is possible: map at least the left and the right shank.
+            {Object.keys(mapping).length < 2
+              ? `${tooFewSensors(Object.keys(mapping).length)} Choose another file, or record again with both shanks.`
+              : "No configuration is possible yet: in step 3, set one sensor to Left shank and another to Right shank."}
           </p>
         ) : (
           <fieldset className="choices" disabled={locked}>
@@ -335,6 +339,11 @@ export function SensorsStep({
 }
 
 /** Upload wizard of a visit: files → upload (progress) → sensors and locations → configuration → analysis. */
+/** The server did not recognise the file's columns: a column-mapping template (Settings) would read it. */
+function needsColumnMapping(error: unknown): boolean {
+  return error instanceof ApiError && error.code === "import_error" && error.detail.includes("unrecognised header");
+}
+
 export function UploadWizard({ visitId }: { visitId: string }) {
   const id = useId();
   const [files, setFiles] = useState<PickedFile[]>([]);
@@ -393,7 +402,21 @@ export function UploadWizard({ visitId }: { visitId: string }) {
           </button>
         )}
         {(upload.isPending || upload.isSuccess) && <ProgressBar label="Upload" value={uploaded} />}
-        {upload.isError && <ErrorMessage error={upload.error} title="The recording could not be imported" />}
+        {upload.isError && (
+          <ErrorMessage
+            error={upload.error}
+            title="The recording could not be imported"
+            hint={
+              needsColumnMapping(upload.error) ? (
+                <>
+                  A CSV with a time column and one column per sensor axis can be read once its columns are named:{" "}
+                  <Link to="/settings">save a column-mapping template in Settings</Link> (an admin does it once),
+                  then choose it above and upload again.
+                </>
+              ) : undefined
+            }
+          />
+        )}
       </section>
       {upload.data && (
         <SensorsStep
