@@ -16,7 +16,7 @@ from sqlalchemy.orm import Session
 
 from gaitlab.analyses.fog_model import load_fog_model
 from gaitlab.analyses.service import result_model
-from gaitlab.models import Analysis
+from gaitlab.models import Analysis, Recording
 
 FROZEN_TRIAL = (
     "pt7_visit_0_tbc_walklr_1_trial_2.csv.gz"  # expert labels: 38 % of the trial frozen, 4 episodes
@@ -140,3 +140,55 @@ def test_the_time_frozen_is_a_trend_across_visits(
     assert [p["value"] for p in points] == [0.0, 12.5]
     assert points[1]["change"] == pytest.approx(12.5)
     assert [p["sd"] for p in points] == [None, None]  # a share of the time, not a mean over steps
+
+
+def test_the_report_gives_the_time_frozen_per_visit_and_what_it_rests_on(
+    api: TestClient,
+    admin_api: TestClient,
+    walk_csv: bytes,
+    other_walk_csv: bytes,
+    run_jobs: Callable[[], int],
+    db_session: Session,
+) -> None:
+    ids = []
+    for when, data in (
+        ("2026-03-01T10:00:00+00:00", walk_csv),
+        ("2026-06-01T10:00:00+00:00", other_walk_csv),
+    ):
+        visit = make_visit(api, when=when)
+        response = upload(api, visit.visit_id, data, name=f"walk-{when[:10]}.csv", analyze="true")
+        assert response.status_code == 201, response.text
+        ids.append(response.json()["analysis"]["id"])
+    run_jobs()
+    # the second visit froze twice, 12.8 s (pinned: the simulated walk does not freeze)
+    second = db_session.get(Analysis, uuid.UUID(ids[1]))
+    assert second is not None
+    assert second.metrics is not None
+    assert second.metrics["freezing"]["n_episodes"] == 0  # the detector ran and found nothing
+    frozen = {"percent_time_frozen": 12.5, "n_episodes": 2, "total_duration_s": 12.8}
+    second.metrics = {**second.metrics, "freezing": {**second.metrics["freezing"], **frozen}}
+    recording = db_session.get(Recording, second.recording_id)
+    assert recording is not None
+    recording_s = recording.duration_s
+    db_session.flush()
+    lenient = {"trend_sensors": None, "trend_method": "best", "min_steps_for_mean": 5}
+    assert admin_api.put("/api/v1/settings/trends", json=lenient).status_code == 200
+    report = api.get(f"/api/v1/patients/{visit.patient_id}/report")
+    assert report.status_code == 200, report.text
+    table = report.json()["tables"]["freezing"]
+    assert table["columns"][3:7] == ["Time frozen (%)", "Episodes", "Time in episodes", "Recording analysed"]
+    first_row, second_row = (r["cells"] for r in table["rows"])
+    assert first_row[0] == "2026-03-01"
+    assert first_row[3:6] == ["0.0", "0", "0.0 s"]
+    assert second_row[0] == "2026-06-01"
+    assert second_row[3:6] == ["12.5", "2", "12.8 s"]
+    minutes, seconds = divmod(round(recording_s), 60)
+    assert second_row[6] == (f"{minutes} min {seconds} s" if recording_s >= 60 else f"{recording_s:.1f} s")
+    assert second_row[7].startswith("fog-")
+    (analysis,) = [a for a in report.json()["trends"]["analyses"] if a["analysis_id"] == ids[1]]
+    assert analysis["freezing"]["analysed_duration_s"] == pytest.approx(recording_s)
+    notes = report.json()["tables"]["freezing_notes"]
+    assert any("not yet validated" in n for n in notes)
+    page = api.get(f"/api/v1/patients/{visit.patient_id}/report.html").text
+    assert "<h2>Freezing of gait</h2>" in page
+    assert "<td>12.5</td><td>2</td><td>12.8 s</td>" in page

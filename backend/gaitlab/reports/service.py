@@ -116,6 +116,9 @@ def render_html(session: Session, user: CurrentUser, patient_id: uuid.UUID, plot
 <h2>Changes between visits of the same condition</h2>
 {_table(tables["changes"], "Changes") if tables["changes"]["rows"] else "<p>No two comparable visits yet.</p>"}
 <ul>{"".join(f"<li>{e(n)}</li>" for n in tables["notes"])}</ul>
+<h2>Freezing of gait</h2>
+{_table(tables["freezing"], "Freezing of gait per visit") if tables["freezing"]["rows"] else "<p>No visit was analysed with the freezing-of-gait detector.</p>"}
+<p>{e(" ".join(tables["freezing_notes"]))}</p>
 <h2>Data quality</h2>
 {_table(tables["quality"], "Data-quality notes") if tables["quality"]["rows"] else "<p>No data-quality notes.</p>"}
 <h2>Trends</h2>

@@ -22,6 +22,28 @@ COLUMNS = (
     "Double support (%)",
     "Notes",
 )
+FREEZING_COLUMNS = (
+    "Date",
+    "Condition",
+    "Test",
+    "Time frozen (%)",
+    "Episodes",
+    "Time in episodes",
+    "Recording analysed",
+    "Detector",
+)
+FREEZING_LIMITS = (
+    "Freezing of gait is detected from the two shank sensors over the whole recording (standing and turning "
+    "included); time frozen is the share of the recording inside an episode. The detector is not yet "
+    "validated on patients it was not trained on: tested on three patients with freezing, each held out of "
+    "its training in turn, it found 61 % of the episodes, 67 % of what it marked was freezing, the time "
+    "frozen was off by 4.6 percentage points on average and by up to 28 on one trial, and it marked about "
+    "one episode per 10 minutes of walking without freezing. A freeze without leg movement looks like "
+    "standing still and is missed. Steps inside an episode still count in the means. Review against the "
+    "video or the clinical test before acting on it."
+)
+"""The detector's limits as the session page gives them, with its figures from ``docs/metrics.md`` ("Freezing
+of gait": leave-one-patient-out over ``pd-fog-apdm``, ``bench/fog.py``)."""
 CHANGE_COLUMNS = ("Metric", "Date", "Condition", "Compared with", "Change", "MCID", "Verdict")
 
 
@@ -107,6 +129,44 @@ def visit_rows(trends: TrendsOut) -> list[dict[str, Any]]:
     return rows
 
 
+def _duration(seconds: float | None) -> str:
+    """``1 min 42 s``, ``8.7 s``; ``–`` when not known."""
+    if seconds is None:
+        return "–"
+    if seconds < 60:
+        return f"{seconds:.1f} s"
+    minutes, rest = divmod(round(seconds), 60)
+    return f"{minutes} min {rest} s"
+
+
+def freezing_rows(trends: TrendsOut) -> list[dict[str, Any]]:
+    """One row per visit whose analysis ran the freezing-of-gait detector, oldest first
+    (:data:`FREEZING_COLUMNS`)."""
+    by_visit = trends.visit_index()
+    rows = []
+    for a in trends.analyses:
+        f = a.freezing
+        if f is None:
+            continue
+        v = by_visit[a.visit_id]
+        rows.append(
+            {
+                "analysis_id": str(a.analysis_id),
+                "cells": [
+                    f"{v.visit_at:%Y-%m-%d}",
+                    condition_label(v.condition),
+                    test_label(v.test),
+                    f"{f.percent_time_frozen:.1f}",
+                    str(f.n_episodes),
+                    _duration(f.total_duration_s if f.n_episodes else 0.0),
+                    _duration(f.analysed_duration_s),
+                    f.model_version or "–",
+                ],
+            }
+        )
+    return rows
+
+
 def quality_rows(trends: TrendsOut) -> list[dict[str, Any]]:
     """The session's data-quality warnings of each visit (grouped across sensors), one row each."""
     by_visit = trends.visit_index()
@@ -165,6 +225,8 @@ def report_tables(trends: TrendsOut) -> dict[str, Any]:
         "visits": {"columns": list(COLUMNS), "rows": visit_rows(trends)},
         "changes": {"columns": list(CHANGE_COLUMNS), "rows": change_rows(trends)},
         "quality": {"columns": ["Date", "Data-quality note"], "rows": quality_rows(trends)},
+        "freezing": {"columns": list(FREEZING_COLUMNS), "rows": freezing_rows(trends)},
+        "freezing_notes": [FREEZING_LIMITS],
         "shown": trends.shown.label,
         "notes": [
             f"Trends and reports show {trends.shown.label}; other analyses of a recording stay on its session's "

@@ -54,6 +54,13 @@ class Quality(NamedTuple):
     step_mean_m: float | None
     step_sd_m: float | None
     step_n: int | None
+    freezing_pct: float | None
+    """``metrics.freezing.percent_time_frozen`` (None: the analysis ran without the detector)."""
+    freezing_episodes: int | None
+    freezing_total_s: float | None
+    freezing_model: str | None
+    recording_duration_s: float | None
+    """The recording's length, s: what the share of time frozen is a share of."""
 
 
 class Spread(NamedTuple):
@@ -112,6 +119,7 @@ def done_analyses(
             Analysis.warnings,
             Analysis.algorithm_version,
             Analysis.parameters["body"].label("body"),
+            Recording.duration_s.label("recording_duration_s"),
             _detoasted(Analysis.summary, "summary"),
             _detoasted(Analysis.metrics, "metrics"),
         )
@@ -125,6 +133,7 @@ def done_analyses(
     values = [c.summary[name].as_float() for name in metrics]
     spread_columns = [_spread_columns(c.metrics, s) for s in (spreads or [None] * k)]
     step = c.metrics["step_length_m"]["both"]
+    fog = c.metrics["freezing"]
     quality = [
         c.metrics["n_steps"].as_integer(),
         c.metrics["n_steps_included"].as_integer(),
@@ -135,6 +144,11 @@ def done_analyses(
         step["mean"].as_float(),
         step["sd"].as_float(),
         step["n"].as_integer(),
+        fog["percent_time_frozen"].as_float(),
+        fog["n_episodes"].as_integer(),
+        fog["total_duration_s"].as_float(),
+        fog["model_version"].as_string(),
+        c.recording_duration_s,
     ]
     rows = session.execute(
         select(

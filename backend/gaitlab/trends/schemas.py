@@ -40,6 +40,20 @@ class Exclusion(BaseModel):
     count: int = Field(description="Steps carrying it (a step may carry several)", examples=[71])
 
 
+class TrendFreezing(BaseModel):
+    """Freezing of gait in one visit's recording (``metrics.freezing``, docs/metrics.md) and what it rests on."""
+
+    percent_time_frozen: float = Field(
+        description="Share of the recording inside an episode, %", examples=[8.5]
+    )
+    n_episodes: int = Field(description="Number of episodes", examples=[3])
+    total_duration_s: float | None = Field(description="Time inside episodes, s", examples=[8.7])
+    analysed_duration_s: float | None = Field(
+        description="The recording's length the share is taken of, s (null: not known)", examples=[102.4]
+    )
+    model_version: str | None = Field(description="The detector's model", examples=["fog-hgb2-083cdc75"])
+
+
 class TrendAnalysis(BaseModel):
     """What one visit's values rest on: the steps used and found, why the others were left out, warnings."""
 
@@ -73,6 +87,10 @@ class TrendAnalysis(BaseModel):
         default=False,
         description="The means rest on fewer than half of the steps found (gaitcore.metrics.MEANS_MIN_SHARE): "
         "they describe the steps left in (steady straight walking), not the whole session",
+    )
+    freezing: TrendFreezing | None = Field(
+        default=None,
+        description="Freezing of gait found in the recording (null: the analysis ran without the detector)",
     )
     length_version: str = Field(
         description="The step-length estimation it ran with: ``algorithm_version`` without its "

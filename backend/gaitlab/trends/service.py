@@ -239,6 +239,15 @@ def _quality(row: repository.TrendRow, min_steps: int, current: str) -> dict[str
         "share_used": None if coverage is None else coverage["share"],
         "partial": False if coverage is None else coverage["partial"],
         "split_unknown": bool((q.n_steps_by_flag or {}).get("unsynchronised")),
+        "freezing": None
+        if q.freezing_pct is None
+        else {
+            "percent_time_frozen": q.freezing_pct,
+            "n_episodes": q.freezing_episodes or 0,
+            "total_duration_s": q.freezing_total_s,
+            "analysed_duration_s": q.recording_duration_s,
+            "model_version": q.freezing_model,
+        },
         "length_version": version,
         "older_version": older_length_version(version, current),
     }
