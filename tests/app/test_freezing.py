@@ -191,4 +191,5 @@ def test_the_report_gives_the_time_frozen_per_visit_and_what_it_rests_on(
     assert any("not yet validated" in n for n in notes)
     page = api.get(f"/api/v1/patients/{visit.patient_id}/report.html").text
     assert "<h2>Freezing of gait</h2>" in page
+    assert "<caption>" not in page  # the heading names each table; no second visible title
     assert "<td>12.5</td><td>2</td><td>12.8 s</td>" in page

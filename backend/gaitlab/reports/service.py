@@ -67,7 +67,7 @@ tr.unreliable td{color:#777;font-style:italic} tr.real td{font-weight:600}
 
 
 def _table(table: dict[str, Any], caption: str) -> str:
-    """A table of :func:`report_tables` as HTML (every cell escaped)."""
+    """A table of :func:`report_tables` as HTML (every cell escaped), ``caption`` its accessible name."""
     e = html.escape
     head = "".join(f'<th scope="col">{e(c)}</th>' for c in table["columns"])
     body = []
@@ -75,7 +75,8 @@ def _table(table: dict[str, Any], caption: str) -> str:
         cls = "unreliable" if row.get("unreliable") else ("real" if row.get("real_change") else "")
         cells = "".join(f"<td>{e(str(c))}</td>" for c in row["cells"])
         body.append(f'<tr class="{cls}">{cells}</tr>' if cls else f"<tr>{cells}</tr>")
-    return f"<table><caption>{e(caption)}</caption><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
+    # named for screen readers only: the heading above it says the same to the eye
+    return f'<table aria-label="{e(caption)}"><thead><tr>{head}</tr></thead><tbody>{"".join(body)}</tbody></table>'
 
 
 def render_html(session: Session, user: CurrentUser, patient_id: uuid.UUID, plotly_js: str = "inline") -> str:

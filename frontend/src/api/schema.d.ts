@@ -2517,6 +2517,8 @@ export interface components {
              * @description Why steps were left out, most frequent first
              */
             exclusions: components["schemas"]["Exclusion"][];
+            /** @description Freezing of gait found in the recording (null: the analysis ran without the detector) */
+            freezing?: components["schemas"]["TrendFreezing"] | null;
             /**
              * Length Version
              * @description The step-length estimation it ran with: ``algorithm_version`` without its freezing-of-gait model id ("+fog-…"), the part that decides whether two visits were analysed alike
@@ -2578,6 +2580,42 @@ export interface components {
              * @description The session's data-quality warnings (assumed sample rate, identical columns, clipping, a duplicated-looking sensor, a left/right swap, …)
              */
             warnings: string[];
+        };
+        /**
+         * TrendFreezing
+         * @description Freezing of gait in one visit's recording (``metrics.freezing``, docs/metrics.md) and what it rests on.
+         */
+        TrendFreezing: {
+            /**
+             * Analysed Duration S
+             * @description The recording's length the share is taken of, s (null: not known)
+             * @example 102.4
+             */
+            analysed_duration_s: number | null;
+            /**
+             * Model Version
+             * @description The detector's model
+             * @example fog-hgb2-083cdc75
+             */
+            model_version: string | null;
+            /**
+             * N Episodes
+             * @description Number of episodes
+             * @example 3
+             */
+            n_episodes: number;
+            /**
+             * Percent Time Frozen
+             * @description Share of the recording inside an episode, %
+             * @example 8.5
+             */
+            percent_time_frozen: number;
+            /**
+             * Total Duration S
+             * @description Time inside episodes, s
+             * @example 8.7
+             */
+            total_duration_s: number | null;
         };
         /** TrendPoint */
         TrendPoint: {

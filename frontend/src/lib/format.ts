@@ -12,6 +12,12 @@ export function formatDateTime(iso: string): string {
   return new Date(iso).toLocaleString(undefined, { dateStyle: "medium", timeStyle: "short" });
 }
 
+/** "2026-11-03 10:00": an API timestamp's date and time as the server writes them in reports (the API's clock,
+ * not the browser's), so a page mixing server-built tables and its own cells shows one date format. */
+export function isoDateTime(iso: string): string {
+  return `${iso.slice(0, 10)} ${iso.slice(11, 16)}`;
+}
+
 /** A number with a fixed number of decimals, or an en dash when missing. */
 export function fmt(value: number | null | undefined, digits = 2): string {
   return value === null || value === undefined || !Number.isFinite(value) ? "–" : value.toFixed(digits);

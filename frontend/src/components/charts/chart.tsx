@@ -46,7 +46,7 @@ export function summarizeTraces(data: readonly Partial<PlotData>[], yTitle: Axis
     const ys = ((trace.y ?? []) as unknown[]).filter((v): v is number => typeof v === "number" && Number.isFinite(v));
     const name = trace.name ?? `series ${String(i + 1)}`;
     const n = (trace.x ?? trace.y ?? []).length;
-    if (ys.length === 0) return `${name}: ${String(n)} points, no values`;
+    if (ys.length === 0) return `${name}: ${String(n)} point${n === 1 ? "" : "s"}, no values`;
     let lo = Infinity;
     let hi = -Infinity;
     for (const v of ys) {

@@ -1,6 +1,6 @@
 import { describe, expect, it } from "vitest";
 import type { Schemas } from "@/api/client";
-import { plainSentence, plainSteps, type PlainContext } from "./plain-language";
+import { plainFreezing, plainSentence, plainSteps, type PlainContext } from "./plain-language";
 
 type TrendPoint = Schemas["TrendPoint"];
 type TrendAnalysis = Schemas["TrendAnalysis"];
@@ -120,5 +120,37 @@ describe("plainSentence", () => {
     );
     const unknown = { ...analysis("c", 9, 10), exclusions: [{ flag: "new_flag", label: "new flag", count: 1 }] };
     expect(plainSteps(unknown)).toBe("This is based on 9 of your 10 steps; the others were left out, mostly steps that could not be measured reliably.");
+  });
+});
+
+describe("plainFreezing", () => {
+  const visitAt = new Map([
+    ["v1", "2026-11-03T10:00:00+00:00"],
+    ["v2", "2026-12-01T10:00:00+00:00"],
+  ]);
+  function withFreezing(visit: string, freezing: NonNullable<TrendAnalysis["freezing"]> | null): TrendAnalysis {
+    return { ...analysis(`a-${visit}`, 10, 12), visit_id: visit, freezing };
+  }
+  const frozen = {
+    percent_time_frozen: 50.7,
+    n_episodes: 4,
+    total_duration_s: 61,
+    analysed_duration_s: 120.3,
+    model_version: "fog-hgb2-083cdc75",
+  };
+
+  it("gives the latest visit's time frozen, what it is a share of, and the detector's limits", () => {
+    const none = { ...frozen, percent_time_frozen: 0, n_episodes: 0, total_duration_s: 0 };
+    const text = plainFreezing([withFreezing("v2", frozen), withFreezing("v1", none)], visitAt) ?? "";
+    expect(text).toContain("4 moments when your feet seemed stuck to the floor (freezing): 51 % of the time");
+    expect(text).toContain("of the 2 minutes measured");
+    expect(text).toContain("misses some freezing");
+  });
+
+  it("says so when nothing was detected, and nothing without the detector", () => {
+    const none = { ...frozen, percent_time_frozen: 0, n_episodes: 0, total_duration_s: 0, analysed_duration_s: 45 };
+    expect(plainFreezing([withFreezing("v1", none)], visitAt)).toContain("no moment");
+    expect(plainFreezing([withFreezing("v1", none)], visitAt)).toContain("in the 45 seconds measured");
+    expect(plainFreezing([withFreezing("v1", null)], visitAt)).toBeUndefined();
   });
 });

@@ -128,3 +128,37 @@ export function plainSentence(trend: MetricTrend, context: PlainContext): string
   if (same) return `${now}, about the same as at ${against}.${matters}${tail}`;
   return `${now}, ${size} ${direction} than at ${against}.${matters}${tail}`;
 }
+
+/** A duration in the patient's words: "45 seconds", "3 minutes". */
+function plainDuration(seconds: number): string {
+  if (seconds < 90) {
+    const s = Math.round(seconds);
+    return `${String(s)} second${s === 1 ? "" : "s"}`;
+  }
+  const m = Math.round(seconds / 60);
+  return `${String(m)} minute${m === 1 ? "" : "s"}`;
+}
+
+/**
+ * Freezing of gait at the patient's latest visit analysed with the detector, in plain words, e.g. "At your latest
+ * visit the sensors noticed 2 moments when your feet seemed stuck to the floor (freezing), 12 % of the 3 minutes
+ * measured." — with the detector's limits; undefined when no visit ran the detector.
+ */
+export function plainFreezing(analyses: readonly TrendAnalysis[], visitAt: ReadonlyMap<string, string>): string | undefined {
+  let last: TrendAnalysis | undefined;
+  for (const a of analyses) {
+    if (!a.freezing) continue;
+    if (!last || (visitAt.get(a.visit_id) ?? "") >= (visitAt.get(last.visit_id) ?? "")) last = a;
+  }
+  const f = last?.freezing;
+  if (!f) return undefined;
+  const measured = f.analysed_duration_s == null ? "" : ` of the ${plainDuration(f.analysed_duration_s)} measured`;
+  const caveat =
+    " This detection is new: it misses some freezing and sometimes sees freezing that was not there, so your care team checks it against what they saw.";
+  if (f.n_episodes === 0) {
+    const within = f.analysed_duration_s == null ? "" : ` in the ${plainDuration(f.analysed_duration_s)} measured`;
+    return `At your latest visit the sensors noticed no moment when your feet seemed stuck to the floor (freezing)${within}.${caveat}`;
+  }
+  const times = f.n_episodes === 1 ? "1 moment" : `${String(f.n_episodes)} moments`;
+  return `At your latest visit the sensors noticed ${times} when your feet seemed stuck to the floor (freezing): ${f.percent_time_frozen.toFixed(0)} % of the time${measured}.${caveat}`;
+}

@@ -14,7 +14,16 @@ export interface Report {
   visits: Schemas["VisitOut"][];
   trends: Schemas["TrendsOut"];
   /** The same tables as the server-rendered HTML report. */
-  tables: { visits: ReportTable; changes: ReportTable; quality: ReportTable; shown: string; notes: string[] };
+  tables: {
+    visits: ReportTable;
+    changes: ReportTable;
+    quality: ReportTable;
+    /** Freezing of gait per visit analysed with the detector; its limits in words in `freezing_notes`. */
+    freezing: ReportTable;
+    freezing_notes: string[];
+    shown: string;
+    notes: string[];
+  };
   /** Plotly figures of the charted metrics (the server report's charts), by metric. */
   figures: Record<string, unknown>;
 }

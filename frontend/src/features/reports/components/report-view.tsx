@@ -3,11 +3,11 @@ import { useMemo, useState } from "react";
 import { ScatterChart, trendTraces } from "@/components/charts";
 import { ErrorMessage } from "@/components/error-message";
 import { Spinner } from "@/components/spinner";
-import { formatDate, formatDateTime } from "@/lib/format";
+import { formatDate, formatDateTime, isoDateTime } from "@/lib/format";
 import { analysisIndex, visitDates, type MetricTrend, type TrendAnalysis } from "@/lib/trends";
 import { testLabel } from "@/lib/visit-tests";
 import { useReport, type Report, type ReportTable } from "../api/report";
-import { plainSentence, type PlainContext } from "../plain-language";
+import { plainFreezing, plainSentence, type PlainContext } from "../plain-language";
 
 function ReportChart({
   trend,
@@ -45,6 +45,7 @@ function PatientVersion({ report }: { report: Report }) {
     .map((m) => plainSentence(m, context))
     .filter((s): s is string => s !== undefined);
   const step = report.trends.metrics.find((m) => m.metric === "step_length_m");
+  const freezing = plainFreezing(report.trends.analyses, context.visitAt);
   const caveats = report.trends.analyses.some((a) => a.warnings.length > 0 || a.sides_swapped === true);
   return (
     <article className="report report--patient" aria-labelledby="report-patient-title">
@@ -63,6 +64,7 @@ function PatientVersion({ report }: { report: Report }) {
           ))}
         </ul>
       )}
+      {freezing && <p data-testid="plain-freezing">{freezing}</p>}
       {caveats && (
         <p data-testid="plain-caveat">
           Some of the measurements had technical problems (listed in the clinician version); your care team takes
@@ -77,12 +79,13 @@ function PatientVersion({ report }: { report: Report }) {
   );
 }
 
-/** A table built by the back end (the server-rendered report shows the same one). */
+/** A table built by the back end (the server-rendered report shows the same one); its caption is for screen
+ * readers only — the heading above it says the same. */
 function Table({ table, caption, name }: { table: ReportTable; caption: string; name: string }) {
   return (
     <div className="table-wrap">
       <table className="table table--compact" data-testid={name}>
-        <caption>{caption}</caption>
+        <caption className="visually-hidden">{caption}</caption>
         <thead>
           <tr>
             {table.columns.map((c) => (
@@ -130,7 +133,7 @@ function ClinicianVersion({ report }: { report: Report }) {
           <tbody>
             {report.visits.map((v) => (
               <tr key={v.id}>
-                <td>{formatDateTime(v.visit_at)}</td>
+                <td>{isoDateTime(v.visit_at)}</td>
                 <td>{testLabel(v.test)}</td>
                 <td>{v.condition ?? ""}</td>
                 <td>{v.notes ?? ""}</td>
@@ -152,6 +155,17 @@ function ClinicianVersion({ report }: { report: Report }) {
           <li key={n}>{n}</li>
         ))}
       </ul>
+      <h3>Freezing of gait</h3>
+      {tables.freezing.rows.length > 0 ? (
+        <Table table={tables.freezing} caption="Freezing of gait per visit" name="report-freezing" />
+      ) : (
+        <p className="muted">No visit was analysed with the freezing-of-gait detector.</p>
+      )}
+      {tables.freezing_notes.map((n) => (
+        <p key={n} className="muted">
+          {n}
+        </p>
+      ))}
       <h3>Data quality</h3>
       {tables.quality.rows.length > 0 ? (
         <Table table={tables.quality} caption="Data-quality notes" name="report-quality" />
