@@ -100,6 +100,11 @@ def test_analysis_runs_and_serves_result_steps_and_traces(
     csv_response = api.get(f"/api/v1/analyses/{analysis_id}/steps.csv")
     assert csv_response.status_code == 200
     assert csv_response.headers["content-type"].startswith("text/csv")
+    # named for filing: MRN, visit date, configuration (the visit of make_visit: MRN-1, 2026-03-01)
+    filed = "steps_MRN-1_2026-03-01_4-sensors_default-method.csv"
+    assert csv_response.headers["content-disposition"] == (
+        f"attachment; filename=\"{filed}\"; filename*=UTF-8''{filed}"
+    )
     rows = list(csv.DictReader(io.StringIO(csv_response.text)))
     assert len(rows) == len(doc["steps"])
     assert list(rows[0]) == ["index", "side", "heel_strike_s", "length_m", "duration_s", "stride_m", "flags"]

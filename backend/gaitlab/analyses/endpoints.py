@@ -10,6 +10,7 @@ from fastapi.responses import JSONResponse, Response
 from gaitlab.analyses import service
 from gaitlab.analyses.schemas import AnalysisOut, AnalysisResult, ReanalysisIn
 from gaitlab.auth.dependencies import UserDep, WriterDep
+from gaitlab.downloads import attachment
 from gaitlab.errors import ErrorOut
 from gaitlab.web import Responses, SessionDep, SettingsDep
 
@@ -51,11 +52,9 @@ def get_result(analysis_id: uuid.UUID, session: SessionDep, user: UserDep) -> JS
     },
 )
 def get_steps_csv(analysis_id: uuid.UUID, session: SessionDep, user: UserDep) -> Response:
-    text = service.steps_csv(session, user, analysis_id)
+    text, name = service.steps_csv(session, user, analysis_id)
     return Response(
-        text,
-        media_type="text/csv; charset=utf-8",
-        headers={"Content-Disposition": f'attachment; filename="steps-{analysis_id}.csv"'},
+        text, media_type="text/csv; charset=utf-8", headers={"Content-Disposition": attachment(name)}
     )
 
 

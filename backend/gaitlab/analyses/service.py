@@ -43,6 +43,7 @@ from gaitlab.analyses.schemas import (
 )
 from gaitlab.auth.service import CurrentUser
 from gaitlab.csv_export import Fixed, csv_text
+from gaitlab.downloads import config_part, download_name
 from gaitlab.errors import ApiError
 from gaitlab.models import Analysis, AnalysisTrace, Patient, Recording, Visit
 from gaitlab.recordings import ColumnMapping, ImportLimits, load_bytes
@@ -334,10 +335,19 @@ def coverage_document(metrics: Mapping[str, Any], min_steps: int) -> dict[str, A
     return {**means_coverage(n_used, n_found, min_steps).as_dict(), "min_steps": min_steps}
 
 
-def steps_csv(session: Session, user: CurrentUser, analysis_id: uuid.UUID) -> str:
+def steps_csv(session: Session, user: CurrentUser, analysis_id: uuid.UUID) -> tuple[str, str]:
+    """The step table as CSV text, and the file name to download it as (:func:`gaitlab.downloads.download_name`)."""
     analysis = get_analysis(session, user, analysis_id)
     _require_done(analysis)
-    return csv_text(
+    _, visit, patient = repository.recording_context(session, analysis.recording_id)
+    name = download_name(
+        "steps",
+        patient.mrn,
+        visit.visit_at,
+        *config_part(analysis.sensors, analysis.thigh, analysis.method),
+        ext="csv",
+    )
+    text = csv_text(
         ["index", "side", "heel_strike_s", "length_m", "duration_s", "stride_m", "flags"],
         (
             [
@@ -353,6 +363,7 @@ def steps_csv(session: Session, user: CurrentUser, analysis_id: uuid.UUID) -> st
         ),
         lineterminator="\n",
     )
+    return text, name
 
 
 def compare(session: Session, user: CurrentUser, recording: Recording) -> Comparison:
