@@ -204,9 +204,14 @@ def analysed(api: TestClient, walk_csv: bytes, run_jobs: Callable[[], int]) -> A
 
 
 def test_patient_and_visit_fhir_bundles(api: TestClient, other_api: TestClient, analysed: Any) -> None:
-    for path in (f"/api/v1/patients/{analysed.patient_id}/fhir", f"/api/v1/visits/{analysed.visit_id}/fhir"):
+    for path, filed in (
+        (f"/api/v1/patients/{analysed.patient_id}/fhir", "fhir_MRN-1_all-visits.fhir.json"),
+        (f"/api/v1/visits/{analysed.visit_id}/fhir", "fhir_MRN-1_2026-03-01.fhir.json"),
+    ):
         response = api.get(path)
         assert response.status_code == 200, response.text
+        # a file name a clinician can file: MRN and (a visit's) date, not the record's id
+        assert f"filename*=UTF-8''{filed}" in response.headers["content-disposition"]
         assert response.headers["content-type"].startswith("application/fhir+json")
         assert response.headers["cache-control"] == "no-store"
         bundle = response.json()

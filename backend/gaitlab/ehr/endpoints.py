@@ -9,6 +9,7 @@ from fastapi.concurrency import run_in_threadpool
 from pydantic import BaseModel, Field
 
 from gaitlab.auth.dependencies import ReaderDep, WriterDep
+from gaitlab.downloads import attachment
 from gaitlab.ehr import service
 from gaitlab.errors import ApiError, ErrorOut
 from gaitlab.fhir import (
@@ -47,7 +48,8 @@ class FhirResponse(Response):
 def patient_fhir(
     patient_id: uuid.UUID, session: SessionDep, user: ReaderDep, settings: SettingsDep
 ) -> FhirResponse:
-    return FhirResponse(dumps(service.patient_fhir(session, user, patient_id, settings.public_base_url)))
+    bundle, name = service.patient_fhir(session, user, patient_id, settings.public_base_url)
+    return FhirResponse(dumps(bundle), headers={"Content-Disposition": attachment(name)})
 
 
 @router.get(
@@ -65,7 +67,8 @@ def patient_fhir(
 def visit_fhir(
     visit_id: uuid.UUID, session: SessionDep, user: ReaderDep, settings: SettingsDep
 ) -> FhirResponse:
-    return FhirResponse(dumps(service.visit_fhir(session, user, visit_id, settings.public_base_url)))
+    bundle, name = service.visit_fhir(session, user, visit_id, settings.public_base_url)
+    return FhirResponse(dumps(bundle), headers={"Content-Disposition": attachment(name)})
 
 
 class PushOut(BaseModel):

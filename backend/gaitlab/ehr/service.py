@@ -8,6 +8,7 @@ from typing import Any
 from sqlalchemy.orm import Session
 
 from gaitlab.auth.service import CurrentUser
+from gaitlab.downloads import download_name
 from gaitlab.ehr import repository
 from gaitlab.errors import ApiError
 from gaitlab.fhir import (
@@ -128,18 +129,26 @@ def _all_visits(session: Session, patient: Patient) -> list[tuple[FhirRecording,
     return out
 
 
-def patient_fhir(session: Session, user: CurrentUser, patient_id: uuid.UUID, base_url: str) -> dict[str, Any]:
+def patient_fhir(
+    session: Session, user: CurrentUser, patient_id: uuid.UUID, base_url: str
+) -> tuple[dict[str, Any], str]:
+    """The patient's Bundle and the file name to download it as (``fhir_<MRN>_all-visits.fhir.json``)."""
     patient = get_patient(session, user, patient_id)
-    return patient_bundle(_fhir_patient(session, patient), _all_visits(session, patient), base_url=base_url)
+    bundle = patient_bundle(_fhir_patient(session, patient), _all_visits(session, patient), base_url=base_url)
+    return bundle, download_name("fhir", patient.mrn, None, "all-visits", ext="fhir.json")
 
 
-def visit_fhir(session: Session, user: CurrentUser, visit_id: uuid.UUID, base_url: str) -> dict[str, Any]:
+def visit_fhir(
+    session: Session, user: CurrentUser, visit_id: uuid.UUID, base_url: str
+) -> tuple[dict[str, Any], str]:
+    """The visit's Bundle and the file name to download it as (``fhir_<MRN>_<visit date>.fhir.json``)."""
     visit = get_visit(session, user, visit_id)
     found = _visit_results(session, visit)
     if found is None:
         raise ApiError(409, "not_analysed", f"visit {visit_id} has no finished analysis yet")
     patient = get_patient(session, user, visit.patient_id)
-    return visit_bundle(_fhir_patient(session, patient), found[0], found[1], base_url=base_url)
+    bundle = visit_bundle(_fhir_patient(session, patient), found[0], found[1], base_url=base_url)
+    return bundle, download_name("fhir", patient.mrn, visit.visit_at, ext="fhir.json")
 
 
 def patient_transaction(

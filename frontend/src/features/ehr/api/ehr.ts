@@ -16,6 +16,20 @@ export function usePushToEhr(patientId: string) {
   });
 }
 
+/** The file name the server gives a download (Content-Disposition `filename*`, RFC 8187, else `filename`). */
+export function serverFilename(header: string | null): string | undefined {
+  if (!header) return undefined;
+  const extended = /filename\*=UTF-8''([^;]+)/i.exec(header);
+  if (extended?.[1]) {
+    try {
+      return decodeURIComponent(extended[1]);
+    } catch {
+      // malformed percent-encoding: fall back to the plain name
+    }
+  }
+  return /filename="([^"]+)"/i.exec(header)?.[1];
+}
+
 /**
  * Reads a FHIR Bundle and saves it as a file (a link would save the API's JSON error as the file when the
  * visit has no finished analysis yet: 409). Errors become ApiError with the API's `detail`.
@@ -33,14 +47,16 @@ export function useFhirDownload() {
         }
         throw ApiError.fromResponse(response, body);
       }
+      // the server names the file for filing (MRN, visit date); `filename` only when it does not
+      const name = serverFilename(response.headers.get("Content-Disposition")) ?? filename;
       const blob = await response.blob();
       const href = URL.createObjectURL(blob);
       const link = document.createElement("a");
       link.href = href;
-      link.download = filename;
+      link.download = name;
       link.click();
       URL.revokeObjectURL(href);
-      return { filename, bytes: blob.size };
+      return { filename: name, bytes: blob.size };
     },
   });
 }
