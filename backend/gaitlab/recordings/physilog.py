@@ -293,8 +293,9 @@ def parse_physilog(sources: list[Source]) -> tuple[list[RawStream], list[str], b
         if loc is None:
             loc = fallback_location(s.filename)
             notes.append(
-                f"{s.filename}: the file name states no sensor location (naming rule: docs/formats.md, "
-                f"Physilog); kept as {loc} — map it to a location"
+                f"{s.filename}: the file name does not say where the sensor was worn (name each file by "
+                "its location, e.g. LS.csv or left_shank.csv for the left shank: LS, RS, LT, RT, LF, RF, SA); "
+                f"kept as {loc} — choose its location"
             )
         stream, more = _parse_one(s, loc)
         streams.append(stream)

@@ -6,9 +6,10 @@ import uuid
 from datetime import datetime
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import AliasChoices, BaseModel, ConfigDict, Field, model_validator
 
 from gaitlab.analyses.schemas import AnalysisOut
+from gaitlab.recordings.findings import clinician_findings
 
 
 class SensorFound(BaseModel):
@@ -48,9 +49,25 @@ class RecordingOut(BaseModel):
     duration_s: float = Field(description="Duration", examples=[600.0])
     sensors: list[SensorFound] = Field(description="Sensors found, with proposed locations")
     device_ids: dict[str, str] = Field(description="Location → device id")
-    warnings: list[str] = Field(description="Import findings (gaps, clipping, unmapped devices…)")
+    warnings: list[str] = Field(
+        default_factory=list,
+        description="Import findings for the clinician (gaps, clipping, unmapped devices…): a sensor's saturated "
+        "channels said once, the findings of sensors no analysis uses (feet) in one line "
+        "(gaitlab.recordings.findings); every finding as found is in `import_details`",
+    )
+    import_details: list[str] = Field(
+        default_factory=list,
+        validation_alias=AliasChoices("import_details", "warnings"),
+        description="Every import finding as the importer wrote it, one per sensor and channel (for IT and "
+        "support)",
+    )
     uploaded_by: uuid.UUID | None = Field(description="Who uploaded it")
     uploaded_at: datetime = Field(description="When")
+
+    @model_validator(mode="after")
+    def _condense(self) -> RecordingOut:
+        self.warnings = clinician_findings(self.import_details)
+        return self
 
 
 class FiledWith(BaseModel):
