@@ -103,7 +103,7 @@ def render_html(session: Session, user: CurrentUser, patient_id: uuid.UUID, plot
         charts.append(f'<section class="chart">{fig_html}</section>')
     born = f", born {patient.birth_date:%Y-%m-%d}" if patient.birth_date else ""
     return f"""<!doctype html>
-<html lang="en"><head><meta charset="utf-8"><title>Gait report — {e(patient.name)}</title>
+<html lang="en"><head><meta charset="utf-8"><title>Gait report — {e(patient.name)} — MRN {e(patient.mrn)} — {datetime.now(UTC):%Y-%m-%d}</title>
 <style>{_CSS}</style></head>
 <body>
 <h1>Gait report — {e(patient.name)}</h1>
