@@ -50,13 +50,11 @@ class RecordingOut(BaseModel):
     sensors: list[SensorFound] = Field(description="Sensors found, with proposed locations")
     device_ids: dict[str, str] = Field(description="Location → device id")
     warnings: list[str] = Field(
-        default_factory=list,
         description="Import findings for the clinician (gaps, clipping, unmapped devices…): a sensor's saturated "
         "channels said once, the findings of sensors no analysis uses (feet) in one line "
         "(gaitlab.recordings.findings); every finding as found is in `import_details`",
     )
     import_details: list[str] = Field(
-        default_factory=list,
         validation_alias=AliasChoices("import_details", "warnings"),
         description="Every import finding as the importer wrote it, one per sensor and channel (for IT and "
         "support)",

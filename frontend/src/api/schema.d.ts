@@ -2174,6 +2174,11 @@ export interface components {
              */
             id: string;
             /**
+             * Import Details
+             * @description Every import finding as the importer wrote it, one per sensor and channel (for IT and support)
+             */
+            import_details: string[];
+            /**
              * Sample Rate Hz
              * @description Common sample rate
              * @example 100
@@ -2215,7 +2220,7 @@ export interface components {
             visit_id: string;
             /**
              * Warnings
-             * @description Import findings (gaps, clipping, unmapped devices…)
+             * @description Import findings for the clinician (gaps, clipping, unmapped devices…): a sensor's saturated channels said once, the findings of sensors no analysis uses (feet) in one line (gaitlab.recordings.findings); every finding as found is in `import_details`
              */
             warnings: string[];
         };
