@@ -39,6 +39,8 @@ def to_measured(e: float) -> float:
 K_4 = to_measured(REAL_4)  # 0.0917
 
 TURN = "turning"
+SPLIT = ("step_length_left_m", "step_length_right_m", "step_length_asymmetry_pct", "double_support_pct")
+# what needs the left/right step split (docs/metrics.md, "Sensors without a common clock")
 
 
 def _metrics(step_m: float, sd_m: float, n_used: int, n_found: int, **extra: Any) -> dict[str, Any]:
@@ -710,3 +712,12 @@ def test_a_visit_without_a_common_clock_reports_no_left_right_split(
     row = api.get(f"/api/v1/patients/{patient_id}/report").json()["tables"]["visits"]["rows"][0]
     assert row["cells"][5] == "not known (no common clock)"  # not "0.56 / 0.66"
     assert row["cells"][6] == "–"
+    assert row["cells"][9] == "not known (no common clock)"  # not the stored 22 %
+    # The stored summary (an analysis from before the split was known) still has split-based values: the
+    # trends leave them out, and keep what each foot's strides give.
+    points = {m["metric"]: m["series"][0]["points"][0] for m in trends["metrics"]}
+    for metric in SPLIT:
+        assert (points[metric]["value"], points[metric]["uncertainty"]) == (None, None), metric
+        assert (points[metric]["sd"], points[metric]["n"], points[metric]["change"]) == (None, None, None)
+    assert points["step_length_m"]["value"] == pytest.approx(0.61)
+    assert points["cadence_spm"]["value"] == pytest.approx(118.571)

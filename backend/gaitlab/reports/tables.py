@@ -121,7 +121,7 @@ def visit_rows(trends: TrendsOut) -> list[dict[str, Any]]:
                     "–" if a.sides_swapped or a.split_unknown else _value(asym, 1),
                     _value(p("cadence_spm"), 0),
                     _pm(p("gait_speed_mps"), 2),
-                    _value(p("double_support_pct"), 0),
+                    "not known (no common clock)" if a.split_unknown else _value(p("double_support_pct"), 0),
                     "; ".join(notes),
                 ],
             }

@@ -161,6 +161,13 @@ def _spread(name: str) -> repository.Spread:
     return repository.Spread(key, side)
 
 
+SPLIT_METRICS = frozenset(
+    {"step_length_left_m", "step_length_right_m", "step_length_asymmetry_pct", "double_support_pct"}
+)
+"""Trend metrics that need the left/right step split: null for a visit whose shank sensors had no common
+clock (``TrendAnalysis.split_unknown``). An analysis stored before the pipeline knew this still carries
+split-based values in its summary (docs/metrics.md, "Sensors without a common clock"); they are not shown."""
+
 NO_SPREAD = frozenset({"percent_time_frozen"})
 """Trend metrics without an SD or n over the steps: the time frozen is a share of the recording's samples
 (``metrics.freezing``, summary ``percent_time_frozen``), not a mean of steps."""
@@ -390,6 +397,7 @@ def trend_json(
     current = current_length_version()
     analyses = [_quality(r, settings.min_steps_for_mean, current) for r in rows]
     reliable = {a["analysis_id"]: a["reliable"] for a in analyses}
+    split_unknown = {a["analysis_id"] for a in analyses if a["split_unknown"]}
     out_metrics = []
     for column, name in enumerate(wanted):
         label, unit, mcids = TREND_METRICS[name]
@@ -406,6 +414,8 @@ def trend_json(
                 value = _finite(row.values[column])
                 sd = _finite(row.sds[column])
                 n = row.ns[column]
+                if name in SPLIT_METRICS and analysis_id in split_unknown:
+                    value = sd = n = None  # an older no-clock analysis' split-based summary value
                 ok = reliable[analysis_id]
                 shares = None if value is None else uncertainties(name, row, value, sd, n)
                 u = None if shares is None else shares.value
