@@ -1,6 +1,6 @@
 import { describe, expect, it } from "vitest";
-import type { MetricTrend, TrendPoint } from "@/lib/trends";
-import { trendTraces, UNRELIABLE_COLOR } from "./trend-traces";
+import type { MetricTrend, TrendAnalysis, TrendPoint } from "@/lib/trends";
+import { pointText, trendTraces, UNRELIABLE_COLOR } from "./trend-traces";
 
 function point(visit: number, value: number, more: Partial<TrendPoint> = {}): TrendPoint {
   return {
@@ -59,5 +59,13 @@ describe("trendTraces", () => {
     expect(traces[0]?.error_y?.array).toEqual([1.96 * 0.01, 1.96 * 0.01]);
     expect(traces[0]?.marker?.symbol).toEqual(["circle", "star"]);
     expect(traces[1]?.error_y).toBeUndefined();
+  });
+});
+
+describe("pointText", () => {
+  it("says a visit's left/right split is not known without a common clock", () => {
+    const analysis = { n_steps_used: 226, n_steps_found: 228, exclusions: [], split_unknown: true } as unknown as TrendAnalysis;
+    expect(pointText(point(1, 0.61), analysis)).toContain("no common clock between the leg sensors: left/right split not known");
+    expect(pointText(point(1, 0.61), { ...analysis, split_unknown: false })).not.toContain("common clock");
   });
 });

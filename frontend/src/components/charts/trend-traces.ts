@@ -5,7 +5,10 @@ import { seriesColor } from "./colors";
 /** Colour of unreliable visits (too few steps): grey, hollow, off the line. */
 export const UNRELIABLE_COLOR = "#6b6b6b";
 
-/** Hover text of a point: " ± 0.016 · 35 of 116 steps used (…)"; an unreliable mean, a swap, a real change named. */
+/**
+ * Hover text of a point: " ± 0.016 · 35 of 116 steps used (…)"; an unreliable mean, a swap, a split not known
+ * (no common clock), a real change named.
+ */
 export function pointText(point: TrendPoint, analysis: TrendAnalysis | undefined): string {
   const m = margin95(point);
   const parts = [m === null ? "" : ` ± ${m.toPrecision(2)}`];
@@ -14,6 +17,7 @@ export function pointText(point: TrendPoint, analysis: TrendAnalysis | undefined
   if (!point.reliable) parts.push("unreliable: too few steps in the means");
   if (analysis?.partial === true) parts.push("partial: the means rest on fewer than half of the steps");
   if (analysis?.sides_swapped === true) parts.push("left and right swap inside this recording");
+  if (analysis?.split_unknown === true) parts.push("no common clock between the leg sensors: left/right split not known");
   if (isRealChange(point)) parts.push("a real change from the previous visit of this condition");
   return parts.join(" · ");
 }

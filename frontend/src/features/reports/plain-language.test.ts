@@ -1,6 +1,6 @@
 import { describe, expect, it } from "vitest";
 import type { Schemas } from "@/api/client";
-import { plainFreezing, plainSentence, plainSteps, type PlainContext } from "./plain-language";
+import { PATIENT_REASONS, plainFreezing, plainSentence, plainSteps, type PlainContext } from "./plain-language";
 
 type TrendPoint = Schemas["TrendPoint"];
 type TrendAnalysis = Schemas["TrendAnalysis"];
@@ -152,5 +152,38 @@ describe("plainFreezing", () => {
     expect(plainFreezing([withFreezing("v1", none)], visitAt)).toContain("no moment");
     expect(plainFreezing([withFreezing("v1", none)], visitAt)).toContain("in the 45 seconds measured");
     expect(plainFreezing([withFreezing("v1", null)], visitAt)).toBeUndefined();
+  });
+});
+
+describe("PATIENT_REASONS", () => {
+  // The flags that can keep a step out of the means: gaitcore.steplength.STEP_FLAGS without its
+  // INFORMATIONAL_FLAGS (backward, weak_anchor, freezing) — gaitcore.metrics.DEFAULT_EXCLUDED_FLAGS, also the
+  // step flags of features/sessions/flags.ts without its INFORMATIONAL_FLAGS (written out here: a feature
+  // does not import another's files).
+  const EXCLUDING = [
+    "turning",
+    "not_converged",
+    "implausible_length",
+    "clipped",
+    "gyro_clipped",
+    "irregular",
+    "stumble",
+    "bout_start",
+    "unsynchronised",
+  ];
+
+  it("has a patient reason for every flag that can keep a step out of the means", () => {
+    for (const flag of EXCLUDING) expect(PATIENT_REASONS[flag], flag).toMatch(/\w/);
+  });
+
+  it("tells a patient why steps without a common clock were left out", () => {
+    const a = {
+      ...analysis("a1", 10, 116),
+      exclusions: [{ flag: "unsynchronised", label: "no common clock", count: 106 }],
+    };
+    const text = plainSteps(a);
+    expect(text).toContain("mostly steps whose left/right split is not known");
+    expect(text).toContain("the two leg sensors were not started together");
+    expect(text).not.toContain("could not tell apart");
   });
 });

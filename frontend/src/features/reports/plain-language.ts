@@ -62,8 +62,11 @@ function latest(trend: MetricTrend, visitAt: ReadonlyMap<string, string>): [Tren
   return found;
 }
 
-/** Why steps were left out, in the patient's words (the clinician's labels are technical: "angle estimate not settled"). */
-const PATIENT_REASONS: Record<string, string> = {
+/**
+ * Why steps were left out of the means, in the patient's words (the clinician's labels are technical: "angle
+ * estimate not settled"): one for every flag that can keep a step out.
+ */
+export const PATIENT_REASONS: Record<string, string> = {
   turning: "steps taken while turning",
   not_converged: "the first steps, while the sensors settled",
   clipped: "fast movements beyond what the sensors measure",
@@ -73,7 +76,7 @@ const PATIENT_REASONS: Record<string, string> = {
   stumble: "a stumble",
   bout_start: "the first step of each walk",
   backward: "backward steps",
-  unsynchronised: "steps the sensors could not tell apart",
+  unsynchronised: "steps whose left/right split is not known, as the two leg sensors were not started together",
 };
 
 /** "35 of your 116 steps; the others were left out, mostly steps taken while turning." */

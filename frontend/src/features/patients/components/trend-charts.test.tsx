@@ -1,8 +1,8 @@
 import { screen } from "@testing-library/react";
 import { describe, expect, it, vi } from "vitest";
 import type { MetricTrend, TrendPoint } from "@/lib/trends";
-import { renderWithProviders } from "@/testing/test-utils";
-import { TrendChart } from "./trend-charts";
+import { jsonResponse, mockFetch, renderWithProviders } from "@/testing/test-utils";
+import { TrendChart, TrendCharts } from "./trend-charts";
 
 vi.mock("@/components/charts/load-plotly", () => ({
   loadPlotly: () =>
@@ -57,5 +57,50 @@ describe("TrendChart's MCID band", () => {
   it("with one series, it is simply the first visit", () => {
     renderWithProviders(<TrendChart trend={trend([series("medication OFF · straight walk", [point("v1", 0.61)])])} visitAt={visits} analyses={new Map()} />);
     expect(screen.getByText(/^Shaded band: first visit, 0\.610 ± 0\.036 m/)).toBeInTheDocument();
+  });
+});
+
+describe("the trends' data-quality list", () => {
+  it("names a visit without a common clock and what it has no values for", async () => {
+    const patient = "3c2b0f4e-6a5d-4e1f-9b8a-7c6d5e4f3a21";
+    const body = {
+      patient_id: patient,
+      shown: { trend_sensors: null, trend_method: "best", min_steps_for_mean: 10, label: "the most sensors" },
+      visits: [{ visit_id: "v1", visit_at: visits.get("v1"), condition: null, test: "straight_walk", test_label: "" }],
+      analyses: [
+        {
+          analysis_id: "a-v1",
+          visit_id: "v1",
+          config: { sensors: 2, thigh: null, method: "best" },
+          config_label: "",
+          n_steps_found: 228,
+          n_steps_used: 226,
+          exclusions: [],
+          warnings: [],
+          sides_swapped: false,
+          reliable: true,
+          partial: false,
+          share_used: 0.99,
+          split_unknown: true,
+          length_version: "gaitcore-0.3.2",
+          older_version: false,
+        },
+      ],
+      current_length_version: "gaitcore-0.3.2",
+      visits_on_older_version: 0,
+      metrics: [trend([series("straight walk", [point("v1", 0.61)])])],
+    };
+    mockFetch((request) =>
+      Promise.resolve(
+        new URL(request.url).pathname === `/api/v1/patients/${patient}/trends`
+          ? jsonResponse(body)
+          : jsonResponse({ detail: "not found" }, 404),
+      ),
+    );
+    renderWithProviders(<TrendCharts patientId={patient} />);
+    expect(await screen.findByText(/1 without a common clock/)).toBeInTheDocument();
+    expect(screen.getByTestId("trend-quality")).toHaveTextContent(
+      "the leg sensors had no common clock: no left/right step length, asymmetry or double support",
+    );
   });
 });

@@ -116,14 +116,18 @@ export function TrendCharts({ patientId }: { patientId: string }) {
   );
 }
 
-/** Visits whose values need a caveat: too few steps, a left/right swap, data-quality warnings. */
+/**
+ * Visits whose values need a caveat: too few steps, a left/right swap, no common clock (no left/right split:
+ * the trends give no per-side step length, asymmetry or double support), data-quality warnings.
+ */
 function DataQuality({ trends, visitAt }: { trends: TrendsOut; visitAt: ReadonlyMap<string, string> }) {
   const flagged = trends.analyses.filter(
-    (a) => !a.reliable || a.partial || a.sides_swapped === true || a.warnings.length > 0,
+    (a) => !a.reliable || a.partial || a.sides_swapped === true || a.split_unknown || a.warnings.length > 0,
   );
   const unreliable = trends.analyses.filter((a) => !a.reliable).length;
   const partial = trends.analyses.filter((a) => a.partial).length;
   const swapped = trends.analyses.filter((a) => a.sides_swapped === true).length;
+  const noClock = trends.analyses.filter((a) => a.split_unknown).length;
   return (
     <div className="trend-quality">
       <p className="muted" data-testid="trends-shown">
@@ -136,6 +140,7 @@ function DataQuality({ trends, visitAt }: { trends: TrendsOut; visitAt: Readonly
             {unreliable > 0 && ` · ${String(unreliable)} unreliable`}
             {partial > 0 && ` · ${String(partial)} partial`}
             {swapped > 0 && ` · ${String(swapped)} left/right swap${swapped === 1 ? "" : "s"}`}
+            {noClock > 0 && ` · ${String(noClock)} without a common clock`}
           </summary>
           <ul className="plain-list" data-testid="trend-quality">
             {flagged.map((a) => (
@@ -146,6 +151,8 @@ function DataQuality({ trends, visitAt }: { trends: TrendsOut; visitAt: Readonly
                 {a.partial &&
                   ` — partial: the means rest on ${a.share_used === null || a.share_used === undefined ? "fewer than half" : `${String(Math.round(100 * a.share_used))} %`} of the steps, not the whole walk`}
                 {a.sides_swapped && " — left and right swap inside the recording: no asymmetry"}
+                {a.split_unknown &&
+                  " — the leg sensors had no common clock: no left/right step length, asymmetry or double support"}
                 {a.warnings.length > 0 && (
                   <details>
                     <summary>
