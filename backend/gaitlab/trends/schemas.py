@@ -81,7 +81,9 @@ class TrendAnalysis(BaseModel):
     split_unknown: bool = Field(
         default=False,
         description="The shank sensors had no common clock (steps flagged ``unsynchronised``): each foot's "
-        "strides are known, the left/right step split, its asymmetry and double support are not",
+        "strides are known, the left/right step split, its asymmetry and double support are not: their "
+        "points (step length left and right, step length asymmetry, double support) are null, also for an "
+        "analysis stored before the split was known that still carries values for them",
     )
     partial: bool = Field(
         default=False,

@@ -2571,7 +2571,7 @@ export interface components {
             sides_swapped: boolean | null;
             /**
              * Split Unknown
-             * @description The shank sensors had no common clock (steps flagged ``unsynchronised``): each foot's strides are known, the left/right step split, its asymmetry and double support are not
+             * @description The shank sensors had no common clock (steps flagged ``unsynchronised``): each foot's strides are known, the left/right step split, its asymmetry and double support are not: their points (step length left and right, step length asymmetry, double support) are null, also for an analysis stored before the split was known that still carries values for them
              * @default false
              */
             split_unknown: boolean;
