@@ -72,7 +72,9 @@ async def upload_recording(
     thigh: Annotated[
         Literal["left", "right"] | None, Query(description="3-sensor thigh when analyze=true")
     ] = None,
-    method: Annotated[str, Query(max_length=40, description="Estimator when analyze=true")] = "best",
+    method: Annotated[
+        str, Query(min_length=1, max_length=40, description="Estimator when analyze=true")
+    ] = "best",
     column_template_id: Annotated[
         uuid.UUID | None,
         Query(
