@@ -1,5 +1,6 @@
 import { gzipSync, strToU8, strFromU8, unzipSync } from "fflate";
 import { describe, expect, it } from "vitest";
+import { MAX_DECOMPRESSED_BYTES } from "./gunzip";
 import { prepareUpload, type PickedFile } from "./upload";
 
 const HEADER = "Gait Up - Physilog data export\nTime,Gyro X\n0.0078,0.16\n";
@@ -54,5 +55,23 @@ describe("prepareUpload", () => {
   it("refuses a zip picked together with other files, saying what to do", async () => {
     const files = [picked("walk.zip", strToU8("PK")), picked("RS.csv", strToU8("b"))];
     await expect(prepareUpload(files)).rejects.toThrow("walk.zip: a zip cannot be uploaded together with other files");
+  });
+
+  it("refuses a bomb spread over several files against the server's limit for all files together", async () => {
+    // Each file unpacks to 60 % of the limit: each one passes alone, two together do not.
+    const limit = 2_000_000;
+    const part = gzipSync(new Uint8Array(limit * 0.6));
+    const files = [picked("LS.csv.gz", part), picked("RS.csv.gz", part), picked("SA.csv", strToU8("c"))];
+    await expect(prepareUpload(files.slice(1), limit)).resolves.toBeDefined();
+    await expect(prepareUpload(files, limit)).rejects.toThrow("RS.csv.gz: decompresses to more than the limit of 1.9 MB");
+  });
+
+  it("uses the server's default limit, 200 MB", () => {
+    expect(MAX_DECOMPRESSED_BYTES).toBe(200 * 1024 * 1024);
+  });
+
+  it("refuses two picked files that would share one name in the zip, naming both", async () => {
+    const files = [picked("LS.csv", strToU8("a")), picked("LS.csv.gz", gzipSync(strToU8("b")))];
+    await expect(prepareUpload(files)).rejects.toThrow("LS.csv and LS.csv.gz would both be sent as LS.csv");
   });
 });

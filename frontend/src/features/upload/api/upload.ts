@@ -1,8 +1,9 @@
-import { gunzipSync, zipSync } from "fflate";
+import { zipSync } from "fflate";
 import { useMutation, useQuery, useQueryClient } from "@tanstack/react-query";
 import { api, csrfToken, unwrap, type Schemas } from "@/api/client";
 import { ApiError } from "@/api/errors";
 import { uploadQuery } from "../proposals";
+import { gunzipCapped, MAX_DECOMPRESSED_BYTES, mb } from "./gunzip";
 
 export type RecordingUpload = Schemas["RecordingUploadOut"];
 export type Recording = Schemas["RecordingOut"];
@@ -22,9 +23,13 @@ const GZIP = /\.gz$/i;
  * One upload body: a single file as it is; several files (or a folder) zipped in the browser. The server
  * refuses archives inside a zip, so gzip-compressed files (a Physilog export kept as `LS.csv.gz`, …) are
  * unpacked into the zip under their name without `.gz`, and a zip picked together with other files is refused
- * here with what to do instead.
+ * here with what to do instead. Two picked files that would share a name in the zip are refused, and the
+ * content is kept within `limitBytes` (the server's decompression limit) while unpacking (see `gunzipCapped`).
  */
-export async function prepareUpload(files: PickedFile[]): Promise<{ name: string; body: Blob }> {
+export async function prepareUpload(
+  files: PickedFile[],
+  limitBytes = MAX_DECOMPRESSED_BYTES,
+): Promise<{ name: string; body: Blob }> {
   const [first] = files;
   if (!first) throw new Error("Choose a file, a zip or a folder first.");
   if (files.length === 1) return { name: first.file.name, body: first.file };
@@ -33,17 +38,22 @@ export async function prepareUpload(files: PickedFile[]): Promise<{ name: string
     throw new Error(`${zips.join(", ")}: a zip cannot be uploaded together with other files; upload the zip on its own.`);
   }
   const entries: Record<string, Uint8Array> = {};
+  const sources: Record<string, string> = {};
+  let totalBytes = 0;
   for (const { path, file } of files) {
+    const entry = path.replace(GZIP, "");
+    const earlier = sources[entry];
+    if (earlier !== undefined) {
+      throw new Error(`${earlier} and ${path} would both be sent as ${entry}; pick only one of them.`);
+    }
+    sources[entry] = path;
     const bytes = new Uint8Array(await file.arrayBuffer());
-    if (!GZIP.test(path)) {
-      entries[path] = bytes;
-      continue;
+    const content = GZIP.test(path) ? await gunzipCapped(bytes, limitBytes - totalBytes, path, limitBytes) : bytes;
+    totalBytes += content.length;
+    if (totalBytes > limitBytes) {
+      throw new Error(`${path}: the files together are over the limit of ${mb(limitBytes)}; upload fewer at a time.`);
     }
-    try {
-      entries[path.replace(GZIP, "")] = gunzipSync(bytes);
-    } catch {
-      throw new Error(`${path}: not a valid gzip file (it ends in .gz but cannot be unpacked).`);
-    }
+    entries[entry] = content;
   }
   const zipped = zipSync(entries, { level: 6 });
   const folder = first.path.includes("/") ? first.path.split("/")[0] : "recording";
