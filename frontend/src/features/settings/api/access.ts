@@ -1,3 +1,4 @@
+import { useCallback } from "react";
 import { useMutation, useQuery, useQueryClient } from "@tanstack/react-query";
 import { api, unwrap, type Schemas } from "@/api/client";
 
@@ -56,20 +57,40 @@ export type NewUser = Schemas["UserIn"];
 export type NewApiClient = Schemas["ApiClientIn"];
 export type CreatedApiClient = Schemas["ApiClientCreated"];
 
-/** Create a user of the admin's clinic (they sign in with the e-mail and password given here). */
+/** Cache key of the mutations that carry a secret: a new user's first password (in the variables) and a new
+ * EHR client's secret (in the data). */
+const SECRET_MUTATION_KEY = ["settings", "access-secrets"] as const;
+
+/** Create a user of the admin's clinic (they sign in with the e-mail and password given here).
+ * gcTime 0: the mutation (its first password) leaves the cache as soon as no component shows it. */
 export function useCreateUser() {
   const queryClient = useQueryClient();
   return useMutation({
+    mutationKey: [...SECRET_MUTATION_KEY, "user"],
     mutationFn: (body: NewUser) => unwrap(api.POST("/api/v1/users", { body })),
     onSuccess: () => queryClient.invalidateQueries({ queryKey: USERS }),
+    gcTime: 0,
   });
 }
 
-/** Register an EHR client: the answer carries its secret, shown once (only its hash is stored). */
+/** Register an EHR client: the answer carries its secret, shown once (only its hash is stored).
+ * gcTime 0: the mutation (the secret) leaves the cache as soon as no component shows it. */
 export function useCreateApiClient() {
   const queryClient = useQueryClient();
   return useMutation({
+    mutationKey: [...SECRET_MUTATION_KEY, "api-client"],
     mutationFn: (body: NewApiClient) => unwrap(api.POST("/api/v1/api-clients", { body })),
     onSuccess: () => queryClient.invalidateQueries({ queryKey: CLIENTS }),
+    gcTime: 0,
   });
+}
+
+/** Removes the user and EHR-client creations from the mutation cache now (reset the hooks first: a hook still
+ * holds its mutation's last result). */
+export function useForgetAccessSecrets() {
+  const queryClient = useQueryClient();
+  return useCallback(() => {
+    const cache = queryClient.getMutationCache();
+    for (const mutation of cache.findAll({ mutationKey: SECRET_MUTATION_KEY })) cache.remove(mutation);
+  }, [queryClient]);
 }

@@ -113,7 +113,7 @@ describe("AccessControl", () => {
       if (url.pathname === "/api/v1/users") return jsonResponse({ items: users });
       return jsonResponse({ items: [] });
     });
-    renderWithProviders(<AccessControl selfId={SELF} />);
+    const { queryClient } = renderWithProviders(<AccessControl selfId={SELF} />);
     const form = await screen.findByRole("form", { name: "Add a user" });
     const ui = userEvent.setup();
     const add = within(form).getByRole("button", { name: "Add the user" });
@@ -131,6 +131,8 @@ describe("AccessControl", () => {
     ]);
     const table = screen.getByRole("table", { name: "Users" });
     expect(await within(table).findByRole("row", { name: /ben@clinic\.test/ })).toHaveTextContent("viewer");
+    // the first password is not kept in the mutation cache
+    expect(queryClient.getMutationCache().getAll()).toEqual([]);
   });
 
   it("says why a user could not be added (the API's message)", async () => {
@@ -139,7 +141,7 @@ describe("AccessControl", () => {
         return Promise.resolve(jsonResponse({ error: "conflict", detail: "a user with the e-mail ben@clinic.test already exists" }, 409));
       return Promise.resolve(jsonResponse({ items: [] }));
     });
-    renderWithProviders(<AccessControl selfId={SELF} />);
+    const { queryClient } = renderWithProviders(<AccessControl selfId={SELF} />);
     const form = await screen.findByRole("form", { name: "Add a user" });
     const ui = userEvent.setup();
     await ui.type(within(form).getByLabelText("E-mail"), "ben@clinic.test");
@@ -147,6 +149,8 @@ describe("AccessControl", () => {
     await ui.type(within(form).getByLabelText("First password"), "twelve-chars-ok");
     await ui.click(within(form).getByRole("button", { name: "Add the user" }));
     expect(await within(form).findByRole("alert")).toHaveTextContent(/Could not add the user.*already exists/);
+    // the refused attempt's password is not kept in the mutation cache either
+    expect(queryClient.getMutationCache().getAll()).toEqual([]);
   });
 
   it("registers an EHR client and shows its id and secret once, with the token request", async () => {
@@ -163,7 +167,7 @@ describe("AccessControl", () => {
       if (url.pathname === "/api/v1/api-clients") return jsonResponse({ items: clients });
       return jsonResponse({ items: [] });
     });
-    renderWithProviders(<AccessControl selfId={SELF} />);
+    const { queryClient } = renderWithProviders(<AccessControl selfId={SELF} />);
     expect(await screen.findByText(/No EHR clients yet: register one below/)).toBeInTheDocument();
     const form = screen.getByRole("form", { name: "Register an EHR client" });
     const ui = userEvent.setup();
@@ -179,6 +183,10 @@ describe("AccessControl", () => {
     expect(bodies).toEqual([{ name: "Ward EHR", scopes: ["patient/*.read"] }]);
     const table = await screen.findByRole("table", { name: "EHR API clients" });
     expect(within(table).getByRole("button", { name: "Revoke Ward EHR" })).toBeInTheDocument();
+    // on screen only: the secret is not in the mutation cache, and "Done, I copied it" removes it
+    expect(queryClient.getMutationCache().getAll()).toEqual([]);
+    await ui.click(within(form).getByRole("button", { name: "Done, I copied it" }));
+    expect(screen.queryByText("s3cr3t-shown-once")).not.toBeInTheDocument();
   });
 
   it("is on the settings page for admins only", async () => {

@@ -1,6 +1,12 @@
 import { useId, useState, type SyntheticEvent } from "react";
 import { ErrorMessage } from "@/components/error-message";
-import { useCreateApiClient, useCreateUser, type CreatedApiClient, type NewUser } from "../api/access";
+import {
+  useCreateApiClient,
+  useCreateUser,
+  useForgetAccessSecrets,
+  type CreatedApiClient,
+  type NewUser,
+} from "../api/access";
 
 const MIN_PASSWORD = 12; // UserIn.password (users/endpoints.py)
 const READ_SCOPE = "patient/*.read"; // the one scope an EHR client can have (auth/tokens.py)
@@ -12,10 +18,13 @@ const ROLES: { value: Role; label: string }[] = [
   { value: "admin", label: "Admin (users, settings)" },
 ];
 
-/** Adds a user to the admin's clinic: e-mail, name, a first password (≥ 12 characters) and a role. */
+/** Adds a user to the admin's clinic: e-mail, name, a first password (≥ 12 characters) and a role. The
+ * password leaves the mutation cache once the answer is in (the error shown is kept in state). */
 export function AddUserForm() {
   const id = useId();
   const create = useCreateUser();
+  const forgetSecrets = useForgetAccessSecrets();
+  const [error, setError] = useState<Error | null>(null);
   const [email, setEmail] = useState("");
   const [name, setName] = useState("");
   const [password, setPassword] = useState("");
@@ -28,6 +37,7 @@ export function AddUserForm() {
     event.preventDefault();
     if (!ready) return;
     const body = { email: email.trim(), display_name: name.trim(), password, role };
+    setError(null);
     create.mutate(body, {
       onSuccess: (user) => {
         setAdded({ email: user.email, role });
@@ -35,6 +45,14 @@ export function AddUserForm() {
         setName("");
         setPassword("");
         setRole("clinician");
+      },
+      onError: (failure) => {
+        setAdded(null);
+        setError(failure);
+      },
+      onSettled: () => {
+        create.reset();
+        forgetSecrets();
       },
     });
   }
@@ -80,8 +98,8 @@ export function AddUserForm() {
       <button type="submit" className="button button--primary" disabled={!ready || create.isPending}>
         Add the user
       </button>
-      {create.isError && <ErrorMessage error={create.error} title="Could not add the user" />}
-      {added && !create.isError && (
+      {error && <ErrorMessage error={error} title="Could not add the user" />}
+      {added && !error && (
         <p role="status">
           {added.email} can now sign in with that password
           {added.role === "admin" ? "; as an admin they first set up an authenticator app." : "."}
@@ -93,23 +111,32 @@ export function AddUserForm() {
 
 /**
  * Registers an EHR client (OAuth 2 client credentials, read-only scope) and shows its id and secret once,
- * with the token request the integrator makes (docs/ehr.md).
+ * with the token request the integrator makes (docs/ehr.md). The secret lives in component state only (not
+ * in the mutation cache) until "Done, I copied it".
  */
 export function AddApiClientForm() {
   const id = useId();
   const create = useCreateApiClient();
+  const forgetSecrets = useForgetAccessSecrets();
+  const [error, setError] = useState<Error | null>(null);
   const [name, setName] = useState("");
   const [created, setCreated] = useState<CreatedApiClient | null>(null);
 
   function submit(event: SyntheticEvent<HTMLFormElement>) {
     event.preventDefault();
     if (name.trim() === "") return;
+    setError(null);
     create.mutate(
       { name: name.trim(), scopes: [READ_SCOPE] },
       {
         onSuccess: (client) => {
           setCreated(client);
           setName("");
+        },
+        onError: setError,
+        onSettled: () => {
+          create.reset();
+          forgetSecrets();
         },
       },
     );
@@ -135,7 +162,7 @@ export function AddApiClientForm() {
       <button type="submit" className="button button--primary" disabled={name.trim() === "" || create.isPending}>
         Register the client
       </button>
-      {create.isError && <ErrorMessage error={create.error} title="Could not register the client" />}
+      {error && <ErrorMessage error={error} title="Could not register the client" />}
       {created && (
         <div className="notice" role="status" aria-label="New EHR client credentials">
           <p>
@@ -160,6 +187,9 @@ export function AddApiClientForm() {
               </code>
             </dd>
           </dl>
+          <button type="button" className="button" onClick={() => setCreated(null)}>
+            Done, I copied it
+          </button>
         </div>
       )}
     </form>
