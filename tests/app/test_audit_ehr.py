@@ -235,7 +235,9 @@ def _fake_fhir_server_module() -> Any:
 
 def test_push_to_the_ehr_is_idempotent(app: FastAPI, api: TestClient, analysed: Any) -> None:
     url = f"/api/v1/patients/{analysed.patient_id}/fhir/push"
-    assert api.post(url).status_code == 503  # no EHR configured
+    unconfigured = api.post(url)
+    assert unconfigured.status_code == 503
+    assert unconfigured.json()["error"] == "ehr_not_configured"  # not the busy database's service_unavailable
     fixture = _fake_fhir_server_module().fhir_server
     server_gen = (
         fixture.__wrapped__() if hasattr(fixture, "__wrapped__") else fixture.__pytest_wrapped__.obj()

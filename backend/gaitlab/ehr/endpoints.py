@@ -85,7 +85,11 @@ class PushOut(BaseModel):
         **_404,
         409: {"model": ErrorOut, "description": "Nothing analysed to push"},
         502: {"model": ErrorOut, "description": "The EHR refused the transaction or could not be reached"},
-        503: {"model": ErrorOut, "description": "No EHR is configured"},
+        503: {
+            "model": ErrorOut,
+            "description": "No EHR is configured (`ehr_not_configured`; a busy database answers "
+            "`service_unavailable`)",
+        },
     },
 )
 async def push_patient(
@@ -93,7 +97,7 @@ async def push_patient(
 ) -> PushOut:
     get_patient(session, user, patient_id)  # 404 first: nothing about the EHR to callers of other clinics
     if not settings.ehr_fhir_base_url:
-        raise ApiError(503, "service_unavailable", "no EHR is configured (set EHR_FHIR_BASE_URL)")
+        raise ApiError(503, "ehr_not_configured", "no EHR is configured (set EHR_FHIR_BASE_URL)")
     bundle = await run_in_threadpool(
         service.patient_transaction, session, user, patient_id, settings.public_base_url
     )

@@ -49,7 +49,7 @@ describe("FhirActions", () => {
 
   it("says why nothing was sent (no EHR configured), with the API's message", async () => {
     api("admin", () =>
-      jsonResponse({ error: "service_unavailable", detail: "no EHR is configured (set EHR_FHIR_BASE_URL)" }, 503),
+      jsonResponse({ error: "ehr_not_configured", detail: "no EHR is configured (set EHR_FHIR_BASE_URL)" }, 503),
     );
     renderWithProviders(<FhirActions patientId="p1" />);
     await screen.findByRole("button", { name: "Export all visits (FHIR)" });
@@ -59,6 +59,20 @@ describe("FhirActions", () => {
     // what a clinician can do about it, not only the server's variable
     expect(alert).toHaveTextContent("No EHR is connected to this GaitLab yet: ask your GaitLab administrator");
     expect(alert).toHaveTextContent("export the FHIR file above");
+  });
+
+  it("gives no EHR hint when the 503 is a busy database", async () => {
+    api("admin", () =>
+      jsonResponse(
+        { error: "service_unavailable", detail: "the database is busy (no free connection); retry in a moment" },
+        503,
+      ),
+    );
+    renderWithProviders(<FhirActions patientId="p1" />);
+    await userEvent.click(await screen.findByRole("button", { name: "Send the patient's results to the EHR" }));
+    const alert = await screen.findByRole("alert");
+    expect(alert).toHaveTextContent("the database is busy");
+    expect(alert).not.toHaveTextContent("No EHR is connected");
   });
 
   it("does not save an error as the export: a visit without a finished analysis is named", async () => {

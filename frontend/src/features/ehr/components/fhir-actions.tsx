@@ -10,9 +10,10 @@ export function pushSummary(out: { fhir_base_url: string; entries: number; creat
   return `Sent to ${out.fhir_base_url}: ${String(out.entries)} entries, ${created}.`;
 }
 
-/** The server has no EHR to send to (503 service_unavailable from the push: no EHR_FHIR_BASE_URL). */
+/** The server has no EHR to send to (503 ehr_not_configured from the push: no EHR_FHIR_BASE_URL); a busy
+ * database's 503 is service_unavailable and gets no hint. */
 function noEhr(error: unknown): boolean {
-  return error instanceof ApiError && error.status === 503 && error.code === "service_unavailable";
+  return error instanceof ApiError && error.status === 503 && error.code === "ehr_not_configured";
 }
 
 const NO_EHR_HINT =
