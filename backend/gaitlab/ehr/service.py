@@ -11,11 +11,10 @@ from gaitlab.auth.service import CurrentUser
 from gaitlab.ehr import repository
 from gaitlab.errors import ApiError
 from gaitlab.fhir import (
-    SWAP_HIDDEN_METRICS,
     FhirPatient,
     FhirRecording,
     FhirVisitResult,
-    flatten_session_metrics,
+    exported_metrics,
     patient_bundle,
     session_quality_notes,
     transaction_bundle,
@@ -69,15 +68,6 @@ def _chosen_analysis(
     return next(p for p in pairs if p[0].sensors == most)
 
 
-def _result_metrics(analysis: Analysis) -> dict[str, float | None]:
-    """The exported metrics: a left/right swap inside the recording leaves the sided values out."""
-    flat = flatten_session_metrics(analysis.metrics or {})
-    if ((analysis.metrics or {}).get("side_consistency") or {}).get("swapped"):
-        for key in SWAP_HIDDEN_METRICS:
-            flat[key] = None
-    return flat
-
-
 def _visit_results(session: Session, visit: Visit) -> tuple[FhirRecording, FhirVisitResult] | None:
     """The visit's analysis in the clinic's chosen configuration and its recording (None: none analysed yet)."""
     settings = trend_settings(session, visit.clinic_id)
@@ -106,7 +96,7 @@ def _visit_results(session: Session, visit: Visit) -> tuple[FhirRecording, FhirV
         algorithm_version=analysis.algorithm_version,
         method=analysis.method,
         sensors=analysis.sensors,
-        metrics=_result_metrics(analysis),
+        metrics=exported_metrics(analysis.metrics or {}),
         analysed_at=analysis.finished_at,
         notes=session_quality_notes(
             analysis.metrics or {},

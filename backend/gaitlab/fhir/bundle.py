@@ -51,6 +51,7 @@ from gaitlab.fhir.codes import (
     MetricCode,
     Systems,
     export_value,
+    flatten_session_metrics,
 )
 
 FHIR_JSON: Final = "application/fhir+json"
@@ -160,6 +161,37 @@ SWAP_HIDDEN_METRICS: Final = (
 )
 """Metrics left out of the export when the left and right step lengths swap inside the recording."""
 
+NO_CLOCK_HIDDEN_METRICS: Final = (
+    *SWAP_HIDDEN_METRICS,
+    "step_time_asymmetry_pct",
+    "double_support_mean_pct",
+)
+"""Metrics left out of the export when the shank sensors have no common clock: each foot's share of its stride
+and both feet's events on one time line are unknown. Today's analyses leave them out already; one stored
+before the clock change (docs/metrics.md) still carries them, from single steps spanning the two clocks."""
+
+
+def no_common_clock(metrics: Mapping[str, Any]) -> bool:
+    """Whether a stored result's shank sensors had no common clock: ``clocks.verdict`` ``"separate"`` or
+    steps flagged ``unsynchronised`` (``SessionMetrics.as_dict()`` with ``clocks``, any stored version)."""
+    verdict = (metrics.get("clocks") or {}).get("verdict")
+    return verdict == "separate" or bool((metrics.get("n_steps_by_flag") or {}).get("unsynchronised"))
+
+
+def exported_metrics(metrics: Mapping[str, Any]) -> dict[str, float | None]:
+    """The flat metric values a stored result exports (:func:`flatten_session_metrics`), the sided ones None
+    after a left/right swap (:data:`SWAP_HIDDEN_METRICS`) or without a common clock
+    (:data:`NO_CLOCK_HIDDEN_METRICS`)."""
+    flat = flatten_session_metrics(metrics)
+    hidden: tuple[str, ...] = ()
+    if no_common_clock(metrics):
+        hidden = NO_CLOCK_HIDDEN_METRICS
+    elif (metrics.get("side_consistency") or {}).get("swapped"):
+        hidden = SWAP_HIDDEN_METRICS
+    for key in hidden:
+        flat[key] = None
+    return flat
+
 
 def session_quality_notes(
     metrics: Mapping[str, Any], warnings: Sequence[str], min_steps: int, flag_labels: Mapping[str, str]
@@ -194,6 +226,11 @@ def session_quality_notes(
         notes.append(
             "left and right exchange their step lengths inside the recording: the left/right values and the "
             "asymmetry are not exported"
+        )
+    if no_common_clock(metrics):
+        notes.append(
+            "no common clock: the shank sensors kept separate clocks, so there is no left/right split (no "
+            "left/right step length, asymmetry or double support)"
         )
     if metrics.get("freezing"):
         notes.append(
