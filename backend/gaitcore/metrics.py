@@ -47,7 +47,8 @@ gait initiation — so a mean of the minority describes the steady straight walk
 class MeansCoverage:
     """How much of the session the means rest on.
 
-    ``share`` = ``n_included / n_steps`` (NaN without steps); ``partial``: below :data:`MEANS_MIN_SHARE`;
+    ``share`` = ``n_included / n_steps`` (NaN without steps); ``partial``: below :data:`MEANS_MIN_SHARE`
+    (False without steps: no step was left out, and ``few`` already says there is no mean to trust);
     ``few``: fewer than ``min_steps`` steps (the clinic's minimum behind a reliable mean).
     """
 
@@ -68,7 +69,7 @@ def means_coverage(n_included: int, n_steps: int, min_steps: int) -> MeansCovera
         n_steps=n_steps,
         n_included=n_included,
         share=share,
-        partial=not share >= MEANS_MIN_SHARE,
+        partial=n_steps > 0 and share < MEANS_MIN_SHARE,
         few=n_included < min_steps,
     )
 

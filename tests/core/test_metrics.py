@@ -176,7 +176,7 @@ def test_without_a_common_clock_the_step_time_is_half_of_each_stride() -> None:
         (37, 74, False, False),
         (36, 74, True, False),
         (9, 12, False, True),
-        (0, 0, True, True),
+        (0, 0, False, True),  # no steps: none left out, so not partial (only few)
     ],
 )
 def test_means_coverage_partial_below_half_of_the_steps(

@@ -216,7 +216,7 @@ def session_quality_notes(
         if used < min_steps:
             notes.append(f"unreliable: fewer than {min_steps} steps in the means (the clinic's minimum)")
         coverage = means_coverage(used, found, min_steps)
-        if coverage.partial and found > 0:
+        if coverage.partial:
             notes.append(
                 f"partial: the means rest on {round(100 * coverage.share)} % of the steps (fewer than half); "
                 "they describe "
