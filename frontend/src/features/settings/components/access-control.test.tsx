@@ -117,12 +117,26 @@ describe("AccessControl", () => {
     const form = await screen.findByRole("form", { name: "Add a user" });
     const ui = userEvent.setup();
     const add = within(form).getByRole("button", { name: "Add the user" });
-    await ui.type(within(form).getByLabelText("E-mail"), "ben@clinic.test");
-    await ui.type(within(form).getByLabelText("Name"), "Dr Ben Example");
+    expect(add).toBeEnabled(); // checked on submit: a disabled button would say nothing and drop the focus
+    expect(within(form).getByRole("status")).toBeEmptyDOMElement(); // always there, so its text is announced
+    await ui.type(within(form).getByLabelText("E-mail"), "ben.clinic.test");
     await ui.type(within(form).getByLabelText("First password"), "short");
-    expect(add).toBeDisabled(); // the API refuses fewer than 12 characters
+    await ui.click(add);
+    expect(bodies).toEqual([]);
+    // each missing part said under its field, the focus on the first one
+    const emailField = within(form).getByLabelText("E-mail");
+    expect(emailField).toHaveFocus();
+    expect(emailField).toHaveAttribute("aria-invalid", "true");
+    expect(emailField).toHaveAccessibleDescription("Enter their e-mail address (it needs an @).");
+    expect(within(form).getByLabelText("Name")).toHaveAccessibleDescription("Enter their name.");
+    const passwordField = within(form).getByLabelText("First password");
+    expect(passwordField).toHaveAttribute("aria-invalid", "true"); // the API refuses fewer than 12 characters
+    expect(passwordField).toHaveAccessibleDescription(/at least 12 characters/);
     expect(within(form).getByText(/at least 12 characters/)).toHaveClass("field-error");
-    await ui.type(within(form).getByLabelText("First password"), "-but-long-now");
+    await ui.clear(emailField);
+    await ui.type(emailField, "ben@clinic.test");
+    await ui.type(within(form).getByLabelText("Name"), "Dr Ben Example");
+    await ui.type(passwordField, "-but-long-now");
     await ui.selectOptions(within(form).getByLabelText("Role"), "viewer");
     await ui.click(add);
     expect(await within(form).findByRole("status")).toHaveTextContent("ben@clinic.test can now sign in with that password.");
@@ -172,10 +186,17 @@ describe("AccessControl", () => {
     const form = screen.getByRole("form", { name: "Register an EHR client" });
     const ui = userEvent.setup();
     const register = within(form).getByRole("button", { name: "Register the client" });
-    expect(register).toBeDisabled();
-    await ui.type(within(form).getByLabelText("Name of the EHR or integration"), "Ward EHR");
+    await ui.click(register); // no name yet: said under the field, nothing sent
+    const nameField = within(form).getByLabelText("Name of the EHR or integration");
+    expect(nameField).toHaveFocus();
+    expect(nameField).toHaveAccessibleDescription(/Enter a name for the client/);
+    expect(bodies).toEqual([]);
+    await ui.type(nameField, "Ward EHR");
     await ui.click(register);
-    const shown = await within(form).findByRole("status", { name: "New EHR client credentials" });
+    // a plain region (the secret is not read out by a live region); the focus goes to its heading
+    const shown = await within(form).findByRole("region", { name: "New EHR client credentials" });
+    expect(within(shown).getByRole("heading", { name: "New EHR client credentials" })).toHaveFocus();
+    expect(within(form).queryByRole("status")).not.toBeInTheDocument();
     expect(shown).toHaveTextContent("Copy the secret now: it is shown only once.");
     expect(shown).toHaveTextContent("gl_0123abcd");
     expect(shown).toHaveTextContent("s3cr3t-shown-once");

@@ -1,4 +1,4 @@
-import { useId, useState, type SyntheticEvent } from "react";
+import { useEffect, useId, useRef, useState, type SyntheticEvent } from "react";
 import { ErrorMessage } from "@/components/error-message";
 import {
   useCreateApiClient,
@@ -30,14 +30,35 @@ export function AddUserForm() {
   const [password, setPassword] = useState("");
   const [role, setRole] = useState<Role>("clinician");
   const [added, setAdded] = useState<{ email: string; role: Role } | null>(null);
-  const shortPassword = password !== "" && password.length < MIN_PASSWORD;
-  const ready = email.includes("@") && name.trim() !== "" && password.length >= MIN_PASSWORD;
+  // what the last "Add the user" found missing, shown under each field (checked on submit, not by a disabled
+  // button: that would say nothing, and would drop the keyboard focus to the page when it turns disabled)
+  const [problems, setProblems] = useState<Partial<Record<"email" | "name" | "password", string>>>({});
+  const emailField = useRef<HTMLInputElement>(null);
+  const nameInput = useRef<HTMLInputElement>(null);
+  const passwordField = useRef<HTMLInputElement>(null);
+  const shortPassword = problems.password !== undefined;
+
+  function check(): typeof problems {
+    const found: typeof problems = {};
+    if (!email.includes("@")) found.email = "Enter their e-mail address (it needs an @).";
+    if (name.trim() === "") found.name = "Enter their name.";
+    if (password.length < MIN_PASSWORD) found.password = "too short"; // the hint under the fields says the rule
+    return found;
+  }
 
   function submit(event: SyntheticEvent<HTMLFormElement>) {
     event.preventDefault();
-    if (!ready) return;
+    if (create.isPending) return;
+    const found = check();
+    setProblems(found);
+    const first = (["email", "name", "password"] as const).find((k) => found[k] !== undefined);
+    if (first) {
+      ({ email: emailField, name: nameInput, password: passwordField })[first].current?.focus();
+      return;
+    }
     const body = { email: email.trim(), display_name: name.trim(), password, role };
     setError(null);
+    setAdded(null);
     create.mutate(body, {
       onSuccess: (user) => {
         setAdded({ email: user.email, role });
@@ -46,10 +67,7 @@ export function AddUserForm() {
         setPassword("");
         setRole("clinician");
       },
-      onError: (failure) => {
-        setAdded(null);
-        setError(failure);
-      },
+      onError: setError,
       onSettled: () => {
         create.reset();
         forgetSecrets();
@@ -57,22 +75,50 @@ export function AddUserForm() {
     });
   }
 
+  const describedBy = (field: "email" | "name") => (problems[field] ? `${id}-${field}-error` : undefined);
+  const problem = (field: "email" | "name") =>
+    problems[field] && (
+      <span id={`${id}-${field}-error`} className="field-error">
+        {problems[field]}
+      </span>
+    );
+
   return (
-    <form className="form" onSubmit={submit} aria-label="Add a user">
+    <form className="form" onSubmit={submit} aria-label="Add a user" noValidate>
       <h3>Add a user</h3>
       <div className="form-grid">
         <div className="field">
           <label htmlFor={`${id}-email`}>E-mail</label>
-          <input id={`${id}-email`} type="email" autoComplete="off" value={email} onChange={(e) => setEmail(e.target.value)} />
+          <input
+            id={`${id}-email`}
+            ref={emailField}
+            type="email"
+            autoComplete="off"
+            value={email}
+            aria-invalid={problems.email !== undefined}
+            aria-describedby={describedBy("email")}
+            onChange={(e) => setEmail(e.target.value)}
+          />
+          {problem("email")}
         </div>
         <div className="field">
           <label htmlFor={`${id}-name`}>Name</label>
-          <input id={`${id}-name`} autoComplete="off" value={name} onChange={(e) => setName(e.target.value)} />
+          <input
+            id={`${id}-name`}
+            ref={nameInput}
+            autoComplete="off"
+            value={name}
+            aria-invalid={problems.name !== undefined}
+            aria-describedby={describedBy("name")}
+            onChange={(e) => setName(e.target.value)}
+          />
+          {problem("name")}
         </div>
         <div className="field">
           <label htmlFor={`${id}-password`}>First password</label>
           <input
             id={`${id}-password`}
+            ref={passwordField}
             type="password"
             autoComplete="new-password"
             value={password}
@@ -95,16 +141,18 @@ export function AddUserForm() {
       <p id={`${id}-password-hint`} className={shortPassword ? "field-error" : "muted"}>
         First password: at least {MIN_PASSWORD} characters; give it to them in person.
       </p>
-      <button type="submit" className="button button--primary" disabled={!ready || create.isPending}>
-        Add the user
+      <button type="submit" className="button button--primary" aria-disabled={create.isPending}>
+        {create.isPending ? "Adding the user…" : "Add the user"}
       </button>
       {error && <ErrorMessage error={error} title="Could not add the user" />}
-      {added && !error && (
-        <p role="status">
-          {added.email} can now sign in with that password
-          {added.role === "admin" ? "; as an admin they first set up an authenticator app." : "."}
-        </p>
-      )}
+      {/* always in the page, so that screen readers announce the text when it appears */}
+      <p role="status">
+        {added &&
+          !error &&
+          `${added.email} can now sign in with that password${
+            added.role === "admin" ? "; as an admin they first set up an authenticator app." : "."
+          }`}
+      </p>
     </form>
   );
 }
@@ -121,10 +169,23 @@ export function AddApiClientForm() {
   const [error, setError] = useState<Error | null>(null);
   const [name, setName] = useState("");
   const [created, setCreated] = useState<CreatedApiClient | null>(null);
+  const [noName, setNoName] = useState(false);
+  const nameField = useRef<HTMLInputElement>(null);
+  const credentialsHeading = useRef<HTMLHeadingElement>(null);
+
+  // the credentials appear below the form: the focus goes to their heading (read from there, not announced)
+  useEffect(() => {
+    if (created) credentialsHeading.current?.focus();
+  }, [created]);
 
   function submit(event: SyntheticEvent<HTMLFormElement>) {
     event.preventDefault();
-    if (name.trim() === "") return;
+    if (create.isPending) return;
+    setNoName(name.trim() === "");
+    if (name.trim() === "") {
+      nameField.current?.focus();
+      return;
+    }
     setError(null);
     create.mutate(
       { name: name.trim(), scopes: [READ_SCOPE] },
@@ -143,7 +204,7 @@ export function AddApiClientForm() {
   }
 
   return (
-    <form className="form" onSubmit={submit} aria-label="Register an EHR client">
+    <form className="form" onSubmit={submit} aria-label="Register an EHR client" noValidate>
       <h3>Register an EHR client</h3>
       <p className="muted">
         The EHR reads patients, visits and their FHIR results ({READ_SCOPE}) with tokens it gets from these
@@ -154,17 +215,28 @@ export function AddApiClientForm() {
         <input
           id={`${id}-name`}
           autoComplete="off"
+          ref={nameField}
           placeholder="Hospital EHR (Epic)"
           value={name}
+          aria-invalid={noName}
+          aria-describedby={noName ? `${id}-name-error` : undefined}
           onChange={(e) => setName(e.target.value)}
         />
+        {noName && (
+          <span id={`${id}-name-error`} className="field-error">
+            Enter a name for the client (the EHR or integration it is for).
+          </span>
+        )}
       </div>
-      <button type="submit" className="button button--primary" disabled={name.trim() === "" || create.isPending}>
-        Register the client
+      <button type="submit" className="button button--primary" aria-disabled={create.isPending}>
+        {create.isPending ? "Registering the client…" : "Register the client"}
       </button>
       {error && <ErrorMessage error={error} title="Could not register the client" />}
       {created && (
-        <div className="notice" role="status" aria-label="New EHR client credentials">
+        <section className="notice" aria-labelledby={`${id}-credentials`}>
+          <h4 id={`${id}-credentials`} ref={credentialsHeading} tabIndex={-1}>
+            New EHR client credentials
+          </h4>
           <p>
             <strong>Copy the secret now: it is shown only once.</strong> Give both to the EHR&apos;s integrator; revoke
             the client below if the secret is lost.
@@ -190,7 +262,7 @@ export function AddApiClientForm() {
           <button type="button" className="button" onClick={() => setCreated(null)}>
             Done, I copied it
           </button>
-        </div>
+        </section>
       )}
     </form>
   );
