@@ -5033,7 +5033,7 @@ export interface operations {
                     "application/json": components["schemas"]["ErrorOut"];
                 };
             };
-            /** @description No EHR is configured */
+            /** @description No EHR is configured (`ehr_not_configured`; a busy database answers `service_unavailable`) */
             503: {
                 headers: {
                     [name: string]: unknown;
