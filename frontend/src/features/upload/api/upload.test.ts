@@ -1,5 +1,7 @@
 import { gzipSync, strToU8, strFromU8, unzipSync } from "fflate";
 import { describe, expect, it } from "vitest";
+// eslint-disable-next-line no-restricted-imports -- the server's settings, read as text to compare their default
+import serverConfig from "../../../../../backend/gaitlab/config.py?raw";
 import { MAX_DECOMPRESSED_BYTES } from "./gunzip";
 import { prepareUpload, type PickedFile } from "./upload";
 
@@ -66,8 +68,12 @@ describe("prepareUpload", () => {
     await expect(prepareUpload(files, limit)).rejects.toThrow("RS.csv.gz: decompresses to more than the limit of 1.9 MB");
   });
 
-  it("uses the server's default limit, 200 MB", () => {
-    expect(MAX_DECOMPRESSED_BYTES).toBe(200 * 1024 * 1024);
+  it("uses the server's default decompression limit (backend/gaitlab/config.py)", () => {
+    const declared = /max_decompressed_bytes: int = Field\(\s*default=([\d\s*_]+),/.exec(serverConfig)?.[1];
+    expect(declared).toBeDefined();
+    const factors = (declared ?? "").split("*").map((factor) => Number(factor.trim().replaceAll("_", "")));
+    const serverDefault = factors.reduce((product, factor) => product * factor, 1);
+    expect(MAX_DECOMPRESSED_BYTES).toBe(serverDefault);
   });
 
   it("refuses two picked files that would share one name in the zip, naming both", async () => {
