@@ -34,7 +34,9 @@ describe("gunzipCapped", () => {
 
   it("refuses a bomb whose size field is honest before decompressing", async () => {
     const bomb = gzipSync(new Uint8Array(5_000_000)); // about 5 KB
-    await expect(gunzipCapped(bomb, 1_000_000, "LS.csv.gz")).rejects.toThrow("decompresses to more than the limit");
+    await expect(gunzipCapped(bomb, 1_000_000, "LS.csv.gz", 1_000_000)).rejects.toThrow(
+      "LS.csv.gz: decompresses to more than the limit of 1 MB; the server refuses it too.",
+    );
   });
 
   it("refuses a bomb whose size field lies small, by counting the bytes", async () => {

@@ -61,8 +61,10 @@ export async function gunzipCapped(
 ): Promise<Uint8Array> {
   const overLimit = () =>
     new GunzipError(
-      `${name}: decompresses to more than the limit of ${mb(limitBytes)} for all files together; ` +
-        "upload fewer files at a time.",
+      budgetBytes >= limitBytes
+        ? `${name}: decompresses to more than the limit of ${mb(limitBytes)}; the server refuses it too.`
+        : `${name}: decompresses to more than the limit of ${mb(limitBytes)} for all files together; ` +
+          "upload fewer files at a time.",
     );
   if (bytes.length < 18 || bytes[0] !== 0x1f || bytes[1] !== 0x8b) {
     throw new GunzipError(`${name}: not a valid gzip file (it ends in .gz but cannot be unpacked).`);
@@ -96,6 +98,9 @@ export async function gunzipCapped(
     }
   } catch (error) {
     if (error instanceof GunzipError) throw error;
+    if (error instanceof RangeError) {
+      throw new GunzipError(`${name}: the browser has not enough memory to unpack it; upload the files as one zip.`);
+    }
     throw new GunzipError(`${name}: not a valid gzip file (it ends in .gz but cannot be unpacked).`);
   }
   // Each member's trailer (CRC-32, then length mod 2^32) ends where the next member starts.
