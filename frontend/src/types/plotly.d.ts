@@ -49,6 +49,7 @@ declare module "plotly.js-dist-min" {
     overlaying?: string;
     side?: "left" | "right";
     range?: Datum[];
+    autorange?: boolean;
     dtick?: number | string;
     tickformat?: string;
     rangeslider?: { visible?: boolean; thickness?: number; range?: Datum[] };
@@ -90,6 +91,7 @@ declare module "plotly.js-dist-min" {
 
   export interface PlotlyHTMLElement extends HTMLElement {
     on(event: "plotly_click", handler: (event: PlotMouseEvent) => void): void;
+    on(event: "plotly_relayout", handler: (event: Record<string, unknown>) => void): void;
     removeAllListeners?(event: string): void;
     data?: PlotData[];
   }

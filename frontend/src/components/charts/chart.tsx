@@ -31,6 +31,8 @@ export interface ChartProps {
   layout?: Partial<Layout>;
   height?: number;
   onPointClick?: (point: ChartPoint) => void;
+  /** Called with the x-axis range [start, end] after the user zooms, pans or drags a range slider (null: autorange). */
+  onXRangeChange?: (range: [number, number] | null) => void;
   /** Stable hook for tests (`data-chart`). */
   name?: string;
 }
@@ -112,6 +114,17 @@ export function legendHeightPx(entries: readonly string[][], widthPx: number): n
   return height + rowLines * LEGEND_LINE_PX;
 }
 
+/** The x range a `plotly_relayout` event set, null for "autorange", undefined if it did not touch the x axis. */
+export function relayoutXRange(event: Record<string, unknown>): [number, number] | null | undefined {
+  if (event["xaxis.autorange"] === true) return null;
+  const pair = event["xaxis.range"];
+  const [a, b] = Array.isArray(pair) ? (pair as unknown[]) : [event["xaxis.range[0]"], event["xaxis.range[1]"]];
+  const lo = typeof a === "string" ? Number(a) : a;
+  const hi = typeof b === "string" ? Number(b) : b;
+  if (typeof lo === "number" && typeof hi === "number" && Number.isFinite(lo) && Number.isFinite(hi)) return [lo, hi];
+  return undefined;
+}
+
 /**
  * Plotly draws into the div: its first SVG (axes, traces, legend) becomes one image named `label` and described
  * by `describedBy`; the other SVG layers (hover labels…) are hidden. The mode bar's buttons stay reachable.
@@ -150,10 +163,12 @@ export function Chart({
   layout,
   height = 320,
   onPointClick,
+  onXRangeChange,
   name,
 }: ChartProps) {
   const plotRef = useRef<HTMLDivElement>(null);
   const clickRef = useRef(onPointClick);
+  const rangeRef = useRef(onXRangeChange);
   const listening = useRef(false);
   const [state, setState] = useState<"loading" | "ready" | "error">("loading");
   const uid = useId();
@@ -165,7 +180,8 @@ export function Chart({
 
   useEffect(() => {
     clickRef.current = onPointClick;
-  }, [onPointClick]);
+    rangeRef.current = onXRangeChange;
+  }, [onPointClick, onXRangeChange]);
 
   useEffect(() => {
     const el = plotRef.current;
@@ -226,6 +242,10 @@ export function Chart({
                 customdata: point.customdata,
               });
             }
+          });
+          graph.on("plotly_relayout", (event) => {
+            const range = relayoutXRange(event);
+            if (range !== undefined) rangeRef.current?.(range);
           });
         }
         setState("ready");

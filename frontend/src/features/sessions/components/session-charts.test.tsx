@@ -2,15 +2,32 @@ import { render, screen, waitFor } from "@testing-library/react";
 import type { PlotData } from "plotly.js-dist-min";
 import { describe, expect, it, vi } from "vitest";
 import type { AnalysisResult } from "../api/sessions";
-import { nearestIndex, StepLengthChart, tiltAxis, tiltTraces, tiltWindow } from "./session-charts";
+import userEvent from "@testing-library/user-event";
+import {
+  describeWindow,
+  moveWindow,
+  nearestIndex,
+  StepLengthChart,
+  TiltChart,
+  tiltAxis,
+  tiltTraces,
+  tiltWindow,
+} from "./session-charts";
 
 const drawn: PlotData[][] = [];
+const layouts: { xaxis?: { range?: number[]; autorange?: boolean } }[] = [];
+// the chart's plotly_relayout handler: what a drag of the range slider calls
+const relayout: { handler?: (event: Record<string, unknown>) => void } = {};
 vi.mock("@/components/charts/load-plotly", () => ({
   loadPlotly: () =>
     Promise.resolve({
-      react: (el: HTMLElement, data: PlotData[]) => {
+      react: (el: HTMLElement, data: PlotData[], layout: (typeof layouts)[number]) => {
         drawn.push(data);
-        return Promise.resolve(Object.assign(el, { on: () => undefined }));
+        layouts.push(layout);
+        const on = (event: string, handler: (e: Record<string, unknown>) => void) => {
+          if (event === "plotly_relayout") relayout.handler = handler;
+        };
+        return Promise.resolve(Object.assign(el, { on }));
       },
       purge: () => undefined,
     }),
@@ -109,5 +126,52 @@ describe("session charts", () => {
     expect(tiltWindow({ ...walk, heel_strikes_s: {} })).toEqual([0, 10]);
     expect(tiltWindow(traces)).toBeUndefined(); // 0.3 s: shown whole
     expect(tiltAxis(undefined)).toEqual({});
+  });
+
+  it("moves, widens and narrows the tilt window inside the walk", () => {
+    const walk: [number, number] = [0, 100];
+    expect(moveWindow([10, 20], walk, "later")).toEqual([15, 25]);
+    expect(moveWindow([10, 20], walk, "earlier")).toEqual([5, 15]);
+    expect(moveWindow([2, 12], walk, "earlier")).toEqual([0, 10]); // stops at the start
+    expect(moveWindow([85, 95], walk, "later")).toEqual([90, 100]); // stops at the end
+    expect(moveWindow([10, 20], walk, "wider")).toEqual([7.5, 22.5]);
+    const narrow = moveWindow([10, 20], walk, "narrower");
+    expect(narrow?.[0]).toBeCloseTo(15 - 10 / 3, 9);
+    expect(narrow?.[1]).toBeCloseTo(15 + 10 / 3, 9);
+    expect(moveWindow([50, 51], walk, "narrower")).toEqual([50, 51]); // 1 s at least
+    expect(moveWindow([0, 80], walk, "wider")).toBeNull(); // the whole walk
+    const fromWhole = moveWindow(null, walk, "narrower");
+    expect(fromWhole?.[0]).toBeCloseTo(50 - 100 / 3, 9);
+    expect(fromWhole?.[1]).toBeCloseTo(50 + 100 / 3, 9);
+    expect(describeWindow([2, 10.55], walk)).toBe("Showing 2.0 to 10.6 s of a 100.0 s walk.");
+    expect(describeWindow(null, walk)).toBe("Showing the whole 100.0 s walk.");
+  });
+
+  it("moves the tilt window from the keyboard, announced, and follows the mouse's slider", async () => {
+    const time = Array.from({ length: 2001 }, (_, i) => i * 0.05); // 100 s at 20 Hz
+    const strikes = (from: number) => Array.from({ length: 80 }, (_, i) => from + 1.2 * i);
+    const walk = { ...traces, time_s: time, heel_strikes_s: { left: strikes(3), right: strikes(3.6) } };
+    layouts.length = 0;
+    const user = userEvent.setup();
+    render(<TiltChart traces={walk} />);
+    await waitFor(() => expect(layouts.length).toBeGreaterThan(0));
+    const status = screen.getByText(/^Showing/);
+    expect(status).toHaveAttribute("role", "status");
+    expect(status).toHaveTextContent("Showing 2.0 to 9.4 s of a 100.0 s walk.");
+    expect(screen.getByRole("group", { name: /Time window of the tilt chart/ })).toBeInTheDocument();
+    // keyboard only: Tab to "Later", Enter
+    const later = screen.getByRole("button", { name: /Later/ });
+    while (document.activeElement !== later) await user.tab();
+    await user.keyboard("{Enter}");
+    expect(status).toHaveTextContent("Showing 5.7 to 13.1 s of a 100.0 s walk.");
+    await waitFor(() => expect(layouts.at(-1)?.xaxis?.range?.[0]).toBeCloseTo(5.7, 6));
+    // the mouse drags the slider: the buttons go on from there
+    relayout.handler?.({ "xaxis.range": [50, 60] });
+    await waitFor(() => expect(status).toHaveTextContent("Showing 50.0 to 60.0 s"));
+    await user.click(screen.getByRole("button", { name: "Wider" }));
+    expect(status).toHaveTextContent("Showing 47.5 to 62.5 s");
+    await user.click(screen.getByRole("button", { name: "Whole walk" }));
+    expect(status).toHaveTextContent("Showing the whole 100.0 s walk.");
+    await waitFor(() => expect(layouts.at(-1)?.xaxis?.autorange).toBe(true));
   });
 });

@@ -1,5 +1,5 @@
 import type { Layout, PlotData } from "plotly.js-dist-min";
-import { useId, useMemo, useState } from "react";
+import { useCallback, useId, useMemo, useState } from "react";
 import { FLAG_COLOR, LineChart, ScatterChart, SEGMENT_COLORS, SIDE_COLORS } from "@/components/charts";
 import type { AnalysisResult, Step } from "../api/sessions";
 import { describeFlags, isExcluded, SESSION_FLAG_NOTES, splitUnknown } from "../flags";
@@ -62,7 +62,7 @@ export function tiltTraces(traces: Traces): PlotData[] {
 /** Strides the tilt chart opens on: a long walk drawn whole is a solid block of colour. */
 export const TILT_WINDOW_STRIDES = 4;
 const TILT_WINDOW_FALLBACK_S = 10;
-const WINDOW_HINT = ` The chart opens on the first ${String(TILT_WINDOW_STRIDES)} strides: move or widen the window with the slider below it, drag across the plot to zoom, double-click to see the whole walk.`;
+const WINDOW_HINT = ` The chart opens on the first ${String(TILT_WINDOW_STRIDES)} strides: move or widen the window with the buttons below the chart or the slider below the plot, drag across the plot to zoom, double-click to see the whole walk.`;
 
 /**
  * The time window the tilt chart opens on, [start, end] in s: the first few strides (from one second before
@@ -86,28 +86,120 @@ export function tiltWindow(traces: Traces): [number, number] | undefined {
 }
 
 /** The tilt chart's x axis: the window with a range slider below (the whole walk in miniature). */
-export function tiltAxis(window: [number, number] | undefined): Partial<Layout> {
-  return window ? { xaxis: { range: [...window], rangeslider: { visible: true, thickness: 0.12 } } } : {};
+export function tiltAxis(window: [number, number] | null | undefined, slider = window != null): Partial<Layout> {
+  const rangeslider = { visible: true, thickness: 0.12 };
+  if (window) return { xaxis: { range: [...window], rangeslider } };
+  return slider ? { xaxis: { autorange: true, rangeslider } } : {};
+}
+
+export type WindowAction = "earlier" | "later" | "wider" | "narrower";
+
+/** Shortest window the keyboard controls narrow to (s). */
+const MIN_WINDOW_S = 1;
+/** A step moves the window by half its width; widening or narrowing scales it by this factor about its centre. */
+const ZOOM_FACTOR = 1.5;
+
+/**
+ * The tilt chart's window after one keyboard action, [start, end] in s, kept inside the walk `[first, last]`;
+ * null when it would cover the whole walk. `window` null is the whole walk.
+ */
+export function moveWindow(
+  window: readonly [number, number] | null,
+  walk: readonly [number, number],
+  action: WindowAction,
+): [number, number] | null {
+  const [first, last] = walk;
+  const [start, end] = window ?? walk;
+  const width = end - start;
+  const clampShift = (s: number): [number, number] => {
+    const lo = Math.min(Math.max(first, s), last - width);
+    return [lo, lo + width];
+  };
+  if (action === "earlier") return window ? clampShift(start - width / 2) : null;
+  if (action === "later") return window ? clampShift(start + width / 2) : null;
+  const centre = (start + end) / 2;
+  const next = action === "wider" ? width * ZOOM_FACTOR : Math.max(MIN_WINDOW_S, width / ZOOM_FACTOR);
+  if (next >= last - first) return null;
+  const lo = Math.min(Math.max(first, centre - next / 2), last - next);
+  return [lo, lo + next];
+}
+
+/** "Showing 12.0 to 20.5 s of a 95.0 s walk." — what the window controls announce. */
+export function describeWindow(window: readonly [number, number] | null, walk: readonly [number, number]): string {
+  const total = `${(walk[1] - walk[0]).toFixed(1)} s walk`;
+  if (!window) return `Showing the whole ${total}.`;
+  return `Showing ${window[0].toFixed(1)} to ${window[1].toFixed(1)} s of a ${total}.`;
+}
+
+function sameWindow(a: readonly [number, number] | null, b: readonly [number, number] | null): boolean {
+  if (a === null || b === null) return a === b;
+  return Math.abs(a[0] - b[0]) < 1e-6 && Math.abs(a[1] - b[1]) < 1e-6;
 }
 
 export function TiltChart({ traces, freezing }: { traces: Traces; freezing?: Freezing | null | undefined }) {
+  const id = useId();
   const data = useMemo(() => tiltTraces(traces), [traces]);
-  const window = useMemo(() => tiltWindow(traces), [traces]);
-  // A window of a few strides with a range slider to move or widen it; dragging zooms, a double click
-  // shows the whole walk.
-  const layout = useMemo(() => ({ ...freezingLayout(freezing), ...tiltAxis(window) }), [freezing, window]);
+  const opening = useMemo(() => tiltWindow(traces), [traces]);
+  const walk = useMemo<[number, number]>(() => {
+    const times = traces.time_s.filter((t): t is number => t !== null);
+    return [times[0] ?? 0, times[times.length - 1] ?? 0];
+  }, [traces]);
+  // The window shown, null for the whole walk. The slider, a drag or a double click on the plot (mouse) and
+  // the buttons below (keyboard) all set it, so the buttons move on from wherever the mouse left the window.
+  const [view, setView] = useState<[number, number] | null>(opening ?? null);
+  const [shownFor, setShownFor] = useState(traces);
+  if (shownFor !== traces) {
+    setShownFor(traces);
+    setView(opening ?? null);
+  }
+  const onRange = useCallback((range: [number, number] | null) => {
+    setView((old) => (sameWindow(old, range) ? old : range));
+  }, []);
+  const layout = useMemo(
+    () => ({ ...freezingLayout(freezing), ...tiltAxis(view, opening !== undefined) }),
+    [freezing, view, opening],
+  );
   const segments = orderedSegments(traces);
+  const act = (action: WindowAction) => setView((old) => moveWindow(old, walk, action));
   return (
-    <LineChart
-      name="tilt"
-      label={`Segment tilt over time (${String(segments.length)} segments, heel strikes marked)`}
-      description={`Tilt of each segment from the vertical, positive when the lower end is forward. Triangles mark heel strikes (▲ left, ▼ right). A dashed line is a thigh predicted by the 3-sensor configuration. Shaded bands are freezing-of-gait episodes.${window ? WINDOW_HINT : ""}`}
-      data={data}
-      layout={layout}
-      xTitle="time (s)"
-      yTitle="tilt (°)"
-      height={window ? 440 : 380}
-    />
+    <>
+      <LineChart
+        name="tilt"
+        label={`Segment tilt over time (${String(segments.length)} segments, heel strikes marked)`}
+        description={`Tilt of each segment from the vertical, positive when the lower end is forward. Triangles mark heel strikes (▲ left, ▼ right). A dashed line is a thigh predicted by the 3-sensor configuration. Shaded bands are freezing-of-gait episodes.${opening ? WINDOW_HINT : ""}`}
+        data={data}
+        layout={layout}
+        xTitle="time (s)"
+        yTitle="tilt (°)"
+        height={opening ? 440 : 380}
+        onXRangeChange={onRange}
+      />
+      {opening && (
+        <div className="window-controls" role="group" aria-labelledby={`${id}-window`}>
+          <span id={`${id}-window`} className="muted">
+            Time window of the tilt chart:
+          </span>
+          <button type="button" className="button button--secondary" onClick={() => act("earlier")} disabled={!view || view[0] <= walk[0]}>
+            ◀ Earlier
+          </button>
+          <button type="button" className="button button--secondary" onClick={() => act("later")} disabled={!view || view[1] >= walk[1]}>
+            Later ▶
+          </button>
+          <button type="button" className="button button--secondary" onClick={() => act("narrower")} disabled={view !== null && view[1] - view[0] <= MIN_WINDOW_S}>
+            Narrower
+          </button>
+          <button type="button" className="button button--secondary" onClick={() => act("wider")} disabled={!view}>
+            Wider
+          </button>
+          <button type="button" className="button button--secondary" onClick={() => setView(view ? null : opening)}>
+            {view ? "Whole walk" : `First ${String(TILT_WINDOW_STRIDES)} strides`}
+          </button>
+          <p role="status" className="muted">
+            {describeWindow(view, walk)}
+          </p>
+        </div>
+      )}
+    </>
   );
 }
 
