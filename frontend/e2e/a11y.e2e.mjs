@@ -200,7 +200,7 @@ test("the upload wizard can be completed with the keyboard only", () => diagnose
   await tabTo(page, open, 5);
   await ui.screenshot("keyboard-upload-done");
   await page.keyboard.press("Enter");
-  await page.getByRole("heading", { level: 1, name: /^Session · 4 sensors · best/ }).waitFor();
+  await page.getByRole("heading", { level: 1, name: /^Session · 4 sensors · improved estimator/ }).waitFor();
   await chartsReady(page, 4);
   noConsoleErrors(ui.consoleErrors);
 }));
@@ -246,12 +246,12 @@ function mainPages() {
       path: `/analyses/${demo.analysis.id}`,
       ready: async (page) => {
         await chartsReady(page, 4);
-        await page.getByRole("button", { name: "Run 2 sensors · best" }).waitFor();
+        await page.getByRole("button", { name: "Run 2 sensors · improved estimator" }).waitFor();
       },
       charts: 4,
       controls: (page) => [
         page.getByLabel("Segment", { exact: true }),
-        page.getByRole("button", { name: "Run 2 sensors · best" }),
+        page.getByRole("button", { name: "Run 2 sensors · improved estimator" }),
         page.getByLabel("Flagged steps only"),
       ],
     },

@@ -121,20 +121,20 @@ test("the visit page offers Retry for a failed analysis and Analyse for a record
   const walk = page.locator("article.recording", { has: page.getByRole("heading", { name: walkPath.split("/").pop() }) });
   const short = page.locator("article.recording", { has: page.getByRole("heading", { name: "too-short.csv" }) });
   await walk.getByText("Not analysed yet.").waitFor();
-  const analyse = walk.getByRole("button", { name: "Analyse · 4 sensors · best" });
-  const retry = short.getByRole("button", { name: "Retry · 2 sensors · best" });
+  const analyse = walk.getByRole("button", { name: "Analyse · 4 sensors · improved estimator" });
+  const retry = short.getByRole("button", { name: "Retry · 2 sensors · improved estimator" });
   await analyse.waitFor();
   await retry.waitFor();
   await ui.screenshot("workflow-visit-dead-ends");
   // Retry re-runs the failed configuration (it fails again: the file is too short to be a walk)
   await retry.click();
-  await short.getByText(/2 sensors · best · (queued|running|failed)/).first().waitFor();
-  await short.getByRole("button", { name: "Retry · 2 sensors · best" }).waitFor({ timeout: 120_000 });
+  await short.getByText(/2 sensors · improved estimator · (queued|running|failed)/).first().waitFor();
+  await short.getByRole("button", { name: "Retry · 2 sensors · improved estimator" }).waitFor({ timeout: 120_000 });
   assert.equal((await analysesOf(page, state.shortRecordingId)).length, 3);
   // Analyse starts the recommended configuration, and the session opens from the list
   await analyse.click();
-  await walk.getByRole("link", { name: "4 sensors · best" }).waitFor();
-  await walk.getByText("4 sensors · best · done").waitFor({ timeout: 120_000 });
+  await walk.getByRole("link", { name: "4 sensors · improved estimator" }).waitFor();
+  await walk.getByText("4 sensors · improved estimator · done").waitFor({ timeout: 120_000 });
   assert.equal(await walk.getByRole("button", { name: /^Analyse/ }).count(), 0, "no offer once an analysis is done");
   state.walkRecordingId = (await (await page.request.get(`${app.baseUrl}/api/v1/visits/${state.a.visitId}/recordings`)).json()).items.find(
     (r) => r.id !== state.shortRecordingId,

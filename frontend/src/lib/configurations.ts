@@ -1,5 +1,7 @@
 /** Sensor configurations the analysis supports, and which ones a set of mapped leg locations allows. */
 
+import { methodLabel } from "./methods";
+
 export const LEG_LOCATIONS = ["left_shank", "right_shank", "left_thigh", "right_thigh"] as const;
 export type LegLocation = (typeof LEG_LOCATIONS)[number];
 
@@ -78,9 +80,12 @@ export function duplicateLocations(mapping: Record<string, string | null>): stri
   return [...seen].filter(([, n]) => n > 1).map(([loc]) => loc);
 }
 
-/** "4 sensors · best", "3 sensors (left thigh) · paper": how an analysis' configuration is named. */
+/**
+ * "4 sensors · improved estimator", "3 sensors (left thigh) · paper's method": how an analysis' configuration is
+ * named to a clinician (the method by its label, never its API id).
+ */
 export function configName(sensors: number, thigh: string | null, method: string): string {
-  return `${String(sensors)} sensors${thigh ? ` (${thigh} thigh)` : ""} · ${method}`;
+  return `${String(sensors)} sensors${thigh ? ` (${thigh} thigh)` : ""} · ${methodLabel(method)}`;
 }
 
 /** Why a recording with fewer than two sensors cannot be analysed, and what would be needed. */

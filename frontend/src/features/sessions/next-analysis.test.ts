@@ -25,7 +25,7 @@ describe("nextAnalysis", () => {
     expect(nextAnalysis(recording, [])).toEqual({
       kind: "analyse",
       body: { sensors: 3, thigh: "left", method: "best" },
-      config: "3 sensors (left thigh) · best",
+      config: "3 sensors (left thigh) · improved estimator",
     });
   });
 
@@ -38,7 +38,7 @@ describe("nextAnalysis", () => {
         method: "paper",
         mapping: { device_A: "left_shank", device_B: "right_shank", device_C: null, device_D: "left_thigh" },
       },
-      config: "3 sensors (left thigh) · paper",
+      config: "3 sensors (left thigh) · paper's method",
     });
   });
 

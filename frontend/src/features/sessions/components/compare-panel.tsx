@@ -3,12 +3,10 @@ import { Link, useNavigate } from "react-router";
 import { ErrorMessage } from "@/components/error-message";
 import { configName, possibleConfigurations, type Configuration } from "@/lib/configurations";
 import { fmt } from "@/lib/format";
+import { CLINICAL_METHODS, methodLabel } from "@/lib/methods";
 import { useComparison, useReanalyze, useRecordingAnalyses, type Analysis } from "../api/sessions";
 
-const METHODS = [
-  { value: "best", label: "default" },
-  { value: "paper", label: "paper" },
-] as const;
+const METHODS = CLINICAL_METHODS.map((value) => ({ value, label: methodLabel(value) }));
 
 export { configName };
 
@@ -30,9 +28,29 @@ const METRIC_LABELS: Record<string, string> = {
   n_steps: "Steps",
 };
 
+/** Decimals of each metric, as on the session's metric tiles; 3 for a metric not listed. */
+const METRIC_DIGITS: Record<string, number> = {
+  step_length_m: 3,
+  step_length_left_m: 3,
+  step_length_right_m: 3,
+  stride_length_m: 3,
+  step_time_s: 3,
+  double_support_pct: 1,
+  gait_speed_mps: 2,
+  cadence_spm: 1,
+  step_length_asymmetry_pct: 1,
+  gait_asymmetry_pct: 1,
+  n_steps: 0,
+};
+
+/** A side-by-side value (or spread) rounded as the session's metric tiles round that metric. */
+export function formatMetric(metric: string, value: number | null | undefined): string {
+  return fmt(value, METRIC_DIGITS[metric] ?? 3);
+}
+
 /**
  * One line on the paper's method: it is the published reference method, and how far its step length is from
- * the default method's on this recording (same configuration when there is one). Undefined without both.
+ * the improved estimator's on this recording (same configuration when there is one). Undefined without both.
  */
 export function paperNote(
   analyses: readonly Pick<Analysis, "id" | "sensors" | "thigh" | "method">[],
@@ -47,9 +65,9 @@ export function paperNote(
   const p = stepLength[paper.id];
   const b = best ? stepLength[best.id] : undefined;
   const reference = "The paper's method is the published reference method (Nouriani, McGovern & Rajamani)";
-  if (p == null || b == null) return `${reference}; the default method is more accurate (docs/observer.md).`;
+  if (p == null || b == null) return `${reference}; GaitLab's improved estimator is more accurate.`;
   const diff = p - b;
-  return `${reference}: on this recording its step length is ${p.toFixed(2)} m, ${Math.abs(diff).toFixed(2)} m ${diff < 0 ? "shorter" : "longer"} than the default method's ${b.toFixed(2)} m. Trends and reports show the method chosen in the clinic's settings (the default method unless changed).`;
+  return `${reference}: on this recording its step length is ${p.toFixed(2)} m, ${Math.abs(diff).toFixed(2)} m ${diff < 0 ? "shorter" : "longer"} than the improved estimator's ${b.toFixed(2)} m. Trends and reports show the method chosen in the clinic's settings (the improved estimator unless changed).`;
 }
 
 /**
@@ -87,7 +105,7 @@ export function ComparePanel({ analysis }: { analysis: Analysis }) {
               <th scope="col">Configuration</th>
               {METHODS.map((m) => (
                 <th scope="col" key={m.value}>
-                  {m.label} method
+                  {m.label.charAt(0).toUpperCase() + m.label.slice(1)}
                 </th>
               ))}
             </tr>
@@ -171,9 +189,9 @@ export function ComparePanel({ analysis }: { analysis: Analysis }) {
                 <tr key={row.metric}>
                   <th scope="row">{METRIC_LABELS[row.metric] ?? row.metric}</th>
                   {columns.map((a) => (
-                    <td key={a.id}>{fmt(row.values[a.id], row.metric === "n_steps" ? 0 : 3)}</td>
+                    <td key={a.id}>{formatMetric(row.metric, row.values[a.id])}</td>
                   ))}
-                  <td>{fmt(row.spread, row.metric === "n_steps" ? 0 : 3)}</td>
+                  <td>{formatMetric(row.metric, row.spread)}</td>
                 </tr>
               ))}
             </tbody>

@@ -43,6 +43,6 @@ describe("SessionView", () => {
     renderWithProviders(<SessionView analysisId="a1" />);
     const heading = await screen.findByRole("heading", { level: 1 });
     await waitFor(() => expect(heading).toHaveTextContent("Ada Example"));
-    expect(heading).toHaveTextContent(/^Session · 3 sensors \(left thigh\) · best — Ada Example · .*2026.* · medication OFF$/);
+    expect(heading).toHaveTextContent(/^Session · 3 sensors \(left thigh\) · improved estimator — Ada Example · .*2026.* · medication OFF$/);
   });
 });

@@ -36,8 +36,29 @@ describe("TrendSettingsCard", () => {
     mockFetch(() => Promise.resolve(jsonResponse(saved)));
     renderWithProviders(<TrendSettingsCard canEdit={false} />);
     expect(await screen.findByTestId("trend-settings")).toHaveTextContent(
-      "the most sensors each visit was analysed with (recommended), default method (recommended); a visit with fewer than 10 steps",
+      "the most sensors each visit was analysed with (recommended), with the improved estimator; a visit with fewer than 10 steps",
     );
     expect(screen.queryByRole("combobox")).not.toBeInTheDocument();
+  });
+
+  it("offers the clinic's methods by name, not the research baselines", async () => {
+    mockFetch(() => Promise.resolve(jsonResponse(saved)));
+    renderWithProviders(<TrendSettingsCard canEdit />);
+    const method = await screen.findByLabelText("Method");
+    const options = [...method.querySelectorAll("option")].map((o) => o.textContent);
+    expect(options).toEqual([
+      "GaitLab's improved estimator (default)",
+      "The paper's method (Nouriani et al., the published reference)",
+    ]);
+    expect(screen.queryByText(/Complementary filter|Gyroscope integration/)).not.toBeInTheDocument();
+  });
+
+  it("keeps a baseline saved earlier, labelled as a research comparison", async () => {
+    mockFetch(() => Promise.resolve(jsonResponse({ ...saved, trend_method: "complementary" })));
+    renderWithProviders(<TrendSettingsCard canEdit />);
+    const method = await screen.findByLabelText<HTMLSelectElement>("Method");
+    expect(method.value).toBe("complementary");
+    expect(method.selectedOptions[0]).toHaveTextContent("Complementary filter — research comparison only");
+    expect(screen.getByRole("note")).toHaveTextContent(/should use GaitLab's improved estimator/);
   });
 });

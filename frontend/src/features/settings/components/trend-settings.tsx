@@ -1,6 +1,7 @@
 import { useId, useState, type SyntheticEvent } from "react";
 import { ErrorMessage } from "@/components/error-message";
 import { Spinner } from "@/components/spinner";
+import { CLINICAL_METHODS, isResearchMethod, methodLabel } from "@/lib/methods";
 import { usePutTrendSettings, useTrendSettings, type TrendSettings } from "../api/trends";
 
 const SENSORS = [
@@ -10,12 +11,17 @@ const SENSORS = [
   { value: "2", label: "2 sensors: both shanks" },
 ] as const;
 
-const METHODS = [
-  { value: "best", label: "Default method (recommended)" },
-  { value: "paper", label: "The paper's method (published reference)" },
-  { value: "complementary", label: "Complementary filter" },
-  { value: "gyro", label: "Gyroscope integration" },
-] as const;
+/**
+ * The methods offered for trends: the clinic's two, not the research baselines (complementary filter, gyroscope
+ * integration), which exist to measure the estimator against and are less accurate. A baseline saved earlier
+ * (or through the API) stays listed, labelled as a research comparison, so saving the form does not change it
+ * unnoticed.
+ */
+export function trendMethodOptions(saved: string): { value: string; label: string }[] {
+  const offered: string[] = [...CLINICAL_METHODS];
+  if (!offered.includes(saved)) offered.push(saved);
+  return offered.map((value) => ({ value, label: methodLabel(value, "long") }));
+}
 
 function TrendSettingsForm({ saved, canEdit }: { saved: TrendSettings; canEdit: boolean }) {
   const id = useId();
@@ -49,12 +55,18 @@ function TrendSettingsForm({ saved, canEdit }: { saved: TrendSettings; canEdit: 
       </select>
       <label htmlFor={`${id}-method`}>Method</label>
       <select id={`${id}-method`} value={method} disabled={!canEdit} onChange={(e) => setMethod(e.target.value)}>
-        {METHODS.map((m) => (
+        {trendMethodOptions(saved.trend_method).map((m) => (
           <option key={m.value} value={m.value}>
             {m.label}
           </option>
         ))}
       </select>
+      {isResearchMethod(method) && (
+        <p className="notice" role="note">
+          {methodLabel(method, "long")}: trends and reports of patients should use GaitLab&apos;s improved estimator
+          or the paper&apos;s method.
+        </p>
+      )}
       <label htmlFor={`${id}-min`}>Minimum of steps behind a reliable mean</label>
       <input
         id={`${id}-min`}
@@ -95,7 +107,7 @@ export function TrendSettingsCard({ canEdit }: { canEdit: boolean }) {
             Trends, reports and FHIR exports show{" "}
             {SENSORS.find((s) => s.value === String(settings.data.trend_sensors ?? ""))?.label.toLowerCase() ??
               `${String(settings.data.trend_sensors)} sensors`}
-            , {METHODS.find((m) => m.value === settings.data.trend_method)?.label.toLowerCase() ?? settings.data.trend_method}
+            , with the {methodLabel(settings.data.trend_method)}
             ; a visit with fewer than {settings.data.min_steps_for_mean} steps in its means is marked unreliable.
           </p>
         ))}

@@ -20,14 +20,12 @@ import {
   recommendedConfiguration,
   tooFewSensors,
 } from "@/lib/configurations";
+import { CLINICAL_METHODS, methodLabel } from "@/lib/methods";
 import { FilePicker } from "./file-picker";
 import { LocationSelect } from "./location-select";
 import { ProgressBar } from "./progress-bar";
 
-const METHODS = [
-  { value: "best", label: "GaitLab's improved estimator (default)" },
-  { value: "paper", label: "The paper's method (Nouriani et al.)" },
-] as const;
+const METHODS = CLINICAL_METHODS.map((value) => ({ value, label: methodLabel(value, "long") }));
 
 /**
  * The same bytes are already filed for another patient: who and which visit, and an explicit choice (it is
