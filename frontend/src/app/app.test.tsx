@@ -1,4 +1,4 @@
-import { render, screen } from "@testing-library/react";
+import { render, screen, within } from "@testing-library/react";
 import { createMemoryRouter, RouterProvider } from "react-router";
 import { describe, expect, it } from "vitest";
 import { createQueryClient } from "@/lib/query-client";
@@ -62,5 +62,33 @@ describe("App shell", () => {
     renderApp("/nowhere");
     expect(screen.getByRole("heading", { level: 1, name: "Page not found" })).toBeInTheDocument();
     expect(screen.getByRole("link", { name: "Go to the overview" })).toHaveAttribute("href", "/");
+  });
+
+  it("answers an address whose visit, patient or session id is not an id with a plain 'not found', no actions", async () => {
+    const asked: string[] = [];
+    mockFetch((request) => {
+      const path = new URL(request.url).pathname;
+      asked.push(path);
+      return Promise.resolve(
+        path === "/api/v1/auth/me"
+          ? jsonResponse({ id: "u1", email: "c@x.test", display_name: "Dr Example", role: "clinician" })
+          : jsonResponse({ error: "validation_error", detail: "path.visit_id: Input should be a valid UUID" }, 422),
+      );
+    });
+    for (const [path, heading] of [
+      ["/visits/nope/upload", "Visit not found"],
+      ["/visits/nope", "Visit not found"],
+      ["/patients/12", "Patient not found"],
+      ["/analyses/x", "Session not found"],
+    ] as const) {
+      const { unmount } = renderApp(path);
+      expect(await screen.findByRole("heading", { level: 1, name: heading })).toBeInTheDocument();
+      expect(screen.queryByText(/valid UUID/)).not.toBeInTheDocument();
+      expect(within(screen.getByRole("main")).queryByRole("button")).not.toBeInTheDocument();
+      expect(screen.queryByText(/Upload a recording|Choose the files/i)).not.toBeInTheDocument();
+      expect(screen.getByRole("link", { name: "Go to the patients" })).toHaveAttribute("href", "/patients");
+      unmount();
+    }
+    expect(asked.filter((p) => p !== "/api/v1/auth/me")).toEqual([]);
   });
 });

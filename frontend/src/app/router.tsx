@@ -1,8 +1,8 @@
 import { createBrowserRouter, Outlet, RouterProvider, type RouteObject } from "react-router";
-import { useState } from "react";
+import { useState, type ReactNode } from "react";
 import { RequireAuth } from "@/features/auth";
 import { HomeRoute } from "./routes/home";
-import { NotFoundRoute } from "./routes/not-found";
+import { NotFoundRoute, RequireId } from "./routes/not-found";
 import { AUTHENTICATOR_PATH } from "@/lib/paths";
 import {
   AuthenticatorRoute,
@@ -17,6 +17,15 @@ import {
   VisitRoute,
 } from "./routes/pages";
 import { RootErrorBoundary, RootRoute } from "./routes/root";
+
+/** A record's page, or "not found" when the address' id cannot be one. */
+function withId(param: string, what: string, page: ReactNode) {
+  return (
+    <RequireId param={param} what={what}>
+      {page}
+    </RequireId>
+  );
+}
 
 export const routes: RouteObject[] = [
   {
@@ -35,11 +44,11 @@ export const routes: RouteObject[] = [
         children: [
           { path: "patients", element: <PatientsRoute /> },
           { path: "patients/new", element: <NewPatientRoute /> },
-          { path: "patients/:patientId", element: <PatientRoute /> },
-          { path: "patients/:patientId/report", element: <ReportRoute /> },
-          { path: "visits/:visitId", element: <VisitRoute /> },
-          { path: "visits/:visitId/upload", element: <UploadRoute /> },
-          { path: "analyses/:analysisId", element: <SessionRoute /> },
+          { path: "patients/:patientId", element: withId("patientId", "patient", <PatientRoute />) },
+          { path: "patients/:patientId/report", element: withId("patientId", "patient", <ReportRoute />) },
+          { path: "visits/:visitId", element: withId("visitId", "visit", <VisitRoute />) },
+          { path: "visits/:visitId/upload", element: withId("visitId", "visit", <UploadRoute />) },
+          { path: "analyses/:analysisId", element: withId("analysisId", "session", <SessionRoute />) },
           { path: "settings", element: <SettingsRoute /> },
           { path: AUTHENTICATOR_PATH.slice(1), element: <AuthenticatorRoute /> },
         ],
