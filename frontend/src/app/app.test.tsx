@@ -58,6 +58,26 @@ describe("App shell", () => {
     expect(asked).not.toContain("/api/health");
   });
 
+  it("signed out (no session cookie): no failing auth request, no nav links that need a sign-in", async () => {
+    document.cookie = "gaitlab_csrf=; expires=Thu, 01 Jan 1970 00:00:00 GMT";
+    const fetchMock = mockFetch(() => Promise.resolve(jsonResponse({ error: "unauthorized", detail: "sign in first" }, 401)));
+    renderApp("/");
+    expect(await screen.findByRole("link", { name: "Sign in" })).toBeInTheDocument();
+    expect(fetchMock).not.toHaveBeenCalled();
+    const nav = screen.getByRole("navigation", { name: "Main" });
+    expect(within(nav).queryByRole("link", { name: "Patients" })).not.toBeInTheDocument();
+    expect(within(nav).queryByRole("link", { name: "Settings" })).not.toBeInTheDocument();
+    expect(within(nav).getByRole("link", { name: "Status" })).toBeInTheDocument();
+  });
+
+  it("a session that has ended (cookie left, 401 answer) is signed out too, nav trimmed", async () => {
+    mockFetch(() => Promise.resolve(jsonResponse({ error: "unauthorized", detail: "sign in first" }, 401)));
+    renderApp("/");
+    expect(await screen.findByRole("link", { name: "Sign in" })).toBeInTheDocument();
+    const nav = screen.getByRole("navigation", { name: "Main" });
+    expect(within(nav).queryByRole("link", { name: "Patients" })).not.toBeInTheDocument();
+  });
+
   it("shows a not-found page for unknown addresses", () => {
     renderApp("/nowhere");
     expect(screen.getByRole("heading", { level: 1, name: "Page not found" })).toBeInTheDocument();

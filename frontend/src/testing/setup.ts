@@ -1,6 +1,6 @@
 import "@testing-library/jest-dom/vitest";
 import { cleanup } from "@testing-library/react";
-import { afterEach } from "vitest";
+import { afterEach, beforeEach } from "vitest";
 
 // Browsers resolve relative URLs such as "/api/health" against the page URL;
 // Node's Request (used under jsdom) does not. Mirror the browser behaviour so
@@ -15,4 +15,10 @@ globalThis.Request = BrowserLikeRequest;
 
 afterEach(() => {
   cleanup();
+});
+
+// A browser with a session: the sign-in cookie the back end sets (the auth probe asks only with it). A test of a
+// signed-out visitor removes it.
+beforeEach(() => {
+  document.cookie = "gaitlab_csrf=test-csrf";
 });

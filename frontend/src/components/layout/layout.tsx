@@ -6,15 +6,17 @@ interface LayoutProps {
   children: ReactNode;
   /** Signed-in user and sign-out (supplied by the app; absent on error pages). */
   account?: ReactNode;
+  /** Nobody is signed in: the nav leaves out the pages that need a sign-in. */
+  signedOut?: boolean;
 }
 
 const navItems = [
-  { to: "/patients", label: "Patients", end: false },
-  { to: "/settings", label: "Settings", end: false },
-  { to: "/", label: "Status", end: true },
+  { to: "/patients", label: "Patients", end: false, signIn: true },
+  { to: "/settings", label: "Settings", end: false, signIn: true },
+  { to: "/", label: "Status", end: true, signIn: false },
 ] as const;
 
-export function Layout({ children, account }: LayoutProps) {
+export function Layout({ children, account, signedOut = false }: LayoutProps) {
   return (
     <div className="layout">
       <a className="skip-link" href="#main-content">
@@ -27,7 +29,7 @@ export function Layout({ children, account }: LayoutProps) {
           </Link>
           <nav aria-label="Main" className="layout__nav">
             <ul>
-              {navItems.map((item) => (
+              {navItems.filter((item) => !(signedOut && item.signIn)).map((item) => (
                 <li key={item.to}>
                   <NavLink to={item.to} end={item.end}>
                     {item.label}

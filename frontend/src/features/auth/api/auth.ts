@@ -1,6 +1,7 @@
 import { queryOptions, useMutation, useQuery, useQueryClient } from "@tanstack/react-query";
 import { useCallback } from "react";
-import { api, noContent, unwrap, type Schemas } from "@/api/client";
+import { api, csrfToken, noContent, unwrap, type Schemas } from "@/api/client";
+import { ApiError } from "@/api/errors";
 import { ME_QUERY_KEY } from "@/lib/query-client";
 
 export type Me = Schemas["MeOut"];
@@ -8,9 +9,17 @@ export type LoginIn = Schemas["LoginIn"];
 export type TotpEnrolIn = Schemas["TotpEnrolIn"];
 export type TotpEnrolment = Schemas["TotpEnrolmentOut"];
 
+/**
+ * Without the `gaitlab_csrf` cookie (set with the session at sign-in, same lifetime, removed at sign-out) nobody
+ * is signed in: answer "signed out" (401) without asking, so a signed-out visit does not put a failed request
+ * in the browser's console on every page.
+ */
 export const meQueryOptions = queryOptions({
   queryKey: ME_QUERY_KEY,
-  queryFn: ({ signal }) => unwrap(api.GET("/api/v1/auth/me", { signal })),
+  queryFn: ({ signal }) =>
+    csrfToken() === ""
+      ? Promise.reject(new ApiError(401, "unauthorized", "Not signed in."))
+      : unwrap(api.GET("/api/v1/auth/me", { signal })),
   retry: false,
   staleTime: 5 * 60_000,
 });
