@@ -111,4 +111,18 @@ describe("App shell", () => {
     }
     expect(asked.filter((p) => p !== "/api/v1/auth/me")).toEqual([]);
   });
+
+  it("gives the patients page one 'Patients' heading, the list card its own name", async () => {
+    mockFetch((request) =>
+      Promise.resolve(
+        new URL(request.url).pathname === "/api/v1/auth/me"
+          ? jsonResponse({ id: "u1", email: "c@x.test", display_name: "Dr Example", role: "clinician" })
+          : jsonResponse({ items: [], total: 0, offset: 0, limit: 50 }),
+      ),
+    );
+    renderApp("/patients");
+    expect(await screen.findByRole("heading", { level: 1, name: "Patients" })).toBeInTheDocument();
+    expect(screen.getAllByRole("heading", { name: "Patients" })).toHaveLength(1);
+    expect(screen.getByRole("heading", { level: 2, name: "Find a patient" })).toBeInTheDocument();
+  });
 });

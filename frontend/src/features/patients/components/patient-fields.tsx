@@ -1,13 +1,83 @@
-import type { ReactNode } from "react";
+import { useEffect, useRef, type ReactNode } from "react";
 import { BODY_SIZE_FIELDS, type EditValues } from "../patient-edit";
 
-const NUMBER_LABELS: Record<(typeof BODY_SIZE_FIELDS)[number], { label: string; min: number; max: number }> = {
-  height_m: { label: "Height (m)", min: 0.5, max: 2.5 },
-  shank_left_m: { label: "Left shank length, knee to ankle (m)", min: 0.1, max: 1 },
-  shank_right_m: { label: "Right shank length (m)", min: 0.1, max: 1 },
-  thigh_left_m: { label: "Left thigh length, hip to knee (m)", min: 0.1, max: 1 },
-  thigh_right_m: { label: "Right thigh length (m)", min: 0.1, max: 1 },
+type BodySizeField = (typeof BODY_SIZE_FIELDS)[number];
+
+const NUMBER_LABELS: Record<BodySizeField, { label: string; min: number; max: number; example: string }> = {
+  height_m: { label: "Height (m)", min: 0.5, max: 2.5, example: "1.72" },
+  shank_left_m: { label: "Left shank length, knee to ankle (m)", min: 0.1, max: 1, example: "0.42" },
+  shank_right_m: { label: "Right shank length (m)", min: 0.1, max: 1, example: "0.42" },
+  thigh_left_m: { label: "Left thigh length, hip to knee (m)", min: 0.1, max: 1, example: "0.45" },
+  thigh_right_m: { label: "Right thigh length (m)", min: 0.1, max: 1, example: "0.45" },
 };
+
+/**
+ * The value in metres a length typed in centimetres stands for (172 → 1.72), when it is above the field's
+ * maximum and a hundredth of it is within the field's range; undefined otherwise.
+ */
+export function metresFromCentimetres(text: string, min: number, max: number): number | undefined {
+  const value = Number(text);
+  if (text.trim() === "" || !Number.isFinite(value) || value <= max) return undefined;
+  const metres = Math.round(value * 10) / 1000; // to the millimetre
+  return metres >= min && metres <= max ? metres : undefined;
+}
+
+/** A length field in metres: says so with an example, and offers the metres for a value typed in centimetres. */
+function LengthField({
+  id,
+  field,
+  value,
+  onChange,
+}: {
+  id: string;
+  field: BodySizeField;
+  value: string;
+  onChange: (value: string) => void;
+}) {
+  const { label, min, max, example } = NUMBER_LABELS[field];
+  const input = useRef<HTMLInputElement>(null);
+  const metres = metresFromCentimetres(value, min, max);
+  const number = Number(value);
+  const outOfRange = value.trim() !== "" && Number.isFinite(number) && (number < min || number > max);
+  // the browser's own "must be less than or equal to 2.5" does not say the unit
+  useEffect(() => {
+    input.current?.setCustomValidity(
+      outOfRange ? `Type the length in metres, e.g. ${example}${metres !== undefined ? ` (did you mean ${String(metres)} m?)` : ""}.` : "",
+    );
+  }, [outOfRange, example, metres]);
+  return (
+    <div className="field">
+      <label htmlFor={id}>{label}</label>
+      <input
+        ref={input}
+        id={id}
+        type="number"
+        inputMode="decimal"
+        step="any"
+        min={min}
+        max={max}
+        value={value}
+        aria-describedby={`${id}-hint`}
+        aria-invalid={outOfRange}
+        onChange={(e) => onChange(e.target.value)}
+      />
+      <p id={`${id}-hint`} className="muted" aria-live="polite">
+        {metres !== undefined ? (
+          <>
+            In metres: did you mean {String(metres)} m?{" "}
+            <button type="button" className="button button--secondary" onClick={() => onChange(String(metres))}>
+              Use {String(metres)} m
+            </button>
+          </>
+        ) : outOfRange ? (
+          `In metres, between ${String(min)} and ${String(max)}, e.g. ${example}.`
+        ) : (
+          `In metres, e.g. ${example}.`
+        )}
+      </p>
+    </div>
+  );
+}
 
 /**
  * The patient's details as form fields (name, birth date, sex, height and segment lengths, diagnosis), shared
@@ -51,19 +121,13 @@ export function PatientFields({
         </select>
       </div>
       {BODY_SIZE_FIELDS.map((key) => (
-        <div className="field" key={key}>
-          <label htmlFor={`${idPrefix}-${key}`}>{NUMBER_LABELS[key].label}</label>
-          <input
-            id={`${idPrefix}-${key}`}
-            type="number"
-            inputMode="decimal"
-            step="any"
-            min={NUMBER_LABELS[key].min}
-            max={NUMBER_LABELS[key].max}
-            value={values[key]}
-            onChange={(e) => set(key, e.target.value)}
-          />
-        </div>
+        <LengthField
+          key={key}
+          id={`${idPrefix}-${key}`}
+          field={key}
+          value={values[key]}
+          onChange={(value) => set(key, value)}
+        />
       ))}
       <div className="field field--wide">
         <label htmlFor={`${idPrefix}-diagnosis`}>Diagnosis</label>

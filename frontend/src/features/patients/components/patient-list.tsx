@@ -41,7 +41,7 @@ export function PatientList() {
   return (
     <section className="card" aria-labelledby={`${id}-title`}>
       <div className="toolbar">
-        <h2 id={`${id}-title`}>Patients</h2>
+        <h2 id={`${id}-title`}>Find a patient</h2>
         <Link className="button button--primary" to="/patients/new">
           New patient
         </Link>
