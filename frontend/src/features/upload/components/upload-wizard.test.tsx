@@ -1,4 +1,4 @@
-import { screen } from "@testing-library/react";
+import { screen, within } from "@testing-library/react";
 import userEvent from "@testing-library/user-event";
 import { describe, expect, it } from "vitest";
 import { jsonResponse, mockFetch, renderWithProviders } from "@/testing/test-utils";
@@ -80,5 +80,30 @@ describe("SensorsStep", () => {
       "Each location can be given to one sensor only: pelvis is used twice.",
     );
     expect(screen.getByRole("button", { name: "Start the analysis" })).toBeDisabled();
+  });
+
+  it("says on its last step when freezing of gait was detected, with a link to the session", async () => {
+    mockFetch(async (request) => {
+      const path = new URL(request.url).pathname;
+      if (request.method === "POST") {
+        await request.json();
+        return jsonResponse({ id: "a1", recording_id: "r1", status: "queued", progress: 0 }, 202);
+      }
+      if (path === "/api/v1/analyses/a1/result") {
+        return jsonResponse({
+          freezing: { n_episodes: 3, percent_time_frozen: 50.71, mean_duration_s: 4, longest_duration_s: 9, episodes: [] },
+        });
+      }
+      return jsonResponse({ id: "a1", recording_id: "r1", status: "done", progress: 1 });
+    });
+    const user = userEvent.setup();
+    renderWithProviders(<SensorsStep upload={UPLOAD} visitId="v1" onAnotherFile={() => undefined} />);
+    await user.click(screen.getByRole("button", { name: "Start the analysis" }));
+    const note = await screen.findByRole("note");
+    expect(note).toHaveTextContent("Freezing of gait detected: 3 episodes, 50.7 % of the recording frozen.");
+    expect(within(note).getByRole("link", { name: "See the episodes in the session" })).toHaveAttribute(
+      "href",
+      "/analyses/a1",
+    );
   });
 });

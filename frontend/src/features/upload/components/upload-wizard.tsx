@@ -3,6 +3,7 @@ import { Link } from "react-router";
 import { ApiError } from "@/api/errors";
 import { ErrorMessage } from "@/components/error-message";
 import { fmt, formatDateTime } from "@/lib/format";
+import { useResult } from "@/features/sessions";
 import {
   useAnalysisProgress,
   useColumnTemplateChoices,
@@ -26,6 +27,32 @@ import { LocationSelect } from "./location-select";
 import { ProgressBar } from "./progress-bar";
 
 const METHODS = CLINICAL_METHODS.map((value) => ({ value, label: methodLabel(value, "long") }));
+
+/**
+ * The last step once the analysis is done: where to see it, and whether freezing of gait was detected (a finding
+ * the clinician should not first meet on the session page).
+ */
+function AnalysisDone({ analysisId, visitId }: { analysisId: string; visitId: string }) {
+  const result = useResult(analysisId, true);
+  const freezing = result.data?.freezing;
+  const episodes = freezing?.n_episodes ?? 0;
+  return (
+    <>
+      <p role="status">
+        Analysis finished. <Link to={`/analyses/${analysisId}`}>Open the session</Link> ·{" "}
+        <Link to={`/visits/${visitId}`}>Back to the visit</Link>
+      </p>
+      {freezing && episodes > 0 && (
+        <p className="notice" role="note">
+          <strong>Freezing of gait detected:</strong> {episodes} {episodes === 1 ? "episode" : "episodes"},{" "}
+          {fmt(freezing.percent_time_frozen, 1)} % of the recording frozen.{" "}
+          <Link to={`/analyses/${analysisId}`}>See the episodes in the session</Link>.
+        </p>
+      )}
+      {freezing && episodes === 0 && <p className="muted">No freezing of gait detected.</p>}
+    </>
+  );
+}
 
 /**
  * The same bytes are already filed for another patient: who and which visit, and an explicit choice (it is
@@ -309,12 +336,7 @@ export function SensorsStep({
             5. Analysis
           </h2>
           <ProgressBar label="Analysis" value={analysis.progress} detail={analysis.status} />
-          {analysis.status === "done" && (
-            <p role="status">
-              Analysis finished. <Link to={`/analyses/${analysis.id}`}>Open the session</Link> ·{" "}
-              <Link to={`/visits/${visitId}`}>Back to the visit</Link>
-            </p>
-          )}
+          {analysis.status === "done" && <AnalysisDone analysisId={analysis.id} visitId={visitId} />}
           {analysis.status === "failed" && (
             <>
               <ErrorMessage
