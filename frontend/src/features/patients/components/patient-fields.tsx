@@ -41,9 +41,8 @@ function LengthField({
   const outOfRange = value.trim() !== "" && Number.isFinite(number) && (number < min || number > max);
   // the browser's own "must be less than or equal to 2.5" does not say the unit
   useEffect(() => {
-    input.current?.setCustomValidity(
-      outOfRange ? `Type the length in metres, e.g. ${example}${metres !== undefined ? ` (did you mean ${String(metres)} m?)` : ""}.` : "",
-    );
+    const guess = metres !== undefined ? ` (did you mean ${String(metres)} m?)` : "";
+    input.current?.setCustomValidity(outOfRange ? `Type the length in metres, e.g. ${example}${guess}.` : "");
   }, [outOfRange, example, metres]);
   return (
     <div className="field">

@@ -131,6 +131,8 @@ export function describeWindow(window: readonly [number, number] | null, walk: r
   return `Showing ${window[0].toFixed(1)} to ${window[1].toFixed(1)} s of a ${total}.`;
 }
 
+const BUTTON = "button button--secondary";
+
 function sameWindow(a: readonly [number, number] | null, b: readonly [number, number] | null): boolean {
   if (a === null || b === null) return a === b;
   return Math.abs(a[0] - b[0]) < 1e-6 && Math.abs(a[1] - b[1]) < 1e-6;
@@ -179,19 +181,24 @@ export function TiltChart({ traces, freezing }: { traces: Traces; freezing?: Fre
           <span id={`${id}-window`} className="muted">
             Time window of the tilt chart:
           </span>
-          <button type="button" className="button button--secondary" onClick={() => act("earlier")} disabled={!view || view[0] <= walk[0]}>
+          <button type="button" className={BUTTON} onClick={() => act("earlier")} disabled={!view || view[0] <= walk[0]}>
             ◀ Earlier
           </button>
-          <button type="button" className="button button--secondary" onClick={() => act("later")} disabled={!view || view[1] >= walk[1]}>
+          <button type="button" className={BUTTON} onClick={() => act("later")} disabled={!view || view[1] >= walk[1]}>
             Later ▶
           </button>
-          <button type="button" className="button button--secondary" onClick={() => act("narrower")} disabled={view !== null && view[1] - view[0] <= MIN_WINDOW_S}>
+          <button
+            type="button"
+            className={BUTTON}
+            onClick={() => act("narrower")}
+            disabled={view !== null && view[1] - view[0] <= MIN_WINDOW_S}
+          >
             Narrower
           </button>
-          <button type="button" className="button button--secondary" onClick={() => act("wider")} disabled={!view}>
+          <button type="button" className={BUTTON} onClick={() => act("wider")} disabled={!view}>
             Wider
           </button>
-          <button type="button" className="button button--secondary" onClick={() => setView(view ? null : opening)}>
+          <button type="button" className={BUTTON} onClick={() => setView(view ? null : opening)}>
             {view ? "Whole walk" : `First ${String(TILT_WINDOW_STRIDES)} strides`}
           </button>
           <p role="status" className="muted">
