@@ -202,6 +202,23 @@ test("the upload wizard can be completed with the keyboard only", () => diagnose
   await page.keyboard.press("Enter");
   await page.getByRole("heading", { level: 1, name: /^Session · 4 sensors · improved estimator/ }).waitFor();
   await chartsReady(page, 4);
+  // the tilt chart's time window moves with the keyboard (the range slider below the plot cannot), announced
+  const windowRange = () =>
+    page.evaluate(() => [...document.querySelector("[data-chart=tilt]")._fullLayout.xaxis.range].map(Number));
+  const status = page.getByRole("group", { name: /Time window of the tilt chart/ }).getByRole("status");
+  const before = await windowRange();
+  const announced = await status.textContent();
+  await tabTo(page, page.getByRole("button", { name: "Later ▶" }), 60);
+  await page.keyboard.press("Enter");
+  await page.waitForFunction((start) => {
+    const range = document.querySelector("[data-chart=tilt]")._fullLayout.xaxis.range;
+    return Number(range[0]) > start;
+  }, before[0]);
+  const after = await windowRange();
+  assert.ok(Math.abs(after[1] - after[0] - (before[1] - before[0])) < 0.01, `window kept its width: ${before} → ${after}`);
+  assert.notEqual(await status.textContent(), announced, "the new window is announced");
+  assert.match(await status.textContent(), new RegExp(`^Showing ${after[0].toFixed(1)} to ${after[1].toFixed(1)} s`));
+  await ui.screenshot("keyboard-tilt-window");
   noConsoleErrors(ui.consoleErrors);
 }));
 
