@@ -27,10 +27,11 @@ test("the start page offers a signed-out visitor a sign-in link and no system st
   assert.match(await ui.page.title(), /GaitLab/);
   assert.equal(await ui.page.getByRole("region", { name: "System status" }).count(), 0, "no versions or migration hashes");
   await ui.screenshot("start-page");
-  // the one line the browser logs for the sign-in check's 401 (nobody is signed in), and nothing else
-  const others = ui.consoleErrors.filter((e) => !e.includes("status of 401"));
-  assert.deepEqual(others, [], `browser console errors: ${others.join("\n")}`);
-  ui.consoleErrors.length = 0;
+  // nobody is signed in (no session cookie): no failed sign-in check in the console, no links that need a sign-in
+  assert.deepEqual(ui.consoleErrors, [], `browser console errors: ${ui.consoleErrors.join("\n")}`);
+  const nav = ui.page.getByRole("navigation", { name: "Main" });
+  assert.equal(await nav.getByRole("link", { name: "Patients" }).count(), 0, "no Patients link signed out");
+  assert.equal(await nav.getByRole("link", { name: "Settings" }).count(), 0, "no Settings link signed out");
   await signIn.click();
   await ui.page.getByRole("heading", { level: 1, name: "Sign in" }).waitFor();
 });
@@ -45,6 +46,7 @@ test("signed in, the start page shows the system status with the database up", a
   const status = ui.page.getByRole("region", { name: "System status" });
   await status.getByText("up", { exact: true }).waitFor({ timeout: 15_000 });
   await ui.screenshot("start-page-signed-in");
+  await ui.page.getByRole("navigation", { name: "Main" }).getByRole("link", { name: "Patients" }).waitFor();
   assert.deepEqual(ui.consoleErrors, [], `browser console errors: ${ui.consoleErrors.join("\n")}`);
 });
 
