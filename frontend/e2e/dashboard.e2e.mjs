@@ -312,14 +312,17 @@ function expectedSteps(doc) {
 }
 
 const fmt3 = (v) => (v === null || v === undefined ? "–" : v.toFixed(3)); // as the page's fmt(value, 3)
-const configName = (a) => `${String(a.sensors)} sensors${a.thigh ? ` (${a.thigh} thigh)` : ""} · ${a.method}`;
+// the methods by their clinician names, as src/lib/methods.ts shows them
+const METHOD_NAMES = { best: "improved estimator", paper: "paper's method" };
+const configName = (a) =>
+  `${String(a.sensors)} sensors${a.thigh ? ` (${a.thigh} thigh)` : ""} · ${METHOD_NAMES[a.method] ?? a.method}`;
 
 test("the session page compares 2, 3 and 4 sensors and the paper's method on the same recording", async () => {
   const { page } = ui;
   await page.goto(state.sessionUrl);
   await chartsReady(page, 4);
   const compare = page.locator("section", { has: page.getByRole("heading", { name: "Compare configurations and methods" }) });
-  await compare.getByRole("button", { name: "Run 2 sensors · best" }).waitFor();
+  await compare.getByRole("button", { name: "Run 2 sensors · improved estimator" }).waitFor();
   // the shown analysis is marked, the others can be run
   assert.equal(await compare.locator("[aria-current='true']").count(), 1);
   const others = [
@@ -343,7 +346,7 @@ test("the session page compares 2, 3 and 4 sensors and the paper's method on the
   assert.deepEqual(headers, ["Metric", ...comparison.analyses.map(configName), "Spread (max − min)"]);
   assert.deepEqual(
     comparison.analyses.map(configName).sort(),
-    ["4 sensors · best", ...others].sort(),
+    ["4 sensors · improved estimator", ...others].sort(),
     "the comparison holds the four configurations",
   );
   const stepRow = comparison.rows.find((r) => r.metric === "step_length_m");
@@ -382,7 +385,7 @@ test("the session page compares 2, 3 and 4 sensors and the paper's method on the
   }
   // the configurations really differ (otherwise the checks above could not tell them apart)
   const four = expectedSteps(state.doc);
-  assert.notDeepEqual(drawn["2 sensors · best"], four);
-  assert.notDeepEqual(drawn["4 sensors · paper"], four);
+  assert.notDeepEqual(drawn["2 sensors · improved estimator"], four);
+  assert.notDeepEqual(drawn["4 sensors · paper's method"], four);
   noConsoleErrors(ui.consoleErrors);
 });

@@ -194,7 +194,7 @@ test("the paper's method is named the published reference, with its distance fro
   await note.waitFor({ timeout: 30_000 });
   assert.match(
     await note.textContent(),
-    /published reference method .*: on this recording its step length is \d\.\d\d m, \d\.\d\d m (shorter|longer) than the default method's \d\.\d\d m/,
+    /published reference method .*: on this recording its step length is \d\.\d\d m, \d\.\d\d m (shorter|longer) than the improved estimator's \d\.\d\d m/,
   );
   noConsoleErrors(ui.consoleErrors);
 });
