@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { countFlags, describeFlags, excludedFlagsOf, explainFlag, isExcluded } from "./flags";
+import { countFlags, describeFlags, excludedFlagsOf, explainFlag, isExcluded, sessionFlags } from "./flags";
 
 describe("flag explanations", () => {
   it("explains known flags and falls back to readable text", () => {
@@ -31,5 +31,12 @@ describe("flag explanations", () => {
       ["turning", 2],
       ["bout_start", 1],
     ]);
+  });
+  it("says an informational flag on every step once, but keeps an excluding one on the rows", () => {
+    const anchored = [{ flags: ["weak_anchor"] }, { flags: ["weak_anchor", "turning"] }];
+    expect(sessionFlags(anchored)).toEqual(["weak_anchor"]);
+    const allTurning = [{ flags: ["turning"] }, { flags: ["turning", "bout_start"] }];
+    expect(sessionFlags(allTurning)).toEqual([]);
+    expect(sessionFlags([{ flags: ["unsynchronised", "turning"] }])).toEqual(["unsynchronised"]);
   });
 });

@@ -22,14 +22,16 @@ export const FLAG_EXPLANATIONS: Record<string, string> = {
 export const SESSION_FLAGS = new Set(["unsynchronised"]);
 
 /**
- * The session-wide flags of these steps: the SESSION_FLAGS they carry, and any flag every one of several
- * steps carries (e.g. `weak_anchor` on a whole 2-sensor walk without a standing start).
+ * The session-wide flags of these steps: the SESSION_FLAGS they carry, and any informational flag every one of
+ * several steps carries (e.g. `weak_anchor` on a whole 2-sensor walk without a standing start). A flag that keeps
+ * steps out of the means stays on each row even when every step has it (a walk that is all turning says why on
+ * every row and in the "flagged steps" filter).
  */
 export function sessionFlags(steps: readonly { flags: readonly string[] }[]): string[] {
   const named = [...SESSION_FLAGS].filter((f) => steps.some((s) => s.flags.includes(f)));
   const [first, ...rest] = steps;
   const everyStep =
-    rest.length > 0 ? (first?.flags ?? []).filter((f) => rest.every((s) => s.flags.includes(f))) : [];
+    rest.length > 0 ? (first?.flags ?? []).filter((f) => INFORMATIONAL_FLAGS.has(f) && rest.every((s) => s.flags.includes(f))) : [];
   return [...new Set([...named, ...everyStep])];
 }
 
