@@ -268,11 +268,12 @@ test("the visit page exports the visit's FHIR Bundle and says why it cannot send
   const saving = page.waitForEvent("download");
   await ehr.getByRole("button", { name: "Export this visit (FHIR)" }).click();
   const download = await saving;
-  assert.equal(download.suggestedFilename(), `gaitlab-visit-${state.a.visitId}.fhir.json`);
+  // a name a clinic can file: the MRN and the visit date (backend/gaitlab/downloads.py)
+  assert.match(download.suggestedFilename(), /^fhir_FLOW-A-\d+_2026-03-02\.fhir\.json$/);
   const bundle = JSON.parse(readFileSync(await download.path(), "utf8"));
   assert.equal(bundle.resourceType, "Bundle");
   assert.ok(bundle.entry.some((e) => e.resource.resourceType === "Observation"), "the visit's results");
-  await ehr.getByText(/^Saved gaitlab-visit-/).waitFor();
+  await ehr.getByText(/^Saved fhir_FLOW-A-/).waitFor();
   // `gaitlab run` configures no EHR: the refusal is shown with the API's message
   await ehr.getByRole("button", { name: "Send the patient's results to the EHR" }).click();
   await ehr.getByRole("alert").getByText("no EHR is configured", { exact: false }).waitFor();
