@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import uuid
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import httpx
@@ -103,3 +104,25 @@ def upload(
         content=data,
         headers=headers,
     )
+
+
+def upload_visits(
+    api: TestClient, walks: Sequence[tuple[str, bytes]], mrn: str = "MRN-1"
+) -> tuple[str, list[str]]:
+    """One visit of the patient ``mrn`` per ``(visit_at, recording)``, each recording uploaded with an analysis
+    queued (run them with ``run_jobs``). Returns the patient's id and the analyses' ids, in the order given."""
+    patient_id, ids = "", []
+    for when, data in walks:
+        visit = make_visit(api, mrn=mrn, when=when)
+        response = upload(api, visit.visit_id, data, name=f"walk-{when[:10]}.csv", analyze="true")
+        assert response.status_code == 201, response.text
+        patient_id = visit.patient_id
+        ids.append(response.json()["analysis"]["id"])
+    return patient_id, ids
+
+
+def accept_short_walks_in_trends(admin_api: TestClient) -> None:
+    """The simulated walks are short (8 of 10 steps in the means): the clinic's minimum is lowered from 10 to 5."""
+    lenient = {"trend_sensors": None, "trend_method": "best", "min_steps_for_mean": 5}
+    response = admin_api.put("/api/v1/settings/trends", json=lenient)
+    assert response.status_code == 200, response.text

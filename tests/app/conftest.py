@@ -25,32 +25,21 @@ from gaitlab.recordings.storage import RawStore
 
 
 @pytest.fixture
-def app(engine: Engine, db_session: Session, tmp_path_factory: pytest.TempPathFactory) -> FastAPI:
+def app(
+    engine: Engine, db_session: Session, units: UnitOfWork, tmp_path_factory: pytest.TempPathFactory
+) -> FastAPI:
     settings = Settings(
         database_url=str(engine.url), var_dir=tmp_path_factory.mktemp("var"), max_upload_bytes=2_000_000
     )
     application = create_app(settings)
 
     def _session() -> Iterator[Session]:
-        try:
-            yield db_session
-            db_session.commit()
-        except BaseException:
-            db_session.rollback()
-            raise
-
-    @contextmanager
-    def unit() -> Iterator[Session]:
-        try:
-            yield db_session
-            db_session.commit()
-        except BaseException:
-            db_session.rollback()
-            raise
+        with units() as session:
+            yield session
 
     application.dependency_overrides[get_db_engine] = lambda: engine
     application.dependency_overrides[get_session] = _session
-    application.dependency_overrides[get_units] = lambda: unit
+    application.dependency_overrides[get_units] = lambda: units
     return application
 
 
@@ -113,7 +102,7 @@ def other_walk_csv() -> bytes:
 
 @pytest.fixture
 def units(db_session: Session) -> UnitOfWork:
-    """The worker's short transactions, as savepoints of the test's transaction."""
+    """The app's and the worker's short transactions, as savepoints of the test's transaction."""
 
     @contextmanager
     def unit() -> Iterator[Session]:

@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from apihelpers import make_visit, upload
+from apihelpers import accept_short_walks_in_trends, make_visit, upload, upload_visits
 from fastapi.testclient import TestClient
 from sqlalchemy.orm import Session
 
@@ -110,15 +110,9 @@ def test_the_time_frozen_is_a_trend_across_visits(
     run_jobs: Callable[[], int],
     db_session: Session,
 ) -> None:
-    ids = []
-    for when, data in (
-        ("2026-03-01T10:00:00+00:00", walk_csv),
-        ("2026-06-01T10:00:00+00:00", other_walk_csv),
-    ):
-        visit = make_visit(api, when=when)
-        response = upload(api, visit.visit_id, data, name=f"walk-{when[:10]}.csv", analyze="true")
-        assert response.status_code == 201, response.text
-        ids.append(response.json()["analysis"]["id"])
+    patient_id, ids = upload_visits(
+        api, [("2026-03-01T10:00:00+00:00", walk_csv), ("2026-06-01T10:00:00+00:00", other_walk_csv)]
+    )
     run_jobs()
     # the second visit froze for 12.5 % of its recording (pinned: the simulated walk does not freeze)
     second = db_session.get(Analysis, uuid.UUID(ids[1]))
@@ -126,11 +120,8 @@ def test_the_time_frozen_is_a_trend_across_visits(
     assert second.summary is not None
     second.summary = {**second.summary, "percent_time_frozen": 12.5}
     db_session.flush()
-    lenient = {"trend_sensors": None, "trend_method": "best", "min_steps_for_mean": 5}
-    assert admin_api.put("/api/v1/settings/trends", json=lenient).status_code == 200
-    response = api.get(
-        f"/api/v1/patients/{visit.patient_id}/trends", params={"metric": "percent_time_frozen"}
-    )
+    accept_short_walks_in_trends(admin_api)
+    response = api.get(f"/api/v1/patients/{patient_id}/trends", params={"metric": "percent_time_frozen"})
     assert response.status_code == 200, response.text
     (trend,) = response.json()["metrics"]
     assert trend["metric"] == "percent_time_frozen"
@@ -150,15 +141,9 @@ def test_the_report_gives_the_time_frozen_per_visit_and_what_it_rests_on(
     run_jobs: Callable[[], int],
     db_session: Session,
 ) -> None:
-    ids = []
-    for when, data in (
-        ("2026-03-01T10:00:00+00:00", walk_csv),
-        ("2026-06-01T10:00:00+00:00", other_walk_csv),
-    ):
-        visit = make_visit(api, when=when)
-        response = upload(api, visit.visit_id, data, name=f"walk-{when[:10]}.csv", analyze="true")
-        assert response.status_code == 201, response.text
-        ids.append(response.json()["analysis"]["id"])
+    patient_id, ids = upload_visits(
+        api, [("2026-03-01T10:00:00+00:00", walk_csv), ("2026-06-01T10:00:00+00:00", other_walk_csv)]
+    )
     run_jobs()
     # the second visit froze twice, 12.8 s (pinned: the simulated walk does not freeze)
     second = db_session.get(Analysis, uuid.UUID(ids[1]))
@@ -171,9 +156,8 @@ def test_the_report_gives_the_time_frozen_per_visit_and_what_it_rests_on(
     assert recording is not None
     recording_s = recording.duration_s
     db_session.flush()
-    lenient = {"trend_sensors": None, "trend_method": "best", "min_steps_for_mean": 5}
-    assert admin_api.put("/api/v1/settings/trends", json=lenient).status_code == 200
-    report = api.get(f"/api/v1/patients/{visit.patient_id}/report")
+    accept_short_walks_in_trends(admin_api)
+    report = api.get(f"/api/v1/patients/{patient_id}/report")
     assert report.status_code == 200, report.text
     table = report.json()["tables"]["freezing"]
     assert table["columns"][3:7] == ["Time frozen (%)", "Episodes", "Time in episodes", "Recording analysed"]
@@ -189,7 +173,7 @@ def test_the_report_gives_the_time_frozen_per_visit_and_what_it_rests_on(
     assert analysis["freezing"]["analysed_duration_s"] == pytest.approx(recording_s)
     notes = report.json()["tables"]["freezing_notes"]
     assert any("not yet validated" in n for n in notes)
-    page = api.get(f"/api/v1/patients/{visit.patient_id}/report.html").text
+    page = api.get(f"/api/v1/patients/{patient_id}/report.html").text
     assert "<h2>Freezing of gait</h2>" in page
     assert "<caption>" not in page  # the heading names each table; no second visible title
     assert "<td>12.5</td><td>2</td><td>12.8 s</td>" in page

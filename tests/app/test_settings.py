@@ -60,6 +60,29 @@ def _sensors(body: dict) -> dict[str, dict]:  # type: ignore[type-arg]
     return {s["name"]: s for s in body["recording"]["sensors"]}
 
 
+# The user's mapping of the two devices to the shanks, and what the clinic then remembers (normalised ids).
+SHANK_MAPPING = {f"device_{LEFT_MAC}": "left_shank", f"device_{RIGHT_MAC}": "right_shank"}
+REMEMBERED_SHANKS = {"EB:94:2C:ED:94:72": "left_shank", "C8:1F:3D:2E:1A:07": "right_shank"}
+
+
+def _uploaded_session(api: TestClient, tmp_path: Path) -> dict:  # type: ignore[type-arg]
+    """Session 1 of the two devices uploaded to a new visit (not yet confirmed): the upload's response."""
+    response = upload(
+        api,
+        make_visit(api).visit_id,
+        _metabase_zip(tmp_path, "1", "2021-10-29T10.18.39.911", 1635517120000),
+        name="s.zip",
+    )
+    assert response.status_code == 201, response.text
+    body: dict = response.json()  # type: ignore[type-arg]
+    return body
+
+
+def _registry(api: TestClient) -> dict[str, str]:
+    """The clinic's remembered device → location."""
+    return {s["device_id"]: s["location"] for s in api.get("/api/v1/settings/sensors").json()["items"]}
+
+
 # ---------------------------------------------------------------- device ids
 
 
@@ -171,11 +194,11 @@ def test_metabase_devices_are_mapped_once_and_proposed_next_time(
 
     # the user maps MAC → location and confirms: the clinic remembers the devices
     rec_id = first.json()["recording"]["id"]
-    mapping = {f"device_{LEFT_MAC}": "left_shank", f"device_{RIGHT_MAC}": "right_shank"}
-    confirmed = api.post(f"/api/v1/recordings/{rec_id}/analyses", json={"sensors": 2, "mapping": mapping})
+    confirmed = api.post(
+        f"/api/v1/recordings/{rec_id}/analyses", json={"sensors": 2, "mapping": SHANK_MAPPING}
+    )
     assert confirmed.status_code == 202, confirmed.text
-    registry = {s["device_id"]: s["location"] for s in api.get("/api/v1/settings/sensors").json()["items"]}
-    assert registry == {"EB:94:2C:ED:94:72": "left_shank", "C8:1F:3D:2E:1A:07": "right_shank"}
+    assert _registry(api) == REMEMBERED_SHANKS
     assert other_api.get("/api/v1/settings/sensors").json()["items"] == []
 
     # another session from the same devices: the locations are proposed without asking
@@ -195,7 +218,7 @@ def test_metabase_devices_are_mapped_once_and_proposed_next_time(
     # no mapping needed: the proposals are the default
     queued = api.post(f"/api/v1/recordings/{second.json()['recording']['id']}/analyses", json={"sensors": 2})
     assert queued.status_code == 202, queued.text
-    assert queued.json()["parameters"]["mapping"] == mapping
+    assert queued.json()["parameters"]["mapping"] == SHANK_MAPPING
 
     # the same devices in another clinic are not known there
     third = upload(
@@ -212,32 +235,22 @@ def test_a_corrected_mapping_updates_the_registry(
 ) -> None:
     admin_api.put(f"/api/v1/settings/sensors/{LEFT_MAC}", json={"location": "right_shank"})
     admin_api.put(f"/api/v1/settings/sensors/{RIGHT_MAC}", json={"location": "right_shank"})
-    body = upload(
-        api,
-        make_visit(api).visit_id,
-        _metabase_zip(tmp_path, "1", "2021-10-29T10.18.39.911", 1635517120000),
-        name="s.zip",
-    ).json()
+    body = _uploaded_session(api, tmp_path)
     proposals = [s["proposed_location"] for s in _sensors(body).values()]
     # two devices remembered at one location: only the first gets it proposed
     assert proposals == ["right_shank", None]
-    mapping = {f"device_{LEFT_MAC}": "left_shank", f"device_{RIGHT_MAC}": "right_shank"}
-    rec_id = body["recording"]["id"]
-    assert api.post(f"/api/v1/recordings/{rec_id}/analyses", json={"mapping": mapping}).status_code == 202
-    registry = {s["device_id"]: s["location"] for s in api.get("/api/v1/settings/sensors").json()["items"]}
-    assert registry == {"EB:94:2C:ED:94:72": "left_shank", "C8:1F:3D:2E:1A:07": "right_shank"}
+    confirmed = api.post(
+        f"/api/v1/recordings/{body['recording']['id']}/analyses", json={"mapping": SHANK_MAPPING}
+    )
+    assert confirmed.status_code == 202, confirmed.text
+    assert _registry(api) == REMEMBERED_SHANKS
 
 
 def test_a_remembered_location_neither_leg_nor_pelvis_proposes_nothing(
     api: TestClient, admin_api: TestClient, tmp_path: Path
 ) -> None:
     admin_api.put(f"/api/v1/settings/sensors/{LEFT_MAC}", json={"location": "chest"})
-    body = upload(
-        api,
-        make_visit(api).visit_id,
-        _metabase_zip(tmp_path, "1", "2021-10-29T10.18.39.911", 1635517120000),
-        name="s.zip",
-    ).json()
+    body = _uploaded_session(api, tmp_path)
     left = _sensors(body)[f"device_{LEFT_MAC}"]
     assert (left["proposed_location"], left["proposed_from"], left["remembered_location"]) == (
         None,
@@ -251,12 +264,7 @@ def test_a_remembered_pelvis_location_is_proposed(
 ) -> None:
     """A device confirmed on the pelvis before (lumbar) gets it proposed: the analysis uses a pelvis sensor."""
     admin_api.put(f"/api/v1/settings/sensors/{LEFT_MAC}", json={"location": "lumbar"})
-    body = upload(
-        api,
-        make_visit(api).visit_id,
-        _metabase_zip(tmp_path, "1", "2021-10-29T10.18.39.911", 1635517120000),
-        name="s.zip",
-    ).json()
+    body = _uploaded_session(api, tmp_path)
     left = _sensors(body)[f"device_{LEFT_MAC}"]
     assert (left["proposed_location"], left["proposed_from"]) == ("lumbar", "remembered")
 
@@ -455,16 +463,11 @@ def test_an_admin_makes_every_settings_write(admin_api: TestClient) -> None:
 
 def test_a_clinician_confirming_an_upload_still_teaches_the_registry(api: TestClient, tmp_path: Path) -> None:
     """Issue #3: the MAC → location mapping is remembered for the next upload (no admin needed)."""
-    body = upload(
-        api,
-        make_visit(api).visit_id,
-        _metabase_zip(tmp_path, "1", "2021-10-29T10.18.39.911", 1635517120000),
-        name="s.zip",
-    ).json()
-    mapping = {f"device_{LEFT_MAC}": "left_shank", f"device_{RIGHT_MAC}": "right_shank"}
-    rec_id = body["recording"]["id"]
-    assert api.post(f"/api/v1/recordings/{rec_id}/analyses", json={"mapping": mapping}).status_code == 202
-    registry = {s["device_id"]: s["location"] for s in api.get("/api/v1/settings/sensors").json()["items"]}
-    assert registry == {"EB:94:2C:ED:94:72": "left_shank", "C8:1F:3D:2E:1A:07": "right_shank"}
+    body = _uploaded_session(api, tmp_path)
+    confirmed = api.post(
+        f"/api/v1/recordings/{body['recording']['id']}/analyses", json={"mapping": SHANK_MAPPING}
+    )
+    assert confirmed.status_code == 202, confirmed.text
+    assert _registry(api) == REMEMBERED_SHANKS
     # but the settings endpoints themselves stay closed to the clinician
     assert api.delete(f"/api/v1/settings/sensors/{LEFT_MAC}").status_code == 403

@@ -7,7 +7,7 @@ import uuid
 from collections.abc import Callable
 from datetime import UTC, datetime, timedelta
 
-from apihelpers import make_visit, upload
+from apihelpers import accept_short_walks_in_trends, make_visit, upload_visits
 from fastapi.testclient import TestClient
 from sqlalchemy import insert
 from sqlalchemy.orm import Session
@@ -16,19 +16,16 @@ from gaitlab.models import Analysis, Recording, Visit
 
 
 def _visits_with_analyses(
-    api: TestClient, walk_csv: bytes, other_walk_csv: bytes, run_jobs: Callable[[], int], db_session: Session
+    api: TestClient, walk_csv: bytes, other_walk_csv: bytes, run_jobs: Callable[[], int]
 ) -> tuple[str, list[str]]:
-    ids = []
-    patient_id = ""
-    for when, data in (
-        ("2026-01-05T10:00:00+00:00", walk_csv),
-        ("2026-02-05T10:00:00+00:00", other_walk_csv),
-    ):
-        visit = make_visit(api, mrn="T-1", when=when)
-        patient_id = visit.patient_id
-        body = upload(api, visit.visit_id, data, analyze="true").json()
-        ids.append(body["analysis"]["id"])
-        api.post(f"/api/v1/analyses/{body['analysis']['id']}/reanalyze", json={"sensors": 2})
+    """Two visits a month apart, each analysed with 4 sensors and re-analysed with 2; the 4-sensor analyses."""
+    patient_id, ids = upload_visits(
+        api,
+        [("2026-01-05T10:00:00+00:00", walk_csv), ("2026-02-05T10:00:00+00:00", other_walk_csv)],
+        mrn="T-1",
+    )
+    for analysis_id in ids:
+        api.post(f"/api/v1/analyses/{analysis_id}/reanalyze", json={"sensors": 2})
     run_jobs()
     return patient_id, ids
 
@@ -41,7 +38,7 @@ def test_trends_show_the_clinics_configuration_and_mark_the_mcid(
     run_jobs: Callable[[], int],
     db_session: Session,
 ) -> None:
-    patient_id, four_sensor = _visits_with_analyses(api, walk_csv, other_walk_csv, run_jobs, db_session)
+    patient_id, four_sensor = _visits_with_analyses(api, walk_csv, other_walk_csv, run_jobs)
     # Pin the second visit's 4-sensor values so the changes are known: +5 cm step, +0.10 m/s speed.
     first = db_session.get(Analysis, uuid.UUID(four_sensor[0]))
     second = db_session.get(Analysis, uuid.UUID(four_sensor[1]))
@@ -54,9 +51,7 @@ def test_trends_show_the_clinics_configuration_and_mark_the_mcid(
         "gait_speed_mps": first.summary["gait_speed_mps"] + 0.10,
     }
     db_session.flush()
-    # The simulated walks are short (8 of 10 steps in the means): below the default minimum of 10.
-    lenient = {"trend_sensors": None, "trend_method": "best", "min_steps_for_mean": 5}
-    assert admin_api.put("/api/v1/settings/trends", json=lenient).status_code == 200
+    accept_short_walks_in_trends(admin_api)
     response = api.get(f"/api/v1/patients/{patient_id}/trends")
     assert response.status_code == 200
     metrics = {m["metric"]: m for m in response.json()["metrics"]}
@@ -126,10 +121,9 @@ def test_report_json_and_printable_html_with_plotly_charts(
     run_jobs: Callable[[], int],
     db_session: Session,
 ) -> None:
-    patient_id, _ = _visits_with_analyses(api, walk_csv, other_walk_csv, run_jobs, db_session)
+    patient_id, _ = _visits_with_analyses(api, walk_csv, other_walk_csv, run_jobs)
     api.patch(f"/api/v1/patients/{patient_id}", json={"name": "Ada <script>alert(1)</script>"})
-    lenient = {"trend_sensors": None, "trend_method": "best", "min_steps_for_mean": 5}
-    assert admin_api.put("/api/v1/settings/trends", json=lenient).status_code == 200
+    accept_short_walks_in_trends(admin_api)
     report = api.get(f"/api/v1/patients/{patient_id}/report")
     assert report.status_code == 200
     doc = report.json()
