@@ -1,7 +1,7 @@
 """The freezing-of-gait trials and healthy walks the FoG bench and its training script read (never copied).
 
 - ``pd-fog-apdm``: 15 trials of pt5, pt6, pt7 (128 Hz, m/s² and rad/s, ``freeze_label``), shanks
-  ``ankle_l``/``ankle_r``;
+  ``ankle_l``/``ankle_r`` (and the feet, ``foot_l``/``foot_r``: ``foot_signals``);
 - healthy walking without freezing: HuGaDB's walking files (int16 counts by column position, ±2 g and
   ±2000 deg/s, the nominal 58 Hz the product's importer assumes) and the TRIPOD treadmill walk's shank Physilog
   CSVs (``LS``/``RS``: deg/s and g; no Physilog importer in the product yet).
@@ -59,6 +59,24 @@ def _read_fog(path: Path) -> tuple[list[str], FloatArray]:
         header = next(reader)
         rows = [[float(v) if v else np.nan for v in row] for row in reader]
     return header, np.array(rows)
+
+
+def foot_signals(path: Path) -> tuple[dict[str, tuple[FloatArray, FloatArray]], float]:
+    """Both foot sensors of a pd-fog-apdm trial: ``{"left"|"right": (acc (n, 3) m/s², gyr (n, 3) rad/s)}``
+    (own axes) and the sample rate in Hz. Only these columns are read."""
+    with gzip.open(path, "rt") as fh:
+        header = fh.readline().strip().split(",")
+    names = ["time", *(f"imu_foot_{side}_{q}{a}" for side in "lr" for q in "ag" for a in "xyz")]
+    data = np.loadtxt(path, delimiter=",", skiprows=1, usecols=[header.index(n) for n in names])
+    fs = 1.0 / float(np.median(np.diff(data[:, 0])))
+    feet = {
+        side: (
+            np.ascontiguousarray(data[:, 1 + 6 * k : 4 + 6 * k]),
+            np.ascontiguousarray(data[:, 4 + 6 * k : 7 + 6 * k]),
+        )
+        for k, side in enumerate(("left", "right"))
+    }
+    return feet, fs
 
 
 def fog_trials() -> list[Trial]:

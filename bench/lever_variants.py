@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import argparse
 import functools
-import gzip
 import math
 import runpy
 import sys
@@ -39,6 +38,7 @@ from typing import Any
 import numpy as np
 
 import gaitcore.steplength.integration as si
+from fog_data import foot_signals
 from gaitcore.integrate import cumulative_integral
 
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
@@ -275,23 +275,6 @@ def mechanism() -> None:
             )
 
 
-def _foot_signals(path: Path) -> tuple[dict[str, tuple[np.ndarray, np.ndarray]], float]:
-    """Both foot sensors of a PD freezing-of-gait file (as tests/core/test_footpath.py reads them)."""
-    with gzip.open(path, "rt") as fh:
-        header = fh.readline().strip().split(",")
-    names = ["time", *(f"imu_foot_{side}_{q}{a}" for side in "lr" for q in "ag" for a in "xyz")]
-    data = np.loadtxt(path, delimiter=",", skiprows=1, usecols=[header.index(n) for n in names])
-    fs = 1.0 / float(np.median(np.diff(data[:, 0])))
-    feet = {
-        side: (
-            np.ascontiguousarray(data[:, 1 + 6 * k : 4 + 6 * k]),
-            np.ascontiguousarray(data[:, 4 + 6 * k : 7 + 6 * k]),
-        )
-        for k, side in enumerate(("left", "right"))
-    }
-    return feet, fs
-
-
 def pd_feet(variants: tuple[str, ...]) -> None:
     """Each pd-fog-apdm trial's 2-sensor stride median per foot against that foot's ZUPT stride median
     (``gaitcore.footpath``; straight, trusted strides; at least 3), every variant; no choice was made on these."""
@@ -306,7 +289,7 @@ def pd_feet(variants: tuple[str, ...]) -> None:
         return
     errors: dict[str, list[float]] = {v: [] for v in variants}
     for path in files:
-        feet, fs = _foot_signals(path)
+        feet, fs = foot_signals(path)
         ref = {}
         for side, (acc, gyr) in feet.items():
             s = foot_strides(acc, gyr, fs)

@@ -3,9 +3,9 @@ foot sensors are an independent reference for the 4-sensor step lengths."""
 
 from __future__ import annotations
 
-import gzip
 import itertools
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +15,9 @@ from gaitcore.conventions import G_MPS2
 from gaitcore.errors import SignalError
 from gaitcore.footpath import FootPathConfig, foot_strides
 from gaitcore.pipeline import AnalysisConfig
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
+from fog_data import foot_signals
 
 
 def _rot_y(b: np.ndarray) -> np.ndarray:
@@ -161,25 +164,8 @@ STRIDE_TOLERANCE = 0.2
 integration's pt5 stride (0.38 m, two successive unflagged steps) is 31 % long."""
 
 
-def _foot_signals(path: Path) -> tuple[dict[str, tuple[np.ndarray, np.ndarray]], float]:
-    """Both foot sensors' columns of a PD freezing-of-gait file (``../shared/data/README.md``), read once."""
-    with gzip.open(path, "rt") as fh:
-        header = fh.readline().strip().split(",")
-    names = ["time", *(f"imu_foot_{side}_{q}{a}" for side in "lr" for q in "ag" for a in "xyz")]
-    data = np.loadtxt(path, delimiter=",", skiprows=1, usecols=[header.index(n) for n in names])
-    fs = 1.0 / float(np.median(np.diff(data[:, 0])))
-    feet = {
-        side: (
-            np.ascontiguousarray(data[:, 1 + 6 * k : 4 + 6 * k]),
-            np.ascontiguousarray(data[:, 4 + 6 * k : 7 + 6 * k]),
-        )
-        for k, side in enumerate("lr")
-    }
-    return feet, fs
-
-
 def _feet_reference_m(path: Path) -> tuple[float, float]:
-    feet, fs = _foot_signals(path)
+    feet, fs = foot_signals(path)
     medians = []
     for acc, gyr in feet.values():
         s = foot_strides(acc, gyr, fs)
