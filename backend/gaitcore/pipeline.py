@@ -598,7 +598,9 @@ def analyze_session(
     clipped = np.zeros(n, dtype=np.bool_)
     gyro_clipped = np.zeros(n, dtype=np.bool_)
     # the pelvis sensor's saturation corrupts ψ, so the steps' too when it supplies it
-    clip_sources: list[str] = [*needed, *(p for p in PELVIS_LOCATIONS if p == psi_source)]
+    clip_sources: list[str] = list(needed)
+    if psi_source in PELVIS_LOCATIONS:
+        clip_sources.append(psi_source)
     for name in clip_sources:
         if sensors[name].clipped is not None:
             clipped |= np.asarray(sensors[name].clipped, dtype=np.bool_)
