@@ -1,23 +1,11 @@
 import { render, waitFor } from "@testing-library/react";
 import { afterEach, describe, expect, it, vi } from "vitest";
+import { plotted, resetPlotly } from "@/testing/plotly-mock";
 import { Chart, legendHeightPx, wrapLabel } from "./chart";
 
-/** What the chart hands to Plotly.react (plotly.js itself does not run in jsdom). */
-const drawn = vi.hoisted(() => ({ calls: [] as { data: Record<string, unknown>[]; layout: Record<string, unknown> }[] }));
-vi.mock("./load-plotly", () => ({
-  loadPlotly: () =>
-    Promise.resolve({
-      react: (_el: unknown, data: Record<string, unknown>[], layout: Record<string, unknown>) => {
-        drawn.calls.push({ data, layout });
-        return Promise.resolve({ on: () => undefined });
-      },
-      purge: () => undefined,
-    }),
-}));
+vi.mock("@/components/charts/load-plotly", () => import("@/testing/plotly-mock"));
 
-afterEach(() => {
-  drawn.calls.length = 0;
-});
+afterEach(resetPlotly);
 
 // the patient page's trend series names (the walk of a new user: four conditions and configurations)
 const SERIES = [
@@ -71,15 +59,15 @@ describe("Chart with long series names", () => {
       />,
     );
     await waitFor(() => {
-      expect(drawn.calls).toHaveLength(1);
+      expect(plotted).toHaveLength(1);
     });
-    const { data, layout } = drawn.calls[0] ?? { data: [], layout: {} };
+    const { data, layout } = plotted[0] ?? { data: [], layout: {} };
     // jsdom lays nothing out: the chart assumes 640 px, i.e. legend lines of at most 76 characters
-    const names = data.map((trace) => String(trace["name"]));
+    const names = data.map((trace) => String(trace.name));
     expect(names[0]).toBe("condition not recorded · straight walk<br>4 sensors (shanks and thighs), default method");
     for (const name of names) for (const line of name.split("<br>")) expect(line.length).toBeLessThanOrEqual(76);
-    expect(Number(layout["height"])).toBeGreaterThan(320); // the plot keeps its height under a taller legend
-    const yaxis = layout["yaxis"] as { title: { text: string } };
+    expect(Number(layout.height)).toBeGreaterThan(320); // the plot keeps its height under a taller legend
+    const yaxis = layout.yaxis as { title: { text: string } };
     expect(yaxis.title.text).toContain("<br>");
     expect(yaxis.title.text.replace("<br>", " ")).toBe("time frozen (freezing of gait) (% of the recording)");
   });
@@ -98,11 +86,11 @@ describe("Chart with long series names", () => {
       />,
     );
     await waitFor(() => {
-      expect(drawn.calls).toHaveLength(1);
+      expect(plotted).toHaveLength(1);
     });
-    const { data, layout } = drawn.calls[0] ?? { data: [], layout: {} };
-    expect(data.map((t) => t["name"])).toEqual(["left shank", "right shank"]);
-    expect(layout["height"]).toBe(320);
-    expect((layout["yaxis"] as { title: { text: string } }).title.text).toBe("tilt (°)");
+    const { data, layout } = plotted[0] ?? { data: [], layout: {} };
+    expect(data.map((t) => t.name)).toEqual(["left shank", "right shank"]);
+    expect(layout.height).toBe(320);
+    expect((layout.yaxis as { title: { text: string } }).title.text).toBe("tilt (°)");
   });
 });

@@ -2,26 +2,14 @@ import { render, screen, waitFor } from "@testing-library/react";
 import type { PlotData } from "plotly.js-dist-min";
 import { afterEach, describe, expect, it, vi } from "vitest";
 import type { MetricTrend } from "@/lib/trends";
+import { plotted, resetPlotly } from "@/testing/plotly-mock";
 import { Chart } from "./chart";
 import { plotlyLines, plotlySafeData, plotlyText } from "./plotly-text";
 import { trendTraces } from "./trend-traces";
 
-/** What the charts hand to Plotly.react (plotly.js itself does not run in jsdom). */
-const drawn = vi.hoisted(() => ({ calls: [] as { data: Record<string, unknown>[]; layout: Record<string, unknown> }[] }));
-vi.mock("./load-plotly", () => ({
-  loadPlotly: () =>
-    Promise.resolve({
-      react: (_el: unknown, data: Record<string, unknown>[], layout: Record<string, unknown>) => {
-        drawn.calls.push({ data, layout });
-        return Promise.resolve({ on: () => undefined });
-      },
-      purge: () => undefined,
-    }),
-}));
+vi.mock("@/components/charts/load-plotly", () => import("@/testing/plotly-mock"));
 
-afterEach(() => {
-  drawn.calls.length = 0;
-});
+afterEach(resetPlotly);
 
 const LINK = '<a href="https://evil.example">open</a>';
 const SHOWN = "&lt;a href=\"https://evil.example\"&gt;open&lt;/a&gt;";
@@ -47,9 +35,9 @@ describe("user text in charts is shown, not read as Plotly's HTML", () => {
       <Chart label="Step length per visit" description="d" data={[{ name: LINK, x: [1], y: [0.6] }]} xTitle="visit (n)" yTitle="step length (m)" />,
     );
     await waitFor(() => {
-      expect(drawn.calls).toHaveLength(1);
+      expect(plotted).toHaveLength(1);
     });
-    expect(drawn.calls[0]?.data[0]?.["name"]).toBe(SHOWN);
+    expect(plotted[0]?.data[0]?.name).toBe(SHOWN);
     expect(screen.getByText(new RegExp(`^${LINK.replace(/[.?*+^$()[\]\\/]/g, "\\$&")}: 1 point`))).toBeInTheDocument();
   });
 
@@ -88,11 +76,11 @@ describe("user text in charts is shown, not read as Plotly's HTML", () => {
     const traces = trendTraces(trend, new Map([["v1", "2026-03-01T10:00:00Z"]]), new Map());
     render(<Chart label="Step length" description="d" data={traces} xTitle="visit date (date)" yTitle="step length (m)" />);
     await waitFor(() => {
-      expect(drawn.calls).toHaveLength(1);
+      expect(plotted).toHaveLength(1);
     });
-    const [trace] = drawn.calls[0]?.data ?? [];
-    expect(trace?.["name"]).toBe(`${SHOWN} · straight walk`);
+    const [trace] = plotted[0]?.data ?? [];
+    expect(trace?.name).toBe(`${SHOWN} · straight walk`);
     // the hover label shows the (escaped) name through %{fullData.name}: no user text in the template's markup
-    expect(String(trace?.["hovertemplate"])).not.toContain("evil.example");
+    expect(String(trace?.hovertemplate)).not.toContain("evil.example");
   });
 });

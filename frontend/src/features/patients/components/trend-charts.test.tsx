@@ -4,10 +4,7 @@ import type { MetricTrend, TrendPoint } from "@/lib/trends";
 import { jsonResponse, mockFetch, renderWithProviders } from "@/testing/test-utils";
 import { TrendChart, TrendCharts } from "./trend-charts";
 
-vi.mock("@/components/charts/load-plotly", () => ({
-  loadPlotly: () =>
-    Promise.resolve({ react: () => Promise.resolve({ on: () => undefined }), purge: () => undefined }),
-}));
+vi.mock("@/components/charts/load-plotly", () => import("@/testing/plotly-mock"));
 
 const point = (visit: string, value: number): TrendPoint => ({
   visit_id: visit,

@@ -1,19 +1,10 @@
 import { render, screen, waitFor } from "@testing-library/react";
 import { describe, expect, it, vi } from "vitest";
+import { plotted, resetPlotly } from "@/testing/plotly-mock";
 import { type Freezing, FreezingSummary, freezingLayout, freezingShapes } from "./freezing";
 import { StepLengthChart, TiltChart } from "./session-charts";
 
-const layouts = vi.hoisted(() => [] as { shapes?: unknown[] }[]);
-vi.mock("@/components/charts/load-plotly", () => ({
-  loadPlotly: () =>
-    Promise.resolve({
-      react: (el: HTMLElement, _data: unknown, layout: { shapes?: unknown[] }) => {
-        layouts.push(layout);
-        return Promise.resolve(Object.assign(el, { on: () => undefined }));
-      },
-      purge: () => undefined,
-    }),
-}));
+vi.mock("@/components/charts/load-plotly", () => import("@/testing/plotly-mock"));
 
 const freezing: Freezing = {
   model_version: "fog-lr1-test",
@@ -42,7 +33,7 @@ describe("freezing of gait", () => {
   });
 
   it("draws the bands on the tilt and the step charts", async () => {
-    layouts.length = 0;
+    resetPlotly();
     const traces = { rate_hz: 10, time_s: [0, 0.1], segments: {}, heel_strikes_s: {} };
     render(<TiltChart traces={traces} freezing={freezing} />);
     render(
@@ -51,8 +42,8 @@ describe("freezing of gait", () => {
         freezing={freezing}
       />,
     );
-    await waitFor(() => expect(layouts).toHaveLength(2));
-    expect(layouts.map((l) => l.shapes?.length)).toEqual([2, 2]);
+    await waitFor(() => expect(plotted).toHaveLength(2));
+    expect(plotted.map((p) => p.layout.shapes?.length)).toEqual([2, 2]);
   });
 
   it("states the time frozen, the episodes and their durations", () => {

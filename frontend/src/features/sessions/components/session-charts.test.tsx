@@ -1,5 +1,4 @@
 import { render, screen, waitFor } from "@testing-library/react";
-import type { PlotData } from "plotly.js-dist-min";
 import { describe, expect, it, vi } from "vitest";
 import type { AnalysisResult } from "../api/sessions";
 import userEvent from "@testing-library/user-event";
@@ -13,25 +12,9 @@ import {
   tiltTraces,
   tiltWindow,
 } from "./session-charts";
+import { plotlyHandlers, plotted, resetPlotly } from "@/testing/plotly-mock";
 
-const drawn: PlotData[][] = [];
-const layouts: { xaxis?: { range?: number[]; autorange?: boolean } }[] = [];
-// the chart's plotly_relayout handler: what a drag of the range slider calls
-const relayout: { handler?: (event: Record<string, unknown>) => void } = {};
-vi.mock("@/components/charts/load-plotly", () => ({
-  loadPlotly: () =>
-    Promise.resolve({
-      react: (el: HTMLElement, data: PlotData[], layout: (typeof layouts)[number]) => {
-        drawn.push(data);
-        layouts.push(layout);
-        const on = (event: string, handler: (e: Record<string, unknown>) => void) => {
-          if (event === "plotly_relayout") relayout.handler = handler;
-        };
-        return Promise.resolve(Object.assign(el, { on }));
-      },
-      purge: () => undefined,
-    }),
-}));
+vi.mock("@/components/charts/load-plotly", () => import("@/testing/plotly-mock"));
 
 const traces: AnalysisResult["traces"] = {
   rate_hz: 10,
@@ -61,7 +44,7 @@ describe("session charts", () => {
   });
 
   it("marks flagged steps with a distinct marker and one point per step per side", async () => {
-    drawn.length = 0;
+    resetPlotly();
     render(
       <StepLengthChart
         steps={[
@@ -71,8 +54,8 @@ describe("session charts", () => {
         ]}
       />,
     );
-    await waitFor(() => expect(drawn).toHaveLength(1));
-    const [left, right, flagged] = drawn[0] ?? [];
+    await waitFor(() => expect(plotted).toHaveLength(1));
+    const [left, right, flagged] = plotted[0]?.data ?? [];
     expect(left?.x).toEqual([2]);
     expect(right?.x).toEqual([1.5]);
     expect(flagged?.x).toEqual([1]);
@@ -88,7 +71,7 @@ describe("session charts", () => {
   });
 
   it("without a common clock plots each foot's strides, not the unknown step split, and says why", async () => {
-    drawn.length = 0;
+    resetPlotly();
     const u = ["unsynchronised"];
     render(
       <StepLengthChart
@@ -100,8 +83,8 @@ describe("session charts", () => {
         excludedFlags={new Set(["bout_start", "turning"])} // 2 sensors: unsynchronised is in the means
       />,
     );
-    await waitFor(() => expect(drawn).toHaveLength(1));
-    const [left, right, flagged] = drawn[0] ?? [];
+    await waitFor(() => expect(plotted).toHaveLength(1));
+    const [left, right, flagged] = plotted[0]?.data ?? [];
     expect([left?.name, right?.name, flagged?.name]).toEqual([
       "left strides",
       "right strides",
@@ -151,10 +134,10 @@ describe("session charts", () => {
     const time = Array.from({ length: 2001 }, (_, i) => i * 0.05); // 100 s at 20 Hz
     const strikes = (from: number) => Array.from({ length: 80 }, (_, i) => from + 1.2 * i);
     const walk = { ...traces, time_s: time, heel_strikes_s: { left: strikes(3), right: strikes(3.6) } };
-    layouts.length = 0;
+    resetPlotly();
     const user = userEvent.setup();
     render(<TiltChart traces={walk} />);
-    await waitFor(() => expect(layouts.length).toBeGreaterThan(0));
+    await waitFor(() => expect(plotted.length).toBeGreaterThan(0));
     const status = screen.getByText(/^Showing/);
     expect(status).toHaveAttribute("role", "status");
     expect(status).toHaveTextContent("Showing 2.0 to 9.4 s of a 100.0 s walk.");
@@ -164,14 +147,14 @@ describe("session charts", () => {
     while (document.activeElement !== later) await user.tab();
     await user.keyboard("{Enter}");
     expect(status).toHaveTextContent("Showing 5.7 to 13.1 s of a 100.0 s walk.");
-    await waitFor(() => expect(layouts.at(-1)?.xaxis?.range?.[0]).toBeCloseTo(5.7, 6));
-    // the mouse drags the slider: the buttons go on from there
-    relayout.handler?.({ "xaxis.range": [50, 60] });
+    await waitFor(() => expect(plotted.at(-1)?.layout.xaxis?.range?.[0]).toBeCloseTo(5.7, 6));
+    // the mouse drags the slider (the chart's plotly_relayout handler): the buttons go on from there
+    plotlyHandlers.get("plotly_relayout")?.({ "xaxis.range": [50, 60] });
     await waitFor(() => expect(status).toHaveTextContent("Showing 50.0 to 60.0 s"));
     await user.click(screen.getByRole("button", { name: "Wider" }));
     expect(status).toHaveTextContent("Showing 47.5 to 62.5 s");
     await user.click(screen.getByRole("button", { name: "Whole walk" }));
     expect(status).toHaveTextContent("Showing the whole 100.0 s walk.");
-    await waitFor(() => expect(layouts.at(-1)?.xaxis?.autorange).toBe(true));
+    await waitFor(() => expect(plotted.at(-1)?.layout.xaxis?.autorange).toBe(true));
   });
 });
