@@ -12,42 +12,15 @@ import {
   type TrendAnalysis,
   type TrendPoint,
 } from "./trends";
+import { trendAnalysis, trendPoint } from "@/testing/trends";
 
 function point(value: number | null, sd: number | null, n: number | null = 40, uncertainty: number | null = null): TrendPoint {
-  return {
-    visit_id: "v",
-    analysis_id: "a",
-    value,
-    sd,
-    n,
-    uncertainty,
-    reliable: true,
-    change: null,
-    compared_with: null,
-    change_margin: null,
-    mcid_level: null,
-    real_change: null,
-  };
+  return trendPoint(1, value, { sd, n, uncertainty });
 }
 
 function analysis(used: number | null, found: number | null, exclusions: [string, number][] = []): TrendAnalysis {
-  return {
-    analysis_id: "a",
-    visit_id: "v",
-    config: { sensors: 4, thigh: null, method: "best" },
-    config_label: "4 sensors (shanks and thighs), default method",
-    n_steps_found: found,
-    n_steps_used: used,
-    exclusions: exclusions.map(([label, count]) => ({ flag: label, label, count })),
-    warnings: [],
-    sides_swapped: false,
-    reliable: true,
-    length_version: "gaitcore-0.3.2",
-    older_version: false,
-    partial: false,
-    share_used: null,
-    split_unknown: false,
-  };
+  const excluded = exclusions.map(([label, count]) => ({ flag: label, label, count }));
+  return trendAnalysis(1, { n_steps_found: found, n_steps_used: used, exclusions: excluded });
 }
 
 describe("visits and MCIDs", () => {

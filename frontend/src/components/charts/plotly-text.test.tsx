@@ -3,6 +3,7 @@ import type { PlotData } from "plotly.js-dist-min";
 import { afterEach, describe, expect, it, vi } from "vitest";
 import type { MetricTrend } from "@/lib/trends";
 import { plotted, resetPlotly } from "@/testing/plotly-mock";
+import { trendPoint } from "@/testing/trends";
 import { Chart } from "./chart";
 import { plotlyLines, plotlySafeData, plotlyText } from "./plotly-text";
 import { trendTraces } from "./trend-traces";
@@ -54,22 +55,7 @@ describe("user text in charts is shown, not read as Plotly's HTML", () => {
           condition: LINK,
           test: "straight_walk",
           config: { sensors: 4, thigh: null, method: "best" },
-          points: [
-            {
-              visit_id: "v1",
-              analysis_id: "a1",
-              value: 0.6,
-              sd: 0.04,
-              n: 40,
-              uncertainty: 0.01,
-              reliable: true,
-              change: null,
-              compared_with: null,
-              change_margin: null,
-              mcid_level: null,
-              real_change: null,
-            },
-          ],
+          points: [trendPoint(1, 0.6)],
         },
       ],
     };

@@ -1,24 +1,7 @@
 import { describe, expect, it } from "vitest";
-import type { MetricTrend, TrendAnalysis, TrendPoint } from "@/lib/trends";
+import type { MetricTrend } from "@/lib/trends";
+import { trendAnalysis, trendPoint as point } from "@/testing/trends";
 import { pointText, trendTraces, UNRELIABLE_COLOR } from "./trend-traces";
-
-function point(visit: number, value: number, more: Partial<TrendPoint> = {}): TrendPoint {
-  return {
-    visit_id: `v${String(visit)}`,
-    analysis_id: `a${String(visit)}`,
-    value,
-    sd: 0.04,
-    n: 40,
-    uncertainty: 0.01,
-    reliable: true,
-    change: null,
-    compared_with: null,
-    change_margin: null,
-    mcid_level: null,
-    real_change: null,
-    ...more,
-  };
-}
 
 const trend: MetricTrend = {
   metric: "step_length_m",
@@ -64,7 +47,7 @@ describe("trendTraces", () => {
 
 describe("pointText", () => {
   it("says a visit's left/right split is not known without a common clock", () => {
-    const analysis = { n_steps_used: 226, n_steps_found: 228, exclusions: [], split_unknown: true } as unknown as TrendAnalysis;
+    const analysis = trendAnalysis(1, { n_steps_used: 226, n_steps_found: 228, split_unknown: true });
     expect(pointText(point(1, 0.61), analysis)).toContain("no common clock between the leg sensors: left/right split not known");
     expect(pointText(point(1, 0.61), { ...analysis, split_unknown: false })).not.toContain("common clock");
   });

@@ -1,26 +1,14 @@
 import { describe, expect, it } from "vitest";
 import type { Schemas } from "@/api/client";
+import { trendAnalysis, trendPoint } from "@/testing/trends";
 import { PATIENT_REASONS, plainFreezing, plainSentence, plainSteps, type PlainContext } from "./plain-language";
 
 type TrendPoint = Schemas["TrendPoint"];
 type TrendAnalysis = Schemas["TrendAnalysis"];
 
 function point(value: number, change: number | null, visit: number, more: Partial<TrendPoint> = {}): TrendPoint {
-  return {
-    analysis_id: `a${String(visit)}`,
-    change,
-    change_margin: null,
-    compared_with: change === null ? null : `v${String(visit - 1)}`,
-    mcid_level: null,
-    real_change: null,
-    reliable: true,
-    uncertainty: null,
-    n: 10,
-    sd: null,
-    value,
-    visit_id: `v${String(visit)}`,
-    ...more,
-  };
+  const compared_with = change === null ? null : `v${String(visit - 1)}`;
+  return trendPoint(visit, value, { change, compared_with, uncertainty: null, n: 10, sd: null, ...more });
 }
 
 function trend(metric: string, points: TrendPoint[], mcid = false): Schemas["MetricTrend"] {
@@ -43,23 +31,8 @@ function trend(metric: string, points: TrendPoint[], mcid = false): Schemas["Met
 }
 
 function analysis(id: string, used: number, found: number): TrendAnalysis {
-  return {
-    analysis_id: id,
-    visit_id: "v",
-    config: { sensors: 4, thigh: null, method: "best" },
-    config_label: "",
-    n_steps_found: found,
-    n_steps_used: used,
-    exclusions: [{ flag: "turning", label: "turning", count: found - used }],
-    warnings: [],
-    sides_swapped: false,
-    reliable: true,
-    length_version: "gaitcore-0.3.2",
-    older_version: false,
-    partial: false,
-    share_used: null,
-    split_unknown: false,
-  };
+  const exclusions = [{ flag: "turning", label: "turning", count: found - used }];
+  return trendAnalysis(1, { analysis_id: id, visit_id: "v", config_label: "", n_steps_found: found, n_steps_used: used, exclusions });
 }
 
 const context: PlainContext = {

@@ -1,25 +1,12 @@
 import { screen } from "@testing-library/react";
 import { describe, expect, it, vi } from "vitest";
 import type { MetricTrend, TrendPoint } from "@/lib/trends";
+import { trendAnalysis, trendPoint as point } from "@/testing/trends";
 import { jsonResponse, mockFetch, renderWithProviders } from "@/testing/test-utils";
 import { TrendChart, TrendCharts } from "./trend-charts";
 
 vi.mock("@/components/charts/load-plotly", () => import("@/testing/plotly-mock"));
 
-const point = (visit: string, value: number): TrendPoint => ({
-  visit_id: visit,
-  analysis_id: `a-${visit}`,
-  value,
-  sd: 0.04,
-  n: 40,
-  uncertainty: 0.01,
-  reliable: true,
-  change: null,
-  compared_with: null,
-  change_margin: null,
-  mcid_level: null,
-  real_change: null,
-});
 
 const series = (label: string, points: TrendPoint[]) => ({
   key: label,
@@ -42,8 +29,8 @@ const visits = new Map([
 describe("TrendChart's MCID band", () => {
   it("with several series, names the series and the date the band is centred on", () => {
     const t = trend([
-      series("medication OFF · straight walk", [point("v2", 0.5), point("v3", 0.674)]),
-      series("treadmill · straight walk", [point("v1", 0.61)]),
+      series("medication OFF · straight walk", [point(2, 0.5), point(3, 0.674)]),
+      series("treadmill · straight walk", [point(1, 0.61)]),
     ]);
     renderWithProviders(<TrendChart trend={t} visitAt={visits} analyses={new Map()} />);
     expect(
@@ -52,7 +39,7 @@ describe("TrendChart's MCID band", () => {
   });
 
   it("with one series, it is simply the first visit", () => {
-    renderWithProviders(<TrendChart trend={trend([series("medication OFF · straight walk", [point("v1", 0.61)])])} visitAt={visits} analyses={new Map()} />);
+    renderWithProviders(<TrendChart trend={trend([series("medication OFF · straight walk", [point(1, 0.61)])])} visitAt={visits} analyses={new Map()} />);
     expect(screen.getByText(/^Shaded band: first visit, 0\.610 ± 0\.036 m/)).toBeInTheDocument();
   });
 });
@@ -65,27 +52,18 @@ describe("the trends' data-quality list", () => {
       shown: { trend_sensors: null, trend_method: "best", min_steps_for_mean: 10, label: "the most sensors" },
       visits: [{ visit_id: "v1", visit_at: visits.get("v1"), condition: null, test: "straight_walk", test_label: "" }],
       analyses: [
-        {
-          analysis_id: "a-v1",
-          visit_id: "v1",
+        trendAnalysis(1, {
           config: { sensors: 2, thigh: null, method: "best" },
           config_label: "",
           n_steps_found: 228,
           n_steps_used: 226,
-          exclusions: [],
-          warnings: [],
-          sides_swapped: false,
-          reliable: true,
-          partial: false,
           share_used: 0.99,
           split_unknown: true,
-          length_version: "gaitcore-0.3.2",
-          older_version: false,
-        },
+        }),
       ],
       current_length_version: "gaitcore-0.3.2",
       visits_on_older_version: 0,
-      metrics: [trend([series("straight walk", [point("v1", 0.61)])])],
+      metrics: [trend([series("straight walk", [point(1, 0.61)])])],
     };
     mockFetch((request) =>
       Promise.resolve(
