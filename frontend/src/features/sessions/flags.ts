@@ -42,7 +42,21 @@ export function ownFlags(flags: readonly string[], session: readonly string[] = 
 
 /** True when the steps' left/right split is not known (no common clock): each foot's strides are. */
 export function splitUnknown(steps: readonly { flags: readonly string[] }[]): boolean {
-  return steps.some((s) => s.flags.includes("unsynchronised"));
+  return steps.some(stepSplitUnknown);
+}
+
+/** True when this step's share of its foot's stride is not known (no common clock): it has no length, no step time. */
+export function stepSplitUnknown(step: { flags: readonly string[] }): boolean {
+  return step.flags.includes("unsynchronised");
+}
+
+/**
+ * True for an analysis without a common clock stored before the step table kept each foot's stride (`stride_m`,
+ * migration 2026_12_24_1230): its steps still carry per-step lengths and times that span the two clocks, and its
+ * mean step time is theirs, not half of each stride. Analysed again, it has the strides.
+ */
+export function storedWithoutStrides(steps: readonly { flags: readonly string[]; stride_m?: number | null }[]): boolean {
+  return splitUnknown(steps) && !steps.some((s) => s.stride_m !== null && s.stride_m !== undefined);
 }
 
 /** What a session-wide flag means for the step table and chart, said once. */

@@ -1,5 +1,6 @@
 import { render, screen } from "@testing-library/react";
 import { describe, expect, it } from "vitest";
+import type { Step } from "../api/sessions";
 import { CoverageNotice, MetricsCards } from "./session-tables";
 
 const summary = (mean: number) => ({ mean, sd: 0.05, cv_pct: 8, n: 60 });
@@ -66,5 +67,30 @@ describe("what the means rest on", () => {
     expect(screen.getByText(/half of each foot's stride time/)).toBeInTheDocument();
     expect(screen.getAllByText("not known")).toHaveLength(2); // double support, step length asymmetry
     expect(screen.queryByText(/left 0.680/)).not.toBeInTheDocument();
+  });
+  const unsynchronised = (stride_m: number | null): Step[] =>
+    [0, 1, 2, 3].map((index) => ({
+      index,
+      side: index % 2 === 0 ? "right" : "left",
+      heel_strike_s: index,
+      length_m: null,
+      duration_s: null,
+      stride_m,
+      flags: ["unsynchronised"],
+    }));
+  it("without a common clock, stored before each foot's strides were kept: the step time is not known", () => {
+    // its stored mean step time is the mean of steps that span the two clocks, not half of each stride
+    const separate = { ...metrics(false), clocks: { verdict: "separate" }, step_time_s: { both: summary(0.648) } };
+    render(<MetricsCards metrics={separate} steps={unsynchronised(null)} />);
+    const time = screen.getByText("Step time").closest("li");
+    expect(time).toHaveTextContent(/^Step timenot knownno common clock: the left\/right split is not known; analysed before/);
+    expect(screen.queryByText(/0\.648/)).not.toBeInTheDocument();
+    expect(screen.queryByText(/half of each foot's stride time/)).not.toBeInTheDocument();
+    expect(screen.getAllByText("not known")).toHaveLength(3); // and double support, step length asymmetry
+  });
+  it("without a common clock, analysed with the strides: the step time is half of each stride", () => {
+    const separate = { ...metrics(false), clocks: { verdict: "separate" }, step_time_s: { both: summary(0.648) } };
+    render(<MetricsCards metrics={separate} steps={unsynchronised(1.3)} />);
+    expect(screen.getByText("Step time").closest("li")).toHaveTextContent(/0\.648 ± 0\.050 s.*half of each foot's stride time/);
   });
 });

@@ -2,7 +2,7 @@ import type { Layout, PlotData } from "plotly.js-dist-min";
 import { useCallback, useId, useMemo, useState } from "react";
 import { FLAG_COLOR, LineChart, ScatterChart, SEGMENT_COLORS, SIDE_COLORS } from "@/components/charts";
 import type { AnalysisResult, Step } from "../api/sessions";
-import { describeFlags, isExcluded, SESSION_FLAG_NOTES, splitUnknown } from "../flags";
+import { describeFlags, isExcluded, SESSION_FLAG_NOTES, splitUnknown, storedWithoutStrides } from "../flags";
 import { type Freezing, freezingLayout } from "./freezing";
 
 type Traces = AnalysisResult["traces"];
@@ -322,7 +322,7 @@ export function StepLengthChart({
   const data = useMemo(() => stepTraces(steps, excludedFlags), [steps, excludedFlags]);
   const layout = useMemo(() => freezingLayout(freezing), [freezing]);
   if (splitUnknown(steps)) {
-    if (!steps.some((s) => s.stride_m !== null && s.stride_m !== undefined)) {
+    if (storedWithoutStrides(steps)) {
       // an analysis stored before the step table kept each foot's stride: its per-step split is not drawn
       return (
         <p className="muted">

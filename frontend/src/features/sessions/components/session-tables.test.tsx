@@ -30,7 +30,24 @@ describe("a session-wide flag (no common clock)", () => {
     const rows = within(table).getAllByRole("row").slice(1);
     expect(rows.map((r) => within(r).getAllByRole("cell")[0]?.textContent)).toEqual(["1", "4"]);
   });
-  it("a recording with one clock has no session note", () => {
+  it("an analysis stored before the strides were kept shows no per-step length or time either", () => {
+    // migration 2026_12_24_1230: such steps kept a length and a time that span the two clocks, and no stride
+    const old = steps.map((s, i) => ({ ...s, length_m: 0.3 + i / 100, duration_s: 0.5 + i / 100, stride_m: null }));
+    render(<StepsTable steps={old} />);
+    const table = screen.getByRole("table");
+    expect(within(table).queryByRole("columnheader", { name: "Stride (m)" })).not.toBeInTheDocument();
+    const rows = within(table).getAllByRole("row").slice(1);
+    // length and step time: "–" as for a new analysis, never the stored numbers
+    expect(rows.map((r) => [3, 4].map((k) => within(r).getAllByRole("cell")[k]?.textContent))).toEqual(Array(4).fill(["–", "–"]));
+    expect(within(table).queryByText("0.300")).not.toBeInTheDocument();
+    expect(within(table).queryByText("0.500")).not.toBeInTheDocument();
+  });
+  it("a recording with one clock shows each step's length and time, and has no session note", () => {
+    const synced = steps.map((s, i) => ({ ...s, flags: [], length_m: 0.3 + i / 100, duration_s: 0.5 + i / 100 }));
+    render(<StepsTable steps={synced} />);
+    expect(screen.getByText("0.300")).toBeInTheDocument();
+    expect(screen.getByText("0.530")).toBeInTheDocument();
+
     const { container } = render(<SessionFlagNotes steps={steps.map((s) => ({ ...s, flags: [] }))} />);
     expect(container).toBeEmptyDOMElement();
   });

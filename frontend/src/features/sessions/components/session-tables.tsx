@@ -10,6 +10,8 @@ import {
   ownFlags,
   SESSION_FLAG_NOTES,
   sessionFlags,
+  stepSplitUnknown,
+  storedWithoutStrides,
 } from "../flags";
 
 type Coverage = AnalysisResult["coverage"];
@@ -96,8 +98,9 @@ export function StepsTable({ steps, excludedFlags }: { steps: readonly Step[]; e
                 <td>{s.index + 1}</td>
                 <td>{s.side}</td>
                 <td>{fmt(s.heel_strike_s, 2)}</td>
-                <td>{fmt(s.length_m, 3)}</td>
-                <td>{fmt(s.duration_s, 3)}</td>
+                {/* without a common clock a step has no length and no time (an older analysis still stored them) */}
+                <td>{fmt(stepSplitUnknown(s) ? null : s.length_m, 3)}</td>
+                <td>{fmt(stepSplitUnknown(s) ? null : s.duration_s, 3)}</td>
                 {strides && <td>{fmt(s.stride_m, 3)}</td>}
                 <td title={describeFlags(s.flags, excludedFlags)}>
                   {own(s).length === 0 ? "–" : own(s).map(explainFlag).join("; ")}
@@ -185,10 +188,20 @@ export function CoverageNotice({ metrics, coverage }: { metrics: Record<string, 
   );
 }
 
-export function MetricsCards({ metrics, coverage }: { metrics: Record<string, unknown>; coverage?: Coverage | undefined }) {
+export function MetricsCards({
+  metrics,
+  coverage,
+  steps = [],
+}: {
+  metrics: Record<string, unknown>;
+  coverage?: Coverage | undefined;
+  steps?: readonly Step[];
+}) {
   const step = sided(metrics, "step_length_m");
   const swapped = sidesSwapped(metrics);
   const separate = clocksSeparate(metrics);
+  // stored before each foot's strides were kept: its mean step time spans the two clocks (not half of each stride)
+  const oldTime = separate && storedWithoutStrides(steps);
   const time = sided(metrics, "step_time_s");
   const noSplit = "no common clock: the left/right split is not known";
   // what each mean rests on: its own n of the session's steps, flagged when the means are partial
@@ -219,11 +232,13 @@ export function MetricsCards({ metrics, coverage }: { metrics: Record<string, un
     },
     {
       label: "Step time",
-      value: meanSd(time.both, 3, "s"),
-      detail: separate
-        ? `half of each foot's stride time; ${noSplit}`
-        : `left ${meanSd(time.left, 3, "s")} · right ${meanSd(time.right, 3, "s")}`,
-      basis: of(time.both?.n),
+      value: oldTime ? "not known" : meanSd(time.both, 3, "s"),
+      detail: oldTime
+        ? `${noSplit}; analysed before the step time was taken from each foot's strides: analyse again`
+        : separate
+          ? `half of each foot's stride time; ${noSplit}`
+          : `left ${meanSd(time.left, 3, "s")} · right ${meanSd(time.right, 3, "s")}`,
+      basis: oldTime ? undefined : of(time.both?.n),
     },
     {
       label: "Stride length",

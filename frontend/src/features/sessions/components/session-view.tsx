@@ -20,7 +20,7 @@ function Results({ result }: { result: AnalysisResult }) {
       <section className="card" aria-labelledby="metrics-title">
         <h2 id="metrics-title">Metrics</h2>
         <CoverageNotice metrics={result.metrics} coverage={result.coverage} />
-        <MetricsCards metrics={result.metrics} coverage={result.coverage} />
+        <MetricsCards metrics={result.metrics} coverage={result.coverage} steps={result.steps} />
         {result.warnings.length > 0 && (
           <div className="notice">
             <p>Findings of the import and the analysis:</p>
