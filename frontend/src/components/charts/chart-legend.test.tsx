@@ -1,4 +1,4 @@
-import { render, waitFor } from "@testing-library/react";
+import { fireEvent, render, waitFor } from "@testing-library/react";
 import { afterEach, describe, expect, it, vi } from "vitest";
 import { plotted, resetPlotly } from "@/testing/plotly-mock";
 import { Chart, legendHeightPx, wrapLabel } from "./chart";
@@ -92,5 +92,49 @@ describe("Chart with long series names", () => {
     expect(data.map((t) => t.name)).toEqual(["left shank", "right shank"]);
     expect(layout.height).toBe(320);
     expect((layout.yaxis as { title: { text: string } }).title.text).toBe("tilt (°)");
+  });
+});
+
+describe("Chart legend on a window resize", () => {
+  let widthPx = 640;
+  afterEach(() => {
+    vi.restoreAllMocks();
+  });
+  const longestLine = (names: string[]) => Math.max(...names.flatMap((n) => n.split("<br>").map((l) => l.length)));
+
+  it("wraps the legend again to the new width, and draws again only when the width changed", async () => {
+    // jsdom lays nothing out: the plot's width is what the window would give it
+    vi.spyOn(HTMLElement.prototype, "clientWidth", "get").mockImplementation(() => widthPx);
+    widthPx = 1000;
+    render(
+      <Chart
+        label="Time frozen per visit"
+        description="d"
+        data={SERIES.map((name, i) => ({ name, x: [i], y: [i] }))}
+        xTitle="visit date (date)"
+        yTitle="time frozen (%)"
+      />,
+    );
+    await waitFor(() => {
+      expect(plotted).toHaveLength(1);
+    });
+    const wide = plotted[0] ?? { data: [], layout: {} };
+    // 1000 px: lines of at most (1000 − 62) / 7.6 = 123 characters, every name on one line
+    expect(wide.data.map((t) => t.name)).toEqual(SERIES);
+
+    fireEvent(window, new Event("resize")); // the same width: nothing to redo
+    await new Promise((resolve) => setTimeout(resolve, 50));
+    expect(plotted).toHaveLength(1);
+    widthPx = 320;
+    fireEvent(window, new Event("resize"));
+    await waitFor(() => {
+      expect(plotted).toHaveLength(2);
+    });
+    const narrow = plotted[1] ?? { data: [], layout: {} };
+    const names = narrow.data.map((t) => String(t.name));
+    // 320 px: lines of at most (320 − 62) / 7.6 = 33 characters
+    expect(longestLine(names)).toBeLessThanOrEqual(33);
+    expect(names.every((n) => n.includes("<br>"))).toBe(true);
+    expect(Number(narrow.layout.height)).toBeGreaterThan(Number(wide.layout.height)); // more legend rows
   });
 });

@@ -177,11 +177,25 @@ export function Chart({
   const summaryId = `${uid}-summary`;
   const describedBy = `${descriptionId} ${summaryId}`;
   const a11y = useRef({ label, describedBy });
+  // the width the legend and the y title were last wrapped to; a window resize to another width draws again
+  const drawnWidth = useRef(0);
+  const [resized, setResized] = useState(0);
 
   useEffect(() => {
     clickRef.current = onPointClick;
     rangeRef.current = onXRangeChange;
   }, [onPointClick, onXRangeChange]);
+
+  useEffect(() => {
+    const onResize = () => {
+      const width = plotRef.current?.clientWidth ?? 0;
+      if (width > 0 && width !== drawnWidth.current) setResized((n) => n + 1);
+    };
+    window.addEventListener("resize", onResize);
+    return () => {
+      window.removeEventListener("resize", onResize);
+    };
+  }, []);
 
   useEffect(() => {
     const el = plotRef.current;
@@ -193,6 +207,7 @@ export function Chart({
     // Long series names are wrapped to the chart's width and the chart grows by the legend's extra rows, so
     // the plot keeps its height; a y title longer than the plot is wrapped too.
     const widthPx = el.clientWidth > 0 ? el.clientWidth : 640;
+    drawnWidth.current = widthPx;
     const legendChars = Math.max(20, Math.floor((widthPx - LEGEND_SYMBOL_PX - 16) / CHAR_PX));
     const safeData = plotlySafeData(data).map((trace) =>
       typeof trace.name === "string" ? { ...trace, name: wrapLabel(trace.name, legendChars).join("<br>") } : trace,
@@ -258,7 +273,7 @@ export function Chart({
     return () => {
       run.cancelled = true;
     };
-  }, [data, layout, xTitle, yTitle, y2Title, xType, height]);
+  }, [data, layout, xTitle, yTitle, y2Title, xType, height, resized]);
 
   useEffect(() => {
     a11y.current = { label, describedBy };
