@@ -118,9 +118,9 @@ describe("Chart legend on a window resize", () => {
     await waitFor(() => {
       expect(plotted).toHaveLength(1);
     });
-    const wide = plotted[0] ?? { data: [], layout: {} };
+    const wide = plotted[0];
     // 1000 px: lines of at most (1000 − 62) / 7.6 = 123 characters, every name on one line
-    expect(wide.data.map((t) => t.name)).toEqual(SERIES);
+    expect(wide?.data.map((t) => t.name)).toEqual(SERIES);
 
     fireEvent(window, new Event("resize")); // the same width: nothing to redo
     await new Promise((resolve) => setTimeout(resolve, 50));
@@ -130,11 +130,12 @@ describe("Chart legend on a window resize", () => {
     await waitFor(() => {
       expect(plotted).toHaveLength(2);
     });
-    const narrow = plotted[1] ?? { data: [], layout: {} };
-    const names = narrow.data.map((t) => String(t.name));
+    const narrow = plotted[1];
+    const names = (narrow?.data ?? []).map((t) => String(t.name));
+    expect(names).toHaveLength(SERIES.length);
     // 320 px: lines of at most (320 − 62) / 7.6 = 33 characters
     expect(longestLine(names)).toBeLessThanOrEqual(33);
     expect(names.every((n) => n.includes("<br>"))).toBe(true);
-    expect(Number(narrow.layout.height)).toBeGreaterThan(Number(wide.layout.height)); // more legend rows
+    expect(Number(narrow?.layout.height)).toBeGreaterThan(Number(wide?.layout.height)); // more legend rows
   });
 });
