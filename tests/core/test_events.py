@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gaitcore.calibration import calibrate_sensor, resolve_leg_sign
+from gaitcore.calibration import SensorCalibration, calibrate_sensor, resolve_leg_sign
 from gaitcore.conventions import G_MPS2
 from gaitcore.events import EventConfig, detect_shank_events, detect_swings, impact_signal
 from gaitcore.pipeline import AnalysisConfig, SensorInput, SessionAnalysis, analyze_session
@@ -81,16 +81,22 @@ def test_no_heel_strikes_while_standing_or_freezing(
         assert np.asarray(rec.freezing).any(), "the PD scenario should contain a freezing episode"
 
 
+def _leg_sign(rec: SimulatedRecording, side: str) -> tuple[SensorCalibration, SensorCalibration, bool]:
+    """One leg's shank and thigh calibrated on their own, then the leg's sign resolved by the knee."""
+    fs = rec.sample_rate_hz
+    shank, thigh = rec.sensors[f"{side}_shank"], rec.sensors[f"{side}_thigh"]
+    cal_s = calibrate_sensor(shank.acc_mps2, shank.gyr_radps, fs, "shank")
+    cal_t = calibrate_sensor(thigh.acc_mps2, thigh.gyr_radps, fs, "thigh")
+    return resolve_leg_sign(
+        cal_s, cal_t, shank.acc_mps2, thigh.acc_mps2, shank.gyr_radps, thigh.gyr_radps, fs
+    )
+
+
 def test_backward_walking_sign_is_resolved_by_the_knee() -> None:
     rec = simulate(SMALL["backward"], seed=7)
-    fs = rec.sample_rate_hz
     for side in ("left", "right"):
         shank, thigh = rec.sensors[f"{side}_shank"], rec.sensors[f"{side}_thigh"]
-        cal_s = calibrate_sensor(shank.acc_mps2, shank.gyr_radps, fs, "shank")
-        cal_t = calibrate_sensor(thigh.acc_mps2, thigh.gyr_radps, fs, "thigh")
-        cal_s, cal_t, flipped = resolve_leg_sign(
-            cal_s, cal_t, shank.acc_mps2, thigh.acc_mps2, shank.gyr_radps, thigh.gyr_radps, fs
-        )
+        cal_s, cal_t, flipped = _leg_sign(rec, side)
         assert flipped
         # z agrees with the truth's lateral axis after the flip.
         assert float(cal_s.sensor_to_sagittal[2] @ shank.sensor_to_sagittal[2]) > 0.9
@@ -99,14 +105,8 @@ def test_backward_walking_sign_is_resolved_by_the_knee() -> None:
 
 def test_forward_walking_is_never_flipped() -> None:
     rec = simulate(SMALL["normal"], seed=3)
-    fs = rec.sample_rate_hz
     for side in ("left", "right"):
-        shank, thigh = rec.sensors[f"{side}_shank"], rec.sensors[f"{side}_thigh"]
-        cal_s = calibrate_sensor(shank.acc_mps2, shank.gyr_radps, fs, "shank")
-        cal_t = calibrate_sensor(thigh.acc_mps2, thigh.gyr_radps, fs, "thigh")
-        _, _, flipped = resolve_leg_sign(
-            cal_s, cal_t, shank.acc_mps2, thigh.acc_mps2, shank.gyr_radps, thigh.gyr_radps, fs
-        )
+        _, _, flipped = _leg_sign(rec, side)
         assert not flipped
 
 

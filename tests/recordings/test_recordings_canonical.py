@@ -68,6 +68,13 @@ def test_missing_header_column(tmp_path: Path) -> None:
     assert "bad.csv: line 1: header is missing column(s) gyr_z" in msg
 
 
+def _set_cell(lines: list[str], line: int, column: int, value: str) -> None:
+    """Replaces one cell of a canonical CSV's ``lines`` (0-based line and column)."""
+    parts = lines[line].split(",")
+    parts[column] = value
+    lines[line] = ",".join(parts)
+
+
 def test_wrong_header(tmp_path: Path) -> None:
     msg = _err(tmp_path, "a,b,c\n1,2,3\n")
     assert "bad.csv: line 1: unrecognised header 'a,b,c'" in msg
@@ -75,9 +82,7 @@ def test_wrong_header(tmp_path: Path) -> None:
 
 def test_text_in_numeric_column(tmp_path: Path) -> None:
     lines = canonical_text().splitlines()
-    parts = lines[7].split(",")
-    parts[3] = "abc"
-    lines[7] = ",".join(parts)
+    _set_cell(lines, 7, 3, "abc")
     msg = _err(tmp_path, "\n".join(lines))
     assert "bad.csv: line 8, column 'acc_y_mps2': 'abc' is not a number" in msg
 
@@ -85,18 +90,14 @@ def test_text_in_numeric_column(tmp_path: Path) -> None:
 def test_nan_run(tmp_path: Path) -> None:
     lines = canonical_text().splitlines()
     for i in range(101, 161, 4):  # 15 consecutive left_shank samples
-        parts = lines[i].split(",")
-        parts[2] = "nan"
-        lines[i] = ",".join(parts)
+        _set_cell(lines, i, 2, "nan")
     msg = _err(tmp_path, "\n".join(lines))
     assert "left_shank: column acc_x_mps2 has a run of 15 missing (NaN) samples starting at line 102" in msg
 
 
 def test_isolated_nan_dropped(tmp_path: Path) -> None:
     lines = canonical_text().splitlines()
-    parts = lines[101].split(",")
-    parts[2] = "nan"
-    lines[101] = ",".join(parts)
+    _set_cell(lines, 101, 2, "nan")
     p = tmp_path / "n.csv"
     p.write_text("\n".join(lines))
     rec = load_recording(p)
@@ -105,9 +106,7 @@ def test_isolated_nan_dropped(tmp_path: Path) -> None:
 
 def test_non_monotonic_time(tmp_path: Path) -> None:
     lines = canonical_text().splitlines()
-    parts = lines[201].split(",")
-    parts[1] = "0.1"
-    lines[201] = ",".join(parts)
+    _set_cell(lines, 201, 1, "0.1")
     msg = _err(tmp_path, "\n".join(lines))
     assert "left_shank: time is not monotonic: 0.1 s at line 202" in msg
 
@@ -142,9 +141,7 @@ def test_gyro_declared_radps_but_in_dps(tmp_path: Path) -> None:
 def test_clipping_flagged(tmp_path: Path) -> None:
     lines = canonical_text(locs=("left_shank",)).splitlines()
     for i in range(100, 110):
-        parts = lines[i].split(",")
-        parts[2] = "39.2"
-        lines[i] = ",".join(parts)
+        _set_cell(lines, i, 2, "39.2")
     p = tmp_path / "c.csv"
     p.write_text("\n".join(lines))
     s = load_recording(p).sensors["left_shank"]
