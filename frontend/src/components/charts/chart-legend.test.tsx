@@ -1,7 +1,7 @@
 import { fireEvent, render, waitFor } from "@testing-library/react";
 import { afterEach, describe, expect, it, vi } from "vitest";
 import { plotted, resetPlotly } from "@/testing/plotly-mock";
-import { Chart, legendHeightPx, wrapLabel } from "./chart";
+import { type AxisTitle, Chart, legendHeightPx, wrapLabel } from "./chart";
 
 vi.mock("@/components/charts/load-plotly", () => import("@/testing/plotly-mock"));
 
@@ -14,6 +14,19 @@ const SERIES = [
   "medication ON · straight walk · 2 sensors (shanks), default method",
   "treadmill, medication ON · straight walk · 2 sensors (shanks), default method",
 ];
+
+/** A chart of one point per series of SERIES. */
+function renderSeries(yTitle: AxisTitle) {
+  render(
+    <Chart
+      label="Time frozen per visit"
+      description="d"
+      data={SERIES.map((name, i) => ({ name, x: [i], y: [i] }))}
+      xTitle="visit date (date)"
+      yTitle={yTitle}
+    />,
+  );
+}
 
 describe("wrapLabel", () => {
   it("keeps a short label on one line", () => {
@@ -49,15 +62,7 @@ describe("legendHeightPx", () => {
 
 describe("Chart with long series names", () => {
   it("wraps the legend to the chart's width, grows by the extra legend rows and wraps a long y title", async () => {
-    render(
-      <Chart
-        label="Time frozen per visit"
-        description="d"
-        data={SERIES.map((name, i) => ({ name, x: [i], y: [i] }))}
-        xTitle="visit date (date)"
-        yTitle="time frozen (freezing of gait) (% of the recording)"
-      />,
-    );
+    renderSeries("time frozen (freezing of gait) (% of the recording)");
     await waitFor(() => {
       expect(plotted).toHaveLength(1);
     });
@@ -106,15 +111,7 @@ describe("Chart legend on a window resize", () => {
     // jsdom lays nothing out: the plot's width is what the window would give it
     vi.spyOn(HTMLElement.prototype, "clientWidth", "get").mockImplementation(() => widthPx);
     widthPx = 1000;
-    render(
-      <Chart
-        label="Time frozen per visit"
-        description="d"
-        data={SERIES.map((name, i) => ({ name, x: [i], y: [i] }))}
-        xTitle="visit date (date)"
-        yTitle="time frozen (%)"
-      />,
-    );
+    renderSeries("time frozen (%)");
     await waitFor(() => {
       expect(plotted).toHaveLength(1);
     });

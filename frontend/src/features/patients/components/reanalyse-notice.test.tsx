@@ -2,6 +2,7 @@ import { screen, waitFor } from "@testing-library/react";
 import userEvent from "@testing-library/user-event";
 import { describe, expect, it } from "vitest";
 import { jsonResponse, mockFetch, renderWithProviders } from "@/testing/test-utils";
+import { trendAnalysis } from "@/testing/trends";
 import { ReanalyseOffer } from "./reanalyse-notice";
 import { TrendCharts } from "./trend-charts";
 
@@ -14,20 +15,15 @@ function trends(older: boolean[]) {
     patient_id: PATIENT,
     shown: { trend_sensors: null, trend_method: "best", min_steps_for_mean: 10, label: "" },
     visits: [],
-    analyses: older.map((o, i) => ({
-      analysis_id: `a${String(i)}`,
-      visit_id: `v${String(i)}`,
-      config: { sensors: 4, thigh: null, method: "best" },
-      config_label: "",
-      n_steps_found: 80,
-      n_steps_used: 60,
-      exclusions: [],
-      warnings: [],
-      sides_swapped: false,
-      reliable: true,
-      length_version: o ? "gaitcore-0.3.1" : "gaitcore-0.3.2",
-      older_version: o,
-    })),
+    analyses: older.map((o, i) =>
+      trendAnalysis(i, {
+        config_label: "",
+        n_steps_found: 80,
+        n_steps_used: 60,
+        length_version: o ? "gaitcore-0.3.1" : "gaitcore-0.3.2",
+        older_version: o,
+      }),
+    ),
     current_length_version: "gaitcore-0.3.2",
     visits_on_older_version: older.filter(Boolean).length,
     metrics: [],
