@@ -3,6 +3,7 @@ import assert from "node:assert/strict";
 import { after, before, test } from "node:test";
 import { openBrowser } from "./browser.mjs";
 import { startApp } from "./server.mjs";
+import { signIn } from "./sign-in.mjs";
 
 let app;
 let ui;
@@ -38,9 +39,7 @@ test("the start page offers a signed-out visitor a sign-in link and no system st
 
 test("signed in, the start page shows the system status with the database up", async () => {
   assert.ok(app.demoLogin, "gaitlab run printed no demo login");
-  await ui.page.getByLabel("E-mail").fill(app.demoLogin.email);
-  await ui.page.getByLabel("Password").fill(app.demoLogin.password);
-  await ui.page.getByRole("button", { name: "Sign in" }).click();
+  await signIn(ui.page, app.baseUrl, app.demoLogin);
   await ui.page.getByRole("heading", { level: 1, name: "Patients" }).waitFor();
   await ui.page.goto(app.baseUrl + "/");
   const status = ui.page.getByRole("region", { name: "System status" });

@@ -8,6 +8,7 @@ import { after, before, test } from "node:test";
 import { newPage, openBrowser } from "./browser.mjs";
 import { axeViolations, describeViolations, withAxe } from "./axe.mjs";
 import { startApp } from "./server.mjs";
+import { demoAdmin, submitPassword } from "./sign-in.mjs";
 import { msToNextStep, totp } from "./totp.mjs";
 
 let app;
@@ -33,13 +34,11 @@ function cookiesOf(response) {
 
 /** The demo admin, signed in through the API with a code, creates another admin (no authenticator yet). */
 async function createAdmin(email, password) {
-  const demo = /demo admin: (\S+) \/ (\S+) \/ TOTP secret ([A-Z2-7]+)/.exec(app.log());
-  assert.ok(demo, "gaitlab run printed no demo admin");
-  const [, adminEmail, adminPassword, secret] = demo;
+  const demo = demoAdmin(app);
   const login = await fetch(`${app.baseUrl}/api/v1/auth/login`, {
     method: "POST",
     headers: { "Content-Type": "application/json" },
-    body: JSON.stringify({ email: adminEmail, password: adminPassword, totp: totp(secret) }),
+    body: JSON.stringify({ email: demo.email, password: demo.password, totp: totp(demo.secret) }),
   });
   assert.equal(login.status, 200, await login.clone().text());
   const cookie = cookiesOf(login);
@@ -61,10 +60,7 @@ test("a new admin sets up the authenticator in the web app, signs in again with 
   await withAxe(context);
   try {
     // the password alone signs an admin without an authenticator in, but without admin rights
-    await page.goto(app.baseUrl + "/sign-in?next=/settings");
-    await page.getByLabel("E-mail").fill(email);
-    await page.getByLabel("Password").fill(password);
-    await page.getByRole("button", { name: "Sign in" }).click();
+    await submitPassword(page, app.baseUrl, { email, password }, { next: "/settings" });
     await page.getByRole("heading", { level: 1, name: "Clinic settings" }).waitFor();
     const refusal = page.getByRole("alert").filter({ hasText: "Admin rights need a sign-in with a code" }).first();
     await refusal.waitFor();

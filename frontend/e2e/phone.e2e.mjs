@@ -8,7 +8,7 @@ import assert from "node:assert/strict";
 import { after, before, test } from "node:test";
 import { chartsReady, newPage, noConsoleErrors, openBrowser } from "./browser.mjs";
 import { startApp } from "./server.mjs";
-import { totp } from "./totp.mjs";
+import { demoAdmin, signIn } from "./sign-in.mjs";
 
 const PHONE = { width: 390, height: 844 };
 
@@ -27,10 +27,7 @@ before(async () => {
   assert.ok(app.demoLogin, "gaitlab run printed no demo login");
   ui = await openBrowser();
   const { page } = ui;
-  await page.goto(app.baseUrl + "/sign-in");
-  await page.getByLabel("E-mail").fill(app.demoLogin.email);
-  await page.getByLabel("Password").fill(app.demoLogin.password);
-  await page.getByRole("button", { name: "Sign in" }).click();
+  await signIn(page, app.baseUrl, app.demoLogin);
   await page.getByRole("heading", { level: 1, name: "Patients" }).waitFor();
   const patient = (await getJson(page, "/api/v1/patients?limit=50")).items.find((p) => p.mrn === "DEMO-0001");
   assert.ok(patient, "demo patient seeded");
@@ -96,18 +93,10 @@ test("phone 390×844: every main page fits the width (no sideways scrolling)", a
 });
 
 test("phone 390×844: the admin's settings (users, EHR clients, templates) fit the width", async () => {
-  const admin = /demo admin: (\S+) \/ (\S+) \/ TOTP secret ([A-Z2-7]+)/.exec(app.log());
-  assert.ok(admin, "gaitlab run printed no demo admin");
-  const [, email, password, secret] = admin;
   const phone = await newPage(ui.browser, { viewport: PHONE, hasTouch: true });
   try {
     const { page } = phone;
-    await page.goto(app.baseUrl + "/sign-in?next=/settings");
-    await page.getByLabel("E-mail").fill(email);
-    await page.getByLabel("Password").fill(password);
-    await page.getByRole("button", { name: "Sign in" }).tap();
-    await page.getByLabel("Authenticator code").fill(totp(secret));
-    await page.getByRole("button", { name: "Sign in" }).tap();
+    await signIn(page, app.baseUrl, demoAdmin(app), { next: "/settings", tap: true });
     await page.getByRole("table", { name: "Users" }).waitFor();
     await page.getByRole("heading", { name: "Column-mapping templates" }).waitFor();
     await phone.screenshot("phone-settings-admin");

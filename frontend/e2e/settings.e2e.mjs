@@ -9,6 +9,7 @@ import { join } from "node:path";
 import { after, before, test } from "node:test";
 import { newPage, openBrowser } from "./browser.mjs";
 import { startApp } from "./server.mjs";
+import { demoAdmin, submitPassword } from "./sign-in.mjs";
 import { msToNextStep, totp } from "./totp.mjs";
 import { axeViolations, describeViolations, withAxe } from "./axe.mjs";
 
@@ -41,11 +42,10 @@ after(async () => {
   await app?.stop();
 });
 
-async function signIn(page, email, password, secret) {
-  await page.goto(app.baseUrl + "/sign-in?next=/settings");
-  await page.getByLabel("E-mail").fill(email);
-  await page.getByLabel("Password").fill(password);
-  await page.getByRole("button", { name: "Sign in" }).click();
+/** Signs `user` in through the form and opens the settings; an admin (`user.secret`) gives a wrong code first. */
+async function signInToSettings(page, user) {
+  await submitPassword(page, app.baseUrl, user, { next: "/settings" });
+  const { secret } = user;
   if (secret) {
     // Without a code the answer is the one of a wrong password (no password oracle); the code field appears.
     await page.getByRole("alert").filter({ hasText: "authenticator code" }).waitFor();
@@ -65,7 +65,7 @@ async function signIn(page, email, password, secret) {
 
 test("a clinician sees the settings read-only, with the reason", async () => {
   const { page } = ui;
-  await signIn(page, app.demoLogin.email, app.demoLogin.password);
+  await signInToSettings(page, app.demoLogin);
   await page.getByText("Only clinic admins can change settings.").waitFor();
   await page.getByRole("heading", { name: "Sensors (MAC address → location)" }).waitFor();
   await page.getByRole("heading", { name: "Column-mapping templates" }).waitFor();
@@ -78,13 +78,10 @@ test("a clinician sees the settings read-only, with the reason", async () => {
 });
 
 test("an admin saves sensors and column templates, sees refusals with the API's message, and deletes", async () => {
-  const admin = /demo admin: (\S+) \/ (\S+) \/ TOTP secret ([A-Z2-7]+)/.exec(app.log());
-  assert.ok(admin, "gaitlab run printed no demo admin");
-  const [, email, password, secret] = admin;
   const { page, consoleErrors, context, screenshot } = await newPage(ui.browser);
   await withAxe(context);
   try {
-    await signIn(page, email, password, secret);
+    await signInToSettings(page, demoAdmin(app));
     assert.equal(await page.getByText("Only clinic admins can change settings.").count(), 0);
     // The admin's editable view (forms, buttons) under the same accessibility rules as the other pages.
     const violations = await axeViolations(page);
@@ -135,9 +132,6 @@ test("an admin saves sensors and column templates, sees refusals with the API's 
 });
 
 test("an admin deactivates a user, who then cannot sign in, and reactivates them (issue 22 item 8)", async () => {
-  const admin = /demo admin: (\S+) \/ (\S+) \/ TOTP secret ([A-Z2-7]+)/.exec(app.log());
-  assert.ok(admin, "gaitlab run printed no demo admin");
-  const [, email, password, secret] = admin;
   const clinician = app.demoLogin.email;
   const { page, context } = await newPage(ui.browser);
   const other = await newPage(ui.browser);
@@ -145,15 +139,12 @@ test("an admin deactivates a user, who then cannot sign in, and reactivates them
   try {
     // A TOTP code is accepted once per 30-s step: wait for a step the previous test did not use.
     await new Promise((resolve) => setTimeout(resolve, msToNextStep()));
-    await signIn(page, email, password, secret);
+    await signInToSettings(page, demoAdmin(app));
     const users = page.getByRole("table", { name: "Users" });
     await users.getByRole("button", { name: `Deactivate ${clinician}` }).click();
     await users.getByRole("button", { name: `Reactivate ${clinician}` }).waitFor();
 
-    await other.page.goto(app.baseUrl + "/sign-in");
-    await other.page.getByLabel("E-mail").fill(clinician);
-    await other.page.getByLabel("Password").fill(app.demoLogin.password);
-    await other.page.getByRole("button", { name: "Sign in" }).click();
+    await submitPassword(other.page, app.baseUrl, app.demoLogin);
     await other.page.getByRole("alert").filter({ hasText: "Sign-in failed" }).waitFor();
 
     await users.getByRole("button", { name: `Reactivate ${clinician}` }).click();

@@ -12,6 +12,7 @@ import { after, before, test } from "node:test";
 import { axeViolations, describeViolations, withAxe } from "./axe.mjs";
 import { chartsReady, noConsoleErrors, openBrowser } from "./browser.mjs";
 import { simulatedCsv, startApp } from "./server.mjs";
+import { signIn } from "./sign-in.mjs";
 
 const HUGADB = resolve(import.meta.dirname, "..", "..", "..", "shared", "data", "hugadb");
 const REAL = ["01_00", "06_00", "08_02-Test"].map((n) => join(HUGADB, `HuGaDB_v1_walking_${n}.txt`));
@@ -78,10 +79,7 @@ before(async () => {
   ui = await openBrowser();
   await withAxe(ui.context);
   const { page } = ui;
-  await page.goto(app.baseUrl + "/sign-in");
-  await page.getByLabel("E-mail").fill(app.demoLogin.email);
-  await page.getByLabel("Password").fill(app.demoLogin.password);
-  await page.getByRole("button", { name: "Sign in" }).click();
+  await signIn(page, app.baseUrl, app.demoLogin);
   await page.getByRole("heading", { level: 1, name: "Patients" }).waitFor();
   const patient = await post(page, "/api/v1/patients", { mrn: `TREND-${Date.now()}`, name: "Tess Trend", height_m: 1.75 });
   state.patientId = patient.id;

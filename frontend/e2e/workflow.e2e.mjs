@@ -11,6 +11,7 @@ import { join, resolve } from "node:path";
 import { after, before, test } from "node:test";
 import { chartsReady, noConsoleErrors, openBrowser } from "./browser.mjs";
 import { simulatedCsv, startApp } from "./server.mjs";
+import { signIn } from "./sign-in.mjs";
 
 const REAL_WALK = resolve(import.meta.dirname, "..", "..", "..", "shared", "data", "hugadb", "HuGaDB_v1_walking_01_00.txt");
 
@@ -72,10 +73,7 @@ before(async () => {
   assert.ok(app.demoLogin, "gaitlab run printed no demo login");
   ui = await openBrowser();
   const { page } = ui;
-  await page.goto(app.baseUrl + "/sign-in");
-  await page.getByLabel("E-mail").fill(app.demoLogin.email);
-  await page.getByLabel("Password").fill(app.demoLogin.password);
-  await page.getByRole("button", { name: "Sign in" }).click();
+  await signIn(page, app.baseUrl, app.demoLogin);
   await page.getByRole("heading", { level: 1, name: "Patients" }).waitFor();
   state.a = await patientWithVisit(page, `FLOW-A-${Date.now()}`, "Wanda Workflow", "2026-03-02T09:30:00+00:00");
   state.b = await patientWithVisit(page, `FLOW-B-${Date.now()}`, "Boris Bystander", "2026-03-05T14:00:00+00:00");
