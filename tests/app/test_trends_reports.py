@@ -119,7 +119,6 @@ def test_report_json_and_printable_html_with_plotly_charts(
     walk_csv: bytes,
     other_walk_csv: bytes,
     run_jobs: Callable[[], int],
-    db_session: Session,
 ) -> None:
     patient_id, _ = _visits_with_analyses(api, walk_csv, other_walk_csv, run_jobs)
     api.patch(f"/api/v1/patients/{patient_id}", json={"name": "Ada <script>alert(1)</script>"})
