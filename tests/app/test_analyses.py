@@ -13,7 +13,7 @@ from fastapi.testclient import TestClient
 from sqlalchemy import func, select, text
 from sqlalchemy.orm import Session
 
-from gaitlab.analyses.service import result_model
+from gaitlab.analyses.schemas import AnalysisResult
 from gaitlab.analyses.tasks import run_analysis
 from gaitlab.db import UnitOfWork
 from gaitlab.models import Analysis, Step
@@ -72,7 +72,7 @@ def test_analysis_runs_and_serves_result_steps_and_traces(
     response = api.get(f"/api/v1/analyses/{analysis_id}/result")
     assert response.status_code == 200
     doc = response.json()
-    result_model(doc)  # matches the documented schema
+    AnalysisResult.model_validate(doc)  # matches the documented schema
     assert len(doc["steps"]) >= 6
     assert {s["side"] for s in doc["steps"]} == {"left", "right"}
     assert [s["index"] for s in doc["steps"]] == list(range(len(doc["steps"])))

@@ -15,7 +15,7 @@ from fastapi.testclient import TestClient
 from sqlalchemy.orm import Session
 
 from gaitlab.analyses.fog_model import load_fog_model
-from gaitlab.analyses.service import result_model
+from gaitlab.analyses.schemas import AnalysisResult
 from gaitlab.models import Analysis, Recording
 
 FROZEN_TRIAL = (
@@ -42,7 +42,8 @@ def test_a_freezing_trial_reports_its_episodes(
 ) -> None:
     data = (shared_data / "pd-fog-apdm" / FROZEN_TRIAL).read_bytes()
     doc = _analysed(api, data, FROZEN_TRIAL, run_jobs)
-    result_model({k: v for k, v in doc.items() if k not in ("csv", "visit_id")})  # the documented schema
+    served = {k: v for k, v in doc.items() if k not in ("csv", "visit_id")}
+    AnalysisResult.model_validate(served)  # matches the documented schema
     fr = doc["freezing"]
     model, _ = load_fog_model()
     assert fr["model_version"] == model.version

@@ -5,7 +5,7 @@ from __future__ import annotations
 import uuid
 
 from fastapi import APIRouter, status
-from fastapi.responses import JSONResponse, Response
+from fastapi.responses import Response
 
 from gaitlab.analyses import service
 from gaitlab.analyses.schemas import AnalysisOut, AnalysisResult, ReanalysisIn
@@ -37,8 +37,12 @@ def get_analysis(analysis_id: uuid.UUID, session: SessionDep, user: UserDep) -> 
     summary="Result: steps, metrics and chart traces",
     responses={**_404, **_409},
 )
-def get_result(analysis_id: uuid.UUID, session: SessionDep, user: UserDep) -> JSONResponse:
-    return JSONResponse(service.result(session, user, analysis_id))
+def get_result(analysis_id: uuid.UUID, session: SessionDep, user: UserDep) -> Response:
+    # Serialised by the model itself (pydantic-core, one pass); FastAPI's own path would convert the
+    # thousands of trace values to Python objects first. ``exclude_unset``: a metrics part an older analysis
+    # lacks stays absent, as it is stored.
+    body = service.result(session, user, analysis_id).model_dump_json(exclude_unset=True)
+    return Response(body, media_type="application/json")
 
 
 @router.get(

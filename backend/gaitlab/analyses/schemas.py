@@ -4,9 +4,15 @@ from __future__ import annotations
 
 import uuid
 from datetime import datetime
-from typing import Any, Literal
+from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
+
+from gaitlab.analyses.result_schemas import (
+    AnalysisParametersOut,
+    FreezingOut,
+    SessionMetricsOut,
+)
 
 LegLocation = Literal["left_shank", "right_shank", "left_thigh", "right_thigh"]
 PelvisLocation = Literal["pelvis", "sacrum", "lumbar"]
@@ -91,7 +97,7 @@ class AnalysisOut(BaseModel):
     thigh: str | None = Field(description="Measured thigh of the 3-sensor configuration", examples=[None])
     method: str = Field(description="Estimator", examples=["best"])
     algorithm_version: str = Field(description="Version of the numerical core", examples=["gaitcore-0.1.0"])
-    parameters: dict[str, Any] = Field(description="Location mapping, body size and trace rate used")
+    parameters: AnalysisParametersOut = Field(description="Location mapping, body size and trace rate used")
     status: AnalysisStatus = Field(description="queued → running → done | failed", examples=["running"])
     error: str | None = Field(description="Why it failed", examples=[None])
     progress: float = Field(description="0 … 1, for the progress bar", examples=[0.5])
@@ -145,31 +151,6 @@ class Traces(BaseModel):
     heel_strikes_s: dict[str, list[float | None]] = Field(description="Heel-strike times per side, s")
 
 
-class FreezingEpisodeOut(BaseModel):
-    start_s: float = Field(description="Start from the start of the recording, s", examples=[12.4])
-    end_s: float = Field(description="End, s", examples=[15.1])
-    duration_s: float = Field(description="Duration, s", examples=[2.7])
-
-
-class FreezingOut(BaseModel):
-    """Freezing of gait found from the shank sensors (gaitcore.fog; docs/metrics.md)."""
-
-    model_version: str = Field(description="The detector's model (part of the algorithm version)")
-    percent_time_frozen: float = Field(
-        description="Share of the recording inside an episode, %", examples=[8.5]
-    )
-    n_episodes: int = Field(description="Number of episodes", examples=[3])
-    mean_duration_s: float | None = Field(description="Mean episode duration, s (null: none)", examples=[2.9])
-    longest_duration_s: float | None = Field(description="Longest episode, s (null: none)", examples=[4.2])
-    total_duration_s: float = Field(description="Time inside episodes, s", examples=[8.7])
-    n_steps_freezing: int = Field(
-        description="Steps inside an episode (flagged `freezing`; informational: still in the means until the "
-        "detector is validated on patients it was not trained on)",
-        examples=[6],
-    )
-    episodes: list[FreezingEpisodeOut] = Field(description="The episodes in time order")
-
-
 class MeansCoverageOut(BaseModel):
     """How much of the session the means rest on (``docs/metrics.md``, "What a mean rests on")."""
 
@@ -189,7 +170,7 @@ class MeansCoverageOut(BaseModel):
 class AnalysisResult(BaseModel):
     analysis: AnalysisOut
     steps: list[StepOut] = Field(description="The step table")
-    metrics: dict[str, Any] = Field(description="Session metrics (docs/metrics.md)")
+    metrics: SessionMetricsOut = Field(description="Session metrics (docs/metrics.md)")
     summary: dict[str, float | None] = Field(description="The scalar metrics trends use")
     coverage: MeansCoverageOut = Field(description="How much of the session the means rest on")
     warnings: list[str] = Field(description="Findings of import and analysis")

@@ -27,6 +27,7 @@ from gaitcore.pipeline import AnalysisConfig, SessionAnalysis, missing_thigh, re
 from gaitlab.analyses import repository
 from gaitlab.analyses.document import analysis_document
 from gaitlab.analyses.queue import defer_analysis
+from gaitlab.analyses.result_schemas import SessionMetricsOut, SidedSummaryOut, read_metrics
 from gaitlab.analyses.runner import BodySize, analyze_recording, body_size_of
 from gaitlab.analyses.schemas import (
     AnalysisIn,
@@ -34,7 +35,6 @@ from gaitlab.analyses.schemas import (
     AnalysisResult,
     Comparison,
     ComparisonRow,
-    FreezingOut,
     MeansCoverageOut,
     ReanalysisIn,
     SegmentTraces,
@@ -285,54 +285,57 @@ def step_rows(session: Session, analysis: Analysis) -> list[StepOut]:
     ]
 
 
-def result(session: Session, user: CurrentUser, analysis_id: uuid.UUID) -> dict[str, Any]:
-    """The result document (JSON-ready dict; built without per-value validation so big traces stay fast)."""
+def result(session: Session, user: CurrentUser, analysis_id: uuid.UUID) -> AnalysisResult:
+    """The result of a finished analysis (409 before): the stored metrics read by :func:`read_metrics`, the
+    traces decoded from their float32 rows. The endpoint serialises it with ``exclude_unset``, so a metrics
+    part an older analysis lacks stays absent, as stored."""
     analysis = get_analysis(session, user, analysis_id)
     _require_done(analysis)
     traces = {t.name: t for t in repository.traces(session, analysis.id)}
     time = traces.get("time_s")
-    segments: dict[str, dict[str, Any]] = {}
+    segments: dict[str, SegmentTraces] = {}
     predicted = missing_thigh(analysis.thigh) if analysis.sensors == 3 else None  # type: ignore[arg-type]
+    tilt: dict[str, list[float | None]] = {}
+    bias: dict[str, dict[str, list[float | None]]] = {}
     for name, trace in sorted(traces.items()):
         parts = name.split(".")
         if parts[0] not in LEG_LOCATIONS:
             continue
-        seg = segments.setdefault(parts[0], {"tilt_deg": [], "bias": {}, "predicted": parts[0] == predicted})
+        seg_bias = bias.setdefault(parts[0], {})
         if parts[1] == "tilt_deg":
-            seg["tilt_deg"] = _decode(trace)
+            tilt[parts[0]] = _decode(trace)
         elif parts[1] == "bias" and len(parts) == 3:
-            seg["bias"][parts[2]] = _decode(trace)
+            seg_bias[parts[2]] = _decode(trace)
+    for loc, seg_bias in bias.items():
+        segments[loc] = SegmentTraces(tilt_deg=tilt.get(loc, []), bias=seg_bias, predicted=loc == predicted)
     heel = {
         side: _decode(traces[f"heel_strikes.{side}"])
         for side in ("left", "right")
         if f"heel_strikes.{side}" in traces
     }
-    return {
-        "analysis": AnalysisOut.model_validate(analysis).model_dump(mode="json"),
-        "steps": repository.step_dicts(session, analysis.id),
-        "metrics": analysis.metrics or {},
-        "summary": analysis.summary or {},
-        "coverage": coverage_document(
-            analysis.metrics or {}, trend_settings(session, user.clinic_id).min_steps_for_mean
+    metrics = read_metrics(analysis.metrics or {})
+    return AnalysisResult(
+        analysis=AnalysisOut.model_validate(analysis),
+        steps=[StepOut.model_validate(s) for s in repository.step_dicts(session, analysis.id)],
+        metrics=metrics,
+        summary=analysis.summary or {},
+        coverage=coverage_of(metrics, trend_settings(session, user.clinic_id).min_steps_for_mean),
+        warnings=analysis.warnings or [],
+        freezing=metrics.freezing,
+        traces=Traces(
+            rate_hz=(time.rate_hz if time is not None and time.rate_hz else 0.0),
+            time_s=[] if time is None else _decode(time),
+            segments=segments,
+            heel_strikes_s=heel,
         ),
-        "warnings": analysis.warnings or [],
-        "freezing": (analysis.metrics or {}).get("freezing"),
-        "traces": {
-            "rate_hz": (time.rate_hz if time is not None and time.rate_hz else 0.0),
-            "time_s": [] if time is None else _decode(time),
-            "segments": segments,
-            "heel_strikes_s": heel,
-        },
-    }
+    )
 
 
-def coverage_document(metrics: Mapping[str, Any], min_steps: int) -> dict[str, Any]:
+def coverage_of(metrics: SessionMetricsOut, min_steps: int) -> MeansCoverageOut:
     """What the session means rest on (:func:`gaitcore.metrics.means_coverage`), from the stored metrics (so
     an analysis stored before the rule gets it too), with the clinic's minimum of steps."""
-    used, found = metrics.get("n_steps_included"), metrics.get("n_steps")
-    n_used = used if isinstance(used, int) else 0
-    n_found = found if isinstance(found, int) else 0
-    return {**means_coverage(n_used, n_found, min_steps).as_dict(), "min_steps": min_steps}
+    coverage = means_coverage(metrics.n_steps_included, metrics.n_steps, min_steps)
+    return MeansCoverageOut.model_validate({**coverage.as_dict(), "min_steps": min_steps})
 
 
 def steps_csv(session: Session, user: CurrentUser, analysis_id: uuid.UUID) -> tuple[str, str]:
@@ -470,23 +473,23 @@ def _f32(values: list[float | None] | list[float]) -> bytes:
     return arr.tobytes()
 
 
-def summarize(metrics: Mapping[str, Any]) -> dict[str, float | None]:
+def summarize(metrics: SessionMetricsOut) -> dict[str, float | None]:
+    """The scalar metrics trends and the comparison read (:data:`SUMMARY_METRICS`), from the typed metrics."""
     out: dict[str, float | None] = {}
     for name, (key, side) in SUMMARY_METRICS.items():
-        value = metrics.get(key)
-        if side is not None and isinstance(value, Mapping):
-            value = (value.get(side) or {}).get("mean")
+        value = getattr(metrics, key)
+        if side is not None and isinstance(value, SidedSummaryOut):
+            value = getattr(value, side).mean
         out[name] = float(value) if isinstance(value, int | float) and math.isfinite(value) else None
     # Sides that exchange their lengths inside the recording: no left/right values, no asymmetry (a swap
     # averages into a symmetric-looking number); the document's warning says why.
-    if (metrics.get("side_consistency") or {}).get("swapped"):
+    if metrics.sides_swapped():
         for name in SWAP_HIDDEN:
             out[name] = None
         out["sides_swapped"] = 1.0
-    freezing = metrics.get("freezing")
-    if isinstance(freezing, Mapping):
-        out["percent_time_frozen"] = freezing.get("percent_time_frozen")
-        out["n_freezing_episodes"] = float(freezing.get("n_episodes") or 0)
+    if metrics.freezing is not None:
+        out["percent_time_frozen"] = metrics.freezing.percent_time_frozen
+        out["n_freezing_episodes"] = float(metrics.freezing.n_episodes)
     return out
 
 
@@ -526,7 +529,7 @@ def store_result(session: Session, job: JobInput, analysis_result: SessionAnalys
         traces.append(_trace(analysis.id, f"heel_strikes.{side}", times, None))
     repository.replace_results(session, analysis.id, steps, traces)
     analysis.metrics = doc["metrics"]
-    analysis.summary = summarize(doc["metrics"])
+    analysis.summary = summarize(read_metrics(doc["metrics"]))
     analysis.warnings = list(doc["warnings"])
     analysis.algorithm_version = str(doc["version"])
     analysis.status = "done"
@@ -553,22 +556,3 @@ def mark_failed(session: Session, analysis_id: uuid.UUID, reason: str) -> None:
     analysis.status = "failed"
     analysis.error = reason[:4000] or "failed"
     analysis.finished_at = datetime.now(UTC)
-
-
-def result_model(doc: dict[str, Any]) -> AnalysisResult:
-    """Validate a result document (tests and the OpenAPI schema use the model; the endpoint skips it)."""
-    return AnalysisResult(
-        analysis=AnalysisOut.model_validate(doc["analysis"]),
-        steps=[StepOut.model_validate(s) for s in doc["steps"]],
-        metrics=doc["metrics"],
-        summary=doc["summary"],
-        coverage=MeansCoverageOut.model_validate(doc["coverage"]),
-        warnings=doc["warnings"],
-        traces=Traces(
-            rate_hz=doc["traces"]["rate_hz"],
-            time_s=doc["traces"]["time_s"],
-            segments={k: SegmentTraces.model_validate(v) for k, v in doc["traces"]["segments"].items()},
-            heel_strikes_s=doc["traces"]["heel_strikes_s"],
-        ),
-        freezing=None if doc.get("freezing") is None else FreezingOut.model_validate(doc["freezing"]),
-    )

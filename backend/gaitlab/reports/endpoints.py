@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import uuid
-from typing import Annotated, Any, Literal
+from typing import Annotated, Literal
 
 from fastapi import APIRouter, Query
 from fastapi.responses import HTMLResponse, Response
@@ -11,6 +11,7 @@ from fastapi.responses import HTMLResponse, Response
 from gaitlab.auth.dependencies import UserDep
 from gaitlab.errors import ErrorOut
 from gaitlab.reports import service
+from gaitlab.reports.schemas import ReportOut
 from gaitlab.security import html_csp
 from gaitlab.web import Responses, SessionDep
 
@@ -23,9 +24,11 @@ _404: Responses = {404: {"model": ErrorOut, "description": "No such patient in y
     summary="The patient's longitudinal report (JSON)",
     description="Patient, visits, trends and the Plotly figure of each metric (`figures`: data + layout) — the "
     "same figures the HTML report draws.",
+    response_model=ReportOut,
+    response_model_exclude_unset=True,
     responses=_404,
 )
-def get_report(patient_id: uuid.UUID, session: SessionDep, user: UserDep) -> dict[str, Any]:
+def get_report(patient_id: uuid.UUID, session: SessionDep, user: UserDep) -> ReportOut:
     return service.build_report(session, user, patient_id)
 
 

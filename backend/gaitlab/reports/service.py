@@ -16,6 +16,7 @@ from gaitlab.auth.service import CurrentUser
 from gaitlab.patients.schemas import PatientOut
 from gaitlab.patients.service import get_patient
 from gaitlab.reports.charts import figure_json, trend_figure
+from gaitlab.reports.schemas import ReportOut
 from gaitlab.reports.tables import report_tables
 from gaitlab.trends.labels import test_label
 from gaitlab.trends.service import patient_trends
@@ -36,12 +37,14 @@ CHART_METRICS = REPORT_METRICS[:5]
 """Charted metrics; the left/right values and the asymmetry are in the tables."""
 
 
-def build_report(session: Session, user: CurrentUser, patient_id: uuid.UUID) -> dict[str, Any]:
+def build_report(session: Session, user: CurrentUser, patient_id: uuid.UUID) -> ReportOut:
+    """The JSON report; serve it with ``exclude_unset`` (a row's ``unreliable``/``real_change`` only where its
+    table has it)."""
     patient = get_patient(session, user, patient_id)
     trends = patient_trends(session, user, patient.id, REPORT_METRICS)
     by_visit = trends.visit_index()
     visits = list_visits(session, user, patient.id)
-    return {
+    doc = {
         "generated_at": datetime.now(UTC).isoformat(),
         "generator": f"GaitLab {__version__}",
         "patient": PatientOut.model_validate(patient).model_dump(mode="json"),
@@ -54,6 +57,7 @@ def build_report(session: Session, user: CurrentUser, patient_id: uuid.UUID) -> 
             if m.metric in CHART_METRICS
         },
     }
+    return ReportOut.model_validate(doc)
 
 
 _CSS = """
