@@ -75,6 +75,7 @@ def _parse_map(items: Sequence[str]) -> dict[str, str]:
 
 def _summary(doc: dict[str, Any]) -> str:
     from gaitcore.metrics import means_coverage
+    from gaitlab.analyses.result_schemas import sides_swapped
     from gaitlab.settings.schemas import TrendSettings
 
     metrics = doc["metrics"]
@@ -103,7 +104,7 @@ def _summary(doc: dict[str, Any]) -> str:
         summary = (metrics.get("step_length_m") or {}).get(side) or {}
         mean, n = summary.get("mean"), summary.get("n", 0)
         text = f"{mean:.3f} m" if isinstance(mean, (int, float)) else "n/a"
-        swapped = (metrics.get("side_consistency") or {}).get("swapped")
+        swapped = sides_swapped(metrics)
         lines.append(
             f"mean step length {side}: {text} ({n} steps in the mean)"
             + (" — not reliable: the sides swap inside the recording (see the warning)" if swapped else "")

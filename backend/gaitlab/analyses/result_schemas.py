@@ -4,8 +4,10 @@ The stored ``Analysis.metrics`` JSON is ``gaitcore.metrics.SessionMetrics.as_dic
 :func:`gaitlab.analyses.document.analysis_document` adds (``side_consistency``, ``clocks``, ``pelvis_rotation``,
 ``freezing``). An analysis stored before a part existed lacks it: those fields default to None and are left
 out of the served JSON when the stored document lacks them (the result endpoint dumps ``exclude_unset``).
-:func:`read_metrics` is the one typed reader of a stored document; :meth:`SessionMetricsOut.sides_swapped`
-and :meth:`SessionMetricsOut.no_common_clock` answer the two questions every consumer asks of it.
+:func:`read_metrics` is the one typed reader of a stored document. :func:`sides_swapped` and
+:func:`no_common_clock` answer the two questions every consumer asks of it — on the stored JSON, so a partial or
+older document (the CLI's, the FHIR export's) can ask too; the model's methods call them. The trends query reads
+the same path (``side_consistency.swapped``) in SQL.
 """
 
 from __future__ import annotations
@@ -197,16 +199,27 @@ class SessionMetricsOut(BaseModel):
     )
 
     def sides_swapped(self) -> bool:
-        """Whether the left and right step lengths swap inside the recording (False when not checked)."""
-        return self.side_consistency is not None and self.side_consistency.swapped
+        """:func:`sides_swapped` of these metrics."""
+        return sides_swapped(self.model_dump(include={"side_consistency"}))
 
     def no_common_clock(self) -> bool:
-        """Whether the shank sensors had no common clock: ``clocks.verdict`` "separate" or steps flagged
-        ``unsynchronised`` (an analysis stored before the clock check)."""
-        verdict = self.clocks.verdict if self.clocks is not None else None
-        return verdict == "separate" or bool(self.n_steps_by_flag.get("unsynchronised"))
+        """:func:`no_common_clock` of these metrics."""
+        return no_common_clock(self.model_dump(include={"clocks", "n_steps_by_flag"}))
 
 
 def read_metrics(stored: Mapping[str, Any]) -> SessionMetricsOut:
     """The typed metrics of a stored or CLI-written document (``Analysis.metrics``, ``doc["metrics"]``)."""
     return SessionMetricsOut.model_validate(stored)
+
+
+def sides_swapped(stored: Mapping[str, Any]) -> bool:
+    """Whether the left and right step lengths swap inside the recording (``side_consistency.swapped``;
+    False when not checked: an analysis stored before the check)."""
+    return bool((stored.get("side_consistency") or {}).get("swapped"))
+
+
+def no_common_clock(stored: Mapping[str, Any]) -> bool:
+    """Whether the shank sensors had no common clock: ``clocks.verdict`` "separate", or steps flagged
+    ``unsynchronised`` (an analysis stored before the clock check)."""
+    verdict = (stored.get("clocks") or {}).get("verdict")
+    return verdict == "separate" or bool((stored.get("n_steps_by_flag") or {}).get("unsynchronised"))

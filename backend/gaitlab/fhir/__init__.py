@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from gaitlab.analyses.result_schemas import no_common_clock
 from gaitlab.fhir.bundle import (
     FHIR_JSON,
     NO_CLOCK_HIDDEN_METRICS,
@@ -13,7 +14,6 @@ from gaitlab.fhir.bundle import (
     example_visit_bundle,
     exported_metrics,
     identifier_query,
-    no_common_clock,
     openapi_fhir_response,
     patient_bundle,
     session_quality_notes,

@@ -34,6 +34,7 @@ from typing import Any, Final, Literal
 from urllib.parse import quote
 
 from gaitcore.metrics import means_coverage
+from gaitlab.analyses.result_schemas import no_common_clock, sides_swapped
 from gaitlab.fhir.codes import (
     CONDITION_COMPONENT_CODE,
     DEFAULT_BASE_URL,
@@ -171,13 +172,6 @@ and both feet's events on one time line are unknown. Today's analyses leave them
 before the clock change (docs/metrics.md) still carries them, from single steps spanning the two clocks."""
 
 
-def no_common_clock(metrics: Mapping[str, Any]) -> bool:
-    """Whether a stored result's shank sensors had no common clock: ``clocks.verdict`` ``"separate"`` or
-    steps flagged ``unsynchronised`` (``SessionMetrics.as_dict()`` with ``clocks``, any stored version)."""
-    verdict = (metrics.get("clocks") or {}).get("verdict")
-    return verdict == "separate" or bool((metrics.get("n_steps_by_flag") or {}).get("unsynchronised"))
-
-
 def exported_metrics(metrics: Mapping[str, Any]) -> dict[str, float | None]:
     """The flat metric values a stored result exports (:func:`flatten_session_metrics`), the sided ones None
     after a left/right swap (:data:`SWAP_HIDDEN_METRICS`) or without a common clock
@@ -186,7 +180,7 @@ def exported_metrics(metrics: Mapping[str, Any]) -> dict[str, float | None]:
     hidden: tuple[str, ...] = ()
     if no_common_clock(metrics):
         hidden = NO_CLOCK_HIDDEN_METRICS
-    elif (metrics.get("side_consistency") or {}).get("swapped"):
+    elif sides_swapped(metrics):
         hidden = SWAP_HIDDEN_METRICS
     for key in hidden:
         flat[key] = None
@@ -222,7 +216,7 @@ def session_quality_notes(
                 "they describe "
                 "the steps left in, not the whole session"
             )
-    if (metrics.get("side_consistency") or {}).get("swapped"):
+    if sides_swapped(metrics):
         notes.append(
             "left and right exchange their step lengths inside the recording: the left/right values and the "
             "asymmetry are not exported"
