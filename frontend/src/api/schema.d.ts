@@ -948,13 +948,8 @@ export interface components {
              * @example best
              */
             method: string;
-            /**
-             * Parameters
-             * @description Location mapping, body size and trace rate used
-             */
-            parameters: {
-                [key: string]: unknown;
-            };
+            /** @description Location mapping, body size and trace rate used */
+            parameters: components["schemas"]["AnalysisParametersOut"];
             /**
              * Progress
              * @description 0 … 1, for the progress bar
@@ -992,6 +987,31 @@ export interface components {
              */
             thigh: string | null;
         };
+        /**
+         * AnalysisParametersOut
+         * @description What an analysis was run with besides its configuration.
+         */
+        AnalysisParametersOut: {
+            /** @description Body size used for the step geometry */
+            body?: components["schemas"]["BodySizeOut"] | null;
+            /**
+             * Mapping
+             * @description Sensor name in the recording → leg or pelvis location it was analysed as
+             * @example {
+             *       "device_C81F3D2E1A07": "right_shank",
+             *       "device_EB942CED9472": "left_shank"
+             *     }
+             */
+            mapping?: {
+                [key: string]: string;
+            };
+            /**
+             * Trace Rate Hz
+             * @description Rate the chart traces were stored at, Hz
+             * @example 20
+             */
+            trace_rate_hz?: number | null;
+        };
         /** AnalysisResult */
         AnalysisResult: {
             analysis: components["schemas"]["AnalysisOut"];
@@ -999,13 +1019,8 @@ export interface components {
             coverage: components["schemas"]["MeansCoverageOut"];
             /** @description Freezing-of-gait episodes (null: the analysis ran without the detector) */
             freezing?: components["schemas"]["FreezingOut"] | null;
-            /**
-             * Metrics
-             * @description Session metrics (docs/metrics.md)
-             */
-            metrics: {
-                [key: string]: unknown;
-            };
+            /** @description Session metrics (docs/metrics.md) */
+            metrics: components["schemas"]["SessionMetricsOut"];
             /**
              * Steps
              * @description The step table
@@ -1191,6 +1206,28 @@ export interface components {
             /** Reason */
             reason: string | null;
         };
+        /**
+         * BodySizeOut
+         * @description The patient's body size an analysis ran with (null: not known then).
+         */
+        BodySizeOut: {
+            /**
+             * Height M
+             * @description Body height, m
+             * @example 1.72
+             */
+            height_m?: number | null;
+            /**
+             * Shank M
+             * @description Shank length (mean of the sides), m; null unless the thigh is known too
+             */
+            shank_m?: number | null;
+            /**
+             * Thigh M
+             * @description Thigh length (mean of the sides), m; null unless the shank is known too
+             */
+            thigh_m?: number | null;
+        };
         /** Body_token_api_v1_oauth_token_post */
         Body_token_api_v1_oauth_token_post: {
             /** Client Id */
@@ -1201,6 +1238,40 @@ export interface components {
             grant_type: string;
             /** Scope */
             scope?: string | null;
+        };
+        /**
+         * ClocksOut
+         * @description Whether the shank sensors share a clock (``gaitcore.sync``). Only ``verdict`` when not checked.
+         */
+        ClocksOut: {
+            /**
+             * Double Support After Left S
+             * @description Median of (right toe-off − left heel strike), s
+             */
+            double_support_after_left_s?: number | null;
+            /**
+             * Double Support After Right S
+             * @description Median of (left toe-off − right heel strike), s
+             */
+            double_support_after_right_s?: number | null;
+            /**
+             * Gait Cycles
+             * @description Gait cycles that gave both double supports
+             * @example 58
+             */
+            gait_cycles?: number | null;
+            /**
+             * Right Lag S
+             * @description Estimated lag of the right shank's clock behind the left's, s (> 0: right events late)
+             */
+            right_lag_s?: number | null;
+            /**
+             * Verdict
+             * @description separate: the recording says there is no common clock (steps flagged `unsynchronised`); disagree / suspicious: the signals say very probably / possibly not (a warning); shared: consistent; unknown: too few gait cycles; not_checked
+             * @example shared
+             * @enum {string}
+             */
+            verdict: "separate" | "disagree" | "suspicious" | "shared" | "unknown" | "not_checked";
         };
         /** ColumnTemplateIn */
         ColumnTemplateIn: {
@@ -2073,6 +2144,24 @@ export interface components {
              */
             q?: string | null;
         };
+        /**
+         * PelvisRotationOut
+         * @description Which source gave the pelvis' rotation about the vertical in the 3-/4-sensor step geometry.
+         */
+        PelvisRotationOut: {
+            /**
+             * Amplitude Deg
+             * @description Half the 5–95 % range of the rotation over walking outside turns, degrees (null: none)
+             * @example 4.2
+             */
+            amplitude_deg: number | null;
+            /**
+             * Source
+             * @description A pelvis sensor's location ('lumbar', 'sacrum', 'pelvis'), 'thighs', or null (not used: both hips at one sagittal position)
+             * @example lumbar
+             */
+            source: string | null;
+        };
         /** PushOut */
         PushOut: {
             /**
@@ -2238,6 +2327,111 @@ export interface components {
             other_patient?: components["schemas"]["FiledWith"] | null;
             recording: components["schemas"]["RecordingOut"];
         };
+        /**
+         * ReportOut
+         * @description The patient's longitudinal report.
+         */
+        ReportOut: {
+            /**
+             * Figures
+             * @description Plotly figure (data + layout) of each charted metric, by metric name
+             */
+            figures: {
+                [key: string]: {
+                    [key: string]: unknown;
+                };
+            };
+            /**
+             * Generated At
+             * Format: date-time
+             * @description When the report was built (UTC)
+             */
+            generated_at: string;
+            /**
+             * Generator
+             * @description The software and its version
+             * @example GaitLab 0.1.0
+             */
+            generator: string;
+            patient: components["schemas"]["PatientOut"];
+            tables: components["schemas"]["ReportTablesOut"];
+            /** @description The trends the tables and figures are drawn from */
+            trends: components["schemas"]["TrendsOut"];
+            /**
+             * Visits
+             * @description The patient's visits, oldest first
+             */
+            visits: components["schemas"]["VisitOut"][];
+        };
+        /**
+         * ReportRowOut
+         * @description One row of a report table: its cells already rounded and labelled as a clinician reads them.
+         */
+        ReportRowOut: {
+            /**
+             * Analysis Id
+             * Format: uuid
+             * @description The analysis the row shows
+             */
+            analysis_id: string;
+            /**
+             * Cells
+             * @description The cells, in the table's column order
+             */
+            cells: string[];
+            /**
+             * Real Change
+             * @description Changes table only: the change reaches the MCID and exceeds its margin (absent elsewhere)
+             */
+            real_change?: boolean | null;
+            /**
+             * Unreliable
+             * @description Visits table only: its means rest on fewer steps than the clinic's minimum (absent elsewhere)
+             */
+            unreliable?: boolean | null;
+        };
+        /** ReportTableOut */
+        ReportTableOut: {
+            /**
+             * Columns
+             * @description Column headings
+             */
+            columns: string[];
+            /**
+             * Rows
+             * @description Rows, oldest visit first
+             */
+            rows: components["schemas"]["ReportRowOut"][];
+        };
+        /**
+         * ReportTablesOut
+         * @description The tables of the report (``gaitlab.reports.tables``), the same rows the printable HTML renders.
+         */
+        ReportTablesOut: {
+            /** @description Changes between visits of the same condition and test */
+            changes: components["schemas"]["ReportTableOut"];
+            /** @description Freezing of gait per visit analysed with the detector */
+            freezing: components["schemas"]["ReportTableOut"];
+            /**
+             * Freezing Notes
+             * @description The freezing detector's limits, in words
+             */
+            freezing_notes: string[];
+            /**
+             * Notes
+             * @description How to read the margins and the changes
+             */
+            notes: string[];
+            /** @description The sessions' data-quality notes */
+            quality: components["schemas"]["ReportTableOut"];
+            /**
+             * Shown
+             * @description Which analyses the trends show, in words
+             */
+            shown: string;
+            /** @description One row per visit (its chosen analysis) */
+            visits: components["schemas"]["ReportTableOut"];
+        };
         /** SegmentTraces */
         SegmentTraces: {
             /**
@@ -2361,6 +2555,185 @@ export interface components {
              */
             thigh: string | null;
         };
+        /**
+         * SessionMetricsOut
+         * @description Session gait metrics (``gaitcore.metrics.SessionMetrics``; definitions in docs/metrics.md).
+         *
+         *     Means are over the steps without an excluded flag; null where there are too few steps, or where the
+         *     quantity needs one clock and the shank sensors have none (``clocks.verdict`` "separate": no left/right
+         *     split). Symmetry indices are signed ``100 (L − R) / mean(L, R)`` (> 0: left larger); asymmetries are their
+         *     absolute value.
+         */
+        SessionMetricsOut: {
+            /**
+             * Cadence Spm
+             * @description Steps per minute of walking
+             * @example 108
+             */
+            cadence_spm: number | null;
+            /** @description Whether the shank sensors share a clock (absent: stored before the check) */
+            clocks?: components["schemas"]["ClocksOut"] | null;
+            /**
+             * Definitions
+             * @description Where the definitions are
+             * @default docs/metrics.md
+             */
+            definitions: string;
+            /**
+             * Distance M
+             * @description Σ step length over the included steps, m
+             */
+            distance_m: number | null;
+            /** @description Double support as % of the side's gait cycle */
+            double_support_pct: components["schemas"]["SidedSummaryOut"];
+            /**
+             * Excluded Flags
+             * @description The flags that kept a step out of the means
+             */
+            excluded_flags: string[];
+            /** @description Freezing of gait (absent: the analysis ran without the detector) */
+            freezing?: components["schemas"]["FreezingOut"] | null;
+            /**
+             * Gait Asymmetry Pct
+             * @description Plotnik et al. (2007) gait asymmetry 100 · |ln(swing_R / swing_L)|, %
+             */
+            gait_asymmetry_pct: number | null;
+            /**
+             * Gait Speed Mps
+             * @description Σ step length / Σ step time, m/s
+             * @example 1.1
+             */
+            gait_speed_mps: number | null;
+            /**
+             * N Steps
+             * @description Every step of the table (every heel strike), flagged or not
+             * @example 74
+             */
+            n_steps: number;
+            /**
+             * N Steps By Flag
+             * @description How many steps carry each flag
+             * @example {
+             *       "turning": 8
+             *     }
+             */
+            n_steps_by_flag: {
+                [key: string]: number;
+            };
+            /**
+             * N Steps Included
+             * @description Steps that entered the means (no excluded flag)
+             * @example 60
+             */
+            n_steps_included: number;
+            /**
+             * N Steps Left
+             * @description Steps struck by the left foot
+             */
+            n_steps_left: number;
+            /**
+             * N Steps Right
+             * @description Steps struck by the right foot
+             */
+            n_steps_right: number;
+            /** @description The pelvis rotation's source and size (absent: stored before it) */
+            pelvis_rotation?: components["schemas"]["PelvisRotationOut"] | null;
+            /** @description Left/right swap check of the steps in the means (absent: stored before it) */
+            side_consistency?: components["schemas"]["SideConsistencyOut"] | null;
+            /** @description Stance as % of the side's gait cycle */
+            stance_pct: components["schemas"]["SidedSummaryOut"];
+            /**
+             * Step Length Asymmetry Pct
+             * @description Step-length asymmetry |SI|, %
+             */
+            step_length_asymmetry_pct: number | null;
+            /** @description Heel-to-heel step length, m */
+            step_length_m: components["schemas"]["SidedSummaryOut"];
+            /**
+             * Step Length Symmetry Index Pct
+             * @description Signed step-length symmetry index, %
+             */
+            step_length_symmetry_index_pct: number | null;
+            /**
+             * Step Time Asymmetry Pct
+             * @description Step-time asymmetry |SI|, %
+             */
+            step_time_asymmetry_pct: number | null;
+            /** @description Heel strike → next contralateral heel strike, s */
+            step_time_s: components["schemas"]["SidedSummaryOut"];
+            /**
+             * Step Time Symmetry Index Pct
+             * @description Signed step-time symmetry index, %
+             */
+            step_time_symmetry_index_pct: number | null;
+            /** @description Stride length (the striking foot's displacement), m */
+            stride_length_m: components["schemas"]["SidedSummaryOut"];
+            /** @description Heel strike → next same-side heel strike, s */
+            stride_time_s: components["schemas"]["SidedSummaryOut"];
+            /** @description Swing as % of the side's gait cycle */
+            swing_pct: components["schemas"]["SidedSummaryOut"];
+            /**
+             * Swing Time Asymmetry Pct
+             * @description Swing-time asymmetry |SI|, %
+             */
+            swing_time_asymmetry_pct: number | null;
+            /**
+             * Swing Time Symmetry Index Pct
+             * @description Signed swing-time symmetry index, %
+             */
+            swing_time_symmetry_index_pct: number | null;
+            /**
+             * Walking Time S
+             * @description Σ step time over the included steps, s
+             */
+            walking_time_s: number | null;
+        };
+        /**
+         * SideConsistencyOut
+         * @description Whether the left and right step lengths exchange their values inside the recording
+         *     (``gaitcore.metrics.side_consistency``; the four means and the split are null when no split qualifies).
+         */
+        SideConsistencyOut: {
+            /**
+             * After Left M
+             * @description Left mean step length after the split, m
+             */
+            after_left_m: number | null;
+            /**
+             * After Right M
+             * @description Right mean step length after the split, m
+             */
+            after_right_m: number | null;
+            /**
+             * Before Left M
+             * @description Left mean step length before the split, m
+             */
+            before_left_m: number | null;
+            /**
+             * Before Right M
+             * @description Right mean step length before the split, m
+             */
+            before_right_m: number | null;
+            /**
+             * Split S
+             * @description Time of the strongest swap from the start, s
+             */
+            split_s: number | null;
+            /**
+             * Swapped
+             * @description True: the sides swap — the left/right values and asymmetry are not reported
+             */
+            swapped: boolean;
+        };
+        /**
+         * SidedSummaryOut
+         * @description A summary over both sides and per side (the side of the striking foot or of the gait cycle).
+         */
+        SidedSummaryOut: {
+            both: components["schemas"]["SummaryOut"];
+            left: components["schemas"]["SummaryOut"];
+            right: components["schemas"]["SummaryOut"];
+        };
         /** StepOut */
         StepOut: {
             /**
@@ -2408,6 +2781,34 @@ export interface components {
              * @example 1.224
              */
             stride_m?: number | null;
+        };
+        /**
+         * SummaryOut
+         * @description Mean, sample SD (ddof = 1) and coefficient of variation of one quantity (null: too few values).
+         */
+        SummaryOut: {
+            /**
+             * Cv Pct
+             * @description 100 · sd / mean, % (null: < 2 values or mean 0)
+             */
+            cv_pct: number | null;
+            /**
+             * Mean
+             * @description Mean, in the metric's unit (null: no value)
+             * @example 0.61
+             */
+            mean: number | null;
+            /**
+             * N
+             * @description Number of values behind the mean
+             * @example 64
+             */
+            n: number;
+            /**
+             * Sd
+             * @description Sample standard deviation, the metric's unit (null: < 2 values)
+             */
+            sd: number | null;
         };
         /** TokenOut */
         TokenOut: {
@@ -5144,9 +5545,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": {
-                        [key: string]: unknown;
-                    };
+                    "application/json": components["schemas"]["ReportOut"];
                 };
             };
             /** @description No such patient in your clinic */

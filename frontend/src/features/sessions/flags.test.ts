@@ -23,8 +23,7 @@ describe("flag explanations", () => {
     expect(explainFlag("gyro_clipped")).toMatch(/gyroscope/);
     const integration = excludedFlagsOf({ excluded_flags: ["clipped", "gyro_clipped"] });
     expect(isExcluded(["clipped"], integration)).toBe(true);
-    expect(excludedFlagsOf({})).toBeUndefined();
-    expect(excludedFlagsOf({ excluded_flags: [1] })).toBeUndefined();
+    expect(excludedFlagsOf(undefined)).toBeUndefined(); // no result yet: the default rule
   });
   it("counts flags, most frequent first", () => {
     expect(countFlags([{ flags: ["turning"] }, { flags: ["turning", "bout_start"] }, { flags: [] }])).toEqual([

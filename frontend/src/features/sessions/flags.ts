@@ -1,3 +1,5 @@
+import type { SessionMetrics } from "./api/sessions";
+
 /** Plain explanations of the step quality flags (docs/metrics.md). Flagged steps are kept, never dropped. */
 export const FLAG_EXPLANATIONS: Record<string, string> = {
   turning: "taken while turning",
@@ -73,9 +75,8 @@ export const INFORMATIONAL_FLAGS = new Set(["backward", "weak_anchor", "freezing
  * (`metrics.excluded_flags`: with 3 or 4 sensors a clipped accelerometer is informational, with 2 it is not);
  * `undefined` for results that do not carry the list.
  */
-export function excludedFlagsOf(metrics: Readonly<Record<string, unknown>> | undefined): ReadonlySet<string> | undefined {
-  const list = metrics?.["excluded_flags"];
-  return Array.isArray(list) && list.every((f) => typeof f === "string") ? new Set(list) : undefined;
+export function excludedFlagsOf(metrics: Pick<SessionMetrics, "excluded_flags"> | undefined): ReadonlySet<string> | undefined {
+  return metrics ? new Set(metrics.excluded_flags) : undefined;
 }
 
 export function explainFlag(flag: string): string {

@@ -24,7 +24,7 @@ export function nextAnalysis(recording: RecordingSensors, analyses: readonly Ana
   if (analyses.some((a) => a.status !== "failed")) return null;
   const [failed] = analyses; // newest first
   if (failed) {
-    const stored = (failed.parameters["mapping"] ?? {}) as Record<string, string | null>;
+    const stored: Partial<Record<string, string>> = failed.parameters.mapping ?? {};
     // every sensor of the recording, so one the failed run ignored stays ignored (not the upload's proposal)
     const mapping = Object.fromEntries(
       recording.sensors.map((s) => [s.name, stored[s.name] ?? null]),

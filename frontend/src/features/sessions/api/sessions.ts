@@ -5,6 +5,9 @@ export type Analysis = Schemas["AnalysisOut"];
 export type Recording = Schemas["RecordingOut"];
 export type AnalysisResult = Schemas["AnalysisResult"];
 export type Step = Schemas["StepOut"];
+export type SessionMetrics = Schemas["SessionMetricsOut"];
+export type SidedSummary = Schemas["SidedSummaryOut"];
+export type Summary = Schemas["SummaryOut"];
 export type Comparison = Schemas["Comparison"];
 export type ReanalysisIn = Schemas["ReanalysisIn"];
 

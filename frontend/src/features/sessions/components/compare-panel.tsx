@@ -77,7 +77,7 @@ export function paperNote(
 export function ComparePanel({ analysis }: { analysis: Analysis }) {
   const id = useId();
   const navigate = useNavigate();
-  const mapping = (analysis.parameters["mapping"] ?? {}) as Record<string, string | null>;
+  const mapping = analysis.parameters.mapping ?? {};
   const configs = possibleConfigurations(Object.values(mapping));
   const analyses = useRecordingAnalyses(analysis.recording_id);
   const reanalyze = useReanalyze(analysis.id, analysis.recording_id);

@@ -1,15 +1,17 @@
 import { render, screen } from "@testing-library/react";
 import { describe, expect, it } from "vitest";
+import { sessionMetrics, sided } from "@/testing/session-metrics";
 import type { Step } from "../api/sessions";
 import { CoverageNotice, MetricsCards } from "./session-tables";
 
-const summary = (mean: number) => ({ mean, sd: 0.05, cv_pct: 8, n: 60 });
-const metrics = (swapped: boolean) => ({
-  step_length_m: { both: summary(0.68), left: summary(0.68), right: summary(0.68) },
-  step_length_asymmetry_pct: 0.1,
-  step_length_symmetry_index_pct: 0.1,
-  side_consistency: { swapped },
-});
+const noSwap = { split_s: null, before_left_m: null, before_right_m: null, after_left_m: null, after_right_m: null };
+const metrics = (swapped: boolean) =>
+  sessionMetrics({
+    step_length_m: sided(0.68),
+    step_length_asymmetry_pct: 0.1,
+    step_length_symmetry_index_pct: 0.1,
+    side_consistency: { swapped, ...noSwap },
+  });
 
 describe("MetricsCards", () => {
   it("says the sides swap instead of showing a symmetric-looking asymmetry", () => {
@@ -61,7 +63,7 @@ describe("what the means rest on", () => {
     expect(screen.queryByRole("note")).not.toBeInTheDocument();
   });
   it("without a common clock: no left/right split, no double support, the step time from the strides", () => {
-    const separate = { ...metrics(false), clocks: { verdict: "separate" } };
+    const separate = { ...metrics(false), clocks: { verdict: "separate" as const } };
     render(<MetricsCards metrics={separate} />);
     expect(screen.getAllByText(/the left\/right split is not known/).length).toBe(3);
     expect(screen.getByText(/half of each foot's stride time/)).toBeInTheDocument();
@@ -80,7 +82,7 @@ describe("what the means rest on", () => {
     }));
   it("without a common clock, stored before each foot's strides were kept: the step time is not known", () => {
     // its stored mean step time is the mean of steps that span the two clocks, not half of each stride
-    const separate = { ...metrics(false), clocks: { verdict: "separate" }, step_time_s: { both: summary(0.648) } };
+    const separate = { ...metrics(false), clocks: { verdict: "separate" as const }, step_time_s: sided(0.648) };
     render(<MetricsCards metrics={separate} steps={unsynchronised(null)} />);
     const time = screen.getByText("Step time").closest("li");
     expect(time).toHaveTextContent(/^Step timenot knownno common clock: the left\/right split is not known; analysed before/);
@@ -89,7 +91,7 @@ describe("what the means rest on", () => {
     expect(screen.getAllByText("not known")).toHaveLength(3); // and double support, step length asymmetry
   });
   it("without a common clock, analysed with the strides: the step time is half of each stride", () => {
-    const separate = { ...metrics(false), clocks: { verdict: "separate" }, step_time_s: { both: summary(0.648) } };
+    const separate = { ...metrics(false), clocks: { verdict: "separate" as const }, step_time_s: sided(0.648) };
     render(<MetricsCards metrics={separate} steps={unsynchronised(1.3)} />);
     expect(screen.getByText("Step time").closest("li")).toHaveTextContent(/0\.648 ± 0\.050 s.*half of each foot's stride time/);
   });

@@ -1,10 +1,8 @@
 import { fmt } from "@/lib/format";
+import type { SessionMetrics } from "../api/sessions";
 
-/** ``metrics.pelvis_rotation`` of an analysis (gaitlab.analyses.document.pelvis_rotation_document). */
-export interface PelvisRotation {
-  source: string | null;
-  amplitude_deg: number | null;
-}
+/** What the text reads of the metrics: `pelvis_rotation` (absent in an analysis made before it existed). */
+type WithPelvisRotation = Pick<SessionMetrics, "pelvis_rotation">;
 
 const SENSOR_NAMES: Record<string, string> = {
   lumbar: "the lumbar sensor (lower back)",
@@ -12,23 +10,13 @@ const SENSOR_NAMES: Record<string, string> = {
   pelvis: "the pelvis sensor",
 };
 
-function pelvisRotationOf(metrics: Record<string, unknown>): PelvisRotation | null {
-  const value = metrics["pelvis_rotation"];
-  if (typeof value !== "object" || value === null) return null;
-  const { source, amplitude_deg: amplitude } = value as Record<string, unknown>;
-  return {
-    source: typeof source === "string" ? source : null,
-    amplitude_deg: typeof amplitude === "number" ? amplitude : null,
-  };
-}
-
 /**
  * Where the pelvis' rotation in the step lengths came from, in plain words; null for an analysis made before
  * the field existed (nothing known).
  */
-export function pelvisRotationText(metrics: Record<string, unknown>, sensors: number): string | null {
-  const pelvis = pelvisRotationOf(metrics);
-  if (pelvis === null) return null;
+export function pelvisRotationText(metrics: WithPelvisRotation, sensors: number): string | null {
+  const pelvis = metrics.pelvis_rotation;
+  if (!pelvis) return null;
   const size = pelvis.amplitude_deg === null ? "" : ` (±${fmt(pelvis.amplitude_deg, 1)}° over a stride)`;
   if (pelvis.source === "thighs") {
     return `Pelvis rotation: estimated from the thigh sensors${size}; the step lengths include how far the leading hip is ahead at each heel strike.`;
@@ -41,7 +29,7 @@ export function pelvisRotationText(metrics: Record<string, unknown>, sensors: nu
   return "Pelvis rotation: not measured (no pelvis sensor on the legs' clock); the step lengths take both hips side by side.";
 }
 
-export function PelvisRotationNote({ metrics, sensors }: { metrics: Record<string, unknown>; sensors: number }) {
+export function PelvisRotationNote({ metrics, sensors }: { metrics: WithPelvisRotation; sensors: number }) {
   const text = pelvisRotationText(metrics, sensors);
   return text === null ? null : <p className="muted">{text}</p>;
 }

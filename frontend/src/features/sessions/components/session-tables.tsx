@@ -1,6 +1,6 @@
 import { useId, useMemo, useState } from "react";
 import { fmt } from "@/lib/format";
-import type { AnalysisResult, Step } from "../api/sessions";
+import type { AnalysisResult, SessionMetrics, Step, Summary } from "../api/sessions";
 import {
   countFlags,
   describeFlags,
@@ -114,39 +114,22 @@ export function StepsTable({ steps, excludedFlags }: { steps: readonly Step[]; e
   );
 }
 
-interface SummaryValue {
-  mean?: number | null;
-  sd?: number | null;
-  n?: number | null;
-}
-
-type Sided = Partial<Record<"both" | "left" | "right", SummaryValue>>;
-
-function sided(metrics: Record<string, unknown>, key: string): Sided {
-  const v = metrics[key];
-  return typeof v === "object" && v !== null ? v : {};
-}
-
-function scalar(metrics: Record<string, unknown>, key: string): number | null {
-  const v = metrics[key];
-  return typeof v === "number" ? v : null;
-}
-
-function meanSd(s: SummaryValue | undefined, digits: number, unit: string): string {
-  if (s?.mean === null || s?.mean === undefined) return "–";
+function meanSd(s: Summary, digits: number, unit: string): string {
+  if (s.mean === null) return "–";
   return `${fmt(s.mean, digits)} ± ${fmt(s.sd, digits)} ${unit}`;
 }
 
-/** True when the analysis found the left and right step lengths exchanging their values inside the recording. */
-export function sidesSwapped(metrics: Record<string, unknown>): boolean {
-  const check = metrics["side_consistency"];
-  return typeof check === "object" && check !== null && (check as Record<string, unknown>)["swapped"] === true;
+/**
+ * True when the analysis found the left and right step lengths exchanging their values inside the recording
+ * (`side_consistency` is absent in an analysis stored before the check: not swapped).
+ */
+export function sidesSwapped(metrics: Pick<SessionMetrics, "side_consistency">): boolean {
+  return metrics.side_consistency?.swapped === true;
 }
 
 /** True when the analysis was told the shank sensors have no common clock (no left/right split). */
-export function clocksSeparate(metrics: Record<string, unknown>): boolean {
-  const clocks = metrics["clocks"];
-  return typeof clocks === "object" && clocks !== null && (clocks as Record<string, unknown>)["verdict"] === "separate";
+export function clocksSeparate(metrics: Pick<SessionMetrics, "clocks">): boolean {
+  return metrics.clocks?.verdict === "separate";
 }
 
 function pct(share: number | null | undefined): string {
@@ -154,11 +137,9 @@ function pct(share: number | null | undefined): string {
 }
 
 /** Why the steps left out of the means were left out, most frequent first: "58 taken while turning, …". */
-function exclusionReasons(metrics: Record<string, unknown>, top = 3): string {
-  const byFlag = metrics["n_steps_by_flag"];
-  const excluded = metrics["excluded_flags"];
-  if (typeof byFlag !== "object" || byFlag === null || !Array.isArray(excluded)) return "";
-  return Object.entries(byFlag as Record<string, number>)
+function exclusionReasons(metrics: Pick<SessionMetrics, "n_steps_by_flag" | "excluded_flags">, top = 3): string {
+  const excluded = metrics.excluded_flags;
+  return Object.entries(metrics.n_steps_by_flag)
     .filter(([f, n]) => excluded.includes(f) && n > 0)
     .sort((a, b) => b[1] - a[1] || a[0].localeCompare(b[0]))
     .slice(0, top)
@@ -170,7 +151,7 @@ function exclusionReasons(metrics: Record<string, unknown>, top = 3): string {
  * A visible warning when the means rest on fewer than half of the session's steps (`coverage.partial`) or on
  * fewer than the clinic's minimum (`coverage.few`): docs/metrics.md, "What a mean rests on".
  */
-export function CoverageNotice({ metrics, coverage }: { metrics: Record<string, unknown>; coverage: Coverage }) {
+export function CoverageNotice({ metrics, coverage }: { metrics: SessionMetrics; coverage: Coverage }) {
   if (!coverage.partial && !coverage.few) return null;
   const reasons = exclusionReasons(metrics);
   return (
@@ -193,16 +174,16 @@ export function MetricsCards({
   coverage,
   steps = [],
 }: {
-  metrics: Record<string, unknown>;
+  metrics: SessionMetrics;
   coverage?: Coverage | undefined;
   steps?: readonly Step[];
 }) {
-  const step = sided(metrics, "step_length_m");
+  const step = metrics.step_length_m;
   const swapped = sidesSwapped(metrics);
   const separate = clocksSeparate(metrics);
   // stored before each foot's strides were kept: its mean step time spans the two clocks (not half of each stride)
   const oldTime = separate && storedWithoutStrides(steps);
-  const time = sided(metrics, "step_time_s");
+  const time = metrics.step_time_s;
   const noSplit = "no common clock: the left/right split is not known";
   // what each mean rests on: its own n of the session's steps, flagged when the means are partial
   const of = (n: number | null | undefined) =>
@@ -218,16 +199,16 @@ export function MetricsCards({
         : separate
           ? `half of each foot's stride; ${noSplit}`
           : `left ${meanSd(step.left, 3, "m")} · right ${meanSd(step.right, 3, "m")}`,
-      basis: of(step.both?.n),
+      basis: of(step.both.n),
     },
     {
       label: "Gait speed",
-      value: `${fmt(scalar(metrics, "gait_speed_mps"), 2)} m/s`,
+      value: `${fmt(metrics.gait_speed_mps, 2)} m/s`,
       basis: of(coverage?.n_included),
     },
     {
       label: "Cadence",
-      value: `${fmt(scalar(metrics, "cadence_spm"), 1)} steps/min`,
+      value: `${fmt(metrics.cadence_spm, 1)} steps/min`,
       basis: of(coverage?.n_included),
     },
     {
@@ -238,38 +219,38 @@ export function MetricsCards({
         : separate
           ? `half of each foot's stride time; ${noSplit}`
           : `left ${meanSd(time.left, 3, "s")} · right ${meanSd(time.right, 3, "s")}`,
-      basis: oldTime ? undefined : of(time.both?.n),
+      basis: oldTime ? undefined : of(time.both.n),
     },
     {
       label: "Stride length",
-      value: meanSd(sided(metrics, "stride_length_m").both, 3, "m"),
-      basis: of(sided(metrics, "stride_length_m").both?.n),
+      value: meanSd(metrics.stride_length_m.both, 3, "m"),
+      basis: of(metrics.stride_length_m.both.n),
     },
     {
       label: "Double support",
-      value: separate ? "not known" : meanSd(sided(metrics, "double_support_pct").both, 1, "%"),
+      value: separate ? "not known" : meanSd(metrics.double_support_pct.both, 1, "%"),
       ...(separate ? { detail: "needs both feet's events on one clock" } : {}),
-      basis: separate ? undefined : of(sided(metrics, "double_support_pct").both?.n),
+      basis: separate ? undefined : of(metrics.double_support_pct.both.n),
     },
     {
       label: "Step length asymmetry",
       // A swap averages into a symmetric-looking number: say so instead of showing it.
-      value: swapped ? "left/right swap" : separate ? "not known" : `${fmt(scalar(metrics, "step_length_asymmetry_pct"), 1)} %`,
+      value: swapped ? "left/right swap" : separate ? "not known" : `${fmt(metrics.step_length_asymmetry_pct, 1)} %`,
       detail: swapped
         ? "the sides exchange their step lengths inside the recording (see the findings below)"
         : separate
           ? noSplit
-          : `symmetry index ${fmt(scalar(metrics, "step_length_symmetry_index_pct"), 1)} % (> 0: left longer)`,
+          : `symmetry index ${fmt(metrics.step_length_symmetry_index_pct, 1)} % (> 0: left longer)`,
     },
-    { label: "Gait asymmetry (Plotnik)", value: `${fmt(scalar(metrics, "gait_asymmetry_pct"), 1)} %` },
+    { label: "Gait asymmetry (Plotnik)", value: `${fmt(metrics.gait_asymmetry_pct, 1)} %` },
     {
       label: "Steps",
-      value: `${String(scalar(metrics, "n_steps") ?? "–")} (${String(scalar(metrics, "n_steps_included") ?? "–")} in the means)`,
-      detail: `left ${String(scalar(metrics, "n_steps_left") ?? "–")} · right ${String(scalar(metrics, "n_steps_right") ?? "–")}${coverage ? ` · the means rest on ${pct(coverage.share)} of the steps` : ""}`,
+      value: `${String(metrics.n_steps)} (${String(metrics.n_steps_included)} in the means)`,
+      detail: `left ${String(metrics.n_steps_left)} · right ${String(metrics.n_steps_right)}${coverage ? ` · the means rest on ${pct(coverage.share)} of the steps` : ""}`,
     },
     {
       label: "Walking",
-      value: `${fmt(scalar(metrics, "distance_m"), 1)} m in ${fmt(scalar(metrics, "walking_time_s"), 1)} s`,
+      value: `${fmt(metrics.distance_m, 1)} m in ${fmt(metrics.walking_time_s, 1)} s`,
       basis: of(coverage?.n_included),
     },
   ];
