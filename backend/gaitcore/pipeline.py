@@ -353,6 +353,136 @@ def analyze_session(
     CalibrationError
         A sensor's sagittal plane cannot be found (e.g. it is not on a leg).
     """
+    session = _session(time_s, sample_rate_hz, sensors, lengths, config)
+    warnings: list[str] = []  # every stage appends its own, in this order
+    calibrated = _calibrate(session)
+    signals = _segment_signals(session, calibrated)
+    knees = _fit_knees(session, calibrated, signals)
+    estimated = _estimate_segments(session, knees, warnings)
+    gait = _gait_events(session, estimated)
+    clock_check, unsynchronised = _check_clocks(time_s, gait.heel_strikes, gait.toe_offs, config, warnings)
+    pelvis = _pelvis_rotation(session, estimated, gait, clock_check, warnings)
+    steps, segments = _step_lengths(session, calibrated, estimated, gait, pelvis, warnings)
+    steps = _flag_and_fuse(session, estimated, gait, pelvis, steps, unsynchronised)
+    freezing, steps = _flag_freezing(sensors, sample_rate_hz, steps, config)
+    metrics = _metrics(session, gait, steps)
+    return SessionAnalysis(
+        algorithm_version=ALGORITHM_VERSION
+        if freezing is None
+        else f"{ALGORITHM_VERSION}+{freezing.model_version}",
+        sensors=session.n_sensors,
+        thigh=session.thigh,
+        method=config.method,
+        sample_rate_hz=sample_rate_hz,
+        time_s=time_s,
+        segments=segments,
+        shank_events=gait.events,
+        steps=steps,
+        turning=gait.turning,
+        metrics=metrics,
+        warnings=tuple(dict.fromkeys(warnings)),
+        clock_check=clock_check,
+        knee_fits=knees.fits,
+        freezing=freezing,
+        pelvis_yaw_source=pelvis.source,
+        pelvis_yaw_rad=pelvis.yaw_rad,
+    )
+
+
+@dataclass(frozen=True)
+class _Session:
+    """The validated inputs every stage reads: the streams, the resolved configuration and the estimator."""
+
+    time_s: FloatArray
+    sample_rate_hz: float
+    sensors: Mapping[str, SensorInput]
+    lengths: SegmentLengths
+    config: AnalysisConfig
+    n_sensors: SensorCount
+    thigh: Side | None
+    needed: tuple[Location, ...]
+    """The analysed leg sensors, shanks first (the order of every per-sensor result)."""
+    estimator: TiltEstimator
+
+    @property
+    def n_samples(self) -> int:
+        """Samples on the common time base."""
+        return int(self.time_s.shape[0])
+
+    @property
+    def concurrent(self) -> bool:
+        """Whether the estimator may run on several sensors at once (``thread_safe = True``: no shared state,
+        e.g. no lazily built caches); otherwise one sensor after the other."""
+        return bool(getattr(self.estimator, "thread_safe", False))
+
+    def given(self, loc: str) -> bool:
+        """Whether the caller gave ``loc``'s calibration (trusted as it is: no sign check, no mirroring)."""
+        return self.sensors[loc].calibration is not None
+
+
+@dataclass(frozen=True)
+class _Calibrated:
+    """Stage 1: each sensor's sagittal frame, with the forward/backward sign resolved."""
+
+    calibrations: dict[Location, SensorCalibration]
+    masks: dict[Location, SensorMasks | None]
+    """The standing/moving masks found while calibrating; None for a calibration the caller gave."""
+    shanks_mirrored: bool
+    """2 sensors: the shanks' frames were turned round to the facing direction (a backward walk)."""
+
+
+@dataclass(frozen=True)
+class _Knees:
+    """Stage 3: the knee-constraint fits, with the signals and calibrations they may have changed."""
+
+    signals: dict[Location, SegmentSignals]
+    calibrations: dict[Location, SensorCalibration]
+    fits: dict[Side, KneeFit]
+    """The legs' plausible fits; empty for methods without the constraint or without a measured thigh."""
+    thigh_axes_rad: dict[Side, float]
+    """The thighs' mounting angles from their two joints (``AnalysisConfig.thigh_axes``); usually empty."""
+
+
+@dataclass(frozen=True)
+class _Estimated:
+    """Stage 4: each sensor's tilt estimate, yaw rate and (shanks) gait events."""
+
+    results: dict[Location, SegmentResult]
+    yaw_radps: dict[Location, FloatArray]
+    """(n,) each sensor's rate about the vertical, rad/s."""
+    shank_events: dict[Side, ShankEvents]
+    """As detected, before :func:`gaitcore.events.drop_simultaneous_heel_strikes`."""
+
+
+@dataclass(frozen=True)
+class _Gait:
+    """Stage 5: the gait events both legs agree on, and the turns."""
+
+    events: dict[Side, ShankEvents]
+    heel_strikes: dict[Side, IntArray]
+    toe_offs: dict[Side, IntArray]
+    """The detected toe-offs only (the undetected, −1, left out)."""
+    backward: dict[Side, BoolArray]
+    """Per heel strike: the swing before it went backward."""
+    turning: BoolArray
+
+
+@dataclass(frozen=True)
+class _PelvisRotation:
+    """Stage 7 (3 and 4 sensors): the pelvis' rotation about the vertical and its source; None: not used."""
+
+    yaw_rad: FloatArray | None = None
+    source: str | None = None
+
+
+def _session(
+    time_s: FloatArray,
+    sample_rate_hz: float,
+    sensors: Mapping[str, SensorInput],
+    lengths: SegmentLengths,
+    config: AnalysisConfig,
+) -> _Session:
+    """Validate the inputs and resolve the configuration and the estimator (the errors of :func:`analyze_session`)."""
     n = int(time_s.shape[0])
     if sample_rate_hz < MIN_SAMPLE_RATE_HZ:
         raise SignalError(
@@ -361,36 +491,56 @@ def analyze_session(
     n_sensors, thigh = resolve_configuration(set(sensors), config.sensors, config.thigh)
     needed = _needed_locations(n_sensors, thigh)
     estimator = get_estimator(config.method)
-    warnings: list[str] = []
-
     for loc in needed:
         raw = sensors[loc]
         if raw.acc_mps2.shape != (n, 3) or raw.gyr_radps.shape != (n, 3):
             raise SignalError(f"{loc}: expected acc and gyro of shape ({n}, 3) on the common time base")
+    return _Session(
+        time_s, sample_rate_hz, sensors, lengths, config, n_sensors, thigh, tuple(needed), estimator
+    )
 
-    def _calibrate(loc: Location) -> tuple[SensorCalibration, SensorMasks | None]:
+
+def _calibrate(session: _Session) -> _Calibrated:
+    """Stage 1: calibrate each sensor, then resolve the forward/backward sign of its sagittal frame.
+
+    The per-sensor sign of z assumes forward walking; with both sensors of a leg the knee constraint fixes it
+    (backward walking), and with the shanks only their mean walking tilt does.
+    """
+    sensors, rate_hz = session.sensors, session.sample_rate_hz
+
+    def calibrate(loc: Location) -> tuple[SensorCalibration, SensorMasks | None]:
         raw = sensors[loc]
         if raw.calibration is not None:
             return raw.calibration, None
-        return calibrate_sensor_with_masks(raw.acc_mps2, raw.gyr_radps, sample_rate_hz, _segment(loc))
+        return calibrate_sensor_with_masks(raw.acc_mps2, raw.gyr_radps, rate_hz, _segment(loc))
 
     # The sensors are independent up to the leg-sign check: they run concurrently (the heavy parts are
     # numpy and nogil numba kernels, which release the GIL).
-    calibrated = map_concurrently(_calibrate, needed)
+    calibrated = map_concurrently(calibrate, session.needed)
     calibrations: dict[Location, SensorCalibration] = {
-        loc: c for loc, (c, _) in zip(needed, calibrated, strict=True)
+        loc: c for loc, (c, _) in zip(session.needed, calibrated, strict=True)
     }
     masks: dict[Location, SensorMasks | None] = {
-        loc: m for loc, (_, m) in zip(needed, calibrated, strict=True)
+        loc: m for loc, (_, m) in zip(session.needed, calibrated, strict=True)
     }
+    _resolve_leg_signs(session, calibrations, masks)
+    shanks_mirrored = _resolve_shank_pair_sign(session, calibrations, masks)
+    return _Calibrated(calibrations, masks, shanks_mirrored)
 
-    # The per-sensor sign of z assumes forward walking; with both sensors of a leg the knee constraint
-    # fixes it (backward walking). Calibrations given by the caller are trusted as they are.
-    def _leg_sign(side: Side) -> tuple[Side, SensorCalibration, SensorCalibration, bool] | None:
+
+def _resolve_leg_signs(
+    session: _Session,
+    calibrations: dict[Location, SensorCalibration],
+    masks: Mapping[Location, SensorMasks | None],
+) -> None:
+    """The legs with both sensors: the knee constraint's forward/backward sign, in place (and the lone shank's)."""
+    sensors = session.sensors
+
+    def leg_sign(side: Side) -> tuple[Side, SensorCalibration, SensorCalibration, bool] | None:
         shank_loc, thigh_loc = location(side, "shank"), location(side, "thigh")
         if shank_loc not in calibrations or thigh_loc not in calibrations:
             return None
-        if sensors[shank_loc].calibration is not None or sensors[thigh_loc].calibration is not None:
+        if session.given(shank_loc) or session.given(thigh_loc):
             return None
         m_shank, m_thigh = masks[shank_loc], masks[thigh_loc]
         shank_cal, thigh_cal, flipped = resolve_leg_sign(
@@ -400,14 +550,14 @@ def analyze_session(
             sensors[thigh_loc].acc_mps2,
             sensors[shank_loc].gyr_radps,
             sensors[thigh_loc].gyr_radps,
-            sample_rate_hz,
+            session.sample_rate_hz,
             None if m_shank is None or m_thigh is None else (m_shank, m_thigh),
         )
         return side, shank_cal, thigh_cal, flipped
 
     flipped_legs: list[Side] = []
     checked_legs: list[Side] = []
-    for resolved in map_concurrently(_leg_sign, SIDES):
+    for resolved in map_concurrently(leg_sign, SIDES):
         if resolved is not None:
             side, shank_cal, thigh_cal, flipped = resolved
             calibrations[location(side, "shank")], calibrations[location(side, "thigh")] = (
@@ -422,179 +572,263 @@ def analyze_session(
     # swing-asymmetry sign both started from fails for both alike when the patient walks backward: its
     # shank (unless the caller calibrated it too) follows the checked leg's correction.
     lone = location(other_side(checked_legs[0]), "shank") if len(checked_legs) == 1 else None
-    if flipped_legs and lone is not None and lone in calibrations and sensors[lone].calibration is None:
+    if flipped_legs and lone is not None and lone in calibrations and not session.given(lone):
         calibrations[lone] = mirror_about_y(
             calibrations[lone],
             f"forward/backward sign taken from the {flipped_legs[0]} leg's knee constraint (walking backward?)",
         )
 
-    # Shanks only (no knee to check): their mean walking tilt tells a backward walk's mirrored frames.
+
+def _resolve_shank_pair_sign(
+    session: _Session,
+    calibrations: dict[Location, SensorCalibration],
+    masks: Mapping[Location, SensorMasks | None],
+) -> bool:
+    """2 sensors (no knee to check): the shanks' mean walking tilt tells a backward walk's mirrored frames.
+
+    Updates ``calibrations`` in place; returns whether the frames were turned round.
+    """
     shanks = [location(s, "shank") for s in SIDES]
-    shanks_mirrored = False
     m_l, m_r = (masks.get(loc) for loc in shanks)
-    if (
-        n_sensors == 2
-        and all(loc in calibrations and sensors[loc].calibration is None for loc in shanks)
+    if not (
+        session.n_sensors == 2
+        and all(loc in calibrations and not session.given(loc) for loc in shanks)
         and m_l is not None
         and m_r is not None
     ):
-        cal_l, cal_r, shanks_mirrored = resolve_shank_pair_sign(
-            calibrations[shanks[0]],
-            calibrations[shanks[1]],
-            sensors[shanks[0]].acc_mps2,
-            sensors[shanks[1]].acc_mps2,
-            m_l.moving & m_r.moving,
-            sample_rate_hz,
+        return False
+    cal_l, cal_r, mirrored = resolve_shank_pair_sign(
+        calibrations[shanks[0]],
+        calibrations[shanks[1]],
+        session.sensors[shanks[0]].acc_mps2,
+        session.sensors[shanks[1]].acc_mps2,
+        m_l.moving & m_r.moving,
+        session.sample_rate_hz,
+    )
+    calibrations[shanks[0]], calibrations[shanks[1]] = cal_l, cal_r
+    return mirrored
+
+
+def _signals(
+    session: _Session,
+    calibrations: Mapping[Location, SensorCalibration],
+    masks: Mapping[Location, SensorMasks | None],
+    loc: Location,
+) -> SegmentSignals:
+    """One sensor's stream in its sagittal frame (``calibrations[loc]``), with its standing mask."""
+    raw = session.sensors[loc]
+    m = masks[loc]
+    return to_segment_signals(
+        raw.acc_mps2, raw.gyr_radps, session.time_s, session.sample_rate_hz, _segment(loc), calibrations[loc],
+        standing=None if m is None else m.standing,
+    )  # fmt: skip
+
+
+def _segment_signals(session: _Session, calibrated: _Calibrated) -> dict[Location, SegmentSignals]:
+    """Stage 2: every needed sensor's stream in its sagittal frame."""
+
+    def signals(loc: Location) -> SegmentSignals:
+        return _signals(session, calibrated.calibrations, calibrated.masks, loc)
+
+    return dict(zip(session.needed, map_concurrently(signals, session.needed), strict=True))
+
+
+def _fit_knees(
+    session: _Session, calibrated: _Calibrated, signals: Mapping[Location, SegmentSignals]
+) -> _Knees:
+    """Stage 3: with an estimator that ``uses_knee_constraint``, the legs' knee-constraint fits.
+
+    A sensor without standing takes its leg partner's first (:func:`_share_leg_standing`), and a thigh mirrored
+    against its shank is flipped (its calibration and signals replaced) unless the caller gave a thigh's
+    calibration.
+    """
+    signals = dict(signals)
+    calibrations = dict(calibrated.calibrations)
+    if not bool(getattr(session.estimator, "uses_knee_constraint", False)):
+        return _Knees(signals, calibrations, {}, {})
+    _share_leg_standing(signals)
+
+    def mirror_thigh(side: Side) -> SegmentSignals:
+        loc = location(side, "thigh")
+        calibrations[loc] = mirror_about_y(
+            calibrations[loc],
+            "sagittal frame mirrored: the knee hyperextended with the thigh's own sign (its swing is too "
+            "small to tell forward from backward)",
         )
-        calibrations[shanks[0]], calibrations[shanks[1]] = cal_l, cal_r
+        return replace(_signals(session, calibrations, calibrated.masks, loc), standing=signals[loc].standing)
 
-    def _signals(loc: Location) -> SegmentSignals:
-        raw = sensors[loc]
-        m = masks[loc]
-        return to_segment_signals(
-            raw.acc_mps2, raw.gyr_radps, time_s, sample_rate_hz, _segment(loc), calibrations[loc],
-            standing=None if m is None else m.standing,
-        )  # fmt: skip
+    mirrorable = all(not session.given(loc) for loc in session.needed if loc.endswith("thigh"))
+    lengths = session.lengths
+    fits, thigh_axes = _knee_fits(
+        signals, session.estimator, session.concurrent,
+        {s: lengths.thigh_m(s) for s in SIDES} if session.config.thigh_axes else None,
+        mirror_thigh if mirrorable else None,
+    )  # fmt: skip
+    return _Knees(signals, calibrations, fits, thigh_axes)
 
-    signals = dict(zip(needed, map_concurrently(_signals, needed), strict=True))
-    # Concurrently only for estimators that say they may be (``thread_safe = True``: no shared state, e.g.
-    # no lazily built caches); others one sensor after the other.
-    concurrent = bool(getattr(estimator, "thread_safe", False))
-    knee_fits: dict[Side, KneeFit] = {}
-    thigh_axes: dict[Side, float] = {}
-    if bool(getattr(estimator, "uses_knee_constraint", False)):
-        _share_leg_standing(signals)
 
-        def _mirror_thigh(side: Side) -> SegmentSignals:
-            loc = location(side, "thigh")
-            calibrations[loc] = mirror_about_y(
-                calibrations[loc],
-                "sagittal frame mirrored: the knee hyperextended with the thigh's own sign (its swing is too "
-                "small to tell forward from backward)",
-            )
-            return replace(_signals(loc), standing=signals[loc].standing)
-
-        # (a calibration given by the caller is trusted as it is)
-        mirrorable = all(sensors[loc].calibration is None for loc in needed if loc.endswith("thigh"))
-        knee_fits, thigh_axes = _knee_fits(
-            signals, estimator, concurrent,
-            {s: lengths.thigh_m(s) for s in SIDES} if config.thigh_axes else None,
-            _mirror_thigh if mirrorable else None,
-        )  # fmt: skip
+def _estimate_segments(session: _Session, knees: _Knees, warnings: list[str]) -> _Estimated:
+    """Stage 4: each sensor's tilt (with the knee fit's accelerometer biases), yaw rate and, for the shanks,
+    gait events; then the mounting angles from the standing posture, and the calibration warnings."""
     bias: dict[Location, FloatArray] = {}
-    for side, fit in knee_fits.items():
+    for side, fit in knees.fits.items():
         bias[location(side, "shank")] = fit.bias_shank_mps2
         bias[location(side, "thigh")] = fit.bias_thigh_mps2
 
-    def _estimate(loc: Location) -> SegmentResult:
-        sig = signals[loc]
+    def estimate_and_events(loc: Location) -> tuple[SegmentResult, FloatArray, ShankEvents | None]:
+        # Each sensor's chain in one task, no barrier between estimating and finding the events (the threads
+        # stay busy); the yaw rate and the events need neither the mounting angle nor the other sensors.
+        sig = knees.signals[loc]
         b = bias.get(loc)
         # with the knee constraint's accelerometer bias, across gravity too (``uses_knee_constraint`` contract)
-        est = estimator.estimate(sig) if b is None else estimator.estimate(sig, acc_bias_mps2=b)  # type: ignore[call-arg]
-        return SegmentResult(loc, calibrations[loc], sig, est, est.tilt_rad)
-
-    def _estimate_and_events(loc: Location) -> tuple[SegmentResult, FloatArray, ShankEvents | None]:
-        # Each sensor's chain in one task, no barrier between estimating and finding the events (the threads
-        # stay busy); the yaw rate and the events need neither ψ nor the other sensors.
-        res = _estimate(loc)
-        assert res.signals is not None
-        assert res.estimate is not None
-        yaw = yaw_rate_radps(res.signals.gyr_radps, res.estimate.phi_rad)
+        est = (
+            session.estimator.estimate(sig) if b is None else session.estimator.estimate(sig, acc_bias_mps2=b)  # type: ignore[call-arg]
+        )
+        res = SegmentResult(loc, knees.calibrations[loc], sig, est, est.tilt_rad)
+        yaw = yaw_rate_radps(sig.gyr_radps, est.phi_rad)
         ev = None
         if loc.endswith("shank"):
             ev = detect_shank_events(
-                sensors[loc].acc_mps2, _sagittal_rate(res), sample_rate_hz, config.events
+                session.sensors[loc].acc_mps2,
+                _sagittal_rate(res),
+                session.sample_rate_hz,
+                session.config.events,
             )
         return res, yaw, ev
 
+    needed = session.needed
     chains = (
-        map_concurrently(_estimate_and_events, needed)
-        if concurrent
-        else [_estimate_and_events(loc) for loc in needed]
+        map_concurrently(estimate_and_events, needed)
+        if session.concurrent
+        else [estimate_and_events(loc) for loc in needed]
     )
     results = {loc: res for loc, (res, _, _) in zip(needed, chains, strict=True)}
     events = {_side(loc): ev for loc, (_, _, ev) in zip(needed, chains, strict=True) if ev is not None}
-    if knee_fits or thigh_axes:
-        _mounting_from_posture(results, knee_fits, lengths, thigh_axes)
+    if knees.fits or knees.thigh_axes_rad:
+        _mounting_from_posture(results, knees.fits, session.lengths, knees.thigh_axes_rad)
     for loc, res in results.items():
-        warnings += [f"{loc}: {w}" for w in calibrations[loc].warnings]
+        warnings += [f"{loc}: {w}" for w in knees.calibrations[loc].warnings]
         if res.estimate is not None and not res.estimate.mounting_from_standing:
             warnings.append(f"{loc}: no standing period; mounting angle assumed 0")
+    yaw = {loc: y for loc, (_, y, _) in zip(needed, chains, strict=True)}
+    return _Estimated(results, yaw, events)
 
-    events = drop_simultaneous_heel_strikes(events)
-    heel_strikes = {side: events[side].heel_strike_idx for side in SIDES}
-    toe_offs = {side: events[side].toe_off_idx[events[side].toe_off_idx >= 0] for side in SIDES}
-    clock_check, unsynchronised = _check_clocks(time_s, heel_strikes, toe_offs, config, warnings)
-    backward = {side: events[side].swing_sign < 0 for side in SIDES}
-    foot = FootModel() if config.heel_model else None
-    tilts = {loc: r.tilt_rad for loc, r in results.items()}
-    turning = detect_turning([yaw for _, yaw, _ in chains], sample_rate_hz, config.events)
 
-    def integrated() -> tuple[StepLength, ...]:
-        shank_sides = {s: results[location(s, "shank")] for s in SIDES}
-        return integrated_step_lengths(
-            {s: r.signals for s, r in shank_sides.items() if r.signals is not None},
-            {s: r.estimate for s, r in shank_sides.items() if r.estimate is not None},
-            heel_strikes,
-            lengths,
-            {s: (1.0 - config.shank_sensor_from_knee_fraction) * lengths.shank_m(s) for s in SIDES},
-            toe_offs_idx=toe_offs,
-            standing=_all_standing(results),
-            unreliable=turning,  # a turn's strides are not straight-line displacements
-            foot=foot,
-            config=IntegrationConfig(method=config.integration),
-            tilt_rad={s: r.tilt_rad for s, r in shank_sides.items()},
-        )
+def _gait_events(session: _Session, estimated: _Estimated) -> _Gait:
+    """Stage 5: the heel strikes both shanks agree on, the detected toe-offs, the backward steps and the turns."""
+    events = drop_simultaneous_heel_strikes(estimated.shank_events)
+    return _Gait(
+        events=events,
+        heel_strikes={side: events[side].heel_strike_idx for side in SIDES},
+        toe_offs={side: events[side].toe_off_idx[events[side].toe_off_idx >= 0] for side in SIDES},
+        backward={side: events[side].swing_sign < 0 for side in SIDES},
+        turning=detect_turning(
+            list(estimated.yaw_radps.values()), session.sample_rate_hz, session.config.events
+        ),
+    )
 
-    psi, psi_source = None, None
-    if n_sensors in (3, 4):
-        stride_s = typical_stride_s(heel_strikes, sample_rate_hz)
-        legs_yaw = np.mean([yaw for _, yaw, _ in chains], axis=0)
-        pelvis_yaw = _pelvis_sensor_yaw(
-            sensors, n, sample_rate_hz, config, warnings, legs_yaw, stride_s, clock_check
-        )
-        if pelvis_yaw is not None:
-            psi_source, rate = pelvis_yaw
-            psi = pelvis_yaw_rad([rate], sample_rate_hz, stride_s)
-        elif config.pelvis_rotation:
-            thigh_yaw = [
-                yaw for loc, (_, yaw, _) in zip(needed, chains, strict=True) if loc.endswith("thigh")
-            ]
-            psi, psi_source = pelvis_yaw_rad(thigh_yaw, sample_rate_hz, stride_s), "thighs"
-    if n_sensors == 4:
+
+def _pelvis_rotation(
+    session: _Session,
+    estimated: _Estimated,
+    gait: _Gait,
+    clock_check: ClockCheck | None,
+    warnings: list[str],
+) -> _PelvisRotation:
+    """Stage 7 (3 and 4 sensors): the pelvis' rotation about the vertical, from a pelvis-worn sensor, or (opt-in
+    ``AnalysisConfig.pelvis_rotation``) from the measured thighs; none otherwise."""
+    if session.n_sensors not in (3, 4):
+        return _PelvisRotation()
+    rate_hz = session.sample_rate_hz
+    stride_s = typical_stride_s(gait.heel_strikes, rate_hz)
+    legs_yaw = np.mean(list(estimated.yaw_radps.values()), axis=0)
+    pelvis_yaw = _pelvis_sensor_yaw(
+        session.sensors, session.n_samples, rate_hz, session.config, warnings, legs_yaw, stride_s, clock_check
+    )
+    if pelvis_yaw is not None:
+        source, rate = pelvis_yaw
+        return _PelvisRotation(pelvis_yaw_rad([rate], rate_hz, stride_s), source)
+    if session.config.pelvis_rotation:
+        thigh_yaw = [yaw for loc, yaw in estimated.yaw_radps.items() if loc.endswith("thigh")]
+        return _PelvisRotation(pelvis_yaw_rad(thigh_yaw, rate_hz, stride_s), "thighs")
+    return _PelvisRotation()
+
+
+def _integrated_steps(session: _Session, estimated: _Estimated, gait: _Gait) -> tuple[StepLength, ...]:
+    """The shanks' double integration (the 2-sensor step lengths, and the 3-sensor second estimate)."""
+    config, lengths = session.config, session.lengths
+    shank_sides = {s: estimated.results[location(s, "shank")] for s in SIDES}
+    return integrated_step_lengths(
+        {s: r.signals for s, r in shank_sides.items() if r.signals is not None},
+        {s: r.estimate for s, r in shank_sides.items() if r.estimate is not None},
+        gait.heel_strikes,
+        lengths,
+        {s: (1.0 - config.shank_sensor_from_knee_fraction) * lengths.shank_m(s) for s in SIDES},
+        toe_offs_idx=gait.toe_offs,
+        standing=_all_standing(estimated.results),
+        unreliable=gait.turning,  # a turn's strides are not straight-line displacements
+        foot=FootModel() if config.heel_model else None,
+        config=IntegrationConfig(method=config.integration),
+        tilt_rad={s: r.tilt_rad for s, r in shank_sides.items()},
+    )
+
+
+def _step_lengths(
+    session: _Session,
+    calibrated: _Calibrated,
+    estimated: _Estimated,
+    gait: _Gait,
+    pelvis: _PelvisRotation,
+    warnings: list[str],
+) -> tuple[tuple[StepLength, ...], dict[Location, SegmentResult]]:
+    """Stage 8: the steps of the configuration (4: leg geometry, 3: with the other thigh predicted, 2: the
+    shanks' double integration), and the segment results with the 3-sensor configuration's predicted thigh."""
+    results = dict(estimated.results)
+    foot = FootModel() if session.config.heel_model else None
+    tilts = {loc: r.tilt_rad for loc, r in estimated.results.items()}
+    rate_hz, lengths = session.sample_rate_hz, session.lengths
+    if session.n_sensors == 4:
         steps = geometry_step_lengths(
-            tilts, heel_strikes, sample_rate_hz, lengths, foot=foot, backward=backward, pelvis_yaw_rad=psi
-        )
-    elif n_sensors == 3:
+            tilts, gait.heel_strikes, rate_hz, lengths, foot=foot, backward=gait.backward,
+            pelvis_yaw_rad=pelvis.yaw_rad,
+        )  # fmt: skip
+        return steps, results
+    if session.n_sensors == 3:
         steps, missing, predicted = three_sensor_step_lengths(
             tilts,
-            heel_strikes,
-            toe_offs,
-            sample_rate_hz,
+            gait.heel_strikes,
+            gait.toe_offs,
+            rate_hz,
             lengths,
             foot=foot,
-            backward=backward,
-            pelvis_yaw_rad=psi,
+            backward=gait.backward,
+            pelvis_yaw_rad=pelvis.yaw_rad,
         )
         results[missing] = SegmentResult(missing, None, None, None, predicted, predicted=True)
         warnings.append(
             f"{missing}: predicted from the other leg's thigh (a symmetric gait assumed): a left/right "
             "difference in step length comes out partly lost — 4 sensors measure it"
         )
-    else:
-        steps = integrated()
-        if shanks_mirrored:
-            # frames turned round to the facing direction: a backward step's displacement is negative; it is
-            # reported positive along the direction of progression and flagged, as the geometry does
-            back = {(s, int(i)) for s in SIDES for i in heel_strikes[s][backward[s]]}
-            steps = tuple(
-                st.with_lengths(-st.length_m, -st.ankle_length_m, -st.stride_m, flags=("backward",))
-                if (st.side, st.heel_strike_idx) in back
-                else st
-                for st in steps
-            )
+        return steps, results
+    steps = _integrated_steps(session, estimated, gait)
+    if calibrated.shanks_mirrored:
+        # frames turned round to the facing direction: a backward step's displacement is negative; it is
+        # reported positive along the direction of progression and flagged, as the geometry does
+        back = {(s, int(i)) for s in SIDES for i in gait.heel_strikes[s][gait.backward[s]]}
+        steps = tuple(
+            st.with_lengths(-st.length_m, -st.ankle_length_m, -st.stride_m, flags=("backward",))
+            if (st.side, st.heel_strike_idx) in back
+            else st
+            for st in steps
+        )
+    return steps, results
 
-    converged = time_s - time_s[0] >= config.convergence_s
+
+def _clip_masks(session: _Session, pelvis: _PelvisRotation) -> tuple[BoolArray, BoolArray]:
+    """(clipped, gyro_clipped), each (n,): any sensor the steps depend on saturated; the gyro's extended by
+    ``AnalysisConfig.gyro_clip_recovery_s`` and included in ``clipped``."""
+    needed, sensors, config = session.needed, session.sensors, session.config
+    n, sample_rate_hz, psi_source = session.n_samples, session.sample_rate_hz, pelvis.source
     clipped = np.zeros(n, dtype=np.bool_)
     gyro_clipped = np.zeros(n, dtype=np.bool_)
     # the pelvis sensor's saturation corrupts ψ, so the steps' too when it supplies it
@@ -607,51 +841,50 @@ def analyze_session(
     gyro_clipped = _extend_forward(gyro_clipped, round(config.gyro_clip_recovery_s * sample_rate_hz))
 
     clipped |= gyro_clipped
+    return clipped, gyro_clipped
+
+
+def _flag_and_fuse(
+    session: _Session,
+    estimated: _Estimated,
+    gait: _Gait,
+    pelvis: _PelvisRotation,
+    steps: tuple[StepLength, ...],
+    unsynchronised: bool,
+) -> tuple[StepLength, ...]:
+    """Stage 9: flag the steps (turning, not converged, clipped, unsynchronised), and with 3 sensors fuse them
+    with the shanks' double integration."""
+    config = session.config
+    converged = session.time_s - session.time_s[0] >= config.convergence_s
+    clipped, gyro_clipped = _clip_masks(session, pelvis)
 
     def flagged(table: tuple[StepLength, ...]) -> tuple[StepLength, ...]:
         return flag_steps(
-            table, turning=turning, converged=converged, clipped=clipped, gyro_clipped=gyro_clipped
+            table, turning=gait.turning, converged=converged, clipped=clipped, gyro_clipped=gyro_clipped
         )
 
     steps = flagged(steps)
     if unsynchronised:
         steps = tuple(st.with_flags("unsynchronised") for st in steps)
-    if n_sensors == 3 and config.three_sensor_integration_weight > 0.0:
+    if session.n_sensors == 3 and config.three_sensor_integration_weight > 0.0:
         # both shanks are measured: their double integration is a second, independent estimate of each
         # step, fused where both are in the means (each flagged on its own first)
-        second = flagged(backward_like(integrated(), steps))
+        second = flagged(backward_like(_integrated_steps(session, estimated, gait), steps))
         steps = fuse_step_lengths(steps, second, config.three_sensor_integration_weight)
-    freezing, steps = _flag_freezing(sensors, sample_rate_hz, steps, config)
+    return steps
+
+
+def _metrics(session: _Session, gait: _Gait, steps: tuple[StepLength, ...]) -> SessionMetrics:
+    """Stage 11: the session's metrics over the steps in the means (at least ``MIN_STEPS`` steps found)."""
     if len(steps) < MIN_STEPS:
         raise NotEnoughGaitError(
             f"found {len(steps)} steps; at least {MIN_STEPS} are needed (is this a walking recording?)"
         )
-    toe_off_s = {side: time_s[toe_offs[side]] for side in SIDES}
-    metrics = session_metrics(
+    toe_off_s = {side: session.time_s[gait.toe_offs[side]] for side in SIDES}
+    return session_metrics(
         steps,
         toe_off_s,
-        exclude_flags=INTEGRATION_EXCLUDED_FLAGS if n_sensors == 2 else GEOMETRY_EXCLUDED_FLAGS,
-    )
-    return SessionAnalysis(
-        algorithm_version=ALGORITHM_VERSION
-        if freezing is None
-        else f"{ALGORITHM_VERSION}+{freezing.model_version}",
-        sensors=n_sensors,
-        thigh=thigh,
-        method=config.method,
-        sample_rate_hz=sample_rate_hz,
-        time_s=time_s,
-        segments=results,
-        shank_events=events,
-        steps=steps,
-        turning=turning,
-        metrics=metrics,
-        warnings=tuple(dict.fromkeys(warnings)),
-        clock_check=clock_check,
-        knee_fits=knee_fits,
-        freezing=freezing,
-        pelvis_yaw_source=psi_source,
-        pelvis_yaw_rad=psi,
+        exclude_flags=INTEGRATION_EXCLUDED_FLAGS if session.n_sensors == 2 else GEOMETRY_EXCLUDED_FLAGS,
     )
 
 
@@ -709,7 +942,7 @@ def _flag_freezing(
     steps: tuple[StepLength, ...],
     config: AnalysisConfig,
 ) -> tuple[FreezingResult | None, tuple[StepLength, ...]]:
-    """Freezing of gait from the raw shank streams, and the steps inside an episode flagged ``freezing``.
+    """Stage 10: freezing of gait from the raw shank streams, and the steps inside an episode flagged ``freezing``.
 
     A step is inside when its heel strike is, or at least half of its samples (contralateral heel strike to
     its own) are: the heel strikes found in trembling in place are not steps of walking.
@@ -737,7 +970,7 @@ def _check_clocks(
     config: AnalysisConfig,
     warnings: list[str],
 ) -> tuple[ClockCheck | None, bool]:
-    """The shank clock check and whether the steps are ``unsynchronised`` (the recording says the sensors have
+    """Stage 6: the shank clock check and whether the steps are ``unsynchronised`` (the recording says the sensors have
     no common clock); appends its warning."""
     if config.shank_clocks == "shared":
         return None, False
