@@ -451,7 +451,7 @@ def _refined_axis(
 
     ``axis`` is the principal axis of the rates with their component along the measured "up" removed, so it is
     perpendicular to "up" by construction — but "up" is gravity *plus the accelerometer bias*: a bias ``b_z``
-    across the limb tilts it, and the axis with it, by ``atan(b_z / G)`` (on the simulated suite up to 3.2°).
+    across the limb tilts it, and the axis with it, by ``atan(b_z / G)``.
     The planar models then see the limb swing about an axis that is not the one it turns about: the knee
     constraint's accelerometer biases came out up to 0.02 m/s² off, and the standing bias along gravity
     missed ``b_z² / 2G``. The full rates' principal axis over walking without turns (1 s mean rate about

@@ -12,22 +12,14 @@ Every kernel is declared ``@njit(cache=True, ...)`` from this module. The decora
 - **Just in time.** Any other call goes to numba's dispatcher, created on the first such call. Processes
   after the first load its machine code from numba's cache.
 
-Why ahead of time (measured on the 2-core machine, a fresh ``gaitlab analyze`` of an hour): ``import numba``
-costs ≈ 0.2 s and the sixteen cache loads ≈ 0.13 s. A bound table costs ≈ 5 ms to import.
+Why ahead of time: a fresh process then neither imports numba nor loads its cache, which dominate the
+start-up of a short analysis.
 
-Why the cache loader (:func:`fast_cache_loads`, installed when numba is first imported here):
-
-- Before its first cache load numba "refreshes" its CPU target: it imports and installs every lowering
-  registry it has (Python builtins, NumPy, random, typed containers, jitclass …), ≈ 0.2–0.25 s. The
-  registries are what a *compilation* lowers calls with; loading machine code from the cache uses none of
-  them, only numba's runtime (NRT), whose symbols the loaded code links against. Numba's compiler refreshes
-  the target itself before every compilation (``numba.core.compiler.compile_extra``), so a cache miss
-  compiles as before.
-- One of those registries, ``numba.np.arraymath``, probes for BLAS when imported by importing
-  ``scipy.linalg.cython_blas`` (≈ 0.2 s of ``scipy.linalg`` and ``numpy.f2py``) although no kernel here
-  calls BLAS. When a cached kernel must be compiled after all, arraymath is imported first with that probe
-  answered by whether SciPy is installed (the same answer whenever SciPy is importable); numba's real check
-  still runs, unchanged, whenever a kernel compiles a BLAS/LAPACK call.
+Why the cache loader (:func:`fast_cache_loads`, installed when numba is first imported here): before its
+first cache load numba imports and installs every lowering registry it has (one of them probing for BLAS
+through SciPy), which only a *compilation* needs; loading cached machine code needs only numba's runtime. A
+cache miss still compiles as before. The timings and the numba internals relied on: ``docs/observer.md``,
+"Measurements behind the code's constants", ``gaitcore.jit``.
 """
 
 from __future__ import annotations

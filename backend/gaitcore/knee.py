@@ -462,7 +462,7 @@ def thigh_mirrored(theta_shank_rad: FloatArray, theta_thigh_rad: FloatArray, wal
 
     The per-sensor sign of the sagittal axis comes from each sensor's own swing asymmetry
     (:func:`gaitcore.calibration.calibrate_sensor`), which a thigh of small, shuffling swings does not
-    show (real PD data: "50 % of walking windows agree"); the leg-sign check
+    show (``docs/observer.md``, "A thigh mirrored against its shank"); the leg-sign check
     (:func:`gaitcore.calibration.resolve_leg_sign`) flips shank and thigh together only. A thigh mirrored
     alone reads θ backward where it is forward: the knee then "hyperextends" (``θ_thigh − θ_shank <
     −HYPEREXTENSION_DEG``) on a good part of the walk, and its own heel strikes find it behind the body.
@@ -510,8 +510,8 @@ def fit_knee_constraint(
     yaw_window_s : float
         0 (the default): samples whose own yaw rate exceeds ``KNEE_FIT_YAW_MAX_RADPS`` are not used. > 0: the
         yaw rate is first averaged over this window, s, so that only turns are left out, not the segments'
-        rotation about the vertical within a stride (on real walking 57–80 % of the straight samples exceed
-        the limit; ``docs/observer.md``).
+        rotation about the vertical within a stride (which on real walking exceeds the limit on most straight
+        samples; ``docs/observer.md``).
 
     Returns
     -------

@@ -177,10 +177,9 @@ class AnalysisConfig:
         4 sensors, a method with the knee constraint: each thigh's mounting angle ψ from its two joints (the hip
         as the two thighs' common point, the knee from the knee fit; :func:`gaitcore.knee.thigh_axes_rad`)
         instead of θ = 0 while standing or the knee → sensor line, right whatever the sensor's offset from the
-        segment line. False (default): off, because on the mocap-driven synthesis, whose thighs turn with the
-        pelvis by construction, it takes the thighs' tilt 6.7 → 2.1° RMS but one draw's 4-sensor steps 5.2 →
-        8.5 % (the shanks' offsets are left), and real thigh sensors have not shown it (their fits fail its
-        gates) (``docs/observer.md``, "Segment tilt on real walking").
+        segment line. False (default): off, because it improves the thighs' tilt but not the steps on the
+        mocap-driven synthesis, and real thigh sensors fail its gates (``docs/observer.md``, "Measurements
+        behind the code's constants", ``gaitcore.pipeline``).
     events : EventConfig
     clocks : ClockCheckConfig
     fog_model : FogModel, optional
@@ -989,8 +988,8 @@ def _check_clocks(
         return check, True
     if check.disagree or check.suspicious:
         # Not conclusive from the signals alone: the toe-off detector is too coarse for the flight-phase test,
-        # and a strongly asymmetric gait has unequal double supports too (the simulated 15–25 % asymmetric
-        # walks reach 120 ms). A warning, not a verdict; the steps are flagged only when the recording says so.
+        # and a strongly asymmetric gait has unequal double supports too (``gaitcore.sync``). A warning, not a
+        # verdict; the steps are flagged only when the recording says so.
         strength = "very probably do" if check.disagree else "may"
         warnings.append(
             f"the shank sensors {strength} not share a clock, or the gait is strongly asymmetric: "

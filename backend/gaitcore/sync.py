@@ -12,9 +12,9 @@ The offset is estimated as half the difference of the two median double supports
 double supports are equal in truth (true of healthy gait, approximately of pathological gait). A bias of the
 toe-off detector shifts both double supports alike and cancels in the difference, so the verdict rests on
 the difference, not on the sign of either double support. The estimate is reported, never applied, and the
-verdict is a warning: a strongly asymmetric gait also makes the double supports unequal (our simulator's
-15–25 % asymmetric walks reach 120 ms), so only the recording's own word (separately started sensors) flags
-the steps.
+verdict is a warning: a strongly asymmetric gait also makes the double supports unequal (``docs/observer.md``,
+"Measurements behind the code's constants"), so only the recording's own word (separately started sensors)
+flags the steps.
 """
 
 from __future__ import annotations

@@ -15,8 +15,8 @@ second question, answered per sensor by the estimator's own standard errors:
   random walk of the bias since the data last pinned it.
 
 A bias is **resolved** to a fraction f when ``RESOLVED_SIGMAS · std ≤ f · |estimate|``: its ≈ 95 % interval
-lies within f of the value. On the simulated suite (``bench/accuracy.py``) the knee fit's 2σ covers the error
-for 85–97 % of the sensors after 10 s of walking and the smoother's for ≥ 99 %; see ``docs/observer.md`` §4.
+lies within f of the value. How often 2σ covers the error on the simulated suite: ``bench/accuracy.py`` and
+``docs/observer.md`` ("Measurements behind the code's constants").
 """
 
 from __future__ import annotations

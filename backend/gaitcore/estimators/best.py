@@ -178,9 +178,9 @@ class BestEstimatorConfig:
         bias is hardly observable while walking), so a tighter gate drops the long walks that need it most.
     stride_gravity_short_bout_spread_rad : float
         A walking bout of only three usable strides is used only if their per-stride errors agree within
-        this, rad: with one of them disturbed (a trip in a short walk: −3°, +5°, +1° on the simulated suite)
-        the median of three is a wrong value as often as not, and a short walk between two standing periods
-        has not drifted far (the smoother's standing anchors hold it). Longer bouts are median-filtered.
+        this, rad: with one of them disturbed (a trip in a short walk) the median of three is a wrong value
+        as often as not, and a short walk between two standing periods has not drifted far (the smoother's
+        standing anchors hold it). Longer bouts are median-filtered.
     stride_gravity_ramp_s : float
         The correction ramps to 0 over this long beyond a bout's first and last stride where the bout meets
         standing (across a turn it is carried over instead), s.

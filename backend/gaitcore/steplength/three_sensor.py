@@ -40,8 +40,7 @@ class ThighPredictionConfig:
         ``neighbours`` nearest measured strides of similar duration and shank sweep (both within
         ``cycle_duration_tolerance``; a bout's first and last strides are no templates);
         samples outside such strides (bout ends) keep the ``"normalised"`` swing / ``stance`` model. Heel
-        strikes are found within a few ms, toe-offs (which the swing models need) much less precisely
-        (measured on the simulated suite: the 3-sensor step error 4.7 % → 4.0 %).
+        strikes are found within a few ms, toe-offs (which the swing models need) much less precisely.
     degree : int
         Polynomial order (4 in the paper).
     neighbours : int
