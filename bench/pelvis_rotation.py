@@ -3,31 +3,31 @@
     .venv/bin/python bench/pelvis_rotation.py          # needs ../shared/data/neura-vicon (skips without it)
     .venv/bin/python bench/pelvis_rotation.py --real   # real thigh IMUs: HuGaDB, pd-fog-apdm (lumbar reference)
 
-The leg geometry (paper eq. 33) puts both hip joints at one sagittal position; a pelvis turned by ψ about the
-vertical (from the walking direction, counter-clockwise from above) puts the right hip ``w sin ψ`` ahead of the
+The leg geometry (paper eq. 33) puts both hip joints at one sagittal position; a pelvis turned by χ about the
+vertical (from the walking direction, counter-clockwise from above) puts the right hip ``w sin χ`` ahead of the
 left (``w``: the hip joints' distance). For each Vicon-driven draw of ``bench/cases_neura_vicon.py`` this prints,
 per scored step (straight walking, the analysis' counted steps):
 
 - the markers' truth: the leading hip's lead at the strike (HJC difference along the walking direction) and the
-  pelvis' ψ (ASIS/PSIS heading minus the walking direction);
-- ψ̂ from the thigh sensors as the analysis computes it (:func:`gaitcore.steplength.pelvis_yaw_rad`: the mean
+  pelvis' χ (ASIS/PSIS heading minus the walking direction);
+- χ̂ from the thigh sensors as the analysis computes it (:func:`gaitcore.steplength.pelvis_yaw_rad`: the mean
   of their yaw rates integrated, minus its centred one-stride moving average); each thigh alone (what the
   3-sensor configuration has); the shanks' for comparison;
 - the step error of the analysis *without* the correction (``AnalysisConfig(pelvis_rotation=False)``) against
-  the truth, and its correlation with the markers' hip lead and with each ``w sin ψ̂``;
+  the truth, and its correlation with the markers' hip lead and with each ``w sin χ̂``;
 - the step MAE / bias with each lead added: ``w`` the markers' hip joint centres' distance, and for the
   thighs' mean also ``w`` as the analysis takes it from height (``SegmentLengths.hip_width_m``) — the
   analysis' own figure up to its fusion and flags.
 
 With 4 sensors it also prints the ablation "true standing tilts": each segment's estimated tilt shifted by its
 mean difference from the markers' tilt over the standing start (the estimators take every segment's standing
-tilt as 0; bench-only, the product has no such truth), the geometry recomputed without and with ψ̂ — what the
+tilt as 0; bench-only, the product has no such truth), the geometry recomputed without and with χ̂ — what the
 pelvis' part leaves once the tilt offsets are out of the way.
 
 ``--real``: the analysis' own correction (``AnalysisConfig(pelvis_rotation=True)`` against ``False``) on the
 real 4-sensor walks, no step truth: HuGaDB (the lead per side at the counted steps) and pd-fog-apdm, whose lumbar
-IMU's yaw about its mean gravity stands in for the pelvis' ψ (correlation with the thighs' ψ̂ over walking and
-at the strikes, the mean lead ``± sin ψ`` at the strikes in % of ``w``).
+IMU's yaw about its mean gravity stands in for the pelvis' χ (correlation with the thighs' χ̂ over walking and
+at the strikes, the mean lead ``± sin χ`` at the strikes in % of ``w``).
 
 Caveat printed with the figures: the synthesiser turns every segment frame about its own axis with the pelvis
 (``MocapImuConfig.lateral_axis="pelvis"``): its thighs have no hip rotation of their own, so their yaw *is* the
@@ -138,7 +138,7 @@ def real_walks() -> None:
             f"{name} {np.corrcoef(p[walking], psi_lumbar[walking])[0, 1]:+.2f}" for name, p in psi.items()
         )
         line = (
-            f"{Path(f).name:<44} ψ SD lumbar {np.degrees(psi_lumbar[walking].std()):.1f}°, thighs "
+            f"{Path(f).name:<44} χ SD lumbar {np.degrees(psi_lumbar[walking].std()):.1f}°, thighs "
             f"{np.degrees(psi['thighs'][walking].std()):.1f}° | corr with the lumbar's, walking: {walk_corr}"
         )
         if k.size > 3:
@@ -246,7 +246,7 @@ def main() -> None:
             psi_true = float(
                 np.interp(r_t[j], imus.time_s, imus.truth.pelvis_heading_rad - imus.truth.walking_heading_rad)
             )
-            sgn = 1.0 if st.side == "right" else -1.0  # the right hip leads by w sin ψ
+            sgn = 1.0 if st.side == "right" else -1.0  # the right hip leads by w sin χ
             k = st.heel_strike_idx
             rows.append(
                 dict(
@@ -273,7 +273,7 @@ def main() -> None:
                     ),
                     heel_truth=true_step
                     - float(np.dot(mk.at(lead + "AJC", t)[0] - mk.at(trail + "AJC", t)[0], f)),
-                    # the geometry's ankle-to-ankle (markers' tilts and lengths, no ψ) against the AJC markers'
+                    # the geometry's ankle-to-ankle (markers' tilts and lengths, no χ) against the AJC markers'
                     err_ankle=(
                         ablation[("true_ankle", False)][k]
                         - float(np.dot(mk.at(lead + "AJC", t)[0] - mk.at(trail + "AJC", t)[0], f))
@@ -295,7 +295,7 @@ def main() -> None:
         print(
             f"\n## {case.name} ({args.configuration} sensors, lateral axis {args.lateral_axis}): {len(rows)} steps"
         )
-        print(" side    t s   err cm  hip lead cm  w·sinψ cm (true ψ)  w·sinψ̂ thighs  shanks   ψ deg  ψ̂ deg")
+        print(" side    t s   err cm  hip lead cm  w·sinχ cm (true χ)  w·sinχ̂ thighs  shanks   χ deg  χ̂ deg")
         for r in rows:
             print(
                 f" {r['side']:<5} {r['t']:6.2f} {100 * r['err']:+7.1f} {100 * r['hip_lead']:+10.1f} "
@@ -326,8 +326,8 @@ def main() -> None:
             e0 = np.array([r["err_tilt0"] for r in rows])
             e1 = np.array([r["err_tilt0_psi"] for r in rows])
             print(
-                f" {'true standing tilts':<21} without ψ̂: MAE {100 * np.mean(np.abs(e0) / tr):.1f} % bias {100 * np.mean(e0 / tr):+.1f} %"
-                f" | with ψ̂ (the analysis' w): MAE {100 * np.mean(np.abs(e1) / tr):.1f} % bias {100 * np.mean(e1 / tr):+.1f} %"
+                f" {'true standing tilts':<21} without χ̂: MAE {100 * np.mean(np.abs(e0) / tr):.1f} % bias {100 * np.mean(e0 / tr):+.1f} %"
+                f" | with χ̂ (the analysis' w): MAE {100 * np.mean(np.abs(e1) / tr):.1f} % bias {100 * np.mean(e1 / tr):+.1f} %"
                 f" | with the markers' hip lead: MAE {100 * np.mean(np.abs(e0 + hl) / tr):.1f} % bias {100 * np.mean((e0 + hl) / tr):+.1f} %"
             )
             e0 = np.array([r["err_true"] for r in rows])
@@ -340,13 +340,13 @@ def main() -> None:
                 f" the truth's (prints − AJCs along the walk at the strike): mean {100 * ht.mean():+.1f} cm"
             )
             print(
-                f" {'markers tilts+lengths':<21} ankle-to-ankle − the AJC markers' (no ψ̂): mean {100 * ea.mean():+.1f} cm,"
+                f" {'markers tilts+lengths':<21} ankle-to-ankle − the AJC markers' (no χ̂): mean {100 * ea.mean():+.1f} cm,"
                 f" corr with the hip lead {corr(ea, hl):+.2f}, + the hip lead: mean {100 * (ea + hl).mean():+.1f} cm"
                 f" sd {100 * (ea + hl).std():.1f} cm; heel-to-heel error corr with the hip lead {corr(e0, hl):+.2f}"
             )
             print(
-                f" {'markers tilts+lengths':<21} without ψ̂: MAE {100 * np.mean(np.abs(e0) / tr):.1f} % bias {100 * np.mean(e0 / tr):+.1f} %"
-                f" | with ψ̂ (the analysis' w): MAE {100 * np.mean(np.abs(e1) / tr):.1f} % bias {100 * np.mean(e1 / tr):+.1f} %"
+                f" {'markers tilts+lengths':<21} without χ̂: MAE {100 * np.mean(np.abs(e0) / tr):.1f} % bias {100 * np.mean(e0 / tr):+.1f} %"
+                f" | with χ̂ (the analysis' w): MAE {100 * np.mean(np.abs(e1) / tr):.1f} % bias {100 * np.mean(e1 / tr):+.1f} %"
                 f" | with the markers' hip lead: MAE {100 * np.mean(np.abs(e0 + hl) / tr):.1f} % bias {100 * np.mean((e0 + hl) / tr):+.1f} %"
             )
 

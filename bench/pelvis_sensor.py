@@ -1,23 +1,23 @@
-"""ψ from a pelvis-worn sensor (``AnalysisConfig.pelvis_sensor``): the lead it gives and how far the steps move.
+"""χ from a pelvis-worn sensor (``AnalysisConfig.pelvis_sensor``): the lead it gives and how far the steps move.
 
     .venv/bin/python bench/pelvis_sensor.py            # needs ../shared/data (each part skips without its data)
 
 - **Vicon-driven draws** (``bench/cases_neura_vicon.py``, the synthesised sacrum sensor): per draw, the leading
-  hip's lead ``± w sin ψ̂`` at the counted strikes (``w`` the markers' HJC distance) against (a) the markers'
+  hip's lead ``± w sin χ̂`` at the counted strikes (``w`` the markers' HJC distance) against (a) the markers'
   HJC line turned through the analysis' own walking direction (:func:`gaitcore.steplength.pelvis_yaw_rad` of
   its rate: the sensor chain alone) and (b) the truth's lead (HJCs along its low-passed ASIS/PSIS heading);
-  ψ̂'s RMS error against the HJC line's for a few cut-offs of the vertical's low-pass (:data:`CUTOFFS_HZ`).
+  χ̂'s RMS error against the HJC line's for a few cut-offs of the vertical's low-pass (:data:`CUTOFFS_HZ`).
 - **Vicon-driven draws, two sacrum frames** (:func:`vicon_frames`): the 4p / 3p rows of ``bench/real.py``
   (step MAPE and bias, strides per foot against the markers' truth) with the sacrum sensor rigid in
   Plug-in-Gait's pelvis frame (the default synthesis: the best case) and following the PSIS → ASIS midline
   (``MocapImuConfig.pelvis_frame="psis_midline"``: it turns 1.24× as much with the PSIS markers' skin
   motion; a pessimistic bound for a skin-mounted sensor).
 - **pd-fog-apdm** (real APDM sensors, Parkinson's, no step reference): the 11-sensor trials with thighs and a
-  lumbar sensor, 4 and 3 sensors with and without the lumbar: ψ's amplitude over walking, the lead at the
+  lumbar sensor, 4 and 3 sensors with and without the lumbar: χ's amplitude over walking, the lead at the
   counted strikes per side (the step's change, which is the lead with the analysis' ``w``), and how far the
   mean step moves.
 - **TRIPOD** (Physilog, treadmill, sacrum sensor ``SA``; shanks only, so no geometry): whether the recording
-  says the sensors share a clock, and ψ's amplitude from the sacrum alone (its strikes are on another clock).
+  says the sensors share a clock, and χ's amplitude from the sacrum alone (its strikes are on another clock).
 """
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ def _counted(an: SessionAnalysis) -> list:  # type: ignore[type-arg]
 
 
 def _amplitude_deg(psi: np.ndarray, walking: np.ndarray) -> tuple[float, float]:
-    """(half the 5–95 % range, SD) of ψ over ``walking``, deg."""
+    """(half the 5–95 % range, SD) of χ over ``walking``, deg."""
     p = psi[walking]
     return 0.5 * math.degrees(float(np.subtract(*np.percentile(p, [95, 5])))), math.degrees(float(p.std()))
 
@@ -117,13 +117,13 @@ def vicon() -> None:
         amp, _sd = _amplitude_deg(an.pelvis_yaw_rad, ~an.turning)
         amp_m, _ = _amplitude_deg(psi_m, ~an.turning)
         print(
-            f"{case.name:<14} n {e.size:2d} | ψ̂ ±{amp:.1f}° (markers' HJC line ±{amp_m:.1f}°) | lead mean "
+            f"{case.name:<14} n {e.size:2d} | χ̂ ±{amp:.1f}° (markers' HJC line ±{amp_m:.1f}°) | lead mean "
             f"{100 * e.mean():+.2f} cm; vs the HJC line's: mean {100 * m.mean():+.2f}, RMS diff "
             f"{100 * np.sqrt(np.mean((e - m) ** 2)):.2f} cm, r {np.corrcoef(e, m)[0, 1]:+.3f}; vs the truth's: "
             f"mean {100 * r.mean():+.2f}, RMS diff {100 * np.sqrt(np.mean((e - r) ** 2)):.2f} cm, "
             f"r {np.corrcoef(e, r)[0, 1]:+.2f} (HJC line vs truth r {np.corrcoef(m, r)[0, 1]:+.2f})"
         )
-        print(f"{'':14} ψ̂ RMS error against the HJC line's over walking, by the vertical's cut-off: {sweep}")
+        print(f"{'':14} χ̂ RMS error against the HJC line's over walking, by the vertical's cut-off: {sweep}")
 
 
 def vicon_frames() -> None:
@@ -195,7 +195,7 @@ def pd_fog() -> None:
             allv = np.array(moved["left"] + moved["right"])
             mean_off = np.mean([st.length_m for st in _counted(off)]) if _counted(off) else math.nan
             print(
-                f"  {n} sensors: ψ ±{amp:.1f}° (SD {sd:.1f}°) | step change at the counted strikes "
+                f"  {n} sensors: χ ±{amp:.1f}° (SD {sd:.1f}°) | step change at the counted strikes "
                 f"(= the lead{' × the geometry weight' if n == 3 else ''}): "
                 + ", ".join(cells)
                 + (
@@ -215,7 +215,7 @@ def tripod() -> None:
     rec = load_recording([imu / "LS.csv.gz", imu / "RS.csv.gz", imu / "SA.csv.gz"])
     print(f"\n## TRIPOD Sub_FZ PWS: sensors {sorted(rec.sensors)}, shared clock: {rec.shared_clock}")
     an = analyze_recording(rec, BodySize(height_m=1.70), AnalysisConfig())
-    print(f"  analysis: {an.sensors} sensors, ψ source {an.pelvis_yaw_source}")
+    print(f"  analysis: {an.sensors} sensors, χ source {an.pelvis_yaw_source}")
     sa = rec.sensors["sacrum"]
     fs = rec.sample_rate_hz
     yaw = pelvis_sensor_yaw_rate_radps(sa.acc_mps2, sa.gyr_radps, fs)
@@ -226,7 +226,7 @@ def tripod() -> None:
     walking[hs[0] : hs[-1]] = True
     amp, sd = _amplitude_deg(psi, walking)
     print(
-        f"  sacrum alone: ψ ±{amp:.1f}° (SD {sd:.1f}°) over the walking (stride {stride_s:.2f} s from the "
+        f"  sacrum alone: χ ±{amp:.1f}° (SD {sd:.1f}°) over the walking (stride {stride_s:.2f} s from the "
         "shanks' own clock); no lead at the strikes: the sacrum's clock is not the shanks'"
     )
 

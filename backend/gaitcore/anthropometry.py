@@ -15,7 +15,7 @@ foot lengths from the heel (ankle-to-MTP ≈ 0.53 foot lengths ≈ 0.081 H); bot
 Winter's. Measure them when a few centimetres of step length matter.
 
 The distance between the two hip joint centres (the pelvis' rotation about the vertical puts one hip
-``w sin ψ`` ahead of the other) follows Bell, Pedersen & Brand (1990, J. Biomech. 23:617–621): each hip joint
+``w sin χ`` ahead of the other) follows Bell, Pedersen & Brand (1990, J. Biomech. 23:617–621): each hip joint
 centre lies 36 % of the inter-ASIS distance lateral of the pelvis' midline, so ``w = 0.72 × inter-ASIS``; the
 inter-ASIS distance itself is taken as 0.14 H (a typical adult value, GaitLab's assumption, not Winter's):
 ``w ≈ 0.10 H``.

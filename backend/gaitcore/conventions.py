@@ -2,9 +2,13 @@
 
 Inertial sagittal frame: X forward (direction of progression), Y up, Z = X × Y to the subject's right.
 Segment tilt θ: angle of the proximal→distal line from the downward vertical, positive when the distal end
-is forward; the distal end sits at ``proximal + L·(sin θ, −cos θ)``. Sensor orientation φ = θ + ψ.
-Accelerometers report specific force: ``acc_x = a_x' + G sin φ + b_ax``, ``acc_y = a_y' + G cos φ + b_ay``;
-the gyro reads ``gyr_z = φ̇ + b_gz``.
+is forward; the distal end sits at ``proximal + L·(sin θ, −cos θ)``. Sensor orientation φ = θ + ψ, ψ the
+sensor's mounting angle (the only meaning of ψ). Accelerometers report specific force:
+``acc_x = a_x' + G sin φ + b_ax``, ``acc_y = a_y' + G cos φ + b_ay``; the gyro reads ``gyr_z = φ̇ + b_gz``.
+
+Yaw (rotation about the vertical Y): positive by the right-hand rule about +Y, counter-clockwise seen from
+above (X toward the subject's left). The pelvis' rotation about the vertical from the walking direction is χ
+(``pelvis_yaw_rad``), with that sign: χ > 0 puts the right hip ahead of the left by ``w sin χ``.
 """
 
 from typing import Final, Literal

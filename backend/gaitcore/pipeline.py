@@ -158,15 +158,15 @@ class AnalysisConfig:
     pelvis_sensor : bool
         3 and 4 sensors: when ``sensors`` has a pelvis-worn sensor (a location of
         :data:`gaitcore.conventions.PELVIS_LOCATIONS`) on the legs' clock, the pelvis' rotation about the vertical
-        ψ comes from its gyro projected on its own vertical (:func:`gaitcore.steplength.pelvis_sensor_yaw_rate_radps`,
+        χ comes from its gyro projected on its own vertical (:func:`gaitcore.steplength.pelvis_sensor_yaw_rate_radps`,
         :func:`gaitcore.steplength.pelvis_yaw_rad`), and the leading hip's lead at each heel strike is added to
         the leg geometry (default True). Not used, with a warning, when ``shank_clocks="separate"`` (no common
         clock), when the shank clock check says the shanks very probably do not share one, when the sensor is
         unusable (shape, non-finite samples, no gravity), or when its yaw rate does not follow the legs' with
-        the sign and clock ψ assumes (:func:`gaitcore.steplength.check_pelvis_sensor`). Its clipping masks
-        flag the steps like the legs'. :attr:`SessionAnalysis.pelvis_yaw_source` says which source gave ψ.
+        the sign and clock χ assumes (:func:`gaitcore.steplength.check_pelvis_sensor`). Its clipping masks
+        flag the steps like the legs'. :attr:`SessionAnalysis.pelvis_yaw_source` says which source gave χ.
     pelvis_rotation : bool
-        3 and 4 sensors without a usable pelvis sensor: ψ from the measured thighs' yaw rates instead. False
+        3 and 4 sensors without a usable pelvis sensor: χ from the measured thighs' yaw rates instead. False
         (default): both hips at one sagittal position (the paper). Off by default because a real thigh's yaw is
         not the pelvis' (the hip rotates too): the correction holds on the mocap-driven synthesis, whose thighs
         turn with the pelvis by construction, and not on real thigh sensors (``docs/observer.md``, "The pelvis'
@@ -256,11 +256,11 @@ class SessionAnalysis:
     freezing: FreezingResult | None = None
     """Freezing-of-gait probability and episodes (:mod:`gaitcore.fog`); None without a model."""
     pelvis_yaw_source: str | None = None
-    """Which source gave the pelvis' rotation ψ in the 3-/4-sensor geometry: a pelvis sensor's location
+    """Which source gave the pelvis' rotation χ in the 3-/4-sensor geometry: a pelvis sensor's location
     (``"lumbar"``, ``"sacrum"``, ``"pelvis"``), ``"thighs"`` (the opt-in ``AnalysisConfig.pelvis_rotation``), or
     None (not used: both hips at one sagittal position)."""
     pelvis_yaw_rad: FloatArray | None = None
-    """(n,) ψ, rad (counter-clockwise from above > 0: the right hip ahead); None when not used."""
+    """(n,) χ, rad (counter-clockwise from above > 0: the right hip ahead); None when not used."""
 
     @property
     def heel_strikes_s(self) -> dict[Side, FloatArray]:

@@ -1,5 +1,5 @@
 """The pelvis' rotation about the vertical in the leg geometry (:mod:`gaitcore.steplength.pelvis`): an analytic
-oracle of a turned pelvis, ψ recovered from yaw rates of known form, the hip width, and simulate-then-estimate on
+oracle of a turned pelvis, χ recovered from yaw rates of known form, the hip width, and simulate-then-estimate on
 our simulator (which has no pelvis rotation: the correction must vanish there)."""
 
 from __future__ import annotations
@@ -42,7 +42,7 @@ def _walk(n_strides: int = 8, stride_s: float = 1.1) -> tuple[np.ndarray, dict[s
 
 
 def test_a_turned_pelvis_puts_the_leading_hip_ahead_by_w_sin_psi() -> None:
-    """Hips at ±w/2 across a pelvis turned by ψ(t); each ankle = its hip + the leg's forward reach. The step
+    """Hips at ±w/2 across a pelvis turned by χ(t); each ankle = its hip + the leg's forward reach. The step
     (lead ankle − trail ankle along the walking direction) is the geometry's plus the hips' difference."""
     t, hs = _walk()
     stride_s = 1.1
@@ -54,7 +54,7 @@ def test_a_turned_pelvis_puts_the_leading_hip_ahead_by_w_sin_psi() -> None:
         for loc in ("left_shank", "right_shank", "left_thigh", "right_thigh")
     }
     w = L.hip_width_m
-    # the right hip at (w/2 sin ψ, −w/2 cos ψ), the left at (−w/2 sin ψ, +w/2 cos ψ) (x forward, y left)
+    # the right hip at (w/2 sin χ, −w/2 cos χ), the left at (−w/2 sin χ, +w/2 cos χ) (x forward, y left)
     hip_x = {"right": 0.5 * w * np.sin(psi), "left": -0.5 * w * np.sin(psi)}
     reach = {
         s: L.thigh_m(s) * np.sin(tilt[f"{s}_thigh"]) + L.shank_m(s) * np.sin(tilt[f"{s}_shank"])
@@ -84,7 +84,7 @@ def test_a_turned_pelvis_puts_the_leading_hip_ahead_by_w_sin_psi() -> None:
             ),
             abs=1e-12,
         )
-    # ψ peaks at each leading side's strike: every step gains w sin 6° ≈ 1.9 cm
+    # χ peaks at each leading side's strike: every step gains w sin 6° ≈ 1.9 cm
     gain = np.array([s.ankle_length_m - s0.ankle_length_m for s, s0 in zip(steps, flat, strict=True)])
     assert np.allclose(gain, 0.18 * math.sin(math.radians(6.0)), atol=2e-4)
 
@@ -115,12 +115,12 @@ def test_three_sensor_geometry_takes_the_lead_too() -> None:
     assert np.allclose(gain, 0.18 * math.sin(math.radians(5.0)), atol=2e-4)
 
 
-# ------------------------------------------------------------------------------------- ψ from yaw rates
+# ------------------------------------------------------------------------------------- χ from yaw rates
 
 
 def test_psi_is_recovered_from_yaw_rates_with_a_bias_a_steady_turn_and_opposite_hip_rotations() -> None:
     """Thigh yaw = pelvis yaw + its own hip rotation (opposite on the two sides here) + a gyro bias; the body
-    also turns steadily. The mean of the two thighs, integrated, minus its one-stride average gives ψ."""
+    also turns steadily. The mean of the two thighs, integrated, minus its one-stride average gives χ."""
     stride_s = 1.1
     t = np.arange(round(12 * stride_s * FS)) / FS
     omega = 2 * math.pi / stride_s
@@ -137,7 +137,7 @@ def test_psi_is_recovered_from_yaw_rates_with_a_bias_a_steady_turn_and_opposite_
     got = pelvis_yaw_rad(rates, FS, stride_s)
     inner = slice(round(stride_s * FS), -round(stride_s * FS))  # the ends hold the first/last heading
     assert np.max(np.abs(got[inner] - psi[inner])) < math.radians(0.2)
-    # one thigh alone carries its hip's rotation into ψ
+    # one thigh alone carries its hip's rotation into χ
     one = pelvis_yaw_rad(rates[:1], FS, stride_s)
     assert np.max(np.abs(one[inner] - (psi + hip)[inner])) < math.radians(0.2)
 
@@ -176,7 +176,7 @@ def test_hip_width_from_height_and_measured() -> None:
 
 @pytest.mark.parametrize("sensors", [4, 3])
 def test_our_simulator_has_no_pelvis_rotation_and_the_correction_vanishes(sensors: int) -> None:
-    """The simulator's pelvis faces the walking direction throughout: the thighs' ψ̂ must stay near 0 and the
+    """The simulator's pelvis faces the walking direction throughout: the thighs' χ̂ must stay near 0 and the
     steps within a few mm of the uncorrected geometry's (both scored against the truth elsewhere)."""
     rec = simulate(GaitScenario(name="normal", kind="normal"), seed=5)
     inputs = {loc: SensorInput(s.acc_mps2, s.gyr_radps, s.clipped) for loc, s in rec.sensors.items()}

@@ -1,4 +1,4 @@
-"""ψ from a pelvis-worn sensor (:func:`gaitcore.steplength.pelvis_sensor_yaw_rate_radps`): an analytic oracle of a
+"""χ from a pelvis-worn sensor (:func:`gaitcore.steplength.pelvis_sensor_yaw_rate_radps`): an analytic oracle of a
 sensor mounted any way turning about the vertical, the pipeline's choice of source and its clock rule, our
 simulator (no pelvis rotation: a pelvis sensor must change nothing), and simulate-then-estimate on the
 Vicon-driven synthesis (the lead against the markers' hip joint centres; skips without ../shared)."""
@@ -69,7 +69,7 @@ def _pelvis_sensor(
 def test_a_sensor_mounted_any_way_turning_about_the_vertical_gives_its_yaw_rate(seed: int) -> None:
     """Any mounting (upside down included), a pelvis oscillating ±6° about the vertical at the stride frequency
     on a slow turn, walking's horizontal accelerations (1.5 m/s² at the step frequency, 0.8 at the stride's):
-    the projected rate is ḣ within 1 % of its range, and ψ within 0.1°."""
+    the projected rate is ḣ within 1 % of its range, and χ within 0.1°."""
     rng = np.random.default_rng(seed)
     mounting = Rotation.random(random_state=seed).as_matrix()
     t = np.arange(round(20.0 * FS)) / FS
@@ -93,7 +93,7 @@ def test_a_sensor_mounted_any_way_turning_about_the_vertical_gives_its_yaw_rate(
 
 def test_a_rolling_pelvis_leaves_psi_within_the_documented_tolerance() -> None:
     """Obliquity ±5° at the stride frequency, a quarter cycle from the yaw: the vertical (the mean specific
-    force) is right on average, the roll's rate projects with sin(roll) — ψ within 0.5° of ±6°."""
+    force) is right on average, the roll's rate projects with sin(roll) — χ within 0.5° of ±6°."""
     mounting = Rotation.from_euler("xyz", [20.0, -35.0, 170.0], degrees=True).as_matrix()
     t = np.arange(round(20.0 * FS)) / FS
     w = 2 * math.pi / STRIDE_S
@@ -179,7 +179,7 @@ def test_a_pelvis_sensor_on_a_walk_without_pelvis_rotation_changes_the_steps_by_
 def _yaw_in_phase_with_the_strikes(
     time_s: FloatArray, heel_strikes_s: dict[str, FloatArray], amplitude_rad: float
 ) -> FloatArray:
-    """ψ(t): +amplitude at each right heel strike, −amplitude at each left one (the leading leg's hip forward),
+    """χ(t): +amplitude at each right heel strike, −amplitude at each left one (the leading leg's hip forward),
     a half-cosine between successive strikes, held before the first and after the last."""
     t_k = np.concatenate([heel_strikes_s["right"], heel_strikes_s["left"]])
     v_k = np.concatenate(
@@ -245,7 +245,7 @@ def test_the_pelvis_sensor_is_chosen_by_location_and_kept_out_without_a_common_c
     assert run.pelvis_yaw_source == "lumbar"
     assert run.pelvis_yaw_rad is not None
     assert run.pelvis_yaw_rad.shape == rec.time_s.shape
-    # the thighs' ψ stays the opt-in; a pelvis sensor comes first
+    # the thighs' χ stays the opt-in; a pelvis sensor comes first
     thighs = analyze_session(
         rec.time_s, rec.sample_rate_hz, legs, lengths, AnalysisConfig(pelvis_rotation=True)
     )
@@ -288,7 +288,7 @@ def test_the_pelvis_sensor_is_chosen_by_location_and_kept_out_without_a_common_c
 @pytest.mark.parametrize(("seed", "rate_hz"), [(1, 100.0), (4, 50.0)])
 def test_the_sacrum_sensor_gives_the_markers_hip_lead(shared_data: Path, seed: int, rate_hz: float) -> None:
     """The synthesised sacrum sensor (any mounting, biases, noise) through the analysis: the leading hip's lead
-    ``± w sin ψ̂`` at the counted strikes against the markers' hip joint centres' line (ψ by the same walking
+    ``± w sin χ̂`` at the counted strikes against the markers' hip joint centres' line (χ by the same walking
     direction) and, on average, against the truth's lead (HJC difference along its walking direction), ``w`` the
     markers' hip joint centres' distance. The leg sensors are the same with it or without it."""
     import scipy.io
@@ -317,7 +317,7 @@ def test_the_sacrum_sensor_gives_the_markers_hip_lead(shared_data: Path, seed: i
     an = analyze_session(imus.time_s, imus.sample_rate_hz, inputs, segment_lengths_from_height(height))
     assert an.pelvis_yaw_source == "sacrum"
     assert an.pelvis_yaw_rad is not None
-    # the markers' ψ by the analysis' own definition of the walking direction: the hip joint centres' line (rigid
+    # the markers' χ by the analysis' own definition of the walking direction: the hip joint centres' line (rigid
     # in the pelvis) turning, through pelvis_yaw_rad — isolates the sensor chain (mounting, biases, noise, the
     # projection on the estimated vertical) from the walking direction's definition
     t_mk = np.arange(markers["LHJC"].shape[0]) / 100.0

@@ -177,9 +177,9 @@ def geometry_step_lengths(
         the vertical ankle-to-ankle difference that fixes the trailing foot's pitch (eq. 32,
         ``FootModel.trail_pitch="height"``) includes it. False: both hips at one height (the paper).
     pelvis_yaw_rad : (n,) float64, optional
-        The pelvis' rotation about the vertical from the walking direction, ψ (counter-clockwise from above,
+        The pelvis' rotation about the vertical from the walking direction, χ (counter-clockwise from above,
         rad; :func:`gaitcore.steplength.pelvis.pelvis_yaw_rad`): the leading hip's lead at the strike,
-        ``± lengths.hip_width_m · sin ψ`` (:func:`~gaitcore.steplength.pelvis.hip_lead_m`), is added to the
+        ``± lengths.hip_width_m · sin χ`` (:func:`~gaitcore.steplength.pelvis.hip_lead_m`), is added to the
         ankle-to-ankle and heel-to-heel lengths. None: both hips at one sagittal position (the paper).
 
     Returns
@@ -189,9 +189,11 @@ def geometry_step_lengths(
         (call :func:`flag_steps` for the quality flags).
     """
     theta, n = _tilts(tilt_rad, ("left_shank", "right_shank", "left_thigh", "right_thigh"))
-    psi = None if pelvis_yaw_rad is None else np.asarray(pelvis_yaw_rad, dtype=np.float64)
-    if psi is not None and (psi.shape != (n,) or not np.all(np.isfinite(psi))):
-        raise SignalError(f"pelvis_yaw_rad: expected finite values of shape ({n},), got shape {psi.shape}")
+    yaw_rad = None if pelvis_yaw_rad is None else np.asarray(pelvis_yaw_rad, dtype=np.float64)
+    if yaw_rad is not None and (yaw_rad.shape != (n,) or not np.all(np.isfinite(yaw_rad))):
+        raise SignalError(
+            f"pelvis_yaw_rad: expected finite values of shape ({n},), got shape {yaw_rad.shape}"
+        )
     hip = hip_height_offsets_m(lengths) if pelvic_obliquity else {"left": 0.0, "right": 0.0}
     bw = _backward_lookup(backward, heel_strikes_idx)
     steps = step_windows(heel_strikes_idx, sample_rate_hz, max_step_s=max_step_s, n_samples=n)
@@ -207,8 +209,8 @@ def geometry_step_lengths(
         s_l, t_l = theta[location(lead, "shank")][k], theta[location(lead, "thigh")][k]
         s_t, t_t = theta[location(trail, "shank")][k], theta[location(trail, "thigh")][k]
         a = ankle_to_ankle_m(s_l, t_l, s_t, t_t, lengths, lead)
-        if psi is not None:
-            a = a + hip_lead_m(psi[k], lengths.hip_width_m, lead)
+        if yaw_rad is not None:
+            a = a + hip_lead_m(yaw_rad[k], lengths.hip_width_m, lead)
         dy = ankle_height_difference_m(s_l, t_l, s_t, t_t, lengths, lead) + (hip[lead] - hip[trail])
         ankle[sel] = a
         # a backward step's feet swap roles: the striking foot lands on its ball behind, the other is ahead

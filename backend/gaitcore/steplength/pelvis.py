@@ -1,12 +1,12 @@
-"""The pelvis' rotation about the vertical in the leg geometry: ψ from the thigh sensors, and the hip lead.
+"""The pelvis' rotation about the vertical in the leg geometry: χ from the thigh sensors, and the hip lead.
 
 The geometry of eqs. (31)–(33) puts both hip joints at one sagittal position. Walking, the pelvis turns about
-the vertical with every stride (the leading leg's side forward at its heel strike): turned by ψ from the walking
-direction (counter-clockwise from above), it puts the right hip ``w sin ψ`` ahead of the left, ``w`` the
+the vertical with every stride (the leading leg's side forward at its heel strike): turned by χ from the walking
+direction (counter-clockwise from above), it puts the right hip ``w sin χ`` ahead of the left, ``w`` the
 distance between the hip joint centres (:attr:`gaitcore.anthropometry.SegmentLengths.hip_width_m`). The step
 is then the legs' ankle-to-ankle distance plus the leading hip's lead.
 
-ψ comes from the angular rate about the vertical of sensors that turn with the pelvis. The analysis takes a
+χ comes from the angular rate about the vertical of sensors that turn with the pelvis. The analysis takes a
 pelvis-worn sensor's (a lumbar, sacrum or pelvis sensor, :data:`gaitcore.conventions.PELVIS_LOCATIONS`; its
 gyro projected on the upward vertical, :func:`pelvis_sensor_yaw_rate_radps`) when the recording has one on the
 legs' clock; otherwise, opt-in (``AnalysisConfig.pelvis_rotation``), the thighs'
@@ -102,7 +102,7 @@ def pelvis_sensor_yaw_rate_radps(
     What a wrong vertical costs: with ``u`` off by ε, the rate is ``ω_v cos ε + ω_h sin ε`` (``ω_h`` the
     pelvis' rate about a horizontal axis in the plane of the error). The scale error ``1 − cos ε`` is ≤ 1.5 %
     at ε = 10°; the cross-talk integrates to ``sin ε`` times the pelvis' tilt or obliquity excursion (a few
-    degrees within a stride: ≈ 0.3° of ψ at ε = 5°, against ψ's ±3–6°), and what is constant over a stride is
+    degrees within a stride: ≈ 0.3° of χ at ε = 5°, against χ's ±3–6°), and what is constant over a stride is
     removed by :func:`pelvis_yaw_rad`'s centred average anyway. ε comes from the horizontal acceleration the
     low-pass keeps: zero on average over steady walking, ≈ 1.5° for a speed change of 0.25 m/s², a few degrees
     in a turn (whose steps are not in the means). So a few degrees of error in the vertical are tolerated;
@@ -188,7 +188,7 @@ def check_pelvis_sensor(
     stride_s: float,
     config: PelvisSensorConfig = PelvisSensorConfig(),
 ) -> PelvisSensorCheck:
-    """Does a pelvis-worn sensor turn with the legs, with the sign and clock ψ assumes?
+    """Does a pelvis-worn sensor turn with the legs, with the sign and clock χ assumes?
 
     The pelvis and the legs turn together: over turns and heading changes (the yaw rates below
     ``heading_band_hz``) their rates are nearly equal, at zero lag; over walking (``stride_band_hz``) the legs'
@@ -197,7 +197,7 @@ def check_pelvis_sensor(
     negatively in both bands; one on another clock, half a stride out of step, has its best heading
     correlation at a lag and a negative one over walking — both would subtract the lead instead of adding it.
     Each band is compared only when both rates have some motion in it (``min_rate_radps``); a straight walk
-    without turns is checked over walking alone, a quiet pelvis not at all (its ψ is small anyway).
+    without turns is checked over walking alone, a quiet pelvis not at all (its χ is small anyway).
 
     Parameters
     ----------
@@ -278,9 +278,9 @@ def typical_stride_s(
 def pelvis_yaw_rad(
     yaw_rates_radps: Sequence[ArrayLike], sample_rate_hz: float, stride_s: float
 ) -> FloatArray:
-    """The pelvis' rotation about the vertical relative to the walking direction, ψ(t), from yaw rates.
+    """The pelvis' rotation about the vertical relative to the walking direction, χ(t), from yaw rates.
 
-    ``H(t) = ∫ mean(yaw rates) dt``; ``ψ = H − (H averaged over one stride centred on t)``. Zero everywhere when
+    ``H(t) = ∫ mean(yaw rates) dt``; ``χ = H − (H averaged over one stride centred on t)``. Zero everywhere when
     ``stride_s`` is not finite or shorter than two samples.
 
     Parameters
@@ -295,7 +295,7 @@ def pelvis_yaw_rad(
     Returns
     -------
     (n,) float64
-        ψ, rad (counter-clockwise from above > 0: the right hip ahead).
+        χ, rad (counter-clockwise from above > 0: the right hip ahead).
 
     Raises
     ------
@@ -323,12 +323,12 @@ def pelvis_yaw_rad(
 def hip_lead_m(pelvis_yaw_rad: ArrayLike, hip_width_m: float, lead_side: Side) -> FloatArray:
     """How far the ``lead_side`` hip joint is ahead of the other along the walking direction, m.
 
-    ``± w sin ψ``: the right hip leads by ``w sin ψ`` (ψ counter-clockwise from above), the left by its negative.
+    ``± w sin χ``: the right hip leads by ``w sin χ`` (χ counter-clockwise from above), the left by its negative.
 
     Parameters
     ----------
     pelvis_yaw_rad : array_like
-        ψ at the instants wanted, rad.
+        χ at the instants wanted, rad.
     hip_width_m : float
         Distance between the hip joint centres, m.
     lead_side : {"left", "right"}

@@ -338,7 +338,7 @@ def three_sensor_step_lengths(
     backward : mapping side → (k,) bool, optional
     max_step_s : float
     pelvis_yaw_rad : (n,) float64, optional
-        ψ for the hip lead (see :func:`geometry_step_lengths`; with one thigh, from that thigh alone).
+        χ for the hip lead (see :func:`geometry_step_lengths`; with one thigh, from that thigh alone).
 
     Returns
     -------
