@@ -1,4 +1,4 @@
-"""Sample-rate estimation from the signals (gaitcore.timing): what it achieves, measured against truth.
+"""Sample-rate estimation from the signals (bench/sample_rate.py): what it achieves, measured against truth.
 
 The estimator is exact on simulated walks (≤ 2 % with the simulator's default sensor errors) but not on real
 recordings with known rates (pd-fog APDM, 128 Hz: foot sensors −10 … +5 %, shank/thigh mostly no estimate) and
@@ -9,6 +9,7 @@ behaviour (tighten them if the method improves, and only then integrate it).
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -17,7 +18,10 @@ import pytest
 
 from gaitcore.errors import NotEnoughGaitError, SignalError
 from gaitcore.simulate import GaitScenario, simulate
-from gaitcore.timing import estimate_sample_rate, sensor_sample_rate, stride_windows
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
+
+from sample_rate import estimate_sample_rate, sensor_sample_rate, stride_windows
 
 DATA = Path(__file__).resolve().parents[2] / ".." / "shared" / "data"
 APDM = sorted((DATA / "pd-fog-apdm").glob("*.csv.gz"))

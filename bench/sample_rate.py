@@ -1,13 +1,11 @@
-"""Sample rate of a recording without timestamps, from its own inertial signals (research status).
+"""Sample rate of a recording without timestamps, from its own inertial signals (research; not in the product).
 
 Status
 ------
-**Not accurate enough to replace a documented nominal rate on real data; no importer uses it.** The
-principle below is exact and recovers the rate to ≤ 1 % on simulated walks *when the accelerometer's
-gravity reading and the gyro bias are known*. With the calibration estimated from the walk itself, or
-on real recordings with known rates (pd-fog APDM 128 Hz), the error is several percent to tens of
-percent — worse than HuGaDB's nominal 58 Hz (±4 %). The measured numbers are in ``docs/formats.md``
-(HuGaDB section) and ``tests/core/test_timing.py``.
+Research code, moved out of the core: no importer uses it. It recovers the rate on simulated walks when the
+accelerometer's gravity reading and the gyro bias are known, but not well enough on real recordings to
+replace a documented nominal rate (the figures: ``docs/formats.md``, HuGaDB section, and
+``tests/bench/test_sample_rate.py``).
 
 Principle
 ---------
