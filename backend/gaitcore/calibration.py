@@ -508,6 +508,28 @@ def calibrate_sensor_with_masks(
 
     Pass the masks on to :func:`to_segment_signals` and :func:`resolve_leg_sign` so that they are not
     computed again from the same signals.
+
+    Parameters
+    ----------
+    acc_mps2 : (n, 3) float64
+        Specific force in the sensor's own axes, m/s².
+    gyr_radps : (n, 3) float64
+        Angular rate in the sensor's own axes, rad/s.
+    sample_rate_hz : float
+        Uniform sample rate, Hz.
+    segment : {"shank", "thigh"}
+        The segment carrying the sensor.
+
+    Returns
+    -------
+    calibration : SensorCalibration
+    masks : SensorMasks
+        Each mask (n,) bool.
+
+    Raises
+    ------
+    CalibrationError, SignalError
+        As :func:`calibrate_sensor`.
     """
     n = _check(acc_mps2, gyr_radps, sample_rate_hz)
     if segment not in ("shank", "thigh"):
@@ -667,7 +689,18 @@ KNEE_SIGN_MIN_DEG = 5.0
 
 
 def mirror_about_y(cal: SensorCalibration, note: str) -> SensorCalibration:
-    """The same calibration rotated by 180° about its y axis (x → −x, z → −z), which negates φ and ψ."""
+    """The same calibration rotated by 180° about its y axis (x → −x, z → −z), which negates φ and ψ.
+
+    Parameters
+    ----------
+    cal : SensorCalibration
+    note : str
+        Why it was mirrored: added to the calibration's warnings.
+
+    Returns
+    -------
+    SensorCalibration
+    """
     flip = np.diag([-1.0, 1.0, -1.0])
     psi = cal.mounting_angle_rad
     R = flip @ cal.sensor_to_sagittal

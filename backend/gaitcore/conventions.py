@@ -29,10 +29,29 @@ rotation about the vertical (:func:`gaitcore.steplength.pelvis_sensor_yaw_rate_r
 
 
 def location(side: Side, segment: Literal["shank", "thigh"]) -> Location:
-    """Return the location name of ``segment`` on ``side`` (e.g. ``("left", "shank") → "left_shank"``)."""
+    """Return the location name of ``segment`` on ``side`` (e.g. ``("left", "shank") → "left_shank"``).
+
+    Parameters
+    ----------
+    side : {"left", "right"}
+    segment : {"shank", "thigh"}
+
+    Returns
+    -------
+    Location
+    """
     return f"{side}_{segment}"  # type: ignore[return-value]
 
 
 def other_side(side: Side) -> Side:
-    """Return the contralateral side."""
+    """Return the contralateral side.
+
+    Parameters
+    ----------
+    side : {"left", "right"}
+
+    Returns
+    -------
+    {"left", "right"}
+    """
     return "right" if side == "left" else "left"

@@ -362,14 +362,40 @@ def _moving_mean(x: FloatArray, width: int) -> FloatArray:
 def vertical_acceleration_mps2(
     acc_mps2: FloatArray, sample_rate_hz: float, lowpass_s: float = 1.0
 ) -> FloatArray:
-    """Specific force along the slowly varying gravity direction, (n,) m/s² (orientation-free)."""
+    """Specific force along the slowly varying gravity direction (orientation-free).
+
+    Parameters
+    ----------
+    acc_mps2 : (n, 3) float64
+        Specific force in the sensor's axes, m/s².
+    sample_rate_hz : float
+        Its rate, Hz.
+    lowpass_s : float
+        Length of the moving mean that gives the gravity direction, s.
+
+    Returns
+    -------
+    (n,) float64
+        The specific force projected on that direction, m/s².
+    """
     g = _moving_mean(acc_mps2, round(lowpass_s * sample_rate_hz))
     g /= np.maximum(np.linalg.norm(g, axis=1, keepdims=True), _EPS)
     return np.asarray(np.einsum("ij,ij->i", acc_mps2, g), dtype=np.float64)
 
 
 def principal_rate_radps(gyr_radps: FloatArray) -> FloatArray:
-    """Angular rate about the axis of largest variance over the recording, (n,) rad/s."""
+    """Angular rate about the axis of largest variance over the recording.
+
+    Parameters
+    ----------
+    gyr_radps : (n, 3) float64
+        Angular rate in the sensor's axes, rad/s.
+
+    Returns
+    -------
+    (n,) float64
+        The rate projected on the principal axis of its covariance, rad/s (the axis' sign is arbitrary).
+    """
     mean = gyr_radps.mean(axis=0)
     _, vecs = np.linalg.eigh(gyr_radps.T @ gyr_radps - gyr_radps.shape[0] * np.outer(mean, mean))
     return np.asarray(gyr_radps @ vecs[:, -1], dtype=np.float64)
@@ -392,10 +418,26 @@ def _lowpass_taps(q: int) -> FloatArray:
 
 
 def resampled(x: FloatArray, sample_rate_hz: float, config: FogConfig) -> tuple[FloatArray, float]:
-    """``x`` (n,) or (n, m) decimated along axis 0 by the integer factor that keeps at least
-    ``config.analysis_rate_hz`` (anti-aliased FIR evaluated at the kept samples only, edges held), and its rate.
+    """Decimate a signal to the detector's analysis rate.
 
-    numpy only: importing ``scipy.signal`` would cost a fresh analysis a good part of its time budget.
+    The integer factor is the largest that keeps at least ``config.analysis_rate_hz`` (an anti-aliasing FIR
+    evaluated at the kept samples only, edges held). numpy only: importing ``scipy.signal`` would cost a
+    fresh analysis a good part of its time budget.
+
+    Parameters
+    ----------
+    x : (n,) or (n, m) float64
+        The signal, decimated along axis 0 (any unit).
+    sample_rate_hz : float
+        Its rate, Hz.
+    config : FogConfig
+
+    Returns
+    -------
+    x_decimated : (ceil(n / q),) or (ceil(n / q), m) float64
+        The decimated signal, in the unit of ``x`` (``x`` itself when the factor q is 1).
+    rate_hz : float
+        Its rate, Hz.
     """
     q, rate = _decimation(sample_rate_hz, config)
     if q == 1:
@@ -415,8 +457,21 @@ def resampled(x: FloatArray, sample_rate_hz: float, config: FogConfig) -> tuple[
 
 
 def window_centres_s(n_samples: int, sample_rate_hz: float, config: FogConfig) -> FloatArray:
-    """Centre times of the analysis windows of a recording of ``n_samples`` at ``sample_rate_hz``, s from the
-    first sample (the windows are on the resampled signal, :func:`resampled`)."""
+    """Centre times of the analysis windows of a recording (on the resampled signal, :func:`resampled`).
+
+    Parameters
+    ----------
+    n_samples : int
+        Samples in the recording.
+    sample_rate_hz : float
+        Its rate, Hz.
+    config : FogConfig
+
+    Returns
+    -------
+    (n_windows,) float64
+        Each window's centre, s from the first sample; empty when the recording is shorter than a window.
+    """
     q, rate = _decimation(sample_rate_hz, config)
     n = -(-n_samples // q)
     win, hop = _win_hop(rate, config)
@@ -484,9 +539,24 @@ def _window_spectra(
 def band_powers(
     x: FloatArray, sample_rate_hz: float, bands_hz: Sequence[tuple[float, float]], config: FogConfig
 ) -> FloatArray:
-    """Power of ``x`` in each band on each window (mean removed, Hann window), (n_windows, n_bands).
+    """Power of a signal in each band on each analysis window (mean removed, Hann window).
 
-    A band is ``low < f ≤ high`` (the shared edge 3 Hz belongs to the locomotor band). Units: x² per window.
+    A band is ``low < f ≤ high`` (the shared edge 3 Hz belongs to the locomotor band).
+
+    Parameters
+    ----------
+    x : (n,) float64
+        The signal (any unit), at the analysis rate.
+    sample_rate_hz : float
+        Its rate, Hz.
+    bands_hz : sequence of (low, high) float
+        The bands' edges, Hz.
+    config : FogConfig
+
+    Returns
+    -------
+    (n_windows, n_bands) float64
+        The power, in the unit of ``x`` squared per window.
     """
     return _window_spectra(x, sample_rate_hz, bands_hz, config)[0]
 
@@ -662,8 +732,21 @@ def _features(
 def freeze_index_score(
     shanks: Sequence[tuple[FloatArray, FloatArray]], sample_rate_hz: float, config: FogConfig = FogConfig()
 ) -> FloatArray:
-    """Moore 2008's freeze index per window: the mean of the shanks' log(P 3–8 Hz / P 0.5–3 Hz) of the
-    vertical acceleration, (n_windows,) (higher: more freezing-like)."""
+    """Moore 2008's freeze index per analysis window (higher: more freezing-like).
+
+    Parameters
+    ----------
+    shanks : sequence of ((n, 3) float64, (n, 3) float64)
+        Each shank's raw specific force, m/s², and angular rate, rad/s, in its own axes.
+    sample_rate_hz : float
+        Their rate, Hz.
+    config : FogConfig
+
+    Returns
+    -------
+    (n_windows,) float64
+        The mean over the shanks of log(P 3–8 Hz / P 0.5–3 Hz) of the vertical acceleration (dimensionless).
+    """
     _check_rate(sample_rate_hz, config)
     bands = (config.locomotor_band_hz, config.freeze_band_hz)
     scores = []
@@ -688,7 +771,23 @@ def _check_rate(sample_rate_hz: float, config: FogConfig) -> None:
 def window_to_samples(
     window_values: FloatArray, n_samples: int, sample_rate_hz: float, config: FogConfig
 ) -> FloatArray:
-    """Window values at their centres, linearly interpolated to every sample (held at the ends)."""
+    """Interpolate per-window values, given at the windows' centres, to every sample (held at the ends).
+
+    Parameters
+    ----------
+    window_values : (n_windows,) float64
+        One value per analysis window (any unit).
+    n_samples : int
+        Samples in the recording.
+    sample_rate_hz : float
+        Its rate, Hz.
+    config : FogConfig
+
+    Returns
+    -------
+    (n_samples,) float64
+        The values at every sample, in their unit; zeros when the recording is shorter than a window.
+    """
     centres = window_centres_s(n_samples, sample_rate_hz, config)
     if centres.shape[0] == 0:
         return np.zeros(n_samples)
@@ -699,10 +798,32 @@ def window_to_samples(
 def episodes_from_mask(
     mask: BoolArray, sample_rate_hz: float, min_duration_s: float, merge_gap_s: float
 ) -> tuple[Episode, ...]:
-    """Runs of True samples as episodes: runs whose gap (samples between them) is shorter than
-    ``merge_gap_s`` merged first, then episodes shorter than ``min_duration_s`` dropped.
+    """Turn the runs of True samples into episodes.
 
-    An episode from sample i to j (inclusive) lasts (j + 1 − i) / rate seconds.
+    Runs whose gap (samples between them) is shorter than ``merge_gap_s`` are merged first, then episodes
+    shorter than ``min_duration_s`` dropped. An episode from sample i to j (inclusive) lasts
+    (j + 1 − i) / rate seconds.
+
+    Parameters
+    ----------
+    mask : (n,) bool
+        The samples judged frozen.
+    sample_rate_hz : float
+        Their rate, Hz.
+    min_duration_s : float
+        Shortest episode kept, s.
+    merge_gap_s : float
+        Gaps shorter than this are merged, s.
+
+    Returns
+    -------
+    tuple of Episode
+        In time order.
+
+    Raises
+    ------
+    SignalError
+        ``mask`` is not one-dimensional.
     """
     m = np.asarray(mask, dtype=np.bool_)
     if m.ndim != 1:
@@ -726,9 +847,25 @@ def episodes_from_mask(
 def quiet_mask(
     shanks: Sequence[tuple[FloatArray, FloatArray]], sample_rate_hz: float, config: FogConfig = FogConfig()
 ) -> BoolArray:
-    """Samples the detector does not judge, (n,) bool: quiet standing — every shank's angular rate (about its
-    main axis) has a moving RMS about its moving mean below ``config.still_gyr_rms_radps`` over
-    ``config.still_window_s`` — and ``config.still_margin_s`` on either side of it."""
+    """Samples the detector does not judge: quiet standing, with a margin.
+
+    Quiet: every shank's angular rate (about its main axis) has a moving RMS about its moving mean below
+    ``config.still_gyr_rms_radps`` over ``config.still_window_s``; ``config.still_margin_s`` on either side
+    of it is left out too.
+
+    Parameters
+    ----------
+    shanks : sequence of ((n, 3) float64, (n, 3) float64)
+        Each shank's raw specific force, m/s², and angular rate, rad/s, in its own axes.
+    sample_rate_hz : float
+        Their rate, Hz.
+    config : FogConfig
+
+    Returns
+    -------
+    (n,) bool
+        True where the detector does not judge.
+    """
     rates = [resampled(principal_rate_radps(gyr), sample_rate_hz, config)[0] for _, gyr in shanks]
     fs = _decimation(sample_rate_hz, config)[1]
     return _quiet(_quiet_decimated(rates, fs, config), int(shanks[0][1].shape[0]), sample_rate_hz, config)

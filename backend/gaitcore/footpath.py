@@ -169,8 +169,26 @@ def _up_rotation(f: FloatArray) -> FloatArray:
 def stance_runs(
     acc_mps2: FloatArray, gyr_radps: FloatArray, sample_rate_hz: float, config: FootPathConfig
 ) -> tuple[IntArray, IntArray]:
-    """Start and stop (exclusive) of the foot's stance runs, (m,) each: the standing test of
-    :func:`gaitcore.calibration.detect_standing` with the foot's short window and thresholds."""
+    """Start and stop (exclusive) of the foot's stance runs.
+
+    The standing test of :func:`gaitcore.calibration.detect_standing` with the foot's short window and
+    thresholds.
+
+    Parameters
+    ----------
+    acc_mps2 : (n, 3) float64
+        The foot sensor's specific force, m/s².
+    gyr_radps : (n, 3) float64
+        Its angular rate, rad/s.
+    sample_rate_hz : float
+        Their rate, Hz.
+    config : FootPathConfig
+
+    Returns
+    -------
+    starts, stops : (m,) int64
+        Sample indices of each run's first sample and one past its last.
+    """
     still = detect_standing(
         acc_mps2,
         gyr_radps,

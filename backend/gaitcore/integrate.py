@@ -44,7 +44,20 @@ def interval_integrals(y: FloatArray, dt_s: float) -> FloatArray:
 
 
 def cumulative_integral(y: FloatArray, dt_s: float) -> FloatArray:
-    """Cumulative integral of ``y`` along axis 0 starting at 0, ``(n, …)``: the sums of :func:`interval_integrals`."""
+    """Cumulative integral of ``y`` along axis 0 starting at 0: the sums of :func:`interval_integrals`.
+
+    Parameters
+    ----------
+    y : (n, ...) float64
+        Samples (any unit).
+    dt_s : float
+        Sample interval, s.
+
+    Returns
+    -------
+    (n, ...) float64
+        The integral at each sample, in the unit of ``y`` times s (0 at the first).
+    """
     y = np.asarray(y, dtype=np.float64)
     out = np.zeros_like(y)
     if y.shape[0] >= 2:

@@ -90,14 +90,33 @@ def type_key(args: Iterable[Any]) -> TypeKey:
     first); Python floats, ints (within int64) and bools: "<f8", "<i8", "|b1"; NumPy scalars: their dtype
     string; tuples: a tuple of their items' keys. Anything else (lists, array subclasses, record and object
     arrays, None …) is None, which matches no compiled signature.
+
+    Parameters
+    ----------
+    args : iterable
+        The call's positional arguments.
+
+    Returns
+    -------
+    tuple
+        One key per argument.
     """
     return tuple(_arg_key(a) for a in args)
 
 
 def numba_type_key(nbtype: Any) -> Any:
-    """:func:`type_key`'s spelling of one numba type (None: a type the compiled tables do not carry).
+    """:func:`type_key`'s spelling of one numba type.
 
     Used when a table is built (numba imported); the tests hold it to ``numba.typeof`` of real values.
+
+    Parameters
+    ----------
+    nbtype : numba type
+
+    Returns
+    -------
+    str, tuple or None
+        The key; None for a type the compiled tables do not carry.
     """
     from numba.core import types
     from numba.np.numpy_support import as_dtype
@@ -347,7 +366,17 @@ def bind_compiled(table: CompiledTable) -> int:
     """Use compiled machine code for the kernels in ``table`` whose digest still matches.
 
     May be called before or after the kernels' modules are imported; a kernel resolves its entry on its
-    first call. Returns how many of the kernels defined so far are bound.
+    first call.
+
+    Parameters
+    ----------
+    table : CompiledTable
+        Kernel name → (the digest it was built from, {argument type key: compiled function}).
+
+    Returns
+    -------
+    int
+        How many of the kernels defined so far are bound.
     """
     with _lock:
         _compiled.clear()

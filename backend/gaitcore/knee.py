@@ -161,10 +161,24 @@ inputs. The residual error at 50 Hz comes from the gyros' flexion integral at to
 
 
 def gaussian_kernels(sigma_s: float, dt_s: float) -> tuple[FloatArray, FloatArray]:
-    """A sampled Gaussian g (sum 1) and its second derivative g'' (sum 0, ``Σ g''·t²/2 = 1``), (2h+1,) each.
+    """Sample a Gaussian g and its second derivative g'' as weights over a centred window.
 
-    Applied as weights over a window centred on a sample, g smooths a signal and g'' gives the second
-    derivative of the same smoothed signal (exact for quadratics), s⁻².
+    Applied over a window centred on a sample, g smooths a signal and g'' gives the second derivative of the
+    same smoothed signal (exact for quadratics). The half-width h is ``KERNEL_HALF_WIDTH_SIGMAS`` σ.
+
+    Parameters
+    ----------
+    sigma_s : float
+        The Gaussian's standard deviation, s.
+    dt_s : float
+        The sample interval, s.
+
+    Returns
+    -------
+    g : (2h + 1,) float64
+        Smoothing weights, dimensionless (sum 1).
+    g2 : (2h + 1,) float64
+        Second-derivative weights, s⁻² (sum 0, ``Σ g''·t²/2 = 1``).
     """
     half = max(1, math.ceil(KERNEL_HALF_WIDTH_SIGMAS * sigma_s / dt_s))
     t = np.arange(-half, half + 1) * dt_s
@@ -352,17 +366,30 @@ def _knee_normal_equations(
 def solve_bordered_tridiagonal(
     matrix: FloatArray, rhs: FloatArray, n_dense: int, *, require_spd: bool = False
 ) -> FloatArray:
-    """Solve ``matrix · x = rhs`` for a symmetric matrix whose trailing block is tridiagonal (p, p).
-
-    ``rhs`` is (p,) or (p, r) (r right-hand sides at once); the solution has its shape. With
-    ``require_spd`` the matrix must be positive definite: its Schur complement is solved by Cholesky, which
-    refuses an indefinite one (the knot block's LDLᵀ already does).
+    """Solve ``matrix · x = rhs`` for a symmetric matrix whose trailing block is tridiagonal.
 
     The knee fit's normal equations: ``n_dense`` parameters coupled to everything, then the spline knots of δ,
     each coupled only to its neighbours (a sample touches two knots, the penalty links neighbours). Schur
     complement on the dense block with a tridiagonal solve of the knot block
     (:func:`_spd_tridiagonal_solve_kernel`): O(p) instead of the dense solve's O(p³) — at 0.25 s knots, 120 s
     of walking gives ~500 knots.
+
+    Parameters
+    ----------
+    matrix : (p, p) float64
+        Symmetric; its block from row/column ``n_dense`` on is tridiagonal.
+    rhs : (p,) or (p, r) float64
+        One or r right-hand sides.
+    n_dense : int
+        Size of the leading dense block.
+    require_spd : bool
+        The matrix must be positive definite: its Schur complement is solved by Cholesky, which refuses an
+        indefinite one (the knot block's LDLᵀ already does).
+
+    Returns
+    -------
+    (p,) or (p, r) float64
+        The solution, of ``rhs``'s shape (units: those of ``rhs`` over the matrix's).
 
     Raises
     ------
@@ -680,8 +707,19 @@ def thigh_axes_rad(
 
 
 def add_difference_penalty(normal: FloatArray, first: int, penalty: float) -> None:
-    """Add ``penalty · DᵀD`` (D the first differences) to the trailing block of ``normal`` from row/column
-    ``first``, in place: the knee fit's ``λ² Σ (c_{j+1} − c_j)²`` on δ's knots (tridiagonal)."""
+    """Add a first-difference penalty ``penalty · DᵀD`` to the trailing block of normal equations, in place.
+
+    The knee fit's ``λ² Σ (c_{j+1} − c_j)²`` on δ's knots (tridiagonal).
+
+    Parameters
+    ----------
+    normal : (p, p) float64
+        The normal-equation matrix, modified in place.
+    first : int
+        Row/column where the penalised block (the knots) starts.
+    penalty : float
+        λ², in the unit of the matrix's entries.
+    """
     kk = np.arange(first, normal.shape[0])
     diag = np.full(kk.size, 2.0 * penalty)
     diag[[0, -1]] = penalty
@@ -775,16 +813,43 @@ class StandingPosture:
 
 
 def thigh_offset_from_hip_ankle_line_rad(knee_flexion_rad: float, shank_m: float, thigh_m: float) -> float:
-    """Angle α between the thigh and the hip–ankle line for knee flexion κ: ``atan2(L_s sin κ, L_t + L_s cos κ)``."""
+    """Angle α between the thigh and the hip–ankle line: ``atan2(L_s sin κ, L_t + L_s cos κ)``.
+
+    Parameters
+    ----------
+    knee_flexion_rad : float
+        Knee flexion κ, rad.
+    shank_m, thigh_m : float
+        Segment lengths L_s, L_t, m.
+
+    Returns
+    -------
+    float
+        α, rad.
+    """
     return math.atan2(shank_m * math.sin(knee_flexion_rad), thigh_m + shank_m * math.cos(knee_flexion_rad))
 
 
 def segment_tilts_from_posture_rad(
     knee_flexion_rad: float, lean_rad: float, shank_m: float, thigh_m: float
 ) -> tuple[float, float]:
-    """``(θ_shank, θ_thigh)`` of a leg whose hip–ankle line leans by ``lean_rad`` with the knee flexed by κ, rad.
+    """Segment tilts of a leg whose hip–ankle line leans by ``lean_rad`` with the knee flexed by κ.
 
     ``θ_thigh = lean + α``, ``θ_shank = θ_thigh − κ`` (α from :func:`thigh_offset_from_hip_ankle_line_rad`).
+
+    Parameters
+    ----------
+    knee_flexion_rad : float
+        Knee flexion κ, rad.
+    lean_rad : float
+        Lean of the hip–ankle line from the vertical (positive: the ankle forward), rad.
+    shank_m, thigh_m : float
+        Segment lengths, m.
+
+    Returns
+    -------
+    theta_shank_rad, theta_thigh_rad : float
+        θ of the shank and of the thigh, rad.
     """
     th_thigh = lean_rad + thigh_offset_from_hip_ankle_line_rad(knee_flexion_rad, shank_m, thigh_m)
     return th_thigh - knee_flexion_rad, th_thigh
@@ -794,10 +859,22 @@ MIN_STANDING_S = 1.0
 
 
 def standing_of_leg(shank: SegmentSignals, thigh: SegmentSignals) -> BoolArray | None:
-    """The leg's standing samples: those both sensors found quiet, or — when they share less than
-    ``MIN_STANDING_S`` — those either found quiet (a leg stands still as a whole; PD tremor or a loose strap
-    can keep one sensor from looking quiet, cf. :func:`gaitcore.calibration.resolve_leg_sign`). None when
-    neither has ``MIN_STANDING_S`` of them."""
+    """The leg's standing samples, from its two sensors' standing masks.
+
+    Those both sensors found quiet, or — when they share less than ``MIN_STANDING_S`` — those either found
+    quiet (a leg stands still as a whole; PD tremor or a loose strap can keep one sensor from looking quiet,
+    cf. :func:`gaitcore.calibration.resolve_leg_sign`).
+
+    Parameters
+    ----------
+    shank, thigh : SegmentSignals
+        The leg's two sensors on a common time base (n samples).
+
+    Returns
+    -------
+    (n,) bool or None
+        The standing samples; None when neither sensor has ``MIN_STANDING_S`` of them.
+    """
     masks = [np.asarray(m, dtype=np.bool_) for m in (shank.standing, thigh.standing) if m is not None]
     if not masks:
         return None
@@ -871,6 +948,16 @@ def common_lean_rad(postures: list[StandingPosture]) -> float:
     Quiet standing with the feet side by side leans both legs together; a leg leaning more than
     ``STANDING_LEAN_MAX_DEG``, or legs disagreeing by more than ``STANDING_LEAN_SPREAD_MAX_DEG``, point at a
     sensor far off its segment line or a poor fit: then the estimators' assumption (no lean) is kept.
+
+    Parameters
+    ----------
+    postures : list of StandingPosture
+        The legs' standing postures (:func:`standing_posture`).
+
+    Returns
+    -------
+    float
+        The lean, rad (0 without postures).
     """
     leans = [p.lean_rad for p in postures]
     if not leans or max(abs(v) for v in leans) > math.radians(STANDING_LEAN_MAX_DEG):
@@ -881,5 +968,16 @@ def common_lean_rad(postures: list[StandingPosture]) -> float:
 
 
 def circular_mean_rad(x: FloatArray) -> float:
-    """Circular mean of angles (n,), rad."""
+    """Circular mean of angles.
+
+    Parameters
+    ----------
+    x : (n,) float64
+        Angles, rad.
+
+    Returns
+    -------
+    float
+        ``atan2(mean sin x, mean cos x)``, rad, in [−π, π].
+    """
     return math.atan2(float(np.sin(x).mean()), float(np.cos(x).mean()))

@@ -63,7 +63,21 @@ class MeansCoverage:
 
 
 def means_coverage(n_included: int, n_steps: int, min_steps: int) -> MeansCoverage:
-    """The :class:`MeansCoverage` of means over ``n_included`` of ``n_steps`` steps (``min_steps`` ≥ 1)."""
+    """Say how much of the session the means rest on.
+
+    Parameters
+    ----------
+    n_included : int
+        Steps that enter the means.
+    n_steps : int
+        All the steps found.
+    min_steps : int
+        The clinic's minimum number of steps behind a reliable mean (≥ 1).
+
+    Returns
+    -------
+    MeansCoverage
+    """
     share = n_included / n_steps if n_steps > 0 else math.nan
     return MeansCoverage(
         n_steps=n_steps,
@@ -135,7 +149,18 @@ class Sided:
 
 
 def symmetry_index_pct(left: float, right: float) -> float:
-    """Signed symmetry index ``100 · (L − R) / ((L + R) / 2)`` (Robinson et al. 1987); > 0: left larger."""
+    """Signed symmetry index ``100 · (L − R) / ((L + R) / 2)`` (Robinson et al. 1987).
+
+    Parameters
+    ----------
+    left, right : float
+        The two sides' values, in one unit.
+
+    Returns
+    -------
+    float
+        The index, % (> 0: left larger); NaN when a value is not finite or their mean is 0.
+    """
     mean = 0.5 * (left + right)
     if not (math.isfinite(left) and math.isfinite(right)) or mean == 0.0:
         return math.nan
@@ -419,7 +444,26 @@ def side_consistency(
     right means and their Welch t statistic. A split is a swap when the two parts disagree on which side is
     longer, each part with at least ``min_steps_per_side`` steps per side, a symmetry index of at least
     ``min_asymmetry_pct`` and ``|t| ≥ min_t`` (a steady asymmetry, or a symmetric walk with noise, never
-    qualifies). Pass the steps that enter the means (non-finite lengths are ignored).
+    qualifies).
+
+    Parameters
+    ----------
+    heel_strike_s : (k,) array_like of float
+        The steps' heel-strike times, s (the steps that enter the means).
+    length_m : (k,) array_like of float
+        Their lengths, m (non-finite lengths are ignored).
+    sides : (k,) array_like of str
+        Their sides, ``"left"`` or ``"right"``.
+    min_steps_per_side : int
+        Steps each side needs in each part.
+    min_asymmetry_pct : float
+        Smallest symmetry index, %, in each part.
+    min_t : float
+        Smallest ``|t|`` (Welch) in each part.
+
+    Returns
+    -------
+    SideConsistency
     """
     t = np.asarray(heel_strike_s, dtype=np.float64)
     v = np.asarray(length_m, dtype=np.float64)

@@ -16,6 +16,17 @@ def map_concurrently(fn: Callable[[T], U], items: Sequence[T]) -> list[U]:
     """``[fn(x) for x in items]`` on up to ``os.cpu_count()`` threads, results in order.
 
     The first failure in the order of ``items`` is raised, as from a plain loop.
+
+    Parameters
+    ----------
+    fn : callable
+        Applied to each item; must be safe to run on several threads at once.
+    items : sequence
+
+    Returns
+    -------
+    list
+        ``fn(x)`` for each item, in the order of ``items``.
     """
     workers = min(len(items), os.cpu_count() or 1)
     if workers <= 1:

@@ -273,6 +273,21 @@ def resolve_configuration(
 ) -> tuple[SensorCount, Side | None]:
     """Pick the configuration: validate that the needed sensors are present.
 
+    Parameters
+    ----------
+    locations : set of str
+        The recording's sensor locations.
+    sensors : {"auto", 2, 3, 4}
+        The configuration asked for (``AnalysisConfig.sensors``; ``"auto"``: the richest one present).
+    thigh : {"left", "right"}, optional
+        The 3-sensor configuration's measured thigh (``AnalysisConfig.thigh``).
+
+    Returns
+    -------
+    n_sensors : {2, 3, 4}
+    thigh : {"left", "right"} or None
+        The measured thigh of the 3-sensor configuration; None otherwise.
+
     Raises
     ------
     ConfigurationError
@@ -1238,7 +1253,18 @@ def _all_standing(results: Mapping[Location, SegmentResult]) -> BoolArray | None
 
 
 def missing_thigh(thigh: Side | None) -> Location | None:
-    """The location whose tilt the 3-sensor configuration predicts."""
+    """The location whose tilt the 3-sensor configuration predicts.
+
+    Parameters
+    ----------
+    thigh : {"left", "right"}, optional
+        The measured thigh.
+
+    Returns
+    -------
+    Location or None
+        The other leg's thigh; None without a measured thigh.
+    """
     return None if thigh is None else location(other_side(thigh), "thigh")
 
 

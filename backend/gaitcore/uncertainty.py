@@ -79,8 +79,16 @@ def bias_uncertainties(analysis: SessionAnalysis) -> dict[Location, BiasUncertai
     """The measured sensors' biases with standard errors at the analysis's last sample.
 
     Re-runs the estimator's detailed pass on each sensor's signals (the analysis keeps only the plain
-    estimates), so it costs about one more analysis. Only for an estimator with ``estimate_detailed`` (the
-    ``best`` method); others: an empty mapping.
+    estimates), so it costs about one more analysis.
+
+    Parameters
+    ----------
+    analysis : SessionAnalysis
+
+    Returns
+    -------
+    dict of location → BiasUncertainty
+        The measured sensors'; empty for an estimator without ``estimate_detailed`` (only ``best`` has it).
     """
     estimator = get_estimator(analysis.method)
     detailed = getattr(estimator, "estimate_detailed", None)

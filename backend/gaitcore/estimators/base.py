@@ -60,7 +60,15 @@ _BUILTIN_MODULES: Final[dict[str, str]] = {
 
 
 def register_estimator(name: str, factory: EstimatorFactory) -> None:
-    """Register ``factory`` under ``name`` (re-registering the same name replaces it)."""
+    """Register ``factory`` under ``name`` (re-registering the same name replaces it).
+
+    Parameters
+    ----------
+    name : str
+        The method's name (``AnalysisConfig.method``).
+    factory : callable
+        Builds the estimator from keyword configuration (``factory(**config)``).
+    """
     ESTIMATORS[name] = factory
 
 
@@ -138,7 +146,17 @@ class StandingCalibration:
 
 
 def standing_mask(signals: SegmentSignals) -> BoolArray | None:
-    """The signals' standing samples, (n,) bool; None without at least ``MIN_STANDING_SAMPLES`` of them."""
+    """The signals' standing samples, if there are enough of them.
+
+    Parameters
+    ----------
+    signals : SegmentSignals
+
+    Returns
+    -------
+    (n,) bool or None
+        The standing mask; None without at least ``MIN_STANDING_SAMPLES`` standing samples.
+    """
     if signals.standing is None:
         return None
     mask = np.asarray(signals.standing, dtype=np.bool_)
@@ -198,7 +216,18 @@ def mounting_angle_from_standing(phi_rad: FloatArray, signals: SegmentSignals) -
 
 
 def accelerometer_tilt_rad(acc_x_mps2: FloatArray, acc_y_mps2: FloatArray) -> FloatArray:
-    """Tilt implied by the specific force if it were gravity alone: ``atan2(acc_x, acc_y)``, (n,) rad."""
+    """Tilt implied by the specific force if it were gravity alone: ``atan2(acc_x, acc_y)``.
+
+    Parameters
+    ----------
+    acc_x_mps2, acc_y_mps2 : (n,) float64
+        Specific force along the sagittal sensor frame's x and y, m/s².
+
+    Returns
+    -------
+    (n,) float64
+        The sensor orientation φ it implies, rad.
+    """
     return np.asarray(np.arctan2(acc_x_mps2, acc_y_mps2), dtype=np.float64)
 
 
@@ -234,7 +263,22 @@ def initial_tilt_rad(
 
 
 def initial_window_samples(sample_rate_hz: float, window_s: float, n_samples: int) -> int:
-    """Number of leading samples in ``window_s`` (at least 1, at most ``n_samples``)."""
+    """Number of leading samples in a window of ``window_s``.
+
+    Parameters
+    ----------
+    sample_rate_hz : float
+        Sample rate, Hz.
+    window_s : float
+        Window length, s.
+    n_samples : int
+        Samples available.
+
+    Returns
+    -------
+    int
+        Samples, at least 1 and at most ``n_samples``.
+    """
     return max(1, min(n_samples, round(window_s * sample_rate_hz)))
 
 
@@ -271,6 +315,16 @@ def leading_motion_samples(gyr_z_radps: FloatArray, sample_rate_hz: float, motio
 
 
 def check_not_empty(signals: SegmentSignals) -> None:
-    """Raise :class:`~gaitcore.errors.SignalError` when ``signals`` has no samples."""
+    """Raise :class:`~gaitcore.errors.SignalError` when ``signals`` has no samples.
+
+    Parameters
+    ----------
+    signals : SegmentSignals
+
+    Raises
+    ------
+    SignalError
+        No samples.
+    """
     if signals.n_samples == 0:
         raise SignalError("signals: no samples")

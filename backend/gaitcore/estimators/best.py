@@ -416,7 +416,22 @@ def fit_dynamic_coefficients(
 def predict_dynamic_mps2(
     coefficients_m: FloatArray, rate_radps: FloatArray, accel_radps2: FloatArray
 ) -> FloatArray:
-    """``â_dyn`` (n, 2) m/s² from fitted coefficients (see :func:`fit_dynamic_coefficients`)."""
+    """Predict the dynamic acceleration ``â_dyn = c₁ φ̈ + c₂ φ̇²`` from fitted coefficients.
+
+    Parameters
+    ----------
+    coefficients_m : (2, 2, 2) float64
+        ``[phase (φ̇ ≥ 0, φ̇ < 0), (c₁, c₂), xy]`` from :func:`fit_dynamic_coefficients`, m.
+    rate_radps : (n,) float64
+        φ̇, rad/s.
+    accel_radps2 : (n,) float64
+        φ̈, rad/s².
+
+    Returns
+    -------
+    (n, 2) float64
+        ``â_dyn`` in the sagittal sensor frame, m/s².
+    """
     pos = rate_radps >= 0.0
     rate2 = rate_radps**2
     out = np.empty((rate_radps.shape[0], 2))

@@ -227,7 +227,20 @@ def lowpass_causal(
 
 
 def region_of(phi_rad: float, boundaries_rad: FloatArray) -> int:
-    """Index of the region containing ``phi_rad`` for the given thresholds (no hysteresis)."""
+    """Index of the region containing ``phi_rad`` for the given thresholds (no hysteresis).
+
+    Parameters
+    ----------
+    phi_rad : float
+        Orientation φ, rad.
+    boundaries_rad : (m,) float64
+        The regions' boundaries, ascending, rad.
+
+    Returns
+    -------
+    int
+        0 … m.
+    """
     return int(np.searchsorted(boundaries_rad, phi_rad, side="left"))
 
 

@@ -109,9 +109,21 @@ class FootModel:
 
 
 def ankle_height_above_floor_m(foot_pitch_rad: ArrayLike, lengths: SegmentLengths) -> FloatArray:
-    """Height of the ankle joint above the floor for a foot on the floor pitched β, m.
+    """Height of the ankle joint above the floor for a foot on the floor pitched β.
 
     β ≥ 0 (on the heel): ``d sin β + h cos β``; β < 0 (on the ball): ``−a sin β + h cos β``.
+
+    Parameters
+    ----------
+    foot_pitch_rad : array_like of float
+        β, rad (positive: toes up).
+    lengths : SegmentLengths
+        The foot geometry: d (heel behind ankle), h (ankle height), a (ankle to MTP), m.
+
+    Returns
+    -------
+    float64 array of ``foot_pitch_rad``'s shape
+        The height, m.
     """
     beta = np.asarray(foot_pitch_rad, dtype=np.float64)
     d, h, a = lengths.heel_behind_ankle_m, lengths.ankle_height_m, lengths.ankle_to_mtp_m

@@ -62,9 +62,25 @@ def ankle_height_difference_m(
     lengths: SegmentLengths,
     lead_side: Side,
 ) -> FloatArray:
-    """Height of the leading ankle above the trailing ankle (paper eq. 32), m; a plausibility check.
+    """Height of the leading ankle above the trailing ankle (paper eq. 32); a plausibility check.
 
     ``L_t,trail cos θ_t,trail + L_s,trail cos θ_s,trail − L_t,lead cos θ_t,lead − L_s,lead cos θ_s,lead``.
+
+    Parameters
+    ----------
+    theta_shank_lead_rad, theta_thigh_lead_rad : (k,) array_like of float
+        The leading leg's shank and thigh tilts θ at the instants wanted, rad.
+    theta_shank_trail_rad, theta_thigh_trail_rad : (k,) array_like of float
+        The trailing leg's, rad.
+    lengths : SegmentLengths
+        The segment lengths L, m.
+    lead_side : {"left", "right"}
+        The leading leg.
+
+    Returns
+    -------
+    (k,) float64
+        The height difference, m (0 for level ankles).
     """
     return -_lead_minus_trail_m(
         np.cos,
@@ -133,10 +149,19 @@ def _backward_lookup(
 
 
 def hip_height_offsets_m(lengths: SegmentLengths) -> dict[Side, float]:
-    """Height of each hip joint above the mean of the two when both feet stand on the floor, m.
+    """Height of each hip joint above the mean of the two when both feet stand on the floor.
 
     Legs of unequal length tilt the pelvis sideways (a leg-length discrepancy shows as pelvic obliquity in
     standing): the longer leg's hip sits higher by the difference of ``thigh + shank``. Equal legs give 0.
+
+    Parameters
+    ----------
+    lengths : SegmentLengths
+
+    Returns
+    -------
+    dict of side → float
+        Each hip's offset, m.
     """
     reach = {s: lengths.thigh_m(s) + lengths.shank_m(s) for s in SIDES}
     mean = 0.5 * (reach["left"] + reach["right"])

@@ -438,6 +438,18 @@ def backward_like(integrated: Sequence[StepLength], geometry: Sequence[StepLengt
     ``backward``; the integration gives the displacement along the sagittal frame's x, which is the facing
     direction once the leg-sign check has turned a backward walk's frames round (negative, unflagged). For
     each heel strike the geometry calls backward the integrated length is negated and flagged likewise.
+
+    Parameters
+    ----------
+    integrated : sequence of StepLength
+        The double integration's steps.
+    geometry : sequence of StepLength
+        The geometry's steps of the same walk.
+
+    Returns
+    -------
+    tuple of StepLength
+        ``integrated``, with the backward steps turned round.
     """
     back = {(st.side, st.heel_strike_idx) for st in geometry if "backward" in st.flags}
     return tuple(
