@@ -123,7 +123,8 @@ class SegmentLengths:
     def hip_width_m(self) -> float:
         """Distance between the hip joint centres, m: as given, else ``0.72 × 0.14 H`` (Bell et al. 1990 and
         GaitLab's inter-ASIS assumption, module docstring) with ``H`` the height whose Winter ratios give the
-        mean leg length (thigh + shank)."""
+        mean leg length (thigh + shank).
+        """
         if self.hip_joint_distance_m is not None:
             return float(self.hip_joint_distance_m)
         leg = 0.5 * (self.left_thigh_m + self.right_thigh_m + self.left_shank_m + self.right_shank_m)

@@ -409,7 +409,8 @@ def _decimation(sample_rate_hz: float, config: FogConfig) -> tuple[int, float]:
 
 def _lowpass_taps(q: int) -> FloatArray:
     """Anti-alias FIR for decimation by ``q``: a Hamming-windowed sinc, cut at 0.84 of the new Nyquist
-    (10.5 Hz at 25 Hz: the 8 Hz band edge passes, 12.5 Hz and above are stopped), unit DC gain."""
+    (10.5 Hz at 25 Hz: the 8 Hz band edge passes, 12.5 Hz and above are stopped), unit DC gain.
+    """
     half = 10 * q
     k = np.arange(-half, half + 1, dtype=np.float64)
     cutoff = 0.84 * 0.5 / q  # cycles per input sample
@@ -487,7 +488,8 @@ def _win_hop(sample_rate_hz: float, config: FogConfig) -> tuple[int, int]:
 
 def _centred_windows(x: FloatArray, sample_rate_hz: float, width_s: float, config: FogConfig) -> FloatArray:
     """Views (n_windows, width) of ``x``: one window of ``width_s`` (at most ``config.window_s``) centred in each
-    analysis window (:func:`window_centres_s`)."""
+    analysis window (:func:`window_centres_s`).
+    """
     win, hop = _win_hop(sample_rate_hz, config)
     n_windows = (x.shape[0] - win) // hop + 1
     width = min(win, max(8, round(width_s * sample_rate_hz)))
@@ -505,7 +507,8 @@ def _window_spectra(
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Band powers (n_windows, n_bands) on windows of ``width_s`` (default ``config.window_s``) centred in the
     analysis windows (mean removed, Hann window), and, over ``shape_band_hz``, each window's normalised spectral
-    entropy (0: one line, 1: flat) and dominant frequency, Hz (both (n_windows,); empty without the band)."""
+    entropy (0: one line, 1: flat) and dominant frequency, Hz (both (n_windows,); empty without the band).
+    """
     win, _ = _win_hop(sample_rate_hz, config)
     if x.shape[0] < win:
         return np.empty((0, len(bands_hz))), np.empty(0), np.empty(0)
@@ -568,7 +571,8 @@ def _leg_signals(
     acc_mps2: FloatArray, gyr_radps: FloatArray, sample_rate_hz: float, config: FogConfig
 ) -> tuple[FloatArray, FloatArray, float]:
     """(vertical acceleration m/s², angular rate about the main axis rad/s, their rate Hz) of one leg sensor,
-    decimated (:func:`resampled`)."""
+    decimated (:func:`resampled`).
+    """
     acc, fs = resampled(acc_mps2, sample_rate_hz, config)
     vert = vertical_acceleration_mps2(acc, fs, config.gravity_lowpass_s)
     rate, _ = resampled(principal_rate_radps(gyr_radps), sample_rate_hz, config)
@@ -633,7 +637,8 @@ def _features(
     shanks: Sequence[tuple[FloatArray, FloatArray]], sample_rate_hz: float, config: FogConfig
 ) -> tuple[FloatArray, BoolArray]:
     """The features and the quiet standing at the decimated rate (:func:`_quiet_decimated`; the detector
-    maps it to the samples)."""
+    maps it to the samples).
+    """
     if len(shanks) != 2:
         raise ConfigurationError(f"freezing of gait: expected both shanks, got {len(shanks)} sensors")
     _check_rate(sample_rate_hz, config)
@@ -890,7 +895,8 @@ def _quiet_decimated(rates: Sequence[FloatArray], fs: float, config: FogConfig) 
 
 def _quiet_windows(near: BoolArray, fs: float, config: FogConfig) -> BoolArray:
     """Whether each analysis window's centre sample is quiet (``near``: :func:`_quiet_decimated`),
-    (n_windows,)."""
+    (n_windows,).
+    """
     win, hop = _win_hop(fs, config)
     n_windows = (near.shape[0] - win) // hop + 1
     return np.asarray(near[np.arange(n_windows) * hop + (win - 1) // 2], dtype=np.bool_)
@@ -898,7 +904,8 @@ def _quiet_windows(near: BoolArray, fs: float, config: FogConfig) -> BoolArray:
 
 def _quiet(near: BoolArray, n: int, sample_rate_hz: float, config: FogConfig) -> BoolArray:
     """:func:`quiet_mask` from its decimated form ``near`` (:func:`_quiet_decimated`), mapped to the ``n``
-    samples (decimated sample k is sample k·q)."""
+    samples (decimated sample k is sample k·q).
+    """
     q, _ = _decimation(sample_rate_hz, config)
     m = near.shape[0]
     return np.asarray(near[np.minimum((np.arange(n) + q // 2) // q, m - 1)], dtype=np.bool_)

@@ -252,12 +252,12 @@ class Kernel:
 
     @property
     def _numba_type_(self) -> Any:
-        """numba's type for this kernel when another kernel calls it: its dispatcher's."""
+        """Numba's type for this kernel when another kernel calls it: its dispatcher's."""
         return self.dispatcher._numba_type_
 
     @property
     def dispatcher(self) -> Any:
-        """numba's dispatcher for the kernel (numba is imported on first use)."""
+        """Numba's dispatcher for the kernel (numba is imported on first use)."""
         d = self._dispatcher
         if d is None:
             with _lock:
@@ -270,7 +270,8 @@ class Kernel:
     def digest(self) -> str:
         """A hash of what the machine code is made from: the code without line numbers; the globals it names
         (constants, arrays, enums, module attributes, the digests of the kernels it calls); its defaults,
-        closure and numba options. Computed once, on first use (after its module and callees are defined)."""
+        closure and numba options. Computed once, on first use (after its module and callees are defined).
+        """
         return self._digest_of(set())
 
     def _digest_of(self, seen: set[str]) -> str:
@@ -308,7 +309,7 @@ class Kernel:
 
     @property
     def jit_overloads(self) -> Mapping[Any, Any]:
-        """numba's compiled overloads so far, by signature (empty before the JIT ran it; numba not imported)."""
+        """Numba's compiled overloads so far, by signature (empty before the JIT ran it; numba not imported)."""
         return {} if self._dispatcher is None else self._dispatcher.overloads
 
     @property

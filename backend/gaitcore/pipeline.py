@@ -426,7 +426,8 @@ class _Session:
     @property
     def concurrent(self) -> bool:
         """Whether the estimator may run on several sensors at once (``thread_safe = True``: no shared state,
-        e.g. no lazily built caches); otherwise one sensor after the other."""
+        e.g. no lazily built caches); otherwise one sensor after the other.
+        """
         return bool(getattr(self.estimator, "thread_safe", False))
 
     def given(self, loc: str) -> bool:
@@ -683,7 +684,8 @@ def _fit_knees(
 
 def _estimate_segments(session: _Session, knees: _Knees, warnings: list[str]) -> _Estimated:
     """Stage 4: each sensor's tilt (with the knee fit's accelerometer biases), yaw rate and, for the shanks,
-    gait events; then the mounting angles from the standing posture, and the calibration warnings."""
+    gait events; then the mounting angles from the standing posture, and the calibration warnings.
+    """
     bias: dict[Location, FloatArray] = {}
     for side, fit in knees.fits.items():
         bias[location(side, "shank")] = fit.bias_shank_mps2
@@ -750,7 +752,8 @@ def _pelvis_rotation(
     warnings: list[str],
 ) -> _PelvisRotation:
     """Stage 7 (3 and 4 sensors): the pelvis' rotation about the vertical, from a pelvis-worn sensor, or (opt-in
-    ``AnalysisConfig.pelvis_rotation``) from the measured thighs; none otherwise."""
+    ``AnalysisConfig.pelvis_rotation``) from the measured thighs; none otherwise.
+    """
     if session.n_sensors not in (3, 4):
         return _PelvisRotation()
     rate_hz = session.sample_rate_hz
@@ -796,7 +799,8 @@ def _step_lengths(
     warnings: list[str],
 ) -> tuple[tuple[StepLength, ...], dict[Location, SegmentResult]]:
     """Stage 8: the steps of the configuration (4: leg geometry, 3: with the other thigh predicted, 2: the
-    shanks' double integration), and the segment results with the 3-sensor configuration's predicted thigh."""
+    shanks' double integration), and the segment results with the 3-sensor configuration's predicted thigh.
+    """
     results = dict(estimated.results)
     foot = FootModel() if session.config.heel_model else None
     tilts = {loc: r.tilt_rad for loc, r in estimated.results.items()}
@@ -840,7 +844,8 @@ def _step_lengths(
 
 def _clip_masks(session: _Session, pelvis: _PelvisRotation) -> tuple[BoolArray, BoolArray]:
     """(clipped, gyro_clipped), each (n,): any sensor the steps depend on saturated; the gyro's extended by
-    ``AnalysisConfig.gyro_clip_recovery_s`` and included in ``clipped``."""
+    ``AnalysisConfig.gyro_clip_recovery_s`` and included in ``clipped``.
+    """
     needed, sensors, config = session.needed, session.sensors, session.config
     n, sample_rate_hz, psi_source = session.n_samples, session.sample_rate_hz, pelvis.source
     clipped = np.zeros(n, dtype=np.bool_)
@@ -867,7 +872,8 @@ def _flag_and_fuse(
     unsynchronised: bool,
 ) -> tuple[StepLength, ...]:
     """Stage 9: flag the steps (turning, not converged, clipped, unsynchronised), and with 3 sensors fuse them
-    with the shanks' double integration."""
+    with the shanks' double integration.
+    """
     config = session.config
     converged = session.time_s - session.time_s[0] >= config.convergence_s
     clipped, gyro_clipped = _clip_masks(session, pelvis)
@@ -916,7 +922,8 @@ def _pelvis_sensor_yaw(
     each with a warning — not on the legs' clock (the recording says so, or the shank clock check says the
     shanks very probably do not share one), unusable (shape, non-finite, no gravity), or its yaw rate does not
     follow the legs' mean ``legs_yaw_radps`` (:func:`gaitcore.steplength.check_pelvis_sensor`: a sign flip, a
-    clock out of step)."""
+    clock out of step).
+    """
     loc = next((p for p in PELVIS_LOCATIONS if p in sensors), None)
     if loc is None or not config.pelvis_sensor:
         return None
@@ -985,7 +992,8 @@ def _check_clocks(
     warnings: list[str],
 ) -> tuple[ClockCheck | None, bool]:
     """Stage 6: the shank clock check and whether the steps are ``unsynchronised`` (the recording says the sensors have
-    no common clock); appends its warning."""
+    no common clock); appends its warning.
+    """
     if config.shank_clocks == "shared":
         return None, False
     check = check_shank_clocks(

@@ -601,7 +601,8 @@ class BestEstimator:
     def uses_knee_constraint(self) -> bool:
         """The pipeline fits the knee constraint (:mod:`gaitcore.knee`) of legs with both sensors, passes its
         bias to ``estimate(signals, acc_bias_mps2=…)`` and refines ψ from the standing posture (the contract of
-        an estimator that says True here)."""
+        an estimator that says True here).
+        """
         return self.config.knee_constraint
 
     def estimate(
@@ -647,7 +648,8 @@ class BestEstimator:
         stride_gravity: bool | None = None,
     ) -> tuple[TiltEstimate, BestEstimate | None]:
         """The estimate; with ``detailed`` also the :class:`BestEstimate` extras (the smoothed covariance is
-        only computed then: the smoothed states do not depend on it)."""
+        only computed then: the smoothed states do not depend on it).
+        """
         check_not_empty(signals)
         cfg = self.config
         n = signals.n_samples

@@ -64,7 +64,8 @@ def _bump(u: FloatArray) -> FloatArray:
 @dataclass(frozen=True)
 class FootGeometry:
     """Foot offsets with the foot flat: heel ``(−heel_back_m, −ankle_height_m)`` and ball of the foot
-    ``(toe_forward_m, −ankle_height_m)`` relative to the ankle, m."""
+    ``(toe_forward_m, −ankle_height_m)`` relative to the ankle, m.
+    """
 
     heel_back_m: float
     ankle_height_m: float
@@ -172,7 +173,8 @@ def _freeze_envelope(fr: Freeze, t_s: FloatArray) -> FloatArray:
 
 def quintic_hermite(knots: list[tuple[float, float, bool]], t_s: FloatArray) -> FloatArray:
     """C2 interpolation through ``(t, x, at_rest)`` knots: velocities are centred secants (0 at rest
-    knots), accelerations 0 at every knot."""
+    knots), accelerations 0 at every knot.
+    """
     tk = np.array([k[0] for k in knots])
     xk = np.array([k[1] for k in knots])
     rest = np.array([k[2] for k in knots])
@@ -408,7 +410,8 @@ def compute_kinematics(scenario: GaitScenario, plan: Plan) -> Kinematics:
 
 def derivative_at(x: FloatArray, idx: np.ndarray, dt_s: float, order: int) -> FloatArray:
     """Fourth-order central finite difference (first or second derivative) of ``x`` at indices ``idx``
-    (``x`` is ``(N,)`` or ``(N, k)``; ``idx`` at least two samples from either end)."""
+    (``x`` is ``(N,)`` or ``(N, k)``; ``idx`` at least two samples from either end).
+    """
     xm2, xm1, x0, xp1, xp2 = x[idx - 2], x[idx - 1], x[idx], x[idx + 1], x[idx + 2]
     if order == 1:
         d1: FloatArray = (xm2 - 8.0 * xm1 + 8.0 * xp1 - xp2) / (12.0 * dt_s)

@@ -244,7 +244,8 @@ class MocapTruth:
 @dataclass(frozen=True)
 class MocapImus:
     """Synthesised sensors (the simulator's :class:`SimulatedSensor`, ψ = 0: the whole mounting is in
-    ``sensor_to_sagittal``) and the markers' truth, on one clock."""
+    ``sensor_to_sagittal``) and the markers' truth, on one clock.
+    """
 
     config: MocapImuConfig
     time_s: FloatArray
@@ -308,7 +309,8 @@ def _unit(v: FloatArray) -> FloatArray:
 
 def _wand_frames(mk: _Markers, side: Side, segment: str, t_s: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Proximal joint centre ``(n, 3)`` and rotation segment→lab ``(n, 3, 3)`` (columns e_a, e_p, e_z), the
-    lateral axis from the wand marker's offset from the joint-centre line (the wand is on the lateral side)."""
+    lateral axis from the wand marker's offset from the joint-centre line (the wand is on the lateral side).
+    """
     p = side[0].upper()
     prox, dist, wand = _SEGMENT_MARKERS[segment]
     o = mk.at(p + prox, t_s)
@@ -323,7 +325,8 @@ def _pelvis_frames(
     mk: _Markers, walk: _Walk, side: Side, segment: str, t_s: FloatArray, static_rad: float
 ) -> tuple[FloatArray, FloatArray]:
     """As :func:`_wand_frames`, with the lateral axis the pelvis' right-pointing horizontal axis made normal
-    to the segment line and turned about it by the segment's median wand angle ``static_rad``."""
+    to the segment line and turned about it by the segment's median wand angle ``static_rad``.
+    """
     p = side[0].upper()
     prox, dist, _ = _SEGMENT_MARKERS[segment]
     o = mk.at(p + prox, t_s)
@@ -344,7 +347,8 @@ def _sacrum_frames(
     from the PSIS to the ASIS midpoint made normal to it. The hip joint centres are rigid in this frame (on
     S03-Trial-Walk-1 their line turns with the ASIS line: slope 1.000, r 1.000); the PSIS midline turns 1.24×
     as much (the PSIS markers' skin motion). ``frame="psis_midline"``: the midline PSIS → ASIS midpoint is the
-    anterior axis, LASI → RASI made normal to it the lateral one (``MocapImuConfig.pelvis_frame``)."""
+    anterior axis, LASI → RASI made normal to it the lateral one (``MocapImuConfig.pelvis_frame``).
+    """
     front = 0.5 * (mk.at("LASI", t_s) + mk.at("RASI", t_s))
     back = 0.5 * (mk.at("LPSI", t_s) + mk.at("RPSI", t_s))
     lateral = mk.at("RASI", t_s) - mk.at("LASI", t_s)
@@ -526,7 +530,8 @@ class _Walk:
 
     def _landings(self, marker: str, hs: FloatArray, to: FloatArray) -> FloatArray:
         """Adds the strike of a swing that ends without a Zeni peak (the closing step, feet brought together):
-        the heel's speed falling below the threshold after a toe-off that no strike follows."""
+        the heel's speed falling below the threshold after a toe-off that no strike follows.
+        """
         t_end = float(self.mk.t_s[-1])
         extra = []
         for k, t_off in enumerate(to):
@@ -568,7 +573,8 @@ def _prints(
     walk: _Walk, side: Side, heel_strikes_s: FloatArray, toe_offs_s: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
     """Heel print of each strike (horizontal heel position where the heel is slowest before its next toe-off)
-    and the rest print before the first strike (the standing foot), ``((k, 2), (2,) or NaN)``."""
+    and the rest print before the first strike (the standing foot), ``((k, 2), (2,) or NaN)``.
+    """
     mk, t = walk.mk, walk.mk.t_s
     name = side[0].upper() + "HEE"
     prints = np.empty((heel_strikes_s.shape[0], 2))
@@ -770,7 +776,8 @@ def _measured(
     """A sensor's readings from its segment-frame specific force and rate (n, 3): turned into its axes by
     ``M`` (``v_sensor = Mᵀ v_segment``), plus ``impact`` (n, 3) (sensor axes, its own stream; None: none), a constant bias per axis
     and white noise (``config``'s densities), all but the impacts drawn from ``rng`` (bias acc, bias gyro,
-    noise acc, noise gyro: one order for every sensor, so a draw is reproducible)."""
+    noise acc, noise gyro: one order for every sensor, so a draw is reproducible).
+    """
     n, fs = time_s.shape[0], config.sample_rate_hz
     acc_bias = np.broadcast_to(rng.uniform(-1, 1, 3) * config.acc_bias_max_mps2, (n, 3)).copy()
     gyr_bias = np.broadcast_to(rng.uniform(-1, 1, 3) * config.gyr_bias_max_radps, (n, 3)).copy()

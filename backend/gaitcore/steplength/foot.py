@@ -1,5 +1,6 @@
 """The foot model shared by every configuration: :class:`FootModel` and the heel geometry (heel print relative
-to the ankle, heel correction of a step)."""
+to the ankle, heel correction of a step).
+"""
 
 from __future__ import annotations
 

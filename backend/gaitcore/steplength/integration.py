@@ -1,5 +1,6 @@
 """The 2-sensor configuration: inertial acceleration, double integration between foot-flat phases, the ankle
-lever fit, strides, and the steps recovered from them (:func:`integrated_step_lengths`)."""
+lever fit, strides, and the steps recovered from them (:func:`integrated_step_lengths`).
+"""
 
 from __future__ import annotations
 
@@ -278,7 +279,8 @@ def foot_flat_intervals(
 
 def _rotation_terms(phi_rad: FloatArray, rate_radps: FloatArray) -> tuple[FloatArray, FloatArray]:
     """``Ω(t)`` and ``R(φ(t))`` as (n, 2, 2): the sensor's velocity relative to a fixed pivot is ``Ω ρ`` and
-    its position ``R(φ) ρ`` (ρ: pivot → sensor in the sensor frame)."""
+    its position ``R(φ) ρ`` (ρ: pivot → sensor in the sensor frame).
+    """
     c, s = np.cos(phi_rad), np.sin(phi_rad)
     rot = np.empty((phi_rad.shape[0], 2, 2))
     rot[:, 0, 0], rot[:, 0, 1], rot[:, 1, 0], rot[:, 1, 1] = c, -s, s, c

@@ -26,7 +26,8 @@ class _BandedRows:
     def solve(self, weight: FloatArray, border: tuple[FloatArray, float] | None = None) -> FloatArray:
         """The weighted least-squares solution; with ``border = (c, d)`` the system is extended by one
         unknown a coupled to every row of the normal equations, ``[[N, c], [cᵀ, d]] [s; a] = [g; 0]``
-        (solved by its Schur complement; returns ``s`` and then ``a``, m + 1 values)."""
+        (solved by its Schur complement; returns ``s`` and then ``a``, m + 1 values).
+        """
         from scipy.linalg import solveh_banded
 
         w2 = weight * weight

@@ -1,5 +1,6 @@
 """The 3-sensor configuration: the missing thigh predicted (eqs. 34–35), then the 4-sensor geometry; and the
-fusion of two estimates (:func:`fuse_step_lengths`, :func:`backward_like`)."""
+fusion of two estimates (:func:`fuse_step_lengths`, :func:`backward_like`).
+"""
 
 from __future__ import annotations
 
