@@ -11,10 +11,15 @@ above (X toward the subject's left). The pelvis' rotation about the vertical fro
 (``pelvis_yaw_rad``), with that sign: χ > 0 puts the right hip ahead of the left by ``w sin χ``.
 """
 
+import math
 from typing import Final, Literal
 
 G_MPS2: Final = 9.80665
 """Standard gravity, m/s²."""
+MG_MPS2: Final = 1e-3 * G_MPS2
+"""One milli-g, m/s² (sensor offsets are specified in mg)."""
+RAD_PER_DEG: Final = math.pi / 180.0
+"""Degrees to radians (``x_deg * RAD_PER_DEG``)."""
 
 Side = Literal["left", "right"]
 SIDES: Final[tuple[Side, Side]] = ("left", "right")

@@ -48,6 +48,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from gaitcore.conventions import Side
+from gaitcore.estimators.base import MIN_STANDING_SAMPLES
 from gaitcore.integrate import cumulative_integral
 from gaitcore.jit import njit
 from gaitcore.types import BoolArray, FloatArray, SegmentSignals, TiltEstimate
@@ -878,7 +879,7 @@ def standing_of_leg(shank: SegmentSignals, thigh: SegmentSignals) -> BoolArray |
     masks = [np.asarray(m, dtype=np.bool_) for m in (shank.standing, thigh.standing) if m is not None]
     if not masks:
         return None
-    need = max(10, round(MIN_STANDING_S * shank.sample_rate_hz))
+    need = max(MIN_STANDING_SAMPLES, round(MIN_STANDING_S * shank.sample_rate_hz))
     both = masks[0] & masks[-1]
     if int(np.count_nonzero(both)) >= need:
         return both

@@ -40,7 +40,12 @@ from gaitcore.calibration import (
 )
 from gaitcore.conventions import PELVIS_LOCATIONS, SIDES, Location, Side, location, other_side
 from gaitcore.errors import ConfigurationError, NotEnoughGaitError, SignalError
-from gaitcore.estimators.base import TiltEstimator, get_estimator, leading_motion_samples
+from gaitcore.estimators.base import (
+    MIN_STANDING_SAMPLES,
+    TiltEstimator,
+    get_estimator,
+    leading_motion_samples,
+)
 from gaitcore.events import (
     EventConfig,
     IntArray,
@@ -1038,7 +1043,7 @@ def _share_leg_standing(signals: dict[Location, SegmentSignals]) -> None:
         if shank is None or thigh is None:
             continue
         pair = (shank, thigh)
-        need = max(10, round(MIN_STANDING_S * shank.sample_rate_hz))
+        need = max(MIN_STANDING_SAMPLES, round(MIN_STANDING_S * shank.sample_rate_hz))
         count = [0 if p.standing is None else int(np.count_nonzero(p.standing)) for p in pair]
         for i, seg in enumerate(("shank", "thigh")):
             partner = pair[1 - i].standing
@@ -1212,7 +1217,10 @@ def _mounting_from_standing_posture(
                 continue
             if own is not None:
                 standing = own.standing
-            elif res.signals.standing is not None and int(np.count_nonzero(res.signals.standing)) >= 10:
+            elif (
+                res.signals.standing is not None
+                and int(np.count_nonzero(res.signals.standing)) >= MIN_STANDING_SAMPLES
+            ):
                 standing = np.asarray(res.signals.standing, dtype=np.bool_)
             else:
                 continue

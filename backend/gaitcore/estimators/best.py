@@ -71,7 +71,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gaitcore.calibration import MEAN_GAIT_TILT_DEG, detect_walking
-from gaitcore.conventions import G_MPS2
+from gaitcore.conventions import G_MPS2, RAD_PER_DEG
 from gaitcore.errors import ConfigurationError
 from gaitcore.estimators._best_kernels import (
     gravity_direction_kernel,
@@ -94,7 +94,6 @@ from gaitcore.estimators.base import (
 from gaitcore.integrate import add_trapezoid_correction
 from gaitcore.types import BoolArray, FloatArray, SegmentSignals, TiltEstimate
 
-_DEG = math.pi / 180.0
 _NO_CORRECTION_SIGMA_MPS2 = 1e9
 """σ used for samples that must not correct (the kernel skips σ ≥ 1e6)."""
 
@@ -207,12 +206,12 @@ class BestEstimatorConfig:
     k_accel_mps2_per_radps2: float = 0.5
     gate_sigma_mps2: float = 50.0
     dynamic_model: bool = True
-    tilt_rw_rad_rthz: float = 0.1 * _DEG
-    gyr_bias_rw_radps_rthz: float = 0.005 * _DEG
+    tilt_rw_rad_rthz: float = 0.1 * RAD_PER_DEG
+    gyr_bias_rw_radps_rthz: float = 0.005 * RAD_PER_DEG
     acc_bias_rw_mps2_rthz: float = 1e-3
     tilt_prior_rad: float = 0.2
-    gyr_bias_prior_radps: float = 3.0 * _DEG
-    gyr_bias_prior_standing_radps: float = 0.05 * _DEG
+    gyr_bias_prior_radps: float = 3.0 * RAD_PER_DEG
+    gyr_bias_prior_standing_radps: float = 0.05 * RAD_PER_DEG
     acc_bias_prior_mps2: float = 0.25
     observable_std_fraction: float = 0.5
     knee_constraint: bool = True
@@ -221,8 +220,8 @@ class BestEstimatorConfig:
     stride_gravity: bool = True
     stride_gravity_yaw_max_radps: float = 0.2
     stride_gravity_median_strides: int = 7
-    stride_gravity_max_rad: float = 30.0 * _DEG
-    stride_gravity_short_bout_spread_rad: float = 3.0 * _DEG
+    stride_gravity_max_rad: float = 30.0 * RAD_PER_DEG
+    stride_gravity_short_bout_spread_rad: float = 3.0 * RAD_PER_DEG
     stride_gravity_ramp_s: float = 1.0
     model_window_motion_s: float = 120.0
 

@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass, field, fields, replace
 from typing import Literal
 
-from gaitcore.conventions import G_MPS2
+from gaitcore.conventions import G_MPS2, MG_MPS2, RAD_PER_DEG
 from gaitcore.errors import ConfigurationError
 
 GaitKind = Literal["normal", "slow", "fast", "pd", "asymmetric", "stumble", "backward", "turns"]
@@ -27,9 +27,6 @@ GAIT_KINDS: tuple[GaitKind, ...] = (
 
 MIN_SAMPLE_RATE_HZ = 50.0
 MAX_SAMPLE_RATE_HZ = 200.0
-
-_DEG = math.pi / 180.0
-_MG = 1e-3 * G_MPS2
 
 
 @dataclass(frozen=True)
@@ -85,17 +82,17 @@ class SensorErrorConfig:
         stays in the samples, as a sensor that stamps its output registers reports it.
     """
 
-    acc_bias_max_mps2: float = 40.0 * _MG
-    gyr_bias_max_radps: float = 3.0 * _DEG
-    acc_drift_mps2: float = 3.0 * _MG
-    gyr_drift_radps: float = 0.15 * _DEG
+    acc_bias_max_mps2: float = 40.0 * MG_MPS2
+    gyr_bias_max_radps: float = 3.0 * RAD_PER_DEG
+    acc_drift_mps2: float = 3.0 * MG_MPS2
+    gyr_drift_radps: float = 0.15 * RAD_PER_DEG
     drift_period_s: tuple[float, float] = (60.0, 600.0)
     acc_noise_density_mps2_rthz: float = 180e-6 * G_MPS2
-    gyr_noise_density_radps_rthz: float = 0.007 * _DEG
+    gyr_noise_density_radps_rthz: float = 0.007 * RAD_PER_DEG
     noise_bandwidth_hz: float | None = None
     saturate: bool = True
     acc_range_mps2: float = 16.0 * G_MPS2
-    gyr_range_radps: float = 2000.0 * _DEG
+    gyr_range_radps: float = 2000.0 * RAD_PER_DEG
     impacts: bool = True
     impact_shank_mps2: tuple[float, float] = (20.0, 50.0)
     impact_thigh_mps2: tuple[float, float] = (5.0, 15.0)

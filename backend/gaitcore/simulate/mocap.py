@@ -40,14 +40,12 @@ from scipy.interpolate import BSpline, make_smoothing_spline
 from scipy.signal import butter, find_peaks, sosfiltfilt
 from scipy.spatial.transform import Rotation
 
-from gaitcore.conventions import G_MPS2, LEG_LOCATIONS, SIDES, Side
+from gaitcore.conventions import G_MPS2, LEG_LOCATIONS, MG_MPS2, RAD_PER_DEG, SIDES, Side
 from gaitcore.errors import ConfigurationError, SignalError
 from gaitcore.simulate.config import MAX_SAMPLE_RATE_HZ, MIN_SAMPLE_RATE_HZ
 from gaitcore.simulate.recording import SimulatedSensor
 from gaitcore.types import BoolArray, FloatArray
 
-_DEG = math.pi / 180.0
-_MG = 1e-3 * G_MPS2
 DIFF_STEP_S = 1e-3
 """Half-width of the central differences taken on the splines, s."""
 
@@ -143,10 +141,10 @@ class MocapImuConfig:
     offset_direction_deg: tuple[float, float] = (0.0, 90.0)
     mounting_max_deg: float | None = None
     mounting_min_offplane_deg: float = 10.0
-    acc_bias_max_mps2: float = 40.0 * _MG
-    gyr_bias_max_radps: float = 3.0 * _DEG
+    acc_bias_max_mps2: float = 40.0 * MG_MPS2
+    gyr_bias_max_radps: float = 3.0 * RAD_PER_DEG
     acc_noise_density_mps2_rthz: float = 180e-6 * G_MPS2
-    gyr_noise_density_radps_rthz: float = 0.007 * _DEG
+    gyr_noise_density_radps_rthz: float = 0.007 * RAD_PER_DEG
     heading_cutoff_hz: float = 0.5
     turn_rate_dps: float = 20.0
     lateral_axis: Literal["pelvis", "wand"] = "pelvis"
