@@ -103,6 +103,7 @@ class SegmentLengths:
     hip_joint_distance_m: float | None = None
 
     def __post_init__(self) -> None:
+        """Validate the fields."""
         for name in ("left_shank_m", "right_shank_m", "left_thigh_m", "right_thigh_m"):
             _check(name, float(getattr(self, name)), SEGMENT_RANGE_M)
         _check("heel_behind_ankle_m", float(self.heel_behind_ankle_m), HEEL_BEHIND_ANKLE_RANGE_M)
@@ -121,9 +122,10 @@ class SegmentLengths:
 
     @property
     def hip_width_m(self) -> float:
-        """Distance between the hip joint centres, m: as given, else ``0.72 × 0.14 H`` (Bell et al. 1990 and
-        GaitLab's inter-ASIS assumption, module docstring) with ``H`` the height whose Winter ratios give the
-        mean leg length (thigh + shank).
+        """Distance between the hip joint centres, m.
+
+        As given, else ``0.72 × 0.14 H`` (Bell et al. 1990 and GaitLab's inter-ASIS assumption, module
+        docstring) with ``H`` the height whose Winter ratios give the mean leg length (thigh + shank).
         """
         if self.hip_joint_distance_m is not None:
             return float(self.hip_joint_distance_m)

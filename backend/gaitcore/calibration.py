@@ -281,8 +281,10 @@ def detect_standing(
     window_s: float = STANDING_WINDOW_S,
     acc_level_tol_mps2: float = STANDING_ACC_LEVEL_TOL_MPS2,
 ) -> BoolArray:
-    """Quiet samples: ``|‖a‖ − G| < acc_level_tol`` and ``‖ω‖ < gyr_tol`` (``window_s`` averages; the
-    specific force's variance over the window below ``acc_tol²``), for ≥ ``min_duration_s``.
+    """Quiet samples of one sensor.
+
+    Quiet: ``|‖a‖ − G| < acc_level_tol`` and ``‖ω‖ < gyr_tol`` (``window_s`` averages; the specific force's
+    variance over the window below ``acc_tol²``), for ≥ ``min_duration_s``.
 
     Parameters
     ----------

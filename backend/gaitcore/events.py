@@ -344,7 +344,7 @@ def _lobes_kernel(
 
     Returns ``(start, stop, peak, peak_value, sign)`` per such run, in order (stop exclusive; ``peak`` the
     first index of the run's largest ``sign · rate``).
-    """
+    """  # noqa: D205 (a kernel's docstring is part of its digest)
     n = rate.shape[0]
     # such a run holds at least ⌊min_duration / dt⌋ − 1 samples (one less: the product's rounding)
     cap = n // max(1, int(min_duration_s / dt_s) - 1) + 1

@@ -94,6 +94,7 @@ class FogConfig:
     still_margin_s: float = 1.5
 
     def __post_init__(self) -> None:
+        """Validate the fields."""
         for name in ("window_s", "hop_s", "context_s", "gravity_lowpass_s", "analysis_rate_hz"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
@@ -180,6 +181,7 @@ class FogTrees:
     value: FloatArray
 
     def __post_init__(self) -> None:
+        """Validate the fields."""
         ints = [np.asarray(getattr(self, n), dtype=np.int64) for n in ("feature", "left", "right")]
         floats = [np.asarray(getattr(self, n), dtype=np.float64) for n in ("threshold", "value")]
         shape = ints[0].shape
@@ -259,6 +261,7 @@ class FogModel:
     trees: FogTrees | None = None
 
     def __post_init__(self) -> None:
+        """Validate the fields."""
         if tuple(self.feature_names) != FEATURE_NAMES:
             raise ConfigurationError(
                 f"FoG model {self.version!r}: its features {list(self.feature_names)} are not this detector's "
@@ -408,8 +411,10 @@ def _decimation(sample_rate_hz: float, config: FogConfig) -> tuple[int, float]:
 
 
 def _lowpass_taps(q: int) -> FloatArray:
-    """Anti-alias FIR for decimation by ``q``: a Hamming-windowed sinc, cut at 0.84 of the new Nyquist
-    (10.5 Hz at 25 Hz: the 8 Hz band edge passes, 12.5 Hz and above are stopped), unit DC gain.
+    """Anti-alias FIR for decimation by ``q``.
+
+    A Hamming-windowed sinc, cut at 0.84 of the new Nyquist (10.5 Hz at 25 Hz: the 8 Hz band edge passes,
+    12.5 Hz and above are stopped), unit DC gain.
     """
     half = 10 * q
     k = np.arange(-half, half + 1, dtype=np.float64)
@@ -487,8 +492,10 @@ def _win_hop(sample_rate_hz: float, config: FogConfig) -> tuple[int, int]:
 
 
 def _centred_windows(x: FloatArray, sample_rate_hz: float, width_s: float, config: FogConfig) -> FloatArray:
-    """Views (n_windows, width) of ``x``: one window of ``width_s`` (at most ``config.window_s``) centred in each
-    analysis window (:func:`window_centres_s`).
+    """Views (n_windows, width) of ``x``, one per analysis window.
+
+    Each is ``width_s`` long (at most ``config.window_s``), centred in its analysis window
+    (:func:`window_centres_s`).
     """
     win, hop = _win_hop(sample_rate_hz, config)
     n_windows = (x.shape[0] - win) // hop + 1
@@ -505,7 +512,9 @@ def _window_spectra(
     width_s: float | None = None,
     shape_band_hz: tuple[float, float] | None = None,
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Band powers (n_windows, n_bands) on windows of ``width_s`` (default ``config.window_s``) centred in the
+    """Band powers on each analysis window, and the spectrum's entropy and dominant frequency.
+
+    Band powers (n_windows, n_bands) on windows of ``width_s`` (default ``config.window_s``) centred in the
     analysis windows (mean removed, Hann window), and, over ``shape_band_hz``, each window's normalised spectral
     entropy (0: one line, 1: flat) and dominant frequency, Hz (both (n_windows,); empty without the band).
     """
@@ -570,8 +579,9 @@ def band_powers(
 def _leg_signals(
     acc_mps2: FloatArray, gyr_radps: FloatArray, sample_rate_hz: float, config: FogConfig
 ) -> tuple[FloatArray, FloatArray, float]:
-    """(vertical acceleration m/s², angular rate about the main axis rad/s, their rate Hz) of one leg sensor,
-    decimated (:func:`resampled`).
+    """One leg sensor's signals for the detector, decimated (:func:`resampled`).
+
+    Returns (vertical acceleration m/s², angular rate about the main axis rad/s, their rate Hz).
     """
     acc, fs = resampled(acc_mps2, sample_rate_hz, config)
     vert = vertical_acceleration_mps2(acc, fs, config.gravity_lowpass_s)
@@ -636,8 +646,9 @@ class _LegSpectra:
 def _features(
     shanks: Sequence[tuple[FloatArray, FloatArray]], sample_rate_hz: float, config: FogConfig
 ) -> tuple[FloatArray, BoolArray]:
-    """The features and the quiet standing at the decimated rate (:func:`_quiet_decimated`; the detector
-    maps it to the samples).
+    """The features and the quiet standing at the decimated rate.
+
+    The quiet standing is :func:`_quiet_decimated`'s; the detector maps it to the samples.
     """
     if len(shanks) != 2:
         raise ConfigurationError(f"freezing of gait: expected both shanks, got {len(shanks)} sensors")
@@ -894,8 +905,9 @@ def _quiet_decimated(rates: Sequence[FloatArray], fs: float, config: FogConfig) 
 
 
 def _quiet_windows(near: BoolArray, fs: float, config: FogConfig) -> BoolArray:
-    """Whether each analysis window's centre sample is quiet (``near``: :func:`_quiet_decimated`),
-    (n_windows,).
+    """Whether each analysis window's centre sample is quiet, (n_windows,).
+
+    ``near`` is :func:`_quiet_decimated`'s mask.
     """
     win, hop = _win_hop(fs, config)
     n_windows = (near.shape[0] - win) // hop + 1
@@ -903,8 +915,9 @@ def _quiet_windows(near: BoolArray, fs: float, config: FogConfig) -> BoolArray:
 
 
 def _quiet(near: BoolArray, n: int, sample_rate_hz: float, config: FogConfig) -> BoolArray:
-    """:func:`quiet_mask` from its decimated form ``near`` (:func:`_quiet_decimated`), mapped to the ``n``
-    samples (decimated sample k is sample k·q).
+    """:func:`quiet_mask` from its decimated form ``near`` (:func:`_quiet_decimated`).
+
+    Mapped to the ``n`` samples: decimated sample k is sample k·q.
     """
     q, _ = _decimation(sample_rate_hz, config)
     m = near.shape[0]

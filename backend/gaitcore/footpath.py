@@ -70,6 +70,7 @@ class FootPathConfig:
     max_vertical_m: float = 0.05
 
     def __post_init__(self) -> None:
+        """Validate the fields."""
         for name in (
             "stance_gyr_radps",
             "stance_acc_mps2",
@@ -124,7 +125,7 @@ def _stride_displacement_kernel(
     rot_out: FloatArray,
 ) -> None:  # pragma: no cover - compiled
     """Displacement (3,) from sample ``a`` (at rest) to ``b`` (at rest): strapdown with a linear de-drift of v;
-    ``rot_out`` the orientation (body → world) at ``b``."""
+    ``rot_out`` the orientation (body → world) at ``b``."""  # noqa: D205, D209 (a kernel's docstring is part of its digest)
     n = b - a
     R = rot0.copy()
     vel = np.zeros((n + 1, 3))

@@ -66,9 +66,11 @@ def cumulative_integral(y: FloatArray, dt_s: float) -> FloatArray:
 
 
 def add_trapezoid_correction(y: FloatArray, dt_s: float, *increments: FloatArray) -> None:
-    """Add to trapezoidal increments ``½ (y_k + y_{k+1}) dt`` (``increments[k]``, k < n − 1) what turns them into
-    :func:`interval_integrals`: ``dt (−y₋₁ + y₀ + y₁ − y₂) / 24``, in the first interval
-    ``dt (−3 y₀ + 7 y₁ − 5 y₂ + y₃) / 24`` and mirrored in the last (0 for a constant).
+    """Turn trapezoidal increments into :func:`interval_integrals`, in place.
+
+    To the increments ``½ (y_k + y_{k+1}) dt`` (``increments[k]``, k < n − 1) it adds
+    ``dt (−y₋₁ + y₀ + y₁ − y₂) / 24``, in the first interval ``dt (−3 y₀ + 7 y₁ − 5 y₂ + y₃) / 24`` and
+    mirrored in the last (0 for a constant).
     Computed once for all ``increments``, added in place with one temporary (an hour at 100 Hz is 360 000
     samples per sensor).
 

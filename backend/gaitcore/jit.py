@@ -231,6 +231,7 @@ class Kernel:
             _registry[self.name] = self
 
     def __call__(self, *args: Any, **kwargs: Any) -> Any:
+        """Run the compiled machine code when the argument types match a compiled signature, else numba's JIT."""
         table = self._table
         if table is None:
             table = self._resolve()
@@ -241,6 +242,7 @@ class Kernel:
         return self.dispatcher(*args, **kwargs)
 
     def __getattr__(self, name: str) -> Any:  # only for names the kernel itself lacks
+        """Numba's dispatcher's attributes (those the kernel itself lacks)."""
         # Never for the kernel's own names: an AttributeError raised inside a property (or before __init__
         # has set an attribute) would otherwise come back here and recurse.
         if name.startswith("__") or name in _OWN_NAMES:
@@ -248,6 +250,7 @@ class Kernel:
         return getattr(self.dispatcher, name)
 
     def __repr__(self) -> str:
+        """The kernel's name."""
         return f"<Kernel {self.name}>"
 
     @property
@@ -268,9 +271,11 @@ class Kernel:
 
     @property
     def digest(self) -> str:
-        """A hash of what the machine code is made from: the code without line numbers; the globals it names
-        (constants, arrays, enums, module attributes, the digests of the kernels it calls); its defaults,
-        closure and numba options. Computed once, on first use (after its module and callees are defined).
+        """A hash of what the machine code is made from.
+
+        The code without line numbers; the globals it names (constants, arrays, enums, module attributes, the
+        digests of the kernels it calls); its defaults, closure and numba options. Computed once, on first use
+        (after its module and callees are defined).
         """
         return self._digest_of(set())
 

@@ -327,7 +327,7 @@ def _knee_normal_equations(
       the reweighted least squares' ``Σ w JᵀJ``;
     - with ``scores_out`` (G, p) and ``block`` (m,) given, each block's sum of the scores ``w Jᵀρ`` goes to
       its row (zeroed here).
-    """
+    """  # noqa: D205 (a kernel's docstring is part of its digest)
     m = terms_s.shape[0]
     p = x.shape[0]
     if accumulate:

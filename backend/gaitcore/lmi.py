@@ -104,6 +104,7 @@ class RegionSpec:
     states: tuple[int, ...] = (0, 1, 3)
 
     def __post_init__(self) -> None:
+        """Validate the fields."""
         if not (math.isfinite(self.lower_rad) and math.isfinite(self.upper_rad)):
             raise ConfigurationError(f"region {self.name}: bounds must be finite")
         if not self.lower_rad < self.upper_rad:
@@ -165,6 +166,7 @@ class LmiDesignConfig:
     solver: str = "CLARABEL"
 
     def __post_init__(self) -> None:
+        """Validate the fields."""
         if not self.regions:
             raise ConfigurationError("LmiDesignConfig: at least one region is required")
         for a, b in itertools.pairwise(self.regions):

@@ -59,6 +59,7 @@ class MeansCoverage:
     few: bool
 
     def as_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict (NaN → None)."""
         return {f.name: _json(getattr(self, f.name)) for f in fields(self)}
 
 
@@ -92,19 +93,32 @@ class StepRow(Protocol):
     """What :func:`session_metrics` reads from a step (``StepLength`` satisfies it)."""
 
     @property
-    def side(self) -> str: ...
+    def side(self) -> str:
+        """``"left"`` or ``"right"``."""
+
     @property
-    def heel_strike_s(self) -> float: ...
+    def heel_strike_s(self) -> float:
+        """Time of the heel strike that ends the step, s."""
+
     @property
-    def duration_s(self) -> float: ...
+    def duration_s(self) -> float:
+        """Step time, s."""
+
     @property
-    def length_m(self) -> float: ...
+    def length_m(self) -> float:
+        """Step length, m."""
+
     @property
-    def stride_m(self) -> float: ...
+    def stride_m(self) -> float:
+        """Stride length, m (NaN unless measured)."""
+
     @property
-    def bout(self) -> int: ...
+    def bout(self) -> int:
+        """Index of the walking bout the step belongs to."""
+
     @property
-    def flags(self) -> Collection[str]: ...
+    def flags(self) -> Collection[str]:
+        """The step's flags."""
 
 
 @dataclass(frozen=True)
@@ -426,6 +440,7 @@ class SideConsistency:
     after_right_m: float
 
     def as_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict (NaN → None)."""
         return {f.name: _json(getattr(self, f.name)) for f in fields(self)}
 
 

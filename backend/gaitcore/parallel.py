@@ -1,5 +1,6 @@
-"""Independent per-sensor (or per-chunk) work on threads: the heavy parts are numpy and nogil numba
-kernels, which release the GIL.
+"""Independent per-sensor (or per-chunk) work on threads.
+
+The heavy parts are numpy and nogil numba kernels, which release the GIL.
 """
 
 from __future__ import annotations

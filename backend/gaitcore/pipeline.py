@@ -214,6 +214,7 @@ class AnalysisConfig:
     fog: FogConfig = field(default_factory=FogConfig)
 
     def __post_init__(self) -> None:
+        """Validate the fields."""
         w = self.three_sensor_integration_weight
         if not (math.isfinite(w) and 0.0 <= w <= 1.0):
             raise ConfigurationError(f"three_sensor_integration_weight: expected a value in [0, 1], got {w}")
@@ -430,8 +431,10 @@ class _Session:
 
     @property
     def concurrent(self) -> bool:
-        """Whether the estimator may run on several sensors at once (``thread_safe = True``: no shared state,
-        e.g. no lazily built caches); otherwise one sensor after the other.
+        """Whether the estimator may run on several sensors at once.
+
+        ``thread_safe = True``: no shared state, e.g. no lazily built caches; otherwise one sensor after the
+        other.
         """
         return bool(getattr(self.estimator, "thread_safe", False))
 
@@ -688,8 +691,10 @@ def _fit_knees(
 
 
 def _estimate_segments(session: _Session, knees: _Knees, warnings: list[str]) -> _Estimated:
-    """Stage 4: each sensor's tilt (with the knee fit's accelerometer biases), yaw rate and, for the shanks,
-    gait events; then the mounting angles from the standing posture, and the calibration warnings.
+    """Stage 4: each sensor's tilt, yaw rate and (shanks) gait events.
+
+    The tilt with the knee fit's accelerometer biases; then the mounting angles from the standing posture,
+    and the calibration warnings.
     """
     bias: dict[Location, FloatArray] = {}
     for side, fit in knees.fits.items():
@@ -756,8 +761,10 @@ def _pelvis_rotation(
     clock_check: ClockCheck | None,
     warnings: list[str],
 ) -> _PelvisRotation:
-    """Stage 7 (3 and 4 sensors): the pelvis' rotation about the vertical, from a pelvis-worn sensor, or (opt-in
-    ``AnalysisConfig.pelvis_rotation``) from the measured thighs; none otherwise.
+    """Stage 7 (3 and 4 sensors): the pelvis' rotation about the vertical.
+
+    From a pelvis-worn sensor, or (opt-in ``AnalysisConfig.pelvis_rotation``) from the measured thighs; none
+    otherwise.
     """
     if session.n_sensors not in (3, 4):
         return _PelvisRotation()
@@ -803,8 +810,10 @@ def _step_lengths(
     pelvis: _PelvisRotation,
     warnings: list[str],
 ) -> tuple[tuple[StepLength, ...], dict[Location, SegmentResult]]:
-    """Stage 8: the steps of the configuration (4: leg geometry, 3: with the other thigh predicted, 2: the
-    shanks' double integration), and the segment results with the 3-sensor configuration's predicted thigh.
+    """Stage 8: the steps of the configuration, and the segment results.
+
+    4 sensors: leg geometry; 3: with the other thigh predicted (added to the segment results); 2: the shanks'
+    double integration.
     """
     results = dict(estimated.results)
     foot = FootModel() if session.config.heel_model else None
@@ -848,8 +857,9 @@ def _step_lengths(
 
 
 def _clip_masks(session: _Session, pelvis: _PelvisRotation) -> tuple[BoolArray, BoolArray]:
-    """(clipped, gyro_clipped), each (n,): any sensor the steps depend on saturated; the gyro's extended by
-    ``AnalysisConfig.gyro_clip_recovery_s`` and included in ``clipped``.
+    """(clipped, gyro_clipped), each (n,): any sensor the steps depend on saturated.
+
+    The gyro's mask is extended by ``AnalysisConfig.gyro_clip_recovery_s`` and included in ``clipped``.
     """
     needed, sensors, config = session.needed, session.sensors, session.config
     n, sample_rate_hz, psi_source = session.n_samples, session.sample_rate_hz, pelvis.source
@@ -876,8 +886,9 @@ def _flag_and_fuse(
     steps: tuple[StepLength, ...],
     unsynchronised: bool,
 ) -> tuple[StepLength, ...]:
-    """Stage 9: flag the steps (turning, not converged, clipped, unsynchronised), and with 3 sensors fuse them
-    with the shanks' double integration.
+    """Stage 9: flag the steps, and with 3 sensors fuse them with the shanks' double integration.
+
+    The flags: turning, not converged, clipped, unsynchronised.
     """
     config = session.config
     converged = session.time_s - session.time_s[0] >= config.convergence_s
@@ -923,11 +934,12 @@ def _pelvis_sensor_yaw(
     stride_s: float,
     clock_check: ClockCheck | None,
 ) -> tuple[str, FloatArray] | None:
-    """(location, yaw rate (n,) rad/s) of the first pelvis-worn sensor present, or None: none, not wanted, or —
-    each with a warning — not on the legs' clock (the recording says so, or the shank clock check says the
-    shanks very probably do not share one), unusable (shape, non-finite, no gravity), or its yaw rate does not
-    follow the legs' mean ``legs_yaw_radps`` (:func:`gaitcore.steplength.check_pelvis_sensor`: a sign flip, a
-    clock out of step).
+    """(location, yaw rate (n,) rad/s) of the first pelvis-worn sensor present, or None.
+
+    None: none, not wanted, or — each with a warning — not on the legs' clock (the recording says so, or the
+    shank clock check says the shanks very probably do not share one), unusable (shape, non-finite, no
+    gravity), or its yaw rate does not follow the legs' mean ``legs_yaw_radps``
+    (:func:`gaitcore.steplength.check_pelvis_sensor`: a sign flip, a clock out of step).
     """
     loc = next((p for p in PELVIS_LOCATIONS if p in sensors), None)
     if loc is None or not config.pelvis_sensor:
@@ -996,8 +1008,9 @@ def _check_clocks(
     config: AnalysisConfig,
     warnings: list[str],
 ) -> tuple[ClockCheck | None, bool]:
-    """Stage 6: the shank clock check and whether the steps are ``unsynchronised`` (the recording says the sensors have
-    no common clock); appends its warning.
+    """Stage 6: the shank clock check, and whether the steps are ``unsynchronised``.
+
+    ``unsynchronised``: the recording says the sensors have no common clock. Appends its warning.
     """
     if config.shank_clocks == "shared":
         return None, False
@@ -1060,8 +1073,9 @@ def _knee_fits(
     thigh_length_m: Mapping[Side, float] | None,
     mirror_thigh: Callable[[Side], SegmentSignals] | None = None,
 ) -> tuple[dict[Side, KneeFit], dict[Side, float]]:
-    """The plausible knee-constraint fits (:mod:`gaitcore.knee`) of the legs with both sensors, and, with
-    ``thigh_length_m`` and both legs measured, the thighs' mounting angles from their two joints
+    """The plausible knee-constraint fits (:mod:`gaitcore.knee`) of the legs with both sensors.
+
+    With ``thigh_length_m`` and both legs measured, also the thighs' mounting angles from their two joints
     (:func:`gaitcore.knee.thigh_axes_rad`; ``AnalysisConfig.thigh_axes``).
 
     Fitted on a leading window (``KNEE_FIT_WINDOW_WALKING_S`` of walking) with a first tilt estimate of that

@@ -28,8 +28,10 @@ def _check_1d(name: str, values: FloatArray, n: int) -> None:
 
 @dataclass(frozen=True)
 class SegmentSignals:
-    """One sensor's signals, already rotated into its *sagittal sensor frame* (x, y in the sagittal plane,
-    z the lateral axis pointing to the subject's right), as produced by :mod:`gaitcore.calibration`.
+    """One sensor's signals, already rotated into its *sagittal sensor frame*.
+
+    x, y in the sagittal plane, z the lateral axis pointing to the subject's right, as produced by
+    :mod:`gaitcore.calibration`.
 
     Parameters
     ----------
@@ -55,6 +57,7 @@ class SegmentSignals:
     standing: BoolArray | None = field(default=None)
 
     def __post_init__(self) -> None:
+        """Validate the fields."""
         n = self.time_s.shape[0]
         _check_1d("time_s", self.time_s, n)
         for name in ("acc_mps2", "gyr_radps"):

@@ -485,7 +485,7 @@ def _filter_block(
 ) -> None:
     """EKF over samples k0 … k1−1 from the predicted (x, P) at k0; filtered states into ``xf[k − k0]`` and
     ``Pf[k − k0]`` (upper triangle), (x, P) left predicted at k1. The one code path of both passes, so the
-    backward pass's recomputation repeats the forward pass bit for bit."""
+    backward pass's recomputation repeats the forward pass bit for bit."""  # noqa: D205, D209 (a kernel's docstring is part of its digest)
     for k in range(k0, k1):
         # ---- measurement update at k
         s = sigma_mps2[k]

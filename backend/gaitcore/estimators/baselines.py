@@ -94,7 +94,9 @@ def _package(signals: SegmentSignals, phi: FloatArray, bias_gz_radps: float) -> 
 
 @dataclass(frozen=True)
 class GyroIntegrationConfig:
-    """Parameters
+    """Configuration of the gyro-integration baseline.
+
+    Parameters
     ----------
     init_window_s : float
         Leading window for the initial accelerometer tilt, s.
@@ -106,6 +108,7 @@ class GyroIntegrationConfig:
     remove_standing_bias: bool = False
 
     def __post_init__(self) -> None:
+        """Validate the fields."""
         if not self.init_window_s > 0.0:
             raise ConfigurationError("init_window_s must be > 0")
 
@@ -136,7 +139,9 @@ class GyroIntegration:
 
 @dataclass(frozen=True)
 class ComplementaryConfig:
-    """Parameters
+    """Configuration of the complementary-filter baseline.
+
+    Parameters
     ----------
     gain_per_s : float
         Pull toward the accelerometer tilt, 1/s (≈ 0.1).
@@ -151,6 +156,7 @@ class ComplementaryConfig:
     use_standing_bias: bool = True
 
     def __post_init__(self) -> None:
+        """Validate the fields."""
         if not (self.gain_per_s >= 0.0 and math.isfinite(self.gain_per_s)):
             raise ConfigurationError("gain_per_s must be finite and >= 0")
         if not self.init_window_s > 0.0:

@@ -226,6 +226,7 @@ class BestEstimatorConfig:
     model_window_motion_s: float = 120.0
 
     def __post_init__(self) -> None:
+        """Validate the fields."""
         positive = {
             "init_window_s": self.init_window_s,
             "quasi_static_acc_mps2": self.quasi_static_acc_mps2,
@@ -598,7 +599,9 @@ class BestEstimator:
 
     @property
     def uses_knee_constraint(self) -> bool:
-        """The pipeline fits the knee constraint (:mod:`gaitcore.knee`) of legs with both sensors, passes its
+        """Whether the estimator takes the knee constraint's accelerometer biases (``config.knee_constraint``).
+
+        The pipeline fits the knee constraint (:mod:`gaitcore.knee`) of legs with both sensors, passes its
         bias to ``estimate(signals, acc_bias_mps2=…)`` and refines ψ from the standing posture (the contract of
         an estimator that says True here).
         """
@@ -646,8 +649,9 @@ class BestEstimator:
         known_acc_bias: FloatArray | None = None,
         stride_gravity: bool | None = None,
     ) -> tuple[TiltEstimate, BestEstimate | None]:
-        """The estimate; with ``detailed`` also the :class:`BestEstimate` extras (the smoothed covariance is
-        only computed then: the smoothed states do not depend on it).
+        """The estimate, and with ``detailed`` the :class:`BestEstimate` extras.
+
+        The smoothed covariance is only computed with ``detailed``: the smoothed states do not depend on it.
         """
         check_not_empty(signals)
         cfg = self.config

@@ -75,6 +75,7 @@ class PaperObserverConfig:
     init_window_s: float = 0.1
 
     def __post_init__(self) -> None:
+        """Validate the fields."""
         if self.lmi.formulation != "feasible":
             raise ConfigurationError(
                 "PaperObserver needs certified gains: the printed LMI (24) is infeasible (unobservable mode); "

@@ -123,14 +123,16 @@ class SensorErrorConfig:
         return replace(self, acc_noise_density_mps2_rthz=0.0, gyr_noise_density_radps_rthz=0.0)
 
     def without_drift(self) -> SensorErrorConfig:
-        """These errors without the slow bias drift (its periods and phases are drawn either way: the rest,
-        noise included, stays the same) — the offsets constant.
+        """These errors without the slow bias drift: the offsets constant.
+
+        Its periods and phases are drawn either way: the rest, noise included, stays the same.
         """
         return replace(self, acc_drift_mps2=0.0, gyr_drift_radps=0.0)
 
     def offsets_only(self) -> SensorErrorConfig:
-        """These errors with their constant offsets only: no noise, drift or impacts (saturation as it was) —
-        what a fit given perfect signals must recover exactly.
+        """These errors with their constant offsets only: no noise, drift or impacts.
+
+        Saturation as it was: what a fit given perfect signals must recover exactly.
         """
         return replace(self.without_noise().without_drift(), impacts=False)
 

@@ -292,9 +292,10 @@ def anti_alias_filter(err: SensorErrorConfig, sample_rate_hz: float, fine_rate_h
 
 
 def anti_alias_shift(err: SensorErrorConfig, sample_rate_hz: float, fine_rate_hz: float) -> int:
-    """Internal samples the output is shifted back by: the filter's group delay at 0 Hz when
-    ``anti_alias_delay_compensated``, else 0. A Butterworth low-pass of order n and angular cut-off ωc delays
-    low frequencies by ``1 / (ωc sin(π / 2n))``.
+    """Internal samples the output is shifted back by.
+
+    The filter's group delay at 0 Hz when ``anti_alias_delay_compensated``, else 0. A Butterworth low-pass of
+    order n and angular cut-off ωc delays low frequencies by ``1 / (ωc sin(π / 2n))``.
     """
     if not err.anti_alias_delay_compensated:
         return 0
@@ -365,8 +366,9 @@ def _impacts(
     M: FloatArray,
     time_s: FloatArray,
 ) -> FloatArray:
-    """Damped transients at heel strikes and trips, in the sensor frame, ``(n, 3)`` at the times ``time_s``
-    (the output samples, or the internal grid with ``anti_alias``).
+    """Damped transients at heel strikes and trips, in the sensor frame, ``(n, 3)`` at the times ``time_s``.
+
+    ``time_s``: the output samples, or the internal grid with ``anti_alias``.
     """
     err = scenario.errors
     n = time_s.shape[0]

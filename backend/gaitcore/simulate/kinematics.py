@@ -63,8 +63,9 @@ def _bump(u: FloatArray) -> FloatArray:
 
 @dataclass(frozen=True)
 class FootGeometry:
-    """Foot offsets with the foot flat: heel ``(−heel_back_m, −ankle_height_m)`` and ball of the foot
-    ``(toe_forward_m, −ankle_height_m)`` relative to the ankle, m.
+    """Foot offsets with the foot flat, relative to the ankle, m.
+
+    Heel ``(−heel_back_m, −ankle_height_m)`` and ball of the foot ``(toe_forward_m, −ankle_height_m)``.
     """
 
     heel_back_m: float
@@ -172,8 +173,9 @@ def _freeze_envelope(fr: Freeze, t_s: FloatArray) -> FloatArray:
 
 
 def quintic_hermite(knots: list[tuple[float, float, bool]], t_s: FloatArray) -> FloatArray:
-    """C2 interpolation through ``(t, x, at_rest)`` knots: velocities are centred secants (0 at rest
-    knots), accelerations 0 at every knot.
+    """C2 interpolation through ``(t, x, at_rest)`` knots.
+
+    Velocities are centred secants (0 at rest knots), accelerations 0 at every knot.
     """
     tk = np.array([k[0] for k in knots])
     xk = np.array([k[1] for k in knots])
@@ -409,8 +411,9 @@ def compute_kinematics(scenario: GaitScenario, plan: Plan) -> Kinematics:
 
 
 def derivative_at(x: FloatArray, idx: np.ndarray, dt_s: float, order: int) -> FloatArray:
-    """Fourth-order central finite difference (first or second derivative) of ``x`` at indices ``idx``
-    (``x`` is ``(N,)`` or ``(N, k)``; ``idx`` at least two samples from either end).
+    """Fourth-order central finite difference (first or second derivative) of ``x`` at indices ``idx``.
+
+    ``x`` is ``(N,)`` or ``(N, k)``; ``idx`` at least two samples from either end.
     """
     xm2, xm1, x0, xp1, xp2 = x[idx - 2], x[idx - 1], x[idx], x[idx + 1], x[idx + 2]
     if order == 1:

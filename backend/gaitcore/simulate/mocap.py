@@ -1,5 +1,6 @@
-"""Mocap-driven IMU synthesis: the signals skin-mounted shank and thigh IMUs would report during a recorded
-walk, and the walk's truth from the same markers.
+"""Mocap-driven IMU synthesis, and the walk's truth from the same markers.
+
+The signals skin-mounted shank and thigh IMUs would report during a recorded walk.
 
 Input: optical marker trajectories in the lab frame (z up, any horizontal orientation), mm or m. Every
 coordinate is smoothed with a cubic smoothing spline (``scipy.interpolate.make_smoothing_spline``) whose
@@ -241,8 +242,10 @@ class MocapTruth:
 
 @dataclass(frozen=True)
 class MocapImus:
-    """Synthesised sensors (the simulator's :class:`SimulatedSensor`, ψ = 0: the whole mounting is in
-    ``sensor_to_sagittal``) and the markers' truth, on one clock.
+    """Synthesised sensors and the markers' truth, on one clock.
+
+    The sensors are the simulator's :class:`SimulatedSensor`, ψ = 0: the whole mounting is in
+    ``sensor_to_sagittal``.
     """
 
     config: MocapImuConfig
@@ -306,8 +309,10 @@ def _unit(v: FloatArray) -> FloatArray:
 
 
 def _wand_frames(mk: _Markers, side: Side, segment: str, t_s: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Proximal joint centre ``(n, 3)`` and rotation segment→lab ``(n, 3, 3)`` (columns e_a, e_p, e_z), the
-    lateral axis from the wand marker's offset from the joint-centre line (the wand is on the lateral side).
+    """Proximal joint centre ``(n, 3)`` and rotation segment→lab ``(n, 3, 3)`` (columns e_a, e_p, e_z).
+
+    The lateral axis from the wand marker's offset from the joint-centre line (the wand is on the lateral
+    side).
     """
     p = side[0].upper()
     prox, dist, wand = _SEGMENT_MARKERS[segment]
@@ -322,8 +327,10 @@ def _wand_frames(mk: _Markers, side: Side, segment: str, t_s: FloatArray) -> tup
 def _pelvis_frames(
     mk: _Markers, walk: _Walk, side: Side, segment: str, t_s: FloatArray, static_rad: float
 ) -> tuple[FloatArray, FloatArray]:
-    """As :func:`_wand_frames`, with the lateral axis the pelvis' right-pointing horizontal axis made normal
-    to the segment line and turned about it by the segment's median wand angle ``static_rad``.
+    """As :func:`_wand_frames`, with the lateral axis from the pelvis.
+
+    The lateral axis is the pelvis' right-pointing horizontal axis made normal to the segment line and turned
+    about it by the segment's median wand angle ``static_rad``.
     """
     p = side[0].upper()
     prox, dist, _ = _SEGMENT_MARKERS[segment]
@@ -340,9 +347,10 @@ def _pelvis_frames(
 def _sacrum_frames(
     mk: _Markers, t_s: FloatArray, frame: str = "plug_in_gait"
 ) -> tuple[FloatArray, FloatArray]:
-    """PSIS midpoint ``(n, 3)`` and the pelvis' rotation body→lab ``(n, 3, 3)`` (columns anterior, up, right:
-    the segment frames' order) as Plug-in-Gait builds it: the lateral axis along LASI → RASI, the anterior axis
-    from the PSIS to the ASIS midpoint made normal to it. The hip joint centres are rigid in this frame (on
+    """PSIS midpoint ``(n, 3)`` and the pelvis' rotation body→lab ``(n, 3, 3)``, as Plug-in-Gait builds it.
+
+    Columns anterior, up, right (the segment frames' order): the lateral axis along LASI → RASI, the anterior
+    axis from the PSIS to the ASIS midpoint made normal to it. The hip joint centres are rigid in this frame (on
     S03-Trial-Walk-1 their line turns with the ASIS line: slope 1.000, r 1.000); the PSIS midline turns 1.24×
     as much (the PSIS markers' skin motion). ``frame="psis_midline"``: the midline PSIS → ASIS midpoint is the
     anterior axis, LASI → RASI made normal to it the lateral one (``MocapImuConfig.pelvis_frame``).
@@ -527,8 +535,9 @@ class _Walk:
         return self._landings(p + "HEE", hs, to), to
 
     def _landings(self, marker: str, hs: FloatArray, to: FloatArray) -> FloatArray:
-        """Adds the strike of a swing that ends without a Zeni peak (the closing step, feet brought together):
-        the heel's speed falling below the threshold after a toe-off that no strike follows.
+        """Adds the strike of a swing that ends without a Zeni peak (the closing step, feet brought together).
+
+        The strike is where the heel's speed falls below the threshold after a toe-off that no strike follows.
         """
         t_end = float(self.mk.t_s[-1])
         extra = []
@@ -570,8 +579,10 @@ class _Walk:
 def _prints(
     walk: _Walk, side: Side, heel_strikes_s: FloatArray, toe_offs_s: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
-    """Heel print of each strike (horizontal heel position where the heel is slowest before its next toe-off)
-    and the rest print before the first strike (the standing foot), ``((k, 2), (2,) or NaN)``.
+    """Heel print of each strike and the rest print before the first one, ``((k, 2), (2,) or NaN)``.
+
+    A print is the horizontal heel position where the heel is slowest before its next toe-off; the rest print
+    is the standing foot's.
     """
     mk, t = walk.mk, walk.mk.t_s
     name = side[0].upper() + "HEE"
@@ -771,8 +782,10 @@ def _measured(
     lateral_offset_m: float,
     anterior_offset_m: float,
 ) -> SimulatedSensor:
-    """A sensor's readings from its segment-frame specific force and rate (n, 3): turned into its axes by
-    ``M`` (``v_sensor = Mᵀ v_segment``), plus ``impact`` (n, 3) (sensor axes, its own stream; None: none), a constant bias per axis
+    """A sensor's readings from its segment-frame specific force and rate (n, 3).
+
+    Turned into its axes by ``M`` (``v_sensor = Mᵀ v_segment``), plus ``impact`` (n, 3) (sensor axes, its own
+    stream; None: none), a constant bias per axis
     and white noise (``config``'s densities), all but the impacts drawn from ``rng`` (bias acc, bias gyro,
     noise acc, noise gyro: one order for every sensor, so a draw is reproducible).
     """

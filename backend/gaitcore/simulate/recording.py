@@ -127,6 +127,7 @@ class StepTruth:
     heel_x_m: FloatArray
 
     def __len__(self) -> int:
+        """Number of steps."""
         return int(self.heel_strike_s.shape[0])
 
 

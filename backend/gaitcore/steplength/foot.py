@@ -1,5 +1,6 @@
-"""The foot model shared by every configuration: :class:`FootModel` and the heel geometry (heel print relative
-to the ankle, heel correction of a step).
+"""The foot model shared by every configuration.
+
+:class:`FootModel` and the heel geometry (heel print relative to the ankle, heel correction of a step).
 """
 
 from __future__ import annotations
@@ -82,6 +83,7 @@ class FootModel:
     ahead_ankle_angle_rad: float = -0.1
 
     def __post_init__(self) -> None:
+        """Validate the fields."""
         for name in (
             "lead_ankle_angle_rad",
             "trail_ankle_angle_rad",

@@ -1,5 +1,7 @@
-"""The 2-sensor configuration: inertial acceleration, double integration between foot-flat phases, the ankle
-lever fit, strides, and the steps recovered from them (:func:`integrated_step_lengths`).
+"""The 2-sensor configuration: step lengths from the shanks' double integration.
+
+Inertial acceleration, double integration between foot-flat phases, the ankle lever fit, strides, and the
+steps recovered from them (:func:`integrated_step_lengths`).
 """
 
 from __future__ import annotations
@@ -189,6 +191,7 @@ class IntegrationConfig:
     max_step_s: float = 2.5
 
     def __post_init__(self) -> None:
+        """Validate the fields."""
         if self.method not in ("zupt", "paper"):
             raise ConfigurationError(f"method: expected 'zupt' or 'paper', got {self.method!r}")
         if self.window not in ("ankle", "flat_to_flat", "flat_to_strike", "strike_to_strike"):
@@ -278,8 +281,10 @@ def foot_flat_intervals(
 
 
 def _rotation_terms(phi_rad: FloatArray, rate_radps: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """``Ω(t)`` and ``R(φ(t))`` as (n, 2, 2): the sensor's velocity relative to a fixed pivot is ``Ω ρ`` and
-    its position ``R(φ) ρ`` (ρ: pivot → sensor in the sensor frame).
+    """``Ω(t)`` and ``R(φ(t))`` as (n, 2, 2).
+
+    The sensor's velocity relative to a fixed pivot is ``Ω ρ`` and its position ``R(φ) ρ`` (ρ: pivot → sensor
+    in the sensor frame).
     """
     c, s = np.cos(phi_rad), np.sin(phi_rad)
     rot = np.empty((phi_rad.shape[0], 2, 2))
@@ -414,7 +419,7 @@ def _ankle_strides_kernel(
     out: FloatArray,
 ) -> None:
     """Per row of ``pairs``: least squares for (v0, c[, J]) over both still intervals, then the ankle's mean X
-    over the second minus over the first (see :func:`ankle_strides_m`)."""
+    over the second minus over the first (see :func:`ankle_strides_m`)."""  # noqa: D205, D209 (a kernel's docstring is part of its digest)
     n = vel.shape[0]
     for j in range(pairs.shape[0]):
         a0, a1, b0, b1 = pairs[j, 0], pairs[j, 1], pairs[j, 2], pairs[j, 3]

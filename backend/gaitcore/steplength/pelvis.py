@@ -66,6 +66,7 @@ class PelvisSensorConfig:
     max_lag_strides: float = 0.2
 
     def __post_init__(self) -> None:
+        """Validate the fields."""
         if not (math.isfinite(self.vertical_cutoff_hz) and 0.0 < self.vertical_cutoff_hz <= 2.0):
             raise ConfigurationError(
                 f"vertical_cutoff_hz: expected a value in (0, 2] Hz, got {self.vertical_cutoff_hz}"
@@ -188,7 +189,7 @@ def check_pelvis_sensor(
     stride_s: float,
     config: PelvisSensorConfig = PelvisSensorConfig(),
 ) -> PelvisSensorCheck:
-    """Does a pelvis-worn sensor turn with the legs, with the sign and clock χ assumes?
+    """Check that a pelvis-worn sensor turns with the legs, with the sign and clock χ assumes.
 
     The pelvis and the legs turn together: over turns and heading changes (the yaw rates below
     ``heading_band_hz``) their rates are nearly equal, at zero lag; over walking (``stride_band_hz``) the legs'

@@ -24,9 +24,11 @@ class _BandedRows:
     m: int
 
     def solve(self, weight: FloatArray, border: tuple[FloatArray, float] | None = None) -> FloatArray:
-        """The weighted least-squares solution; with ``border = (c, d)`` the system is extended by one
-        unknown a coupled to every row of the normal equations, ``[[N, c], [cᵀ, d]] [s; a] = [g; 0]``
-        (solved by its Schur complement; returns ``s`` and then ``a``, m + 1 values).
+        """The weighted least-squares solution.
+
+        With ``border = (c, d)`` the system is extended by one unknown a coupled to every row of the normal
+        equations, ``[[N, c], [cᵀ, d]] [s; a] = [g; 0]`` (solved by its Schur complement; returns ``s`` and
+        then ``a``, m + 1 values).
         """
         from scipy.linalg import solveh_banded
 

@@ -1,5 +1,6 @@
-"""The 3-sensor configuration: the missing thigh predicted (eqs. 34–35), then the 4-sensor geometry; and the
-fusion of two estimates (:func:`fuse_step_lengths`, :func:`backward_like`).
+"""The 3-sensor configuration: the missing thigh predicted (eqs. 34–35), then the 4-sensor geometry.
+
+And the fusion of two estimates (:func:`fuse_step_lengths`, :func:`backward_like`).
 """
 
 from __future__ import annotations
@@ -63,6 +64,7 @@ class ThighPredictionConfig:
     max_stride_s: float = 2.5
 
     def __post_init__(self) -> None:
+        """Validate the fields."""
         if self.time_base not in ("cycle", "normalised", "raw"):
             raise ConfigurationError(
                 f"time_base: expected 'cycle', 'normalised' or 'raw', got {self.time_base!r}"
