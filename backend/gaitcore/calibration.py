@@ -281,8 +281,10 @@ def detect_standing(
     window_s: float = STANDING_WINDOW_S,
     acc_level_tol_mps2: float = STANDING_ACC_LEVEL_TOL_MPS2,
 ) -> BoolArray:
-    """Quiet samples: ``|‖a‖ − G| < acc_level_tol`` and ``‖ω‖ < gyr_tol`` (``window_s`` averages; the
-    specific force's variance over the window below ``acc_tol²``), for ≥ ``min_duration_s``.
+    """Quiet samples of one sensor.
+
+    Quiet: ``|‖a‖ − G| < acc_level_tol`` and ``‖ω‖ < gyr_tol`` (``window_s`` averages; the specific force's
+    variance over the window below ``acc_tol²``), for ≥ ``min_duration_s``.
 
     Parameters
     ----------
@@ -451,7 +453,7 @@ def _refined_axis(
 
     ``axis`` is the principal axis of the rates with their component along the measured "up" removed, so it is
     perpendicular to "up" by construction — but "up" is gravity *plus the accelerometer bias*: a bias ``b_z``
-    across the limb tilts it, and the axis with it, by ``atan(b_z / G)`` (on the simulated suite up to 3.2°).
+    across the limb tilts it, and the axis with it, by ``atan(b_z / G)``.
     The planar models then see the limb swing about an axis that is not the one it turns about: the knee
     constraint's accelerometer biases came out up to 0.02 m/s² off, and the standing bias along gravity
     missed ``b_z² / 2G``. The full rates' principal axis over walking without turns (1 s mean rate about
@@ -508,6 +510,28 @@ def calibrate_sensor_with_masks(
 
     Pass the masks on to :func:`to_segment_signals` and :func:`resolve_leg_sign` so that they are not
     computed again from the same signals.
+
+    Parameters
+    ----------
+    acc_mps2 : (n, 3) float64
+        Specific force in the sensor's own axes, m/s².
+    gyr_radps : (n, 3) float64
+        Angular rate in the sensor's own axes, rad/s.
+    sample_rate_hz : float
+        Uniform sample rate, Hz.
+    segment : {"shank", "thigh"}
+        The segment carrying the sensor.
+
+    Returns
+    -------
+    calibration : SensorCalibration
+    masks : SensorMasks
+        Each mask (n,) bool.
+
+    Raises
+    ------
+    CalibrationError, SignalError
+        As :func:`calibrate_sensor`.
     """
     n = _check(acc_mps2, gyr_radps, sample_rate_hz)
     if segment not in ("shank", "thigh"):
@@ -667,7 +691,18 @@ KNEE_SIGN_MIN_DEG = 5.0
 
 
 def mirror_about_y(cal: SensorCalibration, note: str) -> SensorCalibration:
-    """The same calibration rotated by 180° about its y axis (x → −x, z → −z), which negates φ and ψ."""
+    """The same calibration rotated by 180° about its y axis (x → −x, z → −z), which negates φ and ψ.
+
+    Parameters
+    ----------
+    cal : SensorCalibration
+    note : str
+        Why it was mirrored: added to the calibration's warnings.
+
+    Returns
+    -------
+    SensorCalibration
+    """
     flip = np.diag([-1.0, 1.0, -1.0])
     psi = cal.mounting_angle_rad
     R = flip @ cal.sensor_to_sagittal

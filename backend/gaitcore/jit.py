@@ -12,22 +12,14 @@ Every kernel is declared ``@njit(cache=True, ...)`` from this module. The decora
 - **Just in time.** Any other call goes to numba's dispatcher, created on the first such call. Processes
   after the first load its machine code from numba's cache.
 
-Why ahead of time (measured on the 2-core machine, a fresh ``gaitlab analyze`` of an hour): ``import numba``
-costs ≈ 0.2 s and the sixteen cache loads ≈ 0.13 s. A bound table costs ≈ 5 ms to import.
+Why ahead of time: a fresh process then neither imports numba nor loads its cache, which dominate the
+start-up of a short analysis.
 
-Why the cache loader (:func:`fast_cache_loads`, installed when numba is first imported here):
-
-- Before its first cache load numba "refreshes" its CPU target: it imports and installs every lowering
-  registry it has (Python builtins, NumPy, random, typed containers, jitclass …), ≈ 0.2–0.25 s. The
-  registries are what a *compilation* lowers calls with; loading machine code from the cache uses none of
-  them, only numba's runtime (NRT), whose symbols the loaded code links against. Numba's compiler refreshes
-  the target itself before every compilation (``numba.core.compiler.compile_extra``), so a cache miss
-  compiles as before.
-- One of those registries, ``numba.np.arraymath``, probes for BLAS when imported by importing
-  ``scipy.linalg.cython_blas`` (≈ 0.2 s of ``scipy.linalg`` and ``numpy.f2py``) although no kernel here
-  calls BLAS. When a cached kernel must be compiled after all, arraymath is imported first with that probe
-  answered by whether SciPy is installed (the same answer whenever SciPy is importable); numba's real check
-  still runs, unchanged, whenever a kernel compiles a BLAS/LAPACK call.
+Why the cache loader (:func:`fast_cache_loads`, installed when numba is first imported here): before its
+first cache load numba imports and installs every lowering registry it has (one of them probing for BLAS
+through SciPy), which only a *compilation* needs; loading cached machine code needs only numba's runtime. A
+cache miss still compiles as before. The timings and the numba internals relied on: ``docs/observer.md``,
+"Measurements behind the code's constants", ``gaitcore.jit``.
 """
 
 from __future__ import annotations
@@ -98,14 +90,33 @@ def type_key(args: Iterable[Any]) -> TypeKey:
     first); Python floats, ints (within int64) and bools: "<f8", "<i8", "|b1"; NumPy scalars: their dtype
     string; tuples: a tuple of their items' keys. Anything else (lists, array subclasses, record and object
     arrays, None …) is None, which matches no compiled signature.
+
+    Parameters
+    ----------
+    args : iterable
+        The call's positional arguments.
+
+    Returns
+    -------
+    tuple
+        One key per argument.
     """
     return tuple(_arg_key(a) for a in args)
 
 
 def numba_type_key(nbtype: Any) -> Any:
-    """:func:`type_key`'s spelling of one numba type (None: a type the compiled tables do not carry).
+    """:func:`type_key`'s spelling of one numba type.
 
     Used when a table is built (numba imported); the tests hold it to ``numba.typeof`` of real values.
+
+    Parameters
+    ----------
+    nbtype : numba type
+
+    Returns
+    -------
+    str, tuple or None
+        The key; None for a type the compiled tables do not carry.
     """
     from numba.core import types
     from numba.np.numpy_support import as_dtype
@@ -220,6 +231,7 @@ class Kernel:
             _registry[self.name] = self
 
     def __call__(self, *args: Any, **kwargs: Any) -> Any:
+        """Run the compiled machine code when the argument types match a compiled signature, else numba's JIT."""
         table = self._table
         if table is None:
             table = self._resolve()
@@ -230,6 +242,7 @@ class Kernel:
         return self.dispatcher(*args, **kwargs)
 
     def __getattr__(self, name: str) -> Any:  # only for names the kernel itself lacks
+        """Numba's dispatcher's attributes (those the kernel itself lacks)."""
         # Never for the kernel's own names: an AttributeError raised inside a property (or before __init__
         # has set an attribute) would otherwise come back here and recurse.
         if name.startswith("__") or name in _OWN_NAMES:
@@ -237,16 +250,17 @@ class Kernel:
         return getattr(self.dispatcher, name)
 
     def __repr__(self) -> str:
+        """The kernel's name."""
         return f"<Kernel {self.name}>"
 
     @property
     def _numba_type_(self) -> Any:
-        """numba's type for this kernel when another kernel calls it: its dispatcher's."""
+        """Numba's type for this kernel when another kernel calls it: its dispatcher's."""
         return self.dispatcher._numba_type_
 
     @property
     def dispatcher(self) -> Any:
-        """numba's dispatcher for the kernel (numba is imported on first use)."""
+        """Numba's dispatcher for the kernel (numba is imported on first use)."""
         d = self._dispatcher
         if d is None:
             with _lock:
@@ -257,9 +271,12 @@ class Kernel:
 
     @property
     def digest(self) -> str:
-        """A hash of what the machine code is made from: the code without line numbers; the globals it names
-        (constants, arrays, enums, module attributes, the digests of the kernels it calls); its defaults,
-        closure and numba options. Computed once, on first use (after its module and callees are defined)."""
+        """A hash of what the machine code is made from.
+
+        The code without line numbers; the globals it names (constants, arrays, enums, module attributes, the
+        digests of the kernels it calls); its defaults, closure and numba options. Computed once, on first use
+        (after its module and callees are defined).
+        """
         return self._digest_of(set())
 
     def _digest_of(self, seen: set[str]) -> str:
@@ -297,7 +314,7 @@ class Kernel:
 
     @property
     def jit_overloads(self) -> Mapping[Any, Any]:
-        """numba's compiled overloads so far, by signature (empty before the JIT ran it; numba not imported)."""
+        """Numba's compiled overloads so far, by signature (empty before the JIT ran it; numba not imported)."""
         return {} if self._dispatcher is None else self._dispatcher.overloads
 
     @property
@@ -355,7 +372,17 @@ def bind_compiled(table: CompiledTable) -> int:
     """Use compiled machine code for the kernels in ``table`` whose digest still matches.
 
     May be called before or after the kernels' modules are imported; a kernel resolves its entry on its
-    first call. Returns how many of the kernels defined so far are bound.
+    first call.
+
+    Parameters
+    ----------
+    table : CompiledTable
+        Kernel name → (the digest it was built from, {argument type key: compiled function}).
+
+    Returns
+    -------
+    int
+        How many of the kernels defined so far are bound.
     """
     with _lock:
         _compiled.clear()

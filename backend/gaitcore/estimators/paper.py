@@ -75,6 +75,7 @@ class PaperObserverConfig:
     init_window_s: float = 0.1
 
     def __post_init__(self) -> None:
+        """Validate the fields."""
         if self.lmi.formulation != "feasible":
             raise ConfigurationError(
                 "PaperObserver needs certified gains: the printed LMI (24) is infeasible (unobservable mode); "
@@ -227,7 +228,20 @@ def lowpass_causal(
 
 
 def region_of(phi_rad: float, boundaries_rad: FloatArray) -> int:
-    """Index of the region containing ``phi_rad`` for the given thresholds (no hysteresis)."""
+    """Index of the region containing ``phi_rad`` for the given thresholds (no hysteresis).
+
+    Parameters
+    ----------
+    phi_rad : float
+        Orientation φ, rad.
+    boundaries_rad : (m,) float64
+        The regions' boundaries, ascending, rad.
+
+    Returns
+    -------
+    int
+        0 … m.
+    """
     return int(np.searchsorted(boundaries_rad, phi_rad, side="left"))
 
 

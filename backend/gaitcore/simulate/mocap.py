@@ -1,5 +1,6 @@
-"""Mocap-driven IMU synthesis: the signals skin-mounted shank and thigh IMUs would report during a recorded
-walk, and the walk's truth from the same markers.
+"""Mocap-driven IMU synthesis, and the walk's truth from the same markers.
+
+The signals skin-mounted shank and thigh IMUs would report during a recorded walk.
 
 Input: optical marker trajectories in the lab frame (z up, any horizontal orientation), mm or m. Every
 coordinate is smoothed with a cubic smoothing spline (``scipy.interpolate.make_smoothing_spline``) whose
@@ -40,14 +41,12 @@ from scipy.interpolate import BSpline, make_smoothing_spline
 from scipy.signal import butter, find_peaks, sosfiltfilt
 from scipy.spatial.transform import Rotation
 
-from gaitcore.conventions import G_MPS2, LEG_LOCATIONS, SIDES, Side
+from gaitcore.conventions import G_MPS2, LEG_LOCATIONS, MG_MPS2, RAD_PER_DEG, SIDES, Side
 from gaitcore.errors import ConfigurationError, SignalError
 from gaitcore.simulate.config import MAX_SAMPLE_RATE_HZ, MIN_SAMPLE_RATE_HZ
 from gaitcore.simulate.recording import SimulatedSensor
 from gaitcore.types import BoolArray, FloatArray
 
-_DEG = math.pi / 180.0
-_MG = 1e-3 * G_MPS2
 DIFF_STEP_S = 1e-3
 """Half-width of the central differences taken on the splines, s."""
 
@@ -143,10 +142,10 @@ class MocapImuConfig:
     offset_direction_deg: tuple[float, float] = (0.0, 90.0)
     mounting_max_deg: float | None = None
     mounting_min_offplane_deg: float = 10.0
-    acc_bias_max_mps2: float = 40.0 * _MG
-    gyr_bias_max_radps: float = 3.0 * _DEG
+    acc_bias_max_mps2: float = 40.0 * MG_MPS2
+    gyr_bias_max_radps: float = 3.0 * RAD_PER_DEG
     acc_noise_density_mps2_rthz: float = 180e-6 * G_MPS2
-    gyr_noise_density_radps_rthz: float = 0.007 * _DEG
+    gyr_noise_density_radps_rthz: float = 0.007 * RAD_PER_DEG
     heading_cutoff_hz: float = 0.5
     turn_rate_dps: float = 20.0
     lateral_axis: Literal["pelvis", "wand"] = "pelvis"
@@ -243,8 +242,11 @@ class MocapTruth:
 
 @dataclass(frozen=True)
 class MocapImus:
-    """Synthesised sensors (the simulator's :class:`SimulatedSensor`, ψ = 0: the whole mounting is in
-    ``sensor_to_sagittal``) and the markers' truth, on one clock."""
+    """Synthesised sensors and the markers' truth, on one clock.
+
+    The sensors are the simulator's :class:`SimulatedSensor`, ψ = 0: the whole mounting is in
+    ``sensor_to_sagittal``.
+    """
 
     config: MocapImuConfig
     time_s: FloatArray
@@ -307,8 +309,11 @@ def _unit(v: FloatArray) -> FloatArray:
 
 
 def _wand_frames(mk: _Markers, side: Side, segment: str, t_s: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Proximal joint centre ``(n, 3)`` and rotation segment→lab ``(n, 3, 3)`` (columns e_a, e_p, e_z), the
-    lateral axis from the wand marker's offset from the joint-centre line (the wand is on the lateral side)."""
+    """Proximal joint centre ``(n, 3)`` and rotation segment→lab ``(n, 3, 3)`` (columns e_a, e_p, e_z).
+
+    The lateral axis from the wand marker's offset from the joint-centre line (the wand is on the lateral
+    side).
+    """
     p = side[0].upper()
     prox, dist, wand = _SEGMENT_MARKERS[segment]
     o = mk.at(p + prox, t_s)
@@ -322,8 +327,11 @@ def _wand_frames(mk: _Markers, side: Side, segment: str, t_s: FloatArray) -> tup
 def _pelvis_frames(
     mk: _Markers, walk: _Walk, side: Side, segment: str, t_s: FloatArray, static_rad: float
 ) -> tuple[FloatArray, FloatArray]:
-    """As :func:`_wand_frames`, with the lateral axis the pelvis' right-pointing horizontal axis made normal
-    to the segment line and turned about it by the segment's median wand angle ``static_rad``."""
+    """As :func:`_wand_frames`, with the lateral axis from the pelvis.
+
+    The lateral axis is the pelvis' right-pointing horizontal axis made normal to the segment line and turned
+    about it by the segment's median wand angle ``static_rad``.
+    """
     p = side[0].upper()
     prox, dist, _ = _SEGMENT_MARKERS[segment]
     o = mk.at(p + prox, t_s)
@@ -339,12 +347,14 @@ def _pelvis_frames(
 def _sacrum_frames(
     mk: _Markers, t_s: FloatArray, frame: str = "plug_in_gait"
 ) -> tuple[FloatArray, FloatArray]:
-    """PSIS midpoint ``(n, 3)`` and the pelvis' rotation body→lab ``(n, 3, 3)`` (columns anterior, up, right:
-    the segment frames' order) as Plug-in-Gait builds it: the lateral axis along LASI → RASI, the anterior axis
-    from the PSIS to the ASIS midpoint made normal to it. The hip joint centres are rigid in this frame (on
+    """PSIS midpoint ``(n, 3)`` and the pelvis' rotation body→lab ``(n, 3, 3)``, as Plug-in-Gait builds it.
+
+    Columns anterior, up, right (the segment frames' order): the lateral axis along LASI → RASI, the anterior
+    axis from the PSIS to the ASIS midpoint made normal to it. The hip joint centres are rigid in this frame (on
     S03-Trial-Walk-1 their line turns with the ASIS line: slope 1.000, r 1.000); the PSIS midline turns 1.24×
     as much (the PSIS markers' skin motion). ``frame="psis_midline"``: the midline PSIS → ASIS midpoint is the
-    anterior axis, LASI → RASI made normal to it the lateral one (``MocapImuConfig.pelvis_frame``)."""
+    anterior axis, LASI → RASI made normal to it the lateral one (``MocapImuConfig.pelvis_frame``).
+    """
     front = 0.5 * (mk.at("LASI", t_s) + mk.at("RASI", t_s))
     back = 0.5 * (mk.at("LPSI", t_s) + mk.at("RPSI", t_s))
     lateral = mk.at("RASI", t_s) - mk.at("LASI", t_s)
@@ -525,8 +535,10 @@ class _Walk:
         return self._landings(p + "HEE", hs, to), to
 
     def _landings(self, marker: str, hs: FloatArray, to: FloatArray) -> FloatArray:
-        """Adds the strike of a swing that ends without a Zeni peak (the closing step, feet brought together):
-        the heel's speed falling below the threshold after a toe-off that no strike follows."""
+        """Adds the strike of a swing that ends without a Zeni peak (the closing step, feet brought together).
+
+        The strike is where the heel's speed falls below the threshold after a toe-off that no strike follows.
+        """
         t_end = float(self.mk.t_s[-1])
         extra = []
         for k, t_off in enumerate(to):
@@ -567,8 +579,11 @@ class _Walk:
 def _prints(
     walk: _Walk, side: Side, heel_strikes_s: FloatArray, toe_offs_s: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
-    """Heel print of each strike (horizontal heel position where the heel is slowest before its next toe-off)
-    and the rest print before the first strike (the standing foot), ``((k, 2), (2,) or NaN)``."""
+    """Heel print of each strike and the rest print before the first one, ``((k, 2), (2,) or NaN)``.
+
+    A print is the horizontal heel position where the heel is slowest before its next toe-off; the rest print
+    is the standing foot's.
+    """
     mk, t = walk.mk, walk.mk.t_s
     name = side[0].upper() + "HEE"
     prints = np.empty((heel_strikes_s.shape[0], 2))
@@ -767,10 +782,13 @@ def _measured(
     lateral_offset_m: float,
     anterior_offset_m: float,
 ) -> SimulatedSensor:
-    """A sensor's readings from its segment-frame specific force and rate (n, 3): turned into its axes by
-    ``M`` (``v_sensor = Mᵀ v_segment``), plus ``impact`` (n, 3) (sensor axes, its own stream; None: none), a constant bias per axis
+    """A sensor's readings from its segment-frame specific force and rate (n, 3).
+
+    Turned into its axes by ``M`` (``v_sensor = Mᵀ v_segment``), plus ``impact`` (n, 3) (sensor axes, its own
+    stream; None: none), a constant bias per axis
     and white noise (``config``'s densities), all but the impacts drawn from ``rng`` (bias acc, bias gyro,
-    noise acc, noise gyro: one order for every sensor, so a draw is reproducible)."""
+    noise acc, noise gyro: one order for every sensor, so a draw is reproducible).
+    """
     n, fs = time_s.shape[0], config.sample_rate_hz
     acc_bias = np.broadcast_to(rng.uniform(-1, 1, 3) * config.acc_bias_max_mps2, (n, 3)).copy()
     gyr_bias = np.broadcast_to(rng.uniform(-1, 1, 3) * config.gyr_bias_max_radps, (n, 3)).copy()

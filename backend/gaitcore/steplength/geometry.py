@@ -62,9 +62,25 @@ def ankle_height_difference_m(
     lengths: SegmentLengths,
     lead_side: Side,
 ) -> FloatArray:
-    """Height of the leading ankle above the trailing ankle (paper eq. 32), m; a plausibility check.
+    """Height of the leading ankle above the trailing ankle (paper eq. 32); a plausibility check.
 
     ``L_t,trail cos θ_t,trail + L_s,trail cos θ_s,trail − L_t,lead cos θ_t,lead − L_s,lead cos θ_s,lead``.
+
+    Parameters
+    ----------
+    theta_shank_lead_rad, theta_thigh_lead_rad : (k,) array_like of float
+        The leading leg's shank and thigh tilts θ at the instants wanted, rad.
+    theta_shank_trail_rad, theta_thigh_trail_rad : (k,) array_like of float
+        The trailing leg's, rad.
+    lengths : SegmentLengths
+        The segment lengths L, m.
+    lead_side : {"left", "right"}
+        The leading leg.
+
+    Returns
+    -------
+    (k,) float64
+        The height difference, m (0 for level ankles).
     """
     return -_lead_minus_trail_m(
         np.cos,
@@ -133,10 +149,19 @@ def _backward_lookup(
 
 
 def hip_height_offsets_m(lengths: SegmentLengths) -> dict[Side, float]:
-    """Height of each hip joint above the mean of the two when both feet stand on the floor, m.
+    """Height of each hip joint above the mean of the two when both feet stand on the floor.
 
     Legs of unequal length tilt the pelvis sideways (a leg-length discrepancy shows as pelvic obliquity in
     standing): the longer leg's hip sits higher by the difference of ``thigh + shank``. Equal legs give 0.
+
+    Parameters
+    ----------
+    lengths : SegmentLengths
+
+    Returns
+    -------
+    dict of side → float
+        Each hip's offset, m.
     """
     reach = {s: lengths.thigh_m(s) + lengths.shank_m(s) for s in SIDES}
     mean = 0.5 * (reach["left"] + reach["right"])
@@ -177,9 +202,9 @@ def geometry_step_lengths(
         the vertical ankle-to-ankle difference that fixes the trailing foot's pitch (eq. 32,
         ``FootModel.trail_pitch="height"``) includes it. False: both hips at one height (the paper).
     pelvis_yaw_rad : (n,) float64, optional
-        The pelvis' rotation about the vertical from the walking direction, ψ (counter-clockwise from above,
+        The pelvis' rotation about the vertical from the walking direction, χ (counter-clockwise from above,
         rad; :func:`gaitcore.steplength.pelvis.pelvis_yaw_rad`): the leading hip's lead at the strike,
-        ``± lengths.hip_width_m · sin ψ`` (:func:`~gaitcore.steplength.pelvis.hip_lead_m`), is added to the
+        ``± lengths.hip_width_m · sin χ`` (:func:`~gaitcore.steplength.pelvis.hip_lead_m`), is added to the
         ankle-to-ankle and heel-to-heel lengths. None: both hips at one sagittal position (the paper).
 
     Returns
@@ -189,9 +214,11 @@ def geometry_step_lengths(
         (call :func:`flag_steps` for the quality flags).
     """
     theta, n = _tilts(tilt_rad, ("left_shank", "right_shank", "left_thigh", "right_thigh"))
-    psi = None if pelvis_yaw_rad is None else np.asarray(pelvis_yaw_rad, dtype=np.float64)
-    if psi is not None and (psi.shape != (n,) or not np.all(np.isfinite(psi))):
-        raise SignalError(f"pelvis_yaw_rad: expected finite values of shape ({n},), got shape {psi.shape}")
+    yaw_rad = None if pelvis_yaw_rad is None else np.asarray(pelvis_yaw_rad, dtype=np.float64)
+    if yaw_rad is not None and (yaw_rad.shape != (n,) or not np.all(np.isfinite(yaw_rad))):
+        raise SignalError(
+            f"pelvis_yaw_rad: expected finite values of shape ({n},), got shape {yaw_rad.shape}"
+        )
     hip = hip_height_offsets_m(lengths) if pelvic_obliquity else {"left": 0.0, "right": 0.0}
     bw = _backward_lookup(backward, heel_strikes_idx)
     steps = step_windows(heel_strikes_idx, sample_rate_hz, max_step_s=max_step_s, n_samples=n)
@@ -207,8 +234,8 @@ def geometry_step_lengths(
         s_l, t_l = theta[location(lead, "shank")][k], theta[location(lead, "thigh")][k]
         s_t, t_t = theta[location(trail, "shank")][k], theta[location(trail, "thigh")][k]
         a = ankle_to_ankle_m(s_l, t_l, s_t, t_t, lengths, lead)
-        if psi is not None:
-            a = a + hip_lead_m(psi[k], lengths.hip_width_m, lead)
+        if yaw_rad is not None:
+            a = a + hip_lead_m(yaw_rad[k], lengths.hip_width_m, lead)
         dy = ankle_height_difference_m(s_l, t_l, s_t, t_t, lengths, lead) + (hip[lead] - hip[trail])
         ankle[sel] = a
         # a backward step's feet swap roles: the striking foot lands on its ball behind, the other is ahead
