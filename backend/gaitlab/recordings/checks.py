@@ -11,9 +11,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from gaitcore.conventions import G_MPS2
 from gaitlab.recordings.errors import RecordingImportError
 
-G_MPS2 = 9.80665
 MIN_SAMPLE_RATE_HZ = 40.0
 MAX_NAN_RUN_SAMPLES = 5
 ACC_UNITS = {"mps2": 1.0, "g": G_MPS2}

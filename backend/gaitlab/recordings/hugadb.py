@@ -1,17 +1,17 @@
 """HuGaDB v1 text files: tab-separated, 4 header lines, 39 integer columns by position, raw int16 values.
 
 There is no time column and the files do not record their sample rate, so the sample rate is an
-*assumption*: the dataset's documented nominal rate (≈ 58 Hz; the real rate varies between files, about
-56–59 Hz) unless the caller gives one. Every recording imported this way carries a warning saying so.
-Estimating the rate from the signals (``gaitcore.timing``) was evaluated and is not accurate enough to
-replace the assumption (``docs/formats.md``, HuGaDB section).
+*assumption*: the dataset's documented nominal rate (:data:`HUGADB_NOMINAL_RATE_HZ`; the true rate varies
+between files) unless the caller gives one. Every recording imported this way carries a warning saying so.
+The rate is not estimated from the signals: no method tried was accurate enough (``docs/formats.md``, HuGaDB).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from gaitlab.recordings.checks import G_MPS2, RawStream
+from gaitcore.conventions import G_MPS2
+from gaitlab.recordings.checks import RawStream
 from gaitlab.recordings.errors import RecordingImportError
 from gaitlab.recordings.sources import Source
 from gaitlab.recordings.tables import header_lines, read_table
