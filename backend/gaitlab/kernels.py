@@ -1,8 +1,9 @@
 """The core's kernels compiled ahead of time for this install: ``gaitlab build-kernels``, and loading them.
 
-Why: a one-shot ``gaitlab analyze`` of an hour spends ≈ 0.2 s importing numba and ≈ 0.13 s loading sixteen
-kernels from numba's cache before it analyses anything (a worker pays that once). Machine code compiled at
-install time into one extension module costs ≈ 5 ms to import, and numba is then not imported at all.
+Why: a one-shot ``gaitlab analyze`` otherwise imports numba and loads every kernel from numba's cache before
+it analyses anything (a worker pays that once). Machine code compiled at install time into one extension
+module imports in a small fraction of that time, and numba is then not imported at all (the timings:
+``docs/operations.md``, "Measurements behind the code's constants").
 
 How (:func:`build_compiled_kernels`):
 

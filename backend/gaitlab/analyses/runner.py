@@ -112,7 +112,7 @@ def analyze_recording(recording: Recording, body: BodySize, config: AnalysisConf
         for loc, s in (legs | pelvis).items()
     }
     # The pipeline runs its per-sensor work on threads of its own; a multi-threaded BLAS under them only
-    # oversubscribes the cores (measured: the (n, 3) @ (3, 3) rotations ran 6× slower with OpenBLAS's threads).
+    # oversubscribes the cores (docs/operations.md, "Measurements behind the code's constants").
     config = with_fog_model(config)  # freezing of gait: the shipped model
     if not recording.shared_clock and config.shank_clocks == "check":
         config = replace(config, shank_clocks="separate")  # the file format says so; the check still runs

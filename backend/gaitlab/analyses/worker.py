@@ -29,9 +29,9 @@ log = logging.getLogger("gaitlab.worker")
 def warm_up() -> float:
     """Run the analysis path once, as an upload runs it; returns the seconds it took.
 
-    A fresh process pays numba's start (≈ 0.25 s) and the loading of each cached kernel (≈ 0.1 s in all) on
-    its first analysis, unless the install's compiled kernels are bound; run here, before the first job, so
-    the first clinic's upload after a restart does not wait for them. The run is
+    A fresh process pays numba's start and the loading of each cached kernel on its first analysis, unless
+    the install's compiled kernels are bound; run here, before the first job, so the first clinic's upload
+    after a restart does not wait for them. The run is
     :func:`gaitlab.kernels.exercise_kernels` (the same one the kernels' build compiles from): a canonical CSV
     imported from bytes, the analysis with 4, 3 and 2 sensors and the paper's method, and the result
     documents (nothing is stored).

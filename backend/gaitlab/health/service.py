@@ -18,8 +18,8 @@ log = logging.getLogger(__name__)
 
 @cache
 def _shipped_head() -> str | None:
-    """The migration head this process ships, read once: parsing every migration file costs ≈ 50 ms of CPU,
-    which each health probe paid (and, during a flood, waited for a core to pay)."""
+    """The migration head this process ships, read once: parsing every migration file is too much CPU for each
+    health probe to pay (and, during a flood, to wait for a core to pay)."""
     return head_revision()
 
 

@@ -121,7 +121,7 @@ def _check_declared(source: Source, sensors: Any) -> None:
 
 def parse_apdm(source: Source) -> list[RawStream]:
     """Read every sensor of an APDM Opal .h5 file."""
-    import h5py  # here: its import costs ≈ 30 ms that reading any other format does not need
+    import h5py  # here: reading any other format need not pay for its import
 
     try:
         fh = h5py.File(source.path if source.path is not None else io.BytesIO(source.data()), "r")

@@ -2,7 +2,7 @@
 
 Two readers: :func:`read_table` (numpy's C parser, any layout it accepts) and :func:`read_table_fast`
 (compiled kernels over the bytes for plain delimited layouts, a large file in chunks of whole lines on
-several threads: ≈ 5× faster per thread, bit-identical values; it declines — returns None — on anything it
+several threads; faster per thread, with bit-identical values; it declines — returns None — on anything it
 does not handle exactly, and the caller falls back to :func:`read_table`).
 """
 
