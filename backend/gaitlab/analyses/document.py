@@ -145,10 +145,10 @@ def analysis_document(analysis: SessionAnalysis, *, trace_rate_hz: float | None 
 
 
 def pelvis_rotation_document(analysis: SessionAnalysis) -> dict[str, Any]:
-    """Which source gave the pelvis' rotation ψ in the 3-/4-sensor geometry, and its size.
+    """Which source gave the pelvis' rotation χ in the 3-/4-sensor geometry, and its size.
 
     ``source``: a pelvis sensor's location (``"lumbar"``, ``"sacrum"``, ``"pelvis"``), ``"thighs"`` (opt-in) or
-    None (not used: both hips at one sagittal position); ``amplitude_deg``: half the 5–95 % range of ψ over
+    None (not used: both hips at one sagittal position); ``amplitude_deg``: half the 5–95 % range of χ over
     walking outside turns (the samples of the steps, from the other foot's heel strike to the step's own,
     that are not turning — as ``bench/pelvis_sensor.py`` and ``docs/observer.md`` quote it; standing and
     turns would inflate it), None without such samples.
