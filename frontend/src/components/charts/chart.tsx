@@ -69,9 +69,8 @@ const LEGEND_SYMBOL_PX = 46;
 
 /**
  * Breaks a label into lines of at most `maxChars` characters: at " · " if that is enough, else also at ", ",
- * else also at spaces (a longer word stays whole); a line does not end in a "·". Plotly neither wraps legend
- * entries nor axis titles: a long series name ran past the chart's right edge and over the y-axis title, and a
- * long y title was cut at the plot's top and bottom.
+ * else also at spaces (a longer word stays whole); a line does not end in a "·". Plotly wraps neither legend
+ * entries nor axis titles, so an unwrapped long label runs past the chart's edge or is cut off.
  */
 export function wrapLabel(text: string, maxChars: number): string[] {
   if (text.length <= maxChars) return [text];
