@@ -2,6 +2,8 @@ import { describe, expect, it } from "vitest";
 import {
   analysedLocation,
   duplicateLocations,
+  LEG_LOCATIONS,
+  PELVIS_LOCATIONS,
   possibleConfigurations,
   recommendedConfiguration,
 } from "./configurations";
@@ -28,6 +30,10 @@ describe("sensor configurations", () => {
     expect(duplicateLocations({ a: "lumbar", b: "sacrum", c: "left_shank" })).toEqual(["pelvis"]);
     expect(duplicateLocations({ a: "lumbar", b: "left_shank" })).toEqual([]);
     expect(recommendedConfiguration(["left_shank", "right_shank", "left_thigh", "lumbar"])?.key).toBe("3-left");
+  });
+  it("offers the legs shanks first, left before right, and the pelvis under its three names", () => {
+    expect(LEG_LOCATIONS).toEqual(["left_shank", "right_shank", "left_thigh", "right_thigh"]);
+    expect(PELVIS_LOCATIONS).toEqual(["pelvis", "sacrum", "lumbar"]);
   });
   it("sends leg and pelvis locations, and null for any other", () => {
     expect(["left_thigh", "lumbar", "pelvis", "chest", null].map(analysedLocation)).toEqual([

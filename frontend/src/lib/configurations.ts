@@ -1,9 +1,43 @@
 /** Sensor configurations the analysis supports, and which ones a set of mapped leg locations allows. */
 
+import type { Schemas } from "@/api/client";
 import { methodLabel } from "./methods";
 
-export const LEG_LOCATIONS = ["left_shank", "right_shank", "left_thigh", "right_thigh"] as const;
-export type LegLocation = (typeof LEG_LOCATIONS)[number];
+/** A location the analysis takes (a leg or the pelvis): `AnalysisIn.mapping`'s values in the generated API types. */
+export type AnalysedLocation = NonNullable<NonNullable<Schemas["AnalysisIn"]["mapping"]>[string]>;
+
+/**
+ * Where each location the API takes is worn, legs in the order they are offered. Typed against the generated
+ * schema, so tsc fails here when the API gains, loses or renames a location. A sensor on the pelvis has the names
+ * the importers give it (APDM's "Lumbar", Physilog's SA = sacrum): one place for the analysis, which uses at most
+ * one such sensor for the pelvis' rotation.
+ */
+const WORN_ON = {
+  left_shank: "leg",
+  right_shank: "leg",
+  left_thigh: "leg",
+  right_thigh: "leg",
+  pelvis: "pelvis",
+  sacrum: "pelvis",
+  lumbar: "pelvis",
+} as const satisfies Record<AnalysedLocation, "leg" | "pelvis">;
+
+type WornOn<P> = { [L in AnalysedLocation]: (typeof WORN_ON)[L] extends P ? L : never }[AnalysedLocation];
+export type LegLocation = WornOn<"leg">;
+export type PelvisLocation = WornOn<"pelvis">;
+
+const PART_OF: ReadonlyMap<string, "leg" | "pelvis"> = new Map(Object.entries(WORN_ON));
+
+export function isLegLocation(value: string | null | undefined): value is LegLocation {
+  return PART_OF.get(value ?? "") === "leg";
+}
+
+export function isPelvisLocation(value: string | null | undefined): value is PelvisLocation {
+  return PART_OF.get(value ?? "") === "pelvis";
+}
+
+export const LEG_LOCATIONS: readonly LegLocation[] = Object.keys(WORN_ON).filter(isLegLocation);
+export const PELVIS_LOCATIONS: readonly PelvisLocation[] = Object.keys(WORN_ON).filter(isPelvisLocation);
 
 export const LOCATION_LABELS: Record<LegLocation, string> = {
   left_shank: "Left shank",
@@ -12,24 +46,10 @@ export const LOCATION_LABELS: Record<LegLocation, string> = {
   right_thigh: "Right thigh",
 };
 
-export function isLegLocation(value: string | null | undefined): value is LegLocation {
-  return (LEG_LOCATIONS as readonly string[]).includes(value ?? "");
-}
-
-/**
- * A sensor worn on the pelvis, by the names the importers give it (APDM's "Lumbar", Physilog's SA = sacrum): one
- * place for the analysis, which uses at most one such sensor for the pelvis' rotation.
- */
-export const PELVIS_LOCATIONS = ["pelvis", "sacrum", "lumbar"] as const;
-export type PelvisLocation = (typeof PELVIS_LOCATIONS)[number];
 export const PELVIS_LABEL = "Pelvis (lumbar / sacrum)";
 
-export function isPelvisLocation(value: string | null | undefined): value is PelvisLocation {
-  return (PELVIS_LOCATIONS as readonly string[]).includes(value ?? "");
-}
-
 /** A location the analysis takes (a leg or the pelvis); anything else is sent as null (ignored). */
-export function analysedLocation(value: string | null | undefined): LegLocation | PelvisLocation | null {
+export function analysedLocation(value: string | null | undefined): AnalysedLocation | null {
   return isLegLocation(value) || isPelvisLocation(value) ? value : null;
 }
 
