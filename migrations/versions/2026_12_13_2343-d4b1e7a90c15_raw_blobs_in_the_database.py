@@ -24,9 +24,10 @@ depends_on: str | Sequence[str] | None = None
 
 
 def _old_store() -> Path:
-    from gaitlab.config import get_settings
-
-    return Path(os.environ.get("VAR_DIR") or get_settings().var_dir) / "raw" / "sha256"
+    """The old raw store: under ``$VAR_DIR``, else under ``var/`` at the repository's root (the settings' default
+    at this revision), resolved here so that later changes to the settings cannot move it."""
+    var_dir = os.environ.get("VAR_DIR") or Path(__file__).resolve().parents[2] / "var"
+    return Path(var_dir) / "raw" / "sha256"
 
 
 def upgrade() -> None:
