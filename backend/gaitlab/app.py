@@ -28,6 +28,7 @@ from gaitlab.limits import (
     password_gate,
     report_gate,
 )
+from gaitlab.platform.access_log import install_access_log_redaction
 from gaitlab.security import SecurityHeadersMiddleware
 from gaitlab.v1 import router as v1_router
 
@@ -76,6 +77,8 @@ async def _lifespan(_app: FastAPI) -> AsyncIterator[None]:
 def create_app(settings: Settings | None = None) -> FastAPI:
     """Build the application (routers, error handlers, static front end)."""
     settings = settings or get_settings()
+    # also when uvicorn is started some other way than gaitlab.platform.runner.server_config
+    install_access_log_redaction()
     app = FastAPI(
         title="GaitLab API",
         version=__version__,

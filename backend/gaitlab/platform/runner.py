@@ -14,6 +14,7 @@ from sqlalchemy.orm import Session
 
 from gaitlab.config import Settings
 from gaitlab.db import get_engine
+from gaitlab.platform.access_log import install_access_log_redaction
 from gaitlab.platform.embedded_pg import EmbeddedPostgres
 from gaitlab.platform.migrations import prepare_database
 from gaitlab.platform.seed import seed_demo
@@ -40,9 +41,10 @@ def server_config(settings: Settings, app: FastAPI) -> uvicorn.Config:
     ``h11_max_incomplete_event_size`` = MAX_HEADER_BYTES: h11 buffers at most that many bytes of an
     unfinished request line and headers, then answers 400 and closes (httptools, uvicorn's default, buffers
     them without bound). A complete block over the limit is refused 431 by
-    :class:`gaitlab.limits.HeaderLimitMiddleware`.
+    :class:`gaitlab.limits.HeaderLimitMiddleware`. The access log keeps no free text of the query string
+    (:mod:`gaitlab.platform.access_log`: an upload's file name often names the patient).
     """
-    return uvicorn.Config(
+    config = uvicorn.Config(
         app,
         host=settings.host,
         port=settings.port,
@@ -51,6 +53,9 @@ def server_config(settings: Settings, app: FastAPI) -> uvicorn.Config:
         http="h11",
         h11_max_incomplete_event_size=settings.max_header_bytes,
     )
+    # after uvicorn.Config, which (re)configures its loggers
+    install_access_log_redaction()
+    return config
 
 
 def serve(settings: Settings) -> int:
