@@ -41,7 +41,11 @@ def get_engine(url: str | None = None) -> Engine:
     resolved = url or get_settings().database_url
     if not resolved:
         raise RuntimeError("DATABASE_URL is not set (use `gaitlab run` to start an embedded PostgreSQL)")
-    return create_engine(normalise_url(resolved), pool_pre_ping=True, pool_size=10, max_overflow=20)
+    # hide_parameters: SQLAlchemy's error texts (logged, and kept in a failed analysis's error) would
+    # otherwise carry the statement's values — a patient's name, MRN, birth date.
+    return create_engine(
+        normalise_url(resolved), pool_pre_ping=True, pool_size=10, max_overflow=20, hide_parameters=True
+    )
 
 
 @lru_cache(maxsize=4)

@@ -8,7 +8,7 @@ from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from pydantic import BaseModel, Field
-from sqlalchemy.exc import DataError, IntegrityError
+from sqlalchemy.exc import DataError, IntegrityError, OperationalError
 from sqlalchemy.exc import TimeoutError as PoolTimeoutError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
@@ -60,7 +60,7 @@ def status_of(exc: BaseException) -> int:
         return 422
     if isinstance(exc, IntegrityError):
         return 409 if getattr(exc.orig, "sqlstate", None) == "23505" else 422
-    if isinstance(exc, PoolTimeoutError):
+    if isinstance(exc, PoolTimeoutError | OperationalError):
         return 503
     return 500
 
@@ -118,6 +118,18 @@ def install_error_handlers(app: FastAPI) -> None:
             _body("service_unavailable", "the database is busy (no free connection); retry in a moment"),
             status_code=503,
             headers={"Retry-After": "2"},
+        )
+
+    @app.exception_handler(OperationalError)
+    async def _database_unreachable(_: Request, exc: OperationalError) -> JSONResponse:
+        # The connection was lost or refused (a database restart, a failover): the client may retry. Logged
+        # without the statement and its values (patient data), only the driver's first line.
+        reason = str(exc.orig).splitlines()[0] if exc.orig is not None else type(exc).__name__
+        log.warning("database unreachable during a request: %s", reason)
+        return JSONResponse(
+            _body("service_unavailable", "the database is not reachable; retry in a moment"),
+            status_code=503,
+            headers={"Retry-After": "5"},
         )
 
     @app.exception_handler(Exception)
