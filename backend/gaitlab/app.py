@@ -7,6 +7,7 @@ Reading guide (one upload, request → chart): ``recordings/endpoints.py`` → `
 from __future__ import annotations
 
 import gc
+import logging
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 from pathlib import Path
@@ -17,7 +18,7 @@ from fastapi.staticfiles import StaticFiles
 from uvicorn.middleware.proxy_headers import ProxyHeadersMiddleware
 
 from gaitlab import __version__
-from gaitlab.config import Settings, get_settings
+from gaitlab.config import PLACEHOLDER_BASE_URL, Settings, get_settings
 from gaitlab.errors import ErrorOut, install_error_handlers
 from gaitlab.health.endpoints import router as health_router
 from gaitlab.idempotency.service import install_replay_handler
@@ -31,6 +32,8 @@ from gaitlab.limits import (
 from gaitlab.platform.access_log import install_access_log_redaction
 from gaitlab.security import SecurityHeadersMiddleware
 from gaitlab.v1 import router as v1_router
+
+log = logging.getLogger("gaitlab.app")
 
 API_DESCRIPTION = """
 GaitLab's REST API. Patients, visits, recordings and analyses live under the versioned prefix `/api/v1`;
@@ -79,6 +82,12 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or get_settings()
     # also when uvicorn is started some other way than gaitlab.platform.runner.server_config
     install_access_log_redaction()
+    if settings.public_base_url == PLACEHOLDER_BASE_URL:
+        log.warning(
+            "PUBLIC_BASE_URL is not set: FHIR exports name their code and identifier systems under the "
+            "placeholder %s; set it to this deployment's URL before the first export to an EHR",
+            PLACEHOLDER_BASE_URL,
+        )
     app = FastAPI(
         title="GaitLab API",
         version=__version__,

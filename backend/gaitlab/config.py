@@ -6,20 +6,29 @@ import ipaddress
 from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING
+from urllib.parse import urlsplit
 
-from pydantic import Field, field_validator
+from pydantic import Field, ValidationInfo, field_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
+from sqlalchemy.engine import make_url
+from sqlalchemy.exc import ArgumentError
 
 if TYPE_CHECKING:
     from gaitlab.recordings.sources import ImportLimits
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
+LOG_LEVELS = ("critical", "error", "warning", "info", "debug", "trace")
+PLACEHOLDER_BASE_URL = "https://gaitlab.example"
+"""PUBLIC_BASE_URL's default: a placeholder (a warning is logged at start while it is in use)."""
 
 
 class Settings(BaseSettings):
     """Runtime configuration. Every field can be set by an environment variable of the same name."""
 
-    model_config = SettingsConfigDict(env_file=".env", extra="ignore", case_sensitive=False)
+    # hide_input_in_errors: a refused value is not echoed at start (a DATABASE_URL's password, a JWT_SECRET)
+    model_config = SettingsConfigDict(
+        env_file=".env", extra="ignore", case_sensitive=False, hide_input_in_errors=True
+    )
 
     database_url: str | None = Field(
         default=None,
@@ -41,7 +50,38 @@ class Settings(BaseSettings):
         default=REPO_ROOT / "frontend" / "dist", description="Built front end served at /."
     )
     embedded_pg_port: int = Field(default=54329, ge=1, le=65535, description="Port of the embedded cluster.")
-    log_level: str = Field(default="info")
+    log_level: str = Field(
+        default="info", description="critical, error, warning, info, debug or trace (uvicorn's levels)."
+    )
+
+    @field_validator("database_url", "database_migration_url")
+    @classmethod
+    def _postgresql_url(cls, value: str | None, info: ValidationInfo) -> str | None:
+        """A PostgreSQL SQLAlchemy/libpq URL (checked at start rather than at the first request)."""
+        if value is None or not value.strip():
+            return None
+        name = (info.field_name or "").upper()
+        try:
+            url = make_url(value)
+        except ArgumentError:
+            raise ValueError(
+                f"{name} is not a database URL; expected postgresql+psycopg://user:password@host:5432/dbname"
+            ) from None
+        if url.get_backend_name() not in ("postgresql", "postgres"):
+            raise ValueError(
+                f"{name} names the {url.get_backend_name()!r} database; GaitLab needs PostgreSQL "
+                "(postgresql+psycopg://user:password@host:5432/dbname)"
+            )
+        return value
+
+    @field_validator("log_level")
+    @classmethod
+    def _known_log_level(cls, value: str) -> str:
+        level = value.strip().lower()
+        if level not in LOG_LEVELS:
+            raise ValueError(f"LOG_LEVEL must be one of {', '.join(LOG_LEVELS)}")
+        return level
+
     session_ttl_hours: float = Field(
         default=12.0, gt=0, description="Absolute timeout of a sign-in session, hours (however active)."
     )
@@ -115,12 +155,34 @@ class Settings(BaseSettings):
     jwt_audience: str = Field(default="gaitlab-api", description="`aud` the access tokens must carry.")
     access_token_minutes: float = Field(default=5.0, gt=0, le=60, description="Access token lifetime.")
     public_base_url: str = Field(
-        default="https://gaitlab.example",
-        description="This deployment's public URL: roots the FHIR code systems and download links.",
+        default=PLACEHOLDER_BASE_URL,
+        description="This deployment's public URL (https://host[:port][/path]): roots the FHIR code and "
+        "identifier systems and download links. Set it before the first FHIR export: the EHR matches "
+        "resources on these systems.",
     )
     ehr_fhir_base_url: str | None = Field(
         default=None, description="The EHR's FHIR base URL that `POST …/fhir/push` sends to."
     )
+
+    @field_validator("public_base_url", "ehr_fhir_base_url")
+    @classmethod
+    def _absolute_http_url(cls, value: str | None, info: ValidationInfo) -> str | None:
+        """An absolute http(s) URL with a host and no query or fragment; a trailing ``/`` is dropped."""
+        if value is None or (info.field_name == "ehr_fhir_base_url" and not value.strip()):
+            return None
+        name = (info.field_name or "").upper()
+        parts = urlsplit(value.strip())
+        if parts.scheme not in ("https", "http") or not parts.hostname:
+            example = (
+                "https://fhir.hospital.example/r4"
+                if name == "EHR_FHIR_BASE_URL"
+                else "https://gaitlab.clinic.example"
+            )
+            raise ValueError(f"{name} must be an absolute http(s) URL such as {example}")
+        if parts.query or parts.fragment:
+            raise ValueError(f"{name} must not have a query (?…) or a fragment (#…)")
+        return value.strip().rstrip("/")
+
     ehr_fhir_token: str | None = Field(
         default=None, description="Bearer token sent with FHIR pushes (https only)."
     )

@@ -80,10 +80,13 @@ async def serve(settings: Settings) -> None:
 
 
 def main() -> int:
-    settings = get_settings()
-    logging.basicConfig(
-        level=settings.log_level.upper(), format="%(asctime)s %(levelname)s [%(name)s] %(message)s"
-    )
+    try:
+        settings = get_settings()
+    except ValueError as exc:  # a setting refused (pydantic's message names it): one message, no traceback
+        print(f"gaitlab worker: invalid configuration: {exc}", file=sys.stderr)
+        return 2
+    level = "DEBUG" if settings.log_level == "trace" else settings.log_level.upper()  # no TRACE in logging
+    logging.basicConfig(level=level, format="%(asctime)s %(levelname)s [%(name)s] %(message)s")
     if not settings.database_url:
         print("gaitlab worker: DATABASE_URL is not set", file=sys.stderr)
         return 2

@@ -43,7 +43,11 @@ def ensure_app_role(owner_url: str, app_url: str) -> bool:
 
 def main() -> int:
     logging.basicConfig(level=logging.INFO, format="[gaitlab dbsetup] %(message)s")
-    settings = Settings()
+    try:
+        settings = Settings()
+    except ValueError as exc:  # a setting refused (pydantic's message names it): one message, no traceback
+        print(f"gaitlab dbsetup: invalid configuration: {exc}", file=sys.stderr)
+        return 2
     if not settings.database_url or not settings.database_migration_url:
         print(
             "gaitlab dbsetup: set DATABASE_URL (the application role) and DATABASE_MIGRATION_URL (the owner)",
