@@ -68,7 +68,13 @@ def _mount_frontend(app: FastAPI, dist: Path) -> None:
 
 
 @asynccontextmanager
-async def _lifespan(_app: FastAPI) -> AsyncIterator[None]:
+async def _lifespan(app: FastAPI) -> AsyncIterator[None]:
+    if app.state.settings.public_base_url == PLACEHOLDER_BASE_URL:
+        log.warning(
+            "PUBLIC_BASE_URL is not set: FHIR exports name their code and identifier systems under the "
+            "placeholder %s; set it to this deployment's URL before the first export to an EHR",
+            PLACEHOLDER_BASE_URL,
+        )
     # Everything loaded at start (FastAPI, SQLAlchemy, pydantic models, the OpenAPI schema: ~250 000
     # objects) lives as long as the process; moved out of the collector's generations, a full collection no
     # longer walks them (full collections were the p95 spikes; timings in docs/operations.md).
@@ -82,12 +88,6 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or get_settings()
     # also when uvicorn is started some other way than gaitlab.platform.runner.server_config
     install_access_log_redaction()
-    if settings.public_base_url == PLACEHOLDER_BASE_URL:
-        log.warning(
-            "PUBLIC_BASE_URL is not set: FHIR exports name their code and identifier systems under the "
-            "placeholder %s; set it to this deployment's URL before the first export to an EHR",
-            PLACEHOLDER_BASE_URL,
-        )
     app = FastAPI(
         title="GaitLab API",
         version=__version__,
