@@ -53,6 +53,13 @@ def sniff_format(source: Source, column_mapping: ColumnMapping | None = None) ->
         return "canonical"
     if column_mapping is not None or looks_pd_fog(first):
         return "wide_csv"
+    for separator, said in ((";", "semicolons (';')"), ("\t", "tabs")):
+        if separator in first and looks_canonical(first.replace(separator, ",")):
+            # the right columns, another separator: a spreadsheet's export in a locale with decimal commas
+            raise RecordingImportError(
+                f"{source.name}: line 1: the columns are separated by {said}; expected commas between the "
+                "columns and '.' as the decimal mark (save the file again as comma-separated CSV)"
+            )
     raise RecordingImportError(
         f"{source.name}: line 1: unrecognised header {first[:80]!r}; expected GaitLab canonical CSV "
         "('location,time_s,acc_x_mps2,…'), a MetaBase export ('epoch (ms),…'), HuGaDB ('#Activity'), a Gait Up "

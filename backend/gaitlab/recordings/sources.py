@@ -69,9 +69,15 @@ class Source:
         if raw[:2] == GZIP_MAGIC:
             try:
                 d = zlib.decompressobj(wbits=31)
-                return d.decompress(self._data if self._data is not None else self.read_raw(), n)
+                out = d.decompress(self._data if self._data is not None else self.read_raw(), n)
             except zlib.error as e:
                 raise RecordingImportError(f"{self.name}: corrupt gzip data ({e})") from None
+            if len(out) < n and not d.eof:
+                # all the input used, the stream unfinished: a cut-off file (not an empty one)
+                raise RecordingImportError(
+                    f"{self.name}: corrupt gzip data (the file ends inside the compressed stream: truncated?)"
+                )
+            return out
         return raw
 
     def read_raw(self) -> bytes:
