@@ -37,6 +37,9 @@ SESSION_COOKIE = "gaitlab_session"
 CSRF_COOKIE = "gaitlab_csrf"
 CSRF_HEADER = "X-CSRF-Token"
 SAFE_METHODS = frozenset({"GET", "HEAD", "OPTIONS"})
+BEARER_CHALLENGE = {"WWW-Authenticate": 'Bearer realm="gaitlab"'}
+"""The challenge of a 401 without credentials on a route that also takes bearer tokens (RFC 6750 §3)."""
+INVALID_TOKEN_CHALLENGE = {"WWW-Authenticate": 'Bearer realm="gaitlab", error="invalid_token"'}
 
 
 def client_ip(request: Request) -> str:
@@ -66,7 +69,9 @@ def _bearer(request: Request) -> str | None:
         return None
     scheme, _, value = header.partition(" ")
     if scheme.lower() != "bearer" or not value.strip():
-        raise ApiError(401, "invalid_token", "the Authorization header must be `Bearer <token>`")
+        raise ApiError(
+            401, "invalid_token", "the Authorization header must be `Bearer <token>`"
+        ).with_headers(INVALID_TOKEN_CHALLENGE)
     return value.strip()
 
 
@@ -136,14 +141,23 @@ def reader(
     """A signed-in user, or an EHR client whose bearer token has the ``patient/*.read`` scope."""
     token = _bearer(request)
     if token is None:
-        return current_user(request, units, settings)
+        try:
+            return current_user(request, units, settings)
+        except ApiError as exc:
+            if exc.status_code == 401:  # RFC 6750 §3: a 401 of a route that takes bearer tokens says so
+                exc.with_headers(BEARER_CHALLENGE)
+            raise
     claims = tokens.verify(settings, token)
     with units() as session:
         client = repository.clinic_api_client(session, claims.client_id, claims.clinic_id)
         if client is None:
-            raise ApiError(401, "invalid_token", "the client of this token no longer exists")
+            raise ApiError(401, "invalid_token", "the client of this token no longer exists").with_headers(
+                INVALID_TOKEN_CHALLENGE
+            )
         if client.revoked_at is not None:  # every token of a revoked client stops at once
-            raise ApiError(401, "invalid_token", "the client of this token was revoked by the clinic")
+            raise ApiError(
+                401, "invalid_token", "the client of this token was revoked by the clinic"
+            ).with_headers(INVALID_TOKEN_CHALLENGE)
         client_uuid: uuid.UUID = client.id
     caller = CurrentUser(
         client_uuid,
