@@ -1,6 +1,6 @@
 """Files a clinic's spreadsheet or copy produces that GaitLab refuses: the message says what is wrong (an
 outside probe got "unrecognised header 'location;time_s;…'" for a file whose columns were all right, and
-"the file is empty" for a cut-off .gz)."""
+"the file is empty" for a cut-off .gz, and "sample rate 0.1 Hz" for times in milliseconds)."""
 
 from __future__ import annotations
 
@@ -41,3 +41,22 @@ def test_a_cut_off_gzip_is_called_corrupt_not_empty() -> None:
     with pytest.raises(RecordingImportError, match="the file is empty"):
         load_bytes("walk.csv.gz", gzip.compress(b""))
     assert load_bytes("walk.csv.gz", whole).sample_rate_hz == pytest.approx(100.0)
+
+
+def test_times_in_milliseconds_are_said_as_such() -> None:
+    lines = canonical_text(n=300).splitlines()
+    as_ms = [lines[0]] + [
+        ",".join([p[0], f"{float(p[1]) * 1000:.1f}", *p[2:]]) for p in (line.split(",") for line in lines[1:])
+    ]
+    with pytest.raises(RecordingImportError) as refused:
+        load_bytes("walk.csv", ("\n".join(as_ms) + "\n").encode())
+    message = str(refused.value)
+    assert "sample rate 0.1 Hz is below the minimum of 40 Hz" in message
+    assert "are they in milliseconds? The time column must be in seconds" in message
+    slow = [lines[0]] + [
+        ",".join([p[0], f"{float(p[1]) * 10:.3f}", *p[2:]]) for p in (line.split(",") for line in lines[1:])
+    ]
+    with pytest.raises(RecordingImportError) as refused:
+        load_bytes("walk.csv", ("\n".join(slow) + "\n").encode())
+    assert "sample rate 10.0 Hz is below the minimum of 40 Hz" in str(refused.value)
+    assert "milliseconds" not in str(refused.value)  # 10 Hz is not 1000 times a sensor's rate

@@ -158,9 +158,15 @@ def check_time(s: RawStream) -> float:
     regular = dt < 2.5 * med
     rate_hz = float(1.0 / np.mean(dt[regular]))
     if rate_hz < MIN_SAMPLE_RATE_HZ:
+        # 1000 times a body-worn sensor's rate: the usual mistake, times in milliseconds
+        hint = (
+            f"; the times step by {med:g} — are they in milliseconds? The time column must be in seconds"
+            if MIN_SAMPLE_RATE_HZ <= 1000 * rate_hz <= 2000
+            else ""
+        )
         raise RecordingImportError(
             f"{s.acc_file}: {s.location}: sample rate {rate_hz:.1f} Hz is below the minimum of "
-            f"{MIN_SAMPLE_RATE_HZ:.0f} Hz"
+            f"{MIN_SAMPLE_RATE_HZ:.0f} Hz{hint}"
         )
     gaps = np.flatnonzero(~regular)
     if gaps.size:
