@@ -4,6 +4,8 @@ are audited."""
 
 from __future__ import annotations
 
+from typing import Any
+
 from fastapi import APIRouter
 
 from gaitlab.analyses.endpoints import router as analyses_router
@@ -12,6 +14,7 @@ from gaitlab.audit.endpoints import router as audit_router
 from gaitlab.auth.endpoints import router as auth_router
 from gaitlab.auth.oauth import router as oauth_router
 from gaitlab.ehr.endpoints import router as ehr_router
+from gaitlab.errors import ErrorOut
 from gaitlab.patients.endpoints import router as patients_router
 from gaitlab.recordings.endpoints import router as recordings_router
 from gaitlab.reports.endpoints import router as reports_router
@@ -19,6 +22,17 @@ from gaitlab.settings.endpoints import router as settings_router
 from gaitlab.trends.endpoints import router as trends_router
 from gaitlab.users.endpoints import router as users_router
 from gaitlab.visits.endpoints import router as visits_router
+
+# Every signed-in route may refuse (gaitlab.auth.dependencies); said in the schema so that generated clients
+# have the error type (an outside probe found 401 declared only on sign-in and /me).
+SIGNED_IN_RESPONSES: dict[int | str, dict[str, Any]] = {
+    401: {"model": ErrorOut, "description": "No session or bearer token, or an expired or revoked one"},
+    403: {
+        "model": ErrorOut,
+        "description": "Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required "
+        "for an admin, or a bearer token without the scope",
+    },
+}
 
 router = APIRouter(prefix="/v1")
 for _sub in (auth_router, oauth_router):  # sign-in and tokens write their own entries
@@ -37,4 +51,4 @@ for _sub in (
     reports_router,
     ehr_router,
 ):
-    router.include_router(_sub, dependencies=[AUDITED])
+    router.include_router(_sub, dependencies=[AUDITED], responses=SIGNED_IN_RESPONSES)
