@@ -318,7 +318,7 @@ export interface paths {
         put?: never;
         /**
          * Get an access token (OAuth 2 client credentials)
-         * @description Form-encoded `grant_type=client_credentials`, `client_id`, `client_secret` and optionally `scope` (default: all the client's scopes, e.g. `patient/*.read`). The short-lived token is sent as `Authorization: Bearer <token>` to the read endpoints of patients, visits and their FHIR Bundles.
+         * @description Form-encoded `grant_type=client_credentials` and optionally `scope` (default: all the client's scopes, e.g. `patient/*.read`); the client's `client_id` and `client_secret` in the form or as HTTP Basic (`Authorization: Basic base64(client_id:client_secret)`, RFC 6749 §2.3.1), not both. The short-lived token is sent as `Authorization: Bearer <token>` to the read endpoints of patients, visits and their FHIR Bundles.
          */
         post: operations["token_api_v1_oauth_token_post"];
         delete?: never;
@@ -1194,9 +1194,9 @@ export interface components {
         /** Body_token_api_v1_oauth_token_post */
         Body_token_api_v1_oauth_token_post: {
             /** Client Id */
-            client_id: string;
+            client_id?: string | null;
             /** Client Secret */
-            client_secret: string;
+            client_secret?: string | null;
             /** Grant Type */
             grant_type: string;
             /** Scope */
@@ -3087,6 +3087,24 @@ export interface operations {
                     "application/json": components["schemas"]["AnalysisOut"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such analysis in your clinic */
             404: {
                 headers: {
@@ -3131,6 +3149,24 @@ export interface operations {
                     "application/json": components["schemas"]["AnalysisOut"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such analysis in your clinic */
             404: {
                 headers: {
@@ -3169,6 +3205,24 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["AnalysisResult"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description No such analysis in your clinic */
@@ -3220,6 +3274,24 @@ export interface operations {
                     "text/csv": unknown;
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such analysis in your clinic */
             404: {
                 headers: {
@@ -3267,6 +3339,15 @@ export interface operations {
                     "application/json": components["schemas"]["ApiClientList"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Not an admin */
             403: {
                 headers: {
@@ -3309,6 +3390,15 @@ export interface operations {
                     "application/json": components["schemas"]["ApiClientCreated"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Not an admin */
             403: {
                 headers: {
@@ -3347,6 +3437,15 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["ApiClientOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description Not an admin */
@@ -3401,6 +3500,15 @@ export interface operations {
                     "application/json": components["schemas"]["AuditPage"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Not an admin */
             403: {
                 headers: {
@@ -3440,6 +3548,15 @@ export interface operations {
                 };
                 content: {
                     "text/csv": unknown;
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description Not an admin */
@@ -3484,6 +3601,15 @@ export interface operations {
                     "application/json": unknown;
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Not an admin */
             403: {
                 headers: {
@@ -3520,6 +3646,15 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["AuditVerification"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description Not an admin */
@@ -3789,7 +3924,7 @@ export interface operations {
                     "application/json": components["schemas"]["TokenOut"];
                 };
             };
-            /** @description Unsupported grant type or scope */
+            /** @description Unsupported grant type or scope; credentials sent twice */
             400: {
                 headers: {
                     [name: string]: unknown;
@@ -3798,7 +3933,7 @@ export interface operations {
                     "application/json": components["schemas"]["ErrorOut"];
                 };
             };
-            /** @description Unknown client or wrong secret */
+            /** @description No client credentials, an unknown client or a wrong secret */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -3850,6 +3985,24 @@ export interface operations {
                     "application/json": components["schemas"]["PatientPage"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Validation error */
             422: {
                 headers: {
@@ -3881,6 +4034,24 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["PatientOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description The medical record number is already used */
@@ -3925,6 +4096,24 @@ export interface operations {
                     "application/json": components["schemas"]["PatientPage"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Validation error */
             422: {
                 headers: {
@@ -3954,6 +4143,24 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["PatientOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description No such patient in your clinic */
@@ -3993,6 +4200,15 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content?: never;
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
             };
             /** @description Viewers may not delete */
             403: {
@@ -4045,6 +4261,24 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["PatientOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description No such patient in your clinic */
@@ -5000,6 +5234,24 @@ export interface operations {
                     "application/fhir+json": Record<string, never>;
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such patient or visit in your clinic */
             404: {
                 headers: {
@@ -5038,6 +5290,24 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["PushOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description No such patient or visit in your clinic */
@@ -5107,6 +5377,24 @@ export interface operations {
                     "application/json": components["schemas"]["AnalysisList"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such patient in your clinic */
             404: {
                 headers: {
@@ -5147,6 +5435,24 @@ export interface operations {
                     "application/json": {
                         [key: string]: unknown;
                     };
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description No such patient in your clinic */
@@ -5192,6 +5498,24 @@ export interface operations {
                     "text/html": unknown;
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such patient in your clinic */
             404: {
                 headers: {
@@ -5235,6 +5559,24 @@ export interface operations {
                     "application/json": components["schemas"]["TrendsOut"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such patient in your clinic */
             404: {
                 headers: {
@@ -5273,6 +5615,24 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["VisitList"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description No such patient or visit in your clinic */
@@ -5319,6 +5679,24 @@ export interface operations {
                     "application/json": components["schemas"]["VisitOut"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such patient or visit in your clinic */
             404: {
                 headers: {
@@ -5359,6 +5737,24 @@ export interface operations {
                     "application/json": components["schemas"]["RecordingOut"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such visit or recording in your clinic */
             404: {
                 headers: {
@@ -5397,6 +5793,24 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["AnalysisList"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description No such visit or recording in your clinic */
@@ -5443,6 +5857,24 @@ export interface operations {
                     "application/json": components["schemas"]["AnalysisOut"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such visit or recording in your clinic */
             404: {
                 headers: {
@@ -5481,6 +5913,24 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["Comparison"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description No such visit or recording in your clinic */
@@ -5523,6 +5973,24 @@ export interface operations {
                     "application/octet-stream": unknown;
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such visit or recording in your clinic */
             404: {
                 headers: {
@@ -5561,6 +6029,24 @@ export interface operations {
                     "application/json": components["schemas"]["ColumnTemplateList"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Validation error */
             422: {
                 headers: {
@@ -5592,6 +6078,15 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["ColumnTemplateOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description Only an admin of the clinic may change settings */
@@ -5643,6 +6138,24 @@ export interface operations {
                     "application/json": components["schemas"]["ColumnTemplateOut"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such column template in your clinic */
             404: {
                 headers: {
@@ -5685,6 +6198,15 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["ColumnTemplateOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description Only an admin of the clinic may change settings */
@@ -5743,6 +6265,15 @@ export interface operations {
                 };
                 content?: never;
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Only an admin of the clinic may change settings */
             403: {
                 headers: {
@@ -5790,6 +6321,24 @@ export interface operations {
                     "application/json": components["schemas"]["SensorAssignmentList"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Validation error */
             422: {
                 headers: {
@@ -5820,6 +6369,24 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["SensorAssignmentOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description No remembered location for this device */
@@ -5867,6 +6434,15 @@ export interface operations {
                     "application/json": components["schemas"]["SensorAssignmentOut"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Only an admin of the clinic may change settings */
             403: {
                 headers: {
@@ -5905,6 +6481,15 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content?: never;
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
             };
             /** @description Only an admin of the clinic may change settings */
             403: {
@@ -5953,6 +6538,24 @@ export interface operations {
                     "application/json": components["schemas"]["TrendSettings"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Validation error */
             422: {
                 headers: {
@@ -5984,6 +6587,15 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["TrendSettings"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description Only an admin of the clinic may change settings */
@@ -6022,6 +6634,15 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["UserList"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description Not an admin */
@@ -6064,6 +6685,15 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["UserOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description Not an admin */
@@ -6113,6 +6743,15 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["UserOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description Not an admin */
@@ -6173,6 +6812,15 @@ export interface operations {
                     "application/json": components["schemas"]["UserOut"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Not an admin */
             403: {
                 headers: {
@@ -6229,6 +6877,15 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["UserOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description Not an admin */
@@ -6289,6 +6946,24 @@ export interface operations {
                     "application/json": components["schemas"]["VisitOut"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such patient or visit in your clinic */
             404: {
                 headers: {
@@ -6331,6 +7006,24 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["VisitOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description No such patient or visit in your clinic */
@@ -7277,6 +7970,24 @@ export interface operations {
                     "application/fhir+json": Record<string, never>;
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such patient or visit in your clinic */
             404: {
                 headers: {
@@ -7324,6 +8035,24 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["RecordingList"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description No such visit or recording in your clinic */
@@ -7394,6 +8123,24 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["RecordingUploadOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description No such visit or recording in your clinic */
