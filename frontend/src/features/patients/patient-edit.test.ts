@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { changesBodySize, editValues, patientPatch } from "./patient-edit";
+import { analysisBody, changesAnalysisBody, changesBodySize, editValues, patientPatch, unusedSegmentLengths } from "./patient-edit";
 
 const ADA = {
   id: "p1",
@@ -36,5 +36,27 @@ describe("patientPatch", () => {
     expect(changesBodySize(patientPatch(ADA, { ...editValues(ADA), name: "Ada E. Example" }))).toBe(false);
     // the same number typed differently is no change
     expect(patientPatch(ADA, { ...editValues(ADA), height_m: "1.650" })).toEqual({});
+  });
+});
+
+describe("what the analyses use of the body size", () => {
+  // the server's analyses.service._body_size: sides averaged, segment lengths only as a shank-and-thigh pair
+  it("uses segment lengths only when a shank and a thigh length are both known, each side pair averaged", () => {
+    expect(analysisBody(ADA)).toEqual({ height_m: 1.65, shank_m: null, thigh_m: null });
+    const measured = { ...ADA, shank_right_m: 0.43, thigh_left_m: 0.44 };
+    expect(analysisBody(measured)).toEqual({ height_m: 1.65, shank_m: 0.42, thigh_m: 0.44 });
+  });
+
+  it("does not call a shank change without any thigh length a change of what the analyses use", () => {
+    expect(changesAnalysisBody(ADA, patientPatch(ADA, { ...editValues(ADA), shank_left_m: "0.45" }))).toBe(false);
+    expect(changesAnalysisBody(ADA, patientPatch(ADA, { ...editValues(ADA), height_m: "1.70" }))).toBe(true);
+    // the thigh that completes the pair makes the measured lengths count
+    expect(changesAnalysisBody(ADA, patientPatch(ADA, { ...editValues(ADA), thigh_right_m: "0.46" }))).toBe(true);
+  });
+
+  it("says when typed lengths will not be used", () => {
+    expect(unusedSegmentLengths(editValues(ADA))).toMatch(/^The shank lengths are not used without a thigh length/);
+    expect(unusedSegmentLengths({ ...editValues(ADA), thigh_left_m: "0.45" })).toBeUndefined();
+    expect(unusedSegmentLengths({ ...editValues(ADA), shank_left_m: "" })).toBeUndefined();
   });
 });

@@ -48,3 +48,52 @@ export function patientPatch(before: Patient, values: EditValues): PatientPatch 
 export function changesBodySize(patch: PatientPatch): boolean {
   return BODY_SIZE_FIELDS.some((key) => key in patch);
 }
+
+type BodyLengths = Pick<Patient, BodyKey>;
+
+/** The body size an analysis runs with, as the server takes it from the patient. */
+export interface AnalysisBody {
+  height_m: number | null;
+  shank_m: number | null;
+  thigh_m: number | null;
+}
+
+/**
+ * What an analysis uses of the patient's lengths, as the server's `analyses.service._body_size` does: each
+ * segment's left and right values averaged, and the segment lengths only when a shank and a thigh length are
+ * both known (otherwise all of them come from the height).
+ */
+export function analysisBody(p: BodyLengths): AnalysisBody {
+  const mean = (a: number | null | undefined, b: number | null | undefined) => {
+    const known = [a, b].filter((v): v is number => v !== null && v !== undefined);
+    return known.length === 0 ? null : known.reduce((sum, v) => sum + v, 0) / known.length;
+  };
+  const shank = mean(p.shank_left_m, p.shank_right_m);
+  const thigh = mean(p.thigh_left_m, p.thigh_right_m);
+  const both = shank !== null && thigh !== null;
+  return { height_m: p.height_m ?? null, shank_m: both ? shank : null, thigh_m: both ? thigh : null };
+}
+
+/**
+ * True when the change alters what the analyses use (a re-analysis would give other step lengths); false for a
+ * shank length changed while no thigh length is known, which the analyses do not use.
+ */
+export function changesAnalysisBody(before: BodyLengths, patch: PatientPatch): boolean {
+  const after: BodyLengths = { ...before };
+  for (const key of BODY_SIZE_FIELDS) if (key in patch) after[key] = patch[key] ?? null;
+  const [a, b] = [analysisBody(before), analysisBody(after)];
+  return a.height_m !== b.height_m || a.shank_m !== b.shank_m || a.thigh_m !== b.thigh_m;
+}
+
+/**
+ * Why the typed segment lengths will not be used, or undefined when they will (or none is typed): the analyses
+ * use measured lengths only as a shank and a thigh pair.
+ */
+export function unusedSegmentLengths(values: Pick<EditValues, BodyKey>): string | undefined {
+  const typed = (key: BodyKey) => values[key].trim() !== "";
+  const shank = typed("shank_left_m") || typed("shank_right_m");
+  const thigh = typed("thigh_left_m") || typed("thigh_right_m");
+  if (shank === thigh) return undefined;
+  const [given, missing] = shank ? ["shank", "thigh"] : ["thigh", "shank"];
+  return `The ${given} lengths are not used without a ${missing} length: the analysis then estimates all segment lengths from the height. Give a ${missing} length too to use measured lengths.`;
+}

@@ -49,7 +49,7 @@ export function CreatePatientForm() {
         }
       />
       <p className="muted">
-        Without measured segment lengths, the analysis estimates them from the height (Winter&apos;s ratios).
+        Without measured shank and thigh lengths (both), the analysis estimates the segment lengths from the height (Winter&apos;s ratios); a segment's left and right lengths are averaged.
       </p>
       {create.isError && <ErrorMessage error={create.error} title="The patient could not be saved" />}
       <button type="submit" className="button button--primary" disabled={create.isPending}>

@@ -1,7 +1,7 @@
 import { useId, useState, type SyntheticEvent } from "react";
 import { ErrorMessage } from "@/components/error-message";
 import { type Patient, useUpdatePatient } from "../api/patients";
-import { changesBodySize, editValues, patientPatch, type EditValues } from "../patient-edit";
+import { changesAnalysisBody, editValues, patientPatch, type EditValues } from "../patient-edit";
 import { PatientFields } from "./patient-fields";
 
 /** Edit a patient: name, birth date, sex, height, segment lengths, diagnosis (only what changed is sent). */
@@ -11,6 +11,7 @@ export function EditPatientForm({
   onCancel,
 }: {
   patient: Patient;
+  /** `bodySizeChanged`: what the analyses use of the body size changed (a re-analysis would differ). */
   onSaved: (bodySizeChanged: boolean) => void;
   onCancel: () => void;
 }) {
@@ -26,7 +27,7 @@ export function EditPatientForm({
       onCancel();
       return;
     }
-    update.mutate(patch, { onSuccess: () => onSaved(changesBodySize(patch)) });
+    update.mutate(patch, { onSuccess: () => onSaved(changesAnalysisBody(patient, patch)) });
   }
 
   return (

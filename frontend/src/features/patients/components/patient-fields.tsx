@@ -1,5 +1,5 @@
 import { useEffect, useRef, type ReactNode } from "react";
-import { BODY_SIZE_FIELDS, type EditValues } from "../patient-edit";
+import { BODY_SIZE_FIELDS, unusedSegmentLengths, type EditValues } from "../patient-edit";
 
 type BodySizeField = (typeof BODY_SIZE_FIELDS)[number];
 
@@ -94,6 +94,7 @@ export function PatientFields({
   before?: ReactNode;
 }) {
   const set = (key: keyof EditValues, value: string) => onChange({ ...values, [key]: value });
+  const unused = unusedSegmentLengths(values);
   return (
     <div className="form-grid">
       {before}
@@ -128,6 +129,9 @@ export function PatientFields({
           onChange={(value) => set(key, value)}
         />
       ))}
+      <p className={unused === undefined ? "visually-hidden" : "notice field--wide"} role="status">
+        {unused}
+      </p>
       <div className="field field--wide">
         <label htmlFor={`${idPrefix}-diagnosis`}>Diagnosis</label>
         <input
