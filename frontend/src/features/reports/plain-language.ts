@@ -165,3 +165,14 @@ export function plainFreezing(analyses: readonly TrendAnalysis[], visitAt: Reado
   const times = f.n_episodes === 1 ? "1 moment" : `${String(f.n_episodes)} moments`;
   return `At your latest visit the sensors noticed ${times} when your feet seemed stuck to the floor (freezing): ${f.percent_time_frozen.toFixed(0)} % of the time${measured}.${caveat}`;
 }
+
+/** How many visits the patient version sums up: only those with a result (a visit whose recording could not be
+ * analysed has nothing to sum up), and how many more have none yet. */
+export function visitsSummed(report: { visits: readonly unknown[]; trends: { analyses: readonly Pick<TrendAnalysis, "visit_id">[] } }): string {
+  const analysed = new Set(report.trends.analyses.map((a) => a.visit_id)).size;
+  const without = Math.max(report.visits.length - analysed, 0);
+  const visits = (n: number) => `${String(n)} visit${n === 1 ? "" : "s"}`;
+  const found = analysed === 0 ? "No visit has a result yet." : `This page sums up what they found at ${visits(analysed)}.`;
+  if (analysed === 0 || without === 0) return found;
+  return `${found} ${without === 1 ? "1 more visit has" : `${String(without)} more visits have`} no result yet.`;
+}

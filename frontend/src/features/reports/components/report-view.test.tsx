@@ -85,3 +85,16 @@ describe("ReportView", () => {
     expect(screen.getByRole("cell", { name: "2026-11-03 10:00" })).toBeInTheDocument();
   });
 });
+
+describe("the patient version's count of visits", () => {
+  it("sums up only the visits with a result and says how many have none yet", async () => {
+    const base = report();
+    const unanalysed = { id: "v2", visit_at: "2026-11-10T10:00:00+00:00", test: "straight_walk", condition: null, notes: null };
+    mockFetch(() => Promise.resolve(jsonResponse({ ...base, visits: [...base.visits, unanalysed] })));
+    renderWithProviders(<ReportView patientId={PATIENT_ID} />);
+    expect(
+      await screen.findByText(/This page sums up what they found at 1 visit\. 1 more visit has no result yet\./),
+    ).toBeInTheDocument();
+    expect(screen.queryByText(/for 2 visits/)).not.toBeInTheDocument();
+  });
+});

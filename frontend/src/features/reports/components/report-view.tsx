@@ -7,7 +7,7 @@ import { formatDate, formatDateTime, isoDateTime } from "@/lib/format";
 import { analysisIndex, visitDates, type MetricTrend, type TrendAnalysis } from "@/lib/trends";
 import { testLabel } from "@/lib/visit-tests";
 import { useReport, type Report, type ReportTable } from "../api/report";
-import { plainFreezing, plainSentence, type PlainContext } from "../plain-language";
+import { plainFreezing, plainSentence, visitsSummed, type PlainContext } from "../plain-language";
 
 function ReportChart({
   trend,
@@ -51,9 +51,8 @@ function PatientVersion({ report }: { report: Report }) {
     <article className="report report--patient" aria-labelledby="report-patient-title">
       <h2 id="report-patient-title">Your walking, visit by visit</h2>
       <p>
-        At each visit small sensors on your legs measured how you walk. This page sums up what they found for{" "}
-        {report.visits.length} visit{report.visits.length === 1 ? "" : "s"}. Visits are only compared with visits
-        in the same condition (for example with or without your medication).
+        At each visit small sensors on your legs measured how you walk. {visitsSummed(report)} Visits are only
+        compared with visits in the same condition (for example with or without your medication).
       </p>
       {sentences.length === 0 ? (
         <p>No measurement has been analysed yet.</p>
