@@ -13,7 +13,7 @@ import {
   VisitsList,
 } from "@/features/patients";
 import { ReportView } from "@/features/reports";
-import { SessionView, VisitRecordings } from "@/features/sessions";
+import { SessionView, useVisitHasResult, VisitRecordings } from "@/features/sessions";
 import { SettingsView } from "@/features/settings";
 import { UploadWizard, useVisit } from "@/features/upload";
 import { formatDateTime } from "@/lib/format";
@@ -110,9 +110,12 @@ export function VisitHeader({ visitId, suffix }: { visitId: string; suffix?: str
   );
 }
 
-function VisitFhir({ visitId }: { visitId: string }) {
+export function VisitFhir({ visitId }: { visitId: string }) {
   const visit = useVisit(visitId);
-  return visit.data ? <FhirActions patientId={visit.data.patient_id} visitId={visitId} /> : null;
+  const hasResult = useVisitHasResult(visitId);
+  return visit.data ? (
+    <FhirActions patientId={visit.data.patient_id} visitId={visitId} exportable={hasResult !== false} />
+  ) : null;
 }
 
 export function VisitRoute() {

@@ -1,3 +1,3 @@
 export { SessionView } from "./components/session-view";
 export { VisitRecordings } from "./components/visit-detail";
-export { useResult } from "./api/sessions";
+export { useResult, useVisitHasResult } from "./api/sessions";

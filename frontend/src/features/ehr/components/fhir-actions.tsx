@@ -25,7 +25,16 @@ const NO_EHR_HINT =
  * FHIR export and "send to EHR" for admins and clinicians: download the visit's (or the patient's) FHIR R4
  * Bundle, or push the patient's results to the EHR as one transaction (docs/ehr.md).
  */
-export function FhirActions({ patientId, visitId }: { patientId: string; visitId?: string | undefined }) {
+export function FhirActions({
+  patientId,
+  visitId,
+  exportable = true,
+}: {
+  patientId: string;
+  visitId?: string | undefined;
+  /** False: the visit has no finished analysis, so there is nothing to export yet (the server answers 409). */
+  exportable?: boolean | undefined;
+}) {
   const id = useId();
   const me = useMe();
   const push = usePushToEhr(patientId);
@@ -39,7 +48,8 @@ export function FhirActions({ patientId, visitId }: { patientId: string; visitId
         <button
           type="button"
           className="button button--secondary"
-          disabled={download.isPending}
+          disabled={download.isPending || !exportable}
+          aria-describedby={exportable ? undefined : `${id}-nothing`}
           onClick={() =>
             download.mutate({ url: visitId ? visitFhirUrl(visitId) : patientFhirUrl(patientId), filename: file })
           }
@@ -50,6 +60,12 @@ export function FhirActions({ patientId, visitId }: { patientId: string; visitId
           {push.isPending ? "Sending…" : "Send the patient's results to the EHR"}
         </button>
       </div>
+      {!exportable && (
+        <p id={`${id}-nothing`} className="notice">
+          Nothing to export from this visit yet: it has no finished analysis. The export is possible once a
+          recording of the visit is analysed.
+        </p>
+      )}
       <p className="muted">
         The export is a FHIR R4 Bundle (JSON) of the analysed {visitId ? "visit" : "visits"}. Sending again is safe:
         results the EHR already has are not created twice.

@@ -1,4 +1,4 @@
-import { keepPreviousData, useMutation, useQuery, useQueryClient } from "@tanstack/react-query";
+import { keepPreviousData, useMutation, useQueries, useQuery, useQueryClient } from "@tanstack/react-query";
 import { api, unwrap, type Schemas } from "@/api/client";
 
 export type Analysis = Schemas["AnalysisOut"];
@@ -42,11 +42,10 @@ export function useRecording(recordingId: string | undefined) {
   });
 }
 
-/** Analyses of a recording (newest first); polled while one of them is still running. */
-export function useRecordingAnalyses(recordingId: string | undefined) {
-  return useQuery({
+function recordingAnalysesQuery(recordingId: string | undefined) {
+  return {
     queryKey: ["recordings", recordingId, "analyses"] as const,
-    queryFn: ({ signal }) =>
+    queryFn: ({ signal }: { signal: AbortSignal }) =>
       unwrap(
         api.GET("/api/v1/recordings/{recording_id}/analyses", {
           params: { path: { recording_id: recordingId ?? "" } },
@@ -54,8 +53,28 @@ export function useRecordingAnalyses(recordingId: string | undefined) {
         }),
       ),
     enabled: recordingId !== undefined,
-    refetchInterval: (query) => (query.state.data?.items.some((a) => !finished(a.status)) ? 1500 : false),
+    refetchInterval: (query: { state: { data?: { items: Analysis[] } | undefined } }) =>
+      query.state.data?.items.some((a) => !finished(a.status)) ? 1500 : false,
+  };
+}
+
+/** Analyses of a recording (newest first); polled while one of them is still running. */
+export function useRecordingAnalyses(recordingId: string | undefined) {
+  return useQuery(recordingAnalysesQuery(recordingId));
+}
+
+/**
+ * Whether the visit has a finished analysis (something to export): true / false once its recordings and their
+ * analyses are known (the same queries as the visit page's list, so no extra request), undefined before.
+ */
+export function useVisitHasResult(visitId: string): boolean | undefined {
+  const recordings = useVisitRecordings(visitId);
+  const analyses = useQueries({
+    queries: (recordings.data?.items ?? []).map((r) => recordingAnalysesQuery(r.id)),
   });
+  if (recordings.data === undefined) return undefined;
+  if (analyses.some((q) => q.data?.items.some((a) => a.status === "done"))) return true;
+  return analyses.every((q) => q.data !== undefined) ? false : undefined;
 }
 
 /**
