@@ -5,9 +5,10 @@ import { fmt, formatDateTime } from "@/lib/format";
 import { configName, tooFewSensors } from "@/lib/configurations";
 import { useStartAnalysis } from "@/features/upload";
 import { useRecordingAnalyses, useVisitRecordings, type Analysis, type Recording } from "../api/sessions";
+import { analysisRun } from "../analysis-run";
 import { nextAnalysis } from "../next-analysis";
 
-function AnalysisItem({ analysis }: { analysis: Analysis }) {
+function AnalysisItem({ analysis, latest }: { analysis: Analysis; latest: boolean }) {
   const name = configName(analysis.sensors, analysis.thigh, analysis.method);
   return (
     <li>
@@ -16,8 +17,27 @@ function AnalysisItem({ analysis }: { analysis: Analysis }) {
         ? ` ${String(Math.round(analysis.progress * 100))}%`
         : ""}
       {analysis.error ? ` · ${analysis.error}` : ""}
+      <span className="muted">
+        {" "}
+        · {analysisRun(analysis)}
+        {latest ? " · latest of this configuration" : ""}
+      </span>
     </li>
   );
+}
+
+/** Ids of the newest analysis of each configuration that has been run more than once (the list is newest first). */
+function latestOfRepeated(analyses: Analysis[]): Set<string> {
+  const key = (a: Analysis) => `${String(a.sensors)}|${a.thigh ?? ""}|${a.method}`;
+  const count = new Map<string, number>();
+  for (const a of analyses) count.set(key(a), (count.get(key(a)) ?? 0) + 1);
+  const seen = new Set<string>();
+  const latest = new Set<string>();
+  for (const a of analyses) {
+    if ((count.get(key(a)) ?? 0) > 1 && !seen.has(key(a))) latest.add(a.id);
+    seen.add(key(a));
+  }
+  return latest;
 }
 
 /** "Analyse" / "Retry" for a recording without a finished analysis (none is a dead end). */
@@ -63,6 +83,7 @@ function RecordingAnalyses({ recording, visitId }: { recording: Recording; visit
   const analyses = useRecordingAnalyses(recording.id);
   if (analyses.isPending) return <Spinner label="Loading analyses…" />;
   if (analyses.isError) return <ErrorMessage error={analyses.error} title="Could not load the analyses" />;
+  const latest = latestOfRepeated(analyses.data.items);
   return (
     <>
       {analyses.data.items.length === 0 ? (
@@ -70,7 +91,7 @@ function RecordingAnalyses({ recording, visitId }: { recording: Recording; visit
       ) : (
         <ul className="list">
           {analyses.data.items.map((a) => (
-            <AnalysisItem key={a.id} analysis={a} />
+            <AnalysisItem key={a.id} analysis={a} latest={latest.has(a.id)} />
           ))}
         </ul>
       )}
