@@ -14,7 +14,7 @@ const metres = (v: unknown) => (typeof v === "number" && Number.isFinite(v) ? `$
  * lengths were estimated from (or the default height when none was known).
  */
 export function bodyUsed(parameters: Record<string, unknown>): string {
-  const body = (parameters.body ?? {}) as BodyParameters;
+  const body = (parameters["body"] ?? {}) as BodyParameters;
   const shank = metres(body.shank_m);
   const thigh = metres(body.thigh_m);
   if (shank && thigh) return `measured shank ${shank}, thigh ${thigh}`;
