@@ -1,6 +1,7 @@
 import { ErrorMessage, TOTP_REQUIRED } from "@/components/error-message";
 import { useMe } from "@/features/auth";
 import { AccessControl } from "./access-control";
+import { AuditTrail } from "./audit-trail";
 import { ColumnTemplates } from "./column-templates";
 import { SensorAssignments } from "./sensor-assignments";
 import { TrendSettingsCard } from "./trend-settings";
@@ -47,6 +48,7 @@ export function SettingsView() {
       <ColumnTemplates canEdit={canEdit} />
       <TrendSettingsCard canEdit={canEdit} />
       {canEdit && me.data && <AccessControl selfId={me.data.id} />}
+      {canEdit && <AuditTrail />}
     </div>
   );
 }
