@@ -109,6 +109,34 @@ export function useUploadRecording(visitId: string, onProgress: (fraction: numbe
   });
 }
 
+/**
+ * The wizard's upload read back after a reload (`?recording=` in its address): the recording, and its newest
+ * analysis if one was started; undefined until both are known, or when the recording is not this visit's.
+ */
+export function useResumedUpload(visitId: string, recordingId: string | null) {
+  const enabled = recordingId !== null;
+  const path = { params: { path: { recording_id: recordingId ?? "" } } };
+  const recording = useQuery({
+    queryKey: ["recordings", recordingId] as const,
+    queryFn: ({ signal }) => unwrap(api.GET("/api/v1/recordings/{recording_id}", { ...path, signal })),
+    enabled,
+  });
+  const analyses = useQuery({
+    queryKey: ["recordings", recordingId, "analyses"] as const,
+    queryFn: ({ signal }) => unwrap(api.GET("/api/v1/recordings/{recording_id}/analyses", { ...path, signal })),
+    enabled,
+  });
+  if (!enabled || recording.data === undefined || analyses.data === undefined) return undefined;
+  if (recording.data.visit_id !== visitId) return undefined;
+  const resumed: RecordingUpload = {
+    recording: recording.data,
+    analysis: analyses.data.items[0] ?? null,
+    duplicate: false,
+    other_patient: null,
+  };
+  return resumed;
+}
+
 /** The clinic's saved column mappings, offered for wide CSV uploads. */
 export function useColumnTemplateChoices() {
   return useQuery({

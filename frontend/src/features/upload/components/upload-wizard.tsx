@@ -1,5 +1,5 @@
 import { useEffect, useId, useMemo, useRef, useState } from "react";
-import { Link } from "react-router";
+import { Link, useSearchParams } from "react-router";
 import { ApiError } from "@/api/errors";
 import { ErrorMessage } from "@/components/error-message";
 import { fmt, formatDateTime } from "@/lib/format";
@@ -7,6 +7,7 @@ import { useResult } from "@/features/sessions";
 import {
   useAnalysisProgress,
   useColumnTemplateChoices,
+  useResumedUpload,
   useStartAnalysis,
   useUploadRecording,
   type PickedFile,
@@ -369,6 +370,17 @@ export function UploadWizard({ visitId }: { visitId: string }) {
   const [files, setFiles] = useState<PickedFile[]>([]);
   const [uploaded, setUploaded] = useState(0);
   const upload = useUploadRecording(visitId, setUploaded);
+  // The uploaded recording's id stays in the address, so a reload or Back/Forward returns to its sensors step.
+  const [params, setParams] = useSearchParams();
+  const resumeId = upload.data ? null : params.get("recording");
+  const resumed = useResumedUpload(visitId, resumeId);
+  const current = upload.data ?? resumed;
+  const forget = () => {
+    setFiles([]);
+    setUploaded(0);
+    upload.reset();
+    if (params.has("recording")) setParams({}, { replace: true });
+  };
   const templates = useColumnTemplateChoices();
   const [templateId, setTemplateId] = useState("");
   const totalBytes = files.reduce((n, f) => n + f.file.size, 0);
@@ -380,9 +392,8 @@ export function UploadWizard({ visitId }: { visitId: string }) {
         <FilePicker
           disabled={upload.isPending || upload.isSuccess}
           onPick={(picked) => {
+            forget();
             setFiles(picked);
-            setUploaded(0);
-            upload.reset();
           }}
         />
         {files.length > 0 && (
@@ -416,7 +427,11 @@ export function UploadWizard({ visitId }: { visitId: string }) {
             type="button"
             className="button button--primary"
             disabled={files.length === 0 || upload.isPending}
-            onClick={() => upload.mutate(templateId ? { files, templateId } : { files })}
+            onClick={() =>
+              upload.mutate(templateId ? { files, templateId } : { files }, {
+                onSuccess: (out) => setParams({ recording: out.recording.id }, { replace: true }),
+              })
+            }
           >
             {upload.isPending ? "Uploading…" : "Upload"}
           </button>
@@ -438,18 +453,13 @@ export function UploadWizard({ visitId }: { visitId: string }) {
           />
         )}
       </section>
-      {upload.data && (
-        <SensorsStep
-          key={upload.data.recording.id}
-          upload={upload.data}
-          visitId={visitId}
-          onAnotherFile={() => {
-            setFiles([]);
-            setUploaded(0);
-            upload.reset();
-          }}
-        />
+      {!upload.data && resumed && (
+        <p className="notice" role="status">
+          {resumed.recording.filename} is already uploaded to this visit: confirm its sensors below and start the
+          analysis, or choose other files above.
+        </p>
       )}
+      {current && <SensorsStep key={current.recording.id} upload={current} visitId={visitId} onAnotherFile={forget} />}
     </div>
   );
 }
