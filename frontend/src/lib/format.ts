@@ -37,3 +37,10 @@ export function localInputToIso(value: string): string {
   const pad = (n: number) => String(Math.floor(Math.abs(n))).padStart(2, "0");
   return `${value.length === 16 ? `${value}:00` : value}${sign}${pad(offset / 60)}:${pad(offset % 60)}`;
 }
+
+/** A file size as people read it: "812 bytes", "14 kB", "5.45 MB" (never "0.00 MB" for a small file). */
+export function fileSize(bytes: number): string {
+  if (bytes < 1000) return `${String(bytes)} bytes`;
+  if (bytes < 1e6) return `${String(Math.round(bytes / 1000))} kB`;
+  return `${(bytes / 1e6).toFixed(2)} MB`;
+}

@@ -3,7 +3,7 @@ import { describe, expect, it } from "vitest";
 // eslint-disable-next-line no-restricted-imports -- the server's settings, read as text to compare their default
 import serverConfig from "../../../../../backend/gaitlab/config.py?raw";
 import { MAX_DECOMPRESSED_BYTES } from "./gunzip";
-import { prepareUpload, type PickedFile } from "./upload";
+import { prepareUpload, zipName, type PickedFile } from "./upload";
 
 const HEADER = "Gait Up - Physilog data export\nTime,Gyro X\n0.0078,0.16\n";
 
@@ -31,7 +31,7 @@ describe("prepareUpload", () => {
       picked("SA.csv", strToU8(HEADER + "sacrum")),
     ];
     const { name, body } = await prepareUpload(files);
-    expect(name).toBe("recording.zip");
+    expect(name).toBe("LS+RS+SA.zip");
     expect(await zipEntries(body)).toEqual({
       "LS.csv": HEADER + "left",
       "RS.CSV": HEADER + "right",
@@ -79,5 +79,21 @@ describe("prepareUpload", () => {
   it("refuses two picked files that would share one name in the zip, naming both", async () => {
     const files = [picked("LS.csv", strToU8("a")), picked("LS.csv.gz", gzipSync(strToU8("b")))];
     await expect(prepareUpload(files)).rejects.toThrow("LS.csv and LS.csv.gz would both be sent as LS.csv");
+  });
+});
+
+describe("zipName (the recording's name on the visit and session pages)", () => {
+  it("names loose files after what they share, or after themselves, never a generic 'recording.zip'", () => {
+    const tripod = ["LF.csv.gz", "LH.csv.gz", "LS.csv.gz", "RF.csv.gz", "RL.csv.gz", "RS.csv.gz", "SA.csv.gz"];
+    expect(zipName(tripod)).toBe("LF+LH+LS+RF+RL+RS+SA.zip");
+    const metabase = [
+      "1_MetaWear_2021-10-29T10.18.39.911_EB942CED9472_Accelerometer_100.000Hz_1.5.1.csv",
+      "1_MetaWear_2021-10-29T10.18.39.911_EB942CED9472_Gyroscope_100.000Hz_1.5.1.csv",
+    ];
+    expect(zipName(metabase)).toBe("1_MetaWear_2021-10-29T10.18.39.911_EB942CED9472.zip");
+    const many = Array.from({ length: 12 }, (_, i) => `sensor ${String(i)} (left).csv`);
+    expect(zipName(many)).toBe("sensor.zip");
+    expect(zipName(["a.csv", "b.csv", ...Array.from({ length: 30 }, (_, i) => `x${String(i)}.csv`)])).toBe("a+31-more.zip");
+    expect(zipName(["Sub_FZ/IMU/LS.csv.gz", "Sub_FZ/IMU/RS.csv.gz"])).toBe("Sub_FZ.zip");
   });
 });

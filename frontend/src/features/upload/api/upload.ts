@@ -56,8 +56,26 @@ export async function prepareUpload(
     entries[entry] = content;
   }
   const zipped = zipSync(entries, { level: 6 });
-  const folder = first.path.includes("/") ? first.path.split("/")[0] : "recording";
-  return { name: `${folder ?? "recording"}.zip`, body: new Blob([zipped]) };
+  return { name: zipName(files.map(({ path }) => path)), body: new Blob([zipped]) };
+}
+
+/**
+ * The name of the zip several picked files are sent as (the recording's name on the visit and session pages):
+ * a folder's name; else the files' common prefix (MetaBase streams of one session); else their names joined
+ * ("LF+LS+RS"), or the first one's and how many more when that is long.
+ */
+export function zipName(paths: readonly string[]): string {
+  const [first] = paths;
+  if (first === undefined) return "recording.zip";
+  const folder = first.includes("/") ? first.split("/")[0] : undefined;
+  if (folder) return `${folder}.zip`;
+  const stems = paths.map((p) => p.replace(/\.(csv|txt|tsv|h5|hdf5)(\.gz)?$/i, "").replace(GZIP, ""));
+  let prefix = stems[0] ?? "";
+  for (const stem of stems) while (!stem.startsWith(prefix)) prefix = prefix.slice(0, -1);
+  prefix = prefix.replace(/[\s_.+-]+$/, "");
+  const joined = stems.join("+");
+  const name = prefix.length >= 3 ? prefix : joined.length <= 60 ? joined : `${stems[0] ?? ""}+${String(stems.length - 1)}-more`;
+  return `${name.replace(/[^\w.+-]/g, "_")}.zip`;
 }
 
 /**

@@ -2,7 +2,7 @@ import { useEffect, useId, useMemo, useRef, useState } from "react";
 import { Link, useSearchParams } from "react-router";
 import { ApiError } from "@/api/errors";
 import { ErrorMessage } from "@/components/error-message";
-import { fmt, formatDateTime } from "@/lib/format";
+import { fileSize, fmt, formatDateTime } from "@/lib/format";
 import { useResult } from "@/features/sessions";
 import {
   useAnalysisProgress,
@@ -401,7 +401,7 @@ export function UploadWizard({ visitId }: { visitId: string }) {
             {files.length === 1
               ? `Selected: ${files[0]?.path ?? ""}`
               : `Selected ${String(files.length)} files (they are zipped in the browser before the upload)`}{" "}
-            · {(totalBytes / 1e6).toFixed(2)} MB
+            · {fileSize(totalBytes)}
           </p>
         )}
         {templates.data && templates.data.items.length > 0 && (
