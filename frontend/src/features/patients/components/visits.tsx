@@ -14,6 +14,15 @@ export function NewVisitForm({ patientId }: { patientId: string }) {
   const [when, setWhen] = useState(() => toLocalInput(new Date()));
   const [test, setTest] = useState<VisitIn["test"]>("straight_walk");
   const [condition, setCondition] = useState("");
+  // Trends compare visits only within one condition (its words, capitals aside: the server's trends.service
+  // groups on the trimmed, case-folded text): offer the patient's earlier ones.
+  const visits = useVisits(patientId);
+  const spellings = new Map<string, string>(); // case-folded → the first spelling met (the newest visit's)
+  for (const v of visits.data?.items ?? []) {
+    const c = v.condition?.trim() ?? "";
+    if (c && !spellings.has(c.toLowerCase())) spellings.set(c.toLowerCase(), c);
+  }
+  const earlier = [...spellings.values()];
 
   function submit(event: SyntheticEvent<HTMLFormElement>) {
     event.preventDefault();
@@ -48,7 +57,25 @@ export function NewVisitForm({ patientId }: { patientId: string }) {
         </div>
         <div className="field">
           <label htmlFor={`${id}-condition`}>Condition (medication, DBS…)</label>
-          <input id={`${id}-condition`} value={condition} onChange={(e) => setCondition(e.target.value)} />
+          <input
+            id={`${id}-condition`}
+            value={condition}
+            list={earlier.length > 0 ? `${id}-conditions` : undefined}
+            aria-describedby={`${id}-condition-hint`}
+            onChange={(e) => setCondition(e.target.value)}
+          />
+          {earlier.length > 0 && (
+            <datalist id={`${id}-conditions`}>
+              {earlier.map((c) => (
+                <option key={c} value={c} />
+              ))}
+            </datalist>
+          )}
+          <p id={`${id}-condition-hint`} className="muted">
+            {earlier.length > 0
+              ? `Trends compare a visit only with visits of the same condition (the same words, capitals aside): reuse one of this patient's (${earlier.join("; ")}).`
+              : "Trends compare a visit only with visits of the same condition (the same words, capitals aside): use the same words at every visit."}
+          </p>
         </div>
       </div>
       {create.isError && <ErrorMessage error={create.error} title="The visit could not be saved" />}
