@@ -56,8 +56,26 @@ export async function prepareUpload(
     entries[entry] = content;
   }
   const zipped = zipSync(entries, { level: 6 });
-  const folder = first.path.includes("/") ? first.path.split("/")[0] : "recording";
-  return { name: `${folder ?? "recording"}.zip`, body: new Blob([zipped]) };
+  return { name: zipName(files.map(({ path }) => path)), body: new Blob([zipped]) };
+}
+
+/**
+ * The name of the zip several picked files are sent as (the recording's name on the visit and session pages):
+ * a folder's name; else the files' common prefix (MetaBase streams of one session); else their names joined
+ * ("LF+LS+RS"), or the first one's and how many more when that is long.
+ */
+export function zipName(paths: readonly string[]): string {
+  const [first] = paths;
+  if (first === undefined) return "recording.zip";
+  const folder = first.includes("/") ? first.split("/")[0] : undefined;
+  if (folder) return `${folder}.zip`;
+  const stems = paths.map((p) => p.replace(/\.(csv|txt|tsv|h5|hdf5)(\.gz)?$/i, "").replace(GZIP, ""));
+  let prefix = stems[0] ?? "";
+  for (const stem of stems) while (!stem.startsWith(prefix)) prefix = prefix.slice(0, -1);
+  prefix = prefix.replace(/[\s_.+-]+$/, "");
+  const joined = stems.join("+");
+  const name = prefix.length >= 3 ? prefix : joined.length <= 60 ? joined : `${stems[0] ?? ""}+${String(stems.length - 1)}-more`;
+  return `${name.replace(/[^\w.+-]/g, "_")}.zip`;
 }
 
 /**
@@ -107,6 +125,34 @@ export function useUploadRecording(visitId: string, onProgress: (fraction: numbe
       return uploadRecording(visitId, name, body, onProgress, templateId);
     },
   });
+}
+
+/**
+ * The wizard's upload read back after a reload (`?recording=` in its address): the recording, and its newest
+ * analysis if one was started; undefined until both are known, or when the recording is not this visit's.
+ */
+export function useResumedUpload(visitId: string, recordingId: string | null) {
+  const enabled = recordingId !== null;
+  const path = { params: { path: { recording_id: recordingId ?? "" } } };
+  const recording = useQuery({
+    queryKey: ["recordings", recordingId] as const,
+    queryFn: ({ signal }) => unwrap(api.GET("/api/v1/recordings/{recording_id}", { ...path, signal })),
+    enabled,
+  });
+  const analyses = useQuery({
+    queryKey: ["recordings", recordingId, "analyses"] as const,
+    queryFn: ({ signal }) => unwrap(api.GET("/api/v1/recordings/{recording_id}/analyses", { ...path, signal })),
+    enabled,
+  });
+  if (!enabled || recording.data === undefined || analyses.data === undefined) return undefined;
+  if (recording.data.visit_id !== visitId) return undefined;
+  const resumed: RecordingUpload = {
+    recording: recording.data,
+    analysis: analyses.data.items[0] ?? null,
+    duplicate: false,
+    other_patient: null,
+  };
+  return resumed;
 }
 
 /** The clinic's saved column mappings, offered for wide CSV uploads. */
