@@ -15,7 +15,7 @@ foot lengths from the heel (ankle-to-MTP ≈ 0.53 foot lengths ≈ 0.081 H); bot
 Winter's. Measure them when a few centimetres of step length matter.
 
 The distance between the two hip joint centres (the pelvis' rotation about the vertical puts one hip
-``w sin ψ`` ahead of the other) follows Bell, Pedersen & Brand (1990, J. Biomech. 23:617–621): each hip joint
+``w sin χ`` ahead of the other) follows Bell, Pedersen & Brand (1990, J. Biomech. 23:617–621): each hip joint
 centre lies 36 % of the inter-ASIS distance lateral of the pelvis' midline, so ``w = 0.72 × inter-ASIS``; the
 inter-ASIS distance itself is taken as 0.14 H (a typical adult value, GaitLab's assumption, not Winter's):
 ``w ≈ 0.10 H``.
@@ -103,6 +103,7 @@ class SegmentLengths:
     hip_joint_distance_m: float | None = None
 
     def __post_init__(self) -> None:
+        """Validate the fields."""
         for name in ("left_shank_m", "right_shank_m", "left_thigh_m", "right_thigh_m"):
             _check(name, float(getattr(self, name)), SEGMENT_RANGE_M)
         _check("heel_behind_ankle_m", float(self.heel_behind_ankle_m), HEEL_BEHIND_ANKLE_RANGE_M)
@@ -121,9 +122,11 @@ class SegmentLengths:
 
     @property
     def hip_width_m(self) -> float:
-        """Distance between the hip joint centres, m: as given, else ``0.72 × 0.14 H`` (Bell et al. 1990 and
-        GaitLab's inter-ASIS assumption, module docstring) with ``H`` the height whose Winter ratios give the
-        mean leg length (thigh + shank)."""
+        """Distance between the hip joint centres, m.
+
+        As given, else ``0.72 × 0.14 H`` (Bell et al. 1990 and GaitLab's inter-ASIS assumption, module
+        docstring) with ``H`` the height whose Winter ratios give the mean leg length (thigh + shank).
+        """
         if self.hip_joint_distance_m is not None:
             return float(self.hip_joint_distance_m)
         leg = 0.5 * (self.left_thigh_m + self.right_thigh_m + self.left_shank_m + self.right_shank_m)

@@ -70,6 +70,7 @@ class FootPathConfig:
     max_vertical_m: float = 0.05
 
     def __post_init__(self) -> None:
+        """Validate the fields."""
         for name in (
             "stance_gyr_radps",
             "stance_acc_mps2",
@@ -124,7 +125,7 @@ def _stride_displacement_kernel(
     rot_out: FloatArray,
 ) -> None:  # pragma: no cover - compiled
     """Displacement (3,) from sample ``a`` (at rest) to ``b`` (at rest): strapdown with a linear de-drift of v;
-    ``rot_out`` the orientation (body → world) at ``b``."""
+    ``rot_out`` the orientation (body → world) at ``b``."""  # noqa: D205, D209 (a kernel's docstring is part of its digest)
     n = b - a
     R = rot0.copy()
     vel = np.zeros((n + 1, 3))
@@ -169,8 +170,26 @@ def _up_rotation(f: FloatArray) -> FloatArray:
 def stance_runs(
     acc_mps2: FloatArray, gyr_radps: FloatArray, sample_rate_hz: float, config: FootPathConfig
 ) -> tuple[IntArray, IntArray]:
-    """Start and stop (exclusive) of the foot's stance runs, (m,) each: the standing test of
-    :func:`gaitcore.calibration.detect_standing` with the foot's short window and thresholds."""
+    """Start and stop (exclusive) of the foot's stance runs.
+
+    The standing test of :func:`gaitcore.calibration.detect_standing` with the foot's short window and
+    thresholds.
+
+    Parameters
+    ----------
+    acc_mps2 : (n, 3) float64
+        The foot sensor's specific force, m/s².
+    gyr_radps : (n, 3) float64
+        Its angular rate, rad/s.
+    sample_rate_hz : float
+        Their rate, Hz.
+    config : FootPathConfig
+
+    Returns
+    -------
+    starts, stops : (m,) int64
+        Sample indices of each run's first sample and one past its last.
+    """
     still = detect_standing(
         acc_mps2,
         gyr_radps,

@@ -59,11 +59,26 @@ class MeansCoverage:
     few: bool
 
     def as_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict (NaN → None)."""
         return {f.name: _json(getattr(self, f.name)) for f in fields(self)}
 
 
 def means_coverage(n_included: int, n_steps: int, min_steps: int) -> MeansCoverage:
-    """The :class:`MeansCoverage` of means over ``n_included`` of ``n_steps`` steps (``min_steps`` ≥ 1)."""
+    """Say how much of the session the means rest on.
+
+    Parameters
+    ----------
+    n_included : int
+        Steps that enter the means.
+    n_steps : int
+        All the steps found.
+    min_steps : int
+        The clinic's minimum number of steps behind a reliable mean (≥ 1).
+
+    Returns
+    -------
+    MeansCoverage
+    """
     share = n_included / n_steps if n_steps > 0 else math.nan
     return MeansCoverage(
         n_steps=n_steps,
@@ -78,19 +93,32 @@ class StepRow(Protocol):
     """What :func:`session_metrics` reads from a step (``StepLength`` satisfies it)."""
 
     @property
-    def side(self) -> str: ...
+    def side(self) -> str:
+        """``"left"`` or ``"right"``."""
+
     @property
-    def heel_strike_s(self) -> float: ...
+    def heel_strike_s(self) -> float:
+        """Time of the heel strike that ends the step, s."""
+
     @property
-    def duration_s(self) -> float: ...
+    def duration_s(self) -> float:
+        """Step time, s."""
+
     @property
-    def length_m(self) -> float: ...
+    def length_m(self) -> float:
+        """Step length, m."""
+
     @property
-    def stride_m(self) -> float: ...
+    def stride_m(self) -> float:
+        """Stride length, m (NaN unless measured)."""
+
     @property
-    def bout(self) -> int: ...
+    def bout(self) -> int:
+        """Index of the walking bout the step belongs to."""
+
     @property
-    def flags(self) -> Collection[str]: ...
+    def flags(self) -> Collection[str]:
+        """The step's flags."""
 
 
 @dataclass(frozen=True)
@@ -135,7 +163,18 @@ class Sided:
 
 
 def symmetry_index_pct(left: float, right: float) -> float:
-    """Signed symmetry index ``100 · (L − R) / ((L + R) / 2)`` (Robinson et al. 1987); > 0: left larger."""
+    """Signed symmetry index ``100 · (L − R) / ((L + R) / 2)`` (Robinson et al. 1987).
+
+    Parameters
+    ----------
+    left, right : float
+        The two sides' values, in one unit.
+
+    Returns
+    -------
+    float
+        The index, % (> 0: left larger); NaN when a value is not finite or their mean is 0.
+    """
     mean = 0.5 * (left + right)
     if not (math.isfinite(left) and math.isfinite(right)) or mean == 0.0:
         return math.nan
@@ -401,6 +440,7 @@ class SideConsistency:
     after_right_m: float
 
     def as_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict (NaN → None)."""
         return {f.name: _json(getattr(self, f.name)) for f in fields(self)}
 
 
@@ -419,7 +459,26 @@ def side_consistency(
     right means and their Welch t statistic. A split is a swap when the two parts disagree on which side is
     longer, each part with at least ``min_steps_per_side`` steps per side, a symmetry index of at least
     ``min_asymmetry_pct`` and ``|t| ≥ min_t`` (a steady asymmetry, or a symmetric walk with noise, never
-    qualifies). Pass the steps that enter the means (non-finite lengths are ignored).
+    qualifies).
+
+    Parameters
+    ----------
+    heel_strike_s : (k,) array_like of float
+        The steps' heel-strike times, s (the steps that enter the means).
+    length_m : (k,) array_like of float
+        Their lengths, m (non-finite lengths are ignored).
+    sides : (k,) array_like of str
+        Their sides, ``"left"`` or ``"right"``.
+    min_steps_per_side : int
+        Steps each side needs in each part.
+    min_asymmetry_pct : float
+        Smallest symmetry index, %, in each part.
+    min_t : float
+        Smallest ``|t|`` (Welch) in each part.
+
+    Returns
+    -------
+    SideConsistency
     """
     t = np.asarray(heel_strike_s, dtype=np.float64)
     v = np.asarray(length_m, dtype=np.float64)

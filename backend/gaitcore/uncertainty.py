@@ -15,8 +15,8 @@ second question, answered per sensor by the estimator's own standard errors:
   random walk of the bias since the data last pinned it.
 
 A bias is **resolved** to a fraction f when ``RESOLVED_SIGMAS · std ≤ f · |estimate|``: its ≈ 95 % interval
-lies within f of the value. On the simulated suite (``bench/accuracy.py``) the knee fit's 2σ covers the error
-for 85–97 % of the sensors after 10 s of walking and the smoother's for ≥ 99 %; see ``docs/observer.md`` §4.
+lies within f of the value. How often 2σ covers the error on the simulated suite: ``bench/accuracy.py`` and
+``docs/observer.md`` ("Measurements behind the code's constants").
 """
 
 from __future__ import annotations
@@ -79,8 +79,16 @@ def bias_uncertainties(analysis: SessionAnalysis) -> dict[Location, BiasUncertai
     """The measured sensors' biases with standard errors at the analysis's last sample.
 
     Re-runs the estimator's detailed pass on each sensor's signals (the analysis keeps only the plain
-    estimates), so it costs about one more analysis. Only for an estimator with ``estimate_detailed`` (the
-    ``best`` method); others: an empty mapping.
+    estimates), so it costs about one more analysis.
+
+    Parameters
+    ----------
+    analysis : SessionAnalysis
+
+    Returns
+    -------
+    dict of location → BiasUncertainty
+        The measured sensors'; empty for an estimator without ``estimate_detailed`` (only ``best`` has it).
     """
     estimator = get_estimator(analysis.method)
     detailed = getattr(estimator, "estimate_detailed", None)

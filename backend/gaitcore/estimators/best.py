@@ -71,7 +71,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gaitcore.calibration import MEAN_GAIT_TILT_DEG, detect_walking
-from gaitcore.conventions import G_MPS2
+from gaitcore.conventions import G_MPS2, RAD_PER_DEG
 from gaitcore.errors import ConfigurationError
 from gaitcore.estimators._best_kernels import (
     gravity_direction_kernel,
@@ -94,7 +94,6 @@ from gaitcore.estimators.base import (
 from gaitcore.integrate import add_trapezoid_correction
 from gaitcore.types import BoolArray, FloatArray, SegmentSignals, TiltEstimate
 
-_DEG = math.pi / 180.0
 _NO_CORRECTION_SIGMA_MPS2 = 1e9
 """σ used for samples that must not correct (the kernel skips σ ≥ 1e6)."""
 
@@ -178,9 +177,9 @@ class BestEstimatorConfig:
         bias is hardly observable while walking), so a tighter gate drops the long walks that need it most.
     stride_gravity_short_bout_spread_rad : float
         A walking bout of only three usable strides is used only if their per-stride errors agree within
-        this, rad: with one of them disturbed (a trip in a short walk: −3°, +5°, +1° on the simulated suite)
-        the median of three is a wrong value as often as not, and a short walk between two standing periods
-        has not drifted far (the smoother's standing anchors hold it). Longer bouts are median-filtered.
+        this, rad: with one of them disturbed (a trip in a short walk) the median of three is a wrong value
+        as often as not, and a short walk between two standing periods has not drifted far (the smoother's
+        standing anchors hold it). Longer bouts are median-filtered.
     stride_gravity_ramp_s : float
         The correction ramps to 0 over this long beyond a bout's first and last stride where the bout meets
         standing (across a turn it is carried over instead), s.
@@ -207,12 +206,12 @@ class BestEstimatorConfig:
     k_accel_mps2_per_radps2: float = 0.5
     gate_sigma_mps2: float = 50.0
     dynamic_model: bool = True
-    tilt_rw_rad_rthz: float = 0.1 * _DEG
-    gyr_bias_rw_radps_rthz: float = 0.005 * _DEG
+    tilt_rw_rad_rthz: float = 0.1 * RAD_PER_DEG
+    gyr_bias_rw_radps_rthz: float = 0.005 * RAD_PER_DEG
     acc_bias_rw_mps2_rthz: float = 1e-3
     tilt_prior_rad: float = 0.2
-    gyr_bias_prior_radps: float = 3.0 * _DEG
-    gyr_bias_prior_standing_radps: float = 0.05 * _DEG
+    gyr_bias_prior_radps: float = 3.0 * RAD_PER_DEG
+    gyr_bias_prior_standing_radps: float = 0.05 * RAD_PER_DEG
     acc_bias_prior_mps2: float = 0.25
     observable_std_fraction: float = 0.5
     knee_constraint: bool = True
@@ -221,12 +220,13 @@ class BestEstimatorConfig:
     stride_gravity: bool = True
     stride_gravity_yaw_max_radps: float = 0.2
     stride_gravity_median_strides: int = 7
-    stride_gravity_max_rad: float = 30.0 * _DEG
-    stride_gravity_short_bout_spread_rad: float = 3.0 * _DEG
+    stride_gravity_max_rad: float = 30.0 * RAD_PER_DEG
+    stride_gravity_short_bout_spread_rad: float = 3.0 * RAD_PER_DEG
     stride_gravity_ramp_s: float = 1.0
     model_window_motion_s: float = 120.0
 
     def __post_init__(self) -> None:
+        """Validate the fields."""
         positive = {
             "init_window_s": self.init_window_s,
             "quasi_static_acc_mps2": self.quasi_static_acc_mps2,
@@ -416,7 +416,22 @@ def fit_dynamic_coefficients(
 def predict_dynamic_mps2(
     coefficients_m: FloatArray, rate_radps: FloatArray, accel_radps2: FloatArray
 ) -> FloatArray:
-    """``â_dyn`` (n, 2) m/s² from fitted coefficients (see :func:`fit_dynamic_coefficients`)."""
+    """Predict the dynamic acceleration ``â_dyn = c₁ φ̈ + c₂ φ̇²`` from fitted coefficients.
+
+    Parameters
+    ----------
+    coefficients_m : (2, 2, 2) float64
+        ``[phase (φ̇ ≥ 0, φ̇ < 0), (c₁, c₂), xy]`` from :func:`fit_dynamic_coefficients`, m.
+    rate_radps : (n,) float64
+        φ̇, rad/s.
+    accel_radps2 : (n,) float64
+        φ̈, rad/s².
+
+    Returns
+    -------
+    (n, 2) float64
+        ``â_dyn`` in the sagittal sensor frame, m/s².
+    """
     pos = rate_radps >= 0.0
     rate2 = rate_radps**2
     out = np.empty((rate_radps.shape[0], 2))
@@ -584,9 +599,12 @@ class BestEstimator:
 
     @property
     def uses_knee_constraint(self) -> bool:
-        """The pipeline fits the knee constraint (:mod:`gaitcore.knee`) of legs with both sensors, passes its
+        """Whether the estimator takes the knee constraint's accelerometer biases (``config.knee_constraint``).
+
+        The pipeline fits the knee constraint (:mod:`gaitcore.knee`) of legs with both sensors, passes its
         bias to ``estimate(signals, acc_bias_mps2=…)`` and refines ψ from the standing posture (the contract of
-        an estimator that says True here)."""
+        an estimator that says True here).
+        """
         return self.config.knee_constraint
 
     def estimate(
@@ -631,8 +649,10 @@ class BestEstimator:
         known_acc_bias: FloatArray | None = None,
         stride_gravity: bool | None = None,
     ) -> tuple[TiltEstimate, BestEstimate | None]:
-        """The estimate; with ``detailed`` also the :class:`BestEstimate` extras (the smoothed covariance is
-        only computed then: the smoothed states do not depend on it)."""
+        """The estimate, and with ``detailed`` the :class:`BestEstimate` extras.
+
+        The smoothed covariance is only computed with ``detailed``: the smoothed states do not depend on it.
+        """
         check_not_empty(signals)
         cfg = self.config
         n = signals.n_samples

@@ -1,5 +1,7 @@
-"""The 3-sensor configuration: the missing thigh predicted (eqs. 34–35), then the 4-sensor geometry; and the
-fusion of two estimates (:func:`fuse_step_lengths`, :func:`backward_like`)."""
+"""The 3-sensor configuration: the missing thigh predicted (eqs. 34–35), then the 4-sensor geometry.
+
+And the fusion of two estimates (:func:`fuse_step_lengths`, :func:`backward_like`).
+"""
 
 from __future__ import annotations
 
@@ -40,8 +42,7 @@ class ThighPredictionConfig:
         ``neighbours`` nearest measured strides of similar duration and shank sweep (both within
         ``cycle_duration_tolerance``; a bout's first and last strides are no templates);
         samples outside such strides (bout ends) keep the ``"normalised"`` swing / ``stance`` model. Heel
-        strikes are found within a few ms, toe-offs (which the swing models need) much less precisely
-        (measured on the simulated suite: the 3-sensor step error 4.7 % → 4.0 %).
+        strikes are found within a few ms, toe-offs (which the swing models need) much less precisely.
     degree : int
         Polynomial order (4 in the paper).
     neighbours : int
@@ -63,6 +64,7 @@ class ThighPredictionConfig:
     max_stride_s: float = 2.5
 
     def __post_init__(self) -> None:
+        """Validate the fields."""
         if self.time_base not in ("cycle", "normalised", "raw"):
             raise ConfigurationError(
                 f"time_base: expected 'cycle', 'normalised' or 'raw', got {self.time_base!r}"
@@ -339,7 +341,7 @@ def three_sensor_step_lengths(
     backward : mapping side → (k,) bool, optional
     max_step_s : float
     pelvis_yaw_rad : (n,) float64, optional
-        ψ for the hip lead (see :func:`geometry_step_lengths`; with one thigh, from that thigh alone).
+        χ for the hip lead (see :func:`geometry_step_lengths`; with one thigh, from that thigh alone).
 
     Returns
     -------
@@ -439,6 +441,18 @@ def backward_like(integrated: Sequence[StepLength], geometry: Sequence[StepLengt
     ``backward``; the integration gives the displacement along the sagittal frame's x, which is the facing
     direction once the leg-sign check has turned a backward walk's frames round (negative, unflagged). For
     each heel strike the geometry calls backward the integrated length is negated and flagged likewise.
+
+    Parameters
+    ----------
+    integrated : sequence of StepLength
+        The double integration's steps.
+    geometry : sequence of StepLength
+        The geometry's steps of the same walk.
+
+    Returns
+    -------
+    tuple of StepLength
+        ``integrated``, with the backward steps turned round.
     """
     back = {(st.side, st.heel_strike_idx) for st in geometry if "backward" in st.flags}
     return tuple(

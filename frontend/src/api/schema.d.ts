@@ -318,7 +318,7 @@ export interface paths {
         put?: never;
         /**
          * Get an access token (OAuth 2 client credentials)
-         * @description Form-encoded `grant_type=client_credentials`, `client_id`, `client_secret` and optionally `scope` (default: all the client's scopes, e.g. `patient/*.read`). The short-lived token is sent as `Authorization: Bearer <token>` to the read endpoints of patients, visits and their FHIR Bundles.
+         * @description Form-encoded `grant_type=client_credentials` and optionally `scope` (default: all the client's scopes, e.g. `patient/*.read`); the client's `client_id` and `client_secret` in the form or as HTTP Basic (`Authorization: Basic base64(client_id:client_secret)`, RFC 6749 §2.3.1), not both. The short-lived token is sent as `Authorization: Bearer <token>` to the read endpoints of patients, visits and their FHIR Bundles.
          */
         post: operations["token_api_v1_oauth_token_post"];
         delete?: never;
@@ -1231,9 +1231,9 @@ export interface components {
         /** Body_token_api_v1_oauth_token_post */
         Body_token_api_v1_oauth_token_post: {
             /** Client Id */
-            client_id: string;
+            client_id?: string | null;
             /** Client Secret */
-            client_secret: string;
+            client_secret?: string | null;
             /** Grant Type */
             grant_type: string;
             /** Scope */
@@ -3488,6 +3488,24 @@ export interface operations {
                     "application/json": components["schemas"]["AnalysisOut"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such analysis in your clinic */
             404: {
                 headers: {
@@ -3532,6 +3550,24 @@ export interface operations {
                     "application/json": components["schemas"]["AnalysisOut"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such analysis in your clinic */
             404: {
                 headers: {
@@ -3570,6 +3606,24 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["AnalysisResult"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description No such analysis in your clinic */
@@ -3621,6 +3675,24 @@ export interface operations {
                     "text/csv": unknown;
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such analysis in your clinic */
             404: {
                 headers: {
@@ -3668,6 +3740,15 @@ export interface operations {
                     "application/json": components["schemas"]["ApiClientList"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Not an admin */
             403: {
                 headers: {
@@ -3710,6 +3791,15 @@ export interface operations {
                     "application/json": components["schemas"]["ApiClientCreated"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Not an admin */
             403: {
                 headers: {
@@ -3748,6 +3838,15 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["ApiClientOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description Not an admin */
@@ -3802,6 +3901,15 @@ export interface operations {
                     "application/json": components["schemas"]["AuditPage"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Not an admin */
             403: {
                 headers: {
@@ -3841,6 +3949,15 @@ export interface operations {
                 };
                 content: {
                     "text/csv": unknown;
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description Not an admin */
@@ -3885,6 +4002,15 @@ export interface operations {
                     "application/json": unknown;
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Not an admin */
             403: {
                 headers: {
@@ -3921,6 +4047,15 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["AuditVerification"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description Not an admin */
@@ -4190,7 +4325,7 @@ export interface operations {
                     "application/json": components["schemas"]["TokenOut"];
                 };
             };
-            /** @description Unsupported grant type or scope */
+            /** @description Unsupported grant type or scope; credentials sent twice */
             400: {
                 headers: {
                     [name: string]: unknown;
@@ -4199,7 +4334,7 @@ export interface operations {
                     "application/json": components["schemas"]["ErrorOut"];
                 };
             };
-            /** @description Unknown client or wrong secret */
+            /** @description No client credentials, an unknown client or a wrong secret */
             401: {
                 headers: {
                     [name: string]: unknown;
@@ -4251,6 +4386,24 @@ export interface operations {
                     "application/json": components["schemas"]["PatientPage"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Validation error */
             422: {
                 headers: {
@@ -4282,6 +4435,24 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["PatientOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description The medical record number is already used */
@@ -4326,6 +4497,24 @@ export interface operations {
                     "application/json": components["schemas"]["PatientPage"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Validation error */
             422: {
                 headers: {
@@ -4355,6 +4544,24 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["PatientOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description No such patient in your clinic */
@@ -4394,6 +4601,15 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content?: never;
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
             };
             /** @description Viewers may not delete */
             403: {
@@ -4446,6 +4662,24 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["PatientOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description No such patient in your clinic */
@@ -5401,6 +5635,24 @@ export interface operations {
                     "application/fhir+json": Record<string, never>;
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such patient or visit in your clinic */
             404: {
                 headers: {
@@ -5439,6 +5691,24 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["PushOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description No such patient or visit in your clinic */
@@ -5508,6 +5778,24 @@ export interface operations {
                     "application/json": components["schemas"]["AnalysisList"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such patient in your clinic */
             404: {
                 headers: {
@@ -5546,6 +5834,24 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["ReportOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description No such patient in your clinic */
@@ -5591,6 +5897,24 @@ export interface operations {
                     "text/html": unknown;
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such patient in your clinic */
             404: {
                 headers: {
@@ -5634,6 +5958,24 @@ export interface operations {
                     "application/json": components["schemas"]["TrendsOut"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such patient in your clinic */
             404: {
                 headers: {
@@ -5672,6 +6014,24 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["VisitList"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description No such patient or visit in your clinic */
@@ -5718,6 +6078,24 @@ export interface operations {
                     "application/json": components["schemas"]["VisitOut"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such patient or visit in your clinic */
             404: {
                 headers: {
@@ -5758,6 +6136,24 @@ export interface operations {
                     "application/json": components["schemas"]["RecordingOut"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such visit or recording in your clinic */
             404: {
                 headers: {
@@ -5796,6 +6192,24 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["AnalysisList"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description No such visit or recording in your clinic */
@@ -5842,6 +6256,24 @@ export interface operations {
                     "application/json": components["schemas"]["AnalysisOut"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such visit or recording in your clinic */
             404: {
                 headers: {
@@ -5880,6 +6312,24 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["Comparison"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description No such visit or recording in your clinic */
@@ -5922,6 +6372,24 @@ export interface operations {
                     "application/octet-stream": unknown;
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such visit or recording in your clinic */
             404: {
                 headers: {
@@ -5960,6 +6428,24 @@ export interface operations {
                     "application/json": components["schemas"]["ColumnTemplateList"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Validation error */
             422: {
                 headers: {
@@ -5991,6 +6477,15 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["ColumnTemplateOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description Only an admin of the clinic may change settings */
@@ -6042,6 +6537,24 @@ export interface operations {
                     "application/json": components["schemas"]["ColumnTemplateOut"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such column template in your clinic */
             404: {
                 headers: {
@@ -6084,6 +6597,15 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["ColumnTemplateOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description Only an admin of the clinic may change settings */
@@ -6142,6 +6664,15 @@ export interface operations {
                 };
                 content?: never;
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Only an admin of the clinic may change settings */
             403: {
                 headers: {
@@ -6189,6 +6720,24 @@ export interface operations {
                     "application/json": components["schemas"]["SensorAssignmentList"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Validation error */
             422: {
                 headers: {
@@ -6219,6 +6768,24 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["SensorAssignmentOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description No remembered location for this device */
@@ -6266,6 +6833,15 @@ export interface operations {
                     "application/json": components["schemas"]["SensorAssignmentOut"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Only an admin of the clinic may change settings */
             403: {
                 headers: {
@@ -6304,6 +6880,15 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content?: never;
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
             };
             /** @description Only an admin of the clinic may change settings */
             403: {
@@ -6352,6 +6937,24 @@ export interface operations {
                     "application/json": components["schemas"]["TrendSettings"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Validation error */
             422: {
                 headers: {
@@ -6383,6 +6986,15 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["TrendSettings"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description Only an admin of the clinic may change settings */
@@ -6421,6 +7033,15 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["UserList"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description Not an admin */
@@ -6463,6 +7084,15 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["UserOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description Not an admin */
@@ -6512,6 +7142,15 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["UserOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description Not an admin */
@@ -6572,6 +7211,15 @@ export interface operations {
                     "application/json": components["schemas"]["UserOut"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description Not an admin */
             403: {
                 headers: {
@@ -6628,6 +7276,15 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["UserOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description Not an admin */
@@ -6688,6 +7345,24 @@ export interface operations {
                     "application/json": components["schemas"]["VisitOut"];
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such patient or visit in your clinic */
             404: {
                 headers: {
@@ -6730,6 +7405,24 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["VisitOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description No such patient or visit in your clinic */
@@ -7676,6 +8369,24 @@ export interface operations {
                     "application/fhir+json": Record<string, never>;
                 };
             };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
             /** @description No such patient or visit in your clinic */
             404: {
                 headers: {
@@ -7723,6 +8434,24 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["RecordingList"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description No such visit or recording in your clinic */
@@ -7793,6 +8522,24 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["RecordingUploadOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
                 };
             };
             /** @description No such visit or recording in your clinic */
