@@ -39,5 +39,7 @@ export default defineConfig({
     css: false,
     restoreMocks: true,
     unstubGlobals: true,
+    // A slow or shared CI machine (2 cores, a build beside it) takes several seconds for one form test.
+    testTimeout: 20_000,
   },
 });
