@@ -27,8 +27,8 @@ import numpy as np
 
 from gaitcore.conventions import LEG_LOCATIONS
 from gaitcore.simulate.mocap import MocapImuConfig, MocapImus, synthesize_imus
-from gaitlab.recordings import Recording, load_bytes
-from gaitlab.recordings.canonical import write_canonical_csv
+from gaitlab.importers import Recording, load_bytes
+from gaitlab.importers.canonical import write_canonical_csv
 from real_cases import ReferenceCase, SideReference
 
 FILE = Path("neura-vicon") / "S03-Trial-Walk-1.mat"

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gaitlab.recordings import load_recording
+from gaitlab.importers import load_recording
 from real_cases import ReferenceCase, SideReference
 
 FOLDER = "tripod-treadmill"

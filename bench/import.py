@@ -21,7 +21,7 @@ HEADER = "location,time_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_dps,gyr_y_dps,g
 CHILD = """
 import resource, sys, time, tracemalloc
 from pathlib import Path
-from gaitlab.recordings import load_recording
+from gaitlab.importers import load_recording
 trace = sys.argv[2] == "1"
 if trace:
     tracemalloc.start()

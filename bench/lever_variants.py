@@ -281,7 +281,7 @@ def pd_feet(variants: tuple[str, ...]) -> None:
     from gaitcore.footpath import foot_strides
     from gaitcore.pipeline import AnalysisConfig
     from gaitlab.analyses.runner import BodySize, analyze_recording
-    from gaitlab.recordings import load_recording
+    from gaitlab.importers import load_recording
 
     files = sorted((DATA / "pd-fog-apdm").glob("*.csv.gz"))
     if not files:

@@ -15,7 +15,7 @@ from pathlib import Path
 from gaitcore.metrics import means_coverage
 from gaitcore.pipeline import AnalysisConfig
 from gaitlab.analyses.runner import BodySize, analyze_recording
-from gaitlab.recordings import load_recording
+from gaitlab.importers import load_recording
 
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
 

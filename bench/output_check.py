@@ -111,7 +111,7 @@ def collect(hour_csv: Path | None) -> dict[str, Any]:
         out[f"trembling walk, {n} sensors"] = _summary(analysis)
     if hour_csv is not None:
         from gaitlab.analyses.runner import BodySize, analyze_recording
-        from gaitlab.recordings import load_recording
+        from gaitlab.importers import load_recording
 
         analysis = analyze_recording(load_recording([hour_csv]), BodySize(height_m=1.75), AnalysisConfig())
         out[f"{hour_csv.name} (analyze_recording)"] = _summary(analysis)

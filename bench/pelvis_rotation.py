@@ -58,7 +58,7 @@ from gaitcore.simulate.mocap import MocapImuConfig, _checked_markers, _Markers, 
 from gaitcore.steplength import FootModel, geometry_step_lengths, typical_stride_s
 from gaitcore.steplength import pelvis_yaw_rad as product_pelvis_yaw_rad
 from gaitlab.analyses.runner import BodySize, analyze_recording
-from gaitlab.recordings import load_recording
+from gaitlab.importers import load_recording
 from real import config_for, counted, in_windows
 
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"

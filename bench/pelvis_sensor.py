@@ -41,7 +41,7 @@ from gaitcore.steplength import (
     typical_stride_s,
 )
 from gaitlab.analyses.runner import BodySize, analyze_recording
-from gaitlab.recordings import load_recording
+from gaitlab.importers import load_recording
 
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
 CUTOFFS_HZ = (0.15, 0.3, 0.6, 1.0)

@@ -53,7 +53,7 @@ from gaitcore.conventions import Side
 from gaitcore.pipeline import AnalysisConfig, SessionAnalysis
 from gaitcore.steplength import INFORMATIONAL_FLAGS, StepLength
 from gaitlab.analyses.runner import BodySize, analyze_recording
-from gaitlab.recordings.model import CLOCKS_NOT_SYNCHRONISED
+from gaitlab.importers.model import CLOCKS_NOT_SYNCHRONISED
 from real_cases import ReferenceCase, SideReference
 
 HS_TOLERANCE_S = 0.040

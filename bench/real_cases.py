@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 
 if TYPE_CHECKING:
-    import gaitlab.recordings
+    import gaitlab.importers
 
 
 @dataclass(frozen=True)
@@ -34,7 +34,7 @@ class ReferenceCase:
     """A recording with a reference system's truth, as ``bench/real.py`` scores it."""
 
     name: str
-    recording: gaitlab.recordings.Recording  # what the importer gives (or built from synthesised arrays)
+    recording: gaitlab.importers.Recording  # what the importer gives (or built from synthesised arrays)
     height_m: float
     configurations: tuple[str, ...]  # which of "4", "3", "2" the sensors allow (3 = both shanks + one thigh)
     left: SideReference

@@ -31,7 +31,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "backend"))
 
 from gaitcore.simulate import GaitScenario, simulate, small_suite
-from gaitlab.recordings.canonical import simulated_canonical_csv, write_canonical_csv
+from gaitlab.importers.canonical import simulated_canonical_csv, write_canonical_csv
 
 
 def pct(values: list[float], q: float) -> float:

@@ -93,7 +93,7 @@ def throughput() -> None:
 
 def one_hour_csv(path: Path) -> None:
     from gaitcore.simulate import GaitScenario, simulate
-    from gaitlab.recordings.canonical import write_canonical_csv
+    from gaitlab.importers.canonical import write_canonical_csv
 
     # One continuous, straight 4.6 km walk (≈ 62 min; simulated in ≈ 10 s), cut to exactly one hour at
     # 100 Hz. (An earlier version repeated a 300 m walk end to end: its jumps at the joins are not a
@@ -139,7 +139,7 @@ def cli_run() -> None:
             code = (
                 "import time, sys; from pathlib import Path; t0 = time.perf_counter();"
                 "from gaitlab.kernels import load_compiled_kernels; load_compiled_kernels();"
-                "from gaitlab.recordings import load_recording; rec = load_recording([Path(sys.argv[1])]);"
+                "from gaitlab.importers import load_recording; rec = load_recording([Path(sys.argv[1])]);"
                 "print(f'{time.perf_counter() - t0:.2f}')"
             )
             proc = subprocess.run(
@@ -208,7 +208,7 @@ def warm_run(csv: Path) -> None:
         "from gaitlab.kernels import load_compiled_kernels; load_compiled_kernels();"
         "from gaitlab.analyses.document import analysis_document;"
         "from gaitlab.analyses.runner import BodySize, analyze_recording;"
-        "from gaitlab.recordings import load_recording; from gaitcore.pipeline import AnalysisConfig;"
+        "from gaitlab.importers import load_recording; from gaitcore.pipeline import AnalysisConfig;"
         "run = lambda: analysis_document(analyze_recording(load_recording([Path(sys.argv[1])]),"
         " BodySize(height_m=1.75), AnalysisConfig()), trace_rate_hz=10.0);"
         "run(); walls = [];"

@@ -184,8 +184,8 @@ def _analyze(args: argparse.Namespace) -> int:
     from gaitcore.pipeline import AnalysisConfig
     from gaitlab.analyses.document import analysis_document
     from gaitlab.analyses.runner import BodySize, analyze_recording, tune_allocator
+    from gaitlab.importers import load_recording
     from gaitlab.kernels import load_compiled_kernels
-    from gaitlab.recordings import load_recording
 
     tune_allocator()  # before the import: its freed blocks would otherwise raise glibc's mmap threshold
     load_compiled_kernels()  # this install's compiled kernels, if built: then numba is never imported

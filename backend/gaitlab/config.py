@@ -14,7 +14,7 @@ from sqlalchemy.engine import make_url
 from sqlalchemy.exc import ArgumentError
 
 if TYPE_CHECKING:
-    from gaitlab.recordings.sources import ImportLimits
+    from gaitlab.importers.sources import ImportLimits
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 LOG_LEVELS = ("critical", "error", "warning", "info", "debug", "trace")
@@ -245,7 +245,7 @@ class Settings(BaseSettings):
 
     def import_limits(self) -> ImportLimits:
         """The limits every import of a recording uses (upload and worker alike)."""
-        from gaitlab.recordings.sources import ImportLimits
+        from gaitlab.importers.sources import ImportLimits
 
         return ImportLimits(
             max_bytes=self.max_upload_bytes,

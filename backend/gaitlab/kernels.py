@@ -150,8 +150,8 @@ def exercise_kernels() -> None:
     from gaitcore.simulate import GaitScenario, simulate
     from gaitlab.analyses.document import analysis_document
     from gaitlab.analyses.runner import BodySize, analyze_recording
-    from gaitlab.recordings import load_bytes
-    from gaitlab.recordings.canonical import simulated_canonical_csv
+    from gaitlab.importers import load_bytes
+    from gaitlab.importers.canonical import simulated_canonical_csv
 
     walk = simulate(GaitScenario(name="kernels", walk_distance_m=20.0, turns_deg=(180.0,)), seed=0)
     recording = load_bytes("kernels.csv", simulated_canonical_csv(walk))

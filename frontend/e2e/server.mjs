@@ -25,7 +25,7 @@ export function simulatedCsv(path, seed) {
   const script = [
     "import sys",
     "from gaitcore.simulate import simulate, small_suite",
-    "from gaitlab.recordings.canonical import write_canonical_csv",
+    "from gaitlab.importers.canonical import write_canonical_csv",
     "rec = simulate(small_suite()[0], seed=int(sys.argv[2]))",
     "data = write_canonical_csv({loc: (rec.time_s, s.acc_mps2, s.gyr_radps) for loc, s in rec.sensors.items()})",
     "open(sys.argv[1], 'wb').write(data)",

@@ -19,8 +19,8 @@ from gaitlab.analyses.tasks import run_analysis
 from gaitlab.app import create_app
 from gaitlab.config import Settings
 from gaitlab.db import UnitOfWork, get_db_engine, get_session, get_units
+from gaitlab.importers.canonical import simulated_canonical_csv
 from gaitlab.models import Analysis
-from gaitlab.recordings.canonical import simulated_canonical_csv
 from gaitlab.recordings.storage import RawStore
 
 

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from gaitlab.recordings import ImportLimits, load_bytes
-from gaitlab.recordings.findings import clinician_findings
+from gaitlab.importers import ImportLimits, load_bytes
+from gaitlab.importers.findings import clinician_findings
 from gaitlab.recordings.schemas import RecordingOut
 
 HUGADB = (

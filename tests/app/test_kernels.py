@@ -39,8 +39,8 @@ from gaitcore.simulate import GaitScenario, simulate
 from gaitlab.analyses.document import analysis_document
 from gaitlab.analyses.runner import BodySize, analyze_recording
 from gaitlab.kernels import load_compiled_kernels
-from gaitlab.recordings import load_bytes
-from gaitlab.recordings.canonical import simulated_canonical_csv
+from gaitlab.importers import load_bytes
+from gaitlab.importers.canonical import simulated_canonical_csv
 
 table = load_compiled_kernels()
 walk = simulate(GaitScenario(name="compare", walk_distance_m=40.0, turns_deg=(90.0,)), seed=11)

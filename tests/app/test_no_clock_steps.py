@@ -23,7 +23,7 @@ from test_pelvis_upload import HEIGHT_M, _physilog_csv
 from gaitcore.pipeline import AnalysisConfig
 from gaitcore.simulate import SimulatedRecording, simulate, small_suite
 from gaitlab.analyses.runner import BodySize, analyze_recording
-from gaitlab.recordings import load_bytes
+from gaitlab.importers import load_bytes
 
 
 @pytest.fixture(scope="module")

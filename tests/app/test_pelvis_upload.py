@@ -21,8 +21,8 @@ from scipy.spatial.transform import Rotation
 from gaitcore.pipeline import AnalysisConfig
 from gaitcore.simulate import SimulatedRecording, simulate, small_suite
 from gaitlab.analyses.runner import BodySize, analyze_recording
-from gaitlab.recordings import load_bytes
-from gaitlab.recordings.canonical import write_canonical_csv
+from gaitlab.importers import load_bytes
+from gaitlab.importers.canonical import write_canonical_csv
 
 HEIGHT_M = 1.7  # apihelpers.make_visit's patient
 PSI_AMPLITUDE_DEG = 6.0

@@ -15,8 +15,8 @@ from gaitcore.simulate import GaitScenario, simulate
 from gaitlab.analyses.document import analysis_document
 from gaitlab.analyses.runner import BodySize, analyze_recording
 from gaitlab.analyses.worker import warm_up
-from gaitlab.recordings import load_bytes
-from gaitlab.recordings.canonical import simulated_canonical_csv
+from gaitlab.importers import load_bytes
+from gaitlab.importers.canonical import simulated_canonical_csv
 
 compiled = []
 original = dispatcher.Dispatcher.compile
@@ -33,7 +33,7 @@ compiled.clear()
 # (tables.PARALLEL_MIN_BYTES), unlike the warm-up's 0.7 MB
 walk = simulate(GaitScenario(name="upload", walk_distance_m=300.0, turns_deg=(180.0,)), seed=3)
 raw = simulated_canonical_csv(walk)
-from gaitlab.recordings.tables import PARALLEL_MIN_BYTES
+from gaitlab.importers.tables import PARALLEL_MIN_BYTES
 assert len(raw) >= PARALLEL_MIN_BYTES, len(raw)
 recording = load_bytes("upload.csv", raw)
 steps = []

@@ -27,8 +27,8 @@ import cases_tripod
 import real
 from gaitcore.steplength import StepLength
 from gaitlab.analyses.runner import BodySize, analyze_recording
-from gaitlab.recordings import Recording, SensorStream
-from gaitlab.recordings.model import CLOCKS_NOT_SYNCHRONISED
+from gaitlab.importers import Recording, SensorStream
+from gaitlab.importers.model import CLOCKS_NOT_SYNCHRONISED
 from real_cases import ReferenceCase, SideReference
 
 SIDES = ("left", "right")

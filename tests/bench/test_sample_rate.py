@@ -111,7 +111,7 @@ def test_apdm_known_rate_measured_accuracy() -> None:
 
     Measured: +1.2, −2.3, −10.2, +5.1 % — not better than a ±4 % nominal assumption, hence not integrated.
     """
-    from gaitlab.recordings.detect import load_recording
+    from gaitlab.importers.load import load_recording
 
     errors = []
     for f in APDM:
@@ -126,7 +126,7 @@ def test_apdm_known_rate_measured_accuracy() -> None:
     not HUGADB, reason="../shared/data/hugadb is absent (real recordings are not in the repository)"
 )
 def test_hugadb_gives_no_estimate_and_import_keeps_the_assumption() -> None:
-    from gaitlab.recordings.detect import load_recording
+    from gaitlab.importers.load import load_recording
 
     for f in HUGADB:
         rec = load_recording(f)

@@ -12,7 +12,7 @@ import pytest
 
 from gaitcore.simulate import simulate, small_suite
 from gaitlab.cli import main
-from gaitlab.recordings.canonical import simulated_canonical_csv
+from gaitlab.importers.canonical import simulated_canonical_csv
 
 
 @pytest.fixture(scope="module")
@@ -225,7 +225,7 @@ def test_a_lumbar_sensor_passes_through_and_the_document_names_the_source(sim_cs
     only, at any mounting), so the steps move by < 1 mm."""
     from scipy.spatial.transform import Rotation
 
-    from gaitlab.recordings.canonical import write_canonical_csv
+    from gaitlab.importers.canonical import write_canonical_csv
 
     path, rec = sim_csv
     h = rec.heading_rad
@@ -258,7 +258,7 @@ def test_a_lumbar_sensor_passes_through_and_the_document_names_the_source(sim_cs
 
     from gaitcore.pipeline import AnalysisConfig
     from gaitlab.analyses.runner import BodySize, analyze_recording
-    from gaitlab.recordings import load_recording
+    from gaitlab.importers import load_recording
 
     recording = dataclasses.replace(load_recording([with_lumbar]), shared_clock=False)
     analysis = analyze_recording(recording, BodySize(height_m=1.75), AnalysisConfig())

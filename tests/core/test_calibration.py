@@ -208,7 +208,7 @@ def shared_data() -> Path:
 
 @pytest.mark.shared_data
 def test_real_leg_sensors_calibrate(shared_data: Path) -> None:
-    from gaitlab.recordings import load_recording
+    from gaitlab.importers import load_recording
 
     files = sorted((shared_data / "pd-fog-apdm").glob("*.csv.gz")) + sorted(
         (shared_data / "hugadb").glob("*.txt")
@@ -227,7 +227,7 @@ def test_real_leg_sensors_calibrate(shared_data: Path) -> None:
 
 @pytest.mark.shared_data
 def test_real_head_and_trunk_sensors_rejected(shared_data: Path) -> None:
-    from gaitlab.recordings import load_recording
+    from gaitlab.importers import load_recording
 
     recs = [
         load_recording([shared_data / "metabase" / "fw1.4.5_sample"]),

@@ -182,7 +182,7 @@ def test_four_sensor_strides_agree_with_the_feet(shared_data: Path, name: str) -
     errors. pt5's steps fail the plausibility test's symmetry (left 0.18 m, right 0.10 m): their sum, the
     stride, is what the feet confirm; how it splits between the feet they cannot tell."""
     from gaitlab.analyses.runner import BodySize, analyze_recording
-    from gaitlab.recordings import load_recording
+    from gaitlab.importers import load_recording
 
     path = shared_data / "pd-fog-apdm" / name
     left, right = _feet_reference_m(path)

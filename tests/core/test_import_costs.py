@@ -9,14 +9,14 @@ import sys
 from pathlib import Path
 
 from gaitcore.simulate import GaitScenario, simulate
-from gaitlab.recordings.canonical import simulated_canonical_csv
+from gaitlab.importers.canonical import simulated_canonical_csv
 
 CHILD = """
 import json, sys
 from pathlib import Path
 from gaitcore.pipeline import AnalysisConfig
 from gaitlab.analyses.runner import BodySize, analyze_recording
-from gaitlab.recordings import load_recording
+from gaitlab.importers import load_recording
 
 analysis = analyze_recording(load_recording([Path(sys.argv[1])]), BodySize(height_m=1.75), AnalysisConfig())
 print(json.dumps({"scipy_linalg": "scipy.linalg" in sys.modules, "sensors": analysis.sensors,

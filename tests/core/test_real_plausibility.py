@@ -21,7 +21,7 @@ import pytest
 
 from gaitcore.pipeline import AnalysisConfig
 from gaitlab.analyses.runner import BodySize, analyze_recording
-from gaitlab.recordings import load_recording
+from gaitlab.importers import load_recording
 
 HUGADB = [f"hugadb/HuGaDB_v1_walking_{n}.txt" for n in ("01_00", "03_00", "05_00", "06_00", "08_02-Test", "10_00-Test", "11_03-Test")]  # fmt: skip
 PD_FOG = [

@@ -11,7 +11,7 @@ import pytest
 from gaitcore.metrics import side_consistency
 from gaitcore.pipeline import AnalysisConfig
 from gaitlab.analyses.runner import BodySize, analyze_recording
-from gaitlab.recordings import load_recording
+from gaitlab.importers import load_recording
 
 
 def _walk(

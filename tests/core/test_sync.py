@@ -191,7 +191,7 @@ def test_separate_clocks_said_by_the_recording_flag_the_steps_even_when_they_loo
 def test_the_treadmill_shanks_without_a_common_clock_give_strides_and_no_split(shared_data: Path) -> None:
     """TRIPOD's Physilog shanks (their README: no common clock; the walkway puts them ≈ 150 ms apart)."""
     from gaitlab.analyses.runner import BodySize, analyze_recording
-    from gaitlab.recordings import load_recording
+    from gaitlab.importers import load_recording
 
     imu = shared_data / "tripod-treadmill" / "Sub_FZ" / "PWS" / "IMU"
     recording = load_recording([imu / "LS.csv.gz", imu / "RS.csv.gz"])
@@ -221,7 +221,7 @@ def test_the_treadmill_shanks_without_a_common_clock_give_strides_and_no_split(s
 @pytest.mark.shared_data
 def test_synchronised_real_recordings_are_not_called_unsynchronised(shared_data: Path) -> None:
     from gaitlab.analyses.runner import BodySize, analyze_recording
-    from gaitlab.recordings import load_recording
+    from gaitlab.importers import load_recording
 
     files = sorted((shared_data / "pd-fog-apdm").glob("*.csv.gz")) + sorted(
         (shared_data / "hugadb").glob("*.txt")

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from conftest import HEADER, canonical_text, walking_like
-from gaitlab.recordings import ImportLimits, RecordingImportError, load_bytes
+from gaitlab.importers import ImportLimits, RecordingImportError, load_bytes
 
 TIME0_US = 1_600_000_000_000_000
 

@@ -9,7 +9,7 @@ import gzip
 import pytest
 
 from conftest import canonical_text
-from gaitlab.recordings import RecordingImportError, load_bytes
+from gaitlab.importers import RecordingImportError, load_bytes
 
 
 @pytest.mark.parametrize(

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from conftest import HEADER, canonical_text
-from gaitlab.recordings import RecordingImportError, load_bytes, load_recording
+from gaitlab.importers import RecordingImportError, load_bytes, load_recording
 
 
 def test_canonical_roundtrip(canonical_file: Path) -> None:
@@ -207,7 +207,7 @@ def test_folder_and_mixed_formats(tmp_path: Path, canonical_file: Path) -> None:
 
 def test_times_beyond_an_epoch_in_seconds_are_shown_as_numbers() -> None:
     """Epoch milliseconds (1.6e12) are not a date in seconds: shown as the number, never a crash."""
-    from gaitlab.recordings.align import time_label
+    from gaitlab.importers.align import time_label
 
     assert time_label(1_600_000_000.0) == "2020-09-13 12:26:40.000 UTC"
     assert time_label(1_600_000_000_000.0) == "1600000000000.00 s"

@@ -10,14 +10,14 @@ import numpy as np
 import pytest
 
 from conftest import walking_like
-from gaitlab.recordings import (
+from gaitlab.importers import (
     PD_FOG_APDM_MAPPING,
     ColumnMapping,
     ColumnSpec,
     RecordingImportError,
     load_recording,
 )
-from gaitlab.recordings.apdm import label_to_location
+from gaitlab.importers.apdm import label_to_location
 
 MAC = "EB942CED9472"
 

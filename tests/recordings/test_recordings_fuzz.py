@@ -7,8 +7,8 @@ import contextlib
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from gaitlab.recordings import RecordingImportError, load_bytes
-from gaitlab.recordings.canonical import CANONICAL_HEADER
+from gaitlab.importers import RecordingImportError, load_bytes
+from gaitlab.importers.canonical import CANONICAL_HEADER
 
 _cell = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True).map(repr),

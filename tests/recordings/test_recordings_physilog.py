@@ -14,9 +14,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from conftest import walking_like
-from gaitlab.recordings import RecordingImportError, load_bytes, load_recording
-from gaitlab.recordings.model import CLOCKS_NOT_SYNCHRONISED
-from gaitlab.recordings.physilog import fallback_location, location_from_filename
+from gaitlab.importers import RecordingImportError, load_bytes, load_recording
+from gaitlab.importers.model import CLOCKS_NOT_SYNCHRONISED
+from gaitlab.importers.physilog import fallback_location, location_from_filename
 
 TITLE = ["Gait Up - Physilog data export", "Created on: YYYY-MM-DD hh:mm:ss"]
 GROUPS = "Time [128 hz],Gyro [128 hz],,,Accel [128 hz],,,Baro [1 hz],,Event [128 hz],Quaternion [128 hz],,,,"

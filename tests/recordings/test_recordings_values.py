@@ -12,8 +12,8 @@ from pathlib import Path
 import pytest
 
 from conftest import canonical_text
-from gaitlab.recordings import RecordingImportError, load_bytes, load_recording
-from gaitlab.recordings.checks import MAX_ABS_ACC_MPS2, MAX_ABS_GYR_RADPS
+from gaitlab.importers import RecordingImportError, load_bytes, load_recording
+from gaitlab.importers.checks import MAX_ABS_ACC_MPS2, MAX_ABS_GYR_RADPS
 
 LINE = 102  # a left_shank row of canonical_text()
 

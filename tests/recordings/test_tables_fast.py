@@ -9,9 +9,9 @@ from typing import Any
 import numpy as np
 import pytest
 
-from gaitlab.recordings import tables
-from gaitlab.recordings.sources import Source
-from gaitlab.recordings.tables import read_table, read_table_fast
+from gaitlab.importers import tables
+from gaitlab.importers.sources import Source
+from gaitlab.importers.tables import read_table, read_table_fast
 
 COLUMNS = [(1, "time_s"), (2, "a"), (3, "b"), (5, "c")]
 N_FIELDS = 6

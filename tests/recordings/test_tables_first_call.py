@@ -9,8 +9,8 @@ CHILD = """
 import sys
 import numpy as np
 from numba import njit
-from gaitlab.recordings.sources import Source
-from gaitlab.recordings.tables import read_table_fast
+from gaitlab.importers.sources import Source
+from gaitlab.importers.tables import read_table_fast
 
 data = b"location,t,a\\n" + b"left_shank,1.5,2.25\\nright_shank,2.5,-3e-2\\n" * 5
 out = read_table_fast(

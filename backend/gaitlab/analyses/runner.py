@@ -16,8 +16,8 @@ from gaitcore.conventions import LEG_LOCATIONS, PELVIS_LOCATIONS
 from gaitcore.errors import ConfigurationError
 from gaitcore.pipeline import AnalysisConfig, SensorInput, SessionAnalysis, analyze_session
 from gaitlab.analyses.fog_model import with_fog_model
-from gaitlab.recordings import Recording
-from gaitlab.recordings.model import CLOCKS_NOT_SYNCHRONISED
+from gaitlab.importers import Recording
+from gaitlab.importers.model import CLOCKS_NOT_SYNCHRONISED
 
 DEFAULT_HEIGHT_M = 1.70
 

@@ -45,9 +45,9 @@ from gaitlab.auth.service import CurrentUser
 from gaitlab.csv_export import Fixed, csv_text
 from gaitlab.downloads import config_part, download_name
 from gaitlab.errors import ApiError
+from gaitlab.importers import ColumnMapping, ImportLimits, load_bytes
+from gaitlab.importers import Recording as ImportedRecording
 from gaitlab.models import Analysis, AnalysisTrace, Patient, Recording, Visit
-from gaitlab.recordings import ColumnMapping, ImportLimits, load_bytes
-from gaitlab.recordings import Recording as ImportedRecording
 from gaitlab.settings.service import trend_settings
 
 SUMMARY_METRICS: dict[str, tuple[str, str | None]] = {

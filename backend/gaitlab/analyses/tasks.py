@@ -18,7 +18,7 @@ from gaitlab.analyses import service
 from gaitlab.analyses.queue import QUEUE, TASK_NAME, app, procrastinate_url
 from gaitlab.config import get_settings
 from gaitlab.db import UnitOfWork, engine_units, get_engine, normalise_url
-from gaitlab.recordings import ImportLimits, RecordingImportError
+from gaitlab.importers import ImportLimits, RecordingImportError
 from gaitlab.recordings.storage import RawFileMissingError, RawStore
 
 log = logging.getLogger(__name__)

@@ -106,7 +106,7 @@ def _seed_patients(session: Session, clinic: Clinic, user: User) -> None:
     from gaitcore.simulate import simulate, small_suite
     from gaitlab.analyses.schemas import AnalysisIn
     from gaitlab.auth.service import CurrentUser
-    from gaitlab.recordings.canonical import simulated_canonical_csv
+    from gaitlab.importers.canonical import simulated_canonical_csv
     from gaitlab.recordings.service import UploadRequest, upload_recording
     from gaitlab.recordings.storage import RawStore
 

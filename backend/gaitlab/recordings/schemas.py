@@ -9,7 +9,7 @@ from typing import Literal
 from pydantic import AliasChoices, BaseModel, ConfigDict, Field, model_validator
 
 from gaitlab.analyses.schemas import AnalysisOut
-from gaitlab.recordings.findings import clinician_findings
+from gaitlab.importers.findings import clinician_findings
 
 
 class SensorFound(BaseModel):

@@ -22,9 +22,10 @@ from gaitlab.analyses.schemas import AnalysisIn, AnalysisOut
 from gaitlab.auth.service import CurrentUser
 from gaitlab.errors import ApiError
 from gaitlab.idempotency import service as idempotency
+from gaitlab.importers import ColumnMapping, ImportLimits, RecordingImportError, load_bytes
+from gaitlab.importers import Recording as ImportedRecording
 from gaitlab.models import Analysis, Recording, Visit
-from gaitlab.recordings import ColumnMapping, ImportLimits, RecordingImportError, load_bytes, repository
-from gaitlab.recordings import Recording as ImportedRecording
+from gaitlab.recordings import repository
 from gaitlab.recordings.schemas import FiledWith, RecordingOut, RecordingUploadOut
 from gaitlab.recordings.storage import RawStore, StagedUpload
 from gaitlab.settings import service as settings_service

@@ -16,9 +16,9 @@ from sqlalchemy.orm import Session
 
 from gaitlab.auth.service import CurrentUser
 from gaitlab.errors import ApiError
+from gaitlab.importers import ColumnMapping, RecordingImportError
 from gaitlab.models import ColumnTemplate, SensorAssignment
 from gaitlab.models.sensor_assignment import DEVICE_ID_PATTERN, LOCATION_PATTERN
-from gaitlab.recordings import ColumnMapping, RecordingImportError
 from gaitlab.settings import repository
 from gaitlab.settings.schemas import ColumnTemplateIn, TrendSettings
 

@@ -21,8 +21,8 @@ from numpy.lib.recfunctions import structured_to_unstructured
 
 from gaitcore.jit import njit
 from gaitcore.parallel import map_concurrently
-from gaitlab.recordings.errors import RecordingImportError
-from gaitlab.recordings.sources import Source
+from gaitlab.importers.errors import RecordingImportError
+from gaitlab.importers.sources import Source
 
 
 def decode(source: Source, data: bytes) -> str:

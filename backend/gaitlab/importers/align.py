@@ -8,7 +8,7 @@ from datetime import UTC, datetime
 import numpy as np
 
 from gaitcore.parallel import map_concurrently
-from gaitlab.recordings.checks import (
+from gaitlab.importers.checks import (
     RawStream,
     check_duplicates,
     check_nan,
@@ -17,8 +17,8 @@ from gaitlab.recordings.checks import (
     check_units,
     detect_clipping,
 )
-from gaitlab.recordings.errors import RecordingImportError
-from gaitlab.recordings.model import BoolArray, FloatArray, Recording, SensorStream
+from gaitlab.importers.errors import RecordingImportError
+from gaitlab.importers.model import BoolArray, FloatArray, Recording, SensorStream
 
 
 def _mask_on_grid(mask: BoolArray | None, grid: FloatArray, time_s: FloatArray, k0: int | None) -> BoolArray:

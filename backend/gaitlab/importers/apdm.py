@@ -14,9 +14,9 @@ from typing import Any
 
 import numpy as np
 
-from gaitlab.recordings.checks import RawStream
-from gaitlab.recordings.errors import RecordingImportError
-from gaitlab.recordings.sources import Source
+from gaitlab.importers.checks import RawStream
+from gaitlab.importers.errors import RecordingImportError
+from gaitlab.importers.sources import Source
 
 _SEGMENTS = {
     "lower leg": "shank",

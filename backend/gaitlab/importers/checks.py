@@ -12,7 +12,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from gaitcore.conventions import G_MPS2
-from gaitlab.recordings.errors import RecordingImportError
+from gaitlab.importers.errors import RecordingImportError
 
 MIN_SAMPLE_RATE_HZ = 40.0
 MAX_NAN_RUN_SAMPLES = 5

@@ -24,11 +24,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gaitlab.recordings.checks import ACC_UNITS, GYR_UNITS, RawStream
-from gaitlab.recordings.errors import RecordingImportError
-from gaitlab.recordings.model import CLOCKS_NOT_SYNCHRONISED
-from gaitlab.recordings.sources import Source
-from gaitlab.recordings.tables import header_lines, read_table
+from gaitlab.importers.checks import ACC_UNITS, GYR_UNITS, RawStream
+from gaitlab.importers.errors import RecordingImportError
+from gaitlab.importers.model import CLOCKS_NOT_SYNCHRONISED
+from gaitlab.importers.sources import Source
+from gaitlab.importers.tables import header_lines, read_table
 
 MAX_HEADER_LINES = 40
 """The column names must appear within this many lines of the start of the file."""

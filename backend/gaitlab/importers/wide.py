@@ -12,10 +12,10 @@ from typing import Any
 
 import numpy as np
 
-from gaitlab.recordings.checks import ACC_UNITS, AXES, GYR_UNITS, RawStream
-from gaitlab.recordings.errors import RecordingImportError
-from gaitlab.recordings.sources import Source
-from gaitlab.recordings.tables import header_lines, read_table
+from gaitlab.importers.checks import ACC_UNITS, AXES, GYR_UNITS, RawStream
+from gaitlab.importers.errors import RecordingImportError
+from gaitlab.importers.sources import Source
+from gaitlab.importers.tables import header_lines, read_table
 
 TIME_UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6}
 

@@ -15,7 +15,7 @@ import zlib
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
-from gaitlab.recordings.errors import RecordingImportError
+from gaitlab.importers.errors import RecordingImportError
 
 DEFAULT_MAX_BYTES = 200 * 1024 * 1024
 DEFAULT_MAX_DECOMPRESSED_BYTES = DEFAULT_MAX_BYTES

@@ -11,10 +11,10 @@ from __future__ import annotations
 import numpy as np
 
 from gaitcore.conventions import G_MPS2
-from gaitlab.recordings.checks import RawStream
-from gaitlab.recordings.errors import RecordingImportError
-from gaitlab.recordings.sources import Source
-from gaitlab.recordings.tables import header_lines, read_table
+from gaitlab.importers.checks import RawStream
+from gaitlab.importers.errors import RecordingImportError
+from gaitlab.importers.sources import Source
+from gaitlab.importers.tables import header_lines, read_table
 
 HUGADB_NOMINAL_RATE_HZ = 58.0
 HUGADB_N_COLUMNS = 39

@@ -5,16 +5,16 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-from gaitlab.recordings.align import build_recording
-from gaitlab.recordings.apdm import parse_apdm
-from gaitlab.recordings.canonical import looks_canonical, parse_canonical
-from gaitlab.recordings.checks import RawStream
-from gaitlab.recordings.errors import RecordingImportError
-from gaitlab.recordings.hugadb import looks_hugadb, parse_hugadb
-from gaitlab.recordings.metabase import looks_metabase, parse_metabase
-from gaitlab.recordings.model import Recording
-from gaitlab.recordings.physilog import looks_physilog, parse_physilog
-from gaitlab.recordings.sources import (
+from gaitlab.importers.align import build_recording
+from gaitlab.importers.apdm import parse_apdm
+from gaitlab.importers.canonical import looks_canonical, parse_canonical
+from gaitlab.importers.checks import RawStream
+from gaitlab.importers.errors import RecordingImportError
+from gaitlab.importers.hugadb import looks_hugadb, parse_hugadb
+from gaitlab.importers.metabase import looks_metabase, parse_metabase
+from gaitlab.importers.model import Recording
+from gaitlab.importers.physilog import looks_physilog, parse_physilog
+from gaitlab.importers.sources import (
     DEFAULT_MAX_BYTES,
     HDF5_MAGIC,
     ImportLimits,
@@ -22,8 +22,8 @@ from gaitlab.recordings.sources import (
     collect_sources,
     sources_from_bytes,
 )
-from gaitlab.recordings.tables import decode
-from gaitlab.recordings.wide import PD_FOG_APDM_MAPPING, ColumnMapping, looks_pd_fog, parse_wide
+from gaitlab.importers.tables import decode
+from gaitlab.importers.wide import PD_FOG_APDM_MAPPING, ColumnMapping, looks_pd_fog, parse_wide
 
 FORMATS = ("canonical", "metabase", "apdm_h5", "wide_csv", "hugadb", "physilog")
 

@@ -15,10 +15,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gaitlab.recordings.checks import ACC_UNITS, GYR_UNITS, RawStream, check_nan, check_time
-from gaitlab.recordings.errors import RecordingImportError
-from gaitlab.recordings.sources import Source
-from gaitlab.recordings.tables import header_lines, read_table
+from gaitlab.importers.checks import ACC_UNITS, GYR_UNITS, RawStream, check_nan, check_time
+from gaitlab.importers.errors import RecordingImportError
+from gaitlab.importers.sources import Source
+from gaitlab.importers.tables import header_lines, read_table
 
 _NAME = re.compile(
     r"^(?P<session>.*?)_?MetaWear_(?P<date>[\dT.\-]+)_(?P<mac>[0-9A-Fa-f]{12})_(?P<sensor>[A-Za-z]+)_",

@@ -16,10 +16,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from gaitlab.recordings.checks import ACC_UNITS, AXES, GYR_UNITS, RawStream
-from gaitlab.recordings.errors import RecordingImportError
-from gaitlab.recordings.sources import Source
-from gaitlab.recordings.tables import header_lines, read_table, read_table_fast
+from gaitlab.importers.checks import ACC_UNITS, AXES, GYR_UNITS, RawStream
+from gaitlab.importers.errors import RecordingImportError
+from gaitlab.importers.sources import Source
+from gaitlab.importers.tables import header_lines, read_table, read_table_fast
 
 if TYPE_CHECKING:  # the simulator is not imported at run time (it pulls in scipy.integrate)
     from gaitcore.simulate import SimulatedRecording
