@@ -27,7 +27,7 @@ import numpy as np
 
 from gaitcore.conventions import LEG_LOCATIONS
 from gaitcore.simulate.mocap import MocapImuConfig, MocapImus, synthesize_imus
-from gaitlab.importers import Recording, load_bytes
+from gaitlab.importers import ImportedRecording, load_bytes
 from gaitlab.importers.canonical import write_canonical_csv
 from real_cases import ReferenceCase, SideReference
 
@@ -46,7 +46,7 @@ def read_markers(path: Path) -> dict[str, np.ndarray]:
     return {k: np.asarray(v, dtype=np.float64) for k, v in mat.items() if not k.startswith("__")}
 
 
-def recording_of(imus: MocapImus, name: str) -> Recording:
+def recording_of(imus: MocapImus, name: str) -> ImportedRecording:
     """The synthesised sensors as the app imports them (canonical CSV through ``load_bytes``)."""
     streams = {loc: (s.time_s, s.acc_mps2, s.gyr_radps) for loc, s in imus.sensors.items()}
     return load_bytes(f"{name}.csv", write_canonical_csv(streams))

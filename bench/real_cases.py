@@ -34,7 +34,8 @@ class ReferenceCase:
     """A recording with a reference system's truth, as ``bench/real.py`` scores it."""
 
     name: str
-    recording: gaitlab.importers.Recording  # what the importer gives (or built from synthesised arrays)
+    # what the importer gives (or built from synthesised arrays)
+    recording: gaitlab.importers.ImportedRecording
     height_m: float
     configurations: tuple[str, ...]  # which of "4", "3", "2" the sensors allow (3 = both shanks + one thigh)
     left: SideReference

@@ -27,7 +27,7 @@ import cases_tripod
 import real
 from gaitcore.steplength import StepLength
 from gaitlab.analyses.runner import BodySize, analyze_recording
-from gaitlab.importers import Recording, SensorStream
+from gaitlab.importers import ImportedRecording, SensorStream
 from gaitlab.importers.model import CLOCKS_NOT_SYNCHRONISED
 from real_cases import ReferenceCase, SideReference
 
@@ -161,7 +161,7 @@ def test_score_analysis_of_a_known_analysis() -> None:
         100.0,
         np.zeros(3000, bool),
     )
-    recording = Recording("canonical", (), 100.0, {"left_shank": stream, "right_shank": stream})
+    recording = ImportedRecording("canonical", (), 100.0, {"left_shank": stream, "right_shank": stream})
     case = ReferenceCase(
         name="known",
         recording=recording,

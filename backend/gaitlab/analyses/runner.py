@@ -1,4 +1,4 @@
-"""Bridge from an imported :class:`~gaitlab.recordings.Recording` to :func:`gaitcore.pipeline.analyze_session`."""
+"""Bridge from an :class:`~gaitlab.importers.ImportedRecording` to :func:`gaitcore.pipeline.analyze_session`."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from gaitcore.conventions import LEG_LOCATIONS, PELVIS_LOCATIONS
 from gaitcore.errors import ConfigurationError
 from gaitcore.pipeline import AnalysisConfig, SensorInput, SessionAnalysis, analyze_session
 from gaitlab.analyses.fog_model import with_fog_model
-from gaitlab.importers import Recording
+from gaitlab.importers import ImportedRecording
 from gaitlab.importers.model import CLOCKS_NOT_SYNCHRONISED
 
 DEFAULT_HEIGHT_M = 1.70
@@ -90,12 +90,14 @@ def body_size_of(doc: Mapping[str, Any] | None) -> BodySize:
     return BodySize(height_m=body.get("height_m"), shank_m=body.get("shank_m"), thigh_m=body.get("thigh_m"))
 
 
-def analyze_recording(recording: Recording, body: BodySize, config: AnalysisConfig) -> SessionAnalysis:
+def analyze_recording(
+    recording: ImportedRecording, body: BodySize, config: AnalysisConfig
+) -> SessionAnalysis:
     """Analyse the leg sensors of ``recording``, with its pelvis-worn sensor (a location of
     :data:`gaitcore.conventions.PELVIS_LOCATIONS`, for the pelvis' rotation in the 3-/4-sensor geometry) when it
     has one; other locations are ignored. A recording whose sensors do not share a clock
-    (``Recording.shared_clock`` False) is analysed with ``shank_clocks="separate"``, which also keeps its pelvis
-    sensor out."""
+    (``ImportedRecording.shared_clock`` False) is analysed with ``shank_clocks="separate"``, which also keeps its
+    pelvis sensor out."""
     tune_allocator()
     lengths, warning = body.segment_lengths()
     legs = {loc: s for loc, s in recording.sensors.items() if loc in LEG_LOCATIONS}

@@ -45,8 +45,7 @@ from gaitlab.auth.service import CurrentUser
 from gaitlab.csv_export import Fixed, csv_text
 from gaitlab.downloads import config_part, download_name
 from gaitlab.errors import ApiError
-from gaitlab.importers import ColumnMapping, ImportLimits, load_bytes
-from gaitlab.importers import Recording as ImportedRecording
+from gaitlab.importers import ColumnMapping, ImportedRecording, ImportLimits, load_bytes
 from gaitlab.models import Analysis, AnalysisTrace, Patient, Recording, Visit
 from gaitlab.settings.service import trend_settings
 

@@ -8,7 +8,7 @@ Every failure raises :class:`RecordingImportError` with a message naming the fil
 
 from gaitlab.importers.errors import RecordingImportError
 from gaitlab.importers.load import FORMATS, load_bytes, load_recording, sniff_format
-from gaitlab.importers.model import Recording, SensorStream
+from gaitlab.importers.model import ImportedRecording, SensorStream
 from gaitlab.importers.sources import DEFAULT_MAX_BYTES, ImportLimits
 from gaitlab.importers.wide import PD_FOG_APDM_MAPPING, ColumnMapping, ColumnSpec
 
@@ -19,7 +19,7 @@ __all__ = [
     "ColumnMapping",
     "ColumnSpec",
     "ImportLimits",
-    "Recording",
+    "ImportedRecording",
     "RecordingImportError",
     "SensorStream",
     "load_bytes",

@@ -18,7 +18,7 @@ from gaitlab.importers.checks import (
     detect_clipping,
 )
 from gaitlab.importers.errors import RecordingImportError
-from gaitlab.importers.model import BoolArray, FloatArray, Recording, SensorStream
+from gaitlab.importers.model import BoolArray, FloatArray, ImportedRecording, SensorStream
 
 
 def _mask_on_grid(mask: BoolArray | None, grid: FloatArray, time_s: FloatArray, k0: int | None) -> BoolArray:
@@ -83,12 +83,12 @@ def build_recording(
     *,
     rate_hz: float | None = None,
     shared_clock: bool = True,
-) -> Recording:
+) -> ImportedRecording:
     """Check every stream, align them on their timestamps and resample onto one uniform grid.
 
     Streams are aligned on time (never by row number) by linear interpolation onto
     ``t0 + k / rate_hz`` over the interval where all streams overlap. ``shared_clock=False``: the streams'
-    times are each on their own clock (kept as :attr:`Recording.shared_clock`).
+    times are each on their own clock (kept as :attr:`ImportedRecording.shared_clock`).
     """
     if not streams:
         raise RecordingImportError(f"{', '.join(source_files)}: no sensor data found")
@@ -164,7 +164,7 @@ def build_recording(
 
     out = {s.location: g for s, g in zip(streams, map_concurrently(on_grid, streams), strict=True)}
     ids = {s.location: s.device_id for s in streams if s.device_id}
-    return Recording(
+    return ImportedRecording(
         format=fmt,
         source_files=tuple(source_files),
         sample_rate_hz=fs,

@@ -12,7 +12,7 @@ from gaitlab.importers.checks import RawStream
 from gaitlab.importers.errors import RecordingImportError
 from gaitlab.importers.hugadb import looks_hugadb, parse_hugadb
 from gaitlab.importers.metabase import looks_metabase, parse_metabase
-from gaitlab.importers.model import Recording
+from gaitlab.importers.model import ImportedRecording
 from gaitlab.importers.physilog import looks_physilog, parse_physilog
 from gaitlab.importers.sources import (
     DEFAULT_MAX_BYTES,
@@ -75,7 +75,7 @@ def load_recording(
     max_bytes: int = DEFAULT_MAX_BYTES,
     assumed_rate_hz: float | None = None,
     limits: ImportLimits | None = None,
-) -> Recording:
+) -> ImportedRecording:
     """Import a recording from one file, several files, a folder or a zip archive.
 
     Parameters
@@ -97,7 +97,7 @@ def load_recording(
 
     Returns
     -------
-    Recording
+    ImportedRecording
         All sensors on one uniform time grid, in their own axes, SI units.
 
     Raises
@@ -121,7 +121,7 @@ def load_bytes(
     max_bytes: int = DEFAULT_MAX_BYTES,
     assumed_rate_hz: float | None = None,
     limits: ImportLimits | None = None,
-) -> Recording:
+) -> ImportedRecording:
     """Like :func:`load_recording` for an in-memory upload (one file or a zip) named ``name``."""
     sources = sources_from_bytes(name, data, limits or ImportLimits(max_bytes=max_bytes))
     return load_sources(
@@ -136,7 +136,7 @@ def load_sources(
     mac_map: Mapping[str, str] | None = None,
     column_mapping: ColumnMapping | None = None,
     assumed_rate_hz: float | None = None,
-) -> Recording:
+) -> ImportedRecording:
     """Sniff, parse, check and align already-collected sources (shared by the path and bytes entry points)."""
     if not sources:
         raise RecordingImportError("no files to import")

@@ -62,7 +62,7 @@ class SensorStream:
 
 
 @dataclass(frozen=True)
-class Recording:
+class ImportedRecording:
     """An imported recording: all sensors on one uniform time grid.
 
     Parameters

@@ -22,8 +22,7 @@ from gaitlab.analyses.schemas import AnalysisIn, AnalysisOut
 from gaitlab.auth.service import CurrentUser
 from gaitlab.errors import ApiError
 from gaitlab.idempotency import service as idempotency
-from gaitlab.importers import ColumnMapping, ImportLimits, RecordingImportError, load_bytes
-from gaitlab.importers import Recording as ImportedRecording
+from gaitlab.importers import ColumnMapping, ImportedRecording, ImportLimits, RecordingImportError, load_bytes
 from gaitlab.models import Analysis, Recording, Visit
 from gaitlab.recordings import repository
 from gaitlab.recordings.schemas import FiledWith, RecordingOut, RecordingUploadOut
