@@ -1,7 +1,8 @@
 """The FastAPI application: the API under ``/api`` and the built front end at ``/``.
 
 Reading guide (one upload, request → chart): ``recordings/endpoints.py`` → ``recordings/service.py`` →
-``analyses/worker.py`` (the job) → ``analyses/endpoints.py`` (results) → ``frontend/src/features/sessions``.
+``importers/load.py`` (the file read into an ``ImportedRecording``) → ``analyses/worker.py`` (the job) →
+``analyses/endpoints.py`` (results) → ``frontend/src/features/sessions``.
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 ``location,time_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_dps,gyr_y_dps,gyr_z_dps`` — accelerometer columns
 in ``_mps2`` or ``_g``, gyroscope columns in ``_dps`` or ``_radps``; columns in any order; each sensor has
-its own timestamps. Parsed with the compiled reader of :mod:`gaitlab.recordings.tables`, numpy's C reader
+its own timestamps. Parsed with the compiled reader of :mod:`gaitlab.importers.tables`, numpy's C reader
 where that declines.
 """
 

@@ -13,7 +13,7 @@ The export as Physilog's software writes it (``docs/formats.md``, section 6)::
 Units come from the header; an unknown unit is refused naming the file and the column. Each file's ``Time``
 is that sensor's own clock (each file starts near 0): nothing in the export says the sensors were
 synchronised, so a recording of several files is flagged ``ImportedRecording.shared_clock = False`` with the
-:data:`~gaitlab.recordings.model.CLOCKS_NOT_SYNCHRONISED` warning. Locations come from the file name by the
+:data:`~gaitlab.importers.model.CLOCKS_NOT_SYNCHRONISED` warning. Locations come from the file name by the
 rule of :func:`location_from_filename`; other files are kept as ``physilog_<name>`` for the user to map.
 """
 

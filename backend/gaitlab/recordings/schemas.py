@@ -52,7 +52,7 @@ class RecordingOut(BaseModel):
     warnings: list[str] = Field(
         description="Import findings for the clinician (gaps, clipping, unmapped devices…): a sensor's saturated "
         "channels said once, the findings of sensors no analysis uses (feet) in one line "
-        "(gaitlab.recordings.findings); every finding as found is in `import_details`",
+        "(gaitlab.importers.findings); every finding as found is in `import_details`",
     )
     import_details: list[str] = Field(
         validation_alias=AliasChoices("import_details", "warnings"),

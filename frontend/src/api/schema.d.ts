@@ -2220,7 +2220,7 @@ export interface components {
             visit_id: string;
             /**
              * Warnings
-             * @description Import findings for the clinician (gaps, clipping, unmapped devices…): a sensor's saturated channels said once, the findings of sensors no analysis uses (feet) in one line (gaitlab.recordings.findings); every finding as found is in `import_details`
+             * @description Import findings for the clinician (gaps, clipping, unmapped devices…): a sensor's saturated channels said once, the findings of sensors no analysis uses (feet) in one line (gaitlab.importers.findings); every finding as found is in `import_details`
              */
             warnings: string[];
         };

@@ -1,6 +1,6 @@
 /**
  * The column-template form's logic: a preview of an uploaded sample's first rows, columns guessed from its
- * header, and the mapping the API takes (`ColumnMapping` of backend/gaitlab/recordings/wide.py).
+ * header, and the mapping the API takes (`ColumnMapping` of backend/gaitlab/importers/wide.py).
  */
 import { KNOWN_LOCATIONS, type MappingColumn } from "./mapping";
 
