@@ -48,6 +48,7 @@ from gaitlab.errors import ApiError
 from gaitlab.importers import ColumnMapping, ImportedRecording, ImportLimits, load_bytes
 from gaitlab.models import Analysis, AnalysisTrace, Patient, Recording, Visit
 from gaitlab.settings.service import trend_settings
+from gaitlab.visits.service import get_visit
 
 SUMMARY_METRICS: dict[str, tuple[str, str | None]] = {
     # name in the summary → (metric in SessionMetrics.as_dict(), which side summary; None = a scalar)
@@ -141,8 +142,6 @@ def _check_same_patient(
     The same bytes uploaded again are filed with the first upload's visit: started from the wizard of another
     patient's visit, the analysis would land on a patient the clinician did not mean (a patient-safety mix-up).
     """
-    from gaitlab.visits.service import get_visit
-
     if body.visit_id is None or body.visit_id == visit.id or body.confirm_other_patient:
         return
     here = get_visit(session, user, body.visit_id)
