@@ -34,7 +34,7 @@ def _share(pct: float) -> str:
 
 
 def clinician_findings(warnings: Sequence[str]) -> list[str]:
-    """``warnings`` (``ImportedRecording.warnings``: recording-level lines, then ``"<location>: <finding>"``) for a
+    """``warnings`` (``Recording.warnings``: recording-level lines, then ``"<location>: <finding>"``) for a
     clinician: each sensor's saturated channels in one line per sensor and instrument with the largest share
     (``under 0.1 %`` rather than ``0.0 %``), every finding of a sensor at a location no analysis reads (a foot)
     in one closing line; other lines as they are, in their order."""
