@@ -27,8 +27,8 @@ import cases_tripod
 import real
 from gaitcore.steplength import StepLength
 from gaitlab.analyses.runner import BodySize, analyze_recording
-from gaitlab.recordings import Recording, SensorStream
-from gaitlab.recordings.model import CLOCKS_NOT_SYNCHRONISED
+from gaitlab.importers import ImportedRecording, SensorStream
+from gaitlab.importers.model import CLOCKS_NOT_SYNCHRONISED
 from real_cases import ReferenceCase, SideReference
 
 SIDES = ("left", "right")
@@ -161,7 +161,7 @@ def test_score_analysis_of_a_known_analysis() -> None:
         100.0,
         np.zeros(3000, bool),
     )
-    recording = Recording("canonical", (), 100.0, {"left_shank": stream, "right_shank": stream})
+    recording = ImportedRecording("canonical", (), 100.0, {"left_shank": stream, "right_shank": stream})
     case = ReferenceCase(
         name="known",
         recording=recording,

@@ -5,16 +5,16 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-from gaitlab.recordings.align import build_recording
-from gaitlab.recordings.apdm import parse_apdm
-from gaitlab.recordings.canonical import looks_canonical, parse_canonical
-from gaitlab.recordings.checks import RawStream
-from gaitlab.recordings.errors import RecordingImportError
-from gaitlab.recordings.hugadb import looks_hugadb, parse_hugadb
-from gaitlab.recordings.metabase import looks_metabase, parse_metabase
-from gaitlab.recordings.model import Recording
-from gaitlab.recordings.physilog import looks_physilog, parse_physilog
-from gaitlab.recordings.sources import (
+from gaitlab.importers.align import build_recording
+from gaitlab.importers.apdm import parse_apdm
+from gaitlab.importers.canonical import looks_canonical, parse_canonical
+from gaitlab.importers.checks import RawStream
+from gaitlab.importers.errors import RecordingImportError
+from gaitlab.importers.hugadb import looks_hugadb, parse_hugadb
+from gaitlab.importers.metabase import looks_metabase, parse_metabase
+from gaitlab.importers.model import ImportedRecording
+from gaitlab.importers.physilog import looks_physilog, parse_physilog
+from gaitlab.importers.sources import (
     DEFAULT_MAX_BYTES,
     HDF5_MAGIC,
     ImportLimits,
@@ -22,8 +22,8 @@ from gaitlab.recordings.sources import (
     collect_sources,
     sources_from_bytes,
 )
-from gaitlab.recordings.tables import decode
-from gaitlab.recordings.wide import PD_FOG_APDM_MAPPING, ColumnMapping, looks_pd_fog, parse_wide
+from gaitlab.importers.tables import decode
+from gaitlab.importers.wide import PD_FOG_APDM_MAPPING, ColumnMapping, looks_pd_fog, parse_wide
 
 FORMATS = ("canonical", "metabase", "apdm_h5", "wide_csv", "hugadb", "physilog")
 
@@ -75,7 +75,7 @@ def load_recording(
     max_bytes: int = DEFAULT_MAX_BYTES,
     assumed_rate_hz: float | None = None,
     limits: ImportLimits | None = None,
-) -> Recording:
+) -> ImportedRecording:
     """Import a recording from one file, several files, a folder or a zip archive.
 
     Parameters
@@ -97,7 +97,7 @@ def load_recording(
 
     Returns
     -------
-    Recording
+    ImportedRecording
         All sensors on one uniform time grid, in their own axes, SI units.
 
     Raises
@@ -121,7 +121,7 @@ def load_bytes(
     max_bytes: int = DEFAULT_MAX_BYTES,
     assumed_rate_hz: float | None = None,
     limits: ImportLimits | None = None,
-) -> Recording:
+) -> ImportedRecording:
     """Like :func:`load_recording` for an in-memory upload (one file or a zip) named ``name``."""
     sources = sources_from_bytes(name, data, limits or ImportLimits(max_bytes=max_bytes))
     return load_sources(
@@ -136,7 +136,7 @@ def load_sources(
     mac_map: Mapping[str, str] | None = None,
     column_mapping: ColumnMapping | None = None,
     assumed_rate_hz: float | None = None,
-) -> Recording:
+) -> ImportedRecording:
     """Sniff, parse, check and align already-collected sources (shared by the path and bytes entry points)."""
     if not sources:
         raise RecordingImportError("no files to import")

@@ -12,8 +12,8 @@ The export as Physilog's software writes it (``docs/formats.md``, section 6)::
 
 Units come from the header; an unknown unit is refused naming the file and the column. Each file's ``Time``
 is that sensor's own clock (each file starts near 0): nothing in the export says the sensors were
-synchronised, so a recording of several files is flagged ``Recording.shared_clock = False`` with the
-:data:`~gaitlab.recordings.model.CLOCKS_NOT_SYNCHRONISED` warning. Locations come from the file name by the
+synchronised, so a recording of several files is flagged ``ImportedRecording.shared_clock = False`` with the
+:data:`~gaitlab.importers.model.CLOCKS_NOT_SYNCHRONISED` warning. Locations come from the file name by the
 rule of :func:`location_from_filename`; other files are kept as ``physilog_<name>`` for the user to map.
 """
 
@@ -24,11 +24,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gaitlab.recordings.checks import ACC_UNITS, GYR_UNITS, RawStream
-from gaitlab.recordings.errors import RecordingImportError
-from gaitlab.recordings.model import CLOCKS_NOT_SYNCHRONISED
-from gaitlab.recordings.sources import Source
-from gaitlab.recordings.tables import header_lines, read_table
+from gaitlab.importers.checks import ACC_UNITS, GYR_UNITS, RawStream
+from gaitlab.importers.errors import RecordingImportError
+from gaitlab.importers.model import CLOCKS_NOT_SYNCHRONISED
+from gaitlab.importers.sources import Source
+from gaitlab.importers.tables import header_lines, read_table
 
 MAX_HEADER_LINES = 40
 """The column names must appear within this many lines of the start of the file."""
