@@ -1,6 +1,7 @@
 """Database engine and the request-scoped session.
 
-The request's session commits or rolls back in exactly one place: :func:`get_session`. Repositories
+The request's session commits or rolls back in exactly one place: :func:`get_session`, and — for the record
+of a refused request, which must outlive the rollback — :func:`record_after_rollback` beside it. Repositories
 only ``add``/``flush``/query; services never commit.
 """
 
@@ -59,7 +60,12 @@ def get_db_engine() -> Engine:
 
 
 def get_session(engine: Annotated[Engine, Depends(get_db_engine)]) -> Iterator[Session]:
-    """FastAPI dependency: one session per request, committed on success, rolled back on any error."""
+    """FastAPI dependency: one session per request, committed on success, rolled back on any error.
+
+    Nothing else commits or rolls it back, with one exception: code that must leave a trace of a refusal
+    (an audit entry, a failed-attempt count) rolls the request's work back early with
+    :func:`record_after_rollback` and writes the trace in a unit of its own; the rollback here then finds
+    nothing left to undo."""
     session = _session_factory(engine)()
     try:
         yield session
@@ -84,6 +90,34 @@ def engine_units(engine: Engine) -> UnitOfWork:
             yield session
 
     return unit
+
+
+@contextmanager
+def record_after_rollback(session: Session, units: UnitOfWork) -> Iterator[Session]:
+    """Roll the request's work back now, then open a unit of its own for the record of the refusal.
+
+    Used where a request fails but its trace must be kept (the audit entry of a refused request, a failed
+    sign-in's throttle count): the request's transaction is rolled back *first*, so nothing of its work is
+    kept (in the tests both sessions are savepoints of one connection, and the unit's commit would keep it)
+    and the locks it holds (rows taken ``FOR UPDATE``, the audit chain's advisory lock) cannot make the unit
+    wait on its own request; the unit then commits on its own. The caller re-raises the error afterwards, and
+    :func:`get_session` rolls back the now empty request transaction as usual.
+
+    Parameters
+    ----------
+    session
+        The request's session (:func:`get_session`).
+    units
+        Opens the unit of its own (:func:`get_units`).
+
+    Yields
+    ------
+    Session
+        The unit's session: committed when the block ends, rolled back if it raises.
+    """
+    session.rollback()
+    with units() as own:
+        yield own
 
 
 def get_units(engine: Annotated[Engine, Depends(get_db_engine)]) -> UnitOfWork:

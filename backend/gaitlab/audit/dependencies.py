@@ -6,8 +6,9 @@ appends, in the request's transaction (committed with the data), one entry per p
 concerned: the patient of the route's ``patient_id`` / ``visit_id`` / ``recording_id`` / ``analysis_id``, or
 those an endpoint reports with :meth:`AuditContext.add_patients` (one per patient in a list).
 
-On any error the request's work is rolled back and the entry is written in a transaction of its own (so it
-survives the rollback), with the route, the id in the URL, the client's address and the status:
+On any error the request's work is rolled back and the entry is written in a transaction of its own, so it
+survives the rollback (:func:`gaitlab.db.record_after_rollback`), with the route, the id in the URL, the
+client's address and the status:
 
 * ``denied`` — 401 (no session, an expired or unknown one, a bad bearer token: actor ``anonymous``, labelled
   with the user of an expired session when the cookie names one), 403 (role, scope, CSRF, TOTP: the caller),
@@ -35,7 +36,7 @@ from sqlalchemy.orm import Session
 from gaitlab.audit import repository, service, throttle
 from gaitlab.auth.service import CurrentUser, UnauthenticatedAs
 from gaitlab.config import Settings
-from gaitlab.db import UnitOfWork, get_units
+from gaitlab.db import UnitOfWork, get_units, record_after_rollback
 from gaitlab.errors import status_of
 from gaitlab.web import SessionDep, SettingsDep
 
@@ -211,9 +212,8 @@ def audited(
     try:
         yield ctx
     except Exception as exc:
-        session.rollback()
         action = ctx.action or service.ACTIONS.get(request.method, request.method.lower())
-        with units() as own:
+        with record_after_rollback(session, units) as own:
             record_refusal(request, own, settings, action, status_of(exc))
         raise
     actor = getattr(request.state, "actor", None)

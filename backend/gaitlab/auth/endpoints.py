@@ -12,13 +12,13 @@ from sqlalchemy.orm import Session
 
 from gaitlab.audit import service as audit
 from gaitlab.audit.dependencies import record_anonymous
-from gaitlab.auth import repository, service, throttle
+from gaitlab.auth import service, throttle
 from gaitlab.auth.backoff import back_off
 from gaitlab.auth.dependencies import CSRF_COOKIE, SESSION_COOKIE, UserDep, client_ip, refuse_cross_site
 from gaitlab.auth.schemas import LoginIn, MeOut, TotpConfirmIn, TotpEnrolIn, TotpEnrolmentOut
 from gaitlab.auth.service import CurrentUser
 from gaitlab.config import Settings
-from gaitlab.db import UnitOfWork, get_units
+from gaitlab.db import UnitOfWork, get_units, record_after_rollback
 from gaitlab.errors import ApiError, ErrorOut
 from gaitlab.web import SessionDep, SettingsDep
 
@@ -90,15 +90,14 @@ def login(
     try:
         signed_in = service.login(session, body.email, body.password, body.totp, ttl, now)
     except ApiError as exc:
-        session.rollback()
-        with units() as own:
+        with record_after_rollback(session, units) as own:
             if exc.status_code == 401:  # a wrong password or code (not a 429 of the back-off)
                 throttle.failed(own, body.email, ip, now, throttle.limits(settings))
             # In the clinic of the account tried (its admin sees it), within the one anonymous-entry limit.
             record_anonymous(
                 own,
                 settings,
-                clinic_id=repository.clinic_of_email(own, body.email.strip().lower()),
+                clinic_id=service.clinic_of_account(own, body.email),
                 actor_label=body.email.strip().lower()[:320],
                 action="login",
                 resource="POST /api/v1/auth/login",
@@ -193,8 +192,7 @@ def _totp_attempt(
     try:
         result = call()
     except ApiError as exc:
-        session.rollback()
-        with units() as own:
+        with record_after_rollback(session, units) as own:
             if exc.status_code in (403, 422):
                 throttle.failed(own, user.email, ip, now, throttle.limits(settings))
             audit.record(
@@ -242,9 +240,7 @@ def enrol_totp(
     user: UserDep,
     _back_off: UserBackOff,
 ) -> TotpEnrolmentOut:
-    account = repository.user_by_id(session, user.id)
-    if account is None:  # pragma: no cover - the session's user exists
-        raise ApiError(401, "unauthorized", "sign in again")
+    account = service.account(session, user)
 
     def start() -> TotpEnrolmentOut:
         uri = service.start_totp_enrolment(account, body.password, body.code)
@@ -274,9 +270,7 @@ def confirm_totp(
     user: UserDep,
     _back_off: UserBackOff,
 ) -> Response:
-    account = repository.user_by_id(session, user.id)
-    if account is None:  # pragma: no cover
-        raise ApiError(401, "unauthorized", "sign in again")
+    account = service.account(session, user)
 
     def confirm() -> None:
         service.confirm_totp_enrolment(account, body.code)

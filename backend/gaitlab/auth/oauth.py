@@ -9,13 +9,12 @@ from typing import Annotated
 from urllib.parse import unquote_plus
 
 from fastapi import APIRouter, Depends, Form, Request
-from pydantic import BaseModel, Field
 
-from gaitlab.auth import repository, throttle, tokens
+from gaitlab.auth import service, throttle, tokens
 from gaitlab.auth.backoff import back_off
 from gaitlab.auth.dependencies import client_ip
-from gaitlab.auth.service import verify_secret
-from gaitlab.db import UnitOfWork, get_units
+from gaitlab.auth.schemas import TokenOut
+from gaitlab.db import UnitOfWork, get_units, record_after_rollback
 from gaitlab.errors import ApiError, ErrorOut
 from gaitlab.web import SessionDep, SettingsDep
 
@@ -75,13 +74,6 @@ async def _client_credentials(
     return basic
 
 
-class TokenOut(BaseModel):
-    access_token: str = Field(description="A signed JWT (HS256)")
-    token_type: str = Field(default="Bearer", examples=["Bearer"])
-    expires_in: int = Field(description="Lifetime, s", examples=[300])
-    scope: str = Field(description="Granted scopes, space-separated", examples=[tokens.READ_SCOPE])
-
-
 @router.post(
     "/token",
     response_model=TokenOut,
@@ -111,21 +103,14 @@ def token(
         raise ApiError(400, "unsupported_grant_type", "only grant_type=client_credentials is supported")
     # Wrong secrets back off like failed sign-ins, keyed by the client id (checked and waited by _back_off).
     ip, now, key = client_ip(request), datetime.now(UTC), _throttle_key(client_id)
-    client = repository.api_client_by_client_id(session, client_id)
-    if client is not None and client.revoked_at is not None:
-        client = None  # a revoked client is refused like an unknown one (the same work: the dummy hash)
-    if not verify_secret(client_secret, None if client is None else client.secret_hash) or client is None:
-        session.rollback()
-        with units() as own:
+    client = service.client_for_secret(session, client_id, client_secret)
+    if client is None:
+        with record_after_rollback(session, units) as own:
             throttle.failed(own, key, ip, now, throttle.limits(settings))
         raise ApiError(401, "invalid_client", "unknown client or wrong secret").with_headers(
             {"WWW-Authenticate": 'Basic realm="gaitlab"'}
         )
-    allowed = set(client.scopes.split())
-    wanted = set(scope.split()) if scope else allowed
-    if not wanted or not wanted <= allowed:
-        raise ApiError(400, "invalid_scope", f"this client may be granted only: {' '.join(sorted(allowed))}")
+    granted = service.granted_scopes(client, scope)
     throttle.succeeded(session, key, ip)
-    granted = sorted(wanted)
     access, ttl = tokens.issue(settings, client.client_id, client.clinic_id, granted)
     return TokenOut(access_token=access, expires_in=ttl, scope=" ".join(granted))

@@ -1,10 +1,12 @@
-"""Request and response bodies of the auth endpoints."""
+"""Request and response bodies of the auth endpoints (sign-in, TOTP, the OAuth token)."""
 
 from __future__ import annotations
 
 import uuid
 
 from pydantic import BaseModel, Field
+
+from gaitlab.auth.tokens import READ_SCOPE
 
 
 class LoginIn(BaseModel):
@@ -62,3 +64,10 @@ class TotpConfirmIn(BaseModel):
         description="A current code of the app (ASCII digits)",
         examples=["123456"],
     )
+
+
+class TokenOut(BaseModel):
+    access_token: str = Field(description="A signed JWT (HS256)")
+    token_type: str = Field(default="Bearer", examples=["Bearer"])
+    expires_in: int = Field(description="Lifetime, s", examples=[300])
+    scope: str = Field(description="Granted scopes, space-separated", examples=[READ_SCOPE])

@@ -17,7 +17,7 @@ from sqlalchemy.orm import Session
 from gaitlab.auth import repository
 from gaitlab.errors import ApiError
 from gaitlab.limits import at_low_priority
-from gaitlab.models import User
+from gaitlab.models import ApiClient, User
 
 _HASHER = PasswordHash.recommended()
 _DUMMY_HASH = _HASHER.hash("not-a-password-anyone-uses")
@@ -202,6 +202,41 @@ def logout(session: Session, token: str | None) -> None:
     """End the session of ``token`` (nothing to do when there is none)."""
     if token:
         repository.delete_session(session, hash_token(token))
+
+
+def account(session: Session, user: CurrentUser) -> User:
+    """The account row of the signed-in ``user`` (401 if it is gone: sign in again)."""
+    found = repository.user_by_id(session, user.id)
+    if found is None:  # pragma: no cover - the session's user exists
+        raise ApiError(401, "unauthorized", "sign in again")
+    return found
+
+
+def clinic_of_account(session: Session, email: str) -> uuid.UUID | None:
+    """The clinic of the account of ``email`` (as typed at sign-in), active or not: whose admin sees a
+    failed sign-in to it (None: no such account)."""
+    return repository.clinic_of_email(session, email.strip().lower())
+
+
+def client_for_secret(session: Session, client_id: str, client_secret: str) -> ApiClient | None:
+    """The API client of ``client_id`` if ``client_secret`` is its secret and it is not revoked (None
+    otherwise: an unknown, revoked or wrong-secret client look alike and cost the same hash check)."""
+    client = repository.api_client_by_client_id(session, client_id)
+    if client is not None and client.revoked_at is not None:
+        client = None
+    if not verify_secret(client_secret, None if client is None else client.secret_hash) or client is None:
+        return None
+    return client
+
+
+def granted_scopes(client: ApiClient, scope: str | None) -> list[str]:
+    """The scopes a token of ``client`` gets for the requested ``scope`` (space-separated; None or empty:
+    all the client's scopes), sorted; 400 ``invalid_scope`` when it asks for one it may not have."""
+    allowed = set(client.scopes.split())
+    wanted = set(scope.split()) if scope else allowed
+    if not wanted or not wanted <= allowed:
+        raise ApiError(400, "invalid_scope", f"this client may be granted only: {' '.join(sorted(allowed))}")
+    return sorted(wanted)
 
 
 def start_totp_enrolment(user: User, password: str, code: str | None, now: datetime | None = None) -> str:
