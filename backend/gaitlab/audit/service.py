@@ -1,10 +1,10 @@
-"""Write and check the hash-chained audit trail.
+"""Write, check and export the hash-chained audit trail.
 
 Each row stores ``hash = sha256(prev_hash + canonical(row))`` where ``canonical`` is the compact, key-sorted
 JSON of the row's fields (``occurred_at`` in UTC ISO 8601) and ``prev_hash`` is the hash of the row before
 it (:data:`GENESIS` for the first). Writers serialise on a transaction-scoped advisory lock, so the chain is a
 single line in ``id`` order. Changing, inserting or removing any row breaks the chain from there on
-(:func:`verify`). Never commits.
+(:func:`verify`). Admins read their clinic's entries as a page, CSV or FHIR AuditEvents. Never commits.
 """
 
 from __future__ import annotations
@@ -20,7 +20,9 @@ from typing import Any
 from sqlalchemy.orm import Session
 
 from gaitlab.audit import repository
+from gaitlab.audit.schemas import AuditEventOut
 from gaitlab.auth.service import CurrentUser
+from gaitlab.csv_export import Cell, csv_text
 from gaitlab.models import AuditEvent
 
 GENESIS = "0" * 64
@@ -168,3 +170,96 @@ def verify(session: Session, batch: int = 5000, clinic_id: uuid.UUID | None = No
             checked += 1 if mine else 0
         if got < batch:
             return Verification(True, checked, None, None)
+
+
+def clinic_page(
+    session: Session, admin: CurrentUser, patient_id: uuid.UUID | None, limit: int | None, offset: int
+) -> tuple[list[AuditEvent], int]:
+    """The admin's clinic's entries (about ``patient_id`` if given), newest first, and how many in all."""
+    return repository.clinic_page(session, admin.clinic_id, patient_id, limit, offset)
+
+
+_CSV_FIELDS = [*AuditEventOut.model_fields, "prev_hash"]
+
+
+def _csv_value(value: object) -> Cell:
+    """A stored value as a CSV cell (text that could start a formula is defused by ``csv_text``)."""
+    if isinstance(value, datetime):
+        return value.astimezone(UTC).isoformat()
+    if value is None or isinstance(value, int | float | str):
+        return value
+    return str(value)
+
+
+def csv_export(session: Session, admin: CurrentUser, patient_id: uuid.UUID | None) -> str:
+    """The admin's clinic's entries (about ``patient_id`` if given) as CSV, oldest first, with ``prev_hash``."""
+    rows, _ = clinic_page(session, admin, patient_id, None, 0)
+    return csv_text(
+        _CSV_FIELDS,
+        ([_csv_value(getattr(r, f)) for f in _CSV_FIELDS] for r in reversed(rows)),
+    )
+
+
+_ACTION_CODES = {"create": "C", "read": "R", "update": "U", "delete": "D", "login": "E"}
+
+
+def audit_event_resource(event: AuditEvent) -> dict[str, Any]:
+    """One FHIR R4 AuditEvent for an entry."""
+    who: dict[str, Any] = {"display": event.actor_label or event.actor_type}
+    if event.actor_id:
+        who["identifier"] = {"system": f"urn:gaitlab:{event.actor_type}", "value": event.actor_id}
+    agent: dict[str, Any] = {"who": who, "requestor": True}
+    if event.source_ip:
+        agent["network"] = {"address": event.source_ip, "type": "2"}
+    resource: dict[str, Any] = {
+        "resourceType": "AuditEvent",
+        "id": f"gaitlab-audit-{event.id}",
+        "type": {
+            "system": "http://terminology.hl7.org/CodeSystem/audit-event-type",
+            "code": "110110" if event.action == "login" else "rest",
+            "display": "Patient Record" if event.action != "login" else "Login",
+        },
+        "action": _ACTION_CODES.get(event.action, "E"),
+        "recorded": event.occurred_at.astimezone(UTC).isoformat(),
+        "outcome": "0" if event.outcome == "success" else "4",
+        "outcomeDesc": f"HTTP {event.status_code}",
+        "agent": [agent],
+        "source": {"observer": {"display": "GaitLab"}},
+        "entity": [
+            {
+                "what": {"identifier": {"system": "urn:gaitlab:audit-resource", "value": event.resource}},
+                "description": event.resource,
+            }
+        ],
+    }
+    if event.action == "login":
+        resource["type"]["system"] = "http://dicom.nema.org/resources/ontology/DCM"
+        resource["subtype"] = [
+            {"system": "http://dicom.nema.org/resources/ontology/DCM", "code": "110122", "display": "Login"}
+        ]
+    if event.patient_id is not None:
+        resource["entity"].append(
+            {
+                "what": {"reference": f"Patient/{event.patient_id}"},
+                "type": {
+                    "system": "http://terminology.hl7.org/CodeSystem/audit-entity-type",
+                    "code": "1",
+                    "display": "Person",
+                },
+            }
+        )
+    return resource
+
+
+def fhir_export(session: Session, admin: CurrentUser, patient_id: uuid.UUID | None) -> dict[str, Any]:
+    """The admin's clinic's entries (about ``patient_id`` if given) as a FHIR R4 collection Bundle of
+    AuditEvent, oldest first."""
+    rows, _ = clinic_page(session, admin, patient_id, None, 0)
+    return {
+        "resourceType": "Bundle",
+        "type": "collection",
+        "entry": [
+            {"fullUrl": f"urn:gaitlab:audit:{r.id}", "resource": audit_event_resource(r)}
+            for r in reversed(rows)
+        ],
+    }

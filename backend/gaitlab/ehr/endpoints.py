@@ -6,11 +6,11 @@ import uuid
 
 from fastapi import APIRouter, Response
 from fastapi.concurrency import run_in_threadpool
-from pydantic import BaseModel, Field
 
 from gaitlab.auth.dependencies import ReaderDep, WriterDep
 from gaitlab.downloads import attachment
 from gaitlab.ehr import service
+from gaitlab.ehr.schemas import PushOut
 from gaitlab.errors import ApiError, ErrorOut
 from gaitlab.fhir import (
     FHIR_JSON,
@@ -69,13 +69,6 @@ def visit_fhir(
 ) -> FhirResponse:
     bundle, name = service.visit_fhir(session, user, visit_id, settings.public_base_url)
     return FhirResponse(dumps(bundle), headers={"Content-Disposition": attachment(name)})
-
-
-class PushOut(BaseModel):
-    fhir_base_url: str = Field(description="Where the transaction was sent")
-    status_code: int = Field(description="HTTP status of the EHR's answer", examples=[200])
-    entries: int = Field(description="Entries in the transaction", examples=[12])
-    created: int = Field(description="Entries the EHR created (0 on a resubmission)", examples=[12])
 
 
 @router.post(

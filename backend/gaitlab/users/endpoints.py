@@ -3,63 +3,27 @@ deactivate and reactivate users, reset a user's TOTP, revoke EHR clients (:mod:`
 
 from __future__ import annotations
 
-import secrets
 import uuid
-from datetime import datetime
-from typing import Literal
 
 from fastapi import APIRouter, status
-from pydantic import BaseModel, ConfigDict, Field
 
 from gaitlab.auth.dependencies import AdminDep
-from gaitlab.auth.service import hash_password
-from gaitlab.auth.tokens import KNOWN_SCOPES, READ_SCOPE
-from gaitlab.errors import ApiError, ErrorOut
-from gaitlab.models import ApiClient, User
-from gaitlab.users import repository, service
+from gaitlab.errors import ErrorOut
+from gaitlab.users import service
+from gaitlab.users.schemas import (
+    ApiClientCreated,
+    ApiClientIn,
+    ApiClientList,
+    ApiClientOut,
+    UserIn,
+    UserList,
+    UserOut,
+    api_client_out,
+    user_out,
+)
 from gaitlab.web import Responses, SessionDep
 
 router = APIRouter(tags=["administration"])
-Role = Literal["admin", "clinician", "viewer"]
-
-
-class UserIn(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-    email: str = Field(
-        min_length=3, max_length=320, pattern=r"^[^@\s]+@[^@\s]+$", examples=["ana@clinic.example"]
-    )
-    display_name: str = Field(min_length=1, max_length=200, examples=["Dr Ana Example"])
-    password: str = Field(min_length=12, max_length=500, description="At least 12 characters")
-    role: Role = Field(default="clinician", description="admin (users and settings), clinician, viewer")
-
-
-class UserOut(BaseModel):
-    model_config = ConfigDict(from_attributes=True)
-    id: uuid.UUID
-    email: str
-    display_name: str
-    role: str
-    totp_enabled: bool = Field(description="The user signs in with a TOTP code")
-    active: bool = Field(description="The user may sign in (false: deactivated by an admin)")
-    deactivated_at: datetime | None = Field(description="When an admin deactivated the user")
-    created_at: datetime
-
-
-class UserList(BaseModel):
-    items: list[UserOut]
-
-
-def _user_out(user: User) -> UserOut:
-    return UserOut(
-        id=user.id,
-        email=user.email,
-        display_name=user.display_name,
-        role=user.role,
-        totp_enabled=user.totp_confirmed_at is not None,
-        active=user.deactivated_at is None,
-        deactivated_at=user.deactivated_at,
-        created_at=user.created_at,
-    )
 
 
 @router.post(
@@ -70,17 +34,7 @@ def _user_out(user: User) -> UserOut:
     responses={403: {"model": ErrorOut, "description": "Not an admin"}, 409: {"model": ErrorOut}},
 )
 def create_user(body: UserIn, session: SessionDep, admin: AdminDep) -> UserOut:
-    email = body.email.strip().lower()
-    if repository.email_taken(session, email):
-        raise ApiError(409, "conflict", f"a user with the e-mail {email} already exists")
-    user = User(
-        clinic_id=admin.clinic_id,
-        email=email,
-        display_name=body.display_name,
-        password_hash=hash_password(body.password),
-        role=body.role,
-    )
-    return _user_out(repository.add_user(session, user))
+    return user_out(service.create_user(session, admin, body))
 
 
 @router.get(
@@ -90,43 +44,7 @@ def create_user(body: UserIn, session: SessionDep, admin: AdminDep) -> UserOut:
     responses={403: {"model": ErrorOut, "description": "Not an admin"}},
 )
 def list_users(session: SessionDep, admin: AdminDep) -> UserList:
-    return UserList(items=[_user_out(u) for u in repository.users(session, admin.clinic_id)])
-
-
-class ApiClientIn(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-    name: str = Field(min_length=1, max_length=200, examples=["Hospital EHR (Epic)"])
-    scopes: list[str] = Field(default=[READ_SCOPE], min_length=1, max_length=10, examples=[[READ_SCOPE]])
-
-
-class ApiClientOut(BaseModel):
-    id: uuid.UUID
-    client_id: str
-    name: str
-    scopes: list[str]
-    active: bool = Field(description="The client may get tokens and its tokens are accepted")
-    revoked_at: datetime | None = Field(description="When an admin revoked the client")
-    created_at: datetime
-
-
-class ApiClientCreated(ApiClientOut):
-    client_secret: str = Field(description="Shown once; only its argon2id hash is stored")
-
-
-class ApiClientList(BaseModel):
-    items: list[ApiClientOut]
-
-
-def _client_out(client: ApiClient) -> ApiClientOut:
-    return ApiClientOut(
-        id=client.id,
-        client_id=client.client_id,
-        name=client.name,
-        scopes=client.scopes.split(),
-        active=client.revoked_at is None,
-        revoked_at=client.revoked_at,
-        created_at=client.created_at,
-    )
+    return UserList(items=[user_out(u) for u in service.list_users(session, admin)])
 
 
 @router.post(
@@ -139,19 +57,8 @@ def _client_out(client: ApiClient) -> ApiClientOut:
     responses={403: {"model": ErrorOut, "description": "Not an admin"}, 422: {"model": ErrorOut}},
 )
 def create_api_client(body: ApiClientIn, session: SessionDep, admin: AdminDep) -> ApiClientCreated:
-    unknown = sorted(set(body.scopes) - KNOWN_SCOPES)
-    if unknown:
-        raise ApiError(422, "validation_error", f"unknown scopes {unknown}; known: {sorted(KNOWN_SCOPES)}")
-    secret = secrets.token_urlsafe(32)
-    client = ApiClient(
-        clinic_id=admin.clinic_id,
-        client_id=f"gl_{secrets.token_hex(12)}",
-        name=body.name,
-        secret_hash=hash_password(secret),
-        scopes=" ".join(sorted(set(body.scopes))),
-    )
-    client = repository.add_api_client(session, client)
-    return ApiClientCreated(**_client_out(client).model_dump(), client_secret=secret)
+    client, secret = service.create_api_client(session, admin, body)
+    return ApiClientCreated(**api_client_out(client).model_dump(), client_secret=secret)
 
 
 @router.get(
@@ -161,7 +68,7 @@ def create_api_client(body: ApiClientIn, session: SessionDep, admin: AdminDep) -
     responses={403: {"model": ErrorOut, "description": "Not an admin"}},
 )
 def list_api_clients(session: SessionDep, admin: AdminDep) -> ApiClientList:
-    return ApiClientList(items=[_client_out(c) for c in repository.api_clients(session, admin.clinic_id)])
+    return ApiClientList(items=[api_client_out(c) for c in service.list_api_clients(session, admin)])
 
 
 # ---------------------------------------------------------------- removing access
@@ -183,7 +90,7 @@ _CHANGE: Responses = {
     responses=_CHANGE,
 )
 def deactivate_user(user_id: uuid.UUID, session: SessionDep, admin: AdminDep) -> UserOut:
-    return _user_out(service.deactivate_user(session, admin, user_id))
+    return user_out(service.deactivate_user(session, admin, user_id))
 
 
 @router.post(
@@ -194,7 +101,7 @@ def deactivate_user(user_id: uuid.UUID, session: SessionDep, admin: AdminDep) ->
     responses=_CHANGE,
 )
 def reactivate_user(user_id: uuid.UUID, session: SessionDep, admin: AdminDep) -> UserOut:
-    return _user_out(service.reactivate_user(session, admin, user_id))
+    return user_out(service.reactivate_user(session, admin, user_id))
 
 
 @router.post(
@@ -207,7 +114,7 @@ def reactivate_user(user_id: uuid.UUID, session: SessionDep, admin: AdminDep) ->
     responses=_CHANGE,
 )
 def reset_user_totp(user_id: uuid.UUID, session: SessionDep, admin: AdminDep) -> UserOut:
-    return _user_out(service.reset_totp(session, admin, user_id))
+    return user_out(service.reset_totp(session, admin, user_id))
 
 
 @router.post(
@@ -222,4 +129,4 @@ def reset_user_totp(user_id: uuid.UUID, session: SessionDep, admin: AdminDep) ->
     },
 )
 def revoke_api_client(api_client_id: uuid.UUID, session: SessionDep, admin: AdminDep) -> ApiClientOut:
-    return _client_out(service.revoke_api_client(session, admin, api_client_id))
+    return api_client_out(service.revoke_api_client(session, admin, api_client_id))
