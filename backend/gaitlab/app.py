@@ -1,8 +1,6 @@
 """The FastAPI application: the API under ``/api`` and the built front end at ``/``.
 
-Reading guide (one upload, request → chart): ``recordings/endpoints.py`` → ``recordings/service.py`` →
-``importers/load.py`` (the file read into an ``ImportedRecording``) → ``analyses/worker.py`` (the job) →
-``analyses/endpoints.py`` (results) → ``frontend/src/features/sessions``.
+Reading guide (one upload, request → chart, file by file): ``docs/architecture.md``.
 """
 
 from __future__ import annotations
