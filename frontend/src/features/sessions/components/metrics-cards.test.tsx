@@ -56,6 +56,25 @@ describe("what the means rest on", () => {
     expect(screen.getAllByText(/from 60 of 74 steps — see the warning/).length).toBeGreaterThan(0);
     expect(screen.getByText(/the means rest on 16 % of the steps/)).toBeInTheDocument();
   });
+  it("the asymmetry tiles say what they rest on and are marked partial like the other means", () => {
+    const sides = (l: number, r: number) => ({ both: { mean: 40, sd: 2, n: l + r }, left: { mean: 40, sd: 2, n: l }, right: { mean: 41, sd: 2, n: r } });
+    const m = {
+      ...pdFog,
+      step_length_m: { both: summary(0.6), left: { ...summary(0.5), n: 7 }, right: { ...summary(0.7), n: 5 } },
+      swing_pct: sides(4, 3),
+      gait_asymmetry_pct: 1.5,
+    };
+    render(<MetricsCards metrics={m} coverage={coverage(12, 74, true)} />);
+    const tile = (label: string) => screen.getByText(label).closest("li");
+    expect(tile("Step length asymmetry")).toHaveTextContent("from 12 of 74 steps (left 7 · right 5) — see the warning");
+    expect(tile("Step length asymmetry")).toHaveClass("metric-card--partial");
+    expect(tile("Gait asymmetry (Plotnik)")).toHaveTextContent(
+      "from the swing times of 7 gait cycles (left 4 · right 3) of 74 steps — see the warning",
+    );
+    expect(tile("Gait asymmetry (Plotnik)")).toHaveClass("metric-card--partial");
+    // no margin is invented: the analysis gives the asymmetries none
+    expect(tile("Gait asymmetry (Plotnik)")).not.toHaveTextContent("±");
+  });
   it("says nothing extra when most steps are in the means", () => {
     render(<CoverageNotice metrics={pdFog} coverage={coverage(60, 74, false)} />);
     expect(screen.queryByRole("note")).not.toBeInTheDocument();

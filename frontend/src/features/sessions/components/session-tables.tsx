@@ -205,9 +205,22 @@ export function MetricsCards({
   const time = sided(metrics, "step_time_s");
   const noSplit = "no common clock: the left/right split is not known";
   // what each mean rests on: its own n of the session's steps, flagged when the means are partial
+  const warned = coverage !== undefined && (coverage.partial || coverage.few) ? " — see the warning" : "";
   const of = (n: number | null | undefined) =>
     coverage && n !== null && n !== undefined
-      ? `from ${String(n)} of ${String(coverage.n_steps)} steps${coverage.partial || coverage.few ? " — see the warning" : ""}`
+      ? `from ${String(n)} of ${String(coverage.n_steps)} steps${warned}`
+      : undefined;
+  // The asymmetries compare the side means: the step length asymmetry rests on each side's included steps, the
+  // Plotnik gait asymmetry on the swing times of the regular gait cycles. The analysis gives them no margin.
+  const sideN = (s: Sided) => (s.left?.n ?? 0) + (s.right?.n ?? 0);
+  const bySide = (s: Sided) => `left ${String(s.left?.n ?? 0)} · right ${String(s.right?.n ?? 0)}`;
+  const swing = sided(metrics, "swing_pct");
+  const asymmetryBasis = coverage
+    ? `from ${String(sideN(step))} of ${String(coverage.n_steps)} steps (${bySide(step)})${warned}`
+    : undefined;
+  const plotnikBasis =
+    coverage && sideN(swing) > 0
+      ? `from the swing times of ${String(sideN(swing))} gait cycles (${bySide(swing)}) of ${String(coverage.n_steps)} steps${warned}`
       : undefined;
   const cards: { label: string; value: string; detail?: string; basis?: string | undefined }[] = [
     {
@@ -260,8 +273,13 @@ export function MetricsCards({
         : separate
           ? noSplit
           : `symmetry index ${fmt(scalar(metrics, "step_length_symmetry_index_pct"), 1)} % (> 0: left longer)`,
+      basis: swapped || separate || scalar(metrics, "step_length_asymmetry_pct") === null ? undefined : asymmetryBasis,
     },
-    { label: "Gait asymmetry (Plotnik)", value: `${fmt(scalar(metrics, "gait_asymmetry_pct"), 1)} %` },
+    {
+      label: "Gait asymmetry (Plotnik)",
+      value: `${fmt(scalar(metrics, "gait_asymmetry_pct"), 1)} %`,
+      basis: scalar(metrics, "gait_asymmetry_pct") === null ? undefined : plotnikBasis,
+    },
     {
       label: "Steps",
       value: `${String(scalar(metrics, "n_steps") ?? "–")} (${String(scalar(metrics, "n_steps_included") ?? "–")} in the means)`,
