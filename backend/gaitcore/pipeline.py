@@ -1026,7 +1026,7 @@ def _check_clocks(
         "(the 2-sensor configuration gives them per foot; the 3- and 4-sensor geometry needs one clock)"
     )
     if config.shank_clocks == "separate":
-        detail = f"; {check.describe()}" if check.cycles else ""
+        detail = f" ({check.describe()})" if check.cycles else ""
         warnings.append(f"the shank sensors were recorded without a common clock{detail}: {split_note}")
         return check, True
     if check.disagree or check.suspicious:

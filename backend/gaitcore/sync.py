@@ -80,14 +80,22 @@ class ClockCheck:
     suspicious: bool
 
     def describe(self) -> str:
-        """One sentence for a warning."""
+        """One sentence for a clinician's warning, in plain words.
+
+        Which heel strikes are followed by the longer time on both feet, and how far the right sensor's clock
+        would be off (the medians and the lag, for IT, are in the analysis' ``metrics.clocks``).
+        """
         lag_ms = 1000.0 * self.right_lag_s
-        late = "late" if lag_ms >= 0 else "early"
+        longer, shorter = (
+            ("left", "right")
+            if self.double_support_after_left_s >= self.double_support_after_right_s
+            else ("right", "left")
+        )
+        off = "behind" if lag_ms >= 0 else "ahead of"
         return (
-            f"double support {1000.0 * self.double_support_after_left_s:.0f} ms after the left heel strikes and "
-            f"{1000.0 * self.double_support_after_right_s:.0f} ms after the right ones over {self.cycles} gait "
-            f"cycles; the right shank's events would be ≈ {abs(lag_ms):.0f} ms {late} if the two double "
-            "supports were equal"
+            f"over {self.cycles} gait cycles, both feet stayed on the ground longer after the {longer} heel "
+            f"strikes than after the {shorter} ones, as if the right sensor's clock ran ≈ {abs(lag_ms):.0f} ms "
+            f"{off} the left's"
         )
 
 

@@ -72,3 +72,32 @@ def test_the_api_keeps_every_finding_for_it_and_shows_the_clinician_the_short_li
     again = RecordingOut.model_validate(out.model_dump())  # a round trip keeps the full list
     assert again.import_details == detail
     assert again.warnings == out.warnings
+
+
+def test_findings_asking_for_an_upload_action_are_facts_after_the_import() -> None:
+    """newuser2 items 8 and 17: the wizard asks for the action; the session page and the report (one function,
+    ``after_import``) say what was kept or left out and why."""
+    found = [
+        "LH.csv: the file name does not say where the sensor was worn (name each file by its location, e.g. "
+        "LS.csv or left_shank.csv for the left shank: LS, RS, LT, RT, LF, RF, SA); kept as physilog_lh — choose "
+        "its location",
+        "left_shank and left_foot carry identical accelerometer data (duplicated columns in the export?); do not "
+        "analyse both",
+        "left_shank and right_shank carry identical accelerometer data (duplicated columns in the export?); do "
+        "not analyse both",
+        "right_shank: channel acc_rs_x saturates at ±19.61 m/s² on 2.5 % of the samples (flagged as clipped)",
+    ]
+    wizard = clinician_findings(found)
+    assert wizard[0].endswith("kept as physilog_lh — choose its location")
+    assert wizard[1].endswith("do not analyse both")
+    after = clinician_findings(found, after_import=True)
+    assert after == [
+        "LH.csv: the file name did not say where the sensor was worn; it was imported as physilog_lh and "
+        "analysed only if a location was chosen for it at the upload",
+        "left shank and left foot carry identical accelerometer data (duplicated columns in the export?): the "
+        "left foot is never analysed, so the results are not affected",
+        "left shank and right shank carry identical accelerometer data (duplicated columns in the export?): "
+        "results that use both sensors are doubtful",
+        wizard[3],  # the same wording in the wizard and after the import
+    ]
+    assert wizard[3].startswith("right shank: the accelerometer reached its limit")

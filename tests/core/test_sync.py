@@ -47,6 +47,21 @@ def test_the_lag_is_half_the_difference_of_the_double_supports(lag_s: float) -> 
     assert biased.disagree is check.disagree
 
 
+@pytest.mark.parametrize(
+    ("lag_s", "longer", "off"), [(0.164, "left", "behind"), (-0.12, "right", "ahead of")]
+)
+def test_the_clock_finding_is_said_in_plain_words(lag_s: float, longer: str, off: str) -> None:
+    """newuser2 item 9: no "−47 ms after the right ones"; which side's heel strikes are followed by the longer
+    time on both feet, and the simulated clock offset in whole ms."""
+    hs, to = _events(20, 1.1, 0.06, lag_s)  # 60 ms double support: a 164 ms lag makes the right one negative
+    said = check_shank_clocks(hs, to).describe()
+    assert f"after the {longer} heel strikes" in said
+    assert f"the right sensor's clock ran ≈ {abs(round(1000 * lag_s))} ms {off} the left's" in said
+    assert "-" not in said
+    assert "−" not in said
+    assert "ms after" not in said
+
+
 def test_few_cycles_give_no_verdict_and_bad_input_is_refused() -> None:
     hs, to = _events(4, 1.1, 0.11, 0.2)
     check = check_shank_clocks(hs, to)

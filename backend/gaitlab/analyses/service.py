@@ -48,6 +48,7 @@ from gaitlab.errors import ApiError
 from gaitlab.models import Analysis, AnalysisTrace, Patient, Recording, Visit
 from gaitlab.recordings import ColumnMapping, ImportLimits, load_bytes
 from gaitlab.recordings import Recording as ImportedRecording
+from gaitlab.recordings.findings import clinician_findings
 from gaitlab.settings.service import trend_settings
 
 SUMMARY_METRICS: dict[str, tuple[str, str | None]] = {
@@ -315,7 +316,7 @@ def result(session: Session, user: CurrentUser, analysis_id: uuid.UUID) -> dict[
         "coverage": coverage_document(
             analysis.metrics or {}, trend_settings(session, user.clinic_id).min_steps_for_mean
         ),
-        "warnings": analysis.warnings or [],
+        "warnings": clinician_findings(analysis.warnings or [], after_import=True),
         "freezing": (analysis.metrics or {}).get("freezing"),
         "traces": {
             "rate_hz": (time.rate_hz if time is not None and time.rate_hz else 0.0),

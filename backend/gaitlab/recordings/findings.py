@@ -29,22 +29,62 @@ _WHAT = {
 }
 
 
+_UNNAMED = re.compile(
+    r"^(?P<file>.+): the file name does not say where the sensor was worn \(.*\); kept as (?P<loc>\S+) — "
+    r"choose its location$"
+)
+_DUPLICATE = re.compile(
+    r"^(?P<a>[a-z]+_[A-Za-z0-9]+) and (?P<b>[a-z]+_[A-Za-z0-9]+) carry identical accelerometer data "
+    r"\(duplicated columns in the export\?\); do not analyse both$"
+)
+
+
+def _as_fact(line: str) -> str:
+    """An import finding that asks for an action at the upload, worded as what was done (after the import:
+    the session page and the report offer no such action)."""
+    unnamed = _UNNAMED.match(line)
+    if unnamed is not None:
+        return (
+            f"{unnamed.group('file')}: the file name did not say where the sensor was worn; it was imported as "
+            f"{unnamed.group('loc')} and analysed only if a location was chosen for it at the upload"
+        )
+    dup = _DUPLICATE.match(line)
+    if dup is not None:
+        a, b = dup.group("a"), dup.group("b")
+        unused = [w for w in (a, b) if w in UNUSED_LOCATIONS]
+        effect = (
+            f"the {' and the '.join(w.replace('_', ' ') for w in unused)} {'is' if len(unused) == 1 else 'are'} "
+            "never analysed, so the results are not affected"
+            if unused
+            else "results that use both sensors are doubtful"
+        )
+        return (
+            f"{a.replace('_', ' ')} and {b.replace('_', ' ')} carry identical accelerometer data (duplicated "
+            f"columns in the export?): {effect}"
+        )
+    return line
+
+
 def _share(pct: float) -> str:
     return "under 0.1 %" if pct < 0.05 else f"up to {pct:.1f} %"
 
 
-def clinician_findings(warnings: Sequence[str]) -> list[str]:
+def clinician_findings(warnings: Sequence[str], *, after_import: bool = False) -> list[str]:
     """``warnings`` (``Recording.warnings``: recording-level lines, then ``"<location>: <finding>"``) for a
     clinician: each sensor's saturated channels in one line per sensor and instrument with the largest share
     (``under 0.1 %`` rather than ``0.0 %``), every finding of a sensor at a location no analysis reads (a foot)
-    in one closing line; other lines as they are, in their order."""
+    in one closing line; other lines as they are, in their order.
+
+    The one wording of import findings: the upload wizard shows it as is; ``after_import`` (the session page,
+    the report) words the findings that ask for an action at the upload ("choose its location", "do not
+    analyse both") as what was kept or left out and why."""
     out: list[str] = []
     saturated: dict[tuple[str, str], tuple[str, float, int]] = {}
     ignored: list[str] = []
     for w in warnings:
         located = _LOCATED.match(w)
         if located is None:
-            out.append(w)
+            out.append(_as_fact(w) if after_import else w)
             continue
         where, message = located.group(1), located.group(2)
         if where in UNUSED_LOCATIONS:

@@ -46,6 +46,7 @@ from gaitlab.analyses.service import SUMMARY_METRICS
 from gaitlab.auth.service import CurrentUser
 from gaitlab.errors import ApiError
 from gaitlab.patients.service import get_patient
+from gaitlab.recordings.findings import clinician_findings
 from gaitlab.settings.schemas import TrendSettings
 from gaitlab.settings.service import trend_settings
 from gaitlab.trends import repository
@@ -240,7 +241,9 @@ def _quality(row: repository.TrendRow, min_steps: int, current: str) -> dict[str
             {"flag": f, "label": flag_label(f), "count": n}
             for f, n in sorted(by_flag.items(), key=lambda fn: (-fn[1], fn[0]))
         ],
-        "warnings": summarise_warnings([str(w) for w in (q.warnings or [])]),
+        "warnings": summarise_warnings(
+            clinician_findings([str(w) for w in (q.warnings or [])], after_import=True)
+        ),
         "sides_swapped": q.sides_swapped,
         "reliable": used is not None and used >= min_steps,
         "share_used": None if coverage is None else coverage["share"],
