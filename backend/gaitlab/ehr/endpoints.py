@@ -116,3 +116,23 @@ async def push_patient(
         entries=len(result.entries),
         created=len(result.created),
     )
+
+
+class EhrStatusOut(BaseModel):
+    configured: bool = Field(
+        description="True when the server has an EHR to send results to (`EHR_FHIR_BASE_URL`); no address or "
+        "secret is given",
+        examples=[False],
+    )
+
+
+@router.get(
+    "/ehr/status",
+    response_model=EhrStatusOut,
+    summary="Whether an EHR is configured",
+    description="For any signed-in user: whether `POST /patients/{id}/fhir/push` has an EHR to send to (the page "
+    "disables the button with the reason instead of failing after the click).",
+)
+def ehr_status(user: ReaderDep, settings: SettingsDep) -> EhrStatusOut:
+    del user  # signed in: the answer is the server's, not the clinic's
+    return EhrStatusOut(configured=bool(settings.ehr_fhir_base_url))

@@ -307,6 +307,26 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/api/v1/ehr/status": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Whether an EHR is configured
+         * @description For any signed-in user: whether `POST /patients/{id}/fhir/push` has an EHR to send to (the page disables the button with the reason instead of failing after the click).
+         */
+        get: operations["ehr_status_api_v1_ehr_status_get"];
+        put?: never;
+        post?: never;
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/api/v1/oauth/token": {
         parameters: {
             query?: never;
@@ -1371,6 +1391,15 @@ export interface components {
              * @description True when `SELECT 1` succeeded
              */
             reachable: boolean;
+        };
+        /** EhrStatusOut */
+        EhrStatusOut: {
+            /**
+             * Configured
+             * @description True when the server has an EHR to send results to (`EHR_FHIR_BASE_URL`); no address or secret is given
+             * @example false
+             */
+            configured: boolean;
         };
         /**
          * ErrorOut
@@ -3893,6 +3922,53 @@ export interface operations {
             };
             /** @description Too many failed attempts from this address */
             429: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+        };
+    };
+    ehr_status_api_v1_ehr_status_get: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["EhrStatusOut"];
+                };
+            };
+            /** @description No session or bearer token, or an expired or revoked one */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Not allowed: the role, a missing CSRF header, a cross-site request, TOTP required for an admin, or a bearer token without the scope */
+            403: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorOut"];
+                };
+            };
+            /** @description Validation error */
+            422: {
                 headers: {
                     [name: string]: unknown;
                 };

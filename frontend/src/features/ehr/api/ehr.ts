@@ -1,4 +1,4 @@
-import { useMutation } from "@tanstack/react-query";
+import { useMutation, useQuery } from "@tanstack/react-query";
 import { api, unwrap, type Schemas } from "@/api/client";
 import { ApiError } from "@/api/errors";
 
@@ -7,6 +7,17 @@ export type PushOut = Schemas["PushOut"];
 /** Where the FHIR R4 Bundles are read (the browser sends the session cookie with the download). */
 export const patientFhirUrl = (patientId: string) => `/api/v1/patients/${encodeURIComponent(patientId)}/fhir`;
 export const visitFhirUrl = (visitId: string) => `/api/v1/visits/${encodeURIComponent(visitId)}/fhir`;
+
+/** Whether the server has an EHR to send to (no address or secret): the push button is disabled with the
+ * reason when it has none. Not asked for viewers, who are offered no FHIR actions. */
+export function useEhrStatus(enabled: boolean) {
+  return useQuery({
+    queryKey: ["ehr", "status"],
+    queryFn: () => unwrap(api.GET("/api/v1/ehr/status")),
+    enabled,
+    staleTime: 5 * 60_000,
+  });
+}
 
 /** Sends the patient's results to the clinic's EHR as one FHIR transaction (idempotent on the EHR's side). */
 export function usePushToEhr(patientId: string) {

@@ -6,13 +6,19 @@ import { FhirActions } from "./fhir-actions";
 
 const me = (role: string) => ({ id: "u1", email: "x@y.test", display_name: "X", role, clinic_id: "c1" });
 
-function api(role: string, push: () => Response, bundle: () => Response = () => jsonResponse({ resourceType: "Bundle" })) {
+function api(
+  role: string,
+  push: () => Response,
+  bundle: () => Response = () => jsonResponse({ resourceType: "Bundle" }),
+  configured = true,
+) {
   const calls: string[] = [];
   mockFetch((input) => {
     const request = input instanceof Request ? input : new Request(new URL(String(input), "http://localhost"));
     const path = new URL(request.url).pathname;
     calls.push(`${request.method} ${path}`);
     if (path === "/api/v1/auth/me") return Promise.resolve(jsonResponse(me(role)));
+    if (path === "/api/v1/ehr/status") return Promise.resolve(jsonResponse({ configured }));
     return Promise.resolve(path.endsWith("/fhir") ? bundle() : push());
   });
   return calls;
@@ -59,6 +65,17 @@ describe("FhirActions", () => {
     // what a clinician can do about it, not only the server's variable
     expect(alert).toHaveTextContent("No EHR is connected to this GaitLab yet: ask your GaitLab administrator");
     expect(alert).toHaveTextContent("export the FHIR file above");
+  });
+
+  it("disables the push with the reason when the server has no EHR (newuser2 item 10)", async () => {
+    const calls = api("clinician", () => jsonResponse({}), undefined, false);
+    renderWithProviders(<FhirActions patientId="p1" visitId="v1" />);
+    const send = await screen.findByRole("button", { name: "Send the patient's results to the EHR" });
+    await waitFor(() => expect(send).toBeDisabled());
+    expect(send).toHaveAccessibleDescription(/No EHR is connected to this GaitLab yet: ask your GaitLab administrator/);
+    expect(screen.queryByText(/EHR_FHIR_BASE_URL/)).not.toBeInTheDocument(); // no operator's variable
+    expect(screen.getByRole("button", { name: "Export this visit (FHIR)" })).toBeEnabled();
+    expect(calls).not.toContain("POST /api/v1/patients/p1/fhir/push");
   });
 
   it("gives no EHR hint when the 503 is a busy database", async () => {

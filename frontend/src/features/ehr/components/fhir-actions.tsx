@@ -2,7 +2,7 @@ import { useId } from "react";
 import { ApiError } from "@/api/errors";
 import { ErrorMessage } from "@/components/error-message";
 import { useMe } from "@/features/auth";
-import { patientFhirUrl, useFhirDownload, usePushToEhr, visitFhirUrl } from "../api/ehr";
+import { patientFhirUrl, useEhrStatus, useFhirDownload, usePushToEhr, visitFhirUrl } from "../api/ehr";
 
 /** "N entries sent, M new": what the EHR answered. */
 export function pushSummary(out: { fhir_base_url: string; entries: number; created: number }): string {
@@ -39,7 +39,10 @@ export function FhirActions({
   const me = useMe();
   const push = usePushToEhr(patientId);
   const download = useFhirDownload();
+  const status = useEhrStatus(me.data !== undefined && me.data.role !== "viewer");
   if (me.data === undefined || me.data.role === "viewer") return null;
+  // known to have no EHR: the button says why it cannot be used rather than failing after the click
+  const noTarget = status.data?.configured === false;
   const file = visitId ? `gaitlab-visit-${visitId}.fhir.json` : `gaitlab-patient-${patientId}.fhir.json`;
   return (
     <section className="card" aria-labelledby={`${id}-title`}>
@@ -56,10 +59,21 @@ export function FhirActions({
         >
           {visitId ? "Export this visit (FHIR)" : "Export all visits (FHIR)"}
         </button>
-        <button type="button" className="button button--primary" disabled={push.isPending} onClick={() => push.mutate()}>
+        <button
+          type="button"
+          className="button button--primary"
+          disabled={push.isPending || noTarget}
+          aria-describedby={noTarget ? `${id}-no-ehr` : undefined}
+          onClick={() => push.mutate()}
+        >
           {push.isPending ? "Sending…" : "Send the patient's results to the EHR"}
         </button>
       </div>
+      {noTarget && (
+        <p id={`${id}-no-ehr`} className="notice">
+          {NO_EHR_HINT}
+        </p>
+      )}
       {!exportable && (
         <p id={`${id}-nothing`} className="notice">
           Nothing to export from this visit yet: it has no finished analysis. The export is possible once a
