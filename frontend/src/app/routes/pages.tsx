@@ -13,7 +13,7 @@ import {
   VisitsList,
 } from "@/features/patients";
 import { ReportView } from "@/features/reports";
-import { SessionView, useVisitHasResult, VisitRecordings } from "@/features/sessions";
+import { SessionView, useVisitHasResult, VisitRecordings, VisitStatusNote } from "@/features/sessions";
 import { SettingsView } from "@/features/settings";
 import { UploadWizard, useVisit } from "@/features/upload";
 import { formatDateTime } from "@/lib/format";
@@ -74,7 +74,7 @@ export function PatientRoute() {
       </header>
       <div className="two-col">
         <PatientProfile patient={patient.data} />
-        <VisitsList patientId={patientId} />
+        <VisitsList patientId={patientId} status={(visitId) => <VisitStatusNote visitId={visitId} />} />
       </div>
       <TrendCharts patientId={patientId} />
       <FhirActions patientId={patientId} />

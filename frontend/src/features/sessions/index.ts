@@ -1,3 +1,4 @@
 export { SessionView } from "./components/session-view";
 export { VisitRecordings } from "./components/visit-detail";
 export { useResult, useVisitHasResult } from "./api/sessions";
+export { VisitStatusNote } from "./components/visit-status";

@@ -1,4 +1,4 @@
-import { useId, useState, type SyntheticEvent } from "react";
+import { useId, useState, type ReactNode, type SyntheticEvent } from "react";
 import { Link, useNavigate } from "react-router";
 import { ErrorMessage } from "@/components/error-message";
 import { Spinner } from "@/components/spinner";
@@ -86,7 +86,8 @@ export function NewVisitForm({ patientId }: { patientId: string }) {
   );
 }
 
-export function VisitsList({ patientId }: { patientId: string }) {
+/** The patient's visits; `status` (from app/: the sessions feature) says after each which has a result. */
+export function VisitsList({ patientId, status }: { patientId: string; status?: (visitId: string) => ReactNode }) {
   const visits = useVisits(patientId);
   return (
     <section className="card" aria-labelledby="visits-title">
@@ -100,6 +101,7 @@ export function VisitsList({ patientId }: { patientId: string }) {
             <li key={v.id}>
               <Link to={`/visits/${v.id}`}>{formatDateTime(v.visit_at)}</Link> · {testLabel(v.test)}
               {v.condition ? ` · ${v.condition}` : ""}
+              {status?.(v.id)}
             </li>
           ))}
         </ul>

@@ -42,7 +42,7 @@ export function useRecording(recordingId: string | undefined) {
   });
 }
 
-function recordingAnalysesQuery(recordingId: string | undefined) {
+export function recordingAnalysesQuery(recordingId: string | undefined) {
   return {
     queryKey: ["recordings", recordingId, "analyses"] as const,
     queryFn: ({ signal }: { signal: AbortSignal }) =>
