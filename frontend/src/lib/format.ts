@@ -23,6 +23,16 @@ export function fmt(value: number | null | undefined, digits = 2): string {
   return value === null || value === undefined || !Number.isFinite(value) ? "–" : value.toFixed(digits);
 }
 
+/** A stored measurement as it was typed: `min`–`max` decimals, no trailing zeros past `min` (1.725 → "1.725",
+ * 1.7 → "1.70", 0.43 → "0.43"). */
+export function fmtStored(value: number | null | undefined, min = 2, max = 3): string {
+  if (value === null || value === undefined || !Number.isFinite(value)) return "–";
+  const text = value.toFixed(max);
+  const trimmed = text.replace(/0+$/, "");
+  const decimals = trimmed.length - trimmed.indexOf(".") - 1;
+  return decimals >= min ? trimmed.replace(/\.$/, "") : value.toFixed(min);
+}
+
 /** A value for a datetime-local input (local time, minutes). */
 export function toLocalInput(date: Date): string {
   const pad = (n: number) => String(n).padStart(2, "0");

@@ -63,10 +63,10 @@ describe("plainSentence", () => {
     const real = point(0.7, 0.1, 2, { mcid_level: "meaningful", real_change: true, uncertainty: 0.01 });
     const noisy = point(0.7, 0.1, 2, { mcid_level: "meaningful", real_change: false, uncertainty: 0.08 });
     expect(plainSentence(trend("step_length_m", [point(0.6, null, 1), real], true), context)).toBe(
-      "Your steps were on average 70 cm long (give or take 2.0 cm) at your latest visit (medication ON), 10.0 cm longer than at your last visit in the same condition. This is a real change, large enough to matter in daily life.",
+      "Your steps were on average 70 cm long (give or take 2 cm) at your latest visit (medication ON), 10.0 cm longer than at your last visit in the same condition. This is a real change, large enough to matter in daily life.",
     );
     const sentence = plainSentence(trend("step_length_m", [point(0.6, null, 1), noisy], true), context);
-    expect(sentence).toContain("give or take 15.7 cm");
+    expect(sentence).toContain("give or take 16 cm");
     expect(sentence).toContain("The measurement is not precise enough to be sure this is a real change.");
     expect(sentence).not.toContain("matter in daily life");
   });
@@ -75,7 +75,7 @@ describe("plainSentence", () => {
     // ± 1.96 × 0.05 m = 9.8 cm on the value (its real-walking error), the change 5 cm judged real on its own margin
     const real = point(0.65, 0.05, 2, { mcid_level: "meaningful", real_change: true, uncertainty: 0.05, change_margin: 0.02 });
     const sentence = plainSentence(trend("step_length_m", [point(0.6, null, 1), real], true), context);
-    expect(sentence).toContain("give or take 9.8 cm");
+    expect(sentence).toContain("give or take 10 cm");
     expect(sentence).toContain("This is a real change, large enough to matter in daily life. It is smaller than the give or take");
   });
 
@@ -83,7 +83,7 @@ describe("plainSentence", () => {
     const weak = point(0.4, null, 2, { reliable: false });
     const withSteps = { ...context, analyses: new Map([["a2", analysis("a2", 6, 90)]]) };
     expect(plainSentence(trend("step_length_m", [point(0.6, null, 1), weak], true), withSteps)).toBe(
-      "Your steps were on average 40 cm long at your latest visit (medication ON). Too few steps could be measured at that visit for a dependable average, so it is not compared with earlier visits. This is based on 6 of your 90 steps; the others were left out, mostly steps taken while turning.",
+      "Your steps were on average 40 cm long at your latest visit (medication ON). Too few steps could be measured at that visit for a dependable average, so it is not compared with earlier visits. This is based on 6 of your 90 steps; the others were left out: steps taken while turning.",
     );
     expect(plainSteps(analysis("a", 40, 40))).toBe("This is based on 40 of your 40 steps.");
     // the patient version never shows the clinician's technical label
@@ -92,7 +92,30 @@ describe("plainSentence", () => {
       "This is based on 253 of your 260 steps; the others were left out, mostly the first steps, while the sensors settled.",
     );
     const unknown = { ...analysis("c", 9, 10), exclusions: [{ flag: "new_flag", label: "new flag", count: 1 }] };
-    expect(plainSteps(unknown)).toBe("This is based on 9 of your 10 steps; the others were left out, mostly steps that could not be measured reliably.");
+    expect(plainSteps(unknown)).toBe("This is based on 9 of your 10 steps; the others were left out: steps that could not be measured reliably.");
+  });
+});
+
+describe("the patient version's precision and shares (newuser2 item 23)", () => {
+  it("gives the margin with the value's precision and unit words", () => {
+    const noisy = point(0.61, null, 1, { uncertainty: 0.0714 });
+    const sentence = plainSentence(trend("step_length_m", [noisy], true), context);
+    expect(sentence).toContain("61 cm long (give or take 14 cm)");
+    const speed = plainSentence(trend("gait_speed_mps", [point(0.94, null, 1, { uncertainty: 0.107 })], true), context);
+    expect(speed).toContain("0.94 metres per second (give or take 0.21 metres per second)");
+  });
+  it("says 'mostly' only when the main reason is most of the steps left out", () => {
+    const two = (count: number) => ({
+      ...analysis("d", 20, 22),
+      exclusions: [
+        { flag: "bout_start", label: "first step of a walk", count },
+        { flag: "turning", label: "turning", count: 1 },
+      ],
+    });
+    expect(plainSteps(two(1))).toBe("This is based on 20 of your 22 steps; the others were left out, among them the first step of each walk.");
+    expect(plainSteps(two(2))).toBe("This is based on 20 of your 22 steps; the others were left out: the first step of each walk.");
+    const most = { ...analysis("e", 10, 13), exclusions: [{ flag: "bout_start", label: "", count: 2 }] };
+    expect(plainSteps(most)).toContain("left out, mostly the first step of each walk");
   });
 });
 
@@ -155,7 +178,7 @@ describe("PATIENT_REASONS", () => {
       exclusions: [{ flag: "unsynchronised", label: "no common clock", count: 106 }],
     };
     const text = plainSteps(a);
-    expect(text).toContain("mostly steps whose left/right split is not known");
+    expect(text).toContain("left out: steps whose left/right split is not known");
     expect(text).toContain("the two leg sensors were not started together");
     expect(text).not.toContain("could not tell apart");
   });

@@ -19,6 +19,8 @@ const WORDS: Record<
     verb: "was" | "were";
     unit: (v: number) => string;
     size: (v: number) => string;
+    /** The "give or take" of a value, in the value's own unit and precision. */
+    margin: (v: number) => string;
     more: string;
     less: string;
   }
@@ -28,6 +30,7 @@ const WORDS: Record<
     verb: "were",
     unit: (v) => `${(v * 100).toFixed(0)} cm long`,
     size: (v) => `${Math.abs(v * 100).toFixed(1)} cm`,
+    margin: (v) => `${Math.abs(v * 100).toFixed(0)} cm`,
     more: "longer",
     less: "shorter",
   },
@@ -36,6 +39,7 @@ const WORDS: Record<
     verb: "was",
     unit: (v) => `${v.toFixed(2)} metres per second`,
     size: (v) => `${Math.abs(v).toFixed(2)} m/s`,
+    margin: (v) => `${Math.abs(v).toFixed(2)} metres per second`,
     more: "faster",
     less: "slower",
   },
@@ -44,6 +48,7 @@ const WORDS: Record<
     verb: "was",
     unit: (v) => `${v.toFixed(0)} steps per minute`,
     size: (v) => `${Math.abs(v).toFixed(0)} steps per minute`,
+    margin: (v) => `${Math.abs(v).toFixed(0)} steps per minute`,
     more: "quicker",
     less: "slower",
   },
@@ -84,7 +89,10 @@ export function plainSteps(a: TrendAnalysis | undefined): string {
   if (a?.n_steps_used == null || a.n_steps_found === null) return "";
   const main = a.exclusions[0];
   const reason = main ? (PATIENT_REASONS[main.flag] ?? "steps that could not be measured reliably") : "";
-  const why = main && a.n_steps_used < a.n_steps_found ? `; the others were left out, mostly ${reason}` : "";
+  // a flag counts steps, and a step may carry several: "mostly" only when the main reason is most of them
+  const leftOut = a.n_steps_found - a.n_steps_used;
+  const share = main === undefined ? "" : main.count >= leftOut ? ": " : 2 * main.count > leftOut ? ", mostly " : ", among them ";
+  const why = main && leftOut > 0 ? `; the others were left out${share}${reason}` : "";
   const part = a.partial ? " That is fewer than half of them, so it may not describe your whole walk." : "";
   return `This is based on ${String(a.n_steps_used)} of your ${String(a.n_steps_found)} steps${why}.${part}`;
 }
@@ -104,7 +112,7 @@ export function plainSentence(trend: MetricTrend, context: PlainContext): string
   const [series, last] = found;
   const value = last.value ?? 0;
   const m95 = margin95(last);
-  const margin = m95 === null ? "" : ` (give or take ${words.size(m95)})`;
+  const margin = m95 === null ? "" : ` (give or take ${words.margin(m95)})`;
   const condition = series.condition ? ` (${series.condition})` : "";
   const now = `${words.name} ${words.verb} on average ${words.unit(value)}${margin} at your latest visit${condition}`;
   const steps = plainSteps(context.analyses.get(last.analysis_id));

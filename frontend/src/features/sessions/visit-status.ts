@@ -3,7 +3,7 @@
  * not analysed yet (or the last analysis failed), cannot be analysed (too few sensors), or no recording.
  */
 import { useQueries } from "@tanstack/react-query";
-import { recordingAnalysesQuery, useVisitRecordings, type Analysis, type Recording } from "./api/sessions";
+import { recordingAnalysesQuery, useVisitRecordings, type Analysis } from "./api/sessions";
 import { nextAnalysis } from "./next-analysis";
 
 export type VisitStatus = "result" | "running" | "failed" | "not_analysed" | "cannot_analyse" | "no_recording";
@@ -19,7 +19,7 @@ export const VISIT_STATUS_TEXT: Record<VisitStatus, string> = {
 
 /** The visit's status from its recordings and their analyses (newest first), or undefined before they are known. */
 export function visitStatus(
-  recordings: readonly Pick<Recording, "sensors">[],
+  recordings: readonly { sensors: readonly { name: string; proposed_location: string | null }[] }[],
   analyses: readonly (readonly Pick<Analysis, "status" | "sensors" | "thigh" | "method" | "parameters">[] | undefined)[],
 ): VisitStatus | undefined {
   if (recordings.length === 0) return "no_recording";

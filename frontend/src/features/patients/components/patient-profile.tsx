@@ -1,11 +1,12 @@
 import { useState } from "react";
 import { useMe } from "@/features/auth";
-import { fmt, formatDate } from "@/lib/format";
+import { fmtStored, formatDate } from "@/lib/format";
 import type { Patient } from "../api/patients";
 import { EditPatientForm } from "./edit-patient-form";
 import { ReanalyseOffer } from "./reanalyse-notice";
 
-const m = (v: number | null | undefined) => (v === null || v === undefined ? "–" : `${fmt(v, 2)} m`);
+// lengths as stored (to the millimetre): rounding 1.725 m to "1.73 m" would hide what was measured
+const m = (v: number | null | undefined) => (v === null || v === undefined ? "–" : `${fmtStored(v)} m`);
 
 /** The patient's profile; "Edit" turns it into the edit form, and a change of body size offers a re-analysis. */
 export function PatientProfile({ patient }: { patient: Patient }) {
