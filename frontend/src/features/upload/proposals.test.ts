@@ -33,6 +33,11 @@ describe("upload proposals", () => {
       "named in the file",
     );
     expect(proposalNote({ name: "pelvis", proposed_location: null, device_id: null })).toBeNull();
+    // HuGaDB names no sensor: its locations come from the column positions (newuser2 item 16)
+    const hugadb = { name: "left_shank", proposed_location: "left_shank", proposed_from: "file" as const, device_id: null };
+    expect(proposalNote(hugadb, "hugadb")).toBe("from the column positions of the HuGaDB format");
+    expect(proposalNote(hugadb, "wide_csv")).toBe("from the column mapping");
+    expect(proposalNote(hugadb, "canonical")).toBe("named in the file");
   });
   it("adds the column template to the upload's query", () => {
     expect(uploadQuery("walk 1.csv")).toBe("filename=walk+1.csv");

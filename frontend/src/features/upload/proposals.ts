@@ -13,8 +13,14 @@ export function initialMapping(sensors: readonly FoundSensor[]): Record<string, 
   return Object.fromEntries(sensors.map((s) => [s.name, s.proposed_location]));
 }
 
-/** A short note for the sensor's row, or null when nothing is known about it. */
-export function proposalNote(sensor: FoundSensor): string | null {
+/** Formats whose locations come from where the columns are, not from names in the file. */
+const LOCATION_FROM_LAYOUT: Record<string, string> = {
+  hugadb: "from the column positions of the HuGaDB format",
+  wide_csv: "from the column mapping",
+};
+
+/** A short note for the sensor's row, or null when nothing is known about it. `format`: the recording's. */
+export function proposalNote(sensor: FoundSensor, format?: string): string | null {
   if (sensor.proposed_from === "remembered") {
     if (sensor.proposed_location !== null) return "remembered for this device";
     return sensor.remembered_location
@@ -22,7 +28,7 @@ export function proposalNote(sensor: FoundSensor): string | null {
       : "remembered for this device";
   }
   if (sensor.proposed_from === "file" || (sensor.proposed_from == null && sensor.proposed_location !== null)) {
-    return "named in the file";
+    return (format !== undefined ? LOCATION_FROM_LAYOUT[format] : undefined) ?? "named in the file";
   }
   return sensor.device_id !== null ? "new device: choose its location (it will be remembered)" : null;
 }

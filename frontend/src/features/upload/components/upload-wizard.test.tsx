@@ -71,6 +71,26 @@ describe("SensorsStep", () => {
     });
   });
 
+  it("says nothing of the pelvis for a recording without a pelvis sensor, and where HuGaDB's locations come from", async () => {
+    mockFetch(() => Promise.resolve(jsonResponse({}, 500)));
+    const hugadb = {
+      ...UPLOAD,
+      recording: {
+        ...UPLOAD.recording,
+        format: "hugadb",
+        sensors: ["left_shank", "right_shank", "left_thigh", "right_thigh", "left_foot", "right_foot"].map((n) => sensor(n, n)),
+      },
+    } as unknown as RecordingUpload;
+    const user = userEvent.setup();
+    renderWithProviders(<SensorsStep upload={hugadb} visitId="v1" onAnotherFile={() => undefined} />);
+    expect(screen.queryByText(/optional, one sensor/)).not.toBeInTheDocument();
+    expect(screen.queryByText("named in the file")).not.toBeInTheDocument();
+    expect(screen.getAllByText("from the column positions of the HuGaDB format").length).toBeGreaterThan(0);
+    // choosing the pelvis for a sensor brings the paragraph that says what it is for
+    await user.selectOptions(screen.getByLabelText("Location of left_foot"), "pelvis");
+    expect(screen.getByText(/optional, one sensor/)).toBeInTheDocument();
+  });
+
   it("refuses a second sensor on the pelvis before anything is sent", async () => {
     const user = userEvent.setup();
     mockFetch(() => Promise.resolve(jsonResponse({}, 500)));

@@ -17,6 +17,7 @@ import { initialMapping, proposalNote } from "../proposals";
 import {
   analysedLocation,
   duplicateLocations,
+  isPelvisLocation,
   PELVIS_LABEL,
   possibleConfigurations,
   recommendedConfiguration,
@@ -123,6 +124,11 @@ export function SensorsStep({
   const [method, setMethod] = useState<string>("best");
   const config = configs.find((c) => c.key === chosen) ?? recommended;
   const twice = duplicateLocations(mapping);
+  // the pelvis paragraph only for a recording with a pelvis sensor (proposed, remembered, named or chosen)
+  const hasPelvis = recording.sensors.some(
+    (s) =>
+      [s.proposed_location, s.remembered_location, s.name, mapping[s.name]].some((loc) => isPelvisLocation(loc)),
+  );
   const start = useStartAnalysis(recording.id);
   const progress = useAnalysisProgress(start.data?.id ?? upload.analysis?.id);
   const analysis = progress.data ?? start.data ?? upload.analysis ?? undefined;
@@ -250,9 +256,9 @@ export function SensorsStep({
                   </td>
                   <td>
                     {s.proposed_from === "remembered" ? (
-                      <strong className="badge badge--ok">{proposalNote(s)}</strong>
+                      <strong className="badge badge--ok">{proposalNote(s, recording.format)}</strong>
                     ) : (
-                      <span className="muted">{proposalNote(s) ?? "–"}</span>
+                      <span className="muted">{proposalNote(s, recording.format) ?? "–"}</span>
                     )}
                   </td>
                 </tr>
@@ -260,11 +266,13 @@ export function SensorsStep({
             </tbody>
           </table>
         </div>
-        <p className="muted">
+        {hasPelvis && (
+          <p className="muted">
           {PELVIS_LABEL}: optional, one sensor. With both shanks and a thigh or both, recorded on one clock, its turning
           about the vertical says how far the leading hip is ahead at each heel strike, and the step lengths include
           it. It is not used with 2 sensors or with sensors started separately.
-        </p>
+          </p>
+        )}
         {twice.length > 0 && (
           <p className="field-error" role="alert">
             Each location can be given to one sensor only: {twice.join(", ")} is used twice.
