@@ -82,6 +82,18 @@ export function explainFlag(flag: string): string {
   return FLAG_EXPLANATIONS[flag] ?? flag.replaceAll("_", " ");
 }
 
+/**
+ * A flag's explanation on a step whose left/right split is unknown (no common clock): `implausible_length`
+ * is judged on the step's own length — its share of the stride, which is not shown — not on the stride, so the
+ * row says so rather than "length outside 5–120 cm" next to a length of "–".
+ */
+export function explainStepFlag(flag: string, splitUnknown: boolean): string {
+  if (splitUnknown && flag === "implausible_length") {
+    return "the step's own length (its share of the stride, not shown without a common clock) was outside 5–120 cm or far from the other steps: the strides it is part of are left out of the means";
+  }
+  return explainFlag(flag);
+}
+
 /** True when the flag keeps a step out of the means (`excluded`: the analysis's own list, when known). */
 export function flagExcludes(flag: string, excluded?: ReadonlySet<string>): boolean {
   return excluded ? excluded.has(flag) : !INFORMATIONAL_FLAGS.has(flag);

@@ -12,6 +12,16 @@ const steps: Step[] = [
 ];
 
 describe("a session-wide flag (no common clock)", () => {
+  it("says an implausible length on a no-clock row is about the step's hidden share, not the stride (item 18)", () => {
+    const odd: Step[] = [
+      ...steps.slice(0, 3),
+      { index: 3, side: "left", heel_strike_s: 2.5, length_m: null, duration_s: null, stride_m: 0.29, flags: [u, "implausible_length"] },
+    ];
+    render(<StepsTable steps={odd} />);
+    const row = within(screen.getByRole("table")).getByText("0.290").closest("tr");
+    expect(row).toHaveTextContent("the step's own length (its share of the stride, not shown without a common clock)");
+    expect(row).not.toHaveTextContent("length outside 5–120 cm");
+  });
   it("is said once, not on every row, and the flagged-only filter keeps the steps' own flags", () => {
     render(
       <>

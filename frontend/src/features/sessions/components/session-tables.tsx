@@ -5,6 +5,7 @@ import {
   countFlags,
   describeFlags,
   explainFlag,
+  explainStepFlag,
   flagExcludes,
   isExcluded,
   ownFlags,
@@ -34,6 +35,7 @@ export function FlagLegend({ steps, excludedFlags }: { steps: readonly Step[]; e
   const session = sessionFlags(steps);
   const counts = countFlags(steps.map((s) => ({ flags: ownFlags(s.flags, session) })));
   const excluded = steps.filter((s) => isExcluded(s.flags, excludedFlags)).length;
+  const splitUnknown = steps.some(stepSplitUnknown);
   return (
     <section aria-labelledby="flags-title" className="flag-legend">
       <h3 id="flags-title">Flagged steps</h3>
@@ -50,7 +52,7 @@ export function FlagLegend({ steps, excludedFlags }: { steps: readonly Step[]; e
           <ul>
             {counts.map(([flag, n]) => (
               <li key={flag}>
-                <code>{flag}</code> ({n}): {explainFlag(flag)}
+                <code>{flag}</code> ({n}): {explainStepFlag(flag, splitUnknown)}
                 {flagExcludes(flag, excludedFlags) ? "" : " — for information, still included"}
               </li>
             ))}
@@ -103,7 +105,7 @@ export function StepsTable({ steps, excludedFlags }: { steps: readonly Step[]; e
                 <td>{fmt(stepSplitUnknown(s) ? null : s.duration_s, 3)}</td>
                 {strides && <td>{fmt(s.stride_m, 3)}</td>}
                 <td title={describeFlags(s.flags, excludedFlags)}>
-                  {own(s).length === 0 ? "–" : own(s).map(explainFlag).join("; ")}
+                  {own(s).length === 0 ? "–" : own(s).map((f) => explainStepFlag(f, stepSplitUnknown(s))).join("; ")}
                 </td>
               </tr>
             ))}
