@@ -44,5 +44,8 @@ describe("SessionView", () => {
     const heading = await screen.findByRole("heading", { level: 1 });
     await waitFor(() => expect(heading).toHaveTextContent("Ada Example"));
     expect(heading).toHaveTextContent(/^Session · 3 sensors \(left thigh\) · improved estimator — Ada Example · .*2026.* · medication OFF$/);
+    // the patient's page is one link away, not only through the visit (newuser2 item 19)
+    expect(await screen.findByRole("link", { name: "Ada Example's page" })).toHaveAttribute("href", "/patients/p1");
+    expect(screen.getByRole("link", { name: "the visit" })).toHaveAttribute("href", "/visits/v1");
   });
 });

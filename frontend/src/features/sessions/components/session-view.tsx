@@ -64,7 +64,7 @@ function Results({ result }: { result: AnalysisResult }) {
 /**
  * Whose session it is, in the heading: " — Ada Example · 1 Mar 2026, 10:00 · medication ON" (patient, visit
  * date and condition), so a page opened from a link or a printout cannot be taken for another patient's.
- * Plain text: the patient's page is one link away, through the visit (a link in a heading is no touch target).
+ * Plain text (a link in a heading is no touch target): the patient's page is linked under it.
  */
 function SessionOf({ visitId }: { visitId: string | undefined }) {
   const visit = useVisit(visitId ?? "", visitId !== undefined);
@@ -77,6 +77,21 @@ function SessionOf({ visitId }: { visitId: string | undefined }) {
       {name ?? "…"} · {formatDateTime(visit.data.visit_at)}
       {visit.data.condition ? ` · ${visit.data.condition}` : ""}
     </span>
+  );
+}
+
+/** " · Ada Example's page": the patient's page, one link from the session (the same queries as the heading). */
+function PatientLink({ visitId }: { visitId: string }) {
+  const visit = useVisit(visitId);
+  const patient = usePatient(visit.data?.patient_id ?? "", visit.data !== undefined);
+  if (!visit.data) return null;
+  return (
+    <>
+      {" · "}
+      <Link to={`/patients/${visit.data.patient_id}`}>
+        {patient.data ? `${patient.data.name}'s page` : "the patient's page"}
+      </Link>
+    </>
   );
 }
 
@@ -106,6 +121,7 @@ export function SessionView({ analysisId }: { analysisId: string }) {
             {recording.data.filename} · {fmt(recording.data.duration_s, 0)} s at{" "}
             {fmt(recording.data.sample_rate_hz, 0)} Hz · uploaded {formatDateTime(recording.data.uploaded_at)} ·{" "}
             <Link to={`/visits/${recording.data.visit_id}`}>the visit</Link>
+            <PatientLink visitId={recording.data.visit_id} />
           </p>
         )}
       </header>
