@@ -1,5 +1,6 @@
 import { useEffect, useId, useRef, useState, type SyntheticEvent } from "react";
 import { ErrorMessage } from "@/components/error-message";
+import { LeaveGuard } from "./leave-guard";
 import {
   useCreateApiClient,
   useCreateUser,
@@ -232,6 +233,14 @@ export function AddApiClientForm() {
         {create.isPending ? "Registering the client…" : "Register the client"}
       </button>
       {error && <ErrorMessage error={error} title="Could not register the client" />}
+      <LeaveGuard
+        when={create.isPending || created !== null}
+        message={
+          create.isPending
+            ? "The client is being registered: its secret is shown only once, here. Leaving now registers the client without showing the secret (it would have to be revoked below)."
+            : "The client's secret is shown only once: leave only once you have copied it. A lost secret means revoking the client below."
+        }
+      />
       {created && (
         <section className="notice" aria-labelledby={`${id}-credentials`}>
           <h4 id={`${id}-credentials`} ref={credentialsHeading} tabIndex={-1}>
