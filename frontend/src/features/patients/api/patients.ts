@@ -1,4 +1,5 @@
-import { keepPreviousData, queryOptions, useMutation, useQuery, useQueryClient } from "@tanstack/react-query";
+import { keepPreviousData, queryOptions, useMutation, useQueries, useQuery, useQueryClient } from "@tanstack/react-query";
+import { useEffect } from "react";
 import { api, unwrap, type Schemas } from "@/api/client";
 
 export type Patient = Schemas["PatientOut"];
@@ -102,6 +103,30 @@ export function useUpdatePatient(patientId: string) {
 }
 
 /** Queues every finished analysis of the patient's recordings again (after a change of body size). */
+/**
+ * How far the queued analyses are (polled every 2 s until each is done or failed), so the notice moves while
+ * they run; each one finishing refreshes the patient's trends.
+ */
+export function useQueuedProgress(patientId: string, analysisIds: readonly string[]) {
+  const queryClient = useQueryClient();
+  const statuses = useQueries({
+    queries: analysisIds.map((id) => ({
+      queryKey: ["analyses", id, "status"] as const,
+      queryFn: ({ signal }: { signal: AbortSignal }) =>
+        unwrap(api.GET("/api/v1/analyses/{analysis_id}", { params: { path: { analysis_id: id } }, signal })),
+      refetchInterval: (query: { state: { data?: { status: string } | undefined } }) =>
+        query.state.data?.status === "done" || query.state.data?.status === "failed" ? false : 2000,
+    })),
+  });
+  const done = statuses.filter((q) => q.data?.status === "done").length;
+  const failed = statuses.filter((q) => q.data?.status === "failed").length;
+  const finished = done + failed;
+  useEffect(() => {
+    if (finished > 0) void queryClient.invalidateQueries({ queryKey: ["patients", patientId] });
+  }, [finished, patientId, queryClient]);
+  return { done, failed, total: analysisIds.length };
+}
+
 export function useReanalyzePatient(patientId: string) {
   const queryClient = useQueryClient();
   return useMutation({

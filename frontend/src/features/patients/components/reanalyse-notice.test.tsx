@@ -32,10 +32,12 @@ function trends(older: boolean[]) {
 
 /** The API: the signed-in user (`role`), the trends and the re-analysis; `requests` lists the user and
  * re-analysis calls in the order asked. */
-function serve(body: ReturnType<typeof trends>, role = "clinician") {
+function serve(body: ReturnType<typeof trends>, role = "clinician", statuses: Record<string, string> = {}) {
   const requests: string[] = [];
   mockFetch((request) => {
     const path = new URL(request.url).pathname;
+    const polled = /^\/api\/v1\/analyses\/(n\d)$/.exec(path)?.[1];
+    if (polled && statuses[polled]) return Promise.resolve(jsonResponse({ id: polled, status: statuses[polled], progress: 0 }));
     if (path === "/api/v1/auth/me") {
       requests.push(path);
       return Promise.resolve(jsonResponse({ id: "u1", email: "c@x.test", display_name: "Dr Example", role }));
@@ -62,7 +64,7 @@ describe("the notice after a software upgrade", () => {
     expect(await screen.findByText(/with the current version \(gaitcore-0\.3\.2\)/)).toBeInTheDocument();
     await userEvent.click(await screen.findByRole("button", { name: "Re-analyse the visits" }));
     expect(
-      await screen.findByText(/3 analyses queued with the current version; the trends update as they finish\./),
+      await screen.findByText(/3 analyses queued with the current version: 0 of 3 finished so far; the trends update as they finish\./),
     ).toBeInTheDocument();
     expect(requests).toEqual(["/api/v1/auth/me", `/api/v1/patients/${PATIENT}/reanalyze`]);
   });
@@ -109,8 +111,27 @@ describe("the offer after a change of body size (the same notice)", () => {
     ).toBeInTheDocument();
     await userEvent.click(screen.getByRole("button", { name: "Re-analyse the visits" }));
     expect(
-      await screen.findByText(/3 analyses queued with the new body size; the trends update as they finish\./),
+      await screen.findByText(/3 analyses queued with the new body size: 0 of 3 finished so far; the trends update as they finish\./),
     ).toBeInTheDocument();
     expect(requests).toEqual(["/api/v1/auth/me", `/api/v1/patients/${PATIENT}/reanalyze`]);
+  });
+});
+
+describe("the queued re-analyses move while they run (newuser2 item 29)", () => {
+  it("says how many have finished, with a progress bar, until all have", async () => {
+    const statuses: Record<string, string> = { n1: "done", n2: "running", n3: "queued" };
+    serve(trends([]), "clinician", statuses);
+    renderWithProviders(<ReanalyseOffer patientId={PATIENT} onDone={() => undefined} />);
+    await userEvent.click(await screen.findByRole("button", { name: "Re-analyse the visits" }));
+    expect(await screen.findByText(/3 analyses queued with the new body size: 1 of 3 finished so far/)).toBeInTheDocument();
+    expect(screen.getByRole("progressbar", { name: "Re-analyses finished" })).toHaveAttribute("value", "1");
+    statuses["n2"] = "done";
+    statuses["n3"] = "failed";
+    expect(
+      await screen.findByText(/3 analyses with the new body size finished \(1 failed: see the visits\); the trends show them\./, undefined, {
+        timeout: 4000,
+      }),
+    ).toBeInTheDocument();
+    expect(screen.queryByRole("progressbar")).not.toBeInTheDocument();
   });
 });

@@ -1,7 +1,7 @@
 import type { ReactNode } from "react";
 import { ErrorMessage } from "@/components/error-message";
 import { useMe } from "@/features/auth";
-import { useReanalyzePatient } from "../api/patients";
+import { useQueuedProgress, useReanalyzePatient } from "../api/patients";
 
 /**
  * A notice that offers to analyse the patient's recordings again (`POST /patients/{id}/reanalyze`: a new
@@ -55,9 +55,11 @@ export function ReanalyseNotice({
         </>
       ) : (
         <p>
-          {queued === 0
-            ? nothingToRepeat
-            : `${String(queued)} ${queued === 1 ? "analysis" : "analyses"} queued ${queuedWith}; the trends update as they finish.`}{" "}
+          {queued === 0 ? (
+            nothingToRepeat
+          ) : (
+            <QueuedProgress patientId={patientId} ids={(reanalyze.data?.items ?? []).map((a) => a.id)} queuedWith={queuedWith} />
+          )}{" "}
           <button type="button" className="button button--secondary" onClick={onDone}>
             Close
           </button>
@@ -65,6 +67,20 @@ export function ReanalyseNotice({
       )}
       {reanalyze.isError && <ErrorMessage error={reanalyze.error} title="The re-analysis could not be queued" />}
     </div>
+  );
+}
+
+/** "4 analyses queued with the new body size: 1 of 4 finished so far", with a progress bar, until all are. */
+function QueuedProgress({ patientId, ids, queuedWith }: { patientId: string; ids: readonly string[]; queuedWith: string }) {
+  const { done, failed, total } = useQueuedProgress(patientId, ids);
+  const analyses = `${String(total)} ${total === 1 ? "analysis" : "analyses"}`;
+  const failures = failed > 0 ? ` (${String(failed)} failed: see the visits)` : "";
+  if (done + failed === total) return <>{`${analyses} ${queuedWith} finished${failures}; the trends show them.`}</>;
+  return (
+    <>
+      {`${analyses} queued ${queuedWith}: ${String(done + failed)} of ${String(total)} finished so far${failures}; the trends update as they finish.`}{" "}
+      <progress max={total} value={done + failed} aria-label="Re-analyses finished" />
+    </>
   );
 }
 

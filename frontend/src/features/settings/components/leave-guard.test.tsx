@@ -2,7 +2,7 @@ import { render, screen, within } from "@testing-library/react";
 import userEvent from "@testing-library/user-event";
 import { createMemoryRouter, Link, RouterProvider } from "react-router";
 import { describe, expect, it } from "vitest";
-import { AppProvider } from "@/app/provider";
+import { QueryClientProvider } from "@tanstack/react-query";
 import { createQueryClient } from "@/lib/query-client";
 import { jsonResponse, mockFetch } from "@/testing/test-utils";
 import { AddApiClientForm } from "./access-forms";
@@ -24,9 +24,9 @@ function renderInDataRouter() {
     { initialEntries: ["/settings"] },
   );
   render(
-    <AppProvider queryClient={createQueryClient()}>
+    <QueryClientProvider client={createQueryClient()}>
       <RouterProvider router={router} />
-    </AppProvider>,
+    </QueryClientProvider>,
   );
 }
 
