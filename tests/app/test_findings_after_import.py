@@ -1,5 +1,5 @@
 """Import findings after the import (newuser2 items 8, 9, 17): the upload wizard asks for the action, the
-session page's result and the trends/report say what was kept or left out, in the same wording
+session page's result, the trends/report and the FHIR notes say what was kept or left out, in the same wording
 (``gaitlab.recordings.findings.clinician_findings``); the no-clock finding in plain words.
 
 The file: the synthetic Physilog export of ``test_no_clock_steps`` plus a third file whose name says no
@@ -59,3 +59,8 @@ def test_the_session_and_the_trends_say_facts_where_the_wizard_asks(
         assert len(clock) == 1
         assert "ms after" not in clock[0]
         assert "-" not in clock[0].split("(")[1].split(")")[0]  # no negative double support
+    # the FHIR notes (the EHR's copy) say the same fact
+    fhir = api.get(f"/api/v1/visits/{visit.visit_id}/fhir")
+    assert fhir.status_code == 200, fhir.text
+    assert "choose its location" not in fhir.text
+    assert "analysed only if a location was chosen for it at the upload" in fhir.text

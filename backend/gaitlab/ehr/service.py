@@ -23,6 +23,7 @@ from gaitlab.fhir import (
 )
 from gaitlab.models import Analysis, Patient, Recording, Visit
 from gaitlab.patients.service import get_patient
+from gaitlab.recordings.findings import clinician_findings
 from gaitlab.settings.schemas import TrendSettings
 from gaitlab.settings.service import trend_settings
 from gaitlab.trends.labels import FLAG_LABELS, summarise_warnings
@@ -101,7 +102,7 @@ def _visit_results(session: Session, visit: Visit) -> tuple[FhirRecording, FhirV
         analysed_at=analysis.finished_at,
         notes=session_quality_notes(
             analysis.metrics or {},
-            summarise_warnings(analysis.warnings or []),
+            summarise_warnings(clinician_findings(analysis.warnings or [], after_import=True)),
             settings.min_steps_for_mean,
             FLAG_LABELS,
         ),
