@@ -46,6 +46,7 @@ from gaitlab.csv_export import Fixed, csv_text
 from gaitlab.downloads import config_part, download_name
 from gaitlab.errors import ApiError
 from gaitlab.importers import ColumnMapping, ImportedRecording, ImportLimits, load_bytes
+from gaitlab.importers.findings import clinician_findings
 from gaitlab.models import Analysis, AnalysisTrace, Patient, Recording, Visit
 from gaitlab.settings.service import trend_settings
 from gaitlab.visits.service import get_visit
@@ -318,7 +319,7 @@ def result(session: Session, user: CurrentUser, analysis_id: uuid.UUID) -> Analy
         metrics=metrics,
         summary=analysis.summary or {},
         coverage=coverage_of(metrics, trend_settings(session, user.clinic_id).min_steps_for_mean),
-        warnings=analysis.warnings or [],
+        warnings=clinician_findings(analysis.warnings or [], after_import=True),
         freezing=metrics.freezing,
         traces=Traces(
             rate_hz=(time.rate_hz if time is not None and time.rate_hz else 0.0),

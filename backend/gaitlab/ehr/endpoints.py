@@ -10,7 +10,7 @@ from fastapi.concurrency import run_in_threadpool
 from gaitlab.auth.dependencies import ReaderDep, WriterDep
 from gaitlab.downloads import attachment
 from gaitlab.ehr import service
-from gaitlab.ehr.schemas import PushOut
+from gaitlab.ehr.schemas import EhrStatusOut, PushOut
 from gaitlab.errors import ApiError, ErrorOut
 from gaitlab.fhir import (
     FHIR_JSON,
@@ -109,3 +109,15 @@ async def push_patient(
         entries=len(result.entries),
         created=len(result.created),
     )
+
+
+@router.get(
+    "/ehr/status",
+    response_model=EhrStatusOut,
+    summary="Whether an EHR is configured",
+    description="For any signed-in user: whether `POST /patients/{id}/fhir/push` has an EHR to send to (the page "
+    "disables the button with the reason instead of failing after the click).",
+)
+def ehr_status(user: ReaderDep, settings: SettingsDep) -> EhrStatusOut:
+    del user  # signed in: the answer is the server's, not the clinic's
+    return EhrStatusOut(configured=bool(settings.ehr_fhir_base_url))

@@ -10,3 +10,11 @@ class PushOut(BaseModel):
     status_code: int = Field(description="HTTP status of the EHR's answer", examples=[200])
     entries: int = Field(description="Entries in the transaction", examples=[12])
     created: int = Field(description="Entries the EHR created (0 on a resubmission)", examples=[12])
+
+
+class EhrStatusOut(BaseModel):
+    configured: bool = Field(
+        description="True when the server has an EHR to send results to (`EHR_FHIR_BASE_URL`); no address or "
+        "secret is given",
+        examples=[False],
+    )

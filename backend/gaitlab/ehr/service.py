@@ -21,6 +21,7 @@ from gaitlab.fhir import (
     transaction_bundle,
     visit_bundle,
 )
+from gaitlab.importers.findings import clinician_findings
 from gaitlab.models import Analysis, Patient, Recording, Visit
 from gaitlab.patients.service import get_patient
 from gaitlab.settings.schemas import TrendSettings
@@ -101,7 +102,7 @@ def _visit_results(session: Session, visit: Visit) -> tuple[FhirRecording, FhirV
         analysed_at=analysis.finished_at,
         notes=session_quality_notes(
             analysis.metrics or {},
-            summarise_warnings(analysis.warnings or []),
+            summarise_warnings(clinician_findings(analysis.warnings or [], after_import=True)),
             settings.min_steps_for_mean,
             FLAG_LABELS,
         ),

@@ -1,10 +1,11 @@
 import { useId, useMemo, useState } from "react";
 import { fmt } from "@/lib/format";
-import type { AnalysisResult, SessionMetrics, Step, Summary } from "../api/sessions";
+import type { AnalysisResult, SessionMetrics, SidedSummary, Step, Summary } from "../api/sessions";
 import {
   countFlags,
   describeFlags,
   explainFlag,
+  explainStepFlag,
   flagExcludes,
   isExcluded,
   ownFlags,
@@ -34,6 +35,7 @@ export function FlagLegend({ steps, excludedFlags }: { steps: readonly Step[]; e
   const session = sessionFlags(steps);
   const counts = countFlags(steps.map((s) => ({ flags: ownFlags(s.flags, session) })));
   const excluded = steps.filter((s) => isExcluded(s.flags, excludedFlags)).length;
+  const splitUnknown = steps.some(stepSplitUnknown);
   return (
     <section aria-labelledby="flags-title" className="flag-legend">
       <h3 id="flags-title">Flagged steps</h3>
@@ -50,7 +52,7 @@ export function FlagLegend({ steps, excludedFlags }: { steps: readonly Step[]; e
           <ul>
             {counts.map(([flag, n]) => (
               <li key={flag}>
-                <code>{flag}</code> ({n}): {explainFlag(flag)}
+                <code>{flag}</code> ({n}): {explainStepFlag(flag, splitUnknown)}
                 {flagExcludes(flag, excludedFlags) ? "" : " — for information, still included"}
               </li>
             ))}
@@ -103,7 +105,7 @@ export function StepsTable({ steps, excludedFlags }: { steps: readonly Step[]; e
                 <td>{fmt(stepSplitUnknown(s) ? null : s.duration_s, 3)}</td>
                 {strides && <td>{fmt(s.stride_m, 3)}</td>}
                 <td title={describeFlags(s.flags, excludedFlags)}>
-                  {own(s).length === 0 ? "–" : own(s).map(explainFlag).join("; ")}
+                  {own(s).length === 0 ? "–" : own(s).map((f) => explainStepFlag(f, stepSplitUnknown(s))).join("; ")}
                 </td>
               </tr>
             ))}
@@ -186,9 +188,22 @@ export function MetricsCards({
   const time = metrics.step_time_s;
   const noSplit = "no common clock: the left/right split is not known";
   // what each mean rests on: its own n of the session's steps, flagged when the means are partial
+  const warned = coverage !== undefined && (coverage.partial || coverage.few) ? " — see the warning" : "";
   const of = (n: number | null | undefined) =>
     coverage && n !== null && n !== undefined
-      ? `from ${String(n)} of ${String(coverage.n_steps)} steps${coverage.partial || coverage.few ? " — see the warning" : ""}`
+      ? `from ${String(n)} of ${String(coverage.n_steps)} steps${warned}`
+      : undefined;
+  // The asymmetries compare the side means: the step length asymmetry rests on each side's included steps, the
+  // Plotnik gait asymmetry on the swing times of the regular gait cycles. The analysis gives them no margin.
+  const sideN = (s: SidedSummary) => s.left.n + s.right.n;
+  const bySide = (s: SidedSummary) => `left ${String(s.left.n)} · right ${String(s.right.n)}`;
+  const swing = metrics.swing_pct;
+  const asymmetryBasis = coverage
+    ? `from ${String(sideN(step))} of ${String(coverage.n_steps)} steps (${bySide(step)})${warned}`
+    : undefined;
+  const plotnikBasis =
+    coverage && sideN(swing) > 0
+      ? `from the swing times of ${String(sideN(swing))} gait cycles (${bySide(swing)}) of ${String(coverage.n_steps)} steps${warned}`
       : undefined;
   const cards: { label: string; value: string; detail?: string; basis?: string | undefined }[] = [
     {
@@ -241,8 +256,13 @@ export function MetricsCards({
         : separate
           ? noSplit
           : `symmetry index ${fmt(metrics.step_length_symmetry_index_pct, 1)} % (> 0: left longer)`,
+      basis: swapped || separate || metrics.step_length_asymmetry_pct === null ? undefined : asymmetryBasis,
     },
-    { label: "Gait asymmetry (Plotnik)", value: `${fmt(metrics.gait_asymmetry_pct, 1)} %` },
+    {
+      label: "Gait asymmetry (Plotnik)",
+      value: `${fmt(metrics.gait_asymmetry_pct, 1)} %`,
+      basis: metrics.gait_asymmetry_pct === null ? undefined : plotnikBasis,
+    },
     {
       label: "Steps",
       value: `${String(metrics.n_steps)} (${String(metrics.n_steps_included)} in the means)`,
