@@ -16,6 +16,7 @@ from pathlib import Path
 
 import sqlalchemy as sa
 from alembic import op
+from dotenv import dotenv_values  # what pydantic-settings reads .env with (one of its dependencies)
 
 revision: str = "d4b1e7a90c15"
 down_revision: str | None = "c3a0f0000003"
@@ -23,11 +24,23 @@ branch_labels: str | Sequence[str] | None = None
 depends_on: str | Sequence[str] | None = None
 
 
+def _old_var_dir() -> Path:
+    """``VAR_DIR`` found the way the settings found it at this revision (pydantic-settings, ``env_file=".env"``,
+    ``case_sensitive=False``): the process environment, then ``.env`` in the working directory, the name in
+    any case; unset or empty, ``var/`` at the repository's root. Resolved here, not by importing
+    ``gaitlab.config``, so that later changes to the settings cannot move the old store."""
+    for name, value in os.environ.items():
+        if name.upper() == "VAR_DIR" and value:
+            return Path(value)
+    for name, dot_value in dotenv_values(Path.cwd() / ".env").items():
+        if name.upper() == "VAR_DIR" and dot_value:
+            return Path(dot_value)
+    return Path(__file__).resolve().parents[2] / "var"
+
+
 def _old_store() -> Path:
-    """The old raw store: under ``$VAR_DIR``, else under ``var/`` at the repository's root (the settings' default
-    at this revision), resolved here so that later changes to the settings cannot move it."""
-    var_dir = os.environ.get("VAR_DIR") or Path(__file__).resolve().parents[2] / "var"
-    return Path(var_dir) / "raw" / "sha256"
+    """The old raw store, ``<VAR_DIR>/raw/sha256`` (see `_old_var_dir`)."""
+    return _old_var_dir() / "raw" / "sha256"
 
 
 def upgrade() -> None:
@@ -77,8 +90,8 @@ def upgrade() -> None:
             )
         if missing:
             raise RuntimeError(
-                f"{len(missing)} recording(s) have no raw file under {root} (set VAR_DIR to the old raw "
-                f"store's parent, or delete those recordings): {', '.join(missing[:10])}"
+                f"{len(missing)} recording(s) have no raw file under {root} (set VAR_DIR, in the "
+                f"environment or in .env, to the old raw store's parent, or delete those recordings): {', '.join(missing[:10])}"
             )
 
     op.create_index(op.f("ix_recording_sha256"), "recording", ["sha256"], unique=False)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import os
 import re
 import uuid
 from collections.abc import Iterator
@@ -78,10 +79,23 @@ def test_migration_files_are_named_by_date_and_slug() -> None:
     assert head_revision() is not None
 
 
+RAW_BLOB_REVISION = "d4b1e7a90c15"
+
+
+def _without_var_dir(monkeypatch: pytest.MonkeyPatch) -> None:
+    """No ``VAR_DIR`` in the environment, in any case."""
+    for name in list(os.environ):
+        if name.upper() == "VAR_DIR":
+            monkeypatch.delenv(name)
+
+
+@pytest.mark.parametrize("set_in", ["environment", "dotenv"])
 def test_raw_blob_migration_moves_the_old_raw_store_into_the_database_and_back(
-    scratch_url: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    scratch_url: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, set_in: str
 ) -> None:
-    """Upgrading a deployment that kept raw files on disk copies them in; downgrading writes them back."""
+    """Upgrading a deployment that kept raw files on disk copies them in; downgrading writes them back. The
+    old store is found where the settings of that time looked: ``VAR_DIR`` exported, or only in ``.env``
+    (``make run`` / ``gaitlab run`` do not export it; the settings read it case-insensitively)."""
     cfg = alembic_config(scratch_url)
     command.upgrade(cfg, "c3a0f0000003")
     data = b"location,time_s\nold raw store\n"
@@ -89,7 +103,14 @@ def test_raw_blob_migration_moves_the_old_raw_store_into_the_database_and_back(
     old = tmp_path / "var" / "raw" / "sha256" / sha[:2] / sha
     old.parent.mkdir(parents=True)
     old.write_bytes(data)
-    monkeypatch.setenv("VAR_DIR", str(tmp_path / "var"))
+    _without_var_dir(monkeypatch)
+    if set_in == "environment":
+        monkeypatch.setenv("VAR_DIR", str(tmp_path / "var"))
+    else:
+        workdir = tmp_path / "site"
+        workdir.mkdir()
+        (workdir / ".env").write_text(f"# the site's settings\nvar_dir={tmp_path / 'var'}\n")
+        monkeypatch.chdir(workdir)
     engine = create_engine(scratch_url)
     with Session(engine) as session, session.begin():
         # Only the old schema's columns: the model has grown since (a plain insert names just these).
@@ -132,6 +153,30 @@ def test_raw_blob_migration_moves_the_old_raw_store_into_the_database_and_back(
     with pytest.raises(RuntimeError, match=sha):
         command.upgrade(cfg, "head")
     engine.dispose()
+
+
+def _raw_blob_old_store() -> Path:
+    """The raw-blob migration's own answer to "where was the old raw store"."""
+    module = ScriptDirectory.from_config(alembic_config()).get_revision(RAW_BLOB_REVISION).module
+    store: Path = module._old_store()
+    return store
+
+
+def test_the_raw_blob_migration_finds_the_old_store_as_the_settings_did(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Neither exported nor in ``.env``: ``var/`` at the repository's root (the settings' default then); the
+    environment wins over ``.env``, as in pydantic-settings; an empty value counts as unset."""
+    _without_var_dir(monkeypatch)
+    monkeypatch.chdir(tmp_path)
+    repo_root = Path(alembic_config().get_main_option("script_location") or "").parent
+    assert _raw_blob_old_store() == repo_root / "var" / "raw" / "sha256"
+    (tmp_path / ".env").write_text("VAR_DIR=\n")
+    assert _raw_blob_old_store() == repo_root / "var" / "raw" / "sha256"
+    (tmp_path / ".env").write_text(f"Var_Dir={tmp_path / 'from-dotenv'}\n")
+    assert _raw_blob_old_store() == tmp_path / "from-dotenv" / "raw" / "sha256"
+    monkeypatch.setenv("var_dir", str(tmp_path / "exported"))
+    assert _raw_blob_old_store() == tmp_path / "exported" / "raw" / "sha256"
 
 
 def test_the_downgrade_never_gives_a_removed_access_back(scratch_url: str) -> None:
