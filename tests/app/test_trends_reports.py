@@ -25,8 +25,9 @@ def _visits_with_analyses(
         mrn="T-1",
     )
     for analysis_id in ids:
-        api.post(f"/api/v1/analyses/{analysis_id}/reanalyze", json={"sensors": 2})
-    run_jobs()
+        r = api.post(f"/api/v1/analyses/{analysis_id}/reanalyze", json={"sensors": 2})
+        assert r.status_code == 202, r.text
+    assert run_jobs() == 4  # the two uploads' analyses and the two re-analyses
     return patient_id, ids
 
 
