@@ -1,5 +1,14 @@
 import { describe, expect, it } from "vitest";
-import { countFlags, describeFlags, excludedFlagsOf, explainFlag, isExcluded, sessionFlags } from "./flags";
+import {
+  countFlags,
+  describeFlags,
+  excludedFlagsOf,
+  explainFlag,
+  isExcluded,
+  sessionFlags,
+  storedWithoutStrides,
+  stridesMeasured,
+} from "./flags";
 
 describe("flag explanations", () => {
   it("explains known flags and falls back to readable text", () => {
@@ -38,5 +47,24 @@ describe("flag explanations", () => {
     const allTurning = [{ flags: ["turning"] }, { flags: ["turning", "bout_start"] }];
     expect(sessionFlags(allTurning)).toEqual([]);
     expect(sessionFlags([{ flags: ["unsynchronised", "turning"] }])).toEqual(["unsynchronised"]);
+  });
+});
+
+describe("an analysis without a common clock stored before each foot's strides were kept", () => {
+  const u = ["unsynchronised"];
+  const step = (length_m: number | null, duration_s: number | null, stride_m: number | null) => ({ length_m, duration_s, stride_m, flags: u });
+  it("is told by its steps' stored lengths and times, not by a missing stride", () => {
+    // before migration 2026_12_24_1230: lengths and times spanning the two clocks, no stride
+    expect(storedWithoutStrides([step(0.6, 0.65, null), step(0.62, 0.64, null)])).toBe(true);
+    expect(storedWithoutStrides([step(null, 0.65, null)])).toBe(true);
+    // today, 2 sensors: the strides, no length or time
+    expect(storedWithoutStrides([step(null, null, 1.2), step(null, null, 1.25)])).toBe(false);
+    // today, 3 or 4 sensors: neither (the geometry measures no stride per foot)
+    expect(storedWithoutStrides([step(null, null, null), step(null, null, null)])).toBe(false);
+    // one clock: nothing is missing
+    expect(storedWithoutStrides([{ length_m: 0.6, duration_s: 0.6, stride_m: null, flags: [] }])).toBe(false);
+  });
+  it("gets the strides by analysing again with 2 sensors only", () => {
+    expect([2, 3, 4].map(stridesMeasured)).toEqual([true, false, false]);
   });
 });

@@ -50,13 +50,35 @@ export function stepSplitUnknown(step: { flags: readonly string[] }): boolean {
   return step.flags.includes("unsynchronised");
 }
 
+const known = (v: number | null | undefined): boolean => v !== null && v !== undefined;
+
 /**
  * True for an analysis without a common clock stored before the step table kept each foot's stride (`stride_m`,
- * migration 2026_12_24_1230): its steps still carry per-step lengths and times that span the two clocks, and its
- * mean step time is theirs, not half of each stride. Analysed again, it has the strides.
+ * migration 2026_12_24_1230): its split-unknown steps still carry per-step lengths or times that span the two
+ * clocks (analyses since store none for them, with any number of sensors), and its mean step time is theirs, not
+ * half of each stride. Told from the steps themselves: the algorithm version did not change with it. Analysed
+ * again, a 2-sensor one has the strides (`stridesMeasured`).
  */
-export function storedWithoutStrides(steps: readonly { flags: readonly string[]; stride_m?: number | null }[]): boolean {
-  return splitUnknown(steps) && !steps.some((s) => s.stride_m !== null && s.stride_m !== undefined);
+export function storedWithoutStrides(
+  steps: readonly {
+    flags: readonly string[];
+    length_m?: number | null;
+    duration_s?: number | null;
+    stride_m?: number | null;
+  }[],
+): boolean {
+  return (
+    steps.some((s) => stepSplitUnknown(s) && (known(s.length_m) || known(s.duration_s))) &&
+    !steps.some((s) => known(s.stride_m))
+  );
+}
+
+/**
+ * True when this configuration measures each foot's stride without a common clock: only the 2-sensor
+ * integration does (the 3- and 4-sensor geometry gives step lengths, which need the left/right split).
+ */
+export function stridesMeasured(sensors: number): boolean {
+  return sensors === 2;
 }
 
 /** What a session-wide flag means for the step table and chart, said once. */

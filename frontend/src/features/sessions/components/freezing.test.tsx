@@ -39,6 +39,7 @@ describe("freezing of gait", () => {
     render(
       <StepLengthChart
         steps={[{ index: 0, side: "left", heel_strike_s: 5, length_m: 0.1, duration_s: 0.5, flags: ["freezing"] }]}
+        sensors={4}
         freezing={freezing}
       />,
     );

@@ -13,13 +13,13 @@ const metrics = (swapped: boolean) => ({
 
 describe("MetricsCards", () => {
   it("says the sides swap instead of showing a symmetric-looking asymmetry", () => {
-    render(<MetricsCards metrics={metrics(true)} />);
+    render(<MetricsCards metrics={metrics(true)} steps={[]} sensors={4} />);
     expect(screen.getByText("left/right swap")).toBeInTheDocument();
     expect(screen.queryByText("0.1 %")).not.toBeInTheDocument();
     expect(screen.getByText(/no per-side values/)).toBeInTheDocument();
   });
   it("shows the asymmetry when the sides are consistent", () => {
-    render(<MetricsCards metrics={metrics(false)} />);
+    render(<MetricsCards metrics={metrics(false)} steps={[]} sensors={4} />);
     expect(screen.getByText("0.1 %")).toBeInTheDocument();
   });
 });
@@ -45,7 +45,7 @@ describe("what the means rest on", () => {
     render(
       <>
         <CoverageNotice metrics={pdFog} coverage={coverage(12, 74, true)} />
-        <MetricsCards metrics={pdFog} coverage={coverage(12, 74, true)} />
+        <MetricsCards metrics={pdFog} coverage={coverage(12, 74, true)} steps={[]} sensors={4} />
       </>,
     );
     const note = screen.getByRole("note", { name: "What the means rest on" });
@@ -61,27 +61,30 @@ describe("what the means rest on", () => {
     expect(screen.queryByRole("note")).not.toBeInTheDocument();
   });
   it("without a common clock: no left/right split, no double support, the step time from the strides", () => {
-    const separate = { ...metrics(false), clocks: { verdict: "separate" } };
-    render(<MetricsCards metrics={separate} />);
+    const separate = { ...metrics(false), clocks: { verdict: "separate" }, step_time_s: { both: summary(0.648) } };
+    render(<MetricsCards metrics={separate} steps={unsynchronised(1.3)} sensors={2} />);
     expect(screen.getAllByText(/the left\/right split is not known/).length).toBe(3);
     expect(screen.getByText(/half of each foot's stride time/)).toBeInTheDocument();
     expect(screen.getAllByText("not known")).toHaveLength(2); // double support, step length asymmetry
     expect(screen.queryByText(/left 0.680/)).not.toBeInTheDocument();
   });
-  const unsynchronised = (stride_m: number | null): Step[] =>
+  // steps without a common clock: as stored today (no length, no step time; `stride_m` with 2 sensors, none with
+  // 3 or 4) or, `stored`, before each foot's strides were kept (lengths and times that span the two clocks)
+  const unsynchronised = (stride_m: number | null, stored?: { length_m: number; duration_s: number }): Step[] =>
     [0, 1, 2, 3].map((index) => ({
       index,
       side: index % 2 === 0 ? "right" : "left",
       heel_strike_s: index,
-      length_m: null,
-      duration_s: null,
+      length_m: stored?.length_m ?? null,
+      duration_s: stored?.duration_s ?? null,
       stride_m,
       flags: ["unsynchronised"],
     }));
+  const before = { length_m: 0.61, duration_s: 0.648 };
   it("without a common clock, stored before each foot's strides were kept: the step time is not known", () => {
     // its stored mean step time is the mean of steps that span the two clocks, not half of each stride
     const separate = { ...metrics(false), clocks: { verdict: "separate" }, step_time_s: { both: summary(0.648) } };
-    render(<MetricsCards metrics={separate} steps={unsynchronised(null)} />);
+    render(<MetricsCards metrics={separate} steps={unsynchronised(null, before)} sensors={2} />);
     const time = screen.getByText("Step time").closest("li");
     expect(time).toHaveTextContent(/^Step timenot knownno common clock: the left\/right split is not known; analysed before/);
     expect(screen.queryByText(/0\.648/)).not.toBeInTheDocument();
@@ -90,7 +93,22 @@ describe("what the means rest on", () => {
   });
   it("without a common clock, analysed with the strides: the step time is half of each stride", () => {
     const separate = { ...metrics(false), clocks: { verdict: "separate" }, step_time_s: { both: summary(0.648) } };
-    render(<MetricsCards metrics={separate} steps={unsynchronised(1.3)} />);
+    render(<MetricsCards metrics={separate} steps={unsynchronised(1.3)} sensors={2} />);
     expect(screen.getByText("Step time").closest("li")).toHaveTextContent(/0\.648 ± 0\.050 s.*half of each foot's stride time/);
+  });
+  it.each([3, 4])("a fresh %i-sensor analysis without a common clock: step time not known, no advice to analyse again", (sensors) => {
+    // what the 3- and 4-sensor geometry stores without a clock: no stride per foot, no step time (n = 0)
+    const none = { mean: null, sd: null, cv_pct: null, n: 0 };
+    const separate = { ...metrics(false), clocks: { verdict: "separate" }, step_time_s: { both: none } };
+    render(<MetricsCards metrics={separate} steps={unsynchronised(null)} sensors={sensors} />);
+    const time = screen.getByText("Step time").closest("li");
+    expect(time).toHaveTextContent(/^Step timenot knownno common clock: the left\/right split is not known$/);
+    expect(screen.queryByText(/analyse again|analysed before|half of each foot's stride time/)).not.toBeInTheDocument();
+  });
+  it("a 4-sensor analysis stored before the strides were kept: the step time is not known, analysing again would not give it", () => {
+    const separate = { ...metrics(false), clocks: { verdict: "separate" }, step_time_s: { both: summary(0.648) } };
+    render(<MetricsCards metrics={separate} steps={unsynchronised(null, before)} sensors={4} />);
+    expect(screen.getByText("Step time").closest("li")).toHaveTextContent(/^Step timenot knownno common clock: the left\/right split is not known$/);
+    expect(screen.queryByText(/0\.648/)).not.toBeInTheDocument();
   });
 });

@@ -1,6 +1,6 @@
 import { render, screen, waitFor } from "@testing-library/react";
 import { describe, expect, it, vi } from "vitest";
-import type { AnalysisResult } from "../api/sessions";
+import type { AnalysisResult, Step } from "../api/sessions";
 import userEvent from "@testing-library/user-event";
 import {
   describeWindow,
@@ -52,6 +52,7 @@ describe("session charts", () => {
           { index: 1, side: "right", heel_strike_s: 1.5, length_m: 0.6, duration_s: 0.5, flags: [] },
           { index: 2, side: "left", heel_strike_s: 2, length_m: 0.62, duration_s: 0.5, flags: ["weak_anchor"] },
         ]}
+        sensors={2}
       />,
     );
     await waitFor(() => expect(plotted).toHaveLength(1));
@@ -80,6 +81,7 @@ describe("session charts", () => {
           { index: 1, side: "left", heel_strike_s: 1.3, length_m: null, duration_s: null, stride_m: 1.21, flags: u },
           { index: 2, side: "right", heel_strike_s: 2.2, length_m: null, duration_s: null, stride_m: 1.25, flags: u },
         ]}
+        sensors={2}
         excludedFlags={new Set(["bout_start", "turning"])} // 2 sensors: unsynchronised is in the means
       />,
     );
@@ -95,6 +97,44 @@ describe("session charts", () => {
     expect(flagged?.y).toEqual([0.41]);
     expect(screen.getByRole("figure", { name: /Stride length per foot/ })).toBeInTheDocument();
     expect(screen.getByText(/recorded without a common clock/)).toBeInTheDocument();
+  });
+
+  it("without a common clock, 2 sensors stored before the strides were kept: analyse again", () => {
+    resetPlotly();
+    const u = ["unsynchronised"];
+    render(
+      <StepLengthChart
+        steps={[
+          { index: 0, side: "right", heel_strike_s: 1, length_m: 0.55, duration_s: 0.6, stride_m: null, flags: u },
+          { index: 1, side: "left", heel_strike_s: 1.6, length_m: 0.6, duration_s: 0.6, stride_m: null, flags: u },
+        ]}
+        sensors={2}
+      />,
+    );
+    expect(screen.getByText(/stored without each foot's strides per step: analyse the recording again/)).toBeInTheDocument();
+    expect(plotted).toHaveLength(0);
+  });
+
+  it.each([
+    [4, null],
+    [3, null],
+    [4, { length_m: 0.55, duration_s: 0.6 }], // stored before: analysing again gives no strides either
+  ])("without a common clock, %i sensors: no step chart and no advice to analyse again", (sensors, stored) => {
+    resetPlotly();
+    const u = ["unsynchronised"];
+    const step = (index: number): Step => ({
+      index,
+      side: index % 2 === 0 ? "right" : "left",
+      heel_strike_s: 1 + 0.6 * index,
+      length_m: stored?.length_m ?? null,
+      duration_s: stored?.duration_s ?? null,
+      stride_m: null,
+      flags: u,
+    });
+    render(<StepLengthChart steps={[0, 1, 2, 3].map(step)} sensors={sensors} />);
+    expect(screen.getByText(new RegExp(`with ${String(sensors)} sensors neither each step's length nor each foot's stride is known`))).toBeInTheDocument();
+    expect(screen.queryByText(/analyse the recording again/)).not.toBeInTheDocument();
+    expect(plotted).toHaveLength(0);
   });
 
   it("opens a long walk's tilt chart on its first strides, with a range slider; a short one whole", () => {

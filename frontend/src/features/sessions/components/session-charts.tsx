@@ -2,7 +2,14 @@ import type { Layout, PlotData } from "plotly.js-dist-min";
 import { useCallback, useId, useMemo, useState } from "react";
 import { FLAG_COLOR, LineChart, ScatterChart, SEGMENT_COLORS, SIDE_COLORS } from "@/components/charts";
 import type { AnalysisResult, Step } from "../api/sessions";
-import { describeFlags, isExcluded, SESSION_FLAG_NOTES, splitUnknown, storedWithoutStrides } from "../flags";
+import {
+  describeFlags,
+  isExcluded,
+  SESSION_FLAG_NOTES,
+  splitUnknown,
+  storedWithoutStrides,
+  stridesMeasured,
+} from "../flags";
 import { type Freezing, freezingLayout } from "./freezing";
 
 type Traces = AnalysisResult["traces"];
@@ -312,22 +319,34 @@ export function stepTraces(steps: readonly Step[], excludedFlags?: ReadonlySet<s
 
 export function StepLengthChart({
   steps,
+  sensors,
   excludedFlags,
   freezing,
 }: {
   steps: readonly Step[];
+  /** the analysis's configuration: only 2 sensors measure each foot's stride without a common clock */
+  sensors: number;
   excludedFlags?: ReadonlySet<string> | undefined;
   freezing?: Freezing | null | undefined;
 }) {
   const data = useMemo(() => stepTraces(steps, excludedFlags), [steps, excludedFlags]);
   const layout = useMemo(() => freezingLayout(freezing), [freezing]);
   if (splitUnknown(steps)) {
-    if (storedWithoutStrides(steps)) {
+    if (storedWithoutStrides(steps) && stridesMeasured(sensors)) {
       // an analysis stored before the step table kept each foot's stride: its per-step split is not drawn
       return (
         <p className="muted">
           {SESSION_FLAG_NOTES["unsynchronised"]} This analysis was stored without each foot&apos;s strides per step:
           analyse the recording again (comparison panel) to see them.
+        </p>
+      );
+    }
+    if (!stridesMeasured(sensors)) {
+      // 3 or 4 sensors: the step lengths need the left/right split, and no stride per foot is measured
+      return (
+        <p className="muted">
+          The shank sensors were recorded without a common clock: with {String(sensors)} sensors neither each
+          step&apos;s length nor each foot&apos;s stride is known, so there is no step chart.
         </p>
       );
     }

@@ -12,6 +12,7 @@ import {
   sessionFlags,
   stepSplitUnknown,
   storedWithoutStrides,
+  stridesMeasured,
 } from "../flags";
 
 type Coverage = AnalysisResult["coverage"];
@@ -191,11 +192,15 @@ export function CoverageNotice({ metrics, coverage }: { metrics: Record<string, 
 export function MetricsCards({
   metrics,
   coverage,
-  steps = [],
+  steps,
+  sensors,
 }: {
   metrics: Record<string, unknown>;
   coverage?: Coverage | undefined;
-  steps?: readonly Step[];
+  /** the analysis's steps: they tell an analysis stored before each foot's strides were kept */
+  steps: readonly Step[];
+  /** the analysis's configuration: only 2 sensors measure each foot's stride without a common clock */
+  sensors: number;
 }) {
   const step = sided(metrics, "step_length_m");
   const swapped = sidesSwapped(metrics);
@@ -203,6 +208,8 @@ export function MetricsCards({
   // stored before each foot's strides were kept: its mean step time spans the two clocks (not half of each stride)
   const oldTime = separate && storedWithoutStrides(steps);
   const time = sided(metrics, "step_time_s");
+  // no common clock and no stride per foot (3 or 4 sensors): no step time at all
+  const noTime = separate && !oldTime && (time.both?.mean === null || time.both?.mean === undefined);
   const noSplit = "no common clock: the left/right split is not known";
   // what each mean rests on: its own n of the session's steps, flagged when the means are partial
   const of = (n: number | null | undefined) =>
@@ -232,13 +239,16 @@ export function MetricsCards({
     },
     {
       label: "Step time",
-      value: oldTime ? "not known" : meanSd(time.both, 3, "s"),
-      detail: oldTime
-        ? `${noSplit}; analysed before the step time was taken from each foot's strides: analyse again`
-        : separate
-          ? `half of each foot's stride time; ${noSplit}`
-          : `left ${meanSd(time.left, 3, "s")} · right ${meanSd(time.right, 3, "s")}`,
-      basis: oldTime ? undefined : of(time.both?.n),
+      value: oldTime || noTime ? "not known" : meanSd(time.both, 3, "s"),
+      detail:
+        oldTime && stridesMeasured(sensors)
+          ? `${noSplit}; analysed before the step time was taken from each foot's strides: analyse again`
+          : oldTime || noTime
+            ? noSplit
+            : separate
+              ? `half of each foot's stride time; ${noSplit}`
+              : `left ${meanSd(time.left, 3, "s")} · right ${meanSd(time.right, 3, "s")}`,
+      basis: oldTime || noTime ? undefined : of(time.both?.n),
     },
     {
       label: "Stride length",

@@ -20,7 +20,12 @@ function Results({ result }: { result: AnalysisResult }) {
       <section className="card" aria-labelledby="metrics-title">
         <h2 id="metrics-title">Metrics</h2>
         <CoverageNotice metrics={result.metrics} coverage={result.coverage} />
-        <MetricsCards metrics={result.metrics} coverage={result.coverage} steps={result.steps} />
+        <MetricsCards
+          metrics={result.metrics}
+          coverage={result.coverage}
+          steps={result.steps}
+          sensors={result.analysis.sensors}
+        />
         {result.warnings.length > 0 && (
           <div className="notice">
             <p>Findings of the import and the analysis:</p>
@@ -48,7 +53,12 @@ function Results({ result }: { result: AnalysisResult }) {
       <section className="card" aria-labelledby="steps-title">
         <h2 id="steps-title">Step lengths</h2>
         <SessionFlagNotes steps={result.steps} />
-        <StepLengthChart steps={result.steps} excludedFlags={excluded} freezing={result.freezing} />
+        <StepLengthChart
+          steps={result.steps}
+          sensors={result.analysis.sensors}
+          excludedFlags={excluded}
+          freezing={result.freezing}
+        />
         <FlagLegend steps={result.steps} excludedFlags={excluded} />
         <p>
           <a href={`/api/v1/analyses/${result.analysis.id}/steps.csv`} download>
