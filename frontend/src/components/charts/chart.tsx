@@ -147,9 +147,31 @@ const CONFIG: Config = {
   modeBarButtonsToRemove: ["select2d", "lasso2d", "toImage", "sendChartToCloud"],
 };
 
+/** How long the plot's width must stay put before the chart draws again (a window drag sends many resizes). */
+export const RESIZE_DEBOUNCE_MS = 150;
+
+const uirevisions = new WeakMap<object, number>();
+let lastUirevision = 0;
+
+/**
+ * Plotly's `uirevision` for these data: the same while the data are the same object, so a redraw for a new width
+ * keeps the user's zoom, pan and hidden legend entries; new data start from the figure as given.
+ */
+function uirevisionOf(data: object): number {
+  let revision = uirevisions.get(data);
+  if (revision === undefined) {
+    lastUirevision += 1;
+    revision = lastUirevision;
+    uirevisions.set(data, revision);
+  }
+  return revision;
+}
+
 /**
  * Shared Plotly wrapper. Loads plotly.js lazily, draws with `Plotly.react`, reports the draw time in
- * `data-render-ms` and sets `data-ready="true"` once drawn (the e2e run reads both).
+ * `data-render-ms` and sets `data-ready="true"` once drawn (the e2e run reads both). When its box settles at
+ * another width it draws again (legend and y title wrapped anew), keeping the user's zoom, pan and hidden legend
+ * entries (`uirevision`).
  */
 export function Chart({
   label,
@@ -176,7 +198,7 @@ export function Chart({
   const summaryId = `${uid}-summary`;
   const describedBy = `${descriptionId} ${summaryId}`;
   const a11y = useRef({ label, describedBy });
-  // the width the legend and the y title were last wrapped to; a window resize to another width draws again
+  // the width the legend and the y title were last wrapped to; a resize to another width draws again
   const drawnWidth = useRef(0);
   const [resized, setResized] = useState(0);
 
@@ -186,13 +208,29 @@ export function Chart({
   }, [onPointClick, onXRangeChange]);
 
   useEffect(() => {
+    const el = plotRef.current;
+    if (!el) return;
+    let timer: ReturnType<typeof setTimeout> | undefined;
     const onResize = () => {
-      const width = plotRef.current?.clientWidth ?? 0;
-      if (width > 0 && width !== drawnWidth.current) setResized((n) => n + 1);
+      clearTimeout(timer);
+      timer = setTimeout(() => {
+        const width = el.clientWidth;
+        if (width > 0 && width !== drawnWidth.current) setResized((n) => n + 1);
+      }, RESIZE_DEBOUNCE_MS);
     };
+    // The plot's own box: it also changes when only its container does (a sidebar); the window is the fallback.
+    if (typeof ResizeObserver === "function") {
+      const observer = new ResizeObserver(onResize);
+      observer.observe(el);
+      return () => {
+        observer.disconnect();
+        clearTimeout(timer);
+      };
+    }
     window.addEventListener("resize", onResize);
     return () => {
       window.removeEventListener("resize", onResize);
+      clearTimeout(timer);
     };
   }, []);
 
@@ -220,7 +258,9 @@ export function Chart({
     const yText = wrapLabel(yTitle, Math.max(16, Math.floor(plotPx / CHAR_PX)))
       .map(plotlyText)
       .join("<br>");
-    const fullLayout: Layout = {
+    // uirevision is Plotly's, missing from @types/plotly.js
+    const fullLayout: Layout & { uirevision: number } = {
+      uirevision: uirevisionOf(data),
       height: height + extraPx,
       margin: { l: 64, r: y2Title ? 64 : 16, t: coarse ? 52 : 16, b: 56 },
       hovermode: "closest",

@@ -12,7 +12,7 @@ import {
   tiltTraces,
   tiltWindow,
 } from "./session-charts";
-import { plotlyHandlers, plotted, resetPlotly } from "@/testing/plotly-mock";
+import { plotlyHandler, plotted, resetPlotly } from "@/testing/plotly-mock";
 
 vi.mock("@/components/charts/load-plotly", () => import("@/testing/plotly-mock"));
 
@@ -189,7 +189,7 @@ describe("session charts", () => {
     expect(status).toHaveTextContent("Showing 5.7 to 13.1 s of a 100.0 s walk.");
     await waitFor(() => expect(plotted.at(-1)?.layout.xaxis?.range?.[0]).toBeCloseTo(5.7, 6));
     // the mouse drags the slider (the chart's plotly_relayout handler): the buttons go on from there
-    plotlyHandlers.get("plotly_relayout")?.({ "xaxis.range": [50, 60] });
+    plotlyHandler(plotted.at(-1)?.el, "plotly_relayout")?.({ "xaxis.range": [50, 60] });
     await waitFor(() => expect(status).toHaveTextContent("Showing 50.0 to 60.0 s"));
     await user.click(screen.getByRole("button", { name: "Wider" }));
     expect(status).toHaveTextContent("Showing 47.5 to 62.5 s");
