@@ -21,8 +21,8 @@ after(async () => {
 test("the start page offers a signed-out visitor a sign-in link and no system status", async () => {
   const started = performance.now();
   await ui.page.goto(app.baseUrl + "/");
-  const signIn = ui.page.getByRole("main").getByRole("link", { name: "Sign in" });
-  await signIn.waitFor({ timeout: 15_000 });
+  const signInLink = ui.page.getByRole("main").getByRole("link", { name: "Sign in" });
+  await signInLink.waitFor({ timeout: 15_000 });
   const usableMs = performance.now() - started;
   console.log(`start page usable after ${usableMs.toFixed(0)} ms`);
   assert.match(await ui.page.title(), /GaitLab/);
@@ -33,13 +33,15 @@ test("the start page offers a signed-out visitor a sign-in link and no system st
   const nav = ui.page.getByRole("navigation", { name: "Main" });
   assert.equal(await nav.getByRole("link", { name: "Patients" }).count(), 0, "no Patients link signed out");
   assert.equal(await nav.getByRole("link", { name: "Settings" }).count(), 0, "no Settings link signed out");
-  await signIn.click();
+  await signInLink.click();
   await ui.page.getByRole("heading", { level: 1, name: "Sign in" }).waitFor();
 });
 
 test("signed in, the start page shows the system status with the database up", async () => {
   assert.ok(app.demoLogin, "gaitlab run printed no demo login");
-  await signIn(ui.page, app.baseUrl, app.demoLogin);
+  // on the form the start page's link opened (the test before): that link's target signs in end to end
+  assert.equal(new URL(ui.page.url()).pathname, "/sign-in", "the start page's Sign in link did not open the form");
+  await signIn(ui.page, null, app.demoLogin);
   await ui.page.getByRole("heading", { level: 1, name: "Patients" }).waitFor();
   await ui.page.goto(app.baseUrl + "/");
   const status = ui.page.getByRole("region", { name: "System status" });

@@ -12,10 +12,11 @@ export function demoAdmin(app) {
 
 /**
  * Opens /sign-in (`next`: the page to go to afterwards), fills in the e-mail and password and presses "Sign in"
- * (`tap`: a touch screen's tap). Does not wait for the answer.
+ * (`tap`: a touch screen's tap). Does not wait for the answer. `baseUrl` null: the sign-in form is already open
+ * (reached through a link), it is filled in where it is.
  */
 export async function submitPassword(page, baseUrl, { email, password }, { next = "", tap = false } = {}) {
-  await page.goto(baseUrl + "/sign-in" + (next ? `?next=${next}` : ""));
+  if (baseUrl !== null) await page.goto(baseUrl + "/sign-in" + (next ? `?next=${next}` : ""));
   await page.getByLabel("E-mail").fill(email);
   await page.getByLabel("Password").fill(password);
   await press(page.getByRole("button", { name: "Sign in" }), tap);
@@ -23,7 +24,8 @@ export async function submitPassword(page, baseUrl, { email, password }, { next 
 
 /**
  * Signs `page` in as `user` (`{ email, password }`, with `secret` when the account has an authenticator: its
- * code is then given where the form asks for it) and waits until the app has left the sign-in page.
+ * code is then given where the form asks for it) and waits until the app has left the sign-in page. `baseUrl`
+ * null: on the sign-in form already open (see submitPassword).
  */
 export async function signIn(page, baseUrl, user, options = {}) {
   await submitPassword(page, baseUrl, user, options);
