@@ -119,13 +119,13 @@ def real_walks() -> None:
         up = acc.mean(axis=0) / np.linalg.norm(acc.mean(axis=0))
         fs = an.sample_rate_hz
         stride_s = typical_stride_s({s: ev.heel_strike_idx for s, ev in an.shank_events.items()}, fs)
-        psi_lumbar = product_pelvis_yaw_rad([np.interp(an.time_s + t0, t, gyr @ up)], fs, stride_s)
+        chi_lumbar = product_pelvis_yaw_rad([np.interp(an.time_s + t0, t, gyr @ up)], fs, stride_s)
         yaw = {
             loc: yaw_rate_radps(seg.signals.gyr_radps, seg.estimate.phi_rad)
             for loc, seg in an.segments.items()
             if seg.signals is not None and seg.estimate is not None
         }
-        psi = {
+        chi = {
             "thighs": product_pelvis_yaw_rad([yaw["left_thigh"], yaw["right_thigh"]], fs, stride_s),
             "L": product_pelvis_yaw_rad([yaw["left_thigh"]], fs, stride_s),
             "R": product_pelvis_yaw_rad([yaw["right_thigh"]], fs, stride_s),
@@ -135,14 +135,14 @@ def real_walks() -> None:
         k = np.array([st.heel_strike_idx for st in steps], dtype=np.int64)
         sign = np.array([1.0 if st.side == "right" else -1.0 for st in steps])
         walk_corr = " ".join(
-            f"{name} {np.corrcoef(p[walking], psi_lumbar[walking])[0, 1]:+.2f}" for name, p in psi.items()
+            f"{name} {np.corrcoef(p[walking], chi_lumbar[walking])[0, 1]:+.2f}" for name, p in chi.items()
         )
         line = (
-            f"{Path(f).name:<44} χ SD lumbar {np.degrees(psi_lumbar[walking].std()):.1f}°, thighs "
-            f"{np.degrees(psi['thighs'][walking].std()):.1f}° | corr with the lumbar's, walking: {walk_corr}"
+            f"{Path(f).name:<44} χ SD lumbar {np.degrees(chi_lumbar[walking].std()):.1f}°, thighs "
+            f"{np.degrees(chi['thighs'][walking].std()):.1f}° | corr with the lumbar's, walking: {walk_corr}"
         )
         if k.size > 3:
-            lead_l, lead_t = sign * np.sin(psi_lumbar[k]), sign * np.sin(psi["thighs"][k])
+            lead_l, lead_t = sign * np.sin(chi_lumbar[k]), sign * np.sin(chi["thighs"][k])
             line += (
                 f" | strikes (n {k.size}): corr {np.corrcoef(lead_l, lead_t)[0, 1]:+.2f}, mean lead/w lumbar "
                 f"{100 * lead_l.mean():+.1f} %, thighs {100 * lead_t.mean():+.1f} %"
@@ -188,10 +188,10 @@ def main() -> None:
             for loc, seg in an.segments.items()
             if seg.signals is not None and seg.estimate is not None
         }
-        psi_hat = {loc: product_pelvis_yaw_rad([y], fs, stride_s) for loc, y in yaw.items()}
-        thighs = [loc for loc in ("left_thigh", "right_thigh") if loc in psi_hat]
-        psi_thighs = product_pelvis_yaw_rad([yaw[loc] for loc in thighs], fs, stride_s)
-        psi_shanks = product_pelvis_yaw_rad([yaw["left_shank"], yaw["right_shank"]], fs, stride_s)
+        chi_hat = {loc: product_pelvis_yaw_rad([y], fs, stride_s) for loc, y in yaw.items()}
+        thighs = [loc for loc in ("left_thigh", "right_thigh") if loc in chi_hat]
+        chi_thighs = product_pelvis_yaw_rad([yaw[loc] for loc in thighs], fs, stride_s)
+        chi_shanks = product_pelvis_yaw_rad([yaw["left_shank"], yaw["right_shank"]], fs, stride_s)
         ablation: dict[object, dict[int, float]] = {}
         if len(thighs) == 2:
             hs_idx = {s: ev.heel_strike_idx for s, ev in an.shank_events.items()}
@@ -216,14 +216,14 @@ def main() -> None:
                 right_thigh_m=seg_len["right_thigh"],
             )
             for on in (False, True):
-                psi_on = psi_thighs if on else None
+                chi_on = chi_thighs if on else None
                 table = geometry_step_lengths(
-                    tilts, hs_idx, fs, lengths, foot=FootModel(), pelvis_yaw_rad=psi_on
+                    tilts, hs_idx, fs, lengths, foot=FootModel(), pelvis_yaw_rad=chi_on
                 )
                 ablation[on] = {s.heel_strike_idx: s.length_m for s in table}
                 # the markers' tilts and segment lengths throughout: the geometry's model error alone
                 table = geometry_step_lengths(
-                    true_tilts, hs_idx, fs, marker_lengths, foot=FootModel(), pelvis_yaw_rad=psi_on
+                    true_tilts, hs_idx, fs, marker_lengths, foot=FootModel(), pelvis_yaw_rad=chi_on
                 )
                 ablation[("true", on)] = {s.heel_strike_idx: s.length_m for s in table}
                 ablation[("true_ankle", on)] = {s.heel_strike_idx: s.ankle_length_m for s in table}
@@ -243,7 +243,7 @@ def main() -> None:
             f = walk.forward(t)[0]
             lead, trail = ("L", "R") if st.side == "left" else ("R", "L")
             hip_lead = float(np.dot(mk.at(lead + "HJC", t)[0] - mk.at(trail + "HJC", t)[0], f))
-            psi_true = float(
+            chi_true = float(
                 np.interp(r_t[j], imus.time_s, imus.truth.pelvis_heading_rad - imus.truth.walking_heading_rad)
             )
             sgn = 1.0 if st.side == "right" else -1.0  # the right hip leads by w sin χ
@@ -256,15 +256,15 @@ def main() -> None:
                     true=true_step,
                     est=st.length_m,
                     hip_lead=hip_lead,
-                    lead_psi_true=sgn * hip_w * math.sin(psi_true),
-                    lead_thighs=sgn * hip_w * math.sin(psi_thighs[k]),
-                    lead_thighs_product_w=sgn * w_product * math.sin(psi_thighs[k]),
-                    lead_shanks=sgn * hip_w * math.sin(psi_shanks[k]),
-                    **{f"lead_{loc}": sgn * hip_w * math.sin(psi_hat[loc][k]) for loc in thighs},
+                    lead_chi_true=sgn * hip_w * math.sin(chi_true),
+                    lead_thighs=sgn * hip_w * math.sin(chi_thighs[k]),
+                    lead_thighs_product_w=sgn * w_product * math.sin(chi_thighs[k]),
+                    lead_shanks=sgn * hip_w * math.sin(chi_shanks[k]),
+                    **{f"lead_{loc}": sgn * hip_w * math.sin(chi_hat[loc][k]) for loc in thighs},
                     err_tilt0=ablation[False][k] - true_step if ablation else math.nan,
-                    err_tilt0_psi=ablation[True][k] - true_step if ablation else math.nan,
+                    err_tilt0_chi=ablation[True][k] - true_step if ablation else math.nan,
                     err_true=ablation[("true", False)][k] - true_step if ablation else math.nan,
-                    err_true_psi=ablation[("true", True)][k] - true_step if ablation else math.nan,
+                    err_true_chi=ablation[("true", True)][k] - true_step if ablation else math.nan,
                     # the foot model's heel correction (heel-to-heel − ankle-to-ankle) and the truth's (prints − AJCs)
                     heel_model=(
                         ablation[("true", False)][k] - ablation[("true_ankle", False)][k]
@@ -280,8 +280,8 @@ def main() -> None:
                         if ablation
                         else math.nan
                     ),
-                    psi_true_deg=math.degrees(psi_true),
-                    psi_thighs_deg=math.degrees(psi_thighs[k]),
+                    chi_true_deg=math.degrees(chi_true),
+                    chi_thighs_deg=math.degrees(chi_thighs[k]),
                 )
             )
         all_rows.append((case.name, rows))
@@ -299,12 +299,12 @@ def main() -> None:
         for r in rows:
             print(
                 f" {r['side']:<5} {r['t']:6.2f} {100 * r['err']:+7.1f} {100 * r['hip_lead']:+10.1f} "
-                f"{100 * r['lead_psi_true']:+14.1f} {100 * r['lead_thighs']:+14.1f} {100 * r['lead_shanks']:+8.1f} "
-                f"{r['psi_true_deg']:+7.1f} {r['psi_thighs_deg']:+6.1f}"
+                f"{100 * r['lead_chi_true']:+14.1f} {100 * r['lead_thighs']:+14.1f} {100 * r['lead_shanks']:+8.1f} "
+                f"{r['chi_true_deg']:+7.1f} {r['chi_thighs_deg']:+6.1f}"
             )
         print(f" w: markers {100 * hip_w:.1f} cm, from height (the analysis) {100 * w_product:.1f} cm")
         keys = (
-            "lead_psi_true",
+            "lead_chi_true",
             "lead_thighs",
             "lead_thighs_product_w",
             "lead_shanks",
@@ -324,14 +324,14 @@ def main() -> None:
         )
         if ablation:
             e0 = np.array([r["err_tilt0"] for r in rows])
-            e1 = np.array([r["err_tilt0_psi"] for r in rows])
+            e1 = np.array([r["err_tilt0_chi"] for r in rows])
             print(
                 f" {'true standing tilts':<21} without χ̂: MAE {100 * np.mean(np.abs(e0) / tr):.1f} % bias {100 * np.mean(e0 / tr):+.1f} %"
                 f" | with χ̂ (the analysis' w): MAE {100 * np.mean(np.abs(e1) / tr):.1f} % bias {100 * np.mean(e1 / tr):+.1f} %"
                 f" | with the markers' hip lead: MAE {100 * np.mean(np.abs(e0 + hl) / tr):.1f} % bias {100 * np.mean((e0 + hl) / tr):+.1f} %"
             )
             e0 = np.array([r["err_true"] for r in rows])
-            e1 = np.array([r["err_true_psi"] for r in rows])
+            e1 = np.array([r["err_true_chi"] for r in rows])
             ea = np.array([r["err_ankle"] for r in rows])
             hm = np.array([r["heel_model"] for r in rows])
             ht = np.array([r["heel_truth"] for r in rows])

@@ -54,9 +54,9 @@ def _counted(an: SessionAnalysis) -> list:  # type: ignore[type-arg]
     ]
 
 
-def _amplitude_deg(psi: np.ndarray, walking: np.ndarray) -> tuple[float, float]:
+def _amplitude_deg(chi: np.ndarray, walking: np.ndarray) -> tuple[float, float]:
     """(half the 5–95 % range, SD) of χ over ``walking``, deg."""
-    p = psi[walking]
+    p = chi[walking]
     return 0.5 * math.degrees(float(np.subtract(*np.percentile(p, [95, 5])))), math.degrees(float(p.std()))
 
 
@@ -81,7 +81,7 @@ def vicon() -> None:
         fs = an.sample_rate_hz
         stride_s = typical_stride_s({s: ev.heel_strike_idx for s, ev in an.shank_events.items()}, fs)
         heading = np.interp(imus.time_s, t_mk, hjc_heading)
-        psi_m = pelvis_yaw_rad([np.gradient(heading, 1.0 / fs)], fs, stride_s)
+        chi_m = pelvis_yaw_rad([np.gradient(heading, 1.0 / fs)], fs, stride_s)
         rows = []
         for st in _counted(an):
             t_ref = imus.truth.heel_strikes_s[st.side]
@@ -93,15 +93,15 @@ def vicon() -> None:
             rows.append(
                 (
                     sign * w * math.sin(float(an.pelvis_yaw_rad[k])),
-                    sign * w * math.sin(float(psi_m[k])),
+                    sign * w * math.sin(float(chi_m[k])),
                     float(imus.truth.hip_leads_m[st.side][j]),
                 )
             )
         sacrum = imus.sensors["sacrum"]
         sweep = ", ".join(
-            f"{fc:g} Hz {math.degrees(float(np.sqrt(np.mean((psi_fc - psi_m)[~an.turning] ** 2)))):.2f}°"
+            f"{fc:g} Hz {math.degrees(float(np.sqrt(np.mean((chi_fc - chi_m)[~an.turning] ** 2)))):.2f}°"
             for fc in CUTOFFS_HZ
-            for psi_fc in [
+            for chi_fc in [
                 pelvis_yaw_rad(
                     [
                         pelvis_sensor_yaw_rate_radps(
@@ -115,7 +115,7 @@ def vicon() -> None:
         )
         e, m, r = (np.array(c) for c in zip(*rows, strict=True))
         amp, _sd = _amplitude_deg(an.pelvis_yaw_rad, ~an.turning)
-        amp_m, _ = _amplitude_deg(psi_m, ~an.turning)
+        amp_m, _ = _amplitude_deg(chi_m, ~an.turning)
         print(
             f"{case.name:<14} n {e.size:2d} | χ̂ ±{amp:.1f}° (markers' HJC line ±{amp_m:.1f}°) | lead mean "
             f"{100 * e.mean():+.2f} cm; vs the HJC line's: mean {100 * m.mean():+.2f}, RMS diff "
@@ -220,11 +220,11 @@ def tripod() -> None:
     fs = rec.sample_rate_hz
     yaw = pelvis_sensor_yaw_rate_radps(sa.acc_mps2, sa.gyr_radps, fs)
     stride_s = typical_stride_s({s: ev.heel_strike_idx for s, ev in an.shank_events.items()}, fs)
-    psi = pelvis_yaw_rad([yaw], fs, stride_s)
-    walking = np.zeros(psi.shape[0], dtype=bool)
+    chi = pelvis_yaw_rad([yaw], fs, stride_s)
+    walking = np.zeros(chi.shape[0], dtype=bool)
     hs = np.sort(np.concatenate([ev.heel_strike_idx for ev in an.shank_events.values()]))
     walking[hs[0] : hs[-1]] = True
-    amp, sd = _amplitude_deg(psi, walking)
+    amp, sd = _amplitude_deg(chi, walking)
     print(
         f"  sacrum alone: χ ±{amp:.1f}° (SD {sd:.1f}°) over the walking (stride {stride_s:.2f} s from the "
         "shanks' own clock); no lead at the strikes: the sacrum's clock is not the shanks'"

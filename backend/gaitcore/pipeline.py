@@ -374,18 +374,19 @@ def analyze_session(
         A sensor's sagittal plane cannot be found (e.g. it is not on a leg).
     """
     session = _session(time_s, sample_rate_hz, sensors, lengths, config)
-    warnings: list[str] = []  # every stage appends its own, in this order
     calibrated = _calibrate(session)
     signals = _segment_signals(session, calibrated)
     knees = _fit_knees(session, calibrated, signals)
-    estimated = _estimate_segments(session, knees, warnings)
+    estimated = _estimate_segments(session, knees)
     gait = _gait_events(session, estimated)
-    clock_check, unsynchronised = _check_clocks(time_s, gait.heel_strikes, gait.toe_offs, config, warnings)
-    pelvis = _pelvis_rotation(session, estimated, gait, clock_check, warnings)
-    steps, segments = _step_lengths(session, calibrated, estimated, gait, pelvis, warnings)
-    steps = _flag_and_fuse(session, estimated, gait, pelvis, steps, unsynchronised)
-    freezing, steps = _flag_freezing(sensors, sample_rate_hz, steps, config)
+    clocks = _check_clocks(session, gait)
+    pelvis = _pelvis_rotation(session, estimated, gait, clocks.check)
+    stepped = _step_lengths(session, estimated, gait, pelvis, calibrated.shanks_mirrored)
+    steps = _flag_and_fuse(session, estimated, gait, pelvis, stepped.steps, clocks.unsynchronised)
+    freezing, steps = _flag_freezing(session, steps)
     metrics = _metrics(session, gait, steps)
+    # The four stages that warn return their warnings in their results; said in stage order, each once.
+    warnings = (*estimated.warnings, *clocks.warnings, *pelvis.warnings, *stepped.warnings)
     return SessionAnalysis(
         algorithm_version=ALGORITHM_VERSION
         if freezing is None
@@ -395,13 +396,13 @@ def analyze_session(
         method=config.method,
         sample_rate_hz=sample_rate_hz,
         time_s=time_s,
-        segments=segments,
+        segments=stepped.segments,
         shank_events=gait.events,
         steps=steps,
         turning=gait.turning,
         metrics=metrics,
         warnings=tuple(dict.fromkeys(warnings)),
-        clock_check=clock_check,
+        clock_check=clocks.check,
         knee_fits=knees.fits,
         freezing=freezing,
         pelvis_yaw_source=pelvis.source,
@@ -447,8 +448,9 @@ class _Session:
 class _Calibrated:
     """Stage 1: each sensor's sagittal frame, with the forward/backward sign resolved."""
 
-    calibrations: dict[Location, SensorCalibration]
-    masks: dict[Location, SensorMasks | None]
+    calibrations: Mapping[Location, SensorCalibration]
+    """Before the knee stage's thigh mirroring: the stages after it read ``_Knees.calibrations``."""
+    masks: Mapping[Location, SensorMasks | None]
     """The standing/moving masks found while calibrating; None for a calibration the caller gave."""
     shanks_mirrored: bool
     """2 sensors: the shanks' frames were turned round to the facing direction (a backward walk)."""
@@ -470,11 +472,13 @@ class _Knees:
 class _Estimated:
     """Stage 4: each sensor's tilt estimate, yaw rate and (shanks) gait events."""
 
-    results: dict[Location, SegmentResult]
-    yaw_radps: dict[Location, FloatArray]
+    results: Mapping[Location, SegmentResult]
+    yaw_radps: Mapping[Location, FloatArray]
     """(n,) each sensor's rate about the vertical, rad/s."""
-    shank_events: dict[Side, ShankEvents]
+    shank_events: Mapping[Side, ShankEvents]
     """As detected, before :func:`gaitcore.events.drop_simultaneous_heel_strikes`."""
+    warnings: tuple[str, ...]
+    """The calibrations' warnings, and each sensor's without a standing period, in sensor order."""
 
 
 @dataclass(frozen=True)
@@ -496,6 +500,27 @@ class _PelvisRotation:
 
     yaw_rad: FloatArray | None = None
     source: str | None = None
+    warnings: tuple[str, ...] = ()
+    """Why a pelvis-worn sensor present was not used."""
+
+
+@dataclass(frozen=True)
+class _Clocks:
+    """Stage 6: the shank clock check (None: the recording says the clock is shared) and its verdict."""
+
+    check: ClockCheck | None
+    unsynchronised: bool
+    """The recording says the sensors have no common clock: the steps are flagged ``unsynchronised``."""
+    warnings: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class _Steps:
+    """Stage 8: the configuration's steps and the segment results (3 sensors: with the predicted thigh)."""
+
+    steps: tuple[StepLength, ...]
+    segments: dict[Location, SegmentResult]
+    warnings: tuple[str, ...]
 
 
 def _session(
@@ -690,7 +715,7 @@ def _fit_knees(
     return _Knees(signals, calibrations, fits, thigh_axes)
 
 
-def _estimate_segments(session: _Session, knees: _Knees, warnings: list[str]) -> _Estimated:
+def _estimate_segments(session: _Session, knees: _Knees) -> _Estimated:
     """Stage 4: each sensor's tilt, yaw rate and (shanks) gait events.
 
     The tilt with the knee fit's accelerometer biases; then the mounting angles from the standing posture,
@@ -732,12 +757,13 @@ def _estimate_segments(session: _Session, knees: _Knees, warnings: list[str]) ->
     events = {_side(loc): ev for loc, (_, _, ev) in zip(needed, chains, strict=True) if ev is not None}
     if knees.fits or knees.thigh_axes_rad:
         _mounting_from_posture(results, knees.fits, session.lengths, knees.thigh_axes_rad)
+    warnings: list[str] = []
     for loc, res in results.items():
         warnings += [f"{loc}: {w}" for w in knees.calibrations[loc].warnings]
         if res.estimate is not None and not res.estimate.mounting_from_standing:
             warnings.append(f"{loc}: no standing period; mounting angle assumed 0")
     yaw = {loc: y for loc, (_, y, _) in zip(needed, chains, strict=True)}
-    return _Estimated(results, yaw, events)
+    return _Estimated(results, yaw, events, tuple(warnings))
 
 
 def _gait_events(session: _Session, estimated: _Estimated) -> _Gait:
@@ -759,7 +785,6 @@ def _pelvis_rotation(
     estimated: _Estimated,
     gait: _Gait,
     clock_check: ClockCheck | None,
-    warnings: list[str],
 ) -> _PelvisRotation:
     """Stage 7 (3 and 4 sensors): the pelvis' rotation about the vertical.
 
@@ -771,16 +796,17 @@ def _pelvis_rotation(
     rate_hz = session.sample_rate_hz
     stride_s = typical_stride_s(gait.heel_strikes, rate_hz)
     legs_yaw = np.mean(list(estimated.yaw_radps.values()), axis=0)
+    warnings: list[str] = []
     pelvis_yaw = _pelvis_sensor_yaw(
         session.sensors, session.n_samples, rate_hz, session.config, warnings, legs_yaw, stride_s, clock_check
     )
     if pelvis_yaw is not None:
         source, rate = pelvis_yaw
-        return _PelvisRotation(pelvis_yaw_rad([rate], rate_hz, stride_s), source)
+        return _PelvisRotation(pelvis_yaw_rad([rate], rate_hz, stride_s), source, tuple(warnings))
     if session.config.pelvis_rotation:
         thigh_yaw = [yaw for loc, yaw in estimated.yaw_radps.items() if loc.endswith("thigh")]
-        return _PelvisRotation(pelvis_yaw_rad(thigh_yaw, rate_hz, stride_s), "thighs")
-    return _PelvisRotation()
+        return _PelvisRotation(pelvis_yaw_rad(thigh_yaw, rate_hz, stride_s), "thighs", tuple(warnings))
+    return _PelvisRotation(warnings=tuple(warnings))
 
 
 def _integrated_steps(session: _Session, estimated: _Estimated, gait: _Gait) -> tuple[StepLength, ...]:
@@ -804,16 +830,15 @@ def _integrated_steps(session: _Session, estimated: _Estimated, gait: _Gait) -> 
 
 def _step_lengths(
     session: _Session,
-    calibrated: _Calibrated,
     estimated: _Estimated,
     gait: _Gait,
     pelvis: _PelvisRotation,
-    warnings: list[str],
-) -> tuple[tuple[StepLength, ...], dict[Location, SegmentResult]]:
+    shanks_mirrored: bool,
+) -> _Steps:
     """Stage 8: the steps of the configuration, and the segment results.
 
-    4 sensors: leg geometry; 3: with the other thigh predicted (added to the segment results); 2: the shanks'
-    double integration.
+    4 sensors: leg geometry; 3: with the other thigh predicted (added to the segment results, with a warning);
+    2: the shanks' double integration (``shanks_mirrored``: ``_Calibrated.shanks_mirrored``).
     """
     results = dict(estimated.results)
     foot = FootModel() if session.config.heel_model else None
@@ -824,7 +849,7 @@ def _step_lengths(
             tilts, gait.heel_strikes, rate_hz, lengths, foot=foot, backward=gait.backward,
             pelvis_yaw_rad=pelvis.yaw_rad,
         )  # fmt: skip
-        return steps, results
+        return _Steps(steps, results, ())
     if session.n_sensors == 3:
         steps, missing, predicted = three_sensor_step_lengths(
             tilts,
@@ -837,13 +862,13 @@ def _step_lengths(
             pelvis_yaw_rad=pelvis.yaw_rad,
         )
         results[missing] = SegmentResult(missing, None, None, None, predicted, predicted=True)
-        warnings.append(
+        predicted_warning = (
             f"{missing}: predicted from the other leg's thigh (a symmetric gait assumed): a left/right "
             "difference in step length comes out partly lost — 4 sensors measure it"
         )
-        return steps, results
+        return _Steps(steps, results, (predicted_warning,))
     steps = _integrated_steps(session, estimated, gait)
-    if calibrated.shanks_mirrored:
+    if shanks_mirrored:
         # frames turned round to the facing direction: a backward step's displacement is negative; it is
         # reported positive along the direction of progression and flagged, as the geometry does
         back = {(s, int(i)) for s in SIDES for i in gait.heel_strikes[s][gait.backward[s]]}
@@ -853,7 +878,7 @@ def _step_lengths(
             else st
             for st in steps
         )
-    return steps, results
+    return _Steps(steps, results, ())
 
 
 def _clip_masks(session: _Session, pelvis: _PelvisRotation) -> tuple[BoolArray, BoolArray]:
@@ -862,13 +887,13 @@ def _clip_masks(session: _Session, pelvis: _PelvisRotation) -> tuple[BoolArray, 
     The gyro's mask is extended by ``AnalysisConfig.gyro_clip_recovery_s`` and included in ``clipped``.
     """
     needed, sensors, config = session.needed, session.sensors, session.config
-    n, sample_rate_hz, psi_source = session.n_samples, session.sample_rate_hz, pelvis.source
+    n, sample_rate_hz, yaw_source = session.n_samples, session.sample_rate_hz, pelvis.source
     clipped = np.zeros(n, dtype=np.bool_)
     gyro_clipped = np.zeros(n, dtype=np.bool_)
-    # the pelvis sensor's saturation corrupts ψ, so the steps' too when it supplies it
+    # the pelvis sensor's saturation corrupts the pelvis yaw χ, so the steps' too when it supplies it
     clip_sources: list[str] = list(needed)
-    if psi_source in PELVIS_LOCATIONS:
-        clip_sources.append(psi_source)
+    if yaw_source in PELVIS_LOCATIONS:
+        clip_sources.append(yaw_source)
     for name in clip_sources:
         if sensors[name].clipped is not None:
             clipped |= np.asarray(sensors[name].clipped, dtype=np.bool_)
@@ -977,20 +1002,18 @@ def _pelvis_sensor_yaw(
 
 
 def _flag_freezing(
-    sensors: Mapping[str, SensorInput],
-    sample_rate_hz: float,
-    steps: tuple[StepLength, ...],
-    config: AnalysisConfig,
+    session: _Session, steps: tuple[StepLength, ...]
 ) -> tuple[FreezingResult | None, tuple[StepLength, ...]]:
     """Stage 10: freezing of gait from the raw shank streams, and the steps inside an episode flagged ``freezing``.
 
     A step is inside when its heel strike is, or at least half of its samples (contralateral heel strike to
     its own) are: the heel strikes found in trembling in place are not steps of walking.
     """
+    config, sensors = session.config, session.sensors
     if config.fog_model is None:
         return None, steps
     raw = {loc: (sensors[loc].acc_mps2, sensors[loc].gyr_radps) for loc in ("left_shank", "right_shank")}
-    freezing = detect_freezing(raw, sample_rate_hz, config.fog_model, config.fog)
+    freezing = detect_freezing(raw, session.sample_rate_hz, config.fog_model, config.fog)
     if not freezing.episodes:
         return freezing, steps
     counts = np.concatenate(([0], np.cumsum(freezing.frozen, dtype=np.int64)))
@@ -1003,19 +1026,16 @@ def _flag_freezing(
     return freezing, tuple(out)
 
 
-def _check_clocks(
-    time_s: FloatArray,
-    heel_strikes: Mapping[Side, IntArray],
-    toe_offs: Mapping[Side, IntArray],
-    config: AnalysisConfig,
-    warnings: list[str],
-) -> tuple[ClockCheck | None, bool]:
+def _check_clocks(session: _Session, gait: _Gait) -> _Clocks:
     """Stage 6: the shank clock check, and whether the steps are ``unsynchronised``.
 
-    ``unsynchronised``: the recording says the sensors have no common clock. Appends its warning.
+    ``unsynchronised``: the recording says the sensors have no common clock. With its warning, or one when the
+    check doubts a clock the recording calls common.
     """
+    time_s, config = session.time_s, session.config
+    heel_strikes, toe_offs = gait.heel_strikes, gait.toe_offs
     if config.shank_clocks == "shared":
-        return None, False
+        return _Clocks(None, False, ())
     check = check_shank_clocks(
         (time_s[heel_strikes["left"]], time_s[heel_strikes["right"]]),
         (time_s[toe_offs["left"]], time_s[toe_offs["right"]]),
@@ -1027,19 +1047,21 @@ def _check_clocks(
     )
     if config.shank_clocks == "separate":
         detail = f"; {check.describe()}" if check.cycles else ""
-        warnings.append(f"the shank sensors were recorded without a common clock{detail}: {split_note}")
-        return check, True
+        return _Clocks(
+            check, True, (f"the shank sensors were recorded without a common clock{detail}: {split_note}",)
+        )
     if check.disagree or check.suspicious:
         # Not conclusive from the signals alone: the toe-off detector is too coarse for the flight-phase test,
         # and a strongly asymmetric gait has unequal double supports too (``gaitcore.sync``). A warning, not a
         # verdict; the steps are flagged only when the recording says so.
         strength = "very probably do" if check.disagree else "may"
-        warnings.append(
+        doubt = (
             f"the shank sensors {strength} not share a clock, or the gait is strongly asymmetric: "
             f"{check.describe()}; if the sensors were started separately, the left/right step split, step times "
             "and double support are not to be trusted (each foot's strides are)"
         )
-    return check, False
+        return _Clocks(check, False, (doubt,))
+    return _Clocks(check, False, ())
 
 
 KNEE_FIT_WINDOW_WALKING_S = 120.0
