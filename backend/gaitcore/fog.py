@@ -568,7 +568,7 @@ def band_powers(
     Returns
     -------
     (n_windows, n_bands) float64
-        The power, in the unit of ``x`` squared per window.
+        The power, in the unit of ``x`` squared: each band's share of the window's mean square.
     """
     return _window_spectra(x, sample_rate_hz, bands_hz, config)[0]
 

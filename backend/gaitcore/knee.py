@@ -958,7 +958,7 @@ def common_lean_rad(postures: list[StandingPosture]) -> float:
     Returns
     -------
     float
-        The lean, rad (0 without postures).
+        The lean, rad (0 without postures, or when implausible or inconsistent).
     """
     leans = [p.lean_rad for p in postures]
     if not leans or max(abs(v) for v in leans) > math.radians(STANDING_LEAN_MAX_DEG):

@@ -216,7 +216,7 @@ def mounting_angle_from_standing(phi_rad: FloatArray, signals: SegmentSignals) -
 
 
 def accelerometer_tilt_rad(acc_x_mps2: FloatArray, acc_y_mps2: FloatArray) -> FloatArray:
-    """Tilt implied by the specific force if it were gravity alone: ``atan2(acc_x, acc_y)``.
+    """Sensor orientation φ implied by the specific force if it were gravity alone: ``atan2(acc_x, acc_y)``.
 
     Parameters
     ----------
