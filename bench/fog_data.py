@@ -20,11 +20,11 @@ from pathlib import Path
 
 import numpy as np
 
+from gaitcore.conventions import G_MPS2
 from gaitcore.fog import FogConfig, window_centres_s
 
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
 FloatArray = np.ndarray
-G_MPS2 = 9.80665
 HUGADB_RATE_HZ = 58.0
 
 
@@ -63,7 +63,9 @@ def _read_fog(path: Path) -> tuple[list[str], FloatArray]:
 
 def foot_signals(path: Path) -> tuple[dict[str, tuple[FloatArray, FloatArray]], float]:
     """Both foot sensors of a pd-fog-apdm trial: ``{"left"|"right": (acc (n, 3) m/s², gyr (n, 3) rad/s)}``
-    (own axes) and the sample rate in Hz. Only these columns are read."""
+    (own axes) and the sample rate in Hz. Only these columns are read.
+
+    Also the reader of tests/core/test_footpath.py (bench/README.md, "Bench modules the tests import")."""
     with gzip.open(path, "rt") as fh:
         header = fh.readline().strip().split(",")
     names = ["time", *(f"imu_foot_{side}_{q}{a}" for side in "lr" for q in "ag" for a in "xyz")]
