@@ -75,6 +75,7 @@ def _parse_map(items: Sequence[str]) -> dict[str, str]:
 
 def _summary(doc: dict[str, Any]) -> str:
     from gaitcore.metrics import means_coverage
+    from gaitlab.analyses.result_schemas import sides_swapped
     from gaitlab.settings.schemas import TrendSettings
 
     metrics = doc["metrics"]
@@ -103,7 +104,7 @@ def _summary(doc: dict[str, Any]) -> str:
         summary = (metrics.get("step_length_m") or {}).get(side) or {}
         mean, n = summary.get("mean"), summary.get("n", 0)
         text = f"{mean:.3f} m" if isinstance(mean, (int, float)) else "n/a"
-        swapped = (metrics.get("side_consistency") or {}).get("swapped")
+        swapped = sides_swapped(metrics)
         lines.append(
             f"mean step length {side}: {text} ({n} steps in the mean)"
             + (" — not reliable: the sides swap inside the recording (see the warning)" if swapped else "")
@@ -184,8 +185,8 @@ def _analyze(args: argparse.Namespace) -> int:
     from gaitcore.pipeline import AnalysisConfig
     from gaitlab.analyses.document import analysis_document
     from gaitlab.analyses.runner import BodySize, analyze_recording, tune_allocator
+    from gaitlab.importers import load_recording
     from gaitlab.kernels import load_compiled_kernels
-    from gaitlab.recordings import load_recording
 
     tune_allocator()  # before the import: its freed blocks would otherwise raise glibc's mmap threshold
     load_compiled_kernels()  # this install's compiled kernels, if built: then numba is never imported

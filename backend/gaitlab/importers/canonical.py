@@ -2,7 +2,7 @@
 
 ``location,time_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyr_x_dps,gyr_y_dps,gyr_z_dps`` — accelerometer columns
 in ``_mps2`` or ``_g``, gyroscope columns in ``_dps`` or ``_radps``; columns in any order; each sensor has
-its own timestamps. Parsed with the compiled reader of :mod:`gaitlab.recordings.tables`, numpy's C reader
+its own timestamps. Parsed with the compiled reader of :mod:`gaitlab.importers.tables`, numpy's C reader
 where that declines.
 """
 
@@ -16,10 +16,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from gaitlab.recordings.checks import ACC_UNITS, AXES, GYR_UNITS, RawStream
-from gaitlab.recordings.errors import RecordingImportError
-from gaitlab.recordings.sources import Source
-from gaitlab.recordings.tables import header_lines, read_table, read_table_fast
+from gaitlab.importers.checks import ACC_UNITS, AXES, GYR_UNITS, RawStream
+from gaitlab.importers.errors import RecordingImportError
+from gaitlab.importers.sources import Source
+from gaitlab.importers.tables import header_lines, read_table, read_table_fast
 
 if TYPE_CHECKING:  # the simulator is not imported at run time (it pulls in scipy.integrate)
     from gaitcore.simulate import SimulatedRecording
