@@ -89,6 +89,17 @@ export const SESSION_FLAG_NOTES: Record<string, string> = {
     "The two shank sensors were recorded without a common clock. Each foot's strides are known and shown; how a stride divides into a left and a right step, and each step's time, are not (– in the table).",
 };
 
+/**
+ * The note for a session-wide flag with this many sensors: without a common clock only the 2-sensor
+ * configuration measures each foot's strides; the 3- and 4-sensor geometry needs one clock for every step.
+ */
+export function sessionFlagNote(flag: string, sensors: number): string | undefined {
+  if (flag === "unsynchronised" && sensors > 2) {
+    return "The shank sensors were recorded without a common clock, which the 3- and 4-sensor geometry needs: each step's length and time are not known (– in the table). A 2-sensor analysis of this recording gives each foot's strides.";
+  }
+  return SESSION_FLAG_NOTES[flag];
+}
+
 /** Flags that do not keep a step out of the means when the analysis does not say (older results). */
 export const INFORMATIONAL_FLAGS = new Set(["backward", "weak_anchor", "freezing"]);
 

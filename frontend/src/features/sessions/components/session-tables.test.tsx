@@ -25,7 +25,7 @@ describe("a session-wide flag (no common clock)", () => {
   it("is said once, not on every row, and the flagged-only filter keeps the steps' own flags", () => {
     render(
       <>
-        <SessionFlagNotes steps={steps} />
+        <SessionFlagNotes steps={steps} sensors={2} />
         <FlagLegend steps={steps} />
         <StepsTable steps={steps} />
       </>,
@@ -58,8 +58,19 @@ describe("a session-wide flag (no common clock)", () => {
     expect(screen.getByText("0.300")).toBeInTheDocument();
     expect(screen.getByText("0.530")).toBeInTheDocument();
 
-    const { container } = render(<SessionFlagNotes steps={steps.map((s) => ({ ...s, flags: [] }))} />);
+    const { container } = render(<SessionFlagNotes steps={steps.map((s) => ({ ...s, flags: [] }))} sensors={2} />);
     expect(container).toBeEmptyDOMElement();
+  });
+  it("with 3 or 4 sensors says that no step is known, not that each foot's strides are", () => {
+    for (const sensors of [3, 4]) {
+      const { unmount } = render(<SessionFlagNotes steps={steps} sensors={sensors} />);
+      const note = screen.getByRole("note");
+      expect(note).toHaveTextContent("which the 3- and 4-sensor geometry needs");
+      expect(note).not.toHaveTextContent("strides are known");
+      unmount();
+    }
+    render(<SessionFlagNotes steps={steps} sensors={2} />);
+    expect(screen.getByRole("note")).toHaveTextContent("Each foot's strides are known and shown");
   });
 });
 
@@ -68,7 +79,7 @@ describe("a flag on every step of the walk", () => {
     const walk = steps.map((s) => ({ ...s, flags: ["weak_anchor", ...s.flags.filter((f) => f !== u)] }));
     render(
       <>
-        <SessionFlagNotes steps={walk} />
+        <SessionFlagNotes steps={walk} sensors={2} />
         <StepsTable steps={walk} />
       </>,
     );
@@ -83,7 +94,7 @@ describe("a flag on every step of the walk", () => {
   });
   it("one step alone has no session-wide flag", () => {
     const one = steps.slice(1, 2).map((s) => ({ ...s, flags: ["turning"] }));
-    const { container } = render(<SessionFlagNotes steps={one} />);
+    const { container } = render(<SessionFlagNotes steps={one} sensors={2} />);
     expect(container).toBeEmptyDOMElement();
   });
 });

@@ -9,7 +9,7 @@ import {
   flagExcludes,
   isExcluded,
   ownFlags,
-  SESSION_FLAG_NOTES,
+  sessionFlagNote,
   sessionFlags,
   stepSplitUnknown,
   storedWithoutStrides,
@@ -19,13 +19,13 @@ import {
 type Coverage = AnalysisResult["coverage"];
 
 /** The session-wide conditions of the step table (SESSION_FLAGS), each said once. */
-export function SessionFlagNotes({ steps }: { steps: readonly Step[] }) {
+export function SessionFlagNotes({ steps, sensors }: { steps: readonly Step[]; sensors: number }) {
   const flags = sessionFlags(steps);
   if (flags.length === 0) return null;
   return (
     <div className="notice" role="note">
       {flags.map((f) => (
-        <p key={f}>{SESSION_FLAG_NOTES[f] ?? `Every step: ${explainFlag(f)}.`}</p>
+        <p key={f}>{sessionFlagNote(f, sensors) ?? `Every step: ${explainFlag(f)}.`}</p>
       ))}
     </div>
   );

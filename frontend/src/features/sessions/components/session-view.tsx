@@ -52,7 +52,7 @@ function Results({ result }: { result: AnalysisResult }) {
       </section>
       <section className="card" aria-labelledby="steps-title">
         <h2 id="steps-title">Step lengths</h2>
-        <SessionFlagNotes steps={result.steps} />
+        <SessionFlagNotes steps={result.steps} sensors={result.analysis.sensors} />
         <StepLengthChart
           steps={result.steps}
           sensors={result.analysis.sensors}
