@@ -142,9 +142,12 @@ def test_backend_has_no_import_cycle() -> None:
 
 def test_the_analysis_service_does_not_import_the_task() -> None:
     # The cycle this test was written for (issue 24): the service deferred the job through the task module.
+    # The task runs the job's steps (analyses/job.py); neither the request side nor the job imports the task.
     graph = import_graph(module_files())
-    assert "gaitlab.analyses.tasks" not in graph["gaitlab.analyses.service"]
-    assert "gaitlab.analyses.service" in graph["gaitlab.analyses.tasks"]
+    for module in ("service", "results", "job"):
+        assert "gaitlab.analyses.tasks" not in graph[f"gaitlab.analyses.{module}"], module
+    assert "gaitlab.analyses.job" in graph["gaitlab.analyses.tasks"]
+    assert "gaitlab.analyses.service" not in graph["gaitlab.analyses.job"]
 
 
 def test_cycles_are_found_in_a_synthetic_graph() -> None:

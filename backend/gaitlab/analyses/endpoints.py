@@ -1,4 +1,5 @@
-"""``/api/v1/analyses``: status and progress, result, steps as CSV, re-analysis."""
+"""Analyses: start one of a recording, list and compare a recording's, and ``/api/v1/analyses/{id}``: status
+and progress, result, steps as CSV, re-analysis."""
 
 from __future__ import annotations
 
@@ -7,22 +8,34 @@ import uuid
 from fastapi import APIRouter, status
 from fastapi.responses import Response
 
-from gaitlab.analyses import service
-from gaitlab.analyses.schemas import AnalysisOut, AnalysisResult, ReanalysisIn
+from gaitlab.analyses import results, service
+from gaitlab.analyses.schemas import (
+    AnalysisIn,
+    AnalysisList,
+    AnalysisOut,
+    AnalysisResult,
+    Comparison,
+    ReanalysisIn,
+)
 from gaitlab.auth.dependencies import UserDep, WriterDep
 from gaitlab.downloads import attachment
 from gaitlab.errors import ErrorOut
+from gaitlab.recordings import service as recordings_service
 from gaitlab.web import Responses, SessionDep, SettingsDep
 
-router = APIRouter(prefix="/analyses", tags=["analyses"])
+router = APIRouter()
 _404: Responses = {404: {"model": ErrorOut, "description": "No such analysis in your clinic"}}
+_404_RECORDING: Responses = {
+    404: {"model": ErrorOut, "description": "No such visit or recording in your clinic"}
+}
 _409: Responses = {
     409: {"model": ErrorOut, "description": "The analysis is not done (queued, running or failed)"}
 }
 
 
 @router.get(
-    "/{analysis_id}",
+    "/analyses/{analysis_id}",
+    tags=["analyses"],
     response_model=AnalysisOut,
     summary="Status and progress of an analysis",
     responses=_404,
@@ -32,7 +45,8 @@ def get_analysis(analysis_id: uuid.UUID, session: SessionDep, user: UserDep) -> 
 
 
 @router.get(
-    "/{analysis_id}/result",
+    "/analyses/{analysis_id}/result",
+    tags=["analyses"],
     response_model=AnalysisResult,
     summary="Result: steps, metrics and chart traces",
     responses={**_404, **_409},
@@ -41,12 +55,13 @@ def get_result(analysis_id: uuid.UUID, session: SessionDep, user: UserDep) -> Re
     # Serialised by the model itself (pydantic-core, one pass); FastAPI's own path would convert the
     # thousands of trace values to Python objects first. ``exclude_unset``: a metrics part an older analysis
     # lacks stays absent, as it is stored.
-    body = service.result(session, user, analysis_id).model_dump_json(exclude_unset=True)
+    body = results.result(session, user, analysis_id).model_dump_json(exclude_unset=True)
     return Response(body, media_type="application/json")
 
 
 @router.get(
-    "/{analysis_id}/steps.csv",
+    "/analyses/{analysis_id}/steps.csv",
+    tags=["analyses"],
     summary="The step table as CSV",
     response_class=Response,
     responses={
@@ -56,14 +71,15 @@ def get_result(analysis_id: uuid.UUID, session: SessionDep, user: UserDep) -> Re
     },
 )
 def get_steps_csv(analysis_id: uuid.UUID, session: SessionDep, user: UserDep) -> Response:
-    text, name = service.steps_csv(session, user, analysis_id)
+    text, name = results.steps_csv(session, user, analysis_id)
     return Response(
         text, media_type="text/csv; charset=utf-8", headers={"Content-Disposition": attachment(name)}
     )
 
 
 @router.post(
-    "/{analysis_id}/reanalyze",
+    "/analyses/{analysis_id}/reanalyze",
+    tags=["analyses"],
     response_model=AnalysisOut,
     status_code=status.HTTP_202_ACCEPTED,
     summary="Analyse the same recording again with another configuration or method",
@@ -76,3 +92,53 @@ def reanalyze(
     return AnalysisOut.model_validate(
         service.reanalyze(session, user, analysis_id, body, settings.trace_rate_hz)
     )
+
+
+@router.post(
+    "/recordings/{recording_id}/analyses",
+    tags=["recordings"],  # the API docs' group of /recordings/{id}, as before the move
+    response_model=AnalysisOut,
+    status_code=status.HTTP_202_ACCEPTED,
+    summary="Confirm the mapping and configuration; queue the analysis",
+    description="Each call creates a new analysis (results are never overwritten). The confirmed location of "
+    "each device (MAC / serial) is remembered for the clinic: its next uploads propose it.",
+    responses={
+        **_404_RECORDING,
+        422: {"model": ErrorOut, "description": "Bad mapping, method or configuration"},
+    },
+)
+def create_analysis(
+    recording_id: uuid.UUID, body: AnalysisIn, session: SessionDep, user: WriterDep, settings: SettingsDep
+) -> AnalysisOut:
+    recording = recordings_service.get_recording(session, user, recording_id)
+    analysis = service.create_analysis(session, user, recording, body, settings.trace_rate_hz)
+    recordings_service.remember_mapping(session, user, recording, analysis.parameters["mapping"])
+    return AnalysisOut.model_validate(analysis)
+
+
+@router.get(
+    "/recordings/{recording_id}/analyses",
+    tags=["recordings"],  # the API docs' group of /recordings/{id}, as before the move
+    response_model=AnalysisList,
+    summary="Analyses of a recording",
+    responses=_404_RECORDING,
+)
+def list_analyses(recording_id: uuid.UUID, session: SessionDep, user: UserDep) -> AnalysisList:
+    recording = recordings_service.get_recording(session, user, recording_id)
+    return AnalysisList(
+        items=[AnalysisOut.model_validate(a) for a in service.list_analyses(session, user, recording)]
+    )
+
+
+@router.get(
+    "/recordings/{recording_id}/comparison",
+    tags=["recordings"],  # the API docs' group of /recordings/{id}, as before the move
+    response_model=Comparison,
+    summary="Compare configurations side by side",
+    description="The newest finished analysis of each configuration (sensors, thigh, method) of the recording, "
+    "metric by metric, with the spread between them.",
+    responses=_404_RECORDING,
+)
+def compare(recording_id: uuid.UUID, session: SessionDep, user: UserDep) -> Comparison:
+    recording = recordings_service.get_recording(session, user, recording_id)
+    return results.compare(session, user, recording)

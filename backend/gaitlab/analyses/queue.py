@@ -3,7 +3,8 @@
 The job is deferred on the *request's own* database connection (``configure(connection=…)``), so the job
 row and the analysis row commit — or roll back — together. It is deferred by task name, so this module
 needs nothing of the task itself: :mod:`gaitlab.analyses.service` imports it, :mod:`gaitlab.analyses.tasks`
-(the second half: the task the worker runs) imports both, and nothing imports back.
+(the second half: the task the worker runs) imports it and :mod:`gaitlab.analyses.job`, and nothing imports
+back.
 """
 
 from __future__ import annotations

@@ -10,7 +10,7 @@ from sqlalchemy import Select, delete, insert, select
 from sqlalchemy.dialects.postgresql import distinct_on
 from sqlalchemy.orm import Session
 
-from gaitlab.models import Analysis, AnalysisTrace, Patient, Recording, Step, Visit
+from gaitlab.models import Analysis, AnalysisTrace, Recording, Step, Visit
 
 
 def get(session: Session, clinic_id: uuid.UUID, analysis_id: uuid.UUID) -> Analysis | None:
@@ -76,16 +76,6 @@ def _of_patient(clinic_id: uuid.UUID, patient_id: uuid.UUID) -> Select[Analysis]
         .join(Visit, Visit.id == Recording.visit_id)
         .where(Visit.patient_id == patient_id, Analysis.clinic_id == clinic_id)
     )
-
-
-def recording_context(session: Session, recording_id: uuid.UUID) -> tuple[Recording, Visit, Patient]:
-    row = session.execute(
-        select(Recording, Visit, Patient)
-        .join(Visit, Visit.id == Recording.visit_id)
-        .join(Patient, Patient.id == Visit.patient_id)
-        .where(Recording.id == recording_id)
-    ).one()
-    return row[0], row[1], row[2]
 
 
 def steps(session: Session, analysis_id: uuid.UUID) -> list[Step]:

@@ -1,73 +1,33 @@
-"""Analysis logic: queue analyses (job in the same transaction), run them for the worker, serve results.
+"""Analyses, the request side: queue them (the job in the same transaction), list them, analyse again.
 
-Nothing here commits: the request's session commits in :func:`gaitlab.db.get_session`; the worker's
-transactions are opened by :mod:`gaitlab.analyses.tasks`. The job is enqueued through
-:mod:`gaitlab.analyses.queue` (which imports nothing of this package), so the task module imports this one
-and not the other way round.
+Nothing here commits: the request's session commits in :func:`gaitlab.db.get_session`. The job is enqueued
+through :mod:`gaitlab.analyses.queue` (which imports nothing of this package), so the task module is never
+imported from here. What the worker runs is :mod:`gaitlab.analyses.job`; the results are served by
+:mod:`gaitlab.analyses.results`.
 """
 
 from __future__ import annotations
 
-import math
 import uuid
 from collections.abc import Mapping
-from dataclasses import dataclass, replace
-from datetime import UTC, datetime
-from typing import Any
+from datetime import UTC
 
-import numpy as np
 from sqlalchemy.orm import Session
 
 from gaitcore import ALGORITHM_VERSION
-from gaitcore.conventions import LEG_LOCATIONS, PELVIS_LOCATIONS
+from gaitcore.conventions import PELVIS_LOCATIONS
 from gaitcore.errors import ConfigurationError
 from gaitcore.estimators.base import available_methods
-from gaitcore.metrics import means_coverage
-from gaitcore.pipeline import AnalysisConfig, SessionAnalysis, missing_thigh, resolve_configuration
+from gaitcore.pipeline import resolve_configuration
 from gaitlab.analyses import repository
-from gaitlab.analyses.document import analysis_document
 from gaitlab.analyses.queue import defer_analysis
-from gaitlab.analyses.result_schemas import SessionMetricsOut, SidedSummaryOut, read_metrics
-from gaitlab.analyses.runner import BodySize, analyze_recording, body_size_of
-from gaitlab.analyses.schemas import (
-    AnalysisIn,
-    AnalysisOut,
-    AnalysisResult,
-    Comparison,
-    ComparisonRow,
-    MeansCoverageOut,
-    ReanalysisIn,
-    SegmentTraces,
-    StepOut,
-    Traces,
-)
+from gaitlab.analyses.runner import body_size_of
+from gaitlab.analyses.schemas import AnalysisIn, ReanalysisIn
 from gaitlab.auth.service import CurrentUser
-from gaitlab.csv_export import Fixed, csv_text
-from gaitlab.downloads import config_part, download_name
 from gaitlab.errors import ApiError
-from gaitlab.importers import ColumnMapping, ImportedRecording, ImportLimits, load_bytes
-from gaitlab.importers.findings import clinician_findings
-from gaitlab.models import Analysis, AnalysisTrace, Patient, Recording, Visit
-from gaitlab.settings.service import trend_settings
+from gaitlab.models import Analysis, Patient, Recording, Visit
+from gaitlab.recordings import repository as recordings_repository
 from gaitlab.visits.service import get_visit
-
-SUMMARY_METRICS: dict[str, tuple[str, str | None]] = {
-    # name in the summary → (metric in SessionMetrics.as_dict(), which side summary; None = a scalar)
-    "step_length_m": ("step_length_m", "both"),
-    "step_length_left_m": ("step_length_m", "left"),
-    "step_length_right_m": ("step_length_m", "right"),
-    "stride_length_m": ("stride_length_m", "both"),
-    "step_time_s": ("step_time_s", "both"),
-    "double_support_pct": ("double_support_pct", "both"),
-    "gait_speed_mps": ("gait_speed_mps", None),
-    "cadence_spm": ("cadence_spm", None),
-    "step_length_asymmetry_pct": ("step_length_asymmetry_pct", None),
-    "gait_asymmetry_pct": ("gait_asymmetry_pct", None),
-    "n_steps": ("n_steps", None),
-}
-
-
-# ---------------------------------------------------------------- queueing (request side)
 
 
 def get_analysis(session: Session, user: CurrentUser, analysis_id: uuid.UUID) -> Analysis:
@@ -75,6 +35,16 @@ def get_analysis(session: Session, user: CurrentUser, analysis_id: uuid.UUID) ->
     if analysis is None:
         raise ApiError(404, "not_found", f"analysis {analysis_id} does not exist")
     return analysis
+
+
+def get_recording_context(
+    session: Session, user: CurrentUser, recording_id: uuid.UUID
+) -> tuple[Recording, Visit, Patient]:
+    """The recording with its visit and patient, all of the user's clinic (404 otherwise)."""
+    context = recordings_repository.recording_context(session, user.clinic_id, recording_id)
+    if context is None:
+        raise ApiError(404, "not_found", f"recording {recording_id} does not exist")
+    return context
 
 
 def _resolve_mapping(
@@ -177,7 +147,7 @@ def create_analysis(
         n_sensors, thigh = resolve_configuration(set(mapping.values()), body.sensors, body.thigh)
     except ConfigurationError as exc:
         raise ApiError(422, "configuration_error", f"recording {recording.filename}: {exc}") from None
-    _, visit, patient = repository.recording_context(session, recording.id)
+    _, visit, patient = get_recording_context(session, user, recording.id)
     _check_same_patient(session, user, recording, visit, patient, body)
     analysis = repository.add(
         session,
@@ -205,7 +175,7 @@ def reanalyze(
 ) -> Analysis:
     """A new analysis of the same recording (the old one and its results stay as they are)."""
     old = get_analysis(session, user, analysis_id)
-    recording = repository.recording_context(session, old.recording_id)[0]
+    recording = get_recording_context(session, user, old.recording_id)[0]
     mapping = body.mapping if body.mapping is not None else old.parameters.get("mapping")
     request = AnalysisIn(
         sensors=body.sensors, thigh=body.thigh, method=body.method or old.method, mapping=mapping
@@ -235,7 +205,7 @@ def reanalyze_patient(
         if waiting is not None:
             out.append(waiting)
             continue
-        recording = repository.recording_context(session, old.recording_id)[0]
+        recording = get_recording_context(session, user, old.recording_id)[0]
         request = AnalysisIn(
             sensors=old.sensors,
             thigh=old.thigh,
@@ -248,310 +218,3 @@ def reanalyze_patient(
 
 def list_analyses(session: Session, user: CurrentUser, recording: Recording) -> list[Analysis]:
     return repository.for_recording(session, user.clinic_id, recording.id)
-
-
-# ---------------------------------------------------------------- results (request side)
-
-
-def _require_done(analysis: Analysis) -> None:
-    if analysis.status != "done":
-        why = f": {analysis.error}" if analysis.error else ""
-        raise ApiError(409, "not_done", f"analysis {analysis.id} is {analysis.status}{why}; no results yet")
-
-
-def _decode(trace: AnalysisTrace) -> list[float | None]:
-    values = np.round(np.frombuffer(trace.data, dtype="<f4").astype(np.float64), 4)
-    gaps = np.isnan(values)
-    out: list[float | None] = values.tolist()
-    if gaps.any():
-        for i in np.flatnonzero(gaps).tolist():
-            out[i] = None
-    return out
-
-
-def step_rows(session: Session, analysis: Analysis) -> list[StepOut]:
-    return [
-        StepOut(
-            index=s.index,
-            side=s.side,
-            heel_strike_s=s.heel_strike_s,
-            length_m=s.length_m,
-            duration_s=s.duration_s,
-            stride_m=s.stride_m,
-            flags=list(s.flags),
-        )
-        for s in repository.steps(session, analysis.id)
-    ]
-
-
-def result(session: Session, user: CurrentUser, analysis_id: uuid.UUID) -> AnalysisResult:
-    """The result of a finished analysis (409 before): the stored metrics read by :func:`read_metrics`, the
-    traces decoded from their float32 rows. The endpoint serialises it with ``exclude_unset``, so a metrics
-    part an older analysis lacks stays absent, as stored."""
-    analysis = get_analysis(session, user, analysis_id)
-    _require_done(analysis)
-    traces = {t.name: t for t in repository.traces(session, analysis.id)}
-    time = traces.get("time_s")
-    segments: dict[str, SegmentTraces] = {}
-    predicted = missing_thigh(analysis.thigh) if analysis.sensors == 3 else None  # type: ignore[arg-type]
-    tilt: dict[str, list[float | None]] = {}
-    bias: dict[str, dict[str, list[float | None]]] = {}
-    for name, trace in sorted(traces.items()):
-        parts = name.split(".")
-        if parts[0] not in LEG_LOCATIONS:
-            continue
-        seg_bias = bias.setdefault(parts[0], {})
-        if parts[1] == "tilt_deg":
-            tilt[parts[0]] = _decode(trace)
-        elif parts[1] == "bias" and len(parts) == 3:
-            seg_bias[parts[2]] = _decode(trace)
-    for loc, seg_bias in bias.items():
-        segments[loc] = SegmentTraces(tilt_deg=tilt.get(loc, []), bias=seg_bias, predicted=loc == predicted)
-    heel = {
-        side: _decode(traces[f"heel_strikes.{side}"])
-        for side in ("left", "right")
-        if f"heel_strikes.{side}" in traces
-    }
-    metrics = read_metrics(analysis.metrics or {})
-    return AnalysisResult(
-        analysis=AnalysisOut.model_validate(analysis),
-        steps=[StepOut.model_validate(s) for s in repository.step_dicts(session, analysis.id)],
-        metrics=metrics,
-        summary=analysis.summary or {},
-        coverage=coverage_of(metrics, trend_settings(session, user.clinic_id).min_steps_for_mean),
-        warnings=clinician_findings(analysis.warnings or [], after_import=True),
-        freezing=metrics.freezing,
-        traces=Traces(
-            rate_hz=(time.rate_hz if time is not None and time.rate_hz else 0.0),
-            time_s=[] if time is None else _decode(time),
-            segments=segments,
-            heel_strikes_s=heel,
-        ),
-    )
-
-
-def coverage_of(metrics: SessionMetricsOut, min_steps: int) -> MeansCoverageOut:
-    """What the session means rest on (:func:`gaitcore.metrics.means_coverage`), from the stored metrics (so
-    an analysis stored before the rule gets it too), with the clinic's minimum of steps."""
-    coverage = means_coverage(metrics.n_steps_included, metrics.n_steps, min_steps)
-    return MeansCoverageOut.model_validate({**coverage.as_dict(), "min_steps": min_steps})
-
-
-def steps_csv(session: Session, user: CurrentUser, analysis_id: uuid.UUID) -> tuple[str, str]:
-    """The step table as CSV text, and the file name to download it as (:func:`gaitlab.downloads.download_name`)."""
-    analysis = get_analysis(session, user, analysis_id)
-    _require_done(analysis)
-    _, visit, patient = repository.recording_context(session, analysis.recording_id)
-    name = download_name(
-        "steps",
-        patient.mrn,
-        visit.visit_at,
-        *config_part(analysis.sensors, analysis.thigh, analysis.method),
-        ext="csv",
-    )
-    text = csv_text(
-        ["index", "side", "heel_strike_s", "length_m", "duration_s", "stride_m", "flags"],
-        (
-            [
-                s.index,
-                s.side,
-                Fixed(s.heel_strike_s, 3),
-                None if s.length_m is None else Fixed(s.length_m, 4),
-                None if s.duration_s is None else Fixed(s.duration_s, 4),
-                None if s.stride_m is None else Fixed(s.stride_m, 4),
-                ";".join(s.flags),
-            ]
-            for s in step_rows(session, analysis)
-        ),
-        lineterminator="\n",
-    )
-    return text, name
-
-
-def compare(session: Session, user: CurrentUser, recording: Recording) -> Comparison:
-    """Side by side: the newest finished analysis of each configuration (sensors, thigh, method)."""
-    chosen: dict[tuple[int, str | None, str], Analysis] = {}
-    for a in repository.for_recording(session, user.clinic_id, recording.id):  # newest first
-        if a.status == "done":
-            chosen.setdefault((a.sensors, a.thigh, a.method), a)
-    analyses = sorted(chosen.values(), key=lambda a: (-a.sensors, a.thigh or "", a.method))
-    rows = []
-    for name in SUMMARY_METRICS:
-        values = {str(a.id): (a.summary or {}).get(name) for a in analyses}
-        finite = [v for v in values.values() if v is not None]
-        rows.append(
-            ComparisonRow(
-                metric=name, values=values, spread=(max(finite) - min(finite)) if len(finite) > 1 else None
-            )
-        )
-    return Comparison(
-        recording_id=recording.id, analyses=[AnalysisOut.model_validate(a) for a in analyses], rows=rows
-    )
-
-
-# ---------------------------------------------------------------- running (worker side)
-
-
-@dataclass(frozen=True)
-class JobInput:
-    """What the worker needs to run an analysis, read while the row was locked."""
-
-    analysis_id: uuid.UUID
-    sha256: str
-    filename: str
-    mapping: dict[str, str]
-    body: BodySize
-    config: AnalysisConfig
-    trace_rate_hz: float
-    column_mapping: dict[str, Any] | None = None
-
-
-def start(session: Session, analysis_id: uuid.UUID) -> JobInput | None:
-    """Mark the analysis running (attempt + 1); None when it is already done or gone (idempotent retries)."""
-    analysis = repository.get_for_update(session, analysis_id)
-    if analysis is None or analysis.status == "done":
-        return None
-    recording, _, _ = repository.recording_context(session, analysis.recording_id)
-    analysis.status = "running"
-    analysis.error = None
-    analysis.progress = 0.05
-    analysis.attempts += 1
-    analysis.started_at = datetime.now(UTC)
-    params = analysis.parameters
-    return JobInput(
-        analysis_id=analysis.id,
-        sha256=recording.sha256,
-        filename=recording.filename,
-        mapping=dict(params.get("mapping") or {}),
-        body=body_size_of(params.get("body")),
-        config=AnalysisConfig(
-            sensors=analysis.sensors,  # type: ignore[arg-type]
-            thigh=analysis.thigh,  # type: ignore[arg-type]
-            method=analysis.method,
-        ),
-        trace_rate_hz=float(params.get("trace_rate_hz") or 20.0),
-        column_mapping=recording.column_mapping,
-    )
-
-
-def set_progress(session: Session, analysis_id: uuid.UUID, progress: float) -> None:
-    analysis = repository.get_for_update(session, analysis_id)
-    if analysis is not None and analysis.status == "running":
-        analysis.progress = max(analysis.progress, min(1.0, progress))
-
-
-def apply_mapping(imported: ImportedRecording, mapping: Mapping[str, str]) -> ImportedRecording:
-    """The recording with its sensors renamed to their confirmed leg or pelvis locations (others dropped).
-
-    The pelvis sensor is kept like a leg sensor (the runner passes it to the analysis); ``shared_clock`` is
-    kept, so a recording without a common clock still has its pelvis sensor left out by the core."""
-    sensors = {
-        mapping[name]: replace(s, location=mapping[name])
-        for name, s in imported.sensors.items()
-        if name in mapping
-    }
-    device_ids = {mapping[n]: d for n, d in imported.device_ids.items() if n in mapping}
-    return replace(imported, sensors=sensors, device_ids=device_ids)
-
-
-def compute(job: JobInput, raw: bytes, limits: ImportLimits | None = None) -> SessionAnalysis:
-    """Import the raw bytes again and analyse them (pure CPU work; raises the core's errors).
-
-    ``limits`` are the upload's (the settings' import limits: the same decompression limit as at upload);
-    the stored file itself passed the upload limit when it came in, so its size is not checked again.
-    """
-    mapping = None if job.column_mapping is None else ColumnMapping.from_dict(job.column_mapping)
-    limits = limits or ImportLimits()
-    limits = replace(limits, max_bytes=max(limits.max_bytes, len(raw)))
-    imported = load_bytes(job.filename, raw, limits=limits, column_mapping=mapping)
-    return analyze_recording(apply_mapping(imported, job.mapping), job.body, job.config)
-
-
-def _f32(values: list[float | None] | list[float]) -> bytes:
-    arr = np.asarray([math.nan if v is None else v for v in values], dtype="<f4")
-    return arr.tobytes()
-
-
-def summarize(metrics: SessionMetricsOut) -> dict[str, float | None]:
-    """The scalar metrics trends and the comparison read (:data:`SUMMARY_METRICS`), from the typed metrics."""
-    out: dict[str, float | None] = {}
-    for name, (key, side) in SUMMARY_METRICS.items():
-        value = getattr(metrics, key)
-        if side is not None and isinstance(value, SidedSummaryOut):
-            value = getattr(value, side).mean
-        out[name] = float(value) if isinstance(value, int | float) and math.isfinite(value) else None
-    # Sides that exchange their lengths inside the recording: no left/right values, no asymmetry (a swap
-    # averages into a symmetric-looking number); the document's warning says why.
-    if metrics.sides_swapped():
-        for name in SWAP_HIDDEN:
-            out[name] = None
-        out["sides_swapped"] = 1.0
-    if metrics.freezing is not None:
-        out["percent_time_frozen"] = metrics.freezing.percent_time_frozen
-        out["n_freezing_episodes"] = float(metrics.freezing.n_episodes)
-    return out
-
-
-SWAP_HIDDEN = ("step_length_left_m", "step_length_right_m", "step_length_asymmetry_pct")
-"""Summary values left out when the left and right step lengths swap inside the recording."""
-
-
-def store_result(session: Session, job: JobInput, analysis_result: SessionAnalysis) -> None:
-    """Write steps, traces and metrics and mark the analysis done — one transaction, replacing any partial run."""
-    analysis = repository.get_for_update(session, job.analysis_id)
-    if analysis is None:
-        return
-    doc = analysis_document(analysis_result, trace_rate_hz=job.trace_rate_hz)
-    steps = [
-        {
-            "analysis_id": analysis.id,
-            "index": i,
-            "side": s["side"],
-            "heel_strike_s": s["heel_strike_s"],
-            "length_m": s["length_m"],
-            "duration_s": s["duration_s"],
-            "stride_m": s.get("stride_m"),
-            "flags": list(s["flags"]),
-        }
-        for i, s in enumerate(doc["steps"])
-    ]
-    time_s = [t for t in doc["segments"][next(iter(doc["segments"]))]["time_s"]] if doc["segments"] else []
-    rate = (
-        (len(time_s) - 1) / (time_s[-1] - time_s[0]) if len(time_s) > 1 and time_s[-1] != time_s[0] else None
-    )
-    traces: list[dict[str, Any]] = [_trace(analysis.id, "time_s", time_s, rate)]
-    for loc, seg in doc["segments"].items():
-        traces.append(_trace(analysis.id, f"{loc}.tilt_deg", seg["tilt_deg"], rate))
-        for key, values in (seg.get("bias") or {}).items():
-            traces.append(_trace(analysis.id, f"{loc}.bias.{key}", values, rate))
-    for side, times in doc["heel_strikes_s"].items():
-        traces.append(_trace(analysis.id, f"heel_strikes.{side}", times, None))
-    repository.replace_results(session, analysis.id, steps, traces)
-    analysis.metrics = doc["metrics"]
-    analysis.summary = summarize(read_metrics(doc["metrics"]))
-    analysis.warnings = list(doc["warnings"])
-    analysis.algorithm_version = str(doc["version"])
-    analysis.status = "done"
-    analysis.error = None
-    analysis.progress = 1.0
-    analysis.finished_at = datetime.now(UTC)
-
-
-def _trace(analysis_id: uuid.UUID, name: str, values: list[Any], rate: float | None) -> dict[str, Any]:
-    return {
-        "analysis_id": analysis_id,
-        "name": name,
-        "rate_hz": rate,
-        "t0_s": 0.0,
-        "n": len(values),
-        "data": _f32(values),
-    }
-
-
-def mark_failed(session: Session, analysis_id: uuid.UUID, reason: str) -> None:
-    analysis = repository.get_for_update(session, analysis_id)
-    if analysis is None or analysis.status == "done":
-        return
-    analysis.status = "failed"
-    analysis.error = reason[:4000] or "failed"
-    analysis.finished_at = datetime.now(UTC)

@@ -1,7 +1,8 @@
 """The durable analysis job's second half: the task the worker runs.
 
-The procrastinate app and the enqueue are in :mod:`gaitlab.analyses.queue`, which the service imports; this
-module imports both (the service is one-way). The task is idempotent by analysis id: a retried job (its
+The procrastinate app and the enqueue are in :mod:`gaitlab.analyses.queue`, which the request-side service
+imports; this module imports the queue and the job's steps (:mod:`gaitlab.analyses.job`), and neither of
+them imports it. The task is idempotent by analysis id: a retried job (its
 worker was killed) starts over and replaces any partial result in one transaction. Progress is written in short transactions of its own, for the page's progress bar.
 """
 
@@ -14,7 +15,7 @@ import uuid
 import procrastinate
 
 from gaitcore.errors import GaitCoreError
-from gaitlab.analyses import service
+from gaitlab.analyses import job as analysis_job
 from gaitlab.analyses.queue import QUEUE, TASK_NAME, app, procrastinate_url
 from gaitlab.config import get_settings
 from gaitlab.db import UnitOfWork, engine_units, get_engine, normalise_url
@@ -45,7 +46,7 @@ def run_analysis(
     ``limits``: the import limits (default: the settings', as at upload)."""
     limits = limits or get_settings().import_limits()
     with units() as session:
-        job = service.start(session, analysis_id)
+        job = analysis_job.start(session, analysis_id)
     if job is None:
         log.info("analysis %s: already done or gone; nothing to do", analysis_id)
         return
@@ -54,25 +55,25 @@ def run_analysis(
         if step_delay_s:
             time.sleep(step_delay_s)
         with units() as session:
-            service.set_progress(session, analysis_id, value)
+            analysis_job.set_progress(session, analysis_id, value)
 
     try:
         progress(0.1)
         with units() as session:
             raw = store.read(session, job.sha256)
         progress(0.3)
-        result = service.compute(job, raw, limits)
+        result = analysis_job.compute(job, raw, limits)
         progress(0.8)
         with units() as session:
-            service.store_result(session, job, result)
+            analysis_job.store_result(session, job, result)
     except (RecordingImportError, GaitCoreError, RawFileMissingError) as exc:
         log.info("analysis %s failed: %s", analysis_id, exc)
         with units() as session:
-            service.mark_failed(session, analysis_id, str(exc))
+            analysis_job.mark_failed(session, analysis_id, str(exc))
     except Exception as exc:
         log.exception("analysis %s: unexpected error", analysis_id)
         with units() as session:
-            service.mark_failed(session, analysis_id, f"internal error ({type(exc).__name__}): {exc}")
+            analysis_job.mark_failed(session, analysis_id, f"internal error ({type(exc).__name__}): {exc}")
         raise
 
 

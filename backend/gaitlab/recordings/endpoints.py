@@ -1,4 +1,5 @@
-"""Recordings: streaming upload to a visit, listing, metadata, the raw file byte for byte, analyses of it."""
+"""Recordings: streaming upload to a visit, listing, metadata, the raw file byte for byte (a recording's
+analyses: :mod:`gaitlab.analyses.endpoints`)."""
 
 from __future__ import annotations
 
@@ -11,8 +12,7 @@ from fastapi import APIRouter, Depends, Header, Query, Request, status
 from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import JSONResponse, StreamingResponse
 
-from gaitlab.analyses import service as analyses_service
-from gaitlab.analyses.schemas import AnalysisIn, AnalysisList, AnalysisOut, Comparison
+from gaitlab.analyses.schemas import AnalysisIn
 from gaitlab.audit.dependencies import AuditDep
 from gaitlab.auth.dependencies import UserDep, WriterDep
 from gaitlab.db import UnitOfWork, get_units
@@ -197,49 +197,3 @@ def _attachment(filename: str) -> str:
     if quoted != filename:
         return f"attachment; filename*=utf-8''{quoted}"
     return f'attachment; filename="{filename}"'
-
-
-@router.post(
-    "/recordings/{recording_id}/analyses",
-    response_model=AnalysisOut,
-    status_code=status.HTTP_202_ACCEPTED,
-    summary="Confirm the mapping and configuration; queue the analysis",
-    description="Each call creates a new analysis (results are never overwritten). The confirmed location of "
-    "each device (MAC / serial) is remembered for the clinic: its next uploads propose it.",
-    responses={**_404, 422: {"model": ErrorOut, "description": "Bad mapping, method or configuration"}},
-)
-def create_analysis(
-    recording_id: uuid.UUID, body: AnalysisIn, session: SessionDep, user: WriterDep, settings: SettingsDep
-) -> AnalysisOut:
-    recording = service.get_recording(session, user, recording_id)
-    analysis = analyses_service.create_analysis(session, user, recording, body, settings.trace_rate_hz)
-    service.remember_mapping(session, user, recording, analysis.parameters["mapping"])
-    return AnalysisOut.model_validate(analysis)
-
-
-@router.get(
-    "/recordings/{recording_id}/analyses",
-    response_model=AnalysisList,
-    summary="Analyses of a recording",
-    responses=_404,
-)
-def list_analyses(recording_id: uuid.UUID, session: SessionDep, user: UserDep) -> AnalysisList:
-    recording = service.get_recording(session, user, recording_id)
-    return AnalysisList(
-        items=[
-            AnalysisOut.model_validate(a) for a in analyses_service.list_analyses(session, user, recording)
-        ]
-    )
-
-
-@router.get(
-    "/recordings/{recording_id}/comparison",
-    response_model=Comparison,
-    summary="Compare configurations side by side",
-    description="The newest finished analysis of each configuration (sensors, thigh, method) of the recording, "
-    "metric by metric, with the spread between them.",
-    responses=_404,
-)
-def compare(recording_id: uuid.UUID, session: SessionDep, user: UserDep) -> Comparison:
-    recording = service.get_recording(session, user, recording_id)
-    return analyses_service.compare(session, user, recording)

@@ -16,7 +16,6 @@ from dataclasses import dataclass
 from sqlalchemy.orm import Session
 
 from gaitcore.conventions import LEG_LOCATIONS, PELVIS_LOCATIONS
-from gaitlab.analyses import repository as analyses_repository
 from gaitlab.analyses import service as analyses_service
 from gaitlab.analyses.schemas import AnalysisIn, AnalysisOut
 from gaitlab.auth.service import CurrentUser
@@ -178,9 +177,14 @@ def remember_mapping(
     )
 
 
-def _other_patient(session: Session, recording: Recording, visit: Visit) -> FiledWith | None:
+def _other_patient(
+    session: Session, user: CurrentUser, recording: Recording, visit: Visit
+) -> FiledWith | None:
     """Whose the recording is when it is filed with another patient than ``visit``'s (None: the same one)."""
-    _, filed, patient = analyses_repository.recording_context(session, recording.id)
+    context = repository.recording_context(session, user.clinic_id, recording.id)
+    if context is None:
+        raise ApiError(404, "not_found", f"recording {recording.id} does not exist")
+    _, filed, patient = context
     if patient.id == visit.patient_id:
         return None
     return FiledWith(
@@ -249,7 +253,7 @@ def upload_recording(
     out = RecordingUploadOut(
         recording=RecordingOut.model_validate(recording),
         duplicate=not created,
-        other_patient=None if created else _other_patient(session, recording, visit),
+        other_patient=None if created else _other_patient(session, user, recording, visit),
         analysis=None if analysis is None else AnalysisOut.model_validate(analysis),
     )
     stored = idempotency.remember(

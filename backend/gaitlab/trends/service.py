@@ -42,7 +42,7 @@ from sqlalchemy.orm import Session
 import gaitcore
 from gaitcore.metrics import means_coverage
 from gaitlab.analyses.runner import body_size_of
-from gaitlab.analyses.service import SUMMARY_METRICS
+from gaitlab.analyses.summary import SUMMARY_METRICS
 from gaitlab.auth.service import CurrentUser
 from gaitlab.errors import ApiError
 from gaitlab.importers.findings import clinician_findings
