@@ -48,7 +48,7 @@ def run_analysis(
     with units() as session:
         job = analysis_job.start(session, analysis_id)
     if job is None:
-        log.info("analysis %s: already done or gone; nothing to do", analysis_id)
+        log.info("analysis %s: already done, gone or refused (see its status); nothing to do", analysis_id)
         return
 
     def progress(value: float) -> None:
