@@ -1,10 +1,11 @@
 import { QueryCache, QueryClient } from "@tanstack/react-query";
 import { ApiError } from "@/api/errors";
+import { queryKeys } from "@/api/query-keys";
 
 const MAX_RETRIES = 2;
 
 /** Cache key of the signed-in user (GET /api/v1/auth/me). */
-export const ME_QUERY_KEY = ["auth", "me"] as const;
+export const ME_QUERY_KEY = queryKeys.me;
 
 /**
  * Retry only failures that are likely to be transient: network errors and

@@ -10,12 +10,13 @@ import {
   PatientProfile,
   TrendCharts,
   usePatient,
+  useVisit,
   VisitsList,
 } from "@/features/patients";
 import { ReportView } from "@/features/reports";
 import { SessionView, useVisitHasResult, VisitRecordings, VisitStatusNote } from "@/features/sessions";
 import { SettingsView } from "@/features/settings";
-import { UploadWizard, useVisit } from "@/features/upload";
+import { UploadWizard } from "@/features/upload";
 import { formatDateTime } from "@/lib/format";
 
 function useTitle(title: string) {

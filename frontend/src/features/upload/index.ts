@@ -1,2 +1,1 @@
 export { UploadWizard } from "./components/upload-wizard";
-export { useStartAnalysis, useVisit } from "./api/upload";

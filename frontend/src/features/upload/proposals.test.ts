@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { initialMapping, proposalNote, uploadQuery, type FoundSensor } from "./proposals";
+import { initialMapping, proposalNote, type FoundSensor } from "./proposals";
 
 const remembered: FoundSensor = {
   name: "device_EB942CED9472",
@@ -38,9 +38,5 @@ describe("upload proposals", () => {
     expect(proposalNote(hugadb, "hugadb")).toBe("from the column positions of the HuGaDB format");
     expect(proposalNote(hugadb, "wide_csv")).toBe("from the column mapping");
     expect(proposalNote(hugadb, "canonical")).toBe("named in the file");
-  });
-  it("adds the column template to the upload's query", () => {
-    expect(uploadQuery("walk 1.csv")).toBe("filename=walk+1.csv");
-    expect(uploadQuery("lab.csv", "abc")).toBe("filename=lab.csv&column_template_id=abc");
   });
 });

@@ -32,10 +32,3 @@ export function proposalNote(sensor: FoundSensor, format?: string): string | nul
   }
   return sensor.device_id !== null ? "new device: choose its location (it will be remembered)" : null;
 }
-
-/** The upload's query string: the file's name, and the saved column template when one is chosen. */
-export function uploadQuery(name: string, templateId?: string): string {
-  const params = new URLSearchParams({ filename: name });
-  if (templateId) params.set("column_template_id", templateId);
-  return params.toString();
-}

@@ -2,6 +2,7 @@ import { queryOptions, useMutation, useQuery, useQueryClient } from "@tanstack/r
 import { useCallback } from "react";
 import { api, csrfToken, noContent, unwrap, type Schemas } from "@/api/client";
 import { ApiError } from "@/api/errors";
+import { mutationKeys } from "@/api/query-keys";
 import { ME_QUERY_KEY } from "@/lib/query-client";
 
 export type Me = Schemas["MeOut"];
@@ -59,7 +60,7 @@ export function useSignOut() {
 
 /** Cache key of the authenticator set-up's mutations (their variables hold the password and codes, the start's
  * data the new secret). */
-const TOTP_MUTATION_KEY = ["auth", "totp"] as const;
+const TOTP_MUTATION_KEY = mutationKeys.totp;
 
 /** Start (or restart) setting up an authenticator: a new pending secret, for the password (and the current
  * code when the account has an authenticator). The one in use keeps working until the new one is confirmed.

@@ -1,18 +1,35 @@
 import { useMutation, useQuery } from "@tanstack/react-query";
 import { api, unwrap, type Schemas } from "@/api/client";
 import { ApiError } from "@/api/errors";
+import { queryKeys } from "@/api/query-keys";
 
 export type PushOut = Schemas["PushOut"];
 
-/** Where the FHIR R4 Bundles are read (the browser sends the session cookie with the download). */
-export const patientFhirUrl = (patientId: string) => `/api/v1/patients/${encodeURIComponent(patientId)}/fhir`;
-export const visitFhirUrl = (visitId: string) => `/api/v1/visits/${encodeURIComponent(visitId)}/fhir`;
+/** Whose FHIR R4 Bundle to export: one visit's, or all of a patient's visits. */
+export type FhirExport = { visitId: string } | { patientId: string };
+
+const FHIR_ACCEPT = { Accept: "application/fhir+json" };
+
+/** Reads the Bundle as bytes (the file is saved as the server sent it). */
+function readBundle(of: FhirExport) {
+  return "visitId" in of
+    ? api.GET("/api/v1/visits/{visit_id}/fhir", {
+        params: { path: { visit_id: of.visitId } },
+        headers: FHIR_ACCEPT,
+        parseAs: "blob",
+      })
+    : api.GET("/api/v1/patients/{patient_id}/fhir", {
+        params: { path: { patient_id: of.patientId } },
+        headers: FHIR_ACCEPT,
+        parseAs: "blob",
+      });
+}
 
 /** Whether the server has an EHR to send to (no address or secret): the push button is disabled with the
  * reason when it has none. Not asked for viewers, who are offered no FHIR actions. */
 export function useEhrStatus(enabled: boolean) {
   return useQuery({
-    queryKey: ["ehr", "status"],
+    queryKey: queryKeys.ehrStatus,
     queryFn: () => unwrap(api.GET("/api/v1/ehr/status")),
     enabled,
     staleTime: 5 * 60_000,
@@ -47,27 +64,20 @@ export function serverFilename(header: string | null): string | undefined {
  */
 export function useFhirDownload() {
   return useMutation({
-    mutationFn: async ({ url, filename }: { url: string; filename: string }) => {
-      const response = await globalThis.fetch(url, { headers: { Accept: "application/fhir+json" } });
-      if (!response.ok) {
-        let body: unknown = null;
-        try {
-          body = await response.json();
-        } catch {
-          // not JSON: the status says enough
-        }
-        throw ApiError.fromResponse(response, body);
-      }
+    mutationFn: async ({ of, filename }: { of: FhirExport; filename: string }) => {
+      const { data, error, response } = await readBundle(of);
+      // a body that is not the API's JSON error (a proxy's page) is not shown: the status says enough
+      if (!response.ok) throw ApiError.fromResponse(response, typeof error === "string" ? null : error);
+      if (data === undefined) throw new ApiError(response.status, "empty_response", "The server sent an empty response.");
       // the server names the file for filing (MRN, visit date); `filename` only when it does not
       const name = serverFilename(response.headers.get("Content-Disposition")) ?? filename;
-      const blob = await response.blob();
-      const href = URL.createObjectURL(blob);
+      const href = URL.createObjectURL(data);
       const link = document.createElement("a");
       link.href = href;
       link.download = name;
       link.click();
       URL.revokeObjectURL(href);
-      return { filename: name, bytes: blob.size };
+      return { filename: name, bytes: data.size };
     },
   });
 }

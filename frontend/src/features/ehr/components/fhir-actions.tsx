@@ -2,7 +2,7 @@ import { useId } from "react";
 import { ApiError } from "@/api/errors";
 import { ErrorMessage } from "@/components/error-message";
 import { useMe } from "@/features/auth";
-import { patientFhirUrl, useEhrStatus, useFhirDownload, usePushToEhr, visitFhirUrl } from "../api/ehr";
+import { useEhrStatus, useFhirDownload, usePushToEhr } from "../api/ehr";
 
 /** "N entries sent, M new": what the EHR answered. */
 export function pushSummary(out: { fhir_base_url: string; entries: number; created: number }): string {
@@ -54,7 +54,7 @@ export function FhirActions({
           disabled={download.isPending || !exportable}
           aria-describedby={exportable ? undefined : `${id}-nothing`}
           onClick={() =>
-            download.mutate({ url: visitId ? visitFhirUrl(visitId) : patientFhirUrl(patientId), filename: file })
+            download.mutate({ of: visitId ? { visitId } : { patientId }, filename: file })
           }
         >
           {visitId ? "Export this visit (FHIR)" : "Export all visits (FHIR)"}

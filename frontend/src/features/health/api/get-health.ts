@@ -1,6 +1,7 @@
 import { queryOptions, useQuery } from "@tanstack/react-query";
 import { api, type Schemas } from "@/api/client";
 import { ApiError } from "@/api/errors";
+import { queryKeys } from "@/api/query-keys";
 
 export type HealthOut = Schemas["HealthOut"];
 
@@ -32,7 +33,7 @@ export async function getHealth(signal?: AbortSignal): Promise<HealthOut> {
 }
 
 export const healthQueryOptions = queryOptions({
-  queryKey: ["health"] as const,
+  queryKey: queryKeys.health,
   queryFn: ({ signal }) => getHealth(signal),
   refetchInterval: 60_000,
 });

@@ -1,6 +1,8 @@
 import { keepPreviousData, queryOptions, useMutation, useQueries, useQuery, useQueryClient } from "@tanstack/react-query";
 import { useEffect } from "react";
+import { analysisStatusQuery } from "@/api/analysis-status";
 import { api, unwrap, type Schemas } from "@/api/client";
+import { queryKeys } from "@/api/query-keys";
 
 export type Patient = Schemas["PatientOut"];
 /** A patient of the list, with their last visit and step-length trend. */
@@ -19,7 +21,7 @@ export const PAGE_SIZE = 20;
 export function usePatients(q: string, offset: number) {
   const search = q.trim();
   return useQuery({
-    queryKey: ["patients", "list", { q: search, offset }] as const,
+    queryKey: queryKeys.patients.list(search, offset),
     queryFn: ({ signal }) =>
       unwrap(
         search
@@ -35,7 +37,7 @@ export function usePatients(q: string, offset: number) {
 
 export const patientQueryOptions = (patientId: string) =>
   queryOptions({
-    queryKey: ["patients", patientId] as const,
+    queryKey: queryKeys.patients.detail(patientId),
     queryFn: ({ signal }) =>
       unwrap(api.GET("/api/v1/patients/{patient_id}", { params: { path: { patient_id: patientId } }, signal })),
   });
@@ -46,7 +48,7 @@ export function usePatient(patientId: string, enabled = true) {
 
 export function useVisits(patientId: string) {
   return useQuery({
-    queryKey: ["patients", patientId, "visits"] as const,
+    queryKey: queryKeys.patients.visits(patientId),
     queryFn: ({ signal }) =>
       unwrap(
         api.GET("/api/v1/patients/{patient_id}/visits", { params: { path: { patient_id: patientId } }, signal }),
@@ -57,7 +59,7 @@ export function useVisits(patientId: string) {
 /** Trends of a patient; `metrics` narrows the answer (the list page asks for step length only). */
 export function useTrends(patientId: string, metrics?: string[]) {
   return useQuery({
-    queryKey: ["patients", patientId, "trends", metrics ?? "all"] as const,
+    queryKey: queryKeys.patients.trends(patientId, metrics),
     queryFn: ({ signal }) =>
       unwrap(
         api.GET("/api/v1/patients/{patient_id}/trends", {
@@ -73,9 +75,19 @@ export function useCreatePatient() {
   return useMutation({
     mutationFn: (body: PatientIn) => unwrap(api.POST("/api/v1/patients", { body })),
     onSuccess: (patient) => {
-      queryClient.setQueryData(["patients", patient.id], patient);
-      void queryClient.invalidateQueries({ queryKey: ["patients", "list"] });
+      queryClient.setQueryData(queryKeys.patients.detail(patient.id), patient);
+      void queryClient.invalidateQueries({ queryKey: queryKeys.patients.lists });
     },
+  });
+}
+
+/** One visit (`GET /visits/{id}`): its patient, date, test and condition. */
+export function useVisit(visitId: string, enabled = true) {
+  return useQuery({
+    queryKey: queryKeys.visits.detail(visitId),
+    queryFn: ({ signal }) =>
+      unwrap(api.GET("/api/v1/visits/{visit_id}", { params: { path: { visit_id: visitId } }, signal })),
+    enabled,
   });
 }
 
@@ -85,7 +97,7 @@ export function useCreateVisit(patientId: string) {
     mutationFn: (body: VisitIn) =>
       unwrap(api.POST("/api/v1/patients/{patient_id}/visits", { params: { path: { patient_id: patientId } }, body })),
     onSuccess: () => {
-      void queryClient.invalidateQueries({ queryKey: ["patients", patientId, "visits"] });
+      void queryClient.invalidateQueries({ queryKey: queryKeys.patients.visits(patientId) });
     },
   });
 }
@@ -96,8 +108,8 @@ export function useUpdatePatient(patientId: string) {
     mutationFn: (body: Schemas["PatientPatch"]) =>
       unwrap(api.PATCH("/api/v1/patients/{patient_id}", { params: { path: { patient_id: patientId } }, body })),
     onSuccess: (patient) => {
-      queryClient.setQueryData(["patients", patient.id], patient);
-      void queryClient.invalidateQueries({ queryKey: ["patients", "list"] });
+      queryClient.setQueryData(queryKeys.patients.detail(patient.id), patient);
+      void queryClient.invalidateQueries({ queryKey: queryKeys.patients.lists });
     },
   });
 }
@@ -110,19 +122,13 @@ export function useUpdatePatient(patientId: string) {
 export function useQueuedProgress(patientId: string, analysisIds: readonly string[]) {
   const queryClient = useQueryClient();
   const statuses = useQueries({
-    queries: analysisIds.map((id) => ({
-      queryKey: ["analyses", id, "status"] as const,
-      queryFn: ({ signal }: { signal: AbortSignal }) =>
-        unwrap(api.GET("/api/v1/analyses/{analysis_id}", { params: { path: { analysis_id: id } }, signal })),
-      refetchInterval: (query: { state: { data?: { status: string } | undefined } }) =>
-        query.state.data?.status === "done" || query.state.data?.status === "failed" ? false : 2000,
-    })),
+    queries: analysisIds.map((id) => analysisStatusQuery(id, 2000)),
   });
   const done = statuses.filter((q) => q.data?.status === "done").length;
   const failed = statuses.filter((q) => q.data?.status === "failed").length;
   const finished = done + failed;
   useEffect(() => {
-    if (finished > 0) void queryClient.invalidateQueries({ queryKey: ["patients", patientId] });
+    if (finished > 0) void queryClient.invalidateQueries({ queryKey: queryKeys.patients.detail(patientId) });
   }, [finished, patientId, queryClient]);
   return { done, failed, total: analysisIds.length };
 }
@@ -133,8 +139,8 @@ export function useReanalyzePatient(patientId: string) {
     mutationFn: () =>
       unwrap(api.POST("/api/v1/patients/{patient_id}/reanalyze", { params: { path: { patient_id: patientId } } })),
     onSuccess: () => {
-      void queryClient.invalidateQueries({ queryKey: ["patients", patientId] });
-      void queryClient.invalidateQueries({ queryKey: ["recordings"] });
+      void queryClient.invalidateQueries({ queryKey: queryKeys.patients.detail(patientId) });
+      void queryClient.invalidateQueries({ queryKey: queryKeys.recordings.all });
     },
   });
 }

@@ -1,5 +1,6 @@
 import { useQuery } from "@tanstack/react-query";
 import { api, unwrap, type Schemas } from "@/api/client";
+import { queryKeys } from "@/api/query-keys";
 
 /** The patient's report: the same tables as the server-rendered HTML report, and its Plotly figures. */
 export type Report = Schemas["ReportOut"];
@@ -8,7 +9,7 @@ export type ReportTable = Schemas["ReportTableOut"];
 
 export function useReport(patientId: string) {
   return useQuery({
-    queryKey: ["patients", patientId, "report"] as const,
+    queryKey: queryKeys.patients.report(patientId),
     queryFn: ({ signal }) =>
       unwrap(api.GET("/api/v1/patients/{patient_id}/report", { params: { path: { patient_id: patientId } }, signal })),
   });

@@ -1,5 +1,6 @@
 import type { PlotData } from "plotly.js-dist-min";
 import { useMemo, useState } from "react";
+import { apiPath } from "@/api/paths";
 import { ScatterChart, trendTraces } from "@/components/charts";
 import { ErrorMessage } from "@/components/error-message";
 import { Spinner } from "@/components/spinner";
@@ -237,7 +238,7 @@ export function ReportView({ patientId }: { patientId: string }) {
         </button>
         <a
           className="button button--secondary"
-          href={`/api/v1/patients/${patientId}/report.html`}
+          href={apiPath("/api/v1/patients/{patient_id}/report.html", { path: { patient_id: patientId } })}
           target="_blank"
           rel="noreferrer"
         >

@@ -1,5 +1,7 @@
 import { keepPreviousData, useMutation, useQueries, useQuery, useQueryClient } from "@tanstack/react-query";
+import { analysisStatusQuery } from "@/api/analysis-status";
 import { api, unwrap, type Schemas } from "@/api/client";
+import { queryKeys } from "@/api/query-keys";
 
 export type Analysis = Schemas["AnalysisOut"];
 export type Recording = Schemas["RecordingOut"];
@@ -10,23 +12,20 @@ export type SidedSummary = Schemas["SidedSummaryOut"];
 export type Summary = Schemas["SummaryOut"];
 export type Comparison = Schemas["Comparison"];
 export type ReanalysisIn = Schemas["ReanalysisIn"];
+/** The start-analysis body; `confirm_other_patient` defaults to false (the API's default). */
+export type AnalysisIn = Omit<Schemas["AnalysisIn"], "confirm_other_patient"> & { confirm_other_patient?: boolean };
 
 const finished = (status: string | undefined) => status === "done" || status === "failed";
 
-/** An analysis' status; polled every second while it is queued or running. */
-export function useAnalysis(analysisId: string) {
-  return useQuery({
-    queryKey: ["analyses", analysisId, "status"] as const,
-    queryFn: ({ signal }) =>
-      unwrap(api.GET("/api/v1/analyses/{analysis_id}", { params: { path: { analysis_id: analysisId } }, signal })),
-    refetchInterval: (query) => (finished(query.state.data?.status) ? false : 1000),
-  });
+/** An analysis' status; polled every second while it is queued or running (not asked for while undefined). */
+export function useAnalysis(analysisId: string | undefined) {
+  return useQuery(analysisStatusQuery(analysisId));
 }
 
 /** The result document; asked for only once the analysis is done (otherwise the API answers 409). */
 export function useResult(analysisId: string, done: boolean) {
   return useQuery({
-    queryKey: ["analyses", analysisId, "result"] as const,
+    queryKey: queryKeys.analyses.result(analysisId),
     queryFn: ({ signal }) =>
       unwrap(api.GET("/api/v1/analyses/{analysis_id}/result", { params: { path: { analysis_id: analysisId } }, signal })),
     enabled: done,
@@ -36,7 +35,7 @@ export function useResult(analysisId: string, done: boolean) {
 
 export function useRecording(recordingId: string | undefined) {
   return useQuery({
-    queryKey: ["recordings", recordingId] as const,
+    queryKey: queryKeys.recordings.detail(recordingId),
     queryFn: ({ signal }) =>
       unwrap(
         api.GET("/api/v1/recordings/{recording_id}", { params: { path: { recording_id: recordingId ?? "" } }, signal }),
@@ -47,7 +46,7 @@ export function useRecording(recordingId: string | undefined) {
 
 export function recordingAnalysesQuery(recordingId: string | undefined) {
   return {
-    queryKey: ["recordings", recordingId, "analyses"] as const,
+    queryKey: queryKeys.recordings.analyses(recordingId),
     queryFn: ({ signal }: { signal: AbortSignal }) =>
       unwrap(
         api.GET("/api/v1/recordings/{recording_id}/analyses", {
@@ -61,9 +60,10 @@ export function recordingAnalysesQuery(recordingId: string | undefined) {
   };
 }
 
-/** Analyses of a recording (newest first); polled while one of them is still running. */
-export function useRecordingAnalyses(recordingId: string | undefined) {
-  return useQuery(recordingAnalysesQuery(recordingId));
+/** Analyses of a recording (newest first); polled while one of them is still running, unless `poll` is false. */
+export function useRecordingAnalyses(recordingId: string | undefined, { poll = true }: { poll?: boolean } = {}) {
+  const query = recordingAnalysesQuery(recordingId);
+  return useQuery(poll ? query : { ...query, refetchInterval: false });
 }
 
 /**
@@ -86,7 +86,7 @@ export function useVisitHasResult(visitId: string): boolean | undefined {
  */
 export function useComparison(recordingId: string | undefined, doneIds: readonly string[]) {
   return useQuery({
-    queryKey: ["recordings", recordingId, "comparison", [...doneIds].sort().join(",")] as const,
+    queryKey: queryKeys.recordings.comparison(recordingId, doneIds),
     queryFn: ({ signal }) =>
       unwrap(
         api.GET("/api/v1/recordings/{recording_id}/comparison", {
@@ -99,20 +99,37 @@ export function useComparison(recordingId: string | undefined, doneIds: readonly
   });
 }
 
+/** Queues an analysis of the recording; the visit's recordings and the recording's analyses are read again. */
+export function useStartAnalysis(recordingId: string | undefined) {
+  const queryClient = useQueryClient();
+  return useMutation({
+    mutationFn: (body: AnalysisIn) =>
+      unwrap(
+        api.POST("/api/v1/recordings/{recording_id}/analyses", {
+          params: { path: { recording_id: recordingId ?? "" } },
+          body: { confirm_other_patient: false, ...body },
+        }),
+      ),
+    onSuccess: () => {
+      void queryClient.invalidateQueries({ queryKey: queryKeys.recordings.detail(recordingId) });
+    },
+  });
+}
+
 export function useReanalyze(analysisId: string, recordingId: string | undefined) {
   const queryClient = useQueryClient();
   return useMutation({
     mutationFn: (body: ReanalysisIn) =>
       unwrap(api.POST("/api/v1/analyses/{analysis_id}/reanalyze", { params: { path: { analysis_id: analysisId } }, body })),
     onSuccess: () => {
-      void queryClient.invalidateQueries({ queryKey: ["recordings", recordingId] });
+      void queryClient.invalidateQueries({ queryKey: queryKeys.recordings.detail(recordingId) });
     },
   });
 }
 
 export function useVisitRecordings(visitId: string) {
   return useQuery({
-    queryKey: ["visits", visitId, "recordings"] as const,
+    queryKey: queryKeys.visits.recordings(visitId),
     queryFn: ({ signal }) =>
       unwrap(api.GET("/api/v1/visits/{visit_id}/recordings", { params: { path: { visit_id: visitId } }, signal })),
   });

@@ -1,9 +1,9 @@
 import { useEffect, useMemo } from "react";
 import { Link } from "react-router";
+import { apiPath } from "@/api/paths";
 import { ErrorMessage } from "@/components/error-message";
 import { Spinner } from "@/components/spinner";
-import { usePatient } from "@/features/patients";
-import { useVisit } from "@/features/upload";
+import { usePatient, useVisit } from "@/features/patients";
 import { fmt, formatDateTime } from "@/lib/format";
 import { useAnalysis, useRecording, useResult, type AnalysisResult } from "../api/sessions";
 import { excludedFlagsOf } from "../flags";
@@ -61,7 +61,10 @@ function Results({ result }: { result: AnalysisResult }) {
         />
         <FlagLegend steps={result.steps} excludedFlags={excluded} />
         <p>
-          <a href={`/api/v1/analyses/${result.analysis.id}/steps.csv`} download>
+          <a
+            href={apiPath("/api/v1/analyses/{analysis_id}/steps.csv", { path: { analysis_id: result.analysis.id } })}
+            download
+          >
             Download the step table (CSV)
           </a>
         </p>

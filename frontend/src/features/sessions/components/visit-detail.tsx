@@ -1,10 +1,16 @@
 import { Link } from "react-router";
+import { apiPath } from "@/api/paths";
 import { ErrorMessage } from "@/components/error-message";
 import { Spinner } from "@/components/spinner";
 import { fmt, formatDateTime } from "@/lib/format";
 import { configName, tooFewSensors } from "@/lib/configurations";
-import { useStartAnalysis } from "@/features/upload";
-import { useRecordingAnalyses, useVisitRecordings, type Analysis, type Recording } from "../api/sessions";
+import {
+  useRecordingAnalyses,
+  useStartAnalysis,
+  useVisitRecordings,
+  type Analysis,
+  type Recording,
+} from "../api/sessions";
 import { analysisRun } from "../analysis-run";
 import { nextAnalysis } from "../next-analysis";
 
@@ -114,7 +120,7 @@ export function VisitRecordings({ visitId }: { visitId: string }) {
           <h3>{r.filename}</h3>
           <p className="muted">
             {r.format} · {fmt(r.duration_s, 0)} s · {r.sensors.length} {r.sensors.length === 1 ? "sensor" : "sensors"} · uploaded {formatDateTime(r.uploaded_at)}{" "}
-            · <a href={`/api/v1/recordings/${r.id}/raw`}>raw file</a>
+            · <a href={apiPath("/api/v1/recordings/{recording_id}/raw", { path: { recording_id: r.id } })}>raw file</a>
           </p>
           <RecordingAnalyses recording={r} visitId={visitId} />
         </article>

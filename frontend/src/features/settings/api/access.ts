@@ -1,12 +1,13 @@
 import { useCallback } from "react";
 import { useMutation, useQuery, useQueryClient } from "@tanstack/react-query";
 import { api, unwrap, type Schemas } from "@/api/client";
+import { mutationKeys, queryKeys } from "@/api/query-keys";
 
 export type ClinicUser = Schemas["UserOut"];
 export type ApiClientInfo = Schemas["ApiClientOut"];
 
-const USERS = ["settings", "users"] as const;
-const CLIENTS = ["settings", "api-clients"] as const;
+const USERS = queryKeys.settings.users;
+const CLIENTS = queryKeys.settings.apiClients;
 
 /** The clinic's users (admins only: the API answers 403 to anyone else). */
 export function useClinicUsers() {
@@ -59,7 +60,7 @@ export type CreatedApiClient = Schemas["ApiClientCreated"];
 
 /** Cache key of the mutations that carry a secret: a new user's first password (in the variables) and a new
  * EHR client's secret (in the data). */
-const SECRET_MUTATION_KEY = ["settings", "access-secrets"] as const;
+const SECRET_MUTATION_KEY = mutationKeys.accessSecrets;
 
 /** Create a user of the admin's clinic (they sign in with the e-mail and password given here).
  * gcTime 0: the mutation (its first password) leaves the cache as soon as no component shows it. */

@@ -1,5 +1,7 @@
 import { keepPreviousData, useMutation, useQuery } from "@tanstack/react-query";
 import { api, unwrap, type Schemas } from "@/api/client";
+import { apiPath } from "@/api/paths";
+import { queryKeys } from "@/api/query-keys";
 
 export type AuditEvent = Schemas["AuditEventOut"];
 export type AuditVerification = Schemas["AuditVerification"];
@@ -8,12 +10,12 @@ export type AuditVerification = Schemas["AuditVerification"];
 export const AUDIT_PAGE_SIZE = 25;
 
 /** The CSV export of the clinic's whole audit trail (admins; the session cookie goes with a plain link). */
-export const AUDIT_CSV_URL = "/api/v1/audit/export.csv";
+export const AUDIT_CSV_URL = apiPath("/api/v1/audit/export.csv");
 
 /** One page of the clinic's audit trail, newest first (admins only: the API answers 403 to anyone else). */
 export function useAuditTrail(offset: number) {
   return useQuery({
-    queryKey: ["settings", "audit", offset] as const,
+    queryKey: queryKeys.settings.audit(offset),
     queryFn: ({ signal }) =>
       unwrap(api.GET("/api/v1/audit", { params: { query: { limit: AUDIT_PAGE_SIZE, offset } }, signal })),
     placeholderData: keepPreviousData,

@@ -1,12 +1,13 @@
 import { useMutation, useQuery, useQueryClient } from "@tanstack/react-query";
 import { api, noContent, unwrap, type Schemas } from "@/api/client";
+import { queryKeys } from "@/api/query-keys";
 
 export type SensorAssignment = Schemas["SensorAssignmentOut"];
 export type ColumnTemplate = Schemas["ColumnTemplateOut"];
 export type ColumnTemplateIn = Schemas["ColumnTemplateIn"];
 
-const SENSORS = ["settings", "sensors"] as const;
-const TEMPLATES = ["settings", "column-templates"] as const;
+const SENSORS = queryKeys.settings.sensors;
+const TEMPLATES = queryKeys.settings.columnTemplates;
 
 export function useSensorAssignments() {
   return useQuery({
@@ -38,6 +39,7 @@ export function useDeleteSensor() {
   });
 }
 
+/** The clinic's saved column mappings (the settings card, and the upload's choice for wide CSV files). */
 export function useColumnTemplates() {
   return useQuery({
     queryKey: TEMPLATES,

@@ -1,9 +1,10 @@
 import { useMutation, useQuery, useQueryClient } from "@tanstack/react-query";
 import { api, unwrap, type Schemas } from "@/api/client";
+import { queryKeys } from "@/api/query-keys";
 
 export type TrendSettings = Schemas["TrendSettings"];
 
-const KEY = ["settings", "trends"] as const;
+const KEY = queryKeys.settings.trends;
 
 /** What the clinic's trends, reports and FHIR exports show (any member reads it). */
 export function useTrendSettings() {
@@ -17,7 +18,7 @@ export function usePutTrendSettings() {
     mutationFn: (body: TrendSettings) => unwrap(api.PUT("/api/v1/settings/trends", { body })),
     onSuccess: async (saved) => {
       queryClient.setQueryData(KEY, saved);
-      await queryClient.invalidateQueries({ queryKey: ["patients"] });
+      await queryClient.invalidateQueries({ queryKey: queryKeys.patients.all });
     },
   });
 }

@@ -1,4 +1,5 @@
 import { useEffect, useId, useRef, useState, type SyntheticEvent } from "react";
+import { apiPath } from "@/api/paths";
 import { ErrorMessage } from "@/components/error-message";
 import { LeaveGuard } from "./leave-guard";
 import {
@@ -264,7 +265,7 @@ export function AddApiClientForm() {
             <dt>Token request</dt>
             <dd>
               <code>
-                POST {window.location.origin}/api/v1/oauth/token grant_type=client_credentials scope={created.scopes.join(" ")}
+                POST {window.location.origin + apiPath("/api/v1/oauth/token", {}, "post")} grant_type=client_credentials scope={created.scopes.join(" ")}
               </code>
             </dd>
           </dl>

@@ -1,15 +1,15 @@
 import { zipSync } from "fflate";
-import { useMutation, useQuery, useQueryClient } from "@tanstack/react-query";
-import { api, csrfToken, unwrap, type Schemas } from "@/api/client";
+import { useMutation } from "@tanstack/react-query";
+import { csrfToken, type Schemas } from "@/api/client";
 import { ApiError } from "@/api/errors";
-import { uploadQuery } from "../proposals";
+import { apiPath } from "@/api/paths";
+import { useRecording, useRecordingAnalyses } from "@/features/sessions";
+import { uploadQuery } from "./upload-query";
 import { gunzipCapped, MAX_DECOMPRESSED_BYTES, mb } from "./gunzip";
 
 export type RecordingUpload = Schemas["RecordingUploadOut"];
 export type Recording = Schemas["RecordingOut"];
 export type Analysis = Schemas["AnalysisOut"];
-/** The start-analysis body; `confirm_other_patient` defaults to false (the API's default). */
-export type AnalysisIn = Omit<Schemas["AnalysisIn"], "confirm_other_patient"> & { confirm_other_patient?: boolean };
 
 export interface PickedFile {
   /** Path inside the folder or drop (or just the name). */
@@ -91,7 +91,11 @@ export function uploadRecording(
 ): Promise<RecordingUpload> {
   return new Promise((resolve, reject) => {
     const xhr = new XMLHttpRequest();
-    const url = `/api/v1/visits/${encodeURIComponent(visitId)}/recordings?${uploadQuery(name, templateId)}`;
+    const url = apiPath(
+      "/api/v1/visits/{visit_id}/recordings",
+      { path: { visit_id: visitId }, query: uploadQuery(name, templateId) },
+      "post",
+    );
     xhr.open("POST", url);
     xhr.setRequestHeader("Content-Type", "application/octet-stream");
     xhr.setRequestHeader("Accept", "application/json");
@@ -130,21 +134,12 @@ export function useUploadRecording(visitId: string, onProgress: (fraction: numbe
 /**
  * The wizard's upload read back after a reload (`?recording=` in its address): the recording, and its newest
  * analysis if one was started; undefined until both are known, or when the recording is not this visit's.
+ * The analyses are read once (the wizard polls the analysis itself).
  */
 export function useResumedUpload(visitId: string, recordingId: string | null) {
-  const enabled = recordingId !== null;
-  const path = { params: { path: { recording_id: recordingId ?? "" } } };
-  const recording = useQuery({
-    queryKey: ["recordings", recordingId] as const,
-    queryFn: ({ signal }) => unwrap(api.GET("/api/v1/recordings/{recording_id}", { ...path, signal })),
-    enabled,
-  });
-  const analyses = useQuery({
-    queryKey: ["recordings", recordingId, "analyses"] as const,
-    queryFn: ({ signal }) => unwrap(api.GET("/api/v1/recordings/{recording_id}/analyses", { ...path, signal })),
-    enabled,
-  });
-  if (!enabled || recording.data === undefined || analyses.data === undefined) return undefined;
+  const recording = useRecording(recordingId ?? undefined);
+  const analyses = useRecordingAnalyses(recordingId ?? undefined, { poll: false });
+  if (recordingId === null || recording.data === undefined || analyses.data === undefined) return undefined;
   if (recording.data.visit_id !== visitId) return undefined;
   const resumed: RecordingUpload = {
     recording: recording.data,
@@ -153,52 +148,4 @@ export function useResumedUpload(visitId: string, recordingId: string | null) {
     other_patient: null,
   };
   return resumed;
-}
-
-/** The clinic's saved column mappings, offered for wide CSV uploads. */
-export function useColumnTemplateChoices() {
-  return useQuery({
-    queryKey: ["settings", "column-templates"] as const,
-    queryFn: ({ signal }) => unwrap(api.GET("/api/v1/settings/column-templates", { signal })),
-  });
-}
-
-/** Queues an analysis of the recording; the visit's recordings and the recording's analyses are read again. */
-export function useStartAnalysis(recordingId: string | undefined) {
-  const queryClient = useQueryClient();
-  return useMutation({
-    mutationFn: (body: AnalysisIn) =>
-      unwrap(
-        api.POST("/api/v1/recordings/{recording_id}/analyses", {
-          params: { path: { recording_id: recordingId ?? "" } },
-          body: { confirm_other_patient: false, ...body },
-        }),
-      ),
-    onSuccess: () => {
-      void queryClient.invalidateQueries({ queryKey: ["recordings", recordingId] });
-    },
-  });
-}
-
-/** Polls an analysis every second until it is done or failed. */
-export function useAnalysisProgress(analysisId: string | undefined) {
-  return useQuery({
-    queryKey: ["analyses", analysisId, "status"] as const,
-    queryFn: ({ signal }) =>
-      unwrap(api.GET("/api/v1/analyses/{analysis_id}", { params: { path: { analysis_id: analysisId ?? "" } }, signal })),
-    enabled: analysisId !== undefined,
-    refetchInterval: (query) => {
-      const status = query.state.data?.status;
-      return status === "done" || status === "failed" ? false : 1000;
-    },
-  });
-}
-
-export function useVisit(visitId: string, enabled = true) {
-  return useQuery({
-    queryKey: ["visits", visitId] as const,
-    queryFn: ({ signal }) =>
-      unwrap(api.GET("/api/v1/visits/{visit_id}", { params: { path: { visit_id: visitId } }, signal })),
-    enabled,
-  });
 }

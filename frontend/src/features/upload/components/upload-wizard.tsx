@@ -3,12 +3,10 @@ import { Link, useSearchParams } from "react-router";
 import { ApiError } from "@/api/errors";
 import { ErrorMessage } from "@/components/error-message";
 import { fileSize, fmt, formatDateTime } from "@/lib/format";
-import { useResult } from "@/features/sessions";
+import { useAnalysis, useResult, useStartAnalysis } from "@/features/sessions";
+import { useColumnTemplates } from "@/features/settings";
 import {
-  useAnalysisProgress,
-  useColumnTemplateChoices,
   useResumedUpload,
-  useStartAnalysis,
   useUploadRecording,
   type PickedFile,
   type RecordingUpload,
@@ -130,7 +128,7 @@ export function SensorsStep({
       [s.proposed_location, s.remembered_location, s.name, mapping[s.name]].some((loc) => isPelvisLocation(loc)),
   );
   const start = useStartAnalysis(recording.id);
-  const progress = useAnalysisProgress(start.data?.id ?? upload.analysis?.id);
+  const progress = useAnalysis(start.data?.id ?? upload.analysis?.id);
   const analysis = progress.data ?? start.data ?? upload.analysis ?? undefined;
   const other = upload.other_patient ?? null;
   const [confirmedOther, setConfirmedOther] = useState(false);
@@ -389,7 +387,7 @@ export function UploadWizard({ visitId }: { visitId: string }) {
     upload.reset();
     if (params.has("recording")) setParams({}, { replace: true });
   };
-  const templates = useColumnTemplateChoices();
+  const templates = useColumnTemplates();
   const [templateId, setTemplateId] = useState("");
   const totalBytes = files.reduce((n, f) => n + f.file.size, 0);
 
