@@ -272,11 +272,9 @@ test("the visit page exports the visit's FHIR Bundle and says why it cannot send
   assert.equal(bundle.resourceType, "Bundle");
   assert.ok(bundle.entry.some((e) => e.resource.resourceType === "Observation"), "the visit's results");
   await ehr.getByText(/^Saved fhir_FLOW-A-/).waitFor();
-  // `gaitlab run` configures no EHR: the refusal is shown with the API's message
-  await ehr.getByRole("button", { name: "Send the patient's results to the EHR" }).click();
-  await ehr.getByRole("alert").getByText("no EHR is configured", { exact: false }).waitFor();
-  const i = ui.consoleErrors.findIndex((e) => e.includes("status of 503"));
-  assert.ok(i >= 0, "the browser logged the 503");
-  ui.consoleErrors.splice(i, 1);
+  // `gaitlab run` configures no EHR (GET /ehr/status): the push is disabled, with the reason under it
+  const send = ehr.getByRole("button", { name: "Send the patient's results to the EHR" });
+  await ehr.getByText(/^No EHR is connected to this GaitLab yet/).waitFor();
+  assert.equal(await send.isDisabled(), true);
   noConsoleErrors(ui.consoleErrors);
 });

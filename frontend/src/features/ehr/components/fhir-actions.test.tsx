@@ -105,6 +105,22 @@ describe("FhirActions", () => {
     expect(saved).toEqual([]);
   });
 
+  it("shows the status, not a proxy's page, when the export fails without the API's error", async () => {
+    const saved = catchDownloads();
+    const calls = api(
+      "clinician",
+      () => jsonResponse({}),
+      () => new Response("<html>Bad gateway</html>", { status: 502, headers: { "Content-Type": "text/html" } }),
+    );
+    renderWithProviders(<FhirActions patientId="p1" />);
+    await userEvent.click(await screen.findByRole("button", { name: "Export all visits (FHIR)" }));
+    const alert = await screen.findByRole("alert");
+    expect(alert).toHaveTextContent("The server answered 502");
+    expect(alert).not.toHaveTextContent("Bad gateway");
+    expect(saved).toEqual([]);
+    expect(calls).toContain("GET /api/v1/patients/p1/fhir");
+  });
+
   it("is not offered to viewers", async () => {
     const calls = api("viewer", () => jsonResponse({}));
     const { queryClient } = renderWithProviders(<FhirActions patientId="p1" />);
