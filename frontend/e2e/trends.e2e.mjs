@@ -172,7 +172,7 @@ test("report: like with like, a change judged against its uncertainty, the serve
   // Data-quality warnings: grouped across sensors (one line for the saturated channels), in both reports.
   const quality = await page.getByTestId("report-quality").locator("tbody tr").evaluateAll((trs) => trs.map((tr) => [...tr.cells].map((c) => c.textContent)));
   assert.ok(quality.length >= 1);
-  if (HAVE_REAL) assert.ok(quality.some(([, note]) => /^\d+ channel\(s\) saturate at ±/.test(note)), quality.join("\n"));
+  if (HAVE_REAL) assert.ok(quality.some(([, note]) => /^\d+ sensors: the accelerometer reached its limit \(±/.test(note)), quality.join("\n"));
   assert.match(rows[0].at(-1), /data-quality notes? \(below\)/);
   // The server-rendered report carries the same tables.
   const html = await (await page.request.get(`${app.baseUrl}/api/v1/patients/${state.patientId}/report.html`)).text();

@@ -419,6 +419,32 @@ def test_warnings_repeated_for_several_sensors_are_said_once() -> None:
     ]
 
 
+def test_the_sensors_saturated_as_clinicians_read_it_are_one_line_in_a_report() -> None:
+    """The report reads the clinician's wording (one line per sensor and instrument): several sensors whose
+    accelerometer clipped are one line naming them, with the largest share; a gyroscope is a line of its own."""
+    from gaitlab.importers.findings import clinician_findings
+    from gaitlab.trends.labels import summarise_warnings
+
+    got = summarise_warnings(
+        clinician_findings(
+            [
+                "right_shank: channel RS_acc_x saturates at ±19.61 m/s² on 9.5 % of the samples (flagged as clipped)",
+                "right_shank: channel RS_acc_y saturates at ±19.61 m/s² on 2.0 % of the samples (flagged as clipped)",
+                "left_shank: channel LS_acc_z saturates at ±19.61 m/s² on 10.7 % of the samples (flagged as clipped)",
+                "left_shank: channel LS_gyr_z saturates at ±34.9 rad/s on 0.3 % of the samples (flagged as clipped)",
+            ],
+            after_import=True,
+        )
+    )
+    assert len(got) == 2, got
+    accelerometers = next(line for line in got if "accelerometer" in line)
+    assert accelerometers.startswith(
+        "2 sensors: the accelerometer reached its limit (±19.61 m/s²) on up to 10.7 %"
+    )
+    assert accelerometers.endswith("(right shank 2 axes, left shank 1 axis)")
+    assert any(line.startswith("left shank: the gyroscope reached its limit") for line in got)
+
+
 def test_a_method_without_a_real_walking_figure_takes_a_floor(monkeypatch: pytest.MonkeyPatch) -> None:
     """No real-recording figure: the larger of its simulator figure and ``best``'s real-walking figure."""
     from gaitlab.trends import service

@@ -57,6 +57,11 @@ def condition_label(condition: str | None) -> str:
 
 _LOCATED = re.compile(r"^([a-z]+_[a-z]+): (.+)$")
 _SATURATES = re.compile(r"^channel (\S+) saturates at ±(\S+) (\S+) on ([\d.]+) % of the samples \((.+)\)$")
+# a sensor's saturated instrument as gaitlab.importers.findings.clinician_findings words it
+_SENSOR_SATURATES = re.compile(
+    r"^(?P<where>[^:]+): the (?P<what>\w+) reached its limit \((?P<limit>[^)]+)\) on (?P<axes>\d+ ax[ie]s), "
+    r"(?:under 0\.1 %|up to (?P<pct>[\d.]+) %) of the samples — (?P<effect>.+)$"
+)
 
 
 def summarise_warnings(warnings: Sequence[str]) -> list[str]:
@@ -96,4 +101,35 @@ def summarise_warnings(warnings: Sequence[str]) -> list[str]:
             result.append(f"{message} ({', '.join(by_message[message])})")
         else:
             result.append(line)
-    return result
+    return _group_sensor_saturation(result)
+
+
+def _group_sensor_saturation(lines: Sequence[str]) -> list[str]:
+    """Several sensors' saturated instruments (the clinician's wording, one line per sensor) in one line naming
+    the sensors with their axes and the largest share; a single sensor's line as it is."""
+    groups: dict[tuple[str, str, str], list[tuple[str, str, float]]] = {}
+    for line in lines:
+        m = _SENSOR_SATURATES.match(line)
+        if m is not None:
+            key = (m["what"], m["limit"], m["effect"])
+            groups.setdefault(key, []).append((m["where"], m["axes"], float(m["pct"] or 0.0)))
+    out: list[str] = []
+    said: set[tuple[str, str, str]] = set()
+    for line in lines:
+        m = _SENSOR_SATURATES.match(line)
+        if m is None or len(groups[(m["what"], m["limit"], m["effect"])]) < 2:
+            out.append(line)
+            continue
+        key = (m["what"], m["limit"], m["effect"])
+        if key in said:
+            continue
+        said.add(key)
+        sensors = groups[key]
+        top = max(pct for _, _, pct in sensors)
+        share = "under 0.1 %" if top < 0.05 else f"up to {top:.1f} %"
+        named = ", ".join(f"{where} {axes}" for where, axes, _ in sensors)
+        out.append(
+            f"{len(sensors)} sensors: the {key[0]} reached its limit ({key[1]}) on {share} of the samples — "
+            f"{key[2]} ({named})"
+        )
+    return out
