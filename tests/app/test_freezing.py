@@ -103,18 +103,25 @@ def test_the_visits_fhir_bundle_carries_the_freezing_observations(
     assert "freezing-of-gait-episode-duration" not in by_code  # no episode, no duration
 
 
-def test_the_time_frozen_is_a_trend_across_visits(
-    api: TestClient,
-    admin_api: TestClient,
-    walk_csv: bytes,
-    other_walk_csv: bytes,
-    run_jobs: Callable[[], int],
-    db_session: Session,
-) -> None:
+@pytest.fixture
+def two_analysed_visits(
+    api: TestClient, walk_csv: bytes, other_walk_csv: bytes, run_jobs: Callable[[], int]
+) -> tuple[str, list[str]]:
+    """A patient with two analysed visits (March and June); (patient id, the two analysis ids)."""
     patient_id, ids = upload_visits(
         api, [("2026-03-01T10:00:00+00:00", walk_csv), ("2026-06-01T10:00:00+00:00", other_walk_csv)]
     )
     run_jobs()
+    return patient_id, ids
+
+
+def test_the_time_frozen_is_a_trend_across_visits(
+    api: TestClient,
+    admin_api: TestClient,
+    two_analysed_visits: tuple[str, list[str]],
+    db_session: Session,
+) -> None:
+    patient_id, ids = two_analysed_visits
     # the second visit froze for 12.5 % of its recording (pinned: the simulated walk does not freeze)
     second = db_session.get(Analysis, uuid.UUID(ids[1]))
     assert second is not None
@@ -137,15 +144,10 @@ def test_the_time_frozen_is_a_trend_across_visits(
 def test_the_report_gives_the_time_frozen_per_visit_and_what_it_rests_on(
     api: TestClient,
     admin_api: TestClient,
-    walk_csv: bytes,
-    other_walk_csv: bytes,
-    run_jobs: Callable[[], int],
+    two_analysed_visits: tuple[str, list[str]],
     db_session: Session,
 ) -> None:
-    patient_id, ids = upload_visits(
-        api, [("2026-03-01T10:00:00+00:00", walk_csv), ("2026-06-01T10:00:00+00:00", other_walk_csv)]
-    )
-    run_jobs()
+    patient_id, ids = two_analysed_visits
     # the second visit froze twice, 12.8 s (pinned: the simulated walk does not freeze)
     second = db_session.get(Analysis, uuid.UUID(ids[1]))
     assert second is not None
